@@ -1,0 +1,74 @@
+# ecodrive — see README.md.  Two commands: `make run` and `make test`.
+CC      ?= cc
+CSTD    := -std=c11 -D_DEFAULT_SOURCE
+WARN    := -Wall -Wextra -Werror
+OPT     ?= -O2 -g
+SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+LIBS    := -linih -lcjson -lgsl -lgslcblas -lcairo -lsqlite3 -lncursesw -lm
+TESTLIBS := -lcmocka
+
+# Every source of the model, the cab and the store; main.c only in the program.
+LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c src/effects/*.c)) $(wildcard ui/*.c) $(wildcard scores/*.c)
+TESTS   := $(patsubst tests/%.c,%,$(wildcard tests/test_*.c))
+TEST_HELPERS := $(filter-out $(wildcard tests/test_*.c),$(wildcard tests/*.c))
+
+REL := build/rel
+SAN := build/san
+
+.PHONY: all run test bench deps clean check-rel check-san fuzz
+all: deps $(REL)/ecodrive
+
+deps:
+	@sh .ci/deps.sh
+
+# ---- objects, one tree per flavour ----
+$(REL)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) $(WARN) $(OPT) -MMD -MP -c $< -o $@
+$(SAN)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) $(WARN) -O1 -g $(SANFLAGS) -MMD -MP -c $< -o $@
+
+REL_LIB := $(patsubst %.c,$(REL)/%.o,$(LIB_SRC))
+SAN_LIB := $(patsubst %.c,$(SAN)/%.o,$(LIB_SRC))
+REL_TH  := $(patsubst %.c,$(REL)/%.o,$(TEST_HELPERS))
+SAN_TH  := $(patsubst %.c,$(SAN)/%.o,$(TEST_HELPERS))
+
+$(REL)/ecodrive: $(REL)/src/main.o $(REL_LIB)
+	$(CC) $(OPT) $^ -o $@ $(LIBS)
+$(SAN)/ecodrive: $(SAN)/src/main.o $(SAN_LIB)
+	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS)
+$(REL)/tests/%: $(REL)/tests/%.o $(REL_LIB) $(REL_TH)
+	$(CC) $(OPT) $^ -o $@ $(LIBS) $(TESTLIBS)
+$(SAN)/tests/%: $(SAN)/tests/%.o $(SAN_LIB) $(SAN_TH)
+	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS) $(TESTLIBS)
+$(REL)/bench: $(REL)/bench/bench.o $(REL_LIB)
+	$(CC) $(OPT) $^ -o $@ $(LIBS)
+
+# a link in the top directory, so the README's commands can say ./ecodrive
+ecodrive: $(REL)/ecodrive
+	@ln -sf $(REL)/ecodrive ecodrive
+
+run: deps ecodrive
+	./ecodrive drive 2>/dev/null || ./ecodrive run --line lines/demo --stock stock/592 --driver-model coast
+
+check-rel: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
+	@for t in $(TESTS); do echo "== $$t (release)"; $(REL)/tests/$$t || exit 1; done
+	@ECODRIVE=$(REL)/ecodrive sh tests/cli.sh
+
+check-san: $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
+	@for t in $(TESTS); do echo "== $$t (ASan+UBSan)"; ASAN_OPTIONS=detect_leaks=1 $(SAN)/tests/$$t || exit 1; done
+	@ECODRIVE=$(SAN)/ecodrive sh tests/cli.sh
+
+test: deps
+	@$(MAKE) --no-print-directory check-rel
+	@$(MAKE) --no-print-directory check-san
+	@echo "all tests passed"
+
+bench: deps $(REL)/bench
+	$(REL)/bench
+
+clean:
+	rm -rf build ecodrive
+
+-include $(shell find build -name '*.d' 2>/dev/null)

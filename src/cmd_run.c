@@ -1,0 +1,178 @@
+/* ecodrive run — a headless run: a driving script or a virtual driver in, figures out. */
+#include "commands.h"
+#include "driver.h"
+#include "report.h"
+#include "script.h"
+#include "setup.h"
+#include "trace.h"
+
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char run_help[] =
+    "usage: ecodrive run --line L --stock S (--script F | --driver-model M) [options]\n"
+    "\n"
+    "Runs the line with a driving script (km,notch) or a virtual driver and prints\n"
+    "running time, fuel (l, l/km), CO2, cost, the advices and the delay at every\n"
+    "timing point.\n"
+    "\n"
+    "  --script F            driving script, SPEC §3\n"
+    "  --driver-model M      flatout | coast\n"
+    "  --vt F                coast: target speed as a fraction of the limit (0.87)\n"
+    "  --coast-below C       coast: power again below C × limit (0.75)\n"
+    "  --brake-rate D        braking rate for limits and stops, m/s² (flatout 0.45, coast 0.58)\n"
+    "  --margin K            stay K km/h under the limit when holding (1)\n"
+    "  --trace F             write the trace CSV (Table 4 columns)\n"
+    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --driver NAME         who drove (recorded with the run)\n"
+    "  --db FILE             score store (see README)\n";
+
+static int parse_unit(const char *flag, const char *arg, double lo, double hi, double *out)
+{
+    char *end;
+    double v = strtod(arg, &end);
+    if (*end || !(v >= lo && v <= hi)) {
+        fprintf(stderr, "ecodrive run: %s %s: expected a number in %g … %g\n", flag, arg, lo, hi);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int cmd_run(int argc, char **argv)
+{
+    RunSetup rs;
+    setup_defaults(&rs);
+    const char *script_path = NULL, *model = NULL, *trace_path = NULL;
+    double vt = NAN, cb = NAN, br = NAN, margin = NAN;
+    int json = 0;
+    static const struct option opts[] = {
+        {"line", 1, 0, 0},  {"stock", 1, 0, 0},        {"dx", 1, 0, 0},         {"nx", 1, 0, 0},
+        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0},   {"script", 1, 0, 0},     {"driver-model", 1, 0, 0},
+        {"vt", 1, 0, 0},    {"coast-below", 1, 0, 0},  {"brake-rate", 1, 0, 0}, {"margin", 1, 0, 0},
+        {"trace", 1, 0, 0}, {"json", 0, 0, 0},         {"driver", 1, 0, 0},     {"db", 1, 0, 0},
+        {"help", 0, 0, 'h'}, {0, 0, 0, 0},
+    };
+    int idx, c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+        if (c == 'h') {
+            fputs(run_help, stdout);
+            fputs(setup_help, stdout);
+            return 0;
+        }
+        if (c != 0) {
+            fprintf(stderr, "ecodrive run: bad option (see --help)\n");
+            return 2;
+        }
+        const char *name = opts[idx].name;
+        int r = setup_option(&rs, name, optarg);
+        if (r < 0)
+            return 2;
+        if (r > 0)
+            continue;
+        if (!strcmp(name, "script"))
+            script_path = optarg;
+        else if (!strcmp(name, "driver-model"))
+            model = optarg;
+        else if (!strcmp(name, "trace"))
+            trace_path = optarg;
+        else if (!strcmp(name, "json"))
+            json = 1;
+        else if (!strcmp(name, "vt")) {
+            if (parse_unit("--vt", optarg, 0.1, 1.0, &vt) < 0)
+                return 2;
+        } else if (!strcmp(name, "coast-below")) {
+            if (parse_unit("--coast-below", optarg, 0.05, 1.0, &cb) < 0)
+                return 2;
+        } else if (!strcmp(name, "brake-rate")) {
+            if (parse_unit("--brake-rate", optarg, 0.05, 2.0, &br) < 0)
+                return 2;
+        } else if (!strcmp(name, "margin")) {
+            if (parse_unit("--margin", optarg, 0, 20, &margin) < 0)
+                return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "ecodrive run: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    if (!!script_path == !!model) {
+        fprintf(stderr, "ecodrive run: give either --script F or --driver-model M\n");
+        return 2;
+    }
+    DriverParams dp;
+    char why[256];
+    if (model && driver_parse(&dp, model, "", why, sizeof why) < 0) {
+        fprintf(stderr, "ecodrive run: --driver-model: %s\n", why);
+        return 2;
+    }
+    if (model) {
+        if (!isnan(vt))
+            dp.f = vt;
+        if (!isnan(cb))
+            dp.c = cb;
+        if (!isnan(br))
+            dp.decel_ms2 = br;
+        if (!isnan(margin))
+            dp.margin_kmh = margin;
+        if (dp.c > dp.f)
+            dp.c = dp.f;
+    }
+    int rc = setup_load(&rs);
+    if (rc)
+        return rc;
+    EdError err;
+    Script sc = {0};
+    if (script_path) {
+        if (script_load(&sc, script_path, rs.stock.brake_max_position, &err) < 0
+            || check_claim(script_path, sc.line_id_line, "line", sc.line_id, rs.line.id, &err) < 0
+            || check_claim(script_path, sc.stock_id_line, "stock", sc.stock_id, rs.stock.id, &err) < 0) {
+            setup_print_error(&err);
+            script_free(&sc);
+            setup_free(&rs);
+            return 1;
+        }
+    }
+    Sim sim;
+    if (sim_init(&sim, &rs.line, &rs.stock, &rs.opt, &err) < 0) {
+        setup_print_error(&err);
+        script_free(&sc);
+        setup_free(&rs);
+        return 1;
+    }
+    ScriptCtl sctl;
+    DriverCtl dctl;
+    Controller ctl = script_path ? script_controller(&sctl, &sc) : driver_controller(&dctl, &dp);
+    TraceWriter tw;
+    if (trace_path && trace_open(&tw, trace_path, &err) < 0) {
+        setup_print_error(&err);
+        sim_free(&sim);
+        script_free(&sc);
+        setup_free(&rs);
+        return 1;
+    }
+    sim_run(&sim, &ctl, trace_path ? trace_row : NULL, trace_path ? &tw : NULL);
+    rc = 0;
+    if (trace_path && trace_close(&tw, &err) < 0) {
+        setup_print_error(&err);
+        rc = 1;
+    }
+    double score = NAN;
+    if (json) {
+        cJSON *o = report_json(&sim, ctl.name, score);
+        char *s = cJSON_PrintUnformatted(o);
+        puts(s);
+        free(s);
+        cJSON_Delete(o);
+    } else {
+        report_text(stdout, &sim, ctl.name, score);
+    }
+    sim_free(&sim);
+    script_free(&sc);
+    setup_free(&rs);
+    return rc;
+}

@@ -1,0 +1,61 @@
+/* csv.h — a small, bounded, streaming CSV reader for the SPEC §3 formats.
+ *
+ * Rules: UTF-8 text; an optional BOM; LF or CRLF line ends; a header row with
+ * column names; `#` starts a comment line; blank lines are ignored; fields are
+ * separated by commas, may be double-quoted ("" is a quote inside quotes) and are
+ * trimmed of surrounding blanks.  A line longer than CSV_MAX_LINE bytes, a NUL
+ * byte, an unterminated quote, or a row with a different field count from the
+ * header is an error.  Comment lines of the form `# key = value` are kept as
+ * metadata (see csv_meta).  Memory is bounded: one line at a time.
+ */
+#ifndef ED_CSV_H
+#define ED_CSV_H
+
+#include "err.h"
+
+#define CSV_MAX_LINE   4096
+#define CSV_MAX_FIELDS 64
+#define CSV_MAX_META   32
+
+typedef struct CsvReader CsvReader;
+
+/* Open path and read up to and including the header row.
+ * Returns a reader, or NULL with err filled (missing file, empty file, bad header). */
+CsvReader *csv_open(const char *path, EdError *err);
+
+/* Close and free; NULL is accepted. */
+void csv_close(CsvReader *r);
+
+/* Index of column `name` in the header, or -1 when absent. */
+int csv_col(const CsvReader *r, const char *name);
+
+/* Look up the columns names[0..n-1]; fill idx[]. Returns 0, or -1 with
+ * "FILE:LINE: missing column 'x'" (LINE = the header line). */
+int csv_require(const CsvReader *r, const char *const *names, int *idx, int n, EdError *err);
+
+/* Advance to the next data row. Returns 1 for a row, 0 at end of file, -1 on error. */
+int csv_next(CsvReader *r, EdError *err);
+
+/* Field idx of the current row (trimmed, unquoted); "" when idx < 0. */
+const char *csv_field(const CsvReader *r, int idx);
+
+/* Parse field idx as a finite number into *out. Returns 0, or -1 with
+ * "FILE:LINE: column 'col' is not a number: 'text'". */
+int csv_number(const CsvReader *r, int idx, double *out, EdError *err);
+
+/* Line number (1-based) of the current row. */
+int csv_line(const CsvReader *r);
+
+/* Path the reader was opened with. */
+const char *csv_path(const CsvReader *r);
+
+/* Value of a `# key = value` comment seen so far (before the current row), or NULL. */
+const char *csv_meta(const CsvReader *r, const char *key);
+
+/* Line number of that comment, 0 when absent. */
+int csv_meta_line(const CsvReader *r, const char *key);
+
+/* Parse a whole string as a finite double. Returns 0 or -1. */
+int csv_parse_double(const char *s, double *out);
+
+#endif

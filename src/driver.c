@@ -1,0 +1,198 @@
+#include "driver.h"
+
+#include "csv.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+void driver_defaults(DriverParams *p, DriverKind kind)
+{
+    p->kind = kind;
+    p->f = kind == DRIVER_COAST ? 0.87 : 1.0;
+    p->c = 0.75;
+    p->decel_ms2 = kind == DRIVER_COAST ? 0.58 : 0.45;
+    p->margin_kmh = 1.0;
+}
+
+int driver_parse(DriverParams *p, const char *model, const char *opts, char *why, size_t n)
+{
+    if (strcmp(model, "flatout") == 0)
+        driver_defaults(p, DRIVER_FLATOUT);
+    else if (strcmp(model, "coast") == 0)
+        driver_defaults(p, DRIVER_COAST);
+    else {
+        snprintf(why, n, "unknown driver model '%s' (known: flatout, coast)", model);
+        return -1;
+    }
+    if (!opts || !*opts)
+        return 0;
+    char buf[256];
+    ed_strlcpy(buf, opts, sizeof buf);
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        char *colon = strchr(tok, ':');
+        double v;
+        if (!colon || csv_parse_double(colon + 1, &v) < 0) {
+            snprintf(why, n, "driver option '%s' is not key:number", tok);
+            return -1;
+        }
+        *colon = '\0';
+        if (strcmp(tok, "f") == 0 && v > 0.1 && v <= 1.0)
+            p->f = v;
+        else if (strcmp(tok, "c") == 0 && v > 0.05 && v <= 1.0)
+            p->c = v;
+        else if ((strcmp(tok, "d") == 0 || strcmp(tok, "D") == 0) && v >= 0.05 && v <= 2.0)
+            p->decel_ms2 = v;
+        else if (strcmp(tok, "margin") == 0 && v >= 0 && v <= 20)
+            p->margin_kmh = v;
+        else {
+            snprintf(why, n, "driver option %s = %g is unknown or out of range (f 0.1…1, c 0.05…1, d 0.05…2 m/s², margin 0…20 km/h)",
+                     tok, v);
+            return -1;
+        }
+    }
+    if (p->c > p->f)
+        p->c = p->f;
+    return 0;
+}
+
+double driver_brake_curve_ms(const Sim *sim, double x_m, double decel)
+{
+    const Model *m = &sim->m;
+    double v0 = fmax(sim->s.v_ms, m->v_top_ms);
+    double reach = v0 * v0 / (2.0 * decel) + m->dx_m + 50.0;
+    double best = INFINITY;
+    /* lower limits ahead: the cells carry the line limit; the stock's top speed is flat */
+    int i0 = (int)(x_m / m->cell_m) + 1;
+    int i1 = (int)((x_m + reach) / m->cell_m);
+    if (i1 >= m->ncells)
+        i1 = m->ncells - 1;
+    for (int i = i0; i <= i1; i++) {
+        double xc = i * m->cell_m;
+        double vc = m->cells[i].limit_kmh / 3.6;
+        double v = sqrt(vc * vc + 2.0 * decel * fmax(xc - x_m, 0));
+        if (v < best)
+            best = v;
+    }
+    /* the next scheduled stop */
+    const Line *l = m->line;
+    for (int i = sim->s.next_station; i < l->nstations; i++) {
+        if (!l->stations[i].stop)
+            continue;
+        double xs = l->stations[i].km * 1000.0;
+        double d = xs - x_m;
+        double v = d > 0 ? sqrt(2.0 * decel * d) : 0;
+        if (v < best)
+            best = v;
+        break;
+    }
+    return best;
+}
+
+/* Brake position that gives deceleration a_req (negative) from the coasting acceleration. */
+static double brake_for(const Sim *sim, double a_req)
+{
+    const Model *m = &sim->m;
+    double a_coast = sim_accel_now(sim, 0);
+    if (a_req >= a_coast)
+        return 0;
+    double f_N = (a_coast - a_req) * m->m_eff_kg;
+    double pos = f_N / m->brake_max_N * m->stock->brake_max_position;
+    if (pos > m->stock->brake_max_position)
+        pos = m->stock->brake_max_position;
+    return -pos;
+}
+
+/* The smallest brake position (by bisection on previews) that brings the train to
+ * rest at or before xs; full brake when even that does not. */
+static double brake_to_stop(const Sim *sim, double xs)
+{
+    const Model *m = &sim->m;
+    double lo = 0, hi = m->stock->brake_max_position;
+    SimPreview pv;
+    sim_preview(sim, -hi, &pv);
+    if (pv.status != SIM_STOPPED || pv.x_m > xs)
+        return -hi;
+    for (int it = 0; it < 30; it++) {
+        double mid = 0.5 * (lo + hi);
+        sim_preview(sim, -mid, &pv);
+        if (pv.status == SIM_STOPPED && pv.x_m <= xs)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return -hi;
+}
+
+static double driver_decide(void *self, const Sim *sim)
+{
+    DriverCtl *c = self;
+    const DriverParams *p = &c->p;
+    const SimState *s = &sim->s;
+    const Model *m = &sim->m;
+    double x1 = sim_next_grid_m(sim, s->x_m);
+    double step = x1 - s->x_m;
+    double km1 = x1 / 1000.0;
+    double vmax1 = sim_max_kmh(sim, km1) / 3.6;
+    double vmax_now = sim_max_kmh(sim, s->x_m / 1000.0) / 3.6;
+    double hold = fmin(vmax1, vmax_now) - p->margin_kmh / 3.6;
+    double curve = driver_brake_curve_ms(sim, x1, 0.85 * p->decel_ms2);
+    double v_allow = fmin(hold, curve);
+    if (v_allow < 0)
+        v_allow = 0;
+
+    /* at rest at or just short of a stop: wait there (the engine serves the dwell) */
+    if (s->at_rest && curve <= 0.5)
+        return -m->stock->brake_max_position;
+
+    /* the next scheduled stop within this step: the least brake that comes to rest by it */
+    const Line *l = m->line;
+    for (int i = s->next_station; i < l->nstations && !s->at_rest; i++) {
+        if (!l->stations[i].stop)
+            continue;
+        double xs = l->stations[i].km * 1000.0;
+        if (xs <= x1 + 1e-6 && xs > s->x_m - m->opt.stop_tolerance_m)
+            return brake_to_stop(sim, xs);
+        break;
+    }
+    /* braking: the next step would end above what the curves allow */
+    SimPreview pv;
+    sim_preview(sim, 0, &pv);
+    if (pv.status == SIM_MOVED && pv.v_ms > v_allow + 0.05) {
+        double a_req = (v_allow * v_allow - s->v_ms * s->v_ms) / (2.0 * step);
+        return brake_for(sim, a_req);
+    }
+    if ((pv.status == SIM_STOPPED || pv.status == SIM_NO_MOTION) && curve <= 0.5 && !s->at_rest)
+        return 0;
+
+    double target = v_allow;
+    if (p->kind == DRIVER_COAST) {
+        double vo = fmin(vmax1, vmax_now);
+        double vt = fmin(p->f * vo, v_allow);
+        double vc = p->c * vo;
+        if (s->v_ms >= vt - 0.05)
+            c->coasting = 1;
+        else if (s->v_ms < vc)
+            c->coasting = 0;
+        if (c->coasting && !s->at_rest)
+            return 0;
+        target = vt;
+    }
+    /* the highest notch whose step ends at or under the target */
+    for (int n = STOCK_NOTCHES; n >= 1; n--) {
+        sim_preview(sim, n, &pv);
+        if (pv.status == SIM_STALLED && n == STOCK_NOTCHES)
+            return n; /* let the engine report the stall */
+        if (pv.v_ms <= target + 1e-9)
+            return n;
+    }
+    return 0;
+}
+
+Controller driver_controller(DriverCtl *ctl, const DriverParams *p)
+{
+    ctl->p = *p;
+    ctl->coasting = 0;
+    return (Controller){p->kind == DRIVER_COAST ? "coast" : "flatout", driver_decide, ctl};
+}

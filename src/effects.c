@@ -1,0 +1,180 @@
+#include "effects.h"
+
+#include "csv.h"
+#include "err.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+extern const EffectDef effect_curve, effect_tunnel, effect_wind, effect_mass, effect_traction,
+    effect_davis, effect_starting, effect_adhesion;
+
+/* The registry: one line per effect. */
+const EffectDef *const effect_registry[] = {
+    &effect_curve, &effect_tunnel, &effect_wind, &effect_mass, &effect_traction,
+    &effect_davis, &effect_starting, &effect_adhesion, NULL,
+};
+
+const EffectDef *effect_find(const char *name)
+{
+    for (int i = 0; effect_registry[i]; i++)
+        if (strcmp(effect_registry[i]->name, name) == 0)
+            return effect_registry[i];
+    return NULL;
+}
+
+int effect_param_index(const EffectDef *def, const char *key)
+{
+    for (int i = 0; i < def->nparams; i++)
+        if (strcmp(def->params[i].key, key) == 0)
+            return i;
+    return -1;
+}
+
+static int set_param(const EffectDef *def, EffectInst *out, int i, const char *text, char *why, size_t n)
+{
+    const EffectParam *p = &def->params[i];
+    if (p->names) {
+        for (int k = 0; p->names[k]; k++)
+            if (strcmp(p->names[k], text) == 0) {
+                out->p[i] = k;
+                return 0;
+            }
+        int len = snprintf(why, n, "%s: %s '%s' is not one of", def->name, p->key, text);
+        for (int k = 0; p->names[k] && len > 0 && (size_t)len < n; k++)
+            len += snprintf(why + len, n - (size_t)len, " %s", p->names[k]);
+        return -1;
+    }
+    double v;
+    if (csv_parse_double(text, &v) < 0) {
+        snprintf(why, n, "%s: %s '%s' is not a number", def->name, p->key, text);
+        return -1;
+    }
+    if (v < p->lo || v > p->hi) {
+        snprintf(why, n, "%s: %s = %g is outside %g … %g %s", def->name, p->key, v, p->lo, p->hi, p->unit);
+        return -1;
+    }
+    out->p[i] = v;
+    return 0;
+}
+
+int effect_parse(const char *name, const char *value, EffectInst *out, char *why, size_t n)
+{
+    const EffectDef *def = effect_find(name);
+    if (!def) {
+        int len = snprintf(why, n, "unknown effect '%s' (known:", name);
+        for (int i = 0; effect_registry[i] && len > 0 && (size_t)len < n; i++)
+            len += snprintf(why + len, n - (size_t)len, " %s", effect_registry[i]->name);
+        if (len > 0 && (size_t)len < n)
+            snprintf(why + len, n - (size_t)len, ")");
+        return -1;
+    }
+    memset(out, 0, sizeof *out);
+    out->def = def;
+    for (int i = 0; i < def->nparams; i++)
+        out->p[i] = def->params[i].def;
+    if (!value || !*value)
+        return 0;
+    char buf[256];
+    if (ed_strlcpy(buf, value, sizeof buf) >= sizeof buf) {
+        snprintf(why, n, "%s: parameters too long", name);
+        return -1;
+    }
+    if (!strchr(buf, ':')) { /* a bare value sets the first parameter */
+        if (def->nparams == 0) {
+            snprintf(why, n, "%s takes no parameters", name);
+            return -1;
+        }
+        return set_param(def, out, 0, buf, why, n);
+    }
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        while (*tok == ' ')
+            tok++;
+        char *colon = strchr(tok, ':');
+        if (!colon) {
+            snprintf(why, n, "%s: '%s' is not key:value", name, tok);
+            return -1;
+        }
+        *colon = '\0';
+        int i = effect_param_index(def, tok);
+        if (i < 0) {
+            int len = snprintf(why, n, "%s has no parameter '%s' (it has:", name, tok);
+            for (int k = 0; k < def->nparams && len > 0 && (size_t)len < n; k++)
+                len += snprintf(why + len, n - (size_t)len, " %s", def->params[k].key);
+            if (len > 0 && (size_t)len < n)
+                snprintf(why + len, n - (size_t)len, ")");
+            return -1;
+        }
+        if (set_param(def, out, i, colon + 1, why, n) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+int effect_parse_arg(const char *arg, EffectInst *out, char *why, size_t n)
+{
+    char name[64];
+    const char *eq = strchr(arg, '=');
+    size_t k = eq ? (size_t)(eq - arg) : strlen(arg);
+    if (k == 0 || k >= sizeof name) {
+        snprintf(why, n, "bad effect '%s': expected NAME[=K:V,...]", arg);
+        return -1;
+    }
+    memcpy(name, arg, k);
+    name[k] = '\0';
+    return effect_parse(name, eq ? eq + 1 : "", out, why, n);
+}
+
+int effects_enable(EffectSet *set, const EffectInst *inst)
+{
+    for (int i = 0; i < set->n; i++)
+        if (set->e[i].def == inst->def) {
+            set->e[i] = *inst;
+            return 0;
+        }
+    if (set->n >= EFFECT_MAX)
+        return -1;
+    set->e[set->n++] = *inst;
+    return 0;
+}
+
+void effects_disable(EffectSet *set, const char *name)
+{
+    for (int i = 0; i < set->n; i++)
+        if (strcmp(set->e[i].def->name, name) == 0) {
+            memmove(&set->e[i], &set->e[i + 1], (size_t)(set->n - i - 1) * sizeof set->e[0]);
+            set->n--;
+            return;
+        }
+}
+
+const EffectInst *effects_get(const EffectSet *set, const char *name)
+{
+    for (int i = 0; i < set->n; i++)
+        if (strcmp(set->e[i].def->name, name) == 0)
+            return &set->e[i];
+    return NULL;
+}
+
+void effect_format(const EffectInst *inst, char *buf, size_t n)
+{
+    size_t len = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < inst->def->nparams && len < n; i++) {
+        const EffectParam *p = &inst->def->params[i];
+        double v = inst->p[i];
+        if (isnan(v))
+            continue;
+        int k;
+        if (p->names)
+            k = snprintf(buf + len, n - len, "%s%s:%s", len ? "," : "", p->key, p->names[(int)v]);
+        else
+            k = snprintf(buf + len, n - len, "%s%s:%.6g", len ? "," : "", p->key, v);
+        if (k < 0)
+            break;
+        len += (size_t)k;
+    }
+}

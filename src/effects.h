@@ -1,0 +1,103 @@
+/* effects.h — physical effects beyond the base model, one file each under
+ * src/effects/, listed once in the registry (effects.c).
+ *
+ * The base model is Davis + gradient + rotating mass, with the train spread over
+ * its length.  An effect may change the whole train once per run (setup: mass,
+ * Davis, traction share, adhesion caps) and/or each mass point at each force
+ * evaluation (at_mass: aerodynamic factor, relative air speed, extra resistance).
+ * Its signature in a residual is the force difference it makes at a state; the
+ * workbench computes it from these two hooks, so an effect needs nothing more.
+ *
+ * To add an effect: write src/effects/<name>.c defining `const EffectDef effect_<name>`,
+ * and add one line to the registry table in effects.c.
+ */
+#ifndef ED_EFFECTS_H
+#define ED_EFFECTS_H
+
+#include <stddef.h>
+
+#define EFFECT_MAX_PARAMS 4
+#define EFFECT_MAX        16
+
+typedef struct EffectParam {
+    const char *key;           /* SPEC §4 parameter key */
+    const char *unit;
+    double      def, lo, hi;   /* default (NAN: inherit from the stock/line/log) and bounds */
+    const char *const *names;  /* non-NULL: a named choice, the value is the index */
+    const char *help;
+} EffectParam;
+
+/* What an effect may change for the whole train (SI units). */
+typedef struct TrainParams {
+    double mass_kg;          /* mass the model uses */
+    double rot_mass_kg;      /* rotating-mass equivalent */
+    double a_N, b_Ns_per_m, c_Ns2_per_m2; /* Davis in SI (v in m/s) */
+    double traction_share;   /* fraction of tractive effort available (1) */
+    double fuel_share;       /* fraction of engines burning fuel (1) */
+    double traction_cap_N;   /* adhesion limit on traction (INFINITY) */
+    double brake_cap_N;      /* adhesion limit on braking (INFINITY) */
+    double wind_kmh, wind_from_deg; /* ambient wind known from the line or log */
+} TrainParams;
+
+/* One mass point at one force evaluation. */
+typedef struct MassPoint {
+    double v_ms;        /* train speed */
+    double mass_kg;     /* mass of this point */
+    double radius_m;    /* curve radius, 0 on straight track */
+    int    in_tunnel;
+    double heading_deg; /* bearing of travel */
+    double aero_factor; /* multiplier on the aerodynamic term; starts at 1 */
+    double air_ms;      /* air speed met by the train; starts at v_ms */
+    double extra_N;     /* added resistance, positive opposes motion; starts at 0 */
+} MassPoint;
+
+typedef struct EffectDef {
+    const char *name;
+    const char *summary;   /* one line: the formula and its source */
+    const char *signature; /* one line: where it shows in a residual */
+    int         nparams;
+    EffectParam params[EFFECT_MAX_PARAMS];
+    void (*setup)(const double *p, TrainParams *tp); /* NULL when none */
+    void (*at_mass)(const double *p, const TrainParams *tp, MassPoint *mp); /* NULL when none */
+} EffectDef;
+
+typedef struct EffectInst {
+    const EffectDef *def;
+    double           p[EFFECT_MAX_PARAMS];
+} EffectInst;
+
+typedef struct EffectSet {
+    EffectInst e[EFFECT_MAX];
+    int        n;
+} EffectSet;
+
+/* The registry, in a fixed order; NULL-terminated. */
+extern const EffectDef *const effect_registry[];
+
+/* Find an effect by name, NULL when unknown. */
+const EffectDef *effect_find(const char *name);
+
+/* Parse an effect and its parameters: value is "" (defaults), a bare number or
+ * choice name (the first parameter), or "key:value,key:value".  Returns 0, or -1
+ * with why (size n) saying what is wrong. */
+int effect_parse(const char *name, const char *value, EffectInst *out, char *why, size_t n);
+
+/* Parse "NAME[=K:V,...]" as given to --effect. */
+int effect_parse_arg(const char *arg, EffectInst *out, char *why, size_t n);
+
+/* Switch on (replacing the same effect's earlier setting) / off by name. */
+int  effects_enable(EffectSet *set, const EffectInst *inst);
+void effects_disable(EffectSet *set, const char *name);
+const EffectInst *effects_get(const EffectSet *set, const char *name);
+
+/* Format an instance's parameters as "key:value,..." (the --effect / [effects] form). */
+void effect_format(const EffectInst *inst, char *buf, size_t n);
+
+/* Index of a parameter key in def, -1 when absent. */
+int effect_param_index(const EffectDef *def, const char *key);
+
+/* Curve resistance in N per kg of mass at radius R (m) by formula index (curve effect's
+ * `formula` names). Exposed for tests and the workbench's track features. */
+double curve_specific_N_per_kg(int formula, double radius_m);
+
+#endif

@@ -1,0 +1,21 @@
+/* adhesion — tractive effort limited to µ × weight on the powered axles and brake
+ * effort to µ × the whole weight (000: low adhesion, 0.20–0.33 typical dry). */
+#include "../effects.h"
+
+#define G 9.80665
+
+static void setup(const double *p, TrainParams *tp)
+{
+    tp->traction_cap_N = p[0] * tp->mass_kg * G * p[1];
+    tp->brake_cap_N = p[0] * tp->mass_kg * G;
+}
+
+const EffectDef effect_adhesion = {
+    .name = "adhesion",
+    .summary = "traction ≤ µ·m·g·powered_share, brake ≤ µ·m·g",
+    .signature = "the effort capped at low speed under full power: a flat top on the starts",
+    .nparams = 2,
+    .params = {{"mu", "", 0.15, 0.01, 0.6, NULL, "adhesion coefficient"},
+               {"powered_share", "", 0.667, 0.05, 1.0, NULL, "share of the weight on powered axles (592: 8 of 12 axles)"}},
+    .setup = setup,
+};

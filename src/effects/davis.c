@@ -1,0 +1,25 @@
+/* davis — refit of the Davis coefficients A + B·v + C·v² (v in km/h). */
+#include "../effects.h"
+
+#include <math.h>
+
+static void setup(const double *p, TrainParams *tp)
+{
+    if (!isnan(p[0]))
+        tp->a_N = p[0] * 1000.0;
+    if (!isnan(p[1]))
+        tp->b_Ns_per_m = p[1] * 1000.0 * 3.6;
+    if (!isnan(p[2]))
+        tp->c_Ns2_per_m2 = p[2] * 1000.0 * 3.6 * 3.6;
+}
+
+const EffectDef effect_davis = {
+    .name = "davis",
+    .summary = "Davis coefficients A, B, C in place of the stock's",
+    .signature = "a drag 1, v, v² everywhere, tunnel or not",
+    .nparams = 3,
+    .params = {{"a_kN", "kN", NAN, 0, 1000, NULL, "A"},
+               {"b_kN_per_kmh", "kN/(km/h)", NAN, 0, 100, NULL, "B"},
+               {"c_kN_per_kmh2", "kN/(km/h)^2", NAN, 0, 10, NULL, "C"}},
+    .setup = setup,
+};

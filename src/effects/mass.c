@@ -1,0 +1,19 @@
+/* mass — the mass the model uses (payload): replaces the stock's mass_t. */
+#include "../effects.h"
+
+#include <math.h>
+
+static void setup(const double *p, TrainParams *tp)
+{
+    if (!isnan(p[0]))
+        tp->mass_kg = p[0] * 1000.0;
+}
+
+const EffectDef effect_mass = {
+    .name = "mass",
+    .summary = "train mass (payload) in place of the stock's mass_t",
+    .signature = "a force ∝ (C_mg·a + g·i): strongest on climbs and when accelerating",
+    .nparams = 1,
+    .params = {{"mass_t", "t", NAN, 1, 100000, NULL, "mass the model uses"}},
+    .setup = setup,
+};

@@ -1,0 +1,30 @@
+/* starting — starting resistance (000): twice the curve resistance where there is
+ * a curve, at least min_kg_per_t for any train, fading linearly to zero at fade_kmh.
+ * The curve part uses Röckl, the formula 000 calibrates. */
+#include "../effects.h"
+
+#define G 9.80665
+#define ROCKL 6
+
+static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
+{
+    (void)tp;
+    double v_kmh = mp->v_ms * 3.6;
+    if (v_kmh >= p[1])
+        return;
+    double spec = 2.0 * curve_specific_N_per_kg(ROCKL, mp->radius_m);
+    double floor_spec = p[0] * G / 1000.0;
+    if (spec < floor_spec)
+        spec = floor_spec;
+    mp->extra_N += mp->mass_kg * spec * (1.0 - v_kmh / p[1]);
+}
+
+const EffectDef effect_starting = {
+    .name = "starting",
+    .summary = "starting resistance max(2 × curve, min_kg_per_t), fading to 0 at fade_kmh (000)",
+    .signature = "a drag at the starts only, below fade_kmh",
+    .nparams = 2,
+    .params = {{"min_kg_per_t", "kg/t", 2.0, 0.0, 20.0, NULL, "minimum starting resistance"},
+               {"fade_kmh", "km/h", 10.0, 0.5, 50.0, NULL, "speed where it has faded out"}},
+    .at_mass = at_mass,
+};

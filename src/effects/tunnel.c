@@ -1,0 +1,18 @@
+/* tunnel — the aerodynamic term times T_f inside tunnels (000: 1.35–2.90). */
+#include "../effects.h"
+
+static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
+{
+    (void)tp;
+    if (mp->in_tunnel)
+        mp->aero_factor *= p[0];
+}
+
+const EffectDef effect_tunnel = {
+    .name = "tunnel",
+    .summary = "aerodynamic term × T_f inside tunnels (000: T_f 1.35–2.90)",
+    .signature = "extra drag ∝ v² inside tunnels only",
+    .nparams = 1,
+    .params = {{"factor", "", 2.0, 1.0, 5.0, NULL, "tunnel factor T_f"}},
+    .at_mass = at_mass,
+};

@@ -1,0 +1,44 @@
+#include "err.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+int ed_fail(EdError *err, const char *file, int line, const char *fmt, ...)
+{
+    if (!err)
+        return -1;
+    ed_strlcpy(err->file, file ? file : "", sizeof err->file);
+    err->line = line;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+const char *ed_format(const EdError *err, char *buf, size_t n)
+{
+    if (err->file[0])
+        snprintf(buf, n, "%s:%d: %s", err->file, err->line, err->msg);
+    else
+        snprintf(buf, n, "%s", err->msg);
+    return buf;
+}
+
+size_t ed_strlcpy(char *dst, const char *src, size_t n)
+{
+    size_t len = strlen(src);
+    if (n) {
+        size_t k = len < n - 1 ? len : n - 1;
+        memcpy(dst, src, k);
+        dst[k] = '\0';
+    }
+    return len;
+}
+
+int ed_path(char *out, size_t n, const char *dir, const char *name)
+{
+    int k = snprintf(out, n, "%s/%s", dir, name);
+    return (k < 0 || (size_t)k >= n) ? -1 : 0;
+}

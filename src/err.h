@@ -1,0 +1,34 @@
+/* err.h — error records: every loader fills one instead of printing or exiting.
+ *
+ * The CLI prints an EdError as "FILE:LINE: message" (LINE 0 = the file as a whole)
+ * and exits 1.  Nothing below main() prints or exits.
+ */
+#ifndef ED_ERR_H
+#define ED_ERR_H
+
+#include <stddef.h>
+
+#define ED_ERR_FILE 512
+#define ED_ERR_MSG  512
+
+typedef struct EdError {
+    char file[ED_ERR_FILE]; /* path of the offending file, "" when none */
+    int  line;              /* 1-based line number, 0 when not line-specific */
+    char msg[ED_ERR_MSG];   /* what is wrong, one line, no trailing newline */
+} EdError;
+
+/* Fill err (if not NULL) with file, line and a printf-style message.
+ * Always returns -1, so loaders can write `return ed_fail(err, ...)`. */
+int ed_fail(EdError *err, const char *file, int line, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
+/* Format err as "FILE:LINE: message" into buf (size n). Returns buf. */
+const char *ed_format(const EdError *err, char *buf, size_t n);
+
+/* Bounded string copy: always NUL-terminates, returns strlen(src). */
+size_t ed_strlcpy(char *dst, const char *src, size_t n);
+
+/* Join directory and file name into out (size n). Returns 0, or -1 if it does not fit. */
+int ed_path(char *out, size_t n, const char *dir, const char *name);
+
+#endif

@@ -1,0 +1,145 @@
+#include "inifile.h"
+
+#include "csv.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    IniKey     *keys;
+    int         n;
+    const char *free_section;
+    IniFreeCb   free_cb;
+    void       *user;
+    EdError    *err;
+    int         failed;
+} IniCtx;
+
+static int section_known(const IniCtx *c, const char *section)
+{
+    for (int i = 0; i < c->n; i++)
+        if (strcmp(c->keys[i].section, section) == 0)
+            return 1;
+    return 0;
+}
+
+/* inih calls this per key; returning 0 makes ini_parse return the line number. */
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    IniCtx *c = user;
+    EdError *err = c->err;
+    c->failed = 1;
+    if (c->free_section && strcmp(section, c->free_section) == 0) {
+        if (c->free_cb && c->free_cb(c->user, name, value, err) < 0)
+            return 0;
+        c->failed = 0;
+        return 1;
+    }
+    if (!section_known(c, section)) {
+        snprintf(err->msg, sizeof err->msg, "unknown section [%s]", section);
+        return 0;
+    }
+    for (int i = 0; i < c->n; i++) {
+        IniKey *k = &c->keys[i];
+        if (strcmp(k->section, section) != 0 || strcmp(k->key, name) != 0)
+            continue;
+        if (k->seen) {
+            snprintf(err->msg, sizeof err->msg, "[%s] %s given twice", section, name);
+            return 0;
+        }
+        k->seen = 1;
+        if (k->type == INI_STR) {
+            if (strlen(value) >= k->dst_size) {
+                snprintf(err->msg, sizeof err->msg, "[%s] %s is longer than %zu characters", section,
+                         name, k->dst_size - 1);
+                return 0;
+            }
+            ed_strlcpy(k->dst, value, k->dst_size);
+        } else {
+            double v;
+            if (csv_parse_double(value, &v) < 0) {
+                snprintf(err->msg, sizeof err->msg, "[%s] %s is not a number: '%.40s'", section, name, value);
+                return 0;
+            }
+            if (k->lo <= k->hi && (v < k->lo || v > k->hi)) {
+                snprintf(err->msg, sizeof err->msg, "[%s] %s = %g is outside %g … %g", section, name, v,
+                         k->lo, k->hi);
+                return 0;
+            }
+            if (k->type == INI_INT) {
+                if (v != (double)(int)v) {
+                    snprintf(err->msg, sizeof err->msg, "[%s] %s must be a whole number, not %g", section,
+                             name, v);
+                    return 0;
+                }
+                *(int *)k->dst = (int)v;
+            } else {
+                *(double *)k->dst = v;
+            }
+        }
+        c->failed = 0;
+        return 1;
+    }
+    snprintf(err->msg, sizeof err->msg, "unknown key '%s' in [%s]", name, section);
+    return 0;
+}
+
+static int count_lines(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    int n = 0, c, last = '\n';
+    while ((c = fgetc(f)) != EOF) {
+        if (c == '\n')
+            n++;
+        last = c;
+    }
+    fclose(f);
+    return last == '\n' ? n : n + 1;
+}
+
+int ini_load(const char *path, IniKey *keys, int n, const char *free_section, IniFreeCb free_cb,
+             void *user, EdError *err)
+{
+    EdError local;
+    if (!err)
+        err = &local;
+    for (int i = 0; i < n; i++)
+        keys[i].seen = 0;
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return ed_fail(err, path, 0, "cannot open: %s", strerror(errno));
+    /* inih reads binary junk happily: refuse NUL bytes first */
+    int c;
+    int line = 1;
+    while ((c = fgetc(f)) != EOF) {
+        if (c == '\0') {
+            fclose(f);
+            return ed_fail(err, path, line, "NUL byte in text file (binary data?)");
+        }
+        if (c == '\n')
+            line++;
+    }
+    rewind(f);
+    IniCtx ctx = {keys, n, free_section, free_cb, user, err, 0};
+    err->msg[0] = '\0';
+    int rc = ini_parse_file(f, handler, &ctx);
+    fclose(f);
+    if (rc != 0) {
+        if (rc < 0)
+            return ed_fail(err, path, 0, "cannot read");
+        char msg[ED_ERR_MSG];
+        ed_strlcpy(msg, err->msg[0] && ctx.failed ? err->msg : "syntax error (expected [section] or key = value)",
+                   sizeof msg);
+        return ed_fail(err, path, rc, "%s", msg);
+    }
+    for (int i = 0; i < n; i++)
+        if (keys[i].required && !keys[i].seen)
+            return ed_fail(err, path, count_lines(path), "missing key '%s' in [%s]", keys[i].key,
+                           keys[i].section);
+    return 0;
+}

@@ -1,0 +1,622 @@
+#include "line.h"
+
+#include "csv.h"
+#include "inifile.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define LINE_MAX_ROWS 1000000 /* bounds the memory a hostile file can take */
+#define LINE_MAX_KM   10000.0
+#define LINE_MAX_GRADIENT_PERMILLE 100.0
+#define KM_EPS 1e-9
+
+/* Append one element to a growing array; returns a pointer to the new slot or NULL. */
+static void *grow(void **arr, int *n, int *cap, size_t size)
+{
+    if (*n >= *cap) {
+        int nc = *cap ? *cap * 2 : 16;
+        void *p = realloc(*arr, (size_t)nc * size);
+        if (!p)
+            return NULL;
+        *arr = p;
+        *cap = nc;
+    }
+    return (char *)*arr + (size_t)(*n)++ * size;
+}
+
+#define PUSH(arr, n, cap) grow((void **)&(arr), &(n), &(cap), sizeof *(arr))
+
+int line_parse_time(const char *s, double *out_s)
+{
+    int h, m, sec = 0, used = 0;
+    if (sscanf(s, "%2d:%2d%n", &h, &m, &used) != 2)
+        return -1;
+    if (s[used] == ':') {
+        int used2 = 0;
+        if (sscanf(s + used + 1, "%2d%n", &sec, &used2) != 1 || used2 != 2)
+            return -1;
+        used += 1 + used2;
+    }
+    if (s[used] != '\0' || h < 0 || h > 47 || m < 0 || m > 59 || sec < 0 || sec > 59)
+        return -1;
+    if (!(s[0] >= '0' && s[0] <= '9'))
+        return -1;
+    *out_s = h * 3600.0 + m * 60.0 + sec;
+    return 0;
+}
+
+void line_format_time(double s, char *buf, unsigned n)
+{
+    long t = (long)floor(s + 0.5);
+    if (t < 0)
+        t = 0;
+    snprintf(buf, n, "%02ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+}
+
+unsigned long long ed_hash_file(unsigned long long h, const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return h;
+    unsigned char buf[8192];
+    size_t k;
+    while ((k = fread(buf, 1, sizeof buf, f)) > 0)
+        for (size_t i = 0; i < k; i++) {
+            h ^= buf[i];
+            h *= 0x100000001b3ULL;
+        }
+    fclose(f);
+    return h;
+}
+
+static int km_in_line(const Line *l, CsvReader *r, double km, EdError *err)
+{
+    if (km < -KM_EPS || km > l->length_km + 1e-6)
+        return ed_fail(err, csv_path(r), csv_line(r), "km %g is outside the line (0 … %g km)", km,
+                       l->length_km);
+    return 0;
+}
+
+static int too_many(CsvReader *r, int n, EdError *err)
+{
+    if (n >= LINE_MAX_ROWS)
+        return ed_fail(err, csv_path(r), csv_line(r), "more than %d rows", LINE_MAX_ROWS);
+    return 0;
+}
+
+static int load_profile(Line *l, const char *path, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"km", "altitude_m"};
+    int idx[2], cap = 0, rc;
+    if (csv_require(r, cols, idx, 2, err) < 0)
+        goto fail;
+    while ((rc = csv_next(r, err)) == 1) {
+        double km, alt;
+        if (too_many(r, l->nprofile, err) < 0 || csv_number(r, idx[0], &km, err) < 0
+            || csv_number(r, idx[1], &alt, err) < 0 || km_in_line(l, r, km, err) < 0)
+            goto fail;
+        if (alt < -500 || alt > 9000) {
+            ed_fail(err, path, csv_line(r), "altitude %g m is not plausible (-500 … 9000 m)", alt);
+            goto fail;
+        }
+        if (l->nprofile == 0 && fabs(km) > KM_EPS) {
+            ed_fail(err, path, csv_line(r), "the first profile point must be at km 0, not %g", km);
+            goto fail;
+        }
+        if (l->nprofile > 0) {
+            const LineProfilePt *p = &l->profile[l->nprofile - 1];
+            if (km <= p->km) {
+                ed_fail(err, path, csv_line(r), "km %g is not after the previous row's km %g", km, p->km);
+                goto fail;
+            }
+            double g = (alt - p->altitude_m) / (km - p->km); /* m/km = permille */
+            if (fabs(g) > LINE_MAX_GRADIENT_PERMILLE) {
+                ed_fail(err, path, csv_line(r), "gradient %.1f ‰ from km %g to %g is steeper than %g ‰", g,
+                        p->km, km, LINE_MAX_GRADIENT_PERMILLE);
+                goto fail;
+            }
+        }
+        LineProfilePt *p = PUSH(l->profile, l->nprofile, cap);
+        if (!p) {
+            ed_fail(err, path, csv_line(r), "out of memory");
+            goto fail;
+        }
+        p->km = km;
+        p->altitude_m = alt;
+    }
+    if (rc < 0)
+        goto fail;
+    if (l->nprofile < 2 || fabs(l->profile[l->nprofile - 1].km - l->length_km) > 1e-6) {
+        ed_fail(err, path, csv_line(r), "the profile must run from km 0 to length_km %g (last km is %g)",
+                l->length_km, l->nprofile ? l->profile[l->nprofile - 1].km : 0.0);
+        goto fail;
+    }
+    csv_close(r);
+    return 0;
+fail:
+    csv_close(r);
+    return -1;
+}
+
+static int load_limits(Line *l, const char *path, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"km", "limit_kmh"};
+    int idx[2], cap = 0, rc;
+    if (csv_require(r, cols, idx, 2, err) < 0)
+        goto fail;
+    while ((rc = csv_next(r, err)) == 1) {
+        double km, v;
+        if (too_many(r, l->nlimits, err) < 0 || csv_number(r, idx[0], &km, err) < 0
+            || csv_number(r, idx[1], &v, err) < 0 || km_in_line(l, r, km, err) < 0)
+            goto fail;
+        if (v <= 0 || v > 500) {
+            ed_fail(err, path, csv_line(r), "limit %g km/h is outside 0 … 500 km/h", v);
+            goto fail;
+        }
+        if (l->nlimits == 0 && fabs(km) > KM_EPS) {
+            ed_fail(err, path, csv_line(r), "the first limit must be at km 0, not %g", km);
+            goto fail;
+        }
+        if (l->nlimits > 0 && km <= l->limits[l->nlimits - 1].km) {
+            ed_fail(err, path, csv_line(r), "km %g is not after the previous row's km %g", km,
+                    l->limits[l->nlimits - 1].km);
+            goto fail;
+        }
+        LineLimit *p = PUSH(l->limits, l->nlimits, cap);
+        if (!p) {
+            ed_fail(err, path, csv_line(r), "out of memory");
+            goto fail;
+        }
+        p->km = km;
+        p->limit_kmh = v;
+    }
+    if (rc < 0)
+        goto fail;
+    if (l->nlimits == 0) {
+        ed_fail(err, path, csv_line(r), "no speed limits: at least a row at km 0 is needed");
+        goto fail;
+    }
+    csv_close(r);
+    return 0;
+fail:
+    csv_close(r);
+    return -1;
+}
+
+static int parse_opt_time(CsvReader *r, int idx, const char *what, int *has, double *out, EdError *err)
+{
+    const char *s = csv_field(r, idx);
+    *has = 0;
+    if (*s == '\0')
+        return 0;
+    if (line_parse_time(s, out) < 0)
+        return ed_fail(err, csv_path(r), csv_line(r), "%s time '%.20s' is not hh:mm or hh:mm:ss", what, s);
+    *has = 1;
+    return 0;
+}
+
+static int load_stations(Line *l, const char *path, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"km", "name", "arrive", "depart", "stop"};
+    int idx[5], cap = 0, rc;
+    double last_t = -1;
+    if (csv_require(r, cols, idx, 5, err) < 0)
+        goto fail;
+    while ((rc = csv_next(r, err)) == 1) {
+        LineStation s;
+        memset(&s, 0, sizeof s);
+        if (too_many(r, l->nstations, err) < 0 || csv_number(r, idx[0], &s.km, err) < 0
+            || km_in_line(l, r, s.km, err) < 0)
+            goto fail;
+        const char *name = csv_field(r, idx[1]);
+        if (!*name || strlen(name) >= sizeof s.name) {
+            ed_fail(err, path, csv_line(r), "station name must be 1 … %zu characters", sizeof s.name - 1);
+            goto fail;
+        }
+        ed_strlcpy(s.name, name, sizeof s.name);
+        const char *stop = csv_field(r, idx[4]);
+        if (strcmp(stop, "yes") == 0)
+            s.stop = 1;
+        else if (strcmp(stop, "no") == 0)
+            s.stop = 0;
+        else {
+            ed_fail(err, path, csv_line(r), "stop must be 'yes' or 'no', not '%.20s'", stop);
+            goto fail;
+        }
+        if (parse_opt_time(r, idx[2], "arrive", &s.has_arrive, &s.arrive_s, err) < 0
+            || parse_opt_time(r, idx[3], "depart", &s.has_depart, &s.depart_s, err) < 0)
+            goto fail;
+        /* times run on across midnight: a time far before the last one is the next day */
+        if (s.has_arrive && last_t >= 0 && s.arrive_s < last_t - 12 * 3600)
+            s.arrive_s += 86400;
+        if (s.has_depart && last_t >= 0 && s.depart_s < last_t - 12 * 3600)
+            s.depart_s += 86400;
+        if (l->nstations == 0) {
+            if (fabs(s.km) > KM_EPS) {
+                ed_fail(err, path, csv_line(r), "the first station (origin) must be at km 0, not %g", s.km);
+                goto fail;
+            }
+            if (s.has_arrive || !s.has_depart) {
+                ed_fail(err, path, csv_line(r), "the origin has a departure time and no arrival");
+                goto fail;
+            }
+        } else {
+            if (s.km <= l->stations[l->nstations - 1].km) {
+                ed_fail(err, path, csv_line(r), "km %g is not after the previous station's km %g", s.km,
+                        l->stations[l->nstations - 1].km);
+                goto fail;
+            }
+            if (!s.stop && (s.has_arrive || !s.has_depart)) {
+                ed_fail(err, path, csv_line(r), "a timing point (stop = no) has a passing time in 'depart' and no 'arrive'");
+                goto fail;
+            }
+            if (s.stop && !s.has_arrive && fabs(s.km - l->length_km) > 1e-6) {
+                ed_fail(err, path, csv_line(r), "a stop needs an arrival time");
+                goto fail;
+            }
+            if (s.stop && !s.has_arrive) {
+                ed_fail(err, path, csv_line(r), "the terminus needs an arrival time");
+                goto fail;
+            }
+        }
+        double t0 = s.has_arrive ? s.arrive_s : s.depart_s;
+        if (last_t >= 0 && t0 < last_t) {
+            ed_fail(err, path, csv_line(r), "time goes backwards: %s is before the previous station's time",
+                    csv_field(r, s.has_arrive ? idx[2] : idx[3]));
+            goto fail;
+        }
+        if (s.has_arrive && s.has_depart && s.depart_s < s.arrive_s) {
+            ed_fail(err, path, csv_line(r), "departure is before arrival");
+            goto fail;
+        }
+        last_t = s.has_depart ? s.depart_s : s.arrive_s;
+        LineStation *p = PUSH(l->stations, l->nstations, cap);
+        if (!p) {
+            ed_fail(err, path, csv_line(r), "out of memory");
+            goto fail;
+        }
+        *p = s;
+    }
+    if (rc < 0)
+        goto fail;
+    if (l->nstations < 2) {
+        ed_fail(err, path, csv_line(r), "a timetable needs at least an origin and a terminus");
+        goto fail;
+    }
+    {
+        const LineStation *t = &l->stations[l->nstations - 1];
+        if (fabs(t->km - l->length_km) > 1e-6 || !t->stop || t->has_depart || !t->has_arrive) {
+            ed_fail(err, path, csv_line(r),
+                    "the last station must be the terminus: at length_km %g, stop = yes, an arrival and no departure",
+                    l->length_km);
+            goto fail;
+        }
+    }
+    csv_close(r);
+    return 0;
+fail:
+    csv_close(r);
+    return -1;
+}
+
+static int load_curves(Line *l, const char *path, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"from_km", "to_km", "radius_m"};
+    int idx[3], cap = 0, rc;
+    if (csv_require(r, cols, idx, 3, err) < 0)
+        goto fail;
+    while ((rc = csv_next(r, err)) == 1) {
+        LineCurve c;
+        if (too_many(r, l->ncurves, err) < 0 || csv_number(r, idx[0], &c.from_km, err) < 0
+            || csv_number(r, idx[1], &c.to_km, err) < 0 || csv_number(r, idx[2], &c.radius_m, err) < 0
+            || km_in_line(l, r, c.from_km, err) < 0 || km_in_line(l, r, c.to_km, err) < 0)
+            goto fail;
+        if (c.to_km <= c.from_km) {
+            ed_fail(err, path, csv_line(r), "curve ends (km %g) before it starts (km %g)", c.to_km, c.from_km);
+            goto fail;
+        }
+        if (c.radius_m <= 0) {
+            ed_fail(err, path, csv_line(r), "radius %g m must be positive", c.radius_m);
+            goto fail;
+        }
+        if (c.radius_m < 50) {
+            ed_fail(err, path, csv_line(r), "radius %g m is below 50 m, not a running line", c.radius_m);
+            goto fail;
+        }
+        if (l->ncurves > 0 && c.from_km < l->curves[l->ncurves - 1].to_km - KM_EPS) {
+            ed_fail(err, path, csv_line(r), "curve from km %g overlaps the previous curve (to km %g); sort them",
+                    c.from_km, l->curves[l->ncurves - 1].to_km);
+            goto fail;
+        }
+        LineCurve *p = PUSH(l->curves, l->ncurves, cap);
+        if (!p) {
+            ed_fail(err, path, csv_line(r), "out of memory");
+            goto fail;
+        }
+        *p = c;
+    }
+    if (rc < 0)
+        goto fail;
+    csv_close(r);
+    return 0;
+fail:
+    csv_close(r);
+    return -1;
+}
+
+static int load_tunnels(Line *l, const char *path, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"from_km", "to_km", "name"};
+    int idx[3], cap = 0, rc;
+    if (csv_require(r, cols, idx, 3, err) < 0)
+        goto fail;
+    while ((rc = csv_next(r, err)) == 1) {
+        LineTunnel t;
+        memset(&t, 0, sizeof t);
+        if (too_many(r, l->ntunnels, err) < 0 || csv_number(r, idx[0], &t.from_km, err) < 0
+            || csv_number(r, idx[1], &t.to_km, err) < 0 || km_in_line(l, r, t.from_km, err) < 0
+            || km_in_line(l, r, t.to_km, err) < 0)
+            goto fail;
+        if (t.to_km <= t.from_km) {
+            ed_fail(err, path, csv_line(r), "tunnel ends (km %g) before it starts (km %g)", t.to_km, t.from_km);
+            goto fail;
+        }
+        if (l->ntunnels > 0 && t.from_km < l->tunnels[l->ntunnels - 1].to_km - KM_EPS) {
+            ed_fail(err, path, csv_line(r), "tunnel from km %g overlaps the previous tunnel (to km %g); sort them",
+                    t.from_km, l->tunnels[l->ntunnels - 1].to_km);
+            goto fail;
+        }
+        ed_strlcpy(t.name, csv_field(r, idx[2]), sizeof t.name);
+        LineTunnel *p = PUSH(l->tunnels, l->ntunnels, cap);
+        if (!p) {
+            ed_fail(err, path, csv_line(r), "out of memory");
+            goto fail;
+        }
+        *p = t;
+    }
+    if (rc < 0)
+        goto fail;
+    csv_close(r);
+    return 0;
+fail:
+    csv_close(r);
+    return -1;
+}
+
+static int load_headings(Line *l, const char *path, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"km", "heading_deg"};
+    int idx[2], cap = 0, rc;
+    if (csv_require(r, cols, idx, 2, err) < 0)
+        goto fail;
+    while ((rc = csv_next(r, err)) == 1) {
+        LineHeading h;
+        if (too_many(r, l->nheadings, err) < 0 || csv_number(r, idx[0], &h.km, err) < 0
+            || csv_number(r, idx[1], &h.heading_deg, err) < 0 || km_in_line(l, r, h.km, err) < 0)
+            goto fail;
+        if (h.heading_deg < 0 || h.heading_deg > 360) {
+            ed_fail(err, path, csv_line(r), "heading %g° is outside 0 … 360°", h.heading_deg);
+            goto fail;
+        }
+        if (l->nheadings == 0 && fabs(h.km) > KM_EPS) {
+            ed_fail(err, path, csv_line(r), "the first heading must be at km 0, not %g", h.km);
+            goto fail;
+        }
+        if (l->nheadings > 0 && h.km <= l->headings[l->nheadings - 1].km) {
+            ed_fail(err, path, csv_line(r), "km %g is not after the previous row's km %g", h.km,
+                    l->headings[l->nheadings - 1].km);
+            goto fail;
+        }
+        LineHeading *p = PUSH(l->headings, l->nheadings, cap);
+        if (!p) {
+            ed_fail(err, path, csv_line(r), "out of memory");
+            goto fail;
+        }
+        *p = h;
+    }
+    if (rc < 0)
+        goto fail;
+    csv_close(r);
+    return 0;
+fail:
+    csv_close(r);
+    return -1;
+}
+
+static int file_exists(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return 0;
+    fclose(f);
+    return 1;
+}
+
+static const char *basename_of(const char *dir, char *buf, size_t n)
+{
+    ed_strlcpy(buf, dir, n);
+    size_t k = strlen(buf);
+    while (k > 1 && buf[k - 1] == '/')
+        buf[--k] = '\0';
+    const char *slash = strrchr(buf, '/');
+    return slash ? slash + 1 : buf;
+}
+
+int line_load(Line *l, const char *dir, EdError *err)
+{
+    memset(l, 0, sizeof *l);
+    char path[ED_ERR_FILE], tmp[ED_ERR_FILE];
+    ed_strlcpy(l->dir, dir, sizeof l->dir);
+    ed_strlcpy(l->id, basename_of(dir, tmp, sizeof tmp), sizeof l->id);
+    double pkdir = 0;
+    IniKey keys[] = {
+        {"line", "name", INI_STR, l->name, sizeof l->name, 1, 1, 0, 0},
+        {"line", "length_km", INI_NUM, &l->length_km, 0, 1, 0.001, LINE_MAX_KM, 0},
+        {"line", "pk_origin", INI_NUM, &l->pk_origin, 0, 1, -100000, 100000, 0},
+        {"line", "pk_direction", INI_NUM, &pkdir, 0, 1, -1, 1, 0},
+        {"weather", "wind_kmh", INI_NUM, &l->wind_kmh, 0, 0, 0, 200, 0},
+        {"weather", "wind_from_deg", INI_NUM, &l->wind_from_deg, 0, 0, 0, 360, 0},
+    };
+    if (ed_path(path, sizeof path, dir, "line.ini") < 0) {
+        ed_fail(err, dir, 0, "path too long");
+        goto fail;
+    }
+    if (ini_load(path, keys, 6, NULL, NULL, NULL, err) < 0)
+        goto fail;
+    if (pkdir != 1 && pkdir != -1) {
+        ed_fail(err, path, 0, "[line] pk_direction must be 1 or -1, not %g", pkdir);
+        goto fail;
+    }
+    l->pk_direction = (int)pkdir;
+    l->has_weather = keys[4].seen || keys[5].seen;
+    l->hash = 0xcbf29ce484222325ULL;
+    static const char *const files[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
+                                        "curves.csv", "tunnels.csv", "heading.csv"};
+    for (int i = 0; i < 7; i++) {
+        if (ed_path(path, sizeof path, dir, files[i]) < 0)
+            goto fail;
+        l->hash = ed_hash_file(l->hash ^ (unsigned)i, path);
+    }
+    ed_path(path, sizeof path, dir, "profile.csv");
+    if (load_profile(l, path, err) < 0)
+        goto fail;
+    ed_path(path, sizeof path, dir, "speed.csv");
+    if (load_limits(l, path, err) < 0)
+        goto fail;
+    ed_path(path, sizeof path, dir, "stations.csv");
+    if (load_stations(l, path, err) < 0)
+        goto fail;
+    ed_path(path, sizeof path, dir, "curves.csv");
+    if (file_exists(path) && load_curves(l, path, err) < 0)
+        goto fail;
+    ed_path(path, sizeof path, dir, "tunnels.csv");
+    if (file_exists(path) && load_tunnels(l, path, err) < 0)
+        goto fail;
+    ed_path(path, sizeof path, dir, "heading.csv");
+    if (file_exists(path) && load_headings(l, path, err) < 0)
+        goto fail;
+    return 0;
+fail:
+    line_free(l);
+    return -1;
+}
+
+void line_free(Line *l)
+{
+    if (!l)
+        return;
+    free(l->profile);
+    free(l->limits);
+    free(l->stations);
+    free(l->curves);
+    free(l->tunnels);
+    free(l->headings);
+    memset(l, 0, sizeof *l);
+}
+
+static double clampkm(const Line *l, double km)
+{
+    return km < 0 ? 0 : km > l->length_km ? l->length_km : km;
+}
+
+double line_altitude_m(const Line *l, double km)
+{
+    km = clampkm(l, km);
+    int lo = 0, hi = l->nprofile - 1;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (l->profile[mid].km <= km)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    const LineProfilePt *a = &l->profile[lo], *b = &l->profile[hi];
+    if (b->km <= a->km)
+        return a->altitude_m;
+    return a->altitude_m + (b->altitude_m - a->altitude_m) * (km - a->km) / (b->km - a->km);
+}
+
+/* Index of the last row with km <= x in an array of structs whose first member is km. */
+#define LAST_AT_OR_BEFORE(arr, n, x, out)            \
+    do {                                             \
+        int lo_ = 0, hi_ = (n);                      \
+        while (hi_ - lo_ > 1) {                      \
+            int mid_ = (lo_ + hi_) / 2;              \
+            if ((arr)[mid_].km <= (x) + KM_EPS)      \
+                lo_ = mid_;                          \
+            else                                     \
+                hi_ = mid_;                          \
+        }                                            \
+        (out) = lo_;                                 \
+    } while (0)
+
+double line_limit_kmh(const Line *l, double km)
+{
+    int i;
+    LAST_AT_OR_BEFORE(l->limits, l->nlimits, clampkm(l, km), i);
+    return l->limits[i].limit_kmh;
+}
+
+double line_heading_deg(const Line *l, double km)
+{
+    if (l->nheadings == 0)
+        return 0;
+    int i;
+    LAST_AT_OR_BEFORE(l->headings, l->nheadings, clampkm(l, km), i);
+    return l->headings[i].heading_deg;
+}
+
+double line_radius_m(const Line *l, double km)
+{
+    int lo = 0, hi = l->ncurves;
+    while (lo < hi) { /* first curve with to_km > km */
+        int mid = (lo + hi) / 2;
+        if (l->curves[mid].to_km <= km)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo < l->ncurves && l->curves[lo].from_km <= km)
+        return l->curves[lo].radius_m;
+    return 0;
+}
+
+int line_in_tunnel(const Line *l, double km)
+{
+    int lo = 0, hi = l->ntunnels;
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        if (l->tunnels[mid].to_km <= km)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < l->ntunnels && l->tunnels[lo].from_km <= km;
+}
+
+double line_pk(const Line *l, double km) { return l->pk_origin + l->pk_direction * km; }
+
+const LineStation *line_origin(const Line *l) { return &l->stations[0]; }
+
+const LineStation *line_terminus(const Line *l) { return &l->stations[l->nstations - 1]; }

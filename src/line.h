@@ -1,0 +1,72 @@
+/* line.h — a line (route): geometry, limits and timetable, loaded from lines/<id>/.
+ *
+ * Distances are km from the line's origin along the run; altitudes m; limits km/h;
+ * times seconds after midnight.  See SPEC §3 for the files.
+ */
+#ifndef ED_LINE_H
+#define ED_LINE_H
+
+#include "err.h"
+
+#define LINE_NAME 128
+
+typedef struct { double km, altitude_m; } LineProfilePt;
+typedef struct { double km, limit_kmh; } LineLimit;
+typedef struct { double from_km, to_km, radius_m; } LineCurve;
+typedef struct { double from_km, to_km; char name[LINE_NAME]; } LineTunnel;
+typedef struct { double km, heading_deg; } LineHeading;
+
+typedef struct LineStation {
+    double km;
+    char   name[LINE_NAME];
+    int    has_arrive, has_depart;
+    double arrive_s, depart_s; /* seconds after midnight */
+    int    stop;               /* 1: scheduled stop; 0: timing point passed at depart */
+} LineStation;
+
+typedef struct Line {
+    char   id[LINE_NAME];   /* directory name */
+    char   name[LINE_NAME]; /* display name */
+    char   dir[ED_ERR_FILE];
+    double length_km;
+    double pk_origin;
+    int    pk_direction;    /* +1 posts rise along the run, -1 they fall */
+    int    has_weather;
+    double wind_kmh, wind_from_deg;
+    LineProfilePt *profile; int nprofile;
+    LineLimit     *limits;  int nlimits;
+    LineStation   *stations; int nstations;
+    LineCurve     *curves;  int ncurves;
+    LineTunnel    *tunnels; int ntunnels;
+    LineHeading   *headings; int nheadings;
+    unsigned long long hash; /* content hash of all the line's files (FNV-1a 64) */
+} Line;
+
+/* Load the line in directory dir. On failure nothing is left allocated,
+ * *line is zeroed and err says FILE:LINE: what. Returns 0 or -1. */
+int line_load(Line *line, const char *dir, EdError *err);
+
+/* Free what line_load allocated; a zeroed Line is accepted. */
+void line_free(Line *line);
+
+/* Queries (km clamped to [0, length_km]). */
+double line_altitude_m(const Line *l, double km);
+double line_limit_kmh(const Line *l, double km);      /* limit in force at km */
+double line_radius_m(const Line *l, double km);       /* 0 on straight track */
+int    line_in_tunnel(const Line *l, double km);      /* 1 inside a tunnel */
+double line_heading_deg(const Line *l, double km);    /* 0 when no heading.csv */
+double line_pk(const Line *l, double km);             /* kilometre post shown at km */
+const LineStation *line_origin(const Line *l);
+const LineStation *line_terminus(const Line *l);
+
+/* Parse "hh:mm" or "hh:mm:ss" into seconds after midnight. Returns 0 or -1. */
+int line_parse_time(const char *s, double *out_s);
+
+/* Format seconds after midnight as hh:mm:ss (hours may pass 24). */
+void line_format_time(double s, char *buf, unsigned n);
+
+/* FNV-1a 64-bit hash of a file's bytes folded into h (h = 0xcbf29ce484222325 to start).
+ * A missing file folds nothing. */
+unsigned long long ed_hash_file(unsigned long long h, const char *path);
+
+#endif

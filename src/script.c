@@ -1,0 +1,153 @@
+#include "script.h"
+
+#include "csv.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define SCRIPT_MAX_ROWS 1000000
+
+int script_load(Script *sc, const char *path, double max_brake, EdError *err)
+{
+    memset(sc, 0, sizeof *sc);
+    ed_strlcpy(sc->path, path, sizeof sc->path);
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"km", "notch"};
+    int idx[2], cap = 0, rc;
+    if (csv_require(r, cols, idx, 2, err) < 0)
+        goto fail;
+    while ((rc = csv_next(r, err)) == 1) {
+        double km, notch;
+        if (csv_number(r, idx[0], &km, err) < 0 || csv_number(r, idx[1], &notch, err) < 0)
+            goto fail;
+        if (sc->n >= SCRIPT_MAX_ROWS) {
+            ed_fail(err, path, csv_line(r), "more than %d rows", SCRIPT_MAX_ROWS);
+            goto fail;
+        }
+        if (km < 0) {
+            ed_fail(err, path, csv_line(r), "km %g is negative", km);
+            goto fail;
+        }
+        if (sc->n > 0 && km < sc->rows[sc->n - 1].km) {
+            ed_fail(err, path, csv_line(r), "km %g is before the previous row's km %g (rows go in running order)",
+                    km, sc->rows[sc->n - 1].km);
+            goto fail;
+        }
+        if (notch > STOCK_NOTCHES || notch < -max_brake) {
+            ed_fail(err, path, csv_line(r), "notch %g is out of range: 0 … %d traction, 0 … -%g brake", notch,
+                    STOCK_NOTCHES, max_brake);
+            goto fail;
+        }
+        if (notch > 0 && notch != floor(notch)) {
+            ed_fail(err, path, csv_line(r), "traction notch %g must be a whole number (brake positions may be decimal)",
+                    notch);
+            goto fail;
+        }
+        if (sc->n >= cap) {
+            int nc = cap ? cap * 2 : 64;
+            ScriptRow *p = realloc(sc->rows, (size_t)nc * sizeof *p);
+            if (!p) {
+                ed_fail(err, path, csv_line(r), "out of memory");
+                goto fail;
+            }
+            sc->rows = p;
+            cap = nc;
+        }
+        sc->rows[sc->n++] = (ScriptRow){km, notch};
+    }
+    if (rc < 0)
+        goto fail;
+    if (sc->n == 0) {
+        ed_fail(err, path, csv_line(r), "no rows: a script needs at least one km,notch row");
+        goto fail;
+    }
+    const char *v;
+    if ((v = csv_meta(r, "line"))) {
+        ed_strlcpy(sc->line_id, v, sizeof sc->line_id);
+        sc->line_id_line = csv_meta_line(r, "line");
+    }
+    if ((v = csv_meta(r, "stock"))) {
+        ed_strlcpy(sc->stock_id, v, sizeof sc->stock_id);
+        sc->stock_id_line = csv_meta_line(r, "stock");
+    }
+    csv_close(r);
+    return 0;
+fail:
+    csv_close(r);
+    script_free(sc);
+    return -1;
+}
+
+void script_free(Script *sc)
+{
+    if (!sc)
+        return;
+    free(sc->rows);
+    sc->rows = NULL;
+    sc->n = 0;
+}
+
+int script_write(const char *path, const ScriptRow *rows, int n, const char *line_id, const char *stock_id,
+                 const char *comment, EdError *err)
+{
+    char tmp[ED_ERR_FILE + 16];
+    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return ed_fail(err, path, 0, "cannot write");
+    if (comment && *comment)
+        fprintf(f, "# %s\n", comment);
+    if (line_id && *line_id)
+        fprintf(f, "# line = %s\n", line_id);
+    if (stock_id && *stock_id)
+        fprintf(f, "# stock = %s\n", stock_id);
+    fprintf(f, "km,notch\n");
+    for (int i = 0; i < n; i++)
+        fprintf(f, "%.4f,%.10g\n", rows[i].km, rows[i].notch);
+    int bad = ferror(f);
+    bad |= fclose(f) != 0;
+    if (bad || rename(tmp, path) != 0) {
+        remove(tmp);
+        return ed_fail(err, path, 0, "cannot write (disk full or read-only?)");
+    }
+    return 0;
+}
+
+static double script_decide(void *self, const Sim *sim)
+{
+    ScriptCtl *c = self;
+    const Script *sc = c->sc;
+    double km = sim->s.x_m / 1000.0;
+    while (c->next < sc->n) {
+        const ScriptRow *row = &sc->rows[c->next];
+        if (row->km > km + 1e-9)
+            break;
+        /* a row at the same km as the one before waits for the train to be at rest */
+        if (c->next > 0 && row->km == sc->rows[c->next - 1].km && !sim->s.at_rest)
+            break;
+        c->notch = row->notch;
+        c->next++;
+    }
+    return c->notch;
+}
+
+Controller script_controller(ScriptCtl *ctl, const Script *sc)
+{
+    ctl->sc = sc;
+    ctl->next = 0;
+    ctl->notch = 0;
+    return (Controller){"script", script_decide, ctl};
+}
+
+int check_claim(const char *path, int claim_line, const char *what, const char *claimed, const char *actual,
+                EdError *err)
+{
+    if (claimed && *claimed && strcmp(claimed, actual) != 0)
+        return ed_fail(err, path, claim_line, "recorded for %s '%s', not '%s' as given", what, claimed, actual);
+    return 0;
+}

@@ -1,0 +1,147 @@
+#include "setup.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+const char setup_help[] =
+    "  --line L              line directory or id under lines/ (default demo)\n"
+    "  --stock S             stock directory or id under stock/ (default 592)\n"
+    "  --dx KM               distance step in km (default 0.1)\n"
+    "  --nx N                mass points along the train (default length/dx, at least 1)\n"
+    "  --effect NAME[=K:V,…] switch an effect on (curve, tunnel, wind, mass, traction,\n"
+    "                        davis, starting, adhesion); repeatable\n"
+    "  --no-effect NAME      switch an effect off (also one from the stock); repeatable\n";
+
+void setup_defaults(RunSetup *rs)
+{
+    memset(rs, 0, sizeof *rs);
+    rs->line_arg = "demo";
+    rs->stock_arg = "592";
+    rs->dx_km = 0.1;
+}
+
+int setup_option(RunSetup *rs, const char *opt, const char *arg)
+{
+    if (strcmp(opt, "line") == 0)
+        rs->line_arg = arg;
+    else if (strcmp(opt, "stock") == 0)
+        rs->stock_arg = arg;
+    else if (strcmp(opt, "dx") == 0) {
+        char *end;
+        rs->dx_km = strtod(arg, &end);
+        if (*end || !(rs->dx_km > 0) || rs->dx_km > 10) {
+            fprintf(stderr, "ecodrive: --dx %s: expected a step in km, 0 < dx <= 10\n", arg);
+            return -1;
+        }
+    } else if (strcmp(opt, "nx") == 0) {
+        char *end;
+        long v = strtol(arg, &end, 10);
+        if (*end || v < 1 || v > 10000) {
+            fprintf(stderr, "ecodrive: --nx %s: expected 1 … 10000 mass points\n", arg);
+            return -1;
+        }
+        rs->nx = (int)v;
+    } else if (strcmp(opt, "effect") == 0) {
+        if (rs->neffect_args >= SETUP_MAX_EFFECT_ARGS) {
+            fprintf(stderr, "ecodrive: too many --effect options\n");
+            return -1;
+        }
+        EffectInst e;
+        char why[256];
+        if (effect_parse_arg(arg, &e, why, sizeof why) < 0) {
+            fprintf(stderr, "ecodrive: --effect %s: %s\n", arg, why);
+            return -1;
+        }
+        rs->effect_args[rs->neffect_args++] = arg;
+    } else if (strcmp(opt, "no-effect") == 0) {
+        if (rs->nno_effect_args >= SETUP_MAX_EFFECT_ARGS) {
+            fprintf(stderr, "ecodrive: too many --no-effect options\n");
+            return -1;
+        }
+        if (!effect_find(arg)) {
+            EffectInst e;
+            char why[256];
+            effect_parse(arg, "", &e, why, sizeof why);
+            fprintf(stderr, "ecodrive: --no-effect %s: %s\n", arg, why);
+            return -1;
+        }
+        rs->no_effect_args[rs->nno_effect_args++] = arg;
+    } else
+        return 0;
+    return 1;
+}
+
+const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n)
+{
+    struct stat stt;
+    if (stat(arg, &stt) == 0 && S_ISDIR(stt.st_mode))
+        return arg;
+    if (!strchr(arg, '/')) {
+        snprintf(buf, n, "%s/%s", kind, arg);
+        if (stat(buf, &stt) == 0 && S_ISDIR(stt.st_mode))
+            return buf;
+    }
+    return arg;
+}
+
+void setup_print_error(const EdError *err)
+{
+    char buf[ED_ERR_FILE + ED_ERR_MSG + 32];
+    fprintf(stderr, "%s\n", ed_format(err, buf, sizeof buf));
+}
+
+int setup_load(RunSetup *rs)
+{
+    EdError err;
+    char lbuf[ED_ERR_FILE], sbuf[ED_ERR_FILE];
+    const char *ldir = setup_resolve(rs->line_arg, "lines", lbuf, sizeof lbuf);
+    const char *sdir = setup_resolve(rs->stock_arg, "stock", sbuf, sizeof sbuf);
+    struct stat stt;
+    if (stat(ldir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
+        fprintf(stderr, "ecodrive: line '%s' not found (a directory, or an id under lines/)\n", rs->line_arg);
+        return 2;
+    }
+    if (stat(sdir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
+        fprintf(stderr, "ecodrive: stock '%s' not found (a directory, or an id under stock/)\n", rs->stock_arg);
+        return 2;
+    }
+    if (line_load(&rs->line, ldir, &err) < 0) {
+        setup_print_error(&err);
+        return 1;
+    }
+    if (stock_load(&rs->stock, sdir, &err) < 0) {
+        setup_print_error(&err);
+        line_free(&rs->line);
+        return 1;
+    }
+    sim_options_default(&rs->opt);
+    rs->opt.dx_km = rs->dx_km;
+    rs->opt.nx = rs->nx;
+    char why[256];
+    if (sim_options_stock_effects(&rs->opt, &rs->stock, why, sizeof why) < 0) {
+        fprintf(stderr, "%s/unit.ini:0: %s\n", sdir, why);
+        setup_free(rs);
+        return 1;
+    }
+    /* a line with [weather] has wind: the wind effect is on unless switched off */
+    if (rs->line.has_weather && rs->line.nheadings > 0) {
+        EffectInst e;
+        effect_parse("wind", "", &e, why, sizeof why);
+        effects_enable(&rs->opt.effects, &e);
+    }
+    for (int i = 0; i < rs->neffect_args; i++) {
+        EffectInst e;
+        effect_parse_arg(rs->effect_args[i], &e, why, sizeof why);
+        effects_enable(&rs->opt.effects, &e);
+    }
+    for (int i = 0; i < rs->nno_effect_args; i++)
+        effects_disable(&rs->opt.effects, rs->no_effect_args[i]);
+    return 0;
+}
+
+void setup_free(RunSetup *rs)
+{
+    line_free(&rs->line);
+}

@@ -1,0 +1,49 @@
+/* setup.h — what every command that runs the model shares: finding and loading the
+ * line and stock, the effect options, the distance step.  Used by run, drive,
+ * compare, diagnose, fit, optimize and plot so they all read options the same way. */
+#ifndef ED_SETUP_H
+#define ED_SETUP_H
+
+#include "line.h"
+#include "sim.h"
+#include "stock.h"
+
+#define SETUP_MAX_EFFECT_ARGS 32
+
+typedef struct RunSetup {
+    const char *line_arg, *stock_arg;      /* as given (directory or id) */
+    const char *effect_args[SETUP_MAX_EFFECT_ARGS];
+    int         neffect_args;
+    const char *no_effect_args[SETUP_MAX_EFFECT_ARGS];
+    int         nno_effect_args;
+    double      dx_km;
+    int         nx;
+    Line        line;
+    Stock       stock;
+    SimOptions  opt;
+} RunSetup;
+
+/* Defaults: demo line, 592 stock, Δx 0.1 km. */
+void setup_defaults(RunSetup *rs);
+
+/* Handle a common option; returns 1 when it was one (optarg consumed), 0 when not,
+ * -1 on a bad value (message printed, exit 2 expected). opt is the long option name. */
+int setup_option(RunSetup *rs, const char *opt, const char *arg);
+
+/* The help text for the common options. */
+extern const char setup_help[];
+
+/* Load line and stock, apply stock [effects] then --effect/--no-effect.
+ * extra (may be NULL) is applied between the stock's and the command line's effects
+ * (a log's wind or mass). Returns 0, or 1 after printing FILE:LINE (data), 2 (usage). */
+int setup_load(RunSetup *rs);
+
+void setup_free(RunSetup *rs);
+
+/* Resolve "valencia-cuenca" to "lines/valencia-cuenca" when it is not a directory itself. */
+const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n);
+
+/* Print an error as FILE:LINE: message on stderr. */
+void setup_print_error(const EdError *err);
+
+#endif

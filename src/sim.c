@@ -1,0 +1,662 @@
+#include "sim.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define G 9.80665
+#define KMH (1.0 / 3.6)
+
+/* Sub-step control: a sub-step may change v²/2 by at most SUB_TOL of (v²/2 + E_FLOOR),
+ * and is never shorter than H_MIN.  Chosen so Δx = 0.1 km is within 0.2 % of a
+ * 1 m run on the shipped lines (tests/test_engine.c, convergence). */
+#define SUB_TOL 0.08
+#define E_FLOOR 2.0   /* J/kg: 2 m/s */
+#define H_MIN   0.25  /* m */
+
+void sim_options_default(SimOptions *o)
+{
+    memset(o, 0, sizeof *o);
+    o->dx_km = 0.1;
+    o->nx = 0;
+    o->decel_alarm_ms2 = -0.5;
+    o->min_dwell_s = 30.0;
+    o->stop_tolerance_m = 150.0;
+    o->late_tolerance_s = 0.0;
+    o->overspeed_tolerance_kmh = 0.0;
+}
+
+int sim_options_stock_effects(SimOptions *o, const Stock *st, char *why, size_t n)
+{
+    for (int i = 0; i < st->neffects; i++) {
+        EffectInst e;
+        if (effect_parse(st->effects[i].key, st->effects[i].value, &e, why, n) < 0)
+            return -1;
+        effects_enable(&o->effects, &e);
+    }
+    return 0;
+}
+
+const char *sim_event_name(SimEventKind k)
+{
+    static const char *const names[] = {"overspeed", "decel", "timing", "late", "stop", "missed_stop", "depart", "stall"};
+    return (unsigned)k <= EV_STALL ? names[k] : "?";
+}
+
+/* ---- route grid ---- */
+
+static int build_cells(Model *m)
+{
+    const Line *l = m->line;
+    int per_step = (int)ceil(m->dx_m / 10.0 - 1e-9);
+    if (per_step < 1)
+        per_step = 1;
+    m->cell_m = m->dx_m / per_step;
+    m->ncells = (int)ceil(m->length_m / m->cell_m - 1e-9);
+    if (m->ncells < 1)
+        m->ncells = 1;
+    m->cells = calloc((size_t)m->ncells, sizeof *m->cells);
+    if (!m->cells)
+        return -1;
+    for (int i = 0; i < m->ncells; i++) {
+        double a_km = i * m->cell_m / 1000.0;
+        double b_km = fmin((i + 1) * m->cell_m, m->length_m) / 1000.0;
+        double mid = 0.5 * (a_km + b_km);
+        RouteCell *c = &m->cells[i];
+        double len_m = (b_km - a_km) * 1000.0;
+        c->grade = len_m > 0 ? (float)((line_altitude_m(l, b_km) - line_altitude_m(l, a_km)) / len_m) : 0.0f;
+        c->radius_m = (float)line_radius_m(l, mid);
+        c->tunnel = (unsigned char)line_in_tunnel(l, mid);
+        c->heading_deg = (float)line_heading_deg(l, mid);
+        double lim = fmin(line_limit_kmh(l, a_km), line_limit_kmh(l, fmax(a_km, b_km - 1e-7)));
+        c->limit_kmh = (float)lim;
+    }
+    return 0;
+}
+
+static inline const RouteCell *cell_at(const Model *m, double x_m)
+{
+    int i = (int)(x_m / m->cell_m);
+    if (i < 0)
+        i = 0;
+    if (i >= m->ncells)
+        i = m->ncells - 1;
+    return &m->cells[i];
+}
+
+/* ---- forces ---- */
+
+double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N)
+{
+    const TrainParams *tp = &m->tp;
+    double te = 0, fb = 0;
+    if (notch > 0) {
+        te = stock_effort_kN(m->stock, (int)(notch + 0.5), v_ms * 3.6) * 1000.0 * tp->traction_share;
+        if (te > tp->traction_cap_N)
+            te = tp->traction_cap_N;
+    } else if (notch < 0) {
+        double frac = -notch / m->stock->brake_max_position;
+        fb = (frac > 1 ? 1 : frac) * m->brake_max_N;
+        if (fb > tp->brake_cap_N)
+            fb = tp->brake_cap_N;
+    }
+    double r = tp->a_N + tp->b_Ns_per_m * v_ms;
+    double mk = tp->mass_kg / m->nx;
+    double ck = tp->c_Ns2_per_m2 / m->nx;
+    for (int k = 0; k < m->nx; k++) {
+        const RouteCell *c = cell_at(m, x_m - m->mass_offset_m[k]);
+        if (m->nhooks == 0) {
+            r += mk * G * c->grade + ck * v_ms * v_ms;
+            continue;
+        }
+        MassPoint p = {v_ms, mk, c->radius_m, c->tunnel, c->heading_deg, 1.0, v_ms, 0.0};
+        for (int h = 0; h < m->nhooks; h++)
+            m->hooks[h]->def->at_mass(m->hooks[h]->p, tp, &p);
+        r += mk * G * c->grade + ck * p.aero_factor * p.air_ms * fabs(p.air_ms) + p.extra_N;
+    }
+    if (effort_N)
+        *effort_N = te - fb;
+    if (resist_N)
+        *resist_N = r;
+    return (te - fb - r) / m->m_eff_kg;
+}
+
+static double fuel_rate_lps(const Model *m, double notch, double v_ms)
+{
+    int tn = notch > 0 ? (int)(notch + 0.5) : 0;
+    return stock_fuel_lph(m->stock, tn, v_ms * 3.6) * m->stock->engines * m->tp.fuel_share / 3600.0;
+}
+
+/* ---- integration over one step ---- */
+
+typedef struct Crossing {
+    int    station;
+    double time_s, v_ms;
+} Crossing;
+
+typedef struct StepInfo {
+    double   effort_N, resist_N; /* at the start of the step */
+    Crossing cross[8];
+    int      ncross;
+} StepInfo;
+
+/* Record the passing of station km between x0 and x0+h inside a sub-step with linear v². */
+static void note_crossings(const Model *m, int first, double x0, double h, double e0, double e1, double t0,
+                           double v0, StepInfo *info)
+{
+    if (!info)
+        return;
+    const Line *l = m->line;
+    for (int i = first; i < l->nstations && info->ncross < 8; i++) {
+        double xs = l->stations[i].km * 1000.0;
+        if (xs > x0 + h + 1e-9)
+            break;
+        if (xs <= x0 - 1e-9)
+            continue;
+        int dup = 0;
+        for (int k = 0; k < info->ncross; k++)
+            dup |= info->cross[k].station == i;
+        if (dup)
+            continue;
+        double f = h > 0 ? (xs - x0) / h : 0;
+        double es = e0 + (e1 - e0) * f;
+        double vs = sqrt(fmax(2.0 * es, 0));
+        double dt = (v0 + vs) > 0 ? 2.0 * (xs - x0) / (v0 + vs) : 0;
+        info->cross[info->ncross++] = (Crossing){i, t0 + dt, vs};
+    }
+}
+
+/* Integrate from s->x_m to x_end under `notch`. Pure in the model; updates *s's
+ * kinematics, time, fuel and energy only. */
+static SimStatus advance(const Model *m, SimState *s, double notch, double x_end, StepInfo *info)
+{
+    double x = s->x_m, v = s->v_ms, t = s->t_s;
+    double fuel = s->fuel_l, energy = s->energy_J;
+    double eff, res;
+    double a0 = model_accel(m, x, v, notch, &eff, &res);
+    if (info) {
+        info->effort_N = eff;
+        info->resist_N = res;
+        info->ncross = 0;
+    }
+    if (v <= 0) {
+        if (notch <= 0 || a0 <= 0)
+            return notch > 0 ? SIM_STALLED : SIM_NO_MOTION;
+    }
+    SimStatus st = SIM_MOVED;
+    int first = s->next_station;
+    while (x < x_end - 1e-9) {
+        double h = x_end - x;
+        double e0 = 0.5 * v * v;
+        double lim = SUB_TOL * (e0 + E_FLOOR);
+        if (fabs(a0) * h > lim) {
+            h = lim / fabs(a0);
+            if (h < H_MIN)
+                h = H_MIN;
+            if (h > x_end - x)
+                h = x_end - x;
+        }
+        double e1p = e0 + a0 * h;
+        double a1, e1;
+        if (e1p > 0) {
+            double eff1;
+            a1 = model_accel(m, x + h, sqrt(2.0 * e1p), notch, &eff1, NULL);
+            e1 = e0 + 0.5 * (a0 + a1) * h;
+            if (notch > 0 && eff > 0)
+                energy += 0.5 * (eff + eff1) * h;
+        } else {
+            a1 = model_accel(m, x + e0 / -a0, 0.0, notch, NULL, NULL);
+            e1 = -1;
+        }
+        if (e1 <= 0) {
+            /* comes to rest inside this sub-step: v² falls linearly to 0 at the stop point */
+            double abar = 0.5 * (a0 + a1);
+            if (abar >= 0)
+                abar = a0;
+            double sd = e0 / -abar;
+            if (sd > h)
+                sd = h;
+            double dt = v > 0 ? 2.0 * sd / v : 0;
+            note_crossings(m, first, x, sd, e0, 0, t, v, info);
+            fuel += fuel_rate_lps(m, notch, 0.5 * v) * dt;
+            if (notch > 0 && eff > 0)
+                energy += eff * sd;
+            x += sd;
+            t += dt;
+            v = 0;
+            st = notch > 0 ? SIM_STALLED : SIM_STOPPED;
+            break;
+        }
+        double v1 = sqrt(2.0 * e1);
+        double dt = 2.0 * h / (v + v1);
+        note_crossings(m, first, x, h, e0, e1, t, v, info);
+        fuel += fuel_rate_lps(m, notch, 0.5 * (v + v1)) * dt;
+        x += h;
+        t += dt;
+        v = v1;
+        if (x < x_end - 1e-9)
+            a0 = model_accel(m, x, v, notch, &eff, NULL);
+    }
+    if (st == SIM_MOVED && x > x_end)
+        x = x_end;
+    s->x_m = x;
+    s->v_ms = v;
+    s->t_s = t;
+    s->fuel_l = fuel;
+    s->energy_J = energy;
+    s->at_rest = v <= 0;
+    return st;
+}
+
+/* ---- set-up ---- */
+
+double sim_next_grid_m(const Sim *sim, double x_m)
+{
+    const Model *m = &sim->m;
+    double k = floor(x_m / m->dx_m + 1e-9) + 1.0;
+    double g = k * m->dx_m;
+    return g > m->length_m ? m->length_m : g;
+}
+
+double sim_max_kmh(const Sim *sim, double km)
+{
+    const Model *m = &sim->m;
+    double x = km * 1000.0;
+    int i1 = (int)(x / m->cell_m);
+    int i0 = (int)((x - m->train_m) / m->cell_m);
+    if (i1 >= m->ncells)
+        i1 = m->ncells - 1;
+    if (i0 < 0)
+        i0 = 0;
+    double lim = m->stock->max_speed_kmh;
+    for (int i = i0; i <= i1; i++)
+        if (m->cells[i].limit_kmh < lim)
+            lim = m->cells[i].limit_kmh;
+    return lim;
+}
+
+void sim_reset(Sim *sim)
+{
+    memset(&sim->s, 0, sizeof sim->s);
+    sim->s.next_station = 1;
+    sim->s.dwell_station = -1;
+    sim->nevents = sim->events_dropped = 0;
+    memset(sim->counts, 0, sizeof sim->counts);
+    sim->overspeed_kmh_km = sim->max_overspeed_kmh = 0;
+    sim->end_status = SIM_MOVED;
+    sim->stall_km = NAN;
+    const Line *l = sim->m.line;
+    for (int i = 0; i < l->nstations; i++)
+        sim->timing[i] = (TimingResult){0, 0, NAN, NAN, NAN, NAN, NAN};
+    sim->timing[0] = (TimingResult){1, 1, sim->origin_depart_s, 0, sim->origin_depart_s, 0, 0};
+    memset(&sim->row, 0, sizeof sim->row);
+    sim->row.station = 0;
+    sim->row.diff_min = NAN;
+    sim->row.limit_kmh = line_limit_kmh(l, 0);
+    sim->row.max_kmh = sim_max_kmh(sim, 0);
+    sim->row.gear = 1;
+    sim->row.rpm = stock_rpm(sim->m.stock, 0, 0);
+    sim->row.fuel_lph_engine = stock_fuel_lph(sim->m.stock, 0, 0);
+}
+
+int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *opt, EdError *err)
+{
+    memset(sim, 0, sizeof *sim);
+    Model *m = &sim->m;
+    m->line = line;
+    m->stock = stock;
+    m->opt = *opt;
+    if (!(opt->dx_km > 0) || opt->dx_km > 10)
+        return ed_fail(err, "", 0, "distance step %g km is outside 0 … 10 km", opt->dx_km);
+    m->dx_m = opt->dx_km * 1000.0;
+    m->length_m = line->length_km * 1000.0;
+    m->train_m = stock->length_m;
+    m->nx = opt->nx > 0 ? opt->nx : (int)floor(stock->length_m / m->dx_m + 0.5);
+    if (m->nx < 1)
+        m->nx = 1;
+    if (m->nx > 10000)
+        return ed_fail(err, "", 0, "%d mass points is too many (at most 10000)", m->nx);
+    m->mass_offset_m = calloc((size_t)m->nx, sizeof *m->mass_offset_m);
+    if (!m->mass_offset_m)
+        return ed_fail(err, "", 0, "out of memory");
+    for (int k = 0; k < m->nx; k++)
+        m->mass_offset_m[k] = k * stock->length_m / m->nx;
+
+    TrainParams *tp = &m->tp;
+    tp->mass_kg = stock->mass_t * 1000.0;
+    tp->rot_mass_kg = stock->rotating_mass_t * 1000.0;
+    tp->a_N = stock->a_kN * 1000.0;
+    tp->b_Ns_per_m = stock->b_kN_per_kmh * 1000.0 * 3.6;
+    tp->c_Ns2_per_m2 = stock->c_kN_per_kmh2 * 1000.0 * 3.6 * 3.6;
+    tp->traction_share = 1.0;
+    tp->fuel_share = 1.0;
+    tp->traction_cap_N = INFINITY;
+    tp->brake_cap_N = INFINITY;
+    if (opt->has_weather) {
+        tp->wind_kmh = opt->wind_kmh;
+        tp->wind_from_deg = opt->wind_from_deg;
+    } else if (line->has_weather) {
+        tp->wind_kmh = line->wind_kmh;
+        tp->wind_from_deg = line->wind_from_deg;
+    }
+    /* rotating mass follows the stock's ratio when the mass effect changes the mass */
+    double cmg = (stock->mass_t + stock->rotating_mass_t) / stock->mass_t;
+    for (int i = 0; i < opt->effects.n; i++) {
+        const EffectInst *e = &opt->effects.e[i];
+        if (e->def->setup)
+            e->def->setup(e->p, tp);
+    }
+    for (int i = 0; i < m->opt.effects.n; i++)
+        if (m->opt.effects.e[i].def->at_mass)
+            m->hooks[m->nhooks++] = &m->opt.effects.e[i];
+    m->m_eff_kg = tp->mass_kg * cmg;
+    m->v_top_ms = stock->max_speed_kmh * KMH;
+    m->brake_max_N = stock->brake_max_kN * 1000.0;
+
+    if (build_cells(m) < 0) {
+        sim_free(sim);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    sim->events = calloc(SIM_MAX_EVENTS, sizeof *sim->events);
+    sim->timing = calloc((size_t)line->nstations, sizeof *sim->timing);
+    if (!sim->events || !sim->timing) {
+        sim_free(sim);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    sim->origin_depart_s = line_origin(line)->depart_s;
+    sim_reset(sim);
+    return 0;
+}
+
+void sim_free(Sim *sim)
+{
+    if (!sim)
+        return;
+    free(sim->m.cells);
+    free(sim->m.mass_offset_m);
+    free(sim->events);
+    free(sim->timing);
+    memset(sim, 0, sizeof *sim);
+}
+
+/* ---- events ---- */
+
+static SimEvent *add_event(Sim *sim, SimEventKind k, int station, double value)
+{
+    sim->counts[k]++;
+    if (sim->nevents >= SIM_MAX_EVENTS) {
+        sim->events_dropped++;
+        return NULL;
+    }
+    SimEvent *e = &sim->events[sim->nevents++];
+    *e = (SimEvent){k, station, sim->s.x_m / 1000.0, sim->s.t_s, value, 0};
+    return e;
+}
+
+static void resolve_timing(Sim *sim, int i, double time_s, int stopped)
+{
+    const LineStation *st = &sim->m.line->stations[i];
+    TimingResult *tr = &sim->timing[i];
+    tr->reached = 1;
+    tr->stopped = stopped;
+    tr->actual_s = sim->origin_depart_s + time_s;
+    double sched = st->has_arrive ? st->arrive_s : st->depart_s;
+    tr->delay_s = tr->actual_s - sched;
+    SimEvent *e = add_event(sim, EV_TIMING, i, tr->delay_s);
+    if (e) {
+        e->km = st->km;
+        e->time_s = time_s;
+    }
+    sim->s.last_delay_s = tr->delay_s;
+    sim->s.has_delay = 1;
+    if (tr->delay_s > sim->m.opt.late_tolerance_s) {
+        e = add_event(sim, EV_LATE, i, tr->delay_s);
+        if (e) {
+            e->km = st->km;
+            e->time_s = time_s;
+        }
+        sim->row.advice |= 4;
+    }
+}
+
+static void depart_if_due(Sim *sim)
+{
+    SimState *s = &sim->s;
+    if (s->dwell_station < 0 || s->t_s < s->dwell_until_s - 1e-9)
+        return;
+    const LineStation *st = &sim->m.line->stations[s->dwell_station];
+    TimingResult *tr = &sim->timing[s->dwell_station];
+    tr->depart_s = sim->origin_depart_s + s->t_s;
+    add_event(sim, EV_DEPART, s->dwell_station, st->has_depart ? tr->depart_s - st->depart_s : 0);
+    s->dwell_station = -1;
+}
+
+void sim_wait(Sim *sim, double dt_s)
+{
+    if (dt_s <= 0)
+        return;
+    SimState *s = &sim->s;
+    s->fuel_l += fuel_rate_lps(&sim->m, 0, 0) * dt_s;
+    s->t_s += dt_s;
+    depart_if_due(sim);
+}
+
+double sim_dwell_left_s(const Sim *sim)
+{
+    const SimState *s = &sim->s;
+    return s->dwell_station >= 0 ? fmax(0, s->dwell_until_s - s->t_s) : 0;
+}
+
+/* After a step: timing points passed, stops made or missed, the end of the line. */
+static void stations_after_step(Sim *sim, const StepInfo *info)
+{
+    const Model *m = &sim->m;
+    const Line *l = m->line;
+    SimState *s = &sim->s;
+    double tol = m->opt.stop_tolerance_m;
+    while (s->next_station < l->nstations) {
+        int i = s->next_station;
+        const LineStation *st = &l->stations[i];
+        double xs = st->km * 1000.0;
+        const Crossing *c = NULL;
+        for (int k = 0; k < info->ncross; k++)
+            if (info->cross[k].station == i)
+                c = &info->cross[k];
+        if (c) {
+            sim->row.station = i;
+            sim->timing[i].actual_s = sim->origin_depart_s + c->time_s; /* provisional for stops */
+            sim->timing[i].pass_v_ms = c->v_ms;
+        }
+        if (!st->stop) {
+            if (!c)
+                break;
+            resolve_timing(sim, i, c->time_s, 0);
+            s->next_station++;
+            continue;
+        }
+        int terminus = i == l->nstations - 1;
+        if (s->at_rest && fabs(s->x_m - xs) <= tol) {
+            resolve_timing(sim, i, s->t_s, 1);
+            sim->timing[i].stop_error_m = s->x_m - xs;
+            add_event(sim, EV_STOP, i, s->x_m - xs);
+            sim->row.station = i;
+            s->next_station++;
+            if (terminus) {
+                s->finished = 1;
+            } else {
+                double sched = st->has_depart ? st->depart_s - sim->origin_depart_s : s->t_s;
+                s->dwell_until_s = fmax(s->t_s + m->opt.min_dwell_s, sched);
+                s->dwell_station = i;
+            }
+            break;
+        }
+        if (s->x_m > xs + tol || (terminus && s->x_m >= m->length_m - 1e-6)) {
+            /* passed without stopping */
+            double t_pass = sim->timing[i].actual_s - sim->origin_depart_s;
+            double v_pass = sim->timing[i].pass_v_ms;
+            resolve_timing(sim, i, t_pass, 0);
+            SimEvent *e = add_event(sim, EV_MISSED_STOP, i, v_pass * 3.6);
+            if (e) {
+                e->km = st->km;
+                e->time_s = t_pass;
+            }
+            s->next_station++;
+            if (terminus)
+                s->finished = 1;
+            continue;
+        }
+        break;
+    }
+    if (s->x_m >= m->length_m - 1e-6)
+        s->finished = 1;
+}
+
+static void advices_after_step(Sim *sim, double v0, double x0)
+{
+    SimState *s = &sim->s;
+    const Model *m = &sim->m;
+    double km = s->x_m / 1000.0;
+    double vmax = sim_max_kmh(sim, km);
+    double v_kmh = s->v_ms * 3.6;
+    double excess = v_kmh - vmax;
+    double dx_km = (s->x_m - x0) / 1000.0;
+    if (excess > m->opt.overspeed_tolerance_kmh) {
+        sim->row.advice |= 1;
+        sim->overspeed_kmh_km += excess * dx_km;
+        if (excess > sim->max_overspeed_kmh)
+            sim->max_overspeed_kmh = excess;
+        if (!s->in_overspeed) {
+            s->in_overspeed = 1;
+            add_event(sim, EV_OVERSPEED, -1, excess);
+        } else {
+            for (int i = sim->nevents - 1; i >= 0; i--)
+                if (sim->events[i].kind == EV_OVERSPEED) {
+                    if (excess > sim->events[i].value)
+                        sim->events[i].value = excess;
+                    sim->events[i].value2 += excess * dx_km;
+                    break;
+                }
+        }
+    } else {
+        s->in_overspeed = 0;
+    }
+    double d = s->x_m - x0;
+    double a = d > 0 ? (s->v_ms * s->v_ms - v0 * v0) / (2.0 * d) : 0;
+    sim->row.accel_ms2 = a;
+    if (a < m->opt.decel_alarm_ms2) {
+        sim->row.advice |= 2;
+        if (!s->in_decel) {
+            s->in_decel = 1;
+            add_event(sim, EV_DECEL, -1, a);
+        }
+    } else {
+        s->in_decel = 0;
+    }
+}
+
+static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
+{
+    const Model *m = &sim->m;
+    SimState *s = &sim->s;
+    SimRow *r = &sim->row;
+    double km = s->x_m / 1000.0;
+    double v_kmh = s->v_ms * 3.6;
+    int tn = notch > 0 ? (int)(notch + 0.5) : 0;
+    r->km = km;
+    r->speed_kmh = v_kmh;
+    r->limit_kmh = line_limit_kmh(m->line, km);
+    r->max_kmh = sim_max_kmh(sim, km);
+    r->time_s = s->t_s;
+    r->notch = notch;
+    r->effort_kN = info->effort_N / 1000.0;
+    r->resistance_kN = info->resist_N / 1000.0;
+    r->dt_s = s->t_s - t0;
+    r->rpm = stock_rpm(m->stock, tn, v_kmh);
+    r->fuel_lph_engine = stock_fuel_lph(m->stock, tn, v_kmh) * m->tp.fuel_share;
+    r->fuel_l = s->fuel_l;
+    r->gear = stock_gear(m->stock, v_kmh);
+    r->diff_min = s->has_delay ? s->last_delay_s / 60.0 : NAN;
+}
+
+SimStatus sim_step(Sim *sim, double notch)
+{
+    SimState *s = &sim->s;
+    const Model *m = &sim->m;
+    if (s->finished)
+        return SIM_FINISHED;
+    if (sim_dwell_left_s(sim) > 0)
+        sim_wait(sim, sim_dwell_left_s(sim));
+    depart_if_due(sim);
+    double x0 = s->x_m, v0 = s->v_ms, t0 = s->t_s;
+    double x_end = sim_next_grid_m(sim, s->x_m);
+    StepInfo info;
+    s->notch = notch;
+    SimStatus st = advance(m, s, notch, x_end, &info);
+    sim->row.advice = 0;
+    sim->row.station = -1;
+    if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0)) {
+        fill_row(sim, notch, &info, t0);
+        sim->row.accel_ms2 = 0;
+        return st;
+    }
+    advices_after_step(sim, v0, x0);
+    stations_after_step(sim, &info);
+    fill_row(sim, notch, &info, t0);
+    if (s->finished)
+        return SIM_FINISHED;
+    return st;
+}
+
+void sim_preview(const Sim *sim, double notch, SimPreview *out)
+{
+    SimState s = sim->s;
+    double t0 = s.t_s;
+    out->status = advance(&sim->m, &s, notch, sim_next_grid_m(sim, s.x_m), NULL);
+    out->v_ms = s.v_ms;
+    out->x_m = s.x_m;
+    out->dt_s = s.t_s - t0;
+}
+
+double sim_accel_now(const Sim *sim, double notch)
+{
+    return model_accel(&sim->m, sim->s.x_m, sim->s.v_ms, notch, NULL, NULL);
+}
+
+SimStatus sim_run(Sim *sim, Controller *c, SimRowFn row_fn, void *row_ctx)
+{
+    /* bound the work: a controller that makes no progress cannot loop for ever */
+    long budget = 20L * (long)(sim->m.length_m / sim->m.dx_m + 1) + 100000L;
+    if (row_fn && sim->s.x_m == 0 && row_fn(row_ctx, sim, &sim->row) < 0)
+        return SIM_NO_MOTION;
+    while (budget-- > 0) {
+        SimStatus st = sim_step(sim, c->decide(c->self, sim));
+        if (st == SIM_NO_MOTION || st == SIM_STALLED) {
+            /* at rest: the controller may act differently now (leave after a stop) */
+            if (st == SIM_STALLED || sim->s.at_rest) {
+                double n2 = c->decide(c->self, sim);
+                SimStatus st2 = sim_step(sim, n2);
+                if (st2 == SIM_NO_MOTION || st2 == SIM_STALLED) {
+                    sim->end_status = st2;
+                    sim->stall_km = sim->s.x_m / 1000.0;
+                    if (st2 == SIM_STALLED) {
+                        const RouteCell *cell = cell_at(&sim->m, sim->s.x_m);
+                        add_event(sim, EV_STALL, -1, cell->grade * 1000.0);
+                    }
+                    return st2;
+                }
+                st = st2;
+            }
+        }
+        if (row_fn && row_fn(row_ctx, sim, &sim->row) < 0) {
+            sim->end_status = SIM_NO_MOTION;
+            return SIM_NO_MOTION;
+        }
+        if (st == SIM_FINISHED) {
+            sim->end_status = SIM_FINISHED;
+            return SIM_FINISHED;
+        }
+    }
+    sim->end_status = SIM_NO_MOTION;
+    sim->stall_km = sim->s.x_m / 1000.0;
+    return SIM_NO_MOTION;
+}

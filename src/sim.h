@@ -1,0 +1,197 @@
+/* sim.h — the distance-step engine (SPEC §2, 003 eq. 1–7).
+ *
+ * The route is cut into steps of Δx (default 0.1 km); at every step the
+ * controller gives a notch (1…6 traction, 0 idle/coast, 0…−max_position brake),
+ * the engine integrates the train over the step and raises the advices.  Inside
+ * a step the motion is integrated with adaptive second-order (Heun) sub-steps on
+ * v², so starts from rest and fast-changing forces stay accurate at Δx = 0.1 km;
+ * the controls, advices and trace stay on the Δx grid.  Time per sub-step is
+ * 2h/(v0+v1), finite when a = 0; a stop inside a step is resolved at the stop
+ * point.  All state lives in Sim; nothing is global; a step allocates nothing.
+ */
+#ifndef ED_SIM_H
+#define ED_SIM_H
+
+#include "effects.h"
+#include "line.h"
+#include "stock.h"
+
+#define SIM_MAX_EVENTS 8192
+
+typedef struct SimOptions {
+    double    dx_km;            /* distance step (0.1) */
+    int       nx;               /* mass points; 0 = length/Δx, at least 1 */
+    EffectSet effects;          /* effects switched on (stock [effects] + --effect) */
+    double    decel_alarm_ms2;  /* harsh-braking alarm, negative (−0.5) */
+    double    min_dwell_s;      /* shortest stop at a station (30) */
+    double    stop_tolerance_m; /* a stop within this of a station's km counts as at it (150) */
+    double    late_tolerance_s; /* later than this at a timing point is "late" (0) */
+    double    overspeed_tolerance_kmh; /* above the limit by more than this is overspeed (0) */
+    int       has_weather;      /* override the line's [weather]: 1 = use wind_* below */
+    double    wind_kmh, wind_from_deg;
+} SimOptions;
+
+typedef enum {
+    SIM_MOVED = 0,  /* advanced to the next grid point */
+    SIM_STOPPED,    /* came to rest inside the step (at a station or not) */
+    SIM_NO_MOTION,  /* at rest and the control does not move the train */
+    SIM_STALLED,    /* under power the train cannot climb: at rest on the grade */
+    SIM_FINISHED,   /* the run is over: at rest at the terminus or past its end */
+} SimStatus;
+
+typedef enum {
+    EV_OVERSPEED,   /* value: worst excess km/h; value2: excess integrated over distance km/h·km */
+    EV_DECEL,       /* value: mean deceleration of the step, m/s² (negative) */
+    EV_TIMING,      /* value: delay s (negative = ahead) at a timing point / stop arrival */
+    EV_LATE,        /* value: delay s, above the tolerance */
+    EV_STOP,        /* value: stop error m (positive = beyond the station's km) */
+    EV_MISSED_STOP, /* value: speed km/h when passing a scheduled stop */
+    EV_DEPART,      /* value: departure delay s at a stop */
+    EV_STALL,       /* value: gradient ‰ under the head */
+} SimEventKind;
+
+typedef struct SimEvent {
+    SimEventKind kind;
+    int          station; /* index into line->stations, -1 when none */
+    double       km, time_s;
+    double       value, value2;
+} SimEvent;
+
+/* One grid row: the columns of Table 4 (003), see trace.c. */
+typedef struct SimRow {
+    double km, speed_kmh, limit_kmh, max_kmh, time_s;
+    double notch, effort_kN, resistance_kN, accel_ms2, dt_s;
+    double rpm, fuel_lph_engine, fuel_l;
+    int    gear;
+    int    station;      /* station whose km lies in this step, -1 */
+    double diff_min;     /* delay at the last timing point, NAN before the first */
+    int    advice;       /* bit 0 overspeed, bit 1 decel, bit 2 late */
+} SimRow;
+
+typedef struct TimingResult {
+    int    reached, stopped;
+    double actual_s;     /* time of day of arrival (stop) or passing */
+    double delay_s;      /* actual − scheduled (arrive for stops, depart for timing points) */
+    double depart_s;     /* actual departure (stops), NAN otherwise */
+    double stop_error_m; /* NAN unless stopped */
+    double pass_v_ms;    /* speed when the head passed the station's km */
+} TimingResult;
+
+typedef struct RouteCell {
+    float grade;       /* dimensionless rise per metre */
+    float radius_m;    /* 0 straight */
+    float heading_deg;
+    float limit_kmh;   /* lowest line limit within the cell */
+    unsigned char tunnel;
+} RouteCell;
+
+/* The fixed part: built once per run. */
+typedef struct Model {
+    const Line  *line;
+    const Stock *stock;
+    SimOptions   opt;
+    TrainParams  tp;
+    double       dx_m, length_m, train_m;
+    int          nx;
+    double      *mass_offset_m;     /* nx distances of the mass points behind the head */
+    double       m_eff_kg;          /* (mass + rotating) : C_mg·m */
+    double       v_top_ms;
+    double       brake_max_N;
+    const EffectInst *hooks[EFFECT_MAX]; /* active effects with a per-mass hook */
+    int          nhooks;
+    RouteCell   *cells;
+    int          ncells;
+    double       cell_m;
+} Model;
+
+/* The moving part: copyable (for previews). */
+typedef struct SimState {
+    double x_m, v_ms, t_s;  /* head position, speed, seconds since departure */
+    double fuel_l, energy_J;
+    double notch;           /* control in force */
+    int    at_rest;
+    int    next_station;    /* first station not yet reached */
+    double dwell_until_s;   /* > t_s while dwelling */
+    int    dwell_station;
+    int    finished;
+    int    in_overspeed, in_decel;
+    double last_delay_s;
+    int    has_delay;
+    int    prev_grid_advice;
+} SimState;
+
+typedef struct Sim {
+    Model        m;
+    SimState     s;
+    SimRow       row;       /* the last step's row */
+    SimEvent    *events;
+    int          nevents, events_dropped;
+    int          counts[EV_STALL + 1];
+    TimingResult *timing;   /* one per station */
+    double       overspeed_kmh_km, max_overspeed_kmh;
+    double       origin_depart_s;
+    SimStatus    end_status;
+    double       stall_km;
+} Sim;
+
+/* Defaults: Δx 0.1 km, nx auto, alarm −0.5 m/s², dwell 30 s, stop tolerance 150 m. */
+void sim_options_default(SimOptions *o);
+
+/* Enable the stock's [effects] in o (before any --effect). Returns 0 or -1 with why. */
+int sim_options_stock_effects(SimOptions *o, const Stock *st, char *why, size_t n);
+
+/* Build a simulation at the origin, at rest, at the origin's departure time.
+ * Returns 0, or -1 with err (bad options, out of memory). Free with sim_free. */
+int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *opt, EdError *err);
+void sim_free(Sim *sim);
+
+/* Put the simulation back at the origin (same model). */
+void sim_reset(Sim *sim);
+
+/* Advance one step with control `notch`: to the next grid point, or less when the
+ * train stops. A pending dwell is served first. Fills sim->row, appends events. */
+SimStatus sim_step(Sim *sim, double notch);
+
+/* Time at rest (dwell, or waiting at a signal): idle fuel, the clock runs. */
+void sim_wait(Sim *sim, double dt_s);
+
+/* Seconds of dwell left at the current stop (0 when none). */
+double sim_dwell_left_s(const Sim *sim);
+
+/* What one step with `notch` would do, without changing sim: end speed (m/s),
+ * end position (m), and whether it stops. */
+typedef struct SimPreview { double v_ms, x_m, dt_s; SimStatus status; } SimPreview;
+void sim_preview(const Sim *sim, double notch, SimPreview *out);
+
+/* Acceleration (m/s²) the train would have at its current state with notch. */
+double sim_accel_now(const Sim *sim, double notch);
+
+/* Forces at a state (for the workbench): effort, resistance (all but effort/brake), N. */
+double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N);
+
+/* The speed limit the train must keep at head position km: the lowest line limit
+ * over the train's length, and the stock's top speed. */
+double sim_max_kmh(const Sim *sim, double km);
+
+/* Position of the next grid point after x (m). */
+double sim_next_grid_m(const Sim *sim, double x_m);
+
+/* Controller: one interface for scripts, virtual drivers, log replay, the optimizer's
+ * plan and the cab.  decide() returns the notch for the step about to be taken. */
+typedef struct Controller {
+    const char *name;
+    double (*decide)(void *self, const Sim *sim);
+    void  *self;
+} Controller;
+
+/* Per-row callback for traces: return 0 to go on, -1 to stop (I/O error). */
+typedef int (*SimRowFn)(void *ctx, const Sim *sim, const SimRow *row);
+
+/* Run to the end with controller c; rows go to row_fn when not NULL.
+ * Returns the final status: SIM_FINISHED, SIM_STALLED, or SIM_NO_MOTION (stopped short). */
+SimStatus sim_run(Sim *sim, Controller *c, SimRowFn row_fn, void *row_ctx);
+
+/* Name of an event kind ("overspeed", …) */
+const char *sim_event_name(SimEventKind k);
+
+#endif

@@ -1,0 +1,55 @@
+/* stock.h — rolling stock loaded from stock/<id>/: masses, Davis resistance,
+ * traction curves per notch, fuel tables per gear and notch, brake.
+ * Units as in the names; speeds in km/h at this interface (the engine converts).
+ */
+#ifndef ED_STOCK_H
+#define ED_STOCK_H
+
+#include "err.h"
+
+#define STOCK_NOTCHES   6   /* traction notches 1..6, 0 = idle */
+#define STOCK_GEARS     2
+#define STOCK_MAX_TE    256 /* rows in traction.csv */
+#define STOCK_MAX_EFFECTS 16
+
+typedef struct StockEffect {
+    char key[32];
+    char value[128];
+} StockEffect;
+
+typedef struct Stock {
+    char   id[128], name[128], dir[ED_ERR_FILE];
+    double mass_t, tare_t, rotating_mass_t, length_m, max_speed_kmh;
+    int    engines;
+    double a_kN, b_kN_per_kmh, c_kN_per_kmh2;
+    double gear2_from_kmh;
+    double brake_max_kN, brake_max_position;
+    double co2_kg_per_l, price_per_l;
+    /* traction.csv: effort (kN, whole unit) at te_speed_kmh[i] for notch n in te_kN[n][i] */
+    int    nte;
+    double te_speed_kmh[STOCK_MAX_TE];
+    double te_kN[STOCK_NOTCHES + 1][STOCK_MAX_TE]; /* row 0 unused (idle = no effort) */
+    /* fuel.csv per engine, [gear-1][notch] */
+    double rpm0[STOCK_GEARS][STOCK_NOTCHES + 1], rpm_per_kmh[STOCK_GEARS][STOCK_NOTCHES + 1];
+    double lph0[STOCK_GEARS][STOCK_NOTCHES + 1], lph_per_rpm[STOCK_GEARS][STOCK_NOTCHES + 1];
+    /* [effects] as written, validated at load by the effects registry */
+    StockEffect effects[STOCK_MAX_EFFECTS];
+    int    neffects;
+    unsigned long long hash; /* content hash of unit.ini, traction.csv, fuel.csv */
+} Stock;
+
+/* Load the stock in directory dir. Returns 0, or -1 with err filled and *s zeroed. */
+int stock_load(Stock *s, const char *dir, EdError *err);
+
+/* Tractive effort in kN for notch 1..6 at speed v_kmh (linear between rows, the last
+ * row's value above the table). Notch 0 gives 0. */
+double stock_effort_kN(const Stock *s, int notch, double v_kmh);
+
+/* Gear (1 or 2) at speed v_kmh: the automatic shift at gear2_from_kmh. */
+int stock_gear(const Stock *s, double v_kmh);
+
+/* Engine rpm and fuel flow per engine (l/h) at notch 0..6 and speed v_kmh. */
+double stock_rpm(const Stock *s, int notch, double v_kmh);
+double stock_fuel_lph(const Stock *s, int notch, double v_kmh);
+
+#endif

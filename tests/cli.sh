@@ -1,0 +1,3 @@
+#!/bin/sh
+# CLI tests: placeholder until the catalogue lands.
+exit 0
