@@ -54,11 +54,11 @@ run: deps ecodrive
 
 check-rel: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 	@for t in $(TESTS); do echo "== $$t (release)"; $(REL)/tests/$$t || exit 1; done
-	@ECODRIVE=$(REL)/ecodrive sh tests/cli.sh
+	@for t in tests/*.sh; do echo "== $$t (release)"; ECODRIVE=$(REL)/ecodrive sh $$t || exit 1; done
 
 check-san: $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
 	@for t in $(TESTS); do echo "== $$t (ASan+UBSan)"; ASAN_OPTIONS=detect_leaks=1 $(SAN)/tests/$$t || exit 1; done
-	@ECODRIVE=$(SAN)/ecodrive sh tests/cli.sh
+	@for t in tests/*.sh; do case $$t in *_rel.sh) continue;; esac; echo "== $$t (ASan+UBSan)"; ECODRIVE=$(SAN)/ecodrive sh $$t || exit 1; done
 
 test: deps
 	@$(MAKE) --no-print-directory check-rel
