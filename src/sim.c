@@ -56,15 +56,18 @@ static int build_cells(Model *m)
     if (m->ncells < 1)
         m->ncells = 1;
     m->cells = calloc((size_t)m->ncells, sizeof *m->cells);
-    if (!m->cells)
+    m->alt_m = calloc((size_t)m->ncells + 1, sizeof *m->alt_m);
+    if (!m->cells || !m->alt_m)
         return -1;
+    for (int i = 0; i <= m->ncells; i++)
+        m->alt_m[i] = line_altitude_m(l, fmin(i * m->cell_m, m->length_m) / 1000.0);
     for (int i = 0; i < m->ncells; i++) {
         double a_km = i * m->cell_m / 1000.0;
         double b_km = fmin((i + 1) * m->cell_m, m->length_m) / 1000.0;
         double mid = 0.5 * (a_km + b_km);
         RouteCell *c = &m->cells[i];
         double len_m = (b_km - a_km) * 1000.0;
-        c->grade = len_m > 0 ? (float)((line_altitude_m(l, b_km) - line_altitude_m(l, a_km)) / len_m) : 0.0f;
+        c->grade = len_m > 0 ? (float)((m->alt_m[i + 1] - m->alt_m[i]) / len_m) : 0.0f;
         c->radius_m = (float)line_radius_m(l, mid);
         c->tunnel = (unsigned char)line_in_tunnel(l, mid);
         c->heading_deg = (float)line_heading_deg(l, mid);
@@ -84,9 +87,33 @@ static inline const RouteCell *cell_at(const Model *m, double x_m)
     return &m->cells[i];
 }
 
+double model_altitude_m(const Model *m, double x_m)
+{
+    if (x_m <= 0)
+        return m->alt_m[0];
+    if (x_m >= m->length_m)
+        return m->alt_m[m->ncells];
+    int i = (int)(x_m / m->cell_m);
+    if (i >= m->ncells)
+        i = m->ncells - 1;
+    return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * ((x_m - i * m->cell_m) / m->cell_m);
+}
+
+/* Work of gravity per unit of effective mass from x0 to x1 (J/kg of m_eff): exact for
+ * the route grid's altitudes, so potential energy is conserved whatever the step. */
+static double gravity_work(const Model *m, double x0, double x1)
+{
+    double dh = 0;
+    for (int k = 0; k < m->nx; k++)
+        dh += model_altitude_m(m, x1 - m->mass_offset_m[k]) - model_altitude_m(m, x0 - m->mass_offset_m[k]);
+    return -G * (dh / m->nx) * m->tp.mass_kg / m->m_eff_kg;
+}
+
 /* ---- forces ---- */
 
-double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N)
+/* As model_accel, and *grav_N gets the gradient's part of the resistance. */
+static double accel_parts(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N,
+                          double *grav_N)
 {
     const TrainParams *tp = &m->tp;
     double te = 0, fb = 0;
@@ -103,22 +130,33 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
     double r = tp->a_N + tp->b_Ns_per_m * v_ms;
     double mk = tp->mass_kg / m->nx;
     double ck = tp->c_Ns2_per_m2 / m->nx;
+    double grade = 0;
     for (int k = 0; k < m->nx; k++) {
         const RouteCell *c = cell_at(m, x_m - m->mass_offset_m[k]);
+        grade += c->grade;
         if (m->nhooks == 0) {
-            r += mk * G * c->grade + ck * v_ms * v_ms;
+            r += ck * v_ms * v_ms;
             continue;
         }
         MassPoint p = {v_ms, mk, c->radius_m, c->tunnel, c->heading_deg, 1.0, v_ms, 0.0};
         for (int h = 0; h < m->nhooks; h++)
             m->hooks[h]->def->at_mass(m->hooks[h]->p, tp, &p);
-        r += mk * G * c->grade + ck * p.aero_factor * p.air_ms * fabs(p.air_ms) + p.extra_N;
+        r += ck * p.aero_factor * p.air_ms * fabs(p.air_ms) + p.extra_N;
     }
+    double grav = mk * G * grade;
+    r += grav;
     if (effort_N)
         *effort_N = te - fb;
     if (resist_N)
         *resist_N = r;
+    if (grav_N)
+        *grav_N = grav;
     return (te - fb - r) / m->m_eff_kg;
+}
+
+double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N)
+{
+    return accel_parts(m, x_m, v_ms, notch, effort_N, resist_N, NULL);
 }
 
 static double fuel_rate_lps(const Model *m, double notch, double v_ms)
@@ -172,8 +210,8 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
 {
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
-    double eff, res;
-    double a0 = model_accel(m, x, v, notch, &eff, &res);
+    double eff, res, grav0, grav1;
+    double a0 = accel_parts(m, x, v, notch, &eff, &res, &grav0);
     if (info) {
         info->effort_N = eff;
         info->resist_N = res;
@@ -200,8 +238,10 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
         double a1, e1;
         if (e1p > 0) {
             double eff1;
-            a1 = model_accel(m, x + h, sqrt(2.0 * e1p), notch, &eff1, NULL);
-            e1 = e0 + 0.5 * (a0 + a1) * h;
+            a1 = accel_parts(m, x + h, sqrt(2.0 * e1p), notch, &eff1, NULL, &grav1);
+            /* trapezoid on the speed-dependent forces, the gradient's work exactly */
+            double a_ng = 0.5 * (a0 + a1) + 0.5 * (grav0 + grav1) / m->m_eff_kg;
+            e1 = e0 + a_ng * h + gravity_work(m, x, x + h);
             if (notch > 0 && eff > 0)
                 energy += 0.5 * (eff + eff1) * h;
         } else {
@@ -235,7 +275,7 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
         t += dt;
         v = v1;
         if (x < x_end - 1e-9)
-            a0 = model_accel(m, x, v, notch, &eff, NULL);
+            a0 = accel_parts(m, x, v, notch, &eff, NULL, &grav0);
     }
     if (st == SIM_MOVED && x > x_end)
         x = x_end;
@@ -373,6 +413,7 @@ void sim_free(Sim *sim)
     if (!sim)
         return;
     free(sim->m.cells);
+    free(sim->m.alt_m);
     free(sim->m.mass_offset_m);
     free(sim->events);
     free(sim->timing);

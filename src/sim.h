@@ -100,6 +100,7 @@ typedef struct Model {
     const EffectInst *hooks[EFFECT_MAX]; /* active effects with a per-mass hook */
     int          nhooks;
     RouteCell   *cells;
+    double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
     int          ncells;
     double       cell_m;
 } Model;
@@ -166,8 +167,12 @@ void sim_preview(const Sim *sim, double notch, SimPreview *out);
 /* Acceleration (m/s²) the train would have at its current state with notch. */
 double sim_accel_now(const Sim *sim, double notch);
 
-/* Forces at a state (for the workbench): effort, resistance (all but effort/brake), N. */
+/* Forces at a state (for the workbench): effort (traction − brake) and resistance
+ * (everything else, gradient included), N; returns the acceleration, m/s². */
 double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N);
+
+/* Altitude (m) of the route grid at x_m: exact at cell boundaries, linear inside. */
+double model_altitude_m(const Model *m, double x_m);
 
 /* The speed limit the train must keep at head position km: the lowest line limit
  * over the train's length, and the stock's top speed. */

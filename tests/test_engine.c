@@ -1,0 +1,275 @@
+/* Engine tests: the analytic cases, the stop and stall rules, convergence against a
+ * 1 m step, and the TrainRuns.jl peer cases (tests/peer, converged reference times). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include "../src/driver.h"
+#include "../src/script.h"
+#include "../src/sim.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define G 9.80665
+
+typedef struct World {
+    Line  line;
+    Stock stock;
+    Sim   sim;
+} World;
+
+static void world_open(World *w, const char *line, const char *stock, double dx_km, int nx, const char *effect)
+{
+    EdError err;
+    memset(w, 0, sizeof *w);
+    if (line_load(&w->line, line, &err) < 0 || stock_load(&w->stock, stock, &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    SimOptions o;
+    sim_options_default(&o);
+    o.dx_km = dx_km;
+    o.nx = nx;
+    if (effect) {
+        EffectInst e;
+        char why[256];
+        assert_int_equal(effect_parse_arg(effect, &e, why, sizeof why), 0);
+        effects_enable(&o.effects, &e);
+    }
+    assert_int_equal(sim_init(&w->sim, &w->line, &w->stock, &o, &err), 0);
+}
+
+static void world_close(World *w)
+{
+    sim_free(&w->sim);
+    line_free(&w->line);
+}
+
+/* a = F/m exactly: v² = 2·a·x and t = √(2x/a) at every grid point */
+static void constant_net_force_on_level_track_gives_exact_v2_and_time(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
+    double a = 100e3 / 100e3; /* 100 kN on 100 t */
+    for (int k = 1; k <= 30; k++) {
+        assert_int_equal(sim_step(&w.sim, 6), SIM_MOVED);
+        double x = w.sim.s.x_m;
+        assert_true(fabs(x - k * 100.0) < 1e-6);
+        double v2 = w.sim.s.v_ms * w.sim.s.v_ms;
+        if (fabs(v2 - 2 * a * x) > 1e-9 * (2 * a * x))
+            fail_msg("v² = %.12g at x = %g, expected %.12g", v2, x, 2 * a * x);
+        double t = sqrt(2 * x / a);
+        if (fabs(w.sim.s.t_s - t) > 1e-9 * t)
+            fail_msg("t = %.12g at x = %g, expected %.12g", w.sim.s.t_s, x, t);
+    }
+    world_close(&w);
+}
+
+/* no resistance, no rotating mass: v²/2 + g·h is constant all the way down */
+static void coasting_without_resistance_on_a_slope_conserves_energy(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/test-descent", "tests/stock/ideal", 0.1, 1, NULL);
+    w.sim.s.v_ms = 10.0;
+    w.sim.s.at_rest = 0;
+    double e0 = 0.5 * 100.0 + G * line_altitude_m(&w.line, 0);
+    SimStatus s;
+    do {
+        s = sim_step(&w.sim, 0);
+        double e = 0.5 * w.sim.s.v_ms * w.sim.s.v_ms + G * line_altitude_m(&w.line, w.sim.s.x_m / 1000.0);
+        if (fabs(e - e0) > 1e-9 * e0)
+            fail_msg("energy %.12g J/kg at km %g, started at %.12g", e, w.sim.s.x_m / 1000, e0);
+    } while (s == SIM_MOVED);
+    assert_int_equal(s, SIM_FINISHED);
+    world_close(&w);
+}
+
+/* a constant brake force from v stops the train at v²/2a, in v/a seconds */
+static void braking_at_constant_deceleration_stops_at_v2_over_2a(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
+    double v0 = 23.0, a = 1.0; /* −4: 100 kN on 100 t */
+    w.sim.s.v_ms = v0;
+    w.sim.s.at_rest = 0;
+    SimStatus s;
+    int steps = 0;
+    while ((s = sim_step(&w.sim, -4)) == SIM_MOVED)
+        steps++;
+    assert_int_equal(s, SIM_STOPPED);
+    double d = v0 * v0 / (2 * a);
+    if (fabs(w.sim.s.x_m - d) > 1e-6)
+        fail_msg("stopped at %.9f m, expected v²/2a = %.9f m", w.sim.s.x_m, d);
+    if (fabs(w.sim.s.t_s - v0 / a) > 1e-6)
+        fail_msg("stopped after %.9f s, expected v/a = %.9f s", w.sim.s.t_s, v0 / a);
+    assert_true(w.sim.s.v_ms == 0 && w.sim.s.at_rest);
+    /* and it stays at rest under the brake: no negative v², no motion */
+    assert_int_equal(sim_step(&w.sim, -4), SIM_NO_MOTION);
+    assert_true(w.sim.s.x_m == d || fabs(w.sim.s.x_m - d) < 1e-6);
+    world_close(&w);
+}
+
+/* a = 0: the step takes Δx/v, finite */
+static void a_step_with_zero_acceleration_takes_dx_over_v(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
+    w.sim.s.v_ms = 25.0;
+    w.sim.s.at_rest = 0;
+    assert_int_equal(sim_step(&w.sim, 0), SIM_MOVED);
+    assert_true(fabs(w.sim.s.t_s - 100.0 / 25.0) < 1e-12);
+    assert_true(fabs(w.sim.row.dt_s - 4.0) < 1e-12);
+    assert_true(w.sim.s.v_ms == 25.0);
+    world_close(&w);
+}
+
+/* a train that cannot climb is reported as stalled at km X, not looped for ever */
+static void a_train_that_cannot_climb_is_reported_stalled(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "tests/lines/test-wall", "stock/592", 0.1, 0, "mass=mass_t:400");
+    DriverParams p;
+    driver_defaults(&p, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &p);
+    SimStatus s = sim_run(&w.sim, &c, NULL, NULL);
+    assert_int_equal(s, SIM_STALLED);
+    assert_true(w.sim.stall_km > 3.0 && w.sim.stall_km < 10.0);
+    assert_int_equal(w.sim.counts[EV_STALL], 1);
+    world_close(&w);
+}
+
+/* a scheduled stop: the train waits until the departure time, then goes on */
+static void the_train_dwells_at_a_scheduled_stop_until_departure(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/test-stop", "stock/592", 0.1, 0, NULL);
+    DriverParams p;
+    driver_defaults(&p, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &p);
+    assert_int_equal(sim_run(&w.sim, &c, NULL, NULL), SIM_FINISHED);
+    const TimingResult *mid = &w.sim.timing[1];
+    const LineStation *ms = &w.line.stations[1];
+    assert_true(mid->stopped);
+    assert_true(fabs(mid->stop_error_m) < 5.0);
+    assert_true(mid->actual_s < ms->depart_s);          /* it was early … */
+    assert_true(fabs(mid->depart_s - ms->depart_s) < 1e-6); /* … and left on time */
+    assert_true(w.sim.timing[2].stopped);
+    assert_int_equal(w.sim.counts[EV_MISSED_STOP], 0);
+    world_close(&w);
+}
+
+static double run_script(const char *line, const char *script, double dx_km, double *fuel_l)
+{
+    World w;
+    world_open(&w, line, "stock/592", dx_km, 0, NULL);
+    Script sc;
+    EdError err;
+    if (script_load(&sc, script, 4, &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    ScriptCtl ctl;
+    Controller c = script_controller(&ctl, &sc);
+    assert_int_equal(sim_run(&w.sim, &c, NULL, NULL), SIM_FINISHED);
+    double t = w.sim.s.t_s;
+    *fuel_l = w.sim.s.fuel_l;
+    script_free(&sc);
+    world_close(&w);
+    return t;
+}
+
+/* Δx = 0.1 km within 0.2 % (time) and 0.5 % (fuel) of Δx = 1 m on valencia-cuenca */
+static void dx_01_km_converges_to_a_1_m_run_on_valencia_cuenca(void **st)
+{
+    (void)st;
+    double f1, f2;
+    double t1 = run_script("lines/valencia-cuenca", "tests/data/vc-fixed.csv", 0.1, &f1);
+    double t2 = run_script("lines/valencia-cuenca", "tests/data/vc-fixed.csv", 0.001, &f2);
+    double et = 100 * fabs(t1 - t2) / t2, ef = 100 * fabs(f1 - f2) / f2;
+    printf("# convergence valencia-cuenca: dx 0.1 km %.1f s %.2f l; dx 1 m %.1f s %.2f l; "
+           "time %.3f %%, fuel %.3f %%\n", t1, f1, t2, f2, et, ef);
+    assert_true(et <= 0.2);
+    assert_true(ef <= 0.5);
+}
+
+/* TrainRuns.jl cases: our Δx = 0.1 km front times within 0.2 % of the converged
+ * reference (ours_fine_time_s, a 0.1 m Heun solution of the same model; NOTES.md §4 B). */
+static void peer_cases_match_the_converged_reference_within_02_pct(void **st)
+{
+    (void)st;
+    static const char *const cases[] = {"local_const", "local_slope", "local_speed", "longdistance_const",
+                                        "longdistance_slope", "longdistance_speed", "freight_const",
+                                        "freight_slope", "freight_speed"};
+    double worst = 0;
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char dir[256], path[300];
+        snprintf(dir, sizeof dir, "tests/peer/%s", cases[i]);
+        snprintf(path, sizeof path, "%s/expected.json", dir);
+        FILE *f = fopen(path, "rb");
+        assert_non_null(f);
+        static char buf[1 << 20];
+        size_t n = fread(buf, 1, sizeof buf - 1, f);
+        fclose(f);
+        buf[n] = 0;
+        cJSON *j = cJSON_Parse(buf);
+        assert_non_null(j);
+        char lp[300], sp[300], scp[300];
+        snprintf(lp, sizeof lp, "%s/line", dir);
+        snprintf(sp, sizeof sp, "%s/stock", dir);
+        snprintf(scp, sizeof scp, "%s/script.csv", dir);
+        World w;
+        world_open(&w, lp, sp, 0.1, 1, NULL);
+        Script sc;
+        EdError err;
+        assert_int_equal(script_load(&sc, scp, 4, &err), 0);
+        ScriptCtl ctl;
+        Controller c = script_controller(&ctl, &sc);
+        sim_run(&w.sim, &c, NULL, NULL);
+        const cJSON *pt;
+        cJSON_ArrayForEach(pt, cJSON_GetObjectItem(j, "comparable"))
+        {
+            const char *label = cJSON_GetObjectItem(pt, "label")->valuestring;
+            double ref = cJSON_GetObjectItem(pt, "ours_fine_time_s")->valuedouble;
+            int found = 0;
+            for (int s = 0; s < w.line.nstations; s++)
+                if (strcmp(w.line.stations[s].name, label) == 0 && w.sim.timing[s].reached) {
+                    double t = w.sim.timing[s].actual_s - w.sim.origin_depart_s;
+                    double e = 100 * fabs(t - ref) / ref;
+                    if (e > worst)
+                        worst = e;
+                    if (e > 0.2)
+                        fail_msg("%s %s: %.3f s against %.3f s (%.3f %%)", cases[i], label, t, ref, e);
+                    found = 1;
+                }
+            assert_true(found);
+        }
+        script_free(&sc);
+        world_close(&w);
+        cJSON_Delete(j);
+    }
+    printf("# peer cases: worst deviation from the converged reference %.3f %%\n", worst);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(constant_net_force_on_level_track_gives_exact_v2_and_time),
+        cmocka_unit_test(coasting_without_resistance_on_a_slope_conserves_energy),
+        cmocka_unit_test(braking_at_constant_deceleration_stops_at_v2_over_2a),
+        cmocka_unit_test(a_step_with_zero_acceleration_takes_dx_over_v),
+        cmocka_unit_test(a_train_that_cannot_climb_is_reported_stalled),
+        cmocka_unit_test(the_train_dwells_at_a_scheduled_stop_until_departure),
+        cmocka_unit_test(dx_01_km_converges_to_a_1_m_run_on_valencia_cuenca),
+        cmocka_unit_test(peer_cases_match_the_converged_reference_within_02_pct),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
