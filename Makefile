@@ -42,7 +42,7 @@ $(REL)/tests/%: $(REL)/tests/%.o $(REL_LIB) $(REL_TH)
 	$(CC) $(OPT) $^ -o $@ $(LIBS) $(TESTLIBS)
 $(SAN)/tests/%: $(SAN)/tests/%.o $(SAN_LIB) $(SAN_TH)
 	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS) $(TESTLIBS)
-$(REL)/bench: $(REL)/bench/bench.o $(REL_LIB)
+$(REL)/ecodrive-bench: $(REL)/bench/bench.o $(REL_LIB)
 	$(CC) $(OPT) $^ -o $@ $(LIBS)
 
 # a link in the top directory, so the README's commands can say ./ecodrive
@@ -65,8 +65,8 @@ test: deps
 	@$(MAKE) --no-print-directory check-san
 	@echo "all tests passed"
 
-bench: deps $(REL)/bench
-	$(REL)/bench
+bench: deps $(REL)/ecodrive-bench
+	$(REL)/ecodrive-bench
 
 clean:
 	rm -rf build ecodrive

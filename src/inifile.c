@@ -31,6 +31,8 @@ static int handler(void *user, const char *section, const char *name, const char
 {
     IniCtx *c = user;
     EdError *err = c->err;
+    if (c->failed)
+        return 1; /* inih goes on after an error; keep the first message */
     c->failed = 1;
     if (c->free_section && strcmp(section, c->free_section) == 0) {
         if (c->free_cb && c->free_cb(c->user, name, value, err) < 0)

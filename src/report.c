@@ -125,6 +125,8 @@ cJSON *report_json(const Sim *sim, const char *controller, double score)
             line_format_time(tr->actual_s, act, sizeof act);
             cJSON_AddStringToObject(p, "actual", act);
             cJSON_AddNumberToObject(p, "delay_s", tr->delay_s);
+            cJSON_AddNumberToObject(p, "time_s", tr->actual_s - sim->origin_depart_s);
+            num_or_null(p, "depart_time_s", tr->depart_s - sim->origin_depart_s);
             cJSON_AddBoolToObject(p, "stopped", tr->stopped);
             num_or_null(p, "stop_error_m", tr->stop_error_m);
         } else {

@@ -74,6 +74,15 @@ static int build_cells(Model *m)
         double lim = fmin(line_limit_kmh(l, a_km), line_limit_kmh(l, fmax(a_km, b_km - 1e-7)));
         c->limit_kmh = (float)lim;
     }
+    /* the limit a train whose head is in cell i must keep: the lowest over its length */
+    int back = (int)ceil(m->train_m / m->cell_m - 1e-9);
+    for (int i = 0; i < m->ncells; i++) {
+        double lim = m->stock->max_speed_kmh;
+        for (int j = i - back; j <= i; j++)
+            if (j >= 0 && m->cells[j].limit_kmh < lim)
+                lim = m->cells[j].limit_kmh;
+        m->cells[i].train_kmh = (float)lim;
+    }
     return 0;
 }
 
@@ -301,18 +310,9 @@ double sim_next_grid_m(const Sim *sim, double x_m)
 double sim_max_kmh(const Sim *sim, double km)
 {
     const Model *m = &sim->m;
-    double x = km * 1000.0;
-    int i1 = (int)(x / m->cell_m);
-    int i0 = (int)((x - m->train_m) / m->cell_m);
-    if (i1 >= m->ncells)
-        i1 = m->ncells - 1;
-    if (i0 < 0)
-        i0 = 0;
-    double lim = m->stock->max_speed_kmh;
-    for (int i = i0; i <= i1; i++)
-        if (m->cells[i].limit_kmh < lim)
-            lim = m->cells[i].limit_kmh;
-    return lim;
+    /* a head exactly on a cell boundary is still in the cell behind it */
+    double x = km * 1000.0 - 1e-6;
+    return cell_at(m, x < 0 ? 0 : x)->train_kmh;
 }
 
 void sim_reset(Sim *sim)
@@ -605,7 +605,7 @@ static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
     int tn = notch > 0 ? (int)(notch + 0.5) : 0;
     r->km = km;
     r->speed_kmh = v_kmh;
-    r->limit_kmh = line_limit_kmh(m->line, km);
+    r->limit_kmh = cell_at(m, s->x_m > 1e-6 ? s->x_m - 1e-6 : 0)->limit_kmh;
     r->max_kmh = sim_max_kmh(sim, km);
     r->time_s = s->t_s;
     r->notch = notch;
@@ -651,11 +651,12 @@ SimStatus sim_step(Sim *sim, double notch)
 void sim_preview(const Sim *sim, double notch, SimPreview *out)
 {
     SimState s = sim->s;
-    double t0 = s.t_s;
+    double t0 = s.t_s, f0 = s.fuel_l;
     out->status = advance(&sim->m, &s, notch, sim_next_grid_m(sim, s.x_m), NULL);
     out->v_ms = s.v_ms;
     out->x_m = s.x_m;
     out->dt_s = s.t_s - t0;
+    out->fuel_l = s.fuel_l - f0;
 }
 
 double sim_accel_now(const Sim *sim, double notch)

@@ -82,6 +82,7 @@ typedef struct RouteCell {
     float radius_m;    /* 0 straight */
     float heading_deg;
     float limit_kmh;   /* lowest line limit within the cell */
+    float train_kmh;   /* lowest limit over a train length behind the cell's end, and the top speed */
     unsigned char tunnel;
 } RouteCell;
 
@@ -160,8 +161,8 @@ void sim_wait(Sim *sim, double dt_s);
 double sim_dwell_left_s(const Sim *sim);
 
 /* What one step with `notch` would do, without changing sim: end speed (m/s),
- * end position (m), and whether it stops. */
-typedef struct SimPreview { double v_ms, x_m, dt_s; SimStatus status; } SimPreview;
+ * end position (m), time (s), fuel for the whole unit (l), and whether it stops. */
+typedef struct SimPreview { double v_ms, x_m, dt_s; SimStatus status; double fuel_l; } SimPreview;
 void sim_preview(const Sim *sim, double notch, SimPreview *out);
 
 /* Acceleration (m/s²) the train would have at its current state with notch. */

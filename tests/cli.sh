@@ -1,3 +1,153 @@
 #!/bin/sh
-# CLI tests: placeholder until the catalogue lands.
-exit 0
+# The loaders' catalogue of bad inputs: each case writes one malformed file into a copy
+# of a good line or stock and checks the exact `FILE:LINE: message` and exit 1.
+# Also: CRLF and a UTF-8 BOM are accepted; the run --json keys; bad arguments exit 2.
+E=${ECODRIVE:-./ecodrive}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+n=0
+fails=0
+
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+
+# expect DESC WANT CMD... : CMD exits 1 and prints exactly WANT on stderr
+expect() {
+    desc=$1 want=$2
+    shift 2
+    n=$((n + 1))
+    got=$("$@" 2>&1 >/dev/null)
+    rc=$?
+    if [ "$rc" -ne 1 ] || [ "$got" != "$want" ]; then
+        fail "$desc (exit $rc)"
+        echo "   want: $want"
+        echo "   got:  $got"
+    fi
+}
+
+newline() { rm -rf "$T/l"; cp -r lines/test-stop "$T/l"; }
+newstock() { rm -rf "$T/s"; cp -r stock/592 "$T/s"; }
+runl() { "$E" run --line "$T/l" --stock stock/592 --driver-model flatout; }
+runs() { "$E" run --line lines/test-stop --stock "$T/s" --driver-model flatout; }
+runsc() { "$E" run --line lines/test-stop --stock stock/592 --script "$T/script.csv"; }
+put() { printf "$2" > "$T/$1"; }
+
+# ---- line: profile.csv
+newline; put l/profile.csv 'km,alt\n0,0\n10,0\n'
+expect "profile: missing column" "$T/l/profile.csv:1: missing column 'altitude_m' in the header" runl
+newline; put l/profile.csv 'km,altitude_m\n0,0\n5,abc\n10,0\n'
+expect "profile: non-numeric cell" "$T/l/profile.csv:3: column 'altitude_m' is not a number: 'abc'" runl
+newline; put l/profile.csv 'km,altitude_m\n0,0\n5,0\n4,0\n10,0\n'
+expect "profile: km not increasing" "$T/l/profile.csv:4: km 4 is not after the previous row's km 5" runl
+newline; put l/profile.csv 'km,altitude_m\n0,0\n5,0\n'
+expect "profile: short of length_km" "$T/l/profile.csv:3: the profile must run from km 0 to length_km 10 (last km is 5)" runl
+newline; put l/profile.csv 'km,altitude_m\n0,0\n1,200\n10,0\n'
+expect "profile: too steep" "$T/l/profile.csv:3: gradient 200.0 ‰ from km 0 to 1 is steeper than 100 ‰" runl
+newline; put l/profile.csv 'km,altitude_m\n1,0\n10,0\n'
+expect "profile: first km not 0" "$T/l/profile.csv:2: the first profile point must be at km 0, not 1" runl
+newline; put l/profile.csv 'km,altitude_m\n0,0\n5,1e999\n10,0\n'
+expect "profile: overflowing number" "$T/l/profile.csv:3: column 'altitude_m' is not a number: '1e999'" runl
+newline; put l/profile.csv 'km,altitude_m\n0,0\n5\n10,0\n'
+expect "profile: missing field" "$T/l/profile.csv:3: expected 2 fields as in the header, found 1" runl
+newline; put l/profile.csv ''
+expect "profile: empty file" "$T/l/profile.csv:1: empty file: no header row" runl
+newline; { printf 'km,altitude_m\n0,0\n# '; head -c 5000 /dev/zero | tr '\0' x; printf '\n10,0\n'; } > "$T/l/profile.csv"
+expect "profile: a huge line" "$T/l/profile.csv:3: line longer than 4096 bytes" runl
+newline; printf 'km,altitude_m\n0,0\n5,\000\n10,0\n' > "$T/l/profile.csv"
+expect "profile: NUL byte" "$T/l/profile.csv:3: NUL byte in text file (binary data?)" runl
+# ---- line: curves, tunnels, speed
+newline; put l/curves.csv 'from_km,to_km,radius_m\n1,2,-300\n'
+expect "curves: negative radius" "$T/l/curves.csv:2: radius -300 m must be positive" runl
+newline; put l/curves.csv 'from_km,to_km,radius_m\n1,3,500\n2,4,600\n'
+expect "curves: overlapping" "$T/l/curves.csv:3: curve from km 2 overlaps the previous curve (to km 3); sort them" runl
+newline; put l/curves.csv 'from_km,to_km,radius_m\n3,2,500\n'
+expect "curves: ends before it starts" "$T/l/curves.csv:2: curve ends (km 2) before it starts (km 3)" runl
+newline; put l/tunnels.csv 'from_km,to_km,name\n9,12,Long\n'
+expect "tunnels: beyond the line" "$T/l/tunnels.csv:2: km 12 is outside the line (0 … 10 km)" runl
+newline; put l/tunnels.csv 'from_km,to_km,name\n1,2,"Open\n'
+expect "tunnels: unterminated quote" "$T/l/tunnels.csv:2: unterminated quoted field" runl
+newline; put l/speed.csv 'km,limit_kmh\n0.5,120\n'
+expect "speed: first row not at km 0" "$T/l/speed.csv:2: the first limit must be at km 0, not 0.5" runl
+newline; put l/speed.csv 'km,limit_kmh\n0,0\n'
+expect "speed: zero limit" "$T/l/speed.csv:2: limit 0 km/h is outside 0 … 500 km/h" runl
+newline; put l/heading.csv 'km,heading_deg\n0,400\n'
+expect "heading: out of range" "$T/l/heading.csv:2: heading 400° is outside 0 … 360°" runl
+# ---- line: stations.csv
+newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,08:61:00,08:07:00,yes\n10,C,08:13:00,,yes\n'
+expect "stations: bad time" "$T/l/stations.csv:3: arrive time '08:61:00' is not hh:mm or hh:mm:ss" runl
+newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,08:06:00,08:07:00,maybe\n10,C,08:13:00,,yes\n'
+expect "stations: stop not yes/no" "$T/l/stations.csv:3: stop must be 'yes' or 'no', not 'maybe'" runl
+newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,08:06:00,08:07:00,yes\n10,C,08:05:00,,yes\n'
+expect "stations: time backwards" "$T/l/stations.csv:4: time goes backwards: 08:05:00 is before the previous station's time" runl
+newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,08:06:00,,yes\n'
+expect "stations: no terminus" "$T/l/stations.csv:3: the last station must be the terminus: at length_km 10, stop = yes, an arrival and no departure" runl
+newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,08:06:00,08:07:00\n10,C,08:13:00,,yes\n'
+expect "stations: missing field" "$T/l/stations.csv:3: expected 5 fields as in the header, found 4" runl
+newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,08:06:00,08:07:00,yes\n5,B2,08:08:00,08:09:00,yes\n10,C,08:13:00,,yes\n'
+expect "stations: km repeated" "$T/l/stations.csv:4: km 5 is not after the previous station's km 5" runl
+# ---- line: line.ini
+newline; printf '[line]\nname = x\npk_origin = 0\npk_direction = 1\n' > "$T/l/line.ini"
+expect "line.ini: missing key" "$T/l/line.ini:4: missing key 'length_km' in [line]" runl
+newline; printf '[line]\nname = x\nlenght_km = 10\n' > "$T/l/line.ini"
+expect "line.ini: misspelt key" "$T/l/line.ini:3: unknown key 'lenght_km' in [line]" runl
+newline; printf '[line]\nname = x\nlength_km = ten\n' > "$T/l/line.ini"
+expect "line.ini: not a number" "$T/l/line.ini:3: [line] length_km is not a number: 'ten'" runl
+newline; printf '[line]\nname = x\nlength_km = 10\npk_origin = 0\npk_direction = 2\n' > "$T/l/line.ini"
+expect "line.ini: pk_direction out of range" "$T/l/line.ini:5: [line] pk_direction = 2 is outside -1 … 1" runl
+newline; printf '[line]\nname = x\nthis is not ini\n' > "$T/l/line.ini"
+expect "line.ini: not key = value" "$T/l/line.ini:3: syntax error (expected [section] or key = value)" runl
+# ---- stock
+newstock; put s/traction.csv 'speed_kmh,n1,n2,n3,n4,n5,n6\n0,10,20,30,40,50,60\n50,10,20,15,40,50,60\n'
+expect "traction: notch gives less than the one below" "$T/s/traction.csv:3: notch 3 gives less effort (15 kN) than notch 2 (20 kN)" runs
+newstock; put s/traction.csv 'speed_kmh,n1,n2,n3,n4,n5,n6\n10,10,20,30,40,50,60\n'
+expect "traction: first row not at 0" "$T/s/traction.csv:2: the first row must be at speed_kmh 0, not 10" runs
+newstock; sed -i 's/^1,6,/1,7,/' "$T/s/fuel.csv"
+expect "fuel: notch out of range" "$T/s/fuel.csv:$(grep -n '^1,7,' "$T/s/fuel.csv" | cut -d: -f1): notch must be a whole number 0 … 6, not 7" runs
+newstock; grep -v '^2,3,' stock/592/fuel.csv > "$T/s/fuel.csv"
+expect "fuel: a gear/notch row missing" "$T/s/fuel.csv:$(grep -c '' "$T/s/fuel.csv"): no row for gear 2 notch 3" runs
+newstock; printf '\n[effects]\ncurve = bogus\n' >> "$T/s/unit.ini"
+expect "unit.ini: unknown curve formula" "$T/s/unit.ini:$(grep -c '' "$T/s/unit.ini"): [effects] curve: formula 'bogus' is not one of r8 hay k600 k700 k800 desdouits rockl r400" runs
+newstock; sed -i 's/^mass_t = 135/mass_t = -135/' "$T/s/unit.ini"
+expect "unit.ini: negative mass" "$T/s/unit.ini:$(grep -n '^mass_t' "$T/s/unit.ini" | cut -d: -f1): [unit] mass_t = -135 is outside 1 … 100000" runs
+# ---- driving scripts
+put script.csv 'km,notch\n0,6\n5,7\n'
+expect "script: notch out of range" "$T/script.csv:3: notch 7 is out of range: 0 … 6 traction, 0 … -4 brake" runsc
+put script.csv 'km,notch\n0,6\n5,0\n4,-2\n'
+expect "script: km going back" "$T/script.csv:4: km 4 is before the previous row's km 5 (rows go in running order)" runsc
+put script.csv 'km,notch\n0,2.5\n'
+expect "script: fractional traction notch" "$T/script.csv:2: traction notch 2.5 must be a whole number (brake positions may be decimal)" runsc
+put script.csv '# line = valencia-cuenca\nkm,notch\n0,6\n'
+expect "script: recorded for another line" "$T/script.csv:1: recorded for line 'valencia-cuenca', not 'test-stop' as given" runsc
+put script.csv 'km,notch\n'
+expect "script: no rows" "$T/script.csv:1: no rows: a script needs at least one km,notch row" runsc
+put script.csv 'km,notch\n0,-4.5\n'
+expect "script: brake beyond -4" "$T/script.csv:2: notch -4.5 is out of range: 0 … 6 traction, 0 … -4 brake" runsc
+
+# ---- accepted: CRLF line ends and a UTF-8 byte-order mark
+newline; printf '\357\273\277km,altitude_m\r\n0,0\r\n10,0\r\n' > "$T/l/profile.csv"
+n=$((n + 1)); runl >/dev/null 2>"$T/err" || fail "CRLF + BOM profile refused: $(cat "$T/err")"
+
+# ---- nothing written on bad input: the trace is not created
+newline; put l/speed.csv 'km,limit_kmh\n0,0\n'
+"$E" run --line "$T/l" --stock stock/592 --driver-model flatout --trace "$T/trace.csv" >/dev/null 2>&1
+n=$((n + 1)); [ ! -e "$T/trace.csv" ] || fail "a trace was written for a run that could not load"
+
+# ---- bad arguments exit 2 with one line
+n=$((n + 1)); out=$("$E" run --line lines/demo --driver-model nobody 2>&1); rc=$?
+[ $rc -eq 2 ] && [ "$(printf '%s\n' "$out" | wc -l)" -eq 1 ] || fail "bad driver model: exit $rc: $out"
+n=$((n + 1)); "$E" run --dx -1 --driver-model flatout >/dev/null 2>&1; [ $? -eq 2 ] || fail "--dx -1 should exit 2"
+n=$((n + 1)); "$E" frobnicate >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown command should exit 2"
+n=$((n + 1)); "$E" run --help | grep -q 'usage: ecodrive run' || fail "run --help"
+
+# ---- run --json: the SPEC §4 keys
+n=$((n + 1))
+json=$("$E" run --line lines/valencia-cuenca --stock stock/592 --driver-model coast --json)
+for k in time_s fuel_l fuel_l_per_km co2_kg cost score delay_s overspeed_events decel_events late_events; do
+    printf '%s' "$json" | grep -q "\"$k\":" || fail "run --json lacks key $k"
+done
+# ---- the trace has the SPEC §3 columns
+n=$((n + 1))
+"$E" run --line lines/demo --stock stock/592 --driver-model flatout --trace "$T/t.csv" >/dev/null || fail "trace run"
+head -1 "$T/t.csv" | grep -qx 'km,pk,station,notch,speed_kmh,limit_kmh,max_kmh,time_s,clock,scheduled,diff_min,altitude_m,gradient_permille,wind_kmh,wind_from_deg,effort_kN,resistance_kN,accel_ms2,dt_s,rpm,fuel_lph_engine,fuel_l,gear,advice' || fail "trace header"
+
+echo "cli.sh: $n checks, $fails failed"
+[ "$fails" -eq 0 ]

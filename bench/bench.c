@@ -1,0 +1,102 @@
+/* make bench: the figures the issues ask for, printed; never a pass/fail test.
+ *   engine   steps per second at nx = 1 and nx = 8 (a fixed script on valencia-cuenca)
+ *   realtime simulated seconds per wall second for a whole Valencia–Aranjuez run (flatout driver)
+ * Other modules add their benchmarks below when they exist. */
+#include "../src/driver.h"
+#include "../src/script.h"
+#include "../src/sim.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <time.h>
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static int load(Line *l, Stock *s, const char *line, const char *stock)
+{
+    EdError err;
+    if (line_load(l, line, &err) < 0 || stock_load(s, stock, &err) < 0) {
+        fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.msg);
+        return -1;
+    }
+    return 0;
+}
+
+static void bench_steps(int nx)
+{
+    Line l;
+    Stock st;
+    if (load(&l, &st, "lines/valencia-cuenca", "stock/592") < 0)
+        return;
+    Script sc;
+    EdError err;
+    if (script_load(&sc, "tests/data/vc-fixed.csv", 4, &err) < 0)
+        return;
+    SimOptions o;
+    sim_options_default(&o);
+    o.nx = nx;
+    Sim sim;
+    sim_init(&sim, &l, &st, &o, &err);
+    long steps = 0;
+    double t0 = now_s(), el;
+    do {
+        sim_reset(&sim);
+        ScriptCtl ctl;
+        Controller c = script_controller(&ctl, &sc);
+        while (!sim.s.finished) {
+            SimStatus r = sim_step(&sim, c.decide(c.self, &sim));
+            steps++;
+            if (r == SIM_NO_MOTION || r == SIM_STALLED)
+                break;
+        }
+        el = now_s() - t0;
+    } while (el < 1.5);
+    printf("engine      nx = %d: %.3g steps/s (%ld steps of 0.1 km in %.2f s; target >= 2e7 at nx = 1)\n", nx,
+           steps / el, steps, el);
+    sim_free(&sim);
+    script_free(&sc);
+    line_free(&l);
+}
+
+static void bench_realtime(void)
+{
+    Line l;
+    Stock st;
+    if (load(&l, &st, "lines/valencia-aranjuez", "stock/592") < 0)
+        return;
+    SimOptions o;
+    sim_options_default(&o);
+    Sim sim;
+    EdError err;
+    sim_init(&sim, &l, &st, &o, &err);
+    DriverParams p;
+    driver_defaults(&p, DRIVER_FLATOUT);
+    int runs = 0;
+    double t0 = now_s(), el, sim_s = 0;
+    do {
+        sim_reset(&sim);
+        DriverCtl dc;
+        Controller c = driver_controller(&dc, &p);
+        sim_run(&sim, &c, NULL, NULL);
+        sim_s += sim.s.t_s;
+        runs++;
+        el = now_s() - t0;
+    } while (el < 1.5);
+    printf("realtime    Valencia–Aranjuez, flatout driver: %.0f × real time (%.0f s simulated per run, %.2f ms per run)\n",
+           sim_s / el, sim.s.t_s, 1e3 * el / runs);
+    sim_free(&sim);
+    line_free(&l);
+}
+
+int main(void)
+{
+    bench_steps(1);
+    bench_steps(8);
+    bench_realtime();
+    return 0;
+}
