@@ -10,6 +10,7 @@
 #include "../src/sim.h"
 
 #include <cjson/cJSON.h>
+#include <malloc.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -259,6 +260,24 @@ static void peer_cases_match_the_converged_reference_within_02_pct(void **st)
     printf("# peer cases: worst deviation from the converged reference %.3f %%\n", worst);
 }
 
+/* a step allocates nothing: the heap is the same size before and after 1000 steps */
+static void a_step_allocates_nothing(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/valencia-cuenca", "stock/592", 0.1, 8, "curve=rockl");
+    DriverParams p;
+    driver_defaults(&p, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &p);
+    sim_step(&w.sim, c.decide(c.self, &w.sim));
+    size_t before = mallinfo2().uordblks;
+    for (int i = 0; i < 1000 && !w.sim.s.finished; i++)
+        sim_step(&w.sim, c.decide(c.self, &w.sim));
+    assert_int_equal(mallinfo2().uordblks, before);
+    world_close(&w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -270,6 +289,7 @@ int main(void)
         cmocka_unit_test(the_train_dwells_at_a_scheduled_stop_until_departure),
         cmocka_unit_test(dx_01_km_converges_to_a_1_m_run_on_valencia_cuenca),
         cmocka_unit_test(peer_cases_match_the_converged_reference_within_02_pct),
+        cmocka_unit_test(a_step_allocates_nothing),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
