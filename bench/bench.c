@@ -3,6 +3,7 @@
  *   realtime simulated seconds per wall second for a whole Valencia–Aranjuez run (flatout driver)
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
+#include "../src/optimize.h"
 #include "../src/script.h"
 #include "../src/sim.h"
 
@@ -98,5 +99,6 @@ int main(void)
     bench_steps(1);
     bench_steps(8);
     bench_realtime();
+    optimize_bench();
     return 0;
 }

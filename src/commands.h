@@ -3,5 +3,9 @@
 #define ED_COMMANDS_H
 
 int cmd_run(int argc, char **argv);
+int cmd_optimize(int argc, char **argv); /* src/cmd_optimize.c: the fuel-minimal plan */
+int cmd_drive(int argc, char **argv); /* ui/cmd_drive.c: the terminal cab */
+int cmd_plot(int argc, char **argv);  /* ui/plot_run.c: the four results graphs to a file */
+int cmd_scores(int argc, char **argv); /* scores/cmd_scores.c: leaderboards, history, report, import */
 
 #endif

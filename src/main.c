@@ -12,6 +12,10 @@ typedef struct Command {
 
 static const Command commands[] = {
     {"run", cmd_run, "headless run of a script or a virtual driver"},
+    {"optimize", cmd_optimize, "fuel-minimal driving plan that keeps the timetable"},
+    {"drive", cmd_drive, "drive a line in the terminal cab"},
+    {"plot", cmd_plot, "the four results graphs of a run to PNG, SVG or PDF"},
+    {"scores", cmd_scores, "leaderboards, history, trainer report, import/export of scores"},
 };
 
 static void usage(FILE *fp)

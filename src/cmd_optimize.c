@@ -1,0 +1,268 @@
+/* ecodrive optimize — the fuel-minimal plan that keeps the timetable, as a driving script. */
+#include "commands.h"
+#include "driver.h"
+#include "optimize.h"
+#include "report.h"
+#include "script.h"
+#include "setup.h"
+#include "trace.h"
+
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+static const char optimize_help[] =
+    "usage: ecodrive optimize --line L --stock S [options]\n"
+    "\n"
+    "Computes the fuel-minimal way to drive the line that keeps every timing point\n"
+    "(dynamic programming over distance x speed with the real notches and brake\n"
+    "positions, a time price per section), drives it through the engine and prints\n"
+    "the figures of that drive, with the saving against the virtual drivers.\n"
+    "\n"
+    "  --from STATION        start at this scheduled stop (name or index; origin)\n"
+    "  --to STATION          end at this scheduled stop (name or index; terminus)\n"
+    "  --margin PCT          plan every section PCT % faster than scheduled (0)\n"
+    "  --dv KMH              speed grid of the DP, km/h (1)\n"
+    "  --out SCRIPT          write the plan as a driving script (km,notch)\n"
+    "  --trace F             write the trace CSV of the plan's drive\n"
+    "  --no-compare          skip the flatout / coast comparison\n"
+    "  --json                one JSON object on stdout (run --json keys + optimizer, baselines)\n";
+
+static int find_station(const Line *l, const char *arg, int *out)
+{
+    char *end;
+    long v = strtol(arg, &end, 10);
+    if (*arg && !*end && v >= 0 && v < l->nstations) {
+        *out = (int)v;
+        return 0;
+    }
+    for (int i = 0; i < l->nstations; i++)
+        if (strcasecmp(l->stations[i].name, arg) == 0) {
+            *out = i;
+            return 0;
+        }
+    return -1;
+}
+
+typedef struct Baseline { double fuel_l, time_s, f; int ok; } Baseline;
+
+static int run_driver(const RunSetup *rs, const DriverParams *p, Baseline *b)
+{
+    Sim sim;
+    EdError err;
+    if (sim_init(&sim, &rs->line, &rs->stock, &rs->opt, &err) < 0)
+        return -1;
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, p);
+    SimStatus st = sim_run(&sim, &c, NULL, NULL);
+    b->fuel_l = sim.s.fuel_l;
+    b->time_s = sim.s.t_s;
+    b->f = p->f;
+    b->ok = st == SIM_FINISHED;
+    sim_free(&sim);
+    return 0;
+}
+
+/* The coast driver (default D) whose Vt makes it arrive as late as the plan, not later. */
+static int coast_same_time(const RunSetup *rs, double time_s, Baseline *out)
+{
+    DriverParams p;
+    driver_defaults(&p, DRIVER_COAST);
+    double lo = 0.4, hi = 1.0;
+    Baseline b;
+    p.f = hi;
+    if (run_driver(rs, &p, &b) < 0)
+        return -1;
+    *out = b;
+    if (!b.ok || b.time_s > time_s)
+        return 0; /* even Vt = 1 is later: report it as it is */
+    for (int it = 0; it < 30; it++) {
+        p.f = 0.5 * (lo + hi);
+        p.c = fmin(p.c, p.f);
+        if (run_driver(rs, &p, &b) < 0)
+            return -1;
+        if (b.ok && b.time_s <= time_s) {
+            hi = p.f;
+            *out = b;
+        } else {
+            lo = p.f;
+        }
+    }
+    return 0;
+}
+
+int cmd_optimize(int argc, char **argv)
+{
+    RunSetup rs;
+    setup_defaults(&rs);
+    OptimizeOptions oo;
+    optimize_options_default(&oo);
+    const char *from = NULL, *to = NULL, *out_path = NULL, *trace_path = NULL;
+    int json = 0, compare = 1;
+    static const struct option opts[] = {
+        {"line", 1, 0, 0},   {"stock", 1, 0, 0},  {"dx", 1, 0, 0},    {"nx", 1, 0, 0},
+        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0}, {"from", 1, 0, 0}, {"to", 1, 0, 0},
+        {"margin", 1, 0, 0}, {"dv", 1, 0, 0},     {"out", 1, 0, 0},   {"trace", 1, 0, 0},
+        {"json", 0, 0, 0},   {"no-compare", 0, 0, 0}, {"help", 0, 0, 'h'}, {0, 0, 0, 0},
+    };
+    int idx, c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+        if (c == 'h') {
+            fputs(optimize_help, stdout);
+            fputs(setup_help, stdout);
+            return 0;
+        }
+        if (c != 0) {
+            fprintf(stderr, "ecodrive optimize: bad option (see --help)\n");
+            return 2;
+        }
+        const char *name = opts[idx].name;
+        int r = setup_option(&rs, name, optarg);
+        if (r < 0)
+            return 2;
+        if (r > 0)
+            continue;
+        char *end;
+        if (!strcmp(name, "from"))
+            from = optarg;
+        else if (!strcmp(name, "to"))
+            to = optarg;
+        else if (!strcmp(name, "out"))
+            out_path = optarg;
+        else if (!strcmp(name, "trace"))
+            trace_path = optarg;
+        else if (!strcmp(name, "json"))
+            json = 1;
+        else if (!strcmp(name, "no-compare"))
+            compare = 0;
+        else if (!strcmp(name, "margin")) {
+            oo.margin_pct = strtod(optarg, &end);
+            if (*end || !(oo.margin_pct >= 0 && oo.margin_pct < 50)) {
+                fprintf(stderr, "ecodrive optimize: --margin %s: expected a percentage in 0 … 50\n", optarg);
+                return 2;
+            }
+        } else if (!strcmp(name, "dv")) {
+            oo.dv_kmh = strtod(optarg, &end);
+            if (*end || !(oo.dv_kmh >= 0.05 && oo.dv_kmh <= 10)) {
+                fprintf(stderr, "ecodrive optimize: --dv %s: expected a speed step in 0.05 … 10 km/h\n", optarg);
+                return 2;
+            }
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "ecodrive optimize: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    int rc = setup_load(&rs);
+    if (rc)
+        return rc;
+    const Line *l = &rs.line;
+    oo.to_station = l->nstations - 1;
+    if ((from && find_station(l, from, &oo.from_station) < 0) || (to && find_station(l, to, &oo.to_station) < 0)) {
+        fprintf(stderr, "ecodrive optimize: no station '%s' on %s\n", from && find_station(l, from, &idx) < 0 ? from : to,
+                l->id);
+        setup_free(&rs);
+        return 2;
+    }
+    if (oo.from_station >= oo.to_station || !l->stations[oo.from_station].stop || !l->stations[oo.to_station].stop) {
+        fprintf(stderr, "ecodrive optimize: --from and --to must be scheduled stops, in running order\n");
+        setup_free(&rs);
+        return 2;
+    }
+    EdError err;
+    Script sc;
+    OptimizeReport rep;
+    if (optimize_plan(l, &rs.stock, &rs.opt, &oo, &sc, &rep, &err) < 0) {
+        setup_print_error(&err);
+        setup_free(&rs);
+        return 1;
+    }
+    rc = 0;
+    char comment[512];
+    snprintf(comment, sizeof comment, "ecodrive optimize: %s to %s, margin %g %%, dx %g km, dv %g km/h",
+             l->stations[oo.from_station].name, l->stations[oo.to_station].name, oo.margin_pct, rs.opt.dx_km, oo.dv_kmh);
+    if (out_path && script_write(out_path, sc.rows, sc.n, l->id, rs.stock.id, comment, &err) < 0) {
+        setup_print_error(&err);
+        rc = 1;
+    }
+    /* the figures: the plan driven through the engine */
+    Sim sim;
+    if (rc == 0 && sim_init(&sim, l, &rs.stock, &rs.opt, &err) < 0) {
+        setup_print_error(&err);
+        rc = 1;
+    }
+    if (rc == 0) {
+        optimize_start_at(&sim, oo.from_station);
+        ScriptCtl sctl;
+        Controller ctl = script_controller(&sctl, &sc);
+        TraceWriter tw;
+        if (trace_path && trace_open(&tw, trace_path, &err) < 0) {
+            setup_print_error(&err);
+            rc = 1;
+        } else {
+            sim_run(&sim, &ctl, trace_path ? trace_row : NULL, trace_path ? &tw : NULL);
+            if (trace_path && trace_close(&tw, &err) < 0) {
+                setup_print_error(&err);
+                rc = 1;
+            }
+        }
+        int whole = oo.from_station == 0 && oo.to_station == l->nstations - 1;
+        Baseline fo = {0}, co = {0};
+        if (compare && whole) {
+            DriverParams p;
+            driver_defaults(&p, DRIVER_FLATOUT);
+            if (run_driver(&rs, &p, &fo) < 0 || coast_same_time(&rs, sim.s.t_s, &co) < 0)
+                compare = 0;
+        }
+        compare &= whole;
+        double sv_fo = compare ? 100.0 * (1.0 - sim.s.fuel_l / fo.fuel_l) : NAN;
+        double sv_co = compare ? 100.0 * (1.0 - sim.s.fuel_l / co.fuel_l) : NAN;
+        if (json) {
+            cJSON *o = report_json(&sim, "optimize", NAN);
+            cJSON *op = cJSON_AddObjectToObject(o, "optimizer");
+            cJSON_AddNumberToObject(op, "margin_pct", oo.margin_pct);
+            cJSON_AddNumberToObject(op, "dv_kmh", oo.dv_kmh);
+            cJSON_AddNumberToObject(op, "segments", rep.segments);
+            cJSON_AddNumberToObject(op, "blocks", rep.blocks);
+            cJSON_AddNumberToObject(op, "dp_passes", rep.dp_passes);
+            cJSON_AddNumberToObject(op, "dp_states", (double)rep.dp_states);
+            cJSON_AddNumberToObject(op, "dp_transitions", (double)rep.dp_transitions);
+            cJSON_AddNumberToObject(op, "elapsed_s", rep.elapsed_s);
+            cJSON_AddNumberToObject(op, "script_rows", sc.n);
+            cJSON_AddNumberToObject(op, "worst_delay_s", rep.worst_delay_s);
+            if (compare) {
+                cJSON *b = cJSON_AddObjectToObject(o, "baselines");
+                cJSON_AddNumberToObject(b, "flatout_fuel_l", fo.fuel_l);
+                cJSON_AddNumberToObject(b, "flatout_time_s", fo.time_s);
+                cJSON_AddNumberToObject(b, "saving_vs_flatout_pct", sv_fo);
+                cJSON_AddNumberToObject(b, "coast_vt", co.f);
+                cJSON_AddNumberToObject(b, "coast_fuel_l", co.fuel_l);
+                cJSON_AddNumberToObject(b, "coast_time_s", co.time_s);
+                cJSON_AddNumberToObject(b, "saving_vs_coast_pct", sv_co);
+            }
+            char *s = cJSON_PrintUnformatted(o);
+            puts(s);
+            free(s);
+            cJSON_Delete(o);
+        } else {
+            report_text(stdout, &sim, "optimize", NAN);
+            printf("optimizer      %d segments, %d blocks, %d DP passes, %ld states, %.2f s; %d script rows\n",
+                   rep.segments, rep.blocks, rep.dp_passes, rep.dp_states, rep.elapsed_s, sc.n);
+            if (compare) {
+                printf("vs flatout     %.1f l in %.0f s: saving %.1f %%\n", fo.fuel_l, fo.time_s, sv_fo);
+                printf("vs coast       Vt %.3f, %.1f l in %.0f s: saving %.1f %%\n", co.f, co.fuel_l, co.time_s, sv_co);
+            }
+            if (out_path && rc == 0)
+                printf("plan written to %s\n", out_path);
+        }
+        sim_free(&sim);
+    }
+    optimize_report_free(&rep);
+    script_free(&sc);
+    setup_free(&rs);
+    return rc;
+}

@@ -1,0 +1,849 @@
+/* optimize.c — dynamic programming over distance × speed with a time price per block.
+ * See optimize.h for the method; the comments here say why, not what. */
+#include "optimize.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define OPT_INF      1e30
+#define OPT_BIG(v)   ((v) > 1e29)
+#define NBRAKE       8           /* brake positions: max_position × k/NBRAKE, k = 1…NBRAKE */
+#define NCTL         (STOCK_NOTCHES + 1 + NBRAKE)
+#define DECEL_SAFETY 0.02        /* keep this far (m/s²) above the alarm */
+#define LIMIT_EPS    1e-6        /* km/h under the limit */
+#define MAX_BLOCKS   64
+#define STOP_TOL_M   5.0         /* the plan stops this close to (short of) the station's km */
+#define LAMBDA_MIN   1e-6        /* l/s */
+#define LAMBDA_MAX   50.0
+#define LAMBDA_START 0.05
+
+/* One DP transition: an engine step from grid state (i, j) with control c. */
+typedef struct Tr {
+    float fuel_l, dt_s, w; /* w: interpolation weight towards speed index k+1 */
+    int   k;               /* lower speed index at grid point i+1, or TR_STOP */
+    int   c;               /* control index */
+} Tr;
+#define TR_STOP (-2)
+
+typedef struct Row { double km, notch; } Row;
+
+/* The engine's answer for one step from a grid speed with one control. */
+typedef struct RawStep {
+    float v_ms, d_m, dt_s, fuel_l; /* end speed, distance moved, time, fuel */
+    int   status;                  /* SimStatus */
+} RawStep;
+
+typedef struct Ctx {
+    const Line *line;
+    const OptimizeOptions *oo;
+    double ctl[NCTL];
+    Sim    plan;        /* the plan driven so far: at a segment's start between segments */
+    Sim    work;        /* scratch: DP previews and forward trials */
+    double dx_m, dv_ms, alarm_ms2;
+    int    J;           /* speed grid 0 … J */
+    int    ngrid;       /* grid points 0 … ngrid-1 */
+    int   *jmax;        /* highest allowed speed index per grid point */
+    double *vmax_kmh;   /* sim_max_kmh per grid point */
+    /* the segment in hand */
+    int    i0, iN, st0, st1;
+    Tr    *tr;    long ntr, captr;
+    RawStep *raw;       /* J+1 × NCTL engine answers of the step in hand */
+    long  *tr_at;       /* first transition of state (i, j): (i-i0)*(J+1)+j */
+    double *V;          /* value at (i-i0)*(J+1)+j */
+    double *lam;        /* λ per step i-i0 */
+    long   capstate;
+    /* rows: the plan's and the current trial's */
+    Row   *rows;  int nrows, caprows;
+    Row   *trial; int ntrial, captrial;
+    /* blocks of the segment: end station per block and its λ */
+    int    nblk, blk_end[MAX_BLOCKS];
+    double blk_lam[MAX_BLOCKS];
+    double dep_clock_s; /* actual departure from st0, clock */
+    OptimizeReport *rep;
+} Ctx;
+
+void optimize_options_default(OptimizeOptions *o)
+{
+    memset(o, 0, sizeof *o);
+    o->margin_pct = 0;
+    o->dv_kmh = 1.0;
+    o->time_tol_s = 1.0;
+    o->from_station = 0;
+    o->to_station = -1;
+}
+
+void optimize_report_free(OptimizeReport *rep)
+{
+    if (!rep)
+        return;
+    free(rep->pts);
+    rep->pts = NULL;
+    rep->npts = 0;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* Copy the moving part of a simulation (same model): state, events, timing. */
+static void sim_copy_state(Sim *dst, const Sim *src)
+{
+    Model m = dst->m;
+    SimEvent *ev = dst->events;
+    TimingResult *tm = dst->timing;
+    *dst = *src;
+    dst->m = m;
+    dst->events = ev;
+    dst->timing = tm;
+    memcpy(ev, src->events, (size_t)src->nevents * sizeof *ev);
+    memcpy(tm, src->timing, (size_t)src->m.line->nstations * sizeof *tm);
+}
+
+int optimize_start_at(Sim *sim, int st)
+{
+    const Line *l = sim->m.line;
+    if (st < 0 || st >= l->nstations - 1)
+        return -1;
+    if (st == 0)
+        return 0;
+    const LineStation *s = &l->stations[st];
+    sim->s.x_m = s->km * 1000.0;
+    sim->s.v_ms = 0;
+    sim->s.t_s = s->depart_s - sim->origin_depart_s;
+    sim->s.at_rest = 1;
+    sim->s.next_station = st + 1;
+    for (int k = 1; k <= st; k++) {
+        const LineStation *p = &l->stations[k];
+        double sched = p->has_arrive ? p->arrive_s : p->depart_s;
+        sim->timing[k] = (TimingResult){1, p->stop, sched, 0, p->stop ? p->depart_s : NAN, p->stop ? 0 : NAN, 0};
+    }
+    sim->row.km = s->km;
+    return 0;
+}
+
+/* ---- grid ---- */
+
+static int grid_index(const Ctx *c, double x_m)
+{
+    if (x_m >= c->work.m.length_m - 1e-6)
+        return c->ngrid - 1;
+    int i = (int)floor(x_m / c->dx_m + 1e-6);
+    return i < 0 ? 0 : i >= c->ngrid ? c->ngrid - 1 : i;
+}
+
+static double grid_x(const Ctx *c, int i)
+{
+    return i >= c->ngrid - 1 ? c->work.m.length_m : i * c->dx_m;
+}
+
+static int station_grid(const Ctx *c, int st)
+{
+    int i = (int)lround(c->line->stations[st].km * 1000.0 / c->dx_m);
+    return i < 0 ? 0 : i >= c->ngrid ? c->ngrid - 1 : i;
+}
+
+static double sched_s(const LineStation *st)
+{
+    return st->has_arrive ? st->arrive_s : st->depart_s;
+}
+
+static int grow(void **p, long *cap, long need, size_t size)
+{
+    if (need <= *cap)
+        return 0;
+    long nc = *cap ? *cap : 1024;
+    while (nc < need)
+        nc *= 2;
+    void *q = realloc(*p, (size_t)nc * size);
+    if (!q)
+        return -1;
+    *p = q;
+    *cap = nc;
+    return 0;
+}
+
+static int push_row(Row **rows, int *n, int *cap, double km, double notch)
+{
+    if (*n >= *cap) {
+        int nc = *cap ? *cap * 2 : 256;
+        Row *q = realloc(*rows, (size_t)nc * sizeof *q);
+        if (!q)
+            return -1;
+        *rows = q;
+        *cap = nc;
+    }
+    (*rows)[(*n)++] = (Row){km, notch};
+    return 0;
+}
+
+/* Is a step from (x0, v0) to (x1, v1) allowed: under the limit at its end, no harsher
+ * than the alarm (the engine's mean deceleration of the step)? */
+static int step_allowed(const Ctx *c, double x0, double v0, double x1, double v1)
+{
+    if (v1 > v0 && v1 * 3.6 > c->vmax_kmh[grid_index(c, x1)])
+        return 0;
+    if (v1 * 3.6 > c->vmax_kmh[grid_index(c, x1)] + LIMIT_EPS)
+        return 0;
+    double d = x1 - x0;
+    if (d > 0 && (v1 * v1 - v0 * v0) / (2.0 * d) < c->alarm_ms2 + DECEL_SAFETY)
+        return 0;
+    return 1;
+}
+
+/* ---- the DP of one segment ---- */
+
+/* The brake position (a negative notch, rounded to 1e-4 so the script replays it exactly)
+ * that brings the work sim from its state to rest within STOP_TOL_M short of x_stop in
+ * this step, with pv its step; NAN when none does (too fast, or it stops short anyway). */
+static double stop_brake(const Ctx *c, double x_stop, SimPreview *pv)
+{
+    const Sim *w = &c->work;
+    double pmax = w->m.stock->brake_max_position, lo = 0, hi = pmax;
+    sim_preview(w, -hi, pv);
+    if (pv->status != SIM_STOPPED || pv->x_m > x_stop)
+        return NAN;
+    for (int it = 0; it < 30; it++) {
+        double mid = round(0.5 * (lo + hi) * 1e4) / 1e4;
+        sim_preview(w, -mid, pv);
+        if (pv->status != SIM_STOPPED || pv->x_m > x_stop)
+            lo = mid;
+        else if (pv->x_m < x_stop - STOP_TOL_M)
+            hi = mid;
+        else
+            return mid > 0 ? -mid : 0;
+        if (hi - lo < 2e-4)
+            break;
+    }
+    return NAN;
+}
+
+/* Does the engine see the same route over step i as over step s?  The engine reads the
+ * route only through its cells (grade; curve, tunnel, heading when an effect looks at
+ * them), over the train's length behind the head and the step ahead; on a stretch where
+ * those cells repeat, a step from speed v gives the same result at every grid point, so
+ * the engine's answers are reused there.  Steps near the line's ends are never shared. */
+static int same_route(const Ctx *c, int s, int i)
+{
+    const Model *m = &c->work.m;
+    int per = (int)lround(c->dx_m / m->cell_m);
+    int back = (int)ceil(m->train_m / m->cell_m) + 2;
+    int a0 = s * per - back, b0 = i * per - back, n = per + back + 2;
+    if (a0 < 0 || b0 < 0 || a0 + n >= m->ncells || b0 + n >= m->ncells)
+        return 0;
+    for (int k = 0; k < n; k++) {
+        const RouteCell *p = &m->cells[a0 + k], *q = &m->cells[b0 + k];
+        if (fabsf(p->grade - q->grade) > 1e-7f)
+            return 0;
+        if (m->nhooks && (p->radius_m != q->radius_m || p->tunnel != q->tunnel || p->heading_deg != q->heading_deg))
+            return 0;
+    }
+    return 1;
+}
+
+/* All engine transitions of the segment, once (they do not depend on λ). */
+static int build_transitions(Ctx *c)
+{
+    int J1 = c->J + 1;
+    long nstate = (long)(c->iN - c->i0 + 1) * J1;
+    if (grow((void **)&c->tr_at, &c->capstate, nstate + 1, sizeof *c->tr_at) < 0)
+        return -1;
+    if (!c->raw && !(c->raw = malloc((size_t)J1 * NCTL * sizeof *c->raw)))
+        return -1;
+    c->ntr = 0;
+    Sim *w = &c->work;
+    const double x_stop = c->line->stations[c->st1].km * 1000.0;
+    int raw_step = -1, raw_j = -1; /* the step whose engine answers are in raw, up to speed raw_j */
+    for (int i = c->i0; i < c->iN; i++) {
+        double x0 = grid_x(c, i);
+        if (raw_step < 0 || !same_route(c, raw_step, i)) {
+            raw_step = i;
+            raw_j = -1;
+        }
+        for (int j = 0; j < J1; j++) {
+            c->tr_at[(long)(i - c->i0) * J1 + j] = c->ntr;
+            if (j > c->jmax[i])
+                continue;
+            if (grow((void **)&c->tr, &c->captr, c->ntr + NCTL, sizeof *c->tr) < 0)
+                return -1;
+            double v0 = j * c->dv_ms;
+            RawStep *raw = c->raw + (long)j * NCTL;
+            if (j > raw_j) {
+                w->s.x_m = grid_x(c, raw_step);
+                w->s.v_ms = v0;
+                w->s.t_s = 0;
+                w->s.fuel_l = 0;
+                w->s.at_rest = v0 <= 0;
+                for (int u = 0; u < NCTL; u++) {
+                    if (v0 <= 0 && c->ctl[u] <= 0) {
+                        raw[u].status = SIM_NO_MOTION;
+                        continue;
+                    }
+                    SimPreview pv;
+                    sim_preview(w, c->ctl[u], &pv);
+                    c->rep->dp_transitions++;
+                    raw[u] = (RawStep){(float)pv.v_ms, (float)(pv.x_m - w->s.x_m), (float)pv.dt_s,
+                                       (float)pv.fuel_l, pv.status};
+                }
+                raw_j = j;
+            }
+            for (int u = 0; u < NCTL; u++) {
+                const RawStep *r = &raw[u];
+                double x1 = x0 + r->d_m;
+                Tr t = {r->fuel_l, r->dt_s, 0, 0, u};
+                if (r->status == SIM_STOPPED) {
+                    /* a stop counts only in the segment's last step, near the station */
+                    if (i != c->iN - 1 || x1 > x_stop || x1 < x_stop - STOP_TOL_M || !step_allowed(c, x0, v0, x1, 0))
+                        continue;
+                    t.k = TR_STOP;
+                } else if (r->status == SIM_MOVED) {
+                    if (i + 1 == c->iN || !step_allowed(c, x0, v0, grid_x(c, i + 1), r->v_ms))
+                        continue;
+                    double q = r->v_ms / c->dv_ms;
+                    int k = (int)floor(q);
+                    int km = c->jmax[i + 1];
+                    if (k >= km) {
+                        k = km;
+                        q = km;
+                    }
+                    t.k = k;
+                    t.w = (float)(q - k);
+                } else {
+                    continue;
+                }
+                c->tr[c->ntr++] = t;
+            }
+            if (i == c->iN - 1 && v0 > 0) {
+                w->s.x_m = x0;
+                w->s.v_ms = v0;
+                w->s.t_s = w->s.fuel_l = 0;
+                w->s.at_rest = 0;
+                SimPreview pv;
+                double p = stop_brake(c, x_stop, &pv);
+                c->rep->dp_transitions++;
+                if (!isnan(p) && step_allowed(c, x0, v0, pv.x_m, 0))
+                    c->tr[c->ntr++] = (Tr){(float)pv.fuel_l, (float)pv.dt_s, 0, TR_STOP, NCTL};
+            }
+        }
+    }
+    for (long q = (long)(c->iN - c->i0) * J1; q <= nstate; q++)
+        c->tr_at[q] = c->ntr;
+    c->rep->dp_states += nstate;
+    return 0;
+}
+
+static double interp(const double *Vn, int k, double w)
+{
+    double a = Vn[k];
+    if (w < 1e-9)
+        return a;
+    double b = Vn[k + 1];
+    if (OPT_BIG(a) || OPT_BIG(b))
+        return OPT_INF;
+    return a + w * (b - a);
+}
+
+static void set_step_lambdas(Ctx *c)
+{
+    int b = 0;
+    for (int i = c->i0; i < c->iN; i++) {
+        while (b < c->nblk - 1 && i >= station_grid(c, c->blk_end[b]))
+            b++;
+        c->lam[i - c->i0] = c->blk_lam[b];
+    }
+}
+
+static void backward(Ctx *c)
+{
+    int J1 = c->J + 1;
+    double *V = c->V;
+    long last = (long)(c->iN - c->i0) * J1;
+    for (int j = 0; j < J1; j++)
+        V[last + j] = OPT_INF;
+    for (int i = c->iN - 1; i >= c->i0; i--) {
+        long base = (long)(i - c->i0) * J1;
+        const double *Vn = V + base + J1;
+        double lam = c->lam[i - c->i0];
+        for (int j = 0; j < J1; j++) {
+            double best = OPT_INF;
+            for (long e = c->tr_at[base + j]; e < c->tr_at[base + j + 1]; e++) {
+                const Tr *t = &c->tr[e];
+                double cost = t->fuel_l + lam * t->dt_s;
+                if (t->k != TR_STOP) {
+                    double vn = interp(Vn, t->k, t->w);
+                    if (OPT_BIG(vn))
+                        continue;
+                    cost += vn;
+                }
+                if (cost < best)
+                    best = cost;
+            }
+            V[base + j] = best;
+        }
+    }
+    c->rep->dp_passes++;
+}
+
+/* The control at the work sim's state: the engine's step + the value at the next grid
+ * point, over all controls.  Never fails: without a finite choice it takes the allowed
+ * control that slows most, or the strongest brake. */
+static double choose(Ctx *c)
+{
+    Sim *w = &c->work;
+    int J1 = c->J + 1;
+    double x0 = w->s.x_m, v0 = w->s.v_ms;
+    double x1 = sim_next_grid_m(w, x0);
+    int k1 = grid_index(c, x1);
+    int i = grid_index(c, x0);
+    double lam = c->lam[i < c->i0 ? 0 : i >= c->iN ? c->iN - c->i0 - 1 : i - c->i0];
+    const double *Vn = k1 >= c->i0 && k1 <= c->iN ? c->V + (long)(k1 - c->i0) * J1 : NULL;
+    const double x_stop = c->line->stations[c->st1].km * 1000.0;
+    double best = OPT_INF, best_u = NAN, slow_v = INFINITY, slow_u = NAN;
+    for (int u = 0; u < NCTL; u++) {
+        if (v0 <= 0 && c->ctl[u] <= 0)
+            continue;
+        SimPreview pv;
+        sim_preview(w, c->ctl[u], &pv);
+        double cost = pv.fuel_l + lam * pv.dt_s;
+        if (pv.status == SIM_STOPPED) {
+            if (k1 != c->iN || pv.x_m > x_stop || pv.x_m < x_stop - STOP_TOL_M || !step_allowed(c, x0, v0, pv.x_m, 0))
+                continue;
+        } else if (pv.status == SIM_MOVED) {
+            if (!step_allowed(c, x0, v0, pv.x_m, pv.v_ms))
+                continue;
+            if (pv.v_ms < slow_v) {
+                slow_v = pv.v_ms;
+                slow_u = c->ctl[u];
+            }
+            if (!Vn || k1 == c->iN)
+                continue;
+            double q = pv.v_ms / c->dv_ms;
+            int k = (int)floor(q);
+            if (k >= c->jmax[k1]) {
+                k = c->jmax[k1];
+                q = k;
+            }
+            double vn = interp(Vn, k, q - k);
+            if (OPT_BIG(vn))
+                continue;
+            cost += vn;
+        } else {
+            continue;
+        }
+        if (cost < best) {
+            best = cost;
+            best_u = c->ctl[u];
+        }
+    }
+    if (k1 == c->iN && v0 > 0) {
+        SimPreview pv;
+        double p = stop_brake(c, x_stop, &pv);
+        if (!isnan(p) && step_allowed(c, x0, v0, pv.x_m, 0) && pv.fuel_l + lam * pv.dt_s < best)
+            best_u = p;
+    }
+    if (!isnan(best_u))
+        return best_u;
+    return !isnan(slow_u) ? slow_u : -c->work.m.stock->brake_max_position;
+}
+
+/* Drive the segment forward from the plan's state on the work sim with the current V.
+ * The controls go to c->trial.  Returns 0 when the segment's end station was reached. */
+static int forward(Ctx *c)
+{
+    Sim *w = &c->work;
+    sim_copy_state(w, &c->plan);
+    c->ntrial = 0;
+    long budget = 4L * (c->iN - c->i0 + 4);
+    while (budget-- > 0) {
+        double u = choose(c);
+        if (push_row(&c->trial, &c->ntrial, &c->captrial, w->s.x_m / 1000.0, u) < 0)
+            return -1;
+        SimStatus st = sim_step(w, u);
+        if (w->s.next_station > c->st1 || st == SIM_FINISHED)
+            return 0;
+        if (st == SIM_NO_MOTION || st == SIM_STALLED)
+            return -1;
+    }
+    return -1;
+}
+
+/* Lateness (s) of station st in the last forward trial against its deadline. */
+static double lateness(const Ctx *c, int st)
+{
+    const LineStation *s0 = &c->line->stations[c->st0], *s = &c->line->stations[st];
+    double run = (sched_s(s) - s0->depart_s) * (1.0 - c->oo->margin_pct / 100.0);
+    const TimingResult *tr = &c->work.timing[st];
+    if (!tr->reached)
+        return INFINITY;
+    return tr->actual_s - (c->dep_clock_s + run);
+}
+
+static int evaluate(Ctx *c)
+{
+    set_step_lambdas(c);
+    backward(c);
+    return forward(c);
+}
+
+/* Find the block's λ: the smallest that makes the block end no later than its deadline
+ * (within time_tol_s early).  The other blocks' λ stay fixed. */
+static int solve_block(Ctx *c, int b)
+{
+    double lo = NAN, hi = NAN, flo = 0, fhi = 0;
+    double lam = c->blk_lam[b];
+    int side = 0; /* Illinois: which end was kept twice */
+    for (int it = 0; it < 40; it++) {
+        c->blk_lam[b] = lam;
+        double f = evaluate(c) < 0 ? INFINITY : lateness(c, c->blk_end[b]);
+        if (f > 0) {
+            lo = lam;
+            flo = f;
+            if (side == -1)
+                fhi *= 0.5;
+            side = -1;
+        } else {
+            hi = lam;
+            fhi = f;
+            if (f >= -c->oo->time_tol_s)
+                return 0;
+            if (side == 1)
+                flo *= 0.5;
+            side = 1;
+        }
+        if (isnan(hi)) {
+            if (lam >= LAMBDA_MAX)
+                return 0; /* cannot be kept: the fastest plan */
+            lam = fmin(lam * 4.0, LAMBDA_MAX);
+        } else if (isnan(lo)) {
+            if (lam <= LAMBDA_MIN)
+                return 0;
+            lam = fmax(lam / 4.0, LAMBDA_MIN);
+        } else {
+            if (hi / lo < 1.003) /* a jump: the policy changes by a grid step here */
+                break;
+            double a = log(lo), z = log(hi);
+            double t = isfinite(flo) ? a + (z - a) * flo / (flo - fhi) : 0.5 * (a + z);
+            double m = 0.02 * (z - a);
+            if (t < a + m)
+                t = a + m;
+            if (t > z - m)
+                t = z - m;
+            lam = exp(t);
+        }
+    }
+    c->blk_lam[b] = isnan(hi) ? LAMBDA_MAX : hi;
+    return evaluate(c);
+}
+
+static int solve_segment(Ctx *c)
+{
+    const Line *l = c->line;
+    c->i0 = grid_index(c, c->plan.s.x_m);
+    if (station_grid(c, c->st0) > c->i0)
+        c->i0 = station_grid(c, c->st0);
+    c->iN = station_grid(c, c->st1);
+    if (c->iN <= c->i0)
+        c->iN = c->i0 + 1;
+    double dwell = sim_dwell_left_s(&c->plan);
+    c->dep_clock_s = c->plan.origin_depart_s + c->plan.s.t_s + dwell;
+    long nstate = (long)(c->iN - c->i0 + 1) * (c->J + 1);
+    if (build_transitions(c) < 0)
+        return -1;
+    double *V = realloc(c->V, (size_t)nstate * sizeof *V);
+    if (!V)
+        return -1;
+    c->V = V;
+    double *lam = realloc(c->lam, (size_t)(c->iN - c->i0 + 1) * sizeof *lam);
+    if (!lam)
+        return -1;
+    c->lam = lam;
+    double lam0 = c->nblk > 0 ? c->blk_lam[c->nblk - 1] : LAMBDA_START;
+    c->nblk = 1;
+    c->blk_end[0] = c->st1;
+    c->blk_lam[0] = lam0;
+    for (int split = 0; split < MAX_BLOCKS; split++) {
+        /* Gauss–Seidel over the blocks: each block's λ moves the others' times a little */
+        for (int round = 0; round < 4; round++) {
+            for (int b = 0; b < c->nblk; b++)
+                if (solve_block(c, b) < 0)
+                    return -1;
+            int ok = 1;
+            for (int b = 0; b < c->nblk; b++) {
+                double f = lateness(c, c->blk_end[b]);
+                ok &= f <= 0.05 && f >= -3.0 * c->oo->time_tol_s;
+            }
+            if (ok || c->nblk == 1)
+                break;
+        }
+        /* a timing point inside a block passed late: split the block there */
+        int worst = -1;
+        double wf = 0.05;
+        for (int st = c->st0 + 1; st < c->st1; st++) {
+            double f = lateness(c, st);
+            int is_end = 0;
+            for (int b = 0; b < c->nblk; b++)
+                is_end |= c->blk_end[b] == st;
+            if (!is_end && f > wf) {
+                wf = f;
+                worst = st;
+            }
+        }
+        if (worst < 0 || c->nblk >= MAX_BLOCKS)
+            break;
+        int b = 0;
+        while (c->blk_end[b] < worst)
+            b++;
+        memmove(&c->blk_end[b + 1], &c->blk_end[b], (size_t)(c->nblk - b) * sizeof c->blk_end[0]);
+        memmove(&c->blk_lam[b + 1], &c->blk_lam[b], (size_t)(c->nblk - b) * sizeof c->blk_lam[0]);
+        c->blk_end[b] = worst;
+        c->nblk++;
+    }
+    c->rep->blocks += c->nblk;
+    /* the last evaluation is the accepted one: append its controls, keep its state */
+    for (int k = 0; k < c->ntrial; k++) {
+        Row r = c->trial[k];
+        r.km = round(r.km * 1e4) / 1e4;
+        if (c->nrows > 0 && k == 0 && l->stations[c->st0].stop)
+            r.km = c->rows[c->nrows - 1].km; /* after a stop: same km = wait for rest */
+        if (c->nrows > 0 && c->rows[c->nrows - 1].notch == r.notch)
+            continue;
+        if (push_row(&c->rows, &c->nrows, &c->caprows, r.km, r.notch) < 0)
+            return -1;
+    }
+    sim_copy_state(&c->plan, &c->work);
+    return 0;
+}
+
+/* ---- the drive of the finished plan ---- */
+
+typedef struct DriveCtx {
+    OptimizeReport *rep;
+    int cap, oom;
+} DriveCtx;
+
+static int add_point(DriveCtx *d, OptimizePoint p)
+{
+    OptimizeReport *r = d->rep;
+    if (r->npts >= d->cap) {
+        int nc = d->cap ? d->cap * 2 : 1024;
+        OptimizePoint *q = realloc(r->pts, (size_t)nc * sizeof *q);
+        if (!q) {
+            d->oom = 1;
+            return -1;
+        }
+        r->pts = q;
+        d->cap = nc;
+    }
+    r->pts[r->npts++] = p;
+    return 0;
+}
+
+static int drive_row(void *ctx, const Sim *sim, const SimRow *row)
+{
+    DriveCtx *d = ctx;
+    OptimizeReport *r = d->rep;
+    (void)sim;
+    if (r->npts > 0) {
+        const OptimizePoint *p = &r->pts[r->npts - 1];
+        double t_go = row->time_s - row->dt_s;
+        if (p->speed_kmh <= 0 && t_go > p->time_s + 1e-6) /* the dwell: at rest until t_go */
+            if (add_point(d, (OptimizePoint){p->km, t_go, 0, p->notch, p->fuel_l}) < 0)
+                return -1;
+    }
+    return add_point(d, (OptimizePoint){row->km, row->time_s, row->speed_kmh, row->notch, row->fuel_l});
+}
+
+static int drive_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo,
+                      const Script *sc, int last, OptimizeReport *rep, EdError *err)
+{
+    Sim sim;
+    if (sim_init(&sim, line, stock, opt, err) < 0)
+        return -1;
+    optimize_start_at(&sim, oo->from_station);
+    ScriptCtl sctl;
+    Controller ctl = script_controller(&sctl, sc);
+    DriveCtx d = {rep, 0, 0};
+    free(rep->pts);
+    rep->pts = NULL;
+    rep->npts = 0;
+    sim_run(&sim, &ctl, drive_row, &d);
+    if (d.oom) {
+        sim_free(&sim);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    /* the run ends at rest at the last station (for a part, the script holds the brake) */
+    rep->fuel_l = sim.s.fuel_l;
+    rep->time_s = sim.s.t_s;
+    const TimingResult *tl = &sim.timing[last];
+    rep->finished = tl->reached && tl->stopped;
+    rep->delay_s = tl->reached ? tl->delay_s : NAN;
+    rep->worst_delay_s = -INFINITY;
+    for (int k = oo->from_station + 1; k <= last; k++)
+        if (sim.timing[k].reached && sim.timing[k].delay_s > rep->worst_delay_s)
+            rep->worst_delay_s = sim.timing[k].delay_s;
+    rep->late_events = sim.counts[EV_LATE];
+    rep->decel_events = sim.counts[EV_DECEL];
+    rep->overspeed_events = sim.counts[EV_OVERSPEED];
+    rep->missed_stops = sim.counts[EV_MISSED_STOP];
+    sim_free(&sim);
+    return 0;
+}
+
+/* ---- the API ---- */
+
+static void ctx_free(Ctx *c)
+{
+    sim_free(&c->plan);
+    sim_free(&c->work);
+    free(c->jmax);
+    free(c->vmax_kmh);
+    free(c->tr);
+    free(c->raw);
+    free(c->tr_at);
+    free(c->V);
+    free(c->lam);
+    free(c->rows);
+    free(c->trial);
+}
+
+int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo_in,
+                  Script *out, OptimizeReport *rep_out, EdError *err)
+{
+    double t0 = now_s();
+    OptimizeOptions oo = *oo_in;
+    OptimizeReport rep_local, *rep = rep_out ? rep_out : &rep_local;
+    memset(rep, 0, sizeof *rep);
+    memset(out, 0, sizeof *out);
+    int last = oo.to_station < 0 ? line->nstations - 1 : oo.to_station;
+    if (!(oo.dv_kmh >= 0.05 && oo.dv_kmh <= 10))
+        return ed_fail(err, "", 0, "speed grid %g km/h is outside 0.05 … 10 km/h", oo.dv_kmh);
+    if (!(oo.margin_pct >= 0 && oo.margin_pct < 50))
+        return ed_fail(err, "", 0, "margin %g %% is outside 0 … 50 %%", oo.margin_pct);
+    if (oo.from_station < 0 || last >= line->nstations || oo.from_station >= last)
+        return ed_fail(err, "", 0, "the part to optimise must run from a station to a later one");
+    if (!line->stations[oo.from_station].stop || !line->stations[last].stop)
+        return ed_fail(err, "", 0, "the part to optimise must start and end at scheduled stops");
+    Ctx c;
+    memset(&c, 0, sizeof c);
+    c.line = line;
+    c.oo = &oo;
+    c.rep = rep;
+    if (sim_init(&c.plan, line, stock, opt, err) < 0)
+        return -1;
+    if (sim_init(&c.work, line, stock, opt, err) < 0) {
+        sim_free(&c.plan);
+        return -1;
+    }
+    optimize_start_at(&c.plan, oo.from_station);
+    for (int n = 0; n <= STOCK_NOTCHES; n++)
+        c.ctl[n] = n;
+    for (int k = 1; k <= NBRAKE; k++)
+        c.ctl[STOCK_NOTCHES + k] = -stock->brake_max_position * k / NBRAKE;
+    c.dx_m = c.work.m.dx_m;
+    c.dv_ms = oo.dv_kmh / 3.6;
+    c.alarm_ms2 = opt->decel_alarm_ms2;
+    c.J = (int)ceil(stock->max_speed_kmh / oo.dv_kmh - 1e-9);
+    c.ngrid = (int)ceil(c.work.m.length_m / c.dx_m - 1e-9) + 1;
+    c.jmax = malloc((size_t)c.ngrid * sizeof *c.jmax);
+    c.vmax_kmh = malloc((size_t)c.ngrid * sizeof *c.vmax_kmh);
+    if (!c.jmax || !c.vmax_kmh) {
+        ctx_free(&c);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (int i = 0; i < c.ngrid; i++) {
+        c.vmax_kmh[i] = sim_max_kmh(&c.work, grid_x(&c, i) / 1000.0);
+        int j = (int)floor(c.vmax_kmh[i] / oo.dv_kmh + 1e-9);
+        c.jmax[i] = j < 0 ? 0 : j > c.J ? c.J : j;
+    }
+    for (int st = oo.from_station; st < last;) {
+        int nx = st + 1;
+        while (nx < last && !line->stations[nx].stop)
+            nx++;
+        c.st0 = st;
+        c.st1 = nx;
+        if (solve_segment(&c) < 0) {
+            ctx_free(&c);
+            optimize_report_free(rep);
+            return ed_fail(err, "", 0, "out of memory, or the segment %s – %s cannot be driven",
+                           line->stations[st].name, line->stations[nx].name);
+        }
+        rep->segments++;
+        st = nx;
+    }
+    /* the script: the plan's rows */
+    out->rows = malloc((size_t)(c.nrows > 0 ? c.nrows : 1) * sizeof *out->rows);
+    if (!out->rows) {
+        ctx_free(&c);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (int k = 0; k < c.nrows; k++)
+        out->rows[k] = (ScriptRow){c.rows[k].km, c.rows[k].notch};
+    out->n = c.nrows;
+    ed_strlcpy(out->line_id, line->id, sizeof out->line_id);
+    ed_strlcpy(out->stock_id, stock->id, sizeof out->stock_id);
+    ctx_free(&c);
+    int rc = drive_plan(line, stock, opt, &oo, out, last, rep, err);
+    rep->elapsed_s = now_s() - t0;
+    if (rc < 0) {
+        script_free(out);
+        optimize_report_free(rep);
+    }
+    if (!rep_out)
+        optimize_report_free(rep);
+    return rc;
+}
+
+/* ---- the ghost ---- */
+
+int optimize_ghost_at(const OptimizeReport *rep, double time_s, OptimizePoint *out)
+{
+    if (!rep || rep->npts == 0)
+        return -1;
+    const OptimizePoint *p = rep->pts;
+    int n = rep->npts;
+    if (time_s <= p[0].time_s) {
+        *out = p[0];
+        out->notch = n > 1 ? p[1].notch : p[0].notch;
+        return 0;
+    }
+    if (time_s >= p[n - 1].time_s) {
+        *out = p[n - 1];
+        return 0;
+    }
+    int lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (p[mid].time_s <= time_s)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double span = p[hi].time_s - p[lo].time_s;
+    double f = span > 0 ? (time_s - p[lo].time_s) / span : 0;
+    out->time_s = time_s;
+    out->km = p[lo].km + f * (p[hi].km - p[lo].km);
+    out->speed_kmh = p[lo].speed_kmh + f * (p[hi].speed_kmh - p[lo].speed_kmh);
+    out->fuel_l = p[lo].fuel_l + f * (p[hi].fuel_l - p[lo].fuel_l);
+    out->notch = p[hi].notch;
+    return 0;
+}
+
+double optimize_coast_from_km(const OptimizeReport *rep, double km)
+{
+    if (!rep)
+        return NAN;
+    for (int k = 1; k < rep->npts; k++) {
+        const OptimizePoint *a = &rep->pts[k - 1], *b = &rep->pts[k];
+        if (a->km + 1e-9 < km)
+            continue;
+        /* b's notch is the control over the step that starts at a */
+        if (b->notch == 0 && k >= 1 && a->notch > 0)
+            return a->km;
+    }
+    return NAN;
+}

@@ -1,0 +1,87 @@
+/* optimize.h — the fuel-minimal driving plan that keeps the timetable (issue 6).
+ *
+ * Method (Howlett & Pudney; Albrecht, Howlett, Pudney et al., TR-B 94, 2016): the
+ * run is split at its scheduled stops; each stop-to-stop segment is solved by
+ * dynamic programming backward over the engine's distance grid (Δx) × a speed grid
+ * (dv_kmh), with the real controls (notches 0…6, brake positions −0.5…−4 that stay
+ * above the deceleration alarm), the speed limit (sim_max_kmh: line and stock) and a
+ * stop at the segment's end.  Cost = fuel + λ·time; λ (l/s) is a time price per block
+ * of the segment, found by a bracketed search so that the block ends at its timing
+ * point no later than scheduled (minus the margin).  A segment starts as one block;
+ * a block is split at a timing point it would pass late.
+ *
+ * Every transition of the DP is one step of the engine (sim_preview), and the plan is
+ * produced by driving the engine forward (sim_step) with the control that minimises
+ * step cost + value function at the next grid point; the recorded controls become the
+ * script, and the figures come from driving that script with sim_run — no second physics.
+ */
+#ifndef ED_OPTIMIZE_H
+#define ED_OPTIMIZE_H
+
+#include "err.h"
+#include "line.h"
+#include "script.h"
+#include "sim.h"
+#include "stock.h"
+
+typedef struct OptimizeOptions {
+    double margin_pct;   /* plan each section this % faster than scheduled (0) */
+    double dv_kmh;       /* speed grid step, km/h (1) */
+    double time_tol_s;   /* a block may end up to this much early (1 s) */
+    int    from_station; /* index into line->stations of the first station (0) */
+    int    to_station;   /* index of the last station (-1 = the terminus) */
+} OptimizeOptions;
+
+/* One grid row of the planned drive (for the cab's ghost and for plots). */
+typedef struct OptimizePoint {
+    double km, time_s, speed_kmh; /* head position, seconds since the origin's departure, speed */
+    double notch;                 /* control used over the step that ends here */
+    double fuel_l;                /* cumulative, whole unit */
+} OptimizePoint;
+
+typedef struct OptimizeReport {
+    /* figures of the plan driven through the engine (sim_run with the script) */
+    double fuel_l, time_s, delay_s;   /* delay at the last station, positive = late */
+    int    late_events, decel_events, overspeed_events, missed_stops;
+    int    finished;                  /* 1 when the drive reached the last station */
+    double worst_delay_s;             /* largest delay at any timing point of the part */
+    /* the optimisation */
+    int    segments, blocks, dp_passes;
+    long   dp_states, dp_transitions; /* grid states and engine steps evaluated */
+    double elapsed_s;                 /* wall-clock time of optimize_plan */
+    /* the drive, one row per step; owned, free with optimize_report_free */
+    OptimizePoint *pts;
+    int            npts;
+} OptimizeReport;
+
+/* Defaults: margin 0 %, dv 1 km/h, tolerance 1 s, the whole line. */
+void optimize_options_default(OptimizeOptions *o);
+
+/* Compute the plan.  line, stock, opt as for sim_init (opt->dx_km is the distance grid).
+ * Fills *out with the script rows (caller frees with script_free; line/stock ids set)
+ * and *rep (may be NULL; free with optimize_report_free).  Returns 0, or -1 with err
+ * (bad options, out of memory).  A timetable that cannot be kept is not an error:
+ * the plan is then the fastest the DP finds, and rep->worst_delay_s > 0. */
+int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo,
+                  Script *out, OptimizeReport *rep, EdError *err);
+
+void optimize_report_free(OptimizeReport *rep);
+
+/* The ghost: where the plan is at time_s (seconds since the origin's departure),
+ * interpolated between grid rows: km, speed, the notch in force, fuel so far.
+ * Returns 0, or -1 when the report has no points. */
+int optimize_ghost_at(const OptimizeReport *rep, double time_s, OptimizePoint *out);
+
+/* Advice "coast from km X": the km at or after km where the plan next changes from
+ * traction to coasting (notch 0); NAN when it does not coast again before the end. */
+double optimize_coast_from_km(const OptimizeReport *rep, double km);
+
+/* Start sim at rest at station st (km, its departure time), as if it had got there on
+ * time: used for a part of the line (--from).  Returns 0, or -1 for a bad index. */
+int optimize_start_at(Sim *sim, int st);
+
+/* Benchmark: optimise valencia-cuenca with the 592 (found from the working directory)
+ * and print the wall-clock time on stdout.  Returns 0, or 1 when the data is missing. */
+int optimize_bench(void);
+
+#endif

@@ -1,0 +1,40 @@
+#!/bin/sh
+# optimize on the small lines (release and ASan): the CLI contract, the plan written as a
+# script and driven by `run --script` gives the same figures, stops and timing kept.
+E=${ECODRIVE:-./ecodrive}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+jnum() { sed -n "s/.*\"$1\":\([-0-9.eE+]*\).*/\1/p" "$2"; }
+le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
+
+"$E" optimize --help >/dev/null || fail "--help exits 0"
+"$E" optimize --line test-flat --stock 592 --margin abc >/dev/null 2>&1; [ $? -eq 2 ] || fail "bad --margin exits 2"
+"$E" optimize --line test-flat --stock 592 --dv 0 >/dev/null 2>&1; [ $? -eq 2 ] || fail "bad --dv exits 2"
+"$E" optimize --line test-stop --stock 592 --from Nowhere >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown station exits 2"
+"$E" optimize --line test-stop --stock 592 --from End --to Start >/dev/null 2>&1; [ $? -eq 2 ] || fail "--from after --to exits 2"
+"$E" optimize --line lines/nope --stock 592 >/dev/null 2>&1; [ $? -eq 2 ] || fail "unknown line exits 2 (as run)"
+
+for l in test-stop test-descent; do
+    "$E" optimize --line $l --stock 592 --dv 2 --out "$T/$l.csv" --json >"$T/opt.json" || { fail "$l: optimize"; continue; }
+    "$E" run --line $l --stock 592 --script "$T/$l.csv" --json >"$T/run.json" || { fail "$l: run --script"; continue; }
+    fo=$(jnum fuel_l "$T/opt.json"); fr=$(jnum fuel_l "$T/run.json")
+    [ "$fo" = "$fr" ] || fail "$l: optimize fuel $fo != run --script fuel $fr"
+    to=$(jnum time_s "$T/opt.json"); tr=$(jnum time_s "$T/run.json")
+    [ "$to" = "$tr" ] || fail "$l: optimize time $to != run --script time $tr"
+    for k in late_events decel_events overspeed_events missed_stops; do
+        [ "$(jnum $k "$T/run.json")" = 0 ] || fail "$l: $k is not 0"
+    done
+    grep -q '"status":"finished"' "$T/run.json" || fail "$l: plan does not finish"
+    # every timing point no later than scheduled
+    sed 's/"delay_s":/\n/g' "$T/run.json" | sed -n '2,$s/^\([-0-9.eE+]*\).*/\1/p' >"$T/delays"
+    while read -r d; do le "$d" 0 || fail "$l: a timing point is late by $d s"; done <"$T/delays"
+    head -3 "$T/$l.csv" | grep -q "^# line = $l" || fail "$l: script lacks '# line = $l'"
+done
+
+# a part of the line: from the middle stop to the end
+"$E" optimize --line test-stop --stock 592 --dv 2 --from Middle --json >"$T/part.json" || fail "--from Middle"
+grep -q '"segments":1' "$T/part.json" || fail "--from Middle: one segment"
+
+[ $fails -eq 0 ] && echo "optimize.sh: ok" || { echo "optimize.sh: $fails failures"; exit 1; }

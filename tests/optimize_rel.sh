@@ -1,0 +1,53 @@
+#!/bin/sh
+# optimize on the full lines (release only): the plan keeps every timing point, uses less
+# fuel than every virtual driver that arrives no later (flatout; coast over a grid of Vt
+# and D), saves >= 15 % against flatout, and halving both grids moves its fuel <= 0.5 %.
+E=${ECODRIVE:-./ecodrive}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+jnum() { sed -n "s/.*\"$1\":\([-0-9.eE+]*\).*/\1/p" "$2"; }
+le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
+lt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }'; }
+
+for l in valencia-cuenca cuenca-aranjuez; do
+    "$E" optimize --line $l --stock 592 --out "$T/plan.csv" --json >"$T/opt.json" || { fail "$l: optimize"; continue; }
+    "$E" run --line $l --stock 592 --script "$T/plan.csv" --json >"$T/run.json" || { fail "$l: run --script"; continue; }
+    fuel=$(jnum fuel_l "$T/run.json"); time=$(jnum time_s "$T/run.json")
+    [ "$fuel" = "$(jnum fuel_l "$T/opt.json")" ] || fail "$l: optimize and run --script disagree on fuel"
+    for k in late_events decel_events overspeed_events missed_stops; do
+        [ "$(jnum $k "$T/run.json")" = 0 ] || fail "$l: $k is not 0"
+    done
+    sed 's/"delay_s":/\n/g' "$T/run.json" | sed -n '2,$s/^\([-0-9.eE+]*\).*/\1/p' >"$T/delays"
+    [ "$(wc -l <"$T/delays")" -ge 5 ] || fail "$l: timing points missing"
+    while read -r d; do le "$d" 0 || fail "$l: a timing point is late by $d s"; done <"$T/delays"
+    sv=$(jnum saving_vs_flatout_pct "$T/opt.json")
+    le 15 "$sv" || fail "$l: saving against flatout $sv % < 15 %"
+    echo "$l: plan $fuel l in $time s; saving vs flatout $sv %, vs coast at the same time $(jnum saving_vs_coast_pct "$T/opt.json") % (Vt $(jnum coast_vt "$T/opt.json"))"
+    # every virtual driver that is not later at the terminus uses more fuel
+    n=0
+    for spec in "flatout" "coast 0.80 0.30" "coast 0.80 0.45" "coast 0.80 0.58" "coast 0.87 0.30" "coast 0.87 0.45" \
+        "coast 0.87 0.58" "coast 0.90 0.45" "coast 0.93 0.30" "coast 0.93 0.45" "coast 0.93 0.58" "coast 0.96 0.45" \
+        "coast 0.96 0.58" "coast 1.00 0.30" "coast 1.00 0.45" "coast 1.00 0.58" "coast 1.00 0.80"; do
+        set -- $spec
+        if [ "$1" = flatout ]; then
+            "$E" run --line $l --stock 592 --driver-model flatout --json >"$T/d.json"
+        else
+            "$E" run --line $l --stock 592 --driver-model coast --vt $2 --brake-rate $3 --json >"$T/d.json"
+        fi
+        dt=$(jnum time_s "$T/d.json"); df=$(jnum fuel_l "$T/d.json")
+        if le "$dt" "$time"; then
+            n=$((n + 1))
+            lt "$fuel" "$df" || fail "$l: $spec arrives no later ($dt s) on $df l, plan $fuel l"
+        fi
+    done
+    [ $n -ge 2 ] || fail "$l: only $n virtual drivers arrive no later"
+    # grid convergence: dv 1 -> 0.5 km/h and dx 0.1 -> 0.05 km
+    "$E" optimize --line $l --stock 592 --dv 0.5 --dx 0.05 --no-compare --json >"$T/fine.json" || fail "$l: fine grid"
+    ff=$(jnum fuel_l "$T/fine.json")
+    awk -v a="$fuel" -v b="$ff" 'BEGIN { d = (a - b) / b * 100; if (d < 0) d = -d; printf "  grid convergence: %.3f l -> %.3f l (%.3f %%)\n", a, b, d; exit !(d <= 0.5) }' \
+        || fail "$l: halving the grids changes the fuel by more than 0.5 %"
+done
+
+[ $fails -eq 0 ] && echo "optimize_rel.sh: ok" || { echo "optimize_rel.sh: $fails failures"; exit 1; }

@@ -1,0 +1,270 @@
+/* Optimizer tests on the small lines: the plan's structure (Howlett & Pudney: power,
+ * hold, coast, brake; coasting earlier before a descent), the plan replayed as a script
+ * gives the reported figures, timetable and stops kept, the ghost API.  Coarse speed
+ * grid so they stay quick under ASan; the full lines are in tests/optimize_rel.sh. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include "../src/driver.h"
+#include "../src/optimize.h"
+#include "../src/script.h"
+#include "../src/sim.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+typedef struct Case {
+    Line  line;
+    Stock stock;
+    SimOptions so;
+    OptimizeOptions oo;
+    Script sc;
+    OptimizeReport rep;
+} Case;
+
+static void case_open(Case *c, const char *line)
+{
+    EdError err;
+    memset(c, 0, sizeof *c);
+    if (line_load(&c->line, line, &err) < 0 || stock_load(&c->stock, "stock/592", &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    sim_options_default(&c->so);
+    optimize_options_default(&c->oo);
+    c->oo.dv_kmh = 2.0;
+}
+
+static void case_plan(Case *c)
+{
+    EdError err;
+    if (optimize_plan(&c->line, &c->stock, &c->so, &c->oo, &c->sc, &c->rep, &err) < 0)
+        fail_msg("optimize_plan: %s", err.msg);
+}
+
+static void case_close(Case *c)
+{
+    script_free(&c->sc);
+    optimize_report_free(&c->rep);
+    line_free(&c->line);
+}
+
+/* km where the last coasting phase before the final braking starts */
+static double final_coast_km(const OptimizeReport *r)
+{
+    double km = NAN;
+    for (int k = 1; k < r->npts; k++)
+        if (r->pts[k].notch == 0 && r->pts[k - 1].notch > 0)
+            km = r->pts[k - 1].km;
+    return km;
+}
+
+static void level_line_plan_is_power_hold_coast_brake(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-flat");
+    case_plan(&c);
+    const OptimizeReport *r = &c.rep;
+    assert_true(r->npts > 50);
+    /* power: the first kilometre in the high notches, speed rising */
+    assert_true(r->pts[1].notch >= 5);
+    /* hold: notches alternate while the speed stays in a 3 km/h band */
+    int best_changes = 0;
+    for (int a = 1; a < r->npts; a++) {
+        double lo = r->pts[a].speed_kmh, hi = lo;
+        int changes = 0;
+        for (int b = a + 1; b < r->npts && r->pts[b].notch >= 0; b++) {
+            lo = fmin(lo, r->pts[b].speed_kmh);
+            hi = fmax(hi, r->pts[b].speed_kmh);
+            if (hi - lo > 3.0)
+                break;
+            changes += r->pts[b].notch != r->pts[b - 1].notch;
+        }
+        if (changes > best_changes)
+            best_changes = changes;
+    }
+    assert_true(best_changes >= 3);
+    /* coast: a long notch-0 phase; brake: only brakes after it, to the stop */
+    double coast = final_coast_km(r);
+    assert_false(isnan(coast));
+    int first_brake = -1;
+    for (int k = 0; k < r->npts; k++)
+        if (r->pts[k].notch < 0) {
+            first_brake = k;
+            break;
+        }
+    assert_true(first_brake > 0);
+    assert_true(r->pts[first_brake - 1].km - coast >= 2.0);
+    for (int k = first_brake; k < r->npts; k++)
+        assert_true(r->pts[k].notch <= 0);
+    assert_true(r->finished);
+    assert_true(r->worst_delay_s <= 0.0);
+    assert_int_equal(r->decel_events, 0);
+    assert_int_equal(r->overspeed_events, 0);
+    case_close(&c);
+}
+
+static void steep_descent_makes_the_plan_coast_earlier(void **st)
+{
+    (void)st;
+    Case flat, down;
+    case_open(&flat, "lines/test-flat");
+    case_open(&down, "lines/test-descent");
+    case_plan(&flat);
+    case_plan(&down);
+    double kf = final_coast_km(&flat.rep), kd = final_coast_km(&down.rep);
+    /* the descent starts at km 3: the plan stops powering before it */
+    assert_true(kd < 3.0);
+    assert_true(kd < kf - 1.0);
+    assert_true(down.rep.fuel_l < flat.rep.fuel_l);
+    assert_true(down.rep.worst_delay_s <= 0.0 && flat.rep.worst_delay_s <= 0.0);
+    case_close(&flat);
+    case_close(&down);
+}
+
+/* the script written to a file and driven by the engine gives the reported figures */
+static void plan_replayed_as_script_gives_the_reported_figures(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-stop");
+    case_plan(&c);
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/test_optimize_%ld.csv", (long)getpid());
+    EdError err;
+    assert_int_equal(script_write(path, c.sc.rows, c.sc.n, c.line.id, c.stock.id, "test", &err), 0);
+    Script sc;
+    assert_int_equal(script_load(&sc, path, c.stock.brake_max_position, &err), 0);
+    remove(path);
+    Sim sim;
+    assert_int_equal(sim_init(&sim, &c.line, &c.stock, &c.so, &err), 0);
+    ScriptCtl ctl;
+    Controller k = script_controller(&ctl, &sc);
+    assert_int_equal(sim_run(&sim, &k, NULL, NULL), SIM_FINISHED);
+    assert_float_equal(sim.s.fuel_l, c.rep.fuel_l, 1e-9);
+    assert_float_equal(sim.s.t_s, c.rep.time_s, 1e-9);
+    /* the stop at Middle is made and its dwell kept; both arrivals on time */
+    const TimingResult *mid = &sim.timing[1], *end = &sim.timing[2];
+    assert_true(mid->stopped && end->stopped);
+    assert_true(mid->delay_s <= 0 && end->delay_s <= 0);
+    assert_true(mid->delay_s > -10 && end->delay_s > -10); /* not needlessly early */
+    assert_true(mid->depart_s >= c.line.stations[1].depart_s - 1e-6);
+    /* it stops at the mark, not anywhere within the engine's 150 m tolerance */
+    assert_true(fabs(mid->stop_error_m) <= 5.5 && fabs(end->stop_error_m) <= 5.5);
+    assert_int_equal(sim.counts[EV_DECEL] + sim.counts[EV_OVERSPEED] + sim.counts[EV_LATE], 0);
+    assert_int_equal(sim.counts[EV_MISSED_STOP], 0);
+    sim_free(&sim);
+    script_free(&sc);
+    case_close(&c);
+}
+
+static double driver_fuel(const Case *c, DriverKind kind, double f, double *time_s)
+{
+    DriverParams p;
+    driver_defaults(&p, kind);
+    if (kind == DRIVER_COAST)
+        p.f = f;
+    Sim sim;
+    EdError err;
+    assert_int_equal(sim_init(&sim, &c->line, &c->stock, &c->so, &err), 0);
+    DriverCtl dc;
+    Controller k = driver_controller(&dc, &p);
+    sim_run(&sim, &k, NULL, NULL);
+    double fuel = sim.s.fuel_l;
+    *time_s = sim.s.t_s;
+    sim_free(&sim);
+    return fuel;
+}
+
+static void plan_uses_less_fuel_than_drivers_that_are_not_later(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-stop");
+    case_plan(&c);
+    double t;
+    double fo = driver_fuel(&c, DRIVER_FLATOUT, 1, &t);
+    assert_true(t <= c.rep.time_s);
+    assert_true(c.rep.fuel_l < 0.85 * fo);
+    for (double f = 0.5; f <= 1.0001; f += 0.1) {
+        double fc = driver_fuel(&c, DRIVER_COAST, f, &t);
+        if (t <= c.rep.time_s)
+            assert_true(c.rep.fuel_l < fc);
+    }
+    case_close(&c);
+}
+
+static void margin_makes_every_section_faster(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-flat");
+    c.oo.margin_pct = 5;
+    case_plan(&c);
+    assert_true(c.rep.worst_delay_s <= -0.05 * 600 + 1e-6);
+    assert_true(c.rep.worst_delay_s >= -0.05 * 600 - 15); /* within a grid step of the target */
+    case_close(&c);
+}
+
+static void ghost_follows_the_plan(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-stop");
+    case_plan(&c);
+    OptimizePoint g, g2;
+    assert_int_equal(optimize_ghost_at(&c.rep, 0, &g), 0);
+    assert_float_equal(g.km, 0, 1e-9);
+    assert_true(g.notch > 0);
+    /* during the dwell at Middle (km 5, 08:06–08:07) the ghost stands at the station */
+    assert_int_equal(optimize_ghost_at(&c.rep, 390, &g), 0);
+    assert_float_equal(g.km, 5.0, 0.15);
+    assert_float_equal(g.speed_kmh, 0, 1e-9);
+    double last = -1;
+    for (double t = 0; t < c.rep.time_s + 60; t += 7) {
+        assert_int_equal(optimize_ghost_at(&c.rep, t, &g2), 0);
+        assert_true(g2.km >= last - 1e-9);
+        last = g2.km;
+    }
+    assert_float_equal(last, 10.0, 0.15);
+    double k = optimize_coast_from_km(&c.rep, 0);
+    assert_false(isnan(k));
+    assert_true(k > 0 && k < 5);
+    assert_true(isnan(optimize_coast_from_km(&c.rep, 10.0)));
+    OptimizeReport empty = {0};
+    assert_int_equal(optimize_ghost_at(&empty, 0, &g), -1);
+    case_close(&c);
+}
+
+static void bad_options_are_errors_not_crashes(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-flat");
+    EdError err;
+    c.oo.dv_kmh = 0;
+    assert_int_equal(optimize_plan(&c.line, &c.stock, &c.so, &c.oo, &c.sc, &c.rep, &err), -1);
+    assert_non_null(strstr(err.msg, "speed grid"));
+    c.oo.dv_kmh = 2;
+    c.oo.from_station = 1;
+    assert_int_equal(optimize_plan(&c.line, &c.stock, &c.so, &c.oo, &c.sc, &c.rep, &err), -1);
+    case_close(&c);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(level_line_plan_is_power_hold_coast_brake),
+        cmocka_unit_test(steep_descent_makes_the_plan_coast_earlier),
+        cmocka_unit_test(plan_replayed_as_script_gives_the_reported_figures),
+        cmocka_unit_test(plan_uses_less_fuel_than_drivers_that_are_not_later),
+        cmocka_unit_test(margin_makes_every_section_faster),
+        cmocka_unit_test(ghost_follows_the_plan),
+        cmocka_unit_test(bad_options_are_errors_not_crashes),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
