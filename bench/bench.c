@@ -4,6 +4,7 @@
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
 #include "../src/optimize.h"
+#include "../scores/bench_scores.h"
 #include "../src/script.h"
 #include "../src/sim.h"
 
@@ -100,5 +101,6 @@ int main(void)
     bench_steps(8);
     bench_realtime();
     optimize_bench();
+    scores_bench();
     return 0;
 }

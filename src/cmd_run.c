@@ -5,6 +5,7 @@
 #include "script.h"
 #include "setup.h"
 #include "trace.h"
+#include "../scores/score.h"
 
 #include <getopt.h>
 #include <math.h>
@@ -27,8 +28,21 @@ static const char run_help[] =
     "  --margin K            stay K km/h under the limit when holding (1)\n"
     "  --trace F             write the trace CSV (Table 4 columns)\n"
     "  --json                one JSON object on stdout (SPEC §4 keys)\n"
-    "  --driver NAME         who drove (recorded with the run)\n"
-    "  --db FILE             score store (see README)\n";
+    "  --driver NAME         who drove: the run is scored and recorded in the store\n"
+    "  --db FILE             score store (default $ECODRIVE_DB, else\n"
+    "                        ~/.local/share/ecodrive/scores.db; see README, Scores)\n"
+    "  --policy FILE         scoring policy (default $ECODRIVE_POLICY, else scores/policy.ini)\n";
+
+/* Both row sinks of a run: the trace file and the store's compact trace. */
+typedef struct RunSinks { TraceWriter *tw; RunTrace *rt; } RunSinks;
+
+static int run_rows(void *ctx, const Sim *sim, const SimRow *row)
+{
+    RunSinks *k = ctx;
+    if (k->rt)
+        store_trace_row(k->rt, sim, row);
+    return k->tw ? trace_row(k->tw, sim, row) : 0;
+}
 
 static int parse_unit(const char *flag, const char *arg, double lo, double hi, double *out)
 {
@@ -47,6 +61,7 @@ int cmd_run(int argc, char **argv)
     RunSetup rs;
     setup_defaults(&rs);
     const char *script_path = NULL, *model = NULL, *trace_path = NULL;
+    const char *driver = NULL, *db_path = NULL, *policy_path = NULL;
     double vt = NAN, cb = NAN, br = NAN, margin = NAN;
     int json = 0;
     static const struct option opts[] = {
@@ -54,7 +69,7 @@ int cmd_run(int argc, char **argv)
         {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0},   {"script", 1, 0, 0},     {"driver-model", 1, 0, 0},
         {"vt", 1, 0, 0},    {"coast-below", 1, 0, 0},  {"brake-rate", 1, 0, 0}, {"margin", 1, 0, 0},
         {"trace", 1, 0, 0}, {"json", 0, 0, 0},         {"driver", 1, 0, 0},     {"db", 1, 0, 0},
-        {"help", 0, 0, 'h'}, {0, 0, 0, 0},
+        {"policy", 1, 0, 0}, {"help", 0, 0, 'h'}, {0, 0, 0, 0},
     };
     int idx, c;
     optind = 1;
@@ -82,6 +97,17 @@ int cmd_run(int argc, char **argv)
             trace_path = optarg;
         else if (!strcmp(name, "json"))
             json = 1;
+        else if (!strcmp(name, "driver")) {
+            if (!*optarg || strlen(optarg) >= STORE_DRIVER_MAX || !store_name_ok(optarg)) {
+                fprintf(stderr, "ecodrive run: --driver: expected a name of UTF-8 text, at most %d bytes\n",
+                        STORE_DRIVER_MAX - 1);
+                return 2;
+            }
+            driver = optarg;
+        } else if (!strcmp(name, "db"))
+            db_path = optarg;
+        else if (!strcmp(name, "policy"))
+            policy_path = optarg;
         else if (!strcmp(name, "vt")) {
             if (parse_unit("--vt", optarg, 0.1, 1.0, &vt) < 0)
                 return 2;
@@ -98,6 +124,10 @@ int cmd_run(int argc, char **argv)
     }
     if (optind < argc) {
         fprintf(stderr, "ecodrive run: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    if (db_path && !driver) {
+        fprintf(stderr, "ecodrive run: --db needs --driver NAME (who drove)\n");
         return 2;
     }
     if (!!script_path == !!model) {
@@ -155,22 +185,46 @@ int cmd_run(int argc, char **argv)
         setup_free(&rs);
         return 1;
     }
-    sim_run(&sim, &ctl, trace_path ? trace_row : NULL, trace_path ? &tw : NULL);
+    RunTrace rt = {0};
+    RunSinks sinks = {trace_path ? &tw : NULL, &rt};
+    sim_run(&sim, &ctl, run_rows, &sinks);
     rc = 0;
     if (trace_path && trace_close(&tw, &err) < 0) {
         setup_print_error(&err);
         rc = 1;
     }
-    double score = NAN;
+    /* scored always; recorded in the store only with --driver */
+    RunRecord rec;
+    int scored = score_sim(&sim, driver, script_path ? MODE_SCRIPT : MODE_DRIVER_MODEL, store_status_from_sim(&sim),
+                           &rt, db_path, policy_path, score_plan_optimizer, NULL, &rec, &err) == 0;
+    store_trace_free(&rt);
+    if (!scored) {
+        setup_print_error(&err);
+        rc = 1;
+    }
+    double score = scored ? rec.parts.score : NAN;
     if (json) {
         cJSON *o = report_json(&sim, ctl.name, score);
+        if (scored && driver)
+            cJSON_AddStringToObject(o, "run_id", rec.id);
         char *s = cJSON_PrintUnformatted(o);
         puts(s);
         free(s);
         cJSON_Delete(o);
     } else {
         report_text(stdout, &sim, ctl.name, score);
+        if (scored)
+            printf("score parts    +%.1f fuel bonus (ref %s %.1f l); − fuel %.1f, late %.1f, early %.1f, "
+                   "overspeed %.1f, braking %.1f, stops %.1f, missed %.1f, unreached %.1f\n",
+                   rec.parts.fuel_bonus, rec.parts.ref_kind, rec.parts.ref_fuel_l, rec.parts.fuel_penalty,
+                   rec.parts.late_penalty, rec.parts.early_penalty, rec.parts.overspeed_penalty,
+                   rec.parts.braking_penalty, rec.parts.stop_penalty, rec.parts.missed_penalty,
+                   rec.parts.unreached_penalty);
+        if (scored && driver)
+            printf("recorded       run %s for %s\n", rec.id, driver);
     }
+    if (scored)
+        store_record_free(&rec);
     sim_free(&sim);
     script_free(&sc);
     setup_free(&rs);

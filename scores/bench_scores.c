@@ -1,0 +1,147 @@
+/* bench_scores.c — leaderboard over 100 000 stored runs (see bench_scores.h). */
+#include "bench_scores.h"
+
+#include "store.h"
+
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#define BENCH_RUNS    100000
+#define BENCH_DRIVERS 200
+#define BENCH_QUERIES 50
+
+static double now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Bulk rows straight into the tables in one transaction: store_add_run takes a
+ * write lock and syncs per run, right for recording, too slow to make 100 000. */
+static int generate(Store *st)
+{
+    sqlite3 *db = store_db(st);
+    sqlite3_stmt *run = NULL, *tim = NULL;
+    int rc = -1;
+    if (sqlite3_exec(db, "PRAGMA synchronous=OFF; BEGIN", NULL, NULL, NULL) != SQLITE_OK
+        || sqlite3_prepare_v2(db,
+                              "INSERT INTO runs(id, driver, line_id, line_hash, stock_id, stock_hash, date, mode,"
+                              " status, time_s, fuel_l, fuel_l_per_km, on_time, score, fuel_bonus, late_penalty,"
+                              " n_timing) VALUES(?1,?2,'bench','00000000000000aa','592','00000000000000bb',?3,"
+                              "'script',?4,?5,?6,?6/20.0,?7,?8,?9,?10,3)",
+                              -1, &run, NULL) != SQLITE_OK
+        || sqlite3_prepare_v2(db, "INSERT INTO timing(run_id, idx, station, km, stop, delay_s) VALUES(?1,?2,?3,?4,1,?5)",
+                              -1, &tim, NULL) != SQLITE_OK)
+        goto out;
+    srand(12345);
+    for (int i = 0; i < BENCH_RUNS; i++) {
+        char id[STORE_ID_LEN + 1], driver[64], date[32];
+        if (store_new_id(id) < 0)
+            goto out;
+        snprintf(driver, sizeof driver, "driver %03d", rand() % BENCH_DRIVERS);
+        snprintf(date, sizeof date, "2024-%02d-%02dT%02d:%02d:00.000Z", 1 + i % 12, 1 + i % 28, i % 24, i % 60);
+        double fuel = 30 + (rand() % 1000) / 100.0;
+        double score = 60 + (rand() % 5000) / 100.0;
+        sqlite3_bind_text(run, 1, id, -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 2, driver, -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 3, date, -1, SQLITE_TRANSIENT);
+        sqlite3_bind_text(run, 4, rand() % 20 ? "finished" : "aborted", -1, SQLITE_STATIC);
+        sqlite3_bind_double(run, 5, 1000 + rand() % 200);
+        sqlite3_bind_double(run, 6, fuel);
+        sqlite3_bind_int(run, 7, rand() % 2);
+        sqlite3_bind_double(run, 8, score);
+        sqlite3_bind_double(run, 9, rand() % 10);
+        sqlite3_bind_double(run, 10, rand() % 10);
+        if (sqlite3_step(run) != SQLITE_DONE)
+            goto out;
+        sqlite3_reset(run);
+        for (int k = 1; k <= 3; k++) {
+            sqlite3_bind_text(tim, 1, id, -1, SQLITE_TRANSIENT);
+            sqlite3_bind_int(tim, 2, k);
+            sqlite3_bind_text(tim, 3, "Station", -1, SQLITE_STATIC);
+            sqlite3_bind_double(tim, 4, 5.0 * k);
+            sqlite3_bind_double(tim, 5, rand() % 120 - 60);
+            if (sqlite3_step(tim) != SQLITE_DONE)
+                goto out;
+            sqlite3_reset(tim);
+        }
+    }
+    if (sqlite3_exec(db, "COMMIT; ANALYZE; PRAGMA synchronous=FULL", NULL, NULL, NULL) != SQLITE_OK)
+        goto out;
+    rc = 0;
+out:
+    if (rc < 0)
+        fprintf(stderr, "scores_bench: generating runs: %s\n", sqlite3_errmsg(db));
+    sqlite3_finalize(run);
+    sqlite3_finalize(tim);
+    return rc;
+}
+
+int scores_bench(void)
+{
+    char dir[] = "/tmp/ecodrive-bench-XXXXXX";
+    if (!mkdtemp(dir)) {
+        perror("scores_bench: mkdtemp");
+        return -1;
+    }
+    char path[256], wal[300], shm[300];
+    snprintf(path, sizeof path, "%s/scores.db", dir);
+    snprintf(wal, sizeof wal, "%s-wal", path);
+    snprintf(shm, sizeof shm, "%s-shm", path);
+    Store *st;
+    EdError err;
+    int rc = -1;
+    if (store_open(&st, path, &err) < 0) {
+        fprintf(stderr, "scores_bench: %s: %s\n", err.file, err.msg);
+        goto out;
+    }
+    double t0 = now_ms();
+    if (generate(st) < 0) {
+        store_close(st);
+        goto out;
+    }
+    double gen_ms = now_ms() - t0;
+    store_close(st);
+    /* a fresh connection, as `ecodrive scores leaderboard` has */
+    if (store_open(&st, path, &err) < 0) {
+        fprintf(stderr, "scores_bench: %s: %s\n", err.file, err.msg);
+        goto out;
+    }
+    double ms[BENCH_QUERIES];
+    int n = 0;
+    for (int q = 0; q < BENCH_QUERIES; q++) {
+        RunRecord *v;
+        double t = now_ms();
+        if (store_leaderboard(st, "00000000000000aa", "00000000000000bb", &v, &n, &err) < 0) {
+            fprintf(stderr, "scores_bench: %s\n", err.msg);
+            store_close(st);
+            goto out;
+        }
+        ms[q] = now_ms() - t;
+        store_records_free(v, n);
+    }
+    double first = ms[0];
+    qsort(ms, BENCH_QUERIES, sizeof ms[0], cmp_d);
+    printf("scores: %d runs generated in %.0f ms; leaderboard of %d drivers: first %.2f ms, median %.2f ms, "
+           "worst %.2f ms (target <= 20 ms)\n",
+           BENCH_RUNS, gen_ms, n, first, ms[BENCH_QUERIES / 2], ms[BENCH_QUERIES - 1]);
+    rc = ms[BENCH_QUERIES - 1] <= 20.0 && n == BENCH_DRIVERS ? 0 : 1;
+    store_close(st);
+out:
+    unlink(wal);
+    unlink(shm);
+    unlink(path);
+    rmdir(dir);
+    return rc;
+}

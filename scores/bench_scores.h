@@ -1,0 +1,12 @@
+/* bench_scores.h — the score store's benchmark, called from bench/bench.c. */
+#ifndef ED_BENCH_SCORES_H
+#define ED_BENCH_SCORES_H
+
+/* Generate 100 000 runs (200 drivers, one line and stock, 3 timing points each)
+ * in a temporary store, then time the leaderboard query (store_leaderboard):
+ * prints the generation time and the leaderboard's median and worst time over
+ * 50 queries, and the query plan.  Target: ≤ 20 ms.  Returns 0 when the target
+ * is met, 1 when not, -1 on error (message on stderr).  Removes the store. */
+int scores_bench(void);
+
+#endif

@@ -1,0 +1,842 @@
+/* ecodrive scores — leaderboards, a driver's history, the trainer's report, one
+ * run in full, import of another store, export.  See the README, "Scores". */
+#include "../src/commands.h"
+#include "../src/line.h"
+#include "../src/setup.h"
+#include "schema.h"
+#include "score.h"
+#include "store.h"
+
+#include <cjson/cJSON.h>
+#include <getopt.h>
+#include <math.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char scores_help[] =
+    "usage: ecodrive scores SUBCOMMAND [options]   (ecodrive scores SUBCOMMAND --help)\n"
+    "\n"
+    "  leaderboard --line L [--stock S]   best run per driver on the line as it is now\n"
+    "  history --driver D [--line L]      a driver's runs over time and the trend\n"
+    "  report --line L [--stock S] [--csv]  drivers x runs with every bonus and penalty\n"
+    "  show RUN                           one run in full (id or a unique prefix)\n"
+    "  import OTHER.db                    merge another store (a driver's laptop)\n"
+    "  export [--csv]                     every run as JSON (or CSV) on stdout\n"
+    "  check                              integrity check: every run whole\n"
+    "\n"
+    "Every subcommand takes --db FILE; the default store is $ECODRIVE_DB, else\n"
+    "$XDG_DATA_HOME/ecodrive/scores.db, else ~/.local/share/ecodrive/scores.db.\n";
+
+typedef struct ScoresArgs {
+    const char *db, *line, *stock, *driver;
+    int csv, json;
+    const char *pos[4];
+    int npos;
+} ScoresArgs;
+
+enum { A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16 };
+
+/* Parse the options of subcommand `sub`; allowed is a mask of A_*. npos_want
+ * positional arguments are required. Returns 0, 1 (--help printed), 2 (bad). */
+static int parse_args(int argc, char **argv, const char *sub, int allowed, int npos_want, const char *help,
+                      ScoresArgs *a)
+{
+    memset(a, 0, sizeof *a);
+    static const struct option opts[] = {
+        {"db", 1, 0, 0},   {"line", 1, 0, 0}, {"stock", 1, 0, 0}, {"driver", 1, 0, 0},
+        {"csv", 0, 0, 0},  {"json", 0, 0, 0}, {"help", 0, 0, 'h'}, {0, 0, 0, 0},
+    };
+    static const int masks[] = {0, A_LINE, A_STOCK, A_DRIVER, A_CSV, A_JSON};
+    int idx, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+        if (c == 'h') {
+            fputs(help, stdout);
+            return 1;
+        }
+        if (c != 0) {
+            fprintf(stderr, "ecodrive scores %s: bad option '%s' (see --help)\n", sub,
+                    optind - 1 < argc ? argv[optind - 1] : "?");
+            return 2;
+        }
+        if (idx > 0 && !(allowed & masks[idx])) {
+            fprintf(stderr, "ecodrive scores %s: --%s does not apply here (see --help)\n", sub, opts[idx].name);
+            return 2;
+        }
+        switch (idx) {
+        case 0: a->db = optarg; break;
+        case 1: a->line = optarg; break;
+        case 2: a->stock = optarg; break;
+        case 3: a->driver = optarg; break;
+        case 4: a->csv = 1; break;
+        case 5: a->json = 1; break;
+        }
+    }
+    for (; optind < argc; optind++) {
+        if (a->npos >= npos_want) {
+            fprintf(stderr, "ecodrive scores %s: unexpected argument '%s'\n", sub, argv[optind]);
+            return 2;
+        }
+        a->pos[a->npos++] = argv[optind];
+    }
+    if (a->npos < npos_want) {
+        fprintf(stderr, "ecodrive scores %s: missing argument (see --help)\n", sub);
+        return 2;
+    }
+    if (a->driver && (!*a->driver || !store_name_ok(a->driver))) {
+        fprintf(stderr, "ecodrive scores %s: --driver: expected a name in UTF-8 text\n", sub);
+        return 2;
+    }
+    return 0;
+}
+
+static int open_store(const ScoresArgs *a, Store **st)
+{
+    EdError err;
+    char def[ED_ERR_FILE];
+    const char *path = a->db;
+    if (!path) {
+        if (store_default_path(def, sizeof def, &err) < 0) {
+            setup_print_error(&err);
+            return 1;
+        }
+        path = def;
+    }
+    if (store_open(st, path, &err) < 0) {
+        setup_print_error(&err);
+        return 1;
+    }
+    return 0;
+}
+
+/* The current hashes of --line and --stock (default 592). */
+typedef struct Target {
+    char line_id[STORE_NAME_MAX], line_name[LINE_NAME], line_hash[17];
+    char stock_id[STORE_NAME_MAX], stock_hash[17];
+} Target;
+
+static int load_target(const ScoresArgs *a, Target *t)
+{
+    RunSetup rs;
+    setup_defaults(&rs);
+    rs.line_arg = a->line;
+    if (a->stock)
+        rs.stock_arg = a->stock;
+    int rc = setup_load(&rs);
+    if (rc)
+        return rc;
+    ed_strlcpy(t->line_id, rs.line.id, sizeof t->line_id);
+    ed_strlcpy(t->line_name, rs.line.name, sizeof t->line_name);
+    store_hash_hex(rs.line.hash, t->line_hash);
+    ed_strlcpy(t->stock_id, rs.stock.id, sizeof t->stock_id);
+    store_hash_hex(rs.stock.hash, t->stock_hash);
+    setup_free(&rs);
+    return 0;
+}
+
+/* ---- formatting ---- */
+
+/* Print s padded to w columns, counting UTF-8 code points, cut at w. */
+static void put_col(FILE *fp, const char *s, int w)
+{
+    int cols = 0;
+    const unsigned char *p = (const unsigned char *)s;
+    while (*p && cols < w) {
+        int n = *p < 0x80 ? 1 : (*p & 0xe0) == 0xc0 ? 2 : (*p & 0xf0) == 0xe0 ? 3 : 4;
+        fwrite(p, 1, (size_t)n, fp);
+        p += n;
+        cols++;
+    }
+    for (; cols < w; cols++)
+        fputc(' ', fp);
+}
+
+/* Width in code points of the widest driver name (at least 6, at most 60). */
+static int driver_width(const RunRecord *v, int n)
+{
+    int w = 6;
+    for (int i = 0; i < n; i++) {
+        int c = 0;
+        for (const unsigned char *p = (const unsigned char *)v[i].driver; *p; p++)
+            c += (*p & 0xc0) != 0x80;
+        if (c > w)
+            w = c;
+    }
+    return w > 60 ? 60 : w;
+}
+
+static void hms(double s, char *buf, size_t n)
+{
+    if (isnan(s)) {
+        snprintf(buf, n, "—");
+        return;
+    }
+    long t = (long)floor(fabs(s) + 0.5);
+    snprintf(buf, n, "%s%ld:%02ld:%02ld", s < 0 ? "-" : "", t / 3600, (t / 60) % 60, t % 60);
+}
+
+static void fmt_num(char *buf, size_t n, const char *fmt, double v)
+{
+    if (isnan(v))
+        snprintf(buf, n, "—");
+    else
+        snprintf(buf, n, fmt, v);
+}
+
+/* A CSV text field: quoted when needed; a leading = + - @ (a spreadsheet formula)
+ * gets a ' in front, so an imported name cannot run as a formula. */
+static void csv_text(FILE *fp, const char *s)
+{
+    int quote = strpbrk(s, ",\"\r\n") != NULL || *s == ' ';
+    int formula = *s == '=' || *s == '+' || *s == '-' || *s == '@' || *s == '\t';
+    if (quote || formula)
+        fputc('"', fp);
+    if (formula)
+        fputc('\'', fp);
+    for (const char *p = s; *p; p++) {
+        if (*p == '"')
+            fputc('"', fp);
+        fputc(*p, fp);
+    }
+    if (quote || formula)
+        fputc('"', fp);
+}
+
+static void csv_num(FILE *fp, double v)
+{
+    if (!isnan(v))
+        fprintf(fp, "%.6g", v);
+}
+
+static const char csv_header[] =
+    "driver,run,date,id,line_id,line_hash,stock_id,mode,status,time_s,fuel_l,fuel_l_per_km,co2_kg,cost,"
+    "delay_s,on_time,ref_kind,ref_fuel_l,score,bonus,penalty,fuel_penalty,late_penalty,early_penalty,"
+    "overspeed_penalty,braking_penalty,stop_penalty,missed_penalty,unreached_penalty\n";
+
+static void csv_run(FILE *fp, const RunRecord *r, int n)
+{
+    const ScoreParts *p = &r->parts;
+    csv_text(fp, r->driver);
+    fprintf(fp, ",%d,%s,%s,", n, r->date, r->id);
+    csv_text(fp, r->line_id);
+    fprintf(fp, ",%s,", r->line_hash);
+    csv_text(fp, r->stock_id);
+    fprintf(fp, ",%s,%s,", store_mode_name(r->mode), store_status_name(r->status));
+    const double v1[] = {r->time_s, r->fuel_l, r->fuel_l_per_km, r->co2_kg, r->cost, r->delay_s};
+    for (size_t i = 0; i < sizeof v1 / sizeof v1[0]; i++) {
+        csv_num(fp, v1[i]);
+        fputc(',', fp);
+    }
+    fprintf(fp, "%d,%s,", r->on_time, p->ref_kind);
+    const double v2[] = {p->ref_fuel_l, p->score, p->fuel_bonus, store_penalties(p), p->fuel_penalty,
+                         p->late_penalty, p->early_penalty, p->overspeed_penalty, p->braking_penalty,
+                         p->stop_penalty, p->missed_penalty, p->unreached_penalty};
+    for (size_t i = 0; i < sizeof v2 / sizeof v2[0]; i++) {
+        if (i)
+            fputc(',', fp);
+        csv_num(fp, v2[i]);
+    }
+    fputc('\n', fp);
+}
+
+/* Least-squares slope of score against run number (0, 1, 2, …) over the scored
+ * runs; NAN with fewer than two. */
+static double trend(const RunRecord *v, int n)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int k = 0;
+    for (int i = 0; i < n; i++) {
+        if (isnan(v[i].parts.score))
+            continue;
+        double x = k++, y = v[i].parts.score;
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+    }
+    if (k < 2)
+        return NAN;
+    double d = k * sxx - sx * sx;
+    return d > 0 ? (k * sxy - sx * sy) / d : NAN;
+}
+
+static void json_num(cJSON *o, const char *k, double v)
+{
+    if (isnan(v))
+        cJSON_AddNullToObject(o, k);
+    else
+        cJSON_AddNumberToObject(o, k, v);
+}
+
+static cJSON *json_parts(const ScoreParts *p)
+{
+    cJSON *o = cJSON_CreateObject();
+    json_num(o, "score", p->score);
+    cJSON_AddStringToObject(o, "ref_kind", p->ref_kind);
+    json_num(o, "ref_fuel_l", p->ref_fuel_l);
+    json_num(o, "fuel_bonus", p->fuel_bonus);
+    json_num(o, "penalty", store_penalties(p));
+    json_num(o, "fuel_penalty", p->fuel_penalty);
+    json_num(o, "late_penalty", p->late_penalty);
+    json_num(o, "early_penalty", p->early_penalty);
+    json_num(o, "overspeed_penalty", p->overspeed_penalty);
+    json_num(o, "braking_penalty", p->braking_penalty);
+    json_num(o, "stop_penalty", p->stop_penalty);
+    json_num(o, "missed_penalty", p->missed_penalty);
+    json_num(o, "unreached_penalty", p->unreached_penalty);
+    cJSON_AddStringToObject(o, "policy_hash", p->policy_hash);
+    return o;
+}
+
+static cJSON *json_run(const RunRecord *r, int full)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "id", r->id);
+    cJSON_AddStringToObject(o, "driver", r->driver);
+    cJSON_AddStringToObject(o, "line", r->line_id);
+    cJSON_AddStringToObject(o, "line_hash", r->line_hash);
+    cJSON_AddStringToObject(o, "stock", r->stock_id);
+    cJSON_AddStringToObject(o, "stock_hash", r->stock_hash);
+    cJSON_AddStringToObject(o, "date", r->date);
+    cJSON_AddStringToObject(o, "mode", store_mode_name(r->mode));
+    cJSON_AddStringToObject(o, "status", store_status_name(r->status));
+    json_num(o, "time_s", r->time_s);
+    json_num(o, "distance_km", r->distance_km);
+    json_num(o, "fuel_l", r->fuel_l);
+    json_num(o, "fuel_l_per_km", r->fuel_l_per_km);
+    json_num(o, "co2_kg", r->co2_kg);
+    json_num(o, "cost", r->cost);
+    json_num(o, "delay_s", r->delay_s);
+    cJSON_AddBoolToObject(o, "on_time", r->on_time);
+    cJSON_AddNumberToObject(o, "overspeed_events", r->overspeed_events);
+    cJSON_AddNumberToObject(o, "decel_events", r->decel_events);
+    cJSON_AddNumberToObject(o, "late_events", r->late_events);
+    cJSON_AddNumberToObject(o, "missed_stops", r->missed_stops);
+    json_num(o, "overspeed_kmh_km", r->overspeed_kmh_km);
+    json_num(o, "score", r->parts.score);
+    cJSON_AddItemToObject(o, "parts", json_parts(&r->parts));
+    if (!full)
+        return o;
+    cJSON *ta = cJSON_AddArrayToObject(o, "timing");
+    for (int i = 0; i < r->ntiming; i++) {
+        const RunTiming *t = &r->timing[i];
+        cJSON *p = cJSON_CreateObject();
+        cJSON_AddNumberToObject(p, "idx", t->idx);
+        cJSON_AddStringToObject(p, "station", t->station);
+        cJSON_AddNumberToObject(p, "km", t->km);
+        cJSON_AddBoolToObject(p, "stop", t->stop);
+        json_num(p, "scheduled_s", t->scheduled_s);
+        json_num(p, "actual_s", t->actual_s);
+        json_num(p, "delay_s", t->delay_s);
+        cJSON_AddBoolToObject(p, "stopped", t->stopped);
+        json_num(p, "stop_error_m", t->stop_error_m);
+        cJSON_AddItemToArray(ta, p);
+    }
+    cJSON *ea = cJSON_AddArrayToObject(o, "events");
+    for (int i = 0; i < r->nevents; i++) {
+        const RunEvent *e = &r->events[i];
+        cJSON *p = cJSON_CreateObject();
+        cJSON_AddStringToObject(p, "kind", sim_event_name(e->kind));
+        if (e->station >= 0)
+            cJSON_AddNumberToObject(p, "station", e->station);
+        json_num(p, "km", e->km);
+        json_num(p, "time_s", e->time_s);
+        json_num(p, "value", e->value);
+        json_num(p, "value2", e->value2);
+        cJSON_AddItemToArray(ea, p);
+    }
+    cJSON_AddNumberToObject(o, "trace_points", (double)(r->trace_len / STORE_TRACE_REC));
+    return o;
+}
+
+static void print_json(cJSON *o)
+{
+    char *s = cJSON_PrintUnformatted(o);
+    if (s)
+        puts(s);
+    free(s);
+    cJSON_Delete(o);
+}
+
+/* ---- subcommands ---- */
+
+static const char leaderboard_help[] =
+    "usage: ecodrive scores leaderboard --line L [--stock S] [--json] [--db FILE]\n"
+    "\n"
+    "The best finished run of every driver on line L as its files are now (runs on\n"
+    "an older version of the line, another line hash, are not ranked), with stock S\n"
+    "(default 592): rank, driver, score, fuel, l/km, running time, delay at the\n"
+    "terminus, date and run id.  Best = highest score, then least fuel.\n";
+
+static int sub_leaderboard(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "leaderboard", A_LINE | A_STOCK | A_JSON, 0, leaderboard_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    if (!a.line) {
+        fprintf(stderr, "ecodrive scores leaderboard: --line L is required\n");
+        return 2;
+    }
+    Target t;
+    if ((rc = load_target(&a, &t)))
+        return rc;
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    RunRecord *v;
+    int n;
+    if (store_leaderboard(st, t.line_hash, t.stock_hash, &v, &n, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return 1;
+    }
+    if (a.json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "line", t.line_id);
+        cJSON_AddStringToObject(o, "line_hash", t.line_hash);
+        cJSON_AddStringToObject(o, "stock", t.stock_id);
+        cJSON *arr = cJSON_AddArrayToObject(o, "leaderboard");
+        for (int i = 0; i < n; i++) {
+            cJSON *r = json_run(&v[i], 0);
+            cJSON_AddNumberToObject(r, "rank", i + 1);
+            cJSON_AddItemToArray(arr, r);
+        }
+        print_json(o);
+    } else {
+        printf("Leaderboard — %s (%s, line hash %s), stock %s\n", t.line_name, t.line_id, t.line_hash, t.stock_id);
+        int w = driver_width(v, n);
+        if (n == 0) {
+            printf("no finished runs recorded on this version of the line\n");
+        } else {
+            printf("%4s  ", "rank");
+            put_col(stdout, "driver", w);
+            printf(" %7s %8s %7s %9s %8s  %-24s %s\n", "score", "fuel l", "l/km", "time", "delay", "date", "run");
+        }
+        for (int i = 0; i < n; i++) {
+            const RunRecord *r = &v[i];
+            char tm[24], dl[24], sc[24];
+            hms(r->time_s, tm, sizeof tm);
+            hms(r->delay_s, dl, sizeof dl);
+            fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+            printf("%4d  ", i + 1);
+            put_col(stdout, r->driver, w);
+            printf(" %7s %8.1f %7.3f %9s %8s  %-24s %.8s\n", sc, r->fuel_l, r->fuel_l_per_km, tm, dl, r->date,
+                   r->id);
+        }
+    }
+    store_records_free(v, n);
+    store_close(st);
+    return 0;
+}
+
+static const char history_help[] =
+    "usage: ecodrive scores history --driver D [--line L [--stock S]] [--json] [--db FILE]\n"
+    "\n"
+    "Every run of driver D in the order driven (on line L as it is now when given):\n"
+    "date, line, mode, status, running time, fuel, score, bonus and penalty; then the\n"
+    "trend: the least-squares slope of the score per run (points per run, + = better).\n";
+
+static int sub_history(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "history", A_DRIVER | A_LINE | A_STOCK | A_JSON, 0, history_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    if (!a.driver) {
+        fprintf(stderr, "ecodrive scores history: --driver D is required\n");
+        return 2;
+    }
+    Target t;
+    StoreFilter f = {a.driver, NULL, NULL, 0};
+    if (a.line) {
+        if ((rc = load_target(&a, &t)))
+            return rc;
+        f.line_hash = t.line_hash;
+        f.stock_hash = t.stock_hash;
+    }
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    RunRecord *v;
+    int n;
+    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return 1;
+    }
+    double slope = trend(v, n);
+    if (a.json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "driver", a.driver);
+        cJSON *arr = cJSON_AddArrayToObject(o, "runs");
+        for (int i = 0; i < n; i++)
+            cJSON_AddItemToArray(arr, json_run(&v[i], 0));
+        json_num(o, "trend_points_per_run", slope);
+        print_json(o);
+    } else {
+        printf("History of %s — %d run%s\n", a.driver, n, n == 1 ? "" : "s");
+        if (n)
+            printf("%3s  %-24s %-16s %-12s %-8s %9s %8s %7s %6s %7s  %s\n", "#", "date", "line", "mode", "status",
+                   "time", "fuel l", "score", "bonus", "penalty", "run");
+        for (int i = 0; i < n; i++) {
+            const RunRecord *r = &v[i];
+            char tm[24], sc[24], bo[24];
+            hms(r->time_s, tm, sizeof tm);
+            fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+            fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
+            printf("%3d  %-24s ", i + 1, r->date);
+            put_col(stdout, r->line_id, 16);
+            printf(" %-12s %-8s %9s %8.1f %7s %6s %7.1f  %.8s\n", store_mode_name(r->mode),
+                   store_status_name(r->status), tm, r->fuel_l, sc, bo, store_penalties(&r->parts), r->id);
+        }
+        if (isnan(slope))
+            printf("trend          — (needs two scored runs)\n");
+        else
+            printf("trend          %+.2f points per run (least squares)\n", slope);
+    }
+    store_records_free(v, n);
+    store_close(st);
+    return 0;
+}
+
+static const char report_help[] =
+    "usage: ecodrive scores report --line L [--stock S] [--csv] [--db FILE]\n"
+    "\n"
+    "The trainer's table for line L as it is now: for every driver, every run in the\n"
+    "order driven with its fuel, reference, bonus and each penalty, and per driver the\n"
+    "number of runs, best and mean score, trend and the bonus and penalty totals.\n"
+    "--csv: one row per run with every part (text starting with = + - @ is prefixed\n"
+    "with ' so a spreadsheet does not read it as a formula).\n";
+
+static int sub_report(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "report", A_LINE | A_STOCK | A_CSV, 0, report_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    if (!a.line) {
+        fprintf(stderr, "ecodrive scores report: --line L is required\n");
+        return 2;
+    }
+    Target t;
+    if ((rc = load_target(&a, &t)))
+        return rc;
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    RunRecord *v;
+    int n;
+    StoreFilter f = {NULL, t.line_hash, t.stock_hash, 1};
+    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return 1;
+    }
+    if (a.csv)
+        fputs(csv_header, stdout);
+    else
+        printf("Report — %s (%s, line hash %s), stock %s: %d run%s\n", t.line_name, t.line_id, t.line_hash,
+               t.stock_id, n, n == 1 ? "" : "s");
+    for (int i = 0; i < n;) {
+        int j = i;
+        while (j < n && strcmp(v[j].driver, v[i].driver) == 0)
+            j++;
+        if (a.csv) {
+            for (int k = i; k < j; k++)
+                csv_run(stdout, &v[k], k - i + 1);
+            i = j;
+            continue;
+        }
+        double best = NAN, sum = 0, bonus = 0, pen = 0;
+        int scored = 0;
+        for (int k = i; k < j; k++) {
+            const ScoreParts *p = &v[k].parts;
+            if (!isnan(p->score)) {
+                if (isnan(best) || p->score > best)
+                    best = p->score;
+                sum += p->score;
+                scored++;
+            }
+            bonus += isnan(p->fuel_bonus) ? 0 : p->fuel_bonus;
+            pen += store_penalties(p);
+        }
+        char b1[24], b2[24], b3[24];
+        fmt_num(b1, sizeof b1, "%.1f", best);
+        fmt_num(b2, sizeof b2, "%.1f", scored ? sum / scored : NAN);
+        fmt_num(b3, sizeof b3, "%+.2f/run", trend(v + i, j - i));
+        printf("\n");
+        put_col(stdout, v[i].driver, 40);
+        printf("  runs %d  best %s  mean %s  trend %s  bonus %.1f  penalty %.1f\n", j - i, b1, b2, b3, bonus, pen);
+        printf("  %3s %-24s %-8s %8s %8s %-12s %7s %6s %6s | %5s %5s %5s %5s %5s %5s %5s %5s\n", "#", "date",
+               "status", "fuel l", "ref l", "ref", "score", "bonus", "pen", "fuel", "late", "early", "over",
+               "brake", "stop", "miss", "unrch");
+        for (int k = i; k < j; k++) {
+            const RunRecord *r = &v[k];
+            const ScoreParts *p = &r->parts;
+            char sc[24], rf[24];
+            fmt_num(sc, sizeof sc, "%.1f", p->score);
+            fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
+            printf("  %3d %-24s %-8s %8.1f %8s %-12s %7s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
+                   "%5.1f\n",
+                   k - i + 1, r->date, store_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
+                   isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, store_penalties(p), p->fuel_penalty, p->late_penalty,
+                   p->early_penalty, p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
+                   p->unreached_penalty);
+        }
+        i = j;
+    }
+    store_records_free(v, n);
+    store_close(st);
+    return 0;
+}
+
+static const char show_help[] =
+    "usage: ecodrive scores show RUN [--json] [--db FILE]\n"
+    "\n"
+    "One run in full: who, where, when, how; the figures; the score and every part of\n"
+    "it with the fuel reference; the delay at every timing point; every advice event\n"
+    "with km and time.  RUN is the run id or a unique prefix of at least 6 digits.\n";
+
+static int sub_show(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "show", A_JSON, 1, show_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    RunRecord r;
+    int found = store_get_run(st, a.pos[0], &r, &err);
+    store_close(st);
+    if (found <= 0) {
+        setup_print_error(&err);
+        return 1;
+    }
+    if (a.json) {
+        print_json(json_run(&r, 1));
+        store_record_free(&r);
+        return 0;
+    }
+    const ScoreParts *p = &r.parts;
+    char tm[24], dl[24], buf[24];
+    hms(r.time_s, tm, sizeof tm);
+    hms(r.delay_s, dl, sizeof dl);
+    printf("run            %s\n", r.id);
+    printf("driver         %s\n", r.driver);
+    printf("line           %s (hash %s)\n", r.line_id, r.line_hash);
+    printf("stock          %s (hash %s)\n", r.stock_id, r.stock_hash[0] ? r.stock_hash : "—");
+    printf("date           %s\n", r.date);
+    printf("mode           %s, %s\n", store_mode_name(r.mode), store_status_name(r.status));
+    printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
+    printf("fuel           %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
+           r.cost);
+    printf("delay          %s at the terminus, %s\n", dl, r.on_time ? "on time" : "not on time");
+    printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
+           r.overspeed_events, r.overspeed_kmh_km, r.decel_events, r.late_events, r.missed_stops);
+    fmt_num(buf, sizeof buf, "%.1f l", p->ref_fuel_l);
+    printf("reference      %s %s\n", p->ref_kind, buf);
+    fmt_num(buf, sizeof buf, "%.1f", p->score);
+    printf("score          %s\n", buf);
+    printf("  + fuel bonus          %6.1f\n", p->fuel_bonus);
+    printf("  − fuel                %6.1f\n", p->fuel_penalty);
+    printf("  − late                %6.1f\n", p->late_penalty);
+    printf("  − early               %6.1f\n", p->early_penalty);
+    printf("  − overspeed           %6.1f\n", p->overspeed_penalty);
+    printf("  − harsh braking       %6.1f\n", p->braking_penalty);
+    printf("  − stop accuracy       %6.1f\n", p->stop_penalty);
+    printf("  − missed stops        %6.1f\n", p->missed_penalty);
+    printf("  − unreached points    %6.1f\n", p->unreached_penalty);
+    printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "built-in defaults");
+    printf("timing points  %-28s %8s %9s %9s %8s %8s\n", "", "km", "scheduled", "actual", "min", "stop m");
+    for (int i = 0; i < r.ntiming; i++) {
+        const RunTiming *t = &r.timing[i];
+        char sched[16] = "—", act[16] = "—", diff[16] = "—", se[16] = "";
+        if (!isnan(t->scheduled_s))
+            line_format_time(t->scheduled_s, sched, sizeof sched);
+        if (t->reached) {
+            line_format_time(t->actual_s, act, sizeof act);
+            snprintf(diff, sizeof diff, "%+.2f", t->delay_s / 60.0);
+        }
+        if (!isnan(t->stop_error_m))
+            snprintf(se, sizeof se, "%+.0f", t->stop_error_m);
+        printf("  ");
+        put_col(stdout, t->station, 28);
+        printf(" %s %8.1f %9s %9s %8s %8s%s\n", t->stop ? "stop" : "pass", t->km, sched, act, diff, se,
+               t->reached && t->stop && !t->stopped ? "  (did not stop)" : "");
+    }
+    printf("events         %d\n", r.nevents);
+    for (int i = 0; i < r.nevents; i++) {
+        const RunEvent *e = &r.events[i];
+        char ts[24];
+        hms(e->time_s, ts, sizeof ts);
+        printf("  %-12s km %8.3f  t %9s  value %9.3f", sim_event_name(e->kind), e->km, ts, e->value);
+        if (e->kind == EV_OVERSPEED)
+            printf("  (%.3f km/h·km)", e->value2);
+        printf("\n");
+    }
+    size_t np = r.trace_len / STORE_TRACE_REC;
+    double vmax = 0;
+    for (size_t i = 0; i < np; i++) {
+        double km, ts, v, notch;
+        store_trace_get(r.trace, r.trace_len, i, &km, &ts, &v, &notch);
+        if (v > vmax)
+            vmax = v;
+    }
+    printf("trace          %zu points%s", np, np ? "" : "\n");
+    if (np)
+        printf(", top speed %.1f km/h\n", vmax);
+    store_record_free(&r);
+    return 0;
+}
+
+static const char import_help[] =
+    "usage: ecodrive scores import OTHER.db [--db FILE]\n"
+    "\n"
+    "Merges the runs of another score store (e.g. a driver's laptop) into this one.\n"
+    "OTHER.db is opened read-only and treated as untrusted: it must pass SQLite's\n"
+    "integrity check and have exactly this version's schema (an older store: open it\n"
+    "once with this ecodrive to migrate it); every value is checked; rows are copied\n"
+    "in one transaction, so a bad file imports nothing.  A run already present (same\n"
+    "run id) is skipped: importing the same file twice adds nothing the second time.\n";
+
+static int sub_import(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "import", 0, 1, import_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    long added, skipped;
+    if (store_import(st, a.pos[0], &added, &skipped, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return 1;
+    }
+    printf("imported %ld run%s from %s, %ld already present\n", added, added == 1 ? "" : "s", a.pos[0], skipped);
+    store_close(st);
+    return 0;
+}
+
+static const char export_help[] =
+    "usage: ecodrive scores export [--csv] [--db FILE]\n"
+    "\n"
+    "Every run on stdout: one JSON object {\"schema_version\", \"runs\": [...]} with\n"
+    "each run's figures, score parts, timing points and events; or with --csv one\n"
+    "row per run with every score part (the report's columns).\n";
+
+static int sub_export(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "export", A_CSV, 0, export_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    RunRecord *v;
+    int n;
+    StoreFilter f = {NULL, NULL, NULL, 1};
+    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return 1;
+    }
+    rc = 0;
+    if (a.csv) {
+        fputs(csv_header, stdout);
+        for (int i = 0, k = 0; i < n; i++) {
+            k = i > 0 && strcmp(v[i].driver, v[i - 1].driver) == 0 ? k + 1 : 1;
+            csv_run(stdout, &v[i], k);
+        }
+    } else {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddNumberToObject(o, "schema_version", SCHEMA_VERSION);
+        cJSON *arr = cJSON_AddArrayToObject(o, "runs");
+        for (int i = 0; i < n; i++) {
+            RunRecord full;
+            if (store_get_run(st, v[i].id, &full, &err) <= 0) {
+                setup_print_error(&err);
+                rc = 1;
+                break;
+            }
+            cJSON_AddItemToArray(arr, json_run(&full, 1));
+            store_record_free(&full);
+        }
+        if (rc == 0)
+            print_json(o);
+        else
+            cJSON_Delete(o);
+    }
+    store_records_free(v, n);
+    store_close(st);
+    return rc;
+}
+
+static const char check_help[] =
+    "usage: ecodrive scores check [--db FILE]\n"
+    "\n"
+    "Runs SQLite's integrity check on the store and checks that every run is whole\n"
+    "(its timing points and events all there).  Prints the counts; exit 1 when not sound.\n";
+
+static int sub_check(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "check", 0, 0, check_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    rc = store_check(st, &err);
+    long runs = 0, timing = 0, events = 0;
+    if (rc == 0 && store_counts(st, &runs, &timing, &events, &err) < 0)
+        rc = -1;
+    if (rc == 0)
+        printf("ok: %ld runs, %ld timing points, %ld events\n", runs, timing, events);
+    else
+        setup_print_error(&err);
+    store_close(st);
+    return rc == 0 ? 0 : 1;
+}
+
+typedef struct ScoresSub {
+    const char *name;
+    int (*fn)(int argc, char **argv);
+} ScoresSub;
+
+static const ScoresSub subs[] = {
+    {"leaderboard", sub_leaderboard}, {"history", sub_history}, {"report", sub_report},
+    {"show", sub_show},               {"import", sub_import},   {"export", sub_export},
+    {"check", sub_check},
+};
+
+int cmd_scores(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(scores_help, stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        fputs(scores_help, stdout);
+        return 0;
+    }
+    for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++)
+        if (strcmp(argv[1], subs[i].name) == 0)
+            return subs[i].fn(argc - 1, argv + 1);
+    fprintf(stderr, "ecodrive scores: unknown subcommand '%s' (see ecodrive scores --help)\n", argv[1]);
+    return 2;
+}

@@ -1,0 +1,261 @@
+/* score.c — the bonus/penalty policy (see score.h, policy.ini). */
+#include "score.h"
+
+#include "../src/driver.h"
+#include "../src/inifile.h"
+#include "../src/line.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+void score_policy_default(ScorePolicy *p)
+{
+    memset(p, 0, sizeof *p);
+    p->base = 100;
+    ed_strlcpy(p->reference, "auto", sizeof p->reference);
+    p->fuel_band_pct = 2;
+    p->fuel_penalty_per_pct = 1;
+    p->fuel_penalty_max = 30;
+    p->fuel_bonus_per_pct = 2;
+    p->fuel_bonus_max = 20;
+    p->late_tolerance_s = 30;
+    p->late_per_min = 3;
+    p->early_tolerance_s = 30;
+    p->early_pass_per_min = 2;
+    p->early_arrival_per_min = 0;
+    p->unreached_per_point = 10;
+    p->overspeed_per_kmh_km = 2;
+    p->braking_per_event = 2;
+    p->stop_tolerance_m = 10;
+    p->stop_per_m = 0.1;
+    p->stop_max_per_stop = 5;
+    p->missed_per_stop = 15;
+}
+
+int score_policy_load(ScorePolicy *p, const char *path, EdError *err)
+{
+    ScorePolicy q;
+    score_policy_default(&q);
+#define W(sec, key, field, hi) {sec, key, INI_NUM, &q.field, 0, 0, 0, hi, 0}
+    IniKey keys[] = {
+        W("score", "base", base, 1000),
+        {"fuel", "reference", INI_STR, q.reference, sizeof q.reference, 0, 0, 0, 0},
+        W("fuel", "band_pct", fuel_band_pct, 100),
+        W("fuel", "penalty_per_pct", fuel_penalty_per_pct, 1000),
+        W("fuel", "penalty_max", fuel_penalty_max, 1000),
+        W("fuel", "bonus_per_pct", fuel_bonus_per_pct, 1000),
+        W("fuel", "bonus_max", fuel_bonus_max, 1000),
+        W("punctuality", "late_tolerance_s", late_tolerance_s, 3600),
+        W("punctuality", "late_per_min", late_per_min, 1000),
+        W("punctuality", "early_tolerance_s", early_tolerance_s, 3600),
+        W("punctuality", "early_pass_per_min", early_pass_per_min, 1000),
+        W("punctuality", "early_arrival_per_min", early_arrival_per_min, 1000),
+        W("punctuality", "unreached_per_point", unreached_per_point, 1000),
+        W("overspeed", "per_kmh_km", overspeed_per_kmh_km, 1000),
+        W("braking", "per_event", braking_per_event, 1000),
+        W("stops", "tolerance_m", stop_tolerance_m, 1000),
+        W("stops", "per_m", stop_per_m, 1000),
+        W("stops", "max_per_stop", stop_max_per_stop, 1000),
+        W("stops", "missed_per_stop", missed_per_stop, 1000),
+    };
+#undef W
+    if (ini_load(path, keys, (int)(sizeof keys / sizeof keys[0]), NULL, NULL, NULL, err) < 0)
+        return -1;
+    if (strcmp(q.reference, "auto") && strcmp(q.reference, "best-run") && strcmp(q.reference, "coast-driver")) {
+        /* find the line of the key for the error */
+        int line = 0;
+        FILE *f = fopen(path, "r");
+        if (f) {
+            char buf[512];
+            for (int n = 1; fgets(buf, sizeof buf, f); n++)
+                if (strstr(buf, "reference") && strchr(buf, '=')) {
+                    line = n;
+                    break;
+                }
+            fclose(f);
+        }
+        return ed_fail(err, path, line, "[fuel] reference = '%s': expected auto, best-run or coast-driver",
+                       q.reference);
+    }
+    ed_strlcpy(q.path, path, sizeof q.path);
+    store_hash_hex(ed_hash_file(0xcbf29ce484222325ULL, path), q.hash);
+    *p = q;
+    return 0;
+}
+
+int score_policy_find(ScorePolicy *p, const char *path, EdError *err)
+{
+    if (!path) {
+        const char *env = getenv("ECODRIVE_POLICY");
+        struct stat sb;
+        if (env && *env)
+            path = env;
+        else if (stat(SCORE_POLICY_DEFAULT, &sb) == 0)
+            path = SCORE_POLICY_DEFAULT;
+    }
+    if (!path) {
+        score_policy_default(p);
+        return 0;
+    }
+    return score_policy_load(p, path, err);
+}
+
+/* ---- the reference ---- */
+
+static int coast_reference(const Line *line, const Stock *stock, const SimOptions *opt, double *fuel_l,
+                           EdError *err)
+{
+    DriverParams dp;
+    driver_defaults(&dp, DRIVER_COAST);
+    Sim sim;
+    if (sim_init(&sim, line, stock, opt, err) < 0)
+        return -1;
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &dp);
+    SimStatus stt = sim_run(&sim, &c, NULL, NULL);
+    *fuel_l = stt == SIM_FINISHED ? sim.s.fuel_l : NAN;
+    sim_free(&sim);
+    return 0;
+}
+
+int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
+                    ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err)
+{
+    ed_strlcpy(ref->kind, "none", sizeof ref->kind);
+    ref->fuel_l = NAN;
+    int want_plan = strcmp(p->reference, "auto") == 0;
+    int want_best = want_plan || strcmp(p->reference, "best-run") == 0;
+    double f = NAN;
+    if (want_plan && plan_fn) {
+        int r = plan_fn(plan_ctx, line, stock, opt, &f, err);
+        if (r < 0)
+            return -1;
+        if (r > 0 && f > 0) {
+            ed_strlcpy(ref->kind, "plan", sizeof ref->kind);
+            ref->fuel_l = f;
+            return 0;
+        }
+    }
+    if (want_best && st) {
+        char lh[17], sh[17];
+        store_hash_hex(line->hash, lh);
+        store_hash_hex(stock->hash, sh);
+        if (store_best_on_time_fuel(st, lh, sh, &f, err) < 0)
+            return -1;
+        if (f > 0) {
+            ed_strlcpy(ref->kind, "best-run", sizeof ref->kind);
+            ref->fuel_l = f;
+            return 0;
+        }
+    }
+    if (coast_reference(line, stock, opt, &f, err) < 0)
+        return -1;
+    if (f > 0) {
+        ed_strlcpy(ref->kind, "coast-driver", sizeof ref->kind);
+        ref->fuel_l = f;
+    }
+    return 0;
+}
+
+/* ---- the score ---- */
+
+static double minf(double a, double b)
+{
+    return a < b ? a : b;
+}
+
+void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
+{
+    ScoreParts *s = &r->parts;
+    memset(s, 0, sizeof *s);
+    ed_strlcpy(s->ref_kind, ref ? ref->kind : "none", sizeof s->ref_kind);
+    s->ref_fuel_l = ref ? ref->fuel_l : NAN;
+    ed_strlcpy(s->policy_hash, p->hash, sizeof s->policy_hash);
+
+    int finished = r->status == RUN_FINISHED;
+    int on_time = finished;
+    for (int i = 0; i < r->ntiming; i++) {
+        const RunTiming *t = &r->timing[i];
+        if (!t->reached || isnan(t->delay_s)) {
+            s->unreached_penalty += p->unreached_per_point;
+            on_time = 0;
+            continue;
+        }
+        double late_s = t->delay_s - p->late_tolerance_s;
+        if (late_s > 0) {
+            s->late_penalty += p->late_per_min * late_s / 60.0;
+            on_time = 0;
+        }
+        double early_s = -t->delay_s - p->early_tolerance_s;
+        if (early_s > 0)
+            s->early_penalty += (t->stop ? p->early_arrival_per_min : p->early_pass_per_min) * early_s / 60.0;
+        if (t->stop && !t->stopped) {
+            s->missed_penalty += p->missed_per_stop;
+            on_time = 0;
+        } else if (t->stop && !isnan(t->stop_error_m)) {
+            double off = fabs(t->stop_error_m) - p->stop_tolerance_m;
+            if (off > 0)
+                s->stop_penalty += minf(p->stop_max_per_stop, p->stop_per_m * off);
+        }
+    }
+    r->on_time = on_time;
+    s->overspeed_penalty = p->overspeed_per_kmh_km * (isnan(r->overspeed_kmh_km) ? 0 : r->overspeed_kmh_km);
+    s->braking_penalty = p->braking_per_event * r->decel_events;
+
+    /* fuel only means something over the whole line */
+    double ref_l = s->ref_fuel_l;
+    if (finished && ref_l > 0 && r->fuel_l >= 0) {
+        double pct = 100.0 * (r->fuel_l - ref_l) / ref_l; /* + = more than the reference */
+        double over = pct - p->fuel_band_pct, under = -pct - p->fuel_band_pct;
+        if (over > 0)
+            s->fuel_penalty = minf(p->fuel_penalty_max, p->fuel_penalty_per_pct * over);
+        if (under > 0 && on_time)
+            s->fuel_bonus = minf(p->fuel_bonus_max, p->fuel_bonus_per_pct * under);
+    }
+    s->score = p->base + s->fuel_bonus - store_penalties(s);
+}
+
+int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line, const Stock *stock,
+                 const SimOptions *opt, ScorePlanRefFn plan_fn, void *plan_ctx, EdError *err)
+{
+    ScoreRef ref;
+    if (score_reference(st, p, line, stock, opt, plan_fn, plan_ctx, &ref, err) < 0)
+        return -1;
+    score_run(p, r, &ref);
+    return st ? store_add_run(st, r, err) : 0;
+}
+
+int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status, RunTrace *trace,
+              const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
+              RunRecord *out, EdError *err)
+{
+    ScorePolicy pol;
+    if (score_policy_find(&pol, policy_path, err) < 0) {
+        memset(out, 0, sizeof *out);
+        return -1;
+    }
+    if (store_record_from_sim(out, sim, driver ? driver : "(not recorded)", mode, status, trace, err) < 0)
+        return -1;
+    Store *st = NULL;
+    if (driver) {
+        char def[ED_ERR_FILE];
+        if (!db_path) {
+            if (store_default_path(def, sizeof def, err) < 0)
+                goto fail;
+            db_path = def;
+        }
+        if (store_open(&st, db_path, err) < 0)
+            goto fail;
+    }
+    int rc = score_record(st, &pol, out, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, err);
+    store_close(st);
+    if (rc < 0)
+        goto fail;
+    return 0;
+fail:
+    store_record_free(out);
+    return -1;
+}

@@ -1,0 +1,103 @@
+/* score.h — the bonus/penalty policy and the score of a run.
+ *
+ * The policy is data: scores/policy.ini (every weight documented there and in the
+ * README).  The score of a run is
+ *
+ *     score = base + fuel_bonus − (fuel + late + early + overspeed + braking
+ *                                  + stop accuracy + missed stops + unreached)
+ *
+ * in points; every part is kept in the run's ScoreParts and stored.  Fuel is
+ * judged against a reference for the same line content and stock (score_reference):
+ * the optimizer's plan when a hook provides one, else the best on-time run
+ * recorded on that line hash, else the `coast` virtual driver (default params)
+ * run through the engine on the same line.
+ */
+#ifndef ED_SCORE_H
+#define ED_SCORE_H
+
+#include "store.h"
+
+#define SCORE_POLICY_DEFAULT "scores/policy.ini"
+
+typedef struct ScorePolicy {
+    double base;                     /* [score] base: points of a clean run */
+    char   reference[16];            /* [fuel] reference: auto | best-run | coast-driver */
+    double fuel_band_pct;            /* [fuel] band_pct: ± band around the reference, no points */
+    double fuel_penalty_per_pct;     /* [fuel] penalty_per_pct: per % above ref·(1+band) */
+    double fuel_penalty_max;         /* [fuel] penalty_max */
+    double fuel_bonus_per_pct;       /* [fuel] bonus_per_pct: per % below ref·(1−band), on time only */
+    double fuel_bonus_max;           /* [fuel] bonus_max */
+    double late_tolerance_s;         /* [punctuality] late_tolerance_s */
+    double late_per_min;             /* [punctuality] late_per_min: per minute beyond the tolerance, each point */
+    double early_tolerance_s;        /* [punctuality] early_tolerance_s */
+    double early_pass_per_min;       /* [punctuality] early_pass_per_min: passing points (stop = no) */
+    double early_arrival_per_min;    /* [punctuality] early_arrival_per_min: arrivals at stops */
+    double unreached_per_point;      /* [punctuality] unreached_per_point: aborted/stalled runs */
+    double overspeed_per_kmh_km;     /* [overspeed] per_kmh_km: excess speed integrated over distance */
+    double braking_per_event;        /* [braking] per_event: harsh braking (< decel alarm) */
+    double stop_tolerance_m;         /* [stops] tolerance_m */
+    double stop_per_m;               /* [stops] per_m: beyond the tolerance */
+    double stop_max_per_stop;        /* [stops] max_per_stop */
+    double missed_per_stop;          /* [stops] missed_per_stop */
+    char   path[512];                /* file it came from, "" = built-in defaults */
+    char   hash[17];                 /* FNV-1a 64 of the file, "" for the defaults */
+} ScorePolicy;
+
+/* The built-in defaults: the same values as the shipped scores/policy.ini. */
+void score_policy_default(ScorePolicy *p);
+
+/* Load a policy file (keys as above; a missing key keeps its default; an unknown
+ * key or a value out of range is an error).  Returns 0, or -1 with FILE:LINE err. */
+int score_policy_load(ScorePolicy *p, const char *path, EdError *err);
+
+/* The policy to use: path when not NULL, else $ECODRIVE_POLICY, else
+ * SCORE_POLICY_DEFAULT when it exists (relative to the working directory), else
+ * the built-in defaults.  Returns 0 or -1 with err. */
+int score_policy_find(ScorePolicy *p, const char *path, EdError *err);
+
+/* The fuel reference of a run. */
+typedef struct ScoreRef {
+    char   kind[16];   /* "plan", "best-run", "coast-driver", "none" */
+    double fuel_l;     /* NAN when none */
+} ScoreRef;
+
+/* HOOK for the optimizer: give the fuel (l) of the fuel-minimal plan that keeps
+ * the timetable for this line, stock and options.  Return 1 with *fuel_l set,
+ * 0 when there is no plan (the next reference is used), -1 with err on failure. */
+typedef int (*ScorePlanRefFn)(void *ctx, const Line *line, const Stock *stock, const SimOptions *opt,
+                              double *fuel_l, EdError *err);
+
+/* The optimizer's plan (src/optimize.h) as a ScorePlanRefFn: returns 1 with the
+ * plan's fuel when it keeps the timetable, 0 when it cannot, -1 on error. ctx unused. */
+int score_plan_optimizer(void *ctx, const Line *line, const Stock *stock, const SimOptions *opt, double *fuel_l,
+                         EdError *err);
+
+/* Find the reference for a run of line/stock under opt (policy p->reference):
+ * plan (when plan_fn is not NULL and gives one), else the best on-time run in st
+ * (st may be NULL), else the coast driver run through the engine.
+ * Returns 0 with *ref, or -1 with err. */
+int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
+                    ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err);
+
+/* Score r against ref under p: fills r->parts (every part and the total) and
+ * r->on_time.  Uses only r's figures, timing points and counts.  Never fails. */
+void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref);
+
+/* Convenience for `ecodrive run` and the cab: find the reference, score r, store
+ * it.  Returns 0, or -1 with err (r is scored but not stored). */
+int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line, const Stock *stock,
+                 const SimOptions *opt, ScorePlanRefFn plan_fn, void *plan_ctx, EdError *err);
+
+/* Everything `ecodrive run --driver` and the cab do at the end of a run: build the
+ * record from sim (store_record_from_sim; trace may be NULL), find the policy
+ * (policy_path, or score_policy_find's order), score it and, when driver is not
+ * NULL, store it in the store at db_path (NULL: store_default_path).  With driver
+ * NULL nothing is stored and the reference comes without a store (the plan or the
+ * coast driver).  Line, stock and options are sim's.  The plan hook may be NULL.
+ * Returns 0 with *out filled (free with store_record_free), or -1 with err and
+ * *out empty. */
+int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status, RunTrace *trace,
+              const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
+              RunRecord *out, EdError *err);
+
+#endif

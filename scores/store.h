@@ -1,0 +1,210 @@
+/* store.h — the score store: every recorded run in one SQLite file.
+ *
+ * One Store is one open connection (WAL mode, foreign keys on, busy timeout
+ * 10 s); pass it to every call, nothing is global.  Each run is written in one
+ * transaction (BEGIN IMMEDIATE), so a crash leaves it whole or absent and several
+ * processes can record into the same file at once.  All SQL is prepared with bound
+ * parameters; no text from a run or from an imported file is ever executed.
+ *
+ * Where the store lives: `--db FILE`, else $ECODRIVE_DB, else
+ * $XDG_DATA_HOME/ecodrive/scores.db, else ~/.local/share/ecodrive/scores.db
+ * (store_default_path).  Schema: scores/schema.c, documented in the README.
+ */
+#ifndef ED_STORE_H
+#define ED_STORE_H
+
+#include "../src/err.h"
+#include "../src/sim.h"
+
+#include <stddef.h>
+
+#define STORE_ID_LEN     32  /* hex digits of a run id (128 random bits) */
+#define STORE_DRIVER_MAX 256 /* bytes of a driver name, UTF-8, NUL included */
+#define STORE_NAME_MAX   128
+
+typedef struct Store Store;
+
+/* How the run was driven (stored as the text of store_mode_name). */
+typedef enum { MODE_CAB, MODE_SCRIPT, MODE_DRIVER_MODEL, MODE_REPLAY, MODE_OPTIMIZER } RunMode;
+
+/* How the run ended: finished at the terminus, given up by the driver (the cab's
+ * quit), or stalled on a grade / stopped short. Only finished runs are ranked. */
+typedef enum { RUN_FINISHED, RUN_ABORTED, RUN_STALLED } RunStatus;
+
+/* One timing point (stations.csv row idx >= 1). Times are seconds after midnight;
+ * NAN where not reached / not applicable. */
+typedef struct RunTiming {
+    int    idx;
+    char   station[STORE_NAME_MAX];
+    double km;
+    int    stop;          /* 1 scheduled stop, 0 timing point passed */
+    double scheduled_s;   /* arrive for stops, depart for passing points */
+    double actual_s;
+    double delay_s;       /* positive = late */
+    int    reached, stopped;
+    double stop_error_m;  /* positive = beyond the station's km */
+} RunTiming;
+
+typedef struct RunEvent {
+    SimEventKind kind;
+    int    station;       /* -1 none */
+    double km, time_s, value, value2;   /* as SimEvent */
+} RunEvent;
+
+/* The score and every part of it (score.h computes them). Points; penalties are
+ * positive numbers that are subtracted. */
+typedef struct ScoreParts {
+    double score;              /* base + fuel_bonus − the sum of the penalties */
+    char   ref_kind[16];       /* "plan", "best-run", "coast-driver", "none" */
+    double ref_fuel_l;         /* NAN when none */
+    double fuel_bonus, fuel_penalty, late_penalty, early_penalty, overspeed_penalty;
+    double braking_penalty, stop_penalty, missed_penalty, unreached_penalty;
+    char   policy_hash[17];    /* FNV-1a 64 of policy.ini, "" for built-in defaults */
+} ScoreParts;
+
+/* Everything kept about one run.  timing, events and trace are owned by the
+ * record (store_record_free); a record from store_get_run likewise. */
+typedef struct RunRecord {
+    char      id[STORE_ID_LEN + 1];
+    char      driver[STORE_DRIVER_MAX];
+    char      line_id[STORE_NAME_MAX], line_hash[17];
+    char      stock_id[STORE_NAME_MAX], stock_hash[17];
+    char      date[32];          /* ISO 8601 UTC with milliseconds */
+    RunMode   mode;
+    RunStatus status;
+    double    time_s, distance_km, fuel_l, fuel_l_per_km, co2_kg, cost;
+    double    delay_s;           /* at the terminus, NAN when not reached */
+    int       on_time;           /* finished, every timing point reached within the policy's
+                                    late tolerance, no missed stop (set by score_run) */
+    int       overspeed_events, decel_events, late_events, missed_stops;
+    double    overspeed_kmh_km;
+    ScoreParts parts;            /* score NAN until scored */
+    RunTiming *timing;  int ntiming;
+    RunEvent  *events;  int nevents;
+    unsigned char *trace; size_t trace_len; /* STORE_TRACE_FORMAT records */
+} RunRecord;
+
+/* ---- the compact trace ----
+ * Per distance step one 12-byte little-endian record: u32 km·1000 (m), u32 time
+ * since departure ·10 (ds), u16 speed ·100 (km/h), i16 notch ·100.  ~24 KB for
+ * 200 km at Δx = 0.1 km. */
+#define STORE_TRACE_FORMAT "kmtsn12"
+#define STORE_TRACE_REC    12
+
+typedef struct RunTrace {
+    unsigned char *buf;
+    size_t len, cap;
+    int    failed;            /* out of memory: the trace is dropped, the run is not */
+} RunTrace;
+
+/* A SimRowFn: append row to the RunTrace ctx (zero-initialise it first).
+ * Always returns 0 (a trace that cannot grow is dropped, the run goes on). */
+int  store_trace_row(void *ctx, const Sim *sim, const SimRow *row);
+void store_trace_free(RunTrace *t);
+/* Decode record i of a trace blob. Returns 0, or -1 when i is out of range. */
+int  store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
+                     double *speed_kmh, double *notch);
+
+/* ---- records ---- */
+
+/* Fill r from a finished (or stopped) simulation: a new random id, the date now,
+ * the figures of report_totals, timing points, events, and trace (may be NULL; its
+ * buffer is moved into r and t is emptied).  driver is copied (at most
+ * STORE_DRIVER_MAX−1 bytes, must be valid UTF-8, not empty).  The score is
+ * left NAN and on_time 0 (score_run fills both).
+ * Returns 0, or -1 with err (bad driver name, out of memory) and r empty. */
+int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
+                          RunStatus status, RunTrace *t, EdError *err);
+
+/* The status a simulation ended in: finished, stalled, or (stopped short) aborted. */
+RunStatus store_status_from_sim(const Sim *sim);
+
+/* Free what a record owns; the record is zeroed. NULL is accepted. */
+void store_record_free(RunRecord *r);
+
+const char *store_mode_name(RunMode m);     /* "cab", "script", "driver-model", "replay", "optimizer" */
+const char *store_status_name(RunStatus s); /* "finished", "aborted", "stalled" */
+int store_mode_parse(const char *s, RunMode *m);       /* 0 or -1 */
+int store_status_parse(const char *s, RunStatus *st);  /* 0 or -1 */
+
+/* 1 when s is valid UTF-8 with no control characters (a driver name). */
+int store_name_ok(const char *s);
+
+/* 32 hex digits from the system's random source into out[33]. Returns 0 or -1. */
+int store_new_id(char out[STORE_ID_LEN + 1]);
+
+/* 64-bit content hash as 16 lower-case hex digits. */
+void store_hash_hex(unsigned long long h, char out[17]);
+
+/* ---- the store ---- */
+
+/* The default store path into buf (see the top of this file); creates the
+ * directory of the XDG/home default when missing. Returns 0 or -1 with err. */
+int store_default_path(char *buf, size_t n, EdError *err);
+
+/* Open (creating when missing) and migrate the store at path.
+ * Returns 0 with *out set, or -1 with err and *out NULL. Close with store_close. */
+int store_open(Store **out, const char *path, EdError *err);
+void store_close(Store *st);   /* NULL accepted */
+
+/* The SQLite connection (for queries in cmd_scores.c and the tests). */
+struct sqlite3 *store_db(Store *st);
+const char *store_path(const Store *st);
+
+/* Write r (whole: run, timing points, events) in one transaction.
+ * Returns 0, or -1 with err (duplicate id, I/O error, busy past the timeout);
+ * on failure nothing of the run is stored. */
+int store_add_run(Store *st, const RunRecord *r, EdError *err);
+
+/* Read run `id` (full id, or a unique prefix of at least 6 hex digits) with its
+ * timing points, events and trace.  Returns 1 found, 0 not found (or an ambiguous
+ * prefix: err says which), -1 error with err. */
+int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err);
+
+/* Best fuel (l) of an on-time finished run on this line hash and stock hash,
+ * NAN when none. Returns 0 or -1 with err. */
+int store_best_on_time_fuel(Store *st, const char *line_hash, const char *stock_hash, double *fuel_l,
+                            EdError *err);
+
+/* Counts of runs, timing rows and event rows (tests, import summary). */
+int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err);
+
+/* Check the store: PRAGMA integrity_check, and every run whole (its stored
+ * n_timing / n_events match its rows, no rows without a run).  Returns 0 when
+ * sound, 1 with what is wrong in err, -1 when it cannot be checked (err). */
+int store_check(Store *st, EdError *err);
+
+/* Merge the store at other_path into st.  other is opened read-only and untrusted:
+ * integrity_check must pass, its schema must be exactly the current one
+ * (schema_check), every value is checked (ids hex, names UTF-8, mode/status known,
+ * counts matching the rows), and rows are copied with bound parameters in one
+ * transaction — a bad file imports nothing.  Runs whose id is already present are
+ * skipped (so importing twice adds nothing).  Returns 0 with *added and *skipped,
+ * or -1 with err. */
+int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
+
+/* ---- queries ----
+ * Lists of runs come back as RunRecord arrays without timing, events or trace
+ * (ntiming/nevents still say how many are stored).  Free with store_records_free. */
+
+/* The leaderboard: the best finished run of each driver on this line hash and
+ * stock hash (highest score, then least fuel), best first.  Uses the runs_rank
+ * index, one seek per driver.  Returns 0 with *out (may be NULL when *n is 0),
+ * or -1 with err. */
+int store_leaderboard(Store *st, const char *line_hash, const char *stock_hash, RunRecord **out, int *n,
+                      EdError *err);
+
+/* Runs filtered by driver and/or line hash and stock hash (NULL = any), in the
+ * order they were driven (date), grouped by driver first when by_driver. */
+typedef struct StoreFilter {
+    const char *driver, *line_hash, *stock_hash;
+    int by_driver;
+} StoreFilter;
+int store_list_runs(Store *st, const StoreFilter *f, RunRecord **out, int *n, EdError *err);
+
+void store_records_free(RunRecord *r, int n);
+
+/* Sum of a run's penalties (points). */
+double store_penalties(const ScoreParts *p);
+
+#endif

@@ -1,0 +1,683 @@
+/* Score store tests, on real SQLite files: recording a simulated run whole, the
+ * leaderboard (best per driver, current line hash only, through the index),
+ * history order, import twice without duplicates and refusal of bad files,
+ * migration from a schema-1 store, crash safety under SIGKILL, two writers at
+ * once, names with quotes and non-ASCII letters, and the policy's every part. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <cmocka.h>
+
+#include "../scores/schema.h"
+#include "../scores/score.h"
+#include "../scores/store.h"
+#include "../src/driver.h"
+
+#include <math.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+/* ---- helpers ---- */
+
+static char tmpdir[64];
+
+static void db_path(char *buf, size_t n, const char *name)
+{
+    snprintf(buf, n, "%s/%s", tmpdir, name);
+}
+
+static void rm_db(const char *path)
+{
+    char b[600];
+    unlink(path);
+    snprintf(b, sizeof b, "%s-wal", path);
+    unlink(b);
+    snprintf(b, sizeof b, "%s-shm", path);
+    unlink(b);
+}
+
+static Store *open_fresh(const char *name)
+{
+    char path[512];
+    db_path(path, sizeof path, name);
+    rm_db(path);
+    Store *st;
+    EdError err;
+    if (store_open(&st, path, &err) < 0)
+        fail_msg("%s: %s", err.file, err.msg);
+    return st;
+}
+
+/* A synthetic run: nt timing points, ne events, a 10-point trace. */
+static void make_run(RunRecord *r, const char *driver, const char *line_hash, double score, double fuel,
+                     RunStatus status, int nt, int ne)
+{
+    memset(r, 0, sizeof *r);
+    assert_int_equal(store_new_id(r->id), 0);
+    ed_strlcpy(r->driver, driver, sizeof r->driver);
+    ed_strlcpy(r->line_id, "demo", sizeof r->line_id);
+    ed_strlcpy(r->line_hash, line_hash, sizeof r->line_hash);
+    ed_strlcpy(r->stock_id, "592", sizeof r->stock_id);
+    ed_strlcpy(r->stock_hash, "00000000000000bb", sizeof r->stock_hash);
+    static int seq;
+    snprintf(r->date, sizeof r->date, "2024-01-01T00:00:%02d.%03dZ", (seq / 1000) % 60, seq % 1000);
+    seq++;
+    r->mode = MODE_SCRIPT;
+    r->status = status;
+    r->time_s = 1000;
+    r->distance_km = 20;
+    r->fuel_l = fuel;
+    r->fuel_l_per_km = fuel / 20;
+    r->delay_s = 0;
+    r->on_time = status == RUN_FINISHED;
+    r->decel_events = ne;
+    r->parts.score = score;
+    r->parts.ref_fuel_l = 30;
+    ed_strlcpy(r->parts.ref_kind, "coast-driver", sizeof r->parts.ref_kind);
+    r->timing = calloc((size_t)nt + 1, sizeof *r->timing);
+    r->events = calloc((size_t)ne + 1, sizeof *r->events);
+    for (int i = 0; i < nt; i++)
+        r->timing[i] = (RunTiming){i + 1, "Station", 5.0 * (i + 1), 1, 28800 + 300.0 * i, 28800 + 300.0 * i + 5, 5,
+                                   1, 1, 2.5};
+    for (int i = 0; i < ne; i++)
+        r->events[i] = (RunEvent){EV_DECEL, -1, 0.1 * i, 10.0 * i, -0.6, 0};
+    r->ntiming = nt;
+    r->nevents = ne;
+    RunTrace t = {0};
+    for (int i = 0; i < 10; i++) {
+        SimRow row = {0};
+        row.km = 0.1 * i;
+        row.time_s = 5.0 * i;
+        row.speed_kmh = 10.0 * i;
+        row.notch = i % 7 - 2;
+        store_trace_row(&t, NULL, &row);
+    }
+    r->trace = t.buf;
+    r->trace_len = t.len;
+}
+
+static void add_run(Store *st, const char *driver, const char *line_hash, double score, double fuel, RunStatus s)
+{
+    RunRecord r;
+    EdError err;
+    make_run(&r, driver, line_hash, score, fuel, s, 3, 2);
+    if (store_add_run(st, &r, &err) < 0)
+        fail_msg("store_add_run: %s", err.msg);
+    store_record_free(&r);
+}
+
+static long count(Store *st, const char *sql)
+{
+    sqlite3_stmt *s;
+    assert_int_equal(sqlite3_prepare_v2(store_db(st), sql, -1, &s, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(s), SQLITE_ROW);
+    long v = (long)sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+    return v;
+}
+
+/* PRAGMA integrity_check is "ok" and every run is whole: its stored counts match
+ * its rows. */
+static void assert_sound(Store *st)
+{
+    sqlite3_stmt *s;
+    assert_int_equal(sqlite3_prepare_v2(store_db(st), "PRAGMA integrity_check", -1, &s, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(s), SQLITE_ROW);
+    assert_string_equal((const char *)sqlite3_column_text(s, 0), "ok");
+    sqlite3_finalize(s);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE n_events !="
+                               " (SELECT count(*) FROM events WHERE run_id = runs.id)"
+                               " OR n_timing != (SELECT count(*) FROM timing WHERE run_id = runs.id)"),
+                     0);
+    assert_int_equal(count(st, "SELECT count(*) FROM events WHERE run_id NOT IN (SELECT id FROM runs)"), 0);
+    assert_int_equal(count(st, "SELECT count(*) FROM timing WHERE run_id NOT IN (SELECT id FROM runs)"), 0);
+}
+
+/* ---- a real run, recorded whole ---- */
+
+static void test_record_real_run_round_trips(void **state)
+{
+    (void)state;
+    Line line;
+    Stock stock;
+    EdError err;
+    if (line_load(&line, "lines/test-stop", &err) < 0 || stock_load(&stock, "stock/592", &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    SimOptions o;
+    sim_options_default(&o);
+    Sim sim;
+    assert_int_equal(sim_init(&sim, &line, &stock, &o, &err), 0);
+    DriverParams dp;
+    driver_defaults(&dp, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &dp);
+    RunTrace t = {0};
+    assert_int_equal(sim_run(&sim, &c, store_trace_row, &t), SIM_FINISHED);
+
+    Store *st = open_fresh("real.db");
+    ScorePolicy pol;
+    score_policy_default(&pol);
+    RunRecord r;
+    assert_int_equal(store_record_from_sim(&r, &sim, "Núñez Ñandú", MODE_DRIVER_MODEL, RUN_FINISHED, &t, &err), 0);
+    assert_null(t.buf); /* moved into the record */
+    assert_int_equal(score_record(st, &pol, &r, &line, &stock, &o, NULL, NULL, &err), 0);
+    assert_string_equal(r.parts.ref_kind, "coast-driver"); /* nothing recorded yet on this line */
+    assert_true(r.trace_len > 0 && r.trace_len % STORE_TRACE_REC == 0);
+
+    RunRecord back;
+    assert_int_equal(store_get_run(st, r.id, &back, &err), 1);
+    assert_string_equal(back.driver, "Núñez Ñandú");
+    assert_int_equal(back.mode, MODE_DRIVER_MODEL);
+    assert_int_equal(back.status, RUN_FINISHED);
+    assert_float_equal(back.fuel_l, sim.s.fuel_l, 1e-9);
+    assert_float_equal(back.time_s, sim.s.t_s, 1e-9);
+    assert_float_equal(back.parts.score, r.parts.score, 1e-9);
+    assert_int_equal(back.ntiming, line.nstations - 1);
+    for (int i = 0; i < back.ntiming; i++) {
+        assert_string_equal(back.timing[i].station, line.stations[i + 1].name);
+        assert_float_equal(back.timing[i].delay_s, sim.timing[i + 1].delay_s, 1e-9);
+    }
+    assert_int_equal(back.nevents, sim.nevents);
+    for (int i = 0; i < back.nevents; i++) {
+        assert_int_equal(back.events[i].kind, sim.events[i].kind);
+        assert_float_equal(back.events[i].km, sim.events[i].km, 1e-12);
+        assert_float_equal(back.events[i].time_s, sim.events[i].time_s, 1e-12);
+    }
+    assert_int_equal(back.trace_len, r.trace_len);
+    assert_memory_equal(back.trace, r.trace, r.trace_len);
+    double km, ts, v, n;
+    assert_int_equal(store_trace_get(back.trace, back.trace_len, back.trace_len / STORE_TRACE_REC - 1, &km, &ts, &v, &n), 0);
+    assert_float_equal(km, line.length_km, 0.001); /* last trace point at the terminus */
+
+    /* a second run is judged against the first (best on-time run on this line hash) */
+    char lh[17], sh[17];
+    store_hash_hex(line.hash, lh);
+    store_hash_hex(stock.hash, sh);
+    double best;
+    assert_int_equal(store_best_on_time_fuel(st, lh, sh, &best, &err), 0);
+    if (r.on_time) {
+        ScoreRef ref;
+        assert_int_equal(score_reference(st, &pol, &line, &stock, &o, NULL, NULL, &ref, &err), 0);
+        assert_string_equal(ref.kind, "best-run");
+        assert_float_equal(ref.fuel_l, r.fuel_l, 1e-9);
+    }
+    /* a 6-digit prefix finds it; a bad one is refused */
+    char prefix[7];
+    memcpy(prefix, r.id, 6);
+    prefix[6] = '\0';
+    RunRecord p2;
+    assert_int_equal(store_get_run(st, prefix, &p2, &err), 1);
+    store_record_free(&p2);
+    assert_int_equal(store_get_run(st, "zz'; --", &p2, &err), -1);
+    assert_sound(st);
+    store_record_free(&back);
+    store_record_free(&r);
+    store_close(st);
+    sim_free(&sim);
+    line_free(&line);
+}
+
+/* ---- names ---- */
+
+static void test_names_with_quotes_and_accents_round_trip(void **state)
+{
+    (void)state;
+    static const char *const names[] = {
+        "O'Brien; DROP TABLE runs;--", "Núñez Ñandú", "Say \"hi\", then \\leave", "Ødegård–Łukasiewicz 日本",
+        "%s%n%x", "Robert'); DELETE FROM timing; --",
+    };
+    Store *st = open_fresh("names.db");
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        add_run(st, names[i], "00000000000000aa", 90 + (double)i, 30, RUN_FINISHED);
+    RunRecord *v;
+    int n;
+    EdError err;
+    assert_int_equal(store_leaderboard(st, "00000000000000aa", "00000000000000bb", &v, &n, &err), 0);
+    assert_int_equal(n, (int)(sizeof names / sizeof names[0]));
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        /* best first: the last name has the highest score */
+        assert_string_equal(v[i].driver, names[sizeof names / sizeof names[0] - 1 - i]);
+    }
+    store_records_free(v, n);
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        StoreFilter f = {names[i], NULL, NULL, 0};
+        assert_int_equal(store_list_runs(st, &f, &v, &n, &err), 0);
+        assert_int_equal(n, 1);
+        assert_string_equal(v[0].driver, names[i]);
+        store_records_free(v, n);
+    }
+    assert_int_equal(count(st, "SELECT count(*) FROM timing"), 3 * (long)(sizeof names / sizeof names[0]));
+    /* control characters and broken UTF-8 are not names */
+    assert_false(store_name_ok("tab\there"));
+    assert_false(store_name_ok("\xc3"));
+    assert_false(store_name_ok("\xc0\xaf"));
+    assert_true(store_name_ok("Núñez"));
+    store_close(st);
+}
+
+/* ---- leaderboard and history ---- */
+
+static void test_leaderboard_is_best_per_driver_on_current_line(void **state)
+{
+    (void)state;
+    Store *st = open_fresh("lb.db");
+    add_run(st, "ana", "00000000000000aa", 80, 33, RUN_FINISHED);
+    add_run(st, "ana", "00000000000000aa", 95, 31, RUN_FINISHED);
+    add_run(st, "ana", "00000000000000aa", 95, 30, RUN_FINISHED); /* same score, less fuel: this one */
+    add_run(st, "ana", "00000000000000aa", 120, 20, RUN_ABORTED);  /* aborted: never ranked */
+    add_run(st, "bea", "00000000000000aa", 99, 32, RUN_FINISHED);
+    add_run(st, "bea", "00000000000000cc", 150, 20, RUN_FINISHED); /* the old line: not ranked */
+    add_run(st, "cid", "00000000000000cc", 140, 20, RUN_FINISHED);
+    RunRecord *v;
+    int n;
+    EdError err;
+    assert_int_equal(store_leaderboard(st, "00000000000000aa", "00000000000000bb", &v, &n, &err), 0);
+    assert_int_equal(n, 2);
+    assert_string_equal(v[0].driver, "bea");
+    assert_float_equal(v[0].parts.score, 99, 1e-9);
+    assert_string_equal(v[1].driver, "ana");
+    assert_float_equal(v[1].parts.score, 95, 1e-9);
+    assert_float_equal(v[1].fuel_l, 30, 1e-9);
+    store_records_free(v, n);
+
+    /* the query searches the index, never scans the table */
+    sqlite3_stmt *s;
+    const char *sql =
+        "EXPLAIN QUERY PLAN SELECT rowid FROM runs INDEXED BY runs_rank WHERE line_hash=?1 AND stock_hash=?2"
+        " AND status='finished' AND driver=?3 ORDER BY score DESC, fuel_l ASC LIMIT 1";
+    assert_int_equal(sqlite3_prepare_v2(store_db(st), sql, -1, &s, NULL), SQLITE_OK);
+    int rows = 0;
+    while (sqlite3_step(s) == SQLITE_ROW) {
+        const char *d = (const char *)sqlite3_column_text(s, 3);
+        assert_non_null(strstr(d, "USING"));
+        assert_null(strstr(d, "TEMP B-TREE"));
+        rows++;
+    }
+    assert_true(rows > 0);
+    sqlite3_finalize(s);
+
+    /* history: in the order driven */
+    StoreFilter f = {"ana", NULL, NULL, 0};
+    assert_int_equal(store_list_runs(st, &f, &v, &n, &err), 0);
+    assert_int_equal(n, 4);
+    assert_float_equal(v[0].parts.score, 80, 1e-9);
+    assert_float_equal(v[3].parts.score, 120, 1e-9);
+    for (int i = 1; i < n; i++)
+        assert_true(strcmp(v[i - 1].date, v[i].date) <= 0);
+    store_records_free(v, n);
+    store_close(st);
+}
+
+/* ---- import ---- */
+
+static void test_import_twice_adds_nothing_the_second_time(void **state)
+{
+    (void)state;
+    Store *laptop = open_fresh("laptop.db");
+    for (int i = 0; i < 5; i++)
+        add_run(laptop, "O'Brien; DROP TABLE runs;--", "00000000000000aa", 90 + i, 30, RUN_FINISHED);
+    add_run(laptop, "Núñez Ñandú", "00000000000000aa", 91, 29, RUN_ABORTED);
+    store_close(laptop);
+    Store *trainer = open_fresh("trainer.db");
+    add_run(trainer, "ana", "00000000000000aa", 80, 33, RUN_FINISHED);
+    char path[512];
+    db_path(path, sizeof path, "laptop.db");
+    long added, skipped;
+    EdError err;
+    if (store_import(trainer, path, &added, &skipped, &err) < 0)
+        fail_msg("import: %s", err.msg);
+    assert_int_equal(added, 6);
+    assert_int_equal(skipped, 0);
+    long r1, t1, e1;
+    assert_int_equal(store_counts(trainer, &r1, &t1, &e1, &err), 0);
+    assert_int_equal(r1, 7);
+    assert_int_equal(t1, 7 * 3);
+    assert_int_equal(e1, 7 * 2);
+    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), 0);
+    assert_int_equal(added, 0);
+    assert_int_equal(skipped, 6);
+    long r2, t2, e2;
+    assert_int_equal(store_counts(trainer, &r2, &t2, &e2, &err), 0);
+    assert_int_equal(r2, r1);
+    assert_int_equal(t2, t1);
+    assert_int_equal(e2, e1);
+    assert_int_equal(count(trainer, "SELECT count(*) FROM runs WHERE driver = 'O''Brien; DROP TABLE runs;--'"
+                                    " AND trace IS NOT NULL"),
+                     5);
+    assert_sound(trainer);
+    store_close(trainer);
+}
+
+/* Make a copy of a good store, damage it with sql, and check import refuses it
+ * and imports nothing. */
+static void refuse_damaged(const char *sql, const char *why_contains)
+{
+    char path[512];
+    db_path(path, sizeof path, "bad.db");
+    Store *bad = open_fresh("bad.db");
+    add_run(bad, "eve", "00000000000000aa", 90, 30, RUN_FINISHED);
+    add_run(bad, "eve", "00000000000000aa", 91, 30, RUN_FINISHED);
+    /* foreign keys off: a damaged file need not respect them */
+    assert_int_equal(sqlite3_exec(store_db(bad), "PRAGMA foreign_keys=OFF", NULL, NULL, NULL), SQLITE_OK);
+    if (sqlite3_exec(store_db(bad), sql, NULL, NULL, NULL) != SQLITE_OK)
+        fail_msg("damaging with '%s': %s", sql, sqlite3_errmsg(store_db(bad)));
+    store_close(bad);
+    Store *trainer = open_fresh("trainer2.db");
+    long added = -1, skipped = -1;
+    EdError err;
+    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), -1);
+    if (!strstr(err.msg, why_contains))
+        fail_msg("'%s': expected the error to say '%s', got '%s'", sql, why_contains, err.msg);
+    assert_int_equal(count(trainer, "SELECT count(*) FROM runs"), 0);
+    assert_int_equal(count(trainer, "SELECT count(*) FROM events"), 0);
+    store_close(trainer);
+}
+
+static void test_import_refuses_unexpected_content(void **state)
+{
+    (void)state;
+    refuse_damaged("PRAGMA user_version = 7", "schema version 7");
+    refuse_damaged("CREATE TABLE extra(x)", "unexpected schema");
+    refuse_damaged("CREATE VIEW v AS SELECT 1", "unexpected schema");
+    refuse_damaged("CREATE TRIGGER t AFTER INSERT ON runs BEGIN DELETE FROM runs; END", "unexpected schema");
+    refuse_damaged("ALTER TABLE runs ADD COLUMN evil TEXT", "unknown column");
+    /* the second run is bad: the first must not be imported either */
+    refuse_damaged("UPDATE runs SET driver = 'bell' || char(7) WHERE rowid = 2", "bad or unexpected value");
+    refuse_damaged("UPDATE runs SET mode = 'hacked' WHERE rowid = 2", "bad or unexpected value");
+    refuse_damaged("UPDATE runs SET fuel_l = 'lots' WHERE rowid = 2", "bad or unexpected value");
+    refuse_damaged("UPDATE runs SET id = 'x' WHERE rowid = 2", "bad or unexpected value");
+    refuse_damaged("DELETE FROM events WHERE seq = 1 AND run_id = (SELECT id FROM runs WHERE rowid = 2)", "events stored");
+    /* not a database at all */
+    char path[512];
+    db_path(path, sizeof path, "junk.db");
+    FILE *f = fopen(path, "w");
+    fputs("this is not a database\n", f);
+    fclose(f);
+    Store *trainer = open_fresh("trainer3.db");
+    long a, s;
+    EdError err;
+    assert_int_equal(store_import(trainer, path, &a, &s, &err), -1);
+    db_path(path, sizeof path, "missing.db");
+    assert_int_equal(store_import(trainer, path, &a, &s, &err), -1);
+    assert_int_equal(access(path, F_OK), -1); /* read-only: never created */
+    store_close(trainer);
+}
+
+/* ---- migration ---- */
+
+/* The schema of version 1, as released: kept here on its own so the test proves
+ * a store written by that version opens and migrates. */
+static const char schema_v1[] =
+    "CREATE TABLE runs (id TEXT PRIMARY KEY, driver TEXT NOT NULL, line_id TEXT NOT NULL,"
+    " line_hash TEXT NOT NULL, stock_id TEXT NOT NULL, date TEXT NOT NULL, mode TEXT NOT NULL,"
+    " time_s REAL, fuel_l REAL, score REAL);"
+    "CREATE TABLE timing (run_id TEXT NOT NULL REFERENCES runs(id) ON DELETE CASCADE,"
+    " idx INTEGER NOT NULL, station TEXT NOT NULL, km REAL NOT NULL, delay_s REAL,"
+    " PRIMARY KEY (run_id, idx)) WITHOUT ROWID;"
+    "INSERT INTO runs VALUES ('0123456789abcdef0123456789abcdef', 'Núñez Ñandú', 'demo', '00000000000000aa',"
+    " '592', '2023-05-01T08:00:00Z', 'cab', 1060.5, 33.25, 97.5);"
+    "INSERT INTO timing VALUES ('0123456789abcdef0123456789abcdef', 1, 'Los Tejares', 6.5, 12.0),"
+    " ('0123456789abcdef0123456789abcdef', 2, 'Peñarroble', 17.5, -3.0);"
+    "PRAGMA user_version = 1;";
+
+static void test_older_schema_is_migrated_keeping_every_run(void **state)
+{
+    (void)state;
+    char path[512];
+    db_path(path, sizeof path, "v1.db");
+    rm_db(path);
+    sqlite3 *db;
+    assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, schema_v1, NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+
+    Store *st;
+    EdError err;
+    if (store_open(&st, path, &err) < 0)
+        fail_msg("%s", err.msg);
+    int v;
+    assert_int_equal(schema_version(store_db(st), path, &v, &err), 0);
+    assert_int_equal(v, SCHEMA_VERSION);
+    assert_int_equal(schema_check(store_db(st), path, &err), 0);
+    RunRecord r;
+    assert_int_equal(store_get_run(st, "0123456789abcdef0123456789abcdef", &r, &err), 1);
+    assert_string_equal(r.driver, "Núñez Ñandú");
+    assert_int_equal(r.mode, MODE_CAB);
+    assert_int_equal(r.status, RUN_FINISHED);
+    assert_float_equal(r.fuel_l, 33.25, 1e-12);
+    assert_float_equal(r.parts.score, 97.5, 1e-12);
+    assert_int_equal(r.ntiming, 2);
+    assert_string_equal(r.timing[1].station, "Peñarroble");
+    assert_float_equal(r.timing[1].delay_s, -3.0, 1e-12);
+    assert_int_equal(r.nevents, 0);
+    store_record_free(&r);
+    add_run(st, "ana", "00000000000000aa", 90, 30, RUN_FINISHED);
+    assert_sound(st);
+    store_close(st);
+    /* opening again: nothing to do */
+    assert_int_equal(store_open(&st, path, &err), 0);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs"), 2);
+    store_close(st);
+
+    /* a store from a newer ecodrive is refused, not damaged */
+    assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, "PRAGMA user_version = 99", NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+    assert_int_equal(store_open(&st, path, &err), -1);
+    assert_non_null(strstr(err.msg, "version 99"));
+}
+
+/* ---- crash safety and concurrency ---- */
+
+/* Child: record runs with many events until killed (or n runs). */
+static void writer(const char *path, const char *driver, int n, int nevents)
+{
+    Store *st;
+    EdError err;
+    if (store_open(&st, path, &err) < 0)
+        _exit(3);
+    for (int i = 0; i < n; i++) {
+        RunRecord r;
+        make_run(&r, driver, "00000000000000aa", 90, 30, RUN_FINISHED, 5, nevents);
+        if (store_add_run(st, &r, &err) < 0) {
+            fprintf(stderr, "writer %s: %s\n", driver, err.msg);
+            _exit(4);
+        }
+        store_record_free(&r);
+    }
+    store_close(st);
+    _exit(0);
+}
+
+static void test_sigkill_mid_write_leaves_whole_runs(void **state)
+{
+    (void)state;
+    char path[512];
+    db_path(path, sizeof path, "crash.db");
+    Store *st = open_fresh("crash.db");
+    store_close(st);
+    srand((unsigned)time(NULL));
+    for (int round = 0; round < 4; round++) {
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0)
+            writer(path, "crash", 1000000, 2000);
+        usleep(100000 + (useconds_t)(rand() % 200000));
+        kill(pid, SIGKILL);
+        int status;
+        waitpid(pid, &status, 0);
+        assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    }
+    EdError err;
+    assert_int_equal(store_open(&st, path, &err), 0);
+    long n = count(st, "SELECT count(*) FROM runs");
+    print_message("crash: %ld whole runs of 2000 events after 4 SIGKILLs\n", n);
+    assert_true(n > 0);
+    assert_sound(st);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE n_events != 2000 OR n_timing != 5"), 0);
+    store_close(st);
+}
+
+static void test_two_writers_at_once_lose_nothing(void **state)
+{
+    (void)state;
+    char path[512];
+    db_path(path, sizeof path, "two.db");
+    rm_db(path); /* both writers create and migrate the store at once */
+    pid_t a = fork();
+    if (a == 0)
+        writer(path, "alpha", 60, 20);
+    pid_t b = fork();
+    if (b == 0)
+        writer(path, "beta", 60, 20);
+    int sa, sb;
+    waitpid(a, &sa, 0);
+    waitpid(b, &sb, 0);
+    assert_true(WIFEXITED(sa) && WEXITSTATUS(sa) == 0);
+    assert_true(WIFEXITED(sb) && WEXITSTATUS(sb) == 0);
+    Store *st;
+    EdError err;
+    assert_int_equal(store_open(&st, path, &err), 0);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'alpha'"), 60);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'beta'"), 60);
+    assert_int_equal(count(st, "SELECT count(*) FROM events"), 120 * 20);
+    assert_sound(st);
+    store_close(st);
+}
+
+/* ---- the policy ---- */
+
+static RunRecord scored_run(const ScorePolicy *p, double fuel, double ref_fuel, double delay_s, int status)
+{
+    RunRecord r;
+    make_run(&r, "x", "00000000000000aa", NAN, fuel, (RunStatus)status, 3, 0);
+    for (int i = 0; i < 3; i++) {
+        r.timing[i].delay_s = delay_s;
+        r.timing[i].stop_error_m = 0;
+    }
+    ScoreRef ref = {"best-run", ref_fuel};
+    score_run(p, &r, &ref);
+    return r;
+}
+
+static void test_policy_parts_follow_the_weights(void **state)
+{
+    (void)state;
+    ScorePolicy p;
+    score_policy_default(&p);
+    /* the reference's fuel, on time, clean: the base */
+    RunRecord r = scored_run(&p, 30, 30, 0, RUN_FINISHED);
+    assert_float_equal(r.parts.score, p.base, 1e-9);
+    assert_true(r.on_time);
+    store_record_free(&r);
+    /* 10 % under the reference, on time: bonus (10 − band) % × weight */
+    r = scored_run(&p, 27, 30, 0, RUN_FINISHED);
+    assert_float_equal(r.parts.fuel_bonus, (10 - p.fuel_band_pct) * p.fuel_bonus_per_pct, 1e-9);
+    store_record_free(&r);
+    /* under the reference but late: no bonus; late at 3 points beyond the tolerance */
+    r = scored_run(&p, 27, 30, p.late_tolerance_s + 120, RUN_FINISHED);
+    assert_float_equal(r.parts.fuel_bonus, 0, 1e-12);
+    assert_float_equal(r.parts.late_penalty, 3 * 2 * p.late_per_min, 1e-9);
+    assert_false(r.on_time);
+    store_record_free(&r);
+    /* far above the reference: capped */
+    r = scored_run(&p, 60, 30, 0, RUN_FINISHED);
+    assert_float_equal(r.parts.fuel_penalty, p.fuel_penalty_max, 1e-9);
+    store_record_free(&r);
+    /* early at passing points costs; at stops by its own weight */
+    r = scored_run(&p, 30, 30, -(p.early_tolerance_s + 60), RUN_FINISHED);
+    assert_float_equal(r.parts.early_penalty, 3 * p.early_arrival_per_min, 1e-9);
+    store_record_free(&r);
+    make_run(&r, "x", "00000000000000aa", NAN, 30, RUN_FINISHED, 2, 0);
+    r.timing[0].stop = 0; /* a passing point, 90 s early */
+    r.timing[0].stopped = 0;
+    r.timing[0].delay_s = -90;
+    r.timing[1].delay_s = 0;
+    r.timing[1].stop_error_m = 30; /* 20 m beyond the tolerance */
+    r.overspeed_kmh_km = 5;
+    r.decel_events = 3;
+    ScoreRef ref = {"coast-driver", 30};
+    score_run(&p, &r, &ref);
+    assert_float_equal(r.parts.early_penalty, p.early_pass_per_min * (90 - p.early_tolerance_s) / 60, 1e-9);
+    assert_float_equal(r.parts.stop_penalty, p.stop_per_m * (30 - p.stop_tolerance_m), 1e-9);
+    assert_float_equal(r.parts.overspeed_penalty, 5 * p.overspeed_per_kmh_km, 1e-9);
+    assert_float_equal(r.parts.braking_penalty, 3 * p.braking_per_event, 1e-9);
+    assert_float_equal(r.parts.score, p.base - store_penalties(&r.parts), 1e-9);
+    /* a missed stop and an unreached point */
+    r.timing[1].stopped = 0;
+    r.timing[1].stop_error_m = NAN;
+    r.timing[0].reached = 0;
+    r.timing[0].delay_s = NAN;
+    r.status = RUN_ABORTED;
+    score_run(&p, &r, &ref);
+    assert_float_equal(r.parts.missed_penalty, p.missed_per_stop, 1e-9);
+    assert_float_equal(r.parts.unreached_penalty, p.unreached_per_point, 1e-9);
+    assert_float_equal(r.parts.fuel_penalty, 0, 1e-12); /* fuel is judged on whole runs only */
+    store_record_free(&r);
+}
+
+static void test_shipped_policy_file_is_the_defaults(void **state)
+{
+    (void)state;
+    ScorePolicy def, file;
+    score_policy_default(&def);
+    EdError err;
+    if (score_policy_load(&file, SCORE_POLICY_DEFAULT, &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    assert_string_equal(file.reference, def.reference);
+    ed_strlcpy(file.reference, def.reference, sizeof file.reference);
+    memset(file.path, 0, sizeof file.path);
+    memset(file.hash, 0, sizeof file.hash);
+    assert_memory_equal(&file, &def, sizeof def);
+
+    char path[512];
+    db_path(path, sizeof path, "bad.ini");
+    FILE *f = fopen(path, "w");
+    fputs("[score]\nbase = 100\n[fuel]\nbonus_pr_pct = 2\n", f);
+    fclose(f);
+    assert_int_equal(score_policy_load(&file, path, &err), -1);
+    assert_int_equal(err.line, 4);
+    f = fopen(path, "w");
+    fputs("[fuel]\n\nreference = nobody\n", f);
+    fclose(f);
+    assert_int_equal(score_policy_load(&file, path, &err), -1);
+    assert_int_equal(err.line, 3);
+}
+
+static int setup_dir(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/ecodrive-test-scores-XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown_dir(void **state)
+{
+    (void)state;
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_record_real_run_round_trips),
+        cmocka_unit_test(test_names_with_quotes_and_accents_round_trip),
+        cmocka_unit_test(test_leaderboard_is_best_per_driver_on_current_line),
+        cmocka_unit_test(test_import_twice_adds_nothing_the_second_time),
+        cmocka_unit_test(test_import_refuses_unexpected_content),
+        cmocka_unit_test(test_older_schema_is_migrated_keeping_every_run),
+        cmocka_unit_test(test_sigkill_mid_write_leaves_whole_runs),
+        cmocka_unit_test(test_two_writers_at_once_lose_nothing),
+        cmocka_unit_test(test_policy_parts_follow_the_weights),
+        cmocka_unit_test(test_shipped_policy_file_is_the_defaults),
+    };
+    return cmocka_run_group_tests(tests, setup_dir, teardown_dir);
+}
