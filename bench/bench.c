@@ -5,6 +5,7 @@
 #include "../src/driver.h"
 #include "../src/optimize.h"
 #include "../scores/bench_scores.h"
+#include "../ui/bench_ui.h"
 #include "../src/script.h"
 #include "../src/sim.h"
 
@@ -102,5 +103,6 @@ int main(void)
     bench_realtime();
     optimize_bench();
     scores_bench();
+    ui_bench();
     return 0;
 }

@@ -130,6 +130,10 @@ static double accel_parts(const Model *m, double x_m, double v_ms, double notch,
         te = stock_effort_kN(m->stock, (int)(notch + 0.5), v_ms * 3.6) * 1000.0 * tp->traction_share;
         if (te > tp->traction_cap_N)
             te = tp->traction_cap_N;
+        /* the governor cuts traction at the stock's top speed (faded over the last 2 km/h) */
+        double over = (m->v_top_ms - v_ms) / (2.0 / 3.6);
+        if (over < 1)
+            te *= over > 0 ? over : 0;
     } else if (notch < 0) {
         double frac = -notch / m->stock->brake_max_position;
         fb = (frac > 1 ? 1 : frac) * m->brake_max_N;

@@ -1,0 +1,106 @@
+#!/bin/sh
+# The cab, driven for real inside tmux (release build only: slow under ASan).
+#   1  demo line: notch 6, gather speed, OVERSPEED over the limit, brake to a stop at
+#      Los Tejares, shrink the window to 60x20 and back, skip to the end, the results
+#      screen and its totals, q quits cleanly; the run is in the score store.
+#   2  Ctrl-C (SIGINT) on a monochrome ASCII terminal: the process exits, the terminal
+#      is restored (no alternate screen left), the run is kept as aborted.
+#   3  q then y quits at once, and the run is kept as aborted.
+# Each part uses its own private tmux server (-L ecodrive-test-PID-N), killed after it.
+set -u
+command -v tmux >/dev/null || { echo "cab_drive_rel: tmux missing (apt-get install tmux)"; exit 1; }
+case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
+TMP=$(mktemp -d)
+NSERVER=0
+TM="tmux -L ecodrive-test-$$-0"
+cleanup() {
+    $TM kill-server 2>/dev/null
+    rm -rf "$TMP"
+    rm -f "${TMUX_TMPDIR:-/tmp}/tmux-$(id -u)/ecodrive-test-$$-"*   # the servers' socket files
+}
+trap cleanup EXIT INT TERM
+fail() {
+    echo "FAIL: $*"
+    echo "---- screen ----"
+    $TM capture-pane -p -t cab 2>/dev/null
+    exit 1
+}
+# wait_for PATTERN [SECONDS]: poll the pane until the (grep -E) pattern shows
+wait_for() {
+    n=$(( ${2:-10} * 10 ))
+    while [ $n -gt 0 ]; do
+        $TM capture-pane -p -t cab 2>/dev/null | grep -Eq -- "$1" && return 0
+        sleep 0.1
+        n=$((n - 1))
+    done
+    return 1
+}
+keys() { for k in "$@"; do $TM send-keys -t cab "$k"; sleep 0.05; done; }
+start() { # start ENV... : a 100x30 session running the cab on a fresh server, pane kept after exit
+    $TM kill-server 2>/dev/null
+    NSERVER=$((NSERVER + 1))
+    TM="tmux -L ecodrive-test-$$-$NSERVER"
+    $TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
+        "env XDG_DATA_HOME=$TMP/data $* $BIN drive --db $TMP/scores.db --driver tester; echo EXITED \$?; sleep 60"
+    wait_for "ready at Villanueva" 10 || fail "the cab did not start"
+}
+
+# ---- 1: a whole drive on the demo line ----
+start LANG=C.UTF-8
+keys Space                       # pause: from here the run moves only by the skip key (deterministic)
+wait_for "PAUSED" || fail "pause not shown"
+keys 6
+wait_for "NOTCH 6" || fail "notch 6 not shown"
+keys n                           # runs until the first advice: over 120 km/h near km 4.2
+wait_for "OVERSPEED \+[0-9.]+ km/h at km" || fail "no OVERSPEED advice when over the limit"
+v=$($TM capture-pane -p -t cab | sed -n 's/^ *\([0-9.]*\) km\/h.*/\1/p' | head -1)
+[ "${v%.*}" -ge 100 ] 2>/dev/null || fail "the train did not gather speed (speed '$v' km/h)"
+keys n                           # to the braking point for the stop at km 6.5
+wait_for "braking point" || fail "skip did not stop at the braking point"
+keys b b b b b                   # brake -2.5
+wait_for "BRAKE -2.5" || fail "brake position not shown"
+keys n n n n
+wait_for "stopped at Los Tejares del Monte" || fail "did not stop at the station"
+wait_for "^ +0\.0 km/h" || fail "speed not 0 at the station"
+
+$TM resize-window -t cab -x 60 -y 20
+wait_for "enlarge the window" || fail "no notice in a 60x20 window"
+$TM resize-window -t cab -x 100 -y 30
+wait_for "limit now" || fail "the cab did not come back after the resize"
+$TM capture-pane -p -t cab | grep -q EXITED && fail "the cab died on resize"
+
+keys 6
+i=0
+while [ $i -lt 80 ] && ! $TM capture-pane -p -t cab | grep -q RESULTS; do keys n; i=$((i + 1)); done
+wait_for "RESULTS" || fail "no results screen at the end of the line"
+wait_for "l/km" || fail "no fuel per km in the totals"
+for w in "fuel [0-9.]+ l" "CO2 [0-9.]+ kg" "cost [0-9.]+" "time 0:[0-9]+:[0-9]+" "delay at the terminus" \
+         "advices: overspeed [1-9]" "harsh braking [0-9]" "score +-?[0-9]" "recorded as finished" "time-distance"; do
+    wait_for "$w" 2 || fail "results: '$w' missing"
+done
+keys Tab
+wait_for "speed and maximum speed" || fail "Tab does not show the speed graph"
+keys q
+wait_for "EXITED 0" || fail "q on the results did not exit 0"
+$TM capture-pane -p -t cab | grep -q "running time" || fail "no summary printed after the cab"
+[ "$($TM display -p -t cab '#{alternate_on}')" = 0 ] || fail "alternate screen left on after exit"
+
+# ---- 2: Ctrl-C on a monochrome ASCII terminal ----
+start TERM=vt100 LANG=C
+keys 6
+wait_for "NOTCH 6" || fail "notch 6 not shown (vt100)"
+sleep 1
+$TM send-keys -t cab C-c
+wait_for "EXITED 130" || fail "Ctrl-C did not end the cab with status 130"
+[ "$($TM display -p -t cab '#{alternate_on}')" = 0 ] || fail "Ctrl-C left the alternate screen on"
+$TM capture-pane -p -t cab | grep -q "interrupted (signal 2)" || fail "no interruption message"
+$TM capture-pane -p -t cab | grep -q "recorded as aborted" || fail "the interrupted run was not kept as aborted"
+
+# ---- 3: q then y ----
+start LANG=C.UTF-8
+keys 6 n q
+wait_for "Quit this run" || fail "no quit confirmation"
+keys y
+wait_for "EXITED 0" || fail "q y did not quit"
+$TM capture-pane -p -t cab | grep -q "recorded as aborted" || fail "q y: the run was not kept as aborted"
+echo "cab_drive_rel: ok"

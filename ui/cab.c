@@ -1,0 +1,445 @@
+/* cab.c — the cab's model: pacing, skip, rows, advice log, recording. No curses. */
+#include "cab.h"
+
+#include "../src/driver.h"
+#include "../src/trace.h"
+#include "../scores/score.h"
+#include "../scores/store.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+const int cab_compressions[CAB_NCOMP] = {1, 2, 4, 8, 16, 32, 64};
+
+/* More steps than these in one call is a bug (or a stall loop): stop and redraw. */
+#define CAB_MAX_STEPS_PER_CALL 100000
+
+static void keep_row(Cab *c)
+{
+    if (c->nrows == c->caprows) {
+        /* the array is sized for the route; stops and creeping add rows: grow rarely */
+        int cap = c->caprows * 2;
+        SimRow *r = realloc(c->rows, (size_t)cap * sizeof *r);
+        if (!r) {
+            c->rows_dropped++;
+            return;
+        }
+        c->rows = r;
+        c->caprows = cap;
+    }
+    c->rows[c->nrows++] = c->sim.row;
+}
+
+int cab_init(Cab *c, const RunSetup *rs, EdError *err)
+{
+    memset(c, 0, sizeof *c);
+    if (sim_init(&c->sim, &rs->line, &rs->stock, &rs->opt, err) < 0)
+        return -1;
+    c->caprows = (int)(c->sim.m.length_m / c->sim.m.dx_m) + 4 * rs->line.nstations + 256;
+    c->rows = malloc((size_t)c->caprows * sizeof *c->rows);
+    if (!c->rows) {
+        sim_free(&c->sim);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    c->driver = "anonymous";
+    c->comp_idx = 3; /* 8×: 003 drives 6–8 × faster than real time */
+    c->score = NAN;
+    c->graph = 0;
+    keep_row(c); /* the start, at km 0 */
+    c->seen_events = c->sim.nevents;
+    return 0;
+}
+
+void cab_free(Cab *c)
+{
+    if (!c)
+        return;
+    free(c->rows);
+    sim_free(&c->sim);
+    c->rows = NULL;
+}
+
+void cab_log(Cab *c, int severity, const char *fmt, ...)
+{
+    if (c->nlog == CAB_LOG) {
+        memmove(&c->log[0], &c->log[1], (CAB_LOG - 1) * sizeof c->log[0]);
+        c->nlog--;
+    }
+    CabLogLine *l = &c->log[c->nlog++];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(l->text, sizeof l->text, fmt, ap);
+    va_end(ap);
+    l->severity = severity;
+    l->clock_s = c->sim.origin_depart_s + c->sim.s.t_s;
+}
+
+/* Turn the engine's new events into log lines: the advices as they happen. */
+static void take_events(Cab *c)
+{
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    for (; c->seen_events < s->nevents; c->seen_events++) {
+        const SimEvent *e = &s->events[c->seen_events];
+        const char *name = e->station >= 0 && e->station < l->nstations ? l->stations[e->station].name : "";
+        switch (e->kind) {
+        case EV_OVERSPEED:
+            cab_log(c, 2, "OVERSPEED +%.1f km/h at km %.1f", e->value, e->km);
+            break;
+        case EV_DECEL:
+            cab_log(c, 2, "HARSH BRAKING %.2f m/s2 at km %.1f", e->value, e->km);
+            break;
+        case EV_LATE:
+            cab_log(c, 2, "LATE %+.1f min at %s", e->value / 60.0, name);
+            break;
+        case EV_TIMING:
+            if (e->value <= s->m.opt.late_tolerance_s)
+                cab_log(c, 1, "%s: %+.1f min (ahead)", name, e->value / 60.0);
+            break;
+        case EV_STOP:
+            cab_log(c, fabs(e->value) > 50 ? 2 : 1, "stopped at %s, %+.0f m", name, e->value);
+            break;
+        case EV_MISSED_STOP:
+            cab_log(c, 2, "MISSED STOP %s at %.0f km/h", name, e->value);
+            break;
+        case EV_DEPART:
+            cab_log(c, 0, "departed %s", name);
+            break;
+        case EV_STALL:
+            cab_log(c, 2, "STALLED on %.1f permille", e->value);
+            break;
+        }
+    }
+}
+
+/* The engine says the control would not move the train from rest. */
+static int at_rest_still(const Cab *c)
+{
+    return c->pv.status == SIM_NO_MOTION || (c->pv.status == SIM_STALLED && c->pv.x_m <= c->sim.s.x_m);
+}
+
+static void preview(Cab *c)
+{
+    if (!c->pv_ok) {
+        sim_preview(&c->sim, c->notch, &c->pv);
+        c->pv_ok = 1;
+    }
+}
+
+static SimStatus step(Cab *c)
+{
+    SimStatus st = sim_step(&c->sim, c->notch);
+    c->pv_ok = 0;
+    if (st != SIM_NO_MOTION && !(st == SIM_STALLED && c->sim.row.dt_s <= 0))
+        keep_row(c);
+    take_events(c);
+    if (st == SIM_FINISHED)
+        cab_end(c, 0);
+    return st;
+}
+
+int cab_over(const Cab *c)
+{
+    return c->phase == CAB_RESULTS || c->sim.s.finished;
+}
+
+int cab_advance(Cab *c, double real_dt_s)
+{
+    if (cab_over(c) || c->paused || !(real_dt_s > 0))
+        return 0;
+    Sim *s = &c->sim;
+    int changed = 0;
+    c->owed_s += real_dt_s * cab_compressions[c->comp_idx];
+    for (int n = 0; n < CAB_MAX_STEPS_PER_CALL && !cab_over(c); n++) {
+        double dl = sim_dwell_left_s(s);
+        if (dl > 0) {
+            double w = fmin(c->owed_s, dl);
+            sim_wait(s, w);
+            c->owed_s -= w;
+            c->pv_ok = 0;
+            changed = 1;
+            take_events(c);
+            if (c->owed_s <= 0)
+                break;
+            continue;
+        }
+        preview(c);
+        if (at_rest_still(c)) {
+            /* at rest and the control does not move the train: the clock runs */
+            sim_wait(s, c->owed_s);
+            c->owed_s = 0;
+            c->pv_ok = 0;
+            changed = 1;
+            break;
+        }
+        if (c->owed_s < c->pv.dt_s) {
+            changed = 1; /* the interpolated speedometer moves */
+            break;
+        }
+        step(c);
+        c->owed_s = fmax(0, c->owed_s - s->row.dt_s);
+        changed = 1;
+    }
+    return changed;
+}
+
+/* The next km after x where the skip stops: a limit change, a profile point, a station. */
+static double next_event_km(const Sim *s, double km)
+{
+    const Line *l = s->m.line;
+    double best = l->length_km, eps = 1e-4;
+    for (int i = 0; i < l->nlimits; i++)
+        if (l->limits[i].km > km + eps && l->limits[i].km < best)
+            best = l->limits[i].km;
+    for (int i = 0; i < l->nprofile; i++)
+        if (l->profile[i].km > km + eps && l->profile[i].km < best)
+            best = l->profile[i].km;
+    for (int i = 0; i < l->nstations; i++)
+        if (l->stations[i].km > km + eps && l->stations[i].km < best)
+            best = l->stations[i].km;
+    return best;
+}
+
+static int advice_count(const Sim *s)
+{
+    return s->counts[EV_OVERSPEED] + s->counts[EV_DECEL] + s->counts[EV_LATE] + s->counts[EV_MISSED_STOP]
+         + s->counts[EV_STALL];
+}
+
+int cab_skip(Cab *c)
+{
+    if (cab_over(c))
+        return 0;
+    Sim *s = &c->sim;
+    c->owed_s = 0;
+    double dl = sim_dwell_left_s(s);
+    if (dl > 0) {
+        sim_wait(s, dl);
+        c->pv_ok = 0;
+        take_events(c);
+        snprintf(c->status, sizeof c->status, "skipped the dwell (%.0f s)", dl);
+        return 0;
+    }
+    double target = next_event_km(s, s->s.x_m / 1000.0);
+    int adv0 = advice_count(s), n = 0;
+    const char *why = "next event";
+    for (; n < CAB_MAX_STEPS_PER_CALL; n++) {
+        preview(c);
+        if (at_rest_still(c)) {
+            why = n ? "stopped" : "at rest: take power first";
+            break;
+        }
+        int zone0 = cab_brake_now(c);
+        SimStatus st = step(c);
+        if (cab_over(c)) {
+            why = "end of the line";
+            n++;
+            break;
+        }
+        if (advice_count(s) > adv0) {
+            why = "advice";
+            n++;
+            break;
+        }
+        if (st == SIM_STOPPED || st == SIM_STALLED || s->s.at_rest) {
+            why = "stopped";
+            n++;
+            break;
+        }
+        if (s->s.x_m / 1000.0 >= target - 1e-6) {
+            n++;
+            break;
+        }
+        if (!zone0 && cab_brake_now(c)) {
+            why = "braking point";
+            n++;
+            break;
+        }
+    }
+    snprintf(c->status, sizeof c->status, "skipped %.1f km to km %.2f (%s)", n * s->m.dx_m / 1000.0,
+             s->s.x_m / 1000.0, why);
+    return n;
+}
+
+void cab_set_notch(Cab *c, double notch)
+{
+    double bmax = c->sim.m.stock->brake_max_position;
+    if (notch > 0)
+        notch = floor(notch + 0.5);
+    else
+        notch = -floor(-notch * 2 + 0.5) / 2.0;
+    if (notch > STOCK_NOTCHES)
+        notch = STOCK_NOTCHES;
+    if (notch < -bmax)
+        notch = -bmax;
+    if (notch != c->notch)
+        c->pv_ok = 0;
+    c->notch = notch;
+}
+
+/* Fraction of the next step served, for display. */
+static double step_frac(const Cab *c)
+{
+    if (!c->pv_ok || !(c->pv.dt_s > 0) || at_rest_still(c) || cab_over(c))
+        return 0;
+    return fmin(1.0, c->owed_s / c->pv.dt_s);
+}
+
+double cab_speed_kmh(const Cab *c)
+{
+    double f = step_frac(c);
+    return (c->sim.s.v_ms + f * (c->pv.v_ms - c->sim.s.v_ms)) * 3.6;
+}
+
+double cab_km(const Cab *c)
+{
+    double f = step_frac(c);
+    return (c->sim.s.x_m + f * (c->pv.x_m - c->sim.s.x_m)) / 1000.0;
+}
+
+double cab_clock_s(const Cab *c)
+{
+    double f = step_frac(c);
+    return c->sim.origin_depart_s + c->sim.s.t_s + (f > 0 ? c->owed_s : 0);
+}
+
+int cab_next_station(const Cab *c)
+{
+    const Sim *s = &c->sim;
+    return s->s.next_station < s->m.line->nstations ? s->s.next_station : -1;
+}
+
+double cab_brake_curve_kmh(const Cab *c)
+{
+    return driver_brake_curve_ms(&c->sim, c->sim.s.x_m, CAB_BRAKE_RATE_MS2) * 3.6;
+}
+
+int cab_brake_now(const Cab *c)
+{
+    const Sim *s = &c->sim;
+    if (cab_over(c) || s->s.at_rest || c->notch < 0)
+        return 0;
+    double curve = cab_brake_curve_kmh(c);
+    return curve < sim_max_kmh(s, s->s.x_m / 1000.0) - 0.5 && s->s.v_ms * 3.6 > curve + 0.5;
+}
+
+void cab_end(Cab *c, int aborted)
+{
+    if (c->phase == CAB_RESULTS)
+        return;
+    c->phase = CAB_RESULTS;
+    c->overlay = CAB_OV_NONE;
+    c->aborted = aborted;
+    if (aborted && c->sim.end_status == SIM_MOVED)
+        c->sim.end_status = SIM_NO_MOTION; /* "stopped short" in the report */
+    if (!aborted)
+        c->sim.end_status = SIM_FINISHED;
+    c->sim.stall_km = c->sim.s.x_m / 1000.0;
+}
+
+int cab_write_trace(const Cab *c, const char *path, EdError *err)
+{
+    TraceWriter w;
+    if (trace_open(&w, path, err) < 0)
+        return -1;
+    for (int i = 0; i < c->nrows; i++)
+        trace_format_row(w.fp, &c->sim, &c->rows[i]);
+    return trace_close(&w, err);
+}
+
+static int mkdir_p(char *path)
+{
+    for (char *p = path + 1; *p; p++) {
+        if (*p != '/')
+            continue;
+        *p = 0;
+        int r = mkdir(path, 0755);
+        *p = '/';
+        if (r < 0 && errno != EEXIST)
+            return -1;
+    }
+    return mkdir(path, 0755) < 0 && errno != EEXIST ? -1 : 0;
+}
+
+const char *cab_aborted_dir(char *buf, size_t n)
+{
+    const char *xdg = getenv("XDG_DATA_HOME"), *home = getenv("HOME");
+    int w;
+    if (xdg && *xdg)
+        w = snprintf(buf, n, "%s/ecodrive", xdg);
+    else if (home && *home)
+        w = snprintf(buf, n, "%s/.local/share/ecodrive", home);
+    else
+        w = snprintf(buf, n, "/tmp/ecodrive-%ld", (long)getuid());
+    if (w < 0 || (size_t)w >= n || mkdir_p(buf) < 0)
+        return NULL;
+    return buf;
+}
+
+/* Score the run and record it in the score store, the way `run --driver` does
+ * (score_sim: the policy, the optimizer's plan as the fuel reference, the store). */
+static int record_in_store(Cab *c, EdError *err)
+{
+    char path[512];
+    if (c->db_path)
+        snprintf(path, sizeof path, "%.500s", c->db_path);
+    else if (store_default_path(path, sizeof path, err) < 0)
+        return -1;
+    RunTrace tr;
+    memset(&tr, 0, sizeof tr);
+    for (int i = 0; i < c->nrows; i++)
+        store_trace_row(&tr, &c->sim, &c->rows[i]);
+    RunStatus status = c->aborted ? RUN_ABORTED : store_status_from_sim(&c->sim);
+    RunRecord r;
+    int rc = score_sim(&c->sim, c->driver, MODE_CAB, status, &tr, path, NULL, score_plan_optimizer, NULL, &r, err);
+    store_trace_free(&tr);
+    if (rc < 0)
+        return -1;
+    c->score = r.parts.score;
+    snprintf(c->store_id, sizeof c->store_id, "%s", r.id);
+    snprintf(c->status, sizeof c->status, "run %.8s recorded as %s in %.100s", r.id, store_status_name(status), path);
+    store_record_free(&r);
+    return 0;
+}
+
+void cab_record(Cab *c)
+{
+    if (c->recorded)
+        return;
+    c->recorded = 1;
+    EdError err;
+    if (c->trace_path) {
+        if (cab_write_trace(c, c->trace_path, &err) == 0)
+            snprintf(c->saved_path, sizeof c->saved_path, "%.500s", c->trace_path);
+    }
+    if (record_in_store(c, &err) == 0)
+        return;
+    snprintf(c->status, sizeof c->status, "run NOT stored: %.130s", err.msg);
+    if (!c->aborted)
+        return;
+    char dir[400];
+    if (!cab_aborted_dir(dir, sizeof dir)) {
+        snprintf(c->status, sizeof c->status, "aborted run NOT saved: no data directory");
+        return;
+    }
+    char stamp[32];
+    time_t now = time(NULL);
+    struct tm tm;
+    localtime_r(&now, &tm);
+    strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+    char path[512];
+    snprintf(path, sizeof path, "%.380s/aborted-%.60s-%s.csv", dir, c->sim.m.line->id, stamp);
+    if (cab_write_trace(c, path, &err) == 0) {
+        snprintf(c->saved_path, sizeof c->saved_path, "%.500s", path);
+        snprintf(c->status, sizeof c->status, "aborted run saved to %.130s", path);
+    } else {
+        snprintf(c->status, sizeof c->status, "aborted run NOT saved: %.120s", err.msg);
+    }
+}

@@ -1,0 +1,114 @@
+/* cab.h — the cab's model: a live run paced in real time × compression.
+ *
+ * This is the part of the cab that knows no screen (no curses here): it owns the
+ * Sim, the control the driver has set, the pacing (simulated time owed), the rows
+ * kept for the results graphs and the advice log.  The screen (ui.h, cab_draw.c)
+ * reads a Cab and the key table (cab_keys.c) changes it.  The physics is the
+ * engine's: the cab only calls sim_step / sim_wait / sim_preview.
+ */
+#ifndef ED_CAB_H
+#define ED_CAB_H
+
+#include "../src/setup.h"
+#include "../src/sim.h"
+
+#define CAB_NCOMP     7     /* 1×, 2×, 4×, … 64× */
+#define CAB_LOG       6     /* advice lines kept on screen */
+#define CAB_MSG       160
+#define CAB_BRAKE_RATE_MS2 0.45 /* rate of the "brake now" curve: under the −0.5 alarm */
+
+typedef enum { CAB_DRIVING, CAB_RESULTS } CabPhase;
+typedef enum { CAB_OV_NONE, CAB_OV_HELP, CAB_OV_QUIT } CabOverlay;
+
+typedef struct CabLogLine {
+    char   text[CAB_MSG];
+    int    severity;   /* 0 info, 1 good (ahead), 2 bad (advice) */
+    double clock_s;    /* time of day when it happened */
+} CabLogLine;
+
+typedef struct Cab {
+    Sim        sim;
+    const char *driver;     /* who drives (for the record), never NULL */
+    const char *db_path;    /* score store, NULL = default */
+    const char *trace_path; /* --trace FILE, NULL when none */
+    double     notch;       /* control set by the driver: 1…6, 0, 0…−max (steps of 0.5) */
+    int        comp_idx;    /* index into cab_compressions */
+    int        paused;
+    double     owed_s;      /* simulated seconds owed to the clock, < the next step's dt */
+    SimPreview pv;          /* the next step with `notch` (engine preview), valid if pv_ok */
+    int        pv_ok;
+    SimRow    *rows;        /* every step's row, the first at km 0 */
+    int        nrows, caprows;
+    int        rows_dropped;
+    int        seen_events; /* sim->events already turned into log lines */
+    CabLogLine log[CAB_LOG];
+    int        nlog;
+    char       status[CAB_MSG]; /* one-line feedback to the last key */
+    CabPhase   phase;
+    CabOverlay overlay;
+    int        aborted;     /* run ended before the terminus */
+    int        recorded;    /* result saved (store, or aborted trace) */
+    int        graph;       /* results screen: graph shown (0…3), 4 = all */
+    double     score;       /* NAN until scored */
+    char       saved_path[512]; /* where an aborted / exported trace went */
+    char       store_id[40];    /* id of the run in the score store, "" when not stored */
+} Cab;
+
+extern const int cab_compressions[CAB_NCOMP];
+
+/* Start a drive on a loaded setup (rs must outlive the Cab). Returns 0, or -1 with err. */
+int  cab_init(Cab *c, const RunSetup *rs, EdError *err);
+void cab_free(Cab *c);
+
+/* Pace the engine: real_dt_s of wall time passed. Owes real_dt × compression of
+ * simulated time, serves it (sim_wait while dwelling or at rest, sim_step while a
+ * whole step is owed). Returns 1 when the model changed (redraw), 0 otherwise. */
+int  cab_advance(Cab *c, double real_dt_s);
+
+/* "Skip to the next event": run with the current control until the next limit
+ * change, gradient change, station, the braking point of a lower limit or stop,
+ * a new advice, a stop or the end. A dwell is served at once. Returns steps taken. */
+int  cab_skip(Cab *c);
+
+/* Set the control (clamped to −brake_max … 6; brake in steps of 0.5). */
+void cab_set_notch(Cab *c, double notch);
+
+/* Values for display, interpolated between the last step and the preview of the
+ * next by the time owed (display only: the engine's numbers at the grid points). */
+double cab_speed_kmh(const Cab *c);
+double cab_km(const Cab *c);
+double cab_clock_s(const Cab *c);   /* time of day, s after midnight */
+
+/* Index of the next timing point / stop not yet reached, -1 past the terminus. */
+int  cab_next_station(const Cab *c);
+
+/* Highest speed the braking curve (CAB_BRAKE_RATE_MS2) allows here, km/h. */
+double cab_brake_curve_kmh(const Cab *c);
+
+/* 1 when a lower limit or a stop ahead asks for the brake now: the speed is above
+ * the braking curve, the curve is below the limit here, and the brake is off. */
+int  cab_brake_now(const Cab *c);
+
+/* Whether the run is over (terminus reached or stopped by the driver). */
+int  cab_over(const Cab *c);
+
+/* Stop the run: the driver quit (aborted = 1) or it finished. Moves to results. */
+void cab_end(Cab *c, int aborted);
+
+/* Record the finished or aborted run in the score store (c->db_path, else the
+ * store's default path); when that fails an aborted run is kept as a trace in
+ * cab_aborted_dir(). Writes --trace FILE too. Fills store_id, saved_path, status.
+ * Idempotent. */
+void cab_record(Cab *c);
+
+/* Write every kept row as a trace CSV (SPEC §3) to path. Returns 0 or -1 with err. */
+int  cab_write_trace(const Cab *c, const char *path, EdError *err);
+
+/* Where aborted runs go: $XDG_DATA_HOME/ecodrive, else ~/.local/share/ecodrive
+ * (created). Returns buf, or NULL when no such directory can be made. */
+const char *cab_aborted_dir(char *buf, size_t n);
+
+/* Append a line to the advice log (shown on the cab). */
+void cab_log(Cab *c, int severity, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
+#endif

@@ -1,0 +1,496 @@
+/* cab_draw.c — drawing the cab: speed, limits, profile strip, control, fuel, clock,
+ * timetable, advices; the help and quit overlays; the small-window notice.
+ * Reads the Cab and the engine's state; changes nothing. */
+#include "ui.h"
+
+#include <langinfo.h>
+#include <locale.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+void ui_setup(Ui *ui)
+{
+    const char *cs = nl_langinfo(CODESET);
+    ui->utf8 = cs && (strcmp(cs, "UTF-8") == 0 || strcmp(cs, "utf8") == 0);
+    cbreak(); /* not raw: Ctrl-C stays a signal, caught by the loop's handler */
+    noecho();
+    nonl();
+    keypad(stdscr, TRUE);
+    leaveok(stdscr, TRUE);
+    curs_set(0);
+    ui->color = 0;
+    if (has_colors() && start_color() == OK) {
+        use_default_colors();
+        init_pair(UI_C_NORMAL, -1, -1);
+        init_pair(UI_C_GOOD, COLOR_GREEN, -1);
+        init_pair(UI_C_BAD, COLOR_RED, -1);
+        init_pair(UI_C_WARN, COLOR_YELLOW, -1);
+        init_pair(UI_C_TITLE, COLOR_BLACK, COLOR_CYAN);
+        init_pair(UI_C_DIM, COLOR_BLUE, -1);
+        init_pair(UI_C_S1, COLOR_CYAN, -1);
+        init_pair(UI_C_S2, COLOR_RED, -1);
+        init_pair(UI_C_S3, COLOR_GREEN, -1);
+        init_pair(UI_C_S4, COLOR_MAGENTA, -1);
+        init_pair(UI_C_BANNER_BAD, COLOR_WHITE, COLOR_RED);
+        ui->color = 1;
+    }
+}
+
+void ui_attr_on(const Ui *ui, int pair, int extra)
+{
+    if (ui->color && pair)
+        attron(COLOR_PAIR(pair));
+    else if (pair == UI_C_BAD || pair == UI_C_BANNER_BAD || pair == UI_C_TITLE)
+        extra |= pair == UI_C_BAD ? A_BOLD : A_REVERSE; /* monochrome: bold / reverse */
+    if (extra)
+        attron(extra);
+}
+
+void ui_attr_off(const Ui *ui, int pair, int extra)
+{
+    (void)ui;
+    attrset(A_NORMAL);
+    (void)pair;
+    (void)extra;
+}
+
+void ui_fill_row(int row, int pair, const Ui *ui)
+{
+    ui_attr_on(ui, pair, 0);
+    mvhline(row, 0, ' ', COLS);
+    ui_attr_off(ui, pair, 0);
+}
+
+void ui_u8_trunc(char *dst, size_t n, const char *src, int max_chars)
+{
+    size_t o = 0;
+    int chars = 0;
+    for (const unsigned char *p = (const unsigned char *)src; *p && chars < max_chars;) {
+        size_t len = *p < 0x80 ? 1 : (*p >> 5) == 6 ? 2 : (*p >> 4) == 14 ? 3 : (*p >> 3) == 30 ? 4 : 1;
+        if (o + len >= n)
+            break;
+        for (size_t k = 0; k < len && p[k]; k++)
+            dst[o++] = (char)p[k];
+        p += len;
+        chars++;
+    }
+    dst[n ? (o < n ? o : n - 1) : 0] = 0;
+}
+
+int ui_u8_width(const char *s)
+{
+    int w = 0;
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++)
+        w += (*p & 0xC0) != 0x80;
+    return w;
+}
+
+/* printf at (row, col), clipped to the screen width (ASCII text). */
+static void put(const Ui *ui, int row, int col, int pair, int attr, const char *fmt, ...)
+    __attribute__((format(printf, 6, 7)));
+static void put(const Ui *ui, int row, int col, int pair, int attr, const char *fmt, ...)
+{
+    if (row < 0 || row >= LINES || col < 0 || col >= COLS)
+        return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    ui_attr_on(ui, pair, attr);
+    mvaddnstr(row, col, buf, COLS - col);
+    ui_attr_off(ui, pair, attr);
+}
+
+/* One glyph: the UTF-8 form when the terminal has it, else the ASCII one. */
+static void glyph(const Ui *ui, int row, int col, const char *u8, int ascii)
+{
+    if (row < 0 || row >= LINES || col < 0 || col >= COLS)
+        return;
+    if (ui->utf8)
+        mvaddstr(row, col, u8);
+    else
+        mvaddch(row, col, (chtype)ascii);
+}
+
+/* ---- big digits: 3 × 5 cells ---- */
+
+static const char *const big_font[10][5] = {
+    {"###", "# #", "# #", "# #", "###"}, {"  #", "  #", "  #", "  #", "  #"}, {"###", "  #", "###", "#  ", "###"},
+    {"###", "  #", "###", "  #", "###"}, {"# #", "# #", "###", "  #", "  #"}, {"###", "#  ", "###", "  #", "###"},
+    {"###", "#  ", "###", "# #", "###"}, {"###", "  #", "  #", "  #", "  #"}, {"###", "# #", "###", "# #", "###"},
+    {"###", "# #", "###", "  #", "###"},
+};
+
+static void big_number(const Ui *ui, int row, int col, int value, int pair)
+{
+    char s[8];
+    snprintf(s, sizeof s, "%3d", value < 0 ? 0 : value > 999 ? 999 : value);
+    ui_attr_on(ui, pair, A_BOLD);
+    for (int d = 0; d < 3; d++) {
+        if (s[d] == ' ')
+            continue;
+        const char *const *g = big_font[s[d] - '0'];
+        for (int r = 0; r < 5; r++)
+            for (int k = 0; k < 3; k++)
+                if (g[r][k] == '#')
+                    glyph(ui, row + r, col + d * 4 + k, "\u2588", '#');
+    }
+    ui_attr_off(ui, pair, A_BOLD);
+}
+
+/* ---- pieces of the cab ---- */
+
+static void control_text(const Cab *c, char *buf, size_t n)
+{
+    if (c->notch > 0)
+        snprintf(buf, n, "NOTCH %.0f", c->notch);
+    else if (c->notch < 0)
+        snprintf(buf, n, "BRAKE %.1f", c->notch);
+    else
+        snprintf(buf, n, "COAST  0");
+}
+
+/* The controller's travel: brake −4 … 0 … 6, the position marked. */
+static void control_bar(const Ui *ui, int row, int col, const Cab *c)
+{
+    double bmax = c->sim.m.stock->brake_max_position;
+    int nb = (int)(bmax * 2 + 0.5); /* half steps of brake */
+    put(ui, row, col, 0, 0, "B");
+    int x = col + 1;
+    for (int i = nb; i >= 1; i--, x++) {
+        int on = c->notch < 0 && -c->notch * 2 >= i - 1e-9;
+        put(ui, row, x, on ? UI_C_BAD : UI_C_DIM, on ? A_REVERSE : 0, "%c", i % 2 ? '-' : '=');
+    }
+    put(ui, row, x++, c->notch == 0 ? UI_C_GOOD : 0, c->notch == 0 ? A_REVERSE : 0, "0");
+    for (int i = 1; i <= STOCK_NOTCHES; i++, x++) {
+        int on = c->notch >= i;
+        put(ui, row, x, on ? UI_C_GOOD : UI_C_DIM, on ? A_REVERSE : 0, "%d", i);
+    }
+}
+
+static void fmt_clock(double s, char *buf, size_t n)
+{
+    line_format_time(s, buf, (unsigned)n);
+}
+
+/* Lower limits and stops ahead, as text. */
+static void limits_ahead(const Ui *ui, int row, const Cab *c)
+{
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    double km = s->s.x_m / 1000.0, v = s->s.v_ms;
+    int col = 0;
+    put(ui, row, col, 0, A_BOLD, "limits ahead:");
+    col += 14;
+    int shown = 0;
+    double reach_km = fmax(5.0, (v * v) / (2 * CAB_BRAKE_RATE_MS2) / 1000.0 * 2.0);
+    for (int i = 0; i < l->nlimits && shown < 3 && col < COLS; i++) {
+        const LineLimit *lm = &l->limits[i];
+        if (lm->km <= km || lm->km > km + reach_km)
+            continue;
+        double vl = lm->limit_kmh / 3.6;
+        double prev = line_limit_kmh(l, lm->km - 1e-6);
+        char b[96];
+        if (lm->limit_kmh < prev && v > vl) {
+            double d = (v * v - vl * vl) / (2 * CAB_BRAKE_RATE_MS2) / 1000.0;
+            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km, brake %.1f km before)  ", lm->limit_kmh, lm->km,
+                     lm->km - km, d);
+        } else {
+            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km)  ", lm->limit_kmh, lm->km, lm->km - km);
+        }
+        put(ui, row, col, lm->limit_kmh < prev ? UI_C_WARN : 0, 0, "%s", b);
+        col += (int)strlen(b);
+        shown++;
+    }
+    if (!shown)
+        put(ui, row, col, UI_C_DIM, 0, "none within %.0f km (line %.0f km/h)", reach_km, line_limit_kmh(l, km));
+}
+
+/* The profile ahead: altitude (filled), tunnels, curves, stations, limit changes, the train. */
+static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
+{
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    int W = COLS;
+    double span = fmin(10.0, l->length_km);
+    double km = cab_km(c);
+    double k0 = km - 0.1 * span;
+    if (k0 + span > l->length_km)
+        k0 = l->length_km - span;
+    if (k0 < 0)
+        k0 = 0;
+    double per = span / W;
+    double amin = INFINITY, amax = -INFINITY;
+    for (int i = 0; i <= W; i++) {
+        double a = line_altitude_m(l, k0 + i * per);
+        amin = fmin(amin, a);
+        amax = fmax(amax, a);
+    }
+    if (amax - amin < 20) {
+        double mid = 0.5 * (amax + amin);
+        amin = mid - 10;
+        amax = mid + 10;
+    }
+    int train_col = (int)((km - k0) / per);
+    put(ui, row, 0, 0, A_BOLD, "profile km %.1f-%.1f", k0, k0 + span);
+    put(ui, row, 24, UI_C_DIM, 0, "alt %.0f-%.0f m  %s tunnel  %s curve  | station  %s train", amin, amax,
+        ui->utf8 ? "\u2593" : "T", ui->utf8 ? "~" : "~", ui->utf8 ? "\u25b6" : ">");
+    static const char *const eighths[9] = {" ", "\u2581", "\u2582", "\u2583", "\u2584",
+                                           "\u2585", "\u2586", "\u2587", "\u2588"};
+    for (int i = 0; i < W; i++) {
+        double a = line_altitude_m(l, k0 + (i + 0.5) * per);
+        double lvl = (a - amin) / (amax - amin) * nalt * 8;
+        int pair = i == train_col ? UI_C_WARN : UI_C_DIM;
+        ui_attr_on(ui, pair, 0);
+        for (int r = 0; r < nalt; r++) {
+            int fill = (int)floor(lvl - r * 8 + 0.5);
+            fill = fill < 0 ? 0 : fill > 8 ? 8 : fill;
+            int y = row + nalt - r;
+            if (ui->utf8)
+                glyph(ui, y, i, eighths[fill], ' ');
+            else
+                glyph(ui, y, i, "", fill >= 6 ? '#' : fill >= 2 ? '_' : ' ');
+        }
+        ui_attr_off(ui, pair, 0);
+        /* the track row */
+        double a_km = k0 + i * per, b_km = a_km + per;
+        int tunnel = 0, curve = 0;
+        for (int t = 0; t < l->ntunnels; t++)
+            tunnel |= l->tunnels[t].from_km < b_km && l->tunnels[t].to_km > a_km;
+        for (int t = 0; t < l->ncurves; t++)
+            curve |= l->curves[t].from_km < b_km && l->curves[t].to_km > a_km;
+        int y = row + nalt + 1;
+        if (tunnel)
+            glyph(ui, y, i, "\u2593", 'T');
+        else if (curve)
+            glyph(ui, y, i, "~", '~');
+        else
+            glyph(ui, y, i, "\u2550", '=');
+    }
+    int y = row + nalt + 2;
+    mvhline(y, 0, ' ', COLS);
+    for (int i = 0; i < l->nstations; i++) {
+        int col = (int)((l->stations[i].km - k0) / per);
+        if (col < 0 || col >= W)
+            continue;
+        char name[80];
+        ui_u8_trunc(name, sizeof name, l->stations[i].name, 18);
+        put(ui, y, col, l->stations[i].stop ? 0 : UI_C_DIM, 0, "|%s", name);
+    }
+    for (int i = 1; i < l->nlimits; i++) {
+        int col = (int)((l->limits[i].km - k0) / per);
+        if (col < 0 || col >= W)
+            continue;
+        put(ui, row + nalt + 1, col, UI_C_WARN, A_BOLD, "%.0f", l->limits[i].limit_kmh);
+    }
+    if (train_col >= 0 && train_col < W) {
+        ui_attr_on(ui, UI_C_WARN, A_BOLD);
+        glyph(ui, row + nalt + 1, train_col, "\u25b6", '>');
+        ui_attr_off(ui, UI_C_WARN, A_BOLD);
+    }
+}
+
+static void advice_banner(const Ui *ui, int row, const Cab *c)
+{
+    const Sim *s = &c->sim;
+    int col = 0;
+    mvhline(row, 0, ' ', COLS);
+    if (s->row.advice & 1) {
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " OVERSPEED +%.1f km/h ", s->row.speed_kmh - s->row.max_kmh);
+        col += 24;
+    }
+    if (s->row.advice & 2) {
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " HARSH BRAKING %.2f m/s2 ", s->row.accel_ms2);
+        col += 27;
+    }
+    if (s->s.has_delay && s->s.last_delay_s > s->m.opt.late_tolerance_s) {
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " LATE %+.1f min ", s->s.last_delay_s / 60.0);
+        col += 17;
+    }
+    if (cab_brake_now(c)) {
+        put(ui, row, col, UI_C_WARN, A_REVERSE | A_BOLD, " BRAKE NOW ");
+        col += 12;
+    }
+    if (col == 0)
+        put(ui, row, 0, UI_C_GOOD, 0, "no advice");
+}
+
+void ui_draw_cab(const Ui *ui, const Cab *c)
+{
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    const Stock *st = s->m.stock;
+    char buf[64], clk[16];
+
+    ui_fill_row(0, UI_C_TITLE, ui);
+    char ln[160], sn[100], dn[64];
+    ui_u8_trunc(ln, sizeof ln, l->name, 32);
+    ui_u8_trunc(sn, sizeof sn, st->name, 20);
+    ui_u8_trunc(dn, sizeof dn, c->driver, 14);
+    put(ui, 0, 1, UI_C_TITLE, A_BOLD, "ecodrive  %s  %s  %s", ln, sn, dn);
+    snprintf(buf, sizeof buf, "%s x%d ", c->paused ? "PAUSED" : "time", cab_compressions[c->comp_idx]);
+    put(ui, 0, COLS - (int)strlen(buf) - 1, UI_C_TITLE, c->paused ? A_BOLD | A_BLINK : A_BOLD, "%s", buf);
+
+    /* speed */
+    double v = cab_speed_kmh(c), km = cab_km(c);
+    double vmax = sim_max_kmh(s, s->s.x_m / 1000.0);
+    int over = v > vmax + s->m.opt.overspeed_tolerance_kmh;
+    big_number(ui, 2, 1, (int)floor(v + 0.5), over ? UI_C_BAD : UI_C_GOOD);
+    put(ui, 7, 1, over ? UI_C_BAD : 0, A_BOLD, "%6.1f km/h", v);
+
+    double curve = cab_brake_curve_kmh(c);
+    put(ui, 2, 15, 0, 0, "limit now %5.0f km/h", line_limit_kmh(l, s->s.x_m / 1000.0));
+    put(ui, 3, 15, over ? UI_C_BAD : 0, 0, "max speed %5.0f km/h", vmax);
+    if (isfinite(curve) && curve < 400)
+        put(ui, 4, 15, s->s.v_ms * 3.6 > curve ? UI_C_WARN : UI_C_DIM, 0, "brake crv %5.0f km/h", curve);
+    else
+        put(ui, 4, 15, UI_C_DIM, 0, "brake crv     - km/h");
+    put(ui, 5, 15, 0, 0, "km %7.2f  pk %.3f", km, line_pk(l, km));
+    int ci = (int)(s->s.x_m / s->m.cell_m);
+    ci = ci < 0 ? 0 : ci >= s->m.ncells ? s->m.ncells - 1 : ci;
+    put(ui, 6, 15, 0, 0, "gradient %+6.1f %s", s->m.cells[ci].grade * 1000.0, ui->utf8 ? "\u2030" : "o/oo");
+
+    /* control and engine */
+    int rc = 42;
+    char ctl[32];
+    control_text(c, ctl, sizeof ctl);
+    put(ui, 2, rc, c->notch < 0 ? UI_C_BAD : c->notch > 0 ? UI_C_GOOD : UI_C_WARN, A_BOLD, "%-10s", ctl);
+    control_bar(ui, 2, rc + 12, c);
+    const SimRow *r = &s->row;
+    put(ui, 3, rc, 0, 0, "gear %d   rpm %4.0f   effort %+6.1f kN", r->gear, r->rpm, r->effort_kN);
+    double flow = r->fuel_lph_engine * st->engines;
+    if (c->sim.s.at_rest)
+        flow = stock_fuel_lph(st, 0, 0) * st->engines;
+    put(ui, 4, rc, 0, 0, "fuel %6.1f l/h   total %7.2f l", flow, s->s.fuel_l);
+    double dist = s->s.x_m / 1000.0;
+    put(ui, 5, rc, 0, 0, "CO2  %6.1f kg  %5.2f l/km  cost %.2f", s->s.fuel_l * st->co2_kg_per_l,
+        dist > 0.05 ? s->s.fuel_l / dist : 0.0, s->s.fuel_l * st->price_per_l);
+    fmt_clock(cab_clock_s(c), clk, sizeof clk);
+    put(ui, 6, rc, 0, A_BOLD, "clock %s", clk);
+    double dwell = sim_dwell_left_s(s);
+    if (dwell > 0)
+        put(ui, 6, rc + 16, UI_C_WARN, A_BOLD, "DWELL %.0f s", dwell);
+    else if (s->s.at_rest && !cab_over(c))
+        put(ui, 6, rc + 16, UI_C_DIM, 0, "at rest");
+
+    /* timetable */
+    int ns = cab_next_station(c);
+    if (ns >= 0) {
+        const LineStation *n = &l->stations[ns];
+        char sched[16];
+        fmt_clock(n->has_arrive ? n->arrive_s : n->depart_s, sched, sizeof sched);
+        char name[120];
+        ui_u8_trunc(name, sizeof name, n->name, 28);
+        put(ui, 8, 0, 0, 0, "next: %s (%s) km %.1f, %s %s, in %.2f km", name, n->stop ? "stop" : "pass", n->km,
+            n->has_arrive ? "arr" : "dep", sched, n->km - km);
+    } else {
+        put(ui, 8, 0, UI_C_GOOD, 0, "terminus reached");
+    }
+    if (s->s.has_delay) {
+        double d = s->s.last_delay_s / 60.0;
+        int late = s->s.last_delay_s > s->m.opt.late_tolerance_s;
+        put(ui, 9, 0, late ? UI_C_BAD : UI_C_GOOD, A_BOLD | A_REVERSE, " %+.1f min %s ", d,
+            late ? "late" : "ahead");
+    } else {
+        put(ui, 9, 0, UI_C_DIM, 0, "timetable: no timing point passed yet");
+    }
+    limits_ahead(ui, 10, c);
+
+    /* the profile strip grows with the window */
+    int extra = LINES - UI_MIN_ROWS;
+    int nalt = 3 + (extra > 0 ? (extra > 6 ? 3 : extra / 2) : 0);
+    profile_strip(ui, 11, nalt, c);
+    int y = 11 + nalt + 3;
+    advice_banner(ui, y, c);
+    y++;
+    int nlog = LINES - 2 - y;
+    int first = c->nlog - nlog;
+    for (int i = first < 0 ? 0 : first; i < c->nlog; i++, y++) {
+        const CabLogLine *lg = &c->log[i];
+        fmt_clock(lg->clock_s, clk, sizeof clk);
+        put(ui, y, 0, lg->severity == 2 ? UI_C_BAD : lg->severity == 1 ? UI_C_GOOD : 0, 0, "%s  %s", clk, lg->text);
+    }
+    put(ui, LINES - 2, 0, UI_C_WARN, 0, "%s", c->status);
+    put(ui, LINES - 1, 0, UI_C_DIM, 0,
+        "a/z notch 0-6  b/B brake  c coast  +/- time  spc pause  n skip  e export  h help  q quit");
+}
+
+static void box_at(const Ui *ui, int y0, int x0, int h, int w)
+{
+    ui_attr_on(ui, UI_C_NORMAL, 0);
+    for (int y = y0; y < y0 + h && y < LINES; y++)
+        mvhline(y, x0, ' ', w);
+    mvhline(y0, x0, ACS_HLINE, w);
+    mvhline(y0 + h - 1, x0, ACS_HLINE, w);
+    mvvline(y0, x0, ACS_VLINE, h);
+    mvvline(y0, x0 + w - 1, ACS_VLINE, h);
+    mvaddch(y0, x0, ACS_ULCORNER);
+    mvaddch(y0, x0 + w - 1, ACS_URCORNER);
+    mvaddch(y0 + h - 1, x0, ACS_LLCORNER);
+    mvaddch(y0 + h - 1, x0 + w - 1, ACS_LRCORNER);
+    ui_attr_off(ui, UI_C_NORMAL, 0);
+}
+
+void ui_draw_help(const Ui *ui, const Cab *c)
+{
+    const UiKey *t = c->phase == CAB_RESULTS ? ui_result_keys : ui_drive_keys;
+    int n = 0;
+    for (const UiKey *k = t; k->fn; k++)
+        n += k->label != NULL;
+    int w = COLS - 4 < 78 ? COLS - 4 : 78, h = n + 4;
+    int y0 = (LINES - h) / 2, x0 = (COLS - w) / 2;
+    if (y0 < 0)
+        y0 = 0;
+    box_at(ui, y0, x0, h > LINES ? LINES : h, w);
+    put(ui, y0, x0 + 2, 0, A_BOLD, " keys (%s) ", c->phase == CAB_RESULTS ? "results" : "driving");
+    int y = y0 + 2;
+    for (const UiKey *k = t; k->fn && y < LINES - 1; k++) {
+        if (!k->label)
+            continue;
+        put(ui, y, x0 + 2, UI_C_WARN, A_BOLD, "%-10s", k->label);
+        char line[128];
+        snprintf(line, sizeof line, "%s", k->help);
+        line[w - 15 > 0 && w - 15 < (int)sizeof line ? w - 15 : 0] = 0;
+        put(ui, y, x0 + 13, 0, 0, "%s", line);
+        y++;
+    }
+    put(ui, y0 + h - 1, x0 + 2, UI_C_DIM, 0, " any key closes ");
+}
+
+void ui_draw_quit(const Ui *ui, const Cab *c)
+{
+    (void)c;
+    int w = 56, h = 6;
+    int y0 = (LINES - h) / 2, x0 = (COLS - w) / 2;
+    box_at(ui, y0, x0, h, w);
+    put(ui, y0 + 1, x0 + 2, UI_C_BAD, A_BOLD, "Quit this run?");
+    put(ui, y0 + 2, x0 + 2, 0, 0, "y    quit now (the run is kept as aborted)");
+    put(ui, y0 + 3, x0 + 2, 0, 0, "r    end the run here and see the results");
+    put(ui, y0 + 4, x0 + 2, 0, 0, "any other key: go on driving");
+}
+
+void ui_draw(const Ui *ui, const Cab *c)
+{
+    erase();
+    if (COLS < UI_MIN_COLS || LINES < UI_MIN_ROWS) {
+        char b[96];
+        snprintf(b, sizeof b, "enlarge the window to %dx%d (now %dx%d)", UI_MIN_COLS, UI_MIN_ROWS, COLS, LINES);
+        int n = (int)strlen(b);
+        int col = COLS > n ? (COLS - n) / 2 : 0;
+        mvaddnstr(LINES / 2, col, b, COLS - col);
+        if (LINES > 2)
+            mvaddnstr(LINES / 2 + 1, 0, "q y quits", COLS);
+        return;
+    }
+    if (c->phase == CAB_RESULTS)
+        ui_draw_results(ui, c);
+    else
+        ui_draw_cab(ui, c);
+    if (c->overlay == CAB_OV_HELP)
+        ui_draw_help(ui, c);
+    else if (c->overlay == CAB_OV_QUIT)
+        ui_draw_quit(ui, c);
+}

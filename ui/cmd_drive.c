@@ -1,0 +1,178 @@
+/* ecodrive drive — the cab.  The loop is htop's: update the model when due, draw
+ * only when something changed, read a key with a timeout.  Signals (SIGINT,
+ * SIGTERM, SIGHUP) only set a flag; the loop then keeps the run as aborted,
+ * restores the terminal and says where the run went. */
+#include "../src/commands.h"
+#include "../src/report.h"
+#include "ui.h"
+
+#include <getopt.h>
+#include <locale.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char drive_help[] =
+    "usage: ecodrive drive [--line L] [--stock S] [--driver NAME] [--db FILE] [options]\n"
+    "\n"
+    "Drives the line in the terminal cab (80x24 or larger): notch and brake keys,\n"
+    "time compression 1-64x, skip to the next event, advices as they happen, the\n"
+    "results and 003's four graphs at the end.  Press h in the cab for every key.\n"
+    "\n"
+    "  --driver NAME         who drives (recorded with the run; default $USER)\n"
+    "  --db FILE             score store (see README)\n"
+    "  --trace FILE          write the trace CSV at the end (and with the e key)\n"
+    "  --time N              start at N x real time: 1 2 4 8 16 32 64 (default 8)\n";
+
+static volatile sig_atomic_t g_signal;
+
+static void on_signal(int sig)
+{
+    g_signal = sig;
+}
+
+static void restore_terminal(void)
+{
+    if (!isendwin())
+        endwin();
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+int cmd_drive(int argc, char **argv)
+{
+    RunSetup rs;
+    setup_defaults(&rs);
+    const char *driver = getenv("USER"), *db = NULL, *trace = NULL;
+    int comp = 8;
+    static const struct option opts[] = {
+        {"line", 1, 0, 0},   {"stock", 1, 0, 0}, {"dx", 1, 0, 0},    {"nx", 1, 0, 0},
+        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0}, {"driver", 1, 0, 0}, {"db", 1, 0, 0},
+        {"trace", 1, 0, 0},  {"time", 1, 0, 0},  {"help", 0, 0, 'h'}, {0, 0, 0, 0},
+    };
+    int idx, ch;
+    optind = 1;
+    while ((ch = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+        if (ch == 'h') {
+            fputs(drive_help, stdout);
+            fputs(setup_help, stdout);
+            return 0;
+        }
+        if (ch != 0) {
+            fprintf(stderr, "ecodrive drive: bad option (see --help)\n");
+            return 2;
+        }
+        const char *name = opts[idx].name;
+        int r = setup_option(&rs, name, optarg);
+        if (r < 0)
+            return 2;
+        if (r > 0)
+            continue;
+        if (!strcmp(name, "driver"))
+            driver = optarg;
+        else if (!strcmp(name, "db"))
+            db = optarg;
+        else if (!strcmp(name, "trace"))
+            trace = optarg;
+        else if (!strcmp(name, "time")) {
+            char *end;
+            long v = strtol(optarg, &end, 10);
+            int ok = 0;
+            for (int i = 0; i < CAB_NCOMP; i++)
+                ok |= !*end && v == cab_compressions[i];
+            if (!ok) {
+                fprintf(stderr, "ecodrive drive: --time %s: expected 1, 2, 4, 8, 16, 32 or 64\n", optarg);
+                return 2;
+            }
+            comp = (int)v;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "ecodrive drive: unexpected argument '%s'\n", argv[optind]);
+        return 2;
+    }
+    int rc = setup_load(&rs);
+    if (rc)
+        return rc;
+    Cab cab;
+    EdError err;
+    if (cab_init(&cab, &rs, &err) < 0) {
+        setup_print_error(&err);
+        setup_free(&rs);
+        return 1;
+    }
+    cab.driver = driver && *driver ? driver : "anonymous";
+    cab.db_path = db;
+    cab.trace_path = trace;
+    for (int i = 0; i < CAB_NCOMP; i++)
+        if (cab_compressions[i] == comp)
+            cab.comp_idx = i;
+
+    /* our handlers before initscr, so curses keeps them (it installs its own only on SIG_DFL) */
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+    setlocale(LC_ALL, "");
+    SCREEN *scr = isatty(0) && isatty(1) ? newterm(NULL, stdout, stdin) : NULL;
+    if (!scr) {
+        fprintf(stderr, "ecodrive drive: needs a terminal (try `ecodrive run` for a headless run)\n");
+        cab_free(&cab);
+        setup_free(&rs);
+        return 1;
+    }
+    atexit(restore_terminal);
+    Ui ui;
+    ui_setup(&ui);
+    cab_log(&cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[0].name);
+
+    UiTick tick;
+    ui_tick_start(&tick, now_s());
+    int quit = 0;
+    while (!quit && !g_signal) {
+        ui_tick(&tick, &ui, &cab, now_s());
+        /* a short timeout while the train runs (the speedometer moves), longer otherwise */
+        timeout(cab.phase == CAB_DRIVING && !cab.paused ? 40 : 250);
+        int k = getch();
+        if (k == ERR)
+            continue;
+        int react = ui_dispatch(&cab, k);
+        if (react & UI_REDRAW)
+            tick.dirty = 1;
+        if (react & UI_QUIT)
+            quit = 1;
+    }
+    int sig = g_signal;
+    int aborted = cab.phase == CAB_DRIVING;
+    if (aborted) {
+        cab_end(&cab, 1);
+        cab_record(&cab);
+    }
+    endwin();
+    delscreen(scr);
+    if (sig)
+        fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
+    report_text(stdout, &cab.sim, "the cab", cab.score);
+    if (aborted)
+        fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.sim.s.x_m / 1000.0,
+                cab.saved_path[0] ? "kept as a trace:" : cab.status);
+    if (aborted && cab.saved_path[0])
+        fprintf(stderr, "  %s\n", cab.saved_path);
+    else if (cab.saved_path[0])
+        fprintf(stderr, "ecodrive drive: trace written to %s\n", cab.saved_path);
+    cab_free(&cab);
+    setup_free(&rs);
+    return sig ? 128 + sig : 0;
+}

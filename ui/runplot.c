@@ -1,0 +1,177 @@
+#include "runplot.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void range(const RpSeries *s, int axis, const RpGraph *g, double *lo, double *hi)
+{
+    *lo = INFINITY;
+    *hi = -INFINITY;
+    for (int k = 0; k < g->ns; k++) {
+        if (s[k].axis != axis)
+            continue;
+        for (int i = 0; i < s[k].n; i++) {
+            if (!isfinite(s[k].y[i]))
+                continue;
+            *lo = fmin(*lo, s[k].y[i]);
+            *hi = fmax(*hi, s[k].y[i]);
+        }
+    }
+    if (!isfinite(*lo)) {
+        *lo = 0;
+        *hi = 1;
+    }
+    if (*hi - *lo < 1e-9)
+        *hi = *lo + 1;
+}
+
+void runplot_xlabel(const RpGraph *g, double x, char *buf, int n)
+{
+    if (g->xclock) {
+        long t = (long)floor(x + 0.5);
+        snprintf(buf, (size_t)n, "%02ld:%02ld", (t / 3600) % 100, (t / 60) % 60);
+    } else {
+        snprintf(buf, (size_t)n, "%.1f km", x);
+    }
+}
+
+int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
+{
+    memset(p, 0, sizeof *p);
+    const Line *l = sim->m.line;
+    const Stock *st = sim->m.stock;
+    int np = l->nprofile, nst = l->nstations;
+    size_t need = (size_t)n * 12 + (size_t)nst * 4 + (size_t)np * 6 + 16;
+    p->buf = calloc(need, sizeof *p->buf);
+    if (!p->buf)
+        return -1;
+    double *b = p->buf;
+#define TAKE(k) (b += (k), b - (k))
+    /* the altitude profile, shared by three graphs (the same arrays) */
+    double *ax = TAKE(np), *ay = TAKE(np);
+    for (int i = 0; i < np; i++) {
+        ax[i] = l->profile[i].km;
+        ay[i] = l->profile[i].altitude_m;
+    }
+    RpSeries alt = {"altitude m", 1, RP_LINE, 3, np, ax, ay};
+
+    /* 1: time–distance */
+    RpGraph *g = &p->g[0];
+    g->title = "time-distance: actual and timetable";
+    g->xlabel = "time of day";
+    g->ylabel[0] = "km";
+    g->xclock = 1;
+    g->naxes = 1;
+    double *sx = TAKE(2 * nst), *sy = TAKE(2 * nst);
+    int ns = 0;
+    for (int i = 0; i < nst; i++) {
+        const LineStation *s = &l->stations[i];
+        if (s->has_arrive) {
+            sx[ns] = s->arrive_s;
+            sy[ns++] = s->km;
+        }
+        if (s->has_depart) {
+            sx[ns] = s->depart_s;
+            sy[ns++] = s->km;
+        }
+    }
+    g->s[g->ns++] = (RpSeries){"timetable", 0, RP_LINE, 1, ns, sx, sy};
+    double *tx = TAKE(n), *ty = TAKE(n);
+    for (int i = 0; i < n; i++) {
+        tx[i] = sim->origin_depart_s + rows[i].time_s;
+        ty[i] = rows[i].km;
+    }
+    g->s[g->ns++] = (RpSeries){"actual", 0, RP_LINE, 0, n, tx, ty};
+    g->x0 = fmin(ns ? sx[0] : tx[0], n ? tx[0] : INFINITY);
+    g->x1 = fmax(ns ? sx[ns - 1] : 0, n ? tx[n - 1] : 0);
+    if (!(g->x1 > g->x0))
+        g->x1 = g->x0 + 60;
+    g->y0[0] = 0;
+    g->y1[0] = l->length_km;
+
+    /* 2: speed and maximum speed over the profile */
+    g = &p->g[1];
+    g->title = "speed and maximum speed over the profile";
+    g->xlabel = "km";
+    g->ylabel[0] = "km/h";
+    g->ylabel[1] = "altitude m";
+    g->naxes = 2;
+    g->s[g->ns++] = alt;
+    double *mx = TAKE(n), *my = TAKE(n), *vx = TAKE(n), *vy = TAKE(n);
+    for (int i = 0; i < n; i++) {
+        mx[i] = vx[i] = rows[i].km;
+        my[i] = rows[i].max_kmh;
+        vy[i] = rows[i].speed_kmh;
+    }
+    g->s[g->ns++] = (RpSeries){"max speed", 0, RP_STAIRS, 1, n, mx, my};
+    g->s[g->ns++] = (RpSeries){"speed", 0, RP_LINE, 0, n, vx, vy};
+    g->x0 = 0;
+    g->x1 = l->length_km;
+    g->y0[0] = 0;
+    g->y1[0] = st->max_speed_kmh;
+    for (int i = 0; i < n; i++)
+        g->y1[0] = fmax(g->y1[0], rows[i].speed_kmh);
+
+    /* 3: notch over the profile */
+    g = &p->g[2];
+    g->title = "notch (brake < 0) over the profile";
+    g->xlabel = "km";
+    g->ylabel[0] = "notch";
+    g->ylabel[1] = "altitude m";
+    g->naxes = 2;
+    g->s[g->ns++] = alt;
+    double *nx = TAKE(n), *ny = TAKE(n);
+    for (int i = 0; i < n; i++) {
+        nx[i] = rows[i].km;
+        ny[i] = rows[i].notch; /* the control over the step that ends at this row's km */
+    }
+    g->s[g->ns++] = (RpSeries){"notch", 0, RP_STAIRS, 0, n, nx, ny};
+    g->x0 = 0;
+    g->x1 = l->length_km;
+    g->y0[0] = -st->brake_max_position;
+    g->y1[0] = STOCK_NOTCHES;
+
+    /* 4: fuel */
+    g = &p->g[3];
+    g->title = "fuel flow and cumulative fuel";
+    g->xlabel = "km";
+    g->ylabel[0] = "l/h";
+    g->ylabel[1] = "fuel l";
+    g->naxes = 2;
+    double *fx = TAKE(n), *fy = TAKE(n), *cx = TAKE(n), *cy = TAKE(n);
+    for (int i = 0; i < n; i++) {
+        fx[i] = cx[i] = rows[i].km;
+        fy[i] = rows[i].fuel_lph_engine * st->engines;
+        cy[i] = rows[i].fuel_l;
+    }
+    g->s[g->ns++] = (RpSeries){"fuel flow l/h", 0, RP_STAIRS, 0, n, fx, fy};
+    g->s[g->ns++] = (RpSeries){"cumulative l", 1, RP_LINE, 1, n, cx, cy};
+    g->x0 = 0;
+    g->x1 = l->length_km;
+#undef TAKE
+    for (int k = 1; k < RP_GRAPHS; k++) {
+        g = &p->g[k];
+        double lo, hi;
+        for (int a = 0; a < g->naxes; a++) {
+            range(g->s, a, g, &lo, &hi);
+            if (k == 1 && a == 0)
+                continue; /* speed: 0 … top speed, set above */
+            if (k == 2 && a == 0)
+                continue; /* notch: −brake … 6 */
+            double pad = a == 1 && k != 3 ? 0.1 * (hi - lo) + 5 : 0;
+            g->y0[a] = k == 3 ? 0 : lo - pad;
+            g->y1[a] = k == 3 ? hi * 1.05 : hi + pad * 0.5;
+        }
+    }
+    return 0;
+}
+
+void runplot_free(RunPlot *p)
+{
+    if (!p)
+        return;
+    free(p->buf);
+    p->buf = NULL;
+}

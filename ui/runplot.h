@@ -1,0 +1,53 @@
+/* runplot.h — the four results graphs of 003 §3.5 as data, for any renderer.
+ *
+ *   1  time–distance ("gear graphic"): km against the time of day, actual and timetable
+ *   2  speed and the maximum speed over the altitude profile (against km)
+ *   3  notch / brake position over the altitude profile (against km)
+ *   4  fuel flow (l/h, whole unit) and cumulative fuel (l) (against km)
+ *
+ * The terminal results screen (results_draw.c) and `ecodrive plot` (plot_run.c,
+ * cairo) draw the same RunPlot, so the graphs are defined once.  No curses here.
+ */
+#ifndef ED_RUNPLOT_H
+#define ED_RUNPLOT_H
+
+#include "../src/sim.h"
+
+#define RP_GRAPHS 4
+#define RP_MAX_SERIES 4
+
+typedef enum { RP_LINE, RP_STAIRS, RP_POINTS } RpStyle;
+
+typedef struct RpSeries {
+    const char *name;
+    int         axis;   /* 0 left axis, 1 right axis */
+    RpStyle     style;
+    int         color;  /* 0 … 3: a palette index; 3 is the background (profile) */
+    int         n;
+    double     *x, *y;
+} RpSeries;
+
+typedef struct RpGraph {
+    const char *title, *xlabel, *ylabel[2];
+    int         xclock;       /* x is a time of day in s: label as hh:mm */
+    int         naxes;        /* 1 or 2 */
+    double      x0, x1, y0[2], y1[2];
+    RpSeries    s[RP_MAX_SERIES];
+    int         ns;
+} RpGraph;
+
+typedef struct RunPlot {
+    RpGraph g[RP_GRAPHS];
+    double *buf;              /* one allocation behind every series */
+} RunPlot;
+
+/* Build the graphs from the rows of a run (rows[0] at the start) on sim's line
+ * and stock (only the line, stock and origin time of sim are used).
+ * Returns 0, or -1 when out of memory. Free with runplot_free. */
+int  runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n);
+void runplot_free(RunPlot *p);
+
+/* Format a value on graph g's x axis (km, or hh:mm for a clock). */
+void runplot_xlabel(const RpGraph *g, double x, char *buf, int n);
+
+#endif

@@ -1,0 +1,222 @@
+/* ui_keys.c — the key tables: every key the cab knows, its action, and its help line.
+ * The help overlay is drawn from these tables, so a key cannot be undocumented. */
+#include "ui.h"
+
+#include <stdio.h>
+
+static int act_notch_up(Cab *c, int key)
+{
+    (void)key;
+    /* from a brake position, one step up releases the brake by 0.5 */
+    cab_set_notch(c, c->notch < 0 ? c->notch + 0.5 : c->notch + 1);
+    return UI_REDRAW;
+}
+
+static int act_notch_down(Cab *c, int key)
+{
+    (void)key;
+    cab_set_notch(c, c->notch > 0 ? c->notch - 1 : c->notch - 0.5);
+    return UI_REDRAW;
+}
+
+static int act_notch_direct(Cab *c, int key)
+{
+    cab_set_notch(c, key - '0');
+    return UI_REDRAW;
+}
+
+static int act_brake_more(Cab *c, int key)
+{
+    (void)key;
+    cab_set_notch(c, c->notch > 0 ? -0.5 : c->notch - 0.5);
+    return UI_REDRAW;
+}
+
+static int act_brake_less(Cab *c, int key)
+{
+    (void)key;
+    if (c->notch < 0)
+        cab_set_notch(c, c->notch + 0.5);
+    return UI_REDRAW;
+}
+
+static int act_brake_full(Cab *c, int key)
+{
+    (void)key;
+    cab_set_notch(c, -c->sim.m.stock->brake_max_position);
+    return UI_REDRAW;
+}
+
+static int act_coast(Cab *c, int key)
+{
+    (void)key;
+    cab_set_notch(c, 0);
+    return UI_REDRAW;
+}
+
+static int act_faster(Cab *c, int key)
+{
+    (void)key;
+    if (c->comp_idx < CAB_NCOMP - 1)
+        c->comp_idx++;
+    snprintf(c->status, sizeof c->status, "time x%d", cab_compressions[c->comp_idx]);
+    return UI_REDRAW;
+}
+
+static int act_slower(Cab *c, int key)
+{
+    (void)key;
+    if (c->comp_idx > 0)
+        c->comp_idx--;
+    snprintf(c->status, sizeof c->status, "time x%d", cab_compressions[c->comp_idx]);
+    return UI_REDRAW;
+}
+
+static int act_pause(Cab *c, int key)
+{
+    (void)key;
+    c->paused = !c->paused;
+    snprintf(c->status, sizeof c->status, "%s", c->paused ? "paused" : "running");
+    return UI_REDRAW;
+}
+
+static int act_skip(Cab *c, int key)
+{
+    (void)key;
+    cab_skip(c);
+    return UI_REDRAW;
+}
+
+static int act_help(Cab *c, int key)
+{
+    (void)key;
+    c->overlay = c->overlay == CAB_OV_HELP ? CAB_OV_NONE : CAB_OV_HELP;
+    return UI_REDRAW;
+}
+
+static int act_quit_ask(Cab *c, int key)
+{
+    (void)key;
+    c->overlay = CAB_OV_QUIT;
+    return UI_REDRAW;
+}
+
+static int act_export(Cab *c, int key)
+{
+    (void)key;
+    char path[480];
+    if (c->trace_path)
+        snprintf(path, sizeof path, "%.470s", c->trace_path);
+    else
+        snprintf(path, sizeof path, "ecodrive-%.100s-%.0f.csv", c->sim.m.line->id, c->sim.s.t_s);
+    EdError err;
+    if (cab_write_trace(c, path, &err) == 0) {
+        snprintf(c->saved_path, sizeof c->saved_path, "%s", path);
+        snprintf(c->status, sizeof c->status, "trace written to %.140s", path);
+    } else {
+        snprintf(c->status, sizeof c->status, "trace NOT written: %.120s", err.msg);
+    }
+    return UI_REDRAW;
+}
+
+static int act_redraw(Cab *c, int key)
+{
+    (void)c;
+    (void)key;
+    clearok(curscr, TRUE);
+    return UI_REDRAW;
+}
+
+static int act_graph_next(Cab *c, int key)
+{
+    (void)key;
+    c->graph = (c->graph + 1) % 5;
+    return UI_REDRAW;
+}
+
+static int act_graph_direct(Cab *c, int key)
+{
+    c->graph = key == 'a' ? 4 : key - '1';
+    return UI_REDRAW;
+}
+
+static int act_quit_now(Cab *c, int key)
+{
+    (void)c;
+    (void)key;
+    return UI_QUIT;
+}
+
+const UiKey ui_drive_keys[] = {
+    {KEY_UP, act_notch_up, "Up  a", "notch up (from a brake: release 0.5)"},
+    {'a', act_notch_up, NULL, NULL},
+    {KEY_DOWN, act_notch_down, "Down  z", "notch down (below 0: brake 0.5 more)"},
+    {'z', act_notch_down, NULL, NULL},
+    {'0', act_notch_direct, "0 … 6", "notch directly (0 = idle, coast)"},
+    {'1', act_notch_direct, NULL, NULL},
+    {'2', act_notch_direct, NULL, NULL},
+    {'3', act_notch_direct, NULL, NULL},
+    {'4', act_notch_direct, NULL, NULL},
+    {'5', act_notch_direct, NULL, NULL},
+    {'6', act_notch_direct, NULL, NULL},
+    {'b', act_brake_more, "b  Right", "brake 0.5 more (down to -4)"},
+    {KEY_RIGHT, act_brake_more, NULL, NULL},
+    {'B', act_brake_less, "B  Left", "brake 0.5 less"},
+    {KEY_LEFT, act_brake_less, NULL, NULL},
+    {'x', act_brake_full, "x", "full brake (-4)"},
+    {'c', act_coast, "c", "coast (notch 0, brake released)"},
+    {'+', act_faster, "+  =", "time faster: 1 2 4 8 16 32 64 x"},
+    {'=', act_faster, NULL, NULL},
+    {'-', act_slower, "-", "time slower"},
+    {' ', act_pause, "Space  p", "pause / go on"},
+    {'p', act_pause, NULL, NULL},
+    {'n', act_skip, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
+    {'e', act_export, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
+    {'h', act_help, "h  ?", "this help (any key closes it)"},
+    {'?', act_help, NULL, NULL},
+    {'q', act_quit_ask, "q", "quit: then y = quit now (kept as aborted), r = end here and see results"},
+    {12, act_redraw, "Ctrl-L", "redraw the screen"},
+    {0, NULL, NULL, NULL},
+};
+
+const UiKey ui_result_keys[] = {
+    {'\t', act_graph_next, "Tab", "next graph (time-distance, speed, notch, fuel, all four)"},
+    {'1', act_graph_direct, "1 … 4", "show one graph"},
+    {'2', act_graph_direct, NULL, NULL},
+    {'3', act_graph_direct, NULL, NULL},
+    {'4', act_graph_direct, NULL, NULL},
+    {'a', act_graph_direct, "a", "all four graphs (on a large window)"},
+    {'e', act_export, "e", "export the trace CSV"},
+    {'h', act_help, "h  ?", "this help"},
+    {'?', act_help, NULL, NULL},
+    {'q', act_quit_now, "q", "quit (the run is already recorded)"},
+    {12, act_redraw, "Ctrl-L", "redraw the screen"},
+    {0, NULL, NULL, NULL},
+};
+
+int ui_dispatch(Cab *c, int key)
+{
+    if (key == KEY_RESIZE)
+        return UI_REDRAW;
+    if (c->overlay == CAB_OV_QUIT) {
+        c->overlay = CAB_OV_NONE;
+        if (key == 'y' || key == 'Y')
+            return UI_QUIT;
+        if (key == 'r' || key == 'R') {
+            cab_end(c, 1);
+            cab_record(c);
+        } else {
+            snprintf(c->status, sizeof c->status, "go on driving");
+        }
+        return UI_REDRAW;
+    }
+    if (c->overlay == CAB_OV_HELP) {
+        c->overlay = CAB_OV_NONE;
+        return UI_REDRAW;
+    }
+    const UiKey *t = c->phase == CAB_RESULTS ? ui_result_keys : ui_drive_keys;
+    for (; t->fn; t++)
+        if (t->key == key)
+            return t->fn(c, key);
+    return UI_OK;
+}

@@ -1,0 +1,56 @@
+/* ui_loop.c — one turn of the cab's loop, shared by `drive` and the benchmark:
+ * update the model when due, record a finished run, draw only when what the screen
+ * shows has changed. (Reading the key is the caller's: getch with a timeout.) */
+#include "ui.h"
+
+#include <math.h>
+
+/* What the screen shows, folded into one number: the loop redraws when it changes. */
+unsigned long ui_display_key(const Cab *c)
+{
+    unsigned long h = 1469598103UL;
+#define MIX(v) (h = (h ^ (unsigned long)(long)(v)) * 1099511UL)
+    MIX(floor(cab_speed_kmh(c) * 10));
+    MIX(floor(cab_clock_s(c)));
+    MIX(floor(cab_km(c) * 100));
+    MIX(c->nrows);
+    MIX(c->sim.nevents);
+    MIX(c->notch * 2);
+    MIX(c->comp_idx);
+    MIX(c->paused);
+    MIX(c->phase);
+    MIX(c->overlay);
+    MIX(c->graph);
+    for (const char *p = c->status; *p; p++)
+        MIX(*p);
+#undef MIX
+    return h;
+}
+
+void ui_tick_start(UiTick *t, double now_s)
+{
+    t->last_s = now_s;
+    t->shown = 0;
+    t->dirty = 1;
+    t->frames = 0;
+}
+
+int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
+{
+    cab_advance(c, now_s - t->last_s);
+    t->last_s = now_s;
+    if (c->phase == CAB_RESULTS && !c->recorded) {
+        cab_record(c);
+        t->dirty = 1;
+    }
+    unsigned long key = ui_display_key(c);
+    if (!t->dirty && key == t->shown)
+        return 0;
+    ui_draw(ui, c);
+    wnoutrefresh(stdscr);
+    doupdate();
+    t->shown = key;
+    t->dirty = 0;
+    t->frames++;
+    return 1;
+}
