@@ -10,7 +10,8 @@
 /* Sub-step control: a sub-step may change v²/2 by at most SUB_TOL of (v²/2 + E_FLOOR),
  * and is never shorter than H_MIN.  Chosen so Δx = 0.1 km is within 0.2 % of a
  * 1 m run on the shipped lines (tests/test_engine.c, convergence). */
-#define SUB_TOL 0.08
+#define SUB_TOL 0.25
+#define SUB_ATOL 0.05 /* and the speed-dependent acceleration may change by at most this share */
 #define E_FLOOR 2.0   /* J/kg: 2 m/s */
 #define H_MIN   0.25  /* m */
 
@@ -52,6 +53,7 @@ static int build_cells(Model *m)
     if (per_step < 1)
         per_step = 1;
     m->cell_m = m->dx_m / per_step;
+    m->inv_cell_m = 1.0 / m->cell_m;
     m->ncells = (int)ceil(m->length_m / m->cell_m - 1e-9);
     if (m->ncells < 1)
         m->ncells = 1;
@@ -88,7 +90,7 @@ static int build_cells(Model *m)
 
 static inline const RouteCell *cell_at(const Model *m, double x_m)
 {
-    int i = (int)(x_m / m->cell_m);
+    int i = (int)(x_m * m->inv_cell_m);
     if (i < 0)
         i = 0;
     if (i >= m->ncells)
@@ -102,10 +104,10 @@ double model_altitude_m(const Model *m, double x_m)
         return m->alt_m[0];
     if (x_m >= m->length_m)
         return m->alt_m[m->ncells];
-    int i = (int)(x_m / m->cell_m);
+    int i = (int)(x_m * m->inv_cell_m);
     if (i >= m->ncells)
         i = m->ncells - 1;
-    return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * ((x_m - i * m->cell_m) / m->cell_m);
+    return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * ((x_m - i * m->cell_m) * m->inv_cell_m);
 }
 
 /* Work of gravity per unit of effective mass from x0 to x1 (J/kg of m_eff): exact for
@@ -118,20 +120,62 @@ static double gravity_work(const Model *m, double x0, double x1)
     return -G * (dh / m->nx) * m->tp.mass_kg / m->m_eff_kg;
 }
 
+/* Traction and fuel in the form the step uses: exact, O(1). */
+static void build_tables(Model *m)
+{
+    const Stock *st = m->stock;
+    int last = st->nte - 1;
+    for (int n = 1; n <= STOCK_NOTCHES; n++)
+        for (int i = 0; i < last; i++) {
+            double dv = st->te_speed_kmh[i + 1] - st->te_speed_kmh[i];
+            double b = (st->te_kN[n][i + 1] - st->te_kN[n][i]) / dv;
+            m->te_b[n][i] = b * 1000.0;
+            m->te_a[n][i] = (st->te_kN[n][i] - b * st->te_speed_kmh[i]) * 1000.0;
+        }
+    int seg = 0;
+    for (int k = 0; k < 512; k++) {
+        while (seg < last - 1 && st->te_speed_kmh[seg + 1] <= k)
+            seg++;
+        m->te_seg[k] = (unsigned short)seg;
+    }
+    for (int g = 0; g < STOCK_GEARS; g++)
+        for (int n = 0; n <= STOCK_NOTCHES; n++) {
+            /* l/h = lph0 + lph_per_rpm·(rpm0 + rpm_per_kmh·v), per engine */
+            double k = st->engines / 3600.0;
+            m->fuel_a[g][n] = (st->lph0[g][n] + st->lph_per_rpm[g][n] * st->rpm0[g][n]) * k;
+            m->fuel_b[g][n] = st->lph_per_rpm[g][n] * st->rpm_per_kmh[g][n] * k;
+        }
+}
+
+/* Tractive effort (N, whole unit) of notch 1..6 at v_kmh: traction.csv, linear between rows,
+ * the end rows' values outside the table. */
+static inline double traction_N(const Model *m, int notch, double v_kmh)
+{
+    const Stock *st = m->stock;
+    if (v_kmh <= 0)
+        return st->te_kN[notch][0] * 1000.0;
+    if (v_kmh >= st->te_speed_kmh[st->nte - 1])
+        return st->te_kN[notch][st->nte - 1] * 1000.0;
+    int seg = m->te_seg[v_kmh < 511 ? (int)v_kmh : 511];
+    while (st->te_speed_kmh[seg + 1] < v_kmh)
+        seg++;
+    return m->te_a[notch][seg] + m->te_b[notch][seg] * v_kmh;
+}
+
 /* ---- forces ---- */
 
 /* As model_accel, and *grav_N gets the gradient's part of the resistance. */
-static double accel_parts(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N,
-                          double *grav_N)
+static inline __attribute__((always_inline)) double accel_parts(const Model *m, double x_m, double v_ms, double notch, double *effort_N,
+                                 double *resist_N, double *grav_N)
 {
     const TrainParams *tp = &m->tp;
     double te = 0, fb = 0;
     if (notch > 0) {
-        te = stock_effort_kN(m->stock, (int)(notch + 0.5), v_ms * 3.6) * 1000.0 * tp->traction_share;
+        te = traction_N(m, (int)(notch + 0.5), v_ms * 3.6) * tp->traction_share;
         if (te > tp->traction_cap_N)
             te = tp->traction_cap_N;
         /* the governor cuts traction at the stock's top speed (faded over the last 2 km/h) */
-        double over = (m->v_top_ms - v_ms) / (2.0 / 3.6);
+        double over = (m->v_top_ms - v_ms) * (3.6 / 2.0);
         if (over < 1)
             te *= over > 0 ? over : 0;
     } else if (notch < 0) {
@@ -141,6 +185,17 @@ static double accel_parts(const Model *m, double x_m, double v_ms, double notch,
             fb = tp->brake_cap_N;
     }
     double r = tp->a_N + tp->b_Ns_per_m * v_ms;
+    if (m->nx == 1 && m->nhooks == 0) { /* the common case, kept short: one point, no effects */
+        double grav = tp->mass_kg * G * cell_at(m, x_m)->grade;
+        r += tp->c_Ns2_per_m2 * v_ms * v_ms + grav;
+        if (effort_N)
+            *effort_N = te - fb;
+        if (resist_N)
+            *resist_N = r;
+        if (grav_N)
+            *grav_N = grav;
+        return (te - fb - r) * m->inv_m_eff;
+    }
     double mk = tp->mass_kg / m->nx;
     double ck = tp->c_Ns2_per_m2 / m->nx;
     double grade = 0;
@@ -164,7 +219,7 @@ static double accel_parts(const Model *m, double x_m, double v_ms, double notch,
         *resist_N = r;
     if (grav_N)
         *grav_N = grav;
-    return (te - fb - r) / m->m_eff_kg;
+    return (te - fb - r) * m->inv_m_eff;
 }
 
 double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N)
@@ -172,10 +227,12 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
     return accel_parts(m, x_m, v_ms, notch, effort_N, resist_N, NULL);
 }
 
-static double fuel_rate_lps(const Model *m, double notch, double v_ms)
+static inline double fuel_rate_lps(const Model *m, double notch, double v_ms)
 {
     int tn = notch > 0 ? (int)(notch + 0.5) : 0;
-    return stock_fuel_lph(m->stock, tn, v_ms * 3.6) * m->stock->engines * m->tp.fuel_share / 3600.0;
+    double v_kmh = v_ms * 3.6;
+    int g = v_kmh >= m->stock->gear2_from_kmh ? 1 : 0;
+    return (m->fuel_a[g][tn] + m->fuel_b[g][tn] * v_kmh) * m->tp.fuel_share;
 }
 
 /* ---- integration over one step ---- */
@@ -195,9 +252,9 @@ typedef struct StepInfo {
 static void note_crossings(const Model *m, int first, double x0, double h, double e0, double e1, double t0,
                            double v0, StepInfo *info)
 {
-    if (!info)
-        return;
     const Line *l = m->line;
+    if (!info || first >= l->nstations || l->stations[first].km * 1000.0 > x0 + h + 1e-9)
+        return;
     for (int i = first; i < l->nstations && info->ncross < 8; i++) {
         double xs = l->stations[i].km * 1000.0;
         if (xs > x0 + h + 1e-9)
@@ -223,8 +280,20 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
 {
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
-    double eff, res, grav0, grav1;
-    double a0 = accel_parts(m, x, v, notch, &eff, &res, &grav0);
+    double eff, res, grav0, grav1, a0;
+    /* PEC: the force at the end of the last sub-step (at its predicted speed) is reused
+     * as the start of the next, when nothing changed; still second order. */
+    if (s->fsal_ok && s->fsal_x == x && s->fsal_v == v && s->fsal_notch == notch) {
+        a0 = s->fsal_a;
+        eff = s->fsal_eff;
+        res = s->fsal_res;
+        grav0 = s->fsal_grav;
+    } else {
+        a0 = accel_parts(m, x, v, notch, &eff, &res, &grav0);
+    }
+    /* one mass point: the altitude under it, carried from sub-step to sub-step */
+    double alt_x = m->nx == 1 ? (s->fsal_ok && s->fsal_x == x ? s->fsal_alt : model_altitude_m(m, x)) : 0, alt1 = 0;
+    s->fsal_ok = 0;
     if (info) {
         info->effort_N = eff;
         info->resist_N = res;
@@ -236,8 +305,13 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
     }
     SimStatus st = SIM_MOVED;
     int first = s->next_station;
+    /* crossings are looked for only in the sub-step that reaches the next station */
+    double x_station = first < m->line->nstations && info ? m->line->stations[first].km * 1000.0 : INFINITY;
+    double h_try = INFINITY;
+    double eff1 = eff, res1 = res;
+    grav1 = grav0;
     while (x < x_end - 1e-9) {
-        double h = x_end - x;
+        double h = x_end - x < h_try ? x_end - x : h_try;
         double e0 = 0.5 * v * v;
         double lim = SUB_TOL * (e0 + E_FLOOR);
         if (fabs(a0) * h > lim) {
@@ -250,11 +324,23 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
         double e1p = e0 + a0 * h;
         double a1, e1;
         if (e1p > 0) {
-            double eff1;
-            a1 = accel_parts(m, x + h, sqrt(2.0 * e1p), notch, &eff1, NULL, &grav1);
+            a1 = accel_parts(m, x + h, sqrt(2.0 * e1p), notch, &eff1, &res1, &grav1);
+            /* error control: the speed-dependent force must not change much over h */
+            double da = fabs((a1 - a0) + (grav1 - grav0) * m->inv_m_eff);
+            if (da * h > SUB_ATOL * (e0 + E_FLOOR) && h > 2 * H_MIN) {
+                h_try = 0.5 * h;
+                continue;
+            }
             /* trapezoid on the speed-dependent forces, the gradient's work exactly */
-            double a_ng = 0.5 * (a0 + a1) + 0.5 * (grav0 + grav1) / m->m_eff_kg;
-            e1 = e0 + a_ng * h + gravity_work(m, x, x + h);
+            double a_ng = 0.5 * (a0 + a1) + 0.5 * (grav0 + grav1) * m->inv_m_eff;
+            double gw;
+            if (m->nx == 1) {
+                alt1 = model_altitude_m(m, x + h);
+                gw = -G * (alt1 - alt_x) * m->tp.mass_kg * m->inv_m_eff;
+            } else {
+                gw = gravity_work(m, x, x + h);
+            }
+            e1 = e0 + a_ng * h + gw;
             if (notch > 0 && eff > 0)
                 energy += 0.5 * (eff + eff1) * h;
         } else {
@@ -282,13 +368,28 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
         }
         double v1 = sqrt(2.0 * e1);
         double dt = 2.0 * h / (v + v1);
-        note_crossings(m, first, x, h, e0, e1, t, v, info);
+        if (x + h >= x_station - 1e-9)
+            note_crossings(m, first, x, h, e0, e1, t, v, info);
         fuel += fuel_rate_lps(m, notch, 0.5 * (v + v1)) * dt;
         x += h;
         t += dt;
         v = v1;
-        if (x < x_end - 1e-9)
-            a0 = accel_parts(m, x, v, notch, &eff, NULL, &grav0);
+        h_try = 2.0 * h;
+        alt_x = alt1;
+        a0 = a1;
+        eff = eff1;
+        grav0 = grav1;
+    }
+    if (st == SIM_MOVED) {
+        s->fsal_ok = 1;
+        s->fsal_x = x > x_end ? x_end : x;
+        s->fsal_v = v;
+        s->fsal_notch = notch;
+        s->fsal_a = a0;
+        s->fsal_eff = eff;
+        s->fsal_res = res1;
+        s->fsal_grav = grav0;
+        s->fsal_alt = alt_x;
     }
     if (st == SIM_MOVED && x > x_end)
         x = x_end;
@@ -306,7 +407,7 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
 double sim_next_grid_m(const Sim *sim, double x_m)
 {
     const Model *m = &sim->m;
-    double k = floor(x_m / m->dx_m + 1e-9) + 1.0;
+    double k = (double)(long)(x_m * m->inv_dx + 1e-9) + 1.0; /* x_m >= 0: the cast is floor */
     double g = k * m->dx_m;
     return g > m->length_m ? m->length_m : g;
 }
@@ -353,6 +454,7 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
     if (!(opt->dx_km > 0) || opt->dx_km > 10)
         return ed_fail(err, "", 0, "distance step %g km is outside 0 … 10 km", opt->dx_km);
     m->dx_m = opt->dx_km * 1000.0;
+    m->inv_dx = 1.0 / m->dx_m;
     m->length_m = line->length_km * 1000.0;
     m->train_m = stock->length_m;
     m->nx = opt->nx > 0 ? opt->nx : (int)floor(stock->length_m / m->dx_m + 0.5);
@@ -383,8 +485,6 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
         tp->wind_kmh = line->wind_kmh;
         tp->wind_from_deg = line->wind_from_deg;
     }
-    /* rotating mass follows the stock's ratio when the mass effect changes the mass */
-    double cmg = (stock->mass_t + stock->rotating_mass_t) / stock->mass_t;
     for (int i = 0; i < opt->effects.n; i++) {
         const EffectInst *e = &opt->effects.e[i];
         if (e->def->setup)
@@ -393,10 +493,14 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
     for (int i = 0; i < m->opt.effects.n; i++)
         if (m->opt.effects.e[i].def->at_mass)
             m->hooks[m->nhooks++] = &m->opt.effects.e[i];
-    m->m_eff_kg = tp->mass_kg * cmg;
+    /* payload adds no rotating mass: the rotating-mass equivalent stays the stock's
+     * (C_mg = (mass + rotating) / mass falls when the mass effect adds payload) */
+    m->m_eff_kg = tp->mass_kg + tp->rot_mass_kg;
+    m->inv_m_eff = 1.0 / m->m_eff_kg;
     m->v_top_ms = stock->max_speed_kmh * KMH;
     m->brake_max_N = stock->brake_max_kN * 1000.0;
 
+    build_tables(m);
     if (build_cells(m) < 0) {
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
@@ -499,6 +603,10 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
     const Line *l = m->line;
     SimState *s = &sim->s;
     double tol = m->opt.stop_tolerance_m;
+    /* most steps pass no station: nothing to judge */
+    if (info->ncross == 0 && !s->at_rest && s->next_station < l->nstations
+        && s->x_m <= l->stations[s->next_station].km * 1000.0 + tol && s->x_m < m->length_m - 1e-6)
+        return;
     while (s->next_station < l->nstations) {
         int i = s->next_station;
         const LineStation *st = &l->stations[i];
@@ -572,15 +680,15 @@ static void advices_after_step(Sim *sim, double v0, double x0)
             sim->max_overspeed_kmh = excess;
         if (!s->in_overspeed) {
             s->in_overspeed = 1;
-            add_event(sim, EV_OVERSPEED, -1, excess);
-        } else {
-            for (int i = sim->nevents - 1; i >= 0; i--)
-                if (sim->events[i].kind == EV_OVERSPEED) {
-                    if (excess > sim->events[i].value)
-                        sim->events[i].value = excess;
-                    sim->events[i].value2 += excess * dx_km;
-                    break;
-                }
+            SimEvent *e = add_event(sim, EV_OVERSPEED, -1, excess);
+            s->overspeed_event = e ? (int)(e - sim->events) : -1;
+            if (e)
+                e->value2 = excess * dx_km;
+        } else if (s->overspeed_event >= 0) {
+            SimEvent *e = &sim->events[s->overspeed_event];
+            if (excess > e->value)
+                e->value = excess;
+            e->value2 += excess * dx_km;
         }
     } else {
         s->in_overspeed = 0;
@@ -609,17 +717,20 @@ static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
     int tn = notch > 0 ? (int)(notch + 0.5) : 0;
     r->km = km;
     r->speed_kmh = v_kmh;
-    r->limit_kmh = cell_at(m, s->x_m > 1e-6 ? s->x_m - 1e-6 : 0)->limit_kmh;
-    r->max_kmh = sim_max_kmh(sim, km);
+    const RouteCell *c = cell_at(m, s->x_m > 1e-6 ? s->x_m - 1e-6 : 0);
+    r->limit_kmh = c->limit_kmh;
+    r->max_kmh = c->train_kmh;
     r->time_s = s->t_s;
     r->notch = notch;
     r->effort_kN = info->effort_N / 1000.0;
     r->resistance_kN = info->resist_N / 1000.0;
     r->dt_s = s->t_s - t0;
-    r->rpm = stock_rpm(m->stock, tn, v_kmh);
-    r->fuel_lph_engine = stock_fuel_lph(m->stock, tn, v_kmh) * m->tp.fuel_share;
+    const Stock *st = m->stock;
+    int g = v_kmh >= st->gear2_from_kmh; /* as stock_gear(), inline: this runs every step */
+    r->rpm = st->rpm0[g][tn] + st->rpm_per_kmh[g][tn] * v_kmh;
+    r->fuel_lph_engine = (st->lph0[g][tn] + st->lph_per_rpm[g][tn] * r->rpm) * m->tp.fuel_share;
     r->fuel_l = s->fuel_l;
-    r->gear = stock_gear(m->stock, v_kmh);
+    r->gear = g + 1;
     r->diff_min = s->has_delay ? s->last_delay_s / 60.0 : NAN;
 }
 

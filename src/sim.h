@@ -92,10 +92,11 @@ typedef struct Model {
     const Stock *stock;
     SimOptions   opt;
     TrainParams  tp;
-    double       dx_m, length_m, train_m;
+    double       dx_m, inv_dx, length_m, train_m;
     int          nx;
     double      *mass_offset_m;     /* nx distances of the mass points behind the head */
     double       m_eff_kg;          /* (mass + rotating) : C_mg·m */
+    double       inv_m_eff;         /* 1 / m_eff_kg */
     double       v_top_ms;
     double       brake_max_N;
     const EffectInst *hooks[EFFECT_MAX]; /* active effects with a per-mass hook */
@@ -103,7 +104,11 @@ typedef struct Model {
     RouteCell   *cells;
     double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
     int          ncells;
-    double       cell_m;
+    double       cell_m, inv_cell_m;
+    /* traction per notch as segments of traction.csv, found in O(1) from the integer km/h */
+    unsigned short te_seg[512];  /* the traction.csv segment holding each whole km/h */
+    double       te_a[STOCK_NOTCHES + 1][STOCK_MAX_TE], te_b[STOCK_NOTCHES + 1][STOCK_MAX_TE]; /* N = a + b·v_kmh */
+    double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v_kmh, whole unit */
 } Model;
 
 /* The moving part: copyable (for previews). */
@@ -117,9 +122,13 @@ typedef struct SimState {
     int    dwell_station;
     int    finished;
     int    in_overspeed, in_decel;
+    int    overspeed_event;  /* index of the open overspeed event in Sim.events, -1 */
     double last_delay_s;
     int    has_delay;
     int    prev_grid_advice;
+    /* the force at the end of the last step, reused at the start of the next (sim.c) */
+    int    fsal_ok;
+    double fsal_x, fsal_v, fsal_notch, fsal_a, fsal_eff, fsal_res, fsal_grav, fsal_alt;
 } SimState;
 
 typedef struct Sim {
