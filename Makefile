@@ -15,7 +15,7 @@ TEST_HELPERS := $(filter-out $(wildcard tests/test_*.c),$(wildcard tests/*.c))
 REL := build/rel
 SAN := build/san
 
-.PHONY: all run test bench deps clean check-rel check-san fuzz
+.PHONY: all run test bench deps clean check-rel check-san fuzz fuzz-build
 all: deps $(REL)/ecodrive
 
 deps:
@@ -38,6 +38,10 @@ $(REL)/ecodrive: $(REL)/src/main.o $(REL_LIB)
 	$(CC) $(OPT) $^ -o $@ $(LIBS)
 $(SAN)/ecodrive: $(SAN)/src/main.o $(SAN_LIB)
 	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS)
+$(REL)/tests/test_fuzz_regress: $(REL)/tests/test_fuzz_regress.o $(REL)/tests/fuzz/harness.o $(REL_LIB) $(REL_TH)
+	$(CC) $(OPT) $^ -o $@ $(LIBS) $(TESTLIBS)
+$(SAN)/tests/test_fuzz_regress: $(SAN)/tests/test_fuzz_regress.o $(SAN)/tests/fuzz/harness.o $(SAN_LIB) $(SAN_TH)
+	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS) $(TESTLIBS)
 $(REL)/tests/%: $(REL)/tests/%.o $(REL_LIB) $(REL_TH)
 	$(CC) $(OPT) $^ -o $@ $(LIBS) $(TESTLIBS)
 $(SAN)/tests/%: $(SAN)/tests/%.o $(SAN_LIB) $(SAN_TH)
@@ -67,6 +71,32 @@ test: deps
 
 bench: deps $(REL)/ecodrive-bench
 	$(REL)/ecodrive-bench
+
+# ---- fuzzing (issue 7): libFuzzer with clang, every reader; FUZZ_SECONDS each
+FUZZ_TARGETS := line stock script log policy import
+FUZZ_SECONDS ?= 600
+FZ := build/fuzz
+FZFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+$(FZ)/%.o: %.c
+	@mkdir -p $(dir $@)
+	clang $(CSTD) $(WARN) -Wno-unused-command-line-argument -Wno-missing-field-initializers -O1 -g -fsanitize=fuzzer-no-link $(FZFLAGS) -c $< -o $@
+FZ_LIB := $(patsubst %.c,$(FZ)/%.o,$(LIB_SRC)) $(FZ)/tests/fuzz/harness.o
+$(FZ)/fuzz_%: $(FZ)/tests/fuzz/fuzz_%.o $(FZ_LIB)
+	clang -fsanitize=fuzzer $(FZFLAGS) $^ -o $@ $(LIBS)
+fuzz-build: $(addprefix $(FZ)/fuzz_,$(FUZZ_TARGETS))
+
+fuzz: deps
+	@sh .ci/deps.sh clang libclang-rt-14-dev
+	@$(MAKE) --no-print-directory $(REL)/ecodrive fuzz-build
+	@sh tests/fuzz/seeds.sh
+	@for t in $(FUZZ_TARGETS); do \
+	    mkdir -p $(FZ)/crashes/$$t; \
+	    echo "== fuzz $$t for $(FUZZ_SECONDS) s"; \
+	    $(FZ)/fuzz_$$t $(FZ)/corpus/$$t -max_total_time=$(FUZZ_SECONDS) -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+	        -artifact_prefix=$(FZ)/crashes/$$t/ -print_final_stats=1 > $(FZ)/$$t.log 2>&1; rc=$$?; \
+	    grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb|cov: ' $(FZ)/$$t.log | tail -3; \
+	    [ $$rc -eq 0 ] || { echo "fuzz $$t: FAILED (see $(FZ)/$$t.log; crash inputs in $(FZ)/crashes/$$t: copy them to tests/fuzz/regress/$$t)"; exit 1; }; \
+	done
 
 clean:
 	rm -rf build ecodrive

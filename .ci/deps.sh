@@ -2,6 +2,8 @@
 # Install the Debian packages ecodrive needs, when missing (README: Dependencies).
 # As root: apt-get install. Otherwise: print the one line to run, and fail.
 PKGS="gcc make pkg-config libncurses-dev libsqlite3-dev libinih-dev libcjson-dev libgsl-dev libcairo2-dev libcmocka-dev tmux"
+# extra packages for one target (make fuzz: clang libclang-rt-14-dev)
+[ $# -gt 0 ] && PKGS="$*"
 missing=""
 for p in $PKGS; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -8,4 +8,8 @@ int cmd_drive(int argc, char **argv); /* ui/cmd_drive.c: the terminal cab */
 int cmd_plot(int argc, char **argv);  /* ui/plot_run.c: the four results graphs to a file */
 int cmd_scores(int argc, char **argv); /* scores/cmd_scores.c: leaderboards, history, report, import */
 
+int cmd_compare(int argc, char **argv);  /* src/cmd_workbench.c: the model against a measured run */
+int cmd_diagnose(int argc, char **argv); /* src/cmd_workbench.c: which effect is missing */
+int cmd_fit(int argc, char **argv);      /* src/cmd_workbench.c: fit the missing effect */
+
 #endif

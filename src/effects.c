@@ -25,6 +25,23 @@ const EffectDef *effect_find(const char *name)
     return NULL;
 }
 
+int effect_nprobes(const EffectDef *def)
+{
+    return def->probe && def->nprobes > 0 ? def->nprobes : 1;
+}
+
+void effect_probe(const EffectDef *def, int k, const TrainParams *tp, EffectInst *out)
+{
+    memset(out, 0, sizeof *out);
+    out->def = def;
+    for (int i = 0; i < def->nparams; i++)
+        out->p[i] = def->params[i].def;
+    if (def->inherit)
+        def->inherit(out->p, tp);
+    if (def->probe && def->nprobes > 0)
+        def->probe(k, out->p, tp);
+}
+
 int effect_param_index(const EffectDef *def, const char *key)
 {
     for (int i = 0; i < def->nparams; i++)

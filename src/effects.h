@@ -25,6 +25,7 @@ typedef struct EffectParam {
     double      def, lo, hi;   /* default (NAN: inherit from the stock/line/log) and bounds */
     const char *const *names;  /* non-NULL: a named choice, the value is the index */
     const char *help;
+    int         fit;           /* 1: `ecodrive fit` estimates it (the SPEC §4 params keys) */
 } EffectParam;
 
 /* What an effect may change for the whole train (SI units). */
@@ -59,6 +60,15 @@ typedef struct EffectDef {
     EffectParam params[EFFECT_MAX_PARAMS];
     void (*setup)(const double *p, TrainParams *tp); /* NULL when none */
     void (*at_mass)(const double *p, const TrainParams *tp, MassPoint *mp); /* NULL when none */
+    /* Workbench hooks, both optional (NULL: the defaults serve).
+     * inherit: fill the NAN parameters of p with the values the train tp already has
+     *          (where `fit` starts, and what an `[effects]` line prints for them);
+     * probe:   probe k (0 … nprobes−1) fills p with parameters at which the effect makes a
+     *          clearly visible difference to the train tp; each probe is one column of the
+     *          `diagnose` regression (NULL, nprobes 0: one probe at the defaults). */
+    void (*inherit)(double *p, const TrainParams *tp);
+    int  nprobes;
+    void (*probe)(int k, double *p, const TrainParams *tp);
 } EffectDef;
 
 typedef struct EffectInst {
@@ -92,6 +102,11 @@ const EffectInst *effects_get(const EffectSet *set, const char *name);
 
 /* Format an instance's parameters as "key:value,..." (the --effect / [effects] form). */
 void effect_format(const EffectInst *inst, char *buf, size_t n);
+
+/* Parameters of probe k of def for train tp (defaults, then the effect's probe hook);
+ * effect_nprobes is at least 1. */
+int  effect_nprobes(const EffectDef *def);
+void effect_probe(const EffectDef *def, int k, const TrainParams *tp, EffectInst *out);
 
 /* Index of a parameter key in def, -1 when absent. */
 int effect_param_index(const EffectDef *def, const char *key);

@@ -16,6 +16,9 @@ static const Command commands[] = {
     {"drive", cmd_drive, "drive a line in the terminal cab"},
     {"plot", cmd_plot, "the four results graphs of a run to PNG, SVG or PDF"},
     {"scores", cmd_scores, "leaderboards, history, trainer report, import/export of scores"},
+    {"compare", cmd_compare, "replay a measured run through the model: where and how far it is off"},
+    {"diagnose", cmd_diagnose, "rank the effects the model may be missing, from a measured run"},
+    {"fit", cmd_fit, "fit an effect's parameters to a measured run, error before and after"},
 };
 
 static void usage(FILE *fp)

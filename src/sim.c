@@ -444,6 +444,49 @@ void sim_reset(Sim *sim)
     sim->row.fuel_lph_engine = stock_fuel_lph(sim->m.stock, 0, 0);
 }
 
+/* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */
+static void model_tune(Model *m)
+{
+    TrainParams *tp = &m->tp;
+    tp->mass_kg = m->stock->mass_t * 1000.0;
+    tp->rot_mass_kg = m->stock->rotating_mass_t * 1000.0;
+    tp->a_N = m->stock->a_kN * 1000.0;
+    tp->b_Ns_per_m = m->stock->b_kN_per_kmh * 1000.0 * 3.6;
+    tp->c_Ns2_per_m2 = m->stock->c_kN_per_kmh2 * 1000.0 * 3.6 * 3.6;
+    tp->traction_share = 1.0;
+    tp->fuel_share = 1.0;
+    tp->traction_cap_N = INFINITY;
+    tp->brake_cap_N = INFINITY;
+    tp->wind_kmh = tp->wind_from_deg = 0;
+    if (m->opt.has_weather) {
+        tp->wind_kmh = m->opt.wind_kmh;
+        tp->wind_from_deg = m->opt.wind_from_deg;
+    } else if (m->line->has_weather) {
+        tp->wind_kmh = m->line->wind_kmh;
+        tp->wind_from_deg = m->line->wind_from_deg;
+    }
+    for (int i = 0; i < m->opt.effects.n; i++) {
+        const EffectInst *e = &m->opt.effects.e[i];
+        if (e->def->setup)
+            e->def->setup(e->p, tp);
+    }
+    m->nhooks = 0;
+    for (int i = 0; i < m->opt.effects.n; i++)
+        if (m->opt.effects.e[i].def->at_mass)
+            m->hooks[m->nhooks++] = &m->opt.effects.e[i];
+    /* payload adds no rotating mass: the rotating-mass equivalent stays the stock's
+     * (C_mg = (mass + rotating) / mass falls when the mass effect adds payload) */
+    m->m_eff_kg = tp->mass_kg + tp->rot_mass_kg;
+    m->inv_m_eff = 1.0 / m->m_eff_kg;
+}
+
+int sim_set_effects(Sim *sim, const EffectSet *fx)
+{
+    sim->m.opt.effects = *fx;
+    model_tune(&sim->m);
+    return 0;
+}
+
 int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *opt, EdError *err)
 {
     memset(sim, 0, sizeof *sim);
@@ -468,35 +511,7 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
     for (int k = 0; k < m->nx; k++)
         m->mass_offset_m[k] = k * stock->length_m / m->nx;
 
-    TrainParams *tp = &m->tp;
-    tp->mass_kg = stock->mass_t * 1000.0;
-    tp->rot_mass_kg = stock->rotating_mass_t * 1000.0;
-    tp->a_N = stock->a_kN * 1000.0;
-    tp->b_Ns_per_m = stock->b_kN_per_kmh * 1000.0 * 3.6;
-    tp->c_Ns2_per_m2 = stock->c_kN_per_kmh2 * 1000.0 * 3.6 * 3.6;
-    tp->traction_share = 1.0;
-    tp->fuel_share = 1.0;
-    tp->traction_cap_N = INFINITY;
-    tp->brake_cap_N = INFINITY;
-    if (opt->has_weather) {
-        tp->wind_kmh = opt->wind_kmh;
-        tp->wind_from_deg = opt->wind_from_deg;
-    } else if (line->has_weather) {
-        tp->wind_kmh = line->wind_kmh;
-        tp->wind_from_deg = line->wind_from_deg;
-    }
-    for (int i = 0; i < opt->effects.n; i++) {
-        const EffectInst *e = &opt->effects.e[i];
-        if (e->def->setup)
-            e->def->setup(e->p, tp);
-    }
-    for (int i = 0; i < m->opt.effects.n; i++)
-        if (m->opt.effects.e[i].def->at_mass)
-            m->hooks[m->nhooks++] = &m->opt.effects.e[i];
-    /* payload adds no rotating mass: the rotating-mass equivalent stays the stock's
-     * (C_mg = (mass + rotating) / mass falls when the mass effect adds payload) */
-    m->m_eff_kg = tp->mass_kg + tp->rot_mass_kg;
-    m->inv_m_eff = 1.0 / m->m_eff_kg;
+    model_tune(m);
     m->v_top_ms = stock->max_speed_kmh * KMH;
     m->brake_max_N = stock->brake_max_kN * 1000.0;
 

@@ -156,6 +156,11 @@ int sim_options_stock_effects(SimOptions *o, const Stock *st, char *why, size_t 
 int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *opt, EdError *err);
 void sim_free(Sim *sim);
 
+/* Switch an initialised simulation to the effects fx (parameters included), keeping its
+ * line, stock and route grid: the train parameters and per-mass hooks are rebuilt.  For
+ * the workbench, which replays one log with many parameter sets.  Returns 0. */
+int sim_set_effects(Sim *sim, const EffectSet *fx);
+
 /* Put the simulation back at the origin (same model). */
 void sim_reset(Sim *sim);
 

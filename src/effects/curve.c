@@ -48,7 +48,7 @@ const EffectDef effect_curve = {
     .signature = "a drag proportional to mass/R on curves, zero on straight track",
     .nparams = 2,
     .params = {{"formula", "", 0, 0, 7, formulas, "formula name"},
-               {"scale", "", 1.0, 0.0, 10.0, NULL, "factor on the published formula"}},
+               {"scale", "", 1.0, 0.0, 10.0, NULL, "factor on the published formula", 1}},
     .setup = NULL,
     .at_mass = at_mass,
 };

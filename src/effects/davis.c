@@ -13,13 +13,33 @@ static void setup(const double *p, TrainParams *tp)
         tp->c_Ns2_per_m2 = p[2] * 1000.0 * 3.6 * 3.6;
 }
 
+static void inherit(double *p, const TrainParams *tp)
+{
+    if (isnan(p[0]))
+        p[0] = tp->a_N / 1000.0;
+    if (isnan(p[1]))
+        p[1] = tp->b_Ns_per_m / (1000.0 * 3.6);
+    if (isnan(p[2]))
+        p[2] = tp->c_Ns2_per_m2 / (1000.0 * 3.6 * 3.6);
+}
+
+/* three columns: A, B, C each 30 % up (the others as the train has them) */
+static void probe(int k, double *p, const TrainParams *tp)
+{
+    inherit(p, tp);
+    p[k] *= 1.3;
+}
+
 const EffectDef effect_davis = {
     .name = "davis",
     .summary = "Davis coefficients A, B, C in place of the stock's",
     .signature = "a drag 1, v, v² everywhere, tunnel or not",
     .nparams = 3,
-    .params = {{"a_kN", "kN", NAN, 0, 1000, NULL, "A"},
-               {"b_kN_per_kmh", "kN/(km/h)", NAN, 0, 100, NULL, "B"},
-               {"c_kN_per_kmh2", "kN/(km/h)^2", NAN, 0, 10, NULL, "C"}},
+    .params = {{"a_kN", "kN", NAN, 0, 1000, NULL, "A", 1},
+               {"b_kN_per_kmh", "kN/(km/h)", NAN, 0, 100, NULL, "B", 1},
+               {"c_kN_per_kmh2", "kN/(km/h)^2", NAN, 0, 10, NULL, "C", 1}},
     .setup = setup,
+    .inherit = inherit,
+    .nprobes = 3,
+    .probe = probe,
 };

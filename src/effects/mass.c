@@ -9,11 +9,27 @@ static void setup(const double *p, TrainParams *tp)
         tp->mass_kg = p[0] * 1000.0;
 }
 
+static void inherit(double *p, const TrainParams *tp)
+{
+    if (isnan(p[0]))
+        p[0] = tp->mass_kg / 1000.0;
+}
+
+/* 10 % heavier than the train */
+static void probe(int k, double *p, const TrainParams *tp)
+{
+    (void)k;
+    p[0] = 1.1 * tp->mass_kg / 1000.0;
+}
+
 const EffectDef effect_mass = {
     .name = "mass",
     .summary = "train mass (payload) in place of the stock's mass_t",
     .signature = "a force ∝ (C_mg·a + g·i): strongest on climbs and when accelerating",
     .nparams = 1,
-    .params = {{"mass_t", "t", NAN, 1, 100000, NULL, "mass the model uses"}},
+    .params = {{"mass_t", "t", NAN, 1, 100000, NULL, "mass the model uses", 1}},
     .setup = setup,
+    .inherit = inherit,
+    .nprobes = 1,
+    .probe = probe,
 };

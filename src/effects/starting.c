@@ -24,7 +24,7 @@ const EffectDef effect_starting = {
     .summary = "starting resistance max(2 × curve, min_kg_per_t), fading to 0 at fade_kmh (000)",
     .signature = "a drag at the starts only, below fade_kmh",
     .nparams = 2,
-    .params = {{"min_kg_per_t", "kg/t", 2.0, 0.0, 20.0, NULL, "minimum starting resistance"},
+    .params = {{"min_kg_per_t", "kg/t", 2.0, 0.0, 20.0, NULL, "minimum starting resistance", 1},
                {"fade_kmh", "km/h", 10.0, 0.5, 50.0, NULL, "speed where it has faded out"}},
     .at_mass = at_mass,
 };

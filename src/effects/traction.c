@@ -13,6 +13,6 @@ const EffectDef effect_traction = {
     .summary = "tractive effort × share (engines out), fuel from the working engines",
     .signature = "a force ∝ the tractive effort: only under power",
     .nparams = 1,
-    .params = {{"share", "", 0.75, 0.0, 1.0, NULL, "fraction of tractive effort available"}},
+    .params = {{"share", "", 0.75, 0.0, 1.0, NULL, "fraction of tractive effort available", 1}},
     .setup = setup,
 };

@@ -13,6 +13,6 @@ const EffectDef effect_tunnel = {
     .summary = "aerodynamic term × T_f inside tunnels (000: T_f 1.35–2.90)",
     .signature = "extra drag ∝ v² inside tunnels only",
     .nparams = 1,
-    .params = {{"factor", "", 2.0, 1.0, 5.0, NULL, "tunnel factor T_f"}},
+    .params = {{"factor", "", 2.0, 1.0, 5.0, NULL, "tunnel factor T_f", 1}},
     .at_mass = at_mass,
 };

@@ -23,13 +23,32 @@ static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
     mp->air_ms += tp->wind_kmh / 3.6 * cos(rel);
 }
 
+static void inherit(double *p, const TrainParams *tp)
+{
+    if (isnan(p[0]))
+        p[0] = tp->wind_kmh;
+    if (isnan(p[1]))
+        p[1] = tp->wind_from_deg;
+}
+
+/* two columns: 20 km/h from the north and from the east (any direction is a mix) */
+static void probe(int k, double *p, const TrainParams *tp)
+{
+    (void)tp;
+    p[0] = 20.0;
+    p[1] = k == 0 ? 0.0 : 90.0;
+}
+
 const EffectDef effect_wind = {
     .name = "wind",
     .summary = "air speed v + w·cos(from − heading) in the aerodynamic term (003 eq. 1)",
     .signature = "drag that changes sign with the track heading against the wind",
     .nparams = 2,
-    .params = {{"speed_kmh", "km/h", NAN, 0, 200, NULL, "wind speed"},
-               {"from_deg", "deg", NAN, 0, 360, NULL, "compass direction the wind blows from"}},
+    .params = {{"speed_kmh", "km/h", NAN, 0, 200, NULL, "wind speed", 1},
+               {"from_deg", "deg", NAN, 0, 360, NULL, "compass direction the wind blows from", 1}},
     .setup = setup,
     .at_mass = at_mass,
+    .inherit = inherit,
+    .nprobes = 2,
+    .probe = probe,
 };

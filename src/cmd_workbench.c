@@ -1,0 +1,688 @@
+/* ecodrive compare | diagnose | fit — the model workbench (wb.h) on the command line. */
+#include "commands.h"
+#include "plot.h"
+#include "script.h"
+#include "setup.h"
+#include "wb.h"
+
+#include <cjson/cJSON.h>
+#include <dirent.h>
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define WB_DX_KM 0.002 /* the workbench's default distance step: see README, Model workbench */
+#define WB_CELL_M 10.0 /* its default mass-point spacing */
+
+static const char compare_help[] =
+    "usage: ecodrive compare LOG --line L --stock S [options]\n"
+    "\n"
+    "Replays the log's notches by distance through the model, restarting at every stop\n"
+    "from the measured stop point, and reports speed RMSE, fit %, running-time error per\n"
+    "section and overall, fuel error (when the log has fuel_l) and the worst stretches\n"
+    "with what the track has there.\n"
+    "\n"
+    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --trace F             measured and model side by side at every log row (CSV)\n"
+    "  --plot F              speed and error along km, tunnels and curves marked (.png .svg .pdf)\n";
+static const char diagnose_help[] =
+    "usage: ecodrive diagnose LOG --line L --stock S [options]\n"
+    "\n"
+    "Estimates the residual force along the run from the smoothed measured speed, regresses\n"
+    "it on the signature of every effect not yet in the model and ranks them by the share\n"
+    "of the residual each explains (partial F test); the verdict is `none` when no\n"
+    "candidate explains a significant share.\n"
+    "\n"
+    "  --json                one JSON object on stdout (SPEC §4 keys)\n";
+static const char fit_help[] =
+    "usage: ecodrive fit LOG --line L --stock S --effect NAME[=K:V,…] [options]\n"
+    "\n"
+    "Estimates the parameters of the effect named by the last --effect (output-error fit\n"
+    "on speed, running time and fuel); parameters given as K:V stay fixed, a curve formula\n"
+    "not given is chosen by the fit.  Prints them with their uncertainty, the compare\n"
+    "figures before and after, and the [effects] line to add to the stock.\n"
+    "\n"
+    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --write DIR           write a copy of the stock with the [effects] line to DIR\n"
+    "                        (name DIR after the stock, e.g. fitted/592, so logs still match)\n"
+    "  --plot F              measured, model before and after, and the errors (.png .svg .pdf)\n";
+
+static const char common_help[] = "  (the workbench steps at --dx 0.002 km with mass points every 10 m unless --dx/--nx are given)\n";
+
+typedef struct WbArgs {
+    RunSetup rs;
+    const char *log, *trace, *plot, *write;
+    int json, dx_given, nx_given;
+    Mlog lg;
+    Wb wb;
+} WbArgs;
+
+static int parse_args(WbArgs *a, const char *cmd, const char *help, int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"line", 1, 0, 0},  {"stock", 1, 0, 0}, {"dx", 1, 0, 0},    {"nx", 1, 0, 0},
+        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0}, {"json", 0, 0, 0}, {"trace", 1, 0, 0},
+        {"plot", 1, 0, 0},  {"write", 1, 0, 0}, {"help", 0, 0, 'h'}, {0, 0, 0, 0},
+    };
+    int idx, c;
+    optind = 1;
+    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+        if (c == 'h') {
+            fputs(help, stdout);
+            fputs(setup_help, stdout);
+            fputs(common_help, stdout);
+            return 1;
+        }
+        if (c != 0) {
+            fprintf(stderr, "ecodrive %s: bad option (see --help)\n", cmd);
+            return 2;
+        }
+        const char *name = opts[idx].name;
+        if ((!strcmp(name, "trace") && strcmp(cmd, "compare")) || (!strcmp(name, "write") && strcmp(cmd, "fit"))
+            || (!strcmp(name, "plot") && !strcmp(cmd, "diagnose"))) {
+            fprintf(stderr, "ecodrive %s: --%s is not an option of %s (see --help)\n", cmd, name, cmd);
+            return 2;
+        }
+        int r = setup_option(&a->rs, name, optarg);
+        if (r < 0)
+            return 2;
+        if (r > 0) {
+            a->dx_given |= !strcmp(name, "dx");
+            a->nx_given |= !strcmp(name, "nx");
+            continue;
+        }
+        if (!strcmp(name, "json"))
+            a->json = 1;
+        else if (!strcmp(name, "trace"))
+            a->trace = optarg;
+        else if (!strcmp(name, "plot"))
+            a->plot = optarg;
+        else if (!strcmp(name, "write"))
+            a->write = optarg;
+    }
+    if (optind >= argc) {
+        fprintf(stderr, "ecodrive %s: give the log file (see --help)\n", cmd);
+        return 2;
+    }
+    a->log = argv[optind++];
+    if (optind < argc) {
+        fprintf(stderr, "ecodrive %s: unexpected argument '%s'\n", cmd, argv[optind]);
+        return 2;
+    }
+    return 0;
+}
+
+static int named(const RunSetup *rs, const char *name, int no)
+{
+    int n = no ? rs->nno_effect_args : rs->neffect_args;
+    for (int i = 0; i < n; i++) {
+        const char *s = no ? rs->no_effect_args[i] : rs->effect_args[i];
+        size_t k = strcspn(s, "=");
+        if (strlen(name) == k && !strncmp(s, name, k))
+            return 1;
+    }
+    return 0;
+}
+
+/* Load line, stock and log, check the log's claims, open the workbench.
+ * skip: an effect name whose log metadata must not be applied (the one being fitted). */
+static int load_all(WbArgs *a, const char *skip)
+{
+    if (!a->dx_given)
+        a->rs.dx_km = WB_DX_KM;
+    int rc = setup_load(&a->rs);
+    if (rc)
+        return rc;
+    if (!a->nx_given) {
+        int nx = (int)floor(a->rs.stock.length_m / WB_CELL_M + 0.5);
+        a->rs.opt.nx = nx < 1 ? 1 : nx;
+    }
+    EdError err;
+    if (mlog_load(&a->lg, a->log, &err) < 0
+        || check_claim(a->log, a->lg.line_id_line, "line", a->lg.line_id, a->rs.line.id, &err) < 0
+        || check_claim(a->log, a->lg.stock_id_line, "stock", a->lg.stock_id, a->rs.stock.id, &err) < 0) {
+        setup_print_error(&err);
+        mlog_free(&a->lg);
+        setup_free(&a->rs);
+        return 1;
+    }
+    int skip_mass = named(&a->rs, "mass", 0) || named(&a->rs, "mass", 1) || (skip && !strcmp(skip, "mass"));
+    int skip_wind = named(&a->rs, "wind", 0) || named(&a->rs, "wind", 1) || (skip && !strcmp(skip, "wind"));
+    wb_apply_log_meta(&a->rs.opt, &a->lg, skip_mass, skip_wind);
+    if (a->lg.gaps || a->lg.repeats || a->lg.jumps)
+        fprintf(stderr, "%s: repaired on load: %d gap(s), %d repeated timestamp(s), %d GPS jump(s): %s\n", a->log,
+                a->lg.gaps, a->lg.repeats, a->lg.jumps, a->lg.notes);
+    if (wb_open(&a->wb, &a->lg, &a->rs.line, &a->rs.stock, &a->rs.opt, &err) < 0) {
+        setup_print_error(&err);
+        mlog_free(&a->lg);
+        setup_free(&a->rs);
+        return 1;
+    }
+    return 0;
+}
+
+static void free_all(WbArgs *a)
+{
+    wb_close(&a->wb);
+    mlog_free(&a->lg);
+    setup_free(&a->rs);
+}
+
+/* ---- output pieces ---- */
+
+static cJSON *num_or_null(double v) { return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull(); }
+
+static cJSON *figures_json(const WbFigures *f)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "speed_rmse_kmh", num_or_null(f->speed_rmse_kmh));
+    cJSON_AddItemToObject(o, "fit_pct", num_or_null(f->fit_pct));
+    cJSON_AddItemToObject(o, "time_error_s", num_or_null(f->time_error_s));
+    cJSON_AddItemToObject(o, "time_error_pct", num_or_null(f->time_error_pct));
+    cJSON_AddItemToObject(o, "fuel_error_l", num_or_null(f->fuel_error_l));
+    cJSON_AddItemToObject(o, "fuel_error_pct", num_or_null(f->fuel_error_pct));
+    cJSON_AddItemToObject(o, "time_measured_s", num_or_null(f->time_meas_s));
+    cJSON_AddItemToObject(o, "time_model_s", num_or_null(f->time_model_s));
+    cJSON_AddItemToObject(o, "samples", cJSON_CreateNumber(f->nsamples));
+    return o;
+}
+
+static void print_json(cJSON *o)
+{
+    char *s = cJSON_PrintUnformatted(o);
+    if (s)
+        puts(s);
+    free(s);
+    cJSON_Delete(o);
+}
+
+static void figures_text(FILE *fp, const char *title, const WbFigures *f)
+{
+    fprintf(fp, "%-8s speed RMSE %.2f km/h   fit %.1f %%   running time %+.1f s (%+.2f %%)", title, f->speed_rmse_kmh,
+            f->fit_pct, f->time_error_s, f->time_error_pct);
+    if (isfinite(f->fuel_error_l))
+        fprintf(fp, "   fuel %+.2f l (%+.2f %%)", f->fuel_error_l, f->fuel_error_pct);
+    fputc('\n', fp);
+}
+
+static void model_text(FILE *fp, const SimOptions *o)
+{
+    fprintf(fp, "model effects:");
+    if (o->effects.n == 0)
+        fprintf(fp, " none");
+    for (int i = 0; i < o->effects.n; i++) {
+        char b[200];
+        effect_format(&o->effects.e[i], b, sizeof b);
+        fprintf(fp, " %s%s%s", o->effects.e[i].def->name, b[0] ? "=" : "", b);
+    }
+    fprintf(fp, "   (Δx %g km, %d mass points)\n", o->dx_km, o->nx);
+}
+
+/* ---- plots ---- */
+
+static void add_track(Plot *p, const Line *l)
+{
+    for (int i = 0; i < l->ntunnels; i++)
+        plot_span(p, l->tunnels[i].from_km, l->tunnels[i].to_km, PLOT_TUNNEL, "tunnel");
+    for (int i = 0; i < l->ncurves; i++)
+        plot_span(p, l->curves[i].from_km, l->curves[i].to_km, PLOT_CURVE, "curve");
+}
+
+/* Per-row km / speed / error arrays with NAN between sections. */
+static void rows_xy(const Wb *wb, const double *model, int what, double *x, double *y)
+{
+    for (int i = 0; i < wb->lg->n; i++)
+        x[i] = y[i] = NAN;
+    for (int k = 0; k < wb->nsec; k++)
+        for (int i = wb->sec[k].i0; i <= wb->sec[k].i1; i++) {
+            x[i] = wb->km[i];
+            double vm = wb->lg->rows[i].speed_kmh;
+            y[i] = what == 0 ? vm : what == 1 ? model[i] : model[i] - vm;
+        }
+    for (int k = 0; k + 1 < wb->nsec; k++)
+        if (wb->sec[k].i1 < wb->lg->n)
+            y[wb->sec[k].i1] = NAN; /* break the line at each stop */
+}
+
+static int write_plot(const char *path, const Wb *wb, const char *title, const WbRun *before, const WbRun *after)
+{
+    int n = wb->lg->n;
+    double *x = malloc((size_t)n * sizeof *x), *y = malloc((size_t)n * sizeof *y);
+    Plot *p = plot_new(title, "km");
+    int rc = 0;
+    EdError err;
+    if (!x || !y || !p) {
+        fprintf(stderr, "ecodrive: out of memory for the plot\n");
+        rc = 1;
+        goto done;
+    }
+    int top = plot_panel(p, "speed km/h", 2.2), bot = plot_panel(p, "model - measured km/h", 1.0);
+    add_track(p, wb->line);
+    rows_xy(wb, before->v_model_kmh, 0, x, y);
+    plot_line(p, top, "measured", x, y, n, 0x202020, 1.0, 0);
+    rows_xy(wb, before->v_model_kmh, 1, x, y);
+    plot_line(p, top, after ? "model before" : "model", x, y, n, after ? 0xd62728 : 0x1f77b4, 1.0, after != NULL);
+    rows_xy(wb, before->v_model_kmh, 2, x, y);
+    plot_line(p, bot, after ? "before" : "error", x, y, n, after ? 0xd62728 : 0x1f77b4, 1.0, 0);
+    if (after) {
+        rows_xy(wb, after->v_model_kmh, 1, x, y);
+        plot_line(p, top, "model after fit", x, y, n, 0x2ca02c, 1.2, 0);
+        rows_xy(wb, after->v_model_kmh, 2, x, y);
+        plot_line(p, bot, "after", x, y, n, 0x2ca02c, 1.0, 0);
+    }
+    if (plot_write(p, path, 1000, 560, &err) < 0) {
+        setup_print_error(&err);
+        rc = 1;
+    }
+done:
+    plot_free(p);
+    free(x);
+    free(y);
+    return rc;
+}
+
+/* ---- compare ---- */
+
+typedef struct TraceCtx { FILE *fp; } TraceCtx;
+
+static int write_trace(const char *path, const Wb *wb, const WbRun *run)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp) {
+        fprintf(stderr, "%s:0: cannot write: %s\n", path, strerror(errno));
+        return 1;
+    }
+    fprintf(fp, "section,time_s,km,notch,speed_kmh,model_speed_kmh,error_kmh,model_time_error_s\n");
+    for (int k = 0; k < wb->nsec; k++)
+        for (int i = wb->sec[k].i0; i <= wb->sec[k].i1; i++) {
+            const MlogRow *r = &wb->lg->rows[i];
+            fprintf(fp, "%d,%g,%.4f,%g,%.2f,%.2f,%.2f,", k + 1, r->time_s, wb->km[i], r->notch, r->speed_kmh,
+                    run->v_model_kmh[i], run->v_model_kmh[i] - r->speed_kmh);
+            if (isfinite(run->dt_model_s[i]))
+                fprintf(fp, "%.2f\n", run->dt_model_s[i]);
+            else
+                fprintf(fp, "\n");
+        }
+    if (fclose(fp) != 0) {
+        fprintf(stderr, "%s:0: write error\n", path);
+        return 1;
+    }
+    return 0;
+}
+
+int cmd_compare(int argc, char **argv)
+{
+    WbArgs a;
+    memset(&a, 0, sizeof a);
+    setup_defaults(&a.rs);
+    int rc = parse_args(&a, "compare", compare_help, argc, argv);
+    if (rc)
+        return rc == 1 ? 0 : rc;
+    if ((rc = load_all(&a, NULL)))
+        return rc;
+    WbRun run;
+    EdError err;
+    if (wb_replay(&a.wb, NULL, 1, &run, NULL, NULL, &err) < 0) {
+        setup_print_error(&err);
+        free_all(&a);
+        return 1;
+    }
+    const Wb *wb = &a.wb;
+    if (a.json) {
+        cJSON *o = figures_json(&run.fig);
+        cJSON *w = cJSON_AddArrayToObject(o, "worst");
+        for (int i = 0; i < run.nworst; i++) {
+            cJSON *s = cJSON_CreateObject();
+            cJSON_AddNumberToObject(s, "from_km", run.worst[i].from_km);
+            cJSON_AddNumberToObject(s, "to_km", run.worst[i].to_km);
+            cJSON_AddNumberToObject(s, "mean_error_kmh", run.worst[i].mean_error_kmh);
+            cJSON *f = cJSON_AddArrayToObject(s, "features");
+            for (int q = 0; q < run.worst[i].nfeatures; q++)
+                cJSON_AddItemToArray(f, cJSON_CreateString(run.worst[i].features[q]));
+            cJSON_AddItemToArray(w, s);
+        }
+        cJSON *ss = cJSON_AddArrayToObject(o, "sections");
+        for (int k = 0; k < wb->nsec; k++) {
+            cJSON *s = cJSON_CreateObject();
+            cJSON_AddNumberToObject(s, "from_km", wb->sec[k].from_km);
+            cJSON_AddNumberToObject(s, "to_km", wb->sec[k].to_km);
+            cJSON_AddNumberToObject(s, "time_measured_s", wb->sec[k].t_meas_s);
+            cJSON_AddNumberToObject(s, "time_error_s", run.sec[k].t_model_s - wb->sec[k].t_meas_s);
+            cJSON_AddNumberToObject(s, "speed_rmse_kmh", run.sec[k].rmse_kmh);
+            cJSON_AddItemToObject(s, "fuel_error_l",
+                                  num_or_null(run.sec[k].fuel_model_l - wb->sec[k].fuel_meas_l));
+            cJSON_AddItemToArray(ss, s);
+        }
+        cJSON *lg = cJSON_AddObjectToObject(o, "log");
+        cJSON_AddNumberToObject(lg, "gaps", a.lg.gaps);
+        cJSON_AddNumberToObject(lg, "repeated_timestamps", a.lg.repeats);
+        cJSON_AddNumberToObject(lg, "gps_jumps", a.lg.jumps);
+        cJSON_AddStringToObject(lg, "notes", a.lg.notes);
+        print_json(o);
+    } else {
+        printf("%s on %s, %s: %d samples, %d sections between stops\n", a.log, a.rs.line.name, a.rs.stock.name,
+               a.lg.n, wb->nsec);
+        model_text(stdout, &a.rs.opt);
+        figures_text(stdout, "overall", &run.fig);
+        printf("\nsection            km        measured    model−meas   speed RMSE   fuel model−meas\n");
+        for (int k = 0; k < wb->nsec; k++) {
+            printf("  %2d  %6.2f–%-6.2f   %7.0f s   %+8.1f s   %7.2f km/h", k + 1, wb->sec[k].from_km,
+                   wb->sec[k].to_km, wb->sec[k].t_meas_s, run.sec[k].t_model_s - wb->sec[k].t_meas_s,
+                   run.sec[k].rmse_kmh);
+            if (a.lg.has_fuel)
+                printf("   %+.2f l", run.sec[k].fuel_model_l - wb->sec[k].fuel_meas_l);
+            if (run.sec[k].status == 1)
+                printf("   (model stalled)");
+            printf("\n");
+        }
+        printf("\nwhere the model fails (mean model − measured speed):\n");
+        if (run.nworst == 0)
+            printf("  nowhere by more than 0.05 km/h on average\n");
+        for (int i = 0; i < run.nworst; i++) {
+            printf("  km %6.2f–%-6.2f %+6.2f km/h  ", run.worst[i].from_km, run.worst[i].to_km,
+                   run.worst[i].mean_error_kmh);
+            for (int q = 0; q < run.worst[i].nfeatures; q++)
+                printf("%s%s", q ? ", " : "", run.worst[i].features[q]);
+            printf("\n");
+        }
+        printf("\nnext: ecodrive diagnose %s --line %s --stock %s\n", a.log, a.rs.line_arg, a.rs.stock_arg);
+    }
+    rc = 0;
+    if (a.trace && write_trace(a.trace, wb, &run))
+        rc = 1;
+    if (a.plot && write_plot(a.plot, wb, "compare: measured and model speed", &run, NULL))
+        rc = 1;
+    wb_run_free(&run);
+    free_all(&a);
+    return rc;
+}
+
+/* ---- diagnose ---- */
+
+int cmd_diagnose(int argc, char **argv)
+{
+    WbArgs a;
+    memset(&a, 0, sizeof a);
+    setup_defaults(&a.rs);
+    int rc = parse_args(&a, "diagnose", diagnose_help, argc, argv);
+    if (rc)
+        return rc == 1 ? 0 : rc;
+    if ((rc = load_all(&a, NULL)))
+        return rc;
+    WbDiagnosis d;
+    EdError err;
+    if (wb_diagnose(&a.wb, &d, &err) < 0) {
+        setup_print_error(&err);
+        free_all(&a);
+        return 1;
+    }
+    if (a.json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "verdict", d.verdict);
+        cJSON *r = cJSON_AddArrayToObject(o, "ranking");
+        for (int c = 0; c < d.ncand; c++) {
+            const WbCandidate *cd = &d.cand[c];
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddStringToObject(e, "effect", cd->def->name);
+            cJSON_AddNumberToObject(e, "explained_pct", cd->explained_pct);
+            cJSON_AddNumberToObject(e, "estimate", cd->estimate[0]);
+            cJSON_AddNumberToObject(e, "estimate_se", cd->se[0]);
+            cJSON *es = cJSON_AddArrayToObject(e, "estimates");
+            for (int q = 0; q < cd->ncols && q < 4; q++)
+                cJSON_AddItemToArray(es, cJSON_CreateNumber(cd->estimate[q]));
+            cJSON_AddStringToObject(e, "probe", cd->probe);
+            cJSON_AddNumberToObject(e, "F", cd->F);
+            cJSON_AddNumberToObject(e, "p", cd->p);
+            cJSON_AddBoolToObject(e, "significant", cd->selected);
+            cJSON_AddItemToArray(r, e);
+        }
+        cJSON_AddNumberToObject(o, "windows", d.nwindows);
+        cJSON_AddNumberToObject(o, "residual_rms_kN", d.residual_rms_kN);
+        cJSON_AddNumberToObject(o, "residual_mean_kN", d.residual_mean_kN);
+        print_json(o);
+    } else {
+        printf("%s: residual force over %d windows of 4 s (speed smoothed by a local quadratic over ±%g s)\n",
+               a.log, d.nwindows, d.smooth_halfwidth_s);
+        model_text(stdout, &a.rs.opt);
+        printf("residual: rms %.2f kN, mean %+.2f kN (positive: the real train pulls harder than the model)\n\n",
+               d.residual_rms_kN, d.residual_mean_kN);
+        printf("  effect     explains     F        p        size (× probe)      probe\n");
+        for (int c = 0; c < d.ncand; c++) {
+            const WbCandidate *cd = &d.cand[c];
+            printf("  %-9s %6.1f %%  %8.1f  %8.2g   %6.2f ± %-5.2f %s  %s\n", cd->def->name, cd->explained_pct, cd->F,
+                   cd->p, cd->estimate[0], cd->se[0], cd->selected ? "*" : " ", cd->probe);
+        }
+        printf("\nverdict: %s\n", d.verdict);
+        if (strcmp(d.verdict, "none"))
+            printf("next: ecodrive fit %s --line %s --stock %s --effect %s\n", a.log, a.rs.line_arg, a.rs.stock_arg,
+                   d.verdict);
+        else
+            printf("(no candidate explains a significant share: p < 1e-4 and at least 4 %% of the residual)\n");
+    }
+    wb_diagnosis_free(&d);
+    free_all(&a);
+    return 0;
+}
+
+/* ---- fit ---- */
+
+/* Keys given in "NAME=K:V,…" (or the first parameter for a bare value) as "k1,k2". */
+static void given_keys(const EffectInst *e, const char *arg, char *out, size_t n)
+{
+    out[0] = '\0';
+    const char *eq = strchr(arg, '=');
+    if (!eq || !eq[1])
+        return;
+    if (!strchr(eq + 1, ':')) {
+        if (e->def->nparams > 0)
+            ed_strlcpy(out, e->def->params[0].key, n);
+        return;
+    }
+    for (int i = 0; i < e->def->nparams; i++) {
+        char pat[64];
+        snprintf(pat, sizeof pat, "%s:", e->def->params[i].key);
+        const char *s = strstr(eq + 1, pat);
+        if (s && (s == eq + 1 || s[-1] == ',')) {
+            size_t len = strlen(out);
+            snprintf(out + len, n - len, "%s%s", len ? "," : "", e->def->params[i].key);
+        }
+    }
+}
+
+static int copy_file(const char *from, const char *to)
+{
+    FILE *in = fopen(from, "rb"), *out = in ? fopen(to, "wb") : NULL;
+    int rc = in && out ? 0 : -1;
+    char buf[8192];
+    size_t k;
+    while (!rc && (k = fread(buf, 1, sizeof buf, in)) > 0)
+        if (fwrite(buf, 1, k, out) != k)
+            rc = -1;
+    if (in)
+        fclose(in);
+    if (out && fclose(out) != 0)
+        rc = -1;
+    return rc;
+}
+
+/* Copy the stock directory to dir with `line` (NAME = PARAMS) in unit.ini's [effects]. */
+static int write_stock(const Stock *st, const char *dir, const char *name, const char *line)
+{
+    char parent[ED_ERR_FILE];
+    ed_strlcpy(parent, dir, sizeof parent);
+    for (char *q = parent + 1; *q; q++) /* mkdir -p */
+        if (*q == '/') {
+            *q = '\0';
+            mkdir(parent, 0777);
+            *q = '/';
+        }
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "%s:0: cannot create: %s\n", dir, strerror(errno));
+        return 1;
+    }
+    DIR *d = opendir(st->dir);
+    if (!d) {
+        fprintf(stderr, "%s:0: cannot read the stock directory\n", st->dir);
+        return 1;
+    }
+    struct dirent *de;
+    int rc = 0;
+    while ((de = readdir(d)) && !rc) {
+        if (de->d_name[0] == '.' || !strcmp(de->d_name, "unit.ini"))
+            continue;
+        char a[ED_ERR_FILE], b[ED_ERR_FILE];
+        if (ed_path(a, sizeof a, st->dir, de->d_name) < 0 || ed_path(b, sizeof b, dir, de->d_name) < 0)
+            continue;
+        struct stat sb;
+        if (stat(a, &sb) == 0 && S_ISREG(sb.st_mode) && copy_file(a, b) < 0) {
+            fprintf(stderr, "%s:0: cannot copy to %s\n", a, b);
+            rc = 1;
+        }
+    }
+    closedir(d);
+    if (rc)
+        return rc;
+    /* unit.ini: replace NAME in [effects], or add it (and the section) */
+    char a[ED_ERR_FILE], b[ED_ERR_FILE];
+    ed_path(a, sizeof a, st->dir, "unit.ini");
+    ed_path(b, sizeof b, dir, "unit.ini");
+    FILE *in = fopen(a, "r"), *out = fopen(b, "w");
+    if (!in || !out) {
+        if (in)
+            fclose(in);
+        if (out)
+            fclose(out);
+        fprintf(stderr, "%s:0: cannot write\n", b);
+        return 1;
+    }
+    char buf[1024];
+    int in_fx = 0, done = 0;
+    size_t nl = strlen(name);
+    while (fgets(buf, sizeof buf, in)) {
+        const char *s = buf + strspn(buf, " \t");
+        if (*s == '[') {
+            if (in_fx && !done) {
+                fprintf(out, "%s\n", line);
+                done = 1;
+            }
+            in_fx = !strncmp(s, "[effects]", 9);
+        } else if (in_fx && !strncmp(s, name, nl) && (s[nl] == ' ' || s[nl] == '=' || s[nl] == '\t')) {
+            if (!done)
+                fprintf(out, "%s\n", line);
+            done = 1;
+            continue;
+        }
+        fputs(buf, out);
+    }
+    if (!done)
+        fprintf(out, "%s%s\n", in_fx ? "" : "\n; fitted by ecodrive fit\n[effects]\n", line);
+    fclose(in);
+    if (fclose(out) != 0) {
+        fprintf(stderr, "%s:0: write error\n", b);
+        return 1;
+    }
+    return 0;
+}
+
+int cmd_fit(int argc, char **argv)
+{
+    WbArgs a;
+    memset(&a, 0, sizeof a);
+    setup_defaults(&a.rs);
+    int rc = parse_args(&a, "fit", fit_help, argc, argv);
+    if (rc)
+        return rc == 1 ? 0 : rc;
+    if (a.rs.neffect_args == 0) {
+        fprintf(stderr, "ecodrive fit: name the effect to fit with --effect NAME (see --help)\n");
+        return 2;
+    }
+    /* the last --effect is the one to fit: it is not part of the model before */
+    const char *farg = a.rs.effect_args[--a.rs.neffect_args];
+    EffectInst start;
+    char why[256], pinned[256];
+    effect_parse_arg(farg, &start, why, sizeof why);
+    given_keys(&start, farg, pinned, sizeof pinned);
+    int nfree = 0;
+    for (int i = 0; i < start.def->nparams; i++)
+        nfree += start.def->params[i].fit && !strstr(pinned, start.def->params[i].key);
+    if (nfree == 0) {
+        fprintf(stderr, "ecodrive fit: --effect %s leaves no parameter of %s to fit\n", farg, start.def->name);
+        return 2;
+    }
+    if ((rc = load_all(&a, start.def->name)))
+        return rc;
+    effects_disable(&a.wb.opt.effects, start.def->name);
+    WbFit f;
+    EdError err;
+    if (wb_fit(&a.wb, &start, pinned, &f, &err) < 0) {
+        setup_print_error(&err);
+        free_all(&a);
+        return 1;
+    }
+    const EffectDef *def = start.def;
+    if (a.json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "effect", def->name);
+        cJSON *p = cJSON_AddObjectToObject(o, "params"), *u = cJSON_AddObjectToObject(o, "uncertainty");
+        for (int i = 0; i < def->nparams; i++) {
+            const EffectParam *pp = &def->params[i];
+            double v = f.best.p[i];
+            if (pp->names)
+                cJSON_AddStringToObject(p, pp->key, pp->names[(int)v]);
+            else
+                cJSON_AddItemToObject(p, pp->key, num_or_null(v));
+            if (f.fitted[i])
+                cJSON_AddItemToObject(u, pp->key, num_or_null(f.se[i]));
+        }
+        cJSON_AddItemToObject(o, "before", figures_json(&f.before));
+        cJSON_AddItemToObject(o, "after", figures_json(&f.after));
+        cJSON_AddStringToObject(o, "effects_line", f.line);
+        cJSON_AddNumberToObject(o, "replays", f.evaluations);
+        print_json(o);
+    } else {
+        printf("%s: fit of %s (%s)\n", a.log, def->name, def->summary);
+        model_text(stdout, &a.wb.opt);
+        for (int i = 0; i < def->nparams; i++) {
+            const EffectParam *pp = &def->params[i];
+            if (pp->names)
+                printf("  %-15s %s%s\n", pp->key, pp->names[(int)f.best.p[i]],
+                       strstr(pinned, pp->key) ? "   (given)" : "   (chosen: the lowest error)");
+            else if (f.fitted[i])
+                printf("  %-15s %.5g ± %.2g %s\n", pp->key, f.best.p[i], f.se[i], pp->unit);
+            else
+                printf("  %-15s %.5g %s   (held)\n", pp->key, f.best.p[i], pp->unit);
+        }
+        printf("  (± one standard error, widened ×%.1f for correlated residuals; %d replays)\n\n", f.inflation,
+               f.evaluations);
+        figures_text(stdout, "before", &f.before);
+        figures_text(stdout, "after", &f.after);
+        printf("\nadd to the stock's unit.ini:\n  [effects]\n  %s\n", f.line);
+    }
+    rc = 0;
+    if (a.write) {
+        if (write_stock(&a.rs.stock, a.write, def->name, f.line) != 0)
+            rc = 1;
+        else if (!a.json)
+            printf("wrote %s (a copy of %s with the line above)\n", a.write, a.rs.stock.dir);
+    }
+    if (a.plot) {
+        SimOptions ob = a.wb.opt, oa = a.wb.opt;
+        effects_enable(&oa.effects, &f.best);
+        WbRun rb, ra;
+        if (wb_replay(&a.wb, &ob, 0, &rb, NULL, NULL, &err) == 0) {
+            if (wb_replay(&a.wb, &oa, 0, &ra, NULL, NULL, &err) == 0) {
+                char title[320];
+                snprintf(title, sizeof title, "fit of %s: %s", def->name, f.line);
+                rc |= write_plot(a.plot, &a.wb, title, &rb, &ra);
+                wb_run_free(&ra);
+            }
+            wb_run_free(&rb);
+        }
+    }
+    free_all(&a);
+    return rc;
+}

@@ -1,0 +1,45 @@
+/* plot.h — small charts with cairo: panels stacked over one shared x axis (km),
+ * line series, shaded spans across every panel (tunnels, curves, …), written as PNG,
+ * SVG or PDF by the file's extension.  Used by `compare --plot`, `fit --plot` and
+ * `ecodrive plot`.
+ *
+ *   Plot *p = plot_new("Measured and model", "km");
+ *   int top = plot_panel(p, "speed km/h", 2.0), bot = plot_panel(p, "error km/h", 1.0);
+ *   plot_span(p, 10.5, 11.7, PLOT_TUNNEL, "tunnel");
+ *   plot_line(p, top, "measured", km, v, n, 0x1f77b4, 1.0, 0);
+ *   plot_line(p, bot, "model − measured", km, e, n, 0xd62728, 1.0, 0);
+ *   plot_write(p, "run.svg", 900, 600, &err);
+ *   plot_free(p);
+ *
+ * Data are copied; a NAN y breaks a line.  Nothing here prints.
+ */
+#ifndef ED_PLOT_H
+#define ED_PLOT_H
+
+#include "err.h"
+
+#define PLOT_TUNNEL 0xb0505050u /* span colours, 0xAARRGGBB (AA = transparency: 0 opaque … 255 invisible) */
+#define PLOT_CURVE  0xc0ff9900u
+#define PLOT_STOP   0xd0808080u
+
+typedef struct Plot Plot;
+
+/* A new empty chart; NULL when out of memory.  Free with plot_free (NULL accepted). */
+Plot *plot_new(const char *title, const char *xlabel);
+void  plot_free(Plot *p);
+
+/* Add a panel below the others; weight is its share of the height.  Returns its index, -1 on error. */
+int plot_panel(Plot *p, const char *ylabel, double weight);
+
+/* Add a line series (rgb 0xRRGGBB, width in points, dashed 0/1) to a panel.  Returns 0 or -1. */
+int plot_line(Plot *p, int panel, const char *label, const double *x, const double *y, int n, unsigned rgb,
+              double width, int dashed);
+
+/* Shade x0 … x1 across every panel (colour 0xAARRGGBB); label goes into the legend once per colour. */
+int plot_span(Plot *p, double x0, double x1, unsigned argb, const char *label);
+
+/* Write the chart, width × height in points (PNG: pixels), format from the extension
+ * (.png, .svg, .pdf).  Returns 0, or -1 with err (unknown extension, I/O error). */
+int plot_write(const Plot *p, const char *path, double width, double height, EdError *err);
+
+#endif

@@ -1,0 +1,162 @@
+/* wb.h — the model workbench: replay a measured run (log) through the model, find
+ * where and why the model fails, fit the missing effect.
+ *
+ *   wb_open      cuts the log into sections between stops (the replay restarts at
+ *                every stop from the measured stop point) and checks it fits the line;
+ *   wb_replay    runs every section with the log's notches by distance (a Controller
+ *                that returns the log's notch at the head's km) and fills the compare
+ *                figures (SPEC §4): speed RMSE, fit %, running time, fuel, worst stretches;
+ *   wb_diagnose  (wb_diagnose.c) residual force from the smoothed measured speed,
+ *                regressed on the signature of every effect not yet in the model;
+ *   wb_fit       (wb_fit.c) output-error fit of an effect's parameters on speed, time, fuel.
+ *
+ * Units: km, km/h, s, l at this interface.  Nothing here prints; errors are EdError.
+ */
+#ifndef ED_WB_H
+#define ED_WB_H
+
+#include "err.h"
+#include "line.h"
+#include "mlog.h"
+#include "sim.h"
+#include "stock.h"
+
+#define WB_MAX_WORST 5
+#define WB_STOP_KMH  2.0   /* a sample slower than this is at rest */
+#define WB_BYTIME_KMH 30.0 /* after a start, speeds are compared by time until the train first runs this fast */
+#define WB_GAP_S     5.0   /* a longer interval between rows is a gap: the replay restarts after it */
+#define WB_TIMING_KMH 15.0 /* running times are compared where the train last ran this fast before a stop */
+
+/* One section: from rest (or the log's start) to the next rest (or the log's end). */
+typedef struct WbSection {
+    int    i0, i1;           /* log rows: departure (first traction row) … arrival (first row at rest) */
+    double from_km, to_km;   /* measured stop points (mean km of the rest samples) */
+    double v0_kmh;           /* speed at i0 (0 from rest) */
+    double t_meas_s;         /* measured running time */
+    double fuel_meas_l;      /* NAN without fuel */
+    int    ends_at_rest;     /* 0 when the log ends moving */
+} WbSection;
+
+typedef struct WbSectionResult {
+    double t_model_s;        /* measured time + the model's time error (see WB_TIMING_KMH) */
+    double fuel_model_l, stop_km_model;
+    double rmse_kmh;
+    int    n;                /* samples compared */
+    int    status;           /* 0 at rest, 1 stalled, 2 ran past the section */
+} WbSectionResult;
+
+typedef struct WbStretch {
+    double from_km, to_km, mean_error_kmh;
+    char   features[8][48];
+    int    nfeatures;
+} WbStretch;
+
+/* The compare figures (SPEC §4 `compare --json`). */
+typedef struct WbFigures {
+    double speed_rmse_kmh, fit_pct;
+    double time_meas_s, time_model_s, time_error_s, time_error_pct;
+    double fuel_meas_l, fuel_model_l, fuel_error_l, fuel_error_pct; /* NAN without fuel */
+    int    nsamples;
+} WbFigures;
+
+typedef struct Wb {
+    const Mlog  *lg;
+    const Line  *line;
+    const Stock *stock;
+    SimOptions   opt;        /* the model as given (stock [effects] + --effect + the log's wind/mass) */
+    double      *km;         /* per row: km made monotone within each section */
+    WbSection   *sec;
+    int          nsec;
+    int          stalls_at_rest; /* rest runs seen */
+    int          gaps_restarted; /* sections cut at a gap in the log */
+    Sim          sim;        /* the model, built once; replays switch its effects (sim_set_effects) */
+    double      *traj;       /* scratch for a replay: km, v, t per step (3 doubles) */
+    int          traj_cap;
+} Wb;
+
+typedef struct WbRun {
+    WbFigures        fig;
+    WbSectionResult *sec;        /* wb->nsec */
+    double          *v_model_kmh; /* per log row, NAN outside the compared rows */
+    double          *dt_model_s; /* per row: model − measured time since the section's start */
+    WbStretch        worst[WB_MAX_WORST];
+    int              nworst;
+} WbRun;
+
+/* Prepare the workbench on log lg for line l and stock st with model options opt
+ * (copied).  Refuses a log that does not fit the line (km beyond its length, no motion)
+ * or the train (speeds far above its top speed) with "LOG:LINE: why".  Returns 0 or -1. */
+int  wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOptions *opt, EdError *err);
+void wb_close(Wb *wb);
+
+/* Per-step callback of a replay (for --trace): the section, the model's state. */
+typedef void (*WbStepFn)(void *ctx, int section, const Sim *sim);
+
+/* Replay every section through the model built with opt (NULL: wb->opt; opt may differ
+ * from wb->opt only in its effects); fill run
+ * (allocated here; free with wb_run_free).  worst: also find the worst stretches.
+ * Returns 0, or -1 with err (model set-up failed, out of memory). */
+int  wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn, void *ctx, EdError *err);
+void wb_run_free(WbRun *run);
+
+/* Apply a log's `# mass_t`, `# wind_kmh`, `# wind_from_deg` to opt: the mass and wind
+ * effects with those values, unless skip_mass/skip_wind (the user set or removed them). */
+void wb_apply_log_meta(SimOptions *opt, const Mlog *lg, int skip_mass, int skip_wind);
+
+/* Track features over [from_km, to_km] as short strings ("curve R 350 m", "tunnel X",
+ * "gradient +12.0 ‰", …) for the worst stretches.  Returns how many were written. */
+int  wb_features(const Line *l, double from_km, double to_km, char out[][48], int max);
+
+/* ---- diagnose (wb_diagnose.c) ---- */
+
+#define WB_MAX_CAND 16
+#define WB_MAX_COLS 32
+
+typedef struct WbCandidate {
+    const EffectDef *def;
+    int    col0, ncols;          /* its columns in the regression */
+    double explained_pct;        /* share of the residual sum of squares it explains */
+    double F, p;                 /* partial F test (autocorrelation-corrected df) and its p-value */
+    double estimate[4];          /* size per column, in units of its probe (1 = as large as the probe) */
+    double se[4];                /* standard errors of those */
+    char   probe[128];           /* the probe's parameters */
+    int    selected;             /* entered the model in the stepwise selection */
+} WbCandidate;
+
+typedef struct WbDiagnosis {
+    WbCandidate cand[WB_MAX_CAND];   /* ranked, best first */
+    int    ncand;
+    const char *verdict;             /* an effect name or "none" */
+    int    nwindows;
+    double n_eff;                    /* windows after the autocorrelation correction */
+    double residual_rms_kN;          /* residual force before any candidate */
+    double residual_mean_kN;
+    double smooth_halfwidth_s;
+    /* the residual along the run (for plots): per window, km and residual force kN */
+    double *win_km, *win_res_kN;
+} WbDiagnosis;
+
+/* Diagnose the model wb->opt against the log.  Returns 0 or -1 with err.
+ * Free with wb_diagnosis_free. */
+int  wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err);
+void wb_diagnosis_free(WbDiagnosis *d);
+
+/* ---- fit (wb_fit.c) ---- */
+
+typedef struct WbFit {
+    EffectInst best;             /* the effect with the fitted parameters */
+    double     se[EFFECT_MAX_PARAMS]; /* standard errors (NAN for parameters not fitted) */
+    int        fitted[EFFECT_MAX_PARAMS];
+    WbFigures  before, after;
+    int        evaluations;      /* replays run */
+    double     inflation;        /* factor on the naive standard errors for correlated residuals */
+    char       line[256];        /* the `[effects]` line: "name = k:v,…" */
+} WbFit;
+
+/* Fit the parameters of effect start->def (free: the parameters marked `fit` whose key
+ * is not in pinned, a comma-separated key list; named choices not pinned are tried in turn)
+ * on the log, starting from start.  The model is wb->opt with the effect on.
+ * Returns 0 or -1 with err. */
+int  wb_fit(Wb *wb, const EffectInst *start, const char *pinned, WbFit *out, EdError *err);
+
+#endif

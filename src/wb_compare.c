@@ -1,0 +1,546 @@
+/* wb_compare.c — sections of a measured run, the replay controller, the compare figures. */
+#include "wb.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- opening: sections between stops ---- */
+
+#define KM_ALPHA 0.1 /* weight of the GPS km in the km filter, per sample */
+
+static int at_rest(const MlogRow *r) { return r->speed_kmh < WB_STOP_KMH; }
+
+/* Mean km of the rest run rows [a, b). */
+static double rest_km(const Mlog *lg, int a, int b)
+{
+    double s = 0;
+    for (int i = a; i < b; i++)
+        s += lg->rows[i].km;
+    return b > a ? s / (b - a) : lg->rows[a].km;
+}
+
+int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOptions *opt, EdError *err)
+{
+    memset(wb, 0, sizeof *wb);
+    wb->lg = lg;
+    wb->line = l;
+    wb->stock = st;
+    wb->opt = *opt;
+    const MlogRow *r = lg->rows;
+    int n = lg->n;
+    double vmax = 0;
+    int vmax_i = 0;
+    for (int i = 0; i < n; i++) {
+        if (r[i].km > l->length_km + 0.2 || r[i].km < -0.2)
+            return ed_fail(err, lg->path, 0,
+                           "km %.3f at time %g s is off line '%s' (0 … %g km): recorded on another line?", r[i].km,
+                           r[i].time_s, l->id, l->length_km);
+        if (r[i].speed_kmh > vmax)
+            vmax = r[i].speed_kmh, vmax_i = i;
+    }
+    if (vmax > st->max_speed_kmh + 15.0)
+        return ed_fail(err, lg->path, 0,
+                       "speed %.1f km/h at time %g s is far above the top speed of stock '%s' (%g km/h): recorded "
+                       "on another train?",
+                       vmax, r[vmax_i].time_s, st->id, st->max_speed_kmh);
+    wb->km = malloc((size_t)n * sizeof *wb->km);
+    wb->sec = calloc((size_t)n / 2 + 2, sizeof *wb->sec);
+    wb->traj_cap = (int)(l->length_km * 1000.0 / (opt->dx_km * 1000.0)) + 4096;
+    wb->traj = malloc((size_t)wb->traj_cap * 3 * sizeof *wb->traj);
+    if (!wb->km || !wb->sec || !wb->traj) {
+        wb_close(wb);
+        return ed_fail(err, lg->path, 0, "out of memory");
+    }
+    if (sim_init(&wb->sim, l, st, opt, err) < 0) {
+        wb_close(wb);
+        return -1;
+    }
+    for (int t = 0; t < n; t++)
+        wb->km[t] = r[t].km;
+    /* sections: a run of rest rows, then rows until the next rest row */
+    int i = 0;
+    while (i < n) {
+        int a = i;
+        while (i < n && at_rest(&r[i]))
+            i++;
+        int rest_end = i; /* rows [a, rest_end) at rest */
+        if (rest_end > a)
+            wb->stalls_at_rest++;
+        if (i >= n)
+            break;
+        /* departure: from rest, the first traction row (rows before it at rest count as rest) */
+        int i0 = rest_end;
+        if (rest_end > a) {
+            i0 = rest_end - 1;
+            if (r[i0].notch > 0) /* traction applied while still (nearly) at rest: from its first row */
+                while (i0 - 1 >= a && r[i0 - 1].notch > 0)
+                    i0--;
+            while (i0 < n && !(r[i0].notch > 0) && r[i0].speed_kmh < 2 * WB_STOP_KMH)
+                i0++;
+            if (i0 >= n)
+                break;
+        }
+        int j = i0 + 1, fast = 0, gap = 0;
+        while (j < n && !(fast && at_rest(&r[j]))) {
+            if (r[j].time_s - r[j - 1].time_s > WB_GAP_S) {
+                gap = 1; /* the notches in a gap are unknown: the replay restarts after it */
+                break;
+            }
+            fast |= r[j].speed_kmh >= 2.5 * WB_STOP_KMH;
+            j++;
+        }
+        int i1 = gap ? j - 1 : j < n ? j : n - 1;
+        if (gap)
+            wb->gaps_restarted++;
+        WbSection *s = &wb->sec[wb->nsec];
+        s->i0 = i0;
+        s->i1 = i1;
+        s->from_km = rest_end > a ? rest_km(lg, a, rest_end) : r[i0].km;
+        s->v0_kmh = r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
+        s->ends_at_rest = j < n && !gap;
+        if (s->ends_at_rest) {
+            int b = j;
+            while (b < n && at_rest(&r[b]))
+                b++;
+            s->to_km = rest_km(lg, j, b);
+            /* arrival time: the speed extrapolated to zero after the last moving row */
+            const MlogRow *p = &r[j - 1], *q = j >= 2 ? &r[j - 2] : p;
+            double dv = q->speed_kmh - p->speed_kmh, dt = p->time_s - q->time_s;
+            double tz = dv > 0 && dt > 0 ? p->speed_kmh / dv * dt : 0.5;
+            if (tz > r[j].time_s - p->time_s)
+                tz = r[j].time_s - p->time_s;
+            s->t_meas_s = p->time_s + tz - r[i0].time_s;
+        } else {
+            s->to_km = r[i1].km;
+            s->t_meas_s = r[i1].time_s - r[i0].time_s;
+        }
+        s->fuel_meas_l = lg->has_fuel ? r[i1].fuel_l - r[i0].fuel_l : NAN;
+        /* km inside the section: a complementary filter of the measured speed (dead
+         * reckoning from the stop point, exact over a few seconds) and the GPS km (right
+         * in the long run), so the km of the first slow metres is not GPS noise; kept
+         * monotone */
+        double k = s->from_km;
+        wb->km[i0] = k;
+        for (int t = i0 + 1; t <= i1; t++) {
+            double dt = r[t].time_s - r[t - 1].time_s;
+            double pred = k + 0.5 * (r[t].speed_kmh + r[t - 1].speed_kmh) / 3600.0 * dt;
+            double alpha = dt > 5.0 ? 1.0 : KM_ALPHA;
+            double nk = pred + alpha * (r[t].km - pred);
+            if (nk > k)
+                k = nk;
+            wb->km[t] = k;
+        }
+        if (s->t_meas_s > 0 && s->to_km > s->from_km + 0.01 && i1 > i0)
+            wb->nsec++;
+        i = j; /* after a gap: the next section starts at row j, moving (v0 = its speed) */
+    }
+    if (wb->nsec == 0) {
+        wb_close(wb);
+        return ed_fail(err, lg->path, 0, "no motion in the log: nothing to compare");
+    }
+    return 0;
+}
+
+void wb_close(Wb *wb)
+{
+    if (!wb)
+        return;
+    free(wb->km);
+    free(wb->sec);
+    free(wb->traj);
+    if (wb->sim.m.cells)
+        sim_free(&wb->sim);
+    memset(wb, 0, sizeof *wb);
+}
+
+void wb_apply_log_meta(SimOptions *opt, const Mlog *lg, int skip_mass, int skip_wind)
+{
+    char why[128];
+    EffectInst e;
+    if (!skip_mass && !isnan(lg->mass_t) && effect_parse("mass", "", &e, why, sizeof why) == 0) {
+        e.p[0] = lg->mass_t;
+        effects_enable(&opt->effects, &e);
+    }
+    if (!skip_wind && !isnan(lg->wind_kmh) && effect_parse("wind", "", &e, why, sizeof why) == 0) {
+        opt->has_weather = 1;
+        opt->wind_kmh = lg->wind_kmh;
+        opt->wind_from_deg = isnan(lg->wind_from_deg) ? 0 : lg->wind_from_deg;
+        effects_enable(&opt->effects, &e);
+    }
+}
+
+/* ---- the replay controller: the log's notch at the head's km ---- */
+
+typedef struct ReplayCtl {
+    const Wb *wb;
+    int       i0, i1, idx;
+    double    half_dx_km;
+} ReplayCtl;
+
+/* The control for the step [x, x + Δx] about to be taken: the log's notches over the
+ * step weighted by distance when they all brake or coast (brake effort is linear in the
+ * position, so this is the force the log's driver applied over the step), otherwise the
+ * notch in force at the middle of the step.  Row k's notch is in force from its km on. */
+static double replay_decide(void *self, const Sim *sim)
+{
+    ReplayCtl *c = self;
+    const double *km = c->wb->km;
+    const MlogRow *r = c->wb->lg->rows;
+    double a = sim->s.x_m / 1000.0, b = a + 2.0 * c->half_dx_km;
+    while (c->idx < c->i1 && km[c->idx + 1] <= a)
+        c->idx++;
+    /* at rest the train leaves with the section's first traction notch */
+    if (sim->s.at_rest && c->idx == c->i0 && !(r[c->idx].notch > 0)) {
+        for (int i = c->i0; i <= c->i1; i++)
+            if (r[i].notch > 0)
+                return r[i].notch;
+    }
+    /* distance-weighted force of the log's controls over the step (traction at the
+     * current speed, brake linear in the position) */
+    const Stock *st = sim->m.stock;
+    double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[c->idx].notch, m = a + c->half_dx_km;
+    double fb_max = st->brake_max_kN, pmax = st->brake_max_position;
+    int mixed = 0;
+    for (int i = c->idx; i <= c->i1; i++) {
+        double lo = i == c->idx ? a : km[i];
+        if (lo >= b)
+            break;
+        double hi = i < c->i1 && km[i + 1] < b ? km[i + 1] : b;
+        double n = r[i].notch;
+        if (km[i] <= m)
+            mid = n;
+        if (n != r[c->idx].notch)
+            mixed = 1;
+        double f = n > 0 ? stock_effort_kN(st, (int)(n + 0.5), v_kmh) * sim->m.tp.traction_share
+                         : n < 0 ? n / pmax * fb_max : 0;
+        fsum += f * (hi - lo);
+    }
+    if (!mixed)
+        return r[c->idx].notch;
+    double fmean = fsum / (b - a);
+    /* braking (or coasting) on balance: the brake position that does the same work;
+     * traction on balance: the notch in force at the middle of the step */
+    if (fmean <= 0)
+        return fmean / fb_max * pmax;
+    return mid > 0 ? mid : 0;
+}
+
+/* Put sim at rest (or moving at v0) at km, clock at 0, past the stations behind it. */
+static void place(Sim *sim, double km, double v0_kmh)
+{
+    sim_reset(sim);
+    SimState *s = &sim->s;
+    s->x_m = km * 1000.0;
+    s->v_ms = v0_kmh / 3.6;
+    s->at_rest = s->v_ms <= 0;
+    const Line *l = sim->m.line;
+    int i = 1;
+    while (i < l->nstations && l->stations[i].km * 1000.0 <= s->x_m + sim->m.opt.stop_tolerance_m)
+        i++;
+    s->next_station = i;
+}
+
+static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj, WbStepFn fn, void *ctx)
+{
+    const WbSection *sec = &wb->sec[k];
+    ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, sim->m.dx_m / 2000.0};
+    Controller c = {"replay", replay_decide, &rc};
+    place(sim, sec->from_km, sec->v0_kmh);
+    double *tr = wb->traj;
+    int nt = 0;
+    tr[0] = sim->s.x_m / 1000.0;
+    tr[1] = sim->s.v_ms * 3.6;
+    tr[2] = 0;
+    nt = 1;
+    double limit_km = fmin(sec->to_km + 3.0, wb->line->length_km);
+    res->status = 0;
+    double t_last = 0, fuel_last = 0;
+    for (int steps = 0; steps < wb->traj_cap - 2; steps++) {
+        double x0 = sim->s.x_m;
+        SimStatus st = sim_step(sim, c.decide(c.self, sim));
+        if (sim->s.x_m == x0 && (st == SIM_NO_MOTION || st == SIM_STALLED)) {
+            if (st == SIM_STALLED)
+                res->status = 1;
+            break;
+        }
+        /* the replay ignores the timetable: no dwell at a station it stops at */
+        sim->s.dwell_station = -1;
+        sim->s.dwell_until_s = 0;
+        if (fn)
+            fn(ctx, k, sim);
+        t_last = sim->s.t_s;
+        fuel_last = sim->s.fuel_l;
+        tr[3 * nt] = sim->s.x_m / 1000.0;
+        tr[3 * nt + 1] = sim->s.v_ms * 3.6;
+        tr[3 * nt + 2] = sim->s.t_s;
+        nt++;
+        if (st == SIM_FINISHED)
+            break;
+        if (sim->s.x_m / 1000.0 >= limit_km - 1e-9) {
+            res->status = sec->ends_at_rest ? 2 : 0;
+            break;
+        }
+        if (!sec->ends_at_rest && sim->s.x_m / 1000.0 >= sec->to_km)
+            break;
+    }
+    res->t_model_s = t_last;
+    res->fuel_model_l = fuel_last;
+    res->stop_km_model = sim->s.x_m / 1000.0;
+    if (!sec->ends_at_rest) {
+        /* time to the log's last km */
+        for (int j = 1; j < nt; j++)
+            if (tr[3 * j] >= sec->to_km) {
+                double f = (sec->to_km - tr[3 * (j - 1)]) / fmax(tr[3 * j] - tr[3 * (j - 1)], 1e-12);
+                res->t_model_s = tr[3 * (j - 1) + 2] + f * (tr[3 * j + 2] - tr[3 * (j - 1) + 2]);
+                break;
+            }
+    }
+    *ntraj = nt;
+    return 0;
+}
+
+/* ---- worst stretches ---- */
+
+int wb_features(const Line *l, double a, double b, char out[][48], int max)
+{
+    int n = 0;
+    double rmin = 0;
+    for (int i = 0; i < l->ncurves; i++)
+        if (l->curves[i].to_km > a && l->curves[i].from_km < b && (rmin == 0 || l->curves[i].radius_m < rmin))
+            rmin = l->curves[i].radius_m;
+    if (rmin > 0 && n < max)
+        snprintf(out[n++], 48, "curve R %.0f m", rmin);
+    for (int i = 0; i < l->ntunnels && n < max; i++)
+        if (l->tunnels[i].to_km > a && l->tunnels[i].from_km < b)
+            snprintf(out[n++], 48, "tunnel %.30s", l->tunnels[i].name);
+    double g = b > a ? (line_altitude_m(l, b) - line_altitude_m(l, a)) / (b - a) : 0; /* m/km = ‰ */
+    if (n < max)
+        snprintf(out[n++], 48, "gradient %+.1f permille", g);
+    for (int i = 0; i < l->nstations && n < max; i++)
+        if (l->stations[i].stop && fabs(l->stations[i].km - a) < 0.3)
+            snprintf(out[n++], 48, "start from %.30s", l->stations[i].name);
+    return n;
+}
+
+#define BIN_KM 0.5
+
+static void find_worst(const Wb *wb, WbRun *run)
+{
+    const Line *l = wb->line;
+    int nb = (int)ceil(l->length_km / BIN_KM) + 1;
+    double *sum = calloc((size_t)nb * 4, sizeof *sum);
+    if (!sum)
+        return;
+    double *cnt = sum + nb, *vsum = sum + 2 * nb, *used = sum + 3 * nb;
+    int *nclass = calloc((size_t)nb * 3, sizeof *nclass); /* power, coast, brake */
+    double *vmin = malloc((size_t)nb * 2 * sizeof *vmin);
+    if (!nclass || !vmin) {
+        free(sum);
+        free(nclass);
+        free(vmin);
+        return;
+    }
+    double *vmaxb = vmin + nb;
+    for (int b = 0; b < nb; b++)
+        vmin[b] = 1e9, vmaxb[b] = 0;
+    for (int i = 0; i < wb->lg->n; i++) {
+        if (isnan(run->v_model_kmh[i]))
+            continue;
+        int b = (int)(wb->km[i] / BIN_KM);
+        if (b < 0 || b >= nb)
+            continue;
+        double vm = wb->lg->rows[i].speed_kmh;
+        sum[b] += run->v_model_kmh[i] - vm;
+        cnt[b] += 1;
+        vsum[b] += vm;
+        vmin[b] = fmin(vmin[b], vm);
+        vmaxb[b] = fmax(vmaxb[b], vm);
+        double n = wb->lg->rows[i].notch;
+        nclass[3 * b + (n > 0 ? 0 : n < 0 ? 2 : 1)]++;
+    }
+    run->nworst = 0;
+    while (run->nworst < WB_MAX_WORST) {
+        int best = -1;
+        double bm = 0;
+        for (int b = 0; b < nb; b++) {
+            if (used[b] || cnt[b] < 3)
+                continue;
+            double m = fabs(sum[b] / cnt[b]);
+            if (m > bm)
+                bm = m, best = b;
+        }
+        if (best < 0 || bm < 0.05)
+            break;
+        double sign = sum[best] > 0 ? 1 : -1;
+        int a = best, z = best;
+        used[best] = 1;
+        /* grow while the neighbours err the same way by at least half as much */
+        while (z - a < 7) {
+            int grew = 0;
+            if (a > 0 && !used[a - 1] && cnt[a - 1] >= 3 && sign * sum[a - 1] / cnt[a - 1] >= 0.5 * bm)
+                used[--a] = 1, grew = 1;
+            if (z + 1 < nb && !used[z + 1] && cnt[z + 1] >= 3 && sign * sum[z + 1] / cnt[z + 1] >= 0.5 * bm)
+                used[++z] = 1, grew = 1;
+            if (!grew)
+                break;
+        }
+        WbStretch *w = &run->worst[run->nworst++];
+        double s = 0, c = 0, lo = 1e9, hi = 0;
+        int cls[3] = {0, 0, 0};
+        for (int b = a; b <= z; b++) {
+            s += sum[b];
+            c += cnt[b];
+            lo = fmin(lo, vmin[b]);
+            hi = fmax(hi, vmaxb[b]);
+            for (int q = 0; q < 3; q++)
+                cls[q] += nclass[3 * b + q];
+        }
+        w->from_km = a * BIN_KM;
+        w->to_km = fmin((z + 1) * BIN_KM, l->length_km);
+        w->mean_error_kmh = s / c;
+        w->nfeatures = wb_features(l, w->from_km, w->to_km, w->features, 6);
+        snprintf(w->features[w->nfeatures++], 48, "speed %.0f-%.0f km/h", lo, hi);
+        int q = cls[0] >= cls[1] && cls[0] >= cls[2] ? 0 : cls[1] >= cls[2] ? 1 : 2;
+        static const char *const qn[] = {"notch: power", "notch: coast", "notch: brake"};
+        snprintf(w->features[w->nfeatures++], 48, "%s", qn[q]);
+    }
+    free(sum);
+    free(nclass);
+    free(vmin);
+}
+
+/* ---- the replay ---- */
+
+void wb_run_free(WbRun *run)
+{
+    if (!run)
+        return;
+    free(run->sec);
+    free(run->v_model_kmh);
+    free(run->dt_model_s);
+    memset(run, 0, sizeof *run);
+}
+
+int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn, void *ctx, EdError *err)
+{
+    memset(run, 0, sizeof *run);
+    const Mlog *lg = wb->lg;
+    int n = lg->n;
+    run->sec = calloc((size_t)wb->nsec, sizeof *run->sec);
+    run->v_model_kmh = malloc((size_t)n * sizeof *run->v_model_kmh);
+    run->dt_model_s = malloc((size_t)n * sizeof *run->dt_model_s);
+    if (!run->sec || !run->v_model_kmh || !run->dt_model_s) {
+        wb_run_free(run);
+        return ed_fail(err, lg->path, 0, "out of memory");
+    }
+    for (int i = 0; i < n; i++)
+        run->v_model_kmh[i] = run->dt_model_s[i] = NAN;
+    Sim *sim = &wb->sim;
+    sim_set_effects(sim, opt ? &opt->effects : &wb->opt.effects);
+    double se = 0, sy = 0, syy = 0, tm = 0, tmod = 0, fm = 0, fmod = 0;
+    int cnt = 0;
+    for (int k = 0; k < wb->nsec; k++) {
+        const WbSection *sec = &wb->sec[k];
+        WbSectionResult *res = &run->sec[k];
+        int nt;
+        run_section(wb, sim, k, res, &nt, fn, ctx);
+        const double *tr = wb->traj;
+        double t0 = lg->rows[sec->i0].time_s;
+        double sse = 0;
+        int j = 0, jt = 0, by_time = 1;
+        for (int i = sec->i0; i <= sec->i1; i++) {
+            double km = wb->km[i];
+            while (j + 1 < nt && tr[3 * (j + 1)] < km)
+                j++;
+            double vmod, tmodel;
+            if (j + 1 < nt) {
+                double x0 = tr[3 * j], x1 = tr[3 * (j + 1)];
+                double f = x1 > x0 ? (km - x0) / (x1 - x0) : 1;
+                if (f < 0)
+                    f = 0;
+                if (f > 1)
+                    f = 1;
+                /* uniformly accelerated inside a step: v² linear in x, t from the mean speed */
+                double v0 = tr[3 * j + 1], v1 = tr[3 * (j + 1) + 1];
+                double e = v0 * v0 + f * (v1 * v1 - v0 * v0);
+                vmod = sqrt(e > 0 ? e : 0);
+                double t0 = tr[3 * j + 2], t1 = tr[3 * (j + 1) + 2];
+                tmodel = v0 + vmod > 1e-6 ? t0 + 2.0 * f * (x1 - x0) * 1000.0 / ((v0 + vmod) / 3.6) : t0;
+                if (tmodel > t1)
+                    tmodel = t1;
+            } else { /* beyond where the model came to rest */
+                vmod = 0;
+                tmodel = NAN;
+            }
+            double vm = lg->rows[i].speed_kmh;
+            if (by_time) {
+                /* the first slow metres of a start: compared at the same time after the
+                 * start, since there a metre of km error is a large speed difference */
+                if (vm >= WB_BYTIME_KMH)
+                    by_time = 0;
+                else if (sec->v0_kmh <= 0) {
+                    double te = lg->rows[i].time_s - t0;
+                    while (jt + 1 < nt && tr[3 * (jt + 1) + 2] < te)
+                        jt++;
+                    if (jt + 1 < nt) {
+                        double ta = tr[3 * jt + 2], tb = tr[3 * (jt + 1) + 2];
+                        double f = tb > ta ? (te - ta) / (tb - ta) : 1;
+                        vmod = tr[3 * jt + 1] + (f < 0 ? 0 : f > 1 ? 1 : f) * (tr[3 * (jt + 1) + 1] - tr[3 * jt + 1]);
+                    }
+                }
+            }
+            run->v_model_kmh[i] = vmod;
+            run->dt_model_s[i] = tmodel - (lg->rows[i].time_s - t0);
+            double e = vmod - vm;
+            sse += e * e;
+            se += e * e;
+            sy += vm;
+            syy += vm * vm;
+            cnt++;
+        }
+        res->n = sec->i1 - sec->i0 + 1;
+        res->rmse_kmh = sqrt(sse / res->n);
+        /* Running time: the stop-to-stop time of the model would hang on the last metres of
+         * creep to the stopping mark, which depend on the driver's last brake touches more
+         * than on the train; so the time error is taken where the measured train last ran at
+         * WB_TIMING_KMH or more before the stop, and the model's time is the measured one
+         * plus that error. */
+        if (sec->ends_at_rest) {
+            int ie = -1;
+            for (int i = sec->i1; i >= sec->i0; i--)
+                if (lg->rows[i].speed_kmh >= WB_TIMING_KMH) {
+                    ie = i;
+                    break;
+                }
+            if (ie >= 0 && !isnan(run->dt_model_s[ie]))
+                res->t_model_s = sec->t_meas_s + run->dt_model_s[ie];
+        }
+        tm += sec->t_meas_s;
+        tmod += res->t_model_s;
+        fm += sec->fuel_meas_l;
+        fmod += res->fuel_model_l;
+    }
+    WbFigures *f = &run->fig;
+    f->nsamples = cnt;
+    f->speed_rmse_kmh = sqrt(se / cnt);
+    double var = syy - sy * sy / cnt;
+    f->fit_pct = var > 0 ? 100.0 * (1.0 - sqrt(se) / sqrt(var)) : NAN;
+    f->time_meas_s = tm;
+    f->time_model_s = tmod;
+    f->time_error_s = tmod - tm;
+    f->time_error_pct = tm > 0 ? 100.0 * (tmod - tm) / tm : NAN;
+    if (lg->has_fuel) {
+        f->fuel_meas_l = fm;
+        f->fuel_model_l = fmod;
+        f->fuel_error_l = fmod - fm;
+        f->fuel_error_pct = fm > 0 ? 100.0 * (fmod - fm) / fm : NAN;
+    } else {
+        f->fuel_meas_l = f->fuel_error_l = f->fuel_error_pct = NAN;
+        f->fuel_model_l = fmod;
+    }
+    if (worst)
+        find_worst(wb, run);
+    return 0;
+}

@@ -1,0 +1,365 @@
+/* wb_diagnose.c — which effect is the model missing?
+ *
+ * 1. Smooth the measured speed: a local quadratic (Savitzky–Golay) fit of speed against
+ *    time over ±SMOOTH_S s, using only rows of the same section and the same kind of
+ *    control (power / coast / brake), so the fit never straddles a notch change or a stop.
+ * 2. Residual force per window of WIN_S s: m_eff·Δv_smooth/Δt − the mean model force over
+ *    the window (the model evaluated at the measured km and smoothed speed with the
+ *    log's notch).  Integrating over the window instead of differentiating keeps the
+ *    jumps of the acceleration at notch changes honest.
+ * 3. The signature of every effect not yet in the model: the same mean force with the
+ *    effect switched on at its probe parameters, minus the model's (one column per probe).
+ * 4. Multiple regression of the residual on the signatures (GSL, SVD least squares),
+ *    forward stepwise: the candidate that explains the largest share enters while its
+ *    partial F test is significant (p < P_ENTER, degrees of freedom corrected for the
+ *    residuals' autocorrelation) and it explains at least MIN_SHARE of the residual.
+ */
+#include "wb.h"
+
+#include <gsl/gsl_cdf.h>
+#include <gsl/gsl_multifit.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SMOOTH_S  3.0
+#define WIN_S     4.0
+#define P_ENTER   1e-4
+#define MIN_SHARE 0.04
+
+static int ctl_class(double n) { return n > 0 ? 1 + (int)(n + 0.5) : n < 0 ? 0 : 8; }
+
+/* Local quadratic fit of speed (m/s) at every row; rows outside sections keep NAN. */
+static void smooth(const Wb *wb, double *vs)
+{
+    const MlogRow *r = wb->lg->rows;
+    for (int k = 0; k < wb->nsec; k++) {
+        const WbSection *s = &wb->sec[k];
+        for (int i = s->i0; i <= s->i1; i++) {
+            double S[5] = {0}, T[3] = {0};
+            int cls = ctl_class(r[i].notch), cnt = 0;
+            for (int j = i; j >= s->i0 && r[i].time_s - r[j].time_s <= SMOOTH_S; j--) {
+                if (ctl_class(r[j].notch) != cls && j != i)
+                    break;
+                double t = r[j].time_s - r[i].time_s, v = r[j].speed_kmh / 3.6, p = 1;
+                for (int q = 0; q < 5; q++, p *= t)
+                    S[q] += p;
+                T[0] += v, T[1] += v * t, T[2] += v * t * t;
+                cnt++;
+            }
+            for (int j = i + 1; j <= s->i1 && r[j].time_s - r[i].time_s <= SMOOTH_S; j++) {
+                if (ctl_class(r[j].notch) != cls)
+                    break;
+                double t = r[j].time_s - r[i].time_s, v = r[j].speed_kmh / 3.6, p = 1;
+                for (int q = 0; q < 5; q++, p *= t)
+                    S[q] += p;
+                T[0] += v, T[1] += v * t, T[2] += v * t * t;
+                cnt++;
+            }
+            double v0 = r[i].speed_kmh / 3.6;
+            if (cnt >= 4) {
+                /* normal equations of v = c0 + c1 t + c2 t², value at t = 0 is c0 */
+                double a[3][3] = {{S[0], S[1], S[2]}, {S[1], S[2], S[3]}, {S[2], S[3], S[4]}};
+                double det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                             - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                             + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+                if (fabs(det) > 1e-9) {
+                    double d0 = T[0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                                - a[0][1] * (T[1] * a[2][2] - a[1][2] * T[2])
+                                + a[0][2] * (T[1] * a[2][1] - a[1][1] * T[2]);
+                    v0 = d0 / det;
+                }
+            } else if (cnt >= 2) {
+                v0 = T[0] / cnt;
+            }
+            vs[i] = v0 < 0 ? 0 : v0;
+        }
+    }
+}
+
+typedef struct Probe {
+    Sim       sim;
+    const EffectDef *def;
+    int       k;
+} Probe;
+
+/* Mean force (N, m_eff·a) over interval [i, i+1] with the model of sim. */
+static double interval_accel(const Sim *sim, const Wb *wb, const double *vs, int i)
+{
+    double n = wb->lg->rows[i].notch;
+    double a0 = model_accel(&sim->m, wb->km[i] * 1000.0, vs[i], n, NULL, NULL);
+    double a1 = model_accel(&sim->m, wb->km[i + 1] * 1000.0, vs[i + 1], n, NULL, NULL);
+    return 0.5 * (a0 + a1);
+}
+
+/* SSE of y on columns cols[0..nc-1] of X (n rows, ld = row stride); beta out (size nc), cov (nc×nc). */
+static double regress(const double *X, int ld, const double *y, int n, const int *cols, int nc, double *beta,
+                      double *cov)
+{
+    double sse = 0;
+    if (nc == 0) {
+        for (int i = 0; i < n; i++)
+            sse += y[i] * y[i];
+        return sse;
+    }
+    gsl_matrix *A = gsl_matrix_alloc((size_t)n, (size_t)nc);
+    gsl_vector *b = gsl_vector_alloc((size_t)n), *c = gsl_vector_alloc((size_t)nc);
+    gsl_matrix *C = gsl_matrix_alloc((size_t)nc, (size_t)nc);
+    gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc((size_t)n, (size_t)nc);
+    for (int i = 0; i < n; i++) {
+        gsl_vector_set(b, (size_t)i, y[i]);
+        for (int j = 0; j < nc; j++)
+            gsl_matrix_set(A, (size_t)i, (size_t)j, X[(size_t)i * ld + cols[j]]);
+    }
+    gsl_multifit_linear(A, b, c, C, &sse, w);
+    for (int j = 0; j < nc; j++) {
+        if (beta)
+            beta[j] = gsl_vector_get(c, (size_t)j);
+        for (int q = 0; q < nc && cov; q++)
+            cov[j * nc + q] = gsl_matrix_get(C, (size_t)j, (size_t)q);
+    }
+    gsl_multifit_linear_free(w);
+    gsl_matrix_free(A);
+    gsl_matrix_free(C);
+    gsl_vector_free(b);
+    gsl_vector_free(c);
+    return sse;
+}
+
+void wb_diagnosis_free(WbDiagnosis *d)
+{
+    if (!d)
+        return;
+    free(d->win_km);
+    free(d->win_res_kN);
+    d->win_km = d->win_res_kN = NULL;
+}
+
+int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
+{
+    memset(out, 0, sizeof *out);
+    out->verdict = "none";
+    out->smooth_halfwidth_s = SMOOTH_S;
+    const Mlog *lg = wb->lg;
+    const MlogRow *r = lg->rows;
+    int n = lg->n;
+    /* the base model and one copy per probe sharing its route grid (sim_set_effects) */
+    Sim base = wb->sim;
+    sim_set_effects(&base, &wb->opt.effects);
+    /* candidates: every registered effect not on in the model; one Sim per probe */
+    Probe *pr = calloc(WB_MAX_COLS, sizeof *pr);
+    double *vs = malloc((size_t)n * sizeof *vs);
+    int maxw = n / 2 + 2;
+    double *y = malloc((size_t)maxw * sizeof *y);
+    double *X = malloc((size_t)maxw * WB_MAX_COLS * sizeof *X);
+    out->win_km = malloc((size_t)maxw * sizeof *out->win_km);
+    out->win_res_kN = malloc((size_t)maxw * sizeof *out->win_res_kN);
+    int rc = -1, ncols = 0;
+    if (!pr || !vs || !y || !X || !out->win_km || !out->win_res_kN) {
+        ed_fail(err, lg->path, 0, "out of memory");
+        goto done;
+    }
+    for (int e = 0; effect_registry[e] && out->ncand < WB_MAX_CAND; e++) {
+        const EffectDef *def = effect_registry[e];
+        if (effects_get(&wb->opt.effects, def->name))
+            continue;
+        int np = effect_nprobes(def);
+        if (ncols + np > WB_MAX_COLS)
+            break;
+        WbCandidate *c = &out->cand[out->ncand];
+        c->def = def;
+        c->col0 = ncols;
+        c->ncols = np;
+        for (int k = 0; k < np; k++) {
+            SimOptions o = wb->opt;
+            EffectInst inst;
+            effect_probe(def, k, &base.m.tp, &inst);
+            if (effects_enable(&o.effects, &inst) < 0) {
+                ed_fail(err, lg->path, 0, "cannot build the model with %s", def->name);
+                goto done;
+            }
+            pr[ncols].sim = base;
+            sim_set_effects(&pr[ncols].sim, &o.effects);
+            pr[ncols].def = def;
+            pr[ncols].k = k;
+            if (k == 0)
+                effect_format(&inst, c->probe, sizeof c->probe);
+            ncols++;
+        }
+        out->ncand++;
+    }
+    for (int i = 0; i < n; i++)
+        vs[i] = NAN;
+    smooth(wb, vs);
+    /* windows */
+    double m_eff = base.m.m_eff_kg;
+    int nw = 0;
+    double sum_res = 0;
+    for (int k = 0; k < wb->nsec; k++) {
+        const WbSection *s = &wb->sec[k];
+        int i = s->i0;
+        while (i < s->i1) {
+            int j = i;
+            double ya = 0, xa[WB_MAX_COLS] = {0};
+            int moving = 1;
+            while (j < s->i1 && r[j].time_s - r[i].time_s < WIN_S) {
+                double dt = r[j + 1].time_s - r[j].time_s;
+                if (dt > 2.5) /* a gap: the window ends here */
+                    break;
+                double a0 = interval_accel(&base, wb, vs, j);
+                ya += a0 * dt;
+                for (int c = 0; c < ncols; c++)
+                    xa[c] += (interval_accel(&pr[c].sim, wb, vs, j) - a0) * dt;
+                if (vs[j + 1] <= 0.3 && j + 1 < s->i1)
+                    moving = 0;
+                j++;
+            }
+            if (j == i) {
+                i++;
+                continue;
+            }
+            double T = r[j].time_s - r[i].time_s;
+            if (moving && T > 0.5 * WIN_S) {
+                double res = m_eff * ((vs[j] - vs[i]) - ya) / T; /* N */
+                y[nw] = res / 1000.0;
+                for (int c = 0; c < ncols; c++)
+                    X[(size_t)nw * WB_MAX_COLS + c] = m_eff * xa[c] / T / 1000.0;
+                out->win_km[nw] = 0.5 * (wb->km[i] + wb->km[j]);
+                out->win_res_kN[nw] = y[nw];
+                sum_res += y[nw];
+                nw++;
+            }
+            i = j;
+        }
+    }
+    out->nwindows = nw;
+    if (nw < 10) {
+        ed_fail(err, lg->path, 0, "too little motion to diagnose (%d windows of %g s)", nw, WIN_S);
+        goto done;
+    }
+    double sst = regress(X, WB_MAX_COLS, y, nw, NULL, 0, NULL, NULL);
+    out->residual_rms_kN = sqrt(sst / nw);
+    out->residual_mean_kN = sum_res / nw;
+    /* forward stepwise selection */
+    int sel[WB_MAX_COLS], nsel = 0, order[WB_MAX_CAND], nord = 0;
+    double sse_cur = sst;
+    double *res_final = malloc((size_t)nw * sizeof *res_final);
+    if (!res_final) {
+        ed_fail(err, lg->path, 0, "out of memory");
+        goto done;
+    }
+    /* autocorrelation of the residual, for the effective number of windows */
+    double neff = nw;
+    for (;;) {
+        int best = -1;
+        double best_sse = sse_cur;
+        for (int c = 0; c < out->ncand; c++) {
+            if (out->cand[c].selected)
+                continue;
+            int cols[WB_MAX_COLS], nc = 0;
+            for (int q = 0; q < nsel; q++)
+                cols[nc++] = sel[q];
+            for (int q = 0; q < out->cand[c].ncols; q++)
+                cols[nc++] = out->cand[c].col0 + q;
+            double sse = regress(X, WB_MAX_COLS, y, nw, cols, nc, NULL, NULL);
+            out->cand[c].explained_pct = 100.0 * (sse_cur - sse) / sst;
+            if (sse < best_sse - 1e-12)
+                best_sse = sse, best = c;
+        }
+        if (best < 0)
+            break;
+        WbCandidate *b = &out->cand[best];
+        int cols[WB_MAX_COLS], nc = 0;
+        for (int q = 0; q < nsel; q++)
+            cols[nc++] = sel[q];
+        for (int q = 0; q < b->ncols; q++)
+            cols[nc++] = b->col0 + q;
+        /* residual autocorrelation (lag 1) after this step */
+        double beta[WB_MAX_COLS];
+        regress(X, WB_MAX_COLS, y, nw, cols, nc, beta, NULL);
+        double s0 = 0, s1 = 0;
+        for (int i = 0; i < nw; i++) {
+            double f = y[i];
+            for (int q = 0; q < nc; q++)
+                f -= beta[q] * X[(size_t)i * WB_MAX_COLS + cols[q]];
+            res_final[i] = f;
+            s0 += f * f;
+            if (i > 0)
+                s1 += f * res_final[i - 1];
+        }
+        double rho = s0 > 0 ? s1 / s0 : 0;
+        neff = rho > 0 ? nw * (1 - rho) / (1 + rho) : nw;
+        double df2 = neff - nc;
+        double F = df2 > 1 ? ((sse_cur - best_sse) / b->ncols) / (best_sse / df2) : 0;
+        double p = df2 > 1 ? gsl_cdf_fdist_Q(F, b->ncols, df2) : 1;
+        b->F = F;
+        b->p = p;
+        if (p >= P_ENTER || (sse_cur - best_sse) / sst < MIN_SHARE)
+            break;
+        b->selected = 1;
+        b->explained_pct = 100.0 * (sse_cur - best_sse) / sst;
+        for (int q = 0; q < b->ncols; q++)
+            sel[nsel++] = b->col0 + q;
+        order[nord++] = best;
+        sse_cur = best_sse;
+    }
+    out->n_eff = neff;
+    /* estimates: each candidate with the selected ones (itself included once) */
+    for (int c = 0; c < out->ncand; c++) {
+        WbCandidate *cd = &out->cand[c];
+        int cols[WB_MAX_COLS], nc = 0;
+        for (int q = 0; q < nsel; q++)
+            if (sel[q] < cd->col0 || sel[q] >= cd->col0 + cd->ncols)
+                cols[nc++] = sel[q];
+        int first = nc;
+        for (int q = 0; q < cd->ncols; q++)
+            cols[nc++] = cd->col0 + q;
+        double beta[WB_MAX_COLS], cov[WB_MAX_COLS * WB_MAX_COLS];
+        double sse = regress(X, WB_MAX_COLS, y, nw, cols, nc, beta, cov);
+        double infl = nw / fmax(neff, 1.0); /* GSL's covariance assumes independent windows */
+        for (int q = 0; q < cd->ncols && q < 4; q++) {
+            cd->estimate[q] = beta[first + q];
+            cd->se[q] = sqrt(fmax(cov[(first + q) * nc + first + q], 0) * infl);
+        }
+        if (!cd->selected) {
+            double sse_without = regress(X, WB_MAX_COLS, y, nw, cols, first, NULL, NULL);
+            cd->explained_pct = 100.0 * (sse_without - sse) / sst;
+            double df2 = neff - nc;
+            cd->F = df2 > 1 && sse > 0 ? ((sse_without - sse) / cd->ncols) / (sse / df2) : 0;
+            cd->p = df2 > 1 ? gsl_cdf_fdist_Q(cd->F, cd->ncols, df2) : 1;
+        }
+    }
+    /* rank: the selected in order of entry, then the others by share */
+    WbCandidate tmp[WB_MAX_CAND];
+    int m = 0;
+    for (int q = 0; q < nord; q++)
+        tmp[m++] = out->cand[order[q]];
+    for (;;) {
+        int best = -1;
+        for (int c = 0; c < out->ncand; c++) {
+            if (out->cand[c].selected || out->cand[c].def == NULL)
+                continue;
+            if (best < 0 || out->cand[c].explained_pct > out->cand[best].explained_pct)
+                best = c;
+        }
+        if (best < 0)
+            break;
+        tmp[m++] = out->cand[best];
+        out->cand[best].def = NULL;
+    }
+    memcpy(out->cand, tmp, (size_t)m * sizeof tmp[0]);
+    out->ncand = m;
+    if (nord > 0)
+        out->verdict = out->cand[0].def->name;
+    free(res_final);
+    rc = 0;
+done:
+    free(pr); /* the probe copies share wb->sim's grid: nothing else to free */
+    free(vs);
+    free(y);
+    free(X);
+    if (rc < 0)
+        wb_diagnosis_free(out);
+    return rc;
+}

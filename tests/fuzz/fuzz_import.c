@@ -1,0 +1,7 @@
+/* libFuzzer target: the import reader (see harness.h). */
+#include "harness.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t n)
+{
+    return fuzz_import(data, n);
+}

@@ -1,0 +1,7 @@
+/* libFuzzer target: the policy reader (see harness.h). */
+#include "harness.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t n)
+{
+    return fuzz_policy(data, n);
+}

@@ -1,0 +1,186 @@
+#include "harness.h"
+
+#include "../../scores/score.h"
+#include "../../scores/store.h"
+#include "../../src/driver.h"
+#include "../../src/mlog.h"
+#include "../../src/script.h"
+#include "../../src/sim.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static char scratch[256];
+
+const char *fuzz_scratch(void)
+{
+    if (!scratch[0]) {
+        snprintf(scratch, sizeof scratch, "/tmp/ecodrive-fuzz-%ld", (long)getpid());
+        char cmd[1400];
+        snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s && cp -r lines/test-stop %s/line && cp -r stock/592 %s/stock",
+                 scratch, scratch, scratch, scratch);
+        if (system(cmd) != 0) {
+            fprintf(stderr, "fuzz: cannot set up %s (run from the repository root)\n", scratch);
+            abort();
+        }
+    }
+    return scratch;
+}
+
+static void put(const char *path, const uint8_t *data, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        abort();
+    if (n && fwrite(data, 1, n, f) != n)
+        abort();
+    fclose(f);
+}
+
+/* copy a pristine file back after the iteration, so the next one starts clean */
+static void restore(const char *dst, const char *src)
+{
+    FILE *in = fopen(src, "rb");
+    if (!in) {
+        remove(dst);
+        return;
+    }
+    FILE *out = fopen(dst, "wb");
+    char buf[8192];
+    size_t k;
+    while ((k = fread(buf, 1, sizeof buf, in)) > 0)
+        fwrite(buf, 1, k, out);
+    fclose(in);
+    fclose(out);
+}
+
+static void drive(const Line *l, const Stock *st, Controller *c)
+{
+    SimOptions o;
+    sim_options_default(&o);
+    Sim sim;
+    EdError err;
+    if (sim_init(&sim, l, st, &o, &err) == 0) {
+        sim_run(&sim, c, NULL, NULL);
+        sim_free(&sim);
+    }
+}
+
+static void drive_flatout(const Line *l, const Stock *st)
+{
+    DriverParams p;
+    driver_defaults(&p, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &p);
+    drive(l, st, &c);
+}
+
+int fuzz_line(const uint8_t *data, size_t n)
+{
+    static const char *const files[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
+                                        "curves.csv", "tunnels.csv", "heading.csv"};
+    if (n < 1)
+        return 0;
+    const char *file = files[data[0] % 7];
+    char path[512], orig[512], dir[300];
+    snprintf(dir, sizeof dir, "%s/line", fuzz_scratch());
+    snprintf(path, sizeof path, "%s/%s", dir, file);
+    snprintf(orig, sizeof orig, "lines/test-stop/%s", file);
+    put(path, data + 1, n - 1);
+    Line l;
+    Stock st;
+    EdError err;
+    if (line_load(&l, dir, &err) == 0) {
+        if (stock_load(&st, "stock/592", &err) == 0 && l.length_km <= 50)
+            drive_flatout(&l, &st);
+        line_free(&l);
+    }
+    restore(path, orig);
+    return 0;
+}
+
+int fuzz_stock(const uint8_t *data, size_t n)
+{
+    static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
+    if (n < 1)
+        return 0;
+    const char *file = files[data[0] % 3];
+    char path[512], orig[512], dir[300];
+    snprintf(dir, sizeof dir, "%s/stock", fuzz_scratch());
+    snprintf(path, sizeof path, "%s/%s", dir, file);
+    snprintf(orig, sizeof orig, "stock/592/%s", file);
+    put(path, data + 1, n - 1);
+    Line l;
+    Stock st;
+    EdError err;
+    if (stock_load(&st, dir, &err) == 0 && line_load(&l, "lines/test-stop", &err) == 0) {
+        drive_flatout(&l, &st);
+        line_free(&l);
+    }
+    restore(path, orig);
+    return 0;
+}
+
+int fuzz_script(const uint8_t *data, size_t n)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/script.csv", fuzz_scratch());
+    put(path, data, n);
+    Script sc;
+    EdError err;
+    if (script_load(&sc, path, 4, &err) == 0) {
+        Line l;
+        Stock st;
+        if (line_load(&l, "lines/test-stop", &err) == 0 && stock_load(&st, "stock/592", &err) == 0) {
+            ScriptCtl ctl;
+            Controller c = script_controller(&ctl, &sc);
+            drive(&l, &st, &c);
+            line_free(&l);
+        }
+        script_free(&sc);
+    }
+    return 0;
+}
+
+int fuzz_log(const uint8_t *data, size_t n)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/log.csv", fuzz_scratch());
+    put(path, data, n);
+    Mlog lg;
+    EdError err;
+    if (mlog_load(&lg, path, &err) == 0)
+        mlog_free(&lg);
+    return 0;
+}
+
+int fuzz_policy(const uint8_t *data, size_t n)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/policy.ini", fuzz_scratch());
+    put(path, data, n);
+    ScorePolicy p;
+    EdError err;
+    score_policy_load(&p, path, &err);
+    return 0;
+}
+
+int fuzz_import(const uint8_t *data, size_t n)
+{
+    static Store *trainer;
+    char path[512], other[512];
+    EdError err;
+    if (!trainer) {
+        snprintf(path, sizeof path, "%s/trainer.db", fuzz_scratch());
+        if (store_open(&trainer, path, &err) < 0)
+            abort();
+    }
+    snprintf(other, sizeof other, "%s/other.db", fuzz_scratch());
+    put(other, data, n);
+    long added = 0, skipped = 0;
+    store_import(trainer, other, &added, &skipped, &err);
+    remove(other);
+    return 0;
+}

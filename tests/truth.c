@@ -1,0 +1,401 @@
+/* truth.c — the workbench tests' "real train": see truth.h.
+ *
+ * Physics per mass point k (m_k = m/n, at head − (k+½)·L/n):
+ *   resistance  m_k·g·i_k + A/n + B·v/n + (C/n)·T_f·v_air·|v_air| + m_k·c_curve(R_k)·s
+ *               + starting (max(2·Röckl(R_k), min) fading to 0 at fade, 000)
+ *   v_air = v + w·cos(from − heading_k) outside tunnels (wind from ahead adds)
+ *   effort      TE(notch, v)·share, ≤ µ·m·g·powered; brake ≤ µ·m·g
+ *   inertia     m + rotating mass of the stock (payload adds no rotating mass)
+ * Integrated in time with Heun's rule at dt; a stop is resolved when v would cross 0.
+ */
+#include "truth.h"
+
+#include "../src/effects.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define G 9.80665
+
+const char *const truth_case_names[] = {"none", "curve", "tunnel", "wind", "mass", "traction",
+                                        "davis", "starting", "adhesion", NULL};
+
+void truth_hidden_none(TruthHidden *h)
+{
+    memset(h, 0, sizeof *h);
+    h->mass_t = NAN;
+    h->traction_share = 1.0;
+    h->davis_scale[0] = h->davis_scale[1] = h->davis_scale[2] = 1.0;
+    h->curve_formula = 6;
+    h->tunnel_factor = 1.0;
+    h->starting_fade_kmh = 10.0;
+    h->powered_share = 0.667;
+}
+
+void truth_options_default(TruthOptions *o)
+{
+    memset(o, 0, sizeof *o);
+    o->dt_s = 0.02;
+    o->nmass = 12;
+    o->sigma_v_kmh = 0.4;
+    o->sigma_km_m = 1.5;
+    o->seed = 1;
+    o->dwell_s = 30.0;
+    o->with_fuel = 1;
+}
+
+/* The hidden truths of the test cases, one place. */
+int truth_case(const char *name, const Stock *st, TruthHidden *h)
+{
+    truth_hidden_none(h);
+    if (!strcmp(name, "none"))
+        return 0;
+    if (!strcmp(name, "curve")) {
+        h->curve_formula = 6; /* Röckl, as 000 calibrates */
+        h->curve_scale = 1.0;
+    } else if (!strcmp(name, "tunnel")) {
+        h->tunnel_factor = 2.0;
+    } else if (!strcmp(name, "wind")) {
+        h->wind_kmh = 30.0;
+        h->wind_from_deg = 45.0;
+    } else if (!strcmp(name, "mass")) {
+        h->mass_t = st->mass_t + 25.0; /* a full load */
+    } else if (!strcmp(name, "traction")) {
+        h->traction_share = 0.75; /* one engine of four out */
+    } else if (!strcmp(name, "davis")) {
+        h->davis_scale[0] = h->davis_scale[1] = h->davis_scale[2] = 1.3;
+    } else if (!strcmp(name, "starting")) {
+        h->starting_min_kg_per_t = 10.0; /* old stock on a frosty morning (000: raise the minimum then) */
+    } else if (!strcmp(name, "adhesion")) {
+        h->mu = 0.09;
+    } else {
+        return -1;
+    }
+    return 0;
+}
+
+double truth_case_value(const char *name, const Stock *st, const char **key)
+{
+    TruthHidden h;
+    *key = "";
+    if (truth_case(name, st, &h) < 0)
+        return NAN;
+    if (!strcmp(name, "curve")) return *key = "scale", h.curve_scale;
+    if (!strcmp(name, "tunnel")) return *key = "factor", h.tunnel_factor;
+    if (!strcmp(name, "wind")) return *key = "speed_kmh", h.wind_kmh;
+    if (!strcmp(name, "mass")) return *key = "mass_t", h.mass_t;
+    if (!strcmp(name, "traction")) return *key = "share", h.traction_share;
+    if (!strcmp(name, "davis")) return *key = "c_kN_per_kmh2", h.davis_scale[2] * st->c_kN_per_kmh2;
+    if (!strcmp(name, "starting")) return *key = "min_kg_per_t", h.starting_min_kg_per_t;
+    if (!strcmp(name, "adhesion")) return *key = "mu", h.mu;
+    return NAN;
+}
+
+/* ---- random numbers: xorshift64*, Box–Muller ---- */
+
+typedef struct Rng { unsigned long long s; int has; double spare; } Rng;
+
+static double rng_u(Rng *r)
+{
+    r->s ^= r->s >> 12;
+    r->s ^= r->s << 25;
+    r->s ^= r->s >> 27;
+    return ((r->s * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
+}
+
+static double rng_gauss(Rng *r)
+{
+    if (r->has) {
+        r->has = 0;
+        return r->spare;
+    }
+    double u1 = rng_u(r), u2 = rng_u(r);
+    if (u1 < 1e-300)
+        u1 = 1e-300;
+    double rad = sqrt(-2.0 * log(u1));
+    r->spare = rad * sin(2 * M_PI * u2);
+    r->has = 1;
+    return rad * cos(2 * M_PI * u2);
+}
+
+/* ---- the train ---- */
+
+typedef struct Train {
+    const Line *l;
+    const Stock *st;
+    const TruthHidden *h;
+    int    n;
+    double L, m, m_inertia, A, B, C; /* SI, v in m/s */
+    double share, te_cap, fb_cap;
+} Train;
+
+static double grade_at(const Line *l, double x_m)
+{
+    double km = x_m / 1000.0; /* the line is level beyond its ends (line_altitude_m clamps) */
+    return (line_altitude_m(l, km + 0.005) - line_altitude_m(l, km - 0.005)) / 10.0;
+}
+
+/* Net force (N) at head x, speed v, control notch; *static_hold set when at rest and
+ * the effort does not overcome the resistance at v = 0. */
+static double net_force(const Train *tr, double x, double v, double notch, double *resist_out)
+{
+    const TruthHidden *h = tr->h;
+    double te = 0, fb = 0;
+    if (notch > 0) {
+        te = stock_effort_kN(tr->st, (int)(notch + 0.5), v * 3.6) * 1000.0 * tr->share;
+        if (te > tr->te_cap)
+            te = tr->te_cap;
+    } else if (notch < 0) {
+        double f = -notch / tr->st->brake_max_position;
+        fb = (f > 1 ? 1 : f) * tr->st->brake_max_kN * 1000.0;
+        if (fb > tr->fb_cap)
+            fb = tr->fb_cap;
+    }
+    double mk = tr->m / tr->n;
+    double r = tr->A + tr->B * v;
+    double w = h->wind_kmh / 3.6;
+    for (int k = 0; k < tr->n; k++) {
+        double xk = x - (k + 0.5) * tr->L / tr->n;
+        double km = xk / 1000.0;
+        double R = line_radius_m(tr->l, km);
+        int tun = line_in_tunnel(tr->l, km);
+        double air = v;
+        if (!tun && w > 0)
+            air += w * cos((h->wind_from_deg - line_heading_deg(tr->l, km)) * (M_PI / 180.0));
+        double aero = tr->C / tr->n * (tun ? h->tunnel_factor : 1.0) * air * fabs(air);
+        double rk = mk * G * grade_at(tr->l, xk) + aero;
+        if (h->curve_scale > 0 && R > 0)
+            rk += h->curve_scale * mk * curve_specific_N_per_kg(h->curve_formula, R);
+        if (h->starting_min_kg_per_t > 0 && v * 3.6 < h->starting_fade_kmh) {
+            double spec = 2.0 * curve_specific_N_per_kg(6, R);
+            double fl = h->starting_min_kg_per_t * G / 1000.0;
+            rk += mk * (spec > fl ? spec : fl) * (1.0 - v * 3.6 / h->starting_fade_kmh);
+        }
+        r += rk;
+    }
+    if (resist_out)
+        *resist_out = r;
+    return te - fb - r;
+}
+
+/* ---- the virtual driver: notch 6 to a target, coast, brake for limits and stops ---- */
+
+typedef struct Driver {
+    double notch;
+    int    powering;     /* hysteresis: 1 powering, 0 coasting */
+    int    braking_stop; /* braking for the next stop */
+    int    braking_limit; /* braking for a lower limit ahead */
+    int    next_stop;    /* index of the next station with a stop */
+    double depart_t;     /* at rest: leave at this time */
+} Driver;
+
+static double limit_over_train(const Line *l, double x, double L)
+{
+    double lim = 1e9;
+    for (double s = 0; s <= L + 1e-9; s += 10.0) {
+        double v = line_limit_kmh(l, (x - s) / 1000.0);
+        if (v < lim)
+            lim = v;
+    }
+    return lim;
+}
+
+static double brake_position(const Train *tr, double a_req)
+{
+    /* deceleration from the brake alone at −max, m/s² */
+    double a_max = tr->st->brake_max_kN * 1000.0 / tr->m_inertia;
+    double p = a_req / a_max * tr->st->brake_max_position;
+    p = ceil(p * 2.0) / 2.0; /* in half steps */
+    if (p < 0.5)
+        p = 0.5;
+    if (p > tr->st->brake_max_position)
+        p = tr->st->brake_max_position;
+    return -p;
+}
+
+static void drive(Driver *d, const Train *tr, double x, double v, double t, int at_rest)
+{
+    const Line *l = tr->l;
+    double vk = v * 3.6;
+    if (at_rest) {
+        d->notch = t >= d->depart_t && d->next_stop < l->nstations ? 6 : -tr->st->brake_max_position;
+        d->powering = 1;
+        d->braking_stop = 0;
+        return;
+    }
+    double lim = limit_over_train(l, x, tr->L);
+    double vt = lim - 5.0;
+    /* stop ahead */
+    double xs = l->stations[d->next_stop].km * 1000.0;
+    double ds = xs - x - 3.0;
+    double a_stop = ds > 1.0 ? v * v / (2.0 * ds) : 2.0;
+    if (d->braking_stop || a_stop >= 0.45) {
+        d->braking_stop = 1;
+        d->notch = a_stop < 0.05 && ds > 60 ? 0 : brake_position(tr, a_stop);
+        return;
+    }
+    /* lower limits ahead within 2 km */
+    double a_lim = 0;
+    for (int i = 0; i < l->nlimits; i++) {
+        double xl = l->limits[i].km * 1000.0;
+        if (xl <= x || xl > x + 2000.0)
+            continue;
+        double vl = (l->limits[i].limit_kmh - 3.0) / 3.6;
+        if (v > vl) {
+            double a = (v * v - vl * vl) / (2.0 * (xl - x));
+            if (a > a_lim)
+                a_lim = a;
+        }
+    }
+    /* brake for a lower limit ahead; once begun, hold on (no power) until under it */
+    if (a_lim >= 0.35 || (d->braking_limit && a_lim > 0.02)) {
+        d->braking_limit = 1;
+        d->notch = a_lim >= 0.1 ? brake_position(tr, a_lim) : 0;
+        d->powering = 0;
+        return;
+    }
+    d->braking_limit = 0;
+    if (vk > lim + 1.0) {
+        d->notch = -1;
+        d->powering = 0;
+        return;
+    }
+    if (vk < vt - 6.0)
+        d->powering = 1;
+    else if (vk >= vt)
+        d->powering = 0;
+    d->notch = d->powering ? 6 : 0;
+}
+
+/* ---- the run and the log ---- */
+
+typedef struct Sample { double t, x, v, notch, fuel; } Sample;
+
+static int write_log(const Line *l, const Stock *st, const TruthOptions *o, const Sample *s, int n, const char *path)
+{
+    FILE *fp = fopen(path, "w");
+    if (!fp)
+        return -1;
+    Rng rng = {o->seed * 0x9E3779B97F4A7C15ULL + 12345, 0, 0};
+    fprintf(fp, "# measured run generated by tests/truth.c (virtual train, 1 Hz, noise %.2f km/h, %.1f m)\n",
+            o->sigma_v_kmh, o->sigma_km_m);
+    fprintf(fp, "# line = %s\n# stock = %s\n# driver = truth-virtual\n", o->line_id ? o->line_id : l->id,
+            o->stock_id ? o->stock_id : st->id);
+    fprintf(fp, o->with_fuel ? "time_s,km,speed_kmh,notch,fuel_l\n" : "time_s,km,speed_kmh,notch\n");
+    int rows = 0;
+    for (int i = 0; i < n; i++) {
+        if (o->defects && i >= 600 && i < 612)
+            continue; /* a gap of 12 s */
+        double km = s[i].x / 1000.0 + o->sigma_km_m * rng_gauss(&rng) / 1000.0;
+        double v = s[i].v * 3.6 + o->sigma_v_kmh * rng_gauss(&rng);
+        if (v < 0)
+            v = 0;
+        if (o->defects && i == 900)
+            km += 0.8; /* a GPS jump */
+        int reps = o->defects && (i == 300 || i == 301) ? 2 : 1;
+        for (int r = 0; r < reps; r++) {
+            if (o->with_fuel)
+                fprintf(fp, "%.0f,%.5f,%.2f,%g,%.3f\n", s[i].t, km, v, s[i].notch, s[i].fuel);
+            else
+                fprintf(fp, "%.0f,%.5f,%.2f,%g\n", s[i].t, km, v, s[i].notch);
+            rows++;
+        }
+    }
+    return fclose(fp) == 0 ? rows : -1;
+}
+
+int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const TruthOptions *o, const char *path)
+{
+    Train tr = {l, st, h, o->nmass < 10 ? 10 : o->nmass, st->length_m, 0, 0, 0, 0, 0, 0, 0, 0};
+    tr.m = (isnan(h->mass_t) ? st->mass_t : h->mass_t) * 1000.0;
+    tr.m_inertia = tr.m + st->rotating_mass_t * 1000.0;
+    tr.A = st->a_kN * 1000.0 * h->davis_scale[0];
+    tr.B = st->b_kN_per_kmh * 1000.0 * 3.6 * h->davis_scale[1];
+    tr.C = st->c_kN_per_kmh2 * 1000.0 * 3.6 * 3.6 * h->davis_scale[2];
+    tr.share = h->traction_share;
+    tr.te_cap = h->mu > 0 ? h->mu * tr.m * G * h->powered_share : INFINITY;
+    tr.fb_cap = h->mu > 0 ? h->mu * tr.m * G : INFINITY;
+    double dt = o->dt_s > 0 && o->dt_s <= 0.05 ? o->dt_s : 0.02;
+    int per_s = (int)floor(1.0 / dt + 0.5);
+    dt = 1.0 / per_s;
+
+    int cap = 4096, n = 0;
+    Sample *s = malloc((size_t)cap * sizeof *s);
+    if (!s)
+        return -1;
+    Driver d = {0, 1, 0, 0, 1, 5.0};
+    double x = 0, v = 0, t = 0, fuel = 0;
+    int at_rest = 1, finished_at = -1, moved = 0;
+    double end_x = l->length_km * 1000.0;
+    for (long sec = 0; sec < 6L * 3600; sec++) {
+        drive(&d, &tr, x, v, t, at_rest);
+        if (n >= cap) {
+            cap *= 2;
+            Sample *q = realloc(s, (size_t)cap * sizeof *q);
+            if (!q) {
+                free(s);
+                return -1;
+            }
+            s = q;
+        }
+        s[n++] = (Sample){t, x, v, d.notch, fuel};
+        if (finished_at >= 0 && sec >= finished_at + 5)
+            break;
+        for (int k = 0; k < per_s; k++) {
+            double notch = d.notch;
+            int tn = notch > 0 ? (int)(notch + 0.5) : 0;
+            fuel += stock_fuel_lph(st, tn, v * 3.6) * st->engines * h->traction_share / 3600.0 * dt;
+            if (at_rest) {
+                if (notch > 0 && net_force(&tr, x, 0, notch, NULL) > 0)
+                    at_rest = 0, moved = 1;
+                else
+                    continue;
+            }
+            double a0 = net_force(&tr, x, v, notch, NULL) / tr.m_inertia;
+            double v1 = v + a0 * dt;
+            if (v1 <= 0 && notch <= 0) {
+                x += 0.5 * v * (v / -a0 < dt ? v / -a0 : dt);
+                v = 0;
+                at_rest = 1;
+                continue;
+            }
+            if (v1 < 0)
+                v1 = 0;
+            double a1 = net_force(&tr, x + v * dt, v1, notch, NULL) / tr.m_inertia;
+            double vn = v + 0.5 * (a0 + a1) * dt;
+            if (vn <= 0 && notch <= 0) {
+                x += 0.5 * v * dt;
+                v = 0;
+                at_rest = 1;
+                continue;
+            }
+            if (vn < 0)
+                vn = 0;
+            x += 0.5 * (v + vn) * dt;
+            v = vn;
+        }
+        t += 1.0;
+        if (at_rest && moved && finished_at < 0 && d.next_stop < l->nstations) {
+            moved = 0;
+            /* at rest: a stop if near the next stop station (or short of it: creep on) */
+            double xs = l->stations[d.next_stop].km * 1000.0;
+            if (fabs(x - xs) <= 200.0) {
+                if (d.next_stop == l->nstations - 1)
+                    finished_at = (int)sec;
+                d.next_stop++;
+                while (d.next_stop < l->nstations && !l->stations[d.next_stop].stop)
+                    d.next_stop++;
+                d.depart_t = t + o->dwell_s;
+            } else {
+                d.depart_t = t + 2.0;
+            }
+        }
+        if (x >= end_x && finished_at < 0)
+            finished_at = (int)sec;
+    }
+    int rows = write_log(l, st, o, s, n, path);
+    free(s);
+    return rows;
+}

@@ -1,0 +1,58 @@
+/* truth.h — a small high-fidelity "real train" for the workbench tests.
+ *
+ * It is deliberately NOT the FDM engine (src/sim.c): it integrates in time (Heun,
+ * dt ≤ 0.05 s) a train of nmass ≥ 10 point masses spread over its length, driven by
+ * its own virtual driver, and records a 1 Hz log (SPEC §3) with measurement noise.
+ * It reads the same Line and Stock structs and uses curve_specific_N_per_kg for the
+ * curve formulas, but every force is written here again, so a test that finds a
+ * hidden effect in its log is not the engine agreeing with itself.
+ *
+ * Hidden effects are physical truths the model does not know about (TruthHidden).
+ */
+#ifndef ED_TRUTH_H
+#define ED_TRUTH_H
+
+#include "../src/line.h"
+#include "../src/stock.h"
+
+typedef struct TruthHidden {
+    double mass_t;             /* mass of the real train (NAN: the stock's); rotating mass stays the stock's */
+    double traction_share;     /* share of tractive effort available, fuel from the working engines (1) */
+    double davis_scale[3];     /* factors on the stock's A, B, C (1, 1, 1) */
+    int    curve_formula;      /* index into the curve effect's formulas (6 = rockl) */
+    double curve_scale;        /* 0 = no curve resistance */
+    double tunnel_factor;      /* T_f (1 = none) */
+    double wind_kmh, wind_from_deg; /* 0 = calm */
+    double starting_min_kg_per_t;   /* 0 = none; fades to 0 at starting_fade_kmh */
+    double starting_fade_kmh;
+    double mu;                 /* adhesion coefficient, 0 = no limit */
+    double powered_share;      /* share of the weight on powered axles (0.667) */
+} TruthHidden;
+
+typedef struct TruthOptions {
+    double   dt_s;             /* integration step (0.02 s) */
+    int      nmass;            /* point masses (12) */
+    double   sigma_v_kmh;      /* speed noise (0.4 km/h) */
+    double   sigma_km_m;       /* position noise (1.5 m) */
+    unsigned long long seed;   /* RNG seed (1) */
+    double   dwell_s;          /* dwell at stops (30 s) */
+    int      with_fuel;        /* write fuel_l (1) */
+    int      defects;          /* 1: add a 12 s gap, two repeated timestamps and a 0.8 km GPS jump */
+    const char *line_id, *stock_id; /* `# line =` / `# stock =` claims (NULL: the loaded ids) */
+} TruthOptions;
+
+void truth_hidden_none(TruthHidden *h);
+void truth_options_default(TruthOptions *o);
+
+/* The test cases: "none", "curve", "tunnel", "wind", "mass", "traction", "davis",
+ * "starting", "adhesion".  Fills h; returns 0, or -1 for an unknown name.
+ * truth_case_value gives the value `fit` must recover (the SPEC §4 key in *key). */
+int    truth_case(const char *name, const Stock *st, TruthHidden *h);
+double truth_case_value(const char *name, const Stock *st, const char **key);
+extern const char *const truth_case_names[]; /* NULL-terminated, "none" first */
+
+/* Drive the line from origin to terminus (stopping at every stop) and write the
+ * 1 Hz log to path.  Returns the number of samples written, or -1 (I/O error). */
+int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const TruthOptions *o, const char *path);
+
+#endif
