@@ -90,11 +90,9 @@ static int build_cells(Model *m)
 
 static inline const RouteCell *cell_at(const Model *m, double x_m)
 {
-    int i = (int)(x_m * m->inv_cell_m);
-    if (i < 0)
-        i = 0;
-    if (i >= m->ncells)
-        i = m->ncells - 1;
+    unsigned i = (unsigned)(int)(x_m * m->inv_cell_m);
+    if (i >= (unsigned)m->ncells) /* one test for both ends: negative wraps round */
+        i = x_m < 0 ? 0 : (unsigned)m->ncells - 1;
     return &m->cells[i];
 }
 
@@ -306,7 +304,7 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
     SimStatus st = SIM_MOVED;
     int first = s->next_station;
     /* crossings are looked for only in the sub-step that reaches the next station */
-    double x_station = first < m->line->nstations && info ? m->line->stations[first].km * 1000.0 : INFINITY;
+    double x_station = info ? m->station_x_m[first] : INFINITY;
     double h_try = INFINITY;
     double eff1 = eff, res1 = res;
     grav1 = grav0;
@@ -520,6 +518,14 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
     }
+    m->station_x_m = malloc(((size_t)line->nstations + 1) * sizeof *m->station_x_m);
+    if (!m->station_x_m) {
+        sim_free(sim);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (int i = 0; i < line->nstations; i++)
+        m->station_x_m[i] = line->stations[i].km * 1000.0;
+    m->station_x_m[line->nstations] = INFINITY; /* a sentinel: no station beyond the last */
     sim->events = calloc(SIM_MAX_EVENTS, sizeof *sim->events);
     sim->timing = calloc((size_t)line->nstations, sizeof *sim->timing);
     if (!sim->events || !sim->timing) {
@@ -537,6 +543,7 @@ void sim_free(Sim *sim)
         return;
     free(sim->m.cells);
     free(sim->m.alt_m);
+    free(sim->m.station_x_m);
     free(sim->m.mass_offset_m);
     free(sim->events);
     free(sim->timing);
@@ -619,8 +626,8 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
     SimState *s = &sim->s;
     double tol = m->opt.stop_tolerance_m;
     /* most steps pass no station: nothing to judge */
-    if (info->ncross == 0 && !s->at_rest && s->next_station < l->nstations
-        && s->x_m <= l->stations[s->next_station].km * 1000.0 + tol && s->x_m < m->length_m - 1e-6)
+    if (info->ncross == 0 && !s->at_rest && s->x_m <= m->station_x_m[s->next_station] + tol
+        && s->x_m < m->length_m - 1e-6)
         return;
     while (s->next_station < l->nstations) {
         int i = s->next_station;
