@@ -13,21 +13,21 @@
 #define LINE_MAX_GRADIENT_PERMILLE 100.0
 #define KM_EPS 1e-9
 
-/* Append one element to a growing array; returns a pointer to the new slot or NULL. */
-static void *grow(void **arr, int *n, int *cap, size_t size)
+/* Append one element to an array of n elements (capacity: 16, then doubling at each
+ * power of two, so no separate capacity is kept). Returns the new slot or NULL. */
+static void *grow(void **arr, int *n, size_t size)
 {
-    if (*n >= *cap) {
-        int nc = *cap ? *cap * 2 : 16;
-        void *p = realloc(*arr, (size_t)nc * size);
+    int k = *n;
+    if (k == 0 || (k >= 16 && (k & (k - 1)) == 0)) {
+        void *p = realloc(*arr, (size_t)(k < 16 ? 16 : 2 * k) * size);
         if (!p)
             return NULL;
         *arr = p;
-        *cap = nc;
     }
     return (char *)*arr + (size_t)(*n)++ * size;
 }
 
-#define PUSH(arr, n, cap) grow((void **)&(arr), &(n), &(cap), sizeof *(arr))
+#define PUSH(arr, n) grow((void **)&(arr), &(n), sizeof *(arr))
 
 int line_parse_time(const char *s, double *out_s)
 {
@@ -80,63 +80,31 @@ static int km_in_line(const Line *l, CsvReader *r, double km, EdError *err)
     return 0;
 }
 
-static int too_many(CsvReader *r, int n, EdError *err)
-{
-    if (n >= LINE_MAX_ROWS)
-        return ed_fail(err, csv_path(r), csv_line(r), "more than %d rows", LINE_MAX_ROWS);
-    return 0;
-}
+/* A row parser: validate the current row against what is loaded so far and append it. */
+typedef int (*RowFn)(Line *l, CsvReader *r, const int *idx, EdError *err);
+/* End-of-file checks, with the last line read. */
+typedef int (*DoneFn)(Line *l, const char *path, int last_line, EdError *err);
 
-static int load_profile(Line *l, const char *path, EdError *err)
+/* Read every row of path with the columns cols, through row() and then done(). */
+static int load_csv(Line *l, const char *path, const char *const *cols, int ncols, RowFn row, DoneFn done,
+                    EdError *err)
 {
     CsvReader *r = csv_open(path, err);
     if (!r)
         return -1;
-    static const char *const cols[] = {"km", "altitude_m"};
-    int idx[2], cap = 0, rc;
-    if (csv_require(r, cols, idx, 2, err) < 0)
+    int idx[8], rc, n = 0;
+    if (csv_require(r, cols, idx, ncols, err) < 0)
         goto fail;
     while ((rc = csv_next(r, err)) == 1) {
-        double km, alt;
-        if (too_many(r, l->nprofile, err) < 0 || csv_number(r, idx[0], &km, err) < 0
-            || csv_number(r, idx[1], &alt, err) < 0 || km_in_line(l, r, km, err) < 0)
-            goto fail;
-        if (alt < -500 || alt > 9000) {
-            ed_fail(err, path, csv_line(r), "altitude %g m is not plausible (-500 … 9000 m)", alt);
+        if (n++ >= LINE_MAX_ROWS) {
+            ed_fail(err, path, csv_line(r), "more than %d rows", LINE_MAX_ROWS);
             goto fail;
         }
-        if (l->nprofile == 0 && fabs(km) > KM_EPS) {
-            ed_fail(err, path, csv_line(r), "the first profile point must be at km 0, not %g", km);
+        if (row(l, r, idx, err) < 0)
             goto fail;
-        }
-        if (l->nprofile > 0) {
-            const LineProfilePt *p = &l->profile[l->nprofile - 1];
-            if (km <= p->km) {
-                ed_fail(err, path, csv_line(r), "km %g is not after the previous row's km %g", km, p->km);
-                goto fail;
-            }
-            double g = (alt - p->altitude_m) / (km - p->km); /* m/km = permille */
-            if (fabs(g) > LINE_MAX_GRADIENT_PERMILLE) {
-                ed_fail(err, path, csv_line(r), "gradient %.1f ‰ from km %g to %g is steeper than %g ‰", g,
-                        p->km, km, LINE_MAX_GRADIENT_PERMILLE);
-                goto fail;
-            }
-        }
-        LineProfilePt *p = PUSH(l->profile, l->nprofile, cap);
-        if (!p) {
-            ed_fail(err, path, csv_line(r), "out of memory");
-            goto fail;
-        }
-        p->km = km;
-        p->altitude_m = alt;
     }
-    if (rc < 0)
+    if (rc < 0 || (done && done(l, path, csv_line(r), err) < 0))
         goto fail;
-    if (l->nprofile < 2 || fabs(l->profile[l->nprofile - 1].km - l->length_km) > 1e-6) {
-        ed_fail(err, path, csv_line(r), "the profile must run from km 0 to length_km %g (last km is %g)",
-                l->length_km, l->nprofile ? l->profile[l->nprofile - 1].km : 0.0);
-        goto fail;
-    }
     csv_close(r);
     return 0;
 fail:
@@ -144,52 +112,66 @@ fail:
     return -1;
 }
 
-static int load_limits(Line *l, const char *path, EdError *err)
+#define OOM(r) ed_fail(err, csv_path(r), csv_line(r), "out of memory")
+
+static int profile_row(Line *l, CsvReader *r, const int *idx, EdError *err)
 {
-    CsvReader *r = csv_open(path, err);
-    if (!r)
+    double km, alt;
+    if (csv_number(r, idx[0], &km, err) < 0 || csv_number(r, idx[1], &alt, err) < 0
+        || km_in_line(l, r, km, err) < 0)
         return -1;
-    static const char *const cols[] = {"km", "limit_kmh"};
-    int idx[2], cap = 0, rc;
-    if (csv_require(r, cols, idx, 2, err) < 0)
-        goto fail;
-    while ((rc = csv_next(r, err)) == 1) {
-        double km, v;
-        if (too_many(r, l->nlimits, err) < 0 || csv_number(r, idx[0], &km, err) < 0
-            || csv_number(r, idx[1], &v, err) < 0 || km_in_line(l, r, km, err) < 0)
-            goto fail;
-        if (v <= 0 || v > 500) {
-            ed_fail(err, path, csv_line(r), "limit %g km/h is outside 0 … 500 km/h", v);
-            goto fail;
-        }
-        if (l->nlimits == 0 && fabs(km) > KM_EPS) {
-            ed_fail(err, path, csv_line(r), "the first limit must be at km 0, not %g", km);
-            goto fail;
-        }
-        if (l->nlimits > 0 && km <= l->limits[l->nlimits - 1].km) {
-            ed_fail(err, path, csv_line(r), "km %g is not after the previous row's km %g", km,
-                    l->limits[l->nlimits - 1].km);
-            goto fail;
-        }
-        LineLimit *p = PUSH(l->limits, l->nlimits, cap);
-        if (!p) {
-            ed_fail(err, path, csv_line(r), "out of memory");
-            goto fail;
-        }
-        p->km = km;
-        p->limit_kmh = v;
+    if (alt < -500 || alt > 9000)
+        return ed_fail(err, csv_path(r), csv_line(r), "altitude %g m is not plausible (-500 … 9000 m)", alt);
+    if (l->nprofile == 0 && fabs(km) > KM_EPS)
+        return ed_fail(err, csv_path(r), csv_line(r), "the first profile point must be at km 0, not %g", km);
+    if (l->nprofile > 0) {
+        const LineProfilePt *p = &l->profile[l->nprofile - 1];
+        if (km <= p->km)
+            return ed_fail(err, csv_path(r), csv_line(r), "km %g is not after the previous row's km %g", km, p->km);
+        double g = (alt - p->altitude_m) / (km - p->km); /* m/km = permille */
+        if (fabs(g) > LINE_MAX_GRADIENT_PERMILLE)
+            return ed_fail(err, csv_path(r), csv_line(r), "gradient %.1f ‰ from km %g to %g is steeper than %g ‰",
+                           g, p->km, km, LINE_MAX_GRADIENT_PERMILLE);
     }
-    if (rc < 0)
-        goto fail;
-    if (l->nlimits == 0) {
-        ed_fail(err, path, csv_line(r), "no speed limits: at least a row at km 0 is needed");
-        goto fail;
-    }
-    csv_close(r);
+    LineProfilePt *p = PUSH(l->profile, l->nprofile);
+    if (!p)
+        return OOM(r);
+    *p = (LineProfilePt){km, alt};
     return 0;
-fail:
-    csv_close(r);
-    return -1;
+}
+
+static int profile_done(Line *l, const char *path, int last, EdError *err)
+{
+    if (l->nprofile < 2 || fabs(l->profile[l->nprofile - 1].km - l->length_km) > 1e-6)
+        return ed_fail(err, path, last, "the profile must run from km 0 to length_km %g (last km is %g)",
+                       l->length_km, l->nprofile ? l->profile[l->nprofile - 1].km : 0.0);
+    return 0;
+}
+
+static int limit_row(Line *l, CsvReader *r, const int *idx, EdError *err)
+{
+    double km, v;
+    if (csv_number(r, idx[0], &km, err) < 0 || csv_number(r, idx[1], &v, err) < 0 || km_in_line(l, r, km, err) < 0)
+        return -1;
+    if (v <= 0 || v > 500)
+        return ed_fail(err, csv_path(r), csv_line(r), "limit %g km/h is outside 0 … 500 km/h", v);
+    if (l->nlimits == 0 && fabs(km) > KM_EPS)
+        return ed_fail(err, csv_path(r), csv_line(r), "the first limit must be at km 0, not %g", km);
+    if (l->nlimits > 0 && km <= l->limits[l->nlimits - 1].km)
+        return ed_fail(err, csv_path(r), csv_line(r), "km %g is not after the previous row's km %g", km,
+                       l->limits[l->nlimits - 1].km);
+    LineLimit *p = PUSH(l->limits, l->nlimits);
+    if (!p)
+        return OOM(r);
+    *p = (LineLimit){km, v};
+    return 0;
+}
+
+static int limits_done(Line *l, const char *path, int last, EdError *err)
+{
+    if (l->nlimits == 0)
+        return ed_fail(err, path, last, "no speed limits: at least a row at km 0 is needed");
+    return 0;
 }
 
 static int parse_opt_time(CsvReader *r, int idx, const char *what, int *has, double *out, EdError *err)
@@ -204,244 +186,141 @@ static int parse_opt_time(CsvReader *r, int idx, const char *what, int *has, dou
     return 0;
 }
 
-static int load_stations(Line *l, const char *path, EdError *err)
+/* The time a station's row is due at: its arrival, else its departure. */
+static double station_time(const LineStation *s) { return s->has_arrive ? s->arrive_s : s->depart_s; }
+
+static int station_row(Line *l, CsvReader *r, const int *idx, EdError *err)
 {
-    CsvReader *r = csv_open(path, err);
-    if (!r)
+    const char *path = csv_path(r);
+    int line = csv_line(r);
+    LineStation s;
+    memset(&s, 0, sizeof s);
+    if (csv_number(r, idx[0], &s.km, err) < 0 || km_in_line(l, r, s.km, err) < 0)
         return -1;
-    static const char *const cols[] = {"km", "name", "arrive", "depart", "stop"};
-    int idx[5], cap = 0, rc;
-    double last_t = -1;
-    if (csv_require(r, cols, idx, 5, err) < 0)
-        goto fail;
-    while ((rc = csv_next(r, err)) == 1) {
-        LineStation s;
-        memset(&s, 0, sizeof s);
-        if (too_many(r, l->nstations, err) < 0 || csv_number(r, idx[0], &s.km, err) < 0
-            || km_in_line(l, r, s.km, err) < 0)
-            goto fail;
-        const char *name = csv_field(r, idx[1]);
-        if (!*name || strlen(name) >= sizeof s.name) {
-            ed_fail(err, path, csv_line(r), "station name must be 1 … %zu characters", sizeof s.name - 1);
-            goto fail;
-        }
-        ed_strlcpy(s.name, name, sizeof s.name);
-        const char *stop = csv_field(r, idx[4]);
-        if (strcmp(stop, "yes") == 0)
-            s.stop = 1;
-        else if (strcmp(stop, "no") == 0)
-            s.stop = 0;
-        else {
-            ed_fail(err, path, csv_line(r), "stop must be 'yes' or 'no', not '%.20s'", stop);
-            goto fail;
-        }
-        if (parse_opt_time(r, idx[2], "arrive", &s.has_arrive, &s.arrive_s, err) < 0
-            || parse_opt_time(r, idx[3], "depart", &s.has_depart, &s.depart_s, err) < 0)
-            goto fail;
-        /* times run on across midnight: a time far before the last one is the next day */
-        if (s.has_arrive && last_t >= 0 && s.arrive_s < last_t - 12 * 3600)
-            s.arrive_s += 86400;
-        if (s.has_depart && last_t >= 0 && s.depart_s < last_t - 12 * 3600)
-            s.depart_s += 86400;
-        if (l->nstations == 0) {
-            if (fabs(s.km) > KM_EPS) {
-                ed_fail(err, path, csv_line(r), "the first station (origin) must be at km 0, not %g", s.km);
-                goto fail;
-            }
-            if (s.has_arrive || !s.has_depart) {
-                ed_fail(err, path, csv_line(r), "the origin has a departure time and no arrival");
-                goto fail;
-            }
-        } else {
-            if (s.km <= l->stations[l->nstations - 1].km) {
-                ed_fail(err, path, csv_line(r), "km %g is not after the previous station's km %g", s.km,
-                        l->stations[l->nstations - 1].km);
-                goto fail;
-            }
-            if (!s.stop && (s.has_arrive || !s.has_depart)) {
-                ed_fail(err, path, csv_line(r), "a timing point (stop = no) has a passing time in 'depart' and no 'arrive'");
-                goto fail;
-            }
-            if (s.stop && !s.has_arrive && fabs(s.km - l->length_km) > 1e-6) {
-                ed_fail(err, path, csv_line(r), "a stop needs an arrival time");
-                goto fail;
-            }
-            if (s.stop && !s.has_arrive) {
-                ed_fail(err, path, csv_line(r), "the terminus needs an arrival time");
-                goto fail;
-            }
-        }
-        double t0 = s.has_arrive ? s.arrive_s : s.depart_s;
-        if (last_t >= 0 && t0 < last_t) {
-            ed_fail(err, path, csv_line(r), "time goes backwards: %s is before the previous station's time",
-                    csv_field(r, s.has_arrive ? idx[2] : idx[3]));
-            goto fail;
-        }
-        if (s.has_arrive && s.has_depart && s.depart_s < s.arrive_s) {
-            ed_fail(err, path, csv_line(r), "departure is before arrival");
-            goto fail;
-        }
-        last_t = s.has_depart ? s.depart_s : s.arrive_s;
-        LineStation *p = PUSH(l->stations, l->nstations, cap);
-        if (!p) {
-            ed_fail(err, path, csv_line(r), "out of memory");
-            goto fail;
-        }
-        *p = s;
+    const char *name = csv_field(r, idx[1]);
+    if (!*name || strlen(name) >= sizeof s.name)
+        return ed_fail(err, path, line, "station name must be 1 … %zu characters", sizeof s.name - 1);
+    ed_strlcpy(s.name, name, sizeof s.name);
+    const char *stop = csv_field(r, idx[4]);
+    if (strcmp(stop, "yes") == 0)
+        s.stop = 1;
+    else if (strcmp(stop, "no") != 0)
+        return ed_fail(err, path, line, "stop must be 'yes' or 'no', not '%.20s'", stop);
+    if (parse_opt_time(r, idx[2], "arrive", &s.has_arrive, &s.arrive_s, err) < 0
+        || parse_opt_time(r, idx[3], "depart", &s.has_depart, &s.depart_s, err) < 0)
+        return -1;
+    /* times run on across midnight: a time far before the last one is the next day */
+    const LineStation *prev = l->nstations ? &l->stations[l->nstations - 1] : NULL;
+    double last_t = prev ? (prev->has_depart ? prev->depart_s : prev->arrive_s) : -1;
+    if (s.has_arrive && last_t >= 0 && s.arrive_s < last_t - 12 * 3600)
+        s.arrive_s += 86400;
+    if (s.has_depart && last_t >= 0 && s.depart_s < last_t - 12 * 3600)
+        s.depart_s += 86400;
+    if (!prev) {
+        if (fabs(s.km) > KM_EPS)
+            return ed_fail(err, path, line, "the first station (origin) must be at km 0, not %g", s.km);
+        if (s.has_arrive || !s.has_depart)
+            return ed_fail(err, path, line, "the origin has a departure time and no arrival");
+    } else {
+        if (s.km <= prev->km)
+            return ed_fail(err, path, line, "km %g is not after the previous station's km %g", s.km, prev->km);
+        if (!s.stop && (s.has_arrive || !s.has_depart))
+            return ed_fail(err, path, line,
+                           "a timing point (stop = no) has a passing time in 'depart' and no 'arrive'");
+        if (s.stop && !s.has_arrive)
+            return ed_fail(err, path, line, fabs(s.km - l->length_km) > 1e-6 ? "a stop needs an arrival time"
+                                                                             : "the terminus needs an arrival time");
     }
-    if (rc < 0)
-        goto fail;
-    if (l->nstations < 2) {
-        ed_fail(err, path, csv_line(r), "a timetable needs at least an origin and a terminus");
-        goto fail;
-    }
-    {
-        const LineStation *t = &l->stations[l->nstations - 1];
-        if (fabs(t->km - l->length_km) > 1e-6 || !t->stop || t->has_depart || !t->has_arrive) {
-            ed_fail(err, path, csv_line(r),
-                    "the last station must be the terminus: at length_km %g, stop = yes, an arrival and no departure",
-                    l->length_km);
-            goto fail;
-        }
-    }
-    csv_close(r);
+    if (last_t >= 0 && station_time(&s) < last_t)
+        return ed_fail(err, path, line, "time goes backwards: %s is before the previous station's time",
+                       csv_field(r, s.has_arrive ? idx[2] : idx[3]));
+    if (s.has_arrive && s.has_depart && s.depart_s < s.arrive_s)
+        return ed_fail(err, path, line, "departure is before arrival");
+    LineStation *p = PUSH(l->stations, l->nstations);
+    if (!p)
+        return OOM(r);
+    *p = s;
     return 0;
-fail:
-    csv_close(r);
-    return -1;
 }
 
-static int load_curves(Line *l, const char *path, EdError *err)
+static int stations_done(Line *l, const char *path, int last, EdError *err)
 {
-    CsvReader *r = csv_open(path, err);
-    if (!r)
-        return -1;
-    static const char *const cols[] = {"from_km", "to_km", "radius_m"};
-    int idx[3], cap = 0, rc;
-    if (csv_require(r, cols, idx, 3, err) < 0)
-        goto fail;
-    while ((rc = csv_next(r, err)) == 1) {
-        LineCurve c;
-        if (too_many(r, l->ncurves, err) < 0 || csv_number(r, idx[0], &c.from_km, err) < 0
-            || csv_number(r, idx[1], &c.to_km, err) < 0 || csv_number(r, idx[2], &c.radius_m, err) < 0
-            || km_in_line(l, r, c.from_km, err) < 0 || km_in_line(l, r, c.to_km, err) < 0)
-            goto fail;
-        if (c.to_km <= c.from_km) {
-            ed_fail(err, path, csv_line(r), "curve ends (km %g) before it starts (km %g)", c.to_km, c.from_km);
-            goto fail;
-        }
-        if (c.radius_m <= 0) {
-            ed_fail(err, path, csv_line(r), "radius %g m must be positive", c.radius_m);
-            goto fail;
-        }
-        if (c.radius_m < 50) {
-            ed_fail(err, path, csv_line(r), "radius %g m is below 50 m, not a running line", c.radius_m);
-            goto fail;
-        }
-        if (l->ncurves > 0 && c.from_km < l->curves[l->ncurves - 1].to_km - KM_EPS) {
-            ed_fail(err, path, csv_line(r), "curve from km %g overlaps the previous curve (to km %g); sort them",
-                    c.from_km, l->curves[l->ncurves - 1].to_km);
-            goto fail;
-        }
-        LineCurve *p = PUSH(l->curves, l->ncurves, cap);
-        if (!p) {
-            ed_fail(err, path, csv_line(r), "out of memory");
-            goto fail;
-        }
-        *p = c;
-    }
-    if (rc < 0)
-        goto fail;
-    csv_close(r);
+    if (l->nstations < 2)
+        return ed_fail(err, path, last, "a timetable needs at least an origin and a terminus");
+    const LineStation *t = &l->stations[l->nstations - 1];
+    if (fabs(t->km - l->length_km) > 1e-6 || !t->stop || t->has_depart || !t->has_arrive)
+        return ed_fail(err, path, last,
+                       "the last station must be the terminus: at length_km %g, stop = yes, an arrival and no departure",
+                       l->length_km);
     return 0;
-fail:
-    csv_close(r);
-    return -1;
 }
 
-static int load_tunnels(Line *l, const char *path, EdError *err)
+/* from_km,to_km of a curve or tunnel: inside the line, in order, not overlapping the one before */
+static int span(Line *l, CsvReader *r, const int *idx, const char *what, double prev_to, int first, double *from,
+                double *to, EdError *err)
 {
-    CsvReader *r = csv_open(path, err);
-    if (!r)
+    if (csv_number(r, idx[0], from, err) < 0 || csv_number(r, idx[1], to, err) < 0
+        || km_in_line(l, r, *from, err) < 0 || km_in_line(l, r, *to, err) < 0)
         return -1;
-    static const char *const cols[] = {"from_km", "to_km", "name"};
-    int idx[3], cap = 0, rc;
-    if (csv_require(r, cols, idx, 3, err) < 0)
-        goto fail;
-    while ((rc = csv_next(r, err)) == 1) {
-        LineTunnel t;
-        memset(&t, 0, sizeof t);
-        if (too_many(r, l->ntunnels, err) < 0 || csv_number(r, idx[0], &t.from_km, err) < 0
-            || csv_number(r, idx[1], &t.to_km, err) < 0 || km_in_line(l, r, t.from_km, err) < 0
-            || km_in_line(l, r, t.to_km, err) < 0)
-            goto fail;
-        if (t.to_km <= t.from_km) {
-            ed_fail(err, path, csv_line(r), "tunnel ends (km %g) before it starts (km %g)", t.to_km, t.from_km);
-            goto fail;
-        }
-        if (l->ntunnels > 0 && t.from_km < l->tunnels[l->ntunnels - 1].to_km - KM_EPS) {
-            ed_fail(err, path, csv_line(r), "tunnel from km %g overlaps the previous tunnel (to km %g); sort them",
-                    t.from_km, l->tunnels[l->ntunnels - 1].to_km);
-            goto fail;
-        }
-        ed_strlcpy(t.name, csv_field(r, idx[2]), sizeof t.name);
-        LineTunnel *p = PUSH(l->tunnels, l->ntunnels, cap);
-        if (!p) {
-            ed_fail(err, path, csv_line(r), "out of memory");
-            goto fail;
-        }
-        *p = t;
-    }
-    if (rc < 0)
-        goto fail;
-    csv_close(r);
+    if (*to <= *from)
+        return ed_fail(err, csv_path(r), csv_line(r), "%s ends (km %g) before it starts (km %g)", what, *to, *from);
+    if (!first && *from < prev_to - KM_EPS)
+        return ed_fail(err, csv_path(r), csv_line(r), "%s from km %g overlaps the previous %s (to km %g); sort them",
+                       what, *from, what, prev_to);
     return 0;
-fail:
-    csv_close(r);
-    return -1;
 }
 
-static int load_headings(Line *l, const char *path, EdError *err)
+static int curve_row(Line *l, CsvReader *r, const int *idx, EdError *err)
 {
-    CsvReader *r = csv_open(path, err);
-    if (!r)
+    LineCurve c;
+    if (span(l, r, idx, "curve", l->ncurves ? l->curves[l->ncurves - 1].to_km : 0, l->ncurves == 0, &c.from_km,
+             &c.to_km, err) < 0
+        || csv_number(r, idx[2], &c.radius_m, err) < 0)
         return -1;
-    static const char *const cols[] = {"km", "heading_deg"};
-    int idx[2], cap = 0, rc;
-    if (csv_require(r, cols, idx, 2, err) < 0)
-        goto fail;
-    while ((rc = csv_next(r, err)) == 1) {
-        LineHeading h;
-        if (too_many(r, l->nheadings, err) < 0 || csv_number(r, idx[0], &h.km, err) < 0
-            || csv_number(r, idx[1], &h.heading_deg, err) < 0 || km_in_line(l, r, h.km, err) < 0)
-            goto fail;
-        if (h.heading_deg < 0 || h.heading_deg > 360) {
-            ed_fail(err, path, csv_line(r), "heading %g° is outside 0 … 360°", h.heading_deg);
-            goto fail;
-        }
-        if (l->nheadings == 0 && fabs(h.km) > KM_EPS) {
-            ed_fail(err, path, csv_line(r), "the first heading must be at km 0, not %g", h.km);
-            goto fail;
-        }
-        if (l->nheadings > 0 && h.km <= l->headings[l->nheadings - 1].km) {
-            ed_fail(err, path, csv_line(r), "km %g is not after the previous row's km %g", h.km,
-                    l->headings[l->nheadings - 1].km);
-            goto fail;
-        }
-        LineHeading *p = PUSH(l->headings, l->nheadings, cap);
-        if (!p) {
-            ed_fail(err, path, csv_line(r), "out of memory");
-            goto fail;
-        }
-        *p = h;
-    }
-    if (rc < 0)
-        goto fail;
-    csv_close(r);
+    if (c.radius_m <= 0)
+        return ed_fail(err, csv_path(r), csv_line(r), "radius %g m must be positive", c.radius_m);
+    if (c.radius_m < 50)
+        return ed_fail(err, csv_path(r), csv_line(r), "radius %g m is below 50 m, not a running line", c.radius_m);
+    LineCurve *p = PUSH(l->curves, l->ncurves);
+    if (!p)
+        return OOM(r);
+    *p = c;
     return 0;
-fail:
-    csv_close(r);
-    return -1;
+}
+
+static int tunnel_row(Line *l, CsvReader *r, const int *idx, EdError *err)
+{
+    LineTunnel t;
+    memset(&t, 0, sizeof t);
+    if (span(l, r, idx, "tunnel", l->ntunnels ? l->tunnels[l->ntunnels - 1].to_km : 0, l->ntunnels == 0,
+             &t.from_km, &t.to_km, err) < 0)
+        return -1;
+    ed_strlcpy(t.name, csv_field(r, idx[2]), sizeof t.name);
+    LineTunnel *p = PUSH(l->tunnels, l->ntunnels);
+    if (!p)
+        return OOM(r);
+    *p = t;
+    return 0;
+}
+
+static int heading_row(Line *l, CsvReader *r, const int *idx, EdError *err)
+{
+    LineHeading h;
+    if (csv_number(r, idx[0], &h.km, err) < 0 || csv_number(r, idx[1], &h.heading_deg, err) < 0
+        || km_in_line(l, r, h.km, err) < 0)
+        return -1;
+    if (h.heading_deg < 0 || h.heading_deg > 360)
+        return ed_fail(err, csv_path(r), csv_line(r), "heading %g° is outside 0 … 360°", h.heading_deg);
+    if (l->nheadings == 0 && fabs(h.km) > KM_EPS)
+        return ed_fail(err, csv_path(r), csv_line(r), "the first heading must be at km 0, not %g", h.km);
+    if (l->nheadings > 0 && h.km <= l->headings[l->nheadings - 1].km)
+        return ed_fail(err, csv_path(r), csv_line(r), "km %g is not after the previous row's km %g", h.km,
+                       l->headings[l->nheadings - 1].km);
+    LineHeading *p = PUSH(l->headings, l->nheadings);
+    if (!p)
+        return OOM(r);
+    *p = h;
+    return 0;
 }
 
 static int file_exists(const char *path)
@@ -498,24 +377,31 @@ int line_load(Line *l, const char *dir, EdError *err)
             goto fail;
         l->hash = ed_hash_file(l->hash ^ (unsigned)i, path);
     }
-    ed_path(path, sizeof path, dir, "profile.csv");
-    if (load_profile(l, path, err) < 0)
-        goto fail;
-    ed_path(path, sizeof path, dir, "speed.csv");
-    if (load_limits(l, path, err) < 0)
-        goto fail;
-    ed_path(path, sizeof path, dir, "stations.csv");
-    if (load_stations(l, path, err) < 0)
-        goto fail;
-    ed_path(path, sizeof path, dir, "curves.csv");
-    if (file_exists(path) && load_curves(l, path, err) < 0)
-        goto fail;
-    ed_path(path, sizeof path, dir, "tunnels.csv");
-    if (file_exists(path) && load_tunnels(l, path, err) < 0)
-        goto fail;
-    ed_path(path, sizeof path, dir, "heading.csv");
-    if (file_exists(path) && load_headings(l, path, err) < 0)
-        goto fail;
+    static const char *const c_profile[] = {"km", "altitude_m"}, *const c_speed[] = {"km", "limit_kmh"},
+                             *const c_stations[] = {"km", "name", "arrive", "depart", "stop"},
+                             *const c_curves[] = {"from_km", "to_km", "radius_m"},
+                             *const c_tunnels[] = {"from_km", "to_km", "name"}, *const c_heading[] = {"km", "heading_deg"};
+    static const struct {
+        const char *file;
+        const char *const *cols;
+        int ncols, optional;
+        RowFn row;
+        DoneFn done;
+    } parts[] = {
+        {"profile.csv", c_profile, 2, 0, profile_row, profile_done},
+        {"speed.csv", c_speed, 2, 0, limit_row, limits_done},
+        {"stations.csv", c_stations, 5, 0, station_row, stations_done},
+        {"curves.csv", c_curves, 3, 1, curve_row, NULL},
+        {"tunnels.csv", c_tunnels, 3, 1, tunnel_row, NULL},
+        {"heading.csv", c_heading, 2, 1, heading_row, NULL},
+    };
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) {
+        ed_path(path, sizeof path, dir, parts[i].file);
+        if (parts[i].optional && !file_exists(path))
+            continue;
+        if (load_csv(l, path, parts[i].cols, parts[i].ncols, parts[i].row, parts[i].done, err) < 0)
+            goto fail;
+    }
     return 0;
 fail:
     line_free(l);
