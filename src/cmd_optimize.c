@@ -94,69 +94,58 @@ static int coast_same_time(const RunSetup *rs, double time_s, Baseline *out)
     return 0;
 }
 
+typedef struct OptArgs {
+    OptimizeOptions *oo;
+    const char      *from, *to, *out_path, *trace_path;
+    int              json, compare;
+} OptArgs;
+
+static int optimize_opt(void *ctx, const char *name, const char *arg)
+{
+    OptArgs *a = ctx;
+    char *end;
+    if (!strcmp(name, "from"))
+        a->from = arg;
+    else if (!strcmp(name, "to"))
+        a->to = arg;
+    else if (!strcmp(name, "out"))
+        a->out_path = arg;
+    else if (!strcmp(name, "trace"))
+        a->trace_path = arg;
+    else if (!strcmp(name, "json"))
+        a->json = 1;
+    else if (!strcmp(name, "no-compare"))
+        a->compare = 0;
+    else if (!strcmp(name, "margin")) {
+        a->oo->margin_pct = strtod(arg, &end);
+        if (*end || !(a->oo->margin_pct >= 0 && a->oo->margin_pct < 50)) {
+            fprintf(stderr, "ecodrive optimize: --margin %s: expected a percentage in 0 … 50\n", arg);
+            return -1;
+        }
+    } else { /* dv */
+        a->oo->dv_kmh = strtod(arg, &end);
+        if (*end || !(a->oo->dv_kmh >= 0.05 && a->oo->dv_kmh <= 10)) {
+            fprintf(stderr, "ecodrive optimize: --dv %s: expected a speed step in 0.05 … 10 km/h\n", arg);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 int cmd_optimize(int argc, char **argv)
 {
     RunSetup rs;
     setup_defaults(&rs);
     OptimizeOptions oo;
     optimize_options_default(&oo);
-    const char *from = NULL, *to = NULL, *out_path = NULL, *trace_path = NULL;
-    int json = 0, compare = 1;
-    static const struct option opts[] = {
-        {"line", 1, 0, 0},   {"stock", 1, 0, 0},  {"dx", 1, 0, 0},    {"nx", 1, 0, 0},
-        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0}, {"from", 1, 0, 0}, {"to", 1, 0, 0},
-        {"margin", 1, 0, 0}, {"dv", 1, 0, 0},     {"out", 1, 0, 0},   {"trace", 1, 0, 0},
-        {"json", 0, 0, 0},   {"no-compare", 0, 0, 0}, {"help", 0, 0, 'h'}, {0, 0, 0, 0},
-    };
-    int idx, c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
-        if (c == 'h') {
-            fputs(optimize_help, stdout);
-            fputs(setup_help, stdout);
-            return 0;
-        }
-        if (c != 0) {
-            fprintf(stderr, "ecodrive optimize: bad option (see --help)\n");
-            return 2;
-        }
-        const char *name = opts[idx].name;
-        int r = setup_option(&rs, name, optarg);
-        if (r < 0)
-            return 2;
-        if (r > 0)
-            continue;
-        char *end;
-        if (!strcmp(name, "from"))
-            from = optarg;
-        else if (!strcmp(name, "to"))
-            to = optarg;
-        else if (!strcmp(name, "out"))
-            out_path = optarg;
-        else if (!strcmp(name, "trace"))
-            trace_path = optarg;
-        else if (!strcmp(name, "json"))
-            json = 1;
-        else if (!strcmp(name, "no-compare"))
-            compare = 0;
-        else if (!strcmp(name, "margin")) {
-            oo.margin_pct = strtod(optarg, &end);
-            if (*end || !(oo.margin_pct >= 0 && oo.margin_pct < 50)) {
-                fprintf(stderr, "ecodrive optimize: --margin %s: expected a percentage in 0 … 50\n", optarg);
-                return 2;
-            }
-        } else if (!strcmp(name, "dv")) {
-            oo.dv_kmh = strtod(optarg, &end);
-            if (*end || !(oo.dv_kmh >= 0.05 && oo.dv_kmh <= 10)) {
-                fprintf(stderr, "ecodrive optimize: --dv %s: expected a speed step in 0.05 … 10 km/h\n", optarg);
-                return 2;
-            }
-        }
-    }
-    if (optind < argc) {
-        fprintf(stderr, "ecodrive optimize: unexpected argument '%s'\n", argv[optind]);
-        return 2;
-    }
+    OptArgs a = {&oo, NULL, NULL, NULL, NULL, 0, 1};
+    static const SetupOpt own[] = {{"from", 1}, {"to", 1}, {"margin", 1}, {"dv", 1}, {"out", 1},
+                                   {"trace", 1}, {"json", 0}, {"no-compare", 0}};
+    int pr = setup_parse(&rs, "optimize", optimize_help, argc, argv, own, 8, optimize_opt, &a, NULL);
+    if (pr)
+        return pr == 1 ? 0 : 2;
+    const char *from = a.from, *to = a.to, *out_path = a.out_path, *trace_path = a.trace_path;
+    int json = a.json, compare = a.compare, idx;
     int rc = setup_load(&rs);
     if (rc)
         return rc;

@@ -1,5 +1,6 @@
 #include "setup.h"
 
+#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -71,6 +72,50 @@ int setup_option(RunSetup *rs, const char *opt, const char *arg)
     } else
         return 0;
     return 1;
+}
+
+int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                int nown, SetupOptFn fn, void *ctx, const char **positional)
+{
+    static const char *const common[] = {"line", "stock", "dx", "nx", "effect", "no-effect"};
+    enum { NCOMMON = 6, MAXOPTS = 48 };
+    struct option opts[MAXOPTS];
+    int n = 0;
+    for (int i = 0; i < NCOMMON; i++)
+        opts[n++] = (struct option){common[i], required_argument, 0, 0};
+    for (int i = 0; i < nown && n < MAXOPTS - 2; i++)
+        opts[n++] = (struct option){own[i].name, own[i].has_arg ? required_argument : no_argument, 0, 0};
+    opts[n++] = (struct option){"help", no_argument, 0, 'h'};
+    opts[n] = (struct option){0, 0, 0, 0};
+    int idx, c;
+    optind = 1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+        if (c == 'h') {
+            fputs(help, stdout);
+            fputs(setup_help, stdout);
+            return 1;
+        }
+        if (c != 0) {
+            fprintf(stderr, "ecodrive %s: bad option '%s' (see --help)\n", cmd, argv[optind - 1]);
+            return 2;
+        }
+        int r = idx < NCOMMON ? setup_option(rs, opts[idx].name, optarg) : fn(ctx, opts[idx].name, optarg);
+        if (r < 0)
+            return 2;
+    }
+    if (positional) {
+        if (optind >= argc) {
+            fprintf(stderr, "ecodrive %s: missing argument (see --help)\n", cmd);
+            return 2;
+        }
+        *positional = argv[optind++];
+    }
+    if (optind < argc) {
+        fprintf(stderr, "ecodrive %s: unexpected argument '%s'\n", cmd, argv[optind]);
+        return 2;
+    }
+    return 0;
 }
 
 const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n)

@@ -30,6 +30,23 @@ void setup_defaults(RunSetup *rs);
  * -1 on a bad value (message printed, exit 2 expected). opt is the long option name. */
 int setup_option(RunSetup *rs, const char *opt, const char *arg);
 
+/* One of a command's own options: its long name and whether it takes a value. */
+typedef struct SetupOpt {
+    const char *name;
+    int         has_arg;
+} SetupOpt;
+
+/* Called for each of the command's own options (arg NULL when it takes none).
+ * Returns 0, or -1 after printing why on stderr (the command exits 2). */
+typedef int (*SetupOptFn)(void *ctx, const char *name, const char *arg);
+
+/* Parse argv for command cmd: the common options (setup_option) and the command's own
+ * (own[0..nown-1], passed to fn with ctx).  --help prints help then setup_help.  With
+ * positional not NULL, exactly one positional argument is required and stored there.
+ * Returns 0 when parsed, 1 after --help (exit 0), 2 after printing a usage error (exit 2). */
+int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                int nown, SetupOptFn fn, void *ctx, const char **positional);
+
 /* The help text for the common options. */
 extern const char setup_help[];
 

@@ -48,58 +48,46 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+typedef struct DriveArgs {
+    const char *driver, *db, *trace;
+    int         comp;
+} DriveArgs;
+
+static int drive_opt(void *ctx, const char *name, const char *arg)
+{
+    DriveArgs *a = ctx;
+    if (!strcmp(name, "driver"))
+        a->driver = arg;
+    else if (!strcmp(name, "db"))
+        a->db = arg;
+    else if (!strcmp(name, "trace"))
+        a->trace = arg;
+    else { /* time */
+        char *end;
+        long v = strtol(arg, &end, 10);
+        int ok = 0;
+        for (int i = 0; i < CAB_NCOMP; i++)
+            ok |= !*end && v == cab_compressions[i];
+        if (!ok) {
+            fprintf(stderr, "ecodrive drive: --time %s: expected 1, 2, 4, 8, 16, 32 or 64\n", arg);
+            return -1;
+        }
+        a->comp = (int)v;
+    }
+    return 0;
+}
+
 int cmd_drive(int argc, char **argv)
 {
     RunSetup rs;
     setup_defaults(&rs);
-    const char *driver = getenv("USER"), *db = NULL, *trace = NULL;
-    int comp = 8;
-    static const struct option opts[] = {
-        {"line", 1, 0, 0},   {"stock", 1, 0, 0}, {"dx", 1, 0, 0},    {"nx", 1, 0, 0},
-        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0}, {"driver", 1, 0, 0}, {"db", 1, 0, 0},
-        {"trace", 1, 0, 0},  {"time", 1, 0, 0},  {"help", 0, 0, 'h'}, {0, 0, 0, 0},
-    };
-    int idx, ch;
-    optind = 1;
-    while ((ch = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
-        if (ch == 'h') {
-            fputs(drive_help, stdout);
-            fputs(setup_help, stdout);
-            return 0;
-        }
-        if (ch != 0) {
-            fprintf(stderr, "ecodrive drive: bad option (see --help)\n");
-            return 2;
-        }
-        const char *name = opts[idx].name;
-        int r = setup_option(&rs, name, optarg);
-        if (r < 0)
-            return 2;
-        if (r > 0)
-            continue;
-        if (!strcmp(name, "driver"))
-            driver = optarg;
-        else if (!strcmp(name, "db"))
-            db = optarg;
-        else if (!strcmp(name, "trace"))
-            trace = optarg;
-        else if (!strcmp(name, "time")) {
-            char *end;
-            long v = strtol(optarg, &end, 10);
-            int ok = 0;
-            for (int i = 0; i < CAB_NCOMP; i++)
-                ok |= !*end && v == cab_compressions[i];
-            if (!ok) {
-                fprintf(stderr, "ecodrive drive: --time %s: expected 1, 2, 4, 8, 16, 32 or 64\n", optarg);
-                return 2;
-            }
-            comp = (int)v;
-        }
-    }
-    if (optind < argc) {
-        fprintf(stderr, "ecodrive drive: unexpected argument '%s'\n", argv[optind]);
-        return 2;
-    }
+    DriveArgs a = {getenv("USER"), NULL, NULL, 8};
+    static const SetupOpt own[] = {{"driver", 1}, {"db", 1}, {"trace", 1}, {"time", 1}};
+    int pr = setup_parse(&rs, "drive", drive_help, argc, argv, own, 4, drive_opt, &a, NULL);
+    if (pr)
+        return pr == 1 ? 0 : 2;
+    const char *driver = a.driver, *db = a.db, *trace = a.trace;
+    int comp = a.comp;
     int rc = setup_load(&rs);
     if (rc)
         return rc;
@@ -172,7 +160,18 @@ int cmd_drive(int argc, char **argv)
         fprintf(stderr, "  %s\n", cab.saved_path);
     else if (cab.saved_path[0])
         fprintf(stderr, "ecodrive drive: trace written to %s\n", cab.saved_path);
+    if (cab.pending_path[0])
+        fprintf(stderr,
+                "ecodrive drive: the score store could not be written; the run is kept pending in\n  %s\n"
+                "and is written into the store the next time the store is opened\n",
+                cab.pending_path);
+    if (cab.lost_json)
+        fprintf(stderr,
+                "ecodrive drive: the run could be neither stored nor kept pending (%s); its whole record "
+                "follows (JSON; save it as STORE.pending/ID.json to have it recorded):\n%s\n",
+                cab.status, cab.lost_json);
+    int lost = cab.lost_json != NULL;
     cab_free(&cab);
     setup_free(&rs);
-    return sig ? 128 + sig : 0;
+    return sig ? 128 + sig : lost ? 1 : 0;
 }

@@ -245,47 +245,34 @@ static int write_plot(const RunPlot *p, const char *title, const char *path, EdE
     return rc;
 }
 
+typedef struct PlotArgs {
+    const char *script_path, *model, *trace_path, *out;
+} PlotArgs;
+
+static int plot_opt(void *ctx, const char *name, const char *arg)
+{
+    PlotArgs *a = ctx;
+    if (!strcmp(name, "script"))
+        a->script_path = arg;
+    else if (!strcmp(name, "driver-model"))
+        a->model = arg;
+    else if (!strcmp(name, "trace"))
+        a->trace_path = arg;
+    else
+        a->out = arg;
+    return 0;
+}
+
 int cmd_plot(int argc, char **argv)
 {
     RunSetup rs;
     setup_defaults(&rs);
-    const char *script_path = NULL, *model = NULL, *trace_path = NULL, *out = NULL;
-    static const struct option opts[] = {
-        {"line", 1, 0, 0},   {"stock", 1, 0, 0},        {"dx", 1, 0, 0},    {"nx", 1, 0, 0},
-        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0},    {"script", 1, 0, 0}, {"driver-model", 1, 0, 0},
-        {"trace", 1, 0, 0},  {"out", 1, 0, 0},          {"help", 0, 0, 'h'}, {0, 0, 0, 0},
-    };
-    int idx, ch;
-    optind = 1;
-    while ((ch = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
-        if (ch == 'h') {
-            fputs(plot_help, stdout);
-            fputs(setup_help, stdout);
-            return 0;
-        }
-        if (ch != 0) {
-            fprintf(stderr, "ecodrive plot: bad option (see --help)\n");
-            return 2;
-        }
-        const char *name = opts[idx].name;
-        int r = setup_option(&rs, name, optarg);
-        if (r < 0)
-            return 2;
-        if (r > 0)
-            continue;
-        if (!strcmp(name, "script"))
-            script_path = optarg;
-        else if (!strcmp(name, "driver-model"))
-            model = optarg;
-        else if (!strcmp(name, "trace"))
-            trace_path = optarg;
-        else if (!strcmp(name, "out"))
-            out = optarg;
-    }
-    if (optind < argc) {
-        fprintf(stderr, "ecodrive plot: unexpected argument '%s'\n", argv[optind]);
-        return 2;
-    }
+    PlotArgs a = {0};
+    static const SetupOpt own[] = {{"script", 1}, {"driver-model", 1}, {"trace", 1}, {"out", 1}};
+    int pr = setup_parse(&rs, "plot", plot_help, argc, argv, own, 4, plot_opt, &a, NULL);
+    if (pr)
+        return pr == 1 ? 0 : 2;
+    const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path, *out = a.out;
     if (!!script_path + !!model + !!trace_path != 1) {
         fprintf(stderr, "ecodrive plot: give one of --script F, --driver-model M, --trace F\n");
         return 2;
