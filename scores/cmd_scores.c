@@ -25,6 +25,7 @@ static const char scores_help[] =
     "  import OTHER.db                    merge another store (a driver's laptop)\n"
     "  export [--csv]                     every run as JSON (or CSV) on stdout\n"
     "  check                              integrity check: every run whole\n"
+    "  hash                               content hash of the store (every row)\n"
     "\n"
     "Every subcommand takes --db FILE; the default store is $ECODRIVE_DB, else\n"
     "$XDG_DATA_HOME/ecodrive/scores.db, else ~/.local/share/ecodrive/scores.db.\n";
@@ -109,6 +110,8 @@ static int open_store(const ScoresArgs *a, Store **st)
         setup_print_error(&err);
         return 1;
     }
+    if (store_notice(*st)[0])
+        fprintf(stderr, "ecodrive scores: %s\n", store_notice(*st));
     return 0;
 }
 
@@ -706,7 +709,9 @@ static const char import_help[] =
     "integrity check and have exactly this version's schema (an older store: open it\n"
     "once with this ecodrive to migrate it); every value is checked; rows are copied\n"
     "in one transaction, so a bad file imports nothing.  A run already present (same\n"
-    "run id) is skipped: importing the same file twice adds nothing the second time.\n";
+    "run id, same content) is skipped: importing the same file twice adds nothing the\n"
+    "second time; the same run id with other content refuses the whole import and\n"
+    "names the conflicting ids.  `ecodrive scores hash` shows the store is untouched.\n";
 
 static int sub_import(int argc, char **argv)
 {
@@ -813,6 +818,34 @@ static int sub_check(int argc, char **argv)
     return rc == 0 ? 0 : 1;
 }
 
+static const char hash_help[] =
+    "usage: ecodrive scores hash [--db FILE]\n"
+    "\n"
+    "Prints the content hash of the store (16 hex digits): FNV-1a 64 over a canonical\n"
+    "dump of every row of runs, timing and events in primary-key order, each value\n"
+    "with its type.  Two stores with the same runs give the same hash whatever their\n"
+    "file layout; any changed, added or removed value changes it.\n";
+
+static int sub_hash(int argc, char **argv)
+{
+    ScoresArgs a;
+    int rc = parse_args(argc, argv, "hash", 0, 0, hash_help, &a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    Store *st;
+    if ((rc = open_store(&a, &st)))
+        return rc;
+    EdError err;
+    char h[17];
+    rc = store_content_hash(st, h, &err);
+    if (rc == 0)
+        printf("%s\n", h);
+    else
+        setup_print_error(&err);
+    store_close(st);
+    return rc == 0 ? 0 : 1;
+}
+
 typedef struct ScoresSub {
     const char *name;
     int (*fn)(int argc, char **argv);
@@ -821,7 +854,7 @@ typedef struct ScoresSub {
 static const ScoresSub subs[] = {
     {"leaderboard", sub_leaderboard}, {"history", sub_history}, {"report", sub_report},
     {"show", sub_show},               {"import", sub_import},   {"export", sub_export},
-    {"check", sub_check},
+    {"check", sub_check},             {"hash", sub_hash},
 };
 
 int cmd_scores(int argc, char **argv)

@@ -65,16 +65,21 @@ int score_policy_load(ScorePolicy *p, const char *path, EdError *err)
     if (ini_load(path, keys, (int)(sizeof keys / sizeof keys[0]), NULL, NULL, NULL, err) < 0)
         return -1;
     if (strcmp(q.reference, "auto") && strcmp(q.reference, "best-run") && strcmp(q.reference, "coast-driver")) {
-        /* find the line of the key for the error */
+        /* find the line of the key for the error: `reference` in [fuel], not in a comment */
         int line = 0;
         FILE *f = fopen(path, "r");
         if (f) {
-            char buf[512];
-            for (int n = 1; fgets(buf, sizeof buf, f); n++)
-                if (strstr(buf, "reference") && strchr(buf, '=')) {
+            char buf[512], sec[64] = "";
+            for (int n = 1; fgets(buf, sizeof buf, f); n++) {
+                char *b = buf + strspn(buf, " \t");
+                if (*b == '[') {
+                    size_t k = strcspn(b + 1, "]");
+                    snprintf(sec, sizeof sec, "%.*s", (int)(k < 63 ? k : 63), b + 1);
+                } else if (*b != ';' && *b != '#' && strcmp(sec, "fuel") == 0 && strncmp(b, "reference", 9) == 0
+                           && (b[9 + strspn(b + 9, " \t")] == '=' || b[9 + strspn(b + 9, " \t")] == ':')) {
                     line = n;
-                    break;
                 }
+            }
             fclose(f);
         }
         return ed_fail(err, path, line, "[fuel] reference = '%s': expected auto, best-run or coast-driver",
@@ -230,8 +235,12 @@ int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line
 
 int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status, RunTrace *trace,
               const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
-              RunRecord *out, EdError *err)
+              RunRecord *out, ScoreSaved *saved, EdError *err)
 {
+    ScoreSaved local;
+    if (!saved)
+        saved = &local;
+    memset(saved, 0, sizeof *saved);
     ScorePolicy pol;
     if (score_policy_find(&pol, policy_path, err) < 0) {
         memset(out, 0, sizeof *out);
@@ -240,6 +249,8 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
     if (store_record_from_sim(out, sim, driver ? driver : "(not recorded)", mode, status, trace, err) < 0)
         return -1;
     Store *st = NULL;
+    EdError serr;
+    int store_ok = 1;
     if (driver) {
         char def[ED_ERR_FILE];
         if (!db_path) {
@@ -247,14 +258,32 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
                 goto fail;
             db_path = def;
         }
-        if (store_open(&st, db_path, err) < 0)
-            goto fail;
+        ed_strlcpy(saved->db, db_path, sizeof saved->db);
+        if (store_open(&st, db_path, &serr) < 0) {
+            store_ok = 0; /* scored without the store, then kept pending */
+            st = NULL;
+        } else {
+            saved->drained = store_drained(st);
+            ed_strlcpy(saved->notice, store_notice(st), sizeof saved->notice);
+        }
     }
-    int rc = score_record(st, &pol, out, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, err);
-    store_close(st);
-    if (rc < 0)
+    ScoreRef ref;
+    if (score_reference(st, &pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err) < 0) {
+        store_close(st);
         goto fail;
-    return 0;
+    }
+    score_run(&pol, out, &ref);
+    if (st && store_add_run(st, out, &serr) < 0)
+        store_ok = 0;
+    store_close(st);
+    if (!driver || store_ok)
+        return 0;
+    ed_format(&serr, saved->store_error, sizeof saved->store_error);
+    EdError perr;
+    if (store_keep_pending(out, db_path, saved->pending, sizeof saved->pending, &perr) == 0)
+        return 1;
+    ed_strlcpy(saved->pending_error, perr.msg, sizeof saved->pending_error);
+    return 2;
 fail:
     store_record_free(out);
     return -1;

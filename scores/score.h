@@ -88,16 +88,34 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref);
 int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line, const Stock *stock,
                  const SimOptions *opt, ScorePlanRefFn plan_fn, void *plan_ctx, EdError *err);
 
+/* Where score_sim put a run it was asked to record (driver not NULL). */
+typedef struct ScoreSaved {
+    char db[ED_ERR_FILE];            /* the store's path */
+    char pending[ED_ERR_FILE];       /* the pending file it was kept in, "" when stored */
+    char store_error[ED_ERR_FILE + ED_ERR_MSG + 16]; /* why the store could not be written */
+    char pending_error[ED_ERR_MSG];  /* why no pending file could be written either */
+    long drained;                    /* earlier pending runs written into the store on opening it */
+    char notice[2 * ED_ERR_MSG];     /* store_notice() of the opening */
+} ScoreSaved;
+
 /* Everything `ecodrive run --driver` and the cab do at the end of a run: build the
  * record from sim (store_record_from_sim; trace may be NULL), find the policy
  * (policy_path, or score_policy_find's order), score it and, when driver is not
  * NULL, store it in the store at db_path (NULL: store_default_path).  With driver
  * NULL nothing is stored and the reference comes without a store (the plan or the
  * coast driver).  Line, stock and options are sim's.  The plan hook may be NULL.
- * Returns 0 with *out filled (free with store_record_free), or -1 with err and
- * *out empty. */
+ * When the store cannot be opened or written (disk full, read-only, no such
+ * directory) the run is never lost: it is scored without the store (reference
+ * plan or coast driver) and kept as a pending file (store_keep_pending), written
+ * into the store the next time it is opened.  saved (may be NULL) says where.
+ * Returns, with *out filled (free with store_record_free):
+ *   0  scored, and stored when driver is not NULL;
+ *   1  scored, not stored: kept pending in saved->pending (saved->store_error says why);
+ *   2  scored, neither stored nor kept (saved->store_error, saved->pending_error):
+ *      the caller must show the record itself (store_record_json);
+ * or -1 with err and *out empty (bad policy, bad driver name, out of memory). */
 int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status, RunTrace *trace,
               const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
-              RunRecord *out, EdError *err);
+              RunRecord *out, ScoreSaved *saved, EdError *err);
 
 #endif

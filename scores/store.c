@@ -19,6 +19,8 @@ struct Store {
     sqlite3      *db;
     char          path[ED_ERR_FILE];
     sqlite3_stmt *ins_run, *ins_timing, *ins_event;
+    long          drained;           /* pending runs written by store_open */
+    char          notice[2 * ED_ERR_MSG];
 };
 
 static const char *const mode_names[] = {"cab", "script", "driver-model", "replay", "optimizer"};
@@ -410,8 +412,31 @@ int store_open(Store **out, const char *path, EdError *err)
         store_close(st);
         return -1;
     }
+    /* runs kept when the store could not be written: in now, best effort */
+    store_drain_pending(st, &st->drained, st->notice, sizeof st->notice);
     *out = st;
     return 0;
+}
+
+const char *store_notice(const Store *st)
+{
+    return st->notice;
+}
+
+long store_drained(const Store *st)
+{
+    return st->drained;
+}
+
+int store_has_run(Store *st, const char *id)
+{
+    sqlite3_stmt *s;
+    if (sqlite3_prepare_v2(st->db, "SELECT 1 FROM runs WHERE id=?1", -1, &s, NULL) != SQLITE_OK)
+        return -1;
+    sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
+    int rc = sqlite3_step(s);
+    sqlite3_finalize(s);
+    return rc == SQLITE_ROW ? 1 : rc == SQLITE_DONE ? 0 : -1;
 }
 
 void store_close(Store *st)
@@ -762,7 +787,7 @@ int store_list_runs(Store *st, const StoreFilter *f, RunRecord **out, int *n, Ed
     return rc;
 }
 
-static int event_kind_parse(const char *s, SimEventKind *k)
+int store_event_parse(const char *s, SimEventKind *k)
 {
     for (int i = 0; s && i <= EV_STALL; i++)
         if (strcmp(s, sim_event_name((SimEventKind)i)) == 0) {
@@ -860,7 +885,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
         RunEvent *e = &r->events[r->nevents++];
         char kind[32];
         col_text(s, 0, kind, sizeof kind);
-        if (event_kind_parse(kind, &e->kind) < 0)
+        if (store_event_parse(kind, &e->kind) < 0)
             e->kind = EV_TIMING;
         e->station = sqlite3_column_type(s, 1) == SQLITE_NULL ? -1 : sqlite3_column_int(s, 1);
         e->km = col_num(s, 2);
@@ -959,6 +984,127 @@ int store_check(Store *st, EdError *err)
     return 0;
 }
 
+/* ---- the content hash: a canonical dump of every row, FNV-1a 64 ---- */
+
+static void fnv(uint64_t *h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    uint64_t x = *h;
+    for (size_t i = 0; i < n; i++)
+        x = (x ^ b[i]) * 0x100000001b3ULL;
+    *h = x;
+}
+
+static void fnv_str(uint64_t *h, const char *s)
+{
+    fnv(h, s, strlen(s));
+}
+
+/* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; */
+static void hash_value(uint64_t *h, sqlite3_stmt *s, int i)
+{
+    char buf[64];
+    switch (sqlite3_column_type(s, i)) {
+    case SQLITE_NULL:
+        fnv_str(h, "N;");
+        break;
+    case SQLITE_INTEGER:
+        snprintf(buf, sizeof buf, "I%lld;", (long long)sqlite3_column_int64(s, i));
+        fnv_str(h, buf);
+        break;
+    case SQLITE_FLOAT:
+        snprintf(buf, sizeof buf, "F%.17g;", sqlite3_column_double(s, i));
+        fnv_str(h, buf);
+        break;
+    case SQLITE_TEXT: {
+        const unsigned char *t = sqlite3_column_text(s, i);
+        int n = sqlite3_column_bytes(s, i);
+        snprintf(buf, sizeof buf, "T%d:", n);
+        fnv_str(h, buf);
+        if (t)
+            fnv(h, t, (size_t)n);
+        fnv_str(h, ";");
+        break;
+    }
+    default: {
+        const void *b = sqlite3_column_blob(s, i);
+        int n = sqlite3_column_bytes(s, i);
+        snprintf(buf, sizeof buf, "B%d:", n);
+        fnv_str(h, buf);
+        if (b)
+            fnv(h, b, (size_t)n);
+        fnv_str(h, ";");
+        break;
+    }
+    }
+}
+
+/* Hash "table NAME\n" and every row of `SELECT cols FROM table tail` (id bound to
+ * ?1 when not NULL), one line per row. Returns 0 or -1 (SQLite error). */
+static int hash_rows(sqlite3 *db, const char *table, const char *const *cols, const char *tail, const char *id,
+                     uint64_t *h)
+{
+    char sql[2048];
+    size_t n = (size_t)snprintf(sql, sizeof sql, "SELECT ");
+    for (int k = 0; cols[k]; k++)
+        n += (size_t)snprintf(sql + n, sizeof sql - n, "%s%s", k ? "," : "", cols[k]);
+    snprintf(sql + n, sizeof sql - n, " FROM %s %s", table, tail);
+    sqlite3_stmt *s;
+    if (sqlite3_prepare_v2(db, sql, -1, &s, NULL) != SQLITE_OK)
+        return -1;
+    if (id)
+        sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
+    fnv_str(h, "table ");
+    fnv_str(h, table);
+    fnv_str(h, "\n");
+    int rc, nc = sqlite3_column_count(s);
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+        for (int i = 0; i < nc; i++)
+            hash_value(h, s, i);
+        fnv_str(h, "\n");
+    }
+    sqlite3_finalize(s);
+    return rc == SQLITE_DONE ? 0 : -1;
+}
+
+/* Every row of the three tables, or (id not NULL) of one run, in key order. */
+static int hash_content(sqlite3 *db, const char *id, uint64_t *h)
+{
+    if (id)
+        return hash_rows(db, "runs", schema_run_columns, "WHERE id=?1", id, h) < 0
+                       || hash_rows(db, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", id, h) < 0
+                       || hash_rows(db, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", id, h) < 0
+                   ? -1
+                   : 0;
+    return hash_rows(db, "runs", schema_run_columns, "ORDER BY id", NULL, h) < 0
+                   || hash_rows(db, "timing", schema_timing_columns, "ORDER BY run_id, idx", NULL, h) < 0
+                   || hash_rows(db, "events", schema_event_columns, "ORDER BY run_id, seq", NULL, h) < 0
+               ? -1
+               : 0;
+}
+
+int store_content_hash(Store *st, char out[17], EdError *err)
+{
+    int v;
+    if (schema_version(st->db, st->path, &v, err) < 0)
+        return -1;
+    char head[64];
+    snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
+    uint64_t h = 0xcbf29ce484222325ULL;
+    fnv_str(&h, head);
+    /* one read transaction: a consistent snapshot even while others write */
+    if (sqlite3_exec(st->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK)
+        return db_fail(st, err, "hashing the store");
+    int rc = hash_content(st->db, NULL, &h);
+    if (rc < 0)
+        db_fail(st, err, "hashing the store");
+    sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL);
+    if (rc < 0)
+        return -1;
+    store_hash_hex((unsigned long long)h, out);
+    return 0;
+}
+
 /* ---- import: another store is untrusted input ---- */
 
 static int col_index(const char *const *cols, const char *name)
@@ -969,27 +1115,41 @@ static int col_index(const char *const *cols, const char *name)
     return -1;
 }
 
-/* A text value of s[i]: not NULL unless nullable, no NUL bytes, < max bytes,
- * UTF-8 without control characters. Returns the text or NULL (bad). */
-static const char *safe_text(sqlite3_stmt *s, int i, size_t max, int nullable, int *bad)
+/* A text value of column `name`: not NULL unless nullable, no NUL bytes, < max
+ * bytes, UTF-8 without control characters.  Returns 0 with *out (NULL for a
+ * NULL), or -1 with why filled. */
+static int text_col(sqlite3_stmt *s, const char *const *cols, const char *name, size_t max, int nullable,
+                    const char **out, char *why, size_t whyn)
 {
+    int i = col_index(cols, name);
     int type = sqlite3_column_type(s, i);
+    *out = NULL;
     if (type == SQLITE_NULL) {
-        if (!nullable)
-            *bad = 1;
-        return NULL;
+        if (nullable)
+            return 0;
+        snprintf(why, whyn, "%s is NULL", name);
+        return -1;
     }
     if (type != SQLITE_TEXT) {
-        *bad = 1;
-        return NULL;
+        snprintf(why, whyn, "%s is not text", name);
+        return -1;
     }
     const char *t = (const char *)sqlite3_column_text(s, i);
     size_t n = (size_t)sqlite3_column_bytes(s, i);
-    if (!t || strlen(t) != n || n >= max || !store_name_ok(t)) {
-        *bad = 1;
-        return NULL;
+    if (!t) {
+        snprintf(why, whyn, "%s: out of memory", name);
+        return -1;
     }
-    return t;
+    if (n >= max) {
+        snprintf(why, whyn, "%s is %zu bytes long, at most %zu allowed", name, n, max - 1);
+        return -1;
+    }
+    if (strlen(t) != n || !store_name_ok(t)) {
+        snprintf(why, whyn, "%s is not UTF-8 text without control characters", name);
+        return -1;
+    }
+    *out = t;
+    return 0;
 }
 
 static int is_number_or_null(sqlite3_stmt *s, int i)
@@ -998,44 +1158,47 @@ static int is_number_or_null(sqlite3_stmt *s, int i)
     return t == SQLITE_NULL || t == SQLITE_INTEGER || t == SQLITE_FLOAT;
 }
 
-/* Check one runs row of the other store; on success the counts it announces. */
-static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events)
+/* Check one runs row of the other store; on success the counts it announces.
+ * On failure why says which value is wrong. */
+static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *why, size_t n)
 {
-    int bad = 0;
     const char *const *c = schema_run_columns;
-    const char *id = safe_text(s, col_index(c, "id"), STORE_ID_LEN + 1, 0, &bad);
-    if (bad || !is_hex(id, STORE_ID_LEN))
+    const char *id, *driver, *x, *lh, *sh, *mode, *status, *ph, *tf;
+    if (text_col(s, c, "id", STORE_ID_LEN + 1, 0, &id, why, n) < 0)
         return -1;
-    const char *driver = safe_text(s, col_index(c, "driver"), STORE_DRIVER_MAX, 0, &bad);
-    if (bad || !*driver)
+    if (!is_hex(id, STORE_ID_LEN))
+        return snprintf(why, n, "id is not %d lower-case hex digits", STORE_ID_LEN), -1;
+    if (text_col(s, c, "driver", STORE_DRIVER_MAX, 0, &driver, why, n) < 0)
         return -1;
-    safe_text(s, col_index(c, "line_id"), STORE_NAME_MAX, 0, &bad);
-    safe_text(s, col_index(c, "stock_id"), STORE_NAME_MAX, 0, &bad);
-    safe_text(s, col_index(c, "date"), 32, 0, &bad);
-    const char *lh = safe_text(s, col_index(c, "line_hash"), 17, 0, &bad);
-    const char *sh = safe_text(s, col_index(c, "stock_hash"), 17, 0, &bad);
-    const char *mode = safe_text(s, col_index(c, "mode"), 32, 0, &bad);
-    const char *status = safe_text(s, col_index(c, "status"), 32, 0, &bad);
-    const char *ref = safe_text(s, col_index(c, "ref_kind"), 16, 1, &bad);
-    const char *ph = safe_text(s, col_index(c, "policy_hash"), 17, 1, &bad);
-    const char *tf = safe_text(s, col_index(c, "trace_format"), 32, 1, &bad);
-    (void)ref;
-    if (bad || !is_hex(lh, 16) || !(*sh == '\0' || is_hex(sh, 16)) || (ph && !is_hex(ph, 0)))
+    if (!*driver)
+        return snprintf(why, n, "driver is empty"), -1;
+    if (text_col(s, c, "line_id", STORE_NAME_MAX, 0, &x, why, n) < 0
+        || text_col(s, c, "stock_id", STORE_NAME_MAX, 0, &x, why, n) < 0
+        || text_col(s, c, "date", 32, 0, &x, why, n) < 0 || text_col(s, c, "line_hash", 17, 0, &lh, why, n) < 0
+        || text_col(s, c, "stock_hash", 17, 0, &sh, why, n) < 0 || text_col(s, c, "mode", 32, 0, &mode, why, n) < 0
+        || text_col(s, c, "status", 32, 0, &status, why, n) < 0
+        || text_col(s, c, "ref_kind", 16, 1, &x, why, n) < 0
+        || text_col(s, c, "policy_hash", 17, 1, &ph, why, n) < 0
+        || text_col(s, c, "trace_format", 32, 1, &tf, why, n) < 0)
         return -1;
+    if (!is_hex(lh, 16) || !(*sh == '\0' || is_hex(sh, 16)) || (ph && !is_hex(ph, 0)))
+        return snprintf(why, n, "line_hash, stock_hash or policy_hash is not hex"), -1;
     RunMode m;
     RunStatus stt;
     if (store_mode_parse(mode, &m) < 0 || store_status_parse(status, &stt) < 0)
-        return -1;
+        return snprintf(why, n, "unknown mode or status"), -1;
     int ti = col_index(c, "trace");
     int tt = sqlite3_column_type(s, ti);
     if (tt != SQLITE_NULL) {
         if (tt != SQLITE_BLOB || !tf || strcmp(tf, STORE_TRACE_FORMAT) != 0)
-            return -1;
+            return snprintf(why, n, "trace is not a %s blob", STORE_TRACE_FORMAT), -1;
         int bytes = sqlite3_column_bytes(s, ti);
-        if (bytes % STORE_TRACE_REC != 0 || bytes > 64 * 1024 * 1024)
-            return -1;
+        if (bytes % STORE_TRACE_REC != 0 || bytes > STORE_TRACE_MAX)
+            return snprintf(why, n, "trace of %d bytes is not whole %d-byte records of at most %d bytes", bytes,
+                            STORE_TRACE_REC, STORE_TRACE_MAX),
+                   -1;
     } else if (tf) {
-        return -1;
+        return snprintf(why, n, "trace_format without a trace"), -1;
     }
     for (int i = 0; c[i]; i++) {
         const char *name = c[i];
@@ -1045,24 +1208,25 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events)
                       || !strcmp(name, "ref_kind") || !strcmp(name, "policy_hash")
                       || !strcmp(name, "trace_format") || !strcmp(name, "trace");
         if (!textual && !is_number_or_null(s, i))
-            return -1;
+            return snprintf(why, n, "%s is not a number", name), -1;
     }
     int nti = col_index(c, "n_timing"), nei = col_index(c, "n_events");
     if (sqlite3_column_type(s, nti) != SQLITE_INTEGER || sqlite3_column_type(s, nei) != SQLITE_INTEGER)
-        return -1;
+        return snprintf(why, n, "n_timing or n_events is not an integer"), -1;
     *n_timing = (long)sqlite3_column_int64(s, nti);
     *n_events = (long)sqlite3_column_int64(s, nei);
     if (*n_timing < 0 || *n_timing > 100000 || *n_events < 0 || *n_events > 10000000)
-        return -1;
+        return snprintf(why, n, "n_timing or n_events out of range"), -1;
     return 0;
 }
 
 static int check_timing_row(sqlite3_stmt *s)
 {
-    int bad = 0;
+    char why[8];
     const char *const *c = schema_timing_columns;
-    safe_text(s, col_index(c, "station"), STORE_NAME_MAX, 0, &bad);
-    if (bad || sqlite3_column_type(s, col_index(c, "idx")) != SQLITE_INTEGER)
+    const char *x;
+    if (text_col(s, c, "station", STORE_NAME_MAX, 0, &x, why, sizeof why) < 0
+        || sqlite3_column_type(s, col_index(c, "idx")) != SQLITE_INTEGER)
         return -1;
     for (int i = 0; c[i]; i++)
         if (strcmp(c[i], "run_id") && strcmp(c[i], "station") && !is_number_or_null(s, i))
@@ -1072,11 +1236,12 @@ static int check_timing_row(sqlite3_stmt *s)
 
 static int check_event_row(sqlite3_stmt *s)
 {
-    int bad = 0;
+    char why[8];
     const char *const *c = schema_event_columns;
-    const char *kind = safe_text(s, col_index(c, "kind"), 32, 0, &bad);
+    const char *kind;
     SimEventKind k;
-    if (bad || event_kind_parse(kind, &k) < 0 || sqlite3_column_type(s, col_index(c, "seq")) != SQLITE_INTEGER)
+    if (text_col(s, c, "kind", 32, 0, &kind, why, sizeof why) < 0 || store_event_parse(kind, &k) < 0
+        || sqlite3_column_type(s, col_index(c, "seq")) != SQLITE_INTEGER)
         return -1;
     for (int i = 0; c[i]; i++)
         if (strcmp(c[i], "run_id") && strcmp(c[i], "kind") && !is_number_or_null(s, i))
@@ -1105,12 +1270,56 @@ static int copy_row(sqlite3_stmt *from, sqlite3_stmt *ins)
     return step_done(ins);
 }
 
+/* Before any value is read: the size of every trace and driver name, from the
+ * record headers only (typeof / length of a blob does not load it), so a file
+ * with a huge value is refused without holding it in memory. */
+static int check_sizes(sqlite3 *o, const char *path, EdError *err)
+{
+    sqlite3_stmt *s;
+    if (sqlite3_prepare_v2(o,
+                           "SELECT rowid, typeof(trace), length(trace), typeof(driver),"
+                           " length(CAST(substr(driver, 1, ?1) AS BLOB)) FROM runs ORDER BY rowid",
+                           -1, &s, NULL) != SQLITE_OK)
+        return ed_fail(err, path, 0, "reading the store: %s", sqlite3_errmsg(o));
+    sqlite3_bind_int(s, 1, STORE_DRIVER_MAX);
+    int rc;
+    long nrow = 0;
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+        nrow++;
+        const char *tt = (const char *)sqlite3_column_text(s, 1);
+        long long tl = sqlite3_column_int64(s, 2);
+        if (tt && strcmp(tt, "blob") == 0 && tl > STORE_TRACE_MAX) {
+            ed_fail(err, path, 0,
+                    "run %ld (in file order): a trace of %lld bytes, more than the %d bytes a run can have; nothing "
+                    "imported",
+                    nrow, tl, STORE_TRACE_MAX);
+            sqlite3_finalize(s);
+            return -1;
+        }
+        const char *dt = (const char *)sqlite3_column_text(s, 3);
+        long long dl = sqlite3_column_int64(s, 4);
+        if (dt && strcmp(dt, "text") == 0 && dl >= STORE_DRIVER_MAX) {
+            ed_fail(err, path, 0,
+                    "run %ld (in file order): a driver name of more than %d bytes; nothing imported", nrow,
+                    STORE_DRIVER_MAX - 1);
+            sqlite3_finalize(s);
+            return -1;
+        }
+    }
+    sqlite3_finalize(s);
+    if (rc != SQLITE_DONE)
+        return ed_fail(err, path, 0, "reading the store: %s", sqlite3_errmsg(o));
+    return 0;
+}
+
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
     *added = *skipped = 0;
     sqlite3 *o = NULL;
     sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *exists = NULL;
     int in_tx = 0, rc;
+    long nconflict = 0;
+    char conflicts[6 * (STORE_ID_LEN + 2) + 8] = "";
     struct stat sb;
     if (stat(other_path, &sb) != 0)
         return ed_fail(err, other_path, 0, "cannot open: %s", strerror(errno));
@@ -1125,26 +1334,33 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
     sqlite3_db_config(o, SQLITE_DBCONFIG_DEFENSIVE, 1, (int *)NULL);
     sqlite3_db_config(o, SQLITE_DBCONFIG_ENABLE_TRIGGER, 0, (int *)NULL);
     sqlite3_db_config(o, SQLITE_DBCONFIG_ENABLE_VIEW, 0, (int *)NULL);
+    /* no value larger than a run's largest trace is ever loaded */
+    sqlite3_limit(o, SQLITE_LIMIT_LENGTH, STORE_TRACE_MAX);
     sqlite3_busy_timeout(o, 10000);
     if (sqlite3_exec(o, "PRAGMA query_only=1", NULL, NULL, NULL) != SQLITE_OK) {
-        ed_fail(err, other_path, 0, "not a score store: %s", sqlite3_errmsg(o));
+        ed_fail(err, other_path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
         goto fail;
     }
     sqlite3_stmt *ic;
     if (sqlite3_prepare_v2(o, "PRAGMA integrity_check", -1, &ic, NULL) != SQLITE_OK) {
-        ed_fail(err, other_path, 0, "not a score store: %s", sqlite3_errmsg(o));
+        ed_fail(err, other_path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
         goto fail;
     }
     rc = sqlite3_step(ic);
     const char *res = rc == SQLITE_ROW ? (const char *)sqlite3_column_text(ic, 0) : NULL;
     if (!res || strcmp(res, "ok") != 0) {
-        ed_fail(err, other_path, 0, "not a sound score store (integrity check: %.120s)",
-                res ? res : sqlite3_errmsg(o));
+        /* one line: SQLite's report has newlines */
+        char what[160];
+        ed_strlcpy(what, res ? res : sqlite3_errmsg(o), sizeof what);
+        for (char *p = what; *p; p++)
+            if ((unsigned char)*p < 0x20)
+                *p = ' ';
+        ed_fail(err, other_path, 0, "not a sound score store (integrity check: %s); nothing imported", what);
         sqlite3_finalize(ic);
         goto fail;
     }
     sqlite3_finalize(ic);
-    if (schema_check(o, other_path, err) < 0)
+    if (schema_check(o, other_path, err) < 0 || check_sizes(o, other_path, err) < 0)
         goto fail;
     if (prepare_select(o, "runs", schema_run_columns, "ORDER BY rowid", &sel) < 0
         || prepare_select(o, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
@@ -1165,9 +1381,10 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
     while ((rc = sqlite3_step(sel)) == SQLITE_ROW) {
         nrow++;
         long nt, ne;
-        if (check_run_row(sel, &nt, &ne) < 0) {
-            ed_fail(err, other_path, 0, "run %ld (in file order) has a bad or unexpected value; nothing imported",
-                    nrow);
+        char why[200];
+        if (check_run_row(sel, &nt, &ne, why, sizeof why) < 0) {
+            ed_fail(err, other_path, 0, "run %ld (in file order) has a bad or unexpected value (%s); nothing imported",
+                    nrow, why);
             goto fail;
         }
         const char *id = (const char *)sqlite3_column_text(sel, 0);
@@ -1175,7 +1392,25 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         int ex = sqlite3_step(exists);
         sqlite3_reset(exists);
         if (ex == SQLITE_ROW) {
-            (*skipped)++;
+            /* the same id: skipped when the content is the same, a conflict when not */
+            uint64_t h1 = 0xcbf29ce484222325ULL, h2 = h1;
+            if (hash_content(o, id, &h1) < 0) {
+                ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
+                goto fail;
+            }
+            if (hash_content(st->db, id, &h2) < 0) {
+                db_fail(st, err, "reading a run to compare");
+                goto fail;
+            }
+            if (h1 == h2) {
+                (*skipped)++;
+            } else {
+                if (nconflict < 5) {
+                    size_t k = strlen(conflicts);
+                    snprintf(conflicts + k, sizeof conflicts - k, "%s%.32s", k ? ", " : "", id);
+                }
+                nconflict++;
+            }
             continue;
         }
         if (ex != SQLITE_DONE) {
@@ -1219,7 +1454,13 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         (*added)++;
     }
     if (rc != SQLITE_DONE) {
-        ed_fail(err, other_path, 0, "reading the store: %s", sqlite3_errmsg(o));
+        ed_fail(err, other_path, 0, "reading the store: %s; nothing imported", sqlite3_errmsg(o));
+        goto fail;
+    }
+    if (nconflict) {
+        ed_fail(err, other_path, 0,
+                "%ld run%s already in this store with other content (conflicting run ids: %s%s); nothing imported",
+                nconflict, nconflict == 1 ? " is" : "s are", conflicts, nconflict > 5 ? ", …" : "");
         goto fail;
     }
     if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {

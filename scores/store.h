@@ -90,6 +90,9 @@ typedef struct RunRecord {
  * 200 km at Δx = 0.1 km. */
 #define STORE_TRACE_FORMAT "kmtsn12"
 #define STORE_TRACE_REC    12
+/* The largest trace a store accepts on import and in a pending file: 16 MiB,
+ * 1.4 million steps (140 000 km at dx = 0.1 km). */
+#define STORE_TRACE_MAX    (16 * 1024 * 1024)
 
 typedef struct RunTrace {
     unsigned char *buf;
@@ -127,6 +130,9 @@ const char *store_status_name(RunStatus s); /* "finished", "aborted", "stalled" 
 int store_mode_parse(const char *s, RunMode *m);       /* 0 or -1 */
 int store_status_parse(const char *s, RunStatus *st);  /* 0 or -1 */
 
+/* The SimEventKind named s (sim_event_name). Returns 0 or -1. */
+int store_event_parse(const char *s, SimEventKind *k);
+
 /* 1 when s is valid UTF-8 with no control characters (a driver name). */
 int store_name_ok(const char *s);
 
@@ -142,10 +148,28 @@ void store_hash_hex(unsigned long long h, char out[17]);
  * directory of the XDG/home default when missing. Returns 0 or -1 with err. */
 int store_default_path(char *buf, size_t n, EdError *err);
 
-/* Open (creating when missing) and migrate the store at path.
- * Returns 0 with *out set, or -1 with err and *out NULL. Close with store_close. */
+/* Open (creating when missing) and migrate the store at path, then drain the
+ * pending runs kept for it (store_drain_pending; what happened is in
+ * store_notice).  Returns 0 with *out set, or -1 with err and *out NULL.
+ * Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
 void store_close(Store *st);   /* NULL accepted */
+
+/* What store_open did besides opening, for the user ("recorded 1 pending run
+ * into …", or why a pending run could not be recorded); "" when nothing. */
+const char *store_notice(const Store *st);
+/* Pending runs written into the store when it was opened. */
+long store_drained(const Store *st);
+
+/* 1 when run `id` (full id) is in the store, 0 when not, -1 on error. */
+int store_has_run(Store *st, const char *id);
+
+/* The content hash of the store: FNV-1a 64 over a canonical dump of every row
+ * of runs (by id), timing (by run_id, idx) and events (by run_id, seq), each
+ * value with its type (NULL, integer, real as %.17g, text and blob with their
+ * length), the schema version first.  Equal stores give equal hashes whatever
+ * their page layout.  Returns 0 with out[17], or -1 with err. */
+int store_content_hash(Store *st, char out[17], EdError *err);
 
 /* The SQLite connection (for queries in cmd_scores.c and the tests). */
 struct sqlite3 *store_db(Store *st);
@@ -182,6 +206,34 @@ int store_check(Store *st, EdError *err);
  * skipped (so importing twice adds nothing).  Returns 0 with *added and *skipped,
  * or -1 with err. */
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
+
+/* ---- pending runs ----
+ * When a run cannot be written into the store (disk full, read-only, missing
+ * directory), it is kept whole as a JSON file (store_record_json), first in
+ * <db>.pending/<run-id>.json, else in $XDG_DATA_HOME/ecodrive/pending/ (else
+ * ~/.local/share/ecodrive/pending/) with the store's canonical path in it.
+ * store_open drains both: each run in its own transaction, the file deleted
+ * only after the commit (a run already present is not written twice). */
+
+/* The run as one JSON object (every field, timing points, events, the trace in
+ * hex, and db_path's canonical form when not NULL); malloc'd, NULL when out of
+ * memory. */
+char *store_record_json(const RunRecord *r, const char *db_path);
+/* Parse text (store_record_json's) into r; the store path it names into db.
+ * Returns 0, or -1 with err (r empty). */
+int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db, size_t dbn, EdError *err);
+/* Keep r as a pending file for the store at db_path. Returns 0 with the file's
+ * path in where, or -1 with err saying why neither place could be written. */
+int store_keep_pending(const RunRecord *r, const char *db_path, char *where, size_t n, EdError *err);
+/* Write the pending runs of st into it. *drained counts them; notice (may be
+ * NULL) says what was done and what could not be. Returns 0, or -1 when some
+ * pending run could not be recorded (it stays pending). */
+int store_drain_pending(Store *st, long *drained, char *notice, size_t n);
+/* "<db_path>.pending" into buf; the fallback directory into buf. 0 or -1. */
+int store_pending_dir(const char *db_path, char *buf, size_t n);
+int store_pending_fallback_dir(char *buf, size_t n);
+/* path made absolute (working directory) and cleaned of //, /./ and x/.. */
+int store_canonical_path(const char *path, char *out, size_t n);
 
 /* ---- queries ----
  * Lists of runs come back as RunRecord arrays without timing, events or trace

@@ -31,7 +31,11 @@ static const char run_help[] =
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
     "  --db FILE             score store (default $ECODRIVE_DB, else\n"
     "                        ~/.local/share/ecodrive/scores.db; see README, Scores)\n"
-    "  --policy FILE         scoring policy (default $ECODRIVE_POLICY, else scores/policy.ini)\n";
+    "  --policy FILE         scoring policy (default $ECODRIVE_POLICY, else scores/policy.ini)\n"
+    "\n"
+    "Exit status: 0; 1 bad data (or the run could be neither stored nor kept: its\n"
+    "record is printed on stderr); 2 bad arguments; 3 the store could not be written\n"
+    "and the run is kept pending (written into the store the next time it is opened).\n";
 
 /* Both row sinks of a run: the trace file and the store's compact trace. */
 typedef struct RunSinks { TraceWriter *tw; RunTrace *rt; } RunSinks;
@@ -195,11 +199,36 @@ int cmd_run(int argc, char **argv)
     }
     /* scored always; recorded in the store only with --driver */
     RunRecord rec;
-    int scored = score_sim(&sim, driver, script_path ? MODE_SCRIPT : MODE_DRIVER_MODEL, store_status_from_sim(&sim),
-                           &rt, db_path, policy_path, score_plan_optimizer, NULL, &rec, &err) == 0;
+    ScoreSaved saved;
+    int src = score_sim(&sim, driver, script_path ? MODE_SCRIPT : MODE_DRIVER_MODEL, store_status_from_sim(&sim),
+                        &rt, db_path, policy_path, score_plan_optimizer, NULL, &rec, &saved, &err);
+    int scored = src >= 0, stored = src == 0 && driver;
     store_trace_free(&rt);
     if (!scored) {
         setup_print_error(&err);
+        rc = 1;
+    }
+    if (stored && saved.notice[0])
+        fprintf(stderr, "ecodrive run: %s\n", saved.notice);
+    if (src == 1) {
+        /* never lost: the run waits in a file and goes into the store next time */
+        fprintf(stderr,
+                "ecodrive run: the score store could not be written: %s\n"
+                "ecodrive run: run %s is kept pending in %s;"
+                " it is written into the store the next time the store is opened\n",
+                saved.store_error, rec.id, saved.pending);
+        rc = 3;
+    } else if (src == 2) {
+        char *json = store_record_json(&rec, saved.db);
+        fprintf(stderr,
+                "ecodrive run: the score store could not be written: %s\n"
+                "ecodrive run: nor a pending file: %s\n"
+                "ecodrive run: run %s is NOT stored; its whole record follows on one line (JSON). Save it as\n"
+                "ecodrive run:   %s.pending/%s.json\n"
+                "ecodrive run: and it is written into the store the next time the store is opened.\n"
+                "%s\n",
+                saved.store_error, saved.pending_error, rec.id, saved.db, rec.id, json ? json : "(out of memory)");
+        free(json);
         rc = 1;
     }
     double score = scored ? rec.parts.score : NAN;
@@ -207,6 +236,8 @@ int cmd_run(int argc, char **argv)
         cJSON *o = report_json(&sim, ctl.name, score);
         if (scored && driver)
             cJSON_AddStringToObject(o, "run_id", rec.id);
+        if (src == 1)
+            cJSON_AddStringToObject(o, "pending", saved.pending);
         char *s = cJSON_PrintUnformatted(o);
         puts(s);
         free(s);
@@ -220,8 +251,10 @@ int cmd_run(int argc, char **argv)
                    rec.parts.late_penalty, rec.parts.early_penalty, rec.parts.overspeed_penalty,
                    rec.parts.braking_penalty, rec.parts.stop_penalty, rec.parts.missed_penalty,
                    rec.parts.unreached_penalty);
-        if (scored && driver)
+        if (stored)
             printf("recorded       run %s for %s\n", rec.id, driver);
+        else if (src == 1)
+            printf("pending        run %s for %s, kept in %s\n", rec.id, driver, saved.pending);
     }
     if (scored)
         store_record_free(&rec);

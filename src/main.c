@@ -1,6 +1,7 @@
 /* ecodrive — an eco-driving trainer for diesel multiple units.  See README.md. */
 #include "commands.h"
 
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -30,6 +31,8 @@ static void usage(FILE *fp)
 
 int main(int argc, char **argv)
 {
+    /* a file-size limit (ulimit -f) must give write errors we handle, not kill the run */
+    signal(SIGXFSZ, SIG_IGN);
     if (argc < 2) {
         usage(stderr);
         return 2;

@@ -6,6 +6,12 @@
 #   2  Ctrl-C (SIGINT) on a monochrome ASCII terminal: the process exits, the terminal
 #      is restored (no alternate screen left), the run is kept as aborted.
 #   3  q then y quits at once, and the run is kept as aborted.
+#   4  SIGHUP (kill -HUP of the cab process): exit 129, terminal restored, the run
+#      kept as aborted in the store.
+#   5  the terminal closed under the cab (tmux kill-server): the cab records the run
+#      as aborted and exits; no process is left.
+#   6  a store that cannot be written (its directory missing): q y keeps the run
+#      pending and says where; the next opening of the store records it.
 # Each part uses its own private tmux server (-L ecodrive-test-PID-N), killed after it.
 set -u
 command -v tmux >/dev/null || { echo "cab_drive_rel: tmux missing (apt-get install tmux)"; exit 1; }
@@ -41,7 +47,7 @@ start() { # start ENV... : a 100x30 session running the cab on a fresh server, p
     NSERVER=$((NSERVER + 1))
     TM="tmux -L ecodrive-test-$$-$NSERVER"
     $TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-        "env XDG_DATA_HOME=$TMP/data $* $BIN drive --db $TMP/scores.db --driver tester; echo EXITED \$?; sleep 60"
+        "env XDG_DATA_HOME=$TMP/data $* $BIN drive --db ${CABDB:-$TMP/scores.db} --driver tester; echo EXITED \$?; sleep 60"
     wait_for "ready at Villanueva" 10 || fail "the cab did not start"
 }
 
@@ -103,4 +109,44 @@ wait_for "Quit this run" || fail "no quit confirmation"
 keys y
 wait_for "EXITED 0" || fail "q y did not quit"
 $TM capture-pane -p -t cab | grep -q "recorded as aborted" || fail "q y: the run was not kept as aborted"
+aborted_runs() { "$BIN" scores export --db "$TMP/scores.db" 2>/dev/null | grep -o '"status":"aborted"' | wc -l; }
+cab_pid() { ps -o pid= --ppid "$($TM display -p -t cab '#{pane_pid}')" | tr -d ' ' | head -1; }
+
+# ---- 4: SIGHUP while driving ----
+n0=$(aborted_runs)
+start LANG=C.UTF-8
+keys 6 n
+pid=$(cab_pid)
+[ -n "$pid" ] || fail "no cab process"
+kill -HUP "$pid"
+wait_for "EXITED 129" || fail "SIGHUP did not end the cab with status 129"
+[ "$($TM display -p -t cab '#{alternate_on}')" = 0 ] || fail "SIGHUP left the alternate screen on"
+$TM capture-pane -p -t cab | grep -q "interrupted (signal 1)" || fail "no SIGHUP message"
+$TM capture-pane -p -t cab | grep -q "recorded as aborted" || fail "SIGHUP: the run was not kept as aborted"
+[ "$(aborted_runs)" = $((n0 + 1)) ] || fail "SIGHUP: the store has $(aborted_runs) aborted runs, expected $((n0 + 1))"
+
+# ---- 5: the terminal closed under the cab ----
+start LANG=C.UTF-8
+keys 6 n
+pid=$(cab_pid)
+[ -n "$pid" ] || fail "no cab process"
+$TM kill-server
+i=0
+while kill -0 "$pid" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+kill -0 "$pid" 2>/dev/null && { kill -KILL "$pid"; fail "the cab (pid $pid) is still running 10 s after its terminal closed"; }
+[ "$(aborted_runs)" = $((n0 + 2)) ] || fail "terminal closed: the store has $(aborted_runs) aborted runs, expected $((n0 + 2))"
+"$BIN" scores check --db "$TMP/scores.db" >/dev/null || fail "terminal closed: scores check"
+
+# ---- 6: a store that cannot be written ----
+CABDB="$TMP/later/scores.db" start LANG=C.UTF-8
+keys 6 n q
+wait_for "Quit this run" || fail "no quit confirmation (pending)"
+keys y
+wait_for "EXITED 0" || fail "q y did not quit (pending)"
+$TM capture-pane -p -J -t cab | grep -q "kept pending in" || fail "the cab did not say the run is kept pending"
+ls "$TMP/data/ecodrive/pending/"*.json >/dev/null 2>&1 || fail "no pending file under \$XDG_DATA_HOME/ecodrive/pending"
+mkdir "$TMP/later"
+XDG_DATA_HOME=$TMP/data "$BIN" scores check --db "$TMP/later/scores.db" 2>"$TMP/err" | grep -q "^ok: 1 runs" \
+    || fail "the pending cab run was not recorded: $(cat "$TMP/err")"
+ls "$TMP/data/ecodrive/pending/"*.json >/dev/null 2>&1 && fail "the pending file is left after recording"
 echo "cab_drive_rel: ok"

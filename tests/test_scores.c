@@ -2,7 +2,12 @@
  * leaderboard (best per driver, current line hash only, through the index),
  * history order, import twice without duplicates and refusal of bad files,
  * migration from a schema-1 store, crash safety under SIGKILL, two writers at
- * once, names with quotes and non-ASCII letters, and the policy's every part. */
+ * once, names with quotes and non-ASCII letters, and the policy's every part.
+ * Hardening (issue 7): hostile stores on import (huge blobs, truncated and
+ * bit-flipped files, the same run ids with other content) leave the trainer's
+ * store untouched by content hash; disk full (RLIMIT_FSIZE in a child) and
+ * read-only or missing store directories keep the run pending, never half
+ * written, and the next opening drains it. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -19,6 +24,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <errno.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -354,8 +363,61 @@ static void test_import_twice_adds_nothing_the_second_time(void **state)
     store_close(trainer);
 }
 
-/* Make a copy of a good store, damage it with sql, and check import refuses it
- * and imports nothing. */
+static void content_hash(Store *st, char out[17])
+{
+    EdError err;
+    if (store_content_hash(st, out, &err) < 0)
+        fail_msg("content hash: %s", err.msg);
+}
+
+/* The trainer's store of the hostile-import tests: three runs of its own. */
+static Store *trainer_with_runs(const char *name)
+{
+    Store *t = open_fresh(name);
+    add_run(t, "ana", "00000000000000aa", 80, 33, RUN_FINISHED);
+    add_run(t, "bea", "00000000000000aa", 95, 31, RUN_FINISHED);
+    add_run(t, "Núñez Ñandú", "00000000000000aa", 60, 35, RUN_ABORTED);
+    return t;
+}
+
+/* Import the file at path into a trainer store with runs: refused, the error
+ * says why_contains, and the trainer's content hash is the same after. */
+static void refuse_file(const char *label, const char *path, const char *why_contains)
+{
+    Store *trainer = trainer_with_runs("trainer2.db");
+    char before[17], after[17];
+    content_hash(trainer, before);
+    long added = -1, skipped = -1;
+    EdError err;
+    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), -1);
+    content_hash(trainer, after);
+    print_message("# hostile %s: before %s after %s: %s\n", label, before, after, err.msg);
+    if (!strstr(err.msg, why_contains))
+        fail_msg("%s: expected the error to say '%s', got '%s'", label, why_contains, err.msg);
+    assert_string_equal(before, after);
+    assert_int_equal(count(trainer, "SELECT count(*) FROM runs"), 3);
+    assert_int_equal(count(trainer, "SELECT count(*) FROM events"), 3 * 2);
+    assert_sound(trainer);
+    store_close(trainer);
+}
+
+/* A good store of n runs (ne events each) at path, closed (checkpointed, no WAL). */
+static void make_store(const char *name, int n, int ne)
+{
+    Store *st = open_fresh(name);
+    for (int i = 0; i < n; i++) {
+        RunRecord r;
+        EdError err;
+        make_run(&r, "eve", "00000000000000aa", 90 + i, 30, RUN_FINISHED, 3, ne);
+        if (store_add_run(st, &r, &err) < 0)
+            fail_msg("%s", err.msg);
+        store_record_free(&r);
+    }
+    store_close(st);
+}
+
+/* Make a copy of a good store, damage it with sql, and check import refuses it,
+ * imports nothing and leaves the trainer's store as it was. */
 static void refuse_damaged(const char *sql, const char *why_contains)
 {
     char path[512];
@@ -368,15 +430,7 @@ static void refuse_damaged(const char *sql, const char *why_contains)
     if (sqlite3_exec(store_db(bad), sql, NULL, NULL, NULL) != SQLITE_OK)
         fail_msg("damaging with '%s': %s", sql, sqlite3_errmsg(store_db(bad)));
     store_close(bad);
-    Store *trainer = open_fresh("trainer2.db");
-    long added = -1, skipped = -1;
-    EdError err;
-    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), -1);
-    if (!strstr(err.msg, why_contains))
-        fail_msg("'%s': expected the error to say '%s', got '%s'", sql, why_contains, err.msg);
-    assert_int_equal(count(trainer, "SELECT count(*) FROM runs"), 0);
-    assert_int_equal(count(trainer, "SELECT count(*) FROM events"), 0);
-    store_close(trainer);
+    refuse_file(sql, path, why_contains);
 }
 
 static void test_import_refuses_unexpected_content(void **state)
@@ -399,14 +453,382 @@ static void test_import_refuses_unexpected_content(void **state)
     FILE *f = fopen(path, "w");
     fputs("this is not a database\n", f);
     fclose(f);
-    Store *trainer = open_fresh("trainer3.db");
-    long a, s;
-    EdError err;
-    assert_int_equal(store_import(trainer, path, &a, &s, &err), -1);
+    refuse_file("junk file", path, "not a sound score store");
     db_path(path, sizeof path, "missing.db");
-    assert_int_equal(store_import(trainer, path, &a, &s, &err), -1);
+    refuse_file("missing file", path, "cannot open");
     assert_int_equal(access(path, F_OK), -1); /* read-only: never created */
+}
+
+/* Copy file from into to, keeping only the first keep bytes (-1: all). */
+static void copy_file(const char *from, const char *to, long keep)
+{
+    FILE *a = fopen(from, "rb"), *b = fopen(to, "wb");
+    assert_non_null(a);
+    assert_non_null(b);
+    char buf[8192];
+    size_t n;
+    long done = 0;
+    while ((n = fread(buf, 1, sizeof buf, a)) > 0) {
+        if (keep >= 0 && done + (long)n > keep)
+            n = (size_t)(keep - done);
+        fwrite(buf, 1, n, b);
+        done += (long)n;
+        if (keep >= 0 && done >= keep)
+            break;
+    }
+    fclose(a);
+    fclose(b);
+}
+
+static long file_size(const char *path)
+{
+    struct stat sb;
+    return stat(path, &sb) == 0 ? (long)sb.st_size : -1;
+}
+
+static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state)
+{
+    (void)state;
+    /* huge values: a 30 MB trace (whole 12-byte records) and a 1 MB driver name */
+    refuse_damaged("UPDATE runs SET trace = zeroblob(30000000) WHERE rowid = 2", "a trace of 30000000 bytes");
+    refuse_damaged("UPDATE runs SET driver = replace(hex(zeroblob(524288)), '0', 'x') WHERE rowid = 2",
+                   "a driver name of more than 255 bytes");
+    refuse_damaged("UPDATE runs SET line_id = replace(hex(zeroblob(4096)), '0', 'y') WHERE rowid = 2",
+                   "line_id is 8192 bytes long");
+
+    /* a real store, truncated in the middle */
+    char good[512], path[512];
+    make_store("good.db", 40, 60);
+    db_path(good, sizeof good, "good.db");
+    long size = file_size(good);
+    assert_true(size >= 16 * 4096);
+    db_path(path, sizeof path, "truncated.db");
+    copy_file(good, path, size / 2);
+    refuse_file("truncated store", path, "not a sound score store");
+
+    /* bytes flipped inside a page: the b-tree page header of pages 3 … 5 */
+    db_path(path, sizeof path, "flipped.db");
+    copy_file(good, path, -1);
+    FILE *f = fopen(path, "r+b");
+    assert_non_null(f);
+    for (int page = 3; page <= 5; page++) {
+        unsigned char b[8];
+        fseek(f, (long)(page - 1) * 4096, SEEK_SET);
+        assert_int_equal(fread(b, 1, sizeof b, f), sizeof b);
+        for (size_t i = 0; i < sizeof b; i++)
+            b[i] ^= 0x5a;
+        fseek(f, (long)(page - 1) * 4096, SEEK_SET);
+        fwrite(b, 1, sizeof b, f);
+    }
+    fclose(f);
+    refuse_file("bytes flipped in pages 3-5", path, "not a sound score store");
+
+    /* the same run ids as the trainer's, other content: never overwritten */
+    Store *trainer = trainer_with_runs("trainer4.db");
+    char tpath[512], opath[512], before[17], after[17];
+    db_path(tpath, sizeof tpath, "trainer4.db");
+    Store *other = open_fresh("other.db");
+    long added, skipped;
+    EdError err;
+    assert_int_equal(store_import(other, tpath, &added, &skipped, &err), 0);
+    assert_int_equal(added, 3);
+    char id1[40], id2[40];
+    sqlite3_stmt *q;
+    assert_int_equal(sqlite3_prepare_v2(store_db(other), "SELECT id FROM runs ORDER BY id", -1, &q, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    snprintf(id1, sizeof id1, "%s", (const char *)sqlite3_column_text(q, 0));
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    snprintf(id2, sizeof id2, "%s", (const char *)sqlite3_column_text(q, 0));
+    sqlite3_finalize(q);
+    char sql[400];
+    /* one run with better fuel and score, another with a rewritten timing point */
+    snprintf(sql, sizeof sql,
+             "UPDATE runs SET fuel_l = 1, score = 150 WHERE id = '%s';"
+             "UPDATE timing SET delay_s = -1 WHERE run_id = '%s' AND idx = 2;",
+             id1, id2);
+    assert_int_equal(sqlite3_exec(store_db(other), sql, NULL, NULL, NULL), SQLITE_OK);
+    add_run(other, "zoe", "00000000000000aa", 99, 30, RUN_FINISHED); /* a new run: not imported either */
+    store_close(other);
+    db_path(opath, sizeof opath, "other.db");
+    content_hash(trainer, before);
+    assert_int_equal(store_import(trainer, opath, &added, &skipped, &err), -1);
+    content_hash(trainer, after);
+    print_message("# hostile same run ids, other content: before %s after %s: %s\n", before, after, err.msg);
+    assert_string_equal(before, after);
+    assert_non_null(strstr(err.msg, "2 runs are already in this store with other content"));
+    assert_non_null(strstr(err.msg, id1));
+    assert_non_null(strstr(err.msg, id2));
+    assert_int_equal(count(trainer, "SELECT count(*) FROM runs WHERE fuel_l = 1"), 0);
+    assert_int_equal(count(trainer, "SELECT count(*) FROM runs"), 3);
+    /* the same ids with the same content are still just skipped */
+    Store *copy = open_fresh("copy.db");
+    assert_int_equal(store_import(copy, tpath, &added, &skipped, &err), 0);
+    store_close(copy);
+    db_path(opath, sizeof opath, "copy.db");
+    assert_int_equal(store_import(trainer, opath, &added, &skipped, &err), 0);
+    assert_int_equal(added, 0);
+    assert_int_equal(skipped, 3);
+    content_hash(trainer, after);
+    assert_string_equal(before, after);
     store_close(trainer);
+}
+
+/* The content hash sees every value and nothing else: the same runs written in
+ * another order give the same hash, one changed value another. */
+static void test_content_hash_is_canonical(void **state)
+{
+    (void)state;
+    RunRecord r[3];
+    make_run(&r[0], "ana", "00000000000000aa", 80, 33, RUN_FINISHED, 3, 2);
+    make_run(&r[1], "bea", "00000000000000aa", 81, 32, RUN_ABORTED, 2, 5);
+    make_run(&r[2], "cid", "00000000000000aa", 82, 31, RUN_STALLED, 1, 0);
+    Store *a = open_fresh("ha.db"), *b = open_fresh("hb.db");
+    EdError err;
+    char ha[17], hb[17], h0[17];
+    content_hash(a, h0);
+    for (int i = 0; i < 3; i++)
+        assert_int_equal(store_add_run(a, &r[i], &err), 0);
+    for (int i = 2; i >= 0; i--)
+        assert_int_equal(store_add_run(b, &r[i], &err), 0);
+    content_hash(a, ha);
+    content_hash(b, hb);
+    assert_string_equal(ha, hb);
+    assert_string_not_equal(ha, h0);
+    assert_int_equal(sqlite3_exec(store_db(b), "UPDATE events SET value = value + 1e-12 WHERE seq = 4", NULL, NULL,
+                                  NULL),
+                     SQLITE_OK);
+    content_hash(b, hb);
+    assert_string_not_equal(ha, hb);
+    for (int i = 0; i < 3; i++)
+        store_record_free(&r[i]);
+    store_close(a);
+    store_close(b);
+}
+
+/* ---- faults while recording ---- */
+
+/* A real run on the test-stop line, scored and recorded by score_sim (the path
+ * of `ecodrive run --driver` and the cab). */
+static int record_real(const char *db, RunRecord *out, ScoreSaved *saved)
+{
+    Line line;
+    Stock stock;
+    EdError err;
+    if (line_load(&line, "lines/test-stop", &err) < 0 || stock_load(&stock, "stock/592", &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    SimOptions o;
+    sim_options_default(&o);
+    Sim sim;
+    assert_int_equal(sim_init(&sim, &line, &stock, &o, &err), 0);
+    DriverParams dp;
+    driver_defaults(&dp, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &dp);
+    RunTrace t = {0};
+    sim_run(&sim, &c, store_trace_row, &t);
+    int rc = score_sim(&sim, "Núñez Ñandú", MODE_DRIVER_MODEL, store_status_from_sim(&sim), &t, db, NULL, NULL, NULL,
+                       out, saved, &err);
+    if (rc < 0)
+        fail_msg("score_sim: %s", err.msg);
+    store_trace_free(&t);
+    sim_free(&sim);
+    line_free(&line);
+    return rc;
+}
+
+/* *.json files in dir (-1: no such directory). */
+static int json_files(const char *dir)
+{
+    DIR *d = opendir(dir);
+    if (!d)
+        return -1;
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)))
+        n += e->d_name[0] != '.' && strstr(e->d_name, ".json") != NULL;
+    closedir(d);
+    return n;
+}
+
+/* In a child with the file size limited to limit bytes (SIGXFSZ ignored, so a
+ * write past it fails with EFBIG, as on a full disk): record a real run.  The
+ * child exits with score_sim's result (2 only after checking the record it got). */
+static int record_with_file_limit(const char *db, rlim_t limit)
+{
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        struct rlimit rl = {limit, limit};
+        if (setrlimit(RLIMIT_FSIZE, &rl) != 0)
+            _exit(10);
+        RunRecord r;
+        ScoreSaved saved;
+        int rc = record_real(db, &r, &saved);
+        fprintf(stderr, "# child (file size limit %lu B): score_sim %d; store: %s; pending: %s%s\n",
+                (unsigned long)limit, rc, saved.store_error, saved.pending, saved.pending_error);
+        if (rc == 2) {
+            /* nothing could be written: the caller gets the whole record to show */
+            char *json = store_record_json(&r, db);
+            RunRecord back;
+            EdError err;
+            if (!json || store_record_parse_json(json, strlen(json), &back, NULL, 0, &err) < 0
+                || strcmp(back.id, r.id) != 0 || back.nevents != r.nevents || back.trace_len != r.trace_len)
+                _exit(11);
+            store_record_free(&back);
+            free(json);
+        }
+        store_record_free(&r);
+        _exit(rc);
+    }
+    int status;
+    waitpid(pid, &status, 0);
+    assert_true(WIFEXITED(status));
+    return WEXITSTATUS(status);
+}
+
+static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
+{
+    (void)state;
+    char path[512], pend[600], wal[600];
+    db_path(path, sizeof path, "full.db");
+    snprintf(pend, sizeof pend, "%s.pending", path);
+    snprintf(wal, sizeof wal, "%s-wal", path);
+    /* the trainer's store stays open here, so its WAL (and -shm) stay: the
+     * child's commit has to append past the limit */
+    Store *st = open_fresh("full.db");
+    for (int i = 0; i < 12; i++)
+        add_run(st, "ana", "00000000000000aa", 80 + i, 33, RUN_FINISHED);
+    long walsize = file_size(wal);
+    assert_true(walsize > 40 * 1024);
+    char before[17], after[17];
+    content_hash(st, before);
+    long runs0 = count(st, "SELECT count(*) FROM runs");
+
+    /* disk full at commit: the run is kept pending, the store untouched */
+    int rc = record_with_file_limit(path, 32 * 1024);
+    content_hash(st, after);
+    print_message("# fault disk full (32 KiB limit, WAL %ld B): score_sim %d, store before %s after %s, %d pending\n",
+                  walsize, rc, before, after, json_files(pend));
+    assert_int_equal(rc, 1);
+    assert_string_equal(before, after);
+    assert_int_equal(json_files(pend), 1);
+    assert_sound(st);
+
+    /* nothing writable at all (512 B): the record comes back to the caller */
+    rc = record_with_file_limit(path, 512);
+    content_hash(st, after);
+    print_message("# fault nothing writable (512 B limit): score_sim %d, store before %s after %s, %d pending\n", rc,
+                  before, after, json_files(pend));
+    assert_int_equal(rc, 2);
+    assert_string_equal(before, after);
+    assert_int_equal(json_files(pend), 1);
+    store_close(st);
+
+    /* next time, normally: the pending run goes in, then the new one */
+    RunRecord r;
+    ScoreSaved saved;
+    assert_int_equal(record_real(path, &r, &saved), 0);
+    assert_int_equal(saved.drained, 1);
+    assert_non_null(strstr(saved.notice, "recorded 1 pending run"));
+    store_record_free(&r);
+    assert_int_equal(json_files(pend), 0);
+    EdError err;
+    assert_int_equal(store_open(&st, path, &err), 0);
+    assert_int_equal(store_drained(st), 0);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs"), runs0 + 2);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Núñez Ñandú'"), 2);
+    assert_int_equal(store_check(st, &err), 0);
+    store_close(st);
+}
+
+static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
+{
+    (void)state;
+    char dir[512], path[600], xdgp[600], other[512];
+    db_path(dir, sizeof dir, "not-yet");
+    snprintf(path, sizeof path, "%s/scores.db", dir);
+    snprintf(xdgp, sizeof xdgp, "%s/xdg/ecodrive/pending", tmpdir);
+    /* the store's directory does not exist: neither does <db>.pending's, so the
+     * run waits in $XDG_DATA_HOME/ecodrive/pending */
+    RunRecord r;
+    ScoreSaved saved;
+    assert_int_equal(record_real(path, &r, &saved), 1);
+    print_message("# fault missing directory: kept in %s (%s)\n", saved.pending, saved.store_error);
+    assert_non_null(strstr(saved.pending, xdgp));
+    assert_non_null(strstr(saved.pending, r.id));
+    char id[40];
+    snprintf(id, sizeof id, "%s", r.id);
+    store_record_free(&r);
+    /* another store does not take it */
+    Store *st = open_fresh("unrelated.db");
+    assert_int_equal(store_drained(st), 0);
+    store_close(st);
+    db_path(other, sizeof other, "unrelated.db");
+    assert_int_equal(json_files(xdgp), 1);
+    /* the directory appears: the next opening records it */
+    assert_int_equal(mkdir(dir, 0755), 0);
+    EdError err;
+    assert_int_equal(store_open(&st, path, &err), 0);
+    assert_int_equal(store_drained(st), 1);
+    assert_int_equal(store_has_run(st, id), 1);
+    assert_int_equal(store_check(st, &err), 0);
+    store_close(st);
+    assert_int_equal(json_files(xdgp), 0);
+
+    /* a read-only file system (/proc: even root cannot write there), and the
+     * fallback there too: nothing can be written, the caller gets the record */
+    char *old = getenv("XDG_DATA_HOME") ? strdup(getenv("XDG_DATA_HOME")) : NULL;
+    setenv("XDG_DATA_HOME", "/proc/ecodrive-test", 1);
+    int rc = record_real("/proc/ecodrive-test/scores.db", &r, &saved);
+    print_message("# fault read-only fs: score_sim %d (%s; %s)\n", rc, saved.store_error, saved.pending_error);
+    assert_int_equal(rc, 2);
+    assert_true(r.id[0] && r.ntiming > 0);
+    store_record_free(&r);
+    if (old) {
+        setenv("XDG_DATA_HOME", old, 1);
+        free(old);
+    }
+}
+
+/* A pending file holds the run exactly: stored from it or directly, same content. */
+static void test_pending_json_round_trips_exactly(void **state)
+{
+    (void)state;
+    RunRecord r;
+    make_run(&r, "O'Brien \"Ñ\"", "00000000000000aa", 81.123456789012345, 33.000000000000004, RUN_ABORTED, 4, 7);
+    r.delay_s = NAN;
+    r.timing[1].reached = 0;
+    r.timing[1].actual_s = r.timing[1].delay_s = r.timing[1].stop_error_m = NAN;
+    r.events[2].station = 3;
+    r.events[3].value2 = -0.0;
+    char *json = store_record_json(&r, "x.db");
+    assert_non_null(json);
+    RunRecord back;
+    char db[512];
+    EdError err;
+    assert_int_equal(store_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
+    char canon[512];
+    assert_int_equal(store_canonical_path("x.db", canon, sizeof canon), 0);
+    assert_string_equal(db, canon);
+    Store *a = open_fresh("rt-a.db"), *b = open_fresh("rt-b.db");
+    assert_int_equal(store_add_run(a, &r, &err), 0);
+    assert_int_equal(store_add_run(b, &back, &err), 0);
+    char ha[17], hb[17];
+    content_hash(a, ha);
+    content_hash(b, hb);
+    assert_string_equal(ha, hb);
+    store_close(a);
+    store_close(b);
+    store_record_free(&back);
+    /* damaged pending text is refused, not half-read */
+    json[strlen(json) / 2] = '\0';
+    assert_int_equal(store_record_parse_json(json, strlen(json), &back, NULL, 0, &err), -1);
+    assert_int_equal(store_canonical_path("/a//b/./c/../d.db", canon, sizeof canon), 0);
+    assert_string_equal(canon, "/a/b/d.db");
+    free(json);
+    store_record_free(&back);
+    store_record_free(&r);
 }
 
 /* ---- migration ---- */
@@ -480,8 +902,10 @@ static void writer(const char *path, const char *driver, int n, int nevents)
 {
     Store *st;
     EdError err;
-    if (store_open(&st, path, &err) < 0)
+    if (store_open(&st, path, &err) < 0) {
+        fprintf(stderr, "writer %s: %s\n", driver, err.msg);
         _exit(3);
+    }
     for (int i = 0; i < n; i++) {
         RunRecord r;
         make_run(&r, driver, "00000000000000aa", 90, 30, RUN_FINISHED, 5, nevents);
@@ -508,7 +932,9 @@ static void test_sigkill_mid_write_leaves_whole_runs(void **state)
         assert_true(pid >= 0);
         if (pid == 0)
             writer(path, "crash", 1000000, 2000);
-        usleep(100000 + (useconds_t)(rand() % 200000));
+        /* under valgrind a writer is ~30x slower: give it time to finish some runs */
+        useconds_t slow = getenv("ECODRIVE_VALGRIND") ? 10 : 1;
+        usleep(slow * (100000 + (useconds_t)(rand() % 200000)));
         kill(pid, SIGKILL);
         int status;
         waitpid(pid, &status, 0);
@@ -654,7 +1080,13 @@ static int setup_dir(void **state)
 {
     (void)state;
     snprintf(tmpdir, sizeof tmpdir, "/tmp/ecodrive-test-scores-XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    if (!mkdtemp(tmpdir))
+        return -1;
+    /* pending runs that cannot go next to a store go here, never into $HOME */
+    char xdg[128];
+    snprintf(xdg, sizeof xdg, "%s/xdg", tmpdir);
+    setenv("XDG_DATA_HOME", xdg, 1);
+    return 0;
 }
 
 static int teardown_dir(void **state)
@@ -673,6 +1105,11 @@ int main(void)
         cmocka_unit_test(test_leaderboard_is_best_per_driver_on_current_line),
         cmocka_unit_test(test_import_twice_adds_nothing_the_second_time),
         cmocka_unit_test(test_import_refuses_unexpected_content),
+        cmocka_unit_test(test_import_refuses_huge_corrupt_and_conflicting_stores),
+        cmocka_unit_test(test_content_hash_is_canonical),
+        cmocka_unit_test(test_disk_full_while_recording_keeps_the_run_pending),
+        cmocka_unit_test(test_read_only_or_missing_store_keeps_the_run_pending),
+        cmocka_unit_test(test_pending_json_round_trips_exactly),
         cmocka_unit_test(test_older_schema_is_migrated_keeping_every_run),
         cmocka_unit_test(test_sigkill_mid_write_leaves_whole_runs),
         cmocka_unit_test(test_two_writers_at_once_lose_nothing),

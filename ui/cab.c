@@ -62,8 +62,10 @@ void cab_free(Cab *c)
     if (!c)
         return;
     free(c->rows);
+    free(c->lost_json);
     sim_free(&c->sim);
     c->rows = NULL;
+    c->lost_json = NULL;
 }
 
 void cab_log(Cab *c, int severity, const char *fmt, ...)
@@ -384,7 +386,9 @@ const char *cab_aborted_dir(char *buf, size_t n)
 }
 
 /* Score the run and record it in the score store, the way `run --driver` does
- * (score_sim: the policy, the optimizer's plan as the fuel reference, the store). */
+ * (score_sim: the policy, the optimizer's plan as the fuel reference, the store).
+ * Returns 0 stored, 1 kept pending (c->pending_path), 2 neither (c->lost_json),
+ * -1 not scored (err). */
 static int record_in_store(Cab *c, EdError *err)
 {
     char path[512];
@@ -398,15 +402,29 @@ static int record_in_store(Cab *c, EdError *err)
         store_trace_row(&tr, &c->sim, &c->rows[i]);
     RunStatus status = c->aborted ? RUN_ABORTED : store_status_from_sim(&c->sim);
     RunRecord r;
-    int rc = score_sim(&c->sim, c->driver, MODE_CAB, status, &tr, path, NULL, score_plan_optimizer, NULL, &r, err);
+    ScoreSaved saved;
+    int rc = score_sim(&c->sim, c->driver, MODE_CAB, status, &tr, path, NULL, score_plan_optimizer, NULL, &r, &saved,
+                       err);
     store_trace_free(&tr);
     if (rc < 0)
         return -1;
     c->score = r.parts.score;
-    snprintf(c->store_id, sizeof c->store_id, "%s", r.id);
-    snprintf(c->status, sizeof c->status, "run %.8s recorded as %s in %.100s", r.id, store_status_name(status), path);
+    if (rc == 0) {
+        snprintf(c->store_id, sizeof c->store_id, "%s", r.id);
+        snprintf(c->status, sizeof c->status, "run %.8s recorded as %s in %.100s", r.id, store_status_name(status),
+                 path);
+    } else if (rc == 1) {
+        snprintf(c->pending_path, sizeof c->pending_path, "%.500s", saved.pending);
+        snprintf(c->status, sizeof c->status, "store not writable: run %.8s (%.8s) kept pending in %.96s", r.id,
+                 store_status_name(status), saved.pending);
+    } else {
+        free(c->lost_json);
+        c->lost_json = store_record_json(&r, path);
+        snprintf(c->status, sizeof c->status, "run %.8s NOT stored nor kept pending: %.100s", r.id,
+                 saved.pending_error);
+    }
     store_record_free(&r);
-    return 0;
+    return rc;
 }
 
 void cab_record(Cab *c)
@@ -419,14 +437,18 @@ void cab_record(Cab *c)
         if (cab_write_trace(c, c->trace_path, &err) == 0)
             snprintf(c->saved_path, sizeof c->saved_path, "%.500s", c->trace_path);
     }
-    if (record_in_store(c, &err) == 0)
+    int rc = record_in_store(c, &err);
+    if (rc == 0)
         return;
-    snprintf(c->status, sizeof c->status, "run NOT stored: %.130s", err.msg);
+    if (rc < 0)
+        snprintf(c->status, sizeof c->status, "run NOT stored: %.130s", err.msg);
     if (!c->aborted)
         return;
+    /* an aborted run not in the store: its trace as well, for the eye */
     char dir[400];
     if (!cab_aborted_dir(dir, sizeof dir)) {
-        snprintf(c->status, sizeof c->status, "aborted run NOT saved: no data directory");
+        if (rc < 0)
+            snprintf(c->status, sizeof c->status, "aborted run NOT saved: no data directory");
         return;
     }
     char stamp[32];
@@ -438,8 +460,9 @@ void cab_record(Cab *c)
     snprintf(path, sizeof path, "%.380s/aborted-%.60s-%s.csv", dir, c->sim.m.line->id, stamp);
     if (cab_write_trace(c, path, &err) == 0) {
         snprintf(c->saved_path, sizeof c->saved_path, "%.500s", path);
-        snprintf(c->status, sizeof c->status, "aborted run saved to %.130s", path);
-    } else {
+        if (rc < 0)
+            snprintf(c->status, sizeof c->status, "aborted run saved to %.130s", path);
+    } else if (rc < 0) {
         snprintf(c->status, sizeof c->status, "aborted run NOT saved: %.120s", err.msg);
     }
 }

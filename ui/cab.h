@@ -52,6 +52,8 @@ typedef struct Cab {
     double     score;       /* NAN until scored */
     char       saved_path[512]; /* where an aborted / exported trace went */
     char       store_id[40];    /* id of the run in the score store, "" when not stored */
+    char       pending_path[512]; /* store not writable: the pending file the run waits in */
+    char      *lost_json;       /* neither stored nor pending: the run record (JSON) to print */
 } Cab;
 
 extern const int cab_compressions[CAB_NCOMP];
@@ -96,9 +98,12 @@ int  cab_over(const Cab *c);
 void cab_end(Cab *c, int aborted);
 
 /* Record the finished or aborted run in the score store (c->db_path, else the
- * store's default path); when that fails an aborted run is kept as a trace in
- * cab_aborted_dir(). Writes --trace FILE too. Fills store_id, saved_path, status.
- * Idempotent. */
+ * store's default path).  When the store cannot be written the run is kept as a
+ * pending file (pending_path; written into the store the next time it is opened),
+ * and when even that fails its record is left in lost_json for the caller to
+ * print; an aborted run not in the store is also kept as a trace in
+ * cab_aborted_dir(). Writes --trace FILE too. Fills store_id, saved_path,
+ * pending_path, status.  Idempotent. */
 void cab_record(Cab *c);
 
 /* Write every kept row as a trace CSV (SPEC §3) to path. Returns 0 or -1 with err. */

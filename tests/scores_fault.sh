@@ -1,0 +1,102 @@
+#!/bin/sh
+# Faults while recording a run with `ecodrive run --driver D --db F`:
+#   disk full (ulimit -f, SIGXFSZ ignored so writes fail with EFBIG): exit 3, the
+#     run kept pending in F.pending/ID.json, the store as it was (content hash);
+#   a store in a directory that does not exist: exit 3, kept in
+#     $XDG_DATA_HOME/ecodrive/pending/ID.json;
+#   a read-only file system (/proc) for the store and the fallback alike: exit 1,
+#     the whole record printed on stderr as JSON — saved as F.pending/ID.json it
+#     is recorded too;
+#   then a normal run: every kept run is in the store, the pending directories are
+#     empty and `scores check` passes.
+# Also hostile imports through the CLI: `scores hash` is the same before and after.
+set -u
+E=${ECODRIVE:?set ECODRIVE to the binary}
+T=$(mktemp -d /tmp/ecodrive-fault-sh-XXXXXX)
+trap 'rm -rf "$T"' EXIT
+fails=0
+fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+DB="$T/s.db"
+export XDG_DATA_HOME="$T/xdg"
+njson() { ls "$1" 2>/dev/null | grep -c '\.json$'; }
+
+"$E" run --line demo --driver-model coast --driver ana --db "$DB" >/dev/null || fail "first run"
+h0=$("$E" scores hash --db "$DB")
+echo "$h0" | grep -Eq '^[0-9a-f]{16}$' || fail "scores hash: '$h0'"
+
+# --- disk full: 24 blocks (12 KiB in dash, 24 KiB in bash) cannot hold the store's
+# WAL index (32 KiB) but can hold the pending file (~7 KiB)
+( trap '' XFSZ; ulimit -f 24; exec "$E" run --line demo --driver-model coast --driver "Bea Full" --db "$DB" ) \
+    >"$T/out" 2>"$T/err"
+rc=$?
+[ "$rc" = 3 ] || fail "disk full: exit $rc, expected 3: $(cat "$T/err")"
+grep -q "the score store could not be written" "$T/err" || fail "disk full: no message: $(cat "$T/err")"
+grep -q "is kept pending in $DB.pending/[0-9a-f]*\.json" "$T/err" || fail "disk full: where: $(cat "$T/err")"
+grep -q "^pending        run " "$T/out" || fail "disk full: summary does not say pending"
+[ "$(njson "$DB.pending")" = 1 ] || fail "disk full: expected one pending file"
+sed -n 's/^/  /p' "$T/err"
+# the store is as it was (hashing opens it and would drain: look at a copy)
+mkdir "$T/copy" && cp "$DB" "$T/copy/s.db"
+h1=$(XDG_DATA_HOME="$T/none" "$E" scores hash --db "$T/copy/s.db")
+echo "# fault disk full: store before $h0 after $h1"
+[ "$h0" = "$h1" ] || fail "disk full: the store changed"
+
+# --- the store's directory does not exist
+( "$E" run --line demo --driver-model coast --driver "Cid Nodir" --db "$T/nodir/s.db" ) >"$T/out" 2>"$T/err"
+rc=$?
+[ "$rc" = 3 ] || fail "missing directory: exit $rc, expected 3: $(cat "$T/err")"
+grep -q "is kept pending in $XDG_DATA_HOME/ecodrive/pending/[0-9a-f]*\.json" "$T/err" \
+    || fail "missing directory: where: $(cat "$T/err")"
+sed -n 's/^/  /p' "$T/err"
+[ "$(njson "$XDG_DATA_HOME/ecodrive/pending")" = 1 ] || fail "missing directory: expected one pending file"
+# another store does not take it (opening $DB drains only the disk-full run, its own)
+"$E" scores check --db "$DB" 2>"$T/err" >/dev/null
+grep -q "recorded 1 pending run into $DB" "$T/err" || fail "the disk-full run was not recorded: $(cat "$T/err")"
+[ "$(njson "$DB.pending")" = 0 ] || fail "disk full: the pending file is left after recording"
+[ "$(njson "$XDG_DATA_HOME/ecodrive/pending")" = 1 ] || fail "another store took the pending run"
+mkdir "$T/nodir"
+"$E" scores check --db "$T/nodir/s.db" >"$T/out" 2>"$T/err" || fail "check of the new store: $(cat "$T/err")"
+grep -q "ok: 1 runs" "$T/out" || fail "the pending run is not in the new store: $(cat "$T/out")"
+grep -q "recorded 1 pending run into $T/nodir/s.db" "$T/err" || fail "no message about the pending run"
+[ "$(njson "$XDG_DATA_HOME/ecodrive/pending")" = 0 ] || fail "the pending file is left after recording"
+
+# --- a read-only file system for the store and the fallback: the record on stderr
+( XDG_DATA_HOME=/proc/ecodrive-test exec "$E" run --line demo --driver-model coast --driver "Dan Ro" \
+    --db /proc/ecodrive-test/s.db ) >"$T/out" 2>"$T/err"
+rc=$?
+[ "$rc" = 1 ] || fail "read-only: exit $rc, expected 1"
+grep -q "is NOT stored; its whole record follows" "$T/err" || fail "read-only: no message: $(cat "$T/err")"
+grep '^{' "$T/err" >"$T/rec.json"
+[ "$(wc -l <"$T/rec.json")" = 1 ] || fail "read-only: no JSON record on stderr"
+grep -q '"driver":"Dan Ro"' "$T/rec.json" || fail "read-only: the record lacks the driver"
+grep -v '^{' "$T/err" | sed -n 's/^/  /p'
+id=$(sed 's/.*"id":"\([0-9a-f]*\)".*/\1/' "$T/rec.json")
+cp "$T/rec.json" "$DB.pending/$id.json"     # as the message says
+
+# --- normally again: everything kept is recorded, nothing left pending
+"$E" run --line demo --driver-model coast --driver ana --db "$DB" >/dev/null 2>"$T/err" || fail "run after the faults"
+grep -q "recorded 1 pending run into $DB" "$T/err" || fail "after: $(cat "$T/err")"
+[ "$(njson "$DB.pending")" = 0 ] || fail "after: pending files left"
+"$E" scores check --db "$DB" >"$T/out" || fail "check after the faults"
+grep -q "^ok: 4 runs" "$T/out" || fail "after: expected 4 runs: $(cat "$T/out")"
+for d in "Bea Full" "Dan Ro"; do
+    "$E" scores history --driver "$d" --db "$DB" | grep -q "— 1 run" || fail "after: no run of $d"
+done
+
+# --- hostile imports through the CLI: the store's hash does not move
+h0=$("$E" scores hash --db "$DB")
+echo "junk" >"$T/junk.db"
+head -c 9000 "$DB" >"$T/trunc.db"
+cp "$DB" "$T/same.db"
+for f in "$T/junk.db" "$T/trunc.db" "$T/absent.db"; do
+    "$E" scores import "$f" --db "$DB" >/dev/null 2>"$T/err" && fail "import of $f succeeded"
+    h1=$("$E" scores hash --db "$DB")
+    echo "# hostile cli $(basename "$f"): before $h0 after $h1: $(cat "$T/err")"
+    [ "$h0" = "$h1" ] || fail "import of $f changed the store"
+done
+"$E" scores import "$T/same.db" --db "$DB" >"$T/out" || fail "import of a copy"
+grep -q "imported 0 runs.*4 already present" "$T/out" || fail "import of a copy: $(cat "$T/out")"
+[ "$("$E" scores hash --db "$DB")" = "$h0" ] || fail "import of a copy changed the store"
+
+[ "$fails" = 0 ] || { echo "scores_fault.sh: $fails failure(s)" >&2; exit 1; }
+echo "scores_fault.sh: ok"
