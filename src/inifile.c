@@ -62,6 +62,10 @@ static int handler(void *user, const char *section, const char *name, const char
             ed_strlcpy(k->dst, value, k->dst_size);
         } else {
             double v;
+            if (!*value) {
+                snprintf(err->msg, sizeof err->msg, "[%s] %s has no value", section, name);
+                return 0;
+            }
             if (csv_parse_double(value, &v) < 0) {
                 snprintf(err->msg, sizeof err->msg, "[%s] %s is not a number: '%.40s'", section, name, value);
                 return 0;

@@ -26,7 +26,7 @@ bad weight-too-big     '[braking]\nper_event = 5000\n'              '2: [braking
 bad weight-negative    '[braking]\nper_event = -1\n'                '2: [braking] per_event = -1 is outside 0 … 1000'
 bad band-over-100      '[fuel]\nband_pct = 150\n'                   '2: [fuel] band_pct = 150 is outside 0 … 100'
 bad duplicate-key      '[fuel]\nband_pct = 2\nband_pct = 3\n'       '3: [fuel] band_pct given twice'
-bad empty-value        '[fuel]\npenalty_max =\n'                    "2: [fuel] penalty_max is not a number: ''"
+bad empty-value        '[fuel]\npenalty_max =\n'                    "2: [fuel] penalty_max has no value"
 bad nan                '[score]\nbase = nan\n'                      "2: [score] base is not a number: 'nan'"
 bad overflow           '[score]\nbase = 1e999\n'                    "2: [score] base is not a number: '1e999'"
 bad hex-float          '[score]\nbase = 0x10\n'                     "2: [score] base is not a number: '0x10'"
