@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #define WB_DX_KM 0.002 /* the workbench's default distance step: see README, Model workbench */
 #define WB_CELL_M 10.0 /* its default mass-point spacing */
@@ -128,6 +129,18 @@ static int named(const RunSetup *rs, const char *name, int no)
     return 0;
 }
 
+/* Progress of a long log on stderr: a line every MLOG_PROGRESS_ROWS rows (one line
+ * rewritten in place on a terminal).  Ordinary logs are shorter: nothing is printed. */
+typedef struct Progress { int tty, printed; } Progress;
+
+static void progress(void *ctx, const char *path, long long rows)
+{
+    Progress *p = ctx;
+    fprintf(stderr, p->tty ? "\r%s: %lld rows…" : "%s: %lld rows…\n", path, rows);
+    fflush(stderr);
+    p->printed = 1;
+}
+
 /* Load line, stock and log, check the log's claims, open the workbench.
  * skip: an effect name whose log metadata must not be applied (the one being fitted). */
 static int load_all(WbArgs *a, const char *skip)
@@ -142,7 +155,14 @@ static int load_all(WbArgs *a, const char *skip)
         a->rs.opt.nx = nx < 1 ? 1 : nx;
     }
     EdError err;
-    if (mlog_load(&a->lg, a->log, &err) < 0
+    Progress pg = {isatty(2), 0};
+    int lrc = mlog_load_progress(&a->lg, a->log, progress, &pg, &err);
+    if (pg.printed && pg.tty)
+        fputc('\n', stderr);
+    if (lrc == 0 && (a->lg.thinned || a->lg.collapsed))
+        fprintf(stderr, "%s: %lld rows read, %d samples kept (%lld closer than %g s thinned, %lld at rest folded)\n",
+                a->log, a->lg.rows_read, a->lg.n, a->lg.thinned, MLOG_QUANTUM_S, a->lg.collapsed);
+    if (lrc < 0
         || check_claim(a->log, a->lg.line_id_line, "line", a->lg.line_id, a->rs.line.id, &err) < 0
         || check_claim(a->log, a->lg.stock_id_line, "stock", a->lg.stock_id, a->rs.stock.id, &err) < 0) {
         setup_print_error(&err);
@@ -362,10 +382,18 @@ int cmd_compare(int argc, char **argv)
         cJSON_AddNumberToObject(lg, "repeated_timestamps", a.lg.repeats);
         cJSON_AddNumberToObject(lg, "gps_jumps", a.lg.jumps);
         cJSON_AddStringToObject(lg, "notes", a.lg.notes);
+        cJSON_AddNumberToObject(lg, "rows", (double)a.lg.rows_read);
+        cJSON_AddNumberToObject(lg, "samples_kept", a.lg.n);
+        cJSON_AddNumberToObject(lg, "thinned", (double)a.lg.thinned);
+        cJSON_AddNumberToObject(lg, "folded_at_rest", (double)a.lg.collapsed);
         print_json(o);
     } else {
-        printf("%s on %s, %s: %d samples, %d sections between stops\n", a.log, a.rs.line.name, a.rs.stock.name,
-               a.lg.n, wb->nsec);
+        if (a.lg.rows_read != a.lg.n)
+            printf("%s on %s, %s: %d samples kept of %lld rows, %d sections between stops\n", a.log, a.rs.line.name,
+                   a.rs.stock.name, a.lg.n, a.lg.rows_read, wb->nsec);
+        else
+            printf("%s on %s, %s: %d samples, %d sections between stops\n", a.log, a.rs.line.name,
+                   a.rs.stock.name, a.lg.n, wb->nsec);
         model_text(stdout, &a.rs.opt);
         figures_text(stdout, "overall", &run.fig);
         printf("\nsection            km        measured    model−meas   speed RMSE   fuel model−meas\n");

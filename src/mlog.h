@@ -4,17 +4,46 @@
  * gaps in time, repeated timestamps (dropped), and GPS jumps (km moving faster or
  * backwards than the speed allows: the row is dropped).  Each is counted and the
  * first few are listed in `notes` for the user.
+ *
+ * Memory is bounded whatever the number of rows: the file is read once, one line at
+ * a time, and only these samples are kept (README, Model workbench, "Long logs"):
+ *   - thinning while moving: a sample in motion (speed ≥ MLOG_REST_KMH) less than
+ *     MLOG_QUANTUM_S after the last kept one is dropped, unless it is significant: the
+ *     first or last of the file, or its notch or its at-rest state differs from the
+ *     sample before it (then that sample is kept too), or it follows an interval of
+ *     more than 1 s (then the sample before it is kept too);
+ *   - rest runs: of a run of consecutive samples at rest, the first MLOG_REST_HEAD and
+ *     the last MLOG_REST_TAIL are kept; the ones between are folded into one MlogRest
+ *     record (count and sum of km), so the mean km of the run (the stop point the
+ *     workbench uses) is that of all its samples;
+ *   - at most MLOG_MAX_KEPT samples are kept (a longer log is refused: split it).
+ * A 1 Hz log with stops shorter than MLOG_REST_HEAD + 2·MLOG_REST_TAIL samples loads
+ * exactly as every row (thinned = collapsed = 0).
  */
 #ifndef ED_MLOG_H
 #define ED_MLOG_H
 
 #include "err.h"
 
+#define MLOG_REST_KMH      2.0     /* a sample slower than this is at rest (the workbench's WB_STOP_KMH) */
+#define MLOG_QUANTUM_S     0.5     /* thinning: at most one ordinary sample per this many seconds */
+#define MLOG_REST_HEAD     60      /* samples kept at the start of a rest run */
+#define MLOG_REST_TAIL     60      /* … and at its end */
+#define MLOG_MAX_KEPT      2000000 /* samples kept at most (23 days of motion at 1 Hz) */
+#define MLOG_PROGRESS_ROWS 1000000 /* the progress callback is called every this many rows */
+
 typedef struct MlogRow { double time_s, km, speed_kmh, notch, fuel_l; } MlogRow;
+
+/* Rest samples folded away between rows[after] and rows[after + 1] (both at rest). */
+typedef struct MlogRest {
+    int       after;
+    long long n;       /* samples folded */
+    double    km_sum;  /* the sum of their km */
+} MlogRest;
 
 typedef struct Mlog {
     char     path[ED_ERR_FILE];
-    MlogRow *rows;
+    MlogRow *rows;     /* the kept samples */
     int      n;
     int      has_fuel;
     char     line_id[128], stock_id[128], date[64], driver[128];
@@ -22,9 +51,28 @@ typedef struct Mlog {
     double   mass_t, wind_kmh, wind_from_deg; /* NAN when not given */
     int      gaps, repeats, jumps;            /* repaired on load */
     char     notes[1024];
+    /* bounded memory (see above) */
+    long long rows_read;                      /* data rows in the file */
+    long long thinned, collapsed;             /* samples dropped by thinning, folded into rest records */
+    MlogRest *rest;
+    int       nrest;
+    /* extremes of the accepted samples (kept or not), for the checks against line and stock */
+    double   km_min, km_max, speed_max, notch_min;
+    double   km_min_t, km_max_t, speed_max_t, notch_min_t;
+    int      km_min_line, km_max_line, speed_max_line, notch_min_line;
+    int      last_line;                       /* the file's last line */
+    /* internal while loading */
+    int      cap, rest_cap, rest_start;
 } Mlog;
 
+/* Called every MLOG_PROGRESS_ROWS data rows with the count so far. */
+typedef void (*MlogProgressFn)(void *ctx, const char *path, long long rows);
+
 int  mlog_load(Mlog *lg, const char *path, EdError *err);
+int  mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx, EdError *err);
 void mlog_free(Mlog *lg);
+
+/* Mean km of the rest run rows [a, b) of lg, the folded samples included. */
+double mlog_rest_km(const Mlog *lg, int a, int b);
 
 #endif

@@ -22,7 +22,7 @@
 #include "stock.h"
 
 #define WB_MAX_WORST 5
-#define WB_STOP_KMH  2.0   /* a sample slower than this is at rest */
+#define WB_STOP_KMH  MLOG_REST_KMH /* a sample slower than this is at rest (2 km/h) */
 #define WB_BYTIME_KMH 30.0 /* after a start, speeds are compared by time until the train first runs this fast */
 #define WB_GAP_S     5.0   /* a longer interval between rows is a gap: the replay restarts after it */
 #define WB_TIMING_KMH 15.0 /* running times are compared where the train last ran this fast before a stop */

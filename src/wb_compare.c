@@ -12,15 +12,6 @@
 
 static int at_rest(const MlogRow *r) { return r->speed_kmh < WB_STOP_KMH; }
 
-/* Mean km of the rest run rows [a, b). */
-static double rest_km(const Mlog *lg, int a, int b)
-{
-    double s = 0;
-    for (int i = a; i < b; i++)
-        s += lg->rows[i].km;
-    return b > a ? s / (b - a) : lg->rows[a].km;
-}
-
 int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOptions *opt, EdError *err)
 {
     memset(wb, 0, sizeof *wb);
@@ -30,21 +21,24 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
     wb->opt = *opt;
     const MlogRow *r = lg->rows;
     int n = lg->n;
-    double vmax = 0;
-    int vmax_i = 0;
-    for (int i = 0; i < n; i++) {
-        if (r[i].km > l->length_km + 0.2 || r[i].km < -0.2)
-            return ed_fail(err, lg->path, 0,
-                           "km %.3f at time %g s is off line '%s' (0 … %g km): recorded on another line?", r[i].km,
-                           r[i].time_s, l->id, l->length_km);
-        if (r[i].speed_kmh > vmax)
-            vmax = r[i].speed_kmh, vmax_i = i;
+    /* the extremes of every sample read (mlog.h), with their lines in the file */
+    if (lg->km_max > l->length_km + 0.2 || lg->km_min < -0.2) {
+        int hi = lg->km_max > l->length_km + 0.2;
+        int lo = lg->km_min < -0.2;
+        int use_hi = hi && (!lo || lg->km_max_line < lg->km_min_line);
+        return ed_fail(err, lg->path, use_hi ? lg->km_max_line : lg->km_min_line,
+                       "km %.3f at time %g s is off line '%s' (0 … %g km): recorded on another line?",
+                       use_hi ? lg->km_max : lg->km_min, use_hi ? lg->km_max_t : lg->km_min_t, l->id, l->length_km);
     }
-    if (vmax > st->max_speed_kmh + 15.0)
-        return ed_fail(err, lg->path, 0,
+    if (lg->speed_max > st->max_speed_kmh + 15.0)
+        return ed_fail(err, lg->path, lg->speed_max_line,
                        "speed %.1f km/h at time %g s is far above the top speed of stock '%s' (%g km/h): recorded "
                        "on another train?",
-                       vmax, r[vmax_i].time_s, st->id, st->max_speed_kmh);
+                       lg->speed_max, lg->speed_max_t, st->id, st->max_speed_kmh);
+    if (lg->notch_min < -st->brake_max_position - 1e-9)
+        return ed_fail(err, lg->path, lg->notch_min_line,
+                       "notch %g at time %g s is beyond the brake of stock '%s' (positions 0 … -%g)", lg->notch_min,
+                       lg->notch_min_t, st->id, st->brake_max_position);
     wb->km = malloc((size_t)n * sizeof *wb->km);
     wb->sec = calloc((size_t)n / 2 + 2, sizeof *wb->sec);
     wb->traj_cap = (int)(l->length_km * 1000.0 / (opt->dx_km * 1000.0)) + 4096;
@@ -97,14 +91,14 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         WbSection *s = &wb->sec[wb->nsec];
         s->i0 = i0;
         s->i1 = i1;
-        s->from_km = rest_end > a ? rest_km(lg, a, rest_end) : r[i0].km;
+        s->from_km = rest_end > a ? mlog_rest_km(lg, a, rest_end) : r[i0].km;
         s->v0_kmh = r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
         s->ends_at_rest = j < n && !gap;
         if (s->ends_at_rest) {
             int b = j;
             while (b < n && at_rest(&r[b]))
                 b++;
-            s->to_km = rest_km(lg, j, b);
+            s->to_km = mlog_rest_km(lg, j, b);
             /* arrival time: the speed extrapolated to zero after the last moving row */
             const MlogRow *p = &r[j - 1], *q = j >= 2 ? &r[j - 2] : p;
             double dv = q->speed_kmh - p->speed_kmh, dt = p->time_s - q->time_s;
@@ -138,7 +132,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
     }
     if (wb->nsec == 0) {
         wb_close(wb);
-        return ed_fail(err, lg->path, 0, "no motion in the log: nothing to compare");
+        return ed_fail(err, lg->path, lg->last_line, "no motion in the log: nothing to compare");
     }
     return 0;
 }

@@ -271,6 +271,247 @@ static void test_gaps_repeats_and_gps_jump_are_repaired(void **state)
     mlog_free(&lg);
 }
 
+/* ---- long logs (bounded memory: mlog.h) ---- */
+
+/* v with d decimals at p (fast: the big log has 10⁷ rows); returns the end */
+static char *put_fixed(char *p, double v, int d)
+{
+    static const double scale[] = {1, 10, 100, 1000, 10000, 100000};
+    long long k = llround(fabs(v) * scale[d]);
+    if (v < 0 && k > 0)
+        *p++ = '-';
+    char tmp[32];
+    int n = 0;
+    do
+        tmp[n++] = (char)('0' + k % 10), k /= 10;
+    while (k > 0 || n <= d);
+    while (n > 0) {
+        *p++ = tmp[--n];
+        if (n == d && d > 0)
+            *p++ = '.';
+    }
+    return p;
+}
+
+/* A 10 Hz recorder left on for `rows` rows, built from the 1 Hz log src: parked at the
+ * origin, src's run interpolated to 10 Hz (km, speed, fuel linear, the notch held), a
+ * 2-hour layover at the first intermediate stop, parked at the terminus.  At rest: GPS
+ * noise of 1.5 m on km and 0.2 km/h on speed, the engine off (fuel constant). */
+static int write_big_log(const char *src, const char *out, long long rows)
+{
+    Mlog s;
+    EdError err;
+    if (mlog_load(&s, src, &err) < 0) {
+        fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.msg);
+        return -1;
+    }
+    FILE *fp = fopen(out, "w");
+    if (!fp) {
+        mlog_free(&s);
+        return -1;
+    }
+    static char buf[1 << 16];
+    setvbuf(fp, buf, _IOFBF, sizeof buf);
+    fprintf(fp, "# a 10 Hz recorder left on, made from %s by test_workbench --write-big-log\n", src);
+    if (s.line_id[0])
+        fprintf(fp, "# line = %s\n", s.line_id);
+    if (s.stock_id[0])
+        fprintf(fp, "# stock = %s\n", s.stock_id);
+    fprintf(fp, "time_s,km,speed_kmh,notch,fuel_l\n");
+    const MlogRow *r = s.rows;
+    long long lay = 72000, run = 10LL * (s.n - 1), pre = (rows - run - lay) / 2, post = rows - pre - run - lay;
+    if (pre < 0)
+        pre = post = 0;
+    long long T = 0;
+    uint64_t x = 88172645463325252ULL;
+#define NOISE() (x ^= x << 13, x ^= x >> 7, x ^= x << 17, (double)(x >> 11) / 9007199254740992.0 - 0.5)
+#define REST(m, km, notch, fuel)                                                                                      \
+    for (long long q = 0; q < (m); q++, T++) {                                                                        \
+        char line[128], *p = put_fixed(line, T / 10.0, 1);                                                            \
+        *p++ = ',';                                                                                                   \
+        p = put_fixed(p, (km) + 0.003 * NOISE(), 5);                                                                  \
+        *p++ = ',';                                                                                                   \
+        p = put_fixed(p, fabs(0.4 * NOISE()), 2);                                                                     \
+        p += sprintf(p, ",%g,", notch);                                                                               \
+        p = put_fixed(p, fuel, 3);                                                                                    \
+        *p++ = '\n';                                                                                                  \
+        fwrite(line, 1, (size_t)(p - line), fp);                                                                      \
+    }
+    REST(pre, r[0].km, r[0].notch, r[0].fuel_l);
+    int laid = 0;
+    for (int i = 0; i + 1 < s.n; i++) {
+        if (!laid && i > 0 && r[i].speed_kmh < 0.5 && r[i - 1].speed_kmh < 0.5 && r[i].km > 5 && r[i].km < 27) {
+            REST(lay, r[i].km, r[i].notch, r[i].fuel_l);
+            laid = 1;
+        }
+        for (int k = 0; k < 10; k++, T++) {
+            double a = k / 10.0;
+            fprintf(fp, "%lld.%d,%.5f,%.2f,%g,%.3f\n", T / 10, (int)(T % 10), r[i].km + a * (r[i + 1].km - r[i].km),
+                    r[i].speed_kmh + a * (r[i + 1].speed_kmh - r[i].speed_kmh), r[i].notch,
+                    r[i].fuel_l + a * (r[i + 1].fuel_l - r[i].fuel_l));
+        }
+    }
+    if (!laid)
+        post += lay;
+    REST(post, r[s.n - 1].km, r[s.n - 1].notch, r[s.n - 1].fuel_l);
+#undef REST
+#undef NOISE
+    mlog_free(&s);
+    return fclose(fp) == 0 ? 0 : -1;
+}
+
+/* Every data row of a time_s,km,speed_kmh,notch,fuel_l file, as read (no repairs). */
+static MlogRow *raw_rows(const char *path, int *n)
+{
+    FILE *fp = fopen(path, "r");
+    assert_non_null(fp);
+    int cap = 1024, hdr = 0;
+    MlogRow *v = malloc((size_t)cap * sizeof *v);
+    char buf[512];
+    *n = 0;
+    while (fgets(buf, sizeof buf, fp)) {
+        if (buf[0] == '#')
+            continue;
+        if (!hdr++) {
+            assert_string_equal(buf, "time_s,km,speed_kmh,notch,fuel_l\n");
+            continue;
+        }
+        if (*n == cap)
+            v = realloc(v, (size_t)(cap *= 2) * sizeof *v);
+        MlogRow *w = &v[*n];
+        assert_int_equal(sscanf(buf, "%lf,%lf,%lf,%lf,%lf", &w->time_s, &w->km, &w->speed_kmh, &w->notch, &w->fuel_l),
+                         5);
+        ++*n;
+    }
+    fclose(fp);
+    return v;
+}
+
+/* An ordinary 1 Hz log loads exactly as before the bounded-memory loader: every row
+ * (but the repaired ones), nothing thinned, nothing folded. */
+static void test_ordinary_logs_load_every_row(void **state)
+{
+    (void)state;
+    char gen[128];
+    log_path(gen, sizeof gen, "none"); /* made by the first test */
+    const char *files[] = {"tests/data/wb-none.csv", "tests/data/wb-tunnel.csv", "tests/data/wb-defects.csv", gen};
+    for (int f = 0; f < 4; f++) {
+        int n;
+        MlogRow *raw = raw_rows(files[f], &n);
+        Mlog lg;
+        EdError err;
+        assert_int_equal(mlog_load(&lg, files[f], &err), 0);
+        assert_int_equal(lg.rows_read, n);
+        assert_int_equal(lg.thinned, 0);
+        assert_int_equal(lg.collapsed, 0);
+        assert_int_equal(lg.nrest, 0);
+        assert_int_equal(lg.n, n - lg.repeats - lg.jumps);
+        for (int i = 0, j = 0; i < lg.n; i++, j++) {
+            while (j < n && raw[j].time_s != lg.rows[i].time_s)
+                j++; /* a repaired row */
+            assert_true(j < n);
+            assert_memory_equal(&lg.rows[i], &raw[j], sizeof raw[j]);
+        }
+        mlog_free(&lg);
+        free(raw);
+    }
+}
+
+/* A 10 Hz log left on for a day with long rests: thinned and folded as mlog.h says, and
+ * the workbench figures are those of the 1 Hz log it was made from. */
+static void test_long_log_thinned_and_folded(void **state)
+{
+    (void)state;
+    char path[128];
+    log_path(path, sizeof path, "long");
+    const int rows = 400000;
+    assert_int_equal(write_big_log("tests/data/wb-none.csv", path, rows), 0);
+    int n;
+    MlogRow *raw = raw_rows(path, &n);
+    assert_int_equal(n, rows);
+    Mlog lg;
+    EdError err;
+    assert_int_equal(mlog_load(&lg, path, &err), 0);
+    printf("  long log: %lld rows, %d kept, %lld thinned, %lld folded in %d rest record(s)\n", lg.rows_read, lg.n,
+           lg.thinned, lg.collapsed, lg.nrest);
+    assert_int_equal(lg.rows_read, rows);
+    assert_int_equal(lg.n + lg.thinned + lg.collapsed, rows);
+    assert_true(lg.n < 6000);
+    assert_true(lg.nrest >= 3);
+    /* every kept sample is a row of the file; first and last kept; both sides of every
+     * notch change in motion and of every start and stop kept; kept samples at most
+     * MLOG_QUANTUM_S apart while moving */
+    int *at = malloc((size_t)n * sizeof *at); /* raw row → kept index or -1 */
+    for (int j = 0; j < n; j++)
+        at[j] = -1;
+    for (int i = 0, j = 0; i < lg.n; i++, j++) {
+        while (j < n && raw[j].time_s != lg.rows[i].time_s)
+            j++;
+        assert_true(j < n);
+        assert_memory_equal(&lg.rows[i], &raw[j], sizeof raw[j]);
+        at[j] = i;
+    }
+    assert_true(at[0] == 0 && at[n - 1] == lg.n - 1);
+    for (int j = 1; j < n; j++) {
+        int rest0 = raw[j - 1].speed_kmh < MLOG_REST_KMH, rest1 = raw[j].speed_kmh < MLOG_REST_KMH;
+        /* (a notch change in the middle of a long rest run may be folded away) */
+        if ((raw[j].notch != raw[j - 1].notch && !(rest0 && rest1)) || rest0 != rest1) {
+            assert_true(at[j - 1] >= 0);
+            assert_true(at[j] >= 0);
+        }
+    }
+    for (int i = 1; i < lg.n; i++)
+        if (lg.rows[i].speed_kmh >= MLOG_REST_KMH)
+            assert_true(lg.rows[i].time_s - lg.rows[i - 1].time_s <= MLOG_QUANTUM_S + 1e-9);
+    /* the mean km of every rest run (the stop points) is that of all its rows */
+    int runs = 0;
+    for (int j = 0; j < n;) {
+        if (raw[j].speed_kmh >= MLOG_REST_KMH) {
+            j++;
+            continue;
+        }
+        int a = j;
+        double s = 0;
+        while (j < n && raw[j].speed_kmh < MLOG_REST_KMH)
+            s += raw[j++].km;
+        int ka = at[a], kb = at[j - 1] + 1;
+        assert_true(ka >= 0 && kb > ka);
+        assert_true(fabs(mlog_rest_km(&lg, ka, kb) - s / (j - a)) < 1e-9);
+        runs++;
+    }
+    assert_true(runs >= 6);
+    free(at);
+    free(raw);
+    /* the figures: those of the 1 Hz log */
+    Mlog l1;
+    Wb wb, wb1;
+    open_wb("tests/data/wb-none.csv", &l1, &wb1);
+    SimOptions o;
+    opts(&o);
+    assert_int_equal(wb_open(&wb, &lg, &line, &stock, &o, &err), 0);
+    assert_int_equal(wb.nsec, wb1.nsec);
+    for (int k = 0; k < wb.nsec; k++) {
+        assert_true(fabs(wb.sec[k].from_km - wb1.sec[k].from_km) < 0.002);
+        assert_true(fabs(wb.sec[k].to_km - wb1.sec[k].to_km) < 0.002);
+        assert_true(fabs(wb.sec[k].t_meas_s - wb1.sec[k].t_meas_s) < 1.5);
+    }
+    WbRun run, run1;
+    assert_int_equal(wb_replay(&wb, NULL, 1, &run, NULL, NULL, &err), 0);
+    assert_int_equal(wb_replay(&wb1, NULL, 1, &run1, NULL, NULL, &err), 0);
+    printf("  long log: speed RMSE %.3f km/h (1 Hz log %.3f), time %+.3f %% (%+.3f %%), fuel %+.3f %% (%+.3f %%)\n",
+           run.fig.speed_rmse_kmh, run1.fig.speed_rmse_kmh, run.fig.time_error_pct, run1.fig.time_error_pct,
+           run.fig.fuel_error_pct, run1.fig.fuel_error_pct);
+    assert_true(fabs(run.fig.speed_rmse_kmh - run1.fig.speed_rmse_kmh) < 0.1);
+    assert_true(fabs(run.fig.time_error_pct - run1.fig.time_error_pct) < 0.1);
+    assert_true(fabs(run.fig.fuel_error_pct - run1.fig.fuel_error_pct) < 0.2);
+    wb_run_free(&run);
+    wb_run_free(&run1);
+    wb_close(&wb);
+    wb_close(&wb1);
+    mlog_free(&lg);
+    mlog_free(&l1);
+}
+
 static int write_logs(const char *dir)
 {
     EdError err;
@@ -300,6 +541,8 @@ static int write_logs(const char *dir)
 
 int main(int argc, char **argv)
 {
+    if (argc == 5 && !strcmp(argv[1], "--write-big-log"))
+        return write_big_log(argv[2], argv[3], atoll(argv[4])) < 0;
     if (argc == 3 && !strcmp(argv[1], "--write-logs"))
         return write_logs(argv[2]);
     const struct CMUnitTest tests[] = {
@@ -316,6 +559,8 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_log_of_another_line_or_stock_is_refused),
         cmocka_unit_test(test_log_off_the_line_is_refused),
         cmocka_unit_test(test_gaps_repeats_and_gps_jump_are_repaired),
+        cmocka_unit_test(test_ordinary_logs_load_every_row),
+        cmocka_unit_test(test_long_log_thinned_and_folded),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
