@@ -187,7 +187,9 @@ static double driver_decide(void *self, const Sim *sim)
         if (pv.v_ms <= target + 1e-9)
             return n;
     }
-    return 0;
+    /* standing, with a target too low for a whole step in any notch (a yard limit,
+     * a very slow stock): start in notch 1 all the same, or the train never leaves */
+    return s->at_rest && target > 0 ? 1 : 0;
 }
 
 Controller driver_controller(DriverCtl *ctl, const DriverParams *p)

@@ -298,8 +298,10 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
         info->ncross = 0;
     }
     if (v <= 0) {
-        if (notch <= 0 || a0 <= 0)
+        if (notch <= 0 || a0 <= 0) {
+            s->at_rest = 1;
             return notch > 0 ? SIM_STALLED : SIM_NO_MOTION;
+        }
     }
     SimStatus st = SIM_MOVED;
     int first = s->next_station;
@@ -421,6 +423,7 @@ double sim_max_kmh(const Sim *sim, double km)
 void sim_reset(Sim *sim)
 {
     memset(&sim->s, 0, sizeof sim->s);
+    sim->s.at_rest = 1; /* at the origin, standing */
     sim->s.next_station = 1;
     sim->s.dwell_station = -1;
     sim->nevents = sim->events_dropped = 0;

@@ -260,6 +260,44 @@ static void peer_cases_match_the_converged_reference_within_02_pct(void **st)
     printf("# peer cases: worst deviation from the converged reference %.3f %%\n", worst);
 }
 
+static double always_idle(void *self, const Sim *sim)
+{
+    (void)sim;
+    ++*(int *)self;
+    return 0;
+}
+
+/* A train standing at the origin with no traction is "stopped short" at once (found by
+ * fuzzing: the origin was not marked at rest, and the run spun through its whole budget);
+ * a stock too slow for a whole step in any notch still leaves the origin. */
+static void a_train_at_rest_is_known_to_be_at_rest(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/test-stop", "stock/592", 0.1, 0, NULL);
+    int calls = 0;
+    Controller idle = {"idle", always_idle, &calls};
+    assert_int_equal(sim_run(&w.sim, &idle, NULL, NULL), SIM_NO_MOTION);
+    assert_true(calls <= 3);
+    assert_true(w.sim.stall_km == 0);
+    world_close(&w);
+
+    world_open(&w, "lines/test-stop", "stock/592", 0.1, 0, NULL);
+    sim_free(&w.sim);
+    w.stock.max_speed_kmh = 3; /* a 3 km/h stock: every notch passes 2 km/h within 100 m */
+    SimOptions o;
+    sim_options_default(&o);
+    EdError err;
+    assert_int_equal(sim_init(&w.sim, &w.line, &w.stock, &o, &err), 0);
+    DriverParams p;
+    driver_defaults(&p, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &p);
+    assert_int_equal(sim_run(&w.sim, &c, NULL, NULL), SIM_FINISHED);
+    assert_true(w.sim.s.x_m > 9000);
+    world_close(&w);
+}
+
 /* a step allocates nothing: the heap is the same size before and after 1000 steps */
 static void a_step_allocates_nothing(void **st)
 {
@@ -290,6 +328,7 @@ int main(void)
         cmocka_unit_test(dx_01_km_converges_to_a_1_m_run_on_valencia_cuenca),
         cmocka_unit_test(peer_cases_match_the_converged_reference_within_02_pct),
         cmocka_unit_test(a_step_allocates_nothing),
+        cmocka_unit_test(a_train_at_rest_is_known_to_be_at_rest),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
