@@ -1,8 +1,10 @@
 #!/bin/sh
 # The cab, driven for real inside tmux (release build only: slow under ASan).
-#   1  demo line: notch 6, gather speed, OVERSPEED over the limit, brake to a stop at
-#      Los Tejares, shrink the window to 60x20 and back, skip to the end, the results
-#      screen and its totals, q quits cleanly; the run is in the score store.
+#   1  demo line: the ghost of the optimizer's plan (its log line, the ghost line at
+#      100x30 and at 80x24, g hides and shows it), notch 6, gather speed, OVERSPEED over
+#      the limit, brake to a stop at Los Tejares, shrink the window to 60x20 and back,
+#      skip to the end, the results screen and its totals, q quits cleanly; the run is in
+#      the score store.
 #   2  Ctrl-C (SIGINT) on a monochrome ASCII terminal: the process exits, the terminal
 #      is restored (no alternate screen left), the run is kept as aborted.
 #   3  q then y quits at once, and the run is kept as aborted.
@@ -55,10 +57,25 @@ start() { # start ENV... : a 100x30 session running the cab on a fresh server, p
 start LANG=C.UTF-8
 keys Space                       # pause: from here the run moves only by the skip key (deterministic)
 wait_for "PAUSED" || fail "pause not shown"
+wait_for "ghost: fuel-minimal plan, [0-9.]+ l, on time" || fail "no ghost log line"
+GHOST='^ ghost . km [0-9]+\.[0-9]+  ([0-9.]+ k?m (ahead|behind)( \([0-9]+ s\))?|level with it)  here: (notch [1-6]|coast|brake [0-9.]+)  (coast from km [0-9]+\.[0-9]|no coasting ahead)'
+wait_for "$GHOST" || fail "no ghost line at the start"
 keys 6
 wait_for "NOTCH 6" || fail "notch 6 not shown"
 keys n                           # runs until the first advice: over 120 km/h near km 4.2
 wait_for "OVERSPEED \+[0-9.]+ km/h at km" || fail "no OVERSPEED advice when over the limit"
+wait_for "$GHOST" || fail "no ghost line while driving"
+$TM resize-window -t cab -x 80 -y 24
+wait_for "$GHOST" || fail "no ghost line at 80x24"
+$TM capture-pane -p -t cab | grep -Eq '^ ghost .*coast from km [0-9]+\.[0-9]$' || fail "the ghost line is cut at 80x24"
+[ -n "${CAB_CAPTURE:-}" ] && $TM capture-pane -p -t cab > "$CAB_CAPTURE"
+keys g
+wait_for "ghost hidden \(g shows it\)" || fail "g did not hide the ghost"
+$TM capture-pane -p -t cab | grep -Eq "$GHOST" && fail "the ghost line is still shown after g"
+keys g
+wait_for "$GHOST" || fail "g did not show the ghost again"
+$TM resize-window -t cab -x 100 -y 30
+wait_for "limit now" || fail "the cab did not come back to 100x30"
 v=$($TM capture-pane -p -t cab | sed -n 's/^ *\([0-9.]*\) km\/h.*/\1/p' | head -1)
 [ "${v%.*}" -ge 100 ] 2>/dev/null || fail "the train did not gather speed (speed '$v' km/h)"
 keys n                           # to the braking point for the stop at km 6.5

@@ -308,6 +308,7 @@ static void test_screens_draw_at_every_size(void **state)
     Ui ui;
     ui_setup(&ui);
     static const int sizes[][2] = {{24, 80}, {20, 60}, {5, 10}, {30, 100}, {60, 200}, {1, 1}};
+    assert_int_equal(cab_ghost_plan(c, &((Fix *)*state)->rs), 0); /* with the ghost on the cab */
     cab_set_notch(c, 6);
     for (int phase = 0; phase < 2; phase++) {
         for (int ov = 0; ov < 3; ov++) {
@@ -333,6 +334,143 @@ static void test_screens_draw_at_every_size(void **state)
     fclose(in);
 }
 
+/* A screen row as text (ASCII screens). */
+static void screen_row(int row, char *buf, int n)
+{
+    buf[0] = 0;
+    mvinnstr(row, 0, buf, n - 1);
+}
+
+static int plan_notch_from_km(const OptimizeReport *r, double km)
+{
+    for (int k = 0; k < r->npts; k++)
+        if (r->pts[k].km > km + 1e-6)
+            return (int)(r->pts[k].notch * 2);
+    return (int)(r->pts[r->npts - 1].notch * 2);
+}
+
+/* Issue 6: the ghost of the optimizer's plan.  At the start it is computed for the same
+ * line, stock and options; waiting at the origin puts the driver behind it by the time
+ * waited; while driving, its km and notch are optimize_ghost_at's for the cab's clock, the
+ * notch "here" is the plan's control over its step from the driver's km, "coast from km X"
+ * is optimize_coast_from_km's and lies ahead; the cab line shows it and g hides it. */
+static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    CabGhost g;
+    assert_int_equal(cab_ghost(c, &g), -1); /* none before it is planned */
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    assert_true(c->ghost_ok && c->ghost_on);
+    assert_true(c->plan.npts > 150 && c->plan.finished && c->plan.worst_delay_s <= 0);
+    assert_non_null(strstr(c->log[c->nlog - 1].text, "ghost: fuel-minimal plan"));
+
+    /* 60 s at rest at the origin (7.5 s of wall time at 8x): the ghost has left */
+    cab_advance(c, 7.5);
+    assert_true(fabs(c->sim.s.t_s - 60.0) < 1e-6);
+    assert_int_equal(cab_ghost(c, &g), 0);
+    assert_true(g.at.km > 0.3 && g.at.km < 3.0);
+    assert_true(fabs(g.ahead_m + g.at.km * 1000.0) < 1e-6);
+    assert_true(fabs(g.ahead_s + 60.0) < 1e-6); /* the plan left km 0 at 0 s */
+    assert_int_equal((int)(g.here_notch * 2), plan_notch_from_km(&c->plan, 0));
+    assert_true(g.here_notch > 0);
+
+    /* the screen at 80x24 (ASCII): the ghost line on row 1, its mark on the track row */
+    FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
+    SCREEN *scr = newterm("xterm-256color", out, in);
+    assert_non_null(scr);
+    Ui ui;
+    ui_setup(&ui);
+    ui.utf8 = 0;
+    draw_at(&ui, c, 24, 80);
+    char row1[128], track[128];
+    screen_row(1, row1, sizeof row1);
+    screen_row(15, track, sizeof track);
+    assert_non_null(strstr(row1, "ghost G km "));
+    assert_non_null(strstr(row1, "behind (60 s)"));
+    assert_non_null(strstr(row1, "here: notch "));
+    assert_non_null(strstr(row1, "coast from km "));
+    assert_non_null(strchr(track, 'G'));
+    assert_int_equal(ui_dispatch(c, 'g'), UI_REDRAW);
+    assert_int_equal(c->ghost_on, 0);
+    assert_non_null(strstr(c->status, "ghost hidden"));
+    draw_at(&ui, c, 24, 80);
+    screen_row(1, row1, sizeof row1);
+    screen_row(15, track, sizeof track);
+    assert_null(strstr(row1, "coast from"));
+    assert_non_null(strstr(row1, "ghost hidden"));
+    assert_null(strchr(track, 'G'));
+    ui_dispatch(c, 'g');
+    assert_int_equal(c->ghost_on, 1);
+    draw_at(&ui, c, 24, 80);
+    screen_row(1, row1, sizeof row1);
+    assert_non_null(strstr(row1, "coast from km "));
+    endwin();
+    delscreen(scr);
+    fclose(out);
+    fclose(in);
+
+    /* driving: stepped by the pacing and by skips, to the end */
+    cab_set_notch(c, 6);
+    int checks = 0, coasts = 0;
+    for (int i = 0; i < 400 && !cab_over(c); i++) {
+        if (i % 3)
+            cab_skip(c);
+        else
+            cab_advance(c, 0.3);
+        if (cab_brake_now(c))
+            cab_set_notch(c, -2.5);
+        else if (c->sim.s.at_rest || (c->notch < 0 && c->sim.s.v_ms * 3.6 < cab_brake_curve_kmh(c) - 10))
+            cab_set_notch(c, 6);
+        if (cab_over(c))
+            break;
+        assert_int_equal(cab_ghost(c, &g), 0);
+        double t = cab_clock_s(c) - c->sim.origin_depart_s, km = cab_km(c);
+        OptimizePoint ref;
+        assert_int_equal(optimize_ghost_at(&c->plan, t, &ref), 0);
+        assert_true(g.at.km == ref.km && g.at.notch == ref.notch && g.at.time_s == ref.time_s);
+        assert_true(fabs(g.ahead_m - (km - ref.km) * 1000.0) < 1e-6);
+        assert_int_equal((int)(g.here_notch * 2), plan_notch_from_km(&c->plan, km));
+        double ck = optimize_coast_from_km(&c->plan, km);
+        assert_true(isnan(ck) ? isnan(g.coast_km) : g.coast_km == ck);
+        if (isfinite(g.coast_km)) {
+            assert_true(g.coast_km >= km - 1e-6); /* ahead of the train */
+            int k = 1;
+            while (k < c->plan.npts && fabs(c->plan.pts[k - 1].km - g.coast_km) > 1e-9)
+                k++;
+            assert_true(k < c->plan.npts);
+            coasts++;
+        }
+        checks++;
+    }
+    assert_true(cab_over(c));
+    print_message("ghost: %d checks, %d with a coast ahead\n", checks, coasts);
+    assert_true(checks >= 20 && coasts >= 10);
+}
+
+/* A timetable the train cannot keep (Los Tejares, km 6.5, due 60 s after leaving):
+ * the cab drives without a ghost, its log line and the ghost line say why, g says so. */
+static void test_no_ghost_when_the_timetable_cannot_be_kept(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    LineStation *st = &f->rs.line.stations[1];
+    assert_true(st->has_arrive && st->stop);
+    st->arrive_s = f->rs.line.stations[0].depart_s + 60;
+    assert_int_equal(cab_ghost_plan(c, &f->rs), -1);
+    assert_int_equal(c->ghost_ok, 0);
+    assert_int_equal(c->plan.npts, 0);
+    assert_non_null(strstr(c->log[c->nlog - 1].text, "no ghost: the plan cannot keep the timetable"));
+    CabGhost g;
+    assert_int_equal(cab_ghost(c, &g), -1);
+    ui_dispatch(c, 'g');
+    assert_int_equal(c->ghost_on, 0);
+    assert_non_null(strstr(c->status, "no ghost"));
+    cab_set_notch(c, 6);
+    cab_skip(c); /* drives as before */
+    assert_true(c->sim.s.x_m > 1000);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -350,6 +488,8 @@ int main(void)
                                         fix_teardown),
         cmocka_unit_test(test_valencia_cuenca_by_skip_in_few_keys),
         cmocka_unit_test_setup_teardown(test_screens_draw_at_every_size, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_ghost_follows_the_plan_and_g_hides_it, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_no_ghost_when_the_timetable_cannot_be_kept, fix_setup, fix_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

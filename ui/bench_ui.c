@@ -58,6 +58,7 @@ int ui_bench(void)
         return -1;
     }
     cab.db_path = "/dev/null/none"; /* the bench records nothing */
+    cab_ghost_plan(&cab, &rs);        /* frames with the ghost, as in `drive` */
     FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
     SCREEN *scr = out && in ? newterm("xterm-256color", out, in) : NULL;
     if (!scr) {

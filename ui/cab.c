@@ -54,6 +54,7 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
     c->graph = 0;
     keep_row(c); /* the start, at km 0 */
     c->seen_events = c->sim.nevents;
+    snprintf(c->ghost_why, sizeof c->ghost_why, "no plan computed");
     return 0;
 }
 
@@ -63,6 +64,7 @@ void cab_free(Cab *c)
         return;
     free(c->rows);
     free(c->lost_json);
+    optimize_report_free(&c->plan);
     sim_free(&c->sim);
     c->rows = NULL;
     c->lost_json = NULL;
@@ -81,6 +83,86 @@ void cab_log(Cab *c, int severity, const char *fmt, ...)
     va_end(ap);
     l->severity = severity;
     l->clock_s = c->sim.origin_depart_s + c->sim.s.t_s;
+}
+
+/* ---- the ghost: the optimizer's plan, read through its API ---- */
+
+int cab_ghost_plan(Cab *c, const RunSetup *rs)
+{
+    optimize_report_free(&c->plan);
+    c->ghost_ok = c->ghost_on = 0;
+    OptimizeOptions oo;
+    optimize_options_default(&oo);
+    Script sc;
+    EdError err;
+    if (optimize_plan(&rs->line, &rs->stock, &rs->opt, &oo, &sc, &c->plan, &err) < 0) {
+        optimize_report_free(&c->plan);
+        snprintf(c->ghost_why, sizeof c->ghost_why, "the optimizer failed (%.60s)", err.msg);
+        cab_log(c, 2, "no ghost: %s", c->ghost_why);
+        return -1;
+    }
+    script_free(&sc);
+    if (!c->plan.finished || !(c->plan.worst_delay_s <= 0) || c->plan.npts < 2) {
+        if (c->plan.finished && isfinite(c->plan.worst_delay_s))
+            snprintf(c->ghost_why, sizeof c->ghost_why, "the plan cannot keep the timetable (%+.0f s)",
+                     c->plan.worst_delay_s);
+        else
+            snprintf(c->ghost_why, sizeof c->ghost_why, "the plan does not reach the terminus");
+        optimize_report_free(&c->plan);
+        cab_log(c, 2, "no ghost: %s", c->ghost_why);
+        return -1;
+    }
+    c->ghost_ok = c->ghost_on = 1;
+    c->ghost_why[0] = 0;
+    cab_log(c, 0, "ghost: fuel-minimal plan, %.1f l, on time, computed in %.2f s", c->plan.fuel_l,
+            c->plan.elapsed_s);
+    return 0;
+}
+
+#define GHOST_EPS_KM 1e-6
+
+/* First index k with pts[k].km > km (after = 1) or >= km (after = 0), npts when none. */
+static int plan_index(const OptimizeReport *r, double km, int after)
+{
+    int lo = 0, hi = r->npts; /* the answer is in [lo, hi] */
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        int past = after ? r->pts[mid].km > km + GHOST_EPS_KM : r->pts[mid].km >= km - GHOST_EPS_KM;
+        if (past)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
+int cab_ghost(const Cab *c, CabGhost *g)
+{
+    const OptimizeReport *r = &c->plan;
+    double t = cab_clock_s(c) - c->sim.origin_depart_s, km = cab_km(c);
+    if (!c->ghost_ok || optimize_ghost_at(r, t, &g->at) < 0)
+        return -1;
+    const OptimizePoint *p = r->pts;
+    int n = r->npts;
+    g->ahead_m = (km - g->at.km) * 1000.0;
+    /* the control over the plan's step from here: the first row past km */
+    int k = plan_index(r, km, 1);
+    g->here_notch = p[k < n ? k : n - 1].notch;
+    /* when the plan is at km: from the first time it gets there to the last (a dwell) */
+    int j = plan_index(r, km, 0);
+    double t_first, t_last;
+    if (j >= n) {
+        t_first = p[n - 1].time_s;
+    } else if (j == 0 || !(p[j].km > p[j - 1].km)) {
+        t_first = p[j].time_s;
+    } else {
+        double f = (km - p[j - 1].km) / (p[j].km - p[j - 1].km);
+        t_first = p[j - 1].time_s + fmax(0, fmin(1, f)) * (p[j].time_s - p[j - 1].time_s);
+    }
+    t_last = k > 0 && fabs(p[k - 1].km - km) <= GHOST_EPS_KM ? p[k - 1].time_s : t_first;
+    g->ahead_s = t < t_first ? t_first - t : t > t_last ? t_last - t : 0;
+    g->coast_km = optimize_coast_from_km(r, km);
+    return 0;
 }
 
 /* Turn the engine's new events into log lines: the advices as they happen. */

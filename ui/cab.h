@@ -9,6 +9,7 @@
 #ifndef ED_CAB_H
 #define ED_CAB_H
 
+#include "../src/optimize.h"
 #include "../src/setup.h"
 #include "../src/sim.h"
 
@@ -54,13 +55,38 @@ typedef struct Cab {
     char       store_id[40];    /* id of the run in the score store, "" when not stored */
     char       pending_path[512]; /* store not writable: the pending file the run waits in */
     char      *lost_json;       /* neither stored nor pending: the run record (JSON) to print */
+    /* the ghost (issue 6): the optimizer's fuel-minimal plan for the same line, stock, options */
+    OptimizeReport plan;        /* its drive, one point per step; npts == 0 when there is no ghost */
+    int        ghost_ok;        /* 1 when the plan was made and keeps the timetable */
+    int        ghost_on;        /* shown (the g key toggles it) */
+    char       ghost_why[96];   /* no ghost: why, for the screen */
 } Cab;
+
+/* What the ghost says at the cab's clock and km, all read from the plan's points
+ * through the optimizer's API (optimize_ghost_at, optimize_coast_from_km). */
+typedef struct CabGhost {
+    OptimizePoint at;       /* optimize_ghost_at(plan, cab clock − origin departure): km, speed, notch */
+    double        ahead_m;  /* driver's km − ghost's km, metres (positive: the driver is ahead) */
+    double        ahead_s;  /* the time the plan is at the driver's km − the clock, s (positive: ahead; 0
+                               while the plan stands at that km) */
+    double        here_notch; /* the plan's control over its step from the driver's km */
+    double        coast_km;   /* optimize_coast_from_km(plan, driver's km): next "coast from km X", NAN if none */
+} CabGhost;
 
 extern const int cab_compressions[CAB_NCOMP];
 
 /* Start a drive on a loaded setup (rs must outlive the Cab). Returns 0, or -1 with err. */
 int  cab_init(Cab *c, const RunSetup *rs, EdError *err);
 void cab_free(Cab *c);
+
+/* Compute the ghost: optimize_plan for rs's line, stock and options (the ones the cab
+ * was started with), whole line, default optimizer options.  Logs one line: the plan's
+ * fuel and time, or why there is no ghost (the optimizer failed, or its plan cannot keep
+ * the timetable); the cab then drives without one.  Returns 0 with a ghost, -1 without. */
+int  cab_ghost_plan(Cab *c, const RunSetup *rs);
+
+/* The ghost now (cab_clock_s, cab_km). Returns 0, or -1 when there is no ghost (shown or not). */
+int  cab_ghost(const Cab *c, CabGhost *g);
 
 /* Pace the engine: real_dt_s of wall time passed. Owes real_dt × compression of
  * simulated time, serves it (sim_wait while dwelling or at rest, sim_step while a

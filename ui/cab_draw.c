@@ -286,11 +286,77 @@ static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
             continue;
         put(ui, row + nalt + 1, col, UI_C_WARN, A_BOLD, "%.0f", l->limits[i].limit_kmh);
     }
+    CabGhost g;
+    if (c->ghost_on && cab_ghost(c, &g) == 0) {
+        int gc = (int)((g.at.km - k0) / per);
+        if (gc >= 0 && gc < W && gc != train_col) {
+            ui_attr_on(ui, UI_C_S1, A_BOLD);
+            glyph(ui, row + nalt + 1, gc, "\u25b7", 'G');
+            ui_attr_off(ui, UI_C_S1, A_BOLD);
+        }
+    }
     if (train_col >= 0 && train_col < W) {
         ui_attr_on(ui, UI_C_WARN, A_BOLD);
         glyph(ui, row + nalt + 1, train_col, "\u25b6", '>');
         ui_attr_off(ui, UI_C_WARN, A_BOLD);
     }
+}
+
+static void notch_words(double notch, char *buf, size_t n)
+{
+    if (notch > 0)
+        snprintf(buf, n, "notch %.0f", notch);
+    else if (notch < 0)
+        snprintf(buf, n, "brake %.1f", -notch);
+    else
+        snprintf(buf, n, "coast");
+}
+
+/* The ghost of the optimizer's plan, one line: where it is now, the driver's gap to it,
+ * the plan's control at the driver's km, the next "coast from km X" ahead. */
+static void ghost_line(const Ui *ui, int row, const Cab *c)
+{
+    CabGhost g;
+    if (!c->ghost_ok) {
+        put(ui, row, 1, UI_C_DIM, 0, "no ghost: %s", c->ghost_why);
+        return;
+    }
+    if (!c->ghost_on || cab_ghost(c, &g) < 0) {
+        put(ui, row, 1, UI_C_DIM, 0, "ghost hidden (g shows it)");
+        return;
+    }
+    char gap[48], here[24], coast[32];
+    double am = fabs(g.ahead_m);
+    const char *side = g.ahead_m >= 0 ? "ahead" : "behind";
+    if (am < 1)
+        snprintf(gap, sizeof gap, "level with it");
+    else if (am < 1000)
+        snprintf(gap, sizeof gap, "%.0f m %s", am, side);
+    else
+        snprintf(gap, sizeof gap, "%.2f km %s", am / 1000.0, side);
+    if (fabs(g.ahead_s) >= 0.5 && am >= 1)
+        snprintf(gap + strlen(gap), sizeof gap - strlen(gap), " (%.0f s)", fabs(g.ahead_s));
+    notch_words(g.here_notch, here, sizeof here);
+    if (isfinite(g.coast_km))
+        snprintf(coast, sizeof coast, "coast from km %.1f", g.coast_km);
+    else
+        snprintf(coast, sizeof coast, "no coasting ahead");
+    int col = 1;
+    ui_attr_on(ui, UI_C_S1, A_BOLD);
+    mvaddstr(row, col, "ghost ");
+    glyph(ui, row, col + 6, "\u25b7", 'G');
+    ui_attr_off(ui, UI_C_S1, A_BOLD);
+    col += 7;
+    char b[160];
+    snprintf(b, sizeof b, " km %.2f  ", g.at.km);
+    put(ui, row, col, UI_C_S1, 0, "%s", b);
+    col += (int)strlen(b);
+    put(ui, row, col, g.ahead_m < -1 ? UI_C_WARN : 0, 0, "%s", gap);
+    col += (int)strlen(gap);
+    snprintf(b, sizeof b, "  here: %s  ", here);
+    put(ui, row, col, 0, 0, "%s", b);
+    col += (int)strlen(b);
+    put(ui, row, col, UI_C_S1, A_BOLD, "%s", coast);
 }
 
 static void advice_banner(const Ui *ui, int row, const Cab *c)
@@ -333,6 +399,8 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     put(ui, 0, 1, UI_C_TITLE, A_BOLD, "ecodrive  %s  %s  %s", ln, sn, dn);
     snprintf(buf, sizeof buf, "%s x%d ", c->paused ? "PAUSED" : "time", cab_compressions[c->comp_idx]);
     put(ui, 0, COLS - (int)strlen(buf) - 1, UI_C_TITLE, c->paused ? A_BOLD | A_BLINK : A_BOLD, "%s", buf);
+
+    ghost_line(ui, 1, c);
 
     /* speed */
     double v = cab_speed_kmh(c), km = cab_km(c);
@@ -415,7 +483,7 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     }
     put(ui, LINES - 2, 0, UI_C_WARN, 0, "%s", c->status);
     put(ui, LINES - 1, 0, UI_C_DIM, 0,
-        "a/z notch 0-6  b/B brake  c coast  +/- time  spc pause  n skip  e export  h help  q quit");
+        "a/z notch  b brake  c coast  +- time  spc pause  n skip  g ghost  h help  q quit");
 }
 
 static void box_at(const Ui *ui, int y0, int x0, int h, int w)

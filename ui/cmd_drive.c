@@ -20,8 +20,9 @@ static const char drive_help[] =
     "usage: ecodrive drive [--line L] [--stock S] [--driver NAME] [--db FILE] [options]\n"
     "\n"
     "Drives the line in the terminal cab (80x24 or larger): notch and brake keys,\n"
-    "time compression 1-64x, skip to the next event, advices as they happen, the\n"
-    "results and 003's four graphs at the end.  Press h in the cab for every key.\n"
+    "time compression 1-64x, skip to the next event, advices as they happen, a ghost\n"
+    "of the optimizer's fuel-minimal plan (g), the results and 003's four graphs at\n"
+    "the end.  Press h in the cab for every key.\n"
     "\n"
     "  --driver NAME         who drives (recorded with the run; default $USER)\n"
     "  --db FILE             score store (see README)\n"
@@ -104,6 +105,7 @@ int cmd_drive(int argc, char **argv)
     for (int i = 0; i < CAB_NCOMP; i++)
         if (cab_compressions[i] == comp)
             cab.comp_idx = i;
+    cab_ghost_plan(&cab, &rs); /* without a plan the cab drives with no ghost (its log line says why) */
 
     /* our handlers before initscr, so curses keeps them (it installs its own only on SIG_DFL) */
     struct sigaction sa;

@@ -87,6 +87,18 @@ static int act_skip(Cab *c, int key)
     return UI_REDRAW;
 }
 
+static int act_ghost(Cab *c, int key)
+{
+    (void)key;
+    if (!c->ghost_ok) {
+        snprintf(c->status, sizeof c->status, "no ghost: %s", c->ghost_why);
+        return UI_REDRAW;
+    }
+    c->ghost_on = !c->ghost_on;
+    snprintf(c->status, sizeof c->status, "ghost %s", c->ghost_on ? "shown" : "hidden");
+    return UI_REDRAW;
+}
+
 static int act_help(Cab *c, int key)
 {
     (void)key;
@@ -171,6 +183,7 @@ const UiKey ui_drive_keys[] = {
     {' ', act_pause, "Space  p", "pause / go on"},
     {'p', act_pause, NULL, NULL},
     {'n', act_skip, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
+    {'g', act_ghost, "g", "ghost of the fuel-optimal plan: show / hide"},
     {'e', act_export, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
     {'h', act_help, "h  ?", "this help (any key closes it)"},
     {'?', act_help, NULL, NULL},
