@@ -7,7 +7,6 @@
 #include "setup.h"
 #include "trace.h"
 
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

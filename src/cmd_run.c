@@ -7,7 +7,6 @@
 #include "trace.h"
 #include "../scores/score.h"
 
-#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -60,76 +59,60 @@ static int parse_unit(const char *flag, const char *arg, double lo, double hi, d
     return 0;
 }
 
+typedef struct RunArgs {
+    const char *script_path, *model, *trace_path, *driver, *db_path, *policy_path;
+    double      vt, cb, br, margin;
+    int         json;
+} RunArgs;
+
+static int run_opt(void *ctx, const char *name, const char *arg)
+{
+    RunArgs *a = ctx;
+    if (!strcmp(name, "script"))
+        a->script_path = arg;
+    else if (!strcmp(name, "driver-model"))
+        a->model = arg;
+    else if (!strcmp(name, "trace"))
+        a->trace_path = arg;
+    else if (!strcmp(name, "json"))
+        a->json = 1;
+    else if (!strcmp(name, "driver")) {
+        if (!*arg || strlen(arg) >= STORE_DRIVER_MAX || !store_name_ok(arg)) {
+            fprintf(stderr, "ecodrive run: --driver: expected a name of UTF-8 text, at most %d bytes\n",
+                    STORE_DRIVER_MAX - 1);
+            return -1;
+        }
+        a->driver = arg;
+    } else if (!strcmp(name, "db"))
+        a->db_path = arg;
+    else if (!strcmp(name, "policy"))
+        a->policy_path = arg;
+    else if (!strcmp(name, "vt"))
+        return parse_unit("--vt", arg, 0.1, 1.0, &a->vt);
+    else if (!strcmp(name, "coast-below"))
+        return parse_unit("--coast-below", arg, 0.05, 1.0, &a->cb);
+    else if (!strcmp(name, "brake-rate"))
+        return parse_unit("--brake-rate", arg, 0.05, 2.0, &a->br);
+    else /* margin */
+        return parse_unit("--margin", arg, 0, 20, &a->margin);
+    return 0;
+}
+
 int cmd_run(int argc, char **argv)
 {
     RunSetup rs;
     setup_defaults(&rs);
-    const char *script_path = NULL, *model = NULL, *trace_path = NULL;
-    const char *driver = NULL, *db_path = NULL, *policy_path = NULL;
-    double vt = NAN, cb = NAN, br = NAN, margin = NAN;
-    int json = 0;
-    static const struct option opts[] = {
-        {"line", 1, 0, 0},  {"stock", 1, 0, 0},        {"dx", 1, 0, 0},         {"nx", 1, 0, 0},
-        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0},   {"script", 1, 0, 0},     {"driver-model", 1, 0, 0},
-        {"vt", 1, 0, 0},    {"coast-below", 1, 0, 0},  {"brake-rate", 1, 0, 0}, {"margin", 1, 0, 0},
-        {"trace", 1, 0, 0}, {"json", 0, 0, 0},         {"driver", 1, 0, 0},     {"db", 1, 0, 0},
-        {"policy", 1, 0, 0}, {"help", 0, 0, 'h'}, {0, 0, 0, 0},
-    };
-    int idx, c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
-        if (c == 'h') {
-            fputs(run_help, stdout);
-            fputs(setup_help, stdout);
-            return 0;
-        }
-        if (c != 0) {
-            fprintf(stderr, "ecodrive run: bad option (see --help)\n");
-            return 2;
-        }
-        const char *name = opts[idx].name;
-        int r = setup_option(&rs, name, optarg);
-        if (r < 0)
-            return 2;
-        if (r > 0)
-            continue;
-        if (!strcmp(name, "script"))
-            script_path = optarg;
-        else if (!strcmp(name, "driver-model"))
-            model = optarg;
-        else if (!strcmp(name, "trace"))
-            trace_path = optarg;
-        else if (!strcmp(name, "json"))
-            json = 1;
-        else if (!strcmp(name, "driver")) {
-            if (!*optarg || strlen(optarg) >= STORE_DRIVER_MAX || !store_name_ok(optarg)) {
-                fprintf(stderr, "ecodrive run: --driver: expected a name of UTF-8 text, at most %d bytes\n",
-                        STORE_DRIVER_MAX - 1);
-                return 2;
-            }
-            driver = optarg;
-        } else if (!strcmp(name, "db"))
-            db_path = optarg;
-        else if (!strcmp(name, "policy"))
-            policy_path = optarg;
-        else if (!strcmp(name, "vt")) {
-            if (parse_unit("--vt", optarg, 0.1, 1.0, &vt) < 0)
-                return 2;
-        } else if (!strcmp(name, "coast-below")) {
-            if (parse_unit("--coast-below", optarg, 0.05, 1.0, &cb) < 0)
-                return 2;
-        } else if (!strcmp(name, "brake-rate")) {
-            if (parse_unit("--brake-rate", optarg, 0.05, 2.0, &br) < 0)
-                return 2;
-        } else if (!strcmp(name, "margin")) {
-            if (parse_unit("--margin", optarg, 0, 20, &margin) < 0)
-                return 2;
-        }
-    }
-    if (optind < argc) {
-        fprintf(stderr, "ecodrive run: unexpected argument '%s'\n", argv[optind]);
-        return 2;
-    }
+    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, 0};
+    static const SetupOpt own[] = {{"script", 1}, {"driver-model", 1}, {"vt", 1},     {"coast-below", 1},
+                                   {"brake-rate", 1}, {"margin", 1}, {"trace", 1},  {"json", 0},
+                                   {"driver", 1},  {"db", 1},           {"policy", 1}};
+    int pr = setup_parse(&rs, "run", run_help, argc, argv, own, 11, run_opt, &a, NULL);
+    if (pr)
+        return pr == 1 ? 0 : 2;
+    const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path;
+    const char *driver = a.driver, *db_path = a.db_path, *policy_path = a.policy_path;
+    double vt = a.vt, cb = a.cb, br = a.br, margin = a.margin;
+    int json = a.json;
     if (db_path && !driver) {
         fprintf(stderr, "ecodrive run: --db needs --driver NAME (who drove)\n");
         return 2;

@@ -19,6 +19,7 @@
 #define WB_DX_KM 0.002 /* the workbench's default distance step: see README, Model workbench */
 #define WB_CELL_M 10.0 /* its default mass-point spacing */
 
+#define WB_STEP_NOTE "  (the workbench steps at --dx 0.002 km with mass points every 10 m unless --dx/--nx are given)\n"
 static const char compare_help[] =
     "usage: ecodrive compare LOG --line L --stock S [options]\n"
     "\n"
@@ -29,7 +30,8 @@ static const char compare_help[] =
     "\n"
     "  --json                one JSON object on stdout (SPEC §4 keys)\n"
     "  --trace F             measured and model side by side at every log row (CSV)\n"
-    "  --plot F              speed and error along km, tunnels and curves marked (.png .svg .pdf)\n";
+    "  --plot F              speed and error along km, tunnels and curves marked (.png .svg .pdf)\n"
+    WB_STEP_NOTE;
 static const char diagnose_help[] =
     "usage: ecodrive diagnose LOG --line L --stock S [options]\n"
     "\n"
@@ -38,7 +40,8 @@ static const char diagnose_help[] =
     "of the residual each explains (partial F test); the verdict is `none` when no\n"
     "candidate explains a significant share.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n";
+    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    WB_STEP_NOTE;
 static const char fit_help[] =
     "usage: ecodrive fit LOG --line L --stock S --effect NAME[=K:V,…] [options]\n"
     "\n"
@@ -50,9 +53,10 @@ static const char fit_help[] =
     "  --json                one JSON object on stdout (SPEC §4 keys)\n"
     "  --write DIR           write a copy of the stock with the [effects] line to DIR\n"
     "                        (name DIR after the stock, e.g. fitted/592, so logs still match)\n"
-    "  --plot F              measured, model before and after, and the errors (.png .svg .pdf)\n";
+    "  --plot F              measured, model before and after, and the errors (.png .svg .pdf)\n"
+    WB_STEP_NOTE;
 
-static const char common_help[] = "  (the workbench steps at --dx 0.002 km with mass points every 10 m unless --dx/--nx are given)\n";
+
 
 typedef struct WbArgs {
     RunSetup rs;
@@ -62,59 +66,32 @@ typedef struct WbArgs {
     Wb wb;
 } WbArgs;
 
+static int wb_opt(void *ctx, const char *name, const char *arg)
+{
+    WbArgs *a = ctx;
+    if (!strcmp(name, "json"))
+        a->json = 1;
+    else if (!strcmp(name, "trace"))
+        a->trace = arg;
+    else if (!strcmp(name, "plot"))
+        a->plot = arg;
+    else
+        a->write = arg;
+    return 0;
+}
+
+/* compare takes --trace and --plot, diagnose neither, fit --plot and --write; all --json. */
 static int parse_args(WbArgs *a, const char *cmd, const char *help, int argc, char **argv)
 {
-    static const struct option opts[] = {
-        {"line", 1, 0, 0},  {"stock", 1, 0, 0}, {"dx", 1, 0, 0},    {"nx", 1, 0, 0},
-        {"effect", 1, 0, 0}, {"no-effect", 1, 0, 0}, {"json", 0, 0, 0}, {"trace", 1, 0, 0},
-        {"plot", 1, 0, 0},  {"write", 1, 0, 0}, {"help", 0, 0, 'h'}, {0, 0, 0, 0},
-    };
-    int idx, c;
-    optind = 1;
-    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
-        if (c == 'h') {
-            fputs(help, stdout);
-            fputs(setup_help, stdout);
-            fputs(common_help, stdout);
-            return 1;
-        }
-        if (c != 0) {
-            fprintf(stderr, "ecodrive %s: bad option (see --help)\n", cmd);
-            return 2;
-        }
-        const char *name = opts[idx].name;
-        if ((!strcmp(name, "trace") && strcmp(cmd, "compare")) || (!strcmp(name, "write") && strcmp(cmd, "fit"))
-            || (!strcmp(name, "plot") && !strcmp(cmd, "diagnose"))) {
-            fprintf(stderr, "ecodrive %s: --%s is not an option of %s (see --help)\n", cmd, name, cmd);
-            return 2;
-        }
-        int r = setup_option(&a->rs, name, optarg);
-        if (r < 0)
-            return 2;
-        if (r > 0) {
-            a->dx_given |= !strcmp(name, "dx");
-            a->nx_given |= !strcmp(name, "nx");
-            continue;
-        }
-        if (!strcmp(name, "json"))
-            a->json = 1;
-        else if (!strcmp(name, "trace"))
-            a->trace = optarg;
-        else if (!strcmp(name, "plot"))
-            a->plot = optarg;
-        else if (!strcmp(name, "write"))
-            a->write = optarg;
-    }
-    if (optind >= argc) {
-        fprintf(stderr, "ecodrive %s: give the log file (see --help)\n", cmd);
-        return 2;
-    }
-    a->log = argv[optind++];
-    if (optind < argc) {
-        fprintf(stderr, "ecodrive %s: unexpected argument '%s'\n", cmd, argv[optind]);
-        return 2;
-    }
-    return 0;
+    static const SetupOpt compare_opts[] = {{"json", 0}, {"trace", 1}, {"plot", 1}};
+    static const SetupOpt diagnose_opts[] = {{"json", 0}};
+    static const SetupOpt fit_opts[] = {{"json", 0}, {"plot", 1}, {"write", 1}};
+    const SetupOpt *own = !strcmp(cmd, "compare") ? compare_opts : !strcmp(cmd, "fit") ? fit_opts : diagnose_opts;
+    int nown = !strcmp(cmd, "diagnose") ? 1 : 3;
+    int pr = setup_parse(&a->rs, cmd, help, argc, argv, own, nown, wb_opt, a, &a->log);
+    a->dx_given = a->rs.dx_given;
+    a->nx_given = a->rs.nx_given;
+    return pr;
 }
 
 static int named(const RunSetup *rs, const char *name, int no)

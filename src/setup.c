@@ -36,6 +36,7 @@ int setup_option(RunSetup *rs, const char *opt, const char *arg)
             fprintf(stderr, "ecodrive: --dx %s: expected a step in km, 0 < dx <= 10\n", arg);
             return -1;
         }
+        rs->dx_given = 1;
     } else if (strcmp(opt, "nx") == 0) {
         char *end;
         long v = strtol(arg, &end, 10);
@@ -44,6 +45,7 @@ int setup_option(RunSetup *rs, const char *opt, const char *arg)
             return -1;
         }
         rs->nx = (int)v;
+        rs->nx_given = 1;
     } else if (strcmp(opt, "effect") == 0) {
         if (rs->neffect_args >= SETUP_MAX_EFFECT_ARGS) {
             fprintf(stderr, "ecodrive: too many --effect options\n");

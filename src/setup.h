@@ -18,6 +18,7 @@ typedef struct RunSetup {
     int         nno_effect_args;
     double      dx_km;
     int         nx;
+    int         dx_given, nx_given; /* --dx / --nx were on the command line */
     Line        line;
     Stock       stock;
     SimOptions  opt;
