@@ -693,11 +693,10 @@ static void advices_after_step(Sim *sim, double v0, double x0)
 {
     SimState *s = &sim->s;
     const Model *m = &sim->m;
-    double km = s->x_m / 1000.0;
-    double vmax = sim_max_kmh(sim, km);
+    double vmax = sim_max_kmh(sim, s->x_m * 0.001);
     double v_kmh = s->v_ms * 3.6;
     double excess = v_kmh - vmax;
-    double dx_km = (s->x_m - x0) / 1000.0;
+    double dx_km = (s->x_m - x0) * 0.001;
     if (excess > m->opt.overspeed_tolerance_kmh) {
         sim->row.advice |= 1;
         sim->overspeed_kmh_km += excess * dx_km;
@@ -737,7 +736,7 @@ static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
     const Model *m = &sim->m;
     SimState *s = &sim->s;
     SimRow *r = &sim->row;
-    double km = s->x_m / 1000.0;
+    double km = s->x_m * 0.001;
     double v_kmh = s->v_ms * 3.6;
     int tn = notch > 0 ? (int)(notch + 0.5) : 0;
     r->km = km;
@@ -747,8 +746,8 @@ static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
     r->max_kmh = c->train_kmh;
     r->time_s = s->t_s;
     r->notch = notch;
-    r->effort_kN = info->effort_N / 1000.0;
-    r->resistance_kN = info->resist_N / 1000.0;
+    r->effort_kN = info->effort_N * 0.001;
+    r->resistance_kN = info->resist_N * 0.001;
     r->dt_s = s->t_s - t0;
     const Stock *st = m->stock;
     int g = v_kmh >= st->gear2_from_kmh; /* as stock_gear(), inline: this runs every step */
@@ -756,7 +755,7 @@ static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
     r->fuel_lph_engine = (st->lph0[g][tn] + st->lph_per_rpm[g][tn] * r->rpm) * m->tp.fuel_share;
     r->fuel_l = s->fuel_l;
     r->gear = g + 1;
-    r->diff_min = s->has_delay ? s->last_delay_s / 60.0 : NAN;
+    r->diff_min = s->has_delay ? s->last_delay_s * (1.0 / 60.0) : NAN;
 }
 
 SimStatus sim_step(Sim *sim, double notch)
