@@ -96,6 +96,13 @@ static inline const RouteCell *cell_at(const Model *m, double x_m)
     return &m->cells[i];
 }
 
+/* The route cell the head is in after a step (a head on a boundary is in the cell behind). */
+static inline const RouteCell *head_cell(const Model *m, double x_m)
+{
+    return cell_at(m, x_m > 1e-6 ? x_m - 1e-6 : 0);
+}
+
+
 double model_altitude_m(const Model *m, double x_m)
 {
     if (x_m <= 0)
@@ -225,9 +232,9 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
     return accel_parts(m, x_m, v_ms, notch, effort_N, resist_N, NULL);
 }
 
-static inline double fuel_rate_lps(const Model *m, double notch, double v_ms)
+/* Fuel flow of the whole unit (l/s) in traction notch tn (0 idle, also when braking). */
+static inline double fuel_rate_lps(const Model *m, int tn, double v_ms)
 {
-    int tn = notch > 0 ? (int)(notch + 0.5) : 0;
     double v_kmh = v_ms * 3.6;
     int g = v_kmh >= m->stock->gear2_from_kmh ? 1 : 0;
     return (m->fuel_a[g][tn] + m->fuel_b[g][tn] * v_kmh) * m->tp.fuel_share;
@@ -274,10 +281,12 @@ static void note_crossings(const Model *m, int first, double x0, double h, doubl
 
 /* Integrate from s->x_m to x_end under `notch`. Pure in the model; updates *s's
  * kinematics, time, fuel and energy only. */
-static SimStatus advance(const Model *m, SimState *s, double notch, double x_end, StepInfo *info)
+static inline __attribute__((always_inline)) SimStatus advance(const Model *m, SimState *s, double notch, double x_end,
+                                                              StepInfo *info)
 {
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
+    int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
     double eff, res, grav0, grav1, a0;
     /* PEC: the force at the end of the last sub-step (at its predicted speed) is reused
      * as the start of the next, when nothing changed; still second order. */
@@ -357,7 +366,7 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
                 sd = h;
             double dt = v > 0 ? 2.0 * sd / v : 0;
             note_crossings(m, first, x, sd, e0, 0, t, v, info);
-            fuel += fuel_rate_lps(m, notch, 0.5 * v) * dt;
+            fuel += fuel_rate_lps(m, tn, 0.5 * v) * dt;
             if (notch > 0 && eff > 0)
                 energy += eff * sd;
             x += sd;
@@ -370,7 +379,7 @@ static SimStatus advance(const Model *m, SimState *s, double notch, double x_end
         double dt = 2.0 * h / (v + v1);
         if (x + h >= x_station - 1e-9)
             note_crossings(m, first, x, h, e0, e1, t, v, info);
-        fuel += fuel_rate_lps(m, notch, 0.5 * (v + v1)) * dt;
+        fuel += fuel_rate_lps(m, tn, 0.5 * (v + v1)) * dt;
         x += h;
         t += dt;
         v = v1;
@@ -415,9 +424,7 @@ double sim_next_grid_m(const Sim *sim, double x_m)
 double sim_max_kmh(const Sim *sim, double km)
 {
     const Model *m = &sim->m;
-    /* a head exactly on a cell boundary is still in the cell behind it */
-    double x = km * 1000.0 - 1e-6;
-    return cell_at(m, x < 0 ? 0 : x)->train_kmh;
+    return head_cell(m, km * 1000.0)->train_kmh;
 }
 
 void sim_reset(Sim *sim)
@@ -522,13 +529,16 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
         return ed_fail(err, "", 0, "out of memory");
     }
     m->station_x_m = malloc(((size_t)line->nstations + 1) * sizeof *m->station_x_m);
-    if (!m->station_x_m) {
+    m->judge_x_m = malloc(((size_t)line->nstations + 1) * sizeof *m->judge_x_m);
+    if (!m->station_x_m || !m->judge_x_m) {
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
     }
-    for (int i = 0; i < line->nstations; i++)
-        m->station_x_m[i] = line->stations[i].km * 1000.0;
-    m->station_x_m[line->nstations] = INFINITY; /* a sentinel: no station beyond the last */
+    for (int i = 0; i <= line->nstations; i++) {
+        /* a sentinel after the last: no station beyond it */
+        m->station_x_m[i] = i < line->nstations ? line->stations[i].km * 1000.0 : INFINITY;
+        m->judge_x_m[i] = fmin(m->station_x_m[i] + opt->stop_tolerance_m, m->length_m - 1e-6);
+    }
     sim->events = calloc(SIM_MAX_EVENTS, sizeof *sim->events);
     sim->timing = calloc((size_t)line->nstations, sizeof *sim->timing);
     if (!sim->events || !sim->timing) {
@@ -547,6 +557,7 @@ void sim_free(Sim *sim)
     free(sim->m.cells);
     free(sim->m.alt_m);
     free(sim->m.station_x_m);
+    free(sim->m.judge_x_m);
     free(sim->m.mass_offset_m);
     free(sim->events);
     free(sim->timing);
@@ -629,8 +640,7 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
     SimState *s = &sim->s;
     double tol = m->opt.stop_tolerance_m;
     /* most steps pass no station: nothing to judge */
-    if (info->ncross == 0 && !s->at_rest && s->x_m <= m->station_x_m[s->next_station] + tol
-        && s->x_m < m->length_m - 1e-6)
+    if (info->ncross == 0 && !s->at_rest && s->x_m < m->judge_x_m[s->next_station])
         return;
     while (s->next_station < l->nstations) {
         int i = s->next_station;
@@ -689,11 +699,11 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
         s->finished = 1;
 }
 
-static void advices_after_step(Sim *sim, double v0, double x0)
+static void advices_after_step(Sim *sim, double v0, double x0, const RouteCell *c)
 {
     SimState *s = &sim->s;
     const Model *m = &sim->m;
-    double vmax = sim_max_kmh(sim, s->x_m * 0.001);
+    double vmax = c->train_kmh;
     double v_kmh = s->v_ms * 3.6;
     double excess = v_kmh - vmax;
     double dx_km = (s->x_m - x0) * 0.001;
@@ -731,7 +741,7 @@ static void advices_after_step(Sim *sim, double v0, double x0)
     }
 }
 
-static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
+static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0, const RouteCell *c)
 {
     const Model *m = &sim->m;
     SimState *s = &sim->s;
@@ -741,7 +751,6 @@ static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0)
     int tn = notch > 0 ? (int)(notch + 0.5) : 0;
     r->km = km;
     r->speed_kmh = v_kmh;
-    const RouteCell *c = cell_at(m, s->x_m > 1e-6 ? s->x_m - 1e-6 : 0);
     r->limit_kmh = c->limit_kmh;
     r->max_kmh = c->train_kmh;
     r->time_s = s->t_s;
@@ -764,9 +773,12 @@ SimStatus sim_step(Sim *sim, double notch)
     const Model *m = &sim->m;
     if (s->finished)
         return SIM_FINISHED;
-    if (sim_dwell_left_s(sim) > 0)
-        sim_wait(sim, sim_dwell_left_s(sim));
-    depart_if_due(sim);
+    if (s->dwell_station >= 0) { /* serve the dwell, then leave */
+        double left = s->dwell_until_s - s->t_s;
+        if (left > 0)
+            sim_wait(sim, left);
+        depart_if_due(sim);
+    }
     double x0 = s->x_m, v0 = s->v_ms, t0 = s->t_s;
     double x_end = sim_next_grid_m(sim, s->x_m);
     StepInfo info;
@@ -774,14 +786,15 @@ SimStatus sim_step(Sim *sim, double notch)
     SimStatus st = advance(m, s, notch, x_end, &info);
     sim->row.advice = 0;
     sim->row.station = -1;
+    const RouteCell *c = head_cell(m, s->x_m);
     if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0)) {
-        fill_row(sim, notch, &info, t0);
+        fill_row(sim, notch, &info, t0, c);
         sim->row.accel_ms2 = 0;
         return st;
     }
-    advices_after_step(sim, v0, x0);
+    advices_after_step(sim, v0, x0, c);
     stations_after_step(sim, &info);
-    fill_row(sim, notch, &info, t0);
+    fill_row(sim, notch, &info, t0, c);
     if (s->finished)
         return SIM_FINISHED;
     return st;

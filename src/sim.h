@@ -104,6 +104,7 @@ typedef struct Model {
     RouteCell   *cells;
     double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
     double      *station_x_m;       /* each station's position, m, then INFINITY */
+    double      *judge_x_m;         /* short of this a step past no crossing needs no station judged */
     int          ncells;
     double       cell_m, inv_cell_m;
     /* traction per notch as segments of traction.csv, found in O(1) from the integer km/h */
