@@ -6,7 +6,6 @@
 #include "../src/report.h"
 #include "ui.h"
 
-#include <getopt.h>
 #include <locale.h>
 #include <math.h>
 #include <signal.h>
