@@ -7,13 +7,15 @@
 #define G 9.80665
 #define KMH (1.0 / 3.6)
 
-/* Sub-step control: a sub-step may change v²/2 by at most SUB_TOL of (v²/2 + E_FLOOR),
- * and is never shorter than H_MIN.  Chosen so Δx = 0.1 km is within 0.2 % of a
- * 1 m run on the shipped lines (tests/test_engine.c, convergence). */
-#define SUB_TOL 0.25
-#define SUB_ATOL 0.05 /* and the speed-dependent acceleration may change by at most this share */
-#define E_FLOOR 2.0   /* J/kg: 2 m/s */
-#define H_MIN   0.25  /* m */
+/* Sub-step control.  A first guess keeps a sub-step's change of v²/2 under SUB_TOL of
+ * (v²/2 + E_FLOOR); the error control then halves a sub-step while the speed-dependent
+ * acceleration changes across it by more than SUB_ATOL of (v²/2 + E_FLOOR) per metre of h,
+ * never below H_MIN.  Chosen on the accuracy tests (tests/test_engine.c): Δx = 0.1 km within
+ * 0.01 % of a 1 m run on valencia-cuenca, the peer cases within 0.12 % of their references. */
+#define SUB_TOL  1.0
+#define SUB_ATOL 0.02
+#define E_FLOOR  2.0  /* J/kg: 2 m/s */
+#define H_MIN    0.25 /* m */
 
 void sim_options_default(SimOptions *o)
 {
