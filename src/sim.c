@@ -11,9 +11,10 @@
  * (v²/2 + E_FLOOR); the error control then halves a sub-step while the speed-dependent
  * acceleration changes across it by more than SUB_ATOL of (v²/2 + E_FLOOR) per metre of h,
  * never below H_MIN.  Chosen on the accuracy tests (tests/test_engine.c): Δx = 0.1 km within
- * 0.01 % of a 1 m run on valencia-cuenca, the peer cases within 0.12 % of their references. */
-#define SUB_TOL  1.0
-#define SUB_ATOL 0.02
+ * 0.01 % of a 1 m run on valencia-cuenca, the peer cases within 0.15 % of their references,
+ * the optimizer's grid convergence within 0.5 %. */
+#define SUB_TOL  0.25
+#define SUB_ATOL 0.05
 #define E_FLOOR  2.0  /* J/kg: 2 m/s */
 #define H_MIN    0.25 /* m */
 
