@@ -374,21 +374,30 @@ static const char leaderboard_help[] =
     "(default 592): rank, driver, score, fuel, l/km, running time, delay at the\n"
     "terminus, date and run id.  Best = highest score, then least fuel.\n";
 
+/* The start of the per-line sub-commands: their options, --line required, the line and
+ * stock loaded, the store open.  Returns -1 when all is set (go on), else the exit code. */
+static int line_subcommand(int argc, char **argv, const char *name, int flags, const char *help,
+                           ScoresArgs *a, Target *t, Store **st)
+{
+    int rc = parse_args(argc, argv, name, flags, 0, help, a);
+    if (rc)
+        return rc == 1 ? 0 : 2;
+    if (!a->line) {
+        fprintf(stderr, "ecodrive scores %s: --line L is required\n", name);
+        return 2;
+    }
+    if ((rc = load_target(a, t)) || (rc = open_store(a, st)))
+        return rc;
+    return -1;
+}
+
 static int sub_leaderboard(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "leaderboard", A_LINE | A_STOCK | A_JSON, 0, leaderboard_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
-    if (!a.line) {
-        fprintf(stderr, "ecodrive scores leaderboard: --line L is required\n");
-        return 2;
-    }
     Target t;
-    if ((rc = load_target(&a, &t)))
-        return rc;
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = line_subcommand(argc, argv, "leaderboard", A_LINE | A_STOCK | A_JSON, leaderboard_help, &a, &t, &st);
+    if (rc >= 0)
         return rc;
     EdError err;
     RunRecord *v;
@@ -520,18 +529,10 @@ static const char report_help[] =
 static int sub_report(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "report", A_LINE | A_STOCK | A_CSV, 0, report_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
-    if (!a.line) {
-        fprintf(stderr, "ecodrive scores report: --line L is required\n");
-        return 2;
-    }
     Target t;
-    if ((rc = load_target(&a, &t)))
-        return rc;
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = line_subcommand(argc, argv, "report", A_LINE | A_STOCK | A_CSV, report_help, &a, &t, &st);
+    if (rc >= 0)
         return rc;
     EdError err;
     RunRecord *v;
