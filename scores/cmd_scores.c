@@ -374,19 +374,20 @@ static const char leaderboard_help[] =
     "(default 592): rank, driver, score, fuel, l/km, running time, delay at the\n"
     "terminus, date and run id.  Best = highest score, then least fuel.\n";
 
-/* The start of the per-line sub-commands: their options, --line required, the line and
- * stock loaded, the store open.  Returns -1 when all is set (go on), else the exit code. */
-static int line_subcommand(int argc, char **argv, const char *name, int flags, const char *help,
-                           ScoresArgs *a, Target *t, Store **st)
+/* The start every sub-command shares: its options (npos positional arguments), then, when
+ * t is not NULL, --line required and the line and stock loaded, then the store open.
+ * Returns -1 when all is set (go on), else the exit code. */
+static int subcommand_start(int argc, char **argv, const char *name, int flags, int npos, const char *help,
+                            ScoresArgs *a, Target *t, Store **st)
 {
-    int rc = parse_args(argc, argv, name, flags, 0, help, a);
+    int rc = parse_args(argc, argv, name, flags, npos, help, a);
     if (rc)
         return rc == 1 ? 0 : 2;
-    if (!a->line) {
+    if (t && !a->line) {
         fprintf(stderr, "ecodrive scores %s: --line L is required\n", name);
         return 2;
     }
-    if ((rc = load_target(a, t)) || (rc = open_store(a, st)))
+    if ((t && (rc = load_target(a, t))) || (rc = open_store(a, st)))
         return rc;
     return -1;
 }
@@ -396,7 +397,7 @@ static int sub_leaderboard(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = line_subcommand(argc, argv, "leaderboard", A_LINE | A_STOCK | A_JSON, leaderboard_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "leaderboard", A_LINE | A_STOCK | A_JSON, 0, leaderboard_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;
@@ -531,7 +532,7 @@ static int sub_report(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = line_subcommand(argc, argv, "report", A_LINE | A_STOCK | A_CSV, report_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "report", A_LINE | A_STOCK | A_CSV, 0, report_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;
@@ -611,11 +612,9 @@ static const char show_help[] =
 static int sub_show(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "show", A_JSON, 1, show_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = subcommand_start(argc, argv, "show", A_JSON, 1, show_help, &a, NULL, &st);
+    if (rc >= 0)
         return rc;
     EdError err;
     RunRecord r;
@@ -717,11 +716,9 @@ static const char import_help[] =
 static int sub_import(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "import", 0, 1, import_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = subcommand_start(argc, argv, "import", 0, 1, import_help, &a, NULL, &st);
+    if (rc >= 0)
         return rc;
     EdError err;
     long added, skipped;
@@ -745,11 +742,9 @@ static const char export_help[] =
 static int sub_export(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "export", A_CSV, 0, export_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = subcommand_start(argc, argv, "export", A_CSV, 0, export_help, &a, NULL, &st);
+    if (rc >= 0)
         return rc;
     EdError err;
     RunRecord *v;
@@ -800,11 +795,9 @@ static const char check_help[] =
 static int sub_check(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "check", 0, 0, check_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = subcommand_start(argc, argv, "check", 0, 0, check_help, &a, NULL, &st);
+    if (rc >= 0)
         return rc;
     EdError err;
     rc = store_check(st, &err);
@@ -830,11 +823,9 @@ static const char hash_help[] =
 static int sub_hash(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "hash", 0, 0, hash_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = subcommand_start(argc, argv, "hash", 0, 0, hash_help, &a, NULL, &st);
+    if (rc >= 0)
         return rc;
     EdError err;
     char h[17];

@@ -88,6 +88,8 @@ static int parse_args(WbArgs *a, const char *cmd, const char *help, int argc, ch
     static const SetupOpt fit_opts[] = {{"json", 0}, {"plot", 1}, {"write", 1}};
     const SetupOpt *own = !strcmp(cmd, "compare") ? compare_opts : !strcmp(cmd, "fit") ? fit_opts : diagnose_opts;
     int nown = !strcmp(cmd, "diagnose") ? 1 : 3;
+    memset(a, 0, sizeof *a);
+    setup_defaults(&a->rs);
     int pr = setup_parse(&a->rs, cmd, help, argc, argv, own, nown, wb_opt, a, &a->log);
     a->dx_given = a->rs.dx_given;
     a->nx_given = a->rs.nx_given;
@@ -314,8 +316,6 @@ static int write_trace(const char *path, const Wb *wb, const WbRun *run)
 int cmd_compare(int argc, char **argv)
 {
     WbArgs a;
-    memset(&a, 0, sizeof a);
-    setup_defaults(&a.rs);
     int rc = parse_args(&a, "compare", compare_help, argc, argv);
     if (rc)
         return rc == 1 ? 0 : rc;
@@ -411,8 +411,6 @@ int cmd_compare(int argc, char **argv)
 int cmd_diagnose(int argc, char **argv)
 {
     WbArgs a;
-    memset(&a, 0, sizeof a);
-    setup_defaults(&a.rs);
     int rc = parse_args(&a, "diagnose", diagnose_help, argc, argv);
     if (rc)
         return rc == 1 ? 0 : rc;
@@ -596,8 +594,6 @@ static int write_stock(const Stock *st, const char *dir, const char *name, const
 int cmd_fit(int argc, char **argv)
 {
     WbArgs a;
-    memset(&a, 0, sizeof a);
-    setup_defaults(&a.rs);
     int rc = parse_args(&a, "fit", fit_help, argc, argv);
     if (rc)
         return rc == 1 ? 0 : rc;
