@@ -118,70 +118,161 @@ double model_altitude_m(const Model *m, double x_m)
     return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * ((x_m - i * m->cell_m) * m->inv_cell_m);
 }
 
-/* Work of gravity per unit of effective mass from x0 to x1 (J/kg of m_eff): exact for
- * the route grid's altitudes, so potential energy is conserved whatever the step. */
-static double gravity_work(const Model *m, double x0, double x1)
+/* As model_altitude_m, inline for the step: the ends and beyond go the long way. */
+static inline double alt_at(const Model *m, double x_m)
 {
-    double dh = 0;
-    for (int k = 0; k < m->nx; k++)
-        dh += model_altitude_m(m, x1 - m->mass_offset_m[k]) - model_altitude_m(m, x0 - m->mass_offset_m[k]);
-    return -G * (dh / m->nx) * m->tp.mass_kg / m->m_eff_kg;
+    double u = x_m * m->inv_cell_m;
+    unsigned i = (unsigned)(int)u;
+    if (i >= (unsigned)m->ncells)
+        return model_altitude_m(m, x_m);
+    return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * (u - (double)i);
 }
 
-/* Traction and fuel in the form the step uses: exact, O(1). */
-static void build_tables(Model *m)
+/* Mean altitude (m) of the nx mass points with the head at x_m. */
+static double mean_alt_loop_m(const Model *m, double x_m)
+{
+    double h = 0;
+    for (int k = 0; k < m->nx; k++)
+        h += model_altitude_m(m, x_m - m->mass_offset_m[k]);
+    return h / m->nx;
+}
+
+static inline __attribute__((always_inline)) double mean_alt_m(const Model *m, double x_m)
+{
+    return m->nx == 1 ? alt_at(m, x_m) : mean_alt_loop_m(m, x_m);
+}
+
+/* Work of gravity per unit of effective mass (J/kg of m_eff) when the mean altitude of
+ * the mass points goes from alt0 to alt1: exact for the route grid's altitudes, so
+ * potential energy is conserved whatever the step. */
+static inline double gravity_work(const Model *m, double alt0, double alt1)
+{
+    return -G * (alt1 - alt0) * m->tp.mass_kg * m->inv_m_eff;
+}
+
+/* traction.csv at v_kmh for notch n (N, whole unit, before the traction share): linear
+ * between rows, the end rows' values outside the table. */
+static double traction_row_N(const Stock *st, int n, double v_kmh)
+{
+    const double *v = st->te_speed_kmh, *f = st->te_kN[n];
+    int last = st->nte - 1;
+    if (v_kmh <= v[0])
+        return f[0] * 1000.0;
+    if (v_kmh >= v[last])
+        return f[last] * 1000.0;
+    int i = 1;
+    while (v[i] < v_kmh)
+        i++;
+    return (f[i - 1] + (f[i] - f[i - 1]) * (v_kmh - v[i - 1]) / (v[i] - v[i - 1])) * 1000.0;
+}
+
+/* traction.csv in the form the step uses: exact, O(1), per notch and whole km/h; from the
+ * stock alone, so copies of a Sim (the workbench's probes) share it. */
+static void build_traction(Model *m)
 {
     const Stock *st = m->stock;
-    int last = st->nte - 1;
-    for (int n = 1; n <= STOCK_NOTCHES; n++)
-        for (int i = 0; i < last; i++) {
-            double dv = st->te_speed_kmh[i + 1] - st->te_speed_kmh[i];
-            double b = (st->te_kN[n][i + 1] - st->te_kN[n][i]) / dv;
-            m->te_b[n][i] = b * 1000.0;
-            m->te_a[n][i] = (st->te_kN[n][i] - b * st->te_speed_kmh[i]) * 1000.0;
+    const double *v = st->te_speed_kmh;
+    int nk = (int)ceil(v[st->nte - 1]) + 1;
+    m->te_nk = nk < 1 ? 1 : nk > 512 ? 512 : nk;
+    for (int k = 0; k < m->te_nk; k++) {
+        /* the rows bounding the cell: the segment is linear across it unless a row lies inside */
+        int i = 0;
+        while (i < st->nte && v[i] <= k)
+            i++;
+        /* the last cell runs on for ever: constant only when no row lies beyond its start */
+        m->te_split[k] = i < st->nte && (v[i] < k + 1 || k == m->te_nk - 1);
+        for (int n = 1; n <= STOCK_NOTCHES; n++) {
+            struct TeCoef *c = &m->te[n * m->te_nk + k];
+            const double *f = st->te_kN[n];
+            if (i == 0 || i == st->nte) { /* outside the table: constant */
+                c->a = f[i == 0 ? 0 : st->nte - 1] * 1000.0;
+                c->b = 0;
+            } else {
+                double b = (f[i] - f[i - 1]) * 1000.0 / (v[i] - v[i - 1]);
+                c->b = b;
+                c->a = f[i - 1] * 1000.0 - b * v[i - 1];
+            }
         }
-    int seg = 0;
-    for (int k = 0; k < 512; k++) {
-        while (seg < last - 1 && st->te_speed_kmh[seg + 1] <= k)
-            seg++;
-        m->te_seg[k] = (unsigned short)seg;
     }
+}
+
+/* fuel.csv and the effects' shares in the form the step uses; rebuilt whenever the train
+ * parameters change (model_tune). */
+static void build_fuel(Model *m)
+{
+    const Stock *st = m->stock;
+    const TrainParams *tp = &m->tp;
+    /* traction: share and cap applied to the table's effort (cap / share: the same test) */
+    m->te_k = tp->traction_share * m->inv_m_eff;
+    m->te_cap = tp->traction_share > 0 ? tp->traction_cap_N / tp->traction_share : INFINITY;
+    m->gear2_ms = st->gear2_from_kmh * KMH;
     for (int g = 0; g < STOCK_GEARS; g++)
         for (int n = 0; n <= STOCK_NOTCHES; n++) {
-            /* l/h = lph0 + lph_per_rpm·(rpm0 + rpm_per_kmh·v), per engine */
-            double k = st->engines / 3600.0;
-            m->fuel_a[g][n] = (st->lph0[g][n] + st->lph_per_rpm[g][n] * st->rpm0[g][n]) * k;
-            m->fuel_b[g][n] = st->lph_per_rpm[g][n] * st->rpm_per_kmh[g][n] * k;
+            /* rpm = rpm0 + rpm_per_kmh·v; l/h = lph0 + lph_per_rpm·rpm, per engine */
+            double rb = st->rpm_per_kmh[g][n] * 3.6, q = st->lph_per_rpm[g][n];
+            m->rpm_a[g][n] = st->rpm0[g][n];
+            m->rpm_b[g][n] = rb;
+            m->lph_a[g][n] = (st->lph0[g][n] + q * st->rpm0[g][n]) * tp->fuel_share;
+            m->lph_b[g][n] = q * rb * tp->fuel_share;
+            m->fuel_a[g][n] = m->lph_a[g][n] * st->engines / 3600.0;
+            m->fuel_b[g][n] = m->lph_b[g][n] * st->engines / 3600.0;
         }
 }
 
-/* Tractive effort (N, whole unit) of notch 1..6 at v_kmh: traction.csv, linear between rows,
- * the end rows' values outside the table. */
+/* Tractive effort (N, whole unit, before the traction share) of notch 1..6 at v_kmh >= 0:
+ * traction.csv, linear between rows, the end rows' values outside the table. */
 static inline double traction_N(const Model *m, int notch, double v_kmh)
 {
-    const Stock *st = m->stock;
-    if (v_kmh <= 0)
-        return st->te_kN[notch][0] * 1000.0;
-    if (v_kmh >= st->te_speed_kmh[st->nte - 1])
-        return st->te_kN[notch][st->nte - 1] * 1000.0;
-    int seg = m->te_seg[v_kmh < 511 ? (int)v_kmh : 511];
-    while (st->te_speed_kmh[seg + 1] < v_kmh)
-        seg++;
-    return m->te_a[notch][seg] + m->te_b[notch][seg] * v_kmh;
+    int k = v_kmh < m->te_nk - 1 ? (int)v_kmh : m->te_nk - 1;
+    if (m->te_split[k])
+        return traction_row_N(m->stock, notch, v_kmh);
+    const struct TeCoef *c = &m->te[notch * m->te_nk + k];
+    return c->a + c->b * v_kmh;
 }
 
 /* ---- forces ---- */
 
-/* As model_accel, and *grav_N gets the gradient's part of the resistance. */
-static inline __attribute__((always_inline)) double accel_parts(const Model *m, double x_m, double v_ms, double notch, double *effort_N,
-                                 double *resist_N, double *grav_N)
+/* Mean gradient under the nx mass points with the head at x_m. */
+static double mean_grade(const Model *m, double x_m)
+{
+    double grade = 0;
+    for (int k = 0; k < m->nx; k++)
+        grade += cell_at(m, x_m - m->mass_offset_m[k])->grade;
+    return grade / m->nx;
+}
+
+/* The gradient's part of the resistance (N) with the head at x_m: each mass point on its cell. */
+static inline __attribute__((always_inline)) double gravity_N(const Model *m, double x_m)
+{
+    return m->tp.mass_kg * G * (m->nx == 1 ? cell_at(m, x_m)->grade : mean_grade(m, x_m));
+}
+
+/* The per-mass effects' resistance (N): aerodynamic (wind, tunnel) and extra (curves, …). */
+static double hooks_resist_N(const Model *m, double x_m, double v_ms)
 {
     const TrainParams *tp = &m->tp;
-    double te = 0, fb = 0;
+    double mk = tp->mass_kg / m->nx, ck = tp->c_Ns2_per_m2 / m->nx, r = 0;
+    for (int k = 0; k < m->nx; k++) {
+        const RouteCell *c = cell_at(m, x_m - m->mass_offset_m[k]);
+        MassPoint p = {v_ms, mk, c->radius_m, c->tunnel, c->heading_deg, 1.0, v_ms, 0.0};
+        for (int h = 0; h < m->nhooks; h++)
+            m->hooks[h]->def->at_mass(m->hooks[h]->p, tp, &p);
+        r += ck * p.aero_factor * p.air_ms * fabs(p.air_ms) + p.extra_N;
+    }
+    return r;
+}
+
+/* Acceleration (m/s²) from every force but gravity, whose work the step takes exactly
+ * from the altitudes; *effort_N gets traction − brake, *resist_N the other resistances. */
+static inline __attribute__((always_inline)) double accel_ng(const Model *m, double x_m, double v_ms, double notch,
+                                                            double *effort_N, double *resist_N)
+{
+    const TrainParams *tp = &m->tp;
+    double te = 0, fb = 0; /* te before the traction share */
     if (notch > 0) {
-        te = traction_N(m, (int)(notch + 0.5), v_ms * 3.6) * tp->traction_share;
-        if (te > tp->traction_cap_N)
-            te = tp->traction_cap_N;
+        te = traction_N(m, (int)(notch + 0.5), v_ms * 3.6);
+        if (te > m->te_cap)
+            te = m->te_cap;
         /* the governor cuts traction at the stock's top speed (faded over the last 2 km/h) */
         double over = (m->v_top_ms - v_ms) * (3.6 / 2.0);
         if (over < 1)
@@ -193,54 +284,32 @@ static inline __attribute__((always_inline)) double accel_parts(const Model *m, 
             fb = tp->brake_cap_N;
     }
     double r = tp->a_N + tp->b_Ns_per_m * v_ms;
-    if (m->nx == 1 && m->nhooks == 0) { /* the common case, kept short: one point, no effects */
-        double grav = tp->mass_kg * G * cell_at(m, x_m)->grade;
-        r += tp->c_Ns2_per_m2 * v_ms * v_ms + grav;
-        if (effort_N)
-            *effort_N = te - fb;
-        if (resist_N)
-            *resist_N = r;
-        if (grav_N)
-            *grav_N = grav;
-        return (te - fb - r) * m->inv_m_eff;
-    }
-    double mk = tp->mass_kg / m->nx;
-    double ck = tp->c_Ns2_per_m2 / m->nx;
-    double grade = 0;
-    for (int k = 0; k < m->nx; k++) {
-        const RouteCell *c = cell_at(m, x_m - m->mass_offset_m[k]);
-        grade += c->grade;
-        if (m->nhooks == 0) {
-            r += ck * v_ms * v_ms;
-            continue;
-        }
-        MassPoint p = {v_ms, mk, c->radius_m, c->tunnel, c->heading_deg, 1.0, v_ms, 0.0};
-        for (int h = 0; h < m->nhooks; h++)
-            m->hooks[h]->def->at_mass(m->hooks[h]->p, tp, &p);
-        r += ck * p.aero_factor * p.air_ms * fabs(p.air_ms) + p.extra_N;
-    }
-    double grav = mk * G * grade;
-    r += grav;
-    if (effort_N)
-        *effort_N = te - fb;
-    if (resist_N)
-        *resist_N = r;
-    if (grav_N)
-        *grav_N = grav;
-    return (te - fb - r) * m->inv_m_eff;
+    if (m->nhooks == 0) /* the common case, kept short */
+        r += tp->c_Ns2_per_m2 * v_ms * v_ms;
+    else
+        r += hooks_resist_N(m, x_m, v_ms);
+    *effort_N = te * tp->traction_share - fb;
+    *resist_N = r;
+    return te * m->te_k - (fb + r) * m->inv_m_eff; /* the share and 1/m_eff in one factor */
 }
 
 double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N)
 {
-    return accel_parts(m, x_m, v_ms, notch, effort_N, resist_N, NULL);
+    double eff, res;
+    double grav = gravity_N(m, x_m);
+    double a = accel_ng(m, x_m, v_ms, notch, &eff, &res) - grav * m->inv_m_eff;
+    if (effort_N)
+        *effort_N = eff;
+    if (resist_N)
+        *resist_N = res + grav;
+    return a;
 }
 
 /* Fuel flow of the whole unit (l/s) in traction notch tn (0 idle, also when braking). */
 static inline double fuel_rate_lps(const Model *m, int tn, double v_ms)
 {
-    double v_kmh = v_ms * 3.6;
-    int g = v_kmh >= m->stock->gear2_from_kmh ? 1 : 0;
-    return (m->fuel_a[g][tn] + m->fuel_b[g][tn] * v_kmh) * m->tp.fuel_share;
+    int g = v_ms >= m->gear2_ms;
+    return m->fuel_a[g][tn] + m->fuel_b[g][tn] * v_ms;
 }
 
 /* ---- integration over one step ---- */
@@ -282,38 +351,53 @@ static void note_crossings(const Model *m, int first, double x0, double h, doubl
     }
 }
 
-/* Integrate from s->x_m to x_end under `notch`. Pure in the model; updates *s's
- * kinematics, time, fuel and energy only. */
-static inline __attribute__((always_inline)) SimStatus advance(const Model *m, SimState *s, double notch, double x_end,
-                                                              StepInfo *info)
+static inline double next_grid_m(const Model *m, double x_m)
+{
+    double k = (double)(long)(x_m * m->inv_dx + 1e-9) + 1.0; /* x_m >= 0: the cast is floor */
+    double g = k * m->dx_m;
+    return g > m->length_m ? m->length_m : g;
+}
+
+/* Integrate from s->x_m to the next grid point under `notch`. Pure in the model; updates
+ * *s's kinematics, time, fuel and energy only.  Each sub-step h: Heun on v² for every
+ * force but gravity (predictor at x + h), the gradient's work exactly from the altitudes.
+ * The step is bound by the latency of one chain (v² → predicted speed → force →
+ * corrected v²), so everything else is kept off it: v² itself is carried from step to
+ * step, with the force, the altitudes and the next grid point (PEC / FSAL). */
+static inline __attribute__((always_inline)) SimStatus advance(const Model *m, SimState *s, double notch, StepInfo *info)
 {
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
-    double eff, res, grav0, grav1, a0;
-    /* PEC: the force at the end of the last sub-step (at its predicted speed) is reused
-     * as the start of the next, when nothing changed; still second order. */
-    if (s->fsal_ok && s->fsal_x == x && s->fsal_v == v && s->fsal_notch == notch) {
-        a0 = s->fsal_a;
-        eff = s->fsal_eff;
-        res = s->fsal_res;
-        grav0 = s->fsal_grav;
+    double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
+    if (s->fsal_ok && s->fsal_x == x && s->fsal_v == v) {
+        w0 = s->fsal_w;
+        alt_x = s->fsal_alt;
+        x_end = s->fsal_next;
+        alt_end = s->fsal_alt_next;
+        if (s->fsal_notch == notch) {
+            a0 = s->fsal_a;
+            eff = s->fsal_eff;
+            res = s->fsal_res;
+        } else {
+            a0 = accel_ng(m, x, v, notch, &eff, &res);
+        }
     } else {
-        a0 = accel_parts(m, x, v, notch, &eff, &res, &grav0);
+        w0 = v * v;
+        alt_x = mean_alt_m(m, x);
+        x_end = next_grid_m(m, x);
+        alt_end = mean_alt_m(m, x_end);
+        a0 = accel_ng(m, x, v, notch, &eff, &res);
     }
-    /* one mass point: the altitude under it, carried from sub-step to sub-step */
-    double alt_x = m->nx == 1 ? (s->fsal_ok && s->fsal_x == x ? s->fsal_alt : model_altitude_m(m, x)) : 0, alt1 = 0;
     s->fsal_ok = 0;
     if (info) {
         info->effort_N = eff;
-        info->resist_N = res;
+        info->resist_N = res + gravity_N(m, x);
         info->ncross = 0;
     }
-    if (v <= 0) {
-        if (notch <= 0 || a0 <= 0) {
-            s->at_rest = 1;
-            return notch > 0 ? SIM_STALLED : SIM_NO_MOTION;
-        }
+    if (v <= 0 && (notch <= 0 || a0 - gravity_N(m, x) * m->inv_m_eff <= 0)) {
+        s->at_rest = 1;
+        return notch > 0 ? SIM_STALLED : SIM_NO_MOTION;
     }
     SimStatus st = SIM_MOVED;
     int first = s->next_station;
@@ -321,49 +405,46 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     double x_station = info ? m->station_x_m[first] : INFINITY;
     double h_try = INFINITY;
     double eff1 = eff, res1 = res;
-    grav1 = grav0;
     while (x < x_end - 1e-9) {
         double h = x_end - x < h_try ? x_end - x : h_try;
-        double e0 = 0.5 * v * v;
-        double lim = SUB_TOL * (e0 + E_FLOOR);
-        if (fabs(a0) * h > lim) {
-            h = lim / fabs(a0);
+        double alt1 = h == x_end - x ? alt_end : mean_alt_m(m, x + h);
+        double gw = gravity_work(m, alt_x, alt1);
+        double de = a0 * h + gw; /* the predictor's change of v²/2 */
+        double scale = 0.5 * w0 + E_FLOOR;
+        if (fabs(de) > SUB_TOL * scale && h > H_MIN) {
+            h *= SUB_TOL * scale / fabs(de);
             if (h < H_MIN)
                 h = H_MIN;
-            if (h > x_end - x)
-                h = x_end - x;
+            alt1 = mean_alt_m(m, x + h);
+            gw = gravity_work(m, alt_x, alt1);
+            de = a0 * h + gw;
         }
-        double e1p = e0 + a0 * h;
-        double a1, e1;
-        if (e1p > 0) {
-            a1 = accel_parts(m, x + h, sqrt(2.0 * e1p), notch, &eff1, &res1, &grav1);
+        double w1p = w0 + 2.0 * de;
+        double a1, w1;
+        if (w1p > 0) {
+            /* the part of the corrector known before the predicted force, so that the
+             * chain after it is one multiply-add */
+            double wk = w0 + 2.0 * gw + h * a0;
+            a1 = accel_ng(m, x + h, sqrt(w1p), notch, &eff1, &res1);
             /* error control: the speed-dependent force must not change much over h */
-            double da = fabs((a1 - a0) + (grav1 - grav0) * m->inv_m_eff);
-            if (da * h > SUB_ATOL * (e0 + E_FLOOR) && h > 2 * H_MIN) {
+            if (fabs(a1 - a0) * h > SUB_ATOL * scale && h > 2 * H_MIN) {
                 h_try = 0.5 * h;
                 continue;
             }
-            /* trapezoid on the speed-dependent forces, the gradient's work exactly */
-            double a_ng = 0.5 * (a0 + a1) + 0.5 * (grav0 + grav1) * m->inv_m_eff;
-            double gw;
-            if (m->nx == 1) {
-                alt1 = model_altitude_m(m, x + h);
-                gw = -G * (alt1 - alt_x) * m->tp.mass_kg * m->inv_m_eff;
-            } else {
-                gw = gravity_work(m, x, x + h);
-            }
-            e1 = e0 + a_ng * h + gw;
+            w1 = wk + h * a1;
             if (notch > 0 && eff > 0)
                 energy += 0.5 * (eff + eff1) * h;
         } else {
-            a1 = model_accel(m, x + e0 / -a0, 0.0, notch, NULL, NULL);
-            e1 = -1;
+            w1 = -1;
         }
-        if (e1 <= 0) {
+        double e0 = 0.5 * w0;
+        if (w1 <= 0) {
             /* comes to rest inside this sub-step: v² falls linearly to 0 at the stop point */
-            double abar = 0.5 * (a0 + a1);
+            double af = de / h; /* the whole acceleration, gravity's mean over h */
+            double a1f = model_accel(m, x + e0 / -af, 0.0, notch, NULL, NULL);
+            double abar = 0.5 * (af + a1f);
             if (abar >= 0)
-                abar = a0;
+                abar = af;
             double sd = e0 / -abar;
             if (sd > h)
                 sd = h;
@@ -375,36 +456,40 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
             x += sd;
             t += dt;
             v = 0;
+            w0 = 0;
             st = notch > 0 ? SIM_STALLED : SIM_STOPPED;
             break;
         }
-        double v1 = sqrt(2.0 * e1);
+        double v1 = sqrt(w1);
         double dt = 2.0 * h / (v + v1);
         if (x + h >= x_station - 1e-9)
-            note_crossings(m, first, x, h, e0, e1, t, v, info);
+            note_crossings(m, first, x, h, e0, 0.5 * w1, t, v, info);
         fuel += fuel_rate_lps(m, tn, 0.5 * (v + v1)) * dt;
         x += h;
         t += dt;
         v = v1;
+        w0 = w1;
         h_try = 2.0 * h;
         alt_x = alt1;
         a0 = a1;
         eff = eff1;
-        grav0 = grav1;
+        res = res1;
     }
+    if (x > x_end)
+        x = x_end;
     if (st == SIM_MOVED) {
         s->fsal_ok = 1;
-        s->fsal_x = x > x_end ? x_end : x;
+        s->fsal_x = x;
         s->fsal_v = v;
+        s->fsal_w = w0;
         s->fsal_notch = notch;
         s->fsal_a = a0;
         s->fsal_eff = eff;
-        s->fsal_res = res1;
-        s->fsal_grav = grav0;
+        s->fsal_res = res;
         s->fsal_alt = alt_x;
+        s->fsal_next = next_grid_m(m, x);
+        s->fsal_alt_next = mean_alt_m(m, s->fsal_next);
     }
-    if (st == SIM_MOVED && x > x_end)
-        x = x_end;
     s->x_m = x;
     s->v_ms = v;
     s->t_s = t;
@@ -418,10 +503,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
 
 double sim_next_grid_m(const Sim *sim, double x_m)
 {
-    const Model *m = &sim->m;
-    double k = (double)(long)(x_m * m->inv_dx + 1e-9) + 1.0; /* x_m >= 0: the cast is floor */
-    double g = k * m->dx_m;
-    return g > m->length_m ? m->length_m : g;
+    return next_grid_m(&sim->m, x_m);
 }
 
 double sim_max_kmh(const Sim *sim, double km)
@@ -489,6 +571,7 @@ static void model_tune(Model *m)
      * (C_mg = (mass + rotating) / mass falls when the mass effect adds payload) */
     m->m_eff_kg = tp->mass_kg + tp->rot_mass_kg;
     m->inv_m_eff = 1.0 / m->m_eff_kg;
+    build_fuel(m);
 }
 
 int sim_set_effects(Sim *sim, const EffectSet *fx)
@@ -522,11 +605,16 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
     for (int k = 0; k < m->nx; k++)
         m->mass_offset_m[k] = k * stock->length_m / m->nx;
 
+    m->te = calloc((size_t)(STOCK_NOTCHES + 1) * 512, sizeof *m->te);
+    if (!m->te) {
+        sim_free(sim);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    build_traction(m);
     model_tune(m);
     m->v_top_ms = stock->max_speed_kmh * KMH;
     m->brake_max_N = stock->brake_max_kN * 1000.0;
 
-    build_tables(m);
     if (build_cells(m) < 0) {
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
@@ -557,6 +645,7 @@ void sim_free(Sim *sim)
 {
     if (!sim)
         return;
+    free(sim->m.te);
     free(sim->m.cells);
     free(sim->m.alt_m);
     free(sim->m.station_x_m);
@@ -744,27 +833,24 @@ static void advices_after_step(Sim *sim, double v0, double x0, const RouteCell *
     }
 }
 
-static void fill_row(Sim *sim, double notch, const StepInfo *info, double t0, const RouteCell *c)
+static inline void fill_row(Sim *sim, int tn, const StepInfo *info, double t0, const RouteCell *c)
 {
     const Model *m = &sim->m;
-    SimState *s = &sim->s;
+    const SimState *s = &sim->s;
     SimRow *r = &sim->row;
-    double km = s->x_m * 0.001;
-    double v_kmh = s->v_ms * 3.6;
-    int tn = notch > 0 ? (int)(notch + 0.5) : 0;
-    r->km = km;
-    r->speed_kmh = v_kmh;
+    double v = s->v_ms;
+    int g = v >= m->gear2_ms;
+    r->km = s->x_m * 0.001;
+    r->speed_kmh = v * 3.6;
     r->limit_kmh = c->limit_kmh;
     r->max_kmh = c->train_kmh;
     r->time_s = s->t_s;
-    r->notch = notch;
+    r->notch = s->notch;
     r->effort_kN = info->effort_N * 0.001;
     r->resistance_kN = info->resist_N * 0.001;
     r->dt_s = s->t_s - t0;
-    const Stock *st = m->stock;
-    int g = v_kmh >= st->gear2_from_kmh; /* as stock_gear(), inline: this runs every step */
-    r->rpm = st->rpm0[g][tn] + st->rpm_per_kmh[g][tn] * v_kmh;
-    r->fuel_lph_engine = (st->lph0[g][tn] + st->lph_per_rpm[g][tn] * r->rpm) * m->tp.fuel_share;
+    r->rpm = m->rpm_a[g][tn] + m->rpm_b[g][tn] * v;
+    r->fuel_lph_engine = m->lph_a[g][tn] + m->lph_b[g][tn] * v;
     r->fuel_l = s->fuel_l;
     r->gear = g + 1;
     r->diff_min = s->has_delay ? s->last_delay_s * (1.0 / 60.0) : NAN;
@@ -783,21 +869,21 @@ SimStatus sim_step(Sim *sim, double notch)
         depart_if_due(sim);
     }
     double x0 = s->x_m, v0 = s->v_ms, t0 = s->t_s;
-    double x_end = sim_next_grid_m(sim, s->x_m);
     StepInfo info;
     s->notch = notch;
-    SimStatus st = advance(m, s, notch, x_end, &info);
+    int tn = notch > 0 ? (int)(notch + 0.5) : 0;
+    SimStatus st = advance(m, s, notch, &info);
     sim->row.advice = 0;
     sim->row.station = -1;
     const RouteCell *c = head_cell(m, s->x_m);
     if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0)) {
-        fill_row(sim, notch, &info, t0, c);
+        fill_row(sim, tn, &info, t0, c);
         sim->row.accel_ms2 = 0;
         return st;
     }
     advices_after_step(sim, v0, x0, c);
     stations_after_step(sim, &info);
-    fill_row(sim, notch, &info, t0, c);
+    fill_row(sim, tn, &info, t0, c);
     if (s->finished)
         return SIM_FINISHED;
     return st;
@@ -807,7 +893,7 @@ void sim_preview(const Sim *sim, double notch, SimPreview *out)
 {
     SimState s = sim->s;
     double t0 = s.t_s, f0 = s.fuel_l;
-    out->status = advance(&sim->m, &s, notch, sim_next_grid_m(sim, s.x_m), NULL);
+    out->status = advance(&sim->m, &s, notch, NULL);
     out->v_ms = s.v_ms;
     out->x_m = s.x_m;
     out->dt_s = s.t_s - t0;

@@ -107,10 +107,18 @@ typedef struct Model {
     double      *judge_x_m;         /* short of this a step past no crossing needs no station judged */
     int          ncells;
     double       cell_m, inv_cell_m;
-    /* traction per notch as segments of traction.csv, found in O(1) from the integer km/h */
-    unsigned short te_seg[512];  /* the traction.csv segment holding each whole km/h */
-    double       te_a[STOCK_NOTCHES + 1][STOCK_MAX_TE], te_b[STOCK_NOTCHES + 1][STOCK_MAX_TE]; /* N = a + b·v_kmh */
-    double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v_kmh, whole unit */
+    /* traction.csv per notch and whole km/h: N = a + b·v_kmh in the km/h cell [k, k + 1),
+     * te_split[k] when a row's speed lies inside the cell; the stock's alone (shared by copies) */
+    struct TeCoef { double a, b; } *te;   /* (STOCK_NOTCHES + 1) × te_nk */
+    int          te_nk;                   /* cells: up to the table's last speed, then constant */
+    unsigned char te_split[512];
+    double       te_k;                    /* traction share / m_eff: table N to m/s² */
+    double       te_cap;                  /* traction cap over the share, in table N */
+    /* fuel.csv in the form the step uses, per gear and traction notch, v in m/s (model_tune) */
+    double       gear2_ms;          /* second gear from this speed */
+    double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v, whole unit, fuel share in */
+    double       rpm_a[STOCK_GEARS][STOCK_NOTCHES + 1], rpm_b[STOCK_GEARS][STOCK_NOTCHES + 1];   /* rpm = a + b·v */
+    double       lph_a[STOCK_GEARS][STOCK_NOTCHES + 1], lph_b[STOCK_GEARS][STOCK_NOTCHES + 1];   /* l/h per engine = a + b·v, fuel share in */
 } Model;
 
 /* The moving part: copyable (for previews). */
@@ -128,9 +136,10 @@ typedef struct SimState {
     double last_delay_s;
     int    has_delay;
     int    prev_grid_advice;
-    /* the force at the end of the last step, reused at the start of the next (sim.c) */
+    /* the end of the last step, reused at the start of the next (sim.c): v², the force
+     * (not gravity), the mean altitude, the next grid point and the altitude there */
     int    fsal_ok;
-    double fsal_x, fsal_v, fsal_notch, fsal_a, fsal_eff, fsal_res, fsal_grav, fsal_alt;
+    double fsal_x, fsal_v, fsal_w, fsal_notch, fsal_a, fsal_eff, fsal_res, fsal_alt, fsal_next, fsal_alt_next;
 } SimState;
 
 typedef struct Sim {
