@@ -528,6 +528,7 @@ void sim_reset(Sim *sim)
         sim->timing[i] = (TimingResult){0, 0, NAN, NAN, NAN, NAN, NAN};
     sim->timing[0] = (TimingResult){1, 1, sim->origin_depart_s, 0, sim->origin_depart_s, 0, 0};
     memset(&sim->row, 0, sizeof sim->row);
+    sim->rowsrc.stale = 0;
     sim->row.station = 0;
     sim->row.diff_min = NAN;
     sim->row.limit_kmh = line_limit_kmh(l, 0);
@@ -833,11 +834,14 @@ static void advices_after_step(Sim *sim, double v0, double x0, const RouteCell *
     }
 }
 
-static inline void fill_row(Sim *sim, int tn, const StepInfo *info, double t0, const RouteCell *c)
+/* The row's columns derived from the state: filled on demand (sim_row), not every step. */
+static void fill_row(Sim *sim)
 {
     const Model *m = &sim->m;
     const SimState *s = &sim->s;
     SimRow *r = &sim->row;
+    const RouteCell *c = sim->rowsrc.cell;
+    int tn = sim->rowsrc.tn;
     double v = s->v_ms;
     int g = v >= m->gear2_ms;
     r->km = s->x_m * 0.001;
@@ -846,14 +850,22 @@ static inline void fill_row(Sim *sim, int tn, const StepInfo *info, double t0, c
     r->max_kmh = c->train_kmh;
     r->time_s = s->t_s;
     r->notch = s->notch;
-    r->effort_kN = info->effort_N * 0.001;
-    r->resistance_kN = info->resist_N * 0.001;
-    r->dt_s = s->t_s - t0;
+    r->effort_kN = sim->rowsrc.effort_N * 0.001;
+    r->resistance_kN = sim->rowsrc.resist_N * 0.001;
+    r->dt_s = s->t_s - sim->rowsrc.t0_s;
     r->rpm = m->rpm_a[g][tn] + m->rpm_b[g][tn] * v;
     r->fuel_lph_engine = m->lph_a[g][tn] + m->lph_b[g][tn] * v;
     r->fuel_l = s->fuel_l;
     r->gear = g + 1;
     r->diff_min = s->has_delay ? s->last_delay_s * (1.0 / 60.0) : NAN;
+    sim->rowsrc.stale = 0;
+}
+
+const SimRow *sim_row(Sim *sim)
+{
+    if (sim->rowsrc.stale)
+        fill_row(sim);
+    return &sim->row;
 }
 
 SimStatus sim_step(Sim *sim, double notch)
@@ -876,14 +888,14 @@ SimStatus sim_step(Sim *sim, double notch)
     sim->row.advice = 0;
     sim->row.station = -1;
     const RouteCell *c = head_cell(m, s->x_m);
+    /* what the row needs, kept for sim_row() */
+    sim->rowsrc = (struct SimRowSrc){1, tn, t0, info.effort_N, info.resist_N, c};
     if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0)) {
-        fill_row(sim, tn, &info, t0, c);
         sim->row.accel_ms2 = 0;
         return st;
     }
     advices_after_step(sim, v0, x0, c);
     stations_after_step(sim, &info);
-    fill_row(sim, tn, &info, t0, c);
     if (s->finished)
         return SIM_FINISHED;
     return st;
@@ -909,7 +921,7 @@ SimStatus sim_run(Sim *sim, Controller *c, SimRowFn row_fn, void *row_ctx)
 {
     /* bound the work: a controller that makes no progress cannot loop for ever */
     long budget = 20L * (long)(sim->m.length_m / sim->m.dx_m + 1) + 100000L;
-    if (row_fn && sim->s.x_m == 0 && row_fn(row_ctx, sim, &sim->row) < 0)
+    if (row_fn && sim->s.x_m == 0 && row_fn(row_ctx, sim, sim_row(sim)) < 0)
         return SIM_NO_MOTION;
     while (budget-- > 0) {
         SimStatus st = sim_step(sim, c->decide(c->self, sim));
@@ -930,7 +942,7 @@ SimStatus sim_run(Sim *sim, Controller *c, SimRowFn row_fn, void *row_ctx)
                 st = st2;
             }
         }
-        if (row_fn && row_fn(row_ctx, sim, &sim->row) < 0) {
+        if (row_fn && row_fn(row_ctx, sim, sim_row(sim)) < 0) {
             sim->end_status = SIM_NO_MOTION;
             return SIM_NO_MOTION;
         }

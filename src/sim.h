@@ -145,7 +145,12 @@ typedef struct SimState {
 typedef struct Sim {
     Model        m;
     SimState     s;
-    SimRow       row;       /* the last step's row */
+    SimRow       row;       /* the last step's row: read it through sim_row() */
+    struct SimRowSrc {      /* what sim_row() fills the rest of the row from */
+        int stale, tn;
+        double t0_s, effort_N, resist_N;
+        const RouteCell *cell;
+    } rowsrc;
     SimEvent    *events;
     int          nevents, events_dropped;
     int          counts[EV_STALL + 1];
@@ -176,8 +181,13 @@ int sim_set_effects(Sim *sim, const EffectSet *fx);
 void sim_reset(Sim *sim);
 
 /* Advance one step with control `notch`: to the next grid point, or less when the
- * train stops. A pending dwell is served first. Fills sim->row, appends events. */
+ * train stops. A pending dwell is served first. Appends events; the step's row is
+ * sim_row(sim). */
 SimStatus sim_step(Sim *sim, double notch);
+
+/* The last step's row (SimRow: Table 4's columns), derived on demand from the state
+ * (most steps of a run without a trace need none of it).  Valid until the next step. */
+const SimRow *sim_row(Sim *sim);
 
 /* Time at rest (dwell, or waiting at a signal): idle fuel, the clock runs. */
 void sim_wait(Sim *sim, double dt_s);

@@ -126,7 +126,7 @@ static void a_step_with_zero_acceleration_takes_dx_over_v(void **st)
     w.sim.s.at_rest = 0;
     assert_int_equal(sim_step(&w.sim, 0), SIM_MOVED);
     assert_true(fabs(w.sim.s.t_s - 100.0 / 25.0) < 1e-12);
-    assert_true(fabs(w.sim.row.dt_s - 4.0) < 1e-12);
+    assert_true(fabs(sim_row(&w.sim)->dt_s - 4.0) < 1e-12);
     assert_true(w.sim.s.v_ms == 25.0);
     world_close(&w);
 }

@@ -34,7 +34,7 @@ static void keep_row(Cab *c)
         c->rows = r;
         c->caprows = cap;
     }
-    c->rows[c->nrows++] = c->sim.row;
+    c->rows[c->nrows++] = *sim_row(&c->sim);
 }
 
 int cab_init(Cab *c, const RunSetup *rs, EdError *err)
@@ -220,8 +220,9 @@ static void preview(Cab *c)
 static SimStatus step(Cab *c)
 {
     SimStatus st = sim_step(&c->sim, c->notch);
+    const SimRow *r = sim_row(&c->sim); /* filled now: the screen reads c->sim.row */
     c->pv_ok = 0;
-    if (st != SIM_NO_MOTION && !(st == SIM_STALLED && c->sim.row.dt_s <= 0))
+    if (st != SIM_NO_MOTION && !(st == SIM_STALLED && r->dt_s <= 0))
         keep_row(c);
     take_events(c);
     if (st == SIM_FINISHED)
