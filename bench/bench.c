@@ -30,6 +30,9 @@ static int load(Line *l, Stock *s, const char *line, const char *stock)
     return 0;
 }
 
+/* Steps per second: the best and the median of BENCH_WINDOWS windows of at least 0.4 s
+ * (another process on the machine only ever slows a window down). */
+#define BENCH_WINDOWS 5
 static void bench_steps(int nx)
 {
     Line l;
@@ -45,22 +48,32 @@ static void bench_steps(int nx)
     o.nx = nx;
     Sim sim;
     sim_init(&sim, &l, &st, &o, &err);
-    long steps = 0;
-    double t0 = now_s(), el;
-    do {
-        sim_reset(&sim);
-        ScriptCtl ctl;
-        Controller c = script_controller(&ctl, &sc);
-        while (!sim.s.finished) {
-            SimStatus r = sim_step(&sim, c.decide(c.self, &sim));
-            steps++;
-            if (r == SIM_NO_MOTION || r == SIM_STALLED)
-                break;
+    double rate[BENCH_WINDOWS];
+    for (int w = 0; w < BENCH_WINDOWS; w++) {
+        long steps = 0;
+        double t0 = now_s(), el;
+        do {
+            sim_reset(&sim);
+            ScriptCtl ctl;
+            Controller c = script_controller(&ctl, &sc);
+            while (!sim.s.finished) {
+                SimStatus r = sim_step(&sim, c.decide(c.self, &sim));
+                steps++;
+                if (r == SIM_NO_MOTION || r == SIM_STALLED)
+                    break;
+            }
+            el = now_s() - t0;
+        } while (el < 0.4);
+        rate[w] = steps / el;
+        for (int k = w; k > 0 && rate[k] > rate[k - 1]; k--) { /* keep them sorted, best first */
+            double x = rate[k];
+            rate[k] = rate[k - 1];
+            rate[k - 1] = x;
         }
-        el = now_s() - t0;
-    } while (el < 1.5);
-    printf("engine      nx = %d: %.3g steps/s (%ld steps of 0.1 km in %.2f s; target >= 2e7 at nx = 1)\n", nx,
-           steps / el, steps, el);
+    }
+    printf("engine      nx = %d: %.3g steps/s (best of %d windows of 0.4 s, median %.3g; a fixed script on "
+           "valencia-cuenca, steps of 0.1 km; target >= 2e7 at nx = 1)\n",
+           nx, rate[0], BENCH_WINDOWS, rate[BENCH_WINDOWS / 2]);
     sim_free(&sim);
     script_free(&sc);
     line_free(&l);
