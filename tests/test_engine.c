@@ -316,6 +316,56 @@ static void a_step_allocates_nothing(void **st)
     world_close(&w);
 }
 
+/* The step's traction (a table per notch and whole km/h) is traction.csv interpolated, on
+ * the shipped stock (rows on whole km/h) and on a copy whose rows fall between (the long way
+ * for the cells holding them), and the traction share scales it. */
+static void check_traction(const Stock *stock, const char *effect, double share)
+{
+    Line line;
+    EdError err;
+    if (line_load(&line, "lines/test-flat", &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    SimOptions o;
+    sim_options_default(&o);
+    o.nx = 1;
+    if (effect) {
+        EffectInst e;
+        char why[256];
+        assert_int_equal(effect_parse_arg(effect, &e, why, sizeof why), 0);
+        effects_enable(&o.effects, &e);
+    }
+    Sim sim;
+    assert_int_equal(sim_init(&sim, &line, stock, &o, &err), 0);
+    int checked = 0;
+    for (int n = 1; n <= STOCK_NOTCHES; n++)
+        for (double v_kmh = 0; v_kmh < stock->max_speed_kmh - 2.5; v_kmh += 0.137) {
+            double eff;
+            model_accel(&sim.m, 500.0, v_kmh / 3.6, n, &eff, NULL);
+            double want = stock_effort_kN(stock, n, v_kmh) * 1000.0 * share;
+            if (fabs(eff - want) > 1e-6 * (1 + fabs(want)))
+                fail_msg("notch %d at %.3f km/h: %.6f N, traction.csv gives %.6f N", n, v_kmh, eff, want);
+            checked++;
+        }
+    assert_true(checked > 5000);
+    sim_free(&sim);
+    line_free(&line);
+}
+
+static void the_steps_traction_is_traction_csv(void **st)
+{
+    (void)st;
+    Stock s;
+    EdError err;
+    if (stock_load(&s, "stock/592", &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    check_traction(&s, NULL, 1.0);
+    check_traction(&s, "traction=0.5", 0.5);
+    Stock between = s; /* rows off the whole km/h */
+    for (int i = 1; i < between.nte; i++)
+        between.te_speed_kmh[i] += 0.37;
+    check_traction(&between, NULL, 1.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -329,6 +379,7 @@ int main(void)
         cmocka_unit_test(peer_cases_match_the_converged_reference_within_02_pct),
         cmocka_unit_test(a_step_allocates_nothing),
         cmocka_unit_test(a_train_at_rest_is_known_to_be_at_rest),
+        cmocka_unit_test(the_steps_traction_is_traction_csv),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
