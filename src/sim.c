@@ -55,6 +55,7 @@ static int build_cells(Model *m)
     int per_step = (int)ceil(m->dx_m / 10.0 - 1e-9);
     if (per_step < 1)
         per_step = 1;
+    m->cells_per_step = per_step;
     m->cell_m = m->dx_m / per_step;
     m->inv_cell_m = 1.0 / m->cell_m;
     m->ncells = (int)ceil(m->length_m / m->cell_m - 1e-9);
@@ -323,6 +324,7 @@ typedef struct StepInfo {
     double   effort_N, resist_N; /* at the start of the step */
     Crossing cross[8];
     int      ncross;
+    const RouteCell *head; /* the cell the head is in after the step */
 } StepInfo;
 
 /* Record the passing of station km between x0 and x0+h inside a sub-step with linear v². */
@@ -351,11 +353,37 @@ static void note_crossings(const Model *m, int first, double x0, double h, doubl
     }
 }
 
+/* The grid: point k at k·Δx (the last at the line's end), on the boundary of route cell
+ * k · cells_per_step. */
+static inline double grid_x_m(const Model *m, long k)
+{
+    double g = (double)k * m->dx_m;
+    return g > m->length_m ? m->length_m : g;
+}
+
+static inline long grid_boundary(const Model *m, long k)
+{
+    long b = k * m->cells_per_step;
+    return b > m->ncells ? m->ncells : b;
+}
+
+/* The route cells just behind and just ahead of grid point k: a head that reached the point
+ * is in the first, a train leaving it climbs the second. */
+static inline long grid_cell(const Model *m, long k)
+{
+    long b = grid_boundary(m, k) - 1;
+    return b < 0 ? 0 : b;
+}
+
+static inline long cell_ahead(const Model *m, long k)
+{
+    long b = grid_boundary(m, k);
+    return b < m->ncells ? b : m->ncells - 1;
+}
+
 static inline double next_grid_m(const Model *m, double x_m)
 {
-    double k = (double)(long)(x_m * m->inv_dx + 1e-9) + 1.0; /* x_m >= 0: the cast is floor */
-    double g = k * m->dx_m;
-    return g > m->length_m ? m->length_m : g;
+    return grid_x_m(m, (long)(x_m * m->inv_dx + 1e-9) + 1); /* x_m >= 0: the cast is floor */
 }
 
 /* Integrate from s->x_m to the next grid point under `notch`. Pure in the model; updates
@@ -370,11 +398,16 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     double fuel = s->fuel_l, energy = s->energy_J;
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
     double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
+    long k_end;     /* grid index of x_end */
+    double grav_x;  /* the gradient's resistance at x (N) */
     if (s->fsal_ok && s->fsal_x == x && s->fsal_v == v) {
+        /* on the grid: everything at x and at the next grid point is known or indexed */
         w0 = s->fsal_w;
         alt_x = s->fsal_alt;
         x_end = s->fsal_next;
         alt_end = s->fsal_alt_next;
+        k_end = s->fsal_k;
+        grav_x = m->nx == 1 ? m->tp.mass_kg * G * m->cells[cell_ahead(m, k_end - 1)].grade : gravity_N(m, x);
         if (s->fsal_notch == notch) {
             a0 = s->fsal_a;
             eff = s->fsal_eff;
@@ -385,17 +418,21 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     } else {
         w0 = v * v;
         alt_x = mean_alt_m(m, x);
-        x_end = next_grid_m(m, x);
+        k_end = (long)(x * m->inv_dx + 1e-9) + 1; /* x >= 0: the cast is floor */
+        x_end = grid_x_m(m, k_end);
         alt_end = mean_alt_m(m, x_end);
+        grav_x = gravity_N(m, x);
         a0 = accel_ng(m, x, v, notch, &eff, &res);
     }
     s->fsal_ok = 0;
     if (info) {
         info->effort_N = eff;
-        info->resist_N = res + gravity_N(m, x);
+        info->resist_N = res + grav_x;
         info->ncross = 0;
     }
-    if (v <= 0 && (notch <= 0 || a0 - gravity_N(m, x) * m->inv_m_eff <= 0)) {
+    if (v <= 0 && (notch <= 0 || a0 - grav_x * m->inv_m_eff <= 0)) {
+        if (info)
+            info->head = head_cell(m, x);
         s->at_rest = 1;
         return notch > 0 ? SIM_STALLED : SIM_NO_MOTION;
     }
@@ -477,6 +514,8 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     }
     if (x > x_end)
         x = x_end;
+    if (info)
+        info->head = st == SIM_MOVED ? &m->cells[grid_cell(m, k_end)] : head_cell(m, x);
     if (st == SIM_MOVED) {
         s->fsal_ok = 1;
         s->fsal_x = x;
@@ -487,8 +526,9 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         s->fsal_eff = eff;
         s->fsal_res = res;
         s->fsal_alt = alt_x;
-        s->fsal_next = next_grid_m(m, x);
-        s->fsal_alt_next = mean_alt_m(m, s->fsal_next);
+        s->fsal_k = k_end + 1;
+        s->fsal_next = grid_x_m(m, k_end + 1);
+        s->fsal_alt_next = m->nx == 1 ? m->alt_m[grid_boundary(m, k_end + 1)] : mean_alt_loop_m(m, s->fsal_next);
     }
     s->x_m = x;
     s->v_ms = v;
@@ -887,7 +927,7 @@ SimStatus sim_step(Sim *sim, double notch)
     SimStatus st = advance(m, s, notch, &info);
     sim->row.advice = 0;
     sim->row.station = -1;
-    const RouteCell *c = head_cell(m, s->x_m);
+    const RouteCell *c = info.head;
     /* what the row needs, kept for sim_row() */
     sim->rowsrc = (struct SimRowSrc){1, tn, t0, info.effort_N, info.resist_N, c};
     if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0)) {

@@ -105,7 +105,7 @@ typedef struct Model {
     double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
     double      *station_x_m;       /* each station's position, m, then INFINITY */
     double      *judge_x_m;         /* short of this a step past no crossing needs no station judged */
-    int          ncells;
+    int          ncells, cells_per_step;
     double       cell_m, inv_cell_m;
     /* traction.csv per notch and whole km/h: N = a + b·v_kmh in the km/h cell [k, k + 1),
      * te_split[k] when a row's speed lies inside the cell; the stock's alone (shared by copies) */
@@ -140,6 +140,7 @@ typedef struct SimState {
      * (not gravity), the mean altitude, the next grid point and the altitude there */
     int    fsal_ok;
     double fsal_x, fsal_v, fsal_w, fsal_notch, fsal_a, fsal_eff, fsal_res, fsal_alt, fsal_next, fsal_alt_next;
+    long   fsal_k;          /* grid index of fsal_next */
 } SimState;
 
 typedef struct Sim {
