@@ -619,6 +619,7 @@ int sim_set_effects(Sim *sim, const EffectSet *fx)
 {
     sim->m.opt.effects = *fx;
     model_tune(&sim->m);
+    sim->s.fsal_ok = 0; /* the force carried from the last step was the old model's */
     return 0;
 }
 
