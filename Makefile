@@ -89,7 +89,7 @@ FZ := build/fuzz
 FZFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 $(FZ)/%.o: %.c
 	@mkdir -p $(dir $@)
-	clang $(CSTD) $(WARN) -Wno-unused-command-line-argument -Wno-missing-field-initializers -O1 -g -fsanitize=fuzzer-no-link $(FZFLAGS) -c $< -o $@
+	clang $(CSTD) $(WARN) -Wno-unused-command-line-argument -Wno-missing-field-initializers -O1 -g -fsanitize=fuzzer-no-link $(FZFLAGS) -MMD -MP -c $< -o $@
 FZ_LIB := $(patsubst %.c,$(FZ)/%.o,$(LIB_SRC)) $(FZ)/tests/fuzz/harness.o
 $(FZ)/fuzz_%: $(FZ)/tests/fuzz/fuzz_%.o $(FZ_LIB)
 	clang -fsanitize=fuzzer $(FZFLAGS) $^ -o $@ $(LIBS)
