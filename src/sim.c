@@ -107,6 +107,12 @@ static inline const RouteCell *head_cell(const Model *m, double x_m)
 }
 
 
+/* Altitude inside route cell i (0 <= i < ncells) at x_m, linear between its boundaries. */
+static inline double alt_in_cell(const Model *m, int i, double x_m)
+{
+    return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * ((x_m - i * m->cell_m) * m->inv_cell_m);
+}
+
 double model_altitude_m(const Model *m, double x_m)
 {
     if (x_m <= 0)
@@ -114,19 +120,16 @@ double model_altitude_m(const Model *m, double x_m)
     if (x_m >= m->length_m)
         return m->alt_m[m->ncells];
     int i = (int)(x_m * m->inv_cell_m);
-    if (i >= m->ncells)
-        i = m->ncells - 1;
-    return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * ((x_m - i * m->cell_m) * m->inv_cell_m);
+    return alt_in_cell(m, i < m->ncells ? i : m->ncells - 1, x_m);
 }
 
 /* As model_altitude_m, inline for the step: the ends and beyond go the long way. */
 static inline double alt_at(const Model *m, double x_m)
 {
-    double u = x_m * m->inv_cell_m;
-    unsigned i = (unsigned)(int)u;
-    if (i >= (unsigned)m->ncells)
+    unsigned i = (unsigned)(int)(x_m * m->inv_cell_m);
+    if (x_m <= 0 || i >= (unsigned)m->ncells)
         return model_altitude_m(m, x_m);
-    return m->alt_m[i] + (m->alt_m[i + 1] - m->alt_m[i]) * (u - (double)i);
+    return alt_in_cell(m, (int)i, x_m);
 }
 
 /* Mean altitude (m) of the nx mass points with the head at x_m. */
@@ -149,22 +152,6 @@ static inline __attribute__((always_inline)) double mean_alt_m(const Model *m, d
 static inline double gravity_work(const Model *m, double alt0, double alt1)
 {
     return -G * (alt1 - alt0) * m->tp.mass_kg * m->inv_m_eff;
-}
-
-/* traction.csv at v_kmh for notch n (N, whole unit, before the traction share): linear
- * between rows, the end rows' values outside the table. */
-static double traction_row_N(const Stock *st, int n, double v_kmh)
-{
-    const double *v = st->te_speed_kmh, *f = st->te_kN[n];
-    int last = st->nte - 1;
-    if (v_kmh <= v[0])
-        return f[0] * 1000.0;
-    if (v_kmh >= v[last])
-        return f[last] * 1000.0;
-    int i = 1;
-    while (v[i] < v_kmh)
-        i++;
-    return (f[i - 1] + (f[i] - f[i - 1]) * (v_kmh - v[i - 1]) / (v[i] - v[i - 1])) * 1000.0;
 }
 
 /* traction.csv in the form the step uses: exact, O(1), per notch and whole km/h; from the
@@ -209,14 +196,10 @@ static void build_fuel(Model *m)
     m->gear2_ms = st->gear2_from_kmh * KMH;
     for (int g = 0; g < STOCK_GEARS; g++)
         for (int n = 0; n <= STOCK_NOTCHES; n++) {
-            /* rpm = rpm0 + rpm_per_kmh·v; l/h = lph0 + lph_per_rpm·rpm, per engine */
-            double rb = st->rpm_per_kmh[g][n] * 3.6, q = st->lph_per_rpm[g][n];
-            m->rpm_a[g][n] = st->rpm0[g][n];
-            m->rpm_b[g][n] = rb;
-            m->lph_a[g][n] = (st->lph0[g][n] + q * st->rpm0[g][n]) * tp->fuel_share;
-            m->lph_b[g][n] = q * rb * tp->fuel_share;
-            m->fuel_a[g][n] = m->lph_a[g][n] * st->engines / 3600.0;
-            m->fuel_b[g][n] = m->lph_b[g][n] * st->engines / 3600.0;
+            /* l/h = lph0 + lph_per_rpm·(rpm0 + rpm_per_kmh·v) per engine, v in m/s */
+            double q = st->lph_per_rpm[g][n], k = tp->fuel_share * st->engines / 3600.0;
+            m->fuel_a[g][n] = (st->lph0[g][n] + q * st->rpm0[g][n]) * k;
+            m->fuel_b[g][n] = q * st->rpm_per_kmh[g][n] * 3.6 * k;
         }
 }
 
@@ -226,7 +209,7 @@ static inline double traction_N(const Model *m, int notch, double v_kmh)
 {
     int k = v_kmh < m->te_nk - 1 ? (int)v_kmh : m->te_nk - 1;
     if (m->te_split[k])
-        return traction_row_N(m->stock, notch, v_kmh);
+        return stock_effort_kN(m->stock, notch, v_kmh) * 1000.0;
     const struct TeCoef *c = &m->te[notch * m->te_nk + k];
     return c->a + c->b * v_kmh;
 }
@@ -381,6 +364,14 @@ static inline long cell_ahead(const Model *m, long k)
     return b < m->ncells ? b : m->ncells - 1;
 }
 
+/* gravity_N at the start of a step, indexed when it starts on grid point k_end - 1 */
+static inline double start_gravity_N(const Model *m, double x_m, int on_grid, long k_end)
+{
+    if (on_grid && m->nx == 1)
+        return m->tp.mass_kg * G * m->cells[cell_ahead(m, k_end - 1)].grade;
+    return gravity_N(m, x_m);
+}
+
 static inline double next_grid_m(const Model *m, double x_m)
 {
     return grid_x_m(m, (long)(x_m * m->inv_dx + 1e-9) + 1); /* x_m >= 0: the cast is floor */
@@ -399,15 +390,14 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
     double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
     long k_end;     /* grid index of x_end */
-    double grav_x;  /* the gradient's resistance at x (N) */
-    if (s->fsal_ok && s->fsal_x == x && s->fsal_v == v) {
+    int on_grid = s->fsal_ok && s->fsal_x == x && s->fsal_v == v;
+    if (on_grid) {
         /* on the grid: everything at x and at the next grid point is known or indexed */
         w0 = s->fsal_w;
         alt_x = s->fsal_alt;
         x_end = s->fsal_next;
         alt_end = s->fsal_alt_next;
         k_end = s->fsal_k;
-        grav_x = m->nx == 1 ? m->tp.mass_kg * G * m->cells[cell_ahead(m, k_end - 1)].grade : gravity_N(m, x);
         if (s->fsal_notch == notch) {
             a0 = s->fsal_a;
             eff = s->fsal_eff;
@@ -421,10 +411,11 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         k_end = (long)(x * m->inv_dx + 1e-9) + 1; /* x >= 0: the cast is floor */
         x_end = grid_x_m(m, k_end);
         alt_end = mean_alt_m(m, x_end);
-        grav_x = gravity_N(m, x);
         a0 = accel_ng(m, x, v, notch, &eff, &res);
     }
     s->fsal_ok = 0;
+    /* the gradient's resistance at x (N): for the row, and to know whether a train at rest leaves */
+    double grav_x = info || v <= 0 ? start_gravity_N(m, x, on_grid, k_end) : 0;
     if (info) {
         info->effort_N = eff;
         info->resist_N = res + grav_x;
@@ -883,10 +874,9 @@ static void fill_row(Sim *sim)
     SimRow *r = &sim->row;
     const RouteCell *c = sim->rowsrc.cell;
     int tn = sim->rowsrc.tn;
-    double v = s->v_ms;
-    int g = v >= m->gear2_ms;
+    double v_kmh = s->v_ms * 3.6;
     r->km = s->x_m * 0.001;
-    r->speed_kmh = v * 3.6;
+    r->speed_kmh = v_kmh;
     r->limit_kmh = c->limit_kmh;
     r->max_kmh = c->train_kmh;
     r->time_s = s->t_s;
@@ -894,10 +884,10 @@ static void fill_row(Sim *sim)
     r->effort_kN = sim->rowsrc.effort_N * 0.001;
     r->resistance_kN = sim->rowsrc.resist_N * 0.001;
     r->dt_s = s->t_s - sim->rowsrc.t0_s;
-    r->rpm = m->rpm_a[g][tn] + m->rpm_b[g][tn] * v;
-    r->fuel_lph_engine = m->lph_a[g][tn] + m->lph_b[g][tn] * v;
+    r->rpm = stock_rpm(m->stock, tn, v_kmh);
+    r->fuel_lph_engine = stock_fuel_lph(m->stock, tn, v_kmh) * m->tp.fuel_share;
     r->fuel_l = s->fuel_l;
-    r->gear = g + 1;
+    r->gear = stock_gear(m->stock, v_kmh);
     r->diff_min = s->has_delay ? s->last_delay_s * (1.0 / 60.0) : NAN;
     sim->rowsrc.stale = 0;
 }

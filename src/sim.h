@@ -117,8 +117,6 @@ typedef struct Model {
     /* fuel.csv in the form the step uses, per gear and traction notch, v in m/s (model_tune) */
     double       gear2_ms;          /* second gear from this speed */
     double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v, whole unit, fuel share in */
-    double       rpm_a[STOCK_GEARS][STOCK_NOTCHES + 1], rpm_b[STOCK_GEARS][STOCK_NOTCHES + 1];   /* rpm = a + b·v */
-    double       lph_a[STOCK_GEARS][STOCK_NOTCHES + 1], lph_b[STOCK_GEARS][STOCK_NOTCHES + 1];   /* l/h per engine = a + b·v, fuel share in */
 } Model;
 
 /* The moving part: copyable (for previews). */
