@@ -1000,6 +1000,17 @@ static void fnv_str(uint64_t *h, const char *s)
     fnv(h, s, strlen(s));
 }
 
+/* <tag><len>:<bytes>; for text and blobs */
+static void hash_sized(uint64_t *h, char tag, const void *p, int n)
+{
+    char buf[32];
+    snprintf(buf, sizeof buf, "%c%d:", tag, n);
+    fnv_str(h, buf);
+    if (p)
+        fnv(h, p, (size_t)n);
+    fnv_str(h, ";");
+}
+
 /* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; */
 static void hash_value(uint64_t *h, sqlite3_stmt *s, int i)
 {
@@ -1017,23 +1028,13 @@ static void hash_value(uint64_t *h, sqlite3_stmt *s, int i)
         fnv_str(h, buf);
         break;
     case SQLITE_TEXT: {
-        const unsigned char *t = sqlite3_column_text(s, i);
-        int n = sqlite3_column_bytes(s, i);
-        snprintf(buf, sizeof buf, "T%d:", n);
-        fnv_str(h, buf);
-        if (t)
-            fnv(h, t, (size_t)n);
-        fnv_str(h, ";");
+        const void *t = sqlite3_column_text(s, i); /* the bytes before their length, as SQLite asks */
+        hash_sized(h, 'T', t, sqlite3_column_bytes(s, i));
         break;
     }
     default: {
         const void *b = sqlite3_column_blob(s, i);
-        int n = sqlite3_column_bytes(s, i);
-        snprintf(buf, sizeof buf, "B%d:", n);
-        fnv_str(h, buf);
-        if (b)
-            fnv(h, b, (size_t)n);
-        fnv_str(h, ";");
+        hash_sized(h, 'B', b, sqlite3_column_bytes(s, i));
         break;
     }
     }
