@@ -89,6 +89,12 @@ static int build_cells(Model *m)
                 lim = m->cells[j].limit_kmh;
         m->cells[i].train_kmh = (float)lim;
     }
+    int end = m->ncells;
+    for (int i = m->ncells - 1; i >= 0; i--) {
+        m->cells[i].run_end = end;
+        if (i > 0 && m->cells[i - 1].train_kmh != m->cells[i].train_kmh)
+            end = i;
+    }
     return 0;
 }
 
@@ -541,6 +547,41 @@ double sim_max_kmh(const Sim *sim, double km)
 {
     const Model *m = &sim->m;
     return head_cell(m, km * 1000.0)->train_kmh;
+}
+
+double sim_step_excess_kmh(const Sim *sim, double x0_m, double v0_ms, double x1_m, double v1_ms)
+{
+    const Model *m = &sim->m;
+    if (x1_m < x0_m) {
+        double t = x0_m;
+        x0_m = x1_m;
+        x1_m = t;
+        t = v0_ms;
+        v0_ms = v1_ms;
+        v1_ms = t;
+    }
+    double w0 = v0_ms * v0_ms, dw = v1_ms * v1_ms - w0, d = x1_m - x0_m;
+    int i = (int)(fmax(x0_m, 0) * m->inv_cell_m);
+    if (i >= m->ncells)
+        i = m->ncells - 1;
+    /* the last cell the head touches: the one starting at x1 when x1 is a boundary */
+    int last = (int)(fmax(x1_m, 0) * m->inv_cell_m + 1e-9);
+    if (last >= m->ncells)
+        last = m->ncells - 1;
+    double worst = -INFINITY;
+    while (i <= last) {
+        const RouteCell *c = &m->cells[i];
+        /* the run of cells with this limit: the head within [a, b] there */
+        double a = fmax(i * m->cell_m, x0_m), b = fmin(c->run_end * m->cell_m, x1_m);
+        if (b < a)
+            b = a;
+        double wa = d > 0 ? w0 + dw * (a - x0_m) / d : w0, wb = d > 0 ? w0 + dw * (b - x0_m) / d : v1_ms * v1_ms;
+        double v = sqrt(fmax(fmax(wa, wb), 0)) * 3.6;
+        if (v - c->train_kmh > worst)
+            worst = v - c->train_kmh;
+        i = c->run_end;
+    }
+    return worst;
 }
 
 void sim_reset(Sim *sim)

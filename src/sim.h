@@ -83,6 +83,7 @@ typedef struct RouteCell {
     float heading_deg;
     float limit_kmh;   /* lowest line limit within the cell */
     float train_kmh;   /* lowest limit over a train length behind the cell's end, and the top speed */
+    int   run_end;     /* first cell after this one with another train_kmh (ncells at the end) */
     unsigned char tunnel;
 } RouteCell;
 
@@ -212,6 +213,13 @@ double model_altitude_m(const Model *m, double x_m);
 /* The speed limit the train must keep at head position km: the lowest line limit
  * over the train's length, and the stock's top speed. */
 double sim_max_kmh(const Sim *sim, double km);
+
+/* The worst excess (km/h; > 0 is overspeed) of a head going from x0_m at v0_ms to x1_m at
+ * v1_ms (v² linear in between) over the limit it must keep at every point on the way: the
+ * lowest line limit over the train's length and the stock's top speed, a lower limit the
+ * head enters inside the step or at its end (x1_m) included.  The one definition of
+ * "over the limit" for the advices, the virtual drivers and the optimizer. */
+double sim_step_excess_kmh(const Sim *sim, double x0_m, double v0_ms, double x1_m, double v1_ms);
 
 /* Position of the next grid point after x (m). */
 double sim_next_grid_m(const Sim *sim, double x_m);
