@@ -196,5 +196,5 @@ Controller driver_controller(DriverCtl *ctl, const DriverParams *p)
 {
     ctl->p = *p;
     ctl->coasting = 0;
-    return (Controller){p->kind == DRIVER_COAST ? "coast" : "flatout", driver_decide, ctl};
+    return (Controller){.name = p->kind == DRIVER_COAST ? "coast" : "flatout", .decide = driver_decide, .self = ctl};
 }

@@ -118,14 +118,33 @@ int script_write(const char *path, const ScriptRow *rows, int n, const char *lin
     return 0;
 }
 
+/* The scheduled stop whose km a row is written at (-1: none).  Such a row takes effect when
+ * the train leaves that stop, wherever within the stop tolerance it came to rest. */
+static int row_stop(const Sim *sim, const ScriptRow *row)
+{
+    const Line *l = sim->m.line;
+    for (int i = 1; i < l->nstations; i++)
+        if (l->stations[i].stop && fabs(l->stations[i].km - row->km) < 1e-6)
+            return i;
+    return -1;
+}
+
+/* Is the row due: the head has reached its km, or it is written at a stop the train has made. */
+static int row_due(const Sim *sim, const ScriptRow *row)
+{
+    if (row->km <= sim->s.x_m / 1000.0 + 1e-9)
+        return 1;
+    int st = row_stop(sim, row);
+    return st >= 0 && sim->timing[st].stopped && sim->s.at_rest && sim->s.next_station > st;
+}
+
 static double script_decide(void *self, const Sim *sim)
 {
     ScriptCtl *c = self;
     const Script *sc = c->sc;
-    double km = sim->s.x_m / 1000.0;
     while (c->next < sc->n) {
         const ScriptRow *row = &sc->rows[c->next];
-        if (row->km > km + 1e-9)
+        if (!row_due(sim, row))
             break;
         /* a row at the same km as the one before waits for the train to be at rest */
         if (c->next > 0 && row->km == sc->rows[c->next - 1].km && !sim->s.at_rest)
@@ -136,12 +155,20 @@ static double script_decide(void *self, const Sim *sim)
     return c->notch;
 }
 
+/* The next row's km ahead of the head: the engine ends its step there. */
+static double script_next_change_m(void *self, const Sim *sim)
+{
+    const ScriptCtl *c = self;
+    (void)sim;
+    return c->next < c->sc->n ? c->sc->rows[c->next].km * 1000.0 : INFINITY;
+}
+
 Controller script_controller(ScriptCtl *ctl, const Script *sc)
 {
     ctl->sc = sc;
     ctl->next = 0;
     ctl->notch = 0;
-    return (Controller){"script", script_decide, ctl};
+    return (Controller){.name = "script", .decide = script_decide, .self = ctl, .next_change_m = script_next_change_m};
 }
 
 int check_claim(const char *path, int claim_line, const char *what, const char *claimed, const char *actual,

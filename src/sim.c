@@ -121,8 +121,10 @@ static inline double alt_in_cell(const Model *m, int i, double x_m)
 
 double model_altitude_m(const Model *m, double x_m)
 {
+    /* behind the origin the track goes on at the first cell's gradient (a mass point of a
+     * train standing at the origin lies there); the head never passes the end */
     if (x_m <= 0)
-        return m->alt_m[0];
+        return alt_in_cell(m, 0, x_m);
     if (x_m >= m->length_m)
         return m->alt_m[m->ncells];
     int i = (int)(x_m * m->inv_cell_m);
@@ -149,7 +151,7 @@ static double mean_alt_loop_m(const Model *m, double x_m)
 
 static inline __attribute__((always_inline)) double mean_alt_m(const Model *m, double x_m)
 {
-    return m->nx == 1 ? alt_at(m, x_m) : mean_alt_loop_m(m, x_m);
+    return m->nx == 1 ? alt_at(m, x_m - m->mass_offset_m[0]) : mean_alt_loop_m(m, x_m);
 }
 
 /* Work of gravity per unit of effective mass (J/kg of m_eff) when the mean altitude of
@@ -200,6 +202,7 @@ static void build_fuel(Model *m)
     m->te_k = tp->traction_share * m->inv_m_eff;
     m->te_cap = tp->traction_share > 0 ? tp->traction_cap_N / tp->traction_share : INFINITY;
     m->gear2_ms = st->gear2_from_kmh * KMH;
+    m->gear1_ms = (st->gear2_from_kmh - STOCK_GEAR_HYST_KMH) * KMH;
     for (int g = 0; g < STOCK_GEARS; g++)
         for (int n = 0; n <= STOCK_NOTCHES; n++) {
             /* l/h = lph0 + lph_per_rpm·(rpm0 + rpm_per_kmh·v) per engine, v in m/s */
@@ -234,7 +237,7 @@ static double mean_grade(const Model *m, double x_m)
 /* The gradient's part of the resistance (N) with the head at x_m: each mass point on its cell. */
 static inline __attribute__((always_inline)) double gravity_N(const Model *m, double x_m)
 {
-    return m->tp.mass_kg * G * (m->nx == 1 ? cell_at(m, x_m)->grade : mean_grade(m, x_m));
+    return m->tp.mass_kg * G * (m->nx == 1 ? cell_at(m, x_m - m->mass_offset_m[0])->grade : mean_grade(m, x_m));
 }
 
 /* The per-mass effects' resistance (N): aerodynamic (wind, tunnel) and extra (curves, …). */
@@ -295,11 +298,18 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
     return a;
 }
 
-/* Fuel flow of the whole unit (l/s) in traction notch tn (0 idle, also when braking). */
-static inline double fuel_rate_lps(const Model *m, int tn, double v_ms)
+/* Fuel flow of the whole unit (l/s) in gear (1, 2) and traction notch tn (0 idle, also
+ * when braking). */
+static inline double fuel_rate_lps(const Model *m, int gear, int tn, double v_ms)
 {
-    int g = v_ms >= m->gear2_ms;
+    int g = gear == 2;
     return m->fuel_a[g][tn] + m->fuel_b[g][tn] * v_ms;
+}
+
+/* The gear after a sub-step ending at v_ms (stock_gear_after, in m/s). */
+static inline int gear_after(const Model *m, int gear, double v_ms)
+{
+    return v_ms >= m->gear2_ms ? 2 : v_ms < m->gear1_ms ? 1 : gear;
 }
 
 /* ---- integration over one step ---- */
@@ -364,20 +374,6 @@ static inline long grid_cell(const Model *m, long k)
     return b < 0 ? 0 : b;
 }
 
-static inline long cell_ahead(const Model *m, long k)
-{
-    long b = grid_boundary(m, k);
-    return b < m->ncells ? b : m->ncells - 1;
-}
-
-/* gravity_N at the start of a step, indexed when it starts on grid point k_end - 1 */
-static inline double start_gravity_N(const Model *m, double x_m, int on_grid, long k_end)
-{
-    if (on_grid && m->nx == 1)
-        return m->tp.mass_kg * G * m->cells[cell_ahead(m, k_end - 1)].grade;
-    return gravity_N(m, x_m);
-}
-
 static inline double next_grid_m(const Model *m, double x_m)
 {
     return grid_x_m(m, (long)(x_m * m->inv_dx + 1e-9) + 1); /* x_m >= 0: the cast is floor */
@@ -389,10 +385,12 @@ static inline double next_grid_m(const Model *m, double x_m)
  * The step is bound by the latency of one chain (v² → predicted speed → force →
  * corrected v²), so everything else is kept off it: v² itself is carried from step to
  * step, with the force, the altitudes and the next grid point (PEC / FSAL). */
-static inline __attribute__((always_inline)) SimStatus advance(const Model *m, SimState *s, double notch, StepInfo *info)
+static inline __attribute__((always_inline)) SimStatus advance(const Model *m, SimState *s, double notch, StepInfo *info,
+                                                              double x_stop)
 {
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
+    int gear = s->gear;
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
     double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
     long k_end;     /* grid index of x_end */
@@ -419,9 +417,15 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         alt_end = mean_alt_m(m, x_end);
         a0 = accel_ng(m, x, v, notch, &eff, &res);
     }
+    /* a control change before the next grid point ends the step there */
+    int split = x_stop < x_end - 1e-9;
+    if (split) {
+        x_end = x_stop;
+        alt_end = mean_alt_m(m, x_end);
+    }
     s->fsal_ok = 0;
     /* the gradient's resistance at x (N): for the row, and to know whether a train at rest leaves */
-    double grav_x = info || v <= 0 ? start_gravity_N(m, x, on_grid, k_end) : 0;
+    double grav_x = info || v <= 0 ? gravity_N(m, x) : 0;
     if (info) {
         info->effort_N = eff;
         info->resist_N = res + grav_x;
@@ -484,7 +488,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
                 sd = h;
             double dt = v > 0 ? 2.0 * sd / v : 0;
             note_crossings(m, first, x, sd, e0, 0, t, v, info);
-            fuel += fuel_rate_lps(m, tn, 0.5 * v) * dt;
+            fuel += fuel_rate_lps(m, gear, tn, 0.5 * v) * dt;
             if (notch > 0 && eff > 0)
                 energy += eff * sd;
             x += sd;
@@ -498,7 +502,8 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         double dt = 2.0 * h / (v + v1);
         if (x + h >= x_station - 1e-9)
             note_crossings(m, first, x, h, e0, 0.5 * w1, t, v, info);
-        fuel += fuel_rate_lps(m, tn, 0.5 * (v + v1)) * dt;
+        fuel += fuel_rate_lps(m, gear, tn, 0.5 * (v + v1)) * dt;
+        gear = gear_after(m, gear, v1);
         x += h;
         t += dt;
         v = v1;
@@ -512,8 +517,8 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     if (x > x_end)
         x = x_end;
     if (info)
-        info->head = st == SIM_MOVED ? &m->cells[grid_cell(m, k_end)] : head_cell(m, x);
-    if (st == SIM_MOVED) {
+        info->head = st == SIM_MOVED && !split ? &m->cells[grid_cell(m, k_end)] : head_cell(m, x);
+    if (st == SIM_MOVED && !split) {
         s->fsal_ok = 1;
         s->fsal_x = x;
         s->fsal_v = v;
@@ -525,8 +530,9 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         s->fsal_alt = alt_x;
         s->fsal_k = k_end + 1;
         s->fsal_next = grid_x_m(m, k_end + 1);
-        s->fsal_alt_next = m->nx == 1 ? m->alt_m[grid_boundary(m, k_end + 1)] : mean_alt_loop_m(m, s->fsal_next);
+        s->fsal_alt_next = mean_alt_m(m, s->fsal_next);
     }
+    s->gear = gear;
     s->x_m = x;
     s->v_ms = v;
     s->t_s = t;
@@ -549,9 +555,9 @@ double sim_max_kmh(const Sim *sim, double km)
     return head_cell(m, km * 1000.0)->train_kmh;
 }
 
-double sim_step_excess_kmh(const Sim *sim, double x0_m, double v0_ms, double x1_m, double v1_ms)
+/* sim_step_excess_kmh with the limit section (RouteCell.run_end) where the excess is worst. */
+static double step_excess(const Model *m, double x0_m, double v0_ms, double x1_m, double v1_ms, int *section)
 {
-    const Model *m = &sim->m;
     if (x1_m < x0_m) {
         double t = x0_m;
         x0_m = x1_m;
@@ -560,7 +566,6 @@ double sim_step_excess_kmh(const Sim *sim, double x0_m, double v0_ms, double x1_
         v0_ms = v1_ms;
         v1_ms = t;
     }
-    double w0 = v0_ms * v0_ms, dw = v1_ms * v1_ms - w0, d = x1_m - x0_m;
     int i = (int)(fmax(x0_m, 0) * m->inv_cell_m);
     if (i >= m->ncells)
         i = m->ncells - 1;
@@ -568,20 +573,34 @@ double sim_step_excess_kmh(const Sim *sim, double x0_m, double v0_ms, double x1_
     int last = (int)(fmax(x1_m, 0) * m->inv_cell_m + 1e-9);
     if (last >= m->ncells)
         last = m->ncells - 1;
+    const RouteCell *c = &m->cells[i];
+    if (c->run_end > last) { /* one limit over the whole step (most steps): v² is linear, so its ends */
+        *section = c->run_end;
+        return fmax(v0_ms, v1_ms) * 3.6 - c->train_kmh;
+    }
+    double w0 = v0_ms * v0_ms, dw = v1_ms * v1_ms - w0, d = x1_m - x0_m;
     double worst = -INFINITY;
     while (i <= last) {
-        const RouteCell *c = &m->cells[i];
+        c = &m->cells[i];
         /* the run of cells with this limit: the head within [a, b] there */
         double a = fmax(i * m->cell_m, x0_m), b = fmin(c->run_end * m->cell_m, x1_m);
         if (b < a)
             b = a;
         double wa = d > 0 ? w0 + dw * (a - x0_m) / d : w0, wb = d > 0 ? w0 + dw * (b - x0_m) / d : v1_ms * v1_ms;
-        double v = sqrt(fmax(fmax(wa, wb), 0)) * 3.6;
-        if (v - c->train_kmh > worst)
-            worst = v - c->train_kmh;
+        double e = sqrt(fmax(fmax(wa, wb), 0)) * 3.6 - c->train_kmh;
+        if (e > worst) {
+            worst = e;
+            *section = c->run_end;
+        }
         i = c->run_end;
     }
     return worst;
+}
+
+double sim_step_excess_kmh(const Sim *sim, double x0_m, double v0_ms, double x1_m, double v1_ms)
+{
+    int section;
+    return step_excess(&sim->m, x0_m, v0_ms, x1_m, v1_ms, &section);
 }
 
 void sim_reset(Sim *sim)
@@ -599,15 +618,13 @@ void sim_reset(Sim *sim)
     for (int i = 0; i < l->nstations; i++)
         sim->timing[i] = (TimingResult){0, 0, NAN, NAN, NAN, NAN, NAN};
     sim->timing[0] = (TimingResult){1, 1, sim->origin_depart_s, 0, sim->origin_depart_s, 0, 0};
+    sim->s.gear = 1;
+    sim->s.os_section = -1;
+    sim->s.overspeed_event = -1;
+    sim->s.stopped_at = 0; /* the origin */
+    sim->s.pend_station = -1;
     memset(&sim->row, 0, sizeof sim->row);
-    sim->rowsrc.stale = 0;
-    sim->row.station = 0;
-    sim->row.diff_min = NAN;
-    sim->row.limit_kmh = line_limit_kmh(l, 0);
-    sim->row.max_kmh = sim_max_kmh(sim, 0);
-    sim->row.gear = 1;
-    sim->row.rpm = stock_rpm(sim->m.stock, 0, 0);
-    sim->row.fuel_lph_engine = stock_fuel_lph(sim->m.stock, 0, 0);
+    sim_end_row(sim); /* the row at the origin before the first step */
 }
 
 /* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */
@@ -677,7 +694,7 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
     if (!m->mass_offset_m)
         return ed_fail(err, "", 0, "out of memory");
     for (int k = 0; k < m->nx; k++)
-        m->mass_offset_m[k] = k * stock->length_m / m->nx;
+        m->mass_offset_m[k] = (k + 0.5) * stock->length_m / m->nx; /* each at the centre of its share */
 
     m->te = calloc((size_t)(STOCK_NOTCHES + 1) * 512, sizeof *m->te);
     if (!m->te) {
@@ -744,7 +761,8 @@ static SimEvent *add_event(Sim *sim, SimEventKind k, int station, double value)
     return e;
 }
 
-static void resolve_timing(Sim *sim, int i, double time_s, int stopped)
+/* Returns 1 when the train is late there. */
+static int resolve_timing(Sim *sim, int i, double time_s, int stopped)
 {
     const LineStation *st = &sim->m.line->stations[i];
     TimingResult *tr = &sim->timing[i];
@@ -766,7 +784,22 @@ static void resolve_timing(Sim *sim, int i, double time_s, int stopped)
             e->km = st->km;
             e->time_s = time_s;
         }
-        sim->row.advice |= 4;
+        return 1;
+    }
+    return 0;
+}
+
+/* The row a station belongs to: this step's when the head passed it inside the step, the
+ * next row's when it lies at the step's end or the train stopped there (a row is the state
+ * at its km). */
+static void row_station(Sim *sim, int i, int late, int at_end)
+{
+    if (at_end) {
+        sim->s.pend_station = i;
+        sim->s.pend_advice |= late ? 4 : 0;
+    } else {
+        sim->row.station = i;
+        sim->row.advice |= late ? 4 : 0;
     }
 }
 
@@ -787,8 +820,9 @@ void sim_wait(Sim *sim, double dt_s)
     if (dt_s <= 0)
         return;
     SimState *s = &sim->s;
-    s->fuel_l += fuel_rate_lps(&sim->m, 0, 0) * dt_s;
+    s->fuel_l += fuel_rate_lps(&sim->m, 1, 0, 0) * dt_s;
     s->t_s += dt_s;
+    s->rest_s += dt_s;
     depart_if_due(sim);
 }
 
@@ -816,24 +850,28 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
         for (int k = 0; k < info->ncross; k++)
             if (info->cross[k].station == i)
                 c = &info->cross[k];
+        int at_end = c && fabs(xs - s->x_m) < 1e-6; /* reached at the step's end: the next row's */
+        if (c && !st->stop)
+            row_station(sim, i, 0, at_end);
+        else if (c && !s->at_rest)
+            sim->row.station = i; /* a stop passed: the row where the head passed it */
         if (c) {
-            sim->row.station = i;
             sim->timing[i].actual_s = sim->origin_depart_s + c->time_s; /* provisional for stops */
             sim->timing[i].pass_v_ms = c->v_ms;
         }
         if (!st->stop) {
             if (!c)
                 break;
-            resolve_timing(sim, i, c->time_s, 0);
+            row_station(sim, i, resolve_timing(sim, i, c->time_s, 0), at_end);
             s->next_station++;
             continue;
         }
         int terminus = i == l->nstations - 1;
         if (s->at_rest && fabs(s->x_m - xs) <= tol) {
-            resolve_timing(sim, i, s->t_s, 1);
+            row_station(sim, i, resolve_timing(sim, i, s->t_s, 1), 1);
             sim->timing[i].stop_error_m = s->x_m - xs;
             add_event(sim, EV_STOP, i, s->x_m - xs);
-            sim->row.station = i;
+            s->stopped_at = i;
             s->next_station++;
             if (terminus) {
                 s->finished = 1;
@@ -848,7 +886,8 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
             /* passed without stopping */
             double t_pass = sim->timing[i].actual_s - sim->origin_depart_s;
             double v_pass = sim->timing[i].pass_v_ms;
-            resolve_timing(sim, i, t_pass, 0);
+            if (resolve_timing(sim, i, t_pass, 0))
+                sim->row.advice |= 4;
             SimEvent *e = add_event(sim, EV_MISSED_STOP, i, v_pass * 3.6);
             if (e) {
                 e->km = st->km;
@@ -865,38 +904,45 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
         s->finished = 1;
 }
 
-static void advices_after_step(Sim *sim, double v0, double x0, const RouteCell *c)
+/* Overspeed, judged over the whole step (step_excess), one event per limit section. */
+static void overspeed_after_step(Sim *sim, double x0, double v0)
 {
     SimState *s = &sim->s;
-    const Model *m = &sim->m;
-    double vmax = c->train_kmh;
-    double v_kmh = s->v_ms * 3.6;
-    double excess = v_kmh - vmax;
+    int section;
+    double excess = step_excess(&sim->m, x0, v0, s->x_m, s->v_ms, &section);
+    if (!(excess > sim->m.opt.overspeed_tolerance_kmh))
+        return;
     double dx_km = (s->x_m - x0) * 0.001;
-    if (excess > m->opt.overspeed_tolerance_kmh) {
-        sim->row.advice |= 1;
-        sim->overspeed_kmh_km += excess * dx_km;
-        if (excess > sim->max_overspeed_kmh)
-            sim->max_overspeed_kmh = excess;
-        if (!s->in_overspeed) {
-            s->in_overspeed = 1;
-            SimEvent *e = add_event(sim, EV_OVERSPEED, -1, excess);
-            s->overspeed_event = e ? (int)(e - sim->events) : -1;
-            if (e)
-                e->value2 = excess * dx_km;
-        } else if (s->overspeed_event >= 0) {
-            SimEvent *e = &sim->events[s->overspeed_event];
-            if (excess > e->value)
-                e->value = excess;
-            e->value2 += excess * dx_km;
-        }
-    } else {
-        s->in_overspeed = 0;
+    sim->row.advice |= 1;
+    sim->row.excess_kmh = excess;
+    sim->overspeed_kmh_km += excess * dx_km;
+    if (excess > sim->max_overspeed_kmh)
+        sim->max_overspeed_kmh = excess;
+    if (section != s->os_section) {
+        s->os_section = section;
+        SimEvent *e = add_event(sim, EV_OVERSPEED, -1, excess);
+        s->overspeed_event = e ? (int)(e - sim->events) : -1;
+        if (e)
+            e->value2 = excess * dx_km;
+    } else if (s->overspeed_event >= 0) {
+        SimEvent *e = &sim->events[s->overspeed_event];
+        if (excess > e->value)
+            e->value = excess;
+        e->value2 += excess * dx_km;
     }
-    double d = s->x_m - x0;
-    double a = d > 0 ? (s->v_ms * s->v_ms - v0 * v0) / (2.0 * d) : 0;
-    sim->row.accel_ms2 = a;
-    if (a < m->opt.decel_alarm_ms2) {
+}
+
+/* Harsh braking over fixed windows of DECEL_WINDOW_M (from km 0, and from where the train
+ * last stood): the mean deceleration v²-change / 2·length of each window against the alarm,
+ * so neither the count nor the figure depends on Δx.  A window ends early where the train
+ * comes to rest.  v² is taken linear across the step. */
+#define DECEL_WINDOW_M 100.0
+
+static void decel_window(Sim *sim, double len_m, double dw)
+{
+    SimState *s = &sim->s;
+    double a = len_m > 0 ? dw / (2.0 * len_m) : 0;
+    if (a < sim->m.opt.decel_alarm_ms2) {
         sim->row.advice |= 2;
         if (!s->in_decel) {
             s->in_decel = 1;
@@ -907,29 +953,60 @@ static void advices_after_step(Sim *sim, double v0, double x0, const RouteCell *
     }
 }
 
-/* The row's columns derived from the state: filled on demand (sim_row), not every step. */
+static void decel_after_step(Sim *sim, double x0, double v0)
+{
+    SimState *s = &sim->s;
+    double x1 = s->x_m, w0 = v0 * v0, w1 = s->v_ms * s->v_ms, d = x1 - x0;
+    for (;;) {
+        double b = (floor(s->win_x_m / DECEL_WINDOW_M + 1e-9) + 1.0) * DECEL_WINDOW_M;
+        if (b > x1 + 1e-9)
+            break;
+        double wb = d > 0 ? w0 + (w1 - w0) * (b - x0) / d : w1;
+        decel_window(sim, b - s->win_x_m, wb - s->win_w);
+        s->win_x_m = b;
+        s->win_w = wb;
+    }
+    if (w1 <= 0 && x1 > s->win_x_m + 1e-9) { /* at rest: the window ends here */
+        decel_window(sim, x1 - s->win_x_m, -s->win_w);
+        s->win_x_m = x1;
+        s->win_w = 0;
+    }
+}
+
+/* The row from the step's start (rowsrc) and, for dt, the state now. */
 static void fill_row(Sim *sim)
 {
     const Model *m = &sim->m;
-    const SimState *s = &sim->s;
+    const struct SimRowSrc *src = &sim->rowsrc;
     SimRow *r = &sim->row;
-    const RouteCell *c = sim->rowsrc.cell;
-    int tn = sim->rowsrc.tn;
-    double v_kmh = s->v_ms * 3.6;
-    r->km = s->x_m * 0.001;
+    int tn = src->tn;
+    double x0 = src->x0_m, v_kmh = src->v0_ms * 3.6;
+    const RouteCell *c = cell_at(m, x0); /* in force from km on */
+    r->km = x0 * 0.001;
     r->speed_kmh = v_kmh;
     r->limit_kmh = c->limit_kmh;
     r->max_kmh = c->train_kmh;
-    r->time_s = s->t_s;
-    r->notch = s->notch;
-    r->effort_kN = sim->rowsrc.effort_N * 0.001;
-    r->resistance_kN = sim->rowsrc.resist_N * 0.001;
-    r->dt_s = s->t_s - sim->rowsrc.t0_s;
-    r->rpm = stock_rpm(m->stock, tn, v_kmh);
-    r->fuel_lph_engine = stock_fuel_lph(m->stock, tn, v_kmh) * m->tp.fuel_share;
-    r->fuel_l = s->fuel_l;
-    r->gear = stock_gear(m->stock, v_kmh);
-    r->diff_min = s->has_delay ? s->last_delay_s * (1.0 / 60.0) : NAN;
+    r->time_s = src->t0_s;
+    r->effort_kN = src->effort_N * 0.001;
+    r->resistance_kN = src->resist_N * 0.001;
+    r->accel_ms2 = (src->effort_N - src->resist_N) * m->inv_m_eff; /* eq. 1 at km */
+    r->dt_s = sim->s.t_s - src->t0_s;
+    r->gear = src->gear;
+    r->rpm = stock_rpm_in(m->stock, src->gear, tn, v_kmh);
+    r->fuel_lph_engine = stock_fuel_lph_in(m->stock, src->gear, tn, v_kmh) * m->tp.fuel_share;
+    r->fuel_l = src->fuel0_l;
+    r->stop_min = src->rest0_s > 0 ? src->rest0_s / 60.0 : NAN;
+    r->limit_change_kmh = NAN;
+    const Line *l = m->line;
+    for (int i = 1; i < l->nlimits; i++) { /* a new line limit from a km in [km, next row) */
+        double xk = l->limits[i].km * 1000.0;
+        if (xk >= x0 - 1e-6 && xk < sim->s.x_m - 1e-6)
+            r->limit_change_kmh = l->limits[i].limit_kmh;
+        if (xk >= sim->s.x_m)
+            break;
+    }
+    if (r->station >= 0 && sim->timing[r->station].reached)
+        r->diff_min = sim->timing[r->station].delay_s * (1.0 / 60.0);
     sim->rowsrc.stale = 0;
 }
 
@@ -940,7 +1017,34 @@ const SimRow *sim_row(Sim *sim)
     return &sim->row;
 }
 
-SimStatus sim_step(Sim *sim, double notch)
+/* The state now becomes the start of the row about to be made (with the control notch). */
+static void row_start(Sim *sim, double notch)
+{
+    SimState *s = &sim->s;
+    SimRow *r = &sim->row;
+    r->notch = notch;
+    r->advice = s->pend_advice;
+    r->station = s->pend_station >= 0 ? s->pend_station : s->stopped_at;
+    r->excess_kmh = 0;
+    r->diff_min = s->has_delay ? s->last_delay_s * (1.0 / 60.0) : NAN;
+    s->pend_station = -1;
+    s->pend_advice = 0;
+    sim->rowsrc = (struct SimRowSrc){1, notch > 0 ? (int)(notch + 0.5) : 0, s->gear, s->x_m, s->v_ms, s->t_s,
+                                     s->fuel_l, s->rest_s, 0, 0};
+}
+
+const SimRow *sim_end_row(Sim *sim)
+{
+    SimState *s = &sim->s;
+    row_start(sim, s->notch);
+    double eff, res;
+    model_accel(&sim->m, s->x_m, s->v_ms, s->notch, &eff, &res);
+    sim->rowsrc.effort_N = s->v_ms > 0 || eff > 0 ? eff : 0;
+    sim->rowsrc.resist_N = res;
+    return sim_row(sim);
+}
+
+SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m)
 {
     SimState *s = &sim->s;
     const Model *m = &sim->m;
@@ -952,32 +1056,40 @@ SimStatus sim_step(Sim *sim, double notch)
             sim_wait(sim, left);
         depart_if_due(sim);
     }
-    double x0 = s->x_m, v0 = s->v_ms, t0 = s->t_s;
+    double x0 = s->x_m, v0 = s->v_ms;
+    int pend_station = s->pend_station, pend_advice = s->pend_advice;
     StepInfo info;
     s->notch = notch;
-    int tn = notch > 0 ? (int)(notch + 0.5) : 0;
-    SimStatus st = advance(m, s, notch, &info);
-    sim->row.advice = 0;
-    sim->row.station = -1;
-    const RouteCell *c = info.head;
-    /* what the row needs, kept for sim_row() */
-    sim->rowsrc = (struct SimRowSrc){1, tn, t0, info.effort_N, info.resist_N, c};
+    row_start(sim, notch);
+    SimStatus st = advance(m, s, notch, &info, x_stop_m);
+    sim->rowsrc.effort_N = info.effort_N;
+    sim->rowsrc.resist_N = info.resist_N;
     if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0)) {
-        sim->row.accel_ms2 = 0;
+        /* nothing happened: what the next row carries stays for it */
+        s->pend_station = pend_station;
+        s->pend_advice = pend_advice;
         return st;
     }
-    advices_after_step(sim, v0, x0, c);
+    s->rest_s = 0;
+    s->stopped_at = -1;
+    overspeed_after_step(sim, x0, v0);
+    decel_after_step(sim, x0, v0);
     stations_after_step(sim, &info);
     if (s->finished)
         return SIM_FINISHED;
     return st;
 }
 
+SimStatus sim_step(Sim *sim, double notch)
+{
+    return sim_step_to(sim, notch, INFINITY);
+}
+
 void sim_preview(const Sim *sim, double notch, SimPreview *out)
 {
     SimState s = sim->s;
     double t0 = s.t_s, f0 = s.fuel_l;
-    out->status = advance(&sim->m, &s, notch, NULL);
+    out->status = advance(&sim->m, &s, notch, NULL, INFINITY);
     out->v_ms = s.v_ms;
     out->x_m = s.x_m;
     out->dt_s = s.t_s - t0;
@@ -989,27 +1101,38 @@ double sim_accel_now(const Sim *sim, double notch)
     return model_accel(&sim->m, sim->s.x_m, sim->s.v_ms, notch, NULL, NULL);
 }
 
+/* One step of sim_run: to the next grid point, or to the controller's next change before it. */
+static SimStatus run_step(Sim *sim, Controller *c)
+{
+    double notch = c->decide(c->self, sim);
+    double x_stop = INFINITY;
+    if (c->next_change_m) {
+        double xc = c->next_change_m(c->self, sim);
+        if (xc > sim->s.x_m + 1e-6)
+            x_stop = xc;
+    }
+    return sim_step_to(sim, notch, x_stop);
+}
+
 SimStatus sim_run(Sim *sim, Controller *c, SimRowFn row_fn, void *row_ctx)
 {
     /* bound the work: a controller that makes no progress cannot loop for ever */
     long budget = 20L * (long)(sim->m.length_m / sim->m.dx_m + 1) + 100000L;
-    if (row_fn && sim->s.x_m == 0 && row_fn(row_ctx, sim, sim_row(sim)) < 0)
-        return SIM_NO_MOTION;
+    SimStatus end = SIM_NO_MOTION;
     while (budget-- > 0) {
-        SimStatus st = sim_step(sim, c->decide(c->self, sim));
+        SimStatus st = run_step(sim, c);
         if (st == SIM_NO_MOTION || st == SIM_STALLED) {
             /* at rest: the controller may act differently now (leave after a stop) */
             if (st == SIM_STALLED || sim->s.at_rest) {
-                double n2 = c->decide(c->self, sim);
-                SimStatus st2 = sim_step(sim, n2);
+                SimStatus st2 = run_step(sim, c);
                 if (st2 == SIM_NO_MOTION || st2 == SIM_STALLED) {
-                    sim->end_status = st2;
                     sim->stall_km = sim->s.x_m / 1000.0;
                     if (st2 == SIM_STALLED) {
                         const RouteCell *cell = cell_at(&sim->m, sim->s.x_m);
                         add_event(sim, EV_STALL, -1, cell->grade * 1000.0);
                     }
-                    return st2;
+                    end = st2;
+                    break;
                 }
                 st = st2;
             }
@@ -1019,11 +1142,15 @@ SimStatus sim_run(Sim *sim, Controller *c, SimRowFn row_fn, void *row_ctx)
             return SIM_NO_MOTION;
         }
         if (st == SIM_FINISHED) {
-            sim->end_status = SIM_FINISHED;
-            return SIM_FINISHED;
+            end = SIM_FINISHED;
+            break;
         }
     }
-    sim->end_status = SIM_NO_MOTION;
-    sim->stall_km = sim->s.x_m / 1000.0;
-    return SIM_NO_MOTION;
+    if (budget < 0)
+        sim->stall_km = sim->s.x_m / 1000.0;
+    sim->end_status = end;
+    /* the last row: the state where the run ended, no step after it */
+    if (row_fn && row_fn(row_ctx, sim, sim_end_row(sim)) < 0)
+        return SIM_NO_MOTION;
+    return end;
 }

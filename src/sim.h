@@ -57,15 +57,21 @@ typedef struct SimEvent {
     double       value, value2;
 } SimEvent;
 
-/* One grid row: the columns of Table 4 (003), see trace.c. */
+/* One row of Table 4 (003), laid out as the spreadsheet's row (SPEC §3, trace.c): the state
+ * when the head is at km (speed, time, fuel so far, the limits in force from km on) and the
+ * step that starts there (notch, effort and resistance at km, acceleration from them, the
+ * step's time, rpm, fuel flow and gear), so that a row satisfies eq. 1 by itself. */
 typedef struct SimRow {
     double km, speed_kmh, limit_kmh, max_kmh, time_s;
     double notch, effort_kN, resistance_kN, accel_ms2, dt_s;
     double rpm, fuel_lph_engine, fuel_l;
     int    gear;
-    int    station;      /* station whose km lies in this step, -1 */
+    int    station;      /* station at km or passed in the step, -1 */
     double diff_min;     /* delay at the last timing point, NAN before the first */
-    int    advice;       /* bit 0 overspeed, bit 1 decel, bit 2 late */
+    int    advice;       /* raised in the step: bit 0 overspeed, bit 1 decel, bit 2 late */
+    double excess_kmh;   /* worst speed over the limit in the step (> 0 with the overspeed bit) */
+    double limit_change_kmh; /* the new line limit when one starts within the step, else NAN */
+    double stop_min;     /* minutes stopped at km before the step (a stop's dwell), else NAN */
 } SimRow;
 
 typedef struct TimingResult {
@@ -116,7 +122,7 @@ typedef struct Model {
     double       te_k;                    /* traction share / m_eff: table N to m/s² */
     double       te_cap;                  /* traction cap over the share, in table N */
     /* fuel.csv in the form the step uses, per gear and traction notch, v in m/s (model_tune) */
-    double       gear2_ms;          /* second gear from this speed */
+    double       gear2_ms, gear1_ms; /* second gear from gear2_ms, first again below gear1_ms */
     double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v, whole unit, fuel share in */
 } Model;
 
@@ -130,11 +136,16 @@ typedef struct SimState {
     double dwell_until_s;   /* > t_s while dwelling */
     int    dwell_station;
     int    finished;
-    int    in_overspeed, in_decel;
+    int    in_decel;
     int    overspeed_event;  /* index of the open overspeed event in Sim.events, -1 */
     double last_delay_s;
     int    has_delay;
-    int    prev_grid_advice;
+    int    gear;            /* 1 or 2 (stock_gear_after: hysteresis) */
+    double rest_s;          /* seconds at rest at x_m since the train last moved */
+    double win_x_m, win_w;  /* harsh braking: start of the 100 m window and v² there */
+    int    os_section;      /* limit section (RouteCell.run_end) of the last overspeed event, -1 */
+    int    stopped_at;      /* station the train stands at (its row starts there), -1 */
+    int    pend_station, pend_advice; /* a station reached at the step's end: the next row's */
     /* the end of the last step, reused at the start of the next (sim.c): v², the force
      * (not gravity), the mean altitude, the next grid point and the altitude there */
     int    fsal_ok;
@@ -146,10 +157,9 @@ typedef struct Sim {
     Model        m;
     SimState     s;
     SimRow       row;       /* the last step's row: read it through sim_row() */
-    struct SimRowSrc {      /* what sim_row() fills the rest of the row from */
-        int stale, tn;
-        double t0_s, effort_N, resist_N;
-        const RouteCell *cell;
+    struct SimRowSrc {      /* what sim_row() fills the rest of the row from: the step's start */
+        int stale, tn, gear;
+        double x0_m, v0_ms, t0_s, fuel0_l, rest0_s, effort_N, resist_N;
     } rowsrc;
     SimEvent    *events;
     int          nevents, events_dropped;
@@ -184,6 +194,13 @@ void sim_reset(Sim *sim);
  * train stops. A pending dwell is served first. Appends events; the step's row is
  * sim_row(sim). */
 SimStatus sim_step(Sim *sim, double notch);
+
+/* As sim_step, but the step ends at x_stop_m when that comes before the next grid point
+ * (a script row between grid points). */
+SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m);
+
+/* The row of the state now with no step after it (the last row of a trace: the terminus). */
+const SimRow *sim_end_row(Sim *sim);
 
 /* The last step's row (SimRow: Table 4's columns), derived on demand from the state
  * (most steps of a run without a trace need none of it).  Valid until the next step. */
@@ -230,6 +247,9 @@ typedef struct Controller {
     const char *name;
     double (*decide)(void *self, const Sim *sim);
     void  *self;
+    /* optional: where (m) the control next changes, ahead of the head; sim_run ends a step
+     * there, so a change between grid points applies at its own km.  NULL: on the grid. */
+    double (*next_change_m)(void *self, const Sim *sim);
 } Controller;
 
 /* Per-row callback for traces: return 0 to go on, -1 to stop (I/O error). */

@@ -243,19 +243,35 @@ double stock_effort_kN(const Stock *s, int notch, double v_kmh)
 
 int stock_gear(const Stock *s, double v_kmh) { return v_kmh >= s->gear2_from_kmh ? 2 : 1; }
 
-double stock_rpm(const Stock *s, int notch, double v_kmh)
+int stock_gear_after(const Stock *s, int gear, double v_kmh)
+{
+    if (v_kmh >= s->gear2_from_kmh)
+        return 2;
+    return v_kmh < s->gear2_from_kmh - STOCK_GEAR_HYST_KMH ? 1 : gear;
+}
+
+double stock_rpm_in(const Stock *s, int gear, int notch, double v_kmh)
 {
     if (notch < 0)
         notch = 0;
-    int g = stock_gear(s, v_kmh) - 1;
+    int g = gear == 2;
     return s->rpm0[g][notch] + s->rpm_per_kmh[g][notch] * v_kmh;
+}
+
+double stock_fuel_lph_in(const Stock *s, int gear, int notch, double v_kmh)
+{
+    if (notch < 0)
+        notch = 0;
+    int g = gear == 2;
+    return s->lph0[g][notch] + s->lph_per_rpm[g][notch] * stock_rpm_in(s, gear, notch, v_kmh);
+}
+
+double stock_rpm(const Stock *s, int notch, double v_kmh)
+{
+    return stock_rpm_in(s, stock_gear(s, v_kmh), notch, v_kmh);
 }
 
 double stock_fuel_lph(const Stock *s, int notch, double v_kmh)
 {
-    if (notch < 0)
-        notch = 0;
-    int g = stock_gear(s, v_kmh) - 1;
-    double rpm = s->rpm0[g][notch] + s->rpm_per_kmh[g][notch] * v_kmh;
-    return s->lph0[g][notch] + s->lph_per_rpm[g][notch] * rpm;
+    return stock_fuel_lph_in(s, stock_gear(s, v_kmh), notch, v_kmh);
 }

@@ -48,6 +48,18 @@ double stock_effort_kN(const Stock *s, int notch, double v_kmh);
 /* Gear (1 or 2) at speed v_kmh: the automatic shift at gear2_from_kmh. */
 int stock_gear(const Stock *s, double v_kmh);
 
+/* The shift back to first gear happens this far below gear2_from_kmh (hysteresis: a train
+ * holding the shift speed does not hunt between the gears). */
+#define STOCK_GEAR_HYST_KMH 3.0
+
+/* The gear after running at v_kmh in gear `gear` (1 or 2): up at gear2_from_kmh, down below
+ * gear2_from_kmh - STOCK_GEAR_HYST_KMH, else unchanged. */
+int stock_gear_after(const Stock *s, int gear, double v_kmh);
+
+/* rpm and fuel (l/h, one engine) in a given gear (1 or 2). */
+double stock_rpm_in(const Stock *s, int gear, int notch, double v_kmh);
+double stock_fuel_lph_in(const Stock *s, int gear, int notch, double v_kmh);
+
 /* Engine rpm and fuel flow per engine (l/h) at notch 0..6 and speed v_kmh. */
 double stock_rpm(const Stock *s, int notch, double v_kmh);
 double stock_fuel_lph(const Stock *s, int notch, double v_kmh);

@@ -7,7 +7,7 @@
 const char trace_header[] =
     "km,pk,station,notch,speed_kmh,limit_kmh,max_kmh,time_s,clock,scheduled,diff_min,altitude_m,"
     "gradient_permille,wind_kmh,wind_from_deg,effort_kN,resistance_kN,accel_ms2,dt_s,rpm,fuel_lph_engine,"
-    "fuel_l,gear,advice";
+    "fuel_l,gear,advice,limit_change_kmh,stop_min";
 
 int trace_open(TraceWriter *w, const char *path, EdError *err)
 {
@@ -83,6 +83,12 @@ void trace_format_row(FILE *fp, const Sim *sim, const SimRow *r)
     }
     if (r->advice & 4)
         fprintf(fp, "%slate", sep);
+    fputc(',', fp);
+    if (!isnan(r->limit_change_kmh))
+        fprintf(fp, "%.0f", r->limit_change_kmh);
+    fputc(',', fp);
+    if (!isnan(r->stop_min))
+        fprintf(fp, "%.2f", r->stop_min);
     fputc('\n', fp);
 }
 

@@ -240,7 +240,7 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
 {
     const WbSection *sec = &wb->sec[k];
     ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, sim->m.dx_m / 2000.0};
-    Controller c = {"replay", replay_decide, &rc};
+    Controller c = {.name = "replay", .decide = replay_decide, .self = &rc};
     place(sim, sec->from_km, sec->v0_kmh);
     double *tr = wb->traj;
     int nt = 0;

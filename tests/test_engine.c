@@ -78,11 +78,12 @@ static void coasting_without_resistance_on_a_slope_conserves_energy(void **st)
     world_open(&w, "lines/test-descent", "tests/stock/ideal", 0.1, 1, NULL);
     w.sim.s.v_ms = 10.0;
     w.sim.s.at_rest = 0;
-    double e0 = 0.5 * 100.0 + G * line_altitude_m(&w.line, 0);
+    double e0 = 0.5 * 100.0 + G * model_altitude_m(&w.sim.m, -w.sim.m.mass_offset_m[0]);
     SimStatus s;
     do {
         s = sim_step(&w.sim, 0);
-        double e = 0.5 * w.sim.s.v_ms * w.sim.s.v_ms + G * line_altitude_m(&w.line, w.sim.s.x_m / 1000.0);
+        /* the mass point is at the centre of the train, behind the head */
+        double e = 0.5 * w.sim.s.v_ms * w.sim.s.v_ms + G * model_altitude_m(&w.sim.m, w.sim.s.x_m - w.sim.m.mass_offset_m[0]);
         if (fabs(e - e0) > 1e-9 * e0)
             fail_msg("energy %.12g J/kg at km %g, started at %.12g", e, w.sim.s.x_m / 1000, e0);
     } while (s == SIM_MOVED);
@@ -202,8 +203,10 @@ static void dx_01_km_converges_to_a_1_m_run_on_valencia_cuenca(void **st)
     assert_true(ef <= 0.5);
 }
 
-/* TrainRuns.jl cases: our Δx = 0.1 km front times within 0.2 % of the converged
- * reference (ours_fine_time_s, a 0.1 m Heun solution of the same model; NOTES.md §4 B). */
+/* TrainRuns.jl cases: our front times at the default step (Δx = 0.1 km, nx = length/Δx
+ * centred mass points) within 0.2 % of the converged reference of a train whose mass is
+ * spread evenly over its length (ours_fine_strip_time_s: a 0.1 m Heun solution of the same
+ * model, the limit of centred mass points; NOTES.md §4). */
 static void peer_cases_match_the_converged_reference_within_02_pct(void **st)
 {
     (void)st;
@@ -228,7 +231,7 @@ static void peer_cases_match_the_converged_reference_within_02_pct(void **st)
         snprintf(sp, sizeof sp, "%s/stock", dir);
         snprintf(scp, sizeof scp, "%s/script.csv", dir);
         World w;
-        world_open(&w, lp, sp, 0.1, 1, NULL);
+        world_open(&w, lp, sp, 0.1, 0, NULL); /* the default step and mass points */
         Script sc;
         EdError err;
         assert_int_equal(script_load(&sc, scp, 4, &err), 0);
@@ -239,7 +242,9 @@ static void peer_cases_match_the_converged_reference_within_02_pct(void **st)
         cJSON_ArrayForEach(pt, cJSON_GetObjectItem(j, "comparable"))
         {
             const char *label = cJSON_GetObjectItem(pt, "label")->valuestring;
-            double ref = cJSON_GetObjectItem(pt, "ours_fine_time_s")->valuedouble;
+            /* on level track the strip and one point are the same train: only slopes have both */
+            const cJSON *strip = cJSON_GetObjectItem(pt, "ours_fine_strip_time_s");
+            double ref = cJSON_GetObjectItem(pt, strip ? "ours_fine_strip_time_s" : "ours_fine_time_s")->valuedouble;
             int found = 0;
             for (int s = 0; s < w.line.nstations; s++)
                 if (strcmp(w.line.stations[s].name, label) == 0 && w.sim.timing[s].reached) {
@@ -276,7 +281,7 @@ static void a_train_at_rest_is_known_to_be_at_rest(void **st)
     World w;
     world_open(&w, "lines/test-stop", "stock/592", 0.1, 0, NULL);
     int calls = 0;
-    Controller idle = {"idle", always_idle, &calls};
+    Controller idle = {.name = "idle", .decide = always_idle, .self = &calls};
     assert_int_equal(sim_run(&w.sim, &idle, NULL, NULL), SIM_NO_MOTION);
     assert_true(calls <= 3);
     assert_true(w.sim.stall_km == 0);

@@ -21,7 +21,7 @@ const int cab_compressions[CAB_NCOMP] = {1, 2, 4, 8, 16, 32, 64};
 /* More steps than these in one call is a bug (or a stall loop): stop and redraw. */
 #define CAB_MAX_STEPS_PER_CALL 100000
 
-static void keep_row(Cab *c)
+static void keep(Cab *c, const SimRow *row)
 {
     if (c->nrows == c->caprows) {
         /* the array is sized for the route; stops and creeping add rows: grow rarely */
@@ -34,8 +34,11 @@ static void keep_row(Cab *c)
         c->rows = r;
         c->caprows = cap;
     }
-    c->rows[c->nrows++] = *sim_row(&c->sim);
+    c->rows[c->nrows++] = *row;
 }
+
+/* The row of the step just taken (its start state and the step). */
+static void keep_row(Cab *c) { keep(c, sim_row(&c->sim)); }
 
 int cab_init(Cab *c, const RunSetup *rs, EdError *err)
 {
@@ -52,7 +55,6 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
     c->comp_idx = 3; /* 8×: 003 drives 6–8 × faster than real time */
     c->score = NAN;
     c->graph = 0;
-    keep_row(c); /* the start, at km 0 */
     c->seen_events = c->sim.nevents;
     snprintf(c->ghost_why, sizeof c->ghost_why, "no plan computed");
     return 0;
@@ -419,6 +421,7 @@ void cab_end(Cab *c, int aborted)
 {
     if (c->phase == CAB_RESULTS)
         return;
+    keep(c, sim_end_row(&c->sim)); /* the last row: where the run ended */
     c->phase = CAB_RESULTS;
     c->overlay = CAB_OV_NONE;
     c->aborted = aborted;

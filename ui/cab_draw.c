@@ -365,7 +365,7 @@ static void advice_banner(const Ui *ui, int row, const Cab *c)
     int col = 0;
     mvhline(row, 0, ' ', COLS);
     if (s->row.advice & 1) {
-        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " OVERSPEED +%.1f km/h ", s->row.speed_kmh - s->row.max_kmh);
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " OVERSPEED +%.1f km/h ", s->row.excess_kmh);
         col += 24;
     }
     if (s->row.advice & 2) {

@@ -186,8 +186,8 @@ static void draw_graph(cairo_t *cr, const RpGraph *g, double X, double Y, double
             double x = PX(s->x[i]), y = PY(s->y[i]);
             if (i == 0)
                 cairo_move_to(cr, x, y);
-            else if (s->style == RP_STAIRS) {
-                cairo_line_to(cr, PX(s->x[i - 1]), y);
+            else if (s->style == RP_STAIRS) { /* a row's value holds over the step from its km */
+                cairo_line_to(cr, x, PY(s->y[i - 1]));
                 cairo_line_to(cr, x, y);
             } else
                 cairo_line_to(cr, x, y);

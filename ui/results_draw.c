@@ -73,8 +73,8 @@ static void draw_graph(const Ui *ui, const RpGraph *g, int top, int left, int h,
             if (!isfinite(ya) || !isfinite(yb))
                 continue;
             if (s->style == RP_STAIRS) {
-                cv_line(&cv, xa, yb, xb, yb, s->color); /* value over the step ending at x[i+1] */
-                cv_line(&cv, xa, ya, xa, yb, s->color);
+                cv_line(&cv, xa, ya, xb, ya, s->color); /* a row's value holds over the step from its km */
+                cv_line(&cv, xb, ya, xb, yb, s->color);
             } else {
                 cv_line(&cv, xa, ya, xb, yb, s->color);
             }

@@ -125,7 +125,7 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
     double *nx = TAKE(n), *ny = TAKE(n);
     for (int i = 0; i < n; i++) {
         nx[i] = rows[i].km;
-        ny[i] = rows[i].notch; /* the control over the step that ends at this row's km */
+        ny[i] = rows[i].notch; /* the control over the step from this row's km */
     }
     g->s[g->ns++] = (RpSeries){"notch", 0, RP_STAIRS, 0, n, nx, ny};
     g->x0 = 0;
