@@ -59,18 +59,24 @@ int driver_parse(DriverParams *p, const char *model, const char *opts, char *why
 
 double driver_brake_curve_ms(const Sim *sim, double x_m, double decel)
 {
+    return driver_brake_curve_margin_ms(sim, x_m, decel, 0);
+}
+
+double driver_brake_curve_margin_ms(const Sim *sim, double x_m, double decel, double margin_ms)
+{
     const Model *m = &sim->m;
     double v0 = fmax(sim->s.v_ms, m->v_top_ms);
     double reach = v0 * v0 / (2.0 * decel) + m->dx_m + 50.0;
     double best = INFINITY;
-    /* lower limits ahead: the cells carry the line limit; the stock's top speed is flat */
-    int i0 = (int)(x_m / m->cell_m) + 1;
+    /* lower limits ahead, the one starting at x_m included: the cells carry the line limit;
+     * the stock's top speed is flat */
+    int i0 = (int)(x_m / m->cell_m + 1e-9);
     int i1 = (int)((x_m + reach) / m->cell_m);
     if (i1 >= m->ncells)
         i1 = m->ncells - 1;
     for (int i = i0; i <= i1; i++) {
         double xc = i * m->cell_m;
-        double vc = m->cells[i].limit_kmh / 3.6;
+        double vc = fmax(m->cells[i].limit_kmh / 3.6 - margin_ms, 0);
         double v = sqrt(vc * vc + 2.0 * decel * fmax(xc - x_m, 0));
         if (v < best)
             best = v;
@@ -90,18 +96,21 @@ double driver_brake_curve_ms(const Sim *sim, double x_m, double decel)
     return best;
 }
 
-/* Brake position that gives deceleration a_req (negative) from the coasting acceleration. */
-static double brake_for(const Sim *sim, double a_req)
+/* The least brake position (by bisection on previews) whose step ends at or under v_ms;
+ * full brake when even that does not. */
+static double brake_to_speed(const Sim *sim, double v_ms)
 {
-    const Model *m = &sim->m;
-    double a_coast = sim_accel_now(sim, 0);
-    if (a_req >= a_coast)
-        return 0;
-    double f_N = (a_coast - a_req) * m->m_eff_kg;
-    double pos = f_N / m->brake_max_N * m->stock->brake_max_position;
-    if (pos > m->stock->brake_max_position)
-        pos = m->stock->brake_max_position;
-    return -pos;
+    double lo = 0, hi = sim->m.stock->brake_max_position;
+    SimPreview pv;
+    for (int it = 0; it < 24; it++) {
+        double mid = 0.5 * (lo + hi);
+        sim_preview(sim, -mid, &pv);
+        if (pv.status != SIM_MOVED || pv.v_ms <= v_ms)
+            hi = mid;
+        else
+            lo = mid;
+    }
+    return -hi;
 }
 
 /* The smallest brake position (by bisection on previews) that brings the train to
@@ -132,12 +141,11 @@ static double driver_decide(void *self, const Sim *sim)
     const SimState *s = &sim->s;
     const Model *m = &sim->m;
     double x1 = sim_next_grid_m(sim, s->x_m);
-    double step = x1 - s->x_m;
     double km1 = x1 / 1000.0;
     double vmax1 = sim_max_kmh(sim, km1) / 3.6;
     double vmax_now = sim_max_kmh(sim, s->x_m / 1000.0) / 3.6;
     double hold = fmin(vmax1, vmax_now) - p->margin_kmh / 3.6;
-    double curve = driver_brake_curve_ms(sim, x1, 0.85 * p->decel_ms2);
+    double curve = driver_brake_curve_margin_ms(sim, x1, 0.85 * p->decel_ms2, p->margin_kmh / 3.6);
     double v_allow = fmin(hold, curve);
     if (v_allow < 0)
         v_allow = 0;
@@ -159,10 +167,8 @@ static double driver_decide(void *self, const Sim *sim)
     /* braking: the next step would end above what the curves allow */
     SimPreview pv;
     sim_preview(sim, 0, &pv);
-    if (pv.status == SIM_MOVED && pv.v_ms > v_allow + 0.05) {
-        double a_req = (v_allow * v_allow - s->v_ms * s->v_ms) / (2.0 * step);
-        return brake_for(sim, a_req);
-    }
+    if (pv.status == SIM_MOVED && pv.v_ms > v_allow + 0.05)
+        return brake_to_speed(sim, v_allow);
     if ((pv.status == SIM_STOPPED || pv.status == SIM_NO_MOTION) && curve <= 0.5 && !s->at_rest)
         return 0;
 
@@ -184,7 +190,9 @@ static double driver_decide(void *self, const Sim *sim)
         sim_preview(sim, n, &pv);
         if (pv.status == SIM_STALLED && n == STOCK_NOTCHES)
             return n; /* let the engine report the stall */
-        if (pv.v_ms <= target + 1e-9)
+        /* under the target at the step's end, and under every limit on the way (SPEC §2) */
+        if (pv.v_ms <= target + 1e-9 &&
+            sim_step_excess_kmh(sim, s->x_m, s->v_ms, pv.x_m, pv.v_ms) <= -0.5 * p->margin_kmh)
             return n;
     }
     /* standing, with a target too low for a whole step in any notch (a yard limit,

@@ -42,4 +42,7 @@ Controller driver_controller(DriverCtl *ctl, const DriverParams *p);
  * from every lower limit and the next scheduled stop ahead. Exposed for the cab's advice. */
 double driver_brake_curve_ms(const Sim *sim, double x_m, double decel_ms2);
 
+/* As driver_brake_curve_ms, with each lower limit taken margin_ms under its value. */
+double driver_brake_curve_margin_ms(const Sim *sim, double x_m, double decel_ms2, double margin_ms);
+
 #endif

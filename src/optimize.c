@@ -643,19 +643,22 @@ static int add_point(DriveCtx *d, OptimizePoint p)
     return 0;
 }
 
+/* A point per step: the state at the step's end with the control used over it (the row is
+ * the step's start; the last row, with no step, adds nothing). */
 static int drive_row(void *ctx, const Sim *sim, const SimRow *row)
 {
     DriveCtx *d = ctx;
     OptimizeReport *r = d->rep;
-    (void)sim;
+    const SimState *s = &sim->s;
     if (r->npts > 0) {
         const OptimizePoint *p = &r->pts[r->npts - 1];
-        double t_go = row->time_s - row->dt_s;
-        if (p->speed_kmh <= 0 && t_go > p->time_s + 1e-6) /* the dwell: at rest until t_go */
-            if (add_point(d, (OptimizePoint){p->km, t_go, 0, p->notch, p->fuel_l}) < 0)
+        if (s->x_m * 0.001 <= p->km + 1e-9 && s->t_s <= p->time_s + 1e-9)
+            return 0; /* no step */
+        if (p->speed_kmh <= 0 && row->time_s > p->time_s + 1e-6) /* the dwell: at rest until it left */
+            if (add_point(d, (OptimizePoint){p->km, row->time_s, 0, p->notch, row->fuel_l}) < 0)
                 return -1;
     }
-    return add_point(d, (OptimizePoint){row->km, row->time_s, row->speed_kmh, row->notch, row->fuel_l});
+    return add_point(d, (OptimizePoint){s->x_m * 0.001, s->t_s, s->v_ms * 3.6, row->notch, s->fuel_l});
 }
 
 static int drive_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo,
@@ -671,6 +674,7 @@ static int drive_plan(const Line *line, const Stock *stock, const SimOptions *op
     free(rep->pts);
     rep->pts = NULL;
     rep->npts = 0;
+    add_point(&d, (OptimizePoint){sim.s.x_m * 0.001, sim.s.t_s, sim.s.v_ms * 3.6, 0, sim.s.fuel_l}); /* the start */
     sim_run(&sim, &ctl, drive_row, &d);
     if (d.oom) {
         sim_free(&sim);

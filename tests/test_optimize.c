@@ -70,8 +70,9 @@ static void level_line_plan_is_power_hold_coast_brake(void **st)
     case_plan(&c);
     const OptimizeReport *r = &c.rep;
     assert_true(r->npts > 50);
-    /* power: the first kilometre in the high notches, speed rising */
-    assert_true(r->pts[1].notch >= 5);
+    /* power: the start under traction, in a part notch or above (notch 3 beats notch 6 at low
+     * speed: stock/592/README.md), speed rising */
+    assert_true(r->pts[1].notch >= 3);
     /* hold: notches alternate while the speed stays in a 3 km/h band */
     int best_changes = 0;
     for (int a = 1; a < r->npts; a++) {

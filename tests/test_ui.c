@@ -60,7 +60,7 @@ static void test_pacing_at_rest_runs_the_clock_at_8x(void **state)
         cab_advance(c, 0.05);
     assert_true(fabs(c->sim.s.t_s - 80.0) < 1e-6);
     assert_true(c->sim.s.x_m == 0);
-    assert_int_equal(c->nrows, 1);
+    assert_int_equal(c->nrows, 0); /* a row per step taken (the state at its start and the step) */
 }
 
 /* Under power the engine is stepped while a whole step is owed: the clock the driver
@@ -76,7 +76,7 @@ static void test_pacing_under_power_keeps_real_time_times_compression(void **sta
     assert_true(fabs(cab_clock_s(c) - c->sim.origin_depart_s - 160.0) < 1e-6);
     assert_true(c->owed_s < c->pv.dt_s + 1e-9);
     assert_true(c->sim.s.x_m > 1000.0);
-    assert_int_equal(c->nrows - 1, (int)floor(c->sim.s.x_m / 100.0 + 1e-6));
+    assert_int_equal(c->nrows, (int)floor(c->sim.s.x_m / 100.0 + 1e-6));
     assert_true(cab_speed_kmh(c) >= c->sim.s.v_ms * 3.6 - 1e-9);
 }
 
