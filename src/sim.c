@@ -121,10 +121,10 @@ static inline double alt_in_cell(const Model *m, int i, double x_m)
 
 double model_altitude_m(const Model *m, double x_m)
 {
-    /* behind the origin the track goes on at the first cell's gradient (a mass point of a
-     * train standing at the origin lies there); the head never passes the end */
+    /* behind the origin the track is level at the origin's altitude, as line_altitude_m has it
+     * (a mass point of a train standing at the origin lies there); the head never passes the end */
     if (x_m <= 0)
-        return alt_in_cell(m, 0, x_m);
+        return m->alt_m[0];
     if (x_m >= m->length_m)
         return m->alt_m[m->ncells];
     int i = (int)(x_m * m->inv_cell_m);
