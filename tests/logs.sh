@@ -26,7 +26,7 @@ expect() {
 }
 
 put() { printf "$1" > "$T/log.csv"; }
-cmp() { "$E" compare "$T/log.csv" --line tests/lines/wb-line --stock 592; }
+cmp() { "$E" compare "$T/log.csv" --line tests/lines/wb-line --stock tests/stock/r1/592; }
 F="$T/log.csv"
 H='time_s,km,speed_kmh,notch,fuel_l\n'
 
@@ -94,7 +94,7 @@ expect "no motion" "$F:4: no motion in the log: nothing to compare" cmp
 handled() {
     desc=$1 want=$2
     n=$((n + 1))
-    "$E" compare "$F" --line tests/lines/wb-line --stock 592 >"$T/out" 2>"$T/err"
+    "$E" compare "$F" --line tests/lines/wb-line --stock tests/stock/r1/592 >"$T/out" 2>"$T/err"
     rc=$?
     if [ "$rc" -ne 0 ] || ! grep -qxF "$want" "$T/err" || ! grep -q '^overall  speed RMSE 0\.[0-9]* km/h' "$T/out"; then
         fail "$desc (exit $rc)"

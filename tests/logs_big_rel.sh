@@ -8,7 +8,7 @@
 # (README, Model workbench: tunnel T_f 2, speed RMSE 3.90 → 0.44 km/h).  Release only.
 E=${ECODRIVE:-build/rel/ecodrive}
 G=$(dirname "$E")/tests/test_workbench
-L="--line tests/lines/wb-line --stock 592"
+L="--line tests/lines/wb-line --stock tests/stock/r1/592"
 LIMIT_KB=150000
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT

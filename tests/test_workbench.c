@@ -75,7 +75,7 @@ static int setup(void **state)
     snprintf(tmpdir, sizeof tmpdir, "/tmp/ecodrive-wb-XXXXXX");
     if (!mkdtemp(tmpdir))
         return -1;
-    if (line_load(&line, "tests/lines/wb-line", &err) < 0 || stock_load(&stock, "tests/stock/592-base", &err) < 0) {
+    if (line_load(&line, "tests/lines/wb-line", &err) < 0 || stock_load(&stock, "tests/stock/r1/592", &err) < 0) {
         fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.msg);
         return -1;
     }
@@ -515,7 +515,7 @@ static void test_long_log_thinned_and_folded(void **state)
 static int write_logs(const char *dir)
 {
     EdError err;
-    if (line_load(&line, "tests/lines/wb-line", &err) < 0 || stock_load(&stock, "tests/stock/592-base", &err) < 0) {
+    if (line_load(&line, "tests/lines/wb-line", &err) < 0 || stock_load(&stock, "tests/stock/r1/592", &err) < 0) {
         fprintf(stderr, "%s:%d: %s\n", err.file, err.line, err.msg);
         return 1;
     }

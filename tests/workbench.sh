@@ -3,7 +3,7 @@
 # logs tests/data/wb-*.csv (made by `build/rel/tests/test_workbench --write-logs DIR`,
 # see tests/test_workbench.c), refusals, repaired logs, plots and --write.
 E=${ECODRIVE:-build/rel/ecodrive}
-L="--line tests/lines/wb-line --stock 592"
+L="--line tests/lines/wb-line --stock tests/stock/r1/592"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 # fontconfig (under cairo's text) keeps its cache for the process: not our leak (as tests/cab_plot.sh)
@@ -37,7 +37,7 @@ $E compare tests/data/wb-tunnel.csv --line tests/lines/wb-line --stock "$T/fitte
     || fail "compare with the fitted stock is not below 1 km/h"
 
 # a log of another line or stock is refused with FILE:LINE
-out=$($E compare tests/data/wb-none.csv --line demo --stock 592 2>&1); rc=$?
+out=$($E compare tests/data/wb-none.csv --line demo --stock tests/stock/r1/592 2>&1); rc=$?
 [ $rc -eq 1 ] || fail "another line: exit $rc, expected 1"
 echo "$out" | grep -q "^tests/data/wb-none.csv:2: recorded for line 'wb-line'" || fail "another line: message '$out'"
 mkdir -p "$T/599" && cp stock/592/* "$T/599/"
