@@ -180,6 +180,53 @@ static double net_force(const Train *tr, double x, double v, double notch, doubl
     return te - fb - r;
 }
 
+static void train_init(Train *tr, const Line *l, const Stock *st, const TruthHidden *h, int nmass)
+{
+    *tr = (Train){l, st, h, nmass < 10 ? 10 : nmass, st->length_m, 0, 0, 0, 0, 0, 0, 0, 0};
+    tr->m = (isnan(h->mass_t) ? st->mass_t : h->mass_t) * 1000.0;
+    tr->m_inertia = tr->m + st->rotating_mass_t * 1000.0;
+    tr->A = st->a_kN * 1000.0 * h->davis_scale[0];
+    tr->B = st->b_kN_per_kmh * 1000.0 * 3.6 * h->davis_scale[1];
+    tr->C = st->c_kN_per_kmh2 * 1000.0 * 3.6 * 3.6 * h->davis_scale[2];
+    tr->share = h->traction_share;
+    tr->te_cap = h->mu > 0 ? h->mu * tr->m * G * h->powered_share : INFINITY;
+    tr->fb_cap = h->mu > 0 ? h->mu * tr->m * G : INFINITY;
+}
+
+/* One Heun step of dt with notch: a train at rest leaves only when the effort beats the
+ * resistance at v = 0; a stop is resolved when v would cross 0 without traction. */
+static void train_step(const Train *tr, double *x, double *v, int *at_rest, double notch, double dt)
+{
+    if (*at_rest) {
+        if (notch > 0 && net_force(tr, *x, 0, notch, NULL) > 0)
+            *at_rest = 0;
+        else
+            return;
+    }
+    double a0 = net_force(tr, *x, *v, notch, NULL) / tr->m_inertia;
+    double v1 = *v + a0 * dt;
+    if (v1 <= 0 && notch <= 0) {
+        *x += 0.5 * *v * (*v / -a0 < dt ? *v / -a0 : dt);
+        *v = 0;
+        *at_rest = 1;
+        return;
+    }
+    if (v1 < 0)
+        v1 = 0;
+    double a1 = net_force(tr, *x + *v * dt, v1, notch, NULL) / tr->m_inertia;
+    double vn = *v + 0.5 * (a0 + a1) * dt;
+    if (vn <= 0 && notch <= 0) {
+        *x += 0.5 * *v * dt;
+        *v = 0;
+        *at_rest = 1;
+        return;
+    }
+    if (vn < 0)
+        vn = 0;
+    *x += 0.5 * (*v + vn) * dt;
+    *v = vn;
+}
+
 /* ---- the virtual driver: notch 6 to a target, coast, brake for limits and stops ---- */
 
 typedef struct Driver {
@@ -308,15 +355,8 @@ static int write_log(const Line *l, const Stock *st, const TruthOptions *o, cons
 
 int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const TruthOptions *o, const char *path)
 {
-    Train tr = {l, st, h, o->nmass < 10 ? 10 : o->nmass, st->length_m, 0, 0, 0, 0, 0, 0, 0, 0};
-    tr.m = (isnan(h->mass_t) ? st->mass_t : h->mass_t) * 1000.0;
-    tr.m_inertia = tr.m + st->rotating_mass_t * 1000.0;
-    tr.A = st->a_kN * 1000.0 * h->davis_scale[0];
-    tr.B = st->b_kN_per_kmh * 1000.0 * 3.6 * h->davis_scale[1];
-    tr.C = st->c_kN_per_kmh2 * 1000.0 * 3.6 * 3.6 * h->davis_scale[2];
-    tr.share = h->traction_share;
-    tr.te_cap = h->mu > 0 ? h->mu * tr.m * G * h->powered_share : INFINITY;
-    tr.fb_cap = h->mu > 0 ? h->mu * tr.m * G : INFINITY;
+    Train tr;
+    train_init(&tr, l, st, h, o->nmass);
     double dt = o->dt_s > 0 && o->dt_s <= 0.05 ? o->dt_s : 0.02;
     int per_s = (int)floor(1.0 / dt + 0.5);
     dt = 1.0 / per_s;
@@ -347,34 +387,9 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
             double notch = d.notch;
             int tn = notch > 0 ? (int)(notch + 0.5) : 0;
             fuel += stock_fuel_lph(st, tn, v * 3.6) * st->engines * h->traction_share / 3600.0 * dt;
-            if (at_rest) {
-                if (notch > 0 && net_force(&tr, x, 0, notch, NULL) > 0)
-                    at_rest = 0, moved = 1;
-                else
-                    continue;
-            }
-            double a0 = net_force(&tr, x, v, notch, NULL) / tr.m_inertia;
-            double v1 = v + a0 * dt;
-            if (v1 <= 0 && notch <= 0) {
-                x += 0.5 * v * (v / -a0 < dt ? v / -a0 : dt);
-                v = 0;
-                at_rest = 1;
-                continue;
-            }
-            if (v1 < 0)
-                v1 = 0;
-            double a1 = net_force(&tr, x + v * dt, v1, notch, NULL) / tr.m_inertia;
-            double vn = v + 0.5 * (a0 + a1) * dt;
-            if (vn <= 0 && notch <= 0) {
-                x += 0.5 * v * dt;
-                v = 0;
-                at_rest = 1;
-                continue;
-            }
-            if (vn < 0)
-                vn = 0;
-            x += 0.5 * (v + vn) * dt;
-            v = vn;
+            if (at_rest && notch > 0 && net_force(&tr, x, 0, notch, NULL) > 0)
+                moved = 1;
+            train_step(&tr, &x, &v, &at_rest, notch, dt);
         }
         t += 1.0;
         if (at_rest && moved && finished_at < 0 && d.next_stop < l->nstations) {
@@ -398,4 +413,93 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
     int rows = write_log(l, st, o, s, n, path);
     free(s);
     return rows;
+}
+
+/* ---- a driving script through the truth train ---- */
+
+/* The lowest line limit over the train's length (head at x, tail at x − L) and the
+ * stock's top speed, exact at the limit boundaries: a limit starting at the head's km
+ * is in force. */
+static double train_limit_kmh(const Train *tr, double x)
+{
+    const Line *l = tr->l;
+    double a_km = (x - tr->L) / 1000.0, b_km = x / 1000.0;
+    double lim = fmin(tr->st->max_speed_kmh, line_limit_kmh(l, a_km));
+    for (int i = 0; i < l->nlimits; i++)
+        if (l->limits[i].km > a_km && l->limits[i].km <= b_km + 1e-9 && l->limits[i].limit_kmh < lim)
+            lim = l->limits[i].limit_kmh;
+    return lim;
+}
+
+/* The script's control at (x, at rest, dwell served): rows whose km the head has reached
+ * apply in order; a row at the same km as the one before waits for rest and the dwell. */
+static double script_notch(const ScriptRow *rows, int n, int *next, double notch, double x, int ready)
+{
+    while (*next < n) {
+        const ScriptRow *r = &rows[*next];
+        if (r->km > x / 1000.0 + 1e-9)
+            break;
+        if (*next > 0 && r->km == rows[*next - 1].km && !ready)
+            break;
+        notch = r->notch;
+        (*next)++;
+    }
+    return notch;
+}
+
+static int next_stop_after(const Line *l, int i)
+{
+    for (i++; i < l->nstations && !l->stations[i].stop; i++)
+        ;
+    return i;
+}
+
+int truth_drive_script(const Line *l, const Stock *st, const ScriptRow *rows, int n, double dt_s, TruthDrive *out)
+{
+    TruthHidden h;
+    truth_hidden_none(&h);
+    if (l->has_weather) { /* the wind of the line's [weather], as the CLI's default */
+        h.wind_kmh = l->wind_kmh;
+        h.wind_from_deg = l->wind_from_deg;
+    }
+    Train tr;
+    train_init(&tr, l, st, &h, 12);
+    double dt = dt_s > 0 && dt_s <= 0.1 ? dt_s : 0.05;
+    memset(out, 0, sizeof *out);
+    out->worst_excess_kmh = -INFINITY;
+    const double t0 = l->stations[0].depart_s, end_x = l->length_km * 1000.0;
+    double x = 0, v = 0, t = 0, notch = 0, dwell_until = 0;
+    int at_rest = 1, next = 0, stop = next_stop_after(l, 0);
+    /* past the terminus the line is level (line_altitude_m clamps): an overrun is judged as a stop */
+    while (t < 6.0 * 3600 && stop < l->nstations && x < end_x + 150.0) {
+        int ready = at_rest && t >= dwell_until;
+        notch = script_notch(rows, n, &next, notch, x, ready);
+        if (ready && notch <= 0 && (next >= n || rows[next].km > x / 1000.0 + 1e-9))
+            break; /* at rest, nothing left that could move it: stopped short */
+        int was_rest = at_rest;
+        if (t >= dwell_until)
+            train_step(&tr, &x, &v, &at_rest, notch, dt);
+        t += dt;
+        double excess = v * 3.6 - train_limit_kmh(&tr, x);
+        if (!at_rest && excess > out->worst_excess_kmh) {
+            out->worst_excess_kmh = excess;
+            out->worst_km = x / 1000.0;
+            out->worst_speed_kmh = v * 3.6;
+            out->worst_limit_kmh = v * 3.6 - excess;
+        }
+        const LineStation *s = &l->stations[stop];
+        double xs = s->km * 1000.0;
+        if (at_rest && !was_rest && fabs(x - xs) <= 150.0) {
+            out->stops_made++;
+            out->finished = stop == l->nstations - 1;
+            double sched = (s->has_depart ? s->depart_s : s->arrive_s) - t0;
+            dwell_until = fmax(t + 30.0, sched);
+            stop = next_stop_after(l, stop);
+        } else if (x > xs + 150.0) {
+            out->stops_missed++;
+            stop = next_stop_after(l, stop);
+        }
+    }
+    out->time_s = t;
+    return out->finished ? 0 : -1;
 }

@@ -13,6 +13,7 @@
 #define ED_TRUTH_H
 
 #include "../src/line.h"
+#include "../src/script.h"
 #include "../src/stock.h"
 
 typedef struct TruthHidden {
@@ -54,5 +55,23 @@ extern const char *const truth_case_names[]; /* NULL-terminated, "none" first */
 /* Drive the line from origin to terminus (stopping at every stop) and write the
  * 1 Hz log to path.  Returns the number of samples written, or -1 (I/O error). */
 int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const TruthOptions *o, const char *path);
+
+/* What a driving script did on the truth train (truth_drive_script). */
+typedef struct TruthDrive {
+    double worst_excess_kmh; /* highest speed − limit (lowest line limit over the train's
+                                length, the stock's top speed) while moving; < 0: under it */
+    double worst_km, worst_speed_kmh, worst_limit_kmh; /* where, how fast, under which limit */
+    double time_s;           /* seconds from the origin's departure to the end of the drive */
+    int    stops_made, stops_missed;
+    int    finished;         /* came to rest at the terminus */
+} TruthDrive;
+
+/* Drive a `km,notch` script (SPEC §3) from the origin through the truth train (its own
+ * forces, the wind of the line's [weather] as the CLI has it, nothing hidden; Heun at dt_s ≤ 0.1 s; 0: 0.05 s), never through the engine:
+ * rows apply when the head reaches their km; a row at the same km as the one before waits
+ * until the train is at rest and its dwell served; at a scheduled stop (at rest within
+ * 150 m of its km) the train dwells 30 s and until the scheduled departure.
+ * Fills *out; returns 0 when it came to rest at the terminus, else -1. */
+int truth_drive_script(const Line *l, const Stock *st, const ScriptRow *rows, int n, double dt_s, TruthDrive *out);
 
 #endif
