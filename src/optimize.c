@@ -182,13 +182,13 @@ static int push_row(Row **rows, int *n, int *cap, double km, double notch)
     return 0;
 }
 
-/* Is a step from (x0, v0) to (x1, v1) allowed: under the limit at its end, no harsher
- * than the alarm (the engine's mean deceleration of the step)? */
+/* Is a step from (x0, v0) to (x1, v1) allowed: nowhere on the way over the limit the train
+ * must keep (the engine's one definition, sim_step_excess_kmh: a lower limit the head enters
+ * inside the step or exactly at its end counts, not only the limit of the step's end cell),
+ * and no harsher than the alarm (the engine's mean deceleration of the step)? */
 static int step_allowed(const Ctx *c, double x0, double v0, double x1, double v1)
 {
-    if (v1 > v0 && v1 * 3.6 > c->vmax_kmh[grid_index(c, x1)])
-        return 0;
-    if (v1 * 3.6 > c->vmax_kmh[grid_index(c, x1)] + LIMIT_EPS)
+    if (sim_step_excess_kmh(&c->work, x0, v0, x1, v1) > LIMIT_EPS)
         return 0;
     double d = x1 - x0;
     if (d > 0 && (v1 * v1 - v0 * v0) / (2.0 * d) < c->alarm_ms2 + DECEL_SAFETY)
