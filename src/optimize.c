@@ -142,9 +142,12 @@ static double grid_x(const Ctx *c, int i)
     return i >= c->ngrid - 1 ? c->work.m.length_m : i * c->dx_m;
 }
 
+/* The first grid point at or past the station: a stop must lie inside the segment's last
+ * step (a grid point rounded to the nearest could fall short of the station, and the stop
+ * then lay beyond the last step: no stop transition, the stop missed). */
 static int station_grid(const Ctx *c, int st)
 {
-    int i = (int)lround(c->line->stations[st].km * 1000.0 / c->dx_m);
+    int i = (int)ceil(c->line->stations[st].km * 1000.0 / c->dx_m - 1e-6);
     return i < 0 ? 0 : i >= c->ngrid ? c->ngrid - 1 : i;
 }
 
