@@ -54,6 +54,8 @@ typedef struct Ctx {
     long  *tr_at;       /* first transition of state (i, j): (i-i0)*(J+1)+j */
     double *V;          /* value at (i-i0)*(J+1)+j */
     double *lam;        /* λ per step i-i0 */
+    double *ub;         /* highest feasible speed per grid point i-i0, in speed steps (not whole) */
+    int     ub_ok;      /* ub computed for the segment in hand (it does not depend on λ) */
     long   capstate;
     /* rows: the plan's and the current trial's */
     Row   *rows;  int nrows, caprows;
@@ -340,15 +342,63 @@ static int build_transitions(Ctx *c)
     return 0;
 }
 
-static double interp(const double *Vn, int k, double w)
+/* The value at speed k + w (speed steps) at a grid point whose feasible speeds are
+ * [0, ub].  Between the highest feasible grid speed and the next (infeasible) one the
+ * value is the lower one's while the speed is under ub: judged by the grid speeds alone,
+ * feasibility would lose up to a speed step at every grid point, and where a step gains
+ * less than a speed step (small Δx, high speed) no state above the lowest boundary
+ * ahead (a stop, a lower limit) could be reached at all: at Δx 10 m the plan never ran
+ * faster than 53 km/h. */
+static double interp(const double *Vn, int k, double w, double ub)
 {
     double a = Vn[k];
     if (w < 1e-9)
         return a;
-    double b = Vn[k + 1];
-    if (OPT_BIG(a) || OPT_BIG(b))
+    if (OPT_BIG(a))
         return OPT_INF;
+    double b = Vn[k + 1];
+    if (OPT_BIG(b))
+        return k + w <= ub ? a : OPT_INF;
     return a + w * (b - a);
+}
+
+/* The highest feasible speed (in speed steps, not whole) at grid point i, from its highest
+ * feasible grid speed jt and the steps from jt + 1: for each control that is feasible from
+ * jt, the speed between jt and jt + 1 whose step lands at the next point's boundary (the
+ * landing speed taken as linear in the start speed).  Controls not allowed from jt + 1, and
+ * the segment's last step (a stop), keep jt. */
+static double feasible_top(Ctx *c, int i, const double *Vrow, double ub_next)
+{
+    int J1 = c->J + 1, jt = -1;
+    for (int j = 0; j <= c->jmax[i]; j++)
+        if (!OPT_BIG(Vrow[j]))
+            jt = j;
+    if (jt < 0 || jt >= c->jmax[i] || i == c->iN - 1)
+        return jt;
+    Sim *w = &c->work;
+    double x0 = grid_x(c, i), v0 = (jt + 1) * c->dv_ms, x1 = grid_x(c, i + 1), best = jt;
+    const double *Vn = c->V + (long)(i + 1 - c->i0) * J1;
+    long base = (long)(i - c->i0) * J1 + jt;
+    for (long e = c->tr_at[base]; e < c->tr_at[base + 1]; e++) {
+        const Tr *t = &c->tr[e];
+        if (t->k == TR_STOP || OPT_BIG(interp(Vn, t->k, t->w, ub_next)))
+            continue;
+        w->s.x_m = x0;
+        w->s.v_ms = v0;
+        w->s.t_s = w->s.fuel_l = 0;
+        w->s.at_rest = 0;
+        w->s.fsal_ok = 0;
+        SimPreview pv;
+        sim_preview(w, c->ctl[t->c], &pv);
+        if (pv.status != SIM_MOVED || !step_allowed(c, x0, v0, x1, pv.v_ms))
+            continue;
+        double qa = t->k + t->w, qb = fmin(pv.v_ms / c->dv_ms, c->jmax[i + 1]);
+        double f = qb > qa ? (ub_next - qa) / (qb - qa) : 1.0;
+        f = f < 0 ? 0 : f > 1 ? 1 : f;
+        if (jt + f > best)
+            best = jt + f;
+    }
+    return best;
 }
 
 static void set_step_lambdas(Ctx *c)
@@ -368,17 +418,18 @@ static void backward(Ctx *c)
     long last = (long)(c->iN - c->i0) * J1;
     for (int j = 0; j < J1; j++)
         V[last + j] = OPT_INF;
+    c->ub[c->iN - c->i0] = -1;
     for (int i = c->iN - 1; i >= c->i0; i--) {
         long base = (long)(i - c->i0) * J1;
         const double *Vn = V + base + J1;
-        double lam = c->lam[i - c->i0];
+        double lam = c->lam[i - c->i0], ub_next = c->ub[i + 1 - c->i0];
         for (int j = 0; j < J1; j++) {
             double best = OPT_INF;
             for (long e = c->tr_at[base + j]; e < c->tr_at[base + j + 1]; e++) {
                 const Tr *t = &c->tr[e];
                 double cost = t->fuel_l + lam * t->dt_s;
                 if (t->k != TR_STOP) {
-                    double vn = interp(Vn, t->k, t->w);
+                    double vn = interp(Vn, t->k, t->w, ub_next);
                     if (OPT_BIG(vn))
                         continue;
                     cost += vn;
@@ -388,7 +439,10 @@ static void backward(Ctx *c)
             }
             V[base + j] = best;
         }
+        if (!c->ub_ok)
+            c->ub[i - c->i0] = feasible_top(c, i, V + base, ub_next);
     }
+    c->ub_ok = 1;
     c->rep->dp_passes++;
 }
 
@@ -431,7 +485,7 @@ static double choose(Ctx *c)
                 k = c->jmax[k1];
                 q = k;
             }
-            double vn = interp(Vn, k, q - k);
+            double vn = interp(Vn, k, q - k, c->ub[k1 - c->i0]);
             if (OPT_BIG(vn))
                 continue;
             cost += vn;
@@ -565,6 +619,11 @@ static int solve_segment(Ctx *c)
     if (!lam)
         return -1;
     c->lam = lam;
+    double *ub = realloc(c->ub, (size_t)(c->iN - c->i0 + 1) * sizeof *ub);
+    if (!ub)
+        return -1;
+    c->ub = ub;
+    c->ub_ok = 0;
     double lam0 = c->nblk > 0 ? c->blk_lam[c->nblk - 1] : LAMBDA_START;
     c->nblk = 1;
     c->blk_end[0] = c->st1;
@@ -710,6 +769,7 @@ static void ctx_free(Ctx *c)
     free(c->tr_at);
     free(c->V);
     free(c->lam);
+    free(c->ub);
     free(c->rows);
     free(c->trial);
 }
