@@ -28,7 +28,12 @@ static const char optimize_help[] =
     "  --out SCRIPT          write the plan as a driving script (km,notch)\n"
     "  --trace F             write the trace CSV of the plan's drive\n"
     "  --no-compare          skip the flatout / coast comparison\n"
-    "  --json                one JSON object on stdout (run --json keys + optimizer, baselines)\n";
+    "  --json                one JSON object on stdout (run --json keys + optimizer, baselines)\n"
+    "\n"
+    "Exit status: 0 with a plan that is on time at every timing point, makes every\n"
+    "scheduled stop and stays under every limit; 1 when the plan found misses a stop,\n"
+    "is late or breaks a limit (the message says what; nothing is written), or on an\n"
+    "error; 2 for bad usage.\n";
 
 static int find_station(const Line *l, const char *arg, int *out)
 {
@@ -166,6 +171,17 @@ int cmd_optimize(int argc, char **argv)
     OptimizeReport rep;
     if (optimize_plan(l, &rs.stock, &rs.opt, &oo, &sc, &rep, &err) < 0) {
         setup_print_error(&err);
+        setup_free(&rs);
+        return 1;
+    }
+    /* a plan that misses a stop, is late or breaks a limit is not a result: say what it could
+     * not keep and write nothing (no script, no trace, no figures) */
+    char why[256];
+    if (optimize_plan_fault(&rep, l, &rs.opt, why, sizeof why)) {
+        fprintf(stderr, "ecodrive optimize: the plan %s at --dx %g km, --dv %g km/h; no plan written (a smaller --dx or --dv may help)\n",
+                why, rs.opt.dx_km, oo.dv_kmh);
+        optimize_report_free(&rep);
+        script_free(&sc);
         setup_free(&rs);
         return 1;
     }

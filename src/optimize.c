@@ -686,6 +686,7 @@ static int solve_segment(Ctx *c)
 typedef struct DriveCtx {
     OptimizeReport *rep;
     int cap, oom;
+    double x_m, v_ms; /* the head at the end of the last row */
 } DriveCtx;
 
 static int add_point(DriveCtx *d, OptimizePoint p)
@@ -709,7 +710,18 @@ static int drive_row(void *ctx, const Sim *sim, const SimRow *row)
 {
     DriveCtx *d = ctx;
     OptimizeReport *r = d->rep;
-    (void)sim;
+    /* the limit over the whole step, as the DP judged it (the engine's advice looks at the
+     * step's end only): the plan is checked, not trusted */
+    double x1 = row->km * 1000.0, v1 = row->speed_kmh / 3.6;
+    if (r->npts > 0 && x1 > d->x_m) {
+        double e = sim_step_excess_kmh(sim, d->x_m, d->v_ms, x1, v1);
+        if (e > r->max_excess_kmh) {
+            r->max_excess_kmh = e;
+            r->max_excess_km = row->km;
+        }
+    }
+    d->x_m = x1;
+    d->v_ms = v1;
     if (r->npts > 0) {
         const OptimizePoint *p = &r->pts[r->npts - 1];
         double t_go = row->time_s - row->dt_s;
@@ -729,10 +741,12 @@ static int drive_plan(const Line *line, const Stock *stock, const SimOptions *op
     optimize_start_at(&sim, oo->from_station);
     ScriptCtl sctl;
     Controller ctl = script_controller(&sctl, sc);
-    DriveCtx d = {rep, 0, 0};
+    DriveCtx d = {rep, 0, 0, sim.s.x_m, 0};
     free(rep->pts);
     rep->pts = NULL;
     rep->npts = 0;
+    rep->max_excess_kmh = -INFINITY;
+    rep->max_excess_km = NAN;
     sim_run(&sim, &ctl, drive_row, &d);
     if (d.oom) {
         sim_free(&sim);
@@ -745,15 +759,46 @@ static int drive_plan(const Line *line, const Stock *stock, const SimOptions *op
     rep->finished = tl->reached && tl->stopped;
     rep->delay_s = tl->reached ? tl->delay_s : NAN;
     rep->worst_delay_s = -INFINITY;
-    for (int k = oo->from_station + 1; k <= last; k++)
-        if (sim.timing[k].reached && sim.timing[k].delay_s > rep->worst_delay_s)
-            rep->worst_delay_s = sim.timing[k].delay_s;
+    rep->worst_delay_station = rep->missed_station = -1;
+    for (int k = oo->from_station + 1; k <= last; k++) {
+        const TimingResult *t = &sim.timing[k];
+        if (t->reached && t->delay_s > rep->worst_delay_s) {
+            rep->worst_delay_s = t->delay_s;
+            rep->worst_delay_station = k;
+        }
+        if (line->stations[k].stop && !(t->reached && t->stopped) && rep->missed_station < 0)
+            rep->missed_station = k;
+    }
     rep->late_events = sim.counts[EV_LATE];
     rep->decel_events = sim.counts[EV_DECEL];
     rep->overspeed_events = sim.counts[EV_OVERSPEED];
     rep->missed_stops = sim.counts[EV_MISSED_STOP];
     sim_free(&sim);
     return 0;
+}
+
+int optimize_plan_fault(const OptimizeReport *rep, const Line *line, const SimOptions *opt, char *why, size_t n)
+{
+    const LineStation *st = line->stations;
+    int m = rep->missed_station, w = rep->worst_delay_station;
+    if (m >= 0)
+        snprintf(why, n, "misses the stop at %s (km %g)", st[m].name, st[m].km);
+    else if (!rep->finished)
+        snprintf(why, n, "does not come to rest at its last station");
+    else if (rep->max_excess_kmh > opt->overspeed_tolerance_kmh + 1e-3 || rep->overspeed_events > 0)
+        snprintf(why, n, "goes %.1f km/h over the limit at km %.3f", fmax(rep->max_excess_kmh, 0), rep->max_excess_km);
+    else if (rep->late_events > 0 && w >= 0)
+        snprintf(why, n, "is late at %s (km %g) by %.0f s", st[w].name, st[w].km, rep->worst_delay_s);
+    else if (rep->late_events > 0)
+        snprintf(why, n, "is late at %d timing points", rep->late_events);
+    else if (rep->decel_events > 0)
+        snprintf(why, n, "causes %d harsh-braking alarm%s", rep->decel_events, rep->decel_events > 1 ? "s" : "");
+    else {
+        if (n)
+            why[0] = 0;
+        return 0;
+    }
+    return 1;
 }
 
 /* ---- the API ---- */

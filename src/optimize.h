@@ -45,6 +45,10 @@ typedef struct OptimizeReport {
     int    late_events, decel_events, overspeed_events, missed_stops;
     int    finished;                  /* 1 when the drive reached the last station */
     double worst_delay_s;             /* largest delay at any timing point of the part */
+    int    worst_delay_station;       /* where (index into line->stations), -1 when none */
+    int    missed_station;            /* first scheduled stop of the part not made, -1 when none */
+    double max_excess_kmh, max_excess_km; /* worst sim_step_excess_kmh of the drive's steps, and the km
+                                           * where that step ends (<= 0: under the limit everywhere) */
     /* the optimisation */
     int    segments, blocks, dp_passes;
     long   dp_states, dp_transitions; /* grid states and engine steps evaluated */
@@ -61,11 +65,20 @@ void optimize_options_default(OptimizeOptions *o);
  * Fills *out with the script rows (caller frees with script_free; line/stock ids set)
  * and *rep (may be NULL; free with optimize_report_free).  Returns 0, or -1 with err
  * (bad options, out of memory).  A timetable that cannot be kept is not an error:
- * the plan is then the fastest the DP finds, and rep->worst_delay_s > 0. */
+ * the plan is then the fastest the DP finds, and rep->worst_delay_s > 0; a caller that
+ * must not use a broken plan asks optimize_plan_fault. */
 int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo,
                   Script *out, OptimizeReport *rep, EdError *err);
 
 void optimize_report_free(OptimizeReport *rep);
+
+/* What the plan of rep fails to keep, as a phrase for a message ("misses the stop at X (km
+ * 17.5)", "is late at X (km 6.5) by 12 s", "goes 3.1 km/h over the limit at km 15.5", "causes
+ * 2 harsh-braking alarms"), the worst first; opt gives the tolerances
+ * (overspeed_tolerance_kmh; late means the engine's late events).  Returns 1 and fills why
+ * when the plan is broken, 0 (why = "") when it is on time at every timing point of the
+ * part, makes every scheduled stop and stays under every limit. */
+int optimize_plan_fault(const OptimizeReport *rep, const Line *line, const SimOptions *opt, char *why, size_t n);
 
 /* The ghost: where the plan is at time_s (seconds since the origin's departure),
  * interpolated between grid rows: km, speed, the notch in force, fuel so far.
