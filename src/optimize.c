@@ -187,18 +187,21 @@ static int push_row(Row **rows, int *n, int *cap, double km, double notch)
     return 0;
 }
 
-/* Is a step from (x0, v0) to (x1, v1) allowed: nowhere on the way over the limit the train
- * must keep (the engine's one definition, sim_step_excess_kmh: a lower limit the head enters
- * inside the step or exactly at its end counts, not only the limit of the step's end cell),
- * and no harsher than the alarm (the engine's mean deceleration of the step)? */
-static int step_allowed(const Ctx *c, double x0, double v0, double x1, double v1)
+int optimize_step_allowed(const Sim *sim, double alarm_ms2, double x0_m, double v0_ms, double x1_m, double v1_ms)
 {
-    if (sim_step_excess_kmh(&c->work, x0, v0, x1, v1) > LIMIT_EPS)
+    /* the engine's one definition, not the limit of the step's end cell: a plan judged at
+     * grid points entered a lower limit starting inside a step or at its end too fast */
+    if (sim_step_excess_kmh(sim, x0_m, v0_ms, x1_m, v1_ms) > LIMIT_EPS)
         return 0;
-    double d = x1 - x0;
-    if (d > 0 && (v1 * v1 - v0 * v0) / (2.0 * d) < c->alarm_ms2 + DECEL_SAFETY)
+    double d = x1_m - x0_m;
+    if (d > 0 && (v1_ms * v1_ms - v0_ms * v0_ms) / (2.0 * d) < alarm_ms2 + DECEL_SAFETY)
         return 0;
     return 1;
+}
+
+static int step_allowed(const Ctx *c, double x0, double v0, double x1, double v1)
+{
+    return optimize_step_allowed(&c->work, c->alarm_ms2, x0, v0, x1, v1);
 }
 
 /* ---- the DP of one segment ---- */

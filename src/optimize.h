@@ -4,8 +4,8 @@
  * run is split at its scheduled stops; each stop-to-stop segment is solved by
  * dynamic programming backward over the engine's distance grid (Δx) × a speed grid
  * (dv_kmh), with the real controls (notches 0…6, brake positions −0.5…−4 that stay
- * above the deceleration alarm), the speed limit (sim_max_kmh: line and stock) and a
- * stop at the segment's end.  Cost = fuel + λ·time; λ (l/s) is a time price per block
+ * above the deceleration alarm), the speed limit over every step (sim_step_excess_kmh:
+ * line and stock) and a stop at the segment's end (inside the segment's last step).  Cost = fuel + λ·time; λ (l/s) is a time price per block
  * of the segment, found by a bracketed search so that the block ends at its timing
  * point no later than scheduled (minus the margin).  A segment starts as one block;
  * a block is split at a timing point it would pass late.
@@ -88,6 +88,12 @@ int optimize_ghost_at(const OptimizeReport *rep, double time_s, OptimizePoint *o
 /* Advice "coast from km X": the km at or after km where the plan next changes from
  * traction to coasting (notch 0); NAN when it does not coast again before the end. */
 double optimize_coast_from_km(const OptimizeReport *rep, double km);
+
+/* The DP's check of one transition, a step from (x0_m, v0_ms) to (x1_m, v1_ms): allowed when
+ * nowhere on the way over the limit the train must keep (sim_step_excess_kmh: a lower limit
+ * entered inside the step or exactly at its end included) and its mean deceleration stays
+ * 0.02 m/s² above alarm_ms2 (negative).  Returns 1 when allowed, else 0. */
+int optimize_step_allowed(const Sim *sim, double alarm_ms2, double x0_m, double v0_ms, double x1_m, double v1_ms);
 
 /* Start sim at rest at station st (km, its departure time), as if it had got there on
  * time: used for a part of the line (--from).  Returns 0, or -1 for a bad index. */

@@ -37,4 +37,14 @@ done
 "$E" optimize --line test-stop --stock 592 --dv 2 --from Middle --json >"$T/part.json" || fail "--from Middle"
 grep -q '"segments":1' "$T/part.json" || fail "--from Middle: one segment"
 
+# a timetable no plan keeps: exit 1, what it could not keep on stderr, no script written
+cp -r lines/test-stop "$T/tight"
+sed -i 's/08:13:00/08:09:30/' "$T/tight/stations.csv"
+"$E" optimize --line "$T/tight" --stock 592 --dv 2 --out "$T/tight.csv" >"$T/tight.out" 2>"$T/tight.err"
+rc=$?
+[ $rc -eq 1 ] || fail "an unkeepable timetable exits $rc, not 1"
+grep -q "late at End" "$T/tight.err" || fail "an unkeepable timetable: stderr does not say where it is late: $(cat "$T/tight.err")"
+[ ! -e "$T/tight.csv" ] || fail "an unkeepable timetable: the script was written"
+[ ! -s "$T/tight.out" ] || fail "an unkeepable timetable: figures printed as if it were a plan"
+
 [ $fails -eq 0 ] && echo "optimize.sh: ok" || { echo "optimize.sh: $fails failures"; exit 1; }

@@ -50,4 +50,25 @@ for l in valencia-cuenca cuenca-aranjuez; do
         || fail "$l: halving the grids changes the fuel by more than 0.5 %"
 done
 
+# any --dx from 0.01 to 0.5 km: a plan that exit 0 vouches for, driven by run --script, is
+# on time everywhere, makes every stop and stays under the limits; a plan it cannot vouch
+# for exits non-zero, says why on stderr and writes no script
+for dx in 0.01 0.03 0.05 0.1 0.15 0.2 0.3 0.5; do
+    rm -f "$T/dx.csv"
+    if "$E" optimize --line demo --stock 592 --dx $dx --no-compare --out "$T/dx.csv" --json >"$T/dx.json" 2>"$T/dx.err"; then
+        "$E" run --line demo --stock 592 --dx $dx --script "$T/dx.csv" --json >"$T/dxrun.json" || { fail "dx $dx: run --script"; continue; }
+        for k in late_events missed_stops overspeed_events decel_events; do
+            [ "$(jnum $k "$T/dxrun.json")" = 0 ] || fail "dx $dx: exit 0 but $k is $(jnum $k "$T/dxrun.json")"
+        done
+        grep -q '"status":"finished"' "$T/dxrun.json" || fail "dx $dx: exit 0 but the plan does not finish"
+        sed 's/"delay_s":/\n/g' "$T/dxrun.json" | sed -n '2,$s/^\([-0-9.eE+]*\).*/\1/p' >"$T/delays"
+        while read -r d; do le "$d" 0 || fail "dx $dx: exit 0 but a timing point is late by $d s"; done <"$T/delays"
+        echo "demo at dx $dx: plan $(jnum fuel_l "$T/dxrun.json") l, delay $(jnum delay_s "$T/dxrun.json") s"
+    else
+        [ -s "$T/dx.err" ] || fail "dx $dx: exit non-zero without a message"
+        [ ! -e "$T/dx.csv" ] || fail "dx $dx: exit non-zero but the script was written"
+        echo "demo at dx $dx: no plan: $(cat "$T/dx.err")"
+    fi
+done
+
 [ $fails -eq 0 ] && echo "optimize_rel.sh: ok" || { echo "optimize_rel.sh: $fails failures"; exit 1; }

@@ -11,6 +11,7 @@
 #include "../src/optimize.h"
 #include "../src/script.h"
 #include "../src/sim.h"
+#include "truth.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -240,6 +241,102 @@ static void ghost_follows_the_plan(void **st)
     case_close(&c);
 }
 
+/* The line's wind switched on as the CLI does (setup.c), so the plan and the truth train
+ * (which takes the line's [weather]) see the same air. */
+static void case_wind_as_cli(Case *c)
+{
+    if (c->line.has_weather && c->line.nheadings > 0) {
+        EffectInst e;
+        char why[128];
+        assert_int_equal(effect_parse("wind", "", &e, why, sizeof why), 0);
+        effects_enable(&c->so.effects, &e);
+    }
+}
+
+/* The plans at the default grids, driven through the truth train (its own forces and time
+ * steps, not the engine), stay within 1 km/h of the lowest limit over the train's length
+ * everywhere, make every stop, and the optimizer finds nothing broken in them.  Under
+ * valgrind only demo (the full lines take minutes there). */
+static void plans_driven_by_the_truth_train_keep_the_limits(void **st)
+{
+    (void)st;
+    static const char *const lines[] = {"lines/demo", "lines/valencia-cuenca", "lines/cuenca-aranjuez"};
+    int n = getenv("ECODRIVE_VALGRIND") ? 1 : 3;
+    for (int k = 0; k < n; k++) {
+        Case c;
+        case_open(&c, lines[k]);
+        c.oo.dv_kmh = 1.0;
+        case_wind_as_cli(&c);
+        case_plan(&c);
+        char why[256];
+        if (optimize_plan_fault(&c.rep, &c.line, &c.so, why, sizeof why))
+            fail_msg("%s: the plan %s", lines[k], why);
+        assert_true(c.rep.max_excess_kmh <= 1e-3);
+        TruthDrive d;
+        int rc = truth_drive_script(&c.line, &c.stock, c.sc.rows, c.sc.n, getenv("ECODRIVE_VALGRIND") ? 0.1 : 0.05, &d);
+        print_message("%s: truth worst %+.2f km/h at km %.3f (%.1f km/h, limit %.0f), %d stops, %d missed\n", lines[k],
+                      d.worst_excess_kmh, d.worst_km, d.worst_speed_kmh, d.worst_limit_kmh, d.stops_made, d.stops_missed);
+        assert_int_equal(rc, 0);
+        assert_int_equal(d.stops_missed, 0);
+        assert_true(d.worst_excess_kmh <= 1.0);
+        case_close(&c);
+    }
+}
+
+/* Entering a lower limit: a step whose end is exactly where the limit starts, or which
+ * crosses it, above the lower limit is over it (sim_step_excess_kmh) and the optimizer's
+ * transition check refuses it; the same step under the lower limit is allowed. */
+static void entering_a_lower_limit_too_fast_is_refused(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/demo");
+    int i = 1;
+    while (i < c.line.nlimits && !(c.line.limits[i].limit_kmh < c.line.limits[i - 1].limit_kmh))
+        i++;
+    assert_true(i < c.line.nlimits); /* demo has a lower limit ahead */
+    double x = c.line.limits[i].km * 1000.0, lim = c.line.limits[i].limit_kmh;
+    double fast = (lim + 5.0) / 3.6, slow = (lim - 1.0) / 3.6;
+    Sim sim;
+    EdError err;
+    assert_int_equal(sim_init(&sim, &c.line, &c.stock, &c.so, &err), 0);
+    double dx = sim.m.dx_m, alarm = c.so.decel_alarm_ms2;
+    assert_true(sim_max_kmh(&sim, (x - dx) / 1000.0) > lim + 5.0); /* the step starts under the higher limit */
+    /* ends exactly where the lower limit starts, at constant speed above it */
+    assert_true(sim_step_excess_kmh(&sim, x - dx, fast, x, fast) > 4.0);
+    assert_int_equal(optimize_step_allowed(&sim, alarm, x - dx, fast, x, fast), 0);
+    /* crosses it inside the step */
+    assert_true(sim_step_excess_kmh(&sim, x - dx / 2, fast, x + dx / 2, fast) > 4.0);
+    assert_int_equal(optimize_step_allowed(&sim, alarm, x - dx / 2, fast, x + dx / 2, fast), 0);
+    /* braking gently into it from above the lower limit: still over it at the step's end */
+    assert_int_equal(optimize_step_allowed(&sim, alarm, x - dx, fast + 1.0, x, fast), 0);
+    /* under the lower limit: allowed */
+    assert_true(sim_step_excess_kmh(&sim, x - dx, slow, x, slow) < 0);
+    assert_int_equal(optimize_step_allowed(&sim, alarm, x - dx, slow, x, slow), 1);
+    sim_free(&sim);
+    case_close(&c);
+}
+
+/* A timetable no plan can keep: optimize_plan still gives the fastest plan, and
+ * optimize_plan_fault says where it is late. */
+static void a_plan_that_cannot_keep_the_timetable_is_reported_broken(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-stop");
+    c.line.stations[2].arrive_s -= 200; /* End: 3.5 min earlier */
+    case_plan(&c);
+    char why[256];
+    assert_int_equal(optimize_plan_fault(&c.rep, &c.line, &c.so, why, sizeof why), 1);
+    assert_non_null(strstr(why, "late at End"));
+    case_close(&c);
+    case_open(&c, "lines/test-stop");
+    case_plan(&c);
+    assert_int_equal(optimize_plan_fault(&c.rep, &c.line, &c.so, why, sizeof why), 0);
+    assert_string_equal(why, "");
+    case_close(&c);
+}
+
 static void bad_options_are_errors_not_crashes(void **st)
 {
     (void)st;
@@ -264,6 +361,9 @@ int main(void)
         cmocka_unit_test(plan_uses_less_fuel_than_drivers_that_are_not_later),
         cmocka_unit_test(margin_makes_every_section_faster),
         cmocka_unit_test(ghost_follows_the_plan),
+        cmocka_unit_test(plans_driven_by_the_truth_train_keep_the_limits),
+        cmocka_unit_test(entering_a_lower_limit_too_fast_is_refused),
+        cmocka_unit_test(a_plan_that_cannot_keep_the_timetable_is_reported_broken),
         cmocka_unit_test(bad_options_are_errors_not_crashes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

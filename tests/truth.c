@@ -458,7 +458,7 @@ int truth_drive_script(const Line *l, const Stock *st, const ScriptRow *rows, in
 {
     TruthHidden h;
     truth_hidden_none(&h);
-    if (l->has_weather) { /* the wind of the line's [weather], as the CLI's default */
+    if (l->has_weather && l->nheadings > 0) { /* the line's [weather], as the CLI's default */
         h.wind_kmh = l->wind_kmh;
         h.wind_from_deg = l->wind_from_deg;
     }
