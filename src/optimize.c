@@ -54,6 +54,8 @@ typedef struct Ctx {
     long  *tr_at;       /* first transition of state (i, j): (i-i0)*(J+1)+j */
     double *V;          /* value at (i-i0)*(J+1)+j */
     double *lam;        /* λ per step i-i0 */
+    double *ub;         /* highest feasible speed per grid point i-i0, in speed steps (not whole) */
+    int     ub_ok;      /* ub computed for the segment in hand (it does not depend on λ) */
     long   capstate;
     /* rows: the plan's and the current trial's */
     Row   *rows;  int nrows, caprows;
@@ -142,9 +144,12 @@ static double grid_x(const Ctx *c, int i)
     return i >= c->ngrid - 1 ? c->work.m.length_m : i * c->dx_m;
 }
 
+/* The first grid point at or past the station: a stop must lie inside the segment's last
+ * step (a grid point rounded to the nearest could fall short of the station, and the stop
+ * then lay beyond the last step: no stop transition, the stop missed). */
 static int station_grid(const Ctx *c, int st)
 {
-    int i = (int)lround(c->line->stations[st].km * 1000.0 / c->dx_m);
+    int i = (int)ceil(c->line->stations[st].km * 1000.0 / c->dx_m - 1e-6);
     return i < 0 ? 0 : i >= c->ngrid ? c->ngrid - 1 : i;
 }
 
@@ -182,18 +187,21 @@ static int push_row(Row **rows, int *n, int *cap, double km, double notch)
     return 0;
 }
 
-/* Is a step from (x0, v0) to (x1, v1) allowed: under the limit at its end, no harsher
- * than the alarm (the engine's mean deceleration of the step)? */
-static int step_allowed(const Ctx *c, double x0, double v0, double x1, double v1)
+int optimize_step_allowed(const Sim *sim, double alarm_ms2, double x0_m, double v0_ms, double x1_m, double v1_ms)
 {
-    if (v1 > v0 && v1 * 3.6 > c->vmax_kmh[grid_index(c, x1)])
+    /* the engine's one definition, not the limit of the step's end cell: a plan judged at
+     * grid points entered a lower limit starting inside a step or at its end too fast */
+    if (sim_step_excess_kmh(sim, x0_m, v0_ms, x1_m, v1_ms) > LIMIT_EPS)
         return 0;
-    if (v1 * 3.6 > c->vmax_kmh[grid_index(c, x1)] + LIMIT_EPS)
-        return 0;
-    double d = x1 - x0;
-    if (d > 0 && (v1 * v1 - v0 * v0) / (2.0 * d) < c->alarm_ms2 + DECEL_SAFETY)
+    double d = x1_m - x0_m;
+    if (d > 0 && (v1_ms * v1_ms - v0_ms * v0_ms) / (2.0 * d) < alarm_ms2 + DECEL_SAFETY)
         return 0;
     return 1;
+}
+
+static int step_allowed(const Ctx *c, double x0, double v0, double x1, double v1)
+{
+    return optimize_step_allowed(&c->work, c->alarm_ms2, x0, v0, x1, v1);
 }
 
 /* ---- the DP of one segment ---- */
@@ -337,15 +345,63 @@ static int build_transitions(Ctx *c)
     return 0;
 }
 
-static double interp(const double *Vn, int k, double w)
+/* The value at speed k + w (speed steps) at a grid point whose feasible speeds are
+ * [0, ub].  Between the highest feasible grid speed and the next (infeasible) one the
+ * value is the lower one's while the speed is under ub: judged by the grid speeds alone,
+ * feasibility would lose up to a speed step at every grid point, and where a step gains
+ * less than a speed step (small Δx, high speed) no state above the lowest boundary
+ * ahead (a stop, a lower limit) could be reached at all: at Δx 10 m the plan never ran
+ * faster than 53 km/h. */
+static double interp(const double *Vn, int k, double w, double ub)
 {
     double a = Vn[k];
     if (w < 1e-9)
         return a;
-    double b = Vn[k + 1];
-    if (OPT_BIG(a) || OPT_BIG(b))
+    if (OPT_BIG(a))
         return OPT_INF;
+    double b = Vn[k + 1];
+    if (OPT_BIG(b))
+        return k + w <= ub ? a : OPT_INF;
     return a + w * (b - a);
+}
+
+/* The highest feasible speed (in speed steps, not whole) at grid point i, from its highest
+ * feasible grid speed jt and the steps from jt + 1: for each control that is feasible from
+ * jt, the speed between jt and jt + 1 whose step lands at the next point's boundary (the
+ * landing speed taken as linear in the start speed).  Controls not allowed from jt + 1, and
+ * the segment's last step (a stop), keep jt. */
+static double feasible_top(Ctx *c, int i, const double *Vrow, double ub_next)
+{
+    int J1 = c->J + 1, jt = -1;
+    for (int j = 0; j <= c->jmax[i]; j++)
+        if (!OPT_BIG(Vrow[j]))
+            jt = j;
+    if (jt < 0 || jt >= c->jmax[i] || i == c->iN - 1)
+        return jt;
+    Sim *w = &c->work;
+    double x0 = grid_x(c, i), v0 = (jt + 1) * c->dv_ms, x1 = grid_x(c, i + 1), best = jt;
+    const double *Vn = c->V + (long)(i + 1 - c->i0) * J1;
+    long base = (long)(i - c->i0) * J1 + jt;
+    for (long e = c->tr_at[base]; e < c->tr_at[base + 1]; e++) {
+        const Tr *t = &c->tr[e];
+        if (t->k == TR_STOP || OPT_BIG(interp(Vn, t->k, t->w, ub_next)))
+            continue;
+        w->s.x_m = x0;
+        w->s.v_ms = v0;
+        w->s.t_s = w->s.fuel_l = 0;
+        w->s.at_rest = 0;
+        w->s.fsal_ok = 0;
+        SimPreview pv;
+        sim_preview(w, c->ctl[t->c], &pv);
+        if (pv.status != SIM_MOVED || !step_allowed(c, x0, v0, x1, pv.v_ms))
+            continue;
+        double qa = t->k + t->w, qb = fmin(pv.v_ms / c->dv_ms, c->jmax[i + 1]);
+        double f = qb > qa ? (ub_next - qa) / (qb - qa) : 1.0;
+        f = f < 0 ? 0 : f > 1 ? 1 : f;
+        if (jt + f > best)
+            best = jt + f;
+    }
+    return best;
 }
 
 static void set_step_lambdas(Ctx *c)
@@ -365,17 +421,18 @@ static void backward(Ctx *c)
     long last = (long)(c->iN - c->i0) * J1;
     for (int j = 0; j < J1; j++)
         V[last + j] = OPT_INF;
+    c->ub[c->iN - c->i0] = -1;
     for (int i = c->iN - 1; i >= c->i0; i--) {
         long base = (long)(i - c->i0) * J1;
         const double *Vn = V + base + J1;
-        double lam = c->lam[i - c->i0];
+        double lam = c->lam[i - c->i0], ub_next = c->ub[i + 1 - c->i0];
         for (int j = 0; j < J1; j++) {
             double best = OPT_INF;
             for (long e = c->tr_at[base + j]; e < c->tr_at[base + j + 1]; e++) {
                 const Tr *t = &c->tr[e];
                 double cost = t->fuel_l + lam * t->dt_s;
                 if (t->k != TR_STOP) {
-                    double vn = interp(Vn, t->k, t->w);
+                    double vn = interp(Vn, t->k, t->w, ub_next);
                     if (OPT_BIG(vn))
                         continue;
                     cost += vn;
@@ -385,7 +442,10 @@ static void backward(Ctx *c)
             }
             V[base + j] = best;
         }
+        if (!c->ub_ok)
+            c->ub[i - c->i0] = feasible_top(c, i, V + base, ub_next);
     }
+    c->ub_ok = 1;
     c->rep->dp_passes++;
 }
 
@@ -428,7 +488,7 @@ static double choose(Ctx *c)
                 k = c->jmax[k1];
                 q = k;
             }
-            double vn = interp(Vn, k, q - k);
+            double vn = interp(Vn, k, q - k, c->ub[k1 - c->i0]);
             if (OPT_BIG(vn))
                 continue;
             cost += vn;
@@ -562,6 +622,11 @@ static int solve_segment(Ctx *c)
     if (!lam)
         return -1;
     c->lam = lam;
+    double *ub = realloc(c->ub, (size_t)(c->iN - c->i0 + 1) * sizeof *ub);
+    if (!ub)
+        return -1;
+    c->ub = ub;
+    c->ub_ok = 0;
     double lam0 = c->nblk > 0 ? c->blk_lam[c->nblk - 1] : LAMBDA_START;
     c->nblk = 1;
     c->blk_end[0] = c->st1;
@@ -650,6 +715,16 @@ static int drive_row(void *ctx, const Sim *sim, const SimRow *row)
     DriveCtx *d = ctx;
     OptimizeReport *r = d->rep;
     const SimState *s = &sim->s;
+    /* the limit over the whole step, as the DP judged it: the plan is checked, not trusted
+     * (the row is the step's start, the state now its end) */
+    double x0 = row->km * 1000.0, v0 = row->speed_kmh / 3.6;
+    if (s->x_m > x0 + 1e-9) {
+        double e = sim_step_excess_kmh(sim, x0, v0, s->x_m, s->v_ms);
+        if (e > r->max_excess_kmh) {
+            r->max_excess_kmh = e;
+            r->max_excess_km = row->km;
+        }
+    }
     if (r->npts > 0) {
         const OptimizePoint *p = &r->pts[r->npts - 1];
         if (s->x_m * 0.001 <= p->km + 1e-9 && s->t_s <= p->time_s + 1e-9)
@@ -674,6 +749,8 @@ static int drive_plan(const Line *line, const Stock *stock, const SimOptions *op
     free(rep->pts);
     rep->pts = NULL;
     rep->npts = 0;
+    rep->max_excess_kmh = -INFINITY;
+    rep->max_excess_km = NAN;
     add_point(&d, (OptimizePoint){sim.s.x_m * 0.001, sim.s.t_s, sim.s.v_ms * 3.6, 0, sim.s.fuel_l}); /* the start */
     sim_run(&sim, &ctl, drive_row, &d);
     if (d.oom) {
@@ -687,15 +764,46 @@ static int drive_plan(const Line *line, const Stock *stock, const SimOptions *op
     rep->finished = tl->reached && tl->stopped;
     rep->delay_s = tl->reached ? tl->delay_s : NAN;
     rep->worst_delay_s = -INFINITY;
-    for (int k = oo->from_station + 1; k <= last; k++)
-        if (sim.timing[k].reached && sim.timing[k].delay_s > rep->worst_delay_s)
-            rep->worst_delay_s = sim.timing[k].delay_s;
+    rep->worst_delay_station = rep->missed_station = -1;
+    for (int k = oo->from_station + 1; k <= last; k++) {
+        const TimingResult *t = &sim.timing[k];
+        if (t->reached && t->delay_s > rep->worst_delay_s) {
+            rep->worst_delay_s = t->delay_s;
+            rep->worst_delay_station = k;
+        }
+        if (line->stations[k].stop && !(t->reached && t->stopped) && rep->missed_station < 0)
+            rep->missed_station = k;
+    }
     rep->late_events = sim.counts[EV_LATE];
     rep->decel_events = sim.counts[EV_DECEL];
     rep->overspeed_events = sim.counts[EV_OVERSPEED];
     rep->missed_stops = sim.counts[EV_MISSED_STOP];
     sim_free(&sim);
     return 0;
+}
+
+int optimize_plan_fault(const OptimizeReport *rep, const Line *line, const SimOptions *opt, char *why, size_t n)
+{
+    const LineStation *st = line->stations;
+    int m = rep->missed_station, w = rep->worst_delay_station;
+    if (m >= 0)
+        snprintf(why, n, "misses the stop at %s (km %g)", st[m].name, st[m].km);
+    else if (!rep->finished)
+        snprintf(why, n, "does not come to rest at its last station");
+    else if (rep->max_excess_kmh > opt->overspeed_tolerance_kmh + 1e-3 || rep->overspeed_events > 0)
+        snprintf(why, n, "goes %.1f km/h over the limit at km %.3f", fmax(rep->max_excess_kmh, 0), rep->max_excess_km);
+    else if (rep->late_events > 0 && w >= 0)
+        snprintf(why, n, "is late at %s (km %g) by %.0f s", st[w].name, st[w].km, rep->worst_delay_s);
+    else if (rep->late_events > 0)
+        snprintf(why, n, "is late at %d timing points", rep->late_events);
+    else if (rep->decel_events > 0)
+        snprintf(why, n, "causes %d harsh-braking alarm%s", rep->decel_events, rep->decel_events > 1 ? "s" : "");
+    else {
+        if (n)
+            why[0] = 0;
+        return 0;
+    }
+    return 1;
 }
 
 /* ---- the API ---- */
@@ -711,6 +819,7 @@ static void ctx_free(Ctx *c)
     free(c->tr_at);
     free(c->V);
     free(c->lam);
+    free(c->ub);
     free(c->rows);
     free(c->trial);
 }

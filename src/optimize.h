@@ -4,8 +4,8 @@
  * run is split at its scheduled stops; each stop-to-stop segment is solved by
  * dynamic programming backward over the engine's distance grid (Δx) × a speed grid
  * (dv_kmh), with the real controls (notches 0…6, brake positions −0.5…−4 that stay
- * above the deceleration alarm), the speed limit (sim_max_kmh: line and stock) and a
- * stop at the segment's end.  Cost = fuel + λ·time; λ (l/s) is a time price per block
+ * above the deceleration alarm), the speed limit over every step (sim_step_excess_kmh:
+ * line and stock) and a stop at the segment's end (inside the segment's last step).  Cost = fuel + λ·time; λ (l/s) is a time price per block
  * of the segment, found by a bracketed search so that the block ends at its timing
  * point no later than scheduled (minus the margin).  A segment starts as one block;
  * a block is split at a timing point it would pass late.
@@ -45,6 +45,10 @@ typedef struct OptimizeReport {
     int    late_events, decel_events, overspeed_events, missed_stops;
     int    finished;                  /* 1 when the drive reached the last station */
     double worst_delay_s;             /* largest delay at any timing point of the part */
+    int    worst_delay_station;       /* where (index into line->stations), -1 when none */
+    int    missed_station;            /* first scheduled stop of the part not made, -1 when none */
+    double max_excess_kmh, max_excess_km; /* worst sim_step_excess_kmh of the drive's steps, and the km
+                                           * where that step ends (<= 0: under the limit everywhere) */
     /* the optimisation */
     int    segments, blocks, dp_passes;
     long   dp_states, dp_transitions; /* grid states and engine steps evaluated */
@@ -61,11 +65,20 @@ void optimize_options_default(OptimizeOptions *o);
  * Fills *out with the script rows (caller frees with script_free; line/stock ids set)
  * and *rep (may be NULL; free with optimize_report_free).  Returns 0, or -1 with err
  * (bad options, out of memory).  A timetable that cannot be kept is not an error:
- * the plan is then the fastest the DP finds, and rep->worst_delay_s > 0. */
+ * the plan is then the fastest the DP finds, and rep->worst_delay_s > 0; a caller that
+ * must not use a broken plan asks optimize_plan_fault. */
 int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo,
                   Script *out, OptimizeReport *rep, EdError *err);
 
 void optimize_report_free(OptimizeReport *rep);
+
+/* What the plan of rep fails to keep, as a phrase for a message ("misses the stop at X (km
+ * 17.5)", "is late at X (km 6.5) by 12 s", "goes 3.1 km/h over the limit at km 15.5", "causes
+ * 2 harsh-braking alarms"), the worst first; opt gives the tolerances
+ * (overspeed_tolerance_kmh; late means the engine's late events).  Returns 1 and fills why
+ * when the plan is broken, 0 (why = "") when it is on time at every timing point of the
+ * part, makes every scheduled stop and stays under every limit. */
+int optimize_plan_fault(const OptimizeReport *rep, const Line *line, const SimOptions *opt, char *why, size_t n);
 
 /* The ghost: where the plan is at time_s (seconds since the origin's departure),
  * interpolated between grid rows: km, speed, the notch in force, fuel so far.
@@ -75,6 +88,12 @@ int optimize_ghost_at(const OptimizeReport *rep, double time_s, OptimizePoint *o
 /* Advice "coast from km X": the km at or after km where the plan next changes from
  * traction to coasting (notch 0); NAN when it does not coast again before the end. */
 double optimize_coast_from_km(const OptimizeReport *rep, double km);
+
+/* The DP's check of one transition, a step from (x0_m, v0_ms) to (x1_m, v1_ms): allowed when
+ * nowhere on the way over the limit the train must keep (sim_step_excess_kmh: a lower limit
+ * entered inside the step or exactly at its end included) and its mean deceleration stays
+ * 0.02 m/s² above alarm_ms2 (negative).  Returns 1 when allowed, else 0. */
+int optimize_step_allowed(const Sim *sim, double alarm_ms2, double x0_m, double v0_ms, double x1_m, double v1_ms);
 
 /* Start sim at rest at station st (km, its departure time), as if it had got there on
  * time: used for a part of the line (--from).  Returns 0, or -1 for a bad index. */
