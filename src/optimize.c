@@ -13,7 +13,7 @@
 #define NBRAKE       8           /* brake positions: max_position × k/NBRAKE, k = 1…NBRAKE */
 #define NCTL         (STOCK_NOTCHES + 1 + NBRAKE)
 #define DECEL_SAFETY 0.02        /* keep this far (m/s²) above the alarm */
-#define LIMIT_EPS    1e-6        /* km/h under the limit */
+#define LIMIT_EPS    (-0.2)      /* km/h: a step stays this far under the limit (the replayed script is a little off the grid speeds) */
 #define MAX_BLOCKS   64
 #define STOP_TOL_M   5.0         /* the plan stops this close to (short of) the station's km */
 #define LAMBDA_MIN   1e-6        /* l/s */

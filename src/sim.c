@@ -957,6 +957,10 @@ static void decel_after_step(Sim *sim, double x0, double v0)
 {
     SimState *s = &sim->s;
     double x1 = s->x_m, w0 = v0 * v0, w1 = s->v_ms * s->v_ms, d = x1 - x0;
+    if (s->win_x_m > x0 + 1e-9 || s->win_x_m < x0 - DECEL_WINDOW_M) { /* the train was put here */
+        s->win_x_m = x0;
+        s->win_w = w0;
+    }
     for (;;) {
         double b = (floor(s->win_x_m / DECEL_WINDOW_M + 1e-9) + 1.0) * DECEL_WINDOW_M;
         if (b > x1 + 1e-9)
