@@ -203,6 +203,7 @@ static void build_fuel(Model *m)
     m->te_cap = tp->traction_share > 0 ? tp->traction_cap_N / tp->traction_share : INFINITY;
     m->gear2_ms = st->gear2_from_kmh * KMH;
     m->gear1_ms = (st->gear2_from_kmh - STOCK_GEAR_HYST_KMH) * KMH;
+    m->gear2_kmh = st->gear2_from_kmh;
     for (int g = 0; g < STOCK_GEARS; g++)
         for (int n = 0; n <= STOCK_NOTCHES; n++) {
             /* l/h = lph0 + lph_per_rpm·(rpm0 + rpm_per_kmh·v) per engine, v in m/s */
@@ -214,13 +215,23 @@ static void build_fuel(Model *m)
 
 /* Tractive effort (N, whole unit, before the traction share) of notch 1..6 at v_kmh >= 0:
  * traction.csv, linear between rows, the end rows' values outside the table. */
-static inline double traction_N(const Model *m, int notch, double v_kmh)
+static inline double table_N(const Model *m, int notch, double v_kmh)
 {
     int k = v_kmh < m->te_nk - 1 ? (int)v_kmh : m->te_nk - 1;
     if (m->te_split[k])
         return stock_effort_kN(m->stock, notch, v_kmh) * 1000.0;
     const struct TeCoef *c = &m->te[notch * m->te_nk + k];
     return c->a + c->b * v_kmh;
+}
+
+/* Tractive effort (N) in gear `gear`: traction.csv, except in second gear below the shift
+ * speed (after a down-shift is held off, stock_gear_after) where the transmission still
+ * passes second gear's power at the shift speed: F = F(gear2_from)·gear2_from / v. */
+static inline double traction_N(const Model *m, int gear, int notch, double v_kmh)
+{
+    if (gear == 2 && v_kmh < m->gear2_kmh)
+        return table_N(m, notch, m->gear2_kmh) * m->gear2_kmh / v_kmh;
+    return table_N(m, notch, v_kmh);
 }
 
 /* ---- forces ---- */
@@ -257,13 +268,13 @@ static double hooks_resist_N(const Model *m, double x_m, double v_ms)
 
 /* Acceleration (m/s²) from every force but gravity, whose work the step takes exactly
  * from the altitudes; *effort_N gets traction − brake, *resist_N the other resistances. */
-static inline __attribute__((always_inline)) double accel_ng(const Model *m, double x_m, double v_ms, double notch,
-                                                            double *effort_N, double *resist_N)
+static inline __attribute__((always_inline)) double accel_ng(const Model *m, int gear, double x_m, double v_ms,
+                                                            double notch, double *effort_N, double *resist_N)
 {
     const TrainParams *tp = &m->tp;
     double te = 0, fb = 0; /* te before the traction share */
     if (notch > 0) {
-        te = traction_N(m, (int)(notch + 0.5), v_ms * 3.6);
+        te = traction_N(m, gear, (int)(notch + 0.5), v_ms * 3.6);
         if (te > m->te_cap)
             te = m->te_cap;
         /* the governor cuts traction at the stock's top speed (faded over the last 2 km/h) */
@@ -290,7 +301,7 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
 {
     double eff, res;
     double grav = gravity_N(m, x_m);
-    double a = accel_ng(m, x_m, v_ms, notch, &eff, &res) - grav * m->inv_m_eff;
+    double a = accel_ng(m, stock_gear(m->stock, v_ms * 3.6), x_m, v_ms, notch, &eff, &res) - grav * m->inv_m_eff;
     if (effort_N)
         *effort_N = eff;
     if (resist_N)
@@ -390,7 +401,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
 {
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
-    int gear = s->gear;
+    int gear = gear_after(m, s->gear, v); /* a state put at a speed (previews, the DP) brings its gear in line */
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
     double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
     long k_end;     /* grid index of x_end */
@@ -407,7 +418,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
             eff = s->fsal_eff;
             res = s->fsal_res;
         } else {
-            a0 = accel_ng(m, x, v, notch, &eff, &res);
+            a0 = accel_ng(m, gear, x, v, notch, &eff, &res);
         }
     } else {
         w0 = v * v;
@@ -415,7 +426,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         k_end = (long)(x * m->inv_dx + 1e-9) + 1; /* x >= 0: the cast is floor */
         x_end = grid_x_m(m, k_end);
         alt_end = mean_alt_m(m, x_end);
-        a0 = accel_ng(m, x, v, notch, &eff, &res);
+        a0 = accel_ng(m, gear, x, v, notch, &eff, &res);
     }
     /* a control change before the next grid point ends the step there */
     int split = x_stop < x_end - 1e-9;
@@ -463,7 +474,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
             /* the part of the corrector known before the predicted force, so that the
              * chain after it is one multiply-add */
             double wk = w0 + 2.0 * gw + h * a0;
-            a1 = accel_ng(m, x + h, sqrt(w1p), notch, &eff1, &res1);
+            a1 = accel_ng(m, gear, x + h, sqrt(w1p), notch, &eff1, &res1);
             /* error control: the speed-dependent force must not change much over h */
             if (fabs(a1 - a0) * h > SUB_ATOL * scale && h > 2 * H_MIN) {
                 h_try = 0.5 * h;
@@ -503,7 +514,11 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         if (x + h >= x_station - 1e-9)
             note_crossings(m, first, x, h, e0, 0.5 * w1, t, v, info);
         fuel += fuel_rate_lps(m, gear, tn, 0.5 * (v + v1)) * dt;
-        gear = gear_after(m, gear, v1);
+        int g1 = gear_after(m, gear, v1);
+        if (g1 != gear) { /* shifted: the force at the sub-step's end is the new gear's */
+            gear = g1;
+            a1 = accel_ng(m, gear, x + h, v1, notch, &eff1, &res1);
+        }
         x += h;
         t += dt;
         v = v1;

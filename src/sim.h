@@ -123,6 +123,7 @@ typedef struct Model {
     double       te_cap;                  /* traction cap over the share, in table N */
     /* fuel.csv in the form the step uses, per gear and traction notch, v in m/s (model_tune) */
     double       gear2_ms, gear1_ms; /* second gear from gear2_ms, first again below gear1_ms */
+    double       gear2_kmh;          /* the shift speed, km/h */
     double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v, whole unit, fuel share in */
 } Model;
 

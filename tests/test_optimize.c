@@ -244,8 +244,11 @@ static void ghost_follows_the_plan(void **st)
 
 /* The line's wind switched on as the CLI does (setup.c), so the plan and the truth train
  * (which takes the line's [weather]) see the same air. */
-static void case_wind_as_cli(Case *c)
+/* The model as `ecodrive optimize` runs it: the stock's [effects] and the line's wind. */
+static void case_effects_as_cli(Case *c)
 {
+    char why[128];
+    assert_int_equal(sim_options_stock_effects(&c->so, &c->stock, why, sizeof why), 0);
     if (c->line.has_weather && c->line.nheadings > 0) {
         EffectInst e;
         char why[128];
@@ -267,7 +270,7 @@ static void plans_driven_by_the_truth_train_keep_the_limits(void **st)
         Case c;
         case_open(&c, lines[k]);
         c.oo.dv_kmh = 1.0;
-        case_wind_as_cli(&c);
+        case_effects_as_cli(&c);
         case_plan(&c);
         char why[256];
         if (optimize_plan_fault(&c.rep, &c.line, &c.so, why, sizeof why))

@@ -129,7 +129,25 @@ typedef struct Train {
     int    n;
     double L, m, m_inertia, A, B, C; /* SI, v in m/s */
     double share, te_cap, fb_cap;
+    int    gear;   /* the transmission's gear, 1 or 2: the one moving part of the train's set-up */
 } Train;
+
+/* Tractive effort (N) of notch n at v in the train's gear (stock/592/README.md, "Gears"): up
+ * at gear2_from_kmh, down STOCK_GEAR_HYST_KMH below it; held in second gear below the shift
+ * speed, the transmission passes second gear's power at the shift speed. */
+static double effort_N(const Train *tr, int n, double v)
+{
+    double vk = v * 3.6, g2 = tr->st->gear2_from_kmh;
+    if (tr->gear == 2 && vk < g2)
+        return stock_effort_kN(tr->st, n, g2) * 1000.0 * g2 / vk;
+    return stock_effort_kN(tr->st, n, vk) * 1000.0;
+}
+
+static void shift(Train *tr, double v)
+{
+    double vk = v * 3.6, g2 = tr->st->gear2_from_kmh;
+    tr->gear = vk >= g2 ? 2 : vk < g2 - STOCK_GEAR_HYST_KMH ? 1 : tr->gear;
+}
 
 static double grade_at(const Line *l, double x_m)
 {
@@ -144,7 +162,7 @@ static double net_force(const Train *tr, double x, double v, double notch, doubl
     const TruthHidden *h = tr->h;
     double te = 0, fb = 0;
     if (notch > 0) {
-        te = stock_effort_kN(tr->st, (int)(notch + 0.5), v * 3.6) * 1000.0 * tr->share;
+        te = effort_N(tr, (int)(notch + 0.5), v) * tr->share;
         if (te > tr->te_cap)
             te = tr->te_cap;
     } else if (notch < 0) {
@@ -182,7 +200,7 @@ static double net_force(const Train *tr, double x, double v, double notch, doubl
 
 static void train_init(Train *tr, const Line *l, const Stock *st, const TruthHidden *h, int nmass)
 {
-    *tr = (Train){l, st, h, nmass < 10 ? 10 : nmass, st->length_m, 0, 0, 0, 0, 0, 0, 0, 0};
+    *tr = (Train){l, st, h, nmass < 10 ? 10 : nmass, st->length_m, 0, 0, 0, 0, 0, 0, 0, 0, 1};
     tr->m = (isnan(h->mass_t) ? st->mass_t : h->mass_t) * 1000.0;
     tr->m_inertia = tr->m + st->rotating_mass_t * 1000.0;
     tr->A = st->a_kN * 1000.0 * h->davis_scale[0];
@@ -195,7 +213,7 @@ static void train_init(Train *tr, const Line *l, const Stock *st, const TruthHid
 
 /* One Heun step of dt with notch: a train at rest leaves only when the effort beats the
  * resistance at v = 0; a stop is resolved when v would cross 0 without traction. */
-static void train_step(const Train *tr, double *x, double *v, int *at_rest, double notch, double dt)
+static void train_step(Train *tr, double *x, double *v, int *at_rest, double notch, double dt)
 {
     if (*at_rest) {
         if (notch > 0 && net_force(tr, *x, 0, notch, NULL) > 0)
@@ -225,6 +243,7 @@ static void train_step(const Train *tr, double *x, double *v, int *at_rest, doub
         vn = 0;
     *x += 0.5 * (*v + vn) * dt;
     *v = vn;
+    shift(tr, vn);
 }
 
 /* ---- the virtual driver: notch 6 to a target, coast, brake for limits and stops ---- */
@@ -386,7 +405,7 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
         for (int k = 0; k < per_s; k++) {
             double notch = d.notch;
             int tn = notch > 0 ? (int)(notch + 0.5) : 0;
-            fuel += stock_fuel_lph(st, tn, v * 3.6) * st->engines * h->traction_share / 3600.0 * dt;
+            fuel += stock_fuel_lph_in(st, tr.gear, tn, v * 3.6) * st->engines * h->traction_share / 3600.0 * dt;
             if (at_rest && notch > 0 && net_force(&tr, x, 0, notch, NULL) > 0)
                 moved = 1;
             train_step(&tr, &x, &v, &at_rest, notch, dt);
@@ -432,12 +451,14 @@ static double train_limit_kmh(const Train *tr, double x)
 }
 
 /* The script's control at (x, at rest, dwell served): rows whose km the head has reached
- * apply in order; a row at the same km as the one before waits for rest and the dwell. */
-static double script_notch(const ScriptRow *rows, int n, int *next, double notch, double x, int ready)
+ * apply in order, and so do rows written at the km of the stop the train stands at (SPEC §3:
+ * such a row takes effect when the train leaves that stop, wherever it came to rest); a row
+ * at the same km as the one before waits for rest and the dwell. */
+static double script_notch(const ScriptRow *rows, int n, int *next, double notch, double x, int ready, double stop_km)
 {
     while (*next < n) {
         const ScriptRow *r = &rows[*next];
-        if (r->km > x / 1000.0 + 1e-9)
+        if (r->km > x / 1000.0 + 1e-9 && !(ready && fabs(r->km - stop_km) < 1e-6))
             break;
         if (*next > 0 && r->km == rows[*next - 1].km && !ready)
             break;
@@ -458,6 +479,20 @@ int truth_drive_script(const Line *l, const Stock *st, const ScriptRow *rows, in
 {
     TruthHidden h;
     truth_hidden_none(&h);
+    /* the stock's [effects] the model runs with by default (the 592: curve r8, tunnel 2.0),
+     * read through the registry's parser, their forces written here again */
+    for (int i = 0; i < st->neffects; i++) {
+        EffectInst e;
+        char why[128];
+        if (effect_parse(st->effects[i].key, st->effects[i].value, &e, why, sizeof why) < 0)
+            return -1;
+        if (!strcmp(e.def->name, "curve")) {
+            h.curve_formula = (int)e.p[0];
+            h.curve_scale = e.p[1];
+        } else if (!strcmp(e.def->name, "tunnel")) {
+            h.tunnel_factor = e.p[0];
+        }
+    }
     if (l->has_weather && l->nheadings > 0) { /* the line's [weather], as the CLI's default */
         h.wind_kmh = l->wind_kmh;
         h.wind_from_deg = l->wind_from_deg;
@@ -470,10 +505,11 @@ int truth_drive_script(const Line *l, const Stock *st, const ScriptRow *rows, in
     const double t0 = l->stations[0].depart_s, end_x = l->length_km * 1000.0;
     double x = 0, v = 0, t = 0, notch = 0, dwell_until = 0;
     int at_rest = 1, next = 0, stop = next_stop_after(l, 0);
+    double stop_km = -1; /* the stop the train stands at */
     /* past the terminus the line is level (line_altitude_m clamps): an overrun is judged as a stop */
     while (t < 6.0 * 3600 && stop < l->nstations && x < end_x + 150.0) {
         int ready = at_rest && t >= dwell_until;
-        notch = script_notch(rows, n, &next, notch, x, ready);
+        notch = script_notch(rows, n, &next, notch, x, ready, at_rest ? stop_km : -1);
         if (ready && notch <= 0 && (next >= n || rows[next].km > x / 1000.0 + 1e-9))
             break; /* at rest, nothing left that could move it: stopped short */
         int was_rest = at_rest;
@@ -491,6 +527,7 @@ int truth_drive_script(const Line *l, const Stock *st, const ScriptRow *rows, in
         double xs = s->km * 1000.0;
         if (at_rest && !was_rest && fabs(x - xs) <= 150.0) {
             out->stops_made++;
+            stop_km = s->km;
             out->finished = stop == l->nstations - 1;
             double sched = (s->has_depart ? s->depart_s : s->arrive_s) - t0;
             dwell_until = fmax(t + 30.0, sched);

@@ -67,7 +67,8 @@ typedef struct TruthDrive {
 } TruthDrive;
 
 /* Drive a `km,notch` script (SPEC §3) from the origin through the truth train (its own
- * forces, the wind of the line's [weather] as the CLI has it, nothing hidden; Heun at dt_s ≤ 0.1 s; 0: 0.05 s), never through the engine:
+ * forces, the stock's default curve and tunnel effects and the wind of the line's [weather]
+ * as the CLI has them, nothing hidden; Heun at dt_s ≤ 0.1 s; 0: 0.05 s), never through the engine:
  * rows apply when the head reaches their km; a row at the same km as the one before waits
  * until the train is at rest and its dwell served; at a scheduled stop (at rest within
  * 150 m of its km) the train dwells 30 s and until the scheduled departure.
