@@ -15,7 +15,8 @@ int score_plan_optimizer(void *ctx, const Line *line, const Stock *stock, const 
     OptimizeReport rep;
     if (optimize_plan(line, stock, opt, &oo, &sc, &rep, err) < 0)
         return -1;
-    int ok = rep.finished && rep.worst_delay_s <= 1.0;
+    char why[160]; /* a plan that misses a stop, is late or goes over a limit is no reference */
+    int ok = !optimize_plan_fault(&rep, line, opt, why, sizeof why);
     *fuel_l = rep.fuel_l;
     script_free(&sc);
     optimize_report_free(&rep);

@@ -104,10 +104,14 @@ int cab_ghost_plan(Cab *c, const RunSetup *rs)
         return -1;
     }
     script_free(&sc);
-    if (!c->plan.finished || !(c->plan.worst_delay_s <= 0) || c->plan.npts < 2) {
-        if (c->plan.finished && isfinite(c->plan.worst_delay_s))
+    char fault[160];
+    if (c->plan.npts < 2 || optimize_plan_fault(&c->plan, &rs->line, &rs->opt, fault, sizeof fault)) {
+        /* a plan that misses a stop, is late or goes over a limit is no ghost to follow */
+        if (c->plan.finished && isfinite(c->plan.worst_delay_s) && c->plan.worst_delay_s > 0)
             snprintf(c->ghost_why, sizeof c->ghost_why, "the plan cannot keep the timetable (%+.0f s)",
                      c->plan.worst_delay_s);
+        else if (c->plan.npts >= 2)
+            snprintf(c->ghost_why, sizeof c->ghost_why, "the plan %.80s", fault);
         else
             snprintf(c->ghost_why, sizeof c->ghost_why, "the plan does not reach the terminus");
         optimize_report_free(&c->plan);
