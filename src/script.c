@@ -129,22 +129,24 @@ static int row_stop(const Sim *sim, const ScriptRow *row)
     return -1;
 }
 
-/* Is the row due: the head has reached its km, or it is written at a stop the train has made. */
-static int row_due(const Sim *sim, const ScriptRow *row)
+/* A row the head has not reached is due all the same when it is written at the stop the train
+ * stands at (it has made that stop). */
+static int due_at_stop(const Sim *sim, const ScriptRow *row)
 {
-    if (row->km <= sim->s.x_m / 1000.0 + 1e-9)
-        return 1;
+    if (!sim->s.at_rest)
+        return 0;
     int st = row_stop(sim, row);
-    return st >= 0 && sim->timing[st].stopped && sim->s.at_rest && sim->s.next_station > st;
+    return st >= 0 && sim->timing[st].stopped && sim->s.next_station > st;
 }
 
 static double script_decide(void *self, const Sim *sim)
 {
     ScriptCtl *c = self;
     const Script *sc = c->sc;
+    double km = sim->s.x_m * 0.001 + 1e-9;
     while (c->next < sc->n) {
         const ScriptRow *row = &sc->rows[c->next];
-        if (!row_due(sim, row))
+        if (row->km > km && !due_at_stop(sim, row)) /* not reached */
             break;
         /* a row at the same km as the one before waits for the train to be at rest */
         if (c->next > 0 && row->km == sc->rows[c->next - 1].km && !sim->s.at_rest)

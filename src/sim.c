@@ -227,9 +227,9 @@ static inline double table_N(const Model *m, int notch, double v_kmh)
 /* Tractive effort (N) in gear `gear`: traction.csv, except in second gear below the shift
  * speed (after a down-shift is held off, stock_gear_after) where the transmission still
  * passes second gear's power at the shift speed: F = F(gear2_from)·gear2_from / v. */
-static inline double traction_N(const Model *m, int gear, int notch, double v_kmh)
+static inline double traction_N(const Model *m, double band_kmh, int notch, double v_kmh)
 {
-    if (gear == 2 && v_kmh < m->gear2_kmh)
+    if (v_kmh < band_kmh) /* band_kmh: the shift speed in second gear, else 0 */
         return table_N(m, notch, m->gear2_kmh) * m->gear2_kmh / v_kmh;
     return table_N(m, notch, v_kmh);
 }
@@ -268,13 +268,14 @@ static double hooks_resist_N(const Model *m, double x_m, double v_ms)
 
 /* Acceleration (m/s²) from every force but gravity, whose work the step takes exactly
  * from the altitudes; *effort_N gets traction − brake, *resist_N the other resistances. */
-static inline __attribute__((always_inline)) double accel_ng(const Model *m, int gear, double x_m, double v_ms,
-                                                            double notch, double *effort_N, double *resist_N)
+static inline __attribute__((always_inline)) double accel_ng(const Model *m, double band_kmh, double x_m,
+                                                            double v_ms, double notch, double *effort_N,
+                                                            double *resist_N)
 {
     const TrainParams *tp = &m->tp;
     double te = 0, fb = 0; /* te before the traction share */
     if (notch > 0) {
-        te = traction_N(m, gear, (int)(notch + 0.5), v_ms * 3.6);
+        te = traction_N(m, band_kmh, (int)(notch + 0.5), v_ms * 3.6);
         if (te > m->te_cap)
             te = m->te_cap;
         /* the governor cuts traction at the stock's top speed (faded over the last 2 km/h) */
@@ -301,7 +302,7 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
 {
     double eff, res;
     double grav = gravity_N(m, x_m);
-    double a = accel_ng(m, stock_gear(m->stock, v_ms * 3.6), x_m, v_ms, notch, &eff, &res) - grav * m->inv_m_eff;
+    double a = accel_ng(m, 0, x_m, v_ms, notch, &eff, &res) - grav * m->inv_m_eff; /* the gear of the speed */
     if (effort_N)
         *effort_N = eff;
     if (resist_N)
@@ -334,7 +335,6 @@ typedef struct StepInfo {
     double   effort_N, resist_N; /* at the start of the step */
     Crossing cross[8];
     int      ncross;
-    const RouteCell *head; /* the cell the head is in after the step */
 } StepInfo;
 
 /* Record the passing of station km between x0 and x0+h inside a sub-step with linear v². */
@@ -371,18 +371,10 @@ static inline double grid_x_m(const Model *m, long k)
     return g > m->length_m ? m->length_m : g;
 }
 
-static inline long grid_boundary(const Model *m, long k)
+/* The mean altitude of the mass points with the head at grid point k (built once: sim_init). */
+static inline double grid_alt(const Model *m, long k)
 {
-    long b = k * m->cells_per_step;
-    return b > m->ncells ? m->ncells : b;
-}
-
-/* The route cells just behind and just ahead of grid point k: a head that reached the point
- * is in the first, a train leaving it climbs the second. */
-static inline long grid_cell(const Model *m, long k)
-{
-    long b = grid_boundary(m, k) - 1;
-    return b < 0 ? 0 : b;
+    return m->grid_alt_m[k < m->ngrid ? k : m->ngrid];
 }
 
 static inline double next_grid_m(const Model *m, double x_m)
@@ -401,7 +393,8 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
 {
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
-    int gear = gear_after(m, s->gear, v); /* a state put at a speed (previews, the DP) brings its gear in line */
+    int gear = s->gear;
+    double band = gear == 2 ? m->gear2_kmh : 0; /* the shift speed while in second gear (traction_N) */
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
     double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
     long k_end;     /* grid index of x_end */
@@ -418,15 +411,17 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
             eff = s->fsal_eff;
             res = s->fsal_res;
         } else {
-            a0 = accel_ng(m, gear, x, v, notch, &eff, &res);
+            a0 = accel_ng(m, band, x, v, notch, &eff, &res);
         }
     } else {
+        gear = gear_after(m, gear, v); /* a state put at a speed (the DP, the workbench) brings its gear in line */
+        band = gear == 2 ? m->gear2_kmh : 0;
         w0 = v * v;
         alt_x = mean_alt_m(m, x);
         k_end = (long)(x * m->inv_dx + 1e-9) + 1; /* x >= 0: the cast is floor */
         x_end = grid_x_m(m, k_end);
-        alt_end = mean_alt_m(m, x_end);
-        a0 = accel_ng(m, gear, x, v, notch, &eff, &res);
+        alt_end = grid_alt(m, k_end);
+        a0 = accel_ng(m, band, x, v, notch, &eff, &res);
     }
     /* a control change before the next grid point ends the step there */
     int split = x_stop < x_end - 1e-9;
@@ -436,15 +431,13 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     }
     s->fsal_ok = 0;
     /* the gradient's resistance at x (N): for the row, and to know whether a train at rest leaves */
-    double grav_x = info || v <= 0 ? gravity_N(m, x) : 0;
+    double grav_x = v <= 0 ? gravity_N(m, x) : 0; /* the row adds it when read (fill_row) */
     if (info) {
         info->effort_N = eff;
-        info->resist_N = res + grav_x;
+        info->resist_N = res; /* gravity's part: fill_row */
         info->ncross = 0;
     }
     if (v <= 0 && (notch <= 0 || a0 - grav_x * m->inv_m_eff <= 0)) {
-        if (info)
-            info->head = head_cell(m, x);
         s->at_rest = 1;
         return notch > 0 ? SIM_STALLED : SIM_NO_MOTION;
     }
@@ -474,7 +467,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
             /* the part of the corrector known before the predicted force, so that the
              * chain after it is one multiply-add */
             double wk = w0 + 2.0 * gw + h * a0;
-            a1 = accel_ng(m, gear, x + h, sqrt(w1p), notch, &eff1, &res1);
+            a1 = accel_ng(m, band, x + h, sqrt(w1p), notch, &eff1, &res1);
             /* error control: the speed-dependent force must not change much over h */
             if (fabs(a1 - a0) * h > SUB_ATOL * scale && h > 2 * H_MIN) {
                 h_try = 0.5 * h;
@@ -514,10 +507,10 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         if (x + h >= x_station - 1e-9)
             note_crossings(m, first, x, h, e0, 0.5 * w1, t, v, info);
         fuel += fuel_rate_lps(m, gear, tn, 0.5 * (v + v1)) * dt;
-        int g1 = gear_after(m, gear, v1);
-        if (g1 != gear) { /* shifted: the force at the sub-step's end is the new gear's */
-            gear = g1;
-            a1 = accel_ng(m, gear, x + h, v1, notch, &eff1, &res1);
+        if (gear == 1 ? v1 >= m->gear2_ms : v1 < m->gear1_ms) { /* shifted: the force at the sub-step's end is the new gear's */
+            gear = 3 - gear;
+            band = gear == 2 ? m->gear2_kmh : 0;
+            a1 = accel_ng(m, band, x + h, v1, notch, &eff1, &res1);
         }
         x += h;
         t += dt;
@@ -531,8 +524,6 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     }
     if (x > x_end)
         x = x_end;
-    if (info)
-        info->head = st == SIM_MOVED && !split ? &m->cells[grid_cell(m, k_end)] : head_cell(m, x);
     if (st == SIM_MOVED && !split) {
         s->fsal_ok = 1;
         s->fsal_x = x;
@@ -545,7 +536,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         s->fsal_alt = alt_x;
         s->fsal_k = k_end + 1;
         s->fsal_next = grid_x_m(m, k_end + 1);
-        s->fsal_alt_next = mean_alt_m(m, s->fsal_next);
+        s->fsal_alt_next = grid_alt(m, k_end + 1);
     }
     s->gear = gear;
     s->x_m = x;
@@ -570,33 +561,15 @@ double sim_max_kmh(const Sim *sim, double km)
     return head_cell(m, km * 1000.0)->train_kmh;
 }
 
-/* sim_step_excess_kmh with the limit section (RouteCell.run_end) where the excess is worst. */
-static double step_excess(const Model *m, double x0_m, double v0_ms, double x1_m, double v1_ms, int *section)
+/* The runs of equal limit a head crosses from cell i to cell last (x0 <= x1): the worst
+ * excess, and its section (RouteCell.run_end). */
+static double excess_over_runs(const Model *m, int i, int last, double x0_m, double v0_ms, double x1_m,
+                               double v1_ms, int *section)
 {
-    if (x1_m < x0_m) {
-        double t = x0_m;
-        x0_m = x1_m;
-        x1_m = t;
-        t = v0_ms;
-        v0_ms = v1_ms;
-        v1_ms = t;
-    }
-    int i = (int)(fmax(x0_m, 0) * m->inv_cell_m);
-    if (i >= m->ncells)
-        i = m->ncells - 1;
-    /* the last cell the head touches: the one starting at x1 when x1 is a boundary */
-    int last = (int)(fmax(x1_m, 0) * m->inv_cell_m + 1e-9);
-    if (last >= m->ncells)
-        last = m->ncells - 1;
-    const RouteCell *c = &m->cells[i];
-    if (c->run_end > last) { /* one limit over the whole step (most steps): v² is linear, so its ends */
-        *section = c->run_end;
-        return fmax(v0_ms, v1_ms) * 3.6 - c->train_kmh;
-    }
     double w0 = v0_ms * v0_ms, dw = v1_ms * v1_ms - w0, d = x1_m - x0_m;
     double worst = -INFINITY;
     while (i <= last) {
-        c = &m->cells[i];
+        const RouteCell *c = &m->cells[i];
         /* the run of cells with this limit: the head within [a, b] there */
         double a = fmax(i * m->cell_m, x0_m), b = fmin(c->run_end * m->cell_m, x1_m);
         if (b < a)
@@ -612,9 +585,29 @@ static double step_excess(const Model *m, double x0_m, double v0_ms, double x1_m
     return worst;
 }
 
+/* sim_step_excess_kmh for x0 <= x1, with the limit section where the excess is worst. */
+static inline double step_excess(const Model *m, double x0_m, double v0_ms, double x1_m, double v1_ms, int *section)
+{
+    int i = (int)((x0_m > 0 ? x0_m : 0) * m->inv_cell_m); /* ternaries: fmax is a call here */
+    if (i >= m->ncells)
+        i = m->ncells - 1;
+    /* the last cell the head touches: the one starting at x1 when x1 is a boundary */
+    int last = (int)((x1_m > 0 ? x1_m : 0) * m->inv_cell_m + 1e-9);
+    if (last >= m->ncells)
+        last = m->ncells - 1;
+    const RouteCell *c = &m->cells[i];
+    if (c->run_end > last) { /* one limit over the whole step (most steps): v² is linear, so its ends */
+        *section = c->run_end;
+        return (v0_ms > v1_ms ? v0_ms : v1_ms) * 3.6 - c->train_kmh;
+    }
+    return excess_over_runs(m, i, last, x0_m, v0_ms, x1_m, v1_ms, section);
+}
+
 double sim_step_excess_kmh(const Sim *sim, double x0_m, double v0_ms, double x1_m, double v1_ms)
 {
     int section;
+    if (x1_m < x0_m)
+        return step_excess(&sim->m, x1_m, v1_ms, x0_m, v0_ms, &section);
     return step_excess(&sim->m, x0_m, v0_ms, x1_m, v1_ms, &section);
 }
 
@@ -725,6 +718,14 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
     }
+    m->ngrid = (long)ceil(m->length_m * m->inv_dx - 1e-9);
+    m->grid_alt_m = malloc(((size_t)m->ngrid + 1) * sizeof *m->grid_alt_m);
+    if (!m->grid_alt_m) {
+        sim_free(sim);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (long k = 0; k <= m->ngrid; k++)
+        m->grid_alt_m[k] = mean_alt_m(m, grid_x_m(m, k));
     m->station_x_m = malloc(((size_t)line->nstations + 1) * sizeof *m->station_x_m);
     m->judge_x_m = malloc(((size_t)line->nstations + 1) * sizeof *m->judge_x_m);
     if (!m->station_x_m || !m->judge_x_m) {
@@ -754,6 +755,7 @@ void sim_free(Sim *sim)
     free(sim->m.te);
     free(sim->m.cells);
     free(sim->m.alt_m);
+    free(sim->m.grid_alt_m);
     free(sim->m.station_x_m);
     free(sim->m.judge_x_m);
     free(sim->m.mass_offset_m);
@@ -924,7 +926,25 @@ static void overspeed_after_step(Sim *sim, double x0, double v0)
 {
     SimState *s = &sim->s;
     int section;
-    double excess = step_excess(&sim->m, x0, v0, s->x_m, s->v_ms, &section);
+    double excess;
+    if (x0 >= s->run_x0_m && s->x_m < s->run_x1_m - 1e-9) { /* inside the limit run of the last step */
+        section = s->run_id;
+        excess = (v0 > s->v_ms ? v0 : s->v_ms) * 3.6 - s->run_kmh;
+    } else {
+        excess = step_excess(&sim->m, x0, v0, s->x_m, s->v_ms, &section);
+        /* the run the head is in now, for the next steps */
+        const Model *m = &sim->m;
+        int i = (int)(s->x_m * m->inv_cell_m + 1e-9);
+        if (i >= m->ncells)
+            i = m->ncells - 1;
+        int a = i;
+        while (a > 0 && m->cells[a - 1].run_end == m->cells[i].run_end)
+            a--;
+        s->run_x0_m = a * m->cell_m;
+        s->run_x1_m = m->cells[i].run_end * m->cell_m;
+        s->run_kmh = m->cells[i].train_kmh;
+        s->run_id = m->cells[i].run_end;
+    }
     if (!(excess > sim->m.opt.overspeed_tolerance_kmh))
         return;
     double dx_km = (s->x_m - x0) * 0.001;
@@ -956,40 +976,61 @@ static void overspeed_after_step(Sim *sim, double x0, double v0)
 static void decel_window(Sim *sim, double len_m, double dw)
 {
     SimState *s = &sim->s;
-    double a = len_m > 0 ? dw / (2.0 * len_m) : 0;
-    if (a < sim->m.opt.decel_alarm_ms2) {
+    if (dw < 2.0 * sim->m.opt.decel_alarm_ms2 * len_m) { /* mean deceleration dw / 2·len under the alarm */
         sim->row.advice |= 2;
         if (!s->in_decel) {
             s->in_decel = 1;
-            add_event(sim, EV_DECEL, -1, a);
+            add_event(sim, EV_DECEL, -1, dw / (2.0 * len_m));
         }
     } else {
         s->in_decel = 0;
     }
 }
 
-static void decel_after_step(Sim *sim, double x0, double v0)
+/* The windows that end in a step from x0 (v² w0) to the state now. */
+static __attribute__((noinline)) void decel_windows(Sim *sim, double x0, double w0)
 {
     SimState *s = &sim->s;
-    double x1 = s->x_m, w0 = v0 * v0, w1 = s->v_ms * s->v_ms, d = x1 - x0;
+    double x1 = s->x_m, w1 = s->v_ms * s->v_ms, d = x1 - x0;
     if (s->win_x_m > x0 + 1e-9 || s->win_x_m < x0 - DECEL_WINDOW_M) { /* the train was put here */
         s->win_x_m = x0;
         s->win_w = w0;
+        s->win_end_m = 0;
     }
     for (;;) {
-        double b = (floor(s->win_x_m / DECEL_WINDOW_M + 1e-9) + 1.0) * DECEL_WINDOW_M;
+        double b = s->win_end_m;
+        if (!(b > s->win_x_m + 1e-9)) /* after a stop: the next boundary from km 0 */
+            b = (floor(s->win_x_m / DECEL_WINDOW_M + 1e-9) + 1.0) * DECEL_WINDOW_M;
+        s->win_end_m = b;
         if (b > x1 + 1e-9)
             break;
-        double wb = d > 0 ? w0 + (w1 - w0) * (b - x0) / d : w1;
+        double wb = b >= x1 - 1e-9 || !(d > 0) ? w1 : w0 + (w1 - w0) * (b - x0) / d;
         decel_window(sim, b - s->win_x_m, wb - s->win_w);
         s->win_x_m = b;
         s->win_w = wb;
+        s->win_end_m = b + DECEL_WINDOW_M;
     }
     if (w1 <= 0 && x1 > s->win_x_m + 1e-9) { /* at rest: the window ends here */
         decel_window(sim, x1 - s->win_x_m, -s->win_w);
         s->win_x_m = x1;
         s->win_w = 0;
+        s->win_end_m = 0;
     }
+}
+
+/* whole: the step is one whole window (Δx is the window, the step not split, no window open),
+ * so it is judged by itself. */
+static inline void decel_after_step(Sim *sim, double x0, double v0, int whole)
+{
+    SimState *s = &sim->s;
+    if (whole) {
+        decel_window(sim, s->x_m - x0, s->v_ms * s->v_ms - v0 * v0);
+        return;
+    }
+    double x1 = s->x_m;
+    if (!(x1 < s->win_end_m - 1e-9 && s->v_ms > 0 && s->win_x_m <= x0 + 1e-9)) /* a window ends in the step */
+        decel_windows(sim, x0, v0 * v0);
+    s->win_open = s->win_x_m < x1 - 1e-9;
 }
 
 /* The row from the step's start (rowsrc) and, for dt, the state now. */
@@ -998,7 +1039,7 @@ static void fill_row(Sim *sim)
     const Model *m = &sim->m;
     const struct SimRowSrc *src = &sim->rowsrc;
     SimRow *r = &sim->row;
-    int tn = src->tn;
+    int tn = r->notch > 0 ? (int)(r->notch + 0.5) : 0; /* braking burns idle fuel */
     double x0 = src->x0_m, v_kmh = src->v0_ms * 3.6;
     const RouteCell *c = cell_at(m, x0); /* in force from km on */
     r->km = x0 * 0.001;
@@ -1006,9 +1047,10 @@ static void fill_row(Sim *sim)
     r->limit_kmh = c->limit_kmh;
     r->max_kmh = c->train_kmh;
     r->time_s = src->t0_s;
+    double resist_N = src->resist_N + gravity_N(m, x0); /* every resistance, the gradient's too */
     r->effort_kN = src->effort_N * 0.001;
-    r->resistance_kN = src->resist_N * 0.001;
-    r->accel_ms2 = (src->effort_N - src->resist_N) * m->inv_m_eff; /* eq. 1 at km */
+    r->resistance_kN = resist_N * 0.001;
+    r->accel_ms2 = (src->effort_N - resist_N) * m->inv_m_eff; /* eq. 1 at km */
     r->dt_s = sim->s.t_s - src->t0_s;
     r->gear = src->gear;
     r->rpm = stock_rpm_in(m->stock, src->gear, tn, v_kmh);
@@ -1024,6 +1066,7 @@ static void fill_row(Sim *sim)
         if (xk >= sim->s.x_m)
             break;
     }
+    r->diff_min = src->has_delay ? src->delay_s * (1.0 / 60.0) : NAN;
     if (r->station >= 0 && sim->timing[r->station].reached)
         r->diff_min = sim->timing[r->station].delay_s * (1.0 / 60.0);
     sim->rowsrc.stale = 0;
@@ -1037,7 +1080,8 @@ const SimRow *sim_row(Sim *sim)
 }
 
 /* The state now becomes the start of the row about to be made (with the control notch). */
-static void row_start(Sim *sim, double notch)
+/* The row's own fields for a step that moves (or the last row): what the state carried for it. */
+static void row_fields(Sim *sim, double notch)
 {
     SimState *s = &sim->s;
     SimRow *r = &sim->row;
@@ -1045,21 +1089,34 @@ static void row_start(Sim *sim, double notch)
     r->advice = s->pend_advice;
     r->station = s->pend_station >= 0 ? s->pend_station : s->stopped_at;
     r->excess_kmh = 0;
-    r->diff_min = s->has_delay ? s->last_delay_s * (1.0 / 60.0) : NAN;
     s->pend_station = -1;
     s->pend_advice = 0;
-    sim->rowsrc = (struct SimRowSrc){1, notch > 0 ? (int)(notch + 0.5) : 0, s->gear, s->x_m, s->v_ms, s->t_s,
-                                     s->fuel_l, s->rest_s, 0, 0};
+}
+
+static void row_start(Sim *sim)
+{
+    SimState *s = &sim->s;
+    struct SimRowSrc *src = &sim->rowsrc;
+    src->stale = 1;
+    src->gear = s->gear;
+    src->has_delay = s->has_delay;
+    src->x0_m = s->x_m;
+    src->v0_ms = s->v_ms;
+    src->t0_s = s->t_s;
+    src->fuel0_l = s->fuel_l;
+    src->rest0_s = s->rest_s;
+    src->delay_s = s->last_delay_s;
 }
 
 const SimRow *sim_end_row(Sim *sim)
 {
     SimState *s = &sim->s;
-    row_start(sim, s->notch);
+    row_start(sim);
+    row_fields(sim, s->notch);
     double eff, res;
     model_accel(&sim->m, s->x_m, s->v_ms, s->notch, &eff, &res);
     sim->rowsrc.effort_N = s->v_ms > 0 || eff > 0 ? eff : 0;
-    sim->rowsrc.resist_N = res;
+    sim->rowsrc.resist_N = res - gravity_N(&sim->m, s->x_m); /* fill_row adds it back */
     return sim_row(sim);
 }
 
@@ -1076,23 +1133,21 @@ SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m)
         depart_if_due(sim);
     }
     double x0 = s->x_m, v0 = s->v_ms;
-    int pend_station = s->pend_station, pend_advice = s->pend_advice;
     StepInfo info;
     s->notch = notch;
-    row_start(sim, notch);
+    row_start(sim);
     SimStatus st = advance(m, s, notch, &info, x_stop_m);
     sim->rowsrc.effort_N = info.effort_N;
     sim->rowsrc.resist_N = info.resist_N;
-    if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0)) {
-        /* nothing happened: what the next row carries stays for it */
-        s->pend_station = pend_station;
-        s->pend_advice = pend_advice;
-        return st;
-    }
+    sim->row.notch = notch;
+    if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0))
+        return st; /* nothing happened: what the state carries for the next row stays for it */
+    row_fields(sim, notch);
     s->rest_s = 0;
     s->stopped_at = -1;
     overspeed_after_step(sim, x0, v0);
-    decel_after_step(sim, x0, v0);
+    decel_after_step(sim, x0, v0,
+                     m->dx_m == DECEL_WINDOW_M && !s->win_open && (x_stop_m == INFINITY || x_stop_m >= next_grid_m(m, x0) - 1e-9));
     stations_after_step(sim, &info);
     if (s->finished)
         return SIM_FINISHED;

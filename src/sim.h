@@ -110,6 +110,8 @@ typedef struct Model {
     int          nhooks;
     RouteCell   *cells;
     double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
+    double      *grid_alt_m;        /* mean altitude of the mass points, head at grid point k (ngrid + 1) */
+    long         ngrid;             /* the last grid point (the line's end) */
     double      *station_x_m;       /* each station's position, m, then INFINITY */
     double      *judge_x_m;         /* short of this a step past no crossing needs no station judged */
     int          ncells, cells_per_step;
@@ -144,6 +146,10 @@ typedef struct SimState {
     int    gear;            /* 1 or 2 (stock_gear_after: hysteresis) */
     double rest_s;          /* seconds at rest at x_m since the train last moved */
     double win_x_m, win_w;  /* harsh braking: start of the 100 m window and v² there */
+    double win_end_m;       /* and its end (0: not known yet) */
+    int    win_open;        /* a window is under way (a split step, Δx not the window) */
+    double run_x0_m, run_x1_m, run_kmh; /* the run of equal train limit the head is in (overspeed) */
+    int    run_id;
     int    os_section;      /* limit section (RouteCell.run_end) of the last overspeed event, -1 */
     int    stopped_at;      /* station the train stands at (its row starts there), -1 */
     int    pend_station, pend_advice; /* a station reached at the step's end: the next row's */
@@ -159,8 +165,8 @@ typedef struct Sim {
     SimState     s;
     SimRow       row;       /* the last step's row: read it through sim_row() */
     struct SimRowSrc {      /* what sim_row() fills the rest of the row from: the step's start */
-        int stale, tn, gear;
-        double x0_m, v0_ms, t0_s, fuel0_l, rest0_s, effort_N, resist_N;
+        int stale, gear, has_delay;
+        double x0_m, v0_ms, t0_s, fuel0_l, rest0_s, delay_s, effort_N, resist_N; /* resist_N: no gravity */
     } rowsrc;
     SimEvent    *events;
     int          nevents, events_dropped;
