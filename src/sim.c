@@ -871,7 +871,7 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
         if (c && !st->stop)
             row_station(sim, i, 0, at_end);
         else if (c && !s->at_rest)
-            sim->row.station = i; /* a stop passed: the row where the head passed it */
+            row_station(sim, i, 0, at_end); /* a stop passed: the row where the head passed it */
         if (c) {
             sim->timing[i].actual_s = sim->origin_depart_s + c->time_s; /* provisional for stops */
             sim->timing[i].pass_v_ms = c->v_ms;
