@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include <wchar.h>
 
 typedef struct Fix {
     RunSetup rs;
@@ -298,6 +299,45 @@ static void draw_at(const Ui *ui, const Cab *c, int rows, int cols)
     doupdate();
 }
 
+/* Does the screen show needle anywhere (wide-character read, so UTF-8 screens count too)? */
+static int screen_has(const char *needle)
+{
+    wchar_t want[128], row[512];
+    mbstowcs(want, needle, 127);
+    want[127] = 0;
+    for (int y = 0; y < LINES; y++) {
+        row[0] = 0;
+        if (mvinnwstr(y, 0, row, (int)(sizeof row / sizeof row[0]) - 1) == ERR)
+            continue;
+        if (wcsstr(row, want))
+            return 1;
+    }
+    return 0;
+}
+
+/* What each screen must show: the notice below 80x24 (when it fits), else the cab's title and
+ * key line or the results' heading, and the overlay asked for. */
+static void assert_screen(const Cab *c, int rows, int cols)
+{
+    if (rows < UI_MIN_ROWS || cols < UI_MIN_COLS) {
+        if (cols >= 60 && rows >= 3 && !screen_has("enlarge the window"))
+            fail_msg("%dx%d: no 'enlarge the window' notice", cols, rows);
+        return;
+    }
+    if (c->overlay == CAB_OV_HELP && !screen_has("keys ("))
+        fail_msg("%dx%d: no help overlay", cols, rows);
+    if (c->overlay == CAB_OV_QUIT && !screen_has("Quit this run?"))
+        fail_msg("%dx%d: no quit overlay", cols, rows);
+    if (c->overlay != CAB_OV_NONE)
+        return;
+    if (c->phase == CAB_RESULTS) {
+        if (!screen_has("RESULTS"))
+            fail_msg("%dx%d: no results heading", cols, rows);
+    } else if (!screen_has("ecodrive") || !screen_has("h help") || !screen_has("km/h")) {
+        fail_msg("%dx%d: the cab's title, speed or key line is missing", cols, rows);
+    }
+}
+
 /* Every screen at every size: 80x24, below it (the notice), and large; overlays too. */
 static void test_screens_draw_at_every_size(void **state)
 {
@@ -319,6 +359,7 @@ static void test_screens_draw_at_every_size(void **state)
                     for (int g = 0; g < 5; g++) {
                         c->graph = g;
                         draw_at(&ui, c, sizes[k][0], sizes[k][1]);
+                        assert_screen(c, sizes[k][0], sizes[k][1]);
                     }
                 }
             }

@@ -3,5 +3,6 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t n)
 {
-    return fuzz_stock(data, n);
+    fuzz_stock(data, n); /* its verdict is for the regression replay; libFuzzer wants 0 */
+    return 0;
 }

@@ -56,6 +56,15 @@ static void restore(const char *dst, const char *src)
     fclose(out);
 }
 
+/* 1: the reader took the input; 0: it refused it with a FILE:LINE message; -1: it refused it
+ * without saying why (a bug: every refusal names the file and says what is wrong). */
+static int verdict(int ok, const EdError *err)
+{
+    if (ok)
+        return 1;
+    return err->file[0] && err->msg[0] ? 0 : -1;
+}
+
 static void drive(const Line *l, const Stock *st, Controller *c)
 {
     SimOptions o;
@@ -92,13 +101,14 @@ int fuzz_line(const uint8_t *data, size_t n)
     Line l;
     Stock st;
     EdError err;
-    if (line_load(&l, dir, &err) == 0) {
+    int ok = line_load(&l, dir, &err) == 0;
+    if (ok) {
         if (stock_load(&st, "stock/592", &err) == 0 && l.length_km <= 50)
             drive_flatout(&l, &st);
         line_free(&l);
     }
     restore(path, orig);
-    return 0;
+    return verdict(ok, &err);
 }
 
 int fuzz_stock(const uint8_t *data, size_t n)
@@ -115,12 +125,13 @@ int fuzz_stock(const uint8_t *data, size_t n)
     Line l;
     Stock st;
     EdError err;
-    if (stock_load(&st, dir, &err) == 0 && line_load(&l, "lines/test-stop", &err) == 0) {
+    int ok = stock_load(&st, dir, &err) == 0;
+    if (ok && line_load(&l, "lines/test-stop", &err) == 0) {
         drive_flatout(&l, &st);
         line_free(&l);
     }
     restore(path, orig);
-    return 0;
+    return verdict(ok, &err);
 }
 
 int fuzz_script(const uint8_t *data, size_t n)
@@ -130,7 +141,8 @@ int fuzz_script(const uint8_t *data, size_t n)
     put(path, data, n);
     Script sc;
     EdError err;
-    if (script_load(&sc, path, 4, &err) == 0) {
+    int ok = script_load(&sc, path, 4, &err) == 0;
+    if (ok) {
         Line l;
         Stock st;
         if (line_load(&l, "lines/test-stop", &err) == 0 && stock_load(&st, "stock/592", &err) == 0) {
@@ -141,7 +153,7 @@ int fuzz_script(const uint8_t *data, size_t n)
         }
         script_free(&sc);
     }
-    return 0;
+    return verdict(ok, &err);
 }
 
 int fuzz_log(const uint8_t *data, size_t n)
@@ -151,9 +163,10 @@ int fuzz_log(const uint8_t *data, size_t n)
     put(path, data, n);
     Mlog lg;
     EdError err;
-    if (mlog_load(&lg, path, &err) == 0)
+    int ok = mlog_load(&lg, path, &err) == 0;
+    if (ok)
         mlog_free(&lg);
-    return 0;
+    return verdict(ok, &err);
 }
 
 int fuzz_policy(const uint8_t *data, size_t n)
@@ -163,8 +176,7 @@ int fuzz_policy(const uint8_t *data, size_t n)
     put(path, data, n);
     ScorePolicy p;
     EdError err;
-    score_policy_load(&p, path, &err);
-    return 0;
+    return verdict(score_policy_load(&p, path, &err) == 0, &err);
 }
 
 int fuzz_import(const uint8_t *data, size_t n)
@@ -180,7 +192,7 @@ int fuzz_import(const uint8_t *data, size_t n)
     snprintf(other, sizeof other, "%s/other.db", fuzz_scratch());
     put(other, data, n);
     long added = 0, skipped = 0;
-    store_import(trainer, other, &added, &skipped, &err);
+    int ok = store_import(trainer, other, &added, &skipped, &err) == 0;
     remove(other);
-    return 0;
+    return verdict(ok, &err);
 }

@@ -18,6 +18,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Each returns 1 when the reader took the input, 0 when it refused it with a FILE:LINE
+ * message, -1 when it refused it without one; the libFuzzer targets return 0 whatever. */
 int fuzz_line(const uint8_t *data, size_t n);
 int fuzz_stock(const uint8_t *data, size_t n);
 int fuzz_script(const uint8_t *data, size_t n);
