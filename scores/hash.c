@@ -1,0 +1,132 @@
+/* hash.c — the content hash of a store (store_content_hash, store.h): FNV-1a 64
+ * over a canonical dump of every row, each value with its type, so equal
+ * content gives an equal hash whatever the page layout.  store_hash_content
+ * also hashes one run, for import to tell a duplicate from a conflict. */
+#include "store_int.h"
+
+#include "schema.h"
+
+#include <sqlite3.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+static void fnv(uint64_t *h, const void *p, size_t n)
+{
+    const unsigned char *b = p;
+    uint64_t x = *h;
+    for (size_t i = 0; i < n; i++)
+        x = (x ^ b[i]) * 0x100000001b3ULL;
+    *h = x;
+}
+
+static void fnv_str(uint64_t *h, const char *s)
+{
+    fnv(h, s, strlen(s));
+}
+
+/* <tag><len>:<bytes>; for text and blobs */
+static void hash_sized(uint64_t *h, char tag, const void *p, int n)
+{
+    char buf[32];
+    snprintf(buf, sizeof buf, "%c%d:", tag, n);
+    fnv_str(h, buf);
+    if (p)
+        fnv(h, p, (size_t)n);
+    fnv_str(h, ";");
+}
+
+/* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; */
+static void hash_value(uint64_t *h, sqlite3_stmt *s, int i)
+{
+    char buf[64];
+    switch (sqlite3_column_type(s, i)) {
+    case SQLITE_NULL:
+        fnv_str(h, "N;");
+        break;
+    case SQLITE_INTEGER:
+        snprintf(buf, sizeof buf, "I%lld;", (long long)sqlite3_column_int64(s, i));
+        fnv_str(h, buf);
+        break;
+    case SQLITE_FLOAT:
+        snprintf(buf, sizeof buf, "F%.17g;", sqlite3_column_double(s, i));
+        fnv_str(h, buf);
+        break;
+    case SQLITE_TEXT: {
+        const void *t = sqlite3_column_text(s, i); /* the bytes before their length, as SQLite asks */
+        hash_sized(h, 'T', t, sqlite3_column_bytes(s, i));
+        break;
+    }
+    default: {
+        const void *b = sqlite3_column_blob(s, i);
+        hash_sized(h, 'B', b, sqlite3_column_bytes(s, i));
+        break;
+    }
+    }
+}
+
+/* Hash "table NAME\n" and every row of `SELECT cols FROM table tail` (id bound to
+ * ?1 when not NULL), one line per row. Returns 0 or -1 (SQLite error). */
+static int hash_rows(sqlite3 *db, const char *table, const char *const *cols, const char *tail, const char *id,
+                     uint64_t *h)
+{
+    char sql[2048];
+    size_t n = (size_t)snprintf(sql, sizeof sql, "SELECT ");
+    for (int k = 0; cols[k]; k++)
+        n += (size_t)snprintf(sql + n, sizeof sql - n, "%s%s", k ? "," : "", cols[k]);
+    snprintf(sql + n, sizeof sql - n, " FROM %s %s", table, tail);
+    sqlite3_stmt *s;
+    if (sqlite3_prepare_v2(db, sql, -1, &s, NULL) != SQLITE_OK)
+        return -1;
+    if (id)
+        sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
+    fnv_str(h, "table ");
+    fnv_str(h, table);
+    fnv_str(h, "\n");
+    int rc, nc = sqlite3_column_count(s);
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+        for (int i = 0; i < nc; i++)
+            hash_value(h, s, i);
+        fnv_str(h, "\n");
+    }
+    sqlite3_finalize(s);
+    return rc == SQLITE_DONE ? 0 : -1;
+}
+
+/* Every row of the three tables, or (id not NULL) of one run, in key order. */
+int store_hash_content(sqlite3 *db, const char *id, uint64_t *h)
+{
+    if (id)
+        return hash_rows(db, "runs", schema_run_columns, "WHERE id=?1", id, h) < 0
+                       || hash_rows(db, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", id, h) < 0
+                       || hash_rows(db, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", id, h) < 0
+                   ? -1
+                   : 0;
+    return hash_rows(db, "runs", schema_run_columns, "ORDER BY id", NULL, h) < 0
+                   || hash_rows(db, "timing", schema_timing_columns, "ORDER BY run_id, idx", NULL, h) < 0
+                   || hash_rows(db, "events", schema_event_columns, "ORDER BY run_id, seq", NULL, h) < 0
+               ? -1
+               : 0;
+}
+
+int store_content_hash(Store *st, char out[17], EdError *err)
+{
+    int v;
+    if (schema_version(st->db, st->path, &v, err) < 0)
+        return -1;
+    char head[64];
+    snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
+    uint64_t h = 0xcbf29ce484222325ULL;
+    fnv_str(&h, head);
+    /* one read transaction: a consistent snapshot even while others write */
+    if (sqlite3_exec(st->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK)
+        return store_db_fail(st, err, "hashing the store");
+    int rc = store_hash_content(st->db, NULL, &h);
+    if (rc < 0)
+        store_db_fail(st, err, "hashing the store");
+    sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL);
+    if (rc < 0)
+        return -1;
+    store_hash_hex((unsigned long long)h, out);
+    return 0;
+}

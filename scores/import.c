@@ -1,0 +1,402 @@
+/* import.c — merging another store (store_import, store.h).  The other file is
+ * untrusted input: opened read-only and defensive, sizes checked from the record
+ * headers before any value is loaded, its schema exactly the current one, every
+ * value checked, rows copied with bound parameters in one transaction; a bad
+ * file imports nothing.  A run already present is skipped when its content
+ * hash is the same, a conflict when not. */
+#include "store_int.h"
+
+#include "schema.h"
+
+#include <errno.h>
+#include <sqlite3.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static int col_index(const char *const *cols, const char *name)
+{
+    for (int i = 0; cols[i]; i++)
+        if (strcmp(cols[i], name) == 0)
+            return i;
+    return -1;
+}
+
+/* A text value of column `name`: not NULL unless nullable, no NUL bytes, < max
+ * bytes, UTF-8 without control characters.  Returns 0 with *out (NULL for a
+ * NULL), or -1 with why filled. */
+static int text_col(sqlite3_stmt *s, const char *const *cols, const char *name, size_t max, int nullable,
+                    const char **out, char *why, size_t whyn)
+{
+    int i = col_index(cols, name);
+    int type = sqlite3_column_type(s, i);
+    *out = NULL;
+    if (type == SQLITE_NULL) {
+        if (nullable)
+            return 0;
+        snprintf(why, whyn, "%s is NULL", name);
+        return -1;
+    }
+    if (type != SQLITE_TEXT) {
+        snprintf(why, whyn, "%s is not text", name);
+        return -1;
+    }
+    const char *t = (const char *)sqlite3_column_text(s, i);
+    size_t n = (size_t)sqlite3_column_bytes(s, i);
+    if (!t) {
+        snprintf(why, whyn, "%s: out of memory", name);
+        return -1;
+    }
+    if (n >= max) {
+        snprintf(why, whyn, "%s is %zu bytes long, at most %zu allowed", name, n, max - 1);
+        return -1;
+    }
+    if (strlen(t) != n || !store_name_ok(t)) {
+        snprintf(why, whyn, "%s is not UTF-8 text without control characters", name);
+        return -1;
+    }
+    *out = t;
+    return 0;
+}
+
+static int is_number_or_null(sqlite3_stmt *s, int i)
+{
+    int t = sqlite3_column_type(s, i);
+    return t == SQLITE_NULL || t == SQLITE_INTEGER || t == SQLITE_FLOAT;
+}
+
+/* Check one runs row of the other store; on success the counts it announces.
+ * On failure why says which value is wrong. */
+static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *why, size_t n)
+{
+    const char *const *c = schema_run_columns;
+    const char *id, *driver, *x, *lh, *sh, *mode, *status, *ph, *tf;
+    if (text_col(s, c, "id", STORE_ID_LEN + 1, 0, &id, why, n) < 0)
+        return -1;
+    if (!store_is_hex(id, STORE_ID_LEN))
+        return snprintf(why, n, "id is not %d lower-case hex digits", STORE_ID_LEN), -1;
+    if (text_col(s, c, "driver", STORE_DRIVER_MAX, 0, &driver, why, n) < 0)
+        return -1;
+    if (!*driver)
+        return snprintf(why, n, "driver is empty"), -1;
+    if (text_col(s, c, "line_id", STORE_NAME_MAX, 0, &x, why, n) < 0
+        || text_col(s, c, "stock_id", STORE_NAME_MAX, 0, &x, why, n) < 0
+        || text_col(s, c, "date", 32, 0, &x, why, n) < 0 || text_col(s, c, "line_hash", 17, 0, &lh, why, n) < 0
+        || text_col(s, c, "stock_hash", 17, 0, &sh, why, n) < 0 || text_col(s, c, "mode", 32, 0, &mode, why, n) < 0
+        || text_col(s, c, "status", 32, 0, &status, why, n) < 0
+        || text_col(s, c, "ref_kind", 16, 1, &x, why, n) < 0
+        || text_col(s, c, "policy_hash", 17, 1, &ph, why, n) < 0
+        || text_col(s, c, "trace_format", 32, 1, &tf, why, n) < 0)
+        return -1;
+    if (!store_is_hex(lh, 16) || !(*sh == '\0' || store_is_hex(sh, 16)) || (ph && !store_is_hex(ph, 0)))
+        return snprintf(why, n, "line_hash, stock_hash or policy_hash is not hex"), -1;
+    RunMode m;
+    RunStatus stt;
+    if (store_mode_parse(mode, &m) < 0 || store_status_parse(status, &stt) < 0)
+        return snprintf(why, n, "unknown mode or status"), -1;
+    int ti = col_index(c, "trace");
+    int tt = sqlite3_column_type(s, ti);
+    if (tt != SQLITE_NULL) {
+        if (tt != SQLITE_BLOB || !tf || strcmp(tf, STORE_TRACE_FORMAT) != 0)
+            return snprintf(why, n, "trace is not a %s blob", STORE_TRACE_FORMAT), -1;
+        int bytes = sqlite3_column_bytes(s, ti);
+        if (bytes % STORE_TRACE_REC != 0 || bytes > STORE_TRACE_MAX)
+            return snprintf(why, n, "trace of %d bytes is not whole %d-byte records of at most %d bytes", bytes,
+                            STORE_TRACE_REC, STORE_TRACE_MAX),
+                   -1;
+    } else if (tf) {
+        return snprintf(why, n, "trace_format without a trace"), -1;
+    }
+    for (int i = 0; c[i]; i++) {
+        const char *name = c[i];
+        int textual = !strcmp(name, "id") || !strcmp(name, "driver") || !strcmp(name, "line_id")
+                      || !strcmp(name, "line_hash") || !strcmp(name, "stock_id") || !strcmp(name, "stock_hash")
+                      || !strcmp(name, "date") || !strcmp(name, "mode") || !strcmp(name, "status")
+                      || !strcmp(name, "ref_kind") || !strcmp(name, "policy_hash")
+                      || !strcmp(name, "trace_format") || !strcmp(name, "trace");
+        if (!textual && !is_number_or_null(s, i))
+            return snprintf(why, n, "%s is not a number", name), -1;
+    }
+    int nti = col_index(c, "n_timing"), nei = col_index(c, "n_events");
+    if (sqlite3_column_type(s, nti) != SQLITE_INTEGER || sqlite3_column_type(s, nei) != SQLITE_INTEGER)
+        return snprintf(why, n, "n_timing or n_events is not an integer"), -1;
+    *n_timing = (long)sqlite3_column_int64(s, nti);
+    *n_events = (long)sqlite3_column_int64(s, nei);
+    if (*n_timing < 0 || *n_timing > 100000 || *n_events < 0 || *n_events > 10000000)
+        return snprintf(why, n, "n_timing or n_events out of range"), -1;
+    return 0;
+}
+
+static int check_timing_row(sqlite3_stmt *s)
+{
+    char why[8];
+    const char *const *c = schema_timing_columns;
+    const char *x;
+    if (text_col(s, c, "station", STORE_NAME_MAX, 0, &x, why, sizeof why) < 0
+        || sqlite3_column_type(s, col_index(c, "idx")) != SQLITE_INTEGER)
+        return -1;
+    for (int i = 0; c[i]; i++)
+        if (strcmp(c[i], "run_id") && strcmp(c[i], "station") && !is_number_or_null(s, i))
+            return -1;
+    return 0;
+}
+
+static int check_event_row(sqlite3_stmt *s)
+{
+    char why[8];
+    const char *const *c = schema_event_columns;
+    const char *kind;
+    SimEventKind k;
+    if (text_col(s, c, "kind", 32, 0, &kind, why, sizeof why) < 0 || store_event_parse(kind, &k) < 0
+        || sqlite3_column_type(s, col_index(c, "seq")) != SQLITE_INTEGER)
+        return -1;
+    for (int i = 0; c[i]; i++)
+        if (strcmp(c[i], "run_id") && strcmp(c[i], "kind") && !is_number_or_null(s, i))
+            return -1;
+    return 0;
+}
+
+static int prepare_select(sqlite3 *db, const char *table, const char *const *cols, const char *tail,
+                          sqlite3_stmt **out)
+{
+    char sql[2048];
+    size_t n = (size_t)snprintf(sql, sizeof sql, "SELECT ");
+    for (int k = 0; cols[k]; k++)
+        n += (size_t)snprintf(sql + n, sizeof sql - n, "%s%s", k ? "," : "", cols[k]);
+    snprintf(sql + n, sizeof sql - n, " FROM %s %s", table, tail);
+    return sqlite3_prepare_v2(db, sql, -1, out, NULL) == SQLITE_OK ? 0 : -1;
+}
+
+/* Copy the current row of from into the insert statement ins, value by value. */
+static int copy_row(sqlite3_stmt *from, sqlite3_stmt *ins)
+{
+    int n = sqlite3_column_count(from);
+    for (int i = 0; i < n; i++)
+        if (sqlite3_bind_value(ins, i + 1, sqlite3_column_value(from, i)) != SQLITE_OK)
+            return -1;
+    return store_step_done(ins);
+}
+
+/* Before any value is read: the size of every trace and driver name, from the
+ * record headers only (typeof / length of a blob does not load it), so a file
+ * with a huge value is refused without holding it in memory. */
+static int check_sizes(sqlite3 *o, const char *path, EdError *err)
+{
+    sqlite3_stmt *s;
+    if (sqlite3_prepare_v2(o,
+                           "SELECT rowid, typeof(trace), length(trace), typeof(driver),"
+                           " length(CAST(substr(driver, 1, ?1) AS BLOB)) FROM runs ORDER BY rowid",
+                           -1, &s, NULL) != SQLITE_OK)
+        return ed_fail(err, path, 0, "reading the store: %s", sqlite3_errmsg(o));
+    sqlite3_bind_int(s, 1, STORE_DRIVER_MAX);
+    int rc;
+    long nrow = 0;
+    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+        nrow++;
+        const char *tt = (const char *)sqlite3_column_text(s, 1);
+        long long tl = sqlite3_column_int64(s, 2);
+        if (tt && strcmp(tt, "blob") == 0 && tl > STORE_TRACE_MAX) {
+            ed_fail(err, path, 0,
+                    "run %ld (in file order): a trace of %lld bytes, more than the %d bytes a run can have; nothing "
+                    "imported",
+                    nrow, tl, STORE_TRACE_MAX);
+            sqlite3_finalize(s);
+            return -1;
+        }
+        const char *dt = (const char *)sqlite3_column_text(s, 3);
+        long long dl = sqlite3_column_int64(s, 4);
+        if (dt && strcmp(dt, "text") == 0 && dl >= STORE_DRIVER_MAX) {
+            ed_fail(err, path, 0,
+                    "run %ld (in file order): a driver name of more than %d bytes; nothing imported", nrow,
+                    STORE_DRIVER_MAX - 1);
+            sqlite3_finalize(s);
+            return -1;
+        }
+    }
+    sqlite3_finalize(s);
+    if (rc != SQLITE_DONE)
+        return ed_fail(err, path, 0, "reading the store: %s", sqlite3_errmsg(o));
+    return 0;
+}
+
+int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
+{
+    *added = *skipped = 0;
+    sqlite3 *o = NULL;
+    sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *exists = NULL;
+    int in_tx = 0, rc;
+    long nconflict = 0;
+    char conflicts[6 * (STORE_ID_LEN + 2) + 8] = "";
+    struct stat sb;
+    if (stat(other_path, &sb) != 0)
+        return ed_fail(err, other_path, 0, "cannot open: %s", strerror(errno));
+    if (!S_ISREG(sb.st_mode))
+        return ed_fail(err, other_path, 0, "not a regular file");
+    if (sqlite3_open_v2(other_path, &o, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK) {
+        ed_fail(err, other_path, 0, "cannot open as a score store: %s", o ? sqlite3_errmsg(o) : "out of memory");
+        goto fail;
+    }
+    /* nothing in the file may run code: no trusted schema, defensive mode, reads only */
+    sqlite3_db_config(o, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, (int *)NULL);
+    sqlite3_db_config(o, SQLITE_DBCONFIG_DEFENSIVE, 1, (int *)NULL);
+    sqlite3_db_config(o, SQLITE_DBCONFIG_ENABLE_TRIGGER, 0, (int *)NULL);
+    sqlite3_db_config(o, SQLITE_DBCONFIG_ENABLE_VIEW, 0, (int *)NULL);
+    /* no value larger than a run's largest trace is ever loaded */
+    sqlite3_limit(o, SQLITE_LIMIT_LENGTH, STORE_TRACE_MAX);
+    sqlite3_busy_timeout(o, 10000);
+    if (sqlite3_exec(o, "PRAGMA query_only=1", NULL, NULL, NULL) != SQLITE_OK) {
+        ed_fail(err, other_path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
+        goto fail;
+    }
+    sqlite3_stmt *ic;
+    if (sqlite3_prepare_v2(o, "PRAGMA integrity_check", -1, &ic, NULL) != SQLITE_OK) {
+        ed_fail(err, other_path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
+        goto fail;
+    }
+    rc = sqlite3_step(ic);
+    const char *res = rc == SQLITE_ROW ? (const char *)sqlite3_column_text(ic, 0) : NULL;
+    if (!res || strcmp(res, "ok") != 0) {
+        /* one line: SQLite's report has newlines */
+        char what[160];
+        ed_strlcpy(what, res ? res : sqlite3_errmsg(o), sizeof what);
+        for (char *p = what; *p; p++)
+            if ((unsigned char)*p < 0x20)
+                *p = ' ';
+        ed_fail(err, other_path, 0, "not a sound score store (integrity check: %s); nothing imported", what);
+        sqlite3_finalize(ic);
+        goto fail;
+    }
+    sqlite3_finalize(ic);
+    if (schema_check(o, other_path, err) < 0 || check_sizes(o, other_path, err) < 0)
+        goto fail;
+    if (prepare_select(o, "runs", schema_run_columns, "ORDER BY rowid", &sel) < 0
+        || prepare_select(o, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
+        || prepare_select(o, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", &sele) < 0) {
+        ed_fail(err, other_path, 0, "reading the store: %s", sqlite3_errmsg(o));
+        goto fail;
+    }
+    if (sqlite3_prepare_v2(st->db, "SELECT 1 FROM runs WHERE id=?1", -1, &exists, NULL) != SQLITE_OK) {
+        store_db_fail(st, err, "preparing the import");
+        goto fail;
+    }
+    if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK) {
+        store_db_fail(st, err, "cannot lock the score store to import");
+        goto fail;
+    }
+    in_tx = 1;
+    long nrow = 0;
+    while ((rc = sqlite3_step(sel)) == SQLITE_ROW) {
+        nrow++;
+        long nt, ne;
+        char why[200];
+        if (check_run_row(sel, &nt, &ne, why, sizeof why) < 0) {
+            ed_fail(err, other_path, 0, "run %ld (in file order) has a bad or unexpected value (%s); nothing imported",
+                    nrow, why);
+            goto fail;
+        }
+        const char *id = (const char *)sqlite3_column_text(sel, 0);
+        sqlite3_bind_text(exists, 1, id, -1, SQLITE_TRANSIENT);
+        int ex = sqlite3_step(exists);
+        sqlite3_reset(exists);
+        if (ex == SQLITE_ROW) {
+            /* the same id: skipped when the content is the same, a conflict when not */
+            uint64_t h1 = 0xcbf29ce484222325ULL, h2 = h1;
+            if (store_hash_content(o, id, &h1) < 0) {
+                ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
+                goto fail;
+            }
+            if (store_hash_content(st->db, id, &h2) < 0) {
+                store_db_fail(st, err, "reading a run to compare");
+                goto fail;
+            }
+            if (h1 == h2) {
+                (*skipped)++;
+            } else {
+                if (nconflict < 5) {
+                    size_t k = strlen(conflicts);
+                    snprintf(conflicts + k, sizeof conflicts - k, "%s%.32s", k ? ", " : "", id);
+                }
+                nconflict++;
+            }
+            continue;
+        }
+        if (ex != SQLITE_DONE) {
+            store_db_fail(st, err, "checking for the run");
+            goto fail;
+        }
+        if (copy_row(sel, st->ins_run) < 0) {
+            store_db_fail(st, err, "importing a run");
+            goto fail;
+        }
+        long cnt = 0;
+        sqlite3_bind_text(selt, 1, id, -1, SQLITE_TRANSIENT);
+        while ((rc = sqlite3_step(selt)) == SQLITE_ROW) {
+            if (check_timing_row(selt) < 0 || copy_row(selt, st->ins_timing) < 0) {
+                ed_fail(err, other_path, 0, "run %.32s: a bad timing point; nothing imported", id);
+                goto fail;
+            }
+            cnt++;
+        }
+        sqlite3_reset(selt);
+        if (rc != SQLITE_DONE || cnt != nt) {
+            ed_fail(err, other_path, 0, "run %.32s: %ld timing points stored, %ld announced; nothing imported", id,
+                    cnt, nt);
+            goto fail;
+        }
+        cnt = 0;
+        sqlite3_bind_text(sele, 1, id, -1, SQLITE_TRANSIENT);
+        while ((rc = sqlite3_step(sele)) == SQLITE_ROW) {
+            if (check_event_row(sele) < 0 || copy_row(sele, st->ins_event) < 0) {
+                ed_fail(err, other_path, 0, "run %.32s: a bad event; nothing imported", id);
+                goto fail;
+            }
+            cnt++;
+        }
+        sqlite3_reset(sele);
+        if (rc != SQLITE_DONE || cnt != ne) {
+            ed_fail(err, other_path, 0, "run %.32s: %ld events stored, %ld announced; nothing imported", id, cnt,
+                    ne);
+            goto fail;
+        }
+        (*added)++;
+    }
+    if (rc != SQLITE_DONE) {
+        ed_fail(err, other_path, 0, "reading the store: %s; nothing imported", sqlite3_errmsg(o));
+        goto fail;
+    }
+    if (nconflict) {
+        ed_fail(err, other_path, 0,
+                "%ld run%s already in this store with other content (conflicting run ids: %s%s); nothing imported",
+                nconflict, nconflict == 1 ? " is" : "s are", conflicts, nconflict > 5 ? ", …" : "");
+        goto fail;
+    }
+    if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+        store_db_fail(st, err, "committing the import");
+        goto fail;
+    }
+    in_tx = 0;
+    sqlite3_finalize(sel);
+    sqlite3_finalize(selt);
+    sqlite3_finalize(sele);
+    sqlite3_finalize(exists);
+    sqlite3_close_v2(o);
+    return 0;
+fail:
+    sqlite3_reset(st->ins_run);
+    sqlite3_reset(st->ins_timing);
+    sqlite3_reset(st->ins_event);
+    sqlite3_clear_bindings(st->ins_run);
+    sqlite3_clear_bindings(st->ins_timing);
+    sqlite3_clear_bindings(st->ins_event);
+    if (in_tx)
+        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+    sqlite3_finalize(sel);
+    sqlite3_finalize(selt);
+    sqlite3_finalize(sele);
+    sqlite3_finalize(exists);
+    if (o)
+        sqlite3_close_v2(o);
+    *added = *skipped = 0;
+    return -1;
+}

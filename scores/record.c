@@ -1,0 +1,144 @@
+/* record.c — a RunRecord built from a finished (or stopped) Sim: id, date, the
+ * figures of report_totals, timing points, events, the trace moved in; and what
+ * a record owns freed.  The score parts start empty (score_run fills them).
+ * Knows the Sim and the report, not SQL or JSON. */
+#include "store.h"
+
+#include "../src/report.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+RunStatus store_status_from_sim(const Sim *sim)
+{
+    switch (sim->end_status) {
+    case SIM_FINISHED: return RUN_FINISHED;
+    case SIM_STALLED: return RUN_STALLED;
+    default: return RUN_ABORTED;
+    }
+}
+
+void store_record_free(RunRecord *r)
+{
+    if (!r)
+        return;
+    free(r->timing);
+    free(r->events);
+    free(r->trace);
+    memset(r, 0, sizeof *r);
+}
+
+static void iso_now(char out[32])
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    struct tm tm;
+    gmtime_r(&ts.tv_sec, &tm);
+    size_t n = strftime(out, 32, "%Y-%m-%dT%H:%M:%S", &tm);
+    int ms = (int)(ts.tv_nsec / 1000000L) % 1000;
+    snprintf(out + n, 32 - n, ".%03dZ", ms < 0 ? 0 : ms);
+}
+
+static void parts_clear(ScoreParts *p)
+{
+    memset(p, 0, sizeof *p);
+    p->score = NAN;
+    p->ref_fuel_l = NAN;
+    ed_strlcpy(p->ref_kind, "none", sizeof p->ref_kind);
+}
+
+int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
+                          RunStatus status, RunTrace *t, EdError *err)
+{
+    memset(r, 0, sizeof *r);
+    if (!driver || !*driver || strlen(driver) >= STORE_DRIVER_MAX || !store_name_ok(driver))
+        return ed_fail(err, "", 0, "driver name must be 1 … %d bytes of UTF-8 text without control characters",
+                       STORE_DRIVER_MAX - 1);
+    if (store_new_id(r->id) < 0)
+        return ed_fail(err, "", 0, "no random source for a run id: %s", strerror(errno));
+    const Line *l = sim->m.line;
+    const Stock *s = sim->m.stock;
+    ed_strlcpy(r->driver, driver, sizeof r->driver);
+    ed_strlcpy(r->line_id, l->id, sizeof r->line_id);
+    ed_strlcpy(r->stock_id, s->id, sizeof r->stock_id);
+    store_hash_hex(l->hash, r->line_hash);
+    store_hash_hex(s->hash, r->stock_hash);
+    iso_now(r->date);
+    r->mode = mode;
+    r->status = status;
+    RunTotals tt;
+    report_totals(sim, &tt);
+    r->time_s = tt.time_s;
+    r->distance_km = tt.distance_km;
+    r->fuel_l = tt.fuel_l;
+    r->fuel_l_per_km = tt.fuel_l_per_km;
+    r->co2_kg = tt.co2_kg;
+    r->cost = tt.cost;
+    r->delay_s = tt.delay_s;
+    r->overspeed_events = tt.overspeed_events;
+    r->decel_events = tt.decel_events;
+    r->late_events = tt.late_events;
+    r->missed_stops = tt.missed_stops;
+    r->overspeed_kmh_km = tt.overspeed_kmh_km;
+    parts_clear(&r->parts);
+
+    int nt = l->nstations > 1 ? l->nstations - 1 : 0;
+    r->timing = calloc(nt ? (size_t)nt : 1, sizeof *r->timing);
+    r->events = calloc(sim->nevents ? (size_t)sim->nevents : 1, sizeof *r->events);
+    if (!r->timing || !r->events) {
+        store_record_free(r);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (int i = 0; i < nt; i++) {
+        const LineStation *ls = &l->stations[i + 1];
+        const TimingResult *tr = &sim->timing[i + 1];
+        RunTiming *rt = &r->timing[i];
+        rt->idx = i + 1;
+        ed_strlcpy(rt->station, ls->name, sizeof rt->station);
+        rt->km = ls->km;
+        rt->stop = ls->stop;
+        rt->scheduled_s = ls->has_arrive ? ls->arrive_s : ls->depart_s;
+        rt->reached = tr->reached;
+        rt->stopped = tr->reached && tr->stopped;
+        rt->actual_s = tr->reached ? tr->actual_s : NAN;
+        rt->delay_s = tr->reached ? tr->delay_s : NAN;
+        rt->stop_error_m = rt->stopped ? tr->stop_error_m : NAN;
+    }
+    r->ntiming = nt;
+    for (int i = 0; i < sim->nevents; i++) {
+        const SimEvent *e = &sim->events[i];
+        r->events[i] = (RunEvent){e->kind, e->station, e->km, e->time_s, e->value, e->value2};
+    }
+    r->nevents = sim->nevents;
+    if (t && !t->failed && t->len) {
+        r->trace = t->buf;
+        r->trace_len = t->len;
+        t->buf = NULL;
+        t->len = t->cap = 0;
+    }
+    return 0;
+}
+
+double store_penalties(const ScoreParts *p)
+{
+    const double v[] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty,
+                        p->braking_penalty, p->stop_penalty, p->missed_penalty, p->unreached_penalty};
+    double sum = 0;
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (!isnan(v[i]))
+            sum += v[i];
+    return sum;
+}
+
+void store_records_free(RunRecord *r, int n)
+{
+    if (!r)
+        return;
+    for (int i = 0; i < n; i++)
+        store_record_free(&r[i]);
+    free(r);
+}

@@ -1,0 +1,29 @@
+/* store_int.h — inside the scores room only: the Store's fields and the few
+ * helpers store.c, hash.c, import.c and text.c share.  Nothing outside scores/
+ * includes this; the public API is store.h. */
+#ifndef ED_STORE_INT_H
+#define ED_STORE_INT_H
+
+#include "store.h"
+
+#include <sqlite3.h>
+#include <stdint.h>
+
+struct Store {
+    sqlite3      *db;
+    char          path[ED_ERR_FILE];
+    sqlite3_stmt *ins_run, *ins_timing, *ins_event;
+    long          drained;           /* pending runs written by store_open */
+    char          notice[2 * ED_ERR_MSG];
+};
+
+/* err = "<path>: what: <SQLite's message>"; returns -1. */
+int store_db_fail(Store *st, EdError *err, const char *what);
+/* Step s once, then reset it and clear its bindings. 0 when it was done, else -1. */
+int store_step_done(sqlite3_stmt *s);
+/* 1 when s is lower-case hex (of exactly n_exact digits unless 0). */
+int store_is_hex(const char *s, size_t n_exact);
+/* FNV-1a 64 of every row of the three tables (id NULL) or of one run, folded into *h. 0 or -1. */
+int store_hash_content(sqlite3 *db, const char *id, uint64_t *h);
+
+#endif

@@ -1,0 +1,78 @@
+/* trace_codec.c — the compact trace (STORE_TRACE_FORMAT, store.h): a SimRowFn
+ * that appends one 12-byte little-endian record per distance step, and the
+ * decoder of record i.  Values are clamped to the fields' ranges; a trace that
+ * cannot grow is dropped (t->failed), never the run. */
+#include "store.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void put_u32(unsigned char *p, uint32_t v)
+{
+    p[0] = v & 0xff; p[1] = (v >> 8) & 0xff; p[2] = (v >> 16) & 0xff; p[3] = (v >> 24) & 0xff;
+}
+static void put_u16(unsigned char *p, uint16_t v)
+{
+    p[0] = v & 0xff; p[1] = (v >> 8) & 0xff;
+}
+static uint32_t get_u32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+static uint16_t get_u16(const unsigned char *p)
+{
+    return (uint16_t)(p[0] | p[1] << 8);
+}
+
+static double clampd(double v, double lo, double hi)
+{
+    return isnan(v) ? lo : v < lo ? lo : v > hi ? hi : v;
+}
+
+int store_trace_row(void *ctx, const Sim *sim, const SimRow *row)
+{
+    (void)sim;
+    RunTrace *t = ctx;
+    if (t->failed)
+        return 0;
+    if (t->len + STORE_TRACE_REC > t->cap) {
+        size_t cap = t->cap ? t->cap * 2 : 4096 * STORE_TRACE_REC;
+        unsigned char *b = realloc(t->buf, cap);
+        if (!b) {
+            t->failed = 1;
+            return 0;
+        }
+        t->buf = b;
+        t->cap = cap;
+    }
+    unsigned char *p = t->buf + t->len;
+    put_u32(p, (uint32_t)lround(clampd(row->km * 1000.0, 0, 4e9)));
+    put_u32(p + 4, (uint32_t)lround(clampd(row->time_s * 10.0, 0, 4e9)));
+    put_u16(p + 8, (uint16_t)lround(clampd(row->speed_kmh * 100.0, 0, 65535)));
+    put_u16(p + 10, (uint16_t)(int16_t)lround(clampd(row->notch * 100.0, -32768, 32767)));
+    t->len += STORE_TRACE_REC;
+    return 0;
+}
+
+void store_trace_free(RunTrace *t)
+{
+    if (!t)
+        return;
+    free(t->buf);
+    memset(t, 0, sizeof *t);
+}
+
+int store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
+                    double *speed_kmh, double *notch)
+{
+    if (!buf || i >= len / STORE_TRACE_REC)
+        return -1;
+    const unsigned char *p = buf + i * STORE_TRACE_REC;
+    *km = get_u32(p) / 1000.0;
+    *time_s = get_u32(p + 4) / 10.0;
+    *speed_kmh = get_u16(p + 8) / 100.0;
+    *notch = (int16_t)get_u16(p + 10) / 100.0;
+    return 0;
+}
