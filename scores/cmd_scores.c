@@ -106,12 +106,13 @@ static int open_store(const ScoresArgs *a, Store **st)
         }
         path = def;
     }
-    if (store_open(st, path, &err) < 0) {
+    char notice[2 * ED_ERR_MSG];
+    if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
         setup_print_error(&err);
         return 1;
     }
-    if (store_notice(*st)[0])
-        fprintf(stderr, "ecodrive scores: %s\n", store_notice(*st));
+    if (notice[0])
+        fprintf(stderr, "ecodrive scores: %s\n", notice);
     return 0;
 }
 

@@ -1,7 +1,8 @@
 /* pending.c — runs kept as files when the score store cannot be written (see
- * store.h, "pending runs"): the JSON form of a RunRecord, writing it atomically,
- * and draining it into the store the next time the store is opened. */
-#include "store.h"
+ * pending.h): the JSON form of a RunRecord, writing it atomically, and draining
+ * it into the store the next time the store is opened (store_open_and_drain).
+ * Uses the store's API only; the store does not call back. */
+#include "pending.h"
 
 #include "schema.h"
 
@@ -580,4 +581,19 @@ int store_drain_pending(Store *st, long *drained, char *notice, size_t n)
             snprintf(notice, n, "%.900s", tmp);
     }
     return failed ? -1 : 0;
+}
+
+int store_open_and_drain(Store **out, const char *path, long *drained, char *notice, size_t n, EdError *err)
+{
+    if (store_open(out, path, err) < 0)
+        return -1;
+    long d = 0;
+    char tmp[2 * ED_ERR_MSG];
+    /* runs kept when the store could not be written: in now, best effort */
+    store_drain_pending(*out, &d, tmp, sizeof tmp);
+    if (drained)
+        *drained = d;
+    if (notice && n)
+        ed_strlcpy(notice, tmp, n);
+    return 0;
 }

@@ -259,12 +259,9 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
             db_path = def;
         }
         ed_strlcpy(saved->db, db_path, sizeof saved->db);
-        if (store_open(&st, db_path, &serr) < 0) {
+        if (store_open_and_drain(&st, db_path, &saved->drained, saved->notice, sizeof saved->notice, &serr) < 0) {
             store_ok = 0; /* scored without the store, then kept pending */
             st = NULL;
-        } else {
-            saved->drained = store_drained(st);
-            ed_strlcpy(saved->notice, store_notice(st), sizeof saved->notice);
         }
     }
     ScoreRef ref;

@@ -15,6 +15,7 @@
 #ifndef ED_SCORE_H
 #define ED_SCORE_H
 
+#include "pending.h"
 #include "store.h"
 
 #define SCORE_POLICY_DEFAULT "scores/policy.ini"
@@ -95,7 +96,7 @@ typedef struct ScoreSaved {
     char store_error[ED_ERR_FILE + ED_ERR_MSG + 16]; /* why the store could not be written */
     char pending_error[ED_ERR_MSG];  /* why no pending file could be written either */
     long drained;                    /* earlier pending runs written into the store on opening it */
-    char notice[2 * ED_ERR_MSG];     /* store_notice() of the opening */
+    char notice[2 * ED_ERR_MSG];     /* store_open_and_drain's notice */
 } ScoreSaved;
 
 /* Everything `ecodrive run --driver` and the cab do at the end of a run: build the

@@ -131,20 +131,8 @@ int store_open(Store **out, const char *path, EdError *err)
         store_close(st);
         return -1;
     }
-    /* runs kept when the store could not be written: in now, best effort */
-    store_drain_pending(st, &st->drained, st->notice, sizeof st->notice);
     *out = st;
     return 0;
-}
-
-const char *store_notice(const Store *st)
-{
-    return st->notice;
-}
-
-long store_drained(const Store *st)
-{
-    return st->drained;
 }
 
 int store_has_run(Store *st, const char *id)

@@ -148,18 +148,11 @@ void store_hash_hex(unsigned long long h, char out[17]);
  * directory of the XDG/home default when missing. Returns 0 or -1 with err. */
 int store_default_path(char *buf, size_t n, EdError *err);
 
-/* Open (creating when missing) and migrate the store at path, then drain the
- * pending runs kept for it (store_drain_pending; what happened is in
- * store_notice).  Returns 0 with *out set, or -1 with err and *out NULL.
- * Close with store_close. */
+/* Open (creating when missing) and migrate the store at path.  Pending runs are
+ * not drained here: store_open_and_drain (pending.h) opens and drains.
+ * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
 void store_close(Store *st);   /* NULL accepted */
-
-/* What store_open did besides opening, for the user ("recorded 1 pending run
- * into …", or why a pending run could not be recorded); "" when nothing. */
-const char *store_notice(const Store *st);
-/* Pending runs written into the store when it was opened. */
-long store_drained(const Store *st);
 
 /* 1 when run `id` (full id) is in the store, 0 when not, -1 on error. */
 int store_has_run(Store *st, const char *id);
@@ -206,34 +199,6 @@ int store_check(Store *st, EdError *err);
  * skipped (so importing twice adds nothing).  Returns 0 with *added and *skipped,
  * or -1 with err. */
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
-
-/* ---- pending runs ----
- * When a run cannot be written into the store (disk full, read-only, missing
- * directory), it is kept whole as a JSON file (store_record_json), first in
- * <db>.pending/<run-id>.json, else in $XDG_DATA_HOME/ecodrive/pending/ (else
- * ~/.local/share/ecodrive/pending/) with the store's canonical path in it.
- * store_open drains both: each run in its own transaction, the file deleted
- * only after the commit (a run already present is not written twice). */
-
-/* The run as one JSON object (every field, timing points, events, the trace in
- * hex, and db_path's canonical form when not NULL); malloc'd, NULL when out of
- * memory. */
-char *store_record_json(const RunRecord *r, const char *db_path);
-/* Parse text (store_record_json's) into r; the store path it names into db.
- * Returns 0, or -1 with err (r empty). */
-int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db, size_t dbn, EdError *err);
-/* Keep r as a pending file for the store at db_path. Returns 0 with the file's
- * path in where, or -1 with err saying why neither place could be written. */
-int store_keep_pending(const RunRecord *r, const char *db_path, char *where, size_t n, EdError *err);
-/* Write the pending runs of st into it. *drained counts them; notice (may be
- * NULL) says what was done and what could not be. Returns 0, or -1 when some
- * pending run could not be recorded (it stays pending). */
-int store_drain_pending(Store *st, long *drained, char *notice, size_t n);
-/* "<db_path>.pending" into buf; the fallback directory into buf. 0 or -1. */
-int store_pending_dir(const char *db_path, char *buf, size_t n);
-int store_pending_fallback_dir(char *buf, size_t n);
-/* path made absolute (working directory) and cleaned of //, /./ and x/.. */
-int store_canonical_path(const char *path, char *out, size_t n);
 
 /* ---- queries ----
  * Lists of runs come back as RunRecord arrays without timing, events or trace

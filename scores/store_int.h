@@ -13,8 +13,6 @@ struct Store {
     sqlite3      *db;
     char          path[ED_ERR_FILE];
     sqlite3_stmt *ins_run, *ins_timing, *ins_event;
-    long          drained;           /* pending runs written by store_open */
-    char          notice[2 * ED_ERR_MSG];
 };
 
 /* err = "<path>: what: <SQLite's message>"; returns -1. */

@@ -51,6 +51,9 @@ static void rm_db(const char *path)
     unlink(b);
 }
 
+/* pending runs written by the last open_fresh or open_drain */
+static long last_drained;
+
 static Store *open_fresh(const char *name)
 {
     char path[512];
@@ -58,7 +61,7 @@ static Store *open_fresh(const char *name)
     rm_db(path);
     Store *st;
     EdError err;
-    if (store_open(&st, path, &err) < 0)
+    if (store_open_and_drain(&st, path, &last_drained, NULL, 0, &err) < 0)
         fail_msg("%s: %s", err.file, err.msg);
     return st;
 }
@@ -734,8 +737,8 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     store_record_free(&r);
     assert_int_equal(json_files(pend), 0);
     EdError err;
-    assert_int_equal(store_open(&st, path, &err), 0);
-    assert_int_equal(store_drained(st), 0);
+    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(last_drained, 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs"), runs0 + 2);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Núñez Ñandú'"), 2);
     assert_int_equal(store_check(st, &err), 0);
@@ -762,15 +765,15 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     store_record_free(&r);
     /* another store does not take it */
     Store *st = open_fresh("unrelated.db");
-    assert_int_equal(store_drained(st), 0);
+    assert_int_equal(last_drained, 0);
     store_close(st);
     db_path(other, sizeof other, "unrelated.db");
     assert_int_equal(json_files(xdgp), 1);
     /* the directory appears: the next opening records it */
     assert_int_equal(mkdir(dir, 0755), 0);
     EdError err;
-    assert_int_equal(store_open(&st, path, &err), 0);
-    assert_int_equal(store_drained(st), 1);
+    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(last_drained, 1);
     assert_int_equal(store_has_run(st, id), 1);
     assert_int_equal(store_check(st, &err), 0);
     store_close(st);
