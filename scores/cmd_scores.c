@@ -3,6 +3,8 @@
 #include "../src/commands.h"
 #include "../src/line.h"
 #include "../src/setup.h"
+#include "../src/jsonutil.h"
+#include "record_json.h"
 #include "schema.h"
 #include "score.h"
 #include "store.h"
@@ -267,92 +269,12 @@ static double trend(const RunRecord *v, int n)
     return d > 0 ? (k * sxy - sx * sy) / d : NAN;
 }
 
-static void json_num(cJSON *o, const char *k, double v)
-{
-    if (isnan(v))
-        cJSON_AddNullToObject(o, k);
-    else
-        cJSON_AddNumberToObject(o, k, v);
-}
-
-static cJSON *json_parts(const ScoreParts *p)
-{
-    cJSON *o = cJSON_CreateObject();
-    json_num(o, "score", p->score);
-    cJSON_AddStringToObject(o, "ref_kind", p->ref_kind);
-    json_num(o, "ref_fuel_l", p->ref_fuel_l);
-    json_num(o, "fuel_bonus", p->fuel_bonus);
-    json_num(o, "penalty", store_penalties(p));
-    json_num(o, "fuel_penalty", p->fuel_penalty);
-    json_num(o, "late_penalty", p->late_penalty);
-    json_num(o, "early_penalty", p->early_penalty);
-    json_num(o, "overspeed_penalty", p->overspeed_penalty);
-    json_num(o, "braking_penalty", p->braking_penalty);
-    json_num(o, "stop_penalty", p->stop_penalty);
-    json_num(o, "missed_penalty", p->missed_penalty);
-    json_num(o, "unreached_penalty", p->unreached_penalty);
-    cJSON_AddStringToObject(o, "policy_hash", p->policy_hash);
-    return o;
-}
-
+/* A run as JSON (record_json.h's form); full: with timing points and events. */
 static cJSON *json_run(const RunRecord *r, int full)
 {
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddStringToObject(o, "id", r->id);
-    cJSON_AddStringToObject(o, "driver", r->driver);
-    cJSON_AddStringToObject(o, "line", r->line_id);
-    cJSON_AddStringToObject(o, "line_hash", r->line_hash);
-    cJSON_AddStringToObject(o, "stock", r->stock_id);
-    cJSON_AddStringToObject(o, "stock_hash", r->stock_hash);
-    cJSON_AddStringToObject(o, "date", r->date);
-    cJSON_AddStringToObject(o, "mode", store_mode_name(r->mode));
-    cJSON_AddStringToObject(o, "status", store_status_name(r->status));
-    json_num(o, "time_s", r->time_s);
-    json_num(o, "distance_km", r->distance_km);
-    json_num(o, "fuel_l", r->fuel_l);
-    json_num(o, "fuel_l_per_km", r->fuel_l_per_km);
-    json_num(o, "co2_kg", r->co2_kg);
-    json_num(o, "cost", r->cost);
-    json_num(o, "delay_s", r->delay_s);
-    cJSON_AddBoolToObject(o, "on_time", r->on_time);
-    cJSON_AddNumberToObject(o, "overspeed_events", r->overspeed_events);
-    cJSON_AddNumberToObject(o, "decel_events", r->decel_events);
-    cJSON_AddNumberToObject(o, "late_events", r->late_events);
-    cJSON_AddNumberToObject(o, "missed_stops", r->missed_stops);
-    json_num(o, "overspeed_kmh_km", r->overspeed_kmh_km);
-    json_num(o, "score", r->parts.score);
-    cJSON_AddItemToObject(o, "parts", json_parts(&r->parts));
-    if (!full)
-        return o;
-    cJSON *ta = cJSON_AddArrayToObject(o, "timing");
-    for (int i = 0; i < r->ntiming; i++) {
-        const RunTiming *t = &r->timing[i];
-        cJSON *p = cJSON_CreateObject();
-        cJSON_AddNumberToObject(p, "idx", t->idx);
-        cJSON_AddStringToObject(p, "station", t->station);
-        cJSON_AddNumberToObject(p, "km", t->km);
-        cJSON_AddBoolToObject(p, "stop", t->stop);
-        json_num(p, "scheduled_s", t->scheduled_s);
-        json_num(p, "actual_s", t->actual_s);
-        json_num(p, "delay_s", t->delay_s);
-        cJSON_AddBoolToObject(p, "stopped", t->stopped);
-        json_num(p, "stop_error_m", t->stop_error_m);
-        cJSON_AddItemToArray(ta, p);
-    }
-    cJSON *ea = cJSON_AddArrayToObject(o, "events");
-    for (int i = 0; i < r->nevents; i++) {
-        const RunEvent *e = &r->events[i];
-        cJSON *p = cJSON_CreateObject();
-        cJSON_AddStringToObject(p, "kind", sim_event_name(e->kind));
-        if (e->station >= 0)
-            cJSON_AddNumberToObject(p, "station", e->station);
-        json_num(p, "km", e->km);
-        json_num(p, "time_s", e->time_s);
-        json_num(p, "value", e->value);
-        json_num(p, "value2", e->value2);
-        cJSON_AddItemToArray(ea, p);
-    }
-    cJSON_AddNumberToObject(o, "trace_points", (double)(r->trace_len / STORE_TRACE_REC));
+    if (o)
+        record_json_add(o, r, full ? RECORD_JSON_FULL : 0);
     return o;
 }
 
@@ -491,7 +413,7 @@ static int sub_history(int argc, char **argv)
         cJSON *arr = cJSON_AddArrayToObject(o, "runs");
         for (int i = 0; i < n; i++)
             cJSON_AddItemToArray(arr, json_run(&v[i], 0));
-        json_num(o, "trend_points_per_run", slope);
+        ed_json_num(o, "trend_points_per_run", slope, 0);
         print_json(o);
     } else {
         printf("History of %s — %d run%s\n", a.driver, n, n == 1 ? "" : "s");

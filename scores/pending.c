@@ -4,6 +4,7 @@
  * Uses the store's API only; the store does not call back. */
 #include "pending.h"
 
+#include "record_json.h"
 #include "schema.h"
 
 #include <cjson/cJSON.h>
@@ -88,19 +89,7 @@ int store_pending_fallback_dir(char *buf, size_t n)
     return w < 0 || (size_t)w >= n ? -1 : 0;
 }
 
-/* ---- JSON ---- */
-
-/* A number exactly (cJSON's own printing may lose the last bit: %.17g does not). */
-static void jnum(cJSON *o, const char *k, double v)
-{
-    if (isnan(v) || isinf(v)) {
-        cJSON_AddNullToObject(o, k);
-    } else {
-        char buf[40];
-        snprintf(buf, sizeof buf, "%.17g", v);
-        cJSON_AddRawToObject(o, k, buf);
-    }
-}
+/* ---- JSON: the record's one form (record_json.c) in an envelope ---- */
 
 char *store_record_json(const RunRecord *r, const char *db_path)
 {
@@ -112,130 +101,9 @@ char *store_record_json(const RunRecord *r, const char *db_path)
     cJSON_AddNumberToObject(o, "schema_version", SCHEMA_VERSION);
     if (db_path)
         cJSON_AddStringToObject(o, "db", store_canonical_path(db_path, canon, sizeof canon) == 0 ? canon : db_path);
-    cJSON_AddStringToObject(o, "id", r->id);
-    cJSON_AddStringToObject(o, "driver", r->driver);
-    cJSON_AddStringToObject(o, "line_id", r->line_id);
-    cJSON_AddStringToObject(o, "line_hash", r->line_hash);
-    cJSON_AddStringToObject(o, "stock_id", r->stock_id);
-    cJSON_AddStringToObject(o, "stock_hash", r->stock_hash);
-    cJSON_AddStringToObject(o, "date", r->date);
-    cJSON_AddStringToObject(o, "mode", store_mode_name(r->mode));
-    cJSON_AddStringToObject(o, "status", store_status_name(r->status));
-    jnum(o, "time_s", r->time_s);
-    jnum(o, "distance_km", r->distance_km);
-    jnum(o, "fuel_l", r->fuel_l);
-    jnum(o, "fuel_l_per_km", r->fuel_l_per_km);
-    jnum(o, "co2_kg", r->co2_kg);
-    jnum(o, "cost", r->cost);
-    jnum(o, "delay_s", r->delay_s);
-    cJSON_AddNumberToObject(o, "on_time", r->on_time);
-    cJSON_AddNumberToObject(o, "overspeed_events", r->overspeed_events);
-    cJSON_AddNumberToObject(o, "decel_events", r->decel_events);
-    cJSON_AddNumberToObject(o, "late_events", r->late_events);
-    cJSON_AddNumberToObject(o, "missed_stops", r->missed_stops);
-    jnum(o, "overspeed_kmh_km", r->overspeed_kmh_km);
-    const ScoreParts *p = &r->parts;
-    cJSON *po = cJSON_AddObjectToObject(o, "parts");
-    jnum(po, "score", p->score);
-    cJSON_AddStringToObject(po, "ref_kind", p->ref_kind);
-    jnum(po, "ref_fuel_l", p->ref_fuel_l);
-    cJSON_AddStringToObject(po, "policy_hash", p->policy_hash);
-    jnum(po, "fuel_bonus", p->fuel_bonus);
-    jnum(po, "fuel_penalty", p->fuel_penalty);
-    jnum(po, "late_penalty", p->late_penalty);
-    jnum(po, "early_penalty", p->early_penalty);
-    jnum(po, "overspeed_penalty", p->overspeed_penalty);
-    jnum(po, "braking_penalty", p->braking_penalty);
-    jnum(po, "stop_penalty", p->stop_penalty);
-    jnum(po, "missed_penalty", p->missed_penalty);
-    jnum(po, "unreached_penalty", p->unreached_penalty);
-    cJSON *ta = cJSON_AddArrayToObject(o, "timing");
-    for (int i = 0; i < r->ntiming; i++) {
-        const RunTiming *t = &r->timing[i];
-        cJSON *e = cJSON_CreateObject();
-        cJSON_AddNumberToObject(e, "idx", t->idx);
-        cJSON_AddStringToObject(e, "station", t->station);
-        jnum(e, "km", t->km);
-        cJSON_AddNumberToObject(e, "stop", t->stop);
-        jnum(e, "scheduled_s", t->scheduled_s);
-        jnum(e, "actual_s", t->actual_s);
-        jnum(e, "delay_s", t->delay_s);
-        cJSON_AddNumberToObject(e, "reached", t->reached);
-        cJSON_AddNumberToObject(e, "stopped", t->stopped);
-        jnum(e, "stop_error_m", t->stop_error_m);
-        cJSON_AddItemToArray(ta, e);
-    }
-    cJSON *ea = cJSON_AddArrayToObject(o, "events");
-    for (int i = 0; i < r->nevents; i++) {
-        const RunEvent *ev = &r->events[i];
-        cJSON *e = cJSON_CreateObject();
-        cJSON_AddStringToObject(e, "kind", sim_event_name(ev->kind));
-        cJSON_AddNumberToObject(e, "station", ev->station);
-        jnum(e, "km", ev->km);
-        jnum(e, "time_s", ev->time_s);
-        jnum(e, "value", ev->value);
-        jnum(e, "value2", ev->value2);
-        cJSON_AddItemToArray(ea, e);
-    }
-    if (r->trace && r->trace_len) {
-        char *hex = malloc(r->trace_len * 2 + 1);
-        if (!hex) {
-            cJSON_Delete(o);
-            return NULL;
-        }
-        static const char digits[] = "0123456789abcdef";
-        for (size_t i = 0; i < r->trace_len; i++) {
-            hex[2 * i] = digits[r->trace[i] >> 4];
-            hex[2 * i + 1] = digits[r->trace[i] & 15];
-        }
-        hex[r->trace_len * 2] = '\0';
-        cJSON_AddStringToObject(o, "trace_format", STORE_TRACE_FORMAT);
-        cJSON_AddStringToObject(o, "trace", hex);
-        free(hex);
-    }
-    char *s = cJSON_PrintUnformatted(o);
+    char *s = record_json_add(o, r, RECORD_JSON_KEEP) == 0 ? cJSON_PrintUnformatted(o) : NULL;
     cJSON_Delete(o);
     return s;
-}
-
-/* Strict getters: a missing or mistyped member sets *bad. */
-static double gnum(const cJSON *o, const char *k, int *bad)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    if (cJSON_IsNull(v))
-        return NAN;
-    if (!cJSON_IsNumber(v)) {
-        *bad = 1;
-        return NAN;
-    }
-    return v->valuedouble;
-}
-
-static int gint(const cJSON *o, const char *k, int lo, int hi, int *bad)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    if (!cJSON_IsNumber(v) || !(v->valuedouble >= lo && v->valuedouble <= hi)
-        || v->valuedouble != floor(v->valuedouble)) {
-        *bad = 1;
-        return 0;
-    }
-    return (int)v->valuedouble;
-}
-
-static void gstr(const cJSON *o, const char *k, char *dst, size_t n, int *bad)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    if (!cJSON_IsString(v) || !v->valuestring || strlen(v->valuestring) >= n || !store_name_ok(v->valuestring)) {
-        *bad = 1;
-        dst[0] = '\0';
-        return;
-    }
-    ed_strlcpy(dst, v->valuestring, n);
-}
-
-static int hexval(int c)
-{
-    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
 }
 
 int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db, size_t dbn, EdError *err)
@@ -246,7 +114,6 @@ int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db
     cJSON *o = cJSON_ParseWithLength(text, len);
     if (!o)
         return ed_fail(err, "", 0, "not JSON");
-    int bad = 0;
     const cJSON *fmt = cJSON_GetObjectItemCaseSensitive(o, "format");
     if (!cJSON_IsString(fmt) || strcmp(fmt->valuestring, PENDING_MAGIC) != 0) {
         cJSON_Delete(o);
@@ -255,123 +122,13 @@ int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db
     const cJSON *dbv = cJSON_GetObjectItemCaseSensitive(o, "db");
     if (db && dbn && cJSON_IsString(dbv))
         ed_strlcpy(db, dbv->valuestring, dbn);
-    char buf[32];
-    gstr(o, "id", r->id, sizeof r->id, &bad);
-    gstr(o, "driver", r->driver, sizeof r->driver, &bad);
-    gstr(o, "line_id", r->line_id, sizeof r->line_id, &bad);
-    gstr(o, "line_hash", r->line_hash, sizeof r->line_hash, &bad);
-    gstr(o, "stock_id", r->stock_id, sizeof r->stock_id, &bad);
-    gstr(o, "stock_hash", r->stock_hash, sizeof r->stock_hash, &bad);
-    gstr(o, "date", r->date, sizeof r->date, &bad);
-    gstr(o, "mode", buf, sizeof buf, &bad);
-    if (!bad && store_mode_parse(buf, &r->mode) < 0)
-        bad = 1;
-    gstr(o, "status", buf, sizeof buf, &bad);
-    if (!bad && store_status_parse(buf, &r->status) < 0)
-        bad = 1;
-    r->time_s = gnum(o, "time_s", &bad);
-    r->distance_km = gnum(o, "distance_km", &bad);
-    r->fuel_l = gnum(o, "fuel_l", &bad);
-    r->fuel_l_per_km = gnum(o, "fuel_l_per_km", &bad);
-    r->co2_kg = gnum(o, "co2_kg", &bad);
-    r->cost = gnum(o, "cost", &bad);
-    r->delay_s = gnum(o, "delay_s", &bad);
-    r->on_time = gint(o, "on_time", 0, 1, &bad);
-    r->overspeed_events = gint(o, "overspeed_events", 0, 100000000, &bad);
-    r->decel_events = gint(o, "decel_events", 0, 100000000, &bad);
-    r->late_events = gint(o, "late_events", 0, 100000000, &bad);
-    r->missed_stops = gint(o, "missed_stops", 0, 100000000, &bad);
-    r->overspeed_kmh_km = gnum(o, "overspeed_kmh_km", &bad);
-    const cJSON *po = cJSON_GetObjectItemCaseSensitive(o, "parts");
-    ScoreParts *p = &r->parts;
-    if (!cJSON_IsObject(po)) {
-        bad = 1;
-    } else {
-        p->score = gnum(po, "score", &bad);
-        gstr(po, "ref_kind", p->ref_kind, sizeof p->ref_kind, &bad);
-        p->ref_fuel_l = gnum(po, "ref_fuel_l", &bad);
-        gstr(po, "policy_hash", p->policy_hash, sizeof p->policy_hash, &bad);
-        p->fuel_bonus = gnum(po, "fuel_bonus", &bad);
-        p->fuel_penalty = gnum(po, "fuel_penalty", &bad);
-        p->late_penalty = gnum(po, "late_penalty", &bad);
-        p->early_penalty = gnum(po, "early_penalty", &bad);
-        p->overspeed_penalty = gnum(po, "overspeed_penalty", &bad);
-        p->braking_penalty = gnum(po, "braking_penalty", &bad);
-        p->stop_penalty = gnum(po, "stop_penalty", &bad);
-        p->missed_penalty = gnum(po, "missed_penalty", &bad);
-        p->unreached_penalty = gnum(po, "unreached_penalty", &bad);
-    }
-    const cJSON *ta = cJSON_GetObjectItemCaseSensitive(o, "timing");
-    const cJSON *ea = cJSON_GetObjectItemCaseSensitive(o, "events");
-    if (!cJSON_IsArray(ta) || !cJSON_IsArray(ea))
-        bad = 1;
-    if (bad)
-        goto bad;
-    int nt = cJSON_GetArraySize(ta), ne = cJSON_GetArraySize(ea);
-    r->timing = calloc(nt ? (size_t)nt : 1, sizeof *r->timing);
-    r->events = calloc(ne ? (size_t)ne : 1, sizeof *r->events);
-    if (!r->timing || !r->events)
-        goto oom;
-    const cJSON *e;
-    int i = 0;
-    cJSON_ArrayForEach(e, ta) {
-        RunTiming *t = &r->timing[i++];
-        t->idx = gint(e, "idx", 0, 1000000, &bad);
-        gstr(e, "station", t->station, sizeof t->station, &bad);
-        t->km = gnum(e, "km", &bad);
-        t->stop = gint(e, "stop", 0, 1, &bad);
-        t->scheduled_s = gnum(e, "scheduled_s", &bad);
-        t->actual_s = gnum(e, "actual_s", &bad);
-        t->delay_s = gnum(e, "delay_s", &bad);
-        t->reached = gint(e, "reached", 0, 1, &bad);
-        t->stopped = gint(e, "stopped", 0, 1, &bad);
-        t->stop_error_m = gnum(e, "stop_error_m", &bad);
-    }
-    r->ntiming = nt;
-    i = 0;
-    cJSON_ArrayForEach(e, ea) {
-        RunEvent *ev = &r->events[i++];
-        gstr(e, "kind", buf, sizeof buf, &bad);
-        if (!bad && store_event_parse(buf, &ev->kind) < 0)
-            bad = 1;
-        ev->station = gint(e, "station", -1, 1000000, &bad);
-        ev->km = gnum(e, "km", &bad);
-        ev->time_s = gnum(e, "time_s", &bad);
-        ev->value = gnum(e, "value", &bad);
-        ev->value2 = gnum(e, "value2", &bad);
-    }
-    r->nevents = ne;
-    if (bad)
-        goto bad;
-    const cJSON *tr = cJSON_GetObjectItemCaseSensitive(o, "trace");
-    if (tr) {
-        const cJSON *tf = cJSON_GetObjectItemCaseSensitive(o, "trace_format");
-        if (!cJSON_IsString(tr) || !cJSON_IsString(tf) || strcmp(tf->valuestring, STORE_TRACE_FORMAT) != 0)
-            goto bad;
-        size_t hl = strlen(tr->valuestring);
-        if (hl % (2 * STORE_TRACE_REC) != 0 || hl / 2 > STORE_TRACE_MAX)
-            goto bad;
-        r->trace_len = hl / 2;
-        r->trace = malloc(r->trace_len ? r->trace_len : 1);
-        if (!r->trace)
-            goto oom;
-        for (size_t k = 0; k < r->trace_len; k++) {
-            int a = hexval(tr->valuestring[2 * k]), b = hexval(tr->valuestring[2 * k + 1]);
-            if (a < 0 || b < 0)
-                goto bad;
-            r->trace[k] = (unsigned char)(a << 4 | b);
-        }
-    }
+    int rc = record_json_read(o, r);
     cJSON_Delete(o);
+    if (rc == -2)
+        return ed_fail(err, "", 0, "out of memory");
+    if (rc < 0)
+        return ed_fail(err, "", 0, "a missing or bad value in the run record");
     return 0;
-bad:
-    cJSON_Delete(o);
-    store_record_free(r);
-    return ed_fail(err, "", 0, "a missing or bad value in the run record");
-oom:
-    cJSON_Delete(o);
-    store_record_free(r);
-    return ed_fail(err, "", 0, "out of memory");
 }
 
 /* ---- writing a pending file ---- */

@@ -1,5 +1,6 @@
 /* ecodrive compare | diagnose | fit — the model workbench (wb.h) on the command line. */
 #include "commands.h"
+#include "jsonutil.h"
 #include "plot.h"
 #include "script.h"
 #include "setup.h"
@@ -173,19 +174,17 @@ static void free_all(WbArgs *a)
 
 /* ---- output pieces ---- */
 
-static cJSON *num_or_null(double v) { return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull(); }
-
 static cJSON *figures_json(const WbFigures *f)
 {
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddItemToObject(o, "speed_rmse_kmh", num_or_null(f->speed_rmse_kmh));
-    cJSON_AddItemToObject(o, "fit_pct", num_or_null(f->fit_pct));
-    cJSON_AddItemToObject(o, "time_error_s", num_or_null(f->time_error_s));
-    cJSON_AddItemToObject(o, "time_error_pct", num_or_null(f->time_error_pct));
-    cJSON_AddItemToObject(o, "fuel_error_l", num_or_null(f->fuel_error_l));
-    cJSON_AddItemToObject(o, "fuel_error_pct", num_or_null(f->fuel_error_pct));
-    cJSON_AddItemToObject(o, "time_measured_s", num_or_null(f->time_meas_s));
-    cJSON_AddItemToObject(o, "time_model_s", num_or_null(f->time_model_s));
+    cJSON_AddItemToObject(o, "speed_rmse_kmh", ed_json_num_item(f->speed_rmse_kmh, 0));
+    cJSON_AddItemToObject(o, "fit_pct", ed_json_num_item(f->fit_pct, 0));
+    cJSON_AddItemToObject(o, "time_error_s", ed_json_num_item(f->time_error_s, 0));
+    cJSON_AddItemToObject(o, "time_error_pct", ed_json_num_item(f->time_error_pct, 0));
+    cJSON_AddItemToObject(o, "fuel_error_l", ed_json_num_item(f->fuel_error_l, 0));
+    cJSON_AddItemToObject(o, "fuel_error_pct", ed_json_num_item(f->fuel_error_pct, 0));
+    cJSON_AddItemToObject(o, "time_measured_s", ed_json_num_item(f->time_meas_s, 0));
+    cJSON_AddItemToObject(o, "time_model_s", ed_json_num_item(f->time_model_s, 0));
     cJSON_AddItemToObject(o, "samples", cJSON_CreateNumber(f->nsamples));
     return o;
 }
@@ -351,7 +350,7 @@ int cmd_compare(int argc, char **argv)
             cJSON_AddNumberToObject(s, "time_error_s", run.sec[k].t_model_s - wb->sec[k].t_meas_s);
             cJSON_AddNumberToObject(s, "speed_rmse_kmh", run.sec[k].rmse_kmh);
             cJSON_AddItemToObject(s, "fuel_error_l",
-                                  num_or_null(run.sec[k].fuel_model_l - wb->sec[k].fuel_meas_l));
+                                  ed_json_num_item(run.sec[k].fuel_model_l - wb->sec[k].fuel_meas_l, 0));
             cJSON_AddItemToArray(ss, s);
         }
         cJSON *lg = cJSON_AddObjectToObject(o, "log");
@@ -635,9 +634,9 @@ int cmd_fit(int argc, char **argv)
             if (pp->names)
                 cJSON_AddStringToObject(p, pp->key, pp->names[(int)v]);
             else
-                cJSON_AddItemToObject(p, pp->key, num_or_null(v));
+                cJSON_AddItemToObject(p, pp->key, ed_json_num_item(v, 0));
             if (f.fitted[i])
-                cJSON_AddItemToObject(u, pp->key, num_or_null(f.se[i]));
+                cJSON_AddItemToObject(u, pp->key, ed_json_num_item(f.se[i], 0));
         }
         cJSON_AddItemToObject(o, "before", figures_json(&f.before));
         cJSON_AddItemToObject(o, "after", figures_json(&f.after));

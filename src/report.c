@@ -1,5 +1,7 @@
 #include "report.h"
 
+#include "jsonutil.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -75,14 +77,6 @@ void report_text(FILE *fp, const Sim *sim, const char *controller, double score)
     }
 }
 
-static void num_or_null(cJSON *o, const char *k, double v)
-{
-    if (isnan(v))
-        cJSON_AddNullToObject(o, k);
-    else
-        cJSON_AddNumberToObject(o, k, v);
-}
-
 cJSON *report_json(const Sim *sim, const char *controller, double score)
 {
     RunTotals t;
@@ -101,8 +95,8 @@ cJSON *report_json(const Sim *sim, const char *controller, double score)
     cJSON_AddNumberToObject(o, "co2_kg", t.co2_kg);
     cJSON_AddNumberToObject(o, "cost", t.cost);
     cJSON_AddNumberToObject(o, "energy_kwh", t.energy_kWh);
-    num_or_null(o, "score", score);
-    num_or_null(o, "delay_s", t.delay_s);
+    ed_json_num(o, "score", score, 0);
+    ed_json_num(o, "delay_s", t.delay_s, 0);
     cJSON_AddNumberToObject(o, "overspeed_events", t.overspeed_events);
     cJSON_AddNumberToObject(o, "decel_events", t.decel_events);
     cJSON_AddNumberToObject(o, "late_events", t.late_events);
@@ -126,9 +120,9 @@ cJSON *report_json(const Sim *sim, const char *controller, double score)
             cJSON_AddStringToObject(p, "actual", act);
             cJSON_AddNumberToObject(p, "delay_s", tr->delay_s);
             cJSON_AddNumberToObject(p, "time_s", tr->actual_s - sim->origin_depart_s);
-            num_or_null(p, "depart_time_s", tr->depart_s - sim->origin_depart_s);
+            ed_json_num(p, "depart_time_s", tr->depart_s - sim->origin_depart_s, 0);
             cJSON_AddBoolToObject(p, "stopped", tr->stopped);
-            num_or_null(p, "stop_error_m", tr->stop_error_m);
+            ed_json_num(p, "stop_error_m", tr->stop_error_m, 0);
         } else {
             cJSON_AddNullToObject(p, "actual");
             cJSON_AddNullToObject(p, "delay_s");

@@ -1,0 +1,293 @@
+/* record_json.c — the JSON form of a run record (see record_json.h): one writer
+ * for the exports and the pending files, and the strict reader of a pending
+ * file's record. */
+#include "record_json.h"
+
+#include "../src/jsonutil.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void add_parts(cJSON *o, const ScoreParts *p, int dg)
+{
+    ed_json_num(o, "score", p->score, dg);
+    cJSON_AddStringToObject(o, "ref_kind", p->ref_kind);
+    ed_json_num(o, "ref_fuel_l", p->ref_fuel_l, dg);
+    ed_json_num(o, "fuel_bonus", p->fuel_bonus, dg);
+    ed_json_num(o, "penalty", store_penalties(p), dg);
+    ed_json_num(o, "fuel_penalty", p->fuel_penalty, dg);
+    ed_json_num(o, "late_penalty", p->late_penalty, dg);
+    ed_json_num(o, "early_penalty", p->early_penalty, dg);
+    ed_json_num(o, "overspeed_penalty", p->overspeed_penalty, dg);
+    ed_json_num(o, "braking_penalty", p->braking_penalty, dg);
+    ed_json_num(o, "stop_penalty", p->stop_penalty, dg);
+    ed_json_num(o, "missed_penalty", p->missed_penalty, dg);
+    ed_json_num(o, "unreached_penalty", p->unreached_penalty, dg);
+    cJSON_AddStringToObject(o, "policy_hash", p->policy_hash);
+}
+
+int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
+{
+    int keep = (flags & RECORD_JSON_KEEP) != 0, full = keep || (flags & RECORD_JSON_FULL);
+    int dg = keep ? 17 : 0;
+    cJSON_AddStringToObject(o, "id", r->id);
+    cJSON_AddStringToObject(o, "driver", r->driver);
+    cJSON_AddStringToObject(o, "line", r->line_id);
+    cJSON_AddStringToObject(o, "line_hash", r->line_hash);
+    cJSON_AddStringToObject(o, "stock", r->stock_id);
+    cJSON_AddStringToObject(o, "stock_hash", r->stock_hash);
+    cJSON_AddStringToObject(o, "date", r->date);
+    cJSON_AddStringToObject(o, "mode", store_mode_name(r->mode));
+    cJSON_AddStringToObject(o, "status", store_status_name(r->status));
+    ed_json_num(o, "time_s", r->time_s, dg);
+    ed_json_num(o, "distance_km", r->distance_km, dg);
+    ed_json_num(o, "fuel_l", r->fuel_l, dg);
+    ed_json_num(o, "fuel_l_per_km", r->fuel_l_per_km, dg);
+    ed_json_num(o, "co2_kg", r->co2_kg, dg);
+    ed_json_num(o, "cost", r->cost, dg);
+    ed_json_num(o, "delay_s", r->delay_s, dg);
+    cJSON_AddBoolToObject(o, "on_time", r->on_time);
+    cJSON_AddNumberToObject(o, "overspeed_events", r->overspeed_events);
+    cJSON_AddNumberToObject(o, "decel_events", r->decel_events);
+    cJSON_AddNumberToObject(o, "late_events", r->late_events);
+    cJSON_AddNumberToObject(o, "missed_stops", r->missed_stops);
+    ed_json_num(o, "overspeed_kmh_km", r->overspeed_kmh_km, dg);
+    ed_json_num(o, "score", r->parts.score, dg);
+    cJSON *po = cJSON_AddObjectToObject(o, "parts");
+    if (!po)
+        return -1;
+    add_parts(po, &r->parts, dg);
+    if (!full)
+        return 0;
+    cJSON *ta = cJSON_AddArrayToObject(o, "timing");
+    if (!ta)
+        return -1;
+    for (int i = 0; i < r->ntiming; i++) {
+        const RunTiming *t = &r->timing[i];
+        cJSON *p = cJSON_CreateObject();
+        if (!p)
+            return -1;
+        cJSON_AddNumberToObject(p, "idx", t->idx);
+        cJSON_AddStringToObject(p, "station", t->station);
+        ed_json_num(p, "km", t->km, dg);
+        cJSON_AddBoolToObject(p, "stop", t->stop);
+        ed_json_num(p, "scheduled_s", t->scheduled_s, dg);
+        ed_json_num(p, "actual_s", t->actual_s, dg);
+        ed_json_num(p, "delay_s", t->delay_s, dg);
+        cJSON_AddBoolToObject(p, "stopped", t->stopped);
+        ed_json_num(p, "stop_error_m", t->stop_error_m, dg);
+        if (keep)
+            cJSON_AddBoolToObject(p, "reached", t->reached);
+        cJSON_AddItemToArray(ta, p);
+    }
+    cJSON *ea = cJSON_AddArrayToObject(o, "events");
+    if (!ea)
+        return -1;
+    for (int i = 0; i < r->nevents; i++) {
+        const RunEvent *e = &r->events[i];
+        cJSON *p = cJSON_CreateObject();
+        if (!p)
+            return -1;
+        cJSON_AddStringToObject(p, "kind", sim_event_name(e->kind));
+        if (e->station >= 0)
+            cJSON_AddNumberToObject(p, "station", e->station);
+        ed_json_num(p, "km", e->km, dg);
+        ed_json_num(p, "time_s", e->time_s, dg);
+        ed_json_num(p, "value", e->value, dg);
+        ed_json_num(p, "value2", e->value2, dg);
+        cJSON_AddItemToArray(ea, p);
+    }
+    cJSON_AddNumberToObject(o, "trace_points", (double)(r->trace_len / STORE_TRACE_REC));
+    if (keep && r->trace && r->trace_len) {
+        char *hex = malloc(r->trace_len * 2 + 1);
+        if (!hex)
+            return -1;
+        static const char digits[] = "0123456789abcdef";
+        for (size_t i = 0; i < r->trace_len; i++) {
+            hex[2 * i] = digits[r->trace[i] >> 4];
+            hex[2 * i + 1] = digits[r->trace[i] & 15];
+        }
+        hex[r->trace_len * 2] = '\0';
+        cJSON_AddStringToObject(o, "trace_format", STORE_TRACE_FORMAT);
+        cJSON_AddStringToObject(o, "trace", hex);
+        free(hex);
+    }
+    return 0;
+}
+
+/* ---- reading: strict getters, a missing or mistyped member sets *bad ---- */
+
+static double gnum(const cJSON *o, const char *k, int *bad)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    if (cJSON_IsNull(v))
+        return NAN;
+    if (!cJSON_IsNumber(v)) {
+        *bad = 1;
+        return NAN;
+    }
+    return v->valuedouble;
+}
+
+static int gint(const cJSON *o, const char *k, int lo, int hi, int *bad)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    if (!cJSON_IsNumber(v) || !(v->valuedouble >= lo && v->valuedouble <= hi)
+        || v->valuedouble != floor(v->valuedouble)) {
+        *bad = 1;
+        return 0;
+    }
+    return (int)v->valuedouble;
+}
+
+/* true/false, or the previous version's 0/1 */
+static int gflag(const cJSON *o, const char *k, int *bad)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    if (cJSON_IsBool(v))
+        return cJSON_IsTrue(v);
+    return gint(o, k, 0, 1, bad);
+}
+
+static void gstr(const cJSON *o, const char *k, char *dst, size_t n, int *bad)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    if (!cJSON_IsString(v) || !v->valuestring || strlen(v->valuestring) >= n || !store_name_ok(v->valuestring)) {
+        *bad = 1;
+        dst[0] = '\0';
+        return;
+    }
+    ed_strlcpy(dst, v->valuestring, n);
+}
+
+/* k, else (the previous version's key) old */
+static void gstr2(const cJSON *o, const char *k, const char *old, char *dst, size_t n, int *bad)
+{
+    gstr(o, cJSON_GetObjectItemCaseSensitive(o, k) ? k : old, dst, n, bad);
+}
+
+static int hexval(int c)
+{
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+}
+
+int record_json_read(const cJSON *o, RunRecord *r)
+{
+    memset(r, 0, sizeof *r);
+    int bad = 0;
+    char buf[32];
+    gstr(o, "id", r->id, sizeof r->id, &bad);
+    gstr(o, "driver", r->driver, sizeof r->driver, &bad);
+    gstr2(o, "line", "line_id", r->line_id, sizeof r->line_id, &bad);
+    gstr(o, "line_hash", r->line_hash, sizeof r->line_hash, &bad);
+    gstr2(o, "stock", "stock_id", r->stock_id, sizeof r->stock_id, &bad);
+    gstr(o, "stock_hash", r->stock_hash, sizeof r->stock_hash, &bad);
+    gstr(o, "date", r->date, sizeof r->date, &bad);
+    gstr(o, "mode", buf, sizeof buf, &bad);
+    if (!bad && store_mode_parse(buf, &r->mode) < 0)
+        bad = 1;
+    gstr(o, "status", buf, sizeof buf, &bad);
+    if (!bad && store_status_parse(buf, &r->status) < 0)
+        bad = 1;
+    r->time_s = gnum(o, "time_s", &bad);
+    r->distance_km = gnum(o, "distance_km", &bad);
+    r->fuel_l = gnum(o, "fuel_l", &bad);
+    r->fuel_l_per_km = gnum(o, "fuel_l_per_km", &bad);
+    r->co2_kg = gnum(o, "co2_kg", &bad);
+    r->cost = gnum(o, "cost", &bad);
+    r->delay_s = gnum(o, "delay_s", &bad);
+    r->on_time = gflag(o, "on_time", &bad);
+    r->overspeed_events = gint(o, "overspeed_events", 0, 100000000, &bad);
+    r->decel_events = gint(o, "decel_events", 0, 100000000, &bad);
+    r->late_events = gint(o, "late_events", 0, 100000000, &bad);
+    r->missed_stops = gint(o, "missed_stops", 0, 100000000, &bad);
+    r->overspeed_kmh_km = gnum(o, "overspeed_kmh_km", &bad);
+    const cJSON *po = cJSON_GetObjectItemCaseSensitive(o, "parts");
+    ScoreParts *p = &r->parts;
+    if (!cJSON_IsObject(po)) {
+        bad = 1;
+    } else {
+        p->score = gnum(po, "score", &bad);
+        gstr(po, "ref_kind", p->ref_kind, sizeof p->ref_kind, &bad);
+        p->ref_fuel_l = gnum(po, "ref_fuel_l", &bad);
+        gstr(po, "policy_hash", p->policy_hash, sizeof p->policy_hash, &bad);
+        p->fuel_bonus = gnum(po, "fuel_bonus", &bad);
+        p->fuel_penalty = gnum(po, "fuel_penalty", &bad);
+        p->late_penalty = gnum(po, "late_penalty", &bad);
+        p->early_penalty = gnum(po, "early_penalty", &bad);
+        p->overspeed_penalty = gnum(po, "overspeed_penalty", &bad);
+        p->braking_penalty = gnum(po, "braking_penalty", &bad);
+        p->stop_penalty = gnum(po, "stop_penalty", &bad);
+        p->missed_penalty = gnum(po, "missed_penalty", &bad);
+        p->unreached_penalty = gnum(po, "unreached_penalty", &bad);
+    }
+    const cJSON *ta = cJSON_GetObjectItemCaseSensitive(o, "timing");
+    const cJSON *ea = cJSON_GetObjectItemCaseSensitive(o, "events");
+    if (!cJSON_IsArray(ta) || !cJSON_IsArray(ea))
+        bad = 1;
+    if (bad)
+        goto bad;
+    int nt = cJSON_GetArraySize(ta), ne = cJSON_GetArraySize(ea);
+    r->timing = calloc(nt ? (size_t)nt : 1, sizeof *r->timing);
+    r->events = calloc(ne ? (size_t)ne : 1, sizeof *r->events);
+    if (!r->timing || !r->events)
+        goto oom;
+    const cJSON *e;
+    int i = 0;
+    cJSON_ArrayForEach(e, ta) {
+        RunTiming *t = &r->timing[i++];
+        t->idx = gint(e, "idx", 0, 1000000, &bad);
+        gstr(e, "station", t->station, sizeof t->station, &bad);
+        t->km = gnum(e, "km", &bad);
+        t->stop = gflag(e, "stop", &bad);
+        t->scheduled_s = gnum(e, "scheduled_s", &bad);
+        t->actual_s = gnum(e, "actual_s", &bad);
+        t->delay_s = gnum(e, "delay_s", &bad);
+        t->reached = gflag(e, "reached", &bad);
+        t->stopped = gflag(e, "stopped", &bad);
+        t->stop_error_m = gnum(e, "stop_error_m", &bad);
+    }
+    r->ntiming = nt;
+    i = 0;
+    cJSON_ArrayForEach(e, ea) {
+        RunEvent *ev = &r->events[i++];
+        gstr(e, "kind", buf, sizeof buf, &bad);
+        if (!bad && store_event_parse(buf, &ev->kind) < 0)
+            bad = 1;
+        ev->station = cJSON_GetObjectItemCaseSensitive(e, "station") ? gint(e, "station", -1, 1000000, &bad) : -1;
+        ev->km = gnum(e, "km", &bad);
+        ev->time_s = gnum(e, "time_s", &bad);
+        ev->value = gnum(e, "value", &bad);
+        ev->value2 = gnum(e, "value2", &bad);
+    }
+    r->nevents = ne;
+    if (bad)
+        goto bad;
+    const cJSON *tr = cJSON_GetObjectItemCaseSensitive(o, "trace");
+    if (tr) {
+        const cJSON *tf = cJSON_GetObjectItemCaseSensitive(o, "trace_format");
+        if (!cJSON_IsString(tr) || !cJSON_IsString(tf) || strcmp(tf->valuestring, STORE_TRACE_FORMAT) != 0)
+            goto bad;
+        size_t hl = strlen(tr->valuestring);
+        if (hl % (2 * STORE_TRACE_REC) != 0 || hl / 2 > STORE_TRACE_MAX)
+            goto bad;
+        r->trace_len = hl / 2;
+        r->trace = malloc(r->trace_len ? r->trace_len : 1);
+        if (!r->trace)
+            goto oom;
+        for (size_t k = 0; k < r->trace_len; k++) {
+            int a = hexval(tr->valuestring[2 * k]), b = hexval(tr->valuestring[2 * k + 1]);
+            if (a < 0 || b < 0)
+                goto bad;
+            r->trace[k] = (unsigned char)(a << 4 | b);
+        }
+    }
+    return 0;
+bad:
+    store_record_free(r);
+    return -1;
+oom:
+    store_record_free(r);
+    return -2;
+}
