@@ -4,6 +4,7 @@
  * also hashes one run, for import to tell a duplicate from a conflict. */
 #include "store_int.h"
 
+#include "../src/fnv.h"
 #include "schema.h"
 
 #include <sqlite3.h>
@@ -13,11 +14,7 @@
 
 static void fnv(uint64_t *h, const void *p, size_t n)
 {
-    const unsigned char *b = p;
-    uint64_t x = *h;
-    for (size_t i = 0; i < n; i++)
-        x = (x ^ b[i]) * 0x100000001b3ULL;
-    *h = x;
+    *h = ed_fnv1a(*h, p, n);
 }
 
 static void fnv_str(uint64_t *h, const char *s)
@@ -116,7 +113,7 @@ int store_content_hash(Store *st, char out[17], EdError *err)
         return -1;
     char head[64];
     snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
-    uint64_t h = 0xcbf29ce484222325ULL;
+    uint64_t h = ED_FNV_OFFSET;
     fnv_str(&h, head);
     /* one read transaction: a consistent snapshot even while others write */
     if (sqlite3_exec(st->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK)

@@ -6,6 +6,7 @@
  * hash is the same, a conflict when not. */
 #include "store_int.h"
 
+#include "../src/fnv.h"
 #include "schema.h"
 
 #include <errno.h>
@@ -301,7 +302,7 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         sqlite3_reset(exists);
         if (ex == SQLITE_ROW) {
             /* the same id: skipped when the content is the same, a conflict when not */
-            uint64_t h1 = 0xcbf29ce484222325ULL, h2 = h1;
+            uint64_t h1 = ED_FNV_OFFSET, h2 = h1;
             if (store_hash_content(o, id, &h1) < 0) {
                 ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
                 goto fail;

@@ -4,6 +4,7 @@
  * Uses the store's API only; the store does not call back. */
 #include "pending.h"
 
+#include "datadir.h"
 #include "record_json.h"
 #include "schema.h"
 
@@ -78,15 +79,7 @@ int store_pending_dir(const char *db_path, char *buf, size_t n)
 /* $XDG_DATA_HOME/ecodrive/pending, else ~/.local/share/ecodrive/pending. */
 int store_pending_fallback_dir(char *buf, size_t n)
 {
-    const char *xdg = getenv("XDG_DATA_HOME"), *home = getenv("HOME");
-    int w;
-    if (xdg && *xdg)
-        w = snprintf(buf, n, "%s/ecodrive/pending", xdg);
-    else if (home && *home)
-        w = snprintf(buf, n, "%s/.local/share/ecodrive/pending", home);
-    else
-        return -1;
-    return w < 0 || (size_t)w >= n ? -1 : 0;
+    return ed_data_dir(buf, n, "pending") < 0 ? -1 : 0;
 }
 
 /* ---- JSON: the record's one form (record_json.c) in an envelope ---- */

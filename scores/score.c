@@ -2,6 +2,7 @@
 #include "score.h"
 
 #include "../src/driver.h"
+#include "../src/fnv.h"
 #include "../src/inifile.h"
 #include "../src/line.h"
 
@@ -86,7 +87,7 @@ int score_policy_load(ScorePolicy *p, const char *path, EdError *err)
                        q.reference);
     }
     ed_strlcpy(q.path, path, sizeof q.path);
-    store_hash_hex(ed_hash_file(0xcbf29ce484222325ULL, path), q.hash);
+    store_hash_hex(ed_hash_file(ED_FNV_OFFSET, path), q.hash);
     *p = q;
     return 0;
 }

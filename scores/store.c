@@ -4,6 +4,7 @@
  * content hash is in hash.c, import in import.c. */
 #include "store_int.h"
 
+#include "datadir.h"
 #include "schema.h"
 
 #include <errno.h>
@@ -29,17 +30,12 @@ int store_default_path(char *buf, size_t n, EdError *err)
             return ed_fail(err, "", 0, "$ECODRIVE_DB is too long");
         return 0;
     }
-    char dir[ED_ERR_FILE];
-    const char *xdg = getenv("XDG_DATA_HOME"), *home = getenv("HOME");
-    if (xdg && *xdg)
-        snprintf(dir, sizeof dir, "%s", xdg);
-    else if (home && *home)
-        snprintf(dir, sizeof dir, "%s/.local/share", home);
-    else
-        return ed_fail(err, "", 0, "no store location: set $ECODRIVE_DB or $HOME, or give --db FILE");
-    /* mkdir -p of dir/ecodrive, one component at a time */
+    /* mkdir -p of the data directory, one component at a time */
     char path[ED_ERR_FILE];
-    if ((size_t)snprintf(path, sizeof path, "%s/ecodrive", dir) >= sizeof path)
+    int d = ed_data_dir(path, sizeof path, NULL);
+    if (d == -1)
+        return ed_fail(err, "", 0, "no store location: set $ECODRIVE_DB or $HOME, or give --db FILE");
+    if (d < 0)
         return ed_fail(err, "", 0, "store directory path too long");
     for (char *p = path + 1; *p; p++) {
         if (*p != '/')

@@ -1,6 +1,7 @@
 #include "line.h"
 
 #include "csv.h"
+#include "fnv.h"
 #include "inifile.h"
 
 #include <math.h>
@@ -64,10 +65,7 @@ unsigned long long ed_hash_file(unsigned long long h, const char *path)
     unsigned char buf[8192];
     size_t k;
     while ((k = fread(buf, 1, sizeof buf, f)) > 0)
-        for (size_t i = 0; i < k; i++) {
-            h ^= buf[i];
-            h *= 0x100000001b3ULL;
-        }
+        h = ed_fnv1a(h, buf, k);
     fclose(f);
     return h;
 }
@@ -369,7 +367,7 @@ int line_load(Line *l, const char *dir, EdError *err)
     }
     l->pk_direction = (int)pkdir;
     l->has_weather = keys[4].seen || keys[5].seen;
-    l->hash = 0xcbf29ce484222325ULL;
+    l->hash = ED_FNV_OFFSET;
     static const char *const files[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
                                         "curves.csv", "tunnels.csv", "heading.csv"};
     for (int i = 0; i < 7; i++) {

@@ -65,7 +65,7 @@ int line_parse_time(const char *s, double *out_s);
 /* Format seconds after midnight as hh:mm:ss (hours may pass 24). */
 void line_format_time(double s, char *buf, unsigned n);
 
-/* FNV-1a 64-bit hash of a file's bytes folded into h (h = 0xcbf29ce484222325 to start).
+/* FNV-1a 64 (fnv.h) of a file's bytes folded into h (h = ED_FNV_OFFSET to start).
  * A missing file folds nothing. */
 unsigned long long ed_hash_file(unsigned long long h, const char *path);
 

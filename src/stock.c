@@ -1,6 +1,7 @@
 #include "stock.h"
 
 #include "csv.h"
+#include "fnv.h"
 #include "effects.h"
 #include "inifile.h"
 #include "line.h"
@@ -199,7 +200,7 @@ int stock_load(Stock *s, const char *dir, EdError *err)
         ed_fail(err, path, 0, "[unit] tare_t %g is above mass_t %g", s->tare_t, s->mass_t);
         goto fail;
     }
-    s->hash = 0xcbf29ce484222325ULL;
+    s->hash = ED_FNV_OFFSET;
     static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
     for (int i = 0; i < 3; i++) {
         ed_path(path, sizeof path, dir, files[i]);

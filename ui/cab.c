@@ -3,6 +3,7 @@
 
 #include "../src/driver.h"
 #include "../src/trace.h"
+#include "../scores/datadir.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
 
@@ -462,15 +463,12 @@ static int mkdir_p(char *path)
 
 const char *cab_aborted_dir(char *buf, size_t n)
 {
-    const char *xdg = getenv("XDG_DATA_HOME"), *home = getenv("HOME");
-    int w;
-    if (xdg && *xdg)
-        w = snprintf(buf, n, "%s/ecodrive", xdg);
-    else if (home && *home)
-        w = snprintf(buf, n, "%s/.local/share/ecodrive", home);
-    else
-        w = snprintf(buf, n, "/tmp/ecodrive-%ld", (long)getuid());
-    if (w < 0 || (size_t)w >= n || mkdir_p(buf) < 0)
+    int d = ed_data_dir(buf, n, NULL);
+    if (d == -1) {
+        int w = snprintf(buf, n, "/tmp/ecodrive-%ld", (long)getuid());
+        d = w < 0 || (size_t)w >= n ? -2 : 0;
+    }
+    if (d < 0 || mkdir_p(buf) < 0)
         return NULL;
     return buf;
 }
