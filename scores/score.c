@@ -22,7 +22,7 @@ void score_policy_default(ScorePolicy *p)
     p->fuel_penalty_max = 30;
     p->fuel_bonus_per_pct = 2;
     p->fuel_bonus_max = 20;
-    p->late_tolerance_s = 30;
+    p->score_late_grace_s = 30;
     p->late_per_min = 3;
     p->early_tolerance_s = 30;
     p->early_pass_per_min = 2;
@@ -30,7 +30,7 @@ void score_policy_default(ScorePolicy *p)
     p->unreached_per_point = 10;
     p->overspeed_per_kmh_km = 2;
     p->braking_per_event = 2;
-    p->stop_tolerance_m = 10;
+    p->score_stop_grace_m = 10;
     p->stop_per_m = 0.1;
     p->stop_max_per_stop = 5;
     p->missed_per_stop = 15;
@@ -49,7 +49,7 @@ int score_policy_load(ScorePolicy *p, const char *path, EdError *err)
         W("fuel", "penalty_max", fuel_penalty_max, 1000),
         W("fuel", "bonus_per_pct", fuel_bonus_per_pct, 1000),
         W("fuel", "bonus_max", fuel_bonus_max, 1000),
-        W("punctuality", "late_tolerance_s", late_tolerance_s, 3600),
+        W("punctuality", "late_tolerance_s", score_late_grace_s, 3600),
         W("punctuality", "late_per_min", late_per_min, 1000),
         W("punctuality", "early_tolerance_s", early_tolerance_s, 3600),
         W("punctuality", "early_pass_per_min", early_pass_per_min, 1000),
@@ -57,7 +57,7 @@ int score_policy_load(ScorePolicy *p, const char *path, EdError *err)
         W("punctuality", "unreached_per_point", unreached_per_point, 1000),
         W("overspeed", "per_kmh_km", overspeed_per_kmh_km, 1000),
         W("braking", "per_event", braking_per_event, 1000),
-        W("stops", "tolerance_m", stop_tolerance_m, 1000),
+        W("stops", "tolerance_m", score_stop_grace_m, 1000),
         W("stops", "per_m", stop_per_m, 1000),
         W("stops", "max_per_stop", stop_max_per_stop, 1000),
         W("stops", "missed_per_stop", missed_per_stop, 1000),
@@ -190,7 +190,7 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
             on_time = 0;
             continue;
         }
-        double late_s = t->delay_s - p->late_tolerance_s;
+        double late_s = t->delay_s - p->score_late_grace_s;
         if (late_s > 0) {
             s->late_penalty += p->late_per_min * late_s / 60.0;
             on_time = 0;
@@ -202,7 +202,7 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
             s->missed_penalty += p->missed_per_stop;
             on_time = 0;
         } else if (t->stop && !isnan(t->stop_error_m)) {
-            double off = fabs(t->stop_error_m) - p->stop_tolerance_m;
+            double off = fabs(t->stop_error_m) - p->score_stop_grace_m;
             if (off > 0)
                 s->stop_penalty += minf(p->stop_max_per_stop, p->stop_per_m * off);
         }

@@ -28,7 +28,7 @@ typedef struct ScorePolicy {
     double fuel_penalty_max;         /* [fuel] penalty_max */
     double fuel_bonus_per_pct;       /* [fuel] bonus_per_pct: per % below ref·(1−band), on time only */
     double fuel_bonus_max;           /* [fuel] bonus_max */
-    double late_tolerance_s;         /* [punctuality] late_tolerance_s */
+    double score_late_grace_s;       /* [punctuality] late_tolerance_s (not SimOptions.late_tolerance_s, the cab's LATE) */
     double late_per_min;             /* [punctuality] late_per_min: per minute beyond the tolerance, each point */
     double early_tolerance_s;        /* [punctuality] early_tolerance_s */
     double early_pass_per_min;       /* [punctuality] early_pass_per_min: passing points (stop = no) */
@@ -36,7 +36,7 @@ typedef struct ScorePolicy {
     double unreached_per_point;      /* [punctuality] unreached_per_point: aborted/stalled runs */
     double overspeed_per_kmh_km;     /* [overspeed] per_kmh_km: excess speed integrated over distance */
     double braking_per_event;        /* [braking] per_event: harsh braking (< decel alarm) */
-    double stop_tolerance_m;         /* [stops] tolerance_m */
+    double score_stop_grace_m;       /* [stops] tolerance_m (not SimOptions.stop_tolerance_m, where a stop is sought) */
     double stop_per_m;               /* [stops] per_m: beyond the tolerance */
     double stop_max_per_stop;        /* [stops] max_per_stop */
     double missed_per_stop;          /* [stops] missed_per_stop */

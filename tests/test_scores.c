@@ -1010,7 +1010,7 @@ static void test_policy_parts_follow_the_weights(void **state)
     assert_float_equal(r.parts.fuel_bonus, (10 - p.fuel_band_pct) * p.fuel_bonus_per_pct, 1e-9);
     store_record_free(&r);
     /* under the reference but late: no bonus; late at 3 points beyond the tolerance */
-    r = scored_run(&p, 27, 30, p.late_tolerance_s + 120, RUN_FINISHED);
+    r = scored_run(&p, 27, 30, p.score_late_grace_s + 120, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_bonus, 0, 1e-12);
     assert_float_equal(r.parts.late_penalty, 3 * 2 * p.late_per_min, 1e-9);
     assert_false(r.on_time);
@@ -1034,7 +1034,7 @@ static void test_policy_parts_follow_the_weights(void **state)
     ScoreRef ref = {"coast-driver", 30};
     score_run(&p, &r, &ref);
     assert_float_equal(r.parts.early_penalty, p.early_pass_per_min * (90 - p.early_tolerance_s) / 60, 1e-9);
-    assert_float_equal(r.parts.stop_penalty, p.stop_per_m * (30 - p.stop_tolerance_m), 1e-9);
+    assert_float_equal(r.parts.stop_penalty, p.stop_per_m * (30 - p.score_stop_grace_m), 1e-9);
     assert_float_equal(r.parts.overspeed_penalty, 5 * p.overspeed_per_kmh_km, 1e-9);
     assert_float_equal(r.parts.braking_penalty, 3 * p.braking_per_event, 1e-9);
     assert_float_equal(r.parts.score, p.base - store_penalties(&r.parts), 1e-9);
