@@ -51,6 +51,9 @@ static void rm_db(const char *path)
     unlink(b);
 }
 
+/* pending runs written by the last open_fresh or open_drain */
+static long last_drained;
+
 static Store *open_fresh(const char *name)
 {
     char path[512];
@@ -58,7 +61,7 @@ static Store *open_fresh(const char *name)
     rm_db(path);
     Store *st;
     EdError err;
-    if (store_open(&st, path, &err) < 0)
+    if (store_open_and_drain(&st, path, &last_drained, NULL, 0, &err) < 0)
         fail_msg("%s: %s", err.file, err.msg);
     return st;
 }
@@ -734,8 +737,8 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     store_record_free(&r);
     assert_int_equal(json_files(pend), 0);
     EdError err;
-    assert_int_equal(store_open(&st, path, &err), 0);
-    assert_int_equal(store_drained(st), 0);
+    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(last_drained, 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs"), runs0 + 2);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Núñez Ñandú'"), 2);
     assert_int_equal(store_check(st, &err), 0);
@@ -762,15 +765,15 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     store_record_free(&r);
     /* another store does not take it */
     Store *st = open_fresh("unrelated.db");
-    assert_int_equal(store_drained(st), 0);
+    assert_int_equal(last_drained, 0);
     store_close(st);
     db_path(other, sizeof other, "unrelated.db");
     assert_int_equal(json_files(xdgp), 1);
     /* the directory appears: the next opening records it */
     assert_int_equal(mkdir(dir, 0755), 0);
     EdError err;
-    assert_int_equal(store_open(&st, path, &err), 0);
-    assert_int_equal(store_drained(st), 1);
+    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(last_drained, 1);
     assert_int_equal(store_has_run(st, id), 1);
     assert_int_equal(store_check(st, &err), 0);
     store_close(st);
@@ -1007,7 +1010,7 @@ static void test_policy_parts_follow_the_weights(void **state)
     assert_float_equal(r.parts.fuel_bonus, (10 - p.fuel_band_pct) * p.fuel_bonus_per_pct, 1e-9);
     store_record_free(&r);
     /* under the reference but late: no bonus; late at 3 points beyond the tolerance */
-    r = scored_run(&p, 27, 30, p.late_tolerance_s + 120, RUN_FINISHED);
+    r = scored_run(&p, 27, 30, p.score_late_grace_s + 120, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_bonus, 0, 1e-12);
     assert_float_equal(r.parts.late_penalty, 3 * 2 * p.late_per_min, 1e-9);
     assert_false(r.on_time);
@@ -1031,7 +1034,7 @@ static void test_policy_parts_follow_the_weights(void **state)
     ScoreRef ref = {"coast-driver", 30};
     score_run(&p, &r, &ref);
     assert_float_equal(r.parts.early_penalty, p.early_pass_per_min * (90 - p.early_tolerance_s) / 60, 1e-9);
-    assert_float_equal(r.parts.stop_penalty, p.stop_per_m * (30 - p.stop_tolerance_m), 1e-9);
+    assert_float_equal(r.parts.stop_penalty, p.stop_per_m * (30 - p.score_stop_grace_m), 1e-9);
     assert_float_equal(r.parts.overspeed_penalty, 5 * p.overspeed_per_kmh_km, 1e-9);
     assert_float_equal(r.parts.braking_penalty, 3 * p.braking_per_event, 1e-9);
     assert_float_equal(r.parts.score, p.base - store_penalties(&r.parts), 1e-9);
