@@ -4,20 +4,43 @@ CSTD    := -std=c11 -D_DEFAULT_SOURCE
 WARN    := -Wall -Wextra -Werror
 OPT     ?= -O2 -g
 SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
-LIBS    := -linih -lcjson -lgsl -lgslcblas -lcairo -lsqlite3 -lncursesw -lm
+
+# ---- rooms: one static library each, linked from the top down (cli -> ui -> scores -> model) ----
+# The model (src/, src/effects/; never src/cli/) links with no curses, SQLite or cairo; the store
+# (scores/) needs SQLite; the cab and the cairo renderer (ui/) need curses and cairo; the commands
+# (src/cli/) sit on all three.  A test links only the rooms it tests, so a room reaching above
+# itself fails to link.
+ROOMS      := cli ui scores model
+SRC_model  := $(wildcard src/*.c src/effects/*.c)
+SRC_scores := $(wildcard scores/*.c)
+SRC_ui     := $(wildcard ui/*.c)
+SRC_cli    := $(filter-out src/cli/main.c,$(wildcard src/cli/*.c))
+SRC_bench  := $(wildcard bench/*.c)
+LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -lm
+LDLIBS_scores := -lsqlite3
+LDLIBS_ui     := -lcairo -lncursesw
+LDLIBS_cli    :=
 TESTLIBS := -lcmocka
 
-# Every source of the model, the cab and the store; main.c only in the program.
-LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c src/effects/*.c)) $(wildcard ui/*.c) $(wildcard scores/*.c)
+# the rooms each test links (default: the model alone)
+ROOMS_test_scores       := scores model
+ROOMS_test_ui           := ui scores model
+ROOMS_test_fuzz_regress := scores model
+rooms_of   = $(or $(ROOMS_$(1)),model)
+room_libs  = $(foreach r,$(1),$(2)/lib$(r).a)
+room_ldlibs = $(foreach r,$(1),$(LDLIBS_$(r)))
+
 TESTS   := $(patsubst tests/%.c,%,$(wildcard tests/test_*.c))
 TEST_HELPERS := $(filter-out $(wildcard tests/test_*.c),$(wildcard tests/*.c))
 
 REL := build/rel
 SAN := build/san
+FZ  := build/fuzz
 
 .PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build
 # keep every object: the suite builds three trees and make must not delete them as intermediates
 .SECONDARY:
+.SECONDEXPANSION:
 all: deps $(REL)/ecodrive
 
 deps:
@@ -31,25 +54,31 @@ $(SAN)/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CSTD) $(WARN) -O1 -g $(SANFLAGS) -MMD -MP -c $< -o $@
 
-REL_LIB := $(patsubst %.c,$(REL)/%.o,$(LIB_SRC))
-SAN_LIB := $(patsubst %.c,$(SAN)/%.o,$(LIB_SRC))
+# $(call ROOM_LIB,TREE,ROOM): TREE/libROOM.a from the room's objects in that tree
+define ROOM_LIB
+$(1)/lib$(2).a: $$(patsubst %.c,$(1)/%.o,$$(SRC_$(2)))
+	@rm -f $$@
+	$$(AR) rcs $$@ $$^
+endef
+$(foreach t,$(REL) $(SAN) $(FZ),$(foreach r,$(ROOMS),$(eval $(call ROOM_LIB,$(t),$(r)))))
+
 REL_TH  := $(patsubst %.c,$(REL)/%.o,$(TEST_HELPERS))
 SAN_TH  := $(patsubst %.c,$(SAN)/%.o,$(TEST_HELPERS))
 
-$(REL)/ecodrive: $(REL)/src/main.o $(REL_LIB)
-	$(CC) $(OPT) $^ -o $@ $(LIBS)
-$(SAN)/ecodrive: $(SAN)/src/main.o $(SAN_LIB)
-	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS)
-$(REL)/tests/test_fuzz_regress: $(REL)/tests/test_fuzz_regress.o $(REL)/tests/fuzz/harness.o $(REL_LIB) $(REL_TH)
-	$(CC) $(OPT) $^ -o $@ $(LIBS) $(TESTLIBS)
-$(SAN)/tests/test_fuzz_regress: $(SAN)/tests/test_fuzz_regress.o $(SAN)/tests/fuzz/harness.o $(SAN_LIB) $(SAN_TH)
-	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS) $(TESTLIBS)
-$(REL)/tests/%: $(REL)/tests/%.o $(REL_LIB) $(REL_TH)
-	$(CC) $(OPT) $^ -o $@ $(LIBS) $(TESTLIBS)
-$(SAN)/tests/%: $(SAN)/tests/%.o $(SAN_LIB) $(SAN_TH)
-	$(CC) $(SANFLAGS) $^ -o $@ $(LIBS) $(TESTLIBS)
-$(REL)/ecodrive-bench: $(REL)/bench/bench.o $(REL_LIB)
-	$(CC) $(OPT) $^ -o $@ $(LIBS)
+$(REL)/ecodrive: $(REL)/src/cli/main.o $(call room_libs,$(ROOMS),$(REL))
+	$(CC) $(OPT) $^ -o $@ $(call room_ldlibs,$(ROOMS))
+$(SAN)/ecodrive: $(SAN)/src/cli/main.o $(call room_libs,$(ROOMS),$(SAN))
+	$(CC) $(SANFLAGS) $^ -o $@ $(call room_ldlibs,$(ROOMS))
+$(REL)/tests/test_fuzz_regress: $(REL)/tests/fuzz/harness.o
+$(SAN)/tests/test_fuzz_regress: $(SAN)/tests/fuzz/harness.o
+$(REL)/tests/%: $(REL)/tests/%.o $(REL_TH) $$(call room_libs,$$(call rooms_of,$$*),$(REL))
+	$(CC) $(OPT) $(filter %.o,$^) $(call room_libs,$(call rooms_of,$*),$(REL)) -o $@ $(call room_ldlibs,$(call rooms_of,$*)) $(TESTLIBS)
+$(SAN)/tests/%: $(SAN)/tests/%.o $(SAN_TH) $$(call room_libs,$$(call rooms_of,$$*),$(SAN))
+	$(CC) $(SANFLAGS) $(filter %.o,$^) $(call room_libs,$(call rooms_of,$*),$(SAN)) -o $@ $(call room_ldlibs,$(call rooms_of,$*)) $(TESTLIBS)
+# the benchmarks (bench/) live only here, never in ecodrive
+BENCH_ROOMS := ui scores model
+$(REL)/ecodrive-bench: $(patsubst %.c,$(REL)/%.o,$(SRC_bench)) $(call room_libs,$(BENCH_ROOMS),$(REL))
+	$(CC) $(OPT) $^ -o $@ $(call room_ldlibs,$(BENCH_ROOMS))
 
 # a link in the top directory, so the README's commands can say ./ecodrive
 ecodrive: $(REL)/ecodrive
@@ -85,14 +114,13 @@ bench: deps $(REL)/ecodrive-bench
 # ---- fuzzing (issue 7): libFuzzer with clang, every reader; FUZZ_SECONDS each
 FUZZ_TARGETS := line stock script log policy import
 FUZZ_SECONDS ?= 600
-FZ := build/fuzz
 FZFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 $(FZ)/%.o: %.c
 	@mkdir -p $(dir $@)
 	clang $(CSTD) $(WARN) -Wno-unused-command-line-argument -Wno-missing-field-initializers -O1 -g -fsanitize=fuzzer-no-link $(FZFLAGS) -MMD -MP -c $< -o $@
-FZ_LIB := $(patsubst %.c,$(FZ)/%.o,$(LIB_SRC)) $(FZ)/tests/fuzz/harness.o
-$(FZ)/fuzz_%: $(FZ)/tests/fuzz/fuzz_%.o $(FZ_LIB)
-	clang -fsanitize=fuzzer $(FZFLAGS) $^ -o $@ $(LIBS)
+FZ_ROOMS := scores model
+$(FZ)/fuzz_%: $(FZ)/tests/fuzz/fuzz_%.o $(FZ)/tests/fuzz/harness.o $(call room_libs,$(FZ_ROOMS),$(FZ))
+	clang -fsanitize=fuzzer $(FZFLAGS) $^ -o $@ $(call room_ldlibs,$(FZ_ROOMS))
 fuzz-build: $(addprefix $(FZ)/fuzz_,$(FUZZ_TARGETS))
 
 fuzz: deps

@@ -3,9 +3,9 @@
  *   realtime simulated seconds per wall second for a whole Valencia–Aranjuez run (flatout driver)
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
-#include "../src/optimize.h"
-#include "../scores/bench_scores.h"
-#include "../ui/bench_ui.h"
+#include "optimize_bench.h"
+#include "bench_scores.h"
+#include "bench_ui.h"
 #include "../src/script.h"
 #include "../src/sim.h"
 

@@ -99,8 +99,4 @@ int optimize_step_allowed(const Sim *sim, double alarm_ms2, double x0_m, double 
  * time: used for a part of the line (--from).  Returns 0, or -1 for a bad index. */
 int optimize_start_at(Sim *sim, int st);
 
-/* Benchmark: optimise valencia-cuenca with the 592 (found from the working directory)
- * and print the wall-clock time on stdout.  Returns 0, or 1 when the data is missing. */
-int optimize_bench(void);
-
 #endif

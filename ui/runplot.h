@@ -5,7 +5,7 @@
  *   3  notch / brake position over the altitude profile (against km)
  *   4  fuel flow (l/h, whole unit) and cumulative fuel (l) (against km)
  *
- * The terminal results screen (results_draw.c) and `ecodrive plot` (plot_run.c,
+ * The terminal results screen (results_draw.c) and `ecodrive plot` (src/cli/cmd_plot.c,
  * cairo) draw the same RunPlot, so the graphs are defined once.  No curses here.
  */
 #ifndef ED_RUNPLOT_H

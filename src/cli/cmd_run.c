@@ -1,11 +1,11 @@
 /* ecodrive run — a headless run: a driving script or a virtual driver in, figures out. */
 #include "commands.h"
-#include "driver.h"
-#include "report.h"
-#include "script.h"
-#include "setup.h"
-#include "trace.h"
-#include "../scores/score.h"
+#include "../driver.h"
+#include "../report.h"
+#include "../script.h"
+#include "../setup.h"
+#include "../trace.h"
+#include "../../scores/score.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -1,6 +1,7 @@
-/* optimize_bench.c — the optimizer's benchmark (called from bench/bench.c): Valencia–Cuenca
+/* optimize_bench.c — the optimizer's benchmark (called from bench.c): Valencia–Cuenca
  * with the 592, default grids, one thread; prints the wall-clock time of optimize_plan. */
-#include "optimize.h"
+#include "optimize_bench.h"
+#include "../src/optimize.h"
 
 #include <stdio.h>
 

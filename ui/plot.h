@@ -16,7 +16,7 @@
 #ifndef ED_PLOT_H
 #define ED_PLOT_H
 
-#include "err.h"
+#include "../src/err.h"
 
 #define PLOT_TUNNEL 0xb0505050u /* span colours, 0xAARRGGBB (AA = transparency: 0 opaque … 255 invisible) */
 #define PLOT_CURVE  0xc0ff9900u

@@ -1,9 +1,9 @@
 /* ecodrive compare | diagnose | fit — the model workbench (wb.h) on the command line. */
 #include "commands.h"
-#include "plot.h"
-#include "script.h"
-#include "setup.h"
-#include "wb.h"
+#include "../../ui/plot.h"
+#include "../script.h"
+#include "../setup.h"
+#include "../wb.h"
 
 #include <cjson/cJSON.h>
 #include <dirent.h>

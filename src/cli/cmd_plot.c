@@ -1,12 +1,12 @@
 /* ecodrive plot — the cab's four results graphs (runplot.h) for a run, written to
  * a PNG, SVG or PDF file with cairo.  The run is a driving script, a virtual
  * driver, or a trace CSV (SPEC §3) written by run --trace or the cab. */
-#include "../src/commands.h"
-#include "../src/csv.h"
-#include "../src/driver.h"
-#include "../src/script.h"
-#include "../src/setup.h"
-#include "runplot.h"
+#include "commands.h"
+#include "../csv.h"
+#include "../driver.h"
+#include "../script.h"
+#include "../setup.h"
+#include "../../ui/runplot.h"
 
 #include <cairo/cairo-pdf.h>
 #include <cairo/cairo-svg.h>

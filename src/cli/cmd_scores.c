@@ -1,11 +1,11 @@
 /* ecodrive scores — leaderboards, a driver's history, the trainer's report, one
  * run in full, import of another store, export.  See the README, "Scores". */
-#include "../src/commands.h"
-#include "../src/line.h"
-#include "../src/setup.h"
-#include "schema.h"
-#include "score.h"
-#include "store.h"
+#include "commands.h"
+#include "../line.h"
+#include "../setup.h"
+#include "../../scores/schema.h"
+#include "../../scores/score.h"
+#include "../../scores/store.h"
 
 #include <cjson/cJSON.h>
 #include <getopt.h>

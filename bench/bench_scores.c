@@ -1,7 +1,7 @@
 /* bench_scores.c — leaderboard over 100 000 stored runs (see bench_scores.h). */
 #include "bench_scores.h"
 
-#include "store.h"
+#include "../scores/store.h"
 
 #include <sqlite3.h>
 #include <stdio.h>

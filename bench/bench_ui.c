@@ -1,6 +1,6 @@
 /* bench_ui.c — see bench_ui.h. */
 #include "bench_ui.h"
-#include "ui.h"
+#include "../ui/ui.h"
 
 #include <stdio.h>
 #include <stdlib.h>

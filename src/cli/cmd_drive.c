@@ -2,9 +2,9 @@
  * only when something changed, read a key with a timeout.  Signals (SIGINT,
  * SIGTERM, SIGHUP) only set a flag; the loop then keeps the run as aborted,
  * restores the terminal and says where the run went. */
-#include "../src/commands.h"
-#include "../src/report.h"
-#include "ui.h"
+#include "commands.h"
+#include "../report.h"
+#include "../../ui/ui.h"
 
 #include <locale.h>
 #include <math.h>

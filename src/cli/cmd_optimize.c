@@ -1,11 +1,11 @@
 /* ecodrive optimize — the fuel-minimal plan that keeps the timetable, as a driving script. */
 #include "commands.h"
-#include "driver.h"
-#include "optimize.h"
-#include "report.h"
-#include "script.h"
-#include "setup.h"
-#include "trace.h"
+#include "../driver.h"
+#include "../optimize.h"
+#include "../report.h"
+#include "../script.h"
+#include "../setup.h"
+#include "../trace.h"
 
 #include <math.h>
 #include <stdio.h>
