@@ -1,6 +1,7 @@
 #include "setup.h"
 
 #include <getopt.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -23,70 +24,116 @@ void setup_defaults(RunSetup *rs)
     rs->dx_km = 0.1;
 }
 
-int setup_option(RunSetup *rs, const char *opt, const char *arg)
+static int opt_dx(void *ctx, const char *arg)
 {
-    if (strcmp(opt, "line") == 0)
-        rs->line_arg = arg;
-    else if (strcmp(opt, "stock") == 0)
-        rs->stock_arg = arg;
-    else if (strcmp(opt, "dx") == 0) {
-        char *end;
-        rs->dx_km = strtod(arg, &end);
-        if (*end || !(rs->dx_km > 0) || rs->dx_km > 10) {
-            fprintf(stderr, "ecodrive: --dx %s: expected a step in km, 0 < dx <= 10\n", arg);
-            return -1;
-        }
-        rs->dx_given = 1;
-    } else if (strcmp(opt, "nx") == 0) {
-        char *end;
-        long v = strtol(arg, &end, 10);
-        if (*end || v < 1 || v > 10000) {
-            fprintf(stderr, "ecodrive: --nx %s: expected 1 … 10000 mass points\n", arg);
-            return -1;
-        }
-        rs->nx = (int)v;
-        rs->nx_given = 1;
-    } else if (strcmp(opt, "effect") == 0) {
-        if (rs->neffect_args >= SETUP_MAX_EFFECT_ARGS) {
-            fprintf(stderr, "ecodrive: too many --effect options\n");
-            return -1;
-        }
+    RunSetup *rs = ctx;
+    char *end;
+    rs->dx_km = strtod(arg, &end);
+    if (*end || !(rs->dx_km > 0) || rs->dx_km > 10) {
+        fprintf(stderr, "ecodrive: --dx %s: expected a step in km, 0 < dx <= 10\n", arg);
+        return -1;
+    }
+    rs->dx_given = 1;
+    return 0;
+}
+
+static int opt_nx(void *ctx, const char *arg)
+{
+    RunSetup *rs = ctx;
+    char *end;
+    long v = strtol(arg, &end, 10);
+    if (*end || v < 1 || v > 10000) {
+        fprintf(stderr, "ecodrive: --nx %s: expected 1 … 10000 mass points\n", arg);
+        return -1;
+    }
+    rs->nx = (int)v;
+    rs->nx_given = 1;
+    return 0;
+}
+
+static int opt_effect(void *ctx, const char *arg)
+{
+    RunSetup *rs = ctx;
+    if (rs->neffect_args >= SETUP_MAX_EFFECT_ARGS) {
+        fprintf(stderr, "ecodrive: too many --effect options\n");
+        return -1;
+    }
+    EffectInst e;
+    char why[256];
+    if (effect_parse_arg(arg, &e, why, sizeof why) < 0) {
+        fprintf(stderr, "ecodrive: --effect %s: %s\n", arg, why);
+        return -1;
+    }
+    rs->effect_args[rs->neffect_args++] = arg;
+    return 0;
+}
+
+static int opt_no_effect(void *ctx, const char *arg)
+{
+    RunSetup *rs = ctx;
+    if (rs->nno_effect_args >= SETUP_MAX_EFFECT_ARGS) {
+        fprintf(stderr, "ecodrive: too many --no-effect options\n");
+        return -1;
+    }
+    if (!effect_find(arg)) {
         EffectInst e;
         char why[256];
-        if (effect_parse_arg(arg, &e, why, sizeof why) < 0) {
-            fprintf(stderr, "ecodrive: --effect %s: %s\n", arg, why);
-            return -1;
-        }
-        rs->effect_args[rs->neffect_args++] = arg;
-    } else if (strcmp(opt, "no-effect") == 0) {
-        if (rs->nno_effect_args >= SETUP_MAX_EFFECT_ARGS) {
-            fprintf(stderr, "ecodrive: too many --no-effect options\n");
-            return -1;
-        }
-        if (!effect_find(arg)) {
-            EffectInst e;
-            char why[256];
-            effect_parse(arg, "", &e, why, sizeof why);
-            fprintf(stderr, "ecodrive: --no-effect %s: %s\n", arg, why);
-            return -1;
-        }
-        rs->no_effect_args[rs->nno_effect_args++] = arg;
-    } else
-        return 0;
-    return 1;
+        effect_parse(arg, "", &e, why, sizeof why);
+        fprintf(stderr, "ecodrive: --no-effect %s: %s\n", arg, why);
+        return -1;
+    }
+    rs->no_effect_args[rs->nno_effect_args++] = arg;
+    return 0;
+}
+
+/* The options every command that runs the model takes (setup_help says them). */
+static const SetupOpt common[] = {
+    {"line", 1, offsetof(RunSetup, line_arg), NULL},
+    {"stock", 1, offsetof(RunSetup, stock_arg), NULL},
+    {"dx", 1, 0, opt_dx},
+    {"nx", 1, 0, opt_nx},
+    {"effect", 1, 0, opt_effect},
+    {"no-effect", 1, 0, opt_no_effect},
+};
+enum { NCOMMON = sizeof common / sizeof common[0] };
+
+int setup_apply(const SetupOpt *o, void *ctx, const char *arg)
+{
+    if (o->fn)
+        return o->fn(ctx, arg);
+    if (o->has_arg)
+        *(const char **)(void *)((char *)ctx + o->field) = arg;
+    else
+        *(int *)(void *)((char *)ctx + o->field) = 1;
+    return 0;
+}
+
+int setup_option(RunSetup *rs, const char *opt, const char *arg)
+{
+    for (int i = 0; i < NCOMMON; i++)
+        if (strcmp(opt, common[i].name) == 0)
+            return setup_apply(&common[i], rs, arg) < 0 ? -1 : 1;
+    return 0;
 }
 
 int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
-                int nown, SetupOptFn fn, void *ctx, const char **positional)
+                int nown, void *ctx, const char **positional)
 {
-    static const char *const common[] = {"line", "stock", "dx", "nx", "effect", "no-effect"};
-    enum { NCOMMON = 6, MAXOPTS = 48 };
+    enum { MAXOPTS = 48 };
     struct option opts[MAXOPTS];
+    const SetupOpt *tab[MAXOPTS];
+    void *tctx[MAXOPTS];
     int n = 0;
-    for (int i = 0; i < NCOMMON; i++)
-        opts[n++] = (struct option){common[i], required_argument, 0, 0};
-    for (int i = 0; i < nown && n < MAXOPTS - 2; i++)
-        opts[n++] = (struct option){own[i].name, own[i].has_arg ? required_argument : no_argument, 0, 0};
+    for (int i = 0; i < NCOMMON; i++, n++) {
+        opts[n] = (struct option){common[i].name, required_argument, 0, 0};
+        tab[n] = &common[i];
+        tctx[n] = rs;
+    }
+    for (int i = 0; i < nown && n < MAXOPTS - 2; i++, n++) {
+        opts[n] = (struct option){own[i].name, own[i].has_arg ? required_argument : no_argument, 0, 0};
+        tab[n] = &own[i];
+        tctx[n] = ctx;
+    }
     opts[n++] = (struct option){"help", no_argument, 0, 'h'};
     opts[n] = (struct option){0, 0, 0, 0};
     int idx, c;
@@ -102,8 +149,7 @@ int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char 
             fprintf(stderr, "ecodrive %s: bad option '%s' (see --help)\n", cmd, argv[optind - 1]);
             return 2;
         }
-        int r = idx < NCOMMON ? setup_option(rs, opts[idx].name, optarg) : fn(ctx, opts[idx].name, optarg);
-        if (r < 0)
+        if (setup_apply(tab[idx], tctx[idx], optarg) < 0)
             return 2;
     }
     if (positional) {

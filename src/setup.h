@@ -8,6 +8,8 @@
 #include "sim.h"
 #include "stock.h"
 
+#include <stddef.h>
+
 #define SETUP_MAX_EFFECT_ARGS 32
 
 typedef struct RunSetup {
@@ -27,26 +29,31 @@ typedef struct RunSetup {
 /* Defaults: demo line, 592 stock, Δx 0.1 km. */
 void setup_defaults(RunSetup *rs);
 
-/* Handle a common option; returns 1 when it was one (optarg consumed), 0 when not,
- * -1 on a bad value (message printed, exit 2 expected). opt is the long option name. */
-int setup_option(RunSetup *rs, const char *opt, const char *arg);
-
-/* One of a command's own options: its long name and whether it takes a value. */
+/* One option in a table (the style of ui/ui_keys.c: one row per option, walked by one loop).
+ * With fn NULL, an option with a value stores it (a const char *) at offsetof field of the
+ * context, one without sets the int there to 1; otherwise fn(ctx, arg) handles it (arg NULL
+ * when it takes none) and returns 0, or -1 after printing why on stderr (the command exits 2). */
 typedef struct SetupOpt {
     const char *name;
     int         has_arg;
+    size_t      field;
+    int (*fn)(void *ctx, const char *arg);
 } SetupOpt;
 
-/* Called for each of the command's own options (arg NULL when it takes none).
- * Returns 0, or -1 after printing why on stderr (the command exits 2). */
-typedef int (*SetupOptFn)(void *ctx, const char *name, const char *arg);
+/* Apply one table row to ctx with its value. Returns 0, or -1 after printing why. */
+int setup_apply(const SetupOpt *o, void *ctx, const char *arg);
 
-/* Parse argv for command cmd: the common options (setup_option) and the command's own
- * (own[0..nown-1], passed to fn with ctx).  --help prints help then setup_help.  With
- * positional not NULL, exactly one positional argument is required and stored there.
+/* Handle a common option (--line, --stock, --dx, --nx, --effect, --no-effect) by its long
+ * name; returns 1 when it was one (arg consumed), 0 when not, -1 on a bad value (message
+ * printed, exit 2 expected). */
+int setup_option(RunSetup *rs, const char *opt, const char *arg);
+
+/* Parse argv for command cmd: the common options (into rs) and the command's own table
+ * own[0..nown-1] (into ctx).  --help prints help then setup_help.  With positional not NULL,
+ * exactly one positional argument is required and stored there.
  * Returns 0 when parsed, 1 after --help (exit 0), 2 after printing a usage error (exit 2). */
 int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
-                int nown, SetupOptFn fn, void *ctx, const char **positional);
+                int nown, void *ctx, const char **positional);
 
 /* The help text for the common options. */
 extern const char setup_help[];

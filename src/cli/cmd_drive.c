@@ -53,37 +53,35 @@ typedef struct DriveArgs {
     int         comp;
 } DriveArgs;
 
-static int drive_opt(void *ctx, const char *name, const char *arg)
+static int drive_time(void *ctx, const char *arg)
 {
-    DriveArgs *a = ctx;
-    if (!strcmp(name, "driver"))
-        a->driver = arg;
-    else if (!strcmp(name, "db"))
-        a->db = arg;
-    else if (!strcmp(name, "trace"))
-        a->trace = arg;
-    else { /* time */
-        char *end;
-        long v = strtol(arg, &end, 10);
-        int ok = 0;
-        for (int i = 0; i < CAB_NCOMP; i++)
-            ok |= !*end && v == cab_compressions[i];
-        if (!ok) {
-            fprintf(stderr, "ecodrive drive: --time %s: expected 1, 2, 4, 8, 16, 32 or 64\n", arg);
-            return -1;
-        }
-        a->comp = (int)v;
+    char *end;
+    long v = strtol(arg, &end, 10);
+    int ok = 0;
+    for (int i = 0; i < CAB_NCOMP; i++)
+        ok |= !*end && v == cab_compressions[i];
+    if (!ok) {
+        fprintf(stderr, "ecodrive drive: --time %s: expected 1, 2, 4, 8, 16, 32 or 64\n", arg);
+        return -1;
     }
+    ((DriveArgs *)ctx)->comp = (int)v;
     return 0;
 }
+
+static const SetupOpt drive_opts[] = {
+    {"driver", 1, offsetof(DriveArgs, driver), NULL},
+    {"db", 1, offsetof(DriveArgs, db), NULL},
+    {"trace", 1, offsetof(DriveArgs, trace), NULL},
+    {"time", 1, 0, drive_time},
+};
 
 int cmd_drive(int argc, char **argv)
 {
     RunSetup rs;
     setup_defaults(&rs);
     DriveArgs a = {getenv("USER"), NULL, NULL, 8};
-    static const SetupOpt own[] = {{"driver", 1}, {"db", 1}, {"trace", 1}, {"time", 1}};
-    int pr = setup_parse(&rs, "drive", drive_help, argc, argv, own, 4, drive_opt, &a, NULL);
+    int pr = setup_parse(&rs, "drive", drive_help, argc, argv, drive_opts, sizeof drive_opts / sizeof drive_opts[0], &a,
+                         NULL);
     if (pr)
         return pr == 1 ? 0 : 2;
     const char *driver = a.driver, *db = a.db, *trace = a.trace;

@@ -104,37 +104,47 @@ typedef struct OptArgs {
     int              json, compare;
 } OptArgs;
 
-static int optimize_opt(void *ctx, const char *name, const char *arg)
+static int opt_no_compare(void *ctx, const char *arg)
+{
+    (void)arg;
+    ((OptArgs *)ctx)->compare = 0;
+    return 0;
+}
+
+static int opt_margin(void *ctx, const char *arg)
 {
     OptArgs *a = ctx;
     char *end;
-    if (!strcmp(name, "from"))
-        a->from = arg;
-    else if (!strcmp(name, "to"))
-        a->to = arg;
-    else if (!strcmp(name, "out"))
-        a->out_path = arg;
-    else if (!strcmp(name, "trace"))
-        a->trace_path = arg;
-    else if (!strcmp(name, "json"))
-        a->json = 1;
-    else if (!strcmp(name, "no-compare"))
-        a->compare = 0;
-    else if (!strcmp(name, "margin")) {
-        a->oo->margin_pct = strtod(arg, &end);
-        if (*end || !(a->oo->margin_pct >= 0 && a->oo->margin_pct < 50)) {
-            fprintf(stderr, "ecodrive optimize: --margin %s: expected a percentage in 0 … 50\n", arg);
-            return -1;
-        }
-    } else { /* dv */
-        a->oo->dv_kmh = strtod(arg, &end);
-        if (*end || !(a->oo->dv_kmh >= 0.05 && a->oo->dv_kmh <= 10)) {
-            fprintf(stderr, "ecodrive optimize: --dv %s: expected a speed step in 0.05 … 10 km/h\n", arg);
-            return -1;
-        }
+    a->oo->margin_pct = strtod(arg, &end);
+    if (*end || !(a->oo->margin_pct >= 0 && a->oo->margin_pct < 50)) {
+        fprintf(stderr, "ecodrive optimize: --margin %s: expected a percentage in 0 … 50\n", arg);
+        return -1;
     }
     return 0;
 }
+
+static int opt_dv(void *ctx, const char *arg)
+{
+    OptArgs *a = ctx;
+    char *end;
+    a->oo->dv_kmh = strtod(arg, &end);
+    if (*end || !(a->oo->dv_kmh >= 0.05 && a->oo->dv_kmh <= 10)) {
+        fprintf(stderr, "ecodrive optimize: --dv %s: expected a speed step in 0.05 … 10 km/h\n", arg);
+        return -1;
+    }
+    return 0;
+}
+
+static const SetupOpt optimize_opts[] = {
+    {"from", 1, offsetof(OptArgs, from), NULL},
+    {"to", 1, offsetof(OptArgs, to), NULL},
+    {"margin", 1, 0, opt_margin},
+    {"dv", 1, 0, opt_dv},
+    {"out", 1, offsetof(OptArgs, out_path), NULL},
+    {"trace", 1, offsetof(OptArgs, trace_path), NULL},
+    {"json", 0, offsetof(OptArgs, json), NULL},
+    {"no-compare", 0, 0, opt_no_compare},
+};
 
 int cmd_optimize(int argc, char **argv)
 {
@@ -143,9 +153,8 @@ int cmd_optimize(int argc, char **argv)
     OptimizeOptions oo;
     optimize_options_default(&oo);
     OptArgs a = {&oo, NULL, NULL, NULL, NULL, 0, 1};
-    static const SetupOpt own[] = {{"from", 1}, {"to", 1}, {"margin", 1}, {"dv", 1}, {"out", 1},
-                                   {"trace", 1}, {"json", 0}, {"no-compare", 0}};
-    int pr = setup_parse(&rs, "optimize", optimize_help, argc, argv, own, 8, optimize_opt, &a, NULL);
+    int pr = setup_parse(&rs, "optimize", optimize_help, argc, argv, optimize_opts,
+                         sizeof optimize_opts / sizeof optimize_opts[0], &a, NULL);
     if (pr)
         return pr == 1 ? 0 : 2;
     const char *from = a.from, *to = a.to, *out_path = a.out_path, *trace_path = a.trace_path;

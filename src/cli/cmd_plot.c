@@ -12,6 +12,7 @@
 #include <cairo/cairo-svg.h>
 #include <cairo/cairo.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -248,27 +249,19 @@ typedef struct PlotArgs {
     const char *script_path, *model, *trace_path, *out;
 } PlotArgs;
 
-static int plot_opt(void *ctx, const char *name, const char *arg)
-{
-    PlotArgs *a = ctx;
-    if (!strcmp(name, "script"))
-        a->script_path = arg;
-    else if (!strcmp(name, "driver-model"))
-        a->model = arg;
-    else if (!strcmp(name, "trace"))
-        a->trace_path = arg;
-    else
-        a->out = arg;
-    return 0;
-}
+static const SetupOpt plot_opts[] = {
+    {"script", 1, offsetof(PlotArgs, script_path), NULL},
+    {"driver-model", 1, offsetof(PlotArgs, model), NULL},
+    {"trace", 1, offsetof(PlotArgs, trace_path), NULL},
+    {"out", 1, offsetof(PlotArgs, out), NULL},
+};
 
 int cmd_plot(int argc, char **argv)
 {
     RunSetup rs;
     setup_defaults(&rs);
     PlotArgs a = {0};
-    static const SetupOpt own[] = {{"script", 1}, {"driver-model", 1}, {"trace", 1}, {"out", 1}};
-    int pr = setup_parse(&rs, "plot", plot_help, argc, argv, own, 4, plot_opt, &a, NULL);
+    int pr = setup_parse(&rs, "plot", plot_help, argc, argv, plot_opts, sizeof plot_opts / sizeof plot_opts[0], &a, NULL);
     if (pr)
         return pr == 1 ? 0 : 2;
     const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path, *out = a.out;

@@ -8,6 +8,7 @@
 #include "../../scores/score.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,48 +66,50 @@ typedef struct RunArgs {
     int         json;
 } RunArgs;
 
-static int run_opt(void *ctx, const char *name, const char *arg)
+static int run_driver(void *ctx, const char *arg)
 {
-    RunArgs *a = ctx;
-    if (!strcmp(name, "script"))
-        a->script_path = arg;
-    else if (!strcmp(name, "driver-model"))
-        a->model = arg;
-    else if (!strcmp(name, "trace"))
-        a->trace_path = arg;
-    else if (!strcmp(name, "json"))
-        a->json = 1;
-    else if (!strcmp(name, "driver")) {
-        if (!*arg || strlen(arg) >= STORE_DRIVER_MAX || !store_name_ok(arg)) {
-            fprintf(stderr, "ecodrive run: --driver: expected a name of UTF-8 text, at most %d bytes\n",
-                    STORE_DRIVER_MAX - 1);
-            return -1;
-        }
-        a->driver = arg;
-    } else if (!strcmp(name, "db"))
-        a->db_path = arg;
-    else if (!strcmp(name, "policy"))
-        a->policy_path = arg;
-    else if (!strcmp(name, "vt"))
-        return parse_unit("--vt", arg, 0.1, 1.0, &a->vt);
-    else if (!strcmp(name, "coast-below"))
-        return parse_unit("--coast-below", arg, 0.05, 1.0, &a->cb);
-    else if (!strcmp(name, "brake-rate"))
-        return parse_unit("--brake-rate", arg, 0.05, 2.0, &a->br);
-    else /* margin */
-        return parse_unit("--margin", arg, 0, 20, &a->margin);
+    if (!*arg || strlen(arg) >= STORE_DRIVER_MAX || !store_name_ok(arg)) {
+        fprintf(stderr, "ecodrive run: --driver: expected a name of UTF-8 text, at most %d bytes\n",
+                STORE_DRIVER_MAX - 1);
+        return -1;
+    }
+    ((RunArgs *)ctx)->driver = arg;
     return 0;
 }
+static int run_vt(void *ctx, const char *arg) { return parse_unit("--vt", arg, 0.1, 1.0, &((RunArgs *)ctx)->vt); }
+static int run_cb(void *ctx, const char *arg)
+{
+    return parse_unit("--coast-below", arg, 0.05, 1.0, &((RunArgs *)ctx)->cb);
+}
+static int run_br(void *ctx, const char *arg)
+{
+    return parse_unit("--brake-rate", arg, 0.05, 2.0, &((RunArgs *)ctx)->br);
+}
+static int run_margin(void *ctx, const char *arg)
+{
+    return parse_unit("--margin", arg, 0, 20, &((RunArgs *)ctx)->margin);
+}
+
+static const SetupOpt run_opts[] = {
+    {"script", 1, offsetof(RunArgs, script_path), NULL},
+    {"driver-model", 1, offsetof(RunArgs, model), NULL},
+    {"vt", 1, 0, run_vt},
+    {"coast-below", 1, 0, run_cb},
+    {"brake-rate", 1, 0, run_br},
+    {"margin", 1, 0, run_margin},
+    {"trace", 1, offsetof(RunArgs, trace_path), NULL},
+    {"json", 0, offsetof(RunArgs, json), NULL},
+    {"driver", 1, 0, run_driver},
+    {"db", 1, offsetof(RunArgs, db_path), NULL},
+    {"policy", 1, offsetof(RunArgs, policy_path), NULL},
+};
 
 int cmd_run(int argc, char **argv)
 {
     RunSetup rs;
     setup_defaults(&rs);
     RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, 0};
-    static const SetupOpt own[] = {{"script", 1}, {"driver-model", 1}, {"vt", 1},     {"coast-below", 1},
-                                   {"brake-rate", 1}, {"margin", 1}, {"trace", 1},  {"json", 0},
-                                   {"driver", 1},  {"db", 1},           {"policy", 1}};
-    int pr = setup_parse(&rs, "run", run_help, argc, argv, own, 11, run_opt, &a, NULL);
+    int pr = setup_parse(&rs, "run", run_help, argc, argv, run_opts, sizeof run_opts / sizeof run_opts[0], &a, NULL);
     if (pr)
         return pr == 1 ? 0 : 2;
     const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path;

@@ -10,6 +10,7 @@
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,31 +67,29 @@ typedef struct WbArgs {
     Wb wb;
 } WbArgs;
 
-static int wb_opt(void *ctx, const char *name, const char *arg)
-{
-    WbArgs *a = ctx;
-    if (!strcmp(name, "json"))
-        a->json = 1;
-    else if (!strcmp(name, "trace"))
-        a->trace = arg;
-    else if (!strcmp(name, "plot"))
-        a->plot = arg;
-    else
-        a->write = arg;
-    return 0;
-}
-
 /* compare takes --trace and --plot, diagnose neither, fit --plot and --write; all --json. */
+static const SetupOpt compare_opts[] = {
+    {"json", 0, offsetof(WbArgs, json), NULL},
+    {"trace", 1, offsetof(WbArgs, trace), NULL},
+    {"plot", 1, offsetof(WbArgs, plot), NULL},
+};
+static const SetupOpt diagnose_opts[] = {
+    {"json", 0, offsetof(WbArgs, json), NULL},
+};
+static const SetupOpt fit_opts[] = {
+    {"json", 0, offsetof(WbArgs, json), NULL},
+    {"plot", 1, offsetof(WbArgs, plot), NULL},
+    {"write", 1, offsetof(WbArgs, write), NULL},
+};
+#define NOPTS(t) ((int)(sizeof t / sizeof t[0]))
+
 static int parse_args(WbArgs *a, const char *cmd, const char *help, int argc, char **argv)
 {
-    static const SetupOpt compare_opts[] = {{"json", 0}, {"trace", 1}, {"plot", 1}};
-    static const SetupOpt diagnose_opts[] = {{"json", 0}};
-    static const SetupOpt fit_opts[] = {{"json", 0}, {"plot", 1}, {"write", 1}};
     const SetupOpt *own = !strcmp(cmd, "compare") ? compare_opts : !strcmp(cmd, "fit") ? fit_opts : diagnose_opts;
-    int nown = !strcmp(cmd, "diagnose") ? 1 : 3;
+    int nown = !strcmp(cmd, "compare") ? NOPTS(compare_opts) : !strcmp(cmd, "fit") ? NOPTS(fit_opts) : NOPTS(diagnose_opts);
     memset(a, 0, sizeof *a);
     setup_defaults(&a->rs);
-    int pr = setup_parse(&a->rs, cmd, help, argc, argv, own, nown, wb_opt, a, &a->log);
+    int pr = setup_parse(&a->rs, cmd, help, argc, argv, own, nown, a, &a->log);
     a->dx_given = a->rs.dx_given;
     a->nx_given = a->rs.nx_given;
     return pr;
