@@ -14,22 +14,28 @@
 #define MAX_SPANS  1024
 
 typedef struct Series {
-    int     panel;
+    int     panel, axis, style;
     char    label[64];
     double *x, *y;
     int     n;
     unsigned rgb;
-    double  width;
+    double  width, alpha;
     int     dashed;
 } Series;
 
 typedef struct Span { double x0, x1; unsigned argb; char label[32]; } Span;
 
+typedef struct Panel {
+    char   title[128], xlabel[64], ylabel[2][64];
+    double weight;
+    int    naxes, xclock, fixed_x, fixed_y[2];
+    double x0, x1, y0[2], y1[2];
+} Panel;
+
 struct Plot {
     char   title[128], xlabel[64];
-    char   ylabel[MAX_PANELS][64];
-    double weight[MAX_PANELS];
-    int    npanels;
+    Panel  pn[MAX_PANELS];
+    int    npanels, cols;
     Series s[MAX_SERIES];
     int    ns;
     Span   sp[MAX_SPANS];
@@ -61,8 +67,10 @@ int plot_panel(Plot *p, const char *ylabel, double weight)
 {
     if (!p || p->npanels >= MAX_PANELS)
         return -1;
-    ed_strlcpy(p->ylabel[p->npanels], ylabel ? ylabel : "", sizeof p->ylabel[0]);
-    p->weight[p->npanels] = weight > 0 ? weight : 1;
+    Panel *pn = &p->pn[p->npanels];
+    ed_strlcpy(pn->ylabel[0], ylabel ? ylabel : "", sizeof pn->ylabel[0]);
+    pn->weight = weight > 0 ? weight : 1;
+    pn->naxes = 1;
     return p->npanels++;
 }
 
@@ -90,7 +98,48 @@ int plot_line(Plot *p, int panel, const char *label, const double *x, const doub
     s->rgb = rgb;
     s->width = width > 0 ? width : 1;
     s->dashed = dashed;
+    s->alpha = 1;
     p->ns++;
+    return 0;
+}
+
+int plot_style(Plot *p, int axis, int style, double alpha)
+{
+    if (!p || p->ns == 0 || axis < 0 || axis > 1)
+        return -1;
+    Series *s = &p->s[p->ns - 1];
+    s->axis = axis;
+    s->style = style;
+    s->alpha = alpha;
+    if (axis == 1 && p->pn[s->panel].naxes < 2)
+        p->pn[s->panel].naxes = 2;
+    return 0;
+}
+
+void plot_columns(Plot *p, int cols)
+{
+    if (p)
+        p->cols = cols > 1 ? cols : 1;
+}
+
+int plot_axes(Plot *p, int panel, const PlotAxes *a)
+{
+    if (!p || panel < 0 || panel >= p->npanels)
+        return -1;
+    Panel *pn = &p->pn[panel];
+    ed_strlcpy(pn->title, a->title ? a->title : "", sizeof pn->title);
+    ed_strlcpy(pn->xlabel, a->xlabel ? a->xlabel : "", sizeof pn->xlabel);
+    if (a->ylabel2) {
+        ed_strlcpy(pn->ylabel[1], a->ylabel2, sizeof pn->ylabel[1]);
+        pn->naxes = 2;
+    }
+    pn->xclock = a->xclock;
+    pn->fixed_x = a->x1 > a->x0;
+    pn->x0 = a->x0, pn->x1 = a->x1;
+    for (int k = 0; k < 2; k++) {
+        pn->fixed_y[k] = a->y1[k] > a->y0[k];
+        pn->y0[k] = a->y0[k], pn->y1[k] = a->y1[k];
+    }
     return 0;
 }
 
@@ -117,171 +166,261 @@ static void set_rgb(cairo_t *cr, unsigned rgb, double alpha)
     cairo_set_source_rgba(cr, ((rgb >> 16) & 255) / 255.0, ((rgb >> 8) & 255) / 255.0, (rgb & 255) / 255.0, alpha);
 }
 
+/* Text with its reference point at x (align 0 left, 0.5 centre, 1 right), baseline y. */
+static void text(cairo_t *cr, double x, double y, const char *s, double align)
+{
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, s, &e);
+    cairo_move_to(cr, x - e.x_advance * align, y);
+    cairo_show_text(cr, s);
+}
+
+static void xtick_label(const Panel *pn, double x, double step, char *buf, size_t n)
+{
+    if (pn->xclock) {
+        long t = (long)floor(x + 0.5);
+        snprintf(buf, n, "%02ld:%02ld", (t / 3600) % 100, (t / 60) % 60);
+    } else
+        snprintf(buf, n, "%g", fabs(x) < 1e-9 * step ? 0.0 : x);
+}
+
+/* The range of the finite values of panel k's series on one axis (y) or on x. */
+static void data_range(const Plot *p, int k, int axis, int want_x, double *lo, double *hi)
+{
+    *lo = INFINITY, *hi = -INFINITY;
+    for (int i = 0; i < p->ns; i++) {
+        const Series *s = &p->s[i];
+        if ((k >= 0 && s->panel != k) || (!want_x && s->axis != axis))
+            continue;
+        const double *v = want_x ? s->x : s->y;
+        for (int q = 0; q < s->n; q++)
+            if (isfinite(v[q]))
+                *lo = fmin(*lo, v[q]), *hi = fmax(*hi, v[q]);
+    }
+}
+
+/* Draw panel k with its plotting area l … r × t … b and x range x0 … x1; with xticks the
+ * tick labels go under it, with own_title the panel's title and legend go above it. */
+static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, double r, double b, double x0,
+                       double x1, int xticks, int own_title)
+{
+    const Panel *pn = &p->pn[k];
+    double y0[2], y1[2];
+    for (int a = 0; a < 2; a++) {
+        if (pn->fixed_y[a]) {
+            y0[a] = pn->y0[a], y1[a] = pn->y1[a];
+            continue;
+        }
+        data_range(p, k, a, 0, &y0[a], &y1[a]);
+        if (!(y1[a] > y0[a])) {
+            double c = isfinite(y0[a]) ? y0[a] : 0;
+            y0[a] = c - 1, y1[a] = c + 1;
+        }
+        double pad = 0.05 * (y1[a] - y0[a]);
+        y0[a] -= pad, y1[a] += pad;
+    }
+#define XP(v) (l + ((v) - x0) / (x1 - x0) * (r - l))
+#define YP(v, a) (b - ((v) - y0[a]) / (y1[a] - y0[a]) * (b - t))
+    /* spans */
+    for (int i = 0; i < p->nsp; i++) {
+        const Span *s = &p->sp[i];
+        double a = fmax(s->x0, x0), e = fmin(s->x1, x1);
+        if (e <= a)
+            continue;
+        set_rgb(cr, s->argb, 1.0 - ((s->argb >> 24) & 255) / 255.0);
+        cairo_rectangle(cr, XP(a), t, fmax(XP(e) - XP(a), 0.8), b - t);
+        cairo_fill(cr);
+    }
+    /* grid, ticks */
+    cairo_set_line_width(cr, 0.5);
+    cairo_set_font_size(cr, 9);
+    char buf[32];
+    for (int a = 0; a < pn->naxes; a++) {
+        double ystep = nice_step(y1[a] - y0[a], 5);
+        for (double y = ceil(y0[a] / ystep) * ystep; y <= y1[a] + 1e-9 * ystep; y += ystep) {
+            if (a == 0) {
+                cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
+                cairo_move_to(cr, l, YP(y, a));
+                cairo_line_to(cr, r, YP(y, a));
+                cairo_stroke(cr);
+            }
+            snprintf(buf, sizeof buf, "%g", fabs(y) < 1e-9 * ystep ? 0.0 : y);
+            cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+            text(cr, a == 0 ? l - 5 : r + 5, YP(y, a) + 3, buf, a == 0 ? 1 : 0);
+        }
+    }
+    double xstep = pn->xclock ? (x1 - x0 > 7200 ? 1800 : x1 - x0 > 1800 ? 600 : 300) : nice_step(x1 - x0, 10);
+    for (double x = ceil(x0 / xstep) * xstep; x <= x1 + 1e-9 * xstep; x += xstep) {
+        cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+        cairo_move_to(cr, XP(x), t);
+        cairo_line_to(cr, XP(x), b);
+        cairo_stroke(cr);
+        if (xticks) {
+            xtick_label(pn, x, xstep, buf, sizeof buf);
+            cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+            text(cr, XP(x), b + 12, buf, 0.5);
+        }
+    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 0.8);
+    cairo_rectangle(cr, l, t, r - l, b - t);
+    cairo_stroke(cr);
+    /* y labels, rotated, beside the tick labels */
+    cairo_set_font_size(cr, 10);
+    for (int a = 0; a < pn->naxes; a++) {
+        cairo_save(cr);
+        cairo_translate(cr, a == 0 ? l - 49 : r + 52, (t + b) / 2);
+        cairo_rotate(cr, -M_PI / 2);
+        text(cr, 0, 0, pn->ylabel[a], 0.5);
+        cairo_restore(cr);
+    }
+    if (own_title) {
+        cairo_set_font_size(cr, 12);
+        text(cr, (l + r) / 2, t - 22, pn->title, 0.5);
+        if (pn->xlabel[0]) {
+            cairo_set_font_size(cr, 10);
+            text(cr, (l + r) / 2, b + 26, pn->xlabel, 0.5);
+        }
+    }
+    /* series, clipped to the panel: lines (broken at a NAN), stairs (a value holds until the
+     * next x) or a filled area down to the axis */
+    cairo_save(cr);
+    cairo_rectangle(cr, l, t, r - l, b - t);
+    cairo_clip(cr);
+    for (int i = 0; i < p->ns; i++) {
+        const Series *s = &p->s[i];
+        if (s->panel != k)
+            continue;
+        int a = s->axis;
+        cairo_new_path(cr);
+        double dash[] = {4.0, 3.0};
+        cairo_set_dash(cr, dash, s->dashed ? 2 : 0, 0);
+        int pen = 0, first = -1, last = -1;
+        for (int q = 0; q < s->n; q++) {
+            if (!isfinite(s->x[q]) || !isfinite(s->y[q])) {
+                pen = 0;
+                continue;
+            }
+            double x = XP(s->x[q]), y = YP(s->y[q], a);
+            if (!pen)
+                cairo_move_to(cr, x, y);
+            else if (s->style == PLOT_STAIRS) {
+                cairo_line_to(cr, x, YP(s->y[last], a));
+                cairo_line_to(cr, x, y);
+            } else
+                cairo_line_to(cr, x, y);
+            if (first < 0)
+                first = q;
+            last = q;
+            pen = 1;
+        }
+        if (s->style == PLOT_FILL && first >= 0) {
+            cairo_line_to(cr, XP(s->x[last]), b);
+            cairo_line_to(cr, XP(s->x[first]), b);
+            cairo_close_path(cr);
+            set_rgb(cr, s->rgb, s->alpha);
+            cairo_fill(cr);
+        } else {
+            set_rgb(cr, s->rgb, 1.0);
+            cairo_set_line_width(cr, s->width);
+            cairo_stroke(cr);
+        }
+        cairo_set_dash(cr, NULL, 0, 0);
+    }
+    cairo_restore(cr);
+#undef XP
+#undef YP
+    /* legend: the panel's series, and the span kinds in the first panel; above a panel
+     * with its own title, inside the top left corner of a stacked one */
+    double lx = own_title ? l : l + 8, ly = own_title ? t - 6 : t + 12;
+    cairo_set_font_size(cr, 9);
+    for (int i = 0; i < p->ns; i++) {
+        const Series *s = &p->s[i];
+        if (s->panel != k || !s->label[0])
+            continue;
+        set_rgb(cr, s->rgb, 1.0);
+        cairo_set_line_width(cr, 2);
+        cairo_move_to(cr, lx, ly - 3);
+        cairo_line_to(cr, lx + 16, ly - 3);
+        cairo_stroke(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_move_to(cr, lx + 20, ly);
+        cairo_show_text(cr, s->label);
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, s->label, &te);
+        lx += 30 + te.x_advance;
+    }
+    if (k == 0) {
+        unsigned seen[16];
+        int nseen = 0;
+        for (int i = 0; i < p->nsp && nseen < 16; i++) {
+            int dup = 0;
+            for (int q = 0; q < nseen; q++)
+                dup |= seen[q] == p->sp[i].argb;
+            if (dup || !p->sp[i].label[0])
+                continue;
+            seen[nseen++] = p->sp[i].argb;
+            set_rgb(cr, p->sp[i].argb, 1.0 - ((p->sp[i].argb >> 24) & 255) / 255.0);
+            cairo_rectangle(cr, lx, ly - 8, 14, 9);
+            cairo_fill(cr);
+            cairo_set_source_rgb(cr, 0, 0, 0);
+            cairo_move_to(cr, lx + 18, ly);
+            cairo_show_text(cr, p->sp[i].label);
+            cairo_text_extents_t te;
+            cairo_text_extents(cr, p->sp[i].label, &te);
+            lx += 28 + te.x_advance;
+        }
+    }
+}
+
 static void draw(const Plot *p, cairo_t *cr, double W, double H)
 {
     cairo_set_source_rgb(cr, 1, 1, 1);
     cairo_paint(cr);
     cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    double ml = 62, mr = 16, mt = 30, mb = 40, gap = 14;
-    double xmin = INFINITY, xmax = -INFINITY;
-    for (int i = 0; i < p->ns; i++)
-        for (int k = 0; k < p->s[i].n; k++)
-            if (isfinite(p->s[i].x[k]))
-                xmin = fmin(xmin, p->s[i].x[k]), xmax = fmax(xmax, p->s[i].x[k]);
-    if (!(xmax > xmin))
-        xmin = 0, xmax = 1;
-    double wsum = 0;
-    for (int k = 0; k < p->npanels; k++)
-        wsum += p->weight[k];
-    double ph_total = H - mt - mb - gap * (p->npanels > 0 ? p->npanels - 1 : 0);
-    double pw = W - ml - mr;
     cairo_set_font_size(cr, 13);
     cairo_set_source_rgb(cr, 0, 0, 0);
+    if (p->cols > 1) { /* a grid: every panel its own chart (title, x axis) */
+        text(cr, W / 2, 18, p->title, 0.5);
+        int rows = (p->npanels + p->cols - 1) / p->cols;
+        double cw = W / p->cols, ch = (H - 26) / (rows > 0 ? rows : 1);
+        for (int k = 0; k < p->npanels; k++) {
+            const Panel *pn = &p->pn[k];
+            double X = (k % p->cols) * cw, Y = 26 + (k / p->cols) * ch;
+            double x0 = pn->x0, x1 = pn->x1;
+            if (!pn->fixed_x)
+                data_range(p, k, 0, 1, &x0, &x1);
+            if (!(x1 > x0))
+                x0 = 0, x1 = 1;
+            draw_panel(p, k, cr, X + 64, Y + 44, X + cw - (pn->naxes == 2 ? 64 : 20), Y + ch - 40, x0, x1, 1, 1);
+        }
+        return;
+    }
+    /* stacked over one shared x axis */
+    double ml = 62, mr = 16, mt = 30, mb = 40, gap = 14;
+    double xmin, xmax;
+    data_range(p, -1, 0, 1, &xmin, &xmax);
+    if (!(xmax > xmin))
+        xmin = 0, xmax = 1;
+    double wsum = 0, right = 0;
+    for (int k = 0; k < p->npanels; k++) {
+        wsum += p->pn[k].weight;
+        if (p->pn[k].naxes == 2)
+            right = 46;
+    }
+    double ph_total = H - mt - mb - gap * (p->npanels > 0 ? p->npanels - 1 : 0);
+    double pw = W - ml - mr - right;
     cairo_move_to(cr, ml, 19);
     cairo_show_text(cr, p->title);
     double top = mt;
-    double xstep = nice_step(xmax - xmin, 10);
     for (int k = 0; k < p->npanels; k++) {
-        double ph = ph_total * p->weight[k] / (wsum > 0 ? wsum : 1);
-        double ymin = INFINITY, ymax = -INFINITY;
-        for (int i = 0; i < p->ns; i++)
-            if (p->s[i].panel == k)
-                for (int q = 0; q < p->s[i].n; q++)
-                    if (isfinite(p->s[i].y[q]))
-                        ymin = fmin(ymin, p->s[i].y[q]), ymax = fmax(ymax, p->s[i].y[q]);
-        if (!(ymax > ymin)) {
-            double c = isfinite(ymin) ? ymin : 0;
-            ymin = c - 1, ymax = c + 1;
-        }
-        double pad = 0.05 * (ymax - ymin);
-        ymin -= pad, ymax += pad;
-#define XP(v) (ml + ((v) - xmin) / (xmax - xmin) * pw)
-#define YP(v) (top + ph - ((v) - ymin) / (ymax - ymin) * ph)
-        /* spans */
-        for (int i = 0; i < p->nsp; i++) {
-            const Span *s = &p->sp[i];
-            double a = fmax(s->x0, xmin), b = fmin(s->x1, xmax);
-            if (b <= a)
-                continue;
-            set_rgb(cr, s->argb, 1.0 - ((s->argb >> 24) & 255) / 255.0);
-            cairo_rectangle(cr, XP(a), top, fmax(XP(b) - XP(a), 0.8), ph);
-            cairo_fill(cr);
-        }
-        /* grid, ticks */
-        cairo_set_line_width(cr, 0.5);
-        cairo_set_font_size(cr, 9);
-        double ystep = nice_step(ymax - ymin, 5);
-        for (double y = ceil(ymin / ystep) * ystep; y <= ymax + 1e-9; y += ystep) {
-            cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
-            cairo_move_to(cr, ml, YP(y));
-            cairo_line_to(cr, ml + pw, YP(y));
-            cairo_stroke(cr);
-            char buf[32];
-            snprintf(buf, sizeof buf, "%g", fabs(y) < 1e-9 * ystep ? 0.0 : y);
-            cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-            cairo_move_to(cr, ml - 6 - 5.0 * strlen(buf), YP(y) + 3);
-            cairo_show_text(cr, buf);
-        }
-        for (double x = ceil(xmin / xstep) * xstep; x <= xmax + 1e-9; x += xstep) {
-            cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
-            cairo_move_to(cr, XP(x), top);
-            cairo_line_to(cr, XP(x), top + ph);
-            cairo_stroke(cr);
-            if (k == p->npanels - 1) {
-                char buf[32];
-                snprintf(buf, sizeof buf, "%g", fabs(x) < 1e-9 * xstep ? 0.0 : x);
-                cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-                cairo_move_to(cr, XP(x) - 2.5 * strlen(buf), top + ph + 12);
-                cairo_show_text(cr, buf);
-            }
-        }
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        cairo_set_line_width(cr, 0.8);
-        cairo_rectangle(cr, ml, top, pw, ph);
-        cairo_stroke(cr);
-        /* y label */
-        cairo_save(cr);
-        cairo_set_font_size(cr, 10);
-        cairo_move_to(cr, 13, top + ph / 2 + 3.0 * strlen(p->ylabel[k]));
-        cairo_rotate(cr, -M_PI / 2);
-        cairo_show_text(cr, p->ylabel[k]);
-        cairo_restore(cr);
-        /* series, clipped to the panel */
-        cairo_save(cr);
-        cairo_rectangle(cr, ml, top, pw, ph);
-        cairo_clip(cr);
-        for (int i = 0; i < p->ns; i++) {
-            const Series *s = &p->s[i];
-            if (s->panel != k)
-                continue;
-            set_rgb(cr, s->rgb, 1.0);
-            cairo_set_line_width(cr, s->width);
-            double dash[] = {4.0, 3.0};
-            cairo_set_dash(cr, dash, s->dashed ? 2 : 0, 0);
-            int pen = 0;
-            for (int q = 0; q < s->n; q++) {
-                if (!isfinite(s->x[q]) || !isfinite(s->y[q])) {
-                    pen = 0;
-                    continue;
-                }
-                if (pen)
-                    cairo_line_to(cr, XP(s->x[q]), YP(s->y[q]));
-                else
-                    cairo_move_to(cr, XP(s->x[q]), YP(s->y[q]));
-                pen = 1;
-            }
-            cairo_stroke(cr);
-            cairo_set_dash(cr, NULL, 0, 0);
-        }
-        cairo_restore(cr);
-        /* legend: the panel's series, and the span kinds in the first panel */
-        double lx = ml + 8, ly = top + 12;
-        cairo_set_font_size(cr, 9);
-        for (int i = 0; i < p->ns; i++) {
-            const Series *s = &p->s[i];
-            if (s->panel != k || !s->label[0])
-                continue;
-            set_rgb(cr, s->rgb, 1.0);
-            cairo_set_line_width(cr, 2);
-            cairo_move_to(cr, lx, ly - 3);
-            cairo_line_to(cr, lx + 16, ly - 3);
-            cairo_stroke(cr);
-            cairo_set_source_rgb(cr, 0, 0, 0);
-            cairo_move_to(cr, lx + 20, ly);
-            cairo_show_text(cr, s->label);
-            cairo_text_extents_t te;
-            cairo_text_extents(cr, s->label, &te);
-            lx += 30 + te.x_advance;
-        }
-        if (k == 0) {
-            unsigned seen[16];
-            int nseen = 0;
-            for (int i = 0; i < p->nsp && nseen < 16; i++) {
-                int dup = 0;
-                for (int q = 0; q < nseen; q++)
-                    dup |= seen[q] == p->sp[i].argb;
-                if (dup || !p->sp[i].label[0])
-                    continue;
-                seen[nseen++] = p->sp[i].argb;
-                set_rgb(cr, p->sp[i].argb, 1.0 - ((p->sp[i].argb >> 24) & 255) / 255.0);
-                cairo_rectangle(cr, lx, ly - 8, 14, 9);
-                cairo_fill(cr);
-                cairo_set_source_rgb(cr, 0, 0, 0);
-                cairo_move_to(cr, lx + 18, ly);
-                cairo_show_text(cr, p->sp[i].label);
-                cairo_text_extents_t te;
-                cairo_text_extents(cr, p->sp[i].label, &te);
-                lx += 28 + te.x_advance;
-            }
-        }
-#undef XP
-#undef YP
+        double ph = ph_total * p->pn[k].weight / (wsum > 0 ? wsum : 1);
+        draw_panel(p, k, cr, ml, top, ml + pw, top + ph, xmin, xmax, k == p->npanels - 1, 0);
         top += ph + gap;
     }
     cairo_set_font_size(cr, 10);
     cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_move_to(cr, ml + pw / 2 - 3.0 * strlen(p->xlabel), H - 10);
-    cairo_show_text(cr, p->xlabel);
+    text(cr, ml + pw / 2, H - 10, p->xlabel, 0.5);
 }
 
 int plot_write(const Plot *p, const char *path, double W, double H, EdError *err)

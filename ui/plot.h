@@ -1,7 +1,8 @@
 /* plot.h — small charts with cairo: panels stacked over one shared x axis (km),
  * line series, shaded spans across every panel (tunnels, curves, …), written as PNG,
- * SVG or PDF by the file's extension.  Used by `compare --plot`, `fit --plot` and
- * `ecodrive plot`.
+ * SVG or PDF by the file's extension.  The one cairo renderer: `compare --plot`,
+ * `fit --plot`, and `ecodrive plot` (the four results graphs of runplot.h, laid out as a
+ * 2 × 2 grid by runplot_chart).
  *
  *   Plot *p = plot_new("Measured and model", "km");
  *   int top = plot_panel(p, "speed km/h", 2.0), bot = plot_panel(p, "error km/h", 1.0);
@@ -34,6 +35,25 @@ int plot_panel(Plot *p, const char *ylabel, double weight);
 /* Add a line series (rgb 0xRRGGBB, width in points, dashed 0/1) to a panel.  Returns 0 or -1. */
 int plot_line(Plot *p, int panel, const char *label, const double *x, const double *y, int n, unsigned rgb,
               double width, int dashed);
+
+/* Restyle the series added last: axis 0 (left) or 1 (right: the panel gets a second
+ * axis), style PLOT_LINE, PLOT_STAIRS (a value holds until the next x) or PLOT_FILL (the
+ * area down to the axis, alpha its opacity).  Returns 0 or -1. */
+enum { PLOT_LINE, PLOT_STAIRS, PLOT_FILL };
+int plot_style(Plot *p, int axis, int style, double alpha);
+
+/* Lay the panels out in a grid of cols columns, each its own chart with its own title,
+ * x axis and legend above it (default 1: stacked over one shared x axis). */
+void plot_columns(Plot *p, int cols);
+
+/* A panel's own title, x label, right-axis label (NULL: none), x as a time of day in s
+ * (ticks hh:mm), and fixed ranges (a range with hi <= lo is found from the data). */
+typedef struct PlotAxes {
+    const char *title, *xlabel, *ylabel2;
+    int         xclock;
+    double      x0, x1, y0[2], y1[2];
+} PlotAxes;
+int plot_axes(Plot *p, int panel, const PlotAxes *a);
 
 /* Shade x0 … x1 across every panel (colour 0xAARRGGBB); label goes into the legend once per colour. */
 int plot_span(Plot *p, double x0, double x1, unsigned argb, const char *label);

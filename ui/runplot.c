@@ -175,3 +175,33 @@ void runplot_free(RunPlot *p)
     free(p->buf);
     p->buf = NULL;
 }
+
+Plot *runplot_chart(const RunPlot *rp, const char *title)
+{
+    static const unsigned palette[4] = {0x0d59bf, 0xd9261a, 0x1a9933, 0x8c8c8c};
+    Plot *p = plot_new(title, "");
+    if (!p)
+        return NULL;
+    plot_columns(p, 2);
+    for (int k = 0; k < RP_GRAPHS; k++) {
+        const RpGraph *g = &rp->g[k];
+        int pn = plot_panel(p, g->ylabel[0], 1.0);
+        PlotAxes ax = {g->title, g->xlabel, g->naxes == 2 ? g->ylabel[1] : NULL, g->xclock, g->x0, g->x1,
+                       {g->y0[0], g->y0[1]}, {g->y1[0], g->y1[1]}};
+        if (pn < 0 || plot_axes(p, pn, &ax) < 0) {
+            plot_free(p);
+            return NULL;
+        }
+        for (int i = 0; i < g->ns; i++) {
+            const RpSeries *s = &g->s[i];
+            int fill = s->color == 3; /* the profile: a light filled area behind */
+            if (plot_line(p, pn, s->name, s->x, s->y, s->n, palette[s->color], s->color == 1 ? 1.2 : 1.6, 0) < 0
+                || plot_style(p, s->axis, fill ? PLOT_FILL : s->style == RP_STAIRS ? PLOT_STAIRS : PLOT_LINE,
+                              fill ? 0.25 : 1.0) < 0) {
+                plot_free(p);
+                return NULL;
+            }
+        }
+    }
+    return p;
+}

@@ -6,12 +6,14 @@
  *   4  fuel flow (l/h, whole unit) and cumulative fuel (l) (against km)
  *
  * The terminal results screen (results_draw.c) and `ecodrive plot` (src/cli/cmd_plot.c,
- * cairo) draw the same RunPlot, so the graphs are defined once.  No curses here.
+ * through runplot_chart and the one cairo renderer, plot.h) draw the same RunPlot, so the
+ * graphs are defined once.  No curses here.
  */
 #ifndef ED_RUNPLOT_H
 #define ED_RUNPLOT_H
 
 #include "../src/sim.h"
+#include "plot.h"
 
 #define RP_GRAPHS 4
 #define RP_MAX_SERIES 4
@@ -46,6 +48,10 @@ typedef struct RunPlot {
  * Returns 0, or -1 when out of memory. Free with runplot_free. */
 int  runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n);
 void runplot_free(RunPlot *p);
+
+/* The four graphs as one chart for plot_write (2 × 2, the palette of the results screen),
+ * titled title; NULL when out of memory.  Free with plot_free. */
+Plot *runplot_chart(const RunPlot *p, const char *title);
 
 /* Format a value on graph g's x axis (km, or hh:mm for a clock). */
 void runplot_xlabel(const RpGraph *g, double x, char *buf, int n);

@@ -1,5 +1,5 @@
 /* ecodrive plot — the cab's four results graphs (runplot.h) for a run, written to
- * a PNG, SVG or PDF file with cairo.  The run is a driving script, a virtual
+ * a PNG, SVG or PDF file by the one cairo renderer (ui/plot.h).  The run is a driving script, a virtual
  * driver, or a trace CSV (SPEC §3) written by run --trace or the cab. */
 #include "commands.h"
 #include "../csv.h"
@@ -8,9 +8,6 @@
 #include "../setup.h"
 #include "../../ui/runplot.h"
 
-#include <cairo/cairo-pdf.h>
-#include <cairo/cairo-svg.h>
-#include <cairo/cairo.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -97,152 +94,15 @@ static int read_trace(const char *path, RowBuf *b, EdError *err)
     return 0;
 }
 
-static const double palette[4][3] = {{0.05, 0.35, 0.75}, {0.85, 0.15, 0.10}, {0.10, 0.60, 0.20}, {0.55, 0.55, 0.55}};
-
-static double nice_step(double range)
+/* The four graphs 2 × 2 into path (format from the extension). Returns 0 or -1 with err. */
+static int write_plot(const RunPlot *rp, const char *title, const char *path, EdError *err)
 {
-    double raw = range / 5.0, p = pow(10, floor(log10(raw))), f = raw / p;
-    return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * p;
-}
-
-static void text(cairo_t *cr, double x, double y, const char *s, double align)
-{
-    cairo_text_extents_t e;
-    cairo_text_extents(cr, s, &e);
-    cairo_move_to(cr, x - e.width * align, y);
-    cairo_show_text(cr, s);
-}
-
-static void draw_graph(cairo_t *cr, const RpGraph *g, double X, double Y, double W, double H)
-{
-    double l = X + 64, r = X + W - (g->naxes == 2 ? 64 : 20), t = Y + 44, b = Y + H - 40;
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_set_font_size(cr, 15);
-    text(cr, X + W / 2, Y + 20, g->title, 0.5);
-    cairo_set_font_size(cr, 11);
-    /* legend */
-    double lx = l;
-    for (int k = 0; k < g->ns; k++) {
-        const double *c = palette[g->s[k].color];
-        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-        cairo_rectangle(cr, lx, Y + 30, 14, 4);
-        cairo_fill(cr);
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        text(cr, lx + 18, Y + 36, g->s[k].name, 0);
-        cairo_text_extents_t e;
-        cairo_text_extents(cr, g->s[k].name, &e);
-        lx += 30 + e.width;
-    }
-    /* grid and axes */
-    cairo_set_line_width(cr, 0.5);
-    double xs = g->xclock ? (g->x1 - g->x0 > 7200 ? 1800 : g->x1 - g->x0 > 1800 ? 600 : 300) : nice_step(g->x1 - g->x0);
-    char buf[32];
-    for (double v = ceil(g->x0 / xs) * xs; v <= g->x1 + 1e-9; v += xs) {
-        double x = l + (v - g->x0) / (g->x1 - g->x0) * (r - l);
-        cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
-        cairo_move_to(cr, x, t);
-        cairo_line_to(cr, x, b);
-        cairo_stroke(cr);
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        runplot_xlabel(g, v, buf, sizeof buf);
-        text(cr, x, b + 14, buf, 0.5);
-    }
-    text(cr, (l + r) / 2, b + 30, g->xlabel, 0.5);
-    for (int a = 0; a < g->naxes; a++) {
-        double ys = nice_step(g->y1[a] - g->y0[a]);
-        for (double v = ceil(g->y0[a] / ys) * ys; v <= g->y1[a] + 1e-9; v += ys) {
-            double y = b - (v - g->y0[a]) / (g->y1[a] - g->y0[a]) * (b - t);
-            if (a == 0) {
-                cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
-                cairo_move_to(cr, l, y);
-                cairo_line_to(cr, r, y);
-                cairo_stroke(cr);
-            }
-            cairo_set_source_rgb(cr, 0, 0, 0);
-            snprintf(buf, sizeof buf, "%g", fabs(v) < 1e-9 ? 0.0 : v);
-            text(cr, a == 0 ? l - 6 : r + 6, y + 4, buf, a == 0 ? 1 : 0);
-        }
-        cairo_save(cr);
-        cairo_translate(cr, a == 0 ? X + 14 : X + W - 8, (t + b) / 2);
-        cairo_rotate(cr, -M_PI / 2);
-        text(cr, 0, 0, g->ylabel[a], 0.5);
-        cairo_restore(cr);
-    }
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_set_line_width(cr, 1);
-    cairo_rectangle(cr, l, t, r - l, b - t);
-    cairo_stroke(cr);
-    /* series, clipped to the plot */
-    cairo_save(cr);
-    cairo_rectangle(cr, l, t, r - l, b - t);
-    cairo_clip(cr);
-    for (int k = 0; k < g->ns; k++) {
-        const RpSeries *s = &g->s[k];
-        int a = s->axis;
-        const double *c = palette[s->color];
-#define PX(v) (l + ((v) - g->x0) / (g->x1 - g->x0) * (r - l))
-#define PY(v) (b - ((v) - g->y0[a]) / (g->y1[a] - g->y0[a]) * (b - t))
-        cairo_new_path(cr);
-        for (int i = 0; i < s->n; i++) {
-            double x = PX(s->x[i]), y = PY(s->y[i]);
-            if (i == 0)
-                cairo_move_to(cr, x, y);
-            else if (s->style == RP_STAIRS) { /* a row's value holds over the step from its km */
-                cairo_line_to(cr, x, PY(s->y[i - 1]));
-                cairo_line_to(cr, x, y);
-            } else
-                cairo_line_to(cr, x, y);
-        }
-        if (s->color == 3 && s->n > 1) { /* the profile: a light filled area behind */
-            cairo_line_to(cr, PX(s->x[s->n - 1]), b);
-            cairo_line_to(cr, PX(s->x[0]), b);
-            cairo_close_path(cr);
-            cairo_set_source_rgba(cr, c[0], c[1], c[2], 0.25);
-            cairo_fill(cr);
-        } else {
-            cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-            cairo_set_line_width(cr, s->color == 1 ? 1.2 : 1.6);
-            cairo_stroke(cr);
-        }
-#undef PX
-#undef PY
-    }
-    cairo_restore(cr);
-}
-
-/* Draw the four graphs 2 × 2 into path (format from the extension). Returns 0 or -1 with err. */
-static int write_plot(const RunPlot *p, const char *title, const char *path, EdError *err)
-{
-    const char *ext = strrchr(path, '.');
-    int kind = !ext ? -1 : !strcmp(ext, ".png") ? 0 : !strcmp(ext, ".svg") ? 1 : !strcmp(ext, ".pdf") ? 2 : -1;
-    if (kind < 0)
-        return ed_fail(err, path, 0, "the output must end in .png, .svg or .pdf");
-    cairo_surface_t *sf = kind == 0   ? cairo_image_surface_create(CAIRO_FORMAT_RGB24, (int)PLOT_W, (int)PLOT_H)
-                          : kind == 1 ? cairo_svg_surface_create(path, PLOT_W, PLOT_H)
-                                      : cairo_pdf_surface_create(path, PLOT_W, PLOT_H);
-    if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(sf);
-        return ed_fail(err, path, 0, "cannot write the plot");
-    }
-    cairo_t *cr = cairo_create(sf);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
-    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    cairo_set_font_size(cr, 13);
-    text(cr, PLOT_W / 2, 16, title, 0.5);
-    double w = PLOT_W / 2, h = (PLOT_H - 24) / 2;
-    for (int k = 0; k < RP_GRAPHS; k++)
-        draw_graph(cr, &p->g[k], (k % 2) * w, 24 + (k / 2) * h, w, h);
-    cairo_destroy(cr);
-    int rc = 0;
-    if (kind == 0 && cairo_surface_write_to_png(sf, path) != CAIRO_STATUS_SUCCESS)
-        rc = ed_fail(err, path, 0, "cannot write the plot");
-    cairo_surface_finish(sf);
-    if (rc == 0 && cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS)
-        rc = ed_fail(err, path, 0, "cannot write the plot");
-    cairo_surface_destroy(sf);
-    return rc;
+    Plot *p = runplot_chart(rp, title);
+    if (!p)
+        return ed_fail(err, path, 0, "out of memory");
+    int rc = plot_write(p, path, PLOT_W, PLOT_H, err);
+    plot_free(p);
+    return rc < 0 ? ed_fail(err, path, 0, "cannot write the plot") : 0; /* the message `plot` always gave */
 }
 
 typedef struct PlotArgs {
