@@ -1,13 +1,13 @@
 /* ecodrive scores — leaderboards, a driver's history, the trainer's report, one
  * run in full, import of another store, export.  See the README, "Scores". */
-#include "../src/commands.h"
-#include "../src/line.h"
-#include "../src/setup.h"
-#include "../src/jsonutil.h"
-#include "record_json.h"
-#include "schema.h"
-#include "score.h"
-#include "store.h"
+#include "commands.h"
+#include "../jsonutil.h"
+#include "../line.h"
+#include "../setup.h"
+#include "../../scores/record_json.h"
+#include "../../scores/schema.h"
+#include "../../scores/score.h"
+#include "../../scores/store.h"
 
 #include <cjson/cJSON.h>
 #include <getopt.h>

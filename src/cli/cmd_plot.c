@@ -1,0 +1,205 @@
+/* ecodrive plot — the cab's four results graphs (runplot.h) for a run, written to
+ * a PNG, SVG or PDF file by the one cairo renderer (ui/plot.h).  The run is a driving script, a virtual
+ * driver, or a trace CSV (SPEC §3) written by run --trace or the cab. */
+#include "commands.h"
+#include "../csv.h"
+#include "../driver.h"
+#include "../script.h"
+#include "../setup.h"
+#include "../../ui/runplot.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char plot_help[] =
+    "usage: ecodrive plot --line L --stock S (--script F | --driver-model M | --trace F) --out FILE\n"
+    "\n"
+    "Writes the four results graphs of a run (003 section 3.5: time-distance against the\n"
+    "timetable, speed and maximum speed over the profile, notch over the profile, fuel\n"
+    "flow and cumulative fuel) to FILE; its extension picks the format: .png .svg .pdf\n"
+    "\n"
+    "  --script F            driving script (km,notch)\n"
+    "  --driver-model M      flatout | coast (default parameters)\n"
+    "  --trace F             a trace CSV from `run --trace` or the cab (key e)\n"
+    "  --out FILE            output file (.png, .svg or .pdf)\n";
+
+#define PLOT_W 1200.0
+#define PLOT_H 900.0
+
+typedef struct RowBuf {
+    SimRow *v;
+    int     n, cap;
+} RowBuf;
+
+static int rows_push(RowBuf *b, const SimRow *r)
+{
+    if (b->n == b->cap) {
+        int cap = b->cap ? b->cap * 2 : 1024;
+        SimRow *v = realloc(b->v, (size_t)cap * sizeof *v);
+        if (!v)
+            return -1;
+        b->v = v;
+        b->cap = cap;
+    }
+    b->v[b->n++] = *r;
+    return 0;
+}
+
+static int collect_row(void *ctx, const Sim *sim, const SimRow *row)
+{
+    (void)sim;
+    return rows_push(ctx, row);
+}
+
+/* Read a trace CSV back into rows (the columns the graphs use). Returns 0 or -1 with err. */
+static int read_trace(const char *path, RowBuf *b, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    static const char *const cols[] = {"km", "speed_kmh", "max_kmh", "time_s", "notch", "fuel_lph_engine", "fuel_l"};
+    int idx[7];
+    if (csv_require(r, cols, idx, 7, err) < 0) {
+        csv_close(r);
+        return -1;
+    }
+    int lim = csv_col(r, "limit_kmh");
+    int rc;
+    while ((rc = csv_next(r, err)) == 1) {
+        SimRow row;
+        memset(&row, 0, sizeof row);
+        row.station = -1;
+        double *dst[7] = {&row.km, &row.speed_kmh, &row.max_kmh, &row.time_s, &row.notch, &row.fuel_lph_engine,
+                          &row.fuel_l};
+        for (int i = 0; i < 7; i++)
+            if (csv_number(r, idx[i], dst[i], err) < 0) {
+                csv_close(r);
+                return -1;
+            }
+        if (lim >= 0)
+            csv_number(r, lim, &row.limit_kmh, err);
+        if (rows_push(b, &row) < 0) {
+            csv_close(r);
+            return ed_fail(err, path, 0, "out of memory");
+        }
+    }
+    csv_close(r);
+    if (rc < 0)
+        return -1;
+    if (b->n == 0)
+        return ed_fail(err, path, 0, "the trace has no rows");
+    return 0;
+}
+
+/* The four graphs 2 × 2 into path (format from the extension). Returns 0 or -1 with err. */
+static int write_plot(const RunPlot *rp, const char *title, const char *path, EdError *err)
+{
+    Plot *p = runplot_chart(rp, title);
+    if (!p)
+        return ed_fail(err, path, 0, "out of memory");
+    int rc = plot_write(p, path, PLOT_W, PLOT_H, err);
+    plot_free(p);
+    return rc < 0 ? ed_fail(err, path, 0, "cannot write the plot") : 0; /* the message `plot` always gave */
+}
+
+typedef struct PlotArgs {
+    const char *script_path, *model, *trace_path, *out;
+} PlotArgs;
+
+static const SetupOpt plot_opts[] = {
+    {"script", 1, offsetof(PlotArgs, script_path), NULL},
+    {"driver-model", 1, offsetof(PlotArgs, model), NULL},
+    {"trace", 1, offsetof(PlotArgs, trace_path), NULL},
+    {"out", 1, offsetof(PlotArgs, out), NULL},
+};
+
+int cmd_plot(int argc, char **argv)
+{
+    RunSetup rs;
+    setup_defaults(&rs);
+    PlotArgs a = {0};
+    int pr = setup_parse(&rs, "plot", plot_help, argc, argv, plot_opts, sizeof plot_opts / sizeof plot_opts[0], &a, NULL);
+    if (pr)
+        return pr == 1 ? 0 : 2;
+    const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path, *out = a.out;
+    if (!!script_path + !!model + !!trace_path != 1) {
+        fprintf(stderr, "ecodrive plot: give one of --script F, --driver-model M, --trace F\n");
+        return 2;
+    }
+    if (!out) {
+        fprintf(stderr, "ecodrive plot: --out FILE.(png|svg|pdf) is required\n");
+        return 2;
+    }
+    const char *ext = strrchr(out, '.');
+    if (!ext || (strcmp(ext, ".png") && strcmp(ext, ".svg") && strcmp(ext, ".pdf"))) {
+        fprintf(stderr, "ecodrive plot: --out %s: the file must end in .png, .svg or .pdf\n", out);
+        return 2;
+    }
+    DriverParams dp;
+    char why[256];
+    if (model && driver_parse(&dp, model, "", why, sizeof why) < 0) {
+        fprintf(stderr, "ecodrive plot: --driver-model: %s\n", why);
+        return 2;
+    }
+    int rc = setup_load(&rs);
+    if (rc)
+        return rc;
+    EdError err;
+    Sim sim;
+    if (sim_init(&sim, &rs.line, &rs.stock, &rs.opt, &err) < 0) {
+        setup_print_error(&err);
+        setup_free(&rs);
+        return 1;
+    }
+    RowBuf rows = {0};
+    Script sc = {0};
+    rc = 0;
+    const char *who = "trace";
+    if (trace_path) {
+        if (read_trace(trace_path, &rows, &err) < 0)
+            rc = 1;
+    } else {
+        ScriptCtl sctl;
+        DriverCtl dctl;
+        Controller ctl;
+        if (script_path) {
+            if (script_load(&sc, script_path, rs.stock.brake_max_position, &err) < 0
+                || check_claim(script_path, sc.line_id_line, "line", sc.line_id, rs.line.id, &err) < 0
+                || check_claim(script_path, sc.stock_id_line, "stock", sc.stock_id, rs.stock.id, &err) < 0)
+                rc = 1;
+            ctl = script_controller(&sctl, &sc);
+        } else {
+            ctl = driver_controller(&dctl, &dp);
+        }
+        who = ctl.name;
+        if (rc == 0) {
+            sim_run(&sim, &ctl, collect_row, &rows);
+            if (rows.n == 0)
+                rc = ed_fail(&err, "", 0, "out of memory") ? 1 : 1;
+        }
+    }
+    RunPlot p;
+    if (rc == 0 && runplot_build(&p, &sim, rows.v, rows.n) < 0) {
+        ed_fail(&err, "", 0, "out of memory");
+        rc = 1;
+    } else if (rc == 0) {
+        char title[400];
+        snprintf(title, sizeof title, "%.120s  -  %.80s  -  %.120s", rs.line.name, rs.stock.name,
+                 trace_path ? trace_path : script_path ? script_path : who);
+        if (write_plot(&p, title, out, &err) < 0)
+            rc = 1;
+        runplot_free(&p);
+    }
+    if (rc)
+        setup_print_error(&err);
+    else
+        printf("wrote %s (4 graphs, %d rows)\n", out, rows.n);
+    free(rows.v);
+    script_free(&sc);
+    sim_free(&sim);
+    setup_free(&rs);
+    return rc;
+}
