@@ -95,12 +95,15 @@ check-san: $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
 	@for t in $(TESTS); do echo "== $$t (ASan+UBSan)"; ASAN_OPTIONS=detect_leaks=1 $(SAN)/tests/$$t || exit 1; done
 	@for t in tests/*.sh; do case $$t in *_rel.sh) continue;; esac; echo "== $$t (ASan+UBSan)"; ECODRIVE=$(SAN)/ecodrive sh $$t || exit 1; done
 
-# the same suite under valgrind: memory errors and leaks fail it (tmux tests stay release-only)
+# valgrind: the C tests (ECODRIVE_VALGRIND trims their heaviest repeats) and the loaders' bad-input
+# catalogue through the program (tests/cli.sh); the other shell tests run under ASan + UBSan above.
+# Memory errors and definite leaks fail it.
+VG_SH := tests/cli.sh
 VG := valgrind -q --child-silent-after-fork=yes --error-exitcode=125 --leak-check=full --errors-for-leak-kinds=definite,indirect --suppressions=tests/valgrind.supp
 check-valgrind: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 	@sed 's#@BIN@#$(CURDIR)/$(REL)/ecodrive#; s#tests/valgrind.supp#$(CURDIR)/tests/valgrind.supp#' tests/valgrind-wrap.sh.in > $(REL)/ecodrive-vg && chmod +x $(REL)/ecodrive-vg
 	@for t in $(TESTS); do echo "== $$t (valgrind)"; ECODRIVE_VALGRIND=1 $(VG) $(REL)/tests/$$t >$(REL)/$$t.vg.log 2>&1 || { cat $(REL)/$$t.vg.log; exit 1; }; done
-	@for t in tests/*.sh; do case $$t in *_rel.sh) continue;; esac; echo "== $$t (valgrind)"; ECODRIVE=$(REL)/ecodrive-vg sh $$t || exit 1; done
+	@for t in $(VG_SH); do echo "== $$t (valgrind)"; ECODRIVE=$(REL)/ecodrive-vg sh $$t || exit 1; done
 
 test: deps
 	@$(MAKE) --no-print-directory check-rel

@@ -128,6 +128,12 @@ static void test_clean_log_model_fits_and_diagnose_says_none(void **state)
 
 static void hidden_effect(const char *name, const char *start_arg, const char *pinned)
 {
+    /* under valgrind one hidden case (the tunnel) covers diagnose and fit's code for memory
+     * errors; every case's figures are checked in the release and ASan trees */
+    if (getenv("ECODRIVE_VALGRIND") && strcmp(name, "tunnel") != 0) {
+        print_message("  %-8s skipped under valgrind (the release and ASan trees run it)\n", name);
+        skip();
+    }
     assert_false(isnan(clean_rmse)); /* the clean case runs first */
     char path[128], why[256];
     make_log(name, NULL, path, sizeof path);
@@ -176,6 +182,8 @@ static void test_hidden_adhesion(void **s) { (void)s; hidden_effect("adhesion", 
 static void test_hidden_wind_direction_recovered(void **state)
 {
     (void)state;
+    if (getenv("ECODRIVE_VALGRIND"))
+        skip(); /* its log is the wind case's, skipped under valgrind */
     char path[128], why[256];
     log_path(path, sizeof path, "wind");
     Mlog lg;
