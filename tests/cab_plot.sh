@@ -2,13 +2,10 @@
 # ecodrive plot: the four results graphs to PNG, SVG and PDF, from a virtual driver,
 # a driving script and a trace; bad arguments exit 2, bad data exit 1.
 set -u
-TMP=$(mktemp -d)
-trap 'rm -rf "$TMP"' EXIT
+. tests/sh/lib.sh
+TMP=$T
 fail() { echo "FAIL: $*"; exit 1; }
-# fontconfig (under cairo's text) keeps its configuration for the process: not our leak
-printf 'leak:libfontconfig.so\n' >"$TMP/lsan.supp"
-export LSAN_OPTIONS="suppressions=$TMP/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
-E=$ECODRIVE
+lsan_ignore_fontconfig
 $E plot --line demo --stock 592 --driver-model coast --out "$TMP/a.png" >/dev/null || fail "png from a driver"
 [ "$(head -c 8 "$TMP/a.png" | od -An -c | tr -d ' ')" = '211PNG\r\n032\n' ] || fail "not a PNG"
 $E plot --line demo --stock 592 --driver-model flatout --out "$TMP/a.svg" >/dev/null || fail "svg"

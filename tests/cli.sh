@@ -2,27 +2,7 @@
 # The loaders' catalogue of bad inputs: each case writes one malformed file into a copy
 # of a good line or stock and checks the exact `FILE:LINE: message` and exit 1.
 # Also: CRLF and a UTF-8 BOM are accepted; the run --json keys; bad arguments exit 2.
-E=${ECODRIVE:-./ecodrive}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-n=0
-fails=0
-
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-
-# expect DESC WANT CMD... : CMD exits 1 and prints exactly WANT on stderr
-expect() {
-    desc=$1 want=$2
-    shift 2
-    n=$((n + 1))
-    got=$("$@" 2>&1 >/dev/null)
-    rc=$?
-    if [ "$rc" -ne 1 ] || [ "$got" != "$want" ]; then
-        fail "$desc (exit $rc)"
-        echo "   want: $want"
-        echo "   got:  $got"
-    fi
-}
+. tests/sh/lib.sh
 
 newline() { rm -rf "$T/l"; cp -r lines/test-stop "$T/l"; }
 newstock() { rm -rf "$T/s"; cp -r stock/592 "$T/s"; }

@@ -4,26 +4,7 @@
 # `ecodrive compare LOG --line tests/lines/wb-line --stock 592` and exit 1.  Then the
 # defects a recorder really has — repeated timestamps, a GPS jump, a gap, a GPS that
 # stays off for a while, a 10 Hz log — are reported on stderr and handled (exit 0).
-E=${ECODRIVE:-./ecodrive}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-n=0
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-
-# expect DESC WANT CMD... : CMD exits 1 and prints exactly WANT on stderr
-expect() {
-    desc=$1 want=$2
-    shift 2
-    n=$((n + 1))
-    got=$("$@" 2>&1 >/dev/null)
-    rc=$?
-    if [ "$rc" -ne 1 ] || [ "$got" != "$want" ]; then
-        fail "$desc (exit $rc)"
-        echo "   want: $want"
-        echo "   got:  $got"
-    fi
-}
+. tests/sh/lib.sh
 
 put() { printf "$1" > "$T/log.csv"; }
 cmp() { "$E" compare "$T/log.csv" --line tests/lines/wb-line --stock tests/stock/r1/592; }

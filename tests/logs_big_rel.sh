@@ -6,12 +6,10 @@
 # write_big_log in tests/test_workbench.c).  Each command runs under `ulimit -v` of
 # 150 MB (the whole log in memory took 630 MB); the figures must be those of the 1 Hz log
 # (README, Model workbench: tunnel T_f 2, speed RMSE 3.90 → 0.44 km/h).  Release only.
-E=${ECODRIVE:-build/rel/ecodrive}
+. tests/sh/lib.sh
 G=$(dirname "$E")/tests/test_workbench
 L="--line tests/lines/wb-line --stock tests/stock/r1/592"
 LIMIT_KB=150000
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
 [ -x "$G" ] || fail "$G not built (make $G)"
 

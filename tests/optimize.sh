@@ -1,13 +1,7 @@
 #!/bin/sh
 # optimize on the small lines (release and ASan): the CLI contract, the plan written as a
 # script and driven by `run --script` gives the same figures, stops and timing kept.
-E=${ECODRIVE:-./ecodrive}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-jnum() { sed -n "s/.*\"$1\":\([-0-9.eE+]*\).*/\1/p" "$2"; }
-le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
+. tests/sh/lib.sh
 
 "$E" optimize --help >/dev/null || fail "--help exits 0"
 "$E" optimize --line test-flat --stock 592 --margin abc >/dev/null 2>&1; [ $? -eq 2 ] || fail "bad --margin exits 2"

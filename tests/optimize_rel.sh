@@ -2,14 +2,7 @@
 # optimize on the full lines (release only): the plan keeps every timing point, uses less
 # fuel than every virtual driver that arrives no later (flatout; coast over a grid of Vt
 # and D), saves >= 15 % against flatout, and halving both grids moves its fuel <= 0.5 %.
-E=${ECODRIVE:-./ecodrive}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
-jnum() { sed -n "s/.*\"$1\":\([-0-9.eE+]*\).*/\1/p" "$2"; }
-le() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 <= b + 0) }'; }
-lt() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a + 0 < b + 0) }'; }
+. tests/sh/lib.sh
 
 for l in valencia-cuenca cuenca-aranjuez; do
     "$E" optimize --line $l --stock 592 --out "$T/plan.csv" --json >"$T/opt.json" || { fail "$l: optimize"; continue; }

@@ -2,12 +2,7 @@
 # A catalogue of bad scoring-policy files (scores/policy.ini format): each gives
 # exactly `FILE:LINE: message` on stderr and exit 1, and nothing is recorded.
 set -u
-E=${ECODRIVE:?set ECODRIVE to the binary}
-T=$(mktemp -d /tmp/ecodrive-policy-sh-XXXXXX)
-trap 'rm -rf "$T"' EXIT
-fails=0
-n=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+. tests/sh/lib.sh
 # bad NAME 'CONTENT (printf format)' 'EXPECTED LINE:MESSAGE'
 bad() {
     n=$((n + 1))

@@ -4,13 +4,7 @@
 # leaderboard, history and its trend, report, show, import twice, export, check,
 # the default store location, and exit 2 on bad arguments.
 set -u
-E=${ECODRIVE:?set ECODRIVE to the binary}
-T=$(mktemp -d /tmp/ecodrive-scores-sh-XXXXXX)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
-expect_rc() { want=$1; shift; "$@" >"$T/out" 2>"$T/err"; rc=$?; [ "$rc" = "$want" ] || fail "exit $rc, expected $want: $*: $(head -c 300 "$T/err")"; }
-has() { grep -qF -- "$1" "$T/out" || fail "output of the last command lacks '$1'"; }
+. tests/sh/lib.sh
 
 DB="$T/trainer.db"
 N1="O'Brien; DROP TABLE runs;--"

@@ -5,12 +5,8 @@
 #    writing): afterwards the store passes `scores check` (PRAGMA integrity_check,
 #    every run whole: its timing points and events all there) and later runs record.
 set -u
-E=${ECODRIVE:?set ECODRIVE to the binary}
-T=$(mktemp -d /tmp/ecodrive-scores-crash-XXXXXX)
-trap 'rm -rf "$T"' EXIT
+. tests/sh/lib.sh
 DB="$T/scores.db"
-fails=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
 
 writer() { # driver count
     i=0

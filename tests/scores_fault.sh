@@ -11,11 +11,7 @@
 #     empty and `scores check` passes.
 # Also hostile imports through the CLI: `scores hash` is the same before and after.
 set -u
-E=${ECODRIVE:?set ECODRIVE to the binary}
-T=$(mktemp -d /tmp/ecodrive-fault-sh-XXXXXX)
-trap 'rm -rf "$T"' EXIT
-fails=0
-fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
+. tests/sh/lib.sh
 DB="$T/s.db"
 export XDG_DATA_HOME="$T/xdg"
 njson() { ls "$1" 2>/dev/null | grep -c '\.json$'; }

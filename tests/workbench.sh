@@ -2,13 +2,9 @@
 # Model workbench from the command line: compare / diagnose / fit on the committed
 # logs tests/data/wb-*.csv (made by `build/rel/tests/test_workbench --write-logs DIR`,
 # see tests/test_workbench.c), refusals, repaired logs, plots and --write.
-E=${ECODRIVE:-build/rel/ecodrive}
+. tests/sh/lib.sh
 L="--line tests/lines/wb-line --stock tests/stock/r1/592"
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-# fontconfig (under cairo's text) keeps its cache for the process: not our leak (as tests/cab_plot.sh)
-printf 'leak:libfontconfig.so\n' >"$T/lsan.supp"
-export LSAN_OPTIONS="suppressions=$T/lsan.supp:print_suppressions=0${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+lsan_ignore_fontconfig
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # compare: SPEC §4 keys, numbers that fit a clean log
