@@ -1,5 +1,7 @@
 #include "report.h"
 
+#include "textcol.h"
+
 #include "jsonutil.h"
 
 #include <math.h>
@@ -72,8 +74,10 @@ void report_text(FILE *fp, const Sim *sim, const char *controller, double score)
             line_format_time(tr->actual_s, act, sizeof act);
             snprintf(diff, sizeof diff, "%+.2f", tr->delay_s / 60.0);
         }
-        fprintf(fp, "  %-28.28s %s %8.1f %9s %9s %8s%s\n", st->name, st->stop ? "stop" : "pass", st->km, sched, act,
-                diff, tr->reached && st->stop && !tr->stopped ? "  (did not stop)" : "");
+        fputs("  ", fp);
+        ed_put_col(fp, st->name, 28); /* by display width: "Guadazaón" is 9 columns, 10 bytes */
+        fprintf(fp, " %s %8.1f %9s %9s %8s%s\n", st->stop ? "stop" : "pass", st->km, sched, act, diff,
+                tr->reached && st->stop && !tr->stopped ? "  (did not stop)" : "");
     }
 }
 

@@ -4,6 +4,7 @@
 #include "../jsonutil.h"
 #include "../line.h"
 #include "../setup.h"
+#include "../textcol.h"
 #include "../../scores/record_json.h"
 #include "../../scores/schema.h"
 #include "../../scores/score.h"
@@ -146,28 +147,14 @@ static int load_target(const ScoresArgs *a, Target *t)
 /* ---- formatting ---- */
 
 /* Print s padded to w columns, counting UTF-8 code points, cut at w. */
-static void put_col(FILE *fp, const char *s, int w)
-{
-    int cols = 0;
-    const unsigned char *p = (const unsigned char *)s;
-    while (*p && cols < w) {
-        int n = *p < 0x80 ? 1 : (*p & 0xe0) == 0xc0 ? 2 : (*p & 0xf0) == 0xe0 ? 3 : 4;
-        fwrite(p, 1, (size_t)n, fp);
-        p += n;
-        cols++;
-    }
-    for (; cols < w; cols++)
-        fputc(' ', fp);
-}
+static void put_col(FILE *fp, const char *s, int w) { ed_put_col(fp, s, w); }
 
-/* Width in code points of the widest driver name (at least 6, at most 60). */
+/* Display width of the widest driver name (at least 6, at most 60 columns). */
 static int driver_width(const RunRecord *v, int n)
 {
     int w = 6;
     for (int i = 0; i < n; i++) {
-        int c = 0;
-        for (const unsigned char *p = (const unsigned char *)v[i].driver; *p; p++)
-            c += (*p & 0xc0) != 0x80;
+        int c = ed_text_cols(v[i].driver);
         if (c > w)
             w = c;
     }

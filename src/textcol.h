@@ -1,0 +1,15 @@
+/* textcol.h — text in fixed-width columns of a terminal, by display width: a UTF-8 string's
+ * width is what a terminal shows (combining marks 0 columns, East Asian wide characters 2),
+ * not its bytes or code points, so tables of names such as "Guadazaón", "Núñez" or "李" line up. */
+#ifndef ED_TEXTCOL_H
+#define ED_TEXTCOL_H
+
+#include <stdio.h>
+
+/* Display width of s in columns (invalid bytes count one column each). */
+int ed_text_cols(const char *s);
+
+/* Write s cut to at most w columns, then spaces up to w columns. */
+void ed_put_col(FILE *fp, const char *s, int w);
+
+#endif
