@@ -93,40 +93,11 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-/* Copy the moving part of a simulation (same model): state, events, timing. */
-static void sim_copy_state(Sim *dst, const Sim *src)
-{
-    Model m = dst->m;
-    SimEvent *ev = dst->events;
-    TimingResult *tm = dst->timing;
-    *dst = *src;
-    dst->m = m;
-    dst->events = ev;
-    dst->timing = tm;
-    memcpy(ev, src->events, (size_t)src->nevents * sizeof *ev);
-    memcpy(tm, src->timing, (size_t)src->m.line->nstations * sizeof *tm);
-}
-
 int optimize_start_at(Sim *sim, int st)
 {
-    const Line *l = sim->m.line;
-    if (st < 0 || st >= l->nstations - 1)
+    if (st < 0 || st >= sim->m.line->nstations - 1)
         return -1;
-    if (st == 0)
-        return 0;
-    const LineStation *s = &l->stations[st];
-    sim->s.x_m = s->km * 1000.0;
-    sim->s.v_ms = 0;
-    sim->s.t_s = s->depart_s - sim->origin_depart_s;
-    sim->s.at_rest = 1;
-    sim->s.next_station = st + 1;
-    for (int k = 1; k <= st; k++) {
-        const LineStation *p = &l->stations[k];
-        double sched = p->has_arrive ? p->arrive_s : p->depart_s;
-        sim->timing[k] = (TimingResult){1, p->stop, sched, 0, p->stop ? p->depart_s : NAN, p->stop ? 0 : NAN, 0};
-    }
-    sim->row.km = s->km;
-    return 0;
+    return sim_place_at_station(sim, st);
 }
 
 /* ---- grid ---- */
@@ -282,11 +253,7 @@ static int build_transitions(Ctx *c)
             double v0 = j * c->dv_ms;
             RawStep *raw = c->raw + (long)j * NCTL;
             if (j > raw_j) {
-                w->s.x_m = grid_x(c, raw_step);
-                w->s.v_ms = v0;
-                w->s.t_s = 0;
-                w->s.fuel_l = 0;
-                w->s.at_rest = v0 <= 0;
+                sim_place_m(w, grid_x(c, raw_step), v0, 0);
                 for (int u = 0; u < NCTL; u++) {
                     if (v0 <= 0 && c->ctl[u] <= 0) {
                         raw[u].status = SIM_NO_MOTION;
@@ -327,10 +294,7 @@ static int build_transitions(Ctx *c)
                 c->tr[c->ntr++] = t;
             }
             if (i == c->iN - 1 && v0 > 0) {
-                w->s.x_m = x0;
-                w->s.v_ms = v0;
-                w->s.t_s = w->s.fuel_l = 0;
-                w->s.at_rest = 0;
+                sim_place_m(w, x0, v0, 0);
                 SimPreview pv;
                 double p = stop_brake(c, x_stop, &pv);
                 c->rep->dp_transitions++;
@@ -386,11 +350,7 @@ static double feasible_top(Ctx *c, int i, const double *Vrow, double ub_next)
         const Tr *t = &c->tr[e];
         if (t->k == TR_STOP || OPT_BIG(interp(Vn, t->k, t->w, ub_next)))
             continue;
-        w->s.x_m = x0;
-        w->s.v_ms = v0;
-        w->s.t_s = w->s.fuel_l = 0;
-        w->s.at_rest = 0;
-        w->s.fsal_ok = 0;
+        sim_place_m(w, x0, v0, 0);
         SimPreview pv;
         sim_preview(w, c->ctl[t->c], &pv);
         if (pv.status != SIM_MOVED || !step_allowed(c, x0, v0, x1, pv.v_ms))
@@ -516,7 +476,7 @@ static double choose(Ctx *c)
 static int forward(Ctx *c)
 {
     Sim *w = &c->work;
-    sim_copy_state(w, &c->plan);
+    sim_copy(w, &c->plan);
     c->ntrial = 0;
     long budget = 4L * (c->iN - c->i0 + 4);
     while (budget-- > 0) {
@@ -680,7 +640,7 @@ static int solve_segment(Ctx *c)
         if (push_row(&c->rows, &c->nrows, &c->caprows, r.km, r.notch) < 0)
             return -1;
     }
-    sim_copy_state(&c->plan, &c->work);
+    sim_copy(&c->plan, &c->work);
     return 0;
 }
 

@@ -635,6 +635,93 @@ void sim_reset(Sim *sim)
     sim_end_row(sim); /* the row at the origin before the first step */
 }
 
+void sim_place_m(Sim *sim, double x_m, double v_ms, double t_s)
+{
+    const Model *m = &sim->m;
+    const Line *l = m->line;
+    SimState *s = &sim->s;
+    s->x_m = x_m;
+    s->v_ms = v_ms;
+    s->t_s = t_s;
+    s->fuel_l = 0;
+    s->energy_J = 0;
+    s->at_rest = v_ms <= 0;
+    s->rest_s = 0;
+    s->gear = gear_after(m, s->gear, v_ms); /* as the step would on its way out of a put state */
+    /* the stations up to the stop tolerance ahead are behind it: a train put within the
+     * tolerance of a station is at it */
+    int i = 1;
+    while (i < l->nstations && l->stations[i].km * 1000.0 <= x_m + m->opt.stop_tolerance_m)
+        i++;
+    s->next_station = i;
+    s->dwell_station = -1;
+    s->dwell_until_s = 0;
+    s->finished = 0;
+    s->in_decel = 0;
+    s->overspeed_event = -1;
+    s->os_section = -1;
+    s->stopped_at = -1;
+    s->pend_station = -1;
+    s->pend_advice = 0;
+    /* the harsh-braking window starts here; the limit run and the carried step are unknown */
+    s->win_x_m = x_m;
+    s->win_w = v_ms * v_ms;
+    s->win_end_m = 0;
+    s->win_open = 0;
+    s->run_x0_m = s->run_x1_m = 0;
+    s->fsal_ok = 0;
+    sim->rowsrc.stale = 2; /* the row of the state now, built when read (sim_row) */
+}
+
+void sim_place(Sim *sim, double km, double v_kmh, double t_s)
+{
+    sim_place_m(sim, km * 1000.0, v_kmh / 3.6, t_s);
+}
+
+int sim_place_at_station(Sim *sim, int st)
+{
+    const Line *l = sim->m.line;
+    if (st < 0 || st >= l->nstations)
+        return -1;
+    if (st == 0)
+        return 0;
+    const LineStation *s = &l->stations[st];
+    sim_place_m(sim, s->km * 1000.0, 0, s->depart_s - sim->origin_depart_s);
+    sim->s.next_station = st + 1;
+    sim->s.stopped_at = st;
+    for (int k = 1; k <= st; k++) {
+        const LineStation *p = &l->stations[k];
+        double sched = p->has_arrive ? p->arrive_s : p->depart_s;
+        sim->timing[k] = (TimingResult){1, p->stop, sched, 0, p->stop ? p->depart_s : NAN, p->stop ? 0 : NAN, 0};
+    }
+    return 0;
+}
+
+void sim_skip_dwell(Sim *sim)
+{
+    sim->s.dwell_station = -1;
+    sim->s.dwell_until_s = 0;
+}
+
+void sim_end(Sim *sim, SimStatus status)
+{
+    sim->end_status = status;
+    sim->stall_km = sim->s.x_m / 1000.0;
+}
+
+void sim_copy(Sim *dst, const Sim *src)
+{
+    Model m = dst->m;
+    SimEvent *ev = dst->events;
+    TimingResult *tm = dst->timing;
+    *dst = *src;
+    dst->m = m;
+    dst->events = ev;
+    dst->timing = tm;
+    memcpy(ev, src->events, (size_t)src->nevents * sizeof *ev);
+    memcpy(tm, src->timing, (size_t)src->m.line->nstations * sizeof *tm);
+}
+
 /* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */
 static void model_tune(Model *m)
 {
@@ -1074,6 +1161,8 @@ static void fill_row(Sim *sim)
 
 const SimRow *sim_row(Sim *sim)
 {
+    if (sim->rowsrc.stale == 2) /* a train put somewhere (sim_place): the row of the state now */
+        return sim_end_row(sim);
     if (sim->rowsrc.stale)
         fill_row(sim);
     return &sim->row;

@@ -197,6 +197,34 @@ int sim_set_effects(Sim *sim, const EffectSet *fx);
 /* Put the simulation back at the origin (same model). */
 void sim_reset(Sim *sim);
 
+/* Put the train with its head at x_m, at v_ms, t_s seconds after the origin's departure:
+ * a run from there (fuel and energy 0, no dwell, no open event).  Its gear follows the
+ * speed (kept inside the shift hysteresis), it is at rest when v_ms <= 0, the stations up
+ * to the stop tolerance ahead count as behind it (a train put within the tolerance of a
+ * station is at it; their TimingResults are left as they are), the harsh-braking window
+ * starts at x_m and every cache the step carries is dropped.  Events, counts and timing
+ * are kept.  The row (sim_row) is the state's, as sim_end_row gives it. */
+void sim_place_m(Sim *sim, double x_m, double v_ms, double t_s);
+/* The same in km and km/h. */
+void sim_place(Sim *sim, double km, double v_kmh, double t_s);
+
+/* A run from station st (0 < st < nstations): at rest there at its scheduled departure,
+ * the stations before it reached on time (stopped where they are stops).  st = 0: the
+ * origin, as sim_init leaves it.  Returns 0, or -1 when st is not a station. */
+int sim_place_at_station(Sim *sim, int st);
+
+/* Drop the dwell the train was to serve at the stop it stands at (a log replay ignores
+ * the timetable): the next step leaves at once, with no departure event. */
+void sim_skip_dwell(Sim *sim);
+
+/* The run ends here with status (a run driven step by step, as the cab's): end_status,
+ * and stall_km the head's km. */
+void sim_end(Sim *sim, SimStatus status);
+
+/* The moving part of src (state, row, events, timing, totals) into dst, an initialised
+ * simulation of the same line, stock and options; dst keeps its own model. */
+void sim_copy(Sim *dst, const Sim *src);
+
 /* Advance one step with control `notch`: to the next grid point, or less when the
  * train stops. A pending dwell is served first. Appends events; the step's row is
  * sim_row(sim). */

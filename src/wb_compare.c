@@ -225,15 +225,7 @@ static double replay_decide(void *self, const Sim *sim)
 static void place(Sim *sim, double km, double v0_kmh)
 {
     sim_reset(sim);
-    SimState *s = &sim->s;
-    s->x_m = km * 1000.0;
-    s->v_ms = v0_kmh / 3.6;
-    s->at_rest = s->v_ms <= 0;
-    const Line *l = sim->m.line;
-    int i = 1;
-    while (i < l->nstations && l->stations[i].km * 1000.0 <= s->x_m + sim->m.opt.stop_tolerance_m)
-        i++;
-    s->next_station = i;
+    sim_place(sim, km, v0_kmh, 0);
 }
 
 static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj, WbStepFn fn, void *ctx)
@@ -260,8 +252,7 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
             break;
         }
         /* the replay ignores the timetable: no dwell at a station it stops at */
-        sim->s.dwell_station = -1;
-        sim->s.dwell_until_s = 0;
+        sim_skip_dwell(sim);
         if (fn)
             fn(ctx, k, sim);
         t_last = sim->s.t_s;

@@ -76,8 +76,7 @@ static void coasting_without_resistance_on_a_slope_conserves_energy(void **st)
     (void)st;
     World w;
     world_open(&w, "lines/test-descent", "tests/stock/ideal", 0.1, 1, NULL);
-    w.sim.s.v_ms = 10.0;
-    w.sim.s.at_rest = 0;
+    sim_place_m(&w.sim, 0, 10.0, 0);
     double e0 = 0.5 * 100.0 + G * model_altitude_m(&w.sim.m, -w.sim.m.mass_offset_m[0]);
     SimStatus s;
     do {
@@ -98,8 +97,7 @@ static void braking_at_constant_deceleration_stops_at_v2_over_2a(void **st)
     World w;
     world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
     double v0 = 23.0, a = 1.0; /* −4: 100 kN on 100 t */
-    w.sim.s.v_ms = v0;
-    w.sim.s.at_rest = 0;
+    sim_place_m(&w.sim, 0, v0, 0);
     SimStatus s;
     int steps = 0;
     while ((s = sim_step(&w.sim, -4)) == SIM_MOVED)
@@ -123,8 +121,7 @@ static void a_step_with_zero_acceleration_takes_dx_over_v(void **st)
     (void)st;
     World w;
     world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
-    w.sim.s.v_ms = 25.0;
-    w.sim.s.at_rest = 0;
+    sim_place_m(&w.sim, 0, 25.0, 0);
     assert_int_equal(sim_step(&w.sim, 0), SIM_MOVED);
     assert_true(fabs(w.sim.s.t_s - 100.0 / 25.0) < 1e-12);
     assert_true(fabs(sim_row(&w.sim)->dt_s - 4.0) < 1e-12);

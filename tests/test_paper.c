@@ -143,10 +143,8 @@ static void entering_a_lower_limit_too_fast_is_overspeed(void **st)
     World w;
     world_open(&w, "lines/demo", 0.1); /* 120 km/h, 60 from km 15.5 */
     Sim *sim = &w.sim;
-    sim->s.x_m = 15400.0;
-    sim->s.v_ms = 66.0 / 3.6;
-    sim->s.at_rest = 0;
-    sim->s.next_station = w.line.nstations - 1;
+    sim_place(sim, 15.4, 66.0, 0);
+    assert_int_equal(sim->s.next_station, 2); /* Peñarroble (km 17.5) ahead */
     assert_true(sim_step_excess_kmh(sim, 15400.0, 66.0 / 3.6, 15500.0, 65.0 / 3.6) > 4.9);
     assert_true(sim_step_excess_kmh(sim, 15400.0, 66.0 / 3.6, 15500.0, 59.0 / 3.6) < 0);
     assert_int_equal(sim_step(sim, 0), SIM_MOVED);

@@ -429,11 +429,12 @@ void cab_end(Cab *c, int aborted)
     c->phase = CAB_RESULTS;
     c->overlay = CAB_OV_NONE;
     c->aborted = aborted;
-    if (aborted && c->sim.end_status == SIM_MOVED)
-        c->sim.end_status = SIM_NO_MOTION; /* "stopped short" in the report */
+    SimStatus end = c->sim.end_status;
+    if (aborted && end == SIM_MOVED)
+        end = SIM_NO_MOTION; /* "stopped short" in the report */
     if (!aborted)
-        c->sim.end_status = SIM_FINISHED;
-    c->sim.stall_km = c->sim.s.x_m / 1000.0;
+        end = SIM_FINISHED;
+    sim_end(&c->sim, end);
 }
 
 int cab_write_trace(const Cab *c, const char *path, EdError *err)
