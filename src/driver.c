@@ -100,7 +100,7 @@ double driver_brake_curve_margin_ms(const Sim *sim, double x_m, double decel, do
  * full brake when even that does not. */
 static double brake_to_speed(const Sim *sim, double v_ms)
 {
-    double lo = 0, hi = sim->m.stock->brake_max_position;
+    double lo = 0, hi = sim_brake_position(sim, 1.0); /* the full brake */
     SimPreview pv;
     for (int it = 0; it < 24; it++) {
         double mid = 0.5 * (lo + hi);
@@ -117,8 +117,7 @@ static double brake_to_speed(const Sim *sim, double v_ms)
  * rest at or before xs; full brake when even that does not. */
 static double brake_to_stop(const Sim *sim, double xs)
 {
-    const Model *m = &sim->m;
-    double lo = 0, hi = m->stock->brake_max_position;
+    double lo = 0, hi = sim_brake_position(sim, 1.0); /* the full brake */
     SimPreview pv;
     sim_preview(sim, -hi, &pv);
     if (pv.status != SIM_STOPPED || pv.x_m > xs)

@@ -266,6 +266,30 @@ static double hooks_resist_N(const Model *m, double x_m, double v_ms)
     return r;
 }
 
+/* The brake law: the share of the full brake (stock max_kN) commanded at brake position
+ * p >= 0, linear up to max_position, held at 1 beyond (the step caps the force by the
+ * train's brake_cap_N). */
+static inline double brake_share(const Model *m, double p)
+{
+    double frac = p / m->stock->brake_max_position;
+    return frac > 1 ? 1 : frac;
+}
+
+double sim_brake_share(const Sim *sim, double position)
+{
+    return position > 0 ? brake_share(&sim->m, position) : 0;
+}
+
+double sim_brake_N(const Sim *sim, double position)
+{
+    return sim_brake_share(sim, position) * sim->m.brake_max_N;
+}
+
+double sim_brake_position(const Sim *sim, double share)
+{
+    return share > 0 ? share * sim->m.stock->brake_max_position : 0;
+}
+
 /* Acceleration (m/s²) from every force but gravity, whose work the step takes exactly
  * from the altitudes; *effort_N gets traction − brake, *resist_N the other resistances. */
 static inline __attribute__((always_inline)) double accel_ng(const Model *m, double band_kmh, double x_m,
@@ -283,9 +307,8 @@ static inline __attribute__((always_inline)) double accel_ng(const Model *m, dou
         if (over < 1)
             te *= over > 0 ? over : 0;
     } else if (notch < 0) {
-        double frac = -notch / m->stock->brake_max_position;
-        fb = (frac > 1 ? 1 : frac) * m->brake_max_N;
-        if (fb > tp->brake_cap_N)
+        fb = brake_share(m, -notch) * m->brake_max_N;
+        if (fb > tp->brake_cap_N) /* adhesion (an effect) */
             fb = tp->brake_cap_N;
     }
     double r = tp->a_N + tp->b_Ns_per_m * v_ms;

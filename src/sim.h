@@ -259,6 +259,18 @@ double sim_accel_now(const Sim *sim, double notch);
  * (everything else, gradient included), N; returns the acceleration, m/s². */
 double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N);
 
+/* The brake law, its one home: the share (0 … 1) of the full brake (stock max_kN) the
+ * brake commands at brake position `position` (the notch's magnitude when braking):
+ * linear up to the stock's max_position, 1 beyond, 0 for position <= 0.  The step applies
+ * share · max_kN under the train's brake cap (TrainParams.brake_cap_N, an effect's
+ * adhesion limit); these figures are before that cap. */
+double sim_brake_share(const Sim *sim, double position);
+/* The commanded force, N: sim_brake_share · the full brake. */
+double sim_brake_N(const Sim *sim, double position);
+/* The inverse: the brake position commanding `share` of the full brake (0 for share <= 0;
+ * beyond max_position above 1). */
+double sim_brake_position(const Sim *sim, double share);
+
 /* Altitude (m) of the route grid at x_m: exact at cell boundaries, linear inside. */
 double model_altitude_m(const Model *m, double x_m);
 

@@ -192,10 +192,9 @@ static double replay_decide(void *self, const Sim *sim)
                 return r[i].notch;
     }
     /* distance-weighted force of the log's controls over the step (traction at the
-     * current speed, brake linear in the position) */
+     * current speed, brake by the engine's law: sim_brake_N) */
     const Stock *st = sim->m.stock;
     double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[c->idx].notch, m = a + c->half_dx_km;
-    double fb_max = st->brake_max_kN, pmax = st->brake_max_position;
     int mixed = 0;
     for (int i = c->idx; i <= c->i1; i++) {
         double lo = i == c->idx ? a : km[i];
@@ -208,7 +207,7 @@ static double replay_decide(void *self, const Sim *sim)
         if (n != r[c->idx].notch)
             mixed = 1;
         double f = n > 0 ? stock_effort_kN(st, (int)(n + 0.5), v_kmh) * sim->m.tp.traction_share
-                         : n < 0 ? n / pmax * fb_max : 0;
+                         : n < 0 ? -sim_brake_share(sim, -n) * st->brake_max_kN : 0;
         fsum += f * (hi - lo);
     }
     if (!mixed)
@@ -217,7 +216,7 @@ static double replay_decide(void *self, const Sim *sim)
     /* braking (or coasting) on balance: the brake position that does the same work;
      * traction on balance: the notch in force at the middle of the step */
     if (fmean <= 0)
-        return fmean / fb_max * pmax;
+        return fmean < 0 ? -sim_brake_position(sim, -fmean / st->brake_max_kN) : 0;
     return mid > 0 ? mid : 0;
 }
 
