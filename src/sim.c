@@ -206,10 +206,12 @@ static void build_fuel(Model *m)
     m->gear2_kmh = st->gear2_from_kmh;
     for (int g = 0; g < STOCK_GEARS; g++)
         for (int n = 0; n <= STOCK_NOTCHES; n++) {
-            /* l/h = lph0 + lph_per_rpm·(rpm0 + rpm_per_kmh·v) per engine, v in m/s */
-            double q = st->lph_per_rpm[g][n], k = tp->fuel_share * st->engines / 3600.0;
-            m->fuel_a[g][n] = (st->lph0[g][n] + q * st->rpm0[g][n]) * k;
-            m->fuel_b[g][n] = q * st->rpm_per_kmh[g][n] * 3.6 * k;
+            /* fuel.csv's line per engine (stock_fuel_line), l/h against km/h, to the whole
+             * unit's l/s against m/s */
+            double a, b, k = tp->fuel_share * st->engines / 3600.0;
+            stock_fuel_line(st, g + 1, n, &a, &b);
+            m->fuel_a[g][n] = a * k;
+            m->fuel_b[g][n] = b * 3.6 * k;
         }
 }
 

@@ -258,12 +258,22 @@ double stock_rpm_in(const Stock *s, int gear, int notch, double v_kmh)
     return s->rpm0[g][notch] + s->rpm_per_kmh[g][notch] * v_kmh;
 }
 
-double stock_fuel_lph_in(const Stock *s, int gear, int notch, double v_kmh)
+void stock_fuel_line(const Stock *s, int gear, int notch, double *lph_0, double *lph_per_kmh)
 {
     if (notch < 0)
         notch = 0;
     int g = gear == 2;
-    return s->lph0[g][notch] + s->lph_per_rpm[g][notch] * stock_rpm_in(s, gear, notch, v_kmh);
+    double q = s->lph_per_rpm[g][notch];
+    /* l/h = lph0 + lph_per_rpm · rpm, rpm = rpm0 + rpm_per_kmh · v */
+    *lph_0 = s->lph0[g][notch] + q * s->rpm0[g][notch];
+    *lph_per_kmh = q * s->rpm_per_kmh[g][notch];
+}
+
+double stock_fuel_lph_in(const Stock *s, int gear, int notch, double v_kmh)
+{
+    double a, b;
+    stock_fuel_line(s, gear, notch, &a, &b);
+    return a + b * v_kmh;
 }
 
 double stock_rpm(const Stock *s, int notch, double v_kmh)

@@ -60,6 +60,12 @@ int stock_gear_after(const Stock *s, int gear, double v_kmh);
 double stock_rpm_in(const Stock *s, int gear, int notch, double v_kmh);
 double stock_fuel_lph_in(const Stock *s, int gear, int notch, double v_kmh);
 
+/* fuel.csv's formula, its one home: fuel flow per engine in gear (1, 2) at notch (0 idle,
+ * also when braking) is l/h = lph_0 + lph_per_kmh · v_kmh (from l/h = l_per_h +
+ * l_per_h_per_rpm · rpm, rpm = rpm + rpm_per_kmh · v).  stock_fuel_lph_in evaluates it; the
+ * engine's step takes its coefficients (sim.c build_fuel). */
+void stock_fuel_line(const Stock *s, int gear, int notch, double *lph_0, double *lph_per_kmh);
+
 /* Engine rpm and fuel flow per engine (l/h) at notch 0..6 and speed v_kmh. */
 double stock_rpm(const Stock *s, int notch, double v_kmh);
 double stock_fuel_lph(const Stock *s, int notch, double v_kmh);
