@@ -1,5 +1,6 @@
 /* Engine tests: the analytic cases, the stop and stall rules, convergence against a
  * 1 m step, and the TrainRuns.jl peer cases (tests/peer, converged reference times). */
+#define _GNU_SOURCE /* RTLD_NEXT: the allocation counter below */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -10,8 +11,9 @@
 #include "../src/sim.h"
 
 #include <cjson/cJSON.h>
-#include <malloc.h>
+#include <dlfcn.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -300,10 +302,96 @@ static void a_train_at_rest_is_known_to_be_at_rest(void **st)
     world_close(&w);
 }
 
-/* a step allocates nothing: the heap is the same size before and after 1000 steps */
+/* The allocation counter: this program's malloc, calloc and realloc count the calls while
+ * `counting` is set and hand them on to the next definition (libc's; ASan's and valgrind's,
+ * which replace libc's, under those), so the count holds under every tree the suite runs. */
+static volatile int counting;
+static volatile long n_allocs;
+static void *(*next_malloc)(size_t);
+static void *(*next_calloc)(size_t, size_t);
+static void *(*next_realloc)(void *, size_t);
+
+static void find_next(void)
+{
+    next_malloc = (void *(*)(size_t))dlsym(RTLD_NEXT, "malloc");
+    next_calloc = (void *(*)(size_t, size_t))dlsym(RTLD_NEXT, "calloc");
+    next_realloc = (void *(*)(void *, size_t))dlsym(RTLD_NEXT, "realloc");
+}
+
+/* dlsym allocates nothing on success; an allocation asked for while the names are looked
+ * up (some loaders' dlerror state) is served from here and never freed */
+static unsigned char boot_heap[4096] __attribute__((aligned(16)));
+static size_t boot_used;
+static int finding;
+
+static void *boot_alloc(size_t n)
+{
+    size_t sz = (n + 15) & ~(size_t)15;
+    if (boot_used + sz > sizeof boot_heap)
+        return NULL;
+    void *p = boot_heap + boot_used;
+    boot_used += sz;
+    return p; /* zeroed: static storage, never reused */
+}
+
+static void find_once(void)
+{
+    finding = 1;
+    find_next();
+    finding = 0;
+}
+
+void *malloc(size_t n)
+{
+    if (!next_malloc) {
+        if (finding)
+            return boot_alloc(n);
+        find_once();
+    }
+    if (counting)
+        n_allocs++;
+    return next_malloc(n);
+}
+
+void *calloc(size_t k, size_t n)
+{
+    if (!next_calloc) {
+        if (finding)
+            return n && k > SIZE_MAX / n ? NULL : boot_alloc(k * n);
+        find_once();
+    }
+    if (counting)
+        n_allocs++;
+    return next_calloc(k, n);
+}
+
+void *realloc(void *p, size_t n)
+{
+    if (!next_realloc) {
+        if (finding)
+            return NULL; /* nothing to grow: nothing was allocated yet */
+        find_once();
+    }
+    if (counting)
+        n_allocs++;
+    return next_realloc(p, n);
+}
+
+/* a step allocates nothing: no malloc, calloc or realloc in 1000 steps (with the driver's
+ * previews), counted by the wrappers above */
 static void a_step_allocates_nothing(void **st)
 {
     (void)st;
+    /* the counter must see an allocation, or the check below could not fail */
+    void *(*volatile alloc)(size_t) = malloc;
+    counting = 1;
+    n_allocs = 0;
+    free(alloc(16));
+    counting = 0;
+    if (n_allocs != 1) {
+        printf("# malloc is not interposable in this build: the allocation count is not checked\n");
+        skip();
+    }
     World w;
     world_open(&w, "lines/valencia-cuenca", "stock/592", 0.1, 8, "curve=rockl");
     DriverParams p;
@@ -311,10 +399,15 @@ static void a_step_allocates_nothing(void **st)
     DriverCtl dc;
     Controller c = driver_controller(&dc, &p);
     sim_step(&w.sim, c.decide(c.self, &w.sim));
-    size_t before = mallinfo2().uordblks;
-    for (int i = 0; i < 1000 && !w.sim.s.finished; i++)
+    n_allocs = 0;
+    counting = 1;
+    int i;
+    for (i = 0; i < 1000 && !w.sim.s.finished; i++)
         sim_step(&w.sim, c.decide(c.self, &w.sim));
-    assert_int_equal(mallinfo2().uordblks, before);
+    counting = 0;
+    if (n_allocs != 0)
+        fail_msg("%ld allocations in %d steps", n_allocs, i);
+    assert_int_equal(i, 1000);
     world_close(&w);
 }
 
