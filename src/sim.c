@@ -1,4 +1,4 @@
-#include "sim.h"
+#include "sim_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -169,16 +169,16 @@ static void build_traction(Model *m)
     const Stock *st = m->stock;
     const double *v = st->te_speed_kmh;
     int nk = (int)ceil(v[st->nte - 1]) + 1;
-    m->te_nk = nk < 1 ? 1 : nk > 512 ? 512 : nk;
-    for (int k = 0; k < m->te_nk; k++) {
+    TAB(m)->te_nk = nk < 1 ? 1 : nk > 512 ? 512 : nk;
+    for (int k = 0; k < TAB(m)->te_nk; k++) {
         /* the rows bounding the cell: the segment is linear across it unless a row lies inside */
         int i = 0;
         while (i < st->nte && v[i] <= k)
             i++;
         /* the last cell runs on for ever: constant only when no row lies beyond its start */
-        m->te_split[k] = i < st->nte && (v[i] < k + 1 || k == m->te_nk - 1);
+        TAB(m)->te_split[k] = i < st->nte && (v[i] < k + 1 || k == TAB(m)->te_nk - 1);
         for (int n = 1; n <= STOCK_NOTCHES; n++) {
-            struct TeCoef *c = &m->te[n * m->te_nk + k];
+            struct TeCoef *c = &TAB(m)->te[n * TAB(m)->te_nk + k];
             const double *f = st->te_kN[n];
             if (i == 0 || i == st->nte) { /* outside the table: constant */
                 c->a = f[i == 0 ? 0 : st->nte - 1] * 1000.0;
@@ -199,19 +199,19 @@ static void build_fuel(Model *m)
     const Stock *st = m->stock;
     const TrainParams *tp = &m->tp;
     /* traction: share and cap applied to the table's effort (cap / share: the same test) */
-    m->te_k = tp->traction_share * m->inv_m_eff;
-    m->te_cap = tp->traction_share > 0 ? tp->traction_cap_N / tp->traction_share : INFINITY;
-    m->gear2_ms = st->gear2_from_kmh * KMH;
-    m->gear1_ms = (st->gear2_from_kmh - STOCK_GEAR_HYST_KMH) * KMH;
-    m->gear2_kmh = st->gear2_from_kmh;
+    TAB(m)->te_k = tp->traction_share * m->inv_m_eff;
+    TAB(m)->te_cap = tp->traction_share > 0 ? tp->traction_cap_N / tp->traction_share : INFINITY;
+    TAB(m)->gear2_ms = st->gear2_from_kmh * KMH;
+    TAB(m)->gear1_ms = (st->gear2_from_kmh - STOCK_GEAR_HYST_KMH) * KMH;
+    TAB(m)->gear2_kmh = st->gear2_from_kmh;
     for (int g = 0; g < STOCK_GEARS; g++)
         for (int n = 0; n <= STOCK_NOTCHES; n++) {
             /* fuel.csv's line per engine (stock_fuel_line), l/h against km/h, to the whole
              * unit's l/s against m/s */
             double a, b, k = tp->fuel_share * st->engines / 3600.0;
             stock_fuel_line(st, g + 1, n, &a, &b);
-            m->fuel_a[g][n] = a * k;
-            m->fuel_b[g][n] = b * 3.6 * k;
+            TAB(m)->fuel_a[g][n] = a * k;
+            TAB(m)->fuel_b[g][n] = b * 3.6 * k;
         }
 }
 
@@ -219,10 +219,10 @@ static void build_fuel(Model *m)
  * traction.csv, linear between rows, the end rows' values outside the table. */
 static inline double table_N(const Model *m, int notch, double v_kmh)
 {
-    int k = v_kmh < m->te_nk - 1 ? (int)v_kmh : m->te_nk - 1;
-    if (m->te_split[k])
+    int k = v_kmh < TAB(m)->te_nk - 1 ? (int)v_kmh : TAB(m)->te_nk - 1;
+    if (TAB(m)->te_split[k])
         return stock_effort_kN(m->stock, notch, v_kmh) * 1000.0;
-    const struct TeCoef *c = &m->te[notch * m->te_nk + k];
+    const struct TeCoef *c = &TAB(m)->te[notch * TAB(m)->te_nk + k];
     return c->a + c->b * v_kmh;
 }
 
@@ -232,7 +232,7 @@ static inline double table_N(const Model *m, int notch, double v_kmh)
 static inline double traction_N(const Model *m, double band_kmh, int notch, double v_kmh)
 {
     if (v_kmh < band_kmh) /* band_kmh: the shift speed in second gear, else 0 */
-        return table_N(m, notch, m->gear2_kmh) * m->gear2_kmh / v_kmh;
+        return table_N(m, notch, TAB(m)->gear2_kmh) * TAB(m)->gear2_kmh / v_kmh;
     return table_N(m, notch, v_kmh);
 }
 
@@ -302,8 +302,8 @@ static inline __attribute__((always_inline)) double accel_ng(const Model *m, dou
     double te = 0, fb = 0; /* te before the traction share */
     if (notch > 0) {
         te = traction_N(m, band_kmh, (int)(notch + 0.5), v_ms * 3.6);
-        if (te > m->te_cap)
-            te = m->te_cap;
+        if (te > TAB(m)->te_cap)
+            te = TAB(m)->te_cap;
         /* the governor cuts traction at the stock's top speed (faded over the last 2 km/h) */
         double over = (m->v_top_ms - v_ms) * (3.6 / 2.0);
         if (over < 1)
@@ -320,7 +320,7 @@ static inline __attribute__((always_inline)) double accel_ng(const Model *m, dou
         r += hooks_resist_N(m, x_m, v_ms);
     *effort_N = te * tp->traction_share - fb;
     *resist_N = r;
-    return te * m->te_k - (fb + r) * m->inv_m_eff; /* the share and 1/m_eff in one factor */
+    return te * TAB(m)->te_k - (fb + r) * m->inv_m_eff; /* the share and 1/m_eff in one factor */
 }
 
 double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N)
@@ -340,13 +340,13 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
 static inline double fuel_rate_lps(const Model *m, int gear, int tn, double v_ms)
 {
     int g = gear == 2;
-    return m->fuel_a[g][tn] + m->fuel_b[g][tn] * v_ms;
+    return TAB(m)->fuel_a[g][tn] + TAB(m)->fuel_b[g][tn] * v_ms;
 }
 
 /* The gear after a sub-step ending at v_ms (stock_gear_after, in m/s). */
 static inline int gear_after(const Model *m, int gear, double v_ms)
 {
-    return v_ms >= m->gear2_ms ? 2 : v_ms < m->gear1_ms ? 1 : gear;
+    return v_ms >= TAB(m)->gear2_ms ? 2 : v_ms < TAB(m)->gear1_ms ? 1 : gear;
 }
 
 /* ---- integration over one step ---- */
@@ -399,7 +399,7 @@ static inline double grid_x_m(const Model *m, long k)
 /* The mean altitude of the mass points with the head at grid point k (built once: sim_init). */
 static inline double grid_alt(const Model *m, long k)
 {
-    return m->grid_alt_m[k < m->ngrid ? k : m->ngrid];
+    return TAB(m)->grid_alt_m[k < TAB(m)->ngrid ? k : TAB(m)->ngrid];
 }
 
 static inline double next_grid_m(const Model *m, double x_m)
@@ -419,28 +419,28 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     double x = s->x_m, v = s->v_ms, t = s->t_s;
     double fuel = s->fuel_l, energy = s->energy_J;
     int gear = s->gear;
-    double band = gear == 2 ? m->gear2_kmh : 0; /* the shift speed while in second gear (traction_N) */
+    double band = gear == 2 ? TAB(m)->gear2_kmh : 0; /* the shift speed while in second gear (traction_N) */
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
     double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
     long k_end;     /* grid index of x_end */
-    int on_grid = s->fsal_ok && s->fsal_x == x && s->fsal_v == v;
+    int on_grid = CARRY(s)->fsal_ok && CARRY(s)->fsal_x == x && CARRY(s)->fsal_v == v;
     if (on_grid) {
         /* on the grid: everything at x and at the next grid point is known or indexed */
-        w0 = s->fsal_w;
-        alt_x = s->fsal_alt;
-        x_end = s->fsal_next;
-        alt_end = s->fsal_alt_next;
-        k_end = s->fsal_k;
-        if (s->fsal_notch == notch) {
-            a0 = s->fsal_a;
-            eff = s->fsal_eff;
-            res = s->fsal_res;
+        w0 = CARRY(s)->fsal_w;
+        alt_x = CARRY(s)->fsal_alt;
+        x_end = CARRY(s)->fsal_next;
+        alt_end = CARRY(s)->fsal_alt_next;
+        k_end = CARRY(s)->fsal_k;
+        if (CARRY(s)->fsal_notch == notch) {
+            a0 = CARRY(s)->fsal_a;
+            eff = CARRY(s)->fsal_eff;
+            res = CARRY(s)->fsal_res;
         } else {
             a0 = accel_ng(m, band, x, v, notch, &eff, &res);
         }
     } else {
         gear = gear_after(m, gear, v); /* a state put at a speed (the DP, the workbench) brings its gear in line */
-        band = gear == 2 ? m->gear2_kmh : 0;
+        band = gear == 2 ? TAB(m)->gear2_kmh : 0;
         w0 = v * v;
         alt_x = mean_alt_m(m, x);
         k_end = (long)(x * m->inv_dx + 1e-9) + 1; /* x >= 0: the cast is floor */
@@ -454,7 +454,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         x_end = x_stop;
         alt_end = mean_alt_m(m, x_end);
     }
-    s->fsal_ok = 0;
+    CARRY(s)->fsal_ok = 0;
     /* the gradient's resistance at x (N): for the row, and to know whether a train at rest leaves */
     double grav_x = v <= 0 ? gravity_N(m, x) : 0; /* the row adds it when read (fill_row) */
     if (info) {
@@ -469,7 +469,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     SimStatus st = SIM_MOVED;
     int first = s->next_station;
     /* crossings are looked for only in the sub-step that reaches the next station */
-    double x_station = info ? m->station_x_m[first] : INFINITY;
+    double x_station = info ? TAB(m)->station_x_m[first] : INFINITY;
     double h_try = INFINITY;
     double eff1 = eff, res1 = res;
     while (x < x_end - 1e-9) {
@@ -532,9 +532,9 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         if (x + h >= x_station - 1e-9)
             note_crossings(m, first, x, h, e0, 0.5 * w1, t, v, info);
         fuel += fuel_rate_lps(m, gear, tn, 0.5 * (v + v1)) * dt;
-        if (gear == 1 ? v1 >= m->gear2_ms : v1 < m->gear1_ms) { /* shifted: the force at the sub-step's end is the new gear's */
+        if (gear == 1 ? v1 >= TAB(m)->gear2_ms : v1 < TAB(m)->gear1_ms) { /* shifted: the force at the sub-step's end is the new gear's */
             gear = 3 - gear;
-            band = gear == 2 ? m->gear2_kmh : 0;
+            band = gear == 2 ? TAB(m)->gear2_kmh : 0;
             a1 = accel_ng(m, band, x + h, v1, notch, &eff1, &res1);
         }
         x += h;
@@ -550,18 +550,18 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     if (x > x_end)
         x = x_end;
     if (st == SIM_MOVED && !split) {
-        s->fsal_ok = 1;
-        s->fsal_x = x;
-        s->fsal_v = v;
-        s->fsal_w = w0;
-        s->fsal_notch = notch;
-        s->fsal_a = a0;
-        s->fsal_eff = eff;
-        s->fsal_res = res;
-        s->fsal_alt = alt_x;
-        s->fsal_k = k_end + 1;
-        s->fsal_next = grid_x_m(m, k_end + 1);
-        s->fsal_alt_next = grid_alt(m, k_end + 1);
+        CARRY(s)->fsal_ok = 1;
+        CARRY(s)->fsal_x = x;
+        CARRY(s)->fsal_v = v;
+        CARRY(s)->fsal_w = w0;
+        CARRY(s)->fsal_notch = notch;
+        CARRY(s)->fsal_a = a0;
+        CARRY(s)->fsal_eff = eff;
+        CARRY(s)->fsal_res = res;
+        CARRY(s)->fsal_alt = alt_x;
+        CARRY(s)->fsal_k = k_end + 1;
+        CARRY(s)->fsal_next = grid_x_m(m, k_end + 1);
+        CARRY(s)->fsal_alt_next = grid_alt(m, k_end + 1);
     }
     s->gear = gear;
     s->x_m = x;
@@ -689,13 +689,13 @@ void sim_place_m(Sim *sim, double x_m, double v_ms, double t_s)
     s->pend_station = -1;
     s->pend_advice = 0;
     /* the harsh-braking window starts here; the limit run and the carried step are unknown */
-    s->win_x_m = x_m;
-    s->win_w = v_ms * v_ms;
-    s->win_end_m = 0;
-    s->win_open = 0;
-    s->run_x0_m = s->run_x1_m = 0;
-    s->fsal_ok = 0;
-    sim->rowsrc.stale = 2; /* the row of the state now, built when read (sim_row) */
+    CARRY(s)->win_x_m = x_m;
+    CARRY(s)->win_w = v_ms * v_ms;
+    CARRY(s)->win_end_m = 0;
+    CARRY(s)->win_open = 0;
+    CARRY(s)->run_x0_m = CARRY(s)->run_x1_m = 0;
+    CARRY(s)->fsal_ok = 0;
+    ROWSRC(sim)->stale = 2; /* the row of the state now, built when read (sim_row) */
 }
 
 void sim_place(Sim *sim, double km, double v_kmh, double t_s)
@@ -788,7 +788,7 @@ int sim_set_effects(Sim *sim, const EffectSet *fx)
 {
     sim->m.opt.effects = *fx;
     model_tune(&sim->m);
-    sim->s.fsal_ok = 0; /* the force carried from the last step was the old model's */
+    CARRY(&sim->s)->fsal_ok = 0; /* the force carried from the last step was the old model's */
     return 0;
 }
 
@@ -816,8 +816,8 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
     for (int k = 0; k < m->nx; k++)
         m->mass_offset_m[k] = (k + 0.5) * stock->length_m / m->nx; /* each at the centre of its share */
 
-    m->te = calloc((size_t)(STOCK_NOTCHES + 1) * 512, sizeof *m->te);
-    if (!m->te) {
+    TAB(m)->te = calloc((size_t)(STOCK_NOTCHES + 1) * 512, sizeof *TAB(m)->te);
+    if (!TAB(m)->te) {
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
     }
@@ -830,24 +830,24 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
     }
-    m->ngrid = (long)ceil(m->length_m * m->inv_dx - 1e-9);
-    m->grid_alt_m = malloc(((size_t)m->ngrid + 1) * sizeof *m->grid_alt_m);
-    if (!m->grid_alt_m) {
+    TAB(m)->ngrid = (long)ceil(m->length_m * m->inv_dx - 1e-9);
+    TAB(m)->grid_alt_m = malloc(((size_t)TAB(m)->ngrid + 1) * sizeof *TAB(m)->grid_alt_m);
+    if (!TAB(m)->grid_alt_m) {
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
     }
-    for (long k = 0; k <= m->ngrid; k++)
-        m->grid_alt_m[k] = mean_alt_m(m, grid_x_m(m, k));
-    m->station_x_m = malloc(((size_t)line->nstations + 1) * sizeof *m->station_x_m);
-    m->judge_x_m = malloc(((size_t)line->nstations + 1) * sizeof *m->judge_x_m);
-    if (!m->station_x_m || !m->judge_x_m) {
+    for (long k = 0; k <= TAB(m)->ngrid; k++)
+        TAB(m)->grid_alt_m[k] = mean_alt_m(m, grid_x_m(m, k));
+    TAB(m)->station_x_m = malloc(((size_t)line->nstations + 1) * sizeof *TAB(m)->station_x_m);
+    TAB(m)->judge_x_m = malloc(((size_t)line->nstations + 1) * sizeof *TAB(m)->judge_x_m);
+    if (!TAB(m)->station_x_m || !TAB(m)->judge_x_m) {
         sim_free(sim);
         return ed_fail(err, "", 0, "out of memory");
     }
     for (int i = 0; i <= line->nstations; i++) {
         /* a sentinel after the last: no station beyond it */
-        m->station_x_m[i] = i < line->nstations ? line->stations[i].km * 1000.0 : INFINITY;
-        m->judge_x_m[i] = fmin(m->station_x_m[i] + opt->stop_tolerance_m, m->length_m - 1e-6);
+        TAB(m)->station_x_m[i] = i < line->nstations ? line->stations[i].km * 1000.0 : INFINITY;
+        TAB(m)->judge_x_m[i] = fmin(TAB(m)->station_x_m[i] + opt->stop_tolerance_m, m->length_m - 1e-6);
     }
     sim->events = calloc(SIM_MAX_EVENTS, sizeof *sim->events);
     sim->timing = calloc((size_t)line->nstations, sizeof *sim->timing);
@@ -864,12 +864,12 @@ void sim_free(Sim *sim)
 {
     if (!sim)
         return;
-    free(sim->m.te);
+    free(TAB(&sim->m)->te);
     free(sim->m.cells);
     free(sim->m.alt_m);
-    free(sim->m.grid_alt_m);
-    free(sim->m.station_x_m);
-    free(sim->m.judge_x_m);
+    free(TAB(&sim->m)->grid_alt_m);
+    free(TAB(&sim->m)->station_x_m);
+    free(TAB(&sim->m)->judge_x_m);
     free(sim->m.mass_offset_m);
     free(sim->events);
     free(sim->timing);
@@ -969,7 +969,7 @@ static void stations_after_step(Sim *sim, const StepInfo *info)
     SimState *s = &sim->s;
     double tol = m->opt.stop_tolerance_m;
     /* most steps pass no station: nothing to judge */
-    if (info->ncross == 0 && !s->at_rest && s->x_m < m->judge_x_m[s->next_station])
+    if (info->ncross == 0 && !s->at_rest && s->x_m < TAB(m)->judge_x_m[s->next_station])
         return;
     while (s->next_station < l->nstations) {
         int i = s->next_station;
@@ -1039,9 +1039,9 @@ static void overspeed_after_step(Sim *sim, double x0, double v0)
     SimState *s = &sim->s;
     int section;
     double excess;
-    if (x0 >= s->run_x0_m && s->x_m < s->run_x1_m - 1e-9) { /* inside the limit run of the last step */
-        section = s->run_id;
-        excess = (v0 > s->v_ms ? v0 : s->v_ms) * 3.6 - s->run_kmh;
+    if (x0 >= CARRY(s)->run_x0_m && s->x_m < CARRY(s)->run_x1_m - 1e-9) { /* inside the limit run of the last step */
+        section = CARRY(s)->run_id;
+        excess = (v0 > s->v_ms ? v0 : s->v_ms) * 3.6 - CARRY(s)->run_kmh;
     } else {
         excess = step_excess(&sim->m, x0, v0, s->x_m, s->v_ms, &section);
         /* the run the head is in now, for the next steps */
@@ -1052,10 +1052,10 @@ static void overspeed_after_step(Sim *sim, double x0, double v0)
         int a = i;
         while (a > 0 && m->cells[a - 1].run_end == m->cells[i].run_end)
             a--;
-        s->run_x0_m = a * m->cell_m;
-        s->run_x1_m = m->cells[i].run_end * m->cell_m;
-        s->run_kmh = m->cells[i].train_kmh;
-        s->run_id = m->cells[i].run_end;
+        CARRY(s)->run_x0_m = a * m->cell_m;
+        CARRY(s)->run_x1_m = m->cells[i].run_end * m->cell_m;
+        CARRY(s)->run_kmh = m->cells[i].train_kmh;
+        CARRY(s)->run_id = m->cells[i].run_end;
     }
     if (!(excess > sim->m.opt.overspeed_tolerance_kmh))
         return;
@@ -1104,29 +1104,29 @@ static __attribute__((noinline)) void decel_windows(Sim *sim, double x0, double 
 {
     SimState *s = &sim->s;
     double x1 = s->x_m, w1 = s->v_ms * s->v_ms, d = x1 - x0;
-    if (s->win_x_m > x0 + 1e-9 || s->win_x_m < x0 - DECEL_WINDOW_M) { /* the train was put here */
-        s->win_x_m = x0;
-        s->win_w = w0;
-        s->win_end_m = 0;
+    if (CARRY(s)->win_x_m > x0 + 1e-9 || CARRY(s)->win_x_m < x0 - DECEL_WINDOW_M) { /* the train was put here */
+        CARRY(s)->win_x_m = x0;
+        CARRY(s)->win_w = w0;
+        CARRY(s)->win_end_m = 0;
     }
     for (;;) {
-        double b = s->win_end_m;
-        if (!(b > s->win_x_m + 1e-9)) /* after a stop: the next boundary from km 0 */
-            b = (floor(s->win_x_m / DECEL_WINDOW_M + 1e-9) + 1.0) * DECEL_WINDOW_M;
-        s->win_end_m = b;
+        double b = CARRY(s)->win_end_m;
+        if (!(b > CARRY(s)->win_x_m + 1e-9)) /* after a stop: the next boundary from km 0 */
+            b = (floor(CARRY(s)->win_x_m / DECEL_WINDOW_M + 1e-9) + 1.0) * DECEL_WINDOW_M;
+        CARRY(s)->win_end_m = b;
         if (b > x1 + 1e-9)
             break;
         double wb = b >= x1 - 1e-9 || !(d > 0) ? w1 : w0 + (w1 - w0) * (b - x0) / d;
-        decel_window(sim, b - s->win_x_m, wb - s->win_w);
-        s->win_x_m = b;
-        s->win_w = wb;
-        s->win_end_m = b + DECEL_WINDOW_M;
+        decel_window(sim, b - CARRY(s)->win_x_m, wb - CARRY(s)->win_w);
+        CARRY(s)->win_x_m = b;
+        CARRY(s)->win_w = wb;
+        CARRY(s)->win_end_m = b + DECEL_WINDOW_M;
     }
-    if (w1 <= 0 && x1 > s->win_x_m + 1e-9) { /* at rest: the window ends here */
-        decel_window(sim, x1 - s->win_x_m, -s->win_w);
-        s->win_x_m = x1;
-        s->win_w = 0;
-        s->win_end_m = 0;
+    if (w1 <= 0 && x1 > CARRY(s)->win_x_m + 1e-9) { /* at rest: the window ends here */
+        decel_window(sim, x1 - CARRY(s)->win_x_m, -CARRY(s)->win_w);
+        CARRY(s)->win_x_m = x1;
+        CARRY(s)->win_w = 0;
+        CARRY(s)->win_end_m = 0;
     }
 }
 
@@ -1140,16 +1140,16 @@ static inline void decel_after_step(Sim *sim, double x0, double v0, int whole)
         return;
     }
     double x1 = s->x_m;
-    if (!(x1 < s->win_end_m - 1e-9 && s->v_ms > 0 && s->win_x_m <= x0 + 1e-9)) /* a window ends in the step */
+    if (!(x1 < CARRY(s)->win_end_m - 1e-9 && s->v_ms > 0 && CARRY(s)->win_x_m <= x0 + 1e-9)) /* a window ends in the step */
         decel_windows(sim, x0, v0 * v0);
-    s->win_open = s->win_x_m < x1 - 1e-9;
+    CARRY(s)->win_open = CARRY(s)->win_x_m < x1 - 1e-9;
 }
 
 /* The row from the step's start (rowsrc) and, for dt, the state now. */
 static void fill_row(Sim *sim)
 {
     const Model *m = &sim->m;
-    const struct SimRowSrc *src = &sim->rowsrc;
+    const RowSrc *src = ROWSRC(sim);
     SimRow *r = &sim->row;
     int tn = r->notch > 0 ? (int)(r->notch + 0.5) : 0; /* braking burns idle fuel */
     double x0 = src->x0_m, v_kmh = src->v0_ms * 3.6;
@@ -1181,14 +1181,14 @@ static void fill_row(Sim *sim)
     r->diff_min = src->has_delay ? src->delay_s * (1.0 / 60.0) : NAN;
     if (r->station >= 0 && sim->timing[r->station].reached)
         r->diff_min = sim->timing[r->station].delay_s * (1.0 / 60.0);
-    sim->rowsrc.stale = 0;
+    ROWSRC(sim)->stale = 0;
 }
 
 const SimRow *sim_row(Sim *sim)
 {
-    if (sim->rowsrc.stale == 2) /* a train put somewhere (sim_place): the row of the state now */
+    if (ROWSRC(sim)->stale == 2) /* a train put somewhere (sim_place): the row of the state now */
         return sim_end_row(sim);
-    if (sim->rowsrc.stale)
+    if (ROWSRC(sim)->stale)
         fill_row(sim);
     return &sim->row;
 }
@@ -1210,7 +1210,7 @@ static void row_fields(Sim *sim, double notch)
 static void row_start(Sim *sim)
 {
     SimState *s = &sim->s;
-    struct SimRowSrc *src = &sim->rowsrc;
+    RowSrc *src = ROWSRC(sim);
     src->stale = 1;
     src->gear = s->gear;
     src->has_delay = s->has_delay;
@@ -1229,8 +1229,8 @@ const SimRow *sim_end_row(Sim *sim)
     row_fields(sim, s->notch);
     double eff, res;
     model_accel(&sim->m, s->x_m, s->v_ms, s->notch, &eff, &res);
-    sim->rowsrc.effort_N = s->v_ms > 0 || eff > 0 ? eff : 0;
-    sim->rowsrc.resist_N = res - gravity_N(&sim->m, s->x_m); /* fill_row adds it back */
+    ROWSRC(sim)->effort_N = s->v_ms > 0 || eff > 0 ? eff : 0;
+    ROWSRC(sim)->resist_N = res - gravity_N(&sim->m, s->x_m); /* fill_row adds it back */
     return sim_row(sim);
 }
 
@@ -1251,8 +1251,8 @@ SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m)
     s->notch = notch;
     row_start(sim);
     SimStatus st = advance(m, s, notch, &info, x_stop_m);
-    sim->rowsrc.effort_N = info.effort_N;
-    sim->rowsrc.resist_N = info.resist_N;
+    ROWSRC(sim)->effort_N = info.effort_N;
+    ROWSRC(sim)->resist_N = info.resist_N;
     sim->row.notch = notch;
     if (st == SIM_NO_MOTION || (st == SIM_STALLED && s->x_m == x0))
         return st; /* nothing happened: what the state carries for the next row stays for it */
@@ -1261,7 +1261,7 @@ SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m)
     s->stopped_at = -1;
     overspeed_after_step(sim, x0, v0);
     decel_after_step(sim, x0, v0,
-                     m->dx_m == DECEL_WINDOW_M && !s->win_open && (x_stop_m == INFINITY || x_stop_m >= next_grid_m(m, x0) - 1e-9));
+                     m->dx_m == DECEL_WINDOW_M && !CARRY(s)->win_open && (x_stop_m == INFINITY || x_stop_m >= next_grid_m(m, x0) - 1e-9));
     stations_after_step(sim, &info);
     if (s->finished)
         return SIM_FINISHED;

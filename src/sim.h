@@ -7,7 +7,9 @@
  * v², so starts from rest and fast-changing forces stay accurate at Δx = 0.1 km;
  * the controls, advices and trace stay on the Δx grid.  Time per sub-step is
  * 2h/(v0+v1), finite when a = 0; a stop inside a step is resolved at the stop
- * point.  All state lives in Sim; nothing is global; a step allocates nothing.
+ * point.  All state lives in Sim; nothing is global; a step allocates nothing.  Other rooms read a
+ * Sim (through a const Sim * or the functions below) and change it only through them: the
+ * step's tables and carried caches are the engine's own (sim_internal.h).
  */
 #ifndef ED_SIM_H
 #define ED_SIM_H
@@ -93,6 +95,19 @@ typedef struct RouteCell {
     unsigned char tunnel;
 } RouteCell;
 
+/* The engine's own parts of a Model, a SimState and a Sim: the step's tables (traction and
+ * fuel in the step's form, the grid's altitudes, the stations' positions), the caches it
+ * carries from one step to the next (the last step's end, the harsh-braking window, the
+ * limit run), and the row's source.  Their layout is in src/sim_internal.h, for the
+ * engine's files alone; here only their size, so that a Sim stays a value (copied for
+ * previews and the workbench's probes).  Nothing outside the engine reads or writes them. */
+#define SIM_MODEL_PRIV_BYTES 896
+#define SIM_STATE_PRIV_BYTES 192
+#define SIM_ROW_PRIV_BYTES   96
+typedef struct SimModelPriv { _Alignas(16) unsigned char opaque[SIM_MODEL_PRIV_BYTES]; } SimModelPriv;
+typedef struct SimStatePriv { _Alignas(16) unsigned char opaque[SIM_STATE_PRIV_BYTES]; } SimStatePriv;
+typedef struct SimRowPriv { _Alignas(16) unsigned char opaque[SIM_ROW_PRIV_BYTES]; } SimRowPriv;
+
 /* The fixed part: built once per run. */
 typedef struct Model {
     const Line  *line;
@@ -110,23 +125,9 @@ typedef struct Model {
     int          nhooks;
     RouteCell   *cells;
     double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
-    double      *grid_alt_m;        /* mean altitude of the mass points, head at grid point k (ngrid + 1) */
-    long         ngrid;             /* the last grid point (the line's end) */
-    double      *station_x_m;       /* each station's position, m, then INFINITY */
-    double      *judge_x_m;         /* short of this a step past no crossing needs no station judged */
     int          ncells, cells_per_step;
     double       cell_m, inv_cell_m;
-    /* traction.csv per notch and whole km/h: N = a + b·v_kmh in the km/h cell [k, k + 1),
-     * te_split[k] when a row's speed lies inside the cell; the stock's alone (shared by copies) */
-    struct TeCoef { double a, b; } *te;   /* (STOCK_NOTCHES + 1) × te_nk */
-    int          te_nk;                   /* cells: up to the table's last speed, then constant */
-    unsigned char te_split[512];
-    double       te_k;                    /* traction share / m_eff: table N to m/s² */
-    double       te_cap;                  /* traction cap over the share, in table N */
-    /* fuel.csv in the form the step uses, per gear and traction notch, v in m/s (model_tune) */
-    double       gear2_ms, gear1_ms; /* second gear from gear2_ms, first again below gear1_ms */
-    double       gear2_kmh;          /* the shift speed, km/h */
-    double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v, whole unit, fuel share in */
+    SimModelPriv priv;              /* the step's tables (sim_internal.h) */
 } Model;
 
 /* The moving part: copyable (for previews). */
@@ -145,29 +146,17 @@ typedef struct SimState {
     int    has_delay;
     int    gear;            /* 1 or 2 (stock_gear_after: hysteresis) */
     double rest_s;          /* seconds at rest at x_m since the train last moved */
-    double win_x_m, win_w;  /* harsh braking: start of the 100 m window and v² there */
-    double win_end_m;       /* and its end (0: not known yet) */
-    int    win_open;        /* a window is under way (a split step, Δx not the window) */
-    double run_x0_m, run_x1_m, run_kmh; /* the run of equal train limit the head is in (overspeed) */
-    int    run_id;
     int    os_section;      /* limit section (RouteCell.run_end) of the last overspeed event, -1 */
     int    stopped_at;      /* station the train stands at (its row starts there), -1 */
     int    pend_station, pend_advice; /* a station reached at the step's end: the next row's */
-    /* the end of the last step, reused at the start of the next (sim.c): v², the force
-     * (not gravity), the mean altitude, the next grid point and the altitude there */
-    int    fsal_ok;
-    double fsal_x, fsal_v, fsal_w, fsal_notch, fsal_a, fsal_eff, fsal_res, fsal_alt, fsal_next, fsal_alt_next;
-    long   fsal_k;          /* grid index of fsal_next */
+    SimStatePriv priv;      /* what the step carries to the next: caches, windows (sim_internal.h) */
 } SimState;
 
 typedef struct Sim {
     Model        m;
     SimState     s;
     SimRow       row;       /* the last step's row: read it through sim_row() */
-    struct SimRowSrc {      /* what sim_row() fills the rest of the row from: the step's start */
-        int stale, gear, has_delay;
-        double x0_m, v0_ms, t0_s, fuel0_l, rest0_s, delay_s, effort_N, resist_N; /* resist_N: no gravity */
-    } rowsrc;
+    SimRowPriv   rowsrc;    /* what sim_row() fills the rest of the row from (sim_internal.h) */
     SimEvent    *events;
     int          nevents, events_dropped;
     int          counts[EV_STALL + 1];
