@@ -7,7 +7,9 @@
  * v², so starts from rest and fast-changing forces stay accurate at Δx = 0.1 km;
  * the controls, advices and trace stay on the Δx grid.  Time per sub-step is
  * 2h/(v0+v1), finite when a = 0; a stop inside a step is resolved at the stop
- * point.  All state lives in Sim; nothing is global; a step allocates nothing.
+ * point.  All state lives in Sim; nothing is global; a step allocates nothing.  Other rooms read a
+ * Sim (through a const Sim * or the functions below) and change it only through them: the
+ * step's tables and carried caches are the engine's own (sim_internal.h).
  */
 #ifndef ED_SIM_H
 #define ED_SIM_H
@@ -93,6 +95,19 @@ typedef struct RouteCell {
     unsigned char tunnel;
 } RouteCell;
 
+/* The engine's own parts of a Model, a SimState and a Sim: the step's tables (traction and
+ * fuel in the step's form, the grid's altitudes, the stations' positions), the caches it
+ * carries from one step to the next (the last step's end, the harsh-braking window, the
+ * limit run), and the row's source.  Their layout is in src/sim_internal.h, for the
+ * engine's files alone; here only their size, so that a Sim stays a value (copied for
+ * previews and the workbench's probes).  Nothing outside the engine reads or writes them. */
+#define SIM_MODEL_PRIV_BYTES 896
+#define SIM_STATE_PRIV_BYTES 192
+#define SIM_ROW_PRIV_BYTES   96
+typedef struct SimModelPriv { _Alignas(16) unsigned char opaque[SIM_MODEL_PRIV_BYTES]; } SimModelPriv;
+typedef struct SimStatePriv { _Alignas(16) unsigned char opaque[SIM_STATE_PRIV_BYTES]; } SimStatePriv;
+typedef struct SimRowPriv { _Alignas(16) unsigned char opaque[SIM_ROW_PRIV_BYTES]; } SimRowPriv;
+
 /* The fixed part: built once per run. */
 typedef struct Model {
     const Line  *line;
@@ -110,23 +125,9 @@ typedef struct Model {
     int          nhooks;
     RouteCell   *cells;
     double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
-    double      *grid_alt_m;        /* mean altitude of the mass points, head at grid point k (ngrid + 1) */
-    long         ngrid;             /* the last grid point (the line's end) */
-    double      *station_x_m;       /* each station's position, m, then INFINITY */
-    double      *judge_x_m;         /* short of this a step past no crossing needs no station judged */
     int          ncells, cells_per_step;
     double       cell_m, inv_cell_m;
-    /* traction.csv per notch and whole km/h: N = a + b·v_kmh in the km/h cell [k, k + 1),
-     * te_split[k] when a row's speed lies inside the cell; the stock's alone (shared by copies) */
-    struct TeCoef { double a, b; } *te;   /* (STOCK_NOTCHES + 1) × te_nk */
-    int          te_nk;                   /* cells: up to the table's last speed, then constant */
-    unsigned char te_split[512];
-    double       te_k;                    /* traction share / m_eff: table N to m/s² */
-    double       te_cap;                  /* traction cap over the share, in table N */
-    /* fuel.csv in the form the step uses, per gear and traction notch, v in m/s (model_tune) */
-    double       gear2_ms, gear1_ms; /* second gear from gear2_ms, first again below gear1_ms */
-    double       gear2_kmh;          /* the shift speed, km/h */
-    double       fuel_a[STOCK_GEARS][STOCK_NOTCHES + 1], fuel_b[STOCK_GEARS][STOCK_NOTCHES + 1]; /* l/s = a + b·v, whole unit, fuel share in */
+    SimModelPriv priv;              /* the step's tables (sim_internal.h) */
 } Model;
 
 /* The moving part: copyable (for previews). */
@@ -145,29 +146,17 @@ typedef struct SimState {
     int    has_delay;
     int    gear;            /* 1 or 2 (stock_gear_after: hysteresis) */
     double rest_s;          /* seconds at rest at x_m since the train last moved */
-    double win_x_m, win_w;  /* harsh braking: start of the 100 m window and v² there */
-    double win_end_m;       /* and its end (0: not known yet) */
-    int    win_open;        /* a window is under way (a split step, Δx not the window) */
-    double run_x0_m, run_x1_m, run_kmh; /* the run of equal train limit the head is in (overspeed) */
-    int    run_id;
     int    os_section;      /* limit section (RouteCell.run_end) of the last overspeed event, -1 */
     int    stopped_at;      /* station the train stands at (its row starts there), -1 */
     int    pend_station, pend_advice; /* a station reached at the step's end: the next row's */
-    /* the end of the last step, reused at the start of the next (sim.c): v², the force
-     * (not gravity), the mean altitude, the next grid point and the altitude there */
-    int    fsal_ok;
-    double fsal_x, fsal_v, fsal_w, fsal_notch, fsal_a, fsal_eff, fsal_res, fsal_alt, fsal_next, fsal_alt_next;
-    long   fsal_k;          /* grid index of fsal_next */
+    SimStatePriv priv;      /* what the step carries to the next: caches, windows (sim_internal.h) */
 } SimState;
 
 typedef struct Sim {
     Model        m;
     SimState     s;
     SimRow       row;       /* the last step's row: read it through sim_row() */
-    struct SimRowSrc {      /* what sim_row() fills the rest of the row from: the step's start */
-        int stale, gear, has_delay;
-        double x0_m, v0_ms, t0_s, fuel0_l, rest0_s, delay_s, effort_N, resist_N; /* resist_N: no gravity */
-    } rowsrc;
+    SimRowPriv   rowsrc;    /* what sim_row() fills the rest of the row from (sim_internal.h) */
     SimEvent    *events;
     int          nevents, events_dropped;
     int          counts[EV_STALL + 1];
@@ -196,6 +185,34 @@ int sim_set_effects(Sim *sim, const EffectSet *fx);
 
 /* Put the simulation back at the origin (same model). */
 void sim_reset(Sim *sim);
+
+/* Put the train with its head at x_m, at v_ms, t_s seconds after the origin's departure:
+ * a run from there (fuel and energy 0, no dwell, no open event).  Its gear follows the
+ * speed (kept inside the shift hysteresis), it is at rest when v_ms <= 0, the stations up
+ * to the stop tolerance ahead count as behind it (a train put within the tolerance of a
+ * station is at it; their TimingResults are left as they are), the harsh-braking window
+ * starts at x_m and every cache the step carries is dropped.  Events, counts and timing
+ * are kept.  The row (sim_row) is the state's, as sim_end_row gives it. */
+void sim_place_m(Sim *sim, double x_m, double v_ms, double t_s);
+/* The same in km and km/h. */
+void sim_place(Sim *sim, double km, double v_kmh, double t_s);
+
+/* A run from station st (0 < st < nstations): at rest there at its scheduled departure,
+ * the stations before it reached on time (stopped where they are stops).  st = 0: the
+ * origin, as sim_init leaves it.  Returns 0, or -1 when st is not a station. */
+int sim_place_at_station(Sim *sim, int st);
+
+/* Drop the dwell the train was to serve at the stop it stands at (a log replay ignores
+ * the timetable): the next step leaves at once, with no departure event. */
+void sim_skip_dwell(Sim *sim);
+
+/* The run ends here with status (a run driven step by step, as the cab's): end_status,
+ * and stall_km the head's km. */
+void sim_end(Sim *sim, SimStatus status);
+
+/* The moving part of src (state, row, events, timing, totals) into dst, an initialised
+ * simulation of the same line, stock and options; dst keeps its own model. */
+void sim_copy(Sim *dst, const Sim *src);
 
 /* Advance one step with control `notch`: to the next grid point, or less when the
  * train stops. A pending dwell is served first. Appends events; the step's row is
@@ -230,6 +247,18 @@ double sim_accel_now(const Sim *sim, double notch);
 /* Forces at a state (for the workbench): effort (traction − brake) and resistance
  * (everything else, gradient included), N; returns the acceleration, m/s². */
 double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N);
+
+/* The brake law, its one home: the share (0 … 1) of the full brake (stock max_kN) the
+ * brake commands at brake position `position` (the notch's magnitude when braking):
+ * linear up to the stock's max_position, 1 beyond, 0 for position <= 0.  The step applies
+ * share · max_kN under the train's brake cap (TrainParams.brake_cap_N, an effect's
+ * adhesion limit); these figures are before that cap. */
+double sim_brake_share(const Sim *sim, double position);
+/* The commanded force, N: sim_brake_share · the full brake. */
+double sim_brake_N(const Sim *sim, double position);
+/* The inverse: the brake position commanding `share` of the full brake (0 for share <= 0;
+ * beyond max_position above 1). */
+double sim_brake_position(const Sim *sim, double share);
 
 /* Altitude (m) of the route grid at x_m: exact at cell boundaries, linear inside. */
 double model_altitude_m(const Model *m, double x_m);
