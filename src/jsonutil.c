@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 cJSON *ed_json_num_item(double v, int digits)
 {
@@ -18,4 +19,13 @@ cJSON *ed_json_num_item(double v, int digits)
 void ed_json_num(cJSON *o, const char *k, double v, int digits)
 {
     cJSON_AddItemToObject(o, k, ed_json_num_item(v, digits));
+}
+
+void ed_json_print(cJSON *o)
+{
+    char *s = cJSON_PrintUnformatted(o);
+    if (s)
+        puts(s);
+    free(s);
+    cJSON_Delete(o);
 }

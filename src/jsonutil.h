@@ -13,5 +13,7 @@
 cJSON *ed_json_num_item(double v, int digits);
 /* Add v to object o under key k. */
 void ed_json_num(cJSON *o, const char *k, double v, int digits);
+/* Print o unformatted on a line of stdout (nothing when out of memory), then delete it. */
+void ed_json_print(cJSON *o);
 
 #endif

@@ -1,6 +1,7 @@
 /* ecodrive optimize — the fuel-minimal plan that keeps the timetable, as a driving script. */
 #include "commands.h"
 #include "../driver.h"
+#include "../jsonutil.h"
 #include "../optimize.h"
 #include "../report.h"
 #include "../script.h"
@@ -257,10 +258,7 @@ int cmd_optimize(int argc, char **argv)
                 cJSON_AddNumberToObject(b, "coast_time_s", co.time_s);
                 cJSON_AddNumberToObject(b, "saving_vs_coast_pct", sv_co);
             }
-            char *s = cJSON_PrintUnformatted(o);
-            puts(s);
-            free(s);
-            cJSON_Delete(o);
+            ed_json_print(o);
         } else {
             report_text(stdout, &sim, "optimize", NAN);
             printf("optimizer      %d segments, %d blocks, %d DP passes, %ld states, %.2f s; %d script rows\n",

@@ -1,6 +1,7 @@
 /* ecodrive run — a headless run: a driving script or a virtual driver in, figures out. */
 #include "commands.h"
 #include "../driver.h"
+#include "../jsonutil.h"
 #include "../report.h"
 #include "../script.h"
 #include "../setup.h"
@@ -224,10 +225,7 @@ int cmd_run(int argc, char **argv)
             cJSON_AddStringToObject(o, "run_id", rec.id);
         if (src == 1)
             cJSON_AddStringToObject(o, "pending", saved.pending);
-        char *s = cJSON_PrintUnformatted(o);
-        puts(s);
-        free(s);
-        cJSON_Delete(o);
+        ed_json_print(o);
     } else {
         report_text(stdout, &sim, ctl.name, score);
         if (scored)

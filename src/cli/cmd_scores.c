@@ -265,15 +265,6 @@ static cJSON *json_run(const RunRecord *r, int full)
     return o;
 }
 
-static void print_json(cJSON *o)
-{
-    char *s = cJSON_PrintUnformatted(o);
-    if (s)
-        puts(s);
-    free(s);
-    cJSON_Delete(o);
-}
-
 /* ---- subcommands ---- */
 
 static const char leaderboard_help[] =
@@ -329,7 +320,7 @@ static int sub_leaderboard(int argc, char **argv)
             cJSON_AddNumberToObject(r, "rank", i + 1);
             cJSON_AddItemToArray(arr, r);
         }
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("Leaderboard — %s (%s, line hash %s), stock %s\n", t.line_name, t.line_id, t.line_hash, t.stock_id);
         int w = driver_width(v, n);
@@ -401,7 +392,7 @@ static int sub_history(int argc, char **argv)
         for (int i = 0; i < n; i++)
             cJSON_AddItemToArray(arr, json_run(&v[i], 0));
         ed_json_num(o, "trend_points_per_run", slope, 0);
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("History of %s — %d run%s\n", a.driver, n, n == 1 ? "" : "s");
         if (n)
@@ -535,7 +526,7 @@ static int sub_show(int argc, char **argv)
         return 1;
     }
     if (a.json) {
-        print_json(json_run(&r, 1));
+        ed_json_print(json_run(&r, 1));
         store_record_free(&r);
         return 0;
     }
@@ -687,7 +678,7 @@ static int sub_export(int argc, char **argv)
             store_record_free(&full);
         }
         if (rc == 0)
-            print_json(o);
+            ed_json_print(o);
         else
             cJSON_Delete(o);
     }

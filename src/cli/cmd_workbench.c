@@ -188,15 +188,6 @@ static cJSON *figures_json(const WbFigures *f)
     return o;
 }
 
-static void print_json(cJSON *o)
-{
-    char *s = cJSON_PrintUnformatted(o);
-    if (s)
-        puts(s);
-    free(s);
-    cJSON_Delete(o);
-}
-
 static void figures_text(FILE *fp, const char *title, const WbFigures *f)
 {
     fprintf(fp, "%-8s speed RMSE %.2f km/h   fit %.1f %%   running time %+.1f s (%+.2f %%)", title, f->speed_rmse_kmh,
@@ -361,7 +352,7 @@ int cmd_compare(int argc, char **argv)
         cJSON_AddNumberToObject(lg, "samples_kept", a.lg.n);
         cJSON_AddNumberToObject(lg, "thinned", (double)a.lg.thinned);
         cJSON_AddNumberToObject(lg, "folded_at_rest", (double)a.lg.collapsed);
-        print_json(o);
+        ed_json_print(o);
     } else {
         if (a.lg.rows_read != a.lg.n)
             printf("%s on %s, %s: %d samples kept of %lld rows, %d sections between stops\n", a.log, a.rs.line.name,
@@ -444,7 +435,7 @@ int cmd_diagnose(int argc, char **argv)
         cJSON_AddNumberToObject(o, "windows", d.nwindows);
         cJSON_AddNumberToObject(o, "residual_rms_kN", d.residual_rms_kN);
         cJSON_AddNumberToObject(o, "residual_mean_kN", d.residual_mean_kN);
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("%s: residual force over %d windows of 4 s (speed smoothed by a local quadratic over ±%g s)\n",
                a.log, d.nwindows, d.smooth_halfwidth_s);
@@ -641,7 +632,7 @@ int cmd_fit(int argc, char **argv)
         cJSON_AddItemToObject(o, "after", figures_json(&f.after));
         cJSON_AddStringToObject(o, "effects_line", f.line);
         cJSON_AddNumberToObject(o, "replays", f.evaluations);
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("%s: fit of %s (%s)\n", a.log, def->name, def->summary);
         model_text(stdout, &a.wb.opt);
