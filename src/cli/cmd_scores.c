@@ -119,6 +119,22 @@ static int open_store(const ScoresArgs *a, Store **st)
     return 0;
 }
 
+/* A store call failed: print why, close the store; the exit code 1. */
+static int store_failed(Store *st, const EdError *err)
+{
+    setup_print_error(err);
+    store_close(st);
+    return 1;
+}
+
+/* A listing is done: free its runs, close the store; returns rc. */
+static int records_done(Store *st, RunRecord *v, int n, int rc)
+{
+    store_records_free(v, n);
+    store_close(st);
+    return rc;
+}
+
 /* The current hashes of --line and --stock (default 592). */
 typedef struct Target {
     char line_id[STORE_NAME_MAX], line_name[LINE_NAME], line_hash[17];
@@ -304,11 +320,8 @@ static int sub_leaderboard(int argc, char **argv)
     EdError err;
     RunRecord *v;
     int n;
-    if (store_leaderboard(st, t.line_hash, t.stock_hash, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_leaderboard(st, t.line_hash, t.stock_hash, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "line", t.line_id);
@@ -343,9 +356,7 @@ static int sub_leaderboard(int argc, char **argv)
                    r->id);
         }
     }
-    store_records_free(v, n);
-    store_close(st);
-    return 0;
+    return records_done(st, v, n, 0);
 }
 
 static const char history_help[] =
@@ -379,11 +390,8 @@ static int sub_history(int argc, char **argv)
     EdError err;
     RunRecord *v;
     int n;
-    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     double slope = trend(v, n);
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
@@ -414,9 +422,7 @@ static int sub_history(int argc, char **argv)
         else
             printf("trend          %+.2f points per run (least squares)\n", slope);
     }
-    store_records_free(v, n);
-    store_close(st);
-    return 0;
+    return records_done(st, v, n, 0);
 }
 
 static const char report_help[] =
@@ -440,11 +446,8 @@ static int sub_report(int argc, char **argv)
     RunRecord *v;
     int n;
     StoreFilter f = {NULL, t.line_hash, t.stock_hash, 1};
-    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     if (a.csv)
         fputs(csv_header, stdout);
     else
@@ -498,9 +501,7 @@ static int sub_report(int argc, char **argv)
         }
         i = j;
     }
-    store_records_free(v, n);
-    store_close(st);
-    return 0;
+    return records_done(st, v, n, 0);
 }
 
 static const char show_help[] =
@@ -623,11 +624,8 @@ static int sub_import(int argc, char **argv)
         return rc;
     EdError err;
     long added, skipped;
-    if (store_import(st, a.pos[0], &added, &skipped, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_import(st, a.pos[0], &added, &skipped, &err) < 0)
+        return store_failed(st, &err);
     printf("imported %ld run%s from %s, %ld already present\n", added, added == 1 ? "" : "s", a.pos[0], skipped);
     store_close(st);
     return 0;
@@ -651,11 +649,8 @@ static int sub_export(int argc, char **argv)
     RunRecord *v;
     int n;
     StoreFilter f = {NULL, NULL, NULL, 1};
-    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     rc = 0;
     if (a.csv) {
         fputs(csv_header, stdout);
@@ -682,9 +677,7 @@ static int sub_export(int argc, char **argv)
         else
             cJSON_Delete(o);
     }
-    store_records_free(v, n);
-    store_close(st);
-    return rc;
+    return records_done(st, v, n, rc);
 }
 
 static const char check_help[] =
