@@ -40,7 +40,7 @@ typedef struct ScoresArgs {
     int npos;
 } ScoresArgs;
 
-enum { A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16 };
+enum { A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16, A_NEED_LINE = 32, A_NEED_DRIVER = 64 };
 
 /* Parse the options of subcommand `sub`; allowed is a mask of A_*. npos_want
  * positional arguments are required. Returns 0, 1 (--help printed), 2 (bad). */
@@ -291,8 +291,9 @@ static const char leaderboard_help[] =
     "(default 592): rank, driver, score, fuel, l/km, running time, delay at the\n"
     "terminus, date and run id.  Best = highest score, then least fuel.\n";
 
-/* The start every sub-command shares: its options (npos positional arguments), then, when
- * t is not NULL, --line required and the line and stock loaded, then the store open.
+/* The start every sub-command shares: its options (npos positional arguments; --line and
+ * --driver required with A_NEED_LINE, A_NEED_DRIVER in flags), then, when t is not NULL and
+ * --line is given, the line and stock loaded, then the store open.
  * Returns -1 when all is set (go on), else the exit code. */
 static int subcommand_start(int argc, char **argv, const char *name, int flags, int npos, const char *help,
                             ScoresArgs *a, Target *t, Store **st)
@@ -300,11 +301,15 @@ static int subcommand_start(int argc, char **argv, const char *name, int flags, 
     int rc = parse_args(argc, argv, name, flags, npos, help, a);
     if (rc)
         return rc == 1 ? 0 : 2;
-    if (t && !a->line) {
+    if ((flags & A_NEED_DRIVER) && !a->driver) {
+        fprintf(stderr, "ecodrive scores %s: --driver D is required\n", name);
+        return 2;
+    }
+    if ((flags & A_NEED_LINE) && !a->line) {
         fprintf(stderr, "ecodrive scores %s: --line L is required\n", name);
         return 2;
     }
-    if ((t && (rc = load_target(a, t))) || (rc = open_store(a, st)))
+    if ((t && a->line && (rc = load_target(a, t))) || (rc = open_store(a, st)))
         return rc;
     return -1;
 }
@@ -314,7 +319,7 @@ static int sub_leaderboard(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = subcommand_start(argc, argv, "leaderboard", A_LINE | A_STOCK | A_JSON, 0, leaderboard_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON, 0, leaderboard_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;
@@ -369,24 +374,13 @@ static const char history_help[] =
 static int sub_history(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "history", A_DRIVER | A_LINE | A_STOCK | A_JSON, 0, history_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
-    if (!a.driver) {
-        fprintf(stderr, "ecodrive scores history: --driver D is required\n");
-        return 2;
-    }
     Target t;
-    StoreFilter f = {a.driver, NULL, NULL, 0};
-    if (a.line) {
-        if ((rc = load_target(&a, &t)))
-            return rc;
-        f.line_hash = t.line_hash;
-        f.stock_hash = t.stock_hash;
-    }
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = subcommand_start(argc, argv, "history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON, 0,
+                              history_help, &a, &t, &st);
+    if (rc >= 0)
         return rc;
+    StoreFilter f = {a.driver, a.line ? t.line_hash : NULL, a.line ? t.stock_hash : NULL, 0};
     EdError err;
     RunRecord *v;
     int n;
@@ -439,7 +433,7 @@ static int sub_report(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = subcommand_start(argc, argv, "report", A_LINE | A_STOCK | A_CSV, 0, report_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV, 0, report_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;
