@@ -39,6 +39,24 @@ static void put(const char *path, const uint8_t *data, size_t n)
     fclose(f);
 }
 
+/* Replace one file of a scratch copy with data: dir is the copy (the scratch's sub, a copy
+ * of pristine), path the file in it, orig the pristine file to restore() it from. */
+static void put_one(char dir[300], char path[512], char orig[512], const char *sub, const char *pristine,
+                    const char *file, const uint8_t *data, size_t n)
+{
+    snprintf(dir, 300, "%s/%s", fuzz_scratch(), sub);
+    snprintf(path, 512, "%s/%s", dir, file);
+    snprintf(orig, 512, "%s/%s", pristine, file);
+    put(path, data, n);
+}
+
+/* Write data as the file name of the scratch directory; path: where. */
+static void put_scratch(char path[512], const char *name, const uint8_t *data, size_t n)
+{
+    snprintf(path, 512, "%s/%s", fuzz_scratch(), name);
+    put(path, data, n);
+}
+
 /* copy a pristine file back after the iteration, so the next one starts clean */
 static void restore(const char *dst, const char *src)
 {
@@ -92,12 +110,8 @@ int fuzz_line(const uint8_t *data, size_t n)
                                         "curves.csv", "tunnels.csv", "heading.csv"};
     if (n < 1)
         return 0;
-    const char *file = files[data[0] % 7];
     char path[512], orig[512], dir[300];
-    snprintf(dir, sizeof dir, "%s/line", fuzz_scratch());
-    snprintf(path, sizeof path, "%s/%s", dir, file);
-    snprintf(orig, sizeof orig, "lines/test-stop/%s", file);
-    put(path, data + 1, n - 1);
+    put_one(dir, path, orig, "line", "lines/test-stop", files[data[0] % 7], data + 1, n - 1);
     Line l;
     Stock st;
     EdError err;
@@ -116,12 +130,8 @@ int fuzz_stock(const uint8_t *data, size_t n)
     static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
     if (n < 1)
         return 0;
-    const char *file = files[data[0] % 3];
     char path[512], orig[512], dir[300];
-    snprintf(dir, sizeof dir, "%s/stock", fuzz_scratch());
-    snprintf(path, sizeof path, "%s/%s", dir, file);
-    snprintf(orig, sizeof orig, "stock/592/%s", file);
-    put(path, data + 1, n - 1);
+    put_one(dir, path, orig, "stock", "stock/592", files[data[0] % 3], data + 1, n - 1);
     Line l;
     Stock st;
     EdError err;
@@ -137,8 +147,7 @@ int fuzz_stock(const uint8_t *data, size_t n)
 int fuzz_script(const uint8_t *data, size_t n)
 {
     char path[512];
-    snprintf(path, sizeof path, "%s/script.csv", fuzz_scratch());
-    put(path, data, n);
+    put_scratch(path, "script.csv", data, n);
     Script sc;
     EdError err;
     int ok = script_load(&sc, path, 4, &err) == 0;
@@ -159,8 +168,7 @@ int fuzz_script(const uint8_t *data, size_t n)
 int fuzz_log(const uint8_t *data, size_t n)
 {
     char path[512];
-    snprintf(path, sizeof path, "%s/log.csv", fuzz_scratch());
-    put(path, data, n);
+    put_scratch(path, "log.csv", data, n);
     Mlog lg;
     EdError err;
     int ok = mlog_load(&lg, path, &err) == 0;
@@ -172,8 +180,7 @@ int fuzz_log(const uint8_t *data, size_t n)
 int fuzz_policy(const uint8_t *data, size_t n)
 {
     char path[512];
-    snprintf(path, sizeof path, "%s/policy.ini", fuzz_scratch());
-    put(path, data, n);
+    put_scratch(path, "policy.ini", data, n);
     ScorePolicy p;
     EdError err;
     return verdict(score_policy_load(&p, path, &err) == 0, &err);
@@ -189,8 +196,7 @@ int fuzz_import(const uint8_t *data, size_t n)
         if (store_open(&trainer, path, &err) < 0)
             abort();
     }
-    snprintf(other, sizeof other, "%s/other.db", fuzz_scratch());
-    put(other, data, n);
+    put_scratch(other, "other.db", data, n);
     long added = 0, skipped = 0;
     int ok = store_import(trainer, other, &added, &skipped, &err) == 0;
     remove(other);
