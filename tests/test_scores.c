@@ -153,24 +153,32 @@ static void assert_sound(Store *st)
 
 /* ---- a real run, recorded whole ---- */
 
+/* The flat-out driver over the test-stop line with stock 592, its trace into t; the
+ * end of sim_run. */
+static int drive_test_stop(Line *line, Stock *stock, SimOptions *o, Sim *sim, RunTrace *t)
+{
+    EdError err;
+    if (line_load(line, "lines/test-stop", &err) < 0 || stock_load(stock, "stock/592", &err) < 0)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    sim_options_default(o);
+    assert_int_equal(sim_init(sim, line, stock, o, &err), 0);
+    DriverParams dp;
+    driver_defaults(&dp, DRIVER_FLATOUT);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &dp);
+    return sim_run(sim, &c, store_trace_row, t);
+}
+
 static void test_record_real_run_round_trips(void **state)
 {
     (void)state;
     Line line;
     Stock stock;
     EdError err;
-    if (line_load(&line, "lines/test-stop", &err) < 0 || stock_load(&stock, "stock/592", &err) < 0)
-        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
     SimOptions o;
-    sim_options_default(&o);
     Sim sim;
-    assert_int_equal(sim_init(&sim, &line, &stock, &o, &err), 0);
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &dp);
     RunTrace t = {0};
-    assert_int_equal(sim_run(&sim, &c, store_trace_row, &t), SIM_FINISHED);
+    assert_int_equal(drive_test_stop(&line, &stock, &o, &sim, &t), SIM_FINISHED);
 
     Store *st = open_fresh("real.db");
     ScorePolicy pol;
@@ -617,18 +625,10 @@ static int record_real(const char *db, RunRecord *out, ScoreSaved *saved)
     Line line;
     Stock stock;
     EdError err;
-    if (line_load(&line, "lines/test-stop", &err) < 0 || stock_load(&stock, "stock/592", &err) < 0)
-        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
     SimOptions o;
-    sim_options_default(&o);
     Sim sim;
-    assert_int_equal(sim_init(&sim, &line, &stock, &o, &err), 0);
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &dp);
     RunTrace t = {0};
-    sim_run(&sim, &c, store_trace_row, &t);
+    drive_test_stop(&line, &stock, &o, &sim, &t);
     int rc = score_sim(&sim, "Núñez Ñandú", MODE_DRIVER_MODEL, store_status_from_sim(&sim), &t, db, NULL, NULL, NULL,
                        out, saved, &err);
     if (rc < 0)
