@@ -42,3 +42,13 @@ int ed_path(char *out, size_t n, const char *dir, const char *name)
     int k = snprintf(out, n, "%s/%s", dir, name);
     return (k < 0 || (size_t)k >= n) ? -1 : 0;
 }
+
+const char *ed_dir_base(const char *dir, char *buf, size_t n)
+{
+    ed_strlcpy(buf, dir, n);
+    size_t k = strlen(buf);
+    while (k > 1 && buf[k - 1] == '/')
+        buf[--k] = '\0';
+    const char *slash = strrchr(buf, '/');
+    return slash ? slash + 1 : buf;
+}

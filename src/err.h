@@ -31,4 +31,7 @@ size_t ed_strlcpy(char *dst, const char *src, size_t n);
 /* Join directory and file name into out (size n). Returns 0, or -1 if it does not fit. */
 int ed_path(char *out, size_t n, const char *dir, const char *name);
 
+/* The last name of directory dir (trailing slashes dropped), copied into buf (size n). */
+const char *ed_dir_base(const char *dir, char *buf, size_t n);
+
 #endif

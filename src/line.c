@@ -70,6 +70,20 @@ unsigned long long ed_hash_file(unsigned long long h, const char *path)
     return h;
 }
 
+unsigned long long ed_hash_files(const char *dir, const char *const *files, int n, int *fit)
+{
+    char path[ED_ERR_FILE];
+    unsigned long long h = ED_FNV_OFFSET;
+    if (fit)
+        *fit = 1;
+    for (int i = 0; i < n; i++) {
+        if (ed_path(path, sizeof path, dir, files[i]) < 0 && fit)
+            *fit = 0;
+        h = ed_hash_file(h ^ (unsigned)i, path);
+    }
+    return h;
+}
+
 static int km_in_line(const Line *l, CsvReader *r, double km, EdError *err)
 {
     if (km < -KM_EPS || km > l->length_km + 1e-6)
@@ -330,22 +344,12 @@ static int file_exists(const char *path)
     return 1;
 }
 
-static const char *basename_of(const char *dir, char *buf, size_t n)
-{
-    ed_strlcpy(buf, dir, n);
-    size_t k = strlen(buf);
-    while (k > 1 && buf[k - 1] == '/')
-        buf[--k] = '\0';
-    const char *slash = strrchr(buf, '/');
-    return slash ? slash + 1 : buf;
-}
-
 int line_load(Line *l, const char *dir, EdError *err)
 {
     memset(l, 0, sizeof *l);
     char path[ED_ERR_FILE], tmp[ED_ERR_FILE];
     ed_strlcpy(l->dir, dir, sizeof l->dir);
-    ed_strlcpy(l->id, basename_of(dir, tmp, sizeof tmp), sizeof l->id);
+    ed_strlcpy(l->id, ed_dir_base(dir, tmp, sizeof tmp), sizeof l->id);
     double pkdir = 0;
     IniKey keys[] = {
         {"line", "name", INI_STR, l->name, sizeof l->name, 1, 1, 0, 0},
@@ -367,14 +371,12 @@ int line_load(Line *l, const char *dir, EdError *err)
     }
     l->pk_direction = (int)pkdir;
     l->has_weather = keys[4].seen || keys[5].seen;
-    l->hash = ED_FNV_OFFSET;
     static const char *const files[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
                                         "curves.csv", "tunnels.csv", "heading.csv"};
-    for (int i = 0; i < 7; i++) {
-        if (ed_path(path, sizeof path, dir, files[i]) < 0)
-            goto fail;
-        l->hash = ed_hash_file(l->hash ^ (unsigned)i, path);
-    }
+    int fit;
+    l->hash = ed_hash_files(dir, files, 7, &fit);
+    if (!fit)
+        goto fail;
     static const char *const c_profile[] = {"km", "altitude_m"}, *const c_speed[] = {"km", "limit_kmh"},
                              *const c_stations[] = {"km", "name", "arrive", "depart", "stop"},
                              *const c_curves[] = {"from_km", "to_km", "radius_m"},

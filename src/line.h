@@ -68,5 +68,8 @@ void line_format_time(double s, char *buf, unsigned n);
 /* FNV-1a 64 (fnv.h) of a file's bytes folded into h (h = ED_FNV_OFFSET to start).
  * A missing file folds nothing. */
 unsigned long long ed_hash_file(unsigned long long h, const char *path);
+/* The hash of a directory's files: from ED_FNV_OFFSET, file i folded in after h ^= i.
+ * *fit (when not NULL): 0 when a path did not fit (its cut path was hashed), else 1. */
+unsigned long long ed_hash_files(const char *dir, const char *const *files, int n, int *fit);
 
 #endif

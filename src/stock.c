@@ -10,16 +10,6 @@
 #include <stdio.h>
 #include <string.h>
 
-static const char *dir_base(const char *dir, char *buf, size_t n)
-{
-    ed_strlcpy(buf, dir, n);
-    size_t k = strlen(buf);
-    while (k > 1 && buf[k - 1] == '/')
-        buf[--k] = '\0';
-    const char *slash = strrchr(buf, '/');
-    return slash ? slash + 1 : buf;
-}
-
 static int effect_cb(void *user, const char *key, const char *value, EdError *err)
 {
     Stock *s = user;
@@ -165,7 +155,7 @@ int stock_load(Stock *s, const char *dir, EdError *err)
     memset(s, 0, sizeof *s);
     char path[ED_ERR_FILE], tmp[ED_ERR_FILE];
     ed_strlcpy(s->dir, dir, sizeof s->dir);
-    ed_strlcpy(s->id, dir_base(dir, tmp, sizeof tmp), sizeof s->id);
+    ed_strlcpy(s->id, ed_dir_base(dir, tmp, sizeof tmp), sizeof s->id);
     double engines = 0;
     IniKey keys[] = {
         {"unit", "name", INI_STR, s->name, sizeof s->name, 1, 1, 0, 0},
@@ -200,12 +190,8 @@ int stock_load(Stock *s, const char *dir, EdError *err)
         ed_fail(err, path, 0, "[unit] tare_t %g is above mass_t %g", s->tare_t, s->mass_t);
         goto fail;
     }
-    s->hash = ED_FNV_OFFSET;
     static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
-    for (int i = 0; i < 3; i++) {
-        ed_path(path, sizeof path, dir, files[i]);
-        s->hash = ed_hash_file(s->hash ^ (unsigned)i, path);
-    }
+    s->hash = ed_hash_files(dir, files, 3, NULL);
     ed_path(path, sizeof path, dir, "traction.csv");
     if (load_traction(s, path, err) < 0)
         goto fail;
