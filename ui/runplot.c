@@ -37,6 +37,19 @@ void runplot_xlabel(const RpGraph *g, double x, char *buf, int n)
     }
 }
 
+/* A graph over the line, 0 … length_km, with two y axes labelled y0 and y1. */
+static RpGraph *km_graph(RpGraph *g, const char *title, const char *y0, const char *y1, double length_km)
+{
+    g->title = title;
+    g->xlabel = "km";
+    g->ylabel[0] = y0;
+    g->ylabel[1] = y1;
+    g->naxes = 2;
+    g->x0 = 0;
+    g->x1 = length_km;
+    return g;
+}
+
 int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
 {
     memset(p, 0, sizeof *p);
@@ -92,12 +105,7 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
     g->y1[0] = l->length_km;
 
     /* 2: speed and maximum speed over the profile */
-    g = &p->g[1];
-    g->title = "speed and maximum speed over the profile";
-    g->xlabel = "km";
-    g->ylabel[0] = "km/h";
-    g->ylabel[1] = "altitude m";
-    g->naxes = 2;
+    g = km_graph(&p->g[1], "speed and maximum speed over the profile", "km/h", "altitude m", l->length_km);
     g->s[g->ns++] = alt;
     double *mx = TAKE(n), *my = TAKE(n), *vx = TAKE(n), *vy = TAKE(n);
     for (int i = 0; i < n; i++) {
@@ -107,20 +115,13 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
     }
     g->s[g->ns++] = (RpSeries){"max speed", 0, RP_STAIRS, 1, n, mx, my};
     g->s[g->ns++] = (RpSeries){"speed", 0, RP_LINE, 0, n, vx, vy};
-    g->x0 = 0;
-    g->x1 = l->length_km;
     g->y0[0] = 0;
     g->y1[0] = st->max_speed_kmh;
     for (int i = 0; i < n; i++)
         g->y1[0] = fmax(g->y1[0], rows[i].speed_kmh);
 
     /* 3: notch over the profile */
-    g = &p->g[2];
-    g->title = "notch (brake < 0) over the profile";
-    g->xlabel = "km";
-    g->ylabel[0] = "notch";
-    g->ylabel[1] = "altitude m";
-    g->naxes = 2;
+    g = km_graph(&p->g[2], "notch (brake < 0) over the profile", "notch", "altitude m", l->length_km);
     g->s[g->ns++] = alt;
     double *nx = TAKE(n), *ny = TAKE(n);
     for (int i = 0; i < n; i++) {
@@ -128,18 +129,11 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
         ny[i] = rows[i].notch; /* the control over the step from this row's km */
     }
     g->s[g->ns++] = (RpSeries){"notch", 0, RP_STAIRS, 0, n, nx, ny};
-    g->x0 = 0;
-    g->x1 = l->length_km;
     g->y0[0] = -st->brake_max_position;
     g->y1[0] = STOCK_NOTCHES;
 
     /* 4: fuel */
-    g = &p->g[3];
-    g->title = "fuel flow and cumulative fuel";
-    g->xlabel = "km";
-    g->ylabel[0] = "l/h";
-    g->ylabel[1] = "fuel l";
-    g->naxes = 2;
+    g = km_graph(&p->g[3], "fuel flow and cumulative fuel", "l/h", "fuel l", l->length_km);
     double *fx = TAKE(n), *fy = TAKE(n), *cx = TAKE(n), *cy = TAKE(n);
     for (int i = 0; i < n; i++) {
         fx[i] = cx[i] = rows[i].km;
@@ -148,8 +142,6 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
     }
     g->s[g->ns++] = (RpSeries){"fuel flow l/h", 0, RP_STAIRS, 0, n, fx, fy};
     g->s[g->ns++] = (RpSeries){"cumulative l", 1, RP_LINE, 1, n, cx, cy};
-    g->x0 = 0;
-    g->x1 = l->length_km;
 #undef TAKE
     for (int k = 1; k < RP_GRAPHS; k++) {
         g = &p->g[k];
