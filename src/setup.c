@@ -116,6 +116,14 @@ int setup_option(RunSetup *rs, const char *opt, const char *arg)
     return 0;
 }
 
+int setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                int nown, void *ctx)
+{
+    setup_defaults(rs);
+    int pr = setup_parse(rs, cmd, help, argc, argv, own, nown, ctx, NULL);
+    return pr == 0 ? -1 : pr == 1 ? 0 : 2;
+}
+
 int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
                 int nown, void *ctx, const char **positional)
 {

@@ -55,6 +55,12 @@ int setup_option(RunSetup *rs, const char *opt, const char *arg);
 int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
                 int nown, void *ctx, const char **positional);
 
+/* setup_defaults, then setup_parse without a positional argument: the start of a command.
+ * Returns -1 when parsed (go on), else the exit code: 0 after --help, 2 after a usage error. */
+int setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                int nown, void *ctx);
+#define SETUP_NOPTS(table) ((int)(sizeof(table) / sizeof((table)[0])))
+
 /* The help text for the common options. */
 extern const char setup_help[];
 

@@ -78,12 +78,10 @@ static const SetupOpt drive_opts[] = {
 int cmd_drive(int argc, char **argv)
 {
     RunSetup rs;
-    setup_defaults(&rs);
     DriveArgs a = {getenv("USER"), NULL, NULL, 8};
-    int pr = setup_parse(&rs, "drive", drive_help, argc, argv, drive_opts, sizeof drive_opts / sizeof drive_opts[0], &a,
-                         NULL);
-    if (pr)
-        return pr == 1 ? 0 : 2;
+    int pr = setup_start(&rs, "drive", drive_help, argc, argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
+    if (pr >= 0)
+        return pr;
     const char *driver = a.driver, *db = a.db, *trace = a.trace;
     int comp = a.comp;
     int rc = setup_load(&rs);

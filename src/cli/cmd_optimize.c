@@ -150,14 +150,12 @@ static const SetupOpt optimize_opts[] = {
 int cmd_optimize(int argc, char **argv)
 {
     RunSetup rs;
-    setup_defaults(&rs);
     OptimizeOptions oo;
     optimize_options_default(&oo);
     OptArgs a = {&oo, NULL, NULL, NULL, NULL, 0, 1};
-    int pr = setup_parse(&rs, "optimize", optimize_help, argc, argv, optimize_opts,
-                         sizeof optimize_opts / sizeof optimize_opts[0], &a, NULL);
-    if (pr)
-        return pr == 1 ? 0 : 2;
+    int pr = setup_start(&rs, "optimize", optimize_help, argc, argv, optimize_opts, SETUP_NOPTS(optimize_opts), &a);
+    if (pr >= 0)
+        return pr;
     const char *from = a.from, *to = a.to, *out_path = a.out_path, *trace_path = a.trace_path;
     int json = a.json, compare = a.compare, idx;
     int rc = setup_load(&rs);

@@ -119,11 +119,10 @@ static const SetupOpt plot_opts[] = {
 int cmd_plot(int argc, char **argv)
 {
     RunSetup rs;
-    setup_defaults(&rs);
     PlotArgs a = {0};
-    int pr = setup_parse(&rs, "plot", plot_help, argc, argv, plot_opts, sizeof plot_opts / sizeof plot_opts[0], &a, NULL);
-    if (pr)
-        return pr == 1 ? 0 : 2;
+    int pr = setup_start(&rs, "plot", plot_help, argc, argv, plot_opts, SETUP_NOPTS(plot_opts), &a);
+    if (pr >= 0)
+        return pr;
     const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path, *out = a.out;
     if (!!script_path + !!model + !!trace_path != 1) {
         fprintf(stderr, "ecodrive plot: give one of --script F, --driver-model M, --trace F\n");

@@ -108,11 +108,10 @@ static const SetupOpt run_opts[] = {
 int cmd_run(int argc, char **argv)
 {
     RunSetup rs;
-    setup_defaults(&rs);
     RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, 0};
-    int pr = setup_parse(&rs, "run", run_help, argc, argv, run_opts, sizeof run_opts / sizeof run_opts[0], &a, NULL);
-    if (pr)
-        return pr == 1 ? 0 : 2;
+    int pr = setup_start(&rs, "run", run_help, argc, argv, run_opts, SETUP_NOPTS(run_opts), &a);
+    if (pr >= 0)
+        return pr;
     const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path;
     const char *driver = a.driver, *db_path = a.db_path, *policy_path = a.policy_path;
     double vt = a.vt, cb = a.cb, br = a.br, margin = a.margin;
