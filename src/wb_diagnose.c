@@ -30,6 +30,16 @@
 
 static int ctl_class(double n) { return n > 0 ? 1 + (int)(n + 0.5) : n < 0 ? 0 : 8; }
 
+/* Row at time t (s, from the fitted row) with speed v (m/s) into the sums of the
+ * quadratic fit: S[q] = Σ t^q (q < 5), T[q] = Σ v·t^q (q < 3). */
+static void add_point(double S[5], double T[3], double t, double v)
+{
+    double p = 1;
+    for (int q = 0; q < 5; q++, p *= t)
+        S[q] += p;
+    T[0] += v, T[1] += v * t, T[2] += v * t * t;
+}
+
 /* Local quadratic fit of speed (m/s) at every row; rows outside sections keep NAN. */
 static void smooth(const Wb *wb, double *vs)
 {
@@ -42,19 +52,13 @@ static void smooth(const Wb *wb, double *vs)
             for (int j = i; j >= s->i0 && r[i].time_s - r[j].time_s <= SMOOTH_S; j--) {
                 if (ctl_class(r[j].notch) != cls && j != i)
                     break;
-                double t = r[j].time_s - r[i].time_s, v = r[j].speed_kmh / 3.6, p = 1;
-                for (int q = 0; q < 5; q++, p *= t)
-                    S[q] += p;
-                T[0] += v, T[1] += v * t, T[2] += v * t * t;
+                add_point(S, T, r[j].time_s - r[i].time_s, r[j].speed_kmh / 3.6);
                 cnt++;
             }
             for (int j = i + 1; j <= s->i1 && r[j].time_s - r[i].time_s <= SMOOTH_S; j++) {
                 if (ctl_class(r[j].notch) != cls)
                     break;
-                double t = r[j].time_s - r[i].time_s, v = r[j].speed_kmh / 3.6, p = 1;
-                for (int q = 0; q < 5; q++, p *= t)
-                    S[q] += p;
-                T[0] += v, T[1] += v * t, T[2] += v * t * t;
+                add_point(S, T, r[j].time_s - r[i].time_s, r[j].speed_kmh / 3.6);
                 cnt++;
             }
             double v0 = r[i].speed_kmh / 3.6;
