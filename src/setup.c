@@ -1,5 +1,7 @@
 #include "setup.h"
 
+#include "driver.h"
+
 #include <getopt.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -245,4 +247,14 @@ int setup_load(RunSetup *rs)
 void setup_free(RunSetup *rs)
 {
     line_free(&rs->line);
+}
+
+int setup_driver_model(const char *cmd, const char *model, DriverParams *p)
+{
+    char why[256];
+    if (driver_parse(p, model, "", why, sizeof why) < 0) {
+        fprintf(stderr, "ecodrive %s: --driver-model: %s\n", cmd, why);
+        return 2;
+    }
+    return 0;
 }

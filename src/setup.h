@@ -74,6 +74,11 @@ void setup_free(RunSetup *rs);
 /* Resolve "valencia-cuenca" to "lines/valencia-cuenca" when it is not a directory itself. */
 const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n);
 
+struct DriverParams;
+/* --driver-model M of command cmd into p (driver_parse, no extra options). Returns 0, or 2
+ * after printing why on stderr. */
+int setup_driver_model(const char *cmd, const char *model, struct DriverParams *p);
+
 /* Print an error as FILE:LINE: message on stderr. */
 void setup_print_error(const EdError *err);
 

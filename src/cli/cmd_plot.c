@@ -138,11 +138,8 @@ int cmd_plot(int argc, char **argv)
         return 2;
     }
     DriverParams dp;
-    char why[256];
-    if (model && driver_parse(&dp, model, "", why, sizeof why) < 0) {
-        fprintf(stderr, "ecodrive plot: --driver-model: %s\n", why);
+    if (model && setup_driver_model("plot", model, &dp))
         return 2;
-    }
     int rc = setup_load(&rs);
     if (rc)
         return rc;

@@ -125,11 +125,8 @@ int cmd_run(int argc, char **argv)
         return 2;
     }
     DriverParams dp;
-    char why[256];
-    if (model && driver_parse(&dp, model, "", why, sizeof why) < 0) {
-        fprintf(stderr, "ecodrive run: --driver-model: %s\n", why);
+    if (model && setup_driver_model("run", model, &dp))
         return 2;
-    }
     if (model) {
         if (!isnan(vt))
             dp.f = vt;
