@@ -301,6 +301,17 @@ fail:
 
 /* ---- reading ---- */
 
+/* Room for one more element after n in array v of *cap elements of size bytes: v itself
+ * while n < *cap, else v grown (to first elements, then twice); NULL when out of memory (v
+ * is then still valid). */
+static void *grow(void *v, int n, int *cap, int first, size_t size)
+{
+    if (n < *cap)
+        return v;
+    *cap = *cap ? *cap * 2 : first;
+    return realloc(v, (size_t)*cap * size);
+}
+
 static double col_num(sqlite3_stmt *s, int i)
 {
     return sqlite3_column_type(s, i) == SQLITE_NULL ? NAN : sqlite3_column_double(s, i);
@@ -392,15 +403,12 @@ static int collect_runs(Store *st, sqlite3_stmt *s, RunRecord **out, int *n, EdE
     RunRecord *v = NULL;
     int cnt = 0, cap = 0, rc;
     while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-        if (cnt == cap) {
-            cap = cap ? cap * 2 : 32;
-            RunRecord *nv = realloc(v, (size_t)cap * sizeof *v);
-            if (!nv) {
-                store_records_free(v, cnt);
-                return ed_fail(err, st->path, 0, "out of memory");
-            }
-            v = nv;
+        RunRecord *nv = grow(v, cnt, &cap, 32, sizeof *v);
+        if (!nv) {
+            store_records_free(v, cnt);
+            return ed_fail(err, st->path, 0, "out of memory");
         }
+        v = nv;
         if (read_run_row(s, &v[cnt]) < 0) {
             store_records_free(v, cnt);
             return ed_fail(err, st->path, 0, "out of memory");
@@ -519,13 +527,10 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     int cap = 0;
     r->ntiming = 0;
     while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-        if (r->ntiming == cap) {
-            cap = cap ? cap * 2 : 16;
-            RunTiming *nt = realloc(r->timing, (size_t)cap * sizeof *nt);
-            if (!nt)
-                goto oom;
-            r->timing = nt;
-        }
+        RunTiming *nt = grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
+        if (!nt)
+            goto oom;
+        r->timing = nt;
         RunTiming *t = &r->timing[r->ntiming++];
         t->idx = sqlite3_column_int(s, 0);
         col_text(s, 1, t->station, sizeof t->station);
@@ -549,13 +554,10 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     cap = 0;
     r->nevents = 0;
     while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-        if (r->nevents == cap) {
-            cap = cap ? cap * 2 : 16;
-            RunEvent *ne = realloc(r->events, (size_t)cap * sizeof *ne);
-            if (!ne)
-                goto oom;
-            r->events = ne;
-        }
+        RunEvent *ne = grow(r->events, r->nevents, &cap, 16, sizeof *ne);
+        if (!ne)
+            goto oom;
+        r->events = ne;
         RunEvent *e = &r->events[r->nevents++];
         char kind[32];
         col_text(s, 0, kind, sizeof kind);
