@@ -182,6 +182,27 @@ static int copy_row(sqlite3_stmt *from, sqlite3_stmt *ins)
 /* Before any value is read: the size of every trace and driver name, from the
  * record headers only (typeof / length of a blob does not load it), so a file
  * with a huge value is refused without holding it in memory. */
+/* Copy the rows of run id that sel selects (each checked by check) with ins; exactly
+ * announced of them.  what names one row in the message ("timing point": "… timing
+ * points stored"). Returns 0, or -1 with err set. */
+static int copy_rows(sqlite3_stmt *sel, sqlite3_stmt *ins, int (*check)(sqlite3_stmt *), const char *id,
+                     long announced, const char *what, const char *other_path, EdError *err)
+{
+    long cnt = 0;
+    int rc;
+    sqlite3_bind_text(sel, 1, id, -1, SQLITE_TRANSIENT);
+    while ((rc = sqlite3_step(sel)) == SQLITE_ROW) {
+        if (check(sel) < 0 || copy_row(sel, ins) < 0)
+            return ed_fail(err, other_path, 0, "run %.32s: a bad %s; nothing imported", id, what);
+        cnt++;
+    }
+    sqlite3_reset(sel);
+    if (rc != SQLITE_DONE || cnt != announced)
+        return ed_fail(err, other_path, 0, "run %.32s: %ld %ss stored, %ld announced; nothing imported", id, cnt,
+                       what, announced);
+    return 0;
+}
+
 static int check_sizes(sqlite3 *o, const char *path, EdError *err)
 {
     sqlite3_stmt *s;
@@ -330,36 +351,9 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
             store_db_fail(st, err, "importing a run");
             goto fail;
         }
-        long cnt = 0;
-        sqlite3_bind_text(selt, 1, id, -1, SQLITE_TRANSIENT);
-        while ((rc = sqlite3_step(selt)) == SQLITE_ROW) {
-            if (check_timing_row(selt) < 0 || copy_row(selt, st->ins_timing) < 0) {
-                ed_fail(err, other_path, 0, "run %.32s: a bad timing point; nothing imported", id);
-                goto fail;
-            }
-            cnt++;
-        }
-        sqlite3_reset(selt);
-        if (rc != SQLITE_DONE || cnt != nt) {
-            ed_fail(err, other_path, 0, "run %.32s: %ld timing points stored, %ld announced; nothing imported", id,
-                    cnt, nt);
+        if (copy_rows(selt, st->ins_timing, check_timing_row, id, nt, "timing point", other_path, err) < 0
+            || copy_rows(sele, st->ins_event, check_event_row, id, ne, "event", other_path, err) < 0)
             goto fail;
-        }
-        cnt = 0;
-        sqlite3_bind_text(sele, 1, id, -1, SQLITE_TRANSIENT);
-        while ((rc = sqlite3_step(sele)) == SQLITE_ROW) {
-            if (check_event_row(sele) < 0 || copy_row(sele, st->ins_event) < 0) {
-                ed_fail(err, other_path, 0, "run %.32s: a bad event; nothing imported", id);
-                goto fail;
-            }
-            cnt++;
-        }
-        sqlite3_reset(sele);
-        if (rc != SQLITE_DONE || cnt != ne) {
-            ed_fail(err, other_path, 0, "run %.32s: %ld events stored, %ld announced; nothing imported", id, cnt,
-                    ne);
-            goto fail;
-        }
         (*added)++;
     }
     if (rc != SQLITE_DONE) {
