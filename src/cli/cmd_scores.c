@@ -319,7 +319,8 @@ static int sub_leaderboard(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = subcommand_start(argc, argv, "leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON, 0, leaderboard_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON, 0,
+                              leaderboard_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;
@@ -433,7 +434,8 @@ static int sub_report(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = subcommand_start(argc, argv, "report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV, 0, report_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV, 0,
+                              report_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;

@@ -82,18 +82,30 @@ static const SetupOpt fit_opts[] = {
     {"plot", 1, offsetof(WbArgs, plot), NULL},
     {"write", 1, offsetof(WbArgs, write), NULL},
 };
-#define NOPTS(t) ((int)(sizeof t / sizeof t[0]))
 
+/* Close a file written to path: 0, or 1 after saying it did not all reach the disk. */
+static int close_written(FILE *fp, const char *path)
+{
+    if (fclose(fp) != 0) {
+        fprintf(stderr, "%s:0: write error\n", path);
+        return 1;
+    }
+    return 0;
+}
+
+/* Returns -1 when parsed (go on), else the exit code: 0 after --help, 2 after a usage error. */
 static int parse_args(WbArgs *a, const char *cmd, const char *help, int argc, char **argv)
 {
     const SetupOpt *own = !strcmp(cmd, "compare") ? compare_opts : !strcmp(cmd, "fit") ? fit_opts : diagnose_opts;
-    int nown = !strcmp(cmd, "compare") ? NOPTS(compare_opts) : !strcmp(cmd, "fit") ? NOPTS(fit_opts) : NOPTS(diagnose_opts);
+    int nown = !strcmp(cmd, "compare") ? SETUP_NOPTS(compare_opts)
+               : !strcmp(cmd, "fit")   ? SETUP_NOPTS(fit_opts)
+                                       : SETUP_NOPTS(diagnose_opts);
     memset(a, 0, sizeof *a);
     setup_defaults(&a->rs);
     int pr = setup_parse(&a->rs, cmd, help, argc, argv, own, nown, a, &a->log);
     a->dx_given = a->rs.dx_given;
     a->nx_given = a->rs.nx_given;
-    return pr;
+    return pr == 0 ? -1 : pr == 1 ? 0 : 2;
 }
 
 static int named(const RunSetup *rs, const char *name, int no)
@@ -295,19 +307,15 @@ static int write_trace(const char *path, const Wb *wb, const WbRun *run)
             else
                 fprintf(fp, "\n");
         }
-    if (fclose(fp) != 0) {
-        fprintf(stderr, "%s:0: write error\n", path);
-        return 1;
-    }
-    return 0;
+    return close_written(fp, path);
 }
 
 int cmd_compare(int argc, char **argv)
 {
     WbArgs a;
     int rc = parse_args(&a, "compare", compare_help, argc, argv);
-    if (rc)
-        return rc == 1 ? 0 : rc;
+    if (rc >= 0)
+        return rc;
     if ((rc = load_all(&a, NULL)))
         return rc;
     WbRun run;
@@ -401,8 +409,8 @@ int cmd_diagnose(int argc, char **argv)
 {
     WbArgs a;
     int rc = parse_args(&a, "diagnose", diagnose_help, argc, argv);
-    if (rc)
-        return rc == 1 ? 0 : rc;
+    if (rc >= 0)
+        return rc;
     if ((rc = load_all(&a, NULL)))
         return rc;
     WbDiagnosis d;
@@ -573,19 +581,15 @@ static int write_stock(const Stock *st, const char *dir, const char *name, const
     if (!done)
         fprintf(out, "%s%s\n", in_fx ? "" : "\n; fitted by ecodrive fit\n[effects]\n", line);
     fclose(in);
-    if (fclose(out) != 0) {
-        fprintf(stderr, "%s:0: write error\n", b);
-        return 1;
-    }
-    return 0;
+    return close_written(out, b);
 }
 
 int cmd_fit(int argc, char **argv)
 {
     WbArgs a;
     int rc = parse_args(&a, "fit", fit_help, argc, argv);
-    if (rc)
-        return rc == 1 ? 0 : rc;
+    if (rc >= 0)
+        return rc;
     if (a.rs.neffect_args == 0) {
         fprintf(stderr, "ecodrive fit: name the effect to fit with --effect NAME (see --help)\n");
         return 2;
