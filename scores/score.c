@@ -127,11 +127,17 @@ static int coast_reference(const Line *line, const Stock *stock, const SimOption
     return 0;
 }
 
+/* The reference: its kind ("plan", "best-run", …) and its fuel. */
+static void set_ref(ScoreRef *ref, const char *kind, double fuel_l)
+{
+    ed_strlcpy(ref->kind, kind, sizeof ref->kind);
+    ref->fuel_l = fuel_l;
+}
+
 int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
                     ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err)
 {
-    ed_strlcpy(ref->kind, "none", sizeof ref->kind);
-    ref->fuel_l = NAN;
+    set_ref(ref, "none", NAN);
     int want_plan = strcmp(p->reference, "auto") == 0;
     int want_best = want_plan || strcmp(p->reference, "best-run") == 0;
     double f = NAN;
@@ -140,8 +146,7 @@ int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Sto
         if (r < 0)
             return -1;
         if (r > 0 && f > 0) {
-            ed_strlcpy(ref->kind, "plan", sizeof ref->kind);
-            ref->fuel_l = f;
+            set_ref(ref, "plan", f);
             return 0;
         }
     }
@@ -152,17 +157,14 @@ int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Sto
         if (store_best_on_time_fuel(st, lh, sh, &f, err) < 0)
             return -1;
         if (f > 0) {
-            ed_strlcpy(ref->kind, "best-run", sizeof ref->kind);
-            ref->fuel_l = f;
+            set_ref(ref, "best-run", f);
             return 0;
         }
     }
     if (coast_reference(line, stock, opt, &f, err) < 0)
         return -1;
-    if (f > 0) {
-        ed_strlcpy(ref->kind, "coast-driver", sizeof ref->kind);
-        ref->fuel_l = f;
-    }
+    if (f > 0)
+        set_ref(ref, "coast-driver", f);
     return 0;
 }
 
