@@ -132,6 +132,15 @@ static void progress(void *ctx, const char *path, long long rows)
     p->printed = 1;
 }
 
+/* Loading failed after setup_load: print why, free the log and the setup; exit code 1. */
+static int load_failed(WbArgs *a, const EdError *err)
+{
+    setup_print_error(err);
+    mlog_free(&a->lg);
+    setup_free(&a->rs);
+    return 1;
+}
+
 /* Load line, stock and log, check the log's claims, open the workbench.
  * skip: an effect name whose log metadata must not be applied (the one being fitted). */
 static int load_all(WbArgs *a, const char *skip)
@@ -155,24 +164,16 @@ static int load_all(WbArgs *a, const char *skip)
                 a->log, a->lg.rows_read, a->lg.n, a->lg.thinned, MLOG_QUANTUM_S, a->lg.collapsed);
     if (lrc < 0
         || check_claim(a->log, a->lg.line_id_line, "line", a->lg.line_id, a->rs.line.id, &err) < 0
-        || check_claim(a->log, a->lg.stock_id_line, "stock", a->lg.stock_id, a->rs.stock.id, &err) < 0) {
-        setup_print_error(&err);
-        mlog_free(&a->lg);
-        setup_free(&a->rs);
-        return 1;
-    }
+        || check_claim(a->log, a->lg.stock_id_line, "stock", a->lg.stock_id, a->rs.stock.id, &err) < 0)
+        return load_failed(a, &err);
     int skip_mass = named(&a->rs, "mass", 0) || named(&a->rs, "mass", 1) || (skip && !strcmp(skip, "mass"));
     int skip_wind = named(&a->rs, "wind", 0) || named(&a->rs, "wind", 1) || (skip && !strcmp(skip, "wind"));
     wb_apply_log_meta(&a->rs.opt, &a->lg, skip_mass, skip_wind);
     if (a->lg.gaps || a->lg.repeats || a->lg.jumps)
         fprintf(stderr, "%s: repaired on load: %d gap(s), %d repeated timestamp(s), %d GPS jump(s): %s\n", a->log,
                 a->lg.gaps, a->lg.repeats, a->lg.jumps, a->lg.notes);
-    if (wb_open(&a->wb, &a->lg, &a->rs.line, &a->rs.stock, &a->rs.opt, &err) < 0) {
-        setup_print_error(&err);
-        mlog_free(&a->lg);
-        setup_free(&a->rs);
-        return 1;
-    }
+    if (wb_open(&a->wb, &a->lg, &a->rs.line, &a->rs.stock, &a->rs.opt, &err) < 0)
+        return load_failed(a, &err);
     return 0;
 }
 
@@ -181,6 +182,14 @@ static void free_all(WbArgs *a)
     wb_close(&a->wb);
     mlog_free(&a->lg);
     setup_free(&a->rs);
+}
+
+/* A workbench step failed: print why, free all; exit code 1. */
+static int failed_all(WbArgs *a, const EdError *err)
+{
+    setup_print_error(err);
+    free_all(a);
+    return 1;
 }
 
 /* ---- output pieces ---- */
@@ -320,11 +329,8 @@ int cmd_compare(int argc, char **argv)
         return rc;
     WbRun run;
     EdError err;
-    if (wb_replay(&a.wb, NULL, 1, &run, NULL, NULL, &err) < 0) {
-        setup_print_error(&err);
-        free_all(&a);
-        return 1;
-    }
+    if (wb_replay(&a.wb, NULL, 1, &run, NULL, NULL, &err) < 0)
+        return failed_all(&a, &err);
     const Wb *wb = &a.wb;
     if (a.json) {
         cJSON *o = figures_json(&run.fig);
@@ -415,11 +421,8 @@ int cmd_diagnose(int argc, char **argv)
         return rc;
     WbDiagnosis d;
     EdError err;
-    if (wb_diagnose(&a.wb, &d, &err) < 0) {
-        setup_print_error(&err);
-        free_all(&a);
-        return 1;
-    }
+    if (wb_diagnose(&a.wb, &d, &err) < 0)
+        return failed_all(&a, &err);
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "verdict", d.verdict);
@@ -612,11 +615,8 @@ int cmd_fit(int argc, char **argv)
     effects_disable(&a.wb.opt.effects, start.def->name);
     WbFit f;
     EdError err;
-    if (wb_fit(&a.wb, &start, pinned, &f, &err) < 0) {
-        setup_print_error(&err);
-        free_all(&a);
-        return 1;
-    }
+    if (wb_fit(&a.wb, &start, pinned, &f, &err) < 0)
+        return failed_all(&a, &err);
     const EffectDef *def = start.def;
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
