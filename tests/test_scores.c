@@ -153,40 +153,44 @@ static void assert_sound(Store *st)
 
 /* ---- a real run, recorded whole ---- */
 
-/* The flat-out driver over the test-stop line with stock 592, its trace into t; the
- * end of sim_run. */
-static int drive_test_stop(Line *line, Stock *stock, SimOptions *o, Sim *sim, RunTrace *t)
+/* A run of the flat-out driver over the test-stop line with stock 592. */
+typedef struct TestRun {
+    Line line;
+    Stock stock;
+    SimOptions o;
+    Sim sim;
+    RunTrace t; /* its trace */
+} TestRun;
+
+/* Load, then drive w (zeroed first); the end of sim_run. */
+static int drive_test_stop(TestRun *w)
 {
     EdError err;
-    if (line_load(line, "lines/test-stop", &err) < 0 || stock_load(stock, "stock/592", &err) < 0)
+    if (line_load(&w->line, "lines/test-stop", &err) < 0 || stock_load(&w->stock, "stock/592", &err) < 0)
         fail_msg("%s:%d: %s", err.file, err.line, err.msg);
-    sim_options_default(o);
-    assert_int_equal(sim_init(sim, line, stock, o, &err), 0);
+    sim_options_default(&w->o);
+    assert_int_equal(sim_init(&w->sim, &w->line, &w->stock, &w->o, &err), 0);
     DriverParams dp;
     driver_defaults(&dp, DRIVER_FLATOUT);
     DriverCtl dc;
     Controller c = driver_controller(&dc, &dp);
-    return sim_run(sim, &c, store_trace_row, t);
+    return sim_run(&w->sim, &c, store_trace_row, &w->t);
 }
 
 static void test_record_real_run_round_trips(void **state)
 {
     (void)state;
-    Line line;
-    Stock stock;
+    TestRun w = {0};
     EdError err;
-    SimOptions o;
-    Sim sim;
-    RunTrace t = {0};
-    assert_int_equal(drive_test_stop(&line, &stock, &o, &sim, &t), SIM_FINISHED);
+    assert_int_equal(drive_test_stop(&w), SIM_FINISHED);
 
     Store *st = open_fresh("real.db");
     ScorePolicy pol;
     score_policy_default(&pol);
     RunRecord r;
-    assert_int_equal(store_record_from_sim(&r, &sim, "Núñez Ñandú", MODE_DRIVER_MODEL, RUN_FINISHED, &t, &err), 0);
-    assert_null(t.buf); /* moved into the record */
-    assert_int_equal(score_record(st, &pol, &r, &line, &stock, &o, NULL, NULL, &err), 0);
+    assert_int_equal(store_record_from_sim(&r, &w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), 0);
+    assert_null(w.t.buf); /* moved into the record */
+    assert_int_equal(score_record(st, &pol, &r, &w.line, &w.stock, &w.o, NULL, NULL, &err), 0);
     assert_string_equal(r.parts.ref_kind, "coast-driver"); /* nothing recorded yet on this line */
     assert_true(r.trace_len > 0 && r.trace_len % STORE_TRACE_REC == 0);
 
@@ -195,35 +199,35 @@ static void test_record_real_run_round_trips(void **state)
     assert_string_equal(back.driver, "Núñez Ñandú");
     assert_int_equal(back.mode, MODE_DRIVER_MODEL);
     assert_int_equal(back.status, RUN_FINISHED);
-    assert_float_equal(back.fuel_l, sim.s.fuel_l, 1e-9);
-    assert_float_equal(back.time_s, sim.s.t_s, 1e-9);
+    assert_float_equal(back.fuel_l, w.sim.s.fuel_l, 1e-9);
+    assert_float_equal(back.time_s, w.sim.s.t_s, 1e-9);
     assert_float_equal(back.parts.score, r.parts.score, 1e-9);
-    assert_int_equal(back.ntiming, line.nstations - 1);
+    assert_int_equal(back.ntiming, w.line.nstations - 1);
     for (int i = 0; i < back.ntiming; i++) {
-        assert_string_equal(back.timing[i].station, line.stations[i + 1].name);
-        assert_float_equal(back.timing[i].delay_s, sim.timing[i + 1].delay_s, 1e-9);
+        assert_string_equal(back.timing[i].station, w.line.stations[i + 1].name);
+        assert_float_equal(back.timing[i].delay_s, w.sim.timing[i + 1].delay_s, 1e-9);
     }
-    assert_int_equal(back.nevents, sim.nevents);
+    assert_int_equal(back.nevents, w.sim.nevents);
     for (int i = 0; i < back.nevents; i++) {
-        assert_int_equal(back.events[i].kind, sim.events[i].kind);
-        assert_float_equal(back.events[i].km, sim.events[i].km, 1e-12);
-        assert_float_equal(back.events[i].time_s, sim.events[i].time_s, 1e-12);
+        assert_int_equal(back.events[i].kind, w.sim.events[i].kind);
+        assert_float_equal(back.events[i].km, w.sim.events[i].km, 1e-12);
+        assert_float_equal(back.events[i].time_s, w.sim.events[i].time_s, 1e-12);
     }
     assert_int_equal(back.trace_len, r.trace_len);
     assert_memory_equal(back.trace, r.trace, r.trace_len);
     double km, ts, v, n;
     assert_int_equal(store_trace_get(back.trace, back.trace_len, back.trace_len / STORE_TRACE_REC - 1, &km, &ts, &v, &n), 0);
-    assert_float_equal(km, line.length_km, 0.001); /* last trace point at the terminus */
+    assert_float_equal(km, w.line.length_km, 0.001); /* last trace point at the terminus */
 
     /* a second run is judged against the first (best on-time run on this line hash) */
     char lh[17], sh[17];
-    store_hash_hex(line.hash, lh);
-    store_hash_hex(stock.hash, sh);
+    store_hash_hex(w.line.hash, lh);
+    store_hash_hex(w.stock.hash, sh);
     double best;
     assert_int_equal(store_best_on_time_fuel(st, lh, sh, &best, &err), 0);
     if (r.on_time) {
         ScoreRef ref;
-        assert_int_equal(score_reference(st, &pol, &line, &stock, &o, NULL, NULL, &ref, &err), 0);
+        assert_int_equal(score_reference(st, &pol, &w.line, &w.stock, &w.o, NULL, NULL, &ref, &err), 0);
         assert_string_equal(ref.kind, "best-run");
         assert_float_equal(ref.fuel_l, r.fuel_l, 1e-9);
     }
@@ -239,8 +243,8 @@ static void test_record_real_run_round_trips(void **state)
     store_record_free(&back);
     store_record_free(&r);
     store_close(st);
-    sim_free(&sim);
-    line_free(&line);
+    sim_free(&w.sim);
+    line_free(&w.line);
 }
 
 /* ---- names ---- */
@@ -622,20 +626,16 @@ static void test_content_hash_is_canonical(void **state)
  * of `ecodrive run --driver` and the cab). */
 static int record_real(const char *db, RunRecord *out, ScoreSaved *saved)
 {
-    Line line;
-    Stock stock;
+    TestRun w = {0};
     EdError err;
-    SimOptions o;
-    Sim sim;
-    RunTrace t = {0};
-    drive_test_stop(&line, &stock, &o, &sim, &t);
-    int rc = score_sim(&sim, "Núñez Ñandú", MODE_DRIVER_MODEL, store_status_from_sim(&sim), &t, db, NULL, NULL, NULL,
-                       out, saved, &err);
+    drive_test_stop(&w);
+    int rc = score_sim(&w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, store_status_from_sim(&w.sim), &w.t, db, NULL, NULL,
+                       NULL, out, saved, &err);
     if (rc < 0)
         fail_msg("score_sim: %s", err.msg);
-    store_trace_free(&t);
-    sim_free(&sim);
-    line_free(&line);
+    store_trace_free(&w.t);
+    sim_free(&w.sim);
+    line_free(&w.line);
     return rc;
 }
 
