@@ -242,11 +242,23 @@ static int check_sizes(sqlite3 *o, const char *path, EdError *err)
     return 0;
 }
 
+/* The other store's statements finalized (NULL ones too), then the store closed. */
+static void close_other(sqlite3 *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_stmt *sele, sqlite3_stmt *exists)
+{
+    sqlite3_finalize(sel);
+    sqlite3_finalize(selt);
+    sqlite3_finalize(sele);
+    sqlite3_finalize(exists);
+    if (o)
+        sqlite3_close_v2(o);
+}
+
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
     *added = *skipped = 0;
     sqlite3 *o = NULL;
     sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *exists = NULL;
+    sqlite3_stmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};
     int in_tx = 0, rc;
     long nconflict = 0;
     char conflicts[6 * (STORE_ID_LEN + 2) + 8] = "";
@@ -371,27 +383,16 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         goto fail;
     }
     in_tx = 0;
-    sqlite3_finalize(sel);
-    sqlite3_finalize(selt);
-    sqlite3_finalize(sele);
-    sqlite3_finalize(exists);
-    sqlite3_close_v2(o);
+    close_other(o, sel, selt, sele, exists);
     return 0;
 fail:
-    sqlite3_reset(st->ins_run);
-    sqlite3_reset(st->ins_timing);
-    sqlite3_reset(st->ins_event);
-    sqlite3_clear_bindings(st->ins_run);
-    sqlite3_clear_bindings(st->ins_timing);
-    sqlite3_clear_bindings(st->ins_event);
+    for (size_t i = 0; i < sizeof ins / sizeof ins[0]; i++) {
+        sqlite3_reset(ins[i]);
+        sqlite3_clear_bindings(ins[i]);
+    }
     if (in_tx)
         sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
-    sqlite3_finalize(sel);
-    sqlite3_finalize(selt);
-    sqlite3_finalize(sele);
-    sqlite3_finalize(exists);
-    if (o)
-        sqlite3_close_v2(o);
+    close_other(o, sel, selt, sele, exists);
     *added = *skipped = 0;
     return -1;
 }
