@@ -129,6 +129,16 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *
     return 0;
 }
 
+/* Every column c[i] of a child row but run_id and the text column text: a number or
+ * null. Returns 0, or -1 when not. */
+static int numbers_but(sqlite3_stmt *s, const char *const *c, const char *text)
+{
+    for (int i = 0; c[i]; i++)
+        if (strcmp(c[i], "run_id") && strcmp(c[i], text) && !is_number_or_null(s, i))
+            return -1;
+    return 0;
+}
+
 static int check_timing_row(sqlite3_stmt *s)
 {
     char why[8];
@@ -137,10 +147,7 @@ static int check_timing_row(sqlite3_stmt *s)
     if (text_col(s, c, "station", STORE_NAME_MAX, 0, &x, why, sizeof why) < 0
         || sqlite3_column_type(s, col_index(c, "idx")) != SQLITE_INTEGER)
         return -1;
-    for (int i = 0; c[i]; i++)
-        if (strcmp(c[i], "run_id") && strcmp(c[i], "station") && !is_number_or_null(s, i))
-            return -1;
-    return 0;
+    return numbers_but(s, c, "station");
 }
 
 static int check_event_row(sqlite3_stmt *s)
@@ -152,10 +159,7 @@ static int check_event_row(sqlite3_stmt *s)
     if (text_col(s, c, "kind", 32, 0, &kind, why, sizeof why) < 0 || store_event_parse(kind, &k) < 0
         || sqlite3_column_type(s, col_index(c, "seq")) != SQLITE_INTEGER)
         return -1;
-    for (int i = 0; c[i]; i++)
-        if (strcmp(c[i], "run_id") && strcmp(c[i], "kind") && !is_number_or_null(s, i))
-            return -1;
-    return 0;
+    return numbers_but(s, c, "kind");
 }
 
 static int prepare_select(sqlite3 *db, const char *table, const char *const *cols, const char *tail,
