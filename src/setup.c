@@ -53,13 +53,20 @@ static int opt_nx(void *ctx, const char *arg)
     return 0;
 }
 
+/* 1 (after saying so) when n options opt already fill their list, else 0. */
+static int full(int n, const char *opt)
+{
+    if (n < SETUP_MAX_EFFECT_ARGS)
+        return 0;
+    fprintf(stderr, "ecodrive: too many %s options\n", opt);
+    return 1;
+}
+
 static int opt_effect(void *ctx, const char *arg)
 {
     RunSetup *rs = ctx;
-    if (rs->neffect_args >= SETUP_MAX_EFFECT_ARGS) {
-        fprintf(stderr, "ecodrive: too many --effect options\n");
+    if (full(rs->neffect_args, "--effect"))
         return -1;
-    }
     EffectInst e;
     char why[256];
     if (effect_parse_arg(arg, &e, why, sizeof why) < 0) {
@@ -73,10 +80,8 @@ static int opt_effect(void *ctx, const char *arg)
 static int opt_no_effect(void *ctx, const char *arg)
 {
     RunSetup *rs = ctx;
-    if (rs->nno_effect_args >= SETUP_MAX_EFFECT_ARGS) {
-        fprintf(stderr, "ecodrive: too many --no-effect options\n");
+    if (full(rs->nno_effect_args, "--no-effect"))
         return -1;
-    }
     if (!effect_find(arg)) {
         EffectInst e;
         char why[256];
