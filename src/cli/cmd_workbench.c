@@ -184,6 +184,16 @@ static void free_all(WbArgs *a)
     setup_free(&a->rs);
 }
 
+/* parse_args, then load_all: the start of compare and diagnose. Returns -1 when all is
+ * loaded (go on), else the exit code. */
+static int start(WbArgs *a, const char *cmd, const char *help, int argc, char **argv)
+{
+    int rc = parse_args(a, cmd, help, argc, argv);
+    if (rc >= 0)
+        return rc;
+    return (rc = load_all(a, NULL)) ? rc : -1;
+}
+
 /* A workbench step failed: print why, free all; exit code 1. */
 static int failed_all(WbArgs *a, const EdError *err)
 {
@@ -322,10 +332,8 @@ static int write_trace(const char *path, const Wb *wb, const WbRun *run)
 int cmd_compare(int argc, char **argv)
 {
     WbArgs a;
-    int rc = parse_args(&a, "compare", compare_help, argc, argv);
+    int rc = start(&a, "compare", compare_help, argc, argv);
     if (rc >= 0)
-        return rc;
-    if ((rc = load_all(&a, NULL)))
         return rc;
     WbRun run;
     EdError err;
@@ -414,10 +422,8 @@ int cmd_compare(int argc, char **argv)
 int cmd_diagnose(int argc, char **argv)
 {
     WbArgs a;
-    int rc = parse_args(&a, "diagnose", diagnose_help, argc, argv);
+    int rc = start(&a, "diagnose", diagnose_help, argc, argv);
     if (rc >= 0)
-        return rc;
-    if ((rc = load_all(&a, NULL)))
         return rc;
     WbDiagnosis d;
     EdError err;
