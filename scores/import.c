@@ -129,6 +129,16 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *
     return 0;
 }
 
+/* Every column c[i] of a child row but run_id and the text column text: a number or
+ * null. Returns 0, or -1 when not. */
+static int numbers_but(sqlite3_stmt *s, const char *const *c, const char *text)
+{
+    for (int i = 0; c[i]; i++)
+        if (strcmp(c[i], "run_id") && strcmp(c[i], text) && !is_number_or_null(s, i))
+            return -1;
+    return 0;
+}
+
 static int check_timing_row(sqlite3_stmt *s)
 {
     char why[8];
@@ -137,10 +147,7 @@ static int check_timing_row(sqlite3_stmt *s)
     if (text_col(s, c, "station", STORE_NAME_MAX, 0, &x, why, sizeof why) < 0
         || sqlite3_column_type(s, col_index(c, "idx")) != SQLITE_INTEGER)
         return -1;
-    for (int i = 0; c[i]; i++)
-        if (strcmp(c[i], "run_id") && strcmp(c[i], "station") && !is_number_or_null(s, i))
-            return -1;
-    return 0;
+    return numbers_but(s, c, "station");
 }
 
 static int check_event_row(sqlite3_stmt *s)
@@ -152,10 +159,7 @@ static int check_event_row(sqlite3_stmt *s)
     if (text_col(s, c, "kind", 32, 0, &kind, why, sizeof why) < 0 || store_event_parse(kind, &k) < 0
         || sqlite3_column_type(s, col_index(c, "seq")) != SQLITE_INTEGER)
         return -1;
-    for (int i = 0; c[i]; i++)
-        if (strcmp(c[i], "run_id") && strcmp(c[i], "kind") && !is_number_or_null(s, i))
-            return -1;
-    return 0;
+    return numbers_but(s, c, "kind");
 }
 
 static int prepare_select(sqlite3 *db, const char *table, const char *const *cols, const char *tail,
@@ -182,6 +186,27 @@ static int copy_row(sqlite3_stmt *from, sqlite3_stmt *ins)
 /* Before any value is read: the size of every trace and driver name, from the
  * record headers only (typeof / length of a blob does not load it), so a file
  * with a huge value is refused without holding it in memory. */
+/* Copy the rows of run id that sel selects (each checked by check) with ins; exactly
+ * announced of them.  what names one row in the message ("timing point": "… timing
+ * points stored"). Returns 0, or -1 with err set. */
+static int copy_rows(sqlite3_stmt *sel, sqlite3_stmt *ins, int (*check)(sqlite3_stmt *), const char *id,
+                     long announced, const char *what, const char *other_path, EdError *err)
+{
+    long cnt = 0;
+    int rc;
+    sqlite3_bind_text(sel, 1, id, -1, SQLITE_TRANSIENT);
+    while ((rc = sqlite3_step(sel)) == SQLITE_ROW) {
+        if (check(sel) < 0 || copy_row(sel, ins) < 0)
+            return ed_fail(err, other_path, 0, "run %.32s: a bad %s; nothing imported", id, what);
+        cnt++;
+    }
+    sqlite3_reset(sel);
+    if (rc != SQLITE_DONE || cnt != announced)
+        return ed_fail(err, other_path, 0, "run %.32s: %ld %ss stored, %ld announced; nothing imported", id, cnt,
+                       what, announced);
+    return 0;
+}
+
 static int check_sizes(sqlite3 *o, const char *path, EdError *err)
 {
     sqlite3_stmt *s;
@@ -221,11 +246,23 @@ static int check_sizes(sqlite3 *o, const char *path, EdError *err)
     return 0;
 }
 
+/* The other store's statements finalized (NULL ones too), then the store closed. */
+static void close_other(sqlite3 *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_stmt *sele, sqlite3_stmt *exists)
+{
+    sqlite3_finalize(sel);
+    sqlite3_finalize(selt);
+    sqlite3_finalize(sele);
+    sqlite3_finalize(exists);
+    if (o)
+        sqlite3_close_v2(o);
+}
+
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
     *added = *skipped = 0;
     sqlite3 *o = NULL;
     sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *exists = NULL;
+    sqlite3_stmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};
     int in_tx = 0, rc;
     long nconflict = 0;
     char conflicts[6 * (STORE_ID_LEN + 2) + 8] = "";
@@ -330,36 +367,9 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
             store_db_fail(st, err, "importing a run");
             goto fail;
         }
-        long cnt = 0;
-        sqlite3_bind_text(selt, 1, id, -1, SQLITE_TRANSIENT);
-        while ((rc = sqlite3_step(selt)) == SQLITE_ROW) {
-            if (check_timing_row(selt) < 0 || copy_row(selt, st->ins_timing) < 0) {
-                ed_fail(err, other_path, 0, "run %.32s: a bad timing point; nothing imported", id);
-                goto fail;
-            }
-            cnt++;
-        }
-        sqlite3_reset(selt);
-        if (rc != SQLITE_DONE || cnt != nt) {
-            ed_fail(err, other_path, 0, "run %.32s: %ld timing points stored, %ld announced; nothing imported", id,
-                    cnt, nt);
+        if (copy_rows(selt, st->ins_timing, check_timing_row, id, nt, "timing point", other_path, err) < 0
+            || copy_rows(sele, st->ins_event, check_event_row, id, ne, "event", other_path, err) < 0)
             goto fail;
-        }
-        cnt = 0;
-        sqlite3_bind_text(sele, 1, id, -1, SQLITE_TRANSIENT);
-        while ((rc = sqlite3_step(sele)) == SQLITE_ROW) {
-            if (check_event_row(sele) < 0 || copy_row(sele, st->ins_event) < 0) {
-                ed_fail(err, other_path, 0, "run %.32s: a bad event; nothing imported", id);
-                goto fail;
-            }
-            cnt++;
-        }
-        sqlite3_reset(sele);
-        if (rc != SQLITE_DONE || cnt != ne) {
-            ed_fail(err, other_path, 0, "run %.32s: %ld events stored, %ld announced; nothing imported", id, cnt,
-                    ne);
-            goto fail;
-        }
         (*added)++;
     }
     if (rc != SQLITE_DONE) {
@@ -377,27 +387,16 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         goto fail;
     }
     in_tx = 0;
-    sqlite3_finalize(sel);
-    sqlite3_finalize(selt);
-    sqlite3_finalize(sele);
-    sqlite3_finalize(exists);
-    sqlite3_close_v2(o);
+    close_other(o, sel, selt, sele, exists);
     return 0;
 fail:
-    sqlite3_reset(st->ins_run);
-    sqlite3_reset(st->ins_timing);
-    sqlite3_reset(st->ins_event);
-    sqlite3_clear_bindings(st->ins_run);
-    sqlite3_clear_bindings(st->ins_timing);
-    sqlite3_clear_bindings(st->ins_event);
+    for (size_t i = 0; i < sizeof ins / sizeof ins[0]; i++) {
+        sqlite3_reset(ins[i]);
+        sqlite3_clear_bindings(ins[i]);
+    }
     if (in_tx)
         sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
-    sqlite3_finalize(sel);
-    sqlite3_finalize(selt);
-    sqlite3_finalize(sele);
-    sqlite3_finalize(exists);
-    if (o)
-        sqlite3_close_v2(o);
+    close_other(o, sel, selt, sele, exists);
     *added = *skipped = 0;
     return -1;
 }

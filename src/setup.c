@@ -1,5 +1,7 @@
 #include "setup.h"
 
+#include "driver.h"
+
 #include <getopt.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -51,13 +53,20 @@ static int opt_nx(void *ctx, const char *arg)
     return 0;
 }
 
+/* 1 (after saying so) when n options opt already fill their list, else 0. */
+static int full(int n, const char *opt)
+{
+    if (n < SETUP_MAX_EFFECT_ARGS)
+        return 0;
+    fprintf(stderr, "ecodrive: too many %s options\n", opt);
+    return 1;
+}
+
 static int opt_effect(void *ctx, const char *arg)
 {
     RunSetup *rs = ctx;
-    if (rs->neffect_args >= SETUP_MAX_EFFECT_ARGS) {
-        fprintf(stderr, "ecodrive: too many --effect options\n");
+    if (full(rs->neffect_args, "--effect"))
         return -1;
-    }
     EffectInst e;
     char why[256];
     if (effect_parse_arg(arg, &e, why, sizeof why) < 0) {
@@ -71,10 +80,8 @@ static int opt_effect(void *ctx, const char *arg)
 static int opt_no_effect(void *ctx, const char *arg)
 {
     RunSetup *rs = ctx;
-    if (rs->nno_effect_args >= SETUP_MAX_EFFECT_ARGS) {
-        fprintf(stderr, "ecodrive: too many --no-effect options\n");
+    if (full(rs->nno_effect_args, "--no-effect"))
         return -1;
-    }
     if (!effect_find(arg)) {
         EffectInst e;
         char why[256];
@@ -114,6 +121,14 @@ int setup_option(RunSetup *rs, const char *opt, const char *arg)
         if (strcmp(opt, common[i].name) == 0)
             return setup_apply(&common[i], rs, arg) < 0 ? -1 : 1;
     return 0;
+}
+
+int setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                int nown, void *ctx)
+{
+    setup_defaults(rs);
+    int pr = setup_parse(rs, cmd, help, argc, argv, own, nown, ctx, NULL);
+    return pr == 0 ? -1 : pr == 1 ? 0 : 2;
 }
 
 int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
@@ -237,4 +252,14 @@ int setup_load(RunSetup *rs)
 void setup_free(RunSetup *rs)
 {
     line_free(&rs->line);
+}
+
+int setup_driver_model(const char *cmd, const char *model, DriverParams *p)
+{
+    char why[256];
+    if (driver_parse(p, model, "", why, sizeof why) < 0) {
+        fprintf(stderr, "ecodrive %s: --driver-model: %s\n", cmd, why);
+        return 2;
+    }
+    return 0;
 }

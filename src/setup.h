@@ -55,6 +55,12 @@ int setup_option(RunSetup *rs, const char *opt, const char *arg);
 int setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
                 int nown, void *ctx, const char **positional);
 
+/* setup_defaults, then setup_parse without a positional argument: the start of a command.
+ * Returns -1 when parsed (go on), else the exit code: 0 after --help, 2 after a usage error. */
+int setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                int nown, void *ctx);
+#define SETUP_NOPTS(table) ((int)(sizeof(table) / sizeof((table)[0])))
+
 /* The help text for the common options. */
 extern const char setup_help[];
 
@@ -67,6 +73,11 @@ void setup_free(RunSetup *rs);
 
 /* Resolve "valencia-cuenca" to "lines/valencia-cuenca" when it is not a directory itself. */
 const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n);
+
+struct DriverParams;
+/* --driver-model M of command cmd into p (driver_parse, no extra options). Returns 0, or 2
+ * after printing why on stderr. */
+int setup_driver_model(const char *cmd, const char *model, struct DriverParams *p);
 
 /* Print an error as FILE:LINE: message on stderr. */
 void setup_print_error(const EdError *err);

@@ -1,6 +1,7 @@
 /* ecodrive optimize — the fuel-minimal plan that keeps the timetable, as a driving script. */
 #include "commands.h"
 #include "../driver.h"
+#include "../jsonutil.h"
 #include "../optimize.h"
 #include "../report.h"
 #include "../script.h"
@@ -149,14 +150,12 @@ static const SetupOpt optimize_opts[] = {
 int cmd_optimize(int argc, char **argv)
 {
     RunSetup rs;
-    setup_defaults(&rs);
     OptimizeOptions oo;
     optimize_options_default(&oo);
     OptArgs a = {&oo, NULL, NULL, NULL, NULL, 0, 1};
-    int pr = setup_parse(&rs, "optimize", optimize_help, argc, argv, optimize_opts,
-                         sizeof optimize_opts / sizeof optimize_opts[0], &a, NULL);
-    if (pr)
-        return pr == 1 ? 0 : 2;
+    int pr = setup_start(&rs, "optimize", optimize_help, argc, argv, optimize_opts, SETUP_NOPTS(optimize_opts), &a);
+    if (pr >= 0)
+        return pr;
     const char *from = a.from, *to = a.to, *out_path = a.out_path, *trace_path = a.trace_path;
     int json = a.json, compare = a.compare, idx;
     int rc = setup_load(&rs);
@@ -257,10 +256,7 @@ int cmd_optimize(int argc, char **argv)
                 cJSON_AddNumberToObject(b, "coast_time_s", co.time_s);
                 cJSON_AddNumberToObject(b, "saving_vs_coast_pct", sv_co);
             }
-            char *s = cJSON_PrintUnformatted(o);
-            puts(s);
-            free(s);
-            cJSON_Delete(o);
+            ed_json_print(o);
         } else {
             report_text(stdout, &sim, "optimize", NAN);
             printf("optimizer      %d segments, %d blocks, %d DP passes, %ld states, %.2f s; %d script rows\n",

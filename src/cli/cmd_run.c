@@ -1,6 +1,7 @@
 /* ecodrive run — a headless run: a driving script or a virtual driver in, figures out. */
 #include "commands.h"
 #include "../driver.h"
+#include "../jsonutil.h"
 #include "../report.h"
 #include "../script.h"
 #include "../setup.h"
@@ -107,11 +108,10 @@ static const SetupOpt run_opts[] = {
 int cmd_run(int argc, char **argv)
 {
     RunSetup rs;
-    setup_defaults(&rs);
     RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, 0};
-    int pr = setup_parse(&rs, "run", run_help, argc, argv, run_opts, sizeof run_opts / sizeof run_opts[0], &a, NULL);
-    if (pr)
-        return pr == 1 ? 0 : 2;
+    int pr = setup_start(&rs, "run", run_help, argc, argv, run_opts, SETUP_NOPTS(run_opts), &a);
+    if (pr >= 0)
+        return pr;
     const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path;
     const char *driver = a.driver, *db_path = a.db_path, *policy_path = a.policy_path;
     double vt = a.vt, cb = a.cb, br = a.br, margin = a.margin;
@@ -125,11 +125,8 @@ int cmd_run(int argc, char **argv)
         return 2;
     }
     DriverParams dp;
-    char why[256];
-    if (model && driver_parse(&dp, model, "", why, sizeof why) < 0) {
-        fprintf(stderr, "ecodrive run: --driver-model: %s\n", why);
+    if (model && setup_driver_model("run", model, &dp))
         return 2;
-    }
     if (model) {
         if (!isnan(vt))
             dp.f = vt;
@@ -224,10 +221,7 @@ int cmd_run(int argc, char **argv)
             cJSON_AddStringToObject(o, "run_id", rec.id);
         if (src == 1)
             cJSON_AddStringToObject(o, "pending", saved.pending);
-        char *s = cJSON_PrintUnformatted(o);
-        puts(s);
-        free(s);
-        cJSON_Delete(o);
+        ed_json_print(o);
     } else {
         report_text(stdout, &sim, ctl.name, score);
         if (scored)

@@ -40,7 +40,7 @@ typedef struct ScoresArgs {
     int npos;
 } ScoresArgs;
 
-enum { A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16 };
+enum { A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16, A_NEED_LINE = 32, A_NEED_DRIVER = 64 };
 
 /* Parse the options of subcommand `sub`; allowed is a mask of A_*. npos_want
  * positional arguments are required. Returns 0, 1 (--help printed), 2 (bad). */
@@ -117,6 +117,22 @@ static int open_store(const ScoresArgs *a, Store **st)
     if (notice[0])
         fprintf(stderr, "ecodrive scores: %s\n", notice);
     return 0;
+}
+
+/* A store call failed: print why, close the store; the exit code 1. */
+static int store_failed(Store *st, const EdError *err)
+{
+    setup_print_error(err);
+    store_close(st);
+    return 1;
+}
+
+/* A listing is done: free its runs, close the store; returns rc. */
+static int records_done(Store *st, RunRecord *v, int n, int rc)
+{
+    store_records_free(v, n);
+    store_close(st);
+    return rc;
 }
 
 /* The current hashes of --line and --stock (default 592). */
@@ -265,15 +281,6 @@ static cJSON *json_run(const RunRecord *r, int full)
     return o;
 }
 
-static void print_json(cJSON *o)
-{
-    char *s = cJSON_PrintUnformatted(o);
-    if (s)
-        puts(s);
-    free(s);
-    cJSON_Delete(o);
-}
-
 /* ---- subcommands ---- */
 
 static const char leaderboard_help[] =
@@ -284,8 +291,9 @@ static const char leaderboard_help[] =
     "(default 592): rank, driver, score, fuel, l/km, running time, delay at the\n"
     "terminus, date and run id.  Best = highest score, then least fuel.\n";
 
-/* The start every sub-command shares: its options (npos positional arguments), then, when
- * t is not NULL, --line required and the line and stock loaded, then the store open.
+/* The start every sub-command shares: its options (npos positional arguments; --line and
+ * --driver required with A_NEED_LINE, A_NEED_DRIVER in flags), then, when t is not NULL and
+ * --line is given, the line and stock loaded, then the store open.
  * Returns -1 when all is set (go on), else the exit code. */
 static int subcommand_start(int argc, char **argv, const char *name, int flags, int npos, const char *help,
                             ScoresArgs *a, Target *t, Store **st)
@@ -293,11 +301,15 @@ static int subcommand_start(int argc, char **argv, const char *name, int flags, 
     int rc = parse_args(argc, argv, name, flags, npos, help, a);
     if (rc)
         return rc == 1 ? 0 : 2;
-    if (t && !a->line) {
+    if ((flags & A_NEED_DRIVER) && !a->driver) {
+        fprintf(stderr, "ecodrive scores %s: --driver D is required\n", name);
+        return 2;
+    }
+    if ((flags & A_NEED_LINE) && !a->line) {
         fprintf(stderr, "ecodrive scores %s: --line L is required\n", name);
         return 2;
     }
-    if ((t && (rc = load_target(a, t))) || (rc = open_store(a, st)))
+    if ((t && a->line && (rc = load_target(a, t))) || (rc = open_store(a, st)))
         return rc;
     return -1;
 }
@@ -307,17 +319,15 @@ static int sub_leaderboard(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = subcommand_start(argc, argv, "leaderboard", A_LINE | A_STOCK | A_JSON, 0, leaderboard_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON, 0,
+                              leaderboard_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;
     RunRecord *v;
     int n;
-    if (store_leaderboard(st, t.line_hash, t.stock_hash, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_leaderboard(st, t.line_hash, t.stock_hash, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "line", t.line_id);
@@ -329,7 +339,7 @@ static int sub_leaderboard(int argc, char **argv)
             cJSON_AddNumberToObject(r, "rank", i + 1);
             cJSON_AddItemToArray(arr, r);
         }
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("Leaderboard — %s (%s, line hash %s), stock %s\n", t.line_name, t.line_id, t.line_hash, t.stock_id);
         int w = driver_width(v, n);
@@ -352,9 +362,7 @@ static int sub_leaderboard(int argc, char **argv)
                    r->id);
         }
     }
-    store_records_free(v, n);
-    store_close(st);
-    return 0;
+    return records_done(st, v, n, 0);
 }
 
 static const char history_help[] =
@@ -367,32 +375,18 @@ static const char history_help[] =
 static int sub_history(int argc, char **argv)
 {
     ScoresArgs a;
-    int rc = parse_args(argc, argv, "history", A_DRIVER | A_LINE | A_STOCK | A_JSON, 0, history_help, &a);
-    if (rc)
-        return rc == 1 ? 0 : 2;
-    if (!a.driver) {
-        fprintf(stderr, "ecodrive scores history: --driver D is required\n");
-        return 2;
-    }
     Target t;
-    StoreFilter f = {a.driver, NULL, NULL, 0};
-    if (a.line) {
-        if ((rc = load_target(&a, &t)))
-            return rc;
-        f.line_hash = t.line_hash;
-        f.stock_hash = t.stock_hash;
-    }
     Store *st;
-    if ((rc = open_store(&a, &st)))
+    int rc = subcommand_start(argc, argv, "history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON, 0,
+                              history_help, &a, &t, &st);
+    if (rc >= 0)
         return rc;
+    StoreFilter f = {a.driver, a.line ? t.line_hash : NULL, a.line ? t.stock_hash : NULL, 0};
     EdError err;
     RunRecord *v;
     int n;
-    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     double slope = trend(v, n);
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
@@ -401,7 +395,7 @@ static int sub_history(int argc, char **argv)
         for (int i = 0; i < n; i++)
             cJSON_AddItemToArray(arr, json_run(&v[i], 0));
         ed_json_num(o, "trend_points_per_run", slope, 0);
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("History of %s — %d run%s\n", a.driver, n, n == 1 ? "" : "s");
         if (n)
@@ -423,9 +417,7 @@ static int sub_history(int argc, char **argv)
         else
             printf("trend          %+.2f points per run (least squares)\n", slope);
     }
-    store_records_free(v, n);
-    store_close(st);
-    return 0;
+    return records_done(st, v, n, 0);
 }
 
 static const char report_help[] =
@@ -442,18 +434,16 @@ static int sub_report(int argc, char **argv)
     ScoresArgs a;
     Target t;
     Store *st;
-    int rc = subcommand_start(argc, argv, "report", A_LINE | A_STOCK | A_CSV, 0, report_help, &a, &t, &st);
+    int rc = subcommand_start(argc, argv, "report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV, 0,
+                              report_help, &a, &t, &st);
     if (rc >= 0)
         return rc;
     EdError err;
     RunRecord *v;
     int n;
     StoreFilter f = {NULL, t.line_hash, t.stock_hash, 1};
-    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     if (a.csv)
         fputs(csv_header, stdout);
     else
@@ -507,9 +497,7 @@ static int sub_report(int argc, char **argv)
         }
         i = j;
     }
-    store_records_free(v, n);
-    store_close(st);
-    return 0;
+    return records_done(st, v, n, 0);
 }
 
 static const char show_help[] =
@@ -535,7 +523,7 @@ static int sub_show(int argc, char **argv)
         return 1;
     }
     if (a.json) {
-        print_json(json_run(&r, 1));
+        ed_json_print(json_run(&r, 1));
         store_record_free(&r);
         return 0;
     }
@@ -632,11 +620,8 @@ static int sub_import(int argc, char **argv)
         return rc;
     EdError err;
     long added, skipped;
-    if (store_import(st, a.pos[0], &added, &skipped, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_import(st, a.pos[0], &added, &skipped, &err) < 0)
+        return store_failed(st, &err);
     printf("imported %ld run%s from %s, %ld already present\n", added, added == 1 ? "" : "s", a.pos[0], skipped);
     store_close(st);
     return 0;
@@ -660,11 +645,8 @@ static int sub_export(int argc, char **argv)
     RunRecord *v;
     int n;
     StoreFilter f = {NULL, NULL, NULL, 1};
-    if (store_list_runs(st, &f, &v, &n, &err) < 0) {
-        setup_print_error(&err);
-        store_close(st);
-        return 1;
-    }
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
     rc = 0;
     if (a.csv) {
         fputs(csv_header, stdout);
@@ -687,13 +669,11 @@ static int sub_export(int argc, char **argv)
             store_record_free(&full);
         }
         if (rc == 0)
-            print_json(o);
+            ed_json_print(o);
         else
             cJSON_Delete(o);
     }
-    store_records_free(v, n);
-    store_close(st);
-    return rc;
+    return records_done(st, v, n, rc);
 }
 
 static const char check_help[] =

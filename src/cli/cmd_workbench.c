@@ -82,18 +82,30 @@ static const SetupOpt fit_opts[] = {
     {"plot", 1, offsetof(WbArgs, plot), NULL},
     {"write", 1, offsetof(WbArgs, write), NULL},
 };
-#define NOPTS(t) ((int)(sizeof t / sizeof t[0]))
 
+/* Close a file written to path: 0, or 1 after saying it did not all reach the disk. */
+static int close_written(FILE *fp, const char *path)
+{
+    if (fclose(fp) != 0) {
+        fprintf(stderr, "%s:0: write error\n", path);
+        return 1;
+    }
+    return 0;
+}
+
+/* Returns -1 when parsed (go on), else the exit code: 0 after --help, 2 after a usage error. */
 static int parse_args(WbArgs *a, const char *cmd, const char *help, int argc, char **argv)
 {
     const SetupOpt *own = !strcmp(cmd, "compare") ? compare_opts : !strcmp(cmd, "fit") ? fit_opts : diagnose_opts;
-    int nown = !strcmp(cmd, "compare") ? NOPTS(compare_opts) : !strcmp(cmd, "fit") ? NOPTS(fit_opts) : NOPTS(diagnose_opts);
+    int nown = !strcmp(cmd, "compare") ? SETUP_NOPTS(compare_opts)
+               : !strcmp(cmd, "fit")   ? SETUP_NOPTS(fit_opts)
+                                       : SETUP_NOPTS(diagnose_opts);
     memset(a, 0, sizeof *a);
     setup_defaults(&a->rs);
     int pr = setup_parse(&a->rs, cmd, help, argc, argv, own, nown, a, &a->log);
     a->dx_given = a->rs.dx_given;
     a->nx_given = a->rs.nx_given;
-    return pr;
+    return pr == 0 ? -1 : pr == 1 ? 0 : 2;
 }
 
 static int named(const RunSetup *rs, const char *name, int no)
@@ -120,6 +132,15 @@ static void progress(void *ctx, const char *path, long long rows)
     p->printed = 1;
 }
 
+/* Loading failed after setup_load: print why, free the log and the setup; exit code 1. */
+static int load_failed(WbArgs *a, const EdError *err)
+{
+    setup_print_error(err);
+    mlog_free(&a->lg);
+    setup_free(&a->rs);
+    return 1;
+}
+
 /* Load line, stock and log, check the log's claims, open the workbench.
  * skip: an effect name whose log metadata must not be applied (the one being fitted). */
 static int load_all(WbArgs *a, const char *skip)
@@ -143,24 +164,16 @@ static int load_all(WbArgs *a, const char *skip)
                 a->log, a->lg.rows_read, a->lg.n, a->lg.thinned, MLOG_QUANTUM_S, a->lg.collapsed);
     if (lrc < 0
         || check_claim(a->log, a->lg.line_id_line, "line", a->lg.line_id, a->rs.line.id, &err) < 0
-        || check_claim(a->log, a->lg.stock_id_line, "stock", a->lg.stock_id, a->rs.stock.id, &err) < 0) {
-        setup_print_error(&err);
-        mlog_free(&a->lg);
-        setup_free(&a->rs);
-        return 1;
-    }
+        || check_claim(a->log, a->lg.stock_id_line, "stock", a->lg.stock_id, a->rs.stock.id, &err) < 0)
+        return load_failed(a, &err);
     int skip_mass = named(&a->rs, "mass", 0) || named(&a->rs, "mass", 1) || (skip && !strcmp(skip, "mass"));
     int skip_wind = named(&a->rs, "wind", 0) || named(&a->rs, "wind", 1) || (skip && !strcmp(skip, "wind"));
     wb_apply_log_meta(&a->rs.opt, &a->lg, skip_mass, skip_wind);
     if (a->lg.gaps || a->lg.repeats || a->lg.jumps)
         fprintf(stderr, "%s: repaired on load: %d gap(s), %d repeated timestamp(s), %d GPS jump(s): %s\n", a->log,
                 a->lg.gaps, a->lg.repeats, a->lg.jumps, a->lg.notes);
-    if (wb_open(&a->wb, &a->lg, &a->rs.line, &a->rs.stock, &a->rs.opt, &err) < 0) {
-        setup_print_error(&err);
-        mlog_free(&a->lg);
-        setup_free(&a->rs);
-        return 1;
-    }
+    if (wb_open(&a->wb, &a->lg, &a->rs.line, &a->rs.stock, &a->rs.opt, &err) < 0)
+        return load_failed(a, &err);
     return 0;
 }
 
@@ -169,6 +182,24 @@ static void free_all(WbArgs *a)
     wb_close(&a->wb);
     mlog_free(&a->lg);
     setup_free(&a->rs);
+}
+
+/* parse_args, then load_all: the start of compare and diagnose. Returns -1 when all is
+ * loaded (go on), else the exit code. */
+static int start(WbArgs *a, const char *cmd, const char *help, int argc, char **argv)
+{
+    int rc = parse_args(a, cmd, help, argc, argv);
+    if (rc >= 0)
+        return rc;
+    return (rc = load_all(a, NULL)) ? rc : -1;
+}
+
+/* A workbench step failed: print why, free all; exit code 1. */
+static int failed_all(WbArgs *a, const EdError *err)
+{
+    setup_print_error(err);
+    free_all(a);
+    return 1;
 }
 
 /* ---- output pieces ---- */
@@ -186,15 +217,6 @@ static cJSON *figures_json(const WbFigures *f)
     cJSON_AddItemToObject(o, "time_model_s", ed_json_num_item(f->time_model_s, 0));
     cJSON_AddItemToObject(o, "samples", cJSON_CreateNumber(f->nsamples));
     return o;
-}
-
-static void print_json(cJSON *o)
-{
-    char *s = cJSON_PrintUnformatted(o);
-    if (s)
-        puts(s);
-    free(s);
-    cJSON_Delete(o);
 }
 
 static void figures_text(FILE *fp, const char *title, const WbFigures *f)
@@ -304,28 +326,19 @@ static int write_trace(const char *path, const Wb *wb, const WbRun *run)
             else
                 fprintf(fp, "\n");
         }
-    if (fclose(fp) != 0) {
-        fprintf(stderr, "%s:0: write error\n", path);
-        return 1;
-    }
-    return 0;
+    return close_written(fp, path);
 }
 
 int cmd_compare(int argc, char **argv)
 {
     WbArgs a;
-    int rc = parse_args(&a, "compare", compare_help, argc, argv);
-    if (rc)
-        return rc == 1 ? 0 : rc;
-    if ((rc = load_all(&a, NULL)))
+    int rc = start(&a, "compare", compare_help, argc, argv);
+    if (rc >= 0)
         return rc;
     WbRun run;
     EdError err;
-    if (wb_replay(&a.wb, NULL, 1, &run, NULL, NULL, &err) < 0) {
-        setup_print_error(&err);
-        free_all(&a);
-        return 1;
-    }
+    if (wb_replay(&a.wb, NULL, 1, &run, NULL, NULL, &err) < 0)
+        return failed_all(&a, &err);
     const Wb *wb = &a.wb;
     if (a.json) {
         cJSON *o = figures_json(&run.fig);
@@ -361,7 +374,7 @@ int cmd_compare(int argc, char **argv)
         cJSON_AddNumberToObject(lg, "samples_kept", a.lg.n);
         cJSON_AddNumberToObject(lg, "thinned", (double)a.lg.thinned);
         cJSON_AddNumberToObject(lg, "folded_at_rest", (double)a.lg.collapsed);
-        print_json(o);
+        ed_json_print(o);
     } else {
         if (a.lg.rows_read != a.lg.n)
             printf("%s on %s, %s: %d samples kept of %lld rows, %d sections between stops\n", a.log, a.rs.line.name,
@@ -409,18 +422,13 @@ int cmd_compare(int argc, char **argv)
 int cmd_diagnose(int argc, char **argv)
 {
     WbArgs a;
-    int rc = parse_args(&a, "diagnose", diagnose_help, argc, argv);
-    if (rc)
-        return rc == 1 ? 0 : rc;
-    if ((rc = load_all(&a, NULL)))
+    int rc = start(&a, "diagnose", diagnose_help, argc, argv);
+    if (rc >= 0)
         return rc;
     WbDiagnosis d;
     EdError err;
-    if (wb_diagnose(&a.wb, &d, &err) < 0) {
-        setup_print_error(&err);
-        free_all(&a);
-        return 1;
-    }
+    if (wb_diagnose(&a.wb, &d, &err) < 0)
+        return failed_all(&a, &err);
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "verdict", d.verdict);
@@ -444,7 +452,7 @@ int cmd_diagnose(int argc, char **argv)
         cJSON_AddNumberToObject(o, "windows", d.nwindows);
         cJSON_AddNumberToObject(o, "residual_rms_kN", d.residual_rms_kN);
         cJSON_AddNumberToObject(o, "residual_mean_kN", d.residual_mean_kN);
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("%s: residual force over %d windows of 4 s (speed smoothed by a local quadratic over ±%g s)\n",
                a.log, d.nwindows, d.smooth_halfwidth_s);
@@ -582,19 +590,15 @@ static int write_stock(const Stock *st, const char *dir, const char *name, const
     if (!done)
         fprintf(out, "%s%s\n", in_fx ? "" : "\n; fitted by ecodrive fit\n[effects]\n", line);
     fclose(in);
-    if (fclose(out) != 0) {
-        fprintf(stderr, "%s:0: write error\n", b);
-        return 1;
-    }
-    return 0;
+    return close_written(out, b);
 }
 
 int cmd_fit(int argc, char **argv)
 {
     WbArgs a;
     int rc = parse_args(&a, "fit", fit_help, argc, argv);
-    if (rc)
-        return rc == 1 ? 0 : rc;
+    if (rc >= 0)
+        return rc;
     if (a.rs.neffect_args == 0) {
         fprintf(stderr, "ecodrive fit: name the effect to fit with --effect NAME (see --help)\n");
         return 2;
@@ -617,11 +621,8 @@ int cmd_fit(int argc, char **argv)
     effects_disable(&a.wb.opt.effects, start.def->name);
     WbFit f;
     EdError err;
-    if (wb_fit(&a.wb, &start, pinned, &f, &err) < 0) {
-        setup_print_error(&err);
-        free_all(&a);
-        return 1;
-    }
+    if (wb_fit(&a.wb, &start, pinned, &f, &err) < 0)
+        return failed_all(&a, &err);
     const EffectDef *def = start.def;
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
@@ -641,7 +642,7 @@ int cmd_fit(int argc, char **argv)
         cJSON_AddItemToObject(o, "after", figures_json(&f.after));
         cJSON_AddStringToObject(o, "effects_line", f.line);
         cJSON_AddNumberToObject(o, "replays", f.evaluations);
-        print_json(o);
+        ed_json_print(o);
     } else {
         printf("%s: fit of %s (%s)\n", a.log, def->name, def->summary);
         model_text(stdout, &a.wb.opt);
