@@ -96,16 +96,23 @@ double driver_brake_curve_margin_ms(const Sim *sim, double x_m, double decel, do
     return best;
 }
 
-/* The least brake position (by bisection on previews) whose step ends at or under v_ms;
- * full brake when even that does not. */
-static double brake_to_speed(const Sim *sim, double v_ms)
+/* Does a previewed step keep the driver's terms: under v_ms at its end and margin_kmh under
+ * every limit on the way (a lower limit starting inside the step included, SPEC §2)? */
+static int step_keeps(const Sim *sim, const SimPreview *pv, double v_ms, double margin_kmh)
+{
+    return pv->v_ms <= v_ms && sim_step_excess_kmh(sim, sim->s.x_m, sim->s.v_ms, pv->x_m, pv->v_ms) <= -margin_kmh;
+}
+
+/* The least brake position (by bisection on previews) whose step keeps the terms; full brake
+ * when even that does not. */
+static double brake_to_speed(const Sim *sim, double v_ms, double margin_kmh)
 {
     double lo = 0, hi = sim_brake_position(sim, 1.0); /* the full brake */
     SimPreview pv;
     for (int it = 0; it < 24; it++) {
         double mid = 0.5 * (lo + hi);
         sim_preview(sim, -mid, &pv);
-        if (pv.status != SIM_MOVED || pv.v_ms <= v_ms)
+        if (pv.status != SIM_MOVED || step_keeps(sim, &pv, v_ms, margin_kmh))
             hi = mid;
         else
             lo = mid;
@@ -166,8 +173,9 @@ static double driver_decide(void *self, const Sim *sim)
     /* braking: the next step would end above what the curves allow */
     SimPreview pv;
     sim_preview(sim, 0, &pv);
-    if (pv.status == SIM_MOVED && pv.v_ms > v_allow + 0.05)
-        return brake_to_speed(sim, v_allow);
+    double margin = 0.5 * p->margin_kmh;
+    if (pv.status == SIM_MOVED && (pv.v_ms > v_allow + 0.05 || !step_keeps(sim, &pv, INFINITY, margin)))
+        return brake_to_speed(sim, v_allow, margin);
     if ((pv.status == SIM_STOPPED || pv.status == SIM_NO_MOTION) && curve <= 0.5 && !s->at_rest)
         return 0;
 
@@ -190,8 +198,7 @@ static double driver_decide(void *self, const Sim *sim)
         if (pv.status == SIM_STALLED && n == STOCK_NOTCHES)
             return n; /* let the engine report the stall */
         /* under the target at the step's end, and under every limit on the way (SPEC §2) */
-        if (pv.v_ms <= target + 1e-9 &&
-            sim_step_excess_kmh(sim, s->x_m, s->v_ms, pv.x_m, pv.v_ms) <= -0.5 * p->margin_kmh)
+        if (step_keeps(sim, &pv, target + 1e-9, margin))
             return n;
     }
     /* standing, with a target too low for a whole step in any notch (a yard limit,

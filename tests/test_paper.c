@@ -199,6 +199,28 @@ static void advice_counts_do_not_depend_on_dx(void **st)
     }
 }
 
+/* The virtual drivers keep every limit whatever the step, a lower limit that starts inside a
+ * step included (demo: 120 km/h, 60 from km 15.5; at Δx 0.15 and 0.3 km that is mid-step). */
+static void virtual_drivers_keep_every_limit_at_any_dx(void **st)
+{
+    (void)st;
+    static const double dx[] = {0.5, 0.3, 0.15, 0.1, 0.05};
+    for (int kind = 0; kind < 2; kind++)
+        for (size_t i = 0; i < sizeof dx / sizeof dx[0]; i++) {
+            World w;
+            world_open(&w, "lines/demo", dx[i]);
+            DriverParams p;
+            driver_defaults(&p, kind ? DRIVER_COAST : DRIVER_FLATOUT);
+            DriverCtl ctl;
+            Controller c = driver_controller(&ctl, &p);
+            assert_int_equal(sim_run(&w.sim, &c, NULL, NULL), SIM_FINISHED);
+            if (w.sim.counts[EV_OVERSPEED] != 0)
+                fail_msg("%s at dx %.2f km: %d overspeed event(s), worst +%.2f km/h", kind ? "coast" : "flatout", dx[i],
+                         w.sim.counts[EV_OVERSPEED], w.sim.max_overspeed_kmh);
+            world_close(&w);
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -206,6 +228,7 @@ int main(void)
         cmocka_unit_test(notch_efficiency_is_the_papers),
         cmocka_unit_test(entering_a_lower_limit_too_fast_is_overspeed),
         cmocka_unit_test(advice_counts_do_not_depend_on_dx),
+        cmocka_unit_test(virtual_drivers_keep_every_limit_at_any_dx),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
