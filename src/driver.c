@@ -103,16 +103,21 @@ static int step_keeps(const Sim *sim, const SimPreview *pv, double v_ms, double 
     return pv->v_ms <= v_ms && sim_step_excess_kmh(sim, sim->s.x_m, sim->s.v_ms, pv->x_m, pv->v_ms) <= -margin_kmh;
 }
 
-/* The least brake position (by bisection on previews) whose step keeps the terms; full brake
- * when even that does not. */
-static double brake_to_speed(const Sim *sim, double v_ms, double margin_kmh)
+/* The least brake position (by bisection on previews, `iterations` halvings) whose step is ok;
+ * the full brake when even that is not. */
+typedef int (*BrakeOk)(const Sim *sim, const SimPreview *pv, const void *ctx);
+
+static double least_brake(const Sim *sim, BrakeOk ok, const void *ctx, int iterations)
 {
     double lo = 0, hi = sim_brake_position(sim, 1.0); /* the full brake */
     SimPreview pv;
-    for (int it = 0; it < 24; it++) {
+    sim_preview(sim, -hi, &pv);
+    if (!ok(sim, &pv, ctx))
+        return -hi;
+    for (int it = 0; it < iterations; it++) {
         double mid = 0.5 * (lo + hi);
         sim_preview(sim, -mid, &pv);
-        if (pv.status != SIM_MOVED || step_keeps(sim, &pv, v_ms, margin_kmh))
+        if (ok(sim, &pv, ctx))
             hi = mid;
         else
             lo = mid;
@@ -120,24 +125,31 @@ static double brake_to_speed(const Sim *sim, double v_ms, double margin_kmh)
     return -hi;
 }
 
-/* The smallest brake position (by bisection on previews) that brings the train to
- * rest at or before xs; full brake when even that does not. */
+typedef struct SpeedTerms { double v_ms, margin_kmh; } SpeedTerms;
+
+static int slows_enough(const Sim *sim, const SimPreview *pv, const void *ctx)
+{
+    const SpeedTerms *t = ctx;
+    return pv->status != SIM_MOVED || step_keeps(sim, pv, t->v_ms, t->margin_kmh);
+}
+
+/* The least brake whose step keeps the terms (under v_ms at its end, margin_kmh under the limits). */
+static double brake_to_speed(const Sim *sim, double v_ms, double margin_kmh)
+{
+    SpeedTerms t = {v_ms, margin_kmh};
+    return least_brake(sim, slows_enough, &t, 24);
+}
+
+static int stops_by(const Sim *sim, const SimPreview *pv, const void *ctx)
+{
+    (void)sim;
+    return pv->status == SIM_STOPPED && pv->x_m <= *(const double *)ctx;
+}
+
+/* The least brake that brings the train to rest at or before xs. */
 static double brake_to_stop(const Sim *sim, double xs)
 {
-    double lo = 0, hi = sim_brake_position(sim, 1.0); /* the full brake */
-    SimPreview pv;
-    sim_preview(sim, -hi, &pv);
-    if (pv.status != SIM_STOPPED || pv.x_m > xs)
-        return -hi;
-    for (int it = 0; it < 30; it++) {
-        double mid = 0.5 * (lo + hi);
-        sim_preview(sim, -mid, &pv);
-        if (pv.status == SIM_STOPPED && pv.x_m <= xs)
-            hi = mid;
-        else
-            lo = mid;
-    }
-    return -hi;
+    return least_brake(sim, stops_by, &xs, 30);
 }
 
 static double driver_decide(void *self, const Sim *sim)

@@ -343,10 +343,10 @@ static inline double fuel_rate_lps(const Model *m, int gear, int tn, double v_ms
     return TAB(m)->fuel_a[g][tn] + TAB(m)->fuel_b[g][tn] * v_ms;
 }
 
-/* The gear after a sub-step ending at v_ms (stock_gear_after, in m/s). */
+/* The gear after running at v_ms (the stock's rule, stock_gear_after). */
 static inline int gear_after(const Model *m, int gear, double v_ms)
 {
-    return v_ms >= TAB(m)->gear2_ms ? 2 : v_ms < TAB(m)->gear1_ms ? 1 : gear;
+    return stock_gear_after(m->stock, gear, v_ms * 3.6);
 }
 
 /* ---- integration over one step ---- */
@@ -1104,7 +1104,8 @@ static __attribute__((noinline)) void decel_windows(Sim *sim, double x0, double 
 {
     SimState *s = &sim->s;
     double x1 = s->x_m, w1 = s->v_ms * s->v_ms, d = x1 - x0;
-    if (CARRY(s)->win_x_m > x0 + 1e-9 || CARRY(s)->win_x_m < x0 - DECEL_WINDOW_M) { /* the train was put here */
+    /* no window under way at x0: the whole-step path (Δx = the window) keeps none */
+    if (CARRY(s)->win_x_m > x0 + 1e-9 || CARRY(s)->win_x_m < x0 - DECEL_WINDOW_M) {
         CARRY(s)->win_x_m = x0;
         CARRY(s)->win_w = w0;
         CARRY(s)->win_end_m = 0;
