@@ -4,6 +4,8 @@
  * knows SQL, JSON or the Sim. */
 #include "store_int.h"
 
+#include "../src/textcol.h"
+
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
@@ -56,20 +58,14 @@ int store_name_ok(const char *s)
             p++;
             continue;
         }
-        if ((c & 0xe0) == 0xc0) { n = 1; cp = c & 0x1f; }
-        else if ((c & 0xf0) == 0xe0) { n = 2; cp = c & 0x0f; }
-        else if ((c & 0xf8) == 0xf0) { n = 3; cp = c & 0x07; }
-        else return 0;
-        for (int i = 1; i <= n; i++) {
-            if ((p[i] & 0xc0) != 0x80)
-                return 0;
-            cp = (cp << 6) | (p[i] & 0x3f);
-        }
+        n = ed_utf8_decode(p, &cp);
+        if (n == 0)
+            return 0;
         /* overlong forms, surrogates, beyond U+10FFFF, C1 controls */
-        if ((n == 1 && cp < 0x80) || (n == 2 && cp < 0x800) || (n == 3 && cp < 0x10000) || cp > 0x10ffff
+        if ((n == 2 && cp < 0x80) || (n == 3 && cp < 0x800) || (n == 4 && cp < 0x10000) || cp > 0x10ffff
             || (cp >= 0xd800 && cp <= 0xdfff) || (cp >= 0x80 && cp < 0xa0))
             return 0;
-        p += n + 1;
+        p += n;
     }
     return 1;
 }

@@ -21,24 +21,29 @@ static int cols_of(wchar_t wc)
     return w < 0 ? 1 : w;
 }
 
+int ed_utf8_decode(const unsigned char *p, unsigned *cp)
+{
+    int n = p[0] < 0x80 ? 1 : (p[0] & 0xe0) == 0xc0 ? 2 : (p[0] & 0xf0) == 0xe0 ? 3 : (p[0] & 0xf8) == 0xf0 ? 4 : 0;
+    unsigned c = n == 1 ? p[0] : n == 2 ? p[0] & 0x1fu : n == 3 ? p[0] & 0x0fu : p[0] & 0x07u;
+    for (int i = 1; i < n; i++) {
+        if ((p[i] & 0xc0) != 0x80)
+            return 0;
+        c = (c << 6) | (p[i] & 0x3fu);
+    }
+    *cp = c;
+    return n;
+}
+
 /* The next character of s: its length in bytes (1 for an invalid byte) and its width. */
 static size_t next_char(const char *s, int *cols)
 {
-    const unsigned char *p = (const unsigned char *)s;
-    int n = p[0] < 0x80 ? 1 : (p[0] & 0xe0) == 0xc0 ? 2 : (p[0] & 0xf0) == 0xe0 ? 3 : (p[0] & 0xf8) == 0xf0 ? 4 : 0;
-    wchar_t wc = n == 1 ? p[0] : n == 2 ? p[0] & 0x1f : n == 3 ? p[0] & 0x0f : p[0] & 0x07;
-    for (int i = 1; i < n; i++) {
-        if ((p[i] & 0xc0) != 0x80) {
-            n = 0;
-            break;
-        }
-        wc = (wc << 6) | (p[i] & 0x3f);
-    }
+    unsigned cp;
+    int n = ed_utf8_decode((const unsigned char *)s, &cp);
     if (n == 0) { /* not UTF-8: one byte, one column */
         *cols = 1;
         return 1;
     }
-    *cols = cols_of(wc);
+    *cols = cols_of((wchar_t)cp);
     return (size_t)n;
 }
 

@@ -6,6 +6,10 @@
 
 #include <stdio.h>
 
+/* Decode the UTF-8 character at p into *cp: its length in bytes (1–4), or 0 when p does not
+ * start a well-formed sequence (a bad lead byte or continuation; overlong forms are not checked). */
+int ed_utf8_decode(const unsigned char *p, unsigned *cp);
+
 /* Display width of s in columns (invalid bytes count one column each). */
 int ed_text_cols(const char *s);
 
