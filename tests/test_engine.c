@@ -271,6 +271,83 @@ static double always_idle(void *self, const Sim *sim)
     return 0;
 }
 
+/* Rows of a run, kept for the script tests. */
+typedef struct Kept { SimRow row[4096]; int n; } Kept;
+
+static int keep_row(void *ctx, const Sim *sim, const SimRow *r)
+{
+    (void)sim;
+    Kept *k = ctx;
+    if (k->n < 4096)
+        k->row[k->n++] = *r;
+    return 0;
+}
+
+static SimStatus play(World *w, const ScriptRow *rows, int n, Kept *k)
+{
+    Script sc = {.rows = (ScriptRow *)rows, .n = n};
+    ScriptCtl ctl;
+    Controller c = script_controller(&ctl, &sc);
+    k->n = 0;
+    return sim_run(&w->sim, &c, keep_row, k);
+}
+
+/* Script rows at their own km (issue 11, item 5): a brake row between grid points acts there
+ * (it acted from the next grid point, and the train overran the terminus), and a row written
+ * at a stop's km applies when the train leaves that stop, wherever within the tolerance it came
+ * to rest (the run ended "stopped short" when it stopped before the row's km). */
+static void script_rows_apply_at_their_own_km(void **st)
+{
+    (void)st;
+    static Kept k;
+    World w;
+    world_open(&w, "lines/test-stop", "stock/592", 0.1, 0, NULL);
+    static const ScriptRow brake[] = {{0, 6}, {3, 0}, {9.7204, -4}};
+    assert_int_equal(play(&w, brake, 3, &k), SIM_FINISHED);
+    int at = -1;
+    for (int i = 0; i < k.n; i++)
+        if (fabs(k.row[i].km - 9.7204) < 1e-9)
+            at = i;
+    assert_true(at > 0);
+    assert_true(k.row[at].notch == -4 && k.row[at - 1].notch == 0);
+    const TimingResult *end = &w.sim.timing[w.line.nstations - 1];
+    assert_true(end->stopped && w.sim.s.x_m <= w.sim.m.length_m + 1e-6);
+    world_close(&w);
+
+    world_open(&w, "lines/test-stop", "stock/592", 0.1, 0, NULL);
+    static const ScriptRow stop[] = {{0, 6}, {2, 0}, {4.5, -3}, {5, -3}, {5, 6}, {9.5, -4}};
+    assert_int_equal(play(&w, stop, 6, &k), SIM_FINISHED);
+    const TimingResult *mid = &w.sim.timing[1];
+    assert_true(mid->stopped && mid->stop_error_m < -20); /* came to rest well short of km 5 */
+    assert_true(w.sim.timing[w.line.nstations - 1].reached); /* and left again for the terminus */
+    world_close(&w);
+}
+
+/* Gear-shift hysteresis (issue 11, item 9): second gear from 90 km/h, first again only below
+ * 87; in between the transmission stays in the gear it is in, and rpm and fuel follow it. */
+static void the_gear_shift_has_hysteresis(void **st)
+{
+    (void)st;
+    World w;
+    world_open(&w, "lines/test-flat", "stock/592", 0.1, 0, NULL);
+    sim_place(&w.sim, 0.5, 95.0, 0);
+    int band = 0, below = 0;
+    while (w.sim.s.v_ms * 3.6 > 84.0 && sim_step(&w.sim, 0) == SIM_MOVED) {
+        const SimRow *r = sim_row(&w.sim);
+        if (r->speed_kmh < 90.0 && r->speed_kmh > 87.5) {
+            band++;
+            assert_int_equal(r->gear, 2); /* coming down: still second gear */
+            assert_true(fabs(r->fuel_lph_engine - stock_fuel_lph_in(&w.stock, 2, 0, r->speed_kmh)) < 1e-12);
+        }
+        if (r->speed_kmh < 86.5) {
+            below++;
+            assert_int_equal(r->gear, 1);
+        }
+    }
+    assert_true(band >= 3 && below >= 1);
+    world_close(&w);
+}
+
 /* A train standing at the origin with no traction is "stopped short" at once (found by
  * fuzzing: the origin was not marked at rest, and the run spun through its whole budget);
  * a stock too slow for a whole step in any notch still leaves the origin. */
@@ -473,6 +550,8 @@ int main(void)
         cmocka_unit_test(dx_01_km_converges_to_a_1_m_run_on_valencia_cuenca),
         cmocka_unit_test(peer_cases_match_the_converged_reference_within_02_pct),
         cmocka_unit_test(a_step_allocates_nothing),
+        cmocka_unit_test(script_rows_apply_at_their_own_km),
+        cmocka_unit_test(the_gear_shift_has_hysteresis),
         cmocka_unit_test(a_train_at_rest_is_known_to_be_at_rest),
         cmocka_unit_test(the_steps_traction_is_traction_csv),
     };
