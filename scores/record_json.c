@@ -12,15 +12,13 @@
 
 /* The members of a timing point and of an event that are plain values: one table for the
  * writer and the reader, in the order they are written. */
-typedef enum { F_NUM, F_INT, F_FLAG, F_STR } FieldKind;
-typedef struct Field {
-    const char *key;
-    FieldKind   kind;
-    size_t      off, size; /* size: F_STR's buffer */
-    int         keep_only; /* written only in the pending form (RECORD_JSON_KEEP) */
-} Field;
+typedef EdJsonField Field; /* keep_only: written only in the pending form (RECORD_JSON_KEEP) */
+#define F_NUM ED_JSON_NUM
+#define F_INT ED_JSON_INT
+#define F_FLAG ED_JSON_FLAG
+#define F_STR ED_JSON_STR
 
-#define TF(key, kind, m) {key, kind, offsetof(RunTiming, m), sizeof(((RunTiming *)0)->m), 0}
+#define TF(key, kind, m) ED_JSON_FIELD(RunTiming, key, kind, m)
 static const Field timing_fields[] = {
     TF("idx", F_INT, idx),           TF("station", F_STR, station),   TF("km", F_NUM, km),
     TF("stop", F_FLAG, stop),        TF("scheduled_s", F_NUM, scheduled_s), TF("actual_s", F_NUM, actual_s),
@@ -31,7 +29,21 @@ static const Field timing_fields[] = {
 #define EF(key, m) {key, F_NUM, offsetof(RunEvent, m), sizeof(double), 0}
 static const Field event_fields[] = {EF("km", km), EF("time_s", time_s), EF("value", value), EF("value2", value2)};
 #undef EF
-#define NFIELDS(t) ((int)(sizeof(t) / sizeof((t)[0])))
+/* the run's own members: its names, then its figures (mode and status between them) */
+#define RF(key, kind, m) ED_JSON_FIELD(RunRecord, key, kind, m)
+static const Field run_names[] = {
+    RF("id", F_STR, id),           RF("driver", F_STR, driver), RF("line", F_STR, line_id), RF("line_hash", F_STR, line_hash),
+    RF("stock", F_STR, stock_id),  RF("stock_hash", F_STR, stock_hash), RF("date", F_STR, date),
+};
+static const Field run_figures[] = {
+    RF("time_s", F_NUM, time_s),   RF("distance_km", F_NUM, distance_km), RF("fuel_l", F_NUM, fuel_l),
+    RF("fuel_l_per_km", F_NUM, fuel_l_per_km), RF("co2_kg", F_NUM, co2_kg), RF("cost", F_NUM, cost),
+    RF("delay_s", F_NUM, delay_s), RF("on_time", F_FLAG, on_time), RF("overspeed_events", F_INT, overspeed_events),
+    RF("decel_events", F_INT, decel_events), RF("late_events", F_INT, late_events),
+    RF("missed_stops", F_INT, missed_stops), RF("overspeed_kmh_km", F_NUM, overspeed_kmh_km),
+};
+#undef RF
+#define NFIELDS(t) ED_JSON_NFIELDS(t)
 
 /* The score parts that are plain numbers, after fuel_bonus's "penalty" (their sum). */
 static const struct {
@@ -52,20 +64,6 @@ static const struct {
 #define AT(rec, f, type) ((type *)(void *)((char *)(rec) + (f)->off))
 #define AT_C(rec, f, type) ((const type *)(const void *)((const char *)(rec) + (f)->off))
 
-static void put_fields(cJSON *o, const void *rec, const Field *f, int n, int keep, int dg)
-{
-    for (int i = 0; i < n; i++, f++) {
-        if (f->keep_only && !keep)
-            continue;
-        switch (f->kind) {
-        case F_NUM: ed_json_num(o, f->key, *AT_C(rec, f, double), dg); break;
-        case F_INT: cJSON_AddNumberToObject(o, f->key, *AT_C(rec, f, int)); break;
-        case F_FLAG: cJSON_AddBoolToObject(o, f->key, *AT_C(rec, f, int)); break;
-        case F_STR: cJSON_AddStringToObject(o, f->key, AT_C(rec, f, char)); break;
-        }
-    }
-}
-
 static void add_parts(cJSON *o, const ScoreParts *p, int dg)
 {
     ed_json_num(o, "score", p->score, dg);
@@ -82,28 +80,10 @@ int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
 {
     int keep = (flags & RECORD_JSON_KEEP) != 0, full = keep || (flags & RECORD_JSON_FULL);
     int dg = keep ? 17 : 0;
-    cJSON_AddStringToObject(o, "id", r->id);
-    cJSON_AddStringToObject(o, "driver", r->driver);
-    cJSON_AddStringToObject(o, "line", r->line_id);
-    cJSON_AddStringToObject(o, "line_hash", r->line_hash);
-    cJSON_AddStringToObject(o, "stock", r->stock_id);
-    cJSON_AddStringToObject(o, "stock_hash", r->stock_hash);
-    cJSON_AddStringToObject(o, "date", r->date);
+    ed_json_put_fields(o, r, run_names, NFIELDS(run_names), keep, dg);
     cJSON_AddStringToObject(o, "mode", store_mode_name(r->mode));
     cJSON_AddStringToObject(o, "status", store_status_name(r->status));
-    ed_json_num(o, "time_s", r->time_s, dg);
-    ed_json_num(o, "distance_km", r->distance_km, dg);
-    ed_json_num(o, "fuel_l", r->fuel_l, dg);
-    ed_json_num(o, "fuel_l_per_km", r->fuel_l_per_km, dg);
-    ed_json_num(o, "co2_kg", r->co2_kg, dg);
-    ed_json_num(o, "cost", r->cost, dg);
-    ed_json_num(o, "delay_s", r->delay_s, dg);
-    cJSON_AddBoolToObject(o, "on_time", r->on_time);
-    cJSON_AddNumberToObject(o, "overspeed_events", r->overspeed_events);
-    cJSON_AddNumberToObject(o, "decel_events", r->decel_events);
-    cJSON_AddNumberToObject(o, "late_events", r->late_events);
-    cJSON_AddNumberToObject(o, "missed_stops", r->missed_stops);
-    ed_json_num(o, "overspeed_kmh_km", r->overspeed_kmh_km, dg);
+    ed_json_put_fields(o, r, run_figures, NFIELDS(run_figures), keep, dg);
     ed_json_num(o, "score", r->parts.score, dg);
     cJSON *po = cJSON_AddObjectToObject(o, "parts");
     if (!po)
@@ -132,7 +112,7 @@ int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
         cJSON *p = cJSON_CreateObject();
         if (!p)
             return -1;
-        put_fields(p, t, timing_fields, NFIELDS(timing_fields), keep, dg);
+        ed_json_put_fields(p, t, timing_fields, NFIELDS(timing_fields), keep, dg);
         cJSON_AddItemToArray(ta, p);
     }
     cJSON *ea = cJSON_AddArrayToObject(o, "events");
@@ -146,7 +126,7 @@ int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
         cJSON_AddStringToObject(p, "kind", sim_event_name(e->kind));
         if (e->station >= 0)
             cJSON_AddNumberToObject(p, "station", e->station);
-        put_fields(p, e, event_fields, NFIELDS(event_fields), keep, dg);
+        ed_json_put_fields(p, e, event_fields, NFIELDS(event_fields), keep, dg);
         cJSON_AddItemToArray(ea, p);
     }
     cJSON_AddNumberToObject(o, "trace_points", (double)(r->trace_len / STORE_TRACE_REC));

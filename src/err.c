@@ -1,4 +1,5 @@
 #include "err.h"
+#include "textcol.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -56,6 +57,15 @@ const char *ed_dir_base(const char *dir, char *buf, size_t n)
         buf[--k] = '\0';
     const char *slash = strrchr(buf, '/');
     return slash ? slash + 1 : buf;
+}
+
+int ed_dir_id(const char *dir, char *id, size_t n, const char *kind, EdError *err)
+{
+    char tmp[ED_ERR_FILE], why[96];
+    ed_strlcpy(id, ed_dir_base(dir, tmp, sizeof tmp), n);
+    if (ed_text_check(id, why, sizeof why) < 0)
+        return ed_fail(err, dir, 0, "the directory's name is the %s's id: %s", kind, why);
+    return 0;
 }
 
 static int mkdir_one(const char *d, unsigned mode)

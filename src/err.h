@@ -35,6 +35,10 @@ int ed_path(char *out, size_t n, const char *dir, const char *name);
 /* The last name of directory dir (trailing slashes dropped), copied into buf (size n). */
 const char *ed_dir_base(const char *dir, char *buf, size_t n);
 
+/* A line's or stock's id: the last name of dir, copied into id (size n), which must be a name
+ * (ed_text_check).  Returns 0, or -1 with err = "DIR: the directory's name is the KIND's id: why". */
+int ed_dir_id(const char *dir, char *id, size_t n, const char *kind, EdError *err);
+
 /* free() each of the pointers given: a struct's owned arrays, listed once
  * (ED_FREE_ALL(l->a, l->b, l->c)). */
 void ed_free_all(void *const *p, size_t n);

@@ -380,12 +380,10 @@ static int heading_row(Line *l, CsvReader *r, const int *idx, EdError *err)
 int line_load(Line *l, const char *dir, EdError *err)
 {
     memset(l, 0, sizeof *l);
-    char path[ED_ERR_FILE], tmp[ED_ERR_FILE];
+    char path[ED_ERR_FILE];
     ed_strlcpy(l->dir, dir, sizeof l->dir);
-    ed_strlcpy(l->id, ed_dir_base(dir, tmp, sizeof tmp), sizeof l->id);
-    char why[96];
-    if (ed_text_check(l->id, why, sizeof why) < 0)
-        return ed_fail(err, dir, 0, "the directory's name is the line's id: %s", why);
+    if (ed_dir_id(dir, l->id, sizeof l->id, "line", err) < 0)
+        return -1;
     double pkdir = 0;
     IniKey keys[] = {
         {"line", "name", INI_STR, l->name, sizeof l->name, 1, 1, 0, 0},

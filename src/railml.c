@@ -288,6 +288,16 @@ static int each(Ctx *c, xmlNodePtr infra, const char *p0, const char *p1, const 
     return 0;
 }
 
+/* An item of value v over element n's linear location. */
+static int push_linear(Ctx *c, xmlNodePtr n, Vec *out, double v)
+{
+    Item *it = vec_push(c, out, n);
+    if (!it)
+        return -1;
+    it->value = v;
+    return linear_loc(c, n, &it->from_m, &it->to_m);
+}
+
 static int gradient_fn(Ctx *c, xmlNodePtr n, Vec *out)
 {
     char w[128], type[64] = "";
@@ -304,11 +314,7 @@ static int gradient_fn(Ctx *c, xmlNodePtr n, Vec *out)
         return efail(c, n, "%s: deltaGradient %g ‰: a changing gradient is outside the subset", who(n, w, sizeof w), dg);
     if (fabs(g) > RML_MAX_GRADIENT)
         return efail(c, n, "%s: gradient %g ‰ is steeper than %g ‰", who(n, w, sizeof w), g, RML_MAX_GRADIENT);
-    Item *it = vec_push(c, out, n);
-    if (!it)
-        return -1;
-    it->value = g;
-    return linear_loc(c, n, &it->from_m, &it->to_m);
+    return push_linear(c, n, out, g);
 }
 
 static int speed_fn(Ctx *c, xmlNodePtr n, Vec *out)
@@ -326,11 +332,7 @@ static int speed_fn(Ctx *c, xmlNodePtr n, Vec *out)
     if (attr(n, "isTemporary", tmp, sizeof tmp) && (strcmp(tmp, "true") == 0 || strcmp(tmp, "1") == 0))
         return efail(c, n, "%s: isTemporary: temporary restrictions are outside the subset (permanent limits only)",
                      who(n, w, sizeof w));
-    Item *it = vec_push(c, out, n);
-    if (!it)
-        return -1;
-    it->value = v;
-    return linear_loc(c, n, &it->from_m, &it->to_m);
+    return push_linear(c, n, out, v);
 }
 
 static int curve_fn(Ctx *c, xmlNodePtr n, Vec *out)
@@ -349,11 +351,7 @@ static int curve_fn(Ctx *c, xmlNodePtr n, Vec *out)
         return efail(c, n, "%s: curveType '%s' is outside the subset (arc, straight; transition curves are not read)",
                      who(n, w, sizeof w), type);
     }
-    Item *it = vec_push(c, out, n);
-    if (!it)
-        return -1;
-    it->value = fabs(r);
-    return linear_loc(c, n, &it->from_m, &it->to_m);
+    return push_linear(c, n, out, fabs(r));
 }
 
 /* a name for stations.csv: control characters, commas and quotes become blanks and ';', cut at a

@@ -81,6 +81,23 @@ void report_text(FILE *fp, const Sim *sim, const char *controller, double score)
     }
 }
 
+/* run --json's figures (SPEC §4), in the order written: time, distance, fuel, cost, energy; then
+ * (after the score) the delay and the advices */
+#define TOT(key, kind, m) ED_JSON_FIELD(RunTotals, key, kind, m)
+static const EdJsonField totals_energy[] = {
+    TOT("time_s", ED_JSON_NUM, time_s),   TOT("distance_km", ED_JSON_NUM, distance_km),
+    TOT("fuel_l", ED_JSON_NUM, fuel_l),   TOT("fuel_l_per_km", ED_JSON_NUM, fuel_l_per_km),
+    TOT("co2_kg", ED_JSON_NUM, co2_kg),   TOT("cost", ED_JSON_NUM, cost),
+    TOT("energy_kwh", ED_JSON_NUM, energy_kWh),
+};
+static const EdJsonField totals_events[] = {
+    TOT("delay_s", ED_JSON_NUM, delay_s),
+    TOT("overspeed_events", ED_JSON_INT, overspeed_events), TOT("decel_events", ED_JSON_INT, decel_events),
+    TOT("late_events", ED_JSON_INT, late_events), TOT("missed_stops", ED_JSON_INT, missed_stops),
+    TOT("overspeed_kmh_km", ED_JSON_NUM, overspeed_kmh_km),
+};
+#undef TOT
+
 cJSON *report_json(const Sim *sim, const char *controller, double score)
 {
     RunTotals t;
@@ -92,20 +109,9 @@ cJSON *report_json(const Sim *sim, const char *controller, double score)
     cJSON_AddStringToObject(o, "controller", controller);
     cJSON_AddStringToObject(o, "status", t.status);
     cJSON_AddNumberToObject(o, "dx_km", sim->m.dx_m / 1000.0);
-    cJSON_AddNumberToObject(o, "time_s", t.time_s);
-    cJSON_AddNumberToObject(o, "distance_km", t.distance_km);
-    cJSON_AddNumberToObject(o, "fuel_l", t.fuel_l);
-    cJSON_AddNumberToObject(o, "fuel_l_per_km", t.fuel_l_per_km);
-    cJSON_AddNumberToObject(o, "co2_kg", t.co2_kg);
-    cJSON_AddNumberToObject(o, "cost", t.cost);
-    cJSON_AddNumberToObject(o, "energy_kwh", t.energy_kWh);
+    ed_json_put_fields(o, &t, totals_energy, ED_JSON_NFIELDS(totals_energy), 0, 0);
     ed_json_num(o, "score", score, 0);
-    ed_json_num(o, "delay_s", t.delay_s, 0);
-    cJSON_AddNumberToObject(o, "overspeed_events", t.overspeed_events);
-    cJSON_AddNumberToObject(o, "decel_events", t.decel_events);
-    cJSON_AddNumberToObject(o, "late_events", t.late_events);
-    cJSON_AddNumberToObject(o, "missed_stops", t.missed_stops);
-    cJSON_AddNumberToObject(o, "overspeed_kmh_km", t.overspeed_kmh_km);
+    ed_json_put_fields(o, &t, totals_events, ED_JSON_NFIELDS(totals_events), 0, 0);
     if (sim->end_status != SIM_FINISHED)
         cJSON_AddNumberToObject(o, "stopped_at_km", sim->stall_km);
     cJSON *arr = cJSON_AddArrayToObject(o, "timing");

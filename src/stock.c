@@ -154,12 +154,10 @@ fail:
 int stock_load(Stock *s, const char *dir, EdError *err)
 {
     memset(s, 0, sizeof *s);
-    char path[ED_ERR_FILE], tmp[ED_ERR_FILE];
+    char path[ED_ERR_FILE];
     ed_strlcpy(s->dir, dir, sizeof s->dir);
-    ed_strlcpy(s->id, ed_dir_base(dir, tmp, sizeof tmp), sizeof s->id);
-    char why[96];
-    if (ed_text_check(s->id, why, sizeof why) < 0)
-        return ed_fail(err, dir, 0, "the directory's name is the stock's id: %s", why);
+    if (ed_dir_id(dir, s->id, sizeof s->id, "stock", err) < 0)
+        return -1;
     double engines = 0;
     IniKey keys[] = {
         {"unit", "name", INI_STR, s->name, sizeof s->name, 1, 1, 0, 0},

@@ -55,17 +55,17 @@ sleep 1
 # 3: a window too small
 keys + + + + + + Space
 sleep 0.5
-$TM resize-window -t cab -x 60 -y 20
-wait_for "enlarge the window" || fail "no notice in a 60x20 window"
-sleep 0.3
-$TM resize-window -t cab -x 100 -y 30
-wait_for "limit now" || fail "the cab did not come back"
+# too_small S: the window at 60x20 for S seconds, then back at 100x30
+too_small() {
+    $TM resize-window -t cab -x 60 -y 20
+    wait_for "enlarge the window" || fail "no notice in a 60x20 window"
+    sleep "$1"
+    $TM resize-window -t cab -x 100 -y 30
+    wait_for "limit now" || fail "the cab did not come back"
+}
+too_small 0.3
 c2=$(clock)
-$TM resize-window -t cab -x 60 -y 20
-wait_for "enlarge the window" || fail "no notice in a 60x20 window"
-sleep 3
-$TM resize-window -t cab -x 100 -y 30
-wait_for "limit now" || fail "the cab did not come back"
+too_small 3
 c3=$(clock)
 [ $(( $(secs "$c3") - $(secs "$c2") )) -le 60 ] || fail "3 s (192 s at 64x) in a 60x20 window: the clock went from $c2 to $c3"
 

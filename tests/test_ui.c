@@ -429,6 +429,32 @@ static void test_valencia_cuenca_by_skip_in_few_keys(void **state)
     setup_free(&rs);
 }
 
+/* A curses screen to draw on (written to /dev/null, read back with winch), and its Ui. */
+typedef struct TestScreen {
+    FILE   *out, *in;
+    SCREEN *scr;
+    Ui      ui;
+} TestScreen;
+
+static void screen_open(TestScreen *t, int utf8)
+{
+    t->out = fopen("/dev/null", "w");
+    t->in = fopen("/dev/null", "r");
+    t->scr = newterm("xterm-256color", t->out, t->in);
+    assert_non_null(t->scr);
+    ui_setup(&t->ui);
+    if (!utf8)
+        t->ui.utf8 = 0;
+}
+
+static void screen_close(TestScreen *t)
+{
+    endwin();
+    delscreen(t->scr);
+    fclose(t->out);
+    fclose(t->in);
+}
+
 static void draw_at(const Ui *ui, const Cab *c, int rows, int cols)
 {
     resizeterm(rows, cols);
@@ -480,11 +506,9 @@ static void assert_screen(const Cab *c, int rows, int cols)
 static void test_screens_draw_at_every_size(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
-    SCREEN *scr = newterm("xterm-256color", out, in);
-    assert_non_null(scr);
-    Ui ui;
-    ui_setup(&ui);
+    TestScreen ts;
+    screen_open(&ts, 1);
+    Ui ui = ts.ui;
     static const int sizes[][2] = {{24, 80}, {20, 60}, {5, 10}, {30, 100}, {60, 200}, {1, 1}};
     assert_int_equal(cab_ghost_plan(c, &((Fix *)*state)->rs), 0); /* with the ghost on the cab */
     cab_set_notch(c, 6);
@@ -509,10 +533,7 @@ static void test_screens_draw_at_every_size(void **state)
         assert_true(cab_over(c));
         cab_record(c);
     }
-    endwin();
-    delscreen(scr);
-    fclose(out);
-    fclose(in);
+    screen_close(&ts);
 }
 
 /* A screen row as text (ASCII screens). */
@@ -557,12 +578,9 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
     assert_true(g.here_notch > 0);
 
     /* the screen at 80x24 (ASCII): the ghost line on row 1, its mark on the track row */
-    FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
-    SCREEN *scr = newterm("xterm-256color", out, in);
-    assert_non_null(scr);
-    Ui ui;
-    ui_setup(&ui);
-    ui.utf8 = 0;
+    TestScreen ts;
+    screen_open(&ts, 0);
+    Ui ui = ts.ui;
     draw_at(&ui, c, 24, 80);
     char row1[128], track[128];
     screen_row(1, row1, sizeof row1);
@@ -586,10 +604,7 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
     draw_at(&ui, c, 24, 80);
     screen_row(1, row1, sizeof row1);
     assert_non_null(strstr(row1, "coast from km "));
-    endwin();
-    delscreen(scr);
-    fclose(out);
-    fclose(in);
+    screen_close(&ts);
 
     /* driving: stepped by the pacing and by skips, to the end */
     cab_set_notch(c, 6);
@@ -663,12 +678,9 @@ static void test_ascii_names_and_monochrome_legends(void **state)
     assert_string_equal(a, "Bunol Canete Almodovar Facade Strase AEIOU");
     ui_ascii(a, sizeof a, "km \xe2\x80\xb0 \xff");
     assert_string_equal(a, "km ? ?");
-    FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
-    SCREEN *scr = newterm("xterm-256color", out, in);
-    assert_non_null(scr);
-    Ui ui;
-    ui_setup(&ui);
-    ui.utf8 = 0;
+    TestScreen ts;
+    screen_open(&ts, 0);
+    Ui ui = ts.ui;
     cab_log(c, 0, "ready at %s", c->sim.m.line->stations[0].name);
     draw_at(&ui, c, 30, 100);
     assert_true(screen_has("Villanueva de Practicas"));
@@ -686,10 +698,7 @@ static void test_ascii_names_and_monochrome_legends(void **state)
     assert_true(screen_has("* speed"));
     assert_true(screen_has("+ max speed"));
     assert_true(screen_has(". altitude m"));
-    endwin();
-    delscreen(scr);
-    fclose(out);
-    fclose(in);
+    screen_close(&ts);
 }
 
 int main(void)

@@ -103,6 +103,20 @@ static EdStatus format_arg(const char *cmd, const char *help, int argc, char **a
     return ED_GO_ON;
 }
 
+/* import --json: the report's figures, in the order written */
+#define RF(key, kind, m) ED_JSON_FIELD(TtoImportReport, key, kind, m)
+static const EdJsonField report_fields[] = {
+    RF("length_km", ED_JSON_NUM, length_km),         RF("altitude_min_m", ED_JSON_NUM, alt_min_m),
+    RF("altitude_max_m", ED_JSON_NUM, alt_max_m),    RF("limit_min_kmh", ED_JSON_NUM, limit_min_kmh),
+    RF("limit_max_kmh", ED_JSON_NUM, limit_max_kmh), RF("stops", ED_JSON_INT, nstops),
+    RF("speed_limits", ED_JSON_INT, nlimits),        RF("gradient_sections", ED_JSON_INT, ngradients),
+    RF("curvature_sections", ED_JSON_INT, ncurve_sections), RF("clothoids", ED_JSON_INT, nclothoids),
+    RF("curve_rows", ED_JSON_INT, ncurve_rows),      RF("tunnels", ED_JSON_INT, ntunnels),
+    RF("fastest_s", ED_JSON_NUM, fastest_s),         RF("flatout_time_s", ED_JSON_NUM, flatout_time_s),
+    RF("flatout_fuel_l", ED_JSON_NUM, flatout_fuel_l), RF("scheduled_s", ED_JSON_NUM, scheduled_s),
+};
+#undef RF
+
 EdStatus cmd_import(int argc, char **argv)
 {
     EdStatus rc = format_arg("import", import_help, argc, argv);
@@ -137,22 +151,7 @@ EdStatus cmd_import(int argc, char **argv)
         cJSON_AddStringToObject(o, "id", r.id);
         cJSON_AddStringToObject(o, "out", a.out);
         cJSON_AddBoolToObject(o, "replaced", r.replaced);
-        ed_json_num(o, "length_km", r.length_km, 0);
-        ed_json_num(o, "altitude_min_m", r.alt_min_m, 0);
-        ed_json_num(o, "altitude_max_m", r.alt_max_m, 0);
-        ed_json_num(o, "limit_min_kmh", r.limit_min_kmh, 0);
-        ed_json_num(o, "limit_max_kmh", r.limit_max_kmh, 0);
-        cJSON_AddNumberToObject(o, "stops", r.nstops);
-        cJSON_AddNumberToObject(o, "speed_limits", r.nlimits);
-        cJSON_AddNumberToObject(o, "gradient_sections", r.ngradients);
-        cJSON_AddNumberToObject(o, "curvature_sections", r.ncurve_sections);
-        cJSON_AddNumberToObject(o, "clothoids", r.nclothoids);
-        cJSON_AddNumberToObject(o, "curve_rows", r.ncurve_rows);
-        cJSON_AddNumberToObject(o, "tunnels", r.ntunnels);
-        ed_json_num(o, "fastest_s", r.fastest_s, 0);
-        ed_json_num(o, "flatout_time_s", r.flatout_time_s, 0);
-        ed_json_num(o, "flatout_fuel_l", r.flatout_fuel_l, 0);
-        ed_json_num(o, "scheduled_s", r.scheduled_s, 0);
+        ed_json_put_fields(o, &r, report_fields, ED_JSON_NFIELDS(report_fields), 0, 0);
         ed_json_print(o);
     } else if (railml) {
         printf("imported %s to %s%s: %.3f km, %d stations, altitude %.1f … %.1f m, %d limits %g … %g km/h, "

@@ -50,11 +50,13 @@ static void put_one(char dir[300], char path[512], char orig[512], const char *s
     put(path, data, n);
 }
 
-/* Write data as the file name of the scratch directory; path: where. */
-static void put_scratch(char path[512], const char *name, const uint8_t *data, size_t n)
+/* Write data as the file name of the scratch directory; returns its path (valid until the next call). */
+static const char *put_scratch(const char *name, const uint8_t *data, size_t n)
 {
-    snprintf(path, 512, "%s/%s", fuzz_scratch(), name);
+    static char path[512];
+    snprintf(path, sizeof path, "%s/%s", fuzz_scratch(), name);
     put(path, data, n);
+    return path;
 }
 
 /* copy a pristine file back after the iteration, so the next one starts clean */
@@ -146,11 +148,9 @@ int fuzz_stock(const uint8_t *data, size_t n)
 
 int fuzz_script(const uint8_t *data, size_t n)
 {
-    char path[512];
-    put_scratch(path, "script.csv", data, n);
     Script sc;
     EdError err;
-    int ok = script_load(&sc, path, 4, &err) == 0;
+    int ok = script_load(&sc, put_scratch("script.csv", data, n), 4, &err) == 0;
     if (ok) {
         Line l;
         Stock st;
@@ -167,11 +167,9 @@ int fuzz_script(const uint8_t *data, size_t n)
 
 int fuzz_log(const uint8_t *data, size_t n)
 {
-    char path[512];
-    put_scratch(path, "log.csv", data, n);
     Mlog lg;
     EdError err;
-    int ok = mlog_load(&lg, path, &err) == 0;
+    int ok = mlog_load(&lg, put_scratch("log.csv", data, n), &err) == 0;
     if (ok)
         mlog_free(&lg);
     return verdict(ok, &err);
@@ -179,24 +177,22 @@ int fuzz_log(const uint8_t *data, size_t n)
 
 int fuzz_policy(const uint8_t *data, size_t n)
 {
-    char path[512];
-    put_scratch(path, "policy.ini", data, n);
     ScorePolicy p;
     EdError err;
-    return verdict(score_policy_load(&p, path, &err) == 0, &err);
+    return verdict(score_policy_load(&p, put_scratch("policy.ini", data, n), &err) == 0, &err);
 }
 
 int fuzz_import(const uint8_t *data, size_t n)
 {
     static Store *trainer;
-    char path[512], other[512];
+    char path[512];
     EdError err;
     if (!trainer) {
         snprintf(path, sizeof path, "%s/trainer.db", fuzz_scratch());
         if (store_open(&trainer, path, &err) < 0)
             abort();
     }
-    put_scratch(other, "other.db", data, n);
+    const char *other = put_scratch("other.db", data, n);
     long added = 0, skipped = 0;
     int ok = store_import(trainer, other, &added, &skipped, &err) == 0;
     remove(other);
