@@ -66,12 +66,8 @@ static int run_in_process(const char *db, ScorePlanCtx *pc, Phases *ph)
         return -1;
     }
     double t2 = now_s();
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_COAST);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &dp);
     RunTrace rt = {0};
-    sim_run(&sim, &c, store_trace_row, &rt);
+    driver_run(&sim, DRIVER_COAST, store_trace_row, &rt);
     double t3 = now_s();
     RunRecord rec;
     ScoreSaved saved;

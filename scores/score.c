@@ -144,14 +144,10 @@ int score_policy_find(ScorePolicy *p, const char *path, EdError *err)
 static int coast_reference(const Line *line, const Stock *stock, const SimOptions *opt, double *fuel_l,
                            EdError *err)
 {
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_COAST);
     Sim sim;
     if (sim_init(&sim, line, stock, opt, err) < 0)
         return -1;
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &dp);
-    SimStatus stt = sim_run(&sim, &c, NULL, NULL);
+    SimStatus stt = driver_run(&sim, DRIVER_COAST, NULL, NULL);
     *fuel_l = stt == SIM_FINISHED ? sim.s.fuel_l : NAN;
     sim_free(&sim);
     return 0;

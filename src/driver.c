@@ -224,3 +224,12 @@ Controller driver_controller(DriverCtl *ctl, const DriverParams *p)
     ctl->coasting = 0;
     return (Controller){.name = p->kind == DRIVER_COAST ? "coast" : "flatout", .decide = driver_decide, .self = ctl};
 }
+
+SimStatus driver_run(Sim *sim, DriverKind kind, SimRowFn row_fn, void *row_ctx)
+{
+    DriverParams p;
+    driver_defaults(&p, kind);
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &p);
+    return sim_run(sim, &c, row_fn, row_ctx);
+}

@@ -38,6 +38,9 @@ typedef struct DriverCtl {
 
 Controller driver_controller(DriverCtl *ctl, const DriverParams *p);
 
+/* sim_run with the virtual driver of kind at its defaults. */
+SimStatus driver_run(Sim *sim, DriverKind kind, SimRowFn row_fn, void *row_ctx);
+
 /* The highest speed (m/s) the braking curves at rate decel allow at head position x_m,
  * from every lower limit and the next scheduled stop ahead. Exposed for the cab's advice. */
 double driver_brake_curve_ms(const Sim *sim, double x_m, double decel_ms2);

@@ -130,15 +130,25 @@ static int on_net(Ctx *c, xmlNodePtr owner, xmlNodePtr n)
     return 0;
 }
 
+/* owner's one child element `name` (a linearLocation or spotLocation), or NULL with err */
+static xmlNodePtr one_location(Ctx *c, xmlNodePtr owner, const char *name)
+{
+    char w[128];
+    int n = count_children(owner, name);
+    if (n != 1) {
+        efail(c, owner, "%s: %d %ss (the subset places it by exactly one)", who(owner, w, sizeof w), n, name);
+        return NULL;
+    }
+    return child(owner, name);
+}
+
 /* owner's one linearLocation as [from, to] m */
 static int linear_loc(Ctx *c, xmlNodePtr owner, double *from, double *to)
 {
     char w[128];
-    int nl = count_children(owner, "linearLocation");
-    if (nl != 1)
-        return efail(c, owner, "%s: %d linearLocations (the subset places it by exactly one)", who(owner, w, sizeof w),
-                     nl);
-    xmlNodePtr ll = child(owner, "linearLocation");
+    xmlNodePtr ll = one_location(c, owner, "linearLocation");
+    if (!ll)
+        return -1;
     int na = count_children(ll, "associatedNetElement");
     if (na != 1)
         return efail(c, ll, "%s: linearLocation with %d associatedNetElements (the subset is one netElement)",
@@ -185,11 +195,9 @@ static int linear_loc(Ctx *c, xmlNodePtr owner, double *from, double *to)
 static int spot_loc(Ctx *c, xmlNodePtr owner, double *pos)
 {
     char w[128];
-    int ns = count_children(owner, "spotLocation");
-    if (ns != 1)
-        return efail(c, owner, "%s: %d spotLocations (the subset places it by exactly one)", who(owner, w, sizeof w),
-                     ns);
-    xmlNodePtr s = child(owner, "spotLocation");
+    xmlNodePtr s = one_location(c, owner, "spotLocation");
+    if (!s)
+        return -1;
     if (on_net(c, owner, s) < 0)
         return -1;
     double ic;

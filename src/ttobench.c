@@ -823,11 +823,7 @@ static int flatout(const Line *l, const Stock *st, const SimOptions *opt, Sim *s
 {
     if (sim_init(sim, l, st, opt, err) < 0)
         return -1;
-    DriverParams p;
-    driver_defaults(&p, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &p);
-    SimStatus s = sim_run(sim, &c, NULL, NULL);
+    SimStatus s = driver_run(sim, DRIVER_FLATOUT, NULL, NULL);
     const char *why = NULL;
     char buf[256];
     if (s != SIM_FINISHED)

@@ -138,11 +138,7 @@ static void a_train_that_cannot_climb_is_reported_stalled(void **st)
     (void)st;
     World w;
     world_open(&w, "tests/lines/test-wall", "stock/592", 0.1, 0, "mass=mass_t:400");
-    DriverParams p;
-    driver_defaults(&p, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &p);
-    SimStatus s = sim_run(&w.sim, &c, NULL, NULL);
+    SimStatus s = driver_run(&w.sim, DRIVER_FLATOUT, NULL, NULL);
     assert_int_equal(s, SIM_STALLED);
     assert_true(w.sim.stall_km > 3.0 && w.sim.stall_km < 10.0);
     assert_int_equal(w.sim.counts[EV_STALL], 1);
@@ -155,11 +151,7 @@ static void the_train_dwells_at_a_scheduled_stop_until_departure(void **st)
     (void)st;
     World w;
     world_open(&w, "lines/test-stop", "stock/592", 0.1, 0, NULL);
-    DriverParams p;
-    driver_defaults(&p, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &p);
-    assert_int_equal(sim_run(&w.sim, &c, NULL, NULL), SIM_FINISHED);
+    assert_int_equal(driver_run(&w.sim, DRIVER_FLATOUT, NULL, NULL), SIM_FINISHED);
     const TimingResult *mid = &w.sim.timing[1];
     const LineStation *ms = &w.line.stations[1];
     assert_true(mid->stopped);
@@ -412,11 +404,7 @@ static void a_train_at_rest_is_known_to_be_at_rest(void **st)
     sim_options_default(&o);
     EdError err;
     assert_int_equal(sim_init(&w.sim, &w.line, &w.stock, &o, &err), 0);
-    DriverParams p;
-    driver_defaults(&p, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &p);
-    assert_int_equal(sim_run(&w.sim, &c, NULL, NULL), SIM_FINISHED);
+    assert_int_equal(driver_run(&w.sim, DRIVER_FLATOUT, NULL, NULL), SIM_FINISHED);
     assert_true(w.sim.s.x_m > 9000);
     world_close(&w);
 }

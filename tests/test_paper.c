@@ -167,11 +167,7 @@ static Counts coast_run(double dx_km)
 {
     World w;
     world_open(&w, "lines/valencia-cuenca", dx_km);
-    DriverParams p;
-    driver_defaults(&p, DRIVER_COAST);
-    DriverCtl ctl;
-    Controller c = driver_controller(&ctl, &p);
-    assert_int_equal(sim_run(&w.sim, &c, NULL, NULL), SIM_FINISHED);
+    assert_int_equal(driver_run(&w.sim, DRIVER_COAST, NULL, NULL), SIM_FINISHED);
     Counts k = {w.sim.s.fuel_l, w.sim.s.t_s, w.sim.counts[EV_OVERSPEED], w.sim.counts[EV_DECEL],
                 w.sim.counts[EV_LATE]};
     world_close(&w);

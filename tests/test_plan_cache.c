@@ -299,11 +299,7 @@ static void test_unwritable_cache_dir_still_scores(void **state)
     Sim sim;
     EdError err;
     assert_int_equal(sim_init(&sim, &w.line, &w.stock, &w.o, &err), 0);
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_COAST);
-    DriverCtl dc;
-    Controller ctl = driver_controller(&dc, &dp);
-    sim_run(&sim, &ctl, NULL, NULL);
+    driver_run(&sim, DRIVER_COAST, NULL, NULL);
     RunRecord r;
     assert_int_equal(score_sim(&sim, NULL, MODE_DRIVER_MODEL, store_status_from_sim(&sim), NULL, NULL, NULL,
                                score_plan_optimizer, NULL, &r, NULL, &err),
@@ -324,12 +320,8 @@ static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fue
     Sim sim;
     EdError err;
     assert_int_equal(sim_init(&sim, &w->line, &w->stock, &w->o, &err), 0);
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_COAST);
-    DriverCtl dc;
-    Controller ctl = driver_controller(&dc, &dp);
     RunTrace rt = {0};
-    sim_run(&sim, &ctl, store_trace_row, &rt);
+    driver_run(&sim, DRIVER_COAST, store_trace_row, &rt);
     RunRecord r;
     ScoreSaved saved;
     int rc = score_sim(&sim, "Ana", MODE_DRIVER_MODEL, store_status_from_sim(&sim), &rt, db, NULL,

@@ -62,13 +62,9 @@ static void drive(Fixture *f, DriverKind kind, double dx_km, RunRecord *r, doubl
     f->o.dx_km = dx_km;
     Sim sim;
     assert_int_equal(sim_init(&sim, &f->line, &f->stock, &f->o, &err), 0);
-    DriverParams dp;
-    driver_defaults(&dp, kind);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &dp);
     Drive d = {0};
     d.line = &f->line;
-    assert_int_equal(sim_run(&sim, &c, on_row, &d), SIM_FINISHED);
+    assert_int_equal(driver_run(&sim, kind, on_row, &d), SIM_FINISHED);
     assert_int_equal(store_record_from_sim(r, &sim, "Test", MODE_DRIVER_MODEL, RUN_FINISHED, &d.t, &err), 0);
     for (int i = 1; i < f->line.nstations; i++)
         engine_sec[i - 1] = d.fuel_at[i] - (i > 1 ? d.fuel_at[i - 1] : 0);

@@ -178,11 +178,7 @@ static int drive_test_stop(TestRun *w)
     must_load(&w->line, "lines/test-stop", &w->stock, "stock/592");
     sim_options_default(&w->o);
     assert_int_equal(sim_init(&w->sim, &w->line, &w->stock, &w->o, &err), 0);
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &dp);
-    return sim_run(&w->sim, &c, store_trace_row, &w->t);
+    return driver_run(&w->sim, DRIVER_FLATOUT, store_trace_row, &w->t);
 }
 
 static void test_record_real_run_round_trips(void **state)
@@ -1323,11 +1319,7 @@ static void test_cab_killed_at_km_0_scores_far_below_flatout(void **state)
     Sim cab, flat;
     assert_int_equal(sim_init(&cab, &line, &stock, &o, &err), 0);
     assert_int_equal(sim_init(&flat, &line, &stock, &o, &err), 0);
-    DriverParams dp;
-    driver_defaults(&dp, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &dp);
-    assert_int_equal(sim_run(&flat, &c, NULL, NULL), SIM_FINISHED);
+    assert_int_equal(driver_run(&flat, DRIVER_FLATOUT, NULL, NULL), SIM_FINISHED);
     RunRecord rc, rf;
     assert_int_equal(score_sim(&cab, NULL, MODE_CAB, RUN_ABORTED, NULL, NULL, NULL, NULL, NULL, &rc, NULL, &err), 0);
     assert_int_equal(score_sim(&flat, NULL, MODE_DRIVER_MODEL, store_status_from_sim(&flat), NULL, NULL, NULL, NULL,

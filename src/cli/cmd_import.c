@@ -82,9 +82,10 @@ static const SetupOpt import_opts[] = {
     {"json", 0, offsetof(ImportArgs, json), NULL},
 };
 
-/* argv[1] is the format: "ttobench", or --help for the command's help. */
-static EdStatus format_arg(const char *cmd, const char *help, int argc, char **argv)
+/* argv[1] is the format: "ttobench", or --help for the command's help; rs set to the defaults. */
+static EdStatus format_arg(const char *cmd, const char *help, int argc, char **argv, RunSetup *rs)
 {
+    setup_defaults(rs);
     if (argc < 2) {
         fprintf(stderr, "ecodrive %s: missing the format (ttobench; see --help)\n", cmd);
         return ED_BAD_USAGE;
@@ -119,11 +120,10 @@ static const EdJsonField report_fields[] = {
 
 EdStatus cmd_import(int argc, char **argv)
 {
-    EdStatus rc = format_arg("import", import_help, argc, argv);
+    RunSetup rs;
+    EdStatus rc = format_arg("import", import_help, argc, argv, &rs);
     if (rc != ED_GO_ON)
         return rc;
-    RunSetup rs;
-    setup_defaults(&rs);
     ImportArgs a = {.out = NULL, .json = 0};
     tto_import_defaults(&a.io);
     const char *track = NULL;
@@ -180,11 +180,10 @@ static const SetupOpt export_opts[] = {
 
 EdStatus cmd_export(int argc, char **argv)
 {
-    EdStatus rc = format_arg("export", export_help, argc, argv);
+    RunSetup rs;
+    EdStatus rc = format_arg("export", export_help, argc, argv, &rs);
     if (rc != ED_GO_ON)
         return rc;
-    RunSetup rs;
-    setup_defaults(&rs);
     rs.line_arg = rs.stock_arg = NULL; /* which of the two was given */
     ExportArgs a = {NULL};
     rc = setup_parse(&rs, "export ttobench", export_help, argc - 1, argv + 1, export_opts, SETUP_NOPTS(export_opts),

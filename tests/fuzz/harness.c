@@ -85,6 +85,7 @@ static int verdict(int ok, const EdError *err)
     return err->file[0] && err->msg[0] ? 0 : -1;
 }
 
+/* A run on l with st under the default options: controller c, or (NULL) the flatout driver. */
 static void drive(const Line *l, const Stock *st, Controller *c)
 {
     SimOptions o;
@@ -92,59 +93,42 @@ static void drive(const Line *l, const Stock *st, Controller *c)
     Sim sim;
     EdError err;
     if (sim_init(&sim, l, st, &o, &err) == 0) {
-        sim_run(&sim, c, NULL, NULL);
+        if (c)
+            sim_run(&sim, c, NULL, NULL);
+        else
+            driver_run(&sim, DRIVER_FLATOUT, NULL, NULL);
         sim_free(&sim);
     }
 }
 
-static void drive_flatout(const Line *l, const Stock *st)
+/* One file of a line (is_line) or of the stock replaced by the input, loaded, and when it
+ * loads, the flatout driver run on it (with the shipped stock, or the test-stop line). */
+static int fuzz_dir(const uint8_t *data, size_t n, int is_line)
 {
-    DriverParams p;
-    driver_defaults(&p, DRIVER_FLATOUT);
-    DriverCtl dc;
-    Controller c = driver_controller(&dc, &p);
-    drive(l, st, &c);
-}
-
-int fuzz_line(const uint8_t *data, size_t n)
-{
-    static const char *const files[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
-                                        "curves.csv", "tunnels.csv", "heading.csv"};
+    static const char *const line_files[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
+                                             "curves.csv", "tunnels.csv", "heading.csv"};
+    static const char *const stock_files[] = {"unit.ini", "traction.csv", "fuel.csv"};
     if (n < 1)
         return 0;
     char path[512], orig[512], dir[300];
-    put_one(dir, path, orig, "line", "lines/test-stop", files[data[0] % 7], data + 1, n - 1);
-    Line l;
+    const char *file = is_line ? line_files[data[0] % 7] : stock_files[data[0] % 3];
+    put_one(dir, path, orig, is_line ? "line" : "stock", is_line ? "lines/test-stop" : "stock/592", file, data + 1,
+            n - 1);
+    Line l = {0};
     Stock st;
-    EdError err;
-    int ok = line_load(&l, dir, &err) == 0;
-    if (ok) {
-        if (stock_load(&st, "stock/592", &err) == 0 && l.length_km <= 50)
-            drive_flatout(&l, &st);
-        line_free(&l);
+    EdError err, other;
+    int ok = is_line ? line_load(&l, dir, &err) == 0 : stock_load(&st, dir, &err) == 0;
+    if (ok && (is_line ? stock_load(&st, "stock/592", &other) : line_load(&l, "lines/test-stop", &other)) == 0) {
+        if (l.length_km <= 50)
+            drive(&l, &st, NULL);
     }
+    line_free(&l);
     restore(path, orig);
     return verdict(ok, &err);
 }
 
-int fuzz_stock(const uint8_t *data, size_t n)
-{
-    static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
-    if (n < 1)
-        return 0;
-    char path[512], orig[512], dir[300];
-    put_one(dir, path, orig, "stock", "stock/592", files[data[0] % 3], data + 1, n - 1);
-    Line l;
-    Stock st;
-    EdError err;
-    int ok = stock_load(&st, dir, &err) == 0;
-    if (ok && line_load(&l, "lines/test-stop", &err) == 0) {
-        drive_flatout(&l, &st);
-        line_free(&l);
-    }
-    restore(path, orig);
-    return verdict(ok, &err);
-}
+int fuzz_line(const uint8_t *data, size_t n) { return fuzz_dir(data, n, 1); }
+int fuzz_stock(const uint8_t *data, size_t n) { return fuzz_dir(data, n, 0); }
 
 int fuzz_script(const uint8_t *data, size_t n)
 {
