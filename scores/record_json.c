@@ -76,6 +76,35 @@ static void add_parts(cJSON *o, const ScoreParts *p, int dg)
     cJSON_AddStringToObject(o, "policy_hash", p->policy_hash);
 }
 
+/* An event's kind and station, before its plain members. */
+static void event_head(cJSON *p, const void *row)
+{
+    const RunEvent *e = row;
+    cJSON_AddStringToObject(p, "kind", sim_event_name(e->kind));
+    if (e->station >= 0)
+        cJSON_AddNumberToObject(p, "station", e->station);
+}
+
+/* o[key]: an array of n objects, one per row (size bytes each): head's members (if any), then f's. */
+static int add_rows(cJSON *o, const char *key, const void *rows, int n, size_t size, const Field *f, int nf,
+                    void (*head)(cJSON *, const void *), int keep, int dg)
+{
+    cJSON *arr = cJSON_AddArrayToObject(o, key);
+    if (!arr)
+        return -1;
+    for (int i = 0; i < n; i++) {
+        const void *row = (const char *)rows + (size_t)i * size;
+        cJSON *p = cJSON_CreateObject();
+        if (!p)
+            return -1;
+        if (head)
+            head(p, row);
+        ed_json_put_fields(p, row, f, nf, keep, dg);
+        cJSON_AddItemToArray(arr, p);
+    }
+    return 0;
+}
+
 int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
 {
     int keep = (flags & RECORD_JSON_KEEP) != 0, full = keep || (flags & RECORD_JSON_FULL);
@@ -104,31 +133,11 @@ int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
     }
     if (!full)
         return 0;
-    cJSON *ta = cJSON_AddArrayToObject(o, "timing");
-    if (!ta)
+    if (add_rows(o, "timing", r->timing, r->ntiming, sizeof *r->timing, timing_fields, NFIELDS(timing_fields), NULL,
+                 keep, dg) < 0
+        || add_rows(o, "events", r->events, r->nevents, sizeof *r->events, event_fields, NFIELDS(event_fields),
+                    event_head, keep, dg) < 0)
         return -1;
-    for (int i = 0; i < r->ntiming; i++) {
-        const RunTiming *t = &r->timing[i];
-        cJSON *p = cJSON_CreateObject();
-        if (!p)
-            return -1;
-        ed_json_put_fields(p, t, timing_fields, NFIELDS(timing_fields), keep, dg);
-        cJSON_AddItemToArray(ta, p);
-    }
-    cJSON *ea = cJSON_AddArrayToObject(o, "events");
-    if (!ea)
-        return -1;
-    for (int i = 0; i < r->nevents; i++) {
-        const RunEvent *e = &r->events[i];
-        cJSON *p = cJSON_CreateObject();
-        if (!p)
-            return -1;
-        cJSON_AddStringToObject(p, "kind", sim_event_name(e->kind));
-        if (e->station >= 0)
-            cJSON_AddNumberToObject(p, "station", e->station);
-        ed_json_put_fields(p, e, event_fields, NFIELDS(event_fields), keep, dg);
-        cJSON_AddItemToArray(ea, p);
-    }
     cJSON_AddNumberToObject(o, "trace_points", (double)(r->trace_len / STORE_TRACE_REC));
     if (keep && r->trace && r->trace_len) {
         char *hex = malloc(r->trace_len * 2 + 1);

@@ -547,32 +547,36 @@ static void refuse_damaged(const char *sql, const char *why_contains)
     refuse_file(sql, path, why_contains);
 }
 
+/* Values edited into a laptop's store with sqlite3, and what import says of each; real: tried on
+ * a store of real runs too (with the checksum made again). */
+static const struct {
+    const char *set, *why;
+    int         real;
+} forged_values[] = {
+    {"score = 1e999", "score = inf is not a finite number", 1},
+    {"fuel_l = 1e999", "fuel_l = inf is not a finite number", 0},
+    {"fuel_l = -5, fuel_l_per_km = -5 / distance_km", "fuel_l = -5 is outside", 1},
+    {"fuel_l = 1e-6, fuel_l_per_km = 1e-6 / distance_km", "less than 0.01 l/km", 1},
+    {"fuel_l = 10", "fuel_l_per_km = 1.5 is not fuel_l / distance_km = 0.5", 0},
+    {"time_s = -100", "time_s = -100 is outside", 1},
+    {"date = 'yesterday'", "date 'yesterday' is not an ISO-8601", 1},
+    {"date = '2026-02-30T25:61:61.000Z'", "is not an ISO-8601", 1},
+    {"date = '2023-02-29T10:00:00.000Z'", "is not an ISO-8601", 0},
+    {"date = '2999-01-01T00:00:00.000Z'", "not in the future", 0},
+    {"overspeed_events = 2.5", "overspeed_events = 2.5 is not a whole number", 0},
+    {"late_penalty = -40", "late_penalty = -40 is outside", 0},
+    {"ref_fuel_l = 0", "ref_fuel_l = 0 is outside", 0},
+};
+
 /* Issue 13: values edited into a laptop's store with sqlite3 — each refused naming
  * the run and the field, nothing imported, the trainer's store unchanged. */
 static void test_import_refuses_forged_values(void **state)
 {
     (void)state;
-    static const struct {
-        const char *set, *why;
-    } forged[] = {
-        {"score = 1e999", "score = inf is not a finite number"},
-        {"fuel_l = 1e999", "fuel_l = inf is not a finite number"},
-        {"fuel_l = -5, fuel_l_per_km = -0.25", "fuel_l = -5 is outside"},
-        {"fuel_l = 1e-6, fuel_l_per_km = 5e-8", "less than 0.01 l/km"},
-        {"fuel_l = 10", "fuel_l_per_km = 1.5 is not fuel_l / distance_km = 0.5"},
-        {"time_s = -100", "time_s = -100 is outside"},
-        {"date = 'yesterday'", "date 'yesterday' is not an ISO-8601"},
-        {"date = '2026-02-30T25:61:61.000Z'", "date '2026-02-30T25:61:61.000Z' is not"},
-        {"date = '2023-02-29T10:00:00.000Z'", "is not an ISO-8601"},
-        {"date = '2999-01-01T00:00:00.000Z'", "not in the future"},
-        {"overspeed_events = 2.5", "overspeed_events = 2.5 is not a whole number"},
-        {"late_penalty = -40", "late_penalty = -40 is outside"},
-        {"ref_fuel_l = 0", "ref_fuel_l = 0 is outside"},
-    };
-    for (size_t i = 0; i < sizeof forged / sizeof forged[0]; i++) {
+    for (size_t i = 0; i < sizeof forged_values / sizeof forged_values[0]; i++) {
         char sql[200];
-        snprintf(sql, sizeof sql, "UPDATE runs SET %s WHERE rowid = 2", forged[i].set);
-        refuse_damaged(sql, forged[i].why);
+        snprintf(sql, sizeof sql, "UPDATE runs SET %s WHERE rowid = 2", forged_values[i].set);
+        refuse_damaged(sql, forged_values[i].why);
     }
     refuse_damaged("UPDATE timing SET delay_s = 1e999 WHERE idx = 1 AND run_id = (SELECT id FROM runs WHERE rowid = 2)",
                    "timing point 1: delay_s = inf is not a finite number");
@@ -608,17 +612,9 @@ static void test_import_refuses_forged_values_of_real_runs(void **state)
         line_free(&w.line);
     }
     store_close(st);
-    static const struct {
-        const char *set, *why;
-    } forged_values[] = {
-        {"score = 1e999", "score = inf is not a finite number"},
-        {"fuel_l = -5, fuel_l_per_km = -5 / distance_km", "fuel_l = -5 is outside"},
-        {"fuel_l = 1e-6, fuel_l_per_km = 1e-6 / distance_km", "less than 0.01 l/km"},
-        {"time_s = -100", "time_s = -100 is outside"},
-        {"date = 'yesterday'", "date 'yesterday' is not an ISO-8601"},
-        {"date = '2026-02-30T25:61:61.000Z'", "is not an ISO-8601"},
-    };
     for (size_t i = 0; i < sizeof forged_values / sizeof forged_values[0]; i++) {
+        if (!forged_values[i].real)
+            continue;
         db_path(forged, sizeof forged, "forged-real.db");
         rm_db(forged);
         char sql[1100];
