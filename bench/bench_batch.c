@@ -91,7 +91,7 @@ static int same_as_run(const char *out, int job, const char *args)
 int batch_bench(void)
 {
     char dir[] = "/tmp/ecodrive-bench-batch-XXXXXX";
-    if (bench_tmpdir(dir, "batch_bench") < 0)
+    if (!mkdtemp(dir))
         return -1;
     char jobs[600], out[600], cache[600];
     snprintf(jobs, sizeof jobs, "%s/jobs.csv", dir);

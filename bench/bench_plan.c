@@ -7,7 +7,6 @@
 #include "../src/setup.h"
 #include "../src/sim.h"
 
-#include <errno.h>
 #include <fcntl.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -178,19 +177,13 @@ static int run_command(const char *db, const char *cache, const char *dx, double
     return bench_command(argv, ms, rss_mb);
 }
 
-int bench_tmpdir(char *dir, const char *who)
-{
-    if (mkdtemp(dir))
-        return 0;
-    fprintf(stderr, "%s: mkdtemp %s: %s\n", who, dir, strerror(errno));
-    return -1;
-}
-
 int plan_bench(void)
 {
     char dir[] = "/tmp/ecodrive-bench-plan-XXXXXX";
-    if (bench_tmpdir(dir, "plan_bench") < 0)
+    if (!mkdtemp(dir)) {
+        perror("plan_bench: mkdtemp");
         return -1;
+    }
     char db[256], cache[256], cmd[600];
     snprintf(db, sizeof db, "%s/s.db", dir);
     snprintf(cache, sizeof cache, "%s/cache", dir);

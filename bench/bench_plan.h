@@ -20,7 +20,4 @@ int plan_bench_helper(int argc, char **argv);
  * time (ms) and peak RSS (MB), its own and not the bench's.  0 when it exits 0, else -1. */
 int bench_command(char *const cmd[], double *ms, double *rss_mb);
 
-/* mkdtemp(dir), saying so on stderr (as who) when it fails.  Returns 0 or -1. */
-int bench_tmpdir(char *dir, const char *who);
-
 #endif

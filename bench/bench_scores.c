@@ -124,8 +124,10 @@ static int export_rss(const char *path, int csv, double *ms, double *rss_mb)
 int scores_bench(void)
 {
     char dir[] = "/tmp/ecodrive-bench-XXXXXX";
-    if (bench_tmpdir(dir, "scores_bench") < 0)
+    if (!mkdtemp(dir)) {
+        perror("scores_bench: mkdtemp");
         return -1;
+    }
     char path[256], wal[300], shm[300];
     snprintf(path, sizeof path, "%s/scores.db", dir);
     snprintf(wal, sizeof wal, "%s-wal", path);
