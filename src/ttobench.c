@@ -255,6 +255,20 @@ fail:
     return -1;
 }
 
+/* read_sections, then an array of n elements of size bytes for the caller to fill from rows:
+ * the array, or NULL with c's error (rows freed). */
+static void *read_into(JCtx *c, const cJSON *node, const Sections *s, double L, double **rows, int *n, size_t size)
+{
+    if (read_sections(c, node, s, L, rows, n) < 0)
+        return NULL;
+    void *a = malloc(*n > 0 ? (size_t)*n * size : 1);
+    if (!a) {
+        free(*rows);
+        jfail(c, s->name, "out of memory");
+    }
+    return a;
+}
+
 void tto_free(TtoTrack *t)
 {
     if (!t)
@@ -468,14 +482,8 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     /* speed limits (required) */
     const cJSON *sl = need(&c, root, "", "speed limits");
     Sections s_lim = {"speed limits", c_lim, u_lim, w_lim, 2, 1, 1, NULL};
-    if (!sl || read_sections(&c, sl, &s_lim, L, &rows, &n) < 0)
+    if (!sl || !(t->limits = read_into(&c, sl, &s_lim, L, &rows, &n, sizeof *t->limits)))
         goto fail;
-    t->limits = malloc((size_t)n * sizeof *t->limits);
-    if (!t->limits) {
-        free(rows);
-        jfail(&c, "speed limits", "out of memory");
-        goto fail;
-    }
     t->nlimits = n;
     for (int i = 0; i < n; i++) {
         t->limits[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
@@ -493,14 +501,8 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     const cJSON *gr = cJSON_GetObjectItemCaseSensitive(root, "gradients");
     if (gr) {
         Sections s_gra = {"gradients", c_gra, u_gra, w_gra, 2, 1, 1, NULL};
-        if (read_sections(&c, gr, &s_gra, L, &rows, &n) < 0)
+        if (!(t->gradients = read_into(&c, gr, &s_gra, L, &rows, &n, sizeof *t->gradients)))
             goto fail;
-        t->gradients = malloc((size_t)n * sizeof *t->gradients);
-        if (!t->gradients) {
-            free(rows);
-            jfail(&c, "gradients", "out of memory");
-            goto fail;
-        }
         t->ngradients = n;
         double a = t->altitude_m;
         for (int i = 0; i < n; i++) {
@@ -528,14 +530,8 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     const cJSON *cu = cJSON_GetObjectItemCaseSensitive(root, "curvatures");
     if (cu) {
         Sections s_cur = {"curvatures", c_cur, u_cur, w_cur, 3, 1, 1, inf_radius};
-        if (read_sections(&c, cu, &s_cur, L, &rows, &n) < 0)
+        if (!(t->curves = read_into(&c, cu, &s_cur, L, &rows, &n, sizeof *t->curves)))
             goto fail;
-        t->curves = malloc((size_t)n * sizeof *t->curves);
-        if (!t->curves) {
-            free(rows);
-            jfail(&c, "curvatures", "out of memory");
-            goto fail;
-        }
         t->ncurves = n;
         for (int i = 0; i < n; i++) {
             double r[2] = {rows[3 * i + 1], rows[3 * i + 2]};
@@ -563,14 +559,8 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     const cJSON *tu = cJSON_GetObjectItemCaseSensitive(root, "tunnels");
     if (tu) {
         Sections s_tun = {"tunnels", c_tun, u_tun, w_tun, 3, 0, 0, NULL};
-        if (read_sections(&c, tu, &s_tun, L, &rows, &n) < 0)
+        if (!(t->tunnels = read_into(&c, tu, &s_tun, L, &rows, &n, sizeof *t->tunnels)))
             goto fail;
-        t->tunnels = malloc((size_t)n * sizeof *t->tunnels);
-        if (!t->tunnels) {
-            free(rows);
-            jfail(&c, "tunnels", "out of memory");
-            goto fail;
-        }
         t->ntunnels = n;
         for (int i = 0; i < n; i++) {
             TtoTunnel tn = {rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]};
