@@ -155,6 +155,17 @@ fail:
 
 #define OOM(r) ed_fail(err, csv_path(r), csv_line(r), "out of memory")
 
+/* Append v (a row read from r) to arr of n elements: 0, or -1 with err (out of memory). */
+static int append(void **arr, int *n, const void *v, size_t size, CsvReader *r, EdError *err)
+{
+    void *p = grow(arr, n, size);
+    if (!p)
+        return OOM(r);
+    memcpy(p, v, size);
+    return 0;
+}
+#define APPEND(arr, n, v) append((void **)&(arr), &(n), &(v), sizeof *(arr), r, err)
+
 static int profile_row(Line *l, CsvReader *r, const int *idx, EdError *err)
 {
     double km, alt;
@@ -174,11 +185,8 @@ static int profile_row(Line *l, CsvReader *r, const int *idx, EdError *err)
             return ed_fail(err, csv_path(r), csv_line(r), "gradient %.1f ‰ from km %g to %g is steeper than %g ‰",
                            g, p->km, km, LINE_MAX_GRADIENT_PERMILLE);
     }
-    LineProfilePt *p = PUSH(l->profile, l->nprofile);
-    if (!p)
-        return OOM(r);
-    *p = (LineProfilePt){km, alt};
-    return 0;
+    LineProfilePt row = {km, alt};
+    return APPEND(l->profile, l->nprofile, row);
 }
 
 static int profile_done(Line *l, const char *path, int last, EdError *err)
@@ -201,11 +209,8 @@ static int limit_row(Line *l, CsvReader *r, const int *idx, EdError *err)
     if (l->nlimits > 0 && km <= l->limits[l->nlimits - 1].km)
         return ed_fail(err, csv_path(r), csv_line(r), "km %g is not after the previous row's km %g", km,
                        l->limits[l->nlimits - 1].km);
-    LineLimit *p = PUSH(l->limits, l->nlimits);
-    if (!p)
-        return OOM(r);
-    *p = (LineLimit){km, v};
-    return 0;
+    LineLimit row = {km, v};
+    return APPEND(l->limits, l->nlimits, row);
 }
 
 static int limits_done(Line *l, const char *path, int last, EdError *err)
@@ -287,11 +292,7 @@ static int station_row(Line *l, CsvReader *r, const int *idx, EdError *err)
                        csv_field(r, s.has_arrive ? idx[2] : idx[3]));
     if (s.has_arrive && s.has_depart && s.depart_s < s.arrive_s)
         return ed_fail(err, path, line, "departure is before arrival");
-    LineStation *p = PUSH(l->stations, l->nstations);
-    if (!p)
-        return OOM(r);
-    *p = s;
-    return 0;
+    return APPEND(l->stations, l->nstations, s);
 }
 
 static int stations_done(Line *l, const char *path, int last, EdError *err)
@@ -332,11 +333,7 @@ static int curve_row(Line *l, CsvReader *r, const int *idx, EdError *err)
         return ed_fail(err, csv_path(r), csv_line(r), "radius %g m must be positive", c.radius_m);
     if (c.radius_m < 50)
         return ed_fail(err, csv_path(r), csv_line(r), "radius %g m is below 50 m, not a running line", c.radius_m);
-    LineCurve *p = PUSH(l->curves, l->ncurves);
-    if (!p)
-        return OOM(r);
-    *p = c;
-    return 0;
+    return APPEND(l->curves, l->ncurves, c);
 }
 
 static int tunnel_row(Line *l, CsvReader *r, const int *idx, EdError *err)
@@ -350,11 +347,7 @@ static int tunnel_row(Line *l, CsvReader *r, const int *idx, EdError *err)
     if (ed_text_check(csv_field(r, idx[2]), why, sizeof why) < 0)
         return ed_fail(err, csv_path(r), csv_line(r), "tunnel name: %s", why);
     ed_strlcpy(t.name, csv_field(r, idx[2]), sizeof t.name);
-    LineTunnel *p = PUSH(l->tunnels, l->ntunnels);
-    if (!p)
-        return OOM(r);
-    *p = t;
-    return 0;
+    return APPEND(l->tunnels, l->ntunnels, t);
 }
 
 static int heading_row(Line *l, CsvReader *r, const int *idx, EdError *err)
@@ -370,11 +363,7 @@ static int heading_row(Line *l, CsvReader *r, const int *idx, EdError *err)
     if (l->nheadings > 0 && h.km <= l->headings[l->nheadings - 1].km)
         return ed_fail(err, csv_path(r), csv_line(r), "km %g is not after the previous row's km %g", h.km,
                        l->headings[l->nheadings - 1].km);
-    LineHeading *p = PUSH(l->headings, l->nheadings);
-    if (!p)
-        return OOM(r);
-    *p = h;
-    return 0;
+    return APPEND(l->headings, l->nheadings, h);
 }
 
 int line_load(Line *l, const char *dir, EdError *err)
