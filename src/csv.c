@@ -312,6 +312,15 @@ int csv_meta_line(const CsvReader *r, const char *key)
     return 0;
 }
 
+int csv_meta_copy(const CsvReader *r, const char *key, char *dst, size_t n)
+{
+    const char *v = csv_meta(r, key);
+    if (!v)
+        return 0;
+    ed_strlcpy(dst, v, n);
+    return csv_meta_line(r, key);
+}
+
 /* "N<%.17g>" for a number, "T<text>" else, then the unit separator */
 static unsigned long long fold_cell(unsigned long long h, const char *s)
 {

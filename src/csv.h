@@ -55,6 +55,9 @@ const char *csv_meta(const CsvReader *r, const char *key);
 /* Line number of that comment, 0 when absent. */
 int csv_meta_line(const CsvReader *r, const char *key);
 
+/* That comment's value copied into dst (size n) when present: its line number, or 0 (dst untouched). */
+int csv_meta_copy(const CsvReader *r, const char *key, char *dst, size_t n);
+
 /* Parse a whole string as a finite double. Returns 0 or -1. */
 int csv_parse_double(const char *s, double *out);
 

@@ -206,19 +206,10 @@ int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx,
                 accepted == 0 ? "no samples" : "only one sample");
         goto fail;
     }
-    const char *v;
-    if ((v = csv_meta(r, "line"))) {
-        ed_strlcpy(lg->line_id, v, sizeof lg->line_id);
-        lg->line_id_line = csv_meta_line(r, "line");
-    }
-    if ((v = csv_meta(r, "stock"))) {
-        ed_strlcpy(lg->stock_id, v, sizeof lg->stock_id);
-        lg->stock_id_line = csv_meta_line(r, "stock");
-    }
-    if ((v = csv_meta(r, "date")))
-        ed_strlcpy(lg->date, v, sizeof lg->date);
-    if ((v = csv_meta(r, "driver")))
-        ed_strlcpy(lg->driver, v, sizeof lg->driver);
+    lg->line_id_line = csv_meta_copy(r, "line", lg->line_id, sizeof lg->line_id);
+    lg->stock_id_line = csv_meta_copy(r, "stock", lg->stock_id, sizeof lg->stock_id);
+    csv_meta_copy(r, "date", lg->date, sizeof lg->date);
+    csv_meta_copy(r, "driver", lg->driver, sizeof lg->driver);
     if (meta_number(r, "mass_t", "t", 1, 100000, &lg->mass_t, err) < 0
         || meta_number(r, "wind_kmh", "km/h", 0, 200, &lg->wind_kmh, err) < 0
         || meta_number(r, "wind_from_deg", "°", 0, 360, &lg->wind_from_deg, err) < 0)

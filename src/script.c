@@ -68,15 +68,8 @@ int script_load(Script *sc, const char *path, double max_brake, EdError *err)
         ed_fail(err, path, csv_line(r), "no rows: a script needs at least one km,notch row");
         goto fail;
     }
-    const char *v;
-    if ((v = csv_meta(r, "line"))) {
-        ed_strlcpy(sc->line_id, v, sizeof sc->line_id);
-        sc->line_id_line = csv_meta_line(r, "line");
-    }
-    if ((v = csv_meta(r, "stock"))) {
-        ed_strlcpy(sc->stock_id, v, sizeof sc->stock_id);
-        sc->stock_id_line = csv_meta_line(r, "stock");
-    }
+    sc->line_id_line = csv_meta_copy(r, "line", sc->line_id, sizeof sc->line_id);
+    sc->stock_id_line = csv_meta_copy(r, "stock", sc->stock_id, sizeof sc->stock_id);
     csv_close(r);
     return 0;
 fail:

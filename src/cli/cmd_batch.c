@@ -542,11 +542,7 @@ static void batch_free(Batch *b)
 {
     for (int i = 0; i < b->n; i++) {
         BatchJob *j = &b->jobs[i];
-        free(j->line_arg);
-        free(j->stock_arg);
-        free(j->script);
-        free(j->model);
-        free(j->out);
+        ED_FREE_ALL(j->line_arg, j->stock_arg, j->script, j->model, j->out);
     }
     free(b->jobs);
     for (int i = 0; i < b->nsetups; i++) {
