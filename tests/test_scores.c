@@ -1124,6 +1124,22 @@ static void writer(const char *path, const char *driver, int n, int nevents)
     _exit(0);
 }
 
+/* the runs in the store at path, read as another process would (0 when it cannot be read yet) */
+static long runs_in(const char *path)
+{
+    sqlite3 *db;
+    long n = 0;
+    if (sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK) {
+        sqlite3_busy_timeout(db, 1000);
+        sqlite3_stmt *q = NULL;
+        if (sqlite3_prepare_v2(db, "SELECT count(*) FROM runs", -1, &q, NULL) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW)
+            n = sqlite3_column_int64(q, 0);
+        sqlite3_finalize(q);
+    }
+    sqlite3_close(db);
+    return n;
+}
+
 static void test_sigkill_mid_write_leaves_whole_runs(void **state)
 {
     (void)state;
@@ -1136,9 +1152,12 @@ static void test_sigkill_mid_write_leaves_whole_runs(void **state)
         assert_true(pid >= 0);
         if (pid == 0)
             writer(path, "crash", 1000000, 2000);
-        /* under valgrind a writer is ~30x slower: give it time to finish some runs */
-        useconds_t slow = getenv("ECODRIVE_VALGRIND") ? 10 : 1;
-        usleep(slow * (100000 + (useconds_t)(rand() % 200000)));
+        /* killed once it has written a run of this round (however slow the tree or the machine),
+         * then 0–200 ms on, so the kill lands at any point of the next run's write */
+        long before = runs_in(path);
+        for (int ms = 0; ms < 120000 && runs_in(path) <= before; ms += 10)
+            usleep(10000);
+        usleep((useconds_t)(rand() % 200000));
         kill(pid, SIGKILL);
         int status;
         waitpid(pid, &status, 0);
@@ -1148,7 +1167,7 @@ static void test_sigkill_mid_write_leaves_whole_runs(void **state)
     assert_int_equal(store_open(&st, path, &err), 0);
     long n = count(st, "SELECT count(*) FROM runs");
     print_message("crash: %ld whole runs of 2000 events after 4 SIGKILLs\n", n);
-    assert_true(n > 0);
+    assert_true(n >= 4);
     assert_sound(st);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE n_events != 2000 OR n_timing != 5"), 0);
     store_close(st);
