@@ -37,6 +37,22 @@ static int section_of(const RunRecord *r, double km, int from)
     return k;
 }
 
+/* Trace step i−1 → i of r: its end km, its time (*dt_s, never negative) and, with a stock, the
+ * fuel the engine takes over it (l; 0 without).  A row holds the notch of the step that starts
+ * there (SimRow); the gear (*gear, start at 1) shifts as the engine's, with its hysteresis. */
+static double trace_step(const RunRecord *r, const Stock *stock, size_t i, int *gear, double *km_b, double *dt_s)
+{
+    double km_a, t_a, v_a, n_a, t_b, v_b, n_b;
+    store_trace_get(r->trace, r->trace_len, i - 1, &km_a, &t_a, &v_a, &n_a);
+    store_trace_get(r->trace, r->trace_len, i, km_b, &t_b, &v_b, &n_b);
+    *dt_s = t_b > t_a ? t_b - t_a : 0;
+    if (!stock)
+        return 0;
+    double f = flow_lph(stock, *gear, n_a, 0.5 * (v_a + v_b), v_b <= 0) * *dt_s / 3600.0;
+    *gear = stock_gear_after(stock, *gear, v_b);
+    return f;
+}
+
 int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out, double *fuel_est_l)
 {
     *out = NULL;
@@ -71,19 +87,10 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     double est = 0;
     int k = 0, gear = 1;
     for (size_t i = 1; i < np; i++) {
-        double km_a, t_a, v_a, n_a, km_b, t_b, v_b, n_b;
-        store_trace_get(r->trace, r->trace_len, i - 1, &km_a, &t_a, &v_a, &n_a);
-        store_trace_get(r->trace, r->trace_len, i, &km_b, &t_b, &v_b, &n_b);
+        double km_b, dt, f = trace_step(r, stock, i, &gear, &km_b, &dt);
         k = section_of(r, km_b, k);
-        double dt = t_b - t_a;
-        if (dt < 0)
-            dt = 0;
         sec[k].time_s += dt;
         if (stock) {
-            /* a row holds the notch of the step that starts there (SimRow); the gear shifts
-             * as the engine's, with its hysteresis */
-            double f = flow_lph(stock, gear, n_a, 0.5 * (v_a + v_b), v_b <= 0) * dt / 3600.0;
-            gear = stock_gear_after(stock, gear, v_b);
             sec[k].fuel_l += f;
             est += f;
         }
@@ -120,18 +127,49 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     return n;
 }
 
-int report_plan_sections(const Line *line, const Stock *stock, const SimOptions *opt, const double *km_to, int n,
-                         double *fuel_l, double *time_s, double *total_fuel_l, int *keeps, char *why, size_t whyn,
-                         EdError *err)
+int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out)
+{
+    size_t np = r->trace ? r->trace_len / STORE_TRACE_REC : 0;
+    *out = malloc((np ? np : 1) * sizeof **out);
+    if (!*out)
+        return -1;
+    double est = 0;
+    int gear = 1;
+    for (size_t i = 0; i < np; i++) {
+        DrivePt *p = &(*out)[i];
+        store_trace_get(r->trace, r->trace_len, i, &p->km, &p->time_s, &p->speed_kmh, &p->notch);
+        double km, dt;
+        if (i > 0)
+            est += trace_step(r, stock, i, &gear, &km, &dt);
+        p->fuel_l = est;
+    }
+    double scale = est > 0 && isfinite(r->fuel_l) ? r->fuel_l / est : NAN;
+    for (size_t i = 0; i < np; i++)
+        (*out)[i].fuel_l = stock ? (*out)[i].fuel_l * scale : NAN;
+    return (int)np;
+}
+
+int report_reference_plan(const Line *line, const Stock *stock, const SimOptions *opt, OptimizeReport *rep,
+                          int *keeps, char *why, size_t whyn, EdError *err)
 {
     SimOptions o;
     OptimizeOptions oo;
     score_plan_options(opt, &o, &oo);
     Script sc;
-    OptimizeReport rep;
-    if (optimize_plan(line, stock, &o, &oo, &sc, &rep, err) < 0)
+    if (optimize_plan(line, stock, &o, &oo, &sc, rep, err) < 0)
         return -1;
-    *keeps = !optimize_plan_fault(&rep, line, &o, why, whyn);
+    script_free(&sc);
+    *keeps = !optimize_plan_fault(rep, line, &o, why, whyn);
+    return 0;
+}
+
+int report_plan_sections(const Line *line, const Stock *stock, const SimOptions *opt, const double *km_to, int n,
+                         double *fuel_l, double *time_s, double *total_fuel_l, int *keeps, char *why, size_t whyn,
+                         EdError *err)
+{
+    OptimizeReport rep;
+    if (report_reference_plan(line, stock, opt, &rep, keeps, why, whyn, err) < 0)
+        return -1;
     *total_fuel_l = rep.fuel_l;
     double f0 = 0, t0 = 0;
     int j = 0;
@@ -149,7 +187,6 @@ int report_plan_sections(const Line *line, const Stock *stock, const SimOptions 
         f0 = f;
         t0 = t;
     }
-    script_free(&sc);
     optimize_report_free(&rep);
     return 0;
 }

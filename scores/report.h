@@ -24,6 +24,7 @@
 
 #include "store.h"
 
+#include "../src/debrief.h"
 #include "../src/line.h"
 #include "../src/sim.h"
 #include "../src/stock.h"
@@ -59,6 +60,18 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
 int report_plan_sections(const Line *line, const Stock *stock, const SimOptions *opt, const double *km_to, int n,
                          double *fuel_l, double *time_s, double *total_fuel_l, int *keeps, char *why, size_t whyn,
                          EdError *err);
+
+/* The run's stored trace as drive points (src/debrief.h) for the debrief and `plot RUN`:
+ * km, time, speed and notch as stored, and the fuel so far estimated as for the sections
+ * (the stock's flow over each step, scaled to the fuel the engine recorded; NAN without a
+ * stock).  *out malloc'd (free it); returns the count (0 without a trace), or -1. */
+int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out);
+
+/* The reference plan itself (the path the score's `plan` reference takes: score_plan_options,
+ * optimize_plan): its per-step points in *rep (free with optimize_report_free), *keeps 1 when
+ * it keeps the timetable (else 0, why says how it fails).  Returns 0, or -1 with err. */
+int report_reference_plan(const Line *line, const Stock *stock, const SimOptions *opt, OptimizeReport *rep,
+                          int *keeps, char *why, size_t whyn, EdError *err);
 
 /* The trend of the score over dates: the least-squares line (gsl_fit_linear) of score
  * against time in weeks, over the runs given (the caller passes finished runs only). */

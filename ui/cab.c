@@ -60,6 +60,7 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
     c->comp_idx = 3; /* 8×: 003 drives 6–8 × faster than real time */
     c->score = NAN;
     c->graph = 0;
+    c->worst = -1;
     c->seen_events = c->sim.nevents;
     ScorePolicy pol; /* the policy the run is scored with ($ECODRIVE_POLICY, …), else the defaults */
     EdError perr;
@@ -77,6 +78,7 @@ void cab_free(Cab *c)
     free(c->rows);
     free(c->lost_json);
     optimize_report_free(&c->plan);
+    cab_debrief_free(c);
     sim_free(&c->sim);
     c->rows = NULL;
     c->lost_json = NULL;
@@ -580,6 +582,7 @@ static int record_in_store(Cab *c, EdError *err)
     if (rc < 0)
         return -1;
     c->score = r.parts.score;
+    c->parts = r.parts;
     if (rc == 0) {
         snprintf(c->store_id, sizeof c->store_id, "%s", r.id);
         snprintf(c->status, sizeof c->status, "run %.8s recorded as %s in %.100s", r.id, store_status_name(status),
@@ -604,6 +607,7 @@ void cab_record(Cab *c)
         return;
     c->recorded = 1;
     EdError err;
+    cab_debrief(c);
     if (c->trace_path) {
         if (cab_write_trace(c, c->trace_path, &err) == 0)
             snprintf(c->saved_path, sizeof c->saved_path, "%.500s", c->trace_path);

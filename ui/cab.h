@@ -9,6 +9,8 @@
 #ifndef ED_CAB_H
 #define ED_CAB_H
 
+#include "../scores/store.h"
+#include "../src/debrief.h"
 #include "../src/optimize.h"
 #include "../src/setup.h"
 #include "../src/sim.h"
@@ -68,6 +70,14 @@ typedef struct Cab {
     int        ghost_ok;        /* 1 when the plan was made and keeps the timetable */
     int        ghost_on;        /* shown (the g key toggles it) */
     char       ghost_why[96];   /* no ghost: why, for the screen */
+    /* the debrief (issue 15): filled by cab_debrief when the run is over */
+    ScoreParts parts;           /* the score broken down (valid when score is not NAN) */
+    DrivePt   *plan_pts;        /* the plan's drive as points (debrief.h), NULL without a ghost */
+    int        nplan_pts;
+    DebriefSection *debrief;    /* one per section between timing points, against the plan */
+    int        ndebrief;
+    int        worst;           /* debrief index of the biggest fuel loss, -1 none */
+    int        res_scroll;      /* results screen: first timing point shown in the table */
 } Cab;
 
 /* What the ghost says at the cab's clock and km, all read from the plan's points
@@ -157,6 +167,12 @@ int  cab_write_trace(const Cab *c, const char *path, EdError *err);
 /* Where aborted runs go: $XDG_DATA_HOME/ecodrive, else ~/.local/share/ecodrive
  * (created). Returns buf, or NULL when no such directory can be made. */
 const char *cab_aborted_dir(char *buf, size_t n);
+
+/* The debrief of the run so far (ui/cab_debrief.c): the driver's rows against the ghost's
+ * plan section by section (debrief_sections), the biggest loss.  Called by cab_record; again
+ * replaces the last one.  Without memory or a plan the sections have no plan figures. */
+void cab_debrief(Cab *c);
+void cab_debrief_free(Cab *c);
 
 /* Append a line to the advice log (shown on the cab). */
 void cab_log(Cab *c, int severity, const char *fmt, ...) __attribute__((format(printf, 3, 4)));

@@ -4,6 +4,7 @@
 #include "ui.h"
 
 #include "../src/report.h"
+#include "../src/textcol.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -17,6 +18,8 @@ typedef struct Canvas {
     int           dx, dy;    /* dots per cell: 2×4 braille, 1×1 characters */
     unsigned char bits[CV_MAXH][CV_MAXW];
     unsigned char color[CV_MAXH][CV_MAXW]; /* series colour + 1, 0 = empty */
+    int           dashed;    /* the series being drawn is dashed: dots 2 on, 2 off along it */
+    long          dots;      /* dots tried along the series so far */
 } Canvas;
 
 static const int series_pair[4] = {UI_C_S1, UI_C_S2, UI_C_S3, UI_C_DIM};
@@ -24,6 +27,8 @@ static const char series_char[4] = {'*', '+', 'o', '.'};
 
 static void cv_dot(Canvas *cv, int x, int y, int color)
 {
+    if (cv->dashed && (cv->dots++ / 2) % 2)
+        return;
     if (x < 0 || y < 0 || x >= cv->w * cv->dx || y >= cv->h * cv->dy)
         return;
     int cx = x / cv->dx, cy = y / cv->dy;
@@ -67,6 +72,8 @@ static void draw_graph(const Ui *ui, const RpGraph *g, int top, int left, int h,
     for (int k = 0; k < g->ns; k++) {
         const RpSeries *s = &g->s[k];
         int a = s->axis;
+        cv.dashed = s->dashed;
+        cv.dots = 0;
         double sx = W / (g->x1 - g->x0), sy = H / (g->y1[a] - g->y0[a]);
 #define PX(v) (((v) - g->x0) * sx)
 #define PY(v) (H - ((v) - g->y0[a]) * sy)
@@ -96,7 +103,13 @@ static void draw_graph(const Ui *ui, const RpGraph *g, int top, int left, int h,
     for (int k = 0; k < g->ns && col < left + w - 4; k++) {
         ui_attr_on(ui, series_pair[g->s[k].color], 0);
         char b[48];
-        snprintf(b, sizeof b, "%c %s ", braille ? '-' : series_char[g->s[k].color], g->s[k].name);
+        if (braille) /* colour tells the series apart, the dash the plan */
+            snprintf(b, sizeof b, "%s %s ", g->s[k].dashed ? "- -" : "---", g->s[k].name);
+        else
+        {
+            char m = series_char[g->s[k].color];
+            snprintf(b, sizeof b, "%c%c%c %s ", m, g->s[k].dashed ? ' ' : m, m, g->s[k].name);
+        }
         mvaddnstr(top, col, b, left + w - col);
         col += (int)strlen(b);
         ui_attr_off(ui, 0, 0);
@@ -142,10 +155,269 @@ static void draw_graph(const Ui *ui, const RpGraph *g, int top, int left, int h,
     }
 }
 
+/* ---- the debrief: the score broken down, every timing point with its section against the plan ---- */
+
+/* The score broken down into items, as `scores show` lists them: "score S =", the base, the
+ * fuel bonus, each penalty, the fuel against the reference.  Returns the count (0: not scored). */
+#define SCORE_ITEMS 13
+static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
+{
+    if (isnan(c->score))
+        return 0;
+    const ScoreParts *p = &c->parts;
+    double pen[9] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty, p->braking_penalty,
+                     p->stop_penalty, p->missed_penalty, p->unreached_penalty,
+                     isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty};
+    static const char *const pname[9] = {"fuel", "late", "early", "overspeed", "harsh braking", "stop accuracy",
+                                         "missed stops", "unreached points", "not finished"};
+    double base = p->score - p->fuel_bonus;
+    for (int i = 0; i < 9; i++)
+        base += pen[i];
+    int n = 0;
+    snprintf(b[n++], 64, "score %.1f =", p->score);
+    snprintf(b[n++], 64, "base %.1f", base);
+    snprintf(b[n++], 64, "+ fuel bonus %.1f", p->fuel_bonus);
+    for (int i = 0; i < 9; i++)
+        snprintf(b[n++], 64, "- %s %.1f", pname[i], pen[i]);
+    if (!isfinite(p->ref_fuel_l))
+        snprintf(b[n++], 64, "(no fuel reference)");
+    else if (isfinite(p->fuel_pct))
+        snprintf(b[n++], 64, "(fuel %+.1f %% against the %.16s, %.1f l)", p->fuel_pct, p->ref_kind, p->ref_fuel_l);
+    else
+        snprintf(b[n++], 64, "(reference %.16s %.1f l)", p->ref_kind, p->ref_fuel_l);
+    return n;
+}
+
+/* Items laid out from (row, 0) on, wrapped at COLS between items (draw 0: only counted);
+ * returns the rows used. */
+static int put_items(int row, char item[][64], int n, int draw)
+{
+    int x = 0, r = row;
+    for (int i = 0; i < n; i++) {
+        int w = (int)strlen(item[i]);
+        if (x > 0 && x + 1 + w > COLS) {
+            r++;
+            x = 2;
+        }
+        if (x > 0)
+            x++;
+        if (draw && i == 0)
+            attron(A_BOLD);
+        if (draw)
+            mvaddnstr(r, x, item[i], COLS - x);
+        if (draw && i == 0)
+            attroff(A_BOLD);
+        x += w;
+    }
+    return r - row + 1;
+}
+
+/* The score and its parts at row; returns the rows used. */
+static int draw_score(const Cab *c, int row, int draw)
+{
+    char b[SCORE_ITEMS][64];
+    int n = score_items(c, b);
+    if (n == 0) {
+        if (draw)
+            mvaddnstr(row, 0, "score  - (not scored)", COLS);
+        return 1;
+    }
+    return put_items(row, b, n, draw);
+}
+
+/* Columns of the timing-point table after the name (display columns, ASCII). */
+#define TB_FIXED 47
+
+/* Rows of the table below `top` and the graph's share, for a screen of LINES × COLS. */
+static void table_layout(const Cab *c, int top, int *table_rows, int *graph_top)
+{
+    int bottom = LINES - 2, avail = bottom - top, need = c->sim.m.line->nstations + 1;
+    int t = avail - 8; /* a graph keeps at least 8 rows */
+    if (t < 4)
+        t = 4;
+    if (t > need)
+        t = need;
+    if (t > avail)
+        t = avail;
+    *table_rows = t;
+    *graph_top = top + t;
+}
+
+/* The biggest loss against the plan, in words, at row (two rows at most, broken after a
+ * comma when it does not fit); draw 0: only counted.  Returns the rows used. */
+static int draw_loss(const Ui *ui, const Cab *c, int row, int draw)
+{
+    char text[512], loss[400];
+    if (c->nplan_pts > 0 && c->ndebrief > 0) {
+        debrief_loss_text(c->sim.m.line, c->worst >= 0 ? &c->debrief[c->worst] : NULL, loss, sizeof loss);
+        ui_text(ui, text, sizeof text, loss, 300);
+    } else {
+        snprintf(text, sizeof text, "no plan to compare with (%.96s)", c->ghost_why);
+    }
+    int lead = 14, room = COLS - lead, len = ui_u8_width(text), cut = len;
+    if (len > room) { /* break at the last ", " that fits */
+        cut = 0;
+        for (int i = 0, w = 0; text[i] && w < room; i++) {
+            w += ((unsigned char)text[i] & 0xC0) != 0x80;
+            if (text[i] == ',' && text[i + 1] == ' ')
+                cut = i + 1;
+        }
+    }
+    if (!draw)
+        return len > room && cut > 0 ? 2 : 1;
+    mvaddnstr(row, 0, "biggest loss: ", COLS);
+    ui_attr_on(ui, c->worst >= 0 ? UI_C_WARN : UI_C_GOOD, A_BOLD);
+    if (len > room && cut > 0) {
+        mvaddnstr(row, lead, text, cut < COLS - lead ? cut : COLS - lead);
+        mvaddnstr(row + 1, lead, text + cut + 1, COLS - lead);
+    } else {
+        mvaddnstr(row, lead, text, COLS - lead);
+    }
+    ui_attr_off(ui, 0, 0);
+    return len > room && cut > 0 ? 2 : 1;
+}
+
+/* The row where the table starts: under the totals, the score and the loss line. */
+static int table_top(const Cab *c)
+{
+    static const Ui plain = {0, 1};
+    return 5 + draw_score(c, 5, 0) + draw_loss(&plain, c, 0, 0);
+}
+
+int ui_results_rows(const Cab *c)
+{
+    int t, g;
+    table_layout(c, table_top(c), &t, &g);
+    return t - 1; /* the header */
+}
+
 static void hms(double s, char *buf, size_t n)
 {
     long t = (long)floor(fabs(s) + 0.5);
     snprintf(buf, n, "%s%ld:%02ld:%02ld", s < 0 ? "-" : "", t / 3600, (t / 60) % 60, t % 60);
+}
+
+/* A time of a few minutes as m:ss, "-" when NAN. */
+static void mss(double s, char *buf, size_t n)
+{
+    if (!isfinite(s)) {
+        snprintf(buf, n, "-");
+        return;
+    }
+    long t = (long)floor(fabs(s) + 0.5);
+    snprintf(buf, n, "%s%ld:%02ld", s < 0 ? "-" : "", t / 60, t % 60);
+}
+
+/* One field at (row, *x) in pair, advancing *x by its width w. */
+static void field(const Ui *ui, int row, int *x, int w, int pair, const char *text)
+{
+    if (*x >= COLS)
+        return;
+    char b[64];
+    snprintf(b, sizeof b, "%*s", w, text);
+    if (pair)
+        ui_attr_on(ui, pair, 0);
+    mvaddnstr(row, *x, b, COLS - *x);
+    if (pair)
+        ui_attr_off(ui, 0, 0);
+    *x += w;
+}
+
+/* Every timing point (scrolled: c->res_scroll), and for each the section that ends there:
+ * the driver's time and fuel against the plan's, and what differed. */
+static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
+{
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    int n = l->nstations, vis = rows - 1;
+    int w = 12;
+    char name[256];
+    for (int i = 0; i < n; i++) {
+        ui_text(ui, name, sizeof name, l->stations[i].name, 200);
+        int cw = ed_text_cols(name);
+        if (cw > w)
+            w = cw;
+    }
+    if (w > COLS - TB_FIXED - 1)
+        w = COLS - TB_FIXED - 1 > 8 ? COLS - TB_FIXED - 1 : 8;
+    int first = c->res_scroll;
+    if (first > n - vis)
+        first = n - vis;
+    if (first < 0)
+        first = 0;
+    char hdr[256];
+    snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, "timing point", "km", "delay", "stop m",
+             "time", "+-plan", "fuel l", "+-plan", "section against the plan");
+    attron(A_BOLD);
+    mvhline(top, 0, ' ', COLS);
+    mvaddnstr(top, 0, hdr, COLS);
+    attroff(A_BOLD);
+    if (n > vis) {
+        char more[64];
+        snprintf(more, sizeof more, " %d-%d of %d, Up/Down PgUp/PgDn ", first + 1, first + vis, n);
+        int x = COLS - (int)strlen(more);
+        ui_attr_on(ui, UI_C_DIM, A_REVERSE);
+        mvaddnstr(top, x > 0 ? x : 0, more, COLS);
+        ui_attr_off(ui, 0, 0);
+    }
+    for (int r = 0; r < vis && first + r < n; r++) {
+        int i = first + r, row = top + 1 + r, x = 0;
+        const TimingResult *tr = &s->timing[i];
+        const LineStation *st = &l->stations[i];
+        mvhline(row, 0, ' ', COLS);
+        ui_text(ui, name, sizeof name, st->name, w);
+        char cell[64];
+        mvaddnstr(row, 1, name, COLS - 1);
+        x = 1 + w;
+        snprintf(cell, sizeof cell, "%.1f", st->km);
+        field(ui, row, &x, 7, 0, cell);
+        if (i == 0) {
+            field(ui, row, &x, 7, 0, "dep");
+            continue;
+        }
+        int late = tr->reached && tr->delay_s > c->late_grace_s;
+        if (tr->reached)
+            snprintf(cell, sizeof cell, "%+.1f", tr->delay_s / 60.0);
+        else
+            snprintf(cell, sizeof cell, "-");
+        field(ui, row, &x, 7, tr->reached ? (late ? UI_C_BAD : UI_C_GOOD) : 0, cell);
+        if (!st->stop)
+            snprintf(cell, sizeof cell, "pass");
+        else if (tr->reached && !tr->stopped)
+            snprintf(cell, sizeof cell, "missed");
+        else if (tr->stopped)
+            snprintf(cell, sizeof cell, "%+.0f", tr->stop_error_m);
+        else
+            snprintf(cell, sizeof cell, "-");
+        field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell);
+        const DebriefSection *d = i - 1 < c->ndebrief ? &c->debrief[i - 1] : NULL;
+        if (!d)
+            continue;
+        mss(d->time_s, cell, sizeof cell);
+        field(ui, row, &x, 7, 0, cell);
+        double dt = d->time_s - d->plan_time_s, df = d->fuel_l - d->plan_fuel_l;
+        if (isfinite(dt))
+            snprintf(cell, sizeof cell, "%+.0fs", dt);
+        else
+            snprintf(cell, sizeof cell, "-");
+        field(ui, row, &x, 7, 0, cell);
+        if (isfinite(d->fuel_l))
+            snprintf(cell, sizeof cell, "%.2f", d->fuel_l);
+        else
+            snprintf(cell, sizeof cell, "-");
+        field(ui, row, &x, 7, 0, cell);
+        if (isfinite(df))
+            snprintf(cell, sizeof cell, "%+.2f", df);
+        else
+            snprintf(cell, sizeof cell, "-");
+        field(ui, row, &x, 7, isfinite(df) ? (df > 0.005 ? UI_C_BAD : UI_C_GOOD) : 0, cell);
+        char why[128];
+        debrief_why(d, 1, why, sizeof why);
+        if (!d->covered)
+            snprintf(why, sizeof why, "(not reached)");
+        if (x + 2 < COLS)
+            mvaddnstr(row, x + 2, why, COLS - x - 2);
+    }
 }
 
 void ui_draw_results(const Ui *ui, const Cab *c)
@@ -160,7 +432,7 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     ui_text(ui, lname, sizeof lname, l->name, 40);
     mvprintw(0, 1, "RESULTS  %s  %s", lname, c->aborted ? "ABORTED (stopped by the driver)" : "finished");
     ui_attr_off(ui, 0, 0);
-    char tb[24], sb[24], line[256];
+    char tb[24], sb[24], line[512];
     hms(t.time_s, tb, sizeof tb);
     const LineStation *o = line_origin(l), *e = line_terminus(l);
     hms(e->arrive_s - o->depart_s, sb, sizeof sb);
@@ -189,57 +461,33 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     snprintf(line, sizeof line, "advices: overspeed %d (worst +%.0f km/h)  harsh braking %d  late %d  missed stops %d",
              t.overspeed_events, t.max_overspeed_kmh, t.decel_events, late_n, t.missed_stops);
     mvaddnstr(4, 0, line, COLS);
-    if (isnan(c->score)) {
-        mvaddnstr(5, 0, "score  - (not scored)", COLS);
-    } else {
-        snprintf(line, sizeof line, "score  %.1f", c->score);
-        attron(A_BOLD);
-        mvaddnstr(5, 0, line, COLS);
-        attroff(A_BOLD);
-    }
-    /* timing points, one line */
-    int x = 16;
-    mvaddnstr(5, x, "timing:", COLS - x);
-    x += 7;
-    for (int i = 1; i < l->nstations && x < COLS - 24; i++) {
-        const TimingResult *tr = &s->timing[i];
-        char name[64];
-        ui_text(ui, name, sizeof name, l->stations[i].name, 12);
-        snprintf(line, sizeof line, " %s ", name);
-        mvaddstr(5, x, line);
-        x += ui_u8_width(line);
-        if (tr->reached) {
-            snprintf(line, sizeof line, "%+.1f%s", tr->delay_s / 60.0,
-                     l->stations[i].stop && !tr->stopped ? "(no stop)" : "");
-            ui_attr_on(ui, tr->delay_s > c->late_grace_s ? UI_C_BAD : UI_C_GOOD, 0);
-        } else {
-            snprintf(line, sizeof line, "-");
-        }
-        mvaddstr(5, x, line);
-        ui_attr_off(ui, 0, 0);
-        x += (int)strlen(line);
-    }
+    int row = 5 + draw_score(c, 5, 1);
+    draw_loss(ui, c, row, 1);
+    int top = table_top(c), trows, gtop;
+    table_layout(c, top, &trows, &gtop);
+    draw_table(ui, c, top, trows);
 
     RunPlot rp;
-    int top = 7, bottom = LINES - 2, h = bottom - top;
-    if (runplot_build(&rp, s, c->rows, c->nrows) == 0) {
+    int bottom = LINES - 2, h = bottom - gtop;
+    if (h >= 5 && runplot_build_plan(&rp, s, c->rows, c->nrows, c->plan_pts, c->nplan_pts) == 0) {
         int all = c->graph == 4 && h >= 20 && COLS >= 100;
         if (all) {
             int hh = h / 2, ww = COLS / 2;
             for (int k = 0; k < 4; k++)
-                draw_graph(ui, &rp.g[k], top + (k / 2) * hh, (k % 2) * ww, hh, ww - 1);
+                draw_graph(ui, &rp.g[k], gtop + (k / 2) * hh, (k % 2) * ww, hh, ww - 1);
         } else {
             int k = c->graph == 4 ? 0 : c->graph;
-            draw_graph(ui, &rp.g[k], top, 0, h, COLS);
+            draw_graph(ui, &rp.g[k], gtop, 0, h, COLS);
         }
         runplot_free(&rp);
-    } else {
-        mvprintw(top, 0, "(out of memory for the graphs)");
+    } else if (h >= 5) {
+        mvprintw(gtop, 0, "(out of memory for the graphs)");
     }
     ui_attr_on(ui, UI_C_WARN, 0);
     mvaddnstr(LINES - 2, 0, c->status, COLS);
     ui_attr_off(ui, 0, 0);
     ui_attr_on(ui, UI_C_DIM, 0);
-    mvaddnstr(LINES - 1, 0, "Tab next graph  1-4 graph  a all four  e export trace  h help  q quit", COLS);
+    mvaddnstr(LINES - 1, 0, "Up/Down PgUp/PgDn timing points  Tab next graph  1-4 graph  a all four  e export  h help  q quit",
+              COLS);
     ui_attr_off(ui, 0, 0);
 }

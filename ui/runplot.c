@@ -52,15 +52,36 @@ static RpGraph *km_graph(RpGraph *g, const char *title, const char *y0, const ch
 
 int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
 {
+    return runplot_build_plan(p, sim, rows, n, NULL, 0);
+}
+
+/* The plan's series on graph g: x and y of each point by field (time of day or km, and the
+ * value), dashed in palette colour 2. */
+static void plan_series(RpGraph *g, const char *name, int axis, RpStyle style, const DrivePt *plan, int np,
+                        double *x, double *y, double t0, int what)
+{
+    if (np <= 0)
+        return;
+    for (int i = 0; i < np; i++) {
+        x[i] = what == 0 ? t0 + plan[i].time_s : plan[i].km;
+        y[i] = what == 0 ? plan[i].km : what == 1 ? plan[i].speed_kmh : what == 2 ? plan[i].notch : plan[i].fuel_l;
+    }
+    g->s[g->ns++] = (RpSeries){name, axis, style, 2, np, x, y, 1};
+}
+
+int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, const DrivePt *plan, int np)
+{
     memset(p, 0, sizeof *p);
     const Line *l = sim->m.line;
     const Stock *st = sim->m.stock;
-    int np = l->nprofile, nst = l->nstations;
-    size_t need = (size_t)n * 12 + (size_t)nst * 4 + (size_t)np * 6 + 16;
+    int nst = l->nstations;
+    int npl = plan ? np : 0;
+    np = l->nprofile;
+    size_t need = (size_t)n * 12 + (size_t)nst * 4 + (size_t)np * 6 + (size_t)npl * 8 + 16;
     p->buf = calloc(need, sizeof *p->buf);
     if (!p->buf)
         return -1;
-    double *b = p->buf;
+    double *b = p->buf, *px, *py;
 #define TAKE(k) (b += (k), b - (k))
     /* the altitude profile, shared by three graphs (the same arrays) */
     double *ax = TAKE(np), *ay = TAKE(np);
@@ -68,7 +89,7 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
         ax[i] = l->profile[i].km;
         ay[i] = l->profile[i].altitude_m;
     }
-    RpSeries alt = {"altitude m", 1, RP_LINE, 3, np, ax, ay};
+    RpSeries alt = {"altitude m", 1, RP_LINE, 3, np, ax, ay, 0};
 
     /* 1: time–distance */
     RpGraph *g = &p->g[0];
@@ -90,13 +111,16 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
             sy[ns++] = s->km;
         }
     }
-    g->s[g->ns++] = (RpSeries){"timetable", 0, RP_LINE, 1, ns, sx, sy};
+    g->s[g->ns++] = (RpSeries){"timetable", 0, RP_LINE, 1, ns, sx, sy, 0};
     double *tx = TAKE(n), *ty = TAKE(n);
     for (int i = 0; i < n; i++) {
         tx[i] = sim->origin_depart_s + rows[i].time_s;
         ty[i] = rows[i].km;
     }
-    g->s[g->ns++] = (RpSeries){"actual", 0, RP_LINE, 0, n, tx, ty};
+    g->s[g->ns++] = (RpSeries){"actual", 0, RP_LINE, 0, n, tx, ty, 0};
+    px = TAKE(npl);
+    py = TAKE(npl);
+    plan_series(g, "plan", 0, RP_LINE, plan, npl, px, py, sim->origin_depart_s, 0);
     g->x0 = fmin(ns ? sx[0] : tx[0], n ? tx[0] : INFINITY);
     g->x1 = fmax(ns ? sx[ns - 1] : 0, n ? tx[n - 1] : 0);
     if (!(g->x1 > g->x0))
@@ -113,8 +137,11 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
         my[i] = rows[i].max_kmh;
         vy[i] = rows[i].speed_kmh;
     }
-    g->s[g->ns++] = (RpSeries){"max speed", 0, RP_STAIRS, 1, n, mx, my};
-    g->s[g->ns++] = (RpSeries){"speed", 0, RP_LINE, 0, n, vx, vy};
+    g->s[g->ns++] = (RpSeries){"max speed", 0, RP_STAIRS, 1, n, mx, my, 0};
+    g->s[g->ns++] = (RpSeries){"speed", 0, RP_LINE, 0, n, vx, vy, 0};
+    px = TAKE(npl);
+    py = TAKE(npl);
+    plan_series(g, "plan speed", 0, RP_LINE, plan, npl, px, py, 0, 1);
     g->y0[0] = 0;
     g->y1[0] = st->max_speed_kmh;
     for (int i = 0; i < n; i++)
@@ -128,7 +155,10 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
         nx[i] = rows[i].km;
         ny[i] = rows[i].notch; /* the control over the step from this row's km */
     }
-    g->s[g->ns++] = (RpSeries){"notch", 0, RP_STAIRS, 0, n, nx, ny};
+    g->s[g->ns++] = (RpSeries){"notch", 0, RP_STAIRS, 0, n, nx, ny, 0};
+    px = TAKE(npl);
+    py = TAKE(npl);
+    plan_series(g, "plan notch", 0, RP_STAIRS, plan, npl, px, py, 0, 2);
     g->y0[0] = -st->brake_max_position;
     g->y1[0] = STOCK_NOTCHES;
 
@@ -140,8 +170,11 @@ int runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n)
         fy[i] = rows[i].fuel_lph_engine * st->engines;
         cy[i] = rows[i].fuel_l;
     }
-    g->s[g->ns++] = (RpSeries){"fuel flow l/h", 0, RP_STAIRS, 0, n, fx, fy};
-    g->s[g->ns++] = (RpSeries){"cumulative l", 1, RP_LINE, 1, n, cx, cy};
+    g->s[g->ns++] = (RpSeries){"fuel flow l/h", 0, RP_STAIRS, 0, n, fx, fy, 0};
+    g->s[g->ns++] = (RpSeries){"cumulative l", 1, RP_LINE, 1, n, cx, cy, 0};
+    px = TAKE(npl);
+    py = TAKE(npl);
+    plan_series(g, "plan cumulative l", 1, RP_LINE, plan, npl, px, py, 0, 3);
 #undef TAKE
     for (int k = 1; k < RP_GRAPHS; k++) {
         g = &p->g[k];
@@ -187,7 +220,7 @@ Plot *runplot_chart(const RunPlot *rp, const char *title)
         for (int i = 0; i < g->ns; i++) {
             const RpSeries *s = &g->s[i];
             int fill = s->color == 3; /* the profile: a light filled area behind */
-            if (plot_line(p, pn, s->name, s->x, s->y, s->n, palette[s->color], s->color == 1 ? 1.2 : 1.6, 0) < 0
+            if (plot_line(p, pn, s->name, s->x, s->y, s->n, palette[s->color], s->color == 1 ? 1.2 : 1.6, s->dashed) < 0
                 || plot_style(p, s->axis, fill ? PLOT_FILL : s->style == RP_STAIRS ? PLOT_STAIRS : PLOT_LINE,
                               fill ? 0.25 : 1.0) < 0) {
                 plot_free(p);

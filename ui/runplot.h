@@ -12,11 +12,12 @@
 #ifndef ED_RUNPLOT_H
 #define ED_RUNPLOT_H
 
+#include "../src/debrief.h"
 #include "../src/sim.h"
 #include "plot.h"
 
 #define RP_GRAPHS 4
-#define RP_MAX_SERIES 4
+#define RP_MAX_SERIES 5
 
 typedef enum { RP_LINE, RP_STAIRS, RP_POINTS } RpStyle;
 
@@ -27,6 +28,7 @@ typedef struct RpSeries {
     int         color;  /* 0 … 3: a palette index; 3 is the background (profile) */
     int         n;
     double     *x, *y;
+    int         dashed;  /* 1: the plan's series, dashed (told apart in monochrome too) */
 } RpSeries;
 
 typedef struct RpGraph {
@@ -47,6 +49,9 @@ typedef struct RunPlot {
  * and stock (only the line, stock and origin time of sim are used).
  * Returns 0, or -1 when out of memory. Free with runplot_free. */
 int  runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n);
+/* runplot_build with the reference plan's drive (plan[0..np−1], np may be 0) drawn over the
+ * driver's, dashed: its time–distance, speed, notch and cumulative fuel. */
+int  runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, const DrivePt *plan, int np);
 void runplot_free(RunPlot *p);
 
 /* The four graphs as one chart for plot_write (2 × 2, the palette of the results screen),

@@ -73,6 +73,8 @@ unsigned long ui_display_key(const Cab *c);
 /* Parts (cab_draw.c, results_draw.c) */
 void ui_draw_cab(const Ui *ui, const Cab *c);
 void ui_draw_results(const Ui *ui, const Cab *c);
+/* Timing points the results table shows at once on this screen (the rest by scrolling). */
+int  ui_results_rows(const Cab *c);
 void ui_draw_help(const Ui *ui, const Cab *c);
 void ui_draw_quit(const Ui *ui, const Cab *c);
 

@@ -168,6 +168,17 @@ static int act_graph_direct(Cab *c, int key)
     return UI_REDRAW;
 }
 
+/* The timing-point table of the results: Up/Down one, PgUp/PgDn a page, Home/End. */
+static int act_scroll(Cab *c, int key)
+{
+    int vis = ui_results_rows(c), n = c->sim.m.line->nstations, max = n - vis > 0 ? n - vis : 0;
+    int page = vis > 1 ? vis - 1 : 1, v = c->res_scroll;
+    v = key == KEY_UP ? v - 1 : key == KEY_DOWN ? v + 1 : key == KEY_PPAGE ? v - page : key == KEY_NPAGE ? v + page
+        : key == KEY_HOME ? 0 : max;
+    c->res_scroll = v < 0 ? 0 : v > max ? max : v;
+    return UI_REDRAW;
+}
+
 static int act_quit_now(Cab *c, int key)
 {
     (void)c;
@@ -211,6 +222,12 @@ const UiKey ui_drive_keys[] = {
 };
 
 const UiKey ui_result_keys[] = {
+    {KEY_DOWN, act_scroll, "Up Down PgUp PgDn", "scroll the timing points (Home, End)"},
+    {KEY_UP, act_scroll, NULL, NULL},
+    {KEY_NPAGE, act_scroll, NULL, NULL},
+    {KEY_PPAGE, act_scroll, NULL, NULL},
+    {KEY_HOME, act_scroll, NULL, NULL},
+    {KEY_END, act_scroll, NULL, NULL},
     {'\t', act_graph_next, "Tab", "next graph (time-distance, speed, notch, fuel, all four)"},
     {'1', act_graph_direct, "1 … 4", "show one graph"},
     {'2', act_graph_direct, NULL, NULL},

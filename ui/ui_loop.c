@@ -22,6 +22,7 @@ unsigned long ui_display_key(const Cab *c)
     MIX(c->phase);
     MIX(c->overlay);
     MIX(c->graph);
+    MIX(c->res_scroll);
     MIX(c->ghost_on);
     for (const char *p = c->status; *p; p++)
         MIX(*p);

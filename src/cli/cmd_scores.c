@@ -1390,12 +1390,116 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
     return rc;
 }
 
+/* ---- a run against the reference plan (scores show, plot RUN) ---- */
+
+int scores_run_debrief(const RunRecord *r, RunDebrief *d)
+{
+    memset(d, 0, sizeof *d);
+    d->worst = -1;
+    if (r->trace_len < 2 * STORE_TRACE_REC) {
+        snprintf(d->why, sizeof d->why, "run %.8s has no stored trace", r->id);
+        return -1;
+    }
+    setup_defaults(&d->rs);
+    d->rs.line_arg = r->line_id;
+    d->rs.stock_arg = r->stock_id;
+    EdError err;
+    if (setup_load_err(&d->rs, &err) != ED_GO_ON) {
+        snprintf(d->why, sizeof d->why, "line %.60s or stock %.60s of run %.8s cannot be loaded (%.200s)", r->line_id,
+                 r->stock_id, r->id, err.msg);
+        return -1;
+    }
+    d->have_rs = 1;
+    char lh[17], sh[17];
+    store_hash_hex(d->rs.line.hash, lh);
+    store_hash_hex(d->rs.stock.hash, sh);
+    if (strcmp(lh, r->line_hash) != 0 || (r->stock_hash[0] && strcmp(sh, r->stock_hash) != 0)) {
+        snprintf(d->why, sizeof d->why, "%s %.60s has changed since run %.8s (hash %s, then %s)",
+                 strcmp(lh, r->line_hash) ? "line" : "stock", strcmp(lh, r->line_hash) ? r->line_id : r->stock_id,
+                 r->id, strcmp(lh, r->line_hash) ? lh : sh, strcmp(lh, r->line_hash) ? r->line_hash : r->stock_hash);
+        return -1;
+    }
+    OptimizeReport rep;
+    char fault[160];
+    if (report_reference_plan(&d->rs.line, &d->rs.stock, &d->rs.opt, &rep, &d->keeps, fault, sizeof fault, &err) < 0) {
+        snprintf(d->why, sizeof d->why, "no reference plan: %.300s", err.msg);
+        return -1;
+    }
+    d->plan_fuel_l = rep.fuel_l;
+    d->nplan = debrief_from_plan(&rep, &d->plan);
+    optimize_report_free(&rep);
+    d->nrun = report_run_points(r, &d->rs.stock, &d->run);
+    int n = d->rs.line.nstations - 1;
+    d->sec = calloc((size_t)(n > 0 ? n : 1), sizeof *d->sec);
+    if (d->nplan < 0 || d->nrun < 0 || !d->sec) {
+        snprintf(d->why, sizeof d->why, "out of memory");
+        return -1;
+    }
+    d->nsec = debrief_sections(&d->rs.line, d->rs.opt.stop_tolerance_m, d->run, d->nrun, d->plan, d->nplan, d->sec);
+    d->worst = debrief_worst(d->sec, d->nsec);
+    return 0;
+}
+
+void scores_run_debrief_free(RunDebrief *d)
+{
+    if (d->have_rs)
+        setup_free(&d->rs);
+    free(d->run);
+    free(d->plan);
+    free(d->sec);
+    memset(d, 0, sizeof *d);
+}
+
+/* `scores show`: every section against the plan, and the biggest loss in words. */
+static void show_sections(const RunRecord *r)
+{
+    RunDebrief d;
+    if (scores_run_debrief(r, &d) < 0) {
+        printf("sections       — (%s)\n", d.why);
+        scores_run_debrief_free(&d);
+        return;
+    }
+    const Line *l = &d.rs.line;
+    printf("sections       against the reference plan (the optimizer's, default grid, default options): %.1f l%s\n",
+           d.plan_fuel_l, d.keeps ? "" : ", which does not keep the timetable");
+    int w = 8;
+    for (int k = 0; k < d.nsec; k++) {
+        int c = ed_text_cols(l->stations[k].name) + 3 + ed_text_cols(l->stations[k + 1].name);
+        w = c > w ? (c > 56 ? 56 : c) : w;
+    }
+    printf("  ");
+    put_col(stdout, "from - to", w);
+    printf(" %8s %8s %6s %7s %7s %7s  %s\n", "time", "plan", "diff", "fuel l", "plan l", "diff", "what differs");
+    for (int k = 0; k < d.nsec; k++) {
+        const DebriefSection *x = &d.sec[k];
+        char nm[2 * LINE_NAME + 8], tm[24], pt[24], dt[24], fu[24], pf[24], df[24], why[128];
+        snprintf(nm, sizeof nm, "%s - %s", l->stations[x->from].name, l->stations[x->to].name);
+        hms(x->time_s, tm, sizeof tm);
+        hms(x->plan_time_s, pt, sizeof pt);
+        fmt_num(dt, sizeof dt, "%+.0f s", x->time_s - x->plan_time_s);
+        fmt_num(fu, sizeof fu, "%.2f", x->fuel_l);
+        fmt_num(pf, sizeof pf, "%.2f", x->plan_fuel_l);
+        fmt_num(df, sizeof df, "%+.2f", x->fuel_l - x->plan_fuel_l);
+        debrief_why(x, 0, why, sizeof why);
+        printf("  ");
+        put_col(stdout, nm, w);
+        printf(" %8s %8s %6s %7s %7s %7s  %s\n", x->covered ? tm : "—", pt, x->covered ? dt : "—",
+               x->covered ? fu : "—", pf, x->covered ? df : "—", x->covered ? why : "(not reached)");
+    }
+    char loss[400];
+    debrief_loss_text(l, d.worst >= 0 ? &d.sec[d.worst] : NULL, loss, sizeof loss);
+    printf("biggest loss   %s\n", loss);
+    scores_run_debrief_free(&d);
+}
+
 static const char show_help[] =
     "usage: ecodrive scores show RUN [--json] [--db FILE]\n"
     "\n"
     "One run in full: who, where, when, how; the figures; the score and every part of\n"
     "it with the fuel reference; the delay at every timing point; every advice event\n"
-    "with km and time.  RUN is the run id or a unique prefix of at least 6 digits.\n";
+    "with km and time; every section between timing points against the reference plan\n"
+    "(time and fuel, where coasting and braking started against the plan's) and the\n"
+    "biggest loss in words.  RUN is the run id or a unique prefix of at least 6 digits.\n";
 
 static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
 {
@@ -1496,6 +1600,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("trace          %zu points%s", np, np ? "" : "\n");
     if (np)
         printf(", top speed %.1f km/h\n", vmax);
+    show_sections(&r);
     int jr = scores_show_judgements(st, r.id, stdout, NULL); /* scores rescore's past judgements */
     store_close(st);
     store_record_free(&r);
