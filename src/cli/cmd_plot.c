@@ -1,11 +1,15 @@
 /* ecodrive plot — the cab's four results graphs (runplot.h) for a run, written to
  * a PNG, SVG or PDF file by the one cairo renderer (ui/plot.h).  The run is a driving script, a virtual
- * driver, or a trace CSV (SPEC §3) written by run --trace or the cab. */
+ * driver, a trace CSV (SPEC §3) written by run --trace or the cab, or a run in the score store (its
+ * stored trace).  The reference plan (the score's, scores/report.h) is drawn over it, dashed. */
+#include "cmd_scores_desk.h"
 #include "commands.h"
 #include "../csv.h"
 #include "../driver.h"
 #include "../script.h"
 #include "../setup.h"
+#include "../../scores/report.h"
+#include "../../scores/store.h"
 #include "../../ui/runplot.h"
 
 #include <math.h>
@@ -16,11 +20,18 @@
 
 static const char plot_help[] =
     "usage: ecodrive plot --line L --stock S (--script F | --driver-model M | --trace F) --out FILE\n"
+    "       ecodrive plot RUN [--db FILE] --out FILE\n"
     "\n"
     "Writes the four results graphs of a run (003 section 3.5: time-distance against the\n"
     "timetable, speed and maximum speed over the profile, notch over the profile, fuel\n"
     "flow and cumulative fuel) to FILE; its extension picks the format: .png .svg .pdf\n"
+    "The reference plan (the optimizer's, as the score's `plan` reference) is drawn over\n"
+    "the run, dashed: its time-distance, speed, notch and cumulative fuel.\n"
     "\n"
+    "  RUN                   a run in the score store (id or a unique prefix of 6+ digits):\n"
+    "                        its stored trace on its line and stock (fuel estimated from the\n"
+    "                        stock's flow, scaled to the run's fuel)\n"
+    "  --db FILE             the score store (default: as `scores`)\n"
     "  --script F            driving script (km,notch)\n"
     "  --driver-model M      flatout | coast (default parameters)\n"
     "  --trace F             a trace CSV from `run --trace` or the cab (key e)\n"
@@ -106,7 +117,7 @@ static int write_plot(const RunPlot *rp, const char *title, const char *path, Ed
 }
 
 typedef struct PlotArgs {
-    const char *script_path, *model, *trace_path, *out;
+    const char *script_path, *model, *trace_path, *out, *db;
 } PlotArgs;
 
 static const SetupOpt plot_opts[] = {
@@ -114,18 +125,100 @@ static const SetupOpt plot_opts[] = {
     {"driver-model", 1, offsetof(PlotArgs, model), NULL},
     {"trace", 1, offsetof(PlotArgs, trace_path), NULL},
     {"out", 1, offsetof(PlotArgs, out), NULL},
+    {"db", 1, offsetof(PlotArgs, db), NULL},
 };
+
+/* The rows of the graphs from a stored run's points: km, time, speed, notch as stored, the
+ * fuel so far (estimated), the flow over each step from it, the maximum speed of the line. */
+static int rows_from_points(RowBuf *b, const Sim *sim, const DrivePt *p, int n)
+{
+    for (int i = 0; i < n; i++) {
+        SimRow row;
+        memset(&row, 0, sizeof row);
+        row.station = -1;
+        row.km = p[i].km;
+        row.time_s = p[i].time_s;
+        row.speed_kmh = p[i].speed_kmh;
+        row.notch = p[i].notch;
+        row.fuel_l = p[i].fuel_l;
+        row.max_kmh = sim_max_kmh(sim, p[i].km);
+        double dt = i + 1 < n ? p[i + 1].time_s - p[i].time_s : 0;
+        row.fuel_lph_engine = dt > 0 ? (p[i + 1].fuel_l - p[i].fuel_l) / dt * 3600.0 / sim->m.stock->engines : 0;
+        if (rows_push(b, &row) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* plot RUN: the stored run against the reference plan. */
+static EdStatus plot_run(const char *id, const char *db, const char *out)
+{
+    Store *st;
+    EdStatus rc = scores_open(db, &st);
+    if (rc != ED_GO_ON)
+        return rc;
+    EdError err;
+    RunRecord r;
+    int found = store_get_run(st, id, &r, &err);
+    store_close(st);
+    if (found <= 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    RunDebrief d;
+    Sim sim;
+    RowBuf rows = {0};
+    int have_sim = 0;
+    rc = ED_FAILED;
+    if (scores_run_debrief(&r, &d) < 0) {
+        fprintf(stderr, "ecodrive plot: %s\n", d.why);
+    } else if (sim_init(&sim, &d.rs.line, &d.rs.stock, &d.rs.opt, &err) < 0) {
+        setup_print_error(&err);
+    } else if ((have_sim = 1, rows_from_points(&rows, &sim, d.run, d.nrun)) < 0) {
+        fprintf(stderr, "ecodrive plot: out of memory\n");
+    } else {
+        RunPlot p;
+        char title[400];
+        snprintf(title, sizeof title, "%.120s  -  %.80s  -  run %.8s by %.60s, plan dashed", d.rs.line.name,
+                 d.rs.stock.name, r.id, r.driver);
+        if (runplot_build_plan(&p, &sim, rows.v, rows.n, d.plan, d.nplan) < 0) {
+            fprintf(stderr, "ecodrive plot: out of memory\n");
+        } else {
+            if (write_plot(&p, title, out, &err) < 0)
+                setup_print_error(&err);
+            else
+                rc = ED_DONE;
+            runplot_free(&p);
+        }
+    }
+    if (rc == ED_DONE)
+        printf("wrote %s (4 graphs, run %.8s: %d rows, the plan %d points)\n", out, r.id, rows.n, d.nplan);
+    if (have_sim)
+        sim_free(&sim);
+    free(rows.v);
+    scores_run_debrief_free(&d);
+    store_record_free(&r);
+    return rc;
+}
 
 EdStatus cmd_plot(int argc, char **argv)
 {
     RunSetup rs;
     PlotArgs a = {0};
-    EdStatus pr = setup_start(&rs, "plot", plot_help, argc, argv, plot_opts, SETUP_NOPTS(plot_opts), &a);
+    const char *run_id = NULL;
+    int npos = 0;
+    setup_defaults(&rs);
+    EdStatus pr = setup_parse_n(&rs, "plot", plot_help, argc, argv, plot_opts, SETUP_NOPTS(plot_opts), &a, &run_id, 0,
+                                1, &npos);
     if (pr != ED_GO_ON)
         return pr;
     const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path, *out = a.out;
-    if (!!script_path + !!model + !!trace_path != 1) {
-        fprintf(stderr, "ecodrive plot: give one of --script F, --driver-model M, --trace F\n");
+    if (!!script_path + !!model + !!trace_path + (npos > 0) != 1) {
+        fprintf(stderr, "ecodrive plot: give one of RUN, --script F, --driver-model M, --trace F\n");
+        return ED_BAD_USAGE;
+    }
+    if (a.db && npos == 0) {
+        fprintf(stderr, "ecodrive plot: --db goes with RUN (a run in the score store)\n");
         return ED_BAD_USAGE;
     }
     if (!out) {
@@ -137,6 +230,8 @@ EdStatus cmd_plot(int argc, char **argv)
         fprintf(stderr, "ecodrive plot: --out %s: the file must end in .png, .svg or .pdf\n", out);
         return ED_BAD_USAGE;
     }
+    if (npos > 0)
+        return plot_run(run_id, a.db, out);
     DriverParams dp;
     if (model && setup_driver_model("plot", model, &dp) != ED_GO_ON)
         return ED_BAD_USAGE;
@@ -179,8 +274,20 @@ EdStatus cmd_plot(int argc, char **argv)
             }
         }
     }
+    /* the reference plan over it, dashed (a plan that cannot be made: the run alone) */
+    OptimizeReport plan;
+    DrivePt *pp = NULL;
+    int np = 0, keeps;
+    char why[160];
+    EdError perr;
+    if (rc == ED_DONE && report_reference_plan(&rs.line, &rs.stock, &rs.opt, &plan, &keeps, why, sizeof why, &perr) == 0) {
+        np = debrief_from_plan(&plan, &pp);
+        optimize_report_free(&plan);
+        if (np < 0)
+            np = 0;
+    }
     RunPlot p;
-    if (rc == ED_DONE && runplot_build(&p, &sim, rows.v, rows.n) < 0) {
+    if (rc == ED_DONE && runplot_build_plan(&p, &sim, rows.v, rows.n, pp, np) < 0) {
         ed_fail(&err, "", 0, "out of memory");
         rc = ED_FAILED;
     } else if (rc == ED_DONE) {
@@ -196,6 +303,7 @@ EdStatus cmd_plot(int argc, char **argv)
     else
         printf("wrote %s (4 graphs, %d rows)\n", out, rows.n);
     free(rows.v);
+    free(pp);
     script_free(&sc);
     sim_free(&sim);
     setup_free(&rs);
