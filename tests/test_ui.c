@@ -388,6 +388,64 @@ static void test_aborted_run_without_store_is_kept_as_a_trace(void **state)
     assert_int_equal(access(c->saved_path, R_OK), 0);
 }
 
+static void draw_at(const Ui *ui, const Cab *c, int rows, int cols);
+static int  screen_has(const char *needle);
+
+/* Issue 15, finding 8: the results of a whole Valencia–Cuenca at 80x24 (5 of its 13 points at
+ * once) and 100x30: every timing point reachable by scrolling (Down, PgDn, End, Home), whole
+ * names, per section the time and fuel against the plan and the biggest loss in words. */
+static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
+{
+    assert_int_equal(cab_ghost_plan(c, rs), 0);
+    cab_end(c, 0);
+    cab_debrief(c);
+    assert_int_equal(c->ndebrief, 12);
+    for (int k = 0; k < 12; k++)
+        assert_true(c->debrief[k].covered && isfinite(c->debrief[k].fuel_l) && isfinite(c->debrief[k].plan_fuel_l));
+    FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
+    SCREEN *scr = newterm("xterm-256color", out, in);
+    assert_non_null(scr);
+    Ui ui;
+    ui_setup(&ui);
+    ui.utf8 = 0; /* the test runs in the C locale: the names in ASCII, one letter each */
+    const Line *l = c->sim.m.line;
+    static const int sizes[2][2] = {{24, 80}, {30, 100}};
+    for (int z = 0; z < 2; z++) {
+        resizeterm(sizes[z][0], sizes[z][1]);
+        int vis = ui_results_rows(c);
+        assert_true(vis >= 5 && vis < l->nstations);
+        int seen[64] = {0};
+        ui_dispatch(c, KEY_HOME);
+        for (int step = 0; step < 2 * l->nstations; step++) {
+            draw_at(&ui, c, sizes[z][0], sizes[z][1]);
+            for (int i = 0; i < l->nstations; i++) {
+                char a[LINE_NAME];
+                ui_ascii(a, sizeof a, l->stations[i].name);
+                seen[i] |= screen_has(a);
+            }
+            ui_dispatch(c, step < 4 ? KEY_DOWN : KEY_NPAGE);
+        }
+        for (int i = 0; i < l->nstations; i++)
+            if (!seen[i])
+                fail_msg("%dx%d: timing point %s never shown", sizes[z][1], sizes[z][0], l->stations[i].name);
+        ui_dispatch(c, KEY_END);
+        draw_at(&ui, c, sizes[z][0], sizes[z][1]);
+        assert_true(screen_has("Carboneras de Guadazaon")); /* 23 characters, whole */
+        assert_false(screen_has("0.0    dep"));
+        assert_true(screen_has("biggest loss: "));
+        assert_true(screen_has("timing point"));
+        ui_dispatch(c, KEY_HOME);
+        draw_at(&ui, c, sizes[z][0], sizes[z][1]);
+        assert_true(screen_has("0.0    dep"));
+        ui_dispatch(c, KEY_UP);
+        assert_int_equal(c->res_scroll, 0);
+    }
+    endwin();
+    delscreen(scr);
+    fclose(out);
+    fclose(in);
+}
+
 /* 003: a whole Valencia–Cuenca in a training session. A simple driver on the skip key
  * (power, brake at the braking point, release under the limit, leave after a stop)
  * gets there in fewer than 450 key presses: minutes, not the 3 h of the timetable. */
@@ -425,6 +483,7 @@ static void test_valencia_cuenca_by_skip_in_few_keys(void **state)
     assert_true(cab_over(&c));
     assert_true(keys < 450);
     print_message("valencia-cuenca: %d keys, %.0f min driven\n", keys, c.sim.s.t_s / 60);
+    debrief_reaches_every_timing_point(&c, &rs);
     cab_free(&c);
     setup_free(&rs);
 }
@@ -471,6 +530,13 @@ static void assert_screen(const Cab *c, int rows, int cols)
     if (c->phase == CAB_RESULTS) {
         if (!screen_has("RESULTS"))
             fail_msg("%dx%d: no results heading", cols, rows);
+        /* the debrief: the score broken down, the loss against the plan, the timing points */
+        if (!isnan(c->score) && (!screen_has("base 100.0") || !screen_has("+ fuel bonus") || !screen_has("- late")))
+            fail_msg("%dx%d: the score is not broken down", cols, rows);
+        if (c->nplan_pts > 0 && !screen_has("biggest loss: "))
+            fail_msg("%dx%d: no biggest loss against the plan", cols, rows);
+        if (!screen_has("Los Tejares del Monte"))
+            fail_msg("%dx%d: no timing point in the table", cols, rows);
     } else if (!screen_has("ecodrive") || !screen_has("h help") || !screen_has("km/h")) {
         fail_msg("%dx%d: the cab's title, speed or key line is missing", cols, rows);
     }
