@@ -65,7 +65,7 @@ static void test_sections_by_hand(void **state)
     debrief_loss_text(&l, &s[0], buf, sizeof buf);
     assert_string_equal(buf, "+6.0 l between Alba and Buñol, no coasting (the plan coasts from km 2.0)");
     debrief_why(&s[0], 1, buf, sizeof buf);
-    assert_string_equal(buf, "no coasting (plan: km 2.0)");
+    assert_string_equal(buf, "no coast (plan km 2.0)");
     debrief_why(&s[1], 0, buf, sizeof buf);
     assert_string_equal(buf, "coasting started 1.0 km late");
     debrief_loss_text(&l, NULL, buf, sizeof buf);

@@ -248,7 +248,12 @@ static void table_layout(const Cab *c, int top, int *table_rows, int *graph_top)
 static int draw_loss(const Ui *ui, const Cab *c, int row, int draw)
 {
     char text[512], loss[400];
-    if (c->nplan_pts > 0 && c->ndebrief > 0) {
+    int driven = 0;
+    for (int k = 0; k < c->ndebrief; k++)
+        driven |= c->debrief[k].covered;
+    if (c->nplan_pts > 0 && c->ndebrief > 0 && !driven) {
+        snprintf(text, sizeof text, "no section driven to compare with the plan");
+    } else if (c->nplan_pts > 0 && c->ndebrief > 0) {
         debrief_loss_text(c->sim.m.line, c->worst >= 0 ? &c->debrief[c->worst] : NULL, loss, sizeof loss);
         ui_text(ui, text, sizeof text, loss, 300);
     } else {
@@ -345,21 +350,18 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         first = n - vis;
     if (first < 0)
         first = 0;
-    char hdr[256];
-    snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, "timing point", "km", "delay", "stop m",
-             "time", "+-plan", "fuel l", "+-plan", "section against the plan");
+    char hdr[256], label[64];
+    /* more than fit: which ones are shown, in the name column's heading (the keys are on the last line) */
+    if (n > vis)
+        snprintf(label, sizeof label, "timing points %d-%d of %d", first + 1, first + vis, n);
+    else
+        snprintf(label, sizeof label, "timing point");
+    snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, label, "km", "delay", "stop m", "time",
+             "+-plan", "fuel l", "+-plan", "section against the plan");
     attron(A_BOLD);
     mvhline(top, 0, ' ', COLS);
     mvaddnstr(top, 0, hdr, COLS);
     attroff(A_BOLD);
-    if (n > vis) {
-        char more[64];
-        snprintf(more, sizeof more, " %d-%d of %d, Up/Down PgUp/PgDn ", first + 1, first + vis, n);
-        int x = COLS - (int)strlen(more);
-        ui_attr_on(ui, UI_C_DIM, A_REVERSE);
-        mvaddnstr(top, x > 0 ? x : 0, more, COLS);
-        ui_attr_off(ui, 0, 0);
-    }
     for (int r = 0; r < vis && first + r < n; r++) {
         int i = first + r, row = top + 1 + r, x = 0;
         const TimingResult *tr = &s->timing[i];
