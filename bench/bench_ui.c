@@ -2,6 +2,7 @@
 #include "bench_ui.h"
 #include "../ui/ui.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/resource.h>
@@ -101,9 +102,17 @@ int ui_bench(void)
 
     for (int i = 0; i < 500 && !cab_over(&cab); i++)
         cab_skip(&cab);
+    /* the results as the driver sees them: the score broken down, the debrief against the
+     * ghost's plan (cab_debrief, as cab_record makes it), the plan over the graphs */
+    cab_end(&cab, !cab_over(&cab));
     cab.recorded = 1;
-    frames(&ui, &cab, 24, 80, 500, "results + graphs, UTF-8");
-    frames(&ui, &cab, 60, 200, 200, "results + graphs, UTF-8");
+    cab_ghost_plan(&cab, &rs);
+    cab_debrief(&cab);
+    cab.score = cab.parts.score = 42.0;
+    snprintf(cab.parts.ref_kind, sizeof cab.parts.ref_kind, "plan");
+    cab.parts.ref_fuel_l = cab.parts.fuel_pct = NAN;
+    frames(&ui, &cab, 24, 80, 500, "results + debrief, UTF-8");
+    frames(&ui, &cab, 60, 200, 200, "results + debrief, UTF-8");
     endwin();
     delscreen(scr);
     fclose(out);
