@@ -8,41 +8,13 @@
 #   2  valencia-cuenca ended at once (q r) at 80x24: its 13 timing points do not fit, every one
 #      is reached by scrolling (Down, PgDn, End), Home brings the first back.
 # CAB_DEBRIEF_CAPTURE=DIR keeps the screens (for the notes).
-set -u
-command -v tmux >/dev/null || { echo "cab_debrief_rel: tmux missing (apt-get install tmux)"; exit 1; }
-case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
-TMP=$(mktemp -d)
-NSERVER=0
-TM="tmux -L ecodrive-debrief-$$-0"
-cleanup() {
-    $TM kill-server 2>/dev/null
-    rm -rf "$TMP"
-    rm -f "${TMUX_TMPDIR:-/tmp}/tmux-$(id -u)/ecodrive-debrief-$$-"*   # the servers' socket files
-}
-trap cleanup EXIT INT TERM
-fail() {
-    echo "FAIL: $*"
-    echo "---- screen ----"
-    $TM capture-pane -p -t cab 2>/dev/null
-    exit 1
-}
-wait_for() {
-    n=$(( ${2:-10} * 10 ))
-    while [ $n -gt 0 ]; do
-        $TM capture-pane -p -t cab 2>/dev/null | grep -Eq -- "$1" && return 0
-        sleep 0.1
-        n=$((n - 1))
-    done
-    return 1
-}
-keys() { for k in "$@"; do $TM send-keys -t cab "$k"; sleep 0.05; done; }
+TMUX_NAME=ecodrive-debrief
+. tests/sh/tmux.sh
 shot() { [ -n "${CAB_DEBRIEF_CAPTURE:-}" ] && $TM capture-pane -p -t cab > "$CAB_DEBRIEF_CAPTURE/$1.txt"; return 0; }
 start() { # start COLS ROWS ARGS...
     c=$1 r=$2
     shift 2
-    $TM kill-server 2>/dev/null   # each part on its own server: no race with the one going away
-    NSERVER=$((NSERVER + 1))
-    TM="tmux -L ecodrive-debrief-$$-$NSERVER"
+    next_server
     $TM new-session -d -s cab -x "$c" -y "$r" -c "$PWD" \
         "env XDG_DATA_HOME=$TMP/data XDG_CACHE_HOME=$TMP/cache LANG=C.UTF-8 $BIN drive --db $TMP/s.db --driver tester $*; echo EXITED \$?; sleep 60"
 }

@@ -15,39 +15,10 @@
 #   6  a store that cannot be written (its directory missing): q y keeps the run
 #      pending and says where; the next opening of the store records it.
 # Each part uses its own private tmux server (-L ecodrive-test-PID-N), killed after it.
-set -u
-command -v tmux >/dev/null || { echo "cab_drive_rel: tmux missing (apt-get install tmux)"; exit 1; }
-case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
-TMP=$(mktemp -d)
-NSERVER=0
-TM="tmux -L ecodrive-test-$$-0"
-cleanup() {
-    $TM kill-server 2>/dev/null
-    rm -rf "$TMP"
-    rm -f "${TMUX_TMPDIR:-/tmp}/tmux-$(id -u)/ecodrive-test-$$-"*   # the servers' socket files
-}
-trap cleanup EXIT INT TERM
-fail() {
-    echo "FAIL: $*"
-    echo "---- screen ----"
-    $TM capture-pane -p -t cab 2>/dev/null
-    exit 1
-}
-# wait_for PATTERN [SECONDS]: poll the pane until the (grep -E) pattern shows
-wait_for() {
-    n=$(( ${2:-10} * 10 ))
-    while [ $n -gt 0 ]; do
-        $TM capture-pane -p -t cab 2>/dev/null | grep -Eq -- "$1" && return 0
-        sleep 0.1
-        n=$((n - 1))
-    done
-    return 1
-}
-keys() { for k in "$@"; do $TM send-keys -t cab "$k"; sleep 0.05; done; }
+TMUX_NAME=ecodrive-test
+. tests/sh/tmux.sh
 start() { # start ENV... : a 100x30 session running the cab on a fresh server, pane kept after exit
-    $TM kill-server 2>/dev/null
-    NSERVER=$((NSERVER + 1))
-    TM="tmux -L ecodrive-test-$$-$NSERVER"
+    next_server
     $TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
         "env XDG_DATA_HOME=$TMP/data $* $BIN drive --db ${CABDB:-$TMP/scores.db} --driver tester; echo EXITED \$?; sleep 60"
     wait_for "ready at Villanueva" 10 || fail "the cab did not start"

@@ -41,13 +41,20 @@ static const DrivePt plan[] = {
     {5, 330, 0, 6, 4.5},    {6, 390, 70, 0, 7},   {9.5, 500, 40, -1, 7.3}, {10, 560, 0, 0, 7.4},
 };
 
+/* The sections of the first nd points of drv against np of the plan (2 sections). */
+static Line cut(LineStation st[3], int nd, int np, DebriefSection s[2])
+{
+    Line l = line3(st);
+    assert_int_equal(debrief_sections(&l, 150, drv, nd, np ? plan : NULL, np, s), 2);
+    return l;
+}
+
 static void test_sections_by_hand(void **state)
 {
     (void)state;
     LineStation st[3];
-    Line l = line3(st);
     DebriefSection s[2];
-    assert_int_equal(debrief_sections(&l, 150, drv, 8, plan, 8, s), 2);
+    Line l = cut(st, 8, 8, s);
     /* Alba → Buñol: the driver's cut at the dwell row (km 5.05 at rest, within 150 m) */
     assert_true(s[0].covered);
     assert_true(fabs(s[0].time_s - 320) < 1e-9 && fabs(s[0].fuel_l - 10.5) < 1e-9);
@@ -78,14 +85,13 @@ static void test_unfinished_and_no_plan(void **state)
 {
     (void)state;
     LineStation st[3];
-    Line l = line3(st);
     DebriefSection s[2];
-    assert_int_equal(debrief_sections(&l, 150, drv, 6, plan, 8, s), 2);
+    cut(st, 6, 8, s);
     assert_true(s[0].covered && !s[1].covered);
     assert_true(isnan(s[1].time_s) && isnan(s[1].fuel_l));
     assert_true(fabs(s[1].plan_fuel_l - 2.9) < 1e-9);
     assert_int_equal(debrief_worst(s, 2), 0);
-    assert_int_equal(debrief_sections(&l, 150, drv, 8, NULL, 0, s), 2);
+    cut(st, 8, 0, s);
     assert_true(isnan(s[0].plan_fuel_l) && fabs(s[0].fuel_l - 10.5) < 1e-9);
     assert_int_equal(debrief_worst(s, 2), -1);
     char buf[64];
