@@ -39,8 +39,8 @@ wait_for "RESULTS" 60 || fail "no results screen at the end of the line"
 wait_for "recorded as finished" 10 || fail "the run was not recorded"
 shot demo-100x30
 S=$($TM capture-pane -p -t cab)
-for w in "score -?[0-9.]+ = base 100\.0 \+ fuel bonus [0-9.]+ - fuel [0-9.]+ - late [0-9.]+" \
-         "- stop accuracy [0-9.]+" "- missed stops [0-9.]+" "against the plan, [0-9.]+ l\)" \
+for w in "score -?[0-9.]+ = base 100\.0 \+ fuel bonus [0-9.]+ - fuel [0-9.]+ " "- overspeed [0-9.]+" \
+         "- missed stops [0-9.]+" "- 0: (late|early)," "unreached points" "not finished" "vs the plan, [0-9.]+ l\)" \
          "biggest loss: \+[0-9.]+ l between (Villanueva de Prácticas|Los Tejares del Monte|Peñarroble) and" \
          "timing point +km +delay +stop m +time +\+-plan +fuel l +\+-plan"; do
     echo "$S" | grep -Eq -- "$w" || fail "results: '$w' missing"

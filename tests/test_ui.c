@@ -531,7 +531,8 @@ static void assert_screen(const Cab *c, int rows, int cols)
         if (!screen_has("RESULTS"))
             fail_msg("%dx%d: no results heading", cols, rows);
         /* the debrief: the score broken down, the loss against the plan, the timing points */
-        if (!isnan(c->score) && (!screen_has("base 100.0") || !screen_has("+ fuel bonus") || !screen_has("- late")))
+        if (!isnan(c->score) && (!screen_has("base 100.0") || !screen_has("+ fuel bonus") || !screen_has("late")
+                                  || !screen_has("not finished")))
             fail_msg("%dx%d: the score is not broken down", cols, rows);
         if (c->nplan_pts > 0 && !screen_has("biggest loss: "))
             fail_msg("%dx%d: no biggest loss against the plan", cols, rows);

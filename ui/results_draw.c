@@ -159,7 +159,7 @@ static void draw_graph(const Ui *ui, const RpGraph *g, int top, int left, int h,
 
 /* The score broken down into items, as `scores show` lists them: "score S =", the base, the
  * fuel bonus, each penalty, the fuel against the reference.  Returns the count (0: not scored). */
-#define SCORE_ITEMS 13
+#define SCORE_ITEMS 14
 static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
 {
     if (isnan(c->score))
@@ -177,12 +177,23 @@ static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
     snprintf(b[n++], 64, "score %.1f =", p->score);
     snprintf(b[n++], 64, "base %.1f", base);
     snprintf(b[n++], 64, "+ fuel bonus %.1f", p->fuel_bonus);
+    /* the penalties that cost points one by one, then those at 0 named together ("- 0: late,
+     * early, …", one item a name so they wrap): every part is shown */
     for (int i = 0; i < 9; i++)
-        snprintf(b[n++], 64, "- %s %.1f", pname[i], pen[i]);
+        if (fabs(pen[i]) >= 0.05)
+            snprintf(b[n++], 64, "- %s %.1f", pname[i], pen[i]);
+    int z0 = n;
+    for (int i = 0; i < 9; i++)
+        if (fabs(pen[i]) < 0.05) {
+            snprintf(b[n], 64, "%s%s,", n == z0 ? "- 0: " : "", pname[i]);
+            n++;
+        }
+    if (n > z0)
+        b[n - 1][strlen(b[n - 1]) - 1] = 0; /* no comma after the last */
     if (!isfinite(p->ref_fuel_l))
         snprintf(b[n++], 64, "(no fuel reference)");
     else if (isfinite(p->fuel_pct))
-        snprintf(b[n++], 64, "(fuel %+.1f %% against the %.16s, %.1f l)", p->fuel_pct, p->ref_kind, p->ref_fuel_l);
+        snprintf(b[n++], 64, "(fuel %+.1f %% vs the %.16s, %.1f l)", p->fuel_pct, p->ref_kind, p->ref_fuel_l);
     else
         snprintf(b[n++], 64, "(reference %.16s %.1f l)", p->ref_kind, p->ref_fuel_l);
     return n;
