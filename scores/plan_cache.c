@@ -39,7 +39,7 @@
 
 int plan_cache_own_table(const char *name)
 {
-    return name && strcmp(name, PLAN_CACHE_TABLE) == 0;
+    return name && (strcmp(name, PLAN_CACHE_TABLE) == 0 || strcmp(name, PLAN_CACHE_PTS_TABLE) == 0);
 }
 
 /* append to key at *w; -1 when it does not fit */
@@ -160,6 +160,100 @@ static int store_put(Store *st, const char *key, const PlanResult *in)
                  ? 0
                  : -1;
     sqlite3_finalize(q);
+    return rc;
+}
+
+/* ---- the plan's points, in the store ----
+ * blob: double PTS_CHECK, double n, fuel_l, ok, then n × (km, time_s, speed_kmh, notch, fuel_l) */
+
+#define PTS_CHECK 1234.5678 /* read back as written only in this byte order and format */
+#define PTS_HEAD  4
+#define PTS_EACH  5
+
+static const char pts_create_sql[] = "CREATE TABLE IF NOT EXISTS " PLAN_CACHE_PTS_TABLE " ("
+                                     " key TEXT PRIMARY KEY," /* plan_cache_key */
+                                     " pts BLOB NOT NULL)";
+
+int plan_cache_get_points(Store *st, const char *key, OptimizePoint **pts, int *n, PlanResult *res)
+{
+    sqlite3 *db = st ? store_db(st) : NULL;
+    sqlite3_stmt *q;
+    *pts = NULL;
+    *n = 0;
+    if (!db || sqlite3_prepare_v2(db, "SELECT pts FROM " PLAN_CACHE_PTS_TABLE " WHERE key = ?1", -1, &q, NULL)
+                   != SQLITE_OK)
+        return 0;
+    int found = 0;
+    if (sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW
+        && sqlite3_column_type(q, 0) == SQLITE_BLOB) {
+        const unsigned char *b = sqlite3_column_blob(q, 0);
+        size_t len = (size_t)sqlite3_column_bytes(q, 0);
+        double h[PTS_HEAD];
+        if (b && len >= sizeof h) {
+            memcpy(h, b, sizeof h);
+            PlanResult r = {h[2], h[3] == 1.0 ? 1 : h[3] == 0.0 ? 0 : -1};
+            size_t m = h[1] >= 1 && h[1] <= 1e7 && h[1] == floor(h[1]) ? (size_t)h[1] : 0;
+            OptimizePoint *p = m && h[0] == PTS_CHECK && valid(&r) && len == sizeof h + m * PTS_EACH * sizeof(double)
+                                   ? malloc(m * sizeof *p)
+                                   : NULL;
+            int ok = p != NULL;
+            for (size_t i = 0; ok && i < m; i++) {
+                double v[PTS_EACH];
+                memcpy(v, b + sizeof h + i * sizeof v, sizeof v);
+                for (int k = 0; k < PTS_EACH; k++)
+                    ok = ok && isfinite(v[k]);
+                p[i] = (OptimizePoint){v[0], v[1], v[2], v[3], v[4]};
+                ok = ok && (i == 0 || v[0] >= p[i - 1].km);
+            }
+            if (ok) {
+                *pts = p;
+                *n = (int)m;
+                *res = r;
+                found = 1;
+            } else {
+                free(p);
+            }
+        }
+    }
+    sqlite3_finalize(q);
+    return found;
+}
+
+int plan_cache_put_points(Store *st, const char *key, const OptimizePoint *pts, int n, const PlanResult *res)
+{
+    sqlite3 *db = st ? store_db(st) : NULL;
+    if (!db || n <= 0 || !valid(res) || strchr(key, '\n'))
+        return -1;
+    size_t len = (PTS_HEAD + (size_t)n * PTS_EACH) * sizeof(double);
+    double *b = malloc(len);
+    if (!b)
+        return -1;
+    b[0] = PTS_CHECK;
+    b[1] = n;
+    b[2] = res->fuel_l;
+    b[3] = res->ok;
+    for (int i = 0; i < n; i++) {
+        double *v = b + PTS_HEAD + (size_t)i * PTS_EACH;
+        v[0] = pts[i].km;
+        v[1] = pts[i].time_s;
+        v[2] = pts[i].speed_kmh;
+        v[3] = pts[i].notch;
+        v[4] = pts[i].fuel_l;
+    }
+    sqlite3_stmt *q;
+    int rc = -1;
+    if (sqlite3_exec(db, pts_create_sql, NULL, NULL, NULL) == SQLITE_OK
+        && sqlite3_prepare_v2(db, "INSERT OR REPLACE INTO " PLAN_CACHE_PTS_TABLE " (key, pts) VALUES (?1, ?2)", -1,
+                              &q, NULL)
+               == SQLITE_OK) {
+        rc = sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) == SQLITE_OK
+                     && sqlite3_bind_blob(q, 2, b, (int)len, SQLITE_STATIC) == SQLITE_OK
+                     && sqlite3_step(q) == SQLITE_DONE
+                 ? 0
+                 : -1;
+        sqlite3_finalize(q);
+    }
+    free(b);
     return rc;
 }
 

@@ -27,6 +27,7 @@
 #include <stddef.h>
 
 #define PLAN_CACHE_TABLE   "plan_cache"
+#define PLAN_CACHE_PTS_TABLE "plan_cache_points" /* the plan's drive itself, under the same key */
 #define PLAN_CACHE_KEY_MAX 4096
 
 /* What the score's reference needs from a plan. */
@@ -48,7 +49,7 @@ typedef struct ScorePlanCtx {
  * score_plan_optimizer and the report's plan per section (scores/report.c). */
 void score_plan_options(const SimOptions *opt, SimOptions *o, OptimizeOptions *oo);
 
-/* 1 when name is the table this module keeps in a score store (schema_check lets it be). */
+/* 1 when name is a table this module keeps in a score store (schema_check lets it be). */
 int plan_cache_own_table(const char *name);
 
 /* The key for the plan of line/stock under opt (already normalised: the reference's Δx/nx)
@@ -68,6 +69,15 @@ int plan_cache_get(Store *st, const char *dir, const char *key, PlanResult *out)
 /* Keep in under key: in st's table when st is not NULL, else in dir (created when missing).
  * Returns 0 when written, -1 when not (never an error to report: the next run plans again). */
 int plan_cache_put(Store *st, const char *dir, const char *key, const PlanResult *in);
+
+/* The plan's drive itself (issue 15: `plot RUN` and `scores show` draw and cut it): its per-step
+ * points (OptimizePoint) with the result, kept under the same key in the store's own table
+ * PLAN_CACHE_PTS_TABLE (only in a store: the file cache keeps the result alone).  The points are
+ * a blob of doubles in this machine's byte order behind a check word; an entry that does not
+ * check out is a miss.  get: 1 with *pts (malloc'd, free it), *n and *res; 0 on a miss.
+ * put: 0 when written, -1 when not (best effort, as plan_cache_put). */
+int plan_cache_get_points(Store *st, const char *key, OptimizePoint **pts, int *n, PlanResult *res);
+int plan_cache_put_points(Store *st, const char *key, const OptimizePoint *pts, int n, const PlanResult *res);
 
 /* The file dir holds for key (plan-<FNV-1a 64 of the key>.txt) into buf.  0 or -1 (too long). */
 int plan_cache_file(char *buf, size_t n, const char *dir, const char *key);

@@ -149,17 +149,34 @@ int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out)
     return (int)np;
 }
 
-int report_reference_plan(const Line *line, const Stock *stock, const SimOptions *opt, OptimizeReport *rep,
-                          int *keeps, char *why, size_t whyn, EdError *err)
+int report_reference_plan(Store *st, const Line *line, const Stock *stock, const SimOptions *opt,
+                          OptimizeReport *rep, int *keeps, char *why, size_t whyn, EdError *err)
 {
     SimOptions o;
     OptimizeOptions oo;
     score_plan_options(opt, &o, &oo);
+    char key[PLAN_CACHE_KEY_MAX];
+    int use_cache = st && plan_cache_key(key, sizeof key, line, stock, &o, &oo) == 0;
+    PlanResult pr;
+    memset(rep, 0, sizeof *rep);
+    if (use_cache && plan_cache_get_points(st, key, &rep->pts, &rep->npts, &pr) == 1) {
+        rep->fuel_l = pr.fuel_l;
+        rep->time_s = rep->pts[rep->npts - 1].time_s;
+        *keeps = pr.ok;
+        snprintf(why, whyn, "%s", pr.ok ? "" : "does not keep the timetable");
+        return 0;
+    }
     Script sc;
     if (optimize_plan(line, stock, &o, &oo, &sc, rep, err) < 0)
         return -1;
     script_free(&sc);
     *keeps = !optimize_plan_fault(rep, line, &o, why, whyn);
+    pr.fuel_l = rep->fuel_l;
+    pr.ok = *keeps;
+    if (use_cache) { /* best effort, as the score's reference: the next one reads it */
+        plan_cache_put(st, NULL, key, &pr);
+        plan_cache_put_points(st, key, rep->pts, rep->npts, &pr);
+    }
     return 0;
 }
 
@@ -168,7 +185,7 @@ int report_plan_sections(const Line *line, const Stock *stock, const SimOptions 
                          EdError *err)
 {
     OptimizeReport rep;
-    if (report_reference_plan(line, stock, opt, &rep, keeps, why, whyn, err) < 0)
+    if (report_reference_plan(NULL, line, stock, opt, &rep, keeps, why, whyn, err) < 0)
         return -1;
     *total_fuel_l = rep.fuel_l;
     double f0 = 0, t0 = 0;

@@ -69,9 +69,12 @@ int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out);
 
 /* The reference plan itself (the path the score's `plan` reference takes: score_plan_options,
  * optimize_plan): its per-step points in *rep (free with optimize_report_free), *keeps 1 when
- * it keeps the timetable (else 0, why says how it fails).  Returns 0, or -1 with err. */
-int report_reference_plan(const Line *line, const Stock *stock, const SimOptions *opt, OptimizeReport *rep,
-                          int *keeps, char *why, size_t whyn, EdError *err);
+ * it keeps the timetable (else 0, why says how it fails).  With a store st (may be NULL) the
+ * plan is read from its cache when the score (or an earlier call) kept it there
+ * (plan_cache_get_points: then only pts, npts, fuel_l and time_s are set), else computed and
+ * kept.  Returns 0, or -1 with err. */
+int report_reference_plan(Store *st, const Line *line, const Stock *stock, const SimOptions *opt,
+                          OptimizeReport *rep, int *keeps, char *why, size_t whyn, EdError *err);
 
 /* The trend of the score over dates: the least-squares line (gsl_fit_linear) of score
  * against time in weeks, over the runs given (the caller passes finished runs only). */

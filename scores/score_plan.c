@@ -51,8 +51,11 @@ int score_plan_optimizer(void *ctx, Store *st, const Line *line, const Stock *st
     pr.fuel_l = rep.fuel_l;
     *fuel_l = rep.fuel_l;
     script_free(&sc);
-    optimize_report_free(&rep);
-    if (use_cache)
+    if (use_cache) {
         plan_cache_put(st, dir, key, &pr); /* best effort: not kept costs the next run the plan again */
+        if (st) /* the drive itself too, for `plot RUN` and `scores show` (report_reference_plan) */
+            plan_cache_put_points(st, key, rep.pts, rep.npts, &pr);
+    }
+    optimize_report_free(&rep);
     return pr.ok; /* 1: a plan that keeps the timetable; 0: none, use the next reference */
 }

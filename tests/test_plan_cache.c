@@ -16,6 +16,7 @@
 #include "scratch.h"
 
 #include "../scores/plan_cache.h"
+#include "../scores/report.h"
 #include "../scores/schema.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
@@ -370,6 +371,7 @@ static void test_store_keeps_its_own_table_and_the_score_is_the_same(void **stat
     EdError err;
     assert_int_equal(store_open(&st, db, &err), 0);
     assert_int_equal(count(st, "SELECT count(*) FROM " PLAN_CACHE_TABLE), 1);
+    assert_int_equal(count(st, "SELECT count(*) FROM " PLAN_CACHE_PTS_TABLE), 1); /* the drive too (issue 15) */
     assert_int_equal(schema_check(store_db(st), db, &err), 0); /* `scores check` and import accept it */
     /* a value that is no fuel in the table: a miss, recomputed and replaced */
     assert_int_equal(sqlite3_exec(store_db(st), "UPDATE " PLAN_CACHE_TABLE " SET fuel_l = 'x'", NULL, NULL, NULL),
@@ -387,7 +389,56 @@ static void test_store_keeps_its_own_table_and_the_score_is_the_same(void **stat
     must(store_import(tr, db, &added, &skipped, &err), &err);
     assert_int_equal(count(tr, "SELECT count(*) FROM runs"), 4);
     assert_int_equal(count(tr, "SELECT count(*) FROM sqlite_schema WHERE name = '" PLAN_CACHE_TABLE "'"), 0);
+    assert_int_equal(count(tr, "SELECT count(*) FROM sqlite_schema WHERE name = '" PLAN_CACHE_PTS_TABLE "'"), 0);
     store_close(tr);
+    unload(&w);
+}
+
+/* 1 when the two plans' drives are the same point for point, bit for bit. */
+static int same_drive(const OptimizeReport *a, const OptimizeReport *b)
+{
+    if (a->npts != b->npts || a->npts < 2 || !bits_equal(a->fuel_l, b->fuel_l))
+        return 0;
+    for (int i = 0; i < a->npts; i++) {
+        const OptimizePoint *p = &a->pts[i], *q = &b->pts[i];
+        if (!bits_equal(p->km, q->km) || !bits_equal(p->time_s, q->time_s) || !bits_equal(p->speed_kmh, q->speed_kmh)
+            || !bits_equal(p->notch, q->notch) || !bits_equal(p->fuel_l, q->fuel_l))
+            return 0;
+    }
+    return 1;
+}
+
+/* Issue 15: the reference plan's drive (report_reference_plan, for `plot RUN` and `scores show`)
+ * kept in the store's own table: read back the computed drive bit for bit (a hit plans nothing:
+ * no DP states), a blob that does not check out is a miss, recomputed and replaced. */
+static void test_plan_points_cached_in_the_store(void **state)
+{
+    (void)state;
+    char db[128];
+    path_in(db, sizeof db, "points.db");
+    World w;
+    load(&w, "lines/test-stop", "stock/592");
+    Store *st;
+    EdError err;
+    assert_int_equal(store_open(&st, db, &err), 0);
+    OptimizeReport fresh, first, hit, again;
+    int keeps;
+    char why[160];
+    must(report_reference_plan(NULL, &w.line, &w.stock, &w.o, &fresh, &keeps, why, sizeof why, &err), &err);
+    must(report_reference_plan(st, &w.line, &w.stock, &w.o, &first, &keeps, why, sizeof why, &err), &err);
+    assert_true(first.dp_states > 0 && same_drive(&fresh, &first));
+    assert_int_equal(count(st, "SELECT count(*) FROM " PLAN_CACHE_PTS_TABLE), 1);
+    must(report_reference_plan(st, &w.line, &w.stock, &w.o, &hit, &keeps, why, sizeof why, &err), &err);
+    assert_true(hit.dp_states == 0 && same_drive(&fresh, &hit) && keeps == 1);
+    assert_int_equal(sqlite3_exec(store_db(st), "UPDATE " PLAN_CACHE_PTS_TABLE " SET pts = x'0011'", NULL, NULL, NULL),
+                     SQLITE_OK);
+    must(report_reference_plan(st, &w.line, &w.stock, &w.o, &again, &keeps, why, sizeof why, &err), &err);
+    assert_true(again.dp_states > 0 && same_drive(&fresh, &again));
+    assert_int_equal(schema_check(store_db(st), db, &err), 0);
+    OptimizeReport *all[4] = {&fresh, &first, &hit, &again};
+    for (int i = 0; i < 4; i++)
+        optimize_report_free(all[i]);
+    store_close(st);
     unload(&w);
 }
 
@@ -399,6 +450,7 @@ int main(void)
         cmocka_unit_test(test_changed_line_timetable_stock_or_option_misses),
         cmocka_unit_test(test_unwritable_cache_dir_still_scores),
         cmocka_unit_test(test_store_keeps_its_own_table_and_the_score_is_the_same),
+        cmocka_unit_test(test_plan_points_cached_in_the_store),
     };
     /* under valgrind the first (the cache file's parser and writer on every kind of bad entry);
      * the others plan again and again, and the release and ASan trees run them */

@@ -160,8 +160,8 @@ static EdStatus plot_run(const char *id, const char *db, const char *out)
     EdError err;
     RunRecord r;
     int found = store_get_run(st, id, &r, &err);
-    store_close(st);
     if (found <= 0) {
+        store_close(st);
         setup_print_error(&err);
         return ED_FAILED;
     }
@@ -170,7 +170,9 @@ static EdStatus plot_run(const char *id, const char *db, const char *out)
     RowBuf rows = {0};
     int have_sim = 0;
     rc = ED_FAILED;
-    if (scores_run_debrief(&r, &d) < 0) {
+    int dr = scores_run_debrief(st, &r, &d); /* the plan from the store's cache when it is there */
+    store_close(st);
+    if (dr < 0) {
         fprintf(stderr, "ecodrive plot: %s\n", d.why);
     } else if (sim_init(&sim, &d.rs.line, &d.rs.stock, &d.rs.opt, &err) < 0) {
         setup_print_error(&err);
@@ -280,7 +282,7 @@ EdStatus cmd_plot(int argc, char **argv)
     int np = 0, keeps;
     char why[160];
     EdError perr;
-    if (rc == ED_DONE && report_reference_plan(&rs.line, &rs.stock, &rs.opt, &plan, &keeps, why, sizeof why, &perr) == 0) {
+    if (rc == ED_DONE && report_reference_plan(NULL, &rs.line, &rs.stock, &rs.opt, &plan, &keeps, why, sizeof why, &perr) == 0) {
         np = debrief_from_plan(&plan, &pp);
         optimize_report_free(&plan);
         if (np < 0)

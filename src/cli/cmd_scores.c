@@ -1392,7 +1392,7 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
 
 /* ---- a run against the reference plan (scores show, plot RUN) ---- */
 
-int scores_run_debrief(const RunRecord *r, RunDebrief *d)
+int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
 {
     memset(d, 0, sizeof *d);
     d->worst = -1;
@@ -1421,7 +1421,7 @@ int scores_run_debrief(const RunRecord *r, RunDebrief *d)
     }
     OptimizeReport rep;
     char fault[160];
-    if (report_reference_plan(&d->rs.line, &d->rs.stock, &d->rs.opt, &rep, &d->keeps, fault, sizeof fault, &err) < 0) {
+    if (report_reference_plan(st, &d->rs.line, &d->rs.stock, &d->rs.opt, &rep, &d->keeps, fault, sizeof fault, &err) < 0) {
         snprintf(d->why, sizeof d->why, "no reference plan: %.300s", err.msg);
         return -1;
     }
@@ -1451,10 +1451,10 @@ void scores_run_debrief_free(RunDebrief *d)
 }
 
 /* `scores show`: every section against the plan, and the biggest loss in words. */
-static void show_sections(const RunRecord *r)
+static void show_sections(Store *st, const RunRecord *r)
 {
     RunDebrief d;
-    if (scores_run_debrief(r, &d) < 0) {
+    if (scores_run_debrief(st, r, &d) < 0) {
         printf("sections       — (%s)\n", d.why);
         scores_run_debrief_free(&d);
         return;
@@ -1600,7 +1600,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("trace          %zu points%s", np, np ? "" : "\n");
     if (np)
         printf(", top speed %.1f km/h\n", vmax);
-    show_sections(&r);
+    show_sections(st, &r);
     int jr = scores_show_judgements(st, r.id, stdout, NULL); /* scores rescore's past judgements */
     store_close(st);
     store_record_free(&r);

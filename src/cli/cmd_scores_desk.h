@@ -30,7 +30,7 @@ int scores_show_judgements(struct Store *st, const char *id, FILE *fp, cJSON *js
 /* cmd_scores.c: a stored run against the reference plan (issue 15), for `scores show` and
  * `plot RUN`: the run's line and stock loaded by their ids as they are now (default model
  * options, the stock's effects) when their content is still the run's, the reference plan
- * (report_reference_plan) and the run's trace as drive points (report_run_points), and the
+ * (report_reference_plan: from the store st's cache when it is there) and the run's trace as drive points (report_run_points), and the
  * sections of the one against the other (debrief_sections). */
 struct RunRecord;
 typedef struct RunDebrief {
@@ -46,7 +46,7 @@ typedef struct RunDebrief {
 } RunDebrief;
 /* Returns 0 with everything, -1 with d->why (nothing to free then but what
  * scores_run_debrief_free frees; call it either way). */
-int  scores_run_debrief(const struct RunRecord *r, RunDebrief *d);
+int  scores_run_debrief(struct Store *st, const struct RunRecord *r, RunDebrief *d);
 void scores_run_debrief_free(RunDebrief *d);
 
 #endif
