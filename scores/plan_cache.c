@@ -124,17 +124,28 @@ static const char create_sql[] = "CREATE TABLE IF NOT EXISTS " PLAN_CACHE_TABLE 
                                  " fuel_l REAL NOT NULL,"
                                  " ok     INTEGER NOT NULL)";
 
+/* The row of key in a cache table (sql: SELECT … WHERE key = ?1), stepped onto it: the statement
+ * (finalize it), or NULL when there is none.  No table yet (never written, or a store from
+ * before): the prepare fails, a miss. */
+static sqlite3_stmt *select_key(Store *st, const char *sql, const char *key)
+{
+    sqlite3 *db = st ? store_db(st) : NULL;
+    sqlite3_stmt *q;
+    if (!db || sqlite3_prepare_v2(db, sql, -1, &q, NULL) != SQLITE_OK)
+        return NULL;
+    if (sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW)
+        return q;
+    sqlite3_finalize(q);
+    return NULL;
+}
+
 static int store_get(Store *st, const char *key, PlanResult *out)
 {
-    sqlite3 *db = store_db(st);
-    sqlite3_stmt *q;
-    /* no table yet (never written, or a store from before): the prepare fails, a miss */
-    if (!db || sqlite3_prepare_v2(db, "SELECT fuel_l, ok FROM " PLAN_CACHE_TABLE " WHERE key = ?1", -1, &q, NULL)
-                   != SQLITE_OK)
+    sqlite3_stmt *q = select_key(st, "SELECT fuel_l, ok FROM " PLAN_CACHE_TABLE " WHERE key = ?1", key);
+    if (!q)
         return 0;
     int found = 0;
-    if (sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW
-        && sqlite3_column_type(q, 0) == SQLITE_FLOAT && sqlite3_column_type(q, 1) == SQLITE_INTEGER) {
+    if (sqlite3_column_type(q, 0) == SQLITE_FLOAT && sqlite3_column_type(q, 1) == SQLITE_INTEGER) {
         PlanResult r = {sqlite3_column_double(q, 0), (int)sqlite3_column_int64(q, 1)};
         if (sqlite3_column_int64(q, 1) == r.ok && valid(&r)) {
             *out = r;
@@ -176,16 +187,13 @@ static const char pts_create_sql[] = "CREATE TABLE IF NOT EXISTS " PLAN_CACHE_PT
 
 int plan_cache_get_points(Store *st, const char *key, OptimizePoint **pts, int *n, PlanResult *res)
 {
-    sqlite3 *db = st ? store_db(st) : NULL;
-    sqlite3_stmt *q;
     *pts = NULL;
     *n = 0;
-    if (!db || sqlite3_prepare_v2(db, "SELECT pts FROM " PLAN_CACHE_PTS_TABLE " WHERE key = ?1", -1, &q, NULL)
-                   != SQLITE_OK)
+    sqlite3_stmt *q = select_key(st, "SELECT pts FROM " PLAN_CACHE_PTS_TABLE " WHERE key = ?1", key);
+    if (!q)
         return 0;
     int found = 0;
-    if (sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW
-        && sqlite3_column_type(q, 0) == SQLITE_BLOB) {
+    if (sqlite3_column_type(q, 0) == SQLITE_BLOB) {
         const unsigned char *b = sqlite3_column_blob(q, 0);
         size_t len = (size_t)sqlite3_column_bytes(q, 0);
         double h[PTS_HEAD];
