@@ -290,15 +290,24 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
               const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
               RunRecord *out, ScoreSaved *saved, EdError *err)
 {
+    ScorePolicy pol;
+    if (score_policy_find(&pol, policy_path, err) < 0) {
+        if (saved)
+            memset(saved, 0, sizeof *saved);
+        memset(out, 0, sizeof *out);
+        return -1;
+    }
+    return score_sim_policy(&pol, sim, driver, mode, status, trace, db_path, plan_fn, plan_ctx, out, saved, err);
+}
+
+int score_sim_policy(const ScorePolicy *pol, const Sim *sim, const char *driver, RunMode mode, RunStatus status,
+                     RunTrace *trace, const char *db_path, ScorePlanRefFn plan_fn, void *plan_ctx, RunRecord *out,
+                     ScoreSaved *saved, EdError *err)
+{
     ScoreSaved local;
     if (!saved)
         saved = &local;
     memset(saved, 0, sizeof *saved);
-    ScorePolicy pol;
-    if (score_policy_find(&pol, policy_path, err) < 0) {
-        memset(out, 0, sizeof *out);
-        return -1;
-    }
     if (store_record_from_sim(out, sim, driver ? driver : "(not recorded)", mode, status, trace, err) < 0)
         return -1;
     Store *st = NULL;
@@ -322,11 +331,11 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
         }
     }
     ScoreRef ref;
-    if (score_reference(st, &pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err) < 0) {
+    if (score_reference(st, pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err) < 0) {
         store_close(st);
         goto fail;
     }
-    score_run(&pol, out, &ref);
+    score_run(pol, out, &ref);
     if (st && store_add_run(st, out, &serr) < 0)
         store_ok = 0;
     store_close(st);

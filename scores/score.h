@@ -135,4 +135,9 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
               const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
               RunRecord *out, ScoreSaved *saved, EdError *err);
 
+/* score_sim with the policy already found (a batch finds it once for all its runs). */
+int score_sim_policy(const ScorePolicy *policy, const Sim *sim, const char *driver, RunMode mode, RunStatus status,
+                     RunTrace *trace, const char *db_path, ScorePlanRefFn plan_fn, void *plan_ctx, RunRecord *out,
+                     ScoreSaved *saved, EdError *err);
+
 #endif

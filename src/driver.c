@@ -67,20 +67,24 @@ double driver_brake_curve_margin_ms(const Sim *sim, double x_m, double decel, do
     const Model *m = &sim->m;
     double v0 = fmax(sim->s.v_ms, m->v_top_ms);
     double reach = v0 * v0 / (2.0 * decel) + m->dx_m + 50.0;
-    double best = INFINITY;
     /* lower limits ahead, the one starting at x_m included: the cells carry the line limit;
      * the stock's top speed is flat */
     int i0 = (int)(x_m / m->cell_m + 1e-9);
     int i1 = (int)((x_m + reach) / m->cell_m);
     if (i1 >= m->ncells)
         i1 = m->ncells - 1;
-    for (int i = i0; i <= i1; i++) {
+    /* v² = vc² + 2·decel·(xc − x_m) grows with xc, so within a run of cells of one limit the
+     * run's first cell (or i0) is its lowest: one cell a run (RouteCell.limit_end), and one
+     * sqrt of the least v² (sqrt is monotonic: the same figure as the least sqrt) */
+    double best_w = INFINITY;
+    for (int i = i0; i <= i1; i = m->cells[i].limit_end) {
         double xc = i * m->cell_m;
         double vc = fmax(m->cells[i].limit_kmh / 3.6 - margin_ms, 0);
-        double v = sqrt(vc * vc + 2.0 * decel * fmax(xc - x_m, 0));
-        if (v < best)
-            best = v;
+        double w = vc * vc + 2.0 * decel * fmax(xc - x_m, 0);
+        if (w < best_w)
+            best_w = w;
     }
+    double best = sqrt(best_w);
     /* the next scheduled stop */
     const Line *l = m->line;
     for (int i = sim->s.next_station; i < l->nstations; i++) {

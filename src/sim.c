@@ -80,16 +80,24 @@ static int build_cells(Model *m)
         double lim = fmin(line_limit_kmh(l, a_km), line_limit_kmh(l, fmax(a_km, b_km - 1e-7)));
         c->limit_kmh = (float)lim;
     }
-    /* the limit a train whose head is in cell i must keep: the lowest over its length */
+    /* the runs of equal line limit */
+    int end = m->ncells;
+    for (int i = m->ncells - 1; i >= 0; i--) {
+        m->cells[i].limit_end = end;
+        if (i > 0 && m->cells[i - 1].limit_kmh != m->cells[i].limit_kmh)
+            end = i;
+    }
+    /* the limit a train whose head is in cell i must keep: the lowest over its length (one
+     * cell of each run of the line limit in the window: the least is the same) */
     int back = (int)ceil(m->train_m / m->cell_m - 1e-9);
     for (int i = 0; i < m->ncells; i++) {
         double lim = m->stock->max_speed_kmh;
-        for (int j = i - back; j <= i; j++)
-            if (j >= 0 && m->cells[j].limit_kmh < lim)
+        for (int j = i - back > 0 ? i - back : 0; j <= i; j = m->cells[j].limit_end)
+            if (m->cells[j].limit_kmh < lim)
                 lim = m->cells[j].limit_kmh;
         m->cells[i].train_kmh = (float)lim;
     }
-    int end = m->ncells;
+    end = m->ncells;
     for (int i = m->ncells - 1; i >= 0; i--) {
         m->cells[i].run_end = end;
         if (i > 0 && m->cells[i - 1].train_kmh != m->cells[i].train_kmh)

@@ -92,6 +92,7 @@ typedef struct RouteCell {
     float limit_kmh;   /* lowest line limit within the cell */
     float train_kmh;   /* lowest limit over a train length behind the cell's end, and the top speed */
     int   run_end;     /* first cell after this one with another train_kmh (ncells at the end) */
+    int   limit_end;   /* first cell after this one with another limit_kmh (ncells at the end) */
     unsigned char tunnel;
 } RouteCell;
 

@@ -150,6 +150,8 @@ typedef struct Batch {
     BatchSetup      setups[BATCH_MAX_SETUPS];
     int             nsetups;
     PlanMemo        plans;
+    ScorePolicy     policy;    /* the scoring policy, found once for every job (policy_ok) */
+    int             policy_ok; /* else each job finds it and reports why it cannot */
     pthread_mutex_t store_mu, out_mu;
     atomic_int      next;
     int             printed, nbad, nnot_stored;
@@ -448,7 +450,8 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     }
     Sim *sim = slot_sim(slots, next_evict, j->setup, &opt, &err, s);
     RunJob rj = {&s->rs.line, &s->rs.stock, &opt, j->script ? &sc : NULL, &j->dp, NULL, b->a.driver,
-                 b->a.db_path, b->a.policy_path, memo_plan, &b->plans, b->a.driver ? &b->store_mu : NULL, sim};
+                 b->a.db_path, b->a.policy_path, memo_plan, &b->plans, b->policy_ok ? &b->policy : NULL,
+                 b->a.driver ? &b->store_mu : NULL, sim};
     RunDone d;
     if (!sim || run_job(&rj, &d, &err) < 0) {
         script_free(&sc);
@@ -593,6 +596,8 @@ EdStatus cmd_batch(int argc, char **argv)
         free(b);
         return ED_FAILED;
     }
+    EdError perr;
+    b->policy_ok = score_policy_find(&b->policy, b->a.policy_path, &perr) == 0;
     long nt = b->a.nthreads;
     if (nt <= 0) {
         nt = sysconf(_SC_NPROCESSORS_ONLN);

@@ -141,7 +141,7 @@ EdStatus cmd_run(int argc, char **argv)
         }
     }
     RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
-                  policy_path, score_plan_optimizer, NULL, NULL, NULL};
+                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
         setup_print_error(&err);

@@ -41,17 +41,22 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
             sim_free(&d->own);
         return -1;
     }
+    /* the store's compact trace only for a run that is recorded (nothing else reads it): a
+     * run with neither trace file nor driver makes no rows at all */
     RunTrace rt = {0};
-    RunSinks sinks = {j->trace_path ? &tw : NULL, &rt};
-    sim_run(d->sim, &ctl, run_rows, &sinks);
+    RunSinks sinks = {j->trace_path ? &tw : NULL, j->driver ? &rt : NULL};
+    sim_run(d->sim, &ctl, sinks.tw || sinks.rt ? run_rows : NULL, &sinks);
     if (j->trace_path && trace_close(&tw, &d->trace_err) < 0)
         d->trace_failed = 1;
     /* scored always; recorded in the store only with a driver */
     if (j->store_lock)
         pthread_mutex_lock(j->store_lock);
-    d->src = score_sim(d->sim, j->driver, j->script ? MODE_SCRIPT : MODE_DRIVER_MODEL,
-                       store_status_from_sim(d->sim), &rt, j->db_path, j->policy_path, j->plan_fn, j->plan_ctx,
-                       &d->rec, &d->saved, &d->score_err);
+    RunMode mode = j->script ? MODE_SCRIPT : MODE_DRIVER_MODEL;
+    RunStatus status = store_status_from_sim(d->sim);
+    d->src = j->policy ? score_sim_policy(j->policy, d->sim, j->driver, mode, status, &rt, j->db_path, j->plan_fn,
+                                          j->plan_ctx, &d->rec, &d->saved, &d->score_err)
+                       : score_sim(d->sim, j->driver, mode, status, &rt, j->db_path, j->policy_path, j->plan_fn,
+                                   j->plan_ctx, &d->rec, &d->saved, &d->score_err);
     if (j->store_lock)
         pthread_mutex_unlock(j->store_lock);
     store_trace_free(&rt);

@@ -23,6 +23,7 @@ typedef struct RunJob {
     const char         *driver, *db_path, *policy_path; /* driver NULL: scored, not recorded */
     ScorePlanRefFn      plan_fn;    /* the score's plan reference (score_plan_optimizer) */
     void               *plan_ctx;
+    const ScorePolicy  *policy;     /* NULL, or the policy already found (batch: once); else policy_path's */
     pthread_mutex_t    *store_lock; /* NULL, or held around the scoring (and the store's writes) */
     Sim                *sim;        /* NULL, or a simulation already built on line/stock/opt (sim_init):
                                      * the run resets and reuses it (batch: the route cells are built
