@@ -524,6 +524,48 @@ static double choose(Ctx *c)
     return !isnan(slow_u) ? slow_u : -c->work.m.stock->brake_max_position;
 }
 
+/* The control of a departure from a stop short of the station's km when that km is the
+ * next grid point: held over that short step and the next (forward keeps it, see there),
+ * so chosen on both, the second previewed on the aux sim; NAN when none is allowed or the
+ * segment ends within them (then choose's). */
+static double depart_choose(Ctx *c)
+{
+    Sim *w = &c->work, *a = &c->aux;
+    int J1 = c->J + 1;
+    double x0 = w->s.x_m, x1 = sim_next_grid_m(w, x0);
+    int k2 = grid_index(c, sim_next_grid_m(w, x1));
+    if (k2 <= c->i0 || k2 >= c->iN - 1)
+        return NAN;
+    double lam = c->lam[0], best = OPT_INF, best_u = NAN; /* the segment's first steps */
+    const double *Vn = c->V + (long)(k2 - c->i0) * J1;
+    for (int u = 0; u < NCTL; u++) {
+        if (c->ctl[u] <= 0)
+            continue;
+        SimPreview p1, p2;
+        sim_preview(w, c->ctl[u], &p1);
+        if (p1.status != SIM_MOVED || !step_allowed(c, x0, 0, p1.x_m, p1.v_ms))
+            continue;
+        sim_copy(a, w);
+        sim_step(a, c->ctl[u]);
+        sim_preview(a, c->ctl[u], &p2);
+        if (p2.status != SIM_MOVED || !step_allowed(c, a->s.x_m, a->s.v_ms, p2.x_m, p2.v_ms))
+            continue;
+        double q = p2.v_ms / c->dv_ms;
+        int k = (int)floor(q);
+        if (k >= c->jmax[k2]) {
+            k = c->jmax[k2];
+            q = k;
+        }
+        double vn = interp(Vn, k, q - k, c->ub[k2 - c->i0]);
+        double cost = p1.fuel_l + p2.fuel_l + lam * (p1.dt_s + p2.dt_s) + vn;
+        if (!OPT_BIG(vn) && cost < best) {
+            best = cost;
+            best_u = c->ctl[u];
+        }
+    }
+    return best_u;
+}
+
 /* Drive the segment forward from the plan's state on the work sim with the current V.
  * The controls go to c->trial.  Returns 0 when the segment's end station was reached. */
 static int forward(Ctx *c)
@@ -533,11 +575,26 @@ static int forward(Ctx *c)
     c->ntrial = 0;
     c->hold_p = NAN;
     long budget = 4L * (c->iN - c->i0 + 4);
+    /* Leaving a stop short of the station's km when that km is the next grid point: the
+     * script's row there is due at once while the train stands at the stop (script.c,
+     * due_at_stop), so the replay would apply it from the stop.  The step after such a
+     * departure keeps the departure's control (its row then merges): the plan replays as
+     * planned (issue 16: a point planned on time, replayed late or short of its stop). */
+    const LineStation *s0 = &c->line->stations[c->st0];
+    int keep = 0;
+    double u_keep = 0;
     while (budget-- > 0) {
-        double u = choose(c);
+        int from_stop = s0->stop && w->s.at_rest && w->s.next_station > c->st0;
+        double u = keep ? u_keep : NAN;
+        if (isnan(u) && from_stop && fabs(sim_next_grid_m(w, w->s.x_m) * 0.001 - s0->km) < 1e-6)
+            u = depart_choose(c);
+        if (isnan(u))
+            u = choose(c);
         if (push_row(&c->trial, &c->ntrial, &c->captrial, w->s.x_m / 1000.0, u) < 0)
             return -1;
         SimStatus st = sim_step(w, u);
+        keep = from_stop && fabs(w->s.x_m * 0.001 - s0->km) < 1e-6;
+        u_keep = u;
         if (w->s.next_station > c->st1 || st == SIM_FINISHED)
             return 0;
         if (st == SIM_NO_MOTION || st == SIM_STALLED)
@@ -645,6 +702,9 @@ static int solve_segment(Ctx *c)
     c->nblk = 1;
     c->blk_end[0] = c->st1;
     c->blk_lam[0] = lam0;
+    /* late as the engine judges it (its late events, optimize_plan_fault): a timing point
+     * passed a fraction of a second after its time is late too */
+    const double late_s = c->work.m.opt.late_tolerance_s;
     for (int split = 0; split < MAX_BLOCKS; split++) {
         /* Gauss–Seidel over the blocks: each block's λ moves the others' times a little */
         for (int round = 0; round < 4; round++) {
@@ -654,14 +714,14 @@ static int solve_segment(Ctx *c)
             int ok = 1;
             for (int b = 0; b < c->nblk; b++) {
                 double f = lateness(c, c->blk_end[b]);
-                ok &= f <= 0.05 && f >= -3.0 * c->oo->time_tol_s;
+                ok &= f <= late_s && f >= -3.0 * c->oo->time_tol_s;
             }
             if (ok || c->nblk == 1)
                 break;
         }
         /* a timing point inside a block passed late: split the block there */
         int worst = -1;
-        double wf = 0.05;
+        double wf = late_s;
         for (int st = c->st0 + 1; st < c->st1; st++) {
             double f = lateness(c, st);
             int is_end = 0;
