@@ -3,6 +3,7 @@
 
 #include "bench_plan.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -102,31 +103,38 @@ int batch_bench(void)
         fprintf(stderr, "batch_bench: cannot write the jobs in %s\n", dir);
         return -1;
     }
-    double ms, rss;
+    double ms, rss, cpu, load[3] = {0, 0, 0};
+    if (getloadavg(load, 3) < 1)
+        load[0] = NAN;
+    printf("batch       (load average %.1f on %ld cores: other work shares them; CPU times are this command's)\n", load[0],
+           sysconf(_SC_NPROCESSORS_ONLN));
     char *cold[] = {BB_EXE, "batch", jobs, "--jobs", "2", NULL};
-    if (bench_command(cold, &ms, &rss) < 0) {
+    if (bench_command_cpu(cold, &ms, &rss, &cpu) < 0) {
         fprintf(stderr, "batch_bench: ecodrive batch %s failed\n", jobs);
         return -1;
     }
     printf("batch       400 jobs on valencia-cuenca, --jobs 2, the reference plan not yet cached: %.0f ms "
-           "(%.0f runs/s), peak %.1f MB\n", ms, 400e3 / ms, rss);
-    double best[3] = {0, 0, 0};
+           "(%.0f runs/s), CPU %.0f ms, peak %.1f MB\n", ms, 400e3 / ms, cpu, rss);
+    double best[2] = {0, 0}, bcpu[2] = {0, 0};
     const char *nj[] = {"2", "1"};
     for (int k = 0; k < 2; k++) {
         double b = 1e30, brss = 0;
-        for (int rep = 0; rep < 3; rep++) {
+        for (int rep = 0; rep < 5; rep++) {
             char *cmd[] = {BB_EXE, "batch", jobs, "--jobs", (char *)nj[k], NULL};
-            if (bench_command(cmd, &ms, &rss) < 0)
+            if (bench_command_cpu(cmd, &ms, &rss, &cpu) < 0)
                 return -1;
             if (ms < b)
-                b = ms, brss = rss;
+                b = ms, brss = rss, bcpu[k] = cpu;
         }
         best[k] = b;
         printf("batch       400 jobs (200 scripts + 200 coast drivers, swept vt and brake_rate), --jobs %s: %.0f ms, "
-               "%.0f runs/s (best of 3; target >= 2000 on 2 cores, at least 500), peak %.1f MB\n",
-               nj[k], b, 400e3 / b, brss);
+               "%.0f runs/s (best of 5; target >= 2000 on 2 cores, at least 500), CPU %.0f ms, peak %.1f MB\n",
+               nj[k], b, 400e3 / b, bcpu[k], brss);
     }
-    printf("batch       speed-up --jobs 2 over --jobs 1: %.2f×\n", best[1] / best[0]);
+    printf("batch       speed-up --jobs 2 over --jobs 1: %.2fx\n", best[1] / best[0]);
+    /* what bounds it: the CPU a job takes (--jobs 1, start-up included) over the cores */
+    printf("batch       bound: %.2f ms of CPU a job (--jobs 1), so 2 free cores give at most %.0f runs/s\n",
+           bcpu[1] / 400, 2 * 400e3 / bcpu[1]);
     char cmd[1400];
     snprintf(cmd, sizeof cmd, BB_EXE " batch %s --jobs 2 > %s", jobs, out);
     if (system(cmd) == 0) {
@@ -137,17 +145,27 @@ int batch_bench(void)
         printf("batch       job 8 (a script) and job 400 (coast, vt 0.95, brake 0.75) against `run --json`: %s, %s\n",
                ok1 ? "the same to the last digit" : "DIFFERENT", ok2 ? "the same to the last digit" : "DIFFERENT");
     }
+    /* the fine step against its target: steps / 1e7 s plus the start-up (the same run at Δx 0.1 km) */
+    double ms0 = NAN, cpu0 = NAN;
+    char *start[] = {BB_EXE, "run", "--line", BB_LINE, "--stock", "592", "--driver-model", "coast", "--nx", "1", NULL};
+    for (int rep = 0; rep < 3; rep++)
+        if (bench_command_cpu(start, &ms, &rss, &cpu) == 0 && !(ms >= ms0))
+            ms0 = ms, cpu0 = cpu;
     char *fine[] = {BB_EXE, "run", "--line", BB_LINE, "--stock", "592", "--driver-model", "coast", "--dx", "0.001",
                     "--nx", "1", NULL};
-    if (bench_command(fine, &ms, &rss) == 0)
-        printf("fine step   run --dx 0.001 --nx 1 on valencia-cuenca (198 300 steps): %.0f ms, peak %.1f MB "
-               "(targets: steps/1e7 s + start-up; <= 100 MB)\n", ms, rss);
+    double fms = NAN, fcpu = NAN, frss = 0;
+    for (int rep = 0; rep < 3; rep++)
+        if (bench_command_cpu(fine, &ms, &rss, &cpu) == 0 && !(ms >= fms))
+            fms = ms, fcpu = cpu, frss = rss;
+    printf("fine step   run --dx 0.001 --nx 1 on valencia-cuenca (198 300 steps): %.0f ms (best of 3), CPU %.0f ms, "
+           "peak %.1f MB; target steps/1e7 s + start-up = 19.8 + %.0f ms (the run at dx 0.1: CPU %.0f ms); <= 100 MB\n",
+           fms, fcpu, frss, ms0, cpu0);
     for (int k = 0; k < 2; k++) {
         const char *line = k ? "cuenca-aranjuez" : BB_LINE;
         char *fr[] = {BB_EXE, "frontier", "--line", (char *)line, "--stock", "592", "--points", "10", NULL};
-        if (bench_command(fr, &ms, &rss) == 0)
-            printf("frontier    %s, 10 points from -3 %% to +15 %%: %.0f ms, peak %.1f MB (target <= 5 s)\n", line,
-                   ms, rss);
+        if (bench_command_cpu(fr, &ms, &rss, &cpu) == 0)
+            printf("frontier    %s, 10 points from -3 %% to +15 %%: %.0f ms, CPU %.0f ms, peak %.1f MB (target <= 5 s)\n",
+                   line, ms, cpu, rss);
         else
             printf("frontier    %s: failed\n", line);
     }

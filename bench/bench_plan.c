@@ -120,11 +120,18 @@ int plan_bench_helper(int argc, char **argv)
     FILE *f = fopen(argv[2], "w");
     if (!f)
         return 2;
-    fprintf(f, "%.6f %ld %d\n", ms, ru.ru_maxrss, WIFEXITED(status) ? WEXITSTATUS(status) : 128);
+    double cpu_ms = 1e3 * (ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-3 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    fprintf(f, "%.6f %ld %d %.3f\n", ms, ru.ru_maxrss, WIFEXITED(status) ? WEXITSTATUS(status) : 128, cpu_ms);
     return fclose(f) == 0 ? 0 : 2;
 }
 
 int bench_command(char *const cmd[], double *ms, double *rss_mb)
+{
+    double cpu_ms;
+    return bench_command_cpu(cmd, ms, rss_mb, &cpu_ms);
+}
+
+int bench_command_cpu(char *const cmd[], double *ms, double *rss_mb, double *cpu_ms)
 {
     static char self[1024];
     if (!self[0]) {
@@ -150,7 +157,7 @@ int bench_command(char *const cmd[], double *ms, double *rss_mb)
     long kb = 0;
     int code = -1;
     FILE *f = rc == 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0 ? fopen(out, "r") : NULL;
-    if (!f || fscanf(f, "%lf %ld %d", ms, &kb, &code) != 3)
+    if (!f || fscanf(f, "%lf %ld %d %lf", ms, &kb, &code, cpu_ms) != 4)
         code = -1;
     if (f)
         fclose(f);

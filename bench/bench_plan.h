@@ -13,11 +13,13 @@
 int plan_bench(void);
 
 /* `ecodrive-bench --plan-helper OUT EXE ARGS…`: run EXE from this (small) process, write
- * "wall_ms maxrss_kb exit" to OUT; what plan_bench spawns to measure a command. */
+ * "wall_ms maxrss_kb exit cpu_ms" to OUT; what plan_bench spawns to measure a command. */
 int plan_bench_helper(int argc, char **argv);
 
 /* The command cmd (NULL-terminated, cmd[0] the program) run through the helper: its wall
  * time (ms) and peak RSS (MB), its own and not the bench's.  0 when it exits 0, else -1. */
 int bench_command(char *const cmd[], double *ms, double *rss_mb);
+/* The same, with the CPU time (user + system, ms, every thread) the command used. */
+int bench_command_cpu(char *const cmd[], double *ms, double *rss_mb, double *cpu_ms);
 
 #endif

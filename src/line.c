@@ -6,6 +6,7 @@
 #include "textcol.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -463,80 +464,94 @@ static double clampkm(const Line *l, double km)
     return km < 0 ? 0 : km > l->length_km ? l->length_km : km;
 }
 
-double line_altitude_m(const Line *l, double km)
+/* The km `off` bytes into row i of rows `stride` bytes apart. */
+#define ROW_KM(arr, stride, off, i) (*(const double *)((const char *)(arr) + (size_t)(i) * (stride) + (off)))
+
+/* Index of the last of n rows with km <= x (0 when none): a binary search, or the cursor's
+ * index or the one after when that already is the answer (rows in order of km, as the
+ * loaders check them: then the answer is unique and the same). */
+static int last_at_or_before(const void *arr, size_t stride, int n, double x, int *cur)
 {
-    km = clampkm(l, km);
-    int lo = 0, hi = l->nprofile - 1;
+    for (int h = cur ? *cur : n; h < n && h <= *cur + 1; h++)
+        if (h >= 0 && (h == 0 || ROW_KM(arr, stride, 0, h) <= x) && (h + 1 >= n || ROW_KM(arr, stride, 0, h + 1) > x))
+            return *cur = h;
+    int lo = 0, hi = n;
     while (hi - lo > 1) {
         int mid = (lo + hi) / 2;
-        if (l->profile[mid].km <= km)
+        if (ROW_KM(arr, stride, 0, mid) <= x)
             lo = mid;
         else
             hi = mid;
     }
-    const LineProfilePt *a = &l->profile[lo], *b = &l->profile[hi];
+    if (cur)
+        *cur = lo;
+    return lo;
+}
+
+/* Index of the first of n spans with to_km > x (n when none), as last_at_or_before. */
+static int first_ending_after(const void *arr, size_t stride, size_t to_off, int n, double x, int *cur)
+{
+    for (int h = cur ? *cur : n + 1; h <= n && h <= *cur + 1; h++)
+        if (h >= 0 && (h == 0 || ROW_KM(arr, stride, to_off, h - 1) <= x) && (h == n || ROW_KM(arr, stride, to_off, h) > x))
+            return *cur = h;
+    int lo = 0, hi = n;
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        if (ROW_KM(arr, stride, to_off, mid) <= x)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (cur)
+        *cur = lo;
+    return lo;
+}
+
+double line_altitude_m_at(const Line *l, double km, LineCursor *c)
+{
+    km = clampkm(l, km);
+    /* the segment [lo, lo + 1] of the profile holding km: the last start at or before it */
+    int lo = last_at_or_before(l->profile, sizeof *l->profile, l->nprofile - 1, km, c ? &c->profile : NULL);
+    const LineProfilePt *a = &l->profile[lo], *b = &l->profile[lo + 1 < l->nprofile ? lo + 1 : lo];
     if (b->km <= a->km)
         return a->altitude_m;
     return a->altitude_m + (b->altitude_m - a->altitude_m) * (km - a->km) / (b->km - a->km);
 }
 
-/* Index of the last row with km <= x in an array of structs whose first member is km. */
-#define LAST_AT_OR_BEFORE(arr, n, x, out)            \
-    do {                                             \
-        int lo_ = 0, hi_ = (n);                      \
-        while (hi_ - lo_ > 1) {                      \
-            int mid_ = (lo_ + hi_) / 2;              \
-            if ((arr)[mid_].km <= (x) + KM_EPS)      \
-                lo_ = mid_;                          \
-            else                                     \
-                hi_ = mid_;                          \
-        }                                            \
-        (out) = lo_;                                 \
-    } while (0)
-
-double line_limit_kmh(const Line *l, double km)
+double line_limit_kmh_at(const Line *l, double km, LineCursor *c)
 {
-    int i;
-    LAST_AT_OR_BEFORE(l->limits, l->nlimits, clampkm(l, km), i);
+    int i = last_at_or_before(l->limits, sizeof *l->limits, l->nlimits, clampkm(l, km) + KM_EPS, c ? &c->limit : NULL);
     return l->limits[i].limit_kmh;
 }
 
-double line_heading_deg(const Line *l, double km)
+double line_heading_deg_at(const Line *l, double km, LineCursor *c)
 {
     if (l->nheadings == 0)
         return 0;
-    int i;
-    LAST_AT_OR_BEFORE(l->headings, l->nheadings, clampkm(l, km), i);
+    int i = last_at_or_before(l->headings, sizeof *l->headings, l->nheadings, clampkm(l, km) + KM_EPS,
+                              c ? &c->heading : NULL);
     return l->headings[i].heading_deg;
 }
 
-double line_radius_m(const Line *l, double km)
+double line_radius_m_at(const Line *l, double km, LineCursor *c)
 {
-    int lo = 0, hi = l->ncurves;
-    while (lo < hi) { /* first curve with to_km > km */
-        int mid = (lo + hi) / 2;
-        if (l->curves[mid].to_km <= km)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    if (lo < l->ncurves && l->curves[lo].from_km <= km)
-        return l->curves[lo].radius_m;
-    return 0;
+    int i = first_ending_after(l->curves, sizeof *l->curves, offsetof(LineCurve, to_km), l->ncurves, km,
+                               c ? &c->curve : NULL);
+    return i < l->ncurves && l->curves[i].from_km <= km ? l->curves[i].radius_m : 0;
 }
 
-int line_in_tunnel(const Line *l, double km)
+int line_in_tunnel_at(const Line *l, double km, LineCursor *c)
 {
-    int lo = 0, hi = l->ntunnels;
-    while (lo < hi) {
-        int mid = (lo + hi) / 2;
-        if (l->tunnels[mid].to_km <= km)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo < l->ntunnels && l->tunnels[lo].from_km <= km;
+    int i = first_ending_after(l->tunnels, sizeof *l->tunnels, offsetof(LineTunnel, to_km), l->ntunnels, km,
+                               c ? &c->tunnel : NULL);
+    return i < l->ntunnels && l->tunnels[i].from_km <= km;
 }
+
+double line_altitude_m(const Line *l, double km) { return line_altitude_m_at(l, km, NULL); }
+double line_limit_kmh(const Line *l, double km) { return line_limit_kmh_at(l, km, NULL); }
+double line_heading_deg(const Line *l, double km) { return line_heading_deg_at(l, km, NULL); }
+double line_radius_m(const Line *l, double km) { return line_radius_m_at(l, km, NULL); }
+int line_in_tunnel(const Line *l, double km) { return line_in_tunnel_at(l, km, NULL); }
 
 double line_pk(const Line *l, double km) { return l->pk_origin + l->pk_direction * km; }
 

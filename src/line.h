@@ -57,6 +57,16 @@ double line_radius_m(const Line *l, double km);       /* 0 on straight track */
 int    line_in_tunnel(const Line *l, double km);      /* 1 inside a tunnel */
 double line_heading_deg(const Line *l, double km);    /* 0 when no heading.csv */
 double line_pk(const Line *l, double km);             /* kilometre post shown at km */
+
+/* The same queries for a sweep along the line (sim_init's route grid): each starts from
+ * where the cursor's last query of its kind found its row, instead of searching (the same
+ * answers: the rows are in order of km).  Zero the cursor to start; any km order works. */
+typedef struct LineCursor { int profile, limit, heading, curve, tunnel; } LineCursor;
+double line_altitude_m_at(const Line *l, double km, LineCursor *c);
+double line_limit_kmh_at(const Line *l, double km, LineCursor *c);
+double line_radius_m_at(const Line *l, double km, LineCursor *c);
+int    line_in_tunnel_at(const Line *l, double km, LineCursor *c);
+double line_heading_deg_at(const Line *l, double km, LineCursor *c);
 const LineStation *line_origin(const Line *l);
 const LineStation *line_terminus(const Line *l);
 

@@ -65,8 +65,10 @@ static int build_cells(Model *m)
     m->alt_m = calloc((size_t)m->ncells + 1, sizeof *m->alt_m);
     if (!m->cells || !m->alt_m)
         return -1;
+    /* a sweep along the line: the look-ups start where the last one found its row */
+    LineCursor at = {0}, at_a = {0}, at_b = {0};
     for (int i = 0; i <= m->ncells; i++)
-        m->alt_m[i] = line_altitude_m(l, fmin(i * m->cell_m, m->length_m) / 1000.0);
+        m->alt_m[i] = line_altitude_m_at(l, fmin(i * m->cell_m, m->length_m) / 1000.0, &at);
     for (int i = 0; i < m->ncells; i++) {
         double a_km = i * m->cell_m / 1000.0;
         double b_km = fmin((i + 1) * m->cell_m, m->length_m) / 1000.0;
@@ -74,10 +76,10 @@ static int build_cells(Model *m)
         RouteCell *c = &m->cells[i];
         double len_m = (b_km - a_km) * 1000.0;
         c->grade = len_m > 0 ? (float)((m->alt_m[i + 1] - m->alt_m[i]) / len_m) : 0.0f;
-        c->radius_m = (float)line_radius_m(l, mid);
-        c->tunnel = (unsigned char)line_in_tunnel(l, mid);
-        c->heading_deg = (float)line_heading_deg(l, mid);
-        double lim = fmin(line_limit_kmh(l, a_km), line_limit_kmh(l, fmax(a_km, b_km - 1e-7)));
+        c->radius_m = (float)line_radius_m_at(l, mid, &at);
+        c->tunnel = (unsigned char)line_in_tunnel_at(l, mid, &at);
+        c->heading_deg = (float)line_heading_deg_at(l, mid, &at);
+        double lim = fmin(line_limit_kmh_at(l, a_km, &at_a), line_limit_kmh_at(l, fmax(a_km, b_km - 1e-7), &at_b));
         c->limit_kmh = (float)lim;
     }
     /* the runs of equal line limit */

@@ -577,6 +577,83 @@ static void the_steps_traction_is_traction_csv(void **st)
     check_traction(&between, NULL, 1.0);
 }
 
+/* The cursor queries (a sweep along the line, sim_init's route grid) give the plain queries'
+ * answers bit for bit: a 1 m sweep, then km visited out of order (the cursor left behind or
+ * far ahead), on a line with curves, tunnels, headings and many limits. */
+static void line_cursor_queries_equal_the_plain_ones(void **st)
+{
+    (void)st;
+    Line l;
+    must_load(&l, "lines/valencia-cuenca", NULL, NULL);
+    LineCursor c = {0};
+    long n = 0, same = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (long k = 0; k <= (long)(l.length_km * 1000) + 2; k++) {
+            /* pass 1: a jumping order (k·7919 mod the length), and a point just past each limit's km */
+            double km = pass == 0 ? k * 0.001 : (k * 7919 % (long)(l.length_km * 1000)) * 0.001;
+            if (pass == 1 && k < l.nlimits)
+                km = l.limits[k].km + 1e-10;
+            n++;
+            same += line_altitude_m_at(&l, km, &c) == line_altitude_m(&l, km)
+                    && line_limit_kmh_at(&l, km, &c) == line_limit_kmh(&l, km)
+                    && line_radius_m_at(&l, km, &c) == line_radius_m(&l, km)
+                    && line_in_tunnel_at(&l, km, &c) == line_in_tunnel(&l, km)
+                    && line_heading_deg_at(&l, km, &c) == line_heading_deg(&l, km);
+        }
+    assert_true(l.ncurves > 10 && l.ntunnels > 0 && l.nheadings > 1 && l.nlimits > 10);
+    assert_int_equal(same, n);
+    line_free(&l);
+}
+
+/* The braking curve, one cell per run of the line limit (driver.c), is the scan of every cell
+ * within braking reach it replaced, to the last bit: every 37 m of valencia-cuenca (997 m under
+ * valgrind) at 1 m and 10 m cells, at three speeds, rates and margins. */
+static double brake_curve_scan(const Sim *sim, double x_m, double decel, double margin_ms)
+{
+    const Model *m = &sim->m;
+    double v0 = fmax(sim->s.v_ms, m->v_top_ms), best = INFINITY;
+    int i0 = (int)(x_m / m->cell_m + 1e-9), i1 = (int)((x_m + v0 * v0 / (2.0 * decel) + m->dx_m + 50.0) / m->cell_m);
+    for (int i = i0; i <= (i1 < m->ncells ? i1 : m->ncells - 1); i++) {
+        double vc = fmax(m->cells[i].limit_kmh / 3.6 - margin_ms, 0);
+        best = fmin(best, sqrt(vc * vc + 2.0 * decel * fmax(i * m->cell_m - x_m, 0)));
+    }
+    const Line *l = m->line;
+    for (int i = sim->s.next_station; i < l->nstations; i++)
+        if (l->stations[i].stop) {
+            double d = l->stations[i].km * 1000.0 - x_m;
+            best = fmin(best, d > 0 ? sqrt(2.0 * decel * d) : 0);
+            break;
+        }
+    return best;
+}
+
+static void the_braking_curve_is_the_scan_of_every_cell(void **st)
+{
+    (void)st;
+    const double dx[] = {0.001, 0.1};
+    double every_m = getenv("ECODRIVE_VALGRIND") ? 997.0 : 37.0; /* the scan is slow under valgrind */
+    long n = 0, same = 0;
+    for (int g = 0; g < 2; g++) {
+        World w;
+        world_open(&w, "lines/valencia-cuenca", "stock/592", dx[g], 1, NULL);
+        Sim *sim = &w.sim;
+        for (double x = 0; x < sim->m.length_m; x += every_m) {
+            while (sim->s.next_station < sim->m.line->nstations - 1
+                   && sim->m.line->stations[sim->s.next_station].km * 1000.0 < x)
+                sim->s.next_station++;
+            for (int k = 0; k < 3; k++) {
+                sim->s.v_ms = 10.0 * k;
+                double decel = 0.2 + 0.3 * k, margin = 0.5 * k;
+                n++;
+                same += driver_brake_curve_margin_ms(sim, x, decel, margin) == brake_curve_scan(sim, x, decel, margin);
+            }
+        }
+        world_close(&w);
+    }
+    assert_true(n > 1000);
+    assert_int_equal(same, n);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -594,6 +671,8 @@ int main(void)
         cmocka_unit_test(the_gear_shift_has_hysteresis),
         cmocka_unit_test(a_train_at_rest_is_known_to_be_at_rest),
         cmocka_unit_test(the_steps_traction_is_traction_csv),
+        cmocka_unit_test(line_cursor_queries_equal_the_plain_ones),
+        cmocka_unit_test(the_braking_curve_is_the_scan_of_every_cell),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
