@@ -449,6 +449,19 @@ static void backward(Ctx *c)
     c->rep->dp_passes++;
 }
 
+/* The value at grid point k1 (its row Vn) of a step landing there at v_ms (the grid speeds
+ * interpolated, capped at the point's highest allowed speed). */
+static double value_landing(const Ctx *c, const double *Vn, int k1, double v_ms)
+{
+    double q = v_ms / c->dv_ms;
+    int k = (int)floor(q);
+    if (k >= c->jmax[k1]) {
+        k = c->jmax[k1];
+        q = k;
+    }
+    return interp(Vn, k, q - k, c->ub[k1 - c->i0]);
+}
+
 /* The control at the work sim's state: the engine's step + the value at the next grid
  * point, over all controls.  Never fails: without a finite choice it takes the allowed
  * control that slows most, or the strongest brake. */
@@ -483,13 +496,7 @@ static double choose(Ctx *c)
             }
             if (!Vn || k1 == c->iN || (k1 == c->iN - 1 && two_step))
                 continue;
-            double q = pv.v_ms / c->dv_ms;
-            int k = (int)floor(q);
-            if (k >= c->jmax[k1]) {
-                k = c->jmax[k1];
-                q = k;
-            }
-            double vn = interp(Vn, k, q - k, c->ub[k1 - c->i0]);
+            double vn = value_landing(c, Vn, k1, pv.v_ms);
             if (OPT_BIG(vn))
                 continue;
             cost += vn;
@@ -550,13 +557,7 @@ static double depart_choose(Ctx *c)
         sim_preview(a, c->ctl[u], &p2);
         if (p2.status != SIM_MOVED || !step_allowed(c, a->s.x_m, a->s.v_ms, p2.x_m, p2.v_ms))
             continue;
-        double q = p2.v_ms / c->dv_ms;
-        int k = (int)floor(q);
-        if (k >= c->jmax[k2]) {
-            k = c->jmax[k2];
-            q = k;
-        }
-        double vn = interp(Vn, k, q - k, c->ub[k2 - c->i0]);
+        double vn = value_landing(c, Vn, k2, p2.v_ms);
         double cost = p1.fuel_l + p2.fuel_l + lam * (p1.dt_s + p2.dt_s) + vn;
         if (!OPT_BIG(vn) && cost < best) {
             best = cost;
