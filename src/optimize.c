@@ -579,22 +579,25 @@ static int forward(Ctx *c)
     /* Leaving a stop short of the station's km when that km is the next grid point: the
      * script's row there is due at once while the train stands at the stop (script.c,
      * due_at_stop), so the replay would apply it from the stop.  The step after such a
-     * departure keeps the departure's control (its row then merges): the plan replays as
-     * planned (issue 16: a point planned on time, replayed late or short of its stop). */
+     * departure keeps the departure's control (its row then merges), as depart_choose chose
+     * it for both steps: the plan replays as planned (issue 16: a point planned on time,
+     * replayed late or short of its stop).  When no control is allowed over both (a segment
+     * ending within them) the steps are chosen one by one, as before. */
     const LineStation *s0 = &c->line->stations[c->st0];
     int keep = 0;
     double u_keep = 0;
     while (budget-- > 0) {
-        int from_stop = s0->stop && w->s.at_rest && w->s.next_station > c->st0;
         double u = keep ? u_keep : NAN;
-        if (isnan(u) && from_stop && fabs(sim_next_grid_m(w, w->s.x_m) * 0.001 - s0->km) < 1e-6)
-            u = depart_choose(c);
+        int two = 0; /* u holds over this step and the next */
+        if (isnan(u) && s0->stop && w->s.at_rest && w->s.next_station > c->st0
+            && fabs(sim_next_grid_m(w, w->s.x_m) * 0.001 - s0->km) < 1e-6)
+            two = !isnan(u = depart_choose(c));
         if (isnan(u))
             u = choose(c);
         if (push_row(&c->trial, &c->ntrial, &c->captrial, w->s.x_m / 1000.0, u) < 0)
             return -1;
         SimStatus st = sim_step(w, u);
-        keep = from_stop && fabs(w->s.x_m * 0.001 - s0->km) < 1e-6;
+        keep = two && fabs(w->s.x_m * 0.001 - s0->km) < 1e-6;
         u_keep = u;
         if (w->s.next_station > c->st1 || st == SIM_FINISHED)
             return 0;
