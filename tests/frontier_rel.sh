@@ -5,7 +5,8 @@
 # timetable.  Before the fixes, valencia-cuenca +5 % was "late at Los Palancares by 0 s" (a
 # timing point late by < 0.05 s passed the optimizer's check) and cuenca-aranjuez +15 % missed
 # Aranjuez (the replay left Ontígola in another notch than planned: a script row at the
-# station's km is due at once while the train stands at the stop).
+# station's km is due at once while the train stands at the stop).  And optimize at --dx 0.2
+# on valencia-cuenca, late by a fraction of a second at Aldaia before.
 . tests/sh/lib.sh
 
 check_points() { # LINE FROM TO
@@ -20,5 +21,9 @@ check_points() { # LINE FROM TO
 }
 check_points valencia-cuenca 5 15
 check_points cuenca-aranjuez 15 16
+# the sub-second lateness at the published timetable too: at --dx 0.2 the plan was "late at
+# Aldaia (km 5.3) by 0 s" and optimize wrote nothing (exit 1)
+n=$((n + 1))
+expect_rc 0 "$E" optimize --line valencia-cuenca --stock 592 --dx 0.2 --no-compare --out "$T/p.csv"
 
 [ $fails -eq 0 ] && echo "frontier_rel.sh: ok ($n cases)" || { echo "frontier_rel.sh: $fails failures"; exit 1; }
