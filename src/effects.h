@@ -75,6 +75,9 @@ typedef struct EffectDef {
      * the parameter's bounds, and diagnose does not count the candidate (issue 14). */
     int    has_size_range;
     double size_min, size_max;
+    /* needs_headings: the effect acts through the track's compass heading (heading.csv); on a
+     * line without one diagnose lists it as untestable (a wind there is a change of Davis). */
+    int    needs_headings;
 } EffectDef;
 
 typedef struct EffectInst {

@@ -126,11 +126,16 @@ typedef struct WbCandidate {
     double support_km;           /* km those windows cover */
     double support_vmin_kmh, support_vmax_kmh; /* speed range over them (NAN without any) */
     int    testable;             /* ≥ WB_MIN_SUPPORT_WIN windows in ≥ 2 stretches (or 3 × as many in one) */
+    const char *untestable_why;  /* why not testable (NULL when testable) */
+    unsigned mimics;             /* bit e: this candidate's columns reproduce every supported column
+                                    of effect_registry[e]'s (R² ≥ WB_MIMIC_R2) on this log: a fit of
+                                    it may be that effect, the log cannot tell them apart */
     int    physical;             /* every size within the effect's physical range (± 2 standard errors) */
 } WbCandidate;
 
 #define WB_SUPPORT_KN      0.1  /* a window supports a column where its signature is at least this */
 #define WB_MIN_SUPPORT_WIN 8    /* … and a candidate is testable with this many, in ≥ 2 stretches */
+#define WB_MIMIC_R2        0.9  /* a candidate reproducing another's signature this well: not separable */
 #define WB_FAMILY_ALPHA    1e-3 /* family-wise error of the stepwise selection (Holm–Bonferroni) */
 
 /* A data check before physics (SPEC §4 diagnose `data_warnings`). */

@@ -13,8 +13,9 @@
  *    forward stepwise over the testable candidates (support: ≥ WB_MIN_SUPPORT_WIN windows
  *    where a column's signature is ≥ WB_SUPPORT_KN, in ≥ 2 separate stretches): the
  *    candidate that explains the largest share enters when its sizes are physical (within
- *    the effect's size range: a candidate that would need more traction than the table or
- *    a tunnel that helps is set aside), its partial F test passes Holm–Bonferroni at the
+ *    the effect's size range ± 2 standard errors: a candidate that would need more traction
+ *    than the table or a tunnel that helps is set aside; an effect that needs headings is
+ *    untestable on a line without them), its partial F test passes Holm–Bonferroni at the
  *    family-wise WB_FAMILY_ALPHA over the m testable candidates (the j-th to enter needs
  *    p < α/(m − j + 1); degrees of freedom corrected for the residuals' autocorrelation)
  *    and it explains at least MIN_SHARE of the residual.
@@ -150,6 +151,14 @@ static int sizes_physical(const EffectDef *def, const double *size, const double
     return 1;
 }
 
+static int registry_index(const EffectDef *def)
+{
+    for (int e = 0; effect_registry[e]; e++)
+        if (effect_registry[e] == def)
+            return e;
+    return -1;
+}
+
 /* Each candidate's support (windows where one of its columns is ≥ WB_SUPPORT_KN, runs of
  * them, their km and speed range) and what the log covers (starts, tunnel and curve km). */
 static void support(const Wb *wb, WbDiagnosis *out, const double *X, const double *wv, const double *wlen,
@@ -171,9 +180,9 @@ static void support(const Wb *wb, WbDiagnosis *out, const double *X, const doubl
             for (int q = 0; q < cd->ncols; q++)
                 on |= fabs(X[(size_t)i * WB_MAX_COLS + cd->col0 + q]) >= WB_SUPPORT_KN;
             if (on) {
-                for (int e = 0; effect_registry[e]; e++)
-                    if (effect_registry[e] == cd->def && e < 32)
-                        out->win_support[i] |= 1u << e;
+                int e = registry_index(cd->def);
+                if (e >= 0 && e < 32)
+                    out->win_support[i] |= 1u << e;
                 cd->support_windows++;
                 cd->support_km += wlen[i];
                 cd->support_vmin_kmh = fmin(cd->support_vmin_kmh, wv[i]);
@@ -187,6 +196,13 @@ static void support(const Wb *wb, WbDiagnosis *out, const double *X, const doubl
             cd->support_vmin_kmh = cd->support_vmax_kmh = NAN;
         cd->testable = cd->support_windows >= WB_MIN_SUPPORT_WIN
                        && (cd->support_stretches >= 2 || cd->support_windows >= 3 * WB_MIN_SUPPORT_WIN);
+        cd->untestable_why = cd->testable ? NULL : "too little support";
+        if (cd->def->needs_headings && wb->line->nheadings == 0) {
+            /* the model puts heading 0 everywhere: its probe from the north is a head wind all
+             * the way, a drag 2Cwv + Cw² that a change of Davis B and A makes as well */
+            cd->testable = 0;
+            cd->untestable_why = "the line has no headings";
+        }
         out->ntestable += cd->testable;
     }
     const Line *l = wb->line;
@@ -199,6 +215,45 @@ static void support(const Wb *wb, WbDiagnosis *out, const double *X, const doubl
         for (int t = 0; t < l->ncurves; t++)
             out->curve_km += fmax(0, fmin(b, l->curves[t].to_km) - fmax(a, l->curves[t].from_km));
     }
+}
+
+/* Which candidates each one can mimic: d's columns with support (some window ≥ WB_SUPPORT_KN),
+ * each regressed on c's, all with R² ≥ WB_MIMIC_R2 (uncentred: the sizes have no intercept).
+ * A wind on a line without headings is a change of Davis A and B; on a straight line with one
+ * heading too. */
+static void mimics(WbDiagnosis *out, const double *X, int nw)
+{
+    double *col = malloc((size_t)nw * sizeof *col);
+    if (!col)
+        return;
+    for (int c = 0; c < out->ncand; c++) {
+        WbCandidate *cc = &out->cand[c];
+        int cols[4], nc = 0;
+        for (int q = 0; q < cc->ncols && nc < 4; q++)
+            cols[nc++] = cc->col0 + q;
+        for (int d = 0; d < out->ncand; d++) {
+            const WbCandidate *dd = &out->cand[d];
+            int e = registry_index(dd->def), ok = 1, used = 0;
+            if (d == c || e < 0 || e >= 32)
+                continue;
+            for (int q = 0; q < dd->ncols && ok; q++) {
+                double sst = 0, peak = 0;
+                for (int i = 0; i < nw; i++) {
+                    col[i] = X[(size_t)i * WB_MAX_COLS + dd->col0 + q];
+                    sst += col[i] * col[i];
+                    peak = fmax(peak, fabs(col[i]));
+                }
+                if (peak < WB_SUPPORT_KN)
+                    continue; /* a column this log does not see (wind from the east on heading 0) */
+                used++;
+                double sse = regress(X, WB_MAX_COLS, col, nw, cols, nc, NULL, NULL);
+                ok = 1.0 - sse / sst >= WB_MIMIC_R2;
+            }
+            if (ok && used > 0)
+                cc->mimics |= 1u << e;
+        }
+    }
+    free(col);
 }
 
 void wb_diagnosis_free(WbDiagnosis *d)
@@ -321,6 +376,7 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
         goto done;
     }
     support(wb, out, X, wv, wlen, wsec, nw);
+    mimics(out, X, nw);
     out->nwarn = wb_data_checks(wb, out->warn, WB_MAX_WARN, &out->defective);
     double sst = regress(X, WB_MAX_COLS, y, nw, NULL, 0, NULL, NULL);
     out->residual_rms_kN = sqrt(sst / nw);
@@ -361,8 +417,8 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
         for (int q = 0; q < b->ncols; q++)
             cols[nc++] = b->col0 + q;
         /* residual autocorrelation (lag 1) after this step */
-        double beta[WB_MAX_COLS];
-        regress(X, WB_MAX_COLS, y, nw, cols, nc, beta, NULL);
+        double beta[WB_MAX_COLS], cov_b[WB_MAX_COLS * WB_MAX_COLS];
+        regress(X, WB_MAX_COLS, y, nw, cols, nc, beta, cov_b);
         double s0 = 0, s1 = 0;
         for (int i = 0; i < nw; i++) {
             double f = y[i];
@@ -373,13 +429,20 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
             if (i > 0)
                 s1 += f * res_final[i - 1];
         }
-        /* a size outside the effect's physical range: set aside, the next best is tried */
-        if (!sizes_physical(b->def, beta + nsel, NULL, 0, b->ncols)) {
+        double rho = s0 > 0 ? s1 / s0 : 0;
+        double neff_step = rho > 0 ? nw * (1 - rho) / (1 + rho) : nw;
+        /* a size outside the effect's physical range by more than two standard errors: set
+         * aside, the next best is tried.  (Strictly inside it was too strict for collinear
+         * columns: Davis × 1.3 on St. Gallen–Wil fitted B at −7.4 ± 5.7 × its probe, was set
+         * aside, and a wind entered in its place.) */
+        double se_b[WB_MAX_COLS];
+        for (int q = 0; q < b->ncols; q++)
+            se_b[q] = sqrt(fmax(cov_b[(nsel + q) * nc + nsel + q], 0) * nw / fmax(neff_step, 1.0));
+        if (!sizes_physical(b->def, beta + nsel, se_b, 2.0, b->ncols)) {
             excluded[best] = 1;
             continue;
         }
-        double rho = s0 > 0 ? s1 / s0 : 0;
-        neff = rho > 0 ? nw * (1 - rho) / (1 + rho) : nw;
+        neff = neff_step;
         double df2 = neff - nc;
         double F = df2 > 1 ? ((sse_cur - best_sse) / b->ncols) / (best_sse / df2) : 0;
         double p = df2 > 1 ? gsl_cdf_fdist_Q(F, b->ncols, df2) : 1;

@@ -732,23 +732,34 @@ static int write_logs(const char *dir)
 }
 
 /* A recorder's defect by name (issue 14, 5) on the options: "tacho" (speed 2 % high),
- * "odometer" (km 2 % short), "lag" (the notch channel 3 s late); "" or "-": none. */
+ * "odometer" (km 2 % short), "lag" (the notch channel 3 s late); and the driver: "harsh"
+ * (notch 6 or nothing, braking late and hard, a signal stop every ~3 km); several joined by
+ * commas; "" or "-": none. */
 static int truth_defect(const char *name, TruthOptions *o)
 {
     if (!name || !*name || !strcmp(name, "-"))
         return 0;
-    if (!strcmp(name, "tacho"))
-        o->speed_scale = 1.02;
-    else if (!strcmp(name, "odometer"))
-        o->km_scale = 0.98;
-    else if (!strcmp(name, "lag"))
-        o->notch_lag_s = 3;
-    else
+    char buf[64];
+    if (strlen(name) >= sizeof buf)
         return -1;
+    strcpy(buf, name);
+    char *save = NULL;
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        if (!strcmp(t, "tacho"))
+            o->speed_scale = 1.02;
+        else if (!strcmp(t, "odometer"))
+            o->km_scale = 0.98;
+        else if (!strcmp(t, "lag"))
+            o->notch_lag_s = 3;
+        else if (!strcmp(t, "harsh"))
+            o->driver = TRUTH_DRIVER_HARSH;
+        else
+            return -1;
+    }
     return 0;
 }
 
-/* --write-log LINE CASE SEED PATH [DEFECT]: one truth log of the test train on any line. */
+/* --write-log LINE CASE SEED PATH [DEFECT[,…]]: one truth log of the test train on any line. */
 static int write_one_log(char **argv, int argc)
 {
     EdError err;

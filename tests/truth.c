@@ -6,6 +6,7 @@
  *   v_air = v + w·cos(from − heading_k) outside tunnels (wind from ahead adds)
  *   effort      TE(notch, v)·share, ≤ µ·m·g·powered; brake ≤ µ·m·g
  *   inertia     m + rotating mass of the stock (payload adds no rotating mass)
+ *   curve law   c_curve is one of the model's formulas, or TRUTH_CURVE_POW15, a law it has not
  * Integrated in time with Heun's rule at dt; a stop is resolved when v would cross 0.
  */
 #include "truth.h"
@@ -21,6 +22,14 @@
 
 const char *const truth_case_names[] = {"none", "curve", "tunnel", "wind", "mass", "traction",
                                         "davis", "starting", "adhesion", NULL};
+
+/* Specific curve resistance (N/kg) of the truth's law at radius R. */
+static double truth_curve_N_per_kg(int formula, double R)
+{
+    if (formula != TRUTH_CURVE_POW15)
+        return curve_specific_N_per_kg(formula, R);
+    return R > 0 ? 0.6 * pow(1000.0 / R, 1.5) * G / 1000.0 : 0; /* 0.6·(1000/R)^1.5 kg/t */
+}
 
 void truth_hidden_none(TruthHidden *h)
 {
@@ -53,6 +62,9 @@ static int truth_case_one(const char *name, const Stock *st, TruthHidden *h)
         return 0;
     if (!strcmp(name, "curve")) {
         h->curve_formula = 6; /* Röckl, as 000 calibrates */
+        h->curve_scale = 1.0;
+    } else if (!strcmp(name, "curvelaw")) {
+        h->curve_formula = TRUTH_CURVE_POW15; /* steeper than every k/R: 3.65 kg/t at 300 m (Röckl 2.65) */
         h->curve_scale = 1.0;
     } else if (!strcmp(name, "tunnel")) {
         h->tunnel_factor = 2.0;
@@ -199,7 +211,7 @@ static double net_force(const Train *tr, double x, double v, double notch, doubl
         double aero = tr->C / tr->n * (tun ? h->tunnel_factor : 1.0) * air * fabs(air);
         double rk = mk * G * grade_at(tr->l, xk) + aero;
         if (h->curve_scale > 0 && R > 0)
-            rk += h->curve_scale * mk * curve_specific_N_per_kg(h->curve_formula, R);
+            rk += h->curve_scale * mk * truth_curve_N_per_kg(h->curve_formula, R);
         if (h->starting_min_kg_per_t > 0 && v * 3.6 < h->starting_fade_kmh) {
             double spec = 2.0 * curve_specific_N_per_kg(6, R);
             double fl = h->starting_min_kg_per_t * G / 1000.0;
@@ -262,14 +274,43 @@ static void train_step(Train *tr, double *x, double *v, int *at_rest, double not
 
 /* ---- the virtual driver: notch 6 to a target, coast, brake for limits and stops ---- */
 
+/* Where the driver stops: the stations with a stop after the origin and, for the harsh
+ * driver, signal stops between them. */
+typedef struct Stop { double km, dwell_s; } Stop;
+
 typedef struct Driver {
     double notch;
     int    powering;     /* hysteresis: 1 powering, 0 coasting */
     int    braking_stop; /* braking for the next stop */
     int    braking_limit; /* braking for a lower limit ahead */
-    int    next_stop;    /* index of the next station with a stop */
+    int    next_stop;    /* index into stops of the next stop */
     double depart_t;     /* at rest: leave at this time */
+    const Stop *stops;
+    int    nstops;
+    int    harsh;        /* TRUTH_DRIVER_HARSH */
 } Driver;
+
+/* The data checks match a stop to a station within 0.3 km + 5 % of its km (wb_check.c): a
+ * signal stop stays 0.4 km + 5 % further off, so it is a stop between stations to them. */
+static int build_stops(const Line *l, const TruthOptions *o, Stop **out)
+{
+    int cap = 2 * l->nstations + (int)(l->length_km / 2.0) + 4, n = 0;
+    Stop *s = malloc((size_t)cap * sizeof *s);
+    if (!s)
+        return -1;
+    for (int i = 1; i < l->nstations; i++) {
+        if (!l->stations[i].stop)
+            continue;
+        double a = n > 0 ? s[n - 1].km : l->stations[0].km, b = l->stations[i].km;
+        if (o->driver == TRUTH_DRIVER_HARSH)
+            for (double km = a + 3.0; km < b - 1.0 && n < cap - 1; km += 3.0)
+                if (km - a > 0.7 + 0.05 * a && b - km > 0.7 + 0.05 * b)
+                    s[n++] = (Stop){km, 15.0};
+        s[n++] = (Stop){b, o->dwell_s};
+    }
+    *out = s;
+    return n;
+}
 
 static double limit_over_train(const Line *l, double x, double L)
 {
@@ -300,18 +341,18 @@ static void drive(Driver *d, const Train *tr, double x, double v, double t, int 
     const Line *l = tr->l;
     double vk = v * 3.6;
     if (at_rest) {
-        d->notch = t >= d->depart_t && d->next_stop < l->nstations ? 6 : -tr->st->brake_max_position;
+        d->notch = t >= d->depart_t && d->next_stop < d->nstops ? 6 : -tr->st->brake_max_position;
         d->powering = 1;
         d->braking_stop = 0;
         return;
     }
     double lim = fmin(limit_over_train(l, x, tr->L), tr->st->max_speed_kmh); /* a real line may allow more */
-    double vt = lim - 5.0;
-    /* stop ahead */
-    double xs = l->stations[d->next_stop].km * 1000.0;
+    double vt = lim - (d->harsh ? 1.0 : 5.0), band = d->harsh ? 19.0 : 6.0;
+    /* stop ahead (the harsh driver brakes late, near the brake's 0.72 m/s²) */
+    double xs = d->stops[d->next_stop < d->nstops ? d->next_stop : d->nstops - 1].km * 1000.0;
     double ds = xs - x - 3.0;
     double a_stop = ds > 1.0 ? v * v / (2.0 * ds) : 2.0;
-    if (d->braking_stop || a_stop >= 0.45) {
+    if (d->braking_stop || a_stop >= (d->harsh ? 0.6 : 0.45)) {
         d->braking_stop = 1;
         d->notch = a_stop < 0.05 && ds > 60 ? 0 : brake_position(tr, a_stop);
         return;
@@ -330,7 +371,7 @@ static void drive(Driver *d, const Train *tr, double x, double v, double t, int 
         }
     }
     /* brake for a lower limit ahead; once begun, hold on (no power) until under it */
-    if (a_lim >= 0.35 || (d->braking_limit && a_lim > 0.02)) {
+    if (a_lim >= (d->harsh ? 0.5 : 0.35) || (d->braking_limit && a_lim > 0.02)) {
         d->braking_limit = 1;
         d->notch = a_lim >= 0.1 ? brake_position(tr, a_lim) : 0;
         d->powering = 0;
@@ -342,7 +383,7 @@ static void drive(Driver *d, const Train *tr, double x, double v, double t, int 
         d->powering = 0;
         return;
     }
-    if (vk < vt - 6.0)
+    if (vk < vt - band)
         d->powering = 1;
     else if (vk >= vt)
         d->powering = 0;
@@ -403,7 +444,14 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
     Sample *s = malloc((size_t)cap * sizeof *s);
     if (!s)
         return -1;
-    Driver d = {0, 1, 0, 0, 1, 5.0};
+    Stop *stops = NULL;
+    int nstops = build_stops(l, o, &stops);
+    if (nstops <= 0) {
+        free(s);
+        free(stops);
+        return -1;
+    }
+    Driver d = {0, 1, 0, 0, 0, 5.0, stops, nstops, o->driver == TRUTH_DRIVER_HARSH};
     double x = 0, v = 0, t = 0, fuel = 0;
     int at_rest = 1, finished_at = -1, moved = 0;
     double end_x = l->length_km * 1000.0;
@@ -414,6 +462,7 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
             Sample *q = realloc(s, (size_t)cap * sizeof *q);
             if (!q) {
                 free(s);
+                free(stops);
                 return -1;
             }
             s = q;
@@ -430,17 +479,15 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
             train_step(&tr, &x, &v, &at_rest, notch, dt);
         }
         t += 1.0;
-        if (at_rest && moved && finished_at < 0 && d.next_stop < l->nstations) {
+        if (at_rest && moved && finished_at < 0 && d.next_stop < nstops) {
             moved = 0;
-            /* at rest: a stop if near the next stop station (or short of it: creep on) */
-            double xs = l->stations[d.next_stop].km * 1000.0;
+            /* at rest: a stop if near the next stop (or short of it: creep on) */
+            double xs = stops[d.next_stop].km * 1000.0;
             if (fabs(x - xs) <= 200.0) {
-                if (d.next_stop == l->nstations - 1)
+                if (d.next_stop == nstops - 1)
                     finished_at = (int)sec;
+                d.depart_t = t + stops[d.next_stop].dwell_s;
                 d.next_stop++;
-                while (d.next_stop < l->nstations && !l->stations[d.next_stop].stop)
-                    d.next_stop++;
-                d.depart_t = t + o->dwell_s;
             } else {
                 d.depart_t = t + 2.0;
             }
@@ -450,6 +497,7 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
     }
     int rows = write_log(l, st, o, s, n, path);
     free(s);
+    free(stops);
     return rows;
 }
 

@@ -20,7 +20,8 @@ typedef struct TruthHidden {
     double mass_t;             /* mass of the real train (NAN: the stock's); rotating mass stays the stock's */
     double traction_share;     /* share of tractive effort available, fuel from the working engines (1) */
     double davis_scale[3];     /* factors on the stock's A, B, C (1, 1, 1) */
-    int    curve_formula;      /* index into the curve effect's formulas (6 = rockl) */
+    int    curve_formula;      /* index into the curve effect's formulas (6 = rockl); TRUTH_CURVE_POW15:
+                                  a law none of them is, 0.6·(1000/R)^1.5 kg/t */
     double curve_scale;        /* 0 = no curve resistance */
     double tunnel_factor;      /* T_f (1 = none) */
     double wind_kmh, wind_from_deg; /* 0 = calm */
@@ -30,6 +31,15 @@ typedef struct TruthHidden {
     double powered_share;      /* share of the weight on powered axles (0.667) */
 } TruthHidden;
 
+#define TRUTH_CURVE_POW15 100
+
+/* The driver (TruthOptions.driver). */
+enum {
+    TRUTH_DRIVER_STEADY = 0, /* notch 6 to 5 km/h under the limit, coast to 11 under, brake in half steps */
+    TRUTH_DRIVER_HARSH  = 1  /* notch 6 to 1 km/h under, coast to 20 under, brake late and hard, and a
+                                signal stop (15 s) every ~3 km between stations: many starts */
+};
+
 typedef struct TruthOptions {
     double   dt_s;             /* integration step (0.02 s) */
     int      nmass;            /* point masses (12) */
@@ -38,6 +48,7 @@ typedef struct TruthOptions {
     unsigned long long seed;   /* RNG seed (1) */
     double   dwell_s;          /* dwell at stops (30 s) */
     int      with_fuel;        /* write fuel_l (1) */
+    int      driver;           /* TRUTH_DRIVER_… (steady) */
     int      defects;          /* 1: add a 12 s gap, two repeated timestamps and a 0.8 km GPS jump */
     /* the recorder's defects (issue 14, 5): the channels as written, the train unchanged */
     double   speed_scale;      /* speed_kmh written × this (a tacho 2 % high: 1.02; 0 or 1: none) */
@@ -50,7 +61,8 @@ void truth_hidden_none(TruthHidden *h);
 void truth_options_default(TruthOptions *o);
 
 /* The test cases: "none", "curve", "tunnel", "wind", "mass", "traction", "davis",
- * "starting", "adhesion".  Fills h; returns 0, or -1 for an unknown name.
+ * "starting", "adhesion", and "curvelaw" (a curve law none of the model's formulas is);
+ * "a+b" hides both.  Fills h; returns 0, or -1 for an unknown name.
  * truth_case_value gives the value `fit` must recover (the SPEC §4 key in *key). */
 int    truth_case(const char *name, const Stock *st, TruthHidden *h);
 double truth_case_value(const char *name, const Stock *st, const char **key);

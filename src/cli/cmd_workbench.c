@@ -426,6 +426,16 @@ EdStatus cmd_compare(int argc, char **argv)
 
 /* ---- diagnose ---- */
 
+/* The names of the effects in registry mask m, comma-separated ("" for none); returns buf. */
+static char *mask_names(unsigned m, char *buf, size_t n)
+{
+    buf[0] = 0;
+    for (int e = 0; effect_registry[e] && e < 32; e++)
+        if (m & (1u << e))
+            snprintf(buf + strlen(buf), n - strlen(buf), "%s%s", buf[0] ? ", " : "", effect_registry[e]->name);
+    return buf;
+}
+
 #define WB_FLOOR_NEAR 1.3 /* a speed error under this × the noise floor is near it */
 
 /* A candidate screened by fitting it (diagnose, when the error is far above the floor and
@@ -581,6 +591,12 @@ EdStatus cmd_diagnose(int argc, char **argv)
             cJSON_AddNumberToObject(e, "p", cd->p);
             cJSON_AddBoolToObject(e, "significant", cd->selected);
             cJSON_AddBoolToObject(e, "testable", cd->testable);
+            if (!cd->testable)
+                cJSON_AddStringToObject(e, "untestable_why", cd->untestable_why);
+            cJSON *mi = cJSON_AddArrayToObject(e, "mimics"); /* effects this log cannot tell from it */
+            for (int q = 0; effect_registry[q] && q < 32; q++)
+                if (cd->mimics & (1u << q))
+                    cJSON_AddItemToArray(mi, cJSON_CreateString(effect_registry[q]->name));
             cJSON_AddBoolToObject(e, "physical", cd->physical);
             cJSON *su = cJSON_AddObjectToObject(e, "support");
             cJSON_AddNumberToObject(su, "windows", cd->support_windows);
@@ -637,7 +653,8 @@ EdStatus cmd_diagnose(int argc, char **argv)
             else
                 snprintf(sup, sizeof sup, "%4d", 0);
             if (!cd->testable)
-                printf("  %-9s      untestable (too little support)   %-20s  %s\n", cd->def->name, sup, cd->probe);
+                printf("  %-9s      untestable (%s)%*s %-20s  %s\n", cd->def->name, cd->untestable_why,
+                       (int)(strlen(cd->untestable_why) < 20 ? 20 - strlen(cd->untestable_why) : 0), "", sup, cd->probe);
             else
             {
                 printf("  %-9s %6.1f %%  %8.1f  %8.2g   %6.2f ± %-5.2f %s%s %-20s  %s\n", cd->def->name,
@@ -653,6 +670,11 @@ EdStatus cmd_diagnose(int argc, char **argv)
                "residual; ! a size no real train has)\n",
                WB_FAMILY_ALPHA, d.ntestable);
         printf("\nverdict: %s\n", d.verdict);
+        char mn[160];
+        if (strcmp(d.verdict, "none") && d.cand[0].mimics)
+            printf("not separable on this log: %s reproduces the signature of %s (R² ≥ %g): a fit of %s may be "
+                   "that, not %s\n",
+                   d.verdict, mask_names(d.cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d.verdict, d.verdict);
         if (isfinite(ratio))
             printf("speed error left %.2f km/h = %.2f × the log's noise floor %.2f km/h%s\n", rmse_kmh, ratio, floor_kmh,
                    far ? "" : ": near it, nothing more this log can show");
@@ -1291,16 +1313,23 @@ static int cal_fit(Wb **wb, int nlog, EffectSet *fx, const char *add, const char
 
 /* The verdict over the logs: the significant candidate with the largest residual sum of
  * squares explained, summed over the logs (explained share × residual rms² × windows). */
-static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defective, EdError *err)
+static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defective, unsigned *mim,
+                               EdError *err)
 {
     double score[64] = {0};
     *defective = 0;
+    for (int e = 0; e < 32; e++)
+        mim[e] = ~0u; /* what effect e mimics on every log (one log that separates them suffices) */
     for (int l = 0; l < nlog; l++) {
         wb[l]->opt.effects = fx[l];
         WbDiagnosis d;
         if (wb_diagnose(wb[l], &d, err) < 0)
             return NULL;
         *defective |= d.defective;
+        for (int c = 0; c < d.ncand; c++)
+            for (int e = 0; effect_registry[e] && e < 32; e++)
+                if (effect_registry[e] == d.cand[c].def)
+                    mim[e] &= d.cand[c].mimics;
         for (int c = 0; c < d.ncand && !d.defective; c++)
             if (d.cand[c].selected)
                 for (int e = 0; effect_registry[e] && e < 64; e++)
@@ -1308,6 +1337,9 @@ static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defe
                         score[e] += d.cand[c].explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
         wb_diagnosis_free(&d);
     }
+    for (int e = 0; e < 32; e++)
+        if (mim[e] == ~0u)
+            mim[e] = 0; /* not a candidate on any log */
     int best = -1;
     for (int e = 0; effect_registry[e] && e < 64; e++)
         if (score[e] > 0 && (best < 0 || score[e] > score[best]))
@@ -1320,6 +1352,7 @@ typedef struct CalStep {
     char   params[200];
     double rmse_kmh;
     cJSON *all;                  /* every refitted effect's parameters after the step */
+    cJSON *warn;                 /* the joint fit's warnings (at_bound, unidentifiable, no_gain) */
 } CalStep;
 
 EdStatus cmd_calibrate(int argc, char **argv)
@@ -1412,11 +1445,18 @@ EdStatus cmd_calibrate(int argc, char **argv)
             break;
         }
         int defective = 0;
-        const char *v = cal_verdict(wb, nlog, fx, &defective, &err);
+        unsigned mim[32];
+        const char *v = cal_verdict(wb, nlog, fx, &defective, mim, &err);
         if (!v)
             goto failed;
-        if (defective && !ca.w.json)
-            printf("         (a log is defective: see `ecodrive diagnose` on each; it adds no verdict)\n");
+        if (defective) {
+            /* a recorder's fault is not physics: no screening fit may absorb it */
+            if (!ca.w.json)
+                printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
+                       "no physics is fitted to it\n");
+            stop = "a defective log";
+            break;
+        }
         const char *how = "diagnose";
         int have = 0;
         if (strcmp(v, "none") && !in_list(ca.w.hold, v)) {
@@ -1452,6 +1492,24 @@ EdStatus cmd_calibrate(int argc, char **argv)
             }
             v = pick;
         }
+        /* an effect the logs cannot tell from one not in the model: an equivalent model, not
+         * necessarily the truth of either (a Davis change and a wind on a straight line) */
+        int vi = -1;
+        for (int e = 0; effect_registry[e] && e < 32; e++)
+            if (!strcmp(effect_registry[e]->name, v))
+                vi = e;
+        unsigned other = vi >= 0 ? mim[vi] : 0;
+        for (int e = 0; effect_registry[e] && e < 32; e++)
+            if (effects_get(&jf->fx[0], effect_registry[e]->name))
+                other &= ~(1u << e);
+        if (other && jf->nwarn < WB_MAX_FIT_WARN) {
+            char mn[160];
+            WbFitWarning *w = &jf->warn[jf->nwarn++];
+            w->kind = "unidentifiable";
+            snprintf(w->message, sizeof w->message,
+                     "%s reproduces the signature of %s on these logs (R² ≥ %g): the fit may be that, not %s",
+                     v, mask_names(other, mn, sizeof mn), WB_MIMIC_R2, v);
+        }
         /* accept: the models, the effect among the refitted ones */
         for (int l = 0; l < nlog; l++)
             fx[l] = jf->fx[l];
@@ -1464,6 +1522,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
         const EffectInst *e = effects_get(&fx[0], v);
         effect_format(e, s->params, sizeof s->params);
         s->rmse_kmh = after.speed_rmse_kmh;
+        s->warn = warnings_json(jf);
         s->all = cJSON_CreateObject();
         for (int q = 0; q < fx[0].n; q++)
             if (in_list(fitted, fx[0].e[q].def->name))
@@ -1524,6 +1583,8 @@ EdStatus cmd_calibrate(int argc, char **argv)
             cJSON_AddItemToObject(x, "params", params_json(effects_get(&fx[0], steps[q].verdict)));
             cJSON_AddItemToObject(x, "all_params", steps[q].all);
             steps[q].all = NULL;
+            cJSON_AddItemToObject(x, "warnings", steps[q].warn);
+            steps[q].warn = NULL;
             cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(steps[q].rmse_kmh, 0));
             cJSON_AddItemToArray(st, x);
         }
@@ -1580,8 +1641,10 @@ EdStatus cmd_calibrate(int argc, char **argv)
 failed:
     setup_print_error(&err);
 done:
-    for (int q = 0; q < nsteps; q++)
+    for (int q = 0; q < nsteps; q++) {
         cJSON_Delete(steps[q].all);
+        cJSON_Delete(steps[q].warn);
+    }
     for (int l = 0; l < opened; l++) {
         wb_close(&wbs[l]);
         mlog_free(&lg[l]);

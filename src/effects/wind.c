@@ -54,4 +54,5 @@ const EffectDef effect_wind = {
     .has_size_range = 1, /* each component ≤ 200 km/h (probe: 20 km/h) */
     .size_min = -10.0,
     .size_max = 10.0,
+    .needs_headings = 1, /* heading 0 everywhere: from the north is a head wind, a Davis change */
 };
