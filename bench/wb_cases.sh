@@ -88,6 +88,8 @@ def case(track, name, opts="-", seed=1):
     warn = ",".join(w["kind"] + ("=%+.3g" % w["value"]) for w in d["data_warnings"])
     steps = " > ".join(s["verdict"] + ("(%s)" % s["how"][0] if s["how"] != "diagnose" else "") for s in c["steps"])
     fw = sorted({w["kind"] for s in c["steps"] for w in s.get("warnings", [])})
+    for rj in c.get("rejected", []):  # a verdict whose joint fit gained nothing, and why
+        steps += " > not %s {%s}" % (rj["verdict"], ",".join(sorted({w["kind"] for w in rj["warnings"]})))
     rows.append((TR[track], truth_text(name, opts), d["verdict"] + (" [" + warn + "]" if warn else ""), f,
                  (steps or "-") + (" {" + ",".join(fw) + "}" if fw else ""), fmt_params(eff),
                  "%.2f -> %.2f" % (c["before"]["speed_rmse_kmh"], c["after"]["speed_rmse_kmh"]),

@@ -348,11 +348,13 @@ static void drive(Driver *d, const Train *tr, double x, double v, double t, int 
     }
     double lim = fmin(limit_over_train(l, x, tr->L), tr->st->max_speed_kmh); /* a real line may allow more */
     double vt = lim - (d->harsh ? 1.0 : 5.0), band = d->harsh ? 19.0 : 6.0;
-    /* stop ahead (the harsh driver brakes late, near the brake's 0.72 m/s²) */
+    /* stop ahead (the harsh driver brakes late, at 5/6 of what the brake gives this train: 0.60
+     * m/s² for the 592 at 135 t; a fixed 0.6 ran a heavier train past the terminus) */
+    double a_brake = tr->st->brake_max_kN * 1000.0 / tr->m_inertia;
     double xs = d->stops[d->next_stop < d->nstops ? d->next_stop : d->nstops - 1].km * 1000.0;
     double ds = xs - x - 3.0;
     double a_stop = ds > 1.0 ? v * v / (2.0 * ds) : 2.0;
-    if (d->braking_stop || a_stop >= (d->harsh ? 0.6 : 0.45)) {
+    if (d->braking_stop || a_stop >= (d->harsh ? 0.83 * a_brake : 0.45)) {
         d->braking_stop = 1;
         d->notch = a_stop < 0.05 && ds > 60 ? 0 : brake_position(tr, a_stop);
         return;

@@ -1389,6 +1389,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
     WbJointFit *jf = malloc(sizeof *jf);
     EffectSet *fx = calloc(WB_MAX_LOGS, sizeof *fx);
     CalStep steps[CAL_MAX_STEPS + 1];
+    cJSON *rejected = cJSON_CreateArray(); /* diagnose's verdicts whose joint fit gained nothing */
     int nsteps = 0, opened = 0, log_wind[WB_MAX_LOGS] = {0};
     EdError err;
     rc = ED_FAILED;
@@ -1465,6 +1466,19 @@ EdStatus cmd_calibrate(int argc, char **argv)
             have = 1;
         }
         int bad = have && (jf->after.speed_rmse_kmh >= WB_NO_GAIN * after.speed_rmse_kmh);
+        if (bad) { /* say what it was and why not (two effects one log cannot separate: unidentifiable) */
+            cJSON *x = cJSON_CreateObject();
+            cJSON_AddStringToObject(x, "verdict", v);
+            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(jf->after.speed_rmse_kmh, 0));
+            cJSON_AddItemToObject(x, "warnings", warnings_json(jf));
+            cJSON_AddItemToArray(rejected, x);
+            if (!ca.w.json) {
+                printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n", v,
+                       jf->after.speed_rmse_kmh);
+                for (int q = 0; q < jf->nwarn; q++)
+                    printf("           warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
+            }
+        }
         if (!have || bad) {
             /* no candidate qualifies (or it gains nothing) far above the floor: screen every
              * effect not yet in the model by a joint fit; the lowest error that gains wins */
@@ -1606,6 +1620,8 @@ EdStatus cmd_calibrate(int argc, char **argv)
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(after.speed_rmse_kmh / floor_kmh, 0));
         cJSON_AddStringToObject(o, "stopped_at", stop);
+        cJSON_AddItemToObject(o, "rejected", rejected);
+        rejected = NULL;
         cJSON *va = cJSON_AddArrayToObject(o, "validation");
         for (int v = 0; v < ca.nvalidate; v++) {
             cJSON *x = figures_json(&val[v]);
@@ -1641,6 +1657,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
 failed:
     setup_print_error(&err);
 done:
+    cJSON_Delete(rejected);
     for (int q = 0; q < nsteps; q++) {
         cJSON_Delete(steps[q].all);
         cJSON_Delete(steps[q].warn);
