@@ -104,8 +104,36 @@ void wb_run_free(WbRun *run);
 void wb_apply_log_meta(SimOptions *opt, const Mlog *lg, int skip_mass, int skip_wind);
 
 /* Track features over [from_km, to_km] as short strings ("curve R 350 m", "tunnel X",
- * "gradient +12.0 ‰", …) for the worst stretches.  Returns how many were written. */
-int  wb_features(const Line *l, double from_km, double to_km, char out[][48], int max);
+ * "gradient +12.0 ‰", …) for the worst stretches; a curve only when its radius is under
+ * curve_max_m (0: any).  Returns how many were written. */
+int  wb_features(const Line *l, double from_km, double to_km, double curve_max_m, char out[][48], int max);
+
+/* ---- where it fails: error tables (wb_compare.c) ---- */
+
+/* One row of an error table: the compared samples in a speed band or on a track feature. */
+typedef struct WbBin {
+    char   label[40];            /* "60-90 km/h", "tunnel", "curve R < 1126 m", … */
+    double from, to;             /* speed bands: km/h (to INFINITY for the last); features: 0 */
+    int    n;                    /* samples */
+    double rmse_kmh, mean_kmh;   /* model − measured speed over them (NAN without samples) */
+    double grow_kmh_per_km;      /* how fast the error grows there: Σ Δerror / Σ Δkm over consecutive
+                                    samples both on it, at ≥ WB_BYTIME_KMH (an error made upstream
+                                    and carried on does not grow: this points at the cause) */
+    double grow_km;              /* the km that sum ran over */
+} WbBin;
+
+#define WB_NBANDS    5           /* 0-30, 30-60, 60-90, 90-120, 120+ km/h (measured speed) */
+#define WB_NFEATURES 6           /* tunnel, curve that matters, climb, descent, start, elsewhere */
+#define WB_GRADE_PERMILLE 5.0    /* a climb or descent: |gradient| at least this under the head */
+
+/* The radius below which a curve matters for train st: its resistance (Röckl, 000) is at least
+ * a tenth of the train's running resistance at 80 km/h (1126 m for the 592 at 135 t). */
+double wb_curve_matters_m(const Stock *st);
+
+/* The error tables of a replay (by measured speed band, by feature under the head: tunnel,
+ * curve of radius below wb_curve_matters_m, climb, descent ≥ WB_GRADE_PERMILLE, start from rest
+ * until WB_BYTIME_KMH, none of these).  A sample can be on several features. */
+void wb_error_tables(const Wb *wb, const WbRun *run, WbBin band[WB_NBANDS], WbBin feat[WB_NFEATURES]);
 
 /* ---- diagnose (wb_diagnose.c) ---- */
 

@@ -285,13 +285,15 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
 
 /* ---- worst stretches ---- */
 
-int wb_features(const Line *l, double a, double b, char out[][48], int max)
+int wb_features(const Line *l, double a, double b, double curve_max_m, char out[][48], int max)
 {
     int n = 0;
     double rmin = 0;
     for (int i = 0; i < l->ncurves; i++)
         if (l->curves[i].to_km > a && l->curves[i].from_km < b && (rmin == 0 || l->curves[i].radius_m < rmin))
             rmin = l->curves[i].radius_m;
+    if (curve_max_m > 0 && rmin >= curve_max_m)
+        rmin = 0; /* a curve that does not matter to the train (wb_curve_matters_m) */
     if (rmin > 0 && n < max)
         snprintf(out[n++], 48, "curve R %.0f m", rmin);
     for (int i = 0; i < l->ntunnels && n < max; i++)
@@ -304,6 +306,93 @@ int wb_features(const Line *l, double a, double b, char out[][48], int max)
         if (l->stations[i].stop && fabs(l->stations[i].km - a) < 0.3)
             snprintf(out[n++], 48, "start from %.30s", l->stations[i].name);
     return n;
+}
+
+double wb_curve_matters_m(const Stock *st)
+{
+    double v = 80.0, davis_kN = st->a_kN + st->b_kN_per_kmh * v + st->c_kN_per_kmh2 * v * v;
+    /* Röckl 650/(R − 55) kg/t (R ≥ 300 m) × mass × g = davis / 10 */
+    double R = 55.0 + 650.0 * st->mass_t * 9.80665e-3 / (0.1 * davis_kN);
+    return R > 300.0 ? R : 300.0;
+}
+
+static void bin_add(WbBin *b, double e)
+{
+    b->n++;
+    b->rmse_kmh += e * e; /* sums here, finished in bin_end */
+    b->mean_kmh += e;
+}
+
+static void bin_grow(WbBin *b, double de, double dkm)
+{
+    b->grow_kmh_per_km += de; /* Σ Δerror here, divided by grow_km in bin_end */
+    b->grow_km += dkm;
+}
+
+static void bin_end(WbBin *b)
+{
+    b->grow_kmh_per_km = b->grow_km > 0.05 ? b->grow_kmh_per_km / b->grow_km : NAN;
+    if (b->n > 0) {
+        b->rmse_kmh = sqrt(b->rmse_kmh / b->n);
+        b->mean_kmh /= b->n;
+    } else {
+        b->rmse_kmh = b->mean_kmh = NAN;
+    }
+}
+
+void wb_error_tables(const Wb *wb, const WbRun *run, WbBin band[WB_NBANDS], WbBin feat[WB_NFEATURES])
+{
+    const Line *l = wb->line;
+    const MlogRow *r = wb->lg->rows;
+    double rc = wb_curve_matters_m(wb->stock);
+    memset(band, 0, WB_NBANDS * sizeof *band);
+    memset(feat, 0, WB_NFEATURES * sizeof *feat);
+    for (int q = 0; q < WB_NBANDS; q++) {
+        band[q].from = 30.0 * q;
+        band[q].to = q + 1 < WB_NBANDS ? 30.0 * (q + 1) : INFINITY;
+        if (q + 1 < WB_NBANDS)
+            snprintf(band[q].label, sizeof band[q].label, "%.0f-%.0f km/h", band[q].from, band[q].to);
+        else
+            snprintf(band[q].label, sizeof band[q].label, "%.0f+ km/h", band[q].from);
+    }
+    snprintf(feat[0].label, sizeof feat[0].label, "tunnel");
+    snprintf(feat[1].label, sizeof feat[1].label, "curve R < %.0f m", rc);
+    snprintf(feat[2].label, sizeof feat[2].label, "climb >= %g permille", WB_GRADE_PERMILLE);
+    snprintf(feat[3].label, sizeof feat[3].label, "descent >= %g permille", WB_GRADE_PERMILLE);
+    snprintf(feat[4].label, sizeof feat[4].label, "start (to %.0f km/h)", WB_BYTIME_KMH);
+    snprintf(feat[5].label, sizeof feat[5].label, "elsewhere");
+    for (int k = 0; k < wb->nsec; k++) {
+        const WbSection *sec = &wb->sec[k];
+        int start = sec->v0_kmh <= 0, prev_on = -1; /* prev_on: the features of the row before (bits) */
+        for (int i = sec->i0; i <= sec->i1; i++) {
+            double e = run->v_model_kmh[i] - r[i].speed_kmh, km = wb->km[i];
+            if (!isfinite(e))
+                continue;
+            if (r[i].speed_kmh >= WB_BYTIME_KMH)
+                start = 0;
+            for (int q = 0; q < WB_NBANDS; q++)
+                if (r[i].speed_kmh >= band[q].from && r[i].speed_kmh < band[q].to)
+                    bin_add(&band[q], e);
+            double R = line_radius_m(l, km), g = (line_altitude_m(l, km + 0.05) - line_altitude_m(l, km - 0.05)) / 0.1;
+            int on[5] = {line_in_tunnel(l, km), R > 0 && R < rc, g >= WB_GRADE_PERMILLE, g <= -WB_GRADE_PERMILLE, start};
+            int any = 0, bits = 0;
+            for (int q = 0; q < 5; q++)
+                if (on[q])
+                    bin_add(&feat[q], e), any = 1, bits |= 1 << q;
+            if (!any)
+                bin_add(&feat[5], e), bits = 1 << 5;
+            double ep = i > sec->i0 ? run->v_model_kmh[i - 1] - r[i - 1].speed_kmh : NAN;
+            if (prev_on >= 0 && isfinite(ep) && r[i].speed_kmh >= WB_BYTIME_KMH && r[i - 1].speed_kmh >= WB_BYTIME_KMH)
+                for (int q = 0; q < WB_NFEATURES; q++)
+                    if (bits & prev_on & (1 << q))
+                        bin_grow(&feat[q], e - ep, fabs(km - wb->km[i - 1]));
+            prev_on = bits;
+        }
+    }
+    for (int q = 0; q < WB_NBANDS; q++)
+        bin_end(&band[q]);
+    for (int q = 0; q < WB_NFEATURES; q++)
+        bin_end(&feat[q]);
 }
 
 #define BIN_KM 0.5
@@ -382,7 +471,7 @@ static void find_worst(const Wb *wb, WbRun *run)
         w->from_km = a * BIN_KM;
         w->to_km = fmin((z + 1) * BIN_KM, l->length_km);
         w->mean_error_kmh = s / c;
-        w->nfeatures = wb_features(l, w->from_km, w->to_km, w->features, 6);
+        w->nfeatures = wb_features(l, w->from_km, w->to_km, wb_curve_matters_m(wb->stock), w->features, 6);
         snprintf(w->features[w->nfeatures++], 48, "speed %.0f-%.0f km/h", lo, hi);
         int q = cls[0] >= cls[1] && cls[0] >= cls[2] ? 0 : cls[1] >= cls[2] ? 1 : 2;
         static const char *const qn[] = {"notch: power", "notch: coast", "notch: brake"};

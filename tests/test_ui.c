@@ -8,6 +8,7 @@
 
 #include "scratch.h"
 
+#include "../ui/plot.h"
 #include "../ui/runplot.h"
 #include "../ui/ui.h"
 
@@ -692,6 +693,25 @@ static void test_ascii_names_and_monochrome_legends(void **state)
     fclose(in);
 }
 
+/* The workbench's error panels (issue 14): a few stop spikes do not set the y range; a clean
+ * error of ±1 km/h keeps its own range (nothing fixed). */
+static void test_robust_range_clips_stop_spikes(void **state)
+{
+    (void)state;
+    double v[1000], lo, hi;
+    for (int i = 0; i < 1000; i++)
+        v[i] = sin(i * 0.1); /* −1 … 1 */
+    plot_robust_range(v, 1000, &lo, &hi);
+    assert_true(lo >= hi); /* within 5–95 % ± (width + 1): nothing to fix */
+    for (int i = 0; i < 1000; i++)
+        v[i] = i < 980 ? sin(i * 0.1) : (i % 2 ? 30.0 : -40.0); /* 2 % spikes, as at the stops */
+    v[5] = NAN;
+    plot_robust_range(v, 1000, &lo, &hi);
+    /* 5–95 %: sin's ≈ ±0.99 (width ≈ 2), widened by ≈ 3 each side */
+    assert_true(hi > 3.5 && hi < 4.5);
+    assert_true(lo < -3.5 && lo > -4.5);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -716,6 +736,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_ascii_names_and_monochrome_legends, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ghost_follows_the_plan_and_g_hides_it, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_no_ghost_when_the_timetable_cannot_be_kept, fix_setup, fix_teardown),
+        cmocka_unit_test(test_robust_range_clips_stop_spikes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -362,6 +362,40 @@ static void test_hidden_davis(void **s) { (void)s; hidden_effect("davis", "davis
 static void test_hidden_starting(void **s) { (void)s; hidden_effect("starting", "starting", ""); }
 static void test_hidden_adhesion(void **s) { (void)s; hidden_effect("adhesion", "adhesion", ""); }
 
+/* Where it fails (issue 14, finding 6): compare's error tables.  The hidden tunnel makes the
+ * error grow inside the tunnels (the model runs too fast there) and not elsewhere, where the
+ * error carried out of them is largest; every compared sample is in one speed band. */
+static void test_error_tables_point_at_the_tunnel(void **state)
+{
+    (void)state;
+    /* the radius below which a curve matters for the 592 (by hand: Davis at 80 km/h 2.41 +
+     * 0.0247·80 + 0.00057·6400 = 8.034 kN; Röckl 650/(R − 55) kg/t · 135 t · g = 0.8034 kN
+     * at R = 55 + 860.53/0.8034 = 1126.1 m) */
+    assert_true(fabs(wb_curve_matters_m(&stock) - 1126.1) < 0.5);
+    Mlog lg;
+    Wb wb;
+    EdError err;
+    open_wb("tests/data/wb-tunnel.csv", &lg, &wb);
+    WbRun run;
+    assert_int_equal(wb_replay(&wb, NULL, 0, &run, NULL, NULL, &err), 0);
+    WbBin band[WB_NBANDS], feat[WB_NFEATURES];
+    wb_error_tables(&wb, &run, band, feat);
+    int nb = 0;
+    for (int q = 0; q < WB_NBANDS; q++)
+        nb += band[q].n;
+    assert_int_equal(nb, run.fig.nsamples);
+    printf("  tunnel log: error growth %+.2f km/h per km in tunnels, %+.2f elsewhere (RMSE %.2f, %.2f km/h)\n",
+           feat[0].grow_kmh_per_km, feat[5].grow_kmh_per_km, feat[0].rmse_kmh, feat[5].rmse_kmh);
+    assert_string_equal(feat[0].label, "tunnel");
+    assert_true(feat[0].n > 100);
+    assert_true(feat[0].grow_kmh_per_km > 2.0);
+    assert_true(fabs(feat[5].grow_kmh_per_km) < 0.5);
+    assert_true(feat[5].rmse_kmh > feat[0].rmse_kmh); /* the plain RMSE table would point elsewhere */
+    wb_run_free(&run);
+    wb_close(&wb);
+    mlog_free(&lg);
+}
+
 /* the wind direction is recovered too */
 static void test_hidden_wind_direction_recovered(void **state)
 {
@@ -802,6 +836,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_hidden_tunnel),
         cmocka_unit_test(test_hidden_wind),
         cmocka_unit_test(test_hidden_wind_direction_recovered),
+        cmocka_unit_test(test_error_tables_point_at_the_tunnel),
         cmocka_unit_test(test_hidden_mass),
         cmocka_unit_test(test_hidden_traction),
         cmocka_unit_test(test_hidden_davis),

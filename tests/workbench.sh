@@ -12,6 +12,16 @@ $E compare tests/data/wb-none.csv $L --json >"$T/c.json" || fail "compare exits 
 for k in speed_rmse_kmh time_error_s time_error_pct fuel_error_l fuel_error_pct fit_pct worst; do
     grep -q "\"$k\":" "$T/c.json" || fail "compare --json lacks $k"
 done
+# where it fails: error tables by speed band and by feature, added beside SPEC's keys
+$E compare tests/data/wb-tunnel.csv $L --json >"$T/c2.json" || fail "compare tunnel --json"
+python3 -c "
+import json, sys
+d = json.load(open('$T/c2.json'))
+f = {x['feature']: x for x in d['by_feature']}
+assert len(d['by_speed']) == 5 and sum(b['samples'] for b in d['by_speed']) > 1000, d['by_speed']
+assert f['tunnel']['growth_kmh_per_km'] > 2 and abs(f['elsewhere']['growth_kmh_per_km']) < 0.5, f
+" || fail "compare --json: by_speed / by_feature"
+$E compare tests/data/wb-tunnel.csv $L | grep -q "^  tunnel .* km/h per km over" || fail "compare prints no feature table"
 $E compare tests/data/wb-tunnel.csv $L --trace "$T/t.csv" --plot "$T/c.svg" >"$T/c.txt" || fail "compare --trace --plot"
 head -1 "$T/t.csv" | grep -q "speed_kmh,model_speed_kmh" || fail "trace header"
 [ "$(wc -l <"$T/t.csv")" -gt 1000 ] || fail "trace rows"

@@ -143,6 +143,29 @@ int plot_axes(Plot *p, int panel, const PlotAxes *a)
     return 0;
 }
 
+static int dbl_cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+void plot_robust_range(double *v, int n, double *lo, double *hi)
+{
+    int m = 0;
+    *lo = *hi = 0;
+    for (int i = 0; i < n; i++)
+        if (isfinite(v[i]))
+            v[m++] = v[i];
+    if (m < 20)
+        return;
+    qsort(v, (size_t)m, sizeof *v, dbl_cmp);
+    double a = v[m / 20], b = v[m - 1 - m / 20], pad = (b - a) + 1.0;
+    if (v[0] < a - pad || v[m - 1] > b + pad) {
+        *lo = fmax(v[0], a - pad);
+        *hi = fmin(v[m - 1], b + pad);
+    }
+}
+
 int plot_span(Plot *p, double x0, double x1, unsigned argb, const char *label)
 {
     if (!p || p->nsp >= MAX_SPANS)

@@ -58,6 +58,12 @@ int plot_axes(Plot *p, int panel, const PlotAxes *a);
 /* Shade x0 … x1 across every panel (colour 0xAARRGGBB); label goes into the legend once per colour. */
 int plot_span(Plot *p, double x0, double x1, unsigned argb, const char *label);
 
+/* A y range that a few spikes do not set (the ±25–40 km/h of a workbench error where model and
+ * log come to rest a metre apart): the 5th to 95th percentile of the finite values of v[0…n−1],
+ * widened by its width + 1 on each side, clamped to the data.  *lo ≥ *hi (no range to fix)
+ * when every value is within it or fewer than 20 are finite.  v is reordered. */
+void plot_robust_range(double *v, int n, double *lo, double *hi);
+
 /* Write the chart, width × height in points (PNG: pixels), format from the extension
  * (.png, .svg, .pdf).  Returns 0, or -1 with err (unknown extension, I/O error). */
 int plot_write(const Plot *p, const char *path, double width, double height, EdError *err);

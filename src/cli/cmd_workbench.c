@@ -250,12 +250,39 @@ static void model_text(FILE *fp, const SimOptions *o)
 
 /* ---- plots ---- */
 
-static void add_track(Plot *p, const Line *l)
+/* Tunnels, and only the curves that matter (wb_curve_matters_m: on a real line nearly the whole
+ * axis is curved, most of it at radii whose resistance is a few per cent of the train's). */
+static void add_track(Plot *p, const Wb *wb)
 {
+    const Line *l = wb->line;
+    double rc = wb_curve_matters_m(wb->stock);
+    char label[64];
+    snprintf(label, sizeof label, "curve R < %.0f m", rc);
     for (int i = 0; i < l->ntunnels; i++)
         plot_span(p, l->tunnels[i].from_km, l->tunnels[i].to_km, PLOT_TUNNEL, "tunnel");
     for (int i = 0; i < l->ncurves; i++)
-        plot_span(p, l->curves[i].from_km, l->curves[i].to_km, PLOT_CURVE, "curve");
+        if (l->curves[i].radius_m > 0 && l->curves[i].radius_m < rc)
+            plot_span(p, l->curves[i].from_km, l->curves[i].to_km, PLOT_CURVE, label);
+}
+
+/* A y range for an error panel that a few spikes do not set (plot_robust_range), fixed on
+ * panel k of p from y[0…n−1] and y2 (when not NULL). */
+static void robust_y(Plot *p, int k, const double *y, const double *y2, int n)
+{
+    double *v = malloc((size_t)(2 * n + 1) * sizeof *v);
+    int m = 0;
+    if (!v)
+        return;
+    for (int i = 0; i < n; i++) {
+        v[m++] = y[i];
+        if (y2)
+            v[m++] = y2[i];
+    }
+    PlotAxes a = {0};
+    plot_robust_range(v, m, &a.y0[0], &a.y1[0]);
+    if (a.y1[0] > a.y0[0])
+        plot_axes(p, k, &a);
+    free(v);
 }
 
 /* Per-row km / speed / error arrays with NAN between sections. */
@@ -287,19 +314,24 @@ static EdStatus write_plot(const char *path, const Wb *wb, const char *title, co
         goto done;
     }
     int top = plot_panel(p, "speed km/h", 2.2), bot = plot_panel(p, "model - measured km/h", 1.0);
-    add_track(p, wb->line);
+    add_track(p, wb);
     rows_xy(wb, before->v_model_kmh, 0, x, y);
     plot_line(p, top, "measured", x, y, n, 0x202020, 1.0, 0);
     rows_xy(wb, before->v_model_kmh, 1, x, y);
     plot_line(p, top, after ? "model before" : "model", x, y, n, after ? 0xd62728 : 0x1f77b4, 1.0, after != NULL);
     rows_xy(wb, before->v_model_kmh, 2, x, y);
     plot_line(p, bot, after ? "before" : "error", x, y, n, after ? 0xd62728 : 0x1f77b4, 1.0, 0);
+    double *y2 = NULL;
     if (after) {
         rows_xy(wb, after->v_model_kmh, 1, x, y);
         plot_line(p, top, "model after fit", x, y, n, 0x2ca02c, 1.2, 0);
-        rows_xy(wb, after->v_model_kmh, 2, x, y);
-        plot_line(p, bot, "after", x, y, n, 0x2ca02c, 1.0, 0);
+        y2 = malloc((size_t)n * sizeof *y2);
+        rows_xy(wb, after->v_model_kmh, 2, x, y2 ? y2 : y);
+        plot_line(p, bot, "after", x, y2 ? y2 : y, n, 0x2ca02c, 1.0, 0);
     }
+    rows_xy(wb, before->v_model_kmh, 2, x, y);
+    robust_y(p, bot, y, y2, n);
+    free(y2);
     if (plot_write(p, path, 1000, 560, &err) < 0) {
         setup_print_error(&err);
         rc = ED_FAILED;
@@ -312,6 +344,43 @@ done:
 }
 
 /* ---- compare ---- */
+
+/* An error table as JSON: [{band|feature, (from_kmh, to_kmh,) samples, rmse_kmh, mean_error_kmh}]. */
+static cJSON *bins_json(const WbBin *b, int n, int speed)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int q = 0; q < n; q++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, speed ? "band" : "feature", b[q].label);
+        if (speed) {
+            cJSON_AddNumberToObject(x, "from_kmh", b[q].from);
+            cJSON_AddItemToObject(x, "to_kmh", ed_json_num_item(b[q].to, 0));
+        }
+        cJSON_AddNumberToObject(x, "samples", b[q].n);
+        cJSON_AddItemToObject(x, "rmse_kmh", ed_json_num_item(b[q].rmse_kmh, 0));
+        cJSON_AddItemToObject(x, "mean_error_kmh", ed_json_num_item(b[q].mean_kmh, 0));
+        if (!speed)
+            cJSON_AddItemToObject(x, "growth_kmh_per_km", ed_json_num_item(b[q].grow_kmh_per_km, 0));
+        cJSON_AddItemToArray(a, x);
+    }
+    return a;
+}
+
+static void bins_text(FILE *fp, const char *by, const WbBin *b, int n, int growth)
+{
+    fprintf(fp, "\n%-30s samples   speed RMSE   mean model−meas%s\n", by,
+            growth ? "   error growth there (the cause, not the carried)" : "");
+    for (int q = 0; q < n; q++) {
+        if (b[q].n == 0) {
+            fprintf(fp, "  %-28s %5d\n", b[q].label, 0);
+            continue;
+        }
+        fprintf(fp, "  %-28s %5d   %6.2f km/h   %+6.2f km/h", b[q].label, b[q].n, b[q].rmse_kmh, b[q].mean_kmh);
+        if (growth && isfinite(b[q].grow_kmh_per_km))
+            fprintf(fp, "     %+6.2f km/h per km over %.1f km", b[q].grow_kmh_per_km, b[q].grow_km);
+        fputc('\n', fp);
+    }
+}
 
 typedef struct TraceCtx { FILE *fp; } TraceCtx;
 
@@ -372,6 +441,10 @@ EdStatus cmd_compare(int argc, char **argv)
                                   ed_json_num_item(run.sec[k].fuel_model_l - wb->sec[k].fuel_meas_l, 0));
             cJSON_AddItemToArray(ss, s);
         }
+        WbBin band[WB_NBANDS], feat[WB_NFEATURES];
+        wb_error_tables(wb, &run, band, feat);
+        cJSON_AddItemToObject(o, "by_speed", bins_json(band, WB_NBANDS, 1));
+        cJSON_AddItemToObject(o, "by_feature", bins_json(feat, WB_NFEATURES, 0));
         cJSON *lg = cJSON_AddObjectToObject(o, "log");
         cJSON_AddNumberToObject(lg, "gaps", a.lg.gaps);
         cJSON_AddNumberToObject(lg, "repeated_timestamps", a.lg.repeats);
@@ -402,6 +475,10 @@ EdStatus cmd_compare(int argc, char **argv)
                 printf("   (model stalled)");
             printf("\n");
         }
+        WbBin band[WB_NBANDS], feat[WB_NFEATURES];
+        wb_error_tables(wb, &run, band, feat);
+        bins_text(stdout, "error by measured speed", band, WB_NBANDS, 0);
+        bins_text(stdout, "error by feature (at the head)", feat, WB_NFEATURES, 1);
         printf("\nwhere the model fails (mean model − measured speed):\n");
         if (run.nworst == 0)
             printf("  nowhere by more than 0.05 km/h on average\n");
@@ -491,7 +568,7 @@ static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis 
         goto done;
     }
     int top = plot_panel(p, "residual force kN (real - model)", 2.0), bot = plot_panel(p, "supporting windows", 1.0);
-    add_track(p, wb->line);
+    add_track(p, wb);
     plot_line(p, top, "residual per 4 s window", d->win_km, d->win_res_kN, n, 0x909090, 0.6, 0);
     for (int i = 0; i < n; i++) { /* a running mean over ±5 windows (≈ ±20 s): where it fails */
         double sum = 0;
@@ -502,6 +579,7 @@ static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis 
         y[i] = sum / m;
     }
     plot_line(p, top, "mean over 11 windows", d->win_km, y, n, 0x000000, 1.6, 0);
+    robust_y(p, top, d->win_res_kN, NULL, n);
     static const unsigned colours[] = {0xd62728, 0x1f77b4, 0x2ca02c, 0x9467bd, 0xff7f0e};
     int shown = 0;
     for (int c = 0; c < d->ncand && shown < 5; c++) {
