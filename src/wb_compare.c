@@ -192,8 +192,13 @@ static double replay_decide(void *self, const Sim *sim)
     /* distance-weighted force of the log's controls over the step (traction at the
      * current speed, brake by the engine's law: sim_brake_N) */
     const Stock *st = sim->m.stock;
-    double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[c->idx].notch, m = a + c->half_dx_km;
+    /* most steps lie within one row's notch: no forces to weigh (the effort is the hot spot) */
     int mixed = 0;
+    for (int i = c->idx + 1; i <= c->i1 && km[i] < b && !mixed; i++)
+        mixed = r[i].notch != r[c->idx].notch;
+    if (!mixed)
+        return r[c->idx].notch;
+    double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[c->idx].notch, m = a + c->half_dx_km;
     for (int i = c->idx; i <= c->i1; i++) {
         double lo = i == c->idx ? a : km[i];
         if (lo >= b)
@@ -202,14 +207,10 @@ static double replay_decide(void *self, const Sim *sim)
         double n = r[i].notch;
         if (km[i] <= m)
             mid = n;
-        if (n != r[c->idx].notch)
-            mixed = 1;
         double f = n > 0 ? stock_effort_kN(st, (int)(n + 0.5), v_kmh) * sim->m.tp.traction_share
                          : n < 0 ? -sim_brake_share(sim, -n) * st->brake_max_kN : 0;
         fsum += f * (hi - lo);
     }
-    if (!mixed)
-        return r[c->idx].notch;
     double fmean = fsum / (b - a);
     /* braking (or coasting) on balance: the brake position that does the same work;
      * traction on balance: the notch in force at the middle of the step */

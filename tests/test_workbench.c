@@ -767,8 +767,8 @@ static int write_logs(const char *dir)
 
 /* A recorder's defect by name (issue 14, 5) on the options: "tacho" (speed 2 % high),
  * "odometer" (km 2 % short), "lag" (the notch channel 3 s late); and the driver: "harsh"
- * (notch 6 or nothing, braking late and hard, a signal stop every ~3 km); several joined by
- * commas; "" or "-": none. */
+ * (notch 6 or nothing, braking late and hard, a signal stop every ~3 km); "1h": the recorder
+ * stops after an hour; several joined by commas; "" or "-": none. */
 static int truth_defect(const char *name, TruthOptions *o)
 {
     if (!name || !*name || !strcmp(name, "-"))
@@ -787,6 +787,8 @@ static int truth_defect(const char *name, TruthOptions *o)
             o->notch_lag_s = 3;
         else if (!strcmp(t, "harsh"))
             o->driver = TRUTH_DRIVER_HARSH;
+        else if (!strcmp(t, "1h"))
+            o->duration_s = 3600.0;
         else
             return -1;
     }

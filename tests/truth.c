@@ -409,6 +409,8 @@ static int write_log(const Line *l, const Stock *st, const TruthOptions *o, cons
     fprintf(fp, o->with_fuel ? "time_s,km,speed_kmh,notch,fuel_l\n" : "time_s,km,speed_kmh,notch\n");
     int rows = 0;
     for (int i = 0; i < n; i++) {
+        if (o->duration_s > 0 && s[i].t > o->duration_s)
+            break; /* the recorder stopped */
         if (o->defects && i >= 600 && i < 612)
             continue; /* a gap of 12 s */
         double kscale = o->km_scale > 0 ? o->km_scale : 1.0, vscale = o->speed_scale > 0 ? o->speed_scale : 1.0;

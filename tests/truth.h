@@ -49,6 +49,7 @@ typedef struct TruthOptions {
     double   dwell_s;          /* dwell at stops (30 s) */
     int      with_fuel;        /* write fuel_l (1) */
     int      driver;           /* TRUTH_DRIVER_… (steady) */
+    double   duration_s;       /* the recorder stops after this many seconds (0: at the terminus) */
     int      defects;          /* 1: add a 12 s gap, two repeated timestamps and a 0.8 km GPS jump */
     /* the recorder's defects (issue 14, 5): the channels as written, the train unchanged */
     double   speed_scale;      /* speed_kmh written × this (a tacho 2 % high: 1.02; 0 or 1: none) */

@@ -44,4 +44,12 @@ $G --write-log tests/lines/tto-stgallen-wil curvelaw 1 "$T/cl.csv" || fail "writ
 $E fit "$T/cl.csv" $SG --effect curve --json >"$T/f.json" || fail "fit curvelaw"
 awk -v s="$(num "$T/f.json" "d['params']['scale']")" 'BEGIN { exit !(s > 1.0 && s < 1.5) }' \
     || fail "curve law: scale $(num "$T/f.json" "d['params']")"
+# a long log (an hour of valencia-aranjuez, tunnel+mass hidden): once the mass is in, the tunnels
+# are significant (p 7e-6) but 2.3 % of the residual, under diagnose's 4 %: calibrate fits that
+# small verdict before screening every effect (before: `screen`, 14 s instead of 2.6 s for three logs)
+$G --write-log lines/valencia-aranjuez tunnel+mass 1 "$T/va1h.csv" 1h || fail "write-log 1h"
+$E calibrate "$T/va1h.csv" --line lines/valencia-aranjuez --stock $S --out "$T/c3/592" --json >"$T/c3.json" || fail "calibrate 1h"
+[ "$(num "$T/c3.json" "' '.join(s['verdict'] + ':' + s['how'] for s in d['steps'])")" = "mass:diagnose tunnel:small" ] \
+    || fail "calibrate 1 h: steps $(num "$T/c3.json" "[(s['verdict'], s['how']) for s in d['steps']]")"
+awk -v r="$(num "$T/c3.json" "d['floor_ratio']")" 'BEGIN { exit !(r <= 1.3) }' || fail "calibrate 1 h: not at the floor"
 echo "wb_cases.sh: ok"

@@ -1392,9 +1392,9 @@ static int cal_fit(Wb **wb, int nlog, EffectSet *fx, const char *add, const char
 /* The verdict over the logs: the significant candidate with the largest residual sum of
  * squares explained, summed over the logs (explained share × residual rms² × windows). */
 static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defective, unsigned *mim,
-                               EdError *err)
+                               const char **small, EdError *err)
 {
-    double score[64] = {0};
+    double score[64] = {0}, score_small[64] = {0};
     *defective = 0;
     for (int e = 0; e < 32; e++)
         mim[e] = ~0u; /* what effect e mimics on every log (one log that separates them suffices) */
@@ -1408,20 +1408,33 @@ static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defe
             for (int e = 0; effect_registry[e] && e < 32; e++)
                 if (effect_registry[e] == d.cand[c].def)
                     mim[e] &= d.cand[c].mimics;
-        for (int c = 0; c < d.ncand && !d.defective; c++)
-            if (d.cand[c].selected)
-                for (int e = 0; effect_registry[e] && e < 64; e++)
-                    if (effect_registry[e] == d.cand[c].def)
-                        score[e] += d.cand[c].explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
+        for (int c = 0; c < d.ncand && !d.defective; c++) {
+            const WbCandidate *cd = &d.cand[c];
+            /* significant and physical, but under diagnose's share of the residual: on a long
+             * log a tunnel or two is a small share of the windows, and yet the error it leaves */
+            int sig = cd->testable && cd->physical && d.ntestable > 0 && cd->p < WB_FAMILY_ALPHA / d.ntestable;
+            for (int e = 0; effect_registry[e] && e < 64; e++)
+                if (effect_registry[e] == cd->def) {
+                    double sc = cd->explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
+                    if (cd->selected)
+                        score[e] += sc;
+                    else if (sig)
+                        score_small[e] += sc;
+                }
+        }
         wb_diagnosis_free(&d);
     }
     for (int e = 0; e < 32; e++)
         if (mim[e] == ~0u)
             mim[e] = 0; /* not a candidate on any log */
-    int best = -1;
-    for (int e = 0; effect_registry[e] && e < 64; e++)
+    int best = -1, bs = -1;
+    for (int e = 0; effect_registry[e] && e < 64; e++) {
         if (score[e] > 0 && (best < 0 || score[e] > score[best]))
             best = e;
+        if (score_small[e] > 0 && (bs < 0 || score_small[e] > score_small[bs]))
+            bs = e;
+    }
+    *small = bs < 0 ? NULL : effect_registry[bs]->name;
     return best < 0 ? "none" : effect_registry[best]->name;
 }
 
@@ -1525,7 +1538,8 @@ EdStatus cmd_calibrate(int argc, char **argv)
         }
         int defective = 0;
         unsigned mim[32];
-        const char *v = cal_verdict(wb, nlog, fx, &defective, mim, &err);
+        const char *small = NULL;
+        const char *v = cal_verdict(wb, nlog, fx, &defective, mim, &small, &err);
         if (!v)
             goto failed;
         if (defective) {
@@ -1538,6 +1552,10 @@ EdStatus cmd_calibrate(int argc, char **argv)
         }
         const char *how = "diagnose";
         int have = 0;
+        if (!strcmp(v, "none") && small && !in_list(ca.w.hold, small)) {
+            v = small; /* significant but small: fitted before every effect is screened */
+            how = "small";
+        }
         if (strcmp(v, "none") && !in_list(ca.w.hold, v)) {
             if (cal_fit(wb, nlog, fx, v, fitted, log_wind, jf, &err) < 0)
                 goto failed;
@@ -1727,8 +1745,12 @@ EdStatus cmd_calibrate(int argc, char **argv)
             effect_format(&out_fx.e[q], b, sizeof b);
             printf(" %s = %s%s", out_fx.e[q].def->name, b, q + 1 < out_fx.n ? ";" : "");
         }
-        printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", logs[0],
-               rs->line_arg, ca.out);
+        if (!strcmp(stop, "a defective log"))
+            printf(")\nnext: ecodrive diagnose %s --line %s --stock %s   (its data warnings: correct the recording "
+                   "first)\n", logs[0], rs->line_arg, rs->stock_arg);
+        else
+            printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", logs[0],
+                   rs->line_arg, ca.out);
     }
     rc = ED_DONE;
     goto done;
