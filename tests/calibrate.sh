@@ -3,13 +3,9 @@
 # effects at once (tests/truth.c "tunnel+mass": T_f 2 and 160 t for the stock's 135 t),
 # written here by test_workbench --write-log; the truth's speed noise is σ 0.4 km/h.
 . tests/sh/lib.sh
-lsan_ignore_fontconfig
-fail() { echo "FAIL: $*" >&2; exit 1; }
-G=$(dirname "$E")/tests/test_workbench
-S=tests/stock/r1/592
+. tests/sh/wb.sh
 L="--line tests/lines/wb-line"
 for s in 1 2 3; do $G --write-log tests/lines/wb-line tunnel+mass $s "$T/tm$s.csv" || fail "write-log $s"; done
-num() { python3 -c "import json,sys; d=json.load(open('$1')); print(eval(sys.argv[1]))" "$2"; }
 
 # the noise floor from the log's own speed: σ 0.4 km/h ± 10 %
 $E fit "$T/tm1.csv" $L --stock $S --effect mass --json --write "$T/s1/592" >"$T/f1.json" || fail "fit mass"

@@ -2,12 +2,8 @@
 # A fast subset of bench/wb_cases.sh (issue 14's Must-show table): truth logs (tests/truth.c via
 # test_workbench --write-log) on TTOBench geometry imported by `ecodrive import ttobench`.
 . tests/sh/lib.sh
-lsan_ignore_fontconfig
-fail() { echo "FAIL: $*" >&2; exit 1; }
-G=$(dirname "$E")/tests/test_workbench
-S=tests/stock/r1/592
+. tests/sh/wb.sh
 SG="--line tests/lines/tto-stgallen-wil --stock $S"
-num() { python3 -c "import json,sys; d=json.load(open('$1')); print(eval(sys.argv[1]))" "$2"; }
 
 # Davis x 1.3 on St. Gallen-Wil: davis (before: wind; Davis's B column at -7.3 +- 5.6 x its probe
 # was set aside as unphysical though within two standard errors of the range)
