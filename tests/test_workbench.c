@@ -207,8 +207,8 @@ static const WbCandidate *cand_named(const WbDiagnosis *d, const char *name)
     return NULL;
 }
 
-/* Three TTOBench tracks (St. Gallen–Wil and Västerås–Kolbäck start on +11.9 and +10.8
- * permille), no hidden effect: verdict none and no data warning on every noise seed
+/* Four TTOBench tracks as `ecodrive import ttobench` writes them (St. Gallen–Wil and
+ * Västerås–Kolbäck start on +11.9 and +10.8 permille; Yizhuang has 14 stops), no hidden effect: verdict none and no data warning on every noise seed
  * (10 in the release tree, 3 under the sanitizers).  Before the fix St. Gallen–Wil said
  * adhesion on 5 of 10 seeds, Västerås–Kolbäck on 2.  The tunnel (no tunnels) and, with
  * one start, adhesion and starting are untestable: no estimate. */
@@ -221,8 +221,9 @@ static void test_real_tracks_null_says_none(void **state)
     const int seeds = getenv("ECODRIVE_VALGRIND") ? 1 : 10; /* valgrind: the memory, not the statistics */
 #endif
     const char *tracks[] = {"tests/lines/tto-stgallen-wil", "tests/lines/tto-vasteras-kolback",
-                            "tests/lines/tto-fribourg-bern"};
-    for (int t = 0; t < 3; t++) {
+                            "tests/lines/tto-fribourg-bern", "tests/lines/tto-yizhuang"};
+    for (int t = 0; t < 4; t++) {
+        int yz = t == 3; /* Yizhuang: 14 stops, 13 starts: adhesion testable there */
         int none = 0;
         for (int sd = 1; sd <= seeds; sd++) {
             WbDiagnosis d;
@@ -236,8 +237,13 @@ static void test_real_tracks_null_says_none(void **state)
             assert_false(tu->testable);
             assert_int_equal(tu->support_windows, 0);
             assert_true(isnan(tu->estimate[0]));
-            assert_false(ad->testable); /* one start: too few windows */
-            assert_int_equal(d.starts, 1);
+            assert_int_equal(d.starts, yz ? 13 : 1);
+            if (!yz)
+                assert_false(ad->testable); /* one start: too few windows */
+            /* no headings (TTOBench has none): a wind is a Davis change, untestable */
+            const WbCandidate *wi = cand_named(&d, "wind");
+            assert_false(wi->testable);
+            assert_string_equal(wi->untestable_why, "the line has no headings");
             wb_diagnosis_free(&d);
         }
         printf("  %s: none on %d of %d seeds\n", tracks[t] + 12, none, seeds);
