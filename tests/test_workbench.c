@@ -207,8 +207,8 @@ static const WbCandidate *cand_named(const WbDiagnosis *d, const char *name)
     return NULL;
 }
 
-/* Three TTOBench tracks (St. Gallen–Wil and Västerås–Kolbäck start on +11.9 and +10.8
- * permille), no hidden effect: verdict none and no data warning on every noise seed
+/* Four TTOBench tracks as `ecodrive import ttobench` writes them (St. Gallen–Wil and
+ * Västerås–Kolbäck start on +11.9 and +10.8 permille; Yizhuang has 14 stops), no hidden effect: verdict none and no data warning on every noise seed
  * (10 in the release tree, 3 under the sanitizers).  Before the fix St. Gallen–Wil said
  * adhesion on 5 of 10 seeds, Västerås–Kolbäck on 2.  The tunnel (no tunnels) and, with
  * one start, adhesion and starting are untestable: no estimate. */
@@ -221,8 +221,9 @@ static void test_real_tracks_null_says_none(void **state)
     const int seeds = getenv("ECODRIVE_VALGRIND") ? 1 : 10; /* valgrind: the memory, not the statistics */
 #endif
     const char *tracks[] = {"tests/lines/tto-stgallen-wil", "tests/lines/tto-vasteras-kolback",
-                            "tests/lines/tto-fribourg-bern"};
-    for (int t = 0; t < 3; t++) {
+                            "tests/lines/tto-fribourg-bern", "tests/lines/tto-yizhuang"};
+    for (int t = 0; t < 4; t++) {
+        int yz = t == 3; /* Yizhuang: 14 stops, 13 starts: adhesion testable there */
         int none = 0;
         for (int sd = 1; sd <= seeds; sd++) {
             WbDiagnosis d;
@@ -236,8 +237,13 @@ static void test_real_tracks_null_says_none(void **state)
             assert_false(tu->testable);
             assert_int_equal(tu->support_windows, 0);
             assert_true(isnan(tu->estimate[0]));
-            assert_false(ad->testable); /* one start: too few windows */
-            assert_int_equal(d.starts, 1);
+            assert_int_equal(d.starts, yz ? 13 : 1);
+            if (!yz)
+                assert_false(ad->testable); /* one start: too few windows */
+            /* no headings (TTOBench has none): a wind is a Davis change, untestable */
+            const WbCandidate *wi = cand_named(&d, "wind");
+            assert_false(wi->testable);
+            assert_string_equal(wi->untestable_why, "the line has no headings");
             wb_diagnosis_free(&d);
         }
         printf("  %s: none on %d of %d seeds\n", tracks[t] + 12, none, seeds);
@@ -361,6 +367,40 @@ static void test_hidden_traction(void **s) { (void)s; hidden_effect("traction", 
 static void test_hidden_davis(void **s) { (void)s; hidden_effect("davis", "davis", ""); }
 static void test_hidden_starting(void **s) { (void)s; hidden_effect("starting", "starting", ""); }
 static void test_hidden_adhesion(void **s) { (void)s; hidden_effect("adhesion", "adhesion", ""); }
+
+/* Where it fails (issue 14, finding 6): compare's error tables.  The hidden tunnel makes the
+ * error grow inside the tunnels (the model runs too fast there) and not elsewhere, where the
+ * error carried out of them is largest; every compared sample is in one speed band. */
+static void test_error_tables_point_at_the_tunnel(void **state)
+{
+    (void)state;
+    /* the radius below which a curve matters for the 592 (by hand: Davis at 80 km/h 2.41 +
+     * 0.0247·80 + 0.00057·6400 = 8.034 kN; Röckl 650/(R − 55) kg/t · 135 t · g = 0.8034 kN
+     * at R = 55 + 860.53/0.8034 = 1126.1 m) */
+    assert_true(fabs(wb_curve_matters_m(&stock) - 1126.1) < 0.5);
+    Mlog lg;
+    Wb wb;
+    EdError err;
+    open_wb("tests/data/wb-tunnel.csv", &lg, &wb);
+    WbRun run;
+    assert_int_equal(wb_replay(&wb, NULL, 0, &run, NULL, NULL, &err), 0);
+    WbBin band[WB_NBANDS], feat[WB_NFEATURES];
+    wb_error_tables(&wb, &run, band, feat);
+    int nb = 0;
+    for (int q = 0; q < WB_NBANDS; q++)
+        nb += band[q].n;
+    assert_int_equal(nb, run.fig.nsamples);
+    printf("  tunnel log: error growth %+.2f km/h per km in tunnels, %+.2f elsewhere (RMSE %.2f, %.2f km/h)\n",
+           feat[0].grow_kmh_per_km, feat[5].grow_kmh_per_km, feat[0].rmse_kmh, feat[5].rmse_kmh);
+    assert_string_equal(feat[0].label, "tunnel");
+    assert_true(feat[0].n > 100);
+    assert_true(feat[0].grow_kmh_per_km > 2.0);
+    assert_true(fabs(feat[5].grow_kmh_per_km) < 0.5);
+    assert_true(feat[5].rmse_kmh > feat[0].rmse_kmh); /* the plain RMSE table would point elsewhere */
+    wb_run_free(&run);
+    wb_close(&wb);
+    mlog_free(&lg);
+}
 
 /* the wind direction is recovered too */
 static void test_hidden_wind_direction_recovered(void **state)
@@ -732,23 +772,36 @@ static int write_logs(const char *dir)
 }
 
 /* A recorder's defect by name (issue 14, 5) on the options: "tacho" (speed 2 % high),
- * "odometer" (km 2 % short), "lag" (the notch channel 3 s late); "" or "-": none. */
+ * "odometer" (km 2 % short), "lag" (the notch channel 3 s late); and the driver: "harsh"
+ * (notch 6 or nothing, braking late and hard, a signal stop every ~3 km); "1h": the recorder
+ * stops after an hour; several joined by commas; "" or "-": none. */
 static int truth_defect(const char *name, TruthOptions *o)
 {
     if (!name || !*name || !strcmp(name, "-"))
         return 0;
-    if (!strcmp(name, "tacho"))
-        o->speed_scale = 1.02;
-    else if (!strcmp(name, "odometer"))
-        o->km_scale = 0.98;
-    else if (!strcmp(name, "lag"))
-        o->notch_lag_s = 3;
-    else
+    char buf[64];
+    if (strlen(name) >= sizeof buf)
         return -1;
+    strcpy(buf, name);
+    char *save = NULL;
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        if (!strcmp(t, "tacho"))
+            o->speed_scale = 1.02;
+        else if (!strcmp(t, "odometer"))
+            o->km_scale = 0.98;
+        else if (!strcmp(t, "lag"))
+            o->notch_lag_s = 3;
+        else if (!strcmp(t, "harsh"))
+            o->driver = TRUTH_DRIVER_HARSH;
+        else if (!strcmp(t, "1h"))
+            o->duration_s = 3600.0;
+        else
+            return -1;
+    }
     return 0;
 }
 
-/* --write-log LINE CASE SEED PATH [DEFECT]: one truth log of the test train on any line. */
+/* --write-log LINE CASE SEED PATH [DEFECT[,…]]: one truth log of the test train on any line. */
 static int write_one_log(char **argv, int argc)
 {
     EdError err;
@@ -791,6 +844,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_hidden_tunnel),
         cmocka_unit_test(test_hidden_wind),
         cmocka_unit_test(test_hidden_wind_direction_recovered),
+        cmocka_unit_test(test_error_tables_point_at_the_tunnel),
         cmocka_unit_test(test_hidden_mass),
         cmocka_unit_test(test_hidden_traction),
         cmocka_unit_test(test_hidden_davis),

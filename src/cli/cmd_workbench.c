@@ -250,12 +250,39 @@ static void model_text(FILE *fp, const SimOptions *o)
 
 /* ---- plots ---- */
 
-static void add_track(Plot *p, const Line *l)
+/* Tunnels, and only the curves that matter (wb_curve_matters_m: on a real line nearly the whole
+ * axis is curved, most of it at radii whose resistance is a few per cent of the train's). */
+static void add_track(Plot *p, const Wb *wb)
 {
+    const Line *l = wb->line;
+    double rc = wb_curve_matters_m(wb->stock);
+    char label[64];
+    snprintf(label, sizeof label, "curve R < %.0f m", rc);
     for (int i = 0; i < l->ntunnels; i++)
         plot_span(p, l->tunnels[i].from_km, l->tunnels[i].to_km, PLOT_TUNNEL, "tunnel");
     for (int i = 0; i < l->ncurves; i++)
-        plot_span(p, l->curves[i].from_km, l->curves[i].to_km, PLOT_CURVE, "curve");
+        if (l->curves[i].radius_m > 0 && l->curves[i].radius_m < rc)
+            plot_span(p, l->curves[i].from_km, l->curves[i].to_km, PLOT_CURVE, label);
+}
+
+/* A y range for an error panel that a few spikes do not set (plot_robust_range), fixed on
+ * panel k of p from y[0…n−1] and y2 (when not NULL). */
+static void robust_y(Plot *p, int k, const double *y, const double *y2, int n)
+{
+    double *v = malloc((size_t)(2 * n + 1) * sizeof *v);
+    int m = 0;
+    if (!v)
+        return;
+    for (int i = 0; i < n; i++) {
+        v[m++] = y[i];
+        if (y2)
+            v[m++] = y2[i];
+    }
+    PlotAxes a = {0};
+    plot_robust_range(v, m, &a.y0[0], &a.y1[0]);
+    if (a.y1[0] > a.y0[0])
+        plot_axes(p, k, &a);
+    free(v);
 }
 
 /* Per-row km / speed / error arrays with NAN between sections. */
@@ -287,19 +314,24 @@ static EdStatus write_plot(const char *path, const Wb *wb, const char *title, co
         goto done;
     }
     int top = plot_panel(p, "speed km/h", 2.2), bot = plot_panel(p, "model - measured km/h", 1.0);
-    add_track(p, wb->line);
+    add_track(p, wb);
     rows_xy(wb, before->v_model_kmh, 0, x, y);
     plot_line(p, top, "measured", x, y, n, 0x202020, 1.0, 0);
     rows_xy(wb, before->v_model_kmh, 1, x, y);
     plot_line(p, top, after ? "model before" : "model", x, y, n, after ? 0xd62728 : 0x1f77b4, 1.0, after != NULL);
     rows_xy(wb, before->v_model_kmh, 2, x, y);
     plot_line(p, bot, after ? "before" : "error", x, y, n, after ? 0xd62728 : 0x1f77b4, 1.0, 0);
+    double *y2 = NULL;
     if (after) {
         rows_xy(wb, after->v_model_kmh, 1, x, y);
         plot_line(p, top, "model after fit", x, y, n, 0x2ca02c, 1.2, 0);
-        rows_xy(wb, after->v_model_kmh, 2, x, y);
-        plot_line(p, bot, "after", x, y, n, 0x2ca02c, 1.0, 0);
+        y2 = malloc((size_t)n * sizeof *y2);
+        rows_xy(wb, after->v_model_kmh, 2, x, y2 ? y2 : y);
+        plot_line(p, bot, "after", x, y2 ? y2 : y, n, 0x2ca02c, 1.0, 0);
     }
+    rows_xy(wb, before->v_model_kmh, 2, x, y);
+    robust_y(p, bot, y, y2, n);
+    free(y2);
     if (plot_write(p, path, 1000, 560, &err) < 0) {
         setup_print_error(&err);
         rc = ED_FAILED;
@@ -312,6 +344,43 @@ done:
 }
 
 /* ---- compare ---- */
+
+/* An error table as JSON: [{band|feature, (from_kmh, to_kmh,) samples, rmse_kmh, mean_error_kmh}]. */
+static cJSON *bins_json(const WbBin *b, int n, int speed)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int q = 0; q < n; q++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, speed ? "band" : "feature", b[q].label);
+        if (speed) {
+            cJSON_AddNumberToObject(x, "from_kmh", b[q].from);
+            cJSON_AddItemToObject(x, "to_kmh", ed_json_num_item(b[q].to, 0));
+        }
+        cJSON_AddNumberToObject(x, "samples", b[q].n);
+        cJSON_AddItemToObject(x, "rmse_kmh", ed_json_num_item(b[q].rmse_kmh, 0));
+        cJSON_AddItemToObject(x, "mean_error_kmh", ed_json_num_item(b[q].mean_kmh, 0));
+        if (!speed)
+            cJSON_AddItemToObject(x, "growth_kmh_per_km", ed_json_num_item(b[q].grow_kmh_per_km, 0));
+        cJSON_AddItemToArray(a, x);
+    }
+    return a;
+}
+
+static void bins_text(FILE *fp, const char *by, const WbBin *b, int n, int growth)
+{
+    fprintf(fp, "\n%-30s samples   speed RMSE   mean model−meas%s\n", by,
+            growth ? "   error growth there (the cause, not the carried)" : "");
+    for (int q = 0; q < n; q++) {
+        if (b[q].n == 0) {
+            fprintf(fp, "  %-28s %5d\n", b[q].label, 0);
+            continue;
+        }
+        fprintf(fp, "  %-28s %5d   %6.2f km/h   %+6.2f km/h", b[q].label, b[q].n, b[q].rmse_kmh, b[q].mean_kmh);
+        if (growth && isfinite(b[q].grow_kmh_per_km))
+            fprintf(fp, "     %+6.2f km/h per km over %.1f km", b[q].grow_kmh_per_km, b[q].grow_km);
+        fputc('\n', fp);
+    }
+}
 
 typedef struct TraceCtx { FILE *fp; } TraceCtx;
 
@@ -372,6 +441,10 @@ EdStatus cmd_compare(int argc, char **argv)
                                   ed_json_num_item(run.sec[k].fuel_model_l - wb->sec[k].fuel_meas_l, 0));
             cJSON_AddItemToArray(ss, s);
         }
+        WbBin band[WB_NBANDS], feat[WB_NFEATURES];
+        wb_error_tables(wb, &run, band, feat);
+        cJSON_AddItemToObject(o, "by_speed", bins_json(band, WB_NBANDS, 1));
+        cJSON_AddItemToObject(o, "by_feature", bins_json(feat, WB_NFEATURES, 0));
         cJSON *lg = cJSON_AddObjectToObject(o, "log");
         cJSON_AddNumberToObject(lg, "gaps", a.lg.gaps);
         cJSON_AddNumberToObject(lg, "repeated_timestamps", a.lg.repeats);
@@ -402,6 +475,10 @@ EdStatus cmd_compare(int argc, char **argv)
                 printf("   (model stalled)");
             printf("\n");
         }
+        WbBin band[WB_NBANDS], feat[WB_NFEATURES];
+        wb_error_tables(wb, &run, band, feat);
+        bins_text(stdout, "error by measured speed", band, WB_NBANDS, 0);
+        bins_text(stdout, "error by feature (at the head)", feat, WB_NFEATURES, 1);
         printf("\nwhere the model fails (mean model − measured speed):\n");
         if (run.nworst == 0)
             printf("  nowhere by more than 0.05 km/h on average\n");
@@ -425,6 +502,16 @@ EdStatus cmd_compare(int argc, char **argv)
 }
 
 /* ---- diagnose ---- */
+
+/* The names of the effects in registry mask m, comma-separated ("" for none); returns buf. */
+static char *mask_names(unsigned m, char *buf, size_t n)
+{
+    buf[0] = 0;
+    for (int e = 0; effect_registry[e] && e < 32; e++)
+        if (m & (1u << e))
+            snprintf(buf + strlen(buf), n - strlen(buf), "%s%s", buf[0] ? ", " : "", effect_registry[e]->name);
+    return buf;
+}
 
 #define WB_FLOOR_NEAR 1.3 /* a speed error under this × the noise floor is near it */
 
@@ -481,7 +568,7 @@ static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis 
         goto done;
     }
     int top = plot_panel(p, "residual force kN (real - model)", 2.0), bot = plot_panel(p, "supporting windows", 1.0);
-    add_track(p, wb->line);
+    add_track(p, wb);
     plot_line(p, top, "residual per 4 s window", d->win_km, d->win_res_kN, n, 0x909090, 0.6, 0);
     for (int i = 0; i < n; i++) { /* a running mean over ±5 windows (≈ ±20 s): where it fails */
         double sum = 0;
@@ -492,6 +579,7 @@ static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis 
         y[i] = sum / m;
     }
     plot_line(p, top, "mean over 11 windows", d->win_km, y, n, 0x000000, 1.6, 0);
+    robust_y(p, top, d->win_res_kN, NULL, n);
     static const unsigned colours[] = {0xd62728, 0x1f77b4, 0x2ca02c, 0x9467bd, 0xff7f0e};
     int shown = 0;
     for (int c = 0; c < d->ncand && shown < 5; c++) {
@@ -581,6 +669,12 @@ EdStatus cmd_diagnose(int argc, char **argv)
             cJSON_AddNumberToObject(e, "p", cd->p);
             cJSON_AddBoolToObject(e, "significant", cd->selected);
             cJSON_AddBoolToObject(e, "testable", cd->testable);
+            if (!cd->testable)
+                cJSON_AddStringToObject(e, "untestable_why", cd->untestable_why);
+            cJSON *mi = cJSON_AddArrayToObject(e, "mimics"); /* effects this log cannot tell from it */
+            for (int q = 0; effect_registry[q] && q < 32; q++)
+                if (cd->mimics & (1u << q))
+                    cJSON_AddItemToArray(mi, cJSON_CreateString(effect_registry[q]->name));
             cJSON_AddBoolToObject(e, "physical", cd->physical);
             cJSON *su = cJSON_AddObjectToObject(e, "support");
             cJSON_AddNumberToObject(su, "windows", cd->support_windows);
@@ -637,7 +731,8 @@ EdStatus cmd_diagnose(int argc, char **argv)
             else
                 snprintf(sup, sizeof sup, "%4d", 0);
             if (!cd->testable)
-                printf("  %-9s      untestable (too little support)   %-20s  %s\n", cd->def->name, sup, cd->probe);
+                printf("  %-9s      untestable (%s)%*s %-20s  %s\n", cd->def->name, cd->untestable_why,
+                       (int)(strlen(cd->untestable_why) < 20 ? 20 - strlen(cd->untestable_why) : 0), "", sup, cd->probe);
             else
             {
                 printf("  %-9s %6.1f %%  %8.1f  %8.2g   %6.2f ± %-5.2f %s%s %-20s  %s\n", cd->def->name,
@@ -653,6 +748,11 @@ EdStatus cmd_diagnose(int argc, char **argv)
                "residual; ! a size no real train has)\n",
                WB_FAMILY_ALPHA, d.ntestable);
         printf("\nverdict: %s\n", d.verdict);
+        char mn[160];
+        if (strcmp(d.verdict, "none") && d.cand[0].mimics)
+            printf("not separable on this log: %s reproduces the signature of %s (R² ≥ %g): a fit of %s may be "
+                   "that, not %s\n",
+                   d.verdict, mask_names(d.cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d.verdict, d.verdict);
         if (isfinite(ratio))
             printf("speed error left %.2f km/h = %.2f × the log's noise floor %.2f km/h%s\n", rmse_kmh, ratio, floor_kmh,
                    far ? "" : ": near it, nothing more this log can show");
@@ -1291,27 +1391,50 @@ static int cal_fit(Wb **wb, int nlog, EffectSet *fx, const char *add, const char
 
 /* The verdict over the logs: the significant candidate with the largest residual sum of
  * squares explained, summed over the logs (explained share × residual rms² × windows). */
-static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defective, EdError *err)
+static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defective, unsigned *mim,
+                               const char **small, EdError *err)
 {
-    double score[64] = {0};
+    double score[64] = {0}, score_small[64] = {0};
     *defective = 0;
+    for (int e = 0; e < 32; e++)
+        mim[e] = ~0u; /* what effect e mimics on every log (one log that separates them suffices) */
     for (int l = 0; l < nlog; l++) {
         wb[l]->opt.effects = fx[l];
         WbDiagnosis d;
         if (wb_diagnose(wb[l], &d, err) < 0)
             return NULL;
         *defective |= d.defective;
-        for (int c = 0; c < d.ncand && !d.defective; c++)
-            if (d.cand[c].selected)
-                for (int e = 0; effect_registry[e] && e < 64; e++)
-                    if (effect_registry[e] == d.cand[c].def)
-                        score[e] += d.cand[c].explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
+        for (int c = 0; c < d.ncand; c++)
+            for (int e = 0; effect_registry[e] && e < 32; e++)
+                if (effect_registry[e] == d.cand[c].def)
+                    mim[e] &= d.cand[c].mimics;
+        for (int c = 0; c < d.ncand && !d.defective; c++) {
+            const WbCandidate *cd = &d.cand[c];
+            /* significant and physical, but under diagnose's share of the residual: on a long
+             * log a tunnel or two is a small share of the windows, and yet the error it leaves */
+            int sig = cd->testable && cd->physical && d.ntestable > 0 && cd->p < WB_FAMILY_ALPHA / d.ntestable;
+            for (int e = 0; effect_registry[e] && e < 64; e++)
+                if (effect_registry[e] == cd->def) {
+                    double sc = cd->explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
+                    if (cd->selected)
+                        score[e] += sc;
+                    else if (sig)
+                        score_small[e] += sc;
+                }
+        }
         wb_diagnosis_free(&d);
     }
-    int best = -1;
-    for (int e = 0; effect_registry[e] && e < 64; e++)
+    for (int e = 0; e < 32; e++)
+        if (mim[e] == ~0u)
+            mim[e] = 0; /* not a candidate on any log */
+    int best = -1, bs = -1;
+    for (int e = 0; effect_registry[e] && e < 64; e++) {
         if (score[e] > 0 && (best < 0 || score[e] > score[best]))
             best = e;
+        if (score_small[e] > 0 && (bs < 0 || score_small[e] > score_small[bs]))
+            bs = e;
+    }
+    *small = bs < 0 ? NULL : effect_registry[bs]->name;
     return best < 0 ? "none" : effect_registry[best]->name;
 }
 
@@ -1320,6 +1443,7 @@ typedef struct CalStep {
     char   params[200];
     double rmse_kmh;
     cJSON *all;                  /* every refitted effect's parameters after the step */
+    cJSON *warn;                 /* the joint fit's warnings (at_bound, unidentifiable, no_gain) */
 } CalStep;
 
 EdStatus cmd_calibrate(int argc, char **argv)
@@ -1356,6 +1480,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
     WbJointFit *jf = malloc(sizeof *jf);
     EffectSet *fx = calloc(WB_MAX_LOGS, sizeof *fx);
     CalStep steps[CAL_MAX_STEPS + 1];
+    cJSON *rejected = cJSON_CreateArray(); /* diagnose's verdicts whose joint fit gained nothing */
     int nsteps = 0, opened = 0, log_wind[WB_MAX_LOGS] = {0};
     EdError err;
     rc = ED_FAILED;
@@ -1412,19 +1537,44 @@ EdStatus cmd_calibrate(int argc, char **argv)
             break;
         }
         int defective = 0;
-        const char *v = cal_verdict(wb, nlog, fx, &defective, &err);
+        unsigned mim[32];
+        const char *small = NULL;
+        const char *v = cal_verdict(wb, nlog, fx, &defective, mim, &small, &err);
         if (!v)
             goto failed;
-        if (defective && !ca.w.json)
-            printf("         (a log is defective: see `ecodrive diagnose` on each; it adds no verdict)\n");
+        if (defective) {
+            /* a recorder's fault is not physics: no screening fit may absorb it */
+            if (!ca.w.json)
+                printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
+                       "no physics is fitted to it\n");
+            stop = "a defective log";
+            break;
+        }
         const char *how = "diagnose";
         int have = 0;
+        if (!strcmp(v, "none") && small && !in_list(ca.w.hold, small)) {
+            v = small; /* significant but small: fitted before every effect is screened */
+            how = "small";
+        }
         if (strcmp(v, "none") && !in_list(ca.w.hold, v)) {
             if (cal_fit(wb, nlog, fx, v, fitted, log_wind, jf, &err) < 0)
                 goto failed;
             have = 1;
         }
         int bad = have && (jf->after.speed_rmse_kmh >= WB_NO_GAIN * after.speed_rmse_kmh);
+        if (bad) { /* say what it was and why not (two effects one log cannot separate: unidentifiable) */
+            cJSON *x = cJSON_CreateObject();
+            cJSON_AddStringToObject(x, "verdict", v);
+            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(jf->after.speed_rmse_kmh, 0));
+            cJSON_AddItemToObject(x, "warnings", warnings_json(jf));
+            cJSON_AddItemToArray(rejected, x);
+            if (!ca.w.json) {
+                printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n", v,
+                       jf->after.speed_rmse_kmh);
+                for (int q = 0; q < jf->nwarn; q++)
+                    printf("           warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
+            }
+        }
         if (!have || bad) {
             /* no candidate qualifies (or it gains nothing) far above the floor: screen every
              * effect not yet in the model by a joint fit; the lowest error that gains wins */
@@ -1452,6 +1602,24 @@ EdStatus cmd_calibrate(int argc, char **argv)
             }
             v = pick;
         }
+        /* an effect the logs cannot tell from one not in the model: an equivalent model, not
+         * necessarily the truth of either (a Davis change and a wind on a straight line) */
+        int vi = -1;
+        for (int e = 0; effect_registry[e] && e < 32; e++)
+            if (!strcmp(effect_registry[e]->name, v))
+                vi = e;
+        unsigned other = vi >= 0 ? mim[vi] : 0;
+        for (int e = 0; effect_registry[e] && e < 32; e++)
+            if (effects_get(&jf->fx[0], effect_registry[e]->name))
+                other &= ~(1u << e);
+        if (other && jf->nwarn < WB_MAX_FIT_WARN) {
+            char mn[160];
+            WbFitWarning *w = &jf->warn[jf->nwarn++];
+            w->kind = "unidentifiable";
+            snprintf(w->message, sizeof w->message,
+                     "%s reproduces the signature of %s on these logs (R² ≥ %g): the fit may be that, not %s",
+                     v, mask_names(other, mn, sizeof mn), WB_MIMIC_R2, v);
+        }
         /* accept: the models, the effect among the refitted ones */
         for (int l = 0; l < nlog; l++)
             fx[l] = jf->fx[l];
@@ -1464,6 +1632,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
         const EffectInst *e = effects_get(&fx[0], v);
         effect_format(e, s->params, sizeof s->params);
         s->rmse_kmh = after.speed_rmse_kmh;
+        s->warn = warnings_json(jf);
         s->all = cJSON_CreateObject();
         for (int q = 0; q < fx[0].n; q++)
             if (in_list(fitted, fx[0].e[q].def->name))
@@ -1524,6 +1693,8 @@ EdStatus cmd_calibrate(int argc, char **argv)
             cJSON_AddItemToObject(x, "params", params_json(effects_get(&fx[0], steps[q].verdict)));
             cJSON_AddItemToObject(x, "all_params", steps[q].all);
             steps[q].all = NULL;
+            cJSON_AddItemToObject(x, "warnings", steps[q].warn);
+            steps[q].warn = NULL;
             cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(steps[q].rmse_kmh, 0));
             cJSON_AddItemToArray(st, x);
         }
@@ -1545,6 +1716,8 @@ EdStatus cmd_calibrate(int argc, char **argv)
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(after.speed_rmse_kmh / floor_kmh, 0));
         cJSON_AddStringToObject(o, "stopped_at", stop);
+        cJSON_AddItemToObject(o, "rejected", rejected);
+        rejected = NULL;
         cJSON *va = cJSON_AddArrayToObject(o, "validation");
         for (int v = 0; v < ca.nvalidate; v++) {
             cJSON *x = figures_json(&val[v]);
@@ -1572,16 +1745,23 @@ EdStatus cmd_calibrate(int argc, char **argv)
             effect_format(&out_fx.e[q], b, sizeof b);
             printf(" %s = %s%s", out_fx.e[q].def->name, b, q + 1 < out_fx.n ? ";" : "");
         }
-        printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", logs[0],
-               rs->line_arg, ca.out);
+        if (!strcmp(stop, "a defective log"))
+            printf(")\nnext: ecodrive diagnose %s --line %s --stock %s   (its data warnings: correct the recording "
+                   "first)\n", logs[0], rs->line_arg, rs->stock_arg);
+        else
+            printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", logs[0],
+                   rs->line_arg, ca.out);
     }
     rc = ED_DONE;
     goto done;
 failed:
     setup_print_error(&err);
 done:
-    for (int q = 0; q < nsteps; q++)
+    cJSON_Delete(rejected);
+    for (int q = 0; q < nsteps; q++) {
         cJSON_Delete(steps[q].all);
+        cJSON_Delete(steps[q].warn);
+    }
     for (int l = 0; l < opened; l++) {
         wb_close(&wbs[l]);
         mlog_free(&lg[l]);
