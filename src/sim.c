@@ -150,13 +150,20 @@ static inline double alt_at(const Model *m, double x_m)
     return alt_in_cell(m, (int)i, x_m);
 }
 
+/* The mean of f over the nx mass points with the head at x_m (f inlined: a constant here). */
+static inline __attribute__((always_inline)) double mass_mean(const Model *m, double x_m,
+                                                              double (*f)(const Model *, double))
+{
+    double sum = 0;
+    for (int k = 0; k < m->nx; k++)
+        sum += f(m, x_m - m->mass_offset_m[k]);
+    return sum / m->nx;
+}
+
 /* Mean altitude (m) of the nx mass points with the head at x_m. */
 static double mean_alt_loop_m(const Model *m, double x_m)
 {
-    double h = 0;
-    for (int k = 0; k < m->nx; k++)
-        h += model_altitude_m(m, x_m - m->mass_offset_m[k]);
-    return h / m->nx;
+    return mass_mean(m, x_m, model_altitude_m);
 }
 
 static inline __attribute__((always_inline)) double mean_alt_m(const Model *m, double x_m)
@@ -267,10 +274,7 @@ static inline double grade_at(const Model *m, double x_m)
 /* Mean gradient under the nx mass points with the head at x_m. */
 static double mean_grade(const Model *m, double x_m)
 {
-    double grade = 0;
-    for (int k = 0; k < m->nx; k++)
-        grade += grade_at(m, x_m - m->mass_offset_m[k]);
-    return grade / m->nx;
+    return mass_mean(m, x_m, grade_at);
 }
 
 /* The gradient's part of the resistance (N) with the head at x_m: each mass point on its cell. */
