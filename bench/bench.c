@@ -126,6 +126,8 @@ int main(int argc, char **argv)
         return scores_bench() != 0;
     if (argc > 1 && strcmp(argv[1], "batch") == 0) /* ecodrive-bench batch: batch, fine step, frontier */
         return batch_bench() != 0;
+    if (argc > 1 && strcmp(argv[1], "optimize") == 0) /* ecodrive-bench optimize: the plan and its re-plans */
+        return optimize_bench() != 0;
     bench_steps(1);
     bench_steps(8);
     bench_realtime();

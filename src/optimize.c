@@ -19,6 +19,11 @@
 #define LAMBDA_MIN   1e-6        /* l/s */
 #define LAMBDA_MAX   50.0
 #define LAMBDA_START 0.05
+/* A re-plan is bounded (the cab waits for it between frames): fewer λ trials per block and
+ * Gauss–Seidel rounds; the lateness jumps with λ where the policy changes, and the last
+ * trials only move it across such a jump by a second or two. */
+#define REPLAN_ITERS  10
+#define REPLAN_ROUNDS 2
 
 /* One DP transition: an engine step from grid state (i, j) with control c. */
 typedef struct Tr {
@@ -66,6 +71,7 @@ typedef struct Ctx {
     int    nblk, blk_end[MAX_BLOCKS];
     double blk_lam[MAX_BLOCKS];
     double dep_clock_s; /* actual departure from st0, clock */
+    int    replan;      /* optimize_replan: deadlines are the timetable's, from the state now */
     OptimizeReport *rep;
 } Ctx;
 
@@ -550,7 +556,10 @@ static int forward(Ctx *c)
 static double lateness(const Ctx *c, int st)
 {
     const LineStation *s0 = &c->line->stations[c->st0], *s = &c->line->stations[st];
-    double run = (sched_s(s) - s0->depart_s) * (1.0 - c->oo->margin_pct / 100.0);
+    /* a plan runs each part in its scheduled time from the actual departure; a re-plan from
+     * a state between stations has the time left to the timetable's own deadline */
+    double ref_s = c->replan ? c->dep_clock_s : s0->depart_s;
+    double run = (sched_s(s) - ref_s) * (1.0 - c->oo->margin_pct / 100.0);
     const TimingResult *tr = &c->work.timing[st];
     if (!tr->reached)
         return INFINITY;
@@ -571,7 +580,7 @@ static int solve_block(Ctx *c, int b)
     double lo = NAN, hi = NAN, flo = 0, fhi = 0;
     double lam = c->blk_lam[b];
     int side = 0; /* Illinois: which end was kept twice */
-    for (int it = 0; it < 40; it++) {
+    for (int it = 0, nit = c->replan ? REPLAN_ITERS : 40; it < nit; it++) {
         c->blk_lam[b] = lam;
         double f = evaluate(c) < 0 ? INFINITY : lateness(c, c->blk_end[b]);
         if (f > 0) {
@@ -647,14 +656,17 @@ static int solve_segment(Ctx *c)
     c->blk_lam[0] = lam0;
     for (int split = 0; split < MAX_BLOCKS; split++) {
         /* Gauss–Seidel over the blocks: each block's λ moves the others' times a little */
-        for (int round = 0; round < 4; round++) {
+        for (int round = 0, nround = c->replan ? REPLAN_ROUNDS : 4; round < nround; round++) {
             for (int b = 0; b < c->nblk; b++)
                 if (solve_block(c, b) < 0)
                     return -1;
             int ok = 1;
             for (int b = 0; b < c->nblk; b++) {
                 double f = lateness(c, c->blk_end[b]);
-                ok &= f <= 0.05 && f >= -3.0 * c->oo->time_tol_s;
+                /* a re-plan's block at the end of its price range is as good as it gets (late
+                 * at the fastest, early at the cheapest): more rounds would not move it */
+                int stuck = c->replan && (f > 0 ? c->blk_lam[b] >= LAMBDA_MAX : c->blk_lam[b] <= LAMBDA_MIN);
+                ok &= (f <= 0.05 && f >= -3.0 * c->oo->time_tol_s) || stuck;
             }
             if (ok || c->nblk == 1)
                 break;
@@ -750,6 +762,35 @@ static int drive_row(void *ctx, const Sim *sim, const SimRow *row)
     return add_point(d, (OptimizePoint){s->x_m * 0.001, s->t_s, s->v_ms * 3.6, row->notch, s->fuel_l});
 }
 
+/* The figures of a drive that ended (at rest) at station last, the timing points first … last
+ * its part; counts0: the engine's event counts where the drive started (NULL: none). */
+static void part_figures(OptimizeReport *rep, const Sim *sim, int first, int last, const int *counts0)
+{
+    const Line *line = sim->m.line;
+    rep->fuel_l = sim->s.fuel_l;
+    rep->time_s = sim->s.t_s;
+    const TimingResult *tl = &sim->timing[last];
+    rep->finished = tl->reached && tl->stopped;
+    rep->delay_s = tl->reached ? tl->delay_s : NAN;
+    rep->worst_delay_s = -INFINITY;
+    rep->worst_delay_station = rep->missed_station = -1;
+    for (int k = first; k <= last; k++) {
+        const TimingResult *t = &sim->timing[k];
+        if (t->reached && t->delay_s > rep->worst_delay_s) {
+            rep->worst_delay_s = t->delay_s;
+            rep->worst_delay_station = k;
+        }
+        if (line->stations[k].stop && !(t->reached && t->stopped) && rep->missed_station < 0)
+            rep->missed_station = k;
+    }
+#define SINCE(kind) (sim->counts[kind] - (counts0 ? counts0[kind] : 0))
+    rep->late_events = SINCE(EV_LATE);
+    rep->decel_events = SINCE(EV_DECEL);
+    rep->overspeed_events = SINCE(EV_OVERSPEED);
+    rep->missed_stops = SINCE(EV_MISSED_STOP);
+#undef SINCE
+}
+
 static int drive_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo,
                       const Script *sc, int last, OptimizeReport *rep, EdError *err)
 {
@@ -772,26 +813,7 @@ static int drive_plan(const Line *line, const Stock *stock, const SimOptions *op
         return ed_fail(err, "", 0, "out of memory");
     }
     /* the run ends at rest at the last station (for a part, the script holds the brake) */
-    rep->fuel_l = sim.s.fuel_l;
-    rep->time_s = sim.s.t_s;
-    const TimingResult *tl = &sim.timing[last];
-    rep->finished = tl->reached && tl->stopped;
-    rep->delay_s = tl->reached ? tl->delay_s : NAN;
-    rep->worst_delay_s = -INFINITY;
-    rep->worst_delay_station = rep->missed_station = -1;
-    for (int k = oo->from_station + 1; k <= last; k++) {
-        const TimingResult *t = &sim.timing[k];
-        if (t->reached && t->delay_s > rep->worst_delay_s) {
-            rep->worst_delay_s = t->delay_s;
-            rep->worst_delay_station = k;
-        }
-        if (line->stations[k].stop && !(t->reached && t->stopped) && rep->missed_station < 0)
-            rep->missed_station = k;
-    }
-    rep->late_events = sim.counts[EV_LATE];
-    rep->decel_events = sim.counts[EV_DECEL];
-    rep->overspeed_events = sim.counts[EV_OVERSPEED];
-    rep->missed_stops = sim.counts[EV_MISSED_STOP];
+    part_figures(rep, &sim, oo->from_station + 1, last, NULL);
     sim_free(&sim);
     return 0;
 }
@@ -830,6 +852,49 @@ static void ctx_free(Ctx *c)
     ED_FREE_ALL(c->jmax, c->vmax_kmh, c->tr, c->raw, c->tr_at, c->V, c->lam, c->ub, c->rows, c->trial);
 }
 
+/* The DP's context for line, stock, opt and *oo (kept by pointer): the three simulations,
+ * the controls, the grids and each grid point's highest speed.  Returns 0, or -1 with err. */
+static int ctx_open(Ctx *c, const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo,
+                    OptimizeReport *rep, EdError *err)
+{
+    memset(c, 0, sizeof *c);
+    c->line = line;
+    c->oo = oo;
+    c->rep = rep;
+    if (sim_init(&c->plan, line, stock, opt, err) < 0)
+        return -1;
+    if (sim_init(&c->work, line, stock, opt, err) < 0) {
+        sim_free(&c->plan);
+        return -1;
+    }
+    if (sim_init(&c->aux, line, stock, opt, err) < 0) {
+        sim_free(&c->plan);
+        sim_free(&c->work);
+        return -1;
+    }
+    for (int n = 0; n <= STOCK_NOTCHES; n++)
+        c->ctl[n] = n;
+    for (int k = 1; k <= NBRAKE; k++)
+        c->ctl[STOCK_NOTCHES + k] = -stock->brake_max_position * k / NBRAKE;
+    c->dx_m = c->work.m.dx_m;
+    c->dv_ms = oo->dv_kmh / 3.6;
+    c->alarm_ms2 = opt->decel_alarm_ms2;
+    c->J = (int)ceil(stock->max_speed_kmh / oo->dv_kmh - 1e-9);
+    c->ngrid = (int)ceil(c->work.m.length_m / c->dx_m - 1e-9) + 1;
+    c->jmax = malloc((size_t)c->ngrid * sizeof *c->jmax);
+    c->vmax_kmh = malloc((size_t)c->ngrid * sizeof *c->vmax_kmh);
+    if (!c->jmax || !c->vmax_kmh) {
+        ctx_free(c);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (int i = 0; i < c->ngrid; i++) {
+        c->vmax_kmh[i] = sim_max_kmh(&c->work, grid_x(c, i) / 1000.0);
+        int j = (int)floor(c->vmax_kmh[i] / oo->dv_kmh + 1e-9);
+        c->jmax[i] = j < 0 ? 0 : j > c->J ? c->J : j;
+    }
+    return 0;
+}
+
 int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, const OptimizeOptions *oo_in,
                   Script *out, OptimizeReport *rep_out, EdError *err)
 {
@@ -848,42 +913,9 @@ int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, c
     if (!line->stations[oo.from_station].stop || !line->stations[last].stop)
         return ed_fail(err, "", 0, "the part to optimise must start and end at scheduled stops");
     Ctx c;
-    memset(&c, 0, sizeof c);
-    c.line = line;
-    c.oo = &oo;
-    c.rep = rep;
-    if (sim_init(&c.plan, line, stock, opt, err) < 0)
+    if (ctx_open(&c, line, stock, opt, &oo, rep, err) < 0)
         return -1;
-    if (sim_init(&c.work, line, stock, opt, err) < 0) {
-        sim_free(&c.plan);
-        return -1;
-    }
-    if (sim_init(&c.aux, line, stock, opt, err) < 0) {
-        sim_free(&c.plan);
-        sim_free(&c.work);
-        return -1;
-    }
     optimize_start_at(&c.plan, oo.from_station);
-    for (int n = 0; n <= STOCK_NOTCHES; n++)
-        c.ctl[n] = n;
-    for (int k = 1; k <= NBRAKE; k++)
-        c.ctl[STOCK_NOTCHES + k] = -stock->brake_max_position * k / NBRAKE;
-    c.dx_m = c.work.m.dx_m;
-    c.dv_ms = oo.dv_kmh / 3.6;
-    c.alarm_ms2 = opt->decel_alarm_ms2;
-    c.J = (int)ceil(stock->max_speed_kmh / oo.dv_kmh - 1e-9);
-    c.ngrid = (int)ceil(c.work.m.length_m / c.dx_m - 1e-9) + 1;
-    c.jmax = malloc((size_t)c.ngrid * sizeof *c.jmax);
-    c.vmax_kmh = malloc((size_t)c.ngrid * sizeof *c.vmax_kmh);
-    if (!c.jmax || !c.vmax_kmh) {
-        ctx_free(&c);
-        return ed_fail(err, "", 0, "out of memory");
-    }
-    for (int i = 0; i < c.ngrid; i++) {
-        c.vmax_kmh[i] = sim_max_kmh(&c.work, grid_x(&c, i) / 1000.0);
-        int j = (int)floor(c.vmax_kmh[i] / oo.dv_kmh + 1e-9);
-        c.jmax[i] = j < 0 ? 0 : j > c.J ? c.J : j;
-    }
     for (int st = oo.from_station; st < last;) {
         int nx = st + 1;
         while (nx < last && !line->stations[nx].stop)
@@ -970,4 +1002,81 @@ double optimize_coast_from_km(const OptimizeReport *rep, double km)
             return a->km;
     }
     return NAN;
+}
+
+/* ---- re-planning from the train's state (the cab's DAS, issue 15) ---- */
+
+struct OptimizeReplanner {
+    Ctx             c;   /* kept between re-plans: the grids, the transition buffers, the last λ */
+    OptimizeOptions oo;
+};
+
+OptimizeReplanner *optimize_replanner_new(const Line *line, const Stock *stock, const SimOptions *opt,
+                                          const OptimizeOptions *oo, EdError *err)
+{
+    if (!(oo->dv_kmh >= 0.05 && oo->dv_kmh <= 10)) {
+        ed_fail(err, "", 0, "speed grid %g km/h is outside 0.05 … 10 km/h", oo->dv_kmh);
+        return NULL;
+    }
+    OptimizeReplanner *rp = malloc(sizeof *rp);
+    if (!rp) {
+        ed_fail(err, "", 0, "out of memory");
+        return NULL;
+    }
+    rp->oo = *oo;
+    if (ctx_open(&rp->c, line, stock, opt, &rp->oo, NULL, err) < 0) {
+        free(rp);
+        return NULL;
+    }
+    rp->c.replan = 1;
+    return rp;
+}
+
+void optimize_replanner_free(OptimizeReplanner *rp)
+{
+    if (!rp)
+        return;
+    ctx_free(&rp->c);
+    free(rp);
+}
+
+int optimize_replan(OptimizeReplanner *rp, const Sim *from, OptimizeReport *rep, EdError *err)
+{
+    double t0 = now_s();
+    Ctx *c = &rp->c;
+    const Line *l = c->line;
+    memset(rep, 0, sizeof *rep);
+    int ns = from->s.next_station;
+    if (from->s.finished || ns >= l->nstations)
+        return ed_fail(err, "", 0, "the train is past its last station: nothing to plan");
+    int st1 = ns;
+    while (st1 < l->nstations - 1 && !l->stations[st1].stop)
+        st1++;
+    c->rep = rep;
+    c->st0 = ns - 1;
+    c->st1 = st1;
+    c->nrows = 0;
+    sim_copy(&c->plan, from);
+    if (solve_segment(c) < 0)
+        return ed_fail(err, "", 0, "out of memory, or no drive from km %.3f at %.1f km/h reaches %s", from->s.x_m / 1000.0,
+                       from->s.v_ms * 3.6, l->stations[st1].name);
+    rep->segments = 1;
+    /* the points: the accepted trial's controls driven again from the state (the same steps) */
+    Sim *a = &c->aux;
+    sim_copy(a, from);
+    DriveCtx d = {rep, 0, 0};
+    rep->max_excess_kmh = -INFINITY;
+    rep->max_excess_km = NAN;
+    add_point(&d, (OptimizePoint){a->s.x_m * 0.001, a->s.t_s, a->s.v_ms * 3.6, a->s.notch, a->s.fuel_l});
+    for (int k = 0; k < c->ntrial && !d.oom; k++) {
+        sim_step(a, c->trial[k].notch);
+        drive_row(&d, a, sim_row(a));
+    }
+    if (d.oom) {
+        optimize_report_free(rep);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    part_figures(rep, a, ns, st1, from->counts);
+    rep->elapsed_s = now_s() - t0;
+    return 0;
 }

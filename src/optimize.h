@@ -99,4 +99,28 @@ int optimize_step_allowed(const Sim *sim, double alarm_ms2, double x0_m, double 
  * time: used for a part of the line (--from).  Returns 0, or -1 for a bad index. */
 int optimize_start_at(Sim *sim, int st);
 
+/* Re-planning from the train's actual state (the cab's driver advisory, issue 15): the
+ * optimizer's DP (the same segment solver as optimize_plan, no second copy) from any state
+ * of a run (km, speed, time; between grid points or on one, moving or at rest, dwelling) to
+ * the next scheduled stop, each timing point on the way and the stop by its timetable's own
+ * time (oo->margin_pct of the time left), not by a part time from a departure.  A re-planner
+ * keeps the grids and buffers of its line, stock and options between calls (and the last
+ * time price, a warm start): make one per drive. */
+typedef struct OptimizeReplanner OptimizeReplanner;
+
+/* For line, stock, opt (as for sim_init) and oo (dv, margin, tolerance; from/to unused).
+ * Returns NULL with err (bad options, out of memory). */
+OptimizeReplanner *optimize_replanner_new(const Line *line, const Stock *stock, const SimOptions *opt,
+                                          const OptimizeOptions *oo, EdError *err);
+void optimize_replanner_free(OptimizeReplanner *rp);
+
+/* The plan from from's state (a simulation of the re-planner's line, stock and options) to
+ * rest at the next scheduled stop.  rep (free with optimize_report_free) gets the points from
+ * the state on (times since the origin's departure, fuel cumulative from from's), and the
+ * figures of that drive through the engine: fuel_l and time_s at the stop, delay_s there,
+ * worst_delay_s over the timing points up to it, the events the drive adds; elapsed_s.
+ * A timetable that cannot be kept any more is not an error (the fastest drive the DP finds).
+ * Returns 0, or -1 with err (past the last station, no drive reaches the stop, out of memory). */
+int optimize_replan(OptimizeReplanner *rp, const Sim *from, OptimizeReport *rep, EdError *err);
+
 #endif

@@ -242,6 +242,76 @@ static void ghost_follows_the_plan(void **st)
     case_close(&c);
 }
 
+/* The plan's point nearest km (the first at or past it). */
+static const OptimizePoint *plan_point_at(const OptimizeReport *r, double km)
+{
+    int k = 0;
+    while (k + 1 < r->npts && r->pts[k].km < km)
+        k++;
+    return &r->pts[k];
+}
+
+/* Fuel of the plan from point p to its rest at km stop_km (its first point there). */
+static double plan_fuel_to(const OptimizeReport *r, const OptimizePoint *p, double stop_km)
+{
+    for (int k = 0; k < r->npts; k++)
+        if (r->pts[k].km >= stop_km - 0.01 && r->pts[k].speed_kmh <= 0)
+            return r->pts[k].fuel_l - p->fuel_l;
+    return NAN;
+}
+
+/* optimize_replan (the cab's DAS, issue 15): from a state on the plan it finds the plan's own
+ * drive to the next stop again (on time, the fuel of the plan within 3 %, checked against the
+ * plan's points, not the re-plan's code); from a state off the plan (15 km/h slower, 10 s
+ * behind, between grid points) a drive that still makes the stop on time, from that state;
+ * past the terminus it is an error. */
+static void replan_from_any_state_keeps_the_timetable(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-stop");
+    case_plan(&c);
+    EdError err;
+    OptimizeReplanner *rp = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
+    assert_non_null(rp);
+    Sim sim;
+    assert_int_equal(sim_init(&sim, &c.line, &c.stock, &c.so, &err), 0);
+    const OptimizePoint *p = plan_point_at(&c.rep, 2.0);
+    sim_place(&sim, p->km, p->speed_kmh, p->time_s);
+    OptimizeReport r;
+    assert_int_equal(optimize_replan(rp, &sim, &r, &err), 0);
+    assert_true(r.finished);                       /* at rest at Middle */
+    assert_true(r.worst_delay_s <= 0.5);
+    assert_float_equal(r.pts[r.npts - 1].km, 5.0, 0.03);
+    assert_float_equal(r.pts[0].km, p->km, 1e-9);
+    assert_float_equal(r.pts[0].time_s, p->time_s, 1e-9);
+    double plan_l = plan_fuel_to(&c.rep, p, 5.0);
+    assert_true(r.fuel_l <= plan_l * 1.03 + 0.01);
+    assert_true(r.fuel_l >= plan_l * 0.97 - 0.01);
+    optimize_report_free(&r);
+    /* off the plan, off the grid */
+    sim_place(&sim, p->km + 0.037, fmax(p->speed_kmh - 15, 5), p->time_s + 10);
+    assert_int_equal(optimize_replan(rp, &sim, &r, &err), 0);
+    assert_true(r.finished);
+    assert_true(r.worst_delay_s <= 0.5);
+    assert_float_equal(r.pts[0].km, p->km + 0.037, 1e-9);
+    assert_true(r.pts[1].time_s > r.pts[0].time_s);
+    for (int k = 1; k < r.npts; k++)
+        assert_true(r.pts[k].km >= r.pts[k - 1].km - 1e-9);
+    optimize_report_free(&r);
+    /* from the dwell at Middle: to End */
+    sim_place_at_station(&sim, 1);
+    assert_int_equal(optimize_replan(rp, &sim, &r, &err), 0);
+    assert_true(r.finished);
+    assert_float_equal(r.pts[r.npts - 1].km, 10.0, 0.03);
+    optimize_report_free(&r);
+    sim.s.finished = 1;
+    assert_int_equal(optimize_replan(rp, &sim, &r, &err), -1);
+    sim_free(&sim);
+    optimize_replanner_free(rp);
+    case_close(&c);
+}
+
 /* The line's wind switched on as the CLI does (setup.c), so the plan and the truth train
  * (which takes the line's [weather]) see the same air. */
 /* The model as `ecodrive optimize` runs it: the stock's [effects] and the line's wind. */
@@ -365,6 +435,7 @@ int main(void)
         cmocka_unit_test(plan_uses_less_fuel_than_drivers_that_are_not_later),
         cmocka_unit_test(margin_makes_every_section_faster),
         cmocka_unit_test(ghost_follows_the_plan),
+        cmocka_unit_test(replan_from_any_state_keeps_the_timetable),
         cmocka_unit_test(plans_driven_by_the_truth_train_keep_the_limits),
         cmocka_unit_test(entering_a_lower_limit_too_fast_is_refused),
         cmocka_unit_test(a_plan_that_cannot_keep_the_timetable_is_reported_broken),
