@@ -67,6 +67,8 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
         score_policy_default(&pol);
     c->late_grace_s = pol.score_late_grace_s;
     snprintf(c->ghost_why, sizeof c->ghost_why, "no plan computed");
+    c->replan_t_s = -INFINITY;
+    c->off_since_s = NAN;
     return 0;
 }
 
@@ -77,6 +79,9 @@ void cab_free(Cab *c)
     free(c->rows);
     free(c->lost_json);
     optimize_report_free(&c->plan);
+    optimize_report_free(&c->live);
+    optimize_replanner_free(c->replanner);
+    c->replanner = NULL;
     sim_free(&c->sim);
     c->rows = NULL;
     c->lost_json = NULL;
@@ -132,6 +137,12 @@ int cab_ghost_plan(Cab *c, const RunSetup *rs)
     c->ghost_why[0] = 0;
     cab_log(c, 0, "ghost: fuel-minimal plan, %.1f l, on time, computed in %.2f s", c->plan.fuel_l,
             c->plan.elapsed_s);
+    /* the re-planner for the advisory: the same model, a coarser speed grid (bounded time) */
+    oo.dv_kmh = CAB_REPLAN_DV_KMH;
+    optimize_replanner_free(c->replanner);
+    c->replanner = optimize_replanner_new(&rs->line, &rs->stock, &rs->opt, &oo, &err);
+    if (!c->replanner)
+        cab_log(c, 2, "no re-plans: %.100s", err.msg);
     return 0;
 }
 
@@ -152,9 +163,59 @@ static int plan_index(const OptimizeReport *r, double km, int after)
     return lo;
 }
 
+/* When the plan is at km: from the first time it gets there to the last (a dwell), and its
+ * speed on the first pass; returns 0, or -1 when the plan ends before km. */
+static int plan_at_km(const OptimizeReport *r, double km, double *t_first, double *t_last, double *v_kmh)
+{
+    const OptimizePoint *p = r->pts;
+    int n = r->npts;
+    int k = plan_index(r, km, 1), j = plan_index(r, km, 0);
+    if (j >= n) {
+        *t_first = p[n - 1].time_s;
+        *v_kmh = p[n - 1].speed_kmh;
+    } else if (j == 0 || !(p[j].km > p[j - 1].km)) {
+        *t_first = p[j].time_s;
+        *v_kmh = p[j].speed_kmh;
+    } else {
+        double f = fmax(0, fmin(1, (km - p[j - 1].km) / (p[j].km - p[j - 1].km)));
+        *t_first = p[j - 1].time_s + f * (p[j].time_s - p[j - 1].time_s);
+        /* v² linear in distance over a step (its force nearly constant), not v */
+        double a = p[j - 1].speed_kmh, b = p[j].speed_kmh;
+        *v_kmh = sqrt(fmax(0, a * a + f * (b * b - a * a)));
+    }
+    *t_last = k > 0 && fabs(p[k - 1].km - km) <= GHOST_EPS_KM ? p[k - 1].time_s : *t_first;
+    return j >= n && p[n - 1].km < km - GHOST_EPS_KM ? -1 : 0;
+}
+
+/* When the plan reaches station st (s since the origin's departure): a stop where it comes
+ * to rest within the stop tolerance of it (short of it, as the plan stops), a timing point
+ * where it passes its km; NAN when it does not. */
+static double plan_arrival(const OptimizeReport *r, const Sim *s, int st)
+{
+    if (st < 0)
+        return NAN;
+    const LineStation *n = &s->m.line->stations[st];
+    if (!n->stop) {
+        double t_first, t_last, v;
+        return plan_at_km(r, n->km, &t_first, &t_last, &v) == 0 ? t_first : NAN;
+    }
+    for (int k = plan_index(r, n->km - s->m.opt.stop_tolerance_m / 1000.0, 0); k < r->npts; k++) {
+        if (r->pts[k].km > n->km + s->m.opt.stop_tolerance_m / 1000.0)
+            break;
+        if (r->pts[k].speed_kmh <= 0)
+            return r->pts[k].time_s;
+    }
+    return NAN;
+}
+
+const OptimizeReport *cab_ghost_report(const Cab *c)
+{
+    return c->live.npts > 0 ? &c->live : &c->plan;
+}
+
 int cab_ghost(const Cab *c, CabGhost *g)
 {
-    const OptimizeReport *r = &c->plan;
+    const OptimizeReport *r = cab_ghost_report(c);
     double t = cab_clock_s(c) - c->sim.origin_depart_s, km = cab_km(c);
     if (!c->ghost_ok || optimize_ghost_at(r, t, &g->at) < 0)
         return -1;
@@ -164,20 +225,82 @@ int cab_ghost(const Cab *c, CabGhost *g)
     /* the control over the plan's step from here: the first row past km */
     int k = plan_index(r, km, 1);
     g->here_notch = p[k < n ? k : n - 1].notch;
-    /* when the plan is at km: from the first time it gets there to the last (a dwell) */
-    int j = plan_index(r, km, 0);
     double t_first, t_last;
-    if (j >= n) {
-        t_first = p[n - 1].time_s;
-    } else if (j == 0 || !(p[j].km > p[j - 1].km)) {
-        t_first = p[j].time_s;
-    } else {
-        double f = (km - p[j - 1].km) / (p[j].km - p[j - 1].km);
-        t_first = p[j - 1].time_s + fmax(0, fmin(1, f)) * (p[j].time_s - p[j - 1].time_s);
-    }
-    t_last = k > 0 && fabs(p[k - 1].km - km) <= GHOST_EPS_KM ? p[k - 1].time_s : t_first;
+    plan_at_km(r, km, &t_first, &t_last, &g->target_kmh);
     g->ahead_s = t < t_first ? t_first - t : t > t_last ? t_last - t : 0;
     g->coast_km = optimize_coast_from_km(r, km);
+    /* the arrival following the plan from here: its time from the driver's km (the clock's
+     * moment of it while the plan stands here too) to the station's */
+    g->next_st = cab_next_station(c);
+    g->eta_clock_s = NAN;
+    double s_first = plan_arrival(r, &c->sim, g->next_st);
+    if (!isnan(s_first)) {
+        double from = fmax(t_first, fmin(t, t_last));
+        g->eta_clock_s = cab_clock_s(c) + fmax(0, s_first - from);
+    }
+    return 0;
+}
+
+int cab_replan_due(Cab *c)
+{
+    const Sim *s = &c->sim;
+    CabGhost g;
+    double d;
+    int st;
+    if (!c->replanner || !c->ghost_on || cab_over(c) || cab_held(c) || s->s.v_ms < 1.0 || sim_dwell_left_s(s) > 0
+        || cab_stop_ahead(c, &d, &st) || cab_ghost(c, &g) < 0) {
+        c->off_since_s = NAN;
+        return 0;
+    }
+    int off = fabs(cab_speed_kmh(c) - g.target_kmh) > CAB_REPLAN_BAND_KMH || fabs(g.ahead_s) > CAB_REPLAN_LAG_S;
+    if (!off) {
+        c->off_since_s = NAN;
+        return 0;
+    }
+    if (isnan(c->off_since_s))
+        c->off_since_s = s->s.t_s;
+    return s->s.t_s - c->off_since_s >= CAB_REPLAN_HOLD_S && s->s.t_s - c->replan_t_s >= CAB_REPLAN_EVERY_S;
+}
+
+int cab_replan(Cab *c)
+{
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    OptimizeReport r;
+    EdError err;
+    c->replan_t_s = s->s.t_s;
+    c->off_since_s = NAN;
+    if (!c->replanner || optimize_replan(c->replanner, s, &r, &err) < 0) {
+        cab_log(c, 2, "no re-plan from km %.2f: %.100s", cab_km(c), c->replanner ? err.msg : "no re-planner");
+        return -1;
+    }
+    /* the re-plan to the next stop, then the plan from its first point after the arrival there */
+    const OptimizeReport *b = &c->plan;
+    const OptimizePoint *end = &r.pts[r.npts - 1];
+    int k = 0;
+    while (k < b->npts && !(b->pts[k].time_s > end->time_s + 1e-6 && b->pts[k].km >= end->km - 0.05))
+        k++;
+    OptimizePoint *pts = realloc(r.pts, (size_t)(r.npts + b->npts - k) * sizeof *pts);
+    if (!pts) {
+        optimize_report_free(&r);
+        cab_log(c, 2, "no re-plan: out of memory");
+        return -1;
+    }
+    memcpy(pts + r.npts, b->pts + k, (size_t)(b->npts - k) * sizeof *pts);
+    r.pts = pts;
+    r.npts += b->npts - k;
+    optimize_report_free(&c->live);
+    c->live = r;
+    c->replans++;
+    c->replan_ms = r.elapsed_s * 1000.0;
+    c->replan_ms_max = fmax(c->replan_ms_max, c->replan_ms);
+    int st = s->s.next_station;
+    while (st < l->nstations - 1 && !l->stations[st].stop)
+        st++;
+    char clk[16];
+    line_format_time(s->origin_depart_s + r.time_s, clk, sizeof clk);
+    cab_log(c, r.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%+.0f s), %.0f ms",
+            c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, r.delay_s, c->replan_ms);
     return 0;
 }
 

@@ -68,6 +68,15 @@ typedef struct Cab {
     int        ghost_ok;        /* 1 when the plan was made and keeps the timetable */
     int        ghost_on;        /* shown (the g key toggles it) */
     char       ghost_why[96];   /* no ghost: why, for the screen */
+    /* the live advisory (issue 15, a DAS): when the driver has left the plan, a re-plan from
+     * the train's state (optimize_replan) to the next stop, followed by the plan's points past
+     * it, is the ghost; `plan` stays the plan the run is judged against */
+    OptimizeReplanner *replanner; /* NULL: no re-plans (no ghost, or it could not be made) */
+    OptimizeReport live;        /* the ghost after a re-plan; npts == 0: the plan itself */
+    int        replans;         /* re-plans made */
+    double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
+    double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
+    double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
 } Cab;
 
 /* What the ghost says at the cab's clock and km, all read from the plan's points
@@ -79,7 +88,23 @@ typedef struct CabGhost {
                                while the plan stands at that km) */
     double        here_notch; /* the plan's control over its step from the driver's km */
     double        coast_km;   /* optimize_coast_from_km(plan, driver's km): next "coast from km X", NAN if none */
+    /* the advisory: the ghost (plan or re-plan) read at the driver's km */
+    double        target_kmh; /* the plan's speed where the driver is (its first pass): the band's middle */
+    int           next_st;    /* the next timing point / stop (cab_next_station), -1 past the last */
+    double        eta_clock_s; /* predicted arrival there following the plan from here: the clock + the
+                                * plan's time from the driver's km to the station's, NAN when none */
 } CabGhost;
+
+/* The advisory's target band (± around CabGhost.target_kmh) and when the cab re-plans: the
+ * speed off that band, or the clock off the ghost by CAB_REPLAN_LAG_S, for CAB_REPLAN_HOLD_S
+ * of driving, at most every CAB_REPLAN_EVERY_S, never in the stop's last CAB_STOP_SHOW_M.
+ * A re-plan runs on a coarser speed grid than the plan (bench: ≤ 50 ms on valencia-cuenca). */
+#define CAB_BAND_KMH        5.0
+#define CAB_REPLAN_BAND_KMH 10.0
+#define CAB_REPLAN_LAG_S    20.0
+#define CAB_REPLAN_HOLD_S   5.0
+#define CAB_REPLAN_EVERY_S  30.0
+#define CAB_REPLAN_DV_KMH   2.0
 
 extern const int cab_compressions[CAB_NCOMP];
 
@@ -95,6 +120,18 @@ int  cab_ghost_plan(Cab *c, const RunSetup *rs);
 
 /* The ghost now (cab_clock_s, cab_km). Returns 0, or -1 when there is no ghost (shown or not). */
 int  cab_ghost(const Cab *c, CabGhost *g);
+
+/* The plan the ghost follows now: the re-planned one (live) after a re-plan, else the plan. */
+const OptimizeReport *cab_ghost_report(const Cab *c);
+
+/* Whether the driver has left the plan long enough for a re-plan (see CAB_REPLAN_*), updating
+ * off_since_s; called once a frame. */
+int  cab_replan_due(Cab *c);
+
+/* Re-plan from the train's state now (optimize_replan) and make it the ghost: its points to
+ * the next stop, then the plan's from the first of its points after the re-plan's arrival
+ * there.  Logs one line (the predicted arrival, the time it took).  Returns 0, or -1 (logged). */
+int  cab_replan(Cab *c);
 
 /* Pace the engine: real_dt_s of wall time passed. Owes real_dt × compression of
  * simulated time, serves it (sim_wait while dwelling or at rest, sim_step while a

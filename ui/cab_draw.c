@@ -412,6 +412,31 @@ static void ghost_line(const Ui *ui, int row, const Cab *c)
     put(ui, row, col, UI_C_S1, A_BOLD, "%s", coast);
 }
 
+/* The driver advisory (a DAS): the predicted arrival at the next timing point following the
+ * ghost from here, against the timetable, and the target speed band where the train is. */
+static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
+{
+    CabGhost g;
+    if (!c->ghost_on || cab_ghost(c, &g) < 0 || g.next_st < 0 || cab_over(c))
+        return;
+    const LineStation *n = &c->sim.m.line->stations[g.next_st];
+    char clk[16], b[96];
+    int n_b = 0;
+    if (isfinite(g.eta_clock_s)) {
+        double late = g.eta_clock_s - (n->has_arrive ? n->arrive_s : n->depart_s);
+        fmt_clock(g.eta_clock_s, clk, sizeof clk);
+        n_b = snprintf(b, sizeof b, "arr %s %+.0f s", clk, late);
+        put(ui, row, col, late > c->late_grace_s ? UI_C_BAD : UI_C_GOOD, A_BOLD, "%s", b);
+    }
+    double lo = fmax(0, g.target_kmh - CAB_BAND_KMH), hi = g.target_kmh + CAB_BAND_KMH;
+    double v = cab_speed_kmh(c);
+    snprintf(b, sizeof b, "  target %.0f-%.0f km/h", lo, hi);
+    put(ui, row, col + n_b, v > hi || v < lo ? UI_C_WARN : 0, 0, "%s", b);
+    n_b += (int)strlen(b);
+    if (c->replans > 0)
+        put(ui, row, col + n_b, UI_C_S1, 0, "  re-planned %d", c->replans);
+}
+
 static void advice_banner(const Ui *ui, int row, const Cab *c)
 {
     const Sim *s = &c->sim;
@@ -555,6 +580,7 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     } else {
         put(ui, 9, 0, UI_C_DIM, 0, "timetable: no timing point passed yet");
     }
+    advisory_line(ui, 9, 40, c);
     limits_ahead(ui, 10, c);
 
     /* the profile strip grows with the window */

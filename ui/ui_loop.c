@@ -23,6 +23,7 @@ unsigned long ui_display_key(const Cab *c)
     MIX(c->overlay);
     MIX(c->graph);
     MIX(c->ghost_on);
+    MIX(c->replans);
     for (const char *p = c->status; *p; p++)
         MIX(*p);
 #undef MIX
@@ -46,6 +47,10 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
      * one frame's worth of time is caught up */
     double dt = now_s - t->last_s;
     cab_advance(c, dt < UI_MAX_FRAME_S ? dt : UI_MAX_FRAME_S);
+    /* the driver has left the plan: re-plan from here between this frame's step and its
+     * drawing (bounded, ≤ 50 ms: make bench); the wall time it takes is the next frame's */
+    if (cab_replan_due(c))
+        cab_replan(c);
     t->last_s = now_s;
     if (c->phase == CAB_RESULTS && !c->recorded) {
         cab_record(c);
