@@ -41,6 +41,8 @@ typedef struct ScorePlanCtx {
     const char *cache_dir; /* the file cache's directory, NULL: plan_cache_dir */
     int         computed;  /* out: plans computed */
     int         hits;      /* out: results read from a cache */
+    int         part;      /* 1: the plan of the part from_station … to_station (score_sim_part) */
+    int         from_station, to_station;
 } ScorePlanCtx;
 
 /* The options the reference plan is computed under for a run made with opt: opt with the

@@ -130,6 +130,27 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     return 0;
 }
 
+int store_record_part(RunRecord *r, const Line *l, int from, int to, EdError *err)
+{
+    size_t n = r->options ? strlen(r->options) : 0;
+    char *o = n > 0 && r->options[n - 1] == '}' ? malloc(n + 48) : NULL;
+    if (!o)
+        return ed_fail(err, "", 0, "out of memory, or no options to mark the part in");
+    snprintf(o, n + 48, "%.*s,\"part\":{\"from\":%d,\"to\":%d}}", (int)(n - 1), r->options, from, to);
+    free(r->options);
+    r->options = o;
+    int k = 0;
+    for (int i = 0; i < r->ntiming; i++)
+        if (r->timing[i].idx > from && r->timing[i].idx <= to)
+            r->timing[k++] = r->timing[i];
+    r->ntiming = k;
+    r->distance_km = fmax(0, r->distance_km - l->stations[from].km);
+    r->time_s -= l->stations[from].depart_s - l->stations[0].depart_s;
+    r->fuel_l_per_km = r->distance_km > 0 ? r->fuel_l / r->distance_km : 0;
+    r->delay_s = k > 0 && r->timing[k - 1].idx == to && r->timing[k - 1].reached ? r->timing[k - 1].delay_s : NAN;
+    return 0;
+}
+
 void store_fmt_exact(char *buf, size_t n, double v)
 {
     for (int prec = 1; prec <= 17; prec++) {

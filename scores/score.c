@@ -164,22 +164,33 @@ static void set_ref(ScoreRef *ref, const char *kind, double fuel_l)
     ref->fuel_l = fuel_l;
 }
 
+/* The plan as the reference when the policy wants it ("auto") and plan_fn gives one: 1 with
+ * *ref "plan", 0 with *ref "none" (no plan), -1 with err. */
+static int plan_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
+                          ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err)
+{
+    set_ref(ref, "none", NAN);
+    double f = NAN;
+    if (strcmp(p->reference, "auto") != 0 || !plan_fn)
+        return 0;
+    int r = plan_fn(plan_ctx, st, line, stock, opt, &f, err);
+    if (r < 0)
+        return -1;
+    if (r > 0 && f > 0) {
+        set_ref(ref, "plan", f);
+        return 1;
+    }
+    return 0;
+}
+
 int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
                     ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err)
 {
-    set_ref(ref, "none", NAN);
-    int want_plan = strcmp(p->reference, "auto") == 0;
-    int want_best = want_plan || strcmp(p->reference, "best-run") == 0;
+    int r = plan_reference(st, p, line, stock, opt, plan_fn, plan_ctx, ref, err);
+    if (r != 0)
+        return r < 0 ? -1 : 0;
+    int want_best = strcmp(p->reference, "auto") == 0 || strcmp(p->reference, "best-run") == 0;
     double f = NAN;
-    if (want_plan && plan_fn) {
-        int r = plan_fn(plan_ctx, st, line, stock, opt, &f, err);
-        if (r < 0)
-            return -1;
-        if (r > 0 && f > 0) {
-            set_ref(ref, "plan", f);
-            return 0;
-        }
-    }
     if (want_best && st) {
         char lh[17], sh[17];
         store_hash_hex(line->hash, lh);
@@ -290,6 +301,15 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
               const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
               RunRecord *out, ScoreSaved *saved, EdError *err)
 {
+    return score_sim_part(sim, 0, sim->m.line->nstations - 1, driver, mode, status, trace, db_path, policy_path,
+                          plan_fn, plan_ctx, out, saved, err);
+}
+
+int score_sim_part(const Sim *sim, int from, int to, const char *driver, RunMode mode, RunStatus status,
+                   RunTrace *trace, const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn,
+                   void *plan_ctx, RunRecord *out, ScoreSaved *saved, EdError *err)
+{
+    int part = from > 0 || to < sim->m.line->nstations - 1;
     ScoreSaved local;
     if (!saved)
         saved = &local;
@@ -301,6 +321,8 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
     }
     if (store_record_from_sim(out, sim, driver ? driver : "(not recorded)", mode, status, trace, err) < 0)
         return -1;
+    if (part && store_record_part(out, sim->m.line, from, to, err) < 0)
+        goto fail;
     Store *st = NULL;
     EdError serr;
     int store_ok = 1;
@@ -322,7 +344,8 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
         }
     }
     ScoreRef ref;
-    if (score_reference(st, &pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err) < 0) {
+    if ((part ? plan_reference(st, &pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err)
+              : score_reference(st, &pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err)) < 0) {
         store_close(st);
         goto fail;
     }

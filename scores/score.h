@@ -135,4 +135,13 @@ int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status
               const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
               RunRecord *out, ScoreSaved *saved, EdError *err);
 
+/* score_sim for a run of the part from station from to station to (to = nstations - 1 and
+ * from = 0: the whole line, as score_sim): the record is store_record_part's, and its fuel
+ * reference only the plan of that part (plan_ctx, a ScorePlanCtx with the same part, for
+ * score_plan_optimizer): a best run or the coast driver are whole-line figures, so without a
+ * plan of the part the fuel is not judged (reference "none"). */
+int score_sim_part(const Sim *sim, int from, int to, const char *driver, RunMode mode, RunStatus status,
+                   RunTrace *trace, const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn,
+                   void *plan_ctx, RunRecord *out, ScoreSaved *saved, EdError *err);
+
 #endif

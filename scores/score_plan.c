@@ -26,6 +26,10 @@ int score_plan_optimizer(void *ctx, Store *st, const Line *line, const Stock *st
     SimOptions o;
     OptimizeOptions oo;
     score_plan_options(opt, &o, &oo);
+    if (pc && pc->part) {
+        oo.from_station = pc->from_station;
+        oo.to_station = pc->to_station;
+    }
 
     char key[PLAN_CACHE_KEY_MAX], dirbuf[1024];
     int use_cache = !(pc && pc->no_cache) && plan_cache_key(key, sizeof key, line, stock, &o, &oo) == 0;

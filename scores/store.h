@@ -147,6 +147,14 @@ void store_fmt_exact(char *buf, size_t n, double v);
 int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
                           RunStatus status, RunTrace *t, EdError *err);
 
+/* A record of a part of the line (issue 15's practice: `drive --from F --to T`, the run put at
+ * rest at station from at its departure, ending at stop to): only the part's timing points
+ * (from+1 … to), the distance and time from from's km and departure, delay_s at to, and
+ * `"part":{"from":F,"to":T}` (stations.csv rows, 0 = the origin) at the end of the options, so
+ * that a part never ranks with whole-line runs nor with another part.  Returns 0, or -1 with
+ * err (out of memory; r is left whole). */
+int store_record_part(RunRecord *r, const Line *l, int from, int to, EdError *err);
+
 /* The status a simulation ended in: finished, stalled, or (stopped short) aborted. */
 RunStatus store_status_from_sim(const Sim *sim);
 

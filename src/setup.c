@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -383,6 +384,66 @@ EdStatus setup_driver_model(const char *cmd, const char *model, DriverParams *p)
     char why[256];
     if (driver_parse(p, model, "", why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive %s: --driver-model: %s\n", cmd, why);
+        return ED_BAD_USAGE;
+    }
+    return ED_GO_ON;
+}
+
+int setup_find_station(const Line *l, const char *arg, int *out)
+{
+    char *end;
+    long v = strtol(arg, &end, 10);
+    if (*arg && !*end && v >= 0 && v < l->nstations) {
+        *out = (int)v;
+        return 0;
+    }
+    int found = -1, n = 0;
+    size_t len = strlen(arg);
+    for (int i = 0; i < l->nstations; i++) {
+        if (strcasecmp(l->stations[i].name, arg) == 0) {
+            *out = i;
+            return 0;
+        }
+        if (len > 0 && strncasecmp(l->stations[i].name, arg, len) == 0) {
+            found = i;
+            n++;
+        }
+    }
+    if (n == 1)
+        *out = found;
+    return n == 1 ? 0 : n == 0 ? -1 : -2;
+}
+
+EdStatus setup_part(const Line *l, const char *cmd, const char *from, const char *to, int *from_st, int *to_st)
+{
+    *from_st = 0;
+    *to_st = l->nstations - 1;
+    const char *arg[2] = {from, to}, *opt[2] = {"--from", "--to"};
+    int *st[2] = {from_st, to_st};
+    for (int k = 0; k < 2; k++) {
+        if (!arg[k])
+            continue;
+        int r = setup_find_station(l, arg[k], st[k]);
+        if (r == -1) {
+            fprintf(stderr, "ecodrive %s: no station '%s' on %s\n", cmd, arg[k], l->id);
+            return ED_BAD_USAGE;
+        }
+        if (r == -2) {
+            fprintf(stderr, "ecodrive %s: %s '%s' is the start of more than one station's name on %s\n", cmd,
+                    opt[k], arg[k], l->id);
+            return ED_BAD_USAGE;
+        }
+    }
+    /* the origin and the terminus are stops (line_load): only a --from or --to given can fail */
+    const char *bad = NULL, *o = NULL, *name = NULL;
+    if (!l->stations[*from_st].stop)
+        bad = "is a timing point (stop = no), not a stop", o = "--from", name = from;
+    else if (!l->stations[*to_st].stop)
+        bad = "is a timing point (stop = no), not a stop", o = "--to", name = to;
+    else if (*from_st >= *to_st)
+        bad = "is not after --from in running order", o = "--to", name = to ? to : l->stations[*to_st].name;
+    if (bad) {
+        fprintf(stderr, "ecodrive %s: %s '%s' %s\n", cmd, o, name ? name : "", bad);
         return ED_BAD_USAGE;
     }
     return ED_GO_ON;

@@ -118,6 +118,17 @@ struct DriverParams;
  * or ED_BAD_USAGE after printing why on stderr. */
 EdStatus setup_driver_model(const char *cmd, const char *model, struct DriverParams *p);
 
+/* Station arg on line l into *out: an index (0 … nstations-1), a name, or the start of exactly
+ * one name (ASCII letters case-insensitive: "buñol", "BUÑ", "valencia s").  A whole name wins
+ * over a prefix.  Returns 0, -1 when none matches, -2 when the prefix names several. */
+int setup_find_station(const Line *l, const char *arg, int *out);
+
+/* A part of the line named by --from and --to (NULL: the origin, the terminus) for command
+ * cmd: both found (setup_find_station), both scheduled stops, from before to.  Fills *from_st
+ * and *to_st and returns ED_GO_ON, or prints one line ("ecodrive CMD: …") and returns
+ * ED_BAD_USAGE. */
+EdStatus setup_part(const Line *l, const char *cmd, const char *from, const char *to, int *from_st, int *to_st);
+
 /* Print an error as FILE:LINE: message on stderr. */
 void setup_print_error(const EdError *err);
 

@@ -8,6 +8,7 @@
 
 #include "scratch.h"
 
+#include "../scores/store.h"
 #include "../ui/runplot.h"
 #include "../ui/ui.h"
 
@@ -692,6 +693,57 @@ static void test_ascii_names_and_monochrome_legends(void **state)
     fclose(in);
 }
 
+/* Practise a part (issue 15): Los Tejares - Peñarroble on the demo line, driven by the ghost's
+ * own controls.  The train starts at rest at km 6.5 at 08:06:00; the run ends at rest at
+ * Peñarroble (no further); it is recorded as a part: the options say so (its own leaderboard
+ * group), only its timing point, 11 km, and the fuel reference is the plan of that part (the
+ * cab's own ghost plan, computed independently of the score). */
+static void test_practise_a_part_is_scored_as_a_part(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    assert_int_equal(cab_set_part(c, 2, 1), -1);
+    assert_int_equal(cab_set_part(c, 1, 2), 0);
+    assert_true(cab_is_part(c));
+    assert_true(fabs(cab_km(c) - 6.5) < 1e-9);
+    char clk[16];
+    line_format_time(cab_clock_s(c), clk, sizeof clk);
+    assert_string_equal(clk, "08:06:00");
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    assert_true(fabs(c->plan.pts[0].km - 6.5) < 1e-9);
+    for (int i = 0; i < 40000 && !cab_over(c); i++) {
+        CabGhost g;
+        if (cab_ghost(c, &g) == 0 && g.here_notch != c->notch) {
+            c->notch = g.here_notch; /* the plan's brake positions, finer than the keys' */
+            c->pv_ok = 0;
+        }
+        cab_advance(c, 0.05);
+    }
+    assert_true(cab_over(c));
+    assert_int_equal(c->aborted, 0);
+    assert_true(fabs(cab_km(c) - 17.5) < 0.05);
+    cab_record(c);
+    assert_int_equal((int)strlen(c->store_id), 32);
+    Store *st;
+    EdError err;
+    RunRecord r;
+    assert_int_equal(store_open(&st, c->db_path, &err), 0);
+    assert_int_equal(store_get_run(st, c->store_id, &r, &err), 1);
+    store_close(st);
+    assert_non_null(strstr(r.options, ",\"part\":{\"from\":1,\"to\":2}}"));
+    assert_int_equal(r.status, RUN_FINISHED);
+    assert_int_equal(r.ntiming, 1);
+    assert_int_equal(r.timing[0].idx, 2);
+    assert_true(r.timing[0].reached && r.timing[0].stopped);
+    assert_true(fabs(r.distance_km - 11.0) < 0.05);
+    assert_string_equal(r.parts.ref_kind, "plan");
+    assert_true(fabs(r.parts.ref_fuel_l - c->plan.fuel_l) < 1e-6);
+    assert_true(fabs(r.fuel_l - c->plan.fuel_l) < 0.05 * c->plan.fuel_l);
+    print_message("part: %.2f l against the part's plan %.2f l, score %.1f\n", r.fuel_l, c->plan.fuel_l,
+                  r.parts.score);
+    store_record_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -716,6 +768,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_ascii_names_and_monochrome_legends, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ghost_follows_the_plan_and_g_hides_it, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_no_ghost_when_the_timetable_cannot_be_kept, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_practise_a_part_is_scored_as_a_part, fix_setup, fix_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

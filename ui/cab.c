@@ -4,6 +4,7 @@
 #include "../src/driver.h"
 #include "../src/trace.h"
 #include "../scores/datadir.h"
+#include "../scores/plan_cache.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
 
@@ -69,7 +70,28 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
     snprintf(c->ghost_why, sizeof c->ghost_why, "no plan computed");
     c->replan_t_s = -INFINITY;
     c->off_since_s = NAN;
+    c->part_from = 0;
+    c->part_to = rs->line.nstations - 1;
     return 0;
+}
+
+int cab_set_part(Cab *c, int from, int to)
+{
+    const Line *l = c->sim.m.line;
+    if (from < 0 || to >= l->nstations || from >= to || !l->stations[from].stop || !l->stations[to].stop)
+        return -1;
+    if (from > 0 && optimize_start_at(&c->sim, from) < 0)
+        return -1;
+    c->part_from = from;
+    c->part_to = to;
+    c->seen_events = c->sim.nevents;
+    c->pv_ok = 0;
+    return 0;
+}
+
+int cab_is_part(const Cab *c)
+{
+    return c->part_from > 0 || c->part_to < c->sim.m.line->nstations - 1;
 }
 
 void cab_free(Cab *c)
@@ -110,6 +132,8 @@ int cab_ghost_plan(Cab *c, const RunSetup *rs)
     c->ghost_ok = c->ghost_on = 0;
     OptimizeOptions oo;
     optimize_options_default(&oo);
+    oo.from_station = c->part_from;
+    oo.to_station = c->part_to;
     Script sc;
     EdError err;
     if (optimize_plan(&rs->line, &rs->stock, &rs->opt, &oo, &sc, &c->plan, &err) < 0) {
@@ -400,8 +424,9 @@ static SimStatus step_to(Cab *c, double x_stop_m)
             cab_log(c, 2, "STOPPED SHORT of %s by %.0f m (counts within %.0f m): take power", n->name, short_m,
                     s->m.opt.stop_tolerance_m);
     }
-    if (st == SIM_FINISHED)
-        cab_end(c, 0);
+    const TimingResult *end = &s->timing[c->part_to];
+    if (st == SIM_FINISHED || (cab_is_part(c) && end->reached && end->stopped && s->s.at_rest))
+        cab_end(c, 0); /* the terminus, or at rest at the part's last stop */
     return st;
 }
 
@@ -697,8 +722,9 @@ static int record_in_store(Cab *c, EdError *err)
     RunStatus status = c->aborted ? RUN_ABORTED : store_status_from_sim(&c->sim);
     RunRecord r;
     ScoreSaved saved;
-    int rc = score_sim(&c->sim, c->driver, MODE_CAB, status, &tr, path, NULL, score_plan_optimizer, NULL, &r, &saved,
-                       err);
+    ScorePlanCtx pc = {.part = cab_is_part(c), .from_station = c->part_from, .to_station = c->part_to};
+    int rc = score_sim_part(&c->sim, c->part_from, c->part_to, c->driver, MODE_CAB, status, &tr, path, NULL,
+                            score_plan_optimizer, &pc, &r, &saved, err);
     store_trace_free(&tr);
     if (rc < 0)
         return -1;

@@ -77,6 +77,9 @@ typedef struct Cab {
     double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
     double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
     double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
+    /* practise a part (drive --from --to): the run starts at rest at part_from at its departure
+     * and ends at rest at the stop part_to; 0 and nstations - 1 for the whole line */
+    int        part_from, part_to;
 } Cab;
 
 /* What the ghost says at the cab's clock and km, all read from the plan's points
@@ -111,6 +114,15 @@ extern const int cab_compressions[CAB_NCOMP];
 /* Start a drive on a loaded setup (rs must outlive the Cab). Returns 0, or -1 with err. */
 int  cab_init(Cab *c, const RunSetup *rs, EdError *err);
 void cab_free(Cab *c);
+
+/* Drive only the part from station from to stop to (scheduled stops, from < to; before
+ * cab_ghost_plan and the first step): the train at rest at from at its departure time.  The
+ * run ends when it comes to rest at to, and is recorded as a part (score_sim_part: its own
+ * leaderboard group, its plan as the fuel reference).  Returns 0, or -1 for a bad part. */
+int  cab_set_part(Cab *c, int from, int to);
+
+/* 1 when the cab drives a part of the line, not all of it. */
+int  cab_is_part(const Cab *c);
 
 /* Compute the ghost: optimize_plan for rs's line, stock and options (the ones the cab
  * was started with), whole line, default optimizer options.  Logs one line: the plan's

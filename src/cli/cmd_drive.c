@@ -18,13 +18,18 @@
 #include <unistd.h>
 
 static const char drive_help[] =
-    "usage: ecodrive drive [--line L] [--stock S] [--driver NAME] [--db FILE] [options]\n"
+    "usage: ecodrive drive [--line L] [--stock S] [--from STATION] [--to STATION] [--driver NAME] [--db FILE]\n"
+    "                      [options]\n"
     "\n"
     "Drives the line in the terminal cab (80x24 or larger): notch and brake keys,\n"
     "time compression 1-64x, skip to the next event, advices as they happen, a ghost\n"
     "of the optimizer's fuel-minimal plan (g), the results and 003's four graphs at\n"
     "the end.  Press h in the cab for every key.\n"
     "\n"
+    "  --from STATION        practise a part: start at rest at this scheduled stop at its\n"
+    "                        departure time (a name, the start of one name, or an index)\n"
+    "  --to STATION          ... and end at rest at this stop (default the terminus); a part\n"
+    "                        is scored against its own plan and ranks only with the same part\n"
     "  --driver NAME         who drives (recorded with the run; default $USER)\n"
     "  --db FILE             score store (see README)\n"
     "  --trace FILE          write the trace CSV at the end (and with the e key)\n"
@@ -59,7 +64,7 @@ static double now_s(void)
 }
 
 typedef struct DriveArgs {
-    const char *driver, *db, *trace;
+    const char *driver, *db, *trace, *from, *to;
     int         comp;
 } DriveArgs;
 
@@ -82,13 +87,15 @@ static const SetupOpt drive_opts[] = {
     {"driver", 1, offsetof(DriveArgs, driver), NULL},
     {"db", 1, offsetof(DriveArgs, db), NULL},
     {"trace", 1, offsetof(DriveArgs, trace), NULL},
+    {"from", 1, offsetof(DriveArgs, from), NULL},
+    {"to", 1, offsetof(DriveArgs, to), NULL},
     {"time", 1, 0, drive_time},
 };
 
 EdStatus cmd_drive(int argc, char **argv)
 {
     RunSetup rs;
-    DriveArgs a = {getenv("USER"), NULL, NULL, 8};
+    DriveArgs a = {getenv("USER"), NULL, NULL, NULL, NULL, 8};
     EdStatus pr = setup_start(&rs, "drive", drive_help, argc, argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
@@ -113,6 +120,11 @@ EdStatus cmd_drive(int argc, char **argv)
     EdStatus rc = setup_load(&rs);
     if (rc != ED_GO_ON)
         return rc;
+    int from = 0, to = 0;
+    if (setup_part(&rs.line, "drive", a.from, a.to, &from, &to) != ED_GO_ON) {
+        setup_free(&rs);
+        return ED_BAD_USAGE;
+    }
     Cab cab;
     EdError err;
     if (cab_init(&cab, &rs, &err) < 0) {
@@ -120,6 +132,7 @@ EdStatus cmd_drive(int argc, char **argv)
         setup_free(&rs);
         return ED_FAILED;
     }
+    cab_set_part(&cab, from, to); /* checked by setup_part */
     cab.driver = driver && *driver ? driver : "anonymous";
     cab.db_path = db;
     cab.trace_path = trace;
@@ -159,7 +172,9 @@ EdStatus cmd_drive(int argc, char **argv)
         def_prog_mode();
     }
     cab.hold |= CAB_HOLD_START; /* the clock starts with the first key */
-    cab_log(&cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[0].name);
+    if (cab_is_part(&cab))
+        cab_log(&cab, 0, "practising %.40s - %.40s", rs.line.stations[from].name, rs.line.stations[to].name);
+    cab_log(&cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[from].name);
     cab_log(&cab, 0, "the clock starts with the first key");
 
     UiTick tick;

@@ -22,7 +22,7 @@ static const char optimize_help[] =
     "positions, a time price per section), drives it through the engine and prints\n"
     "the figures of that drive, with the saving against the virtual drivers.\n"
     "\n"
-    "  --from STATION        start at this scheduled stop (name or index; origin)\n"
+    "  --from STATION        start at this scheduled stop (name, unique start of a name, or index; origin)\n"
     "  --to STATION          end at this scheduled stop (name or index; terminus)\n"
     "  --margin PCT          plan every section PCT % faster than scheduled (0)\n"
     "  --dv KMH              speed grid of the DP, km/h (1)\n"
@@ -35,22 +35,6 @@ static const char optimize_help[] =
     "scheduled stop and stays under every limit; 1 when the plan found misses a stop,\n"
     "is late or breaks a limit (the message says what; nothing is written), or on an\n"
     "error; 2 for bad usage.\n";
-
-static int find_station(const Line *l, const char *arg, int *out)
-{
-    char *end;
-    long v = strtol(arg, &end, 10);
-    if (*arg && !*end && v >= 0 && v < l->nstations) {
-        *out = (int)v;
-        return 0;
-    }
-    for (int i = 0; i < l->nstations; i++)
-        if (strcasecmp(l->stations[i].name, arg) == 0) {
-            *out = i;
-            return 0;
-        }
-    return -1;
-}
 
 typedef struct Baseline { double fuel_l, time_s, f; int ok; } Baseline;
 
@@ -157,28 +141,12 @@ EdStatus cmd_optimize(int argc, char **argv)
     if (pr != ED_GO_ON)
         return pr;
     const char *from = a.from, *to = a.to, *out_path = a.out_path, *trace_path = a.trace_path;
-    int json = a.json, compare = a.compare, idx;
+    int json = a.json, compare = a.compare;
     EdStatus rc = setup_load(&rs);
     if (rc != ED_GO_ON)
         return rc;
     const Line *l = &rs.line;
-    oo.to_station = l->nstations - 1;
-    if ((from && find_station(l, from, &oo.from_station) < 0) || (to && find_station(l, to, &oo.to_station) < 0)) {
-        fprintf(stderr, "ecodrive optimize: no station '%s' on %s\n", from && find_station(l, from, &idx) < 0 ? from : to,
-                l->id);
-        setup_free(&rs);
-        return ED_BAD_USAGE;
-    }
-    /* the origin and the terminus are stops (line_load): only a --from or --to given can fail */
-    const char *bad = NULL, *opt = NULL, *name = NULL;
-    if (!l->stations[oo.from_station].stop)
-        bad = "is a timing point (stop = no), not a stop", opt = "--from", name = from;
-    else if (!l->stations[oo.to_station].stop)
-        bad = "is a timing point (stop = no), not a stop", opt = "--to", name = to;
-    else if (oo.from_station >= oo.to_station)
-        bad = "is not after --from in running order", opt = "--to", name = to ? to : l->stations[oo.to_station].name;
-    if (bad) {
-        fprintf(stderr, "ecodrive optimize: %s '%s' %s\n", opt, name ? name : "", bad);
+    if (setup_part(l, "optimize", from, to, &oo.from_station, &oo.to_station) != ED_GO_ON) {
         setup_free(&rs);
         return ED_BAD_USAGE;
     }
