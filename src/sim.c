@@ -783,6 +783,91 @@ void sim_copy(Sim *dst, const Sim *src)
     memcpy(tm, src->timing, (size_t)src->m.line->nstations * sizeof *tm);
 }
 
+/* The layout a saved state was written with: a state from another layout is refused. */
+static void state_signature(char *buf, size_t n, const Sim *sim)
+{
+    snprintf(buf, n, "ecodrive-sim-state 1 %zu %zu %zu %zu %zu %d\n", sizeof(SimState), sizeof(SimRow),
+             sizeof(SimRowPriv), sizeof(SimEvent), sizeof(TimingResult), sim->m.line->nstations);
+}
+
+/* The plain fields of the moving part (everything sim_copy copies besides the arrays). */
+typedef struct SimMoving {
+    SimState     s;
+    SimRow       row;
+    SimRowPriv   rowsrc;
+    int          nevents, events_dropped;
+    int          counts[EV_STALL + 1];
+    double       overspeed_kmh_km, max_overspeed_kmh, origin_depart_s, stall_km;
+    SimStatus    end_status;
+} SimMoving;
+
+int sim_save_state(const Sim *sim, FILE *fp)
+{
+    char sig[128];
+    state_signature(sig, sizeof sig, sim);
+    SimMoving mv;
+    memset(&mv, 0, sizeof mv);
+    mv.s = sim->s;
+    mv.row = sim->row;
+    mv.rowsrc = sim->rowsrc;
+    mv.nevents = sim->nevents;
+    mv.events_dropped = sim->events_dropped;
+    memcpy(mv.counts, sim->counts, sizeof mv.counts);
+    mv.overspeed_kmh_km = sim->overspeed_kmh_km;
+    mv.max_overspeed_kmh = sim->max_overspeed_kmh;
+    mv.origin_depart_s = sim->origin_depart_s;
+    mv.stall_km = sim->stall_km;
+    mv.end_status = sim->end_status;
+    size_t nst = (size_t)sim->m.line->nstations;
+    if (fputs(sig, fp) == EOF || fwrite(&mv, sizeof mv, 1, fp) != 1
+        || fwrite(sim->timing, sizeof *sim->timing, nst, fp) != nst
+        || (sim->nevents > 0 && fwrite(sim->events, sizeof *sim->events, (size_t)sim->nevents, fp) != (size_t)sim->nevents))
+        return -1;
+    return 0;
+}
+
+int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n)
+{
+    char sig[128], got[128];
+    state_signature(sig, sizeof sig, sim);
+    if (!fgets(got, sizeof got, fp) || strcmp(got, sig) != 0) {
+        snprintf(why, n, "the saved state is not this build's (another version of ecodrive, or another line)");
+        return -1;
+    }
+    SimMoving mv;
+    size_t nst = (size_t)sim->m.line->nstations;
+    TimingResult *tm = malloc(nst * sizeof *tm);
+    if (!tm) {
+        snprintf(why, n, "out of memory");
+        return -1;
+    }
+    int ok = fread(&mv, sizeof mv, 1, fp) == 1 && fread(tm, sizeof *tm, nst, fp) == nst;
+    ok = ok && mv.nevents >= 0 && mv.nevents <= SIM_MAX_EVENTS && mv.s.next_station >= 0
+      && mv.s.next_station <= (int)nst && isfinite(mv.s.x_m) && mv.s.x_m >= 0 && mv.s.x_m <= sim->m.length_m + 1e3
+      && isfinite(mv.s.v_ms) && mv.s.v_ms >= 0 && isfinite(mv.s.t_s);
+    if (ok && mv.nevents > 0)
+        ok = fread(sim->events, sizeof *sim->events, (size_t)mv.nevents, fp) == (size_t)mv.nevents;
+    if (!ok) {
+        free(tm);
+        snprintf(why, n, "the saved state is cut short or out of range");
+        return -1;
+    }
+    memcpy(sim->timing, tm, nst * sizeof *tm);
+    free(tm);
+    sim->s = mv.s;
+    sim->row = mv.row;
+    sim->rowsrc = mv.rowsrc;
+    sim->nevents = mv.nevents;
+    sim->events_dropped = mv.events_dropped;
+    memcpy(sim->counts, mv.counts, sizeof mv.counts);
+    sim->overspeed_kmh_km = mv.overspeed_kmh_km;
+    sim->max_overspeed_kmh = mv.max_overspeed_kmh;
+    sim->origin_depart_s = mv.origin_depart_s;
+    sim->stall_km = mv.stall_km;
+    sim->end_status = mv.end_status;
+    return 0;
+}
+
 /* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */
 static void model_tune(Model *m)
 {

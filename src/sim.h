@@ -14,6 +14,8 @@
 #ifndef ED_SIM_H
 #define ED_SIM_H
 
+#include <stdio.h>
+
 #include "effects.h"
 #include "line.h"
 #include "stock.h"
@@ -213,6 +215,15 @@ void sim_end(Sim *sim, SimStatus status);
 /* The moving part of src (state, row, events, timing, totals) into dst, an initialised
  * simulation of the same line, stock and options; dst keeps its own model. */
 void sim_copy(Sim *dst, const Sim *src);
+
+/* The moving part of sim (as sim_copy copies it: state, row, events, timing, totals) written
+ * to fp as bytes, for a run saved and resumed by the same build (issue 15): a signature line
+ * with the layout's sizes, then the bytes.  Returns 0, or -1 (errno) when fp failed. */
+int sim_save_state(const Sim *sim, FILE *fp);
+/* Read what sim_save_state wrote into sim, initialised on the same line, stock and options.
+ * Returns 0, or -1 with why (another layout, cut short, values out of range: then sim is to be
+ * freed, not driven). */
+int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n);
 
 /* Advance one step with control `notch`: to the next grid point, or less when the
  * train stops. A pending dwell is served first. Appends events; the step's row is

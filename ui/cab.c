@@ -758,6 +758,8 @@ void cab_record(Cab *c)
             snprintf(c->saved_path, sizeof c->saved_path, "%.500s", c->trace_path);
     }
     int rc = record_in_store(c, &err);
+    if (c->resume_path[0] && (rc == 0 || rc == 1))
+        unlink(c->resume_path); /* the saved run it continued is recorded now: once */
     if (rc == 0)
         return;
     if (rc < 0)

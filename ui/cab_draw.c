@@ -647,13 +647,14 @@ void ui_draw_help(const Ui *ui, const Cab *c)
 void ui_draw_quit(const Ui *ui, const Cab *c)
 {
     (void)c;
-    int w = 56, h = 6;
+    int w = 64, h = 7;
     int y0 = (LINES - h) / 2, x0 = (COLS - w) / 2;
     box_at(ui, y0, x0, h, w);
     put(ui, y0 + 1, x0 + 2, UI_C_BAD, A_BOLD, "Quit this run?");
     put(ui, y0 + 2, x0 + 2, 0, 0, "y    quit now (the run is kept as aborted)");
     put(ui, y0 + 3, x0 + 2, 0, 0, "r    end the run here and see the results");
-    put(ui, y0 + 4, x0 + 2, 0, 0, "any other key: go on driving");
+    put(ui, y0 + 4, x0 + 2, 0, 0, "s    save it and quit: `ecodrive drive --resume` goes on");
+    put(ui, y0 + 5, x0 + 2, 0, 0, "any other key: go on driving");
 }
 
 void ui_draw(const Ui *ui, const Cab *c)

@@ -205,7 +205,7 @@ const UiKey ui_drive_keys[] = {
     {'h', act_help, "h  ?  F1", "this help (any key closes it; letters in either case)"},
     {'?', act_help, NULL, NULL},
     {KEY_F(1), act_help, NULL, NULL},
-    {'q', act_quit_ask, "q", "quit: then y = quit now (kept as aborted), r = end here and see results"},
+    {'q', act_quit_ask, "q", "quit: then y = quit now (kept as aborted), r = end here and see results, s = save, go on later"},
     {12, act_redraw, "Ctrl-L", "redraw the screen"},
     {0, NULL, NULL, NULL},
 };
@@ -238,6 +238,11 @@ int ui_dispatch(Cab *c, int key)
         if (key == 'r' || key == 'R') {
             cab_end(c, 1);
             cab_record(c);
+        } else if (key == 's' || key == 'S') {
+            EdError err;
+            if (cab_save(c, &err) == 0)
+                return UI_QUIT; /* saved, not recorded: drive --resume goes on with it */
+            snprintf(c->status, sizeof c->status, "NOT saved: %.140s", err.msg);
         } else {
             snprintf(c->status, sizeof c->status, "go on driving");
         }

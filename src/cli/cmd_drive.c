@@ -33,7 +33,9 @@ static const char drive_help[] =
     "  --driver NAME         who drives (recorded with the run; default $USER)\n"
     "  --db FILE             score store (see README)\n"
     "  --trace FILE          write the trace CSV at the end (and with the e key)\n"
-    "  --time N              start at N x real time: 1 2 4 8 16 32 64 (default 8)\n";
+    "  --time N              start at N x real time: 1 2 4 8 16 32 64 (default 8)\n"
+    "  --resume              go on with the run saved last (q then s in the cab saves one to\n"
+    "                        $XDG_DATA_HOME/ecodrive/saved); it takes no other option\n";
 
 static volatile sig_atomic_t g_signal, g_continued;
 
@@ -65,7 +67,7 @@ static double now_s(void)
 
 typedef struct DriveArgs {
     const char *driver, *db, *trace, *from, *to;
-    int         comp;
+    int         comp, resume;
 } DriveArgs;
 
 static int drive_time(void *ctx, const char *arg)
@@ -90,15 +92,45 @@ static const SetupOpt drive_opts[] = {
     {"from", 1, offsetof(DriveArgs, from), NULL},
     {"to", 1, offsetof(DriveArgs, to), NULL},
     {"time", 1, 0, drive_time},
+    {"resume", 0, offsetof(DriveArgs, resume), NULL},
 };
 
-EdStatus cmd_drive(int argc, char **argv)
+/* The drive; a --resume's saved command line is kept in *saved (freed by the caller). */
+static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
 {
     RunSetup rs;
-    DriveArgs a = {getenv("USER"), NULL, NULL, NULL, NULL, 8};
+    const DriveArgs a0 = {getenv("USER"), NULL, NULL, NULL, NULL, 8, 0};
+    DriveArgs a = a0;
     EdStatus pr = setup_start(&rs, "drive", drive_help, argc, argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
+    /* --resume: the saved run's own command line, parsed again */
+    char resume[600] = "";
+    if (a.resume) {
+        EdError err;
+        char dir[512];
+        if (argc > 2) {
+            fprintf(stderr, "ecodrive drive: --resume takes no other option (the saved run's own are used)\n");
+            return ED_BAD_USAGE;
+        }
+        if (cab_saved_newest(resume, sizeof resume) < 0) {
+            fprintf(stderr, "ecodrive drive: no saved run in %s (q then s in the cab saves one)\n",
+                    cab_saved_dir(dir, sizeof dir) ? dir : "$XDG_DATA_HOME/ecodrive/saved");
+            return ED_FAILED;
+        }
+        if (cab_saved_args(resume, saved, &err) < 0) {
+            setup_print_error(&err);
+            return ED_FAILED;
+        }
+        a = a0;
+        pr = setup_start(&rs, "drive", drive_help, saved->argc, saved->argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
+        if (pr != ED_GO_ON || a.resume) {
+            fprintf(stderr, "%s: its command line is not one drive takes now\n", resume);
+            return ED_FAILED;
+        }
+        argc = saved->argc;
+        argv = saved->argv;
+    }
     const char *term = getenv("TERM");
     if (!term || !*term || strcmp(term, "dumb") == 0) {
         /* a terminal that cannot move the cursor draws the cab as a stream of garbage */
@@ -133,6 +165,14 @@ EdStatus cmd_drive(int argc, char **argv)
         return ED_FAILED;
     }
     cab_set_part(&cab, from, to); /* checked by setup_part */
+    cab.argc = argc;
+    cab.argv = argv;
+    if (resume[0] && cab_resume(&cab, resume, &err) < 0) {
+        setup_print_error(&err);
+        cab_free(&cab);
+        setup_free(&rs);
+        return ED_FAILED;
+    }
     cab.driver = driver && *driver ? driver : "anonymous";
     cab.db_path = db;
     cab.trace_path = trace;
@@ -174,7 +214,11 @@ EdStatus cmd_drive(int argc, char **argv)
     cab.hold |= CAB_HOLD_START; /* the clock starts with the first key */
     if (cab_is_part(&cab))
         cab_log(&cab, 0, "practising %.40s - %.40s", rs.line.stations[from].name, rs.line.stations[to].name);
-    cab_log(&cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[from].name);
+    if (resume[0])
+        cab_log(&cab, 0, "resumed at km %.2f, %s (saved in %.60s)", cab_km(&cab),
+                cab.sim.s.v_ms > 0 ? "moving" : "at rest", resume);
+    else
+        cab_log(&cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[from].name);
     cab_log(&cab, 0, "the clock starts with the first key");
 
     UiTick tick;
@@ -203,7 +247,7 @@ EdStatus cmd_drive(int argc, char **argv)
             quit = 1;
     }
     int sig = g_signal;
-    int aborted = cab.phase == CAB_DRIVING;
+    int aborted = cab.phase == CAB_DRIVING && !cab.save_path[0]; /* a saved run is recorded when it ends */
     if (aborted) {
         cab_end(&cab, 1);
         cab_record(&cab);
@@ -213,6 +257,9 @@ EdStatus cmd_drive(int argc, char **argv)
     if (sig)
         fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
     report_text(stdout, &cab.sim, "the cab", cab.score);
+    if (cab.save_path[0])
+        fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume` goes on with it\n",
+                cab.sim.s.x_m / 1000.0, cab.save_path);
     if (aborted)
         fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.sim.s.x_m / 1000.0,
                 cab.saved_path[0] ? "kept as a trace:" : cab.status);
@@ -234,4 +281,12 @@ EdStatus cmd_drive(int argc, char **argv)
     cab_free(&cab);
     setup_free(&rs);
     return sig ? (EdStatus)(ED_SIGNALLED + sig) : lost ? ED_FAILED : ED_DONE;
+}
+
+EdStatus cmd_drive(int argc, char **argv)
+{
+    CabSavedArgs saved = {0};
+    EdStatus rc = drive(argc, argv, &saved);
+    cab_saved_args_free(&saved);
+    return rc;
 }

@@ -1,0 +1,83 @@
+#!/bin/sh
+# Save and resume a run, driven for real inside tmux (issue 15; release build only):
+#   1  q then s saves the run to $XDG_DATA_HOME/ecodrive/saved and quits; nothing is recorded;
+#   2  drive --resume goes on where it was saved (km, clock, the rows before), the clock held
+#      until the first key; quitting it records the run once, as one run from km 0, and the
+#      save is gone (a second --resume has nothing to resume);
+#   3  a saved file that is not one is refused with FILE:LINE, exit 1.
+set -u
+command -v tmux >/dev/null || { echo "cab_resume_rel: tmux missing (apt-get install tmux)"; exit 1; }
+case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
+TMP=$(mktemp -d)
+TM="tmux -L ecodrive-resume-$$"
+cleanup() { $TM kill-server 2>/dev/null; rm -rf "$TMP"; }
+trap cleanup EXIT INT TERM
+screen() { $TM capture-pane -p -t cab 2>/dev/null; }
+fail() { echo "FAIL: $*"; echo "---- screen ----"; screen; exit 1; }
+wait_for() {
+    n=$(( ${2:-10} * 10 ))
+    while [ $n -gt 0 ]; do
+        screen | grep -Eq -- "$1" && return 0
+        sleep 0.1; n=$((n - 1))
+    done
+    return 1
+}
+keys() { for k in "$@"; do $TM send-keys -t cab "$k"; sleep 0.05; done; }
+clock() { screen | sed -n 's/.*clock \([0-9:]*\).*/\1/p' | head -1; }
+km() { screen | sed -n 's/.*km *\([0-9.]*\)  pk.*/\1/p' | head -1; }
+ENV="env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8"
+runs() { "$BIN" scores export --db "$TMP/s.db" 2>/dev/null | grep -c '"id"'; }
+
+# 1: drive a little, save
+$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
+    "$ENV $BIN drive --line demo --time 64 --db $TMP/s.db --driver t 2>$TMP/err1; echo EXITED \$?; sleep 60"
+wait_for "clock starts with the first key" 10 || fail "the cab did not start"
+keys 6
+sleep 1.5
+keys - - - - - - Space
+sleep 0.5
+c0=$(clock); k0=$(km)
+awk "BEGIN{exit !($k0 > 0.3)}" || fail "the train did not move (km $k0)"
+keys q
+wait_for "s    save it and quit" 3 || fail "the quit dialog does not offer to save"
+keys s
+wait_for "EXITED 0" 10 || fail "q s did not quit"
+grep -q "the run is saved at km" "$TMP/err1" || fail "no word of the save: $(cat "$TMP/err1")"
+n=$(ls "$TMP/data/ecodrive/saved/"*.run 2>/dev/null | wc -l)
+[ "$n" = 1 ] || fail "$n saved files, expected 1"
+[ "$(runs)" = 0 ] || fail "a saved run was recorded"
+$TM kill-session -t cab
+
+# 2: resume, check where it is, go on a little, quit: recorded once
+$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
+    "$ENV $BIN drive --resume 2>$TMP/err2; echo EXITED \$?; sleep 60"
+wait_for "resumed at km" 10 || fail "drive --resume did not resume"
+sleep 1
+[ "$(clock)" = "$c0" ] || fail "resumed: the clock is $(clock), saved at $c0 (or it ran before the first key)"
+[ "$(km)" = "$k0" ] || fail "resumed at km $(km), saved at km $k0"
+keys 6                           # the first key starts the clock
+sleep 1
+k1=$(km)
+awk "BEGIN{exit !($k1 > $k0)}" || fail "the resumed train does not go on (km $k0 -> $k1)"
+keys q y
+wait_for "EXITED" 10 || fail "q y did not quit"
+[ "$(runs)" = 1 ] || fail "$(runs) runs recorded, expected 1"
+id=$("$BIN" scores export --db "$TMP/s.db" | sed -n 's/.*"id":"\([0-9a-f]*\)".*/\1/p' | head -1)
+"$BIN" scores show "$id" --db "$TMP/s.db" >"$TMP/show.txt" 2>&1 || fail "scores show: $(cat "$TMP/show.txt")"
+grep -q "aborted" "$TMP/show.txt" || fail "the resumed run is not recorded as aborted: $(head -5 "$TMP/show.txt")"
+# one run: its time and distance count from the origin's departure, the part before the save too
+t=$("$BIN" scores export --db "$TMP/s.db" | sed -n 's/.*"time_s":\([0-9.]*\),.*/\1/p' | head -1)
+s0=$(echo "$c0" | awk -F: '{print $1*3600+$2*60+$3 - 8*3600}')
+awk "BEGIN{exit !($t >= $s0)}" || fail "the recorded run lasts $t s, the part before the save alone $s0 s"
+ls "$TMP/data/ecodrive/saved/"*.run >/dev/null 2>&1 && fail "the save is still there after the run was recorded"
+$ENV "$BIN" drive --resume </dev/null >/dev/null 2>"$TMP/err3"; rc=$?
+[ $rc = 1 ] && grep -q "no saved run" "$TMP/err3" || fail "a second --resume: exit $rc: $(cat "$TMP/err3")"
+
+# 3: a broken save
+mkdir -p "$TMP/data/ecodrive/saved"
+printf 'ecodrive-saved-run 1\nline_hash 0123456789abcdef\nstock_hash 0123456789abcdef\nbogus\n' >"$TMP/data/ecodrive/saved/x.run"
+$ENV "$BIN" drive --resume </dev/null >/dev/null 2>"$TMP/err4"; rc=$?
+[ $rc = 1 ] && grep -q "x.run:4: " "$TMP/err4" || fail "a broken save: exit $rc: $(cat "$TMP/err4")"
+$ENV "$BIN" drive --resume --line demo </dev/null >/dev/null 2>"$TMP/err5"; rc=$?
+[ $rc = 2 ] || fail "--resume with another option: exit $rc: $(cat "$TMP/err5")"
+echo "cab_resume_rel: ok"
