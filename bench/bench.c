@@ -128,6 +128,8 @@ int main(int argc, char **argv)
         return batch_bench() != 0;
     if (argc > 1 && strcmp(argv[1], "optimize") == 0) /* ecodrive-bench optimize: the plan and its re-plans */
         return optimize_bench() != 0;
+    if (argc > 1 && strcmp(argv[1], "ui") == 0) /* ecodrive-bench ui: frames, the loop, re-plans in it */
+        return ui_bench() != 0;
     bench_steps(1);
     bench_steps(8);
     bench_realtime();

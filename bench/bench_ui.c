@@ -99,6 +99,42 @@ int ui_bench(void)
     printf("cab: loop at %dx, 10 s wall: CPU %.2f %% (%.3f s), %ld frames, train at km %.2f\n",
            cab_compressions[cab.comp_idx], 100.0 * cpu / wall, cpu, tick.frames, cab.sim.s.x_m / 1000.0);
 
+    /* the same with the ghost and notch 6 held past its plan: the loop re-plans (issue 15);
+     * the longest turn of the loop is what a driver could see */
+    RunSetup vc; /* valencia-cuenca: the longest segments to re-plan */
+    setup_defaults(&vc);
+    vc.line_arg = "valencia-cuenca";
+    if (setup_load(&vc) != ED_GO_ON)
+        return -1;
+    cab_free(&cab);
+    cab_init(&cab, &vc, &err);
+    cab.db_path = "/dev/null/none";
+    cab_ghost_plan(&cab, &vc);
+    cab_set_notch(&cab, 6);
+    cab.comp_idx = 6;
+    double worst_turn = 0;
+    w0 = wall_s();
+    c0 = cpu_s();
+    ui_tick_start(&tick, w0);
+    while (wall_s() - w0 < 10.0 && !cab_over(&cab)) {
+        double t0 = wall_s();
+        ui_tick(&tick, &ui, &cab, t0);
+        if (wall_s() - t0 > worst_turn)
+            worst_turn = wall_s() - t0;
+        napms(40);
+    }
+    wall = wall_s() - w0;
+    cpu = cpu_s() - c0;
+    printf("cab: valencia-cuenca loop at %dx with the ghost, notch 6 held: %d re-plans (worst %.1f ms), longest turn %.1f ms, "
+           "CPU %.2f %%, train at km %.2f\n",
+           cab_compressions[cab.comp_idx], cab.replans, cab.replan_ms_max, worst_turn * 1e3, 100.0 * cpu / wall,
+           cab.sim.s.x_m / 1000.0);
+
+    cab_free(&cab);
+    setup_free(&vc);
+    cab_init(&cab, &rs, &err);
+    cab.db_path = "/dev/null/none";
+    cab_set_notch(&cab, 6);
     for (int i = 0; i < 500 && !cab_over(&cab); i++)
         cab_skip(&cab);
     cab.recorded = 1;

@@ -4,7 +4,9 @@
 #   2  drive --resume goes on where it was saved (km, clock, the rows before), the clock held
 #      until the first key; quitting it records the run once, as one run from km 0, and the
 #      save is gone (a second --resume has nothing to resume);
-#   3  a saved file that is not one is refused with FILE:LINE, exit 1.
+#   3  a saved file that is not one is refused with FILE:LINE, exit 1;
+#   4  drive --from/--to (unique starts of names, any case) starts at rest at --from at its
+#      departure time; an unknown or ambiguous station is bad usage (exit 2).
 set -u
 command -v tmux >/dev/null || { echo "cab_resume_rel: tmux missing (apt-get install tmux)"; exit 1; }
 case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
@@ -80,4 +82,19 @@ $ENV "$BIN" drive --resume </dev/null >/dev/null 2>"$TMP/err4"; rc=$?
 [ $rc = 1 ] && grep -q "x.run:4: " "$TMP/err4" || fail "a broken save: exit $rc: $(cat "$TMP/err4")"
 $ENV "$BIN" drive --resume --line demo </dev/null >/dev/null 2>"$TMP/err5"; rc=$?
 [ $rc = 2 ] || fail "--resume with another option: exit $rc: $(cat "$TMP/err5")"
+
+# 4: practise a part
+$TM kill-session -t cab 2>/dev/null
+$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
+    "$ENV $BIN drive --line demo --from 'los TEJ' --to peñ --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
+wait_for "practising Los Tejares del Monte - Peñarroble" 10 || fail "--from/--to: not practising the part"
+[ "$(km)" = 6.50 ] || fail "--from Los Tejares: the train is at km $(km)"
+[ "$(clock)" = 08:06:00 ] || fail "--from Los Tejares: the clock is $(clock), not its departure 08:06:00"
+screen | grep -q "next: Peñarroble" || fail "--from Los Tejares: the next station is not Peñarroble"
+keys q y
+wait_for "EXITED" 10 || fail "q y did not quit"
+for bad in "--from Nowhere" "--from P" "--from Peñarroble --to Los"; do
+    $ENV "$BIN" drive --line demo $bad </dev/null >/dev/null 2>"$TMP/err6"; rc=$?
+    [ $rc = 2 ] || fail "drive $bad: exit $rc, expected 2: $(cat "$TMP/err6")"
+done
 echo "cab_resume_rel: ok"
