@@ -791,39 +791,23 @@ static void state_signature(char *buf, size_t n, const Sim *sim)
 }
 
 /* The plain fields of the moving part (everything sim_copy copies besides the arrays). */
-typedef struct SimMoving {
-    SimState     s;
-    SimRow       row;
-    SimRowPriv   rowsrc;
-    int          nevents, events_dropped;
-    int          counts[EV_STALL + 1];
-    double       overspeed_kmh_km, max_overspeed_kmh, origin_depart_s, stall_km;
-    SimStatus    end_status;
-} SimMoving;
+#define SIM_MOVING(X) \
+    X(s) X(row) X(rowsrc) X(nevents) X(events_dropped) X(counts) X(overspeed_kmh_km) X(max_overspeed_kmh) \
+    X(origin_depart_s) X(stall_km) X(end_status)
 
 int sim_save_state(const Sim *sim, FILE *fp)
 {
     char sig[128];
     state_signature(sig, sizeof sig, sim);
-    SimMoving mv;
-    memset(&mv, 0, sizeof mv);
-    mv.s = sim->s;
-    mv.row = sim->row;
-    mv.rowsrc = sim->rowsrc;
-    mv.nevents = sim->nevents;
-    mv.events_dropped = sim->events_dropped;
-    memcpy(mv.counts, sim->counts, sizeof mv.counts);
-    mv.overspeed_kmh_km = sim->overspeed_kmh_km;
-    mv.max_overspeed_kmh = sim->max_overspeed_kmh;
-    mv.origin_depart_s = sim->origin_depart_s;
-    mv.stall_km = sim->stall_km;
-    mv.end_status = sim->end_status;
     size_t nst = (size_t)sim->m.line->nstations;
-    if (fputs(sig, fp) == EOF || fwrite(&mv, sizeof mv, 1, fp) != 1
-        || fwrite(sim->timing, sizeof *sim->timing, nst, fp) != nst
-        || (sim->nevents > 0 && fwrite(sim->events, sizeof *sim->events, (size_t)sim->nevents, fp) != (size_t)sim->nevents))
-        return -1;
-    return 0;
+    int ok = fputs(sig, fp) != EOF;
+#define PUT(f) ok = ok && fwrite(&sim->f, sizeof sim->f, 1, fp) == 1;
+    SIM_MOVING(PUT)
+#undef PUT
+    ok = ok && fwrite(sim->timing, sizeof *sim->timing, nst, fp) == nst;
+    ok = ok && (sim->nevents == 0 || fwrite(sim->events, sizeof *sim->events, (size_t)sim->nevents, fp)
+                                         == (size_t)sim->nevents);
+    return ok ? 0 : -1;
 }
 
 int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n)
@@ -834,38 +818,33 @@ int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n)
         snprintf(why, n, "the saved state is not this build's (another version of ecodrive, or another line)");
         return -1;
     }
-    SimMoving mv;
+    Sim *t = malloc(sizeof *t);
     size_t nst = (size_t)sim->m.line->nstations;
     TimingResult *tm = malloc(nst * sizeof *tm);
-    if (!tm) {
+    if (!t || !tm) {
+        ED_FREE_ALL(t, tm);
         snprintf(why, n, "out of memory");
         return -1;
     }
-    int ok = fread(&mv, sizeof mv, 1, fp) == 1 && fread(tm, sizeof *tm, nst, fp) == nst;
-    ok = ok && mv.nevents >= 0 && mv.nevents <= SIM_MAX_EVENTS && mv.s.next_station >= 0
-      && mv.s.next_station <= (int)nst && isfinite(mv.s.x_m) && mv.s.x_m >= 0 && mv.s.x_m <= sim->m.length_m + 1e3
-      && isfinite(mv.s.v_ms) && mv.s.v_ms >= 0 && isfinite(mv.s.t_s);
-    if (ok && mv.nevents > 0)
-        ok = fread(sim->events, sizeof *sim->events, (size_t)mv.nevents, fp) == (size_t)mv.nevents;
-    if (!ok) {
-        free(tm);
+    int ok = 1;
+#define GET(f) ok = ok && fread(&t->f, sizeof t->f, 1, fp) == 1;
+    SIM_MOVING(GET)
+#undef GET
+    ok = ok && fread(tm, sizeof *tm, nst, fp) == nst;
+    ok = ok && t->nevents >= 0 && t->nevents <= SIM_MAX_EVENTS && t->s.next_station >= 0
+      && t->s.next_station <= (int)nst && isfinite(t->s.x_m) && t->s.x_m >= 0 && t->s.x_m <= sim->m.length_m + 1e3
+      && isfinite(t->s.v_ms) && t->s.v_ms >= 0 && isfinite(t->s.t_s);
+    ok = ok && (t->nevents == 0 || fread(sim->events, sizeof *sim->events, (size_t)t->nevents, fp) == (size_t)t->nevents);
+    if (ok) {
+        memcpy(sim->timing, tm, nst * sizeof *tm);
+#define SET(f) memcpy(&sim->f, &t->f, sizeof sim->f);
+        SIM_MOVING(SET)
+#undef SET
+    } else {
         snprintf(why, n, "the saved state is cut short or out of range");
-        return -1;
     }
-    memcpy(sim->timing, tm, nst * sizeof *tm);
-    free(tm);
-    sim->s = mv.s;
-    sim->row = mv.row;
-    sim->rowsrc = mv.rowsrc;
-    sim->nevents = mv.nevents;
-    sim->events_dropped = mv.events_dropped;
-    memcpy(sim->counts, mv.counts, sizeof mv.counts);
-    sim->overspeed_kmh_km = mv.overspeed_kmh_km;
-    sim->max_overspeed_kmh = mv.max_overspeed_kmh;
-    sim->origin_depart_s = mv.origin_depart_s;
-    sim->stall_km = mv.stall_km;
-    sim->end_status = mv.end_status;
-    return 0;
+    ED_FREE_ALL(t, tm);
+    return ok ? 0 : -1;
 }
 
 /* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */

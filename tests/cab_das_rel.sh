@@ -5,23 +5,8 @@
 #      from the train's state; paused at once, the ghost stands near the train (not where the old
 #      plan is), the screen says "re-planned", and the arrival shown is the re-plan's.
 set -u
-command -v tmux >/dev/null || { echo "cab_das_rel: tmux missing (apt-get install tmux)"; exit 1; }
-case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
-TMP=$(mktemp -d)
-TM="tmux -L ecodrive-das-$$"
-cleanup() { $TM kill-server 2>/dev/null; rm -rf "$TMP"; }
-trap cleanup EXIT INT TERM
-screen() { $TM capture-pane -p -t cab 2>/dev/null; }
-fail() { echo "FAIL: $*"; echo "---- screen ----"; screen; exit 1; }
-wait_for() {
-    n=$(( ${2:-10} * 10 ))
-    while [ $n -gt 0 ]; do
-        screen | grep -Eq -- "$1" && return 0
-        sleep 0.1; n=$((n - 1))
-    done
-    return 1
-}
-km() { screen | sed -n 's/.*km *\([0-9.]*\)  pk.*/\1/p' | head -1; }
+TEST=cab_das_rel
+. tests/sh/tmux.sh
 ghost_km() { screen | sed -n 's/^ ghost . km \([0-9.]*\) .*/\1/p' | head -1; }
 $TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
     "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --line demo --time 16 --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
@@ -47,7 +32,6 @@ awk "BEGIN{d = $k - $g; exit !(d < 0.3 && d > -0.3)}" || fail "after the re-plan
 # the arrival the advisory shows is the re-plan's (the log's), within the few seconds driven since
 eta=$(screen | sed -n 's/.*  arr \(08:[0-9:]*\) .*/\1/p' | head -1)
 rp=$(screen | sed -n 's/.*RE-PLAN 1 from km [0-9.]* at [0-9]* km\/h: Los Tejares del Monte \(08:[0-9:]*\) .*/\1/p')
-secs() { echo "$1" | awk -F: '{print $1*3600+$2*60+$3}'; }
 [ -n "$eta" ] && [ -n "$rp" ] || fail "no arrival shown ($eta) or logged ($rp)"
 d=$(( $(secs "$eta") - $(secs "$rp") ))
 [ $d -le 8 ] && [ $d -ge -8 ] || fail "the advisory's arrival $eta is not the re-plan's $rp"

@@ -8,25 +8,8 @@
 #   4  drive --from/--to (unique starts of names, any case) starts at rest at --from at its
 #      departure time; an unknown or ambiguous station is bad usage (exit 2).
 set -u
-command -v tmux >/dev/null || { echo "cab_resume_rel: tmux missing (apt-get install tmux)"; exit 1; }
-case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
-TMP=$(mktemp -d)
-TM="tmux -L ecodrive-resume-$$"
-cleanup() { $TM kill-server 2>/dev/null; rm -rf "$TMP"; }
-trap cleanup EXIT INT TERM
-screen() { $TM capture-pane -p -t cab 2>/dev/null; }
-fail() { echo "FAIL: $*"; echo "---- screen ----"; screen; exit 1; }
-wait_for() {
-    n=$(( ${2:-10} * 10 ))
-    while [ $n -gt 0 ]; do
-        screen | grep -Eq -- "$1" && return 0
-        sleep 0.1; n=$((n - 1))
-    done
-    return 1
-}
-keys() { for k in "$@"; do $TM send-keys -t cab "$k"; sleep 0.05; done; }
-clock() { screen | sed -n 's/.*clock \([0-9:]*\).*/\1/p' | head -1; }
-km() { screen | sed -n 's/.*km *\([0-9.]*\)  pk.*/\1/p' | head -1; }
+TEST=cab_resume_rel
+. tests/sh/tmux.sh
 ENV="env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8"
 runs() { "$BIN" scores export --db "$TMP/s.db" 2>/dev/null | grep -c '"id"'; }
 

@@ -6,25 +6,8 @@
 #   3  a window below 80x24 holds the clock;
 #   5  TERM=dumb is refused with a clear message; under LANG=C station names are ASCII (a for á);
 set -u
-command -v tmux >/dev/null || { echo "cab_trust_rel: tmux missing (apt-get install tmux)"; exit 1; }
-case "$ECODRIVE" in /*) BIN=$ECODRIVE ;; *) BIN=$PWD/$ECODRIVE ;; esac
-TMP=$(mktemp -d)
-TM="tmux -L ecodrive-trust-$$"
-cleanup() { $TM kill-server 2>/dev/null; rm -rf "$TMP"; }
-trap cleanup EXIT INT TERM
-fail() { echo "FAIL: $*"; echo "---- screen ----"; $TM capture-pane -p -t cab 2>/dev/null; exit 1; }
-wait_for() {
-    n=$(( ${2:-10} * 10 ))
-    while [ $n -gt 0 ]; do
-        $TM capture-pane -p -t cab 2>/dev/null | grep -Eq -- "$1" && return 0
-        sleep 0.1; n=$((n - 1))
-    done
-    return 1
-}
-keys() { for k in "$@"; do $TM send-keys -t cab "$k"; sleep 0.05; done; }
-clock() { $TM capture-pane -p -t cab | sed -n 's/.*clock \([0-9:]*\).*/\1/p' | head -1; }
-km() { $TM capture-pane -p -t cab | sed -n 's/.*km *\([0-9.]*\)  pk.*/\1/p' | head -1; }
-secs() { echo "$1" | awk -F: '{print $1*3600+$2*60+$3}'; }
+TEST=cab_trust_rel
+. tests/sh/tmux.sh
 $TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
     "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --line test-flat --time 64 --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
 wait_for "clock starts with the first key" 10 || fail "the cab did not start"

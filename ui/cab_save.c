@@ -18,10 +18,9 @@
 #define SAVE_MAX_ARGS 256
 
 /* The cab's part of the state (the engine's is sim_save_state's). */
-typedef struct CabSaved {
-    double notch, owed_s;
-    int    comp_idx, row_open, seen_events, rows_dropped, nrows, nlog, part_from, part_to, replans;
-} CabSaved;
+#define CAB_SAVED(X) \
+    X(notch) X(owed_s) X(comp_idx) X(row_open) X(seen_events) X(rows_dropped) X(nrows) X(nlog) X(part_from) \
+    X(part_to) X(replans)
 
 const char *cab_saved_dir(char *buf, size_t n)
 {
@@ -75,22 +74,13 @@ int cab_save(Cab *c, EdError *err)
     for (int i = 1; i < c->argc; i++)
         fprintf(o.fp, "arg %s\n", c->argv[i]);
     fputs("state\n", o.fp);
-    CabSaved cs;
-    memset(&cs, 0, sizeof cs);
-    cs.notch = c->notch;
-    cs.owed_s = c->owed_s;
-    cs.comp_idx = c->comp_idx;
-    cs.row_open = c->row_open;
-    cs.seen_events = c->seen_events;
-    cs.rows_dropped = c->rows_dropped;
-    cs.nrows = c->nrows;
-    cs.nlog = c->nlog;
-    cs.part_from = c->part_from;
-    cs.part_to = c->part_to;
-    cs.replans = c->replans;
-    if (sim_save_state(s, o.fp) < 0 || fwrite(&cs, sizeof cs, 1, o.fp) != 1
-        || (c->nrows > 0 && fwrite(c->rows, sizeof *c->rows, (size_t)c->nrows, o.fp) != (size_t)c->nrows)
-        || (c->nlog > 0 && fwrite(c->log, sizeof *c->log, (size_t)c->nlog, o.fp) != (size_t)c->nlog)) {
+    int ok = sim_save_state(s, o.fp) == 0;
+#define PUT(f) ok = ok && fwrite(&c->f, sizeof c->f, 1, o.fp) == 1;
+    CAB_SAVED(PUT)
+#undef PUT
+    ok = ok && (c->nrows == 0 || fwrite(c->rows, sizeof *c->rows, (size_t)c->nrows, o.fp) == (size_t)c->nrows);
+    ok = ok && (c->nlog == 0 || fwrite(c->log, sizeof *c->log, (size_t)c->nlog, o.fp) == (size_t)c->nlog);
+    if (!ok) {
         int e = errno;
         outfile_abort(&o);
         return ed_fail(err, path, 0, "cannot write: %s", strerror(e));
@@ -217,44 +207,48 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         return ed_fail(err, path, 2, "the line or the stock has changed since the run was saved: it cannot go on");
     }
     char why[160];
-    CabSaved cs;
-    int ok = sim_load_state(&c->sim, fp, why, sizeof why) == 0;
-    if (ok && (fread(&cs, sizeof cs, 1, fp) != 1 || cs.nrows < 0 || cs.nrows > 50000000 || cs.nlog < 0
-               || cs.nlog > CAB_LOG || cs.comp_idx < 0 || cs.comp_idx >= CAB_NCOMP || cs.part_from != c->part_from
-               || cs.part_to != c->part_to || cs.seen_events < 0 || cs.seen_events > c->sim.nevents)) {
+    Cab *cs = calloc(1, sizeof *cs); /* what the file says, checked before any of it is taken */
+    int ok = cs != NULL;
+    if (!ok)
+        snprintf(why, sizeof why, "out of memory");
+    ok = ok && sim_load_state(&c->sim, fp, why, sizeof why) == 0;
+    int got = ok;
+#define GET(f) got = got && fread(&cs->f, sizeof cs->f, 1, fp) == 1;
+    CAB_SAVED(GET)
+#undef GET
+    if (ok && (!got || cs->nrows < 0 || cs->nrows > 50000000 || cs->nlog < 0 || cs->nlog > CAB_LOG || cs->comp_idx < 0
+               || cs->comp_idx >= CAB_NCOMP || cs->part_from != c->part_from || cs->part_to != c->part_to
+               || cs->seen_events < 0 || cs->seen_events > c->sim.nevents)) {
         ok = 0;
         snprintf(why, sizeof why, "the cab's state is cut short or out of range");
     }
-    if (ok && cs.nrows > c->caprows) {
-        SimRow *r = realloc(c->rows, (size_t)cs.nrows * sizeof *r);
+    if (ok && cs->nrows > c->caprows) {
+        SimRow *r = realloc(c->rows, (size_t)cs->nrows * sizeof *r);
         if (r) {
             c->rows = r;
-            c->caprows = cs.nrows;
+            c->caprows = cs->nrows;
         } else {
             ok = 0;
             snprintf(why, sizeof why, "out of memory");
         }
     }
-    if (ok && ((cs.nrows > 0 && fread(c->rows, sizeof *c->rows, (size_t)cs.nrows, fp) != (size_t)cs.nrows)
-               || (cs.nlog > 0 && fread(c->log, sizeof *c->log, (size_t)cs.nlog, fp) != (size_t)cs.nlog))) {
+    if (ok && ((cs->nrows > 0 && fread(c->rows, sizeof *c->rows, (size_t)cs->nrows, fp) != (size_t)cs->nrows)
+               || (cs->nlog > 0 && fread(c->log, sizeof *c->log, (size_t)cs->nlog, fp) != (size_t)cs->nlog))) {
         ok = 0;
         snprintf(why, sizeof why, "the rows or the log are cut short");
     }
     fclose(fp);
+    if (ok) {
+#define SET(f) c->f = cs->f;
+        CAB_SAVED(SET)
+#undef SET
+        for (int i = 0; i < c->nlog; i++)
+            c->log[i].text[CAB_MSG - 1] = 0;
+        c->pv_ok = 0;
+    }
+    free(cs);
     if (!ok)
         return ed_fail(err, path, lineno + 1, "%s", why);
-    for (int i = 0; i < cs.nlog; i++)
-        c->log[i].text[CAB_MSG - 1] = 0;
-    c->notch = cs.notch;
-    c->owed_s = cs.owed_s;
-    c->comp_idx = cs.comp_idx;
-    c->row_open = cs.row_open;
-    c->seen_events = cs.seen_events;
-    c->rows_dropped = cs.rows_dropped;
-    c->nrows = cs.nrows;
-    c->nlog = cs.nlog;
-    c->replans = cs.replans;
-    c->pv_ok = 0;
     snprintf(c->resume_path, sizeof c->resume_path, "%.500s", path);
     return 0;
 }
