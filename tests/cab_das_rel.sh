@@ -8,8 +8,7 @@ set -u
 TEST=cab_das_rel
 . tests/sh/tmux.sh
 ghost_km() { screen | sed -n 's/^ ghost . km \([0-9.]*\) .*/\1/p' | head -1; }
-$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-    "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --line demo --time 16 --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
+cab_start "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --line demo --time 16 --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
 wait_for "clock starts with the first key" 10 || fail "the cab did not start"
 
 # 1: notch 5 as the plan does (it powers in notch 4-5 to about 100 km/h, coasts from km 2.9)

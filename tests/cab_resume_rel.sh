@@ -14,8 +14,7 @@ ENV="env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8"
 runs() { "$BIN" scores export --db "$TMP/s.db" 2>/dev/null | grep -c '"id"'; }
 
 # 1: drive a little, save
-$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-    "$ENV $BIN drive --line demo --time 64 --db $TMP/s.db --driver t 2>$TMP/err1; echo EXITED \$?; sleep 60"
+cab_start "$ENV $BIN drive --line demo --time 64 --db $TMP/s.db --driver t 2>$TMP/err1; echo EXITED \$?; sleep 60"
 wait_for "clock starts with the first key" 10 || fail "the cab did not start"
 keys 6
 sleep 1.5
@@ -31,11 +30,9 @@ grep -q "the run is saved at km" "$TMP/err1" || fail "no word of the save: $(cat
 n=$(ls "$TMP/data/ecodrive/saved/"*.run 2>/dev/null | wc -l)
 [ "$n" = 1 ] || fail "$n saved files, expected 1"
 [ "$(runs)" = 0 ] || fail "a saved run was recorded"
-$TM kill-session -t cab
 
 # 2: resume, check where it is, go on a little, quit: recorded once
-$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-    "$ENV $BIN drive --resume 2>$TMP/err2; echo EXITED \$?; sleep 60"
+cab_start "$ENV $BIN drive --resume 2>$TMP/err2; echo EXITED \$?; sleep 60"
 wait_for "resumed at km" 10 || fail "drive --resume did not resume"
 sleep 1
 [ "$(clock)" = "$c0" ] || fail "resumed: the clock is $(clock), saved at $c0 (or it ran before the first key)"
@@ -67,9 +64,7 @@ $ENV "$BIN" drive --resume --line demo </dev/null >/dev/null 2>"$TMP/err5"; rc=$
 [ $rc = 2 ] || fail "--resume with another option: exit $rc: $(cat "$TMP/err5")"
 
 # 4: practise a part
-$TM kill-session -t cab 2>/dev/null
-$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-    "$ENV $BIN drive --line demo --from 'los TEJ' --to peñ --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
+cab_start "$ENV $BIN drive --line demo --from 'los TEJ' --to peñ --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
 wait_for "practising Los Tejares del Monte - Peñarroble" 10 || fail "--from/--to: not practising the part"
 [ "$(km)" = 6.50 ] || fail "--from Los Tejares: the train is at km $(km)"
 [ "$(clock)" = 08:06:00 ] || fail "--from Los Tejares: the clock is $(clock), not its departure 08:06:00"

@@ -8,8 +8,7 @@
 set -u
 TEST=cab_trust_rel
 . tests/sh/tmux.sh
-$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-    "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --line test-flat --time 64 --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
+cab_start "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --line test-flat --time 64 --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
 wait_for "clock starts with the first key" 10 || fail "the cab did not start"
 
 # 1: the start screen
@@ -58,9 +57,7 @@ rc=$?
 [ $rc = 1 ] || fail "TERM=dumb: exit $rc, expected 1"
 grep -q "TERM=dumb cannot show the cab" "$TMP/dumb.err" || fail "TERM=dumb: no clear message ($(cat "$TMP/dumb.err"))"
 [ -s "$TMP/dumb.out" ] && fail "TERM=dumb: something was drawn on stdout"
-$TM kill-session -t cab
-$TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-    "env XDG_DATA_HOME=$TMP/data LANG=C LC_ALL=C $BIN drive --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
+cab_start "env XDG_DATA_HOME=$TMP/data LANG=C LC_ALL=C $BIN drive --db $TMP/s.db --driver t; echo EXITED \$?; sleep 60"
 wait_for "ready at Villanueva de Practicas" 10 || fail "LANG=C: the origin's name is not shown in ASCII"
 keys q y
 wait_for "EXITED" 10 || fail "q y did not quit"

@@ -24,3 +24,11 @@ keys() { for k in "$@"; do $TM send-keys -t cab "$k"; sleep 0.05; done; }
 clock() { screen | sed -n 's/.*clock \([0-9:]*\).*/\1/p' | head -1; }
 km() { screen | sed -n 's/.*km *\([0-9.]*\)  pk.*/\1/p' | head -1; }
 secs() { echo "$1" | awk -F: '{print $1*3600+$2*60+$3}'; }
+# cab_start CMD: (re)start the window cab at 100x30 running CMD on a fresh server (a new session
+# on a server still exiting after its last one was killed fails with "server exited unexpectedly")
+cab_start() {
+    $TM kill-server 2>/dev/null
+    while $TM has-session 2>/dev/null; do sleep 0.1; done
+    sleep 0.2
+    $TM new-session -d -s cab -x 100 -y 30 -c "$PWD" "$1"
+}
