@@ -23,7 +23,7 @@
  * Gauss–Seidel rounds; the lateness jumps with λ where the policy changes, and the last
  * trials only move it across such a jump by a second or two. */
 #define REPLAN_ITERS  10
-#define REPLAN_ROUNDS 2
+#define REPLAN_ROUNDS 1
 
 /* One DP transition: an engine step from grid state (i, j) with control c. */
 typedef struct Tr {
