@@ -126,7 +126,9 @@ int main(int argc, char **argv)
         return scores_bench() != 0;
     if (argc > 1 && strcmp(argv[1], "batch") == 0) /* ecodrive-bench batch: batch, fine step, frontier */
         return batch_bench() != 0;
-    if (argc > 1 && strcmp(argv[1], "ui") == 0) /* ecodrive-bench ui: the cab's and the results' frames */
+    if (argc > 1 && strcmp(argv[1], "optimize") == 0) /* ecodrive-bench optimize: the plan and its re-plans */
+        return optimize_bench() != 0;
+    if (argc > 1 && strcmp(argv[1], "ui") == 0) /* ecodrive-bench ui: frames, the loop, re-plans in it */
         return ui_bench() != 0;
     bench_steps(1);
     bench_steps(8);

@@ -797,6 +797,70 @@ void sim_copy(Sim *dst, const Sim *src)
     memcpy(tm, src->timing, (size_t)src->m.line->nstations * sizeof *tm);
 }
 
+/* The layout a saved state was written with: a state from another layout is refused. */
+static void state_signature(char *buf, size_t n, const Sim *sim)
+{
+    snprintf(buf, n, "ecodrive-sim-state 1 %zu %zu %zu %zu %zu %d\n", sizeof(SimState), sizeof(SimRow),
+             sizeof(SimRowPriv), sizeof(SimEvent), sizeof(TimingResult), sim->m.line->nstations);
+}
+
+/* The plain fields of the moving part (everything sim_copy copies besides the arrays). */
+#define SIM_MOVING(X) \
+    X(s) X(row) X(rowsrc) X(nevents) X(events_dropped) X(counts) X(overspeed_kmh_km) X(max_overspeed_kmh) \
+    X(origin_depart_s) X(stall_km) X(end_status)
+
+int sim_save_state(const Sim *sim, FILE *fp)
+{
+    char sig[128];
+    state_signature(sig, sizeof sig, sim);
+    size_t nst = (size_t)sim->m.line->nstations;
+    int ok = fputs(sig, fp) != EOF;
+#define PUT(f) ok = ok && fwrite(&sim->f, sizeof sim->f, 1, fp) == 1;
+    SIM_MOVING(PUT)
+#undef PUT
+    ok = ok && fwrite(sim->timing, sizeof *sim->timing, nst, fp) == nst;
+    ok = ok && (sim->nevents == 0 || fwrite(sim->events, sizeof *sim->events, (size_t)sim->nevents, fp)
+                                         == (size_t)sim->nevents);
+    return ok ? 0 : -1;
+}
+
+int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n)
+{
+    char sig[128], got[128];
+    state_signature(sig, sizeof sig, sim);
+    if (!fgets(got, sizeof got, fp) || strcmp(got, sig) != 0) {
+        snprintf(why, n, "the saved state is not this build's (another version of ecodrive, or another line)");
+        return -1;
+    }
+    Sim *t = malloc(sizeof *t);
+    size_t nst = (size_t)sim->m.line->nstations;
+    TimingResult *tm = malloc(nst * sizeof *tm);
+    if (!t || !tm) {
+        ED_FREE_ALL(t, tm);
+        snprintf(why, n, "out of memory");
+        return -1;
+    }
+    int ok = 1;
+#define GET(f) ok = ok && fread(&t->f, sizeof t->f, 1, fp) == 1;
+    SIM_MOVING(GET)
+#undef GET
+    ok = ok && fread(tm, sizeof *tm, nst, fp) == nst;
+    ok = ok && t->nevents >= 0 && t->nevents <= SIM_MAX_EVENTS && t->s.next_station >= 0
+      && t->s.next_station <= (int)nst && isfinite(t->s.x_m) && t->s.x_m >= 0 && t->s.x_m <= sim->m.length_m + 1e3
+      && isfinite(t->s.v_ms) && t->s.v_ms >= 0 && isfinite(t->s.t_s);
+    ok = ok && (t->nevents == 0 || fread(sim->events, sizeof *sim->events, (size_t)t->nevents, fp) == (size_t)t->nevents);
+    if (ok) {
+        memcpy(sim->timing, tm, nst * sizeof *tm);
+#define SET(f) memcpy(&sim->f, &t->f, sizeof sim->f);
+        SIM_MOVING(SET)
+#undef SET
+    } else {
+        snprintf(why, n, "the saved state is cut short or out of range");
+    }
+    ED_FREE_ALL(t, tm);
+    return ok ? 0 : -1;
+}
+
 /* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */
 static void model_tune(Model *m)
 {

@@ -78,6 +78,24 @@ typedef struct Cab {
     int        ndebrief;
     int        worst;           /* debrief index of the biggest fuel loss, -1 none */
     int        res_scroll;      /* results screen: first timing point shown in the table */
+    /* the live advisory (issue 15, a DAS): when the driver has left the plan, a re-plan from
+     * the train's state (optimize_replan) to the next stop, followed by the plan's points past
+     * it, is the ghost; `plan` stays the plan the run is judged against */
+    OptimizeReplanner *replanner; /* NULL: no re-plans (no ghost, or it could not be made) */
+    OptimizeReport live;        /* the ghost after a re-plan; npts == 0: the plan itself */
+    int        replans;         /* re-plans made */
+    double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
+    double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
+    double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
+    /* practise a part (drive --from --to): the run starts at rest at part_from at its departure
+     * and ends at rest at the stop part_to; 0 and nstations - 1 for the whole line */
+    int        part_from, part_to;
+    /* save and resume a long route (cab_save.c) */
+    int        argc;            /* the drive's command line (argv[0] the command), kept in a save */
+    char     **argv;
+    char       resume_path[512]; /* the saved run this one continues, "" when none: a new save replaces
+                                  * it, and it is removed once this run is recorded */
+    char       save_path[512];  /* where this run was saved (and so not recorded), "" when not */
 } Cab;
 
 /* What the ghost says at the cab's clock and km, all read from the plan's points
@@ -89,13 +107,38 @@ typedef struct CabGhost {
                                while the plan stands at that km) */
     double        here_notch; /* the plan's control over its step from the driver's km */
     double        coast_km;   /* optimize_coast_from_km(plan, driver's km): next "coast from km X", NAN if none */
+    /* the advisory: the ghost (plan or re-plan) read at the driver's km */
+    double        target_kmh; /* the plan's speed where the driver is (its first pass): the band's middle */
+    int           next_st;    /* the next timing point / stop (cab_next_station), -1 past the last */
+    double        eta_clock_s; /* predicted arrival there following the plan from here: the clock + the
+                                * plan's time from the driver's km to the station's, NAN when none */
 } CabGhost;
+
+/* The advisory's target band (± around CabGhost.target_kmh) and when the cab re-plans: the
+ * speed off that band, or the clock off the ghost by CAB_REPLAN_LAG_S, for CAB_REPLAN_HOLD_S
+ * of driving, at most every CAB_REPLAN_EVERY_S, never in the stop's last CAB_STOP_SHOW_M.
+ * A re-plan runs on a coarser speed grid than the plan (bench: ≤ 50 ms on valencia-cuenca). */
+#define CAB_BAND_KMH        5.0
+#define CAB_REPLAN_BAND_KMH 10.0
+#define CAB_REPLAN_LAG_S    20.0
+#define CAB_REPLAN_HOLD_S   5.0
+#define CAB_REPLAN_EVERY_S  30.0
+#define CAB_REPLAN_DV_KMH   2.0
 
 extern const int cab_compressions[CAB_NCOMP];
 
 /* Start a drive on a loaded setup (rs must outlive the Cab). Returns 0, or -1 with err. */
 int  cab_init(Cab *c, const RunSetup *rs, EdError *err);
 void cab_free(Cab *c);
+
+/* Drive only the part from station from to stop to (scheduled stops, from < to; before
+ * cab_ghost_plan and the first step): the train at rest at from at its departure time.  The
+ * run ends when it comes to rest at to, and is recorded as a part (score_sim_part: its own
+ * leaderboard group, its plan as the fuel reference).  Returns 0, or -1 for a bad part. */
+int  cab_set_part(Cab *c, int from, int to);
+
+/* 1 when the cab drives a part of the line, not all of it. */
+int  cab_is_part(const Cab *c);
 
 /* Compute the ghost: optimize_plan for rs's line, stock and options (the ones the cab
  * was started with), whole line, default optimizer options.  Logs one line: the plan's
@@ -105,6 +148,18 @@ int  cab_ghost_plan(Cab *c, const RunSetup *rs);
 
 /* The ghost now (cab_clock_s, cab_km). Returns 0, or -1 when there is no ghost (shown or not). */
 int  cab_ghost(const Cab *c, CabGhost *g);
+
+/* The plan the ghost follows now: the re-planned one (live) after a re-plan, else the plan. */
+const OptimizeReport *cab_ghost_report(const Cab *c);
+
+/* Whether the driver has left the plan long enough for a re-plan (see CAB_REPLAN_*), updating
+ * off_since_s; called once a frame. */
+int  cab_replan_due(Cab *c);
+
+/* Re-plan from the train's state now (optimize_replan) and make it the ghost: its points to
+ * the next stop, then the plan's from the first of its points after the re-plan's arrival
+ * there.  Logs one line (the predicted arrival, the time it took).  Returns 0, or -1 (logged). */
+int  cab_replan(Cab *c);
 
 /* Pace the engine: real_dt_s of wall time passed. Owes real_dt × compression of
  * simulated time, serves it (sim_wait while dwelling or at rest, sim_step while a
@@ -173,6 +228,36 @@ const char *cab_aborted_dir(char *buf, size_t n);
  * replaces the last one.  Without memory or a plan the sections have no plan figures. */
 void cab_debrief(Cab *c);
 void cab_debrief_free(Cab *c);
+/* ---- save and resume (cab_save.c) ----
+ * A saved run is one file in cab_saved_dir(): a text header (format, the line's and the
+ * stock's content hashes, the drive's command line, one argument a line), then the engine's
+ * moving part (sim_save_state) and the cab's (control, pacing, rows, log), written whole or
+ * not at all (src/outfile.c).  It is read back by the same build only. */
+
+/* $XDG_DATA_HOME/ecodrive/saved (cab_aborted_dir's, then saved/; created). Returns buf or NULL. */
+const char *cab_saved_dir(char *buf, size_t n);
+
+/* Save the run now (resume_path when it continues one, else a new file) and mark it saved
+ * (save_path): the caller quits without recording it.  Returns 0, or -1 with err. */
+int  cab_save(Cab *c, EdError *err);
+
+/* The newest saved run (by modification time) into path.  Returns 0, or -1 when none. */
+int  cab_saved_newest(char *path, size_t n);
+
+/* The command line a saved run was started with: *argv (argv[0] "drive", *argc in all) and
+ * the hashes; free with cab_saved_args_free.  Returns 0, or -1 with err (FILE:LINE). */
+typedef struct CabSavedArgs {
+    int    argc;
+    char **argv;
+    char   line_hash[17], stock_hash[17];
+} CabSavedArgs;
+int  cab_saved_args(const char *path, CabSavedArgs *a, EdError *err);
+void cab_saved_args_free(CabSavedArgs *a);
+
+/* Continue the saved run at path in c (cab_init'ed from its command line and cab_set_part
+ * done; before cab_ghost_plan): the line and stock must be the ones it was saved with.  Sets
+ * resume_path.  Returns 0, or -1 with err (FILE:LINE; the cab is then to be freed). */
+int  cab_resume(Cab *c, const char *path, EdError *err);
 
 /* Append a line to the advice log (shown on the cab). */
 void cab_log(Cab *c, int severity, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
