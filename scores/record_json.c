@@ -216,6 +216,7 @@ static void get_fields(const cJSON *o, void *rec, const Field *f, int n, int *ba
         case F_INT: *AT(rec, f, int) = gint(o, f->key, 0, 1000000, bad); break;
         case F_FLAG: *AT(rec, f, int) = gflag(o, f->key, bad); break;
         case F_STR: gstr(o, f->key, AT(rec, f, char), f->size, bad); break;
+        case ED_JSON_LONG: *bad = 1; break; /* no member of a run record is a long */
         }
 }
 

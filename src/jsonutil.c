@@ -30,6 +30,7 @@ void ed_json_put_fields(cJSON *o, const void *rec, const EdJsonField *f, int n, 
         switch (f->kind) {
         case ED_JSON_NUM: ed_json_num(o, f->key, *(const double *)(const void *)at, digits); break;
         case ED_JSON_INT: cJSON_AddNumberToObject(o, f->key, *(const int *)(const void *)at); break;
+        case ED_JSON_LONG: cJSON_AddNumberToObject(o, f->key, (double)*(const long *)(const void *)at); break;
         case ED_JSON_FLAG: cJSON_AddBoolToObject(o, f->key, *(const int *)(const void *)at); break;
         case ED_JSON_STR: cJSON_AddStringToObject(o, f->key, at); break;
         }

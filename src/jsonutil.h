@@ -16,7 +16,7 @@ cJSON *ed_json_num_item(double v, int digits);
 void ed_json_num(cJSON *o, const char *k, double v, int digits);
 /* A struct's members as JSON: one table (key, kind, offset) says what is written, in order.
  * ED_JSON_KEEP_ONLY marks a member some writers leave out (keep = 0). */
-typedef enum { ED_JSON_NUM, ED_JSON_INT, ED_JSON_FLAG, ED_JSON_STR } EdJsonKind;
+typedef enum { ED_JSON_NUM, ED_JSON_INT, ED_JSON_LONG, ED_JSON_FLAG, ED_JSON_STR } EdJsonKind;
 typedef struct EdJsonField {
     const char *key;
     EdJsonKind  kind;
@@ -26,7 +26,7 @@ typedef struct EdJsonField {
 #define ED_JSON_FIELD(T, key, kind, m) {key, kind, offsetof(T, m), sizeof(((T *)0)->m), 0}
 #define ED_JSON_NFIELDS(t) ((int)(sizeof(t) / sizeof((t)[0])))
 /* Add rec's members f[0 … n−1] to o: numbers (double) with digits as ed_json_num, ints, flags
- * (int, as true/false), strings (char arrays); keep = 0 skips the keep_only ones. */
+ * (int, as true/false), longs, strings (char arrays); keep = 0 skips the keep_only ones. */
 void ed_json_put_fields(cJSON *o, const void *rec, const EdJsonField *f, int n, int keep, int digits);
 
 /* Print o unformatted on a line of stdout (nothing when out of memory), then delete it. */

@@ -211,15 +211,18 @@ EdStatus cmd_optimize(int argc, char **argv)
         double sv_co = compare ? 100.0 * (1.0 - sim.s.fuel_l / co.fuel_l) : NAN;
         if (json) {
             cJSON *o = report_json(&sim, "optimize", NAN);
+            static const EdJsonField work[] = {
+                ED_JSON_FIELD(OptimizeReport, "segments", ED_JSON_INT, segments),
+                ED_JSON_FIELD(OptimizeReport, "blocks", ED_JSON_INT, blocks),
+                ED_JSON_FIELD(OptimizeReport, "dp_passes", ED_JSON_INT, dp_passes),
+                ED_JSON_FIELD(OptimizeReport, "dp_states", ED_JSON_LONG, dp_states),
+                ED_JSON_FIELD(OptimizeReport, "dp_transitions", ED_JSON_LONG, dp_transitions),
+                ED_JSON_FIELD(OptimizeReport, "elapsed_s", ED_JSON_NUM, elapsed_s),
+            };
             cJSON *op = cJSON_AddObjectToObject(o, "optimizer");
             cJSON_AddNumberToObject(op, "margin_pct", oo.margin_pct);
             cJSON_AddNumberToObject(op, "dv_kmh", oo.dv_kmh);
-            cJSON_AddNumberToObject(op, "segments", rep.segments);
-            cJSON_AddNumberToObject(op, "blocks", rep.blocks);
-            cJSON_AddNumberToObject(op, "dp_passes", rep.dp_passes);
-            cJSON_AddNumberToObject(op, "dp_states", (double)rep.dp_states);
-            cJSON_AddNumberToObject(op, "dp_transitions", (double)rep.dp_transitions);
-            cJSON_AddNumberToObject(op, "elapsed_s", rep.elapsed_s);
+            ed_json_put_fields(op, &rep, work, ED_JSON_NFIELDS(work), 0, 0);
             cJSON_AddNumberToObject(op, "script_rows", sc.n);
             cJSON_AddNumberToObject(op, "worst_delay_s", rep.worst_delay_s);
             if (compare) {

@@ -697,12 +697,14 @@ EdStatus cmd_diagnose(int argc, char **argv)
             cJSON_AddItemToArray(dw, x);
         }
         cJSON_AddBoolToObject(o, "defective", d.defective);
-        cJSON *ls = cJSON_AddObjectToObject(o, "support");
-        cJSON_AddNumberToObject(ls, "starts", d.starts);
-        cJSON_AddNumberToObject(ls, "tunnel_km", d.tunnel_km);
-        cJSON_AddNumberToObject(ls, "curve_km", d.curve_km);
-        cJSON_AddNumberToObject(ls, "speed_min_kmh", d.vmin_kmh);
-        cJSON_AddNumberToObject(ls, "speed_max_kmh", d.vmax_kmh);
+        static const EdJsonField support[] = {
+            ED_JSON_FIELD(WbDiagnosis, "starts", ED_JSON_INT, starts),
+            ED_JSON_FIELD(WbDiagnosis, "tunnel_km", ED_JSON_NUM, tunnel_km),
+            ED_JSON_FIELD(WbDiagnosis, "curve_km", ED_JSON_NUM, curve_km),
+            ED_JSON_FIELD(WbDiagnosis, "speed_min_kmh", ED_JSON_NUM, vmin_kmh),
+            ED_JSON_FIELD(WbDiagnosis, "speed_max_kmh", ED_JSON_NUM, vmax_kmh),
+        };
+        ed_json_put_fields(cJSON_AddObjectToObject(o, "support"), &d, support, ED_JSON_NFIELDS(support), 0, 0);
         char mt[160];
         snprintf(mt, sizeof mt, "Holm-Bonferroni, family-wise alpha %g over %d testable candidates", WB_FAMILY_ALPHA,
                  d.ntestable);
