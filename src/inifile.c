@@ -20,6 +20,7 @@ typedef struct {
     int         failed;
     FILE       *f;
     int         line, next; /* the line inih handles now, the one it reads next */
+    int         unclosed;   /* the first line that opens a [section without its ']' */
 } IniCtx;
 
 /* inih's reader: fgets, counting lines so the handler knows the key's own line. */
@@ -31,6 +32,9 @@ static char *count_reader(char *str, int num, void *stream)
         c->line = c->next;
         if (strchr(s, '\n'))
             c->next++;
+        const char *p = s + strspn(s, " \t");
+        if (*p == '[' && !strchr(p, ']') && !c->unclosed)
+            c->unclosed = c->line;
     }
     return s;
 }
@@ -161,7 +165,7 @@ int ini_load(const char *path, IniKey *keys, int n, const char *free_section, In
             line++;
     }
     rewind(f);
-    IniCtx ctx = {keys, n, free_section, free_cb, user, err, 0, f, 1, 1};
+    IniCtx ctx = {keys, n, free_section, free_cb, user, err, 0, f, 1, 1, 0};
     err->msg[0] = '\0';
     int rc = ini_parse_stream(count_reader, &ctx, handler, &ctx);
     fclose(f);
@@ -169,8 +173,11 @@ int ini_load(const char *path, IniKey *keys, int n, const char *free_section, In
         if (rc < 0)
             return ed_fail(err, path, 0, "cannot read");
         char msg[ED_ERR_MSG];
-        ed_strlcpy(msg, err->msg[0] && ctx.failed ? err->msg : "syntax error (expected [section] or key = value)",
-                   sizeof msg);
+        if (rc == ctx.unclosed) /* inih goes on in the section before: its keys' messages would mislead */
+            ed_strlcpy(msg, "unclosed section header (expected [name])", sizeof msg);
+        else
+            ed_strlcpy(msg, err->msg[0] && ctx.failed ? err->msg : "syntax error (expected [section] or key = value)",
+                       sizeof msg);
         return ed_fail(err, path, rc, "%s", msg);
     }
     for (int i = 0; i < n; i++)

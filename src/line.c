@@ -36,18 +36,24 @@ static void *grow(void **arr, int *n, size_t size)
 
 int line_parse_time(const char *s, double *out_s)
 {
-    int h, m, sec = 0, used = 0;
-    if (sscanf(s, "%2d:%2d%n", &h, &m, &used) != 2)
-        return -1;
-    if (s[used] == ':') {
-        int used2 = 0;
-        if (sscanf(s + used + 1, "%2d%n", &sec, &used2) != 1 || used2 != 2)
+    /* digits only: the hour 1 or 2 of them (8:05 is 08:05), minutes and seconds exactly 2 (8:0 is refused) */
+    int f[3] = {0, 0, 0}, nf = 0;
+    const char *p = s;
+    for (;;) {
+        int nd = 0;
+        while (*p >= '0' && *p <= '9' && nd < 3) {
+            f[nf] = f[nf] * 10 + (*p++ - '0');
+            nd++;
+        }
+        if (nd == 0 || nd > 2 || (nf > 0 && nd != 2))
             return -1;
-        used += 1 + used2;
+        nf++;
+        if (*p != ':' || nf == 3)
+            break;
+        p++;
     }
-    if (s[used] != '\0' || h < 0 || h > 47 || m < 0 || m > 59 || sec < 0 || sec > 59)
-        return -1;
-    if (!(s[0] >= '0' && s[0] <= '9'))
+    int h = f[0], m = f[1], sec = f[2];
+    if (*p != '\0' || nf < 2 || h > 47 || m > 59 || sec > 59)
         return -1;
     *out_s = h * 3600.0 + m * 60.0 + sec;
     return 0;
@@ -183,6 +189,9 @@ static int profile_row(Line *l, CsvReader *r, const int *idx, EdError *err)
 
 static int profile_done(Line *l, const char *path, int last, EdError *err)
 {
+    if (l->nprofile == 0)
+        return ed_fail(err, path, last, "no data rows: the profile needs points from km 0 to length_km %g",
+                       l->length_km);
     if (l->nprofile < 2 || fabs(l->profile[l->nprofile - 1].km - l->length_km) > 1e-6)
         return ed_fail(err, path, last, "the profile must run from km 0 to length_km %g (last km is %g)",
                        l->length_km, l->nprofile ? l->profile[l->nprofile - 1].km : 0.0);
@@ -195,7 +204,7 @@ static int limit_row(Line *l, CsvReader *r, const int *idx, EdError *err)
     if (csv_number(r, idx[0], &km, err) < 0 || csv_number(r, idx[1], &v, err) < 0 || km_in_line(l, r, km, err) < 0)
         return -1;
     if (v <= 0 || v > 500)
-        return ed_fail(err, csv_path(r), csv_line(r), "limit %g km/h is outside 0 … 500 km/h", v);
+        return ed_fail(err, csv_path(r), csv_line(r), "limit %g km/h must be above 0 and at most 500 km/h", v);
     if (l->nlimits == 0 && fabs(km) > KM_EPS)
         return ed_fail(err, csv_path(r), csv_line(r), "the first limit must be at km 0, not %g", km);
     if (l->nlimits > 0 && km <= l->limits[l->nlimits - 1].km)
@@ -222,7 +231,8 @@ static int parse_opt_time(CsvReader *r, int idx, const char *what, int *has, dou
     if (*s == '\0')
         return 0;
     if (line_parse_time(s, out) < 0)
-        return ed_fail(err, csv_path(r), csv_line(r), "%s time '%.20s' is not hh:mm or hh:mm:ss", what, s);
+        return ed_fail(err, csv_path(r), csv_line(r), "%s time '%.20s' is not hh:mm or hh:mm:ss (two-digit minutes and seconds)",
+                       what, s);
     *has = 1;
     return 0;
 }

@@ -318,7 +318,7 @@ static int speed_fn(Ctx *c, xmlNodePtr n, Vec *out)
     if (need_num(c, n, "maxSpeed", "km/h", &v) < 0)
         return -1;
     if (!(v > 0 && v <= 500))
-        return efail(c, n, "%s: maxSpeed %g km/h is outside 0 … 500 km/h (a line limit is above 0)",
+        return efail(c, n, "%s: maxSpeed %g km/h must be above 0 and at most 500 km/h",
                      who(n, w, sizeof w), v);
     if (child(n, "validForSpeedProfile"))
         return efail(c, child(n, "validForSpeedProfile"), "%s: validForSpeedProfile: speed profiles (limits for some "

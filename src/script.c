@@ -41,13 +41,13 @@ int script_load(Script *sc, const char *path, double max_brake, EdError *err)
             goto fail;
         }
         if (notch > STOCK_NOTCHES || notch < -max_brake) {
-            ed_fail(err, path, csv_line(r), "notch %g is out of range: 0 … %d traction, 0 … -%g brake", notch,
-                    STOCK_NOTCHES, max_brake);
+            ed_fail(err, path, csv_line(r), "notch %.24s is out of range: 0 … %d traction, 0 … -%g brake",
+                    csv_field(r, idx[1]), STOCK_NOTCHES, max_brake); /* as written: -4.0000001 is not "-4" */
             goto fail;
         }
         if (notch > 0 && notch != floor(notch)) {
-            ed_fail(err, path, csv_line(r), "traction notch %g must be a whole number (brake positions may be decimal)",
-                    notch);
+            ed_fail(err, path, csv_line(r),
+                    "traction notch %.24s must be a whole number (brake positions may be decimal)", csv_field(r, idx[1]));
             goto fail;
         }
         if (sc->n >= cap) {

@@ -36,10 +36,11 @@ static int load_traction(Stock *s, const char *path, EdError *err)
     if (!r)
         return -1;
     static const char *const cols[] = {"speed_kmh", "n1", "n2", "n3", "n4", "n5", "n6"};
-    int idx[7], rc;
+    int idx[7], rc, last_row = 0;
     if (csv_require(r, cols, idx, 7, err) < 0)
         goto fail;
     while ((rc = csv_next(r, err)) == 1) {
+        last_row = csv_line(r);
         if (s->nte >= STOCK_MAX_TE) {
             ed_fail(err, path, csv_line(r), "more than %d rows", STOCK_MAX_TE);
             goto fail;
@@ -82,6 +83,12 @@ static int load_traction(Stock *s, const char *path, EdError *err)
         goto fail;
     if (s->nte < 2) {
         ed_fail(err, path, csv_line(r), "at least two rows are needed (speed 0 and one more)");
+        goto fail;
+    }
+    /* beyond its last row the table would be held flat: it must cover every speed the unit runs at */
+    if (s->te_speed_kmh[s->nte - 1] < s->max_speed_kmh) {
+        ed_fail(err, path, last_row, "the table stops at speed_kmh %g: it must reach the unit's max_speed_kmh %g",
+                s->te_speed_kmh[s->nte - 1], s->max_speed_kmh);
         goto fail;
     }
     csv_close(r);

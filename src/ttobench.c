@@ -483,7 +483,7 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
             char p[64];
             sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
             free(rows);
-            jfail(&c, p, "%g km/h is outside 0 … 500 km/h (a line limit is above 0)", t->limits[i].value);
+            jfail(&c, p, "%g km/h must be above 0 and at most 500 km/h", t->limits[i].value);
             goto fail;
         }
     }

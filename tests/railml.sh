@@ -67,7 +67,7 @@ bad sover ':5: speedSection s2: begins at 2500 m, inside speedSection s1 (0 … 
 mk nospeed '' '' "$OPS0" ''
 bad nospeed ':1: no speedSection (infrastructure/functionalInfrastructure/speeds/speedSection): the line needs its limits'
 mk speed0 '' '' "$OPS0" "<speedSection id=\"s1\" maxSpeed=\"0\">$(loc s1 0 1)</speedSection>"
-bad speed0 ':5: speedSection s1: maxSpeed 0 km/h is outside 0 … 500 km/h (a line limit is above 0)'
+bad speed0 ':5: speedSection s1: maxSpeed 0 km/h must be above 0 and at most 500 km/h'
 mk noloc '' '' "$OPS0" '<speedSection id="s1" maxSpeed="80"/>'
 bad noloc ':5: speedSection s1: 0 linearLocations (the subset places it by exactly one)'
 mk profile '' '' "$OPS0" "<speedSection id=\"s1\" maxSpeed=\"80\">$(loc s1 0 1)<validForSpeedProfile ref=\"sp1\"/></speedSection>"

@@ -39,7 +39,7 @@ bad order "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,3000,2000,5000]},$L}" ': 
 bad huge "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e999]},$L}" ': stops.values[1]: not a finite number'
 bad bool "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,true]},$L}" ': stops.values[1]: expected a number, found true'
 bad limstr "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,\"fast\"]]}}" ': speed limits.values[0][1]: expected a number, found a string'
-bad lim0 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[1000,0]]}}" ': speed limits.values[1][1]: 0 km/h is outside 0 … 500 km/h (a line limit is above 0)'
+bad lim0 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[1000,0]]}}" ': speed limits.values[1][1]: 0 km/h must be above 0 and at most 500 km/h'
 bad limend "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[5000,80]]}}" ': speed limits.values[1][0]: 5000 m is not before the end of the track (the last stop, 5000 m)'
 bad limorder "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[3000,80],[2000,90]]}}" ': speed limits.values[2][0]: 2000 m is not after the previous position (3000 m)'
 bad limfirst "{$M,$S,\"speed limits\":{$LU,\"values\":[[100,100]]}}" ': speed limits.values[0][0]: the first entry must be at position 0, not 100 m'

@@ -54,19 +54,62 @@ static int collect_row(void *ctx, const Sim *sim, const SimRow *row)
     return rows_push(ctx, row);
 }
 
-/* Read a trace CSV back into rows (the columns the graphs use). Returns 0 or -1 with err. */
-static int read_trace(const char *path, RowBuf *b, EdError *err)
+/* A trace row that does not fit the line given: its km off the line, its pk or altitude not the line's
+ * there, a station it names not the line's there (run --trace writes them from the line's files).  The
+ * km may pass the terminus by the stop tolerance. Returns 0 or -1 with err. */
+static int trace_row_on_line(CsvReader *r, const Line *l, double km, const int *col, EdError *err)
+{
+    int pk_col = col[0], alt_col = col[1], st_col = col[2];
+    const char *path = csv_path(r);
+    int line = csv_line(r);
+    if (km < -0.001 || km > l->length_km + 0.2)
+        return ed_fail(err, path, line, "km %g is off line '%s' (0 … %g km): a trace from another line?", km, l->id,
+                       l->length_km);
+    double v;
+    if (pk_col >= 0 && csv_number(r, pk_col, &v, err) == 0 && fabs(v - line_pk(l, km)) > 0.001)
+        return ed_fail(err, path, line, "pk %g at km %g is not line '%s''s pk %g there: a trace from another line?", v,
+                       km, l->id, line_pk(l, km));
+    if (alt_col >= 0 && csv_number(r, alt_col, &v, err) == 0 && fabs(v - line_altitude_m(l, km)) > 0.05)
+        return ed_fail(err, path, line,
+                       "altitude_m %g at km %g is not line '%s''s %.2f m there: a trace from another line?", v, km,
+                       l->id, line_altitude_m(l, km));
+    const char *name = st_col >= 0 ? csv_field(r, st_col) : "";
+    if (*name) {
+        int i = 0;
+        while (i < l->nstations && !(strcmp(l->stations[i].name, name) == 0 && fabs(l->stations[i].km - km) <= 0.2))
+            i++;
+        if (i == l->nstations)
+            return ed_fail(err, path, line,
+                           "station '%.40s' at km %g is not a station of line '%s' there: a trace from another line?",
+                           name, km, l->id);
+    }
+    return 0;
+}
+
+/* A `# line = ID` / `# stock = ID` comment read so far against the ids given. */
+static int trace_claims(CsvReader *r, const RunSetup *rs, EdError *err)
+{
+    const char *path = csv_path(r);
+    return check_claim(path, csv_meta_line(r, "line"), "line", csv_meta(r, "line"), rs->line.id, err) < 0
+                   || check_claim(path, csv_meta_line(r, "stock"), "stock", csv_meta(r, "stock"), rs->stock.id, err) < 0
+               ? -1
+               : 0;
+}
+
+/* Read a trace CSV back into rows (the columns the graphs use), each checked against the line and a
+ * `# line =` / `# stock =` comment against the ids given. Returns 0 or -1 with err. */
+static int read_trace(const char *path, const RunSetup *rs, RowBuf *b, EdError *err)
 {
     CsvReader *r = csv_open(path, err);
     if (!r)
         return -1;
     static const char *const cols[] = {"km", "speed_kmh", "max_kmh", "time_s", "notch", "fuel_lph_engine", "fuel_l"};
     int idx[7];
-    if (csv_require(r, cols, idx, 7, err) < 0) {
+    if (csv_require(r, cols, idx, 7, err) < 0 || trace_claims(r, rs, err) < 0) {
         csv_close(r);
         return -1;
     }
-    int lim = csv_col(r, "limit_kmh");
+    int lim = csv_col(r, "limit_kmh"), on_line[3] = {csv_col(r, "pk"), csv_col(r, "altitude_m"), csv_col(r, "station")};
     int rc;
     while ((rc = csv_next(r, err)) == 1) {
         SimRow row;
@@ -79,6 +122,10 @@ static int read_trace(const char *path, RowBuf *b, EdError *err)
                 csv_close(r);
                 return -1;
             }
+        if (trace_row_on_line(r, &rs->line, row.km, on_line, err) < 0) {
+            csv_close(r);
+            return -1;
+        }
         if (lim >= 0)
             csv_number(r, lim, &row.limit_kmh, err);
         if (rows_push(b, &row) < 0) {
@@ -86,6 +133,8 @@ static int read_trace(const char *path, RowBuf *b, EdError *err)
             return ed_fail(err, path, 0, "out of memory");
         }
     }
+    if (rc == 0 && trace_claims(r, rs, err) < 0)
+        rc = -1;
     csv_close(r);
     if (rc < 0)
         return -1;
@@ -155,7 +204,7 @@ EdStatus cmd_plot(int argc, char **argv)
     rc = ED_DONE;
     const char *who = "trace";
     if (trace_path) {
-        if (read_trace(trace_path, &rows, &err) < 0)
+        if (read_trace(trace_path, &rs, &rows, &err) < 0)
             rc = ED_FAILED;
     } else {
         ScriptCtl sctl;
