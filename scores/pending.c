@@ -233,7 +233,7 @@ static char *read_small(const char *path, size_t *len, char *why, size_t whyn)
 }
 
 /* Drain the *.json files of dir into st; with only_db, only those recorded for that
- * (canonical) store path. */
+ * (canonical) store path.  With st NULL, count them in *drained (nothing written). */
 static void drain_dir(Store *st, const char *dir, const char *only_db, long *drained, long *failed, char *notice,
                       size_t n)
 {
@@ -259,6 +259,12 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
                 store_record_free(&r);
                 free(text);
                 continue; /* another store's */
+            }
+            if (!st) {
+                (*drained)++;
+                store_record_free(&r);
+                free(text);
+                continue;
             }
             int present = store_has_run(st, r.id), in = present == 1;
             if (present == 0)
@@ -290,17 +296,30 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
     closedir(d);
 }
 
+/* Drain (st) or count (st NULL) the pending runs of the store at db_path: both places. */
+static void drain_both(Store *st, const char *db_path, long *drained, long *failed, char *notice, size_t n)
+{
+    char dir[ED_ERR_FILE], canon[ED_ERR_FILE];
+    if (store_pending_dir(db_path, dir, sizeof dir) == 0)
+        drain_dir(st, dir, NULL, drained, failed, notice, n);
+    if (store_pending_fallback_dir(dir, sizeof dir) == 0 && store_canonical_path(db_path, canon, sizeof canon) == 0)
+        drain_dir(st, dir, canon, drained, failed, notice, n);
+}
+
+long store_pending_count(const char *db_path)
+{
+    long count = 0, failed = 0;
+    char tmp[2 * ED_ERR_MSG] = "";
+    drain_both(NULL, db_path, &count, &failed, tmp, sizeof tmp);
+    return count;
+}
+
 int store_drain_pending(Store *st, long *drained, char *notice, size_t n)
 {
     *drained = 0;
     long failed = 0;
     char tmp[2 * ED_ERR_MSG] = "";
-    char dir[ED_ERR_FILE], canon[ED_ERR_FILE];
-    if (store_pending_dir(store_path(st), dir, sizeof dir) == 0)
-        drain_dir(st, dir, NULL, drained, &failed, tmp, sizeof tmp);
-    if (store_pending_fallback_dir(dir, sizeof dir) == 0
-        && store_canonical_path(store_path(st), canon, sizeof canon) == 0)
-        drain_dir(st, dir, canon, drained, &failed, tmp, sizeof tmp);
+    drain_both(st, store_path(st), drained, &failed, tmp, sizeof tmp);
     if (notice && n) {
         if (*drained)
             snprintf(notice, n, "recorded %ld pending run%s into %.300s%s%.600s", *drained, *drained == 1 ? "" : "s",

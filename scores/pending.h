@@ -29,6 +29,9 @@ int store_keep_pending(const RunRecord *r, const char *db_path, char *where, siz
  * NULL) says what was done and what could not be. Returns 0, or -1 when some
  * pending run could not be recorded (it stays pending). */
 int store_drain_pending(Store *st, long *drained, char *notice, size_t n);
+/* How many pending runs are kept for the store at db_path (in both places; files that
+ * cannot be read or parsed are not counted); nothing is written. */
+long store_pending_count(const char *db_path);
 /* "<db_path>.pending" into buf; the fallback directory into buf. 0 or -1. */
 int store_pending_dir(const char *db_path, char *buf, size_t n);
 int store_pending_fallback_dir(char *buf, size_t n);

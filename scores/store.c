@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 /* ---- opening ---- */
 
@@ -56,6 +57,18 @@ static int prepare_insert(Store *st, const char *table, const char *const *cols,
         n += (size_t)snprintf(sql + n, sizeof sql - n, "%s?%d", i ? "," : "", i + 1);
     snprintf(sql + n, sizeof sql - n, ")");
     return sqlite3_prepare_v3(st->db, sql, -1, SQLITE_PREPARE_PERSISTENT, out, NULL) == SQLITE_OK ? 0 : -1;
+}
+
+/* The statements a run is written with (on a read-only store they fail when stepped). 0 or -1 with err. */
+static int prepare_writes(Store *st, EdError *err)
+{
+    if (prepare_insert(st, "runs", schema_run_columns, "INSERT", &st->ins_run) < 0
+        || prepare_insert(st, "timing", schema_timing_columns, "INSERT", &st->ins_timing) < 0
+        || prepare_insert(st, "events", schema_event_columns, "INSERT", &st->ins_event) < 0
+        || sqlite3_prepare_v3(st->db, "UPDATE runs SET checksum=?1 WHERE id=?2", -1, SQLITE_PREPARE_PERSISTENT,
+                              &st->set_checksum, NULL) != SQLITE_OK)
+        return store_db_fail(st, err, "preparing the store's statements");
+    return 0;
 }
 
 int store_open(Store **out, const char *path, EdError *err)
@@ -110,17 +123,95 @@ int store_open(Store **out, const char *path, EdError *err)
         store_close(st);
         return -1;
     }
-    if (prepare_insert(st, "runs", schema_run_columns, "INSERT", &st->ins_run) < 0
-        || prepare_insert(st, "timing", schema_timing_columns, "INSERT", &st->ins_timing) < 0
-        || prepare_insert(st, "events", schema_event_columns, "INSERT", &st->ins_event) < 0
-        || sqlite3_prepare_v3(st->db, "UPDATE runs SET checksum=?1 WHERE id=?2", -1, SQLITE_PREPARE_PERSISTENT,
-                              &st->set_checksum, NULL) != SQLITE_OK) {
-        store_db_fail(st, err, "preparing the store's statements");
+    if (prepare_writes(st, err) < 0) {
         store_close(st);
         return -1;
     }
     *out = st;
     return 0;
+}
+
+/* "file:" + path with the characters a URI gives a meaning to escaped + "?" + query. 0 or -1 (too long). */
+static int file_uri(char *out, size_t n, const char *path, const char *query)
+{
+    size_t k = (size_t)snprintf(out, n, "file:");
+    for (const unsigned char *p = (const unsigned char *)path; *p; p++) {
+        if (k + 4 >= n)
+            return -1;
+        if (*p == '%' || *p == '?' || *p == '#' || *p < 0x21 || *p == 0x7f)
+            k += (size_t)snprintf(out + k, n - k, "%%%02X", *p);
+        else
+            out[k++] = (char)*p;
+    }
+    return (size_t)snprintf(out + k, n - k, "?%s", query) >= n - k ? -1 : 0;
+}
+
+/* Open uri read-only into st->db and read its schema version: 0, or -1 with the SQLite result code in *code. */
+static int open_ro(Store *st, const char *uri, int *version, int *code, EdError *err)
+{
+    sqlite3_close_v2(st->db);
+    st->db = NULL;
+    *code = sqlite3_open_v2(uri, &st->db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, NULL);
+    if (*code != SQLITE_OK)
+        return st->db ? store_db_fail(st, err, "cannot open the score store") : ed_fail(err, st->path, 0, "out of memory");
+    sqlite3_extended_result_codes(st->db, 1);
+    sqlite3_busy_timeout(st->db, 10000);
+    if (schema_version(st->db, st->path, version, err) < 0) {
+        *code = sqlite3_extended_errcode(st->db);
+        return -1;
+    }
+    return 0;
+}
+
+int store_open_readonly(Store **out, const char *path, EdError *err)
+{
+    *out = NULL;
+    Store *st = calloc(1, sizeof *st);
+    if (!st)
+        return ed_fail(err, path, 0, "out of memory");
+    ed_strlcpy(st->path, path, sizeof st->path);
+    char uri[3 * ED_ERR_FILE + 32], wal[ED_ERR_FILE + 8];
+    int v = 0, code = SQLITE_OK;
+    if (file_uri(uri, sizeof uri, path, "mode=ro") < 0) {
+        ed_fail(err, path, 0, "path too long");
+        goto fail;
+    }
+    if (open_ro(st, uri, &v, &code, err) < 0) {
+        /* WAL needs its -shm index even to read; where that cannot be made (a full disk, read-only
+         * media) the file alone is the whole store when its log is empty: read it as immutable */
+        int prim = code & 0xff;
+        if (prim != SQLITE_IOERR && prim != SQLITE_CANTOPEN && prim != SQLITE_READONLY && prim != SQLITE_FULL)
+            goto fail;
+        struct stat sb;
+        snprintf(wal, sizeof wal, "%s-wal", path);
+        if (stat(wal, &sb) == 0 && sb.st_size > 0) {
+            ed_fail(err, path, 0, "cannot read the score store read-only (%s), and its write-ahead log %s holds %lld "
+                    "bytes not yet in the store", sqlite3_errstr(code), wal, (long long)sb.st_size);
+            goto fail;
+        }
+        if (file_uri(uri, sizeof uri, path, "immutable=1") < 0 || open_ro(st, uri, &v, &code, err) < 0)
+            goto fail;
+    }
+    if (v != SCHEMA_VERSION) {
+        if (v > SCHEMA_VERSION)
+            ed_fail(err, path, 0, "score store has schema version %d; this ecodrive knows up to %d (upgrade ecodrive)",
+                    v, SCHEMA_VERSION);
+        else
+            ed_fail(err, path, 0, "score store has schema version %d and must be migrated to %d to be read, which "
+                    "needs writing it: it is open read-only", v, SCHEMA_VERSION);
+        goto fail;
+    }
+    if (sqlite3_exec(st->db, "PRAGMA foreign_keys=ON; PRAGMA mmap_size=268435456", NULL, NULL, NULL) != SQLITE_OK) {
+        store_db_fail(st, err, "cannot set up the score store");
+        goto fail;
+    }
+    if (prepare_writes(st, err) < 0)
+        goto fail;
+    *out = st;
+    return 0;
+fail:
+    store_close(st);
+    return -1;
 }
 
 int store_has_run(Store *st, const char *id)

@@ -208,6 +208,12 @@ int store_default_path(char *buf, size_t n, EdError *err);
  * not drained here: store_open_and_drain (pending.h) opens and drains.
  * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
+/* Open the store at path read-only, for a command that only reads: never creates it, never
+ * writes it or its journal, no migration (a store of an older schema is an error saying it
+ * must be migrated); where SQLite cannot set up its WAL index (a full disk, read-only media)
+ * and the write-ahead log is empty, the file is read as immutable.  No run can be added.
+ * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
+int store_open_readonly(Store **out, const char *path, EdError *err);
 void store_close(Store *st);   /* NULL accepted */
 
 /* 1 when run `id` (full id) is in the store, 0 when not, -1 on error. */

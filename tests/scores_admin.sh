@@ -180,7 +180,9 @@ expect_rc 0 "$E" scores export --csv --db "$T/v3.db"
 # the v3 store's base-90 run (Dee) imports from the migrated file: its own base is used
 expect_rc 0 "$E" scores import "$T/v3.db" --db "$T/fresh.db"
 has "imported 5 runs from $T/v3.db"
-# export of an empty store is still one JSON object
+# export of an empty store is still one JSON object (a command that writes makes the empty
+# store — here a delete that finds nothing; one that only reads never does, issue 18 §7)
+"$E" scores delete 000000 --db "$T/empty.db" >/dev/null 2>&1
 expect_rc 0 "$E" scores export --db "$T/empty.db"
 jq -e '(.runs | length) == 0' "$T/out" >/dev/null || fail "export of an empty store: $(cat "$T/out")"
 

@@ -106,5 +106,44 @@ done
 grep -q "imported 0 runs.*4 already present" "$T/out" || fail "import of a copy: $(cat "$T/out")"
 [ "$("$E" scores hash --db "$DB")" = "$h0" ] || fail "import of a copy changed the store"
 
+# --- issue 18 §7: a command that only reads never makes a store (a mistyped --db) ...
+for c in "leaderboard --line demo" "history --driver ana" "export" "check"; do
+    out=$("$E" scores $c --db "$T/trainr.db" 2>&1 >/dev/null); rc=$?
+    [ "$rc" = 1 ] && [ "$out" = "$T/trainr.db:0: no such score store" ] || fail "scores $c on a mistyped --db: exit $rc: $out"
+done
+ls "$T"/trainr.db* >/dev/null 2>&1 && fail "a read-only command created $T/trainr.db"
+# ... and reads a store on a full disk: a small tmpfs filled to the last byte (as root; else skipped)
+F="$T/full"
+mkdir "$F"
+if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=1m tmpfs "$F" 2>/dev/null; then
+    trap 'umount "$F" 2>/dev/null; rm -rf "$T"' EXIT
+    cp "$DB" "$F/s.db" && cp tests/data/v2-legacy/scores.db "$F/v2.db"
+    "$E" scores export --db "$DB" >"$T/export.want"
+    dd if=/dev/zero of="$F/fill" bs=4k 2>/dev/null
+    [ "$(df -P "$F" | awk 'NR == 2 { print $4 }')" = 0 ] || fail "the tmpfs is not full"
+    for c in "leaderboard --line demo" "history --driver ana" "report --line demo" "check" "hash"; do
+        XDG_DATA_HOME="$T/none" "$E" scores $c --db "$F/s.db" >"$T/out" 2>"$T/err" || fail "scores $c on a full disk: $(cat "$T/err")"
+    done
+    [ "$(cat "$T/out")" = "$h0" ] || fail "scores hash on a full disk: $(cat "$T/out"), expected $h0"
+    XDG_DATA_HOME="$T/none" "$E" scores export --db "$F/s.db" >"$T/out" 2>"$T/err" || fail "scores export on a full disk: $(cat "$T/err")"
+    cmp -s "$T/out" "$T/export.want" || fail "scores export on a full disk differs from the export beside it"
+    # an older schema cannot be migrated there: said so
+    out=$(XDG_DATA_HOME="$T/none" "$E" scores check --db "$F/v2.db" 2>&1 >/dev/null); rc=$?
+    [ "$rc" = 1 ] && echo "$out" | grep -q "^$F/v2.db:0: score store has schema version 2 and must be migrated to 4 to be read, which needs writing it: it is open read-only (for writing: " \
+        || fail "a v2 store on a full disk: exit $rc: $out"
+    # a run pending for it cannot be recorded now: read without it, and said so
+    mkdir -p "$T/xdgp/ecodrive/pending"
+    sed 's#"db":"[^"]*"#"db":"'"$F"'/s.db"#' "$T/rec.json" >"$T/xdgp/ecodrive/pending/$id.json"
+    XDG_DATA_HOME="$T/xdgp" "$E" scores check --db "$F/s.db" >"$T/out" 2>"$T/err" || fail "check with a pending run on a full disk: $(cat "$T/err")"
+    grep -q "^ok: 4 runs" "$T/out" || fail "full disk, pending: $(cat "$T/out")"
+    grep -q "^ecodrive scores: $F/s.db opened read-only (cannot open the score store: disk I/O error): 1 pending run not recorded, not counted$" "$T/err" \
+        || fail "full disk, pending: the notice: $(cat "$T/err")"
+    [ "$(njson "$T/xdgp/ecodrive/pending")" = 1 ] || fail "full disk: the pending run was lost"
+    echo "# full disk (tmpfs 1 MiB, $(df -P "$F" | awk 'NR == 2 { print $4 }') KiB free): leaderboard, history, report, check, hash, export read the store"
+    umount "$F"
+else
+    echo "scores_fault.sh: SKIP the full-disk case: it needs root to mount a tmpfs (uid $(id -u))"
+fi
+
 [ "$fails" = 0 ] || { echo "scores_fault.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_fault.sh: ok"

@@ -1108,6 +1108,39 @@ static void test_older_schema_is_migrated_keeping_every_run(void **state)
     assert_non_null(strstr(err.msg, "version 99"));
 }
 
+/* A store opened read-only (issue 18 §7): never made when missing, its file unchanged, no run
+ * added; a store of an older schema is refused there, saying it must be migrated. */
+static void test_read_only_open_never_creates_nor_writes(void **state)
+{
+    (void)state;
+    char path[512], missing[512];
+    db_path(missing, sizeof missing, "ro-missing.db");
+    rm_db(missing);
+    Store *st;
+    EdError err;
+    assert_int_equal(store_open_readonly(&st, missing, &err), -1);
+    assert_null(st);
+    assert_int_equal(access(missing, F_OK), -1);
+    st = open_fresh_at("ro.db", path);
+    add_run(st, "ana", "00000000000000aa", 90, 30, RUN_FINISHED);
+    store_close(st);
+    char h0[17], h1[17];
+    assert_int_equal(store_open_readonly(&st, path, &err), 0);
+    assert_int_equal(store_content_hash(st, h0, &err), 0);
+    RunRecord r;
+    make_run(&r, "bea", "00000000000000aa", 80, 31, RUN_FINISHED, 3, 2);
+    assert_int_equal(store_add_run(st, &r, &err), -1);
+    store_record_free(&r);
+    store_close(st);
+    assert_int_equal(store_open(&st, path, &err), 0);
+    assert_int_equal(store_content_hash(st, h1, &err), 0);
+    assert_string_equal(h0, h1);
+    sqlite3_exec(store_db(st), "PRAGMA user_version = 3", NULL, NULL, NULL);
+    store_close(st);
+    assert_int_equal(store_open_readonly(&st, path, &err), -1);
+    assert_non_null(strstr(err.msg, "schema version 3 and must be migrated to 4"));
+}
+
 /* ---- crash safety and concurrency ---- */
 
 /* Child: record runs with many events until killed (or n runs). */
@@ -1474,6 +1507,7 @@ int main(void)
         cmocka_unit_test(test_read_only_or_missing_store_keeps_the_run_pending),
         cmocka_unit_test(test_pending_json_round_trips_exactly),
         cmocka_unit_test(test_older_schema_is_migrated_keeping_every_run),
+        cmocka_unit_test(test_read_only_open_never_creates_nor_writes),
         cmocka_unit_test(test_sigkill_mid_write_leaves_whole_runs),
         cmocka_unit_test(test_two_writers_at_once_lose_nothing),
         cmocka_unit_test(test_policy_parts_follow_the_weights),

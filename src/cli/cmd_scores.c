@@ -10,17 +10,20 @@
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
 #include "../../scores/isodate.h"
+#include "../../scores/pending.h"
 #include "../../scores/schema.h"
 #include "../../scores/score.h"
 #include "../../scores/store.h"
 
 #include <cjson/cJSON.h>
+#include <errno.h>
 #include <math.h>
 #include <sqlite3.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static const char scores_help[] =
     "usage: ecodrive scores SUBCOMMAND [options]   (ecodrive scores SUBCOMMAND --help)\n"
@@ -149,7 +152,7 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
     return parse_dates(a, sub);
 }
 
-EdStatus scores_open(const char *db, Store **st)
+EdStatus scores_open(const char *db, int read_only, Store **st)
 {
     EdError err;
     char def[ED_ERR_FILE];
@@ -161,10 +164,32 @@ EdStatus scores_open(const char *db, Store **st)
         }
         path = def;
     }
-    char notice[2 * ED_ERR_MSG];
-    if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
+    /* a command that only reads never makes a store, but one with runs pending for it is a store to be */
+    long pending = read_only ? store_pending_count(path) : 0;
+    struct stat sb;
+    int exists = stat(path, &sb) == 0;
+    if (read_only && !exists && errno == ENOENT && pending == 0) {
+        ed_fail(&err, path, 0, "no such score store");
         setup_print_error(&err);
         return ED_FAILED;
+    }
+    char notice[2 * ED_ERR_MSG];
+    if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
+        /* it cannot be written (a full disk, read-only media): a reader reads it read-only */
+        EdError rerr;
+        if (!read_only || !exists || store_open_readonly(st, path, &rerr) < 0) {
+            if (read_only && exists && strcmp(rerr.msg, err.msg) != 0) { /* why it is not even readable */
+                char both[ED_ERR_MSG];
+                snprintf(both, sizeof both, "%.240s (for writing: %.240s)", rerr.msg, err.msg);
+                ed_fail(&err, path, 0, "%s", both);
+            }
+            setup_print_error(&err);
+            return ED_FAILED;
+        }
+        if (pending)
+            fprintf(stderr, "ecodrive scores: %s opened read-only (%s): %ld pending run%s not recorded, not counted\n",
+                    path, err.msg, pending, pending == 1 ? "" : "s");
+        return ED_GO_ON;
     }
     if (notice[0])
         fprintf(stderr, "ecodrive scores: %s\n", notice);
@@ -463,7 +488,7 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
         fprintf(stderr, "ecodrive scores %s: --line L is required\n", name);
         return ED_BAD_USAGE;
     }
-    if ((t && a->line && (rc = load_target(a, t)) != ED_GO_ON) || (rc = scores_open(a->db, st)) != ED_GO_ON)
+    if ((t && a->line && (rc = load_target(a, t)) != ED_GO_ON) || (rc = scores_open(a->db, 1, st)) != ED_GO_ON)
         return rc;
     if (t && a->line) { /* runs under the line's raw-byte hash: to its content hash (best effort) */
         long moved;

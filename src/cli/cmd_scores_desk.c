@@ -96,7 +96,7 @@ EdStatus scores_sub_rescore(int argc, char **argv)
         line = slash ? slash + 1 : base;
     }
     Store *st;
-    if ((rc = scores_open(a.db, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     RescoreResult res;
     if (store_rescore(st, &pol, line, &res, &err) < 0) {
@@ -182,7 +182,7 @@ EdStatus scores_sub_delete(int argc, char **argv)
     if (rc != ED_GO_ON)
         return rc;
     Store *st;
-    if ((rc = scores_open(a.db, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     EdError err;
     DeleteResult res;
@@ -239,7 +239,7 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
         return ED_BAD_USAGE;
     }
     Store *st;
-    if ((rc = scores_open(a.db, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     EdError err;
     long moved, before;
@@ -286,7 +286,7 @@ EdStatus scores_sub_import(int argc, char **argv)
     if (rc != ED_GO_ON)
         return rc;
     Store *st;
-    if ((rc = scores_open(a.db, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     int refused = 0;
     long total = 0;

@@ -20,8 +20,11 @@ EdStatus scores_sub_import(int argc, char **argv);
  * added to it as "judgements": [...].  Returns 0, or -1 when they cannot be read (the
  * message printed). */
 /* cmd_scores.c: open the store db (NULL: the default, store_default_path) and drain its
- * pending runs, printing any notice.  ED_GO_ON, or ED_FAILED after printing why. */
-EdStatus scores_open(const char *db, struct Store **st);
+ * pending runs, printing any notice.  read_only (a command that only reads): a store that
+ * is not there is not created ("no such score store") unless runs are pending for it, and
+ * one that cannot be written (a full disk) is read read-only (store_open_readonly).
+ * ED_GO_ON, or ED_FAILED after printing why. */
+EdStatus scores_open(const char *db, int read_only, struct Store **st);
 
 int scores_show_judgements(struct Store *st, const char *id, FILE *fp, cJSON *json);
 
