@@ -71,13 +71,24 @@ static int prepare_writes(Store *st, EdError *err)
     return 0;
 }
 
-int store_open(Store **out, const char *path, EdError *err)
+/* A Store for path, nothing open yet: *out NULL, the Store, or NULL with err (out of memory). */
+static Store *store_new(Store **out, const char *path, EdError *err)
 {
     *out = NULL;
     Store *st = calloc(1, sizeof *st);
-    if (!st)
-        return ed_fail(err, path, 0, "out of memory");
+    if (!st) {
+        ed_fail(err, path, 0, "out of memory");
+        return NULL;
+    }
     ed_strlcpy(st->path, path, sizeof st->path);
+    return st;
+}
+
+int store_open(Store **out, const char *path, EdError *err)
+{
+    Store *st = store_new(out, path, err);
+    if (!st)
+        return -1;
     int rc = sqlite3_open_v2(path, &st->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
     if (rc != SQLITE_OK) {
         if (st->db)
@@ -165,11 +176,9 @@ static int open_ro(Store *st, const char *uri, int *version, int *code, EdError 
 
 int store_open_readonly(Store **out, const char *path, EdError *err)
 {
-    *out = NULL;
-    Store *st = calloc(1, sizeof *st);
+    Store *st = store_new(out, path, err);
     if (!st)
-        return ed_fail(err, path, 0, "out of memory");
-    ed_strlcpy(st->path, path, sizeof st->path);
+        return -1;
     char uri[3 * ED_ERR_FILE + 32], wal[ED_ERR_FILE + 8];
     int v = 0, code = SQLITE_OK;
     if (file_uri(uri, sizeof uri, path, "mode=ro") < 0) {

@@ -166,31 +166,30 @@ newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,
 n=$((n + 1)); out=$("$E" optimize --line "$T/l" --stock stock/592 --from B 2>&1 >/dev/null); rc=$?
 [ $rc -eq 2 ] && [ "$out" = "ecodrive optimize: --from 'B' is a timing point (stop = no), not a stop" ] || fail "optimize --from a timing point: exit $rc: $out"
 
-# ---- polish (issue 18 §8): each message says what the rule is and the value as written
-newline; put l/profile.csv 'km,altitude_m\n'
-expect "profile: header only" "$T/l/profile.csv:1: no data rows: the profile needs points from km 0 to length_km 10" runl
-newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,8:0,yes\n5,B,08:06:00,08:07:00,yes\n10,C,08:13:00,,yes\n'
-expect "stations: one-digit minutes" "$T/l/stations.csv:2: depart time '8:0' is not hh:mm or hh:mm:ss (two-digit minutes and seconds)" runl
-newline; printf '[line\nname = x\nlength_km = 10\npk_origin = 0\npk_direction = 1\n' > "$T/l/line.ini"
-expect "line.ini: unclosed section header" "$T/l/line.ini:1: unclosed section header (expected [name])" runl
-put script.csv 'km,notch\n0,6\n5,-4.0000001\n'
-expect "script: brake a hair beyond -4" "$T/script.csv:3: notch -4.0000001 is out of range: 0 … 6 traction, 0 … -4 brake" runsc
-newstock; put s/traction.csv 'speed_kmh,n1,n2,n3,n4,n5,n6\n0,10,20,30,40,50,60\n5,10,20,30,40,50,60\n'
-expect "traction: short of max_speed_kmh" "$T/s/traction.csv:3: the table stops at speed_kmh 5: it must reach the unit's max_speed_kmh 140" runs
-# plot --trace: the trace is checked against the line (a `# line =` comment, its km, pk, altitude, stations)
-H='km,pk,station,notch,speed_kmh,max_kmh,time_s,altitude_m,fuel_lph_engine,fuel_l'
-plott() { "$E" plot --line lines/test-flat --stock stock/592 --trace "$T/tr.csv" --out "$T/tr.png"; }
-put tr.csv "#line=test-stop\n$H\n0,0,Start,6,0,140,0,0,10,0\n"
-expect "plot --trace: #line= another line" "$T/tr.csv:1: recorded for line 'test-stop', not 'test-flat' as given" plott
-put tr.csv "$H\n0,0,Start,6,0,140,0,0,10,0\n5,5,Middle,-2,0,140,300,0,10,3\n"
-expect "plot --trace: a station the line lacks" "$T/tr.csv:3: station 'Middle' at km 5 is not a station of line 'test-flat' there: a trace from another line?" plott
-put tr.csv "$H\n0,0,Start,6,0,140,0,200,10,0\n"
-expect "plot --trace: another profile" "$T/tr.csv:2: altitude_m 200 at km 0 is not line 'test-flat''s 0.00 m there: a trace from another line?" plott
-put tr.csv "$H\n0,0,Start,6,0,140,0,0,10,0\n19,19,,6,100,140,600,0,10,3\n"
-expect "plot --trace: beyond the line" "$T/tr.csv:3: km 19 is off line 'test-flat' (0 … 10 km): a trace from another line?" plott
+# ---- polish (issue 18 §8): each message says what the rule is and the value as written.
+# polish FILE WANT DESC CMD CONTENT: FILE (in fresh copies of the line and stock) holds CONTENT
+# (printf format), CMD exits 1 saying "FILE:WANT"
+polish() { newline; newstock; f=$1 w=$2 d=$3 c=$4; shift 4; printf "$@" >"$T/$f"; expect "$d" "$T/$f:$w" $c; }
+polish l/profile.csv "1: no data rows: the profile needs points from km 0 to length_km 10" "profile: header only" runl 'km,altitude_m\n'
+polish l/stations.csv "2: depart time '8:0' is not hh:mm or hh:mm:ss (two-digit minutes and seconds)" "stations: one-digit minutes" \
+    runl 'km,name,arrive,depart,stop\n0,A,,8:0,yes\n5,B,08:06:00,08:07:00,yes\n10,C,08:13:00,,yes\n'
+polish l/line.ini "1: unclosed section header (expected [name])" "line.ini: unclosed section header" \
+    runl '[line\nname = x\nlength_km = 10\npk_origin = 0\npk_direction = 1\n'
+polish script.csv "3: notch -4.0000001 is out of range: 0 … 6 traction, 0 … -4 brake" "script: brake a hair beyond -4" runsc 'km,notch\n0,6\n5,-4.0000001\n'
+polish s/traction.csv "3: the table stops at speed_kmh 5: it must reach the unit's max_speed_kmh 140" "traction: short of max_speed_kmh" \
+    runs 'speed_kmh,n1,n2,n3,n4,n5,n6\n0,10,20,30,40,50,60\n5,10,20,30,40,50,60\n'
 # a '#line=x' comment without spaces names the line as '# line = x' does (scripts and logs always read it so)
-put script.csv '#line=valencia-cuenca\nkm,notch\n0,6\n'
-expect "script: #line= without spaces" "$T/script.csv:1: recorded for line 'valencia-cuenca', not 'test-stop' as given" runsc
+polish script.csv "1: recorded for line 'valencia-cuenca', not 'test-stop' as given" "script: #line= without spaces" runsc '#line=valencia-cuenca\nkm,notch\n0,6\n'
+# plot --trace: the trace is checked against the line (a `# line =` comment, its km, pk, altitude, stations)
+plott() { "$E" plot --line lines/test-flat --stock stock/592 --trace "$T/tr.csv" --out "$T/tr.png"; }
+H='km,pk,station,notch,speed_kmh,max_kmh,time_s,altitude_m,fuel_lph_engine,fuel_l' R0='0,0,Start,6,0,140,0,0,10,0'
+polish tr.csv "1: recorded for line 'test-stop', not 'test-flat' as given" "plot --trace: #line= another line" plott "#line=test-stop\n$H\n$R0\n"
+polish tr.csv "3: station 'Middle' at km 5 is not a station of line 'test-flat' there: a trace from another line?" \
+    "plot --trace: a station the line lacks" plott "$H\n$R0\n5,5,Middle,-2,0,140,300,0,10,3\n"
+polish tr.csv "2: altitude_m 200 at km 0 is not line 'test-flat''s 0.00 m there: a trace from another line?" \
+    "plot --trace: another profile" plott "$H\n0,0,Start,6,0,140,0,200,10,0\n"
+polish tr.csv "3: km 19 is off line 'test-flat' (0 … 10 km): a trace from another line?" "plot --trace: beyond the line" plott \
+    "$H\n$R0\n19,19,,6,100,140,600,0,10,3\n"
 n=$((n + 1)); out=$("$E" import ttobench /dev/null --out "$T/imp" --depart 8:0 2>&1); rc=$?
 [ $rc -eq 2 ] && [ "$out" = "ecodrive import: --depart 8:0: expected a time of day hh:mm or hh:mm:ss" ] \
     || fail "import --depart 8:0: exit $rc: $out"
