@@ -180,7 +180,7 @@ int store_open_readonly(Store **out, const char *path, EdError *err)
     if (!st)
         return -1;
     char uri[3 * ED_ERR_FILE + 32], wal[ED_ERR_FILE + 8];
-    int v = 0, code = SQLITE_OK;
+    int v = 0, code = SQLITE_OK, rc = -1;
     if (file_uri(uri, sizeof uri, path, "mode=ro") < 0) {
         ed_fail(err, path, 0, "path too long");
         goto fail;
@@ -196,12 +196,14 @@ int store_open_readonly(Store **out, const char *path, EdError *err)
         if (stat(wal, &sb) == 0 && sb.st_size > 0) {
             ed_fail(err, path, 0, "cannot read the score store read-only (%s), and its write-ahead log %s holds %lld "
                     "bytes not yet in the store", sqlite3_errstr(code), wal, (long long)sb.st_size);
+            rc = -2;
             goto fail;
         }
         if (file_uri(uri, sizeof uri, path, "immutable=1") < 0 || open_ro(st, uri, &v, &code, err) < 0)
             goto fail;
     }
     if (v != SCHEMA_VERSION) {
+        rc = -2;
         if (v > SCHEMA_VERSION)
             ed_fail(err, path, 0, "score store has schema version %d; this ecodrive knows up to %d (upgrade ecodrive)",
                     v, SCHEMA_VERSION);
@@ -220,7 +222,7 @@ int store_open_readonly(Store **out, const char *path, EdError *err)
     return 0;
 fail:
     store_close(st);
-    return -1;
+    return rc;
 }
 
 int store_has_run(Store *st, const char *id)

@@ -212,7 +212,9 @@ int store_open(Store **out, const char *path, EdError *err);
  * writes it or its journal, no migration (a store of an older schema is an error saying it
  * must be migrated); where SQLite cannot set up its WAL index (a full disk, read-only media)
  * and the write-ahead log is empty, the file is read as immutable.  No run can be added.
- * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
+ * Returns 0 with *out set, or with err and *out NULL: -2 when the file reads but cannot be
+ * used without writing (an older schema, a full log without its index), -1 on any other
+ * failure (missing, not a store, damaged).  Close with store_close. */
 int store_open_readonly(Store **out, const char *path, EdError *err);
 void store_close(Store *st);   /* NULL accepted */
 

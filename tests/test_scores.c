@@ -1137,7 +1137,7 @@ static void test_read_only_open_never_creates_nor_writes(void **state)
     assert_string_equal(h0, h1);
     sqlite3_exec(store_db(st), "PRAGMA user_version = 3", NULL, NULL, NULL);
     store_close(st);
-    assert_int_equal(store_open_readonly(&st, path, &err), -1);
+    assert_int_equal(store_open_readonly(&st, path, &err), -2);
     assert_non_null(strstr(err.msg, "schema version 3 and must be migrated to 4"));
 }
 

@@ -177,8 +177,9 @@ EdStatus scores_open(const char *db, int read_only, Store **st)
     if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
         /* it cannot be written (a full disk, read-only media): a reader reads it read-only */
         EdError rerr;
-        if (!read_only || !exists || store_open_readonly(st, path, &rerr) < 0) {
-            if (read_only && exists && strcmp(rerr.msg, err.msg) != 0) { /* why it is not even readable */
+        int ro = read_only && exists ? store_open_readonly(st, path, &rerr) : -1;
+        if (ro < 0) {
+            if (ro == -2) { /* it reads, but only writing it would make it usable: both reasons */
                 char both[ED_ERR_MSG];
                 snprintf(both, sizeof both, "%.240s (for writing: %.240s)", rerr.msg, err.msg);
                 ed_fail(&err, path, 0, "%s", both);
