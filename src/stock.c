@@ -201,6 +201,14 @@ int stock_load(Stock *s, const char *dir, EdError *err)
         ed_fail(err, path, ini_key_line(keys, nkeys, "unit", "tare_t"), "[unit] tare_t %g is above mass_t %g", s->tare_t, s->mass_t);
         goto fail;
     }
+    /* a train at rest in second gear would stay there (it shifts down only below gear2_from_kmh
+     * minus the hysteresis) and second gear's effort F(gear2)·gear2/v is unbounded at rest */
+    if (s->gear2_from_kmh > 0 && s->gear2_from_kmh <= STOCK_GEAR_HYST_KMH) {
+        ed_fail(err, path, ini_key_line(keys, nkeys, "transmission", "gear2_from_kmh"),
+                "[transmission] gear2_from_kmh %g must be 0 (second gear throughout) or above %g km/h (the down-shift "
+                "hysteresis): else a train at rest stays in second gear", s->gear2_from_kmh, STOCK_GEAR_HYST_KMH);
+        goto fail;
+    }
     static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
     s->legacy_hash = ed_hash_files(dir, files, 3, NULL);
     ed_path(path, sizeof path, dir, "traction.csv");

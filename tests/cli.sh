@@ -178,6 +178,10 @@ polish l/line.ini "1: unclosed section header (expected [name])" "line.ini: uncl
 polish script.csv "3: notch -4.0000001 is out of range: 0 … 6 traction, 0 … -4 brake" "script: brake a hair beyond -4" runsc 'km,notch\n0,6\n5,-4.0000001\n'
 polish s/traction.csv "3: the table stops at speed_kmh 5: it must reach the unit's max_speed_kmh 140" "traction: short of max_speed_kmh" \
     runs 'speed_kmh,n1,n2,n3,n4,n5,n6\n0,10,20,30,40,50,60\n5,10,20,30,40,50,60\n'
+# found by the fuzzer (10-minute pass after issue 18): second gear from under 3 km/h never shifts down, at rest
+# its effort F·gear2/v was infinite and the run crashed (SIGSEGV)
+polish s/unit.ini "$(grep -n '^gear2' stock/592/unit.ini | cut -d: -f1): [transmission] gear2_from_kmh 0.9 must be 0 (second gear throughout) or above 3 km/h (the down-shift hysteresis): else a train at rest stays in second gear" \
+    "unit.ini: gear2_from_kmh inside the hysteresis" runs "$(sed 's/^gear2_from_kmh = .*/gear2_from_kmh = 0.9/' stock/592/unit.ini)\n"
 # a '#line=x' comment without spaces names the line as '# line = x' does (scripts and logs always read it so)
 polish script.csv "1: recorded for line 'valencia-cuenca', not 'test-stop' as given" "script: #line= without spaces" runsc '#line=valencia-cuenca\nkm,notch\n0,6\n'
 # plot --trace: the trace is checked against the line (a `# line =` comment, its km, pk, altitude, stations)
