@@ -36,10 +36,11 @@ static int load_traction(Stock *s, const char *path, EdError *err)
     if (!r)
         return -1;
     static const char *const cols[] = {"speed_kmh", "n1", "n2", "n3", "n4", "n5", "n6"};
-    int idx[7], rc;
+    int idx[7], rc, last_row = 0;
     if (csv_require(r, cols, idx, 7, err) < 0)
         goto fail;
     while ((rc = csv_next(r, err)) == 1) {
+        last_row = csv_line(r);
         if (s->nte >= STOCK_MAX_TE) {
             ed_fail(err, path, csv_line(r), "more than %d rows", STOCK_MAX_TE);
             goto fail;
@@ -82,6 +83,12 @@ static int load_traction(Stock *s, const char *path, EdError *err)
         goto fail;
     if (s->nte < 2) {
         ed_fail(err, path, csv_line(r), "at least two rows are needed (speed 0 and one more)");
+        goto fail;
+    }
+    /* beyond its last row the table would be held flat: it must cover every speed the unit runs at */
+    if (s->te_speed_kmh[s->nte - 1] < s->max_speed_kmh) {
+        ed_fail(err, path, last_row, "the table stops at speed_kmh %g: it must reach the unit's max_speed_kmh %g",
+                s->te_speed_kmh[s->nte - 1], s->max_speed_kmh);
         goto fail;
     }
     csv_close(r);
@@ -190,6 +197,14 @@ int stock_load(Stock *s, const char *dir, EdError *err)
     s->engines = (int)engines;
     if (s->tare_t > s->mass_t) {
         ed_fail(err, path, ini_key_line(keys, nkeys, "unit", "tare_t"), "[unit] tare_t %g is above mass_t %g", s->tare_t, s->mass_t);
+        goto fail;
+    }
+    /* a train at rest in second gear would stay there (it shifts down only below gear2_from_kmh
+     * minus the hysteresis) and second gear's effort F(gear2)·gear2/v is unbounded at rest */
+    if (s->gear2_from_kmh > 0 && s->gear2_from_kmh <= STOCK_GEAR_HYST_KMH) {
+        ed_fail(err, path, ini_key_line(keys, nkeys, "transmission", "gear2_from_kmh"),
+                "[transmission] gear2_from_kmh %g must be 0 (second gear throughout) or above %g km/h (the down-shift "
+                "hysteresis): else a train at rest stays in second gear", s->gear2_from_kmh, STOCK_GEAR_HYST_KMH);
         goto fail;
     }
     static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
