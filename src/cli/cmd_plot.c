@@ -203,7 +203,7 @@ static int rows_from_points(RowBuf *b, const Sim *sim, const DrivePt *p, int n)
 static EdStatus plot_run(const char *id, const char *db, const char *out)
 {
     Store *st;
-    EdStatus rc = scores_open(db, &st);
+    EdStatus rc = scores_open(db, 1, &st);
     if (rc != ED_GO_ON)
         return rc;
     EdError err;
