@@ -17,7 +17,7 @@ SRC_ui     := $(wildcard ui/*.c)
 SRC_cli    := $(filter-out src/cli/main.c,$(wildcard src/cli/*.c))
 SRC_bench  := $(wildcard bench/*.c)
 LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -lxml2 -lm
-LDLIBS_scores := -lsqlite3 -lunistring
+LDLIBS_scores := -lsqlite3 $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq) -lunistring
 LDLIBS_ui     := -lcairo -lncursesw
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka
@@ -42,6 +42,9 @@ FZ  := build/fuzz
 # railML in (src/railml.c) reads with libxml2, whose headers are under /usr/include/libxml2
 XML_CFLAGS := $(shell pkg-config --cflags libxml-2.0 2>/dev/null || echo -I/usr/include/libxml2)
 $(REL)/src/railml.o $(SAN)/src/railml.o $(FZ)/src/railml.o: CSTD += $(XML_CFLAGS)
+# the PostgreSQL back-end of the store (scores/db.c) talks to the server through libpq
+PQ_CFLAGS := $(shell pkg-config --cflags libpq 2>/dev/null || echo -I/usr/include/postgresql)
+$(REL)/scores/db.o $(SAN)/scores/db.o $(FZ)/scores/db.o: CSTD += $(PQ_CFLAGS)
 
 # the plan cache's key names the build (scores/plan_cache.h): a hash of the model's sources and
 # the plan's code, so a cached reference plan is never read by an ecodrive whose engine differs

@@ -1,0 +1,622 @@
+/* db.c — the store's SQL interface over SQLite and over PostgreSQL (libpq); see db.h.
+ * SQLite: each call is the sqlite3_ call of the same name.  PostgreSQL: a statement is
+ * its translated text and its parameters (text, blobs binary); the first db_step runs
+ * it (PQexecParams) and later steps walk the result's rows. */
+#include "db.h"
+
+#include "../src/err.h"
+
+#include <ctype.h>
+#include <libpq-fe.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* type oids (catalog/pg_type_d.h, stable since forever) */
+#define OID_BOOL    16
+#define OID_BYTEA   17
+#define OID_INT8    20
+#define OID_INT2    21
+#define OID_INT4    23
+#define OID_FLOAT4  700
+#define OID_FLOAT8  701
+#define OID_NUMERIC 1700
+
+struct Db {
+    sqlite3 *lite;
+    int      owned;
+    PGconn  *pg;
+    char     err[512];
+};
+
+struct DbStmt {
+    Db           *db;
+    sqlite3_stmt *lite;
+    /* server */
+    char         *sql;
+    int           np;
+    char        **val;
+    int          *len, *fmt;
+    Oid          *type;
+    PGresult     *res;
+    int           row, nrows;
+    unsigned char *blob;      /* db_column_blob's decoded bytea, of (blob_row, blob_col) */
+    size_t        blob_len;
+    int           blob_row, blob_col;
+};
+
+int db_is_server(const char *where)
+{
+    return where && (strncmp(where, "postgresql://", 13) == 0 || strncmp(where, "postgres://", 11) == 0);
+}
+
+Db *db_wrap_sqlite(sqlite3 *lite, int owned)
+{
+    Db *db = calloc(1, sizeof *db);
+    if (db) {
+        db->lite = lite;
+        db->owned = owned;
+    }
+    return db;
+}
+
+static void quiet(void *arg, const char *msg)
+{
+    (void)arg;
+    (void)msg; /* NOTICEs (IF NOT EXISTS …) are no output of ecodrive's */
+}
+
+/* libpq's message as one line */
+static void one_line(char *dst, size_t n, const char *msg)
+{
+    ed_strlcpy(dst, msg && *msg ? msg : "unknown error", n);
+    size_t k = strlen(dst);
+    while (k > 0 && (dst[k - 1] == '\n' || dst[k - 1] == ' '))
+        dst[--k] = '\0';
+    for (char *p = dst; *p; p++)
+        if (*p == '\n' || *p == '\t')
+            *p = ' ';
+}
+
+int db_connect(Db **out, const char *uri, char *why, size_t n)
+{
+    *out = NULL;
+    const char *const keys[] = {"connect_timeout", "dbname", NULL};
+    const char *const vals[] = {"5", uri, NULL};
+    PGconn *c = PQconnectdbParams(keys, vals, 1);
+    if (!c || PQstatus(c) != CONNECTION_OK) {
+        one_line(why, n, c ? PQerrorMessage(c) : "out of memory");
+        PQfinish(c);
+        return -1;
+    }
+    PQsetNoticeProcessor(c, quiet, NULL);
+    /* UTF-8 text, reals as their shortest exact text, no chatter */
+    PGresult *r = PQexec(c, "SET client_encoding = 'UTF8'; SET extra_float_digits = 1;"
+                            " SET client_min_messages = warning; SET DateStyle = 'ISO'");
+    int ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+    PQclear(r);
+    Db *db = ok ? calloc(1, sizeof *db) : NULL;
+    if (!db) {
+        one_line(why, n, ok ? "out of memory" : PQerrorMessage(c));
+        PQfinish(c);
+        return -1;
+    }
+    db->pg = c;
+    *out = db;
+    return 0;
+}
+
+void db_close(Db *db)
+{
+    if (!db)
+        return;
+    if (db->pg)
+        PQfinish(db->pg);
+    if (db->lite && db->owned)
+        sqlite3_close_v2(db->lite);
+    free(db);
+}
+
+int db_server(const Db *db)
+{
+    return db->pg != NULL;
+}
+
+sqlite3 *db_sqlite(Db *db)
+{
+    return db ? db->lite : NULL;
+}
+
+const char *db_errmsg(Db *db)
+{
+    if (db->lite)
+        return sqlite3_errmsg(db->lite);
+    if (!db->err[0] || PQstatus(db->pg) == CONNECTION_BAD) /* the connection's own word when it went */
+        one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
+    return db->err;
+}
+
+/* ---- the one translation ---- */
+
+typedef struct Buf {
+    char  *p;
+    size_t n, cap;
+    int    oom;
+} Buf;
+
+static void put(Buf *b, const char *s, size_t n)
+{
+    if (b->oom)
+        return;
+    if (b->n + n + 1 > b->cap) {
+        size_t c = (b->cap ? b->cap * 2 : 256) + n;
+        char *g = realloc(b->p, c);
+        if (!g) {
+            b->oom = 1;
+            return;
+        }
+        b->p = g;
+        b->cap = c;
+    }
+    memcpy(b->p + b->n, s, n);
+    b->n += n;
+    b->p[b->n] = '\0';
+}
+
+static int word_is(const char *w, size_t n, const char *s)
+{
+    return strlen(s) == n && memcmp(w, s, n) == 0;
+}
+
+/* The next word after p (spaces skipped): its start in *w, its length returned. */
+static size_t next_word(const char *p, const char **w)
+{
+    while (*p == ' ' || *p == '\n')
+        p++;
+    *w = p;
+    size_t n = 0;
+    while (isalnum((unsigned char)p[n]) || p[n] == '_')
+        n++;
+    return n;
+}
+
+char *db_translate(const char *sql, int ddl)
+{
+    static const char *const types[][2] = {
+        {"REAL", "DOUBLE PRECISION"}, {"INTEGER", "BIGINT"}, {"BLOB", "BYTEA"}, {"TEXT", "TEXT COLLATE \"C\""}};
+    Buf b = {0};
+    int bare = 0; /* bare ? parameters numbered in order */
+    const char *p = sql;
+    put(&b, "", 0);
+    while (*p) {
+        if (*p == '\'' || *p == '"') { /* a literal or a quoted name: as it is */
+            const char *e = p + 1;
+            while (*e && *e != *p)
+                e++;
+            if (*e)
+                e++;
+            put(&b, p, (size_t)(e - p));
+            p = e;
+        } else if (*p == '?') {
+            char num[16];
+            p++;
+            if (isdigit((unsigned char)*p)) {
+                long v = strtol(p, (char **)&p, 10);
+                snprintf(num, sizeof num, "$%ld", v);
+            } else {
+                snprintf(num, sizeof num, "$%d", ++bare);
+            }
+            put(&b, num, strlen(num));
+        } else if (isalpha((unsigned char)*p) || *p == '_') {
+            size_t n = 0;
+            while (isalnum((unsigned char)p[n]) || p[n] == '_')
+                n++;
+            const char *w2;
+            size_t n2 = next_word(p + n, &w2);
+            if (word_is(p, n, "IMMEDIATE")) { /* BEGIN IMMEDIATE: a plain BEGIN (rows lock themselves) */
+                p += n;
+                continue;
+            }
+            if (word_is(p, n, "INDEXED") && word_is(w2, n2, "BY")) { /* SQLite's planner hint */
+                const char *w3;
+                size_t n3 = next_word(w2 + n2, &w3);
+                p = w3 + n3;
+                continue;
+            }
+            if (ddl && word_is(p, n, "WITHOUT") && word_is(w2, n2, "ROWID")) {
+                p = w2 + n2;
+                continue;
+            }
+            const char *rep = NULL;
+            for (size_t i = 0; ddl && i < sizeof types / sizeof types[0]; i++)
+                if (word_is(p, n, types[i][0]))
+                    rep = types[i][1];
+            if (rep)
+                put(&b, rep, strlen(rep));
+            else
+                put(&b, p, n);
+            p += n;
+        } else {
+            put(&b, p, 1);
+            p++;
+        }
+    }
+    if (b.oom) {
+        free(b.p);
+        return NULL;
+    }
+    return b.p;
+}
+
+/* A plain BEGIN (a reader's snapshot: store_each_run, store_content_hash) is one on the
+ * server too: REPEATABLE READ; BEGIN IMMEDIATE (a writer) is READ COMMITTED there. */
+static const char *server_begin(const char *sql)
+{
+    return strcmp(sql, "BEGIN") == 0 ? "BEGIN ISOLATION LEVEL REPEATABLE READ" : sql;
+}
+
+/* A result: 0 when it is a success (and not a COMMIT that rolled back), else -1 with the message. */
+static int pg_result_ok(Db *db, PGresult *r, const char *sql)
+{
+    ExecStatusType t = PQresultStatus(r);
+    if (t == PGRES_COMMAND_OK || t == PGRES_TUPLES_OK) {
+        if (strncmp(sql, "COMMIT", 6) == 0 && strcmp(PQcmdStatus(r), "ROLLBACK") == 0) {
+            snprintf(db->err, sizeof db->err, "the transaction was rolled back");
+            return -1;
+        }
+        db->err[0] = '\0';
+        return 0;
+    }
+    one_line(db->err, sizeof db->err, r ? PQresultErrorMessage(r) : PQerrorMessage(db->pg));
+    return -1;
+}
+
+static int exec_as(Db *db, const char *sql, int ddl)
+{
+    if (db->lite)
+        return sqlite3_exec(db->lite, sql, NULL, NULL, NULL) == SQLITE_OK ? 0 : -1;
+    char *t = db_translate(server_begin(sql), ddl);
+    if (!t) {
+        snprintf(db->err, sizeof db->err, "out of memory");
+        return -1;
+    }
+    PGresult *r = PQexec(db->pg, t);
+    int rc = pg_result_ok(db, r, t);
+    PQclear(r);
+    free(t);
+    return rc;
+}
+
+int db_exec(Db *db, const char *sql)
+{
+    return exec_as(db, sql, 0);
+}
+
+int db_exec_ddl(Db *db, const char *sql)
+{
+    return exec_as(db, sql, 1);
+}
+
+/* ---- statements ---- */
+
+/* The highest $N in a translated text. */
+static int count_params(const char *t)
+{
+    int np = 0;
+    for (const char *p = t; *p; p++) {
+        if (*p == '\'' || *p == '"') {
+            char q = *p;
+            while (p[1] && p[1] != q)
+                p++;
+            if (p[1])
+                p++;
+        } else if (*p == '$' && isdigit((unsigned char)p[1])) {
+            int v = (int)strtol(p + 1, NULL, 10);
+            if (v > np)
+                np = v;
+        }
+    }
+    return np;
+}
+
+int db_prepare(Db *db, const char *sql, DbStmt **out)
+{
+    *out = NULL;
+    DbStmt *s = calloc(1, sizeof *s);
+    if (!s)
+        goto oom;
+    s->db = db;
+    if (db->lite) {
+        if (sqlite3_prepare_v3(db->lite, sql, -1, SQLITE_PREPARE_PERSISTENT, &s->lite, NULL) != SQLITE_OK) {
+            free(s);
+            return -1;
+        }
+        *out = s;
+        return 0;
+    }
+    s->sql = db_translate(server_begin(sql), 0);
+    if (!s->sql)
+        goto oom;
+    s->np = count_params(s->sql);
+    if (s->np) {
+        s->val = calloc((size_t)s->np, sizeof *s->val);
+        s->len = calloc((size_t)s->np, sizeof *s->len);
+        s->fmt = calloc((size_t)s->np, sizeof *s->fmt);
+        s->type = calloc((size_t)s->np, sizeof *s->type);
+        if (!s->val || !s->len || !s->fmt || !s->type)
+            goto oom;
+    }
+    s->row = -1;
+    *out = s;
+    return 0;
+oom:
+    db_finalize(s);
+    snprintf(db->err, sizeof db->err, "out of memory");
+    return -1;
+}
+
+static void drop_result(DbStmt *s)
+{
+    PQclear(s->res);
+    s->res = NULL;
+    s->row = -1;
+    s->nrows = 0;
+    PQfreemem(s->blob);
+    s->blob = NULL;
+}
+
+void db_clear_bindings(DbStmt *s)
+{
+    if (s->lite) {
+        sqlite3_clear_bindings(s->lite);
+        return;
+    }
+    for (int i = 0; i < s->np; i++) {
+        free(s->val[i]);
+        s->val[i] = NULL;
+        s->len[i] = s->fmt[i] = 0;
+        s->type[i] = 0;
+    }
+}
+
+void db_finalize(DbStmt *s)
+{
+    if (!s)
+        return;
+    if (s->lite) {
+        sqlite3_finalize(s->lite);
+    } else {
+        drop_result(s);
+        if (s->val)
+            db_clear_bindings(s);
+        free(s->val);
+        free(s->len);
+        free(s->fmt);
+        free(s->type);
+        free(s->sql);
+    }
+    free(s);
+}
+
+int db_param_count(DbStmt *s)
+{
+    return s->lite ? sqlite3_bind_parameter_count(s->lite) : s->np;
+}
+
+/* Parameter i of a server statement: n bytes of p (format 1: binary), of type oid (0: the
+ * server infers it from where it stands). */
+static int pg_bind(DbStmt *s, int i, const void *p, size_t n, int binary, Oid type)
+{
+    if (i < 1 || i > s->np)
+        return -1;
+    free(s->val[i - 1]);
+    s->val[i - 1] = NULL;
+    if (p) {
+        char *c = malloc(n + 1);
+        if (!c)
+            return -1;
+        memcpy(c, p, n);
+        c[n] = '\0';
+        s->val[i - 1] = c;
+    }
+    s->len[i - 1] = (int)n;
+    s->fmt[i - 1] = binary;
+    s->type[i - 1] = type;
+    return 0;
+}
+
+int db_bind_text(DbStmt *s, int i, const char *v)
+{
+    if (s->lite)
+        return sqlite3_bind_text(s->lite, i, v, -1, SQLITE_TRANSIENT) == SQLITE_OK ? 0 : -1;
+    return pg_bind(s, i, v, v ? strlen(v) : 0, 0, 0);
+}
+
+int db_bind_int(DbStmt *s, int i, long long v)
+{
+    if (s->lite)
+        return sqlite3_bind_int64(s->lite, i, v) == SQLITE_OK ? 0 : -1;
+    char b[32];
+    snprintf(b, sizeof b, "%lld", v);
+    return pg_bind(s, i, b, strlen(b), 0, OID_INT8);
+}
+
+int db_bind_double(DbStmt *s, int i, double v)
+{
+    if (s->lite)
+        return sqlite3_bind_double(s->lite, i, v) == SQLITE_OK ? 0 : -1;
+    char b[40];
+    snprintf(b, sizeof b, "%.17g", v);
+    return pg_bind(s, i, b, strlen(b), 0, OID_FLOAT8);
+}
+
+int db_bind_null(DbStmt *s, int i)
+{
+    if (s->lite)
+        return sqlite3_bind_null(s->lite, i) == SQLITE_OK ? 0 : -1;
+    return pg_bind(s, i, NULL, 0, 0, 0);
+}
+
+int db_bind_blob(DbStmt *s, int i, const void *p, size_t n)
+{
+    if (s->lite)
+        return sqlite3_bind_blob64(s->lite, i, p ? p : "", n, SQLITE_TRANSIENT) == SQLITE_OK ? 0 : -1;
+    return pg_bind(s, i, p ? p : "", n, 1, OID_BYTEA);
+}
+
+int db_bind_value(DbStmt *s, int i, sqlite3_value *v)
+{
+    if (s->lite)
+        return sqlite3_bind_value(s->lite, i, v) == SQLITE_OK ? 0 : -1;
+    switch (sqlite3_value_type(v)) {
+    case SQLITE_INTEGER:
+        return db_bind_int(s, i, sqlite3_value_int64(v));
+    case SQLITE_FLOAT:
+        return db_bind_double(s, i, sqlite3_value_double(v));
+    case SQLITE_TEXT:
+        return db_bind_text(s, i, (const char *)sqlite3_value_text(v));
+    case SQLITE_BLOB:
+        return db_bind_blob(s, i, sqlite3_value_blob(v), (size_t)sqlite3_value_bytes(v));
+    default:
+        return db_bind_null(s, i);
+    }
+}
+
+int db_step(DbStmt *s)
+{
+    if (s->lite)
+        return sqlite3_step(s->lite);
+    if (!s->res) {
+        Db *db = s->db;
+        s->res = PQexecParams(db->pg, s->sql, s->np, s->type, (const char *const *)s->val, s->len, s->fmt, 0);
+        if (pg_result_ok(db, s->res, s->sql) < 0) {
+            drop_result(s);
+            return DB_ERROR;
+        }
+        s->nrows = PQresultStatus(s->res) == PGRES_TUPLES_OK ? PQntuples(s->res) : 0;
+        s->row = -1;
+    }
+    if (s->row < s->nrows)
+        s->row++;
+    return s->row < s->nrows ? DB_ROW : DB_DONE;
+}
+
+void db_reset(DbStmt *s)
+{
+    if (s->lite)
+        sqlite3_reset(s->lite);
+    else
+        drop_result(s);
+}
+
+int db_column_count(DbStmt *s)
+{
+    if (s->lite)
+        return sqlite3_column_count(s->lite);
+    return s->res ? PQnfields(s->res) : 0;
+}
+
+/* 1 when column i of the current server row is there and not NULL */
+static int pg_has(DbStmt *s, int i)
+{
+    return s->res && s->row >= 0 && s->row < s->nrows && i >= 0 && i < PQnfields(s->res)
+           && !PQgetisnull(s->res, s->row, i);
+}
+
+int db_column_type(DbStmt *s, int i)
+{
+    if (s->lite)
+        return sqlite3_column_type(s->lite, i);
+    if (!pg_has(s, i))
+        return DB_NULL;
+    switch (PQftype(s->res, i)) {
+    case OID_BOOL:
+    case OID_INT2:
+    case OID_INT4:
+    case OID_INT8:
+        return DB_INTEGER;
+    case OID_FLOAT4:
+    case OID_FLOAT8:
+        return DB_FLOAT;
+    case OID_NUMERIC: /* sum() of integers: an integer when it has no fraction */
+        return strpbrk(PQgetvalue(s->res, s->row, i), ".eE") ? DB_FLOAT : DB_INTEGER;
+    case OID_BYTEA:
+        return DB_BLOB;
+    default:
+        return DB_TEXT;
+    }
+}
+
+const char *db_column_text(DbStmt *s, int i)
+{
+    if (s->lite)
+        return (const char *)sqlite3_column_text(s->lite, i);
+    return pg_has(s, i) ? PQgetvalue(s->res, s->row, i) : NULL;
+}
+
+long long db_column_int64(DbStmt *s, int i)
+{
+    if (s->lite)
+        return sqlite3_column_int64(s->lite, i);
+    const char *t = db_column_text(s, i);
+    if (!t)
+        return 0;
+    if (PQftype(s->res, i) == OID_BOOL)
+        return *t == 't';
+    if (db_column_type(s, i) == DB_FLOAT)
+        return (long long)strtod(t, NULL);
+    return strtoll(t, NULL, 10);
+}
+
+int db_column_int(DbStmt *s, int i)
+{
+    return (int)db_column_int64(s, i);
+}
+
+double db_column_double(DbStmt *s, int i)
+{
+    if (s->lite)
+        return sqlite3_column_double(s->lite, i);
+    const char *t = db_column_text(s, i);
+    return t ? strtod(t, NULL) : 0.0;
+}
+
+/* Column i as bytes: a bytea decoded (kept for the row), text as it is. */
+static const unsigned char *pg_bytes(DbStmt *s, int i, size_t *n)
+{
+    *n = 0;
+    if (!pg_has(s, i))
+        return NULL;
+    if (PQftype(s->res, i) != OID_BYTEA) {
+        *n = (size_t)PQgetlength(s->res, s->row, i);
+        return (const unsigned char *)PQgetvalue(s->res, s->row, i);
+    }
+    if (!s->blob || s->blob_row != s->row || s->blob_col != i) {
+        PQfreemem(s->blob);
+        s->blob = PQunescapeBytea((const unsigned char *)PQgetvalue(s->res, s->row, i), &s->blob_len);
+        s->blob_row = s->row;
+        s->blob_col = i;
+        if (!s->blob)
+            return NULL;
+    }
+    *n = s->blob_len;
+    return s->blob;
+}
+
+const void *db_column_blob(DbStmt *s, int i)
+{
+    if (s->lite)
+        return sqlite3_column_blob(s->lite, i);
+    size_t n;
+    const unsigned char *p = pg_bytes(s, i, &n);
+    return n ? p : NULL;
+}
+
+int db_column_bytes(DbStmt *s, int i)
+{
+    if (s->lite)
+        return sqlite3_column_bytes(s->lite, i);
+    size_t n;
+    pg_bytes(s, i, &n);
+    return (int)n;
+}
