@@ -21,11 +21,13 @@
 #define OID_FLOAT4  700
 #define OID_FLOAT8  701
 #define OID_NUMERIC 1700
+#define OID_TEXT    25
 
 struct Db {
     sqlite3 *lite;
     int      owned;
     PGconn  *pg;
+    long     changes;
     char     err[512];
 };
 
@@ -35,6 +37,7 @@ struct DbStmt {
     /* server */
     char         *sql;
     int           np;
+    unsigned long long used; /* $1 … $64 the text refers to (an unused one is declared text) */
     char        **val;
     int          *len, *fmt;
     Oid          *type;
@@ -134,6 +137,11 @@ const char *db_errmsg(Db *db)
     if (!db->err[0] || PQstatus(db->pg) == CONNECTION_BAD) /* the connection's own word when it went */
         one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
     return db->err;
+}
+
+long db_changes(Db *db)
+{
+    return db->lite ? sqlite3_changes(db->lite) : db->changes;
 }
 
 /* ---- the one translation ---- */
@@ -265,6 +273,8 @@ static int pg_result_ok(Db *db, PGresult *r, const char *sql)
             return -1;
         }
         db->err[0] = '\0';
+        if (t == PGRES_COMMAND_OK && *PQcmdTuples(r))
+            db->changes = atol(PQcmdTuples(r));
         return 0;
     }
     one_line(db->err, sizeof db->err, r ? PQresultErrorMessage(r) : PQerrorMessage(db->pg));
@@ -299,8 +309,8 @@ int db_exec_ddl(Db *db, const char *sql)
 
 /* ---- statements ---- */
 
-/* The highest $N in a translated text. */
-static int count_params(const char *t)
+/* The highest $N in a translated text; the ones it refers to in *used. */
+static int count_params(const char *t, unsigned long long *used)
 {
     int np = 0;
     for (const char *p = t; *p; p++) {
@@ -312,6 +322,8 @@ static int count_params(const char *t)
                 p++;
         } else if (*p == '$' && isdigit((unsigned char)p[1])) {
             int v = (int)strtol(p + 1, NULL, 10);
+            if (v >= 1 && v <= 64)
+                *used |= 1ull << (v - 1);
             if (v > np)
                 np = v;
         }
@@ -337,7 +349,7 @@ int db_prepare(Db *db, const char *sql, DbStmt **out)
     s->sql = db_translate(server_begin(sql), 0);
     if (!s->sql)
         goto oom;
-    s->np = count_params(s->sql);
+    s->np = count_params(s->sql, &s->used);
     if (s->np) {
         s->val = calloc((size_t)s->np, sizeof *s->val);
         s->len = calloc((size_t)s->np, sizeof *s->len);
@@ -429,7 +441,7 @@ int db_bind_text(DbStmt *s, int i, const char *v)
 {
     if (s->lite)
         return sqlite3_bind_text(s->lite, i, v, -1, SQLITE_TRANSIENT) == SQLITE_OK ? 0 : -1;
-    return pg_bind(s, i, v, v ? strlen(v) : 0, 0, 0);
+    return pg_bind(s, i, v, v ? strlen(v) : 0, 0, OID_TEXT);
 }
 
 int db_bind_int(DbStmt *s, int i, long long v)
@@ -488,6 +500,9 @@ int db_step(DbStmt *s)
         return sqlite3_step(s->lite);
     if (!s->res) {
         Db *db = s->db;
+        for (int i = 0; i < s->np && i < 64; i++)
+            if (!(s->used >> i & 1))
+                s->type[i] = OID_TEXT; /* a filter's absent condition: its parameter is unused */
         s->res = PQexecParams(db->pg, s->sql, s->np, s->type, (const char *const *)s->val, s->len, s->fmt, 0);
         if (pg_result_ok(db, s->res, s->sql) < 0) {
             drop_result(s);

@@ -37,6 +37,7 @@ void db_close(Db *db);                 /* NULL accepted */
 int  db_server(const Db *db);          /* 1 PostgreSQL, 0 SQLite */
 sqlite3 *db_sqlite(Db *db);            /* the SQLite connection, NULL on a server */
 const char *db_errmsg(Db *db);         /* the last error's message */
+long db_changes(Db *db);               /* rows the last INSERT, UPDATE or DELETE changed */
 
 /* Run sql (one or more statements, no parameters). 0 or -1 (db_errmsg). */
 int db_exec(Db *db, const char *sql);

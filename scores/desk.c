@@ -23,18 +23,18 @@ static void iso_now(char out[32])
              (int)(ts.tv_nsec / 1000000L) % 1000);
 }
 
-static void bind_num(sqlite3_stmt *s, int i, double v)
+static void bind_num(DbStmt *s, int i, double v)
 {
     if (isnan(v) || isinf(v))
-        sqlite3_bind_null(s, i);
+        db_bind_null(s, i);
     else
-        sqlite3_bind_double(s, i, v);
+        db_bind_double(s, i, v);
 }
 
 static int rollback_fail(Store *st, EdError *err, const char *what)
 {
     store_db_fail(st, err, what);
-    sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+    db_exec(st->db, "ROLLBACK");
     return -1;
 }
 
@@ -43,31 +43,30 @@ static int run_ids(Store *st, const char *line_id, char (**ids)[STORE_ID_LEN + 1
 {
     *ids = NULL;
     *n = 0;
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, "SELECT id FROM runs WHERE ?1 IS NULL OR line_id=?1 ORDER BY rowid", -1, &s,
-                           NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, "SELECT id FROM runs WHERE ?1 IS NULL OR line_id=?1 ORDER BY rowid", &s) != 0)
         return store_db_fail(st, err, "listing the runs");
     if (line_id)
-        sqlite3_bind_text(s, 1, line_id, -1, SQLITE_STATIC);
+        db_bind_text(s, 1, line_id);
     long cap = 0;
     int rc;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         if (*n == cap) {
             cap = cap ? 2 * cap : 256;
             void *nv = realloc(*ids, (size_t)cap * sizeof **ids);
             if (!nv) {
-                sqlite3_finalize(s);
+                db_finalize(s);
                 free(*ids);
                 *ids = NULL;
                 return ed_fail(err, st->path, 0, "out of memory");
             }
             *ids = nv;
         }
-        const char *id = (const char *)sqlite3_column_text(s, 0);
+        const char *id = (const char *)db_column_text(s, 0);
         ed_strlcpy((*ids)[(*n)++], id ? id : "", STORE_ID_LEN + 1);
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE) {
+    db_finalize(s);
+    if (rc != DB_DONE) {
         free(*ids);
         *ids = NULL;
         return store_db_fail(st, err, "listing the runs");
@@ -103,19 +102,19 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
     memset(res, 0, sizeof *res);
     char (*ids)[STORE_ID_LEN + 1] = NULL;
     long n = 0, cap = 0;
-    sqlite3_stmt *keep = NULL, *judge = NULL;
+    DbStmt *keep = NULL, *judge = NULL;
     RunRecord r;
     memset(&r, 0, sizeof r);
     char now[32];
     iso_now(now);
-    if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to rescore");
     if (run_ids(st, line_id, &ids, &n, err) < 0) {
-        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+        db_exec(st->db, "ROLLBACK");
         return -1;
     }
-    if (sqlite3_prepare_v2(st->db, keep_sql, -1, &keep, NULL) != SQLITE_OK
-        || sqlite3_prepare_v2(st->db, judge_sql, -1, &judge, NULL) != SQLITE_OK) {
+    if (db_prepare(st->db, keep_sql, &keep) != 0
+        || db_prepare(st->db, judge_sql, &judge) != 0) {
         rollback_fail(st, err, "preparing the rescore");
         goto fail;
     }
@@ -123,7 +122,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
     for (long i = 0; i < n; i++) {
         int got = store_get_run(st, ids[i], &r, err);
         if (got <= 0) {
-            sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+            db_exec(st->db, "ROLLBACK");
             goto fail;
         }
         if (r.policy && strcmp(r.policy, p->json) == 0 && strcmp(r.parts.policy_hash, p->hash) == 0) {
@@ -147,25 +146,25 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         score_run(p, &r, &ref);
         c.new_score = r.parts.score;
         const ScoreParts *q = &r.parts;
-        sqlite3_bind_text(keep, 1, r.id, -1, SQLITE_TRANSIENT);
-        sqlite3_bind_text(keep, 2, now, -1, SQLITE_STATIC);
-        sqlite3_bind_text(judge, 1, r.id, -1, SQLITE_TRANSIENT);
-        sqlite3_bind_int(judge, 2, r.on_time);
+        db_bind_text(keep, 1, r.id);
+        db_bind_text(keep, 2, now);
+        db_bind_text(judge, 1, r.id);
+        db_bind_int(judge, 2, r.on_time);
         bind_num(judge, 3, q->score);
-        sqlite3_bind_text(judge, 4, q->policy_hash, -1, SQLITE_TRANSIENT);
-        sqlite3_bind_text(judge, 5, p->json, -1, SQLITE_STATIC);
+        db_bind_text(judge, 4, q->policy_hash);
+        db_bind_text(judge, 5, p->json);
         const double parts[] = {q->fuel_bonus,        q->fuel_penalty,    q->late_penalty, q->early_penalty,
                                 q->overspeed_penalty, q->braking_penalty, q->stop_penalty, q->missed_penalty,
                                 q->unreached_penalty, q->unfinished_penalty};
         for (int k = 0; k < 10; k++)
             bind_num(judge, 6 + k, parts[k]);
         char sum[17];
-        if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum(st->db, r.id, sum) != 0) {
+        if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum_db(st->db, r.id, sum) != 0) {
             rollback_fail(st, err, "rescoring a run");
             goto fail;
         }
-        sqlite3_bind_text(st->set_checksum, 1, sum, -1, SQLITE_TRANSIENT);
-        sqlite3_bind_text(st->set_checksum, 2, r.id, -1, SQLITE_TRANSIENT);
+        db_bind_text(st->set_checksum, 1, sum);
+        db_bind_text(st->set_checksum, 2, r.id);
         if (store_step_done(st->set_checksum) < 0) {
             rollback_fail(st, err, "rescoring a run");
             goto fail;
@@ -175,7 +174,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
             cap = cap ? 2 * cap : 64;
             void *nv = realloc(res->changes, (size_t)cap * sizeof *res->changes);
             if (!nv) {
-                sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+                db_exec(st->db, "ROLLBACK");
                 ed_fail(err, st->path, 0, "out of memory");
                 goto fail;
             }
@@ -183,18 +182,18 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         }
         res->changes[res->nchanges++] = c;
     }
-    if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+    if (db_exec(st->db, "COMMIT") != 0) {
         rollback_fail(st, err, "committing the rescore");
         goto fail;
     }
-    sqlite3_finalize(keep);
-    sqlite3_finalize(judge);
+    db_finalize(keep);
+    db_finalize(judge);
     free(ids);
     return 0;
 fail:
     store_record_free(&r);
-    sqlite3_finalize(keep);
-    sqlite3_finalize(judge);
+    db_finalize(keep);
+    db_finalize(judge);
     free(ids);
     desk_rescore_free(res);
     return -1;
@@ -210,19 +209,17 @@ int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError
 {
     *out = NULL;
     *n = 0;
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db,
-                           "SELECT seq, date, policy_hash, score, on_time, fuel_bonus, fuel_penalty, late_penalty,"
+    DbStmt *s;
+    if (db_prepare(st->db, "SELECT seq, date, policy_hash, score, on_time, fuel_bonus, fuel_penalty, late_penalty,"
                            " early_penalty, overspeed_penalty, braking_penalty, stop_penalty, missed_penalty,"
-                           " unreached_penalty, unfinished_penalty FROM judgements WHERE run_id=?1 ORDER BY seq",
-                           -1, &s, NULL) != SQLITE_OK)
+                           " unreached_penalty, unfinished_penalty FROM judgements WHERE run_id=?1 ORDER BY seq", &s) != 0)
         return store_db_fail(st, err, "reading the run's judgements");
-    sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
+    db_bind_text(s, 1, id);
     int rc, cap = 0;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         Judgement *nv = store_grow(*out, *n, &cap, 4, sizeof **out);
         if (!nv) {
-            sqlite3_finalize(s);
+            db_finalize(s);
             free(*out);
             *out = NULL;
             *n = 0;
@@ -231,13 +228,13 @@ int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError
         *out = nv;
         Judgement *j = &(*out)[(*n)++];
         memset(j, 0, sizeof *j);
-        j->seq = sqlite3_column_int(s, 0);
-        const char *t = (const char *)sqlite3_column_text(s, 1);
+        j->seq = db_column_int(s, 0);
+        const char *t = (const char *)db_column_text(s, 1);
         ed_strlcpy(j->date, t ? t : "", sizeof j->date);
-        t = (const char *)sqlite3_column_text(s, 2);
+        t = (const char *)db_column_text(s, 2);
         ed_strlcpy(j->policy_hash, t ? t : "", sizeof j->policy_hash);
         j->score = store_col_num(s, 3);
-        j->on_time = sqlite3_column_int(s, 4);
+        j->on_time = db_column_int(s, 4);
         ScoreParts *q = &j->parts;
         q->score = j->score;
         double *f[] = {&q->fuel_bonus,        &q->fuel_penalty,    &q->late_penalty, &q->early_penalty,
@@ -249,8 +246,8 @@ int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError
         ed_strlcpy(q->ref_kind, "", sizeof q->ref_kind);
         q->ref_fuel_l = q->fuel_pct = NAN;
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE) {
+    db_finalize(s);
+    if (rc != DB_DONE) {
         free(*out);
         *out = NULL;
         *n = 0;
@@ -261,12 +258,12 @@ int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError
 
 static long count_rows(Store *st, const char *sql, const char *id)
 {
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
         return -1;
-    sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
-    long n = sqlite3_step(s) == SQLITE_ROW ? (long)sqlite3_column_int64(s, 0) : -1;
-    sqlite3_finalize(s);
+    db_bind_text(s, 1, id);
+    long n = db_step(s) == DB_ROW ? (long)db_column_int64(s, 0) : -1;
+    db_finalize(s);
     return n;
 }
 
@@ -275,14 +272,14 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
     memset(res, 0, sizeof *res);
     int in_tx = 0;
     if (!dry_run) { /* the run read and deleted under one lock: nobody changes it between */
-        if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
+        if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
             return store_db_fail(st, err, "cannot lock the score store to delete a run");
         in_tx = 1;
     }
     int found = store_get_run(st, id, &res->run, err);
     if (found <= 0) {
         if (in_tx)
-            sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+            db_exec(st->db, "ROLLBACK");
         return found;
     }
     free(res->run.trace);
@@ -306,22 +303,22 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
         "DELETE FROM judgements WHERE run_id=?1", "DELETE FROM events WHERE run_id=?1",
         "DELETE FROM timing WHERE run_id=?1", "DELETE FROM runs WHERE id=?1"};
     for (size_t k = 0; k < sizeof dels / sizeof dels[0]; k++) {
-        sqlite3_stmt *s;
-        if (sqlite3_prepare_v2(st->db, dels[k], -1, &s, NULL) != SQLITE_OK) {
+        DbStmt *s;
+        if (db_prepare(st->db, dels[k], &s) != 0) {
             rollback_fail(st, err, "deleting the run");
             store_record_free(&res->run);
             return -1;
         }
-        sqlite3_bind_text(s, 1, full, -1, SQLITE_TRANSIENT);
-        int ok = sqlite3_step(s) == SQLITE_DONE;
-        sqlite3_finalize(s);
-        if (!ok || (k == 3 && sqlite3_changes(st->db) != 1)) {
+        db_bind_text(s, 1, full);
+        int ok = db_step(s) == DB_DONE;
+        db_finalize(s);
+        if (!ok || (k == 3 && db_changes(st->db) != 1)) {
             rollback_fail(st, err, "deleting the run");
             store_record_free(&res->run);
             return -1;
         }
     }
-    if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+    if (db_exec(st->db, "COMMIT") != 0) {
         rollback_fail(st, err, "committing the deletion");
         store_record_free(&res->run);
         return -1;
@@ -333,27 +330,26 @@ int store_rename_driver(Store *st, const char *old_name, const char *new_name, l
                         EdError *err)
 {
     *moved = *merged_into = 0;
-    if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to rename a driver");
     long before = count_rows(st, "SELECT count(*) FROM runs WHERE driver=?1", new_name);
     if (before < 0)
         return rollback_fail(st, err, "renaming a driver");
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, "UPDATE runs SET driver=?2, checksum=NULL WHERE driver=?1", -1, &s, NULL)
-        != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, "UPDATE runs SET driver=?2, checksum=NULL WHERE driver=?1", &s) != 0)
         return rollback_fail(st, err, "renaming a driver");
-    sqlite3_bind_text(s, 1, old_name, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(s, 2, new_name, -1, SQLITE_TRANSIENT);
-    int ok = sqlite3_step(s) == SQLITE_DONE;
-    sqlite3_finalize(s);
+    db_bind_text(s, 1, old_name);
+    db_bind_text(s, 2, new_name);
+    int ok = db_step(s) == DB_DONE;
+    db_finalize(s);
     if (!ok)
         return rollback_fail(st, err, "renaming a driver");
-    long n = sqlite3_changes(st->db);
+    long n = db_changes(st->db);
     if (schema_fill_checksums(st->db, st->path, err) < 0) {
-        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+        db_exec(st->db, "ROLLBACK");
         return -1;
     }
-    if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK)
+    if (db_exec(st->db, "COMMIT") != 0)
         return rollback_fail(st, err, "committing the rename");
     *moved = n;
     *merged_into = before;

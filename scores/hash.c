@@ -34,29 +34,29 @@ static void hash_sized(uint64_t *h, char tag, const void *p, int n)
 }
 
 /* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; */
-static void hash_value(uint64_t *h, sqlite3_stmt *s, int i)
+static void hash_value(uint64_t *h, DbStmt *s, int i)
 {
     char buf[64];
-    switch (sqlite3_column_type(s, i)) {
-    case SQLITE_NULL:
+    switch (db_column_type(s, i)) {
+    case DB_NULL:
         fnv_str(h, "N;");
         break;
-    case SQLITE_INTEGER:
-        snprintf(buf, sizeof buf, "I%lld;", (long long)sqlite3_column_int64(s, i));
+    case DB_INTEGER:
+        snprintf(buf, sizeof buf, "I%lld;", (long long)db_column_int64(s, i));
         fnv_str(h, buf);
         break;
-    case SQLITE_FLOAT:
-        snprintf(buf, sizeof buf, "F%.17g;", sqlite3_column_double(s, i));
+    case DB_FLOAT:
+        snprintf(buf, sizeof buf, "F%.17g;", db_column_double(s, i));
         fnv_str(h, buf);
         break;
-    case SQLITE_TEXT: {
-        const void *t = sqlite3_column_text(s, i); /* the bytes before their length, as SQLite asks */
-        hash_sized(h, 'T', t, sqlite3_column_bytes(s, i));
+    case DB_TEXT: {
+        const void *t = db_column_text(s, i); /* the bytes before their length, as SQLite asks */
+        hash_sized(h, 'T', t, db_column_bytes(s, i));
         break;
     }
     default: {
-        const void *b = sqlite3_column_blob(s, i);
-        hash_sized(h, 'B', b, sqlite3_column_bytes(s, i));
+        const void *b = db_column_blob(s, i);
+        hash_sized(h, 'B', b, db_column_bytes(s, i));
         break;
     }
     }
@@ -66,7 +66,7 @@ static void hash_value(uint64_t *h, sqlite3_stmt *s, int i)
  * ?1 when not NULL), one line per row; when lazy, nothing at all unless there is a row
  * (the judgements of v4: a store or a run without any hashes as before).
  * Returns 0 or -1 (SQLite error). */
-static int hash_rows_as(sqlite3 *db, const char *table, const char *const *cols, const char *tail,
+static int hash_rows_as(Db *db, const char *table, const char *const *cols, const char *tail,
                         const char *id, int lazy, uint64_t *h)
 {
     char sql[2048];
@@ -74,46 +74,46 @@ static int hash_rows_as(sqlite3 *db, const char *table, const char *const *cols,
     for (int k = 0; cols[k]; k++)
         n += (size_t)snprintf(sql + n, sizeof sql - n, "%s%s", k ? "," : "", cols[k]);
     snprintf(sql + n, sizeof sql - n, " FROM %s %s", table, tail);
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(db, sql, -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(db, sql, &s) != 0)
         return -1;
     if (id)
-        sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
-    int rc, nc = sqlite3_column_count(s), rows = 0;
+        db_bind_text(s, 1, id);
+    int rc, rows = 0;
     if (!lazy) {
         fnv_str(h, "table ");
         fnv_str(h, table);
         fnv_str(h, "\n");
     }
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         if (lazy && rows++ == 0) {
             fnv_str(h, "table ");
             fnv_str(h, table);
             fnv_str(h, "\n");
         }
-        for (int i = 0; i < nc; i++)
+        for (int i = 0, nc = db_column_count(s); i < nc; i++)
             hash_value(h, s, i);
         fnv_str(h, "\n");
     }
-    sqlite3_finalize(s);
-    return rc == SQLITE_DONE ? 0 : -1;
+    db_finalize(s);
+    return rc == DB_DONE ? 0 : -1;
 }
 
-static int hash_rows(sqlite3 *db, const char *table, const char *const *cols, const char *tail, const char *id,
+static int hash_rows(Db *db, const char *table, const char *const *cols, const char *tail, const char *id,
                      uint64_t *h)
 {
     return hash_rows_as(db, table, cols, tail, id, 0, h);
 }
 
 /* A run's past judgements (v4), only when it has some. */
-static int hash_judgements(sqlite3 *db, const char *id, uint64_t *h)
+static int hash_judgements(Db *db, const char *id, uint64_t *h)
 {
     return hash_rows_as(db, "judgements", schema_judgement_columns,
                         id ? "WHERE run_id=?1 ORDER BY seq" : "ORDER BY run_id, seq", id, 1, h);
 }
 
 /* Every row of the four tables, or (id not NULL) of one run, in key order. */
-int store_hash_content(sqlite3 *db, const char *id, uint64_t *h)
+int store_hash_content(Db *db, const char *id, uint64_t *h)
 {
     if (id)
         return hash_rows(db, "runs", schema_run_columns, "WHERE id=?1", id, h) < 0
@@ -145,7 +145,7 @@ static int judged_column(const char *c)
     return 0;
 }
 
-int store_hash_recorded(sqlite3 *db, const char *id, uint64_t *h)
+int store_hash_recorded(Db *db, const char *id, uint64_t *h)
 {
     const char *cols[64];
     int k = 0;
@@ -160,7 +160,7 @@ int store_hash_recorded(sqlite3 *db, const char *id, uint64_t *h)
                : 0;
 }
 
-int store_run_checksum(sqlite3 *db, const char *id, char out[17])
+int store_run_checksum_db(Db *db, const char *id, char out[17])
 {
     /* every run column but the checksum itself */
     const char *cols[64];
@@ -169,15 +169,15 @@ int store_run_checksum(sqlite3 *db, const char *id, char out[17])
         if (strcmp(schema_run_columns[i], "checksum") != 0)
             cols[k++] = schema_run_columns[i];
     cols[k] = NULL;
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(db, "SELECT 1 FROM runs WHERE id=?1", -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(db, "SELECT 1 FROM runs WHERE id=?1", &s) != 0)
         return -1;
-    sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
-    int rc = sqlite3_step(s);
-    sqlite3_finalize(s);
-    if (rc == SQLITE_DONE)
+    db_bind_text(s, 1, id);
+    int rc = db_step(s);
+    db_finalize(s);
+    if (rc == DB_DONE)
         return 1;
-    if (rc != SQLITE_ROW)
+    if (rc != DB_ROW)
         return -1;
     uint64_t h = ED_FNV_OFFSET;
     fnv_str(&h, "ecodrive-run v3\n");
@@ -190,22 +190,30 @@ int store_run_checksum(sqlite3 *db, const char *id, char out[17])
     return 0;
 }
 
+int store_run_checksum(sqlite3 *lite, const char *id, char out[17])
+{
+    Db *db = db_wrap_sqlite(lite, 0);
+    int rc = db ? store_run_checksum_db(db, id, out) : -1;
+    db_close(db);
+    return rc;
+}
+
 int store_content_hash(Store *st, char out[17], EdError *err)
 {
     int v;
-    if (schema_version(st->db, st->path, &v, err) < 0)
+    if (schema_version_db(st->db, st->path, &v, err) < 0)
         return -1;
     char head[64];
     snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
     uint64_t h = ED_FNV_OFFSET;
     fnv_str(&h, head);
     /* one read transaction: a consistent snapshot even while others write */
-    if (sqlite3_exec(st->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK)
+    if (db_exec(st->db, "BEGIN") != 0)
         return store_db_fail(st, err, "hashing the store");
     int rc = store_hash_content(st->db, NULL, &h);
     if (rc < 0)
         store_db_fail(st, err, "hashing the store");
-    sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL);
+    db_exec(st->db, "COMMIT");
     if (rc < 0)
         return -1;
     store_hash_hex((unsigned long long)h, out);

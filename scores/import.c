@@ -94,7 +94,7 @@ static int is_number_or_null(sqlite3_stmt *s, int i)
     return t == SQLITE_NULL || t == SQLITE_INTEGER || t == SQLITE_FLOAT;
 }
 
-static int copy_row(sqlite3_stmt *from, sqlite3_stmt *ins);
+static int copy_row(sqlite3_stmt *from, DbStmt *ins);
 
 /* The base points of the policy a run (or a past judgement) was judged under, from its
  * stored policy text (canonical JSON, ScorePolicy.json): NAN when there is none (a v2
@@ -217,7 +217,7 @@ static int check_judgement_row(sqlite3_stmt *s, char *why, size_t n)
 }
 
 /* Copy the past judgements of run id (sel selects them, ins inserts one), each checked. */
-static int copy_judgements(sqlite3_stmt *sel, sqlite3_stmt *ins, const char *id, const char *other_path,
+static int copy_judgements(sqlite3_stmt *sel, DbStmt *ins, const char *id, const char *other_path,
                            EdError *err)
 {
     long cnt = 0;
@@ -284,11 +284,11 @@ static int prepare_select(sqlite3 *db, const char *table, const char *const *col
 }
 
 /* Copy the current row of from into the insert statement ins, value by value. */
-static int copy_row(sqlite3_stmt *from, sqlite3_stmt *ins)
+static int copy_row(sqlite3_stmt *from, DbStmt *ins)
 {
     int n = sqlite3_column_count(from);
     for (int i = 0; i < n; i++)
-        if (sqlite3_bind_value(ins, i + 1, sqlite3_column_value(from, i)) != SQLITE_OK)
+        if (db_bind_value(ins, i + 1, sqlite3_column_value(from, i)) != 0)
             return -1;
     return store_step_done(ins);
 }
@@ -299,7 +299,7 @@ static int copy_row(sqlite3_stmt *from, sqlite3_stmt *ins)
 /* Copy the rows of run id that sel selects (each checked by check) with ins; exactly
  * announced of them.  what names one row in the message ("timing point": "… timing
  * points stored"). Returns 0, or -1 with err set. */
-static int copy_rows(sqlite3_stmt *sel, sqlite3_stmt *ins, int (*check)(sqlite3_stmt *, char *, size_t),
+static int copy_rows(sqlite3_stmt *sel, DbStmt *ins, int (*check)(sqlite3_stmt *, char *, size_t),
                      const char *id, long announced, const char *what, const char *other_path, EdError *err)
 {
     long cnt = 0;
@@ -360,22 +360,23 @@ static int check_sizes(sqlite3 *o, const char *path, EdError *err)
 }
 
 /* The other store's statements finalized (NULL ones too), then the store closed. */
-static void close_other(sqlite3 *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_stmt *sele, sqlite3_stmt *exists)
+static void close_other(Db *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_stmt *sele, DbStmt *exists)
 {
     sqlite3_finalize(sel);
     sqlite3_finalize(selt);
     sqlite3_finalize(sele);
-    sqlite3_finalize(exists);
-    if (o)
-        sqlite3_close_v2(o);
+    db_finalize(exists);
+    db_close(o);
 }
 
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
     *added = *skipped = 0;
     sqlite3 *o = NULL;
-    sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *exists = NULL, *selj = NULL, *insj = NULL;
-    sqlite3_stmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};
+    Db *od = NULL; /* o, for the hashes */
+    sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL;
+    DbStmt *exists = NULL, *insj = NULL;
+    DbStmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};
     int in_tx = 0, rc;
     long nconflict = 0;
     char conflicts[6 * (STORE_ID_LEN + 2) + 8] = "";
@@ -384,8 +385,12 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         return ed_fail(err, other_path, 0, "cannot open: %s", strerror(errno));
     if (!S_ISREG(sb.st_mode))
         return ed_fail(err, other_path, 0, "not a regular file");
-    if (sqlite3_open_v2(other_path, &o, SQLITE_OPEN_READONLY, NULL) != SQLITE_OK) {
-        ed_fail(err, other_path, 0, "cannot open as a score store: %s", o ? sqlite3_errmsg(o) : "out of memory");
+    int orc = sqlite3_open_v2(other_path, &o, SQLITE_OPEN_READONLY, NULL);
+    od = o ? db_wrap_sqlite(o, 1) : NULL;
+    if (!od)
+        sqlite3_close_v2(o);
+    if (orc != SQLITE_OK || !od) {
+        ed_fail(err, other_path, 0, "cannot open as a score store: %s", od ? sqlite3_errmsg(o) : "out of memory");
         goto fail;
     }
     /* nothing in the file may run code: no trusted schema, defensive mode, reads only */
@@ -437,12 +442,11 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
     for (int k = 0; k < nj; k++)
         jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s?", k ? "," : "");
     snprintf(jsql + jl, sizeof jsql - jl, ")");
-    if (sqlite3_prepare_v2(st->db, "SELECT 1 FROM runs WHERE id=?1", -1, &exists, NULL) != SQLITE_OK
-        || sqlite3_prepare_v2(st->db, jsql, -1, &insj, NULL) != SQLITE_OK) {
+    if (db_prepare(st->db, "SELECT 1 FROM runs WHERE id=?1", &exists) != 0 || db_prepare(st->db, jsql, &insj) != 0) {
         store_db_fail(st, err, "preparing the import");
         goto fail;
     }
-    if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK) {
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
         store_db_fail(st, err, "cannot lock the score store to import");
         goto fail;
     }
@@ -460,13 +464,13 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
             goto fail;
         }
         const char *id = (const char *)sqlite3_column_text(sel, 0);
-        sqlite3_bind_text(exists, 1, id, -1, SQLITE_TRANSIENT);
-        int ex = sqlite3_step(exists);
-        sqlite3_reset(exists);
-        if (ex == SQLITE_ROW) {
+        db_bind_text(exists, 1, id);
+        int ex = db_step(exists);
+        db_reset(exists);
+        if (ex == DB_ROW) {
             /* the same id: skipped when the content is the same, a conflict when not */
             uint64_t h1 = ED_FNV_OFFSET, h2 = h1;
-            if (store_hash_content(o, id, &h1) < 0) {
+            if (store_hash_content(od, id, &h1) < 0) {
                 ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
                 goto fail;
             }
@@ -475,7 +479,7 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
                 goto fail;
             }
             uint64_t r1 = ED_FNV_OFFSET, r2 = r1;
-            if (h1 != h2 && (store_hash_recorded(o, id, &r1) < 0 || store_hash_recorded(st->db, id, &r2) < 0)) {
+            if (h1 != h2 && (store_hash_recorded(od, id, &r1) < 0 || store_hash_recorded(st->db, id, &r2) < 0)) {
                 store_db_fail(st, err, "reading a run to compare");
                 goto fail;
             }
@@ -492,7 +496,7 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
             }
             continue;
         }
-        if (ex != SQLITE_DONE) {
+        if (ex != DB_DONE) {
             store_db_fail(st, err, "checking for the run");
             goto fail;
         }
@@ -533,25 +537,28 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
                 nconflict, nconflict == 1 ? " is" : "s are", conflicts, nconflict > 5 ? ", …" : "");
         goto fail;
     }
-    if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+    if (db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the import");
         goto fail;
     }
     in_tx = 0;
     sqlite3_finalize(selj);
-    sqlite3_finalize(insj);
-    close_other(o, sel, selt, sele, exists);
+    db_finalize(insj);
+    close_other(od, sel, selt, sele, exists);
     return 0;
 fail:
     for (size_t i = 0; i < sizeof ins / sizeof ins[0]; i++) {
-        sqlite3_reset(ins[i]);
-        sqlite3_clear_bindings(ins[i]);
+        db_reset(ins[i]);
+        db_clear_bindings(ins[i]);
     }
     if (in_tx)
-        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+        db_exec(st->db, "ROLLBACK");
     sqlite3_finalize(selj);
-    sqlite3_finalize(insj);
-    close_other(o, sel, selt, sele, exists);
+    db_finalize(insj);
+    if (od)
+        close_other(od, sel, selt, sele, exists);
+    else
+        close_other(NULL, sel, selt, sele, exists);
     *added = *skipped = 0;
     return -1;
 }

@@ -14,33 +14,32 @@
 /* Next distinct driver after prev (NULL: the first), by the runs_driver index (first
  * holds "SELECT min(driver)", next "… WHERE driver > ?1 …": plain ranges, so each is
  * one seek), into out. Returns 1 found, 0 none left, -1 error. */
-static int next_driver(sqlite3_stmt *first, sqlite3_stmt *next, const char *prev, char *out, size_t n)
+static int next_driver(DbStmt *first, DbStmt *next, const char *prev, char *out, size_t n)
 {
-    sqlite3_stmt *q = prev ? next : first;
+    DbStmt *q = prev ? next : first;
     if (prev)
-        sqlite3_bind_text(q, 1, prev, -1, SQLITE_TRANSIENT);
-    int rc = sqlite3_step(q), found = 0;
-    if (rc == SQLITE_ROW) {
-        const char *d = (const char *)sqlite3_column_text(q, 0);
+        db_bind_text(q, 1, prev);
+    int rc = db_step(q), found = 0;
+    if (rc == DB_ROW) {
+        const char *d = (const char *)db_column_text(q, 0);
         if (d) {
             ed_strlcpy(out, d, n);
             found = 1;
         }
     }
-    sqlite3_reset(q);
-    return rc == SQLITE_ROW ? found : rc == SQLITE_DONE ? 0 : -1;
+    db_reset(q);
+    return rc == DB_ROW ? found : rc == DB_DONE ? 0 : -1;
 }
 
 int store_migrate_names(Store *st, long *renamed, EdError *err)
 {
     *renamed = 0;
-    sqlite3_stmt *q0 = NULL, *q = NULL, *up = NULL;
-    if (sqlite3_prepare_v2(st->db, "SELECT min(driver) FROM runs", -1, &q0, NULL) != SQLITE_OK
-        || sqlite3_prepare_v2(st->db, "SELECT driver FROM runs WHERE driver > ?1 ORDER BY driver LIMIT 1", -1, &q,
-                              NULL) != SQLITE_OK) {
+    DbStmt *q0 = NULL, *q = NULL, *up = NULL;
+    if (db_prepare(st->db, "SELECT min(driver) FROM runs", &q0) != 0
+        || db_prepare(st->db, "SELECT driver FROM runs WHERE driver > ?1 ORDER BY driver LIMIT 1", &q) != 0) {
         store_db_fail(st, err, "reading the driver names");
-        sqlite3_finalize(q0);
-        sqlite3_finalize(q);
+        db_finalize(q0);
+        db_finalize(q);
         return -1;
     }
     char name[STORE_DRIVER_MAX + 1], norm[STORE_DRIVER_MAX];
@@ -51,24 +50,23 @@ int store_migrate_names(Store *st, long *renamed, EdError *err)
         if (store_name_normalize(name, norm, sizeof norm, NULL, 0) < 0 || strcmp(name, norm) == 0)
             continue;
         if (!in_tx) {
-            if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK) {
+            if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
                 store_db_fail(st, err, "locking the store to normalise driver names");
                 goto fail;
             }
             in_tx = 1;
-            if (sqlite3_prepare_v2(st->db, "UPDATE runs SET driver=?1, checksum=NULL WHERE driver=?2", -1, &up, NULL)
-                != SQLITE_OK) {
+            if (db_prepare(st->db, "UPDATE runs SET driver=?1, checksum=NULL WHERE driver=?2", &up) != 0) {
                 store_db_fail(st, err, "normalising driver names");
                 goto fail;
             }
         }
-        sqlite3_bind_text(up, 1, norm, -1, SQLITE_TRANSIENT);
-        sqlite3_bind_text(up, 2, name, -1, SQLITE_TRANSIENT);
+        db_bind_text(up, 1, norm);
+        db_bind_text(up, 2, name);
         if (store_step_done(up) < 0) {
             store_db_fail(st, err, "normalising driver names");
             goto fail;
         }
-        *renamed += sqlite3_changes(st->db);
+        *renamed += db_changes(st->db);
     }
     if (rc < 0) {
         store_db_fail(st, err, "reading the driver names");
@@ -77,20 +75,20 @@ int store_migrate_names(Store *st, long *renamed, EdError *err)
     /* the renamed runs' checksums, over their new names, in the same transaction */
     if (in_tx && schema_fill_checksums(st->db, st->path, err) < 0)
         goto fail;
-    if (in_tx && sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+    if (in_tx && db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the normalised driver names");
         goto fail;
     }
-    sqlite3_finalize(q0);
-    sqlite3_finalize(q);
-    sqlite3_finalize(up);
+    db_finalize(q0);
+    db_finalize(q);
+    db_finalize(up);
     return 0;
 fail:
     if (in_tx)
-        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
-    sqlite3_finalize(q0);
-    sqlite3_finalize(q);
-    sqlite3_finalize(up);
+        db_exec(st->db, "ROLLBACK");
+    db_finalize(q0);
+    db_finalize(q);
+    db_finalize(up);
     *renamed = 0;
     return -1;
 }
@@ -98,30 +96,30 @@ fail:
 /* 1 when the statement sql with ?1, ?2 bound finds a row, 0 when not, -1 error. */
 static int any_row(Store *st, const char *sql, const char *a, const char *b)
 {
-    sqlite3_stmt *q;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &q, NULL) != SQLITE_OK)
+    DbStmt *q;
+    if (db_prepare(st->db, sql, &q) != 0)
         return -1;
-    sqlite3_bind_text(q, 1, a, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 2, b, -1, SQLITE_STATIC);
-    int rc = sqlite3_step(q);
-    sqlite3_finalize(q);
-    return rc == SQLITE_ROW ? 1 : rc == SQLITE_DONE ? 0 : -1;
+    db_bind_text(q, 1, a);
+    db_bind_text(q, 2, b);
+    int rc = db_step(q);
+    db_finalize(q);
+    return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
 }
 
 static int exec_update(Store *st, const char *sql, const char *a, const char *b, const char *c, long *moved)
 {
-    sqlite3_stmt *q;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &q, NULL) != SQLITE_OK)
+    DbStmt *q;
+    if (db_prepare(st->db, sql, &q) != 0)
         return -1;
-    sqlite3_bind_text(q, 1, a, -1, SQLITE_STATIC);
-    sqlite3_bind_text(q, 2, b, -1, SQLITE_STATIC);
+    db_bind_text(q, 1, a);
+    db_bind_text(q, 2, b);
     if (c)
-        sqlite3_bind_text(q, 3, c, -1, SQLITE_STATIC);
-    int rc = sqlite3_step(q);
-    sqlite3_finalize(q);
-    if (rc != SQLITE_DONE)
+        db_bind_text(q, 3, c);
+    int rc = db_step(q);
+    db_finalize(q);
+    if (rc != DB_DONE)
         return -1;
-    *moved += sqlite3_changes(st->db);
+    *moved += db_changes(st->db);
     return 0;
 }
 
@@ -146,7 +144,7 @@ int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long lo
         return store_db_fail(st, err, "looking for runs under a line's former hash");
     if (!l && !s1 && !s2)
         return 0;
-    if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to re-key runs");
     /* the stock first, on both line hashes (those on the old one are counted with the line) */
     long also = 0;
@@ -155,18 +153,18 @@ int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long lo
         || (do_stock && do_line && exec_update(st, up_stock, lo, so, sn, &also) < 0)
         || (do_line && exec_update(st, "UPDATE runs SET line_hash=?1, checksum=NULL WHERE line_hash=?2", ln, lo, NULL, moved) < 0)) {
         store_db_fail(st, err, "re-keying runs from a line's former hash");
-        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+        db_exec(st->db, "ROLLBACK");
         *moved = 0;
         return -1;
     }
     if (schema_fill_checksums(st->db, st->path, err) < 0) { /* over the new keys */
-        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+        db_exec(st->db, "ROLLBACK");
         *moved = 0;
         return -1;
     }
-    if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+    if (db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the re-keyed runs");
-        sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+        db_exec(st->db, "ROLLBACK");
         *moved = 0;
         return -1;
     }

@@ -123,6 +123,19 @@ static const char migrate_4[] =
 
 static const char *const migrations[SCHEMA_VERSION] = {migrate_1, migrate_2, migrate_3, migrate_4};
 
+/* A store on a PostgreSQL server: the same steps (db_exec_ddl translates their types), the
+ * version in a table of its own, and what SQLite has by itself: rowid (the order runs were
+ * written in; no part of a run: never hashed or exported) and NULLs sorting as SQLite sorts
+ * them (first ascending, last descending) in the ranking index, so a leaderboard is the same
+ * index walk and the same order as on SQLite. */
+#define SERVER_VERSION_TABLE "ecodrive_schema"
+#define SERVER_MIGRATE_LOCK  "7319019"
+static const char server_extra[] =
+    "ALTER TABLE runs ADD COLUMN rowid BIGSERIAL UNIQUE;"
+    "DROP INDEX runs_rank;"
+    "CREATE INDEX runs_rank ON runs(line_hash, stock_hash, options_hash, policy_hash, status, driver,"
+    " score DESC NULLS LAST, fuel_l NULLS FIRST);";
+
 const char *const schema_run_columns[] = {
     "id", "driver", "line_id", "line_hash", "stock_id", "stock_hash", "date", "mode", "status",
     "time_s", "distance_km", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "delay_s", "on_time",
@@ -141,81 +154,107 @@ const char *const schema_judgement_columns[] = {
     "late_penalty", "early_penalty", "overspeed_penalty", "braking_penalty", "stop_penalty", "missed_penalty",
     "unreached_penalty", "unfinished_penalty", NULL};
 
-static int db_fail(sqlite3 *db, EdError *err, const char *path, const char *what)
+static int db_fail(Db *db, EdError *err, const char *path, const char *what)
 {
-    return ed_fail(err, path, 0, "%s: %s", what, sqlite3_errmsg(db));
+    return ed_fail(err, path, 0, "%s: %s", what, db_errmsg(db));
 }
 
-int schema_version(sqlite3 *db, const char *path, int *version, EdError *err)
+/* The one integer a query gives, into *v. 0 or -1. */
+static int int_of(Db *db, const char *sql, int *v)
 {
-    sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &st, NULL) != SQLITE_OK)
+    DbStmt *st;
+    if (db_prepare(db, sql, &st) != 0)
+        return -1;
+    int rc = db_step(st);
+    if (rc == DB_ROW)
+        *v = db_column_int(st, 0);
+    db_finalize(st);
+    return rc == DB_ROW ? 0 : -1;
+}
+
+/* SQLite: PRAGMA user_version.  The server: the one row of ecodrive_schema, 0 before it is made. */
+int schema_version_db(Db *db, const char *path, int *version, EdError *err)
+{
+    int made = 1;
+    *version = 0;
+    if ((db_server(db) && int_of(db, "SELECT CAST(to_regclass('" SERVER_VERSION_TABLE "') IS NOT NULL AS INTEGER)",
+                                 &made) < 0)
+        || (made && int_of(db, db_server(db) ? "SELECT max(user_version) FROM " SERVER_VERSION_TABLE
+                                             : "PRAGMA user_version", version) < 0))
         return db_fail(db, err, path, "reading the schema version");
-    int rc = sqlite3_step(st);
-    if (rc != SQLITE_ROW) {
-        sqlite3_finalize(st);
-        return db_fail(db, err, path, "reading the schema version");
-    }
-    *version = sqlite3_column_int(st, 0);
-    sqlite3_finalize(st);
     return 0;
 }
 
-int schema_fill_checksums(sqlite3 *db, const char *path, EdError *err)
+int schema_version(sqlite3 *lite, const char *path, int *version, EdError *err)
 {
-    sqlite3_stmt *sel, *upd;
-    if (sqlite3_prepare_v2(db, "SELECT id FROM runs WHERE checksum IS NULL", -1, &sel, NULL) != SQLITE_OK)
+    Db *db = db_wrap_sqlite(lite, 0);
+    if (!db)
+        return ed_fail(err, path, 0, "out of memory");
+    int rc = schema_version_db(db, path, version, err);
+    db_close(db);
+    return rc;
+}
+
+int schema_fill_checksums(Db *db, const char *path, EdError *err)
+{
+    DbStmt *sel, *upd;
+    if (db_prepare(db, "SELECT id FROM runs WHERE checksum IS NULL", &sel) != 0)
         return db_fail(db, err, path, "computing the runs' checksums");
-    if (sqlite3_prepare_v2(db, "UPDATE runs SET checksum=?1 WHERE id=?2", -1, &upd, NULL) != SQLITE_OK) {
-        sqlite3_finalize(sel);
+    if (db_prepare(db, "UPDATE runs SET checksum=?1 WHERE id=?2", &upd) != 0) {
+        db_finalize(sel);
         return db_fail(db, err, path, "computing the runs' checksums");
     }
     int rc;
-    while ((rc = sqlite3_step(sel)) == SQLITE_ROW) {
-        const char *id = (const char *)sqlite3_column_text(sel, 0);
+    while ((rc = db_step(sel)) == DB_ROW) {
+        const char *id = (const char *)db_column_text(sel, 0);
         char sum[17];
-        if (!id || store_run_checksum(db, id, sum) != 0)
+        if (!id || store_run_checksum_db(db, id, sum) != 0)
             break;
-        sqlite3_bind_text(upd, 1, sum, -1, SQLITE_TRANSIENT);
-        sqlite3_bind_text(upd, 2, id, -1, SQLITE_TRANSIENT);
+        db_bind_text(upd, 1, sum);
+        db_bind_text(upd, 2, id);
         if (store_step_done(upd) < 0)
             break;
     }
-    sqlite3_finalize(sel);
-    sqlite3_finalize(upd);
-    if (rc != SQLITE_DONE)
+    db_finalize(sel);
+    db_finalize(upd);
+    if (rc != DB_DONE)
         return db_fail(db, err, path, "computing the runs' checksums");
     return 0;
 }
 
 /* Step 3's C part: the options hash of the v2 options, then the checksum of every run
  * (none has one, from v2). */
-static int checksum_all(sqlite3 *db, const char *path, EdError *err)
+static int checksum_all(Db *db, const char *path, EdError *err)
 {
-    sqlite3_stmt *upd;
+    DbStmt *upd;
     char oh[17];
     store_options_hash(STORE_OPTIONS_V2, oh);
-    if (sqlite3_prepare_v2(db, "UPDATE runs SET options_hash=?1 WHERE options_hash IS NULL", -1, &upd, NULL)
-        != SQLITE_OK)
+    if (db_prepare(db, "UPDATE runs SET options_hash=?1 WHERE options_hash IS NULL", &upd) != 0)
         return db_fail(db, err, path, "migrating to version 3 (options)");
-    sqlite3_bind_text(upd, 1, oh, -1, SQLITE_TRANSIENT);
-    int done = sqlite3_step(upd) == SQLITE_DONE;
-    sqlite3_finalize(upd);
+    db_bind_text(upd, 1, oh);
+    int done = db_step(upd) == DB_DONE;
+    db_finalize(upd);
     if (!done)
         return db_fail(db, err, path, "migrating to version 3 (options)");
     return schema_fill_checksums(db, path, err);
 }
 
-int schema_migrate(sqlite3 *db, const char *path, EdError *err)
+int schema_migrate(Db *db, const char *path, EdError *err)
 {
     int v;
-    if (schema_version(db, path, &v, err) < 0)
+    if (schema_version_db(db, path, &v, err) < 0)
         return -1;
     if (v == SCHEMA_VERSION)
         return 0; /* the common case: no write lock taken */
-    if (sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
-        return db_fail(db, err, path, "locking the store to migrate it");
-    if (schema_version(db, path, &v, err) < 0)
+    /* on the server: one migrating connection at a time (a lock for this transaction) */
+    if (db_exec(db, "BEGIN IMMEDIATE") != 0
+        || (db_server(db) && (db_exec(db, "SELECT pg_advisory_xact_lock(" SERVER_MIGRATE_LOCK ")") != 0
+                              || db_exec_ddl(db, "CREATE TABLE IF NOT EXISTS " SERVER_VERSION_TABLE
+                                                 " (user_version INTEGER NOT NULL)") != 0))) {
+        db_fail(db, err, path, "locking the store to migrate it");
+        goto fail;
+    }
+    if (schema_version_db(db, path, &v, err) < 0)
         goto fail;
     if (v > SCHEMA_VERSION) {
         ed_fail(err, path, 0, "score store has schema version %d; this ecodrive knows up to %d (upgrade ecodrive)",
@@ -228,46 +267,50 @@ int schema_migrate(sqlite3 *db, const char *path, EdError *err)
     }
     int from = v;
     for (; v < SCHEMA_VERSION; v++) {
-        char *msg = NULL;
-        if (sqlite3_exec(db, migrations[v], NULL, NULL, &msg) != SQLITE_OK) {
-            ed_fail(err, path, 0, "migrating the score store from version %d to %d: %s", v, v + 1,
-                    msg ? msg : sqlite3_errmsg(db));
-            sqlite3_free(msg);
+        if (db_exec_ddl(db, migrations[v]) != 0) {
+            ed_fail(err, path, 0, "migrating the score store from version %d to %d: %s", v, v + 1, db_errmsg(db));
             goto fail;
         }
-        char pragma[48];
-        snprintf(pragma, sizeof pragma, "PRAGMA user_version = %d", v + 1); /* an integer we made */
-        if (sqlite3_exec(db, pragma, NULL, NULL, NULL) != SQLITE_OK) {
+        char set[96]; /* an integer we made */
+        snprintf(set, sizeof set,
+                 db_server(db) ? "DELETE FROM " SERVER_VERSION_TABLE "; INSERT INTO " SERVER_VERSION_TABLE " VALUES (%d)"
+                               : "PRAGMA user_version = %d",
+                 v + 1);
+        if (db_exec(db, set) != 0) {
             db_fail(db, err, path, "setting the schema version");
             goto fail;
         }
     }
+    if (db_server(db) && from == 0 && db_exec_ddl(db, server_extra) != 0) {
+        db_fail(db, err, path, "setting up the server's store");
+        goto fail;
+    }
     /* step 3's checksums, once every table a checksum reads (v4's judgements) is there */
     if (from < 3 && checksum_all(db, path, err) < 0)
         goto fail;
-    if (sqlite3_exec(db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+    if (db_exec(db, "COMMIT") != 0) {
         db_fail(db, err, path, "committing the migration");
         goto fail;
     }
     return 0;
 fail:
-    sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+    db_exec(db, "ROLLBACK");
     return -1;
 }
 
 /* Compare the columns of table `name` with the NULL-terminated list want. */
-static int check_columns(sqlite3 *db, const char *path, const char *name, const char *const *want, EdError *err)
+static int check_columns(Db *db, const char *path, const char *name, const char *const *want, EdError *err)
 {
-    sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(db, "SELECT name FROM pragma_table_info(?1)", -1, &st, NULL) != SQLITE_OK)
+    DbStmt *st;
+    if (db_prepare(db, "SELECT name FROM pragma_table_info(?1)", &st) != 0)
         return db_fail(db, err, path, "reading the schema");
-    sqlite3_bind_text(st, 1, name, -1, SQLITE_STATIC);
+    db_bind_text(st, 1, name);
     int nwant = 0;
     while (want[nwant])
         nwant++;
     int ngot = 0, rc;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-        const char *col = (const char *)sqlite3_column_text(st, 0);
+    while ((rc = db_step(st)) == DB_ROW) {
+        const char *col = (const char *)db_column_text(st, 0);
         int found = 0;
         for (int i = 0; i < nwant && col; i++)
             if (strcmp(col, want[i]) == 0)
@@ -275,37 +318,36 @@ static int check_columns(sqlite3 *db, const char *path, const char *name, const 
         if (!found) {
             ed_fail(err, path, 0, "unexpected schema: table %s has an unknown column '%.60s'", name,
                     col ? col : "(null)");
-            sqlite3_finalize(st);
+            db_finalize(st);
             return -1;
         }
         ngot++;
     }
-    sqlite3_finalize(st);
-    if (rc != SQLITE_DONE)
+    db_finalize(st);
+    if (rc != DB_DONE)
         return db_fail(db, err, path, "reading the schema");
     if (ngot != nwant)
         return ed_fail(err, path, 0, "unexpected schema: table %s has %d columns, expected %d", name, ngot, nwant);
     return 0;
 }
 
-int schema_check(sqlite3 *db, const char *path, EdError *err)
+static int check_schema(Db *db, const char *path, EdError *err)
 {
     int v;
-    if (schema_version(db, path, &v, err) < 0)
+    if (schema_version_db(db, path, &v, err) < 0)
         return -1;
     if (v != SCHEMA_VERSION)
         return ed_fail(err, path, 0,
                        "score store has schema version %d, expected %d (open it once with this ecodrive, "
                        "e.g. `ecodrive scores export --db FILE`, to migrate it)",
                        v, SCHEMA_VERSION);
-    sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(db, "SELECT type, name FROM sqlite_schema WHERE name NOT LIKE 'sqlite_%'", -1, &st,
-                           NULL) != SQLITE_OK)
+    DbStmt *st;
+    if (db_prepare(db, "SELECT type, name FROM sqlite_schema WHERE name NOT LIKE 'sqlite_%'", &st) != 0)
         return db_fail(db, err, path, "reading the schema");
     int rc, tables = 0;
-    while ((rc = sqlite3_step(st)) == SQLITE_ROW) {
-        const char *type = (const char *)sqlite3_column_text(st, 0);
-        const char *name = (const char *)sqlite3_column_text(st, 1);
+    while ((rc = db_step(st)) == DB_ROW) {
+        const char *type = (const char *)db_column_text(st, 0);
+        const char *name = (const char *)db_column_text(st, 1);
         if (!type || !name)
             continue;
         if (strcmp(type, "index") == 0 || (strcmp(type, "table") == 0 && plan_cache_own_table(name)))
@@ -317,11 +359,11 @@ int schema_check(sqlite3 *db, const char *path, EdError *err)
             continue;
         }
         ed_fail(err, path, 0, "unexpected schema: %.10s '%.60s'", type, name);
-        sqlite3_finalize(st);
+        db_finalize(st);
         return -1;
     }
-    sqlite3_finalize(st);
-    if (rc != SQLITE_DONE)
+    db_finalize(st);
+    if (rc != DB_DONE)
         return db_fail(db, err, path, "reading the schema");
     if (tables != 4)
         return ed_fail(err, path, 0, "unexpected schema: expected the tables runs, timing, events and judgements");
@@ -331,4 +373,14 @@ int schema_check(sqlite3 *db, const char *path, EdError *err)
         || check_columns(db, path, "judgements", schema_judgement_columns, err) < 0)
         return -1;
     return 0;
+}
+
+int schema_check(sqlite3 *lite, const char *path, EdError *err)
+{
+    Db *db = db_wrap_sqlite(lite, 0);
+    if (!db)
+        return ed_fail(err, path, 0, "out of memory");
+    int rc = check_schema(db, path, err);
+    db_close(db);
+    return rc;
 }

@@ -10,6 +10,8 @@
 
 #include "../src/err.h"
 
+#include "db.h"
+
 #include <sqlite3.h>
 
 #define SCHEMA_VERSION 4 /* the version this program writes */
@@ -18,10 +20,12 @@
  * re-reads user_version inside it, so two processes opening the same new store
  * migrate it once.  Refuses a store newer than SCHEMA_VERSION.  path is for
  * messages.  Returns 0, or -1 with err (the store is left at its old version). */
-int schema_migrate(sqlite3 *db, const char *path, EdError *err);
+int schema_migrate(Db *db, const char *path, EdError *err);
 
-/* Read PRAGMA user_version into *version. Returns 0 or -1 with err. */
-int schema_version(sqlite3 *db, const char *path, int *version, EdError *err);
+/* Read PRAGMA user_version (on a server: its version table's) into *version.
+ * Returns 0 or -1 with err. */
+int schema_version_db(Db *db, const char *path, int *version, EdError *err);
+int schema_version(sqlite3 *db, const char *path, int *version, EdError *err); /* an SQLite file's */
 
 /* Check that db (an untrusted file, e.g. for import) has exactly the current
  * schema: user_version == SCHEMA_VERSION and the tables runs, timing and events
@@ -32,7 +36,7 @@ int schema_check(sqlite3 *db, const char *path, EdError *err);
 /* The checksum (store_run_checksum) of every run that has none: after a migration,
  * or after an UPDATE that changed runs and set their checksum to NULL.  Call it inside
  * the transaction that changed them.  Returns 0, or -1 with err. */
-int schema_fill_checksums(sqlite3 *db, const char *path, EdError *err);
+int schema_fill_checksums(Db *db, const char *path, EdError *err);
 
 /* Column names of the current tables, in insert order, NULL-terminated (for
  * copying rows column by column with bound parameters). */

@@ -18,7 +18,7 @@
 
 int store_db_fail(Store *st, EdError *err, const char *what)
 {
-    return ed_fail(err, st->path, 0, "%s: %s", what, sqlite3_errmsg(st->db));
+    return ed_fail(err, st->path, 0, "%s: %s", what, db_errmsg(st->db));
 }
 
 int store_default_path(char *buf, size_t n, EdError *err)
@@ -44,7 +44,7 @@ int store_default_path(char *buf, size_t n, EdError *err)
 
 /* "INSERT INTO t(a,b,…) VALUES(?1,?2,…)" from our own column list. */
 static int prepare_insert(Store *st, const char *table, const char *const *cols, const char *verb,
-                          sqlite3_stmt **out)
+                          DbStmt **out)
 {
     char sql[2048];
     size_t n = (size_t)snprintf(sql, sizeof sql, "%s INTO %s(", verb, table);
@@ -55,32 +55,29 @@ static int prepare_insert(Store *st, const char *table, const char *const *cols,
     for (int i = 0; i < k; i++)
         n += (size_t)snprintf(sql + n, sizeof sql - n, "%s?%d", i ? "," : "", i + 1);
     snprintf(sql + n, sizeof sql - n, ")");
-    return sqlite3_prepare_v3(st->db, sql, -1, SQLITE_PREPARE_PERSISTENT, out, NULL) == SQLITE_OK ? 0 : -1;
+    return db_prepare(st->db, sql, out) == 0 ? 0 : -1;
 }
 
-int store_open(Store **out, const char *path, EdError *err)
+/* The SQLite file at path, set up: WAL mode (a busy switch retried), foreign keys,
+ * full sync, the memory map.  0, or -1 with err. */
+static int open_file(Store *st, const char *path, EdError *err)
 {
-    *out = NULL;
-    Store *st = calloc(1, sizeof *st);
-    if (!st)
-        return ed_fail(err, path, 0, "out of memory");
-    ed_strlcpy(st->path, path, sizeof st->path);
-    int rc = sqlite3_open_v2(path, &st->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
-    if (rc != SQLITE_OK) {
-        if (st->db)
-            store_db_fail(st, err, "cannot open the score store");
-        else
-            ed_fail(err, path, 0, "cannot open the score store: out of memory");
-        store_close(st);
-        return -1;
+    sqlite3 *lite = NULL;
+    int rc = sqlite3_open_v2(path, &lite, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    st->db = lite ? db_wrap_sqlite(lite, 1) : NULL;
+    if (!st->db) {
+        sqlite3_close_v2(lite);
+        return ed_fail(err, path, 0, "cannot open the score store: out of memory");
     }
-    sqlite3_extended_result_codes(st->db, 1);
-    sqlite3_busy_timeout(st->db, 10000);
+    if (rc != SQLITE_OK)
+        return store_db_fail(st, err, "cannot open the score store");
+    sqlite3_extended_result_codes(lite, 1);
+    sqlite3_busy_timeout(lite, 10000);
     /* a WAL-mode switch needs a moment of exclusivity: retry a busy one */
     sqlite3_stmt *q = NULL;
     int ok = 0;
     for (int tries = 0; tries < 200 && !ok; tries++) {
-        if (sqlite3_prepare_v2(st->db, "PRAGMA journal_mode=WAL", -1, &q, NULL) != SQLITE_OK)
+        if (sqlite3_prepare_v2(lite, "PRAGMA journal_mode=WAL", -1, &q, NULL) != SQLITE_OK)
             break;
         rc = sqlite3_step(q);
         if (rc == SQLITE_ROW) {
@@ -95,14 +92,32 @@ int store_open(Store **out, const char *path, EdError *err)
     }
     if (ok != 1) {
         if (ok == -1 || rc == SQLITE_ROW)
-            ed_fail(err, path, 0, "cannot switch the score store to WAL mode");
-        else
-            store_db_fail(st, err, "cannot open the score store");
-        store_close(st);
-        return -1;
+            return ed_fail(err, path, 0, "cannot switch the score store to WAL mode");
+        return store_db_fail(st, err, "cannot open the score store");
     }
-    if (sqlite3_exec(st->db, "PRAGMA foreign_keys=ON; PRAGMA synchronous=FULL; PRAGMA mmap_size=268435456", NULL, NULL, NULL) != SQLITE_OK) {
-        store_db_fail(st, err, "cannot set up the score store");
+    if (db_exec(st->db, "PRAGMA foreign_keys=ON; PRAGMA synchronous=FULL; PRAGMA mmap_size=268435456") != 0)
+        return store_db_fail(st, err, "cannot set up the score store");
+    return 0;
+}
+
+int store_open(Store **out, const char *path, EdError *err)
+{
+    *out = NULL;
+    Store *st = calloc(1, sizeof *st);
+    if (!st)
+        return ed_fail(err, path, 0, "out of memory");
+    ed_strlcpy(st->path, path, sizeof st->path);
+    /* the back-end: a server for a postgresql:// or postgres:// URI, else an SQLite file */
+    int rc;
+    if (db_is_server(path)) {
+        char why[ED_ERR_MSG];
+        rc = db_connect(&st->db, path, why, sizeof why);
+        if (rc < 0)
+            ed_fail(err, path, 0, "cannot reach the score store's server: %s", why);
+    } else {
+        rc = open_file(st, path, err);
+    }
+    if (rc < 0) {
         store_close(st);
         return -1;
     }
@@ -113,8 +128,7 @@ int store_open(Store **out, const char *path, EdError *err)
     if (prepare_insert(st, "runs", schema_run_columns, "INSERT", &st->ins_run) < 0
         || prepare_insert(st, "timing", schema_timing_columns, "INSERT", &st->ins_timing) < 0
         || prepare_insert(st, "events", schema_event_columns, "INSERT", &st->ins_event) < 0
-        || sqlite3_prepare_v3(st->db, "UPDATE runs SET checksum=?1 WHERE id=?2", -1, SQLITE_PREPARE_PERSISTENT,
-                              &st->set_checksum, NULL) != SQLITE_OK) {
+        || db_prepare(st->db, "UPDATE runs SET checksum=?1 WHERE id=?2", &st->set_checksum) != 0) {
         store_db_fail(st, err, "preparing the store's statements");
         store_close(st);
         return -1;
@@ -125,27 +139,37 @@ int store_open(Store **out, const char *path, EdError *err)
 
 int store_has_run(Store *st, const char *id)
 {
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, "SELECT 1 FROM runs WHERE id=?1", -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, "SELECT 1 FROM runs WHERE id=?1", &s) != 0)
         return -1;
-    sqlite3_bind_text(s, 1, id, -1, SQLITE_TRANSIENT);
-    int rc = sqlite3_step(s);
-    sqlite3_finalize(s);
-    return rc == SQLITE_ROW ? 1 : rc == SQLITE_DONE ? 0 : -1;
+    db_bind_text(s, 1, id);
+    int rc = db_step(s);
+    db_finalize(s);
+    return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
 }
 
 void store_close(Store *st)
 {
     if (!st)
         return;
-    sqlite3_stmt *const owned[] = {st->ins_run, st->ins_timing, st->ins_event, st->set_checksum};
+    DbStmt *const owned[] = {st->ins_run, st->ins_timing, st->ins_event, st->set_checksum};
     for (size_t i = 0; i < sizeof owned / sizeof owned[0]; i++)
-        sqlite3_finalize(owned[i]);
-    sqlite3_close_v2(st->db);
+        db_finalize(owned[i]);
+    db_close(st->db);
     free(st);
 }
 
+int store_path_is_server(const char *path)
+{
+    return db_is_server(path);
+}
+
 sqlite3 *store_db(Store *st)
+{
+    return db_sqlite(st->db);
+}
+
+Db *store_dbh(Store *st)
 {
     return st->db;
 }
@@ -157,35 +181,35 @@ const char *store_path(const Store *st)
 
 /* ---- writing ---- */
 
-static void bind_num(sqlite3_stmt *s, int i, double v)
+static void bind_num(DbStmt *s, int i, double v)
 {
     if (isnan(v) || isinf(v))
-        sqlite3_bind_null(s, i);
+        db_bind_null(s, i);
     else
-        sqlite3_bind_double(s, i, v);
+        db_bind_double(s, i, v);
 }
 
-int store_step_done(sqlite3_stmt *s)
+int store_step_done(DbStmt *s)
 {
-    int rc = sqlite3_step(s);
-    sqlite3_reset(s);
-    sqlite3_clear_bindings(s);
-    return rc == SQLITE_DONE ? 0 : -1;
+    int rc = db_step(s);
+    db_reset(s);
+    db_clear_bindings(s);
+    return rc == DB_DONE ? 0 : -1;
 }
 
-static int bind_run(sqlite3_stmt *s, const RunRecord *r)
+static int bind_run(DbStmt *s, const RunRecord *r)
 {
     const ScoreParts *p = &r->parts;
     int i = 0;
-    sqlite3_bind_text(s, ++i, r->id, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, r->driver, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, r->line_id, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, r->line_hash, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, r->stock_id, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, r->stock_hash, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, r->date, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, store_mode_name(r->mode), -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, ++i, store_status_name(r->status), -1, SQLITE_STATIC);
+    db_bind_text(s, ++i, r->id);
+    db_bind_text(s, ++i, r->driver);
+    db_bind_text(s, ++i, r->line_id);
+    db_bind_text(s, ++i, r->line_hash);
+    db_bind_text(s, ++i, r->stock_id);
+    db_bind_text(s, ++i, r->stock_hash);
+    db_bind_text(s, ++i, r->date);
+    db_bind_text(s, ++i, store_mode_name(r->mode));
+    db_bind_text(s, ++i, store_status_name(r->status));
     bind_num(s, ++i, r->time_s);
     bind_num(s, ++i, r->distance_km);
     bind_num(s, ++i, r->fuel_l);
@@ -193,16 +217,16 @@ static int bind_run(sqlite3_stmt *s, const RunRecord *r)
     bind_num(s, ++i, r->co2_kg);
     bind_num(s, ++i, r->cost);
     bind_num(s, ++i, r->delay_s);
-    sqlite3_bind_int(s, ++i, r->on_time);
-    sqlite3_bind_int(s, ++i, r->overspeed_events);
-    sqlite3_bind_int(s, ++i, r->decel_events);
-    sqlite3_bind_int(s, ++i, r->late_events);
-    sqlite3_bind_int(s, ++i, r->missed_stops);
+    db_bind_int(s, ++i, r->on_time);
+    db_bind_int(s, ++i, r->overspeed_events);
+    db_bind_int(s, ++i, r->decel_events);
+    db_bind_int(s, ++i, r->late_events);
+    db_bind_int(s, ++i, r->missed_stops);
     bind_num(s, ++i, r->overspeed_kmh_km);
     bind_num(s, ++i, p->score);
-    sqlite3_bind_text(s, ++i, p->ref_kind, -1, SQLITE_STATIC);
+    db_bind_text(s, ++i, p->ref_kind);
     bind_num(s, ++i, p->ref_fuel_l);
-    sqlite3_bind_text(s, ++i, p->policy_hash, -1, SQLITE_STATIC);
+    db_bind_text(s, ++i, p->policy_hash);
     bind_num(s, ++i, p->fuel_bonus);
     bind_num(s, ++i, p->fuel_penalty);
     bind_num(s, ++i, p->late_penalty);
@@ -212,31 +236,31 @@ static int bind_run(sqlite3_stmt *s, const RunRecord *r)
     bind_num(s, ++i, p->stop_penalty);
     bind_num(s, ++i, p->missed_penalty);
     bind_num(s, ++i, p->unreached_penalty);
-    sqlite3_bind_int(s, ++i, r->ntiming);
-    sqlite3_bind_int(s, ++i, r->nevents);
+    db_bind_int(s, ++i, r->ntiming);
+    db_bind_int(s, ++i, r->nevents);
     if (r->trace && r->trace_len) {
-        sqlite3_bind_text(s, ++i, STORE_TRACE_FORMAT, -1, SQLITE_STATIC);
-        sqlite3_bind_blob64(s, ++i, r->trace, r->trace_len, SQLITE_STATIC);
+        db_bind_text(s, ++i, STORE_TRACE_FORMAT);
+        db_bind_blob(s, ++i, r->trace, r->trace_len);
     } else {
-        sqlite3_bind_null(s, ++i);
-        sqlite3_bind_null(s, ++i);
+        db_bind_null(s, ++i);
+        db_bind_null(s, ++i);
     }
     if (r->options)
-        sqlite3_bind_text(s, ++i, r->options, -1, SQLITE_STATIC);
+        db_bind_text(s, ++i, r->options);
     else
-        sqlite3_bind_null(s, ++i);
+        db_bind_null(s, ++i);
     if (r->policy)
-        sqlite3_bind_text(s, ++i, r->policy, -1, SQLITE_STATIC);
+        db_bind_text(s, ++i, r->policy);
     else
-        sqlite3_bind_null(s, ++i);
+        db_bind_null(s, ++i);
     bind_num(s, ++i, p->unfinished_penalty);
-    sqlite3_bind_null(s, ++i); /* checksum: computed from the stored rows (store_add_run) */
+    db_bind_null(s, ++i); /* checksum: computed from the stored rows (store_add_run) */
     char oh[17];
     store_options_hash(r->options, oh);
     if (r->options)
-        sqlite3_bind_text(s, ++i, oh, -1, SQLITE_TRANSIENT);
+        db_bind_text(s, ++i, oh);
     else
-        sqlite3_bind_null(s, ++i);
+        db_bind_null(s, ++i);
     return i;
 }
 
@@ -246,12 +270,12 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         return ed_fail(err, st->path, 0, "run id '%.40s' is not %d hex digits", r->id, STORE_ID_LEN);
     if (!*r->driver || !store_name_ok(r->driver))
         return ed_fail(err, st->path, 0, "driver name is empty or not UTF-8 text");
-    if (sqlite3_exec(st->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) != SQLITE_OK)
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to record a run");
     int n = bind_run(st->ins_run, r);
-    if (n != sqlite3_bind_parameter_count(st->ins_run)) {
+    if (n != db_param_count(st->ins_run)) {
         ed_fail(err, st->path, 0, "internal: %d run columns bound, %d expected", n,
-                sqlite3_bind_parameter_count(st->ins_run));
+                db_param_count(st->ins_run));
         goto fail;
     }
     if (store_step_done(st->ins_run) < 0) {
@@ -260,16 +284,16 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
     }
     for (int k = 0; k < r->ntiming; k++) {
         const RunTiming *t = &r->timing[k];
-        sqlite3_stmt *s = st->ins_timing;
-        sqlite3_bind_text(s, 1, r->id, -1, SQLITE_STATIC);
-        sqlite3_bind_int(s, 2, t->idx);
-        sqlite3_bind_text(s, 3, t->station, -1, SQLITE_STATIC);
-        sqlite3_bind_double(s, 4, t->km);
-        sqlite3_bind_int(s, 5, t->stop);
+        DbStmt *s = st->ins_timing;
+        db_bind_text(s, 1, r->id);
+        db_bind_int(s, 2, t->idx);
+        db_bind_text(s, 3, t->station);
+        db_bind_double(s, 4, t->km);
+        db_bind_int(s, 5, t->stop);
         bind_num(s, 6, t->scheduled_s);
         bind_num(s, 7, t->reached ? t->actual_s : NAN);
         bind_num(s, 8, t->reached ? t->delay_s : NAN);
-        sqlite3_bind_int(s, 9, t->stopped);
+        db_bind_int(s, 9, t->stopped);
         bind_num(s, 10, t->stop_error_m);
         if (store_step_done(s) < 0) {
             store_db_fail(st, err, "recording the run's timing points");
@@ -278,14 +302,14 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
     }
     for (int k = 0; k < r->nevents; k++) {
         const RunEvent *e = &r->events[k];
-        sqlite3_stmt *s = st->ins_event;
-        sqlite3_bind_text(s, 1, r->id, -1, SQLITE_STATIC);
-        sqlite3_bind_int(s, 2, k);
-        sqlite3_bind_text(s, 3, sim_event_name(e->kind), -1, SQLITE_STATIC);
+        DbStmt *s = st->ins_event;
+        db_bind_text(s, 1, r->id);
+        db_bind_int(s, 2, k);
+        db_bind_text(s, 3, sim_event_name(e->kind));
         if (e->station >= 0)
-            sqlite3_bind_int(s, 4, e->station);
+            db_bind_int(s, 4, e->station);
         else
-            sqlite3_bind_null(s, 4);
+            db_bind_null(s, 4);
         bind_num(s, 5, e->km);
         bind_num(s, 6, e->time_s);
         bind_num(s, 7, e->value);
@@ -297,25 +321,25 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
     }
     /* the checksum over the rows as stored, in the same transaction */
     char sum[17];
-    if (store_run_checksum(st->db, r->id, sum) != 0) {
+    if (store_run_checksum_db(st->db, r->id, sum) != 0) {
         store_db_fail(st, err, "computing the run's checksum");
         goto fail;
     }
-    sqlite3_bind_text(st->set_checksum, 1, sum, -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(st->set_checksum, 2, r->id, -1, SQLITE_STATIC);
+    db_bind_text(st->set_checksum, 1, sum);
+    db_bind_text(st->set_checksum, 2, r->id);
     if (store_step_done(st->set_checksum) < 0) {
         store_db_fail(st, err, "recording the run's checksum");
         goto fail;
     }
-    if (sqlite3_exec(st->db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
+    if (db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the run");
         goto fail;
     }
     return 0;
 fail:
-    sqlite3_reset(st->ins_run);
-    sqlite3_clear_bindings(st->ins_run);
-    sqlite3_exec(st->db, "ROLLBACK", NULL, NULL, NULL);
+    db_reset(st->ins_run);
+    db_clear_bindings(st->ins_run);
+    db_exec(st->db, "ROLLBACK");
     return -1;
 }
 
@@ -332,14 +356,14 @@ void *store_grow(void *v, int n, int *cap, int first, size_t size)
     return g;
 }
 
-double store_col_num(sqlite3_stmt *s, int i)
+double store_col_num(DbStmt *s, int i)
 {
-    return sqlite3_column_type(s, i) == SQLITE_NULL ? NAN : sqlite3_column_double(s, i);
+    return db_column_type(s, i) == DB_NULL ? NAN : db_column_double(s, i);
 }
 
-static void col_text(sqlite3_stmt *s, int i, char *dst, size_t n)
+static void col_text(DbStmt *s, int i, char *dst, size_t n)
 {
-    const char *t = (const char *)sqlite3_column_text(s, i);
+    const char *t = (const char *)db_column_text(s, i);
     ed_strlcpy(dst, t ? t : "", n);
 }
 
@@ -359,7 +383,7 @@ static void run_cols_sql(char *buf, size_t n, const char *prefix, int with_trace
     }
 }
 
-static int read_run_row(sqlite3_stmt *s, RunRecord *r)
+static int read_run_row(DbStmt *s, RunRecord *r)
 {
     memset(r, 0, sizeof *r);
     ScoreParts *p = &r->parts;
@@ -385,11 +409,11 @@ static int read_run_row(sqlite3_stmt *s, RunRecord *r)
     r->co2_kg = store_col_num(s, i++);
     r->cost = store_col_num(s, i++);
     r->delay_s = store_col_num(s, i++);
-    r->on_time = sqlite3_column_int(s, i++);
-    r->overspeed_events = sqlite3_column_int(s, i++);
-    r->decel_events = sqlite3_column_int(s, i++);
-    r->late_events = sqlite3_column_int(s, i++);
-    r->missed_stops = sqlite3_column_int(s, i++);
+    r->on_time = db_column_int(s, i++);
+    r->overspeed_events = db_column_int(s, i++);
+    r->decel_events = db_column_int(s, i++);
+    r->late_events = db_column_int(s, i++);
+    r->missed_stops = db_column_int(s, i++);
     r->overspeed_kmh_km = store_col_num(s, i++);
     p->score = store_col_num(s, i++);
     col_text(s, i++, p->ref_kind, sizeof p->ref_kind);
@@ -404,11 +428,11 @@ static int read_run_row(sqlite3_stmt *s, RunRecord *r)
     p->stop_penalty = store_col_num(s, i++);
     p->missed_penalty = store_col_num(s, i++);
     p->unreached_penalty = store_col_num(s, i++);
-    r->ntiming = sqlite3_column_int(s, i++);
-    r->nevents = sqlite3_column_int(s, i++);
+    r->ntiming = db_column_int(s, i++);
+    r->nevents = db_column_int(s, i++);
     i++; /* trace_format: only STORE_TRACE_FORMAT is written */
-    int bytes = sqlite3_column_bytes(s, i);
-    const void *blob = sqlite3_column_blob(s, i);
+    int bytes = db_column_bytes(s, i);
+    const void *blob = db_column_blob(s, i);
     if (blob && bytes > 0) {
         r->trace = malloc((size_t)bytes);
         if (!r->trace)
@@ -418,7 +442,7 @@ static int read_run_row(sqlite3_stmt *s, RunRecord *r)
     }
     i++;
     for (int k = 0; k < 2; k++, i++) { /* options, policy */
-        const char *t = (const char *)sqlite3_column_text(s, i);
+        const char *t = (const char *)db_column_text(s, i);
         if (!t)
             continue;
         char *c = strdup(t);
@@ -438,11 +462,11 @@ static int read_run_row(sqlite3_stmt *s, RunRecord *r)
 }
 
 /* Step s to the end, collecting run rows (no arrays). */
-static int collect_runs(Store *st, sqlite3_stmt *s, RunRecord **out, int *n, EdError *err)
+static int collect_runs(Store *st, DbStmt *s, RunRecord **out, int *n, EdError *err)
 {
     RunRecord *v = NULL;
     int cnt = 0, cap = 0, rc;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         RunRecord *nv = store_grow(v, cnt, &cap, 32, sizeof *v);
         if (!nv) {
             store_records_free(v, cnt);
@@ -455,7 +479,7 @@ static int collect_runs(Store *st, sqlite3_stmt *s, RunRecord **out, int *n, EdE
         }
         cnt++;
     }
-    if (rc != SQLITE_DONE) {
+    if (rc != DB_DONE) {
         store_records_free(v, cnt);
         return store_db_fail(st, err, "reading runs");
     }
@@ -481,21 +505,21 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
              "         AND driver > d.driver) FROM d WHERE d.driver IS NOT NULL)"
              " SELECT %s FROM d JOIN runs r ON r.rowid = (SELECT rowid FROM runs INDEXED BY runs_rank"
              "   WHERE " GROUP_WHERE " AND driver=d.driver"
-             "   ORDER BY score DESC, fuel_l ASC LIMIT 1)"
-             " ORDER BY r.score DESC, r.fuel_l ASC, r.driver",
+             "   ORDER BY score DESC NULLS LAST, fuel_l ASC NULLS FIRST LIMIT 1)"
+             " ORDER BY r.score DESC NULLS LAST, r.fuel_l ASC NULLS FIRST, r.driver",
              cols);
 #undef GROUP_WHERE
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
         return store_db_fail(st, err, "preparing the leaderboard");
-    sqlite3_bind_text(s, 1, g->line_hash, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 2, g->stock_hash, -1, SQLITE_STATIC);
+    db_bind_text(s, 1, g->line_hash);
+    db_bind_text(s, 2, g->stock_hash);
     char oh[17];
     store_options_hash(g->options ? g->options : "", oh);
-    sqlite3_bind_text(s, 3, oh, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 4, g->policy_hash ? g->policy_hash : "", -1, SQLITE_STATIC);
+    db_bind_text(s, 3, oh);
+    db_bind_text(s, 4, g->policy_hash ? g->policy_hash : "");
     int rc = collect_runs(st, s, out, n, err);
-    sqlite3_finalize(s);
+    db_finalize(s);
     return rc;
 }
 
@@ -504,35 +528,33 @@ int store_groups(Store *st, const char *line_hash, const char *stock_hash, Store
 {
     *out = NULL;
     *n = 0;
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db,
-                           "SELECT options, policy_hash, sum(status='finished'), count(*) FROM runs"
+    DbStmt *s;
+    if (db_prepare(st->db, "SELECT options, policy_hash, sum(CASE WHEN status='finished' THEN 1 ELSE 0 END), count(*) FROM runs"
                            " WHERE line_hash=?1 AND stock_hash=?2 GROUP BY options, policy_hash"
-                           " ORDER BY 3 DESC, 4 DESC, 1, 2",
-                           -1, &s, NULL) != SQLITE_OK)
+                           " ORDER BY 3 DESC, 4 DESC, 1 NULLS FIRST, 2 NULLS FIRST", &s) != 0)
         return store_db_fail(st, err, "preparing the list of groups");
-    sqlite3_bind_text(s, 1, line_hash, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 2, stock_hash, -1, SQLITE_STATIC);
+    db_bind_text(s, 1, line_hash);
+    db_bind_text(s, 2, stock_hash);
     StoreGroupCount *v = NULL;
     int cnt = 0, cap = 0, rc;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         StoreGroupCount *nv = store_grow(v, cnt, &cap, 8, sizeof *v);
         if (!nv)
             goto oom;
         v = nv;
         StoreGroupCount *g = &v[cnt];
         memset(g, 0, sizeof *g);
-        const char *o = (const char *)sqlite3_column_text(s, 0);
+        const char *o = (const char *)db_column_text(s, 0);
         g->options = strdup(o ? o : "");
         if (!g->options)
             goto oom;
         col_text(s, 1, g->policy_hash, sizeof g->policy_hash);
-        g->finished = (long)sqlite3_column_int64(s, 2);
-        g->runs = (long)sqlite3_column_int64(s, 3);
+        g->finished = (long)db_column_int64(s, 2);
+        g->runs = (long)db_column_int64(s, 3);
         cnt++;
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE) {
+    db_finalize(s);
+    if (rc != DB_DONE) {
         store_groups_free(v, cnt);
         return store_db_fail(st, err, "listing the groups");
     }
@@ -540,7 +562,7 @@ int store_groups(Store *st, const char *line_hash, const char *stock_hash, Store
     *n = cnt;
     return 0;
 oom:
-    sqlite3_finalize(s);
+    db_finalize(s);
     store_groups_free(v, cnt);
     return ed_fail(err, st->path, 0, "out of memory");
 }
@@ -572,12 +594,12 @@ static void filter_sql(char *buf, size_t n, const char *cols, const StoreFilter 
         snprintf(buf + k, n - k, " ORDER BY %s date, rowid", f->by_driver ? "driver," : "");
 }
 
-static void filter_bind(sqlite3_stmt *s, const StoreFilter *f, const StoreDates *d)
+static void filter_bind(DbStmt *s, const StoreFilter *f, const StoreDates *d)
 {
     const char *given[] = {f->driver, f->line_hash, f->stock_hash, d ? d->since : NULL, d ? d->until : NULL};
     for (int i = 0; i < 5; i++)
         if (given[i])
-            sqlite3_bind_text(s, i + 1, given[i], -1, SQLITE_STATIC);
+            db_bind_text(s, i + 1, given[i]);
 }
 
 int store_list_runs(Store *st, const StoreFilter *f, RunRecord **out, int *n, EdError *err)
@@ -593,13 +615,20 @@ int store_list_runs_dated(Store *st, const StoreFilter *f, const StoreDates *d, 
     char cols[2048], sql[4096];
     run_cols_sql(cols, sizeof cols, "", 0, f->with_policy);
     filter_sql(sql, sizeof sql, cols, f, d);
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
         return store_db_fail(st, err, "preparing the run list");
     filter_bind(s, f, d);
     int rc = collect_runs(st, s, out, n, err);
-    sqlite3_finalize(s);
+    db_finalize(s);
     return rc;
+}
+
+/* A PRAGMA of the SQLite file (none on a server). */
+static void file_pragma(Store *st, const char *sql)
+{
+    if (!db_server(st->db))
+        db_exec(st->db, sql);
 }
 
 int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRunFn fn, void *ctx, EdError *err)
@@ -608,23 +637,19 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
     filter_sql(sql, sizeof sql, "id", f, d);
     /* read, not mapped: the store's 256 MB memory map (store_open) would count every page of
      * a whole-store walk in the process's memory; the page cache alone stays ~2 MB */
-    sqlite3_exec(st->db, "PRAGMA mmap_size=0", NULL, NULL, NULL);
-    if (sqlite3_exec(st->db, "BEGIN", NULL, NULL, NULL) != SQLITE_OK) {
+    file_pragma(st, "PRAGMA mmap_size=0");
+    DbStmt *s = NULL;
+    if (db_exec(st->db, "BEGIN") != 0 || db_prepare(st->db, sql, &s) != 0) {
         store_db_fail(st, err, "reading the runs");
-        sqlite3_exec(st->db, "PRAGMA mmap_size=268435456", NULL, NULL, NULL);
-        return -1;
-    }
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &s, NULL) != SQLITE_OK) {
-        store_db_fail(st, err, "reading the runs");
-        sqlite3_exec(st->db, "COMMIT; PRAGMA mmap_size=268435456", NULL, NULL, NULL);
+        db_exec(st->db, "COMMIT");
+        file_pragma(st, "PRAGMA mmap_size=268435456");
         return -1;
     }
     filter_bind(s, f, d);
     int rc, ret = 0;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         char id[STORE_ID_LEN + 1];
-        const char *t = (const char *)sqlite3_column_text(s, 0);
+        const char *t = (const char *)db_column_text(s, 0);
         ed_strlcpy(id, t ? t : "", sizeof id);
         RunRecord r;
         int got = store_get_run(st, id, &r, err);
@@ -637,10 +662,11 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
         if (ret != 0)
             break;
     }
-    if (ret == 0 && rc != SQLITE_DONE)
+    if (ret == 0 && rc != DB_DONE)
         ret = store_db_fail(st, err, "reading the runs");
-    sqlite3_finalize(s);
-    sqlite3_exec(st->db, "COMMIT; PRAGMA mmap_size=268435456", NULL, NULL, NULL); /* as store_open set it */
+    db_finalize(s);
+    db_exec(st->db, "COMMIT");
+    file_pragma(st, "PRAGMA mmap_size=268435456"); /* as store_open set it */
     return ret;
 }
 
@@ -651,15 +677,15 @@ int store_list_ids(Store *st, const StoreFilter *f, const StoreDates *d, char (*
     *n = 0;
     char sql[1024];
     filter_sql(sql, sizeof sql, "id", f, d);
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
         return store_db_fail(st, err, "preparing the run list");
     filter_bind(s, f, d);
     int rc, cap = 0;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         char (*g)[STORE_ID_LEN + 1] = store_grow(*ids, *n, &cap, 256, sizeof **ids);
         if (!g) {
-            sqlite3_finalize(s);
+            db_finalize(s);
             free(*ids);
             *ids = NULL;
             *n = 0;
@@ -668,8 +694,8 @@ int store_list_ids(Store *st, const StoreFilter *f, const StoreDates *d, char (*
         *ids = g;
         col_text(s, 0, (*ids)[(*n)++], STORE_ID_LEN + 1);
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE) {
+    db_finalize(s);
+    if (rc != DB_DONE) {
         free(*ids);
         *ids = NULL;
         *n = 0;
@@ -690,70 +716,66 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     char cols[2048], sql[4096];
     run_cols_sql(cols, sizeof cols, "", 1, 1);
     snprintf(sql, sizeof sql, "SELECT %s FROM runs WHERE id >= ?1 AND id < ?2 LIMIT 2", cols);
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, sql, -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
         return store_db_fail(st, err, "preparing the run query");
-    sqlite3_bind_text(s, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 2, hi, -1, SQLITE_STATIC);
-    int rc = sqlite3_step(s);
-    if (rc != SQLITE_ROW) {
-        sqlite3_finalize(s);
-        if (rc == SQLITE_DONE) {
+    db_bind_text(s, 1, id);
+    db_bind_text(s, 2, hi);
+    int rc = db_step(s);
+    if (rc != DB_ROW) {
+        db_finalize(s);
+        if (rc == DB_DONE) {
             ed_fail(err, st->path, 0, "no run %s", id);
             return 0;
         }
         return store_db_fail(st, err, "reading the run");
     }
     if (read_run_row(s, r) < 0) {
-        sqlite3_finalize(s);
+        db_finalize(s);
         store_record_free(r);
         return ed_fail(err, st->path, 0, "out of memory");
     }
-    if (sqlite3_step(s) == SQLITE_ROW) {
-        sqlite3_finalize(s);
+    if (db_step(s) == DB_ROW) {
+        db_finalize(s);
         store_record_free(r);
         ed_fail(err, st->path, 0, "run id prefix %s is ambiguous; give more digits", id);
         return 0;
     }
-    sqlite3_finalize(s);
+    db_finalize(s);
 
     /* timing points and events */
-    if (sqlite3_prepare_v2(st->db,
-                           "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
-                           " FROM timing WHERE run_id=?1 ORDER BY idx",
-                           -1, &s, NULL) != SQLITE_OK)
+    if (db_prepare(st->db, "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
+                           " FROM timing WHERE run_id=?1 ORDER BY idx", &s) != 0)
         goto dbfail;
-    sqlite3_bind_text(s, 1, r->id, -1, SQLITE_STATIC);
+    db_bind_text(s, 1, r->id);
     int cap = 0;
     r->ntiming = 0;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         RunTiming *nt = store_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
         if (!nt)
             goto oom;
         r->timing = nt;
         RunTiming *t = &r->timing[r->ntiming++];
-        t->idx = sqlite3_column_int(s, 0);
+        t->idx = db_column_int(s, 0);
         col_text(s, 1, t->station, sizeof t->station);
         t->km = store_col_num(s, 2);
-        t->stop = sqlite3_column_int(s, 3);
+        t->stop = db_column_int(s, 3);
         t->scheduled_s = store_col_num(s, 4);
         t->actual_s = store_col_num(s, 5);
         t->delay_s = store_col_num(s, 6);
-        t->reached = sqlite3_column_type(s, 6) != SQLITE_NULL;
-        t->stopped = sqlite3_column_int(s, 7);
+        t->reached = db_column_type(s, 6) != DB_NULL;
+        t->stopped = db_column_int(s, 7);
         t->stop_error_m = store_col_num(s, 8);
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE)
+    db_finalize(s);
+    if (rc != DB_DONE)
         goto dbfail;
-    if (sqlite3_prepare_v2(st->db,
-                           "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
-                           -1, &s, NULL) != SQLITE_OK)
+    if (db_prepare(st->db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq", &s) != 0)
         goto dbfail;
-    sqlite3_bind_text(s, 1, r->id, -1, SQLITE_STATIC);
+    db_bind_text(s, 1, r->id);
     cap = 0;
     r->nevents = 0;
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+    while ((rc = db_step(s)) == DB_ROW) {
         RunEvent *ne = store_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
         if (!ne)
             goto oom;
@@ -763,18 +785,18 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
         col_text(s, 0, kind, sizeof kind);
         if (store_event_parse(kind, &e->kind) < 0)
             e->kind = EV_TIMING;
-        e->station = sqlite3_column_type(s, 1) == SQLITE_NULL ? -1 : sqlite3_column_int(s, 1);
+        e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
         e->km = store_col_num(s, 2);
         e->time_s = store_col_num(s, 3);
         e->value = store_col_num(s, 4);
         e->value2 = store_col_num(s, 5);
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE)
+    db_finalize(s);
+    if (rc != DB_DONE)
         goto dbfail;
     return 1;
 oom:
-    sqlite3_finalize(s);
+    db_finalize(s);
     store_record_free(r);
     return ed_fail(err, st->path, 0, "out of memory");
 dbfail:
@@ -787,33 +809,31 @@ int store_best_on_time_fuel(Store *st, const char *line_hash, const char *stock_
                             EdError *err)
 {
     *fuel_l = NAN;
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db,
-                           "SELECT min(fuel_l) FROM runs WHERE line_hash=?1 AND stock_hash=?2"
-                           " AND status='finished' AND on_time=1 AND fuel_l > 0",
-                           -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(st->db, "SELECT min(fuel_l) FROM runs WHERE line_hash=?1 AND stock_hash=?2"
+                           " AND status='finished' AND on_time=1 AND fuel_l > 0", &s) != 0)
         return store_db_fail(st, err, "preparing the reference query");
-    sqlite3_bind_text(s, 1, line_hash, -1, SQLITE_STATIC);
-    sqlite3_bind_text(s, 2, stock_hash, -1, SQLITE_STATIC);
-    int rc = sqlite3_step(s);
-    if (rc == SQLITE_ROW)
+    db_bind_text(s, 1, line_hash);
+    db_bind_text(s, 2, stock_hash);
+    int rc = db_step(s);
+    if (rc == DB_ROW)
         *fuel_l = store_col_num(s, 0);
-    sqlite3_finalize(s);
-    if (rc != SQLITE_ROW)
+    db_finalize(s);
+    if (rc != DB_ROW)
         return store_db_fail(st, err, "reading the reference");
     return 0;
 }
 
-static int count_of(sqlite3 *db, const char *sql, long *out)
+static int count_of(Db *db, const char *sql, long *out)
 {
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(db, sql, -1, &s, NULL) != SQLITE_OK)
+    DbStmt *s;
+    if (db_prepare(db, sql, &s) != 0)
         return -1;
-    int rc = sqlite3_step(s);
-    if (rc == SQLITE_ROW)
-        *out = (long)sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-    return rc == SQLITE_ROW ? 0 : -1;
+    int rc = db_step(s);
+    if (rc == DB_ROW)
+        *out = (long)db_column_int64(s, 0);
+    db_finalize(s);
+    return rc == DB_ROW ? 0 : -1;
 }
 
 int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err)
@@ -825,23 +845,33 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
     return 0;
 }
 
+/* SQLite's PRAGMA integrity_check (a server keeps its pages itself): 0 sound, 1 not (err), -1 error. */
+static int file_sound(Store *st, EdError *err)
+{
+    if (db_server(st->db))
+        return 0;
+    DbStmt *s;
+    if (db_prepare(st->db, "PRAGMA integrity_check", &s) != 0)
+        return store_db_fail(st, err, "checking the store");
+    int rc = db_step(s);
+    if (rc != DB_ROW) {
+        db_finalize(s);
+        return store_db_fail(st, err, "checking the store");
+    }
+    const char *res = (const char *)db_column_text(s, 0);
+    rc = !res || strcmp(res, "ok") != 0;
+    if (rc)
+        ed_fail(err, st->path, 0, "integrity check: %.200s", res ? res : "?");
+    db_finalize(s);
+    return rc;
+}
+
 int store_check(Store *st, EdError *err)
 {
-    sqlite3_stmt *s;
-    if (sqlite3_prepare_v2(st->db, "PRAGMA integrity_check", -1, &s, NULL) != SQLITE_OK)
-        return store_db_fail(st, err, "checking the store");
-    int rc = sqlite3_step(s);
-    if (rc != SQLITE_ROW) {
-        sqlite3_finalize(s);
-        return store_db_fail(st, err, "checking the store");
-    }
-    const char *res = (const char *)sqlite3_column_text(s, 0);
-    if (!res || strcmp(res, "ok") != 0) {
-        ed_fail(err, st->path, 0, "integrity check: %.200s", res ? res : "?");
-        sqlite3_finalize(s);
-        return 1;
-    }
-    sqlite3_finalize(s);
+    DbStmt *s;
+    int rc = file_sound(st, err);
+    if (rc != 0)
+        return rc;
     long bad = 0, orphans = 0;
     if (count_of(st->db,
                  "SELECT count(*) FROM runs WHERE n_events != (SELECT count(*) FROM events WHERE run_id = runs.id)"
@@ -858,19 +888,19 @@ int store_check(Store *st, EdError *err)
         return 1;
     }
     /* every run's checksum, hashed again from its rows */
-    if (sqlite3_prepare_v2(st->db, "SELECT id, checksum FROM runs ORDER BY id", -1, &s, NULL) != SQLITE_OK)
+    if (db_prepare(st->db, "SELECT id, checksum FROM runs ORDER BY id", &s) != 0)
         return store_db_fail(st, err, "checking the store");
     long nbad = 0;
     char names[3 * (STORE_ID_LEN + 40)] = "";
-    while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
-        const char *id = (const char *)sqlite3_column_text(s, 0);
-        const char *want = (const char *)sqlite3_column_text(s, 1);
+    while ((rc = db_step(s)) == DB_ROW) {
+        const char *id = (const char *)db_column_text(s, 0);
+        const char *want = (const char *)db_column_text(s, 1);
         char got[17];
         if (!id)
             continue;
-        int c = store_run_checksum(st->db, id, got);
+        int c = store_run_checksum_db(st->db, id, got);
         if (c < 0) {
-            sqlite3_finalize(s);
+            db_finalize(s);
             return store_db_fail(st, err, "checking a run's checksum");
         }
         if (c == 0 && want && strcmp(want, got) == 0)
@@ -882,8 +912,8 @@ int store_check(Store *st, EdError *err)
         }
         nbad++;
     }
-    sqlite3_finalize(s);
-    if (rc != SQLITE_DONE)
+    db_finalize(s);
+    if (rc != DB_DONE)
         return store_db_fail(st, err, "checking the store");
     if (nbad) {
         ed_fail(err, st->path, 0, "%ld run%s changed since %s written: %s%s", nbad, nbad == 1 ? "" : "s",

@@ -226,8 +226,10 @@ int store_content_hash(Store *st, char out[17], EdError *err);
  * 1 when there is no such run, -1 on an SQLite error. */
 int store_run_checksum(struct sqlite3 *db, const char *id, char out[17]);
 
-/* The SQLite connection (for queries in cmd_scores.c and the tests). */
+/* The SQLite connection (for the tests and the plan cache); NULL for a store on a server. */
 struct sqlite3 *store_db(Store *st);
+/* 1 when path names a store on a PostgreSQL server (postgresql://… or postgres://…). */
+int store_path_is_server(const char *path);
 const char *store_path(const Store *st);
 
 /* Write r (whole: run, timing points, events) in one transaction.
