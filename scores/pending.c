@@ -27,6 +27,8 @@
 
 int store_canonical_path(const char *path, char *out, size_t n)
 {
+    if (store_path_is_server(path)) /* a server's URI names it as it is */
+        return ed_strlcpy(out, path, n) >= n ? -1 : 0;
     char buf[2 * ED_ERR_FILE];
     if (path[0] == '/') {
         if (ed_strlcpy(buf, path, sizeof buf) >= sizeof buf)
@@ -72,6 +74,8 @@ int store_canonical_path(const char *path, char *out, size_t n)
 
 int store_pending_dir(const char *db_path, char *buf, size_t n)
 {
+    if (store_path_is_server(db_path))
+        return -1; /* no directory beside a server: the fallback directory keeps its runs */
     int w = snprintf(buf, n, "%s.pending", db_path);
     return w < 0 || (size_t)w >= n ? -1 : 0;
 }
@@ -188,7 +192,7 @@ int store_keep_pending(const RunRecord *r, const char *db_path, char *where, siz
         else
             ok = write_pending(dir, r->id, text, where, n, why1, sizeof why1);
     } else {
-        snprintf(why1, sizeof why1, "store path too long");
+        snprintf(why1, sizeof why1, store_path_is_server(db_path) ? "the store is on a server" : "store path too long");
     }
     if (ok < 0) {
         if (store_pending_fallback_dir(dir, sizeof dir) < 0)

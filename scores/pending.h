@@ -11,7 +11,9 @@
  * When a run cannot be written into the store (disk full, read-only, missing
  * directory), it is kept whole as a JSON file (store_record_json), first in
  * <db>.pending/<run-id>.json, else in $XDG_DATA_HOME/ecodrive/pending/ (else
- * ~/.local/share/ecodrive/pending/) with the store's canonical path in it.
+ * ~/.local/share/ecodrive/pending/) with the store's canonical path in it — for a
+ * store on a server (a URI: the server cannot be reached, or it refused the run)
+ * always the latter, with the URI as it was given.
  * store_open_and_drain drains both: each run in its own transaction, the file
  * deleted only after the commit (a run already present is not written twice). */
 
@@ -29,10 +31,10 @@ int store_keep_pending(const RunRecord *r, const char *db_path, char *where, siz
  * NULL) says what was done and what could not be. Returns 0, or -1 when some
  * pending run could not be recorded (it stays pending). */
 int store_drain_pending(Store *st, long *drained, char *notice, size_t n);
-/* "<db_path>.pending" into buf; the fallback directory into buf. 0 or -1. */
+/* "<db_path>.pending" into buf (-1 for a server's URI); the fallback directory into buf. 0 or -1. */
 int store_pending_dir(const char *db_path, char *buf, size_t n);
 int store_pending_fallback_dir(char *buf, size_t n);
-/* path made absolute (working directory) and cleaned of //, /./ and x/.. */
+/* path made absolute (working directory) and cleaned of //, /./ and x/.. (a server's URI: as it is) */
 int store_canonical_path(const char *path, char *out, size_t n);
 
 /* Open the store at path (store_open), then write the pending runs kept for it

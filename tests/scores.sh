@@ -2,11 +2,12 @@
 # CLI tests of `ecodrive scores` and `ecodrive run --driver`, on real store files:
 # recording, names that look like SQL and non-ASCII names round-tripping exactly,
 # leaderboard, history and its trend, report, show, import twice, export, check,
-# the default store location, and exit 2 on bad arguments.
+# the default store location, and exit 2 on bad arguments.  SCORES_DB: the trainer's store
+# to run it on instead of a new file (tests/scores_pg.sh: a database on a PostgreSQL server).
 set -u
 . tests/sh/lib.sh
 
-DB="$T/trainer.db"
+DB="${SCORES_DB:-$T/trainer.db}"
 N1="O'Brien; DROP TABLE runs;--"
 N2="Núñez Ñandú"
 N3='Say "hi", x'
