@@ -5,6 +5,8 @@
  *            `ecodrive-bench plan` runs only this one)
  *   batch    `ecodrive batch` runs/s at --jobs 2 and 1, run --dx 0.001 --nx 1, frontier (bench_batch.c;
  *            `ecodrive-bench batch` runs only this one)
+ *   scores   the leaderboard over 10^5 runs in SQLite (bench_scores.c) and, `ecodrive-bench scores-pg URI`
+ *            from bench/scores_pg_bench.sh (its own throw-away server), on PostgreSQL (bench_scores_pg.c)
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
 #include "optimize_bench.h"
@@ -124,6 +126,8 @@ int main(int argc, char **argv)
         return plan_bench() < 0;
     if (argc > 1 && strcmp(argv[1], "scores") == 0) /* ecodrive-bench scores: leaderboard and export */
         return scores_bench() != 0;
+    if (argc > 2 && strcmp(argv[1], "scores-pg") == 0) /* ecodrive-bench scores-pg URI: bench/scores_pg_bench.sh */
+        return scores_pg_bench(argv[2]) != 0;
     if (argc > 1 && strcmp(argv[1], "batch") == 0) /* ecodrive-bench batch: batch, fine step, frontier */
         return batch_bench() != 0;
     bench_steps(1);
