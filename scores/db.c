@@ -28,8 +28,12 @@ struct Db {
     int      owned;
     PGconn  *pg;
     long     changes;
+    int      in_tx;           /* inside BEGIN … COMMIT/ROLLBACK */
+    int      queued;          /* INSERTs sent in pipeline mode, their results not read yet */
     char     err[512];
 };
+
+static int pg_flush(Db *db);
 
 struct DbStmt {
     Db           *db;
@@ -51,6 +55,66 @@ struct DbStmt {
 int db_is_server(const char *where)
 {
     return where && (strncmp(where, "postgresql://", 13) == 0 || strncmp(where, "postgres://", 11) == 0);
+}
+
+typedef struct Buf {
+    char  *p;
+    size_t n, cap;
+    int    oom;
+} Buf;
+
+static void put(Buf *b, const char *s, size_t n)
+{
+    if (b->oom)
+        return;
+    if (b->n + n + 1 > b->cap) {
+        size_t c = (b->cap ? b->cap * 2 : 256) + n;
+        char *g = realloc(b->p, c);
+        if (!g) {
+            b->oom = 1;
+            return;
+        }
+        b->p = g;
+        b->cap = c;
+    }
+    memcpy(b->p + b->n, s, n);
+    b->n += n;
+    b->p[b->n] = '\0';
+}
+
+int db_uri_public(const char *uri, char *out, size_t n)
+{
+    Buf b = {0};
+    const char *p = strstr(uri, "://");
+    const char *auth = p ? p + 3 : uri;
+    const char *end = auth + strcspn(auth, "/?");
+    const char *at = NULL;
+    for (const char *q = auth; q < end; q++)
+        if (*q == '@')
+            at = q;
+    const char *colon = at ? memchr(auth, ':', (size_t)(at - auth)) : NULL;
+    const char *query = strchr(end, '?');
+    if (colon) { /* user:secret@host -> user@host */
+        put(&b, uri, (size_t)(colon - uri));
+        put(&b, at, (size_t)((query ? query : at + strlen(at)) - at));
+    } else {
+        put(&b, uri, (size_t)((query ? query : uri + strlen(uri)) - uri));
+    }
+    int first = 1;
+    for (const char *q = query; q && *q;) { /* the parameters but password=… */
+        q++;
+        size_t len = strcspn(q, "&");
+        if (len && strncmp(q, "password=", 9) != 0) {
+            put(&b, first ? "?" : "&", 1);
+            put(&b, q, len);
+            first = 0;
+        }
+        q += len;
+    }
+    put(&b, "", 0);
+    int rc = b.oom || ed_strlcpy(out, b.p, n) >= n ? -1 : 0;
+    free(b.p);
+    return rc;
 }
 
 Db *db_wrap_sqlite(sqlite3 *lite, int owned)
@@ -113,8 +177,10 @@ void db_close(Db *db)
 {
     if (!db)
         return;
-    if (db->pg)
+    if (db->pg) {
+        pg_flush(db);
         PQfinish(db->pg);
+    }
     if (db->lite && db->owned)
         sqlite3_close_v2(db->lite);
     free(db);
@@ -145,31 +211,6 @@ long db_changes(Db *db)
 }
 
 /* ---- the one translation ---- */
-
-typedef struct Buf {
-    char  *p;
-    size_t n, cap;
-    int    oom;
-} Buf;
-
-static void put(Buf *b, const char *s, size_t n)
-{
-    if (b->oom)
-        return;
-    if (b->n + n + 1 > b->cap) {
-        size_t c = (b->cap ? b->cap * 2 : 256) + n;
-        char *g = realloc(b->p, c);
-        if (!g) {
-            b->oom = 1;
-            return;
-        }
-        b->p = g;
-        b->cap = c;
-    }
-    memcpy(b->p + b->n, s, n);
-    b->n += n;
-    b->p[b->n] = '\0';
-}
 
 static int word_is(const char *w, size_t n, const char *s)
 {
@@ -281,10 +322,73 @@ static int pg_result_ok(Db *db, PGresult *r, const char *sql)
     return -1;
 }
 
+/* The results of the INSERTs queued in a transaction (db_step): each a success, else the
+ * first error is the message and -1 (the transaction is then aborted on the server). */
+static int pg_flush(Db *db)
+{
+    if (!db->queued)
+        return 0;
+    int rc = 0;
+    if (PQpipelineSync(db->pg) != 1) {
+        one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
+        rc = -1;
+    }
+    for (int k = 0; k < db->queued && rc == 0; k++) {
+        PGresult *r;
+        while ((r = PQgetResult(db->pg)) != NULL) { /* one result, then NULL: the query's end */
+            ExecStatusType t = PQresultStatus(r);
+            if (rc == 0 && t != PGRES_COMMAND_OK) {
+                one_line(db->err, sizeof db->err, PQresultErrorMessage(r));
+                rc = -1;
+            }
+            PQclear(r);
+        }
+    }
+    PGresult *r;
+    while ((r = PQgetResult(db->pg)) != NULL) { /* up to the sync */
+        int sync = PQresultStatus(r) == PGRES_PIPELINE_SYNC;
+        PQclear(r);
+        if (sync)
+            break;
+    }
+    db->queued = 0;
+    if (PQexitPipelineMode(db->pg) != 1 && rc == 0) {
+        one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
+        rc = -1;
+    }
+    return rc;
+}
+
+/* Queue an INSERT inside a transaction instead of waiting for it: a run's rows go out in
+ * one round trip; their results are read before anything else is sent (pg_flush). */
+static int pg_queue(DbStmt *s)
+{
+    Db *db = s->db;
+    if ((!db->queued && PQenterPipelineMode(db->pg) != 1)
+        || PQsendQueryParams(db->pg, s->sql, s->np, s->type, (const char *const *)s->val, s->len, s->fmt, 0) != 1) {
+        one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
+        if (!db->queued)
+            PQexitPipelineMode(db->pg);
+        return -1;
+    }
+    db->queued++;
+    return 0;
+}
+
 static int exec_as(Db *db, const char *sql, int ddl)
 {
     if (db->lite)
         return sqlite3_exec(db->lite, sql, NULL, NULL, NULL) == SQLITE_OK ? 0 : -1;
+    if (pg_flush(db) < 0 && strncmp(sql, "ROLLBACK", 8) != 0) { /* a queued INSERT failed */
+        if (strncmp(sql, "COMMIT", 6) == 0) { /* nothing of the transaction stays */
+            char keep[sizeof db->err];
+            ed_strlcpy(keep, db->err, sizeof keep);
+            exec_as(db, "ROLLBACK", 0);
+            ed_strlcpy(db->err, keep, sizeof db->err);
+        }
+        return -1;
+    }
+    db->in_tx = strncmp(sql, "BEGIN", 5) == 0 ? 1 : strncmp(sql, "COMMIT", 6) == 0 || strncmp(sql, "ROLLBACK", 8) == 0 ? 0 : db->in_tx;
     char *t = db_translate(server_begin(sql), ddl);
     if (!t) {
         snprintf(db->err, sizeof db->err, "out of memory");
@@ -498,11 +602,15 @@ int db_step(DbStmt *s)
 {
     if (s->lite)
         return sqlite3_step(s->lite);
+    Db *db = s->db;
+    for (int i = 0; !s->res && i < s->np && i < 64; i++)
+        if (!(s->used >> i & 1))
+            s->type[i] = OID_TEXT; /* a filter's absent condition: its parameter is unused */
+    if (!s->res && db->in_tx && strncmp(s->sql, "INSERT", 6) == 0) /* its result: at the next flush */
+        return pg_queue(s) == 0 ? DB_DONE : DB_ERROR;
+    if (!s->res && pg_flush(db) < 0)
+        return DB_ERROR;
     if (!s->res) {
-        Db *db = s->db;
-        for (int i = 0; i < s->np && i < 64; i++)
-            if (!(s->used >> i & 1))
-                s->type[i] = OID_TEXT; /* a filter's absent condition: its parameter is unused */
         s->res = PQexecParams(db->pg, s->sql, s->np, s->type, (const char *const *)s->val, s->len, s->fmt, 0);
         if (pg_result_ok(db, s->res, s->sql) < 0) {
             drop_result(s);

@@ -28,6 +28,10 @@ enum { DB_INTEGER = SQLITE_INTEGER, DB_FLOAT = SQLITE_FLOAT, DB_TEXT = SQLITE_TE
 /* 1 when where names a server (postgresql:// or postgres://), 0 for a file. */
 int db_is_server(const char *where);
 
+/* uri without its password (user:PASSWORD@ and a password=… parameter dropped): the form
+ * messages and pending files name a server's store by.  0, or -1 when it does not fit in n. */
+int db_uri_public(const char *uri, char *out, size_t n);
+
 /* A Db over an open SQLite connection (not owned unless owned: db_close closes it). NULL: out of memory. */
 Db *db_wrap_sqlite(sqlite3 *lite, int owned);
 /* Connect to the server at uri (libpq; connect_timeout 5 s unless the URI says).  0 with *out,

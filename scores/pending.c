@@ -27,8 +27,8 @@
 
 int store_canonical_path(const char *path, char *out, size_t n)
 {
-    if (store_path_is_server(path)) /* a server's URI names it as it is */
-        return ed_strlcpy(out, path, n) >= n ? -1 : 0;
+    if (store_path_is_server(path)) /* a server's URI names it, without its password */
+        return store_server_name(path, out, n);
     char buf[2 * ED_ERR_FILE];
     if (path[0] == '/') {
         if (ed_strlcpy(buf, path, sizeof buf) >= sizeof buf)

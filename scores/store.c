@@ -106,14 +106,16 @@ int store_open(Store **out, const char *path, EdError *err)
     Store *st = calloc(1, sizeof *st);
     if (!st)
         return ed_fail(err, path, 0, "out of memory");
-    ed_strlcpy(st->path, path, sizeof st->path);
+    /* a server's store is named without its password (messages, pending files) */
+    if (!db_is_server(path) || db_uri_public(path, st->path, sizeof st->path) < 0)
+        ed_strlcpy(st->path, path, sizeof st->path);
     /* the back-end: a server for a postgresql:// or postgres:// URI, else an SQLite file */
     int rc;
     if (db_is_server(path)) {
         char why[ED_ERR_MSG];
         rc = db_connect(&st->db, path, why, sizeof why);
         if (rc < 0)
-            ed_fail(err, path, 0, "cannot reach the score store's server: %s", why);
+            ed_fail(err, st->path, 0, "cannot reach the score store's server: %s", why);
     } else {
         rc = open_file(st, path, err);
     }
@@ -121,7 +123,7 @@ int store_open(Store **out, const char *path, EdError *err)
         store_close(st);
         return -1;
     }
-    if (schema_migrate(st->db, path, err) < 0) {
+    if (schema_migrate(st->db, st->path, err) < 0) {
         store_close(st);
         return -1;
     }
@@ -162,6 +164,11 @@ void store_close(Store *st)
 int store_path_is_server(const char *path)
 {
     return db_is_server(path);
+}
+
+int store_server_name(const char *uri, char *out, size_t n)
+{
+    return db_uri_public(uri, out, n);
 }
 
 sqlite3 *store_db(Store *st)

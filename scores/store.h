@@ -230,6 +230,9 @@ int store_run_checksum(struct sqlite3 *db, const char *id, char out[17]);
 struct sqlite3 *store_db(Store *st);
 /* 1 when path names a store on a PostgreSQL server (postgresql://… or postgres://…). */
 int store_path_is_server(const char *path);
+/* A server's URI without its password (user:PASSWORD@, password=…), as messages and pending
+ * files name the store.  0, or -1 when it does not fit in n. */
+int store_server_name(const char *uri, char *out, size_t n);
 const char *store_path(const Store *st);
 
 /* Write r (whole: run, timing points, events) in one transaction.

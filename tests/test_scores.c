@@ -18,6 +18,7 @@
 
 #include "scratch.h"
 
+#include "../scores/db.h"
 #include "../scores/import_check.h"
 #include "../scores/schema.h"
 #include "../scores/score.h"
@@ -1456,6 +1457,42 @@ static void test_check_names_a_run_with_a_flipped_byte(void **state)
     store_record_free(&r);
 }
 
+/* The one translation to the server's SQL (scores/db.c): parameters, the write lock, the planner
+ * hint, and in DDL the types; quoted text untouched.  A server's URI named without its password. */
+static void test_server_sql_and_uri(void **state)
+{
+    (void)state;
+    static const char *const cases[][3] = {
+        {"SELECT 1 FROM runs WHERE id=?1 AND x=?12", "0", "SELECT 1 FROM runs WHERE id=$1 AND x=$12"},
+        {"INSERT INTO j(a,b) VALUES(?,?)", "0", "INSERT INTO j(a,b) VALUES($1,$2)"},
+        {"BEGIN IMMEDIATE", "0", "BEGIN "},
+        {"SELECT rowid FROM runs INDEXED BY runs_rank WHERE a='?1 REAL'", "0", "SELECT rowid FROM runs  WHERE a='?1 REAL'"},
+        {"CREATE TABLE t (id TEXT PRIMARY KEY, n INTEGER, v REAL, b BLOB, PRIMARY KEY (id)) WITHOUT ROWID;", "1",
+         "CREATE TABLE t (id TEXT COLLATE \"C\" PRIMARY KEY, n BIGINT, v DOUBLE PRECISION, b BYTEA, PRIMARY KEY (id)) ;"},
+        {"UPDATE runs SET options = '{\"TEXT\":1}' WHERE v REAL", "0", "UPDATE runs SET options = '{\"TEXT\":1}' WHERE v REAL"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char *t = db_translate(cases[i][0], cases[i][1][0] == '1');
+        assert_non_null(t);
+        assert_string_equal(t, cases[i][2]);
+        free(t);
+    }
+    static const char *const uris[][2] = {
+        {"postgresql://ana:s3cret@db.depot:5432/scores?sslmode=require", "postgresql://ana@db.depot:5432/scores?sslmode=require"},
+        {"postgres://ana@/scores?host=/run/pg&password=s3cret&port=5433", "postgres://ana@/scores?host=/run/pg&port=5433"},
+        {"postgresql:///scores?password=x", "postgresql:///scores"},
+        {"postgresql://h/db", "postgresql://h/db"},
+    };
+    for (size_t i = 0; i < sizeof uris / sizeof uris[0]; i++) {
+        char out[256];
+        assert_int_equal(db_uri_public(uris[i][0], out, sizeof out), 0);
+        assert_string_equal(out, uris[i][1]);
+        assert_true(db_is_server(uris[i][0]));
+    }
+    assert_false(db_is_server("postgresql.db"));
+    assert_false(db_is_server("/tmp/postgres:/x.db"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1481,6 +1518,7 @@ int main(void)
         cmocka_unit_test(test_cab_killed_at_km_0_scores_far_below_flatout),
         cmocka_unit_test(test_v2_store_migrates_keeping_every_run),
         cmocka_unit_test(test_check_names_a_run_with_a_flipped_byte),
+        cmocka_unit_test(test_server_sql_and_uri),
     };
     return cmocka_run_group_tests(tests, scratch_setup, scratch_teardown);
 }

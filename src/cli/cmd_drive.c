@@ -26,7 +26,7 @@ static const char drive_help[] =
     "the end.  Press h in the cab for every key.\n"
     "\n"
     "  --driver NAME         who drives (recorded with the run; default $USER)\n"
-    "  --db FILE             score store (see README)\n"
+    "  --db FILE             score store, a file or postgresql://… (see README)\n"
     "  --trace FILE          write the trace CSV at the end (and with the e key)\n"
     "  --time N              start at N x real time: 1 2 4 8 16 32 64 (default 8)\n";
 

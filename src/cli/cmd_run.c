@@ -30,7 +30,7 @@ static const char run_help[] =
     "  --trace F             write the trace CSV (Table 4 columns)\n"
     "  --json                one JSON object on stdout (SPEC §4 keys)\n"
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
-    "  --db FILE             score store (default $ECODRIVE_DB, else\n"
+    "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB, else\n"
     "                        ~/.local/share/ecodrive/scores.db; see README, Scores)\n"
     "  --policy FILE         scoring policy (default $ECODRIVE_POLICY, else scores/policy.ini)\n"
     "\n"

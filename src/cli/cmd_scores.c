@@ -42,8 +42,9 @@ static const char scores_help[] =
     "\n"
     "report, history and export take --since DATE --until DATE (ISO 8601), --line L and\n"
     "--driver D to choose the runs.\n"
-    "Every subcommand takes --db FILE; the default store is $ECODRIVE_DB, else\n"
-    "$XDG_DATA_HOME/ecodrive/scores.db, else ~/.local/share/ecodrive/scores.db.\n";
+    "Every subcommand takes --db FILE, or --db postgresql://… (a store on a PostgreSQL\n"
+    "server); the default store is $ECODRIVE_DB, else $XDG_DATA_HOME/ecodrive/scores.db,\n"
+    "else ~/.local/share/ecodrive/scores.db.\n";
 
 #define SCORES_MAX_MODEL_ARGS 40
 

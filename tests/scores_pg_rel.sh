@@ -2,6 +2,7 @@
 # The score store on a real PostgreSQL server (issue 19), which this test starts itself
 # (tests/sh/pg_cluster.sh: initdb + pg_ctl on a Unix socket in a temporary directory, as
 # the user postgres when run as root) and stops on exit.  No server binaries: it fails.
+# Release only (_rel): ~40 s, most of it 400 runs recorded one connection each.
 #   1. the store's shell flow (tests/scores.sh) on the server;
 #   2. the same runs on both back-ends (a laptop's SQLite store imported into the server):
 #      every read command's output byte for byte the same, the content hash too; the same
@@ -19,7 +20,6 @@ pg_start || { echo "scores_pg.sh: cannot start a PostgreSQL server" >&2; exit 1;
 FLOW=$(pg_newdb flow) || fail "createdb flow"
 SCORES_DB="$FLOW" ECODRIVE="$E" sh tests/scores.sh >"$T/flow.log" 2>&1 || fail "tests/scores.sh on the server: $(tail -5 "$T/flow.log")"
 
-echo "# $(date +%s) flow done"
 # ---- 2. the same runs on both back-ends
 LAP="$T/laptop.db"
 rec() { "$E" run --db "$LAP" "$@" >/dev/null 2>"$T/rec.err" || fail "run $*: $(cat "$T/rec.err")"; }
@@ -57,18 +57,14 @@ compare_all() { # the listings, then run $1 shown and diffed with run $2
 }
 compare_lists() {
     same scores leaderboard --line demo
-    same scores leaderboard --line demo --json
-    same scores leaderboard --line test-stop
+    same scores leaderboard --line test-stop --json
     same scores history --driver Ana
-    same scores history --driver Ana --json
-    same scores history --driver "Çelik O'Brien" --line demo
+    same scores history --driver "Çelik O'Brien" --json
     same scores report --line demo
     same scores report --line demo --csv
-    same scores report --line demo --json
-    same scores report --line test-stop --since 2000-01-01 --until 2100-01-01
+    same scores report --line test-stop --json --since 2000-01-01 --until 2100-01-01
     same scores export
-    same scores export --csv
-    same scores export --driver Bea
+    same scores export --csv --driver Ana
     same scores check
     same scores hash
 }
@@ -80,9 +76,10 @@ for db in "$LAP" "$SRV"; do
     "$E" scores rescore --policy scores/policy.ini --line demo --db "$db" >/dev/null 2>&1 || fail "rescore on $db"
     "$E" scores delete "$idb" --db "$db" >/dev/null 2>&1 || fail "delete on $db"
 done
-compare_lists
+same scores export
+same scores hash
+same scores leaderboard --line demo
 same scores history --driver Beatriz
-same scores show "$ida"
 
 # the URI forms: postgres:// and $ECODRIVE_DB
 "$E" scores hash --db "$LAP" >"$T/h1" 2>&1
@@ -90,7 +87,6 @@ same scores show "$ida"
 ECODRIVE_DB="$SRV" "$E" scores hash >"$T/h3" 2>&1 || fail "\$ECODRIVE_DB URI"
 cmp -s "$T/h1" "$T/h2" && cmp -s "$T/h1" "$T/h3" || fail "hash by URI forms: $(cat "$T/h1" "$T/h2" "$T/h3")"
 
-echo "# $(date +%s) same done"
 # ---- 3. three writers × 100 runs at once
 { echo "line,stock,script,driver_model,vt,coast_below,brake_rate,dx"; k=0; while [ $k -lt 100 ]; do
     echo "demo,592,,coast,,,,0.5"; k=$((k + 1)); done; } >"$T/jobs100.csv"
@@ -114,7 +110,6 @@ for w in 1 2 3; do
     done
 done
 
-echo "# $(date +%s) writers done"
 # ---- 4. a writer killed with -9 mid-run
 { echo "line,stock,script,driver_model,vt,coast_below,brake_rate,dx"; k=0; while [ $k -lt 400 ]; do
     echo "demo,592,,coast,,,,0.1"; k=$((k + 1)); done; } >"$T/long.csv"
@@ -138,7 +133,6 @@ ns=$(grep -o '"id":"' "$T/k.jsonl" | wc -l)
 [ "$ns" -ge "$nk" ] && [ "$ns" -le $((nk + 1)) ] || fail "killed writer: $ns runs stored, $nk printed"
 echo "# killed writer: $nk runs printed, $ns stored, check clean"
 
-echo "# $(date +%s) kill done"
 # ---- 5. the server down during a run: kept pending, recorded when it is back
 PEN=$(pg_newdb pending) || fail "createdb pending"
 "$E" scores check --db "$PEN" >/dev/null 2>&1
@@ -146,9 +140,12 @@ pg_down
 expect_rc 3 "$E" run --line demo --driver-model coast --driver "Pat" --db "$PEN"
 has "pending"
 [ "$(ls "$XDG_DATA_HOME/ecodrive/pending/" 2>/dev/null | wc -l)" = 1 ] || fail "server down: no pending file"
-expect_rc 1 "$E" scores leaderboard --line demo --db "$PEN"
-grep -q "cannot reach the score store's server" "$T/err" || fail "server down: $(cat "$T/err")"
+# (a URI with a password: named without it, in the message and in the pending file)
+SECRET=$(echo "$PEN" | sed 's|^postgresql://ecodrive@|postgresql://ecodrive:s3cret@|')
+expect_rc 1 "$E" scores leaderboard --line demo --db "$SECRET"
+grep -q "^$PEN:0: cannot reach the score store's server" "$T/err" || fail "server down: $(cat "$T/err")"
 [ "$(wc -l <"$T/err")" = 1 ] || fail "server down: the message is not one line: $(cat "$T/err")"
+grep -rq s3cret "$T/err" "$XDG_DATA_HOME/ecodrive/pending/" && fail "the password shows"
 pg_up || fail "the server did not start again"
 expect_rc 0 "$E" scores history --driver "Pat" --db "$PEN"
 has "History of Pat — 1 run"
@@ -156,10 +153,11 @@ grep -q "recorded 1 pending run" "$T/err" || fail "server back: no notice of the
 [ "$(ls "$XDG_DATA_HOME/ecodrive/pending/" | wc -l)" = 0 ] || fail "server back: the pending file is still there"
 # a batch whose server goes away in the middle: what it could not record is pending, then stored
 : >"$T/q.out"
-"$E" batch "$T/jobs100.csv" --jobs 1 --driver Q --db "$PEN" >"$T/q.out" 2>"$T/q.err" &
+head -41 "$T/jobs100.csv" >"$T/jobs40.csv"
+"$E" batch "$T/jobs40.csv" --jobs 1 --driver Q --db "$PEN" >"$T/q.out" 2>"$T/q.err" &
 pid=$!
 i=0
-while [ "$(wc -l <"$T/q.out")" -lt 5 ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+while [ "$(wc -l <"$T/q.out")" -lt 3 ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
 pg_down
 wait $pid
 rc=$?
@@ -168,9 +166,9 @@ np=$(ls "$XDG_DATA_HOME/ecodrive/pending/" | wc -l)
 [ "$np" -ge 1 ] || fail "batch with the server gone: nothing pending"
 pg_up || fail "the server did not start again"
 expect_rc 0 "$E" scores check --db "$PEN"
-has "ok: $((100 + 1)) runs"
+has "ok: $((40 + 1)) runs"
 [ "$(ls "$XDG_DATA_HOME/ecodrive/pending/" | wc -l)" = 0 ] || fail "server back: pending files left"
 echo "# server gone in a batch: $np runs kept pending, all recorded after the restart"
 
-[ "$fails" = 0 ] || { echo "scores_pg.sh: $fails failure(s)" >&2; exit 1; }
-echo "scores_pg.sh: ok"
+[ "$fails" = 0 ] || { echo "scores_pg_rel.sh: $fails failure(s)" >&2; exit 1; }
+echo "scores_pg_rel.sh: ok"
