@@ -148,8 +148,11 @@ static void one_line(char *dst, size_t n, const char *msg)
 int db_connect(Db **out, const char *uri, char *why, size_t n)
 {
     *out = NULL;
-    const char *const keys[] = {"connect_timeout", "dbname", NULL};
-    const char *const vals[] = {"5", uri, NULL};
+    /* UTF-8 text, reals as their shortest exact text, no chatter: set at connection, unless the
+     * URI or $PGOPTIONS gives options of its own (then once more, after) */
+#define SESSION_OPTIONS "-c extra_float_digits=1 -c client_min_messages=warning -c DateStyle=ISO"
+    const char *const keys[] = {"connect_timeout", "client_encoding", "options", "dbname", NULL};
+    const char *const vals[] = {"5", "UTF8", SESSION_OPTIONS, uri, NULL};
     PGconn *c = PQconnectdbParams(keys, vals, 1);
     if (!c || PQstatus(c) != CONNECTION_OK) {
         one_line(why, n, c ? PQerrorMessage(c) : "out of memory");
@@ -157,11 +160,13 @@ int db_connect(Db **out, const char *uri, char *why, size_t n)
         return -1;
     }
     PQsetNoticeProcessor(c, quiet, NULL);
-    /* UTF-8 text, reals as their shortest exact text, no chatter */
-    PGresult *r = PQexec(c, "SET client_encoding = 'UTF8'; SET extra_float_digits = 1;"
-                            " SET client_min_messages = warning; SET DateStyle = 'ISO'");
-    int ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-    PQclear(r);
+    int ok = 1;
+    if (strstr(uri, "options=") || getenv("PGOPTIONS")) {
+        PGresult *r = PQexec(c, "SET client_encoding = 'UTF8'; SET extra_float_digits = 1;"
+                                " SET client_min_messages = warning; SET DateStyle = 'ISO'");
+        ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+        PQclear(r);
+    }
     Db *db = ok ? calloc(1, sizeof *db) : NULL;
     if (!db) {
         one_line(why, n, ok ? "out of memory" : PQerrorMessage(c));
@@ -333,7 +338,7 @@ static int pg_flush(Db *db)
         one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
         rc = -1;
     }
-    for (int k = 0; k < db->queued && rc == 0; k++) {
+    for (int k = 0; k < db->queued; k++) { /* every one's: after an error the rest come back ABORTED */
         PGresult *r;
         while ((r = PQgetResult(db->pg)) != NULL) { /* one result, then NULL: the query's end */
             ExecStatusType t = PQresultStatus(r);
@@ -373,6 +378,11 @@ static int pg_queue(DbStmt *s)
     }
     db->queued++;
     return 0;
+}
+
+int db_sync(Db *db)
+{
+    return db->pg ? pg_flush(db) : 0;
 }
 
 static int exec_as(Db *db, const char *sql, int ddl)

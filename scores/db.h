@@ -48,6 +48,12 @@ int db_exec(Db *db, const char *sql);
 /* Run schema DDL: on the server its SQLite types are translated first. 0 or -1. */
 int db_exec_ddl(Db *db, const char *sql);
 
+/* On a server, a transaction's INSERTs are sent without waiting (libpq's pipeline mode: a run's
+ * rows in one round trip) and db_step says DB_DONE; their results are read before the next
+ * statement runs, whose failure an INSERT's then is, or here: 0, or -1 (db_errmsg) when one
+ * failed (the transaction can only be rolled back).  SQLite: 0. */
+int db_sync(Db *db);
+
 /* Prepare one statement. 0 with *out, or -1 (db_errmsg) and *out NULL. */
 int db_prepare(Db *db, const char *sql, DbStmt **out);
 void db_finalize(DbStmt *s);           /* NULL accepted */

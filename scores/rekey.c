@@ -8,87 +8,95 @@
 #include "schema.h"
 #include "store_int.h"
 
-#include <sqlite3.h>
+#include <stdlib.h>
 #include <string.h>
 
-/* Next distinct driver after prev (NULL: the first), by the runs_driver index (first
- * holds "SELECT min(driver)", next "… WHERE driver > ?1 …": plain ranges, so each is
- * one seek), into out. Returns 1 found, 0 none left, -1 error. */
-static int next_driver(DbStmt *first, DbStmt *next, const char *prev, char *out, size_t n)
+/* Every distinct driver in one statement, a skip-scan over the runs_driver index: the next
+ * driver after d.driver is one seek (so one round trip to a server, whatever the count). */
+static const char all_drivers[] =
+    "WITH RECURSIVE d(driver) AS (SELECT min(driver) FROM runs"
+    " UNION ALL SELECT (SELECT min(driver) FROM runs WHERE driver > d.driver) FROM d WHERE d.driver IS NOT NULL)"
+    " SELECT driver FROM d WHERE driver IS NOT NULL";
+
+/* A stored name and its normal form. */
+typedef struct Rename {
+    char name[STORE_DRIVER_MAX + 1], norm[STORE_DRIVER_MAX];
+} Rename;
+
+/* The names not in their normal form into *out (malloc'd, *n of them). 0, or -1 (not read). */
+static int names_to_fix(Store *st, Rename **out, int *n)
 {
-    DbStmt *q = prev ? next : first;
-    if (prev)
-        db_bind_text(q, 1, prev);
-    int rc = db_step(q), found = 0;
-    if (rc == DB_ROW) {
+    *out = NULL;
+    *n = 0;
+    DbStmt *q;
+    if (db_prepare(st->db, all_drivers, &q) != 0)
+        return -1;
+    int rc, cap = 0;
+    Rename r;
+    while ((rc = db_step(q)) == DB_ROW) {
         const char *d = (const char *)db_column_text(q, 0);
-        if (d) {
-            ed_strlcpy(out, d, n);
-            found = 1;
-        }
+        /* a name the check refuses is kept as it is: never changed or lost unasked */
+        if (!d || ed_strlcpy(r.name, d, sizeof r.name) >= sizeof r.name
+            || store_name_normalize(r.name, r.norm, sizeof r.norm, NULL, 0) < 0 || strcmp(r.name, r.norm) == 0)
+            continue;
+        Rename *g = store_grow(*out, *n, &cap, 8, sizeof *g);
+        if (!g)
+            break;
+        *out = g;
+        (*out)[(*n)++] = r;
     }
-    db_reset(q);
-    return rc == DB_ROW ? found : rc == DB_DONE ? 0 : -1;
+    db_finalize(q);
+    if (rc != DB_DONE) {
+        free(*out);
+        *out = NULL;
+        *n = 0;
+        return -1;
+    }
+    return 0;
 }
 
 int store_migrate_names(Store *st, long *renamed, EdError *err)
 {
     *renamed = 0;
-    DbStmt *q0 = NULL, *q = NULL, *up = NULL;
-    if (db_prepare(st->db, "SELECT min(driver) FROM runs", &q0) != 0
-        || db_prepare(st->db, "SELECT driver FROM runs WHERE driver > ?1 ORDER BY driver LIMIT 1", &q) != 0) {
-        store_db_fail(st, err, "reading the driver names");
-        db_finalize(q0);
-        db_finalize(q);
+    Rename *fix;
+    int nfix;
+    if (names_to_fix(st, &fix, &nfix) < 0)
+        return store_db_fail(st, err, "reading the driver names");
+    if (nfix == 0)
+        return 0; /* the common case: an indexed read, nothing written */
+    DbStmt *up = NULL;
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
+        store_db_fail(st, err, "locking the store to normalise driver names");
+        free(fix);
         return -1;
     }
-    char name[STORE_DRIVER_MAX + 1], norm[STORE_DRIVER_MAX];
-    int rc, in_tx = 0, first = 1;
-    while ((rc = next_driver(q0, q, first ? NULL : name, name, sizeof name)) == 1) {
-        first = 0;
-        /* a name the check refuses is kept as it is: never changed or lost unasked */
-        if (store_name_normalize(name, norm, sizeof norm, NULL, 0) < 0 || strcmp(name, norm) == 0)
-            continue;
-        if (!in_tx) {
-            if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
-                store_db_fail(st, err, "locking the store to normalise driver names");
-                goto fail;
-            }
-            in_tx = 1;
-            if (db_prepare(st->db, "UPDATE runs SET driver=?1, checksum=NULL WHERE driver=?2", &up) != 0) {
-                store_db_fail(st, err, "normalising driver names");
-                goto fail;
-            }
-        }
-        db_bind_text(up, 1, norm);
-        db_bind_text(up, 2, name);
+    if (db_prepare(st->db, "UPDATE runs SET driver=?1, checksum=NULL WHERE driver=?2", &up) != 0) {
+        store_db_fail(st, err, "normalising driver names");
+        goto fail;
+    }
+    for (int i = 0; i < nfix; i++) {
+        db_bind_text(up, 1, fix[i].norm);
+        db_bind_text(up, 2, fix[i].name);
         if (store_step_done(up) < 0) {
             store_db_fail(st, err, "normalising driver names");
             goto fail;
         }
         *renamed += db_changes(st->db);
     }
-    if (rc < 0) {
-        store_db_fail(st, err, "reading the driver names");
-        goto fail;
-    }
     /* the renamed runs' checksums, over their new names, in the same transaction */
-    if (in_tx && schema_fill_checksums(st->db, st->path, err) < 0)
+    if (schema_fill_checksums(st->db, st->path, err) < 0)
         goto fail;
-    if (in_tx && db_exec(st->db, "COMMIT") != 0) {
+    if (db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the normalised driver names");
         goto fail;
     }
-    db_finalize(q0);
-    db_finalize(q);
     db_finalize(up);
+    free(fix);
     return 0;
 fail:
-    if (in_tx)
-        db_exec(st->db, "ROLLBACK");
-    db_finalize(q0);
-    db_finalize(q);
+    db_exec(st->db, "ROLLBACK");
     db_finalize(up);
+    free(fix);
     *renamed = 0;
     return -1;
 }

@@ -172,15 +172,17 @@ static int int_of(Db *db, const char *sql, int *v)
     return rc == DB_ROW ? 0 : -1;
 }
 
-/* SQLite: PRAGMA user_version.  The server: the one row of ecodrive_schema, 0 before it is made. */
+/* SQLite: PRAGMA user_version.  The server: its version table's one row; a store not made
+ * yet has none (the query fails: 0, and schema_migrate makes it, the table first). */
 int schema_version_db(Db *db, const char *path, int *version, EdError *err)
 {
-    int made = 1;
     *version = 0;
-    if ((db_server(db) && int_of(db, "SELECT CAST(to_regclass('" SERVER_VERSION_TABLE "') IS NOT NULL AS INTEGER)",
-                                 &made) < 0)
-        || (made && int_of(db, db_server(db) ? "SELECT max(user_version) FROM " SERVER_VERSION_TABLE
-                                             : "PRAGMA user_version", version) < 0))
+    if (db_server(db)) {
+        if (int_of(db, "SELECT max(user_version) FROM " SERVER_VERSION_TABLE, version) < 0)
+            *version = 0;
+        return 0;
+    }
+    if (int_of(db, "PRAGMA user_version", version) < 0)
         return db_fail(db, err, path, "reading the schema version");
     return 0;
 }

@@ -326,6 +326,10 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
             goto fail;
         }
     }
+    if (db_sync(st->db) < 0) { /* the rows sent to a server: each one taken */
+        store_db_fail(st, err, "recording the run");
+        goto fail;
+    }
     /* the checksum over the rows as stored, in the same transaction */
     char sum[17];
     if (store_run_checksum_db(st->db, r->id, sum) != 0) {
