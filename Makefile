@@ -44,7 +44,7 @@ XML_CFLAGS := $(shell pkg-config --cflags libxml-2.0 2>/dev/null || echo -I/usr/
 $(REL)/src/railml.o $(SAN)/src/railml.o $(FZ)/src/railml.o: CSTD += $(XML_CFLAGS)
 # the PostgreSQL back-end of the store (scores/db.c) talks to the server through libpq
 PQ_CFLAGS := $(shell pkg-config --cflags libpq 2>/dev/null || echo -I/usr/include/postgresql)
-$(REL)/scores/db.o $(SAN)/scores/db.o $(FZ)/scores/db.o $(REL)/bench/bench_scores_pg.o: CSTD += $(PQ_CFLAGS)
+$(REL)/scores/db.o $(SAN)/scores/db.o $(FZ)/scores/db.o $(REL)/bench/bench_scores.o: CSTD += $(PQ_CFLAGS)
 
 # the plan cache's key names the build (scores/plan_cache.h): a hash of the model's sources and
 # the plan's code, so a cached reference plan is never read by an ecodrive whose engine differs

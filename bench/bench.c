@@ -6,7 +6,7 @@
  *   batch    `ecodrive batch` runs/s at --jobs 2 and 1, run --dx 0.001 --nx 1, frontier (bench_batch.c;
  *            `ecodrive-bench batch` runs only this one)
  *   scores   the leaderboard over 10^5 runs in SQLite (bench_scores.c) and, `ecodrive-bench scores-pg URI`
- *            from bench/scores_pg_bench.sh (its own throw-away server), on PostgreSQL (bench_scores_pg.c)
+ *            from bench/scores_pg_bench.sh (its own throw-away server), on PostgreSQL (bench_scores.c)
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
 #include "optimize_bench.h"

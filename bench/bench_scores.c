@@ -1,9 +1,11 @@
-/* bench_scores.c — leaderboard over 100 000 stored runs (see bench_scores.h). */
+/* bench_scores.c — leaderboard over 100 000 stored runs, in SQLite and on a PostgreSQL
+ * server (see bench_scores.h; bench/scores_pg_bench.sh starts the throw-away server). */
 #include "bench_scores.h"
 #include "bench_plan.h"
 
 #include "../scores/store.h"
 
+#include <libpq-fe.h>
 #include <spawn.h>
 #include <sqlite3.h>
 #include <stdio.h>
@@ -38,6 +40,27 @@ static int cmp_d(const void *a, const void *b)
 #define BENCH_OPTIONS "{\"dx_km\":0.1,\"nx\":1,\"effects\":{\"curve\":{\"formula\":\"r8\",\"scale\":1}}}"
 #define BENCH_OPTIONS2 "{\"dx_km\":0.01,\"nx\":7,\"effects\":{\"curve\":{\"formula\":\"r8\",\"scale\":1}}}"
 #define BENCH_POLICY "0fe00669446a4579"
+
+/* BENCH_QUERIES leaderboards of the bench's group on st, each one's ms into ms; the drivers ranked
+ * into *n and the top score into *best.  0, or -1 (message on stderr). */
+static int time_leaderboards(Store *st, double *ms, int *n, double *best)
+{
+    *best = 0;
+    for (int q = 0; q < BENCH_QUERIES; q++) {
+        RunRecord *v;
+        EdError err;
+        double t = now_ms();
+        StoreGroup g = {"00000000000000aa", "00000000000000bb", BENCH_OPTIONS, BENCH_POLICY};
+        if (store_leaderboard(st, &g, &v, n, &err) < 0) {
+            fprintf(stderr, "scores_bench: %s\n", err.msg);
+            return -1;
+        }
+        ms[q] = now_ms() - t;
+        *best = *n ? v[0].parts.score : 0;
+        store_records_free(v, *n);
+    }
+    return 0;
+}
 
 /* Bulk rows straight into the tables in one transaction: store_add_run takes a
  * write lock and syncs per run, right for recording, too slow to make 100 000. */
@@ -151,19 +174,11 @@ int scores_bench(void)
         fprintf(stderr, "scores_bench: %s: %s\n", err.file, err.msg);
         goto out;
     }
-    double ms[BENCH_QUERIES];
+    double ms[BENCH_QUERIES], best;
     int n = 0;
-    for (int q = 0; q < BENCH_QUERIES; q++) {
-        RunRecord *v;
-        double t = now_ms();
-        StoreGroup g = {"00000000000000aa", "00000000000000bb", BENCH_OPTIONS, BENCH_POLICY};
-        if (store_leaderboard(st, &g, &v, &n, &err) < 0) {
-            fprintf(stderr, "scores_bench: %s\n", err.msg);
-            store_close(st);
-            goto out;
-        }
-        ms[q] = now_ms() - t;
-        store_records_free(v, n);
+    if (time_leaderboards(st, ms, &n, &best) < 0) {
+        store_close(st);
+        goto out;
     }
     double first = ms[0];
     qsort(ms, BENCH_QUERIES, sizeof ms[0], cmp_d);
@@ -192,4 +207,108 @@ out:
     unlink(path);
     rmdir(dir);
     return rc;
+}
+
+/* ---- on a PostgreSQL server ---- */
+
+/* The rows, made by the server itself (generate_series: 100 000 runs in one statement,
+ * where one INSERT a row would be 400 000 round trips), with bench_scores.c's spread:
+ * 200 drivers, 1 run in 20 aborted, 3 timing points and a 201-point trace each. */
+static int generate_pg(const char *uri)
+{
+    char oh1[17], oh2[17];
+    store_options_hash(BENCH_OPTIONS, oh1);
+    store_options_hash(BENCH_OPTIONS2, oh2);
+    static char trace_hex[2 * (BENCH_TRACE_POINTS * STORE_TRACE_REC) + 1];
+    for (int k = 0; k < (BENCH_TRACE_POINTS * STORE_TRACE_REC); k++)
+        snprintf(trace_hex + 2 * k, 3, "%02x", (unsigned char)(k * 7));
+    char *sql = malloc(64 * 1024);
+    if (!sql)
+        return -1;
+    snprintf(sql, 64 * 1024,
+             "SELECT setseed(0.12345);"
+             "BEGIN;"
+             "INSERT INTO runs(id, driver, line_id, line_hash, stock_id, stock_hash, date, mode, status, time_s,"
+             " fuel_l, fuel_l_per_km, on_time, score, fuel_bonus, late_penalty, n_timing, options, options_hash,"
+             " policy_hash, trace_format, trace)"
+             " SELECT md5(i::text || ' bench run'), 'driver ' || lpad(floor(random() * %d)::int::text, 3, '0'),"
+             " 'bench', '00000000000000aa', '592', '00000000000000bb',"
+             " format('2024-%%s-%%sT%%s:%%s:00.000Z', lpad((1 + i %% 12)::text, 2, '0'), lpad((1 + i %% 28)::text, 2, '0'),"
+             "  lpad((i %% 24)::text, 2, '0'), lpad((i %% 60)::text, 2, '0')),"
+             " 'script', CASE WHEN random() < 0.05 THEN 'aborted' ELSE 'finished' END, 1000 + floor(random() * 200),"
+             " f, f / 20.0, floor(random() * 2), 60 + floor(random() * 5000) / 100.0, floor(random() * 10),"
+             " floor(random() * 10), 3, CASE WHEN o = 0 THEN '%s' ELSE '%s' END,"
+             " CASE WHEN o = 0 THEN '%s' ELSE '%s' END, CASE WHEN o = 1 THEN 'a4283ee1fec9e9d6' ELSE '%s' END,"
+             " '" STORE_TRACE_FORMAT "', decode('%s', 'hex')"
+             " FROM (SELECT i, 30 + floor(random() * 1000) / 100.0 AS f, floor(random() * 10)::int AS o"
+             "       FROM generate_series(0, %d) i) g;"
+             "INSERT INTO timing(run_id, idx, station, km, stop, delay_s)"
+             " SELECT id, k, 'Station', 5.0 * k, 1, floor(random() * 120) - 60 FROM runs, generate_series(1, 3) k;"
+             "COMMIT; ANALYZE;",
+             BENCH_DRIVERS, BENCH_OPTIONS2, BENCH_OPTIONS, oh2, oh1, BENCH_POLICY, trace_hex, BENCH_RUNS - 1);
+    PGconn *c = PQconnectdb(uri);
+    int rc = -1;
+    if (PQstatus(c) == CONNECTION_OK) {
+        PGresult *r = PQexec(c, sql);
+        if (PQresultStatus(r) == PGRES_COMMAND_OK || PQresultStatus(r) == PGRES_TUPLES_OK)
+            rc = 0;
+        else
+            fprintf(stderr, "scores_pg_bench: generating runs: %s", PQerrorMessage(c));
+        PQclear(r);
+    } else {
+        fprintf(stderr, "scores_pg_bench: %s", PQerrorMessage(c));
+    }
+    PQfinish(c);
+    free(sql);
+    return rc;
+}
+
+int scores_pg_bench(const char *uri)
+{
+    Store *st;
+    EdError err;
+    if (store_open(&st, uri, &err) < 0) { /* the schema, as ecodrive makes it */
+        fprintf(stderr, "scores_pg_bench: %s: %s\n", err.file, err.msg);
+        return -1;
+    }
+    store_close(st);
+    double t0 = now_ms();
+    if (generate_pg(uri) < 0)
+        return -1;
+    double gen_ms = now_ms() - t0;
+    t0 = now_ms();
+    if (store_open(&st, uri, &err) < 0) { /* a fresh connection, as `ecodrive scores leaderboard` has */
+        fprintf(stderr, "scores_pg_bench: %s: %s\n", err.file, err.msg);
+        return -1;
+    }
+    double open_ms = now_ms() - t0;
+    double ms[BENCH_QUERIES], best;
+    int n = 0;
+    int timed = time_leaderboards(st, ms, &n, &best);
+    store_close(st);
+    if (timed < 0)
+        return -1;
+    /* the same answer by another query (a plain GROUP BY, no skip-scan): drivers and the top score */
+    char oh[17], sql[512];
+    store_options_hash(BENCH_OPTIONS, oh);
+    snprintf(sql, sizeof sql,
+             "SELECT count(*), max(s) FROM (SELECT driver, max(score) AS s FROM runs WHERE line_hash='00000000000000aa'"
+             " AND stock_hash='00000000000000bb' AND options_hash='%s' AND policy_hash='%s' AND status='finished'"
+             " GROUP BY driver) g",
+             oh, BENCH_POLICY);
+    PGconn *c = PQconnectdb(uri);
+    PGresult *r = PQexec(c, sql);
+    int agree = PQresultStatus(r) == PGRES_TUPLES_OK && atoi(PQgetvalue(r, 0, 0)) == n
+                && strtod(PQgetvalue(r, 0, 1), NULL) == best;
+    printf("scores (PostgreSQL): the leaderboard's %d drivers and top score %.2f %s a plain GROUP BY's (%s, %s)\n", n,
+           best, agree ? "equal" : "DIFFER FROM", PQresultStatus(r) == PGRES_TUPLES_OK ? PQgetvalue(r, 0, 0) : "?",
+           PQresultStatus(r) == PGRES_TUPLES_OK ? PQgetvalue(r, 0, 1) : "?");
+    PQclear(r);
+    PQfinish(c);
+    double first = ms[0];
+    qsort(ms, BENCH_QUERIES, sizeof ms[0], cmp_d);
+    printf("scores (PostgreSQL): %d runs generated in %.0f ms; connection %.1f ms; leaderboard of %d drivers: first "
+           "%.2f ms, median %.2f ms, worst %.2f ms (target <= 20 ms)\n",
+           BENCH_RUNS, gen_ms, open_ms, n, first, ms[BENCH_QUERIES / 2], ms[BENCH_QUERIES - 1]);
+    return ms[BENCH_QUERIES / 2] <= 20.0 && n == BENCH_DRIVERS && agree ? 0 : 1;
 }

@@ -1,5 +1,5 @@
 #!/bin/sh
-# make bench: the leaderboard over 10^5 runs on a PostgreSQL server (bench_scores_pg.c), on a
+# make bench: the leaderboard over 10^5 runs on a PostgreSQL server (bench_scores.c), on a
 # throw-away cluster started as the tests start theirs (tests/sh/pg_cluster.sh) and stopped after.
 REL=${REL:-build/rel}
 T=

@@ -162,14 +162,11 @@ static int db_fail(Db *db, EdError *err, const char *path, const char *what)
 /* The one integer a query gives, into *v. 0 or -1. */
 static int int_of(Db *db, const char *sql, int *v)
 {
-    DbStmt *st;
-    if (db_prepare(db, sql, &st) != 0)
+    long n;
+    if (store_count_of(db, sql, &n) < 0)
         return -1;
-    int rc = db_step(st);
-    if (rc == DB_ROW)
-        *v = db_column_int(st, 0);
-    db_finalize(st);
-    return rc == DB_ROW ? 0 : -1;
+    *v = (int)n;
+    return 0;
 }
 
 /* SQLite: PRAGMA user_version.  The server: its version table's one row; a store not made

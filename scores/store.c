@@ -835,7 +835,7 @@ int store_best_on_time_fuel(Store *st, const char *line_hash, const char *stock_
     return 0;
 }
 
-static int count_of(Db *db, const char *sql, long *out)
+int store_count_of(Db *db, const char *sql, long *out)
 {
     DbStmt *s;
     if (db_prepare(db, sql, &s) != 0)
@@ -849,9 +849,9 @@ static int count_of(Db *db, const char *sql, long *out)
 
 int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err)
 {
-    if (count_of(st->db, "SELECT count(*) FROM runs", runs) < 0
-        || count_of(st->db, "SELECT count(*) FROM timing", timing) < 0
-        || count_of(st->db, "SELECT count(*) FROM events", events) < 0)
+    if (store_count_of(st->db, "SELECT count(*) FROM runs", runs) < 0
+        || store_count_of(st->db, "SELECT count(*) FROM timing", timing) < 0
+        || store_count_of(st->db, "SELECT count(*) FROM events", events) < 0)
         return store_db_fail(st, err, "counting runs");
     return 0;
 }
@@ -884,11 +884,11 @@ int store_check(Store *st, EdError *err)
     if (rc != 0)
         return rc;
     long bad = 0, orphans = 0;
-    if (count_of(st->db,
+    if (store_count_of(st->db,
                  "SELECT count(*) FROM runs WHERE n_events != (SELECT count(*) FROM events WHERE run_id = runs.id)"
                  " OR n_timing != (SELECT count(*) FROM timing WHERE run_id = runs.id)",
                  &bad) < 0
-        || count_of(st->db,
+        || store_count_of(st->db,
                     "SELECT (SELECT count(*) FROM events WHERE run_id NOT IN (SELECT id FROM runs))"
                     " + (SELECT count(*) FROM timing WHERE run_id NOT IN (SELECT id FROM runs))",
                     &orphans) < 0)

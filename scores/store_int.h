@@ -38,6 +38,9 @@ void *store_grow(void *v, int n, int *cap, int first, size_t size);
 /* Column i of s as a number, NAN for NULL. */
 double store_col_num(DbStmt *s, int i);
 
+/* The one integer sql gives (its first row's first column) into *out. 0, or -1 (db_errmsg). */
+int store_count_of(Db *db, const char *sql, long *out);
+
 /* The Store's connection (db.h). */
 Db *store_dbh(Store *st);
 /* store_run_checksum over a Db (either back-end). */
