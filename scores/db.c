@@ -151,8 +151,13 @@ int db_connect(Db **out, const char *uri, char *why, size_t n)
     /* UTF-8 text, reals as their shortest exact text, no chatter: set at connection, unless the
      * URI or $PGOPTIONS gives options of its own (then once more, after) */
 #define SESSION_OPTIONS "-c extra_float_digits=1 -c client_min_messages=warning -c DateStyle=ISO"
-    const char *const keys[] = {"connect_timeout", "client_encoding", "options", "dbname", NULL};
-    const char *const vals[] = {"5", "UTF8", SESSION_OPTIONS, uri, NULL};
+    int own = getenv("PGOPTIONS") == NULL; /* $PGOPTIONS: the user's, ours set after */
+    const char *keys[] = {"connect_timeout", "client_encoding", "dbname", NULL, NULL};
+    const char *vals[] = {"5", "UTF8", uri, NULL, NULL};
+    if (own) { /* before the URI, so options in it win */
+        keys[2] = "options", vals[2] = SESSION_OPTIONS;
+        keys[3] = "dbname", vals[3] = uri;
+    }
     PGconn *c = PQconnectdbParams(keys, vals, 1);
     if (!c || PQstatus(c) != CONNECTION_OK) {
         one_line(why, n, c ? PQerrorMessage(c) : "out of memory");
@@ -161,7 +166,7 @@ int db_connect(Db **out, const char *uri, char *why, size_t n)
     }
     PQsetNoticeProcessor(c, quiet, NULL);
     int ok = 1;
-    if (strstr(uri, "options=") || getenv("PGOPTIONS")) {
+    if (!own || strstr(uri, "options=")) {
         PGresult *r = PQexec(c, "SET client_encoding = 'UTF8'; SET extra_float_digits = 1;"
                                 " SET client_min_messages = warning; SET DateStyle = 'ISO'");
         ok = PQresultStatus(r) == PGRES_COMMAND_OK;
