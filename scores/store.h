@@ -1,6 +1,8 @@
-/* store.h — the score store: every recorded run in one SQLite file.
+/* store.h — the score store: every recorded run in one SQLite file, or in one
+ * database on a PostgreSQL server (a path that is a postgresql:// or postgres://
+ * URI; scores/db.h, the one SQL interface both back-ends sit under).
  *
- * One Store is one open connection (WAL mode, foreign keys on, busy timeout
+ * One Store is one open connection (SQLite: WAL mode, foreign keys on, busy timeout
  * 10 s); pass it to every call, nothing is global.  Each run is written in one
  * transaction (BEGIN IMMEDIATE), so a crash leaves it whole or absent and several
  * processes can record into the same file at once.  All SQL is prepared with bound
@@ -204,7 +206,9 @@ void store_hash_hex(unsigned long long h, char out[17]);
  * directory of the XDG/home default when missing. Returns 0 or -1 with err. */
 int store_default_path(char *buf, size_t n, EdError *err);
 
-/* Open (creating when missing) and migrate the store at path.  Pending runs are
+/* Open (creating when missing) and migrate the store at path: an SQLite file, or the
+ * server a postgresql:// or postgres:// URI names (its database must exist; its tables are
+ * made when missing; a server that cannot be reached is an error here).  Pending runs are
  * not drained here: store_open_and_drain (pending.h) opens and drains.
  * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
