@@ -2,12 +2,14 @@
 # The score store on a real PostgreSQL server (issue 19), which this test starts itself
 # (tests/sh/pg_cluster.sh: initdb + pg_ctl on a Unix socket in a temporary directory, as
 # the user postgres when run as root) and stops on exit.  No server binaries: it fails.
-# Release only (_rel): ~40 s, most of it 400 runs recorded one connection each.
+# Release only (_rel): 15 s at load 3, ~56 s at load 13 (400 runs, a connection each).
 #   1. the store's shell flow (tests/scores.sh) on the server;
 #   2. the same runs on both back-ends (a laptop's SQLite store imported into the server):
-#      every read command's output byte for byte the same, the content hash too; the same
-#      writes (rename-driver, rescore, delete) on both, the same result; import idempotent;
-#   3. three writers × 100 runs at once: all 300 there, `scores check` clean;
+#      every read command's output byte for byte the same, the content hash too; import
+#      idempotent; the same writes (rename-driver, rescore, delete) on both, the same
+#      listings; the laptop with its past judgements imported anew: the same hash;
+#   3. three writers × 100 runs at once into an empty database (they race to make the schema
+#      too): all 300 there, `scores check` clean;
 #   4. a writer killed with -9 mid-run: nothing half-written, every printed run stored;
 #   5. the server down: the run is kept pending, and recorded once the server is back.
 set -u
@@ -70,19 +72,30 @@ compare_lists() {
 }
 compare_all "$ida" "$idb"
 [ -n "$ida" ] && [ -n "$idb" ] || fail "no run ids from history"
-# the same writes on both, then the same again
+# the same writes on both (a stricter policy: past judgements kept), then the same again
+printf '[score]\nbase = 90\n' >"$T/strict.ini"
 for db in "$LAP" "$SRV"; do
     "$E" scores rename-driver "Bea" "Beatriz" --db "$db" >/dev/null 2>&1 || fail "rename-driver on $db"
-    "$E" scores rescore --policy scores/policy.ini --line demo --db "$db" >/dev/null 2>&1 || fail "rescore on $db"
+    "$E" scores rescore --policy "$T/strict.ini" --line demo --db "$db" >"$T/rescore.out" 2>&1 || fail "rescore on $db"
+    grep -q "rescored [1-9]" "$T/rescore.out" || fail "rescore on $db: $(cat "$T/rescore.out")"
     "$E" scores delete "$idb" --db "$db" >/dev/null 2>&1 || fail "delete on $db"
 done
 same scores export
-same scores hash
 same scores leaderboard --line demo
+same scores report --line demo --csv
 same scores history --driver Beatriz
+# (the hash differs: a past judgement keeps when it was replaced, a rescore's own time)
+# the laptop, now with past judgements (rescore), a renamed driver and a run deleted, into a new
+# server database: the same content hash
+SRV2=$(pg_newdb again) || fail "createdb again"
+expect_rc 0 "$E" scores import "$LAP" --db "$SRV2"
+has "imported 6 runs"
+"$E" scores hash --db "$SRV2" >"$T/h2" 2>&1
+"$E" scores hash --db "$LAP" >"$T/h1" 2>&1
+cmp -s "$T/h1" "$T/h2" || fail "laptop with judgements imported: hash $(cat "$T/h2"), the laptop's $(cat "$T/h1")"
 
 # the URI forms: postgres:// and $ECODRIVE_DB
-"$E" scores hash --db "$LAP" >"$T/h1" 2>&1
+"$E" scores hash --db "$SRV" >"$T/h1" 2>&1
 "$E" scores hash --db "$(echo "$SRV" | sed 's|^postgresql://|postgres://|')" >"$T/h2" 2>&1 || fail "postgres:// URI"
 ECODRIVE_DB="$SRV" "$E" scores hash >"$T/h3" 2>&1 || fail "\$ECODRIVE_DB URI"
 cmp -s "$T/h1" "$T/h2" && cmp -s "$T/h1" "$T/h3" || fail "hash by URI forms: $(cat "$T/h1" "$T/h2" "$T/h3")"
@@ -91,7 +104,7 @@ cmp -s "$T/h1" "$T/h2" && cmp -s "$T/h1" "$T/h3" || fail "hash by URI forms: $(c
 { echo "line,stock,script,driver_model,vt,coast_below,brake_rate,dx"; k=0; while [ $k -lt 100 ]; do
     echo "demo,592,,coast,,,,0.5"; k=$((k + 1)); done; } >"$T/jobs100.csv"
 CON=$(pg_newdb concurrent) || fail "createdb concurrent"
-"$E" scores check --db "$CON" >/dev/null 2>&1 # the schema made once, before the writers race
+# (an empty database: the three also race to make the schema, one at a time under its lock)
 for w in 1 2 3; do
     "$E" batch "$T/jobs100.csv" --jobs 1 --driver "Writer $w" --db "$CON" >"$T/w$w.out" 2>"$T/w$w.err" &
     eval "pid$w=\$!"
