@@ -34,6 +34,7 @@ struct Db {
 };
 
 static int pg_flush(Db *db);
+#define DB_QUEUE_MAX 256
 
 struct DbStmt {
     Db           *db;
@@ -374,6 +375,10 @@ static int pg_flush(Db *db)
 static int pg_queue(DbStmt *s)
 {
     Db *db = s->db;
+    /* at most DB_QUEUE_MAX unread results (~40 bytes each): the server never blocks writing
+     * them while this side blocks writing more (a run of thousands of events) */
+    if (db->queued >= DB_QUEUE_MAX && pg_flush(db) < 0)
+        return -1;
     if ((!db->queued && PQenterPipelineMode(db->pg) != 1)
         || PQsendQueryParams(db->pg, s->sql, s->np, s->type, (const char *const *)s->val, s->len, s->fmt, 0) != 1) {
         one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
