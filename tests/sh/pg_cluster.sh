@@ -48,6 +48,13 @@ pg_start() {
         return 1
     fi
     PG_DIR=$(mktemp -d /tmp/ecodrive-pg-XXXXXX) || return 1
+    # stopped on exit, also when a step below fails or the script is killed (a reader of its
+    # output gone: SIGPIPE) — a signal's exit runs the EXIT trap
+    trap 'pg_stop; rm -rf "$T"' EXIT
+    trap 'exit 129' HUP
+    trap 'exit 130' INT
+    trap 'exit 141' PIPE
+    trap 'exit 143' TERM
     [ "$(id -u)" = 0 ] && chown postgres "$PG_DIR"
     chmod 700 "$PG_DIR"
     if ! pg_as "$PG_BIN/initdb" -D "$PG_DIR/data" -U ecodrive -A trust -E UTF8 --locale=C.UTF-8 >"$PG_DIR/initdb.log" 2>&1; then
@@ -59,5 +66,4 @@ pg_start() {
         return 1
     fi
     PG_URI=$(pg_newdb ecodrive) || return 1
-    trap 'pg_stop; rm -rf "$T"' EXIT
 }
