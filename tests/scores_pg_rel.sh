@@ -11,7 +11,8 @@
 #   3. three writers × 100 runs at once into an empty database (they race to make the schema
 #      too): all 300 there, `scores check` clean;
 #   4. a writer killed with -9 mid-run: nothing half-written, every printed run stored;
-#   5. the server down: the run is kept pending, and recorded once the server is back.
+#   5. the server down: the run is kept pending, and recorded once the server is back;
+#   6. a run the server refuses half way: nothing of it stored, pending, recorded later.
 set -u
 . tests/sh/lib.sh
 . tests/sh/pg_cluster.sh
@@ -182,6 +183,21 @@ expect_rc 0 "$E" scores check --db "$PEN"
 has "ok: $((40 + 1)) runs"
 [ "$(ls "$XDG_DATA_HOME/ecodrive/pending/" | wc -l)" = 0 ] || fail "server back: pending files left"
 echo "# server gone in a batch: $np runs kept pending, all recorded after the restart"
+
+# ---- 6. a run the server refuses half way (a constraint on its last timing point): nothing of
+# it stored, kept pending; recorded once the server takes it
+REF=$(pg_newdb refused) || fail "createdb refused"
+"$E" scores check --db "$REF" >/dev/null 2>&1
+refuse() { pg_as "$PG_BIN/psql" -q -h "$PG_DIR" -U ecodrive -d refused -c "$1" >/dev/null || fail "psql: $1"; }
+refuse "ALTER TABLE timing ADD CONSTRAINT no_terminus CHECK (station <> 'Puerto de Ensayo')"
+expect_rc 3 "$E" run --line demo --driver-model coast --driver "Rui" --db "$REF"
+grep -q 'no_terminus' "$T/err" || fail "refused run: the server's reason not given: $(cat "$T/err")"
+expect_rc 0 "$E" scores check --db "$REF"
+has "ok: 0 runs, 0 timing points, 0 events"
+refuse "ALTER TABLE timing DROP CONSTRAINT no_terminus"
+expect_rc 0 "$E" scores check --db "$REF"
+has "ok: 1 runs, 3 timing points"
+grep -q "recorded 1 pending run" "$T/err" || fail "refused run: not recorded after: $(cat "$T/err")"
 
 [ "$fails" = 0 ] || { echo "scores_pg_rel.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_pg_rel.sh: ok"
