@@ -288,6 +288,24 @@ int scores_pg_bench(const char *uri)
     store_close(st);
     if (timed < 0)
         return -1;
+    /* a later command's: a fresh connection again (the server's caches warm now), its first query */
+    double later[3];
+    for (int k = 0; k < 3; k++) {
+        if (store_open(&st, uri, &err) < 0) {
+            fprintf(stderr, "scores_pg_bench: %s: %s\n", err.file, err.msg);
+            return -1;
+        }
+        RunRecord *v;
+        int m;
+        StoreGroup g = {"00000000000000aa", "00000000000000bb", BENCH_OPTIONS, BENCH_POLICY};
+        double t = now_ms();
+        int rc = store_leaderboard(st, &g, &v, &m, &err);
+        later[k] = now_ms() - t;
+        store_close(st);
+        if (rc < 0)
+            return -1;
+        store_records_free(v, m);
+    }
     /* the same answer by another query (a plain GROUP BY, no skip-scan): drivers and the top score */
     char oh[17], sql[512];
     store_options_hash(BENCH_OPTIONS, oh);
@@ -308,7 +326,8 @@ int scores_pg_bench(const char *uri)
     double first = ms[0];
     qsort(ms, BENCH_QUERIES, sizeof ms[0], cmp_d);
     printf("scores (PostgreSQL): %d runs generated in %.0f ms; connection %.1f ms; leaderboard of %d drivers: first "
-           "%.2f ms, median %.2f ms, worst %.2f ms (target <= 20 ms)\n",
-           BENCH_RUNS, gen_ms, open_ms, n, first, ms[BENCH_QUERIES / 2], ms[BENCH_QUERIES - 1]);
+           "%.2f ms, median %.2f ms, worst %.2f ms; first on each of 3 later connections %.1f, %.1f, %.1f ms (target <= 20 ms)\n",
+           BENCH_RUNS, gen_ms, open_ms, n, first, ms[BENCH_QUERIES / 2], ms[BENCH_QUERIES - 1], later[0], later[1],
+           later[2]);
     return ms[BENCH_QUERIES / 2] <= 20.0 && n == BENCH_DRIVERS && agree ? 0 : 1;
 }

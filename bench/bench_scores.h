@@ -13,7 +13,8 @@ int scores_bench(void);
 
 /* The same leaderboard on the PostgreSQL server at uri (an empty database: the schema is
  * made by store_open, the 100 000 runs by the server, generate_series), 50 queries through
- * store_leaderboard on one connection: the connection's time, first, median and worst query.
+ * store_leaderboard on one connection: the connection's time, first, median and worst query;
+ * then the first query on each of 3 later fresh connections (a later command's).
  * Returns 0 when the median meets the target, 1 when not, -1 on error. */
 int scores_pg_bench(const char *uri);
 
