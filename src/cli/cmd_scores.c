@@ -45,8 +45,9 @@ static const char scores_help[] =
     "\n"
     "report, history and export take --since DATE --until DATE (ISO 8601), --line L and\n"
     "--driver D to choose the runs.\n"
-    "Every subcommand takes --db FILE; the default store is $ECODRIVE_DB, else\n"
-    "$XDG_DATA_HOME/ecodrive/scores.db, else ~/.local/share/ecodrive/scores.db.\n";
+    "Every subcommand takes --db FILE, or --db postgresql://… (a store on a PostgreSQL\n"
+    "server); the default store is $ECODRIVE_DB, else $XDG_DATA_HOME/ecodrive/scores.db,\n"
+    "else ~/.local/share/ecodrive/scores.db.\n";
 
 #define SCORES_MAX_MODEL_ARGS 40
 
@@ -167,7 +168,7 @@ EdStatus scores_open(const char *db, int read_only, Store **st)
     /* a command that only reads never makes a store, but one with runs pending for it is a store to be */
     long pending = read_only ? store_pending_count(path) : 0;
     struct stat sb;
-    int exists = stat(path, &sb) == 0;
+    int server = store_path_is_server(path), exists = server || stat(path, &sb) == 0;
     if (read_only && !exists && errno == ENOENT && pending == 0) {
         ed_fail(&err, path, 0, "no such score store");
         setup_print_error(&err);
@@ -177,7 +178,7 @@ EdStatus scores_open(const char *db, int read_only, Store **st)
     if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
         /* it cannot be written (a full disk, read-only media): a reader reads it read-only */
         EdError rerr;
-        int ro = read_only && exists ? store_open_readonly(st, path, &rerr) : -1;
+        int ro = read_only && exists && !server ? store_open_readonly(st, path, &rerr) : -1;
         if (ro < 0) {
             if (ro == -2) { /* it reads, but only writing it would make it usable: both reasons */
                 char both[ED_ERR_MSG];
