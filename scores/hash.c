@@ -99,35 +99,30 @@ static int hash_rows_as(Db *db, const char *table, const char *const *cols, cons
     return rc == DB_DONE ? 0 : -1;
 }
 
-static int hash_rows(Db *db, const char *table, const char *const *cols, const char *tail, const char *id,
-                     uint64_t *h)
+/* Every row of the four tables, or (id not NULL) of one run, in key order: the runs with the
+ * columns run_cols, their timing points and events, and (judgements) their past judgements
+ * (v4), only when a run has some. */
+static int hash_tables(Db *db, const char *id, const char *const *run_cols, int judgements, uint64_t *h)
 {
-    return hash_rows_as(db, table, cols, tail, id, 0, h);
+    const struct {
+        const char        *table;
+        const char *const *cols;
+        const char        *one, *all; /* the tail for one run (?1 its id), for every run */
+    } tabs[] = {
+        {"runs", run_cols, "WHERE id=?1", "ORDER BY id"},
+        {"timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", "ORDER BY run_id, idx"},
+        {"events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
+        {"judgements", schema_judgement_columns, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
+    };
+    for (int i = 0; i < 3 + (judgements != 0); i++)
+        if (hash_rows_as(db, tabs[i].table, tabs[i].cols, id ? tabs[i].one : tabs[i].all, id, i == 3, h) < 0)
+            return -1;
+    return 0;
 }
 
-/* A run's past judgements (v4), only when it has some. */
-static int hash_judgements(Db *db, const char *id, uint64_t *h)
-{
-    return hash_rows_as(db, "judgements", schema_judgement_columns,
-                        id ? "WHERE run_id=?1 ORDER BY seq" : "ORDER BY run_id, seq", id, 1, h);
-}
-
-/* Every row of the four tables, or (id not NULL) of one run, in key order. */
 int store_hash_content(Db *db, const char *id, uint64_t *h)
 {
-    if (id)
-        return hash_rows(db, "runs", schema_run_columns, "WHERE id=?1", id, h) < 0
-                       || hash_rows(db, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", id, h) < 0
-                       || hash_rows(db, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", id, h) < 0
-                       || hash_judgements(db, id, h) < 0
-                   ? -1
-                   : 0;
-    return hash_rows(db, "runs", schema_run_columns, "ORDER BY id", NULL, h) < 0
-                   || hash_rows(db, "timing", schema_timing_columns, "ORDER BY run_id, idx", NULL, h) < 0
-                   || hash_rows(db, "events", schema_event_columns, "ORDER BY run_id, seq", NULL, h) < 0
-                   || hash_judgements(db, NULL, h) < 0
-               ? -1
-               : 0;
+    return hash_tables(db, id, schema_run_columns, 1, h);
 }
 
 /* The columns a judgement sets (scores rescore) or a trainer may change (the driver's
@@ -153,11 +148,7 @@ int store_hash_recorded(Db *db, const char *id, uint64_t *h)
         if (!judged_column(schema_run_columns[i]))
             cols[k++] = schema_run_columns[i];
     cols[k] = NULL;
-    return hash_rows(db, "runs", cols, "WHERE id=?1", id, h) < 0
-                   || hash_rows(db, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", id, h) < 0
-                   || hash_rows(db, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", id, h) < 0
-               ? -1
-               : 0;
+    return hash_tables(db, id, cols, 0, h);
 }
 
 int store_run_checksum_db(Db *db, const char *id, char out[17])
@@ -181,10 +172,7 @@ int store_run_checksum_db(Db *db, const char *id, char out[17])
         return -1;
     uint64_t h = ED_FNV_OFFSET;
     fnv_str(&h, "ecodrive-run v3\n");
-    if (hash_rows(db, "runs", cols, "WHERE id=?1", id, &h) < 0
-        || hash_rows(db, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", id, &h) < 0
-        || hash_rows(db, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", id, &h) < 0
-        || hash_judgements(db, id, &h) < 0)
+    if (hash_tables(db, id, cols, 1, &h) < 0)
         return -1;
     store_hash_hex((unsigned long long)h, out);
     return 0;
