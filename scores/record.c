@@ -74,18 +74,11 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     r->status = status;
     RunTotals tt;
     report_totals(sim, &tt);
-    r->time_s = tt.time_s;
-    r->distance_km = tt.distance_km;
-    r->fuel_l = tt.fuel_l;
-    r->fuel_l_per_km = tt.fuel_l_per_km;
-    r->co2_kg = tt.co2_kg;
-    r->cost = tt.cost;
-    r->delay_s = tt.delay_s;
-    r->overspeed_events = tt.overspeed_events;
-    r->decel_events = tt.decel_events;
-    r->late_events = tt.late_events;
-    r->missed_stops = tt.missed_stops;
-    r->overspeed_kmh_km = tt.overspeed_kmh_km;
+    /* the run's totals, under the same names in the record */
+#define COPY(f) r->f = tt.f;
+    COPY(time_s) COPY(distance_km) COPY(fuel_l) COPY(fuel_l_per_km) COPY(co2_kg) COPY(cost) COPY(delay_s)
+    COPY(overspeed_events) COPY(decel_events) COPY(late_events) COPY(missed_stops) COPY(overspeed_kmh_km)
+#undef COPY
     parts_clear(&r->parts);
 
     int nt = l->nstations > 1 ? l->nstations - 1 : 0;

@@ -30,113 +30,91 @@ static int effect_cb(void *user, const char *key, const char *value, EdError *er
     return 0;
 }
 
-static int load_traction(Stock *s, const char *path, EdError *err)
+/* A CSV file of the stock read by rows (the reader open), closed after.  0 or -1 with err. */
+static int read_csv(Stock *s, const char *path, int (*rows)(Stock *, CsvReader *, const char *, EdError *),
+                    EdError *err)
 {
     CsvReader *r = csv_open(path, err);
     if (!r)
         return -1;
+    int rc = rows(s, r, path, err);
+    csv_close(r);
+    return rc;
+}
+
+static int traction_rows(Stock *s, CsvReader *r, const char *path, EdError *err)
+{
     static const char *const cols[] = {"speed_kmh", "n1", "n2", "n3", "n4", "n5", "n6"};
     int idx[7], rc, last_row = 0;
     if (csv_require(r, cols, idx, 7, err) < 0)
-        goto fail;
+        return -1;
     while ((rc = csv_next(r, err)) == 1) {
         last_row = csv_line(r);
-        if (s->nte >= STOCK_MAX_TE) {
-            ed_fail(err, path, csv_line(r), "more than %d rows", STOCK_MAX_TE);
-            goto fail;
-        }
+        if (s->nte >= STOCK_MAX_TE)
+            return ed_fail(err, path, csv_line(r), "more than %d rows", STOCK_MAX_TE);
         double v;
         if (csv_number(r, idx[0], &v, err) < 0)
-            goto fail;
-        if (s->nte == 0 && v != 0) {
-            ed_fail(err, path, csv_line(r), "the first row must be at speed_kmh 0, not %g", v);
-            goto fail;
-        }
-        if (s->nte > 0 && v <= s->te_speed_kmh[s->nte - 1]) {
-            ed_fail(err, path, csv_line(r), "speed_kmh %g is not above the previous row's %g", v,
-                    s->te_speed_kmh[s->nte - 1]);
-            goto fail;
-        }
-        if (v > 1000) {
-            ed_fail(err, path, csv_line(r), "speed_kmh %g is not plausible", v);
-            goto fail;
-        }
+            return -1;
+        if (s->nte == 0 && v != 0)
+            return ed_fail(err, path, csv_line(r), "the first row must be at speed_kmh 0, not %g", v);
+        if (s->nte > 0 && v <= s->te_speed_kmh[s->nte - 1])
+            return ed_fail(err, path, csv_line(r), "speed_kmh %g is not above the previous row's %g", v,
+                           s->te_speed_kmh[s->nte - 1]);
+        if (v > 1000)
+            return ed_fail(err, path, csv_line(r), "speed_kmh %g is not plausible", v);
         s->te_speed_kmh[s->nte] = v;
         for (int n = 1; n <= STOCK_NOTCHES; n++) {
             double f;
             if (csv_number(r, idx[n], &f, err) < 0)
-                goto fail;
-            if (f < 0 || f > 5000) {
-                ed_fail(err, path, csv_line(r), "effort n%d = %g kN is outside 0 … 5000 kN", n, f);
-                goto fail;
-            }
-            if (n > 1 && f < s->te_kN[n - 1][s->nte]) {
-                ed_fail(err, path, csv_line(r), "notch %d gives less effort (%g kN) than notch %d (%g kN)", n, f,
-                        n - 1, s->te_kN[n - 1][s->nte]);
-                goto fail;
-            }
+                return -1;
+            if (f < 0 || f > 5000)
+                return ed_fail(err, path, csv_line(r), "effort n%d = %g kN is outside 0 … 5000 kN", n, f);
+            if (n > 1 && f < s->te_kN[n - 1][s->nte])
+                return ed_fail(err, path, csv_line(r), "notch %d gives less effort (%g kN) than notch %d (%g kN)", n, f,
+                               n - 1, s->te_kN[n - 1][s->nte]);
             s->te_kN[n][s->nte] = f;
         }
         s->nte++;
     }
     if (rc < 0)
-        goto fail;
-    if (s->nte < 2) {
-        ed_fail(err, path, csv_line(r), "at least two rows are needed (speed 0 and one more)");
-        goto fail;
-    }
+        return -1;
+    if (s->nte < 2)
+        return ed_fail(err, path, csv_line(r), "at least two rows are needed (speed 0 and one more)");
     /* beyond its last row the table would be held flat: it must cover every speed the unit runs at */
-    if (s->te_speed_kmh[s->nte - 1] < s->max_speed_kmh) {
-        ed_fail(err, path, last_row, "the table stops at speed_kmh %g: it must reach the unit's max_speed_kmh %g",
-                s->te_speed_kmh[s->nte - 1], s->max_speed_kmh);
-        goto fail;
-    }
-    csv_close(r);
+    if (s->te_speed_kmh[s->nte - 1] < s->max_speed_kmh)
+        return ed_fail(err, path, last_row, "the table stops at speed_kmh %g: it must reach the unit's max_speed_kmh %g",
+                       s->te_speed_kmh[s->nte - 1], s->max_speed_kmh);
     return 0;
-fail:
-    csv_close(r);
-    return -1;
 }
 
-static int load_fuel(Stock *s, const char *path, EdError *err)
+static int fuel_rows(Stock *s, CsvReader *r, const char *path, EdError *err)
 {
-    CsvReader *r = csv_open(path, err);
-    if (!r)
-        return -1;
     static const char *const cols[] = {"gear", "notch", "rpm", "rpm_per_kmh", "l_per_h", "l_per_h_per_rpm"};
     int idx[6], rc;
     int seen[STOCK_GEARS][STOCK_NOTCHES + 1];
     memset(seen, 0, sizeof seen);
     if (csv_require(r, cols, idx, 6, err) < 0)
-        goto fail;
+        return -1;
     while ((rc = csv_next(r, err)) == 1) {
         double v[6];
         for (int i = 0; i < 6; i++)
             if (csv_number(r, idx[i], &v[i], err) < 0)
-                goto fail;
-        if (v[0] != 1 && v[0] != 2) {
-            ed_fail(err, path, csv_line(r), "gear must be 1 or 2, not %g", v[0]);
-            goto fail;
-        }
-        if (v[1] != floor(v[1]) || v[1] < 0 || v[1] > STOCK_NOTCHES) {
-            ed_fail(err, path, csv_line(r), "notch must be a whole number 0 … %d, not %g", STOCK_NOTCHES, v[1]);
-            goto fail;
-        }
+                return -1;
+        if (v[0] != 1 && v[0] != 2)
+            return ed_fail(err, path, csv_line(r), "gear must be 1 or 2, not %g", v[0]);
+        if (v[1] != floor(v[1]) || v[1] < 0 || v[1] > STOCK_NOTCHES)
+            return ed_fail(err, path, csv_line(r), "notch must be a whole number 0 … %d, not %g", STOCK_NOTCHES, v[1]);
         int g = (int)v[0] - 1, n = (int)v[1];
-        if (seen[g][n]) {
-            ed_fail(err, path, csv_line(r), "gear %d notch %d appears twice", g + 1, n);
-            goto fail;
-        }
+        if (seen[g][n])
+            return ed_fail(err, path, csv_line(r), "gear %d notch %d appears twice", g + 1, n);
         seen[g][n] = 1;
         /* check the flows at the ends of a plausible speed range: never negative */
         for (double kmh = 0; kmh <= 200; kmh += 200) {
             double rpm = v[2] + v[3] * kmh;
             double lph = v[4] + v[5] * rpm;
-            if (rpm < 0 || rpm > 10000 || lph < 0 || lph > 2000) {
-                ed_fail(err, path, csv_line(r), "gear %d notch %d gives %g rpm and %g l/h at %g km/h: not plausible",
-                        g + 1, n, rpm, lph, kmh);
-                goto fail;
-            }
+            if (rpm < 0 || rpm > 10000 || lph < 0 || lph > 2000)
+                return ed_fail(err, path, csv_line(r), "gear %d notch %d gives %g rpm and %g l/h at %g km/h: not plausible",
+                               g + 1, n, rpm, lph, kmh);
         }
         s->rpm0[g][n] = v[2];
         s->rpm_per_kmh[g][n] = v[3];
@@ -144,18 +122,12 @@ static int load_fuel(Stock *s, const char *path, EdError *err)
         s->lph_per_rpm[g][n] = v[5];
     }
     if (rc < 0)
-        goto fail;
+        return -1;
     for (int g = 0; g < STOCK_GEARS; g++)
         for (int n = 0; n <= STOCK_NOTCHES; n++)
-            if (!seen[g][n]) {
-                ed_fail(err, path, csv_line(r), "no row for gear %d notch %d", g + 1, n);
-                goto fail;
-            }
-    csv_close(r);
+            if (!seen[g][n])
+                return ed_fail(err, path, csv_line(r), "no row for gear %d notch %d", g + 1, n);
     return 0;
-fail:
-    csv_close(r);
-    return -1;
 }
 
 int stock_load(Stock *s, const char *dir, EdError *err)
@@ -210,10 +182,10 @@ int stock_load(Stock *s, const char *dir, EdError *err)
     static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
     s->legacy_hash = ed_hash_files(dir, files, 3, NULL);
     ed_path(path, sizeof path, dir, "traction.csv");
-    if (load_traction(s, path, err) < 0)
+    if (read_csv(s, path, traction_rows, err) < 0)
         goto fail;
     ed_path(path, sizeof path, dir, "fuel.csv");
-    if (load_fuel(s, path, err) < 0)
+    if (read_csv(s, path, fuel_rows, err) < 0)
         goto fail;
     static const char *const c_traction[] = {"speed_kmh", "n1", "n2", "n3", "n4", "n5", "n6"},
                              *const c_fuel[] = {"gear", "notch", "rpm", "rpm_per_kmh", "l_per_h", "l_per_h_per_rpm"};
