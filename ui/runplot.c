@@ -81,8 +81,14 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
     p->buf = calloc(need, sizeof *p->buf);
     if (!p->buf)
         return -1;
-    double *b = p->buf, *px, *py;
+    double *b = p->buf;
 #define TAKE(k) (b += (k), b - (k))
+/* the plan's series on graph g (its x and y arrays taken from the buffer, x first) */
+#define PLAN(name, axis, style, t0, which)                                                                  \
+    do {                                                                                                   \
+        double *px_ = TAKE(npl), *py_ = TAKE(npl);                                                         \
+        plan_series(g, name, axis, style, plan, npl, px_, py_, t0, which);                                 \
+    } while (0)
     /* the altitude profile, shared by three graphs (the same arrays) */
     double *ax = TAKE(np), *ay = TAKE(np);
     for (int i = 0; i < np; i++) {
@@ -118,9 +124,7 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
         ty[i] = rows[i].km;
     }
     g->s[g->ns++] = (RpSeries){"actual", 0, RP_LINE, 0, n, tx, ty, 0};
-    px = TAKE(npl);
-    py = TAKE(npl);
-    plan_series(g, "plan", 0, RP_LINE, plan, npl, px, py, sim->origin_depart_s, 0);
+    PLAN("plan", 0, RP_LINE, sim->origin_depart_s, 0);
     g->x0 = fmin(ns ? sx[0] : tx[0], n ? tx[0] : INFINITY);
     g->x1 = fmax(ns ? sx[ns - 1] : 0, n ? tx[n - 1] : 0);
     if (!(g->x1 > g->x0))
@@ -139,9 +143,7 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
     }
     g->s[g->ns++] = (RpSeries){"max speed", 0, RP_STAIRS, 1, n, mx, my, 0};
     g->s[g->ns++] = (RpSeries){"speed", 0, RP_LINE, 0, n, vx, vy, 0};
-    px = TAKE(npl);
-    py = TAKE(npl);
-    plan_series(g, "plan speed", 0, RP_LINE, plan, npl, px, py, 0, 1);
+    PLAN("plan speed", 0, RP_LINE, 0, 1);
     g->y0[0] = 0;
     g->y1[0] = st->max_speed_kmh;
     for (int i = 0; i < n; i++)
@@ -156,9 +158,7 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
         ny[i] = rows[i].notch; /* the control over the step from this row's km */
     }
     g->s[g->ns++] = (RpSeries){"notch", 0, RP_STAIRS, 0, n, nx, ny, 0};
-    px = TAKE(npl);
-    py = TAKE(npl);
-    plan_series(g, "plan notch", 0, RP_STAIRS, plan, npl, px, py, 0, 2);
+    PLAN("plan notch", 0, RP_STAIRS, 0, 2);
     g->y0[0] = -st->brake_max_position;
     g->y1[0] = STOCK_NOTCHES;
 
@@ -172,9 +172,8 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
     }
     g->s[g->ns++] = (RpSeries){"fuel flow l/h", 0, RP_STAIRS, 0, n, fx, fy, 0};
     g->s[g->ns++] = (RpSeries){"cumulative l", 1, RP_LINE, 1, n, cx, cy, 0};
-    px = TAKE(npl);
-    py = TAKE(npl);
-    plan_series(g, "plan cumulative l", 1, RP_LINE, plan, npl, px, py, 0, 3);
+    PLAN("plan cumulative l", 1, RP_LINE, 0, 3);
+#undef PLAN
 #undef TAKE
     for (int k = 1; k < RP_GRAPHS; k++) {
         g = &p->g[k];
