@@ -211,14 +211,13 @@ EdStatus cmd_optimize(int argc, char **argv)
         double sv_co = compare ? 100.0 * (1.0 - sim.s.fuel_l / co.fuel_l) : NAN;
         if (json) {
             cJSON *o = report_json(&sim, "optimize", NAN);
+#define W(key, kind, m) ED_JSON_FIELD(OptimizeReport, key, kind, m)
             static const EdJsonField work[] = {
-                ED_JSON_FIELD(OptimizeReport, "segments", ED_JSON_INT, segments),
-                ED_JSON_FIELD(OptimizeReport, "blocks", ED_JSON_INT, blocks),
-                ED_JSON_FIELD(OptimizeReport, "dp_passes", ED_JSON_INT, dp_passes),
-                ED_JSON_FIELD(OptimizeReport, "dp_states", ED_JSON_LONG, dp_states),
-                ED_JSON_FIELD(OptimizeReport, "dp_transitions", ED_JSON_LONG, dp_transitions),
-                ED_JSON_FIELD(OptimizeReport, "elapsed_s", ED_JSON_NUM, elapsed_s),
+                W("segments", ED_JSON_INT, segments), W("blocks", ED_JSON_INT, blocks),
+                W("dp_passes", ED_JSON_INT, dp_passes), W("dp_states", ED_JSON_LONG, dp_states),
+                W("dp_transitions", ED_JSON_LONG, dp_transitions), W("elapsed_s", ED_JSON_NUM, elapsed_s),
             };
+#undef W
             cJSON *op = cJSON_AddObjectToObject(o, "optimizer");
             cJSON_AddNumberToObject(op, "margin_pct", oo.margin_pct);
             cJSON_AddNumberToObject(op, "dv_kmh", oo.dv_kmh);

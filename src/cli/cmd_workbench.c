@@ -697,13 +697,12 @@ EdStatus cmd_diagnose(int argc, char **argv)
             cJSON_AddItemToArray(dw, x);
         }
         cJSON_AddBoolToObject(o, "defective", d.defective);
+#define S(key, kind, m) ED_JSON_FIELD(WbDiagnosis, key, kind, m)
         static const EdJsonField support[] = {
-            ED_JSON_FIELD(WbDiagnosis, "starts", ED_JSON_INT, starts),
-            ED_JSON_FIELD(WbDiagnosis, "tunnel_km", ED_JSON_NUM, tunnel_km),
-            ED_JSON_FIELD(WbDiagnosis, "curve_km", ED_JSON_NUM, curve_km),
-            ED_JSON_FIELD(WbDiagnosis, "speed_min_kmh", ED_JSON_NUM, vmin_kmh),
-            ED_JSON_FIELD(WbDiagnosis, "speed_max_kmh", ED_JSON_NUM, vmax_kmh),
+            S("starts", ED_JSON_INT, starts), S("tunnel_km", ED_JSON_NUM, tunnel_km), S("curve_km", ED_JSON_NUM, curve_km),
+            S("speed_min_kmh", ED_JSON_NUM, vmin_kmh), S("speed_max_kmh", ED_JSON_NUM, vmax_kmh),
         };
+#undef S
         ed_json_put_fields(cJSON_AddObjectToObject(o, "support"), &d, support, ED_JSON_NFIELDS(support), 0, 0);
         char mt[160];
         snprintf(mt, sizeof mt, "Holm-Bonferroni, family-wise alpha %g over %d testable candidates", WB_FAMILY_ALPHA,
