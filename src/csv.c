@@ -312,6 +312,16 @@ int csv_meta_line(const CsvReader *r, const char *key)
     return 0;
 }
 
+int csv_read_with(const char *path, CsvRowsFn rows, void *ctx, EdError *err)
+{
+    CsvReader *r = csv_open(path, err);
+    if (!r)
+        return -1;
+    int rc = rows(ctx, r, path, err);
+    csv_close(r);
+    return rc;
+}
+
 int csv_meta_copy(const CsvReader *r, const char *key, char *dst, size_t n)
 {
     const char *v = csv_meta(r, key);

@@ -23,6 +23,11 @@ typedef struct CsvReader CsvReader;
  * Returns a reader, or NULL with err filled (missing file, empty file, bad header). */
 CsvReader *csv_open(const char *path, EdError *err);
 
+/* Open path, read it with rows(ctx, r, path, err), close it: rows' result (0, or -1 with err;
+ * -1 with err when path cannot be opened). */
+typedef int (*CsvRowsFn)(void *ctx, CsvReader *r, const char *path, EdError *err);
+int csv_read_with(const char *path, CsvRowsFn rows, void *ctx, EdError *err);
+
 /* Close and free; NULL is accepted. */
 void csv_close(CsvReader *r);
 

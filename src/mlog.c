@@ -102,18 +102,17 @@ static void extremes(Mlog *lg, const MlogRow *w, int line, int first)
 
 int mlog_load(Mlog *lg, const char *path, EdError *err) { return mlog_load_progress(lg, path, NULL, NULL, err); }
 
-int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx, EdError *err)
+typedef struct MlogRead { Mlog *lg; MlogProgressFn fn; void *ctx; } MlogRead;
+
+static int mlog_rows(void *rd, CsvReader *r, const char *path, EdError *err)
 {
-    memset(lg, 0, sizeof *lg);
-    lg->rest_start = -1;
-    ed_strlcpy(lg->path, path, sizeof lg->path);
-    CsvReader *r = csv_open(path, err);
-    if (!r)
-        return -1;
+    Mlog *lg = ((MlogRead *)rd)->lg;
+    MlogProgressFn fn = ((MlogRead *)rd)->fn;
+    void *ctx = ((MlogRead *)rd)->ctx;
     static const char *const cols[] = {"time_s", "km", "speed_kmh", "notch"};
     int idx[4], rc;
     if (csv_require(r, cols, idx, 4, err) < 0)
-        goto fail;
+        return -1;
     int ifuel = csv_col(r, "fuel_l");
     lg->has_fuel = ifuel >= 0;
     MlogRow prev = {0, 0, 0, 0, NAN};
@@ -129,26 +128,18 @@ int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx,
         if (csv_number(r, idx[0], &w.time_s, err) < 0 || csv_number(r, idx[1], &w.km, err) < 0
             || csv_number(r, idx[2], &w.speed_kmh, err) < 0 || csv_number(r, idx[3], &w.notch, err) < 0
             || (ifuel >= 0 && csv_number(r, ifuel, &w.fuel_l, err) < 0))
-            goto fail;
-        if (w.speed_kmh < 0 || w.speed_kmh > 600) {
-            ed_fail(err, path, line, "speed_kmh %g is outside 0 … 600 km/h", w.speed_kmh);
-            goto fail;
-        }
-        if (w.notch > 6 || w.notch < -10) {
-            ed_fail(err, path, line, "notch %g is outside -10 … 6 (1 … 6 traction, 0 coast, below 0 brake)", w.notch);
-            goto fail;
-        }
-        if (w.km < -1 || w.km > 20000) {
-            ed_fail(err, path, line, "km %g is outside -1 … 20000: not a km from the line's origin", w.km);
-            goto fail;
-        }
+            return -1;
+        if (w.speed_kmh < 0 || w.speed_kmh > 600)
+            return ed_fail(err, path, line, "speed_kmh %g is outside 0 … 600 km/h", w.speed_kmh);
+        if (w.notch > 6 || w.notch < -10)
+            return ed_fail(err, path, line, "notch %g is outside -10 … 6 (1 … 6 traction, 0 coast, below 0 brake)", w.notch);
+        if (w.km < -1 || w.km > 20000)
+            return ed_fail(err, path, line, "km %g is outside -1 … 20000: not a km from the line's origin", w.km);
         if (have_prev) {
             double dt = w.time_s - prev.time_s;
-            if (dt < 0) {
-                ed_fail(err, path, line, "time_s %g is before the previous sample's %g (time must not go back)",
-                        w.time_s, prev.time_s);
-                goto fail;
-            }
+            if (dt < 0)
+                return ed_fail(err, path, line, "time_s %g is before the previous sample's %g (time must not go back)",
+                               w.time_s, prev.time_s);
             if (dt == 0) {
                 if (bump(&lg->repeats) < 3)
                     note(lg, "repeated timestamp %g s dropped (line %g); ", w.time_s, line);
@@ -163,11 +154,9 @@ int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx,
             }
             if (dt > GAP_S && bump(&lg->gaps) < 3)
                 note(lg, "gap of %g s before %g s; ", dt, w.time_s);
-            if (lg->has_fuel && w.fuel_l < prev.fuel_l - 1e-6) {
-                ed_fail(err, path, line, "fuel_l %g is below the previous sample's %g (fuel_l is cumulative)",
-                        w.fuel_l, prev.fuel_l);
-                goto fail;
-            }
+            if (lg->has_fuel && w.fuel_l < prev.fuel_l - 1e-6)
+                return ed_fail(err, path, line, "fuel_l %g is below the previous sample's %g (fuel_l is cumulative)",
+                               w.fuel_l, prev.fuel_l);
         }
         accepted++;
         extremes(lg, &w, line, accepted == 1);
@@ -178,12 +167,12 @@ int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx,
         int take = sig || at_rest(&w) || w.time_s - t_kept >= MLOG_QUANTUM_S - 1e-9;
         if (take && have_prev && !prev_kept && (sig || w.time_s - prev.time_s > 1.0)) {
             if (keep(lg, &prev, prev_line, err) < 0)
-                goto fail;
+                return -1;
             lg->thinned--;
         }
         if (take) {
             if (keep(lg, &w, line, err) < 0)
-                goto fail;
+                return -1;
             t_kept = w.time_s;
         } else {
             lg->thinned++;
@@ -194,18 +183,16 @@ int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx,
         have_prev = 1;
     }
     if (rc < 0)
-        goto fail;
+        return -1;
     if (have_prev && !prev_kept) { /* the last sample is always kept */
         if (keep(lg, &prev, prev_line, err) < 0)
-            goto fail;
+            return -1;
         lg->thinned--;
     }
     lg->last_line = csv_line(r);
-    if (accepted < 2) {
-        ed_fail(err, path, lg->last_line, "%s: a log needs at least two samples at different times",
-                accepted == 0 ? "no samples" : "only one sample");
-        goto fail;
-    }
+    if (accepted < 2)
+        return ed_fail(err, path, lg->last_line, "%s: a log needs at least two samples at different times",
+                       accepted == 0 ? "no samples" : "only one sample");
     lg->line_id_line = csv_meta_copy(r, "line", lg->line_id, sizeof lg->line_id);
     lg->stock_id_line = csv_meta_copy(r, "stock", lg->stock_id, sizeof lg->stock_id);
     csv_meta_copy(r, "date", lg->date, sizeof lg->date);
@@ -213,13 +200,21 @@ int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx,
     if (meta_number(r, "mass_t", "t", 1, 100000, &lg->mass_t, err) < 0
         || meta_number(r, "wind_kmh", "km/h", 0, 200, &lg->wind_kmh, err) < 0
         || meta_number(r, "wind_from_deg", "°", 0, 360, &lg->wind_from_deg, err) < 0)
-        goto fail;
-    csv_close(r);
+        return -1;
     return 0;
-fail:
-    csv_close(r);
-    mlog_free(lg);
-    return -1;
+}
+
+int mlog_load_progress(Mlog *lg, const char *path, MlogProgressFn fn, void *ctx, EdError *err)
+{
+    memset(lg, 0, sizeof *lg);
+    lg->rest_start = -1;
+    ed_strlcpy(lg->path, path, sizeof lg->path);
+    MlogRead c = {lg, fn, ctx};
+    if (csv_read_with(path, mlog_rows, &c, err) < 0) {
+        mlog_free(lg);
+        return -1;
+    }
+    return 0;
 }
 
 void mlog_free(Mlog *lg)

@@ -12,70 +12,64 @@
 
 #define SCRIPT_MAX_ROWS 1000000
 
-int script_load(Script *sc, const char *path, double max_brake, EdError *err)
+typedef struct ScriptRead { Script *sc; double max_brake; } ScriptRead;
+
+static int script_rows(void *ctx, CsvReader *r, const char *path, EdError *err)
 {
-    memset(sc, 0, sizeof *sc);
-    ed_strlcpy(sc->path, path, sizeof sc->path);
-    CsvReader *r = csv_open(path, err);
-    if (!r)
-        return -1;
+    Script *sc = ((ScriptRead *)ctx)->sc;
+    double max_brake = ((ScriptRead *)ctx)->max_brake;
     static const char *const cols[] = {"km", "notch"};
     int idx[2], cap = 0, rc;
     if (csv_require(r, cols, idx, 2, err) < 0)
-        goto fail;
+        return -1;
     while ((rc = csv_next(r, err)) == 1) {
         double km, notch;
         if (csv_number(r, idx[0], &km, err) < 0 || csv_number(r, idx[1], &notch, err) < 0)
-            goto fail;
-        if (sc->n >= SCRIPT_MAX_ROWS) {
-            ed_fail(err, path, csv_line(r), "more than %d rows", SCRIPT_MAX_ROWS);
-            goto fail;
-        }
-        if (km < 0) {
-            ed_fail(err, path, csv_line(r), "km %g is negative", km);
-            goto fail;
-        }
-        if (sc->n > 0 && km < sc->rows[sc->n - 1].km) {
-            ed_fail(err, path, csv_line(r), "km %g is before the previous row's km %g (rows go in running order)",
-                    km, sc->rows[sc->n - 1].km);
-            goto fail;
-        }
+            return -1;
+        if (sc->n >= SCRIPT_MAX_ROWS)
+            return ed_fail(err, path, csv_line(r), "more than %d rows", SCRIPT_MAX_ROWS);
+        if (km < 0)
+            return ed_fail(err, path, csv_line(r), "km %g is negative", km);
+        if (sc->n > 0 && km < sc->rows[sc->n - 1].km)
+            return ed_fail(err, path, csv_line(r), "km %g is before the previous row's km %g (rows go in running order)",
+                           km, sc->rows[sc->n - 1].km);
         if (notch > STOCK_NOTCHES || notch < -max_brake) {
             ed_fail(err, path, csv_line(r), "notch %.24s is out of range: 0 … %d traction, 0 … -%g brake",
                     csv_field(r, idx[1]), STOCK_NOTCHES, max_brake); /* as written: -4.0000001 is not "-4" */
-            goto fail;
+            return -1;
         }
-        if (notch > 0 && notch != floor(notch)) {
-            ed_fail(err, path, csv_line(r),
-                    "traction notch %.24s must be a whole number (brake positions may be decimal)", csv_field(r, idx[1]));
-            goto fail;
-        }
+        if (notch > 0 && notch != floor(notch))
+            return ed_fail(err, path, csv_line(r),
+                           "traction notch %.24s must be a whole number (brake positions may be decimal)", csv_field(r, idx[1]));
         if (sc->n >= cap) {
             int nc = cap ? cap * 2 : 64;
             ScriptRow *p = realloc(sc->rows, (size_t)nc * sizeof *p);
-            if (!p) {
-                ed_fail(err, path, csv_line(r), "out of memory");
-                goto fail;
-            }
+            if (!p)
+                return ed_fail(err, path, csv_line(r), "out of memory");
             sc->rows = p;
             cap = nc;
         }
         sc->rows[sc->n++] = (ScriptRow){km, notch};
     }
     if (rc < 0)
-        goto fail;
-    if (sc->n == 0) {
-        ed_fail(err, path, csv_line(r), "no rows: a script needs at least one km,notch row");
-        goto fail;
-    }
+        return -1;
+    if (sc->n == 0)
+        return ed_fail(err, path, csv_line(r), "no rows: a script needs at least one km,notch row");
     sc->line_id_line = csv_meta_copy(r, "line", sc->line_id, sizeof sc->line_id);
     sc->stock_id_line = csv_meta_copy(r, "stock", sc->stock_id, sizeof sc->stock_id);
-    csv_close(r);
     return 0;
-fail:
-    csv_close(r);
-    script_free(sc);
-    return -1;
+}
+
+int script_load(Script *sc, const char *path, double max_brake, EdError *err)
+{
+    memset(sc, 0, sizeof *sc);
+    ed_strlcpy(sc->path, path, sizeof sc->path);
+    ScriptRead c = {sc, max_brake};
+    if (csv_read_with(path, script_rows, &c, err) < 0) {
+        script_free(sc);
+        return -1;
+    }
+    return 0;
 }
 
 void script_free(Script *sc)

@@ -30,20 +30,9 @@ static int effect_cb(void *user, const char *key, const char *value, EdError *er
     return 0;
 }
 
-/* A CSV file of the stock read by rows (the reader open), closed after.  0 or -1 with err. */
-static int read_csv(Stock *s, const char *path, int (*rows)(Stock *, CsvReader *, const char *, EdError *),
-                    EdError *err)
+static int traction_rows(void *ctx, CsvReader *r, const char *path, EdError *err)
 {
-    CsvReader *r = csv_open(path, err);
-    if (!r)
-        return -1;
-    int rc = rows(s, r, path, err);
-    csv_close(r);
-    return rc;
-}
-
-static int traction_rows(Stock *s, CsvReader *r, const char *path, EdError *err)
-{
+    Stock *s = ctx;
     static const char *const cols[] = {"speed_kmh", "n1", "n2", "n3", "n4", "n5", "n6"};
     int idx[7], rc, last_row = 0;
     if (csv_require(r, cols, idx, 7, err) < 0)
@@ -87,8 +76,9 @@ static int traction_rows(Stock *s, CsvReader *r, const char *path, EdError *err)
     return 0;
 }
 
-static int fuel_rows(Stock *s, CsvReader *r, const char *path, EdError *err)
+static int fuel_rows(void *ctx, CsvReader *r, const char *path, EdError *err)
 {
+    Stock *s = ctx;
     static const char *const cols[] = {"gear", "notch", "rpm", "rpm_per_kmh", "l_per_h", "l_per_h_per_rpm"};
     int idx[6], rc;
     int seen[STOCK_GEARS][STOCK_NOTCHES + 1];
@@ -182,10 +172,10 @@ int stock_load(Stock *s, const char *dir, EdError *err)
     static const char *const files[] = {"unit.ini", "traction.csv", "fuel.csv"};
     s->legacy_hash = ed_hash_files(dir, files, 3, NULL);
     ed_path(path, sizeof path, dir, "traction.csv");
-    if (read_csv(s, path, traction_rows, err) < 0)
+    if (csv_read_with(path, traction_rows, s, err) < 0)
         goto fail;
     ed_path(path, sizeof path, dir, "fuel.csv");
-    if (read_csv(s, path, fuel_rows, err) < 0)
+    if (csv_read_with(path, fuel_rows, s, err) < 0)
         goto fail;
     static const char *const c_traction[] = {"speed_kmh", "n1", "n2", "n3", "n4", "n5", "n6"},
                              *const c_fuel[] = {"gear", "notch", "rpm", "rpm_per_kmh", "l_per_h", "l_per_h_per_rpm"};
