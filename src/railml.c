@@ -771,13 +771,10 @@ int rml_import(const char *path, const char *out_dir, const Stock *st, const Sim
 {
     memset(rep, 0, sizeof *rep);
     int earlier;
-    if (tto_out_ok(out_dir, &earlier, err) < 0)
-        return -1;
-    RmlInfra r;
-    if (rml_read(&r, path, err) < 0)
-        return -1;
+    RmlInfra r = {0};
     Line mem;
-    if (infra_line(&r, io, &mem, err) < 0) {
+    /* DIR first (no reading a file for nothing); rml_read zeroes r even when it fails */
+    if (tto_out_ok(out_dir, &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
         rml_free(&r);
         return -1;
     }

@@ -1016,13 +1016,11 @@ int tto_import(const char *json_path, const char *out_dir, const Stock *st, cons
 {
     memset(rep, 0, sizeof *rep);
     int earlier;
-    if (tto_out_ok(out_dir, &earlier, err) < 0)
-        return -1;
-    TtoTrack t;
-    if (tto_read(&t, json_path, err) < 0)
-        return -1;
+    TtoTrack t = {0};
     Line mem;
-    if (track_line(&t, io, &mem, err) < 0) {
+    /* DIR first (no reading a file for nothing); tto_read zeroes t even when it fails */
+    if (tto_out_ok(out_dir, &earlier, err) < 0 || tto_read(&t, json_path, err) < 0
+        || track_line(&t, io, &mem, err) < 0) {
         tto_free(&t);
         return -1;
     }
