@@ -701,13 +701,8 @@ static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, Ed
         l->curves[i] = (LineCurve){r->curves[i].from_m / 1000.0, r->curves[i].to_m / 1000.0, r->curves[i].value};
     l->ncurves = r->ncurves;
     for (int i = 0; i < r->nstations; i++) {
-        LineStation *s = &l->stations[i];
-        s->km = i == r->nstations - 1 ? l->length_km : r->stations[i].pos_m / 1000.0;
-        ed_strlcpy(s->name, r->stations[i].name, sizeof s->name);
-        s->stop = 1;
-        s->has_arrive = i > 0;
-        s->has_depart = i < r->nstations - 1;
-        s->arrive_s = s->depart_s = io->depart_s;
+        tto_stop_station(&l->stations[i], i, r->nstations, r->stations[i].pos_m / 1000.0, l->length_km, io->depart_s);
+        ed_strlcpy(l->stations[i].name, r->stations[i].name, sizeof l->stations[i].name);
     }
     l->nstations = r->nstations;
     return 0;

@@ -794,16 +794,20 @@ static int track_line(const TtoTrack *t, const TtoImportOptions *io, Line *l, Ed
     }
     l->ntunnels = t->ntunnels;
     for (int i = 0; i < t->nstops; i++) {
-        LineStation *s = &l->stations[i];
-        s->km = i == t->nstops - 1 ? l->length_km : t->stops_m[i] / 1000.0;
-        stop_name(t, i, s->name, sizeof s->name);
-        s->stop = 1;
-        s->has_arrive = i > 0;
-        s->has_depart = i < t->nstops - 1;
-        s->arrive_s = s->depart_s = io->depart_s;
+        tto_stop_station(&l->stations[i], i, t->nstops, t->stops_m[i] / 1000.0, l->length_km, io->depart_s);
+        stop_name(t, i, l->stations[i].name, sizeof l->stations[i].name);
     }
     l->nstations = t->nstops;
     return 0;
+}
+
+void tto_stop_station(LineStation *s, int i, int n, double km, double length_km, double depart_s)
+{
+    s->km = i == n - 1 ? length_km : km;
+    s->stop = 1;
+    s->has_arrive = i > 0;
+    s->has_depart = i < n - 1;
+    s->arrive_s = s->depart_s = depart_s;
 }
 
 /* The flatout driver over line l: finished, every stop made, and (when check_time) on time at

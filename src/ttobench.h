@@ -63,6 +63,11 @@ typedef struct TtoImportReport {
  * earlier import), or -1 with err saying why not. */
 int tto_out_ok(const char *dir, int *earlier, EdError *err);
 
+/* Stop i of the n stops of an imported line: at km (the last at length_km, the terminus), a
+ * stop, arriving (but the origin) and departing (but the terminus) at depart_s: the timetable
+ * is sized afterwards.  The name is the caller's. */
+void tto_stop_station(LineStation *s, int i, int n, double km, double length_km, double depart_s);
+
 /* The track file at json_path as a line directory at out_dir: read and check it, convert it,
  * write the files into a temporary directory beside out_dir, size the timetable with the
  * flatout driver of stock st under opt, check the result with line_load and a flatout run
