@@ -547,10 +547,11 @@ static int in_group(const RunRecord *r, const Target *t)
            && strcmp(r->parts.policy_hash, t->policy_hash) == 0;
 }
 
-/* What a listing is of, in its JSON: line (with its name), stock, their content hashes,
- * and (group) the options and policy it judges by. */
-static void target_json(cJSON *o, const Target *t, int name, int group)
+/* A listing's JSON object, opened with what it is of: line (with its name), stock, their
+ * content hashes, and (group) the options and policy it judges by. */
+static cJSON *target_json(const Target *t, int name, int group)
 {
+    cJSON *o = cJSON_CreateObject();
     cJSON_AddStringToObject(o, "line", t->line_id);
     if (name)
         cJSON_AddStringToObject(o, "line_name", t->line_name);
@@ -561,6 +562,7 @@ static void target_json(cJSON *o, const Target *t, int name, int group)
         cJSON_AddItemToObject(o, "options", options_json(t->options));
         cJSON_AddStringToObject(o, "policy_hash", t->policy_hash);
     }
+    return o;
 }
 
 static EdStatus lb_groups(Store *st, const ScoresArgs *a, const Target *t)
@@ -571,8 +573,7 @@ static EdStatus lb_groups(Store *st, const ScoresArgs *a, const Target *t)
     if (store_groups(st, t->line_hash, t->stock_hash, &g, &n, &err) < 0)
         return store_failed(st, &err);
     if (a->json) {
-        cJSON *o = cJSON_CreateObject();
-        target_json(o, t, 0, 0);
+        cJSON *o = target_json(t, 0, 0);
         cJSON *arr = cJSON_AddArrayToObject(o, "groups");
         for (int i = 0; i < n; i++) {
             cJSON *e = cJSON_CreateObject();
@@ -625,8 +626,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
             unfinished += all[i].status != RUN_FINISHED;
         }
     if (a->json) {
-        cJSON *o = cJSON_CreateObject();
-        target_json(o, t, 0, 1);
+        cJSON *o = target_json(t, 0, 1);
         cJSON *arr = cJSON_AddArrayToObject(o, "entries");
         for (int i = 0; i < n; i++) {
             cJSON *r = cJSON_CreateObject();
@@ -1098,8 +1098,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     char rg[128];
     range_text(a, rg, sizeof rg);
     if (a->json) {
-        cJSON *o = cJSON_CreateObject();
-        target_json(o, t, 1, 1);
+        cJSON *o = target_json(t, 1, 1);
         cJSON *fl = cJSON_AddObjectToObject(o, "filters");
         a->driver ? (void)cJSON_AddStringToObject(fl, "driver", a->driver) : (void)cJSON_AddNullToObject(fl, "driver");
         a->since[0] ? (void)cJSON_AddStringToObject(fl, "since", a->since) : (void)cJSON_AddNullToObject(fl, "since");
