@@ -42,6 +42,9 @@ int ed_dir_id(const char *dir, char *id, size_t n, const char *kind, EdError *er
 /* free() each of the pointers given: a struct's owned arrays, listed once
  * (ED_FREE_ALL(l->a, l->b, l->c)). */
 void ed_free_all(void *const *p, size_t n);
+
+/* An owned array freed and emptied: its pointer NULL, its count n 0. */
+#define ED_FREE_ARRAY(p, n) (free(p), (p) = NULL, (n) = 0)
 #define ED_FREE_ALL(...) \
     ed_free_all((void *const[]){__VA_ARGS__}, sizeof((void *const[]){__VA_ARGS__}) / sizeof(void *))
 

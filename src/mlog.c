@@ -221,11 +221,9 @@ void mlog_free(Mlog *lg)
 {
     if (!lg)
         return;
-    free(lg->rows);
-    free(lg->rest);
-    lg->rows = NULL;
-    lg->rest = NULL;
-    lg->n = lg->nrest = lg->cap = lg->rest_cap = 0;
+    ED_FREE_ARRAY(lg->rows, lg->n);
+    ED_FREE_ARRAY(lg->rest, lg->nrest);
+    lg->cap = lg->rest_cap = 0;
 }
 
 double mlog_rest_km(const Mlog *lg, int a, int b)

@@ -87,11 +87,8 @@ void optimize_options_default(OptimizeOptions *o)
 
 void optimize_report_free(OptimizeReport *rep)
 {
-    if (!rep)
-        return;
-    free(rep->pts);
-    rep->pts = NULL;
-    rep->npts = 0;
+    if (rep)
+        ED_FREE_ARRAY(rep->pts, rep->npts);
 }
 
 static double now_s(void)

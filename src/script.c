@@ -74,11 +74,8 @@ int script_load(Script *sc, const char *path, double max_brake, EdError *err)
 
 void script_free(Script *sc)
 {
-    if (!sc)
-        return;
-    free(sc->rows);
-    sc->rows = NULL;
-    sc->n = 0;
+    if (sc)
+        ED_FREE_ARRAY(sc->rows, sc->n);
 }
 
 int script_write(const char *path, const ScriptRow *rows, int n, const char *line_id, const char *stock_id,
