@@ -56,7 +56,7 @@ PREFIX ?= /usr/local
 $(REL)/src/setup.o $(SAN)/src/setup.o $(FZ)/src/setup.o: CSTD += -DED_DATADIR='"$(PREFIX)/share/ecodrive"'
 $(REL)/scores/plan_cache.o $(SAN)/scores/plan_cache.o $(FZ)/scores/plan_cache.o: $(PLAN_SRC)
 
-.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install test-lanes lane-rel-valgrind lane-san
+.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install test-build test-lanes lane-rel lane-san lane-valgrind
 # keep every object: the suite builds three trees and make must not delete them as intermediates
 .SECONDARY:
 .SECONDEXPANSION:
@@ -132,18 +132,22 @@ check-valgrind: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 	@for t in $(TESTS); do echo "== $$t (valgrind)"; ECODRIVE_VALGRIND=1 $(VG) $(REL)/tests/$$t >$(REL)/$$t.vg.log 2>&1 || { cat $(REL)/$$t.vg.log; exit 1; }; done
 	@for t in $(VG_SH); do echo "== $$t (valgrind)"; ECODRIVE=$(REL)/ecodrive-vg sh $$t || exit 1; done
 
-# make test: two lanes side by side on two cores (each line of output whole, lanes interleaved):
-# the release tree (the timing and tmux tests, mostly waiting) then valgrind, beside ASan + UBSan.
+# make test: both trees built first (-j2), then three lanes side by side (each line of output whole,
+# lanes interleaved): the release tree (its tmux and timing tests mostly wait on the screen), ASan +
+# UBSan, and valgrind — the two that compute share the two cores while the release lane waits.
 test: deps
-	@$(MAKE) --no-print-directory -j2 --output-sync=line test-lanes
+	@$(MAKE) --no-print-directory -j2 test-build
+	@$(MAKE) --no-print-directory -j3 --output-sync=line test-lanes
 	@echo "all tests passed"
 
-test-lanes: lane-rel-valgrind lane-san
-lane-rel-valgrind:
+test-build: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS)) $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
+test-lanes: lane-rel lane-san lane-valgrind
+lane-rel:
 	@$(MAKE) --no-print-directory check-rel REL_ONLY=1
-	@$(MAKE) --no-print-directory check-valgrind
 lane-san:
 	@$(MAKE) --no-print-directory check-san
+lane-valgrind:
+	@$(MAKE) --no-print-directory check-valgrind
 
 bench: deps $(REL)/ecodrive $(REL)/ecodrive-bench $(REL)/tests/test_workbench
 	$(REL)/ecodrive-bench
