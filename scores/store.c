@@ -611,22 +611,42 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
 {
     *out = NULL;
     *n = 0;
-    char cols[2048], sql[4096];
+    char cols[2048], inner[2048], sql[8192];
     run_cols_sql(cols, sizeof cols, "r.", 0, 0);
     /* A skip-scan over runs_rank: the next driver after d.driver is one index
      * seek, and so is that driver's best run.  ?1 … ?4: the group. */
 #define GROUP_WHERE "line_hash=?1 AND stock_hash=?2 AND options_hash=?3 AND policy_hash=?4 AND status='finished'"
-    snprintf(sql, sizeof sql,
-             "WITH RECURSIVE d(driver) AS ("
-             " SELECT (SELECT min(driver) FROM runs WHERE " GROUP_WHERE ")"
-             " UNION ALL"
-             " SELECT (SELECT min(driver) FROM runs WHERE " GROUP_WHERE
-             "         AND driver > d.driver) FROM d WHERE d.driver IS NOT NULL)"
-             " SELECT %s FROM d JOIN runs r ON r.rowid = (SELECT rowid FROM runs INDEXED BY runs_rank"
-             "   WHERE " GROUP_WHERE " AND driver=d.driver"
-             "   ORDER BY score DESC NULLS LAST, fuel_l ASC NULLS FIRST LIMIT 1)"
-             " ORDER BY r.score DESC NULLS LAST, r.fuel_l ASC NULLS FIRST, r.driver",
-             cols);
+#define RANK_KEYS " score DESC NULLS LAST, fuel_l ASC NULLS FIRST"
+    if (db_server(st->db)) {
+        /* On the server the one seek does both: runs_rank's first entry after d.driver is the
+         * next driver's best run (the index sorts driver, score DESC NULLS LAST, fuel_l NULLS
+         * FIRST), and the walk carries that row (LATERAL), so no rowid look-up follows.  A
+         * fresh backend's first touch of each shared buffer is what its first query pays
+         * (issue 19: EXPLAIN ANALYZE 15 ms cold, 6.5 ms once the pages were touched): this
+         * shape touches one runs_rank leaf and one heap page a driver, not also
+         * runs_rowid_key's. */
+        run_cols_sql(inner, sizeof inner, "", 0, 0);
+        snprintf(sql, sizeof sql,
+                 "WITH RECURSIVE r AS ("
+                 " (SELECT %s FROM runs WHERE " GROUP_WHERE " ORDER BY driver," RANK_KEYS " LIMIT 1)"
+                 " UNION ALL"
+                 " SELECT n.* FROM r, LATERAL (SELECT %s FROM runs WHERE " GROUP_WHERE " AND driver > r.driver"
+                 "   ORDER BY driver," RANK_KEYS " LIMIT 1) n)"
+                 " SELECT %s FROM r ORDER BY r.score DESC NULLS LAST, r.fuel_l ASC NULLS FIRST, r.driver",
+                 inner, inner, cols);
+    } else {
+        snprintf(sql, sizeof sql,
+                 "WITH RECURSIVE d(driver) AS ("
+                 " SELECT (SELECT min(driver) FROM runs WHERE " GROUP_WHERE ")"
+                 " UNION ALL"
+                 " SELECT (SELECT min(driver) FROM runs WHERE " GROUP_WHERE
+                 "         AND driver > d.driver) FROM d WHERE d.driver IS NOT NULL)"
+                 " SELECT %s FROM d JOIN runs r ON r.rowid = (SELECT rowid FROM runs INDEXED BY runs_rank"
+                 "   WHERE " GROUP_WHERE " AND driver=d.driver ORDER BY" RANK_KEYS " LIMIT 1)"
+                 " ORDER BY r.score DESC NULLS LAST, r.fuel_l ASC NULLS FIRST, r.driver",
+                 cols);
+    }
+#undef RANK_KEYS
 #undef GROUP_WHERE
     DbStmt *s;
     if (db_prepare(st->db, sql, &s) != 0)
