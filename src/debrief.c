@@ -59,13 +59,19 @@ static void cut(const DrivePt *p, int a, int b, double *time_s, double *fuel_l, 
 int debrief_sections(const Line *l, double stop_tol_m, const DrivePt *drv, int nd, const DrivePt *plan, int np,
                      DebriefSection *out)
 {
+    return debrief_sections_part(l, 0, l->nstations - 1, stop_tol_m, drv, nd, plan, np, out);
+}
+
+int debrief_sections_part(const Line *l, int from, int to, double stop_tol_m, const DrivePt *drv, int nd,
+                          const DrivePt *plan, int np, DebriefSection *out)
+{
     int n = l->nstations - 1;
     if (n <= 0)
         return 0;
     double tol = stop_tol_m / 1000.0;
     double last_km = nd > 0 ? drv[nd - 1].km : -INFINITY;
-    int da = nd > 0 ? boundary(drv, nd, l->stations[0].km, tol) : -1;
-    int pa = np > 0 ? boundary(plan, np, l->stations[0].km, tol) : -1;
+    int da = nd > 0 ? boundary(drv, nd, l->stations[from].km, tol) : -1;
+    int pa = np > 0 ? boundary(plan, np, l->stations[from].km, tol) : -1;
     for (int k = 0; k < n; k++) {
         DebriefSection *s = &out[k];
         memset(s, 0, sizeof *s);
@@ -73,11 +79,16 @@ int debrief_sections(const Line *l, double stop_tol_m, const DrivePt *drv, int n
         s->to = k + 1;
         s->km_from = l->stations[k].km;
         s->km_to = l->stations[k + 1].km;
+        if (k < from || k >= to) { /* outside the part: not driven, nothing to compare */
+            cut(drv, -1, -1, &s->time_s, &s->fuel_l, &s->coast_km, &s->brake_km);
+            cut(plan, -1, -1, &s->plan_time_s, &s->plan_fuel_l, &s->plan_coast_km, &s->plan_brake_km);
+            continue;
+        }
         /* the end of the line (or a stop short of it within the tolerance) counts as reached */
-        s->covered = last_km >= s->km_to - (k + 1 == n ? tol : 0) - KM_EPS;
+        s->covered = last_km >= s->km_to - (k + 1 == to ? tol : 0) - KM_EPS;
         int db = nd > 0 ? boundary(drv, nd, s->km_to, tol) : -1;
         int pb = np > 0 ? boundary(plan, np, s->km_to, tol) : -1;
-        if (k + 1 == n) { /* the terminus: everything to the end of each drive */
+        if (k + 1 == to) { /* the terminus (the part's end): everything to the end of each drive */
             db = nd - 1;
             pb = np - 1;
         }

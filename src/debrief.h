@@ -47,6 +47,11 @@ typedef struct DebriefSection {
  * Returns the number of sections written (0 when the line has one station). */
 int debrief_sections(const Line *l, double stop_tol_m, const DrivePt *drv, int nd, const DrivePt *plan, int np,
                      DebriefSection *out);
+/* The same for a drive of the part from station from to station to (drive --from --to): still
+ * one section per pair of neighbours in out, but only those of the part are compared (to the
+ * end of each drive at to); the others are not covered, their figures NAN. */
+int debrief_sections_part(const Line *l, int from, int to, double stop_tol_m, const DrivePt *drv, int nd,
+                          const DrivePt *plan, int np, DebriefSection *out);
 
 /* The section with the largest fuel loss against the plan (more than 0.005 l), -1 when none
  * (no plan, nothing covered, or never above the plan). */

@@ -18,17 +18,26 @@ static const char *status_name(const Sim *sim)
 
 void report_totals(const Sim *sim, RunTotals *t)
 {
+    report_totals_part(sim, 0, sim->m.line->nstations - 1, t);
+}
+
+void report_totals_part(const Sim *sim, int from, int to, RunTotals *t)
+{
     const Stock *st = sim->m.stock;
     const Line *l = sim->m.line;
     memset(t, 0, sizeof *t);
     t->time_s = sim->s.t_s;
     t->distance_km = sim->s.x_m / 1000.0;
+    if (from > 0) { /* a part: from its start's departure and km (as store_record_part keeps it) */
+        t->time_s -= l->stations[from].depart_s - l->stations[0].depart_s;
+        t->distance_km = fmax(0, t->distance_km - l->stations[from].km);
+    }
     t->fuel_l = sim->s.fuel_l;
     t->fuel_l_per_km = t->distance_km > 0 ? t->fuel_l / t->distance_km : 0;
     t->co2_kg = t->fuel_l * st->co2_kg_per_l;
     t->cost = t->fuel_l * st->price_per_l;
     t->energy_kWh = sim->s.energy_J / 3.6e6;
-    const TimingResult *term = &sim->timing[l->nstations - 1];
+    const TimingResult *term = &sim->timing[to];
     t->delay_s = term->reached ? term->delay_s : NAN;
     t->overspeed_events = sim->counts[EV_OVERSPEED];
     t->decel_events = sim->counts[EV_DECEL];
@@ -47,12 +56,22 @@ static void hms(double s, char *buf, size_t n)
 
 void report_text(FILE *fp, const Sim *sim, const char *controller, double score)
 {
+    report_text_part(fp, sim, 0, sim->m.line->nstations - 1, controller, score);
+}
+
+void report_text_part(FILE *fp, const Sim *sim, int from, int to, const char *controller, double score)
+{
     RunTotals t;
-    report_totals(sim, &t);
+    report_totals_part(sim, from, to, &t);
     const Line *l = sim->m.line;
     char buf[32];
     hms(t.time_s, buf, sizeof buf);
     fprintf(fp, "%s — %s, driven by %s\n", l->name, sim->m.stock->name, controller);
+    if (from > 0 || to < l->nstations - 1) {
+        char sb[32];
+        hms(l->stations[to].arrive_s - l->stations[from].depart_s, sb, sizeof sb);
+        fprintf(fp, "part           %s – %s, timetable %s\n", l->stations[from].name, l->stations[to].name, sb);
+    }
     if (sim->end_status != SIM_FINISHED)
         fprintf(fp, "run %s at km %.3f\n", t.status, sim->stall_km);
     fprintf(fp, "running time   %s (%.0f s) over %.1f km\n", buf, t.time_s, t.distance_km);
@@ -65,7 +84,7 @@ void report_text(FILE *fp, const Sim *sim, const char *controller, double score)
     if (!isnan(score))
         fprintf(fp, "score          %.1f\n", score);
     fprintf(fp, "timing points  %-28s %8s %9s %9s %8s\n", "", "km", "scheduled", "actual", "min");
-    for (int i = 1; i < l->nstations; i++) {
+    for (int i = from + 1; i <= to; i++) {
         const LineStation *st = &l->stations[i];
         const TimingResult *tr = &sim->timing[i];
         char sched[16], act[16] = "—", diff[16] = "—";

@@ -26,8 +26,8 @@ void cab_debrief(Cab *c)
         c->nplan_pts = 0;
     c->debrief = calloc((size_t)(l->nstations > 1 ? l->nstations - 1 : 1), sizeof *c->debrief);
     if (nd >= 0 && c->debrief) {
-        c->ndebrief = debrief_sections(l, c->sim.m.opt.stop_tolerance_m, drv, nd, c->plan_pts, c->nplan_pts,
-                                       c->debrief);
+        c->ndebrief = debrief_sections_part(l, c->part_from, c->part_to, c->sim.m.opt.stop_tolerance_m, drv, nd,
+                                            c->plan_pts, c->nplan_pts, c->debrief);
         c->worst = debrief_worst(c->debrief, c->ndebrief);
     }
     free(drv);

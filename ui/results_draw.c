@@ -242,7 +242,7 @@ static int draw_score(const Cab *c, int row, int draw)
 /* Rows of the table below `top` and the graph's share, for a screen of LINES × COLS. */
 static void table_layout(const Cab *c, int top, int *table_rows, int *graph_top)
 {
-    int bottom = LINES - 2, avail = bottom - top, need = c->sim.m.line->nstations + 1;
+    int bottom = LINES - 2, avail = bottom - top, need = c->part_to - c->part_from + 2;
     int t = avail - 8; /* a graph keeps at least 8 rows */
     if (t < 4)
         t = 4;
@@ -339,16 +339,16 @@ static void field(const Ui *ui, int row, int *x, int w, int pair, const char *te
     *x += w;
 }
 
-/* Every timing point (scrolled: c->res_scroll), and for each the section that ends there:
- * the driver's time and fuel against the plan's, and what differed. */
+/* Every timing point of the part driven (scrolled: c->res_scroll), and for each the section
+ * that ends there: the driver's time and fuel against the plan's, and what differed. */
 static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
 {
     const Sim *s = &c->sim;
     const Line *l = s->m.line;
-    int n = l->nstations, vis = rows - 1;
+    int n = c->part_to - c->part_from + 1, vis = rows - 1;
     int w = 12;
     char name[256];
-    for (int i = 0; i < n; i++) {
+    for (int i = c->part_from; i <= c->part_to; i++) {
         ui_text(ui, name, sizeof name, l->stations[i].name, 200);
         int cw = ed_text_cols(name);
         if (cw > w)
@@ -374,7 +374,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
     mvaddnstr(top, 0, hdr, COLS);
     attroff(A_BOLD);
     for (int r = 0; r < vis && first + r < n; r++) {
-        int i = first + r, row = top + 1 + r, x = 0;
+        int i = c->part_from + first + r, row = top + 1 + r, x = 0;
         const TimingResult *tr = &s->timing[i];
         const LineStation *st = &l->stations[i];
         mvhline(row, 0, ' ', COLS);
@@ -384,7 +384,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         x = 1 + w;
         snprintf(cell, sizeof cell, "%.1f", st->km);
         field(ui, row, &x, 7, 0, cell);
-        if (i == 0) {
+        if (i == c->part_from) {
             field(ui, row, &x, 7, 0, "dep");
             continue;
         }
@@ -437,17 +437,23 @@ void ui_draw_results(const Ui *ui, const Cab *c)
 {
     const Sim *s = &c->sim;
     const Line *l = s->m.line;
+    const LineStation *o = &l->stations[c->part_from], *e = &l->stations[c->part_to];
+    int part = cab_is_part(c);
     RunTotals t;
-    report_totals(s, &t);
+    report_totals_part(s, c->part_from, c->part_to, &t);
     ui_fill_row(0, UI_C_TITLE, ui);
     ui_attr_on(ui, UI_C_TITLE, A_BOLD);
-    char lname[128];
-    ui_text(ui, lname, sizeof lname, l->name, 40);
-    mvprintw(0, 1, "RESULTS  %s  %s", lname, c->aborted ? "ABORTED (stopped by the driver)" : "finished");
+    char lname[256], line[512], tb[24], sb[24];
+    if (part) { /* the part, not the line (its name is on the cab's top line) */
+        snprintf(line, sizeof line, "part %.80s – %.80s", o->name, e->name);
+        ui_text(ui, lname, sizeof lname, line, 90);
+    } else {
+        ui_text(ui, lname, sizeof lname, l->name, 40);
+    }
+    snprintf(line, sizeof line, "RESULTS  %s  %s", lname, c->aborted ? "ABORTED (stopped by the driver)" : "finished");
+    mvaddnstr(0, 1, line, part ? COLS - 1 : -1);
     ui_attr_off(ui, 0, 0);
-    char tb[24], sb[24], line[512];
     hms(t.time_s, tb, sizeof tb);
-    const LineStation *o = line_origin(l), *e = line_terminus(l);
     hms(e->arrive_s - o->depart_s, sb, sizeof sb);
     snprintf(line, sizeof line, "time %s (timetable %s)   distance %.1f km   driver %.40s", tb, sb, t.distance_km,
              c->driver);
@@ -457,19 +463,23 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     attron(A_BOLD);
     mvaddnstr(2, 0, line, COLS);
     attroff(A_BOLD);
+    char at[256] = "the terminus";
+    if (part)
+        ui_text(ui, at, sizeof at, e->name, 40);
     if (isnan(t.delay_s)) {
-        snprintf(line, sizeof line, "delay at the terminus: not reached");
+        snprintf(line, sizeof line, "delay at %s: not reached", at);
         mvaddnstr(3, 0, line, COLS);
     } else {
-        int late = t.delay_s > c->late_grace_s;
-        mvaddnstr(3, 0, "delay at the terminus ", COLS);
+        int late = t.delay_s > c->late_grace_s, lead = 10 + ui_u8_width(at);
+        snprintf(line, sizeof line, "delay at %s ", at);
+        mvaddnstr(3, 0, line, COLS);
         snprintf(line, sizeof line, "%+.1f min %s", t.delay_s / 60.0, late ? "late" : "ahead");
         ui_attr_on(ui, late ? UI_C_BAD : UI_C_GOOD, A_BOLD);
-        mvaddnstr(3, 22, line, COLS - 22);
+        mvaddnstr(3, lead, line, COLS - lead);
         ui_attr_off(ui, 0, 0);
     }
     int late_n = 0; /* late beyond the policy's tolerance, as the score counts it */
-    for (int i = 0; i < s->m.line->nstations; i++)
+    for (int i = c->part_from; i <= c->part_to; i++)
         late_n += s->timing[i].reached && s->timing[i].delay_s > c->late_grace_s;
     snprintf(line, sizeof line, "advices: overspeed %d (worst +%.0f km/h)  harsh braking %d  late %d  missed stops %d",
              t.overspeed_events, t.max_overspeed_kmh, t.decel_events, late_n, t.missed_stops);
@@ -483,6 +493,8 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     RunPlot rp;
     int bottom = LINES - 2, h = bottom - gtop;
     if (h >= 5 && runplot_build_plan(&rp, s, c->rows, c->nrows, c->plan_pts, c->nplan_pts) == 0) {
+        if (part)
+            runplot_part(&rp, l, c->part_from, c->part_to);
         int all = c->graph == 4 && h >= 20 && COLS >= 100;
         if (all) {
             int hh = h / 2, ww = COLS / 2;

@@ -192,6 +192,25 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
     return 0;
 }
 
+void runplot_part(RunPlot *p, const Line *l, int from, int to)
+{
+    const LineStation *a = &l->stations[from], *b = &l->stations[to];
+    RpGraph *g = &p->g[0]; /* time–distance: from a's departure to b's arrival or the drive's end */
+    g->x0 = a->depart_s;
+    g->x1 = b->arrive_s;
+    for (int k = 1; k < g->ns; k++) /* s[0] the timetable, then the drives */
+        if (g->s[k].n > 0)
+            g->x1 = fmax(g->x1, g->s[k].x[g->s[k].n - 1]);
+    if (!(g->x1 > g->x0))
+        g->x1 = g->x0 + 60;
+    g->y0[0] = a->km;
+    g->y1[0] = b->km;
+    for (int k = 1; k < RP_GRAPHS; k++) {
+        p->g[k].x0 = a->km;
+        p->g[k].x1 = b->km;
+    }
+}
+
 void runplot_free(RunPlot *p)
 {
     if (!p)

@@ -52,6 +52,10 @@ int  runplot_build(RunPlot *p, const Sim *sim, const SimRow *rows, int n);
 /* runplot_build with the reference plan's drive (plan[0..np−1], np may be 0) drawn over the
  * driver's, dashed: its time–distance, speed, notch and cumulative fuel. */
 int  runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, const DrivePt *plan, int np);
+/* Narrow the graphs to the part from station from to station to (drive --from --to): the
+ * km graphs to its km, the time–distance graph to its km and from its start's departure to
+ * its end's arrival (or the drives' end, when later). */
+void runplot_part(RunPlot *p, const Line *l, int from, int to);
 void runplot_free(RunPlot *p);
 
 /* The four graphs as one chart for plot_write (2 × 2, the palette of the results screen),

@@ -171,7 +171,7 @@ static int act_graph_direct(Cab *c, int key)
 /* The timing-point table of the results: Up/Down one, PgUp/PgDn a page, Home/End. */
 static int act_scroll(Cab *c, int key)
 {
-    int vis = ui_results_rows(c), n = c->sim.m.line->nstations, max = n - vis > 0 ? n - vis : 0;
+    int vis = ui_results_rows(c), n = c->part_to - c->part_from + 1, max = n - vis > 0 ? n - vis : 0;
     int page = vis > 1 ? vis - 1 : 1, v = c->res_scroll;
     v = key == KEY_UP ? v - 1 : key == KEY_DOWN ? v + 1 : key == KEY_PPAGE ? v - page : key == KEY_NPAGE ? v + page
         : key == KEY_HOME ? 0 : max;

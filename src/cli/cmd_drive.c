@@ -256,7 +256,7 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     delscreen(scr);
     if (sig)
         fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
-    report_text(stdout, &cab.sim, "the cab", cab.score);
+    report_text_part(stdout, &cab.sim, cab.part_from, cab.part_to, "the cab", cab.score);
     if (cab.save_path[0])
         fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume` goes on with it\n",
                 cab.sim.s.x_m / 1000.0, cab.save_path);
