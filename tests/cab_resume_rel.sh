@@ -6,7 +6,9 @@
 #      save is gone (a second --resume has nothing to resume);
 #   3  a saved file that is not one is refused with FILE:LINE, exit 1;
 #   4  drive --from/--to (unique starts of names, any case) starts at rest at --from at its
-#      departure time; an unknown or ambiguous station is bad usage (exit 2).
+#      departure time; q r shows the results of the part (its heading, timing points, timetable
+#      time, distance, delay at --to) and so does the summary after the cab; an unknown or
+#      ambiguous station is bad usage (exit 2).
 set -u
 TEST=cab_resume_rel
 . tests/sh/tmux.sh
@@ -69,8 +71,22 @@ wait_for "practising Los Tejares del Monte - Peñarroble" 10 || fail "--from/--t
 [ "$(km)" = 6.50 ] || fail "--from Los Tejares: the train is at km $(km)"
 [ "$(clock)" = 08:06:00 ] || fail "--from Los Tejares: the clock is $(clock), not its departure 08:06:00"
 screen | grep -q "next: Peñarroble" || fail "--from Los Tejares: the next station is not Peñarroble"
-keys q y
-wait_for "EXITED" 10 || fail "q y did not quit"
+keys Up Up Up Up                 # the first key starts the clock
+sleep 1
+keys q r                         # end here: the results of the part, not of the line
+wait_for "^ RESULTS " 10 || fail "q r did not show the results"
+screen | grep -q "RESULTS  part Los Tejares del Monte – Peñarroble" || fail "part results: the heading names no part"
+screen | grep -q "(timetable 0:09:00)" || fail "part results: not the part's timetable (08:06:00 to 08:15:00)"
+screen | grep -q "delay at Peñarroble" || fail "part results: no delay at --to"
+screen | grep -Eq "Villanueva|Puerto de Ensayo" && fail "part results: stations outside the part listed"
+screen | grep -Eq "^ Los Tejares del Monte +6\.5 +dep" || fail "part results: the part does not start at Los Tejares"
+d=$(screen | sed -n 's/.*distance \([0-9.]*\) km.*/\1/p')
+awk "BEGIN{exit !($d < 1)}" || fail "part results: distance $d km, not counted from km 6.5"
+keys q
+wait_for "EXITED" 10 || fail "q did not leave the results"
+screen | grep -q "^part  *Los Tejares del Monte – Peñarroble, timetable 0:09:00" || fail "the summary names no part"
+screen | grep -Eq "^  (Villanueva|Los Tejares|Puerto)" && fail "the summary lists timing points outside the part"
+screen | grep -Eq "^running time   0:00:[0-9]{2} " || fail "the summary's time does not count from 08:06:00"
 for bad in "--from Nowhere" "--from P" "--from Peñarroble --to Los"; do
     $ENV "$BIN" drive --line demo $bad </dev/null >/dev/null 2>"$TMP/err6"; rc=$?
     [ $rc = 2 ] || fail "drive $bad: exit $rc, expected 2: $(cat "$TMP/err6")"

@@ -100,6 +100,25 @@ static void test_unfinished_and_no_plan(void **state)
 }
 
 /* The optimizer's notch is the control of the step that ends at a point: moved to its start. */
+/* A part (drive --from Buñol --to Cerro): a drive from rest at km 5 against the plan's rows from
+ * its dwell at Buñol on.  Alba → Buñol is outside the part: not covered, no figures; Buñol →
+ * Cerro: 0 → 220 s, 0 → 4.9 l; the plan 330 → 560 s, 4.5 → 7.4 l (+2.0 l: the worst). */
+static void test_part_only_its_sections(void **state)
+{
+    (void)state;
+    static const DrivePt part[] = {{5, 0, 0, 6, 0}, {7, 80, 90, 0, 4.5}, {9, 160, 60, -1, 4.8}, {10, 220, 0, 0, 4.9}};
+    LineStation st[3];
+    Line l = line3(st);
+    DebriefSection s[2];
+    assert_int_equal(debrief_sections_part(&l, 1, 2, 150, part, 4, plan + 4, 4, s), 2);
+    assert_false(s[0].covered);
+    assert_true(isnan(s[0].time_s) && isnan(s[0].fuel_l) && isnan(s[0].plan_time_s) && isnan(s[0].plan_fuel_l));
+    assert_true(s[1].covered);
+    assert_true(fabs(s[1].time_s - 220) < 1e-9 && fabs(s[1].fuel_l - 4.9) < 1e-9);
+    assert_true(fabs(s[1].plan_time_s - 230) < 1e-9 && fabs(s[1].plan_fuel_l - 2.9) < 1e-9);
+    assert_int_equal(debrief_worst(s, 2), 1);
+}
+
 static void test_from_plan_moves_the_notch(void **state)
 {
     (void)state;
@@ -120,6 +139,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sections_by_hand),
         cmocka_unit_test(test_unfinished_and_no_plan),
+        cmocka_unit_test(test_part_only_its_sections),
         cmocka_unit_test(test_from_plan_moves_the_notch),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
