@@ -10,6 +10,7 @@
 
 #include "../ui/plot.h"
 #include "../scores/store.h"
+#include "../src/report.h"
 #include "../ui/runplot.h"
 #include "../ui/ui.h"
 
@@ -837,6 +838,18 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     assert_true(fabs(r.fuel_l - c->plan.fuel_l) < 0.05 * c->plan.fuel_l);
     print_message("part: %.2f l against the part's plan %.2f l, score %.1f\n", r.fuel_l, c->plan.fuel_l,
                   r.parts.score);
+    /* the results describe the part as recorded: its time (on time with the plan: about
+     * 08:15:00 − 08:06:00 = 540 s), its 11 km, the delay at Peñarroble; the debrief only its section */
+    RunTotals t;
+    report_totals_part(&c->sim, c->part_from, c->part_to, &t);
+    assert_true(fabs(t.time_s - r.time_s) < 1e-9 && fabs(t.distance_km - r.distance_km) < 1e-9);
+    assert_true(fabs(t.delay_s - r.delay_s) < 1e-9 && fabs(t.time_s - 540) < 30);
+    assert_int_equal(c->ndebrief, 3);
+    assert_false(c->debrief[0].covered || c->debrief[2].covered);
+    assert_true(c->debrief[1].covered && isfinite(c->debrief[1].fuel_l) && isfinite(c->debrief[1].plan_fuel_l));
+    assert_true(fabs(c->debrief[1].fuel_l - r.fuel_l) < 0.05);
+    print_message("part results: %.0f s (timetable 540 s), %.2f km, delay %+.0f s\n", t.time_s, t.distance_km,
+                  t.delay_s);
     store_record_free(&r);
 }
 
