@@ -28,7 +28,7 @@ void report_totals_part(const Sim *sim, int from, int to, RunTotals *t)
     memset(t, 0, sizeof *t);
     t->time_s = sim->s.t_s;
     t->distance_km = sim->s.x_m / 1000.0;
-    if (from > 0) { /* a part: from its start's departure and km (as store_record_part keeps it) */
+    if (from > 0 || to < l->nstations - 1) { /* a part: from its start's departure and km, as recorded */
         t->time_s -= l->stations[from].depart_s - l->stations[0].depart_s;
         t->distance_km = fmax(0, t->distance_km - l->stations[from].km);
     }
