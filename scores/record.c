@@ -123,7 +123,7 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     return 0;
 }
 
-int store_record_part(RunRecord *r, const Line *l, int from, int to, EdError *err)
+int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err)
 {
     size_t n = r->options ? strlen(r->options) : 0;
     char *o = n > 0 && r->options[n - 1] == '}' ? malloc(n + 48) : NULL;
@@ -137,10 +137,12 @@ int store_record_part(RunRecord *r, const Line *l, int from, int to, EdError *er
         if (r->timing[i].idx > from && r->timing[i].idx <= to)
             r->timing[k++] = r->timing[i];
     r->ntiming = k;
-    r->distance_km = fmax(0, r->distance_km - l->stations[from].km);
-    r->time_s -= l->stations[from].depart_s - l->stations[0].depart_s;
-    r->fuel_l_per_km = r->distance_km > 0 ? r->fuel_l / r->distance_km : 0;
-    r->delay_s = k > 0 && r->timing[k - 1].idx == to && r->timing[k - 1].reached ? r->timing[k - 1].delay_s : NAN;
+    RunTotals tt; /* the part's time, distance and delay: as the results screen and summary say them */
+    report_totals_part(sim, from, to, &tt);
+    r->time_s = tt.time_s;
+    r->distance_km = tt.distance_km;
+    r->fuel_l_per_km = tt.fuel_l_per_km;
+    r->delay_s = tt.delay_s;
     return 0;
 }
 

@@ -339,7 +339,7 @@ static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, 
     memset(saved, 0, sizeof *saved);
     if (store_record_from_sim(out, sim, driver ? driver : "(not recorded)", mode, status, trace, err) < 0)
         return -1;
-    if (part && store_record_part(out, sim->m.line, from, to, err) < 0)
+    if (part && store_record_part(out, sim, from, to, err) < 0)
         goto fail;
     Store *st = NULL;
     EdError serr;

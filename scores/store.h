@@ -153,9 +153,10 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
  * rest at station from at its departure, ending at stop to): only the part's timing points
  * (from+1 … to), the distance and time from from's km and departure, delay_s at to, and
  * `"part":{"from":F,"to":T}` (stations.csv rows, 0 = the origin) at the end of the options, so
- * that a part never ranks with whole-line runs nor with another part.  Returns 0, or -1 with
+ * that a part never ranks with whole-line runs nor with another part.  r is sim's record
+ * (store_record_from_sim); the part's figures are report_totals_part's.  Returns 0, or -1 with
  * err (out of memory; r is left whole). */
-int store_record_part(RunRecord *r, const Line *l, int from, int to, EdError *err);
+int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err);
 
 /* The status a simulation ended in: finished, stalled, or (stopped short) aborted. */
 RunStatus store_status_from_sim(const Sim *sim);
