@@ -456,6 +456,13 @@ void line_free(Line *l)
     memset(l, 0, sizeof *l);
 }
 
+int line_next_stop(const Line *l, int st)
+{
+    while (st < l->nstations - 1 && !l->stations[st].stop)
+        st++;
+    return st;
+}
+
 static double clampkm(const Line *l, double km)
 {
     return km < 0 ? 0 : km > l->length_km ? l->length_km : km;

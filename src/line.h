@@ -76,6 +76,9 @@ int line_parse_time(const char *s, double *out_s);
 /* Format seconds after midnight as hh:mm:ss (hours may pass 24). */
 void line_format_time(double s, char *buf, unsigned n);
 
+/* The first scheduled stop at or after station st (the terminus is one). */
+int line_next_stop(const Line *l, int st);
+
 /* FNV-1a 64 (fnv.h) of a file's bytes folded into h (h = ED_FNV_OFFSET to start).
  * A missing file folds nothing. */
 unsigned long long ed_hash_file(unsigned long long h, const char *path);

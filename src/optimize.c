@@ -1110,9 +1110,7 @@ int optimize_replan(OptimizeReplanner *rp, const Sim *from, OptimizeReport *rep,
     int ns = from->s.next_station;
     if (from->s.finished || ns >= l->nstations)
         return ed_fail(err, "", 0, "the train is past its last station: nothing to plan");
-    int st1 = ns;
-    while (st1 < l->nstations - 1 && !l->stations[st1].stop)
-        st1++;
+    int st1 = line_next_stop(l, ns);
     c->rep = rep;
     c->st0 = ns - 1;
     c->st1 = st1;

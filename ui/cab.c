@@ -320,9 +320,7 @@ int cab_replan(Cab *c)
     c->replans++;
     c->replan_ms = r.elapsed_s * 1000.0;
     c->replan_ms_max = fmax(c->replan_ms_max, c->replan_ms);
-    int st = s->s.next_station;
-    while (st < l->nstations - 1 && !l->stations[st].stop)
-        st++;
+    int st = line_next_stop(l, s->s.next_station);
     char clk[16];
     line_format_time(s->origin_depart_s + r.time_s, clk, sizeof clk);
     cab_log(c, r.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%+.0f s), %.0f ms",
