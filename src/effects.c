@@ -25,6 +25,14 @@ const EffectDef *effect_find(const char *name)
     return NULL;
 }
 
+int effect_index(const EffectDef *def)
+{
+    for (int e = 0; effect_registry[e]; e++)
+        if (effect_registry[e] == def)
+            return e;
+    return -1;
+}
+
 int effect_nprobes(const EffectDef *def)
 {
     return def->probe && def->nprobes > 0 ? def->nprobes : 1;

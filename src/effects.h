@@ -96,6 +96,9 @@ extern const EffectDef *const effect_registry[];
 /* Find an effect by name, NULL when unknown. */
 const EffectDef *effect_find(const char *name);
 
+/* An effect's row in effect_registry (its bit in a mask of effects), -1 when not registered. */
+int effect_index(const EffectDef *def);
+
 /* Parse an effect and its parameters: value is "" (defaults), a bare number or
  * choice name (the first parameter), or "key:value,key:value".  Returns 0, or -1
  * with why (size n) saying what is wrong. */

@@ -151,14 +151,6 @@ static int sizes_physical(const EffectDef *def, const double *size, const double
     return 1;
 }
 
-static int registry_index(const EffectDef *def)
-{
-    for (int e = 0; effect_registry[e]; e++)
-        if (effect_registry[e] == def)
-            return e;
-    return -1;
-}
-
 /* Each candidate's support (windows where one of its columns is ≥ WB_SUPPORT_KN, runs of
  * them, their km and speed range) and what the log covers (starts, tunnel and curve km). */
 static void support(const Wb *wb, WbDiagnosis *out, const double *X, const double *wv, const double *wlen,
@@ -180,7 +172,7 @@ static void support(const Wb *wb, WbDiagnosis *out, const double *X, const doubl
             for (int q = 0; q < cd->ncols; q++)
                 on |= fabs(X[(size_t)i * WB_MAX_COLS + cd->col0 + q]) >= WB_SUPPORT_KN;
             if (on) {
-                int e = registry_index(cd->def);
+                int e = effect_index(cd->def);
                 if (e >= 0 && e < 32)
                     out->win_support[i] |= 1u << e;
                 cd->support_windows++;
@@ -233,7 +225,7 @@ static void mimics(WbDiagnosis *out, const double *X, int nw)
             cols[nc++] = cc->col0 + q;
         for (int d = 0; d < out->ncand; d++) {
             const WbCandidate *dd = &out->cand[d];
-            int e = registry_index(dd->def), ok = 1, used = 0;
+            int e = effect_index(dd->def), ok = 1, used = 0;
             if (d == c || e < 0 || e >= 32)
                 continue;
             for (int q = 0; q < dd->ncols && ok; q++) {

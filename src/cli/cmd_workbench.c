@@ -584,10 +584,7 @@ static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis 
     int shown = 0;
     for (int c = 0; c < d->ncand && shown < 5; c++) {
         const WbCandidate *cd = &d->cand[c];
-        int bit = -1;
-        for (int e = 0; effect_registry[e]; e++)
-            if (effect_registry[e] == cd->def)
-                bit = e;
+        int bit = effect_index(cd->def);
         if (!cd->testable || bit < 0 || bit >= 32)
             continue;
         for (int i = 0; i < n; i++)
@@ -1405,23 +1402,22 @@ static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defe
         if (wb_diagnose(wb[l], &d, err) < 0)
             return NULL;
         *defective |= d.defective;
-        for (int c = 0; c < d.ncand; c++)
-            for (int e = 0; effect_registry[e] && e < 32; e++)
-                if (effect_registry[e] == d.cand[c].def)
-                    mim[e] &= d.cand[c].mimics;
+        for (int c = 0; c < d.ncand; c++) {
+            int e = effect_index(d.cand[c].def);
+            if (e >= 0 && e < 32)
+                mim[e] &= d.cand[c].mimics;
+        }
         for (int c = 0; c < d.ncand && !d.defective; c++) {
             const WbCandidate *cd = &d.cand[c];
             /* significant and physical, but under diagnose's share of the residual: on a long
              * log a tunnel or two is a small share of the windows, and yet the error it leaves */
             int sig = cd->testable && cd->physical && d.ntestable > 0 && cd->p < WB_FAMILY_ALPHA / d.ntestable;
-            for (int e = 0; effect_registry[e] && e < 64; e++)
-                if (effect_registry[e] == cd->def) {
-                    double sc = cd->explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
-                    if (cd->selected)
-                        score[e] += sc;
-                    else if (sig)
-                        score_small[e] += sc;
-                }
+            int e = effect_index(cd->def);
+            double sc = cd->explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
+            if (e >= 0 && e < 64 && cd->selected)
+                score[e] += sc;
+            else if (e >= 0 && e < 64 && sig)
+                score_small[e] += sc;
         }
         wb_diagnosis_free(&d);
     }
