@@ -1,0 +1,38 @@
+/* aux — an auxiliary (hotel) load: air conditioning, heating, lighting, compressors drawn
+ * from the engines.  It burns fuel at every state, idle and dwell included (P_aux × the
+ * engines' specific consumption), and takes its power from traction: under notch n the
+ * wheel effort falls by the share P_aux / P_n of that notch's peak wheel power P_n
+ * (traction.csv: the largest effort × speed over its rows), whatever the speed — the
+ * engine gives the load first and the transmission passes on the rest.
+ * Where it shows: fuel above the tables at every notch and at rest (a constant l/h), and
+ * a loss of effort like a traction share (the fuel column separates the two: lost
+ * traction lowers fuel, an auxiliary load raises it). */
+#include "../effects.h"
+
+static void at_effort(const double *p, const TrainParams *tp, EffortPoint *ep)
+{
+    if (ep->notch < 1 || tp->notch_power_W[ep->notch] <= 0)
+        return;
+    double share = 1.0 - p[0] * 1000.0 / tp->notch_power_W[ep->notch];
+    ep->traction_N *= share > 0 ? share : 0;
+}
+
+static void at_fuel(const double *p, const TrainParams *tp, FuelPoint *fp)
+{
+    (void)tp;
+    fp->lps += p[0] * p[1] / 3600.0; /* kW × l/kWh = l/h */
+}
+
+const EffectDef effect_aux = {
+    .name = "aux",
+    .summary = "auxiliary load P kW from the engines: fuel P·sfc at every state, P taken from each notch's power",
+    .signature = "fuel above the tables by a constant l/h, at rest too; under power a loss of effort ∝ P / P_notch",
+    .nparams = 2,
+    .params = {{"kw", "kW", 40.0, 0.0, 400.0, NULL, "auxiliary power drawn from the engines", 1},
+               {"l_per_kwh", "l/kWh", 0.25, 0.15, 0.5, NULL, "the engines' specific fuel consumption (diesel ≈ 0.25)"}},
+    .at_effort = at_effort,
+    .at_fuel = at_fuel,
+    .has_size_range = 1, /* a load takes power (probe: 40 kW) */
+    .size_min = 0.0,
+    .size_max = 10.0,
+};
