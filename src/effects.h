@@ -2,11 +2,19 @@
  * src/effects/, listed once in the registry (effects.c).
  *
  * The base model is Davis + gradient + rotating mass, with the train spread over
- * its length.  An effect may change the whole train once per run (setup: mass,
- * Davis, traction share, adhesion caps) and/or each mass point at each force
- * evaluation (at_mass: aerodynamic factor, relative air speed, extra resistance).
- * Its signature in a residual is the force difference it makes at a state; the
- * workbench computes it from these two hooks, so an effect needs nothing more.
+ * its length.  An effect may act through any of four hooks:
+ *   setup      the whole train once per run (mass, Davis, traction share, adhesion caps);
+ *   at_mass    each mass point at each force evaluation, knowing where the point is (km,
+ *              altitude, gradient, curve, tunnel, heading): aerodynamic factor, relative
+ *              air speed, extra resistance;
+ *   at_effort  the traction and brake effort of the whole train at each force evaluation,
+ *              knowing the notch, the speed and where the head is (km, altitude, mean
+ *              gradient): a power derate, an auxiliary load taking power, adhesion caps
+ *              local to a stretch of line;
+ *   at_fuel    the fuel flow at each step, knowing gear, notch, rpm, speed and the power
+ *              delivered: an auxiliary load, a worn injector at some notches.
+ * Its signature in a residual is the force (or fuel flow) difference it makes at a state;
+ * the workbench computes both from these hooks, so an effect needs nothing more.
  *
  * To add an effect: write src/effects/<name>.c defining `const EffectDef effect_<name>`,
  * and add one line to the registry table in effects.c.
@@ -18,6 +26,7 @@
 
 #define EFFECT_MAX_PARAMS 4
 #define EFFECT_MAX        16
+#define EFFECT_NOTCHES    6  /* traction notches 1…6 (stock.h STOCK_NOTCHES) */
 
 typedef struct EffectParam {
     const char *key;           /* SPEC §4 parameter key */
@@ -38,6 +47,8 @@ typedef struct TrainParams {
     double traction_cap_N;   /* adhesion limit on traction (INFINITY) */
     double brake_cap_N;      /* adhesion limit on braking (INFINITY) */
     double wind_kmh, wind_from_deg; /* ambient wind known from the line or log */
+    double notch_power_W[EFFECT_NOTCHES + 1]; /* peak wheel power of notch 1…6 (traction.csv:
+                                 max of effort × speed over its rows), before any effect */
 } TrainParams;
 
 /* One mass point at one force evaluation. */
@@ -50,7 +61,32 @@ typedef struct MassPoint {
     double aero_factor; /* multiplier on the aerodynamic term; starts at 1 */
     double air_ms;      /* air speed met by the train; starts at v_ms */
     double extra_N;     /* added resistance, positive opposes motion; starts at 0 */
+    double x_m;         /* where the point is, m from the line's origin (< 0 behind it) */
+    double altitude_m;  /* its altitude */
+    double grade;       /* the gradient under it (rise / run, + uphill) */
 } MassPoint;
+
+/* The effort of the whole train at one force evaluation (the at_effort hook). */
+typedef struct EffortPoint {
+    int    notch;          /* traction notch 1…6; 0 coasting; −1 braking */
+    double v_ms;           /* train speed */
+    double x_m;            /* the head, m from the line's origin */
+    double altitude_m;     /* the head's altitude */
+    double grade;          /* mean gradient under the train (rise / run) */
+    double traction_N;     /* tractive effort at the wheel, after the traction share (0 unless
+                              notch ≥ 1): the hook may lower (or raise) it */
+    double traction_cap_N, brake_cap_N; /* adhesion limits, from the train's: a hook may lower them */
+} EffortPoint;
+
+/* The fuel flow at one step (the at_fuel hook). */
+typedef struct FuelPoint {
+    int    gear;           /* 1 or 2 */
+    int    notch;          /* traction notch 0 (idle, coasting, braking) … 6 */
+    double v_ms, rpm;      /* speed; engine speed from fuel.csv */
+    double power_W;        /* traction power at the wheel over the step (≥ 0) */
+    double lps;            /* fuel flow of the whole unit, l/s, from fuel.csv and the fuel share:
+                              the hook may change it */
+} FuelPoint;
 
 typedef struct EffectDef {
     const char *name;
@@ -60,6 +96,8 @@ typedef struct EffectDef {
     EffectParam params[EFFECT_MAX_PARAMS];
     void (*setup)(const double *p, TrainParams *tp); /* NULL when none */
     void (*at_mass)(const double *p, const TrainParams *tp, MassPoint *mp); /* NULL when none */
+    void (*at_effort)(const double *p, const TrainParams *tp, EffortPoint *ep); /* NULL when none */
+    void (*at_fuel)(const double *p, const TrainParams *tp, FuelPoint *fp); /* NULL when none */
     /* Workbench hooks, both optional (NULL: the defaults serve).
      * inherit: fill the NAN parameters of p with the values the train tp already has
      *          (where `fit` starts, and what an `[effects]` line prints for them);

@@ -292,7 +292,8 @@ static double hooks_resist_N(const Model *m, double x_m, double v_ms)
         double xk = x_m - m->mass_offset_m[k];
         const RouteCell *c = cell_at(m, xk);
         int off = off_line(m, xk); /* level, straight, in the open; the end's heading */
-        MassPoint p = {v_ms, mk, off ? 0.0 : c->radius_m, off ? 0 : c->tunnel, c->heading_deg, 1.0, v_ms, 0.0};
+        MassPoint p = {v_ms, mk, off ? 0.0 : c->radius_m, off ? 0 : c->tunnel, c->heading_deg, 1.0, v_ms, 0.0,
+                       xk, alt_at(m, xk), grade_at(m, xk)};
         for (int h = 0; h < m->nhooks; h++)
             m->hooks[h]->def->at_mass(m->hooks[h]->p, tp, &p);
         r += ck * p.aero_factor * p.air_ms * fabs(p.air_ms) + p.extra_N;
@@ -324,6 +325,51 @@ double sim_brake_position(const Sim *sim, double share)
     return share > 0 ? share * sim->m.stock->brake_max_position : 0;
 }
 
+/* The governor: traction cut at the stock's top speed, faded over the last 2 km/h. */
+static inline double governor(const Model *m, double v_ms)
+{
+    double over = (m->v_top_ms - v_ms) * (3.6 / 2.0);
+    return over >= 1 ? 1 : over > 0 ? over : 0;
+}
+
+/* The resistances but gravity (N) at speed v_ms with the head at x_m. */
+static inline __attribute__((always_inline)) double resist_ng(const Model *m, double x_m, double v_ms)
+{
+    const TrainParams *tp = &m->tp;
+    double r = tp->a_N + tp->b_Ns_per_m * v_ms;
+    if (m->nhooks == 0) /* the common case, kept short */
+        return r + tp->c_Ns2_per_m2 * v_ms * v_ms;
+    return r + hooks_resist_N(m, x_m, v_ms);
+}
+
+/* accel_ng with effort hooks (effects.h at_effort): the effort of the whole train, where the
+ * head is, through every hook, then the adhesion caps and the governor. */
+static double accel_fx(const Model *m, double band_kmh, double x_m, double v_ms, double notch, double *effort_N,
+                       double *resist_N)
+{
+    const TrainParams *tp = &m->tp;
+    EffortPoint ep = {notch > 0 ? (int)(notch + 0.5) : notch < 0 ? -1 : 0, v_ms, x_m, alt_at(m, x_m),
+                      m->nx == 1 ? grade_at(m, x_m - m->mass_offset_m[0]) : mean_grade(m, x_m), 0,
+                      tp->traction_cap_N, tp->brake_cap_N};
+    if (notch > 0)
+        ep.traction_N = traction_N(m, band_kmh, ep.notch, v_ms * 3.6) * tp->traction_share;
+    for (int h = 0; h < m->neffort; h++)
+        m->effort_hooks[h]->def->at_effort(m->effort_hooks[h]->p, tp, &ep);
+    double te = 0, fb = 0;
+    if (notch > 0) {
+        te = ep.traction_N < ep.traction_cap_N ? ep.traction_N : ep.traction_cap_N;
+        te = te > 0 ? te * governor(m, v_ms) : 0;
+    } else if (notch < 0) {
+        fb = brake_share(m, -notch) * m->brake_max_N;
+        if (fb > ep.brake_cap_N)
+            fb = ep.brake_cap_N > 0 ? ep.brake_cap_N : 0;
+    }
+    double r = resist_ng(m, x_m, v_ms);
+    *effort_N = te - fb;
+    *resist_N = r;
+    return (te - fb - r) * m->inv_m_eff;
+}
+
 /* Acceleration (m/s²) from every force but gravity, whose work the step takes exactly
  * from the altitudes; *effort_N gets traction − brake, *resist_N the other resistances. */
 static inline __attribute__((always_inline)) double accel_ng(const Model *m, double band_kmh, double x_m,
@@ -331,6 +377,8 @@ static inline __attribute__((always_inline)) double accel_ng(const Model *m, dou
                                                             double *resist_N)
 {
     const TrainParams *tp = &m->tp;
+    if (m->neffort)
+        return accel_fx(m, band_kmh, x_m, v_ms, notch, effort_N, resist_N);
     double te = 0, fb = 0; /* te before the traction share */
     if (notch > 0) {
         te = traction_N(m, band_kmh, (int)(notch + 0.5), v_ms * 3.6);
@@ -345,11 +393,7 @@ static inline __attribute__((always_inline)) double accel_ng(const Model *m, dou
         if (fb > tp->brake_cap_N) /* adhesion (an effect) */
             fb = tp->brake_cap_N;
     }
-    double r = tp->a_N + tp->b_Ns_per_m * v_ms;
-    if (m->nhooks == 0) /* the common case, kept short */
-        r += tp->c_Ns2_per_m2 * v_ms * v_ms;
-    else
-        r += hooks_resist_N(m, x_m, v_ms);
+    double r = resist_ng(m, x_m, v_ms);
     *effort_N = te * tp->traction_share - fb;
     *resist_N = r;
     return te * TAB(m)->te_k - (fb + r) * m->inv_m_eff; /* the share and 1/m_eff in one factor */
@@ -369,10 +413,34 @@ double model_accel(const Model *m, double x_m, double v_ms, double notch, double
 
 /* Fuel flow of the whole unit (l/s) in gear (1, 2) and traction notch tn (0 idle, also
  * when braking). */
-static inline double fuel_rate_lps(const Model *m, int gear, int tn, double v_ms)
+static double fuel_rate_fx(const Model *m, int gear, int tn, double v_ms, double power_W);
+
+static inline double fuel_rate_lps(const Model *m, int gear, int tn, double v_ms, double power_W)
 {
+    if (m->nfuel)
+        return fuel_rate_fx(m, gear, tn, v_ms, power_W);
     int g = gear == 2;
     return TAB(m)->fuel_a[g][tn] + TAB(m)->fuel_b[g][tn] * v_ms;
+}
+
+/* fuel_rate_lps through the fuel hooks (effects.h at_fuel); power_W the traction power at
+ * the wheel over the step. */
+static double fuel_rate_fx(const Model *m, int gear, int tn, double v_ms, double power_W)
+{
+    int g = gear == 2;
+    FuelPoint fp = {gear, tn, v_ms, stock_rpm_in(m->stock, gear, tn, v_ms * 3.6), power_W > 0 ? power_W : 0,
+                    TAB(m)->fuel_a[g][tn] + TAB(m)->fuel_b[g][tn] * v_ms};
+    for (int h = 0; h < m->nfuel; h++)
+        m->fuel_hooks[h]->def->at_fuel(m->fuel_hooks[h]->p, &m->tp, &fp);
+    return fp.lps > 0 ? fp.lps : 0;
+}
+
+double model_fuel_lps(const Model *m, int gear, double notch, double v_ms, double power_W)
+{
+    int tn = notch > 0 ? (int)(notch + 0.5) : 0;
+    if (tn > STOCK_NOTCHES)
+        tn = STOCK_NOTCHES;
+    return fuel_rate_lps(m, gear == 2 ? 2 : 1, tn, v_ms > 0 ? v_ms : 0, power_W);
 }
 
 /* The gear after running at v_ms (the stock's rule, stock_gear_after). */
@@ -567,7 +635,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
                 sd = h;
             double dt = v > 0 ? 2.0 * sd / v : 0;
             note_crossings(m, first, x, sd, e0, 0, t, v, info);
-            fuel += fuel_rate_lps(m, gear, tn, 0.5 * v) * dt;
+            fuel += fuel_rate_lps(m, gear, tn, 0.5 * v, eff * 0.5 * v) * dt;
             if (notch > 0 && eff > 0)
                 energy += eff * sd;
             x += sd;
@@ -581,7 +649,7 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
         double dt = 2.0 * h / (v + v1);
         if (x + h >= x_station - 1e-9)
             note_crossings(m, first, x, h, e0, 0.5 * w1, t, v, info);
-        fuel += fuel_rate_lps(m, gear, tn, 0.5 * (v + v1)) * dt;
+        fuel += fuel_rate_lps(m, gear, tn, 0.5 * (v + v1), 0.25 * (eff + eff1) * (v + v1)) * dt;
         if (gear == 1 ? v1 >= TAB(m)->gear2_ms : v1 < TAB(m)->gear1_ms) { /* shifted: the force at the sub-step's end is the new gear's */
             gear = 3 - gear;
             band = gear == 2 ? TAB(m)->gear2_kmh : 0;
@@ -882,15 +950,27 @@ static void model_tune(Model *m)
         tp->wind_kmh = m->line->wind_kmh;
         tp->wind_from_deg = m->line->wind_from_deg;
     }
+    const Stock *st = m->stock;
+    for (int n = 1; n <= EFFECT_NOTCHES; n++) { /* peak wheel power of each notch */
+        tp->notch_power_W[n] = 0;
+        for (int i = 0; i < st->nte; i++)
+            tp->notch_power_W[n] = fmax(tp->notch_power_W[n], st->te_kN[n][i] * 1000.0 * st->te_speed_kmh[i] / 3.6);
+    }
     for (int i = 0; i < m->opt.effects.n; i++) {
         const EffectInst *e = &m->opt.effects.e[i];
         if (e->def->setup)
             e->def->setup(e->p, tp);
     }
-    m->nhooks = 0;
-    for (int i = 0; i < m->opt.effects.n; i++)
-        if (m->opt.effects.e[i].def->at_mass)
-            m->hooks[m->nhooks++] = &m->opt.effects.e[i];
+    m->nhooks = m->neffort = m->nfuel = 0;
+    for (int i = 0; i < m->opt.effects.n; i++) {
+        const EffectInst *e = &m->opt.effects.e[i];
+        if (e->def->at_mass)
+            m->hooks[m->nhooks++] = e;
+        if (e->def->at_effort)
+            m->effort_hooks[m->neffort++] = e;
+        if (e->def->at_fuel)
+            m->fuel_hooks[m->nfuel++] = e;
+    }
     /* payload adds no rotating mass: the rotating-mass equivalent stays the stock's
      * (C_mg = (mass + rotating) / mass falls when the mass effect adds payload) */
     m->m_eff_kg = tp->mass_kg + tp->rot_mass_kg;
@@ -1063,7 +1143,7 @@ void sim_wait(Sim *sim, double dt_s)
     if (dt_s <= 0)
         return;
     SimState *s = &sim->s;
-    s->fuel_l += fuel_rate_lps(&sim->m, 1, 0, 0) * dt_s;
+    s->fuel_l += fuel_rate_lps(&sim->m, 1, 0, 0, 0) * dt_s;
     s->t_s += dt_s;
     s->rest_s += dt_s;
     depart_if_due(sim);
@@ -1283,7 +1363,9 @@ static void fill_row(Sim *sim)
     r->dt_s = sim->s.t_s - src->t0_s;
     r->gear = src->gear;
     r->rpm = stock_rpm_in(m->stock, src->gear, tn, v_kmh);
-    r->fuel_lph_engine = stock_fuel_lph_in(m->stock, src->gear, tn, v_kmh) * m->tp.fuel_share;
+    r->fuel_lph_engine = m->nfuel ? fuel_rate_lps(m, src->gear, tn, src->v0_ms, fmax(src->effort_N, 0) * src->v0_ms)
+                                        * 3600.0 / m->stock->engines
+                                  : stock_fuel_lph_in(m->stock, src->gear, tn, v_kmh) * m->tp.fuel_share;
     r->fuel_l = src->fuel0_l;
     r->stop_min = src->rest0_s > 0 ? src->rest0_s / 60.0 : NAN;
     r->limit_change_kmh = NAN;

@@ -126,6 +126,10 @@ typedef struct Model {
     double       brake_max_N;
     const EffectInst *hooks[EFFECT_MAX]; /* active effects with a per-mass hook */
     int          nhooks;
+    const EffectInst *effort_hooks[EFFECT_MAX]; /* … with an effort hook (at_effort) */
+    int          neffort;
+    const EffectInst *fuel_hooks[EFFECT_MAX]; /* … with a fuel hook (at_fuel) */
+    int          nfuel;
     RouteCell   *cells;
     double      *alt_m;             /* altitude at each cell boundary (ncells + 1) */
     int          ncells, cells_per_step;
@@ -259,6 +263,10 @@ double sim_accel_now(const Sim *sim, double notch);
 /* Forces at a state (for the workbench): effort (traction − brake) and resistance
  * (everything else, gradient included), N; returns the acceleration, m/s². */
 double model_accel(const Model *m, double x_m, double v_ms, double notch, double *effort_N, double *resist_N);
+/* Fuel flow of the whole unit (l/s) in gear (1, 2) under control notch (traction notches burn
+ * their fuel.csv line, coasting and braking idle) at speed v_ms delivering power_W at the wheel:
+ * fuel.csv, the fuel share and every effect's fuel hook (effects.h at_fuel). */
+double model_fuel_lps(const Model *m, int gear, double notch, double v_ms, double power_W);
 
 /* The brake law, its one home: the share (0 … 1) of the full brake (stock max_kN) the
  * brake commands at brake position `position` (the notch's magnitude when braking):
