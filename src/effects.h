@@ -116,6 +116,9 @@ typedef struct EffectDef {
     /* needs_headings: the effect acts through the track's compass heading (heading.csv); on a
      * line without one diagnose lists it as untestable (a wind there is a change of Davis). */
     int    needs_headings;
+    /* neutral: the parameters at which the effect changes nothing (a diagnose size of 0), for
+     * turning a size into a value (0 unless given: traction share 1, a fuel scale 1) */
+    double neutral[EFFECT_MAX_PARAMS];
 } EffectDef;
 
 typedef struct EffectInst {

@@ -72,7 +72,11 @@ typedef struct Wb {
     Sim          sim;        /* the model, built once; replays switch its effects (sim_set_effects) */
     double      *traj;       /* scratch for a replay: km, v, t per step (3 doubles) */
     int          traj_cap;
+    char         exclude[256]; /* effects left out of diagnose's candidates (comma-separated; "" none) */
 } Wb;
+
+/* 1 when effect name is in wb->exclude. */
+int wb_excluded(const Wb *wb, const char *name);
 
 typedef struct WbRun {
     WbFigures        fig;
@@ -199,6 +203,7 @@ typedef struct WbDiagnosis {
     /* the residual along the run (for plots): per window, km and residual force kN */
     double *win_km, *win_res_kN;
     unsigned *win_support;           /* per window: bit e set where it supports effect_registry[e] */
+    double *win_v_kmh, *win_notch;   /* per window: mean (smoothed) speed, the notch at its start */
 } WbDiagnosis;
 
 /* Diagnose the model wb->opt against the log.  Returns 0 or -1 with err.
@@ -272,6 +277,121 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
 
 /* Pool per-log figures into one (RMSE over every sample, times and fuel summed). */
 void wb_figures_pool(const WbFigures *f, int n, WbFigures *out);
+
+/* ---- the fuel model against the fuel counter (wb_fuel.c) ---- */
+
+/* Fuel over a class of log intervals: model (the fuel model at the measured states) and
+ * counter, and the floor (3 σ of what the counter and the speed channel cannot resolve). */
+typedef struct WbFuelBin {
+    int    gear, notch;          /* notch 0: coasting or braking (idle fuel) */
+    double model_l, measured_l, error_pct, floor_l;
+    int    n;                    /* intervals */
+} WbFuelBin;
+
+/* The fuel figures (docs/formats.md, compare/diagnose `fuel`). */
+typedef struct WbFuel {
+    double model_l, measured_l, error_pct, floor_pct; /* model − measured, % of measured */
+    double resolution_l;         /* the counter's smallest increment */
+    WbFuelBin by_notch[2][STOCK_NOTCHES + 1]; /* moving: [gear − 1][notch] */
+    WbFuelBin idle;              /* at rest (dwell, signals) */
+    int    mismatch;             /* the total, a notch or the rest beyond its floor */
+    char   where[200];           /* "notch 6 +6.5 %, at rest +12.0 %" (measured over model), "" when none */
+} WbFuel;
+
+/* The fuel model with effects fx (NULL: wb->opt's) at the log's measured states against its
+ * fuel counter.  Returns 0, or -1 when the log has no fuel (or out of memory). */
+int wb_fuel_check(const Wb *wb, const EffectSet *fx, WbFuel *out);
+
+/* A fuel-side candidate: an effect probe whose fuel flow at the measured states differs from
+ * the model's, fitted alone to the interval residuals (weighted least squares). */
+typedef struct WbFuelCand {
+    const EffectDef *def;
+    int    probe;
+    char   probe_text[96];
+    double size, se;             /* in units of the probe (0: the model, 1: the probe) */
+    double explained_pct;        /* share of the weighted residual sum of squares */
+    double chi2_before, chi2_after; /* weighted sums of squares, over n intervals */
+    int    n, physical;
+    EffectInst inst;             /* the effect at the fitted size */
+    const char *param_key;       /* the parameter that size set */
+} WbFuelCand;
+
+/* Every registry effect not in fx with a fuel signature on this log (each probe a candidate),
+ * best first.  Returns how many (≤ max), -1 out of memory. */
+int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int max);
+
+/* ---- diagnose's decision and where it fails (wb_verdict.c) ---- */
+
+#define WB_FLOOR_NEAR    1.3  /* a speed error under this × the noise floor is near it */
+#define WB_SCREEN_CLOSES 0.8  /* a screening fit closing this share of the excess over the floor is the verdict */
+#define WB_FUEL_EXPLAINS 50.0 /* a fuel candidate explaining this % of the fuel residual is a fuel verdict */
+#define WB_WHERE_KM      200  /* km bins at most (1 km each up to 200 km of line) */
+#define WB_WHERE_ALT     24   /* altitude bands at most */
+#define WB_WHERE_GRADE   6    /* gradient bands: < −10, −10…−5, −5…0, 0…5, 5…10, > 10 ‰ */
+#define WB_WHERE_CORR    8
+#define WB_WHERE_T       3.0  /* a speed/notch/altitude/gradient bin whose mean residual is this many
+                                 standard errors (the windows' spread) from 0 is named */
+#define WB_WHERE_KM_Z    4.5  /* a km bin this many robust standard deviations (of every km bin's mean)
+                                 from the line's median is a local defect */
+
+/* A candidate screened by fitting it: its speed RMSE after the fit and the [effects] line. */
+typedef struct WbScreen {
+    const EffectDef *def;
+    double rmse_kmh;
+    int    at_bound;
+    char   line[256];
+} WbScreen;
+
+/* One row of a "where" table: the diagnose windows (residual force, kN, + the real train
+ * pulls harder) in a km range, speed band, notch, altitude or gradient band. */
+typedef struct WbWhereBin {
+    char   label[40];
+    double from, to;             /* NAN for the notch rows */
+    int    n;
+    double mean_kN, rms_kN, t;   /* t: the mean in standard errors (windows' autocorrelation allowed for) */
+} WbWhereBin;
+
+typedef struct WbCorr { const char *variable; double r; } WbCorr;
+
+typedef struct WbWhere {
+    WbWhereBin by_km[WB_WHERE_KM];
+    int        nkm;
+    WbWhereBin by_speed[WB_NBANDS];
+    WbWhereBin by_notch[STOCK_NOTCHES + 2]; /* braking, coasting, notch 1 … 6 */
+    int        nnotch;
+    WbWhereBin by_altitude[WB_WHERE_ALT];
+    int        nalt;
+    WbWhereBin by_gradient[WB_WHERE_GRADE];
+    WbCorr     corr[WB_WHERE_CORR]; /* Pearson r of the residual with each variable, strongest first */
+    int        ncorr;
+    char       summary[400];   /* the bins named (|t| at the threshold), runs merged: "km 12–14 (−2.10 kN); …" */
+    int        local;          /* a km bin stands out (WB_WHERE_KM_Z): a defect local to a stretch */
+} WbWhere;
+
+/* Where the residual of diagnosis d is (the windows binned five ways) and what it follows. */
+void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w);
+
+typedef struct WbVerdict {
+    WbDiagnosis d;               /* the motion screen */
+    const char *verdict;         /* an effect, "none" or "unexplained" */
+    const char *side;            /* "motion", "fuel", "both", … */
+    double      rmse_kmh, floor_kmh, ratio;
+    int         far;             /* ratio > WB_FLOOR_NEAR */
+    WbScreen    scr[WB_MAX_CAND];
+    int         nscr;
+    int         has_fuel;
+    WbFuel      fuel;
+    WbFuelCand  fc[WB_MAX_CAND];
+    int         nfc;
+    int         has_where;
+    WbWhere     where;
+    const EffectDef *contradicted; /* the motion screen's verdict, set aside: it would put the fuel model off */
+} WbVerdict;
+
+/* Diagnose the log (the rules at the head of wb_verdict.c).  Returns 0 or -1 with err; free
+ * with wb_verdict_free. */
+int  wb_verdict(Wb *wb, WbVerdict *v, EdError *err);
+void wb_verdict_free(WbVerdict *v);
 
 /* ---- the noise floor (wb_check.c) ---- */
 

@@ -137,6 +137,15 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
     return 0;
 }
 
+int wb_excluded(const Wb *wb, const char *name)
+{
+    size_t n = strlen(name);
+    for (const char *p = wb->exclude; (p = strstr(p, name)) != NULL; p += n)
+        if ((p == wb->exclude || p[-1] == ',') && (p[n] == 0 || p[n] == ','))
+            return 1;
+    return 0;
+}
+
 void wb_close(Wb *wb)
 {
     if (!wb)

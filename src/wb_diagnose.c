@@ -255,7 +255,9 @@ void wb_diagnosis_free(WbDiagnosis *d)
     free(d->win_km);
     free(d->win_res_kN);
     free(d->win_support);
-    d->win_km = d->win_res_kN = NULL;
+    free(d->win_v_kmh);
+    free(d->win_notch);
+    d->win_km = d->win_res_kN = d->win_v_kmh = d->win_notch = NULL;
     d->win_support = NULL;
 }
 
@@ -281,14 +283,17 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
     out->win_km = malloc((size_t)maxw * sizeof *out->win_km);
     out->win_res_kN = malloc((size_t)maxw * sizeof *out->win_res_kN);
     out->win_support = calloc((size_t)maxw, sizeof *out->win_support);
+    out->win_v_kmh = malloc((size_t)maxw * sizeof *out->win_v_kmh);
+    out->win_notch = malloc((size_t)maxw * sizeof *out->win_notch);
     int rc = -1, ncols = 0;
-    if (!pr || !vs || !y || !X || !wv || !wlen || !wsec || !out->win_km || !out->win_res_kN || !out->win_support) {
+    if (!pr || !vs || !y || !X || !wv || !wlen || !wsec || !out->win_km || !out->win_res_kN || !out->win_support ||
+        !out->win_v_kmh || !out->win_notch) {
         ed_fail(err, lg->path, 0, "out of memory");
         goto done;
     }
     for (int e = 0; effect_registry[e] && out->ncand < WB_MAX_CAND; e++) {
         const EffectDef *def = effect_registry[e];
-        if (effects_get(&wb->opt.effects, def->name))
+        if (effects_get(&wb->opt.effects, def->name) || wb_excluded(wb, def->name))
             continue;
         int np = effect_nprobes(def);
         if (ncols + np > WB_MAX_COLS)
@@ -356,6 +361,8 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
                 wlen[nw] = fabs(wb->km[j] - wb->km[i]);
                 wsec[nw] = k;
                 out->win_res_kN[nw] = y[nw];
+                out->win_v_kmh[nw] = wv[nw];
+                out->win_notch[nw] = r[i].notch;
                 sum_res += y[nw];
                 nw++;
             }

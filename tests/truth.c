@@ -41,6 +41,9 @@ void truth_hidden_none(TruthHidden *h)
     h->tunnel_factor = 1.0;
     h->starting_fade_kmh = 10.0;
     h->powered_share = 0.667;
+    h->fuel_scale = 1.0;
+    h->fuel_scale_from_notch = 4;
+    h->derate_from_m = 600.0;
 }
 
 void truth_options_default(TruthOptions *o)
@@ -81,6 +84,18 @@ static int truth_case_one(const char *name, const Stock *st, TruthHidden *h)
         h->starting_min_kg_per_t = 10.0; /* old stock on a frosty morning (000: raise the minimum then) */
     } else if (!strcmp(name, "adhesion")) {
         h->mu = 0.09;
+    } else if (!strcmp(name, "fuel")) {
+        h->fuel_scale = 1.065; /* injector wear: 6.5 % more at notches 4–6 */
+        h->fuel_scale_from_notch = 4;
+    } else if (!strcmp(name, "aux")) {
+        h->aux_kw = 40.0; /* air conditioning on a hot day */
+    } else if (!strcmp(name, "derate")) {
+        h->derate_pct_per_100m = 4.0;
+        h->derate_from_m = 600.0;
+    } else if (!strcmp(name, "lowadh")) {
+        h->lowadh_mu = 0.06; /* leaf fall */
+        h->lowadh_from_km = NAN;
+        h->lowadh_to_km = NAN;
     } else {
         return -1;
     }
@@ -116,6 +131,10 @@ double truth_case_value(const char *name, const Stock *st, const char **key)
     if (!strcmp(name, "davis")) return *key = "c_kN_per_kmh2", h.davis_scale[2] * st->c_kN_per_kmh2;
     if (!strcmp(name, "starting")) return *key = "min_kg_per_t", h.starting_min_kg_per_t;
     if (!strcmp(name, "adhesion")) return *key = "mu", h.mu;
+    if (!strcmp(name, "fuel")) return *key = "scale", h.fuel_scale;
+    if (!strcmp(name, "aux")) return *key = "kw", h.aux_kw;
+    if (!strcmp(name, "derate")) return *key = "pct_per_100m", h.derate_pct_per_100m;
+    if (!strcmp(name, "lowadh")) return *key = "mu", h.lowadh_mu;
     return NAN;
 }
 
@@ -156,6 +175,8 @@ typedef struct Train {
     double L, m, m_inertia, A, B, C; /* SI, v in m/s */
     double share, te_cap, fb_cap;
     int    gear;   /* the transmission's gear, 1 or 2: the one moving part of the train's set-up */
+    double peak_W[STOCK_NOTCHES + 1]; /* each notch's peak wheel power over traction.csv's rows (aux) */
+    double lowadh_from_m, lowadh_to_m;
 } Train;
 
 /* Tractive effort (N) of notch n at v in the train's gear (stock/592/README.md, "Gears"): up
@@ -187,15 +208,26 @@ static double net_force(const Train *tr, double x, double v, double notch, doubl
 {
     const TruthHidden *h = tr->h;
     double te = 0, fb = 0;
+    int slippery = h->lowadh_mu > 0 && x >= tr->lowadh_from_m && x < tr->lowadh_to_m;
     if (notch > 0) {
-        te = effort_N(tr, (int)(notch + 0.5), v) * tr->share;
+        int n = (int)(notch + 0.5);
+        te = effort_N(tr, n, v) * tr->share;
+        if (h->aux_kw > 0) /* the engines give the hotel load first */
+            te *= fmax(0.0, 1.0 - h->aux_kw * 1000.0 / tr->peak_W[n]);
+        double above = line_altitude_m(tr->l, x / 1000.0) - h->derate_from_m;
+        if (h->derate_pct_per_100m > 0 && above > 0)
+            te *= fmax(0.0, 1.0 - h->derate_pct_per_100m * above / 1e4);
         if (te > tr->te_cap)
             te = tr->te_cap;
+        if (slippery && te > h->lowadh_mu * tr->m * G * h->powered_share)
+            te = h->lowadh_mu * tr->m * G * h->powered_share;
     } else if (notch < 0) {
         double f = -notch / tr->st->brake_max_position;
         fb = (f > 1 ? 1 : f) * tr->st->brake_max_kN * 1000.0;
         if (fb > tr->fb_cap)
             fb = tr->fb_cap;
+        if (slippery && fb > h->lowadh_mu * tr->m * G)
+            fb = h->lowadh_mu * tr->m * G;
     }
     double mk = tr->m / tr->n;
     double r = tr->A + tr->B * v;
@@ -226,7 +258,7 @@ static double net_force(const Train *tr, double x, double v, double notch, doubl
 
 static void train_init(Train *tr, const Line *l, const Stock *st, const TruthHidden *h, int nmass)
 {
-    *tr = (Train){l, st, h, nmass < 10 ? 10 : nmass, st->length_m, 0, 0, 0, 0, 0, 0, 0, 0, 1};
+    *tr = (Train){.l = l, .st = st, .h = h, .n = nmass < 10 ? 10 : nmass, .L = st->length_m, .gear = 1};
     tr->m = (isnan(h->mass_t) ? st->mass_t : h->mass_t) * 1000.0;
     tr->m_inertia = tr->m + st->rotating_mass_t * 1000.0;
     tr->A = st->a_kN * 1000.0 * h->davis_scale[0];
@@ -235,6 +267,28 @@ static void train_init(Train *tr, const Line *l, const Stock *st, const TruthHid
     tr->share = h->traction_share;
     tr->te_cap = h->mu > 0 ? h->mu * tr->m * G * h->powered_share : INFINITY;
     tr->fb_cap = h->mu > 0 ? h->mu * tr->m * G : INFINITY;
+    for (int n = 1; n <= STOCK_NOTCHES; n++)
+        for (int i = 0; i < st->nte; i++)
+            tr->peak_W[n] = fmax(tr->peak_W[n], st->te_kN[n][i] * st->te_speed_kmh[i] / 3.6 * 1000.0);
+    tr->lowadh_from_m = h->lowadh_from_km * 1000.0;
+    tr->lowadh_to_m = h->lowadh_to_km * 1000.0;
+    if (isnan(h->lowadh_from_km)) { /* the 2 km after the first intermediate stop */
+        double a = l->length_km / 3;
+        for (int i = 1; i + 1 < l->nstations; i++)
+            if (l->stations[i].stop) {
+                a = l->stations[i].km;
+                break;
+            }
+        tr->lowadh_from_m = a * 1000.0;
+        tr->lowadh_to_m = (a + 2.0) * 1000.0;
+    }
+}
+
+double truth_lowadh_from_km(const Line *l, const Stock *st, const TruthHidden *h)
+{
+    Train tr;
+    train_init(&tr, l, st, h, 10);
+    return tr.lowadh_from_m / 1000.0;
 }
 
 /* One Heun step of dt with notch: a train at rest leaves only when the effort beats the
@@ -477,7 +531,10 @@ int truth_write_log(const Line *l, const Stock *st, const TruthHidden *h, const 
         for (int k = 0; k < per_s; k++) {
             double notch = d.notch;
             int tn = notch > 0 ? (int)(notch + 0.5) : 0;
-            fuel += stock_fuel_lph_in(st, tr.gear, tn, v * 3.6) * st->engines * h->traction_share / 3600.0 * dt;
+            double lph = stock_fuel_lph_in(st, tr.gear, tn, v * 3.6) * st->engines * h->traction_share;
+            if (tn >= h->fuel_scale_from_notch)
+                lph *= h->fuel_scale;
+            fuel += (lph + h->aux_kw * 0.25) / 3600.0 * dt;
             if (at_rest && notch > 0 && net_force(&tr, x, 0, notch, NULL) > 0)
                 moved = 1;
             train_step(&tr, &x, &v, &at_rest, notch, dt);

@@ -29,6 +29,14 @@ typedef struct TruthHidden {
     double starting_fade_kmh;
     double mu;                 /* adhesion coefficient, 0 = no limit */
     double powered_share;      /* share of the weight on powered axles (0.667) */
+    /* effects outside the model's first library (issue 24), each written here again */
+    double aux_kw;             /* auxiliary load drawn from the engines (0 = none): fuel aux_kw × 0.25 l/kWh at
+                                  every state, and that power taken from each notch's peak wheel power */
+    double derate_pct_per_100m, derate_from_m; /* power lost per 100 m of the head's altitude above from (0 = none) */
+    double lowadh_mu, lowadh_from_km, lowadh_to_km; /* low adhesion while the head is in [from, to) (mu 0 = none;
+                                  from NAN: the 2 km after the first intermediate stop, resolved on the line) */
+    double fuel_scale;         /* fuel flow × this at notches ≥ fuel_scale_from_notch (1 = none): worn injectors */
+    int    fuel_scale_from_notch;
 } TruthHidden;
 
 #define TRUTH_CURVE_POW15 100
@@ -63,9 +71,14 @@ void truth_options_default(TruthOptions *o);
 
 /* The test cases: "none", "curve", "tunnel", "wind", "mass", "traction", "davis",
  * "starting", "adhesion", and "curvelaw" (a curve law none of the model's formulas is);
+ * beyond the first library (issue 24): "fuel" (fuel × 1.065 at notches 4–6, motion as the
+ * tables), "aux" (a 40 kW hotel load), "derate" (4 %/100 m above 600 m), "lowadh" (µ 0.06 on
+ * the 2 km after the first intermediate stop);
  * "a+b" hides both.  Fills h; returns 0, or -1 for an unknown name.
  * truth_case_value gives the value `fit` must recover (the SPEC §4 key in *key). */
 int    truth_case(const char *name, const Stock *st, TruthHidden *h);
+/* Where the lowadh case's stretch starts on line l (km; it runs 2 km). */
+double truth_lowadh_from_km(const Line *l, const Stock *st, const TruthHidden *h);
 double truth_case_value(const char *name, const Stock *st, const char **key);
 extern const char *const truth_case_names[]; /* NULL-terminated, "none" first */
 

@@ -46,6 +46,14 @@ static const char diagnose_help[] =
     "  --json                one JSON object on stdout (SPEC §4 keys)\n"
     "  --plot F              residual force along km, tunnels and curves shaded, the windows\n"
     "                        supporting the leading candidates (.png .svg .pdf)\n"
+    "  --exclude NAME[,NAME] leave these effects out of the candidates (the library as it was\n"
+    "                        before you wrote them: see docs/workbench.md)\n"
+    "\n"
+    "With fuel_l in the log the fuel model is checked too, at the measured states: fuel by\n"
+    "gear and notch and at rest against the counter's floor, and every effect with a fuel\n"
+    "signature fitted to it.  Verdicts: an effect, `none`, or `unexplained` (far above the\n"
+    "floor, a local defect, or a fuel mismatch that nothing in the library closes) with the\n"
+    "residual by km, speed, notch, altitude and gradient and what it correlates with.\n"
     WB_STEP_NOTE;
 static const char fit_help[] =
     "usage: ecodrive fit LOG --line L --stock S --effect NAME[=K:V,…] [options]\n"
@@ -67,7 +75,7 @@ static const char fit_help[] =
 
 typedef struct WbArgs {
     RunSetup rs;
-    const char *log, *trace, *plot, *write;
+    const char *log, *trace, *plot, *write, *exclude;
     char hold[256];              /* fit --hold NAME,… */
     int json, dx_given, nx_given;
     Mlog lg;
@@ -85,6 +93,7 @@ static const SetupOpt compare_opts[] = {
 static const SetupOpt diagnose_opts[] = {
     {"json", 0, offsetof(WbArgs, json), NULL},
     {"plot", 1, offsetof(WbArgs, plot), NULL},
+    {"exclude", 1, offsetof(WbArgs, exclude), NULL},
 };
 static const SetupOpt fit_opts[] = {
     {"json", 0, offsetof(WbArgs, json), NULL},
@@ -233,6 +242,157 @@ static void figures_text(FILE *fp, const char *title, const WbFigures *f)
     if (isfinite(f->fuel_error_l))
         fprintf(fp, "   fuel %+.2f l (%+.2f %%)", f->fuel_error_l, f->fuel_error_pct);
     fputc('\n', fp);
+}
+
+/* The fuel block (docs/formats.md `fuel`): the fuel model at the measured states. */
+static cJSON *fuel_json(const WbFuel *f)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "error_pct", ed_json_num_item(f->error_pct, 0));
+    cJSON_AddItemToObject(o, "floor_pct", ed_json_num_item(f->floor_pct, 0));
+    cJSON_AddItemToObject(o, "model_l", ed_json_num_item(f->model_l, 0));
+    cJSON_AddItemToObject(o, "measured_l", ed_json_num_item(f->measured_l, 0));
+    cJSON_AddItemToObject(o, "resolution_l", ed_json_num_item(f->resolution_l, 0));
+    cJSON *bn = cJSON_AddArrayToObject(o, "by_notch");
+    for (int g = 0; g < 2; g++)
+        for (int k = 0; k <= STOCK_NOTCHES; k++) {
+            const WbFuelBin *b = &f->by_notch[g][k];
+            if (!b->n)
+                continue;
+            cJSON *x = cJSON_CreateObject();
+            cJSON_AddNumberToObject(x, "gear", b->gear);
+            cJSON_AddNumberToObject(x, "notch", b->notch);
+            cJSON_AddItemToObject(x, "model_l", ed_json_num_item(b->model_l, 0));
+            cJSON_AddItemToObject(x, "measured_l", ed_json_num_item(b->measured_l, 0));
+            cJSON_AddItemToObject(x, "error_pct", ed_json_num_item(b->error_pct, 0));
+            cJSON_AddItemToObject(x, "floor_l", ed_json_num_item(b->floor_l, 0));
+            cJSON_AddItemToArray(bn, x);
+        }
+    cJSON *id = cJSON_AddObjectToObject(o, "idle");
+    cJSON_AddItemToObject(id, "model_l", ed_json_num_item(f->idle.model_l, 0));
+    cJSON_AddItemToObject(id, "measured_l", ed_json_num_item(f->idle.measured_l, 0));
+    cJSON_AddItemToObject(id, "error_pct", ed_json_num_item(f->idle.error_pct, 0));
+    cJSON_AddItemToObject(id, "floor_l", ed_json_num_item(f->idle.floor_l, 0));
+    cJSON_AddBoolToObject(o, "mismatch", f->mismatch);
+    cJSON_AddStringToObject(o, "where", f->where);
+    return o;
+}
+
+static void fuel_text(FILE *fp, const WbFuel *f)
+{
+    fprintf(fp, "\nfuel model at the measured states (the counter's resolution %.3g l; floor: 3 σ):\n", f->resolution_l);
+    fprintf(fp, "  gear notch     model l  measured l   model−meas   floor\n");
+    for (int g = 0; g < 2; g++)
+        for (int k = 0; k <= STOCK_NOTCHES; k++) {
+            const WbFuelBin *b = &f->by_notch[g][k];
+            if (b->n)
+                fprintf(fp, "  %4d %5d  %10.2f  %10.2f   %+7.2f %%   ±%.2f l%s\n", b->gear, b->notch, b->model_l,
+                        b->measured_l, b->error_pct, b->floor_l,
+                        fabs(b->model_l - b->measured_l) > b->floor_l ? "  beyond the floor" : "");
+        }
+    if (f->idle.n)
+        fprintf(fp, "  at rest     %10.2f  %10.2f   %+7.2f %%   ±%.2f l%s\n", f->idle.model_l, f->idle.measured_l,
+                f->idle.error_pct, f->idle.floor_l,
+                fabs(f->idle.model_l - f->idle.measured_l) > f->idle.floor_l ? "  beyond the floor" : "");
+    fprintf(fp, "  total       %10.2f  %10.2f   %+7.2f %%   ±%.2f %%: %s%s\n", f->model_l, f->measured_l, f->error_pct,
+            f->floor_pct, f->mismatch ? "the fuel model is off" : "within the floor",
+            f->mismatch && f->where[0] ? " (measured over model: " : "");
+    if (f->mismatch && f->where[0])
+        fprintf(fp, "%s)\n", f->where);
+}
+
+static cJSON *fuel_cand_json(const WbFuelCand *c)
+{
+    cJSON *x = cJSON_CreateObject();
+    cJSON_AddStringToObject(x, "effect", c->def->name);
+    cJSON_AddStringToObject(x, "probe", c->probe_text);
+    cJSON_AddItemToObject(x, "explained_pct", ed_json_num_item(c->explained_pct, 0));
+    cJSON_AddItemToObject(x, "estimate", ed_json_num_item(c->size, 0));
+    cJSON_AddItemToObject(x, "estimate_se", ed_json_num_item(c->se, 0));
+    cJSON_AddBoolToObject(x, "physical", c->physical);
+    cJSON *p = cJSON_AddObjectToObject(x, "params");
+    for (int k = 0; k < c->def->nparams; k++)
+        cJSON_AddItemToObject(p, c->def->params[k].key, ed_json_num_item(c->inst.p[k], 0));
+    return x;
+}
+
+static cJSON *where_bins_json(const WbWhereBin *b, int n)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int i = 0; i < n; i++) {
+        if (!b[i].n)
+            continue;
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "label", b[i].label);
+        if (isfinite(b[i].from) || isinf(b[i].from)) {
+            cJSON_AddItemToObject(x, "from", ed_json_num_item(b[i].from, 0));
+            cJSON_AddItemToObject(x, "to", ed_json_num_item(b[i].to, 0));
+        }
+        cJSON_AddNumberToObject(x, "windows", b[i].n);
+        cJSON_AddItemToObject(x, "mean_kN", ed_json_num_item(b[i].mean_kN, 0));
+        cJSON_AddItemToObject(x, "rms_kN", ed_json_num_item(b[i].rms_kN, 0));
+        cJSON_AddItemToObject(x, "t", ed_json_num_item(b[i].t, 0));
+        cJSON_AddItemToArray(a, x);
+    }
+    return a;
+}
+
+/* diagnose's `where` (docs/formats.md). */
+static cJSON *where_json(const WbWhere *w)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "by_km", where_bins_json(w->by_km, w->nkm));
+    cJSON_AddItemToObject(o, "by_speed", where_bins_json(w->by_speed, WB_NBANDS));
+    cJSON_AddItemToObject(o, "by_notch", where_bins_json(w->by_notch, w->nnotch));
+    cJSON_AddItemToObject(o, "by_altitude", where_bins_json(w->by_altitude, w->nalt));
+    cJSON_AddItemToObject(o, "by_gradient", where_bins_json(w->by_gradient, WB_WHERE_GRADE));
+    cJSON *c = cJSON_AddArrayToObject(o, "correlates");
+    for (int i = 0; i < w->ncorr; i++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "variable", w->corr[i].variable);
+        cJSON_AddNumberToObject(x, "r", w->corr[i].r);
+        cJSON_AddItemToArray(c, x);
+    }
+    cJSON_AddStringToObject(o, "summary", w->summary);
+    return o;
+}
+
+/* A where table as text; with most > 0 only the bins named (|t| ≥ thr) and the `most` largest |t|. */
+static void where_bins_text(FILE *fp, const char *title, const WbWhereBin *b, int n, double thr, int most)
+{
+    double cut = 0;
+    if (most > 0 && n > most) { /* the most-th largest |t| */
+        double top[16] = {0};
+        for (int i = 0; i < n; i++) {
+            double t = b[i].n ? fabs(b[i].t) : 0;
+            for (int k = 0; k < most && k < 16; k++)
+                if (t > top[k]) {
+                    memmove(top + k + 1, top + k, (size_t)(most - k - 1) * sizeof *top);
+                    top[k] = t;
+                    break;
+                }
+        }
+        cut = top[most - 1];
+    }
+    fprintf(fp, "  %s%s:\n", title, cut > 0 ? " (the bins that stand out most)" : "");
+    for (int i = 0; i < n; i++)
+        if (b[i].n && (cut == 0 || fabs(b[i].t) >= fmin(cut, thr)))
+            fprintf(fp, "    %-22s %5d windows  mean %+6.2f kN  rms %5.2f kN  t %+6.1f%s\n", b[i].label, b[i].n,
+                    b[i].mean_kN, b[i].rms_kN, b[i].t, fabs(b[i].t) >= thr ? "  <" : "");
+}
+
+static void where_text(FILE *fp, const WbWhere *w)
+{
+    fprintf(fp, "\nwhere it fails (residual force per 4 s window, + = the real train pulls harder; < : named):\n");
+    where_bins_text(fp, "by km (t: robust z against every km's mean)", w->by_km, w->nkm, WB_WHERE_KM_Z, 5);
+    where_bins_text(fp, "by speed", w->by_speed, WB_NBANDS, WB_WHERE_T, 0);
+    where_bins_text(fp, "by notch", w->by_notch, w->nnotch, WB_WHERE_T, 0);
+    where_bins_text(fp, "by altitude", w->by_altitude, w->nalt, WB_WHERE_T, 0);
+    where_bins_text(fp, "by gradient", w->by_gradient, WB_WHERE_GRADE, WB_WHERE_T, 0);
+    fprintf(fp, "  the residual follows (Pearson r):");
+    for (int i = 0; i < w->ncorr && i < 4; i++)
+        fprintf(fp, "%s %s %+.2f", i ? "," : "", w->corr[i].variable, w->corr[i].r);
+    fprintf(fp, "\n  in short: %s\n", w->summary[0] ? w->summary : "no bin stands out");
 }
 
 static void model_text(FILE *fp, const SimOptions *o)
@@ -445,6 +605,9 @@ EdStatus cmd_compare(int argc, char **argv)
         wb_error_tables(wb, &run, band, feat);
         cJSON_AddItemToObject(o, "by_speed", bins_json(band, WB_NBANDS, 1));
         cJSON_AddItemToObject(o, "by_feature", bins_json(feat, WB_NFEATURES, 0));
+        WbFuel fu;
+        if (wb_fuel_check(wb, NULL, &fu) == 0)
+            cJSON_AddItemToObject(o, "fuel", fuel_json(&fu));
         cJSON *lg = cJSON_AddObjectToObject(o, "log");
         cJSON_AddNumberToObject(lg, "gaps", a.lg.gaps);
         cJSON_AddNumberToObject(lg, "repeated_timestamps", a.lg.repeats);
@@ -479,6 +642,9 @@ EdStatus cmd_compare(int argc, char **argv)
         wb_error_tables(wb, &run, band, feat);
         bins_text(stdout, "error by measured speed", band, WB_NBANDS, 0);
         bins_text(stdout, "error by feature (at the head)", feat, WB_NFEATURES, 1);
+        WbFuel fu;
+        if (wb_fuel_check(wb, NULL, &fu) == 0)
+            fuel_text(stdout, &fu);
         printf("\nwhere the model fails (mean model − measured speed):\n");
         if (run.nworst == 0)
             printf("  nowhere by more than 0.05 km/h on average\n");
@@ -511,44 +677,6 @@ static char *mask_names(unsigned m, char *buf, size_t n)
         if (m & (1u << e))
             snprintf(buf + strlen(buf), n - strlen(buf), "%s%s", buf[0] ? ", " : "", effect_registry[e]->name);
     return buf;
-}
-
-#define WB_FLOOR_NEAR 1.3 /* a speed error under this × the noise floor is near it */
-
-/* A candidate screened by fitting it (diagnose, when the error is far above the floor and
- * no candidate qualifies): its speed RMSE after the fit and the [effects] line. */
-typedef struct Screen {
-    const EffectDef *def;
-    double rmse_kmh;
-    char   line[256];
-} Screen;
-
-static int screen_cmp(const void *a, const void *b)
-{
-    double x = ((const Screen *)a)->rmse_kmh, y = ((const Screen *)b)->rmse_kmh;
-    return (x > y) - (x < y);
-}
-
-/* Fit every candidate of d at its defaults in turn; sorted by the error after, best first.
- * Returns how many, or -1 with err. */
-static int screen(Wb *wb, const WbDiagnosis *d, Screen *out, EdError *err)
-{
-    int n = 0;
-    for (int c = 0; c < d->ncand; c++) {
-        EffectInst start;
-        char why[256];
-        if (effect_parse(d->cand[c].def->name, "", &start, why, sizeof why) < 0)
-            continue;
-        WbFit f;
-        if (wb_fit(wb, &start, "", &f, err) < 0)
-            return -1;
-        out[n].def = start.def;
-        out[n].rmse_kmh = f.after.speed_rmse_kmh;
-        ed_strlcpy(out[n].line, f.line, sizeof out[n].line);
-        n++;
-    }
-    qsort(out, (size_t)n, sizeof *out, screen_cmp);
-    return n;
 }
 
 /* diagnose --plot: the residual force per window along km (tunnels and curves shaded) and,
@@ -610,34 +738,45 @@ EdStatus cmd_diagnose(int argc, char **argv)
     EdStatus rc = start(&a, "diagnose", diagnose_help, argc, argv);
     if (rc != ED_GO_ON)
         return rc;
-    WbDiagnosis d;
+    WbVerdict v;
     EdError err;
-    if (wb_diagnose(&a.wb, &d, &err) < 0)
-        return failed_all(&a, &err);
-    Screen scr[WB_MAX_CAND];
-    int nscr = 0;
-    double floor_kmh = wb_noise_floor_kmh(&a.lg), rmse_kmh = NAN;
-    WbRun run0;
-    if (wb_replay(&a.wb, NULL, 0, &run0, NULL, NULL, &err) < 0) {
-        wb_diagnosis_free(&d);
-        return failed_all(&a, &err);
+    if (a.exclude) {
+        char buf[256], *save = NULL;
+        ed_strlcpy(buf, a.exclude, sizeof buf);
+        for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save))
+            if (!effect_find(t)) {
+                fprintf(stderr, "ecodrive diagnose: --exclude: unknown effect '%s'\n", t);
+                free_all(&a);
+                return ED_BAD_USAGE;
+            }
+        ed_strlcpy(a.wb.exclude, a.exclude, sizeof a.wb.exclude);
     }
-    rmse_kmh = run0.fig.speed_rmse_kmh;
-    wb_run_free(&run0);
-    double ratio = rmse_kmh / floor_kmh;
-    int far = isfinite(ratio) && ratio > WB_FLOOR_NEAR;
-    if (far && !d.defective && !strcmp(d.verdict, "none") && (nscr = screen(&a.wb, &d, scr, &err)) < 0) {
-        wb_diagnosis_free(&d);
+    if (wb_verdict(&a.wb, &v, &err) < 0)
         return failed_all(&a, &err);
-    }
+    WbDiagnosis d = v.d;
+    const WbScreen *scr = v.scr;
+    int nscr = v.nscr;
+    double floor_kmh = v.floor_kmh, rmse_kmh = v.rmse_kmh, ratio = v.ratio;
+    int far = v.far;
     if (a.plot && diagnose_plot(a.plot, &a.wb, &d) != ED_GO_ON) {
-        wb_diagnosis_free(&d);
+        wb_verdict_free(&v);
         free_all(&a);
         return ED_FAILED;
     }
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "verdict", d.verdict);
+        cJSON_AddStringToObject(o, "verdict", v.verdict);
+        cJSON_AddStringToObject(o, "side", v.side);
+        cJSON_AddStringToObject(o, "motion_verdict", d.verdict);
+        if (v.contradicted)
+            cJSON_AddStringToObject(o, "set_aside", v.contradicted->name);
+        if (v.has_fuel)
+            cJSON_AddItemToObject(o, "fuel", fuel_json(&v.fuel));
+        cJSON *fc = cJSON_AddArrayToObject(o, "fuel_ranking");
+        for (int q = 0; q < v.nfc; q++)
+            cJSON_AddItemToArray(fc, fuel_cand_json(&v.fc[q]));
+        if (v.has_where || getenv("ECODRIVE_WB_WHERE"))
+            cJSON_AddItemToObject(o, "where", where_json(&v.where));
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         cJSON_AddItemToObject(o, "speed_rmse_kmh", ed_json_num_item(rmse_kmh, 0));
         cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(ratio, 0));
@@ -745,16 +884,34 @@ EdStatus cmd_diagnose(int argc, char **argv)
         printf("  (* entered: physical, p under Holm-Bonferroni at family-wise %g over %d testable, >= 4 %% of the "
                "residual; ! a size no real train has)\n",
                WB_FAMILY_ALPHA, d.ntestable);
-        printf("\nverdict: %s\n", d.verdict);
+        if (v.has_fuel)
+            fuel_text(stdout, &v.fuel);
+        if (v.nfc > 0) {
+            printf("fuel-side candidates (each fitted alone to the fuel residual of every interval):\n");
+            for (int q = 0; q < v.nfc; q++)
+                printf("  %-10s explains %5.1f %%  size %6.2f ± %-5.2f %s  %s = %.4g   (probe %s)\n", v.fc[q].def->name,
+                       v.fc[q].explained_pct, v.fc[q].size, v.fc[q].se, v.fc[q].physical ? " " : "!",
+                       v.fc[q].param_key ? v.fc[q].param_key : "-",
+                       v.fc[q].param_key ? v.fc[q].inst.p[effect_param_index(v.fc[q].def, v.fc[q].param_key)] : NAN,
+                       v.fc[q].probe_text);
+        }
+        printf("\nverdict: %s   (%s)\n", v.verdict, v.side);
+        if (v.contradicted)
+            printf("(the motion screen alone says %s, but at that size it would put the fuel model, right as it "
+                   "is, off: set aside)\n", v.contradicted->name);
+        else if (strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none"))
+            printf("(the motion screen alone says %s: the fuel column tells them apart)\n", d.verdict);
+        if (v.has_where)
+            where_text(stdout, &v.where);
         char mn[160];
-        if (strcmp(d.verdict, "none") && d.cand[0].mimics)
+        if (!strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none") && d.cand[0].mimics)
             printf("not separable on this log: %s reproduces the signature of %s (R² ≥ %g): a fit of %s may be "
                    "that, not %s\n",
                    d.verdict, mask_names(d.cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d.verdict, d.verdict);
         if (isfinite(ratio))
             printf("speed error left %.2f km/h = %.2f × the log's noise floor %.2f km/h%s\n", rmse_kmh, ratio, floor_kmh,
                    far ? "" : ": near it, nothing more this log can show");
-        if (far && !d.defective && !strcmp(d.verdict, "none")) {
+        if (nscr > 0) {
             printf("far above the floor and no candidate qualifies: each screened by a fit (speed RMSE after):\n");
             for (int q = 0; q < nscr; q++)
                 printf("  %-9s %6.2f km/h  (%.2f × floor)   %s\n", scr[q].def->name, scr[q].rmse_kmh,
@@ -763,13 +920,16 @@ EdStatus cmd_diagnose(int argc, char **argv)
         if (d.defective)
             printf("(the log is defective: see the data warnings above; fix or correct the recording before "
                    "diagnosing physics)\n");
-        else if (strcmp(d.verdict, "none"))
+        else if (!strcmp(v.verdict, "unexplained"))
+            printf("nothing in the library closes it: the tables above say where the residual is and what it "
+                   "follows;\nwrite the effect (docs/workbench.md, \"Adding an effect\"), rebuild, and fit it\n");
+        else if (strcmp(v.verdict, "none"))
             printf("next: ecodrive fit %s --line %s --stock %s --effect %s\n", a.log, a.rs.line_arg, a.rs.stock_arg,
-                   d.verdict);
+                   v.verdict);
         else
             printf("(no testable candidate explains a significant share with a physically possible size)\n");
     }
-    wb_diagnosis_free(&d);
+    wb_verdict_free(&v);
     free_all(&a);
     return ED_DONE;
 }

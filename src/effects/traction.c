@@ -12,6 +12,7 @@ const EffectDef effect_traction = {
     .name = "traction",
     .summary = "tractive effort × share (engines out), fuel from the working engines",
     .signature = "a force ∝ the tractive effort: only under power",
+    .neutral = {1.0},
     .nparams = 1,
     .params = {{"share", "", 0.75, 0.0, 1.0, NULL, "fraction of tractive effort available", 1}},
     .setup = setup,

@@ -1,0 +1,402 @@
+/* wb_verdict.c — diagnose's decision (issue 24): the motion screen (wb_diagnose.c), the fuel
+ * screen (wb_fuel.c), screening fits when the linear screen qualifies nothing far above the
+ * noise floor, and — when nothing in the library closes the error — where it fails.
+ *
+ * The rules, in order:
+ *   1. a defective log: `none` (the data warnings say why);
+ *   2. a fuel-side candidate that also acts on motion (an auxiliary load) and explains the
+ *      fuel mismatch wins over a motion verdict it can stand for (traction, or none): the
+ *      fuel column tells lost traction (less fuel) from a load (more fuel);
+ *   3. a motion verdict of the linear screen;
+ *   4. a fuel-only candidate explaining the fuel mismatch (fuelscale, or a user's);
+ *   5. far above the floor: each testable candidate fitted (the screen); the best one is the
+ *      verdict when it closes most of the excess (WB_SCREEN_CLOSES) without hitting a bound;
+ *   6. still far above the floor, or a fuel mismatch nothing explains: `unexplained`, with
+ *      the residual by km, speed, notch, altitude and gradient and what it correlates with.
+ */
+#include "wb.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int screen_cmp(const void *a, const void *b)
+{
+    double x = ((const WbScreen *)a)->rmse_kmh, y = ((const WbScreen *)b)->rmse_kmh;
+    return (x > y) - (x < y);
+}
+
+/* Fit every testable candidate of d at its defaults in turn; sorted best first. */
+static int screen(Wb *wb, const WbDiagnosis *d, const EffectDef *skip, WbScreen *out, EdError *err)
+{
+    int n = 0;
+    for (int c = 0; c < d->ncand; c++) {
+        if (!d->cand[c].testable || d->cand[c].def == skip)
+            continue;
+        EffectInst start;
+        char why[256];
+        if (effect_parse(d->cand[c].def->name, "", &start, why, sizeof why) < 0)
+            continue;
+        WbFit f;
+        if (wb_fit(wb, &start, "", &f, err) < 0)
+            return -1;
+        out[n].def = start.def;
+        out[n].rmse_kmh = f.after.speed_rmse_kmh;
+        out[n].at_bound = 0;
+        for (int k = 0; k < start.def->nparams; k++)
+            if (f.fitted[k] && (f.best.p[k] <= start.def->params[k].lo + 1e-9 ||
+                                f.best.p[k] >= start.def->params[k].hi - 1e-9))
+                out[n].at_bound = 1;
+        ed_strlcpy(out[n].line, f.line, sizeof out[n].line);
+        n++;
+    }
+    qsort(out, (size_t)n, sizeof *out, screen_cmp);
+    return n;
+}
+
+/* ---- where it fails ---- */
+
+static void bin_put(WbWhereBin *b, double res)
+{
+    b->n++;
+    b->mean_kN += res;
+    b->rms_kN += res * res;
+}
+
+/* Close bins: means, rms and the t-statistic against the residual's own spread (windows
+ * correlated: n scaled by n_eff / n). */
+static void bins_close(WbWhereBin *b, int n, double sd, double neff_share)
+{
+    for (int i = 0; i < n; i++) {
+        if (b[i].n == 0) {
+            b[i].mean_kN = b[i].rms_kN = b[i].t = NAN;
+            continue;
+        }
+        b[i].mean_kN /= b[i].n;
+        b[i].rms_kN = sqrt(b[i].rms_kN / b[i].n);
+        b[i].t = sd > 0 ? b[i].mean_kN / (sd / sqrt(fmax(1.0, b[i].n * neff_share))) : 0;
+    }
+}
+
+/* The km bins' t: each bin's mean against the spread of every bin's mean (median, 1.4826 ×
+ * MAD over the bins with ≥ 3 windows): a stretch that stands out from the rest of the line,
+ * whatever the noise of one window. */
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *x, int n)
+{
+    qsort(x, (size_t)n, sizeof *x, cmp_dbl);
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+static void km_robust_z(WbWhereBin *b, int n)
+{
+    double *m = malloc((size_t)(n > 0 ? n : 1) * sizeof *m);
+    int k = 0;
+    if (!m)
+        return;
+    for (int i = 0; i < n; i++)
+        if (b[i].n >= 3)
+            m[k++] = b[i].mean_kN;
+    if (k >= 8) {
+        double med = median(m, k);
+        for (int i = 0; i < k; i++)
+            m[i] = fabs(m[i] - med);
+        double mad = 1.4826 * median(m, k);
+        for (int i = 0; i < n; i++)
+            b[i].t = b[i].n >= 3 && mad > 0 ? (b[i].mean_kN - med) / mad : 0;
+    }
+    free(m);
+}
+
+static double pearson(const double *x, const double *y, const int *use, int n)
+{
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        if (use && !use[i])
+            continue;
+        sx += x[i], sy += y[i], sxx += x[i] * x[i], syy += y[i] * y[i], sxy += x[i] * y[i];
+        m++;
+    }
+    if (m < 10)
+        return NAN;
+    double vx = sxx - sx * sx / m, vy = syy - sy * sy / m;
+    return vx > 0 && vy > 0 ? (sxy - sx * sy / m) / sqrt(vx * vy) : NAN;
+}
+
+/* Merge the bins of one table whose |t| ≥ WB_WHERE_T into "label, label" text. */
+static void where_text(char *buf, size_t size, const char *what, const WbWhereBin *b, int n, double thr)
+{
+    size_t len = strlen(buf);
+    int first = 1;
+    for (int i = 0; i < n; i++) {
+        if (!(fabs(b[i].t) >= thr))
+            continue;
+        /* a run of neighbouring bins of one sign: from the first's start to the last's end */
+        int j = i;
+        double sum = b[i].mean_kN * b[i].n;
+        int cnt = b[i].n;
+        while (j + 1 < n && fabs(b[j + 1].t) >= thr && (b[j + 1].mean_kN > 0) == (b[i].mean_kN > 0) &&
+               b[j + 1].from == b[j].to) {
+            j++;
+            sum += b[j].mean_kN * b[j].n;
+            cnt += b[j].n;
+        }
+        char lab[96];
+        if (j > i && isfinite(b[i].from) && isfinite(b[j].to))
+            snprintf(lab, sizeof lab, "%s %g–%g", what, b[i].from, b[j].to);
+        else
+            snprintf(lab, sizeof lab, "%s", b[i].label);
+        len = strlen(buf);
+        snprintf(buf + len, size - len, "%s%s (%+.2f kN)", first ? (len ? "; " : "") : ", ", lab, sum / cnt);
+        first = 0;
+        i = j;
+    }
+}
+
+void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
+{
+    memset(w, 0, sizeof *w);
+    const Line *l = wb->line;
+    int n = d->nwindows;
+    if (n <= 0)
+        return;
+    /* km: bins of 1 km up to 50 km of line, wider on a longer line (at most WB_WHERE_KM) */
+    double width = ceil(l->length_km / WB_WHERE_KM);
+    if (width < 1)
+        width = 1;
+    w->nkm = (int)ceil(l->length_km / width);
+    if (w->nkm > WB_WHERE_KM)
+        w->nkm = WB_WHERE_KM;
+    for (int i = 0; i < w->nkm; i++) {
+        w->by_km[i].from = i * width;
+        w->by_km[i].to = fmin((i + 1) * width, l->length_km);
+        snprintf(w->by_km[i].label, sizeof w->by_km[i].label, "km %g–%g", w->by_km[i].from, w->by_km[i].to);
+    }
+    static const double vb[WB_NBANDS + 1] = {0, 30, 60, 90, 120, INFINITY};
+    for (int i = 0; i < WB_NBANDS; i++) {
+        w->by_speed[i].from = vb[i];
+        w->by_speed[i].to = vb[i + 1];
+        if (isinf(vb[i + 1]))
+            snprintf(w->by_speed[i].label, sizeof w->by_speed[i].label, "%g+ km/h", vb[i]);
+        else
+            snprintf(w->by_speed[i].label, sizeof w->by_speed[i].label, "%g-%g km/h", vb[i], vb[i + 1]);
+    }
+    /* notch: braking, coasting, 1 … 6 */
+    w->nnotch = STOCK_NOTCHES + 2;
+    for (int i = 0; i < w->nnotch; i++) {
+        w->by_notch[i].from = w->by_notch[i].to = NAN;
+        if (i == 0)
+            snprintf(w->by_notch[i].label, sizeof w->by_notch[i].label, "braking");
+        else if (i == 1)
+            snprintf(w->by_notch[i].label, sizeof w->by_notch[i].label, "coasting");
+        else
+            snprintf(w->by_notch[i].label, sizeof w->by_notch[i].label, "notch %d", i - 1);
+    }
+    /* altitude: 100 m bands over the line's range */
+    double amin = INFINITY, amax = -INFINITY;
+    for (int i = 0; i < l->nprofile; i++)
+        amin = fmin(amin, l->profile[i].altitude_m), amax = fmax(amax, l->profile[i].altitude_m);
+    double a0 = floor(amin / 100.0) * 100.0;
+    w->nalt = (int)ceil((amax - a0) / 100.0 + 1e-9);
+    if (w->nalt < 1)
+        w->nalt = 1;
+    if (w->nalt > WB_WHERE_ALT)
+        w->nalt = WB_WHERE_ALT;
+    double astep = fmax(100.0, ceil((amax - a0) / w->nalt / 100.0) * 100.0);
+    for (int i = 0; i < w->nalt; i++) {
+        w->by_altitude[i].from = a0 + i * astep;
+        w->by_altitude[i].to = a0 + (i + 1) * astep;
+        snprintf(w->by_altitude[i].label, sizeof w->by_altitude[i].label, "%g-%g m", w->by_altitude[i].from,
+                 w->by_altitude[i].to);
+    }
+    static const double gb[WB_WHERE_GRADE + 1] = {-INFINITY, -10, -5, 0, 5, 10, INFINITY};
+    for (int i = 0; i < WB_WHERE_GRADE; i++) {
+        w->by_gradient[i].from = gb[i];
+        w->by_gradient[i].to = gb[i + 1];
+        snprintf(w->by_gradient[i].label, sizeof w->by_gradient[i].label, "%s%g…%g ‰", "", gb[i], gb[i + 1]);
+    }
+    double *alt = malloc((size_t)n * 4 * sizeof *alt);
+    int *power = malloc((size_t)n * sizeof *power);
+    if (!alt || !power) {
+        free(alt);
+        free(power);
+        return;
+    }
+    double *grd = alt + n, *kmv = alt + 2 * n, *nt = alt + 3 * n;
+    double ss = 0;
+    for (int i = 0; i < n; i++) {
+        double km = d->win_km[i], res = d->win_res_kN[i];
+        alt[i] = line_altitude_m(l, km);
+        grd[i] = (line_altitude_m(l, km + 0.05) - line_altitude_m(l, km - 0.05)) / 0.1; /* ‰ */
+        kmv[i] = km;
+        nt[i] = d->win_notch[i];
+        power[i] = d->win_notch[i] > 0;
+        ss += res * res;
+        int k = (int)(km / width);
+        bin_put(&w->by_km[k < 0 ? 0 : k >= w->nkm ? w->nkm - 1 : k], res);
+        for (int b = 0; b < WB_NBANDS; b++)
+            if (d->win_v_kmh[i] >= vb[b] && d->win_v_kmh[i] < vb[b + 1])
+                bin_put(&w->by_speed[b], res);
+        int tn = d->win_notch[i] < 0 ? 0 : d->win_notch[i] > 0 ? 1 + (int)(d->win_notch[i] + 0.5) : 1;
+        bin_put(&w->by_notch[tn > w->nnotch - 1 ? w->nnotch - 1 : tn], res);
+        int ab = (int)((alt[i] - a0) / astep);
+        bin_put(&w->by_altitude[ab < 0 ? 0 : ab >= w->nalt ? w->nalt - 1 : ab], res);
+        for (int b = 0; b < WB_WHERE_GRADE; b++)
+            if (grd[i] >= gb[b] && grd[i] < gb[b + 1])
+                bin_put(&w->by_gradient[b], res);
+    }
+    double sd = sqrt(ss / n), share = 1;
+    bins_close(w->by_km, w->nkm, sd, share);
+    km_robust_z(w->by_km, w->nkm);
+    bins_close(w->by_speed, WB_NBANDS, sd, share);
+    bins_close(w->by_notch, w->nnotch, sd, share);
+    bins_close(w->by_altitude, w->nalt, sd, share);
+    bins_close(w->by_gradient, WB_WHERE_GRADE, sd, share);
+    /* what the residual follows: over every window, and under power alone */
+    struct { const char *name; const double *x; const int *use; } v[] = {
+        {"altitude_m", alt, NULL}, {"gradient_permille", grd, NULL}, {"speed_kmh", d->win_v_kmh, NULL},
+        {"notch", nt, NULL}, {"km", kmv, NULL}, {"altitude_m under power", alt, power},
+        {"speed_kmh under power", d->win_v_kmh, power}, {"gradient_permille under power", grd, power},
+    };
+    for (size_t q = 0; q < sizeof v / sizeof v[0] && w->ncorr < WB_WHERE_CORR; q++) {
+        double r = pearson(v[q].x, d->win_res_kN, v[q].use, n);
+        if (isfinite(r)) {
+            w->corr[w->ncorr].variable = v[q].name;
+            w->corr[w->ncorr].r = r;
+            w->ncorr++;
+        }
+    }
+    for (int a = 1; a < w->ncorr; a++) /* strongest first */
+        for (int b = a; b > 0 && fabs(w->corr[b].r) > fabs(w->corr[b - 1].r); b--) {
+            WbCorr t = w->corr[b];
+            w->corr[b] = w->corr[b - 1];
+            w->corr[b - 1] = t;
+        }
+    where_text(w->summary, sizeof w->summary, "km", w->by_km, w->nkm, WB_WHERE_KM_Z);
+    where_text(w->summary, sizeof w->summary, "altitude", w->by_altitude, w->nalt, WB_WHERE_T);
+    where_text(w->summary, sizeof w->summary, "notch", w->by_notch, w->nnotch, WB_WHERE_T);
+    for (int i = 0; i < w->nkm; i++)
+        w->local |= fabs(w->by_km[i].t) >= WB_WHERE_KM_Z;
+    free(alt);
+    free(power);
+}
+
+/* ---- the verdict ---- */
+
+/* 1 when candidate c at its estimated size would put the fuel model beyond its floor. */
+static int fuel_contradicts(const Wb *wb, const WbCandidate *c)
+{
+    EffectInst probe;
+    EffectSet fx = wb->opt.effects;
+    effect_probe(c->def, 0, &wb->sim.m.tp, &probe);
+    for (int k = 0; k < c->def->nparams; k++)
+        if (c->def->params[k].fit) {
+            double p0 = c->def->neutral[k];
+            probe.p[k] = p0 + c->estimate[0] * (probe.p[k] - p0);
+        }
+    if (effects_enable(&fx, &probe) < 0)
+        return 0;
+    WbFuel f;
+    return wb_fuel_check(wb, &fx, &f) == 0 && f.mismatch;
+}
+
+static int has_motion_hooks(const EffectDef *def)
+{
+    return def->setup || def->at_mass || def->at_effort;
+}
+
+int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
+{
+    memset(v, 0, sizeof *v);
+    if (wb_diagnose(wb, &v->d, err) < 0)
+        return -1;
+    v->verdict = v->d.verdict;
+    v->side = "motion";
+    v->floor_kmh = wb_noise_floor_kmh(wb->lg);
+    WbRun run0;
+    if (wb_replay(wb, NULL, 0, &run0, NULL, NULL, err) < 0) {
+        wb_diagnosis_free(&v->d);
+        return -1;
+    }
+    v->rmse_kmh = run0.fig.speed_rmse_kmh;
+    wb_run_free(&run0);
+    v->ratio = v->rmse_kmh / v->floor_kmh;
+    v->far = isfinite(v->ratio) && v->ratio > WB_FLOOR_NEAR;
+    if (v->d.defective) {
+        v->verdict = "none";
+        return 0;
+    }
+    wb_where(wb, &v->d, &v->where);
+    /* the fuel side */
+    v->has_fuel = wb_fuel_check(wb, NULL, &v->fuel) == 0;
+    const WbFuelCand *fbest = NULL;
+    if (v->has_fuel && v->fuel.mismatch) {
+        v->nfc = wb_fuel_candidates(wb, NULL, v->fc, WB_MAX_CAND);
+        if (v->nfc < 0) {
+            wb_diagnosis_free(&v->d);
+            return ed_fail(err, wb->lg->path, 0, "out of memory");
+        }
+        if (v->nfc > 0 && v->fc[0].physical && v->fc[0].explained_pct >= WB_FUEL_EXPLAINS)
+            fbest = &v->fc[0];
+    }
+    const char *m = v->d.verdict;
+    int motion_none = !strcmp(m, "none");
+    if (!motion_none && v->has_fuel && !v->fuel.mismatch && fuel_contradicts(wb, &v->d.cand[0])) {
+        /* the motion screen's effect would put the fuel model off where it is right now */
+        v->contradicted = v->d.cand[0].def;
+        m = "none";
+        motion_none = 1;
+    }
+    if (fbest && has_motion_hooks(fbest->def) && (motion_none || !strcmp(m, "traction") || !strcmp(m, fbest->def->name))) {
+        v->verdict = fbest->def->name; /* rule 2 */
+        v->side = "both";
+        return 0;
+    }
+    if (!motion_none) { /* rule 3 */
+        v->side = fbest || (v->has_fuel && v->fuel.mismatch) ? "motion first, then fuel" : "motion";
+        return 0;
+    }
+    if (fbest && !v->far) { /* rule 4: motion explained, the fuel model off */
+        v->verdict = fbest->def->name;
+        v->side = "fuel";
+        return 0;
+    }
+    if (v->far) { /* rule 5 */
+        v->nscr = screen(wb, &v->d, v->contradicted, v->scr, err);
+        if (v->nscr < 0) {
+            wb_diagnosis_free(&v->d);
+            return -1;
+        }
+        if (v->nscr > 0 && !v->scr[0].at_bound) {
+            double after = v->scr[0].rmse_kmh / v->floor_kmh;
+            if (after - 1.0 <= (1.0 - WB_SCREEN_CLOSES) * (v->ratio - 1.0) || after <= WB_FLOOR_NEAR) {
+                v->verdict = v->scr[0].def->name;
+                v->side = "motion (screening fit)";
+                return 0;
+            }
+        }
+    }
+    if (fbest) {
+        v->verdict = fbest->def->name;
+        v->side = "fuel";
+        return 0;
+    }
+    if (v->far || (v->has_fuel && v->fuel.mismatch) || v->where.local) { /* rule 6 */
+        v->verdict = "unexplained";
+        v->side = v->far || v->where.local ? (v->has_fuel && v->fuel.mismatch ? "both" : "motion") : "fuel";
+        v->has_where = 1;
+    }
+    return 0;
+}
+
+void wb_verdict_free(WbVerdict *v)
+{
+    wb_diagnosis_free(&v->d);
+}
