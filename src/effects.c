@@ -34,6 +34,11 @@ int effect_index(const EffectDef *def)
     return -1;
 }
 
+int effect_implausible(const EffectInst *e, const TrainParams *stock, char *why, size_t n)
+{
+    return e->def->implausible && e->def->implausible(e->p, stock, why, n);
+}
+
 int effect_nprobes(const EffectDef *def)
 {
     return def->probe && def->nprobes > 0 ? def->nprobes : 1;

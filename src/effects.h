@@ -119,7 +119,12 @@ typedef struct EffectDef {
     /* neutral: the parameters at which the effect changes nothing (a diagnose size of 0), for
      * turning a size into a value (0 unless given: traction share 1, a fuel scale 1) */
     double neutral[EFFECT_MAX_PARAMS];
+    /* implausible (optional): 1, with why, when parameters p are outside what a real train
+     * of the stock's kind has (stock: the stock's own parameters, before any effect) — a
+     * fit there is refused by `fit --write` and `calibrate --out` unless --force. */
+    int (*implausible)(const double *p, const TrainParams *stock, char *why, size_t n);
 } EffectDef;
+
 
 typedef struct EffectInst {
     const EffectDef *def;
@@ -130,6 +135,9 @@ typedef struct EffectSet {
     EffectInst e[EFFECT_MAX];
     int        n;
 } EffectSet;
+
+/* 1, with why, when instance e is implausible for a train whose own parameters are stock. */
+int effect_implausible(const EffectInst *e, const TrainParams *stock, char *why, size_t n);
 
 /* The registry, in a fixed order; NULL-terminated. */
 extern const EffectDef *const effect_registry[];

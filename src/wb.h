@@ -235,7 +235,10 @@ int  wb_fit(Wb *wb, const EffectInst *start, const char *pinned, WbFit *out, EdE
 #define WB_MAX_FREE 16
 #define WB_MAX_FIT_WARN 8
 #define WB_CORR_MAX 0.95  /* |correlation| above this between two parameters: unidentifiable */
-#define WB_NO_GAIN  0.98  /* speed RMSE after ≥ this × before: no_gain */
+#define WB_NO_GAIN  0.98  /* speed RMSE after ≥ this × before, and fuel error too: no_gain */
+#define WB_FUEL_GAIN_PCT 0.2 /* a fuel error under this % has nothing to gain */
+#define WB_FUEL_SIGMA_SHARE 0.005 /* a section's fuel residual: σ = this × its fuel + WB_FUEL_SIGMA_L */
+#define WB_FUEL_SIGMA_L 0.02
 
 /* One free parameter of a joint fit: parameter k of the effect named `effect`, shared by
  * every log (log −1) or of one log only (per-log wind, mass). */
@@ -246,7 +249,8 @@ typedef struct WbFree {
     int    at_bound;
 } WbFree;
 
-/* A fit warning (SPEC §4 fit --json `warnings`): kind "at_bound", "unidentifiable", "no_gain". */
+/* A fit warning (docs/formats.md fit --json `warnings`): kind "at_bound", "unidentifiable", "no_gain",
+ * "unphysical".  A fit with any is rejected: fit --write and calibrate --out refuse it unless --force. */
 typedef struct WbFitWarning {
     const char *kind;
     char   message[200];
@@ -274,6 +278,13 @@ typedef struct WbJointFit {
  * given).  Fills out (warnings included); returns 0 or -1 with err. */
 int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int nfree, const char *target,
                  const char *pinned, WbJointFit *out, EdError *err);
+
+/* The stock's own train parameters (no effect on) of wb's model. */
+void wb_stock_params(const Wb *wb, TrainParams *own);
+
+/* 1, with why, when an effect of fx has values no real train of the stock's kind has
+ * (effects.h implausible). */
+int wb_implausible(const Wb *wb, const EffectSet *fx, char *why, size_t n);
 
 /* Pool per-log figures into one (RMSE over every sample, times and fuel summed). */
 void wb_figures_pool(const WbFigures *f, int n, WbFigures *out);

@@ -2,7 +2,8 @@
  *
  * The residuals are those of `compare`: at every compared log row the model's speed
  * minus the measured one (km/h, σ 1; not in the last creep to a stop, see evaluate), the running-time error of every section (s, σ 1)
- * and, when the log has fuel, the fuel error of every section (σ 2 % of it + 0.05 l).
+ * and, when the log has fuel, the fuel error of every section (σ WB_FUEL_SIGMA_SHARE of it + WB_FUEL_SIGMA_L:
+ * 0.5 % + 0.02 l, what the replay's fuel meets on a log without a fuel defect).
  * Each evaluation is a full replay (wb_replay).  The free parameters are the effect's
  * parameters marked `fit` that the user did not pin; a coarse grid over their range
  * (one or two of them) or a common factor (more) gives the start, then GSL's
@@ -129,7 +130,7 @@ static int log_residuals(const Wb *wb, const WbRun *run, double *f, int m, doubl
         *ss += e * e;
         if (wb->lg->has_fuel) {
             double fm = wb->sec[k].fuel_meas_l;
-            double ef = (run->sec[k].fuel_model_l - fm) / (0.02 * fabs(fm) + 0.05);
+            double ef = (run->sec[k].fuel_model_l - fm) / (WB_FUEL_SIGMA_SHARE * fabs(fm) + WB_FUEL_SIGMA_L);
             if (f)
                 f[m] = ef;
             m++;
@@ -634,9 +635,33 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
                     "%s and %s are correlated %+.3f (|r| > %.2f): the log%s cannot separate them", a, b, out->corr_max,
                     WB_CORR_MAX, nlog > 1 ? "s" : "");
     }
-    if (out->after.speed_rmse_kmh >= WB_NO_GAIN * out->before.speed_rmse_kmh)
-        add_warning(out, "no_gain", "speed RMSE %.3f → %.3f km/h: the fit gains less than %.0f %%",
-                    out->before.speed_rmse_kmh, out->after.speed_rmse_kmh, 100 * (1 - WB_NO_GAIN));
+    /* gain on either side: speed, or fuel (a fuel-only effect moves no speed) */
+    const WbFigures *b0 = &out->before, *a0 = &out->after;
+    int speed_gain = a0->speed_rmse_kmh < WB_NO_GAIN * b0->speed_rmse_kmh;
+    int fuel_gain = isfinite(b0->fuel_error_pct) && isfinite(a0->fuel_error_pct) &&
+                    fabs(b0->fuel_error_pct) > WB_FUEL_GAIN_PCT &&
+                    fabs(a0->fuel_error_pct) < WB_NO_GAIN * fabs(b0->fuel_error_pct);
+    if (!speed_gain && !fuel_gain) {
+        if (isfinite(b0->fuel_error_pct))
+            add_warning(out, "no_gain", "speed RMSE %.3f → %.3f km/h, fuel %+.2f → %+.2f %%: the fit gains less than %.0f %%",
+                        b0->speed_rmse_kmh, a0->speed_rmse_kmh, b0->fuel_error_pct, a0->fuel_error_pct,
+                        100 * (1 - WB_NO_GAIN));
+        else
+            add_warning(out, "no_gain", "speed RMSE %.3f → %.3f km/h: the fit gains less than %.0f %%",
+                        b0->speed_rmse_kmh, a0->speed_rmse_kmh, 100 * (1 - WB_NO_GAIN));
+    }
+    /* values no real train has */
+    TrainParams own;
+    wb_stock_params(wb[0], &own);
+    for (int q = 0; q < out->fx[0].n; q++) {
+        const EffectInst *e = &out->fx[0].e[q];
+        int freed = 0;
+        for (int j = 0; j < nfree; j++)
+            freed |= !strcmp(out->fr[j].effect, e->def->name);
+        char why[200];
+        if (freed && effect_implausible(e, &own, why, sizeof why))
+            add_warning(out, "unphysical", "%s: %s", e->def->name, why);
+    }
     rc = 0;
     goto out;
 failed:
@@ -690,5 +715,27 @@ int wb_fit(Wb *wb, const EffectInst *start, const char *pinned, WbFit *out, EdEr
     effect_format(&out->best, params, sizeof params);
     snprintf(out->line, sizeof out->line, "%s = %s", def->name, params);
     free(jf);
+    return 0;
+}
+
+void wb_stock_params(const Wb *wb, TrainParams *own)
+{
+    Sim s = wb->sim;
+    EffectSet none = {.n = 0};
+    sim_set_effects(&s, &none);
+    *own = s.m.tp;
+}
+
+int wb_implausible(const Wb *wb, const EffectSet *fx, char *why, size_t n)
+{
+    TrainParams own;
+    wb_stock_params(wb, &own);
+    for (int q = 0; q < fx->n; q++) {
+        char w[200];
+        if (effect_implausible(&fx->e[q], &own, w, sizeof w)) {
+            snprintf(why, n, "%s: %s", fx->e[q].def->name, w);
+            return 1;
+        }
+    }
     return 0;
 }

@@ -78,6 +78,7 @@ typedef struct WbArgs {
     const char *log, *trace, *plot, *write, *exclude;
     char hold[256];              /* fit --hold NAME,… */
     int json, dx_given, nx_given;
+    int force;                   /* fit --write of a rejected fit all the same */
     Mlog lg;
     Wb wb;
 } WbArgs;
@@ -99,6 +100,7 @@ static const SetupOpt fit_opts[] = {
     {"json", 0, offsetof(WbArgs, json), NULL},
     {"plot", 1, offsetof(WbArgs, plot), NULL},
     {"write", 1, offsetof(WbArgs, write), NULL},
+    {"force", 0, offsetof(WbArgs, force), NULL},
     {"hold", 1, 0, add_hold},
 };
 
@@ -1391,7 +1393,17 @@ EdStatus cmd_fit(int argc, char **argv)
         }
     }
     rc = ED_DONE;
-    if (a.write) {
+    char unphys[256];
+    int implausible = wb_implausible(&a.wb, &changed, unphys, sizeof unphys);
+    if (a.write && (jf->nwarn || implausible) && !a.force) {
+        /* a rejected fit is never written: the next diagnose would build on it */
+        fprintf(stderr, "ecodrive fit: %s not written: the fit is rejected (%s%s%s); --force writes it all the same\n",
+                a.write, jf->nwarn ? jf->warn[0].kind : "unphysical", jf->nwarn ? ": " : ": ",
+                jf->nwarn ? jf->warn[0].message : unphys);
+        rc = ED_FAILED;
+    } else if (a.write) {
+        if (jf->nwarn || implausible)
+            fprintf(stderr, "ecodrive fit: warning: --force: writing a rejected fit to %s\n", a.write);
         if (write_stock(&a.rs.stock, a.write, &changed, "fit") != ED_GO_ON)
             rc = ED_FAILED;
         else if (!a.json)
@@ -1453,6 +1465,7 @@ static const char calibrate_help[] =
 typedef struct CalArgs {
     WbArgs w;                    /* w.rs, w.json, w.hold */
     const char *out;
+    int force;                   /* write a rejected calibration all the same */
     const char *validate[CAL_MAX_VALIDATE];
     int nvalidate;
 } CalArgs;
@@ -1476,6 +1489,7 @@ static int cal_hold(void *ctx, const char *arg)
 static const SetupOpt calibrate_opts[] = {
     {"json", 0, offsetof(CalArgs, w) + offsetof(WbArgs, json), NULL},
     {"out", 1, offsetof(CalArgs, out), NULL},
+    {"force", 0, offsetof(CalArgs, force), NULL},
     {"validate", 1, 0, add_validate},
     {"hold", 1, 0, cal_hold},
 };
@@ -1688,6 +1702,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
                before.speed_rmse_kmh / floor_kmh);
     }
     const char *stop = "the step limit";
+    char refuse[300] = ""; /* why the calibration is rejected (a step's warning, an implausible value) */
     while (nsteps < CAL_MAX_STEPS) {
         if (after.speed_rmse_kmh <= target_kmh) {
             stop = "the noise floor";
@@ -1783,6 +1798,8 @@ EdStatus cmd_calibrate(int argc, char **argv)
         if (!in_list(fitted, v))
             snprintf(fitted + strlen(fitted), sizeof fitted - strlen(fitted), "%s%s", fitted[0] ? "," : "", v);
         after = jf->after;
+        if (jf->nwarn && !refuse[0])
+            snprintf(refuse, sizeof refuse, "step %d (%s): %s: %s", nsteps + 1, v, jf->warn[0].kind, jf->warn[0].message);
         CalStep *s = &steps[nsteps++];
         ed_strlcpy(s->verdict, v, sizeof s->verdict);
         ed_strlcpy(s->how, how, sizeof s->how);
@@ -1818,7 +1835,14 @@ EdStatus cmd_calibrate(int argc, char **argv)
     for (int q = 0; q < fx[0].n; q++)
         if (in_list(fitted, fx[0].e[q].def->name) && !per_log(fx[0].e[q].def->name))
             effects_enable(&out_fx, &fx[0].e[q]);
-    if (write_stock(&rs->stock, ca.out, &out_fx, "calibrate") != ED_GO_ON)
+    if (!refuse[0] && wb_implausible(wb[0], &out_fx, refuse, sizeof refuse) == 0)
+        refuse[0] = 0;
+    int written = !refuse[0] || ca.force;
+    if (refuse[0])
+        fprintf(stderr, "ecodrive calibrate: %s%s: the calibration is rejected (%s)%s\n", ca.out,
+                ca.force ? " written all the same (--force)" : " not written", refuse,
+                ca.force ? "" : "; --force writes it all the same");
+    if (written && write_stock(&rs->stock, ca.out, &out_fx, "calibrate") != ED_GO_ON)
         goto done;
     /* held-out logs: the calibrated stock's effects, each log's own wind and mass */
     WbFigures val[CAL_MAX_VALIDATE];
@@ -1883,6 +1907,9 @@ EdStatus cmd_calibrate(int argc, char **argv)
             cJSON_AddItemToArray(va, x);
         }
         cJSON_AddStringToObject(o, "out", ca.out);
+        cJSON_AddBoolToObject(o, "written", written);
+        if (refuse[0])
+            cJSON_AddStringToObject(o, "rejected_because", refuse);
         ed_json_print(o);
     } else {
         printf("stopped at %s\n\n", stop);
@@ -1896,7 +1923,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
             printf("         %s: %.2f × its floor %.2f km/h\n", ca.validate[v], val[v].speed_rmse_kmh / vfloor[v],
                    vfloor[v]);
         }
-        printf("\nwrote %s (a copy of %s with [effects]:", ca.out, rs->stock.dir);
+        printf("\n%s %s (a copy of %s with [effects]:", written ? "wrote" : "NOT written:", ca.out, rs->stock.dir);
         for (int q = 0; q < out_fx.n; q++) {
             char b[200];
             effect_format(&out_fx.e[q], b, sizeof b);
@@ -1909,7 +1936,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
             printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", logs[0],
                    rs->line_arg, ca.out);
     }
-    rc = ED_DONE;
+    rc = written ? ED_DONE : ED_FAILED;
     goto done;
 failed:
     setup_print_error(&err);

@@ -9,6 +9,8 @@
  * traction lowers fuel, an auxiliary load raises it). */
 #include "../effects.h"
 
+#include <stdio.h>
+
 static void at_effort(const double *p, const TrainParams *tp, EffortPoint *ep)
 {
     if (ep->notch < 1 || tp->notch_power_W[ep->notch] <= 0)
@@ -23,6 +25,17 @@ static void at_fuel(const double *p, const TrainParams *tp, FuelPoint *fp)
     fp->lps += p[0] * p[1] / 3600.0; /* kW × l/kWh = l/h */
 }
 
+/* a hotel load beyond 40 % of the full notch's power is not an auxiliary load */
+static int implausible(const double *p, const TrainParams *st, char *why, size_t n)
+{
+    if (p[0] > 0.4 * st->notch_power_W[EFFECT_NOTCHES] / 1000.0) {
+        snprintf(why, n, "kw = %.4g: more than 40 %% of the full notch's %.0f kW", p[0],
+                 st->notch_power_W[EFFECT_NOTCHES] / 1000.0);
+        return 1;
+    }
+    return 0;
+}
+
 const EffectDef effect_aux = {
     .name = "aux",
     .summary = "auxiliary load P kW from the engines: fuel P·sfc at every state, P taken from each notch's power",
@@ -35,4 +48,5 @@ const EffectDef effect_aux = {
     .has_size_range = 1, /* a load takes power (probe: 40 kW) */
     .size_min = 0.0,
     .size_max = 10.0,
+    .implausible = implausible,
 };

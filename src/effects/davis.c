@@ -1,6 +1,8 @@
 /* davis — refit of the Davis coefficients A + B·v + C·v² (v in km/h). */
 #include "../effects.h"
 
+#include <stdio.h>
+
 #include <math.h>
 
 static void setup(const double *p, TrainParams *tp)
@@ -30,6 +32,21 @@ static void probe(int k, double *p, const TrainParams *tp)
     p[k] *= 1.3;
 }
 
+/* a refit far from the stock's own (beyond ½ … 2 × each coefficient) is a fit absorbing
+ * something else, not a train's resistance (000: Davis refits move A, B, C by tens of %) */
+static int implausible(const double *p, const TrainParams *st, char *why, size_t n)
+{
+    double own[3] = {st->a_N / 1000.0, st->b_Ns_per_m / 3600.0, st->c_Ns2_per_m2 / (1000.0 * 3.6 * 3.6)};
+    static const char *const key[3] = {"a_kN", "b_kN_per_kmh", "c_kN_per_kmh2"};
+    for (int k = 0; k < 3; k++)
+        if (!isnan(p[k]) && own[k] > 0 && (p[k] < 0.5 * own[k] || p[k] > 2.0 * own[k])) {
+            snprintf(why, n, "%s = %.4g is %.2f × the stock's %.4g (a real train's refit stays within ½ … 2 ×)",
+                     key[k], p[k], p[k] / own[k], own[k]);
+            return 1;
+        }
+    return 0;
+}
+
 const EffectDef effect_davis = {
     .name = "davis",
     .summary = "Davis coefficients A, B, C in place of the stock's",
@@ -45,4 +62,5 @@ const EffectDef effect_davis = {
     .has_size_range = 1, /* each coefficient ≥ 0 (probe: × 1.3) */
     .size_min = -3.3,
     .size_max = INFINITY,
+    .implausible = implausible,
 };

@@ -1,6 +1,8 @@
 /* mass — the mass the model uses (payload): replaces the stock's mass_t. */
 #include "../effects.h"
 
+#include <stdio.h>
+
 #include <math.h>
 
 static void setup(const double *p, TrainParams *tp)
@@ -22,6 +24,17 @@ static void probe(int k, double *p, const TrainParams *tp)
     p[0] = 1.1 * tp->mass_kg / 1000.0;
 }
 
+/* lighter than the stock's empty train is impossible; more than 1.6 × its mass no unit carries */
+static int implausible(const double *p, const TrainParams *st, char *why, size_t n)
+{
+    double own = st->mass_kg / 1000.0;
+    if (!isnan(p[0]) && (p[0] < 0.8 * own || p[0] > 1.6 * own)) {
+        snprintf(why, n, "mass_t = %.4g t against the stock's %.4g t (0.8 … 1.6 × is what a unit carries)", p[0], own);
+        return 1;
+    }
+    return 0;
+}
+
 const EffectDef effect_mass = {
     .name = "mass",
     .summary = "train mass (payload) in place of the stock's mass_t",
@@ -35,4 +48,5 @@ const EffectDef effect_mass = {
     .has_size_range = 1, /* mass above 1 t (probe: +10 %) */
     .size_min = -9.9,
     .size_max = INFINITY,
+    .implausible = implausible,
 };

@@ -1,11 +1,24 @@
 /* tunnel — the aerodynamic term times T_f inside tunnels (000: 1.35–2.90). */
 #include "../effects.h"
 
+#include <stdio.h>
+
 static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
 {
     (void)tp;
     if (mp->in_tunnel)
         mp->aero_factor *= p[0];
+}
+
+/* 000 measured T_f 1.35 … 2.90 in real tunnels */
+static int implausible(const double *p, const TrainParams *st, char *why, size_t n)
+{
+    (void)st;
+    if (p[0] > 3.5) {
+        snprintf(why, n, "factor = %.3g: tunnels measured by 000 have 1.35 … 2.90", p[0]);
+        return 1;
+    }
+    return 0;
 }
 
 const EffectDef effect_tunnel = {
@@ -18,4 +31,5 @@ const EffectDef effect_tunnel = {
     .has_size_range = 1, /* T_f 1 … 5 (probe: 2) */
     .size_min = 0.0,
     .size_max = 4.0,
+    .implausible = implausible,
 };
