@@ -397,6 +397,8 @@ typedef struct WbVerdict {
     int         has_where;
     WbWhere     where;
     const EffectDef *contradicted; /* the motion screen's verdict, set aside: it would put the fuel model off */
+    const EffectDef *unconfirmed;  /* … set aside: its fit is at a bound or gains nothing */
+    WbFit       confirm;         /* that confirming fit */
 } WbVerdict;
 
 /* Diagnose the log (the rules at the head of wb_verdict.c).  Returns 0 or -1 with err; free

@@ -415,7 +415,11 @@ static void grid_start(FitCtx *c, const char *target, FitBest *best)
                 memcpy(c->fx, s0.fx, (size_t)c->nlog * sizeof c->fx[0]);
                 memcpy(c->fr, s0.fr, sizeof c->fr);
                 for (int q = 0; q < nk; q++) {
-                    double v = lo[q] + (hi[q] - lo[q]) * (q == 0 ? a : b) / (GRID - 1);
+                    /* a range over a decade or more is gridded geometrically: a limit that binds
+                     * only in its lowest tenth (an adhesion µ) is still seen */
+                    double f = (double)(q == 0 ? a : b) / (GRID - 1);
+                    double v = lo[q] > 0 && hi[q] >= 10 * lo[q] ? lo[q] * pow(hi[q] / lo[q], f)
+                                                                : lo[q] + (hi[q] - lo[q]) * f;
                     for (int j = 0; j < c->nfree; j++)
                         if (!strcmp(c->fr[j].effect, target) && c->fr[j].k == c->fr[keys[q]].k)
                             set_value(c, j, v);

@@ -6,7 +6,10 @@
  *   1. a defective log: `none` (the data warnings say why);
  *   2. a fuel-side candidate that also acts on motion (an auxiliary load) and explains the
  *      fuel mismatch wins over a motion verdict it can stand for (traction, or none): the
- *      fuel column tells lost traction (less fuel) from a load (more fuel);
+ *      fuel column tells lost traction (less fuel) from a load (more fuel); one that would
+ *      put the motion off at its fitted size is not a candidate; and a motion verdict that
+ *      would put a right fuel model off (traction share where the fuel is as the tables) is
+ *      set aside;
  *   3. a motion verdict of the linear screen;
  *   4. a fuel-only candidate explaining the fuel mismatch (fuelscale, or a user's);
  *   5. far above the floor: each testable candidate fitted (the screen); the best one is the
@@ -290,6 +293,49 @@ void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
 
 /* ---- the verdict ---- */
 
+static int has_motion_hooks(const EffectDef *def)
+{
+    return def->setup || def->at_mass || def->at_effort;
+}
+
+/* The speed RMSE of the model with effect e added (INFINITY when the replay fails). */
+static double motion_with(Wb *wb, const EffectInst *e)
+{
+    SimOptions o = wb->opt;
+    WbRun run;
+    EdError err;
+    if (effects_enable(&o.effects, e) < 0 || wb_replay(wb, &o, 0, &run, NULL, NULL, &err) < 0)
+        return INFINITY;
+    double r = run.fig.speed_rmse_kmh;
+    wb_run_free(&run);
+    return r;
+}
+
+/* 1 when a speed RMSE of `with` closes most of the excess over the floor (or reaches it). */
+static int closes(const WbVerdict *v, double with)
+{
+    double after = with / v->floor_kmh;
+    return isfinite(after) && (after <= WB_FLOOR_NEAR || after - 1.0 <= (1.0 - WB_SCREEN_CLOSES) * (v->ratio - 1.0));
+}
+
+/* The linear screen's verdict c confirmed by a fit of it: 1 unless the fit is at a bound or
+ * gains nothing (its figures in *f). */
+static int confirmed(Wb *wb, const WbCandidate *c, WbFit *f)
+{
+    EffectInst start;
+    char why[256];
+    EdError err;
+    if (effect_parse(c->def->name, "", &start, why, sizeof why) < 0 || wb_fit(wb, &start, "", f, &err) < 0)
+        return 1; /* nothing to say against it */
+    for (int k = 0; k < c->def->nparams; k++)
+        if (f->fitted[k] && (f->best.p[k] <= c->def->params[k].lo + 1e-9 || f->best.p[k] >= c->def->params[k].hi - 1e-9))
+            return 0;
+    int speed_gain = f->after.speed_rmse_kmh < WB_NO_GAIN * f->before.speed_rmse_kmh;
+    int fuel_gain = isfinite(f->before.fuel_error_pct) && fabs(f->before.fuel_error_pct) > WB_FUEL_GAIN_PCT &&
+                    fabs(f->after.fuel_error_pct) < WB_NO_GAIN * fabs(f->before.fuel_error_pct);
+    return speed_gain || fuel_gain;
+}
+
 /* 1 when candidate c at its estimated size would put the fuel model beyond its floor. */
 static int fuel_contradicts(const Wb *wb, const WbCandidate *c)
 {
@@ -305,11 +351,6 @@ static int fuel_contradicts(const Wb *wb, const WbCandidate *c)
         return 0;
     WbFuel f;
     return wb_fuel_check(wb, &fx, &f) == 0 && f.mismatch;
-}
-
-static int has_motion_hooks(const EffectDef *def)
-{
-    return def->setup || def->at_mass || def->at_effort;
 }
 
 int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
@@ -337,14 +378,26 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
     /* the fuel side */
     v->has_fuel = wb_fuel_check(wb, NULL, &v->fuel) == 0;
     const WbFuelCand *fbest = NULL;
+    int fbest_closes = 0; /* … and at that size it brings the speed error near the floor too */
     if (v->has_fuel && v->fuel.mismatch) {
         v->nfc = wb_fuel_candidates(wb, NULL, v->fc, WB_MAX_CAND);
         if (v->nfc < 0) {
             wb_diagnosis_free(&v->d);
             return ed_fail(err, wb->lg->path, 0, "out of memory");
         }
-        if (v->nfc > 0 && v->fc[0].physical && v->fc[0].explained_pct >= WB_FUEL_EXPLAINS)
-            fbest = &v->fc[0];
+        for (int q = 0; q < v->nfc && !fbest; q++) {
+            const WbFuelCand *c = &v->fc[q];
+            if (!c->physical || c->explained_pct < WB_FUEL_EXPLAINS)
+                continue;
+            /* one that acts on motion too must not put the motion off at that size */
+            if (has_motion_hooks(c->def)) {
+                double with = motion_with(wb, &c->inst);
+                if (!(with <= fmax(v->rmse_kmh, WB_FLOOR_NEAR * v->floor_kmh)))
+                    continue;
+                fbest_closes = closes(v, with);
+            }
+            fbest = c;
+        }
     }
     const char *m = v->d.verdict;
     int motion_none = !strcmp(m, "none");
@@ -354,10 +407,17 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
         m = "none";
         motion_none = 1;
     }
-    if (fbest && has_motion_hooks(fbest->def) && (motion_none || !strcmp(m, "traction") || !strcmp(m, fbest->def->name))) {
+    if (fbest && has_motion_hooks(fbest->def) &&
+        (motion_none || fbest_closes || !strcmp(m, "traction") || !strcmp(m, fbest->def->name))) {
         v->verdict = fbest->def->name; /* rule 2 */
         v->side = "both";
         return 0;
+    }
+    if (!motion_none && !confirmed(wb, &v->d.cand[0], &v->confirm)) {
+        /* the linear screen's effect, fitted, is rejected (at a bound, no gain): not the verdict */
+        v->unconfirmed = v->d.cand[0].def;
+        m = "none";
+        motion_none = 1;
     }
     if (!motion_none) { /* rule 3 */
         v->side = fbest || (v->has_fuel && v->fuel.mismatch) ? "motion first, then fuel" : "motion";
@@ -369,14 +429,13 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
         return 0;
     }
     if (v->far) { /* rule 5 */
-        v->nscr = screen(wb, &v->d, v->contradicted, v->scr, err);
+        v->nscr = screen(wb, &v->d, v->contradicted ? v->contradicted : v->unconfirmed, v->scr, err);
         if (v->nscr < 0) {
             wb_diagnosis_free(&v->d);
             return -1;
         }
         if (v->nscr > 0 && !v->scr[0].at_bound) {
-            double after = v->scr[0].rmse_kmh / v->floor_kmh;
-            if (after - 1.0 <= (1.0 - WB_SCREEN_CLOSES) * (v->ratio - 1.0) || after <= WB_FLOOR_NEAR) {
+            if (closes(v, v->scr[0].rmse_kmh)) {
                 v->verdict = v->scr[0].def->name;
                 v->side = "motion (screening fit)";
                 return 0;

@@ -18,7 +18,17 @@ $E diagnose "$T/davis.csv" $SG --json >"$T/d.json" || fail "diagnose davis"
 # says so (unidentifiable: davis reproduces wind's signature)
 mkdir "$T/vk" && cp tests/lines/tto-vasteras-kolback/* "$T/vk/" && printf 'km,heading_deg\n0,250\n' >"$T/vk/heading.csv"
 $G --write-log "$T/vk" davis+wind 1 "$T/dw.csv" || fail "write-log davis+wind"
-$E calibrate "$T/dw.csv" --line "$T/vk" --stock $S --out "$T/c1/592" --json >"$T/c1.json" || fail "calibrate davis+wind"
+# (issue 24, 5) that Davis is far from any real train (B a tenth of the stock's): calibrate refuses to
+# write it, says why and exits 1; --force writes it and the warnings stay
+if $E calibrate "$T/dw.csv" --line "$T/vk" --stock $S --out "$T/c1/592" --json >"$T/c1.json" 2>"$T/c1.err"; then
+    fail "calibrate davis+wind: an unphysical Davis accepted (exit 0)"
+fi
+[ ! -e "$T/c1/592" ] || fail "calibrate davis+wind: the rejected stock was written"
+grep -q "not written: the calibration is rejected" "$T/c1.err" || fail "calibrate davis+wind: no refusal message"
+[ "$(num "$T/c1.json" "d['written']")" = False ] || fail "calibrate davis+wind: JSON says written"
+$E calibrate "$T/dw.csv" --line "$T/vk" --stock $S --out "$T/c1/592" --force --json >"$T/c1.json" 2>/dev/null \
+    || fail "calibrate davis+wind --force"
+[ -f "$T/c1/592/unit.ini" ] || fail "calibrate --force: not written"
 num "$T/c1.json" "[w['message'] for s in d['steps'] for w in s['warnings'] if w['kind']=='unidentifiable']" \
     | grep -q "reproduces the signature of wind" || fail "davis+wind on a straight line: no identifiability warning"
 

@@ -1,5 +1,6 @@
 /* ecodrive compare | diagnose | fit — the model workbench (wb.h) on the command line. */
 #include "commands.h"
+#include "json_error.h"
 #include "../../ui/plot.h"
 #include "../jsonutil.h"
 #include "../script.h"
@@ -770,8 +771,8 @@ EdStatus cmd_diagnose(int argc, char **argv)
         cJSON_AddStringToObject(o, "verdict", v.verdict);
         cJSON_AddStringToObject(o, "side", v.side);
         cJSON_AddStringToObject(o, "motion_verdict", d.verdict);
-        if (v.contradicted)
-            cJSON_AddStringToObject(o, "set_aside", v.contradicted->name);
+        if (v.contradicted || v.unconfirmed)
+            cJSON_AddStringToObject(o, "set_aside", (v.contradicted ? v.contradicted : v.unconfirmed)->name);
         if (v.has_fuel)
             cJSON_AddItemToObject(o, "fuel", fuel_json(&v.fuel));
         cJSON *fc = cJSON_AddArrayToObject(o, "fuel_ranking");
@@ -901,6 +902,9 @@ EdStatus cmd_diagnose(int argc, char **argv)
         if (v.contradicted)
             printf("(the motion screen alone says %s, but at that size it would put the fuel model, right as it "
                    "is, off: set aside)\n", v.contradicted->name);
+        else if (v.unconfirmed)
+            printf("(the motion screen alone says %s, but its fit is rejected (at a bound, or no gain): set aside)\n",
+                   v.unconfirmed->name);
         else if (strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none"))
             printf("(the motion screen alone says %s: the fuel column tells them apart)\n", d.verdict);
         if (v.has_where)
@@ -1401,6 +1405,8 @@ EdStatus cmd_fit(int argc, char **argv)
                 a.write, jf->nwarn ? jf->warn[0].kind : "unphysical", jf->nwarn ? ": " : ": ",
                 jf->nwarn ? jf->warn[0].message : unphys);
         rc = ED_FAILED;
+        if (a.json)
+            json_error_printed(); /* its fit object, printed above, has the warnings */
     } else if (a.write) {
         if (jf->nwarn || implausible)
             fprintf(stderr, "ecodrive fit: warning: --force: writing a rejected fit to %s\n", a.write);
@@ -1911,6 +1917,8 @@ EdStatus cmd_calibrate(int argc, char **argv)
         if (refuse[0])
             cJSON_AddStringToObject(o, "rejected_because", refuse);
         ed_json_print(o);
+        if (!written)
+            json_error_printed(); /* the object says why: no error object after it */
     } else {
         printf("stopped at %s\n\n", stop);
         figures_text(stdout, "before", &before);

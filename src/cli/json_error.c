@@ -7,7 +7,7 @@
 #include <unistd.h>
 
 static struct {
-    int    on;
+    int    on, printed;
     FILE  *real; /* the original stderr */
     char   last[1024], cur[1024];
     size_t ncur;
@@ -55,6 +55,11 @@ void json_error_start(int argc, char **argv)
     stderr = f;
 }
 
+void json_error_printed(void)
+{
+    je.printed = 1;
+}
+
 int json_error_finish(int code)
 {
     if (!je.on)
@@ -64,7 +69,7 @@ int json_error_finish(int code)
         je.cur[je.ncur] = '\0';
         memcpy(je.last, je.cur, je.ncur + 1);
     }
-    if (code != 0) {
+    if (code != 0 && !je.printed) {
         const char *msg = je.last[0] ? je.last : "failed";
         /* the message as the loaders print it, without the program's own prefix */
         if (strncmp(msg, "ecodrive: ", 10) == 0)

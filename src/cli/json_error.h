@@ -10,7 +10,12 @@
 /* Start when argv[1..argc-1] (a command's arguments) holds --json (before a lone --). */
 void json_error_start(int argc, char **argv);
 
-/* With code nonzero and --json given: print the error object on stdout. Returns code. */
+/* The command printed its own JSON object, which says what failed (a refused write): no error
+ * object follows it. */
+void json_error_printed(void);
+
+/* With code nonzero and --json given: print the error object on stdout (unless
+ * json_error_printed). Returns code. */
 int json_error_finish(int code);
 
 #endif
