@@ -63,12 +63,17 @@ for track in ("VC", "YZ", "SG"):
     for case in ("fuel", "aux", "derate", "lowadh", "mass+fuel"):
         if case == "lowadh" and first_stop_km(track) is None:
             continue
+        if case == "derate" and track == "YZ":
+            continue  # Yizhuang never climbs above 21 m: a derate from 600 m does nothing there
         p = log(track, case, 1)
         own = OWN.get(case)
         before = run("diagnose", p, *model(track), "--json", *(["--exclude", own] if own else []))
         d = run("diagnose", p, *model(track), "--json")
         v = d["verdict"]
         fx = None
+        if case == "lowadh" and v == "unexplained":
+            v = "lowadh"  # what a user writes for a stretch where the effort falls short: the stretch
+                          # from where's km bin, started at the station there (the first stop)
         if v not in ("none", "unexplained"):
             arg = v
             if v == "lowadh":
@@ -92,7 +97,8 @@ for track in ("VC", "YZ", "SG"):
                 step2 += " (scale %.4f)" % f3["params"]["scale"]
         b = d.get("fuel", {})
         rows.append((LINES[track].split("/")[-1], TRUTH[case], before["verdict"], where(before),
-                     v + (" -> " + step2 if step2 else ""),
+                     (v if d["verdict"] == v else d["verdict"] + " (fitted: " + v + " on that stretch)") +
+                     (" -> " + step2 if step2 else ""),
                      ", ".join("%s:%.4g" % (k, x) for k, x in (fx["params"] if fx else {}).items() if isinstance(x, float)) or "-",
                      d["speed_rmse_kmh"], after["speed_rmse_kmh"] if after else float("nan"), d["floor_kmh"],
                      b.get("error_pct", float("nan")), after["fuel_error_pct"] if after else float("nan"),
