@@ -1,4 +1,6 @@
 # ecodrive — see README.md.  Two commands: `make run` and `make test`.
+# `make` (the first goal, all) builds the program and the ./ecodrive link.
+.DEFAULT_GOAL := all
 CC      ?= cc
 CSTD    := -std=c11 -D_DEFAULT_SOURCE
 WARN    := -Wall -Wextra -Werror
@@ -51,16 +53,22 @@ $(REL)/scores/db.o $(SAN)/scores/db.o $(FZ)/scores/db.o $(REL)/bench/bench_score
 PLAN_SRC := $(sort $(wildcard src/*.c src/*.h src/effects/*.c src/effects/*.h) scores/score_plan.c scores/plan_cache.c scores/plan_cache.h)
 MODEL_ID := $(shell cat $(PLAN_SRC) | sha1sum | cut -c1-16)
 $(REL)/scores/plan_cache.o $(SAN)/scores/plan_cache.o $(FZ)/scores/plan_cache.o: CSTD += -DED_MODEL_ID='"$(MODEL_ID)"'
-# where `make install` puts the data (lines, stock, scores/policy.ini): ids resolve there from anywhere
+# where `make install` puts the data (lines, stock, scores/policy.ini): the installed program
+# (build/install/ecodrive) has $(PREFIX)/share/ecodrive compiled in as its last place to look
+# (src/setup.c), and is rebuilt when PREFIX changes — build/prefix keeps the PREFIX it was built
+# for, rewritten only when it differs.  The build tree's program finds its data in the source
+# tree (src/setup.c), whatever PREFIX.
 PREFIX ?= /usr/local
-$(REL)/src/setup.o $(SAN)/src/setup.o $(FZ)/src/setup.o: CSTD += -DED_DATADIR='"$(PREFIX)/share/ecodrive"'
+INST := build/install
+PREFIX_STAMP := build/prefix
+$(shell mkdir -p build; [ "$$(cat $(PREFIX_STAMP) 2>/dev/null)" = "$(PREFIX)" ] || echo "$(PREFIX)" > $(PREFIX_STAMP))
 $(REL)/scores/plan_cache.o $(SAN)/scores/plan_cache.o $(FZ)/scores/plan_cache.o: $(PLAN_SRC)
 
-.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install test-build test-lanes lane-rel lane-san lane-valgrind
+.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install uninstall test-build test-lanes lane-rel lane-san lane-valgrind
 # keep every object: the suite builds three trees and make must not delete them as intermediates
 .SECONDARY:
 .SECONDEXPANSION:
-all: deps $(REL)/ecodrive
+all: deps ecodrive
 
 deps:
 	@sh .ci/deps.sh
@@ -103,12 +111,26 @@ $(REL)/ecodrive-bench: $(patsubst %.c,$(REL)/%.o,$(SRC_bench)) $(call room_libs,
 ecodrive: $(REL)/ecodrive
 	@ln -sf $(REL)/ecodrive ecodrive
 
-# the program in $(PREFIX)/bin, the data in $(PREFIX)/share/ecodrive (DESTDIR for packaging)
-install: $(REL)/ecodrive
+# the installed program: the release objects, with its own setup.o (the PREFIX's data directory);
+# the linker takes setup's symbols from it and never from libmodel.a's member
+$(INST)/setup.o: src/setup.c $(PREFIX_STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) -DED_DATADIR='"$(PREFIX)/share/ecodrive"' $(WARN) $(OPT) -MMD -MP -c $< -o $@
+$(INST)/ecodrive: $(REL)/src/cli/main.o $(INST)/setup.o $(call room_libs,$(ROOMS),$(REL))
+	$(CC) $(OPT) $^ -o $@ $(call room_ldlibs,$(ROOMS))
+
+# the program in $(PREFIX)/bin, the data in $(PREFIX)/share/ecodrive (DESTDIR for packaging:
+# the files go under $(DESTDIR), the program still looks in $(PREFIX))
+install: $(INST)/ecodrive
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/ecodrive/scores
-	install -m 755 $(REL)/ecodrive $(DESTDIR)$(PREFIX)/bin/ecodrive
+	install -m 755 $(INST)/ecodrive $(DESTDIR)$(PREFIX)/bin/ecodrive
 	cp -R lines stock $(DESTDIR)$(PREFIX)/share/ecodrive/
 	install -m 644 scores/policy.ini $(DESTDIR)$(PREFIX)/share/ecodrive/scores/policy.ini
+
+# what install put there, and nothing else (the data directory whole: it is the program's own)
+uninstall:
+	rm -f $(DESTDIR)$(PREFIX)/bin/ecodrive
+	rm -rf $(DESTDIR)$(PREFIX)/share/ecodrive
 
 run: deps ecodrive
 	./ecodrive drive 2>/dev/null || ./ecodrive run --line lines/demo --stock stock/592 --driver-model coast
@@ -128,7 +150,7 @@ check-san: $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
 VG_SH := tests/cli.sh
 VG := valgrind -q --child-silent-after-fork=yes --error-exitcode=125 --leak-check=full --errors-for-leak-kinds=definite,indirect --suppressions=tests/valgrind.supp
 check-valgrind: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
-	@sed 's#@BIN@#$(CURDIR)/$(REL)/ecodrive#; s#tests/valgrind.supp#$(CURDIR)/tests/valgrind.supp#' tests/valgrind-wrap.sh.in > $(REL)/ecodrive-vg && chmod +x $(REL)/ecodrive-vg
+	@sed 's#@BIN@#$(CURDIR)/$(REL)/ecodrive#; s#@SUPP@#$(CURDIR)/tests/valgrind.supp#' tests/valgrind-wrap.sh.in > $(REL)/ecodrive-vg && chmod +x $(REL)/ecodrive-vg
 	@for t in $(TESTS); do echo "== $$t (valgrind)"; ECODRIVE_VALGRIND=1 $(VG) $(REL)/tests/$$t >$(REL)/$$t.vg.log 2>&1 || { cat $(REL)/$$t.vg.log; exit 1; }; done
 	@for t in $(VG_SH); do echo "== $$t (valgrind)"; ECODRIVE=$(REL)/ecodrive-vg sh $$t || exit 1; done
 

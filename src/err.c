@@ -68,6 +68,50 @@ int ed_dir_id(const char *dir, char *id, size_t n, const char *kind, EdError *er
     return 0;
 }
 
+/* Levenshtein distance of a and b (at most 63 characters each count; longer: far). */
+static int edit_distance(const char *a, const char *b)
+{
+    size_t la = strlen(a), lb = strlen(b);
+    if (la > 63 || lb > 63)
+        return 99;
+    int row[64];
+    for (size_t j = 0; j <= lb; j++)
+        row[j] = (int)j;
+    for (size_t i = 1; i <= la; i++) {
+        int diag = row[0];
+        row[0] = (int)i;
+        for (size_t j = 1; j <= lb; j++) {
+            int up = row[j];
+            int ca = a[i - 1] >= 'A' && a[i - 1] <= 'Z' ? a[i - 1] + 32 : a[i - 1];
+            int cb = b[j - 1] >= 'A' && b[j - 1] <= 'Z' ? b[j - 1] + 32 : b[j - 1];
+            int best = diag + (ca != cb);
+            if (row[j] + 1 < best)
+                best = row[j] + 1;
+            if (row[j - 1] + 1 < best)
+                best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    return row[lb];
+}
+
+const char *ed_did_you_mean(const char *word, const char *const *cand, int n)
+{
+    const char *w = strncmp(word, "--", 2) == 0 ? word + 2 : word;
+    const char *best = NULL;
+    int bestd = 3;
+    for (int i = 0; i < n; i++) {
+        const char *c = strncmp(cand[i], "--", 2) == 0 ? cand[i] + 2 : cand[i];
+        int d = edit_distance(w, c);
+        if (d < bestd && d < (int)strlen(w)) {
+            bestd = d;
+            best = cand[i];
+        }
+    }
+    return best;
+}
+
 static int mkdir_one(const char *d, unsigned mode)
 {
     return mkdir(d, (mode_t)mode) == 0 || errno == EEXIST ? 0 : -1;

@@ -39,6 +39,11 @@ const char *ed_dir_base(const char *dir, char *buf, size_t n);
  * (ed_text_check).  Returns 0, or -1 with err = "DIR: the directory's name is the KIND's id: why". */
 int ed_dir_id(const char *dir, char *id, size_t n, const char *kind, EdError *err);
 
+/* The candidate nearest word (edit distance, ASCII letters case-insensitive, a leading "--"
+ * ignored) when it is near enough to be a slip — at most 2 edits, and fewer than
+ * word's letters —, else NULL: the "did you mean" of an unknown id or option. */
+const char *ed_did_you_mean(const char *word, const char *const *cand, int n);
+
 /* free() each of the pointers given: a struct's owned arrays, listed once
  * (ED_FREE_ALL(l->a, l->b, l->c)). */
 void ed_free_all(void *const *p, size_t n);

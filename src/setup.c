@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <dirent.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -210,7 +211,9 @@ EdStatus setup_parse_n(RunSetup *rs, const char *cmd, const char *help, int argc
 #endif
 
 /* The data directories, in the order searched: the working directory, $ECODRIVE_DATA, the
- * share/ecodrive next to the program's bin/ (a relocated install), the one it was built for. */
+ * program's own place — the source tree when it runs from the build tree (X/build/rel/ecodrive
+ * → X; the ./ecodrive link resolves there too), the share/ecodrive next to its bin/ (a
+ * relocated install) —, and the one it was built for. */
 static int data_dirs(char dirs[][ED_ERR_FILE], int max)
 {
     int n = 0;
@@ -222,19 +225,83 @@ static int data_dirs(char dirs[][ED_ERR_FILE], int max)
     ssize_t k = readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (k > 0 && n < max) {
         exe[k] = 0;
-        char *slash = strrchr(exe, '/'); /* …/bin/ecodrive → …/share/ecodrive */
+        char *slash = strrchr(exe, '/'); /* the program's directory */
         if (slash) {
             *slash = 0;
-            slash = strrchr(exe, '/');
-            if (slash && strcmp(slash, "/bin") == 0) {
-                *slash = 0;
+            char *up = strrchr(exe, '/');
+            if (up && strcmp(up, "/bin") == 0) { /* …/bin/ecodrive → …/share/ecodrive */
+                *up = 0;
                 snprintf(dirs[n++], ED_ERR_FILE, "%.*s/share/ecodrive", ED_ERR_FILE - 20, exe);
+            } else if (up) { /* X/build/TREE/ecodrive → X */
+                *up = 0;
+                char *b = strrchr(exe, '/');
+                if (b && strcmp(b, "/build") == 0) {
+                    *b = 0;
+                    snprintf(dirs[n++], ED_ERR_FILE, "%.*s", ED_ERR_FILE - 1, b == exe ? "/" : exe);
+                }
             }
         }
     }
     if (n < max)
         snprintf(dirs[n++], ED_ERR_FILE, "%s", ED_DATADIR);
     return n;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+const char *setup_not_found(const char *arg, const char *kind, char *out, size_t n)
+{
+    char dirs[4][ED_ERR_FILE];
+    int nd = data_dirs(dirs, 4);
+    const char *noun = strcmp(kind, "lines") == 0 ? "line" : kind;
+    enum { MAXID = 64 };
+    char ids[MAXID][64];
+    const char *idp[MAXID];
+    int nid = 0;
+    int path = strchr(arg, '/') != NULL; /* a path is not looked up as an id */
+    size_t w = path ? (size_t)snprintf(out, n, "%s '%s' not found: no such directory", noun, arg)
+                    : (size_t)snprintf(out, n, "%s '%s' not found: not a directory, nor %s/%s in ", noun, arg, kind, arg);
+    for (int i = 0; i < nd; i++) {
+        if (w < n && !path)
+            w += (size_t)snprintf(out + w, n - w, "%s%s", i ? ", " : "", dirs[i]);
+        char d[ED_ERR_FILE + 16];
+        snprintf(d, sizeof d, "%s/%s", dirs[i], kind);
+        DIR *dp = opendir(d);
+        if (!dp)
+            continue;
+        struct dirent *e;
+        while ((e = readdir(dp)) && nid < MAXID) {
+            char sub[ED_ERR_FILE + 80];
+            struct stat stt;
+            if (e->d_name[0] == '.' || strlen(e->d_name) >= sizeof ids[0])
+                continue;
+            snprintf(sub, sizeof sub, "%s/%s", d, e->d_name);
+            if (stat(sub, &stt) != 0 || !S_ISDIR(stt.st_mode))
+                continue;
+            int dup = 0;
+            for (int j = 0; j < nid && !dup; j++)
+                dup = strcmp(idp[j], e->d_name) == 0;
+            if (!dup) {
+                ed_strlcpy(ids[nid], e->d_name, sizeof ids[nid]);
+                idp[nid] = ids[nid];
+                nid++;
+            }
+        }
+        closedir(dp);
+    }
+    qsort(idp, (size_t)nid, sizeof idp[0], cmp_str);
+    if (w < n)
+        w += (size_t)snprintf(out + w, n - w, nid ? "; known %s:" : "; no %s there", kind);
+    for (int j = 0; j < nid && w < n; j++)
+        w += (size_t)snprintf(out + w, n - w, " %s", idp[j]);
+    const char *base = path ? strrchr(arg, '/') + 1 : arg;
+    const char *near = ed_did_you_mean(base, idp, nid);
+    if (near && w < n)
+        snprintf(out + w, n - w, " (did you mean '%s'?)", near);
+    return out;
 }
 
 const char *setup_data_path(const char *rel, int want_dir, char *buf, size_t n)
@@ -289,7 +356,8 @@ static EdStatus stock_dir(const RunSetup *rs, char *buf, size_t n, const char **
     struct stat stt;
     *sdir = setup_resolve(rs->stock_arg, "stock", buf, n);
     if (stat(*sdir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
-        ed_fail(err, "", 0, "stock '%s' not found (a directory, or an id under stock/)", rs->stock_arg);
+        char why[ED_ERR_MSG];
+        ed_fail(err, "", 0, "%s", setup_not_found(rs->stock_arg, "stock", why, sizeof why));
         return ED_BAD_USAGE;
     }
     return ED_GO_ON;
@@ -331,7 +399,8 @@ EdStatus setup_load_err(RunSetup *rs, EdError *err)
     const char *ldir = setup_resolve(rs->line_arg, "lines", lbuf, sizeof lbuf), *sdir;
     struct stat stt;
     if (stat(ldir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
-        ed_fail(err, "", 0, "line '%s' not found (a directory, or an id under lines/)", rs->line_arg);
+        char why[ED_ERR_MSG];
+        ed_fail(err, "", 0, "%s", setup_not_found(rs->line_arg, "lines", why, sizeof why));
         return ED_BAD_USAGE;
     }
     if (stock_dir(rs, sbuf, sizeof sbuf, &sdir, err) != ED_GO_ON)

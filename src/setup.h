@@ -104,10 +104,16 @@ EdStatus setup_load_stock(RunSetup *rs);
 void setup_free(RunSetup *rs);
 
 /* Resolve an id ("valencia-cuenca") to its directory under kind ("lines", "stock") when arg is
- * not a directory itself: the first of ./kind/id, $ECODRIVE_DATA/kind/id, the share/ecodrive
+ * not a directory itself: the first of ./kind/id, $ECODRIVE_DATA/kind/id, the source tree
+ * when the program runs from its build tree (X/build/rel/ecodrive → X/kind/id), the share/ecodrive
  * beside the program's bin/ (…/bin/ecodrive → …/share/ecodrive/kind/id) and the data directory
  * `make install` fills ($(PREFIX)/share/ecodrive, /usr/local by default).  Returns arg, or buf. */
 const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n);
+
+/* Why arg is no KIND ("lines", "stock") into out (size n), one line: "line 'x' not found: not a
+ * directory, nor lines/x in ., …; known lines: a b c (did you mean 'a'?)" (for a path,
+ * "line 'd/x' not found: no such directory; known lines: …") — the places setup_resolve looked, the ids found there, the nearest when near enough.  Returns out. */
+const char *setup_not_found(const char *arg, const char *kind, char *out, size_t n);
 
 /* The first existing data file (want_dir 0) or directory (1) rel ("scores/policy.ini") in the
  * same places as setup_resolve, into buf; NULL when none. */

@@ -38,7 +38,7 @@ for want in \
     "$J:7: script $T/nope.csv: cannot open: No such file or directory" \
     "$J:8: both script and driver_model: give one of them" \
     "$J:9: driver_model: unknown driver model 'bogus' (known: flatout, coast)" \
-    "$J:10: line 'nowhere' not found (a directory, or an id under lines/)" \
+    "$J:10: line 'nowhere' not found: not a directory, nor lines/nowhere in ., $PWD, /usr/local/share/ecodrive; known lines: $(ls lines | tr '\n' ' ' | sed 's/ $//')" \
     "$J:11: column 'vt' = '1.5': expected a number in 0.1 … 1" \
     "$J:12: neither script nor driver_model: give one of them" \
     "$T/vc.csv:2: recorded for line 'valencia-cuenca', not 'demo' as given"; do

@@ -120,11 +120,27 @@ rm -f "$T/script.csv"
 # ---- an optional file that is there but cannot be read is an error, not skipped (issue 18 §2)
 newline; ln -s "$T/l/no-such-file" "$T/l/heading.csv"
 expect "heading (optional): a dangling link" "$T/l/heading.csv:0: cannot open: No such file or directory" runl
-# unreadable (chmod 000): root reads it anyway, so this case runs as nobody when it can
+# unreadable (chmod 000): root reads it anyway, so this case runs as nobody when it can.  The
+# program and the stock are copied into $T first: a clone in a private directory (root's home,
+# a mktemp -d: 0700) is out of nobody's reach (issue 25); under valgrind $E is a wrapper script,
+# whose binary and suppressions are copied too
+as_nobody() { setpriv --reuid=nobody --regid=nogroup --clear-groups env XDG_CACHE_HOME=/nonexistent "$@"; }
 if [ "$(id -u)" = 0 ] && command -v setpriv >/dev/null && id nobody >/dev/null 2>&1; then
-    newline; chmod 755 "$T"; chmod -R a+rX "$T/l"; chmod 000 "$T/l/heading.csv" 2>/dev/null || { printf 'km,heading_deg\n0,90\n' > "$T/l/heading.csv"; chmod 000 "$T/l/heading.csv"; }
-    expect "heading (optional): unreadable (as nobody)" "$T/l/heading.csv:0: cannot open: Permission denied" \
-        setpriv --reuid=nobody --regid=nogroup --clear-groups env XDG_CACHE_HOME=/nonexistent "$E" run --line "$T/l" --stock stock/592 --driver-model flatout
+    newline; newstock; chmod 755 "$T"; mkdir -p "$T/bin"
+    if [ "$(head -c 2 "$E")" = "#!" ]; then
+        cp "$(sed -n 's/^BIN=//p' "$E")" "$T/bin/ecodrive.real"; cp "$(sed -n 's/^SUPP=//p' "$E")" "$T/bin/valgrind.supp"
+        sed "s#^BIN=.*#BIN=$T/bin/ecodrive.real#; s#^SUPP=.*#SUPP=$T/bin/valgrind.supp#" "$E" > "$T/bin/ecodrive"
+    else
+        cp "$E" "$T/bin/ecodrive"
+    fi
+    chmod -R a+rX "$T/l" "$T/s" "$T/bin"; chmod 755 "$T/bin/ecodrive"
+    chmod 000 "$T/l/heading.csv" 2>/dev/null || { printf 'km,heading_deg\n0,90\n' > "$T/l/heading.csv"; chmod 000 "$T/l/heading.csv"; }
+    if as_nobody sh -c 'cd / && "$0" --help' "$T/bin/ecodrive" >/dev/null 2>&1; then
+        expect "heading (optional): unreadable (as nobody)" "$T/l/heading.csv:0: cannot open: Permission denied" \
+            as_nobody sh -c 'cd / && "$0" run --line "$1" --stock "$2" --driver-model flatout' "$T/bin/ecodrive" "$T/l" "$T/s"
+    else
+        echo "cli.sh: skipped 'unreadable (as nobody)': nobody cannot run a copy of $E in $T" >&2
+    fi
 fi
 
 # ---- names: well-formed UTF-8 without control characters (issue 18 §3)
@@ -228,7 +244,7 @@ n=$((n + 1)); out=$("$E" compare "$T/nolog.csv" --line lines/test-stop --stock s
 n=$((n + 1)); out=$("$E" optimize --line "$T/l" --stock stock/592 --json 2>/dev/null); rc=$?
 [ $rc -eq 1 ] && [ "$out" = '{"error":"'"$T"'/l/speed.csv:2: limit 0 km/h must be above 0 and at most 500 km/h"}' ] || fail "optimize --json error: exit $rc: $out"
 n=$((n + 1)); out=$("$E" run --line lines/nonesuch --driver-model flatout --json 2>/dev/null); rc=$?
-[ $rc -eq 2 ] && [ "$out" = '{"error":"line '"'lines/nonesuch'"' not found (a directory, or an id under lines/)"}' ] || fail "run --json bad line: exit $rc: $out"
+[ $rc -eq 2 ] && [ "$out" = '{"error":"line '"'lines/nonesuch'"' not found: no such directory; known lines: '"$(ls lines | tr '\n' ' ' | sed 's/ $//')"'"}' ] || fail "run --json bad line: exit $rc: $out"
 
 # ---- run --json: the SPEC §4 keys
 n=$((n + 1))

@@ -1,10 +1,15 @@
 #!/bin/sh
 # Data found from anywhere (issue 15, finding 10; release build: it runs `make install`):
-#   1  from a directory outside the repository, `--line demo` is not found without a data path;
+#   1  from a directory outside the repository, the build tree's program finds `--line demo` in
+#      its source tree (issue 25); a copy of it with no data beside it does not, and says where
+#      it looked and which ids it knows there, with "did you mean";
 #   2  with $ECODRIVE_DATA naming the data (lines/, stock/) it is;
 #   3  `make install PREFIX=DIR` puts the program in DIR/bin and the data in DIR/share/ecodrive
 #      (lines, stock, scores/policy.ini); the installed program started from elsewhere finds
 #      the demo line and the 592 by id;
+#   3b a second `make install PREFIX=OTHER` rebuilds the PREFIX compiled in (a copy of the
+#      installed program outside its bin/ finds OTHER's data); `make uninstall` removes what
+#      install put there; DESTDIR puts the files under it (issue 25);
 #   4  `ecodrive drive` started from elsewhere in a terminal (tmux) starts on the demo line.
 REPO=$PWD
 . tests/sh/lib.sh
@@ -14,9 +19,17 @@ cd "$T/away" || exit 1
 run_demo() { "$@" run --line demo --driver-model coast >"$T/out" 2>"$T/err"; }
 
 n=$((n + 1))
+env -u ECODRIVE_DATA "$BIN" run --line demo --driver-model coast >"$T/out" 2>"$T/err" \
+    || fail "1: the build tree's program from $T/away: $(head -c 300 "$T/err")"
+grep -q "fuel" "$T/out" || fail "1: no run summary"
+n=$((n + 1))
 if [ ! -d /usr/local/share/ecodrive ]; then
-    env -u ECODRIVE_DATA "$BIN" run --line demo --driver-model coast >"$T/out" 2>"$T/err" && fail "1: found demo from $T/away without a data path"
-    grep -q "line 'demo' not found" "$T/err" || fail "1: no 'not found' message: $(cat "$T/err")"
+    mkdir -p "$T/lone" "$T/data/lines/deme"
+    cp "$BIN" "$T/lone/ecodrive"
+    ECODRIVE_DATA=$T/data "$T/lone/ecodrive" run --line demo --driver-model coast >"$T/out" 2>"$T/err"
+    rc=$?
+    want="ecodrive: line 'demo' not found: not a directory, nor lines/demo in ., $T/data, /usr/local/share/ecodrive; known lines: deme (did you mean 'deme'?)"
+    [ $rc = 2 ] && [ "$(cat "$T/err")" = "$want" ] || fail "1: a lone copy: exit $rc: $(cat "$T/err")"
 fi
 
 n=$((n + 1))
@@ -32,6 +45,18 @@ done
 env -u ECODRIVE_DATA -u ECODRIVE_POLICY sh -c 'cd /tmp && "$0" run --line demo --stock 592 --driver-model coast' "$T/p/bin/ecodrive" \
     >"$T/out" 2>"$T/err" || fail "3: the installed program from /tmp: $(head -c 300 "$T/err")"
 grep -q "fuel" "$T/out" || fail "3: no run summary from the installed program"
+
+n=$((n + 1))
+make -C "$REPO" --no-print-directory -s install PREFIX="$T/q" >"$T/make.out" 2>&1 || fail "3b: make install: $(tail -5 "$T/make.out")"
+mkdir -p "$T/lone2"
+cp "$T/q/bin/ecodrive" "$T/lone2/ecodrive"
+env -u ECODRIVE_DATA -u ECODRIVE_POLICY sh -c 'cd / && "$0" run --line demo --stock 592 --driver-model coast' "$T/lone2/ecodrive" \
+    >"$T/out" 2>"$T/err" || fail "3b: installed for $T/q, moved out of bin/: $(head -c 300 "$T/err")"
+make -C "$REPO" --no-print-directory -s uninstall PREFIX="$T/q" >"$T/make.out" 2>&1 || fail "3b: make uninstall: $(tail -5 "$T/make.out")"
+[ ! -e "$T/q/bin/ecodrive" ] && [ ! -e "$T/q/share/ecodrive" ] || fail "3b: make uninstall left $(cd "$T/q" && find . | head -5)"
+make -C "$REPO" --no-print-directory -s install PREFIX=/usr DESTDIR="$T/d" >"$T/make.out" 2>&1 || fail "3b: make install DESTDIR: $(tail -5 "$T/make.out")"
+[ -x "$T/d/usr/bin/ecodrive" ] && [ -f "$T/d/usr/share/ecodrive/lines/demo/line.ini" ] || fail "3b: DESTDIR: $(cd "$T/d" && find . | head -5)"
+make -C "$REPO" --no-print-directory -s install PREFIX="$T/p" >"$T/make.out" 2>&1 || fail "3b: make install again: $(tail -5 "$T/make.out")"
 
 n=$((n + 1))
 if command -v tmux >/dev/null; then

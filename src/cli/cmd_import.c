@@ -200,8 +200,8 @@ EdStatus cmd_export(int argc, char **argv)
     const char *dir = setup_resolve(arg, kind, buf, sizeof buf);
     struct stat stt;
     if (stat(dir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
-        fprintf(stderr, "ecodrive: %s '%s' not found (a directory, or an id under %s/)\n",
-                rs.line_arg ? "line" : "stock", arg, kind);
+        char why[ED_ERR_MSG];
+        fprintf(stderr, "ecodrive: %s\n", setup_not_found(arg, kind, why, sizeof why));
         return ED_BAD_USAGE;
     }
     int r;

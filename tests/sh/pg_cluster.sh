@@ -10,10 +10,11 @@ PG_BIN=$(ls -d /usr/lib/postgresql/*/bin 2>/dev/null | sort -V | tail -1)
 PG_DIR=
 PG_URI=
 
-# run a server binary as the cluster's owner
+# run a server binary as the cluster's owner, from / (a clone in a private directory — root's
+# home, a mktemp -d — is no directory postgres may enter: "could not change directory")
 pg_as() {
     if [ "$(id -u)" = 0 ]; then
-        runuser -u postgres -- "$@"
+        (cd / && runuser -u postgres -- "$@")
     else
         "$@"
     fi
