@@ -45,7 +45,7 @@ def run(*args):
 def model(track):
     return ["--line", LD[track], "--stock", S]
 
-# the truth of each hidden case, in the SPEC §4 keys (tests/truth.c truth_case)
+# the truth of each hidden case, in the the docs/formats.md keys (tests/truth.c truth_case)
 TRUTH = {"none": "-", "curve": "curve rockl x 1", "tunnel": "tunnel factor 2", "wind": "wind 30 km/h from 45 deg",
          "mass": "mass 160 t (stock 135)", "traction": "traction share 0.75",
          "davis": "davis A,B,C x 1.3 (2.41->3.13 kN, 0.0247->0.0321, 0.00057->0.000741)",

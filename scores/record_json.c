@@ -118,7 +118,7 @@ int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
     if (!po)
         return -1;
     add_parts(po, &r->parts, dg);
-    /* what judged the run: the options as an object (SPEC §4), the policy's values */
+    /* what judged the run: the options as an object (docs/formats.md), the policy's values */
     if (keep) {
         if (r->options)
             cJSON_AddStringToObject(o, "options_text", r->options);

@@ -122,7 +122,7 @@ int  store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km,
 
 /* ---- records ---- */
 
-/* The model options a run was made with, as one canonical JSON text (SPEC §4 `options`):
+/* The model options a run was made with, as one canonical JSON text (docs/formats.md `options`):
  * {"dx_km":0.1,"nx":1,"effects":{"curve":{"formula":"r8","scale":1},…}} — effects in the
  * registry's order, parameters in their definition's order, named choices as names,
  * numbers in the shortest form that reads back exactly.  nx is the number of mass

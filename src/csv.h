@@ -1,4 +1,4 @@
-/* csv.h — a small, bounded, streaming CSV reader for the SPEC §3 formats.
+/* csv.h — a small, bounded, streaming CSV reader for the docs/formats.md formats.
  *
  * Rules: UTF-8 text; an optional BOM; LF or CRLF line ends; a header row with
  * column names; `#` starts a comment line; blank lines are ignored; fields are

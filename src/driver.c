@@ -101,7 +101,7 @@ double driver_brake_curve_margin_ms(const Sim *sim, double x_m, double decel, do
 }
 
 /* Does a previewed step keep the driver's terms: under v_ms at its end and margin_kmh under
- * every limit on the way (a lower limit starting inside the step included, SPEC §2)? */
+ * every limit on the way (a lower limit starting inside the step included, docs/physics.md)? */
 static int step_keeps(const Sim *sim, const SimPreview *pv, double v_ms, double margin_kmh)
 {
     return pv->v_ms <= v_ms && sim_step_excess_kmh(sim, sim->s.x_m, sim->s.v_ms, pv->x_m, pv->v_ms) <= -margin_kmh;
@@ -213,7 +213,7 @@ static double driver_decide(void *self, const Sim *sim)
         sim_preview(sim, n, &pv);
         if (pv.status == SIM_STALLED && n == STOCK_NOTCHES)
             return n; /* let the engine report the stall */
-        /* under the target at the step's end, and under every limit on the way (SPEC §2) */
+        /* under the target at the step's end, and under every limit on the way (docs/physics.md) */
         if (step_keeps(sim, &pv, target + 1e-9, margin))
             return n;
     }

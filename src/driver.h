@@ -2,10 +2,10 @@
  *
  *   flatout  full notch up to the limit, holds it (the highest notch that stays
  *            under it), brakes at a fixed rate `decel_ms2` for limits and stops.
- *   coast    after 004 (Metro Tyne & Wear): full power up to Vt = f × line limit,
+ *   coast    after Powell & Palacin 2015 (Metro Tyne & Wear): full power up to Vt = f × line limit,
  *            then coasts; power again below c × line limit; brakes at rate D for
  *            limits and stops.  Defaults f = 0.87 and D = 0.58 m/s² are the means
- *            of 004 Table 1; c = 0.75 (Lukaszewicz-style lower limit, assumed).
+ *            of Powell & Palacin 2015 Table 1; c = 0.75 (Lukaszewicz-style lower limit, assumed).
  * Both brake with the smallest position that meets their rate (brake curves
  * v² = V² + 2·D·(x_target − x) to every lower limit and scheduled stop ahead).
  */

@@ -20,12 +20,12 @@
 #define EFFECT_MAX        16
 
 typedef struct EffectParam {
-    const char *key;           /* SPEC §4 parameter key */
+    const char *key;           /* docs/formats.md parameter key */
     const char *unit;
     double      def, lo, hi;   /* default (NAN: inherit from the stock/line/log) and bounds */
     const char *const *names;  /* non-NULL: a named choice, the value is the index */
     const char *help;
-    int         fit;           /* 1: `ecodrive fit` estimates it (the SPEC §4 params keys) */
+    int         fit;           /* 1: `ecodrive fit` estimates it (the docs/formats.md params keys) */
 } EffectParam;
 
 /* What an effect may change for the whole train (SI units). */

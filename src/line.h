@@ -1,7 +1,7 @@
 /* line.h — a line (route): geometry, limits and timetable, loaded from lines/<id>/.
  *
  * Distances are km from the line's origin along the run; altitudes m; limits km/h;
- * times seconds after midnight.  See SPEC §3 for the files.
+ * times seconds after midnight.  See docs/formats.md for the files.
  */
 #ifndef ED_LINE_H
 #define ED_LINE_H

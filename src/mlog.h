@@ -1,4 +1,4 @@
-/* mlog.h — measured runs (logs): `time_s,km,speed_kmh,notch[,fuel_l]`, SPEC §3.
+/* mlog.h — measured runs (logs): `time_s,km,speed_kmh,notch[,fuel_l]`, docs/formats.md.
  *
  * Loading checks every row; it reports and repairs what a recorder really does:
  * gaps in time, repeated timestamps (dropped), and GPS jumps (km moving faster or

@@ -1,5 +1,5 @@
 /* railml.h — railML 3.x infrastructure in (https://www.railml.org; railML® is a registered
- * trademark of railML.org), a documented subset, as a SPEC §3 line directory.
+ * trademark of railML.org), a documented subset, as a docs/formats.md line directory.
  *
  * The subset (README "Real lines: railML"): one netElement with a length (one track; the line
  * runs along it from 0 to its length), positions on it as intrinsic coordinates (0 … 1 ×

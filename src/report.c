@@ -100,7 +100,7 @@ void report_text_part(FILE *fp, const Sim *sim, int from, int to, const char *co
     }
 }
 
-/* run --json's figures (SPEC §4), in the order written: time, distance, fuel, cost, energy; then
+/* run --json's figures (docs/formats.md), in the order written: time, distance, fuel, cost, energy; then
  * (after the score) the delay and the advices */
 #define TOT(key, kind, m) ED_JSON_FIELD(RunTotals, key, kind, m)
 static const EdJsonField totals_energy[] = {

@@ -1,5 +1,5 @@
 /* report.h — the figures of a finished run, as text for people and as JSON
- * (SPEC §4 keys) for tools. */
+ * (the docs/formats.md keys) for tools. */
 #ifndef ED_REPORT_H
 #define ED_REPORT_H
 
@@ -29,7 +29,7 @@ void report_text(FILE *fp, const Sim *sim, const char *controller, double score)
  * "part A – B, timetable H:MM:SS" line, and only its timing points, after from up to to. */
 void report_text_part(FILE *fp, const Sim *sim, int from, int to, const char *controller, double score);
 
-/* JSON object with the SPEC §4 `run --json` keys and the timing points.
+/* JSON object with the docs/formats.md `run --json` keys and the timing points.
  * Caller frees with cJSON_Delete. */
 cJSON *report_json(const Sim *sim, const char *controller, double score);
 

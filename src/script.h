@@ -1,4 +1,4 @@
-/* script.h — driving scripts (`km,notch`, SPEC §3) and the controller that plays them.
+/* script.h — driving scripts (`km,notch`, docs/formats.md) and the controller that plays them.
  *
  * A row sets the control from its km on; rows apply in file order as the head
  * reaches their km.  A row at the same km as the row before it waits until the

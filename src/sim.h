@@ -1,4 +1,4 @@
-/* sim.h — the distance-step engine (SPEC §2, 003 eq. 1–7).
+/* sim.h — the distance-step engine (docs/physics.md, Salvador Zuriaga 2016 eq. 1–7).
  *
  * The route is cut into steps of Δx (default 0.1 km); at every step the
  * controller gives a notch (1…6 traction, 0 idle/coast, 0…−max_position brake),
@@ -61,7 +61,7 @@ typedef struct SimEvent {
     double       value, value2;
 } SimEvent;
 
-/* One row of Table 4 (003), laid out as the spreadsheet's row (SPEC §3, trace.c): the state
+/* One row of Table 4 (Salvador Zuriaga 2016), laid out as the spreadsheet's row (docs/formats.md, trace.c): the state
  * when the head is at km (speed, time, fuel so far, the limits in force from km on) and the
  * step that starts there (notch, effort and resistance at km, acceleration from them, the
  * step's time, rpm, fuel flow and gear), so that a row satisfies eq. 1 by itself. */

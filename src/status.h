@@ -3,7 +3,7 @@
  * One convention for every command (src/cli/cmd_*.c) and the setup they share
  * (src/setup.c): a step returns ED_GO_ON when the command goes on, anything else
  * ends it.  src/cli/main.c alone turns a command's status into the process's exit
- * code (SPEC §4, README "Exit codes"): done 0, failed (bad data) 1, bad usage 2, not
+ * code (docs/formats.md, README "Exit codes"): done 0, failed (bad data) 1, bad usage 2, not
  * stored 3, ended by signal n 128 + n.
  */
 #ifndef ED_STATUS_H

@@ -1,5 +1,5 @@
-/* trace.h — the trace CSV of a run: one row per distance step, Table 4 of 003
- * under the SPEC §3 column names.  Written to FILE.tmp and renamed on close, so
+/* trace.h — the trace CSV of a run: one row per distance step, Table 4 of Salvador Zuriaga 2016
+ * under the docs/formats.md column names.  Written to FILE.tmp and renamed on close, so
  * an interrupted run never leaves half a trace under the real name. */
 #ifndef ED_TRACE_H
 #define ED_TRACE_H
@@ -16,7 +16,7 @@ typedef struct TraceWriter {
     int     failed;
 } TraceWriter;
 
-/* The SPEC §3 header line, without newline. */
+/* The docs/formats.md header line, without newline. */
 extern const char trace_header[];
 
 int  trace_open(TraceWriter *w, const char *path, EdError *err);

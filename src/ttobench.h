@@ -4,7 +4,7 @@
  * A TTOBench track is stops, speed limits, gradients (‰, constant per section), curvatures
  * (radius at start and end of a section, "infinity" = straight, a clothoid in between) and,
  * since v1.4, tunnels ([position, length, cross section]); positions m or km.  It has no
- * timetable, no station names and no heading.  tto_import makes a SPEC §3 line directory of
+ * timetable, no station names and no heading.  tto_import makes a docs/formats.md line directory of
  * it, with a timetable sized by the flatout driver (+ a margin per section, as the shipped
  * lines: tools/retime.py).  tto_export_line / tto_export_stock write TTOBench track and
  * train files of a line and a stock.

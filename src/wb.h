@@ -5,7 +5,7 @@
  *                every stop from the measured stop point) and checks it fits the line;
  *   wb_replay    runs every section with the log's notches by distance (a Controller
  *                that returns the log's notch at the head's km) and fills the compare
- *                figures (SPEC §4): speed RMSE, fit %, running time, fuel, worst stretches;
+ *                figures (docs/formats.md): speed RMSE, fit %, running time, fuel, worst stretches;
  *   wb_diagnose  (wb_diagnose.c) residual force from the smoothed measured speed,
  *                regressed on the signature of every effect not yet in the model;
  *   wb_fit       (wb_fit.c) output-error fit of an effect's parameters on speed, time, fuel.
@@ -51,7 +51,7 @@ typedef struct WbStretch {
     int    nfeatures;
 } WbStretch;
 
-/* The compare figures (SPEC §4 `compare --json`). */
+/* The compare figures (docs/formats.md `compare --json`). */
 typedef struct WbFigures {
     double speed_rmse_kmh, fit_pct;
     double time_meas_s, time_model_s, time_error_s, time_error_pct;
@@ -126,7 +126,7 @@ typedef struct WbBin {
 #define WB_NFEATURES 6           /* tunnel, curve that matters, climb, descent, start, elsewhere */
 #define WB_GRADE_PERMILLE 5.0    /* a climb or descent: |gradient| at least this under the head */
 
-/* The radius below which a curve matters for train st: its resistance (Röckl, 000) is at least
+/* The radius below which a curve matters for train st: its resistance (Röckl, Rangelov) is at least
  * a tenth of the train's running resistance at 80 km/h (1126 m for the 592 at 135 t). */
 double wb_curve_matters_m(const Stock *st);
 
@@ -166,7 +166,7 @@ typedef struct WbCandidate {
 #define WB_MIMIC_R2        0.9  /* a candidate reproducing another's signature this well: not separable */
 #define WB_FAMILY_ALPHA    1e-3 /* family-wise error of the stepwise selection (Holm–Bonferroni) */
 
-/* A data check before physics (SPEC §4 diagnose `data_warnings`). */
+/* A data check before physics (docs/formats.md diagnose `data_warnings`). */
 typedef struct WbDataWarning {
     const char *kind;            /* "odometer_scale", "speed_scale", "channel_lag", "gaps" */
     char   message[200];
@@ -241,7 +241,7 @@ typedef struct WbFree {
     int    at_bound;
 } WbFree;
 
-/* A fit warning (SPEC §4 fit --json `warnings`): kind "at_bound", "unidentifiable", "no_gain". */
+/* A fit warning (docs/formats.md fit --json `warnings`): kind "at_bound", "unidentifiable", "no_gain". */
 typedef struct WbFitWarning {
     const char *kind;
     char   message[200];

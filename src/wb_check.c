@@ -1,4 +1,4 @@
-/* wb_check.c — data checks before physics (issue 14, finding 5; SPEC §4 diagnose
+/* wb_check.c — data checks before physics (issue 14, finding 5; docs/formats.md diagnose
  * `data_warnings`).  A recorder's defect looks like physics to a regression: a tacho
  * reading 2 % high is a train that pulls harder (`traction`), a notch channel 3 s late
  * a train that answers slowly.  So before diagnose looks for a missing effect it checks:

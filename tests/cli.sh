@@ -246,13 +246,13 @@ n=$((n + 1)); out=$("$E" optimize --line "$T/l" --stock stock/592 --json 2>/dev/
 n=$((n + 1)); out=$("$E" run --line lines/nonesuch --driver-model flatout --json 2>/dev/null); rc=$?
 [ $rc -eq 2 ] && [ "$out" = '{"error":"line '"'lines/nonesuch'"' not found: no such directory; known lines: '"$(ls lines | tr '\n' ' ' | sed 's/ $//')"'"}' ] || fail "run --json bad line: exit $rc: $out"
 
-# ---- run --json: the SPEC §4 keys
+# ---- run --json: the the docs/formats.md keys
 n=$((n + 1))
 json=$("$E" run --line lines/valencia-cuenca --stock stock/592 --driver-model coast --json)
 for k in time_s fuel_l fuel_l_per_km co2_kg cost score delay_s overspeed_events decel_events late_events; do
     printf '%s' "$json" | grep -q "\"$k\":" || fail "run --json lacks key $k"
 done
-# ---- the trace has the SPEC §3 columns
+# ---- the trace has the docs/formats.md columns
 n=$((n + 1))
 "$E" run --line lines/demo --stock stock/592 --driver-model flatout --trace "$T/t.csv" >/dev/null || fail "trace run"
 head -1 "$T/t.csv" | grep -qx 'km,pk,station,notch,speed_kmh,limit_kmh,max_kmh,time_s,clock,scheduled,diff_min,altitude_m,gradient_permille,wind_kmh,wind_from_deg,effort_kN,resistance_kN,accel_ms2,dt_s,rpm,fuel_lph_engine,fuel_l,gear,advice,limit_change_kmh,stop_min' || fail "trace header"

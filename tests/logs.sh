@@ -1,5 +1,5 @@
 #!/bin/sh
-# The catalogue of bad measured logs (SPEC §3 `time_s,km,speed_kmh,notch[,fuel_l]`): each
+# The catalogue of bad measured logs (docs/formats.md `time_s,km,speed_kmh,notch[,fuel_l]`): each
 # case writes one malformed log and checks the exact `FILE:LINE: message` of
 # `ecodrive compare LOG --line tests/lines/wb-line --stock 592` and exit 1.  Then the
 # defects a recorder really has — repeated timestamps, a GPS jump, a gap, a GPS that

@@ -1,7 +1,7 @@
 #!/bin/sh
 # Issue 13 findings 1–3, on real runs and a real store: a score is judged the same way as
 # the runs it ranks against.  (1) a --dx 0.01 run and a stricter-policy run are not ranked
-# with default runs, and the leaderboard says what it compares (SPEC §4 keys); (2) an
+# with default runs, and the leaderboard says what it compares (the docs/formats.md keys); (2) an
 # aborted run (script 0,0, never moves) scores far below a finished flatout run and is not
 # ranked; history's trend counts finished runs only; (3) on demo flatout, coast, coast
 # --vt 0.95 and the optimizer's plan get four different scores in the expected order, with
@@ -27,7 +27,7 @@ expect_rc 0 "$E" run --line demo --script "$T/P.csv" --driver Plan --db "$DB" --
 s_plan=$(score_of)
 jq -e '.status == "finished" and .distance_km > 19.9 and .ref_kind == "plan" and (.ref_fuel_l > 0)
        and .options.dx_km == 0.1 and .options.nx == 1 and (.options.effects | type) == "object"
-       and (.policy_hash | length) == 16' "$T/out" >/dev/null || fail "run --json: SPEC §4 keys: $(cat "$T/out")"
+       and (.policy_hash | length) == 16' "$T/out" >/dev/null || fail "run --json: the docs/formats.md keys: $(cat "$T/out")"
 expect_rc 0 "$E" run --line demo --driver-model coast --driver Coast --db "$DB" --json
 s_coast=$(score_of)
 policy_default=$(jq -r .policy_hash "$T/out")
@@ -65,7 +65,7 @@ lt "$s_zero" "$(awk -v f="$s_flat" 'BEGIN { print f - 100 }')" || fail "0,0 run 
 expect_rc 0 "$E" run --line demo --script "$T/zero.csv"
 has "not finished 160.0"
 
-# --- the leaderboard: one group, said so, SPEC §4 keys
+# --- the leaderboard: one group, said so, the docs/formats.md keys
 expect_rc 0 "$E" scores leaderboard --line demo --db "$DB" --json
 jq -e 'has("line_hash") and has("stock_hash") and has("options") and has("policy_hash") and has("entries")' \
     "$T/out" >/dev/null || fail "leaderboard --json keys: $(cat "$T/out")"

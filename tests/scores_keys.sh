@@ -30,7 +30,7 @@ sed -i 's/^9,220$/9,221/' "$T/demo-grad/profile.csv"
 cp -r "$D/592" "$T/592-crlf"
 for f in "$T"/592-crlf/*; do sed -i 's/$/\r/' "$f"; done
 
-# line_hash and stock_hash of a run on line $1 with stock $2, from `scores export` (SPEC §4 keys)
+# line_hash and stock_hash of a run on line $1 with stock $2, from `scores export` (the docs/formats.md keys)
 k=0
 hashes() { k=$((k + 1))
     "$E" run --line "$1" --stock "$2" --driver-model coast --driver h --db "$T/h$k.db" >/dev/null 2>"$T/err" ||

@@ -1,4 +1,4 @@
-/* The model against the paper (issue 11): 003 Fig. 3-4 driven with the paper's own control,
+/* The model against the paper (issue 11): Salvador Zuriaga 2016 Fig. 3-4 driven with the paper's own control,
  * the 592's tank-to-wheel efficiency by notch, a lower limit entered too fast, and advice
  * counts that do not depend on the distance step.  The paper's figures are its simulator's
  * output (../shared/data/paper-003/), made with its explicit v² rule (about 8 % fast over the
@@ -61,7 +61,7 @@ static int probe_row(void *ctx, const Sim *sim, const SimRow *r)
     return 0;
 }
 
-/* 003 Fig. 3-4: notch 3 from Valencia Sant Isidre, notch 6 from km 0.2 (1350 rpm, then 1895). */
+/* Salvador Zuriaga 2016 Fig. 3-4: notch 3 from Valencia Sant Isidre, notch 6 from km 0.2 (1350 rpm, then 1895). */
 static void the_papers_control_gives_fig3_and_fig4(void **st)
 {
     (void)st;
@@ -74,7 +74,7 @@ static void the_papers_control_gives_fig3_and_fig4(void **st)
     Probe p = {.km = {1.0, 1.2, 4.7, 5.3}};
     sim_run(&w.sim, &c, probe_row, &p);
     double t12 = p.row[1].time_s, v10 = p.row[0].speed_kmh, f12 = p.row[1].fuel_l, v47 = p.row[2].speed_kmh;
-    printf("# 003 Fig. 3-4 | paper | before (issue 11) | now\n"
+    printf("# Salvador Zuriaga 2016 Fig. 3-4 | paper | before (issue 11) | now\n"
            "#   time at km 1.2     | 85 s     | 116.6 s   | %.1f s\n"
            "#   speed at km 1.0    | 77.6 km/h| 73.6 km/h | %.1f km/h\n"
            "#   fuel to km 1.2     | 4.59 l   | 5.41 l    | %.2f l\n"

@@ -449,7 +449,7 @@ static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
     fclose(in);
 }
 
-/* 003: a whole Valencia–Cuenca in a training session. A simple driver on the skip key
+/* Salvador Zuriaga 2016: a whole Valencia–Cuenca in a training session. A simple driver on the skip key
  * (power, brake at the braking point, release under the limit, leave after a stop)
  * gets there in fewer than 450 key presses: minutes, not the 3 h of the timetable. */
 static void test_valencia_cuenca_by_skip_in_few_keys(void **state)

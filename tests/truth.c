@@ -2,7 +2,7 @@
  *
  * Physics per mass point k (m_k = m/n, at head − (k+½)·L/n):
  *   resistance  m_k·g·i_k + A/n + B·v/n + (C/n)·T_f·v_air·|v_air| + m_k·c_curve(R_k)·s
- *               + starting (max(2·Röckl(R_k), min) fading to 0 at fade, 000)
+ *               + starting (max(2·Röckl(R_k), min) fading to 0 at fade, Rangelov)
  *   v_air = v + w·cos(from − heading_k) outside tunnels (wind from ahead adds)
  *   effort      TE(notch, v)·share, ≤ µ·m·g·powered; brake ≤ µ·m·g
  *   inertia     m + rotating mass of the stock (payload adds no rotating mass)
@@ -61,7 +61,7 @@ static int truth_case_one(const char *name, const Stock *st, TruthHidden *h)
     if (!strcmp(name, "none"))
         return 0;
     if (!strcmp(name, "curve")) {
-        h->curve_formula = 6; /* Röckl, as 000 calibrates */
+        h->curve_formula = 6; /* Röckl, as Rangelov calibrates */
         h->curve_scale = 1.0;
     } else if (!strcmp(name, "curvelaw")) {
         h->curve_formula = TRUTH_CURVE_POW15; /* steeper than every k/R: 3.65 kg/t at 300 m (Röckl 2.65) */
@@ -78,7 +78,7 @@ static int truth_case_one(const char *name, const Stock *st, TruthHidden *h)
     } else if (!strcmp(name, "davis")) {
         h->davis_scale[0] = h->davis_scale[1] = h->davis_scale[2] = 1.3;
     } else if (!strcmp(name, "starting")) {
-        h->starting_min_kg_per_t = 10.0; /* old stock on a frosty morning (000: raise the minimum then) */
+        h->starting_min_kg_per_t = 10.0; /* old stock on a frosty morning (Rangelov: raise the minimum then) */
     } else if (!strcmp(name, "adhesion")) {
         h->mu = 0.09;
     } else {
@@ -522,7 +522,7 @@ static double train_limit_kmh(const Train *tr, double x)
 }
 
 /* The script's control at (x, at rest, dwell served): rows whose km the head has reached
- * apply in order, and so do rows written at the km of the stop the train stands at (SPEC §3:
+ * apply in order, and so do rows written at the km of the stop the train stands at (docs/formats.md:
  * such a row takes effect when the train leaves that stop, wherever it came to rest); a row
  * at the same km as the one before waits for rest and the dwell. */
 static double script_notch(const ScriptRow *rows, int n, int *next, double notch, double x, int ready, double stop_km)

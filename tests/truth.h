@@ -2,7 +2,7 @@
  *
  * It is deliberately NOT the FDM engine (src/sim.c): it integrates in time (Heun,
  * dt ≤ 0.05 s) a train of nmass ≥ 10 point masses spread over its length, driven by
- * its own virtual driver, and records a 1 Hz log (SPEC §3) with measurement noise.
+ * its own virtual driver, and records a 1 Hz log (docs/formats.md) with measurement noise.
  * It reads the same Line and Stock structs and uses curve_specific_N_per_kg for the
  * curve formulas, but every force is written here again, so a test that finds a
  * hidden effect in its log is not the engine agreeing with itself.
@@ -64,7 +64,7 @@ void truth_options_default(TruthOptions *o);
 /* The test cases: "none", "curve", "tunnel", "wind", "mass", "traction", "davis",
  * "starting", "adhesion", and "curvelaw" (a curve law none of the model's formulas is);
  * "a+b" hides both.  Fills h; returns 0, or -1 for an unknown name.
- * truth_case_value gives the value `fit` must recover (the SPEC §4 key in *key). */
+ * truth_case_value gives the value `fit` must recover (the docs/formats.md key in *key). */
 int    truth_case(const char *name, const Stock *st, TruthHidden *h);
 double truth_case_value(const char *name, const Stock *st, const char **key);
 extern const char *const truth_case_names[]; /* NULL-terminated, "none" first */
@@ -83,7 +83,7 @@ typedef struct TruthDrive {
     int    finished;         /* came to rest at the terminus */
 } TruthDrive;
 
-/* Drive a `km,notch` script (SPEC §3) from the origin through the truth train (its own
+/* Drive a `km,notch` script (docs/formats.md) from the origin through the truth train (its own
  * forces, the stock's default curve and tunnel effects and the wind of the line's [weather]
  * as the CLI has them, nothing hidden; Heun at dt_s ≤ 0.1 s; 0: 0.05 s), never through the engine:
  * rows apply when the head reaches their km; a row at the same km as the one before waits

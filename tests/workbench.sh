@@ -7,12 +7,12 @@ L="--line tests/lines/wb-line --stock tests/stock/r1/592"
 lsan_ignore_fontconfig
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-# compare: SPEC §4 keys, numbers that fit a clean log
+# compare: the docs/formats.md keys, numbers that fit a clean log
 $E compare tests/data/wb-none.csv $L --json >"$T/c.json" || fail "compare exits non-zero"
 for k in speed_rmse_kmh time_error_s time_error_pct fuel_error_l fuel_error_pct fit_pct worst; do
     grep -q "\"$k\":" "$T/c.json" || fail "compare --json lacks $k"
 done
-# where it fails: error tables by speed band and by feature, added beside SPEC's keys
+# where it fails: error tables by speed band and by feature, added beside docs/formats.md's keys
 $E compare tests/data/wb-tunnel.csv $L --json >"$T/c2.json" || fail "compare tunnel --json"
 python3 -c "
 import json, sys

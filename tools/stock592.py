@@ -1,19 +1,19 @@
 #!/usr/bin/env python3
-"""stock592.py - rebuild stock/592/traction.csv from 003's evidence, refit Davis to Fig. 3, and
+"""stock592.py - rebuild stock/592/traction.csv from Salvador Zuriaga 2016's evidence, refit Davis to Fig. 3, and
 print the tank-to-wheel efficiency of every notch by speed band (stock/592/README.md).
 
     python3 tools/stock592.py traction > stock/592/traction.csv
-    python3 tools/stock592.py davis                     # the fit to 003 Fig. 3, residuals
+    python3 tools/stock592.py davis                     # the fit to Salvador Zuriaga 2016 Fig. 3, residuals
     python3 tools/stock592.py efficiency [traction.csv] # the table (default: the rule itself)
 
 The rule (stock/592/README.md, "traction.csv"):
     wheel power in notch n, gear g:  P = min(P_env(v), eta_W * (Q_g,n(v) - Q_g,0) * engines * LHV)
     effort:                          F = min(F_start,n, P / v)
-  P_env(v)   the converter's full-notch envelope, fitted to 003 Fig. 3's notch-6 rows:
+  P_env(v)   the converter's full-notch envelope, fitted to Salvador Zuriaga 2016 Fig. 3's notch-6 rows:
              745 kW * (1 - 0.84 (1 - v/80)^2) below 80 km/h, 745 kW above;
   eta_W      one Willans efficiency (wheel power per fuel above idle), 0.384, for every notch and gear;
-  Q          003 Tables 2 and 3 (fuel.csv), per engine; Q_g,0 the idle flow of the gear;
-  F_start,n  103 kN (003 Fig. 3, notch 3 at rest) scaled by (rpm_n / 1350)^2 below notch 3.
+  Q          Salvador Zuriaga 2016 Tables 2 and 3 (fuel.csv), per engine; Q_g,0 the idle flow of the gear;
+  F_start,n  103 kN (Salvador Zuriaga 2016 Fig. 3, notch 3 at rest) scaled by (rpm_n / 1350)^2 below notch 3.
 Only the standard library is used.
 """
 import csv
@@ -27,10 +27,10 @@ FIG3 = os.path.join(HERE, "..", "..", "shared", "data", "paper-003", "fig3.csv")
 LHV_MJ_PER_L = 35.8          # diesel, lower heating value per litre (issue 11; 42.6 MJ/kg x 0.84 kg/l)
 ENGINES = 4
 ETA_W = 0.384                # wheel power / (fuel - idle fuel), every notch and gear
-P_ENV_KW = 745.0             # converter envelope plateau (003 Fig. 3, notch 6, 75-83 km/h)
-F_START_KN = 103.0           # 003 Fig. 3 row km 0: notch 3 (1350 rpm) at rest
+P_ENV_KW = 745.0             # converter envelope plateau (Salvador Zuriaga 2016 Fig. 3, notch 6, 75-83 km/h)
+F_START_KN = 103.0           # Salvador Zuriaga 2016 Fig. 3 row km 0: notch 3 (1350 rpm) at rest
 GEAR2_KMH = 90.0
-RPM1 = [750, 870, 1130, 1350, 1600, 1850, 1950]          # 003 Table 2
+RPM1 = [750, 870, 1130, 1350, 1600, 1850, 1950]          # Salvador Zuriaga 2016 Table 2
 Q1 = [1.3, 4.2, 10.0, 18.0, 26.2, 39.7, 60.6]             # l/h per engine, Table 2
 Q2 = [1.33, 10.0, 18.0, 29.0, 35.0, 46.0, None]           # Table 3 (notch 6: 0.0287 rpm + 6.4911)
 SPEEDS = [0, 2.5, 5, 7.5, 10, 12.5, 15, 17.5, 20] + list(range(25, 90, 5)) + [89.9] + list(range(90, 145, 5))
@@ -70,10 +70,10 @@ def rule_effort_kn(n, v_kmh, gear=None):
 
 def print_traction():
     print("# Renfe 592.200 tractive effort at the wheel, whole unit (4 engines), kN, linear between rows.")
-    print("# RECONSTRUCTED from 003 (Fig. 3 rows, Tables 2-3) by tools/stock592.py; basis in README.md:")
+    print("# RECONSTRUCTED from Salvador Zuriaga 2016 (Fig. 3 rows, Tables 2-3) by tools/stock592.py; basis in README.md:")
     print("# P = min(P_env(v), %.3f x (Q - Q_idle) x 4 engines x %.1f MJ/l), F = min(F_start, P/v)" % (ETA_W, LHV_MJ_PER_L))
-    print("# P_env = 745 kW (1 - 0.84 (1 - v/80)^2) below 80 km/h, 745 kW above (003 Fig. 3 notch 6)")
-    print("# F_start = 103 kN (003 Fig. 3, notch 3 at rest) x min(1, (rpm/1350)^2); rows below 90 km/h first gear")
+    print("# P_env = 745 kW (1 - 0.84 (1 - v/80)^2) below 80 km/h, 745 kW above (Salvador Zuriaga 2016 Fig. 3 notch 6)")
+    print("# F_start = 103 kN (Salvador Zuriaga 2016 Fig. 3, notch 3 at rest) x min(1, (rpm/1350)^2); rows below 90 km/h first gear")
     print("# (Table 2 fuel), from 90 km/h second gear (Table 3 fuel): the 89.9 and 90 rows carry the shift")
     print("speed_kmh,n1,n2,n3,n4,n5,n6")
     for v in SPEEDS:

@@ -58,7 +58,7 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
         return ed_fail(err, "", 0, "out of memory");
     }
     c->driver = "anonymous";
-    c->comp_idx = 3; /* 8×: 003 drives 6–8 × faster than real time */
+    c->comp_idx = 3; /* 8×: Salvador Zuriaga 2016 drives 6–8 × faster than real time */
     c->score = NAN;
     c->graph = 0;
     c->worst = -1;

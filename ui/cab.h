@@ -216,7 +216,7 @@ void cab_end(Cab *c, int aborted);
  * pending_path, status.  Idempotent. */
 void cab_record(Cab *c);
 
-/* Write every kept row as a trace CSV (SPEC §3) to path. Returns 0 or -1 with err. */
+/* Write every kept row as a trace CSV (docs/formats.md) to path. Returns 0 or -1 with err. */
 int  cab_write_trace(const Cab *c, const char *path, EdError *err);
 
 /* Where aborted runs go: $XDG_DATA_HOME/ecodrive, else ~/.local/share/ecodrive

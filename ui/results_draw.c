@@ -1,4 +1,4 @@
-/* results_draw.c — the results screen: totals, score, timing points and 003's four
+/* results_draw.c — the results screen: totals, score, timing points and Salvador Zuriaga 2016's four
  * graphs drawn in the terminal (braille dots in UTF-8, characters otherwise). */
 #include "runplot.h"
 #include "ui.h"

@@ -1,4 +1,4 @@
-/* runplot.h — the four results graphs of 003 §3.5 as data, for any renderer.
+/* runplot.h — the four results graphs of Salvador Zuriaga 2016 §3.5 as data, for any renderer.
  *
  *   1  time–distance ("gear graphic"): km against the time of day, actual and timetable
  *   2  speed and the maximum speed over the altitude profile (against km)

@@ -1,4 +1,4 @@
-/* ecodrive batch — many headless runs in one process, in parallel (SPEC §4, issue 16).
+/* ecodrive batch — many headless runs in one process, in parallel (docs/formats.md, issue 16).
  *
  * The jobs file is read and checked first (a bad row becomes that job's error); each line and
  * stock named is loaded once and shared, read-only, by the threads that run its jobs; the
@@ -361,7 +361,7 @@ static int read_jobs(Batch *b)
 
 /* ---- running ---- */
 
-/* The JSON line of a job that did not run: job, error, the SPEC §4 keys as null. */
+/* The JSON line of a job that did not run: job, error, the the docs/formats.md keys as null. */
 static char *error_line(const BatchJob *j)
 {
     static const char *const keys[] = {"time_s", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "score", "delay_s",

@@ -23,7 +23,7 @@ static const char drive_help[] =
     "\n"
     "Drives the line in the terminal cab (80x24 or larger): notch and brake keys,\n"
     "time compression 1-64x, skip to the next event, advices as they happen, a ghost\n"
-    "of the optimizer's fuel-minimal plan (g), the results and 003's four graphs at\n"
+    "of the optimizer's fuel-minimal plan (g), the results and Salvador Zuriaga 2016's four graphs at\n"
     "the end.  Press h in the cab for every key.\n"
     "\n"
     "  --from STATION        practise a part: start at rest at this scheduled stop at its\n"

@@ -14,7 +14,7 @@ static const char import_help[] =
     "usage: ecodrive import ttobench TRACK.json --out DIR [options]\n"
     "       ecodrive import railml FILE.xml --out DIR [options]\n"
     "\n"
-    "Makes a line directory (SPEC §3: line.ini, profile.csv, speed.csv, stations.csv,\n"
+    "Makes a line directory (docs/formats.md: line.ini, profile.csv, speed.csv, stations.csv,\n"
     "curves.csv, tunnels.csv where the track has them, and a README.md saying what came\n"
     "from the file and what was added) of a TTOBench track file.  TTOBench tracks have no\n"
     "timetable: each section's running time is the flatout driver's with --stock plus\n"

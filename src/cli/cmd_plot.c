@@ -1,6 +1,6 @@
 /* ecodrive plot — the cab's four results graphs (runplot.h) for a run, written to
  * a PNG, SVG or PDF file by the one cairo renderer (ui/plot.h).  The run is a driving script, a virtual
- * driver, a trace CSV (SPEC §3) written by run --trace or the cab, or a run in the score store (its
+ * driver, a trace CSV (docs/formats.md) written by run --trace or the cab, or a run in the score store (its
  * stored trace).  The reference plan (the score's, scores/report.h) is drawn over it, dashed. */
 #include "cmd_scores_desk.h"
 #include "commands.h"
@@ -22,7 +22,7 @@ static const char plot_help[] =
     "usage: ecodrive plot --line L --stock S (--script F | --driver-model M | --trace F) --out FILE\n"
     "       ecodrive plot RUN [--db FILE] --out FILE\n"
     "\n"
-    "Writes the four results graphs of a run (003 section 3.5: time-distance against the\n"
+    "Writes the four results graphs of a run (Salvador Zuriaga 2016 section 3.5: time-distance against the\n"
     "timetable, speed and maximum speed over the profile, notch over the profile, fuel\n"
     "flow and cumulative fuel) to FILE; its extension picks the format: .png .svg .pdf\n"
     "The reference plan (the optimizer's, as the score's `plan` reference) is drawn over\n"

@@ -30,7 +30,7 @@ static const char compare_help[] =
     "section and overall, fuel error (when the log has fuel_l) and the worst stretches\n"
     "with what the track has there.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --trace F             measured and model side by side at every log row (CSV)\n"
     "  --plot F              speed and error along km, tunnels and curves marked (.png .svg .pdf)\n"
     WB_STEP_NOTE;
@@ -43,7 +43,7 @@ static const char diagnose_help[] =
     "candidate explains a significant share.  The speed error left is set against the\n"
     "log's noise floor; far above it with no candidate, each candidate is screened by a fit.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --plot F              residual force along km, tunnels and curves shaded, the windows\n"
     "                        supporting the leading candidates (.png .svg .pdf)\n"
     WB_STEP_NOTE;
@@ -55,7 +55,7 @@ static const char fit_help[] =
     "not given is chosen by the fit.  Prints them with their uncertainty, the compare\n"
     "figures before and after, and the [effects] line to add to the stock.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --write DIR           write a copy of the stock with the [effects] line to DIR\n"
     "                        (name DIR after the stock, e.g. fitted/592, so logs still match)\n"
     "  --plot F              measured, model before and after, and the errors (.png .svg .pdf)\n"
@@ -1288,7 +1288,7 @@ static const char calibrate_help[] =
     "  --out DIR             where to write the calibrated stock (required; new or empty)\n"
     "  --validate LOG        a held-out log of the same stock to check it on (repeatable)\n"
     "  --hold NAME           keep effect NAME of the model as it is\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n" WB_STEP_NOTE;
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n" WB_STEP_NOTE;
 
 typedef struct CalArgs {
     WbArgs w;                    /* w.rs, w.json, w.hold */

@@ -1,5 +1,5 @@
 /* json_error.h — with --json, a failing command also prints {"error": "FILE:LINE: message"}
- * on stdout (SPEC's machine-readable output), its message staying on stderr as well.
+ * on stdout (docs/formats.md's machine-readable output), its message staying on stderr as well.
  *
  * One place for every command: main() starts it when the command's arguments hold --json,
  * stderr is then a pass-through stream (unbuffered, written to fd 2 at once) that keeps the

@@ -28,7 +28,7 @@ static const Command commands[] = {
     {"export", cmd_export, "a line or the stock as TTOBench JSON"},
 };
 
-/* The exit code of what a command came to (SPEC §4; README "Exit codes"). */
+/* The exit code of what a command came to (docs/formats.md; README "Exit codes"). */
 static int exit_code(EdStatus s)
 {
     switch (s) {

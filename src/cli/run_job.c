@@ -69,7 +69,7 @@ cJSON *run_job_json(const RunDone *d, const char *driver)
     cJSON *o = report_json(d->sim, d->ctl_name, scored ? d->rec.parts.score : NAN);
     if (!o)
         return NULL;
-    /* SPEC §4: status by the store's name, what the run was judged with */
+    /* docs/formats.md: status by the store's name, what the run was judged with */
     cJSON_ReplaceItemInObjectCaseSensitive(o, "status",
                                            cJSON_CreateString(store_status_name(store_status_from_sim(d->sim))));
     if (scored) {

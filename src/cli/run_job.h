@@ -48,7 +48,7 @@ typedef struct RunDone {
  * could not start (sim_init, the trace file) and d holds nothing. */
 int run_job(const RunJob *j, RunDone *d, EdError *err);
 
-/* The `run --json` object of d (SPEC §4 keys; driver: the job's, for run_id); NULL when out of memory. */
+/* The `run --json` object of d (the docs/formats.md keys; driver: the job's, for run_id); NULL when out of memory. */
 cJSON *run_job_json(const RunDone *d, const char *driver);
 
 void run_done_free(RunDone *d);

@@ -1,5 +1,5 @@
 /* adhesion — tractive effort limited to µ × weight on the powered axles and brake
- * effort to µ × the whole weight (000: low adhesion, 0.20–0.33 typical dry). */
+ * effort to µ × the whole weight (Rangelov: low adhesion, 0.20–0.33 typical dry). */
 #include "../effects.h"
 
 #include <math.h>

@@ -1,11 +1,11 @@
 /* curve — curve resistance, per mass point, from the radius under it.
  * Formulas (specific resistance; kg/t = N/kN ≈ 9.81 N/t):
- *   r8        8/R kN/t                        (003, eq. 1)
+ *   r8        8/R kN/t                        (Salvador Zuriaga 2016, eq. 1)
  *   hay       623.7/R kg/t                    (Hay / classical)
  *   k600/k700/k800  k/R kg/t                  (classical k/R; k800 = Desdouits)
  *   desdouits 800/R kg/t
- *   rockl     650/(R−55) kg/t for R ≥ 300 m, 500/(R−30) below (Röckl, 000)
- *   r400      400/(R−20) kg/t                 (002)
+ *   rockl     650/(R−55) kg/t for R ≥ 300 m, 500/(R−30) below (Röckl, Rangelov)
+ *   r400      400/(R−20) kg/t                 (the CC203/CC206 paper)
  * times `scale` (1 = as published). */
 #include "../effects.h"
 
@@ -44,7 +44,7 @@ static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
 
 const EffectDef effect_curve = {
     .name = "curve",
-    .summary = "curve resistance m·c(R): r8 (003), hay, k600/k700/k800, desdouits, rockl (000), r400 (002)",
+    .summary = "curve resistance m·c(R): r8 (Salvador Zuriaga 2016), hay, k600/k700/k800, desdouits, rockl (Rangelov), r400 (the CC203/CC206 paper)",
     .signature = "a drag proportional to mass/R on curves, zero on straight track",
     .nparams = 2,
     .params = {{"formula", "", 0, 0, 7, formulas, "formula name"},

@@ -1,6 +1,6 @@
-/* starting — starting resistance (000): twice the curve resistance where there is
+/* starting — starting resistance (Rangelov): twice the curve resistance where there is
  * a curve, at least min_kg_per_t for any train, fading linearly to zero at fade_kmh.
- * The curve part uses Röckl, the formula 000 calibrates. */
+ * The curve part uses Röckl, the formula Rangelov calibrates. */
 #include "../effects.h"
 
 #define G 9.80665
@@ -21,7 +21,7 @@ static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
 
 const EffectDef effect_starting = {
     .name = "starting",
-    .summary = "starting resistance max(2 × curve, min_kg_per_t), fading to 0 at fade_kmh (000)",
+    .summary = "starting resistance max(2 × curve, min_kg_per_t), fading to 0 at fade_kmh (Rangelov)",
     .signature = "a drag at the starts only, below fade_kmh",
     .nparams = 2,
     .params = {{"min_kg_per_t", "kg/t", 2.0, 0.0, 20.0, NULL, "minimum starting resistance", 1},

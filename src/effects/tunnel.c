@@ -1,4 +1,4 @@
-/* tunnel — the aerodynamic term times T_f inside tunnels (000: 1.35–2.90). */
+/* tunnel — the aerodynamic term times T_f inside tunnels (Rangelov: 1.35–2.90). */
 #include "../effects.h"
 
 static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
@@ -10,7 +10,7 @@ static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
 
 const EffectDef effect_tunnel = {
     .name = "tunnel",
-    .summary = "aerodynamic term × T_f inside tunnels (000: T_f 1.35–2.90)",
+    .summary = "aerodynamic term × T_f inside tunnels (Rangelov: T_f 1.35–2.90)",
     .signature = "extra drag ∝ v² inside tunnels only",
     .nparams = 1,
     .params = {{"factor", "", 2.0, 1.0, 5.0, NULL, "tunnel factor T_f", 1}},

@@ -41,7 +41,7 @@ static void probe(int k, double *p, const TrainParams *tp)
 
 const EffectDef effect_wind = {
     .name = "wind",
-    .summary = "air speed v + w·cos(from − heading) in the aerodynamic term (003 eq. 1)",
+    .summary = "air speed v + w·cos(from − heading) in the aerodynamic term (Salvador Zuriaga 2016 eq. 1)",
     .signature = "drag that changes sign with the track heading against the wind",
     .nparams = 2,
     .params = {{"speed_kmh", "km/h", NAN, 0, 200, NULL, "wind speed", 1},
