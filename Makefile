@@ -171,10 +171,11 @@ lane-san:
 lane-valgrind:
 	@$(MAKE) --no-print-directory check-valgrind
 
+# make bench: the figures on stdout and in bench/RESULTS.md (bench/results.sh: its first part)
 bench: deps $(REL)/ecodrive $(REL)/ecodrive-bench $(REL)/tests/test_workbench
-	$(REL)/ecodrive-bench
-	REL=$(REL) sh bench/scores_pg_bench.sh
-	REL=$(REL) sh bench/workbench_bench.sh
+	@{ $(REL)/ecodrive-bench && REL=$(REL) sh bench/scores_pg_bench.sh && REL=$(REL) sh bench/workbench_bench.sh; \
+	    echo $$? > build/bench.rc; } 2>&1 | ECODRIVE=$(REL)/ecodrive sh bench/results.sh bench/RESULTS.md
+	@[ "$$(cat build/bench.rc)" = 0 ]
 
 # ---- fuzzing (issue 7): libFuzzer with clang, every reader; FUZZ_SECONDS each
 FUZZ_TARGETS := line stock script log policy import
