@@ -61,7 +61,17 @@ $(REL)/scores/plan_cache.o $(SAN)/scores/plan_cache.o $(FZ)/scores/plan_cache.o:
 PREFIX ?= /usr/local
 INST := build/install
 PREFIX_STAMP := build/prefix
+# ecodrive --version: the release and the commit (git describe), how it was built; build/version
+# keeps them, rewritten only when they change, and main.o depends on it
+VERSION := 0.25
+GIT_DESC := $(shell git describe --always --dirty 2>/dev/null || echo "no git")
+VERSION_TEXT := $(VERSION) ($(GIT_DESC))
+VERSION_STAMP := build/version
 $(shell mkdir -p build; [ "$$(cat $(PREFIX_STAMP) 2>/dev/null)" = "$(PREFIX)" ] || echo "$(PREFIX)" > $(PREFIX_STAMP))
+$(shell [ "$$(cat $(VERSION_STAMP) 2>/dev/null)" = "$(VERSION_TEXT)" ] || echo "$(VERSION_TEXT)" > $(VERSION_STAMP))
+$(REL)/src/cli/main.o $(SAN)/src/cli/main.o: $(VERSION_STAMP)
+$(REL)/src/cli/main.o: CSTD += -DED_VERSION='"$(VERSION_TEXT)"' -DED_BUILD='"release, $(CC) $(OPT)"'
+$(SAN)/src/cli/main.o: CSTD += -DED_VERSION='"$(VERSION_TEXT)"' -DED_BUILD='"ASan + UBSan, $(CC) -O1 -g"' 
 $(REL)/scores/plan_cache.o $(SAN)/scores/plan_cache.o $(FZ)/scores/plan_cache.o: $(PLAN_SRC)
 
 .PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install uninstall test-build test-lanes lane-rel lane-san lane-valgrind

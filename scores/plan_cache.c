@@ -58,6 +58,11 @@ static int put(char *key, size_t n, size_t *w, const char *fmt, ...)
     return 0;
 }
 
+const char *plan_cache_model_id(void)
+{
+    return ED_MODEL_ID " cc " ED_CC_TAG " " ED_OPT_TAG ED_SAN_TAG;
+}
+
 int plan_cache_key(char *key, size_t n, const Line *line, const Stock *stock, const SimOptions *o,
                    const OptimizeOptions *oo)
 {

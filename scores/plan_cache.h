@@ -30,6 +30,10 @@
 #define PLAN_CACHE_PTS_TABLE "plan_cache_points" /* the plan's drive itself, under the same key */
 #define PLAN_CACHE_KEY_MAX 4096
 
+/* The build's model id as the key holds it: ED_MODEL_ID, the compiler, its optimisation and
+ * sanitizer tags ("5d585af4a75ba67b cc 12.2.0 O" …): what `ecodrive --version` prints. */
+const char *plan_cache_model_id(void);
+
 /* What the score's reference needs from a plan. */
 typedef struct PlanResult {
     double fuel_l; /* the plan's fuel driven through the engine (finite, > 0) */

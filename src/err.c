@@ -25,8 +25,10 @@ int ed_fail(EdError *err, const char *file, int line, const char *fmt, ...)
 
 const char *ed_format(const EdError *err, char *buf, size_t n)
 {
-    if (err->file[0])
+    if (err->file[0] && err->line > 0)
         snprintf(buf, n, "%s:%d: %s", err->file, err->line, err->msg);
+    else if (err->file[0]) /* the file as a whole: GNU's "FILE: message" */
+        snprintf(buf, n, "%s: %s", err->file, err->msg);
     else
         snprintf(buf, n, "%s", err->msg);
     return buf;

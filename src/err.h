@@ -1,6 +1,6 @@
 /* err.h — error records: every loader fills one instead of printing or exiting.
  *
- * The CLI prints an EdError as "FILE:LINE: message" (LINE 0 = the file as a whole)
+ * The CLI prints an EdError as "FILE:LINE: message" ("FILE: message" for the file as a whole)
  * and exits 1.  Nothing below main() prints or exits.
  */
 #ifndef ED_ERR_H
@@ -23,7 +23,8 @@ typedef struct EdError {
 int ed_fail(EdError *err, const char *file, int line, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
 
-/* Format err as "FILE:LINE: message" into buf (size n). Returns buf. */
+/* Format err as "FILE:LINE: message" into buf (size n) — "FILE: message" when LINE is 0 (the
+ * file as a whole), "message" when there is no file. Returns buf. */
 const char *ed_format(const EdError *err, char *buf, size_t n);
 
 /* Bounded string copy: always NUL-terminates, returns strlen(src). */
@@ -59,7 +60,7 @@ int ed_mkdir_p(const char *dir, unsigned mode);
 
 /* Open path for reading, refusing anything but a regular file (a FIFO, a device such as
  * /dev/zero — also through a symbolic link —, a directory): such a file could never end.
- * Returns the stream, or NULL with err set to "PATH:0: cannot open: …" or "PATH:0: not a
+ * Returns the stream, or NULL with err set to "PATH: cannot open: …" or "PATH: not a
  * regular file" (err may be NULL). */
 FILE *ed_open_regular(const char *path, EdError *err);
 

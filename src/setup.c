@@ -134,6 +134,63 @@ EdStatus setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, 
     return setup_parse(rs, cmd, help, argc, argv, own, nown, ctx, NULL);
 }
 
+/* An example a command's help ends with, when its own text has none. */
+static const struct {
+    const char *cmd, *example;
+} examples[] = {
+    {"run", "ecodrive run --line valencia-cuenca --driver-model coast --json"},
+    {"batch", "ecodrive batch jobs.csv --jobs 2 > results.jsonl"},
+    {"frontier", "ecodrive frontier --line demo --points 5"},
+    {"optimize", "ecodrive optimize --line valencia-cuenca --out plan.csv"},
+    {"drive", "ecodrive drive --line demo --driver Ana"},
+    {"plot", "ecodrive plot --line demo --driver-model coast --out run.png"},
+    {"compare", "ecodrive compare run.log.csv --line demo --json"},
+    {"diagnose", "ecodrive diagnose run.log.csv --line demo"},
+    {"fit", "ecodrive fit run.log.csv --line demo --effect curve"},
+    {"calibrate", "ecodrive calibrate a.csv b.csv --line demo --out my-592 --validate c.csv"},
+    {"import ttobench", "ecodrive import ttobench tests/data/ttobench/CH_StGallen_Wil.json --out lines/stgallen-wil"},
+    {"import railml", "ecodrive import railml tests/data/railml/curves-3stations.xml --out lines/altdorf-neustadt"},
+    {"export ttobench", "ecodrive export ttobench --line demo --out demo.json"},
+};
+
+const char setup_exit_status[] =
+    "Exit status: 0 done; 1 bad data (FILE:LINE: message) or the work could not be done;\n"
+    "2 bad arguments (one line on stderr).\n";
+
+/* The exit status of a command whose help has no words for it and whose codes go beyond
+ * setup_exit_status. */
+static const struct {
+    const char *cmd, *status;
+} exit_words[] = {
+    {"drive", "Exit status: 0 done; 1 bad data (FILE:LINE: message); 2 bad arguments; 3 the run\n"
+              "could not be stored (kept pending, written the next time the store opens);\n"
+              "128 + n the cab ended by signal n (Ctrl-C: 130; the run kept as aborted).\n"},
+};
+
+void setup_print_help(FILE *fp, const char *cmd, const char *help, const char *help2)
+{
+    const char *ex = strstr(help, "\nExit status");
+    int nhead = ex ? (int)(ex - help) + 1 : (int)strlen(help);
+    while (nhead >= 2 && help[nhead - 1] == '\n' && help[nhead - 2] == '\n') /* one blank line between parts */
+        nhead--;
+    fprintf(fp, "%.*s", nhead, help);
+    if (help2) {
+        if (!(nhead >= 2 && help[nhead - 2] == ':')) /* unless the text leads into them */
+            fputs("\nOptions of every command that runs the model:\n", fp);
+        fputs(help2, fp);
+    }
+    fputs("\n", fp);
+    const char *status = setup_exit_status;
+    for (size_t i = 0; i < sizeof exit_words / sizeof exit_words[0]; i++)
+        if (strcmp(exit_words[i].cmd, cmd) == 0)
+            status = exit_words[i].status;
+    fputs(ex ? ex + 1 : status, fp);
+    if (!strstr(help, "\nExample"))
+        for (size_t i = 0; i < sizeof examples / sizeof examples[0]; i++)
+            if (strcmp(examples[i].cmd, cmd) == 0)
+                fprintf(fp, "\nExample:\n  %s\n", examples[i].example);
+}
+
 EdStatus setup_parse_tables(const char *cmd, const char *help, const char *help2, int argc, char **argv,
                             const SetupTable *tabs, int ntab, const char **pos, int npos_min, int npos_max,
                             int *npos)
@@ -153,18 +210,35 @@ EdStatus setup_parse_tables(const char *cmd, const char *help, const char *help2
     opts[n++] = (struct option){"help", no_argument, 0, 'h'};
     opts[n] = (struct option){0, 0, 0, 0};
     int idx, c;
+    if (argc >= 2 && strcmp(argv[1], "--list-options") == 0) { /* for the shell's completion */
+        for (int k = 0; k < n; k++)
+            printf("--%s%s\n", opts[k].name, opts[k].has_arg ? "=" : "");
+        return ED_DONE;
+    }
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, "h", opts, &idx)) != -1) {
+    while ((c = getopt_long(argc, argv, ":h", opts, &idx)) != -1) {
         if (c == 'h') {
-            fputs(help, stdout);
-            if (help2)
-                fputs(help2, stdout);
+            setup_print_help(stdout, cmd, help, help2);
             return ED_DONE;
         }
+        const char *bad = optind - 1 < argc ? argv[optind - 1] : "?";
+        if (c == ':') {
+            fprintf(stderr, "ecodrive %s: %s needs a value (see --help)\n", cmd, bad);
+            return ED_BAD_USAGE;
+        }
         if (c != 0) {
-            fprintf(stderr, "ecodrive %s: bad option '%s' (see --help)\n", cmd,
-                    optind - 1 < argc ? argv[optind - 1] : "?");
+            const char *names[MAXOPTS];
+            char given[64];
+            int k = 0;
+            for (; k < n; k++)
+                names[k] = opts[k].name;
+            snprintf(given, sizeof given, "%.*s", (int)strcspn(bad, "="), bad); /* --opt=value: the name */
+            const char *near = strncmp(given, "--", 2) == 0 ? ed_did_you_mean(given, names, k) : NULL;
+            if (near)
+                fprintf(stderr, "ecodrive %s: bad option '%s' (did you mean --%s? see --help)\n", cmd, bad, near);
+            else
+                fprintf(stderr, "ecodrive %s: bad option '%s' (see --help)\n", cmd, bad);
             return ED_BAD_USAGE;
         }
         if (!from[idx]->allowed) {
@@ -247,6 +321,27 @@ static int data_dirs(char dirs[][ED_ERR_FILE], int max)
     return n;
 }
 
+const char *setup_data_search(char *out, size_t n)
+{
+    char dirs[4][ED_ERR_FILE];
+    int nd = data_dirs(dirs, 4);
+    size_t w = 0;
+    if (n)
+        out[0] = 0;
+    for (int i = 0; i < nd && w < n; i++)
+        w += (size_t)snprintf(out + w, n - w, "%s%s", i ? ", " : "", dirs[i]);
+    return out;
+}
+
+int setup_is_data_dir(const char *dir, const char *kind)
+{
+    struct stat stt;
+    char f[ED_ERR_FILE];
+    if (stat(dir, &stt) != 0 || !S_ISDIR(stt.st_mode))
+        return 0;
+    return ed_path(f, sizeof f, dir, strcmp(kind, "lines") == 0 ? "line.ini" : "unit.ini") == 0 && ed_path_exists(f);
+}
+
 static int cmp_str(const void *a, const void *b)
 {
     return strcmp(*(const char *const *)a, *(const char *const *)b);
@@ -262,7 +357,12 @@ const char *setup_not_found(const char *arg, const char *kind, char *out, size_t
     const char *idp[MAXID];
     int nid = 0;
     int path = strchr(arg, '/') != NULL; /* a path is not looked up as an id */
-    size_t w = path ? (size_t)snprintf(out, n, "%s '%s' not found: no such directory", noun, arg)
+    struct stat stt;
+    const char *marker = strcmp(kind, "lines") == 0 ? "line.ini" : "unit.ini";
+    if (stat(arg, &stt) == 0 && S_ISDIR(stt.st_mode))
+        path = 1; /* a directory, but not a line's (or stock's): not looked up as an id either */
+    size_t w = path ? (stat(arg, &stt) == 0 ? (size_t)snprintf(out, n, "%s '%s' not found: a directory without %s", noun, arg, marker)
+                                            : (size_t)snprintf(out, n, "%s '%s' not found: no such directory", noun, arg))
                     : (size_t)snprintf(out, n, "%s '%s' not found: not a directory, nor %s/%s in ", noun, arg, kind, arg);
     for (int i = 0; i < nd; i++) {
         if (w < n && !path)
@@ -297,7 +397,7 @@ const char *setup_not_found(const char *arg, const char *kind, char *out, size_t
         w += (size_t)snprintf(out + w, n - w, nid ? "; known %s:" : "; no %s there", kind);
     for (int j = 0; j < nid && w < n; j++)
         w += (size_t)snprintf(out + w, n - w, " %s", idp[j]);
-    const char *base = path ? strrchr(arg, '/') + 1 : arg;
+    const char *base = strrchr(arg, '/') ? strrchr(arg, '/') + 1 : arg;
     const char *near = ed_did_you_mean(base, idp, nid);
     if (near && w < n)
         snprintf(out + w, n - w, " (did you mean '%s'?)", near);
@@ -353,9 +453,8 @@ EdStatus setup_load(RunSetup *rs)
 /* The stock directory of rs, checked and resolved into buf. ED_GO_ON, or ED_BAD_USAGE with err. */
 static EdStatus stock_dir(const RunSetup *rs, char *buf, size_t n, const char **sdir, EdError *err)
 {
-    struct stat stt;
     *sdir = setup_resolve(rs->stock_arg, "stock", buf, n);
-    if (stat(*sdir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
+    if (!setup_is_data_dir(*sdir, "stock")) {
         char why[ED_ERR_MSG];
         ed_fail(err, "", 0, "%s", setup_not_found(rs->stock_arg, "stock", why, sizeof why));
         return ED_BAD_USAGE;
@@ -397,8 +496,7 @@ EdStatus setup_load_err(RunSetup *rs, EdError *err)
 {
     char lbuf[ED_ERR_FILE], sbuf[ED_ERR_FILE];
     const char *ldir = setup_resolve(rs->line_arg, "lines", lbuf, sizeof lbuf), *sdir;
-    struct stat stt;
-    if (stat(ldir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
+    if (!setup_is_data_dir(ldir, "lines")) {
         char why[ED_ERR_MSG];
         ed_fail(err, "", 0, "%s", setup_not_found(rs->line_arg, "lines", why, sizeof why));
         return ED_BAD_USAGE;

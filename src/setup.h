@@ -10,6 +10,7 @@
 #include "stock.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 #define SETUP_MAX_EFFECT_ARGS 32
 
@@ -88,6 +89,17 @@ EdStatus setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, 
 /* The help text for the common options. */
 extern const char setup_help[];
 
+/* The exit status every command shares, as its help says it when it has no words of its own. */
+extern const char setup_exit_status[];
+
+/* A command's help as every command prints it (one layout): help's usage, text and options, then
+ * help2 (the options every command that runs the model takes; may be NULL) under a heading unless
+ * help's text ends leading into them (":"), then help's "Exit status" paragraph (else
+ * setup_exit_status), then an example of cmd ("run", "import ttobench") when help has none.
+ * setup_parse_tables prints --help with it; `CMD --list-options` lists the options, one a line
+ * ("--dx=" takes a value), for the shell's completion. */
+void setup_print_help(FILE *fp, const char *cmd, const char *help, const char *help2);
+
 /* Load line and stock, apply stock [effects] then --effect/--no-effect.
  * extra (may be NULL) is applied between the stock's and the command line's effects
  * (a log's wind or mass). Returns ED_GO_ON, or ED_FAILED after printing FILE:LINE, or
@@ -109,6 +121,13 @@ void setup_free(RunSetup *rs);
  * beside the program's bin/ (…/bin/ecodrive → …/share/ecodrive/kind/id) and the data directory
  * `make install` fills ($(PREFIX)/share/ecodrive, /usr/local by default).  Returns arg, or buf. */
 const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n);
+
+/* The data directories searched for an id, in order, joined by ", " into out (size n). */
+const char *setup_data_search(char *out, size_t n);
+
+/* Whether dir is a KIND's directory ("lines": it has line.ini; "stock": unit.ini — present,
+ * if perhaps unreadable: the loader says why). */
+int setup_is_data_dir(const char *dir, const char *kind);
 
 /* Why arg is no KIND ("lines", "stock") into out (size n), one line: "line 'x' not found: not a
  * directory, nor lines/x in ., …; known lines: a b c (did you mean 'a'?)" (for a path,

@@ -81,7 +81,7 @@ printf 'line,stock,script,driver_model,vt,coast_below,brake_rate\ndemo,592,,coas
 expect "missing column" "$T/mc.csv:1: missing column 'dx' in the header" "$E" batch "$T/mc.csv"
 : >"$T/empty.csv"
 expect "empty file" "$T/empty.csv:1: empty file: no header row" "$E" batch "$T/empty.csv"
-expect "no such file" "$T/none.csv:0: cannot open: No such file or directory" "$E" batch "$T/none.csv"
+expect "no such file" "$T/none.csv: cannot open: No such file or directory" "$E" batch "$T/none.csv"
 printf 'line,stock,script,driver_model,vt,coast_below,brake_rate,dx\ndemo,592,,coast\ndemo,592,,flatout,,,,\n' >"$T/short.csv"
 expect_rc 1 "$E" batch "$T/short.csv"
 grep -qF "$T/short.csv:2: expected 8 fields as in the header, found 4" "$T/err" || fail "short row: $(cat "$T/err")"

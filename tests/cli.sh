@@ -105,21 +105,21 @@ expect "script: brake beyond -4" "$T/script.csv:2: notch -4.5 is out of range: 0
 # ---- not a regular file: refused at once, never read to an end that does not come (issue 18 §1)
 runlt() { timeout 20 "$E" run --line "$T/l" --stock stock/592 --driver-model flatout; }
 newline; rm "$T/l/profile.csv"; mkfifo "$T/l/profile.csv"
-expect "profile: a FIFO" "$T/l/profile.csv:0: not a regular file" runlt
+expect "profile: a FIFO" "$T/l/profile.csv: not a regular file" runlt
 newline; ln -s /dev/zero "$T/l/curves.csv"
-expect "curves (optional): a link to /dev/zero" "$T/l/curves.csv:0: not a regular file" runlt
+expect "curves (optional): a link to /dev/zero" "$T/l/curves.csv: not a regular file" runlt
 newline; mkfifo "$T/l/tunnels.csv"
-expect "tunnels (optional): a FIFO" "$T/l/tunnels.csv:0: not a regular file" runlt
+expect "tunnels (optional): a FIFO" "$T/l/tunnels.csv: not a regular file" runlt
 newline; ln -sf /dev/urandom "$T/l/line.ini"
-expect "line.ini: a link to /dev/urandom" "$T/l/line.ini:0: not a regular file" runlt
+expect "line.ini: a link to /dev/urandom" "$T/l/line.ini: not a regular file" runlt
 newstock; rm "$T/s/unit.ini"; mkfifo "$T/s/unit.ini"
-expect "unit.ini: a FIFO" "$T/s/unit.ini:0: not a regular file" timeout 20 "$E" run --line lines/test-stop --stock "$T/s" --driver-model flatout
+expect "unit.ini: a FIFO" "$T/s/unit.ini: not a regular file" timeout 20 "$E" run --line lines/test-stop --stock "$T/s" --driver-model flatout
 rm -f "$T/script.csv"; mkfifo "$T/script.csv"
-expect "script: a FIFO" "$T/script.csv:0: not a regular file" timeout 20 "$E" run --line lines/test-stop --stock stock/592 --script "$T/script.csv"
+expect "script: a FIFO" "$T/script.csv: not a regular file" timeout 20 "$E" run --line lines/test-stop --stock stock/592 --script "$T/script.csv"
 rm -f "$T/script.csv"
 # ---- an optional file that is there but cannot be read is an error, not skipped (issue 18 §2)
 newline; ln -s "$T/l/no-such-file" "$T/l/heading.csv"
-expect "heading (optional): a dangling link" "$T/l/heading.csv:0: cannot open: No such file or directory" runl
+expect "heading (optional): a dangling link" "$T/l/heading.csv: cannot open: No such file or directory" runl
 # unreadable (chmod 000): root reads it anyway, so this case runs as nobody when it can.  The
 # program and the stock are copied into $T first: a clone in a private directory (root's home,
 # a mktemp -d: 0700) is out of nobody's reach (issue 25); under valgrind $E is a wrapper script,
@@ -136,7 +136,7 @@ if [ "$(id -u)" = 0 ] && command -v setpriv >/dev/null && id nobody >/dev/null 2
     chmod -R a+rX "$T/l" "$T/s" "$T/bin"; chmod 755 "$T/bin/ecodrive"
     chmod 000 "$T/l/heading.csv" 2>/dev/null || { printf 'km,heading_deg\n0,90\n' > "$T/l/heading.csv"; chmod 000 "$T/l/heading.csv"; }
     if as_nobody sh -c 'cd / && "$0" --help' "$T/bin/ecodrive" >/dev/null 2>&1; then
-        expect "heading (optional): unreadable (as nobody)" "$T/l/heading.csv:0: cannot open: Permission denied" \
+        expect "heading (optional): unreadable (as nobody)" "$T/l/heading.csv: cannot open: Permission denied" \
             as_nobody sh -c 'cd / && "$0" run --line "$1" --stock "$2" --driver-model flatout' "$T/bin/ecodrive" "$T/l" "$T/s"
     else
         echo "cli.sh: skipped 'unreadable (as nobody)': nobody cannot run a copy of $E in $T" >&2
@@ -155,11 +155,11 @@ expect "line.ini: ESC in the name" "$T/l/line.ini:2: [line] name: control charac
 newstock; sed -i 's/^name = .*/name = 592\xc2\x85x/' "$T/s/unit.ini"
 expect "unit.ini: a C1 control in the name" "$T/s/unit.ini:$(grep -n '^name' "$T/s/unit.ini" | cut -d: -f1): [unit] name: control character U+0085 at character 4" runs
 newline; mv "$T/l" "$(printf '%s/l\tx' "$T")"
-expect "line directory named with a tab" "$(printf '%s/l\tx' "$T"):0: the directory's name is the line's id: control character U+0009 at character 2" \
+expect "line directory named with a tab" "$(printf '%s/l\tx' "$T"): the directory's name is the line's id: control character U+0009 at character 2" \
     "$E" run --line "$(printf '%s/l\tx' "$T")" --stock stock/592 --driver-model flatout
 rm -rf "$(printf '%s/l\tx' "$T")"
 newstock; mv "$T/s" "$(printf '%s/s\033' "$T")"
-expect "stock directory named with ESC" "$(printf '%s/s\033' "$T"):0: the directory's name is the stock's id: control character U+001B at character 2" \
+expect "stock directory named with ESC" "$(printf '%s/s\033' "$T"): the directory's name is the stock's id: control character U+001B at character 2" \
     "$E" run --line lines/test-stop --stock "$(printf '%s/s\033' "$T")" --driver-model flatout
 rm -rf "$(printf '%s/s\033' "$T")"
 
@@ -212,7 +212,7 @@ polish tr.csv "3: km 19 is off line 'test-flat' (0 … 10 km): a trace from anot
     "$H\n$R0\n19,19,,6,100,140,600,0,10,3\n"
 n=$((n + 1)); out=$("$E" import ttobench /dev/null --out "$T/imp" --depart 8:0 2>&1); rc=$?
 [ $rc -eq 2 ] && [ "$out" = "ecodrive import: --depart 8:0: expected a time of day hh:mm or hh:mm:ss" ] \
-    || fail "import --depart 8:0: exit $rc: $out"
+    || fail "import --depart 8: exit $rc: $out"
 
 # ---- accepted: CRLF line ends and a UTF-8 byte-order mark
 newline; printf '\357\273\277km,altitude_m\r\n0,0\r\n10,0\r\n' > "$T/l/profile.csv"
@@ -234,13 +234,43 @@ n=$((n + 1)); out=$("$E" run --line lines/test-stop --stock stock/592 --dx 1e-9 
 [ $rc -eq 2 ] && [ "$out" = "ecodrive: --dx 1e-09: a step this small gives 70200000 mass points along the 70.2 m train (at most 10000; give --nx or a longer step)" ] \
     || fail "--dx 1e-9: exit $rc: $out"
 n=$((n + 1)); "$E" run --help | grep -q 'usage: ecodrive run' || fail "run --help"
+# ---- one help layout, one answer to one mistake (issue 25)
+for c in run batch frontier optimize drive plot compare diagnose calibrate fit "import ttobench" "export ttobench"; do
+    n=$((n + 1)); h=$("$E" $c --help); rc=$?
+    [ $rc = 0 ] || fail "$c --help: exit $rc"
+    echo "$h" | head -1 | grep -q "^usage: ecodrive $c" || fail "$c --help: no usage line first"
+    echo "$h" | grep -q "^Exit status: " || fail "$c --help: no exit status"
+    echo "$h" | grep -q "^Example" || fail "$c --help: no example"
+    echo "$h" | head -1 | grep -q -- " --line L --stock S" && fail "$c --help: the defaulted --line and --stock shown as required"
+    echo "$h" | grep -q "%%" && fail "$c --help: a literal %%"
+done
+n=$((n + 1)); out=$("$E" run --driver-model coast --dx 2>&1); rc=$?
+[ $rc = 2 ] && [ "$out" = "ecodrive run: --dx needs a value (see --help)" ] || fail "--dx without a value: exit $rc: $out"
+n=$((n + 1)); out=$("$E" optimize --line 2>&1); rc=$?
+[ $rc = 2 ] && [ "$out" = "ecodrive optimize: --line needs a value (see --help)" ] || fail "--line without a value: exit $rc: $out"
+n=$((n + 1)); out=$("$E" run --scrpt x.csv 2>&1); rc=$?
+[ $rc = 2 ] && [ "$out" = "ecodrive run: bad option '--scrpt' (did you mean --script? see --help)" ] || fail "a mistyped option: exit $rc: $out"
+n=$((n + 1)); out=$("$E" runn 2>&1); rc=$?
+[ $rc = 2 ] && [ "$out" = "ecodrive: unknown command 'runn' (did you mean 'run'? ecodrive --help lists them)" ] || fail "a mistyped command: exit $rc: $out"
+n=$((n + 1)); out=$("$E" run --line deom --driver-model coast 2>&1); rc=$?
+[ $rc = 2 ] && case "$out" in "ecodrive: line 'deom' not found: not a directory, nor lines/deom in ., "*"; known lines: "*" demo "*" (did you mean 'demo'?)") true ;; *) false ;; esac \
+    || fail "a mistyped line id: exit $rc: $out"
+# a directory that is no line is the same mistake as an id that is none: exit 2, not 1 with FILE:0:
+n=$((n + 1)); mkdir -p "$T/notaline"; out=$("$E" run --line "$T/notaline" --driver-model coast 2>&1); rc=$?
+[ $rc = 2 ] && case "$out" in "ecodrive: line '$T/notaline' not found: a directory without line.ini; known lines: "*) true ;; *) false ;; esac \
+    || fail "a directory that is no line: exit $rc: $out"
+n=$((n + 1)); out=$("$E" run --stock "$T/notaline" --driver-model coast 2>&1); rc=$?
+[ $rc = 2 ] && [ "$out" = "ecodrive: stock '$T/notaline' not found: a directory without unit.ini; known stock: 592" ] || fail "a directory that is no stock: exit $rc: $out"
+n=$((n + 1)); out=$("$E" --version); rc=$?
+[ $rc = 0 ] && echo "$out" | head -1 | grep -q "^ecodrive [0-9]" && echo "$out" | grep -q "^model id   [0-9a-f]\{16\} " || fail "--version: exit $rc: $out"
+n=$((n + 1)); "$E" run --list-options | grep -qx -- "--dx=" && "$E" run --list-options | grep -qx -- "--json" || fail "run --list-options"
 
 # ---- with --json an error is also a JSON object on stdout (issue 18 §5)
 newline; put l/speed.csv 'km,limit_kmh\n0,0\n'
 n=$((n + 1)); out=$("$E" run --line "$T/l" --stock stock/592 --driver-model flatout --json 2>/dev/null); rc=$?
 [ $rc -eq 1 ] && [ "$out" = '{"error":"'"$T"'/l/speed.csv:2: limit 0 km/h must be above 0 and at most 500 km/h"}' ] || fail "run --json error: exit $rc: $out"
 n=$((n + 1)); out=$("$E" compare "$T/nolog.csv" --line lines/test-stop --stock stock/592 --json 2>/dev/null); rc=$?
-[ $rc -eq 1 ] && [ "$out" = '{"error":"'"$T"'/nolog.csv:0: cannot open: No such file or directory"}' ] || fail "compare --json error: exit $rc: $out"
+[ $rc -eq 1 ] && [ "$out" = '{"error":"'"$T"'/nolog.csv: cannot open: No such file or directory"}' ] || fail "compare --json error: exit $rc: $out"
 n=$((n + 1)); out=$("$E" optimize --line "$T/l" --stock stock/592 --json 2>/dev/null); rc=$?
 [ $rc -eq 1 ] && [ "$out" = '{"error":"'"$T"'/l/speed.csv:2: limit 0 km/h must be above 0 and at most 500 km/h"}' ] || fail "optimize --json error: exit $rc: $out"
 n=$((n + 1)); out=$("$E" run --line lines/nonesuch --driver-model flatout --json 2>/dev/null); rc=$?

@@ -56,6 +56,7 @@ make -C "$REPO" --no-print-directory -s uninstall PREFIX="$T/q" >"$T/make.out" 2
 [ ! -e "$T/q/bin/ecodrive" ] && [ ! -e "$T/q/share/ecodrive" ] || fail "3b: make uninstall left $(cd "$T/q" && find . | head -5)"
 make -C "$REPO" --no-print-directory -s install PREFIX=/usr DESTDIR="$T/d" >"$T/make.out" 2>&1 || fail "3b: make install DESTDIR: $(tail -5 "$T/make.out")"
 [ -x "$T/d/usr/bin/ecodrive" ] && [ -f "$T/d/usr/share/ecodrive/lines/demo/line.ini" ] || fail "3b: DESTDIR: $(cd "$T/d" && find . | head -5)"
+"$T/d/usr/bin/ecodrive" --version | grep -q "^data from .*, /usr/share/ecodrive$" || fail "3b: DESTDIR: the program does not look in /usr/share/ecodrive: $("$T/d/usr/bin/ecodrive" --version)"
 make -C "$REPO" --no-print-directory -s install PREFIX="$T/p" >"$T/make.out" 2>&1 || fail "3b: make install again: $(tail -5 "$T/make.out")"
 
 n=$((n + 1))

@@ -29,9 +29,9 @@ expect "unterminated quote" "$F:3: unterminated quoted field" cmp
 printf 'time_s,km,speed_kmh,notch\n0,0,0,6\n1,0.001,\0003,6\n' > "$F"
 expect "NUL byte" "$F:3: NUL byte in text file (binary data?)" cmp
 rm -f "$F"; mkfifo "$F"
-expect "a FIFO (never ends)" "$F:0: not a regular file" timeout 20 "$E" compare "$F" --line tests/lines/wb-line --stock tests/stock/r1/592
+expect "a FIFO (never ends)" "$F: not a regular file" timeout 20 "$E" compare "$F" --line tests/lines/wb-line --stock tests/stock/r1/592
 rm -f "$F"; ln -s /dev/zero "$F"
-expect "a link to /dev/zero" "$F:0: not a regular file" timeout 20 "$E" compare "$F" --line tests/lines/wb-line --stock tests/stock/r1/592
+expect "a link to /dev/zero" "$F: not a regular file" timeout 20 "$E" compare "$F" --line tests/lines/wb-line --stock tests/stock/r1/592
 rm -f "$F"
 { printf "$H"'0,0,0,6,0\n# '; head -c 5000 /dev/zero | tr '\0' x; printf '\n1,0.001,3,6,0.1\n'; } > "$F"
 expect "a line longer than 4096 bytes" "$F:3: line longer than 4096 bytes" cmp

@@ -35,14 +35,14 @@ bad nul-byte           '[fuel]\nband_pct = 2\000\n'                 '2: NUL byte
 "$E" run --line demo --driver-model coast --policy "$T/none.ini" >/dev/null 2>"$T/err"
 rc=$?
 n=$((n + 1))
-[ "$rc" = 1 ] && [ "$(cat "$T/err")" = "$T/none.ini:0: cannot open: No such file or directory" ] \
+[ "$rc" = 1 ] && [ "$(cat "$T/err")" = "$T/none.ini: cannot open: No such file or directory" ] \
     || fail "missing policy: exit $rc, '$(cat "$T/err")'"
 # a FIFO (it would never end): refused at once
 mkfifo "$T/fifo.ini"
 timeout 20 "$E" run --line demo --driver-model coast --policy "$T/fifo.ini" >/dev/null 2>"$T/err"
 rc=$?
 n=$((n + 1))
-[ "$rc" = 1 ] && [ "$(cat "$T/err")" = "$T/fifo.ini:0: not a regular file" ] \
+[ "$rc" = 1 ] && [ "$(cat "$T/err")" = "$T/fifo.ini: not a regular file" ] \
     || fail "FIFO policy: exit $rc, '$(cat "$T/err")'"
 # $ECODRIVE_POLICY is read the same way
 n=$((n + 1))

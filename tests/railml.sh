@@ -81,8 +81,8 @@ bad opnoloc ':4: operationalPoint a: 0 spotLocations (the subset places it by ex
 printf '<railML>\000</railML>' > "$T/nul.xml"
 bad nul ':1: NUL byte in text file (binary data?)'
 truncate -s 65M "$T/huge.xml"
-bad huge ':0: 68157440 bytes: larger than 64 MiB, refused'
-expect "no such file" "$T/none.xml:0: cannot open: No such file or directory" "$E" import railml "$T/none.xml" --out "$T/o-none"
+bad huge ': 68157440 bytes: larger than 64 MiB, refused'
+expect "no such file" "$T/none.xml: cannot open: No such file or directory" "$E" import railml "$T/none.xml" --out "$T/o-none"
 # a line the stock cannot run: 100 ‰ for 5 km (the 592 stalls), refused by the import's own flatout check
 mk stall '' "<gradientCurves><gradientCurve id=\"g1\" curveType=\"straight\" gradient=\"100\">$(loc g1 0 1)</gradientCurve></gradientCurves>"
 expect_rc 1 "$E" import railml "$T/stall.xml" --out "$T/o-stall"

@@ -109,7 +109,7 @@ grep -q "imported 0 runs.*4 already present" "$T/out" || fail "import of a copy:
 # --- issue 18 §7: a command that only reads never makes a store (a mistyped --db) ...
 for c in "leaderboard --line demo" "history --driver ana" "export" "check"; do
     out=$("$E" scores $c --db "$T/trainr.db" 2>&1 >/dev/null); rc=$?
-    [ "$rc" = 1 ] && [ "$out" = "$T/trainr.db:0: no such score store" ] || fail "scores $c on a mistyped --db: exit $rc: $out"
+    [ "$rc" = 1 ] && [ "$out" = "$T/trainr.db: no such score store" ] || fail "scores $c on a mistyped --db: exit $rc: $out"
 done
 ls "$T"/trainr.db* >/dev/null 2>&1 && fail "a read-only command created $T/trainr.db"
 # ... and reads a store on a full disk: a small tmpfs filled to the last byte (as root; else skipped)
@@ -129,7 +129,7 @@ if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=1m tmpfs "$F" 2>/dev/null; then
     cmp -s "$T/out" "$T/export.want" || fail "scores export on a full disk differs from the export beside it"
     # an older schema cannot be migrated there: said so
     out=$(XDG_DATA_HOME="$T/none" "$E" scores check --db "$F/v2.db" 2>&1 >/dev/null); rc=$?
-    [ "$rc" = 1 ] && echo "$out" | grep -q "^$F/v2.db:0: score store has schema version 2 and must be migrated to 4 to be read, which needs writing it: it is open read-only (for writing: " \
+    [ "$rc" = 1 ] && echo "$out" | grep -q "^$F/v2.db: score store has schema version 2 and must be migrated to 4 to be read, which needs writing it: it is open read-only (for writing: " \
         || fail "a v2 store on a full disk: exit $rc: $out"
     # a run pending for it cannot be recorded now: read without it, and said so
     mkdir -p "$T/xdgp/ecodrive/pending"

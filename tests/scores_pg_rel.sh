@@ -157,7 +157,7 @@ has "pending"
 # (a URI with a password: named without it, in the message and in the pending file)
 SECRET=$(echo "$PEN" | sed 's|^postgresql://ecodrive@|postgresql://ecodrive:s3cret@|')
 expect_rc 1 "$E" scores leaderboard --line demo --db "$SECRET"
-grep -q "^$PEN:0: cannot reach the score store's server" "$T/err" || fail "server down: $(cat "$T/err")"
+grep -q "^$PEN: cannot reach the score store's server" "$T/err" || fail "server down: $(cat "$T/err")"
 [ "$(wc -l <"$T/err")" = 1 ] || fail "server down: the message is not one line: $(cat "$T/err")"
 grep -rq s3cret "$T/err" "$XDG_DATA_HOME/ecodrive/pending/" && fail "the password shows"
 pg_up || fail "the server did not start again"

@@ -56,7 +56,7 @@ bad badid "{\"metadata\":{\"id\":\"St Gallen\",\"library version\":\"TTOBench v1
 bad tunnel "{$M,$S,$L,\"tunnels\":{$TU,\"values\":[[4800,500,40]]}}" ': tunnels.values[0]: the tunnel ends at 5300 m, beyond the end of the track (5000 m)'
 printf '{"metadata":\000}' > "$T/nul.json"
 expect "NUL byte" "$T/nul.json:1: NUL byte in text file (binary data?)" "$E" import ttobench "$T/nul.json" --out "$T/o-nul"
-expect "no such file" "$T/none.json:0: cannot open: No such file or directory" "$E" import ttobench "$T/none.json" --out "$T/o-none"
+expect "no such file" "$T/none.json: cannot open: No such file or directory" "$E" import ttobench "$T/none.json" --out "$T/o-none"
 
 # ---- a good file: km and m/s units, the profile, a clothoid cut into 10 m pieces, a tunnel
 printf '%s' "{\"metadata\":{\"id\":\"XX_Here_There\",\"library version\":\"TTOBench v1.4\",\"license\":\"BSD 2-Clause License\"},
@@ -85,11 +85,11 @@ expect_rc 0 "$E" run --line "$G" --stock 592 --driver-model flatout --json
 
 # ---- --out: a foreign directory refused (kept as it was), an earlier import replaced, an empty one taken
 mkdir -p "$T/mine" && echo keep > "$T/mine/notes.txt"
-expect "--out foreign" "$T/mine:0: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
+expect "--out foreign" "$T/mine: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
     "$E" import ttobench "$T/good.json" --out "$T/mine"
 [ "$(cat "$T/mine/notes.txt")" = keep ] && [ "$(ls "$T/mine")" = notes.txt ] || fail "--out foreign: changed"
 cp -r lines/demo "$T/notimport"
-expect "--out a line not imported" "$T/notimport:0: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
+expect "--out a line not imported" "$T/notimport: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
     "$E" import ttobench "$T/good.json" --out "$T/notimport"
 expect_rc 0 "$E" import ttobench "$D/00_reference.json" --out "$G"
 has "(an earlier import replaced)"
@@ -99,7 +99,7 @@ ls -a "$T" | grep -q '^\.good\.' && fail "--out earlier: a temporary left"
 mkdir "$T/empty"
 expect_rc 0 "$E" import ttobench "$D/00_reference.json" --out "$T/empty"
 echo x > "$T/afile"
-expect "--out a file" "$T/afile:0: exists and is not a directory; nothing written" "$E" import ttobench "$D/00_reference.json" --out "$T/afile"
+expect "--out a file" "$T/afile: exists and is not a directory; nothing written" "$E" import ttobench "$D/00_reference.json" --out "$T/afile"
 bad steep2 "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ': gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
 cp "$T/steep2.json" "$T/steep3.json"
 expect "bad file over an earlier import" "$T/steep3.json: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰" "$E" import ttobench "$T/steep3.json" --out "$G"

@@ -24,14 +24,14 @@
 #include <unistd.h>
 
 static const char frontier_help[] =
-    "usage: ecodrive frontier --line L --stock S [--from -3%] [--to +15%] [--points N] [--json] [--plot F]\n"
+    "usage: ecodrive frontier [--line L] [--stock S] [--from -3%] [--to +15%] [--points N] [--json] [--plot F]\n"
     "\n"
     "The fuel-minimal plan's fuel at N running-time allowances from --from to --to (per cent of\n"
     "the timetable's running time, each section stretched alike, dwells as published), with\n"
     "the virtual drivers (flatout; coast with vt 0.75 … 0.95) on the same line: what a minute\n"
     "of slack buys.\n"
     "\n"
-    "  --from P, --to P      the allowances, per cent (default -3 and +15; a %% sign is optional)\n"
+    "  --from P, --to P      the allowances, per cent (default -3 and +15; a % sign is optional)\n"
     "  --points N            how many, evenly spaced (default 10; 2 … 50)\n"
     "  --jobs N              threads planning the points (default: the number of cores)\n"
     "  --json                one JSON object: scheduled_s, points [{allowance_pct, scheduled_s,\n"

@@ -91,8 +91,7 @@ static EdStatus format_arg(const char *cmd, const char *help, int argc, char **a
         return ED_BAD_USAGE;
     }
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-        fputs(help, stdout);
-        fputs(setup_help, stdout);
+        setup_print_help(stdout, cmd, help, setup_help);
         return ED_DONE;
     }
     int railml = strcmp(cmd, "import") == 0 && strcmp(argv[1], "railml") == 0;
@@ -198,8 +197,7 @@ EdStatus cmd_export(int argc, char **argv)
     char buf[ED_ERR_FILE];
     const char *kind = rs.line_arg ? "lines" : "stock", *arg = rs.line_arg ? rs.line_arg : rs.stock_arg;
     const char *dir = setup_resolve(arg, kind, buf, sizeof buf);
-    struct stat stt;
-    if (stat(dir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
+    if (!setup_is_data_dir(dir, kind)) {
         char why[ED_ERR_MSG];
         fprintf(stderr, "ecodrive: %s\n", setup_not_found(arg, kind, why, sizeof why));
         return ED_BAD_USAGE;

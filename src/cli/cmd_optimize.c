@@ -15,7 +15,7 @@
 #include <strings.h>
 
 static const char optimize_help[] =
-    "usage: ecodrive optimize --line L --stock S [options]\n"
+    "usage: ecodrive optimize [--line L] [--stock S] [options]\n"
     "\n"
     "Computes the fuel-minimal way to drive the line that keeps every timing point\n"
     "(dynamic programming over distance x speed with the real notches and brake\n"

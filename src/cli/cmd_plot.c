@@ -19,7 +19,7 @@
 #include <string.h>
 
 static const char plot_help[] =
-    "usage: ecodrive plot --line L --stock S (--script F | --driver-model M | --trace F) --out FILE\n"
+    "usage: ecodrive plot [--line L] [--stock S] (--script F | --driver-model M | --trace F) --out FILE\n"
     "       ecodrive plot RUN [--db FILE] --out FILE\n"
     "\n"
     "Writes the four results graphs of a run (Salvador Zuriaga 2016 section 3.5: time-distance against the\n"

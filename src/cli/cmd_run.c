@@ -15,7 +15,7 @@
 #include <string.h>
 
 static const char run_help[] =
-    "usage: ecodrive run --line L --stock S (--script F | --driver-model M) [options]\n"
+    "usage: ecodrive run [--line L] [--stock S] (--script F | --driver-model M) [options]\n"
     "\n"
     "Runs the line with a driving script (km,notch) or a virtual driver and prints\n"
     "running time, fuel (l, l/km), CO2, cost, the advices and the delay at every\n"

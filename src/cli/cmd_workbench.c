@@ -23,7 +23,7 @@
 
 #define WB_STEP_NOTE "  (the workbench steps at --dx 0.002 km with mass points every 10 m unless --dx/--nx are given)\n"
 static const char compare_help[] =
-    "usage: ecodrive compare LOG --line L --stock S [options]\n"
+    "usage: ecodrive compare LOG [--line L] [--stock S] [options]\n"
     "\n"
     "Replays the log's notches by distance through the model, restarting at every stop\n"
     "from the measured stop point, and reports speed RMSE, fit %, running-time error per\n"
@@ -35,7 +35,7 @@ static const char compare_help[] =
     "  --plot F              speed and error along km, tunnels and curves marked (.png .svg .pdf)\n"
     WB_STEP_NOTE;
 static const char diagnose_help[] =
-    "usage: ecodrive diagnose LOG --line L --stock S [options]\n"
+    "usage: ecodrive diagnose LOG [--line L] [--stock S] [options]\n"
     "\n"
     "Estimates the residual force along the run from the smoothed measured speed, regresses\n"
     "it on the signature of every effect not yet in the model and ranks them by the share\n"
@@ -48,7 +48,7 @@ static const char diagnose_help[] =
     "                        supporting the leading candidates (.png .svg .pdf)\n"
     WB_STEP_NOTE;
 static const char fit_help[] =
-    "usage: ecodrive fit LOG --line L --stock S --effect NAME[=K:V,…] [options]\n"
+    "usage: ecodrive fit LOG [--line L] [--stock S] --effect NAME[=K:V,…] [options]\n"
     "\n"
     "Estimates the parameters of the effect named by the last --effect (output-error fit\n"
     "on speed, running time and fuel); parameters given as K:V stay fixed, a curve formula\n"
@@ -97,7 +97,7 @@ static const SetupOpt fit_opts[] = {
 static EdStatus close_written(FILE *fp, const char *path)
 {
     if (fclose(fp) != 0) {
-        fprintf(stderr, "%s:0: write error\n", path);
+        fprintf(stderr, "%s: write error\n", path);
         return ED_FAILED;
     }
     return ED_GO_ON;
@@ -388,7 +388,7 @@ static EdStatus write_trace(const char *path, const Wb *wb, const WbRun *run)
 {
     FILE *fp = fopen(path, "w");
     if (!fp) {
-        fprintf(stderr, "%s:0: cannot write: %s\n", path, strerror(errno));
+        fprintf(stderr, "%s: cannot write: %s\n", path, strerror(errno));
         return ED_FAILED;
     }
     fprintf(fp, "section,time_s,km,notch,speed_kmh,model_speed_kmh,error_kmh,model_time_error_s\n");
@@ -879,7 +879,7 @@ static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSe
 {
     DIR *d = opendir(st->dir);
     if (!d) {
-        fprintf(stderr, "%s:0: cannot read the stock directory\n", st->dir);
+        fprintf(stderr, "%s: cannot read the stock directory\n", st->dir);
         return ED_FAILED;
     }
     struct dirent *de;
@@ -892,7 +892,7 @@ static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSe
             continue;
         struct stat sb;
         if (stat(a, &sb) == 0 && S_ISREG(sb.st_mode) && copy_file(a, b) < 0) {
-            fprintf(stderr, "%s:0: cannot copy to %s\n", a, b);
+            fprintf(stderr, "%s: cannot copy to %s\n", a, b);
             rc = ED_FAILED;
         }
     }
@@ -909,7 +909,7 @@ static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSe
             fclose(in);
         if (out)
             fclose(out);
-        fprintf(stderr, "%s:0: cannot write\n", b);
+        fprintf(stderr, "%s: cannot write\n", b);
         return ED_FAILED;
     }
     char buf[1024];
@@ -969,11 +969,11 @@ static EdStatus write_stock(const Stock *st, const char *dir, const EffectSet *s
         parent[slash - path] = '\0';
     ed_strlcpy(base, slash ? slash + 1 : path, sizeof base);
     if (ed_mkdir_p(parent, 0777) != 0) {
-        fprintf(stderr, "%s:0: cannot create: %s\n", parent, strerror(errno));
+        fprintf(stderr, "%s: cannot create: %s\n", parent, strerror(errno));
         return ED_FAILED;
     }
     if (snprintf(tmp, sizeof tmp, "%s/.%s.tmpXXXXXX", parent, base) >= (int)sizeof tmp || !mkdtemp(tmp)) {
-        fprintf(stderr, "%s:0: cannot create a temporary directory beside it: %s\n", dir, strerror(errno));
+        fprintf(stderr, "%s: cannot create a temporary directory beside it: %s\n", dir, strerror(errno));
         return ED_FAILED;
     }
     mode_t um = umask(0); /* mkdtemp makes it 0700: the mode a new directory would get */
@@ -981,7 +981,7 @@ static EdStatus write_stock(const Stock *st, const char *dir, const EffectSet *s
     chmod(tmp, 0777 & ~um);
     EdStatus rc = fill_stock_copy(st, tmp, set, by);
     if (rc == ED_GO_ON && rename(tmp, path) != 0) {
-        fprintf(stderr, "%s:0: cannot write: %s (nothing written)\n", dir, strerror(errno));
+        fprintf(stderr, "%s: cannot write: %s (nothing written)\n", dir, strerror(errno));
         rc = ED_FAILED;
     }
     if (rc != ED_GO_ON)
@@ -1276,7 +1276,7 @@ EdStatus cmd_fit(int argc, char **argv)
 #define CAL_MAX_VALIDATE 8
 
 static const char calibrate_help[] =
-    "usage: ecodrive calibrate LOG… --line L --stock S --out DIR [--validate LOG]… [options]\n"
+    "usage: ecodrive calibrate LOG… [--line L] [--stock S] --out DIR [--validate LOG]… [options]\n"
     "\n"
     "The workbench loop done for you over one or more logs of the same stock: diagnose each\n"
     "log, add the effect they show, refit it jointly with every effect already added (the\n"

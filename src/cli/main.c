@@ -1,6 +1,8 @@
 /* ecodrive — an eco-driving trainer for diesel multiple units.  See README.md. */
 #include "commands.h"
 #include "json_error.h"
+#include "../setup.h"
+#include "../../scores/plan_cache.h"
 
 #include <signal.h>
 #include <stdio.h>
@@ -49,9 +51,29 @@ static int exit_code(EdStatus s)
 
 static void usage(FILE *fp)
 {
-    fprintf(fp, "usage: ecodrive COMMAND [options]   (ecodrive COMMAND --help for each)\n\ncommands:\n");
+    fprintf(fp, "usage: ecodrive COMMAND [options]   (ecodrive COMMAND --help for each)\n"
+                "       ecodrive --version\n\ncommands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(fp, "  %-10s %s\n", commands[i].name, commands[i].summary);
+}
+
+#ifndef ED_VERSION /* the Makefile passes the release and `git describe` */
+#define ED_VERSION "unknown"
+#endif
+#ifndef ED_BUILD
+#define ED_BUILD "unknown"
+#endif
+
+/* ecodrive --version: the version, how it was built, the model id (the plan cache's key: runs
+ * judged by another model id are never compared) and where it looks for its data. */
+static void version(void)
+{
+    char places[4 * 520];
+    printf("ecodrive %s\n", ED_VERSION);
+    printf("model id   %s\n", plan_cache_model_id());
+    printf("built      %s\n", ED_BUILD);
+    printf("data from  %s\n", setup_data_search(places, sizeof places));
+    printf("stores     SQLite, PostgreSQL (libpq)\n");
 }
 
 int main(int argc, char **argv)
@@ -66,11 +88,27 @@ int main(int argc, char **argv)
         usage(stdout);
         return 0;
     }
+    if (strcmp(argv[1], "--version") == 0 || strcmp(argv[1], "version") == 0) {
+        version();
+        return 0;
+    }
+    if (strcmp(argv[1], "--list-commands") == 0) { /* for the shell's completion */
+        for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+            printf("%s\n", commands[i].name);
+        return 0;
+    }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(argv[1], commands[i].name) == 0) {
             json_error_start(argc - 1, argv + 1);
             return json_error_finish(exit_code(commands[i].fn(argc - 1, argv + 1)));
         }
-    fprintf(stderr, "ecodrive: unknown command '%s' (ecodrive --help lists them)\n", argv[1]);
+    const char *names[sizeof commands / sizeof commands[0]];
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        names[i] = commands[i].name;
+    const char *near = ed_did_you_mean(argv[1], names, (int)(sizeof names / sizeof names[0]));
+    if (near)
+        fprintf(stderr, "ecodrive: unknown command '%s' (did you mean '%s'? ecodrive --help lists them)\n", argv[1], near);
+    else
+        fprintf(stderr, "ecodrive: unknown command '%s' (ecodrive --help lists them)\n", argv[1]);
     return 2;
 }
