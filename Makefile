@@ -74,7 +74,7 @@ $(REL)/src/cli/main.o: CSTD += -DED_VERSION='"$(VERSION_TEXT)"' -DED_BUILD='"rel
 $(SAN)/src/cli/main.o: CSTD += -DED_VERSION='"$(VERSION_TEXT)"' -DED_BUILD='"ASan + UBSan, $(CC) -O1 -g"' 
 $(REL)/scores/plan_cache.o $(SAN)/scores/plan_cache.o $(FZ)/scores/plan_cache.o: $(PLAN_SRC)
 
-.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install uninstall test-build test-lanes lane-rel lane-san lane-valgrind
+.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install uninstall man completion test-build test-lanes lane-rel lane-san lane-valgrind
 # keep every object: the suite builds three trees and make must not delete them as intermediates
 .SECONDARY:
 .SECONDEXPANSION:
@@ -129,18 +129,34 @@ $(INST)/setup.o: src/setup.c $(PREFIX_STAMP)
 $(INST)/ecodrive: $(REL)/src/cli/main.o $(INST)/setup.o $(call room_libs,$(ROOMS),$(REL))
 	$(CC) $(OPT) $^ -o $@ $(call room_ldlibs,$(ROOMS))
 
+# the man pages ecodrive(1), ecodrive-COMMAND(1) and the bash completion, generated from the
+# program's own --help and option tables (tools/mkman.sh, tools/mkcompletion.sh)
+MAN_DIR := $(REL)/man
+$(MAN_DIR)/ecodrive.1: $(REL)/ecodrive tools/mkman.sh
+	@rm -rf $(MAN_DIR)
+	@sh tools/mkman.sh $(REL)/ecodrive $(MAN_DIR)
+$(REL)/ecodrive.bash: $(REL)/ecodrive tools/mkcompletion.sh
+	sh tools/mkcompletion.sh $(REL)/ecodrive > $@.tmp && mv $@.tmp $@
+man: $(MAN_DIR)/ecodrive.1
+completion: $(REL)/ecodrive.bash
+
 # the program in $(PREFIX)/bin, the data in $(PREFIX)/share/ecodrive (DESTDIR for packaging:
 # the files go under $(DESTDIR), the program still looks in $(PREFIX))
-install: $(INST)/ecodrive
+install: $(INST)/ecodrive $(MAN_DIR)/ecodrive.1 $(REL)/ecodrive.bash
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/ecodrive/scores
 	install -m 755 $(INST)/ecodrive $(DESTDIR)$(PREFIX)/bin/ecodrive
 	cp -R lines stock $(DESTDIR)$(PREFIX)/share/ecodrive/
 	install -m 644 scores/policy.ini $(DESTDIR)$(PREFIX)/share/ecodrive/scores/policy.ini
+	install -d $(DESTDIR)$(PREFIX)/share/man/man1 $(DESTDIR)$(PREFIX)/share/bash-completion/completions
+	install -m 644 $(MAN_DIR)/*.1 $(DESTDIR)$(PREFIX)/share/man/man1/
+	install -m 644 $(REL)/ecodrive.bash $(DESTDIR)$(PREFIX)/share/bash-completion/completions/ecodrive
 
 # what install put there, and nothing else (the data directory whole: it is the program's own)
 uninstall:
 	rm -f $(DESTDIR)$(PREFIX)/bin/ecodrive
 	rm -rf $(DESTDIR)$(PREFIX)/share/ecodrive
+	rm -f $(DESTDIR)$(PREFIX)/share/man/man1/ecodrive.1 $(DESTDIR)$(PREFIX)/share/man/man1/ecodrive-*.1
+	rm -f $(DESTDIR)$(PREFIX)/share/bash-completion/completions/ecodrive
 
 run: deps ecodrive
 	./ecodrive drive 2>/dev/null || ./ecodrive run --line lines/demo --stock stock/592 --driver-model coast

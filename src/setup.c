@@ -344,7 +344,37 @@ int setup_is_data_dir(const char *dir, const char *kind)
 
 static int cmp_str(const void *a, const void *b)
 {
-    return strcmp(*(const char *const *)a, *(const char *const *)b);
+    return strcmp((const char *)a, (const char *)b); /* rows of char[64] */
+}
+
+int setup_list_ids(const char *kind, char ids[][64], int max)
+{
+    char dirs[4][ED_ERR_FILE];
+    int nd = data_dirs(dirs, 4), nid = 0;
+    for (int i = 0; i < nd; i++) {
+        char d[ED_ERR_FILE + 16];
+        snprintf(d, sizeof d, "%.*s/%.8s", ED_ERR_FILE - 1, dirs[i], kind); /* kind: "lines" or "stock" */
+        DIR *dp = opendir(d);
+        if (!dp)
+            continue;
+        struct dirent *e;
+        while ((e = readdir(dp)) && nid < max) {
+            char sub[ED_ERR_FILE + 80];
+            if (e->d_name[0] == '.' || strlen(e->d_name) >= 64)
+                continue;
+            snprintf(sub, sizeof sub, "%s/%s", d, e->d_name);
+            if (!setup_is_data_dir(sub, kind))
+                continue;
+            int dup = 0;
+            for (int j = 0; j < nid && !dup; j++)
+                dup = strcmp(ids[j], e->d_name) == 0;
+            if (!dup)
+                ed_strlcpy(ids[nid++], e->d_name, 64);
+        }
+        closedir(dp);
+    }
+    qsort(ids, (size_t)nid, sizeof ids[0], cmp_str);
+    return nid;
 }
 
 const char *setup_not_found(const char *arg, const char *kind, char *out, size_t n)
@@ -355,7 +385,9 @@ const char *setup_not_found(const char *arg, const char *kind, char *out, size_t
     enum { MAXID = 64 };
     char ids[MAXID][64];
     const char *idp[MAXID];
-    int nid = 0;
+    int nid = setup_list_ids(kind, ids, MAXID);
+    for (int j = 0; j < nid; j++)
+        idp[j] = ids[j];
     int path = strchr(arg, '/') != NULL; /* a path is not looked up as an id */
     struct stat stt;
     const char *marker = strcmp(kind, "lines") == 0 ? "line.ini" : "unit.ini";
@@ -364,35 +396,9 @@ const char *setup_not_found(const char *arg, const char *kind, char *out, size_t
     size_t w = path ? (stat(arg, &stt) == 0 ? (size_t)snprintf(out, n, "%s '%s' not found: a directory without %s", noun, arg, marker)
                                             : (size_t)snprintf(out, n, "%s '%s' not found: no such directory", noun, arg))
                     : (size_t)snprintf(out, n, "%s '%s' not found: not a directory, nor %s/%s in ", noun, arg, kind, arg);
-    for (int i = 0; i < nd; i++) {
-        if (w < n && !path)
+    for (int i = 0; i < nd && !path; i++)
+        if (w < n)
             w += (size_t)snprintf(out + w, n - w, "%s%s", i ? ", " : "", dirs[i]);
-        char d[ED_ERR_FILE + 16];
-        snprintf(d, sizeof d, "%s/%s", dirs[i], kind);
-        DIR *dp = opendir(d);
-        if (!dp)
-            continue;
-        struct dirent *e;
-        while ((e = readdir(dp)) && nid < MAXID) {
-            char sub[ED_ERR_FILE + 80];
-            struct stat stt;
-            if (e->d_name[0] == '.' || strlen(e->d_name) >= sizeof ids[0])
-                continue;
-            snprintf(sub, sizeof sub, "%s/%s", d, e->d_name);
-            if (stat(sub, &stt) != 0 || !S_ISDIR(stt.st_mode))
-                continue;
-            int dup = 0;
-            for (int j = 0; j < nid && !dup; j++)
-                dup = strcmp(idp[j], e->d_name) == 0;
-            if (!dup) {
-                ed_strlcpy(ids[nid], e->d_name, sizeof ids[nid]);
-                idp[nid] = ids[nid];
-                nid++;
-            }
-        }
-        closedir(dp);
-    }
-    qsort(idp, (size_t)nid, sizeof idp[0], cmp_str);
     if (w < n)
         w += (size_t)snprintf(out + w, n - w, nid ? "; known %s:" : "; no %s there", kind);
     for (int j = 0; j < nid && w < n; j++)

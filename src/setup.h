@@ -129,6 +129,10 @@ const char *setup_data_search(char *out, size_t n);
  * if perhaps unreadable: the loader says why). */
 int setup_is_data_dir(const char *dir, const char *kind);
 
+/* The ids of KIND ("lines", "stock") in the data directories setup_resolve searches, each once,
+ * sorted, into ids (at most max).  Returns how many. */
+int setup_list_ids(const char *kind, char ids[][64], int max);
+
 /* Why arg is no KIND ("lines", "stock") into out (size n), one line: "line 'x' not found: not a
  * directory, nor lines/x in ., …; known lines: a b c (did you mean 'a'?)" (for a path,
  * "line 'd/x' not found: no such directory; known lines: …") — the places setup_resolve looked, the ids found there, the nearest when near enough.  Returns out. */

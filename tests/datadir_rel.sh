@@ -24,7 +24,7 @@ env -u ECODRIVE_DATA "$BIN" run --line demo --driver-model coast >"$T/out" 2>"$T
 grep -q "fuel" "$T/out" || fail "1: no run summary"
 n=$((n + 1))
 if [ ! -d /usr/local/share/ecodrive ]; then
-    mkdir -p "$T/lone" "$T/data/lines/deme"
+    mkdir -p "$T/lone" "$T/data/lines/deme" && : > "$T/data/lines/deme/line.ini"
     cp "$BIN" "$T/lone/ecodrive"
     ECODRIVE_DATA=$T/data "$T/lone/ecodrive" run --line demo --driver-model coast >"$T/out" 2>"$T/err"
     rc=$?
@@ -45,6 +45,22 @@ done
 env -u ECODRIVE_DATA -u ECODRIVE_POLICY sh -c 'cd /tmp && "$0" run --line demo --stock 592 --driver-model coast' "$T/p/bin/ecodrive" \
     >"$T/out" 2>"$T/err" || fail "3: the installed program from /tmp: $(head -c 300 "$T/err")"
 grep -q "fuel" "$T/out" || fail "3: no run summary from the installed program"
+# the man pages and the completion (issue 25): one page a command, each saying every option its
+# table takes; the completion offers the line ids where --line wants one
+n=$((n + 1))
+for c in "" $("$T/p/bin/ecodrive" --list-commands | sed 's/^/-/'); do
+    [ -s "$T/p/share/man/man1/ecodrive$c.1" ] || fail "3: make install did not install ecodrive$c.1"
+done
+for o in $("$T/p/bin/ecodrive" run --list-options | sed "s/=$//" | grep -vx -- --help); do
+    grep -q -- "$(echo "$o" | sed 's/-/\\\\-/g')" "$T/p/share/man/man1/ecodrive-run.1" || fail "3: ecodrive-run.1 does not say $o"
+done
+if command -v man >/dev/null; then
+    MANWIDTH=80 man -l "$T/p/share/man/man1/ecodrive-run.1" 2>/dev/null | grep -q "^EXIT STATUS" || fail "3: ecodrive-run.1 does not render with an EXIT STATUS"
+fi
+comp=$(PATH="$T/p/bin:$PATH" bash -c '. "$1"; COMP_WORDS=(ecodrive run --line ""); COMP_CWORD=3; _ecodrive; echo "${COMPREPLY[*]}"' _ "$T/p/share/bash-completion/completions/ecodrive")
+case " $comp " in *" demo "*" valencia-cuenca "*) ;; *) fail "3: completing run --line: '$comp'" ;; esac
+comp=$(PATH="$T/p/bin:$PATH" bash -c '. "$1"; COMP_WORDS=(ecodrive optimize --dv); COMP_CWORD=2; _ecodrive; echo "${COMPREPLY[*]}"' _ "$T/p/share/bash-completion/completions/ecodrive")
+[ "$comp" = "--dv" ] || fail "3: completing optimize --dv: '$comp'"
 
 n=$((n + 1))
 make -C "$REPO" --no-print-directory -s install PREFIX="$T/q" >"$T/make.out" 2>&1 || fail "3b: make install: $(tail -5 "$T/make.out")"
@@ -53,7 +69,7 @@ cp "$T/q/bin/ecodrive" "$T/lone2/ecodrive"
 env -u ECODRIVE_DATA -u ECODRIVE_POLICY sh -c 'cd / && "$0" run --line demo --stock 592 --driver-model coast' "$T/lone2/ecodrive" \
     >"$T/out" 2>"$T/err" || fail "3b: installed for $T/q, moved out of bin/: $(head -c 300 "$T/err")"
 make -C "$REPO" --no-print-directory -s uninstall PREFIX="$T/q" >"$T/make.out" 2>&1 || fail "3b: make uninstall: $(tail -5 "$T/make.out")"
-[ ! -e "$T/q/bin/ecodrive" ] && [ ! -e "$T/q/share/ecodrive" ] || fail "3b: make uninstall left $(cd "$T/q" && find . | head -5)"
+[ ! -e "$T/q/bin/ecodrive" ] && [ ! -e "$T/q/share/ecodrive" ] && [ -z "$(find "$T/q" -type f)" ] || fail "3b: make uninstall left $(cd "$T/q" && find . | head -5)"
 make -C "$REPO" --no-print-directory -s install PREFIX=/usr DESTDIR="$T/d" >"$T/make.out" 2>&1 || fail "3b: make install DESTDIR: $(tail -5 "$T/make.out")"
 [ -x "$T/d/usr/bin/ecodrive" ] && [ -f "$T/d/usr/share/ecodrive/lines/demo/line.ini" ] || fail "3b: DESTDIR: $(cd "$T/d" && find . | head -5)"
 "$T/d/usr/bin/ecodrive" --version | grep -q "^data from .*, /usr/share/ecodrive$" || fail "3b: DESTDIR: the program does not look in /usr/share/ecodrive: $("$T/d/usr/bin/ecodrive" --version)"

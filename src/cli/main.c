@@ -92,6 +92,13 @@ int main(int argc, char **argv)
         version();
         return 0;
     }
+    if (strcmp(argv[1], "--list-ids") == 0 && argc == 3 && (strcmp(argv[2], "lines") == 0 || strcmp(argv[2], "stock") == 0)) {
+        char ids[256][64]; /* for the shell's completion: the line or stock ids found */
+        int nid = setup_list_ids(argv[2], ids, 256);
+        for (int i = 0; i < nid; i++)
+            printf("%s\n", ids[i]);
+        return 0;
+    }
     if (strcmp(argv[1], "--list-commands") == 0) { /* for the shell's completion */
         for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
             printf("%s\n", commands[i].name);
