@@ -1166,15 +1166,25 @@ static void sanitize_id(const char *in, char *out, size_t n)
         ed_strlcpy(out, "unnamed", n);
 }
 
-static cJSON *metadata(const char *id, const char *created, const char *note)
+/* A TTOBench file's metadata.  TTOBench names a file by its id (its validators refuse a file
+ * whose name is not `ID.json`): the id is the written file's own name, without .json and with
+ * anything but letters, digits and _ made _ (a file named so passes; another's id is its name's
+ * nearest id). */
+static cJSON *metadata(const char *path, const char *created, const char *note, const char *license)
 {
     cJSON *md = cJSON_CreateObject();
-    char sid[128];
-    sanitize_id(id, sid, sizeof sid);
+    char sid[128], base[ED_ERR_FILE];
+    ed_strlcpy(base, ed_dir_base(path, sid, sizeof sid), sizeof base);
+    size_t k = strlen(base);
+    if (k > 5 && strcmp(base + k - 5, ".json") == 0)
+        base[k - 5] = 0;
+    sanitize_id(base, sid, sizeof sid);
     cJSON_AddStringToObject(md, "id", sid);
     cJSON_AddStringToObject(md, "library version", "TTOBench v1.2");
     cJSON_AddStringToObject(md, "created by", created);
     cJSON_AddStringToObject(md, "description", note);
+    if (license && *license)
+        cJSON_AddStringToObject(md, "license", license);
     return md;
 }
 
@@ -1222,7 +1232,7 @@ int tto_export_line(const Line *l, const char *path, EdError *err)
              l->ncurves ? "" : "");
     sfmt(created, sizeof created, "ecodrive export ttobench --line %s", l->id);
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddItemToObject(o, "metadata", metadata(l->id, created, note));
+    cJSON_AddItemToObject(o, "metadata", metadata(path, created, note, NULL));
     cJSON *alt = cJSON_AddObjectToObject(o, "altitude");
     cJSON_AddStringToObject(alt, "unit", "m");
     cJSON_AddItemToObject(alt, "value", num(l->profile[0].altitude_m, 1e-6));
@@ -1302,23 +1312,27 @@ int tto_export_stock(const Stock *s, const char *path, EdError *err)
         }
     char note[1024], created[256];
     sfmt(note, sizeof note,
-             "ecodrive stock '%s' (%s), %d engines. TTOBench carries the mass, rho, maximum traction force and "
+             "ecodrive stock '%s' (%s), %d engines. TTOBench carries the length, mass, rho, maximum traction force and "
              "power (notch 6 at the wheel), brake force, top speed and Davis r0 r1 r2. It cannot carry: the "
              "tractive effort per notch (traction.csv: %d notches x %d speeds), the notch fuel tables per gear "
              "(fuel.csv: rpm and l/h per notch, idle included, shift to gear 2 at %g km/h), brake positions, "
-             "length (%g m), CO2 and price per litre, and the stock's default effects. No regenerative braking "
-             "(hydrodynamic transmission): its force and power are 0; no 'efficiency traction', as a diesel's "
-             "fuel use is not one efficiency.",
-             s->id, s->name, s->engines, STOCK_NOTCHES, s->nte, s->gear2_from_kmh, s->length_m);
+             "CO2 and price per litre, and the stock's default effects. No regenerative braking (hydrodynamic "
+             "transmission): TTOBench requires 'max reg braking force' and 'max reg braking power' strictly "
+             "positive, so they are the least it takes, 1 N and 1 W (nothing to recover), and the whole "
+             "service brake is 'max pn braking force'; no efficiencies, as a diesel's fuel use is not one "
+             "efficiency; no 'max acceleration' or 'max deceleration' (the stock has no comfort limits: "
+             "harsh braking below %g m/s2 is an advice, not a limit).",
+             s->id, s->name, s->engines, STOCK_NOTCHES, s->nte, s->gear2_from_kmh, 0.5);
     sfmt(created, sizeof created, "ecodrive export ttobench --stock %s", s->id);
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddItemToObject(o, "metadata", metadata(*s->name ? s->name : s->id, created, note));
+    cJSON_AddItemToObject(o, "metadata", metadata(path, created, note, NULL));
+    add_value(o, "length", "m", s->length_m, 1e-6);
     add_value(o, "mass", "kg", s->mass_t * 1000.0, 1e-3);
     add_value(o, "rho", "%", 100.0 * s->rotating_mass_t / s->mass_t, 1e-6);
     add_value(o, "max traction power", "kW", pmax_kW, 1e-3);
-    add_value(o, "max reg braking power", "kW", 0, 0);
+    add_value(o, "max reg braking power", "W", 1, 0);
     add_value(o, "max traction force", "kN", fmax_kN, 1e-6);
-    add_value(o, "max reg braking force", "kN", 0, 0);
+    add_value(o, "max reg braking force", "N", 1, 0);
     add_value(o, "max pn braking force", "kN", s->brake_max_kN, 1e-6);
     add_value(o, "max speed", "km/h", s->max_speed_kmh, 1e-6);
     add_value(o, "rolling resistance r0", "kN", s->a_kN, 0);
