@@ -10,6 +10,7 @@
 #include "stock.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 #define SETUP_MAX_EFFECT_ARGS 32
 
@@ -88,6 +89,17 @@ EdStatus setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, 
 /* The help text for the common options. */
 extern const char setup_help[];
 
+/* The exit status every command shares, as its help says it when it has no words of its own. */
+extern const char setup_exit_status[];
+
+/* A command's help as every command prints it (one layout): help's usage, text and options, then
+ * help2 (the options every command that runs the model takes; may be NULL) under a heading unless
+ * help's text ends leading into them (":"), then help's "Exit status" paragraph (else
+ * setup_exit_status), then an example of cmd ("run", "import ttobench") when help has none.
+ * setup_parse_tables prints --help with it; `CMD --list-options` lists the options, one a line
+ * ("--dx=" takes a value), for the shell's completion. */
+void setup_print_help(FILE *fp, const char *cmd, const char *help, const char *help2);
+
 /* Load line and stock, apply stock [effects] then --effect/--no-effect.
  * extra (may be NULL) is applied between the stock's and the command line's effects
  * (a log's wind or mass). Returns ED_GO_ON, or ED_FAILED after printing FILE:LINE, or
@@ -104,10 +116,27 @@ EdStatus setup_load_stock(RunSetup *rs);
 void setup_free(RunSetup *rs);
 
 /* Resolve an id ("valencia-cuenca") to its directory under kind ("lines", "stock") when arg is
- * not a directory itself: the first of ./kind/id, $ECODRIVE_DATA/kind/id, the share/ecodrive
+ * not a directory itself: the first of ./kind/id, $ECODRIVE_DATA/kind/id, the source tree
+ * when the program runs from its build tree (X/build/rel/ecodrive → X/kind/id), the share/ecodrive
  * beside the program's bin/ (…/bin/ecodrive → …/share/ecodrive/kind/id) and the data directory
  * `make install` fills ($(PREFIX)/share/ecodrive, /usr/local by default).  Returns arg, or buf. */
 const char *setup_resolve(const char *arg, const char *kind, char *buf, size_t n);
+
+/* The data directories searched for an id, in order, joined by ", " into out (size n). */
+const char *setup_data_search(char *out, size_t n);
+
+/* Whether dir is a KIND's directory ("lines": it has line.ini; "stock": unit.ini — present,
+ * if perhaps unreadable: the loader says why). */
+int setup_is_data_dir(const char *dir, const char *kind);
+
+/* The ids of KIND ("lines", "stock") in the data directories setup_resolve searches, each once,
+ * sorted, into ids (at most max).  Returns how many. */
+int setup_list_ids(const char *kind, char ids[][64], int max);
+
+/* Why arg is no KIND ("lines", "stock") into out (size n), one line: "line 'x' not found: not a
+ * directory, nor lines/x in ., …; known lines: a b c (did you mean 'a'?)" (for a path,
+ * "line 'd/x' not found: no such directory; known lines: …") — the places setup_resolve looked, the ids found there, the nearest when near enough.  Returns out. */
+const char *setup_not_found(const char *arg, const char *kind, char *out, size_t n);
 
 /* The first existing data file (want_dir 0) or directory (1) rel ("scores/policy.ini") in the
  * same places as setup_resolve, into buf; NULL when none. */

@@ -38,7 +38,7 @@ for want in \
     "$J:7: script $T/nope.csv: cannot open: No such file or directory" \
     "$J:8: both script and driver_model: give one of them" \
     "$J:9: driver_model: unknown driver model 'bogus' (known: flatout, coast)" \
-    "$J:10: line 'nowhere' not found (a directory, or an id under lines/)" \
+    "$J:10: line 'nowhere' not found: not a directory, nor lines/nowhere in ., $PWD, /usr/local/share/ecodrive; known lines: $(ls lines | tr '\n' ' ' | sed 's/ $//')" \
     "$J:11: column 'vt' = '1.5': expected a number in 0.1 … 1" \
     "$J:12: neither script nor driver_model: give one of them" \
     "$T/vc.csv:2: recorded for line 'valencia-cuenca', not 'demo' as given"; do
@@ -81,7 +81,7 @@ printf 'line,stock,script,driver_model,vt,coast_below,brake_rate\ndemo,592,,coas
 expect "missing column" "$T/mc.csv:1: missing column 'dx' in the header" "$E" batch "$T/mc.csv"
 : >"$T/empty.csv"
 expect "empty file" "$T/empty.csv:1: empty file: no header row" "$E" batch "$T/empty.csv"
-expect "no such file" "$T/none.csv:0: cannot open: No such file or directory" "$E" batch "$T/none.csv"
+expect "no such file" "$T/none.csv: cannot open: No such file or directory" "$E" batch "$T/none.csv"
 printf 'line,stock,script,driver_model,vt,coast_below,brake_rate,dx\ndemo,592,,coast\ndemo,592,,flatout,,,,\n' >"$T/short.csv"
 expect_rc 1 "$E" batch "$T/short.csv"
 grep -qF "$T/short.csv:2: expected 8 fields as in the header, found 4" "$T/err" || fail "short row: $(cat "$T/err")"

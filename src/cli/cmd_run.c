@@ -15,20 +15,20 @@
 #include <string.h>
 
 static const char run_help[] =
-    "usage: ecodrive run --line L --stock S (--script F | --driver-model M) [options]\n"
+    "usage: ecodrive run [--line L] [--stock S] (--script F | --driver-model M) [options]\n"
     "\n"
     "Runs the line with a driving script (km,notch) or a virtual driver and prints\n"
     "running time, fuel (l, l/km), CO2, cost, the advices and the delay at every\n"
     "timing point.\n"
     "\n"
-    "  --script F            driving script, SPEC §3\n"
+    "  --script F            driving script, docs/formats.md\n"
     "  --driver-model M      flatout | coast\n"
     "  --vt F                coast: target speed as a fraction of the limit (0.87)\n"
     "  --coast-below C       coast: power again below C × limit (0.75)\n"
     "  --brake-rate D        braking rate for limits and stops, m/s² (flatout 0.45, coast 0.58)\n"
     "  --margin K            stay K km/h under the limit when holding (1)\n"
     "  --trace F             write the trace CSV (Table 4 columns)\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
     "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB, else\n"
     "                        ~/.local/share/ecodrive/scores.db; see README, Scores)\n"

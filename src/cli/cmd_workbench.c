@@ -24,19 +24,19 @@
 
 #define WB_STEP_NOTE "  (the workbench steps at --dx 0.002 km with mass points every 10 m unless --dx/--nx are given)\n"
 static const char compare_help[] =
-    "usage: ecodrive compare LOG --line L --stock S [options]\n"
+    "usage: ecodrive compare LOG [--line L] [--stock S] [options]\n"
     "\n"
     "Replays the log's notches by distance through the model, restarting at every stop\n"
     "from the measured stop point, and reports speed RMSE, fit %, running-time error per\n"
     "section and overall, fuel error (when the log has fuel_l) and the worst stretches\n"
     "with what the track has there.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --trace F             measured and model side by side at every log row (CSV)\n"
     "  --plot F              speed and error along km, tunnels and curves marked (.png .svg .pdf)\n"
     WB_STEP_NOTE;
 static const char diagnose_help[] =
-    "usage: ecodrive diagnose LOG --line L --stock S [options]\n"
+    "usage: ecodrive diagnose LOG [--line L] [--stock S] [options]\n"
     "\n"
     "Estimates the residual force along the run from the smoothed measured speed, regresses\n"
     "it on the signature of every effect not yet in the model and ranks them by the share\n"
@@ -44,7 +44,7 @@ static const char diagnose_help[] =
     "candidate explains a significant share.  The speed error left is set against the\n"
     "log's noise floor; far above it with no candidate, each candidate is screened by a fit.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --plot F              residual force along km, tunnels and curves shaded, the windows\n"
     "                        supporting the leading candidates (.png .svg .pdf)\n"
     "  --exclude NAME[,NAME] leave these effects out of the candidates (the library as it was\n"
@@ -57,14 +57,14 @@ static const char diagnose_help[] =
     "residual by km, speed, notch, altitude and gradient and what it correlates with.\n"
     WB_STEP_NOTE;
 static const char fit_help[] =
-    "usage: ecodrive fit LOG --line L --stock S --effect NAME[=K:V,…] [options]\n"
+    "usage: ecodrive fit LOG [--line L] [--stock S] --effect NAME[=K:V,…] [options]\n"
     "\n"
     "Estimates the parameters of the effect named by the last --effect (output-error fit\n"
     "on speed, running time and fuel); parameters given as K:V stay fixed, a curve formula\n"
     "not given is chosen by the fit.  Prints them with their uncertainty, the compare\n"
     "figures before and after, and the [effects] line to add to the stock.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --write DIR           write a copy of the stock with the [effects] line to DIR\n"
     "                        (name DIR after the stock, e.g. fitted/592, so logs still match)\n"
     "  --plot F              measured, model before and after, and the errors (.png .svg .pdf)\n"
@@ -109,7 +109,7 @@ static const SetupOpt fit_opts[] = {
 static EdStatus close_written(FILE *fp, const char *path)
 {
     if (fclose(fp) != 0) {
-        fprintf(stderr, "%s:0: write error\n", path);
+        fprintf(stderr, "%s: write error\n", path);
         return ED_FAILED;
     }
     return ED_GO_ON;
@@ -551,7 +551,7 @@ static EdStatus write_trace(const char *path, const Wb *wb, const WbRun *run)
 {
     FILE *fp = fopen(path, "w");
     if (!fp) {
-        fprintf(stderr, "%s:0: cannot write: %s\n", path, strerror(errno));
+        fprintf(stderr, "%s: cannot write: %s\n", path, strerror(errno));
         return ED_FAILED;
     }
     fprintf(fp, "section,time_s,km,notch,speed_kmh,model_speed_kmh,error_kmh,model_time_error_s\n");
@@ -1045,7 +1045,7 @@ static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSe
 {
     DIR *d = opendir(st->dir);
     if (!d) {
-        fprintf(stderr, "%s:0: cannot read the stock directory\n", st->dir);
+        fprintf(stderr, "%s: cannot read the stock directory\n", st->dir);
         return ED_FAILED;
     }
     struct dirent *de;
@@ -1058,7 +1058,7 @@ static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSe
             continue;
         struct stat sb;
         if (stat(a, &sb) == 0 && S_ISREG(sb.st_mode) && copy_file(a, b) < 0) {
-            fprintf(stderr, "%s:0: cannot copy to %s\n", a, b);
+            fprintf(stderr, "%s: cannot copy to %s\n", a, b);
             rc = ED_FAILED;
         }
     }
@@ -1075,7 +1075,7 @@ static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSe
             fclose(in);
         if (out)
             fclose(out);
-        fprintf(stderr, "%s:0: cannot write\n", b);
+        fprintf(stderr, "%s: cannot write\n", b);
         return ED_FAILED;
     }
     char buf[1024];
@@ -1135,11 +1135,11 @@ static EdStatus write_stock(const Stock *st, const char *dir, const EffectSet *s
         parent[slash - path] = '\0';
     ed_strlcpy(base, slash ? slash + 1 : path, sizeof base);
     if (ed_mkdir_p(parent, 0777) != 0) {
-        fprintf(stderr, "%s:0: cannot create: %s\n", parent, strerror(errno));
+        fprintf(stderr, "%s: cannot create: %s\n", parent, strerror(errno));
         return ED_FAILED;
     }
     if (snprintf(tmp, sizeof tmp, "%s/.%s.tmpXXXXXX", parent, base) >= (int)sizeof tmp || !mkdtemp(tmp)) {
-        fprintf(stderr, "%s:0: cannot create a temporary directory beside it: %s\n", dir, strerror(errno));
+        fprintf(stderr, "%s: cannot create a temporary directory beside it: %s\n", dir, strerror(errno));
         return ED_FAILED;
     }
     mode_t um = umask(0); /* mkdtemp makes it 0700: the mode a new directory would get */
@@ -1147,7 +1147,7 @@ static EdStatus write_stock(const Stock *st, const char *dir, const EffectSet *s
     chmod(tmp, 0777 & ~um);
     EdStatus rc = fill_stock_copy(st, tmp, set, by);
     if (rc == ED_GO_ON && rename(tmp, path) != 0) {
-        fprintf(stderr, "%s:0: cannot write: %s (nothing written)\n", dir, strerror(errno));
+        fprintf(stderr, "%s: cannot write: %s (nothing written)\n", dir, strerror(errno));
         rc = ED_FAILED;
     }
     if (rc != ED_GO_ON)
@@ -1454,7 +1454,7 @@ EdStatus cmd_fit(int argc, char **argv)
 #define CAL_MAX_VALIDATE 8
 
 static const char calibrate_help[] =
-    "usage: ecodrive calibrate LOG… --line L --stock S --out DIR [--validate LOG]… [options]\n"
+    "usage: ecodrive calibrate LOG… [--line L] [--stock S] --out DIR [--validate LOG]… [options]\n"
     "\n"
     "The workbench loop done for you over one or more logs of the same stock: diagnose each\n"
     "log, add the effect they show, refit it jointly with every effect already added (the\n"
@@ -1466,7 +1466,7 @@ static const char calibrate_help[] =
     "  --out DIR             where to write the calibrated stock (required; new or empty)\n"
     "  --validate LOG        a held-out log of the same stock to check it on (repeatable)\n"
     "  --hold NAME           keep effect NAME of the model as it is\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n" WB_STEP_NOTE;
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n" WB_STEP_NOTE;
 
 typedef struct CalArgs {
     WbArgs w;                    /* w.rs, w.json, w.hold */

@@ -1,4 +1,4 @@
-/* tunnel — the aerodynamic term times T_f inside tunnels (000: 1.35–2.90). */
+/* tunnel — the aerodynamic term times T_f inside tunnels (Rangelov: 1.35–2.90). */
 #include "../effects.h"
 
 #include <stdio.h>
@@ -23,7 +23,7 @@ static int implausible(const double *p, const TrainParams *st, char *why, size_t
 
 const EffectDef effect_tunnel = {
     .name = "tunnel",
-    .summary = "aerodynamic term × T_f inside tunnels (000: T_f 1.35–2.90)",
+    .summary = "aerodynamic term × T_f inside tunnels (Rangelov: T_f 1.35–2.90)",
     .signature = "extra drag ∝ v² inside tunnels only",
     .nparams = 1,
     .params = {{"factor", "", 2.0, 1.0, 5.0, NULL, "tunnel factor T_f", 1}},
