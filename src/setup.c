@@ -1,6 +1,7 @@
 #include "setup.h"
 
 #include "driver.h"
+#include "effects.h"
 
 #include <getopt.h>
 #include <math.h>
@@ -18,8 +19,7 @@ const char setup_help[] =
     "  --stock S             stock directory or id under stock/ (default 592)\n"
     "  --dx KM               distance step in km (default 0.1)\n"
     "  --nx N                mass points along the train (default length/dx, at least 1)\n"
-    "  --effect NAME[=K:V,…] switch an effect on (curve, tunnel, wind, mass, traction,\n"
-    "                        davis, starting, adhesion); repeatable\n"
+    "  --effect NAME[=K:V,…] switch an effect of the library (below) on; repeatable\n"
     "  --no-effect NAME      switch an effect off (also one from the stock); repeatable\n";
 
 void setup_defaults(RunSetup *rs)
@@ -178,6 +178,20 @@ void setup_print_help(FILE *fp, const char *cmd, const char *help, const char *h
         if (!(nhead >= 2 && help[nhead - 2] == ':')) /* unless the text leads into them */
             fputs("\nOptions of every command that runs the model:\n", fp);
         fputs(help2, fp);
+        if (help2 == setup_help) { /* the library, as registered (src/effects.c) */
+            fputs("  the effects:", fp);
+            int col = 14;
+            for (int e = 0; effect_registry[e]; e++) {
+                int w = (int)strlen(effect_registry[e]->name) + 2;
+                if (col + w > 92) {
+                    fputs("\n               ", fp);
+                    col = 15;
+                }
+                fprintf(fp, " %s%s", effect_registry[e]->name, effect_registry[e + 1] ? "," : "");
+                col += w;
+            }
+            fputs("\n", fp);
+        }
     }
     fputs("\n", fp);
     const char *status = setup_exit_status;
