@@ -14,8 +14,11 @@
  *   4. a fuel-only candidate explaining the fuel mismatch (fuelscale, or a user's);
  *   5. far above the floor: each testable candidate fitted (the screen); the best one is the
  *      verdict when it closes most of the excess (WB_SCREEN_CLOSES) without hitting a bound;
- *   6. still far above the floor, or a fuel mismatch nothing explains: `unexplained`, with
- *      the residual by km, speed, notch, altitude and gradient and what it correlates with.
+ *   6. still far above the floor with a place (the where tables name a km, altitude or notch)
+ *      or beyond WB_FAR_UNEXPLAINED × it, a stretch of line that stands out, or a fuel
+ *      mismatch nothing explains: `unexplained`, with the residual by km, speed, notch,
+ *      altitude and gradient and what it correlates with.  A speed error a little above the
+ *      floor with no place (a line of many short sections) is `none`.
  */
 #include "wb.h"
 
@@ -447,9 +450,12 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
         v->side = "fuel";
         return 0;
     }
-    if (v->far || (v->has_fuel && v->fuel.mismatch) || v->where.local) { /* rule 6 */
+    /* rule 6: an error far above the floor that has a place (a km, an altitude, a notch the
+     * where tables name) or is far beyond it, a fuel mismatch, a local defect */
+    int placed = v->far && (v->where.summary[0] || v->ratio > WB_FAR_UNEXPLAINED);
+    if (placed || (v->has_fuel && v->fuel.mismatch) || v->where.local) {
         v->verdict = "unexplained";
-        v->side = v->far || v->where.local ? (v->has_fuel && v->fuel.mismatch ? "both" : "motion") : "fuel";
+        v->side = placed || v->where.local ? (v->has_fuel && v->fuel.mismatch ? "both" : "motion") : "fuel";
         v->has_where = 1;
     }
     return 0;
