@@ -359,6 +359,75 @@ static void hidden_effect(const char *name, const char *start_arg, const char *p
     mlog_free(&lg);
 }
 
+/* ---- the fuel side (issue 24): the fuel model at the measured states, fuel-side candidates ---- */
+
+/* A hidden effect the fuel column names: diagnose's verdict (wb_verdict), the fuel check's
+ * mismatch, the fit of the verdict recovering the truth. */
+static void fuel_side(const char *name, const char *verdict, const char *side, const char *start_arg)
+{
+    if (getenv("ECODRIVE_VALGRIND") && strcmp(name, "aux") != 0) {
+        print_message("  %-8s skipped under valgrind (the release and ASan trees run it)\n", name);
+        skip();
+    }
+    char path[128], why[256];
+    make_log(name, NULL, path, sizeof path);
+    Mlog lg;
+    Wb wb;
+    EdError err;
+    open_wb(path, &lg, &wb);
+    WbFuel fu;
+    assert_int_equal(wb_fuel_check(&wb, NULL, &fu), 0);
+    printf("  %-8s fuel model at the measured states: %+.2f %% (floor %.2f %%), where: %s\n", name, fu.error_pct,
+           fu.floor_pct, fu.where);
+    assert_true(fu.mismatch);
+    WbVerdict v;
+    assert_int_equal(wb_verdict(&wb, &v, &err), 0);
+    printf("  %-8s verdict %s (%s), motion screen %s\n", name, v.verdict, v.side, v.d.verdict);
+    assert_string_equal(v.verdict, verdict);
+    assert_string_equal(v.side, side);
+    wb_verdict_free(&v);
+    EffectInst e;
+    assert_int_equal(effect_parse_arg(start_arg, &e, why, sizeof why), 0);
+    WbFit f;
+    assert_int_equal(wb_fit(&wb, &e, strchr(start_arg, '=') ? "from_notch,to_notch" : "", &f, &err), 0);
+    const char *key;
+    double truth = truth_case_value(name, &stock, &key);
+    int k = effect_param_index(e.def, key);
+    assert_true(k >= 0);
+    printf("  %-8s fit: %s = %.4g (truth %.4g); fuel %+.2f -> %+.3f %%, speed %.3f -> %.3f km/h\n", name, key, f.best.p[k],
+           truth, f.before.fuel_error_pct, f.after.fuel_error_pct, f.before.speed_rmse_kmh, f.after.speed_rmse_kmh);
+    assert_true(fabs(f.best.p[k] / truth - 1.0) <= 0.10);
+    assert_true(fabs(f.after.fuel_error_pct) <= 0.5);
+    assert_true(f.after.speed_rmse_kmh <= 1.2 * clean_rmse);
+    wb_close(&wb);
+    mlog_free(&lg);
+}
+
+static void test_fuel_side_aux(void **s) { (void)s; fuel_side("aux", "aux", "both", "aux"); }
+static void test_fuel_side_injectors(void **s)
+{
+    (void)s;
+    fuel_side("fuel", "fuelscale", "fuel", "fuelscale=from_notch:4,to_notch:6");
+}
+
+/* the clean log's fuel model is within its floor (the null of the fuel side) */
+static void test_fuel_side_clean(void **state)
+{
+    (void)state;
+    char path[128];
+    make_log("none", NULL, path, sizeof path);
+    Mlog lg;
+    Wb wb;
+    open_wb(path, &lg, &wb);
+    WbFuel fu;
+    assert_int_equal(wb_fuel_check(&wb, NULL, &fu), 0);
+    printf("  clean    fuel model %+.3f %% (floor %.2f %%, resolution %.3g l)\n", fu.error_pct, fu.floor_pct, fu.resolution_l);
+    assert_false(fu.mismatch);
+    assert_true(fabs(fu.error_pct) < fu.floor_pct);
+    wb_close(&wb);
+    mlog_free(&lg);
+}
+
 static void test_hidden_curve(void **s) { (void)s; hidden_effect("curve", "curve=formula:rockl", "formula"); }
 static void test_hidden_tunnel(void **s) { (void)s; hidden_effect("tunnel", "tunnel", ""); }
 static void test_hidden_wind(void **s) { (void)s; hidden_effect("wind", "wind", ""); }
@@ -850,6 +919,9 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_hidden_davis),
         cmocka_unit_test(test_hidden_starting),
         cmocka_unit_test(test_hidden_adhesion),
+        cmocka_unit_test(test_fuel_side_clean),
+        cmocka_unit_test(test_fuel_side_aux),
+        cmocka_unit_test(test_fuel_side_injectors),
         cmocka_unit_test(test_log_of_another_line_or_stock_is_refused),
         cmocka_unit_test(test_log_off_the_line_is_refused),
         cmocka_unit_test(test_gaps_repeats_and_gps_jump_are_repaired),
