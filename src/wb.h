@@ -336,7 +336,7 @@ int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int m
 #define WB_FLOOR_NEAR    1.3  /* a speed error under this × the noise floor is near it */
 #define WB_FAR_UNEXPLAINED 2.0 /* an error this × the floor is unexplained even with no place named */
 #define WB_SCREEN_CLOSES 0.8  /* a screening fit closing this share of the excess over the floor is the verdict */
-#define WB_FUEL_EXPLAINS 50.0 /* a fuel candidate explaining this % of the fuel residual is a fuel verdict */
+#define WB_FUEL_EXPLAINS 90.0 /* a fuel candidate explaining this % of the fuel residual is a fuel verdict */
 #define WB_WHERE_KM      200  /* km bins at most (1 km each up to 200 km of line) */
 #define WB_WHERE_ALT     24   /* altitude bands at most */
 #define WB_WHERE_GRADE   6    /* gradient bands: < −10, −10…−5, −5…0, 0…5, 5…10, > 10 ‰ */

@@ -422,8 +422,16 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
         m = "none";
         motion_none = 1;
     }
+    int fuel_off = v->has_fuel && v->fuel.mismatch;
+    if (!motion_none && fuel_off && !fbest && !closes(v, v->confirm.after.speed_rmse_kmh)) {
+        /* the fuel is off with nothing to explain it, and the motion verdict leaves the speed
+         * far from the floor: one effect the library has not is the likelier reading */
+        v->unconfirmed = v->d.cand[0].def;
+        m = "none";
+        motion_none = 1;
+    }
     if (!motion_none) { /* rule 3 */
-        v->side = fbest || (v->has_fuel && v->fuel.mismatch) ? "motion first, then fuel" : "motion";
+        v->side = fuel_off ? "motion first, then fuel" : "motion";
         return 0;
     }
     if (fbest && !v->far) { /* rule 4: motion explained, the fuel model off */
@@ -444,11 +452,6 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
                 return 0;
             }
         }
-    }
-    if (fbest) {
-        v->verdict = fbest->def->name;
-        v->side = "fuel";
-        return 0;
     }
     /* rule 6: an error far above the floor that has a place (a km, an altitude, a notch the
      * where tables name) or is far beyond it, a fuel mismatch, a local defect */
