@@ -123,6 +123,9 @@ typedef struct EffectDef {
      * of the stock's kind has (stock: the stock's own parameters, before any effect) — a
      * fit there is refused by `fit --write` and `calibrate --out` unless --force. */
     int (*implausible)(const double *p, const TrainParams *stock, char *why, size_t n);
+    /* per_run: the effect's parameters belong to one run, not to the train (the wind of that
+     * day): calibrate fits them per log and never writes them to the stock */
+    int per_run;
 } EffectDef;
 
 

@@ -407,6 +407,57 @@ typedef struct WbVerdict {
 int  wb_verdict(Wb *wb, WbVerdict *v, EdError *err);
 void wb_verdict_free(WbVerdict *v);
 
+/* ---- calibrate: the loop over one or more logs (wb_calibrate.c) ---- */
+
+#define WB_CAL_MAX_STEPS 6
+
+typedef struct WbCalStep {
+    char         verdict[24], how[16]; /* how: "diagnose", "small", "screen", "fuel" */
+    char         fitted[256];          /* the effects refitted jointly after it */
+    WbFigures    after;
+    WbFitWarning warn[WB_MAX_FIT_WARN];
+    int          nwarn;
+    EffectSet    fx[WB_MAX_LOGS];      /* each log's model after it */
+} WbCalStep;
+
+/* A verdict whose joint fit gained nothing (on speed or fuel): not taken. */
+typedef struct WbCalRejected {
+    char         verdict[24];
+    double       rmse_kmh;
+    WbFitWarning warn[WB_MAX_FIT_WARN];
+    int          nwarn;
+} WbCalRejected;
+
+typedef struct WbCalibration {
+    WbCalStep     step[WB_CAL_MAX_STEPS];
+    int           nsteps;
+    WbCalRejected rej[2 * WB_CAL_MAX_STEPS];
+    int           nrej;
+    const char   *stop;                /* why it stopped: "the noise floor", "a defective log", … */
+    WbFigures     before, after;       /* pooled over the logs */
+    WbFigures     after_log[WB_MAX_LOGS];
+    double        floor_kmh, target_kmh; /* the logs' pooled noise floor; WB_FLOOR_NEAR × it */
+    EffectSet     fx[WB_MAX_LOGS];     /* each log's final model */
+    EffectSet     out;                 /* the calibrated stock's effects: the shared ones refitted */
+    char          fitted[256];
+    char          refuse[300];         /* why the calibration is rejected ("" when it is not): a step's
+                                          fit warning, an implausible value (fit --write's rule) */
+} WbCalibration;
+
+/* Calibrate over the nlog workbenches wb (their opt: the model as given; fitted0 the effects
+ * already in it to refit at every step, comma-separated; hold: effects never fitted;
+ * log_wind[l]: log l records its own wind).  Fills c (see the head of wb_calibrate.c).  Each
+ * wb's model is left as calibrated.  Returns 0 or -1 with err. */
+int wb_calibrate(Wb **wb, int nlog, const char *hold, const char *fitted0, const int *log_wind, WbCalibration *c,
+                 EdError *err);
+
+/* 1 when name is one of the comma-separated names in list (NULL or "": none). */
+int wb_in_list(const char *list, const char *name);
+
+/* Add the parameters of e marked `fit` (not named choices, not in pinned) to fr as
+ * parameters of log `log` (−1: shared); returns the new count. */
+int wb_add_free(WbFree *fr, int n, const EffectInst *e, const char *pinned, int log);
+
 /* ---- the noise floor (wb_check.c) ---- */
 
 /* The speed error a log cannot go below: the standard deviation of its speed channel's

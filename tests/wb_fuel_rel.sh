@@ -76,4 +76,12 @@ fi
 grep -q "not written: the fit is rejected" "$T/e.txt" || fail "fit --write: no refusal ($(cat "$T/e.txt"))"
 $E fit "$T/none.csv" $VC --effect adhesion --write "$T/w/592" --force >/dev/null 2>"$T/e.txt" || fail "fit --force"
 grep -q "adhesion" "$T/w/592/unit.ini" || fail "fit --write --force: not written"
+# 6. calibrate weighs fuel too: a library effect and a fuel defect at once (160 t; x 1.065 at
+# notches 4-6): mass first, then, the speed at the floor and the fuel still off, fuelscale
+$G --write-log lines/valencia-cuenca mass+fuel 1 "$T/mf.csv" || fail "write-log mass+fuel"
+$E calibrate "$T/mf.csv" $VC --out "$T/cmf/592" --json >"$T/c.json" || fail "calibrate mass+fuel"
+[ "$(num "$T/c.json" "' '.join(s['verdict'] + ':' + s['how'] for s in d['steps'])")" = "mass:diagnose fuelscale:fuel" ] \
+    || fail "calibrate mass+fuel: steps $(num "$T/c.json" "[(s['verdict'], s['how']) for s in d['steps']]")"
+between "$(num "$T/c.json" "d['effects']['fuelscale']['scale']")" 1.06 1.07 || fail "calibrate: fuelscale $(num "$T/c.json" "d['effects']")"
+grep -q "fuelscale = scale:1.06.*from_notch:4,to_notch:6" "$T/cmf/592/unit.ini" || fail "calibrate: the stock written without fuelscale"
 echo "wb_fuel_rel.sh: ok"

@@ -1157,37 +1157,6 @@ static EdStatus write_stock(const Stock *st, const char *dir, const EffectSet *s
 
 /* ---- joint fits (issue 14 part B) ---- */
 
-/* Is name in the comma-separated list? */
-static int in_list(const char *list, const char *name)
-{
-    size_t n = strlen(name);
-    for (const char *s = list; s && *s;) {
-        size_t k = strcspn(s, ",");
-        if (k == n && !strncmp(s, name, n))
-            return 1;
-        s += k + (s[k] == ',');
-    }
-    return 0;
-}
-
-/* Add the parameters of e marked `fit` (not named choices, not in pinned) to fr as
- * parameters of log `log` (−1: shared); returns the new count. */
-static int add_free(WbFree *fr, int n, const EffectInst *e, const char *pinned, int log)
-{
-    for (int i = 0; i < e->def->nparams && n < WB_MAX_FREE; i++) {
-        const EffectParam *pp = &e->def->params[i];
-        if (!pp->fit || pp->names || in_list(pinned, pp->key))
-            continue;
-        memset(&fr[n], 0, sizeof fr[n]);
-        ed_strlcpy(fr[n].effect, e->def->name, sizeof fr[n].effect);
-        fr[n].k = i;
-        fr[n].log = log;
-        fr[n].value = NAN;
-        n++;
-    }
-    return n;
-}
-
 static cJSON *params_json(const EffectInst *e)
 {
     cJSON *p = cJSON_CreateObject();
@@ -1201,13 +1170,13 @@ static cJSON *params_json(const EffectInst *e)
     return p;
 }
 
-static cJSON *warnings_json(const WbJointFit *jf)
+static cJSON *warnings_json(const WbFitWarning *warn, int n)
 {
     cJSON *w = cJSON_CreateArray();
-    for (int q = 0; q < jf->nwarn; q++) {
+    for (int q = 0; q < n; q++) {
         cJSON *x = cJSON_CreateObject();
-        cJSON_AddStringToObject(x, "kind", jf->warn[q].kind);
-        cJSON_AddStringToObject(x, "message", jf->warn[q].message);
+        cJSON_AddStringToObject(x, "kind", warn[q].kind);
+        cJSON_AddStringToObject(x, "message", warn[q].message);
         cJSON_AddItemToArray(w, x);
     }
     return w;
@@ -1258,12 +1227,12 @@ EdStatus cmd_fit(int argc, char **argv)
     given_keys(&start, farg, pinned, sizeof pinned);
     int nfree = 0;
     for (int i = 0; i < start.def->nparams; i++)
-        nfree += start.def->params[i].fit && !in_list(pinned, start.def->params[i].key);
+        nfree += start.def->params[i].fit && !wb_in_list(pinned, start.def->params[i].key);
     if (nfree == 0) {
         fprintf(stderr, "ecodrive fit: --effect %s leaves no parameter of %s to fit\n", farg, start.def->name);
         return ED_BAD_USAGE;
     }
-    if (in_list(a.hold, start.def->name)) {
+    if (wb_in_list(a.hold, start.def->name)) {
         fprintf(stderr, "ecodrive fit: --hold %s: that is the effect to fit\n", start.def->name);
         return ED_BAD_USAGE;
     }
@@ -1279,7 +1248,7 @@ EdStatus cmd_fit(int argc, char **argv)
      * line's weather), unless --hold; their parameters given as K:V stay as given */
     const EffectDef *def = start.def;
     WbFree fr[WB_MAX_FREE];
-    int nf = add_free(fr, 0, &start, pinned, -1);
+    int nf = wb_add_free(fr, 0, &start, pinned, -1);
     EffectSet fx = a.wb.opt.effects;
     effects_enable(&fx, &start);
     char joint[256] = "";
@@ -1292,13 +1261,13 @@ EdStatus cmd_fit(int argc, char **argv)
             if (k == strlen(name) && !strncmp(a.rs.effect_args[i], name, k))
                 from_arg = i;
         }
-        if (in_list(a.hold, name) || (from_arg < 0 && !stock_effect(&a.rs.stock, name)))
+        if (wb_in_list(a.hold, name) || (from_arg < 0 && !stock_effect(&a.rs.stock, name)))
             continue;
         char pin[256] = "";
         if (from_arg >= 0)
             given_keys(e, a.rs.effect_args[from_arg], pin, sizeof pin);
         int before = nf;
-        nf = add_free(fr, nf, e, pin, -1);
+        nf = wb_add_free(fr, nf, e, pin, -1);
         if (nf > before)
             snprintf(joint + strlen(joint), sizeof joint - strlen(joint), "%s%s", joint[0] ? ", " : "", name);
     }
@@ -1341,7 +1310,7 @@ EdStatus cmd_fit(int argc, char **argv)
         }
         cJSON_AddItemToObject(o, "before", figures_json(&jf->before));
         cJSON_AddItemToObject(o, "after", figures_json(&jf->after));
-        cJSON_AddItemToObject(o, "warnings", warnings_json(jf));
+        cJSON_AddItemToObject(o, "warnings", warnings_json(jf->warn, jf->nwarn));
         cJSON_AddItemToObject(o, "max_correlation", ed_json_num_item(jf->corr_max, 0));
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         char line[256], params[200];
@@ -1365,7 +1334,7 @@ EdStatus cmd_fit(int argc, char **argv)
                         j = t;
                 if (pp->names)
                     printf("  %-15s %s%s\n", pp->key, pp->names[(int)e->p[i]],
-                           e->def != def || in_list(pinned, pp->key) ? "   (given)" : "   (chosen: the lowest error)");
+                           e->def != def || wb_in_list(pinned, pp->key) ? "   (given)" : "   (chosen: the lowest error)");
                 else if (j >= 0)
                     printf("  %-15s %.5g ± %.2g %s%s\n", pp->key, e->p[i], jf->fr[j].se, pp->unit,
                            jf->fr[j].at_bound ? "   (at its bound)" : "");
@@ -1450,7 +1419,6 @@ EdStatus cmd_fit(int argc, char **argv)
 
 /* ---- calibrate (issue 14 part B) ---- */
 
-#define CAL_MAX_STEPS 6
 #define CAL_MAX_VALIDATE 8
 
 static const char calibrate_help[] =
@@ -1529,100 +1497,6 @@ static int cal_open(const RunSetup *rs, const char *path, const SimOptions *base
     return 0;
 }
 
-/* Is effect name per log (each log's own parameters)?  Wind: the weather of that run. */
-static int per_log(const char *name)
-{
-    return !strcmp(name, "wind");
-}
-
-/* The joint fit of a calibration step: effect `add` (NULL: none) enabled at its defaults
- * in every log's model fx (unless there already), then every effect in fitted (and add)
- * refitted: shared parameters, per-log wind on each log where the log does not record it. */
-static int cal_fit(Wb **wb, int nlog, EffectSet *fx, const char *add, const char *fitted, int *log_wind,
-                   WbJointFit *jf, EdError *err)
-{
-    EffectSet m[WB_MAX_LOGS];
-    char why[256];
-    for (int l = 0; l < nlog; l++) {
-        m[l] = fx[l];
-        if (add && !effects_get(&m[l], add)) {
-            EffectInst e;
-            effect_parse(add, "", &e, why, sizeof why);
-            effects_enable(&m[l], &e);
-        }
-    }
-    WbFree fr[WB_MAX_FREE];
-    int nf = 0;
-    for (const EffectDef *const *d = effect_registry; *d; d++) {
-        const char *name = (*d)->name;
-        if (!(add && !strcmp(add, name)) && !in_list(fitted, name))
-            continue;
-        if (per_log(name)) {
-            for (int l = 0; l < nlog; l++)
-                if (!log_wind[l] && effects_get(&m[l], name))
-                    nf = add_free(fr, nf, effects_get(&m[l], name), "", l);
-        } else if (effects_get(&m[0], name))
-            nf = add_free(fr, nf, effects_get(&m[0], name), "", -1);
-    }
-    return wb_fit_joint(wb, nlog, m, fr, nf, add, "", jf, err);
-}
-
-/* The verdict over the logs: the significant candidate with the largest residual sum of
- * squares explained, summed over the logs (explained share × residual rms² × windows). */
-static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defective, unsigned *mim,
-                               const char **small, EdError *err)
-{
-    double score[64] = {0}, score_small[64] = {0};
-    *defective = 0;
-    for (int e = 0; e < 32; e++)
-        mim[e] = ~0u; /* what effect e mimics on every log (one log that separates them suffices) */
-    for (int l = 0; l < nlog; l++) {
-        wb[l]->opt.effects = fx[l];
-        WbDiagnosis d;
-        if (wb_diagnose(wb[l], &d, err) < 0)
-            return NULL;
-        *defective |= d.defective;
-        for (int c = 0; c < d.ncand; c++) {
-            int e = effect_index(d.cand[c].def);
-            if (e >= 0 && e < 32)
-                mim[e] &= d.cand[c].mimics;
-        }
-        for (int c = 0; c < d.ncand && !d.defective; c++) {
-            const WbCandidate *cd = &d.cand[c];
-            /* significant and physical, but under diagnose's share of the residual: on a long
-             * log a tunnel or two is a small share of the windows, and yet the error it leaves */
-            int sig = cd->testable && cd->physical && d.ntestable > 0 && cd->p < WB_FAMILY_ALPHA / d.ntestable;
-            int e = effect_index(cd->def);
-            double sc = cd->explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
-            if (e >= 0 && e < 64 && cd->selected)
-                score[e] += sc;
-            else if (e >= 0 && e < 64 && sig)
-                score_small[e] += sc;
-        }
-        wb_diagnosis_free(&d);
-    }
-    for (int e = 0; e < 32; e++)
-        if (mim[e] == ~0u)
-            mim[e] = 0; /* not a candidate on any log */
-    int best = -1, bs = -1;
-    for (int e = 0; effect_registry[e] && e < 64; e++) {
-        if (score[e] > 0 && (best < 0 || score[e] > score[best]))
-            best = e;
-        if (score_small[e] > 0 && (bs < 0 || score_small[e] > score_small[bs]))
-            bs = e;
-    }
-    *small = bs < 0 ? NULL : effect_registry[bs]->name;
-    return best < 0 ? "none" : effect_registry[best]->name;
-}
-
-typedef struct CalStep {
-    char   verdict[24], how[16]; /* how: "diagnose" or "screen" */
-    char   params[200];
-    double rmse_kmh;
-    cJSON *all;                  /* every refitted effect's parameters after the step */
-    cJSON *warn;                 /* the joint fit's warnings (at_bound, unidentifiable, no_gain) */
-} CalStep;
-
 EdStatus cmd_calibrate(int argc, char **argv)
 {
     CalArgs ca;
@@ -1654,14 +1528,11 @@ EdStatus cmd_calibrate(int argc, char **argv)
     Mlog *lg = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *lg);
     Wb *wbs = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *wbs);
     Wb *wb[WB_MAX_LOGS];
-    WbJointFit *jf = malloc(sizeof *jf);
-    EffectSet *fx = calloc(WB_MAX_LOGS, sizeof *fx);
-    CalStep steps[CAL_MAX_STEPS + 1];
-    cJSON *rejected = cJSON_CreateArray(); /* diagnose's verdicts whose joint fit gained nothing */
-    int nsteps = 0, opened = 0, log_wind[WB_MAX_LOGS] = {0};
+    WbCalibration *cal = malloc(sizeof *cal);
+    int opened = 0, log_wind[WB_MAX_LOGS] = {0};
     EdError err;
     rc = ED_FAILED;
-    if (!lg || !wbs || !jf || !fx) {
+    if (!lg || !wbs || !cal) {
         fprintf(stderr, "ecodrive calibrate: out of memory\n");
         goto done;
     }
@@ -1669,194 +1540,76 @@ EdStatus cmd_calibrate(int argc, char **argv)
         if (cal_open(rs, logs[opened], &rs->opt, &lg[opened], &wbs[opened]) < 0)
             goto done;
         wb[opened] = &wbs[opened];
-        fx[opened] = wbs[opened].opt.effects;
         log_wind[opened] = isfinite(lg[opened].wind_kmh);
     }
-    /* the noise floor: each log's, pooled by samples */
-    double fs = 0;
-    int fn = 0;
-    for (int l = 0; l < nlog; l++) {
-        double f = wb_noise_floor_kmh(&lg[l]);
-        if (isfinite(f))
-            fs += f * f * lg[l].n, fn += lg[l].n;
-    }
-    double floor_kmh = fn > 0 ? sqrt(fs / fn) : NAN, target_kmh = WB_FLOOR_NEAR * floor_kmh;
     /* what is refitted at every step: the stock's [effects] and --effect, unless held */
-    char fitted[256] = "";
-    for (int q = 0; q < fx[0].n; q++) {
-        const char *name = fx[0].e[q].def->name;
-        if (!in_list(ca.w.hold, name) && (named(rs, name, 0) || stock_effect(&rs->stock, name)))
-            snprintf(fitted + strlen(fitted), sizeof fitted - strlen(fitted), "%s%s", fitted[0] ? "," : "", name);
+    char fitted0[256] = "";
+    const EffectSet *fx0 = &wbs[0].opt.effects;
+    for (int q = 0; q < fx0->n; q++) {
+        const char *name = fx0->e[q].def->name;
+        if (!wb_in_list(ca.w.hold, name) && (named(rs, name, 0) || stock_effect(&rs->stock, name)))
+            snprintf(fitted0 + strlen(fitted0), sizeof fitted0 - strlen(fitted0), "%s%s", fitted0[0] ? "," : "", name);
     }
-    WbFigures before, after, figs[WB_MAX_LOGS];
-    for (int l = 0; l < nlog; l++) {
-        WbRun run;
-        if (wb_replay(wb[l], NULL, 0, &run, NULL, NULL, &err) < 0)
-            goto failed;
-        figs[l] = run.fig;
-        wb_run_free(&run);
-    }
-    wb_figures_pool(figs, nlog, &before);
-    after = before;
+    if (wb_calibrate(wb, nlog, ca.w.hold, fitted0, log_wind, cal, &err) < 0)
+        goto failed;
+    const char *stop = cal->stop;
+    double floor_kmh = cal->floor_kmh;
+    WbFigures before = cal->before, after = cal->after;
+    const EffectSet *fx = cal->fx;
     if (!ca.w.json) {
         printf("calibrate %s on %d log%s (%s", rs->stock.id, nlog, nlog == 1 ? "" : "s", logs[0]);
         for (int l = 1; l < nlog; l++)
             printf(", %s", logs[l]);
         printf(")\nnoise floor %.2f km/h (speed noise of the logs): target %.2f km/h (%.1f × the floor)\n", floor_kmh,
-               target_kmh, WB_FLOOR_NEAR);
+               cal->target_kmh, WB_FLOOR_NEAR);
         printf("step 0   model as given: speed RMSE %.2f km/h (%.2f × floor)\n", before.speed_rmse_kmh,
                before.speed_rmse_kmh / floor_kmh);
-    }
-    const char *stop = "the step limit";
-    char refuse[300] = ""; /* why the calibration is rejected (a step's warning, an implausible value) */
-    while (nsteps < CAL_MAX_STEPS) {
-        if (after.speed_rmse_kmh <= target_kmh) {
-            stop = "the noise floor";
-            break;
-        }
-        int defective = 0;
-        unsigned mim[32];
-        const char *small = NULL;
-        const char *v = cal_verdict(wb, nlog, fx, &defective, mim, &small, &err);
-        if (!v)
-            goto failed;
-        if (defective) {
-            /* a recorder's fault is not physics: no screening fit may absorb it */
-            if (!ca.w.json)
-                printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
-                       "no physics is fitted to it\n");
-            stop = "a defective log";
-            break;
-        }
-        const char *how = "diagnose";
-        int have = 0;
-        if (!strcmp(v, "none") && small && !in_list(ca.w.hold, small)) {
-            v = small; /* significant but small: fitted before every effect is screened */
-            how = "small";
-        }
-        if (strcmp(v, "none") && !in_list(ca.w.hold, v)) {
-            if (cal_fit(wb, nlog, fx, v, fitted, log_wind, jf, &err) < 0)
-                goto failed;
-            have = 1;
-        }
-        int bad = have && (jf->after.speed_rmse_kmh >= WB_NO_GAIN * after.speed_rmse_kmh);
-        if (bad) { /* say what it was and why not (two effects one log cannot separate: unidentifiable) */
-            cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "verdict", v);
-            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(jf->after.speed_rmse_kmh, 0));
-            cJSON_AddItemToObject(x, "warnings", warnings_json(jf));
-            cJSON_AddItemToArray(rejected, x);
-            if (!ca.w.json) {
-                printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n", v,
-                       jf->after.speed_rmse_kmh);
-                for (int q = 0; q < jf->nwarn; q++)
-                    printf("           warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
-            }
-        }
-        if (!have || bad) {
-            /* no candidate qualifies (or it gains nothing) far above the floor: screen every
-             * effect not yet in the model by a joint fit; the lowest error that gains wins */
-            how = "screen";
-            double best = WB_NO_GAIN * after.speed_rmse_kmh;
-            const char *pick = NULL;
-            for (const EffectDef *const *d = effect_registry; *d; d++) {
-                if (effects_get(&fx[0], (*d)->name) || in_list(ca.w.hold, (*d)->name))
-                    continue;
-                WbJointFit *t = malloc(sizeof *t);
-                if (!t || cal_fit(wb, nlog, fx, (*d)->name, fitted, log_wind, t, &err) < 0) {
-                    free(t);
-                    goto failed;
-                }
-                int atb = 0;
-                for (int j = 0; j < t->nfree; j++)
-                    atb |= t->fr[j].at_bound && !strcmp(t->fr[j].effect, (*d)->name);
-                if (!atb && t->after.speed_rmse_kmh < best)
-                    best = t->after.speed_rmse_kmh, pick = (*d)->name, *jf = *t;
-                free(t);
-            }
-            if (!pick) {
-                stop = "no effect that lowers the error";
-                break;
-            }
-            v = pick;
-        }
-        /* an effect the logs cannot tell from one not in the model: an equivalent model, not
-         * necessarily the truth of either (a Davis change and a wind on a straight line) */
-        int vi = -1;
-        for (int e = 0; effect_registry[e] && e < 32; e++)
-            if (!strcmp(effect_registry[e]->name, v))
-                vi = e;
-        unsigned other = vi >= 0 ? mim[vi] : 0;
-        for (int e = 0; effect_registry[e] && e < 32; e++)
-            if (effects_get(&jf->fx[0], effect_registry[e]->name))
-                other &= ~(1u << e);
-        if (other && jf->nwarn < WB_MAX_FIT_WARN) {
-            char mn[160];
-            WbFitWarning *w = &jf->warn[jf->nwarn++];
-            w->kind = "unidentifiable";
-            snprintf(w->message, sizeof w->message,
-                     "%s reproduces the signature of %s on these logs (R² ≥ %g): the fit may be that, not %s",
-                     v, mask_names(other, mn, sizeof mn), WB_MIMIC_R2, v);
-        }
-        /* accept: the models, the effect among the refitted ones */
-        for (int l = 0; l < nlog; l++)
-            fx[l] = jf->fx[l];
-        if (!in_list(fitted, v))
-            snprintf(fitted + strlen(fitted), sizeof fitted - strlen(fitted), "%s%s", fitted[0] ? "," : "", v);
-        after = jf->after;
-        if (jf->nwarn && !refuse[0])
-            snprintf(refuse, sizeof refuse, "step %d (%s): %s: %s", nsteps + 1, v, jf->warn[0].kind, jf->warn[0].message);
-        CalStep *s = &steps[nsteps++];
-        ed_strlcpy(s->verdict, v, sizeof s->verdict);
-        ed_strlcpy(s->how, how, sizeof s->how);
-        const EffectInst *e = effects_get(&fx[0], v);
-        effect_format(e, s->params, sizeof s->params);
-        s->rmse_kmh = after.speed_rmse_kmh;
-        s->warn = warnings_json(jf);
-        s->all = cJSON_CreateObject();
-        for (int q = 0; q < fx[0].n; q++)
-            if (in_list(fitted, fx[0].e[q].def->name))
-                cJSON_AddItemToObject(s->all, fx[0].e[q].def->name, params_json(&fx[0].e[q]));
-        if (!ca.w.json) {
-            printf("step %d   %s: %s, fitted jointly with [%s]: speed RMSE %.2f km/h (%.2f × floor)\n", nsteps,
-                   how, v, fitted, after.speed_rmse_kmh, after.speed_rmse_kmh / floor_kmh);
-            for (int q = 0; q < fx[0].n; q++)
-                if (in_list(fitted, fx[0].e[q].def->name)) {
+        for (int q = 0; q < cal->nsteps; q++) {
+            const WbCalStep *st = &cal->step[q];
+            printf("step %d   %s: %s, fitted jointly with [%s]: speed RMSE %.2f km/h (%.2f × floor)\n", q + 1, st->how,
+                   st->verdict, st->fitted, st->after.speed_rmse_kmh, st->after.speed_rmse_kmh / floor_kmh);
+            for (int k = 0; k < st->fx[0].n; k++)
+                if (wb_in_list(st->fitted, st->fx[0].e[k].def->name)) {
                     char b[200];
-                    for (int l = 0; l < (per_log(fx[0].e[q].def->name) ? nlog : 1); l++) {
-                        const EffectInst *x = effects_get(&fx[l], fx[0].e[q].def->name);
+                    int per = st->fx[0].e[k].def->per_run;
+                    for (int l = 0; l < (per ? nlog : 1); l++) {
+                        const EffectInst *x = effects_get(&st->fx[l], st->fx[0].e[k].def->name);
                         effect_format(x, b, sizeof b);
-                        if (per_log(x->def->name))
+                        if (per)
                             printf("           %s = %s   (%s)\n", x->def->name, b, logs[l]);
                         else
                             printf("           %s = %s\n", x->def->name, b);
                     }
                 }
-            for (int q = 0; q < jf->nwarn; q++)
-                printf("           warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
+            for (int k = 0; k < st->nwarn; k++)
+                printf("           warning (%s): %s\n", st->warn[k].kind, st->warn[k].message);
         }
+        for (int r = 0; r < cal->nrej; r++) {
+            printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n",
+                   cal->rej[r].verdict, cal->rej[r].rmse_kmh);
+            for (int k = 0; k < cal->rej[r].nwarn; k++)
+                printf("           warning (%s): %s\n", cal->rej[r].warn[k].kind, cal->rej[r].warn[k].message);
+        }
+        if (!strcmp(stop, "a defective log"))
+            printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
+                   "no physics is fitted to it\n");
     }
-    /* the calibrated stock: the shared effects refitted (not the logs' own wind or mass) */
-    EffectSet out_fx = {.n = 0};
-    for (int q = 0; q < fx[0].n; q++)
-        if (in_list(fitted, fx[0].e[q].def->name) && !per_log(fx[0].e[q].def->name))
-            effects_enable(&out_fx, &fx[0].e[q]);
-    if (!refuse[0] && wb_implausible(wb[0], &out_fx, refuse, sizeof refuse) == 0)
-        refuse[0] = 0;
+    const EffectSet *out_fx = &cal->out;
+    const char *refuse = cal->refuse;
     int written = !refuse[0] || ca.force;
     if (refuse[0])
         fprintf(stderr, "ecodrive calibrate: %s%s: the calibration is rejected (%s)%s\n", ca.out,
                 ca.force ? " written all the same (--force)" : " not written", refuse,
                 ca.force ? "" : "; --force writes it all the same");
-    if (written && write_stock(&rs->stock, ca.out, &out_fx, "calibrate") != ED_GO_ON)
+    if (written && write_stock(&rs->stock, ca.out, out_fx, "calibrate") != ED_GO_ON)
         goto done;
     /* held-out logs: the calibrated stock's effects, each log's own wind and mass */
     WbFigures val[CAL_MAX_VALIDATE];
     double vfloor[CAL_MAX_VALIDATE];
     for (int v = 0; v < ca.nvalidate; v++) {
         SimOptions o = rs->opt;
-        for (int q = 0; q < out_fx.n; q++)
-            effects_enable(&o.effects, &out_fx.e[q]);
+        for (int q = 0; q < out_fx->n; q++)
+            effects_enable(&o.effects, &out_fx->e[q]);
         int k = nlog + v;
         if (cal_open(rs, ca.validate[v], &o, &lg[k], &wbs[k]) < 0) {
             opened = k;
@@ -1873,29 +1626,31 @@ EdStatus cmd_calibrate(int argc, char **argv)
     if (ca.w.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON *st = cJSON_AddArrayToObject(o, "steps");
-        for (int q = 0; q < nsteps; q++) {
+        for (int q = 0; q < cal->nsteps; q++) {
+            const WbCalStep *sp = &cal->step[q];
             cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "verdict", steps[q].verdict);
-            cJSON_AddStringToObject(x, "how", steps[q].how);
-            cJSON_AddItemToObject(x, "params", params_json(effects_get(&fx[0], steps[q].verdict)));
-            cJSON_AddItemToObject(x, "all_params", steps[q].all);
-            steps[q].all = NULL;
-            cJSON_AddItemToObject(x, "warnings", steps[q].warn);
-            steps[q].warn = NULL;
-            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(steps[q].rmse_kmh, 0));
+            cJSON_AddStringToObject(x, "verdict", sp->verdict);
+            cJSON_AddStringToObject(x, "how", sp->how);
+            cJSON_AddItemToObject(x, "params", params_json(effects_get(&fx[0], sp->verdict)));
+            cJSON *all = cJSON_AddObjectToObject(x, "all_params");
+            for (int k = 0; k < sp->fx[0].n; k++)
+                if (wb_in_list(sp->fitted, sp->fx[0].e[k].def->name))
+                    cJSON_AddItemToObject(all, sp->fx[0].e[k].def->name, params_json(&sp->fx[0].e[k]));
+            cJSON_AddItemToObject(x, "warnings", warnings_json(sp->warn, sp->nwarn));
+            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(sp->after.speed_rmse_kmh, 0));
             cJSON_AddItemToArray(st, x);
         }
         cJSON *ef = cJSON_AddObjectToObject(o, "effects");
-        for (int q = 0; q < out_fx.n; q++)
-            cJSON_AddItemToObject(ef, out_fx.e[q].def->name, params_json(&out_fx.e[q]));
+        for (int q = 0; q < out_fx->n; q++)
+            cJSON_AddItemToObject(ef, out_fx->e[q].def->name, params_json(&out_fx->e[q]));
         cJSON *pl = cJSON_AddArrayToObject(o, "per_log");
         for (int l = 0; l < nlog; l++) {
             cJSON *x = cJSON_CreateObject();
             cJSON_AddStringToObject(x, "log", logs[l]);
-            const EffectInst *w = effects_get(&fx[l], "wind");
-            if (w)
-                cJSON_AddItemToObject(x, "wind", params_json(w));
-            cJSON_AddItemToObject(x, "after", figures_json(&jf->after_log[l]));
+            for (int k = 0; k < fx[l].n; k++)
+                if (fx[l].e[k].def->per_run)
+                    cJSON_AddItemToObject(x, fx[l].e[k].def->name, params_json(&fx[l].e[k]));
+            cJSON_AddItemToObject(x, "after", figures_json(&cal->after_log[l]));
             cJSON_AddItemToArray(pl, x);
         }
         cJSON_AddItemToObject(o, "before", figures_json(&before));
@@ -1903,8 +1658,14 @@ EdStatus cmd_calibrate(int argc, char **argv)
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(after.speed_rmse_kmh / floor_kmh, 0));
         cJSON_AddStringToObject(o, "stopped_at", stop);
-        cJSON_AddItemToObject(o, "rejected", rejected);
-        rejected = NULL;
+        cJSON *rj = cJSON_AddArrayToObject(o, "rejected");
+        for (int r = 0; r < cal->nrej; r++) {
+            cJSON *x = cJSON_CreateObject();
+            cJSON_AddStringToObject(x, "verdict", cal->rej[r].verdict);
+            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(cal->rej[r].rmse_kmh, 0));
+            cJSON_AddItemToObject(x, "warnings", warnings_json(cal->rej[r].warn, cal->rej[r].nwarn));
+            cJSON_AddItemToArray(rj, x);
+        }
         cJSON *va = cJSON_AddArrayToObject(o, "validation");
         for (int v = 0; v < ca.nvalidate; v++) {
             cJSON *x = figures_json(&val[v]);
@@ -1932,10 +1693,10 @@ EdStatus cmd_calibrate(int argc, char **argv)
                    vfloor[v]);
         }
         printf("\n%s %s (a copy of %s with [effects]:", written ? "wrote" : "NOT written:", ca.out, rs->stock.dir);
-        for (int q = 0; q < out_fx.n; q++) {
+        for (int q = 0; q < out_fx->n; q++) {
             char b[200];
-            effect_format(&out_fx.e[q], b, sizeof b);
-            printf(" %s = %s%s", out_fx.e[q].def->name, b, q + 1 < out_fx.n ? ";" : "");
+            effect_format(&out_fx->e[q], b, sizeof b);
+            printf(" %s = %s%s", out_fx->e[q].def->name, b, q + 1 < out_fx->n ? ";" : "");
         }
         if (!strcmp(stop, "a defective log"))
             printf(")\nnext: ecodrive diagnose %s --line %s --stock %s   (its data warnings: correct the recording "
@@ -1949,19 +1710,13 @@ EdStatus cmd_calibrate(int argc, char **argv)
 failed:
     setup_print_error(&err);
 done:
-    cJSON_Delete(rejected);
-    for (int q = 0; q < nsteps; q++) {
-        cJSON_Delete(steps[q].all);
-        cJSON_Delete(steps[q].warn);
-    }
     for (int l = 0; l < opened; l++) {
         wb_close(&wbs[l]);
         mlog_free(&lg[l]);
     }
     free(lg);
     free(wbs);
-    free(jf);
-    free(fx);
+    free(cal);
     setup_free(rs);
     return rc;
 }

@@ -55,4 +55,5 @@ const EffectDef effect_wind = {
     .size_min = -10.0,
     .size_max = 10.0,
     .needs_headings = 1, /* heading 0 everywhere: from the north is a head wind, a Davis change */
+    .per_run = 1,
 };
