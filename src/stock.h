@@ -71,4 +71,10 @@ void stock_fuel_line(const Stock *s, int gear, int notch, double *lph_0, double 
 double stock_rpm(const Stock *s, int notch, double v_kmh);
 double stock_fuel_lph(const Stock *s, int notch, double v_kmh);
 
+/* Write a copy of stock st to the new directory dir (an empty one is replaced) with a line
+ * NAME = PARAMS in unit.ini's [effects] for every effect of set; by: the command, for the
+ * comment when the section is new.  Atomic (stock_write.c).  Returns 0 or -1 with err. */
+struct EffectSet;
+int stock_write_copy(const Stock *st, const char *dir, const struct EffectSet *set, const char *by, EdError *err);
+
 #endif

@@ -965,22 +965,6 @@ static void given_keys(const EffectInst *e, const char *arg, char *out, size_t n
     }
 }
 
-static int copy_file(const char *from, const char *to)
-{
-    FILE *in = fopen(from, "rb"), *out = in ? fopen(to, "wb") : NULL;
-    int rc = in && out ? 0 : -1;
-    char buf[8192];
-    size_t k;
-    while (!rc && (k = fread(buf, 1, sizeof buf, in)) > 0)
-        if (fwrite(buf, 1, k, out) != k)
-            rc = -1;
-    if (in)
-        fclose(in);
-    if (out && fclose(out) != 0)
-        rc = -1;
-    return rc;
-}
-
 /* --write DIR (issue 14, finding 7: onto the stock it read it used to truncate every
  * file, exit 0).  Refused with exit 2 before anything is fitted: DIR the stock's own
  * directory or one resolving to it (symlinks, `./`, trailing slashes: the same device and
@@ -1017,142 +1001,15 @@ static EdStatus check_write_dir(const char *cmd, const char *opt, const char *di
 }
 
 /* Remove the temporary directory tmp and the files in it. */
-static void remove_tmp_dir(const char *tmp)
-{
-    DIR *d = opendir(tmp);
-    struct dirent *de;
-    while (d && (de = readdir(d))) {
-        char f[ED_ERR_FILE];
-        if (strcmp(de->d_name, ".") && strcmp(de->d_name, "..") && ed_path(f, sizeof f, tmp, de->d_name) == 0)
-            unlink(f);
-    }
-    if (d)
-        closedir(d);
-    rmdir(tmp);
-}
-
-static void write_effect_line(FILE *fp, const EffectInst *e)
-{
-    char b[200];
-    effect_format(e, b, sizeof b);
-    fprintf(fp, "%s%s%s\n", e->def->name, b[0] ? " = " : "", b);
-}
-
-/* Copy the stock directory into the new directory tmp with a line NAME = PARAMS for every
- * effect of set in unit.ini's [effects] (replacing the stock's line for it, if any); by:
- * the command, for the comment when the section is new. */
-static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSet *set, const char *by)
-{
-    DIR *d = opendir(st->dir);
-    if (!d) {
-        fprintf(stderr, "%s: cannot read the stock directory\n", st->dir);
-        return ED_FAILED;
-    }
-    struct dirent *de;
-    EdStatus rc = ED_GO_ON;
-    while ((de = readdir(d)) && rc == ED_GO_ON) {
-        if (de->d_name[0] == '.' || !strcmp(de->d_name, "unit.ini"))
-            continue;
-        char a[ED_ERR_FILE], b[ED_ERR_FILE];
-        if (ed_path(a, sizeof a, st->dir, de->d_name) < 0 || ed_path(b, sizeof b, dir, de->d_name) < 0)
-            continue;
-        struct stat sb;
-        if (stat(a, &sb) == 0 && S_ISREG(sb.st_mode) && copy_file(a, b) < 0) {
-            fprintf(stderr, "%s: cannot copy to %s\n", a, b);
-            rc = ED_FAILED;
-        }
-    }
-    closedir(d);
-    if (rc != ED_GO_ON)
-        return rc;
-    /* unit.ini: replace NAME in [effects], or add it (and the section) */
-    char a[ED_ERR_FILE], b[ED_ERR_FILE];
-    ed_path(a, sizeof a, st->dir, "unit.ini");
-    ed_path(b, sizeof b, dir, "unit.ini");
-    FILE *in = fopen(a, "r"), *out = fopen(b, "w");
-    if (!in || !out) {
-        if (in)
-            fclose(in);
-        if (out)
-            fclose(out);
-        fprintf(stderr, "%s: cannot write\n", b);
-        return ED_FAILED;
-    }
-    char buf[1024];
-    int in_fx = 0, seen_fx = 0, done[EFFECT_MAX] = {0};
-    while (fgets(buf, sizeof buf, in)) {
-        const char *s = buf + strspn(buf, " \t");
-        if (*s == '[') {
-            if (in_fx)
-                for (int q = 0; q < set->n; q++)
-                    if (!done[q]) {
-                        write_effect_line(out, &set->e[q]);
-                        done[q] = 1;
-                    }
-            in_fx = !strncmp(s, "[effects]", 9);
-            seen_fx |= in_fx;
-        } else if (in_fx) {
-            int skip = 0;
-            for (int q = 0; q < set->n; q++) {
-                const char *name = set->e[q].def->name;
-                size_t nl = strlen(name);
-                if (!strncmp(s, name, nl) && (s[nl] == ' ' || s[nl] == '=' || s[nl] == '\t')) {
-                    if (!done[q])
-                        write_effect_line(out, &set->e[q]);
-                    done[q] = skip = 1;
-                }
-            }
-            if (skip)
-                continue;
-        }
-        fputs(buf, out);
-    }
-    int left = 0;
-    for (int q = 0; q < set->n; q++)
-        left |= !done[q];
-    if (left && !in_fx)
-        fprintf(out, "\n; fitted by ecodrive %s\n[effects]\n", by);
-    (void)seen_fx;
-    for (int q = 0; q < set->n; q++)
-        if (!done[q])
-            write_effect_line(out, &set->e[q]);
-    fclose(in);
-    return close_written(out, b);
-}
-
-/* Write the copy to dir atomically: a temporary directory beside it, filled, then renamed
- * to dir (an empty dir is replaced; anything else refused by check_write_dir, or by the
- * rename when it appeared meanwhile).  Never half a stock, never over one. */
+/* --write / --out: the stock copy with the fitted [effects] (stock.h stock_write_copy). */
 static EdStatus write_stock(const Stock *st, const char *dir, const EffectSet *set, const char *by)
 {
-    char path[ED_ERR_FILE], parent[ED_ERR_FILE], base[ED_ERR_FILE], tmp[ED_ERR_FILE];
-    ed_strlcpy(path, dir, sizeof path);
-    for (size_t n = strlen(path); n > 1 && path[n - 1] == '/'; n--)
-        path[n - 1] = '\0';
-    char *slash = strrchr(path, '/');
-    ed_strlcpy(parent, slash ? (slash == path ? "/" : path) : ".", sizeof parent);
-    if (slash && slash != path)
-        parent[slash - path] = '\0';
-    ed_strlcpy(base, slash ? slash + 1 : path, sizeof base);
-    if (ed_mkdir_p(parent, 0777) != 0) {
-        fprintf(stderr, "%s: cannot create: %s\n", parent, strerror(errno));
+    EdError err;
+    if (stock_write_copy(st, dir, set, by, &err) < 0) {
+        setup_print_error(&err);
         return ED_FAILED;
     }
-    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmpXXXXXX", parent, base) >= (int)sizeof tmp || !mkdtemp(tmp)) {
-        fprintf(stderr, "%s: cannot create a temporary directory beside it: %s\n", dir, strerror(errno));
-        return ED_FAILED;
-    }
-    mode_t um = umask(0); /* mkdtemp makes it 0700: the mode a new directory would get */
-    umask(um);
-    chmod(tmp, 0777 & ~um);
-    EdStatus rc = fill_stock_copy(st, tmp, set, by);
-    if (rc == ED_GO_ON && rename(tmp, path) != 0) {
-        fprintf(stderr, "%s: cannot write: %s (nothing written)\n", dir, strerror(errno));
-        rc = ED_FAILED;
-    }
-    if (rc != ED_GO_ON)
-        remove_tmp_dir(tmp);
-    return rc;
+    return ED_GO_ON;
 }
 
 /* ---- joint fits (issue 14 part B) ---- */

@@ -1,0 +1,159 @@
+/* stock_write.c — a copy of a stock with effects in its unit.ini's [effects] (what `fit
+ * --write` and `calibrate --out` write): the stock's files copied, unit.ini with a line
+ * NAME = PARAMS for each effect (replacing the stock's own line for it), into a temporary
+ * directory beside the target, renamed onto it at the end: never half a stock, never over one. */
+#include "stock.h"
+
+#include "effects.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static int copy_file(const char *from, const char *to)
+{
+    FILE *in = fopen(from, "rb"), *out = in ? fopen(to, "wb") : NULL;
+    int rc = in && out ? 0 : -1;
+    char buf[8192];
+    size_t k;
+    while (!rc && (k = fread(buf, 1, sizeof buf, in)) > 0)
+        if (fwrite(buf, 1, k, out) != k)
+            rc = -1;
+    if (in)
+        fclose(in);
+    if (out && fclose(out) != 0)
+        rc = -1;
+    return rc;
+}
+
+static void remove_tmp_dir(const char *tmp)
+{
+    DIR *d = opendir(tmp);
+    struct dirent *de;
+    while (d && (de = readdir(d))) {
+        char f[ED_ERR_FILE];
+        if (strcmp(de->d_name, ".") && strcmp(de->d_name, "..") && ed_path(f, sizeof f, tmp, de->d_name) == 0)
+            unlink(f);
+    }
+    if (d)
+        closedir(d);
+    rmdir(tmp);
+}
+
+static void write_effect_line(FILE *fp, const EffectInst *e)
+{
+    char b[200];
+    effect_format(e, b, sizeof b);
+    fprintf(fp, "%s%s%s\n", e->def->name, b[0] ? " = " : "", b);
+}
+
+/* Copy the stock directory into the new directory tmp with a line NAME = PARAMS for every
+ * effect of set in unit.ini's [effects] (replacing the stock's line for it, if any); by:
+ * the command, for the comment when the section is new. */
+static int fill_stock_copy(const Stock *st, const char *dir, const EffectSet *set, const char *by, EdError *err)
+{
+    DIR *d = opendir(st->dir);
+    if (!d)
+        return ed_fail(err, st->dir, 0, "cannot read the stock directory");
+    struct dirent *de;
+    int rc = 0;
+    while ((de = readdir(d)) && rc == 0) {
+        if (de->d_name[0] == '.' || !strcmp(de->d_name, "unit.ini"))
+            continue;
+        char a[ED_ERR_FILE], b[ED_ERR_FILE];
+        if (ed_path(a, sizeof a, st->dir, de->d_name) < 0 || ed_path(b, sizeof b, dir, de->d_name) < 0)
+            continue;
+        struct stat sb;
+        if (stat(a, &sb) == 0 && S_ISREG(sb.st_mode) && copy_file(a, b) < 0)
+            rc = ed_fail(err, a, 0, "cannot copy to %s", b);
+    }
+    closedir(d);
+    if (rc < 0)
+        return rc;
+    /* unit.ini: replace NAME in [effects], or add it (and the section) */
+    char a[ED_ERR_FILE], b[ED_ERR_FILE];
+    ed_path(a, sizeof a, st->dir, "unit.ini");
+    ed_path(b, sizeof b, dir, "unit.ini");
+    FILE *in = fopen(a, "r"), *out = fopen(b, "w");
+    if (!in || !out) {
+        if (in)
+            fclose(in);
+        if (out)
+            fclose(out);
+        return ed_fail(err, b, 0, "cannot write");
+    }
+    char buf[1024];
+    int in_fx = 0, seen_fx = 0, done[EFFECT_MAX] = {0};
+    while (fgets(buf, sizeof buf, in)) {
+        const char *s = buf + strspn(buf, " \t");
+        if (*s == '[') {
+            if (in_fx)
+                for (int q = 0; q < set->n; q++)
+                    if (!done[q]) {
+                        write_effect_line(out, &set->e[q]);
+                        done[q] = 1;
+                    }
+            in_fx = !strncmp(s, "[effects]", 9);
+            seen_fx |= in_fx;
+        } else if (in_fx) {
+            int skip = 0;
+            for (int q = 0; q < set->n; q++) {
+                const char *name = set->e[q].def->name;
+                size_t nl = strlen(name);
+                if (!strncmp(s, name, nl) && (s[nl] == ' ' || s[nl] == '=' || s[nl] == '\t')) {
+                    if (!done[q])
+                        write_effect_line(out, &set->e[q]);
+                    done[q] = skip = 1;
+                }
+            }
+            if (skip)
+                continue;
+        }
+        fputs(buf, out);
+    }
+    int left = 0;
+    for (int q = 0; q < set->n; q++)
+        left |= !done[q];
+    if (left && !in_fx)
+        fprintf(out, "\n; fitted by ecodrive %s\n[effects]\n", by);
+    (void)seen_fx;
+    for (int q = 0; q < set->n; q++)
+        if (!done[q])
+            write_effect_line(out, &set->e[q]);
+    fclose(in);
+    return fclose(out) == 0 ? 0 : ed_fail(err, b, 0, "write error");
+}
+
+/* Write the copy to dir atomically: a temporary directory beside it, filled, then renamed
+ * to dir (an empty dir is replaced; anything else refused by check_write_dir, or by the
+ * rename when it appeared meanwhile).  Never half a stock, never over one. */
+int stock_write_copy(const Stock *st, const char *dir, const struct EffectSet *set, const char *by, EdError *err)
+{
+    char path[ED_ERR_FILE], parent[ED_ERR_FILE], base[ED_ERR_FILE], tmp[ED_ERR_FILE];
+    ed_strlcpy(path, dir, sizeof path);
+    for (size_t n = strlen(path); n > 1 && path[n - 1] == '/'; n--)
+        path[n - 1] = '\0';
+    char *slash = strrchr(path, '/');
+    ed_strlcpy(parent, slash ? (slash == path ? "/" : path) : ".", sizeof parent);
+    if (slash && slash != path)
+        parent[slash - path] = '\0';
+    ed_strlcpy(base, slash ? slash + 1 : path, sizeof base);
+    if (ed_mkdir_p(parent, 0777) != 0)
+        return ed_fail(err, parent, 0, "cannot create: %s", strerror(errno));
+    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmpXXXXXX", parent, base) >= (int)sizeof tmp || !mkdtemp(tmp))
+        return ed_fail(err, dir, 0, "cannot create a temporary directory beside it: %s", strerror(errno));
+    mode_t um = umask(0); /* mkdtemp makes it 0700: the mode a new directory would get */
+    umask(um);
+    chmod(tmp, 0777 & ~um);
+    int rc = fill_stock_copy(st, tmp, set, by, err);
+    if (rc == 0 && rename(tmp, path) != 0)
+        rc = ed_fail(err, dir, 0, "cannot write: %s (nothing written)", strerror(errno));
+    if (rc < 0)
+        remove_tmp_dir(tmp);
+    return rc;
+}
+
