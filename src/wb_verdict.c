@@ -453,6 +453,11 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
             }
         }
     }
+    if (fbest) { /* the fuel's own verdict, the motion left as it is (nothing closes it) */
+        v->verdict = fbest->def->name;
+        v->side = "fuel";
+        return 0;
+    }
     /* rule 6: an error far above the floor that has a place (a km, an altitude, a notch the
      * where tables name) or is far beyond it, a fuel mismatch, a local defect */
     int placed = v->far && (v->where.summary[0] || v->ratio > WB_FAR_UNEXPLAINED);
