@@ -120,6 +120,24 @@ static int due_at_stop(const Sim *sim, const ScriptRow *row)
     return st >= 0 && sim->timing[st].stopped && sim->s.next_station > st;
 }
 
+/* A row written at the scheduled stop st (row_stop) while the train, not yet stopped there,
+ * is coming to rest within the stop tolerance of it under the control in force (a brake or
+ * coasting that decelerates it): the row is the departure from that stop and waits for the
+ * train to be at rest.  Without this, a train creeping in (a trace's brake position written
+ * to ten digits leaves it a hair short of rest at the station's km) took the departure row
+ * while still moving and ran through the stop and its dwell. */
+static int coming_to_rest_at(const Sim *sim, int st, double notch)
+{
+    const SimState *s = &sim->s;
+    if (st < 0 || s->at_rest || s->v_ms <= 0 || notch > 0 || s->next_station > st)
+        return 0;
+    double a = sim_accel_now(sim, notch);
+    if (!(a < 0))
+        return 0;
+    double x_rest = s->x_m + s->v_ms * s->v_ms / (2.0 * -a);
+    return x_rest <= sim->m.line->stations[st].km * 1000.0 + sim->m.opt.stop_tolerance_m;
+}
+
 static double script_decide(void *self, const Sim *sim)
 {
     ScriptCtl *c = self;
@@ -128,6 +146,8 @@ static double script_decide(void *self, const Sim *sim)
     while (c->next < sc->n) {
         const ScriptRow *row = &sc->rows[c->next];
         if (row->km > km && !due_at_stop(sim, row)) /* not reached */
+            break;
+        if (coming_to_rest_at(sim, row_stop(sim, row), c->notch)) /* the stop first, then this row */
             break;
         /* a row at the same km as the one before waits for the train to be at rest */
         if (c->next > 0 && row->km == sc->rows[c->next - 1].km && !sim->s.at_rest)
