@@ -28,6 +28,9 @@ static const char run_help[] =
     "  --brake-rate D        braking rate for limits and stops, m/s² (flatout 0.45, coast 0.58)\n"
     "  --margin K            stay K km/h under the limit when holding (1)\n"
     "  --trace F             write the trace CSV (Table 4 columns)\n"
+    "  --log F               write the run as a measured run (time_s,km,speed_kmh,notch,fuel_l,\n"
+    "                        docs/formats.md): what `ecodrive compare F` reads; see docs/workbench.md\n"
+    "  --log-every S         the log's sampling interval, seconds (1; 0.1 … 3600)\n"
     "  --json                one JSON object on stdout (SPEC §4 keys)\n"
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
     "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB, else\n"
@@ -51,8 +54,8 @@ static int parse_unit(const char *flag, const char *arg, double lo, double hi, d
 }
 
 typedef struct RunArgs {
-    const char *script_path, *model, *trace_path, *driver, *db_path, *policy_path;
-    double      vt, cb, br, margin;
+    const char *script_path, *model, *trace_path, *driver, *db_path, *policy_path, *log_path;
+    double      vt, cb, br, margin, log_every_s;
     int         json;
 } RunArgs;
 
@@ -77,6 +80,11 @@ static int run_margin(void *ctx, const char *arg)
     return parse_unit("--margin", arg, 0, 20, &((RunArgs *)ctx)->margin);
 }
 
+static int run_log_every(void *ctx, const char *arg)
+{
+    return parse_unit("--log-every", arg, 0.1, 3600, &((RunArgs *)ctx)->log_every_s);
+}
+
 static const SetupOpt run_opts[] = {
     {"script", 1, offsetof(RunArgs, script_path), NULL},
     {"driver-model", 1, offsetof(RunArgs, model), NULL},
@@ -85,6 +93,8 @@ static const SetupOpt run_opts[] = {
     {"brake-rate", 1, 0, run_br},
     {"margin", 1, 0, run_margin},
     {"trace", 1, offsetof(RunArgs, trace_path), NULL},
+    {"log", 1, offsetof(RunArgs, log_path), NULL},
+    {"log-every", 1, 0, run_log_every},
     {"json", 0, offsetof(RunArgs, json), NULL},
     {"driver", 1, 0, run_driver},
     {"db", 1, offsetof(RunArgs, db_path), NULL},
@@ -94,7 +104,7 @@ static const SetupOpt run_opts[] = {
 EdStatus cmd_run(int argc, char **argv)
 {
     RunSetup rs;
-    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, 0};
+    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, NAN, 0};
     EdStatus pr = setup_start(&rs, "run", run_help, argc, argv, run_opts, SETUP_NOPTS(run_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
@@ -104,6 +114,10 @@ EdStatus cmd_run(int argc, char **argv)
     int json = a.json;
     if (db_path && !driver) {
         fprintf(stderr, "ecodrive run: --db needs --driver NAME (who drove)\n");
+        return ED_BAD_USAGE;
+    }
+    if (!isnan(a.log_every_s) && !a.log_path) {
+        fprintf(stderr, "ecodrive run: --log-every needs --log FILE\n");
         return ED_BAD_USAGE;
     }
     if (!!script_path == !!model) {
@@ -141,7 +155,8 @@ EdStatus cmd_run(int argc, char **argv)
         }
     }
     RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
-                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL};
+                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, a.log_path,
+                  isnan(a.log_every_s) ? 1.0 : a.log_every_s};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
         setup_print_error(&err);
@@ -152,6 +167,10 @@ EdStatus cmd_run(int argc, char **argv)
     rc = ED_DONE;
     if (d.trace_failed) {
         setup_print_error(&d.trace_err);
+        rc = ED_FAILED;
+    }
+    if (d.log_failed) {
+        setup_print_error(&d.log_err);
         rc = ED_FAILED;
     }
     const Sim *sim = d.sim;

@@ -3,20 +3,24 @@
 
 #include "../jsonutil.h"
 #include "../report.h"
+#include "../runlog.h"
 #include "../trace.h"
 
 #include <math.h>
 #include <string.h>
 
-/* Both row sinks of a run: the trace file and the store's compact trace. */
-typedef struct RunSinks { TraceWriter *tw; RunTrace *rt; } RunSinks;
+/* The row sinks of a run: the trace file, the log file and the store's compact trace. */
+typedef struct RunSinks { TraceWriter *tw; RunTrace *rt; RunLog *lw; } RunSinks;
 
 static int run_rows(void *ctx, const Sim *sim, const SimRow *row)
 {
     RunSinks *k = ctx;
     if (k->rt)
         store_trace_row(k->rt, sim, row);
-    return k->tw ? trace_row(k->tw, sim, row) : 0;
+    int rc = k->tw ? trace_row(k->tw, sim, row) : 0;
+    if (k->lw && runlog_row(k->lw, sim, row) < 0)
+        rc = -1;
+    return rc;
 }
 
 int run_job(const RunJob *j, RunDone *d, EdError *err)
@@ -43,11 +47,21 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
     }
     /* the store's compact trace only for a run that is recorded (nothing else reads it): a
      * run with neither trace file nor driver makes no rows at all */
+    RunLog lw;
+    if (j->log_path && runlog_open(&lw, j->log_path, j->log_every_s, d->sim, err) < 0) {
+        if (j->trace_path)
+            trace_abort(&tw);
+        if (d->owns)
+            sim_free(&d->own);
+        return -1;
+    }
     RunTrace rt = {0};
-    RunSinks sinks = {j->trace_path ? &tw : NULL, j->driver ? &rt : NULL};
-    sim_run(d->sim, &ctl, sinks.tw || sinks.rt ? run_rows : NULL, &sinks);
+    RunSinks sinks = {j->trace_path ? &tw : NULL, j->driver ? &rt : NULL, j->log_path ? &lw : NULL};
+    sim_run(d->sim, &ctl, sinks.tw || sinks.rt || sinks.lw ? run_rows : NULL, &sinks);
     if (j->trace_path && trace_close(&tw, &d->trace_err) < 0)
         d->trace_failed = 1;
+    if (j->log_path && runlog_close(&lw, d->sim, &d->log_err) < 0)
+        d->log_failed = 1;
     /* scored always; recorded in the store only with a driver */
     if (j->store_lock)
         pthread_mutex_lock(j->store_lock);

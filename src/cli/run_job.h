@@ -28,6 +28,8 @@ typedef struct RunJob {
     Sim                *sim;        /* NULL, or a simulation already built on line/stock/opt (sim_init):
                                      * the run resets and reuses it (batch: the route cells are built
                                      * once per thread, not once per job); the caller frees it */
+    const char         *log_path;   /* NULL: no log; else the run written as a measured run (runlog.h) */
+    double              log_every_s; /* its sampling interval (> 0) */
 } RunJob;
 
 /* What a job came to; free with run_done_free. */
@@ -42,10 +44,12 @@ typedef struct RunDone {
     EdError     score_err;    /* why, when src < 0 */
     int         trace_failed; /* the trace file could not be finished (trace_err) */
     EdError     trace_err;
+    int         log_failed;   /* the log file could not be finished (log_err) */
+    EdError     log_err;
 } RunDone;
 
 /* Run j into *d.  Returns 0 (then free d with run_done_free), or -1 with err when the run
- * could not start (sim_init, the trace file) and d holds nothing. */
+ * could not start (sim_init, the trace or log file) and d holds nothing. */
 int run_job(const RunJob *j, RunDone *d, EdError *err);
 
 /* The `run --json` object of d (SPEC §4 keys; driver: the job's, for run_id); NULL when out of memory. */
