@@ -34,6 +34,15 @@
 
 typedef struct MlogRow { double time_s, km, speed_kmh, notch, fuel_l; } MlogRow;
 
+#define MLOG_GAP_S     5.0 /* an interval above this may be a gap ... */
+#define MLOG_GAP_RATIO 3.0 /* ... when it is also this many times the interval before it */
+
+/* Is an interval of dt_s after one of dt_prev_s (<= 0: none known, the first interval sets the
+ * cadence) a gap in the recording?
+ * A log's own cadence is not a gap: a recorder writing every 20 s (or every 0.1 km, 6-19 s
+ * apart) is a sparse log, compared by interpolation; a gap is a hole in that cadence. */
+int mlog_is_gap(double dt_s, double dt_prev_s);
+
 /* Rest samples folded away between rows[after] and rows[after + 1] (both at rest). */
 typedef struct MlogRest {
     int       after;

@@ -134,7 +134,7 @@ int wb_data_checks(const Wb *wb, WbDataWarning *w, int max, int *defective)
         int gap = 0;
         for (int i = s->i0 > 0 ? s->i0 - 1 : 0; i < s->i1; i++) {
             double dt = r[i + 1].time_s - r[i].time_s;
-            if (dt > WB_GAP_S)
+            if (i > 0 && mlog_is_gap(dt, r[i].time_s - r[i - 1].time_s))
                 gap = 1;
             sum += 0.5 * (r[i].speed_kmh + r[i + 1].speed_kmh) * dt / 3600.0;
         }

@@ -1,6 +1,8 @@
 /* wb_compare.c — sections of a measured run, the replay controller, the compare figures. */
 #include "wb.h"
 
+#include "motion.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -42,12 +44,12 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
     wb->km = malloc((size_t)n * sizeof *wb->km);
     wb->sec = calloc((size_t)n / 2 + 2, sizeof *wb->sec);
     wb->traj_cap = (int)(l->length_km * 1000.0 / (opt->dx_km * 1000.0)) + 4096;
-    wb->traj = malloc((size_t)wb->traj_cap * 3 * sizeof *wb->traj);
+    wb->traj = malloc((size_t)wb->traj_cap * 4 * sizeof *wb->traj);
     if (!wb->km || !wb->sec || !wb->traj) {
         wb_close(wb);
         return ed_fail(err, lg->path, 0, "out of memory");
     }
-    if (sim_init(&wb->sim, l, st, opt, err) < 0) {
+    if (sim_init(&wb->sim, l, st, opt, err) < 0 || sim_init(&wb->probe, l, st, opt, err) < 0) {
         wb_close(wb);
         return -1;
     }
@@ -78,7 +80,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         }
         int j = i0 + 1, fast = 0, gap = 0;
         while (j < n && !(fast && at_rest(&r[j]))) {
-            if (r[j].time_s - r[j - 1].time_s > WB_GAP_S) {
+            if (mlog_is_gap(r[j].time_s - r[j - 1].time_s, j >= 2 ? r[j - 1].time_s - r[j - 2].time_s : 0)) {
                 gap = 1; /* the notches in a gap are unknown: the replay restarts after it */
                 break;
             }
@@ -92,7 +94,9 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         s->i0 = i0;
         s->i1 = i1;
         s->from_km = rest_end > a ? mlog_rest_km(lg, a, rest_end) : r[i0].km;
-        s->v0_kmh = r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
+        /* after a rest the model leaves from rest at the stop point, even when row i0 already
+         * moves (a sparse log): the replay finds when it left (wb_replay) */
+        s->v0_kmh = rest_end > a || r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
         s->ends_at_rest = j < n && !gap;
         if (s->ends_at_rest) {
             int b = j;
@@ -115,7 +119,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
          * reckoning from the stop point, exact over a few seconds) and the GPS km (right
          * in the long run), so the km of the first slow metres is not GPS noise; kept
          * monotone */
-        double k = s->from_km;
+        double k = s->v0_kmh <= 0 && r[i0].speed_kmh >= WB_STOP_KMH ? fmax(s->from_km, r[i0].km) : s->from_km;
         wb->km[i0] = k;
         for (int t = i0 + 1; t <= i1; t++) {
             double dt = r[t].time_s - r[t - 1].time_s;
@@ -144,6 +148,8 @@ void wb_close(Wb *wb)
     ED_FREE_ALL(wb->km, wb->sec, wb->traj);
     if (wb->sim.m.cells)
         sim_free(&wb->sim);
+    if (wb->probe.m.cells)
+        sim_free(&wb->probe);
     memset(wb, 0, sizeof *wb);
 }
 
@@ -168,19 +174,65 @@ void wb_apply_log_meta(SimOptions *opt, const Mlog *lg, int skip_mass, int skip_
 typedef struct ReplayCtl {
     const Wb *wb;
     int       i0, i1, idx;
-    double    half_dx_km;
+    Sim      *probe;     /* for switch_x */
+    int       sw_p;      /* the rows p, p + 1 whose notch change switch_x placed (-1: none) */
+    double    sw_x_m;    /* where */
 } ReplayCtl;
 
-/* The control for the step [x, x + Δx] about to be taken: the log's notches over the
- * step weighted by distance when they all brake or coast (brake effort is linear in the
- * position, so this is the force the log's driver applied over the step), otherwise the
- * notch in force at the middle of the step.  Row k's notch is in force from its km on. */
+/* A sparse log (no row inside the step): rows p and q = p + 1 differ in notch, a traction notch
+ * on one side, and the change happened somewhere between their km.  Honest interpolation puts it
+ * where the log says it was: at the grid point (from the head's position now up to the start of
+ * the step holding row q) from which the model, notch p before and notch q after, passes row q's
+ * km at row q's speed.  Tried on a copy of the replay (wb->probe), once per pair of rows. */
+static double switch_x(ReplayCtl *c, const Sim *sim, int p, int q)
+{
+    if (c->sw_p == p)
+        return c->sw_x_m;
+    const MlogRow *r = c->wb->lg->rows;
+    double xq = c->wb->km[q] * 1000.0, vq = r[q].speed_kmh / 3.6, np = r[p].notch, nq = r[q].notch;
+    double best_x = sim->s.x_m, best_e = INFINITY, cand = sim->s.x_m;
+    for (int m = 0; m < 400 && cand < xq - 1e-6; m++, cand = sim_next_grid_m(sim, cand)) {
+        Sim *pr = c->probe;
+        sim_copy(pr, sim);
+        double v_at = 0;
+        for (int steps = 0; steps < 100000; steps++) {
+            MotionStep ms = {pr->s.x_m, pr->s.v_ms, pr->s.t_s, 0, 0, 0};
+            SimStatus st = sim_step(pr, pr->s.x_m < cand - 1e-6 ? np : nq);
+            sim_skip_dwell(pr);
+            if (pr->s.x_m >= xq - 1e-9) {
+                ms.x1_m = pr->s.x_m, ms.v1_ms = pr->s.v_ms, ms.t1_s = pr->s.t_s;
+                motion_at_x(&ms, xq, &v_at);
+                break;
+            }
+            if (st != SIM_MOVED)
+                break; /* at rest (or past the end) short of row q */
+        }
+        double e = fabs(v_at - vq);
+        if (e < best_e)
+            best_e = e, best_x = cand;
+    }
+    c->sw_p = p;
+    c->sw_x_m = best_x;
+    return best_x;
+}
+
+/* The control for the step [x, next grid point] about to be taken.  Row k's notch is in force
+ * at row k's time.  Rows inside the step: their notch (all one: a recorder's samples within
+ * the step; several: weighed as below).  No row inside (a sparse log): the notch of the rows
+ * on either side when they agree; a brake (or coast) on both sides: the brake effort
+ * interpolated in km between them (the brake is applied gradually); otherwise the change from
+ * one to the other located by switch_x.  Several notches inside the step: the log's notches
+ * over the step weighted by distance when they all brake or coast (brake effort is linear in the
+ * position, so this is the force the log's driver applied over the step), otherwise the notch
+ * in force at the middle of the step. */
 static double replay_decide(void *self, const Sim *sim)
 {
     ReplayCtl *c = self;
     const double *km = c->wb->km;
     const MlogRow *r = c->wb->lg->rows;
-    double a = sim->s.x_m / 1000.0, b = a + 2.0 * c->half_dx_km;
+    double a = sim->s.x_m / 1000.0, b = sim_next_grid_m(sim, sim->s.x_m) / 1000.0;
+    if (!(b > a))
+        b = a + sim->m.dx_m / 1000.0; /* past the line's end (the terminus's stop window) */
     while (c->idx < c->i1 && km[c->idx + 1] <= a)
         c->idx++;
     /* at rest the train leaves with the section's first traction notch */
@@ -189,27 +241,41 @@ static double replay_decide(void *self, const Sim *sim)
             if (r[i].notch > 0)
                 return r[i].notch;
     }
+    int lo = c->idx + 1, hi = lo; /* rows [lo, hi) inside the step */
+    while (hi <= c->i1 && km[hi] < b - 1e-9)
+        hi++;
+    if (lo > c->i1)
+        return r[c->idx].notch;
+    if (hi == lo) { /* no row inside: between rows idx and lo */
+        double np = r[c->idx].notch, nq = r[lo].notch;
+        if (np == nq)
+            return np;
+        if (np <= 0 && nq <= 0) {
+            double sp = np < 0 ? sim_brake_share(sim, -np) : 0, sq = nq < 0 ? sim_brake_share(sim, -nq) : 0;
+            double span = km[lo] - km[c->idx], f = span > 0 ? (0.5 * (a + b) - km[c->idx]) / span : 1;
+            double share = sp + (f < 0 ? 0 : f > 1 ? 1 : f) * (sq - sp);
+            return share > 0 ? -sim_brake_position(sim, share) : 0;
+        }
+        return sim->s.x_m < switch_x(c, sim, c->idx, lo) - 1e-6 ? np : nq;
+    }
+    int mixed = 0;
+    for (int i = lo + 1; i < hi && !mixed; i++)
+        mixed = r[i].notch != r[lo].notch;
+    if (!mixed)
+        return r[lo].notch;
     /* distance-weighted force of the log's controls over the step (traction at the
      * current speed, brake by the engine's law: sim_brake_N) */
     const Stock *st = sim->m.stock;
-    /* most steps lie within one row's notch: no forces to weigh (the effort is the hot spot) */
-    int mixed = 0;
-    for (int i = c->idx + 1; i <= c->i1 && km[i] < b && !mixed; i++)
-        mixed = r[i].notch != r[c->idx].notch;
-    if (!mixed)
-        return r[c->idx].notch;
-    double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[c->idx].notch, m = a + c->half_dx_km;
-    for (int i = c->idx; i <= c->i1; i++) {
-        double lo = i == c->idx ? a : km[i];
-        if (lo >= b)
-            break;
-        double hi = i < c->i1 && km[i + 1] < b ? km[i + 1] : b;
+    double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[lo].notch, m = 0.5 * (a + b);
+    for (int i = lo; i < hi; i++) {
+        double x0 = i == lo ? a : km[i];
+        double x1 = i + 1 < hi ? km[i + 1] : b;
         double n = r[i].notch;
         if (km[i] <= m)
             mid = n;
         double f = n > 0 ? stock_effort_kN(st, (int)(n + 0.5), v_kmh) * sim->m.tp.traction_share
                          : n < 0 ? -sim_brake_share(sim, -n) * st->brake_max_kN : 0;
-        fsum += f * (hi - lo);
+        fsum += f * (x1 - x0);
     }
     double fmean = fsum / (b - a);
     /* braking (or coasting) on balance: the brake position that does the same work;
@@ -226,10 +292,11 @@ static void place(Sim *sim, double km, double v0_kmh)
     sim_place(sim, km, v0_kmh, 0);
 }
 
-static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj, WbStepFn fn, void *ctx)
+static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj, double *idle_lps, WbStepFn fn,
+                       void *ctx)
 {
     const WbSection *sec = &wb->sec[k];
-    ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, sim->m.dx_m / 2000.0};
+    ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, &wb->probe, -1, 0};
     Controller c = {.name = "replay", .decide = replay_decide, .self = &rc};
     place(sim, sec->from_km, sec->v0_kmh);
     double *tr = wb->traj;
@@ -237,6 +304,7 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
     tr[0] = sim->s.x_m / 1000.0;
     tr[1] = sim->s.v_ms * 3.6;
     tr[2] = 0;
+    tr[3] = 0;
     nt = 1;
     double limit_km = fmin(sec->to_km + 3.0, wb->line->length_km);
     res->status = 0;
@@ -255,9 +323,10 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
             fn(ctx, k, sim);
         t_last = sim->s.t_s;
         fuel_last = sim->s.fuel_l;
-        tr[3 * nt] = sim->s.x_m / 1000.0;
-        tr[3 * nt + 1] = sim->s.v_ms * 3.6;
-        tr[3 * nt + 2] = sim->s.t_s;
+        tr[4 * nt] = sim->s.x_m / 1000.0;
+        tr[4 * nt + 1] = sim->s.v_ms * 3.6;
+        tr[4 * nt + 2] = sim->s.t_s;
+        tr[4 * nt + 3] = sim->s.fuel_l;
         nt++;
         if (st == SIM_FINISHED)
             break;
@@ -274,11 +343,19 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
     if (!sec->ends_at_rest) {
         /* time to the log's last km */
         for (int j = 1; j < nt; j++)
-            if (tr[3 * j] >= sec->to_km) {
-                double f = (sec->to_km - tr[3 * (j - 1)]) / fmax(tr[3 * j] - tr[3 * (j - 1)], 1e-12);
-                res->t_model_s = tr[3 * (j - 1) + 2] + f * (tr[3 * j + 2] - tr[3 * (j - 1) + 2]);
+            if (tr[4 * j] >= sec->to_km) {
+                double f = (sec->to_km - tr[4 * (j - 1)]) / fmax(tr[4 * j] - tr[4 * (j - 1)], 1e-12);
+                res->t_model_s = tr[4 * (j - 1) + 2] + f * (tr[4 * j + 2] - tr[4 * (j - 1) + 2]);
                 break;
             }
+    }
+    /* the idle fuel of the model at rest where it stopped (the measured fuel runs to row i1,
+     * after the arrival) */
+    *idle_lps = 0;
+    if (res->status == 0 && sim->s.at_rest) {
+        double f0 = sim->s.fuel_l;
+        sim_wait(sim, 1.0);
+        *idle_lps = sim->s.fuel_l - f0;
     }
     *ntraj = nt;
     return 0;
@@ -493,6 +570,65 @@ void wb_run_free(WbRun *run)
     memset(run, 0, sizeof *run);
 }
 
+/* The replay's trajectory tr (nt points of km, km/h, s, l, one per engine step) read as the log
+ * writer samples a model run (motion.h, runlog.c): inside a step the Hermite cubic through its
+ * ends, the fuel linear in time. */
+static MotionStep traj_step(const double *tr, int j)
+{
+    return (MotionStep){tr[4 * j] * 1000.0, tr[4 * j + 1] / 3.6, tr[4 * j + 2],
+                        tr[4 * (j + 1)] * 1000.0, tr[4 * (j + 1) + 1] / 3.6, tr[4 * (j + 1) + 2]};
+}
+
+/* At km: the model's time (s; NAN beyond where it came to rest, with speed 0) and speed. */
+static double traj_at_km(const double *tr, int nt, double km, double *v_kmh)
+{
+    int lo = 0, hi = nt - 1;
+    if (nt < 2 || km > tr[4 * hi] + 1e-12) {
+        *v_kmh = 0;
+        return NAN;
+    }
+    while (hi - lo > 1) { /* the step holding km: tr's km rises */
+        int mid = (lo + hi) / 2;
+        if (tr[4 * mid] < km)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    MotionStep m = traj_step(tr, lo);
+    double v;
+    double t = motion_at_x(&m, km * 1000.0, &v);
+    *v_kmh = v * 3.6;
+    return t;
+}
+
+/* At time t (s): the model's speed and fuel (at rest after its last point). */
+static void traj_at_time(const double *tr, int nt, double t, double *v_kmh, double *fuel_l)
+{
+    int lo = 0, hi = nt - 1;
+    if (nt < 2 || t >= tr[4 * hi + 2]) {
+        *v_kmh = tr[4 * hi + 1];
+        *fuel_l = tr[4 * hi + 3];
+        return;
+    }
+    if (t <= 0) {
+        *v_kmh = tr[1];
+        *fuel_l = tr[3];
+        return;
+    }
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (tr[4 * mid + 2] < t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    MotionStep m = traj_step(tr, lo);
+    double x, v, dt = m.t1_s - m.t0_s;
+    motion_at_time(&m, t, &x, &v);
+    *v_kmh = v * 3.6;
+    *fuel_l = tr[4 * lo + 3] + (dt > 0 ? (t - m.t0_s) / dt : 1) * (tr[4 * (lo + 1) + 3] - tr[4 * lo + 3]);
+}
+
 int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn, void *ctx, EdError *err)
 {
     memset(run, 0, sizeof *run);
@@ -509,66 +645,64 @@ int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn,
         run->v_model_kmh[i] = run->dt_model_s[i] = NAN;
     Sim *sim = &wb->sim;
     sim_set_effects(sim, opt ? &opt->effects : &wb->opt.effects);
+    sim_set_effects(&wb->probe, opt ? &opt->effects : &wb->opt.effects);
     double se = 0, sy = 0, syy = 0, tm = 0, tmod = 0, fm = 0, fmod = 0;
     int cnt = 0;
     for (int k = 0; k < wb->nsec; k++) {
         const WbSection *sec = &wb->sec[k];
         WbSectionResult *res = &run->sec[k];
         int nt;
-        run_section(wb, sim, k, res, &nt, fn, ctx);
+        double idle_lps;
+        run_section(wb, sim, k, res, &nt, &idle_lps, fn, ctx);
         const double *tr = wb->traj;
-        double t0 = lg->rows[sec->i0].time_s;
+        const MlogRow *r = lg->rows;
+        double t0 = r[sec->i0].time_s;
+        /* the model's clock against the log's: a section from rest whose row i0 already moves (a
+         * sparse log) left before that row; it left when the model, from rest, reaches row i0's
+         * km, kept after the last row at rest */
+        double t_off = 0;
+        if (sec->v0_kmh <= 0 && wb->km[sec->i0] > sec->from_km + 1e-9) {
+            double v;
+            t_off = traj_at_km(tr, nt, wb->km[sec->i0], &v);
+            if (!isfinite(t_off))
+                t_off = 0;
+            if (sec->i0 > 0 && t_off > t0 - r[sec->i0 - 1].time_s)
+                t_off = t0 - r[sec->i0 - 1].time_s;
+        }
         double sse = 0;
-        int j = 0, jt = 0, by_time = 1;
+        int by_time = 1;
         for (int i = sec->i0; i <= sec->i1; i++) {
-            double km = wb->km[i];
-            while (j + 1 < nt && tr[3 * (j + 1)] < km)
-                j++;
-            double vmod, tmodel;
-            if (j + 1 < nt) {
-                double x0 = tr[3 * j], x1 = tr[3 * (j + 1)];
-                double f = x1 > x0 ? (km - x0) / (x1 - x0) : 1;
-                if (f < 0)
-                    f = 0;
-                if (f > 1)
-                    f = 1;
-                /* uniformly accelerated inside a step: v² linear in x, t from the mean speed */
-                double v0 = tr[3 * j + 1], v1 = tr[3 * (j + 1) + 1];
-                double e = v0 * v0 + f * (v1 * v1 - v0 * v0);
-                vmod = sqrt(e > 0 ? e : 0);
-                double t0 = tr[3 * j + 2], t1 = tr[3 * (j + 1) + 2];
-                tmodel = v0 + vmod > 1e-6 ? t0 + 2.0 * f * (x1 - x0) * 1000.0 / ((v0 + vmod) / 3.6) : t0;
-                if (tmodel > t1)
-                    tmodel = t1;
-            } else { /* beyond where the model came to rest */
-                vmod = 0;
-                tmodel = NAN;
-            }
-            double vm = lg->rows[i].speed_kmh;
+            double vmod, tmodel = traj_at_km(tr, nt, wb->km[i], &vmod); /* NAN beyond where the model came to rest */
+            double vm = r[i].speed_kmh;
             if (by_time) {
                 /* the first slow metres of a start: compared at the same time after the
                  * start, since there a metre of km error is a large speed difference */
                 if (vm >= WB_BYTIME_KMH)
                     by_time = 0;
                 else if (sec->v0_kmh <= 0) {
-                    double te = lg->rows[i].time_s - t0;
-                    while (jt + 1 < nt && tr[3 * (jt + 1) + 2] < te)
-                        jt++;
-                    if (jt + 1 < nt) {
-                        double ta = tr[3 * jt + 2], tb = tr[3 * (jt + 1) + 2];
-                        double f = tb > ta ? (te - ta) / (tb - ta) : 1;
-                        vmod = tr[3 * jt + 1] + (f < 0 ? 0 : f > 1 ? 1 : f) * (tr[3 * (jt + 1) + 1] - tr[3 * jt + 1]);
-                    }
+                    double fuel;
+                    traj_at_time(tr, nt, r[i].time_s - t0 + t_off, &vmod, &fuel);
                 }
             }
             run->v_model_kmh[i] = vmod;
-            run->dt_model_s[i] = tmodel - (lg->rows[i].time_s - t0);
+            run->dt_model_s[i] = tmodel - t_off - (r[i].time_s - t0);
             double e = vmod - vm;
             sse += e * e;
             se += e * e;
             sy += vm;
             syy += vm * vm;
             cnt++;
+        }
+        /* fuel over the rows' interval [i0, i1] on both sides: the model's counter at those
+         * times (idling at rest after its stop) */
+        {
+            double v, f_a, f_b, t_b = r[sec->i1].time_s - t0 + t_off;
+            traj_at_time(tr, nt, t_off, &v, &f_a);
+            traj_at_time(tr, nt, t_b, &v, &f_b);
+            if (t_b > tr[4 * (nt - 1) + 2])
+                f_b += idle_lps * (t_b - tr[4 * (nt - 1) + 2]);
+            res->fuel_model_l = f_b - f_a;
+            res->t_model_s -= t_off;
         }
         res->n = sec->i1 - sec->i0 + 1;
         res->rmse_kmh = sqrt(sse / res->n);
