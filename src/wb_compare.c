@@ -179,8 +179,8 @@ typedef struct ReplayCtl {
     double    sw_x_m;    /* where */
 } ReplayCtl;
 
-/* A sparse log (no row inside the step): rows p and q = p + 1 differ in notch, a traction notch
- * on one side, and the change happened somewhere between their km.  Honest interpolation puts it
+/* A sparse log (no row inside the step): rows p and q = p + 1 differ in notch (not both
+ * braking), and the change happened somewhere between their km.  Honest interpolation puts it
  * where the log says it was: at the grid point (from the head's position now up to the start of
  * the step holding row q) from which the model, notch p before and notch q after, passes row q's
  * km at row q's speed.  Tried on a copy of the replay (wb->probe), once per pair of rows. */
@@ -219,9 +219,9 @@ static double switch_x(ReplayCtl *c, const Sim *sim, int p, int q)
 /* The control for the step [x, next grid point] about to be taken.  Row k's notch is in force
  * at row k's time.  Rows inside the step: their notch (all one: a recorder's samples within
  * the step; several: weighed as below).  No row inside (a sparse log): the notch of the rows
- * on either side when they agree; a brake (or coast) on both sides: the brake effort
- * interpolated in km between them (the brake is applied gradually); otherwise the change from
- * one to the other located by switch_x.  Several notches inside the step: the log's notches
+ * on either side when they agree; a brake on both sides: the brake effort interpolated in km
+ * between them (the brake is applied gradually); otherwise (traction, coast or a brake coming
+ * on or off) the change from one to the other located by switch_x.  Several notches inside the step: the log's notches
  * over the step weighted by distance when they all brake or coast (brake effort is linear in the
  * position, so this is the force the log's driver applied over the step), otherwise the notch
  * in force at the middle of the step. */
@@ -250,7 +250,7 @@ static double replay_decide(void *self, const Sim *sim)
         double np = r[c->idx].notch, nq = r[lo].notch;
         if (np == nq)
             return np;
-        if (np <= 0 && nq <= 0) {
+        if (np < 0 && nq < 0) {
             double sp = np < 0 ? sim_brake_share(sim, -np) : 0, sq = nq < 0 ? sim_brake_share(sim, -nq) : 0;
             double span = km[lo] - km[c->idx], f = span > 0 ? (0.5 * (a + b) - km[c->idx]) / span : 1;
             double share = sp + (f < 0 ? 0 : f > 1 ? 1 : f) * (sq - sp);
@@ -657,17 +657,24 @@ int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn,
         const double *tr = wb->traj;
         const MlogRow *r = lg->rows;
         double t0 = r[sec->i0].time_s;
-        /* the model's clock against the log's: a section from rest whose row i0 already moves (a
-         * sparse log) left before that row; it left when the model, from rest, reaches row i0's
-         * km, kept after the last row at rest */
+        /* the model's clock against the log's: a section from rest whose row i0 already moves
+         * left before that row (between the last row at rest and it, by up to a sample interval):
+         * when the model, from rest, first runs at row i0's speed */
         double t_off = 0;
-        if (sec->v0_kmh <= 0 && wb->km[sec->i0] > sec->from_km + 1e-9) {
-            double v;
-            t_off = traj_at_km(tr, nt, wb->km[sec->i0], &v);
-            if (!isfinite(t_off))
-                t_off = 0;
-            if (sec->i0 > 0 && t_off > t0 - r[sec->i0 - 1].time_s)
-                t_off = t0 - r[sec->i0 - 1].time_s;
+        if (sec->v0_kmh <= 0 && r[sec->i0].speed_kmh > 0) {
+            double lo = 0, hi = sec->i0 > 0 ? t0 - r[sec->i0 - 1].time_s : 0, v, f;
+            traj_at_time(tr, nt, hi, &v, &f);
+            if (v <= r[sec->i0].speed_kmh)
+                lo = hi;
+            for (int it = 0; it < 60 && hi - lo > 1e-9; it++) {
+                double mid = 0.5 * (lo + hi);
+                traj_at_time(tr, nt, mid, &v, &f);
+                if (v < r[sec->i0].speed_kmh)
+                    lo = mid;
+                else
+                    hi = mid;
+            }
+            t_off = 0.5 * (lo + hi);
         }
         double sse = 0;
         int by_time = 1;
