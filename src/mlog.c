@@ -99,9 +99,16 @@ static void extremes(Mlog *lg, const MlogRow *w, int line, int first)
         lg->notch_min = w->notch, lg->notch_min_t = w->time_s, lg->notch_min_line = line;
 }
 
-int mlog_is_gap(double dt_s, double dt_prev_s)
+int mlog_gap_next(MlogCadence *c, double dt_s, int rest)
 {
-    return dt_s > MLOG_GAP_S && dt_prev_s > 0 && dt_s > MLOG_GAP_RATIO * dt_prev_s;
+    if (rest)
+        return 0;
+    if (c->n > 0 && dt_s > MLOG_GAP_S && dt_s > MLOG_GAP_RATIO * c->max_s)
+        return 1;
+    if (dt_s > c->max_s)
+        c->max_s = dt_s;
+    c->n++;
+    return 0;
 }
 
 int mlog_load(Mlog *lg, const char *path, EdError *err) { return mlog_load_progress(lg, path, NULL, NULL, err); }
@@ -122,7 +129,8 @@ static int mlog_rows(void *rd, CsvReader *r, const char *path, EdError *err)
     MlogRow prev = {0, 0, 0, 0, NAN};
     int have_prev = 0, prev_kept = 0, prev_line = 0;
     long long accepted = 0;
-    double t_kept = 0, dt_prev = 0;
+    double t_kept = 0;
+    MlogCadence cadence = {0, 0};
     while ((rc = csv_next(r, err)) == 1) {
         int line = csv_line(r);
         lg->rows_read++;
@@ -156,9 +164,7 @@ static int mlog_rows(void *rd, CsvReader *r, const char *path, EdError *err)
                     note(lg, "GPS jump at %g s (%+.3f km) dropped; ", w.time_s, dkm);
                 continue;
             }
-            if (!mlog_is_gap(dt, dt_prev))
-                dt_prev = dt; /* the cadence: the last interval that was not a gap */
-            else if (bump(&lg->gaps) < 3)
+            if (mlog_gap_next(&cadence, dt, at_rest(&w) && at_rest(&prev)) && bump(&lg->gaps) < 3)
                 note(lg, "gap of %g s before %g s; ", dt, w.time_s);
             if (lg->has_fuel && w.fuel_l < prev.fuel_l - 1e-6)
                 return ed_fail(err, path, line, "fuel_l %g is below the previous sample's %g (fuel_l is cumulative)",

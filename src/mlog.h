@@ -35,13 +35,18 @@
 typedef struct MlogRow { double time_s, km, speed_kmh, notch, fuel_l; } MlogRow;
 
 #define MLOG_GAP_S     5.0 /* an interval above this may be a gap ... */
-#define MLOG_GAP_RATIO 3.0 /* ... when it is also this many times the interval before it */
+#define MLOG_GAP_RATIO 3.0 /* ... when it is also this many times the log's cadence */
 
-/* Is an interval of dt_s after one of dt_prev_s (<= 0: none known, the first interval sets the
- * cadence) a gap in the recording?
- * A log's own cadence is not a gap: a recorder writing every 20 s (or every 0.1 km, 6-19 s
- * apart) is a sparse log, compared by interpolation; a gap is a hole in that cadence. */
-int mlog_is_gap(double dt_s, double dt_prev_s);
+/* A gap in the recording is a hole in the log's own cadence: a recorder writing every 20 s
+ * (or every 0.1 km, 6-19 s apart, or every second and at every change of the notch) makes a
+ * sparse log, compared by interpolation, not a log of gaps.  The cadence is the longest
+ * interval so far that was not a gap (intervals between two samples at rest do not count:
+ * a stop is not a hole).  Feed the intervals in order. */
+typedef struct MlogCadence { double max_s; int n; } MlogCadence;
+
+/* Is the interval dt_s (after those fed before; rest: both its samples at rest) a gap?  The
+ * first interval in motion never is: it starts the cadence. */
+int mlog_gap_next(MlogCadence *c, double dt_s, int rest);
 
 /* Rest samples folded away between rows[after] and rows[after + 1] (both at rest). */
 typedef struct MlogRest {

@@ -15,7 +15,7 @@ int runlog_open(RunLog *w, const char *path, double every_s, const Sim *sim, EdE
         return ed_fail(err, path, 0, "cannot write the log");
     FILE *f = w->out.fp;
     const TrainParams *tp = &sim->m.tp;
-    fprintf(f, "# a model run (ecodrive run --log), sampled every %g s\n", every_s);
+    fprintf(f, "# a model run (ecodrive run --log), sampled every %g s and where the notch changes\n", every_s);
     fprintf(f, "# line = %s\n# stock = %s\n", sim->m.line->id, sim->m.stock->id);
     if (effects_get(&sim->m.opt.effects, "mass"))
         fprintf(f, "# mass_t = %.10g\n", tp->mass_kg / 1000.0);
@@ -25,9 +25,13 @@ int runlog_open(RunLog *w, const char *path, double every_s, const Sim *sim, EdE
     return 0;
 }
 
+/* One row; a periodic sample within a microsecond of the row before it (a change row at the
+ * same instant) is not written twice. */
 static void put(RunLog *w, double t_s, double x_m, double v_ms, double notch, double fuel_l)
 {
-    if (fprintf(w->out.fp, "%.3f,%.6f,%.4f,%.10g,%.6f\n", t_s, x_m * 0.001, v_ms * 3.6, notch, fuel_l) < 0)
+    if (w->last_t_s >= 0 && t_s < w->last_t_s + 1e-6)
+        return;
+    if (fprintf(w->out.fp, "%.6f,%.6f,%.4f,%.10g,%.6f\n", t_s, x_m * 0.001, v_ms * 3.6, notch, fuel_l) < 0)
         w->failed = 1;
     w->last_t_s = t_s;
 }
@@ -49,6 +53,10 @@ int runlog_row(void *ctx, const Sim *sim, const SimRow *row)
         rest_samples(w, w->end_t_s, t0, w->end_x_m, w->end_notch, w->end_fuel_l, row->fuel_l);
     const SimState *s = &sim->s;
     if (s->t_s > t0 && s->x_m >= x0) {
+        /* the control changes here (or the run starts): a row at that moment, as an event
+         * recorder logs a discrete channel, so that the log says where each notch began */
+        if (!w->have_end || row->notch != w->end_notch)
+            put(w, t0, x0, row->speed_kmh / 3.6, row->notch, row->fuel_l);
         /* the step from the row's state to the engine's state now */
         MotionStep m = {x0, row->speed_kmh / 3.6, t0, s->x_m, s->v_ms, s->t_s};
         for (double t; (t = (double)w->next_k * w->every_s) < s->t_s - 1e-9; w->next_k++) {

@@ -6,7 +6,11 @@
  * motion.h (the reading the workbench's replay uses), the fuel grows linearly in time and the
  * notch is the step's; a train at rest (a dwell at a stop) gives rows at speed 0 with the
  * clock running and idle fuel; the last row is the state where the run ended (the terminus),
- * whatever the sampling.  Comments name the line and stock and the options the log format has
+ * whatever the sampling.  The notch is a discrete channel and is also written where it
+ * changes (an event recorder's row at the moment of the change): a log row's notch is in force
+ * from its km on (the workbench's replay, wb_compare.c), and between periodic samples a
+ * virtual driver changes notch at any step (holding a limit, braking to a stop), which no
+ * sampling interval could carry otherwise.  Comments name the line and stock and the options the log format has
  * comments for: `# mass_t` when the mass effect is on, `# wind_kmh` / `# wind_from_deg` when
  * the wind effect is.  Written whole or not at all (outfile.h).
  */

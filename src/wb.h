@@ -24,7 +24,7 @@
 #define WB_MAX_WORST 5
 #define WB_STOP_KMH  MLOG_REST_KMH /* a sample slower than this is at rest (2 km/h) */
 #define WB_BYTIME_KMH 30.0 /* after a start, speeds are compared by time until the train first runs this fast */
-/* a gap between rows (mlog_is_gap: a hole in the log's own cadence) restarts the replay after it */
+/* a gap between rows (mlog_gap_next: a hole in the log's own cadence) restarts the replay after it */
 #define WB_TIMING_KMH 15.0 /* running times are compared where the train last ran this fast before a stop */
 
 /* One section: from rest (or the log's start) to the next rest (or the log's end). */
@@ -72,7 +72,6 @@ typedef struct Wb {
     Sim          sim;        /* the model, built once; replays switch its effects (sim_set_effects) */
     double      *traj;       /* scratch for a replay: km, v, t, fuel per step (4 doubles) */
     int          traj_cap;
-    Sim          probe;      /* a sparse log's replay tries where a notch changed between rows on it */
 } Wb;
 
 typedef struct WbRun {

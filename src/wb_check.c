@@ -134,8 +134,8 @@ int wb_data_checks(const Wb *wb, WbDataWarning *w, int max, int *defective)
         int gap = 0;
         for (int i = s->i0 > 0 ? s->i0 - 1 : 0; i < s->i1; i++) {
             double dt = r[i + 1].time_s - r[i].time_s;
-            if (i > 0 && mlog_is_gap(dt, r[i].time_s - r[i - 1].time_s))
-                gap = 1;
+            if (dt > MLOG_GAP_S)
+                gap = 1; /* ∫v dt is trapezoidal: exact enough over a few seconds, not over a sparse log's */
             sum += 0.5 * (r[i].speed_kmh + r[i + 1].speed_kmh) * dt / 3600.0;
         }
         if (gap || !s->ends_at_rest || s->v0_kmh >= WB_STOP_KMH)

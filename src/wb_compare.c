@@ -49,12 +49,20 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         wb_close(wb);
         return ed_fail(err, lg->path, 0, "out of memory");
     }
-    if (sim_init(&wb->sim, l, st, opt, err) < 0 || sim_init(&wb->probe, l, st, opt, err) < 0) {
+    if (sim_init(&wb->sim, l, st, opt, err) < 0) {
         wb_close(wb);
         return -1;
     }
     for (int t = 0; t < n; t++)
         wb->km[t] = r[t].km;
+    unsigned char *gap_before = calloc((size_t)n + 1, 1); /* row t follows a gap (mlog_gap_next) */
+    if (!gap_before) {
+        wb_close(wb);
+        return ed_fail(err, lg->path, 0, "out of memory");
+    }
+    MlogCadence cad = {0, 0};
+    for (int t = 1; t < n; t++)
+        gap_before[t] = (unsigned char)mlog_gap_next(&cad, r[t].time_s - r[t - 1].time_s, at_rest(&r[t]) && at_rest(&r[t - 1]));
     /* sections: a run of rest rows, then rows until the next rest row */
     int i = 0;
     while (i < n) {
@@ -80,7 +88,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         }
         int j = i0 + 1, fast = 0, gap = 0;
         while (j < n && !(fast && at_rest(&r[j]))) {
-            if (mlog_is_gap(r[j].time_s - r[j - 1].time_s, j >= 2 ? r[j - 1].time_s - r[j - 2].time_s : 0)) {
+            if (gap_before[j]) {
                 gap = 1; /* the notches in a gap are unknown: the replay restarts after it */
                 break;
             }
@@ -134,6 +142,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
             wb->nsec++;
         i = j; /* after a gap: the next section starts at row j, moving (v0 = its speed) */
     }
+    free(gap_before);
     if (wb->nsec == 0) {
         wb_close(wb);
         return ed_fail(err, lg->path, lg->last_line, "no motion in the log: nothing to compare");
@@ -148,8 +157,6 @@ void wb_close(Wb *wb)
     ED_FREE_ALL(wb->km, wb->sec, wb->traj);
     if (wb->sim.m.cells)
         sim_free(&wb->sim);
-    if (wb->probe.m.cells)
-        sim_free(&wb->probe);
     memset(wb, 0, sizeof *wb);
 }
 
@@ -174,65 +181,19 @@ void wb_apply_log_meta(SimOptions *opt, const Mlog *lg, int skip_mass, int skip_
 typedef struct ReplayCtl {
     const Wb *wb;
     int       i0, i1, idx;
-    Sim      *probe;     /* for switch_x */
-    int       sw_p;      /* the rows p, p + 1 whose notch change switch_x placed (-1: none) */
-    double    sw_x_m;    /* where */
+    double    half_dx_km;
 } ReplayCtl;
 
-/* A sparse log (no row inside the step): rows p and q = p + 1 differ in notch (not both
- * braking), and the change happened somewhere between their km.  Honest interpolation puts it
- * where the log says it was: at the grid point (from the head's position now up to the start of
- * the step holding row q) from which the model, notch p before and notch q after, passes row q's
- * km at row q's speed.  Tried on a copy of the replay (wb->probe), once per pair of rows. */
-static double switch_x(ReplayCtl *c, const Sim *sim, int p, int q)
-{
-    if (c->sw_p == p)
-        return c->sw_x_m;
-    const MlogRow *r = c->wb->lg->rows;
-    double xq = c->wb->km[q] * 1000.0, vq = r[q].speed_kmh / 3.6, np = r[p].notch, nq = r[q].notch;
-    double best_x = sim->s.x_m, best_e = INFINITY, cand = sim->s.x_m;
-    for (int m = 0; m < 400 && cand < xq - 1e-6; m++, cand = sim_next_grid_m(sim, cand)) {
-        Sim *pr = c->probe;
-        sim_copy(pr, sim);
-        double v_at = 0;
-        for (int steps = 0; steps < 100000; steps++) {
-            MotionStep ms = {pr->s.x_m, pr->s.v_ms, pr->s.t_s, 0, 0, 0};
-            SimStatus st = sim_step(pr, pr->s.x_m < cand - 1e-6 ? np : nq);
-            sim_skip_dwell(pr);
-            if (pr->s.x_m >= xq - 1e-9) {
-                ms.x1_m = pr->s.x_m, ms.v1_ms = pr->s.v_ms, ms.t1_s = pr->s.t_s;
-                motion_at_x(&ms, xq, &v_at);
-                break;
-            }
-            if (st != SIM_MOVED)
-                break; /* at rest (or past the end) short of row q */
-        }
-        double e = fabs(v_at - vq);
-        if (e < best_e)
-            best_e = e, best_x = cand;
-    }
-    c->sw_p = p;
-    c->sw_x_m = best_x;
-    return best_x;
-}
-
-/* The control for the step [x, next grid point] about to be taken.  Row k's notch is in force
- * at row k's time.  Rows inside the step: their notch (all one: a recorder's samples within
- * the step; several: weighed as below).  No row inside (a sparse log): the notch of the rows
- * on either side when they agree; a brake on both sides: the brake effort interpolated in km
- * between them (the brake is applied gradually); otherwise (traction, coast or a brake coming
- * on or off) the change from one to the other located by switch_x.  Several notches inside the step: the log's notches
- * over the step weighted by distance when they all brake or coast (brake effort is linear in the
- * position, so this is the force the log's driver applied over the step), otherwise the notch
- * in force at the middle of the step. */
+/* The control for the step [x, x + Δx] about to be taken: the log's notches over the
+ * step weighted by distance when they all brake or coast (brake effort is linear in the
+ * position, so this is the force the log's driver applied over the step), otherwise the
+ * notch in force at the middle of the step.  Row k's notch is in force from its km on. */
 static double replay_decide(void *self, const Sim *sim)
 {
     ReplayCtl *c = self;
     const double *km = c->wb->km;
     const MlogRow *r = c->wb->lg->rows;
-    double a = sim->s.x_m / 1000.0, b = sim_next_grid_m(sim, sim->s.x_m) / 1000.0;
-    if (!(b > a))
-        b = a + sim->m.dx_m / 1000.0; /* past the line's end (the terminus's stop window) */
+    double a = sim->s.x_m / 1000.0, b = a + 2.0 * c->half_dx_km;
     while (c->idx < c->i1 && km[c->idx + 1] <= a)
         c->idx++;
     /* at rest the train leaves with the section's first traction notch */
@@ -241,41 +202,27 @@ static double replay_decide(void *self, const Sim *sim)
             if (r[i].notch > 0)
                 return r[i].notch;
     }
-    int lo = c->idx + 1, hi = lo; /* rows [lo, hi) inside the step */
-    while (hi <= c->i1 && km[hi] < b - 1e-9)
-        hi++;
-    if (lo > c->i1)
-        return r[c->idx].notch;
-    if (hi == lo) { /* no row inside: between rows idx and lo */
-        double np = r[c->idx].notch, nq = r[lo].notch;
-        if (np == nq)
-            return np;
-        if (np < 0 && nq < 0) {
-            double sp = np < 0 ? sim_brake_share(sim, -np) : 0, sq = nq < 0 ? sim_brake_share(sim, -nq) : 0;
-            double span = km[lo] - km[c->idx], f = span > 0 ? (0.5 * (a + b) - km[c->idx]) / span : 1;
-            double share = sp + (f < 0 ? 0 : f > 1 ? 1 : f) * (sq - sp);
-            return share > 0 ? -sim_brake_position(sim, share) : 0;
-        }
-        return sim->s.x_m < switch_x(c, sim, c->idx, lo) - 1e-6 ? np : nq;
-    }
-    int mixed = 0;
-    for (int i = lo + 1; i < hi && !mixed; i++)
-        mixed = r[i].notch != r[lo].notch;
-    if (!mixed)
-        return r[lo].notch;
     /* distance-weighted force of the log's controls over the step (traction at the
      * current speed, brake by the engine's law: sim_brake_N) */
     const Stock *st = sim->m.stock;
-    double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[lo].notch, m = 0.5 * (a + b);
-    for (int i = lo; i < hi; i++) {
-        double x0 = i == lo ? a : km[i];
-        double x1 = i + 1 < hi ? km[i + 1] : b;
+    /* most steps lie within one row's notch: no forces to weigh (the effort is the hot spot) */
+    int mixed = 0;
+    for (int i = c->idx + 1; i <= c->i1 && km[i] < b && !mixed; i++)
+        mixed = r[i].notch != r[c->idx].notch;
+    if (!mixed)
+        return r[c->idx].notch;
+    double v_kmh = sim->s.v_ms * 3.6, fsum = 0, mid = r[c->idx].notch, m = a + c->half_dx_km;
+    for (int i = c->idx; i <= c->i1; i++) {
+        double lo = i == c->idx ? a : km[i];
+        if (lo >= b)
+            break;
+        double hi = i < c->i1 && km[i + 1] < b ? km[i + 1] : b;
         double n = r[i].notch;
         if (km[i] <= m)
             mid = n;
         double f = n > 0 ? stock_effort_kN(st, (int)(n + 0.5), v_kmh) * sim->m.tp.traction_share
                          : n < 0 ? -sim_brake_share(sim, -n) * st->brake_max_kN : 0;
-        fsum += f * (x1 - x0);
+        fsum += f * (hi - lo);
     }
     double fmean = fsum / (b - a);
     /* braking (or coasting) on balance: the brake position that does the same work;
@@ -296,7 +243,7 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
                        void *ctx)
 {
     const WbSection *sec = &wb->sec[k];
-    ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, &wb->probe, -1, 0};
+    ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, sim->m.dx_m / 2000.0};
     Controller c = {.name = "replay", .decide = replay_decide, .self = &rc};
     place(sim, sec->from_km, sec->v0_kmh);
     double *tr = wb->traj;
@@ -645,7 +592,6 @@ int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn,
         run->v_model_kmh[i] = run->dt_model_s[i] = NAN;
     Sim *sim = &wb->sim;
     sim_set_effects(sim, opt ? &opt->effects : &wb->opt.effects);
-    sim_set_effects(&wb->probe, opt ? &opt->effects : &wb->opt.effects);
     double se = 0, sy = 0, syy = 0, tm = 0, tmod = 0, fm = 0, fmod = 0;
     int cnt = 0;
     for (int k = 0; k < wb->nsec; k++) {
