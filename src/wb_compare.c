@@ -243,7 +243,13 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
                        void *ctx)
 {
     const WbSection *sec = &wb->sec[k];
-    ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, sim->m.dx_m / 2000.0};
+    /* a section that ends at rest ends with the arrival: a traction notch on its first row at
+     * rest is the departure from there (a sparse log, or a trace's row at a stop, has no row
+     * between the arrival and the departure), not a control of this section */
+    int i1c = sec->i1;
+    if (sec->ends_at_rest && i1c > sec->i0 && wb->lg->rows[i1c].notch > 0)
+        i1c--;
+    ReplayCtl rc = {wb, sec->i0, i1c, sec->i0, sim->m.dx_m / 2000.0};
     Controller c = {.name = "replay", .decide = replay_decide, .self = &rc};
     place(sim, sec->from_km, sec->v0_kmh);
     double *tr = wb->traj;
