@@ -24,6 +24,7 @@
 #define WB_MAX_WORST 5
 #define WB_STOP_KMH  MLOG_REST_KMH /* a sample slower than this is at rest (2 km/h) */
 #define WB_BYTIME_KMH 30.0 /* after a start, speeds are compared by time until the train first runs this fast */
+#define WB_SPARSE_S  2.0   /* rows further apart than this: a sparse log (the departure between two rows) */
 /* a gap between rows (mlog_gap_next: a hole in the log's own cadence) restarts the replay after it */
 #define WB_TIMING_KMH 15.0 /* running times are compared where the train last ran this fast before a stop */
 

@@ -609,11 +609,12 @@ int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn,
         const double *tr = wb->traj;
         const MlogRow *r = lg->rows;
         double t0 = r[sec->i0].time_s;
-        /* the model's clock against the log's: a section from rest whose row i0 already moves
-         * left before that row (between the last row at rest and it, by up to a sample interval):
-         * when the model, from rest, first runs at row i0's speed */
+        /* the model's clock against the log's: a section from rest whose row i0 already moves,
+         * seconds after the last row at rest (a sparse log), left between the two: when the model,
+         * from rest, first runs at row i0's speed.  In a dense log the departure is row i0 (a
+         * shift of the clock there would hide a slow start: starting resistance). */
         double t_off = 0;
-        if (sec->v0_kmh <= 0 && r[sec->i0].speed_kmh > 0) {
+        if (sec->v0_kmh <= 0 && r[sec->i0].speed_kmh > 0 && sec->i0 > 0 && t0 - r[sec->i0 - 1].time_s > WB_SPARSE_S) {
             double lo = 0, hi = sec->i0 > 0 ? t0 - r[sec->i0 - 1].time_s : 0, v, f;
             traj_at_time(tr, nt, hi, &v, &f);
             if (v <= r[sec->i0].speed_kmh)
