@@ -12,6 +12,17 @@
 export ECODRIVE_DB="$T/scores.db"
 bad_cases=0
 
+# the options: an interval out of range or without --log is a bad argument (exit 2); a log that
+# cannot be written is bad data (exit 1) and nothing is left behind
+n=$((n + 1))
+expect_rc 2 $E run --line demo --stock 592 --driver-model coast --log "$T/z.csv" --log-every 0
+expect_rc 2 $E run --line demo --stock 592 --driver-model coast --log-every 5
+expect_rc 1 $E run --line demo --stock 592 --driver-model coast --log "$T/no/such/dir/z.csv"
+[ ! -e "$T/z.csv" ] && [ ! -e "$T/no" ] || fail "a refused --log left a file"
+grep -q "cannot write the log" "$T/err" || fail "no reason for the log not written: $(cat "$T/err")"
+$E run --help | grep -q -- "--log-every S" || fail "run --help has no --log-every"
+[ "$fails" -eq 0 ] || bad_cases=1
+
 for dir in lines/*/; do
     L=$(basename "$dir")
     for M in coast flatout; do
