@@ -248,14 +248,24 @@ static void figures_text(FILE *fp, const char *title, const WbFigures *f)
 }
 
 /* The fuel block (docs/formats.md `fuel`): the fuel model at the measured states. */
+#define F(key, kind, m) ED_JSON_FIELD(WbFuel, key, kind, m)
+static const EdJsonField fuel_fields[] = {
+    F("error_pct", ED_JSON_NUM, error_pct), F("floor_pct", ED_JSON_NUM, floor_pct), F("model_l", ED_JSON_NUM, model_l),
+    F("measured_l", ED_JSON_NUM, measured_l), F("resolution_l", ED_JSON_NUM, resolution_l),
+};
+#undef F
+#define F(key, kind, m) ED_JSON_FIELD(WbFuelBin, key, kind, m)
+static const EdJsonField fuel_bin_fields[] = {
+    F("model_l", ED_JSON_NUM, model_l), F("measured_l", ED_JSON_NUM, measured_l),
+    F("error_pct", ED_JSON_NUM, error_pct), F("floor_l", ED_JSON_NUM, floor_l),
+};
+static const EdJsonField fuel_notch_fields[] = {F("gear", ED_JSON_INT, gear), F("notch", ED_JSON_INT, notch)};
+#undef F
+
 static cJSON *fuel_json(const WbFuel *f)
 {
     cJSON *o = cJSON_CreateObject();
-    cJSON_AddItemToObject(o, "error_pct", ed_json_num_item(f->error_pct, 0));
-    cJSON_AddItemToObject(o, "floor_pct", ed_json_num_item(f->floor_pct, 0));
-    cJSON_AddItemToObject(o, "model_l", ed_json_num_item(f->model_l, 0));
-    cJSON_AddItemToObject(o, "measured_l", ed_json_num_item(f->measured_l, 0));
-    cJSON_AddItemToObject(o, "resolution_l", ed_json_num_item(f->resolution_l, 0));
+    ed_json_put_fields(o, f, fuel_fields, ED_JSON_NFIELDS(fuel_fields), 0, 0);
     cJSON *bn = cJSON_AddArrayToObject(o, "by_notch");
     for (int g = 0; g < 2; g++)
         for (int k = 0; k <= STOCK_NOTCHES; k++) {
@@ -263,19 +273,11 @@ static cJSON *fuel_json(const WbFuel *f)
             if (!b->n)
                 continue;
             cJSON *x = cJSON_CreateObject();
-            cJSON_AddNumberToObject(x, "gear", b->gear);
-            cJSON_AddNumberToObject(x, "notch", b->notch);
-            cJSON_AddItemToObject(x, "model_l", ed_json_num_item(b->model_l, 0));
-            cJSON_AddItemToObject(x, "measured_l", ed_json_num_item(b->measured_l, 0));
-            cJSON_AddItemToObject(x, "error_pct", ed_json_num_item(b->error_pct, 0));
-            cJSON_AddItemToObject(x, "floor_l", ed_json_num_item(b->floor_l, 0));
+            ed_json_put_fields(x, b, fuel_notch_fields, ED_JSON_NFIELDS(fuel_notch_fields), 0, 0);
+            ed_json_put_fields(x, b, fuel_bin_fields, ED_JSON_NFIELDS(fuel_bin_fields), 0, 0);
             cJSON_AddItemToArray(bn, x);
         }
-    cJSON *id = cJSON_AddObjectToObject(o, "idle");
-    cJSON_AddItemToObject(id, "model_l", ed_json_num_item(f->idle.model_l, 0));
-    cJSON_AddItemToObject(id, "measured_l", ed_json_num_item(f->idle.measured_l, 0));
-    cJSON_AddItemToObject(id, "error_pct", ed_json_num_item(f->idle.error_pct, 0));
-    cJSON_AddItemToObject(id, "floor_l", ed_json_num_item(f->idle.floor_l, 0));
+    ed_json_put_fields(cJSON_AddObjectToObject(o, "idle"), &f->idle, fuel_bin_fields, ED_JSON_NFIELDS(fuel_bin_fields), 0, 0);
     cJSON_AddBoolToObject(o, "mismatch", f->mismatch);
     cJSON_AddStringToObject(o, "where", f->where);
     return o;
