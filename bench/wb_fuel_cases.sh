@@ -22,9 +22,10 @@ E, G, S = B + "/ecodrive", B + "/tests/test_workbench", "tests/stock/r1/592"
 LINES = {"VC": "lines/valencia-cuenca", "YZ": "tests/lines/tto-yizhuang", "SG": "tests/lines/tto-stgallen-wil"}
 TRUTH = {"none": "-", "fuel": "fuel x 1.065 at notches 4-6 (injector wear)", "aux": "aux 40 kW hotel load",
          "derate": "derate 4 %/100 m above 600 m", "lowadh": "mu 0.06 on the 2 km after the first stop",
-         "mass+fuel": "mass 160 t + fuel x 1.065 at notches 4-6"}
+         "mass+fuel": "mass 160 t + fuel x 1.065 at notches 4-6",
+         "localres": "4 kg/t extra resistance on 3 km from 40 % of the line"}
 # the effect each case hides, left out of the library for the 'before' diagnose
-OWN = {"fuel": "fuelscale", "aux": "aux", "derate": "derate", "lowadh": "lowadh"}
+OWN = {"fuel": "fuelscale", "aux": "aux", "derate": "derate", "lowadh": "lowadh", "localres": "localres"}
 
 def run(*args, ok=(0,)):
     r = subprocess.run([E] + list(args), capture_output=True, text=True)
@@ -60,7 +61,7 @@ def where(d):
 
 rows = []
 for track in ("VC", "YZ", "SG"):
-    for case in ("fuel", "aux", "derate", "lowadh", "mass+fuel"):
+    for case in ("fuel", "aux", "derate", "lowadh", "localres", "mass+fuel"):
         if case == "lowadh" and first_stop_km(track) is None:
             continue
         if case == "derate" and track == "YZ":
@@ -71,14 +72,18 @@ for track in ("VC", "YZ", "SG"):
         d = run("diagnose", p, *model(track), "--json")
         v = d["verdict"]
         fx = None
-        if case == "lowadh" and v == "unexplained":
-            v = "lowadh"  # what a user writes for a stretch where the effort falls short: the stretch
+        if case in ("lowadh", "localres") and v == "unexplained":
+            v = case  # what a user writes for a stretch where the effort falls short: the stretch
                           # from where's km bin, started at the station there (the first stop)
         if v not in ("none", "unexplained"):
             arg = v
             if v == "lowadh":
                 a = first_stop_km(track)
                 arg = "lowadh=from_km:%g,to_km:%g" % (a, a + 2)
+            if v == "localres":
+                import math
+                a = math.floor(0.4 * float(open(LINES[track] + "/line.ini").read().split("length_km")[1].split("=")[1].split()[0]))
+                arg = "localres=from_km:%g,to_km:%g" % (a, a + 3)
             if v == "fuelscale":
                 arg = "fuelscale=from_notch:4,to_notch:6"
             fx = run("fit", p, *model(track), "--effect", arg, "--json", ok=(0,))

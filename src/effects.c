@@ -9,13 +9,13 @@
 #include <string.h>
 
 extern const EffectDef effect_curve, effect_tunnel, effect_wind, effect_mass, effect_traction,
-    effect_davis, effect_starting, effect_adhesion, effect_aux, effect_derate, effect_lowadh, effect_fuelscale;
+    effect_davis, effect_starting, effect_adhesion, effect_aux, effect_derate, effect_lowadh, effect_localres, effect_fuelscale;
 
 /* The registry: one line per effect. */
 const EffectDef *const effect_registry[] = {
     &effect_curve, &effect_tunnel, &effect_wind, &effect_mass, &effect_traction,
     &effect_davis, &effect_starting, &effect_adhesion, &effect_aux, &effect_derate, &effect_lowadh,
-    &effect_fuelscale, NULL,
+    &effect_localres, &effect_fuelscale, NULL,
 };
 
 const EffectDef *effect_find(const char *name)

@@ -92,6 +92,9 @@ static int truth_case_one(const char *name, const Stock *st, TruthHidden *h)
     } else if (!strcmp(name, "derate")) {
         h->derate_pct_per_100m = 4.0;
         h->derate_from_m = 600.0;
+    } else if (!strcmp(name, "localres")) {
+        h->localres_kg_per_t = 4.0; /* a stretch of poor track */
+        h->localres_from_km = NAN;  /* resolved on the line: 3 km from 40 % of its length */
     } else if (!strcmp(name, "lowadh")) {
         h->lowadh_mu = 0.06; /* leaf fall */
         h->lowadh_from_km = NAN;
@@ -135,6 +138,7 @@ double truth_case_value(const char *name, const Stock *st, const char **key)
     if (!strcmp(name, "aux")) return *key = "kw", h.aux_kw;
     if (!strcmp(name, "derate")) return *key = "pct_per_100m", h.derate_pct_per_100m;
     if (!strcmp(name, "lowadh")) return *key = "mu", h.lowadh_mu;
+    if (!strcmp(name, "localres")) return *key = "kg_per_t", h.localres_kg_per_t;
     return NAN;
 }
 
@@ -177,6 +181,7 @@ typedef struct Train {
     int    gear;   /* the transmission's gear, 1 or 2: the one moving part of the train's set-up */
     double peak_W[STOCK_NOTCHES + 1]; /* each notch's peak wheel power over traction.csv's rows (aux) */
     double lowadh_from_m, lowadh_to_m;
+    double localres_from_km, localres_to_km;
 } Train;
 
 /* Tractive effort (N) of notch n at v in the train's gear (stock/592/README.md, "Gears"): up
@@ -244,6 +249,8 @@ static double net_force(const Train *tr, double x, double v, double notch, doubl
         double rk = mk * G * grade_at(tr->l, xk) + aero;
         if (h->curve_scale > 0 && R > 0)
             rk += h->curve_scale * mk * truth_curve_N_per_kg(h->curve_formula, R);
+        if (h->localres_kg_per_t > 0 && km >= tr->localres_from_km && km < tr->localres_to_km)
+            rk += mk * h->localres_kg_per_t * G / 1000.0;
         if (h->starting_min_kg_per_t > 0 && v * 3.6 < h->starting_fade_kmh) {
             double spec = 2.0 * curve_specific_N_per_kg(6, R);
             double fl = h->starting_min_kg_per_t * G / 1000.0;
@@ -282,6 +289,15 @@ static void train_init(Train *tr, const Line *l, const Stock *st, const TruthHid
         tr->lowadh_from_m = a * 1000.0;
         tr->lowadh_to_m = (a + 2.0) * 1000.0;
     }
+    tr->localres_from_km = isnan(h->localres_from_km) ? floor(0.4 * l->length_km) : h->localres_from_km;
+    tr->localres_to_km = tr->localres_from_km + 3.0;
+}
+
+double truth_localres_from_km(const Line *l, const Stock *st, const TruthHidden *h)
+{
+    Train tr;
+    train_init(&tr, l, st, h, 10);
+    return tr.localres_from_km;
 }
 
 double truth_lowadh_from_km(const Line *l, const Stock *st, const TruthHidden *h)

@@ -35,6 +35,7 @@ typedef struct TruthHidden {
     double derate_pct_per_100m, derate_from_m; /* power lost per 100 m of the head's altitude above from (0 = none) */
     double lowadh_mu, lowadh_from_km, lowadh_to_km; /* low adhesion while the head is in [from, to) (mu 0 = none;
                                   from NAN: the 2 km after the first intermediate stop, resolved on the line) */
+    double localres_kg_per_t, localres_from_km, localres_to_km; /* extra resistance on a stretch (0 = none) */
     double fuel_scale;         /* fuel flow × this at notches ≥ fuel_scale_from_notch (1 = none): worn injectors */
     int    fuel_scale_from_notch;
 } TruthHidden;
@@ -73,12 +74,14 @@ void truth_options_default(TruthOptions *o);
  * "starting", "adhesion", and "curvelaw" (a curve law none of the model's formulas is);
  * beyond the first library (issue 24): "fuel" (fuel × 1.065 at notches 4–6, motion as the
  * tables), "aux" (a 40 kW hotel load), "derate" (4 %/100 m above 600 m), "lowadh" (µ 0.06 on
- * the 2 km after the first intermediate stop);
+ * the 2 km after the first intermediate stop), "localres" (4 kg/t over 3 km from 40 % of the line);
  * "a+b" hides both.  Fills h; returns 0, or -1 for an unknown name.
  * truth_case_value gives the value `fit` must recover (the docs/formats.md key in *key). */
 int    truth_case(const char *name, const Stock *st, TruthHidden *h);
 /* Where the lowadh case's stretch starts on line l (km; it runs 2 km). */
 double truth_lowadh_from_km(const Line *l, const Stock *st, const TruthHidden *h);
+/* Where the localres case's stretch starts on line l (km; it runs 3 km). */
+double truth_localres_from_km(const Line *l, const Stock *st, const TruthHidden *h);
 double truth_case_value(const char *name, const Stock *st, const char **key);
 extern const char *const truth_case_names[]; /* NULL-terminated, "none" first */
 

@@ -67,6 +67,18 @@ num "$T/d.json" "d['where']['summary']" | grep -Eq "km (2|3)(–| )" || fail "lo
 $E fit "$T/la.csv" $YZ --effect lowadh=from_km:2.631,to_km:4.631 --json >"$T/f.json" || fail "fit lowadh"
 between "$(num "$T/f.json" "d['params']['mu']")" 0.05 0.07 || fail "lowadh: mu $(num "$T/f.json" "d['params']")"
 
+# 4b. extra resistance on 3 km of St. Gallen-Wil (km 11-14, 4 kg/t, nothing in the library has it
+# at a place): unexplained at km 11-14; localres on that stretch recovers 4 kg/t, to the floor
+$G --write-log tests/lines/tto-stgallen-wil localres 1 "$T/lr.csv" || fail "write-log localres"
+$E diagnose "$T/lr.csv" --line tests/lines/tto-stgallen-wil --stock $S --json >"$T/d.json" || fail "diagnose localres"
+[ "$(num "$T/d.json" "d['verdict']")" = unexplained ] || fail "localres: verdict $(num "$T/d.json" "d['verdict']")"
+num "$T/d.json" "d['where']['summary']" | grep -q "km 11–14" || fail "localres: where $(num "$T/d.json" "d['where']['summary']")"
+$E fit "$T/lr.csv" --line tests/lines/tto-stgallen-wil --stock $S --effect localres=from_km:11,to_km:14 --json >"$T/f.json" \
+    || fail "fit localres"
+between "$(num "$T/f.json" "d['params']['kg_per_t']")" 3.6 4.4 || fail "localres: $(num "$T/f.json" "d['params']")"
+between "$(num "$T/f.json" "d['after']['speed_rmse_kmh'] / $(num "$T/d.json" "d['floor_kmh']")")" 0 1.3 \
+    || fail "localres: not at the floor after the fit"
+
 # 5. honest writes: a fit the fit itself rejects (adhesion on a log with no adhesion limit: at its
 # bound, no gain) is not written, exit 1, and --force writes it
 if $E fit "$T/none.csv" $VC --effect adhesion --write "$T/w/592" >"$T/o.txt" 2>"$T/e.txt"; then
