@@ -345,7 +345,9 @@ int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int m
 #define WB_WHERE_T       3.0  /* a speed/notch/altitude/gradient bin whose mean residual is this many
                                  standard errors (the windows' spread) from 0 is named */
 #define WB_WHERE_KM_Z    4.5  /* a km bin this many robust standard deviations (of every km bin's mean)
-                                 from the line's median is a local defect */
+                                 from the line's median is named … */
+#define WB_LOCAL_MIN_KN  1.0  /* … and a local defect when its mean is at least this (0.75 kg/t on a 135 t
+                                 train: the stretch of poor track or slippery rail a driver would notice) */
 
 /* A candidate screened by fitting it: its speed RMSE after the fit and the [effects] line. */
 typedef struct WbScreen {

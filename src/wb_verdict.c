@@ -289,7 +289,7 @@ void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
     where_text(w->summary, sizeof w->summary, "altitude", w->by_altitude, w->nalt, WB_WHERE_T);
     where_text(w->summary, sizeof w->summary, "notch", w->by_notch, w->nnotch, WB_WHERE_T);
     for (int i = 0; i < w->nkm; i++)
-        w->local |= fabs(w->by_km[i].t) >= WB_WHERE_KM_Z;
+        w->local |= fabs(w->by_km[i].t) >= WB_WHERE_KM_Z && fabs(w->by_km[i].mean_kN) >= WB_LOCAL_MIN_KN;
     free(alt);
     free(power);
 }
@@ -339,8 +339,9 @@ static int confirmed(Wb *wb, const WbCandidate *c, WbFit *f)
     return speed_gain || fuel_gain;
 }
 
-/* 1 when candidate c at its estimated size would put the fuel model beyond its floor. */
-static int fuel_contradicts(const Wb *wb, const WbCandidate *c)
+/* 1 when candidate c at its estimated size would put the fuel model off, or further off than
+ * it is (base: the fuel figures without it): beyond its floor and worse by more than it. */
+static int fuel_contradicts(const Wb *wb, const WbCandidate *c, const WbFuel *base)
 {
     EffectInst probe;
     EffectSet fx = wb->opt.effects;
@@ -353,7 +354,7 @@ static int fuel_contradicts(const Wb *wb, const WbCandidate *c)
     if (effects_enable(&fx, &probe) < 0)
         return 0;
     WbFuel f;
-    return wb_fuel_check(wb, &fx, &f) == 0 && f.mismatch;
+    return wb_fuel_check(wb, &fx, &f) == 0 && f.mismatch && fabs(f.error_pct) > fabs(base->error_pct) + base->floor_pct;
 }
 
 int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
@@ -404,8 +405,8 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
     }
     const char *m = v->d.verdict;
     int motion_none = !strcmp(m, "none");
-    if (!motion_none && v->has_fuel && !v->fuel.mismatch && fuel_contradicts(wb, &v->d.cand[0])) {
-        /* the motion screen's effect would put the fuel model off where it is right now */
+    if (!motion_none && v->has_fuel && fuel_contradicts(wb, &v->d.cand[0], &v->fuel)) {
+        /* the motion screen's effect would put the fuel model off (or further off) */
         v->contradicted = v->d.cand[0].def;
         m = "none";
         motion_none = 1;
@@ -453,14 +454,14 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
             }
         }
     }
-    if (fbest) { /* the fuel's own verdict, the motion left as it is (nothing closes it) */
+    /* rule 6: an error far above the floor that has a place (a km, an altitude, a notch the
+     * where tables name) or is far beyond it, a fuel mismatch, a local defect */
+    int placed = v->far && (v->where.summary[0] || v->ratio > WB_FAR_UNEXPLAINED);
+    if (fbest && !placed && !v->where.local) { /* the fuel's own verdict, the motion about right */
         v->verdict = fbest->def->name;
         v->side = "fuel";
         return 0;
     }
-    /* rule 6: an error far above the floor that has a place (a km, an altitude, a notch the
-     * where tables name) or is far beyond it, a fuel mismatch, a local defect */
-    int placed = v->far && (v->where.summary[0] || v->ratio > WB_FAR_UNEXPLAINED);
     if (placed || (v->has_fuel && v->fuel.mismatch) || v->where.local) {
         v->verdict = "unexplained";
         v->side = placed || v->where.local ? (v->has_fuel && v->fuel.mismatch ? "both" : "motion") : "fuel";
