@@ -346,6 +346,7 @@ int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int m
                                  standard errors (the windows' spread) from 0 is named */
 #define WB_WHERE_KM_Z    4.5  /* a km bin this many robust standard deviations (of every km bin's mean)
                                  from the line's median is named … */
+#define WB_WHERE_MIN_KN  0.5  /* a speed/notch/altitude/gradient bin is named with a mean of at least this */
 #define WB_LOCAL_MIN_KN  1.0  /* … and a local defect when its mean is at least this (0.75 kg/t on a 135 t
                                  train: the stretch of poor track or slippery rail a driver would notice) */
 

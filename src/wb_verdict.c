@@ -137,18 +137,18 @@ static double pearson(const double *x, const double *y, const int *use, int n)
 }
 
 /* Merge the bins of one table whose |t| ≥ WB_WHERE_T into "label, label" text. */
-static void where_text(char *buf, size_t size, const char *what, const WbWhereBin *b, int n, double thr)
+static void where_text(char *buf, size_t size, const char *what, const WbWhereBin *b, int n, double thr, double min_kN)
 {
     size_t len = strlen(buf);
     int first = 1;
     for (int i = 0; i < n; i++) {
-        if (!(fabs(b[i].t) >= thr))
+        if (!(fabs(b[i].t) >= thr && fabs(b[i].mean_kN) >= min_kN))
             continue;
         /* a run of neighbouring bins of one sign: from the first's start to the last's end */
         int j = i;
         double sum = b[i].mean_kN * b[i].n;
         int cnt = b[i].n;
-        while (j + 1 < n && fabs(b[j + 1].t) >= thr && (b[j + 1].mean_kN > 0) == (b[i].mean_kN > 0) &&
+        while (j + 1 < n && fabs(b[j + 1].t) >= thr && fabs(b[j + 1].mean_kN) >= min_kN && (b[j + 1].mean_kN > 0) == (b[i].mean_kN > 0) &&
                b[j + 1].from == b[j].to) {
             j++;
             sum += b[j].mean_kN * b[j].n;
@@ -285,9 +285,9 @@ void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
             w->corr[b] = w->corr[b - 1];
             w->corr[b - 1] = t;
         }
-    where_text(w->summary, sizeof w->summary, "km", w->by_km, w->nkm, WB_WHERE_KM_Z);
-    where_text(w->summary, sizeof w->summary, "altitude", w->by_altitude, w->nalt, WB_WHERE_T);
-    where_text(w->summary, sizeof w->summary, "notch", w->by_notch, w->nnotch, WB_WHERE_T);
+    where_text(w->summary, sizeof w->summary, "km", w->by_km, w->nkm, WB_WHERE_KM_Z, WB_LOCAL_MIN_KN);
+    where_text(w->summary, sizeof w->summary, "altitude", w->by_altitude, w->nalt, WB_WHERE_T, WB_WHERE_MIN_KN);
+    where_text(w->summary, sizeof w->summary, "notch", w->by_notch, w->nnotch, WB_WHERE_T, WB_WHERE_MIN_KN);
     for (int i = 0; i < w->nkm; i++)
         w->local |= fabs(w->by_km[i].t) >= WB_WHERE_KM_Z && fabs(w->by_km[i].mean_kN) >= WB_LOCAL_MIN_KN;
     free(alt);
