@@ -187,7 +187,7 @@ static void warn_mimics(WbJointFit *jf, const char *v, const unsigned *mim)
     WbFitWarning *w = &jf->warn[jf->nwarn++];
     w->kind = "unidentifiable";
     snprintf(w->message, sizeof w->message,
-             "%s reproduces the signature of %s on these logs (R² ≥ %g): the fit may be that, not %s", v, mn,
+             "%.23s reproduces the signature of %.50s on these logs (R² ≥ %g): the fit may be that, not %.23s", v, mn,
              WB_MIMIC_R2, v);
 }
 
