@@ -237,7 +237,9 @@ int  wb_fit(Wb *wb, const EffectInst *start, const char *pinned, WbFit *out, EdE
 #define WB_MAX_FIT_WARN 8
 #define WB_CORR_MAX 0.95  /* |correlation| above this between two parameters: unidentifiable */
 #define WB_NO_GAIN  0.98  /* speed RMSE after ≥ this × before, and fuel error too: no_gain */
-#define WB_FUEL_GAIN_PCT 0.2 /* a fuel error under this % has nothing to gain */
+#define WB_FUEL_GAIN_PCT 1.0 /* a fuel gain: a fuel error of more than this % (a motion error moves the
+                                replay's fuel by tenths of a per cent) … */
+#define WB_FUEL_GAIN_SHARE 0.5 /* … at least halved */
 #define WB_FUEL_SIGMA_SHARE 0.005 /* a section's fuel residual: σ = this × its fuel + WB_FUEL_SIGMA_L */
 #define WB_FUEL_SIGMA_L 0.02
 

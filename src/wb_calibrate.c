@@ -195,7 +195,7 @@ static int gains(const WbFigures *after, const WbFigures *before)
 {
     int speed = after->speed_rmse_kmh < WB_NO_GAIN * before->speed_rmse_kmh;
     int fuel = isfinite(before->fuel_error_pct) && fabs(before->fuel_error_pct) > WB_FUEL_GAIN_PCT &&
-               fabs(after->fuel_error_pct) < WB_NO_GAIN * fabs(before->fuel_error_pct);
+               fabs(after->fuel_error_pct) < WB_FUEL_GAIN_SHARE * fabs(before->fuel_error_pct);
     return speed || fuel;
 }
 

@@ -644,7 +644,7 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
     int speed_gain = a0->speed_rmse_kmh < WB_NO_GAIN * b0->speed_rmse_kmh;
     int fuel_gain = isfinite(b0->fuel_error_pct) && isfinite(a0->fuel_error_pct) &&
                     fabs(b0->fuel_error_pct) > WB_FUEL_GAIN_PCT &&
-                    fabs(a0->fuel_error_pct) < WB_NO_GAIN * fabs(b0->fuel_error_pct);
+                    fabs(a0->fuel_error_pct) < WB_FUEL_GAIN_SHARE * fabs(b0->fuel_error_pct);
     if (!speed_gain && !fuel_gain) {
         if (isfinite(b0->fuel_error_pct))
             add_warning(out, "no_gain", "speed RMSE %.3f → %.3f km/h, fuel %+.2f → %+.2f %%: the fit gains less than %.0f %%",

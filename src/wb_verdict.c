@@ -335,7 +335,7 @@ static int confirmed(Wb *wb, const WbCandidate *c, WbFit *f)
             return 0;
     int speed_gain = f->after.speed_rmse_kmh < WB_NO_GAIN * f->before.speed_rmse_kmh;
     int fuel_gain = isfinite(f->before.fuel_error_pct) && fabs(f->before.fuel_error_pct) > WB_FUEL_GAIN_PCT &&
-                    fabs(f->after.fuel_error_pct) < WB_NO_GAIN * fabs(f->before.fuel_error_pct);
+                    fabs(f->after.fuel_error_pct) < WB_FUEL_GAIN_SHARE * fabs(f->before.fuel_error_pct);
     return speed_gain || fuel_gain;
 }
 
