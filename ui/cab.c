@@ -73,6 +73,12 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
     c->off_since_s = NAN;
     c->part_from = 0;
     c->part_to = rs->line.nstations - 1;
+    c->replan_delay_s = NAN;
+    c->replan_stop = -1;
+    c->rest_replan_x_m = c->sim.s.x_m; /* at rest at the start: the plan is from here */
+    c->stop_engaged = -1;
+    EdError perr2;
+    c->probe_ok = sim_init(&c->probe, &rs->line, &rs->stock, &rs->opt, &perr2) == 0;
     return 0;
 }
 
@@ -87,6 +93,7 @@ int cab_set_part(Cab *c, int from, int to)
     c->part_to = to;
     c->seen_events = c->sim.nevents;
     c->pv_ok = 0;
+    c->rest_replan_x_m = c->sim.s.x_m;
     return 0;
 }
 
@@ -106,6 +113,9 @@ void cab_free(Cab *c)
     optimize_report_free(&c->live);
     optimize_replanner_free(c->replanner);
     c->replanner = NULL;
+    if (c->probe_ok)
+        sim_free(&c->probe);
+    c->probe_ok = 0;
     sim_free(&c->sim);
     c->rows = NULL;
     c->lost_json = NULL;
@@ -273,6 +283,13 @@ int cab_replan_due(Cab *c)
     CabGhost g;
     double d;
     int st;
+    /* at rest somewhere new (at, short of or past a platform, early or late): re-plan from here
+     * once, so that the departure is cued from the train's own state */
+    if (c->replanner && c->ghost_on && !cab_over(c) && !cab_held(c) && s->s.at_rest
+        && !(fabs(s->s.x_m - c->rest_replan_x_m) < 0.5) && s->s.next_station < s->m.line->nstations) {
+        c->off_since_s = NAN;
+        return 1;
+    }
     if (!c->replanner || !c->ghost_on || cab_over(c) || cab_held(c) || s->s.v_ms < 1.0 || sim_dwell_left_s(s) > 0
         || cab_stop_ahead(c, &d, &st) || cab_ghost(c, &g) < 0) {
         c->off_since_s = NAN;
@@ -294,12 +311,41 @@ int cab_replan(Cab *c)
     const Line *l = s->m.line;
     OptimizeReport r;
     EdError err;
+    int at_rest = s->s.at_rest;
     c->replan_t_s = s->s.t_s;
     c->off_since_s = NAN;
+    if (at_rest)
+        c->rest_replan_x_m = s->s.x_m;
     if (!c->replanner || optimize_replan(c->replanner, s, &r, &err) < 0) {
         cab_log(c, 2, "no re-plan from km %.2f: %.100s", cab_km(c), c->replanner ? err.msg : "no re-planner");
         return -1;
     }
+    int st = line_next_stop(l, s->s.next_station);
+    char clk[16];
+    line_format_time(s->origin_depart_s + r.time_s, clk, sizeof clk);
+    /* an outlier: a re-plan on the move that disagrees with the last prediction for the same stop
+     * (the last re-plan's, else the ghost's) by more than the lag that triggers a re-plan is not
+     * taken at once; the same answer a second time is (the train's state said so twice) */
+    if (!at_rest) {
+        double ref = c->replan_stop == st ? c->replan_delay_s : NAN;
+        CabGhost g;
+        if (isnan(ref) && cab_ghost(c, &g) == 0 && g.next_st >= 0 && isfinite(g.eta_clock_s)
+            && line_next_stop(l, g.next_st) == st) {
+            const LineStation *n = &l->stations[st];
+            ref = g.eta_clock_s - (n->has_arrive ? n->arrive_s : n->depart_s);
+        }
+        if (isfinite(ref) && fabs(r.delay_s - ref) > CAB_REPLAN_LAG_S
+            && !(c->refused > 0 && fabs(r.delay_s - c->refused_delay_s) <= CAB_REPLAN_LAG_S)) {
+            c->refused++;
+            c->refused_delay_s = r.delay_s;
+            cab_log(c, 0, "re-plan refused: %s %s (%+.0f s) against %+.0f s before: checked again in %.0f s",
+                    l->stations[st].name, clk, r.delay_s, ref, CAB_REPLAN_HOLD_S);
+            c->replan_t_s = s->s.t_s - CAB_REPLAN_EVERY_S + CAB_REPLAN_HOLD_S;
+            optimize_report_free(&r);
+            return -1;
+        }
+    }
+    c->refused = 0;
     /* the re-plan to the next stop, then the plan from its first point after the arrival there */
     const OptimizeReport *b = &c->plan;
     const OptimizePoint *end = &r.pts[r.npts - 1];
@@ -320,12 +366,152 @@ int cab_replan(Cab *c)
     c->replans++;
     c->replan_ms = r.elapsed_s * 1000.0;
     c->replan_ms_max = fmax(c->replan_ms_max, c->replan_ms);
-    int st = line_next_stop(l, s->s.next_station);
-    char clk[16];
-    line_format_time(s->origin_depart_s + r.time_s, clk, sizeof clk);
-    cab_log(c, r.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%+.0f s), %.0f ms",
-            c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, r.delay_s, c->replan_ms);
+    c->replan_delay_s = c->live.delay_s;
+    c->replan_stop = st;
+    cab_log(c, c->live.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%+.0f s), %.0f ms",
+            c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, c->live.delay_s, c->replan_ms);
     return 0;
+}
+
+/* ---- the advisory near stops: brake to the platform, hold, depart ---- */
+
+double cab_settable(const Cab *c, double notch)
+{
+    double bmax = c->sim.m.stock->brake_max_position;
+    if (notch > 0)
+        notch = fmin(STOCK_NOTCHES, floor(notch + 0.5));
+    else if (notch < 0)
+        notch = fmax(-bmax, -floor(-notch * 2 + 0.5) / 2.0);
+    return notch == 0 ? 0 : notch; /* no −0 */
+}
+
+double cab_rest_with(Cab *c, double p, double stop_m, int *alarm)
+{
+    *alarm = 0;
+    if (!c->probe_ok)
+        return NAN;
+    Sim *w = &c->probe;
+    sim_copy(w, &c->sim);
+    int dec0 = w->counts[EV_DECEL], os0 = w->counts[EV_OVERSPEED];
+    for (int i = 0; i < 4000; i++) {
+        SimStatus st = sim_step(w, -p);
+        if (st == SIM_FINISHED && w->s.v_ms > 0)
+            return INFINITY; /* ran off the end of the line */
+        if (st != SIM_MOVED)
+            break;
+        if (w->s.x_m > stop_m + 2 * CAB_STOP_SHOW_M)
+            return INFINITY;
+    }
+    *alarm = (w->counts[EV_DECEL] > dec0 ? 1 : 0) | (w->counts[EV_OVERSPEED] > os0 ? 2 : 0);
+    return w->s.x_m - stop_m;
+}
+
+/* The first positive control of the plan r from km on (the departure's), 0 when none. */
+static double plan_next_power(const OptimizeReport *r, double km)
+{
+    for (int k = plan_index(r, km, 1); k < r->npts; k++) {
+        if (r->pts[k].notch > 0)
+            return r->pts[k].notch;
+        if (r->pts[k].notch < 0)
+            break;
+    }
+    return 0;
+}
+
+void cab_advise(Cab *c)
+{
+    CabAdvice *a = &c->adv;
+    memset(a, 0, sizeof *a);
+    a->kind = CAB_ADV_NONE;
+    a->rest_m = a->depart_clock_s = NAN;
+    a->station = -1;
+    CabGhost g;
+    if (!c->ghost_on || cab_over(c) || cab_ghost(c, &g) < 0)
+        return;
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    const OptimizeReport *r = cab_ghost_report(c);
+    a->kind = CAB_ADV_PLAN;
+    a->notch = cab_settable(c, g.here_notch);
+    a->lo_kmh = fmax(0, g.target_kmh - CAB_BAND_KMH);
+    a->hi_kmh = g.target_kmh + CAB_BAND_KMH;
+    if (s->s.at_rest) {
+        double dl = sim_dwell_left_s(s);
+        if (dl > 0) {
+            a->kind = CAB_ADV_HOLD;
+            a->notch = c->notch > 0 ? 0 : c->notch;
+            a->lo_kmh = a->hi_kmh = 0;
+            a->depart_clock_s = cab_clock_s(c) + dl;
+            a->station = s->s.dwell_station;
+            return;
+        }
+        /* the departure time has come (or the train stands short of its stop): the control the
+         * re-plan from here leaves with */
+        a->kind = CAB_ADV_DEPART;
+        double p = g.here_notch > 0 ? g.here_notch : plan_next_power(r, cab_km(c));
+        a->notch = cab_settable(c, p > 0 ? p : STOCK_NOTCHES / 2);
+        c->stop_engaged = -1;
+        return;
+    }
+    int ns = s->s.next_station;
+    if (ns >= l->nstations || !l->stations[ns].stop) {
+        c->stop_engaged = -1;
+        return;
+    }
+    double stop_m = l->stations[ns].km * 1000.0, d = stop_m - s->s.x_m, v = s->s.v_ms;
+    double bmax = c->sim.m.stock->brake_max_position, alarm = s->m.opt.decel_alarm_ms2;
+    /* the brake the stop is planned with: the strongest position whose deceleration here is
+     * within CAB_STOP_DECEL_SHARE of the alarm's (room left to brake harder for a late start) */
+    double p_eng = 0.5;
+    for (double p = 0.5; p <= bmax + 1e-9; p += 0.5)
+        if (sim_accel_now(s, -p) >= CAB_STOP_DECEL_SHARE * alarm)
+            p_eng = p;
+    if (c->stop_engaged != ns) {
+        /* far from it: follow the plan until braking with p_eng from here, a driver's reaction
+         * later, would end at the aim (or the plan brakes in the stop's last metres) */
+        double reach = v * v / (2 * 0.3 * fabs(alarm)) + 300.0;
+        if (d > reach)
+            return;
+        int al;
+        double rest = cab_rest_with(c, p_eng, stop_m, &al);
+        if (!(rest >= CAB_STOP_AIM_M - v * CAB_STOP_REACT_S) && !(g.here_notch < 0 && d < CAB_STOP_SHOW_M))
+            return;
+        c->stop_engaged = ns;
+    }
+    /* brake for the stop: keep the driver's brake while it ends in the window, else the
+     * weakest control (coast, then the brake positions) that does not overrun the aim */
+    a->kind = CAB_ADV_STOP;
+    a->station = ns;
+    int al = 0;
+    double rest = NAN, pick = NAN;
+    if (c->notch < 0) {
+        rest = cab_rest_with(c, -c->notch, stop_m, &al);
+        if (rest >= CAB_STOP_SHORT_M && rest <= CAB_STOP_LONG_M && !al)
+            pick = -c->notch;
+    }
+    if (isnan(pick)) {
+        double best_p = bmax, best_rest = NAN;
+        for (double p = 0; p <= bmax + 1e-9; p += 0.5) {
+            double rr = cab_rest_with(c, p, stop_m, &al);
+            best_p = p;
+            best_rest = rr;
+            if (rr <= CAB_STOP_LONG_M && (!al || p >= bmax - 1e-9))
+                break;
+        }
+        pick = best_p;
+        rest = best_rest;
+    }
+    a->notch = pick > 0 ? -pick : 0;
+    a->rest_m = rest;
+    /* the band: the speed here of a braking that ends at the aim with the deceleration this
+     * brake gives (stopping distance ∝ v²) */
+    double vt = v * 3.6;
+    if (isfinite(rest) && d + rest > 1.0)
+        vt = v * 3.6 * sqrt(fmax(0, d + CAB_STOP_AIM_M) / (d + rest));
+    else if (!isfinite(rest))
+        vt = 0;
+    a->lo_kmh = fmax(0, vt - CAB_BAND_KMH);
+    a->hi_kmh = vt + CAB_BAND_KMH;
 }
 
 /* Turn the engine's new events into log lines: the advices as they happen. */

@@ -34,6 +34,24 @@ typedef struct CabLogLine {
     double clock_s;    /* time of day when it happened */
 } CabLogLine;
 
+/* What the advisory asks now (cab_advise): a control the keys can set, and the target band. */
+typedef enum {
+    CAB_ADV_NONE = 0, /* no ghost, or the run is over */
+    CAB_ADV_PLAN,     /* the plan's (or re-plan's) control where the train is */
+    CAB_ADV_STOP,     /* brake to rest at the next stop: `notch` held brings it there (rest_m) */
+    CAB_ADV_HOLD,     /* at rest at a stop before its departure: stay, leave at depart_clock_s */
+    CAB_ADV_DEPART,   /* at rest, the departure time passed (or short of a stop): take power */
+} CabAdviceKind;
+
+typedef struct CabAdvice {
+    CabAdviceKind kind;
+    double notch;          /* the control to set: 1…6, 0 coast, a brake in the keys' steps of 0.5 */
+    double lo_kmh, hi_kmh; /* the target band */
+    double rest_m;         /* CAB_ADV_STOP: where `notch` held brings the train to rest, m past the stop's km */
+    double depart_clock_s; /* CAB_ADV_HOLD: the departure time (time of day) */
+    int    station;        /* the stop it is about (STOP, HOLD), -1 */
+} CabAdvice;
+
 typedef struct Cab {
     Sim        sim;
     const char *driver;     /* who drives (for the record), never NULL */
@@ -87,6 +105,16 @@ typedef struct Cab {
     double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
     double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
     double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
+    double     replan_delay_s;  /* the delay the last accepted re-plan predicts at its stop (NAN: none) */
+    int        replan_stop;     /* the stop it plans to, -1 */
+    int        refused;         /* re-plans refused as outliers in a row (cab_replan) */
+    double     refused_delay_s; /* the delay the last refused one predicted */
+    double     rest_replan_x_m; /* where the train last was re-planned at rest (NAN: not yet) */
+    /* the advisory near stops (cab_advise): the brake to the platform, hold, depart */
+    CabAdvice  adv;
+    Sim        probe;           /* scratch engine: a brake position held to rest (sim_copy of sim) */
+    int        probe_ok;
+    int        stop_engaged;    /* the stop the advisory brakes for (latched), -1 none */
     /* practise a part (drive --from --to): the run starts at rest at part_from at its departure
      * and ends at rest at the stop part_to; 0 and nstations - 1 for the whole line */
     int        part_from, part_to;
@@ -160,6 +188,27 @@ int  cab_replan_due(Cab *c);
  * the next stop, then the plan's from the first of its points after the re-plan's arrival
  * there.  Logs one line (the predicted arrival, the time it took).  Returns 0, or -1 (logged). */
 int  cab_replan(Cab *c);
+
+/* The advisory now, into c->adv: near a scheduled stop the brake position (in the keys' steps)
+ * that, held, brings the train to rest at the platform (a closed loop: asked again every frame
+ * from the state, so a late or coarse setting is corrected); at rest there `hold` until the
+ * departure; then the (re-)plan's control to leave; elsewhere the plan's control, rounded to one
+ * the keys can set.  Called once a frame before drawing (ui_tick). */
+void cab_advise(Cab *c);
+/* The rest point (m past the stop's km, INFINITY when the train would run on past it) of brake
+ * position p held from now; *alarm 1 when a step of it passes the harsh-braking alarm. */
+double cab_rest_with(Cab *c, double p, double stop_m, int *alarm);
+/* A control as the keys set it: notches whole, brakes in steps of 0.5 (cab_set_notch's rule). */
+double cab_settable(const Cab *c, double notch);
+/* The aim and the window of the advisory's stop (m from the stop's km): it brakes for AIM and
+ * keeps a brake whose rest point lies in [SHORT, LONG]. */
+#define CAB_STOP_AIM_M   (-3.0)
+#define CAB_STOP_SHORT_M (-12.0)
+#define CAB_STOP_LONG_M  4.0
+/* The stop is braked with a position giving this share of the alarm's deceleration, started
+ * this long (s) of driving early: a driver who reacts late still has a stronger one left. */
+#define CAB_STOP_DECEL_SHARE 0.75
+#define CAB_STOP_REACT_S     2.0
 
 /* Pace the engine: real_dt_s of wall time passed. Owes real_dt × compression of
  * simulated time, serves it (sim_wait while dwelling or at rest, sim_step while a

@@ -378,19 +378,36 @@ static void ghost_line(const Ui *ui, int row, const Cab *c)
         put(ui, row, 1, UI_C_DIM, 0, "ghost hidden (g shows it)");
         return;
     }
-    char gap[48], here[24], coast[32];
+    char gap[48], here[64], coast[48];
     double am = fabs(g.ahead_m);
     const char *side = g.ahead_m >= 0 ? "ahead" : "behind";
-    if (am < 1)
+    const CabAdvice *a = &c->adv;
+    if (a->kind == CAB_ADV_HOLD || a->kind == CAB_ADV_DEPART || a->kind == CAB_ADV_STOP)
+        snprintf(gap, sizeof gap, "%s", a->kind == CAB_ADV_STOP ? "braking to the stop" : "at rest");
+    else if (am < 1)
         snprintf(gap, sizeof gap, "level with it");
     else if (am < 1000)
         snprintf(gap, sizeof gap, "%.0f m %s", am, side);
     else
         snprintf(gap, sizeof gap, "%.2f km %s", am / 1000.0, side);
-    if (fabs(g.ahead_s) >= 0.5 && am >= 1)
+    if (a->kind == CAB_ADV_PLAN && fabs(g.ahead_s) >= 0.5 && am >= 1)
         snprintf(gap + strlen(gap), sizeof gap - strlen(gap), " (%.0f s)", fabs(g.ahead_s));
-    notch_words(g.here_notch, here, sizeof here);
-    if (isfinite(g.coast_km))
+    notch_words(a->kind != CAB_ADV_NONE ? a->notch : cab_settable(c, g.here_notch), here, sizeof here);
+    if (a->kind == CAB_ADV_HOLD) {
+        char clk[16];
+        fmt_clock(a->depart_clock_s, clk, sizeof clk);
+        snprintf(here, sizeof here, "hold, depart %s", clk);
+    } else if (a->kind == CAB_ADV_DEPART) {
+        snprintf(here + strlen(here), sizeof here - strlen(here), " (depart now)");
+    }
+    if (a->kind == CAB_ADV_STOP && isfinite(a->rest_m))
+        snprintf(coast, sizeof coast, "rest %.0f m %s", fabs(a->rest_m) < 0.5 ? 0.0 : fabs(a->rest_m),
+                 a->rest_m < -0.5 ? "short" : a->rest_m > 0.5 ? "past" : "at the stop");
+    else if (a->kind == CAB_ADV_STOP)
+        snprintf(coast, sizeof coast, "OVERRUN: full brake");
+    else if (a->kind == CAB_ADV_HOLD)
+        snprintf(coast, sizeof coast, "target 0 km/h");
+    else if (isfinite(g.coast_km))
         snprintf(coast, sizeof coast, "coast from km %.1f", g.coast_km);
     else
         snprintf(coast, sizeof coast, "no coasting ahead");
@@ -428,9 +445,13 @@ static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
         n_b = snprintf(b, sizeof b, "arr %s %+.0f s", clk, late);
         put(ui, row, col, late > c->late_grace_s ? UI_C_BAD : UI_C_GOOD, A_BOLD, "%s", b);
     }
-    double lo = fmax(0, g.target_kmh - CAB_BAND_KMH), hi = g.target_kmh + CAB_BAND_KMH;
+    double lo = c->adv.kind != CAB_ADV_NONE ? c->adv.lo_kmh : fmax(0, g.target_kmh - CAB_BAND_KMH);
+    double hi = c->adv.kind != CAB_ADV_NONE ? c->adv.hi_kmh : g.target_kmh + CAB_BAND_KMH;
     double v = cab_speed_kmh(c);
-    snprintf(b, sizeof b, "  target %.0f-%.0f km/h", lo, hi);
+    if (hi < 0.5)
+        snprintf(b, sizeof b, "  target 0 km/h");
+    else
+        snprintf(b, sizeof b, "  target %.0f-%.0f km/h", lo, hi);
     put(ui, row, col + n_b, v > hi || v < lo ? UI_C_WARN : 0, 0, "%s", b);
     n_b += (int)strlen(b);
     if (c->replans > 0)

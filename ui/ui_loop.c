@@ -60,6 +60,7 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
     unsigned long key = ui_display_key(c);
     if (!t->dirty && key == t->shown)
         return 0;
+    cab_advise(c);
     ui_draw(ui, c);
     wnoutrefresh(stdscr);
     doupdate();

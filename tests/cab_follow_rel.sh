@@ -1,0 +1,81 @@
+#!/bin/sh
+# The ghost follower (issue 26; release build only): a driver that does exactly what the cab's
+# `here:` line says, through the tmux screen, and nothing else — `notch N` sets N, `coast` 0,
+# `brake X` the brake keys to X (b / Left, 0.5 a press), `hold` keeps the train at rest — must
+# make every scheduled stop within ±20 m of its km and keep every timing point (no LATE, no
+# MISSED STOP, no STOPPED SHORT; the results say late 0, missed stops 0).  Driven at 64× on demo
+# and Valencia–Cuenca whole, at 8× on a part of each, and at 64× on an imported TTOBench line
+# (Yizhuang, 13 stops).  The stop errors are read from the cab's log ("stopped at NAME, +N m") as
+# the run goes and from the results table at the end.
+#   FOLLOW_ONLY=NAME runs one drive (demo64, demo8, vc64, vc8, tto64).
+set -u
+TEST=cab_follow_rel
+. tests/sh/tmux.sh
+
+# follow LABEL TIME DRIVE-ARGS…: drive the line following the ghost, then judge the run
+follow() {
+    label=$1 comp=$2
+    shift 2
+    next_server
+    $TM new-session -d -s cab -x 200 -y 60 -c "$PWD" \
+        "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --time $comp --db $TMP/s.db --driver follower $*; echo EXITED \$?; sleep 600"
+    wait_for "clock starts with the first key" 20 || fail "$label: the cab did not start"
+    : >"$TMP/log"
+    n=0 t0=$(date +%s)
+    while :; do
+        s=$(screen)
+        case "$s" in *RESULTS*) break ;; *EXITED*) fail "$label: the cab exited while driving" ;; esac
+        # what the here: line asks and what the controller is at now -> the keys to press
+        k=$(printf '%s\n' "$s" | awk '
+            /^ ghost / && !ask { i = index($0, "here: "); if (i) { split(substr($0, i + 6), w, " "); ask = w[1]; arg = w[2]; gsub(/[^a-z]/, "", ask) } }
+            /NOTCH [0-6]/ && !cur { match($0, /NOTCH [0-6]/); cur = "notch"; cv = substr($0, RSTART + 6, 1) }
+            /BRAKE -[0-9.]+/ && !cur { match($0, /BRAKE -[0-9.]+/); cur = "brake"; cv = substr($0, RSTART + 7, RLENGTH - 7) }
+            /COAST  0/ && !cur { cur = "notch"; cv = 0 }
+            END {
+                if (ask == "hold") { if (cur == "notch" && cv > 0) print "c"; exit }
+                if (ask == "coast") { ask = "notch"; arg = 0 }
+                if (ask == "notch") { if (!(cur == "notch" && cv == arg)) print arg; exit }
+                if (ask == "brake") {
+                    want = int(arg * 2 + 0.5); have = cur == "brake" ? int(cv * 2 + 0.5) : 0
+                    out = cur == "brake" ? "" : "c"
+                    for (; have < want; have++) out = out " b"
+                    for (; have > want; have--) out = out " Left"
+                    print out
+                }
+            }')
+        [ -n "$k" ] && $TM send-keys -t cab $k
+        [ -n "${FOLLOW_TRACE:-}" ] && printf '%s\n' "$s" | grep -E '^ ghost|km/h +STOP| km/h$|NOTCH|BRAKE|COAST|clock|OVERSPEED|arr ' | tr '\n' '|' >>"$FOLLOW_TRACE" && echo " KEYS $k" >>"$FOLLOW_TRACE"
+        # the log lines worth keeping: stops, misses, lateness, re-plans
+        printf '%s\n' "$s" | grep -E '^[0-9:]{8}  (stopped at|STOPPED SHORT|MISSED STOP|LATE|RE-PLAN|.*: [-+][0-9]+ s \()' >>"$TMP/log"
+        n=$((n + 1))
+        [ $(( $(date +%s) - t0 )) -gt 900 ] && fail "$label: still driving after 15 minutes"
+        [ $n -eq 1 ] && [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.start"
+    done
+    [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.results"
+    sort -u "$TMP/log" >"$TMP/log.u"
+    bad=$(grep -E 'STOPPED SHORT|MISSED STOP|LATE' "$TMP/log.u")
+    [ -z "$bad" ] || fail "$label: the follower was told off: $bad"
+    # every stop logged within ±20 m
+    awk '/stopped at/ { n = $NF; sub(/m$/, "", n); v = $(NF - 1) + 0; if (v > 20 || v < -20) { print; bad = 1 } } END { exit bad }' \
+        "$TMP/log.u" >"$TMP/far" || fail "$label: a stop further than 20 m from the platform: $(cat "$TMP/far")"
+    s=$(screen)
+    printf '%s\n' "$s" | grep -Eq 'late 0 .*missed stops 0|late 0  missed stops 0' \
+        || fail "$label: the results count late or missed stops"
+    # the results table: every stop's error (the "stop m" column) within ±20 m
+    printf '%s\n' "$s" | awk '/ stop m / { on = 1; next } on && /^ / && NF >= 4 {
+            for (i = 1; i <= NF; i++) if ($i ~ /^[-+][0-9]+$/ && $(i - 1) ~ /^[-+][0-9.]+$/ && $(i-2) ~ /^[0-9.]+$/) {
+                v = $i + 0; if (v > 20 || v < -20) { print; bad = 1 } }
+            if ($0 ~ /missed/) { print; bad = 1 } } END { exit bad }' >"$TMP/far" \
+        || fail "$label: the results table has a stop further than 20 m: $(cat "$TMP/far")"
+    echo "$label: $(grep -c 'stopped at' "$TMP/log.u") stops logged, $(grep -c RE-PLAN "$TMP/log.u") re-plans, $n looks"
+    $TM send-keys -t cab q
+    wait_for "EXITED 0" 10 || fail "$label: q on the results did not exit 0"
+}
+
+only=${FOLLOW_ONLY:-}
+{ [ -z "$only" ] || [ "$only" = demo64 ]; } && follow demo64 64 --line demo
+{ [ -z "$only" ] || [ "$only" = demo8 ]; } && follow demo8 8 --line demo --from 2 --to 3
+{ [ -z "$only" ] || [ "$only" = tto64 ]; } && follow tto64 64 --line tests/lines/tto-yizhuang
+{ [ -z "$only" ] || [ "$only" = vc8 ]; } && follow vc8 8 --line valencia-cuenca --from Cheste --to Buñol
+{ [ -z "$only" ] || [ "$only" = vc64 ]; } && follow vc64 64 --line valencia-cuenca
+echo "cab_follow_rel: ok"
