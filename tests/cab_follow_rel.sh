@@ -26,7 +26,8 @@ follow() {
         s=$(screen)
         case "$s" in *RESULTS*) break ;; *EXITED*) fail "$label: the cab exited while driving" ;; esac
         # what the here: line asks and what the controller is at now -> the keys to press
-        k=$(printf '%s\n' "$s" | awk '
+        k=$(printf '%s\n' "$s" | awk -v lf="$TMP/log" '
+            /^[0-9][0-9]:[0-9][0-9]:[0-9][0-9]  (stopped at|STOPPED SHORT|MISSED STOP|LATE|RE-PLAN|re-plan refused|.*: [-+][0-9]+ s \()/ { print >>lf }
             /^ ghost / && !ask { i = index($0, "here: "); if (i) { split(substr($0, i + 6), w, " "); ask = w[1]; arg = w[2]; gsub(/[^a-z]/, "", ask) } }
             /NOTCH [0-6]/ && !cur { match($0, /NOTCH [0-6]/); cur = "notch"; cv = substr($0, RSTART + 6, 1) }
             /BRAKE -[0-9.]+/ && !cur { match($0, /BRAKE -[0-9.]+/); cur = "brake"; cv = substr($0, RSTART + 7, RLENGTH - 7) }
@@ -45,10 +46,8 @@ follow() {
             }')
         [ -n "$k" ] && $TM send-keys -t cab $k
         [ -n "${FOLLOW_TRACE:-}" ] && printf '%s\n' "$s" | grep -E '^ ghost|km/h +STOP| km/h$|NOTCH|BRAKE|COAST|clock|OVERSPEED|arr ' | tr '\n' '|' >>"$FOLLOW_TRACE" && echo " KEYS $k" >>"$FOLLOW_TRACE"
-        # the log lines worth keeping: stops, misses, lateness, re-plans
-        printf '%s\n' "$s" | grep -E '^[0-9:]{8}  (stopped at|STOPPED SHORT|MISSED STOP|LATE|RE-PLAN|.*: [-+][0-9]+ s \()' >>"$TMP/log"
         n=$((n + 1))
-        [ $(( $(date +%s) - t0 )) -gt 900 ] && fail "$label: still driving after 15 minutes"
+        [ $n -gt 20000 ] && fail "$label: still driving after 20000 looks"
         [ $n -eq 1 ] && [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.start"
     done
     [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.results"

@@ -175,6 +175,7 @@ int cab_ghost_plan(Cab *c, const RunSetup *rs)
             c->plan.elapsed_s);
     /* the re-planner for the advisory: the same model, a coarser speed grid (bounded time) */
     oo.dv_kmh = CAB_REPLAN_DV_KMH;
+    oo.margin_pct = CAB_REPLAN_MARGIN_PCT;
     optimize_replanner_free(c->replanner);
     c->replanner = optimize_replanner_new(&rs->line, &rs->stock, &rs->opt, &oo, &err);
     if (!c->replanner)
@@ -406,6 +407,13 @@ double cab_rest_with(Cab *c, double p, double stop_m, int *alarm)
     return w->s.x_m - stop_m;
 }
 
+/* A driver's reaction in simulated seconds: CAB_STOP_REACT_S, or a few frames of wall time at
+ * a high speed-up (0.08 s of wall time is 5 s at 64×). */
+static double cab_react_s(const Cab *c)
+{
+    return fmax(CAB_STOP_REACT_S, 0.08 * cab_compressions[c->comp_idx]);
+}
+
 /* The first positive control of the plan r from km on (the departure's), 0 when none. */
 static double plan_next_power(const OptimizeReport *r, double km)
 {
@@ -433,6 +441,14 @@ void cab_advise(Cab *c)
     const OptimizeReport *r = cab_ghost_report(c);
     a->kind = CAB_ADV_PLAN;
     a->notch = cab_settable(c, g.here_notch);
+    /* a brake the plan starts within a driver's reaction ahead is asked for now (a limit's
+     * braking point: set late, the train would be over the limit when the plan is not) */
+    if (!s->s.at_rest && r->npts > 0) {
+        int k = plan_index(r, cab_km(c) + s->s.v_ms * cab_react_s(c) / 1000.0, 1);
+        double ahead = r->pts[k < r->npts ? k : r->npts - 1].notch;
+        if (ahead < 0 && ahead < a->notch)
+            a->notch = cab_settable(c, ahead);
+    }
     a->lo_kmh = fmax(0, g.target_kmh - CAB_BAND_KMH);
     a->hi_kmh = g.target_kmh + CAB_BAND_KMH;
     if (s->s.at_rest) {
@@ -474,7 +490,7 @@ void cab_advise(Cab *c)
             return;
         int al;
         double rest = cab_rest_with(c, p_eng, stop_m, &al);
-        if (!(rest >= CAB_STOP_AIM_M - v * CAB_STOP_REACT_S) && !(g.here_notch < 0 && d < CAB_STOP_SHOW_M))
+        if (!(rest >= CAB_STOP_AIM_M - v * cab_react_s(c)) && !(g.here_notch < 0 && d < CAB_STOP_SHOW_M))
             return;
         c->stop_engaged = ns;
     }
@@ -489,19 +505,41 @@ void cab_advise(Cab *c)
         if (rest >= CAB_STOP_SHORT_M && rest <= CAB_STOP_LONG_M && !al)
             pick = -c->notch;
     }
+    int creep = 0;
     if (isnan(pick)) {
-        double best_p = bmax, best_rest = NAN;
+        /* the weakest control that does not overrun (coast, then the brake positions; one past
+         * the alarm only as the last resort) */
+        double pj = bmax, rj = NAN, rprev = NAN;
         for (double p = 0; p <= bmax + 1e-9; p += 0.5) {
             double rr = cab_rest_with(c, p, stop_m, &al);
-            best_p = p;
-            best_rest = rr;
+            pj = p;
+            rj = rr;
             if (rr <= CAB_STOP_LONG_M && (!al || p >= bmax - 1e-9))
                 break;
+            rprev = rr;
         }
-        pick = best_p;
-        rest = best_rest;
+        pick = pj;
+        rest = rj;
+        /* a stronger one that still ends in the window stops sooner: the quickest of them */
+        for (double p = pj + 0.5; p <= bmax + 1e-9 && rest >= CAB_STOP_SHORT_M; p += 0.5) {
+            double rr = cab_rest_with(c, p, stop_m, &al);
+            if (al || rr < CAB_STOP_AIM_M - 5.0)
+                break;
+            pick = p;
+            rest = rr;
+        }
+        /* it would stop short: the weaker one (or a notch to creep on, slow and on coast) until
+         * the driver's reaction before this one's rest point reaches the aim */
+        if (pick == pj && rest < CAB_STOP_AIM_M - v * cab_react_s(c) && rest < CAB_STOP_SHORT_M) {
+            if (pj > 0) {
+                pick = pj - 0.5;
+                rest = rprev;
+            } else if (v * 3.6 < 30.0) {
+                creep = 1;
+            }
+        }
     }
-    a->notch = pick > 0 ? -pick : 0;
+    a->notch = creep ? 1 : pick > 0 ? -pick : 0;
     a->rest_m = rest;
     /* the band: the speed here of a braking that ends at the aim with the deceleration this
      * brake gives (stopping distance ∝ v²) */

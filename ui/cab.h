@@ -152,6 +152,10 @@ typedef struct CabGhost {
 #define CAB_REPLAN_HOLD_S   5.0
 #define CAB_REPLAN_EVERY_S  30.0
 #define CAB_REPLAN_DV_KMH   2.0
+/* A re-plan (on the move or at rest) aims this % of the time left early: the driver's reaction
+ * and the brake's steps of 0.5 cost a few seconds a stop that a plan with no margin cannot
+ * make up (the plan the run is judged against keeps margin 0). */
+#define CAB_REPLAN_MARGIN_PCT 2.0
 
 extern const int cab_compressions[CAB_NCOMP];
 
