@@ -1,6 +1,8 @@
 /* score.c — the bonus/penalty policy (see score.h, policy.ini). */
 #include "score.h"
 
+#include "../src/report.h"
+
 #include "../src/driver.h"
 #include "../src/fnv.h"
 #include "../src/inifile.h"
@@ -341,6 +343,8 @@ static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, 
         return -1;
     if (part && store_record_part(out, sim, from, to, err) < 0)
         goto fail;
+    /* "late" as every screen counts it: beyond the policy's tolerance, the part's points only */
+    out->late_events = report_late_count(sim, from, to, pol->score_late_grace_s);
     Store *st = NULL;
     EdError serr;
     int store_ok = 1;

@@ -48,6 +48,59 @@ void report_totals_part(const Sim *sim, int from, int to, RunTotals *t)
     t->status = status_name(sim);
 }
 
+void report_delay_words(double delay_s, char *buf, size_t n)
+{
+    if (!isfinite(delay_s)) {
+        snprintf(buf, n, "not reached");
+        return;
+    }
+    long t = lround(fabs(delay_s));
+    const char *w = delay_s > 0 ? "late" : "ahead";
+    if (t == 0)
+        snprintf(buf, n, "on time");
+    else if (t < 60 && delay_s > 0)
+        snprintf(buf, n, "late %ld s", t);
+    else if (t < 60)
+        snprintf(buf, n, "%ld s ahead", t);
+    else if (delay_s > 0)
+        snprintf(buf, n, "late %ld min %02ld s", t / 60, t % 60);
+    else
+        snprintf(buf, n, "%ld min %02ld s %s", t / 60, t % 60, w);
+}
+
+int report_is_late(double delay_s, double grace_s)
+{
+    return isfinite(delay_s) && delay_s > grace_s;
+}
+
+int report_late_count(const Sim *sim, int from, int to, double grace_s)
+{
+    int n = 0;
+    for (int i = from + 1; i <= to && i < sim->m.line->nstations; i++)
+        n += sim->timing[i].reached && report_is_late(sim->timing[i].delay_s, grace_s);
+    return n;
+}
+
+void report_signed(double v, int decimals, char *buf, size_t n)
+{
+    double scale = pow(10, decimals), r = round(v * scale) / scale;
+    if (r == 0 || !isfinite(r))
+        snprintf(buf, n, "%.*f", decimals, isfinite(r) ? 0.0 : v);
+    else
+        snprintf(buf, n, "%+.*f", decimals, r);
+}
+
+void report_decel_words(double a_ms2, double alarm_ms2, char *buf, size_t n)
+{
+    char a[32], b[32];
+    snprintf(a, sizeof a, "%.2f", a_ms2);
+    snprintf(b, sizeof b, "%.2f", alarm_ms2);
+    if (strcmp(a, b) == 0 && a_ms2 != alarm_ms2)
+        snprintf(buf, n, "%.3f", a_ms2);
+    else
+        snprintf(buf, n, "%s", a);
+}
+
 static void hms(double s, char *buf, size_t n)
 {
     long t = (long)floor(fabs(s) + 0.5);
@@ -91,7 +144,7 @@ void report_text_part(FILE *fp, const Sim *sim, int from, int to, const char *co
         line_format_time(st->has_arrive ? st->arrive_s : st->depart_s, sched, sizeof sched);
         if (tr->reached) {
             line_format_time(tr->actual_s, act, sizeof act);
-            snprintf(diff, sizeof diff, "%+.2f", tr->delay_s / 60.0);
+            report_signed(tr->delay_s / 60.0, 2, diff, sizeof diff);
         }
         fputs("  ", fp);
         ed_put_col(fp, st->name, 28); /* by display width: "Guadazaón" is 9 columns, 10 bytes */

@@ -1,7 +1,7 @@
 /* report.h — the figures of a finished run, as text for people and as JSON
  * (SPEC §4 keys) for tools. */
-#ifndef ED_REPORT_H
-#define ED_REPORT_H
+#ifndef ED_SRC_REPORT_H
+#define ED_SRC_REPORT_H
 
 #include "sim.h"
 
@@ -22,6 +22,22 @@ void report_totals(const Sim *sim, RunTotals *t);
  * 0 and nstations − 1: the whole line, as report_totals): its time from from's departure, its
  * distance from from's km, the delay at to. */
 void report_totals_part(const Sim *sim, int from, int to, RunTotals *t);
+
+/* ---- one rule for signs and rounding (the cab, its debrief, the summary and `scores show`) ---- */
+
+/* A delay in words, whole seconds: "late 6 s", "late 2 min 05 s", "6 s ahead", "on time" (under
+ * half a second: never a signed zero, never a late train called ahead). */
+void report_delay_words(double delay_s, char *buf, size_t n);
+/* "Late" as every screen counts it: later than the score policy's tolerance (grace_s). */
+int  report_is_late(double delay_s, double grace_s);
+/* Timing points after from up to to reached later than grace_s. */
+int  report_late_count(const Sim *sim, int from, int to, double grace_s);
+/* v with `decimals` decimals and its sign ("+1.2", "-3"), "0" / "0.0" with no sign when it
+ * rounds to zero. */
+void report_signed(double v, int decimals, char *buf, size_t n);
+/* A harsh-braking deceleration (negative, m/s²): two decimals, three when two would read as the
+ * alarm itself (−0.503 is "-0.503", not "-0.50"). */
+void report_decel_words(double a_ms2, double alarm_ms2, char *buf, size_t n);
 
 /* Text summary; score may be NAN (not scored). */
 void report_text(FILE *fp, const Sim *sim, const char *controller, double score);

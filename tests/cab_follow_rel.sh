@@ -27,7 +27,7 @@ follow() {
         case "$s" in *RESULTS*) break ;; *EXITED*) fail "$label: the cab exited while driving" ;; esac
         # what the here: line asks and what the controller is at now -> the keys to press
         k=$(printf '%s\n' "$s" | awk -v lf="$TMP/log" '
-            /^[0-9][0-9]:[0-9][0-9]:[0-9][0-9]  (stopped at|STOPPED SHORT|MISSED STOP|LATE|RE-PLAN|re-plan refused|.*: [-+][0-9]+ s \()/ { print >>lf }
+            /^[0-9][0-9]:[0-9][0-9]:[0-9][0-9]  (stopped at|STOPPED SHORT|MISSED STOP|LATE|RE-PLAN|re-plan refused|.*: (late [0-9]|[0-9]+ s ahead|[0-9]+ min [0-9]+ s ahead|on time))/ { print >>lf }
             /^ ghost / && !ask { i = index($0, "here: "); if (i) { split(substr($0, i + 6), w, " "); ask = w[1]; arg = w[2]; gsub(/[^a-z]/, "", ask) } }
             /NOTCH [0-6]/ && !cur { match($0, /NOTCH [0-6]/); cur = "notch"; cv = substr($0, RSTART + 6, 1) }
             /BRAKE -[0-9.]+/ && !cur { match($0, /BRAKE -[0-9.]+/); cur = "brake"; cv = substr($0, RSTART + 7, RLENGTH - 7) }

@@ -853,10 +853,90 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     store_record_free(&r);
 }
 
+
+/* Issue 26, finding 6/7: one rule for a delay's words and signs (cab, debrief, scores show). */
+static void test_delay_words_and_signs_one_rule(void **state)
+{
+    (void)state;
+    char b[64];
+    report_delay_words(6, b, sizeof b);
+    assert_string_equal(b, "late 6 s");
+    report_delay_words(9.4, b, sizeof b);
+    assert_string_equal(b, "late 9 s");
+    report_delay_words(-0.3, b, sizeof b);
+    assert_string_equal(b, "on time");
+    report_delay_words(-6, b, sizeof b);
+    assert_string_equal(b, "6 s ahead");
+    report_delay_words(125, b, sizeof b);
+    assert_string_equal(b, "late 2 min 05 s");
+    assert_true(report_is_late(31, 30) && !report_is_late(6, 30) && !report_is_late(NAN, 30));
+    report_signed(-0.004, 1, b, sizeof b);
+    assert_string_equal(b, "0.0");
+    report_signed(-0.0, 0, b, sizeof b);
+    assert_string_equal(b, "0");
+    report_signed(3.21, 1, b, sizeof b);
+    assert_string_equal(b, "+3.2");
+    report_decel_words(-0.503, -0.5, b, sizeof b);
+    assert_string_equal(b, "-0.503");
+    report_decel_words(-0.62, -0.5, b, sizeof b);
+    assert_string_equal(b, "-0.62");
+}
+
+/* Issue 26, findings 1-4: following the advisory into Los Tejares (the keys' steps only) brings
+ * the train to rest within 20 m of the platform; during the dwell it says hold with target 0;
+ * at rest after the dwell it has re-planned from the state and cues the departure with power. */
+static void test_advisory_brakes_to_the_platform_then_holds_and_departs(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    /* 700 m before the stop at 70 km/h, on the plan's time there */
+    double t_first = NAN;
+    for (int k = 0; k < c->plan.npts; k++)
+        if (c->plan.pts[k].km >= 5.8) {
+            t_first = c->plan.pts[k].time_s;
+            break;
+        }
+    sim_place(&c->sim, 5.8, 70, t_first);
+    c->pv_ok = 0;
+    int stop_seen = 0;
+    for (int i = 0; i < 3000 && !c->sim.s.at_rest; i++) {
+        cab_advise(c);
+        assert_true(c->adv.kind == CAB_ADV_PLAN || c->adv.kind == CAB_ADV_STOP);
+        if (c->adv.kind == CAB_ADV_STOP) {
+            stop_seen = 1;
+            assert_true(c->adv.notch <= 1);
+            assert_true(fabs(c->adv.notch * 2 - round(c->adv.notch * 2)) < 1e-9); /* a key's step */
+            if (cab_km(c) > 6.45)
+                assert_true(c->adv.hi_kmh < 25); /* no power, no 9-19 km/h at the platform */
+        }
+        cab_set_notch(c, c->adv.notch);
+        cab_advance(c, 0.05);
+    }
+    assert_true(stop_seen);
+    const TimingResult *tr = &c->sim.timing[1];
+    assert_true(tr->stopped);
+    assert_true(fabs(tr->stop_error_m) <= 20);
+    cab_advise(c);
+    assert_int_equal(c->adv.kind, CAB_ADV_HOLD);
+    assert_true(c->adv.hi_kmh == 0 && c->adv.notch <= 0 && isfinite(c->adv.depart_clock_s));
+    /* at rest somewhere new: a re-plan from here */
+    assert_int_equal(cab_replan_due(c), 1);
+    assert_int_equal(cab_replan(c), 0);
+    assert_int_equal(cab_replan_due(c), 0);
+    cab_advance(c, sim_dwell_left_s(&c->sim) / 8.0 + 0.01);
+    cab_advise(c);
+    assert_int_equal(c->adv.kind, CAB_ADV_DEPART);
+    assert_true(c->adv.notch >= 1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_pacing_at_rest_runs_the_clock_at_8x, fix_setup, fix_teardown),
+        cmocka_unit_test(test_delay_words_and_signs_one_rule),
+        cmocka_unit_test_setup_teardown(test_advisory_brakes_to_the_platform_then_holds_and_departs, fix_setup,
+                                        fix_teardown),
         cmocka_unit_test_setup_teardown(test_pacing_under_power_keeps_real_time_times_compression, fix_setup,
                                         fix_teardown),
         cmocka_unit_test_setup_teardown(test_overlays_holds_and_stalls_do_not_run_the_clock, fix_setup, fix_teardown),

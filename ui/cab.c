@@ -2,6 +2,7 @@
 #include "cab.h"
 
 #include "../src/driver.h"
+#include "../src/report.h"
 #include "../src/trace.h"
 #include "../scores/datadir.h"
 #include "../scores/plan_cache.h"
@@ -125,8 +126,10 @@ void cab_log(Cab *c, int severity, const char *fmt, ...)
 {
     if (c->nlog == CAB_LOG) {
         memmove(&c->log[0], &c->log[1], (CAB_LOG - 1) * sizeof c->log[0]);
+        memmove(&c->log_event[0], &c->log_event[1], (CAB_LOG - 1) * sizeof c->log_event[0]);
         c->nlog--;
     }
+    c->log_event[c->nlog] = 0;
     CabLogLine *l = &c->log[c->nlog++];
     va_list ap;
     va_start(ap, fmt);
@@ -560,24 +563,36 @@ static void take_events(Cab *c)
     for (; c->seen_events < s->nevents; c->seen_events++) {
         const SimEvent *e = &s->events[c->seen_events];
         const char *name = e->station >= 0 && e->station < l->nstations ? l->stations[e->station].name : "";
+        char dw[48];
         switch (e->kind) {
         case EV_OVERSPEED:
             cab_log(c, 2, "OVERSPEED +%.1f km/h at km %.1f", e->value, e->km);
+            c->log_event[c->nlog - 1] = c->seen_events + 1;
             break;
-        case EV_DECEL:
-            cab_log(c, 2, "HARSH BRAKING %.2f m/s2 at km %.1f", e->value, e->km);
+        case EV_DECEL: {
+            char dw[32];
+            report_decel_words(e->value, s->m.opt.decel_alarm_ms2, dw, sizeof dw);
+            cab_log(c, 2, "HARSH BRAKING %s m/s2 at km %.1f", dw, e->km);
             break;
+        }
         case EV_LATE:
-            if (e->value > c->late_grace_s) /* the policy's tolerance, not the engine's 0 s */
-                cab_log(c, 2, "LATE %+.1f min at %s", e->value / 60.0, name);
+            if (report_is_late(e->value, c->late_grace_s)) { /* the policy's tolerance, not the engine's 0 s */
+                report_delay_words(e->value, dw, sizeof dw);
+                cab_log(c, 2, "LATE at %s: %s", name, dw);
+            }
             break;
         case EV_TIMING:
-            if (e->value <= c->late_grace_s)
-                cab_log(c, 1, "%s: %+.0f s (%s)", name, e->value, e->value <= 0 ? "ahead" : "on time");
+            if (!report_is_late(e->value, c->late_grace_s)) {
+                report_delay_words(e->value, dw, sizeof dw);
+                cab_log(c, 1, "%s: %s%s", name, dw, e->value >= 0.5 ? " (on time: within the tolerance)" : "");
+            }
             break;
-        case EV_STOP:
-            cab_log(c, fabs(e->value) > 50 ? 2 : 1, "stopped at %s, %+.0f m", name, e->value);
+        case EV_STOP: {
+            char m[24];
+            report_signed(e->value, 0, m, sizeof m);
+            cab_log(c, fabs(e->value) > 50 ? 2 : 1, "stopped at %s, %s m", name, m);
             break;
+        }
         case EV_MISSED_STOP:
             cab_log(c, 2, "MISSED STOP %s at %.0f km/h", name, e->value);
             break;
@@ -588,6 +603,18 @@ static void take_events(Cab *c)
             cab_log(c, 2, "STALLED on %.1f permille", e->value);
             break;
         }
+    }
+}
+
+/* An overspeed's log line says the event's worst excess, as the store and the results do. */
+static void follow_events(Cab *c)
+{
+    for (int i = 0; i < c->nlog; i++) {
+        int k = c->log_event[i] - 1;
+        if (k < 0 || k >= c->sim.nevents || c->sim.events[k].kind != EV_OVERSPEED)
+            continue;
+        const SimEvent *e = &c->sim.events[k];
+        snprintf(c->log[i].text, sizeof c->log[i].text, "OVERSPEED +%.1f km/h at km %.1f", e->value, e->km);
     }
 }
 
@@ -638,6 +665,7 @@ static SimStatus step_to(Cab *c, double x_stop_m)
         c->row_open = st == SIM_MOVED && fabs(x - g * floor(x / g + 0.5)) > 1e-6;
     }
     take_events(c);
+    follow_events(c);
     const Sim *s = &c->sim;
     int ns = s->s.next_station;
     if (st == SIM_STOPPED && s->s.stopped_at < 0 && ns < s->m.line->nstations && s->m.line->stations[ns].stop) {

@@ -72,6 +72,8 @@ typedef struct Cab {
     int        seen_events; /* sim->events already turned into log lines */
     CabLogLine log[CAB_LOG];
     int        nlog;
+    int        log_event[CAB_LOG]; /* 1 + the engine event a log line tells (its figure follows the
+                                    * event's as it grows: an overspeed's worst), 0 none */
     char       status[CAB_MSG]; /* one-line feedback to the last key */
     CabPhase   phase;
     CabOverlay overlay;

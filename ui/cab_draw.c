@@ -3,6 +3,8 @@
  * Reads the Cab and the engine's state; changes nothing. */
 #include "ui.h"
 
+#include "../src/report.h"
+
 #include <langinfo.h>
 #include <locale.h>
 #include <math.h>
@@ -382,7 +384,8 @@ static void ghost_line(const Ui *ui, int row, const Cab *c)
     double am = fabs(g.ahead_m);
     const char *side = g.ahead_m >= 0 ? "ahead" : "behind";
     const CabAdvice *a = &c->adv;
-    if (a->kind == CAB_ADV_HOLD || a->kind == CAB_ADV_DEPART || a->kind == CAB_ADV_STOP)
+    int gapped = a->kind != CAB_ADV_HOLD && a->kind != CAB_ADV_STOP;
+    if (!gapped)
         snprintf(gap, sizeof gap, "%s", a->kind == CAB_ADV_STOP ? "braking to the stop" : "at rest");
     else if (am < 1)
         snprintf(gap, sizeof gap, "level with it");
@@ -390,7 +393,7 @@ static void ghost_line(const Ui *ui, int row, const Cab *c)
         snprintf(gap, sizeof gap, "%.0f m %s", am, side);
     else
         snprintf(gap, sizeof gap, "%.2f km %s", am / 1000.0, side);
-    if (a->kind == CAB_ADV_PLAN && fabs(g.ahead_s) >= 0.5 && am >= 1)
+    if (gapped && fabs(g.ahead_s) >= 0.5 && am >= 1)
         snprintf(gap + strlen(gap), sizeof gap - strlen(gap), " (%.0f s)", fabs(g.ahead_s));
     notch_words(a->kind != CAB_ADV_NONE ? a->notch : cab_settable(c, g.here_notch), here, sizeof here);
     if (a->kind == CAB_ADV_HOLD) {
@@ -470,12 +473,16 @@ static void advice_banner(const Ui *ui, int row, const Cab *c)
         col += 24;
     }
     if (r->advice & 2) {
-        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " HARSH BRAKING %.2f m/s2 ", r->accel_ms2);
-        col += 27;
+        char dw[32];
+        report_decel_words(r->accel_ms2, s->m.opt.decel_alarm_ms2, dw, sizeof dw);
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " HARSH BRAKING %s m/s2 ", dw);
+        col += 28;
     }
-    if (s->s.has_delay && s->s.last_delay_s > c->late_grace_s) {
-        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " LATE %+.1f min ", s->s.last_delay_s / 60.0);
-        col += 17;
+    if (s->s.has_delay && report_is_late(s->s.last_delay_s, c->late_grace_s)) {
+        char dw[48];
+        report_delay_words(s->s.last_delay_s, dw, sizeof dw);
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " LATE: %s ", dw);
+        col += 9 + (int)strlen(dw);
     }
     if (cab_brake_now(c)) {
         put(ui, row, col, UI_C_WARN, A_REVERSE | A_BOLD, " BRAKE NOW ");
@@ -594,10 +601,10 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
         put(ui, 8, 0, UI_C_GOOD, 0, "terminus reached");
     }
     if (s->s.has_delay) {
-        double d = s->s.last_delay_s / 60.0;
-        int late = s->s.last_delay_s > c->late_grace_s;
-        put(ui, 9, 0, late ? UI_C_BAD : UI_C_GOOD, A_BOLD | A_REVERSE, " %+.1f min %s ", d,
-            late ? "late" : "ahead");
+        int late = report_is_late(s->s.last_delay_s, c->late_grace_s);
+        char dw[48];
+        report_delay_words(s->s.last_delay_s, dw, sizeof dw);
+        put(ui, 9, 0, late ? UI_C_BAD : UI_C_GOOD, A_BOLD | A_REVERSE, " %s ", dw);
     } else {
         put(ui, 9, 0, UI_C_DIM, 0, "timetable: no timing point passed yet");
     }

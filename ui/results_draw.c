@@ -470,18 +470,18 @@ void ui_draw_results(const Ui *ui, const Cab *c)
         snprintf(line, sizeof line, "delay at %s: not reached", at);
         mvaddnstr(3, 0, line, COLS);
     } else {
-        int late = t.delay_s > c->late_grace_s, lead = 10 + ui_u8_width(at);
-        snprintf(line, sizeof line, "delay at %s ", at);
+        int late = report_is_late(t.delay_s, c->late_grace_s), lead = 11 + ui_u8_width(at);
+        snprintf(line, sizeof line, "delay at %s: ", at);
         mvaddnstr(3, 0, line, COLS);
-        snprintf(line, sizeof line, "%+.1f min %s", t.delay_s / 60.0, late ? "late" : "ahead");
+        char dw[48];
+        report_delay_words(t.delay_s, dw, sizeof dw);
+        snprintf(line, sizeof line, "%s%s", dw, !late && t.delay_s >= 0.5 ? " (within the tolerance)" : "");
         ui_attr_on(ui, late ? UI_C_BAD : UI_C_GOOD, A_BOLD);
         mvaddnstr(3, lead, line, COLS - lead);
         ui_attr_off(ui, 0, 0);
     }
-    int late_n = 0; /* late beyond the policy's tolerance, as the score counts it */
-    for (int i = c->part_from; i <= c->part_to; i++)
-        late_n += s->timing[i].reached && s->timing[i].delay_s > c->late_grace_s;
-    snprintf(line, sizeof line, "advices: overspeed %d (worst +%.0f km/h)  harsh braking %d  late %d  missed stops %d",
+    int late_n = report_late_count(s, c->part_from, c->part_to, c->late_grace_s); /* as the store counts it */
+    snprintf(line, sizeof line, "advices: overspeed %d (worst +%.1f km/h)  harsh braking %d  late %d  missed stops %d",
              t.overspeed_events, t.max_overspeed_kmh, t.decel_events, late_n, t.missed_stops);
     mvaddnstr(4, 0, line, COLS);
     int row = 5 + draw_score(c, 5, 1);

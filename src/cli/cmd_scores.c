@@ -9,6 +9,7 @@
 #include "../../scores/desk.h"
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
+#include "../report.h"
 #include "../../scores/isodate.h"
 #include "../../scores/pending.h"
 #include "../../scores/schema.h"
@@ -1552,9 +1553,8 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
         return ED_DONE;
     }
     const ScoreParts *p = &r.parts;
-    char tm[24], dl[24], buf[24];
+    char tm[24], dl[48], buf[24];
     hms(r.time_s, tm, sizeof tm);
-    hms(r.delay_s, dl, sizeof dl);
     printf("run            %s\n", r.id);
     printf("driver         %s\n", r.driver);
     printf("line           %s (hash %s)\n", r.line_id, r.line_hash);
@@ -1564,6 +1564,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
     printf("fuel           %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
            r.cost);
+    report_delay_words(r.delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
     printf("delay          %s at the terminus, %s\n", dl, r.on_time ? "on time" : "not on time");
     printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
            r.overspeed_events, r.overspeed_kmh_km, r.decel_events, r.late_events, r.missed_stops);
