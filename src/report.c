@@ -126,7 +126,7 @@ void report_text_part(FILE *fp, const Sim *sim, int from, int to, const char *co
         fprintf(fp, "part           %s – %s, timetable %s\n", l->stations[from].name, l->stations[to].name, sb);
     }
     if (sim->end_status != SIM_FINISHED)
-        fprintf(fp, "run %s at km %.3f\n", t.status, sim->stall_km);
+        fprintf(fp, "run %s at km %.3f\n", t.status, isfinite(sim->stall_km) ? sim->stall_km : sim->s.x_m / 1000.0);
     fprintf(fp, "running time   %s (%.0f s) over %.1f km\n", buf, t.time_s, t.distance_km);
     fprintf(fp, "fuel           %.1f l   %.3f l/km\n", t.fuel_l, t.fuel_l_per_km);
     fprintf(fp, "CO2            %.1f kg\n", t.co2_kg);

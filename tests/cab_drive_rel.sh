@@ -29,7 +29,7 @@ start LANG=C.UTF-8
 keys Space                       # pause: from here the run moves only by the skip key (deterministic)
 wait_for "PAUSED" || fail "pause not shown"
 wait_for "ghost: fuel-minimal plan, [0-9.]+ l, on time" || fail "no ghost log line"
-GHOST='^ ghost . km [0-9]+\.[0-9]+  ([0-9.]+ k?m (ahead|behind)( \([0-9]+ s\))?|level with it)  here: (notch [1-6]|coast|brake [0-9.]+)  (coast from km [0-9]+\.[0-9]|no coasting ahead)'
+GHOST='^ ghost . km [0-9]+\.[0-9]+  ([0-9.]+ k?m (ahead|behind)( \([0-9]+ s\))?|level with it)  here: (notch [1-6]( \(depart now\))?|coast|brake [0-9.]+( rest [0-9]+ m [a-z ]+)?|hold, depart [0-9:]+)  (coast from km [0-9]+\.[0-9]|no coasting ahead)'
 wait_for "$GHOST" || fail "no ghost line at the start"
 keys 6
 wait_for "NOTCH 6" || fail "notch 6 not shown"

@@ -27,6 +27,14 @@ typedef struct Fix {
     char     tmp[64];
 } Fix;
 
+/* Drive on after a skip: a skip that stops before a braking point lands paused (issue 26,
+ * finding 9); the driver goes on (Space) and the clock runs. */
+static int drive_on(Cab *c, double real_dt_s)
+{
+    c->paused = 0;
+    return cab_advance(c, real_dt_s);
+}
+
 static int fix_setup(void **state)
 {
     Fix *f = calloc(1, sizeof *f);
@@ -198,12 +206,17 @@ static void test_skip_stops_at_advice_and_braking_point(void **state)
     assert_non_null(strstr(c->log[c->nlog - 1].text, "OVERSPEED"));
     /* the skip stops a few seconds before the braking point for the stop at km 6.5 (issue 15,
      * finding 4: it arrived with BRAKE NOW showing, over the curve) */
+    c->comp_idx = CAB_NCOMP - 1; /* at 64x (issue 26, finding 9): the skip lands paused */
     cab_skip(c);
     assert_non_null(strstr(c->status, "braking point ahead"));
     assert_false(cab_brake_now(c));
+    assert_true(c->paused);
     double t0 = c->sim.s.t_s;
+    assert_int_equal(cab_advance(c, 1.0), 0); /* a second of wall time: nothing moves */
+    assert_true(c->sim.s.t_s == t0);
+    c->comp_idx = 3;
     for (int i = 0; i < 2000 && !cab_brake_now(c); i++)
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     double warn_s = c->sim.s.t_s - t0;
     print_message("skip: %.1f s before BRAKE NOW, at %.1f km/h\n", warn_s, cab_speed_kmh(c));
     assert_true(warn_s >= 2.0 && warn_s <= 12.0);
@@ -226,7 +239,7 @@ static void test_skip_never_past_a_stop(void **state)
     cab_skip(c);
     cab_skip(c); /* before the braking point for the stop at km 6.5 */
     for (int i = 0; i < 2000 && !cab_brake_now(c); i++)
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     cab_set_notch(c, -0.5);
     for (int i = 0; i < 200; i++)
         cab_skip(c);
@@ -246,7 +259,7 @@ static void test_skip_brake_to_a_stop_at_the_station(void **state)
     cab_skip(c);
     cab_skip(c);
     for (int i = 0; i < 2000 && !cab_brake_now(c); i++) /* a few seconds on to BRAKE NOW */
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     cab_set_notch(c, -2.5);
     for (int i = 0; i < 10 && !c->sim.s.at_rest; i++)
         cab_skip(c);
@@ -272,7 +285,7 @@ static void test_shown_is_the_engines_state_and_a_key_splits_the_step(void **sta
     double km_prev = 0;
     int frames = 0;
     for (; frames < 4000 && c->sim.s.v_ms * 3.6 < 80; frames++) {
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
         assert_true(fabs(cab_km(c) - c->sim.s.x_m / 1000.0) < 1e-12);
         assert_true(fabs(cab_speed_kmh(c) - c->sim.s.v_ms * 3.6) < 1e-12);
         assert_true(fabs(cab_clock_s(c) - c->sim.origin_depart_s - c->sim.s.t_s) < 1e-9);
@@ -292,13 +305,13 @@ static void test_shown_is_the_engines_state_and_a_key_splits_the_step(void **sta
     assert_true(fmod(km_key * 1000.0 + 1e-6, 100.0) > 1e-3);
     cab_set_notch(c, -2);
     int n0 = c->nrows;
-    cab_advance(c, 0.05);
+    drive_on(c, 0.05);
     assert_true(c->nrows > n0);
     assert_true(fabs(c->rows[n0].km - km_key) < 1e-9);
     assert_true(c->rows[n0].notch == -2);
     for (int i = 0; i < 20; i++) { /* 1 s at 8x */
         double v0 = cab_speed_kmh(c), k0 = cab_km(c);
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
         assert_true(cab_speed_kmh(c) < v0);
         assert_true(cab_km(c) >= k0);
     }
@@ -306,7 +319,7 @@ static void test_shown_is_the_engines_state_and_a_key_splits_the_step(void **sta
     cab_set_notch(c, 0); /* release: coast */
     assert_true(cab_speed_kmh(c) == v_before);
     n0 = c->nrows;
-    cab_advance(c, 0.05);
+    drive_on(c, 0.05);
     assert_true(cab_speed_kmh(c) <= v_before + 0.05);
     assert_true(cab_km(c) >= km_rel);
     assert_true(fabs(c->rows[n0].km - km_rel) < 1e-9 && c->rows[n0].notch == 0);
@@ -324,7 +337,7 @@ static void test_drive_to_the_end_rows_trace_and_record(void **state)
     cab_set_notch(c, 6);
     for (int i = 0; i < 2000 && !cab_over(c); i++)
         if (cab_skip(c) == 0) /* no skip past a stop: through it by frames */
-            cab_advance(c, 1.0);
+            drive_on(c, 1.0);
     assert_true(cab_over(c));
     assert_int_equal(c->phase, CAB_RESULTS);
     assert_int_equal(c->aborted, 0);
@@ -479,7 +492,7 @@ static void test_valencia_cuenca_by_skip_in_few_keys(void **state)
             keys++;
         }
         if (cab_skip(&c) == 0) /* no skip (a braking point close, a stop ahead): drive on by frames */
-            cab_advance(&c, 0.5);
+            drive_on(&c, 0.5);
         keys++;
     }
     print_message("vc: over %d keys %d km %.2f v %.1f notch %.1f status %s\n", cab_over(&c), keys, cab_km(&c), cab_speed_kmh(&c), c.notch, c.status);
@@ -599,7 +612,7 @@ static void test_screens_draw_at_every_size(void **state)
         c->overlay = CAB_OV_NONE;
         for (int i = 0; i < 2000 && !cab_over(c); i++)
             if (cab_skip(c) == 0) /* no skip past a stop: through it by frames */
-                cab_advance(c, 1.0);
+                drive_on(c, 1.0);
         assert_true(cab_over(c));
         cab_record(c);
     }
@@ -638,7 +651,7 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
     assert_non_null(strstr(c->log[c->nlog - 1].text, "ghost: fuel-minimal plan"));
 
     /* 60 s at rest at the origin (7.5 s of wall time at 8x): the ghost has left */
-    cab_advance(c, 7.5);
+    drive_on(c, 7.5);
     assert_true(fabs(c->sim.s.t_s - 60.0) < 1e-6);
     assert_int_equal(cab_ghost(c, &g), 0);
     assert_true(g.at.km > 0.3 && g.at.km < 3.0);
@@ -683,7 +696,7 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
         if (i % 3)
             cab_skip(c);
         else
-            cab_advance(c, 0.3);
+            drive_on(c, 0.3);
         if (cab_brake_now(c))
             cab_set_notch(c, -2.5);
         else if (c->sim.s.at_rest || (c->notch < 0 && c->sim.s.v_ms * 3.6 < cab_brake_curve_kmh(c) - 10))
@@ -758,7 +771,7 @@ static void test_ascii_names_and_monochrome_legends(void **state)
     cab_set_notch(c, 6);
     for (int i = 0; i < 2000 && !cab_over(c); i++)
         if (cab_skip(c) == 0)
-            cab_advance(c, 1.0);
+            drive_on(c, 1.0);
     assert_true(cab_over(c));
     ui.utf8 = 1;
     ui.color = 0;
@@ -814,7 +827,7 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
             c->notch = g.here_notch; /* the plan's brake positions, finer than the keys' */
             c->pv_ok = 0;
         }
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     }
     assert_true(cab_over(c));
     assert_int_equal(c->aborted, 0);
@@ -911,7 +924,7 @@ static void test_advisory_brakes_to_the_platform_then_holds_and_departs(void **s
                 assert_true(c->adv.hi_kmh < 25); /* no power, no 9-19 km/h at the platform */
         }
         cab_set_notch(c, c->adv.notch);
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     }
     assert_true(stop_seen);
     const TimingResult *tr = &c->sim.timing[1];
@@ -924,7 +937,7 @@ static void test_advisory_brakes_to_the_platform_then_holds_and_departs(void **s
     assert_int_equal(cab_replan_due(c), 1);
     assert_int_equal(cab_replan(c), 0);
     assert_int_equal(cab_replan_due(c), 0);
-    cab_advance(c, sim_dwell_left_s(&c->sim) / 8.0 + 0.01);
+    drive_on(c, sim_dwell_left_s(&c->sim) / 8.0 + 0.01);
     cab_advise(c);
     assert_int_equal(c->adv.kind, CAB_ADV_DEPART);
     assert_true(c->adv.notch >= 1);

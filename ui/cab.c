@@ -820,19 +820,21 @@ int cab_skip(Cab *c)
         int ns = s->s.next_station;
         if (ns < l->nstations && l->stations[ns].stop && c->pv.status != SIM_STOPPED
             && c->pv.x_m > l->stations[ns].km * 1000.0 + s->m.opt.stop_tolerance_m - 1e-6) {
-            snprintf(c->status, sizeof c->status, "%s %.1f km to km %.2f: brake for the stop at %.60s",
+            c->paused = 1; /* at any speed-up: the stop is the driver's to brake for */
+            snprintf(c->status, sizeof c->status, "%s %.1f km to km %.2f: brake for the stop at %.60s (paused)",
                      n ? "skipped" : "no skip:", n * s->m.dx_m / 1000.0, s->s.x_m / 1000.0, l->stations[ns].name);
             return n;
         }
         /* stop a few seconds before the braking point: BRAKE NOW is the driver's to see coming */
         if (c->notch >= 0 && brake_soon(c, c->pv.x_m, c->pv.v_ms)) {
             double curve = cab_brake_curve_kmh(c);
+            c->paused = 1; /* 5 s before the braking point is 0.08 s of wall time at 64x: held */
             if (n == 0 && (brake_soon(c, s->s.x_m, s->s.v_ms) || s->s.v_ms * 3.6 > curve + 0.5)) {
-                snprintf(c->status, sizeof c->status, "no skip: braking point within %.0f s, brake now or drive on",
-                         CAB_SKIP_WARN_S);
+                snprintf(c->status, sizeof c->status,
+                         "no skip: braking point within %.0f s, brake now or drive on (paused: Space)", CAB_SKIP_WARN_S);
                 return 0;
             }
-            why = "braking point ahead";
+            why = "braking point ahead; paused: Space drives on";
             break;
         }
         SimStatus st = step(c);

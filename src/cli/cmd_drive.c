@@ -256,15 +256,15 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     delscreen(scr);
     if (sig)
         fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
-    report_text_part(stdout, &cab.sim, cab.part_from, cab.part_to, "the cab", cab.score);
+    if (!cab.save_path[0]) /* a saved run is not over: no summary ("stopped short at km nan") */
+        report_text_part(stdout, &cab.sim, cab.part_from, cab.part_to, "the cab", cab.score);
     if (cab.save_path[0])
         fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume` goes on with it\n",
                 cab.sim.s.x_m / 1000.0, cab.save_path);
-    if (aborted)
-        fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.sim.s.x_m / 1000.0,
-                cab.saved_path[0] ? "kept as a trace:" : cab.status);
+    if (aborted) /* what became of it (recorded, pending, not stored), then where its trace went */
+        fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.sim.s.x_m / 1000.0, cab.status);
     if (aborted && cab.saved_path[0])
-        fprintf(stderr, "  %s\n", cab.saved_path);
+        fprintf(stderr, "  kept as a trace: %s\n", cab.saved_path);
     else if (cab.saved_path[0])
         fprintf(stderr, "ecodrive drive: trace written to %s\n", cab.saved_path);
     if (cab.pending_path[0])
