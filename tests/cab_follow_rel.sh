@@ -17,16 +17,16 @@ follow() {
     label=$1 comp=$2
     shift 2
     next_server
-    $TM new-session -d -s cab -x 200 -y 60 -c "$PWD" \
-        "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --time $comp --db $TMP/s.db --driver follower $*; echo EXITED \$?; sleep 600"
+    $TM new-session -d -s cab -x 120 -y 40 -c "$PWD" \
+        "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --time $comp --db $TMP/$label.db --driver follower $*; echo EXITED \$?; sleep 600"
     wait_for "clock starts with the first key" 20 || fail "$label: the cab did not start"
-    : >"$TMP/log"
+    : >"$TMP/log.$label"
     n=0 t0=$(date +%s)
     while :; do
         s=$(screen)
         case "$s" in *RESULTS*) break ;; *EXITED*) fail "$label: the cab exited while driving" ;; esac
         # what the here: line asks and what the controller is at now -> the keys to press
-        k=$(printf '%s\n' "$s" | awk -v lf="$TMP/log" '
+        k=$(printf '%s\n' "$s" | awk -v lf="$TMP/log.$label" '
             /^[0-9][0-9]:[0-9][0-9]:[0-9][0-9]  (stopped at|STOPPED SHORT|MISSED STOP|LATE|RE-PLAN|re-plan refused|.*: (late [0-9]|[0-9]+ s ahead|[0-9]+ min [0-9]+ s ahead|on time))/ { print >>lf }
             /^ ghost / && !ask { i = index($0, "here: "); if (i) { split(substr($0, i + 6), w, " "); ask = w[1]; arg = w[2]; gsub(/[^a-z]/, "", ask) } }
             /NOTCH [0-6]/ && !cur { match($0, /NOTCH [0-6]/); cur = "notch"; cv = substr($0, RSTART + 6, 1) }
@@ -51,12 +51,12 @@ follow() {
         [ $n -eq 1 ] && [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.start"
     done
     [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.results"
-    sort -u "$TMP/log" >"$TMP/log.u"
-    bad=$(grep -E 'STOPPED SHORT|MISSED STOP|LATE' "$TMP/log.u")
+    sort -u "$TMP/log.$label" >"$TMP/log.$label.u"
+    bad=$(grep -E 'STOPPED SHORT|MISSED STOP|LATE' "$TMP/log.$label.u")
     [ -z "$bad" ] || fail "$label: the follower was told off: $bad"
     # every stop logged within ±20 m
     awk '/stopped at/ { n = $NF; sub(/m$/, "", n); v = $(NF - 1) + 0; if (v > 20 || v < -20) { print; bad = 1 } } END { exit bad }' \
-        "$TMP/log.u" >"$TMP/far" || fail "$label: a stop further than 20 m from the platform: $(cat "$TMP/far")"
+        "$TMP/log.$label.u" >"$TMP/far.$label" || fail "$label: a stop further than 20 m from the platform: $(cat "$TMP/far.$label")"
     s=$(screen)
     printf '%s\n' "$s" | grep -Eq 'late 0 .*missed stops 0|late 0  missed stops 0' \
         || fail "$label: the results count late or missed stops"
@@ -64,17 +64,50 @@ follow() {
     printf '%s\n' "$s" | awk '/ stop m / { on = 1; next } on && /^ / && NF >= 4 {
             for (i = 1; i <= NF; i++) if ($i ~ /^[-+][0-9]+$/ && $(i - 1) ~ /^[-+][0-9.]+$/ && $(i-2) ~ /^[0-9.]+$/) {
                 v = $i + 0; if (v > 20 || v < -20) { print; bad = 1 } }
-            if ($0 ~ /missed/) { print; bad = 1 } } END { exit bad }' >"$TMP/far" \
-        || fail "$label: the results table has a stop further than 20 m: $(cat "$TMP/far")"
-    echo "$label: $(grep -c 'stopped at' "$TMP/log.u") stops logged, $(grep -c RE-PLAN "$TMP/log.u") re-plans, $n looks"
+            if ($0 ~ /missed/) { print; bad = 1 } } END { exit bad }' >"$TMP/far.$label" \
+        || fail "$label: the results table has a stop further than 20 m: $(cat "$TMP/far.$label")"
+    echo "$label: $(grep -c 'stopped at' "$TMP/log.$label.u") stops logged, $(grep -c RE-PLAN "$TMP/log.$label.u") re-plans, $n looks"
     $TM send-keys -t cab q
     wait_for "EXITED 0" 10 || fail "$label: q on the results did not exit 0"
+    $TM kill-server 2>/dev/null
 }
 
-only=${FOLLOW_ONLY:-}
-{ [ -z "$only" ] || [ "$only" = demo64 ]; } && follow demo64 64 --line demo
-{ [ -z "$only" ] || [ "$only" = demo8 ]; } && follow demo8 8 --line demo --from 2 --to 3
-{ [ -z "$only" ] || [ "$only" = tto64 ]; } && follow tto64 64 --line tests/lines/tto-yizhuang
-{ [ -z "$only" ] || [ "$only" = vc8 ]; } && follow vc8 8 --line valencia-cuenca --from Cheste --to Buñol
-{ [ -z "$only" ] || [ "$only" = vc64 ]; } && follow vc64 64 --line valencia-cuenca
+# two drives side by side (a 64x one and an 8x one: the 8x follower has time to spare), each on
+# its own tmux server; fails when either does
+pair() {
+    ( trap '$TM kill-server 2>/dev/null' EXIT; NSERVER=10; follow $1 ) >"$TMP/out.a" 2>&1 &
+    a=$!
+    ( trap '$TM kill-server 2>/dev/null' EXIT; NSERVER=20; follow $2 ) >"$TMP/out.b" 2>&1 &
+    b=$!
+    ra=0 rb=0
+    wait $a || ra=1
+    wait $b || rb=1
+    cat "$TMP/out.a" "$TMP/out.b"
+    [ $ra = 0 ] && [ $rb = 0 ] || exit 1
+}
+
+# the drives: NAME TIME ARGS…  (make test: demo whole at 64x, Valencia–Cuenca from Valencia to
+# Requena at 64x (two timing points, three stops) and Requena–Utiel at 8x, one after the other:
+# side by side the followers' reactions slow; FOLLOW_ALL=1 adds demo's last part at 8x,
+# Valencia–Cuenca whole at 64x and the TTOBench Yizhuang line (13 stops) at 64x)
+DEMO64="demo64 64 --line demo"
+DEMO8="demo8 8 --line demo --from 2 --to 3"
+VC64="vc64 64 --line valencia-cuenca --from 0 --to Requena"
+VC8="vc8 8 --line valencia-cuenca --from Requena --to Utiel"
+VCALL="vcall64 64 --line valencia-cuenca"
+TTO="tto64 64 --line tests/lines/tto-yizhuang"
+if [ -n "${FOLLOW_ONLY:-}" ]; then
+    for d in "$DEMO64" "$DEMO8" "$VC64" "$VC8" "$VCALL" "$TTO"; do
+        case "$d" in "$FOLLOW_ONLY "*) follow $d ;; esac
+    done
+else
+    follow $DEMO64
+    follow $VC64
+    follow $VC8
+    if [ -n "${FOLLOW_ALL:-}" ]; then
+        follow $DEMO8
+        follow $VCALL
+        follow $TTO
+    fi
+fi
 echo "cab_follow_rel: ok"

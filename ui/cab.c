@@ -411,10 +411,10 @@ double cab_rest_with(Cab *c, double p, double stop_m, int *alarm)
 }
 
 /* A driver's reaction in simulated seconds: CAB_STOP_REACT_S, or a few frames of wall time at
- * a high speed-up (0.08 s of wall time is 5 s at 64×). */
+ * a high speed-up (0.05 s of wall time is 3.2 s at 64×). */
 static double cab_react_s(const Cab *c)
 {
-    return fmax(CAB_STOP_REACT_S, 0.08 * cab_compressions[c->comp_idx]);
+    return fmax(CAB_STOP_REACT_S, 0.05 * cab_compressions[c->comp_idx]);
 }
 
 /* The first positive control of the plan r from km on (the departure's), 0 when none. */
