@@ -251,8 +251,11 @@ static void limits_ahead(const Ui *ui, int row, const Cab *c)
         char b[96];
         if (lm->limit_kmh < prev && v > vl) {
             double d = (v * v - vl * vl) / (2 * CAB_BRAKE_RATE_MS2) / 1000.0;
-            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km, brake %.1f km before)  ", lm->limit_kmh, lm->km,
-                     lm->km - km, d);
+            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km %.0f s, brake %.1f km before)  ", lm->limit_kmh,
+                     lm->km, lm->km - km, (lm->km - km) * 1000.0 / v, d);
+        } else if (v > 0.5) {
+            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km %.0f s)  ", lm->limit_kmh, lm->km, lm->km - km,
+                     (lm->km - km) * 1000.0 / v);
         } else {
             snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km)  ", lm->limit_kmh, lm->km, lm->km - km);
         }
@@ -332,8 +335,24 @@ static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
         if (col < 0 || col >= W)
             continue;
         char name[80];
-        ui_u8_trunc(name, sizeof name, l->stations[i].name, 18);
+        ui_u8_trunc(name, sizeof name, l->stations[i].name, COLS >= 160 ? 40 : COLS >= 120 ? 28 : 18); /* wide: whole */
         put(ui, y, col, l->stations[i].stop ? 0 : UI_C_DIM, 0, "|%s", name);
+    }
+    /* the gradients ahead, ‰, where each starts (on the altitude's top row, out of the way of
+     * the limit numbers on the track row) */
+    int last_end = -1;
+    for (int i = 0; i + 1 < l->nprofile; i++) {
+        double a0 = l->profile[i].km, a1 = l->profile[i + 1].km;
+        if (a1 <= k0 || a0 >= k0 + span || a1 <= a0)
+            continue;
+        int col = (int)((fmax(a0, k0) - k0) / per);
+        if (col <= last_end || col >= W - 4)
+            continue;
+        double pm = (l->profile[i + 1].altitude_m - l->profile[i].altitude_m) / ((a1 - a0) * 1000.0) * 1000.0;
+        char gb[16];
+        report_signed(pm, 0, gb, sizeof gb);
+        put(ui, row + 1, col, fabs(pm) >= 10 ? UI_C_WARN : UI_C_DIM, 0, "%s", gb);
+        last_end = col + (int)strlen(gb);
     }
     for (int i = 1; i < l->nlimits; i++) {
         int col = (int)((l->limits[i].km - k0) / per);
@@ -365,6 +384,12 @@ static void notch_words(double notch, char *buf, size_t n)
         snprintf(buf, n, "brake %.1f", -notch);
     else
         snprintf(buf, n, "coast");
+}
+
+/* At rest and the control set does not move the train (no acceleration to show). */
+static int at_rest_with(const Cab *c)
+{
+    return c->notch <= 0;
 }
 
 /* The ghost of the optimizer's plan, one line: where it is now, the driver's gap to it,
@@ -571,12 +596,21 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     put(ui, 2, rc, c->notch < 0 ? UI_C_BAD : c->notch > 0 ? UI_C_GOOD : UI_C_WARN, A_BOLD, "%-10s", ctl);
     control_bar(ui, 2, rc + 12, c);
     const SimRow *r = &s->row;
-    put(ui, 3, rc, 0, 0, "gear %d   rpm %4.0f   effort %+6.1f kN", r->gear, r->rpm, r->effort_kN);
+    /* acceleration now with the control set (the engine's), against the harsh-braking alarm */
+    double acc = s->s.at_rest && at_rest_with(c) ? 0 : sim_accel_now(s, c->notch), alarm = s->m.opt.decel_alarm_ms2;
+    char aw[24];
+    report_signed(acc, 2, aw, sizeof aw);
+    put(ui, 3, rc, acc < alarm ? UI_C_BAD : acc < 0.8 * alarm ? UI_C_WARN : 0, acc < alarm ? A_BOLD | A_REVERSE : 0,
+        "a %5s m/s2%s", aw, acc < alarm ? "!" : " ");
+    put(ui, 3, rc + 14, 0, 0, "effort %+6.1f kN", r->effort_kN);
+    if (COLS >= 100)
+        put(ui, 3, rc + 32, UI_C_DIM, 0, "gear %d  rpm %4.0f  alarm %.1f m/s2", r->gear, r->rpm, alarm);
     double flow = r->fuel_lph_engine * st->engines;
     if (c->sim.s.at_rest)
         flow = stock_fuel_lph(st, 0, 0) * st->engines;
     put(ui, 4, rc, 0, 0, "fuel %6.1f l/h   total %7.2f l", flow, s->s.fuel_l);
-    double dist = s->s.x_m / 1000.0;
+    /* the part's own km (drive --from): fuel per km driven, not per km from the line's km 0 */
+    double dist = s->s.x_m / 1000.0 - l->stations[c->part_from].km;
     put(ui, 5, rc, 0, 0, "CO2  %6.1f kg  %5.2f l/km  cost %.2f", s->s.fuel_l * st->co2_kg_per_l,
         dist > 0.05 ? s->s.fuel_l / dist : 0.0, s->s.fuel_l * st->price_per_l);
     fmt_clock(cab_clock_s(c), clk, sizeof clk);
@@ -595,8 +629,18 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
         fmt_clock(n->has_arrive ? n->arrive_s : n->depart_s, sched, sizeof sched);
         char name[120];
         ui_u8_trunc(name, sizeof name, n->name, 28);
-        put(ui, 8, 0, 0, 0, "next: %s (%s) km %.1f, %s %s, in %.2f km", name, n->stop ? "stop" : "pass", n->km,
-            n->has_arrive ? "arr" : "dep", sched, n->km - km);
+        /* time to go: the ghost's arrival from here, else at the speed now */
+        CabGhost g;
+        double togo = NAN;
+        if (c->ghost_on && cab_ghost(c, &g) == 0 && isfinite(g.eta_clock_s))
+            togo = g.eta_clock_s - cab_clock_s(c);
+        else if (s->s.v_ms > 0.5)
+            togo = (n->km - km) * 1000.0 / s->s.v_ms;
+        char tg[48] = "";
+        if (isfinite(togo) && togo >= 0 && togo < 36000)
+            snprintf(tg, sizeof tg, ", %ld:%02ld to go", lround(togo) / 60, lround(togo) % 60);
+        put(ui, 8, 0, 0, 0, "next: %s (%s) km %.1f, %s %s, in %.2f km%s", name, n->stop ? "stop" : "pass", n->km,
+            n->has_arrive ? "arr" : "dep", sched, n->km - km, tg);
     } else {
         put(ui, 8, 0, UI_C_GOOD, 0, "terminus reached");
     }
