@@ -31,6 +31,7 @@ static void frames(const Ui *ui, Cab *c, int rows, int cols, int n, const char *
         if (c->phase == CAB_DRIVING)
             cab_advance(c, 0.05); /* not timed: the engine's share */
         double t0 = wall_s();
+        cab_advise(c); /* a frame's advisory (ui_tick): the brake to the platform near a stop */
         ui_draw(ui, c);
         wnoutrefresh(stdscr);
         doupdate();
@@ -81,6 +82,41 @@ int ui_bench(void)
     ui.utf8 = 0;
     frames(&ui, &cab, 24, 80, 2000, "drive, ASCII");
 
+    /* frames braking into Los Tejares as the advisory says (issue 26): the probes of the brake
+     * positions held to rest are in every one of them */
+    for (int big = 0; big < 2; big++) {
+        double t_first = NAN;
+        for (int k = 0; k < cab.plan.npts; k++)
+            if (cab.plan.pts[k].km >= 5.6) {
+                t_first = cab.plan.pts[k].time_s;
+                break;
+            }
+        cab_free(&cab);
+        cab_init(&cab, &rs, &err);
+        cab.db_path = "/dev/null/none";
+        cab_ghost_plan(&cab, &rs);
+        sim_place(&cab.sim, 5.6, 90, t_first);
+        resizeterm(big ? 60 : 24, big ? 200 : 80);
+        double sum = 0, worst = 0;
+        int n = 0;
+        while (!cab.sim.s.at_rest && n < 5000) {
+            double t0 = wall_s();
+            cab_advise(&cab);
+            ui_draw(&ui, &cab);
+            wnoutrefresh(stdscr);
+            doupdate();
+            double dt = wall_s() - t0;
+            sum += dt;
+            worst = dt > worst ? dt : worst;
+            n++;
+            cab_set_notch(&cab, cab.adv.notch);
+            cab_advance(&cab, 0.05);
+        }
+        printf("cab: %-28s %3dx%-3d %7.3f ms/frame (worst %.3f ms, %d frames), at rest %+.0f m from it\n",
+               "braking to a stop, advised", big ? 200 : 80, big ? 60 : 24, sum / (n ? n : 1) * 1e3, worst * 1e3, n,
+               cab.sim.timing[1].stopped ? cab.sim.timing[1].stop_error_m : NAN);
+    }
+
     /* CPU share of the real loop at 8x: ui_tick, then the 40 ms key timeout */
     cab_free(&cab);
     cab_init(&cab, &rs, &err);
@@ -130,6 +166,34 @@ int ui_bench(void)
            "CPU %.2f %%, train at km %.2f\n",
            cab_compressions[cab.comp_idx], cab.replans, cab.replan_ms_max, worst_turn * 1e3, 100.0 * cpu / wall,
            cab.sim.s.x_m / 1000.0);
+
+    /* a re-plan at rest (issue 26): at, short of and past each stop of valencia-cuenca, early
+     * and late, the cab re-plans from the state to cue the departure */
+    double rest_worst = 0, rest_sum = 0;
+    int rest_n = 0;
+    for (int st = 1; st < vc.line.nstations - 1; st++) {
+        if (!vc.line.stations[st].stop)
+            continue;
+        const double off_m[3] = {0, -40, 60}, late_s[2] = {-20, 90};
+        for (int o = 0; o < 3; o++)
+            for (int k = 0; k < 2; k++) {
+                double t = vc.line.stations[st].arrive_s - vc.line.stations[0].depart_s + late_s[k];
+                sim_place(&cab.sim, vc.line.stations[st].km + off_m[o] / 1000.0, 0, t);
+                cab.rest_replan_x_m = NAN;
+                cab.paused = cab.hold = 0;
+                cab.overlay = CAB_OV_NONE;
+                if (cab_replan(&cab) == 0) {
+                    if (getenv("BENCH_VERBOSE"))
+                        printf("  re-plan at rest at %s %+.0f m %+.0f s: %.1f ms\n", vc.line.stations[st].name, off_m[o], late_s[k], cab.replan_ms);
+                    rest_sum += cab.replan_ms;
+                    rest_worst = cab.replan_ms > rest_worst ? cab.replan_ms : rest_worst;
+                    rest_n++;
+                }
+            }
+    }
+    printf("cab: re-plan at rest (valencia-cuenca, every stop: at, 40 m short, 60 m past; early, late): "
+           "%d re-plans, mean %.1f ms, worst %.1f ms\n",
+           rest_n, rest_sum / (rest_n ? rest_n : 1), rest_worst);
 
     cab_free(&cab);
     setup_free(&vc);

@@ -125,6 +125,13 @@ static void test_overlays_holds_and_stalls_do_not_run_the_clock(void **state)
     assert_true(c->sim.s.t_s == t0 && c->sim.s.x_m == x0);
     ui_dispatch(c, KEY_RESIZE); /* not a key the driver pressed */
     assert_int_equal(c->hold, CAB_HOLD_START);
+    /* issue 26, finding 11: help on the start screen, and closing it, do not start the clock */
+    ui_dispatch(c, 'h');
+    assert_int_equal(c->hold, CAB_HOLD_START);
+    ui_dispatch(c, 'x');
+    assert_int_equal(c->overlay, CAB_OV_NONE);
+    assert_int_equal(c->hold, CAB_HOLD_START);
+    assert_int_equal(cab_advance(c, 5.0), 0);
     ui_dispatch(c, '6');
     assert_int_equal(c->hold, 0);
 }

@@ -78,6 +78,7 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
     c->replan_stop = -1;
     c->rest_replan_x_m = c->sim.s.x_m; /* at rest at the start: the plan is from here */
     c->stop_engaged = -1;
+    c->short_logged_x_m = NAN;
     EdError perr2;
     c->probe_ok = sim_init(&c->probe, &rs->line, &rs->stock, &rs->opt, &perr2) == 0;
     return 0;
@@ -672,9 +673,14 @@ static SimStatus step_to(Cab *c, double x_stop_m)
         /* came to rest short of a stop, outside its tolerance: say by how much */
         const LineStation *n = &s->m.line->stations[ns];
         double short_m = n->km * 1000.0 - s->s.x_m;
-        if (short_m > s->m.opt.stop_tolerance_m)
-            cab_log(c, 2, "STOPPED SHORT of %s by %.0f m (counts within %.0f m): take power", n->name, short_m,
-                    s->m.opt.stop_tolerance_m);
+        if (short_m > s->m.opt.stop_tolerance_m && !(fabs(s->s.x_m - c->short_logged_x_m) < 50.0)) {
+            c->short_logged_x_m = s->s.x_m; /* once per place, not at every creep's rest */
+            if (short_m <= 2 * CAB_STOP_SHOW_M)
+                cab_log(c, 2, "STOPPED SHORT of %s by %.0f m (counts within %.0f m): take power", n->name, short_m,
+                        s->m.opt.stop_tolerance_m);
+            else /* in open country: no stop to be short of yet */
+                cab_log(c, 2, "at rest %.1f km before %s: take power", short_m / 1000.0, n->name);
+        }
     }
     const TimingResult *end = &s->timing[c->part_to];
     if (st == SIM_FINISHED || (cab_is_part(c) && end->reached && end->stopped && s->s.at_rest))

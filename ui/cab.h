@@ -26,7 +26,8 @@ typedef enum { CAB_OV_NONE, CAB_OV_HELP, CAB_OV_QUIT } CabOverlay;
 /* Why the clock is held (Cab.hold), besides the driver's pause and an overlay (help, quit). */
 enum { CAB_HOLD_START = 1,  /* the start screen: until the first key */
        CAB_HOLD_SMALL = 2 }; /* the window is below UI_MIN_COLS × UI_MIN_ROWS */
-#define CAB_STOP_SHOW_M 300.0 /* the stop marker and metres-to-go countdown: the last 300 m */
+#define CAB_STOP_SHOW_M 300.0
+#define CAB_BANNER_S    10.0  /* an overspeed / harsh-braking banner stays this long (s) after its step */ /* the stop marker and metres-to-go countdown: the last 300 m */
 
 typedef struct CabLogLine {
     char   text[CAB_MSG];
@@ -117,6 +118,7 @@ typedef struct Cab {
     Sim        probe;           /* scratch engine: a brake position held to rest (sim_copy of sim) */
     int        probe_ok;
     int        stop_engaged;    /* the stop the advisory brakes for (latched), -1 none */
+    double     short_logged_x_m; /* where "STOPPED SHORT" was last said (once per place at rest) */
     /* practise a part (drive --from --to): the run starts at rest at part_from at its departure
      * and ends at rest at the stop part_to; 0 and nstations - 1 for the whole line */
     int        part_from, part_to;

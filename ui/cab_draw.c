@@ -493,11 +493,13 @@ static void advice_banner(const Ui *ui, int row, const Cab *c)
     const SimRow *r = c->nrows > 0 ? &c->rows[c->nrows - 1] : &s->row;
     int col = 0;
     mvhline(row, 0, ' ', COLS);
-    if (r->advice & 1) {
+    /* a step's advices are the banner's for a few seconds, not while the train stands after it */
+    int recent = s->s.t_s - (r->time_s + r->dt_s) < CAB_BANNER_S;
+    if ((r->advice & 1) && recent) {
         put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " OVERSPEED +%.1f km/h ", r->excess_kmh);
         col += 24;
     }
-    if (r->advice & 2) {
+    if ((r->advice & 2) && recent) {
         char dw[32];
         report_decel_words(r->accel_ms2, s->m.opt.decel_alarm_ms2, dw, sizeof dw);
         put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " HARSH BRAKING %s m/s2 ", dw);
@@ -696,7 +698,11 @@ void ui_draw_help(const Ui *ui, const Cab *c)
     int n = 0;
     for (const UiKey *k = t; k->fn; k++)
         n += k->label != NULL;
-    int w = COLS - 4 < 78 ? COLS - 4 : 78, h = n + 4;
+    int lw = 10; /* the label column: the longest label, not cut ("PgUscroll") */
+    for (const UiKey *k = t; k->fn; k++)
+        if (k->label && ui_u8_width(k->label) > lw)
+            lw = ui_u8_width(k->label);
+    int w = COLS - 4 < 110 ? COLS - 4 : 110, h = n + 4;
     int y0 = (LINES - h) / 2, x0 = (COLS - w) / 2;
     if (y0 < 0)
         y0 = 0;
@@ -706,11 +712,12 @@ void ui_draw_help(const Ui *ui, const Cab *c)
     for (const UiKey *k = t; k->fn && y < LINES - 1; k++) {
         if (!k->label)
             continue;
-        put(ui, y, x0 + 2, UI_C_WARN, A_BOLD, "%-10s", k->label);
-        char line[128];
+        put(ui, y, x0 + 2, UI_C_WARN, A_BOLD, "%s", k->label);
+        char line[160];
         snprintf(line, sizeof line, "%s", k->help);
-        line[w - 15 > 0 && w - 15 < (int)sizeof line ? w - 15 : 0] = 0;
-        put(ui, y, x0 + 13, 0, 0, "%s", line);
+        int room = w - lw - 6;
+        line[room > 0 && room < (int)sizeof line ? room : 0] = 0;
+        put(ui, y, x0 + lw + 4, 0, 0, "%s", line);
         y++;
     }
     put(ui, y0 + h - 1, x0 + 2, UI_C_DIM, 0, " any key closes ");
@@ -734,7 +741,7 @@ void ui_draw(const Ui *ui, const Cab *c)
     erase();
     if (COLS < UI_MIN_COLS || LINES < UI_MIN_ROWS) {
         char b[96];
-        snprintf(b, sizeof b, "enlarge the window to %dx%d (now %dx%d)", UI_MIN_COLS, UI_MIN_ROWS, COLS, LINES);
+        snprintf(b, sizeof b, "PAUSED: enlarge the window to %dx%d (now %dx%d)", UI_MIN_COLS, UI_MIN_ROWS, COLS, LINES);
         int n = (int)strlen(b);
         int col = COLS > n ? (COLS - n) / 2 : 0;
         mvaddnstr(LINES / 2, col, b, COLS - col);

@@ -450,7 +450,14 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     } else {
         ui_text(ui, lname, sizeof lname, l->name, 40);
     }
-    snprintf(line, sizeof line, "RESULTS  %s  %s", lname, c->aborted ? "ABORTED (stopped by the driver)" : "finished");
+    const TimingResult *end = &s->timing[c->part_to];
+    char how[96] = "finished";
+    if (c->aborted)
+        snprintf(how, sizeof how, "ABORTED (stopped by the driver)");
+    else if (end->reached && !end->stopped) /* ran through its last stop: a missed stop, not an arrival */
+        snprintf(how, sizeof how, "NOT finished: missed %s at %.0f km/h", part ? "the last stop" : "the terminus",
+                 end->pass_v_ms * 3.6);
+    snprintf(line, sizeof line, "RESULTS  %s  %s", lname, how);
     mvaddnstr(0, 1, line, part ? COLS - 1 : -1);
     ui_attr_off(ui, 0, 0);
     hms(t.time_s, tb, sizeof tb);

@@ -216,7 +216,7 @@ const UiKey ui_drive_keys[] = {
     {'h', act_help, "h  ?  F1", "this help (any key closes it; letters in either case)"},
     {'?', act_help, NULL, NULL},
     {KEY_F(1), act_help, NULL, NULL},
-    {'q', act_quit_ask, "q", "quit: then y = quit now (kept as aborted), r = end here and see results, s = save, go on later"},
+    {'q', act_quit_ask, "q", "quit: y now (kept as aborted), r end here + results, s save (drive --resume)"},
     {12, act_redraw, "Ctrl-L", "redraw the screen"},
     {0, NULL, NULL, NULL},
 };
@@ -247,7 +247,10 @@ int ui_dispatch(Cab *c, int key)
 {
     if (key == KEY_RESIZE)
         return UI_REDRAW;
-    c->hold &= ~CAB_HOLD_START; /* the start screen holds the clock until the first key */
+    /* the start screen holds the clock until the first driving key: help (and closing it) is not one */
+    int helpkey = key == 'h' || key == 'H' || key == '?' || key == KEY_F(1) || c->overlay == CAB_OV_HELP;
+    if (!helpkey)
+        c->hold &= ~CAB_HOLD_START;
     if (c->overlay == CAB_OV_QUIT) {
         c->overlay = CAB_OV_NONE;
         if (key == 'y' || key == 'Y')

@@ -4,6 +4,7 @@
 #include "ui.h"
 
 #include <math.h>
+#include <stdio.h>
 
 /* What the screen shows, folded into one number: the loop redraws when it changes. */
 unsigned long ui_display_key(const Cab *c)
@@ -43,6 +44,10 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
 {
     /* a window too small to show the cab holds the clock */
     int small = COLS < UI_MIN_COLS || LINES < UI_MIN_ROWS;
+    if (!small && (c->hold & CAB_HOLD_SMALL) && c->phase == CAB_DRIVING && !c->paused) {
+        c->paused = 1; /* back from a small window: paused, not running on at once */
+        snprintf(c->status, sizeof c->status, "paused while the window was small (Space goes on)");
+    }
     c->hold = small ? c->hold | CAB_HOLD_SMALL : c->hold & ~CAB_HOLD_SMALL;
     /* after any stall (a slow frame, the process stopped, a blocked terminal) no more than
      * one frame's worth of time is caught up */
