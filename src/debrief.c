@@ -31,6 +31,16 @@ static int boundary(const DrivePt *p, int n, double km, double tol_km)
     return i;
 }
 
+/* The arrival at km: the first point at rest within tol_km of it (a part's last stop: the plan
+ * waits out the dwell there, the run ends on arrival), else the drive's last point. */
+static int arrival(const DrivePt *p, int n, double km, double tol_km)
+{
+    for (int i = 0; i < n; i++)
+        if (p[i].speed_kmh <= AT_REST && fabs(p[i].km - km) <= tol_km + KM_EPS && i > 0)
+            return i;
+    return n - 1;
+}
+
 /* Over the steps i0 … i1−1: the first traction → coast and the first brake while moving. */
 static void transitions(const DrivePt *p, int i0, int i1, double *coast_km, double *brake_km)
 {
@@ -88,9 +98,9 @@ int debrief_sections_part(const Line *l, int from, int to, double stop_tol_m, co
         s->covered = last_km >= s->km_to - (k + 1 == to ? tol : 0) - KM_EPS;
         int db = nd > 0 ? boundary(drv, nd, s->km_to, tol) : -1;
         int pb = np > 0 ? boundary(plan, np, s->km_to, tol) : -1;
-        if (k + 1 == to) { /* the terminus (the part's end): everything to the end of each drive */
-            db = nd - 1;
-            pb = np - 1;
+        if (k + 1 == to) { /* the terminus (the part's end): to the arrival there, no dwell after it */
+            db = nd > 0 ? arrival(drv, nd, s->km_to, tol) : -1;
+            pb = np > 0 ? arrival(plan, np, s->km_to, tol) : -1;
         }
         cut(drv, s->covered ? da : -1, db, &s->time_s, &s->fuel_l, &s->coast_km, &s->brake_km);
         cut(plan, pa, pb, &s->plan_time_s, &s->plan_fuel_l, &s->plan_coast_km, &s->plan_brake_km);

@@ -870,6 +870,10 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     assert_true(fabs(c->debrief[1].fuel_l - r.fuel_l) < 0.05);
     print_message("part results: %.0f s (timetable 540 s), %.2f km, delay %+.0f s\n", t.time_s, t.distance_km,
                   t.delay_s);
+    /* issue 26, finding 8: the part's plan to its arrival at Peñarroble, not its dwell there: a
+     * driver who follows the plan is as fast as it (not "31 s faster") */
+    print_message("part section: %.0f s against the plan's %.0f s\n", c->debrief[1].time_s, c->debrief[1].plan_time_s);
+    assert_true(fabs(c->debrief[1].time_s - c->debrief[1].plan_time_s) < 10);
     store_record_free(&r);
 }
 
