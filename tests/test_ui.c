@@ -849,6 +849,8 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     store_close(st);
     assert_non_null(strstr(r.options, ",\"part\":{\"from\":1,\"to\":2}}"));
     assert_int_equal(r.status, RUN_FINISHED);
+    /* issue 26, finding 7: "late" stored as the results count it (beyond the policy's tolerance) */
+    assert_int_equal(r.late_events, report_late_count(&c->sim, c->part_from, c->part_to, c->late_grace_s));
     assert_int_equal(r.ntiming, 1);
     assert_int_equal(r.timing[0].idx, 2);
     assert_true(r.timing[0].reached && r.timing[0].stopped);
