@@ -13,7 +13,7 @@ wait_for "clock starts with the first key" 10 || fail "the cab did not start"
 
 # 1: notch 5 as the plan does (it powers in notch 4-5 to about 100 km/h, coasts from km 2.9)
 $TM send-keys -t cab 5
-wait_for "arr 08:05:[0-9]+ [-+][0-9]+ s  target [0-9]+-[0-9]+ km/h" 5 || fail "no predicted arrival and target band"
+wait_for "arr 08:05:[0-9]+ [-+]?[0-9]+ s  target [0-9]+-[0-9]+ km/h" 5 || fail "no predicted arrival and target band"
 sleep 2
 screen | grep -q "RE-PLAN" && fail "re-planned while following the plan"
 

@@ -49,7 +49,7 @@ for p in "Villanueva de Prácticas" "Los Tejares del Monte" "Peñarroble" "Puert
     echo "$S" | grep -q "^ $p " || fail "timing point $p not listed"
 done
 # a section's line: time, time against the plan, fuel, fuel against the plan, what differed
-echo "$S" | grep -Eq '^ Los Tejares del Monte +6\.5 +[-+][0-9.]+ +[-+][0-9]+ +[0-9]+:[0-9]{2} +[-+][0-9]+s +[0-9]+\.[0-9]{2} +[-+][0-9]+\.[0-9]{2}  [a-z(]' \
+echo "$S" | grep -Eq '^ Los Tejares del Monte +6\.5 +[-+]?[0-9.]+ +[-+]?[0-9]+ +[0-9]+:[0-9]{2} +[-+]?[0-9]+s +[0-9]+\.[0-9]{2} +[-+]?[0-9]+\.[0-9]{2}  [a-z(]' \
     || fail "no section line for Los Tejares del Monte"
 keys Tab
 wait_for "speed and maximum speed.*- - plan speed" || fail "no plan speed over the driver's on the speed graph"

@@ -343,8 +343,11 @@ int cab_replan(Cab *c)
             && !(c->refused > 0 && fabs(r.delay_s - c->refused_delay_s) <= CAB_REPLAN_LAG_S)) {
             c->refused++;
             c->refused_delay_s = r.delay_s;
-            cab_log(c, 0, "re-plan refused: %s %s (%+.0f s) against %+.0f s before: checked again in %.0f s",
-                    l->stations[st].name, clk, r.delay_s, ref, CAB_REPLAN_HOLD_S);
+            char a[24], b[24];
+            report_signed(r.delay_s, 0, a, sizeof a);
+            report_signed(ref, 0, b, sizeof b);
+            cab_log(c, 0, "re-plan refused: %s %s (%s s) against %s s before: checked again in %.0f s",
+                    l->stations[st].name, clk, a, b, CAB_REPLAN_HOLD_S);
             c->replan_t_s = s->s.t_s - CAB_REPLAN_EVERY_S + CAB_REPLAN_HOLD_S;
             optimize_report_free(&r);
             return -1;
@@ -373,8 +376,10 @@ int cab_replan(Cab *c)
     c->replan_ms_max = fmax(c->replan_ms_max, c->replan_ms);
     c->replan_delay_s = c->live.delay_s;
     c->replan_stop = st;
-    cab_log(c, c->live.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%+.0f s), %.0f ms",
-            c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, c->live.delay_s, c->replan_ms);
+    char dl[24];
+    report_signed(c->live.delay_s, 0, dl, sizeof dl);
+    cab_log(c, c->live.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%s s), %.0f ms",
+            c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, dl, c->replan_ms);
     return 0;
 }
 

@@ -470,7 +470,9 @@ static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
     if (isfinite(g.eta_clock_s)) {
         double late = g.eta_clock_s - (n->has_arrive ? n->arrive_s : n->depart_s);
         fmt_clock(g.eta_clock_s, clk, sizeof clk);
-        n_b = snprintf(b, sizeof b, "arr %s %+.0f s", clk, late);
+        char lw[24];
+        report_signed(late, 0, lw, sizeof lw); /* no "-0 s" */
+        n_b = snprintf(b, sizeof b, "arr %s %s s", clk, lw);
         put(ui, row, col, late > c->late_grace_s ? UI_C_BAD : UI_C_GOOD, A_BOLD, "%s", b);
     }
     double lo = c->adv.kind != CAB_ADV_NONE ? c->adv.lo_kmh : fmax(0, g.target_kmh - CAB_BAND_KMH);

@@ -388,9 +388,9 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             field(ui, row, &x, 7, 0, "dep");
             continue;
         }
-        int late = tr->reached && tr->delay_s > c->late_grace_s;
+        int late = tr->reached && report_is_late(tr->delay_s, c->late_grace_s);
         if (tr->reached)
-            snprintf(cell, sizeof cell, "%+.1f", tr->delay_s / 60.0);
+            report_signed(tr->delay_s / 60.0, 1, cell, sizeof cell); /* no "-0.0" */
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, tr->reached ? (late ? UI_C_BAD : UI_C_GOOD) : 0, cell);
@@ -399,7 +399,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         else if (tr->reached && !tr->stopped)
             snprintf(cell, sizeof cell, "missed");
         else if (tr->stopped)
-            snprintf(cell, sizeof cell, "%+.0f", tr->stop_error_m);
+            report_signed(tr->stop_error_m, 0, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell);
@@ -409,8 +409,10 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         mss(d->time_s, cell, sizeof cell);
         field(ui, row, &x, 7, 0, cell);
         double dt = d->time_s - d->plan_time_s, df = d->fuel_l - d->plan_fuel_l;
-        if (isfinite(dt))
-            snprintf(cell, sizeof cell, "%+.0fs", dt);
+        if (isfinite(dt)) {
+            report_signed(dt, 0, cell, sizeof cell);
+            strncat(cell, "s", sizeof cell - strlen(cell) - 1);
+        }
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, 0, cell);
@@ -420,7 +422,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, 0, cell);
         if (isfinite(df))
-            snprintf(cell, sizeof cell, "%+.2f", df);
+            report_signed(df, 2, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, isfinite(df) ? (df > 0.005 ? UI_C_BAD : UI_C_GOOD) : 0, cell);
