@@ -956,11 +956,35 @@ static void test_advisory_brakes_to_the_platform_then_holds_and_departs(void **s
     assert_true(c->adv.notch >= 1);
 }
 
+/* Issue 26, finding 5: a re-plan on the move that disagrees with the last prediction for its stop
+ * by more than the re-plan lag is refused and said so; the same answer a second time is taken. */
+static void test_outlier_replan_is_refused_then_confirmed(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    cab_set_notch(c, 5);
+    for (int i = 0; i < 400 && cab_km(c) < 2.0; i++)
+        drive_on(c, 0.05);
+    assert_true(c->sim.s.v_ms > 5);
+    c->replan_stop = 1;          /* as if the last re-plan had said Los Tejares 200 s late */
+    c->replan_delay_s = 200;
+    assert_int_equal(cab_replan(c), -1);
+    assert_int_equal(c->replans, 0);
+    assert_int_equal(c->live.npts, 0); /* the ghost stays the plan */
+    assert_non_null(strstr(c->log[c->nlog - 1].text, "re-plan refused: Los Tejares del Monte"));
+    assert_non_null(strstr(c->log[c->nlog - 1].text, "against +200 s before"));
+    assert_int_equal(cab_replan(c), 0); /* the same answer again: taken */
+    assert_int_equal(c->replans, 1);
+    assert_true(fabs(c->replan_delay_s) < 60);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_pacing_at_rest_runs_the_clock_at_8x, fix_setup, fix_teardown),
         cmocka_unit_test(test_delay_words_and_signs_one_rule),
+        cmocka_unit_test_setup_teardown(test_outlier_replan_is_refused_then_confirmed, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_advisory_brakes_to_the_platform_then_holds_and_departs, fix_setup,
                                         fix_teardown),
         cmocka_unit_test_setup_teardown(test_pacing_under_power_keeps_real_time_times_compression, fix_setup,
