@@ -177,6 +177,14 @@ static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
     snprintf(b[n++], 64, "score %.1f =", p->score);
     snprintf(b[n++], 64, "base %.1f", base);
     snprintf(b[n++], 64, "+ fuel bonus %.1f", p->fuel_bonus);
+    if (p->fuel_bonus < 0.05 && isfinite(p->fuel_pct) && p->fuel_pct < 0) { /* less fuel, no bonus: why */
+        RunTotals t;
+        report_totals_part(&c->sim, c->part_from, c->part_to, &t);
+        const char *why = t.missed_stops > 0 ? "a missed stop"
+                        : report_late_count(&c->sim, c->part_from, c->part_to, c->late_grace_s) > 0 ? "late"
+                        : "within the policy's band";
+        snprintf(b[n - 1], 64, "+ fuel bonus 0.0 (none: %s)", why);
+    }
     /* the penalties that cost points one by one, then those at 0 named together ("- 0: late,
      * early, …", one item a name so they wrap): every part is shown */
     for (int i = 0; i < 9; i++)
