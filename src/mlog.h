@@ -1,4 +1,4 @@
-/* mlog.h — measured runs (logs): `time_s,km,speed_kmh,notch[,fuel_l]`, SPEC §3.
+/* mlog.h — measured runs (logs): `time_s,km,speed_kmh,notch[,fuel_l]`, docs/formats.md.
  *
  * Loading checks every row; it reports and repairs what a recorder really does:
  * gaps in time, repeated timestamps (dropped), and GPS jumps (km moving faster or
@@ -33,6 +33,20 @@
 #define MLOG_PROGRESS_ROWS 1000000 /* the progress callback is called every this many rows */
 
 typedef struct MlogRow { double time_s, km, speed_kmh, notch, fuel_l; } MlogRow;
+
+#define MLOG_GAP_S     5.0 /* an interval above this may be a gap ... */
+#define MLOG_GAP_RATIO 3.0 /* ... when it is also this many times the log's cadence */
+
+/* A gap in the recording is a hole in the log's own cadence: a recorder writing every 20 s
+ * (or every 0.1 km, 6-19 s apart, or every second and at every change of the notch) makes a
+ * sparse log, compared by interpolation, not a log of gaps.  The cadence is the longest
+ * interval so far that was not a gap (intervals between two samples at rest do not count:
+ * a stop is not a hole).  Feed the intervals in order. */
+typedef struct MlogCadence { double max_s; int n; } MlogCadence;
+
+/* Is the interval dt_s (after those fed before; rest: both its samples at rest) a gap?  The
+ * first interval in motion never is: it starts the cadence. */
+int mlog_gap_next(MlogCadence *c, double dt_s, int rest);
 
 /* Rest samples folded away between rows[after] and rows[after + 1] (both at rest). */
 typedef struct MlogRest {

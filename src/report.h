@@ -1,6 +1,6 @@
 /* report.h — the figures of a finished run, as text for people and as JSON
- * (SPEC §4 keys) for tools. */
-#ifndef ED_SRC_REPORT_H
+ * (the docs/formats.md keys) for tools. */
+#ifndef ED_SRC_REPORT_H /* not ED_REPORT_H: scores/report.h has that guard, and cmd_scores.c includes both */
 #define ED_SRC_REPORT_H
 
 #include "sim.h"
@@ -45,7 +45,7 @@ void report_text(FILE *fp, const Sim *sim, const char *controller, double score)
  * "part A – B, timetable H:MM:SS" line, and only its timing points, after from up to to. */
 void report_text_part(FILE *fp, const Sim *sim, int from, int to, const char *controller, double score);
 
-/* JSON object with the SPEC §4 `run --json` keys and the timing points.
+/* JSON object with the docs/formats.md `run --json` keys and the timing points.
  * Caller frees with cJSON_Delete. */
 cJSON *report_json(const Sim *sim, const char *controller, double score);
 

@@ -5,7 +5,7 @@
  *                every stop from the measured stop point) and checks it fits the line;
  *   wb_replay    runs every section with the log's notches by distance (a Controller
  *                that returns the log's notch at the head's km) and fills the compare
- *                figures (SPEC §4): speed RMSE, fit %, running time, fuel, worst stretches;
+ *                figures (docs/formats.md): speed RMSE, fit %, running time, fuel, worst stretches;
  *   wb_diagnose  (wb_diagnose.c) residual force from the smoothed measured speed,
  *                regressed on the signature of every effect not yet in the model;
  *   wb_fit       (wb_fit.c) output-error fit of an effect's parameters on speed, time, fuel.
@@ -24,7 +24,8 @@
 #define WB_MAX_WORST 5
 #define WB_STOP_KMH  MLOG_REST_KMH /* a sample slower than this is at rest (2 km/h) */
 #define WB_BYTIME_KMH 30.0 /* after a start, speeds are compared by time until the train first runs this fast */
-#define WB_GAP_S     5.0   /* a longer interval between rows is a gap: the replay restarts after it */
+#define WB_SPARSE_S  2.0   /* rows further apart than this: a sparse log (the departure between two rows) */
+/* a gap between rows (mlog_gap_next: a hole in the log's own cadence) restarts the replay after it */
 #define WB_TIMING_KMH 15.0 /* running times are compared where the train last ran this fast before a stop */
 
 /* One section: from rest (or the log's start) to the next rest (or the log's end). */
@@ -51,7 +52,7 @@ typedef struct WbStretch {
     int    nfeatures;
 } WbStretch;
 
-/* The compare figures (SPEC §4 `compare --json`). */
+/* The compare figures (docs/formats.md `compare --json`). */
 typedef struct WbFigures {
     double speed_rmse_kmh, fit_pct;
     double time_meas_s, time_model_s, time_error_s, time_error_pct;
@@ -70,9 +71,13 @@ typedef struct Wb {
     int          stalls_at_rest; /* rest runs seen */
     int          gaps_restarted; /* sections cut at a gap in the log */
     Sim          sim;        /* the model, built once; replays switch its effects (sim_set_effects) */
-    double      *traj;       /* scratch for a replay: km, v, t per step (3 doubles) */
+    double      *traj;       /* scratch for a replay: km, v, t, fuel per step (4 doubles) */
     int          traj_cap;
+    char         exclude[256]; /* effects left out of diagnose's candidates (comma-separated; "" none) */
 } Wb;
+
+/* 1 when effect name is in wb->exclude. */
+int wb_excluded(const Wb *wb, const char *name);
 
 typedef struct WbRun {
     WbFigures        fig;
@@ -126,7 +131,7 @@ typedef struct WbBin {
 #define WB_NFEATURES 6           /* tunnel, curve that matters, climb, descent, start, elsewhere */
 #define WB_GRADE_PERMILLE 5.0    /* a climb or descent: |gradient| at least this under the head */
 
-/* The radius below which a curve matters for train st: its resistance (Röckl, 000) is at least
+/* The radius below which a curve matters for train st: its resistance (Röckl, Rangelov) is at least
  * a tenth of the train's running resistance at 80 km/h (1126 m for the 592 at 135 t). */
 double wb_curve_matters_m(const Stock *st);
 
@@ -166,7 +171,7 @@ typedef struct WbCandidate {
 #define WB_MIMIC_R2        0.9  /* a candidate reproducing another's signature this well: not separable */
 #define WB_FAMILY_ALPHA    1e-3 /* family-wise error of the stepwise selection (Holm–Bonferroni) */
 
-/* A data check before physics (SPEC §4 diagnose `data_warnings`). */
+/* A data check before physics (docs/formats.md diagnose `data_warnings`). */
 typedef struct WbDataWarning {
     const char *kind;            /* "odometer_scale", "speed_scale", "channel_lag", "gaps" */
     char   message[200];
@@ -199,6 +204,7 @@ typedef struct WbDiagnosis {
     /* the residual along the run (for plots): per window, km and residual force kN */
     double *win_km, *win_res_kN;
     unsigned *win_support;           /* per window: bit e set where it supports effect_registry[e] */
+    double *win_v_kmh, *win_notch;   /* per window: mean (smoothed) speed, the notch at its start */
 } WbDiagnosis;
 
 /* Diagnose the model wb->opt against the log.  Returns 0 or -1 with err.
@@ -230,7 +236,10 @@ int  wb_fit(Wb *wb, const EffectInst *start, const char *pinned, WbFit *out, EdE
 #define WB_MAX_FREE 16
 #define WB_MAX_FIT_WARN 8
 #define WB_CORR_MAX 0.95  /* |correlation| above this between two parameters: unidentifiable */
-#define WB_NO_GAIN  0.98  /* speed RMSE after ≥ this × before: no_gain */
+#define WB_NO_GAIN  0.98  /* speed RMSE after ≥ this × before, and fuel error too: no_gain */
+#define WB_FUEL_GAIN_PCT 0.2 /* a fuel error under this % has nothing to gain */
+#define WB_FUEL_SIGMA_SHARE 0.005 /* a section's fuel residual: σ = this × its fuel + WB_FUEL_SIGMA_L */
+#define WB_FUEL_SIGMA_L 0.02
 
 /* One free parameter of a joint fit: parameter k of the effect named `effect`, shared by
  * every log (log −1) or of one log only (per-log wind, mass). */
@@ -241,7 +250,8 @@ typedef struct WbFree {
     int    at_bound;
 } WbFree;
 
-/* A fit warning (SPEC §4 fit --json `warnings`): kind "at_bound", "unidentifiable", "no_gain". */
+/* A fit warning (docs/formats.md fit --json `warnings`): kind "at_bound", "unidentifiable", "no_gain",
+ * "unphysical".  A fit with any is rejected: fit --write and calibrate --out refuse it unless --force. */
 typedef struct WbFitWarning {
     const char *kind;
     char   message[200];
@@ -270,8 +280,187 @@ typedef struct WbJointFit {
 int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int nfree, const char *target,
                  const char *pinned, WbJointFit *out, EdError *err);
 
+/* The stock's own train parameters (no effect on) of wb's model. */
+void wb_stock_params(const Wb *wb, TrainParams *own);
+
+/* 1, with why, when an effect of fx has values no real train of the stock's kind has
+ * (effects.h implausible). */
+int wb_implausible(const Wb *wb, const EffectSet *fx, char *why, size_t n);
+
 /* Pool per-log figures into one (RMSE over every sample, times and fuel summed). */
 void wb_figures_pool(const WbFigures *f, int n, WbFigures *out);
+
+/* ---- the fuel model against the fuel counter (wb_fuel.c) ---- */
+
+/* Fuel over a class of log intervals: model (the fuel model at the measured states) and
+ * counter, and the floor (3 σ of what the counter and the speed channel cannot resolve). */
+typedef struct WbFuelBin {
+    int    gear, notch;          /* notch 0: coasting or braking (idle fuel) */
+    double model_l, measured_l, error_pct, floor_l;
+    int    n;                    /* intervals */
+} WbFuelBin;
+
+/* The fuel figures (docs/formats.md, compare/diagnose `fuel`). */
+typedef struct WbFuel {
+    double model_l, measured_l, error_pct, floor_pct; /* model − measured, % of measured */
+    double resolution_l;         /* the counter's smallest increment */
+    WbFuelBin by_notch[2][STOCK_NOTCHES + 1]; /* moving: [gear − 1][notch] */
+    WbFuelBin idle;              /* at rest (dwell, signals) */
+    int    mismatch;             /* the total, a notch or the rest beyond its floor */
+    char   where[200];           /* "notch 6 +6.5 %, at rest +12.0 %" (measured over model), "" when none */
+} WbFuel;
+
+/* The fuel model with effects fx (NULL: wb->opt's) at the log's measured states against its
+ * fuel counter.  Returns 0, or -1 when the log has no fuel (or out of memory). */
+int wb_fuel_check(const Wb *wb, const EffectSet *fx, WbFuel *out);
+
+/* A fuel-side candidate: an effect probe whose fuel flow at the measured states differs from
+ * the model's, fitted alone to the interval residuals (weighted least squares). */
+typedef struct WbFuelCand {
+    const EffectDef *def;
+    int    probe;
+    char   probe_text[96];
+    double size, se;             /* in units of the probe (0: the model, 1: the probe) */
+    double explained_pct;        /* share of the weighted residual sum of squares */
+    double chi2_before, chi2_after; /* weighted sums of squares, over n intervals */
+    int    n, physical;
+    EffectInst inst;             /* the effect at the fitted size */
+    const char *param_key;       /* the parameter that size set */
+} WbFuelCand;
+
+/* Every registry effect not in fx with a fuel signature on this log (each probe a candidate),
+ * best first.  Returns how many (≤ max), -1 out of memory. */
+int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int max);
+
+/* ---- diagnose's decision and where it fails (wb_verdict.c) ---- */
+
+#define WB_FLOOR_NEAR    1.3  /* a speed error under this × the noise floor is near it */
+#define WB_FAR_UNEXPLAINED 2.0 /* an error this × the floor is unexplained even with no place named */
+#define WB_SCREEN_CLOSES 0.8  /* a screening fit closing this share of the excess over the floor is the verdict */
+#define WB_FUEL_EXPLAINS 90.0 /* a fuel candidate explaining this % of the fuel residual is a fuel verdict */
+#define WB_WHERE_KM      200  /* km bins at most (1 km each up to 200 km of line) */
+#define WB_WHERE_ALT     24   /* altitude bands at most */
+#define WB_WHERE_GRADE   6    /* gradient bands: < −10, −10…−5, −5…0, 0…5, 5…10, > 10 ‰ */
+#define WB_WHERE_CORR    8
+#define WB_WHERE_T       3.0  /* a speed/notch/altitude/gradient bin whose mean residual is this many
+                                 standard errors (the windows' spread) from 0 is named */
+#define WB_WHERE_KM_Z    4.5  /* a km bin this many robust standard deviations (of every km bin's mean)
+                                 from the line's median is named … */
+#define WB_WHERE_MIN_KN  0.5  /* a speed/notch/altitude/gradient bin is named with a mean of at least this */
+#define WB_LOCAL_MIN_KN  1.0  /* … and a local defect when its mean is at least this (0.75 kg/t on a 135 t
+                                 train: the stretch of poor track or slippery rail a driver would notice) */
+
+/* A candidate screened by fitting it: its speed RMSE after the fit and the [effects] line. */
+typedef struct WbScreen {
+    const EffectDef *def;
+    double rmse_kmh;
+    int    at_bound;
+    char   line[256];
+} WbScreen;
+
+/* One row of a "where" table: the diagnose windows (residual force, kN, + the real train
+ * pulls harder) in a km range, speed band, notch, altitude or gradient band. */
+typedef struct WbWhereBin {
+    char   label[40];
+    double from, to;             /* NAN for the notch rows */
+    int    n;
+    double mean_kN, rms_kN, t;   /* t: the mean in standard errors (windows' autocorrelation allowed for) */
+} WbWhereBin;
+
+typedef struct WbCorr { const char *variable; double r; } WbCorr;
+
+typedef struct WbWhere {
+    WbWhereBin by_km[WB_WHERE_KM];
+    int        nkm;
+    WbWhereBin by_speed[WB_NBANDS];
+    WbWhereBin by_notch[STOCK_NOTCHES + 2]; /* braking, coasting, notch 1 … 6 */
+    int        nnotch;
+    WbWhereBin by_altitude[WB_WHERE_ALT];
+    int        nalt;
+    WbWhereBin by_gradient[WB_WHERE_GRADE];
+    WbCorr     corr[WB_WHERE_CORR]; /* Pearson r of the residual with each variable, strongest first */
+    int        ncorr;
+    char       summary[400];   /* the bins named (|t| at the threshold), runs merged: "km 12–14 (−2.10 kN); …" */
+    int        local;          /* a km bin stands out (WB_WHERE_KM_Z): a defect local to a stretch */
+} WbWhere;
+
+/* Where the residual of diagnosis d is (the windows binned five ways) and what it follows. */
+void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w);
+
+typedef struct WbVerdict {
+    WbDiagnosis d;               /* the motion screen */
+    const char *verdict;         /* an effect, "none" or "unexplained" */
+    const char *side;            /* "motion", "fuel", "both", … */
+    double      rmse_kmh, floor_kmh, ratio;
+    int         far;             /* ratio > WB_FLOOR_NEAR */
+    WbScreen    scr[WB_MAX_CAND];
+    int         nscr;
+    int         has_fuel;
+    WbFuel      fuel;
+    WbFuelCand  fc[WB_MAX_CAND];
+    int         nfc;
+    int         has_where;
+    WbWhere     where;
+    const EffectDef *contradicted; /* the motion screen's verdict, set aside: it would put the fuel model off */
+    const EffectDef *unconfirmed;  /* … set aside: its fit is at a bound or gains nothing */
+    WbFit       confirm;         /* that confirming fit */
+} WbVerdict;
+
+/* Diagnose the log (the rules at the head of wb_verdict.c).  Returns 0 or -1 with err; free
+ * with wb_verdict_free. */
+int  wb_verdict(Wb *wb, WbVerdict *v, EdError *err);
+void wb_verdict_free(WbVerdict *v);
+
+/* ---- calibrate: the loop over one or more logs (wb_calibrate.c) ---- */
+
+#define WB_CAL_MAX_STEPS 6
+
+typedef struct WbCalStep {
+    char         verdict[24], how[16]; /* how: "diagnose", "small", "screen", "fuel" */
+    char         fitted[256];          /* the effects refitted jointly after it */
+    WbFigures    after;
+    WbFitWarning warn[WB_MAX_FIT_WARN];
+    int          nwarn;
+    EffectSet    fx[WB_MAX_LOGS];      /* each log's model after it */
+} WbCalStep;
+
+/* A verdict whose joint fit gained nothing (on speed or fuel): not taken. */
+typedef struct WbCalRejected {
+    char         verdict[24];
+    double       rmse_kmh;
+    WbFitWarning warn[WB_MAX_FIT_WARN];
+    int          nwarn;
+} WbCalRejected;
+
+typedef struct WbCalibration {
+    WbCalStep     step[WB_CAL_MAX_STEPS];
+    int           nsteps;
+    WbCalRejected rej[2 * WB_CAL_MAX_STEPS];
+    int           nrej;
+    const char   *stop;                /* why it stopped: "the noise floor", "a defective log", … */
+    WbFigures     before, after;       /* pooled over the logs */
+    WbFigures     after_log[WB_MAX_LOGS];
+    double        floor_kmh, target_kmh; /* the logs' pooled noise floor; WB_FLOOR_NEAR × it */
+    EffectSet     fx[WB_MAX_LOGS];     /* each log's final model */
+    EffectSet     out;                 /* the calibrated stock's effects: the shared ones refitted */
+    char          fitted[256];
+    char          refuse[300];         /* why the calibration is rejected ("" when it is not): a step's
+                                          fit warning, an implausible value (fit --write's rule) */
+} WbCalibration;
+
+/* Calibrate over the nlog workbenches wb (their opt: the model as given; fitted0 the effects
+ * already in it to refit at every step, comma-separated; hold: effects never fitted;
+ * log_wind[l]: log l records its own wind).  Fills c (see the head of wb_calibrate.c).  Each
+ * wb's model is left as calibrated.  Returns 0 or -1 with err. */
+int wb_calibrate(Wb **wb, int nlog, const char *hold, const char *fitted0, const int *log_wind, WbCalibration *c,
+                 EdError *err);
+
+/* 1 when name is one of the comma-separated names in list (NULL or "": none). */
+int wb_in_list(const char *list, const char *name);
+
+/* Add the parameters of e marked `fit` (not named choices, not in pinned) to fr as
+ * parameters of log `log` (−1: shared); returns the new count. */
+int wb_add_free(WbFree *fr, int n, const EffectInst *e, const char *pinned, int log);
 
 /* ---- the noise floor (wb_check.c) ---- */
 

@@ -1,6 +1,8 @@
 /* wb_compare.c — sections of a measured run, the replay controller, the compare figures. */
 #include "wb.h"
 
+#include "motion.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -42,7 +44,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
     wb->km = malloc((size_t)n * sizeof *wb->km);
     wb->sec = calloc((size_t)n / 2 + 2, sizeof *wb->sec);
     wb->traj_cap = (int)(l->length_km * 1000.0 / (opt->dx_km * 1000.0)) + 4096;
-    wb->traj = malloc((size_t)wb->traj_cap * 3 * sizeof *wb->traj);
+    wb->traj = malloc((size_t)wb->traj_cap * 4 * sizeof *wb->traj);
     if (!wb->km || !wb->sec || !wb->traj) {
         wb_close(wb);
         return ed_fail(err, lg->path, 0, "out of memory");
@@ -53,6 +55,14 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
     }
     for (int t = 0; t < n; t++)
         wb->km[t] = r[t].km;
+    unsigned char *gap_before = calloc((size_t)n + 1, 1); /* row t follows a gap (mlog_gap_next) */
+    if (!gap_before) {
+        wb_close(wb);
+        return ed_fail(err, lg->path, 0, "out of memory");
+    }
+    MlogCadence cad = {0, 0};
+    for (int t = 1; t < n; t++)
+        gap_before[t] = (unsigned char)mlog_gap_next(&cad, r[t].time_s - r[t - 1].time_s, at_rest(&r[t]) && at_rest(&r[t - 1]));
     /* sections: a run of rest rows, then rows until the next rest row */
     int i = 0;
     while (i < n) {
@@ -78,7 +88,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         }
         int j = i0 + 1, fast = 0, gap = 0;
         while (j < n && !(fast && at_rest(&r[j]))) {
-            if (r[j].time_s - r[j - 1].time_s > WB_GAP_S) {
+            if (gap_before[j]) {
                 gap = 1; /* the notches in a gap are unknown: the replay restarts after it */
                 break;
             }
@@ -92,7 +102,9 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         s->i0 = i0;
         s->i1 = i1;
         s->from_km = rest_end > a ? mlog_rest_km(lg, a, rest_end) : r[i0].km;
-        s->v0_kmh = r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
+        /* after a rest the model leaves from rest at the stop point, even when row i0 already
+         * moves (a sparse log): the replay finds when it left (wb_replay) */
+        s->v0_kmh = rest_end > a || r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
         s->ends_at_rest = j < n && !gap;
         if (s->ends_at_rest) {
             int b = j;
@@ -115,7 +127,7 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
          * reckoning from the stop point, exact over a few seconds) and the GPS km (right
          * in the long run), so the km of the first slow metres is not GPS noise; kept
          * monotone */
-        double k = s->from_km;
+        double k = s->v0_kmh <= 0 && r[i0].speed_kmh >= WB_STOP_KMH ? fmax(s->from_km, r[i0].km) : s->from_km;
         wb->km[i0] = k;
         for (int t = i0 + 1; t <= i1; t++) {
             double dt = r[t].time_s - r[t - 1].time_s;
@@ -130,10 +142,20 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
             wb->nsec++;
         i = j; /* after a gap: the next section starts at row j, moving (v0 = its speed) */
     }
+    free(gap_before);
     if (wb->nsec == 0) {
         wb_close(wb);
         return ed_fail(err, lg->path, lg->last_line, "no motion in the log: nothing to compare");
     }
+    return 0;
+}
+
+int wb_excluded(const Wb *wb, const char *name)
+{
+    size_t n = strlen(name);
+    for (const char *p = wb->exclude; (p = strstr(p, name)) != NULL; p += n)
+        if ((p == wb->exclude || p[-1] == ',') && (p[n] == 0 || p[n] == ','))
+            return 1;
     return 0;
 }
 
@@ -226,10 +248,17 @@ static void place(Sim *sim, double km, double v0_kmh)
     sim_place(sim, km, v0_kmh, 0);
 }
 
-static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj, WbStepFn fn, void *ctx)
+static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj, double *idle_lps, WbStepFn fn,
+                       void *ctx)
 {
     const WbSection *sec = &wb->sec[k];
-    ReplayCtl rc = {wb, sec->i0, sec->i1, sec->i0, sim->m.dx_m / 2000.0};
+    /* a section that ends at rest ends with the arrival: a traction notch on its first row at
+     * rest is the departure from there (a sparse log, or a trace's row at a stop, has no row
+     * between the arrival and the departure), not a control of this section */
+    int i1c = sec->i1;
+    if (sec->ends_at_rest && i1c > sec->i0 && wb->lg->rows[i1c].notch > 0)
+        i1c--;
+    ReplayCtl rc = {wb, sec->i0, i1c, sec->i0, sim->m.dx_m / 2000.0};
     Controller c = {.name = "replay", .decide = replay_decide, .self = &rc};
     place(sim, sec->from_km, sec->v0_kmh);
     double *tr = wb->traj;
@@ -237,6 +266,7 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
     tr[0] = sim->s.x_m / 1000.0;
     tr[1] = sim->s.v_ms * 3.6;
     tr[2] = 0;
+    tr[3] = 0;
     nt = 1;
     double limit_km = fmin(sec->to_km + 3.0, wb->line->length_km);
     res->status = 0;
@@ -255,9 +285,10 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
             fn(ctx, k, sim);
         t_last = sim->s.t_s;
         fuel_last = sim->s.fuel_l;
-        tr[3 * nt] = sim->s.x_m / 1000.0;
-        tr[3 * nt + 1] = sim->s.v_ms * 3.6;
-        tr[3 * nt + 2] = sim->s.t_s;
+        tr[4 * nt] = sim->s.x_m / 1000.0;
+        tr[4 * nt + 1] = sim->s.v_ms * 3.6;
+        tr[4 * nt + 2] = sim->s.t_s;
+        tr[4 * nt + 3] = sim->s.fuel_l;
         nt++;
         if (st == SIM_FINISHED)
             break;
@@ -274,11 +305,19 @@ static int run_section(Wb *wb, Sim *sim, int k, WbSectionResult *res, int *ntraj
     if (!sec->ends_at_rest) {
         /* time to the log's last km */
         for (int j = 1; j < nt; j++)
-            if (tr[3 * j] >= sec->to_km) {
-                double f = (sec->to_km - tr[3 * (j - 1)]) / fmax(tr[3 * j] - tr[3 * (j - 1)], 1e-12);
-                res->t_model_s = tr[3 * (j - 1) + 2] + f * (tr[3 * j + 2] - tr[3 * (j - 1) + 2]);
+            if (tr[4 * j] >= sec->to_km) {
+                double f = (sec->to_km - tr[4 * (j - 1)]) / fmax(tr[4 * j] - tr[4 * (j - 1)], 1e-12);
+                res->t_model_s = tr[4 * (j - 1) + 2] + f * (tr[4 * j + 2] - tr[4 * (j - 1) + 2]);
                 break;
             }
+    }
+    /* the idle fuel of the model at rest where it stopped (the measured fuel runs to row i1,
+     * after the arrival) */
+    *idle_lps = 0;
+    if (res->status == 0 && sim->s.at_rest) {
+        double f0 = sim->s.fuel_l;
+        sim_wait(sim, 1.0);
+        *idle_lps = sim->s.fuel_l - f0;
     }
     *ntraj = nt;
     return 0;
@@ -493,6 +532,65 @@ void wb_run_free(WbRun *run)
     memset(run, 0, sizeof *run);
 }
 
+/* The replay's trajectory tr (nt points of km, km/h, s, l, one per engine step) read as the log
+ * writer samples a model run (motion.h, runlog.c): inside a step the Hermite cubic through its
+ * ends, the fuel linear in time. */
+static MotionStep traj_step(const double *tr, int j)
+{
+    return (MotionStep){tr[4 * j] * 1000.0, tr[4 * j + 1] / 3.6, tr[4 * j + 2],
+                        tr[4 * (j + 1)] * 1000.0, tr[4 * (j + 1) + 1] / 3.6, tr[4 * (j + 1) + 2]};
+}
+
+/* At km: the model's time (s; NAN beyond where it came to rest, with speed 0) and speed. */
+static double traj_at_km(const double *tr, int nt, double km, double *v_kmh)
+{
+    int lo = 0, hi = nt - 1;
+    if (nt < 2 || km > tr[4 * hi] + 1e-12) {
+        *v_kmh = 0;
+        return NAN;
+    }
+    while (hi - lo > 1) { /* the step holding km: tr's km rises */
+        int mid = (lo + hi) / 2;
+        if (tr[4 * mid] < km)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    MotionStep m = traj_step(tr, lo);
+    double v;
+    double t = motion_at_x(&m, km * 1000.0, &v);
+    *v_kmh = v * 3.6;
+    return t;
+}
+
+/* At time t (s): the model's speed and fuel (at rest after its last point). */
+static void traj_at_time(const double *tr, int nt, double t, double *v_kmh, double *fuel_l)
+{
+    int lo = 0, hi = nt - 1;
+    if (nt < 2 || t >= tr[4 * hi + 2]) {
+        *v_kmh = tr[4 * hi + 1];
+        *fuel_l = tr[4 * hi + 3];
+        return;
+    }
+    if (t <= 0) {
+        *v_kmh = tr[1];
+        *fuel_l = tr[3];
+        return;
+    }
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (tr[4 * mid + 2] < t)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    MotionStep m = traj_step(tr, lo);
+    double x, v, dt = m.t1_s - m.t0_s;
+    motion_at_time(&m, t, &x, &v);
+    *v_kmh = v * 3.6;
+    *fuel_l = tr[4 * lo + 3] + (dt > 0 ? (t - m.t0_s) / dt : 1) * (tr[4 * (lo + 1) + 3] - tr[4 * lo + 3]);
+}
+
 int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn, void *ctx, EdError *err)
 {
     memset(run, 0, sizeof *run);
@@ -515,60 +613,65 @@ int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn,
         const WbSection *sec = &wb->sec[k];
         WbSectionResult *res = &run->sec[k];
         int nt;
-        run_section(wb, sim, k, res, &nt, fn, ctx);
+        double idle_lps;
+        run_section(wb, sim, k, res, &nt, &idle_lps, fn, ctx);
         const double *tr = wb->traj;
-        double t0 = lg->rows[sec->i0].time_s;
-        double sse = 0;
-        int j = 0, jt = 0, by_time = 1;
-        for (int i = sec->i0; i <= sec->i1; i++) {
-            double km = wb->km[i];
-            while (j + 1 < nt && tr[3 * (j + 1)] < km)
-                j++;
-            double vmod, tmodel;
-            if (j + 1 < nt) {
-                double x0 = tr[3 * j], x1 = tr[3 * (j + 1)];
-                double f = x1 > x0 ? (km - x0) / (x1 - x0) : 1;
-                if (f < 0)
-                    f = 0;
-                if (f > 1)
-                    f = 1;
-                /* uniformly accelerated inside a step: v² linear in x, t from the mean speed */
-                double v0 = tr[3 * j + 1], v1 = tr[3 * (j + 1) + 1];
-                double e = v0 * v0 + f * (v1 * v1 - v0 * v0);
-                vmod = sqrt(e > 0 ? e : 0);
-                double t0 = tr[3 * j + 2], t1 = tr[3 * (j + 1) + 2];
-                tmodel = v0 + vmod > 1e-6 ? t0 + 2.0 * f * (x1 - x0) * 1000.0 / ((v0 + vmod) / 3.6) : t0;
-                if (tmodel > t1)
-                    tmodel = t1;
-            } else { /* beyond where the model came to rest */
-                vmod = 0;
-                tmodel = NAN;
+        const MlogRow *r = lg->rows;
+        double t0 = r[sec->i0].time_s;
+        /* the model's clock against the log's: a section from rest whose row i0 already moves,
+         * seconds after the last row at rest (a sparse log), left between the two: when the model,
+         * from rest, first runs at row i0's speed.  In a dense log the departure is row i0 (a
+         * shift of the clock there would hide a slow start: starting resistance). */
+        double t_off = 0;
+        if (sec->v0_kmh <= 0 && r[sec->i0].speed_kmh > 0 && sec->i0 > 0 && t0 - r[sec->i0 - 1].time_s > WB_SPARSE_S) {
+            double lo = 0, hi = sec->i0 > 0 ? t0 - r[sec->i0 - 1].time_s : 0, v, f;
+            traj_at_time(tr, nt, hi, &v, &f);
+            if (v <= r[sec->i0].speed_kmh)
+                lo = hi;
+            for (int it = 0; it < 60 && hi - lo > 1e-9; it++) {
+                double mid = 0.5 * (lo + hi);
+                traj_at_time(tr, nt, mid, &v, &f);
+                if (v < r[sec->i0].speed_kmh)
+                    lo = mid;
+                else
+                    hi = mid;
             }
-            double vm = lg->rows[i].speed_kmh;
+            t_off = 0.5 * (lo + hi);
+        }
+        double sse = 0;
+        int by_time = 1;
+        for (int i = sec->i0; i <= sec->i1; i++) {
+            double vmod, tmodel = traj_at_km(tr, nt, wb->km[i], &vmod); /* NAN beyond where the model came to rest */
+            double vm = r[i].speed_kmh;
             if (by_time) {
                 /* the first slow metres of a start: compared at the same time after the
                  * start, since there a metre of km error is a large speed difference */
                 if (vm >= WB_BYTIME_KMH)
                     by_time = 0;
                 else if (sec->v0_kmh <= 0) {
-                    double te = lg->rows[i].time_s - t0;
-                    while (jt + 1 < nt && tr[3 * (jt + 1) + 2] < te)
-                        jt++;
-                    if (jt + 1 < nt) {
-                        double ta = tr[3 * jt + 2], tb = tr[3 * (jt + 1) + 2];
-                        double f = tb > ta ? (te - ta) / (tb - ta) : 1;
-                        vmod = tr[3 * jt + 1] + (f < 0 ? 0 : f > 1 ? 1 : f) * (tr[3 * (jt + 1) + 1] - tr[3 * jt + 1]);
-                    }
+                    double fuel;
+                    traj_at_time(tr, nt, r[i].time_s - t0 + t_off, &vmod, &fuel);
                 }
             }
             run->v_model_kmh[i] = vmod;
-            run->dt_model_s[i] = tmodel - (lg->rows[i].time_s - t0);
+            run->dt_model_s[i] = tmodel - t_off - (r[i].time_s - t0);
             double e = vmod - vm;
             sse += e * e;
             se += e * e;
             sy += vm;
             syy += vm * vm;
             cnt++;
+        }
+        /* fuel over the rows' interval [i0, i1] on both sides: the model's counter at those
+         * times (idling at rest after its stop) */
+        {
+            double v, f_a, f_b, t_b = r[sec->i1].time_s - t0 + t_off;
+            traj_at_time(tr, nt, t_off, &v, &f_a);
+            traj_at_time(tr, nt, t_b, &v, &f_b);
+            if (t_b > tr[4 * (nt - 1) + 2])
+                f_b += idle_lps * (t_b - tr[4 * (nt - 1) + 2]);
+            res->fuel_model_l = f_b - f_a;
+            res->t_model_s -= t_off;
         }
         res->n = sec->i1 - sec->i0 + 1;
         res->rmse_kmh = sqrt(sse / res->n);

@@ -1,4 +1,4 @@
-/* ecodrive batch — many headless runs in one process, in parallel (SPEC §4, issue 16).
+/* ecodrive batch — many headless runs in one process, in parallel (docs/formats.md, issue 16).
  *
  * The jobs file is read and checked first (a bad row becomes that job's error); each line and
  * stock named is loaded once and shared, read-only, by the threads that run its jobs; the
@@ -361,7 +361,7 @@ static int read_jobs(Batch *b)
 
 /* ---- running ---- */
 
-/* The JSON line of a job that did not run: job, error, the SPEC §4 keys as null. */
+/* The JSON line of a job that did not run: job, error, the the docs/formats.md keys as null. */
 static char *error_line(const BatchJob *j)
 {
     static const char *const keys[] = {"time_s", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "score", "delay_s",
@@ -452,7 +452,7 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     Sim *sim = slot_sim(slots, next_evict, j->setup, &opt, &err, s);
     RunJob rj = {&s->rs.line, &s->rs.stock, &opt, j->script ? &sc : NULL, &j->dp, NULL, b->a.driver,
                  b->a.db_path, b->a.policy_path, memo_plan, &b->plans, b->policy_ok ? &b->policy : NULL,
-                 b->a.driver ? &b->store_mu : NULL, sim};
+                 b->a.driver ? &b->store_mu : NULL, sim, NULL, 0};
     RunDone d;
     if (!sim || run_job(&rj, &d, &err) < 0) {
         script_free(&sc);

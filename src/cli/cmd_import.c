@@ -14,7 +14,7 @@ static const char import_help[] =
     "usage: ecodrive import ttobench TRACK.json --out DIR [options]\n"
     "       ecodrive import railml FILE.xml --out DIR [options]\n"
     "\n"
-    "Makes a line directory (SPEC §3: line.ini, profile.csv, speed.csv, stations.csv,\n"
+    "Makes a line directory (docs/formats.md: line.ini, profile.csv, speed.csv, stations.csv,\n"
     "curves.csv, tunnels.csv where the track has them, and a README.md saying what came\n"
     "from the file and what was added) of a TTOBench track file.  TTOBench tracks have no\n"
     "timetable: each section's running time is the flatout driver's with --stock plus\n"
@@ -91,8 +91,7 @@ static EdStatus format_arg(const char *cmd, const char *help, int argc, char **a
         return ED_BAD_USAGE;
     }
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-        fputs(help, stdout);
-        fputs(setup_help, stdout);
+        setup_print_help(stdout, cmd, help, setup_help);
         return ED_DONE;
     }
     int railml = strcmp(cmd, "import") == 0 && strcmp(argv[1], "railml") == 0;
@@ -198,10 +197,9 @@ EdStatus cmd_export(int argc, char **argv)
     char buf[ED_ERR_FILE];
     const char *kind = rs.line_arg ? "lines" : "stock", *arg = rs.line_arg ? rs.line_arg : rs.stock_arg;
     const char *dir = setup_resolve(arg, kind, buf, sizeof buf);
-    struct stat stt;
-    if (stat(dir, &stt) != 0 || !S_ISDIR(stt.st_mode)) {
-        fprintf(stderr, "ecodrive: %s '%s' not found (a directory, or an id under %s/)\n",
-                rs.line_arg ? "line" : "stock", arg, kind);
+    if (!setup_is_data_dir(dir, kind)) {
+        char why[ED_ERR_MSG];
+        fprintf(stderr, "ecodrive: %s\n", setup_not_found(arg, kind, why, sizeof why));
         return ED_BAD_USAGE;
     }
     int r;

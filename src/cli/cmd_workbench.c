@@ -1,5 +1,6 @@
 /* ecodrive compare | diagnose | fit — the model workbench (wb.h) on the command line. */
 #include "commands.h"
+#include "json_error.h"
 #include "../../ui/plot.h"
 #include "../jsonutil.h"
 #include "../script.h"
@@ -23,19 +24,19 @@
 
 #define WB_STEP_NOTE "  (the workbench steps at --dx 0.002 km with mass points every 10 m unless --dx/--nx are given)\n"
 static const char compare_help[] =
-    "usage: ecodrive compare LOG --line L --stock S [options]\n"
+    "usage: ecodrive compare LOG [--line L] [--stock S] [options]\n"
     "\n"
     "Replays the log's notches by distance through the model, restarting at every stop\n"
     "from the measured stop point, and reports speed RMSE, fit %, running-time error per\n"
     "section and overall, fuel error (when the log has fuel_l) and the worst stretches\n"
     "with what the track has there.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --trace F             measured and model side by side at every log row (CSV)\n"
     "  --plot F              speed and error along km, tunnels and curves marked (.png .svg .pdf)\n"
     WB_STEP_NOTE;
 static const char diagnose_help[] =
-    "usage: ecodrive diagnose LOG --line L --stock S [options]\n"
+    "usage: ecodrive diagnose LOG [--line L] [--stock S] [options]\n"
     "\n"
     "Estimates the residual force along the run from the smoothed measured speed, regresses\n"
     "it on the signature of every effect not yet in the model and ranks them by the share\n"
@@ -43,19 +44,27 @@ static const char diagnose_help[] =
     "candidate explains a significant share.  The speed error left is set against the\n"
     "log's noise floor; far above it with no candidate, each candidate is screened by a fit.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --plot F              residual force along km, tunnels and curves shaded, the windows\n"
     "                        supporting the leading candidates (.png .svg .pdf)\n"
+    "  --exclude NAME[,NAME] leave these effects out of the candidates (the library as it was\n"
+    "                        before you wrote them: see docs/workbench.md)\n"
+    "\n"
+    "With fuel_l in the log the fuel model is checked too, at the measured states: fuel by\n"
+    "gear and notch and at rest against the counter's floor, and every effect with a fuel\n"
+    "signature fitted to it.  Verdicts: an effect, `none`, or `unexplained` (far above the\n"
+    "floor, a local defect, or a fuel mismatch that nothing in the library closes) with the\n"
+    "residual by km, speed, notch, altitude and gradient and what it correlates with.\n"
     WB_STEP_NOTE;
 static const char fit_help[] =
-    "usage: ecodrive fit LOG --line L --stock S --effect NAME[=K:V,…] [options]\n"
+    "usage: ecodrive fit LOG [--line L] [--stock S] --effect NAME[=K:V,…] [options]\n"
     "\n"
     "Estimates the parameters of the effect named by the last --effect (output-error fit\n"
     "on speed, running time and fuel); parameters given as K:V stay fixed, a curve formula\n"
     "not given is chosen by the fit.  Prints them with their uncertainty, the compare\n"
     "figures before and after, and the [effects] line to add to the stock.\n"
     "\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n"
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --write DIR           write a copy of the stock with the [effects] line to DIR\n"
     "                        (name DIR after the stock, e.g. fitted/592, so logs still match)\n"
     "  --plot F              measured, model before and after, and the errors (.png .svg .pdf)\n"
@@ -67,9 +76,10 @@ static const char fit_help[] =
 
 typedef struct WbArgs {
     RunSetup rs;
-    const char *log, *trace, *plot, *write;
+    const char *log, *trace, *plot, *write, *exclude;
     char hold[256];              /* fit --hold NAME,… */
     int json, dx_given, nx_given;
+    int force;                   /* fit --write of a rejected fit all the same */
     Mlog lg;
     Wb wb;
 } WbArgs;
@@ -85,11 +95,13 @@ static const SetupOpt compare_opts[] = {
 static const SetupOpt diagnose_opts[] = {
     {"json", 0, offsetof(WbArgs, json), NULL},
     {"plot", 1, offsetof(WbArgs, plot), NULL},
+    {"exclude", 1, offsetof(WbArgs, exclude), NULL},
 };
 static const SetupOpt fit_opts[] = {
     {"json", 0, offsetof(WbArgs, json), NULL},
     {"plot", 1, offsetof(WbArgs, plot), NULL},
     {"write", 1, offsetof(WbArgs, write), NULL},
+    {"force", 0, offsetof(WbArgs, force), NULL},
     {"hold", 1, 0, add_hold},
 };
 
@@ -97,7 +109,7 @@ static const SetupOpt fit_opts[] = {
 static EdStatus close_written(FILE *fp, const char *path)
 {
     if (fclose(fp) != 0) {
-        fprintf(stderr, "%s:0: write error\n", path);
+        fprintf(stderr, "%s: write error\n", path);
         return ED_FAILED;
     }
     return ED_GO_ON;
@@ -233,6 +245,159 @@ static void figures_text(FILE *fp, const char *title, const WbFigures *f)
     if (isfinite(f->fuel_error_l))
         fprintf(fp, "   fuel %+.2f l (%+.2f %%)", f->fuel_error_l, f->fuel_error_pct);
     fputc('\n', fp);
+}
+
+/* The fuel block (docs/formats.md `fuel`): the fuel model at the measured states. */
+#define F(key, kind, m) ED_JSON_FIELD(WbFuel, key, kind, m)
+static const EdJsonField fuel_fields[] = {
+    F("error_pct", ED_JSON_NUM, error_pct), F("floor_pct", ED_JSON_NUM, floor_pct), F("model_l", ED_JSON_NUM, model_l),
+    F("measured_l", ED_JSON_NUM, measured_l), F("resolution_l", ED_JSON_NUM, resolution_l),
+};
+#undef F
+#define F(key, kind, m) ED_JSON_FIELD(WbFuelBin, key, kind, m)
+static const EdJsonField fuel_bin_fields[] = {
+    F("model_l", ED_JSON_NUM, model_l), F("measured_l", ED_JSON_NUM, measured_l),
+    F("error_pct", ED_JSON_NUM, error_pct), F("floor_l", ED_JSON_NUM, floor_l),
+};
+static const EdJsonField fuel_notch_fields[] = {F("gear", ED_JSON_INT, gear), F("notch", ED_JSON_INT, notch)};
+#undef F
+
+static cJSON *fuel_json(const WbFuel *f)
+{
+    cJSON *o = cJSON_CreateObject();
+    ed_json_put_fields(o, f, fuel_fields, ED_JSON_NFIELDS(fuel_fields), 0, 0);
+    cJSON *bn = cJSON_AddArrayToObject(o, "by_notch");
+    for (int g = 0; g < 2; g++)
+        for (int k = 0; k <= STOCK_NOTCHES; k++) {
+            const WbFuelBin *b = &f->by_notch[g][k];
+            if (!b->n)
+                continue;
+            cJSON *x = cJSON_CreateObject();
+            ed_json_put_fields(x, b, fuel_notch_fields, ED_JSON_NFIELDS(fuel_notch_fields), 0, 0);
+            ed_json_put_fields(x, b, fuel_bin_fields, ED_JSON_NFIELDS(fuel_bin_fields), 0, 0);
+            cJSON_AddItemToArray(bn, x);
+        }
+    ed_json_put_fields(cJSON_AddObjectToObject(o, "idle"), &f->idle, fuel_bin_fields, ED_JSON_NFIELDS(fuel_bin_fields), 0, 0);
+    cJSON_AddBoolToObject(o, "mismatch", f->mismatch);
+    cJSON_AddStringToObject(o, "where", f->where);
+    return o;
+}
+
+static void fuel_text(FILE *fp, const WbFuel *f)
+{
+    fprintf(fp, "\nfuel model at the measured states (the counter's resolution %.3g l; floor: 3 σ):\n", f->resolution_l);
+    fprintf(fp, "  gear notch     model l  measured l   model−meas   floor\n");
+    for (int g = 0; g < 2; g++)
+        for (int k = 0; k <= STOCK_NOTCHES; k++) {
+            const WbFuelBin *b = &f->by_notch[g][k];
+            if (b->n)
+                fprintf(fp, "  %4d %5d  %10.2f  %10.2f   %+7.2f %%   ±%.2f l%s\n", b->gear, b->notch, b->model_l,
+                        b->measured_l, b->error_pct, b->floor_l,
+                        fabs(b->model_l - b->measured_l) > b->floor_l ? "  beyond the floor" : "");
+        }
+    if (f->idle.n)
+        fprintf(fp, "  at rest     %10.2f  %10.2f   %+7.2f %%   ±%.2f l%s\n", f->idle.model_l, f->idle.measured_l,
+                f->idle.error_pct, f->idle.floor_l,
+                fabs(f->idle.model_l - f->idle.measured_l) > f->idle.floor_l ? "  beyond the floor" : "");
+    fprintf(fp, "  total       %10.2f  %10.2f   %+7.2f %%   ±%.2f %%: %s%s\n", f->model_l, f->measured_l, f->error_pct,
+            f->floor_pct, f->mismatch ? "the fuel model is off" : "within the floor",
+            f->mismatch && f->where[0] ? " (measured over model: " : "");
+    if (f->mismatch && f->where[0])
+        fprintf(fp, "%s)\n", f->where);
+}
+
+static cJSON *fuel_cand_json(const WbFuelCand *c)
+{
+    cJSON *x = cJSON_CreateObject();
+    cJSON_AddStringToObject(x, "effect", c->def->name);
+    cJSON_AddStringToObject(x, "probe", c->probe_text);
+    cJSON_AddItemToObject(x, "explained_pct", ed_json_num_item(c->explained_pct, 0));
+    cJSON_AddItemToObject(x, "estimate", ed_json_num_item(c->size, 0));
+    cJSON_AddItemToObject(x, "estimate_se", ed_json_num_item(c->se, 0));
+    cJSON_AddBoolToObject(x, "physical", c->physical);
+    cJSON *p = cJSON_AddObjectToObject(x, "params");
+    for (int k = 0; k < c->def->nparams; k++)
+        cJSON_AddItemToObject(p, c->def->params[k].key, ed_json_num_item(c->inst.p[k], 0));
+    return x;
+}
+
+static cJSON *where_bins_json(const WbWhereBin *b, int n)
+{
+    cJSON *a = cJSON_CreateArray();
+    for (int i = 0; i < n; i++) {
+        if (!b[i].n)
+            continue;
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "label", b[i].label);
+        if (isfinite(b[i].from) || isinf(b[i].from)) {
+            cJSON_AddItemToObject(x, "from", ed_json_num_item(b[i].from, 0));
+            cJSON_AddItemToObject(x, "to", ed_json_num_item(b[i].to, 0));
+        }
+        cJSON_AddNumberToObject(x, "windows", b[i].n);
+        cJSON_AddItemToObject(x, "mean_kN", ed_json_num_item(b[i].mean_kN, 0));
+        cJSON_AddItemToObject(x, "rms_kN", ed_json_num_item(b[i].rms_kN, 0));
+        cJSON_AddItemToObject(x, "t", ed_json_num_item(b[i].t, 0));
+        cJSON_AddItemToArray(a, x);
+    }
+    return a;
+}
+
+/* diagnose's `where` (docs/formats.md). */
+static cJSON *where_json(const WbWhere *w)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "by_km", where_bins_json(w->by_km, w->nkm));
+    cJSON_AddItemToObject(o, "by_speed", where_bins_json(w->by_speed, WB_NBANDS));
+    cJSON_AddItemToObject(o, "by_notch", where_bins_json(w->by_notch, w->nnotch));
+    cJSON_AddItemToObject(o, "by_altitude", where_bins_json(w->by_altitude, w->nalt));
+    cJSON_AddItemToObject(o, "by_gradient", where_bins_json(w->by_gradient, WB_WHERE_GRADE));
+    cJSON *c = cJSON_AddArrayToObject(o, "correlates");
+    for (int i = 0; i < w->ncorr; i++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "variable", w->corr[i].variable);
+        cJSON_AddNumberToObject(x, "r", w->corr[i].r);
+        cJSON_AddItemToArray(c, x);
+    }
+    cJSON_AddStringToObject(o, "summary", w->summary);
+    return o;
+}
+
+/* A where table as text; with most > 0 only the bins named (|t| ≥ thr) and the `most` largest |t|. */
+static void where_bins_text(FILE *fp, const char *title, const WbWhereBin *b, int n, double thr, int most)
+{
+    double cut = 0;
+    if (most > 0 && n > most) { /* the most-th largest |t| */
+        double top[16] = {0};
+        for (int i = 0; i < n; i++) {
+            double t = b[i].n ? fabs(b[i].t) : 0;
+            for (int k = 0; k < most && k < 16; k++)
+                if (t > top[k]) {
+                    memmove(top + k + 1, top + k, (size_t)(most - k - 1) * sizeof *top);
+                    top[k] = t;
+                    break;
+                }
+        }
+        cut = top[most - 1];
+    }
+    fprintf(fp, "  %s%s:\n", title, cut > 0 ? " (the bins that stand out most)" : "");
+    for (int i = 0; i < n; i++)
+        if (b[i].n && (cut == 0 || fabs(b[i].t) >= fmin(cut, thr)))
+            fprintf(fp, "    %-22s %5d windows  mean %+6.2f kN  rms %5.2f kN  t %+6.1f%s\n", b[i].label, b[i].n,
+                    b[i].mean_kN, b[i].rms_kN, b[i].t, fabs(b[i].t) >= thr ? "  <" : "");
+}
+
+static void where_text(FILE *fp, const WbWhere *w)
+{
+    fprintf(fp, "\nwhere it fails (residual force per 4 s window, + = the real train pulls harder; < : named):\n");
+    where_bins_text(fp, "by km (t: robust z against every km's mean)", w->by_km, w->nkm, WB_WHERE_KM_Z, 5);
+    where_bins_text(fp, "by speed", w->by_speed, WB_NBANDS, WB_WHERE_T, 0);
+    where_bins_text(fp, "by notch", w->by_notch, w->nnotch, WB_WHERE_T, 0);
+    where_bins_text(fp, "by altitude", w->by_altitude, w->nalt, WB_WHERE_T, 0);
+    where_bins_text(fp, "by gradient", w->by_gradient, WB_WHERE_GRADE, WB_WHERE_T, 0);
+    fprintf(fp, "  the residual follows (Pearson r):");
+    for (int i = 0; i < w->ncorr && i < 4; i++)
+        fprintf(fp, "%s %s %+.2f", i ? "," : "", w->corr[i].variable, w->corr[i].r);
+    fprintf(fp, "\n  in short: %s\n", w->summary[0] ? w->summary : "no bin stands out");
 }
 
 static void model_text(FILE *fp, const SimOptions *o)
@@ -388,7 +553,7 @@ static EdStatus write_trace(const char *path, const Wb *wb, const WbRun *run)
 {
     FILE *fp = fopen(path, "w");
     if (!fp) {
-        fprintf(stderr, "%s:0: cannot write: %s\n", path, strerror(errno));
+        fprintf(stderr, "%s: cannot write: %s\n", path, strerror(errno));
         return ED_FAILED;
     }
     fprintf(fp, "section,time_s,km,notch,speed_kmh,model_speed_kmh,error_kmh,model_time_error_s\n");
@@ -445,6 +610,9 @@ EdStatus cmd_compare(int argc, char **argv)
         wb_error_tables(wb, &run, band, feat);
         cJSON_AddItemToObject(o, "by_speed", bins_json(band, WB_NBANDS, 1));
         cJSON_AddItemToObject(o, "by_feature", bins_json(feat, WB_NFEATURES, 0));
+        WbFuel fu;
+        if (wb_fuel_check(wb, NULL, &fu) == 0)
+            cJSON_AddItemToObject(o, "fuel", fuel_json(&fu));
         cJSON *lg = cJSON_AddObjectToObject(o, "log");
         cJSON_AddNumberToObject(lg, "gaps", a.lg.gaps);
         cJSON_AddNumberToObject(lg, "repeated_timestamps", a.lg.repeats);
@@ -479,6 +647,9 @@ EdStatus cmd_compare(int argc, char **argv)
         wb_error_tables(wb, &run, band, feat);
         bins_text(stdout, "error by measured speed", band, WB_NBANDS, 0);
         bins_text(stdout, "error by feature (at the head)", feat, WB_NFEATURES, 1);
+        WbFuel fu;
+        if (wb_fuel_check(wb, NULL, &fu) == 0)
+            fuel_text(stdout, &fu);
         printf("\nwhere the model fails (mean model − measured speed):\n");
         if (run.nworst == 0)
             printf("  nowhere by more than 0.05 km/h on average\n");
@@ -511,44 +682,6 @@ static char *mask_names(unsigned m, char *buf, size_t n)
         if (m & (1u << e))
             snprintf(buf + strlen(buf), n - strlen(buf), "%s%s", buf[0] ? ", " : "", effect_registry[e]->name);
     return buf;
-}
-
-#define WB_FLOOR_NEAR 1.3 /* a speed error under this × the noise floor is near it */
-
-/* A candidate screened by fitting it (diagnose, when the error is far above the floor and
- * no candidate qualifies): its speed RMSE after the fit and the [effects] line. */
-typedef struct Screen {
-    const EffectDef *def;
-    double rmse_kmh;
-    char   line[256];
-} Screen;
-
-static int screen_cmp(const void *a, const void *b)
-{
-    double x = ((const Screen *)a)->rmse_kmh, y = ((const Screen *)b)->rmse_kmh;
-    return (x > y) - (x < y);
-}
-
-/* Fit every candidate of d at its defaults in turn; sorted by the error after, best first.
- * Returns how many, or -1 with err. */
-static int screen(Wb *wb, const WbDiagnosis *d, Screen *out, EdError *err)
-{
-    int n = 0;
-    for (int c = 0; c < d->ncand; c++) {
-        EffectInst start;
-        char why[256];
-        if (effect_parse(d->cand[c].def->name, "", &start, why, sizeof why) < 0)
-            continue;
-        WbFit f;
-        if (wb_fit(wb, &start, "", &f, err) < 0)
-            return -1;
-        out[n].def = start.def;
-        out[n].rmse_kmh = f.after.speed_rmse_kmh;
-        ed_strlcpy(out[n].line, f.line, sizeof out[n].line);
-        n++;
-    }
-    qsort(out, (size_t)n, sizeof *out, screen_cmp);
-    return n;
 }
 
 /* diagnose --plot: the residual force per window along km (tunnels and curves shaded) and,
@@ -610,34 +743,45 @@ EdStatus cmd_diagnose(int argc, char **argv)
     EdStatus rc = start(&a, "diagnose", diagnose_help, argc, argv);
     if (rc != ED_GO_ON)
         return rc;
-    WbDiagnosis d;
+    WbVerdict v;
     EdError err;
-    if (wb_diagnose(&a.wb, &d, &err) < 0)
-        return failed_all(&a, &err);
-    Screen scr[WB_MAX_CAND];
-    int nscr = 0;
-    double floor_kmh = wb_noise_floor_kmh(&a.lg), rmse_kmh = NAN;
-    WbRun run0;
-    if (wb_replay(&a.wb, NULL, 0, &run0, NULL, NULL, &err) < 0) {
-        wb_diagnosis_free(&d);
-        return failed_all(&a, &err);
+    if (a.exclude) {
+        char buf[256], *save = NULL;
+        ed_strlcpy(buf, a.exclude, sizeof buf);
+        for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save))
+            if (!effect_find(t)) {
+                fprintf(stderr, "ecodrive diagnose: --exclude: unknown effect '%s'\n", t);
+                free_all(&a);
+                return ED_BAD_USAGE;
+            }
+        ed_strlcpy(a.wb.exclude, a.exclude, sizeof a.wb.exclude);
     }
-    rmse_kmh = run0.fig.speed_rmse_kmh;
-    wb_run_free(&run0);
-    double ratio = rmse_kmh / floor_kmh;
-    int far = isfinite(ratio) && ratio > WB_FLOOR_NEAR;
-    if (far && !d.defective && !strcmp(d.verdict, "none") && (nscr = screen(&a.wb, &d, scr, &err)) < 0) {
-        wb_diagnosis_free(&d);
+    if (wb_verdict(&a.wb, &v, &err) < 0)
         return failed_all(&a, &err);
-    }
+    WbDiagnosis d = v.d;
+    const WbScreen *scr = v.scr;
+    int nscr = v.nscr;
+    double floor_kmh = v.floor_kmh, rmse_kmh = v.rmse_kmh, ratio = v.ratio;
+    int far = v.far;
     if (a.plot && diagnose_plot(a.plot, &a.wb, &d) != ED_GO_ON) {
-        wb_diagnosis_free(&d);
+        wb_verdict_free(&v);
         free_all(&a);
         return ED_FAILED;
     }
     if (a.json) {
         cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "verdict", d.verdict);
+        cJSON_AddStringToObject(o, "verdict", v.verdict);
+        cJSON_AddStringToObject(o, "side", v.side);
+        cJSON_AddStringToObject(o, "motion_verdict", d.verdict);
+        if (v.contradicted || v.unconfirmed)
+            cJSON_AddStringToObject(o, "set_aside", (v.contradicted ? v.contradicted : v.unconfirmed)->name);
+        if (v.has_fuel)
+            cJSON_AddItemToObject(o, "fuel", fuel_json(&v.fuel));
+        cJSON *fc = cJSON_AddArrayToObject(o, "fuel_ranking");
+        for (int q = 0; q < v.nfc; q++)
+            cJSON_AddItemToArray(fc, fuel_cand_json(&v.fc[q]));
+        if (v.has_where || getenv("ECODRIVE_WB_WHERE"))
+            cJSON_AddItemToObject(o, "where", where_json(&v.where));
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         cJSON_AddItemToObject(o, "speed_rmse_kmh", ed_json_num_item(rmse_kmh, 0));
         cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(ratio, 0));
@@ -745,16 +889,37 @@ EdStatus cmd_diagnose(int argc, char **argv)
         printf("  (* entered: physical, p under Holm-Bonferroni at family-wise %g over %d testable, >= 4 %% of the "
                "residual; ! a size no real train has)\n",
                WB_FAMILY_ALPHA, d.ntestable);
-        printf("\nverdict: %s\n", d.verdict);
+        if (v.has_fuel)
+            fuel_text(stdout, &v.fuel);
+        if (v.nfc > 0) {
+            printf("fuel-side candidates (each fitted alone to the fuel residual of every interval):\n");
+            for (int q = 0; q < v.nfc; q++)
+                printf("  %-10s explains %5.1f %%  size %6.2f ± %-5.2f %s  %s = %.4g   (probe %s)\n", v.fc[q].def->name,
+                       v.fc[q].explained_pct, v.fc[q].size, v.fc[q].se, v.fc[q].physical ? " " : "!",
+                       v.fc[q].param_key ? v.fc[q].param_key : "-",
+                       v.fc[q].param_key ? v.fc[q].inst.p[effect_param_index(v.fc[q].def, v.fc[q].param_key)] : NAN,
+                       v.fc[q].probe_text);
+        }
+        printf("\nverdict: %s   (%s)\n", v.verdict, v.side);
+        if (v.contradicted)
+            printf("(the motion screen alone says %s, but at that size it would put the fuel model, right as it "
+                   "is, off: set aside)\n", v.contradicted->name);
+        else if (v.unconfirmed)
+            printf("(the motion screen alone says %s, but its fit is rejected (at a bound, or no gain): set aside)\n",
+                   v.unconfirmed->name);
+        else if (strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none"))
+            printf("(the motion screen alone says %s: the fuel column tells them apart)\n", d.verdict);
+        if (v.has_where)
+            where_text(stdout, &v.where);
         char mn[160];
-        if (strcmp(d.verdict, "none") && d.cand[0].mimics)
+        if (!strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none") && d.cand[0].mimics)
             printf("not separable on this log: %s reproduces the signature of %s (R² ≥ %g): a fit of %s may be "
                    "that, not %s\n",
                    d.verdict, mask_names(d.cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d.verdict, d.verdict);
         if (isfinite(ratio))
             printf("speed error left %.2f km/h = %.2f × the log's noise floor %.2f km/h%s\n", rmse_kmh, ratio, floor_kmh,
                    far ? "" : ": near it, nothing more this log can show");
-        if (far && !d.defective && !strcmp(d.verdict, "none")) {
+        if (nscr > 0) {
             printf("far above the floor and no candidate qualifies: each screened by a fit (speed RMSE after):\n");
             for (int q = 0; q < nscr; q++)
                 printf("  %-9s %6.2f km/h  (%.2f × floor)   %s\n", scr[q].def->name, scr[q].rmse_kmh,
@@ -763,13 +928,16 @@ EdStatus cmd_diagnose(int argc, char **argv)
         if (d.defective)
             printf("(the log is defective: see the data warnings above; fix or correct the recording before "
                    "diagnosing physics)\n");
-        else if (strcmp(d.verdict, "none"))
+        else if (!strcmp(v.verdict, "unexplained"))
+            printf("nothing in the library closes it: the tables above say where the residual is and what it "
+                   "follows;\nwrite the effect (docs/workbench.md, \"Adding an effect\"), rebuild, and fit it\n");
+        else if (strcmp(v.verdict, "none"))
             printf("next: ecodrive fit %s --line %s --stock %s --effect %s\n", a.log, a.rs.line_arg, a.rs.stock_arg,
-                   d.verdict);
+                   v.verdict);
         else
             printf("(no testable candidate explains a significant share with a physically possible size)\n");
     }
-    wb_diagnosis_free(&d);
+    wb_verdict_free(&v);
     free_all(&a);
     return ED_DONE;
 }
@@ -797,22 +965,6 @@ static void given_keys(const EffectInst *e, const char *arg, char *out, size_t n
             snprintf(out + len, n - len, "%s%s", len ? "," : "", e->def->params[i].key);
         }
     }
-}
-
-static int copy_file(const char *from, const char *to)
-{
-    FILE *in = fopen(from, "rb"), *out = in ? fopen(to, "wb") : NULL;
-    int rc = in && out ? 0 : -1;
-    char buf[8192];
-    size_t k;
-    while (!rc && (k = fread(buf, 1, sizeof buf, in)) > 0)
-        if (fwrite(buf, 1, k, out) != k)
-            rc = -1;
-    if (in)
-        fclose(in);
-    if (out && fclose(out) != 0)
-        rc = -1;
-    return rc;
 }
 
 /* --write DIR (issue 14, finding 7: onto the stock it read it used to truncate every
@@ -851,176 +1003,18 @@ static EdStatus check_write_dir(const char *cmd, const char *opt, const char *di
 }
 
 /* Remove the temporary directory tmp and the files in it. */
-static void remove_tmp_dir(const char *tmp)
-{
-    DIR *d = opendir(tmp);
-    struct dirent *de;
-    while (d && (de = readdir(d))) {
-        char f[ED_ERR_FILE];
-        if (strcmp(de->d_name, ".") && strcmp(de->d_name, "..") && ed_path(f, sizeof f, tmp, de->d_name) == 0)
-            unlink(f);
-    }
-    if (d)
-        closedir(d);
-    rmdir(tmp);
-}
-
-static void write_effect_line(FILE *fp, const EffectInst *e)
-{
-    char b[200];
-    effect_format(e, b, sizeof b);
-    fprintf(fp, "%s%s%s\n", e->def->name, b[0] ? " = " : "", b);
-}
-
-/* Copy the stock directory into the new directory tmp with a line NAME = PARAMS for every
- * effect of set in unit.ini's [effects] (replacing the stock's line for it, if any); by:
- * the command, for the comment when the section is new. */
-static EdStatus fill_stock_copy(const Stock *st, const char *dir, const EffectSet *set, const char *by)
-{
-    DIR *d = opendir(st->dir);
-    if (!d) {
-        fprintf(stderr, "%s:0: cannot read the stock directory\n", st->dir);
-        return ED_FAILED;
-    }
-    struct dirent *de;
-    EdStatus rc = ED_GO_ON;
-    while ((de = readdir(d)) && rc == ED_GO_ON) {
-        if (de->d_name[0] == '.' || !strcmp(de->d_name, "unit.ini"))
-            continue;
-        char a[ED_ERR_FILE], b[ED_ERR_FILE];
-        if (ed_path(a, sizeof a, st->dir, de->d_name) < 0 || ed_path(b, sizeof b, dir, de->d_name) < 0)
-            continue;
-        struct stat sb;
-        if (stat(a, &sb) == 0 && S_ISREG(sb.st_mode) && copy_file(a, b) < 0) {
-            fprintf(stderr, "%s:0: cannot copy to %s\n", a, b);
-            rc = ED_FAILED;
-        }
-    }
-    closedir(d);
-    if (rc != ED_GO_ON)
-        return rc;
-    /* unit.ini: replace NAME in [effects], or add it (and the section) */
-    char a[ED_ERR_FILE], b[ED_ERR_FILE];
-    ed_path(a, sizeof a, st->dir, "unit.ini");
-    ed_path(b, sizeof b, dir, "unit.ini");
-    FILE *in = fopen(a, "r"), *out = fopen(b, "w");
-    if (!in || !out) {
-        if (in)
-            fclose(in);
-        if (out)
-            fclose(out);
-        fprintf(stderr, "%s:0: cannot write\n", b);
-        return ED_FAILED;
-    }
-    char buf[1024];
-    int in_fx = 0, seen_fx = 0, done[EFFECT_MAX] = {0};
-    while (fgets(buf, sizeof buf, in)) {
-        const char *s = buf + strspn(buf, " \t");
-        if (*s == '[') {
-            if (in_fx)
-                for (int q = 0; q < set->n; q++)
-                    if (!done[q]) {
-                        write_effect_line(out, &set->e[q]);
-                        done[q] = 1;
-                    }
-            in_fx = !strncmp(s, "[effects]", 9);
-            seen_fx |= in_fx;
-        } else if (in_fx) {
-            int skip = 0;
-            for (int q = 0; q < set->n; q++) {
-                const char *name = set->e[q].def->name;
-                size_t nl = strlen(name);
-                if (!strncmp(s, name, nl) && (s[nl] == ' ' || s[nl] == '=' || s[nl] == '\t')) {
-                    if (!done[q])
-                        write_effect_line(out, &set->e[q]);
-                    done[q] = skip = 1;
-                }
-            }
-            if (skip)
-                continue;
-        }
-        fputs(buf, out);
-    }
-    int left = 0;
-    for (int q = 0; q < set->n; q++)
-        left |= !done[q];
-    if (left && !in_fx)
-        fprintf(out, "\n; fitted by ecodrive %s\n[effects]\n", by);
-    (void)seen_fx;
-    for (int q = 0; q < set->n; q++)
-        if (!done[q])
-            write_effect_line(out, &set->e[q]);
-    fclose(in);
-    return close_written(out, b);
-}
-
-/* Write the copy to dir atomically: a temporary directory beside it, filled, then renamed
- * to dir (an empty dir is replaced; anything else refused by check_write_dir, or by the
- * rename when it appeared meanwhile).  Never half a stock, never over one. */
+/* --write / --out: the stock copy with the fitted [effects] (stock.h stock_write_copy). */
 static EdStatus write_stock(const Stock *st, const char *dir, const EffectSet *set, const char *by)
 {
-    char path[ED_ERR_FILE], parent[ED_ERR_FILE], base[ED_ERR_FILE], tmp[ED_ERR_FILE];
-    ed_strlcpy(path, dir, sizeof path);
-    for (size_t n = strlen(path); n > 1 && path[n - 1] == '/'; n--)
-        path[n - 1] = '\0';
-    char *slash = strrchr(path, '/');
-    ed_strlcpy(parent, slash ? (slash == path ? "/" : path) : ".", sizeof parent);
-    if (slash && slash != path)
-        parent[slash - path] = '\0';
-    ed_strlcpy(base, slash ? slash + 1 : path, sizeof base);
-    if (ed_mkdir_p(parent, 0777) != 0) {
-        fprintf(stderr, "%s:0: cannot create: %s\n", parent, strerror(errno));
+    EdError err;
+    if (stock_write_copy(st, dir, set, by, &err) < 0) {
+        setup_print_error(&err);
         return ED_FAILED;
     }
-    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmpXXXXXX", parent, base) >= (int)sizeof tmp || !mkdtemp(tmp)) {
-        fprintf(stderr, "%s:0: cannot create a temporary directory beside it: %s\n", dir, strerror(errno));
-        return ED_FAILED;
-    }
-    mode_t um = umask(0); /* mkdtemp makes it 0700: the mode a new directory would get */
-    umask(um);
-    chmod(tmp, 0777 & ~um);
-    EdStatus rc = fill_stock_copy(st, tmp, set, by);
-    if (rc == ED_GO_ON && rename(tmp, path) != 0) {
-        fprintf(stderr, "%s:0: cannot write: %s (nothing written)\n", dir, strerror(errno));
-        rc = ED_FAILED;
-    }
-    if (rc != ED_GO_ON)
-        remove_tmp_dir(tmp);
-    return rc;
+    return ED_GO_ON;
 }
 
 /* ---- joint fits (issue 14 part B) ---- */
-
-/* Is name in the comma-separated list? */
-static int in_list(const char *list, const char *name)
-{
-    size_t n = strlen(name);
-    for (const char *s = list; s && *s;) {
-        size_t k = strcspn(s, ",");
-        if (k == n && !strncmp(s, name, n))
-            return 1;
-        s += k + (s[k] == ',');
-    }
-    return 0;
-}
-
-/* Add the parameters of e marked `fit` (not named choices, not in pinned) to fr as
- * parameters of log `log` (−1: shared); returns the new count. */
-static int add_free(WbFree *fr, int n, const EffectInst *e, const char *pinned, int log)
-{
-    for (int i = 0; i < e->def->nparams && n < WB_MAX_FREE; i++) {
-        const EffectParam *pp = &e->def->params[i];
-        if (!pp->fit || pp->names || in_list(pinned, pp->key))
-            continue;
-        memset(&fr[n], 0, sizeof fr[n]);
-        ed_strlcpy(fr[n].effect, e->def->name, sizeof fr[n].effect);
-        fr[n].k = i;
-        fr[n].log = log;
-        fr[n].value = NAN;
-        n++;
-    }
-    return n;
-}
 
 static cJSON *params_json(const EffectInst *e)
 {
@@ -1035,13 +1029,13 @@ static cJSON *params_json(const EffectInst *e)
     return p;
 }
 
-static cJSON *warnings_json(const WbJointFit *jf)
+static cJSON *warnings_json(const WbFitWarning *warn, int n)
 {
     cJSON *w = cJSON_CreateArray();
-    for (int q = 0; q < jf->nwarn; q++) {
+    for (int q = 0; q < n; q++) {
         cJSON *x = cJSON_CreateObject();
-        cJSON_AddStringToObject(x, "kind", jf->warn[q].kind);
-        cJSON_AddStringToObject(x, "message", jf->warn[q].message);
+        cJSON_AddStringToObject(x, "kind", warn[q].kind);
+        cJSON_AddStringToObject(x, "message", warn[q].message);
         cJSON_AddItemToArray(w, x);
     }
     return w;
@@ -1092,12 +1086,12 @@ EdStatus cmd_fit(int argc, char **argv)
     given_keys(&start, farg, pinned, sizeof pinned);
     int nfree = 0;
     for (int i = 0; i < start.def->nparams; i++)
-        nfree += start.def->params[i].fit && !in_list(pinned, start.def->params[i].key);
+        nfree += start.def->params[i].fit && !wb_in_list(pinned, start.def->params[i].key);
     if (nfree == 0) {
         fprintf(stderr, "ecodrive fit: --effect %s leaves no parameter of %s to fit\n", farg, start.def->name);
         return ED_BAD_USAGE;
     }
-    if (in_list(a.hold, start.def->name)) {
+    if (wb_in_list(a.hold, start.def->name)) {
         fprintf(stderr, "ecodrive fit: --hold %s: that is the effect to fit\n", start.def->name);
         return ED_BAD_USAGE;
     }
@@ -1113,7 +1107,7 @@ EdStatus cmd_fit(int argc, char **argv)
      * line's weather), unless --hold; their parameters given as K:V stay as given */
     const EffectDef *def = start.def;
     WbFree fr[WB_MAX_FREE];
-    int nf = add_free(fr, 0, &start, pinned, -1);
+    int nf = wb_add_free(fr, 0, &start, pinned, -1);
     EffectSet fx = a.wb.opt.effects;
     effects_enable(&fx, &start);
     char joint[256] = "";
@@ -1126,13 +1120,13 @@ EdStatus cmd_fit(int argc, char **argv)
             if (k == strlen(name) && !strncmp(a.rs.effect_args[i], name, k))
                 from_arg = i;
         }
-        if (in_list(a.hold, name) || (from_arg < 0 && !stock_effect(&a.rs.stock, name)))
+        if (wb_in_list(a.hold, name) || (from_arg < 0 && !stock_effect(&a.rs.stock, name)))
             continue;
         char pin[256] = "";
         if (from_arg >= 0)
             given_keys(e, a.rs.effect_args[from_arg], pin, sizeof pin);
         int before = nf;
-        nf = add_free(fr, nf, e, pin, -1);
+        nf = wb_add_free(fr, nf, e, pin, -1);
         if (nf > before)
             snprintf(joint + strlen(joint), sizeof joint - strlen(joint), "%s%s", joint[0] ? ", " : "", name);
     }
@@ -1175,7 +1169,7 @@ EdStatus cmd_fit(int argc, char **argv)
         }
         cJSON_AddItemToObject(o, "before", figures_json(&jf->before));
         cJSON_AddItemToObject(o, "after", figures_json(&jf->after));
-        cJSON_AddItemToObject(o, "warnings", warnings_json(jf));
+        cJSON_AddItemToObject(o, "warnings", warnings_json(jf->warn, jf->nwarn));
         cJSON_AddItemToObject(o, "max_correlation", ed_json_num_item(jf->corr_max, 0));
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         char line[256], params[200];
@@ -1199,7 +1193,7 @@ EdStatus cmd_fit(int argc, char **argv)
                         j = t;
                 if (pp->names)
                     printf("  %-15s %s%s\n", pp->key, pp->names[(int)e->p[i]],
-                           e->def != def || in_list(pinned, pp->key) ? "   (given)" : "   (chosen: the lowest error)");
+                           e->def != def || wb_in_list(pinned, pp->key) ? "   (given)" : "   (chosen: the lowest error)");
                 else if (j >= 0)
                     printf("  %-15s %.5g ± %.2g %s%s\n", pp->key, e->p[i], jf->fr[j].se, pp->unit,
                            jf->fr[j].at_bound ? "   (at its bound)" : "");
@@ -1231,7 +1225,19 @@ EdStatus cmd_fit(int argc, char **argv)
         }
     }
     rc = ED_DONE;
-    if (a.write) {
+    char unphys[256];
+    int implausible = wb_implausible(&a.wb, &changed, unphys, sizeof unphys);
+    if (a.write && (jf->nwarn || implausible) && !a.force) {
+        /* a rejected fit is never written: the next diagnose would build on it */
+        fprintf(stderr, "ecodrive fit: %s not written: the fit is rejected (%s%s%s); --force writes it all the same\n",
+                a.write, jf->nwarn ? jf->warn[0].kind : "unphysical", jf->nwarn ? ": " : ": ",
+                jf->nwarn ? jf->warn[0].message : unphys);
+        rc = ED_FAILED;
+        if (a.json)
+            json_error_printed(); /* its fit object, printed above, has the warnings */
+    } else if (a.write) {
+        if (jf->nwarn || implausible)
+            fprintf(stderr, "ecodrive fit: warning: --force: writing a rejected fit to %s\n", a.write);
         if (write_stock(&a.rs.stock, a.write, &changed, "fit") != ED_GO_ON)
             rc = ED_FAILED;
         else if (!a.json)
@@ -1272,11 +1278,10 @@ EdStatus cmd_fit(int argc, char **argv)
 
 /* ---- calibrate (issue 14 part B) ---- */
 
-#define CAL_MAX_STEPS 6
 #define CAL_MAX_VALIDATE 8
 
 static const char calibrate_help[] =
-    "usage: ecodrive calibrate LOG… --line L --stock S --out DIR [--validate LOG]… [options]\n"
+    "usage: ecodrive calibrate LOG… [--line L] [--stock S] --out DIR [--validate LOG]… [options]\n"
     "\n"
     "The workbench loop done for you over one or more logs of the same stock: diagnose each\n"
     "log, add the effect they show, refit it jointly with every effect already added (the\n"
@@ -1288,11 +1293,12 @@ static const char calibrate_help[] =
     "  --out DIR             where to write the calibrated stock (required; new or empty)\n"
     "  --validate LOG        a held-out log of the same stock to check it on (repeatable)\n"
     "  --hold NAME           keep effect NAME of the model as it is\n"
-    "  --json                one JSON object on stdout (SPEC §4 keys)\n" WB_STEP_NOTE;
+    "  --json                one JSON object on stdout (the docs/formats.md keys)\n" WB_STEP_NOTE;
 
 typedef struct CalArgs {
     WbArgs w;                    /* w.rs, w.json, w.hold */
     const char *out;
+    int force;                   /* write a rejected calibration all the same */
     const char *validate[CAL_MAX_VALIDATE];
     int nvalidate;
 } CalArgs;
@@ -1316,6 +1322,7 @@ static int cal_hold(void *ctx, const char *arg)
 static const SetupOpt calibrate_opts[] = {
     {"json", 0, offsetof(CalArgs, w) + offsetof(WbArgs, json), NULL},
     {"out", 1, offsetof(CalArgs, out), NULL},
+    {"force", 0, offsetof(CalArgs, force), NULL},
     {"validate", 1, 0, add_validate},
     {"hold", 1, 0, cal_hold},
 };
@@ -1349,100 +1356,6 @@ static int cal_open(const RunSetup *rs, const char *path, const SimOptions *base
     return 0;
 }
 
-/* Is effect name per log (each log's own parameters)?  Wind: the weather of that run. */
-static int per_log(const char *name)
-{
-    return !strcmp(name, "wind");
-}
-
-/* The joint fit of a calibration step: effect `add` (NULL: none) enabled at its defaults
- * in every log's model fx (unless there already), then every effect in fitted (and add)
- * refitted: shared parameters, per-log wind on each log where the log does not record it. */
-static int cal_fit(Wb **wb, int nlog, EffectSet *fx, const char *add, const char *fitted, int *log_wind,
-                   WbJointFit *jf, EdError *err)
-{
-    EffectSet m[WB_MAX_LOGS];
-    char why[256];
-    for (int l = 0; l < nlog; l++) {
-        m[l] = fx[l];
-        if (add && !effects_get(&m[l], add)) {
-            EffectInst e;
-            effect_parse(add, "", &e, why, sizeof why);
-            effects_enable(&m[l], &e);
-        }
-    }
-    WbFree fr[WB_MAX_FREE];
-    int nf = 0;
-    for (const EffectDef *const *d = effect_registry; *d; d++) {
-        const char *name = (*d)->name;
-        if (!(add && !strcmp(add, name)) && !in_list(fitted, name))
-            continue;
-        if (per_log(name)) {
-            for (int l = 0; l < nlog; l++)
-                if (!log_wind[l] && effects_get(&m[l], name))
-                    nf = add_free(fr, nf, effects_get(&m[l], name), "", l);
-        } else if (effects_get(&m[0], name))
-            nf = add_free(fr, nf, effects_get(&m[0], name), "", -1);
-    }
-    return wb_fit_joint(wb, nlog, m, fr, nf, add, "", jf, err);
-}
-
-/* The verdict over the logs: the significant candidate with the largest residual sum of
- * squares explained, summed over the logs (explained share × residual rms² × windows). */
-static const char *cal_verdict(Wb **wb, int nlog, const EffectSet *fx, int *defective, unsigned *mim,
-                               const char **small, EdError *err)
-{
-    double score[64] = {0}, score_small[64] = {0};
-    *defective = 0;
-    for (int e = 0; e < 32; e++)
-        mim[e] = ~0u; /* what effect e mimics on every log (one log that separates them suffices) */
-    for (int l = 0; l < nlog; l++) {
-        wb[l]->opt.effects = fx[l];
-        WbDiagnosis d;
-        if (wb_diagnose(wb[l], &d, err) < 0)
-            return NULL;
-        *defective |= d.defective;
-        for (int c = 0; c < d.ncand; c++) {
-            int e = effect_index(d.cand[c].def);
-            if (e >= 0 && e < 32)
-                mim[e] &= d.cand[c].mimics;
-        }
-        for (int c = 0; c < d.ncand && !d.defective; c++) {
-            const WbCandidate *cd = &d.cand[c];
-            /* significant and physical, but under diagnose's share of the residual: on a long
-             * log a tunnel or two is a small share of the windows, and yet the error it leaves */
-            int sig = cd->testable && cd->physical && d.ntestable > 0 && cd->p < WB_FAMILY_ALPHA / d.ntestable;
-            int e = effect_index(cd->def);
-            double sc = cd->explained_pct * d.residual_rms_kN * d.residual_rms_kN * d.nwindows;
-            if (e >= 0 && e < 64 && cd->selected)
-                score[e] += sc;
-            else if (e >= 0 && e < 64 && sig)
-                score_small[e] += sc;
-        }
-        wb_diagnosis_free(&d);
-    }
-    for (int e = 0; e < 32; e++)
-        if (mim[e] == ~0u)
-            mim[e] = 0; /* not a candidate on any log */
-    int best = -1, bs = -1;
-    for (int e = 0; effect_registry[e] && e < 64; e++) {
-        if (score[e] > 0 && (best < 0 || score[e] > score[best]))
-            best = e;
-        if (score_small[e] > 0 && (bs < 0 || score_small[e] > score_small[bs]))
-            bs = e;
-    }
-    *small = bs < 0 ? NULL : effect_registry[bs]->name;
-    return best < 0 ? "none" : effect_registry[best]->name;
-}
-
-typedef struct CalStep {
-    char   verdict[24], how[16]; /* how: "diagnose" or "screen" */
-    char   params[200];
-    double rmse_kmh;
-    cJSON *all;                  /* every refitted effect's parameters after the step */
-    cJSON *warn;                 /* the joint fit's warnings (at_bound, unidentifiable, no_gain) */
-} CalStep;
-
 EdStatus cmd_calibrate(int argc, char **argv)
 {
     CalArgs ca;
@@ -1474,14 +1387,11 @@ EdStatus cmd_calibrate(int argc, char **argv)
     Mlog *lg = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *lg);
     Wb *wbs = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *wbs);
     Wb *wb[WB_MAX_LOGS];
-    WbJointFit *jf = malloc(sizeof *jf);
-    EffectSet *fx = calloc(WB_MAX_LOGS, sizeof *fx);
-    CalStep steps[CAL_MAX_STEPS + 1];
-    cJSON *rejected = cJSON_CreateArray(); /* diagnose's verdicts whose joint fit gained nothing */
-    int nsteps = 0, opened = 0, log_wind[WB_MAX_LOGS] = {0};
+    WbCalibration *cal = malloc(sizeof *cal);
+    int opened = 0, log_wind[WB_MAX_LOGS] = {0};
     EdError err;
     rc = ED_FAILED;
-    if (!lg || !wbs || !jf || !fx) {
+    if (!lg || !wbs || !cal) {
         fprintf(stderr, "ecodrive calibrate: out of memory\n");
         goto done;
     }
@@ -1489,184 +1399,76 @@ EdStatus cmd_calibrate(int argc, char **argv)
         if (cal_open(rs, logs[opened], &rs->opt, &lg[opened], &wbs[opened]) < 0)
             goto done;
         wb[opened] = &wbs[opened];
-        fx[opened] = wbs[opened].opt.effects;
         log_wind[opened] = isfinite(lg[opened].wind_kmh);
     }
-    /* the noise floor: each log's, pooled by samples */
-    double fs = 0;
-    int fn = 0;
-    for (int l = 0; l < nlog; l++) {
-        double f = wb_noise_floor_kmh(&lg[l]);
-        if (isfinite(f))
-            fs += f * f * lg[l].n, fn += lg[l].n;
-    }
-    double floor_kmh = fn > 0 ? sqrt(fs / fn) : NAN, target_kmh = WB_FLOOR_NEAR * floor_kmh;
     /* what is refitted at every step: the stock's [effects] and --effect, unless held */
-    char fitted[256] = "";
-    for (int q = 0; q < fx[0].n; q++) {
-        const char *name = fx[0].e[q].def->name;
-        if (!in_list(ca.w.hold, name) && (named(rs, name, 0) || stock_effect(&rs->stock, name)))
-            snprintf(fitted + strlen(fitted), sizeof fitted - strlen(fitted), "%s%s", fitted[0] ? "," : "", name);
+    char fitted0[256] = "";
+    const EffectSet *fx0 = &wbs[0].opt.effects;
+    for (int q = 0; q < fx0->n; q++) {
+        const char *name = fx0->e[q].def->name;
+        if (!wb_in_list(ca.w.hold, name) && (named(rs, name, 0) || stock_effect(&rs->stock, name)))
+            snprintf(fitted0 + strlen(fitted0), sizeof fitted0 - strlen(fitted0), "%s%s", fitted0[0] ? "," : "", name);
     }
-    WbFigures before, after, figs[WB_MAX_LOGS];
-    for (int l = 0; l < nlog; l++) {
-        WbRun run;
-        if (wb_replay(wb[l], NULL, 0, &run, NULL, NULL, &err) < 0)
-            goto failed;
-        figs[l] = run.fig;
-        wb_run_free(&run);
-    }
-    wb_figures_pool(figs, nlog, &before);
-    after = before;
+    if (wb_calibrate(wb, nlog, ca.w.hold, fitted0, log_wind, cal, &err) < 0)
+        goto failed;
+    const char *stop = cal->stop;
+    double floor_kmh = cal->floor_kmh;
+    WbFigures before = cal->before, after = cal->after;
+    const EffectSet *fx = cal->fx;
     if (!ca.w.json) {
         printf("calibrate %s on %d log%s (%s", rs->stock.id, nlog, nlog == 1 ? "" : "s", logs[0]);
         for (int l = 1; l < nlog; l++)
             printf(", %s", logs[l]);
         printf(")\nnoise floor %.2f km/h (speed noise of the logs): target %.2f km/h (%.1f × the floor)\n", floor_kmh,
-               target_kmh, WB_FLOOR_NEAR);
+               cal->target_kmh, WB_FLOOR_NEAR);
         printf("step 0   model as given: speed RMSE %.2f km/h (%.2f × floor)\n", before.speed_rmse_kmh,
                before.speed_rmse_kmh / floor_kmh);
-    }
-    const char *stop = "the step limit";
-    while (nsteps < CAL_MAX_STEPS) {
-        if (after.speed_rmse_kmh <= target_kmh) {
-            stop = "the noise floor";
-            break;
-        }
-        int defective = 0;
-        unsigned mim[32];
-        const char *small = NULL;
-        const char *v = cal_verdict(wb, nlog, fx, &defective, mim, &small, &err);
-        if (!v)
-            goto failed;
-        if (defective) {
-            /* a recorder's fault is not physics: no screening fit may absorb it */
-            if (!ca.w.json)
-                printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
-                       "no physics is fitted to it\n");
-            stop = "a defective log";
-            break;
-        }
-        const char *how = "diagnose";
-        int have = 0;
-        if (!strcmp(v, "none") && small && !in_list(ca.w.hold, small)) {
-            v = small; /* significant but small: fitted before every effect is screened */
-            how = "small";
-        }
-        if (strcmp(v, "none") && !in_list(ca.w.hold, v)) {
-            if (cal_fit(wb, nlog, fx, v, fitted, log_wind, jf, &err) < 0)
-                goto failed;
-            have = 1;
-        }
-        int bad = have && (jf->after.speed_rmse_kmh >= WB_NO_GAIN * after.speed_rmse_kmh);
-        if (bad) { /* say what it was and why not (two effects one log cannot separate: unidentifiable) */
-            cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "verdict", v);
-            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(jf->after.speed_rmse_kmh, 0));
-            cJSON_AddItemToObject(x, "warnings", warnings_json(jf));
-            cJSON_AddItemToArray(rejected, x);
-            if (!ca.w.json) {
-                printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n", v,
-                       jf->after.speed_rmse_kmh);
-                for (int q = 0; q < jf->nwarn; q++)
-                    printf("           warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
-            }
-        }
-        if (!have || bad) {
-            /* no candidate qualifies (or it gains nothing) far above the floor: screen every
-             * effect not yet in the model by a joint fit; the lowest error that gains wins */
-            how = "screen";
-            double best = WB_NO_GAIN * after.speed_rmse_kmh;
-            const char *pick = NULL;
-            for (const EffectDef *const *d = effect_registry; *d; d++) {
-                if (effects_get(&fx[0], (*d)->name) || in_list(ca.w.hold, (*d)->name))
-                    continue;
-                WbJointFit *t = malloc(sizeof *t);
-                if (!t || cal_fit(wb, nlog, fx, (*d)->name, fitted, log_wind, t, &err) < 0) {
-                    free(t);
-                    goto failed;
-                }
-                int atb = 0;
-                for (int j = 0; j < t->nfree; j++)
-                    atb |= t->fr[j].at_bound && !strcmp(t->fr[j].effect, (*d)->name);
-                if (!atb && t->after.speed_rmse_kmh < best)
-                    best = t->after.speed_rmse_kmh, pick = (*d)->name, *jf = *t;
-                free(t);
-            }
-            if (!pick) {
-                stop = "no effect that lowers the error";
-                break;
-            }
-            v = pick;
-        }
-        /* an effect the logs cannot tell from one not in the model: an equivalent model, not
-         * necessarily the truth of either (a Davis change and a wind on a straight line) */
-        int vi = -1;
-        for (int e = 0; effect_registry[e] && e < 32; e++)
-            if (!strcmp(effect_registry[e]->name, v))
-                vi = e;
-        unsigned other = vi >= 0 ? mim[vi] : 0;
-        for (int e = 0; effect_registry[e] && e < 32; e++)
-            if (effects_get(&jf->fx[0], effect_registry[e]->name))
-                other &= ~(1u << e);
-        if (other && jf->nwarn < WB_MAX_FIT_WARN) {
-            char mn[160];
-            WbFitWarning *w = &jf->warn[jf->nwarn++];
-            w->kind = "unidentifiable";
-            snprintf(w->message, sizeof w->message,
-                     "%s reproduces the signature of %s on these logs (R² ≥ %g): the fit may be that, not %s",
-                     v, mask_names(other, mn, sizeof mn), WB_MIMIC_R2, v);
-        }
-        /* accept: the models, the effect among the refitted ones */
-        for (int l = 0; l < nlog; l++)
-            fx[l] = jf->fx[l];
-        if (!in_list(fitted, v))
-            snprintf(fitted + strlen(fitted), sizeof fitted - strlen(fitted), "%s%s", fitted[0] ? "," : "", v);
-        after = jf->after;
-        CalStep *s = &steps[nsteps++];
-        ed_strlcpy(s->verdict, v, sizeof s->verdict);
-        ed_strlcpy(s->how, how, sizeof s->how);
-        const EffectInst *e = effects_get(&fx[0], v);
-        effect_format(e, s->params, sizeof s->params);
-        s->rmse_kmh = after.speed_rmse_kmh;
-        s->warn = warnings_json(jf);
-        s->all = cJSON_CreateObject();
-        for (int q = 0; q < fx[0].n; q++)
-            if (in_list(fitted, fx[0].e[q].def->name))
-                cJSON_AddItemToObject(s->all, fx[0].e[q].def->name, params_json(&fx[0].e[q]));
-        if (!ca.w.json) {
-            printf("step %d   %s: %s, fitted jointly with [%s]: speed RMSE %.2f km/h (%.2f × floor)\n", nsteps,
-                   how, v, fitted, after.speed_rmse_kmh, after.speed_rmse_kmh / floor_kmh);
-            for (int q = 0; q < fx[0].n; q++)
-                if (in_list(fitted, fx[0].e[q].def->name)) {
+        for (int q = 0; q < cal->nsteps; q++) {
+            const WbCalStep *st = &cal->step[q];
+            printf("step %d   %s: %s, fitted jointly with [%s]: speed RMSE %.2f km/h (%.2f × floor)\n", q + 1, st->how,
+                   st->verdict, st->fitted, st->after.speed_rmse_kmh, st->after.speed_rmse_kmh / floor_kmh);
+            for (int k = 0; k < st->fx[0].n; k++)
+                if (wb_in_list(st->fitted, st->fx[0].e[k].def->name)) {
                     char b[200];
-                    for (int l = 0; l < (per_log(fx[0].e[q].def->name) ? nlog : 1); l++) {
-                        const EffectInst *x = effects_get(&fx[l], fx[0].e[q].def->name);
+                    int per = st->fx[0].e[k].def->per_run;
+                    for (int l = 0; l < (per ? nlog : 1); l++) {
+                        const EffectInst *x = effects_get(&st->fx[l], st->fx[0].e[k].def->name);
                         effect_format(x, b, sizeof b);
-                        if (per_log(x->def->name))
+                        if (per)
                             printf("           %s = %s   (%s)\n", x->def->name, b, logs[l]);
                         else
                             printf("           %s = %s\n", x->def->name, b);
                     }
                 }
-            for (int q = 0; q < jf->nwarn; q++)
-                printf("           warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
+            for (int k = 0; k < st->nwarn; k++)
+                printf("           warning (%s): %s\n", st->warn[k].kind, st->warn[k].message);
         }
+        for (int r = 0; r < cal->nrej; r++) {
+            printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n",
+                   cal->rej[r].verdict, cal->rej[r].rmse_kmh);
+            for (int k = 0; k < cal->rej[r].nwarn; k++)
+                printf("           warning (%s): %s\n", cal->rej[r].warn[k].kind, cal->rej[r].warn[k].message);
+        }
+        if (!strcmp(stop, "a defective log"))
+            printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
+                   "no physics is fitted to it\n");
     }
-    /* the calibrated stock: the shared effects refitted (not the logs' own wind or mass) */
-    EffectSet out_fx = {.n = 0};
-    for (int q = 0; q < fx[0].n; q++)
-        if (in_list(fitted, fx[0].e[q].def->name) && !per_log(fx[0].e[q].def->name))
-            effects_enable(&out_fx, &fx[0].e[q]);
-    if (write_stock(&rs->stock, ca.out, &out_fx, "calibrate") != ED_GO_ON)
+    const EffectSet *out_fx = &cal->out;
+    const char *refuse = cal->refuse;
+    int written = !refuse[0] || ca.force;
+    if (refuse[0])
+        fprintf(stderr, "ecodrive calibrate: %s%s: the calibration is rejected (%s)%s\n", ca.out,
+                ca.force ? " written all the same (--force)" : " not written", refuse,
+                ca.force ? "" : "; --force writes it all the same");
+    if (written && write_stock(&rs->stock, ca.out, out_fx, "calibrate") != ED_GO_ON)
         goto done;
     /* held-out logs: the calibrated stock's effects, each log's own wind and mass */
     WbFigures val[CAL_MAX_VALIDATE];
     double vfloor[CAL_MAX_VALIDATE];
     for (int v = 0; v < ca.nvalidate; v++) {
         SimOptions o = rs->opt;
-        for (int q = 0; q < out_fx.n; q++)
-            effects_enable(&o.effects, &out_fx.e[q]);
+        for (int q = 0; q < out_fx->n; q++)
+            effects_enable(&o.effects, &out_fx->e[q]);
         int k = nlog + v;
         if (cal_open(rs, ca.validate[v], &o, &lg[k], &wbs[k]) < 0) {
             opened = k;
@@ -1683,29 +1485,31 @@ EdStatus cmd_calibrate(int argc, char **argv)
     if (ca.w.json) {
         cJSON *o = cJSON_CreateObject();
         cJSON *st = cJSON_AddArrayToObject(o, "steps");
-        for (int q = 0; q < nsteps; q++) {
+        for (int q = 0; q < cal->nsteps; q++) {
+            const WbCalStep *sp = &cal->step[q];
             cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "verdict", steps[q].verdict);
-            cJSON_AddStringToObject(x, "how", steps[q].how);
-            cJSON_AddItemToObject(x, "params", params_json(effects_get(&fx[0], steps[q].verdict)));
-            cJSON_AddItemToObject(x, "all_params", steps[q].all);
-            steps[q].all = NULL;
-            cJSON_AddItemToObject(x, "warnings", steps[q].warn);
-            steps[q].warn = NULL;
-            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(steps[q].rmse_kmh, 0));
+            cJSON_AddStringToObject(x, "verdict", sp->verdict);
+            cJSON_AddStringToObject(x, "how", sp->how);
+            cJSON_AddItemToObject(x, "params", params_json(effects_get(&fx[0], sp->verdict)));
+            cJSON *all = cJSON_AddObjectToObject(x, "all_params");
+            for (int k = 0; k < sp->fx[0].n; k++)
+                if (wb_in_list(sp->fitted, sp->fx[0].e[k].def->name))
+                    cJSON_AddItemToObject(all, sp->fx[0].e[k].def->name, params_json(&sp->fx[0].e[k]));
+            cJSON_AddItemToObject(x, "warnings", warnings_json(sp->warn, sp->nwarn));
+            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(sp->after.speed_rmse_kmh, 0));
             cJSON_AddItemToArray(st, x);
         }
         cJSON *ef = cJSON_AddObjectToObject(o, "effects");
-        for (int q = 0; q < out_fx.n; q++)
-            cJSON_AddItemToObject(ef, out_fx.e[q].def->name, params_json(&out_fx.e[q]));
+        for (int q = 0; q < out_fx->n; q++)
+            cJSON_AddItemToObject(ef, out_fx->e[q].def->name, params_json(&out_fx->e[q]));
         cJSON *pl = cJSON_AddArrayToObject(o, "per_log");
         for (int l = 0; l < nlog; l++) {
             cJSON *x = cJSON_CreateObject();
             cJSON_AddStringToObject(x, "log", logs[l]);
-            const EffectInst *w = effects_get(&fx[l], "wind");
-            if (w)
-                cJSON_AddItemToObject(x, "wind", params_json(w));
-            cJSON_AddItemToObject(x, "after", figures_json(&jf->after_log[l]));
+            for (int k = 0; k < fx[l].n; k++)
+                if (fx[l].e[k].def->per_run)
+                    cJSON_AddItemToObject(x, fx[l].e[k].def->name, params_json(&fx[l].e[k]));
+            cJSON_AddItemToObject(x, "after", figures_json(&cal->after_log[l]));
             cJSON_AddItemToArray(pl, x);
         }
         cJSON_AddItemToObject(o, "before", figures_json(&before));
@@ -1713,8 +1517,14 @@ EdStatus cmd_calibrate(int argc, char **argv)
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(after.speed_rmse_kmh / floor_kmh, 0));
         cJSON_AddStringToObject(o, "stopped_at", stop);
-        cJSON_AddItemToObject(o, "rejected", rejected);
-        rejected = NULL;
+        cJSON *rj = cJSON_AddArrayToObject(o, "rejected");
+        for (int r = 0; r < cal->nrej; r++) {
+            cJSON *x = cJSON_CreateObject();
+            cJSON_AddStringToObject(x, "verdict", cal->rej[r].verdict);
+            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(cal->rej[r].rmse_kmh, 0));
+            cJSON_AddItemToObject(x, "warnings", warnings_json(cal->rej[r].warn, cal->rej[r].nwarn));
+            cJSON_AddItemToArray(rj, x);
+        }
         cJSON *va = cJSON_AddArrayToObject(o, "validation");
         for (int v = 0; v < ca.nvalidate; v++) {
             cJSON *x = figures_json(&val[v]);
@@ -1723,7 +1533,12 @@ EdStatus cmd_calibrate(int argc, char **argv)
             cJSON_AddItemToArray(va, x);
         }
         cJSON_AddStringToObject(o, "out", ca.out);
+        cJSON_AddBoolToObject(o, "written", written);
+        if (refuse[0])
+            cJSON_AddStringToObject(o, "rejected_because", refuse);
         ed_json_print(o);
+        if (!written)
+            json_error_printed(); /* the object says why: no error object after it */
     } else {
         printf("stopped at %s\n\n", stop);
         figures_text(stdout, "before", &before);
@@ -1736,11 +1551,11 @@ EdStatus cmd_calibrate(int argc, char **argv)
             printf("         %s: %.2f × its floor %.2f km/h\n", ca.validate[v], val[v].speed_rmse_kmh / vfloor[v],
                    vfloor[v]);
         }
-        printf("\nwrote %s (a copy of %s with [effects]:", ca.out, rs->stock.dir);
-        for (int q = 0; q < out_fx.n; q++) {
+        printf("\n%s %s (a copy of %s with [effects]:", written ? "wrote" : "NOT written:", ca.out, rs->stock.dir);
+        for (int q = 0; q < out_fx->n; q++) {
             char b[200];
-            effect_format(&out_fx.e[q], b, sizeof b);
-            printf(" %s = %s%s", out_fx.e[q].def->name, b, q + 1 < out_fx.n ? ";" : "");
+            effect_format(&out_fx->e[q], b, sizeof b);
+            printf(" %s = %s%s", out_fx->e[q].def->name, b, q + 1 < out_fx->n ? ";" : "");
         }
         if (!strcmp(stop, "a defective log"))
             printf(")\nnext: ecodrive diagnose %s --line %s --stock %s   (its data warnings: correct the recording "
@@ -1749,24 +1564,18 @@ EdStatus cmd_calibrate(int argc, char **argv)
             printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", logs[0],
                    rs->line_arg, ca.out);
     }
-    rc = ED_DONE;
+    rc = written ? ED_DONE : ED_FAILED;
     goto done;
 failed:
     setup_print_error(&err);
 done:
-    cJSON_Delete(rejected);
-    for (int q = 0; q < nsteps; q++) {
-        cJSON_Delete(steps[q].all);
-        cJSON_Delete(steps[q].warn);
-    }
     for (int l = 0; l < opened; l++) {
         wb_close(&wbs[l]);
         mlog_free(&lg[l]);
     }
     free(lg);
     free(wbs);
-    free(jf);
-    free(fx);
+    free(cal);
     setup_free(rs);
     return rc;
 }

@@ -1,5 +1,5 @@
 /* json_error.h — with --json, a failing command also prints {"error": "FILE:LINE: message"}
- * on stdout (SPEC's machine-readable output), its message staying on stderr as well.
+ * on stdout (docs/formats.md's machine-readable output), its message staying on stderr as well.
  *
  * One place for every command: main() starts it when the command's arguments hold --json,
  * stderr is then a pass-through stream (unbuffered, written to fd 2 at once) that keeps the
@@ -10,7 +10,12 @@
 /* Start when argv[1..argc-1] (a command's arguments) holds --json (before a lone --). */
 void json_error_start(int argc, char **argv);
 
-/* With code nonzero and --json given: print the error object on stdout. Returns code. */
+/* The command printed its own JSON object, which says what failed (a refused write): no error
+ * object follows it. */
+void json_error_printed(void);
+
+/* With code nonzero and --json given: print the error object on stdout (unless
+ * json_error_printed). Returns code. */
 int json_error_finish(int code);
 
 #endif

@@ -41,7 +41,7 @@ static void probe(int k, double *p, const TrainParams *tp)
 
 const EffectDef effect_wind = {
     .name = "wind",
-    .summary = "air speed v + w·cos(from − heading) in the aerodynamic term (003 eq. 1)",
+    .summary = "air speed v + w·cos(from − heading) in the aerodynamic term (Salvador Zuriaga 2016 eq. 1)",
     .signature = "drag that changes sign with the track heading against the wind",
     .nparams = 2,
     .params = {{"speed_kmh", "km/h", NAN, 0, 200, NULL, "wind speed", 1},
@@ -55,4 +55,5 @@ const EffectDef effect_wind = {
     .size_min = -10.0,
     .size_max = 10.0,
     .needs_headings = 1, /* heading 0 everywhere: from the north is a head wind, a Davis change */
+    .per_run = 1,
 };
