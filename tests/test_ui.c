@@ -27,6 +27,14 @@ typedef struct Fix {
     char     tmp[64];
 } Fix;
 
+/* Drive on after a skip: a skip that stops before a braking point lands paused (issue 26,
+ * finding 9); the driver goes on (Space) and the clock runs. */
+static int drive_on(Cab *c, double real_dt_s)
+{
+    c->paused = 0;
+    return cab_advance(c, real_dt_s);
+}
+
 static int fix_setup(void **state)
 {
     Fix *f = calloc(1, sizeof *f);
@@ -117,6 +125,13 @@ static void test_overlays_holds_and_stalls_do_not_run_the_clock(void **state)
     assert_true(c->sim.s.t_s == t0 && c->sim.s.x_m == x0);
     ui_dispatch(c, KEY_RESIZE); /* not a key the driver pressed */
     assert_int_equal(c->hold, CAB_HOLD_START);
+    /* issue 26, finding 11: help on the start screen, and closing it, do not start the clock */
+    ui_dispatch(c, 'h');
+    assert_int_equal(c->hold, CAB_HOLD_START);
+    ui_dispatch(c, 'x');
+    assert_int_equal(c->overlay, CAB_OV_NONE);
+    assert_int_equal(c->hold, CAB_HOLD_START);
+    assert_int_equal(cab_advance(c, 5.0), 0);
     ui_dispatch(c, '6');
     assert_int_equal(c->hold, 0);
 }
@@ -198,12 +213,17 @@ static void test_skip_stops_at_advice_and_braking_point(void **state)
     assert_non_null(strstr(c->log[c->nlog - 1].text, "OVERSPEED"));
     /* the skip stops a few seconds before the braking point for the stop at km 6.5 (issue 15,
      * finding 4: it arrived with BRAKE NOW showing, over the curve) */
+    c->comp_idx = CAB_NCOMP - 1; /* at 64x (issue 26, finding 9): the skip lands paused */
     cab_skip(c);
     assert_non_null(strstr(c->status, "braking point ahead"));
     assert_false(cab_brake_now(c));
+    assert_true(c->paused);
     double t0 = c->sim.s.t_s;
+    assert_int_equal(cab_advance(c, 1.0), 0); /* a second of wall time: nothing moves */
+    assert_true(c->sim.s.t_s == t0);
+    c->comp_idx = 3;
     for (int i = 0; i < 2000 && !cab_brake_now(c); i++)
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     double warn_s = c->sim.s.t_s - t0;
     print_message("skip: %.1f s before BRAKE NOW, at %.1f km/h\n", warn_s, cab_speed_kmh(c));
     assert_true(warn_s >= 2.0 && warn_s <= 12.0);
@@ -226,7 +246,7 @@ static void test_skip_never_past_a_stop(void **state)
     cab_skip(c);
     cab_skip(c); /* before the braking point for the stop at km 6.5 */
     for (int i = 0; i < 2000 && !cab_brake_now(c); i++)
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     cab_set_notch(c, -0.5);
     for (int i = 0; i < 200; i++)
         cab_skip(c);
@@ -246,7 +266,7 @@ static void test_skip_brake_to_a_stop_at_the_station(void **state)
     cab_skip(c);
     cab_skip(c);
     for (int i = 0; i < 2000 && !cab_brake_now(c); i++) /* a few seconds on to BRAKE NOW */
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     cab_set_notch(c, -2.5);
     for (int i = 0; i < 10 && !c->sim.s.at_rest; i++)
         cab_skip(c);
@@ -272,7 +292,7 @@ static void test_shown_is_the_engines_state_and_a_key_splits_the_step(void **sta
     double km_prev = 0;
     int frames = 0;
     for (; frames < 4000 && c->sim.s.v_ms * 3.6 < 80; frames++) {
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
         assert_true(fabs(cab_km(c) - c->sim.s.x_m / 1000.0) < 1e-12);
         assert_true(fabs(cab_speed_kmh(c) - c->sim.s.v_ms * 3.6) < 1e-12);
         assert_true(fabs(cab_clock_s(c) - c->sim.origin_depart_s - c->sim.s.t_s) < 1e-9);
@@ -292,13 +312,13 @@ static void test_shown_is_the_engines_state_and_a_key_splits_the_step(void **sta
     assert_true(fmod(km_key * 1000.0 + 1e-6, 100.0) > 1e-3);
     cab_set_notch(c, -2);
     int n0 = c->nrows;
-    cab_advance(c, 0.05);
+    drive_on(c, 0.05);
     assert_true(c->nrows > n0);
     assert_true(fabs(c->rows[n0].km - km_key) < 1e-9);
     assert_true(c->rows[n0].notch == -2);
     for (int i = 0; i < 20; i++) { /* 1 s at 8x */
         double v0 = cab_speed_kmh(c), k0 = cab_km(c);
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
         assert_true(cab_speed_kmh(c) < v0);
         assert_true(cab_km(c) >= k0);
     }
@@ -306,7 +326,7 @@ static void test_shown_is_the_engines_state_and_a_key_splits_the_step(void **sta
     cab_set_notch(c, 0); /* release: coast */
     assert_true(cab_speed_kmh(c) == v_before);
     n0 = c->nrows;
-    cab_advance(c, 0.05);
+    drive_on(c, 0.05);
     assert_true(cab_speed_kmh(c) <= v_before + 0.05);
     assert_true(cab_km(c) >= km_rel);
     assert_true(fabs(c->rows[n0].km - km_rel) < 1e-9 && c->rows[n0].notch == 0);
@@ -324,7 +344,7 @@ static void test_drive_to_the_end_rows_trace_and_record(void **state)
     cab_set_notch(c, 6);
     for (int i = 0; i < 2000 && !cab_over(c); i++)
         if (cab_skip(c) == 0) /* no skip past a stop: through it by frames */
-            cab_advance(c, 1.0);
+            drive_on(c, 1.0);
     assert_true(cab_over(c));
     assert_int_equal(c->phase, CAB_RESULTS);
     assert_int_equal(c->aborted, 0);
@@ -479,7 +499,7 @@ static void test_valencia_cuenca_by_skip_in_few_keys(void **state)
             keys++;
         }
         if (cab_skip(&c) == 0) /* no skip (a braking point close, a stop ahead): drive on by frames */
-            cab_advance(&c, 0.5);
+            drive_on(&c, 0.5);
         keys++;
     }
     print_message("vc: over %d keys %d km %.2f v %.1f notch %.1f status %s\n", cab_over(&c), keys, cab_km(&c), cab_speed_kmh(&c), c.notch, c.status);
@@ -599,7 +619,7 @@ static void test_screens_draw_at_every_size(void **state)
         c->overlay = CAB_OV_NONE;
         for (int i = 0; i < 2000 && !cab_over(c); i++)
             if (cab_skip(c) == 0) /* no skip past a stop: through it by frames */
-                cab_advance(c, 1.0);
+                drive_on(c, 1.0);
         assert_true(cab_over(c));
         cab_record(c);
     }
@@ -638,7 +658,7 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
     assert_non_null(strstr(c->log[c->nlog - 1].text, "ghost: fuel-minimal plan"));
 
     /* 60 s at rest at the origin (7.5 s of wall time at 8x): the ghost has left */
-    cab_advance(c, 7.5);
+    drive_on(c, 7.5);
     assert_true(fabs(c->sim.s.t_s - 60.0) < 1e-6);
     assert_int_equal(cab_ghost(c, &g), 0);
     assert_true(g.at.km > 0.3 && g.at.km < 3.0);
@@ -683,7 +703,7 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
         if (i % 3)
             cab_skip(c);
         else
-            cab_advance(c, 0.3);
+            drive_on(c, 0.3);
         if (cab_brake_now(c))
             cab_set_notch(c, -2.5);
         else if (c->sim.s.at_rest || (c->notch < 0 && c->sim.s.v_ms * 3.6 < cab_brake_curve_kmh(c) - 10))
@@ -758,7 +778,7 @@ static void test_ascii_names_and_monochrome_legends(void **state)
     cab_set_notch(c, 6);
     for (int i = 0; i < 2000 && !cab_over(c); i++)
         if (cab_skip(c) == 0)
-            cab_advance(c, 1.0);
+            drive_on(c, 1.0);
     assert_true(cab_over(c));
     ui.utf8 = 1;
     ui.color = 0;
@@ -814,7 +834,7 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
             c->notch = g.here_notch; /* the plan's brake positions, finer than the keys' */
             c->pv_ok = 0;
         }
-        cab_advance(c, 0.05);
+        drive_on(c, 0.05);
     }
     assert_true(cab_over(c));
     assert_int_equal(c->aborted, 0);
@@ -829,6 +849,8 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     store_close(st);
     assert_non_null(strstr(r.options, ",\"part\":{\"from\":1,\"to\":2}}"));
     assert_int_equal(r.status, RUN_FINISHED);
+    /* issue 26, finding 7: "late" stored as the results count it (beyond the policy's tolerance) */
+    assert_int_equal(r.late_events, report_late_count(&c->sim, c->part_from, c->part_to, c->late_grace_s));
     assert_int_equal(r.ntiming, 1);
     assert_int_equal(r.timing[0].idx, 2);
     assert_true(r.timing[0].reached && r.timing[0].stopped);
@@ -850,13 +872,121 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     assert_true(fabs(c->debrief[1].fuel_l - r.fuel_l) < 0.05);
     print_message("part results: %.0f s (timetable 540 s), %.2f km, delay %+.0f s\n", t.time_s, t.distance_km,
                   t.delay_s);
+    /* issue 26, finding 8: the part's plan to its arrival at Peñarroble, not its dwell there: a
+     * driver who follows the plan is as fast as it (not "31 s faster") */
+    print_message("part section: %.0f s against the plan's %.0f s\n", c->debrief[1].time_s, c->debrief[1].plan_time_s);
+    assert_true(fabs(c->debrief[1].time_s - c->debrief[1].plan_time_s) < 10);
     store_record_free(&r);
+}
+
+
+/* Issue 26, finding 6/7: one rule for a delay's words and signs (cab, debrief, scores show). */
+static void test_delay_words_and_signs_one_rule(void **state)
+{
+    (void)state;
+    char b[64];
+    report_delay_words(6, b, sizeof b);
+    assert_string_equal(b, "late 6 s");
+    report_delay_words(9.4, b, sizeof b);
+    assert_string_equal(b, "late 9 s");
+    report_delay_words(-0.3, b, sizeof b);
+    assert_string_equal(b, "on time");
+    report_delay_words(-6, b, sizeof b);
+    assert_string_equal(b, "6 s ahead");
+    report_delay_words(125, b, sizeof b);
+    assert_string_equal(b, "late 2 min 05 s");
+    assert_true(report_is_late(31, 30) && !report_is_late(6, 30) && !report_is_late(NAN, 30));
+    report_signed(-0.004, 1, b, sizeof b);
+    assert_string_equal(b, "0.0");
+    report_signed(-0.0, 0, b, sizeof b);
+    assert_string_equal(b, "0");
+    report_signed(3.21, 1, b, sizeof b);
+    assert_string_equal(b, "+3.2");
+    report_decel_words(-0.503, -0.5, b, sizeof b);
+    assert_string_equal(b, "-0.503");
+    report_decel_words(-0.62, -0.5, b, sizeof b);
+    assert_string_equal(b, "-0.62");
+}
+
+/* Issue 26, findings 1-4: following the advisory into Los Tejares (the keys' steps only) brings
+ * the train to rest within 20 m of the platform; during the dwell it says hold with target 0;
+ * at rest after the dwell it has re-planned from the state and cues the departure with power. */
+static void test_advisory_brakes_to_the_platform_then_holds_and_departs(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    /* 700 m before the stop at 70 km/h, on the plan's time there */
+    double t_first = NAN;
+    for (int k = 0; k < c->plan.npts; k++)
+        if (c->plan.pts[k].km >= 5.8) {
+            t_first = c->plan.pts[k].time_s;
+            break;
+        }
+    sim_place(&c->sim, 5.8, 70, t_first);
+    c->pv_ok = 0;
+    int stop_seen = 0;
+    for (int i = 0; i < 3000 && !c->sim.s.at_rest; i++) {
+        cab_advise(c);
+        assert_true(c->adv.kind == CAB_ADV_PLAN || c->adv.kind == CAB_ADV_STOP);
+        if (c->adv.kind == CAB_ADV_STOP) {
+            stop_seen = 1;
+            assert_true(c->adv.notch <= 1);
+            assert_true(fabs(c->adv.notch * 2 - round(c->adv.notch * 2)) < 1e-9); /* a key's step */
+            if (cab_km(c) > 6.45)
+                assert_true(c->adv.hi_kmh < 25); /* no power, no 9-19 km/h at the platform */
+        }
+        cab_set_notch(c, c->adv.notch);
+        drive_on(c, 0.05);
+    }
+    assert_true(stop_seen);
+    const TimingResult *tr = &c->sim.timing[1];
+    assert_true(tr->stopped);
+    assert_true(fabs(tr->stop_error_m) <= 20);
+    cab_advise(c);
+    assert_int_equal(c->adv.kind, CAB_ADV_HOLD);
+    assert_true(c->adv.hi_kmh == 0 && c->adv.notch <= 0 && isfinite(c->adv.depart_clock_s));
+    /* at rest somewhere new: a re-plan from here */
+    assert_int_equal(cab_replan_due(c), 1);
+    assert_int_equal(cab_replan(c), 0);
+    assert_int_equal(cab_replan_due(c), 0);
+    drive_on(c, sim_dwell_left_s(&c->sim) / 8.0 + 0.01);
+    cab_advise(c);
+    assert_int_equal(c->adv.kind, CAB_ADV_DEPART);
+    assert_true(c->adv.notch >= 1);
+}
+
+/* Issue 26, finding 5: a re-plan on the move that disagrees with the last prediction for its stop
+ * by more than the re-plan lag is refused and said so; the same answer a second time is taken. */
+static void test_outlier_replan_is_refused_then_confirmed(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    cab_set_notch(c, 5);
+    for (int i = 0; i < 400 && cab_km(c) < 2.0; i++)
+        drive_on(c, 0.05);
+    assert_true(c->sim.s.v_ms > 5);
+    c->replan_stop = 1;          /* as if the last re-plan had said Los Tejares 200 s late */
+    c->replan_delay_s = 200;
+    assert_int_equal(cab_replan(c), -1);
+    assert_int_equal(c->replans, 0);
+    assert_int_equal(c->live.npts, 0); /* the ghost stays the plan */
+    assert_non_null(strstr(c->log[c->nlog - 1].text, "re-plan refused: Los Tejares del Monte"));
+    assert_non_null(strstr(c->log[c->nlog - 1].text, "against +200 s before"));
+    assert_int_equal(cab_replan(c), 0); /* the same answer again: taken */
+    assert_int_equal(c->replans, 1);
+    assert_true(fabs(c->replan_delay_s) < 60);
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(test_pacing_at_rest_runs_the_clock_at_8x, fix_setup, fix_teardown),
+        cmocka_unit_test(test_delay_words_and_signs_one_rule),
+        cmocka_unit_test_setup_teardown(test_outlier_replan_is_refused_then_confirmed, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_advisory_brakes_to_the_platform_then_holds_and_departs, fix_setup,
+                                        fix_teardown),
         cmocka_unit_test_setup_teardown(test_pacing_under_power_keeps_real_time_times_compression, fix_setup,
                                         fix_teardown),
         cmocka_unit_test_setup_teardown(test_overlays_holds_and_stalls_do_not_run_the_clock, fix_setup, fix_teardown),

@@ -3,6 +3,8 @@
  * Reads the Cab and the engine's state; changes nothing. */
 #include "ui.h"
 
+#include "../src/report.h"
+
 #include <langinfo.h>
 #include <locale.h>
 #include <math.h>
@@ -249,8 +251,11 @@ static void limits_ahead(const Ui *ui, int row, const Cab *c)
         char b[96];
         if (lm->limit_kmh < prev && v > vl) {
             double d = (v * v - vl * vl) / (2 * CAB_BRAKE_RATE_MS2) / 1000.0;
-            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km, brake %.1f km before)  ", lm->limit_kmh, lm->km,
-                     lm->km - km, d);
+            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km %.0f s, brake %.1f km before)  ", lm->limit_kmh,
+                     lm->km, lm->km - km, (lm->km - km) * 1000.0 / v, d);
+        } else if (v > 0.5) {
+            snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km %.0f s)  ", lm->limit_kmh, lm->km, lm->km - km,
+                     (lm->km - km) * 1000.0 / v);
         } else {
             snprintf(b, sizeof b, "%.0f at km %.1f (in %.1f km)  ", lm->limit_kmh, lm->km, lm->km - km);
         }
@@ -330,8 +335,24 @@ static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
         if (col < 0 || col >= W)
             continue;
         char name[80];
-        ui_u8_trunc(name, sizeof name, l->stations[i].name, 18);
+        ui_u8_trunc(name, sizeof name, l->stations[i].name, COLS >= 160 ? 40 : COLS >= 120 ? 28 : 18); /* wide: whole */
         put(ui, y, col, l->stations[i].stop ? 0 : UI_C_DIM, 0, "|%s", name);
+    }
+    /* the gradients ahead, ‰, where each starts (on the altitude's top row, out of the way of
+     * the limit numbers on the track row) */
+    int last_end = -1;
+    for (int i = 0; i + 1 < l->nprofile; i++) {
+        double a0 = l->profile[i].km, a1 = l->profile[i + 1].km;
+        if (a1 <= k0 || a0 >= k0 + span || a1 <= a0)
+            continue;
+        int col = (int)((fmax(a0, k0) - k0) / per);
+        if (col <= last_end || col >= W - 4)
+            continue;
+        double pm = (l->profile[i + 1].altitude_m - l->profile[i].altitude_m) / ((a1 - a0) * 1000.0) * 1000.0;
+        char gb[16];
+        report_signed(pm, 0, gb, sizeof gb);
+        put(ui, row + 1, col, fabs(pm) >= 10 ? UI_C_WARN : UI_C_DIM, 0, "%s", gb);
+        last_end = col + (int)strlen(gb);
     }
     for (int i = 1; i < l->nlimits; i++) {
         int col = (int)((l->limits[i].km - k0) / per);
@@ -365,6 +386,12 @@ static void notch_words(double notch, char *buf, size_t n)
         snprintf(buf, n, "coast");
 }
 
+/* At rest and the control set does not move the train (no acceleration to show). */
+static int at_rest_with(const Cab *c)
+{
+    return c->notch <= 0;
+}
+
 /* The ghost of the optimizer's plan, one line: where it is now, the driver's gap to it,
  * the plan's control at the driver's km, the next "coast from km X" ahead. */
 static void ghost_line(const Ui *ui, int row, const Cab *c)
@@ -378,19 +405,37 @@ static void ghost_line(const Ui *ui, int row, const Cab *c)
         put(ui, row, 1, UI_C_DIM, 0, "ghost hidden (g shows it)");
         return;
     }
-    char gap[48], here[24], coast[32];
+    char gap[48], here[64], coast[48];
     double am = fabs(g.ahead_m);
     const char *side = g.ahead_m >= 0 ? "ahead" : "behind";
-    if (am < 1)
+    const CabAdvice *a = &c->adv;
+    int gapped = a->kind != CAB_ADV_HOLD && a->kind != CAB_ADV_STOP;
+    if (!gapped)
+        snprintf(gap, sizeof gap, "%s", a->kind == CAB_ADV_STOP ? "braking to the stop" : "at rest");
+    else if (am < 1)
         snprintf(gap, sizeof gap, "level with it");
     else if (am < 1000)
         snprintf(gap, sizeof gap, "%.0f m %s", am, side);
     else
         snprintf(gap, sizeof gap, "%.2f km %s", am / 1000.0, side);
-    if (fabs(g.ahead_s) >= 0.5 && am >= 1)
+    if (gapped && fabs(g.ahead_s) >= 0.5 && am >= 1)
         snprintf(gap + strlen(gap), sizeof gap - strlen(gap), " (%.0f s)", fabs(g.ahead_s));
-    notch_words(g.here_notch, here, sizeof here);
-    if (isfinite(g.coast_km))
+    notch_words(a->kind != CAB_ADV_NONE ? a->notch : cab_settable(c, g.here_notch), here, sizeof here);
+    if (a->kind == CAB_ADV_HOLD) {
+        char clk[16];
+        fmt_clock(a->depart_clock_s, clk, sizeof clk);
+        snprintf(here, sizeof here, "hold, depart %s", clk);
+    } else if (a->kind == CAB_ADV_DEPART) {
+        snprintf(here + strlen(here), sizeof here - strlen(here), " (depart now)");
+    }
+    if (a->kind == CAB_ADV_STOP && isfinite(a->rest_m))
+        snprintf(coast, sizeof coast, "rest %.0f m %s", fabs(a->rest_m) < 0.5 ? 0.0 : fabs(a->rest_m),
+                 a->rest_m < -0.5 ? "short" : a->rest_m > 0.5 ? "past" : "at the stop");
+    else if (a->kind == CAB_ADV_STOP)
+        snprintf(coast, sizeof coast, "OVERRUN: full brake");
+    else if (a->kind == CAB_ADV_HOLD)
+        snprintf(coast, sizeof coast, "target 0 km/h");
+    else if (isfinite(g.coast_km))
         snprintf(coast, sizeof coast, "coast from km %.1f", g.coast_km);
     else
         snprintf(coast, sizeof coast, "no coasting ahead");
@@ -425,12 +470,18 @@ static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
     if (isfinite(g.eta_clock_s)) {
         double late = g.eta_clock_s - (n->has_arrive ? n->arrive_s : n->depart_s);
         fmt_clock(g.eta_clock_s, clk, sizeof clk);
-        n_b = snprintf(b, sizeof b, "arr %s %+.0f s", clk, late);
+        char lw[24];
+        report_signed(late, 0, lw, sizeof lw); /* no "-0 s" */
+        n_b = snprintf(b, sizeof b, "arr %s %s s", clk, lw);
         put(ui, row, col, late > c->late_grace_s ? UI_C_BAD : UI_C_GOOD, A_BOLD, "%s", b);
     }
-    double lo = fmax(0, g.target_kmh - CAB_BAND_KMH), hi = g.target_kmh + CAB_BAND_KMH;
+    double lo = c->adv.kind != CAB_ADV_NONE ? c->adv.lo_kmh : fmax(0, g.target_kmh - CAB_BAND_KMH);
+    double hi = c->adv.kind != CAB_ADV_NONE ? c->adv.hi_kmh : g.target_kmh + CAB_BAND_KMH;
     double v = cab_speed_kmh(c);
-    snprintf(b, sizeof b, "  target %.0f-%.0f km/h", lo, hi);
+    if (hi < 0.5)
+        snprintf(b, sizeof b, "  target 0 km/h");
+    else
+        snprintf(b, sizeof b, "  target %.0f-%.0f km/h", lo, hi);
     put(ui, row, col + n_b, v > hi || v < lo ? UI_C_WARN : 0, 0, "%s", b);
     n_b += (int)strlen(b);
     if (c->replans > 0)
@@ -444,17 +495,23 @@ static void advice_banner(const Ui *ui, int row, const Cab *c)
     const SimRow *r = c->nrows > 0 ? &c->rows[c->nrows - 1] : &s->row;
     int col = 0;
     mvhline(row, 0, ' ', COLS);
-    if (r->advice & 1) {
+    /* a step's advices are the banner's for a few seconds, not while the train stands after it */
+    int recent = s->s.t_s - (r->time_s + r->dt_s) < CAB_BANNER_S;
+    if ((r->advice & 1) && recent) {
         put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " OVERSPEED +%.1f km/h ", r->excess_kmh);
         col += 24;
     }
-    if (r->advice & 2) {
-        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " HARSH BRAKING %.2f m/s2 ", r->accel_ms2);
-        col += 27;
+    if ((r->advice & 2) && recent) {
+        char dw[32];
+        report_decel_words(r->accel_ms2, s->m.opt.decel_alarm_ms2, dw, sizeof dw);
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " HARSH BRAKING %s m/s2 ", dw);
+        col += 28;
     }
-    if (s->s.has_delay && s->s.last_delay_s > c->late_grace_s) {
-        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " LATE %+.1f min ", s->s.last_delay_s / 60.0);
-        col += 17;
+    if (s->s.has_delay && report_is_late(s->s.last_delay_s, c->late_grace_s)) {
+        char dw[48];
+        report_delay_words(s->s.last_delay_s, dw, sizeof dw);
+        put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " LATE: %s ", dw);
+        col += 9 + (int)strlen(dw);
     }
     if (cab_brake_now(c)) {
         put(ui, row, col, UI_C_WARN, A_REVERSE | A_BOLD, " BRAKE NOW ");
@@ -543,12 +600,21 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     put(ui, 2, rc, c->notch < 0 ? UI_C_BAD : c->notch > 0 ? UI_C_GOOD : UI_C_WARN, A_BOLD, "%-10s", ctl);
     control_bar(ui, 2, rc + 12, c);
     const SimRow *r = &s->row;
-    put(ui, 3, rc, 0, 0, "gear %d   rpm %4.0f   effort %+6.1f kN", r->gear, r->rpm, r->effort_kN);
+    /* acceleration now with the control set (the engine's), against the harsh-braking alarm */
+    double acc = s->s.at_rest && at_rest_with(c) ? 0 : sim_accel_now(s, c->notch), alarm = s->m.opt.decel_alarm_ms2;
+    char aw[24];
+    report_signed(acc, 2, aw, sizeof aw);
+    put(ui, 3, rc, acc < alarm ? UI_C_BAD : acc < 0.8 * alarm ? UI_C_WARN : 0, acc < alarm ? A_BOLD | A_REVERSE : 0,
+        "a %5s m/s2%s", aw, acc < alarm ? "!" : " ");
+    put(ui, 3, rc + 14, 0, 0, "effort %+6.1f kN", r->effort_kN);
+    if (COLS >= 100)
+        put(ui, 3, rc + 32, UI_C_DIM, 0, "gear %d  rpm %4.0f  alarm %.1f m/s2", r->gear, r->rpm, alarm);
     double flow = r->fuel_lph_engine * st->engines;
     if (c->sim.s.at_rest)
         flow = stock_fuel_lph(st, 0, 0) * st->engines;
     put(ui, 4, rc, 0, 0, "fuel %6.1f l/h   total %7.2f l", flow, s->s.fuel_l);
-    double dist = s->s.x_m / 1000.0;
+    /* the part's own km (drive --from): fuel per km driven, not per km from the line's km 0 */
+    double dist = s->s.x_m / 1000.0 - l->stations[c->part_from].km;
     put(ui, 5, rc, 0, 0, "CO2  %6.1f kg  %5.2f l/km  cost %.2f", s->s.fuel_l * st->co2_kg_per_l,
         dist > 0.05 ? s->s.fuel_l / dist : 0.0, s->s.fuel_l * st->price_per_l);
     fmt_clock(cab_clock_s(c), clk, sizeof clk);
@@ -567,16 +633,26 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
         fmt_clock(n->has_arrive ? n->arrive_s : n->depart_s, sched, sizeof sched);
         char name[120];
         ui_u8_trunc(name, sizeof name, n->name, 28);
-        put(ui, 8, 0, 0, 0, "next: %s (%s) km %.1f, %s %s, in %.2f km", name, n->stop ? "stop" : "pass", n->km,
-            n->has_arrive ? "arr" : "dep", sched, n->km - km);
+        /* time to go: the ghost's arrival from here, else at the speed now */
+        CabGhost g;
+        double togo = NAN;
+        if (c->ghost_on && cab_ghost(c, &g) == 0 && isfinite(g.eta_clock_s))
+            togo = g.eta_clock_s - cab_clock_s(c);
+        else if (s->s.v_ms > 0.5)
+            togo = (n->km - km) * 1000.0 / s->s.v_ms;
+        char tg[48] = "";
+        if (isfinite(togo) && togo >= 0 && togo < 36000)
+            snprintf(tg, sizeof tg, ", %ld:%02ld to go", lround(togo) / 60, lround(togo) % 60);
+        put(ui, 8, 0, 0, 0, "next: %s (%s) km %.1f, %s %s, in %.2f km%s", name, n->stop ? "stop" : "pass", n->km,
+            n->has_arrive ? "arr" : "dep", sched, n->km - km, tg);
     } else {
         put(ui, 8, 0, UI_C_GOOD, 0, "terminus reached");
     }
     if (s->s.has_delay) {
-        double d = s->s.last_delay_s / 60.0;
-        int late = s->s.last_delay_s > c->late_grace_s;
-        put(ui, 9, 0, late ? UI_C_BAD : UI_C_GOOD, A_BOLD | A_REVERSE, " %+.1f min %s ", d,
-            late ? "late" : "ahead");
+        int late = report_is_late(s->s.last_delay_s, c->late_grace_s);
+        char dw[48];
+        report_delay_words(s->s.last_delay_s, dw, sizeof dw);
+        put(ui, 9, 0, late ? UI_C_BAD : UI_C_GOOD, A_BOLD | A_REVERSE, " %s ", dw);
     } else {
         put(ui, 9, 0, UI_C_DIM, 0, "timetable: no timing point passed yet");
     }
@@ -624,7 +700,11 @@ void ui_draw_help(const Ui *ui, const Cab *c)
     int n = 0;
     for (const UiKey *k = t; k->fn; k++)
         n += k->label != NULL;
-    int w = COLS - 4 < 78 ? COLS - 4 : 78, h = n + 4;
+    int lw = 10; /* the label column: the longest label, not cut ("PgUscroll") */
+    for (const UiKey *k = t; k->fn; k++)
+        if (k->label && ui_u8_width(k->label) > lw)
+            lw = ui_u8_width(k->label);
+    int w = COLS - 4 < 110 ? COLS - 4 : 110, h = n + 4;
     int y0 = (LINES - h) / 2, x0 = (COLS - w) / 2;
     if (y0 < 0)
         y0 = 0;
@@ -634,11 +714,12 @@ void ui_draw_help(const Ui *ui, const Cab *c)
     for (const UiKey *k = t; k->fn && y < LINES - 1; k++) {
         if (!k->label)
             continue;
-        put(ui, y, x0 + 2, UI_C_WARN, A_BOLD, "%-10s", k->label);
-        char line[128];
+        put(ui, y, x0 + 2, UI_C_WARN, A_BOLD, "%s", k->label);
+        char line[160];
         snprintf(line, sizeof line, "%s", k->help);
-        line[w - 15 > 0 && w - 15 < (int)sizeof line ? w - 15 : 0] = 0;
-        put(ui, y, x0 + 13, 0, 0, "%s", line);
+        int room = w - lw - 6;
+        line[room > 0 && room < (int)sizeof line ? room : 0] = 0;
+        put(ui, y, x0 + lw + 4, 0, 0, "%s", line);
         y++;
     }
     put(ui, y0 + h - 1, x0 + 2, UI_C_DIM, 0, " any key closes ");
@@ -662,7 +743,7 @@ void ui_draw(const Ui *ui, const Cab *c)
     erase();
     if (COLS < UI_MIN_COLS || LINES < UI_MIN_ROWS) {
         char b[96];
-        snprintf(b, sizeof b, "enlarge the window to %dx%d (now %dx%d)", UI_MIN_COLS, UI_MIN_ROWS, COLS, LINES);
+        snprintf(b, sizeof b, "PAUSED: enlarge the window to %dx%d (now %dx%d)", UI_MIN_COLS, UI_MIN_ROWS, COLS, LINES);
         int n = (int)strlen(b);
         int col = COLS > n ? (COLS - n) / 2 : 0;
         mvaddnstr(LINES / 2, col, b, COLS - col);

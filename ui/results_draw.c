@@ -177,6 +177,14 @@ static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
     snprintf(b[n++], 64, "score %.1f =", p->score);
     snprintf(b[n++], 64, "base %.1f", base);
     snprintf(b[n++], 64, "+ fuel bonus %.1f", p->fuel_bonus);
+    if (p->fuel_bonus < 0.05 && isfinite(p->fuel_pct) && p->fuel_pct < 0) { /* less fuel, no bonus: why */
+        RunTotals t;
+        report_totals_part(&c->sim, c->part_from, c->part_to, &t);
+        const char *why = t.missed_stops > 0 ? "a missed stop"
+                        : report_late_count(&c->sim, c->part_from, c->part_to, c->late_grace_s) > 0 ? "late"
+                        : "within the policy's band";
+        snprintf(b[n - 1], 64, "+ fuel bonus 0.0 (none: %s)", why);
+    }
     /* the penalties that cost points one by one, then those at 0 named together ("- 0: late,
      * early, …", one item a name so they wrap): every part is shown */
     for (int i = 0; i < 9; i++)
@@ -388,9 +396,9 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             field(ui, row, &x, 7, 0, "dep");
             continue;
         }
-        int late = tr->reached && tr->delay_s > c->late_grace_s;
+        int late = tr->reached && report_is_late(tr->delay_s, c->late_grace_s);
         if (tr->reached)
-            snprintf(cell, sizeof cell, "%+.1f", tr->delay_s / 60.0);
+            report_signed(tr->delay_s / 60.0, 1, cell, sizeof cell); /* no "-0.0" */
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, tr->reached ? (late ? UI_C_BAD : UI_C_GOOD) : 0, cell);
@@ -399,7 +407,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         else if (tr->reached && !tr->stopped)
             snprintf(cell, sizeof cell, "missed");
         else if (tr->stopped)
-            snprintf(cell, sizeof cell, "%+.0f", tr->stop_error_m);
+            report_signed(tr->stop_error_m, 0, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell);
@@ -409,8 +417,10 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         mss(d->time_s, cell, sizeof cell);
         field(ui, row, &x, 7, 0, cell);
         double dt = d->time_s - d->plan_time_s, df = d->fuel_l - d->plan_fuel_l;
-        if (isfinite(dt))
-            snprintf(cell, sizeof cell, "%+.0fs", dt);
+        if (isfinite(dt)) {
+            report_signed(dt, 0, cell, sizeof cell);
+            strncat(cell, "s", sizeof cell - strlen(cell) - 1);
+        }
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, 0, cell);
@@ -420,7 +430,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, 0, cell);
         if (isfinite(df))
-            snprintf(cell, sizeof cell, "%+.2f", df);
+            report_signed(df, 2, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, isfinite(df) ? (df > 0.005 ? UI_C_BAD : UI_C_GOOD) : 0, cell);
@@ -450,7 +460,14 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     } else {
         ui_text(ui, lname, sizeof lname, l->name, 40);
     }
-    snprintf(line, sizeof line, "RESULTS  %s  %s", lname, c->aborted ? "ABORTED (stopped by the driver)" : "finished");
+    const TimingResult *end = &s->timing[c->part_to];
+    char how[96] = "finished";
+    if (c->aborted)
+        snprintf(how, sizeof how, "ABORTED (stopped by the driver)");
+    else if (end->reached && !end->stopped) /* ran through its last stop: a missed stop, not an arrival */
+        snprintf(how, sizeof how, "NOT finished: missed %s at %.0f km/h", part ? "the last stop" : "the terminus",
+                 end->pass_v_ms * 3.6);
+    snprintf(line, sizeof line, "RESULTS  %s  %s", lname, how);
     mvaddnstr(0, 1, line, part ? COLS - 1 : -1);
     ui_attr_off(ui, 0, 0);
     hms(t.time_s, tb, sizeof tb);
@@ -470,18 +487,18 @@ void ui_draw_results(const Ui *ui, const Cab *c)
         snprintf(line, sizeof line, "delay at %s: not reached", at);
         mvaddnstr(3, 0, line, COLS);
     } else {
-        int late = t.delay_s > c->late_grace_s, lead = 10 + ui_u8_width(at);
-        snprintf(line, sizeof line, "delay at %s ", at);
+        int late = report_is_late(t.delay_s, c->late_grace_s), lead = 11 + ui_u8_width(at);
+        snprintf(line, sizeof line, "delay at %s: ", at);
         mvaddnstr(3, 0, line, COLS);
-        snprintf(line, sizeof line, "%+.1f min %s", t.delay_s / 60.0, late ? "late" : "ahead");
+        char dw[48];
+        report_delay_words(t.delay_s, dw, sizeof dw);
+        snprintf(line, sizeof line, "%s%s", dw, !late && t.delay_s >= 0.5 ? " (within the tolerance)" : "");
         ui_attr_on(ui, late ? UI_C_BAD : UI_C_GOOD, A_BOLD);
         mvaddnstr(3, lead, line, COLS - lead);
         ui_attr_off(ui, 0, 0);
     }
-    int late_n = 0; /* late beyond the policy's tolerance, as the score counts it */
-    for (int i = c->part_from; i <= c->part_to; i++)
-        late_n += s->timing[i].reached && s->timing[i].delay_s > c->late_grace_s;
-    snprintf(line, sizeof line, "advices: overspeed %d (worst +%.0f km/h)  harsh braking %d  late %d  missed stops %d",
+    int late_n = report_late_count(s, c->part_from, c->part_to, c->late_grace_s); /* as the store counts it */
+    snprintf(line, sizeof line, "advices: overspeed %d (worst +%.1f km/h)  harsh braking %d  late %d  missed stops %d",
              t.overspeed_events, t.max_overspeed_kmh, t.decel_events, late_n, t.missed_stops);
     mvaddnstr(4, 0, line, COLS);
     int row = 5 + draw_score(c, 5, 1);
