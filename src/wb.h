@@ -294,6 +294,9 @@ void wb_figures_pool(const WbFigures *f, int n, WbFigures *out);
 
 /* ---- the fuel model against the fuel counter (wb_fuel.c) ---- */
 
+#define WB_FUEL_MODEL_SHARE 0.005 /* the fuel model's own resolution at measured states: a model log
+                                     compared with itself is within 0.32 % in every notch */
+
 /* Fuel over a class of log intervals: model (the fuel model at the measured states) and
  * counter, and the floor (3 σ of what the counter and the speed channel cannot resolve). */
 typedef struct WbFuelBin {
@@ -336,7 +339,9 @@ int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int m
 
 /* ---- diagnose's decision and where it fails (wb_verdict.c) ---- */
 
-#define WB_FLOOR_NEAR    1.3  /* a speed error under this × the noise floor is near it */
+#define WB_FLOOR_NEAR    1.3  /* a speed error under this × the noise floor is near it … */
+#define WB_FLOOR_MIN_KMH 0.05 /* … and so is one under this (the model against its own log: a noise-free
+                                 log has a floor of 0, the model's step meets it within 0.05 km/h) */
 #define WB_FAR_UNEXPLAINED 2.0 /* an error this × the floor is unexplained even with no place named */
 #define WB_SCREEN_CLOSES 0.8  /* a screening fit closing this share of the excess over the floor is the verdict */
 #define WB_FUEL_EXPLAINS 90.0 /* a fuel candidate explaining this % of the fuel residual is a fuel verdict */

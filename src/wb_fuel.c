@@ -111,7 +111,10 @@ static void bin_add(WbFuelBin *b, double model, double meas, double var)
 
 static int bin_end(WbFuelBin *b)
 {
-    b->floor_l = Z_FLOOR * sqrt(b->floor_l);
+    /* 3 σ of what the counter and the channels cannot resolve, and the model's own resolution
+     * at the measured states (WB_FUEL_MODEL_SHARE: the engine books a step's fuel in the gear
+     * it started in, and a log at 20 s hides where in an interval a notch changed) */
+    b->floor_l = Z_FLOOR * sqrt(b->floor_l) + WB_FUEL_MODEL_SHARE * fabs(b->measured_l);
     b->error_pct = b->measured_l > 0 ? 100.0 * (b->model_l - b->measured_l) / b->measured_l : NAN;
     return b->n > 0 && fabs(b->model_l - b->measured_l) > b->floor_l;
 }

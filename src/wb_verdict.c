@@ -373,7 +373,7 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
     v->rmse_kmh = run0.fig.speed_rmse_kmh;
     wb_run_free(&run0);
     v->ratio = v->rmse_kmh / v->floor_kmh;
-    v->far = isfinite(v->ratio) && v->ratio > WB_FLOOR_NEAR;
+    v->far = isfinite(v->ratio) && v->ratio > WB_FLOOR_NEAR && v->rmse_kmh > WB_FLOOR_MIN_KMH;
     if (v->d.defective) {
         v->verdict = "none";
         return 0;
@@ -408,7 +408,7 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
     if (!motion_none && v->has_fuel && fuel_contradicts(wb, &v->d.cand[0], &v->fuel)) {
         /* the motion screen's effect would put the fuel model off (or further off) */
         v->contradicted = v->d.cand[0].def;
-        m = "none";
+        m = v->verdict = "none";
         motion_none = 1;
     }
     if (fbest && has_motion_hooks(fbest->def) &&
@@ -420,7 +420,7 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
     if (!motion_none && !confirmed(wb, &v->d.cand[0], &v->confirm)) {
         /* the linear screen's effect, fitted, is rejected (at a bound, no gain): not the verdict */
         v->unconfirmed = v->d.cand[0].def;
-        m = "none";
+        m = v->verdict = "none";
         motion_none = 1;
     }
     int fuel_off = v->has_fuel && v->fuel.mismatch;
@@ -428,7 +428,7 @@ int wb_verdict(Wb *wb, WbVerdict *v, EdError *err)
         /* the fuel is off with nothing to explain it, and the motion verdict leaves the speed
          * far from the floor: one effect the library has not is the likelier reading */
         v->unconfirmed = v->d.cand[0].def;
-        m = "none";
+        m = v->verdict = "none";
         motion_none = 1;
     }
     if (!motion_none) { /* rule 3 */

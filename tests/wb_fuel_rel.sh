@@ -15,6 +15,13 @@ $E diagnose "$T/none.csv" $VC --json >"$T/d.json" || fail "diagnose none"
 [ "$(num "$T/d.json" "d['verdict']")" = none ] || fail "null log: verdict $(num "$T/d.json" "d['verdict']")"
 [ "$(num "$T/d.json" "d['fuel']['mismatch']")" = False ] || fail "null log: fuel mismatch $(num "$T/d.json" "d['fuel']")"
 
+# the model against its own log (run --log, the run's options): none, the fuel within its floor
+$E run --line valencia-cuenca --stock 592 --driver-model coast --log "$T/model.csv" >/dev/null || fail "run --log"
+$E diagnose "$T/model.csv" --line valencia-cuenca --stock 592 --dx 0.1 --nx 1 --json >"$T/d.json" 2>/dev/null \
+    || fail "diagnose the model's own log"
+[ "$(num "$T/d.json" "d['verdict'] + ' ' + str(d['fuel']['mismatch'])")" = "none False" ] \
+    || fail "the model's own log: $(num "$T/d.json" "d['verdict'], d['fuel']['where']")"
+
 # 1. a fuel-only defect (x 1.065 at notches 4-6, motion as the tables): diagnose says fuelscale, on
 # the fuel side, at notch 6 (the truth's driver uses 6 or nothing); the fit (notches 4-6) closes it
 $G --write-log lines/valencia-cuenca fuel 1 "$T/fuel.csv" || fail "write-log fuel"
