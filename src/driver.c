@@ -167,7 +167,7 @@ static double driver_decide(void *self, const Sim *sim)
     double vmax1 = sim_max_kmh(sim, km1) / 3.6;
     double vmax_now = sim_max_kmh(sim, s->x_m / 1000.0) / 3.6;
     double hold = fmin(vmax1, vmax_now) - p->margin_kmh / 3.6;
-    double curve = driver_brake_curve_margin_ms(sim, x1, 0.85 * p->decel_ms2, p->margin_kmh / 3.6);
+    double curve = driver_brake_curve_margin_ms(sim, x1, DRIVER_BRAKE_AIM * p->decel_ms2, p->margin_kmh / 3.6);
     double v_allow = fmin(hold, curve);
     if (v_allow < 0)
         v_allow = 0;

@@ -16,6 +16,10 @@
 
 typedef enum { DRIVER_FLATOUT, DRIVER_COAST } DriverKind;
 
+/* Both drivers brake along curves at DRIVER_BRAKE_AIM × their rate D (a margin, so that a
+ * step's rounding never needs more than D): the rate measured on their runs is this share of D. */
+#define DRIVER_BRAKE_AIM 0.85
+
 typedef struct DriverParams {
     DriverKind kind;
     double f;          /* coast: target speed as a fraction of the limit */
