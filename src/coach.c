@@ -1,0 +1,349 @@
+/* coach.c — what each habit of a run costs, by re-simulation.  See coach.h. */
+#include "coach.h"
+
+#include "driver.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define KM_EPS 0.0005 /* half a metre: stored traces keep metres */
+
+static const struct {
+    const char *key, *words;
+} habit_names[HABIT_COUNT] = {
+    [HABIT_COAST_LATE] = {"coast_late", "coasting late"},
+    [HABIT_COAST_EARLY] = {"coast_early", "coasting early"},
+    [HABIT_NO_COAST] = {"no_coast", "never coasting"},
+    [HABIT_BRAKE_LATE] = {"brake_late", "braking late and hard"},
+    [HABIT_CRUISE_HIGH] = {"cruise_high", "cruising too close to the limit"},
+    [HABIT_FULL_POWER] = {"full_power", "full power where the plan uses less"},
+    [HABIT_POWER_AGAIN] = {"power_again", "powering again where the plan coasts on"},
+    [HABIT_OVERSPEED] = {"overspeed", "running over the limit"},
+    [HABIT_IDLING] = {"idling", "idling beyond the dwell"},
+};
+
+const char *coach_habit_key(HabitKind k) { return k >= 0 && k < HABIT_COUNT ? habit_names[k].key : "?"; }
+const char *coach_habit_words(HabitKind k) { return k >= 0 && k < HABIT_COUNT ? habit_names[k].words : "?"; }
+
+int coach_habit_parse(const char *s)
+{
+    for (int k = 0; k < HABIT_COUNT; k++)
+        if (strcmp(s, habit_names[k].key) == 0)
+            return k;
+    return -1;
+}
+
+/* ---- the replay controller ---- */
+
+typedef struct ReplayCtl {
+    const CoachReplay *rp;
+    int    di, si, pi, ps; /* cursors: driver's notch, driver's speed ahead, plan's notch, plan's speed */
+    double last_traction; /* the last traction notch outside a zone (ZONE_HOLD) */
+} ReplayCtl;
+
+/* The point of p at or last before km (the control of the step from there), moving *cur on. */
+static int point_at(const DrivePt *p, int n, int *cur, double km)
+{
+    while (*cur + 1 < n && p[*cur + 1].km <= km + KM_EPS)
+        (*cur)++;
+    return *cur;
+}
+
+/* p's speed at km (m/s), linear between points. */
+static double speed_at_ms(const DrivePt *p, int n, int *cur, double km)
+{
+    int i = point_at(p, n, cur, km);
+    if (i + 1 >= n || p[i + 1].km - p[i].km < 1e-9)
+        return p[i].speed_kmh / 3.6;
+    double t = (km - p[i].km) / (p[i + 1].km - p[i].km);
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    return (p[i].speed_kmh + t * (p[i + 1].speed_kmh - p[i].speed_kmh)) / 3.6;
+}
+
+static const CoachZone *zone_at(const CoachReplay *rp, double km)
+{
+    for (int i = 0; i < rp->nzones; i++)
+        if (km >= rp->zones[i].from_km - KM_EPS && km < rp->zones[i].to_km - KM_EPS)
+            return &rp->zones[i];
+    return NULL;
+}
+
+/* The least brake (bisection on previews) whose step ends at or under v_ms (or stops);
+ * stop_m >= 0: whose step comes to rest at or before stop_m.  The full brake when none is. */
+static double least_brake(const Sim *sim, double v_ms, double stop_m)
+{
+    double lo = 0, hi = sim_brake_position(sim, 1.0);
+    SimPreview pv;
+#define BRAKE_OK(pv) (stop_m >= 0 ? (pv).status == SIM_STOPPED && (pv).x_m <= stop_m + 1e-6 \
+                                  : (pv).status != SIM_MOVED || (pv).v_ms <= v_ms)
+    sim_preview(sim, -hi, &pv);
+    if (!BRAKE_OK(pv))
+        return -hi;
+    for (int it = 0; it < 24; it++) {
+        double mid = 0.5 * (lo + hi);
+        sim_preview(sim, -mid, &pv);
+        if (BRAKE_OK(pv))
+            hi = mid;
+        else
+            lo = mid;
+    }
+#undef BRAKE_OK
+    return -hi;
+}
+
+static double replay_decide(void *self, const Sim *sim)
+{
+    ReplayCtl *c = self;
+    const CoachReplay *rp = c->rp;
+    const SimState *s = &sim->s;
+    const Model *m = &sim->m;
+    const Line *l = m->line;
+    double x = s->x_m, x1 = sim_next_grid_m(sim, x);
+    double km = x / 1000.0, km1 = x1 / 1000.0;
+    /* the next scheduled stop within this step: come to rest at it */
+    for (int i = s->next_station; i < l->nstations && !s->at_rest; i++) {
+        if (!l->stations[i].stop)
+            continue;
+        double xs = l->stations[i].km * 1000.0;
+        if (xs <= x1 + 1e-6 && xs > x - m->opt.stop_tolerance_m)
+            return least_brake(sim, 0, xs);
+        break;
+    }
+    /* standing at a station: the driver's control where the driver left it */
+    double km_look = km;
+    if (s->at_rest && s->stopped_at >= 0 && l->stations[s->stopped_at].km > km_look)
+        km_look = l->stations[s->stopped_at].km;
+    double nb = rp->drv[point_at(rp->drv, rp->nd, &c->di, km_look)].notch;
+    const CoachZone *z = zone_at(rp, km);
+    if (!z && nb > 0)
+        c->last_traction = nb;
+    double driver_nb = nb;
+    int to_coast = 0; /* the zone makes the driver's power a coast */
+    if (z && rp->np > 0 && (z->mode == ZONE_PLAN || z->mode == ZONE_PLAN_POWER || z->mode == ZONE_PLAN_COAST)) {
+        double pn = rp->plan[point_at(rp->plan, rp->np, &c->pi, km_look)].notch;
+        if (z->mode == ZONE_PLAN)
+            nb = pn;
+        else if (z->mode == ZONE_PLAN_POWER && nb > 0 && pn > 0)
+            nb = pn;
+        else if (z->mode == ZONE_PLAN_COAST && nb > 0 && fabs(pn) < 0.25)
+            nb = 0;
+        to_coast = driver_nb > 0 && nb <= 0;
+    } else if (z && z->mode == ZONE_COAST && nb > 0) {
+        nb = 0;
+        to_coast = 1;
+    } else if (z && z->mode == ZONE_HOLD && nb >= 0 && c->last_traction > 0)
+        nb = c->last_traction;
+    /* a coast the plan makes at its own speed: not where the train is well under it (it would
+     * come to rest on a grade the plan climbs faster) */
+    if (to_coast && rp->np > 0 && s->v_ms < speed_at_ms(rp->plan, rp->np, &c->ps, km) - COACH_SLOW_KMH / 3.6)
+        nb = driver_nb;
+    SimPreview pv;
+    if (z && z->mode == ZONE_BRAKE_RATE && isfinite(rp->brake_rate_ms2)) {
+        /* braking along curves at the given rate; the driver's power until they bind */
+        double vc = driver_brake_curve_ms(sim, x1, rp->brake_rate_ms2);
+        double n0 = nb > 0 ? nb : 0;
+        sim_preview(sim, n0, &pv);
+        if (pv.status == SIM_MOVED && pv.v_ms > vc + 0.02)
+            return least_brake(sim, vc, -1);
+        nb = s->at_rest && n0 <= 0 ? 1 : n0;
+    } else if (nb < 0) {
+        /* the driver braked here: keep to the driver's speed at the next point */
+        double vt = speed_at_ms(rp->drv, rp->nd, &c->si, km1);
+        sim_preview(sim, 0, &pv);
+        if (pv.status == SIM_MOVED && pv.v_ms > vt + 0.02)
+            return least_brake(sim, vt, -1);
+        return s->at_rest ? 1 : 0; /* slower than the driver (or at rest short of where the
+                                      driver was): coast on, or creep */
+    }
+    /* whole-run changes */
+    double lim_ms = sim_max_kmh(sim, km) / 3.6;
+    if (isfinite(rp->vt_cap) && nb > 0 && s->v_ms >= rp->vt_cap * lim_ms)
+        nb = 0;
+    if (rp->cap_limit && nb >= 0) {
+        for (;;) {
+            sim_preview(sim, nb, &pv);
+            if (pv.status != SIM_MOVED || sim_step_excess_kmh(sim, x, s->v_ms, pv.x_m, pv.v_ms) <= 0)
+                break;
+            if (nb <= 0)
+                return least_brake(sim, fmax(sim_max_kmh(sim, km1) / 3.6 - 0.3, 0), -1);
+            nb = nb >= 1 ? floor(nb - 1e-9) : 0;
+        }
+    }
+    return nb;
+}
+
+SimStatus coach_replay(Sim *sim, const CoachReplay *rp, SimRowFn row_fn, void *row_ctx)
+{
+    ReplayCtl ctl = {rp, 0, 0, 0, 0, 0};
+    Controller c = {.name = "replay", .decide = replay_decide, .self = &ctl};
+    sim_reset(sim);
+    return sim_run(sim, &c, row_fn, row_ctx);
+}
+
+/* ---- pricing ---- */
+
+/* The replay's fuel and time; 0, or -1 when it did not get to the terminus (no price). */
+static int replay_figures(Sim *sim, const CoachReplay *rp, double *fuel_l, double *time_s)
+{
+    SimStatus st = coach_replay(sim, rp, NULL, NULL);
+    *fuel_l = sim->s.fuel_l;
+    *time_s = sim->s.t_s;
+    return st == SIM_FINISHED ? 0 : -1;
+}
+
+/* The zones of habit k over the sections (into z, at most nsec); returns their count. */
+static int habit_zones(HabitKind k, const DebriefSection *sec, int nsec, CoachZone *z, int *nsections)
+{
+    int nz = 0;
+    for (int i = 0; i < nsec; i++) {
+        const DebriefSection *s = &sec[i];
+        if (!s->covered)
+            continue;
+        double dc = s->coast_km, pc = s->plan_coast_km, db = s->brake_km, pb = s->plan_brake_km;
+        double from = NAN, to = NAN;
+        ZoneMode mode = ZONE_PLAN;
+        switch (k) {
+        case HABIT_COAST_LATE:
+            if (isfinite(dc) && isfinite(pc) && dc - pc > COACH_MOVED_KM)
+                from = pc, to = dc;
+            break;
+        case HABIT_COAST_EARLY:
+            if (isfinite(dc) && isfinite(pc) && pc - dc > COACH_MOVED_KM)
+                from = dc, to = pc;
+            else if (isfinite(dc) && !isfinite(pc))
+                from = dc, to = isfinite(db) && db > dc ? db : s->km_to;
+            break;
+        case HABIT_NO_COAST:
+            if (!isfinite(dc) && isfinite(pc))
+                from = pc, to = isfinite(db) && db > pc ? db : s->km_to;
+            break;
+        case HABIT_POWER_AGAIN:
+            if (isfinite(dc))
+                from = isfinite(pc) && pc > dc ? pc : dc, to = s->km_to, mode = ZONE_PLAN_COAST;
+            break;
+        case HABIT_BRAKE_LATE:
+            if (isfinite(db) && isfinite(pb) && db - pb > COACH_MOVED_KM)
+                from = s->km_from, to = s->km_to, mode = ZONE_BRAKE_RATE;
+            break;
+        default:
+            break;
+        }
+        if (isfinite(from) && to > from)
+            z[nz++] = (CoachZone){from, to, mode};
+    }
+    *nsections = nz;
+    return nz;
+}
+
+int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt *plan, int np, double plan_fuel_l,
+              RunCoach *out, char *why, size_t whyn)
+{
+    memset(out, 0, sizeof *out);
+    out->worst = -1;
+    if (nd < 2 || np < 2) {
+        snprintf(why, whyn, nd < 2 ? "the run has no drive to coach" : "no plan to coach against");
+        return -1;
+    }
+    const Line *l = sim->m.line;
+    int nsec = l->nstations - 1;
+    DebriefSection *sec = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *sec);
+    CoachZone *z = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *z);
+    if (!sec || !z) {
+        free(sec);
+        free(z);
+        snprintf(why, whyn, "out of memory");
+        return -1;
+    }
+    nsec = debrief_sections(l, sim->m.opt.stop_tolerance_m, drv, nd, plan, np, sec);
+    habits_measure(sim, drv, nd, sec, nsec, &out->h);
+    habits_measure(sim, plan, np, NULL, 0, &out->plan_h);
+    out->fit_ok = habits_fit_driver(sim, &out->h, drv, nd, &out->fit) == 0;
+    out->fuel_l = fuel_l;
+    out->time_s = drv[nd - 1].time_s;
+    out->plan_fuel_l = plan_fuel_l;
+    out->plan_time_s = plan[np - 1].time_s;
+    out->gap_l = fuel_l - plan_fuel_l;
+
+    CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN};
+    double f0, t0;
+    CoachZone z_all;
+    replay_figures(sim, &base, &f0, &t0);
+    out->replay_fuel_l = f0;
+    out->replay_time_s = t0;
+    for (int k = 0; k < HABIT_COUNT; k++) {
+        HabitPrice *hp = &out->price[k];
+        CoachReplay rp = base;
+        switch ((HabitKind)k) {
+        case HABIT_COAST_LATE:
+        case HABIT_COAST_EARLY:
+        case HABIT_NO_COAST:
+        case HABIT_POWER_AGAIN:
+        case HABIT_BRAKE_LATE:
+            rp.nzones = habit_zones((HabitKind)k, sec, nsec, z, &hp->sections);
+            rp.zones = z;
+            rp.brake_rate_ms2 = out->plan_h.brake_rate_ms2;
+            hp->present = rp.nzones > 0 && (k != HABIT_BRAKE_LATE || isfinite(rp.brake_rate_ms2));
+            break;
+        case HABIT_CRUISE_HIGH:
+            hp->present = isfinite(out->h.vt_share) && isfinite(out->plan_h.vt_share) &&
+                          out->h.vt_share > out->plan_h.vt_share + COACH_VT_MARGIN;
+            rp.vt_cap = out->plan_h.vt_share;
+            break;
+        case HABIT_FULL_POWER:
+            hp->present = out->h.share_full > out->plan_h.share_full + COACH_SHARE_MARGIN;
+            z_all = (CoachZone){0, l->length_km + 1, ZONE_PLAN_POWER};
+            rp.zones = &z_all;
+            rp.nzones = 1;
+            break;
+        case HABIT_OVERSPEED:
+            hp->present = out->h.over_limit_s > 0;
+            rp.cap_limit = 1;
+            break;
+        case HABIT_IDLING:
+            hp->present = out->h.idle_extra_s > 0;
+            if (hp->present) {
+                const Stock *st = sim->m.stock;
+                hp->litres = stock_fuel_lph(st, 0, 0) * st->engines * out->h.idle_extra_s / 3600.0;
+                hp->seconds = out->h.idle_extra_s;
+            }
+            continue;
+        case HABIT_COUNT:
+            break;
+        }
+        if (!hp->present)
+            continue;
+        double fh, th;
+        if (replay_figures(sim, &rp, &fh, &th) < 0) {
+            hp->litres = hp->seconds = NAN; /* the replay did not finish: no price */
+            continue;
+        }
+        hp->litres = f0 - fh;
+        hp->seconds = t0 - th;
+    }
+    double best = 0.005;
+    for (int k = 0; k < HABIT_COUNT; k++) {
+        if (!out->price[k].present || !isfinite(out->price[k].litres))
+            continue;
+        out->explained_l += out->price[k].litres;
+        if (out->price[k].litres > best) {
+            best = out->price[k].litres;
+            out->worst = k;
+        }
+    }
+    free(sec);
+    free(z);
+    return 0;
+}
+
+void coach_worst_text(const RunCoach *c, char *buf, size_t n)
+{
+    if (c->worst < 0) {
+        snprintf(buf, n, "%s", "");
+        return;
+    }
+    const HabitPrice *p = &c->price[c->worst];
+    snprintf(buf, n, "most costly habit: %s, %+.1f l (%+.0f s)", coach_habit_words((HabitKind)c->worst), p->litres,
+             p->seconds);
+}
