@@ -12,6 +12,7 @@ EdStatus cmd_optimize(int argc, char **argv); /* cmd_optimize.c: the fuel-minima
 EdStatus cmd_drive(int argc, char **argv); /* cmd_drive.c: the terminal cab */
 EdStatus cmd_plot(int argc, char **argv);  /* cmd_plot.c: the four results graphs to a file */
 EdStatus cmd_scores(int argc, char **argv); /* cmd_scores.c: leaderboards, history, report, import */
+EdStatus cmd_coach(int argc, char **argv);  /* cmd_coach.c: a driver's habits, their price and trend */
 
 EdStatus cmd_compare(int argc, char **argv);  /* cmd_workbench.c: the model against a measured run */
 EdStatus cmd_diagnose(int argc, char **argv); /* cmd_workbench.c: which effect is missing */

@@ -20,6 +20,7 @@ static const Command commands[] = {
     {"drive", cmd_drive, "drive a line in the terminal cab"},
     {"plot", cmd_plot, "the four results graphs of a run to PNG, SVG or PDF"},
     {"scores", cmd_scores, "leaderboards, history, trainer report, import/export of scores"},
+    {"coach", cmd_coach, "a driver's habits from their runs, what each costs, and their trend"},
     {"compare", cmd_compare, "replay a measured run through the model: where and how far it is off"},
     {"diagnose", cmd_diagnose, "rank the effects the model may be missing, from a measured run"},
     {"calibrate", cmd_calibrate, "diagnose, fit jointly, repeat to the noise floor over logs of one stock; write it"},

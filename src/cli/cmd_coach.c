@@ -1,0 +1,286 @@
+/* ecodrive coach — a driver's habits from their own runs, what each costs, and how they
+ * change over time (issue 29; docs/coach.md). */
+#include "cmd_scores_desk.h"
+#include "commands.h"
+#include "../jsonutil.h"
+#include "../setup.h"
+#include "../../scores/coach_store.h"
+#include "../../scores/isodate.h"
+#include "../../scores/store.h"
+#include "../../ui/coach_plot.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char coach_help[] =
+    "usage: ecodrive coach DRIVER [--line L] [--since T] [--db F] [--json] [--plot F] [--as-driver-model]\n"
+    "\n"
+    "The driver's finished runs in the score store, each against the reference plan it was\n"
+    "judged by: the habits measured from the run's trace (cruise share of the limit, where\n"
+    "coasting and braking start against the plan, braking rate, notch use, time over the\n"
+    "limit, idling beyond the dwell, arrival margin), the 004 driver model fitted to it, and\n"
+    "the price of each habit in litres and seconds, found by re-simulating the run with that\n"
+    "one habit replaced by the plan's.  Then the habits ranked by litres per run, each one's\n"
+    "trend per week, and the one thing to change first.  See docs/coach.md.\n"
+    "\n"
+    "  --line L            only the runs on line L (its id)\n"
+    "  --since T           only runs from T on (2026-03-01, 2026-03-01T08:30, …)\n"
+    "  --db F              score store (default $ECODRIVE_DB, else ~/.local/share/ecodrive/scores.db)\n"
+    "  --json              one JSON object on stdout (docs/formats.md, \"coach\")\n"
+    "  --plot F            the top habits over time, PNG, SVG or PDF by F's extension\n"
+    "  --as-driver-model   print the fitted virtual driver as `run` options\n"
+    "  --jobs N            threads for the re-simulation (default: the machine's cores)\n"
+    "  --class C           (refused: the store has no class or group of trainees yet)\n";
+
+typedef struct CoachArgs {
+    const char *line, *since_arg, *db, *plot, *class_arg, *jobs_arg;
+    int         json, as_model;
+} CoachArgs;
+
+static const SetupOpt coach_opts[] = {
+    {"line", 1, offsetof(CoachArgs, line), NULL},
+    {"since", 1, offsetof(CoachArgs, since_arg), NULL},
+    {"db", 1, offsetof(CoachArgs, db), NULL},
+    {"json", 0, offsetof(CoachArgs, json), NULL},
+    {"plot", 1, offsetof(CoachArgs, plot), NULL},
+    {"as-driver-model", 0, offsetof(CoachArgs, as_model), NULL},
+    {"jobs", 1, offsetof(CoachArgs, jobs_arg), NULL},
+    {"class", 1, offsetof(CoachArgs, class_arg), NULL},
+};
+
+static const char *model_name(DriverKind k) { return k == DRIVER_COAST ? "coast" : "flatout"; }
+
+static void print_model_args(const CoachReport *r)
+{
+    if (r->model.kind == DRIVER_COAST)
+        printf("--driver-model coast --vt %.3f --coast-below %.3f --brake-rate %.3f\n", r->model.f, r->model.c,
+               r->model.decel_ms2);
+    else
+        printf("--driver-model flatout --brake-rate %.3f\n", r->model.decel_ms2);
+}
+
+static cJSON *json_model(const DriverParams *p, double rmse, double vt_se, double c_se, double d_se)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (!o)
+        return NULL;
+    cJSON_AddStringToObject(o, "model", model_name(p->kind));
+    ed_json_num(o, "vt", p->kind == DRIVER_COAST ? p->f : NAN, 0);
+    ed_json_num(o, "coast_below", p->kind == DRIVER_COAST ? p->c : NAN, 0);
+    ed_json_num(o, "brake_rate_ms2", p->decel_ms2, 0);
+    ed_json_num(o, "rmse_kmh", rmse, 0);
+    cJSON *u = cJSON_AddObjectToObject(o, "uncertainty");
+    if (u) {
+        ed_json_num(u, "vt", vt_se, 0);
+        ed_json_num(u, "coast_below", c_se, 0);
+        ed_json_num(u, "brake_rate_ms2", d_se, 0);
+    }
+    return o;
+}
+
+static cJSON *json_run_habits(const RunHabits *h)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (!o)
+        return NULL;
+    ed_json_num(o, "vt_share", h->vt_share, 0);
+    ed_json_num(o, "coast_below", h->coast_below, 0);
+    ed_json_num(o, "brake_rate_ms2", h->brake_rate_ms2, 0);
+    ed_json_num(o, "coast_offset_m", h->coast_offset_m, 0);
+    cJSON_AddNumberToObject(o, "no_coast_sections", h->n_no_coast);
+    ed_json_num(o, "brake_offset_m", h->brake_offset_m, 0);
+    ed_json_num(o, "share_notch6", h->share_full, 0);
+    ed_json_num(o, "share_part", h->share_part, 0);
+    ed_json_num(o, "share_coast", h->share_coast, 0);
+    ed_json_num(o, "share_brake", h->share_brake, 0);
+    ed_json_num(o, "over_limit_s", h->over_limit_s, 0);
+    ed_json_num(o, "idle_extra_s", h->idle_extra_s, 0);
+    ed_json_num(o, "arrival_margin_s", h->arrival_margin_s, 0);
+    return o;
+}
+
+static void print_json(const char *driver, const CoachReport *r)
+{
+    cJSON *o = cJSON_CreateObject();
+    if (!o)
+        return;
+    cJSON_AddStringToObject(o, "driver", driver);
+    cJSON_AddNumberToObject(o, "runs", r->ncoached);
+    cJSON_AddItemToObject(o, "driver_model",
+                          r->model_runs ? json_model(&r->model, r->model_rmse_kmh, r->vt_se, r->c_se, r->d_se)
+                                        : cJSON_CreateNull());
+    cJSON *hs = cJSON_AddArrayToObject(o, "habits");
+    for (int k = 0; k < HABIT_COUNT && hs; k++) {
+        const CoachHabit *h = &r->habits[k];
+        if (h->runs == 0)
+            continue;
+        cJSON *x = cJSON_CreateObject();
+        if (!x)
+            break;
+        cJSON_AddStringToObject(x, "habit", coach_habit_key(h->kind));
+        ed_json_num(x, "litres_per_run", h->litres_per_run, 0);
+        ed_json_num(x, "seconds_per_run", h->seconds_per_run, 0);
+        cJSON_AddNumberToObject(x, "runs", h->runs);
+        ed_json_num(x, "trend_per_week", h->trend_per_week, 0);
+        cJSON_AddItemToArray(hs, x);
+    }
+    ed_json_num(o, "gap_l_per_run", r->gap_l_per_run, 0);
+    ed_json_num(o, "explained_l_per_run", r->explained_l_per_run, 0);
+    cJSON *pr = cJSON_AddArrayToObject(o, "per_run");
+    for (int i = 0; i < r->nruns && pr; i++) {
+        const CoachRun *cr = &r->runs[i];
+        cJSON *x = cJSON_CreateObject();
+        if (!x)
+            break;
+        cJSON_AddStringToObject(x, "run", cr->id);
+        cJSON_AddStringToObject(x, "line", cr->line_id);
+        cJSON_AddStringToObject(x, "date", cr->date);
+        if (!cr->ok) {
+            cJSON_AddStringToObject(x, "error", cr->why);
+            cJSON_AddItemToArray(pr, x);
+            continue;
+        }
+        const RunCoach *c = &cr->c;
+        cJSON_AddItemToObject(x, "driver_model",
+                              c->fit_ok ? json_model(&c->fit.p, c->fit.rmse_kmh, c->fit.vt_se, c->fit.c_se, c->fit.d_se)
+                                        : cJSON_CreateNull());
+        ed_json_num(x, "fuel_l", c->fuel_l, 0);
+        ed_json_num(x, "plan_fuel_l", c->plan_fuel_l, 0);
+        ed_json_num(x, "gap_l", c->gap_l, 0);
+        ed_json_num(x, "explained_l", c->explained_l, 0);
+        ed_json_num(x, "replay_fuel_l", c->replay_fuel_l, 0);
+        cJSON_AddItemToObject(x, "measured", json_run_habits(&c->h));
+        cJSON *rh = cJSON_AddArrayToObject(x, "habits");
+        for (int k = 0; k < HABIT_COUNT && rh; k++) {
+            const HabitPrice *p = &c->price[k];
+            if (!p->present)
+                continue;
+            cJSON *y = cJSON_CreateObject();
+            if (!y)
+                break;
+            cJSON_AddStringToObject(y, "habit", coach_habit_key((HabitKind)k));
+            ed_json_num(y, "litres", p->litres, 0);
+            ed_json_num(y, "seconds", p->seconds, 0);
+            cJSON_AddNumberToObject(y, "sections", p->sections);
+            cJSON_AddItemToArray(rh, y);
+        }
+        cJSON_AddItemToArray(pr, x);
+    }
+    ed_json_print(o);
+}
+
+static void fmt_or_dash(char *buf, size_t n, const char *fmt, double v)
+{
+    if (isfinite(v))
+        snprintf(buf, n, fmt, v);
+    else
+        snprintf(buf, n, "—");
+}
+
+static void print_text(const char *driver, const CoachReport *r)
+{
+    printf("driver         %s\n", driver);
+    printf("runs           %d coached", r->ncoached);
+    if (r->nruns > r->ncoached)
+        printf(" (%d not: see --json's per_run errors)", r->nruns - r->ncoached);
+    printf("\n");
+    if (!r->ncoached)
+        return;
+    printf("gap to plan    %+.2f l a run; the priced habits explain %+.2f l (%.0f %%)\n", r->gap_l_per_run,
+           r->explained_l_per_run,
+           fabs(r->gap_l_per_run) > 1e-9 ? 100.0 * r->explained_l_per_run / r->gap_l_per_run : 0.0);
+    if (r->model_runs) {
+        printf("driver model   ");
+        print_model_args(r);
+        char a[32], b[32], c[32];
+        fmt_or_dash(a, sizeof a, "%.3f", r->vt_se);
+        fmt_or_dash(b, sizeof b, "%.3f", r->c_se);
+        fmt_or_dash(c, sizeof c, "%.3f", r->d_se);
+        printf("               ± %s Vt, ± %s coast-below, ± %s m/s² (over %d runs); replay RMSE %.2f km/h\n", a, b, c,
+               r->model_runs, r->model_rmse_kmh);
+    }
+    printf("\n  %-42s %10s %10s %5s %14s\n", "habit", "l a run", "s a run", "runs", "trend l/week");
+    for (int k = 0; k < HABIT_COUNT; k++) {
+        const CoachHabit *h = &r->habits[k];
+        if (h->runs == 0)
+            continue;
+        char t[32];
+        fmt_or_dash(t, sizeof t, "%+.2f", h->trend_per_week);
+        printf("  %-42s %+10.2f %+10.0f %5d %14s\n", coach_habit_words(h->kind), h->litres_per_run, h->seconds_per_run,
+               h->runs, t);
+    }
+    if (r->habits[0].runs && r->habits[0].litres_per_run > 0.005)
+        printf("\nchange first   %s: %+.2f l a run (%+.0f s)\n", coach_habit_words(r->habits[0].kind),
+               r->habits[0].litres_per_run, r->habits[0].seconds_per_run);
+}
+
+EdStatus cmd_coach(int argc, char **argv)
+{
+    CoachArgs a;
+    memset(&a, 0, sizeof a);
+    const SetupTable tabs[] = {{coach_opts, SETUP_NOPTS(coach_opts), &a, 1}};
+    const char *pos[1] = {NULL};
+    EdStatus rc = setup_parse_tables("coach", coach_help, NULL, argc, argv, tabs, 1, pos, 1, 1, NULL);
+    if (rc != ED_GO_ON)
+        return rc;
+    if (a.class_arg) {
+        fprintf(stderr, "ecodrive coach: --class: the store keeps no class or group of trainees (coach one driver at a time)\n");
+        return ED_BAD_USAGE;
+    }
+    CoachQuery q = {NULL, a.line, NULL, 0};
+    if (a.jobs_arg) {
+        char *end;
+        long j = strtol(a.jobs_arg, &end, 10);
+        if (*end || j < 1 || j > 64) {
+            fprintf(stderr, "ecodrive coach: --jobs %s: expected 1 … 64\n", a.jobs_arg);
+            return ED_BAD_USAGE;
+        }
+        q.jobs = (int)j;
+    }
+    char since[32], why[200];
+    if (a.since_arg) {
+        if (iso_date_bound(a.since_arg, 0, since, why, sizeof why) < 0) {
+            fprintf(stderr, "ecodrive coach: --since: %s\n", why);
+            return ED_BAD_USAGE;
+        }
+        q.since = since;
+    }
+    char driver[STORE_DRIVER_MAX];
+    if (store_name_normalize(pos[0], driver, sizeof driver, why, sizeof why) < 0) {
+        fprintf(stderr, "ecodrive coach: driver name: %s\n", why);
+        return ED_BAD_USAGE;
+    }
+    q.driver = driver;
+    Store *st = NULL;
+    rc = scores_open(a.db, 1, &st);
+    if (rc != ED_GO_ON)
+        return rc;
+    CoachReport r;
+    EdError err;
+    if (coach_store_driver(st, &q, &r, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return ED_FAILED;
+    }
+    store_close(st);
+    EdStatus out = ED_DONE;
+    if (a.plot && coach_plot_write(&r, driver, 3, a.plot, &err) < 0) {
+        setup_print_error(&err);
+        out = ED_FAILED;
+    }
+    if (a.as_model) {
+        if (!r.model_runs) {
+            fprintf(stderr, "ecodrive coach: no run of %s gives a driver model\n", driver);
+            out = ED_FAILED;
+        } else
+            print_model_args(&r);
+    } else if (a.json)
+        print_json(driver, &r);
+    else
+        print_text(driver, &r);
+    coach_report_free(&r);
+    return out;
+}
