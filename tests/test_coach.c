@@ -1,0 +1,278 @@
+/* test_coach.c — a driver's habits measured and priced (src/habits.h, src/coach.h), issue 29.
+ *
+ * Runs made by virtual drivers with known parameters (004's coast driver at Vt 0.80 / 0.87 /
+ * 0.95, braking at 0.4 / 0.6 / 0.8 m/s²; the flatout driver) on two lines (demo, 20 km, and
+ * valencia-cuenca, 198 km): the measured habits give the parameters back (Vt ± 0.02, D ± 0.05
+ * m/s²), and the fitted model's replay is close to the run.  Drivers who coast a known
+ * distance early or late against the plan (the plan's own drive with its coasts moved, by the
+ * replay controller's ZONE_COAST / ZONE_HOLD) are measured within 200 m of it.  The priced
+ * habits add up to the run's gap to the plan within 10 % on 9 of 12 demo runs (15 % on all: the
+ * rest is the habits' interaction), and a price follows the habit's size (a constant fails). */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include "../src/coach.h"
+#include "../src/optimize.h"
+#include "../src/script.h"
+#include "must.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct World {
+    Line           line;
+    Stock          stock;
+    SimOptions     opt;
+    Sim            sim;
+    DrivePt       *plan;
+    int            nplan;
+    double         plan_fuel_l;
+} World;
+
+typedef struct Pts {
+    DrivePt *p;
+    int      n, cap;
+} Pts;
+
+static int collect(void *ctx, const Sim *sim, const SimRow *r)
+{
+    (void)sim;
+    Pts *b = ctx;
+    if (b->n == b->cap) {
+        b->cap = b->cap ? 2 * b->cap : 2048;
+        b->p = realloc(b->p, sizeof *b->p * (size_t)b->cap);
+        assert_non_null(b->p);
+    }
+    b->p[b->n++] = (DrivePt){r->km, r->time_s, r->speed_kmh, r->notch, r->fuel_l};
+    return 0;
+}
+
+static void world_open(World *w, const char *line)
+{
+    memset(w, 0, sizeof *w);
+    must_load(&w->line, line, &w->stock, "stock/592");
+    EdError err;
+    char why[200];
+    sim_options_default(&w->opt);
+    assert_int_equal(sim_options_stock_effects(&w->opt, &w->stock, why, sizeof why), 0);
+    must(sim_init(&w->sim, &w->line, &w->stock, &w->opt, &err), &err);
+    OptimizeOptions oo;
+    optimize_options_default(&oo);
+    Script sc;
+    OptimizeReport rep;
+    must(optimize_plan(&w->line, &w->stock, &w->opt, &oo, &sc, &rep, &err), &err);
+    script_free(&sc);
+    w->nplan = debrief_from_plan(&rep, &w->plan);
+    w->plan_fuel_l = rep.fuel_l;
+    optimize_report_free(&rep);
+    assert_true(w->nplan > 10);
+}
+
+static void world_close(World *w)
+{
+    sim_free(&w->sim);
+    free(w->plan);
+    line_free(&w->line);
+}
+
+/* The run of a virtual driver, as points. */
+static Pts drive_model(World *w, DriverKind kind, double vt, double d)
+{
+    DriverParams p;
+    driver_defaults(&p, kind);
+    if (kind == DRIVER_COAST)
+        p.f = vt;
+    p.decel_ms2 = d;
+    DriverCtl dc;
+    Controller c = driver_controller(&dc, &p);
+    Pts b = {0};
+    sim_reset(&w->sim);
+    assert_int_equal(sim_run(&w->sim, &c, collect, &b), SIM_FINISHED);
+    return b;
+}
+
+static void recover_on(const char *line)
+{
+    World w;
+    world_open(&w, line);
+    static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            Pts b = drive_model(&w, DRIVER_COAST, vts[i], ds[j]);
+            RunHabits h;
+            habits_measure(&w.sim, b.p, b.n, NULL, 0, &h);
+            DriverFit f;
+            assert_int_equal(habits_fit_driver(&w.sim, &h, b.p, b.n, &f), 0);
+            if (f.p.kind != DRIVER_COAST || fabs(f.p.f - vts[i]) > 0.02 || fabs(f.p.decel_ms2 - ds[j]) > 0.05)
+                fail_msg("%s: coast driver Vt %.2f D %.2f fitted as %s Vt %.3f D %.3f", line, vts[i], ds[j],
+                         f.p.kind == DRIVER_COAST ? "coast" : "flatout", f.p.f, f.p.decel_ms2);
+            /* the fitted model replayed: within a few km/h of the run, the same time within 1 % */
+            assert_true(f.rmse_kmh < 5.0);
+            assert_true(fabs(f.time_error_s) < 0.01 * b.p[b.n - 1].time_s);
+            free(b.p);
+        }
+    for (int j = 0; j < 3; j++) {
+        Pts b = drive_model(&w, DRIVER_FLATOUT, 1, ds[j]);
+        RunHabits h;
+        habits_measure(&w.sim, b.p, b.n, NULL, 0, &h);
+        DriverFit f;
+        assert_int_equal(habits_fit_driver(&w.sim, &h, b.p, b.n, &f), 0);
+        if (f.p.kind != DRIVER_FLATOUT || fabs(f.p.decel_ms2 - ds[j]) > 0.05 || f.rmse_kmh > 0.5)
+            fail_msg("%s: flatout D %.2f fitted as %s D %.3f (RMSE %.2f km/h)", line, ds[j],
+                     f.p.kind == DRIVER_COAST ? "coast" : "flatout", f.p.decel_ms2, f.rmse_kmh);
+        free(b.p);
+    }
+    world_close(&w);
+}
+
+static void virtual_drivers_recovered_on_demo(void **state)
+{
+    (void)state;
+    recover_on("lines/demo");
+}
+
+static void virtual_drivers_recovered_on_valencia_cuenca(void **state)
+{
+    (void)state;
+    recover_on("lines/valencia-cuenca");
+}
+
+/* The plan's drive with every section's first coast moved by shift_km (+ later: traction held
+ * on; − earlier: coasting from there), by the replay controller. */
+static Pts drive_plan_shifted(World *w, double shift_km, DebriefSection *sec, int *nsec)
+{
+    int n = w->line.nstations - 1;
+    *nsec = debrief_sections(&w->line, w->opt.stop_tolerance_m, w->plan, w->nplan, w->plan, w->nplan, sec);
+    assert_int_equal(*nsec, n);
+    CoachZone z[64];
+    int nz = 0;
+    for (int k = 0; k < n && nz < 64; k++) {
+        double pc = sec[k].plan_coast_km;
+        if (!isfinite(pc))
+            continue;
+        if (shift_km > 0)
+            z[nz++] = (CoachZone){pc, pc + shift_km, ZONE_HOLD};
+        else
+            z[nz++] = (CoachZone){pc + shift_km, pc, ZONE_COAST};
+    }
+    CoachReplay rp = {w->plan, w->nplan, w->plan, w->nplan, z, nz, NAN, 0, NAN};
+    Pts b = {0};
+    assert_int_equal(coach_replay(&w->sim, &rp, collect, &b), SIM_FINISHED);
+    return b;
+}
+
+static void coast_point_early_and_late_within_200_m(void **state)
+{
+    (void)state;
+    static const char *lines[] = {"lines/demo", "lines/valencia-cuenca"};
+    static const double shifts[] = {-0.6, 0.6, 1.0};
+    for (int li = 0; li < 2; li++) {
+        World w;
+        world_open(&w, lines[li]);
+        DebriefSection sec[64], got[64];
+        for (int s = 0; s < 3; s++) {
+            int nsec;
+            Pts b = drive_plan_shifted(&w, shifts[s], sec, &nsec);
+            int n = debrief_sections(&w.line, w.opt.stop_tolerance_m, b.p, b.n, w.plan, w.nplan, got);
+            RunHabits h;
+            habits_measure(&w.sim, b.p, b.n, got, n, &h);
+            if (!(h.n_coast_sections > 0 && fabs(h.coast_offset_m - 1000.0 * shifts[s]) <= 200.0))
+                fail_msg("%s: coasting moved %+.0f m, measured %+.0f m over %d sections", lines[li],
+                         1000.0 * shifts[s], h.coast_offset_m, h.n_coast_sections);
+            free(b.p);
+        }
+        world_close(&w);
+    }
+}
+
+/* The run's priced habits against its gap to the plan. */
+static RunCoach coach_of(World *w, const Pts *b)
+{
+    RunCoach c;
+    char why[200];
+    double fuel = b->p[b->n - 1].fuel_l;
+    if (coach_run(&w->sim, b->p, b->n, fuel, w->plan, w->nplan, w->plan_fuel_l, &c, why, sizeof why) < 0)
+        fail_msg("coach_run: %s", why);
+    return c;
+}
+
+static void priced_habits_add_up_to_the_gap_on_demo(void **state)
+{
+    (void)state;
+    World w;
+    world_open(&w, "lines/demo");
+    static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
+    int within10 = 0;
+    for (int k = 0; k < 4; k++)
+        for (int j = 0; j < 3; j++) {
+            Pts b = k < 3 ? drive_model(&w, DRIVER_COAST, vts[k], ds[j]) : drive_model(&w, DRIVER_FLATOUT, 1, ds[j]);
+            RunCoach c = coach_of(&w, &b);
+            /* the replay with every habit is the run */
+            assert_true(fabs(c.replay_fuel_l - c.fuel_l) < 0.005 * c.fuel_l);
+            assert_true(c.gap_l > 5.0);
+            /* within 10 % of the gap for most runs, 15 % for every one (the rest is the habits'
+             * interaction: measured 9 of 12 within 10 %, the worst 13 %) */
+            double off = fabs(c.explained_l - c.gap_l) / c.gap_l;
+            within10 += off <= 0.10;
+            if (off > 0.15)
+                fail_msg("demo %s Vt %.2f D %.2f: habits add up to %.2f l, the gap is %.2f l", k < 3 ? "coast" : "flatout",
+                         k < 3 ? vts[k] : 1.0, ds[j], c.explained_l, c.gap_l);
+            assert_true(c.worst >= 0 && c.price[c.worst].litres > 0);
+            free(b.p);
+        }
+    if (within10 < 9)
+        fail_msg("the habits add up to the gap within 10 %% on %d runs of 12", within10);
+    world_close(&w);
+}
+
+/* A price is the replay's difference, not a figure per habit: coasting 1.5 km late costs more
+ * than 0.5 km late, the plan's own drive has no habit priced above 0.2 l, and the cost of
+ * the late coast is in the coast_late habit. */
+static void a_price_follows_the_habit(void **state)
+{
+    (void)state;
+    World w;
+    world_open(&w, "lines/demo");
+    DebriefSection sec[64];
+    int nsec;
+    double litres[2];
+    static const double late[] = {0.5, 1.5};
+    for (int s = 0; s < 2; s++) {
+        Pts b = drive_plan_shifted(&w, late[s], sec, &nsec);
+        RunCoach c = coach_of(&w, &b);
+        assert_true(c.price[HABIT_COAST_LATE].present);
+        litres[s] = c.price[HABIT_COAST_LATE].litres;
+        assert_true(litres[s] > 0.05);
+        /* what the late coast costs is near the whole gap: the plan's drive otherwise */
+        if (fabs(c.explained_l - c.gap_l) > 0.15 * c.gap_l + 0.05)
+            fail_msg("coasting %.1f km late: habits %.2f l, gap %.2f l", late[s], c.explained_l, c.gap_l);
+        free(b.p);
+    }
+    if (!(litres[1] > 1.5 * litres[0]))
+        fail_msg("coasting 1.5 km late priced %.2f l, 0.5 km late %.2f l", litres[1], litres[0]);
+    Pts b = {0};
+    CoachReplay rp = {w.plan, w.nplan, w.plan, w.nplan, NULL, 0, NAN, 0, NAN};
+    assert_int_equal(coach_replay(&w.sim, &rp, collect, &b), SIM_FINISHED);
+    RunCoach c = coach_of(&w, &b);
+    for (int k = 0; k < HABIT_COUNT; k++)
+        if (c.price[k].present && fabs(c.price[k].litres) > 0.2)
+            fail_msg("the plan's own drive: %s priced %.2f l", coach_habit_key((HabitKind)k), c.price[k].litres);
+    assert_true(fabs(c.gap_l) < 0.01 * c.plan_fuel_l);
+    free(b.p);
+    world_close(&w);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(virtual_drivers_recovered_on_demo),
+        cmocka_unit_test(virtual_drivers_recovered_on_valencia_cuenca),
+        cmocka_unit_test(coast_point_early_and_late_within_200_m),
+        cmocka_unit_test(priced_habits_add_up_to_the_gap_on_demo),
+        cmocka_unit_test(a_price_follows_the_habit),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
