@@ -7,11 +7,14 @@
  *            `ecodrive-bench batch` runs only this one)
  *   scores   the leaderboard over 10^5 runs in SQLite (bench_scores.c) and, `ecodrive-bench scores-pg URI`
  *            from bench/scores_pg_bench.sh (its own throw-away server), on PostgreSQL (bench_scores.c)
+ *   coach    `coach DRIVER` over 500 stored runs, re-simulation included (bench_coach.c; `ecodrive-bench
+ *            coach` runs only this one)
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
 #include "optimize_bench.h"
 #include "bench_plan.h"
 #include "bench_batch.h"
+#include "bench_coach.h"
 #include "bench_scores.h"
 #include "bench_ui.h"
 #include "../src/script.h"
@@ -132,6 +135,8 @@ int main(int argc, char **argv)
         return batch_bench() != 0;
     if (argc > 1 && strcmp(argv[1], "optimize") == 0) /* ecodrive-bench optimize: the plan and its re-plans */
         return optimize_bench() != 0;
+    if (argc > 1 && strcmp(argv[1], "coach") == 0) /* ecodrive-bench coach: coach over 500 stored runs */
+        return coach_bench() != 0;
     if (argc > 1 && strcmp(argv[1], "ui") == 0) /* ecodrive-bench ui: frames, the loop, re-plans in it */
         return ui_bench() != 0;
     bench_steps(1);
@@ -142,5 +147,6 @@ int main(int argc, char **argv)
     plan_bench();
     ui_bench();
     batch_bench();
+    coach_bench();
     return 0;
 }
