@@ -116,8 +116,11 @@ static void *coach_worker(void *arg)
             have[job->group] = 1;
         }
         if (coach_run(&sims[job->group], job->pts, job->npts, job->fuel_l, g->plan, g->nplan, g->plan_fuel_l, &run->c,
-                      run->why, sizeof run->why) == 0)
+                      run->why, sizeof run->why) == 0) {
             run->ok = 1;
+            if (run->cab)
+                coach_adherence(&sims[job->group], job->pts, job->npts, g->plan, g->nplan, &run->adh);
+        }
     }
     for (int i = 0; i < w->ngroups && have; i++)
         if (have[i])
@@ -239,6 +242,40 @@ static void coach_aggregate(CoachReport *r)
     free(v);
     free(v2);
     free(v3);
+    /* adherence of the cab runs: the mean of each figure over the runs that have it */
+    Adherence *A = &r->adh;
+    memset(A, 0, sizeof *A);
+    double sum[3 + CUE_COUNT] = {0};
+    int cnt[3 + CUE_COUNT] = {0};
+    r->cab_runs = 0;
+    for (int i = 0; i < n; i++) {
+        const CoachRun *cr = &r->runs[i];
+        if (!cr->ok || !cr->cab)
+            continue;
+        r->cab_runs++;
+        double x[3 + CUE_COUNT] = {cr->adh.in_band_share, cr->adh.litres_off_band, cr->adh.seconds_off_band};
+        for (int k = 0; k < CUE_COUNT; k++) {
+            x[3 + k] = cr->adh.response_s[k];
+            A->cues[k] += cr->adh.cues[k];
+            A->cues_missed[k] += cr->adh.cues_missed[k];
+        }
+        A->off_band_km += cr->adh.off_band_km;
+        for (int k = 0; k < 3 + CUE_COUNT; k++)
+            if (isfinite(x[k])) {
+                sum[k] += x[k];
+                cnt[k]++;
+            }
+    }
+    double mean[3 + CUE_COUNT];
+    for (int k = 0; k < 3 + CUE_COUNT; k++)
+        mean[k] = cnt[k] ? sum[k] / cnt[k] : NAN;
+    A->in_band_share = mean[0];
+    A->litres_off_band = mean[1];
+    A->seconds_off_band = mean[2];
+    for (int k = 0; k < CUE_COUNT; k++)
+        A->response_s[k] = mean[3 + k];
+    if (r->cab_runs)
+        A->off_band_km /= r->cab_runs;
 }
 
 static int find_group(CoachGroup **gs, int *ng, const RunRecord *r)
@@ -288,6 +325,7 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         snprintf(cr->line_id, sizeof cr->line_id, "%s", l->line_id);
         snprintf(cr->date, sizeof cr->date, "%s", l->date);
         cr->date_s = iso_utc_s(l->date);
+        cr->cab = l->mode == MODE_CAB;
         int ri = out->nruns++;
         RunRecord full;
         int got = store_get_run(st, l->id, &full, err);

@@ -27,6 +27,8 @@ typedef struct CoachRun {
     char     date[32];
     double   date_s;     /* seconds since 1970 */
     int      ok;         /* 1: coached; 0: why says what stopped it */
+    int      cab;        /* driven in the cab: adherence to its advisory (coach_adherence) */
+    Adherence adh;
     char     why[200];
     RunCoach c;
 } CoachRun;
@@ -50,6 +52,8 @@ typedef struct CoachReport {
     double     model_rmse_kmh;      /* mean of those runs' replay RMSE */
     int        model_runs;          /* runs fitted with that kind */
     double     vt_se, c_se, d_se;   /* spread of the runs' parameters over √runs (NAN with one) */
+    int        cab_runs;            /* coached runs driven in the cab */
+    Adherence  adh;                 /* their adherence, the mean of each figure (sums of counts) */
 } CoachReport;
 
 /* Coach q's driver from st.  Returns 0 with out (free with coach_report_free; a run that

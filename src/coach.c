@@ -337,6 +337,122 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     return 0;
 }
 
+/* ---- advice adherence ---- */
+
+static int cue_at(const DrivePt *p, int i, CueKind k)
+{
+    if (i <= 0 || p[i].speed_kmh <= 0.05)
+        return 0;
+    double a = p[i - 1].notch, b = p[i].notch;
+    switch (k) {
+    case CUE_COAST:
+        return a >= 0.25 && fabs(b) < 0.25;
+    case CUE_BRAKE:
+        return a > -0.25 && b <= -0.25;
+    case CUE_POWER:
+        return fabs(a) < 0.25 && b >= 0.25 && p[i - 1].speed_kmh > 5.0;
+    default:
+        return 0;
+    }
+}
+
+/* The driver's time at km (first pass), linear between points. */
+static double time_at(const DrivePt *p, int n, double km)
+{
+    int lo = 0, hi = n - 1;
+    if (km <= p[0].km)
+        return p[0].time_s;
+    if (km >= p[n - 1].km)
+        return p[n - 1].time_s;
+    while (hi - lo > 1) {
+        int mid = (lo + hi) / 2;
+        if (p[mid].km < km)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    double d = p[hi].km - p[lo].km;
+    return d > 1e-9 ? p[lo].time_s + (km - p[lo].km) / d * (p[hi].time_s - p[lo].time_s) : p[hi].time_s;
+}
+
+int coach_adherence(Sim *sim, const DrivePt *drv, int nd, const DrivePt *plan, int np, Adherence *a)
+{
+    memset(a, 0, sizeof *a);
+    for (int k = 0; k < CUE_COUNT; k++)
+        a->response_s[k] = NAN;
+    a->litres_off_band = a->seconds_off_band = a->in_band_share = NAN;
+    if (nd < 2 || np < 2)
+        return -1;
+    CoachZone *z = malloc(sizeof *z * (size_t)nd);
+    if (!z)
+        return -1;
+    int nz = 0, pc = 0;
+    double moving = 0, in_band = 0, off_from = NAN;
+    for (int i = 0; i + 1 < nd; i++) {
+        double dk = drv[i + 1].km - drv[i].km;
+        /* a step from or to rest (a start, a stop) is judged by neither: the band is a speed's */
+        int mv = drv[i].speed_kmh > 0.05 && drv[i + 1].speed_kmh > 0.05;
+        double vp = 3.6 * speed_at_ms(plan, np, &pc, drv[i].km);
+        int in = fabs(drv[i].speed_kmh - vp) <= COACH_BAND_KMH;
+        if (mv) {
+            moving += dk;
+            in_band += in ? dk : 0;
+        }
+        if (!mv)
+            in = 1;
+        if (mv && !in && isnan(off_from))
+            off_from = drv[i].km;
+        if ((in || i + 2 == nd) && isfinite(off_from)) {
+            double to = in ? drv[i].km : drv[i + 1].km;
+            if (to - off_from >= COACH_OFF_MIN_KM) {
+                z[nz++] = (CoachZone){off_from, to, ZONE_PLAN};
+                a->off_band_km += to - off_from;
+            }
+            off_from = NAN;
+        }
+    }
+    a->in_band_share = moving > 0 ? in_band / moving : NAN;
+    /* cues and the driver's answers */
+    for (int k = 0; k < CUE_COUNT; k++) {
+        double sum = 0;
+        int answered = 0, j = 1;
+        for (int i = 1; i < np; i++) {
+            if (!cue_at(plan, i, (CueKind)k))
+                continue;
+            a->cues[k]++;
+            double km = plan[i].km;
+            while (j < nd && drv[j].km < km - COACH_CUE_BEFORE_KM)
+                j++;
+            int found = -1;
+            for (int m = j; m < nd && drv[m].km <= km + COACH_CUE_AFTER_KM; m++)
+                if (cue_at(drv, m, (CueKind)k)) {
+                    found = m;
+                    break;
+                }
+            if (found < 0) {
+                a->cues_missed[k]++;
+                continue;
+            }
+            sum += drv[found].time_s - time_at(drv, nd, km);
+            answered++;
+        }
+        a->response_s[k] = answered ? sum / answered : NAN;
+    }
+    /* what leaving the band cost: the replay with the plan's control there */
+    if (nz > 0) {
+        CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN};
+        CoachReplay rp = {drv, nd, plan, np, z, nz, NAN, 0, NAN};
+        double f0, t0, f1, t1;
+        if (replay_figures(sim, &base, &f0, &t0) == 0 && replay_figures(sim, &rp, &f1, &t1) == 0) {
+            a->litres_off_band = f0 - f1;
+            a->seconds_off_band = t0 - t1;
+        }
+    } else
+        a->litres_off_band = a->seconds_off_band = 0;
+    free(z);
+    return 0;
+}
+
 void coach_worst_text(const RunCoach *c, char *buf, size_t n)
 {
     if (c->worst < 0) {

@@ -127,6 +127,37 @@ typedef struct RunCoach {
 int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt *plan, int np, double plan_fuel_l,
               RunCoach *out, char *why, size_t whyn);
 
+/* ---- advice adherence (cab runs) ----
+ * The cab's advisory shows a target band of ± COACH_BAND_KMH around the plan's speed at the
+ * driver's km (ui/cab.h's CAB_BAND_KMH is this), and cues where the plan changes: coast (its
+ * traction gives way to coasting), brake (its first brake position while moving), power (coasting
+ * gives way to traction while moving).  From the drive and the plan it was shown:
+ *   in_band_share  share of the distance moving within the band (steps from or to rest aside);
+ *   response_s     per cue kind, the mean time from the driver passing the cue's km to the
+ *                  driver's own change of that kind (the first within COACH_CUE_BEFORE_KM
+ *                  before the cue and COACH_CUE_AFTER_KM after it; − = before the cue), and
+ *                  cues_missed: cues the driver made no such change for;
+ *   litres_off_band the replay with every stretch out of the band (at least COACH_OFF_MIN_KM)
+ *                  given the plan's control, less the replay of the run: what leaving the band
+ *                  cost.
+ * The band is the plan's; a re-plan the cab made after the driver left it (the live advisory)
+ * is not in the stored run, so a cue after a re-plan is read from the plan. */
+#define COACH_BAND_KMH      5.0
+#define COACH_CUE_BEFORE_KM 0.5
+#define COACH_CUE_AFTER_KM  2.0
+#define COACH_OFF_MIN_KM    0.1
+typedef enum { CUE_COAST, CUE_BRAKE, CUE_POWER, CUE_COUNT } CueKind;
+typedef struct Adherence {
+    double in_band_share;
+    double response_s[CUE_COUNT]; /* NAN when no cue of that kind was answered */
+    int    cues[CUE_COUNT], cues_missed[CUE_COUNT];
+    double litres_off_band, seconds_off_band; /* NAN when the replay did not finish */
+    double off_band_km;
+} Adherence;
+/* Adherence of the drive drv[nd] to the plan plan[np] on sim (reset and run here).  0, or -1
+ * (a drive or plan of fewer than 2 points, out of memory). */
+int coach_adherence(Sim *sim, const DrivePt *drv, int nd, const DrivePt *plan, int np, Adherence *out);
+
 /* The one line the cab's debrief shows: "most costly habit: braking late, +1.4 l (−12 s)";
  * "" when no habit costs fuel. */
 void coach_worst_text(const RunCoach *c, char *buf, size_t n);

@@ -265,6 +265,36 @@ static void a_price_follows_the_habit(void **state)
     world_close(&w);
 }
 
+/* Adherence to the advisory: the plan's own drive is in the band everywhere and answers every
+ * cue at once; the plan coasting 1 km late answers the coast cue late (about the time 1 km takes
+ * at its speed) and leaving the band costs fuel. */
+static void advice_adherence_of_the_plan_and_of_a_late_coaster(void **state)
+{
+    (void)state;
+    World w;
+    world_open(&w, "lines/demo");
+    Pts b = {0};
+    CoachReplay rp = {w.plan, w.nplan, w.plan, w.nplan, NULL, 0, NAN, 0, NAN};
+    assert_int_equal(coach_replay(&w.sim, &rp, collect, &b), SIM_FINISHED);
+    Adherence a;
+    assert_int_equal(coach_adherence(&w.sim, b.p, b.n, w.plan, w.nplan, &a), 0);
+    assert_true(a.in_band_share > 0.99);
+    assert_true(fabs(a.litres_off_band) < 0.05);
+    assert_true(a.cues[CUE_COAST] > 0 && a.cues_missed[CUE_COAST] == 0 && fabs(a.response_s[CUE_COAST]) < 2.0);
+    free(b.p);
+    DebriefSection sec[64];
+    int nsec;
+    b = drive_plan_shifted(&w, 1.0, sec, &nsec);
+    assert_int_equal(coach_adherence(&w.sim, b.p, b.n, w.plan, w.nplan, &a), 0);
+    if (!(a.response_s[CUE_COAST] > 10.0 && a.response_s[CUE_COAST] < 60.0))
+        fail_msg("coasting 1 km late: response to the coast cue %.1f s", a.response_s[CUE_COAST]);
+    assert_true(a.in_band_share < 0.95);
+    if (!(a.litres_off_band > 1.0))
+        fail_msg("coasting 1 km late: leaving the band cost %.2f l", a.litres_off_band);
+    free(b.p);
+    world_close(&w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -273,6 +303,7 @@ int main(void)
         cmocka_unit_test(coast_point_early_and_late_within_200_m),
         cmocka_unit_test(priced_habits_add_up_to_the_gap_on_demo),
         cmocka_unit_test(a_price_follows_the_habit),
+        cmocka_unit_test(advice_adherence_of_the_plan_and_of_a_late_coaster),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -102,6 +102,28 @@ static cJSON *json_run_habits(const RunHabits *h)
     return o;
 }
 
+static cJSON *json_adherence(const Adherence *a)
+{
+    static const char *cue[CUE_COUNT] = {"coast", "brake", "power"};
+    cJSON *o = cJSON_CreateObject();
+    if (!o)
+        return NULL;
+    ed_json_num(o, "in_band_share", a->in_band_share, 0);
+    ed_json_num(o, "litres_off_band", a->litres_off_band, 0);
+    ed_json_num(o, "seconds_off_band", a->seconds_off_band, 0);
+    ed_json_num(o, "off_band_km", a->off_band_km, 0);
+    cJSON *rs = cJSON_AddObjectToObject(o, "response");
+    for (int k = 0; k < CUE_COUNT && rs; k++) {
+        cJSON *x = cJSON_AddObjectToObject(rs, cue[k]);
+        if (!x)
+            break;
+        ed_json_num(x, "seconds", a->response_s[k], 0);
+        cJSON_AddNumberToObject(x, "cues", a->cues[k]);
+        cJSON_AddNumberToObject(x, "missed", a->cues_missed[k]);
+    }
+    return o;
+}
+
 static void print_json(const char *driver, const CoachReport *r)
 {
     cJSON *o = cJSON_CreateObject();
@@ -129,6 +151,8 @@ static void print_json(const char *driver, const CoachReport *r)
     }
     ed_json_num(o, "gap_l_per_run", r->gap_l_per_run, 0);
     ed_json_num(o, "explained_l_per_run", r->explained_l_per_run, 0);
+    cJSON_AddNumberToObject(o, "cab_runs", r->cab_runs);
+    cJSON_AddItemToObject(o, "adherence", r->cab_runs ? json_adherence(&r->adh) : cJSON_CreateNull());
     cJSON *pr = cJSON_AddArrayToObject(o, "per_run");
     for (int i = 0; i < r->nruns && pr; i++) {
         const CoachRun *cr = &r->runs[i];
@@ -153,6 +177,7 @@ static void print_json(const char *driver, const CoachReport *r)
         ed_json_num(x, "explained_l", c->explained_l, 0);
         ed_json_num(x, "replay_fuel_l", c->replay_fuel_l, 0);
         cJSON_AddItemToObject(x, "measured", json_run_habits(&c->h));
+        cJSON_AddItemToObject(x, "adherence", cr->cab ? json_adherence(&cr->adh) : cJSON_CreateNull());
         cJSON *rh = cJSON_AddArrayToObject(x, "habits");
         for (int k = 0; k < HABIT_COUNT && rh; k++) {
             const HabitPrice *p = &c->price[k];
@@ -211,6 +236,16 @@ static void print_text(const char *driver, const CoachReport *r)
         fmt_or_dash(t, sizeof t, "%+.2f", h->trend_per_week);
         printf("  %-42s %+10.2f %+10.0f %5d %14s\n", coach_habit_words(h->kind), h->litres_per_run, h->seconds_per_run,
                h->runs, t);
+    }
+    if (r->cab_runs) {
+        const Adherence *a = &r->adh;
+        char rc[32], rb[32], rp[32];
+        fmt_or_dash(rc, sizeof rc, "%+.0f s", a->response_s[CUE_COAST]);
+        fmt_or_dash(rb, sizeof rb, "%+.0f s", a->response_s[CUE_BRAKE]);
+        fmt_or_dash(rp, sizeof rp, "%+.0f s", a->response_s[CUE_POWER]);
+        printf("\nadvisory       %d cab run%s: %.0f %% of the distance in the band; response to coast %s, brake %s, "
+               "power %s; leaving the band cost %+.2f l a run\n",
+               r->cab_runs, r->cab_runs == 1 ? "" : "s", 100.0 * a->in_band_share, rc, rb, rp, a->litres_off_band);
     }
     if (r->habits[0].runs && r->habits[0].litres_per_run > 0.005)
         printf("\nchange first   %s: %+.2f l a run (%+.0f s)\n", coach_habit_words(r->habits[0].kind),
