@@ -77,6 +77,8 @@ typedef struct Cab {
     DebriefSection *debrief;    /* one per section between timing points, against the plan */
     int        ndebrief;
     int        worst;           /* debrief index of the biggest fuel loss, -1 none */
+    char       habit_text[160]; /* the run's most costly habit priced by re-simulation (src/coach.h,
+                                   issue 29): "most costly habit: …", "" when none or not a whole run */
     int        res_scroll;      /* results screen: first timing point shown in the table */
     /* the live advisory (issue 15, a DAS): when the driver has left the plan, a re-plan from
      * the train's state (optimize_replan) to the next stop, followed by the plan's points past

@@ -2,6 +2,8 @@
  * section between timing points (src/debrief.h does the comparison; no curses here). */
 #include "cab.h"
 
+#include "../src/coach.h"
+
 #include <stdlib.h>
 
 void cab_debrief_free(Cab *c)
@@ -12,6 +14,25 @@ void cab_debrief_free(Cab *c)
     c->debrief = NULL;
     c->nplan_pts = c->ndebrief = 0;
     c->worst = -1;
+    c->habit_text[0] = '\0';
+}
+
+/* The run's most costly habit (issue 29): the whole line driven to its end against the plan,
+ * priced on a simulation of its own (the cab's is the run's and stays as it is). */
+static void cab_habit(Cab *c, const DrivePt *drv, int nd)
+{
+    const Line *l = c->sim.m.line;
+    if (c->aborted || c->part_from != 0 || c->part_to != l->nstations - 1 || c->nplan_pts < 2 || nd < 2)
+        return;
+    Sim sim;
+    EdError err;
+    if (sim_init(&sim, l, c->sim.m.stock, &c->sim.m.opt, &err) < 0)
+        return;
+    RunCoach rc;
+    char why[200];
+    if (coach_run(&sim, drv, nd, c->sim.s.fuel_l, c->plan_pts, c->nplan_pts, c->plan.fuel_l, &rc, why, sizeof why) == 0)
+        coach_worst_text(&rc, c->habit_text, sizeof c->habit_text);
+    sim_free(&sim);
 }
 
 void cab_debrief(Cab *c)
@@ -29,6 +50,7 @@ void cab_debrief(Cab *c)
         c->ndebrief = debrief_sections_part(l, c->part_from, c->part_to, c->sim.m.opt.stop_tolerance_m, drv, nd,
                                             c->plan_pts, c->nplan_pts, c->debrief);
         c->worst = debrief_worst(c->debrief, c->ndebrief);
+        cab_habit(c, drv, nd);
     }
     free(drv);
 }

@@ -279,8 +279,13 @@ static int draw_loss(const Ui *ui, const Cab *c, int row, int draw)
                 cut = i + 1;
         }
     }
+    int habit = c->habit_text[0] != '\0'; /* a row more: the costliest habit (issue 29) */
     if (!draw)
-        return len > room && cut > 0 ? 2 : 1;
+        return (len > room && cut > 0 ? 2 : 1) + habit;
+    if (habit) {
+        int hrow = row + (len > room && cut > 0 ? 2 : 1);
+        mvaddnstr(hrow, 0, c->habit_text, COLS);
+    }
     mvaddnstr(row, 0, "biggest loss: ", COLS);
     ui_attr_on(ui, c->worst >= 0 ? UI_C_WARN : UI_C_GOOD, A_BOLD);
     if (len > room && cut > 0) {
@@ -290,7 +295,7 @@ static int draw_loss(const Ui *ui, const Cab *c, int row, int draw)
         mvaddnstr(row, lead, text, COLS - lead);
     }
     ui_attr_off(ui, 0, 0);
-    return len > room && cut > 0 ? 2 : 1;
+    return (len > room && cut > 0 ? 2 : 1) + habit;
 }
 
 /* The row where the table starts: under the totals, the score and the loss line. */
