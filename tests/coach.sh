@@ -8,6 +8,7 @@
 # options `run` takes, --line and --since select runs, --plot writes a PNG, --class is refused.
 set -u
 . tests/sh/lib.sh
+lsan_ignore_fontconfig
 DB="$T/week.db"
 q() { sqlite3 "$DB" "$1"; }
 day() { q "UPDATE runs SET date = '2026-03-0$2T0$3:00:00.000Z' WHERE id = (SELECT id FROM runs WHERE driver = '$1' ORDER BY rowid DESC LIMIT 1)"; }

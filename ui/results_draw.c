@@ -279,7 +279,9 @@ static int draw_loss(const Ui *ui, const Cab *c, int row, int draw)
                 cut = i + 1;
         }
     }
-    int habit = c->habit_text[0] != '\0'; /* a row more: the costliest habit (issue 29) */
+    /* a row more: the costliest habit (issue 29), on a screen taller than 80x24's (there the
+     * table keeps its five timing points) */
+    int habit = c->habit_text[0] != '\0' && LINES > 24;
     if (!draw)
         return (len > room && cut > 0 ? 2 : 1) + habit;
     if (habit) {
