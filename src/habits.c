@@ -1,6 +1,8 @@
 /* habits.c — a driver's habits from one run, and the 004 driver model fitted to it.  See habits.h. */
 #include "habits.h"
 
+#include "mlog.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -225,6 +227,19 @@ static int collect_row(void *ctx, const Sim *sim, const SimRow *row)
     }
     b->p[b->n++] = (DrivePt){row->km, row->time_s, row->speed_kmh, row->notch, row->fuel_l};
     return 0;
+}
+
+int habits_points_from_log(const Mlog *lg, DrivePt **out)
+{
+    *out = malloc(sizeof **out * (size_t)(lg->n > 0 ? lg->n : 1));
+    if (!*out)
+        return -1;
+    for (int i = 0; i < lg->n; i++) {
+        const MlogRow *r = &lg->rows[i];
+        (*out)[i] = (DrivePt){r->km, r->time_s - lg->rows[0].time_s, r->speed_kmh, r->notch,
+                              lg->has_fuel ? r->fuel_l : NAN};
+    }
+    return lg->n;
 }
 
 double habits_rmse_kmh(const DrivePt *d, int nd, const DrivePt *s, int ns)

@@ -76,6 +76,12 @@ typedef struct DriverFit {
  * RMSE kept).  Returns 0, or -1 when the run gives nothing to fit (no braking and no coasting). */
 int habits_fit_driver(Sim *sim, const RunHabits *h, const DrivePt *drv, int nd, DriverFit *out);
 
+/* A measured log's samples (mlog.h: time, km, speed, notch; fuel when the log has it, else NAN)
+ * as drive points, for fitting the driver model to a measured run (004's method, the
+ * workbench's `coach --log`).  *out malloc'd; returns the count, or -1 (out of memory). */
+struct Mlog;
+int habits_points_from_log(const struct Mlog *lg, DrivePt **out);
+
 /* The speed RMSE (km/h) of a simulated drive sim_pts[ns] against drv[nd], by distance, over
  * the points of drv that move; NAN when none. */
 double habits_rmse_kmh(const DrivePt *drv, int nd, const DrivePt *sim_pts, int ns);

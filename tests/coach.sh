@@ -94,5 +94,15 @@ expect_rc 2 "$E" coach --db "$DB"
 expect_rc 0 "$E" coach Nobody --db "$DB" --json
 [ "$(jq .runs "$T/out")" = 0 ] || fail "Nobody: 0 runs"
 
+# --log: the driver model fitted to a measured run (here a trace, whose columns a log has), no store
+expect_rc 0 "$E" run --line demo --driver-model coast --vt 0.90 --brake-rate 0.7 --trace "$T/vt90.csv"
+expect_rc 0 "$E" coach --log "$T/vt90.csv" --line demo --json
+awk -v v="$(jq .driver_model.vt "$T/out")" -v d="$(jq .driver_model.brake_rate_ms2 "$T/out")" \
+    'BEGIN { exit !(v > 0.88 && v < 0.92 && d > 0.65 && d < 0.75) }' || fail "--log: $(jq -c .driver_model "$T/out")"
+expect_rc 0 "$E" coach --log tests/data/wb-none.csv --line tests/lines/wb-line
+has "--driver-model coast --vt 0.9"
+expect_rc 2 "$E" coach Ana --log "$T/vt90.csv" --line demo
+expect_rc 2 "$E" coach --log "$T/vt90.csv"
+
 [ "$fails" -eq 0 ] && echo "coach: all passed"
 exit $((fails > 0))

@@ -3,6 +3,7 @@
 #include "cmd_scores_desk.h"
 #include "commands.h"
 #include "../jsonutil.h"
+#include "../mlog.h"
 #include "../setup.h"
 #include "../../scores/coach_store.h"
 #include "../../scores/isodate.h"
@@ -17,6 +18,7 @@
 
 static const char coach_help[] =
     "usage: ecodrive coach DRIVER [--line L] [--since T] [--db F] [--json] [--plot F] [--as-driver-model]\n"
+    "       ecodrive coach --log LOG --line L [--stock S] [--json]\n"
     "\n"
     "The driver's finished runs in the score store, each against the reference plan it was\n"
     "judged by: the habits measured from the run's trace (cruise share of the limit, where\n"
@@ -33,10 +35,13 @@ static const char coach_help[] =
     "  --plot F            the top habits over time, PNG, SVG or PDF by F's extension\n"
     "  --as-driver-model   print the fitted virtual driver as `run` options\n"
     "  --jobs N            threads for the re-simulation (default: the machine's cores)\n"
-    "  --class C           (refused: the store has no class or group of trainees yet)\n";
+    "  --class C           (refused: the store has no class or group of trainees yet)\n"
+    "  --log LOG           no store: the 004 driver model fitted to a measured run (time_s,km,\n"
+    "                      speed_kmh,notch) on line L with stock S (default 592), printed as\n"
+    "                      `run` options with its uncertainty and the replay's RMSE\n";
 
 typedef struct CoachArgs {
-    const char *line, *since_arg, *db, *plot, *class_arg, *jobs_arg;
+    const char *line, *since_arg, *db, *plot, *class_arg, *jobs_arg, *log, *stock;
     int         json, as_model;
 } CoachArgs;
 
@@ -49,6 +54,8 @@ static const SetupOpt coach_opts[] = {
     {"as-driver-model", 0, offsetof(CoachArgs, as_model), NULL},
     {"jobs", 1, offsetof(CoachArgs, jobs_arg), NULL},
     {"class", 1, offsetof(CoachArgs, class_arg), NULL},
+    {"log", 1, offsetof(CoachArgs, log), NULL},
+    {"stock", 1, offsetof(CoachArgs, stock), NULL},
 };
 
 static const char *model_name(DriverKind k) { return k == DRIVER_COAST ? "coast" : "flatout"; }
@@ -252,15 +259,95 @@ static void print_text(const char *driver, const CoachReport *r)
                r->habits[0].litres_per_run, r->habits[0].seconds_per_run);
 }
 
+/* coach --log: the driver model fitted to a measured run. */
+static EdStatus coach_log(const CoachArgs *a)
+{
+    RunSetup rs;
+    setup_defaults(&rs);
+    rs.line_arg = a->line;
+    if (a->stock)
+        rs.stock_arg = a->stock;
+    EdError err;
+    if (setup_load_err(&rs, &err) != ED_GO_ON) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    Mlog lg;
+    EdStatus rc = ED_FAILED;
+    if (mlog_load(&lg, a->log, &err) < 0) {
+        setup_print_error(&err);
+        setup_free(&rs);
+        return ED_FAILED;
+    }
+    DrivePt *pts = NULL;
+    int n = habits_points_from_log(&lg, &pts);
+    Sim sim;
+    if (n < 2 || sim_init(&sim, &rs.line, &rs.stock, &rs.opt, &err) < 0) {
+        if (n >= 2)
+            setup_print_error(&err);
+        else
+            fprintf(stderr, "ecodrive coach: %s: too few samples to fit\n", a->log);
+        free(pts);
+        mlog_free(&lg);
+        setup_free(&rs);
+        return ED_FAILED;
+    }
+    RunHabits h;
+    DriverFit f;
+    habits_measure(&sim, pts, n, NULL, 0, &h);
+    if (habits_fit_driver(&sim, &h, pts, n, &f) < 0)
+        fprintf(stderr, "ecodrive coach: %s: the run neither brakes nor coasts: no driver model to fit\n", a->log);
+    else if (a->json) {
+        cJSON *o = cJSON_CreateObject();
+        if (o) {
+            cJSON_AddStringToObject(o, "log", a->log);
+            cJSON_AddItemToObject(o, "driver_model", json_model(&f.p, f.rmse_kmh, f.vt_se, f.c_se, f.d_se));
+            ed_json_num(o, "time_error_s", f.time_error_s, 0);
+            cJSON_AddItemToObject(o, "measured", json_run_habits(&h));
+            ed_json_print(o);
+        }
+        rc = ED_DONE;
+    } else {
+        CoachReport r;
+        memset(&r, 0, sizeof r);
+        r.model = f.p;
+        print_model_args(&r);
+        char a1[32], a2[32], a3[32];
+        fmt_or_dash(a1, sizeof a1, "%.3f", f.vt_se);
+        fmt_or_dash(a2, sizeof a2, "%.3f", f.c_se);
+        fmt_or_dash(a3, sizeof a3, "%.3f", f.d_se);
+        printf("# Vt ± %s, coast-below ± %s, D ± %s m/s²; replay RMSE %.2f km/h, time %+.0f s\n", a1, a2, a3, f.rmse_kmh,
+               f.time_error_s);
+        rc = ED_DONE;
+    }
+    sim_free(&sim);
+    free(pts);
+    mlog_free(&lg);
+    setup_free(&rs);
+    return rc;
+}
+
 EdStatus cmd_coach(int argc, char **argv)
 {
     CoachArgs a;
     memset(&a, 0, sizeof a);
     const SetupTable tabs[] = {{coach_opts, SETUP_NOPTS(coach_opts), &a, 1}};
     const char *pos[1] = {NULL};
-    EdStatus rc = setup_parse_tables("coach", coach_help, NULL, argc, argv, tabs, 1, pos, 1, 1, NULL);
+    int npos = 0;
+    EdStatus rc = setup_parse_tables("coach", coach_help, NULL, argc, argv, tabs, 1, pos, 0, 1, &npos);
     if (rc != ED_GO_ON)
         return rc;
+    if (a.log) {
+        if (npos || !a.line) {
+            fprintf(stderr, "ecodrive coach: --log LOG takes --line L (and no DRIVER)\n");
+            return ED_BAD_USAGE;
+        }
+        return coach_log(&a);
+    }
+    if (npos != 1 || a.stock) {
+        fprintf(stderr, "ecodrive coach: %s\n", a.stock ? "--stock goes with --log" : "which DRIVER? (ecodrive coach --help)");
+        return ED_BAD_USAGE;
+    }
     if (a.class_arg) {
         fprintf(stderr, "ecodrive coach: --class: the store keeps no class or group of trainees (coach one driver at a time)\n");
         return ED_BAD_USAGE;
