@@ -125,8 +125,9 @@ static double replay_decide(void *self, const Sim *sim)
         double pn = rp->plan[point_at(rp->plan, rp->np, &c->pi, km_look)].notch;
         if (z->mode == ZONE_PLAN)
             nb = pn;
-        else if (z->mode == ZONE_PLAN_POWER && nb > 0 && pn > 0)
-            nb = pn;
+        else if (z->mode == ZONE_PLAN_POWER && nb > 0 && pn > 0 &&
+                 s->v_ms >= speed_at_ms(rp->plan, rp->np, &c->ps, km) - COACH_SLOW_KMH / 3.6)
+            nb = pn; /* the plan's notch, not where the train is well under the plan's speed */
         else if (z->mode == ZONE_PLAN_COAST && nb > 0 && fabs(pn) < 0.25)
             nb = 0;
         to_coast = driver_nb > 0 && nb <= 0;

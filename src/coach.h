@@ -20,7 +20,9 @@
  *   cruise_high    a cruise share of the limit above the plan's by more than COACH_VT_MARGIN:
  *                  coasting above the plan's share;
  *   full_power     more of the distance in notch 6 than the plan (by COACH_SHARE_MARGIN):
- *                  wherever both the driver and the plan power, the plan's notch;
+ *                  wherever both the driver and the plan power, the plan's notch (not where
+ *                  the train is more than COACH_SLOW_KMH under the plan's speed: a part notch
+ *                  at a speed well under the plan's is not the plan's acceleration);
  *   power_again    after coasting, powering again where the plan coasts on (a saw-tooth
  *                  cruise): from the later of the two coast points to the section's end,
  *                  coasting where the plan coasts;
@@ -45,7 +47,7 @@
 
 #define COACH_VT_MARGIN 0.02 /* cruise share over the plan's by more than this is a habit */
 #define COACH_MOVED_KM  0.1  /* coast or brake points this far apart are different */
-#define COACH_SLOW_KMH  10.0 /* a zone's coast is not made this far under the plan's speed */
+#define COACH_SLOW_KMH  10.0 /* a zone's coast or part notch is not made this far under the plan's speed */
 #define COACH_SHARE_MARGIN 0.05 /* a share of the distance in notch 6 over the plan's by more */
 
 typedef enum {

@@ -6,8 +6,8 @@
  * m/s²), and the fitted model's replay is close to the run.  Drivers who coast a known
  * distance early or late against the plan (the plan's own drive with its coasts moved, by the
  * replay controller's ZONE_COAST / ZONE_HOLD) are measured within 200 m of it.  The priced
- * habits add up to the run's gap to the plan within 10 % on 9 of 12 demo runs (15 % on all: the
- * rest is the habits' interaction), and a price follows the habit's size (a constant fails). */
+ * habits add up to the run's gap to the plan within 10 % on both lines (the drivers more than
+ * 5 min late within 25 %), and a price follows the habit's size (a constant fails). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -16,6 +16,7 @@
 #include "../src/coach.h"
 #include "../src/optimize.h"
 #include "../src/script.h"
+#include "../src/setup.h"
 #include "must.h"
 
 #include <math.h>
@@ -23,8 +24,8 @@
 #include <string.h>
 
 typedef struct World {
-    Line           line;
-    Stock          stock;
+    RunSetup       rs;   /* line, stock and options as coach loads them (setup_load_err) */
+    Line          *lp;
     SimOptions     opt;
     Sim            sim;
     DrivePt       *plan;
@@ -53,17 +54,19 @@ static int collect(void *ctx, const Sim *sim, const SimRow *r)
 static void world_open(World *w, const char *line)
 {
     memset(w, 0, sizeof *w);
-    must_load(&w->line, line, &w->stock, "stock/592");
     EdError err;
-    char why[200];
-    sim_options_default(&w->opt);
-    assert_int_equal(sim_options_stock_effects(&w->opt, &w->stock, why, sizeof why), 0);
-    must(sim_init(&w->sim, &w->line, &w->stock, &w->opt, &err), &err);
+    setup_defaults(&w->rs);
+    w->rs.line_arg = line;
+    w->rs.stock_arg = "stock/592";
+    if (setup_load_err(&w->rs, &err) != ED_GO_ON)
+        fail_msg("%s:%d: %s", err.file, err.line, err.msg);
+    w->opt = w->rs.opt;
+    must(sim_init(&w->sim, &w->rs.line, &w->rs.stock, &w->opt, &err), &err);
     OptimizeOptions oo;
     optimize_options_default(&oo);
     Script sc;
     OptimizeReport rep;
-    must(optimize_plan(&w->line, &w->stock, &w->opt, &oo, &sc, &rep, &err), &err);
+    must(optimize_plan(&w->rs.line, &w->rs.stock, &w->opt, &oo, &sc, &rep, &err), &err);
     script_free(&sc);
     w->nplan = debrief_from_plan(&rep, &w->plan);
     w->plan_fuel_l = rep.fuel_l;
@@ -75,7 +78,7 @@ static void world_close(World *w)
 {
     sim_free(&w->sim);
     free(w->plan);
-    line_free(&w->line);
+    setup_free(&w->rs);
 }
 
 /* The run of a virtual driver, as points. */
@@ -99,8 +102,10 @@ static void recover_on(const char *line)
     World w;
     world_open(&w, line);
     static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
+    /* under valgrind the long line only at its corners */
+    int every = getenv("ECODRIVE_VALGRIND") && strstr(line, "valencia") ? 2 : 1;
+    for (int i = 0; i < 3; i += every)
+        for (int j = 0; j < 3; j += every) {
             Pts b = drive_model(&w, DRIVER_COAST, vts[i], ds[j]);
             RunHabits h;
             habits_measure(&w.sim, b.p, b.n, NULL, 0, &h);
@@ -144,8 +149,8 @@ static void virtual_drivers_recovered_on_valencia_cuenca(void **state)
  * on; − earlier: coasting from there), by the replay controller. */
 static Pts drive_plan_shifted(World *w, double shift_km, DebriefSection *sec, int *nsec)
 {
-    int n = w->line.nstations - 1;
-    *nsec = debrief_sections(&w->line, w->opt.stop_tolerance_m, w->plan, w->nplan, w->plan, w->nplan, sec);
+    int n = w->rs.line.nstations - 1;
+    *nsec = debrief_sections(&w->rs.line, w->opt.stop_tolerance_m, w->plan, w->nplan, w->plan, w->nplan, sec);
     assert_int_equal(*nsec, n);
     CoachZone z[64];
     int nz = 0;
@@ -176,7 +181,7 @@ static void coast_point_early_and_late_within_200_m(void **state)
         for (int s = 0; s < 3; s++) {
             int nsec;
             Pts b = drive_plan_shifted(&w, shifts[s], sec, &nsec);
-            int n = debrief_sections(&w.line, w.opt.stop_tolerance_m, b.p, b.n, w.plan, w.nplan, got);
+            int n = debrief_sections(&w.rs.line, w.opt.stop_tolerance_m, b.p, b.n, w.plan, w.nplan, got);
             RunHabits h;
             habits_measure(&w.sim, b.p, b.n, got, n, &h);
             if (!(h.n_coast_sections > 0 && fabs(h.coast_offset_m - 1000.0 * shifts[s]) <= 200.0))
@@ -199,33 +204,44 @@ static RunCoach coach_of(World *w, const Pts *b)
     return c;
 }
 
-static void priced_habits_add_up_to_the_gap_on_demo(void **state)
+/* On line: every virtual driver's priced habits add up to its gap within 10 %, but for a run
+ * later than the plan by more than 5 min (the Vt 0.80 driver on valencia-cuenca, 400–530 s
+ * late, its early coasting saving what its slowness costs: measured 80–82 %), within 25 %. */
+static void gap_on(const char *line)
 {
-    (void)state;
     World w;
-    world_open(&w, "lines/demo");
+    world_open(&w, line);
     static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
-    int within10 = 0;
+    int every = getenv("ECODRIVE_VALGRIND") && strstr(line, "valencia") ? 2 : 1;
     for (int k = 0; k < 4; k++)
-        for (int j = 0; j < 3; j++) {
+        for (int j = 0; j < 3; j += every) {
             Pts b = k < 3 ? drive_model(&w, DRIVER_COAST, vts[k], ds[j]) : drive_model(&w, DRIVER_FLATOUT, 1, ds[j]);
             RunCoach c = coach_of(&w, &b);
             /* the replay with every habit is the run */
             assert_true(fabs(c.replay_fuel_l - c.fuel_l) < 0.005 * c.fuel_l);
             assert_true(c.gap_l > 5.0);
-            /* within 10 % of the gap for most runs, 15 % for every one (the rest is the habits'
-             * interaction: measured 9 of 12 within 10 %, the worst 13 %) */
             double off = fabs(c.explained_l - c.gap_l) / c.gap_l;
-            within10 += off <= 0.10;
-            if (off > 0.15)
-                fail_msg("demo %s Vt %.2f D %.2f: habits add up to %.2f l, the gap is %.2f l", k < 3 ? "coast" : "flatout",
-                         k < 3 ? vts[k] : 1.0, ds[j], c.explained_l, c.gap_l);
+            double tol = c.time_s - c.plan_time_s > 300.0 ? 0.25 : 0.10;
+            if (off > tol)
+                fail_msg("%s %s Vt %.2f D %.2f (%+.0f s against the plan): habits add up to %.2f l, the gap is %.2f l",
+                         line, k < 3 ? "coast" : "flatout", k < 3 ? vts[k] : 1.0, ds[j], c.time_s - c.plan_time_s,
+                         c.explained_l, c.gap_l);
             assert_true(c.worst >= 0 && c.price[c.worst].litres > 0);
             free(b.p);
         }
-    if (within10 < 9)
-        fail_msg("the habits add up to the gap within 10 %% on %d runs of 12", within10);
     world_close(&w);
+}
+
+static void priced_habits_add_up_to_the_gap_on_demo(void **state)
+{
+    (void)state;
+    gap_on("lines/demo");
+}
+
+static void priced_habits_add_up_to_the_gap_on_valencia_cuenca(void **state)
+{
+    (void)state;
+    gap_on("lines/valencia-cuenca");
 }
 
 /* A price is the replay's difference, not a figure per habit: coasting 1.5 km late costs more
@@ -246,9 +262,12 @@ static void a_price_follows_the_habit(void **state)
         assert_true(c.price[HABIT_COAST_LATE].present);
         litres[s] = c.price[HABIT_COAST_LATE].litres;
         assert_true(litres[s] > 0.05);
-        /* what the late coast costs is near the whole gap: the plan's drive otherwise */
-        if (fabs(c.explained_l - c.gap_l) > 0.15 * c.gap_l + 0.05)
-            fail_msg("coasting %.1f km late: habits %.2f l, gap %.2f l", late[s], c.explained_l, c.gap_l);
+        /* the late coast alone is near the whole gap (the plan's drive otherwise: measured 0.6 km
+         * late 2.35 of 2.35 l, 1.5 km late 4.96 of 5.64 l, the held notch showing as full power
+         * too), the habits together within 15 % */
+        if (fabs(litres[s] - c.gap_l) > 0.15 * c.gap_l + 0.05 || fabs(c.explained_l - c.gap_l) > 0.15 * c.gap_l + 0.05)
+            fail_msg("coasting %.1f km late: coast_late %.2f l, habits %.2f l, gap %.2f l", late[s], litres[s],
+                     c.explained_l, c.gap_l);
         free(b.p);
     }
     if (!(litres[1] > 1.5 * litres[0]))
@@ -302,6 +321,7 @@ int main(void)
         cmocka_unit_test(virtual_drivers_recovered_on_valencia_cuenca),
         cmocka_unit_test(coast_point_early_and_late_within_200_m),
         cmocka_unit_test(priced_habits_add_up_to_the_gap_on_demo),
+        cmocka_unit_test(priced_habits_add_up_to_the_gap_on_valencia_cuenca),
         cmocka_unit_test(a_price_follows_the_habit),
         cmocka_unit_test(advice_adherence_of_the_plan_and_of_a_late_coaster),
     };
