@@ -16,7 +16,8 @@ keys Space
 wait_for PAUSED || fail "no pause"
 keys 6 n
 num() { echo "$S" | sed -n "s/.*$1 *\([0-9.]*\) km\/h.*/\1/p" | head -1; }
-for i in $(seq 1 200); do
+t_end=$(( $(date +%s) + 300 ))   # the drive, five minutes at most (the machine may be loaded)
+while [ "$(date +%s)" -lt "$t_end" ]; do
     S=$(screen)
     echo "$S" | grep -q "RESULTS" && break
     if echo "$S" | grep -q "BRAKE NOW"; then keys b b b b b; sleep 0.2; continue; fi
