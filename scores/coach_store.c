@@ -187,26 +187,45 @@ static void coach_aggregate(CoachReport *r)
         CoachHabit *h = &r->habits[k];
         memset(h, 0, sizeof *h);
         h->kind = (HabitKind)k;
-        int m = 0;
-        for (int i = 0; i < n && dates && v; i++) {
+        for (int i = 0; i < n; i++) {
             if (!r->runs[i].ok)
                 continue;
             const HabitPrice *p = &r->runs[i].c.price[k];
-            double l = p->present && isfinite(p->litres) ? p->litres : 0;
-            double s = p->present && isfinite(p->seconds) ? p->seconds : 0;
-            h->litres_per_run += l;
-            h->seconds_per_run += s;
+            h->litres_per_run += p->present && isfinite(p->litres) ? p->litres : 0;
+            h->seconds_per_run += p->present && isfinite(p->seconds) ? p->seconds : 0;
             h->runs += p->present;
-            dates[m] = r->runs[i].date;
-            v[m++] = l;
         }
         if (r->ncoached) {
             h->litres_per_run /= r->ncoached;
             h->seconds_per_run /= r->ncoached;
         }
-        ReportTrend t;
-        report_trend(dates, v, m, &t);
-        h->trend_per_week = t.status == TREND_OK ? t.points_per_week : NAN;
+        /* the trend within each leaderboard group (a group first met at run g), weighted by runs */
+        double slope_sum = 0;
+        int weight = 0;
+        for (int g = 0; g < n && dates && v; g++) {
+            if (!r->runs[g].ok)
+                continue;
+            int first = 1;
+            for (int i = 0; i < g && first; i++)
+                first = !(r->runs[i].ok && strcmp(r->runs[i].group, r->runs[g].group) == 0);
+            if (!first)
+                continue;
+            int m = 0;
+            for (int i = g; i < n; i++) {
+                if (!r->runs[i].ok || strcmp(r->runs[i].group, r->runs[g].group) != 0)
+                    continue;
+                const HabitPrice *p = &r->runs[i].c.price[k];
+                dates[m] = r->runs[i].date;
+                v[m++] = p->present && isfinite(p->litres) ? p->litres : 0;
+            }
+            ReportTrend t;
+            report_trend(dates, v, m, &t);
+            if (t.status == TREND_OK) {
+                slope_sum += t.points_per_week * t.runs;
+                weight += t.runs;
+            }
+        }
+        h->trend_per_week = weight ? slope_sum / weight : NAN;
     }
     qsort(r->habits, HABIT_COUNT, sizeof r->habits[0], cmp_habit);
     /* the driver model: the kind most runs were fitted with, the median of their parameters */
@@ -326,6 +345,10 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         snprintf(cr->date, sizeof cr->date, "%s", l->date);
         cr->date_s = iso_utc_s(l->date);
         cr->cab = l->mode == MODE_CAB;
+        char oh[17];
+        store_options_hash(l->options, oh);
+        snprintf(cr->group, sizeof cr->group, "%.16s/%.16s/%.16s/%.16s", l->line_hash, l->stock_hash, oh,
+                 l->parts.policy_hash);
         int ri = out->nruns++;
         RunRecord full;
         int got = store_get_run(st, l->id, &full, err);

@@ -26,6 +26,7 @@ typedef struct CoachRun {
     char     line_id[STORE_NAME_MAX];
     char     date[32];
     double   date_s;     /* seconds since 1970 */
+    char     group[72];  /* the leaderboard's group: line and stock hashes, options hash, policy hash */
     int      ok;         /* 1: coached; 0: why says what stopped it */
     int      cab;        /* driven in the cab: adherence to its advisory (coach_adherence) */
     Adherence adh;
@@ -38,8 +39,10 @@ typedef struct CoachHabit {
     HabitKind kind;
     double    litres_per_run, seconds_per_run; /* mean over the coached runs (0 where absent) */
     int       runs;                            /* runs that have it */
-    double    trend_per_week;                  /* least squares of its litres against weeks, NAN
-                                                  with fewer than 3 runs or within one day */
+    double    trend_per_week;                  /* least squares of its litres against weeks within
+                                                  each leaderboard group (line and stock content,
+                                                  options, policy), the groups' slopes weighted by
+                                                  their runs; NAN when no group has 3 runs over a day */
 } CoachHabit;
 
 typedef struct CoachReport {

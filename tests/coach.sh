@@ -49,6 +49,11 @@ trend=$(jq '.habits[0].trend_per_week' "$T/ana.json")
 lit=$(jq '.habits[0].litres_per_run' "$T/ana.json")
 lt 0 "$lit" || fail "Ana's top habit $top costs $lit l a run"
 lt "$trend" -0.5 || fail "Ana's top habit $top: trend $trend l/week, expected an improvement"
+# a trend is within a leaderboard group: over every line (Ana's test-flat run its own group of
+# one) the same slope as on demo alone
+expect_rc 0 "$E" coach Ana --db "$DB" --json
+all_trend=$(jq ".habits[] | select(.habit == \"$top\") | .trend_per_week" "$T/out")
+[ "$all_trend" = "$trend" ] || fail "trend of $top over every line $all_trend, on demo $trend"
 # habits most costly first; each run's gap falls from days 1-3 to days 4-7
 jq -e '[.habits[].litres_per_run] as $l | $l == ($l | sort | reverse)' "$T/ana.json" >/dev/null || fail "habits not most costly first"
 jq -e '(.per_run[0:3] | map(.gap_l) | min) > (.per_run[3:] | map(.gap_l) | max)' "$T/ana.json" >/dev/null \
