@@ -1,5 +1,4 @@
 /* coach_store.c — a driver's runs from the store, coached in parallel.  See coach_store.h. */
-#define _GNU_SOURCE
 #include "coach_store.h"
 
 #include "isodate.h"
@@ -425,37 +424,4 @@ void coach_report_free(CoachReport *r)
         return;
     free(r->runs);
     memset(r, 0, sizeof *r);
-}
-
-int coach_store_run(Store *st, const RunRecord *r, RunCoach *out, char *why, size_t whyn)
-{
-    memset(out, 0, sizeof *out);
-    out->worst = -1;
-    CoachGroup g;
-    memset(&g, 0, sizeof g);
-    snprintf(g.line_id, sizeof g.line_id, "%s", r->line_id);
-    snprintf(g.stock_id, sizeof g.stock_id, "%s", r->stock_id);
-    snprintf(g.line_hash, sizeof g.line_hash, "%s", r->line_hash);
-    snprintf(g.stock_hash, sizeof g.stock_hash, "%s", r->stock_hash);
-    int rc = -1;
-    if (group_load(st, &g) < 0) {
-        snprintf(why, whyn, "%.199s", g.why);
-        group_free(&g);
-        return -1;
-    }
-    DrivePt *pts = NULL;
-    int np = report_run_points(r, &g.rs.stock, &pts);
-    Sim sim;
-    EdError err;
-    if (np < 2)
-        snprintf(why, whyn, "no stored trace");
-    else if (sim_init(&sim, &g.rs.line, &g.rs.stock, &g.rs.opt, &err) < 0)
-        snprintf(why, whyn, "%s", err.msg);
-    else {
-        rc = coach_run(&sim, pts, np, r->fuel_l, g.plan, g.nplan, g.plan_fuel_l, out, why, whyn);
-        sim_free(&sim);
-    }
-    free(pts);
-    group_free(&g);
-    return rc;
 }

@@ -64,7 +64,4 @@ typedef struct CoachReport {
 int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError *err);
 void coach_report_free(CoachReport *r);
 
-/* Coach one run that is in memory (the cab's debrief): r a full record.  0, or -1 with why. */
-int coach_store_run(Store *st, const RunRecord *r, RunCoach *out, char *why, size_t whyn);
-
 #endif
