@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -19,8 +20,17 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
-static double time_coach(Store *st, int jobs, int *coached, double *gap)
+/* CPU seconds of the process so far (every thread). */
+static double cpu_s(void)
 {
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+static double time_coach(Store *st, int jobs, int *coached, double *gap, double *cpu)
+{
+    double c0 = cpu_s();
     CoachQuery q = {"Bench", NULL, NULL, jobs};
     CoachReport r;
     EdError err;
@@ -30,6 +40,7 @@ static double time_coach(Store *st, int jobs, int *coached, double *gap)
         return -1;
     }
     t = now_s() - t;
+    *cpu = cpu_s() - c0;
     *coached = r.ncoached;
     *gap = r.gap_l_per_run;
     coach_report_free(&r);
@@ -88,14 +99,16 @@ int coach_bench(void)
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     int n;
     double gap;
-    double first = time_coach(st, 0, &n, &gap);
-    double again = time_coach(st, 0, &n, &gap);
-    double one = time_coach(st, 1, &n, &gap);
+    double c1, c2, c3;
+    double first = time_coach(st, 0, &n, &gap, &c1);
+    double again = time_coach(st, 0, &n, &gap, &c2);
+    double one = time_coach(st, 1, &n, &gap, &c3);
     if (first < 0 || again < 0 || one < 0)
         goto out;
     printf("coach    coach Bench over %d runs (re-simulation included): %.2f s with %ld threads (the plan computed), "
-           "%.2f s (the plan cached), %.2f s with 1 thread; gap to the plan %.2f l a run (target <= 2 s)\n",
-           n, first, cores, again, one, gap);
+           "%.2f s (the plan cached), %.2f s with 1 thread; gap to the plan %.2f l a run (target <= 2 s)\n"
+           "coach    CPU time of those: %.2f s, %.2f s, %.2f s (CPU over wall above 1: the threads ran side by side)\n",
+           n, first, cores, again, one, gap, c1, c2, c3);
     rc = 0;
 out:
     store_close(st);
