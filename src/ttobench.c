@@ -25,11 +25,12 @@
 #define TTO_MIN_RADIUS 50.0       /* m, the line loader's bound */
 #define TTO_STRAIGHT_K 1e-5       /* 1/m: a clothoid piece flatter than R 100 km is taken as straight */
 
+#define TTO_SOURCE_FILE "ttobench.json" /* the imported track file, kept beside the line */
 static const char IMPORT_MARK[] = "; imported by ecodrive import ttobench";
 static const char IMPORT_PREFIX[] = "; imported by ecodrive import "; /* any format's import (railml.c) */
 /* what an import writes: an earlier import holds these and nothing else */
 static const char *const IMPORT_FILES[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
-                                           "curves.csv", "tunnels.csv", "README.md"};
+                                           "curves.csv", "tunnels.csv", "README.md", TTO_SOURCE_FILE};
 enum { NIMPORT_FILES = sizeof IMPORT_FILES / sizeof IMPORT_FILES[0] };
 
 /* snprintf that may cut (every text here is bounded and a cut message is still a message) */
@@ -884,7 +885,10 @@ static int write_readme(const char *dir, const TtoTrack *t, const Line *l, const
         fprintf(f, "- %d curvature sections, %d of them clothoids (the curvature linear in distance between two "
                    "radii), as %d constant-radius rows of `curves.csv`: a clothoid is cut into pieces of at most "
                    "%g m, each with the curvature at its middle (its mean); a piece flatter than R 100 km is "
-                   "straight; the side of a curve (the radius's sign) is dropped, as `curves.csv` has none.\n",
+                   "straight; the side of a curve (the radius's sign) is not in `curves.csv`, which has none, but the "
+                   "track file itself is kept beside it (`" TTO_SOURCE_FILE "`): `ecodrive export ttobench` writes "
+                   "its sections back as they were — sides, clothoids, count — and its licence, while "
+                   "`curves.csv` is still what they give.\n",
                 r->ncurve_sections, r->nclothoids, r->ncurve_rows, io->piece_m);
     else
         fprintf(f, "- No curvatures: straight track (no `curves.csv`).\n");
@@ -1007,12 +1011,37 @@ static void split_dir(const char *dir, char *parent, size_t np, char *base, size
         *slash = '\0';
 }
 
-typedef struct TrackReadme { const TtoTrack *t; const TtoImportOptions *io; const Stock *st; } TrackReadme;
+typedef struct TrackReadme { const TtoTrack *t; const TtoImportOptions *io; const Stock *st; const char *path; } TrackReadme;
+
+/* The track file itself beside the line (TTO_SOURCE_FILE): what the line format cannot carry — a
+ * curve's side, its clothoids as sections, the licence — kept for export (tto_export_line). */
+static int copy_source(const char *from, const char *dir, EdError *err)
+{
+    FILE *in = ed_open_regular(from, err);
+    if (!in)
+        return -1;
+    Out o;
+    if (out_open(&o, dir, TTO_SOURCE_FILE, err) < 0) {
+        fclose(in);
+        return -1;
+    }
+    char buf[65536];
+    size_t k;
+    while ((k = fread(buf, 1, sizeof buf, in)) > 0)
+        fwrite(buf, 1, k, o.f);
+    int bad = ferror(in);
+    fclose(in);
+    if (bad) {
+        out_close(&o, err);
+        return ed_fail(err, from, 0, "read error");
+    }
+    return out_close(&o, err);
+}
 
 static int track_readme(void *ctx, const char *dir, const Line *l, const char *src, const TtoImportReport *r, EdError *err)
 {
     const TrackReadme *c = ctx;
-    return write_readme(dir, c->t, l, src, c->st, c->io, r, err);
+    return write_readme(dir, c->t, l, src, c->st, c->io, r, err) < 0 || copy_source(c->path, dir, err) < 0 ? -1 : 0;
 }
 
 int tto_import(const char *json_path, const char *out_dir, const Stock *st, const SimOptions *opt,
@@ -1034,7 +1063,7 @@ int tto_import(const char *json_path, const char *out_dir, const Stock *st, cons
     rep->ncurve_sections = t.ncurves;
     rep->ncurve_rows = curve_rows(&t, t.stops_m[t.nstops - 1], io->piece_m, NULL, &rep->nclothoids);
     rep->ntunnels = t.ntunnels;
-    TrackReadme rc = {&t, io, st};
+    TrackReadme rc = {&t, io, st, json_path};
     int r = tto_import_line(&mem, json_path, out_dir, st, opt, io, track_readme, &rc, rep, err);
     line_free(&mem);
     tto_free(&t);
@@ -1221,6 +1250,31 @@ static double signed_radius(const Line *l, const LineCurve *c)
     return d < 0 ? -c->radius_m : c->radius_m;
 }
 
+/* The track an import of l copied beside it (TTO_SOURCE_FILE), when it still describes l: it
+ * reads, and its curvatures cut as the import cuts them are l's curves row for row (a line whose
+ * curves were edited since is exported from its curves).  1 with *t filled (tto_free it), or 0. */
+static int source_track(const Line *l, TtoTrack *t)
+{
+    char path[ED_ERR_FILE];
+    EdError e;
+    if (ed_path(path, sizeof path, l->dir, TTO_SOURCE_FILE) < 0 || !ed_path_exists(path) || tto_read(t, path, &e) < 0)
+        return 0;
+    TtoImportOptions io;
+    tto_import_defaults(&io);
+    double L = t->stops_m[t->nstops - 1];
+    int n = curve_rows(t, L, io.piece_m, NULL, NULL), same = n == l->ncurves && fabs(L / 1000.0 - l->length_km) < 1e-6;
+    LineCurve *rows = same && n ? calloc((size_t)n, sizeof *rows) : NULL;
+    if (rows)
+        curve_rows(t, L, io.piece_m, rows, NULL);
+    for (int i = 0; same && i < n; i++)
+        same = rows && fabs(rows[i].from_km - l->curves[i].from_km) < 1e-6 && fabs(rows[i].to_km - l->curves[i].to_km) < 1e-6
+               && fabs(rows[i].radius_m - l->curves[i].radius_m) < 1e-6 * rows[i].radius_m;
+    free(rows);
+    if (!same || t->ncurves == 0)
+        tto_free(t);
+    return same && t->ncurves > 0;
+}
+
 int tto_export_line(const Line *l, const char *path, EdError *err)
 {
     char note[1024], created[256];
@@ -1259,7 +1313,26 @@ int tto_export_line(const Line *l, const char *path, EdError *err)
             cJSON_AddItemToArray(gv, pair(a->km * 1000.0, g, 0));
         prev = g;
     }
-    if (l->ncurves) {
+    TtoTrack src;
+    int from_src = source_track(l, &src);
+    if (from_src) { /* the imported track's own sections: their sides, clothoids and count */
+        cJSON *cu = cJSON_AddObjectToObject(o, "curvatures");
+        cJSON *u = units2("position", "m", "radius at start", "m");
+        cJSON_AddStringToObject(u, "radius at end", "m");
+        cJSON_AddItemToObject(cu, "units", u);
+        cJSON *cv = cJSON_AddArrayToObject(cu, "values");
+        for (int i = 0; i < src.ncurves; i++) {
+            const TtoCurve *c = &src.curves[i];
+            cJSON *s = cJSON_CreateArray();
+            cJSON_AddItemToArray(s, cJSON_CreateNumber(c->from_m));
+            cJSON_AddItemToArray(s, c->r_start_m ? cJSON_CreateNumber(c->r_start_m) : cJSON_CreateString("infinity"));
+            cJSON_AddItemToArray(s, c->r_end_m ? cJSON_CreateNumber(c->r_end_m) : cJSON_CreateString("infinity"));
+            cJSON_AddItemToArray(cv, s);
+        }
+        if (*src.license)
+            cJSON_AddStringToObject(cJSON_GetObjectItemCaseSensitive(o, "metadata"), "license", src.license);
+        tto_free(&src);
+    } else if (l->ncurves) {
         cJSON *cu = cJSON_AddObjectToObject(o, "curvatures");
         cJSON *u = units2("position", "m", "radius at start", "m");
         cJSON_AddStringToObject(u, "radius at end", "m");

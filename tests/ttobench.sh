@@ -166,6 +166,21 @@ done
     || fail "round trip demo: the timetable is not demo's"
 grep -q '\[13200, -450, -450\]' "$T/demo.json" || fail "export demo: the R 450 curve turns left (headings 61° → 17°)"
 
+# ---- round trip of a real track (issue 25): import → export keeps every curvature section as
+# the file has it — the count, the side (a left-hand curve's negative radius), the clothoids —
+# and the licence; a line whose curves were edited since is exported from its curves
+n=$((n + 1))
+SG=tests/data/ttobench/CH_StGallen_Wil.json
+expect_rc 0 "$E" import ttobench "$SG" --out "$T/sgw"
+expect_rc 0 "$E" export ttobench --line "$T/sgw" --out "$T/CH_StGallen_Wil.json"
+[ "$(jq -n --slurpfile a "$SG" --slurpfile b "$T/CH_StGallen_Wil.json" '$a[0].curvatures.values == $b[0].curvatures.values')" = true ] \
+    || fail "round trip St. Gallen: curvatures $(jq '.curvatures.values | length' "$SG") sections, $(jq '[.curvatures.values[] | select((.[1] | type) == "number" and .[1] < 0)] | length' "$SG") left-hand → $(jq '.curvatures.values | length' "$T/CH_StGallen_Wil.json"), $(jq '[.curvatures.values[] | select((.[1] | type) == "number" and .[1] < 0)] | length' "$T/CH_StGallen_Wil.json")"
+[ "$(jq -r .metadata.license "$T/CH_StGallen_Wil.json")" = "$(jq -r .metadata.license "$SG")" ] || fail "round trip St. Gallen: the licence"
+n=$((n + 1))
+sed -i '3s/,[0-9.]*$/,9999/' "$T/sgw/curves.csv"
+expect_rc 0 "$E" export ttobench --line "$T/sgw" --out "$T/edited.json"
+grep -q '9999' "$T/edited.json" || fail "an edited line exported from its curves"
+
 # ---- the 592 as a TTOBench train
 expect_rc 0 "$E" export ttobench --stock 592 --out "$T/592.json"
 tr -d ' \t\n' < "$T/592.json" > "$T/592.flat"
