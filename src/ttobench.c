@@ -605,6 +605,188 @@ void tto_import_defaults(TtoImportOptions *o)
     o->dwell_s = 30;
     o->piece_m = 10;
     o->format = "ttobench";
+    o->journey = NULL;
+}
+
+static void stop_name(const TtoTrack *t, int i, char *out, size_t n);
+
+/* A journey's timing point: [position, lower time, upper time, lower speed, upper speed], a null
+ * constraint NAN. */
+typedef struct JPoint { double pos_m, t_lo, t_hi, v_lo, v_hi; } JPoint;
+
+static int jpoint_stops(const JPoint *p) { return p->v_lo == 0 && p->v_hi == 0; }
+
+/* The journey io->journey of track t as mem's stations (replacing the track's stops): a stopping
+ * point pair at one position is a stop (arrival: the window's latest time, else its earliest;
+ * departure: the earliest, else the latest), a passing point with a time a timing point
+ * (stop = no, passed at the latest time), one with only speed constraints skipped (*nskipped).
+ * The rules are TTOBench's (journeys/README.md): at least two points, positions not decreasing,
+ * equal only for a stop's arrival and departure, the first and last stopping points, lower <=
+ * upper; and ours: the first at 0, the last at the track's end.  Times are s from depart_s. */
+static int read_journey(const TtoTrack *t, const TtoImportOptions *io, Line *mem, int *nskipped, EdError *err)
+{
+    size_t len;
+    char *text = slurp(io->journey, &len, err);
+    if (!text)
+        return -1;
+    JCtx c = {io->journey, err};
+    cJSON *root = cJSON_ParseWithLength(text, len);
+    free(text);
+    JPoint *pt = NULL;
+    LineStation *st = NULL;
+    int rc = -1, n = 0, ns = 0;
+    *nskipped = 0;
+    if (!root) {
+        ed_fail(err, io->journey, 0, "not valid JSON: not a TTOBench journey");
+        goto done;
+    }
+    static const char *const top[] = {"metadata", "timing points"};
+    static const char *const mdk[] = {"id", "associated track", "library version", "description", "created by", "license"};
+    if (check_keys(&c, root, "", top, 2, 1) < 0)
+        goto done;
+    const cJSON *md = need(&c, root, "", "metadata"), *tp = need(&c, root, "", "timing points");
+    if (!md || !tp || check_keys(&c, md, "metadata", mdk, 6, 1) < 0)
+        goto done;
+    const cJSON *assoc = need(&c, md, "metadata", "associated track");
+    char at[128];
+    if (!assoc || jstring(&c, assoc, "metadata.associated track", at, sizeof at) < 0)
+        goto done;
+    if (strcmp(at, t->id) != 0) {
+        jfail(&c, "metadata.associated track", "'%s' is not this track ('%s')", at, t->id);
+        goto done;
+    }
+    static const char *const tpk[] = {"units", "values"};
+    static const char *const cols[] = {"position", "lower time constraint", "upper time constraint",
+                                       "lower speed constraint", "upper speed constraint"};
+    static const Unit U_TIME[] = {{"s", 1}, {"min", 60}, {"h", 3600}, {NULL, 0}};
+    if (check_keys(&c, tp, "timing points", tpk, 2, 1) < 0)
+        goto done;
+    const cJSON *u = need(&c, tp, "timing points", "units"), *v = need(&c, tp, "timing points", "values");
+    if (!u || !v || check_keys(&c, u, "timing points.units", cols, 5, 1) < 0)
+        goto done;
+    double f[5];
+    const Unit *uu[5] = {U_LENGTH, U_TIME, U_TIME, U_SPEED, U_SPEED};
+    const char *what[5] = {"length", "time", "time", "speed", "speed"};
+    for (int k = 0; k < 5; k++) {
+        char p[96];
+        sfmt(p, sizeof p, "timing points.units.%s", cols[k]);
+        const cJSON *x = need(&c, u, "timing points.units", cols[k]);
+        if (!x || junit(&c, x, p, what[k], uu[k], &f[k]) < 0)
+            goto done;
+    }
+    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 2) {
+        jfail(&c, "timing points.values", "expected a list of at least two timing points");
+        goto done;
+    }
+    n = cJSON_GetArraySize(v);
+    pt = calloc((size_t)n, sizeof *pt);
+    st = calloc((size_t)n, sizeof *st);
+    if (!pt || !st) {
+        ed_fail(err, io->journey, 0, "out of memory");
+        goto done;
+    }
+    double L = t->stops_m[t->nstops - 1];
+    for (int i = 0; i < n; i++) {
+        const cJSON *row = cJSON_GetArrayItem(v, i);
+        char p[96];
+        sfmt(p, sizeof p, "timing points.values[%d]", i);
+        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != 5) {
+            jfail(&c, p, "expected [position, lower time, upper time, lower speed, upper speed]");
+            goto done;
+        }
+        double x[5];
+        for (int k = 0; k < 5; k++) {
+            const cJSON *e = cJSON_GetArrayItem(row, k);
+            sfmt(p, sizeof p, "timing points.values[%d][%d]", i, k);
+            if (k > 0 && cJSON_IsNull(e))
+                x[k] = NAN;
+            else if (jnumber(&c, e, p, &x[k]) < 0)
+                goto done;
+            else
+                x[k] *= f[k];
+        }
+        pt[i] = (JPoint){x[0], x[1], x[2], x[3], x[4]};
+        sfmt(p, sizeof p, "timing points.values[%d]", i);
+        if (x[0] < 0 || x[0] > L + 1e-3) {
+            jfail(&c, p, "position %g m is outside the track (0 … %g m)", x[0], L);
+            goto done;
+        }
+        if (i > 0 && x[0] < pt[i - 1].pos_m) {
+            jfail(&c, p, "position %g m is before the previous point's %g m", x[0], pt[i - 1].pos_m);
+            goto done;
+        }
+        if ((x[1] > x[2]) || (x[3] > x[4]) || x[1] < 0 || x[2] < 0 || x[3] < 0 || x[4] < 0) {
+            jfail(&c, p, "a lower constraint above its upper one, or a negative one");
+            goto done;
+        }
+    }
+    if (!jpoint_stops(&pt[0]) || !jpoint_stops(&pt[n - 1]) || pt[0].pos_m > 1e-3 || pt[n - 1].pos_m < L - 1e-3) {
+        jfail(&c, "timing points.values", "the first and the last point must be stopping points (speeds 0) at "
+                                          "the track's ends, 0 and %g m", L);
+        goto done;
+    }
+    for (int i = 0; i < n; i++) {
+        const JPoint *a = &pt[i];
+        LineStation *s = &st[ns];
+        memset(s, 0, sizeof *s);
+        s->km = i == n - 1 ? L / 1000.0 : a->pos_m / 1000.0;
+        char p[96];
+        sfmt(p, sizeof p, "timing points.values[%d]", i);
+        double arr = !isnan(a->t_hi) ? a->t_hi : a->t_lo, dep = !isnan(a->t_lo) ? a->t_lo : a->t_hi;
+        if (i == 0 || i == n - 1) {
+            if (isnan(arr)) {
+                jfail(&c, p, "the %s needs a time", i ? "last point (the arrival)" : "first point (the departure)");
+                goto done;
+            }
+            s->stop = 1;
+            if (i == 0) {
+                s->has_depart = 1;
+                s->depart_s = io->depart_s + round(dep);
+            } else {
+                s->has_arrive = 1;
+                s->arrive_s = io->depart_s + round(arr);
+            }
+            stop_name(t, i ? t->nstops - 1 : 0, s->name, sizeof s->name);
+            ns++;
+        } else if (jpoint_stops(a)) {
+            const JPoint *b = i + 1 < n - 1 ? &pt[i + 1] : NULL;
+            if (!b || b->pos_m != a->pos_m || !jpoint_stops(b)) {
+                jfail(&c, p, "a stop on the way is two stopping points at one position (its arrival, then its departure)");
+                goto done;
+            }
+            double d = !isnan(b->t_lo) ? b->t_lo : b->t_hi;
+            if (isnan(arr) || isnan(d)) {
+                jfail(&c, p, "a stop on the way needs an arrival and a departure time");
+                goto done;
+            }
+            s->stop = s->has_arrive = s->has_depart = 1;
+            s->arrive_s = io->depart_s + round(arr);
+            s->depart_s = io->depart_s + round(d);
+            sfmt(s->name, sizeof s->name, "Stop %d", ns);
+            ns++;
+            i++;
+        } else if (i + 1 < n && pt[i + 1].pos_m == a->pos_m) {
+            jfail(&c, p, "two points at one position that are not a stop's arrival and departure");
+            goto done;
+        } else if (isnan(arr)) {
+            (*nskipped)++; /* speed constraints only: nothing a timetable carries */
+        } else {
+            s->has_depart = 1;
+            s->depart_s = io->depart_s + round(arr);
+            sfmt(s->name, sizeof s->name, "Timing point %d", ns);
+            ns++;
+        }
+    }
+    free(mem->stations);
+    mem->stations = st;
+    mem->nstations = ns;
+    st = NULL;
+    rc = 0;
+done:
+    cJSON_Delete(root);
+    free(pt);
+    free(st);
+    return rc;
 }
 
 /* Station names: an id COUNTRY_FROM_TO (TTOBench's real tracks) names the origin and terminus;
@@ -686,12 +868,15 @@ static int out_close(Out *o, EdError *err)
 /* %.10g: a position to 0.1 mm in 1000 km, an altitude to the µm */
 #define G "%.10g"
 
-static int write_stations(const Line *l, const char *dir, const char *src, const char *format, EdError *err)
+static int write_stations(const Line *l, const char *dir, const char *src, const TtoImportOptions *io, EdError *err)
 {
     Out o;
+    const char *format = io->format;
     if (out_open(&o, dir, "stations.csv", err) < 0)
         return -1;
-    if (strcmp(format, "ttobench") == 0)
+    if (io->journey)
+        fprintf(o.f, "# imported from %s: the stops and timing points of the TTOBench journey given; see README.md\n", src);
+    else if (strcmp(format, "ttobench") == 0)
         fprintf(o.f, "# imported from %s (TTOBench stops); names and times added: see README.md\n", src);
     else
         fprintf(o.f, "# imported from %s (%s operational points); times added: see README.md\n", src, format);
@@ -708,8 +893,9 @@ static int write_stations(const Line *l, const char *dir, const char *src, const
     return out_close(&o, err);
 }
 
-static int write_line(const Line *l, const char *dir, const char *src, const char *format, EdError *err)
+static int write_line(const Line *l, const char *dir, const char *src, const TtoImportOptions *io, EdError *err)
 {
+    const char *format = io->format;
     Out o;
     if (out_open(&o, dir, "line.ini", err) < 0)
         return -1;
@@ -747,7 +933,7 @@ static int write_line(const Line *l, const char *dir, const char *src, const cha
         if (out_close(&o, err) < 0)
             return -1;
     }
-    return write_stations(l, dir, src, format, err);
+    return write_stations(l, dir, src, io, err);
 }
 
 /* The track as a Line in memory, with a timetable of the origin's departure time everywhere
@@ -827,11 +1013,11 @@ static int flatout(const Line *l, const Stock *st, const SimOptions *opt, Sim *s
                buf);
     for (int i = 1; !why && i < l->nstations; i++) {
         const TimingResult *tr = &sim->timing[i];
-        if (!tr->reached || !tr->stopped)
+        if (!tr->reached || (l->stations[i].stop && !tr->stopped)) /* a timing point (a journey's) is passed */
             why = (sfmt(buf, sizeof buf, "the flatout driver of %s does not stop at %s (km %g)", st->id,
                             l->stations[i].name, l->stations[i].km), buf);
         else if (check_time && tr->delay_s > 0.5)
-            why = (sfmt(buf, sizeof buf, "the flatout driver of %s is %.0f s late at %s (km %g) on the timetable made",
+            why = (sfmt(buf, sizeof buf, "the flatout driver of %s is %.0f s late at %s (km %g) on the timetable",
                             st->id, tr->delay_s, l->stations[i].name, l->stations[i].km), buf);
     }
     if (why) {
@@ -902,10 +1088,19 @@ static int write_readme(const char *dir, const TtoTrack *t, const Line *l, const
                                                   : "\"Stop k\", k the stop's index (TTOBench stops have no names)");
     line_format_time(io->depart_s, a, sizeof a);
     line_format_time(io->depart_s + r->scheduled_s, b, sizeof b);
-    fprintf(f, "- The timetable (TTOBench has none): departure %s; each section's running time is the `flatout` "
-               "driver's with `%s` (%s) plus %g %% recovery margin, rounded up to 15 s, as the shipped lines "
-               "(`tools/retime.py`); %g s dwell at every intermediate stop; arrival %s. Every stop is a "
-               "scheduled stop.\n", a, st->id, st->name, io->margin_pct, io->dwell_s, b);
+    if (io->journey) {
+        char jb[ED_ERR_FILE], jt[ED_ERR_FILE];
+        ed_strlcpy(jb, ed_dir_base(io->journey, jt, sizeof jt), sizeof jb);
+        fprintf(f, "- The timetable from the TTOBench journey `%s` (its timing windows, from departure %s): a stop's "
+                   "arrival is its window's latest time, its departure the earliest; a passing point with a time is "
+                   "a timing point (`stop = no`) passed at its latest time%s; the speed constraints are not carried. "
+                   "Arrival %s. The journey's stops are the line's stations (the track's own stops are not).\n",
+                jb, a, r->journey_skipped ? " (the points with only speed constraints are left out)" : "", b);
+    } else
+        fprintf(f, "- The timetable (TTOBench has none): departure %s; each section's running time is the `flatout` "
+                   "driver's with `%s` (%s) plus %g %% recovery margin, rounded up to 15 s, as the shipped lines "
+                   "(`tools/retime.py`); %g s dwell at every intermediate stop; arrival %s. Every stop is a "
+                   "scheduled stop.\n", a, st->id, st->name, io->margin_pct, io->dwell_s, b);
     fprintf(f, "- Kilometre posts = km from the first stop (`pk_origin = 0`, `pk_direction = 1`); no headings "
                "and no wind (TTOBench has no compass bearing), so the wind effect does not apply.\n");
     fprintf(f, "\nFlatout with `%s`: %.0f s with the engine's shortest dwells; on this timetable %.0f s (it waits for "
@@ -1052,11 +1247,18 @@ int tto_import(const char *json_path, const char *out_dir, const Stock *st, cons
     TtoTrack t = {0};
     Line mem;
     /* DIR first (no reading a file for nothing); tto_read zeroes t even when it fails */
+    int nskipped = 0;
     if (tto_out_ok(out_dir, &earlier, err) < 0 || tto_read(&t, json_path, err) < 0
         || track_line(&t, io, &mem, err) < 0) {
         tto_free(&t);
         return -1;
     }
+    if (io->journey && read_journey(&t, io, &mem, &nskipped, err) < 0) {
+        line_free(&mem);
+        tto_free(&t);
+        return -1;
+    }
+    rep->journey_skipped = nskipped;
     ed_strlcpy(rep->id, t.id, sizeof rep->id);
     rep->nstops = t.nstops;
     rep->ngradients = t.ngradients;
@@ -1117,18 +1319,19 @@ int tto_import_line(Line *mem, const char *src_path, const char *out_dir, const 
         goto done;
     }
     made = 1;
-    if (write_line(mem, work, src, io->format, err) < 0)
+    if (write_line(mem, work, src, io, err) < 0)
         goto done;
     /* what the loader reads of it, driven flatout: the running times of the timetable */
     if (line_load(&l, work, err) < 0)
         goto done;
     if (flatout(&l, st, opt, &sim, 0, src_path, err) < 0)
         goto done;
-    make_timetable(mem, &sim, io);
+    if (!io->journey) /* a journey's windows are the timetable */
+        make_timetable(mem, &sim, io);
     rep->fastest_s = sim.s.t_s;
     sim_free(&sim);
     line_free(&l);
-    if (write_stations(mem, work, src, io->format, err) < 0 || line_load(&l, work, err) < 0)
+    if (write_stations(mem, work, src, io, err) < 0 || line_load(&l, work, err) < 0)
         goto done;
     /* the line as written, on its timetable */
     if (flatout(&l, st, opt, &sim, 1, src_path, err) < 0)

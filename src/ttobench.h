@@ -44,6 +44,9 @@ typedef struct TtoImportOptions {
     double dwell_s;    /* dwell at every intermediate stop (30 s, the engine's shortest) */
     double piece_m;    /* a clothoid is cut into constant-radius pieces of at most this (10 m) */
     const char *format; /* the import's format, named in line.ini's first line ("ttobench"; railml.c: "railml") */
+    const char *journey; /* a TTOBench journey of the track (v1.5: timing windows), NULL: none — its stops
+                          * and timing points are the line's stations and their times the timetable
+                          * (the window's latest arrival, its earliest departure), from depart_s */
 } TtoImportOptions;
 
 void tto_import_defaults(TtoImportOptions *o);
@@ -52,6 +55,7 @@ typedef struct TtoImportReport {
     char   id[128];
     double length_km, alt_min_m, alt_max_m, limit_min_kmh, limit_max_kmh;
     int    nstops, nlimits, ngradients, ncurve_sections, nclothoids, ncurve_rows, ntunnels;
+    int    journey_skipped; /* a journey's points with only speed constraints (not carried) */
     double fastest_s;                      /* the flatout driver with the shortest dwells: what the timetable is sized on */
     double flatout_time_s, flatout_fuel_l; /* the flatout driver on the timetable made (waits for departures) */
     double scheduled_s;                    /* the timetable's terminus arrival − origin departure */

@@ -181,6 +181,35 @@ sed -i '3s/,[0-9.]*$/,9999/' "$T/sgw/curves.csv"
 expect_rc 0 "$E" export ttobench --line "$T/sgw" --out "$T/edited.json"
 grep -q '9999' "$T/edited.json" || fail "an edited line exported from its curves"
 
+# ---- a TTOBench journey (v1.5 timing windows) as the timetable (issue 25): a stop's latest
+# arrival and earliest departure, a passing window's latest time, a speed-only point left out
+n=$((n + 1))
+J=tests/data/ttobench/journeys/CH_StGallen_Wil_Test_01.json
+expect_rc 0 "$E" import ttobench "$SG" --journey "$J" --out "$T/sgj" --depart 07:30
+want='0,StGallen,,07:30:00,yes
+10,Timing point 1,,07:38:00,no
+14,Stop 2,07:41:00,07:42:00,yes
+29.5561,Wil,07:53:00,,yes'
+[ "$(grep -v '^#' "$T/sgj/stations.csv" | tail -n +2)" = "$want" ] || fail "journey: stations.csv: $(cat "$T/sgj/stations.csv")"
+expect_rc 0 "$E" run --line "$T/sgj" --driver-model flatout --json
+[ "$(jq -r .status "$T/out")" = finished ] && [ "$(jq .late_events "$T/out")" = 0 ] || fail "journey: flatout on it: $(cat "$T/out")"
+# bad journeys: FILE: path: message, exit 1, nothing written
+jbad() {
+    n=$((n + 1))
+    jq "$2" "$J" > "$T/jb.json"
+    out=$("$E" import ttobench "$SG" --journey "$T/jb.json" --out "$T/o-j" 2>&1 >/dev/null); rc=$?
+    [ $rc = 1 ] && [ "$out" = "$T/jb.json: $3" ] || fail "journey $1: exit $rc: $out"
+    [ -e "$T/o-j" ] && fail "journey $1: written"
+}
+jbad "another track" '.metadata["associated track"] = "CH_Fribourg_Bern"' "metadata.associated track: 'CH_Fribourg_Bern' is not this track ('CH_StGallen_Wil')"
+jbad "going back" '.["timing points"].values[2][0] = 9000' "timing points.values[2]: position 9000 m is before the previous point's 10000 m"
+jbad "a window upside down" '.["timing points"].values[1][1] = 500' "timing points.values[1]: a lower constraint above its upper one, or a negative one"
+jbad "a lone stopping point" 'del(.["timing points"].values[3])' "timing points.values[2]: a stop on the way is two stopping points at one position (its arrival, then its departure)"
+jbad "not ending at the end" '.["timing points"].values[5][0] = 25000' "timing points.values: the first and the last point must be stopping points (speeds 0) at the track's ends, 0 and 29556.1 m"
+jbad "an unknown unit" '.["timing points"].units["upper time constraint"] = "ms"' "timing points.units.upper time constraint: 'ms' is not a unit of time (expected s or min or h)"
+n=$((n + 1)); out=$("$E" import railml tests/data/railml/minimal.xml --journey "$J" --out "$T/o-r" 2>&1); rc=$?
+[ $rc = 2 ] || fail "railml --journey: exit $rc: $out"
+
 # ---- the 592 as a TTOBench train
 expect_rc 0 "$E" export ttobench --stock 592 --out "$T/592.json"
 tr -d ' \t\n' < "$T/592.json" > "$T/592.flat"

@@ -30,6 +30,8 @@ static const char import_help[] =
     "  --depart HH:MM[:SS]   the origin's departure (08:00:00)\n"
     "  --dwell S             dwell at every intermediate stop, s (30; at least 30)\n"
     "  --json                the figures as one JSON object on stdout\n"
+    "  --journey J.json      ttobench: the timetable from a TTOBench journey of the track (timing\n"
+    "                        windows: a stop's latest arrival, its earliest departure)\n"
     "The stock and the model options size the timetable:\n";
 
 static const char export_help[] =
@@ -80,6 +82,7 @@ static const SetupOpt import_opts[] = {
     {"depart", 1, 0, opt_depart},
     {"dwell", 1, 0, opt_dwell},
     {"json", 0, offsetof(ImportArgs, json), NULL},
+    {"journey", 1, offsetof(ImportArgs, io.journey), NULL},
 };
 
 /* argv[1] is the format: "ttobench", or --help for the command's help; rs set to the defaults. */
@@ -136,6 +139,10 @@ EdStatus cmd_import(int argc, char **argv)
         fprintf(stderr, "ecodrive %s: --out DIR is required (see --help)\n", cmdname);
         return ED_BAD_USAGE;
     }
+    if (railml && a.io.journey) {
+        fprintf(stderr, "ecodrive import railml: --journey is a TTOBench journey, for import ttobench\n");
+        return ED_BAD_USAGE;
+    }
     if ((rc = setup_load_stock(&rs)) != ED_GO_ON)
         return rc;
     EdError err;
@@ -164,7 +171,10 @@ EdStatus cmd_import(int argc, char **argv)
                r.alt_max_m, r.nlimits, r.limit_min_kmh, r.limit_max_kmh, r.ncurve_sections, r.nclothoids,
                r.ncurve_rows, r.ntunnels);
     }
-    if (!a.json)
+    if (!a.json && a.io.journey)
+        printf("timetable      %.0f s origin to terminus: the journey %s's timing windows; flatout on it %.0f s, %.1f l\n",
+               r.scheduled_s, a.io.journey, r.flatout_time_s, r.flatout_fuel_l);
+    else if (!a.json)
         printf("timetable      %.0f s origin to terminus: the flatout driver of %s (%.0f s with the shortest dwells) "
                "+%g %% per section, rounded up to 15 s; flatout on it %.0f s, %.1f l\n",
                r.scheduled_s, rs.stock.id, r.fastest_s, a.io.margin_pct, r.flatout_time_s, r.flatout_fuel_l);
