@@ -1,4 +1,4 @@
-/* railml.c — railML 3.x infrastructure (a documented subset, railml.h) as a line directory. */
+/* railml.c — railML 3.x and 2.x infrastructure (a documented subset, railml.h) as a line directory. */
 #include "railml.h"
 
 #include <libxml/parser.h>
@@ -508,18 +508,28 @@ void rml_free(RmlInfra *r)
         memset(r, 0, sizeof *r);
 }
 
+static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c);
+
 static int read_doc(RmlInfra *r, xmlDocPtr doc, int doctype_line, Ctx *c)
 {
     char w[128];
     if (doc->intSubset || doc->extSubset)
         return ed_fail(c->err, c->path, doctype_line, "a DOCTYPE (document type declaration, with its entities) is "
-                       "outside the subset: railML 3 files have none");
+                       "outside the subset: railML files have none");
     xmlNodePtr root = xmlDocGetRootElement(doc);
     if (!root)
         return ed_fail(c->err, c->path, 1, "no root element");
     const char *ns = root->ns && root->ns->href ? (const char *)root->ns->href : "";
+    if (strcmp((const char *)root->name, "railml") == 0) { /* railML 2.x */
+        attr(root, "version", r->version, sizeof r->version);
+        if (strncmp(ns, "https://www.railml.org/schemas/20", 33) != 0 && strncmp(ns, "http://www.railml.org/schemas/20", 32))
+            return efail(c, root, "namespace '%s' is not railML 2 (https://www.railml.org/schemas/2018 for 2.4)", ns);
+        if (strncmp(r->version, "2.", 2) != 0)
+            return efail(c, root, "version '%s': a railml root is railML 2.x (2.4)", r->version);
+        return read_doc2(r, root, c);
+    }
     if (strcmp((const char *)root->name, "railML") != 0)
-        return efail(c, root, "the root element is '%s', not railML", (const char *)root->name);
+        return efail(c, root, "the root element is '%s', not railML (3.x) or railml (2.x)", (const char *)root->name);
     attr(root, "version", r->version, sizeof r->version);
     if (strncmp(ns, "https://www.railml.org/schemas/3.", 33) != 0 && strncmp(ns, "http://www.railml.org/schemas/3.", 32))
         return efail(c, root, "namespace '%s' is not railML 3 (https://www.railml.org/schemas/3.x): railML 2 and "
@@ -596,6 +606,206 @@ static int read_doc(RmlInfra *r, xmlDocPtr doc, int doctype_line, Ctx *c)
     rc = 0;
 done:
     ED_FREE_ALL(g.v, v.v, h.v);
+    return rc;
+}
+
+/* ---------------------------------------------------------------- railML 2.x */
+
+/* A railML 2 "change" element (speedChange, gradientChange, radiusChange) at pos on the track:
+ * in force from there to the next one.  Positions are `pos` (m along the track from its
+ * trackBegin), less trackBegin's own pos. */
+static int change_pos(Ctx *c, xmlNodePtr n, double *pos)
+{
+    if (need_num(c, n, "pos", "m along the track", pos) < 0)
+        return -1;
+    *pos -= c->origin_m;
+    return check_pos(c, n, "pos", pos);
+}
+
+/* The changes `el` under track/trackElements/GROUP in force in the track's direction ("up"; a
+ * change for "down" only is for the other direction and skipped), sorted, as spans to the next
+ * change or the track's end.  The first at 0 when cover (else a gap), two at one place refused. */
+static int changes(Ctx *c, xmlNodePtr track, const char *group, const char *el, const char *vattr, const char *what,
+                   int cover, Vec *out)
+{
+    char w[128], dir[16];
+    xmlNodePtr te = child(track, "trackElements"), g = child(te, group);
+    for (xmlNodePtr e = g ? g->children : NULL; e; e = e->next) {
+        if (!is_el(e, el))
+            continue;
+        if (attr(e, "dir", dir, sizeof dir) && strcmp(dir, "up") != 0 && strcmp(dir, "both") != 0) {
+            if (strcmp(dir, "down") == 0)
+                continue;
+            return efail(c, e, "%s: dir '%s' (expected up, down or both)", who(e, w, sizeof w), dir);
+        }
+        Item *it = vec_push(c, out, e);
+        if (!it || change_pos(c, e, &it->from_m) < 0 || need_num(c, e, vattr, what, &it->value) < 0)
+            return -1;
+    }
+    if (out->n > 1)
+        qsort(out->v, (size_t)out->n, sizeof *out->v, by_from);
+    for (int i = 0; i < out->n; i++) {
+        Item *it = &out->v[i];
+        if (i && it->from_m - out->v[i - 1].from_m < RML_TOL_M)
+            return ed_fail(c->err, c->path, it->line, "%s %s: at %g m, the place of %s %s: two %ss at one place",
+                           el, it->id, it->from_m, el, out->v[i - 1].id, el);
+        it->to_m = i + 1 < out->n ? out->v[i + 1].from_m : c->L;
+    }
+    if (cover && out->n && out->v[0].from_m > RML_TOL_M)
+        return ed_fail(c->err, c->path, out->v[0].line, "%s %s: the first is at %g m; the subset needs one at the "
+                       "track's begin (0 m), so the line's start has a value", el, out->v[0].id, out->v[0].from_m);
+    if (out->n)
+        out->v[0].from_m = cover ? 0 : out->v[0].from_m;
+    return 0;
+}
+
+/* railML 2.x (2.4; 2.2 and 2.3 name these elements alike): the same subset as 3.x, on one track.
+ *   infrastructure/tracks/track                          exactly one; trackTopology/trackBegin and
+ *                                                        trackEnd @pos give its length
+ *   track/trackElements/gradientChanges/gradientChange   @slope ‰ from @pos (none: level)
+ *   track/trackElements/speedChanges/speedChange         @vMax km/h from @pos, dir up or both
+ *   track/trackElements/radiusChanges/radiusChange       @radius m from @pos (0: straight), dir up or both
+ *   infrastructure/operationControlPoints/ocp            @name (else @id), placed by a
+ *                                                        track/trackTopology/crossSections/crossSection
+ *                                                        @ocpRef @pos */
+static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
+{
+    char w[128];
+    xmlNodePtr infra = child(root, "infrastructure");
+    if (!infra)
+        return efail(c, root, "no infrastructure element (railml/infrastructure): nothing to import");
+    xmlNodePtr tracks = child(infra, "tracks"), track = NULL;
+    for (xmlNodePtr t = tracks ? tracks->children : NULL; t; t = t->next)
+        if (is_el(t, "track")) {
+            if (track)
+                return efail(c, t, "%s: a second track: the subset is one track (the line along it)", who(t, w, sizeof w));
+            track = t;
+        }
+    if (!track)
+        return efail(c, infra, "no track (infrastructure/tracks/track): nothing to place the line on");
+    if (!attr(track, "id", r->net_id, sizeof r->net_id) || !*r->net_id)
+        return efail(c, track, "track: no id (required)");
+    c->net = r->net_id;
+    xmlNodePtr topo = child(track, "trackTopology");
+    xmlNodePtr tb = child(topo, "trackBegin"), tend = child(topo, "trackEnd");
+    if (!tb || !tend)
+        return efail(c, topo ? topo : track, "%s: no trackTopology/trackBegin and trackEnd: the track's length is "
+                     "unknown", who(track, w, sizeof w));
+    double b, e;
+    if (need_num(c, tb, "pos", "m", &b) < 0 || need_num(c, tend, "pos", "m", &e) < 0)
+        return -1;
+    r->length_m = e - b;
+    if (!(r->length_m >= 100 && r->length_m <= RML_MAX_M))
+        return efail(c, tend, "%s: length %g m (trackEnd pos − trackBegin pos) is outside 100 m … %g km",
+                     who(track, w, sizeof w), r->length_m, RML_MAX_M / 1000);
+    c->L = r->length_m;
+    c->origin_m = b;
+    Vec g = {0}, v = {0}, h = {0};
+    OpVec ops = {NULL, 0, 0};
+    int rc = -1;
+    if (changes(c, track, "gradientChanges", "gradientChange", "slope", "‰", 1, &g) < 0)
+        goto done;
+    for (int i = 0; i < g.n; i++)
+        if (fabs(g.v[i].value) > RML_MAX_GRADIENT) {
+            ed_fail(c->err, c->path, g.v[i].line, "gradientChange %s: slope %g ‰ is steeper than %g ‰", g.v[i].id,
+                    g.v[i].value, RML_MAX_GRADIENT);
+            goto done;
+        }
+    if (changes(c, track, "speedChanges", "speedChange", "vMax", "km/h", 1, &v) < 0)
+        goto done;
+    if (!v.n) {
+        efail(c, track, "%s: no speedChange (track/trackElements/speedChanges/speedChange): the line needs its limits",
+              who(track, w, sizeof w));
+        goto done;
+    }
+    for (int i = 0; i < v.n; i++)
+        if (!(v.v[i].value > 0 && v.v[i].value <= 500)) {
+            ed_fail(c->err, c->path, v.v[i].line, "speedChange %s: vMax %g km/h must be above 0 and at most 500 km/h",
+                    v.v[i].id, v.v[i].value);
+            goto done;
+        }
+    if (changes(c, track, "radiusChanges", "radiusChange", "radius", "m, 0 straight", 0, &h) < 0)
+        goto done;
+    int k = 0; /* straights dropped, the side (the sign) too */
+    for (int i = 0; i < h.n; i++) {
+        if (h.v[i].value != 0 && fabs(h.v[i].value) < RML_MIN_RADIUS) {
+            ed_fail(c->err, c->path, h.v[i].line, "radiusChange %s: radius %g m is below %g m, not a running line "
+                    "(0 is straight)", h.v[i].id, h.v[i].value, RML_MIN_RADIUS);
+            goto done;
+        }
+        if (h.v[i].value != 0) {
+            h.v[k] = h.v[i];
+            h.v[k++].value = fabs(h.v[i].value);
+        }
+    }
+    h.n = k;
+    /* the stations: each ocp placed by a crossSection of the track */
+    xmlNodePtr ocps = child(infra, "operationControlPoints"), css = child(topo, "crossSections");
+    for (xmlNodePtr x = css ? css->children : NULL; x; x = x->next) {
+        if (!is_el(x, "crossSection"))
+            continue;
+        char ref[128] = "";
+        if (!attr(x, "ocpRef", ref, sizeof ref) || !*ref)
+            continue; /* a cross section of something else */
+        xmlNodePtr o = NULL;
+        for (xmlNodePtr y = ocps ? ocps->children : NULL; y && !o; y = y->next) {
+            char id[128] = "";
+            if (is_el(y, "ocp") && attr(y, "id", id, sizeof id) && strcmp(id, ref) == 0)
+                o = y;
+        }
+        if (!o) {
+            efail(c, x, "%s: ocpRef '%s' is no ocp of infrastructure/operationControlPoints", who(x, w, sizeof w), ref);
+            goto done;
+        }
+        if (ops.n == ops.cap) {
+            int cap = ops.cap ? 2 * ops.cap : 8;
+            RmlPoint *pv = cap <= RML_MAX_ITEMS ? realloc(ops.v, (size_t)cap * sizeof *pv) : NULL;
+            if (!pv) {
+                ed_fail(c->err, c->path, line_of(x), "too many crossSections, or out of memory");
+                goto done;
+            }
+            ops.v = pv;
+            ops.cap = cap;
+        }
+        RmlPoint *p = &ops.v[ops.n++];
+        memset(p, 0, sizeof *p);
+        p->line = line_of(x);
+        char raw[LINE_NAME] = "";
+        if (!attr(o, "name", raw, sizeof raw) || !*raw)
+            attr(o, "id", raw, sizeof raw);
+        clean_name(raw, p->name, sizeof p->name);
+        if (change_pos(c, x, &p->pos_m) < 0)
+            goto done;
+    }
+    if (ops.n < 2) {
+        ed_fail(c->err, c->path, line_of(track), "%d ocps placed on the track (trackTopology/crossSections/"
+                "crossSection with an ocpRef): the line needs its two ends at least", ops.n);
+        goto done;
+    }
+    qsort(ops.v, (size_t)ops.n, sizeof *ops.v, by_pos);
+    for (int i = 1; i < ops.n; i++)
+        if (ops.v[i].pos_m - ops.v[i - 1].pos_m < 1.0) {
+            ed_fail(c->err, c->path, ops.v[i].line, "ocp '%s' at %g m: at the place of '%s' (%g m)", ops.v[i].name,
+                    ops.v[i].pos_m, ops.v[i - 1].name, ops.v[i - 1].pos_m);
+            goto done;
+        }
+    if (ops.v[0].pos_m > RML_TOL_M || ops.v[ops.n - 1].pos_m < c->L - RML_TOL_M) {
+        const RmlPoint *q = ops.v[0].pos_m > RML_TOL_M ? &ops.v[0] : &ops.v[ops.n - 1];
+        ed_fail(c->err, c->path, q->line, "ocp '%s' at %g m: the subset needs an ocp at each end of the track (0 and "
+                "%g m), where the line begins and ends", q->name, q->pos_m, c->L);
+        goto done;
+    }
+    ops.v[0].pos_m = 0;
+    ops.v[ops.n - 1].pos_m = c->L;
+    r->stations = ops.v;
+    r->nstations = ops.n;
+    ops.v = NULL;
+    if (to_spans(c, &g, &r->gradients, &r->ngradients) < 0 || to_spans(c, &v, &r->limits, &r->nlimits) < 0
+        || to_spans(c, &h, &r->curves, &r->ncurves) < 0)
+        goto done;
+    rc = 0;
+done:
+    ED_FREE_ALL(g.v, v.v, h.v, ops.v);
     return rc;
 }
 
@@ -725,7 +935,8 @@ static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src
     fprintf(f, "Made by `ecodrive import railml %s` (railML version %s), the subset of README \"Real lines: "
                "railML\".\n\n", src, *r->version ? r->version : "not given");
     fprintf(f, "## From the file\n\n");
-    fprintf(f, "- netElement `%s`, %.3f km: the line runs along it from 0 to its length.\n", r->net_id, rep->length_km);
+    fprintf(f, "- %s `%s`, %.3f km: the line runs along it from 0 to its length.\n",
+            r->version[0] == '2' ? "track" : "netElement", r->net_id, rep->length_km);
     fprintf(f, "- %d operational points as stations (`stations.csv`: their names and spot locations).\n",
             r->nstations);
     if (r->ngradients)

@@ -1,4 +1,4 @@
-/* railml.h — railML 3.x infrastructure in (https://www.railml.org; railML® is a registered
+/* railml.h — railML 3.x (and 2.x: railml.c read_doc2, the same subset on one track) infrastructure in (https://www.railml.org; railML® is a registered
  * trademark of railML.org), a documented subset, as a docs/formats.md line directory.
  *
  * The subset (README "Real lines: railML"): one netElement with a length (one track; the line

@@ -29,11 +29,11 @@ bad syntax ':3: not well-formed XML: Opening and ending tag mismatch: infrastruc
 : > "$T/empty.xml"
 bad empty ':1: empty file: not a railML file (XML)'
 printf '<?xml version="1.0"?>\n<!DOCTYPE railML [\n<!ENTITY a "aaaaaaaaaa">\n<!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;">\n]>\n<railML %s>&b;</railML>\n' "$NS" > "$T/entities.xml"
-bad entities ':2: a DOCTYPE (document type declaration, with its entities) is outside the subset: railML 3 files have none'
+bad entities ':2: a DOCTYPE (document type declaration, with its entities) is outside the subset: railML files have none'
 printf '<?xml version="1.0"?>\n<!DOCTYPE railML SYSTEM "http://127.0.0.1:9/railml.dtd">\n<railML %s/>\n' "$NS" > "$T/external.xml"
-bad external ':2: a DOCTYPE (document type declaration, with its entities) is outside the subset: railML 3 files have none'
+bad external ':2: a DOCTYPE (document type declaration, with its entities) is outside the subset: railML files have none'
 printf '<?xml version="1.0"?>\n<railml xmlns="http://www.railml.org/schemas/2013" version="2.2">\n<infrastructure/></railml>\n' > "$T/root.xml"
-bad root ":2: the root element is 'railml', not railML"
+bad root ":3: no track (infrastructure/tracks/track): nothing to place the line on"
 printf '<?xml version="1.0"?>\n<railML xmlns="http://www.railml.org/schemas/2013" version="2.2">\n<infrastructure/></railML>\n' > "$T/v2.xml"
 bad v2 ":2: namespace 'http://www.railml.org/schemas/2013' is not railML 3 (https://www.railml.org/schemas/3.x): railML 2 and others are outside the subset"
 mk twonets "$NET0<netElement id=\"ne2\" length=\"3000\"/>"
@@ -137,6 +137,37 @@ grep -q '^6,Mittelberg,' "$T/c3/stations.csv" || fail "bad file over an earlier 
 cp -r lines/demo "$T/notimport"
 expect_rc 1 "$E" import railml "$D/minimal.xml" --out "$T/notimport"
 cmp -s lines/demo/stations.csv "$T/notimport/stations.csv" || fail "--out a line not imported: changed"
+
+# ---- railML 2.4 (issue 25): the same subset on one track; the 3.2 sample said in railML 2 becomes
+# the same line, row for row; driven; its own bad files
+D2=$D/v2
+expect_rc 0 "$E" import railml "$D2/curves-3stations.xml" --out "$T/v2c3"
+expect_rc 0 "$E" import railml "$D/curves-3stations.xml" --out "$T/v3c3"
+for f in profile.csv speed.csv curves.csv stations.csv; do
+    n=$((n + 1))
+    [ "$(grep -v '^#' "$T/v2c3/$f")" = "$(grep -v '^#' "$T/v3c3/$f")" ] || fail "railML 2.4: $f differs from the 3.2 sample's: $(grep -v '^#' "$T/v2c3/$f" | head -5)"
+done
+n=$((n + 1))
+expect_rc 0 "$E" run --line "$T/v2c3" --stock 592 --driver-model flatout --json
+[ "$(jq -r .status "$T/out")" = finished ] && [ "$(jq .late_events "$T/out")" = 0 ] || fail "railML 2.4: flatout: $(cat "$T/out")"
+bad2() { # bad2 NAME 'SED' 'MESSAGE AFTER FILE'
+    sed "$2" "$D2/curves-3stations.xml" > "$T/$1.xml"
+    bad "$1" "$3"
+}
+bad2 v2twotracks 's#</tracks>#<track id="tr2"/></tracks>#' ":39: track tr2: a second track: the subset is one track (the line along it)"
+bad2 v2noend '/<trackEnd/d' ":10: track tr1: no trackTopology/trackBegin and trackEnd: the track's length is unknown"
+bad2 v2vmax 's/vMax="80"/vMax="ETCS"/' ":22: speedChange sc2: vMax 'ETCS' is not a number"
+bad2 v2speed0 's/vMax="100"/vMax="0"/' ":21: speedChange sc1: vMax 0 km/h must be above 0 and at most 500 km/h"
+bad2 v2nospeed0 's/id="sc1" pos="0"/id="sc1" pos="100"/' ":21: speedChange sc1: the first is at 100 m; the subset needs one at the track's begin (0 m), so the line's start has a value"
+bad2 v2twice 's/id="sc2" pos="7200"/id="sc2" pos="0"/' ":22: speedChange sc2: at 0 m, the place of speedChange sc1: two speedChanges at one place"
+bad2 v2dir 's/id="sc2" pos="7200" dir="up"/id="sc2" pos="7200" dir="sideways"/' ":22: speedChange sc2: dir 'sideways' (expected up, down or both)"
+bad2 v2steep 's/slope="8"/slope="120"/' ":27: gradientChange gc2: slope 120 ‰ is steeper than 100 ‰"
+bad2 v2r30 's/radius="800"/radius="30"/' ":34: radiusChange rc4: radius 30 m is below 50 m, not a running line (0 is straight)"
+bad2 v2outside 's/id="rc4" pos="9000"/id="rc4" pos="13000"/' ":34: radiusChange rc4: pos 13000 m is outside the netElement (0 … 12000 m)"
+bad2 v2noocp 's/ocpRef="ocp2"/ocpRef="ocp9"/' ":15: crossSection cs2: ocpRef 'ocp9' is no ocp of infrastructure/operationControlPoints"
+bad2 v2end 's/id="cs3" pos="12000"/id="cs3" pos="11000"/' ":16: ocp 'Neustadt' at 11000 m: the subset needs an ocp at each end of the track (0 and 12000 m), where the line begins and ends"
+bad2 v2version 's/version="2.4"/version="1.1"/' ":6: version '1.1': a railml root is railML 2.x (2.4)"
+bad2 v2ns 's#https://www.railml.org/schemas/2018#http://example.org/rail#' ":6: namespace 'http://example.org/rail' is not railML 2 (https://www.railml.org/schemas/2018 for 2.4)"
 
 # ---- arguments
 expect_rc 2 "$E" import railml "$D/minimal.xml"
