@@ -15,8 +15,20 @@ int trace_open(TraceWriter *w, const char *path, EdError *err)
     if (outfile_open(&w->out, path) < 0)
         return ed_fail(err, path, 0, "cannot write the trace");
     w->fp = w->out.fp;
-    fprintf(w->fp, "%s\n", trace_header);
     return 0;
+}
+
+/* Where the trace comes from, then the header: written with the first row (the run's line and
+ * stock known then), or at the close of a trace with no row. */
+void trace_start(TraceWriter *w, const Sim *sim)
+{
+    if (w->started)
+        return;
+    w->started = 1;
+    if (sim && sim->m.line && sim->m.stock)
+        fprintf(w->fp, "# line = %s\n# stock = %s\n", sim->m.line->id, sim->m.stock->id);
+    fprintf(w->fp, "# written by ecodrive: the trace of a run, one row a distance step (docs/formats.md)\n%s\n",
+            trace_header);
 }
 
 static void csv_text(FILE *fp, const char *s)
@@ -93,6 +105,7 @@ void trace_format_row(FILE *fp, const Sim *sim, const SimRow *r)
 int trace_row(void *ctx, const Sim *sim, const SimRow *row)
 {
     TraceWriter *w = ctx;
+    trace_start(w, sim);
     trace_format_row(w->fp, sim, row);
     if (ferror(w->fp)) {
         w->failed = 1;
@@ -105,6 +118,9 @@ int trace_close(TraceWriter *w, EdError *err)
 {
     if (!w->fp)
         return 0;
+    trace_start(w, NULL);
+    if (ferror(w->fp))
+        w->failed = 1;
     w->fp = NULL;
     if (w->failed) {
         outfile_abort(&w->out);

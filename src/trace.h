@@ -14,7 +14,13 @@ typedef struct TraceWriter {
     FILE   *fp;  /* out.fp */
     OutFile out; /* whole or not at all, never over a device (outfile.h) */
     int     failed;
+    int     started; /* the provenance comments and the header written */
 } TraceWriter;
+
+/* Where the trace comes from ("# line = ID", "# stock = ID" of sim's line and stock; sim may be
+ * NULL) and the header, once: trace_row does it before its first row and trace_close for a trace
+ * with none; a writer of rows by trace_format_row calls it first. */
+void trace_start(TraceWriter *w, const Sim *sim);
 
 /* The docs/formats.md header line, without newline. */
 extern const char trace_header[];

@@ -285,7 +285,7 @@ done
 # ---- the trace has the docs/formats.md columns
 n=$((n + 1))
 "$E" run --line lines/demo --stock stock/592 --driver-model flatout --trace "$T/t.csv" >/dev/null || fail "trace run"
-head -1 "$T/t.csv" | grep -qx 'km,pk,station,notch,speed_kmh,limit_kmh,max_kmh,time_s,clock,scheduled,diff_min,altitude_m,gradient_permille,wind_kmh,wind_from_deg,effort_kN,resistance_kN,accel_ms2,dt_s,rpm,fuel_lph_engine,fuel_l,gear,advice,limit_change_kmh,stop_min' || fail "trace header"
+grep -v "^#" "$T/t.csv" | head -1 | grep -qx 'km,pk,station,notch,speed_kmh,limit_kmh,max_kmh,time_s,clock,scheduled,diff_min,altitude_m,gradient_permille,wind_kmh,wind_from_deg,effort_kN,resistance_kN,accel_ms2,dt_s,rpm,fuel_lph_engine,fuel_l,gear,advice,limit_change_kmh,stop_min' || fail "trace header"
 
 echo "cli.sh: $n checks, $fails failed"
 [ "$fails" -eq 0 ]

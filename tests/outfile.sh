@@ -14,7 +14,7 @@ reader=$!
 expect_rc 0 "$E" run --line demo --stock 592 --driver-model coast --trace "$T/fifo"
 # (a FIFO replaced by a file was never opened for writing: its reader would wait for ever)
 if [ -p "$T/fifo" ]; then wait $reader; else kill $reader; fail "the FIFO was replaced by $(ls -l "$T/fifo")"; fi
-head -1 "$T/from-fifo" | grep -q '^km,pk,station,notch,speed_kmh' || fail "no trace came through the FIFO"
+grep -v "^#" "$T/from-fifo" | head -1 | grep -q '^km,pk,station,notch,speed_kmh' || fail "no trace came through the FIFO"
 [ "$(wc -l <"$T/from-fifo")" -gt 100 ] || fail "the trace through the FIFO is short: $(wc -l <"$T/from-fifo") lines"
 
 # the same for optimize's plan
@@ -31,7 +31,7 @@ echo old >"$T/real/trace.csv"
 ln -s "$T/real/trace.csv" "$T/link.csv"
 expect_rc 0 "$E" run --line demo --stock 592 --driver-model coast --trace "$T/link.csv"
 [ -L "$T/link.csv" ] || fail "the link was replaced by a file"
-head -1 "$T/real/trace.csv" | grep -q '^km,pk' || fail "the link's target did not get the trace"
+grep -v "^#" "$T/real/trace.csv" | head -1 | grep -q '^km,pk' || fail "the link's target did not get the trace"
 
 # a directory where the trace should go: refused, the directory and its content kept
 mkdir "$T/dir.csv"

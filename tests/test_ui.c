@@ -341,12 +341,15 @@ static void test_drive_to_the_end_rows_trace_and_record(void **state)
     assert_int_equal(cab_write_trace(c, path, &err), 0);
     FILE *fp = fopen(path, "r");
     assert_non_null(fp);
-    int lines = 0;
+    int lines = 0, line_claim = 0;
     char buf[1024];
-    while (fgets(buf, sizeof buf, fp))
-        lines++;
+    while (fgets(buf, sizeof buf, fp)) {
+        lines += buf[0] != '#'; /* the header and a row a step; comments say where it comes from */
+        line_claim |= strncmp(buf, "# line = ", 9) == 0;
+    }
     fclose(fp);
     assert_int_equal(lines, c->nrows + 1);
+    assert_true(line_claim);
     cab_record(c);
     assert_int_equal((int)strlen(c->store_id), 32);
     assert_true(isfinite(c->score));

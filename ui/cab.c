@@ -673,6 +673,7 @@ int cab_write_trace(const Cab *c, const char *path, EdError *err)
     TraceWriter w;
     if (trace_open(&w, path, err) < 0)
         return -1;
+    trace_start(&w, &c->sim);
     for (int i = 0; i < c->nrows; i++)
         trace_format_row(w.fp, &c->sim, &c->rows[i]);
     return trace_close(&w, err);
