@@ -362,7 +362,7 @@ int setup_list_ids(const char *kind, char ids[][64], int max)
             char sub[ED_ERR_FILE + 80];
             if (e->d_name[0] == '.' || strlen(e->d_name) >= 64)
                 continue;
-            snprintf(sub, sizeof sub, "%s/%s", d, e->d_name);
+            snprintf(sub, sizeof sub, "%s/%.63s", d, e->d_name); /* names of 64 and more skipped above */
             if (!setup_is_data_dir(sub, kind))
                 continue;
             int dup = 0;
