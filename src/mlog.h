@@ -6,7 +6,7 @@
  * first few are listed in `notes` for the user.
  *
  * Memory is bounded whatever the number of rows: the file is read once, one line at
- * a time, and only these samples are kept (README, Model workbench, "Long logs"):
+ * a time, and only these samples are kept (docs/workbench.md, "Long logs"):
  *   - thinning while moving: a sample in motion (speed ≥ MLOG_REST_KMH) less than
  *     MLOG_QUANTUM_S after the last kept one is dropped, unless it is significant: the
  *     first or last of the file, or its notch or its at-rest state differs from the

@@ -932,8 +932,8 @@ static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src
     if (!f)
         return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
     fprintf(f, "# %s — imported from railML\n\n", l->name);
-    fprintf(f, "Made by `ecodrive import railml %s` (railML version %s), the subset of README \"Real lines: "
-               "railML\".\n\n", src, *r->version ? r->version : "not given");
+    fprintf(f, "Made by `ecodrive import railml %s` (railML version %s), the subset of ecodrive's "
+               "docs/lines.md.\n\n", src, *r->version ? r->version : "not given");
     fprintf(f, "## From the file\n\n");
     fprintf(f, "- %s `%s`, %.3f km: the line runs along it from 0 to its length.\n",
             r->version[0] == '2' ? "track" : "netElement", r->net_id, rep->length_km);

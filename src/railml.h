@@ -1,7 +1,7 @@
 /* railml.h — railML 3.x (and 2.x: railml.c read_doc2, the same subset on one track) infrastructure in (https://www.railml.org; railML® is a registered
  * trademark of railML.org), a documented subset, as a docs/formats.md line directory.
  *
- * The subset (README "Real lines: railML"): one netElement with a length (one track; the line
+ * The subset (docs/lines.md): one netElement with a length (one track; the line
  * runs along it from 0 to its length), positions on it as intrinsic coordinates (0 … 1 ×
  * length) or as linear coordinates (measure, m, less the measure at the netElement's start);
  *   infrastructure/geometry/gradientCurves/gradientCurve          curveType straight, gradient ‰

@@ -31,7 +31,7 @@ static const char drive_help[] =
     "  --to STATION          ... and end at rest at this stop (default the terminus); a part\n"
     "                        is scored against its own plan and ranks only with the same part\n"
     "  --driver NAME         who drives (recorded with the run; default $USER)\n"
-    "  --db FILE             score store, a file or postgresql://… (see README)\n"
+    "  --db FILE             score store, a file or postgresql://… (docs/store.md)\n"
     "  --trace FILE          write the trace CSV at the end (and with the e key)\n"
     "  --time N              start at N x real time: 1 2 4 8 16 32 64 (default 8)\n"
     "  --resume              go on with the run saved last (q then s in the cab saves one to\n"

@@ -31,7 +31,7 @@ static const char run_help[] =
     "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
     "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB, else\n"
-    "                        ~/.local/share/ecodrive/scores.db; see README, Scores)\n"
+    "                        ~/.local/share/ecodrive/scores.db; docs/store.md)\n"
     "  --policy FILE         scoring policy (default $ECODRIVE_POLICY, else scores/policy.ini)\n"
     "\n"
     "Exit status: 0; 1 bad data (or the run could be neither stored nor kept: its\n"

@@ -1,5 +1,5 @@
 /* ecodrive scores — leaderboards, a driver's history, the trainer's report, one
- * run in full, import of another store, export.  See the README, "Scores". */
+ * run in full, import of another store, export.  See docs/scores.md. */
 #include "commands.h"
 #include "cmd_scores_desk.h"
 #include "../jsonutil.h"

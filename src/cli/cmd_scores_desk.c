@@ -1,5 +1,5 @@
 /* ecodrive scores rescore / delete / rename-driver / import — the trainer's desk,
- * administration side (see cmd_scores_desk.h and the README, "Scores"). */
+ * administration side (see cmd_scores_desk.h and docs/scores.md). */
 #include "cmd_scores_desk.h"
 
 #include "../jsonutil.h"
