@@ -316,7 +316,10 @@ static int data_dirs(char dirs[][ED_ERR_FILE], int max)
             }
         }
     }
-    if (n < max)
+    int dup = 0; /* an installed program's own share/ecodrive is the one it was built for */
+    for (int i = 0; i < n; i++)
+        dup |= strcmp(dirs[i], ED_DATADIR) == 0;
+    if (n < max && !dup)
         snprintf(dirs[n++], ED_ERR_FILE, "%s", ED_DATADIR);
     return n;
 }
