@@ -273,6 +273,48 @@ EdStatus setup_parse(RunSetup *rs, const char *cmd, const char *help, int argc, 
                               positional ? 1 : 0, NULL);
 }
 
+const char *setup_help_of(const char *const *names, char *buf, size_t n)
+{
+    size_t w = 0;
+    int keep = 0;
+    if (n)
+        buf[0] = 0;
+    for (const char *l = setup_help; *l;) {
+        const char *e = strchr(l, '\n');
+        size_t len = e ? (size_t)(e - l + 1) : strlen(l);
+        if (strncmp(l, "  --", 4) == 0) { /* an option's first line; its continuation lines follow it */
+            keep = 0;
+            for (int i = 0; names[i]; i++) {
+                size_t k = strlen(names[i]);
+                keep |= strncmp(l + 4, names[i], k) == 0 && (l[4 + k] == ' ' || l[4 + k] == '\n');
+            }
+        }
+        if (keep && w + len < n) {
+            memcpy(buf + w, l, len);
+            w += len;
+            buf[w] = 0;
+        }
+        l += len;
+    }
+    return buf;
+}
+
+EdStatus setup_parse_some(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                          int nown, void *ctx, const char **positional, const char *const *names)
+{
+    SetupOpt some[NCOMMON];
+    int k = 0;
+    for (int i = 0; i < NCOMMON; i++)
+        for (int j = 0; names[j]; j++)
+            if (strcmp(common[i].name, names[j]) == 0)
+                some[k++] = common[i];
+    char help2[sizeof setup_help];
+    setup_help_of(names, help2, sizeof help2);
+    const SetupTable tabs[] = {{some, k, rs, 1}, {own, nown, ctx, 1}};
+    return setup_parse_tables(cmd, help, help2, argc, argv, tabs, 2, positional, positional ? 1 : 0,
+                              positional ? 1 : 0, NULL);
+}
+
 EdStatus setup_parse_n(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
                        int nown, void *ctx, const char **pos, int npos_min, int npos_max, int *npos)
 {

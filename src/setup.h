@@ -89,6 +89,15 @@ EdStatus setup_start(RunSetup *rs, const char *cmd, const char *help, int argc, 
 /* The help text for the common options. */
 extern const char setup_help[];
 
+/* setup_parse with only the common options named in names (NULL-terminated: "stock", "dx", …),
+ * its help listing those alone: a command that reads only some of them (import: no --line;
+ * export: --line, --stock) neither lists nor takes the others. */
+EdStatus setup_parse_some(RunSetup *rs, const char *cmd, const char *help, int argc, char **argv, const SetupOpt *own,
+                          int nown, void *ctx, const char **positional, const char *const *names);
+
+/* The lines of setup_help for the options in names (NULL-terminated), into buf (size n). */
+const char *setup_help_of(const char *const *names, char *buf, size_t n);
+
 /* The exit status every command shares, as its help says it when it has no words of its own. */
 extern const char setup_exit_status[];
 

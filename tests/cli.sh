@@ -264,6 +264,10 @@ n=$((n + 1)); out=$("$E" run --stock "$T/notaline" --driver-model coast 2>&1); r
 n=$((n + 1)); out=$("$E" --version); rc=$?
 [ $rc = 0 ] && echo "$out" | head -1 | grep -q "^ecodrive [0-9]" && echo "$out" | grep -q "^model id   [0-9a-f]\{16\} " || fail "--version: exit $rc: $out"
 n=$((n + 1)); "$E" run --list-options | grep -qx -- "--dx=" && "$E" run --list-options | grep -qx -- "--json" || fail "run --list-options"
+# import and export list and take only the common options they read (import: no --line; export: --line, --stock)
+n=$((n + 1)); "$E" export ttobench --help | grep -q -- "--dx\|--effect\|--nx" && fail "export --help lists options it ignores"
+n=$((n + 1)); "$E" import --help | grep -q -- "^  --line" && fail "import --help lists --line, which it ignores"
+n=$((n + 1)); "$E" export ttobench --line demo --dx 0.2 --out "$T/x.json" 2>/dev/null; [ $? = 2 ] || fail "export --dx: not refused"
 
 # ---- with --json an error is also a JSON object on stdout (issue 18 §5)
 newline; put l/speed.csv 'km,limit_kmh\n0,0\n'

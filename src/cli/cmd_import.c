@@ -46,7 +46,7 @@ static const char export_help[] =
     "in the file's metadata.description.\n"
     "\n"
     "  --out F.json          the file to write (required; written whole or not at all)\n"
-    "Of the options below only --line and --stock are used:\n";
+    "One of:\n";
 
 typedef struct ImportArgs {
     TtoImportOptions io;
@@ -87,6 +87,11 @@ static const SetupOpt import_opts[] = {
     {"journey", 1, offsetof(ImportArgs, io.journey), NULL},
 };
 
+/* the common options each reads: import sizes the timetable with the stock and the model options
+ * (it has no line to take); export writes a line or a stock */
+static const char *const import_common[] = {"stock", "dx", "nx", "effect", "no-effect", NULL};
+static const char *const export_common[] = {"line", "stock", NULL};
+
 /* argv[1] is the format: "ttobench", or --help for the command's help; rs set to the defaults. */
 static EdStatus format_arg(const char *cmd, const char *help, int argc, char **argv, RunSetup *rs)
 {
@@ -96,7 +101,9 @@ static EdStatus format_arg(const char *cmd, const char *help, int argc, char **a
         return ED_BAD_USAGE;
     }
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-        setup_print_help(stdout, cmd, help, setup_help);
+        char help2[2048];
+        setup_print_help(stdout, cmd, help,
+                         setup_help_of(strcmp(cmd, "import") == 0 ? import_common : export_common, help2, sizeof help2));
         return ED_DONE;
     }
     int railml = strcmp(cmd, "import") == 0 && strcmp(argv[1], "railml") == 0;
@@ -133,8 +140,8 @@ EdStatus cmd_import(int argc, char **argv)
     const char *track = NULL;
     int railml = strcmp(argv[1], "railml") == 0;
     const char *cmdname = railml ? "import railml" : "import ttobench";
-    rc = setup_parse(&rs, cmdname, import_help, argc - 1, argv + 1, import_opts, SETUP_NOPTS(import_opts),
-                     &a, &track);
+    rc = setup_parse_some(&rs, cmdname, import_help, argc - 1, argv + 1, import_opts, SETUP_NOPTS(import_opts),
+                     &a, &track, import_common);
     if (rc != ED_GO_ON)
         return rc;
     if (!a.out) {
@@ -197,8 +204,8 @@ EdStatus cmd_export(int argc, char **argv)
         return rc;
     rs.line_arg = rs.stock_arg = NULL; /* which of the two was given */
     ExportArgs a = {NULL};
-    rc = setup_parse(&rs, "export ttobench", export_help, argc - 1, argv + 1, export_opts, SETUP_NOPTS(export_opts),
-                     &a, NULL);
+    rc = setup_parse_some(&rs, "export ttobench", export_help, argc - 1, argv + 1, export_opts, SETUP_NOPTS(export_opts),
+                     &a, NULL, export_common);
     if (rc != ED_GO_ON)
         return rc;
     if (!a.out || (!rs.line_arg) == (!rs.stock_arg)) {
