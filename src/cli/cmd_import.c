@@ -21,15 +21,19 @@ static const char import_help[] =
     "--margin %, rounded up to 15 s, as the shipped lines.  A bad file is reported as\n"
     "FILE: path.to.field: message, exit 1, nothing written.  DIR must be new, empty, or\n"
     "an earlier import (then it is replaced whole); any other DIR is refused (exit 1).\n"
-    "railml: railML 3.x infrastructure, a subset (README \"Real lines: railML\"): one\n"
-    "netElement, gradientCurves, speedSections, horizontalCurves (arcs), operationalPoints\n"
-    "as stations; anything outside it is FILE:LINE: message, exit 1, nothing written.\n"
+    "railml: railML 3.x infrastructure, a subset (docs/lines.md): one netElement,\n"
+    "gradientCurves, speedSections, horizontalCurves (arcs), operationalPoints as stations;\n"
+    "railML 2.x (2.4) the same on one track: gradientChanges, speedChanges, radiusChanges,\n"
+    "ocps placed by crossSections; anything outside it is FILE:LINE: message, exit 1,\n"
+    "nothing written.\n"
     "\n"
     "  --out DIR             the line directory to write (required)\n"
     "  --margin PCT          recovery margin per section, % (7)\n"
     "  --depart HH:MM[:SS]   the origin's departure (08:00:00)\n"
     "  --dwell S             dwell at every intermediate stop, s (30; at least 30)\n"
     "  --json                the figures as one JSON object on stdout\n"
+    "  --journey J.json      ttobench: the timetable from a TTOBench journey of the track (timing\n"
+    "                        windows: a stop's latest arrival, its earliest departure)\n"
     "The stock and the model options size the timetable:\n";
 
 static const char export_help[] =
@@ -42,7 +46,7 @@ static const char export_help[] =
     "in the file's metadata.description.\n"
     "\n"
     "  --out F.json          the file to write (required; written whole or not at all)\n"
-    "Of the options below only --line and --stock are used:\n";
+    "One of:\n";
 
 typedef struct ImportArgs {
     TtoImportOptions io;
@@ -80,7 +84,13 @@ static const SetupOpt import_opts[] = {
     {"depart", 1, 0, opt_depart},
     {"dwell", 1, 0, opt_dwell},
     {"json", 0, offsetof(ImportArgs, json), NULL},
+    {"journey", 1, offsetof(ImportArgs, io.journey), NULL},
 };
+
+/* the common options each reads: import sizes the timetable with the stock and the model options
+ * (it has no line to take); export writes a line or a stock */
+static const char *const import_common[] = {"stock", "dx", "nx", "effect", "no-effect", NULL};
+static const char *const export_common[] = {"line", "stock", NULL};
 
 /* argv[1] is the format: "ttobench", or --help for the command's help; rs set to the defaults. */
 static EdStatus format_arg(const char *cmd, const char *help, int argc, char **argv, RunSetup *rs)
@@ -91,7 +101,9 @@ static EdStatus format_arg(const char *cmd, const char *help, int argc, char **a
         return ED_BAD_USAGE;
     }
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
-        setup_print_help(stdout, cmd, help, setup_help);
+        char help2[2048];
+        setup_print_help(stdout, cmd, help,
+                         setup_help_of(strcmp(cmd, "import") == 0 ? import_common : export_common, help2, sizeof help2));
         return ED_DONE;
     }
     int railml = strcmp(cmd, "import") == 0 && strcmp(argv[1], "railml") == 0;
@@ -128,12 +140,16 @@ EdStatus cmd_import(int argc, char **argv)
     const char *track = NULL;
     int railml = strcmp(argv[1], "railml") == 0;
     const char *cmdname = railml ? "import railml" : "import ttobench";
-    rc = setup_parse(&rs, cmdname, import_help, argc - 1, argv + 1, import_opts, SETUP_NOPTS(import_opts),
-                     &a, &track);
+    rc = setup_parse_some(&rs, cmdname, import_help, argc - 1, argv + 1, import_opts, SETUP_NOPTS(import_opts),
+                     &a, &track, import_common);
     if (rc != ED_GO_ON)
         return rc;
     if (!a.out) {
         fprintf(stderr, "ecodrive %s: --out DIR is required (see --help)\n", cmdname);
+        return ED_BAD_USAGE;
+    }
+    if (railml && a.io.journey) {
+        fprintf(stderr, "ecodrive import railml: --journey is a TTOBench journey, for import ttobench\n");
         return ED_BAD_USAGE;
     }
     if ((rc = setup_load_stock(&rs)) != ED_GO_ON)
@@ -164,7 +180,10 @@ EdStatus cmd_import(int argc, char **argv)
                r.alt_max_m, r.nlimits, r.limit_min_kmh, r.limit_max_kmh, r.ncurve_sections, r.nclothoids,
                r.ncurve_rows, r.ntunnels);
     }
-    if (!a.json)
+    if (!a.json && a.io.journey)
+        printf("timetable      %.0f s origin to terminus: the journey %s's timing windows; flatout on it %.0f s, %.1f l\n",
+               r.scheduled_s, a.io.journey, r.flatout_time_s, r.flatout_fuel_l);
+    else if (!a.json)
         printf("timetable      %.0f s origin to terminus: the flatout driver of %s (%.0f s with the shortest dwells) "
                "+%g %% per section, rounded up to 15 s; flatout on it %.0f s, %.1f l\n",
                r.scheduled_s, rs.stock.id, r.fastest_s, a.io.margin_pct, r.flatout_time_s, r.flatout_fuel_l);
@@ -185,8 +204,8 @@ EdStatus cmd_export(int argc, char **argv)
         return rc;
     rs.line_arg = rs.stock_arg = NULL; /* which of the two was given */
     ExportArgs a = {NULL};
-    rc = setup_parse(&rs, "export ttobench", export_help, argc - 1, argv + 1, export_opts, SETUP_NOPTS(export_opts),
-                     &a, NULL);
+    rc = setup_parse_some(&rs, "export ttobench", export_help, argc - 1, argv + 1, export_opts, SETUP_NOPTS(export_opts),
+                     &a, NULL, export_common);
     if (rc != ED_GO_ON)
         return rc;
     if (!a.out || (!rs.line_arg) == (!rs.stock_arg)) {
