@@ -824,6 +824,162 @@ int sim_save_state(const Sim *sim, FILE *fp)
     return ok ? 0 : -1;
 }
 
+/* ---- a saved state is untrusted input (issue 28): every field in range before any is taken ---- */
+
+static int in_range(double v, double lo, double hi)
+{
+    return isfinite(v) && v >= lo && v <= hi;
+}
+
+static int nan_or_in(double v, double lo, double hi)
+{
+    return isnan(v) || in_range(v, lo, hi);
+}
+
+#define SAVE_T_MAX_S (30 * 86400.0) /* a month of running: far beyond a 10 000 km line */
+#define SAVE_BIG 1e12               /* a magnitude no figure of a run reaches */
+#define CHECK(cond, ...)                                                                                            \
+    do {                                                                                                          \
+        if (!(cond)) {                                                                                            \
+            snprintf(why, n, __VA_ARGS__);                                                                        \
+            return -1;                                                                                            \
+        }                                                                                                         \
+    } while (0)
+
+int sim_row_check(const Sim *sim, const SimRow *r, char *why, size_t n)
+{
+    const Model *m = &sim->m;
+    int nst = m->line->nstations;
+    double len_km = m->length_m * 0.001 + 10, bmax = m->stock->brake_max_position;
+    CHECK(in_range(r->km, -1, len_km), "row km = %g is outside -1 … %g", r->km, len_km);
+    CHECK(in_range(r->speed_kmh, 0, 1000), "row speed_kmh = %g is outside 0 … 1000", r->speed_kmh);
+    CHECK(nan_or_in(r->limit_kmh, 0, 1e6) && nan_or_in(r->max_kmh, 0, 1e6) && !isinf(r->limit_kmh),
+          "row limit_kmh = %g or max_kmh = %g is not a speed", r->limit_kmh, r->max_kmh);
+    CHECK(in_range(r->time_s, 0, SAVE_T_MAX_S), "row time_s = %g is outside 0 … %g", r->time_s, SAVE_T_MAX_S);
+    CHECK(in_range(r->notch, -bmax, STOCK_NOTCHES), "row notch = %g is outside %g … %d", r->notch, -bmax,
+          STOCK_NOTCHES);
+    CHECK(nan_or_in(r->effort_kN, -SAVE_BIG, SAVE_BIG) && nan_or_in(r->resistance_kN, -SAVE_BIG, SAVE_BIG)
+              && nan_or_in(r->accel_ms2, -1e6, 1e6) && nan_or_in(r->dt_s, 0, SAVE_T_MAX_S)
+              && nan_or_in(r->rpm, 0, 1e6) && nan_or_in(r->fuel_lph_engine, 0, 1e7),
+          "a row's effort, resistance, acceleration, step time, rpm or fuel flow is out of range");
+    CHECK(in_range(r->fuel_l, 0, 1e6), "row fuel_l = %g is outside 0 … 1e6", r->fuel_l);
+    CHECK(r->gear >= 0 && r->gear <= STOCK_GEARS, "row gear = %d is outside 0 … %d", r->gear, STOCK_GEARS);
+    CHECK(r->station >= -1 && r->station < nst, "row station = %d is outside -1 … %d", r->station, nst - 1);
+    CHECK(r->advice >= 0 && r->advice <= 7, "row advice = %d is outside 0 … 7", r->advice);
+    CHECK(nan_or_in(r->diff_min, -SAVE_T_MAX_S, SAVE_T_MAX_S) && nan_or_in(r->excess_kmh, -1e6, 1e6)
+              && nan_or_in(r->limit_change_kmh, 0, 1e6) && nan_or_in(r->stop_min, 0, SAVE_T_MAX_S),
+          "a row's delay, excess, limit change or stop time is out of range");
+    return 0;
+}
+
+/* The moving part read from a save (t, its timing tm, its events ev), against sim: the same
+ * line, stock and options, freshly initialised.  Indices against the line and the events,
+ * flags 0 or 1, every number finite (or NaN where NaN means "none") and within what a run can
+ * have, the carried caches consistent with the grid. */
+static int state_check(const Sim *sim, const Sim *t, const TimingResult *tm, char *why, size_t n)
+{
+    const Model *m = &sim->m;
+    const SimState *s = &t->s;
+    const StateCarry *c = CARRY(s);
+    const RowSrc *rs = ROWSRC(t);
+    int nst = m->line->nstations;
+    double bmax = m->stock->brake_max_position, len = m->length_m;
+    CHECK(t->nevents >= 0 && t->nevents <= SIM_MAX_EVENTS, "nevents = %d is outside 0 … %d", t->nevents,
+          SIM_MAX_EVENTS);
+    CHECK(t->events_dropped >= 0, "events_dropped = %d is negative", t->events_dropped);
+    for (int k = 0; k <= EV_STALL; k++)
+        CHECK(t->counts[k] >= 0, "counts[%d] = %d is negative", k, t->counts[k]);
+    CHECK(in_range(s->x_m, 0, len + 1e3), "x_m = %g is outside 0 … %g", s->x_m, len + 1e3);
+    CHECK(in_range(s->v_ms, 0, 300), "v_ms = %g is outside 0 … 300", s->v_ms);
+    CHECK(in_range(s->t_s, 0, SAVE_T_MAX_S), "t_s = %g is outside 0 … %g", s->t_s, SAVE_T_MAX_S);
+    CHECK(in_range(s->fuel_l, 0, 1e6), "fuel_l = %g is outside 0 … 1e6", s->fuel_l);
+    CHECK(in_range(s->energy_J, -SAVE_BIG * 1e3, SAVE_BIG * 1e3), "energy_J = %g is out of range", s->energy_J);
+    CHECK(in_range(s->notch, -bmax, STOCK_NOTCHES), "notch = %g is outside %g … %d", s->notch, -bmax, STOCK_NOTCHES);
+    CHECK((s->at_rest | s->finished | s->in_decel | s->has_delay) >> 1 == 0 && s->at_rest >= 0 && s->finished >= 0
+              && s->in_decel >= 0 && s->has_delay >= 0,
+          "at_rest, finished, in_decel or has_delay is not 0 or 1");
+    CHECK(s->next_station >= 0 && s->next_station <= nst, "next_station = %d is outside 0 … %d", s->next_station,
+          nst);
+    CHECK(in_range(s->dwell_until_s, -SAVE_T_MAX_S, 2 * SAVE_T_MAX_S), "dwell_until_s = %g is out of range",
+          s->dwell_until_s);
+    CHECK(s->dwell_station >= -1 && s->dwell_station < nst, "dwell_station = %d is outside -1 … %d",
+          s->dwell_station, nst - 1);
+    CHECK(s->stopped_at >= -1 && s->stopped_at < nst, "stopped_at = %d is outside -1 … %d", s->stopped_at, nst - 1);
+    CHECK(s->pend_station >= -1 && s->pend_station < nst, "pend_station = %d is outside -1 … %d", s->pend_station,
+          nst - 1);
+    CHECK(s->pend_advice >= 0 && s->pend_advice <= 7, "pend_advice = %d is outside 0 … 7", s->pend_advice);
+    CHECK(s->overspeed_event >= -1 && s->overspeed_event < t->nevents, "overspeed_event = %d is outside -1 … %d",
+          s->overspeed_event, t->nevents - 1);
+    CHECK(s->os_section >= -1 && s->os_section <= m->ncells, "os_section = %d is outside -1 … %d", s->os_section,
+          m->ncells);
+    CHECK(in_range(s->last_delay_s, -SAVE_T_MAX_S, SAVE_T_MAX_S), "last_delay_s = %g is out of range",
+          s->last_delay_s);
+    CHECK(s->gear >= 1 && s->gear <= STOCK_GEARS, "gear = %d is outside 1 … %d", s->gear, STOCK_GEARS);
+    CHECK(in_range(s->rest_s, 0, SAVE_T_MAX_S), "rest_s = %g is out of range", s->rest_s);
+    /* the carried caches: windows and runs finite, the step's end on the grid it names */
+    CHECK(in_range(c->win_x_m, -1e3, len + 2e3) && in_range(c->win_w, 0, 1e6) && in_range(c->win_end_m, -1e3, len + 2e3)
+              && (c->win_open == 0 || c->win_open == 1),
+          "the harsh-braking window is out of range");
+    CHECK(nan_or_in(c->run_x0_m, -1e3, len + 2e3) && nan_or_in(c->run_x1_m, -1e3, len + 2e3)
+              && nan_or_in(c->run_kmh, 0, 1e6) && c->run_id >= -1 && c->run_id <= m->ncells,
+          "the limit run carried is out of range");
+    CHECK(c->fsal_ok == 0 || c->fsal_ok == 1, "fsal_ok = %d is not 0 or 1", c->fsal_ok);
+    if (c->fsal_ok) {
+        CHECK(c->fsal_k >= 1 && c->fsal_k <= TAB(m)->ngrid + 1 && c->fsal_next == grid_x_m(m, c->fsal_k)
+                  && c->fsal_alt_next == grid_alt(m, c->fsal_k),
+              "the grid point carried (%ld) is not one of the line's", c->fsal_k);
+        CHECK(in_range(c->fsal_x, 0, len + 1e3) && in_range(c->fsal_v, 0, 300) && in_range(c->fsal_w, 0, 1e5)
+                  && in_range(c->fsal_notch, -bmax, STOCK_NOTCHES) && in_range(c->fsal_a, -1e6, 1e6)
+                  && in_range(c->fsal_eff, -SAVE_BIG, SAVE_BIG) && in_range(c->fsal_res, -SAVE_BIG, SAVE_BIG)
+                  && in_range(c->fsal_alt, -1e5, 1e5),
+              "the step end carried is out of range");
+    }
+    /* the row's source and the row */
+    CHECK(rs->stale >= 0 && rs->stale <= 2 && rs->gear >= 0 && rs->gear <= STOCK_GEARS
+              && (rs->has_delay == 0 || rs->has_delay == 1),
+          "the row's source flags are out of range");
+    CHECK(in_range(rs->x0_m, 0, len + 1e3) && in_range(rs->v0_ms, 0, 300) && in_range(rs->t0_s, 0, SAVE_T_MAX_S)
+              && in_range(rs->fuel0_l, 0, 1e6) && in_range(rs->rest0_s, 0, SAVE_T_MAX_S)
+              && in_range(rs->delay_s, -SAVE_T_MAX_S, SAVE_T_MAX_S) && in_range(rs->effort_N, -SAVE_BIG, SAVE_BIG)
+              && in_range(rs->resist_N, -SAVE_BIG, SAVE_BIG),
+          "the row's source is out of range");
+    if (sim_row_check(sim, &t->row, why, n) < 0)
+        return -1;
+    /* the totals */
+    CHECK(in_range(t->overspeed_kmh_km, 0, SAVE_BIG) && in_range(t->max_overspeed_kmh, 0, 1e6),
+          "the overspeed totals are out of range");
+    CHECK(t->origin_depart_s == sim->origin_depart_s, "origin_depart_s = %g is not the line's %g",
+          t->origin_depart_s, sim->origin_depart_s);
+    CHECK(t->end_status >= SIM_MOVED && t->end_status <= SIM_FINISHED, "end_status = %d is unknown",
+          (int)t->end_status);
+    CHECK(nan_or_in(t->stall_km, -1, len * 0.001 + 10), "stall_km = %g is out of range", t->stall_km);
+    for (int i = 0; i < nst; i++) {
+        const TimingResult *r = &tm[i];
+        CHECK((r->reached == 0 || r->reached == 1) && (r->stopped == 0 || r->stopped == 1)
+                  && nan_or_in(r->actual_s, -SAVE_T_MAX_S, 2 * SAVE_T_MAX_S)
+                  && nan_or_in(r->delay_s, -2 * SAVE_T_MAX_S, 2 * SAVE_T_MAX_S)
+                  && nan_or_in(r->depart_s, -SAVE_T_MAX_S, 2 * SAVE_T_MAX_S)
+                  && nan_or_in(r->stop_error_m, -1e6, 1e6) && nan_or_in(r->pass_v_ms, 0, 300),
+              "timing point %d is out of range", i);
+    }
+    return 0;
+}
+
+static int events_check(const Sim *sim, const SimEvent *ev, int nev, char *why, size_t n)
+{
+    int nst = sim->m.line->nstations;
+    double len_km = sim->m.length_m * 0.001 + 10;
+    for (int i = 0; i < nev; i++) {
+        const SimEvent *e = &ev[i];
+        CHECK((int)e->kind >= EV_OVERSPEED && (int)e->kind <= EV_STALL && e->station >= -1 && e->station < nst
+                  && in_range(e->km, -1, len_km) && in_range(e->time_s, -SAVE_T_MAX_S, 2 * SAVE_T_MAX_S)
+                  && nan_or_in(e->value, -SAVE_BIG, SAVE_BIG) && nan_or_in(e->value2, -SAVE_BIG, SAVE_BIG),
+              "event %d is out of range (kind %d, station %d, km %g)", i, (int)e->kind, e->station, e->km);
+    }
+    return 0;
+}
+#undef CHECK
+
 int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n)
 {
     char sig[128], got[128];
@@ -845,19 +1001,32 @@ int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n)
     SIM_MOVING(GET)
 #undef GET
     ok = ok && fread(tm, sizeof *tm, nst, fp) == nst;
-    ok = ok && t->nevents >= 0 && t->nevents <= SIM_MAX_EVENTS && t->s.next_station >= 0
-      && t->s.next_station <= (int)nst && isfinite(t->s.x_m) && t->s.x_m >= 0 && t->s.x_m <= sim->m.length_m + 1e3
-      && isfinite(t->s.v_ms) && t->s.v_ms >= 0 && isfinite(t->s.t_s);
-    ok = ok && (t->nevents == 0 || fread(sim->events, sizeof *sim->events, (size_t)t->nevents, fp) == (size_t)t->nevents);
+    if (!ok) {
+        snprintf(why, n, "the saved state is cut short");
+        ED_FREE_ALL(t, tm);
+        return -1;
+    }
+    char bad[200];
+    SimEvent *ev = NULL;
+    if (state_check(sim, t, tm, bad, sizeof bad) < 0)
+        ok = 0;
+    else if (t->nevents > 0 && !(ev = malloc((size_t)t->nevents * sizeof *ev)))
+        ok = 0, snprintf(bad, sizeof bad, "out of memory");
+    else if (t->nevents > 0 && fread(ev, sizeof *ev, (size_t)t->nevents, fp) != (size_t)t->nevents)
+        ok = 0, snprintf(bad, sizeof bad, "the events are cut short");
+    else if (events_check(sim, ev, t->nevents, bad, sizeof bad) < 0)
+        ok = 0;
     if (ok) {
         memcpy(sim->timing, tm, nst * sizeof *tm);
+        if (t->nevents > 0)
+            memcpy(sim->events, ev, (size_t)t->nevents * sizeof *ev);
 #define SET(f) memcpy(&sim->f, &t->f, sizeof sim->f);
         SIM_MOVING(SET)
 #undef SET
     } else {
-        snprintf(why, n, "the saved state is cut short or out of range");
+        snprintf(why, n, "the saved state is out of range: %s", bad);
     }
-    ED_FREE_ALL(t, tm);
+    ED_FREE_ALL(t, tm, ev);
     return ok ? 0 : -1;
 }
 

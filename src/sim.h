@@ -225,6 +225,9 @@ int sim_save_state(const Sim *sim, FILE *fp);
  * Returns 0, or -1 with why (another layout, cut short, values out of range: then sim is to be
  * freed, not driven). */
 int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n);
+/* A row read from a save (the cab's rows): every field finite (NaN where NaN means none) and
+ * within what a run on sim's line can have, its station one of the line's.  0, or -1 with why. */
+int sim_row_check(const Sim *sim, const SimRow *r, char *why, size_t n);
 
 /* Advance one step with control `notch`: to the next grid point, or less when the
  * train stops. A pending dwell is served first. Appends events; the step's row is

@@ -4,7 +4,8 @@
 #   2  drive --resume goes on where it was saved (km, clock, the rows before), the clock held
 #      until the first key; quitting it records the run once, as one run from km 0, and the
 #      save is gone (a second --resume has nothing to resume);
-#   3  a saved file that is not one is refused with FILE:LINE, exit 1;
+#   3  a saved file that is not one is refused with FILE:LINE, exit 1 (where the run goes,
+#      --db, is the resuming command's: a save never carries it);
 #   4  drive --from/--to (unique starts of names, any case) starts at rest at --from at its
 #      departure time; q r shows the results of the part (its heading, timing points, timetable
 #      time, distance, delay at --to) and so does the summary after the cab; an unknown or
@@ -34,7 +35,7 @@ n=$(ls "$TMP/data/ecodrive/saved/"*.run 2>/dev/null | wc -l)
 [ "$(runs)" = 0 ] || fail "a saved run was recorded"
 
 # 2: resume, check where it is, go on a little, quit: recorded once
-cab_start "$ENV $BIN drive --resume 2>$TMP/err2; echo EXITED \$?; sleep 60"
+cab_start "$ENV $BIN drive --resume --db $TMP/s.db 2>$TMP/err2; echo EXITED \$?; sleep 60"
 wait_for "resumed at km" 10 || fail "drive --resume did not resume"
 sleep 1
 [ "$(clock)" = "$c0" ] || fail "resumed: the clock is $(clock), saved at $c0 (or it ran before the first key)"
@@ -61,7 +62,7 @@ $ENV "$BIN" drive --resume </dev/null >/dev/null 2>"$TMP/err3"; rc=$?
 mkdir -p "$TMP/data/ecodrive/saved"
 printf 'ecodrive-saved-run 1\nline_hash 0123456789abcdef\nstock_hash 0123456789abcdef\nbogus\n' >"$TMP/data/ecodrive/saved/x.run"
 $ENV "$BIN" drive --resume </dev/null >/dev/null 2>"$TMP/err4"; rc=$?
-[ $rc = 1 ] && grep -q "x.run:4: " "$TMP/err4" || fail "a broken save: exit $rc: $(cat "$TMP/err4")"
+[ $rc = 1 ] && grep -q "x.run:1: saved by an older ecodrive" "$TMP/err4" || fail "a broken save: exit $rc: $(cat "$TMP/err4")"
 $ENV "$BIN" drive --resume --line demo </dev/null >/dev/null 2>"$TMP/err5"; rc=$?
 [ $rc = 2 ] || fail "--resume with another option: exit $rc: $(cat "$TMP/err5")"
 

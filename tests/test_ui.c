@@ -8,6 +8,7 @@
 
 #include "scratch.h"
 
+#include "../src/fnv.h"
 #include "../ui/plot.h"
 #include "../scores/store.h"
 #include "../src/report.h"
@@ -853,6 +854,193 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     store_record_free(&r);
 }
 
+
+/* ---- a saved run is untrusted input (issue 28) ---- */
+
+/* The bytes of the file at path (whole) into *len; malloc'd. */
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *fp = fopen(path, "rb");
+    assert_non_null(fp);
+    fseek(fp, 0, SEEK_END);
+    long n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    char *b = malloc((size_t)n + 1);
+    assert_int_equal(fread(b, 1, (size_t)n, fp), (size_t)n);
+    fclose(fp);
+    *len = (size_t)n;
+    return b;
+}
+
+/* path with content b (len bytes, the old checksum trailer cut) and a checksum made for it:
+ * an edit the file's checksum does not catch, so the value checks are what refuse it. */
+static void write_resummed(const char *path, const char *b, size_t len)
+{
+    FILE *fp = fopen(path, "wb");
+    assert_non_null(fp);
+    assert_int_equal(fwrite(b, 1, len - 21, fp), len - 21);
+    fprintf(fp, "sum %016llx\n", (unsigned long long)ed_fnv1a(ED_FNV_OFFSET, b, len - 21));
+    fclose(fp);
+}
+
+/* A fresh cab on the fixture's line resumes path: 0 or -1 with err. */
+static int resume_fresh(Fix *f, const char *path, EdError *err)
+{
+    Cab c2;
+    EdError e0;
+    assert_int_equal(cab_init(&c2, &f->rs, &e0), 0);
+    c2.db_path = f->cab.db_path;
+    c2.driver = "tester";
+    int rc = cab_resume(&c2, path, err);
+    if (rc == 0) { /* what was resumed drives on, under the sanitizers too */
+        cab_set_notch(&c2, 6);
+        for (int k = 0; k < 3 && c2.phase == CAB_DRIVING; k++)
+            cab_skip(&c2);
+    }
+    cab_free(&c2);
+    return rc;
+}
+
+/* Every field of a save is checked before any is used: an index past the line's stations, a
+ * negative or non-finite fuel, a time of -1e12 s, a notch of 1e9, a row's station or fuel —
+ * each refused with the field named (the old reader took them: a wild write in depart_if_due,
+ * a wild read in fill_row, garbage runs recorded).  The header may carry no --db or --trace,
+ * a changed byte fails the checksum, and a link is not resumed. */
+static void test_saved_run_is_untrusted_input(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    char *argv[] = {"drive", "--line", "demo", "--trace", "victim.csv", "--db", "other.db", "--time", "16", NULL};
+    c->argc = 9;
+    c->argv = argv;
+    EdError err;
+    /* a save taken anywhere on the way resumes: at rest at the origin, under power, braking,
+     * standing at a stop, dwelling, leaving it */
+    Cab *w = calloc(1, sizeof *w);
+    assert_int_equal(cab_init(w, &f->rs, &err), 0);
+    w->db_path = c->db_path;
+    w->driver = "tester";
+    int k = 0;
+    for (; k < 40 && w->phase == CAB_DRIVING; k++) {
+        cab_set_notch(w, k % 7 == 5 ? -2 : k % 7 == 6 ? 0 : 6);
+        if (k)
+            cab_skip(w);
+        w->save_path[0] = 0;
+        if (cab_save(w, &err) != 0)
+            fail_msg("save %d: %s", k, err.msg);
+        if (resume_fresh(f, w->save_path, &err) != 0)
+            fail_msg("a save at km %.3f (step %d) is refused: %s:%d: %s", w->sim.s.x_m / 1000, k, err.file, err.line,
+                     err.msg);
+        unlink(w->save_path);
+    }
+    print_message("saves at %d points resumed, up to km %.2f of %.2f\n", k, w->sim.s.x_m / 1000, w->sim.m.length_m / 1000);
+    cab_free(w);
+    free(w);
+    cab_set_notch(c, 6);
+    for (int k = 0; k < 4; k++)
+        cab_skip(c);
+    assert_true(c->sim.s.x_m > 500 && c->nrows > 2);
+    assert_int_equal(cab_save(c, &err), 0);
+    char path[600];
+    snprintf(path, sizeof path, "%s", c->save_path);
+    size_t len;
+    char *good = slurp(path, &len);
+    /* the header names no output nor store */
+    assert_null(strstr(good, "victim.csv"));
+    assert_null(strstr(good, "other.db"));
+    assert_non_null(strstr(good, "arg --time\narg 16\n"));
+    if (resume_fresh(f, path, &err) != 0)
+        fail_msg("a good save is refused: %s:%d: %s", err.file, err.line, err.msg);
+
+    /* where the parts start: the state after its signature line, the cab's after the engine's */
+    char *st = strstr(good, "\nstate\n");
+    assert_non_null(st);
+    size_t off_state = (size_t)(st + 7 - good);
+    size_t off_s = (size_t)(strchr(good + off_state, '\n') + 1 - good);
+    char *simbytes = NULL;
+    size_t simlen = 0;
+    FILE *m = open_memstream(&simbytes, &simlen);
+    assert_int_equal(sim_save_state(&c->sim, m), 0);
+    fclose(m);
+    free(simbytes);
+    size_t off_cab = off_state + simlen;
+    size_t off_rows = off_cab + 2 * sizeof(double) + 9 * sizeof(int);
+
+    struct { size_t off; int is_int; double v; const char *named; } bad[] = {
+        {off_s + offsetof(SimState, dwell_station), 1, 1e6, "dwell_station"},
+        {off_s + offsetof(SimState, pend_station), 1, 1e6, "pend_station"},
+        {off_s + offsetof(SimState, stopped_at), 1, -7, "stopped_at"},
+        {off_s + offsetof(SimState, next_station), 1, 99, "next_station"},
+        {off_s + offsetof(SimState, overspeed_event), 1, 5000, "overspeed_event"},
+        {off_s + offsetof(SimState, gear), 1, 9, "gear"},
+        {off_s + offsetof(SimState, fuel_l), 0, -991.9, "fuel_l"},
+        {off_s + offsetof(SimState, fuel_l), 0, NAN, "fuel_l"},
+        {off_s + offsetof(SimState, t_s), 0, -1e12, "t_s"},
+        {off_s + offsetof(SimState, notch), 0, 1e9, "notch"},
+        {off_s + offsetof(SimState, v_ms), 0, INFINITY, "v_ms"},
+        {off_cab, 0, 1e9, "notch"},
+        {off_rows + offsetof(SimRow, station), 1, 99999, "row 1: row station"},
+        {off_rows + offsetof(SimRow, fuel_l), 0, -5, "row 1: row fuel_l"},
+        {off_rows + sizeof(SimRow) + offsetof(SimRow, time_s), 0, -1e12, "row 2: row time_s"},
+    };
+    char *b = malloc(len);
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        memcpy(b, good, len);
+        if (bad[i].is_int) {
+            int v = (int)bad[i].v;
+            memcpy(b + bad[i].off, &v, sizeof v);
+        } else {
+            memcpy(b + bad[i].off, &bad[i].v, sizeof bad[i].v);
+        }
+        write_resummed(path, b, len);
+        memset(&err, 0, sizeof err);
+        assert_int_equal(resume_fresh(f, path, &err), -1);
+        if (!strstr(err.msg, bad[i].named))
+            fail_msg("edit %zu (%s): refused with \"%s\"", i, bad[i].named, err.msg);
+    }
+    /* a changed byte without its checksum */
+    memcpy(b, good, len);
+    b[off_s + offsetof(SimState, fuel_l)] ^= 1;
+    FILE *fp = fopen(path, "wb");
+    fwrite(b, 1, len, fp);
+    fclose(fp);
+    assert_int_equal(resume_fresh(f, path, &err), -1);
+    assert_non_null(strstr(err.msg, "checksum"));
+    /* a header naming a file to write or another store */
+    static const char *const hdr[] = {"arg --trace\narg /tmp/victim\n", "arg --db=other.db\n", "arg x\n"};
+    for (size_t i = 0; i < 3; i++) {
+        char *h = malloc(len + 64);
+        size_t at = (size_t)(st + 1 - good);
+        memcpy(h, good, at);
+        size_t hl = strlen(hdr[i]);
+        memcpy(h + at, hdr[i], hl);
+        memcpy(h + at + hl, good + at, len - at);
+        write_resummed(path, h, len + hl);
+        CabSavedArgs a;
+        assert_int_equal(cab_saved_args(path, &a, &err), -1);
+        assert_non_null(strstr(err.msg, "not an option a saved run may carry"));
+        free(h);
+    }
+    /* the newest save a link (into another directory): not resumed, not followed */
+    write_resummed(path, good, len);
+    char dir[512], link[700], other[600];
+    assert_non_null(cab_saved_dir(dir, sizeof dir));
+    snprintf(other, sizeof other, "%s/elsewhere.run", f->tmp);
+    write_resummed(other, good, len);
+    snprintf(link, sizeof link, "%s/zz-newest.run", dir);
+    assert_int_equal(symlink(other, link), 0);
+    char newest[600];
+    assert_int_equal(cab_saved_newest(newest, sizeof newest), 0);
+    assert_string_equal(newest, path);
+    assert_int_equal(resume_fresh(f, link, &err), -1);
+    assert_non_null(strstr(err.msg, "symbolic link"));
+    assert_int_equal(resume_fresh(f, path, &err), 0);
+    free(b);
+    free(good);
+    c->argc = 0;
+    c->argv = NULL;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -879,6 +1067,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_no_ghost_when_the_timetable_cannot_be_kept, fix_setup, fix_teardown),
         cmocka_unit_test(test_robust_range_clips_stop_spikes),
         cmocka_unit_test_setup_teardown(test_practise_a_part_is_scored_as_a_part, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_saved_run_is_untrusted_input, fix_setup, fix_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -2,20 +2,51 @@
  * No curses. */
 #include "cab.h"
 
+#include "../src/fnv.h"
 #include "../src/outfile.h"
 #include "../scores/store.h"
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
-#define SAVE_MAGIC "ecodrive-saved-run 1\n"
+#define SAVE_MAGIC "ecodrive-saved-run 2\n"
+#define SAVE_MAGIC_OLD "ecodrive-saved-run 1\n"
 #define SAVE_MAX_ARGS 256
+#define SAVE_MAX_BYTES (1024L * 1024 * 1024) /* a 10 000 km line's rows are ~15 MB */
+#define SAVE_SUM_LEN 21                       /* the trailer: "sum " 16 hex digits "\n" */
+
+/* The options of drive a save may carry: what says which run it is (line, stock, model, part,
+ * driver, pace).  Where the run's outputs go (--db, --trace) is the resuming command's to say,
+ * never the file's (issue 28): a header naming another store or a file to overwrite is refused. */
+static const struct { const char *name; int value; } save_opts[] = {
+    {"line", 1}, {"stock", 1}, {"dx", 1}, {"nx", 1}, {"effect", 1}, {"no-effect", 1},
+    {"from", 1}, {"to", 1}, {"driver", 1}, {"time", 1},
+};
+
+/* arg as an option a save may carry: 1 (and *value when its value is the next argument),
+ * 0 when it is not one. */
+static int save_opt(const char *arg, int *value)
+{
+    *value = 0;
+    if (strncmp(arg, "--", 2) != 0)
+        return 0;
+    const char *name = arg + 2, *eq = strchr(name, '=');
+    size_t len = eq ? (size_t)(eq - name) : strlen(name);
+    for (size_t i = 0; i < sizeof save_opts / sizeof *save_opts; i++)
+        if (strlen(save_opts[i].name) == len && strncmp(save_opts[i].name, name, len) == 0) {
+            *value = save_opts[i].value && !eq;
+            return 1;
+        }
+    return 0;
+}
 
 /* The cab's part of the state (the engine's is sim_save_state's). */
 #define CAB_SAVED(X) \
@@ -28,7 +59,10 @@ const char *cab_saved_dir(char *buf, size_t n)
     if (!cab_aborted_dir(d, sizeof d))
         return NULL;
     int w = snprintf(buf, n, "%s/saved", d);
-    if (w < 0 || (size_t)w >= n || (mkdir(buf, 0755) < 0 && errno != EEXIST))
+    if (w < 0 || (size_t)w >= n || (mkdir(buf, 0700) < 0 && errno != EEXIST))
+        return NULL;
+    struct stat sb; /* the user's own directory, not a link to someone else's */
+    if (lstat(buf, &sb) < 0 || !S_ISDIR(sb.st_mode) || sb.st_uid != geteuid())
         return NULL;
     return buf;
 }
@@ -64,22 +98,48 @@ int cab_save(Cab *c, EdError *err)
     for (int i = 1; i < c->argc; i++)
         if (strchr(c->argv[i], '\n'))
             return ed_fail(err, "", 0, "an argument of the command line holds a newline: the run cannot be saved");
-    OutFile o;
-    if (outfile_open(&o, path) < 0)
-        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
+    /* the whole save in memory first: its checksum (FNV-1a 64 of every byte) ends it */
+    char *mem = NULL;
+    size_t memlen = 0;
+    FILE *m = open_memstream(&mem, &memlen);
+    if (!m)
+        return ed_fail(err, path, 0, "out of memory");
     char lh[17], sh[17];
     store_hash_hex(s->m.line->hash, lh);
     store_hash_hex(s->m.stock->hash, sh);
-    fprintf(o.fp, SAVE_MAGIC "line_hash %s\nstock_hash %s\n", lh, sh);
-    for (int i = 1; i < c->argc; i++)
-        fprintf(o.fp, "arg %s\n", c->argv[i]);
-    fputs("state\n", o.fp);
-    int ok = sim_save_state(s, o.fp) == 0;
-#define PUT(f) ok = ok && fwrite(&c->f, sizeof c->f, 1, o.fp) == 1;
+    fprintf(m, SAVE_MAGIC "line_hash %s\nstock_hash %s\n", lh, sh);
+    for (int i = 1; i < c->argc; i++) {
+        int value;
+        if (!save_opt(c->argv[i], &value)) { /* --db, --trace: the resuming command's */
+            i += c->argv[i][0] == '-' && !strchr(c->argv[i], '=') && i + 1 < c->argc;
+            continue;
+        }
+        fprintf(m, "arg %s\n", c->argv[i]);
+        if (value && i + 1 < c->argc)
+            fprintf(m, "arg %s\n", c->argv[++i]);
+    }
+    fputs("state\n", m);
+    int ok = sim_save_state(s, m) == 0;
+#define PUT(f) ok = ok && fwrite(&c->f, sizeof c->f, 1, m) == 1;
     CAB_SAVED(PUT)
 #undef PUT
-    ok = ok && (c->nrows == 0 || fwrite(c->rows, sizeof *c->rows, (size_t)c->nrows, o.fp) == (size_t)c->nrows);
-    ok = ok && (c->nlog == 0 || fwrite(c->log, sizeof *c->log, (size_t)c->nlog, o.fp) == (size_t)c->nlog);
+    ok = ok && (c->nrows == 0 || fwrite(c->rows, sizeof *c->rows, (size_t)c->nrows, m) == (size_t)c->nrows);
+    ok = ok && (c->nlog == 0 || fwrite(c->log, sizeof *c->log, (size_t)c->nlog, m) == (size_t)c->nlog);
+    ok = fclose(m) == 0 && ok;
+    if (!ok) {
+        free(mem);
+        return ed_fail(err, path, 0, "out of memory");
+    }
+    char sum[SAVE_SUM_LEN + 1];
+    snprintf(sum, sizeof sum, "sum %016llx\n", (unsigned long long)ed_fnv1a(ED_FNV_OFFSET, mem, memlen));
+    OutFile o;
+    if (outfile_open(&o, path) < 0) {
+        int e = errno;
+        free(mem);
+        return ed_fail(err, path, 0, "cannot write: %s", strerror(e));
+    }
+    ok = fwrite(mem, 1, memlen, o.fp) == memlen && fputs(sum, o.fp) != EOF;
+    free(mem);
     if (!ok) {
         int e = errno;
         outfile_abort(&o);
@@ -108,8 +168,8 @@ int cab_saved_newest(char *path, size_t n)
         char p[800];
         struct stat sb;
         snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
-        if (stat(p, &sb) < 0 || !S_ISREG(sb.st_mode))
-            continue;
+        if (lstat(p, &sb) < 0 || !S_ISREG(sb.st_mode) || sb.st_uid != geteuid())
+            continue; /* a link (into another directory), a FIFO, someone else's file: never resumed */
         double t = sb.st_mtim.tv_sec + sb.st_mtim.tv_nsec * 1e-9;
         if (t > best && strlen(p) < n) {
             best = t;
@@ -141,6 +201,7 @@ static int read_header(FILE *fp, const char *path, CabSavedArgs *a, int *lineno,
     if (!(a->argv = calloc(SAVE_MAX_ARGS + 2, sizeof *a->argv)) || !(a->argv[0] = strdup("drive")))
         return ed_fail(err, path, 1, "out of memory");
     a->argc = 1;
+    int expect_value = 0; /* the last arg was an option whose value is the next */
     for (;;) {
         if (!fgets(buf, sizeof buf, fp)) {
             cab_saved_args_free(a);
@@ -160,9 +221,19 @@ static int read_header(FILE *fp, const char *path, CabSavedArgs *a, int *lineno,
             memcpy(a->line_hash, buf + 10, 17);
         else if (strncmp(buf, "stock_hash ", 11) == 0 && strlen(buf + 11) == 16)
             memcpy(a->stock_hash, buf + 11, 17);
-        else if (strncmp(buf, "arg ", 4) == 0 && a->argc <= SAVE_MAX_ARGS)
+        else if (strncmp(buf, "arg ", 4) == 0 && a->argc <= SAVE_MAX_ARGS) {
+            int value;
+            if (!expect_value && !save_opt(buf + 4, &value)) {
+                cab_saved_args_free(a);
+                return ed_fail(err, path, *lineno,
+                               "\"%.40s\" is not an option a saved run may carry (only --line, --stock, --dx, --nx, "
+                               "--effect, --no-effect, --from, --to, --driver, --time; --db and --trace are the "
+                               "resuming command's)",
+                               buf + 4);
+            }
+            expect_value = expect_value ? 0 : value;
             bad = !(a->argv[a->argc++] = strdup(buf + 4));
-        else
+        } else
             bad = 1;
         if (bad) {
             cab_saved_args_free(a);
@@ -176,25 +247,106 @@ static int read_header(FILE *fp, const char *path, CabSavedArgs *a, int *lineno,
     return 0;
 }
 
+/* The cab's fields of a save (cs) against the cab c it is to go on in: in range, finite. */
+static int cab_saved_check(const Cab *c, const Cab *cs, char *why, size_t n)
+{
+    double bmax = c->sim.m.stock->brake_max_position;
+    if (!(isfinite(cs->notch) && cs->notch >= -bmax && cs->notch <= STOCK_NOTCHES))
+        return snprintf(why, n, "the cab's notch %g is outside %g … %d", cs->notch, -bmax, STOCK_NOTCHES), -1;
+    if (!(isfinite(cs->owed_s) && fabs(cs->owed_s) <= 86400))
+        return snprintf(why, n, "the cab's owed time %g s is out of range", cs->owed_s), -1;
+    if ((cs->row_open != 0 && cs->row_open != 1) || cs->rows_dropped < 0 || cs->replans < 0)
+        return snprintf(why, n, "the cab's row_open, rows_dropped or replans is out of range"), -1;
+    return 0;
+}
+
+/* The saved run at path whole, its checksum checked: a regular file of the user's own (a link,
+ * a FIFO or a device refused without blocking), at most SAVE_MAX_BYTES.  Returns a stream over
+ * the content (the trailer cut off; *mem to free after fclose), or NULL with err. */
+static FILE *open_save(const char *path, char **mem, EdError *err)
+{
+    *mem = NULL;
+    int fd = open(path, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        if (errno == ELOOP)
+            return ed_fail(err, path, 0, "a symbolic link: a saved run is read only from the file itself"), NULL;
+        return ed_fail(err, path, 0, "cannot read: %s", strerror(errno)), NULL;
+    }
+    struct stat sb;
+    if (fstat(fd, &sb) < 0 || !S_ISREG(sb.st_mode) || sb.st_uid != geteuid() || sb.st_size > SAVE_MAX_BYTES) {
+        close(fd);
+        return ed_fail(err, path, 0, "not a regular file of yours of at most %ld bytes", SAVE_MAX_BYTES), NULL;
+    }
+    size_t len = (size_t)sb.st_size, got = 0;
+    char *buf = malloc(len + 1);
+    if (!buf) {
+        close(fd);
+        return ed_fail(err, path, 0, "out of memory"), NULL;
+    }
+    while (got < len) {
+        ssize_t r = read(fd, buf + got, len - got);
+        if (r < 0 && errno == EINTR)
+            continue;
+        if (r <= 0)
+            break;
+        got += (size_t)r;
+    }
+    close(fd);
+    buf[got] = 0;
+    if (got >= strlen(SAVE_MAGIC_OLD) && memcmp(buf, SAVE_MAGIC_OLD, strlen(SAVE_MAGIC_OLD)) == 0) {
+        free(buf);
+        return ed_fail(err, path, 1, "saved by an older ecodrive (no checksum): it cannot go on"), NULL;
+    }
+    if (got < strlen(SAVE_MAGIC) || memcmp(buf, SAVE_MAGIC, strlen(SAVE_MAGIC)) != 0) {
+        free(buf);
+        return ed_fail(err, path, 1, "not a saved ecodrive run (expected \"%.20s\")", SAVE_MAGIC), NULL;
+    }
+    unsigned long long want = 0;
+    char tail[SAVE_SUM_LEN + 1] = "";
+    if (got > SAVE_SUM_LEN)
+        memcpy(tail, buf + got - SAVE_SUM_LEN, SAVE_SUM_LEN);
+    int n = 0;
+    if (got <= SAVE_SUM_LEN || sscanf(tail, "sum %16llx\n%n", &want, &n) != 1 || n != SAVE_SUM_LEN
+        || ed_fnv1a(ED_FNV_OFFSET, buf, got - SAVE_SUM_LEN) != want) {
+        free(buf);
+        return ed_fail(err, path, 0,
+                       "its checksum does not match its content (cut short, or changed since it was saved): it "
+                       "cannot go on"),
+               NULL;
+    }
+    FILE *fp = fmemopen(buf, got - SAVE_SUM_LEN, "rb");
+    if (!fp) {
+        free(buf);
+        return ed_fail(err, path, 0, "out of memory"), NULL;
+    }
+    *mem = buf;
+    return fp;
+}
+
 int cab_saved_args(const char *path, CabSavedArgs *a, EdError *err)
 {
-    FILE *fp = fopen(path, "rb");
+    char *mem;
+    memset(a, 0, sizeof *a);
+    FILE *fp = open_save(path, &mem, err);
     if (!fp)
-        return ed_fail(err, path, 0, "cannot read: %s", strerror(errno));
+        return -1;
     int lineno, rc = read_header(fp, path, a, &lineno, err);
     fclose(fp);
+    free(mem);
     return rc;
 }
 
 int cab_resume(Cab *c, const char *path, EdError *err)
 {
-    FILE *fp = fopen(path, "rb");
+    char *mem;
+    FILE *fp = open_save(path, &mem, err);
     if (!fp)
-        return ed_fail(err, path, 0, "cannot read: %s", strerror(errno));
+        return -1;
     CabSavedArgs a;
     int lineno;
     if (read_header(fp, path, &a, &lineno, err) < 0) {
         fclose(fp);
+        free(mem);
         return -1;
     }
     char lh[17], sh[17];
@@ -204,6 +356,7 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     cab_saved_args_free(&a);
     if (!same) {
         fclose(fp);
+        free(mem);
         return ed_fail(err, path, 2, "the line or the stock has changed since the run was saved: it cannot go on");
     }
     char why[160];
@@ -222,6 +375,8 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         ok = 0;
         snprintf(why, sizeof why, "the cab's state is cut short or out of range");
     }
+    if (ok && cab_saved_check(c, cs, why, sizeof why) < 0)
+        ok = 0;
     if (ok && cs->nrows > c->caprows) {
         SimRow *r = realloc(c->rows, (size_t)cs->nrows * sizeof *r);
         if (r) {
@@ -237,7 +392,27 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         ok = 0;
         snprintf(why, sizeof why, "the rows or the log are cut short");
     }
+    for (int i = 0; ok && i < cs->nrows; i++) {
+        char bad[200];
+        if (sim_row_check(&c->sim, &c->rows[i], bad, sizeof bad) < 0) {
+            ok = 0;
+            snprintf(why, sizeof why, "row %d: %.140s", i + 1, bad);
+        }
+    }
+    for (int i = 0; ok && i < cs->nlog; i++) {
+        const CabLogLine *g = &c->log[i];
+        if (g->severity < 0 || g->severity > 2 || !(isfinite(g->clock_s) && fabs(g->clock_s) < 1e8)
+            || !memchr(g->text, 0, sizeof g->text)) {
+            ok = 0;
+            snprintf(why, sizeof why, "log line %d is out of range", i + 1);
+        }
+    }
     fclose(fp);
+    free(mem);
+    if (!ok) { /* nothing of the file is kept: the log and the rows it overwrote go */
+        c->nrows = 0;
+        c->nlog = 0;
+    }
     if (ok) {
 #define SET(f) c->f = cs->f;
         CAB_SAVED(SET)

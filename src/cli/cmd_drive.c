@@ -35,7 +35,8 @@ static const char drive_help[] =
     "  --trace FILE          write the trace CSV at the end (and with the e key)\n"
     "  --time N              start at N x real time: 1 2 4 8 16 32 64 (default 8)\n"
     "  --resume              go on with the run saved last (q then s in the cab saves one to\n"
-    "                        $XDG_DATA_HOME/ecodrive/saved); it takes no other option\n";
+    "                        $XDG_DATA_HOME/ecodrive/saved); it takes no other option but\n"
+    "                        --db and --trace (a save never says where the run goes)\n";
 
 static volatile sig_atomic_t g_signal, g_continued;
 
@@ -50,6 +51,38 @@ static void on_continue(int sig)
 {
     (void)sig;
     g_continued = 1;
+}
+
+/* A crash in the cab (SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL) leaves the terminal as it
+ * found it: the saved terminal modes back (tcsetattr is async-signal-safe; endwin is not), the
+ * alternate screen left and the cursor shown, then the signal's own action (a core, a
+ * sanitizer's report). */
+static struct termios g_tio0;
+static int g_tio0_ok;
+static struct sigaction g_crash_old[32];
+
+static void on_crash(int sig)
+{
+    static const char reset[] = "\033[0m\033[?1049l\033[?25h\r\n";
+    if (g_tio0_ok)
+        tcsetattr(0, TCSANOW, &g_tio0);
+    ssize_t w = write(1, reset, sizeof reset - 1);
+    (void)w;
+    sigaction(sig, &g_crash_old[sig], NULL);
+    raise(sig);
+}
+
+static void crash_handlers(void)
+{
+    static const int sigs[] = {SIGSEGV, SIGABRT, SIGBUS, SIGFPE, SIGILL};
+    g_tio0_ok = tcgetattr(0, &g_tio0) == 0;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_crash;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_NODEFER;
+    for (size_t i = 0; i < sizeof sigs / sizeof *sigs; i++)
+        sigaction(sigs[i], &sa, &g_crash_old[sigs[i]]);
 }
 
 static void restore_terminal(void)
@@ -109,9 +142,16 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     if (a.resume) {
         EdError err;
         char dir[512];
-        if (argc > 2) {
-            fprintf(stderr, "ecodrive drive: --resume takes no other option (the saved run's own are used)\n");
-            return ED_BAD_USAGE;
+        for (int i = 1; i < argc; i++) { /* --db and --trace: where the run goes is this command's */
+            const char *x = argv[i];
+            int with_value = !strcmp(x, "--db") || !strcmp(x, "--trace");
+            if (with_value)
+                i++;
+            else if (strcmp(x, "--resume") && strncmp(x, "--db=", 5) && strncmp(x, "--trace=", 8)) {
+                fprintf(stderr, "ecodrive drive: --resume takes no other option but --db and --trace (the saved "
+                                "run's own are used)\n");
+                return ED_BAD_USAGE;
+            }
         }
         if (cab_saved_newest(resume, sizeof resume) < 0) {
             fprintf(stderr, "ecodrive drive: no saved run in %s (q then s in the cab saves one)\n",
@@ -122,6 +162,7 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
             setup_print_error(&err);
             return ED_FAILED;
         }
+        const char *db0 = a.db, *trace0 = a.trace;
         a = a0;
         pr = setup_start(&rs, "drive", drive_help, saved->argc, saved->argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
         if (pr != ED_GO_ON || a.resume) {
@@ -130,6 +171,8 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
         }
         argc = saved->argc;
         argv = saved->argv;
+        a.db = db0;
+        a.trace = trace0;
     }
     const char *term = getenv("TERM");
     if (!term || !*term || strcmp(term, "dumb") == 0) {
@@ -192,6 +235,7 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     sa.sa_handler = on_continue;
     sa.sa_flags = SA_RESTART;
     sigaction(SIGCONT, &sa, NULL);
+    crash_handlers();
     setlocale(LC_ALL, "");
     SCREEN *scr = isatty(0) && isatty(1) ? newterm(NULL, stdout, stdin) : NULL;
     if (!scr) {
@@ -258,8 +302,9 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
         fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
     report_text_part(stdout, &cab.sim, cab.part_from, cab.part_to, "the cab", cab.score);
     if (cab.save_path[0])
-        fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume` goes on with it\n",
-                cab.sim.s.x_m / 1000.0, cab.save_path);
+        fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume%s%s%s%s` goes on with it\n",
+                cab.sim.s.x_m / 1000.0, cab.save_path, db ? " --db " : "", db ? db : "", trace ? " --trace " : "",
+                trace ? trace : "");
     if (aborted)
         fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.sim.s.x_m / 1000.0,
                 cab.saved_path[0] ? "kept as a trace:" : cab.status);
