@@ -1,6 +1,8 @@
 /* score.c — the bonus/penalty policy (see score.h, policy.ini). */
 #include "score.h"
 
+#include "datadir.h"
+
 #include "../src/driver.h"
 #include "../src/fnv.h"
 #include "../src/inifile.h"
@@ -346,13 +348,20 @@ static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, 
     int store_ok = 1;
     if (driver) {
         char def[ED_ERR_FILE];
+        int no_store = 0;
         if (!db_path) {
-            if (store_default_path(def, sizeof def, err) < 0)
-                goto fail;
+            /* no usable data directory (a file, /dev/null, /proc): the run is scored all the same and
+             * kept pending, or else its whole record goes to the caller (rc 2), never lost */
+            if (store_default_path(def, sizeof def, &serr) < 0) {
+                no_store = 1;
+                if (ed_data_dir(def, sizeof def, "scores.db") < 0)
+                    ed_strlcpy(def, "scores.db", sizeof def);
+            }
             db_path = def;
         }
         ed_strlcpy(saved->db, db_path, sizeof saved->db);
-        if (store_open_and_drain(&st, db_path, &saved->drained, saved->notice, sizeof saved->notice, &serr) < 0) {
+        if (no_store
+            || store_open_and_drain(&st, db_path, &saved->drained, saved->notice, sizeof saved->notice, &serr) < 0) {
             store_ok = 0; /* scored without the store, then kept pending */
             st = NULL;
         } else { /* runs stored under the line's raw-byte hash: to its content hash (best effort) */

@@ -392,6 +392,35 @@ static void test_aborted_run_without_store_is_kept_as_a_trace(void **state)
     assert_int_equal(access(c->saved_path, R_OK), 0);
 }
 
+
+/* No data directory (XDG_DATA_HOME a regular file): an aborted run with no --db is neither
+ * stored, kept pending nor kept as a trace, so its whole record is the cab's to print
+ * (lost_json; the drive then exits 1).  It used to say "aborted run NOT saved: no data
+ * directory", keep nothing, and exit 0. */
+static void test_no_data_directory_loses_no_run(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    char xdg0[256], file[128];
+    snprintf(xdg0, sizeof xdg0, "%s", getenv("XDG_DATA_HOME"));
+    snprintf(file, sizeof file, "%s/a-file", f->tmp);
+    FILE *fp = fopen(file, "w");
+    fclose(fp);
+    setenv("XDG_DATA_HOME", file, 1);
+    unsetenv("ECODRIVE_DB");
+    c->db_path = NULL;
+    cab_set_notch(c, 6);
+    cab_skip(c);
+    cab_end(c, 1);
+    cab_record(c);
+    setenv("XDG_DATA_HOME", xdg0, 1);
+    assert_non_null(c->lost_json);
+    assert_non_null(strstr(c->lost_json, "\"format\":\"ecodrive-pending-run\""));
+    assert_non_null(strstr(c->lost_json, "\"driver\":\"tester\""));
+    assert_null(strchr(c->lost_json, '\n')); /* one line */
+    assert_non_null(strstr(c->status, "NOT stored nor kept pending"));
+}
+
 static void draw_at(const Ui *ui, const Cab *c, int rows, int cols);
 static int  screen_has(const char *needle);
 
@@ -1068,6 +1097,7 @@ int main(void)
         cmocka_unit_test(test_robust_range_clips_stop_spikes),
         cmocka_unit_test_setup_teardown(test_practise_a_part_is_scored_as_a_part, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_saved_run_is_untrusted_input, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_no_data_directory_loses_no_run, fix_setup, fix_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -710,11 +710,6 @@ const char *cab_aborted_dir(char *buf, size_t n)
  * -1 not scored (err). */
 static int record_in_store(Cab *c, EdError *err)
 {
-    char path[512];
-    if (c->db_path)
-        snprintf(path, sizeof path, "%.500s", c->db_path);
-    else if (store_default_path(path, sizeof path, err) < 0)
-        return -1;
     RunTrace tr;
     memset(&tr, 0, sizeof tr);
     for (int i = 0; i < c->nrows; i++)
@@ -723,11 +718,12 @@ static int record_in_store(Cab *c, EdError *err)
     RunRecord r;
     ScoreSaved saved;
     ScorePlanCtx pc = {.part = cab_is_part(c), .from_station = c->part_from, .to_station = c->part_to};
-    int rc = score_sim_part(&c->sim, c->part_from, c->part_to, c->driver, MODE_CAB, status, &tr, path, NULL,
+    int rc = score_sim_part(&c->sim, c->part_from, c->part_to, c->driver, MODE_CAB, status, &tr, c->db_path, NULL,
                             score_plan_optimizer, &pc, &r, &saved, err);
     store_trace_free(&tr);
     if (rc < 0)
         return -1;
+    const char *path = saved.db; /* the store it went to, or would have (the default when no --db) */
     c->score = r.parts.score;
     c->parts = r.parts;
     if (rc == 0) {
