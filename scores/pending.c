@@ -4,7 +4,9 @@
  * Uses the store's API only; the store does not call back. */
 #include "pending.h"
 
+#include "../src/fnv.h"
 #include "datadir.h"
+#include "store_int.h"
 #include "record_json.h"
 #include "schema.h"
 
@@ -16,10 +18,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdint.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #define PENDING_MAGIC "ecodrive-pending-run"
+/* the record's checksum ends it: ,"sum":"<FNV-1a 64 of the text before, closed with }>"} */
+#define PENDING_SUM_KEY ",\"sum\":\""
+#define PENDING_SUM_TAIL (sizeof PENDING_SUM_KEY - 1 + 16 + 2)
 /* a pending file holds at most one trace (hex) and a run's rows */
 #define PENDING_FILE_MAX ((long)STORE_TRACE_MAX * 2 + 64L * 1024 * 1024)
 
@@ -100,7 +106,43 @@ char *store_record_json(const RunRecord *r, const char *db_path)
         cJSON_AddStringToObject(o, "db", store_canonical_path(db_path, canon, sizeof canon) == 0 ? canon : db_path);
     char *s = record_json_add(o, r, RECORD_JSON_KEEP) == 0 ? cJSON_PrintUnformatted(o) : NULL;
     cJSON_Delete(o);
-    return s;
+    size_t len = s ? strlen(s) : 0;
+    char *t = s && len > 1 ? realloc(s, len + PENDING_SUM_TAIL + 1) : NULL;
+    if (!t) {
+        free(s);
+        return NULL;
+    }
+    /* the checksum of the text as it stands (closed with its }), then the key in place of the } */
+    unsigned long long h = ed_fnv1a(ED_FNV_OFFSET, t, len);
+    snprintf(t + len - 1, PENDING_SUM_TAIL + 2, PENDING_SUM_KEY "%016llx\"}", h);
+    return t;
+}
+
+/* The checksum at the end of text (len bytes; a newline after it allowed) against the text
+ * before it.  Returns 0, or -1 with why. */
+static int pending_sum_ok(const char *text, size_t len, char *why, size_t n)
+{
+    while (len > 0 && (text[len - 1] == '\n' || text[len - 1] == '\r'))
+        len--;
+    size_t kl = sizeof PENDING_SUM_KEY - 1;
+    if (len < PENDING_SUM_TAIL + 2 || memcmp(text + len - PENDING_SUM_TAIL, PENDING_SUM_KEY, kl) != 0
+        || text[len - 2] != '"' || text[len - 1] != '}')
+        return snprintf(why, n, "no checksum at its end (\"sum\", written by ecodrive with the run)"), -1;
+    char hex[17];
+    memcpy(hex, text + len - PENDING_SUM_TAIL + kl, 16);
+    hex[16] = 0;
+    if (!store_is_hex(hex, 16))
+        return snprintf(why, n, "its checksum is not 16 hex digits"), -1;
+    size_t body = len - PENDING_SUM_TAIL; /* the text before ,"sum": … and its closing } */
+    uint64_t h = ed_fnv1a(ED_FNV_OFFSET, text, body);
+    h = ed_fnv1a(h, "}", 1);
+    char want[17];
+    store_hash_hex(h, want);
+    if (strcmp(want, hex) != 0)
+        return snprintf(why, n, "its checksum %s is not that of its content (%s): changed since it was written",
+                        hex, want),
+               -1;
+    return 0;
 }
 
 int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db, size_t dbn, EdError *err)
@@ -111,6 +153,11 @@ int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db
     cJSON *o = cJSON_ParseWithLength(text, len);
     if (!o)
         return ed_fail(err, "", 0, "not JSON");
+    char why[200];
+    if (pending_sum_ok(text, len, why, sizeof why) < 0) {
+        cJSON_Delete(o);
+        return ed_fail(err, "", 0, "%s", why);
+    }
     const cJSON *fmt = cJSON_GetObjectItemCaseSensitive(o, "format");
     if (!cJSON_IsString(fmt) || strcmp(fmt->valuestring, PENDING_MAGIC) != 0) {
         cJSON_Delete(o);
@@ -210,12 +257,16 @@ int store_keep_pending(const RunRecord *r, const char *db_path, char *where, siz
 
 /* ---- draining ---- */
 
-/* Read a whole file of at most PENDING_FILE_MAX bytes. */
+/* Read a whole file of at most PENDING_FILE_MAX bytes: a regular file (a link, a FIFO or a
+ * device refused without blocking: O_NOFOLLOW | O_NONBLOCK, then fstat). */
 static char *read_small(const char *path, size_t *len, char *why, size_t whyn)
 {
-    FILE *f = fopen(path, "rb");
+    int fd = open(path, O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    FILE *f = fd >= 0 ? fdopen(fd, "rb") : NULL;
     if (!f) {
-        snprintf(why, whyn, "%s", strerror(errno));
+        snprintf(why, whyn, "%s", errno == ELOOP ? "a symbolic link, not a file" : strerror(errno));
+        if (fd >= 0)
+            close(fd);
         return NULL;
     }
     struct stat sb;
@@ -234,6 +285,86 @@ static char *read_small(const char *path, size_t *len, char *why, size_t whyn)
     buf[*len] = '\0';
     fclose(f);
     return buf;
+}
+
+/* ---- a pending run is untrusted input (issue 28): checked as `scores import` checks a run ----
+ * The record goes into a scratch store of its own (a temporary directory), and that store is
+ * imported into a second scratch store with store_import: every value, sum, the policy's hash
+ * and the checksum recomputed from the content, exactly as for a foreign file.  Returns 0,
+ * -1 refused (why), -2 it could not be checked now (no temporary directory: it stays pending). */
+static void rm_scratch(const char *dir)
+{
+    static const char *const names[] = {"a.db", "a.db-wal", "a.db-shm", "a.db-journal",
+                                        "b.db", "b.db-wal", "b.db-shm", "b.db-journal"};
+    char p[ED_ERR_FILE + 16];
+    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
+        snprintf(p, sizeof p, "%s/%s", dir, names[i]);
+        unlink(p);
+    }
+    rmdir(dir);
+}
+
+static int pending_check(const RunRecord *r, char *why, size_t n)
+{
+    const char *tmp = getenv("TMPDIR");
+    char dir[ED_ERR_FILE], a[ED_ERR_FILE + 8], b[ED_ERR_FILE + 8];
+    if (!tmp || tmp[0] != '/' || (size_t)snprintf(dir, sizeof dir, "%s/ecodrive-pending-check-XXXXXX", tmp) >= sizeof dir)
+        snprintf(dir, sizeof dir, "/tmp/ecodrive-pending-check-XXXXXX");
+    if (!mkdtemp(dir))
+        return snprintf(why, n, "cannot check it now (no temporary directory: %s)", strerror(errno)), -2;
+    snprintf(a, sizeof a, "%s/a.db", dir);
+    snprintf(b, sizeof b, "%s/b.db", dir);
+    Store *sa = NULL, *sb = NULL;
+    EdError err;
+    int rc = 0;
+    if (store_open(&sa, a, &err) < 0 || store_open(&sb, b, &err) < 0) {
+        snprintf(why, n, "cannot check it now (a scratch store: %.200s)", err.msg);
+        rc = -2;
+    } else if (store_add_run(sa, r, &err) < 0) {
+        snprintf(why, n, "%.300s", err.msg);
+        rc = -1;
+    } else {
+        store_close(sa);
+        sa = NULL;
+        long added = 0, skipped = 0;
+        if (store_import(sb, a, &added, &skipped, &err) < 0) {
+            /* the import's words name the scratch file: the reason alone */
+            const char *m = err.msg;
+            const char *run = strstr(m, "run ");
+            snprintf(why, n, "%.300s", run ? run : m);
+            rc = -1;
+        }
+    }
+    store_close(sa);
+    store_close(sb);
+    rm_scratch(dir);
+    return rc;
+}
+
+/* A pending file refused: moved to dir/refused/ (the user's to look at; never read again) with
+ * its reason beside it in NAME.why.  Returns 0, or -1 (it stays where it is). */
+static int refuse_pending(const char *dir, const char *name, const char *why)
+{
+    char rdir[ED_ERR_FILE], from[ED_ERR_FILE], to[ED_ERR_FILE + 16], wpath[ED_ERR_FILE + 16];
+    if ((size_t)snprintf(rdir, sizeof rdir, "%s/refused", dir) >= sizeof rdir
+        || (size_t)snprintf(from, sizeof from, "%s/%s", dir, name) >= sizeof from)
+        return -1;
+    snprintf(to, sizeof to, "%s/%s", rdir, name);
+    snprintf(wpath, sizeof wpath, "%s/%s.why", rdir, name);
+    if (mkdir(rdir, 0700) != 0 && errno != EEXIST)
+        return -1;
+    struct stat sb;
+    if (lstat(rdir, &sb) != 0 || !S_ISDIR(sb.st_mode))
+        return -1;
+    int fd = open(wpath, O_WRONLY | O_CREAT | O_TRUNC | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (fd >= 0) {
+        char line[ED_ERR_MSG + 8];
+        int w = snprintf(line, sizeof line, "%s\n", why);
+        ssize_t k = write(fd, line, w > 0 && (size_t)w < sizeof line ? (size_t)w : strlen(line));
+        (void)k;
+        close(fd);
+    }
+    return rename(from, to);
 }
 
 /* Drain the *.json files of dir into st; with only_db, only those recorded for that
@@ -257,7 +388,7 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
         RunRecord r;
         char db[ED_ERR_FILE];
         EdError err;
-        int ok = 0;
+        int ok = 0, refused = !text && st;
         if (text && store_record_parse_json(text, len, &r, db, sizeof db, &err) == 0) {
             if (only_db && strcmp(db, only_db) != 0) {
                 store_record_free(&r);
@@ -270,8 +401,12 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
                 free(text);
                 continue;
             }
-            int present = store_has_run(st, r.id), in = present == 1;
-            if (present == 0)
+            int present = store_has_run(st, r.id), in = present == 1, chk = 0;
+            char cwhy[ED_ERR_MSG];
+            if (present == 0 && (chk = pending_check(&r, cwhy, sizeof cwhy)) < 0) {
+                ed_fail(&err, "", 0, "%s", cwhy);
+                refused = chk == -1;
+            } else if (present == 0)
                 in = store_add_run(st, &r, &err) == 0
                      || store_has_run(st, r.id) == 1; /* another process drained it meanwhile */
             else if (present < 0)
@@ -286,11 +421,18 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
             store_record_free(&r);
         } else if (text) {
             snprintf(why, sizeof why, "%.400s", err.msg);
+            refused = st != NULL;
         }
         free(text);
         size_t k = strlen(notice);
         if (ok) {
             (*drained)++;
+        } else if (refused && refuse_pending(dir, de->d_name, why) == 0) {
+            /* said once: the file is out of the way, in refused/ with its reason */
+            (*failed)++;
+            if (k + 1 < n)
+                snprintf(notice + k, n - k, "%spending run %.300s refused (%.200s); moved to %.300s/refused/", k ? "; " : "",
+                         path, why, dir);
         } else {
             (*failed)++;
             if (k + 1 < n)

@@ -132,8 +132,9 @@ if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=1m tmpfs "$F" 2>/dev/null; then
     [ "$rc" = 1 ] && echo "$out" | grep -q "^$F/v2.db:0: score store has schema version 2 and must be migrated to 4 to be read, which needs writing it: it is open read-only (for writing: " \
         || fail "a v2 store on a full disk: exit $rc: $out"
     # a run pending for it cannot be recorded now: read without it, and said so
-    mkdir -p "$T/xdgp/ecodrive/pending"
-    sed 's#"db":"[^"]*"#"db":"'"$F"'/s.db"#' "$T/rec.json" >"$T/xdgp/ecodrive/pending/$id.json"
+    # (made by a run on that disk: a pending file edited by hand fails its checksum, issue 28)
+    XDG_DATA_HOME="$T/xdgp" "$E" run --line demo --driver-model coast --driver "Fay Full" --db "$F/s.db" >/dev/null 2>"$T/err"
+    [ $? = 3 ] || fail "a run on a full disk is not kept pending: $(cat "$T/err")"
     XDG_DATA_HOME="$T/xdgp" "$E" scores check --db "$F/s.db" >"$T/out" 2>"$T/err" || fail "check with a pending run on a full disk: $(cat "$T/err")"
     grep -q "^ok: 4 runs" "$T/out" || fail "full disk, pending: $(cat "$T/out")"
     grep -q "^ecodrive scores: $F/s.db opened read-only (cannot open the score store: disk I/O error): 1 pending run not recorded, not counted$" "$T/err" \

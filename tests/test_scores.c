@@ -1037,6 +1037,66 @@ static void test_pending_json_round_trips_exactly(void **state)
     store_record_free(&r);
 }
 
+
+/* A pending run is untrusted input (issue 28): a copied pending file changed to driver
+ * "Mallory", score 100 and 0.5 l (its checksum made anew, as a forger would) is checked as
+ * `scores import` checks a foreign run and refused; moved to <db>.pending/refused/ with its
+ * reason, said once (the next opening says nothing); a genuine one beside it is recorded. */
+static void test_forged_pending_run_is_refused_once(void **state)
+{
+    (void)state;
+    char path[600], pend[700], refused[720];
+    db_path(path, sizeof path, "forged.db");
+    snprintf(pend, sizeof pend, "%s.pending", path);
+    snprintf(refused, sizeof refused, "%s/refused", pend);
+    RunRecord r;
+    ScoreSaved saved;
+    assert_int_equal(record_real(path, &r, &saved), 0);
+    EdError err;
+    char where[700];
+    RunRecord f = r; /* shares r's arrays: only read */
+    memcpy(f.id, "ffffffffffffffffffffffffffffffff", STORE_ID_LEN);
+    snprintf(f.driver, sizeof f.driver, "Mallory");
+    f.parts.score = 100;
+    f.fuel_l = 0.5;
+    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    RunRecord g = r; /* a genuine run, pending: recorded */
+    memcpy(g.id, "0000000000000000000000000000000a", STORE_ID_LEN);
+    assert_int_equal(store_keep_pending(&g, path, where, sizeof where, &err), 0);
+    assert_int_equal(json_files(pend), 2);
+    Store *st;
+    long drained = -1;
+    char notice[2048];
+    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    print_message("# forged pending run: %s\n", notice);
+    assert_int_equal(drained, 1);
+    assert_int_equal(store_has_run(st, g.id), 1);
+    assert_int_equal(store_has_run(st, f.id), 0);
+    assert_non_null(strstr(notice, "ffffffffffffffffffffffffffffffff.json refused ("));
+    assert_non_null(strstr(notice, "moved to"));
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Mallory'"), 0);
+    store_close(st);
+    assert_int_equal(json_files(pend), 0);
+    assert_int_equal(json_files(refused), 2); /* the file and its .json.why */
+    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(drained, 0);
+    assert_string_equal(notice, ""); /* said once */
+    store_close(st);
+    /* a pending file changed by hand (its checksum not made anew) is refused as well */
+    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    FILE *fp = fopen(where, "r+");
+    assert_non_null(fp);
+    fseek(fp, 40, SEEK_SET);
+    fputc(' ', fp);
+    fclose(fp);
+    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(drained, 0);
+    assert_true(strstr(notice, "checksum") || strstr(notice, "not JSON"));
+    store_close(st);
+    assert_int_equal(json_files(pend), 0);
+    store_record_free(&r);
+}
+
 /* ---- migration ---- */
 
 /* The schema of version 1, as released: kept here on its own so the test proves
@@ -1550,6 +1610,7 @@ int main(void)
         cmocka_unit_test(test_disk_full_while_recording_keeps_the_run_pending),
         cmocka_unit_test(test_read_only_or_missing_store_keeps_the_run_pending),
         cmocka_unit_test(test_pending_json_round_trips_exactly),
+        cmocka_unit_test(test_forged_pending_run_is_refused_once),
         cmocka_unit_test(test_older_schema_is_migrated_keeping_every_run),
         cmocka_unit_test(test_read_only_open_never_creates_nor_writes),
         cmocka_unit_test(test_sigkill_mid_write_leaves_whole_runs),
