@@ -25,7 +25,7 @@ TESTLIBS := -lcmocka
 # the rooms each test links (default: the model alone)
 ROOMS_test_scores       := scores model
 ROOMS_test_ui           := ui scores model
-ROOMS_test_fuzz_regress := scores model
+ROOMS_test_fuzz_regress := ui scores model
 ROOMS_test_plan_cache   := scores model
 ROOMS_test_report       := scores model
 rooms_of   = $(or $(ROOMS_$(1)),model)
@@ -155,13 +155,13 @@ bench: deps $(REL)/ecodrive $(REL)/ecodrive-bench $(REL)/tests/test_workbench
 	REL=$(REL) sh bench/workbench_bench.sh
 
 # ---- fuzzing (issue 7): libFuzzer with clang, every reader; FUZZ_SECONDS each
-FUZZ_TARGETS := line stock script log policy import
+FUZZ_TARGETS := line stock script log policy import saved pending
 FUZZ_SECONDS ?= 600
 FZFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 $(FZ)/%.o: %.c
 	@mkdir -p $(dir $@)
 	clang $(CSTD) $(WARN) -Wno-unused-command-line-argument -Wno-missing-field-initializers -O1 -g -fsanitize=fuzzer-no-link $(FZFLAGS) -MMD -MP -c $< -o $@
-FZ_ROOMS := scores model
+FZ_ROOMS := ui scores model
 $(FZ)/fuzz_%: $(FZ)/tests/fuzz/fuzz_%.o $(FZ)/tests/fuzz/harness.o $(call room_libs,$(FZ_ROOMS),$(FZ))
 	clang -fsanitize=fuzzer $(FZFLAGS) $^ -o $@ $(call room_ldlibs,$(FZ_ROOMS))
 fuzz-build: $(addprefix $(FZ)/fuzz_,$(FUZZ_TARGETS))

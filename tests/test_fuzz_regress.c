@@ -81,6 +81,8 @@ REPLAY(script)
 REPLAY(log)
 REPLAY(policy)
 REPLAY(import)
+REPLAY(saved)
+REPLAY(pending)
 
 int main(void)
 {
@@ -88,6 +90,7 @@ int main(void)
         cmocka_unit_test(saved_line_inputs_are_judged_as_saved),   cmocka_unit_test(saved_stock_inputs_are_judged_as_saved),
         cmocka_unit_test(saved_script_inputs_are_judged_as_saved), cmocka_unit_test(saved_log_inputs_are_judged_as_saved),
         cmocka_unit_test(saved_policy_inputs_are_judged_as_saved), cmocka_unit_test(saved_import_inputs_are_judged_as_saved),
+        cmocka_unit_test(saved_saved_inputs_are_judged_as_saved), cmocka_unit_test(saved_pending_inputs_are_judged_as_saved),
     };
     int rc = cmocka_run_group_tests(tests, NULL, NULL);
     char cmd[300];

@@ -1,11 +1,14 @@
 #include "harness.h"
 
+#include "../../scores/pending.h"
 #include "../../scores/score.h"
 #include "../../scores/store.h"
 #include "../../src/driver.h"
 #include "../../src/mlog.h"
 #include "../../src/script.h"
+#include "../../src/fnv.h"
 #include "../../src/sim.h"
+#include "../../ui/cab.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -181,4 +184,131 @@ int fuzz_import(const uint8_t *data, size_t n)
     int ok = store_import(trainer, other, &added, &skipped, &err) == 0;
     remove(other);
     return verdict(ok, &err);
+}
+
+/* ---- saved cab runs and pending runs (issue 28) ---- */
+
+/* The cab on the default line and stock (lines/demo, stock/592), set up once. */
+static RunSetup *saved_setup(void)
+{
+    static RunSetup rs;
+    static int done;
+    if (!done) {
+        char xdg[400];
+        snprintf(xdg, sizeof xdg, "%s/xdg", fuzz_scratch());
+        setenv("XDG_DATA_HOME", xdg, 1);
+        setenv("XDG_CACHE_HOME", xdg, 1);
+        setup_defaults(&rs);
+        if (setup_load(&rs) != ED_GO_ON)
+            abort();
+        done = 1;
+    }
+    return &rs;
+}
+
+int fuzz_saved_seed(uint8_t **out, size_t *n)
+{
+    RunSetup *rs = saved_setup();
+    Cab c;
+    EdError err;
+    if (cab_init(&c, rs, &err) < 0)
+        return -1;
+    char *argv[] = {"drive", "--line", "demo", NULL};
+    c.argc = 3;
+    c.argv = argv;
+    c.driver = "seed";
+    cab_set_notch(&c, 6);
+    for (int k = 0; k < 5; k++)
+        cab_skip(&c);
+    int rc = cab_save(&c, &err);
+    FILE *f = rc == 0 ? fopen(c.save_path, "rb") : NULL;
+    *out = NULL;
+    *n = 0;
+    if (f) {
+        fseek(f, 0, SEEK_END);
+        long len = ftell(f);
+        fseek(f, 0, SEEK_SET);
+        *out = malloc((size_t)len);
+        if (*out && len > 21 && fread(*out, 1, (size_t)len, f) == (size_t)len)
+            *n = (size_t)len - 21; /* without its checksum: the harness makes one */
+        fclose(f);
+        remove(c.save_path);
+    }
+    cab_free(&c);
+    return *n ? 0 : -1;
+}
+
+int fuzz_saved(const uint8_t *data, size_t n)
+{
+    RunSetup *rs = saved_setup();
+    char path[512];
+    snprintf(path, sizeof path, "%s/fuzz.run", fuzz_scratch());
+    FILE *f = fopen(path, "wb");
+    if (!f || (n && fwrite(data, 1, n, f) != n))
+        abort();
+    /* the checksum the writer makes, so that the edits reach the checks behind it */
+    fprintf(f, "sum %016llx\n", (unsigned long long)ed_fnv1a(ED_FNV_OFFSET, data, n));
+    fclose(f);
+    Cab c;
+    EdError err;
+    memset(&err, 0, sizeof err);
+    if (cab_init(&c, rs, &err) < 0)
+        abort();
+    c.driver = "fuzz";
+    c.db_path = NULL;
+    int ok = cab_resume(&c, path, &err) == 0;
+    if (ok) { /* what was taken drives on: the fields it reads are in range */
+        cab_set_notch(&c, 6);
+        for (int k = 0; k < 3 && c.phase == CAB_DRIVING; k++)
+            cab_skip(&c);
+        cab_set_notch(&c, -2);
+        for (int k = 0; k < 3 && c.phase == CAB_DRIVING; k++)
+            cab_skip(&c);
+        const SimRow *r = sim_row(&c.sim);
+        (void)r;
+    }
+    c.resume_path[0] = 0;
+    cab_free(&c);
+    remove(path);
+    return verdict(ok, &err);
+}
+
+int fuzz_pending(const uint8_t *data, size_t n)
+{
+    char db[512], pend[560], file[600], cmd[3000];
+    snprintf(db, sizeof db, "%s/pend.db", fuzz_scratch());
+    snprintf(pend, sizeof pend, "%s.pending", db);
+    snprintf(cmd, sizeof cmd, "rm -rf %s %s-wal %s-shm %s && mkdir -p %s", db, db, db, pend, pend);
+    if (system(cmd) != 0)
+        abort();
+    snprintf(file, sizeof file, "%s/0123456789abcdef0123456789abcdef.json", pend);
+    FILE *f = fopen(file, "wb");
+    if (!f)
+        abort();
+    /* a record ending in } gets the checksum the writer makes (in place of one it has) */
+    size_t body = n;
+    const char *key = ",\"sum\":\"";
+    size_t kl = strlen(key);
+    if (body >= kl + 18 && memcmp(data + body - kl - 18, key, kl) == 0 && data[body - 1] == '}')
+        body -= kl + 18 - 1; /* up to and with the } before the key (put back below) */
+    if (body > 0 && data[body - 1] == '}') {
+        uint64_t h = ed_fnv1a(ED_FNV_OFFSET, data, body - 1);
+        h = ed_fnv1a(h, "}", 1);
+        fwrite(data, 1, body - 1, f);
+        fprintf(f, ",\"sum\":\"%016llx\"}", (unsigned long long)h);
+    } else if (n) {
+        fwrite(data, 1, n, f);
+    }
+    fclose(f);
+    Store *st;
+    EdError err;
+    long drained = 0;
+    char notice[2048] = "";
+    if (store_open_and_drain(&st, db, &drained, notice, sizeof notice, &err) < 0)
+        abort();
+    store_close(st);
+    /* recorded, or refused with the reason said */
+    if (drained == 1)
+        return 1;
+    return notice[0] && strstr(notice, "refused") ? 0 : -1;
 }
