@@ -83,7 +83,7 @@ int script_write(const char *path, const ScriptRow *rows, int n, const char *lin
 {
     OutFile o;
     if (outfile_open(&o, path) < 0)
-        return ed_fail(err, path, 0, "cannot write");
+        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&o));
     FILE *f = o.fp;
     if (comment && *comment)
         fprintf(f, "# %s\n", comment);

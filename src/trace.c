@@ -11,9 +11,14 @@ const char trace_header[] =
 
 int trace_open(TraceWriter *w, const char *path, EdError *err)
 {
+    return trace_open_flags(w, path, 0, err);
+}
+
+int trace_open_flags(TraceWriter *w, const char *path, int flags, EdError *err)
+{
     memset(w, 0, sizeof *w);
-    if (outfile_open(&w->out, path) < 0)
-        return ed_fail(err, path, 0, "cannot write the trace");
+    if (outfile_open_flags(&w->out, path, flags) < 0)
+        return ed_fail(err, path, 0, "cannot write the trace: %s", outfile_error(&w->out));
     w->fp = w->out.fp;
     fprintf(w->fp, "%s\n", trace_header);
     return 0;

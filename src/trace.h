@@ -20,6 +20,8 @@ typedef struct TraceWriter {
 extern const char trace_header[];
 
 int  trace_open(TraceWriter *w, const char *path, EdError *err);
+/* The same with outfile_open_flags's flags (OUTFILE_FORCE: --force). */
+int  trace_open_flags(TraceWriter *w, const char *path, int flags, EdError *err);
 /* SimRowFn-compatible: write one row. */
 int  trace_row(void *w, const Sim *sim, const SimRow *row);
 /* Write the row to any stream (used by the cab's export too). */

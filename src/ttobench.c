@@ -1188,7 +1188,7 @@ static int write_json(cJSON *o, const char *path, EdError *err)
     OutFile out;
     if (outfile_open(&out, path) < 0) {
         free(text);
-        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
+        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&out));
     }
     int bad = fputs(text, out.fp) < 0 || fputc('\n', out.fp) < 0;
     free(text);

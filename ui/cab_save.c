@@ -134,9 +134,8 @@ int cab_save(Cab *c, EdError *err)
     snprintf(sum, sizeof sum, "sum %016llx\n", (unsigned long long)ed_fnv1a(ED_FNV_OFFSET, mem, memlen));
     OutFile o;
     if (outfile_open(&o, path) < 0) {
-        int e = errno;
         free(mem);
-        return ed_fail(err, path, 0, "cannot write: %s", strerror(e));
+        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&o));
     }
     ok = fwrite(mem, 1, memlen, o.fp) == memlen && fputs(sum, o.fp) != EOF;
     free(mem);

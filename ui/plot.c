@@ -1,8 +1,11 @@
 #include "plot.h"
 
+#include "../src/outfile.h"
+
 #include <cairo/cairo-pdf.h>
 #include <cairo/cairo-svg.h>
 #include <cairo/cairo.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -446,33 +449,46 @@ static void draw(const Plot *p, cairo_t *cr, double W, double H)
     text(cr, ml + pw / 2, H - 10, p->xlabel, 0.5);
 }
 
+/* cairo's stream writer: into the OutFile's stream */
+static cairo_status_t to_file(void *closure, const unsigned char *data, unsigned int n)
+{
+    return fwrite(data, 1, n, (FILE *)closure) == n ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
+}
+
 int plot_write(const Plot *p, const char *path, double W, double H, EdError *err)
 {
     const char *dot = strrchr(path, '.');
-    cairo_surface_t *sf = NULL;
-    int png = 0;
-    if (dot && !strcasecmp(dot, ".svg"))
-        sf = cairo_svg_surface_create(path, W, H);
-    else if (dot && !strcasecmp(dot, ".pdf"))
-        sf = cairo_pdf_surface_create(path, W, H);
-    else if (dot && !strcasecmp(dot, ".png")) {
-        sf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)W, (int)H);
-        png = 1;
-    } else
+    int svg = dot && !strcasecmp(dot, ".svg"), pdf = dot && !strcasecmp(dot, ".pdf");
+    int png = dot && !strcasecmp(dot, ".png");
+    if (!svg && !pdf && !png)
         return ed_fail(err, path, 0, "unknown plot format (use .png, .svg or .pdf)");
+    /* through an OutFile (src/outfile.h): whole or not at all, never into /dev or through a link */
+    OutFile o;
+    if (outfile_open(&o, path) < 0)
+        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&o));
+    cairo_surface_t *sf = svg   ? cairo_svg_surface_create_for_stream(to_file, o.fp, W, H)
+                          : pdf ? cairo_pdf_surface_create_for_stream(to_file, o.fp, W, H)
+                                : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)W, (int)H);
     if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
         cairo_surface_destroy(sf);
+        outfile_abort(&o);
         return ed_fail(err, path, 0, "cannot create the plot file");
     }
     cairo_t *cr = cairo_create(sf);
     draw(p, cr, W, H);
     cairo_destroy(cr);
     int rc = 0;
-    if (png && cairo_surface_write_to_png(sf, path) != CAIRO_STATUS_SUCCESS)
+    if (png && cairo_surface_write_to_png_stream(sf, to_file, o.fp) != CAIRO_STATUS_SUCCESS)
         rc = ed_fail(err, path, 0, "cannot write the PNG file");
     cairo_surface_finish(sf);
     if (!rc && cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS)
         rc = ed_fail(err, path, 0, "cannot write the plot file");
     cairo_surface_destroy(sf);
-    return rc;
+    if (rc) {
+        outfile_abort(&o);
+        return rc;
+    }
+    if (outfile_close(&o) < 0)
+        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
+    return 0;
 }

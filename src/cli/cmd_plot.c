@@ -162,7 +162,11 @@ static int write_plot(const RunPlot *rp, const char *title, const char *path, Ed
         return ed_fail(err, path, 0, "out of memory");
     int rc = plot_write(p, path, PLOT_W, PLOT_H, err);
     plot_free(p);
-    return rc < 0 ? ed_fail(err, path, 0, "cannot write the plot") : 0; /* the message `plot` always gave */
+    if (rc == 0)
+        return 0;
+    char why[ED_ERR_MSG]; /* the message `plot` always gave, and why */
+    ed_strlcpy(why, err->msg, sizeof why);
+    return ed_fail(err, path, 0, "cannot write the plot (%.200s)", why);
 }
 
 typedef struct PlotArgs {

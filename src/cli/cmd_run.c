@@ -3,6 +3,7 @@
 #include "../driver.h"
 #include "../jsonutil.h"
 #include "../report.h"
+#include "../outfile.h"
 #include "../script.h"
 #include "../setup.h"
 #include "run_job.h"
@@ -28,6 +29,7 @@ static const char run_help[] =
     "  --brake-rate D        braking rate for limits and stops, m/s² (flatout 0.45, coast 0.58)\n"
     "  --margin K            stay K km/h under the limit when holding (1)\n"
     "  --trace F             write the trace CSV (Table 4 columns)\n"
+    "  --force               replace a read-only --trace file, or a symbolic link itself\n"
     "  --json                one JSON object on stdout (SPEC §4 keys)\n"
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
     "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB, else\n"
@@ -53,7 +55,7 @@ static int parse_unit(const char *flag, const char *arg, double lo, double hi, d
 typedef struct RunArgs {
     const char *script_path, *model, *trace_path, *driver, *db_path, *policy_path;
     double      vt, cb, br, margin;
-    int         json;
+    int         json, force;
 } RunArgs;
 
 static int run_driver(void *ctx, const char *arg)
@@ -86,6 +88,7 @@ static const SetupOpt run_opts[] = {
     {"margin", 1, 0, run_margin},
     {"trace", 1, offsetof(RunArgs, trace_path), NULL},
     {"json", 0, offsetof(RunArgs, json), NULL},
+    {"force", 0, offsetof(RunArgs, force), NULL},
     {"driver", 1, 0, run_driver},
     {"db", 1, offsetof(RunArgs, db_path), NULL},
     {"policy", 1, offsetof(RunArgs, policy_path), NULL},
@@ -94,7 +97,7 @@ static const SetupOpt run_opts[] = {
 EdStatus cmd_run(int argc, char **argv)
 {
     RunSetup rs;
-    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, 0};
+    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, 0, 0};
     EdStatus pr = setup_start(&rs, "run", run_help, argc, argv, run_opts, SETUP_NOPTS(run_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
@@ -141,7 +144,7 @@ EdStatus cmd_run(int argc, char **argv)
         }
     }
     RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
-                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL};
+                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, a.force ? OUTFILE_FORCE : 0};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
         setup_print_error(&err);

@@ -36,7 +36,7 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
     Controller ctl = j->script ? script_controller(&sctl, j->script) : driver_controller(&dctl, j->dp);
     d->ctl_name = ctl.name;
     TraceWriter tw;
-    if (j->trace_path && trace_open(&tw, j->trace_path, err) < 0) {
+    if (j->trace_path && trace_open_flags(&tw, j->trace_path, j->out_flags, err) < 0) {
         if (d->owns)
             sim_free(&d->own);
         return -1;

@@ -28,6 +28,7 @@ typedef struct RunJob {
     Sim                *sim;        /* NULL, or a simulation already built on line/stock/opt (sim_init):
                                      * the run resets and reuses it (batch: the route cells are built
                                      * once per thread, not once per job); the caller frees it */
+    int                 out_flags;  /* the trace file's outfile flags (OUTFILE_FORCE: --force) */
 } RunJob;
 
 /* What a job came to; free with run_done_free. */
