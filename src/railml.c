@@ -472,13 +472,14 @@ static int to_spans(Ctx *c, Vec *a, RmlSpan **out, int *n)
 
 static int read_bounded(const char *path, char **buf, size_t *n, EdError *err)
 {
-    FILE *f = fopen(path, "rb");
+    /* checked before it is read, without blocking: a FIFO or a device is refused at once */
+    FILE *f = ed_open_regular(path, err);
     if (!f)
-        return ed_fail(err, path, 0, "cannot open: %s", strerror(errno));
+        return -1;
     struct stat sb;
-    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
+    if (fstat(fileno(f), &sb) != 0) {
         fclose(f);
-        return ed_fail(err, path, 0, "not a regular file");
+        return ed_fail(err, path, 0, "cannot open: %s", strerror(errno));
     }
     if (sb.st_size > RML_MAX_BYTES) {
         fclose(f);

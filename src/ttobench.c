@@ -948,8 +948,10 @@ int tto_out_ok(const char *dir, int *earlier, EdError *err)
 {
     *earlier = 0;
     struct stat sb;
-    if (stat(dir, &sb) != 0)
+    if (lstat(dir, &sb) != 0)
         return errno == ENOENT ? 0 : ed_fail(err, dir, 0, "cannot use as --out: %s", strerror(errno));
+    if (S_ISLNK(sb.st_mode)) /* never followed: replacing it would empty the directory it points to */
+        return ed_fail(err, dir, 0, "is a symbolic link: give the directory itself as --out; nothing written");
     if (!S_ISDIR(sb.st_mode))
         return ed_fail(err, dir, 0, "exists and is not a directory; nothing written");
     DIR *d = opendir(dir);
@@ -961,13 +963,17 @@ int tto_out_ok(const char *dir, int *earlier, EdError *err)
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
             continue;
         n++;
-        foreign |= !is_import_file(e->d_name);
+        char p[ED_ERR_FILE];
+        struct stat es; /* only regular files of an import's names: a FIFO, a link or a directory is not one */
+        foreign |= !is_import_file(e->d_name) || ed_path(p, sizeof p, dir, e->d_name) != 0 || lstat(p, &es) != 0
+                   || !S_ISREG(es.st_mode);
     }
     closedir(d);
     if (n == 0)
         return 0;
     char path[ED_ERR_FILE], first[128] = "";
-    FILE *f = ed_path(path, sizeof path, dir, "line.ini") == 0 ? fopen(path, "r") : NULL;
+    EdError ignored;
+    FILE *f = !foreign && ed_path(path, sizeof path, dir, "line.ini") == 0 ? ed_open_regular(path, &ignored) : NULL;
     if (f) {
         if (!fgets(first, sizeof first, f))
             first[0] = '\0';
@@ -1088,6 +1094,12 @@ int tto_import_line(Line *mem, const char *src_path, const char *out_dir, const 
         goto done;
     }
     made = 1;
+    { /* mkdtemp makes it 0700: the line gets the mode of the --out it replaces, else the umask's */
+        struct stat od;
+        mode_t um = umask(0);
+        umask(um);
+        chmod(work, lstat(out_dir, &od) == 0 && S_ISDIR(od.st_mode) ? (od.st_mode & 07777) : (0777 & ~um));
+    }
     if (write_line(mem, work, src, io->format, err) < 0)
         goto done;
     /* what the loader reads of it, driven flatout: the running times of the timetable */

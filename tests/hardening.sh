@@ -4,6 +4,12 @@
 #   2  no usable data directory (XDG_DATA_HOME a regular file or /dev/null, HOME=/proc) and no
 #      --db: `run --driver` exits non-zero with the whole record on stderr as one JSON line, and
 #      that line saved as a pending file is recorded (nothing lost);
+#   6  importers open without blocking: `import railml FIFO` is refused at once, and a FIFO named
+#      line.ini in --out DIR makes DIR foreign (refused), never opened;
+#   7  `import --out LINK` (LINK -> an earlier import) is refused: the import it points to is
+#      kept whole, the link stays, no .NAME.old-PID is left;
+#  12  an imported line directory gets the mode of the --out it replaces (0755 stays 0755), a
+#      new one the umask's (0755 under umask 022), not mkdtemp's 0700;
 set -u
 . tests/sh/lib.sh
 unset ECODRIVE_DB
@@ -25,6 +31,40 @@ grep '^{"format"' "$T/err" >"$T/db.pending/$id.json"
 n=$((n + 1))
 "$E" scores export --db "$T/db" 2>"$T/err2" | grep -q "\"id\":\"$id\"" \
     || fail "2: the printed record, kept as a pending file, is not recorded: $(head -c 300 "$T/err2")"
+
+# --- 6: FIFOs where an importer reads (a hang guard only: timeout)
+mkfifo "$T/in.xml"
+n=$((n + 1))
+out=$(timeout 60 "$E" import railml "$T/in.xml" --out "$T/o6" 2>&1); rc=$?
+[ "$rc" = 1 ] && [ "$out" = "$T/in.xml:0: not a regular file" ] || fail "6: import railml FIFO: exit $rc: $out"
+mkdir "$T/o6b"
+mkfifo "$T/o6b/line.ini"
+for kind in railml:tests/data/railml/minimal.xml ttobench:tests/data/ttobench/00_reference.json; do
+    n=$((n + 1))
+    out=$(timeout 60 "$E" import "${kind%%:*}" "${kind#*:}" --out "$T/o6b" 2>&1); rc=$?
+    [ "$rc" = 1 ] && echo "$out" | grep -q "is not an earlier import" || fail "6: ${kind%%:*} --out with a FIFO line.ini: exit $rc: $out"
+done
+[ -p "$T/o6b/line.ini" ] || fail "6: the FIFO in --out was replaced"
+
+# --- 7: --out a link to an earlier import
+"$E" import railml tests/data/railml/minimal.xml --out "$T/first" >/dev/null 2>"$T/err" || fail "7: first import: $(cat "$T/err")"
+ls "$T/first" >"$T/first.ls"
+ln -s "$T/first" "$T/link7"
+n=$((n + 1))
+out=$("$E" import railml tests/data/railml/minimal.xml --out "$T/link7" 2>&1); rc=$?
+[ "$rc" = 1 ] && echo "$out" | grep -q "is a symbolic link" || fail "7: --out LINK: exit $rc: $out"
+ls "$T/first" | cmp -s - "$T/first.ls" || fail "7: the import the link points to changed: $(ls "$T/first")"
+[ -L "$T/link7" ] || fail "7: the link was replaced"
+ls -a "$T" | grep -q '^\.link7\.old-' && fail "7: a .link7.old-PID was left"
+
+# --- 12: modes of an imported line directory
+n=$((n + 1))
+( umask 022; "$E" import railml tests/data/railml/minimal.xml --out "$T/new12" >/dev/null 2>&1 )
+[ "$(stat -c %a "$T/new12")" = 755 ] || fail "12: a new import is mode $(stat -c %a "$T/new12"), not 755 (umask 022)"
+mkdir "$T/o12"
+chmod 750 "$T/o12"
+"$E" import railml tests/data/railml/minimal.xml --out "$T/o12" >/dev/null 2>&1
+[ "$(stat -c %a "$T/o12")" = 750 ] || fail "12: a 750 --out became $(stat -c %a "$T/o12")"
 
 [ "$fails" = 0 ] || { echo "hardening: $fails of $n cases failed" >&2; exit 1; }
 echo "hardening: $n cases ok"
