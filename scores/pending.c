@@ -317,10 +317,10 @@ static int pending_check(const RunRecord *r, char *why, size_t n)
     Store *sa = NULL, *sb = NULL;
     EdError err;
     int rc = 0;
-    if (store_open(&sa, a, &err) < 0 || store_open(&sb, b, &err) < 0) {
+    if (store_open(&sa, a, &err) < 0 || (sa->scratch = 1, store_open(&sb, b, &err) < 0)) {
         snprintf(why, n, "cannot check it now (a scratch store: %.200s)", err.msg);
         rc = -2;
-    } else if (store_add_run(sa, r, &err) < 0) {
+    } else if ((sb->scratch = 1, store_add_run(sa, r, &err) < 0)) {
         snprintf(why, n, "%.300s", err.msg);
         rc = -1;
     } else {
@@ -370,13 +370,15 @@ static int refuse_pending(const char *dir, const char *name, const char *why)
 /* Drain the *.json files of dir into st; with only_db, only those recorded for that
  * (canonical) store path.  With st NULL, count them in *drained (nothing written). */
 static void drain_dir(Store *st, const char *dir, const char *only_db, long *drained, long *failed, char *notice,
-                      size_t n)
+                      size_t n, int *stuck)
 {
     DIR *d = opendir(dir);
     if (!d)
         return;
     struct dirent *de;
-    while ((de = readdir(d))) {
+    /* stuck: a run could not be written (the store locked, full): the rest wait for next time,
+     * not one lock wait each (store_lock_wait_ms) */
+    while (!*stuck && (de = readdir(d))) {
         size_t l = strlen(de->d_name);
         if (de->d_name[0] == '.' || l < 6 || strcmp(de->d_name + l - 5, ".json") != 0)
             continue;
@@ -406,9 +408,11 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
             if (present == 0 && (chk = pending_check(&r, cwhy, sizeof cwhy)) < 0) {
                 ed_fail(&err, "", 0, "%s", cwhy);
                 refused = chk == -1;
-            } else if (present == 0)
+            } else if (present == 0) {
                 in = store_add_run(st, &r, &err) == 0
                      || store_has_run(st, r.id) == 1; /* another process drained it meanwhile */
+                *stuck = !in;
+            }
             else if (present < 0)
                 ed_fail(&err, "", 0, "cannot read the store");
             if (in) {
@@ -445,11 +449,12 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
 /* Drain (st) or count (st NULL) the pending runs of the store at db_path: both places. */
 static void drain_both(Store *st, const char *db_path, long *drained, long *failed, char *notice, size_t n)
 {
+    int stuck = 0;
     char dir[ED_ERR_FILE], canon[ED_ERR_FILE];
     if (store_pending_dir(db_path, dir, sizeof dir) == 0)
-        drain_dir(st, dir, NULL, drained, failed, notice, n);
+        drain_dir(st, dir, NULL, drained, failed, notice, n, &stuck);
     if (store_pending_fallback_dir(dir, sizeof dir) == 0 && store_canonical_path(db_path, canon, sizeof canon) == 0)
-        drain_dir(st, dir, canon, drained, failed, notice, n);
+        drain_dir(st, dir, canon, drained, failed, notice, n, &stuck);
 }
 
 long store_pending_count(const char *db_path)

@@ -85,6 +85,33 @@ static Store *store_new(Store **out, const char *path, EdError *err)
     return st;
 }
 
+/* ---- how long a writer waits for the write lock (issue 28) ----
+ * A holder that stopped (SIGSTOP, a debugger) would hold every other writer for the whole
+ * busy timeout on every run.  So a process waits STORE_LOCK_WAIT_MS for the lock once; when
+ * that runs out (the run is kept pending), each later wait of the process is cut to
+ * STORE_LOCK_AGAIN_MS until a write gets the lock again.  The bound: a process making N
+ * writes (a batch of N jobs: about 3 each, the drain, the rekey, the insert) behind a stopped
+ * holder waits at most STORE_LOCK_WAIT_MS + 3 N STORE_LOCK_AGAIN_MS in all (3 s + 0.6 s a
+ * job), and loses nothing: its runs are pending and the next opening records them.  Process
+ * state on purpose: each job opens its own Store, the stuck holder is the process's news. */
+static _Atomic int lock_wait_ms = STORE_LOCK_WAIT_MS;
+
+int store_lock_wait_ms(void)
+{
+    return lock_wait_ms;
+}
+
+static int busy_wait(void *ctx, int count)
+{
+    (void)ctx;
+    if (count * 10 >= lock_wait_ms) {
+        lock_wait_ms = STORE_LOCK_AGAIN_MS; /* it ran out: the holder may be stopped */
+        return 0;
+    }
+    sqlite3_sleep(10);
+    return 1;
+}
+
 /* The SQLite file at path, set up: WAL mode (a busy switch retried), foreign keys,
  * full sync, the memory map.  0, or -1 with err. */
 static int open_file(Store *st, const char *path, EdError *err)
@@ -99,7 +126,7 @@ static int open_file(Store *st, const char *path, EdError *err)
     if (rc != SQLITE_OK)
         return store_db_fail(st, err, "cannot open the score store");
     sqlite3_extended_result_codes(lite, 1);
-    sqlite3_busy_timeout(lite, 10000);
+    sqlite3_busy_handler(lite, busy_wait, NULL);
     /* a WAL-mode switch needs a moment of exclusivity: retry a busy one */
     sqlite3_stmt *q = NULL;
     int ok = 0;
@@ -387,6 +414,8 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         return ed_fail(err, st->path, 0, "driver name is empty or not UTF-8 text");
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to record a run");
+    if (!st->scratch)
+        lock_wait_ms = STORE_LOCK_WAIT_MS; /* the lock was had: the next wait is the whole one again */
     int n = bind_run(st->ins_run, r);
     if (n != db_param_count(st->ins_run)) {
         ed_fail(err, st->path, 0, "internal: %d run columns bound, %d expected", n,

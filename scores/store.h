@@ -261,6 +261,13 @@ const char *store_path(const Store *st);
  * on failure nothing of the run is stored. */
 int store_add_run(Store *st, const RunRecord *r, EdError *err);
 
+/* How long a writer of this process waits for an SQLite store's write lock now, ms: the
+ * whole STORE_LOCK_WAIT_MS, or STORE_LOCK_AGAIN_MS after a wait ran out (a holder that
+ * stopped) until a write gets the lock again (scores/store.c says the bound). */
+#define STORE_LOCK_WAIT_MS  3000
+#define STORE_LOCK_AGAIN_MS 200
+int store_lock_wait_ms(void);
+
 /* Read run `id` (full id, or a unique prefix of at least 6 hex digits) with its
  * timing points, events and trace.  Returns 1 found, 0 not found (or an ambiguous
  * prefix: err says which), -1 error with err. */

@@ -15,6 +15,8 @@ struct Store {
     char          path[ED_ERR_FILE];
     DbStmt       *ins_run, *ins_timing, *ins_event;
     DbStmt       *set_checksum; /* UPDATE runs SET checksum=?1 WHERE id=?2 */
+    int           scratch;    /* a scratch store of the process's own (pending.c's checks): its
+                               * lock says nothing of the user's store's (store_lock_wait_ms) */
 };
 
 /* err = "<path>: what: <SQLite's message>"; returns -1. */

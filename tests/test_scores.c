@@ -1097,6 +1097,51 @@ static void test_forged_pending_run_is_refused_once(void **state)
     store_record_free(&r);
 }
 
+
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* A stopped writer holding the write lock (here a connection inside BEGIN IMMEDIATE) cannot
+ * stall the others (issue 28): the first run waits the whole STORE_LOCK_WAIT_MS and is kept
+ * pending, the next ones wait only STORE_LOCK_AGAIN_MS (it used to be 10 s each); once the
+ * lock is free a run gets it, the pending ones are recorded, and the wait is whole again. */
+static void test_stopped_lock_holder_does_not_stall_writers(void **state)
+{
+    (void)state;
+    char path[600];
+    db_path(path, sizeof path, "locked.db");
+    RunRecord r;
+    ScoreSaved saved;
+    assert_int_equal(record_real(path, &r, &saved), 0);
+    store_record_free(&r);
+    sqlite3 *holder;
+    assert_int_equal(sqlite3_open(path, &holder), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(holder, "BEGIN IMMEDIATE", NULL, NULL, NULL), SQLITE_OK);
+    assert_int_equal(store_lock_wait_ms(), STORE_LOCK_WAIT_MS);
+    double t[4];
+    for (int k = 0; k < 3; k++) {
+        double t0 = mono_s();
+        assert_int_equal(record_real(path, &r, &saved), 1); /* kept pending */
+        t[k] = mono_s() - t0;
+        store_record_free(&r);
+        assert_int_equal(store_lock_wait_ms(), STORE_LOCK_AGAIN_MS);
+    }
+    print_message("# a stopped lock holder: runs kept pending after %.2f s, %.2f s, %.2f s\n", t[0], t[1], t[2]);
+    sqlite3_exec(holder, "COMMIT", NULL, NULL, NULL);
+    sqlite3_close(holder);
+    double t0 = mono_s();
+    assert_int_equal(record_real(path, &r, &saved), 0);
+    t[3] = mono_s() - t0;
+    store_record_free(&r);
+    print_message("# the lock free again: stored in %.2f s, %ld pending runs recorded\n", t[3], saved.drained);
+    assert_int_equal(saved.drained, 3);
+    assert_int_equal(store_lock_wait_ms(), STORE_LOCK_WAIT_MS);
+}
+
 /* ---- migration ---- */
 
 /* The schema of version 1, as released: kept here on its own so the test proves
@@ -1611,6 +1656,7 @@ int main(void)
         cmocka_unit_test(test_read_only_or_missing_store_keeps_the_run_pending),
         cmocka_unit_test(test_pending_json_round_trips_exactly),
         cmocka_unit_test(test_forged_pending_run_is_refused_once),
+        cmocka_unit_test(test_stopped_lock_holder_does_not_stall_writers),
         cmocka_unit_test(test_older_schema_is_migrated_keeping_every_run),
         cmocka_unit_test(test_read_only_open_never_creates_nor_writes),
         cmocka_unit_test(test_sigkill_mid_write_leaves_whole_runs),
