@@ -1,5 +1,6 @@
 /* datadir.h — where ecodrive keeps a user's data: $XDG_DATA_HOME/ecodrive when
- * that is set and not empty, else $HOME/.local/share/ecodrive.  The one home of
+ * that is set to an absolute path (the XDG spec: a relative one is ignored), else
+ * $HOME/.local/share/ecodrive.  The one home of
  * that rule: the default score store, the pending-run fallback and the cab's
  * aborted runs all start from it (each keeps its own answer for "neither set"). */
 #ifndef ED_DATADIR_H

@@ -82,6 +82,9 @@ int store_pending_dir(const char *db_path, char *buf, size_t n)
 {
     if (store_path_is_server(db_path))
         return -1; /* no directory beside a server: the fallback directory keeps its runs */
+    struct stat sb;
+    if (stat(db_path, &sb) == 0 && S_ISDIR(sb.st_mode))
+        return -1; /* a directory is no store: nothing is made beside it (the fallback keeps the run) */
     int w = snprintf(buf, n, "%s.pending", db_path);
     return w < 0 || (size_t)w >= n ? -1 : 0;
 }

@@ -37,16 +37,17 @@ static void *grow(void **arr, int *n, size_t size)
 
 int line_parse_time(const char *s, double *out_s)
 {
-    /* digits only: the hour 1 or 2 of them (8:05 is 08:05), minutes and seconds exactly 2 (8:0 is refused) */
+    /* digits only: the hour 1 to 3 of them (8:05 is 08:05; up to 999 h, a 10 000 km line's running time
+     * and more, issue 28), minutes and seconds exactly 2 (8:0 is refused) */
     int f[3] = {0, 0, 0}, nf = 0;
     const char *p = s;
     for (;;) {
         int nd = 0;
-        while (*p >= '0' && *p <= '9' && nd < 3) {
+        while (*p >= '0' && *p <= '9' && nd < 4) {
             f[nf] = f[nf] * 10 + (*p++ - '0');
             nd++;
         }
-        if (nd == 0 || nd > 2 || (nf > 0 && nd != 2))
+        if (nd == 0 || (nf == 0 ? nd > 3 : nd != 2))
             return -1;
         nf++;
         if (*p != ':' || nf == 3)
@@ -54,7 +55,7 @@ int line_parse_time(const char *s, double *out_s)
         p++;
     }
     int h = f[0], m = f[1], sec = f[2];
-    if (*p != '\0' || nf < 2 || h > 47 || m > 59 || sec > 59)
+    if (*p != '\0' || nf < 2 || h > 999 || m > 59 || sec > 59)
         return -1;
     *out_s = h * 3600.0 + m * 60.0 + sec;
     return 0;

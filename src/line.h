@@ -70,7 +70,7 @@ double line_heading_deg_at(const Line *l, double km, LineCursor *c);
 const LineStation *line_origin(const Line *l);
 const LineStation *line_terminus(const Line *l);
 
-/* Parse "hh:mm" or "hh:mm:ss" into seconds after midnight. Returns 0 or -1. */
+/* Parse "hh:mm" or "hh:mm:ss" into seconds after midnight (hh: 1 to 3 digits, up to 999 h). Returns 0 or -1. */
 int line_parse_time(const char *s, double *out_s);
 
 /* Format seconds after midnight as hh:mm:ss (hours may pass 24). */

@@ -9,7 +9,11 @@
 #   7  `import --out LINK` (LINK -> an earlier import) is refused: the import it points to is
 #      kept whole, the link stays, no .NAME.old-PID is left;
 #  12  an imported line directory gets the mode of the --out it replaces (0755 stays 0755), a
-#      new one the umask's (0755 under umask 022), not mkdtemp's 0700;
+#      new one the umask's (0755 under umask 022), not mkdtemp's 0700; a relative XDG_DATA_HOME is
+#      ignored (the XDG spec: $HOME's is used); ECODRIVE_DB=<a directory> makes no <dir>.pending/
+#      beside it (the run waits in the data directory); `batch --rows A-` past the file's jobs is
+#      bad usage (exit 2), not exit 0 having run nothing; a row the model refuses (dx = 1e-6) is
+#      reported with JOBS.csv:LINE;
 set -u
 . tests/sh/lib.sh
 unset ECODRIVE_DB
@@ -65,6 +69,26 @@ mkdir "$T/o12"
 chmod 750 "$T/o12"
 "$E" import railml tests/data/railml/minimal.xml --out "$T/o12" >/dev/null 2>&1
 [ "$(stat -c %a "$T/o12")" = 750 ] || fail "12: a 750 --out became $(stat -c %a "$T/o12")"
+
+# --- 12: the data directory, ECODRIVE_DB, batch rows
+mkdir -p "$T/cwd12" "$T/home12"
+n=$((n + 1))
+( cd "$T/cwd12" && XDG_DATA_HOME=rel HOME="$T/home12" "$OLDPWD/$E" run --line "$OLDPWD/lines/demo" \
+    --stock "$OLDPWD/stock/592" --driver-model coast --driver a >/dev/null 2>&1 )
+[ -e "$T/cwd12/rel" ] && fail "12: a relative XDG_DATA_HOME was used: $(ls "$T/cwd12")"
+[ -f "$T/home12/.local/share/ecodrive/scores.db" ] || fail "12: with a relative XDG_DATA_HOME the run is not in \$HOME's store"
+mkdir "$T/dbdir"
+n=$((n + 1))
+XDG_DATA_HOME="$T/xdg12" ECODRIVE_DB="$T/dbdir" "$E" run --line demo --driver-model coast --driver a >/dev/null 2>&1
+[ -e "$T/dbdir.pending" ] && fail "12: ECODRIVE_DB=<a directory> made $T/dbdir.pending"
+ls "$T/xdg12/ecodrive/pending/"*.json >/dev/null 2>&1 || fail "12: ECODRIVE_DB=<a directory>: the run is not kept pending"
+printf 'line,stock,script,driver_model,vt,coast_below,brake_rate,dx\ndemo,592,,coast,,,,\ndemo,592,,coast,,,,1e-6\n' >"$T/jobs.csv"
+n=$((n + 1))
+"$E" batch "$T/jobs.csv" --rows 100001- >"$T/out" 2>"$T/err"; rc=$?
+[ "$rc" = 2 ] && grep -q "no job is in the range" "$T/err" || fail "12: batch --rows past the end: exit $rc: $(cat "$T/err")"
+n=$((n + 1))
+"$E" batch "$T/jobs.csv" >"$T/out" 2>/dev/null
+grep -q "\"job\":2,\"error\":\"$T/jobs.csv:3: " "$T/out" || fail "12: dx = 1e-6: $(grep '"job":2' "$T/out" | head -c 200)"
 
 [ "$fails" = 0 ] || { echo "hardening: $fails of $n cases failed" >&2; exit 1; }
 echo "hardening: $n cases ok"

@@ -642,9 +642,29 @@ static void the_braking_curve_is_the_scan_of_every_cell(void **st)
     assert_int_equal(same, n);
 }
 
+/* Times in a line's files may pass 47 h (issue 28: a 10 000 km line runs longer): hours of 1 to 3
+ * digits up to 999, minutes and seconds of exactly 2. */
+static void line_times_pass_47_hours(void **state)
+{
+    (void)state;
+    double t;
+    assert_int_equal(line_parse_time("50:00:00", &t), 0);
+    assert_true(t == 180000);
+    assert_int_equal(line_parse_time("123:45", &t), 0);
+    assert_true(t == 123 * 3600.0 + 45 * 60);
+    assert_int_equal(line_parse_time("999:59:59", &t), 0);
+    assert_int_equal(line_parse_time("8:05", &t), 0);
+    assert_true(t == 8 * 3600.0 + 300);
+    assert_int_equal(line_parse_time("1000:00", &t), -1);
+    assert_int_equal(line_parse_time("8:0", &t), -1);
+    assert_int_equal(line_parse_time("08:000", &t), -1);
+    assert_int_equal(line_parse_time("08:60", &t), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(line_times_pass_47_hours),
         cmocka_unit_test(constant_net_force_on_level_track_gives_exact_v2_and_time),
         cmocka_unit_test(coasting_without_resistance_on_a_slope_conserves_energy),
         cmocka_unit_test(braking_at_constant_deceleration_stops_at_v2_over_2a),

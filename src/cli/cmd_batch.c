@@ -354,6 +354,11 @@ static int read_jobs(Batch *b)
         b->nbad++;
     }
     csv_close(r);
+    if (b->n == 0 && row > 0 && b->a.row_from > row) { /* --rows past the file: nothing would run */
+        fprintf(stderr, "ecodrive batch: --rows %ld-: %s has %d job%s; no job is in the range\n", (long)b->a.row_from,
+                b->path, row, row == 1 ? "" : "s");
+        return -2;
+    }
     for (int i = 0; i < b->n; i++)
         check_job(b, &b->jobs[i]);
     return 0;
@@ -456,6 +461,10 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     RunDone d;
     if (!sim || run_job(&rj, &d, &err) < 0) {
         script_free(&sc);
+        if (!err.file[0]) { /* the model refused the row's options (dx = 1e-6): the row says where */
+            ed_strlcpy(err.file, b->path, sizeof err.file);
+            err.line = j->csv_line;
+        }
         ed_format(&err, j->err, sizeof j->err);
         j->bad = 1;
         j->out = error_line(j);
@@ -588,10 +597,11 @@ EdStatus cmd_batch(int argc, char **argv)
     pthread_mutex_init(&b->plans.mu, NULL);
     pthread_mutex_init(&b->store_mu, NULL);
     pthread_mutex_init(&b->out_mu, NULL);
-    if (read_jobs(b) < 0) {
+    int jr = read_jobs(b);
+    if (jr < 0) {
         batch_free(b);
         free(b);
-        return ED_FAILED;
+        return jr == -2 ? ED_BAD_USAGE : ED_FAILED;
     }
     EdError perr;
     b->policy_ok = score_policy_find(&b->policy, b->a.policy_path, &perr) == 0;
