@@ -66,12 +66,25 @@ static int count_children(xmlNodePtr n, const char *name)
 }
 
 /* the attribute's value into buf (cut to n); 1 when present */
+/* src into dst (n bytes), a name too long cut at a character's boundary, never inside one
+ * (a cut UTF-8 sequence would be refused as bad UTF-8 by the line loader; issue 28) */
+static void name_copy(char *dst, const char *src, size_t n)
+{
+    size_t len = ed_strlcpy(dst, src, n);
+    if (len < n)
+        return;
+    size_t k = n - 1;
+    while (k > 0 && ((unsigned char)src[k] & 0xC0) == 0x80)
+        k--;
+    dst[k] = '\0';
+}
+
 static int attr(xmlNodePtr n, const char *name, char *buf, size_t nb)
 {
     xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
     if (!v)
         return 0;
-    ed_strlcpy(buf, (const char *)v, nb);
+    name_copy(buf, (const char *)v, nb); /* a long value cut at a character's boundary */
     xmlFree(v);
     return 1;
 }
@@ -96,7 +109,8 @@ static int num_attr(Ctx *c, xmlNodePtr n, const char *name, double *v)
     *v = strtod(s, &end);
     while (*end == ' ')
         end++;
-    if (!*s || *end || !isfinite(*v))
+    /* xs:double's decimal form only: strtod would also read 0x1388 as 5000 (issue 28) */
+    if (!*s || *end || !isfinite(*v) || s[strspn(s, "0123456789+-.eE \t\r\n")] != '\0')
         return efail(c, n, "%s: %s '%s' is not a number", who(n, w, sizeof w), name, s);
     return 1;
 }
@@ -703,7 +717,7 @@ static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, Ed
     l->ncurves = r->ncurves;
     for (int i = 0; i < r->nstations; i++) {
         tto_stop_station(&l->stations[i], i, r->nstations, r->stations[i].pos_m / 1000.0, l->length_km, io->depart_s);
-        ed_strlcpy(l->stations[i].name, r->stations[i].name, sizeof l->stations[i].name);
+        name_copy(l->stations[i].name, r->stations[i].name, sizeof l->stations[i].name);
     }
     l->nstations = r->nstations;
     return 0;

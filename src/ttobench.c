@@ -1144,6 +1144,18 @@ done:
     if (made)
         remove_import_dir(work);
     line_free(&l);
+    size_t wl = strlen(work);
+    if (rc < 0 && made && wl && strncmp(err->file, work, wl) == 0 && err->file[wl] == '/') {
+        /* never the temporary directory (gone now): the user's input, and which file of the line
+         * made from it said what */
+        char what[ED_ERR_MSG], part[ED_ERR_FILE];
+        ed_strlcpy(what, err->msg, sizeof what);
+        if (err->line > 0)
+            snprintf(part, sizeof part, "%.100s line %d", err->file + wl + 1, err->line);
+        else
+            snprintf(part, sizeof part, "%.100s", err->file + wl + 1);
+        ed_fail(err, src_path, 0, "the line made from it (its %s): %.300s", part, what);
+    }
     return rc;
 }
 

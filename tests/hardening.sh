@@ -8,6 +8,9 @@
 #      line.ini in --out DIR makes DIR foreign (refused), never opened;
 #   7  `import --out LINK` (LINK -> an earlier import) is refused: the import it points to is
 #      kept whole, the link stays, no .NAME.old-PID is left;
+#  10  import errors name the user's input, never the temporary directory (a TTOBench stop at
+#      1e-9 m); a railML name too long is cut at a character's boundary (100 × ñ loads), and
+#      length="0x1388" is refused, not read as 5000;
 #  12  an imported line directory gets the mode of the --out it replaces (0755 stays 0755), a
 #      new one the umask's (0755 under umask 022), not mkdtemp's 0700; a relative XDG_DATA_HOME is
 #      ignored (the XDG spec: $HOME's is used); ECODRIVE_DB=<a directory> makes no <dir>.pending/
@@ -69,6 +72,21 @@ mkdir "$T/o12"
 chmod 750 "$T/o12"
 "$E" import railml tests/data/railml/minimal.xml --out "$T/o12" >/dev/null 2>&1
 [ "$(stat -c %a "$T/o12")" = 750 ] || fail "12: a 750 --out became $(stat -c %a "$T/o12")"
+
+# --- 10: errors name the input; names cut whole; no hex
+sed '16s/^\( *\)8500.0,/\11e-9, 8500.0,/' tests/data/ttobench/00_reference.json >"$T/stop.json" # stops 0, 1e-9 m, …
+n=$((n + 1))
+out=$("$E" import ttobench "$T/stop.json" --out "$T/o10" --depart 8:00 2>&1); rc=$?
+[ "$rc" = 1 ] && echo "$out" | grep -q "^$T/stop.json:0: the line made from it (its stations.csv" \
+    && ! echo "$out" | grep -q "import-" || fail "10: a stop at 1e-9 m: exit $rc: $out"
+long=$(printf 'ñ%.0s' $(seq 100))
+sed "s|<name name=\"A\"/>|<name name=\"$long\"/>|" tests/data/railml/minimal.xml >"$T/long.xml"
+n=$((n + 1))
+"$E" import railml "$T/long.xml" --out "$T/o10b" >/dev/null 2>"$T/err" || fail "10: a long UTF-8 name: $(cat "$T/err")"
+sed 's/length="5000"/length="0x1388"/' tests/data/railml/minimal.xml >"$T/hex.xml"
+n=$((n + 1))
+out=$("$E" import railml "$T/hex.xml" --out "$T/o10c" 2>&1); rc=$?
+[ "$rc" = 1 ] && [ "$out" = "$T/hex.xml:6: netElement ne1: length '0x1388' is not a number" ] || fail "10: hex length: exit $rc: $out"
 
 # --- 12: the data directory, ECODRIVE_DB, batch rows
 mkdir -p "$T/cwd12" "$T/home12"
