@@ -348,12 +348,12 @@ static int pending_check(const RunRecord *r, char *why, size_t n)
  * its reason beside it in NAME.why.  Returns 0, or -1 (it stays where it is). */
 static int refuse_pending(const char *dir, const char *name, const char *why)
 {
-    char rdir[ED_ERR_FILE], from[ED_ERR_FILE], to[ED_ERR_FILE + 16], wpath[ED_ERR_FILE + 16];
+    char rdir[ED_ERR_FILE], from[ED_ERR_FILE], to[ED_ERR_FILE + 300], wpath[ED_ERR_FILE + 300];
     if ((size_t)snprintf(rdir, sizeof rdir, "%s/refused", dir) >= sizeof rdir
-        || (size_t)snprintf(from, sizeof from, "%s/%s", dir, name) >= sizeof from)
+        || (size_t)snprintf(from, sizeof from, "%s/%s", dir, name) >= sizeof from
+        || (size_t)snprintf(to, sizeof to, "%s/%s", rdir, name) >= sizeof to
+        || (size_t)snprintf(wpath, sizeof wpath, "%s/%s.why", rdir, name) >= sizeof wpath)
         return -1;
-    snprintf(to, sizeof to, "%s/%s", rdir, name);
-    snprintf(wpath, sizeof wpath, "%s/%s.why", rdir, name);
     if (mkdir(rdir, 0700) != 0 && errno != EEXIST)
         return -1;
     struct stat sb;
