@@ -346,8 +346,8 @@ static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, 
     Store *st = NULL;
     EdError serr;
     int store_ok = 1;
+    char def[ED_ERR_FILE]; /* the default store's path: db_path may point here to the end */
     if (driver) {
-        char def[ED_ERR_FILE];
         int no_store = 0;
         if (!db_path) {
             /* no usable data directory (a file, /dev/null, /proc): the run is scored all the same and
