@@ -376,12 +376,34 @@ static int curve_fn(Ctx *c, xmlNodePtr n, Vec *out)
     return push_linear(c, n, out, fabs(r));
 }
 
-/* a name for stations.csv: control characters, commas and quotes become blanks and ';', cut at a
- * character boundary */
+/* The length of an invisible or reordering character at s (UTF-8), 0 when none: a C1 control
+ * (U+0080–U+009F), zero-width and directional marks (U+200B–U+200F), bidi embeddings and
+ * overrides (U+202A–U+202E), isolates (U+2066–U+2069), the byte-order mark (U+FEFF). */
+static size_t hidden_char(const unsigned char *s)
+{
+    if (s[0] == 0xC2 && s[1] >= 0x80 && s[1] <= 0x9F)
+        return 2;
+    if (s[0] == 0xE2 && s[1] == 0x80 && ((s[2] >= 0x8B && s[2] <= 0x8F) || (s[2] >= 0xAA && s[2] <= 0xAE)))
+        return 3;
+    if (s[0] == 0xE2 && s[1] == 0x81 && s[2] >= 0xA6 && s[2] <= 0xA9)
+        return 3;
+    if (s[0] == 0xEF && s[1] == 0xBB && s[2] == 0xBF)
+        return 3;
+    return 0;
+}
+
+/* a name for stations.csv: control characters, commas and quotes become blanks and ';', the
+ * invisible and reordering characters (hidden_char) go (a name must read as it shows; issue 28),
+ * cut at a character boundary */
 static void clean_name(const char *in, char *out, size_t n)
 {
     size_t k = 0;
     for (; *in && k + 1 < n; in++) {
+        size_t h = hidden_char((const unsigned char *)in);
+        if (h) {
+            in += h - 1;
+            continue;
+        }
         unsigned char ch = (unsigned char)*in;
         out[k++] = ch < 0x20 || ch == 0x7f ? ' ' : ch == ',' ? ';' : ch == '"' ? '\'' : (char)ch;
     }

@@ -16,7 +16,7 @@
 #      ignored (the XDG spec: $HOME's is used); ECODRIVE_DB=<a directory> makes no <dir>.pending/
 #      beside it (the run waits in the data directory); `batch --rows A-` past the file's jobs is
 #      bad usage (exit 2), not exit 0 having run nothing; a row the model refuses (dx = 1e-6) is
-#      reported with JOBS.csv:LINE;
+#      reported with JOBS.csv:LINE; U+202E, U+FEFF and a C1 control are dropped from railML names;
 set -u
 . tests/sh/lib.sh
 unset ECODRIVE_DB
@@ -107,6 +107,11 @@ n=$((n + 1))
 n=$((n + 1))
 "$E" batch "$T/jobs.csv" >"$T/out" 2>/dev/null
 grep -q "\"job\":2,\"error\":\"$T/jobs.csv:3: " "$T/out" || fail "12: dx = 1e-6: $(grep '"job":2' "$T/out" | head -c 200)"
+
+n=$((n + 1))
+sed "s|<name name=\"A\"/>|<name name=\"$(printf '\342\200\256Al\357\273\277pha\302\205')\"/>|" tests/data/railml/minimal.xml >"$T/bidi.xml"
+"$E" import railml "$T/bidi.xml" --out "$T/o12b" >/dev/null 2>"$T/err" || fail "12: bidi name: $(cat "$T/err")"
+[ "$(sed -n 3p "$T/o12b/stations.csv" | cut -d, -f2)" = Alpha ] || fail "12: a railML name keeps its hidden characters: $(sed -n 3p "$T/o12b/stations.csv" | od -c | head -2)"
 
 [ "$fails" = 0 ] || { echo "hardening: $fails of $n cases failed" >&2; exit 1; }
 echo "hardening: $n cases ok"
