@@ -66,12 +66,25 @@ static int count_children(xmlNodePtr n, const char *name)
 }
 
 /* the attribute's value into buf (cut to n); 1 when present */
+/* src into dst (n bytes), a name too long cut at a character's boundary, never inside one
+ * (a cut UTF-8 sequence would be refused as bad UTF-8 by the line loader; issue 28) */
+static void name_copy(char *dst, const char *src, size_t n)
+{
+    size_t len = ed_strlcpy(dst, src, n);
+    if (len < n)
+        return;
+    size_t k = n - 1;
+    while (k > 0 && ((unsigned char)src[k] & 0xC0) == 0x80)
+        k--;
+    dst[k] = '\0';
+}
+
 static int attr(xmlNodePtr n, const char *name, char *buf, size_t nb)
 {
     xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
     if (!v)
         return 0;
-    ed_strlcpy(buf, (const char *)v, nb);
+    name_copy(buf, (const char *)v, nb); /* a long value cut at a character's boundary */
     xmlFree(v);
     return 1;
 }
@@ -96,7 +109,8 @@ static int num_attr(Ctx *c, xmlNodePtr n, const char *name, double *v)
     *v = strtod(s, &end);
     while (*end == ' ')
         end++;
-    if (!*s || *end || !isfinite(*v))
+    /* xs:double's decimal form only: strtod would also read 0x1388 as 5000 (issue 28) */
+    if (!*s || *end || !isfinite(*v) || s[strspn(s, "0123456789+-.eE \t\r\n")] != '\0')
         return efail(c, n, "%s: %s '%s' is not a number", who(n, w, sizeof w), name, s);
     return 1;
 }
@@ -362,12 +376,34 @@ static int curve_fn(Ctx *c, xmlNodePtr n, Vec *out)
     return push_linear(c, n, out, fabs(r));
 }
 
-/* a name for stations.csv: control characters, commas and quotes become blanks and ';', cut at a
- * character boundary */
+/* The length of an invisible or reordering character at s (UTF-8), 0 when none: a C1 control
+ * (U+0080–U+009F), zero-width and directional marks (U+200B–U+200F), bidi embeddings and
+ * overrides (U+202A–U+202E), isolates (U+2066–U+2069), the byte-order mark (U+FEFF). */
+static size_t hidden_char(const unsigned char *s)
+{
+    if (s[0] == 0xC2 && s[1] >= 0x80 && s[1] <= 0x9F)
+        return 2;
+    if (s[0] == 0xE2 && s[1] == 0x80 && ((s[2] >= 0x8B && s[2] <= 0x8F) || (s[2] >= 0xAA && s[2] <= 0xAE)))
+        return 3;
+    if (s[0] == 0xE2 && s[1] == 0x81 && s[2] >= 0xA6 && s[2] <= 0xA9)
+        return 3;
+    if (s[0] == 0xEF && s[1] == 0xBB && s[2] == 0xBF)
+        return 3;
+    return 0;
+}
+
+/* a name for stations.csv: control characters, commas and quotes become blanks and ';', the
+ * invisible and reordering characters (hidden_char) go (a name must read as it shows; issue 28),
+ * cut at a character boundary */
 static void clean_name(const char *in, char *out, size_t n)
 {
     size_t k = 0;
     for (; *in && k + 1 < n; in++) {
+        size_t h = hidden_char((const unsigned char *)in);
+        if (h) {
+            in += h - 1;
+            continue;
+        }
         unsigned char ch = (unsigned char)*in;
         out[k++] = ch < 0x20 || ch == 0x7f ? ' ' : ch == ',' ? ';' : ch == '"' ? '\'' : (char)ch;
     }
@@ -472,13 +508,14 @@ static int to_spans(Ctx *c, Vec *a, RmlSpan **out, int *n)
 
 static int read_bounded(const char *path, char **buf, size_t *n, EdError *err)
 {
-    FILE *f = fopen(path, "rb");
+    /* checked before it is read, without blocking: a FIFO or a device is refused at once */
+    FILE *f = ed_open_regular(path, err);
     if (!f)
-        return ed_fail(err, path, 0, "cannot open: %s", strerror(errno));
+        return -1;
     struct stat sb;
-    if (fstat(fileno(f), &sb) != 0 || !S_ISREG(sb.st_mode)) {
+    if (fstat(fileno(f), &sb) != 0) {
         fclose(f);
-        return ed_fail(err, path, 0, "not a regular file");
+        return ed_fail(err, path, 0, "cannot open: %s", strerror(errno));
     }
     if (sb.st_size > RML_MAX_BYTES) {
         fclose(f);
@@ -912,7 +949,7 @@ static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, Ed
     l->ncurves = r->ncurves;
     for (int i = 0; i < r->nstations; i++) {
         tto_stop_station(&l->stations[i], i, r->nstations, r->stations[i].pos_m / 1000.0, l->length_km, io->depart_s);
-        ed_strlcpy(l->stations[i].name, r->stations[i].name, sizeof l->stations[i].name);
+        name_copy(l->stations[i].name, r->stations[i].name, sizeof l->stations[i].name);
     }
     l->nstations = r->nstations;
     return 0;

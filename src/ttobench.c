@@ -1147,8 +1147,10 @@ int tto_out_ok(const char *dir, int *earlier, EdError *err)
 {
     *earlier = 0;
     struct stat sb;
-    if (stat(dir, &sb) != 0)
+    if (lstat(dir, &sb) != 0)
         return errno == ENOENT ? 0 : ed_fail(err, dir, 0, "cannot use as --out: %s", strerror(errno));
+    if (S_ISLNK(sb.st_mode)) /* never followed: replacing it would empty the directory it points to */
+        return ed_fail(err, dir, 0, "is a symbolic link: give the directory itself as --out; nothing written");
     if (!S_ISDIR(sb.st_mode))
         return ed_fail(err, dir, 0, "exists and is not a directory; nothing written");
     DIR *d = opendir(dir);
@@ -1160,13 +1162,17 @@ int tto_out_ok(const char *dir, int *earlier, EdError *err)
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0)
             continue;
         n++;
-        foreign |= !is_import_file(e->d_name);
+        char p[ED_ERR_FILE];
+        struct stat es; /* only regular files of an import's names: a FIFO, a link or a directory is not one */
+        foreign |= !is_import_file(e->d_name) || ed_path(p, sizeof p, dir, e->d_name) != 0 || lstat(p, &es) != 0
+                   || !S_ISREG(es.st_mode);
     }
     closedir(d);
     if (n == 0)
         return 0;
     char path[ED_ERR_FILE], first[128] = "";
-    FILE *f = ed_path(path, sizeof path, dir, "line.ini") == 0 ? fopen(path, "r") : NULL;
+    EdError ignored;
+    FILE *f = !foreign && ed_path(path, sizeof path, dir, "line.ini") == 0 ? ed_open_regular(path, &ignored) : NULL;
     if (f) {
         if (!fgets(first, sizeof first, f))
             first[0] = '\0';
@@ -1319,6 +1325,12 @@ int tto_import_line(Line *mem, const char *src_path, const char *out_dir, const 
         goto done;
     }
     made = 1;
+    { /* mkdtemp makes it 0700: the line gets the mode of the --out it replaces, else the umask's */
+        struct stat od;
+        mode_t um = umask(0);
+        umask(um);
+        chmod(work, lstat(out_dir, &od) == 0 && S_ISDIR(od.st_mode) ? (od.st_mode & 07777) : (0777 & ~um));
+    }
     if (write_line(mem, work, src, io, err) < 0)
         goto done;
     /* what the loader reads of it, driven flatout: the running times of the timetable */
@@ -1364,6 +1376,18 @@ done:
     if (made)
         remove_import_dir(work);
     line_free(&l);
+    size_t wl = strlen(work);
+    if (rc < 0 && made && wl && strncmp(err->file, work, wl) == 0 && err->file[wl] == '/') {
+        /* never the temporary directory (gone now): the user's input, and which file of the line
+         * made from it said what */
+        char what[ED_ERR_MSG], part[ED_ERR_FILE];
+        ed_strlcpy(what, err->msg, sizeof what);
+        if (err->line > 0)
+            snprintf(part, sizeof part, "%.100s line %d", err->file + wl + 1, err->line);
+        else
+            snprintf(part, sizeof part, "%.100s", err->file + wl + 1);
+        ed_fail(err, src_path, 0, "the line made from it (its %s): %.300s", part, what);
+    }
     return rc;
 }
 
@@ -1430,7 +1454,7 @@ static int write_json(cJSON *o, const char *path, EdError *err)
     OutFile out;
     if (outfile_open(&out, path) < 0) {
         free(text);
-        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
+        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&out));
     }
     int bad = fputs(text, out.fp) < 0 || fputc('\n', out.fp) < 0;
     free(text);

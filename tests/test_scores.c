@@ -1037,6 +1037,111 @@ static void test_pending_json_round_trips_exactly(void **state)
     store_record_free(&r);
 }
 
+
+/* A pending run is untrusted input (issue 28): a copied pending file changed to driver
+ * "Mallory", score 100 and 0.5 l (its checksum made anew, as a forger would) is checked as
+ * `scores import` checks a foreign run and refused; moved to <db>.pending/refused/ with its
+ * reason, said once (the next opening says nothing); a genuine one beside it is recorded. */
+static void test_forged_pending_run_is_refused_once(void **state)
+{
+    (void)state;
+    char path[600], pend[700], refused[720];
+    db_path(path, sizeof path, "forged.db");
+    snprintf(pend, sizeof pend, "%s.pending", path);
+    snprintf(refused, sizeof refused, "%s/refused", pend);
+    RunRecord r;
+    ScoreSaved saved;
+    assert_int_equal(record_real(path, &r, &saved), 0);
+    EdError err;
+    char where[700];
+    RunRecord f = r; /* shares r's arrays: only read */
+    memcpy(f.id, "ffffffffffffffffffffffffffffffff", STORE_ID_LEN);
+    snprintf(f.driver, sizeof f.driver, "Mallory");
+    f.parts.score = 100;
+    f.fuel_l = 0.5;
+    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    RunRecord g = r; /* a genuine run, pending: recorded */
+    memcpy(g.id, "0000000000000000000000000000000a", STORE_ID_LEN);
+    assert_int_equal(store_keep_pending(&g, path, where, sizeof where, &err), 0);
+    assert_int_equal(json_files(pend), 2);
+    Store *st;
+    long drained = -1;
+    char notice[2048];
+    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    print_message("# forged pending run: %s\n", notice);
+    assert_int_equal(drained, 1);
+    assert_int_equal(store_has_run(st, g.id), 1);
+    assert_int_equal(store_has_run(st, f.id), 0);
+    assert_non_null(strstr(notice, "ffffffffffffffffffffffffffffffff.json refused ("));
+    assert_non_null(strstr(notice, "moved to"));
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Mallory'"), 0);
+    store_close(st);
+    assert_int_equal(json_files(pend), 0);
+    assert_int_equal(json_files(refused), 2); /* the file and its .json.why */
+    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(drained, 0);
+    assert_string_equal(notice, ""); /* said once */
+    store_close(st);
+    /* a pending file changed by hand (its checksum not made anew) is refused as well */
+    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    FILE *fp = fopen(where, "r+");
+    assert_non_null(fp);
+    fseek(fp, 40, SEEK_SET);
+    fputc(' ', fp);
+    fclose(fp);
+    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(drained, 0);
+    assert_true(strstr(notice, "checksum") || strstr(notice, "not JSON"));
+    store_close(st);
+    assert_int_equal(json_files(pend), 0);
+    store_record_free(&r);
+}
+
+
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* A stopped writer holding the write lock (here a connection inside BEGIN IMMEDIATE) cannot
+ * stall the others (issue 28): the first run waits the whole STORE_LOCK_WAIT_MS and is kept
+ * pending, the next ones wait only STORE_LOCK_AGAIN_MS (it used to be 10 s each); once the
+ * lock is free a run gets it, the pending ones are recorded, and the wait is whole again. */
+static void test_stopped_lock_holder_does_not_stall_writers(void **state)
+{
+    (void)state;
+    char path[600];
+    db_path(path, sizeof path, "locked.db");
+    RunRecord r;
+    ScoreSaved saved;
+    assert_int_equal(record_real(path, &r, &saved), 0);
+    store_record_free(&r);
+    sqlite3 *holder;
+    assert_int_equal(sqlite3_open(path, &holder), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(holder, "BEGIN IMMEDIATE", NULL, NULL, NULL), SQLITE_OK);
+    assert_int_equal(store_lock_wait_ms(), STORE_LOCK_WAIT_MS);
+    double t[4];
+    for (int k = 0; k < 3; k++) {
+        double t0 = mono_s();
+        assert_int_equal(record_real(path, &r, &saved), 1); /* kept pending */
+        t[k] = mono_s() - t0;
+        store_record_free(&r);
+        assert_int_equal(store_lock_wait_ms(), STORE_LOCK_AGAIN_MS);
+    }
+    print_message("# a stopped lock holder: runs kept pending after %.2f s, %.2f s, %.2f s\n", t[0], t[1], t[2]);
+    sqlite3_exec(holder, "COMMIT", NULL, NULL, NULL);
+    sqlite3_close(holder);
+    double t0 = mono_s();
+    assert_int_equal(record_real(path, &r, &saved), 0);
+    t[3] = mono_s() - t0;
+    store_record_free(&r);
+    print_message("# the lock free again: stored in %.2f s, %ld pending runs recorded\n", t[3], saved.drained);
+    assert_int_equal(saved.drained, 3);
+    assert_int_equal(store_lock_wait_ms(), STORE_LOCK_WAIT_MS);
+}
+
 /* ---- migration ---- */
 
 /* The schema of version 1, as released: kept here on its own so the test proves
@@ -1550,6 +1655,8 @@ int main(void)
         cmocka_unit_test(test_disk_full_while_recording_keeps_the_run_pending),
         cmocka_unit_test(test_read_only_or_missing_store_keeps_the_run_pending),
         cmocka_unit_test(test_pending_json_round_trips_exactly),
+        cmocka_unit_test(test_forged_pending_run_is_refused_once),
+        cmocka_unit_test(test_stopped_lock_holder_does_not_stall_writers),
         cmocka_unit_test(test_older_schema_is_migrated_keeping_every_run),
         cmocka_unit_test(test_read_only_open_never_creates_nor_writes),
         cmocka_unit_test(test_sigkill_mid_write_leaves_whole_runs),

@@ -3,6 +3,7 @@
 #include "../driver.h"
 #include "../jsonutil.h"
 #include "../report.h"
+#include "../outfile.h"
 #include "../script.h"
 #include "../setup.h"
 #include "run_job.h"
@@ -32,6 +33,7 @@ static const char run_help[] =
     "                        a row every --log-every seconds and where the notch changes, what\n"
     "                        `ecodrive compare F` reads (docs/workbench.md)\n"
     "  --log-every S         the log's sampling interval, seconds (1; 0.1 … 3600)\n"
+    "  --force               replace a read-only --trace file, or a symbolic link itself\n"
     "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
     "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB, else\n"
@@ -57,7 +59,7 @@ static int parse_unit(const char *flag, const char *arg, double lo, double hi, d
 typedef struct RunArgs {
     const char *script_path, *model, *trace_path, *driver, *db_path, *policy_path, *log_path;
     double      vt, cb, br, margin, log_every_s;
-    int         json;
+    int         json, force;
 } RunArgs;
 
 static int run_driver(void *ctx, const char *arg)
@@ -97,6 +99,7 @@ static const SetupOpt run_opts[] = {
     {"log", 1, offsetof(RunArgs, log_path), NULL},
     {"log-every", 1, 0, run_log_every},
     {"json", 0, offsetof(RunArgs, json), NULL},
+    {"force", 0, offsetof(RunArgs, force), NULL},
     {"driver", 1, 0, run_driver},
     {"db", 1, offsetof(RunArgs, db_path), NULL},
     {"policy", 1, offsetof(RunArgs, policy_path), NULL},
@@ -105,7 +108,7 @@ static const SetupOpt run_opts[] = {
 EdStatus cmd_run(int argc, char **argv)
 {
     RunSetup rs;
-    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, NAN, 0};
+    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, NAN, 0, 0};
     EdStatus pr = setup_start(&rs, "run", run_help, argc, argv, run_opts, SETUP_NOPTS(run_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
@@ -157,7 +160,7 @@ EdStatus cmd_run(int argc, char **argv)
     }
     RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
                   policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, a.log_path,
-                  isnan(a.log_every_s) ? 1.0 : a.log_every_s};
+                  isnan(a.log_every_s) ? 1.0 : a.log_every_s, a.force ? OUTFILE_FORCE : 0};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
         setup_print_error(&err);

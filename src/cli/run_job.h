@@ -30,6 +30,7 @@ typedef struct RunJob {
                                      * once per thread, not once per job); the caller frees it */
     const char         *log_path;   /* NULL: no log; else the run written as a measured run (runlog.h) */
     double              log_every_s; /* its sampling interval (> 0) */
+    int                 out_flags;  /* the trace file's outfile flags (OUTFILE_FORCE: --force) */
 } RunJob;
 
 /* What a job came to; free with run_done_free. */
