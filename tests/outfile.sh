@@ -32,7 +32,7 @@ expect_rc 1 "$E" run $RUN --trace "$T/ro.csv"
 grep -q "is read-only: not replaced (--force" "$T/err" || fail "9: read-only: $(cat "$T/err")"
 [ "$(cat "$T/ro.csv")" = mine ] || fail "9: the read-only file was replaced"
 expect_rc 0 "$E" run $RUN --trace "$T/ro.csv" --force
-head -1 "$T/ro.csv" | grep -q '^km,pk' || fail "9: --force did not replace the read-only file"
+grep -v '^#' "$T/ro.csv" | head -1 | grep -q '^km,pk' || fail "9: --force did not replace the read-only file"
 [ "$(stat -c %a "$T/ro.csv")" = 444 ] || fail "9: --force: mode $(stat -c %a "$T/ro.csv"), not 444"
 echo x >"$T/own.csv"
 chmod 600 "$T/own.csv"
