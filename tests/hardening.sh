@@ -43,7 +43,7 @@ n=$((n + 1))
 mkfifo "$T/in.xml"
 n=$((n + 1))
 out=$(timeout 60 "$E" import railml "$T/in.xml" --out "$T/o6" 2>&1); rc=$?
-[ "$rc" = 1 ] && [ "$out" = "$T/in.xml:0: not a regular file" ] || fail "6: import railml FIFO: exit $rc: $out"
+[ "$rc" = 1 ] && [ "$out" = "$T/in.xml: not a regular file" ] || fail "6: import railml FIFO: exit $rc: $out"
 mkdir "$T/o6b"
 mkfifo "$T/o6b/line.ini"
 for kind in railml:tests/data/railml/minimal.xml ttobench:tests/data/ttobench/00_reference.json; do
