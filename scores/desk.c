@@ -97,6 +97,25 @@ static int ref_fits(const char *wanted, const char *kind)
     return 1; /* auto: the plan, else the best run, else the coast driver */
 }
 
+/* 1 when run id matches its stored checksum, 0 when not, -1 error. */
+static int stored_checksum_ok(Store *st, const char *id)
+{
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT checksum FROM runs WHERE id=?1", &q) != 0)
+        return -1;
+    db_bind_text(q, 1, id);
+    char sum[17] = "";
+    int has = 0, rc = db_step(q);
+    if (rc == DB_ROW && db_column_text(q, 0)) {
+        ed_strlcpy(sum, db_column_text(q, 0), sizeof sum);
+        has = 1;
+    }
+    db_finalize(q);
+    if (rc != DB_ROW)
+        return -1;
+    return store_run_verified(st->db, id, has ? sum : NULL);
+}
+
 int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
 {
     memset(res, 0, sizeof *res);
@@ -127,6 +146,20 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         }
         if (r.policy && strcmp(r.policy, p->json) == 0 && strcmp(r.parts.policy_hash, p->hash) == 0) {
             res->unchanged++;
+            store_record_free(&r);
+            continue;
+        }
+        /* a run that does not match its checksum (edited since it was written) is never
+         * re-judged: that would sign what nobody verified */
+        int v = stored_checksum_ok(st, r.id);
+        if (v < 0) {
+            rollback_fail(st, err, "checking a run's checksum");
+            goto fail;
+        }
+        if (v == 0) {
+            if (res->nunverified < RESCORE_NAMED)
+                ed_strlcpy(res->unverified[res->nunverified], r.id, sizeof res->unverified[0]);
+            res->nunverified++;
             store_record_free(&r);
             continue;
         }
@@ -299,6 +332,39 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
     }
     if (dry_run)
         return 1;
+    /* remembered: an import never brings it back unasked (store_import_ex, undelete) */
+    char now[32], sum[17] = "";
+    iso_now(now);
+    DbStmt *cs;
+    if (db_prepare(st->db, "SELECT checksum FROM runs WHERE id=?1", &cs) == 0) {
+        db_bind_text(cs, 1, full);
+        if (db_step(cs) == DB_ROW && db_column_text(cs, 0))
+            ed_strlcpy(sum, db_column_text(cs, 0), sizeof sum);
+        db_finalize(cs);
+    }
+    DbStmt *tomb;
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0
+        || db_prepare(st->db, "INSERT INTO " STORE_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)"
+                              " ON CONFLICT(id) DO UPDATE SET checksum=excluded.checksum, date=excluded.date",
+                      &tomb) != 0) {
+        rollback_fail(st, err, "remembering the deleted run");
+        store_record_free(&res->run);
+        return -1;
+    }
+    db_bind_text(tomb, 1, full);
+    if (sum[0])
+        db_bind_text(tomb, 2, sum);
+    else
+        db_bind_null(tomb, 2);
+    db_bind_text(tomb, 3, now);
+    int tok = db_step(tomb) == DB_DONE;
+    db_finalize(tomb);
+    if (!tok) {
+        rollback_fail(st, err, "remembering the deleted run");
+        store_record_free(&res->run);
+        return -1;
+    }
     static const char *const dels[] = {
         "DELETE FROM judgements WHERE run_id=?1", "DELETE FROM events WHERE run_id=?1",
         "DELETE FROM timing WHERE run_id=?1", "DELETE FROM runs WHERE id=?1"};
@@ -329,29 +395,47 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
 int store_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                         EdError *err)
 {
+    return store_rename_driver_v(st, old_name, new_name, moved, merged_into, NULL, err);
+}
+
+int store_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+                          long *unverified, EdError *err)
+{
     *moved = *merged_into = 0;
+    if (unverified)
+        *unverified = 0;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to rename a driver");
     long before = count_rows(st, "SELECT count(*) FROM runs WHERE driver=?1", new_name);
     if (before < 0)
         return rollback_fail(st, err, "renaming a driver");
+    /* every run to rename checked against its checksum first: only those that match are signed
+     * again under the new name (a run edited since it was written stays unverified) */
+    StoreSigned *sig = NULL;
+    long nsig = 0, bad = 0;
+    if (store_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", old_name, NULL, NULL, &sig,
+                          &nsig) < 0)
+        return rollback_fail(st, err, "checking the runs to rename");
     DbStmt *s;
-    if (db_prepare(st->db, "UPDATE runs SET driver=?2, checksum=NULL WHERE driver=?1", &s) != 0)
+    if (db_prepare(st->db, "UPDATE runs SET driver=?2 WHERE driver=?1", &s) != 0) {
+        free(sig);
         return rollback_fail(st, err, "renaming a driver");
+    }
     db_bind_text(s, 1, old_name);
     db_bind_text(s, 2, new_name);
     int ok = db_step(s) == DB_DONE;
     db_finalize(s);
-    if (!ok)
+    long n = ok ? db_changes(st->db) : 0;
+    if (!ok || store_resign(st->db, sig, nsig, &bad) < 0) {
+        free(sig);
         return rollback_fail(st, err, "renaming a driver");
-    long n = db_changes(st->db);
-    if (schema_fill_checksums(st->db, st->path, err) < 0) {
-        db_exec(st->db, "ROLLBACK");
-        return -1;
     }
+    free(sig);
     if (db_exec(st->db, "COMMIT") != 0)
         return rollback_fail(st, err, "committing the rename");
     *moved = n;
     *merged_into = before;
+    if (unverified)
+        *unverified = bad;
     return 0;
 }

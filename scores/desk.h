@@ -28,6 +28,10 @@ typedef struct RescoreResult {
     long no_ref;               /* finished runs stored without a fuel reference: fuel not judged */
     RescoreChange *changes;    /* owned (desk_rescore_free); nchanges of them, in file order */
     long nchanges;
+    long nunverified;          /* not re-judged: they do not match their checksum (edited since
+                                  written; never signed again); the first RESCORE_NAMED ids: */
+#define RESCORE_NAMED 5
+    char unverified[RESCORE_NAMED][STORE_ID_LEN + 1];
 } RescoreResult;
 
 /* Re-judge every stored run (line_id not NULL: only runs with that stored line id)
@@ -69,11 +73,16 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
 
 /* Give the runs of driver old_name the name new_name (already in its stored form,
  * store_name_normalize); when new_name has runs already the two drivers are merged.
- * One transaction; each run's checksum recomputed.  *moved: runs renamed, *merged_into:
+ * One transaction; each run's checksum recomputed when it matched before (store_rename_driver_v).  *moved: runs renamed, *merged_into:
  * runs new_name had before.  Returns 0 (also when old_name has no run: *moved 0), or
  * -1 with err. */
 int store_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                         EdError *err);
+/* The same, and *unverified: the renamed runs that did not match their checksum before (edited
+ * since they were written): renamed, never signed again (they keep their old checksum, so
+ * `scores check` and import still refuse them). */
+int store_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+                          long *unverified, EdError *err);
 
 
 #endif

@@ -10,6 +10,7 @@
 #include <sqlite3.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static void fnv(uint64_t *h, const void *p, size_t n)
@@ -205,5 +206,95 @@ int store_content_hash(Store *st, char out[17], EdError *err)
     if (rc < 0)
         return -1;
     store_hash_hex((unsigned long long)h, out);
+    return 0;
+}
+
+int store_run_verified(Db *db, const char *id, const char *stored)
+{
+    char got[17];
+    int c = store_run_checksum_db(db, id, got);
+    if (c < 0)
+        return -1;
+    return c == 0 && stored && strcmp(stored, got) == 0;
+}
+
+int store_signed_list(Db *db, const char *sql, const char *a, const char *b, const char *c, StoreSigned **out,
+                      long *n)
+{
+    *out = NULL;
+    *n = 0;
+    DbStmt *s;
+    if (db_prepare(db, sql, &s) != 0)
+        return -1;
+    const char *binds[] = {a, b, c};
+    for (int i = 0; i < 3; i++)
+        if (binds[i])
+            db_bind_text(s, i + 1, binds[i]);
+    int rc, cap = 0, k = 0;
+    while ((rc = db_step(s)) == DB_ROW) {
+        StoreSigned *nv = store_grow(*out, k, &cap, 16, sizeof **out);
+        if (!nv) {
+            rc = DB_ERROR;
+            break;
+        }
+        *out = nv;
+        const char *id = db_column_text(s, 0), *sum = db_column_text(s, 1);
+        StoreSigned *e = &(*out)[k];
+        ed_strlcpy(e->id, id ? id : "", sizeof e->id);
+        ed_strlcpy(e->checksum, sum ? sum : "", sizeof e->checksum);
+        e->had_checksum = sum != NULL;
+        k++;
+    }
+    db_finalize(s);
+    *n = k;
+    if (rc != DB_DONE)
+        goto fail;
+    for (long i = 0; i < *n; i++) { /* after the walk: a server's connection runs one statement at a time */
+        StoreSigned *e = &(*out)[i];
+        int v = store_run_verified(db, e->id, e->had_checksum ? e->checksum : NULL);
+        if (v < 0)
+            goto fail;
+        e->ok = v;
+    }
+    return 0;
+fail:
+    free(*out);
+    *out = NULL;
+    *n = 0;
+    return -1;
+}
+
+int store_resign(Db *db, const StoreSigned *v, long n, long *unverified)
+{
+    long bad = 0;
+    DbStmt *upd;
+    if (db_prepare(db, "UPDATE runs SET checksum=?1 WHERE id=?2", &upd) != 0)
+        return -1;
+    for (long i = 0; i < n; i++) {
+        char sum[17];
+        if (!v[i].ok) {
+            /* not verified before the change: its old checksum (or none) stays, so `scores check`
+             * and import still see a run that does not match; never signed here */
+            if (v[i].had_checksum)
+                db_bind_text(upd, 1, v[i].checksum);
+            else
+                db_bind_null(upd, 1);
+            bad++;
+        } else {
+            if (store_run_checksum_db(db, v[i].id, sum) != 0) {
+                db_finalize(upd);
+                return -1;
+            }
+            db_bind_text(upd, 1, sum);
+        }
+        db_bind_text(upd, 2, v[i].id);
+        if (store_step_done(upd) < 0) {
+            db_finalize(upd);
+            return -1;
+        }
+    }
+    db_finalize(upd);
+    if (unverified)
+        *unverified = bad;
     return 0;
 }

@@ -8,6 +8,7 @@
 
 #include "../src/fnv.h"
 #include "import_check.h"
+#include "ref_check.h"
 #include "schema.h"
 
 #include <cjson/cJSON.h>
@@ -371,7 +372,88 @@ static void close_other(Db *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_st
 
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
-    *added = *skipped = 0;
+    StoreImportOpts o = {0, 1};
+    StoreImportResult r;
+    int rc = store_import_ex(st, other_path, &o, &r, err);
+    *added = r.added;
+    *skipped = r.skipped;
+    return rc;
+}
+
+/* A line or stock id that names a directory under lines/ or stock/ (no path). */
+static int plain_id(const char *s)
+{
+    if (!s || !*s || *s == '.')
+        return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') || *s == '-'
+              || *s == '_' || *s == '.'))
+            return 0;
+    return 1;
+}
+
+/* The other store's run (current row of sel): its plan reference against the plan here. */
+static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, StoreImportResult *res)
+{
+    const char *const *c = schema_run_columns;
+#define T(name) ((const char *)sqlite3_column_text(sel, col_index(c, name)))
+    const char *kind = T("ref_kind");
+    if (!kind || strcmp(kind, "plan") != 0)
+        return 0;
+    const char *line_id = T("line_id"), *stock_id = T("stock_id");
+    if (!plain_id(line_id) || !plain_id(stock_id)) {
+        res->refs_unchecked++;
+        return 0;
+    }
+    double ref = sqlite3_column_double(sel, col_index(c, "ref_fuel_l")), plan;
+    int r = ref_check_run(rc, line_id, T("line_hash"), stock_id, T("stock_hash"), T("options"), kind, ref, &plan,
+                          why, n);
+#undef T
+    if (r == REF_OK)
+        res->refs_checked++;
+    else if (r == REF_UNCHECKED)
+        res->refs_unchecked++;
+    return r == REF_FORGED || r < 0 ? -1 : 0;
+}
+
+/* 1 when id is remembered as deleted here (store_delete_run), 0 when not, -1 error. */
+static int was_deleted(Store *st, const char *id)
+{
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT 1 FROM " STORE_DELETED_TABLE " WHERE id=?1", &q) != 0)
+        return 0; /* no table: nothing was ever deleted here */
+    db_bind_text(q, 1, id);
+    int rc = db_step(q);
+    db_finalize(q);
+    return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
+}
+
+/* The id of another run here (by this driver at this date) with run id's recorded content: a
+ * copy under a new id.  1 with other, 0 none, -1 error. */
+static int copy_of(Store *st, const char *id, char other[STORE_ID_LEN + 1])
+{
+    DbStmt *q;
+    if (db_prepare(st->db,
+                   "SELECT b.id FROM runs a JOIN runs b ON b.driver=a.driver AND b.date=a.date AND b.id!=a.id"
+                   " WHERE a.id=?1 AND b.line_hash=a.line_hash AND b.stock_hash=a.stock_hash AND b.fuel_l IS a.fuel_l"
+                   " AND b.time_s IS a.time_s AND b.distance_km IS a.distance_km AND b.trace IS a.trace LIMIT 1",
+                   &q) != 0)
+        return -1;
+    db_bind_text(q, 1, id);
+    int rc = db_step(q);
+    if (rc == DB_ROW)
+        ed_strlcpy(other, db_column_text(q, 0) ? db_column_text(q, 0) : "", STORE_ID_LEN + 1);
+    db_finalize(q);
+    return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
+}
+
+int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
+                    EdError *err)
+{
+    memset(res, 0, sizeof *res);
+    long added_v = 0, skipped_v = 0, *added = &added_v, *skipped = &skipped_v;
+    RefCheck refc;
+    ref_check_init(&refc, st);
     sqlite3 *o = NULL;
     Db *od = NULL; /* o, for the hashes */
     sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL;
@@ -411,11 +493,11 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         goto fail;
     }
     rc = sqlite3_step(ic);
-    const char *res = rc == SQLITE_ROW ? (const char *)sqlite3_column_text(ic, 0) : NULL;
-    if (!res || strcmp(res, "ok") != 0) {
+    const char *icres = rc == SQLITE_ROW ? (const char *)sqlite3_column_text(ic, 0) : NULL;
+    if (!icres || strcmp(icres, "ok") != 0) {
         /* one line: SQLite's report has newlines */
         char what[160];
-        ed_strlcpy(what, res ? res : sqlite3_errmsg(o), sizeof what);
+        ed_strlcpy(what, icres ? icres : sqlite3_errmsg(o), sizeof what);
         for (char *p = what; *p; p++)
             if ((unsigned char)*p < 0x20)
                 *p = ' ';
@@ -464,6 +546,19 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
             goto fail;
         }
         const char *id = (const char *)sqlite3_column_text(sel, 0);
+        int del = was_deleted(st, id);
+        if (del < 0) {
+            store_db_fail(st, err, "reading the deleted runs");
+            goto fail;
+        }
+        if (del && !opts->undelete) { /* deleted here: never brought back unasked */
+            res->deleted_skipped++;
+            continue;
+        }
+        if (opts->check_refs && import_ref(&refc, sel, why, sizeof why, res) < 0) {
+            ed_fail(err, other_path, 0, "run %ld (in file order, id %.32s): %s; nothing imported", nrow, id, why);
+            goto fail;
+        }
         db_bind_text(exists, 1, id);
         int ex = db_step(exists);
         db_reset(exists);
@@ -525,6 +620,34 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
                          : "it has no checksum");
             goto fail;
         }
+        char orig[STORE_ID_LEN + 1];
+        int cp = copy_of(st, id, orig);
+        if (cp < 0) {
+            store_db_fail(st, err, "looking for a copy of the run");
+            goto fail;
+        }
+        if (cp) {
+            ed_fail(err, other_path, 0,
+                    "run %ld (in file order, id %.32s): the same recorded content as run %.32s under another id (a "
+                    "copy, counted twice); nothing imported",
+                    nrow, id, orig);
+            goto fail;
+        }
+        if (del) {
+            DbStmt *u;
+            if (db_prepare(st->db, "DELETE FROM " STORE_DELETED_TABLE " WHERE id=?1", &u) != 0) {
+                store_db_fail(st, err, "undeleting a run");
+                goto fail;
+            }
+            db_bind_text(u, 1, id);
+            int ok = db_step(u) == DB_DONE;
+            db_finalize(u);
+            if (!ok) {
+                store_db_fail(st, err, "undeleting a run");
+                goto fail;
+            }
+            res->undeleted++;
+        }
         (*added)++;
     }
     if (rc != SQLITE_DONE) {
@@ -545,6 +668,9 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
     sqlite3_finalize(selj);
     db_finalize(insj);
     close_other(od, sel, selt, sele, exists);
+    ref_check_free(&refc);
+    res->added = *added;
+    res->skipped = *skipped;
     return 0;
 fail:
     for (size_t i = 0; i < sizeof ins / sizeof ins[0]; i++) {
@@ -559,6 +685,7 @@ fail:
         close_other(od, sel, selt, sele, exists);
     else
         close_other(NULL, sel, selt, sele, exists);
-    *added = *skipped = 0;
+    ref_check_free(&refc);
+    memset(res, 0, sizeof *res);
     return -1;
 }

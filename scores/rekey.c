@@ -70,22 +70,29 @@ int store_migrate_names(Store *st, long *renamed, EdError *err)
         free(fix);
         return -1;
     }
-    if (db_prepare(st->db, "UPDATE runs SET driver=?1, checksum=NULL WHERE driver=?2", &up) != 0) {
+    if (db_prepare(st->db, "UPDATE runs SET driver=?1 WHERE driver=?2", &up) != 0) {
         store_db_fail(st, err, "normalising driver names");
         goto fail;
     }
     for (int i = 0; i < nfix; i++) {
-        db_bind_text(up, 1, fix[i].norm);
-        db_bind_text(up, 2, fix[i].name);
-        if (store_step_done(up) < 0) {
+        /* the runs checked against their checksums first; only those that match are signed
+         * again over the new name (store_resign) */
+        StoreSigned *sig = NULL;
+        long nsig = 0;
+        if (store_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", fix[i].name, NULL, NULL, &sig,
+                              &nsig) < 0) {
             store_db_fail(st, err, "normalising driver names");
             goto fail;
         }
-        *renamed += db_changes(st->db);
+        db_bind_text(up, 1, fix[i].norm);
+        db_bind_text(up, 2, fix[i].name);
+        if (store_step_done(up) < 0 || (*renamed += db_changes(st->db), store_resign(st->db, sig, nsig, NULL) < 0)) {
+            free(sig);
+            store_db_fail(st, err, "normalising driver names");
+            goto fail;
+        }
+        free(sig);
     }
-    /* the renamed runs' checksums, over their new names, in the same transaction */
-    if (schema_fill_checksums(st->db, st->path, err) < 0)
-        goto fail;
     if (db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the normalised driver names");
         goto fail;
@@ -134,6 +141,48 @@ static int exec_update(Store *st, const char *sql, const char *a, const char *b,
 static const char q_line[] = "SELECT 1 FROM runs WHERE line_hash=?1 LIMIT 1";
 static const char q_stock[] = "SELECT 1 FROM runs WHERE line_hash=?1 AND stock_hash=?2 LIMIT 1";
 
+/* The runs store_rekey_hashes moves, each with whether it matches its checksum, into *out. */
+static int signed_of(Store *st, int do_line, int do_stock, const char *ln, const char *lo, const char *so,
+                     StoreSigned **out, long *n)
+{
+    *out = NULL;
+    *n = 0;
+    struct {
+        int         on;
+        const char *sql, *a, *b;
+    } q[] = {
+        {do_stock, "SELECT id, checksum FROM runs WHERE line_hash=?1 AND stock_hash=?2", ln, so},
+        {do_stock && do_line, "SELECT id, checksum FROM runs WHERE line_hash=?1 AND stock_hash=?2", lo, so},
+        {do_line && do_stock, "SELECT id, checksum FROM runs WHERE line_hash=?1 AND stock_hash!=?2", lo, so},
+        {do_line && !do_stock, "SELECT id, checksum FROM runs WHERE line_hash=?1", lo, NULL},
+    };
+    for (size_t i = 0; i < sizeof q / sizeof q[0]; i++) {
+        if (!q[i].on)
+            continue;
+        StoreSigned *v;
+        long k;
+        if (store_signed_list(st->db, q[i].sql, q[i].a, q[i].b, NULL, &v, &k) < 0)
+            goto fail;
+        if (k) {
+            StoreSigned *nv = realloc(*out, (size_t)(*n + k) * sizeof *nv);
+            if (!nv) {
+                free(v);
+                goto fail;
+            }
+            memcpy(nv + *n, v, (size_t)k * sizeof *nv);
+            *out = nv;
+            *n += k;
+        }
+        free(v);
+    }
+    return 0;
+fail:
+    free(*out);
+    *out = NULL;
+    *n = 0;
+    return -1;
+}
+
 int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
                        unsigned long long stock_hash, unsigned long long stock_legacy, long *moved, EdError *err)
 {
@@ -154,22 +203,29 @@ int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long lo
         return 0;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to re-key runs");
+    /* the runs to move, checked against their checksums first: only those that match are
+     * signed again over the new keys (store_resign); an edited run moves but stays unverified */
+    StoreSigned *sig = NULL;
+    long nsig = 0;
+    if (signed_of(st, do_line, do_stock, ln, lo, so, &sig, &nsig) < 0) {
+        store_db_fail(st, err, "checking the runs to re-key");
+        db_exec(st->db, "ROLLBACK");
+        return -1;
+    }
     /* the stock first, on both line hashes (those on the old one are counted with the line) */
     long also = 0;
-    static const char up_stock[] = "UPDATE runs SET stock_hash=?3, checksum=NULL WHERE line_hash=?1 AND stock_hash=?2";
+    static const char up_stock[] = "UPDATE runs SET stock_hash=?3 WHERE line_hash=?1 AND stock_hash=?2";
     if ((do_stock && exec_update(st, up_stock, ln, so, sn, moved) < 0)
         || (do_stock && do_line && exec_update(st, up_stock, lo, so, sn, &also) < 0)
-        || (do_line && exec_update(st, "UPDATE runs SET line_hash=?1, checksum=NULL WHERE line_hash=?2", ln, lo, NULL, moved) < 0)) {
+        || (do_line && exec_update(st, "UPDATE runs SET line_hash=?1 WHERE line_hash=?2", ln, lo, NULL, moved) < 0)
+        || store_resign(st->db, sig, nsig, NULL) < 0) { /* over the new keys */
         store_db_fail(st, err, "re-keying runs from a line's former hash");
         db_exec(st->db, "ROLLBACK");
+        free(sig);
         *moved = 0;
         return -1;
     }
-    if (schema_fill_checksums(st->db, st->path, err) < 0) { /* over the new keys */
-        db_exec(st->db, "ROLLBACK");
-        *moved = 0;
-        return -1;
-    }
+    free(sig);
     if (db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the re-keyed runs");
         db_exec(st->db, "ROLLBACK");

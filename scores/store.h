@@ -281,6 +281,28 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
  * (the first bad runs named), -1 when it cannot be checked (err). */
 int store_check(Store *st, EdError *err);
 
+/* Every problem of the store, each given to fn (run id or NULL for the file, what: "file",
+ * "rows", "orphan rows", "checksum", "date", "reference", "duplicate"; why: a sentence): the
+ * file's integrity (SQLite), every run whole, its checksum, a plausible date
+ * (store_date_plausible), with check_refs its plan reference against the plan for its line,
+ * stock and options computed here from the line and stock on this machine (ref_check.h; a
+ * run whose line is not here is counted in *unverified_refs), and runs whose recorded content
+ * is another run's under a new id (a copy).  fn returns 0 to go on.  Returns 0 with
+ * *nproblems (0: sound), or -1 with err when the store cannot be checked. */
+typedef int (*StoreProblemFn)(void *ctx, const char *run, const char *what, const char *why);
+typedef struct StoreCheckOpts {
+    int    check_refs;  /* 1: plan each distinct line/stock/options and compare the references */
+    long   now;         /* the time dates are judged against (0: now) */
+} StoreCheckOpts;
+int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
+                     long *unverified_refs, EdError *err);
+
+/* A stored date a run may have: a time that exists, no more than STORE_CLOCK_AHEAD_S after now
+ * and not before STORE_EPOCH_S.  0, or -1 with why ("… is 3 days in the future (…)"). */
+#define STORE_CLOCK_AHEAD_S 300.0          /* 5 min */
+#define STORE_EPOCH_S       1577836800.0   /* 2020-01-01T00:00:00Z */
+int store_date_plausible(const char *date, long now, char *why, size_t n);
+
 /* Merge the store at other_path into st.  other is opened read-only and untrusted:
  * integrity_check must pass, its schema must be exactly the current one
  * (schema_check), every value is checked (ids hex, names UTF-8, mode/status known,
@@ -289,6 +311,30 @@ int store_check(Store *st, EdError *err);
  * skipped (so importing twice adds nothing).  Returns 0 with *added and *skipped,
  * or -1 with err. */
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
+
+/* store_import with options and every count (issue 27).  undelete: a run deleted here
+ * (remembered in STORE_DELETED_TABLE by store_delete_run) is imported again (and forgotten as
+ * deleted), else skipped and counted.  check_refs: a run scored against the plan must carry the
+ * plan for its line, stock and options computed (or cached) here, when that line and stock are
+ * on this machine (ref_check.h); else the file is refused naming the run.  A run whose recorded
+ * content is another run's here (same driver and date, figures and trace) under a new id is
+ * refused as a copy. */
+typedef struct StoreImportOpts {
+    int undelete, check_refs;
+} StoreImportOpts;
+typedef struct StoreImportResult {
+    long added, skipped;      /* new runs; runs already present */
+    long deleted_skipped;     /* runs deleted here, not brought back */
+    long undeleted;           /* of added: deleted here before (undelete) */
+    long refs_checked;        /* plan references compared with the plan here */
+    long refs_unchecked;      /* plan references whose line or stock is not here */
+} StoreImportResult;
+int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
+                    EdError *err);
+
+/* The table a store remembers its deleted runs in (id, checksum, date deleted): created by the
+ * first deletion; no part of the schema version nor of the content hash. */
+#define STORE_DELETED_TABLE "deleted_runs"
 
 /* ---- queries ----
  * Lists of runs come back as RunRecord arrays without timing, events or trace

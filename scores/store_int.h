@@ -46,4 +46,20 @@ Db *store_dbh(Store *st);
 /* store_run_checksum over a Db (either back-end). */
 int store_run_checksum_db(Db *db, const char *id, char out[17]);
 
+/* Re-signing only what was verified (issue 27): a change to stored runs (rename, rescore,
+ * re-key, name migration) first lists the runs it will change with whether each matches its
+ * stored checksum (store_signed_list: sql selects `id, checksum` with ?1..?3 bound to a, b, c
+ * where not NULL), changes them without touching checksum, then store_resign writes a new
+ * checksum for the verified ones only; an unverified run keeps its old checksum (or none), so
+ * it still does not match: `scores check` and import still see it.  *unverified: how many. */
+typedef struct StoreSigned {
+    char id[STORE_ID_LEN + 1], checksum[17];
+    int  had_checksum, ok;
+} StoreSigned;
+int store_signed_list(Db *db, const char *sql, const char *a, const char *b, const char *c, StoreSigned **out,
+                      long *n);
+int store_resign(Db *db, const StoreSigned *v, long n, long *unverified);
+/* 1 when run id's rows hash to stored (its checksum as stored; NULL: none), 0 when not, -1 error. */
+int store_run_verified(Db *db, const char *id, const char *stored);
+
 #endif

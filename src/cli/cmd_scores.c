@@ -1,6 +1,7 @@
 /* ecodrive scores — leaderboards, a driver's history, the trainer's report, one
  * run in full, import of another store, export.  See the README, "Scores". */
 #include "commands.h"
+#include "json_error.h"
 #include "cmd_scores_desk.h"
 #include "../jsonutil.h"
 #include "../line.h"
@@ -1693,25 +1694,82 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
 }
 
 static const char check_help[] =
-    "usage: ecodrive scores check [--db FILE]\n"
+    "usage: ecodrive scores check [--json] [--db FILE]\n"
     "\n"
-    "Runs SQLite's integrity check on the store, checks that every run is whole\n"
-    "(its timing points and events all there) and that every run's content still\n"
-    "matches the checksum written with it (a changed value names the run).  Prints\n"
-    "the counts; exit 1 when not sound.\n";
+    "Checks the store and names every problem it finds, one line each (run, what,\n"
+    "why): SQLite's integrity check; every run whole (its timing points and events\n"
+    "all there); every run's content still matching the checksum written with it;\n"
+    "dates that cannot be (in the future, before 2020); a run scored against the plan\n"
+    "whose reference is not the plan for its line, stock and options as computed here\n"
+    "(from the line and stock on this machine, never from the store's own cache: a\n"
+    "forged cache); a run whose recorded content is another's under a new id (a copy).\n"
+    "Prints the counts; exit 1 when anything is wrong.  --json: {ok, runs, timing,\n"
+    "events, problems: [{run, what, why}], references_unchecked}.\n";
+
+typedef struct CheckOut {
+    int    json;
+    cJSON *list;
+} CheckOut;
+
+static int check_problem(void *ctx, const char *run, const char *what, const char *why)
+{
+    CheckOut *c = ctx;
+    if (c->json) {
+        cJSON *o = cJSON_CreateObject();
+        if (run)
+            cJSON_AddStringToObject(o, "run", run);
+        else
+            cJSON_AddNullToObject(o, "run");
+        cJSON_AddStringToObject(o, "what", what);
+        cJSON_AddStringToObject(o, "why", why);
+        cJSON_AddItemToArray(c->list, o);
+    } else if (run) {
+        printf("run %s: %s: %s\n", run, what, why);
+    } else {
+        printf("store: %s: %s\n", what, why);
+    }
+    return 0;
+}
 
 static EdStatus sub_check(ScoresArgs *a, Target *t, Store *st)
 {
-    (void)a;
     (void)t;
     EdError err;
-    int r = store_check(st, &err);
+    CheckOut c = {a->json, a->json ? cJSON_CreateArray() : NULL};
+    StoreCheckOpts o = {1, 0};
+    long np = 0, unref = 0;
+    int r = store_check_each(st, &o, check_problem, &c, &np, &unref, &err);
     long runs = 0, timing = 0, events = 0;
     if (r == 0 && store_counts(st, &runs, &timing, &events, &err) < 0)
         r = -1;
-    if (r == 0)
-        printf("ok: %ld runs, %ld timing points, %ld events\n", runs, timing, events);
-    return store_done(st, r, &err);
+    if (r < 0) {
+        cJSON_Delete(c.list);
+        return store_done(st, r, &err);
+    }
+    if (a->json) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddBoolToObject(j, "ok", np == 0);
+        cJSON_AddNumberToObject(j, "runs", (double)runs);
+        cJSON_AddNumberToObject(j, "timing", (double)timing);
+        cJSON_AddNumberToObject(j, "events", (double)events);
+        cJSON_AddItemToObject(j, "problems", c.list);
+        cJSON_AddNumberToObject(j, "references_unchecked", (double)unref);
+        json_put(j);
+        putchar('\n');
+        json_error_answered();
+    } else {
+        if (np == 0)
+            printf("ok: %ld runs, %ld timing points, %ld events\n", runs, timing, events);
+        else
+            printf("not sound: %ld problem%s in %s (%ld runs, %ld timing points, %ld events)\n", np,
+                   np == 1 ? "" : "s", store_path(st), runs, timing, events);
+        if (unref)
+            printf("note: %ld run%s scored against the plan not checked against it: %s line or stock is not on this "
+                   "machine\n",
+                   unref, unref == 1 ? "" : "s", unref == 1 ? "its" : "their");
+    }
+    store_close(st);
+    return np == 0 ? ED_DONE : ED_FAILED;
 }
 
 static const char hash_help[] =
@@ -1752,7 +1810,7 @@ static const ScoresSub subs[] = {
     {"diff", A_JSON, 2, diff_help, sub_diff, NULL},
     {"show", A_JSON, 1, show_help, sub_show, NULL},
     {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES, 0, export_help, sub_export, NULL},
-    {"check", 0, 0, check_help, sub_check, NULL},
+    {"check", A_JSON, 0, check_help, sub_check, NULL},
     {"hash", 0, 0, hash_help, sub_hash, NULL},
     {"import", 0, 0, NULL, NULL, scores_sub_import},
     {"rescore", 0, 0, NULL, NULL, scores_sub_rescore},

@@ -17,17 +17,18 @@
 
 typedef struct DeskArgs {
     const char *db, *policy, *line;
-    int dry_run;
+    int dry_run, undelete;
     const char *pos[256];
     int npos;
 } DeskArgs;
 
-enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4 };
+enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4, D_UNDELETE = 8 };
 
 static const SetupOpt d_db[] = {{"db", 1, offsetof(DeskArgs, db), NULL}},
                       d_policy[] = {{"policy", 1, offsetof(DeskArgs, policy), NULL}},
                       d_line[] = {{"line", 1, offsetof(DeskArgs, line), NULL}},
-                      d_dry_run[] = {{"dry-run", 0, offsetof(DeskArgs, dry_run), NULL}};
+                      d_dry_run[] = {{"dry-run", 0, offsetof(DeskArgs, dry_run), NULL}},
+                      d_undelete[] = {{"undelete", 0, offsetof(DeskArgs, undelete), NULL}};
 
 /* Options of subcommand sub (allowed: D_* mask), then between npos_min and npos_max
  * positional arguments.  ED_GO_ON, ED_DONE (--help printed) or ED_BAD_USAGE. */
@@ -40,6 +41,7 @@ static EdStatus desk_args(int argc, char **argv, const char *sub, int allowed, i
         {d_policy, 1, a, allowed & D_POLICY},
         {d_line, 1, a, allowed & D_LINE},
         {d_dry_run, 1, a, allowed & D_DRY_RUN},
+        {d_undelete, 1, a, allowed & D_UNDELETE},
     };
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
@@ -122,8 +124,18 @@ EdStatus scores_sub_rescore(int argc, char **argv)
     if (res.no_ref)
         printf("note: %ld finished run%s without a stored fuel reference: fuel not judged\n", res.no_ref,
                res.no_ref == 1 ? "" : "s");
+    long nu = res.nunverified;
+    if (nu) {
+        fprintf(stderr, "ecodrive scores rescore: %ld run%s not re-judged: %s not match %s checksum (changed since "
+                        "written; never signed again, `ecodrive scores check` names %s):",
+                nu, nu == 1 ? "" : "s", nu == 1 ? "it does" : "they do", nu == 1 ? "its" : "their",
+                nu == 1 ? "it" : "them");
+        for (long i = 0; i < nu && i < RESCORE_NAMED; i++)
+            fprintf(stderr, " %.12s", res.unverified[i]);
+        fprintf(stderr, "%s\n", nu > RESCORE_NAMED ? " …" : "");
+    }
     desk_rescore_free(&res);
-    return ED_DONE;
+    return nu ? ED_FAILED : ED_DONE;
 }
 
 int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
@@ -213,7 +225,8 @@ static const char rename_help[] =
     "drivers are merged.  Both names are normalised and checked as --driver is (NFC,\n"
     "trimmed, single spaces; control, zero-width and bidi characters refused in NEW);\n"
     "OLD may also be a stored name holding such a character, given exactly.  One\n"
-    "transaction; every renamed run's checksum is recomputed.\n";
+    "transaction; a renamed run's checksum is recomputed when it matched before (a run\n"
+    "edited since it was written is renamed but never signed again).\n";
 
 EdStatus scores_sub_rename_driver(int argc, char **argv)
 {
@@ -242,8 +255,8 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     EdError err;
-    long moved, before;
-    int r = store_rename_driver(st, oldn, newn, &moved, &before, &err);
+    long moved, before, unverified;
+    int r = store_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
     store_close(st);
     if (r < 0) {
         setup_print_error(&err);
@@ -258,13 +271,18 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     if (before)
         printf(", merged with the %ld run%s '%s' had", before, before == 1 ? "" : "s", newn);
     printf("\n");
+    if (unverified)
+        fprintf(stderr,
+                "ecodrive scores rename-driver: %ld of them did not match their checksum (changed since written): "
+                "renamed, not signed again (`ecodrive scores check` names them)\n",
+                unverified);
     return ED_DONE;
 }
 
 /* ---- import ---- */
 
 static const char import_help[] =
-    "usage: ecodrive scores import A.db [B.db …] [--db FILE]\n"
+    "usage: ecodrive scores import A.db [B.db …] [--undelete] [--db FILE]\n"
     "\n"
     "Merges the runs of other score stores (e.g. drivers' laptops) into this one,\n"
     "each file on its own: opened read-only and treated as untrusted, it must pass\n"
@@ -277,12 +295,17 @@ static const char import_help[] =
     "importing a file twice adds nothing the second time; the same run id with other\n"
     "content refuses that file and names the conflicting ids.  One summary line per\n"
     "file; a refused file is named with why, the other files are still imported, and\n"
-    "the exit status is then 1.  `ecodrive scores hash` shows the store is untouched.\n";
+    "the exit status is then 1.  `ecodrive scores hash` shows the store is untouched.\n"
+    "A run scored against the plan must carry the plan for its line, stock and options\n"
+    "as computed here (when that line and stock are on this machine): a laptop's plan\n"
+    "cache cannot flatter its runs.  A run whose recorded content is another run's\n"
+    "here under a new id (a copy) refuses the file.  A run deleted here (`scores\n"
+    "delete`) is not brought back: skipped and counted, unless --undelete.\n";
 
 EdStatus scores_sub_import(int argc, char **argv)
 {
     DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "import", 0, 1, 256, import_help, &a);
+    EdStatus rc = desk_args(argc, argv, "import", D_UNDELETE, 1, 256, import_help, &a);
     if (rc != ED_GO_ON)
         return rc;
     Store *st;
@@ -292,14 +315,26 @@ EdStatus scores_sub_import(int argc, char **argv)
     long total = 0;
     for (int i = 0; i < a.npos; i++) {
         EdError err;
-        long added, skipped;
-        if (store_import(st, a.pos[i], &added, &skipped, &err) < 0) {
+        StoreImportOpts io = {a.undelete, 1};
+        StoreImportResult r;
+        if (store_import_ex(st, a.pos[i], &io, &r, &err) < 0) {
             setup_print_error(&err); /* FILE: why; nothing imported */
             printf("refused %s: nothing imported from it\n", a.pos[i]);
             refused++;
             continue;
         }
-        printf("imported %ld run%s from %s, %ld already present\n", added, added == 1 ? "" : "s", a.pos[i], skipped);
+        long added = r.added;
+        printf("imported %ld run%s from %s, %ld already present", added, added == 1 ? "" : "s", a.pos[i], r.skipped);
+        if (r.deleted_skipped)
+            printf(", %ld skipped as deleted here (--undelete brings %s back)", r.deleted_skipped,
+                   r.deleted_skipped == 1 ? "it" : "them");
+        if (r.undeleted)
+            printf(", %ld of them deleted here before (--undelete)", r.undeleted);
+        printf("\n");
+        if (r.refs_unchecked)
+            printf("note: %ld run%s scored against the plan not checked against it: %s line or stock is not on this "
+                   "machine\n",
+                   r.refs_unchecked, r.refs_unchecked == 1 ? "" : "s", r.refs_unchecked == 1 ? "its" : "their");
         total += added;
     }
     store_close(st);

@@ -11,7 +11,13 @@ static struct {
     FILE  *real; /* the original stderr */
     char   last[1024], cur[1024];
     size_t ncur;
+    int    answered; /* the command printed its own JSON object for a nonzero exit */
 } je;
+
+void json_error_answered(void)
+{
+    je.answered = 1;
+}
 
 static ssize_t tee_write(void *c, const char *buf, size_t n)
 {
@@ -64,7 +70,7 @@ int json_error_finish(int code)
         je.cur[je.ncur] = '\0';
         memcpy(je.last, je.cur, je.ncur + 1);
     }
-    if (code != 0) {
+    if (code != 0 && !je.answered) {
         const char *msg = je.last[0] ? je.last : "failed";
         /* the message as the loaders print it, without the program's own prefix */
         if (strncmp(msg, "ecodrive: ", 10) == 0)

@@ -13,4 +13,8 @@ void json_error_start(int argc, char **argv);
 /* With code nonzero and --json given: print the error object on stdout. Returns code. */
 int json_error_finish(int code);
 
+/* The command's JSON object on stdout already says why it exits nonzero (`scores check
+ * --json`: {ok: false, problems}): no error object after it. */
+void json_error_answered(void);
+
 #endif
