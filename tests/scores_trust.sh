@@ -1,0 +1,113 @@
+#!/bin/sh
+# Issue 27, the desk that cannot be fooled, on stores made by real runs (a trainer's store, a
+# laptop's, and the laptop's forged copies):
+#  1. a forged reference: the laptop's plan_cache fuel × 3, the next flatout run scores 120;
+#     `scores check` names the run (reference), exit 1; import refuses the file naming it;
+#     the trainer's hash unchanged.  (Before: check ok, import took it.)
+#  2. a run hand-edited in sqlite3 (score 100, fuel penalty 0) is not re-signed by
+#     rename-driver there and back: check still names it (checksum), import refuses it.
+#     (Before: check ok after the renames, import took it.)  rescore does not re-judge it.
+#  5. check on a tampered store prints the run, what and why, exit 1, and --json.
+#     (Before: exit 1, nothing printed.)
+#  8. a deleted run is not brought back by the next import (counted), only with --undelete.
+#     (Before: it came back, no note.)
+#  A run copied under a new id: check names it as a duplicate of the original.
+#  Dates: a run dated 3 days ahead is named by check.
+set -u
+. tests/sh/lib.sh
+
+TR="$T/trainer.db" LAP="$T/laptop.db"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Ana --db "$TR"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Bea --db "$LAP"
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bea --json --db "$LAP"
+flat=$(jq -r .run_id "$T/out")
+flat_score=$(jq -r .score "$T/out")
+plan_l=$(jq -r .ref_fuel_l "$T/out")
+expect_rc 0 "$E" scores check --db "$LAP"
+has "ok: 2 runs"
+
+# --- 1. the forged reference
+cp "$LAP" "$T/forged.db"
+sqlite3 "$T/forged.db" "UPDATE plan_cache SET fuel_l = fuel_l * 3" || fail "sqlite3"
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bea --json --db "$T/forged.db"
+forged=$(jq -r .run_id "$T/out")
+fscore=$(jq -r .score "$T/out")
+echo "# forged cache: flatout scores $fscore (honest $flat_score, plan $plan_l l)"
+lt 100 "$fscore" || fail "the forged cache does not flatter the run ($fscore): the case shows nothing"
+expect_rc 1 "$E" scores check --db "$T/forged.db"
+has "run $forged: reference: its fuel reference"
+has "is not the plan for its line, stock and options here, $(printf '%.2f' "$plan_l") l"
+has "not sound: 1 problem"
+h0=$("$E" scores hash --db "$TR")
+expect_rc 1 "$E" scores import "$T/forged.db" --db "$TR"
+grep -q "id $forged): its fuel reference .* is not the plan" "$T/err" || fail "import does not name the forged run: $(cat "$T/err")"
+has "refused $T/forged.db: nothing imported from it"
+h1=$("$E" scores hash --db "$TR")
+[ "$h0" = "$h1" ] || fail "a refused import changed the trainer's store: $h0 -> $h1"
+
+# --- 2. a hand-edited run, then renamed there and back
+cp "$LAP" "$T/edited.db"
+sqlite3 "$T/edited.db" "UPDATE runs SET score = 100, fuel_penalty = 0 WHERE id = '$flat'" || fail "sqlite3"
+expect_rc 1 "$E" scores check --db "$T/edited.db"
+has "run $flat: checksum: its content does not match its checksum"
+expect_rc 0 "$E" scores rename-driver Bea Bea2 --db "$T/edited.db"
+grep -q "1 of them did not match their checksum" "$T/err" || fail "rename does not say it did not re-sign"
+expect_rc 0 "$E" scores rename-driver Bea2 Bea --db "$T/edited.db"
+expect_rc 1 "$E" scores check --db "$T/edited.db"
+has "run $flat: checksum: its content does not match its checksum"
+expect_rc 1 "$E" scores import "$T/edited.db" --db "$TR"
+grep -q "id $flat): its content does not match its checksum" "$T/err" || fail "import took the edited run: $(cat "$T/err")"
+h2=$("$E" scores hash --db "$TR")
+[ "$h0" = "$h2" ] || fail "a refused import changed the trainer's store"
+sed 's/^late_per_min = 3$/late_per_min = 6/' scores/policy.ini >"$T/strict.ini"
+expect_rc 1 "$E" scores rescore --policy "$T/strict.ini" --db "$T/edited.db"
+grep -q "1 run not re-judged" "$T/err" || fail "rescore re-judged (re-signed) the edited run: $(cat "$T/err")"
+expect_rc 1 "$E" scores check --db "$T/edited.db"
+has "run $flat: checksum"
+
+# --- 5. --json
+expect_rc 1 "$E" scores check --json --db "$T/edited.db"
+[ "$(jq -r '.ok' "$T/out")" = false ] || fail "check --json: ok is not false"
+[ "$(jq -r '.problems[0].run' "$T/out")" = "$flat" ] || fail "check --json does not name the run"
+[ "$(jq -r '.problems[0].what' "$T/out")" = checksum ] || fail "check --json: what"
+[ "$(wc -l <"$T/out")" = 1 ] || fail "check --json: more than one object on stdout"
+
+# --- a copy under a new id
+cp "$LAP" "$T/copy.db"
+new=abababababababababababababababab
+cols=$(sqlite3 "$T/copy.db" "SELECT group_concat(name, ',') FROM pragma_table_info('runs')")
+sel=$(echo "$cols" | sed "s/^id,/'$new',/; s/,id,/,'$new',/")
+tcols=$(sqlite3 "$T/copy.db" "SELECT group_concat(name, ',') FROM pragma_table_info('timing')")
+ecols=$(sqlite3 "$T/copy.db" "SELECT group_concat(name, ',') FROM pragma_table_info('events')")
+tsel=$(echo "$tcols" | sed "s/run_id/'$new'/")
+esel=$(echo "$ecols" | sed "s/run_id/'$new'/")
+sqlite3 "$T/copy.db" "INSERT INTO runs($cols) SELECT $sel FROM runs WHERE id='$flat';
+  INSERT INTO timing($tcols) SELECT $tsel FROM timing WHERE run_id='$flat';
+  INSERT INTO events($ecols) SELECT $esel FROM events WHERE run_id='$flat';" || fail "sqlite3 copy"
+expect_rc 1 "$E" scores check --db "$T/copy.db"
+has "run $new: duplicate: the same recorded content"
+has "as run $flat under another id"
+
+# --- clocks: a run dated 3 days ahead
+cp "$LAP" "$T/clock.db"
+ahead=$(date -u -d '+3 days 1 hour' +%Y-%m-%dT%H:%M:%S.000Z)
+sqlite3 "$T/clock.db" "UPDATE runs SET date = '$ahead' WHERE id = '$flat'" || fail "sqlite3"
+expect_rc 1 "$E" scores check --db "$T/clock.db"
+has "run $flat: date: $ahead is 3 days in the future"
+
+# --- 8. a deleted run stays deleted
+expect_rc 0 "$E" scores import "$LAP" --db "$TR"
+has "imported 2 runs"
+expect_rc 0 "$E" scores delete "$flat" --db "$TR"
+hd=$("$E" scores hash --db "$TR")
+expect_rc 0 "$E" scores import "$LAP" --db "$TR"
+has "imported 0 runs from $LAP, 1 already present, 1 skipped as deleted here"
+[ "$("$E" scores hash --db "$TR")" = "$hd" ] || fail "the deleted run came back"
+expect_rc 0 "$E" scores import "$LAP" --undelete --db "$TR"
+has "imported 1 run from $LAP, 1 already present, 1 of them deleted here before (--undelete)"
+expect_rc 0 "$E" scores show "$flat" --db "$TR"
+expect_rc 0 "$E" scores check --db "$TR"
+has "ok: 3 runs"
+
+[ "$fails" = 0 ] || exit 1
+echo "scores_trust: ok"
