@@ -286,3 +286,33 @@ int store_check(Store *st, EdError *err)
         ed_fail(err, st->path, 0, "%ld problem%s: %s%s", n, n == 1 ? "" : "s", b.msg, n > 3 ? ", …" : "");
     return 1;
 }
+
+int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err)
+{
+    *others = *unfinished = 0;
+    char oh[17];
+    store_options_hash(g->options, oh);
+    /* three counts over the runs_rank index alone (line, stock, options hash, policy, status):
+     * no run row is read */
+    DbStmt *s;
+    if (db_prepare(st->db,
+                   "SELECT (SELECT count(*) FROM runs WHERE line_hash=?1 AND stock_hash=?2),"
+                   " (SELECT count(*) FROM runs WHERE line_hash=?1 AND stock_hash=?2 AND options_hash=?3"
+                   " AND policy_hash=?4 AND status='finished'),"
+                   " (SELECT count(*) FROM runs WHERE line_hash=?1 AND stock_hash=?2 AND status!='finished')",
+                   &s) != 0)
+        return store_db_fail(st, err, "counting the runs not ranked");
+    db_bind_text(s, 1, g->line_hash);
+    db_bind_text(s, 2, g->stock_hash);
+    db_bind_text(s, 3, oh);
+    db_bind_text(s, 4, g->policy_hash);
+    int rc = db_step(s);
+    if (rc == DB_ROW) {
+        *others = (long)(db_column_int64(s, 0) - db_column_int64(s, 1));
+        *unfinished = (long)db_column_int64(s, 2);
+    }
+    db_finalize(s);
+    if (rc != DB_ROW)
+        return store_db_fail(st, err, "counting the runs not ranked");
+    return 0;
+}

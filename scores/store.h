@@ -351,6 +351,11 @@ typedef struct StoreGroup {
  * Returns 0 with *out (may be NULL when *n is 0), or -1 with err. */
 int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, EdError *err);
 
+/* The runs on g's line and stock that g's leaderboard does not rank (*others: unfinished, or
+ * in another group of options or policy) and, of them, the unfinished ones, counted on the
+ * ranking index (issue 27: no run is read).  0, or -1 with err. */
+int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err);
+
 /* The groups present on a line hash and stock hash: each options text and policy
  * hash with its counts of finished runs and of all runs, most finished runs first. */
 typedef struct StoreGroupCount {

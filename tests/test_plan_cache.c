@@ -374,14 +374,16 @@ static void test_store_keeps_its_own_table_and_the_score_is_the_same(void **stat
     assert_true(bits_equal(scored(&w, db, &third, &r3), s0));
     assert_int_equal(third.computed, 1);
 
-    /* the trainer imports the laptop's store, plan table and all: the runs come, the table not */
+    /* the trainer imports the laptop's store, plan table and all: the runs come, the table not;
+     * the trainer's own plan (issue 27: each run's reference is checked against it) is planned
+     * here and kept in its own table, one entry, whatever the laptop's held */
     Store *tr;
     assert_int_equal(store_open(&tr, other, &err), 0);
     long added, skipped;
     must(store_import(tr, db, &added, &skipped, &err), &err);
     assert_int_equal(count(tr, "SELECT count(*) FROM runs"), 4);
-    assert_int_equal(count(tr, "SELECT count(*) FROM sqlite_schema WHERE name = '" PLAN_CACHE_TABLE "'"), 0);
-    assert_int_equal(count(tr, "SELECT count(*) FROM sqlite_schema WHERE name = '" PLAN_CACHE_PTS_TABLE "'"), 0);
+    assert_int_equal(count(tr, "SELECT count(*) FROM " PLAN_CACHE_TABLE), 1);
+    assert_int_equal(count(tr, "SELECT count(*) FROM " PLAN_CACHE_TABLE " WHERE typeof(fuel_l) = 'real'"), 1);
     store_close(tr);
     unload(&w);
 }

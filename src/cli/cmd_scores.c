@@ -614,18 +614,29 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
         return store_failed(st, &err);
-    /* the runs on this line and stock that are not ranked, counted (and listed with --all) */
-    StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0};
-    if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
-        store_records_free(v, n);
-        return store_failed(st, &err);
-    }
+    /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
+     * whole line was read for it, 1.1-1.9 s and 386 MB at 10^5 runs), listed with --all */
     int others = 0, unfinished = 0;
-    for (int i = 0; i < nall; i++)
-        if (!in_group(&all[i], t)) {
-            others++;
-            unfinished += all[i].status != RUN_FINISHED;
+    if (a->all) {
+        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0};
+        if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
+            store_records_free(v, n);
+            return store_failed(st, &err);
         }
+        for (int i = 0; i < nall; i++)
+            if (!in_group(&all[i], t)) {
+                others++;
+                unfinished += all[i].status != RUN_FINISHED;
+            }
+    } else {
+        long o = 0, u = 0;
+        if (store_count_not_ranked(st, &g, &o, &u, &err) < 0) {
+            store_records_free(v, n);
+            return store_failed(st, &err);
+        }
+        others = (int)o;
+        unfinished = (int)u;
+    }
     if (a->json) {
         cJSON *o = target_json(t, 0, 1);
         cJSON *arr = cJSON_AddArrayToObject(o, "entries");
