@@ -292,26 +292,34 @@ int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *u
     *others = *unfinished = 0;
     char oh[17];
     store_options_hash(g->options, oh);
-    /* three counts over the runs_rank index alone (line, stock, options hash, policy, status):
-     * no run row is read */
+    /* over the runs_rank index alone (line, stock, options hash, policy, status): the ranges
+     * before and after the group's (options hash, policy hash, 'finished'), so only the runs
+     * not ranked are counted, never the group's own; no run row is read */
+#define LS "FROM runs WHERE line_hash=?1 AND stock_hash=?2 AND "
     DbStmt *s;
     if (db_prepare(st->db,
-                   "SELECT (SELECT count(*) FROM runs WHERE line_hash=?1 AND stock_hash=?2),"
-                   " (SELECT count(*) FROM runs WHERE line_hash=?1 AND stock_hash=?2 AND options_hash=?3"
-                   " AND policy_hash=?4 AND status='finished'),"
-                   " (SELECT count(*) FROM runs WHERE line_hash=?1 AND stock_hash=?2 AND status!='finished')",
+                   "SELECT sum(n), sum(u) FROM ("
+                   " SELECT count(*) AS n, sum(status != 'finished') AS u " LS "options_hash < ?3"
+                   " UNION ALL SELECT count(*), sum(status != 'finished') " LS "options_hash > ?3"
+                   " UNION ALL SELECT count(*), sum(status != 'finished') " LS "options_hash = ?3 AND policy_hash < ?4"
+                   " UNION ALL SELECT count(*), sum(status != 'finished') " LS "options_hash = ?3 AND policy_hash > ?4"
+                   " UNION ALL SELECT count(*), count(*) " LS "options_hash = ?3 AND policy_hash = ?4 AND status < 'finished'"
+                   " UNION ALL SELECT count(*), count(*) " LS "options_hash = ?3 AND policy_hash = ?4 AND status > 'finished')",
                    &s) != 0)
         return store_db_fail(st, err, "counting the runs not ranked");
+#undef LS
+    store_mmap(st, 0);
     db_bind_text(s, 1, g->line_hash);
     db_bind_text(s, 2, g->stock_hash);
     db_bind_text(s, 3, oh);
     db_bind_text(s, 4, g->policy_hash);
     int rc = db_step(s);
     if (rc == DB_ROW) {
-        *others = (long)(db_column_int64(s, 0) - db_column_int64(s, 1));
-        *unfinished = (long)db_column_int64(s, 2);
+        *others = (long)db_column_int64(s, 0);
+        *unfinished = (long)db_column_int64(s, 1);
     }
     db_finalize(s);
+    store_mmap(st, 1);
     if (rc != DB_ROW)
         return store_db_fail(st, err, "counting the runs not ranked");
     return 0;

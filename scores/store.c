@@ -611,6 +611,9 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
 {
     *out = NULL;
     *n = 0;
+    /* read, not mapped (issue 27): each of the ~2 seeks a driver faults in the kernel's 64 KB
+     * around its page through the 256 MB map, 28 MB of a 10^5-run store for 200 drivers */
+    store_mmap(st, 0);
     char cols[2048], inner[2048], sql[8192];
     run_cols_sql(cols, sizeof cols, "r.", 0, 0);
     /* A skip-scan over runs_rank: the next driver after d.driver is one index
@@ -659,6 +662,7 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
     db_bind_text(s, 4, g->policy_hash ? g->policy_hash : "");
     int rc = collect_runs(st, s, out, n, err);
     db_finalize(s);
+    store_mmap(st, 1);
     return rc;
 }
 
@@ -768,6 +772,11 @@ static void file_pragma(Store *st, const char *sql)
 {
     if (!db_server(st->db))
         db_exec(st->db, sql);
+}
+
+void store_mmap(Store *st, int on)
+{
+    file_pragma(st, on ? "PRAGMA mmap_size=268435456" : "PRAGMA mmap_size=0");
 }
 
 int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRunFn fn, void *ctx, EdError *err)

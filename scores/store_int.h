@@ -41,6 +41,11 @@ double store_col_num(DbStmt *s, int i);
 /* The one integer sql gives (its first row's first column) into *out. 0, or -1 (db_errmsg). */
 int store_count_of(Db *db, const char *sql, long *out);
 
+/* SQLite's memory map of the file on (256 MB, as store_open sets it) or off (reads through the
+ * page cache, ~2 MB): a command touching scattered pages of a big store maps 64 KB around each
+ * (kernel fault-around), all counted in its memory.  Nothing on a server. */
+void store_mmap(Store *st, int on);
+
 /* The Store's connection (db.h). */
 Db *store_dbh(Store *st);
 /* store_run_checksum over a Db (either back-end). */
