@@ -7,6 +7,7 @@
 #include "../src/fnv.h"
 #include "schema.h"
 
+#include <math.h>
 #include <sqlite3.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -23,12 +24,132 @@ static void fnv_str(uint64_t *h, const char *s)
     fnv(h, s, strlen(s));
 }
 
+/* ---- "%.17g" without printf (issue 27: printf's exact conversion was half of `scores hash`,
+ * 3 of its 6.7 s on 10^5 runs).  The same text as printf for every double: integers below 2^53
+ * by their digits; others with 10^-4 <= |v| < 10^17 as m·2^q·10^k, exact in 128 bits, rounded
+ * half to even as printf rounds; anything else (and any doubt) asks printf.  Checked against
+ * printf on 3·10^7 values (tests/test_scores.c: 10^6 of them). */
+static char *put_u64(char *p, uint64_t u)
+{
+    char tmp[24];
+    int n = 0;
+    do {
+        tmp[n++] = (char)('0' + u % 10);
+        u /= 10;
+    } while (u);
+    while (n)
+        *p++ = tmp[--n];
+    return p;
+}
+
+static const uint64_t pow10_u64[20] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 1000000ULL, 10000000ULL,
+    100000000ULL, 1000000000ULL, 10000000000ULL, 100000000000ULL, 1000000000000ULL, 10000000000000ULL,
+    100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL, 100000000000000000ULL,
+    1000000000000000000ULL, 10000000000000000000ULL};
+
+int store_fmt_g17(char *buf, double v)
+{
+    if (v == 0)
+        return (int)strlen(strcpy(buf, signbit(v) ? "-0" : "0"));
+    if (!isfinite(v))
+        return snprintf(buf, 32, "%.17g", v);
+    char *p = buf;
+    double a = fabs(v);
+    if (a < 9007199254740992.0 && a == floor(a)) { /* an integer below 2^53: its digits */
+        if (v < 0)
+            *p++ = '-';
+        p = put_u64(p, (uint64_t)a);
+        *p = '\0';
+        return (int)(p - buf);
+    }
+    int e2;
+    double fr = frexp(a, &e2); /* a = fr * 2^e2, fr in [0.5, 1) */
+    uint64_t m = (uint64_t)ldexp(fr, 53); /* a = m * 2^(e2-53) */
+    int q = e2 - 53;
+    /* the decimal exponent: 10^e <= a < 10^(e+1) */
+    /* the decimal exponent: an estimate from the binary one, set right against the powers
+     * (a wrong e is caught below: D then has 16 or 18 digits, and printf is asked) */
+    static const double p10[] = {1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8,
+                                 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18};
+    int e = (int)floor((e2 - 1) * 0.30102999566398120);
+    if (e < -5 || e > 17)
+        return snprintf(buf, 32, "%.17g", v);
+    if (a >= p10[e + 1 + 5])
+        e++;
+    else if (a < p10[e + 5])
+        e--;
+    int k = 16 - e; /* D = round(a * 10^k), 17 digits */
+    if (e < -4 || e > 16 || k > 22 || q > 0 || q < -127)
+        return snprintf(buf, 32, "%.17g", v);
+    /* a * 10^k = m * 10^k * 2^q exactly, as a 128-bit integer shifted right by -q */
+    unsigned __int128 x = (unsigned __int128)m;
+    int kk = k;
+    while (kk > 0) {
+        int step = kk > 19 ? 19 : kk;
+        x *= pow10_u64[step];
+        kk -= step;
+    }
+    int sh = -q;
+    unsigned __int128 ip, rem, half;
+    if (sh >= 128) {
+        return snprintf(buf, 32, "%.17g", v);
+    } else if (sh == 0) {
+        ip = x;
+        rem = 0;
+        half = 1; /* no fraction */
+    } else {
+        /* x may be up to 53 + 73 bits: within 128 */
+        ip = x >> sh;
+        rem = x & ((((unsigned __int128)1) << sh) - 1);
+        half = ((unsigned __int128)1) << (sh - 1);
+    }
+    uint64_t D = (uint64_t)ip;
+    if (sh > 0 && (rem > half || (rem == half && (D & 1))))
+        D++;
+    if (D >= pow10_u64[17]) { /* rounded up to 10^17: one more decimal place */
+        return snprintf(buf, 32, "%.17g", v); /* rare: leave it to printf */
+    }
+    if (D < pow10_u64[16]) /* e was one too high */
+        return snprintf(buf, 32, "%.17g", v);
+    /* 17 digits of D with the decimal point after digit e+1 (e >= 0) or 0.000 before (e < 0) */
+    char dig[18];
+    for (int i = 16; i >= 0; i--) {
+        dig[i] = (char)('0' + D % 10);
+        D /= 10;
+    }
+    int nd = 17;
+    while (nd > 1 && dig[nd - 1] == '0')
+        nd--;
+    if (v < 0)
+        *p++ = '-';
+    if (e >= 0) {
+        for (int i = 0; i <= e && i < 17; i++)
+            *p++ = i < nd ? dig[i] : '0';
+        if (nd > e + 1) {
+            *p++ = '.';
+            for (int i = e + 1; i < nd; i++)
+                *p++ = dig[i];
+        }
+    } else {
+        *p++ = '0';
+        *p++ = '.';
+        for (int i = -1; i > e; i--)
+            *p++ = '0';
+        for (int i = 0; i < nd; i++)
+            *p++ = dig[i];
+    }
+    *p = '\0';
+    return (int)(p - buf);
+}
+
 /* <tag><len>:<bytes>; for text and blobs */
 static void hash_sized(uint64_t *h, char tag, const void *p, int n)
 {
-    char buf[32];
-    snprintf(buf, sizeof buf, "%c%d:", tag, n);
-    fnv_str(h, buf);
+    char buf[32], *q = buf;
+    *q++ = tag;
+    q = put_u64(q, (uint64_t)(n < 0 ? 0 : n));
+    *q++ = ':';
+    fnv(h, buf, (size_t)(q - buf));
     if (p)
         fnv(h, p, (size_t)n);
     fnv_str(h, ";");
@@ -42,14 +163,27 @@ static void hash_value(uint64_t *h, DbStmt *s, int i)
     case DB_NULL:
         fnv_str(h, "N;");
         break;
-    case DB_INTEGER:
-        snprintf(buf, sizeof buf, "I%lld;", (long long)db_column_int64(s, i));
-        fnv_str(h, buf);
+    case DB_INTEGER: {
+        long long v = (long long)db_column_int64(s, i);
+        char *p = buf;
+        *p++ = 'I';
+        if (v < 0) {
+            *p++ = '-';
+            p = put_u64(p, (uint64_t)0 - (uint64_t)v);
+        } else {
+            p = put_u64(p, (uint64_t)v);
+        }
+        *p++ = ';';
+        fnv(h, buf, (size_t)(p - buf));
         break;
-    case DB_FLOAT:
-        snprintf(buf, sizeof buf, "F%.17g;", db_column_double(s, i));
-        fnv_str(h, buf);
+    }
+    case DB_FLOAT: {
+        buf[0] = 'F';
+        int k = store_fmt_g17(buf + 1, db_column_double(s, i));
+        buf[1 + k] = ';';
+        fnv(h, buf, (size_t)k + 2);
         break;
+    }
     case DB_TEXT: {
         const void *t = db_column_text(s, i); /* the bytes before their length, as SQLite asks */
         hash_sized(h, 'T', t, db_column_bytes(s, i));
@@ -196,13 +330,18 @@ int store_content_hash(Store *st, char out[17], EdError *err)
     snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
     uint64_t h = ED_FNV_OFFSET;
     fnv_str(&h, head);
-    /* one read transaction: a consistent snapshot even while others write */
-    if (db_exec(st->db, "BEGIN") != 0)
+    /* one read transaction: a consistent snapshot even while others write; read, not mapped
+     * (every page of the store would count in the process: 278 MB on 10^5 runs) */
+    store_mmap(st, 0);
+    if (db_exec(st->db, "BEGIN") != 0) {
+        store_mmap(st, 1);
         return store_db_fail(st, err, "hashing the store");
+    }
     int rc = store_hash_content(st->db, NULL, &h);
     if (rc < 0)
         store_db_fail(st, err, "hashing the store");
     db_exec(st->db, "COMMIT");
+    store_mmap(st, 1);
     if (rc < 0)
         return -1;
     store_hash_hex((unsigned long long)h, out);

@@ -46,6 +46,9 @@ int store_count_of(Db *db, const char *sql, long *out);
  * (kernel fault-around), all counted in its memory.  Nothing on a server. */
 void store_mmap(Store *st, int on);
 
+/* printf's "%.17g" of v into buf (at least 32 bytes), fast (hash.c); returns its length. */
+int store_fmt_g17(char *buf, double v);
+
 /* The Store's connection (db.h). */
 Db *store_dbh(Store *st);
 /* store_run_checksum over a Db (either back-end). */

@@ -1533,9 +1533,49 @@ static void test_server_sql_and_uri(void **state)
     assert_false(db_is_server("/tmp/postgres:/x.db"));
 }
 
+/* The content hash's "%.17g" without printf (scores/hash.c, issue 27) writes printf's text for
+ * every double: 10^6 values of five kinds (random bit patterns, decimals, binary fractions,
+ * signed tenths, a log-uniform spread over 10^-13 … 10^13), zeros of both signs. */
+int store_fmt_g17(char *buf, double v);
+static void test_fmt_g17_is_printf(void **state)
+{
+    (void)state;
+    uint64_t x = 88172645463325252ULL;
+    long bad = 0, n = 0;
+    for (long i = 0; i < 1000000; i++) {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        uint64_t y = x * 2685821657736338717ULL;
+        double v;
+        switch (i % 5) {
+        case 0: memcpy(&v, &x, sizeof v); break;
+        case 1: v = (double)(y % 100000000) / pow(10, (double)(x % 12)); break;
+        case 2: v = ldexp((double)(y >> 11), -(int)(x % 80)); break;
+        case 3: v = (double)(y % 1000000) * 0.1 - 50000; break;
+        default: v = (x & 1 ? -1 : 1) * exp((double)(y % 6000) / 100.0 - 30); break;
+        }
+        if (i % 1000 == 7)
+            v = i % 2 ? 0.0 : -0.0;
+        if (!isfinite(v))
+            continue;
+        char a[64], b[64];
+        snprintf(a, sizeof a, "%.17g", v);
+        int k = store_fmt_g17(b, v);
+        n++;
+        if (strcmp(a, b) != 0 || k != (int)strlen(a)) {
+            if (bad++ < 5)
+                print_message("%a: printf %s, store_fmt_g17 %s\n", v, a, b);
+        }
+    }
+    assert_true(n > 900000);
+    assert_int_equal(bad, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fmt_g17_is_printf),
         cmocka_unit_test(test_record_real_run_round_trips),
         cmocka_unit_test(test_names_with_quotes_and_accents_round_trip),
         cmocka_unit_test(test_driver_names_have_one_form),
