@@ -116,6 +116,42 @@ static int stored_checksum_ok(Store *st, const char *id)
     return store_run_verified(st->db, id, has ? sum : NULL);
 }
 
+/* r (read in full, its checksum verified) re-judged under p against its stored reference: its
+ * judgement now kept as its next past judgement, the new one written, its checksum signed again.
+ * keep / judge: keep_sql / judge_sql prepared.  res (may be NULL) counts ref_kept and no_ref.
+ * 0, or -1 (SQL error; the caller rolls back). */
+static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *now, DbStmt *keep, DbStmt *judge,
+                   RescoreResult *res)
+{
+    ScoreRef ref;
+    ed_strlcpy(ref.kind, r->parts.ref_kind[0] ? r->parts.ref_kind : "none", sizeof ref.kind);
+    ref.fuel_l = r->parts.ref_fuel_l;
+    if (res && !ref_fits(p->reference, ref.kind))
+        res->ref_kept++;
+    if (res && r->status == RUN_FINISHED && !(ref.fuel_l > 0))
+        res->no_ref++;
+    score_run(p, r, &ref);
+    const ScoreParts *q = &r->parts;
+    db_bind_text(keep, 1, r->id);
+    db_bind_text(keep, 2, now);
+    db_bind_text(judge, 1, r->id);
+    db_bind_int(judge, 2, r->on_time);
+    bind_num(judge, 3, q->score);
+    db_bind_text(judge, 4, q->policy_hash);
+    db_bind_text(judge, 5, p->json);
+    const double parts[] = {q->fuel_bonus,        q->fuel_penalty,    q->late_penalty, q->early_penalty,
+                            q->overspeed_penalty, q->braking_penalty, q->stop_penalty, q->missed_penalty,
+                            q->unreached_penalty, q->unfinished_penalty};
+    for (int k = 0; k < 10; k++)
+        bind_num(judge, 6 + k, parts[k]);
+    char sum[17];
+    if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum_db(st->db, r->id, sum) != 0)
+        return -1;
+    db_bind_text(st->set_checksum, 1, sum);
+    db_bind_text(st->set_checksum, 2, r->id);
+    return store_step_done(st->set_checksum);
+}
+
 int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
 {
     memset(res, 0, sizeof *res);
@@ -169,39 +205,11 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         ed_strlcpy(c.driver, r.driver, sizeof c.driver);
         ed_strlcpy(c.old_policy_hash, r.parts.policy_hash, sizeof c.old_policy_hash);
         c.old_score = r.parts.score;
-        ScoreRef ref;
-        ed_strlcpy(ref.kind, r.parts.ref_kind[0] ? r.parts.ref_kind : "none", sizeof ref.kind);
-        ref.fuel_l = r.parts.ref_fuel_l;
-        if (!ref_fits(p->reference, ref.kind))
-            res->ref_kept++;
-        if (r.status == RUN_FINISHED && !(ref.fuel_l > 0))
-            res->no_ref++;
-        score_run(p, &r, &ref);
+        if (rejudge(st, &r, p, now, keep, judge, res) < 0) {
+            rollback_fail(st, err, "rescoring a run");
+            goto fail;
+        }
         c.new_score = r.parts.score;
-        const ScoreParts *q = &r.parts;
-        db_bind_text(keep, 1, r.id);
-        db_bind_text(keep, 2, now);
-        db_bind_text(judge, 1, r.id);
-        db_bind_int(judge, 2, r.on_time);
-        bind_num(judge, 3, q->score);
-        db_bind_text(judge, 4, q->policy_hash);
-        db_bind_text(judge, 5, p->json);
-        const double parts[] = {q->fuel_bonus,        q->fuel_penalty,    q->late_penalty, q->early_penalty,
-                                q->overspeed_penalty, q->braking_penalty, q->stop_penalty, q->missed_penalty,
-                                q->unreached_penalty, q->unfinished_penalty};
-        for (int k = 0; k < 10; k++)
-            bind_num(judge, 6 + k, parts[k]);
-        char sum[17];
-        if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum_db(st->db, r.id, sum) != 0) {
-            rollback_fail(st, err, "rescoring a run");
-            goto fail;
-        }
-        db_bind_text(st->set_checksum, 1, sum);
-        db_bind_text(st->set_checksum, 2, r.id);
-        if (store_step_done(st->set_checksum) < 0) {
-            rollback_fail(st, err, "rescoring a run");
-            goto fail;
-        }
         store_record_free(&r);
         if (res->nchanges == cap) {
             cap = cap ? 2 * cap : 64;
@@ -214,6 +222,11 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
             res->changes = nv;
         }
         res->changes[res->nchanges++] = c;
+    }
+    /* the whole store re-judged: its policy from now on (leaderboards by default, imports) */
+    if (!line_id && store_policy_set(st, p, now) < 0) {
+        rollback_fail(st, err, "keeping the store's policy");
+        goto fail;
     }
     if (db_exec(st->db, "COMMIT") != 0) {
         rollback_fail(st, err, "committing the rescore");
@@ -438,4 +451,64 @@ int store_rename_driver_v(Store *st, const char *old_name, const char *new_name,
     if (unverified)
         *unverified = bad;
     return 0;
+}
+
+/* ---- the store's policy (issue 27) ---- */
+
+int store_policy_set(Store *st, const ScorePolicy *p, const char *date)
+{
+    DbStmt *q;
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_POLICY_TABLE " (k INTEGER PRIMARY KEY CHECK (k = 1),"
+                            " policy TEXT NOT NULL, policy_hash TEXT NOT NULL, source TEXT, date TEXT NOT NULL)") != 0
+        || db_prepare(st->db, "INSERT INTO " STORE_POLICY_TABLE "(k, policy, policy_hash, source, date)"
+                              " VALUES (1, ?1, ?2, ?3, ?4) ON CONFLICT(k) DO UPDATE SET policy=excluded.policy,"
+                              " policy_hash=excluded.policy_hash, source=excluded.source, date=excluded.date",
+                      &q) != 0)
+        return -1;
+    db_bind_text(q, 1, p->json);
+    db_bind_text(q, 2, p->hash);
+    db_bind_text(q, 3, p->path[0] ? p->path : "built-in defaults");
+    db_bind_text(q, 4, date);
+    int ok = db_step(q) == DB_DONE;
+    db_finalize(q);
+    return ok ? 0 : -1;
+}
+
+int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32])
+{
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT policy, source, date FROM " STORE_POLICY_TABLE " WHERE k = 1", &q) != 0)
+        return 0; /* no table: never rescored as a whole */
+    int rc = db_step(q), found = 0;
+    if (rc == DB_ROW && db_column_text(q, 0) && score_policy_from_json(p, db_column_text(q, 0)) == 0) {
+        found = 1;
+        if (source)
+            ed_strlcpy(source, db_column_text(q, 1) ? db_column_text(q, 1) : "", n);
+        if (date)
+            ed_strlcpy(date, db_column_text(q, 2) ? db_column_text(q, 2) : "", 32);
+    }
+    db_finalize(q);
+    return rc == DB_ROW || rc == DB_DONE ? found : -1;
+}
+
+int store_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err)
+{
+    char now[32];
+    iso_now(now);
+    DbStmt *keep = NULL, *judge = NULL;
+    RunRecord r;
+    memset(&r, 0, sizeof r);
+    int got = store_get_run(st, id, &r, err);
+    if (got <= 0)
+        return got == 0 ? ed_fail(err, st->path, 0, "run %.32s not found to re-judge", id) : -1;
+    int rc = -1;
+    if (db_prepare(st->db, keep_sql, &keep) == 0 && db_prepare(st->db, judge_sql, &judge) == 0
+        && rejudge(st, &r, p, now, keep, judge, NULL) == 0)
+        rc = 0;
+    else
+        store_db_fail(st, err, "re-judging an imported run");
+    db_finalize(keep);
+    db_finalize(judge);
+    store_record_free(&r);
+    return rc;
 }

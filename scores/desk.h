@@ -45,6 +45,19 @@ typedef struct RescoreResult {
 int  store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err);
 void desk_rescore_free(RescoreResult *res);
 
+/* The store's policy (issue 27): set by a rescore of the whole store (store_rescore without a
+ * line), kept in STORE_POLICY_TABLE (no part of the schema version or of the content hash).
+ * The leaderboard, history and report judge by it by default (unless --policy, --policy-hash or
+ * $ECODRIVE_POLICY), and import re-judges a run judged under another policy under it (its
+ * laptop judgement kept as a past judgement).  get: 1 with *p (source: the file it came from,
+ * date: when), 0 when the store has none, -1 on error.  set: 0 or -1 (in the caller's
+ * transaction).  store_rejudge_run: run id re-judged under p as store_rescore does (in the
+ * caller's transaction); 0 or -1 with err. */
+#define STORE_POLICY_TABLE "store_policy"
+int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32]);
+int store_policy_set(Store *st, const ScorePolicy *p, const char *date);
+int store_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err);
+
 /* One past judgement of a run (oldest first). */
 typedef struct Judgement {
     int    seq;

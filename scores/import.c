@@ -7,6 +7,7 @@
 #include "store_int.h"
 
 #include "../src/fnv.h"
+#include "desk.h"
 #include "import_check.h"
 #include "ref_check.h"
 #include "schema.h"
@@ -454,6 +455,8 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     long added_v = 0, skipped_v = 0, *added = &added_v, *skipped = &skipped_v;
     RefCheck refc;
     ref_check_init(&refc, st);
+    ScorePolicy spol;
+    int has_pol = store_policy_get(st, &spol, NULL, 0, NULL) == 1;
     sqlite3 *o = NULL;
     Db *od = NULL; /* o, for the hashes */
     sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL;
@@ -647,6 +650,14 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
                 goto fail;
             }
             res->undeleted++;
+        }
+        /* judged under another policy than the store's (a laptop's): judged under the store's
+         * now, the laptop's judgement kept as its past one */
+        const char *rpol = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "policy"));
+        if (has_pol && (!rpol || strcmp(rpol, spol.json) != 0)) {
+            if (store_rejudge_run(st, id, &spol, err) < 0)
+                goto fail;
+            res->rejudged++;
         }
         (*added)++;
     }

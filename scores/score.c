@@ -7,6 +7,7 @@
 #include "../src/line.h"
 #include "../src/setup.h"
 
+#include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -101,6 +102,35 @@ void score_policy_json(ScorePolicy *p)
     if (len < cap)
         snprintf(b + len, cap - len, "%s}", sec ? "}" : "");
     store_hash_hex(ed_fnv1a(ED_FNV_OFFSET, p->json, strlen(p->json)), p->hash);
+}
+
+int score_policy_from_json(ScorePolicy *p, const char *json)
+{
+    ScorePolicy q;
+    score_policy_default(&q);
+    IniKey keys[POLICY_NKEYS];
+    int n = policy_keys(&q, keys);
+    cJSON *o = cJSON_Parse(json);
+    int bad = !cJSON_IsObject(o);
+    for (int i = 0; i < n && !bad; i++) {
+        const cJSON *v = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(o, keys[i].section),
+                                                          keys[i].key);
+        if (keys[i].type == INI_STR && cJSON_IsString(v))
+            ed_strlcpy(keys[i].dst, v->valuestring, keys[i].dst_size);
+        else if (keys[i].type == INI_NUM && cJSON_IsNumber(v))
+            *(double *)keys[i].dst = v->valuedouble;
+        else
+            bad = 1;
+    }
+    cJSON_Delete(o);
+    if (bad)
+        return -1;
+    score_policy_json(&q);
+    if (strcmp(q.json, json) != 0) /* read back exactly, or it is not this policy */
+        return -1;
+    ed_strlcpy(q.path, "", sizeof q.path);
+    *p = q;
+    return 0;
 }
 
 int score_policy_load(ScorePolicy *p, const char *path, EdError *err)

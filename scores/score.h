@@ -56,6 +56,10 @@ void score_policy_default(ScorePolicy *p);
  * numbers in their shortest exact form) and p->hash from p's values. */
 void score_policy_json(ScorePolicy *p);
 
+/* p from a policy's canonical JSON (p->json as score_policy_json writes it; a run's stored
+ * `policy`).  0, or -1 when json is not exactly such a text. */
+int score_policy_from_json(ScorePolicy *p, const char *json);
+
 /* Load a policy file (keys as above; a missing key keeps its default; an unknown
  * key or a value out of range is an error).  Returns 0, or -1 with FILE:LINE err. */
 int score_policy_load(ScorePolicy *p, const char *path, EdError *err);

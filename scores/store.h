@@ -328,6 +328,7 @@ typedef struct StoreImportResult {
     long undeleted;           /* of added: deleted here before (undelete) */
     long refs_checked;        /* plan references compared with the plan here */
     long refs_unchecked;      /* plan references whose line or stock is not here */
+    long rejudged;            /* of added: re-judged under the store's policy (desk.h) */
 } StoreImportResult;
 int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
                     EdError *err);

@@ -13,6 +13,8 @@
 #     (Before: it came back, no note.)
 #  A run copied under a new id: check names it as a duplicate of the original.
 #  Dates: a run dated 3 days ahead is named by check.
+#  4. after `rescore` of the whole store the default leaderboard is the store's policy's, and
+#     an imported laptop run is re-judged under it. (Before: empty, and a group of its own.)
 set -u
 . tests/sh/lib.sh
 
@@ -108,6 +110,28 @@ has "imported 1 run from $LAP, 1 already present, 1 of them deleted here before 
 expect_rc 0 "$E" scores show "$flat" --db "$TR"
 expect_rc 0 "$E" scores check --db "$TR"
 has "ok: 3 runs"
+
+# --- 4. after a rescore of the whole store the leaderboard follows the store's policy, and a
+#     laptop's later run imported is judged under it (before: an empty leaderboard, and the
+#     laptop's run in a group of its own)
+R4="$T/rescored.db"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Ana --db "$R4"
+expect_rc 0 "$E" scores rescore --policy "$T/strict.ini" --db "$R4"
+strict=$(sed -n 's/.*(policy \([0-9a-f]*\)); .*/\1/p' "$T/out")
+has "policy $strict is now this store's"
+expect_rc 0 "$E" scores leaderboard --line demo --db "$R4"
+has "judged by policy $strict (the store's policy since \`scores rescore --policy $T/strict.ini\`"
+has "   1  Ana"
+expect_rc 0 "$E" scores import "$LAP" --db "$R4"
+has "imported 2 runs from $LAP, 0 already present, 2 re-judged under this store's policy"
+expect_rc 0 "$E" scores leaderboard --line demo --json --db "$R4"
+[ "$(jq -r '.entries | length' "$T/out")" = 2 ] || fail "after import: not Ana and Bea on the store's leaderboard"
+[ "$(jq -r .policy_hash "$T/out")" = "$strict" ] || fail "the leaderboard is not the store's policy's"
+expect_rc 0 "$E" run --line demo --driver-model flatout --policy "$T/strict.ini" --json
+want=$(jq -r .score "$T/out")
+got=$("$E" scores show "$flat" --json --db "$R4" | jq -r .score)
+[ "$got" = "$want" ] || fail "the imported run re-judged scores $got, a run recorded under the policy $want"
+expect_rc 0 "$E" scores check --db "$R4"
 
 [ "$fails" = 0 ] || exit 1
 echo "scores_trust: ok"

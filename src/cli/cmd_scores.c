@@ -497,6 +497,16 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
         long moved;
         EdError err;
         store_rekey_hashes(*st, t->hashes[0], t->hashes[1], t->hashes[2], t->hashes[3], &moved, &err);
+        /* a store rescored as a whole judges by its policy (issue 27: after `rescore` the default
+         * leaderboard was empty), unless the command names one */
+        const char *env = getenv("ECODRIVE_POLICY");
+        ScorePolicy sp;
+        char src[400], when[32];
+        if (!a->policy && !a->policy_hash && !(env && *env) && store_policy_get(*st, &sp, src, sizeof src, when) == 1) {
+            ed_strlcpy(t->policy_hash, sp.hash, sizeof t->policy_hash);
+            snprintf(t->policy_from, sizeof t->policy_from, "the store's policy since `scores rescore --policy %.300s`, %.10s",
+                     src, when);
+        }
     }
     return ED_GO_ON;
 }

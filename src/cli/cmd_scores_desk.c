@@ -117,6 +117,10 @@ EdStatus scores_sub_rescore(int argc, char **argv)
     }
     printf("rescored %ld run%s under %s (policy %s); %ld already judged under it, unchanged\n", res.nchanges,
            res.nchanges == 1 ? "" : "s", a.policy, pol.hash, res.unchanged);
+    if (!line)
+        printf("policy %s is now this store's: leaderboards, history and reports judge by it unless --policy, "
+               "--policy-hash or $ECODRIVE_POLICY say otherwise, and imported runs are re-judged under it\n",
+               pol.hash);
     if (res.ref_kept)
         printf("note: %ld run%s judged against %s stored fuel reference, not the '%s' the policy asks for "
                "(a reference is not recomputed)\n",
@@ -330,6 +334,8 @@ EdStatus scores_sub_import(int argc, char **argv)
                    r.deleted_skipped == 1 ? "it" : "them");
         if (r.undeleted)
             printf(", %ld of them deleted here before (--undelete)", r.undeleted);
+        if (r.rejudged)
+            printf(", %ld re-judged under this store's policy", r.rejudged);
         printf("\n");
         if (r.refs_unchecked)
             printf("note: %ld run%s scored against the plan not checked against it: %s line or stock is not on this "

@@ -1,0 +1,83 @@
+#!/bin/sh
+# make bench (issue 27): the trainer's desk as a trainer feels it — each command run as a user
+# runs it, process start included, wall time and peak RSS of the whole process
+# (/usr/bin/time -f '%e %M'), the first run and the median of the repeats — on 10^5 runs (200
+# drivers, all on demo: bench/report_store.sh DB 50000), in SQLite and on a PostgreSQL server
+# (the same rows copied in with psql; tests/sh/pg_cluster.sh).  Beside it the process start
+# alone (`scores leaderboard --help`) and the leaderboard's inner query (ecodrive-bench scores,
+# printed by make bench before this).  Targets: leaderboard <= 50 ms and <= 30 MB, hash <= 1 s,
+# report of the line <= 1 s.  A figure, never a stop of make bench (exit 0).
+# DESK_STORE=FILE keeps the generated store between runs (it takes ~1 min to make).
+REL=${REL:-build/rel}
+E=$REL/ecodrive
+REPEAT=${REPEAT:-5}
+T=$(mktemp -d /tmp/ecodrive-desk-bench-XXXXXX)
+export XDG_CACHE_HOME="$T/cache"
+DB=${DESK_STORE:-$T/desk.db}
+if [ ! -e "$DB" ]; then
+    ECODRIVE=$E sh bench/report_store.sh "$DB" 50000 >/dev/null || { echo "desk: cannot make the store" >&2; exit 0; }
+fi
+echo "desk: load $(cut -d' ' -f1-3 /proc/loadavg), $(sqlite3 "$DB" 'SELECT count(*) FROM runs') runs in $DB"
+
+# timed LABEL CMD...: first run, then REPEAT more; prints wall and peak RSS
+timed() {
+    label=$1
+    shift
+    /usr/bin/time -f '%e %M' -o "$T/t" "$@" >/dev/null 2>"$T/err" || { echo "desk: $label failed: $(head -c 200 "$T/err")"; return; }
+    first=$(cat "$T/t")
+    : >"$T/all"
+    k=0
+    while [ $k -lt "$REPEAT" ]; do
+        /usr/bin/time -f '%e %M' -o "$T/t" "$@" >/dev/null 2>&1
+        cat "$T/t" >>"$T/all"
+        k=$((k + 1))
+    done
+    med=$(sort -n "$T/all" | awk -v n="$REPEAT" 'NR == int((n + 1) / 2) { print }')
+    echo "$first" "$med" | awk -v l="$label" '{ printf "desk: %-34s first %6.0f ms %5.1f MB; repeated (median of %d) %6.0f ms %5.1f MB\n", l, $1 * 1000, $2 / 1024, '"$REPEAT"', $3 * 1000, $4 / 1024 }'
+}
+
+timed "process start (--help)" "$E" scores leaderboard --help
+timed "leaderboard --line demo" "$E" scores leaderboard --line demo --db "$DB"
+timed "leaderboard --line demo --json" "$E" scores leaderboard --line demo --json --db "$DB"
+timed "history --driver 'driver 007'" "$E" scores history --driver "driver 007" --db "$DB"
+REPEAT=1 timed "hash" "$E" scores hash --db "$DB"
+REPEAT=1 timed "report --line demo --driver 'driver 007'" "$E" scores report --line demo --driver "driver 007" --db "$DB"
+REPEAT=1 timed "report --line demo (every driver)" "$E" scores report --line demo --db "$DB"
+
+# the same rows on a server
+. tests/sh/pg_cluster.sh
+if ! pg_start; then
+    echo "desk (PostgreSQL): not measured: cannot start a PostgreSQL server"
+    rm -rf "$T"
+    exit 0
+fi
+"$E" scores leaderboard --line demo --db "$PG_URI" >/dev/null 2>&1 # the schema
+PSQL="$PG_BIN/psql"
+cols=$(sqlite3 "$DB" "SELECT group_concat(name, ',') FROM pragma_table_info('runs')")
+sel=$(echo "$cols" | sed 's/\btrace\b/hex(trace)/')
+sqlite3 -csv "$DB" "SELECT $sel FROM runs" >"$T/runs.csv"
+sqlite3 -csv "$DB" "SELECT * FROM timing" >"$T/timing.csv"
+sqlite3 -csv "$DB" "SELECT * FROM events" >"$T/events.csv"
+chmod 644 "$T"/*.csv
+chmod 755 "$T"
+scols=$(echo "$cols" | sed 's/\btrace\b/trace_hex/')
+pg_as "$PSQL" -q -d "$PG_URI" -v ON_ERROR_STOP=1 <<EOF >/dev/null 2>"$T/psql.err" || { echo "desk (PostgreSQL): loading failed: $(head -c 300 "$T/psql.err")"; pg_stop; rm -rf "$T"; exit 0; }
+CREATE TEMP TABLE r AS SELECT * FROM runs WHERE false;
+ALTER TABLE r DROP COLUMN trace;
+ALTER TABLE r ADD COLUMN trace_hex text;
+\copy r($scols) FROM '$T/runs.csv' CSV
+INSERT INTO runs($cols) SELECT $(echo "$cols" | sed "s/\btrace\b/decode(trace_hex, 'hex')/") FROM r;
+\copy timing FROM '$T/timing.csv' CSV
+\copy events FROM '$T/events.csv' CSV
+ANALYZE;
+EOF
+echo "desk (PostgreSQL): $(pg_as "$PSQL" -tA -d "$PG_URI" -c 'SELECT count(*) FROM runs') runs copied in"
+timed "PG leaderboard --line demo" "$E" scores leaderboard --line demo --db "$PG_URI"
+timed "PG history --driver 'driver 007'" "$E" scores history --driver "driver 007" --db "$PG_URI"
+REPEAT=1 timed "PG hash" "$E" scores hash --db "$PG_URI"
+h1=$("$E" scores hash --db "$DB")
+h2=$("$E" scores hash --db "$PG_URI")
+echo "desk: scores hash SQLite $h1, PostgreSQL $h2 ($([ "$h1" = "$h2" ] && echo equal || echo DIFFERENT))"
+pg_stop
+rm -rf "$T"
+exit 0
