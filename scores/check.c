@@ -36,9 +36,13 @@ int store_date_plausible(const char *date, long now, char *why, size_t n)
         return snprintf(why, n, "%.40s is not an ISO-8601 UTC time that exists", date), -1;
     double ahead = t - (double)now;
     if (ahead > STORE_CLOCK_AHEAD_S) {
-        if (ahead >= 86400)
-            snprintf(why, n, "%.40s is %.0f day%s in the future (the recording machine's clock was wrong)", date,
-                     floor(ahead / 86400), floor(ahead / 86400) == 1 ? "" : "s");
+        double d = floor(ahead / 86400 + 0.5), h = floor(ahead / 3600 + 0.5);
+        if (ahead >= 43200)
+            snprintf(why, n, "%.40s is %.0f day%s in the future (the recording machine's clock was wrong)", date, d,
+                     d == 1 ? "" : "s");
+        else if (ahead >= 3600)
+            snprintf(why, n, "%.40s is %.0f hour%s in the future (the recording machine's clock was wrong)", date, h,
+                     h == 1 ? "" : "s");
         else
             snprintf(why, n, "%.40s is %.0f min in the future (the recording machine's clock was wrong)", date,
                      floor(ahead / 60));

@@ -9,6 +9,7 @@
 #include "../src/fnv.h"
 #include "desk.h"
 #include "import_check.h"
+#include "isodate.h"
 #include "ref_check.h"
 #include "schema.h"
 
@@ -373,7 +374,7 @@ static void close_other(Db *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_st
 
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
-    StoreImportOpts o = {0, 1};
+    StoreImportOpts o = {0, 1, 1};
     StoreImportResult r;
     int rc = store_import_ex(st, other_path, &o, &r, err);
     *added = r.added;
@@ -541,6 +542,25 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         nrow++;
         long nt, ne;
         char why[320];
+        /* a date that cannot be (a laptop's clock ahead or reset): that run refused with the
+         * real reason, the others still taken (unless all or nothing) */
+        int dcol = col_index(schema_run_columns, "date");
+        const char *rdate = sqlite3_column_type(sel, dcol) == SQLITE_TEXT ? (const char *)sqlite3_column_text(sel, dcol) : NULL;
+        char dwhy[200];
+        if (rdate && !isnan(iso_utc_s(rdate)) && store_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
+            const unsigned char *rid = sqlite3_column_text(sel, 0);
+            int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
+            if (opts->all_or_nothing) {
+                ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s): its date %s; nothing imported", nrow,
+                        named ? ", id " : "", named ? (const char *)rid : "", dwhy);
+                goto fail;
+            }
+            if (res->nrefused < STORE_IMPORT_NAMED)
+                snprintf(res->refused[res->nrefused], sizeof res->refused[0], "run %ld (in file order%s%.32s): date %s",
+                         nrow, named ? ", id " : "", named ? (const char *)rid : "", dwhy);
+            res->nrefused++;
+            continue;
+        }
         if (check_run_row(sel, &nt, &ne, why, sizeof why) < 0) {
             const unsigned char *rid = sqlite3_column_text(sel, 0);
             int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);

@@ -321,7 +321,10 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
  * refused as a copy. */
 typedef struct StoreImportOpts {
     int undelete, check_refs;
+    int all_or_nothing;       /* 1: a run with a date that cannot be refuses the whole file; 0: that
+                                 run is refused (named in res->refused), the sound ones imported */
 } StoreImportOpts;
+#define STORE_IMPORT_NAMED 8
 typedef struct StoreImportResult {
     long added, skipped;      /* new runs; runs already present */
     long deleted_skipped;     /* runs deleted here, not brought back */
@@ -329,6 +332,8 @@ typedef struct StoreImportResult {
     long refs_checked;        /* plan references compared with the plan here */
     long refs_unchecked;      /* plan references whose line or stock is not here */
     long rejudged;            /* of added: re-judged under the store's policy (desk.h) */
+    long nrefused;            /* runs refused alone (a date that cannot be: store_date_plausible) */
+    char refused[STORE_IMPORT_NAMED][320]; /* the first of them: "run 2 (in file order, id …): date … is 3 days in the future (…)" */
 } StoreImportResult;
 int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
                     EdError *err);

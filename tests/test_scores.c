@@ -563,7 +563,7 @@ static const struct {
     {"date = 'yesterday'", "date 'yesterday' is not an ISO-8601", 1},
     {"date = '2026-02-30T25:61:61.000Z'", "is not an ISO-8601", 1},
     {"date = '2023-02-29T10:00:00.000Z'", "is not an ISO-8601", 0},
-    {"date = '2999-01-01T00:00:00.000Z'", "not in the future", 0},
+    {"date = '2999-01-01T00:00:00.000Z'", "days in the future (the recording machine's clock was wrong)", 0},
     {"overspeed_events = 2.5", "overspeed_events = 2.5 is not a whole number", 0},
     {"late_penalty = -40", "late_penalty = -40 is outside", 0},
     {"ref_fuel_l = 0", "ref_fuel_l = 0 is outside", 0},

@@ -17,18 +17,19 @@
 
 typedef struct DeskArgs {
     const char *db, *policy, *line;
-    int dry_run, undelete;
+    int dry_run, undelete, all_or_nothing;
     const char *pos[256];
     int npos;
 } DeskArgs;
 
-enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4, D_UNDELETE = 8 };
+enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4, D_UNDELETE = 8, D_ALL_OR_NOTHING = 16 };
 
 static const SetupOpt d_db[] = {{"db", 1, offsetof(DeskArgs, db), NULL}},
                       d_policy[] = {{"policy", 1, offsetof(DeskArgs, policy), NULL}},
                       d_line[] = {{"line", 1, offsetof(DeskArgs, line), NULL}},
                       d_dry_run[] = {{"dry-run", 0, offsetof(DeskArgs, dry_run), NULL}},
-                      d_undelete[] = {{"undelete", 0, offsetof(DeskArgs, undelete), NULL}};
+                      d_undelete[] = {{"undelete", 0, offsetof(DeskArgs, undelete), NULL}},
+                      d_aon[] = {{"all-or-nothing", 0, offsetof(DeskArgs, all_or_nothing), NULL}};
 
 /* Options of subcommand sub (allowed: D_* mask), then between npos_min and npos_max
  * positional arguments.  ED_GO_ON, ED_DONE (--help printed) or ED_BAD_USAGE. */
@@ -42,6 +43,7 @@ static EdStatus desk_args(int argc, char **argv, const char *sub, int allowed, i
         {d_line, 1, a, allowed & D_LINE},
         {d_dry_run, 1, a, allowed & D_DRY_RUN},
         {d_undelete, 1, a, allowed & D_UNDELETE},
+        {d_aon, 1, a, allowed & D_ALL_OR_NOTHING},
     };
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
@@ -286,7 +288,7 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
 /* ---- import ---- */
 
 static const char import_help[] =
-    "usage: ecodrive scores import A.db [B.db …] [--undelete] [--db FILE]\n"
+    "usage: ecodrive scores import A.db [B.db …] [--undelete] [--all-or-nothing] [--db FILE]\n"
     "\n"
     "Merges the runs of other score stores (e.g. drivers' laptops) into this one,\n"
     "each file on its own: opened read-only and treated as untrusted, it must pass\n"
@@ -304,22 +306,25 @@ static const char import_help[] =
     "as computed here (when that line and stock are on this machine): a laptop's plan\n"
     "cache cannot flatter its runs.  A run whose recorded content is another run's\n"
     "here under a new id (a copy) refuses the file.  A run deleted here (`scores\n"
-    "delete`) is not brought back: skipped and counted, unless --undelete.\n";
+    "delete`) is not brought back: skipped and counted, unless --undelete.  A run\n"
+    "whose date cannot be (more than 5 min in the future, before 2020: a laptop's\n"
+    "clock) is refused alone, named with why, the file's other runs imported; with\n"
+    "--all-or-nothing it refuses the whole file.  Exit 1 when any run or file was refused.\n";
 
 EdStatus scores_sub_import(int argc, char **argv)
 {
     DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "import", D_UNDELETE, 1, 256, import_help, &a);
+    EdStatus rc = desk_args(argc, argv, "import", D_UNDELETE | D_ALL_OR_NOTHING, 1, 256, import_help, &a);
     if (rc != ED_GO_ON)
         return rc;
     Store *st;
     if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     int refused = 0;
-    long total = 0;
+    long total = 0, refused_runs = 0;
     for (int i = 0; i < a.npos; i++) {
         EdError err;
-        StoreImportOpts io = {a.undelete, 1};
+        StoreImportOpts io = {a.undelete, 1, a.all_or_nothing};
         StoreImportResult r;
         if (store_import_ex(st, a.pos[i], &io, &r, &err) < 0) {
             setup_print_error(&err); /* FILE: why; nothing imported */
@@ -327,6 +332,10 @@ EdStatus scores_sub_import(int argc, char **argv)
             refused++;
             continue;
         }
+        for (long k = 0; k < r.nrefused && k < STORE_IMPORT_NAMED; k++)
+            fprintf(stderr, "%s:0: %s; not imported\n", a.pos[i], r.refused[k]);
+        if (r.nrefused > STORE_IMPORT_NAMED)
+            fprintf(stderr, "%s:0: … and %ld more runs refused for their dates\n", a.pos[i], r.nrefused - STORE_IMPORT_NAMED);
         long added = r.added;
         printf("imported %ld run%s from %s, %ld already present", added, added == 1 ? "" : "s", a.pos[i], r.skipped);
         if (r.deleted_skipped)
@@ -336,16 +345,21 @@ EdStatus scores_sub_import(int argc, char **argv)
             printf(", %ld of them deleted here before (--undelete)", r.undeleted);
         if (r.rejudged)
             printf(", %ld re-judged under this store's policy", r.rejudged);
+        if (r.nrefused)
+            printf(", %ld refused for %s date%s (named above; --all-or-nothing refuses the file)", r.nrefused,
+                   r.nrefused == 1 ? "its" : "their", r.nrefused == 1 ? "" : "s");
         printf("\n");
         if (r.refs_unchecked)
             printf("note: %ld run%s scored against the plan not checked against it: %s line or stock is not on this "
                    "machine\n",
                    r.refs_unchecked, r.refs_unchecked == 1 ? "" : "s", r.refs_unchecked == 1 ? "its" : "their");
         total += added;
+        if (r.nrefused)
+            refused_runs += r.nrefused;
     }
     store_close(st);
     if (a.npos > 1)
         printf("%d file%s: %d imported, %d refused; %ld run%s added\n", a.npos, a.npos == 1 ? "" : "s",
                a.npos - refused, refused, total, total == 1 ? "" : "s");
-    return refused ? ED_FAILED : ED_DONE;
+    return refused || refused_runs ? ED_FAILED : ED_DONE;
 }
