@@ -35,12 +35,14 @@ q "UPDATE runs SET date = '2026-03-21T09:00:00.000Z' WHERE driver='李明' AND o
 q "UPDATE runs SET date = '2026-03-25T10:00:00.000Z' WHERE driver='Zero'"
 q "UPDATE runs SET date = '2026-04-02T10:00:00.000Z' WHERE line_id='test-flat'"
 
-# --- report --json: header, drivers, runs with sections, statistics
+# --- report --json: header, drivers, runs with sections, statistics (issue 27: within the report's
+#     group: 李明's --dx 0.05 run is shown, in_group false, not counted)
 expect_rc 0 "$E" scores report --line demo --db "$DB" --json
 cp "$T/out" "$T/report.json"
 jq -e '.line == "demo" and (.line_hash | length) == 16 and .stock == "592" and (.options | type) == "object"
        and (.policy_hash | length) == 16 and ([.drivers[].driver] == ["Ana", "Zero", "李明"])
-       and .statistics.runs == 6 and .statistics.finished == 5 and .statistics.drivers == 3' "$T/report.json" \
+       and .statistics.runs == 5 and .statistics.finished == 4 and .statistics.other_groups == 1
+       and .statistics.drivers == 3 and .statistics.trend.kind == "mean_of_driver_trends"' "$T/report.json" \
     >/dev/null || fail "report --json header/drivers/statistics: $(head -c 600 "$T/report.json")"
 # the plan per section adds up to the plan reference the runs were scored against
 ref=$(q "SELECT ref_fuel_l FROM runs WHERE ref_kind='plan' AND driver='Ana' LIMIT 1")
@@ -131,7 +133,9 @@ echo "# trend of Ana on demo: $got points per week (awk: $want)"
 expect_rc 0 "$E" scores history --driver Ana --line demo --db "$DB"
 has "points per week over 3 runs in 14.0 days (least squares)"
 expect_rc 0 "$E" scores history --driver "李明" --db "$DB"
-has "trend          — (2 finished runs with a date: needs 3)"
+# (issue 27) 李明's two runs are at --dx 0.1 and --dx 0.05: two groups, one run each, no trend across
+has "trend          — (1 finished run with a date: needs 3), group g1"
+has "  g2   demo (238b9336), stock 592, policy 0fe00669, options {\"dx_km\":0.05,"
 expect_rc 0 "$E" scores report --line demo --db "$DB"
 has "  trend $(printf '%+.2f' "$got") points per week over 3 runs in 14.0 days (least squares)"
 

@@ -14,6 +14,7 @@
 #  A run copied under a new id: check names it as a duplicate of the original.
 #  Dates: a run dated 3 days ahead is named by check.
 #  6. a run recorded 3 days ahead (faketime): import takes the laptop's other run and names it.
+#  3. a private policy's run and a --dx 0.5 run are other groups in report and history.
 #  4. after `rescore` of the whole store the default leaderboard is the store's policy's, and
 #     an imported laptop run is re-judged under it. (Before: empty, and a group of its own.)
 set -u
@@ -153,6 +154,28 @@ grep -q "id $future): its date .* is 3 days in the future" "$T/err" || fail "--a
 has "refused $CLK: nothing imported from it"
 expect_rc 1 "$E" scores check --db "$CLK"
 has "run $future: date:"
+
+# --- 3. one group everywhere: a run under a private policy (base 1000) and one at --dx 0.5 are
+#     other groups: the report's best and the history's trend are of the leaderboard's group.
+#     (Before: "best 1000.0".)
+G="$T/groups.db"
+sed 's/^base = 100$/base = 1000/' scores/policy.ini >"$T/base1000.ini"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Dee --db "$G"
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Dee --db "$G"
+expect_rc 0 "$E" run --line demo --driver-model coast --policy "$T/base1000.ini" --driver Dee --db "$G"
+expect_rc 0 "$E" run --line demo --driver-model coast --dx 0.5 --driver Dee --db "$G"
+expect_rc 0 "$E" scores report --line demo --db "$G"
+has "runs 2 (finished 2)  best 72.4"
+has "~ 2 runs of other groups (options or policy): shown, not counted"
+grep -q "best 1000" "$T/out" && fail "the private policy's 1000 points are a best"
+expect_rc 0 "$E" scores report --line demo --json --db "$G"
+[ "$(jq '[.drivers[0].runs[] | select(.in_group)] | length' "$T/out")" = 2 ] || fail "report --json: in_group"
+expect_rc 0 "$E" scores history --driver Dee --json --db "$G"
+[ "$(jq '.groups | length' "$T/out")" = 3 ] || fail "history: not 3 groups: $(jq -c '[.groups[] | {group, runs, best}]' "$T/out")"
+[ "$(jq '[.groups[] | select(.best > 100)] | length' "$T/out")" = 1 ] || fail "history: the 1000-point run's group"
+jq -e '.groups[0].best < 100 and .groups[0].runs == 2' "$T/out" >/dev/null || fail "history: g1 $(jq -c '.groups[0]' "$T/out")"
+expect_rc 0 "$E" scores history --driver Dee --db "$G"
+has "groups         best, mean and trend within each"
 
 [ "$fails" = 0 ] || exit 1
 echo "scores_trust: ok"

@@ -8,6 +8,7 @@
 #include "../setup.h"
 #include "../textcol.h"
 #include "../../scores/desk.h"
+#include "../../scores/desk_stats.h"
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
 #include "../../scores/isodate.h"
@@ -401,23 +402,6 @@ static int counted(const RunRecord *r)
     return r->status == RUN_FINISHED && !isnan(r->parts.score);
 }
 
-/* The trend over dates (report_trend: gsl_fit_linear of score against weeks) of the
- * finished scored runs among v[0..n-1]. */
-static void trend_of(const RunRecord *v, int n, ReportTrend *tr)
-{
-    const char **dates = malloc((size_t)(n > 0 ? n : 1) * sizeof *dates);
-    double *sc = malloc((size_t)(n > 0 ? n : 1) * sizeof *sc);
-    int k = 0;
-    for (int i = 0; dates && sc && i < n; i++)
-        if (counted(&v[i])) {
-            dates[k] = v[i].date;
-            sc[k++] = v[i].parts.score;
-        }
-    report_trend(dates, sc, k, tr);
-    free(dates);
-    free(sc);
-}
-
 /* The trend as text: "+1.25 points per week over 5 runs in 21.0 days", or why there is none. */
 static void trend_text(const ReportTrend *tr, char *buf, size_t n)
 {
@@ -724,7 +708,27 @@ static const char history_help[] =
     "trend over dates: the least-squares slope of the score against the runs' dates, in\n"
     "points per week (+ = better), over the finished runs, with their number and span\n"
     "(none with fewer than 3 runs or a span under a day); an unfinished run is shown,\n"
-    "marked *, and not counted.\n";
+    "marked *, and not counted.  Runs fall into groups as the leaderboard ranks them\n"
+    "(line content, stock content, model options, policy; column `group`): best, mean\n"
+    "and trend are taken within one group, never across (a run under a private policy,\n"
+    "at --dx 0.5 or of a part is another group); the trend line is of the group with\n"
+    "the most finished runs (with --line: the leaderboard's group), then every group.\n";
+
+/* The group a history's trend line is of: with --line the leaderboard's default group when the
+ * driver has finished runs in it, else the group with most finished runs (the first of equals). */
+static int main_group(const DeskGroup *g, int ng, const Target *t, int with_line)
+{
+    int best = -1;
+    for (int k = 0; k < ng; k++) {
+        if (with_line && g[k].finished && strcmp(g[k].line_hash, t->line_hash) == 0
+            && strcmp(g[k].stock_hash, t->stock_hash) == 0 && strcmp(g[k].policy_hash, t->policy_hash) == 0
+            && g[k].options && strcmp(g[k].options, t->options) == 0)
+            return k;
+        if (best < 0 || g[k].finished > g[best].finished)
+            best = k;
+    }
+    return best;
+}
 
 static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
 {
@@ -735,15 +739,49 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
     int n;
     if (store_list_runs_dated(st, &f, &dd, &v, &n, &err) < 0)
         return store_failed(st, &err);
+    /* best, mean and trend within each group (line × stock × options × policy), never across */
+    DeskGroup *g = NULL;
+    int ng = 0;
+    int *of = malloc((size_t)(n > 0 ? n : 1) * sizeof *of);
+    if (!of || desk_groups(v, n, &g, &ng, of) < 0) {
+        free(of);
+        fprintf(stderr, "ecodrive scores history: out of memory\n");
+        return records_done(st, v, n, ED_FAILED);
+    }
+    int mg = main_group(g, ng, t, a->line != NULL);
     ReportTrend tr;
-    trend_of(v, n, &tr);
+    if (mg >= 0)
+        tr = g[mg].trend;
+    else
+        report_trend(NULL, NULL, 0, &tr);
     if (a->json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "driver", a->driver);
         cJSON *arr = cJSON_AddArrayToObject(o, "runs");
-        for (int i = 0; i < n; i++)
-            cJSON_AddItemToArray(arr, json_run(&v[i], 0));
+        for (int i = 0; i < n; i++) {
+            cJSON *r = json_run(&v[i], 0);
+            cJSON_AddStringToObject(r, "group", g[of[i]].label);
+            cJSON_AddItemToArray(arr, r);
+        }
         cJSON_AddItemToObject(o, "trend", trend_json(&tr));
+        mg >= 0 ? (void)cJSON_AddStringToObject(o, "trend_group", g[mg].label) : (void)cJSON_AddNullToObject(o, "trend_group");
+        cJSON *ga = cJSON_AddArrayToObject(o, "groups");
+        for (int k = 0; k < ng; k++) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddStringToObject(e, "group", g[k].label);
+            cJSON_AddStringToObject(e, "line", g[k].line_id);
+            cJSON_AddStringToObject(e, "line_hash", g[k].line_hash);
+            cJSON_AddStringToObject(e, "stock", g[k].stock_id);
+            cJSON_AddStringToObject(e, "stock_hash", g[k].stock_hash);
+            cJSON_AddItemToObject(e, "options", options_json(g[k].options));
+            cJSON_AddStringToObject(e, "policy_hash", g[k].policy_hash);
+            cJSON_AddNumberToObject(e, "runs", g[k].runs);
+            cJSON_AddNumberToObject(e, "finished", g[k].finished);
+            ed_json_num(e, "best", g[k].best, 0);
+            ed_json_num(e, "mean", g[k].mean, 0);
+            cJSON_AddItemToObject(e, "trend", trend_json(&g[k].trend));
+            cJSON_AddItemToArray(ga, e);
+        }
         ed_json_print(o);
     } else {
         int unfinished = 0;
@@ -753,8 +791,8 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
         if (n) {
             printf("%3s  %-24s ", "#", "date");
             put_col(stdout, "line", 16);
-            printf(" %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "mode", "status", "time", "fuel l", "score", "bonus",
-                   "penalty", "run");
+            printf(" %-5s %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "group", "mode", "status", "time", "fuel l", "score",
+                   "bonus", "penalty", "run");
         }
         for (int i = 0; i < n; i++) {
             const RunRecord *r = &v[i];
@@ -764,7 +802,7 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
             fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
             printf("%3d  %-24s ", i + 1, r->date);
             put_col(stdout, r->line_id, 16);
-            printf(" %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", store_mode_name(r->mode),
+            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, store_mode_name(r->mode),
                    store_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
                    store_penalties(&r->parts), r->id);
             unfinished += !counted(r);
@@ -773,8 +811,27 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
             printf("* not finished: not counted in the trend (%d run%s)\n", unfinished, unfinished == 1 ? "" : "s");
         char tt[160];
         trend_text(&tr, tt, sizeof tt);
-        printf("trend          %s\n", tt);
+        if (ng > 1 && mg >= 0)
+            printf("trend          %s, group %s\n", tt, g[mg].label);
+        else
+            printf("trend          %s\n", tt);
+        if (ng > 1) {
+            printf("groups         best, mean and trend within each (runs compared as the leaderboard compares them):\n");
+            for (int k = 0; k < ng; k++) {
+                char b1[24], b2[24];
+                fmt_num(b1, sizeof b1, "%.1f", g[k].best);
+                fmt_num(b2, sizeof b2, "%.1f", g[k].mean);
+                trend_text(&g[k].trend, tt, sizeof tt);
+                printf("  %-4s %s (%.8s), stock %s, policy %.8s, options %s\n", g[k].label, g[k].line_id,
+                       g[k].line_hash, g[k].stock_id, g[k].policy_hash[0] ? g[k].policy_hash : "\"\"",
+                       g[k].options ? g[k].options : "(unknown)");
+                printf("       runs %d (finished %d)  best %s  mean %s  trend %s\n", g[k].runs, g[k].finished, b1, b2,
+                       tt);
+            }
+        }
     }
+    free(g);
+    free(of);
     return records_done(st, v, n, ED_DONE);
 }
 
@@ -938,6 +995,7 @@ static cJSON *report_sections_json(const RunSection *sec, int ns, const ReportPl
 
 /* Statistics of a set of runs (a driver's, or the report's), kept as the runs stream by. */
 typedef struct ReportStats {
+    int     others;         /* runs of other groups: shown, not counted (issue 27) */
     int     runs, finished;
     double  best, sum, bonus, penalty;
     char  (*dates)[32];     /* the finished runs' dates and scores, for the trend */
@@ -1006,6 +1064,7 @@ static cJSON *stats_json(const ReportStats *s)
     ed_json_num(o, "bonus", s->bonus, 0);
     ed_json_num(o, "penalty", s->penalty, 0);
     cJSON_AddItemToObject(o, "trend", trend_json(&tr));
+    cJSON_AddNumberToObject(o, "other_groups", s->others);
     return o;
 }
 
@@ -1020,6 +1079,9 @@ static void stats_text(const ReportStats *s)
     printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", s->runs, s->finished, b1, b2,
            s->bonus, s->penalty);
     printf("  trend %s\n", tt);
+    if (s->others)
+        printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", s->others,
+               s->others == 1 ? "" : "s");
 }
 
 /* Print o unformatted without its closing brace (the rest of the object follows). */
@@ -1046,7 +1108,7 @@ static void json_put(cJSON *o)
 }
 
 /* The run row of the text report (numbered k within its driver). */
-static void report_run_text(const RunRecord *r, int k)
+static void report_run_text(const RunRecord *r, int k, int in_group)
 {
     const ScoreParts *p = &r->parts;
     char sc[24], rf[24];
@@ -1054,7 +1116,8 @@ static void report_run_text(const RunRecord *r, int k)
     fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
     printf("  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
            "%5.1f %5.1f  %.8s\n",
-           k, r->date, store_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc, counted(r) ? " " : "*",
+           k, r->date, store_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
+           !in_group ? "~" : counted(r) ? " " : "*",
            isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, store_penalties(p), p->fuel_penalty, p->late_penalty,
            p->early_penalty, p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
            p->unreached_penalty, isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty, r->id);
@@ -1158,6 +1221,8 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     ReportStats all, drv;
     stats_start(&all);
     stats_start(&drv);
+    ReportTrend *trs = NULL; /* every driver's trend: the class's is their mean */
+    int ntr = 0, captr = 0;
     int k = 0, ndrivers = 0;
     char cur[STORE_DRIVER_MAX] = "";
     rc = ED_DONE;
@@ -1170,6 +1235,16 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         }
         int new_driver = i == n || !found || strcmp(r.driver, cur) != 0;
         if (new_driver && cur[0]) { /* the driver before is done */
+            if (ntr == captr) {
+                captr = captr ? 2 * captr : 64;
+                ReportTrend *nv = realloc(trs, (size_t)captr * sizeof *nv);
+                if (nv)
+                    trs = nv;
+                else
+                    captr = ntr;
+            }
+            if (ntr < captr)
+                stats_trend(&drv, &trs[ntr++]);
             if (a->json) {
                 fputs("],\"statistics\":", stdout);
                 json_put(stats_json(&drv));
@@ -1200,7 +1275,13 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         }
         RunSection *sec;
         int ns = report_run_sections(&r, &rs.stock, &sec, NULL);
-        if (ns < 0 || stats_add(&drv, &r) < 0 || stats_add(&all, &r) < 0) {
+        /* best, mean and trend within the report's group only (as the leaderboard ranks) */
+        int ing = desk_same_group(&r, t->line_hash, t->stock_hash, t->options, t->policy_hash);
+        if (!ing) {
+            drv.others++;
+            all.others++;
+        }
+        if (ns < 0 || (ing && (stats_add(&drv, &r) < 0 || stats_add(&all, &r) < 0))) {
             fprintf(stderr, "ecodrive scores report: out of memory\n");
             store_record_free(&r);
             rc = ED_FAILED;
@@ -1209,26 +1290,50 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         k++;
         if (a->json) {
             cJSON *o = json_run(&r, 0);
+            cJSON_AddBoolToObject(o, "in_group", ing);
             cJSON_AddItemToObject(o, "sections", report_sections_json(sec, ns, &plan, &rs));
             if (k > 1)
                 fputc(',', stdout);
             json_put(o);
         } else {
-            report_run_text(&r, k);
+            report_run_text(&r, k, ing);
             report_sections_text(sec, ns, &plan, &rs);
         }
         free(sec);
         store_record_free(&r);
     }
+    /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
+     * on which day says nothing of anybody's progress) */
+    int ntrend = 0;
+    double class_ppw = desk_class_trend(trs, ntr, &ntrend);
+    free(trs);
     if (a->json && rc == ED_DONE) {
         fputs("],\"statistics\":", stdout);
         cJSON *so = stats_json(&all);
         cJSON_AddNumberToObject(so, "drivers", ndrivers);
+        cJSON_DeleteItemFromObject(so, "trend");
+        cJSON *ct = cJSON_AddObjectToObject(so, "trend");
+        ed_json_num(ct, "points_per_week", class_ppw, 0);
+        cJSON_AddNumberToObject(ct, "drivers", ntrend);
+        cJSON_AddStringToObject(ct, "kind", "mean_of_driver_trends");
+        cJSON_AddStringToObject(ct, "status", ntrend ? "ok" : "no_driver_trend");
         json_put(so);
         fputs("}\n", stdout);
     } else if (!a->json && rc == ED_DONE && ndrivers > 1) {
         printf("\nAll drivers (%d)\n", ndrivers);
-        stats_text(&all);
+        char b1[24], b2[24];
+        fmt_num(b1, sizeof b1, "%.1f", all.best);
+        fmt_num(b2, sizeof b2, "%.1f", all.finished ? all.sum / all.finished : NAN);
+        printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", all.runs, all.finished, b1, b2,
+               all.bonus, all.penalty);
+        if (ntrend)
+            printf("  class trend %+.2f points per week: the mean of %d driver%s' own trends (of %d drivers)\n",
+                   class_ppw, ntrend, ntrend == 1 ? "" : "s", ndrivers);
+        else
+            printf("  class trend — (no driver has a trend: 3 finished runs over a day or more each)\n");
+        if (all.others)
+            printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all.others,
+                   all.others == 1 ? "" : "s");
     }
     stats_free(&drv);
     stats_free(&all);

@@ -1,0 +1,114 @@
+/* desk_stats.c — groups, best, mean and trend of a listing (desk_stats.h). */
+#include "desk_stats.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int counted(const RunRecord *r)
+{
+    return r->status == RUN_FINISHED && !isnan(r->parts.score);
+}
+
+int desk_same_group(const RunRecord *r, const char *line_hash, const char *stock_hash, const char *options,
+                    const char *policy_hash)
+{
+    return strcmp(r->line_hash, line_hash) == 0 && strcmp(r->stock_hash, stock_hash) == 0
+           && strcmp(r->parts.policy_hash, policy_hash) == 0
+           && ((!r->options && !options) || (r->options && options && strcmp(r->options, options) == 0));
+}
+
+int desk_groups(const RunRecord *v, int n, DeskGroup **out, int *ng, int *group)
+{
+    *out = NULL;
+    *ng = 0;
+    int cap = 0;
+    int *of = malloc((size_t)(n > 0 ? n : 1) * sizeof *of);
+    if (!of)
+        return -1;
+    for (int i = 0; i < n; i++) {
+        const RunRecord *r = &v[i];
+        int g = -1;
+        for (int k = 0; k < *ng && g < 0; k++)
+            if (desk_same_group(r, (*out)[k].line_hash, (*out)[k].stock_hash, (*out)[k].options,
+                                (*out)[k].policy_hash))
+                g = k;
+        if (g < 0) {
+            if (*ng == cap) {
+                cap = cap ? 2 * cap : 8;
+                DeskGroup *nv = realloc(*out, (size_t)cap * sizeof *nv);
+                if (!nv) {
+                    free(of);
+                    free(*out);
+                    *out = NULL;
+                    *ng = 0;
+                    return -1;
+                }
+                *out = nv;
+            }
+            g = (*ng)++;
+            DeskGroup *d = &(*out)[g];
+            memset(d, 0, sizeof *d);
+            snprintf(d->label, sizeof d->label, "g%d", g + 1);
+            ed_strlcpy(d->line_id, r->line_id, sizeof d->line_id);
+            ed_strlcpy(d->line_hash, r->line_hash, sizeof d->line_hash);
+            ed_strlcpy(d->stock_id, r->stock_id, sizeof d->stock_id);
+            ed_strlcpy(d->stock_hash, r->stock_hash, sizeof d->stock_hash);
+            ed_strlcpy(d->policy_hash, r->parts.policy_hash, sizeof d->policy_hash);
+            d->options = r->options;
+            d->best = d->mean = NAN;
+        }
+        of[i] = g;
+        DeskGroup *d = &(*out)[g];
+        d->runs++;
+        if (counted(r)) {
+            d->finished++;
+            d->best = isnan(d->best) || r->parts.score > d->best ? r->parts.score : d->best;
+            d->mean = isnan(d->mean) ? r->parts.score : d->mean + r->parts.score;
+        }
+    }
+    /* per group its mean and trend over its finished runs */
+    const char **dates = malloc((size_t)(n > 0 ? n : 1) * sizeof *dates);
+    double *sc = malloc((size_t)(n > 0 ? n : 1) * sizeof *sc);
+    if (!dates || !sc) {
+        free(dates);
+        free(sc);
+        free(of);
+        free(*out);
+        *out = NULL;
+        *ng = 0;
+        return -1;
+    }
+    for (int g = 0; g < *ng; g++) {
+        DeskGroup *d = &(*out)[g];
+        if (d->finished)
+            d->mean /= d->finished;
+        int k = 0;
+        for (int i = 0; i < n; i++)
+            if (of[i] == g && counted(&v[i])) {
+                dates[k] = v[i].date;
+                sc[k++] = v[i].parts.score;
+            }
+        report_trend(dates, sc, k, &d->trend);
+    }
+    free(dates);
+    free(sc);
+    if (group)
+        memcpy(group, of, (size_t)n * sizeof *of);
+    free(of);
+    return 0;
+}
+
+double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers)
+{
+    double sum = 0;
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        if (per_driver[i].status == TREND_OK && isfinite(per_driver[i].points_per_week)) {
+            sum += per_driver[i].points_per_week;
+            k++;
+        }
+    *ndrivers = k;
+    return k ? sum / k : NAN;
+}

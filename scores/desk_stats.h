@@ -1,0 +1,33 @@
+/* desk_stats.h — the desk's arithmetic over a listing of runs (issue 27): runs fall into groups
+ * as the leaderboard ranks them (line content × stock content × model options × policy), and
+ * best, mean and trend are taken within one group only, never across: a private policy's 1000
+ * points, a --dx 0.5 run or a part run is another group, shown with its label, not a "best". */
+#ifndef ED_DESK_STATS_H
+#define ED_DESK_STATS_H
+
+#include "report.h"
+#include "store.h"
+
+typedef struct DeskGroup {
+    char        label[16];     /* "g1", "g2", … in order of first appearance */
+    char        line_id[STORE_NAME_MAX], line_hash[17], stock_id[STORE_NAME_MAX], stock_hash[17];
+    char        policy_hash[17];
+    const char *options;       /* the first run's text (not owned: the listing's) */
+    int         runs, finished; /* finished = counted: finished and scored */
+    double      best, mean;    /* NAN when no finished run */
+    ReportTrend trend;         /* over the group's finished runs */
+} DeskGroup;
+
+/* Group v[0..n-1]: *out (malloc'd, *ng groups), group[i] the index of run i's group (group may be
+ * NULL).  0, or -1 out of memory. */
+int desk_groups(const RunRecord *v, int n, DeskGroup **out, int *ng, int *group);
+
+/* 1 when r is in the group of key (line hash, stock hash, options text, policy hash). */
+int desk_same_group(const RunRecord *r, const char *line_hash, const char *stock_hash, const char *options,
+                    const char *policy_hash);
+
+/* The class's trend: the mean of the per-driver trends that exist (TREND_OK), over *ndrivers of them;
+ * NAN when none. */
+double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers);
+
+#endif
