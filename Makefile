@@ -17,7 +17,7 @@ SRC_ui     := $(wildcard ui/*.c)
 SRC_cli    := $(filter-out src/cli/main.c,$(wildcard src/cli/*.c))
 SRC_bench  := $(wildcard bench/*.c)
 LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -lxml2 -lm
-LDLIBS_scores := -lsqlite3 $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq) -lunistring
+LDLIBS_scores := -lsqlite3 $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq) -lunistring $(shell pkg-config --libs icu-i18n icu-uc 2>/dev/null || echo -licui18n -licuuc -licudata)
 LDLIBS_ui     := -lcairo -lncursesw
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka
@@ -152,6 +152,7 @@ lane-valgrind:
 bench: deps $(REL)/ecodrive $(REL)/ecodrive-bench $(REL)/tests/test_workbench
 	$(REL)/ecodrive-bench
 	REL=$(REL) sh bench/scores_pg_bench.sh
+	REL=$(REL) sh bench/desk_bench.sh
 	REL=$(REL) sh bench/workbench_bench.sh
 
 # ---- fuzzing (issue 7): libFuzzer with clang, every reader; FUZZ_SECONDS each

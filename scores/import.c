@@ -11,6 +11,7 @@
 #include "import_check.h"
 #include "isodate.h"
 #include "ref_check.h"
+#include "spoof.h"
 #include "schema.h"
 
 #include <cjson/cJSON.h>
@@ -374,7 +375,7 @@ static void close_other(Db *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_st
 
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
-    StoreImportOpts o = {0, 1, 1};
+    StoreImportOpts o = {0, 1, 1, 0};
     StoreImportResult r;
     int rc = store_import_ex(st, other_path, &o, &r, err);
     *added = r.added;
@@ -458,6 +459,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     ref_check_init(&refc, st);
     ScorePolicy spol;
     int has_pol = store_policy_get(st, &spol, NULL, 0, NULL) == 1;
+    NameSpoof *spoof = NULL;
     sqlite3 *o = NULL;
     Db *od = NULL; /* o, for the hashes */
     sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL;
@@ -569,6 +571,33 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
             goto fail;
         }
         const char *id = (const char *)sqlite3_column_text(sel, 0);
+        /* a new driver whose name looks like an existing one's (UTS #39), or mixes scripts */
+        const char *drv = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "driver"));
+        if (!spoof && name_spoof_open(&spoof, st, err) < 0)
+            goto fail;
+        char like[STORE_DRIVER_MAX + 80];
+        int sp = name_spoof_check(spoof, drv, like, sizeof like);
+        if (sp < 0) {
+            ed_fail(err, other_path, 0, "run %ld: checking its driver's name with ICU failed; nothing imported", nrow);
+            goto fail;
+        }
+        if (sp && !opts->new_driver) {
+            if (sp == 1)
+                ed_fail(err, other_path, 0,
+                        "run %ld (in file order, id %.32s): driver '%s' looks like the driver '%s' already here "
+                        "(confusable, UTS #39); nothing imported (--new-driver if it is another person)",
+                        nrow, id, drv, like);
+            else
+                ed_fail(err, other_path, 0,
+                        "run %ld (in file order, id %.32s): driver '%s': %s; nothing imported (--new-driver if it "
+                        "is the name)",
+                        nrow, id, drv, like);
+            goto fail;
+        }
+        if (name_spoof_add(spoof, drv) < 0) {
+            ed_fail(err, other_path, 0, "out of memory");
+            goto fail;
+        }
         int del = was_deleted(st, id);
         if (del < 0) {
             store_db_fail(st, err, "reading the deleted runs");
@@ -700,6 +729,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     db_finalize(insj);
     close_other(od, sel, selt, sele, exists);
     ref_check_free(&refc);
+    name_spoof_close(spoof);
     res->added = *added;
     res->skipped = *skipped;
     return 0;
@@ -717,6 +747,7 @@ fail:
     else
         close_other(NULL, sel, selt, sele, exists);
     ref_check_free(&refc);
+    name_spoof_close(spoof);
     memset(res, 0, sizeof *res);
     return -1;
 }

@@ -323,6 +323,8 @@ typedef struct StoreImportOpts {
     int undelete, check_refs;
     int all_or_nothing;       /* 1: a run with a date that cannot be refuses the whole file; 0: that
                                  run is refused (named in res->refused), the sound ones imported */
+    int new_driver;           /* 1: a new driver's name that looks like an existing driver's (UTS #39
+                                 skeleton, spoof.h) or mixes scripts is taken; 0: refuses the file */
 } StoreImportOpts;
 #define STORE_IMPORT_NAMED 8
 typedef struct StoreImportResult {

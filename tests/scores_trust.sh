@@ -15,6 +15,7 @@
 #  Dates: a run dated 3 days ahead is named by check.
 #  6. a run recorded 3 days ahead (faketime): import takes the laptop's other run and names it.
 #  3. a private policy's run and a --dx 0.5 run are other groups in report and history.
+#  7. look-alike names refused by import and rename-driver unless --new-driver.
 #  4. after `rescore` of the whole store the default leaderboard is the store's policy's, and
 #     an imported laptop run is re-judged under it. (Before: empty, and a group of its own.)
 set -u
@@ -176,6 +177,27 @@ expect_rc 0 "$E" scores history --driver Dee --json --db "$G"
 jq -e '.groups[0].best < 100 and .groups[0].runs == 2' "$T/out" >/dev/null || fail "history: g1 $(jq -c '.groups[0]' "$T/out")"
 expect_rc 0 "$E" scores history --driver Dee --db "$G"
 has "groups         best, mean and trend within each"
+
+# --- 7. look-alike names (UTS #39, ICU): a laptop's "Аna" (Cyrillic А), "Anа" (Cyrillic а) and
+#     "Ａna" (full-width) are refused by the trainer's import naming Ana; a mixed-script "Bеa"
+#     too; --new-driver takes one.  (Before: each imported as a driver of its own.)
+SP="$T/spoof-trainer.db"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Ana --db "$SP"
+for nm in "Аna" "Anа" "Ａna"; do
+    rm -f "$T/spoof-laptop.db"*
+    expect_rc 0 "$E" run --line demo --driver-model flatout --driver "$nm" --db "$T/spoof-laptop.db"
+    expect_rc 1 "$E" scores import "$T/spoof-laptop.db" --db "$SP"
+    grep -q "driver '$nm' looks like the driver 'Ana' already here (confusable, UTS #39); nothing imported" "$T/err" \
+        || fail "import took the look-alike '$nm': $(cat "$T/err")"
+done
+rm -f "$T/spoof-laptop.db"*
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver "Bеa" --db "$T/spoof-laptop.db"
+expect_rc 1 "$E" scores import "$T/spoof-laptop.db" --db "$SP"
+grep -q "driver 'Bеa': it mixes scripts" "$T/err" || fail "import took the mixed-script name: $(cat "$T/err")"
+expect_rc 0 "$E" scores import "$T/spoof-laptop.db" --new-driver --db "$SP"
+has "imported 1 run"
+expect_rc 1 "$E" scores rename-driver "Bеa" "Αna" --db "$SP"
+grep -q "NEW 'Αna' looks like the driver 'Ana'" "$T/err" || fail "rename to a look-alike: $(cat "$T/err")"
 
 [ "$fails" = 0 ] || exit 1
 echo "scores_trust: ok"

@@ -7,6 +7,7 @@
 #include "../../scores/desk.h"
 #include "../../scores/pending.h"
 #include "../../scores/score.h"
+#include "../../scores/spoof.h"
 #include "../../scores/store.h"
 
 #include <math.h>
@@ -17,19 +18,20 @@
 
 typedef struct DeskArgs {
     const char *db, *policy, *line;
-    int dry_run, undelete, all_or_nothing;
+    int dry_run, undelete, all_or_nothing, new_driver;
     const char *pos[256];
     int npos;
 } DeskArgs;
 
-enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4, D_UNDELETE = 8, D_ALL_OR_NOTHING = 16 };
+enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4, D_UNDELETE = 8, D_ALL_OR_NOTHING = 16, D_NEW_DRIVER = 32 };
 
 static const SetupOpt d_db[] = {{"db", 1, offsetof(DeskArgs, db), NULL}},
                       d_policy[] = {{"policy", 1, offsetof(DeskArgs, policy), NULL}},
                       d_line[] = {{"line", 1, offsetof(DeskArgs, line), NULL}},
                       d_dry_run[] = {{"dry-run", 0, offsetof(DeskArgs, dry_run), NULL}},
                       d_undelete[] = {{"undelete", 0, offsetof(DeskArgs, undelete), NULL}},
-                      d_aon[] = {{"all-or-nothing", 0, offsetof(DeskArgs, all_or_nothing), NULL}};
+                      d_aon[] = {{"all-or-nothing", 0, offsetof(DeskArgs, all_or_nothing), NULL}},
+                      d_newdrv[] = {{"new-driver", 0, offsetof(DeskArgs, new_driver), NULL}};
 
 /* Options of subcommand sub (allowed: D_* mask), then between npos_min and npos_max
  * positional arguments.  ED_GO_ON, ED_DONE (--help printed) or ED_BAD_USAGE. */
@@ -44,6 +46,7 @@ static EdStatus desk_args(int argc, char **argv, const char *sub, int allowed, i
         {d_dry_run, 1, a, allowed & D_DRY_RUN},
         {d_undelete, 1, a, allowed & D_UNDELETE},
         {d_aon, 1, a, allowed & D_ALL_OR_NOTHING},
+        {d_newdrv, 1, a, allowed & D_NEW_DRIVER},
     };
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
@@ -225,19 +228,21 @@ EdStatus scores_sub_delete(int argc, char **argv)
 /* ---- rename-driver ---- */
 
 static const char rename_help[] =
-    "usage: ecodrive scores rename-driver OLD NEW [--db FILE]\n"
+    "usage: ecodrive scores rename-driver OLD NEW [--new-driver] [--db FILE]\n"
     "\n"
     "Gives every run of driver OLD the name NEW; when NEW has runs already, the two\n"
     "drivers are merged.  Both names are normalised and checked as --driver is (NFC,\n"
     "trimmed, single spaces; control, zero-width and bidi characters refused in NEW);\n"
     "OLD may also be a stored name holding such a character, given exactly.  One\n"
     "transaction; a renamed run's checksum is recomputed when it matched before (a run\n"
-    "edited since it was written is renamed but never signed again).\n";
+    "edited since it was written is renamed but never signed again).  A NEW that is no\n"
+    "driver yet but looks like one (UTS #39 confusable) or mixes scripts is refused\n"
+    "unless --new-driver.\n";
 
 EdStatus scores_sub_rename_driver(int argc, char **argv)
 {
     DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "rename-driver", 0, 2, 2, rename_help, &a);
+    EdStatus rc = desk_args(argc, argv, "rename-driver", D_NEW_DRIVER, 2, 2, rename_help, &a);
     if (rc != ED_GO_ON)
         return rc;
     char oldn[STORE_DRIVER_MAX], newn[STORE_DRIVER_MAX], why[128];
@@ -261,6 +266,28 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     EdError err;
+    if (!a.new_driver) {
+        NameSpoof *ns;
+        char like[STORE_DRIVER_MAX + 80];
+        if (name_spoof_open(&ns, st, &err) < 0) {
+            setup_print_error(&err);
+            store_close(st);
+            return ED_FAILED;
+        }
+        int sp = name_spoof_check(ns, newn, like, sizeof like);
+        name_spoof_close(ns);
+        if (sp != 0 && strcmp(like, oldn) != 0) {
+            if (sp == 1)
+                fprintf(stderr, "ecodrive scores rename-driver: NEW '%s' looks like the driver '%s' already here "
+                                "(confusable, UTS #39); nothing renamed (--new-driver if it is another name)\n",
+                        newn, like);
+            else
+                fprintf(stderr, "ecodrive scores rename-driver: NEW '%s': %s; nothing renamed (--new-driver)\n", newn,
+                        sp < 0 ? "ICU's spoof checker failed" : like);
+            store_close(st);
+            return ED_FAILED;
+        }
+    }
     long moved, before, unverified;
     int r = store_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
     store_close(st);
@@ -288,7 +315,7 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
 /* ---- import ---- */
 
 static const char import_help[] =
-    "usage: ecodrive scores import A.db [B.db …] [--undelete] [--all-or-nothing] [--db FILE]\n"
+    "usage: ecodrive scores import A.db [B.db …] [--undelete] [--all-or-nothing] [--new-driver] [--db FILE]\n"
     "\n"
     "Merges the runs of other score stores (e.g. drivers' laptops) into this one,\n"
     "each file on its own: opened read-only and treated as untrusted, it must pass\n"
@@ -309,12 +336,15 @@ static const char import_help[] =
     "delete`) is not brought back: skipped and counted, unless --undelete.  A run\n"
     "whose date cannot be (more than 5 min in the future, before 2020: a laptop's\n"
     "clock) is refused alone, named with why, the file's other runs imported; with\n"
-    "--all-or-nothing it refuses the whole file.  Exit 1 when any run or file was refused.\n";
+    "--all-or-nothing it refuses the whole file.  A new driver whose name looks like\n"
+    "a driver's here (\"Аna\" with a Cyrillic А, a full-width \"Ａna\": UTS #39,\n"
+    "ICU's spoof checker) or mixes scripts refuses the file naming both, unless\n"
+    "--new-driver.  Exit 1 when any run or file was refused.\n";
 
 EdStatus scores_sub_import(int argc, char **argv)
 {
     DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "import", D_UNDELETE | D_ALL_OR_NOTHING, 1, 256, import_help, &a);
+    EdStatus rc = desk_args(argc, argv, "import", D_UNDELETE | D_ALL_OR_NOTHING | D_NEW_DRIVER, 1, 256, import_help, &a);
     if (rc != ED_GO_ON)
         return rc;
     Store *st;
@@ -324,7 +354,7 @@ EdStatus scores_sub_import(int argc, char **argv)
     long total = 0, refused_runs = 0;
     for (int i = 0; i < a.npos; i++) {
         EdError err;
-        StoreImportOpts io = {a.undelete, 1, a.all_or_nothing};
+        StoreImportOpts io = {a.undelete, 1, a.all_or_nothing, a.new_driver};
         StoreImportResult r;
         if (store_import_ex(st, a.pos[i], &io, &r, &err) < 0) {
             setup_print_error(&err); /* FILE: why; nothing imported */
