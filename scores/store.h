@@ -340,6 +340,14 @@ typedef struct StoreImportResult {
 int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
                     EdError *err);
 
+/* Copy every run of src (its rows, timing points, events, past judgements, each value with its
+ * type; and the store's policy and deleted runs) into dest, a new SQLite file or an empty store
+ * on a server, in one snapshot and one transaction: `scores hash` equal on both sides (backup,
+ * restore, depot <-> laptop).  A file is written under a temporary name and renamed when whole;
+ * dest existing (a file) or holding runs (a server) is refused.  On failure nothing is left
+ * behind.  0 with *runs, or -1 with err. */
+int store_copy_to(Store *src, const char *dest, long *runs, EdError *err);
+
 /* The table a store remembers its deleted runs in (id, checksum, date deleted): created by the
  * first deletion; no part of the schema version nor of the content hash. */
 #define STORE_DELETED_TABLE "deleted_runs"

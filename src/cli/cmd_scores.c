@@ -64,13 +64,15 @@ typedef struct ScoresArgs {
     int npos;
     char driver_buf[STORE_DRIVER_MAX]; /* --driver normalised; a->driver points here */
     const char *since_arg, *until_arg;  /* --since / --until as given */
+    const char *to;                     /* export --to DEST */
     char since[32], until[32];          /* their bounds (iso_date_bound), "" when not given */
 } ScoresArgs;
 
 enum {
     A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16, A_NEED_LINE = 32, A_NEED_DRIVER = 64,
     A_GROUP = 128, /* --dx --nx --effect --no-effect --policy --policy-hash --options --group --all */
-    A_DATES = 256  /* --since --until */
+    A_DATES = 256, /* --since --until */
+    A_TO = 512     /* export --to DEST */
 };
 
 /* --since / --until into their bounds (iso_date_bound): a date that does not exist, or a
@@ -113,7 +115,8 @@ static int opt_no_effect(void *ctx, const char *arg) { return model_arg(ctx, "no
 #define FLAG(name, field) {name, 0, offsetof(ScoresArgs, field), NULL}
 static const SetupOpt o_db[] = {ARG("db", db)}, o_line[] = {ARG("line", line)}, o_stock[] = {ARG("stock", stock)},
                       o_driver[] = {ARG("driver", driver)}, o_csv[] = {FLAG("csv", csv)},
-                      o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)};
+                      o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)},
+                      o_to[] = {ARG("to", to)};
 static const SetupOpt o_group[] = {
     ARG("policy", policy), ARG("policy-hash", policy_hash), ARG("options", options), FLAG("group", group),
     FLAG("all", all),      {"dx", 1, 0, opt_dx},           {"nx", 1, 0, opt_nx},    {"effect", 1, 0, opt_effect},
@@ -136,6 +139,7 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         {o_csv, 1, a, allowed & A_CSV},
         {o_json, 1, a, allowed & A_JSON},
         {o_group, SETUP_NOPTS(o_group), a, allowed & A_GROUP},
+        {o_to, 1, a, allowed & A_TO},
         {o_dates, SETUP_NOPTS(o_dates), a, allowed & A_DATES},
     };
     char cmd[64];
@@ -1763,6 +1767,15 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
 static const char export_help[] =
     "usage: ecodrive scores export [--line L [--stock S]] [--driver D] [--since DATE] [--until DATE]\n"
     "                              [--csv] [--db FILE]\n"
+    "       ecodrive scores export --to DEST [--db FILE]\n"
+    "\n"
+    "--to DEST: the whole store copied into DEST, a new SQLite file or an empty store on a\n"
+    "PostgreSQL server (postgresql://…): every run, timing point, event and past\n"
+    "judgement value by value in one snapshot, the store's policy and deleted runs too;\n"
+    "`ecodrive scores hash` is then equal on both sides (backup; restore with --db and\n"
+    "--to swapped, or `scores import`).  A file is written under a temporary name and\n"
+    "renamed when whole; an existing file or a server store with runs is refused, and a\n"
+    "failure leaves nothing behind.\n"
     "\n"
     "Every run on stdout: one JSON object {\"schema_version\", \"runs\": [...]} with\n"
     "each run's figures, score parts, timing points and events; or with --csv one\n"
@@ -1803,6 +1816,23 @@ static int export_run(void *ctx, const RunRecord *r)
 static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
 {
     EdError err;
+    if (a->to) {
+        if (a->csv || a->line || a->driver || a->since_arg || a->until_arg) {
+            fprintf(stderr, "ecodrive scores export: --to copies the whole store: no --csv, --line, --driver, "
+                            "--since or --until\n");
+            store_close(st);
+            return ED_BAD_USAGE;
+        }
+        long runs;
+        int r = store_copy_to(st, a->to, &runs, &err);
+        if (r == 0) {
+            char name[ED_ERR_FILE];
+            if (!store_path_is_server(a->to) || store_server_name(a->to, name, sizeof name) < 0)
+                ed_strlcpy(name, a->to, sizeof name);
+            printf("copied %ld run%s into %s\n", runs, runs == 1 ? "" : "s", name);
+        }
+        return store_done(st, r, &err);
+    }
     StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0};
     StoreDates dd = dates_of(a);
     ExportCtx x = {a->csv, 0, 1, ""};
@@ -1935,7 +1965,7 @@ static const ScoresSub subs[] = {
     {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES, 0, report_help, sub_report, NULL},
     {"diff", A_JSON, 2, diff_help, sub_diff, NULL},
     {"show", A_JSON, 1, show_help, sub_show, NULL},
-    {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES, 0, export_help, sub_export, NULL},
+    {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES | A_TO, 0, export_help, sub_export, NULL},
     {"check", A_JSON, 0, check_help, sub_check, NULL},
     {"hash", 0, 0, hash_help, sub_hash, NULL},
     {"import", 0, 0, NULL, NULL, scores_sub_import},

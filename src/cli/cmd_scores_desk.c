@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct DeskArgs {
     const char *db, *policy, *line;
@@ -356,7 +357,28 @@ EdStatus scores_sub_import(int argc, char **argv)
         EdError err;
         StoreImportOpts io = {a.undelete, 1, a.all_or_nothing, a.new_driver};
         StoreImportResult r;
-        if (store_import_ex(st, a.pos[i], &io, &r, &err) < 0) {
+        /* a server's store (the depot's): copied into a private SQLite file first (store_copy_to),
+         * then imported from it as any laptop's, every check the same */
+        char tmpdir[] = "/tmp/ecodrive-import-XXXXXX", tmpdb[64] = "";
+        const char *from = a.pos[i];
+        int ok = 1;
+        if (store_path_is_server(a.pos[i])) {
+            Store *src = NULL;
+            long copied;
+            ok = mkdtemp(tmpdir) != NULL;
+            if (!ok)
+                ed_fail(&err, a.pos[i], 0, "cannot make a directory in /tmp");
+            snprintf(tmpdb, sizeof tmpdb, "%s/server.db", tmpdir);
+            ok = ok && store_open(&src, a.pos[i], &err) == 0 && store_copy_to(src, tmpdb, &copied, &err) == 0;
+            store_close(src);
+            from = tmpdb;
+        }
+        int ir = ok ? store_import_ex(st, from, &io, &r, &err) : -1;
+        if (tmpdb[0]) {
+            unlink(tmpdb);
+            rmdir(tmpdir);
+        }
+        if (ir < 0) {
             setup_print_error(&err); /* FILE: why; nothing imported */
             printf("refused %s: nothing imported from it\n", a.pos[i]);
             refused++;

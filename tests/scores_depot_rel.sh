@@ -1,0 +1,46 @@
+#!/bin/sh
+# Issue 27, finding 9: depot <-> laptop.  A laptop's store (real runs) copied to a PostgreSQL
+# depot (`scores export --to postgresql://…`), back into a new SQLite file (`--to FILE.db`), and
+# imported from the server (`scores import postgresql://…`): `scores hash` equal at every step;
+# an existing file or a server store with runs is refused and left as it was; an unreachable
+# server leaves no file behind.  (Before: `import postgresql://…` "cannot open" and an empty
+# file; no --to.)
+set -u
+. tests/sh/lib.sh
+. tests/sh/pg_cluster.sh
+pg_start || { echo "FAIL: cannot start a PostgreSQL server" >&2; exit 1; }
+DB="$T/laptop.db"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Ana --db "$DB"
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bea --json --db "$DB"
+gone=$(jq -r .run_id "$T/out")
+expect_rc 0 "$E" scores delete "$gone" --db "$DB"
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bea --db "$DB"
+h0=$("$E" scores hash --db "$DB")
+expect_rc 0 "$E" scores export --to "$PG_URI" --db "$DB"
+has "copied 2 runs into postgresql://"
+h1=$("$E" scores hash --db "$PG_URI")
+expect_rc 0 "$E" scores export --to "$T/back.db" --db "$PG_URI"
+h2=$("$E" scores hash --db "$T/back.db")
+expect_rc 0 "$E" scores import "$PG_URI" --db "$T/trainer.db"
+has "imported 2 runs from postgresql://"
+h3=$("$E" scores hash --db "$T/trainer.db")
+echo "# hashes: laptop $h0, depot $h1, back $h2, imported from the depot $h3"
+[ "$h0" = "$h1" ] && [ "$h1" = "$h2" ] && [ "$h2" = "$h3" ] || fail "hashes differ: $h0 $h1 $h2 $h3"
+expect_rc 0 "$E" scores check --db "$T/back.db"
+# the deletion is remembered in the copy too: the laptop's deleted run is not brought back
+expect_rc 0 "$E" scores import "$DB" --db "$T/back.db"
+has "imported 0 runs from $DB, 2 already present"
+expect_rc 1 "$E" scores export --to "$T/back.db" --db "$PG_URI"
+grep -q "exists: a copy is written only into a new file" "$T/err" || fail "an existing file: $(cat "$T/err")"
+[ "$("$E" scores hash --db "$T/back.db")" = "$h2" ] || fail "the existing file changed"
+expect_rc 1 "$E" scores export --to "$PG_URI" --db "$DB"
+grep -q "holds 2 runs already" "$T/err" || fail "a server store with runs: $(cat "$T/err")"
+[ "$("$E" scores hash --db "$PG_URI")" = "$h1" ] || fail "the depot changed"
+before=$(ls /tmp | grep -c ecodrive-import-)
+expect_rc 1 "$E" scores import "postgresql:///nosuch?host=$T/nosocket" --db "$T/trainer.db"
+grep -q "cannot reach the score store's server" "$T/err" || fail "unreachable server: $(cat "$T/err")"
+[ "$(ls /tmp | grep -c ecodrive-import-)" = "$before" ] || fail "a failed import left a temporary directory"
+ls "$T" | grep -q "nosuch\|postgresql" && fail "a failed open left a file: $(ls "$T")"
+[ "$("$E" scores hash --db "$T/trainer.db")" = "$h3" ] || fail "the trainer's store changed"
+[ "$fails" = 0 ] || exit 1
+echo "scores_depot_rel: ok"
