@@ -199,5 +199,14 @@ has "imported 1 run"
 expect_rc 1 "$E" scores rename-driver "Bеa" "Αna" --db "$SP"
 grep -q "NEW 'Αna' looks like the driver 'Ana'" "$T/err" || fail "rename to a look-alike: $(cat "$T/err")"
 
+# --- --csv on leaderboard and history (report had it): one header, one row per driver / run
+expect_rc 0 "$E" scores leaderboard --line demo --csv --db "$G"
+[ "$(head -1 "$T/out" | cut -d, -f1-4)" = "rank,driver,run,score" ] || fail "leaderboard --csv header: $(head -1 "$T/out")"
+[ "$(wc -l <"$T/out")" = 2 ] || fail "leaderboard --csv: not one row for Dee"
+grep -q '^1,Dee,.*,2$' "$T/out" || fail "leaderboard --csv row: $(sed -n 2p "$T/out")"
+expect_rc 0 "$E" scores history --driver Dee --csv --db "$G"
+[ "$(wc -l <"$T/out")" = 5 ] || fail "history --csv: not 4 runs"
+[ "$(cut -d, -f1 "$T/out" | sort -u | tr '\n' ' ')" = "Dee driver " ] || fail "history --csv drivers"
+
 [ "$fails" = 0 ] || exit 1
 echo "scores_trust: ok"

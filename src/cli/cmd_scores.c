@@ -500,7 +500,7 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
 }
 
 static const char leaderboard_help[] =
-    "usage: ecodrive scores leaderboard --line L [--stock S] [group] [--group] [--all] [--json] [--db FILE]\n"
+    "usage: ecodrive scores leaderboard --line L [--stock S] [group] [--group] [--all] [--json | --csv] [--db FILE]\n"
     "\n"
     "The best finished run of every driver on line L as its files are now, with stock S\n"
     "(default 592): rank, driver, score, fuel, l/km, running time, delay at the\n"
@@ -513,7 +513,9 @@ static const char leaderboard_help[] =
     "  --policy FILE       the policy in FILE (default $ECODRIVE_POLICY, else scores/policy.ini)\n"
     "  --policy-hash H     the policy by its hash, as --group prints it\n"
     "  --group             list the groups present on the line and stock with their counts\n"
-    "  --all               list also the runs not ranked (unfinished, other options or policy)\n";
+    "  --all               list also the runs not ranked (unfinished, other options or policy)\n"
+    "  --csv               one row per ranked driver: rank, driver, run, score, fuel_l,\n"
+    "                      fuel_l_per_km, time_s, delay_s, date, the group's keys, not_ranked\n";
 
 /* Options text into JSON (the canonical text parses; a v2 marker is an object too). */
 static cJSON *options_json(const char *text)
@@ -635,6 +637,35 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
         others = (int)o;
         unfinished = (int)u;
     }
+    if (a->csv) {
+        if (a->json || a->all) {
+            fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
+            store_records_free(all, nall);
+            return records_done(st, v, n, ED_BAD_USAGE);
+        }
+        fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
+              "policy_hash,options,not_ranked\n", stdout);
+        for (int i = 0; i < n; i++) {
+            const RunRecord *r = &v[i];
+            printf("%d,", i + 1);
+            csv_text(stdout, r->driver);
+            printf(",%s,", r->id);
+            const double nums[] = {r->parts.score, r->fuel_l, r->fuel_l_per_km, r->time_s, r->delay_s};
+            for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
+                csv_num(stdout, nums[k]);
+                fputc(',', stdout);
+            }
+            printf("%s,", r->date);
+            csv_text(stdout, t->line_id);
+            printf(",%s,", t->line_hash);
+            csv_text(stdout, t->stock_id);
+            printf(",%s,%s,", t->stock_hash, t->policy_hash);
+            csv_text(stdout, t->options);
+            printf(",%d\n", others);
+        }
+        store_records_free(all, nall);
+        return records_done(st, v, n, ED_DONE);
+    }
     if (a->json) {
         cJSON *o = target_json(t, 0, 1);
         cJSON *arr = cJSON_AddArrayToObject(o, "entries");
@@ -704,7 +735,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
 
 static const char history_help[] =
     "usage: ecodrive scores history --driver D [--line L [--stock S]] [--since DATE] [--until DATE]\n"
-    "                               [--json] [--db FILE]\n"
+    "                               [--json | --csv] [--db FILE]\n"
     "\n"
     "Every run of driver D in the order driven (on line L as it is now when given, from\n"
     "--since up to --until: ISO-8601 dates or date-times, a date is its whole day):\n"
@@ -716,7 +747,9 @@ static const char history_help[] =
     "(line content, stock content, model options, policy; column `group`): best, mean\n"
     "and trend are taken within one group, never across (a run under a private policy,\n"
     "at --dx 0.5 or of a part is another group); the trend line is of the group with\n"
-    "the most finished runs (with --line: the leaderboard's group), then every group.\n";
+    "the most finished runs (with --line: the leaderboard's group), then every group.\n"
+    "--csv: the export's columns per run, then group, group_best, group_mean and\n"
+    "group_trend_per_week.\n";
 
 /* The group a history's trend line is of: with --line the leaderboard's default group when the
  * driver has finished runs in it, else the group with most finished runs (the first of equals). */
@@ -758,6 +791,39 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
         tr = g[mg].trend;
     else
         report_trend(NULL, NULL, 0, &tr);
+    if (a->csv) {
+        if (a->json) {
+            fprintf(stderr, "ecodrive scores history: --csv and --json: choose one\n");
+            free(g);
+            free(of);
+            return records_done(st, v, n, ED_BAD_USAGE);
+        }
+        /* the export's columns, then the run's group and that group's best, mean and trend */
+        printf("%.*s,group,group_best,group_mean,group_trend_per_week\n", (int)strlen(csv_header) - 1, csv_header);
+        for (int i = 0; i < n; i++) {
+            char line[8192];
+            FILE *mf = fmemopen(line, sizeof line, "w");
+            if (!mf)
+                break;
+            csv_run(mf, &v[i], i + 1);
+            fclose(mf);
+            line[sizeof line - 1] = '\0';
+            size_t len = strlen(line);
+            if (len && line[len - 1] == '\n')
+                line[--len] = '\0';
+            const DeskGroup *gg = &g[of[i]];
+            printf("%s,%s,", line, gg->label);
+            csv_num(stdout, gg->best);
+            fputc(',', stdout);
+            csv_num(stdout, gg->mean);
+            fputc(',', stdout);
+            csv_num(stdout, gg->trend.status == TREND_OK ? gg->trend.points_per_week : NAN);
+            fputc('\n', stdout);
+        }
+        free(g);
+        free(of);
+        return records_done(st, v, n, ED_DONE);
+    }
     if (a->json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "driver", a->driver);
@@ -1960,8 +2026,8 @@ typedef struct ScoresSub {
 } ScoresSub;
 
 static const ScoresSub subs[] = {
-    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_GROUP, 0, leaderboard_help, sub_leaderboard, NULL},
-    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_DATES, 0, history_help, sub_history, NULL},
+    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_CSV | A_GROUP, 0, leaderboard_help, sub_leaderboard, NULL},
+    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_CSV | A_DATES, 0, history_help, sub_history, NULL},
     {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES, 0, report_help, sub_report, NULL},
     {"diff", A_JSON, 2, diff_help, sub_diff, NULL},
     {"show", A_JSON, 1, show_help, sub_show, NULL},
