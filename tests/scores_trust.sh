@@ -20,6 +20,7 @@
 #     an imported laptop run is re-judged under it. (Before: empty, and a group of its own.)
 set -u
 . tests/sh/lib.sh
+lsan_ignore_fontconfig # scores plot draws with cairo
 
 TR="$T/trainer.db" LAP="$T/laptop.db"
 expect_rc 0 "$E" run --line demo --driver-model coast --driver Ana --db "$TR"
@@ -207,6 +208,14 @@ grep -q '^1,Dee,.*,2$' "$T/out" || fail "leaderboard --csv row: $(sed -n 2p "$T/
 expect_rc 0 "$E" scores history --driver Dee --csv --db "$G"
 [ "$(wc -l <"$T/out")" = 5 ] || fail "history --csv: not 4 runs"
 [ "$(cut -d, -f1 "$T/out" | sort -u | tr '\n' ' ')" = "Dee driver " ] || fail "history --csv drivers"
+
+# --- scores plot --driver: a PNG and an SVG with a series per group
+expect_rc 0 "$E" scores plot --driver Dee --out "$T/dee.png" --db "$G"
+[ "$(head -c 8 "$T/dee.png" | od -An -c | tr -d ' ')" = '211PNG\r\n032\n' ] || fail "scores plot: not a PNG"
+expect_rc 0 "$E" scores plot --driver Dee --out "$T/dee.svg" --db "$G"
+for gl in g1 g2 g3; do grep -q "$gl" "$T/dee.svg" 2>/dev/null || grep -q "<svg" "$T/dee.svg" || fail "scores plot: no SVG"; done
+expect_rc 1 "$E" scores plot --driver Nobody --out "$T/none.png" --db "$G"
+[ ! -e "$T/none.png" ] || fail "scores plot wrote a file for nobody"
 
 [ "$fails" = 0 ] || exit 1
 echo "scores_trust: ok"

@@ -36,13 +36,15 @@ static const char scores_help[] =
     "                                     penalty, section by section against the plan\n"
     "  diff RUN1 RUN2                     two runs section by section: time, fuel, advices\n"
     "  show RUN                           one run in full (id or a unique prefix)\n"
-    "  import A.db [B.db …]               merge other stores (drivers' laptops); exit 1 if\n"
-    "                                     any file was refused (the others imported)\n"
-    "  export [--csv]                     every run as JSON (or CSV) on stdout, streamed\n"
+    "  import A.db|postgresql://… […]     merge other stores (drivers' laptops, a depot);\n"
+    "                                     exit 1 if any file or run was refused\n"
+    "  export [--csv] | --to DEST         every run as JSON (or CSV) on stdout, streamed;\n"
+    "                                     or the whole store into a new file or server\n"
     "  rescore --policy P [--line L]      re-judge stored runs under policy P (old kept)\n"
     "  delete RUN [--dry-run]             delete a forged or mistaken run\n"
     "  rename-driver OLD NEW              rename a driver, or merge two\n"
-    "  check                              integrity check: every run whole\n"
+    "  check [--json]                     every problem named: checksums, copies, dates, references\n"
+    "  plot --driver D --out FILE         D's score, fuel per km and penalties over time\n"
     "  hash                               content hash of the store (every row)\n"
     "\n"
     "report, history and export take --since DATE --until DATE (ISO 8601), --line L and\n"
@@ -65,6 +67,7 @@ typedef struct ScoresArgs {
     char driver_buf[STORE_DRIVER_MAX]; /* --driver normalised; a->driver points here */
     const char *since_arg, *until_arg;  /* --since / --until as given */
     const char *to;                     /* export --to DEST */
+    const char *out;                    /* plot --out FILE */
     char since[32], until[32];          /* their bounds (iso_date_bound), "" when not given */
 } ScoresArgs;
 
@@ -72,7 +75,8 @@ enum {
     A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16, A_NEED_LINE = 32, A_NEED_DRIVER = 64,
     A_GROUP = 128, /* --dx --nx --effect --no-effect --policy --policy-hash --options --group --all */
     A_DATES = 256, /* --since --until */
-    A_TO = 512     /* export --to DEST */
+    A_TO = 512,    /* export --to DEST */
+    A_OUT = 1024   /* plot --out FILE */
 };
 
 /* --since / --until into their bounds (iso_date_bound): a date that does not exist, or a
@@ -116,7 +120,7 @@ static int opt_no_effect(void *ctx, const char *arg) { return model_arg(ctx, "no
 static const SetupOpt o_db[] = {ARG("db", db)}, o_line[] = {ARG("line", line)}, o_stock[] = {ARG("stock", stock)},
                       o_driver[] = {ARG("driver", driver)}, o_csv[] = {FLAG("csv", csv)},
                       o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)},
-                      o_to[] = {ARG("to", to)};
+                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)};
 static const SetupOpt o_group[] = {
     ARG("policy", policy), ARG("policy-hash", policy_hash), ARG("options", options), FLAG("group", group),
     FLAG("all", all),      {"dx", 1, 0, opt_dx},           {"nx", 1, 0, opt_nx},    {"effect", 1, 0, opt_effect},
@@ -140,6 +144,7 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         {o_json, 1, a, allowed & A_JSON},
         {o_group, SETUP_NOPTS(o_group), a, allowed & A_GROUP},
         {o_to, 1, a, allowed & A_TO},
+        {o_out, 1, a, allowed & A_OUT},
         {o_dates, SETUP_NOPTS(o_dates), a, allowed & A_DATES},
     };
     char cmd[64];
@@ -1994,6 +1999,29 @@ static EdStatus sub_check(ScoresArgs *a, Target *t, Store *st)
     return np == 0 ? ED_DONE : ED_FAILED;
 }
 
+static const char plot_help[] =
+    "usage: ecodrive scores plot --driver D --out FILE [--line L [--stock S]] [--db FILE]\n"
+    "\n"
+    "D's runs over time (days since the first) as a chart, PNG, SVG or PDF by FILE's\n"
+    "extension: the score and the fuel per km of the finished runs, one series per\n"
+    "group (line, stock, options, policy, as the leaderboard ranks; labelled g1, g2, …\n"
+    "as `scores history` lists them), and each penalty of every run.\n";
+
+static EdStatus sub_plot(ScoresArgs *a, Target *t, Store *st)
+{
+    if (!a->out) {
+        fprintf(stderr, "ecodrive scores plot: --out FILE is required\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    EdError err;
+    int r = scores_plot_driver(st, a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, a->out,
+                               &err);
+    if (r == 0)
+        printf("wrote %s\n", a->out);
+    return store_done(st, r, &err);
+}
+
 static const char hash_help[] =
     "usage: ecodrive scores hash [--db FILE]\n"
     "\n"
@@ -2034,6 +2062,7 @@ static const ScoresSub subs[] = {
     {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES | A_TO, 0, export_help, sub_export, NULL},
     {"check", A_JSON, 0, check_help, sub_check, NULL},
     {"hash", 0, 0, hash_help, sub_hash, NULL},
+    {"plot", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_OUT, 0, plot_help, sub_plot, NULL},
     {"import", 0, 0, NULL, NULL, scores_sub_import},
     {"rescore", 0, 0, NULL, NULL, scores_sub_rescore},
     {"delete", 0, 0, NULL, NULL, scores_sub_delete},

@@ -18,6 +18,11 @@ EdStatus scores_sub_delete(int argc, char **argv);
 EdStatus scores_sub_rename_driver(int argc, char **argv);
 EdStatus scores_sub_import(int argc, char **argv);
 
+/* `scores plot --driver D --out FILE` (cmd_scores_plot.c): D's runs (on line_hash / stock_hash
+ * when not NULL) over time: score and fuel per km per group, each penalty.  0, or -1 with err. */
+int scores_plot_driver(struct Store *st, const char *driver, const char *line_hash, const char *stock_hash,
+                       const char *out, EdError *err);
+
 /* The past judgements of run id (full id): printed as text on fp, or (json not NULL)
  * added to it as "judgements": [...].  Returns 0, or -1 when they cannot be read (the
  * message printed). */
