@@ -13,7 +13,7 @@
 #     (Before: it came back, no note.)
 #  A run copied under a new id: check names it as a duplicate of the original.
 #  Dates: a run dated 3 days ahead is named by check.
-#  6. a run recorded 3 days ahead (faketime): import takes the laptop's other run and names it.
+#  (6. a laptop's clock 3 days ahead, under faketime: tests/scores_clock_rel.sh)
 #  3. a private policy's run and a --dx 0.5 run are other groups in report and history.
 #  7. look-alike names refused by import and rename-driver unless --new-driver.
 #  4. after `rescore` of the whole store the default leaderboard is the store's policy's, and
@@ -136,26 +136,6 @@ want=$(jq -r .score "$T/out")
 got=$("$E" scores show "$flat" --json --db "$R4" | jq -r .score)
 [ "$got" = "$want" ] || fail "the imported run re-judged scores $got, a run recorded under the policy $want"
 expect_rc 0 "$E" scores check --db "$R4"
-
-# --- 6. clocks: a laptop whose clock is 3 days ahead (faketime) records a run; the trainer's
-#     import takes its honest run and refuses that one naming the real reason; with
-#     --all-or-nothing the file is refused.  (Before: the whole laptop refused, "not an ISO-8601
-#     UTC time that exists".)
-CLK="$T/clock-laptop.db"
-expect_rc 0 faketime -f '+3d' "$E" run --line demo --driver-model coast --driver Cid --json --db "$CLK"
-future=$(jq -r .run_id "$T/out")
-expect_rc 0 "$E" run --line demo --driver-model flatout --driver Cid --json --db "$CLK"
-honest=$(jq -r .run_id "$T/out")
-expect_rc 1 "$E" scores import "$CLK" --db "$T/clock-trainer.db"
-has "imported 1 run from $CLK, 0 already present, 1 refused for its date"
-grep -q "id $future): date .* is 3 days in the future (the recording machine's clock was wrong); not imported" "$T/err" \
-    || fail "the refused run is not named with its real reason: $(cat "$T/err")"
-expect_rc 0 "$E" scores show "$honest" --db "$T/clock-trainer.db"
-expect_rc 1 "$E" scores import "$CLK" --all-or-nothing --db "$T/clock-trainer2.db"
-grep -q "id $future): its date .* is 3 days in the future" "$T/err" || fail "--all-or-nothing: $(cat "$T/err")"
-has "refused $CLK: nothing imported from it"
-expect_rc 1 "$E" scores check --db "$CLK"
-has "run $future: date:"
 
 # --- 3. one group everywhere: a run under a private policy (base 1000) and one at --dx 0.5 are
 #     other groups: the report's best and the history's trend are of the leaderboard's group.
