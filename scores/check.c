@@ -96,10 +96,10 @@ static int duplicates(Store *st, Walk *w)
     /* the candidates confirmed by their traces and timing points, byte for byte */
     DbStmt *same;
     if (np && db_prepare(st->db,
-                         "SELECT (SELECT trace FROM runs WHERE id=?1) IS (SELECT trace FROM runs WHERE id=?2)"
-                         " AND (SELECT group_concat(idx || ':' || coalesce(actual_s, '') || ':' || coalesce(stop_error_m, ''), ';')"
-                         " FROM timing WHERE run_id=?1) IS (SELECT group_concat(idx || ':' || coalesce(actual_s, '') || ':'"
-                         " || coalesce(stop_error_m, ''), ';') FROM timing WHERE run_id=?2)",
+                         "SELECT CASE WHEN (SELECT trace FROM runs WHERE id=?1) IS NOT DISTINCT FROM"
+                         " (SELECT trace FROM runs WHERE id=?2) AND NOT EXISTS (SELECT 1 FROM timing a JOIN timing b"
+                         " ON b.run_id=?2 AND b.idx=a.idx WHERE a.run_id=?1 AND (a.actual_s IS DISTINCT FROM b.actual_s"
+                         " OR a.stop_error_m IS DISTINCT FROM b.stop_error_m)) THEN 1 ELSE 0 END",
                          &same) != 0) {
         free(pairs);
         return -1;
@@ -300,18 +300,20 @@ int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *u
      * before and after the group's (options hash, policy hash, 'finished'), so only the runs
      * not ranked are counted, never the group's own; no run row is read */
 #define LS "FROM runs WHERE line_hash=?1 AND stock_hash=?2 AND "
+#define UNF "sum(CASE WHEN status != 'finished' THEN 1 ELSE 0 END)" /* a server does not sum a comparison */
     DbStmt *s;
     if (db_prepare(st->db,
-                   "SELECT sum(n), sum(u) FROM ("
-                   " SELECT count(*) AS n, sum(status != 'finished') AS u " LS "options_hash < ?3"
-                   " UNION ALL SELECT count(*), sum(status != 'finished') " LS "options_hash > ?3"
-                   " UNION ALL SELECT count(*), sum(status != 'finished') " LS "options_hash = ?3 AND policy_hash < ?4"
-                   " UNION ALL SELECT count(*), sum(status != 'finished') " LS "options_hash = ?3 AND policy_hash > ?4"
+                   "SELECT coalesce(sum(n), 0), coalesce(sum(u), 0) FROM ("
+                   " SELECT count(*) AS n, " UNF " AS u " LS "options_hash < ?3"
+                   " UNION ALL SELECT count(*), " UNF " " LS "options_hash > ?3"
+                   " UNION ALL SELECT count(*), " UNF " " LS "options_hash = ?3 AND policy_hash < ?4"
+                   " UNION ALL SELECT count(*), " UNF " " LS "options_hash = ?3 AND policy_hash > ?4"
                    " UNION ALL SELECT count(*), count(*) " LS "options_hash = ?3 AND policy_hash = ?4 AND status < 'finished'"
-                   " UNION ALL SELECT count(*), count(*) " LS "options_hash = ?3 AND policy_hash = ?4 AND status > 'finished')",
+                   " UNION ALL SELECT count(*), count(*) " LS "options_hash = ?3 AND policy_hash = ?4 AND status > 'finished') AS c",
                    &s) != 0)
         return store_db_fail(st, err, "counting the runs not ranked");
 #undef LS
+#undef UNF
     store_mmap(st, 0);
     db_bind_text(s, 1, g->line_hash);
     db_bind_text(s, 2, g->stock_hash);

@@ -44,7 +44,7 @@ static int run_ids(Store *st, const char *line_id, char (**ids)[STORE_ID_LEN + 1
     *ids = NULL;
     *n = 0;
     DbStmt *s;
-    if (db_prepare(st->db, "SELECT id FROM runs WHERE ?1 IS NULL OR line_id=?1 ORDER BY rowid", &s) != 0)
+    if (db_prepare(st->db, "SELECT id FROM runs WHERE CAST(?1 AS TEXT) IS NULL OR line_id=?1 ORDER BY rowid", &s) != 0)
         return store_db_fail(st, err, "listing the runs");
     if (line_id)
         db_bind_text(s, 1, line_id);

@@ -438,8 +438,9 @@ static int copy_of(Store *st, const char *id, char other[STORE_ID_LEN + 1])
     DbStmt *q;
     if (db_prepare(st->db,
                    "SELECT b.id FROM runs a JOIN runs b ON b.driver=a.driver AND b.date=a.date AND b.id!=a.id"
-                   " WHERE a.id=?1 AND b.line_hash=a.line_hash AND b.stock_hash=a.stock_hash AND b.fuel_l IS a.fuel_l"
-                   " AND b.time_s IS a.time_s AND b.distance_km IS a.distance_km AND b.trace IS a.trace LIMIT 1",
+                   " WHERE a.id=?1 AND b.line_hash=a.line_hash AND b.stock_hash=a.stock_hash"
+                   " AND b.fuel_l IS NOT DISTINCT FROM a.fuel_l AND b.time_s IS NOT DISTINCT FROM a.time_s"
+                   " AND b.distance_km IS NOT DISTINCT FROM a.distance_km AND b.trace IS NOT DISTINCT FROM a.trace LIMIT 1",
                    &q) != 0)
         return -1;
     db_bind_text(q, 1, id);
@@ -531,6 +532,13 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s?", k ? "," : "");
     snprintf(jsql + jl, sizeof jsql - jl, ")");
     if (db_prepare(st->db, "SELECT 1 FROM runs WHERE id=?1", &exists) != 0 || db_prepare(st->db, jsql, &insj) != 0) {
+        store_db_fail(st, err, "preparing the import");
+        goto fail;
+    }
+    /* the deleted runs' table there before the transaction (a statement failing inside one on a
+     * server would abort it) */
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0) {
         store_db_fail(st, err, "preparing the import");
         goto fail;
     }
