@@ -1541,8 +1541,8 @@ static void test_fmt_g17_is_printf(void **state)
 {
     (void)state;
     uint64_t x = 88172645463325252ULL;
-    long bad = 0, n = 0;
-    for (long i = 0; i < 1000000; i++) {
+    long bad = 0, n = 0, total = getenv("ECODRIVE_VALGRIND") ? 50000 : 1000000; /* valgrind: 50x slower */
+    for (long i = 0; i < total; i++) {
         x ^= x << 13;
         x ^= x >> 7;
         x ^= x << 17;
@@ -1568,7 +1568,7 @@ static void test_fmt_g17_is_printf(void **state)
                 print_message("%a: printf %s, store_fmt_g17 %s\n", v, a, b);
         }
     }
-    assert_true(n > 900000);
+    assert_true(n > total * 9 / 10);
     assert_int_equal(bad, 0);
 }
 
