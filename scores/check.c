@@ -59,11 +59,11 @@ static int duplicates(Store *st, Walk *w)
     DbStmt *s;
     if (db_prepare(st->db,
                    "SELECT id, date, line_hash, stock_hash, fuel_l, time_s, distance_km, n_timing, n_events,"
-                   " length(trace) FROM runs ORDER BY date, fuel_l, time_s, line_hash, stock_hash, rowid",
+                   " length(trace), driver FROM runs ORDER BY date, driver, fuel_l, time_s, line_hash, stock_hash, rowid",
                    &s) != 0)
         return -1;
     typedef struct {
-        char id[STORE_ID_LEN + 1], key[200];
+        char id[STORE_ID_LEN + 1], key[200 + STORE_DRIVER_MAX];
     } Row;
     Row prev = {"", ""}, cur;
     struct Pair {
@@ -73,9 +73,12 @@ static int duplicates(Store *st, Walk *w)
     while ((rc = db_step(s)) == DB_ROW) {
         const char *id = db_column_text(s, 0);
         ed_strlcpy(cur.id, id ? id : "", sizeof cur.id);
-        snprintf(cur.key, sizeof cur.key, "%s|%s|%s|%.17g|%.17g|%.17g|%lld|%lld|%lld", db_column_text(s, 1),
+        /* the same driver too: two drivers' identical scripted runs recorded in the same
+         * millisecond (parallel batches) are no copy */
+        snprintf(cur.key, sizeof cur.key, "%s|%s|%s|%.17g|%.17g|%.17g|%lld|%lld|%lld|%s", db_column_text(s, 1),
                  db_column_text(s, 2), db_column_text(s, 3), store_col_num(s, 4), store_col_num(s, 5),
-                 store_col_num(s, 6), db_column_int64(s, 7), db_column_int64(s, 8), db_column_int64(s, 9));
+                 store_col_num(s, 6), db_column_int64(s, 7), db_column_int64(s, 8), db_column_int64(s, 9),
+                 db_column_text(s, 10) ? db_column_text(s, 10) : "");
         if (prev.id[0] && strcmp(prev.key, cur.key) == 0) {
             struct Pair *nv = store_grow(pairs, np, &cap, 8, sizeof *pairs);
             if (nv) {
@@ -112,8 +115,8 @@ static int duplicates(Store *st, Walk *w)
         db_clear_bindings(same);
         if (eq)
             problem(w, pairs[i].b, "duplicate",
-                    "the same recorded content (date, line, stock, figures, timing points, trace) as run %.32s "
-                    "under another id: a copy, counted twice",
+                    "the same driver and recorded content (date to the ms, line, stock, figures, timing points, "
+                    "trace) as run %.32s under another id: a copy, counted twice",
                     pairs[i].a);
     }
     if (np)

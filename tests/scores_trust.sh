@@ -91,7 +91,7 @@ sqlite3 "$T/copy.db" "INSERT INTO runs($cols) SELECT $sel FROM runs WHERE id='$f
   INSERT INTO timing($tcols) SELECT $tsel FROM timing WHERE run_id='$flat';
   INSERT INTO events($ecols) SELECT $esel FROM events WHERE run_id='$flat';" || fail "sqlite3 copy"
 expect_rc 1 "$E" scores check --db "$T/copy.db"
-has "run $new: duplicate: the same recorded content"
+has "run $new: duplicate: the same driver and recorded content"
 has "as run $flat under another id"
 
 # --- clocks: a run dated 3 days ahead
