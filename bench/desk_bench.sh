@@ -56,8 +56,8 @@ PSQL="$PG_BIN/psql"
 cols=$(sqlite3 "$DB" "SELECT group_concat(name, ',') FROM pragma_table_info('runs')")
 sel=$(echo "$cols" | sed 's/\btrace\b/hex(trace)/')
 sqlite3 -csv "$DB" "SELECT $sel FROM runs" >"$T/runs.csv"
-sqlite3 -csv "$DB" "SELECT * FROM timing" >"$T/timing.csv"
-sqlite3 -csv "$DB" "SELECT * FROM events" >"$T/events.csv"
+sqlite3 -csv "$DB" "SELECT * FROM timing WHERE run_id IN (SELECT id FROM runs)" >"$T/timing.csv" # (report_store.sh leaves its seed runs' rows)
+sqlite3 -csv "$DB" "SELECT * FROM events WHERE run_id IN (SELECT id FROM runs)" >"$T/events.csv"
 chmod 644 "$T"/*.csv
 chmod 755 "$T"
 scols=$(echo "$cols" | sed 's/\btrace\b/trace_hex/')

@@ -36,6 +36,8 @@ INSERT INTO timing(run_id, idx, station, km, stop, scheduled_s, actual_s, delay_
   FROM map m JOIN timing t ON t.run_id = m.oid;
 INSERT INTO events(run_id, seq, kind, station, km, time_s, value, value2)
   SELECT m.nid, e.seq, e.kind, e.station, e.km, e.time_s, e.value, e.value2 FROM map m JOIN events e ON e.run_id = m.oid;
+DELETE FROM timing WHERE run_id IN (SELECT id FROM runs WHERE driver = 'seed');
+DELETE FROM events WHERE run_id IN (SELECT id FROM runs WHERE driver = 'seed');
 DELETE FROM runs WHERE driver = 'seed';
 COMMIT;
 ANALYZE;"
