@@ -1,7 +1,8 @@
 #!/bin/sh
 # make bench (issue 27): the trainer's desk as a trainer feels it — each command run as a user
 # runs it, process start included, wall time and peak RSS of the whole process
-# (/usr/bin/time -f '%e %M'), the first run and the median of the repeats — on 10^5 runs (200
+# (/usr/bin/time -f '%e %M %U %S': wall, peak RSS, and the CPU time, which a loaded machine
+# stretches less), the first run and the median of the repeats — on 10^5 runs (200
 # drivers, all on demo: bench/report_store.sh DB 50000), in SQLite and on a PostgreSQL server
 # (the same rows copied in with psql; tests/sh/pg_cluster.sh).  Beside it the process start
 # alone (`scores leaderboard --help`) and the leaderboard's inner query (ecodrive-bench scores,
@@ -23,17 +24,17 @@ echo "desk: load $(cut -d' ' -f1-3 /proc/loadavg), $(sqlite3 "$DB" 'SELECT count
 timed() {
     label=$1
     shift
-    /usr/bin/time -f '%e %M' -o "$T/t" "$@" >/dev/null 2>"$T/err" || { echo "desk: $label failed: $(head -c 200 "$T/err")"; return; }
+    /usr/bin/time -f '%e %M %U %S' -o "$T/t" "$@" >/dev/null 2>"$T/err" || { echo "desk: $label failed: $(head -c 200 "$T/err")"; return; }
     first=$(cat "$T/t")
     : >"$T/all"
     k=0
     while [ $k -lt "$REPEAT" ]; do
-        /usr/bin/time -f '%e %M' -o "$T/t" "$@" >/dev/null 2>&1
+        /usr/bin/time -f '%e %M %U %S' -o "$T/t" "$@" >/dev/null 2>&1
         cat "$T/t" >>"$T/all"
         k=$((k + 1))
     done
     med=$(sort -n "$T/all" | awk -v n="$REPEAT" 'NR == int((n + 1) / 2) { print }')
-    echo "$first" "$med" | awk -v l="$label" '{ printf "desk: %-34s first %6.0f ms %5.1f MB; repeated (median of %d) %6.0f ms %5.1f MB\n", l, $1 * 1000, $2 / 1024, '"$REPEAT"', $3 * 1000, $4 / 1024 }'
+    echo "$first" "$med" | awk -v l="$label" '{ printf "desk: %-40s first %6.0f ms %5.1f MB (cpu %5.0f ms); repeated (median of %d) %6.0f ms %5.1f MB (cpu %5.0f ms)\n", l, $1 * 1000, $2 / 1024, ($3 + $4) * 1000, '"$REPEAT"', $5 * 1000, $6 / 1024, ($7 + $8) * 1000 }'
 }
 
 timed "process start (--help)" "$E" scores leaderboard --help
