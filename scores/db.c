@@ -51,6 +51,8 @@ struct DbStmt {
     unsigned char *blob;      /* db_column_blob's decoded bytea, of (blob_row, blob_col) */
     size_t        blob_len;
     int           blob_row, blob_col;
+    int           stream;     /* db_stream: rows one at a time (libpq's single-row mode) */
+    int           streaming, done; /* the query sent and not drained; its last row read */
 };
 
 int db_is_server(const char *where)
@@ -491,8 +493,29 @@ oom:
     return -1;
 }
 
+static void drop_row(DbStmt *s)
+{
+    PQclear(s->res);
+    s->res = NULL;
+    PQfreemem(s->blob);
+    s->blob = NULL;
+}
+
+/* A streamed query's results read to their end (the connection free for the next). */
+static void drain(DbStmt *s)
+{
+    if (!s->streaming)
+        return;
+    PGresult *r;
+    while ((r = PQgetResult(s->db->pg)) != NULL)
+        PQclear(r);
+    s->streaming = 0;
+}
+
 static void drop_result(DbStmt *s)
 {
+    drain(s);
+    s->done = 0;
     PQclear(s->res);
     s->res = NULL;
     s->row = -1;
@@ -618,11 +641,59 @@ int db_bind_value(DbStmt *s, int i, sqlite3_value *v)
     }
 }
 
+void db_stream(DbStmt *s)
+{
+    if (s && !s->lite)
+        s->stream = 1;
+}
+
+/* One row of a streamed query (db_stream): the query sent at the first step in single-row mode,
+ * each step then holds one row's result alone. */
+static int pg_step_stream(DbStmt *s)
+{
+    Db *db = s->db;
+    if (s->done)
+        return DB_DONE;
+    if (!s->streaming) {
+        if (pg_flush(db) < 0)
+            return DB_ERROR;
+        if (!PQsendQueryParams(db->pg, s->sql, s->np, s->type, (const char *const *)s->val, s->len, s->fmt, 0)) {
+            one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
+            return DB_ERROR;
+        }
+        s->streaming = 1;
+        PQsetSingleRowMode(db->pg);
+    }
+    drop_row(s);
+    PGresult *r = PQgetResult(db->pg);
+    if (r && PQresultStatus(r) == PGRES_SINGLE_TUPLE) {
+        s->res = r;
+        s->row = 0;
+        s->nrows = 1;
+        return DB_ROW;
+    }
+    int ok = r && pg_result_ok(db, r, s->sql) == 0;
+    if (!r)
+        one_line(db->err, sizeof db->err, PQerrorMessage(db->pg));
+    PQclear(r);
+    drain(s);
+    s->done = 1;
+    s->row = -1;
+    s->nrows = 0;
+    return ok ? DB_DONE : DB_ERROR;
+}
+
 int db_step(DbStmt *s)
 {
     if (s->lite)
         return sqlite3_step(s->lite);
     Db *db = s->db;
+    if (s->stream) {
+        for (int i = 0; !s->streaming && !s->done && i < s->np && i < 64; i++)
+            if (!(s->used >> i & 1))
+                s->type[i] = OID_TEXT;
+        return pg_step_stream(s);
+    }
     for (int i = 0; !s->res && i < s->np && i < 64; i++)
         if (!(s->used >> i & 1))
             s->type[i] = OID_TEXT; /* a filter's absent condition: its parameter is unused */

@@ -66,6 +66,11 @@ int db_bind_null(DbStmt *s, int i);
 int db_bind_blob(DbStmt *s, int i, const void *p, size_t n);
 /* Bind an SQLite value as it is (import: a row of another store copied value by value). */
 int db_bind_value(DbStmt *s, int i, sqlite3_value *v);
+/* On a server: s's rows come one at a time as they are read (libpq's single-row mode), not
+ * all at once into memory; no other statement may run on the connection until s is done or
+ * reset.  For a walk over a whole table (the content hash).  Nothing on SQLite. */
+void db_stream(DbStmt *s);
+
 /* DB_ROW (a row to read), DB_DONE, or DB_ERROR (db_errmsg). */
 int db_step(DbStmt *s);
 void db_reset(DbStmt *s);              /* back to before the first step; bindings kept */

@@ -112,3 +112,56 @@ double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers)
     *ndrivers = k;
     return k ? sum / k : NAN;
 }
+
+/* ---- a report's running statistics (moved from cmd_scores.c, issue 27) ---- */
+
+
+void desk_stats_start(DeskStats *s)
+{
+    memset(s, 0, sizeof *s);
+    s->best = NAN;
+}
+
+int desk_stats_add(DeskStats *s, const RunRecord *r)
+{
+    const ScoreParts *p = &r->parts;
+    s->runs++;
+    s->bonus += isnan(p->fuel_bonus) ? 0 : p->fuel_bonus;
+    s->penalty += store_penalties(p);
+    if (!counted(r))
+        return 0;
+    if (s->finished >= s->cap) {
+        int cap = s->cap ? 2 * s->cap : 64;
+        char(*d)[32] = realloc(s->dates, (size_t)cap * sizeof *d);
+        if (d)
+            s->dates = d;
+        double *sc = realloc(s->scores, (size_t)cap * sizeof *sc);
+        if (sc)
+            s->scores = sc;
+        if (!d || !sc)
+            return -1;
+        s->cap = cap;
+    }
+    ed_strlcpy(s->dates[s->finished], r->date, sizeof s->dates[0]);
+    s->scores[s->finished++] = p->score;
+    if (isnan(s->best) || p->score > s->best)
+        s->best = p->score;
+    s->sum += p->score;
+    return 0;
+}
+
+void desk_stats_trend(const DeskStats *s, ReportTrend *tr)
+{
+    const char **d = malloc((size_t)(s->finished ? s->finished : 1) * sizeof *d);
+    for (int i = 0; d && i < s->finished; i++)
+        d[i] = s->dates[i];
+    report_trend(d, s->scores, d ? s->finished : 0, tr);
+    free(d);
+}
+
+void desk_stats_free(DeskStats *s)
+{
+    free(s->dates);
+    free(s->scores);
+}
+

@@ -30,4 +30,21 @@ int desk_same_group(const RunRecord *r, const char *line_hash, const char *stock
  * NAN when none. */
 double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers);
 
+/* A report's statistics over runs added one at a time (the report streams): runs, finished
+ * (counted: finished and scored), best, sum of scores, bonus and penalty totals, and the
+ * finished runs' dates and scores for the trend.  start, add (0, or -1 out of memory), the
+ * trend over what was added, free. */
+typedef struct DeskStats {
+    int     others;         /* runs of other groups: shown, not counted (issue 27) */
+    int     runs, finished;
+    double  best, sum, bonus, penalty;
+    char  (*dates)[32];     /* the finished runs' dates and scores, for the trend */
+    double *scores;
+    int     cap;
+} DeskStats;
+void desk_stats_start(DeskStats *s);
+int  desk_stats_add(DeskStats *s, const RunRecord *r);
+void desk_stats_trend(const DeskStats *s, ReportTrend *tr);
+void desk_stats_free(DeskStats *s);
+
 #endif

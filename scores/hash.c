@@ -214,6 +214,8 @@ static int hash_rows_as(Db *db, const char *table, const char *const *cols, cons
         return -1;
     if (id)
         db_bind_text(s, 1, id);
+    else
+        db_stream(s); /* a whole table: row by row, not all of it in memory (a server's 674 MB) */
     int rc, rows = 0;
     if (!lazy) {
         fnv_str(h, "table ");

@@ -1069,69 +1069,11 @@ static cJSON *report_sections_json(const RunSection *sec, int ns, const ReportPl
 }
 
 /* Statistics of a set of runs (a driver's, or the report's), kept as the runs stream by. */
-typedef struct ReportStats {
-    int     others;         /* runs of other groups: shown, not counted (issue 27) */
-    int     runs, finished;
-    double  best, sum, bonus, penalty;
-    char  (*dates)[32];     /* the finished runs' dates and scores, for the trend */
-    double *scores;
-    int     cap;
-} ReportStats;
-
-static void stats_start(ReportStats *s)
-{
-    memset(s, 0, sizeof *s);
-    s->best = NAN;
-}
-
-static int stats_add(ReportStats *s, const RunRecord *r)
-{
-    const ScoreParts *p = &r->parts;
-    s->runs++;
-    s->bonus += isnan(p->fuel_bonus) ? 0 : p->fuel_bonus;
-    s->penalty += store_penalties(p);
-    if (!counted(r))
-        return 0;
-    if (s->finished >= s->cap) {
-        int cap = s->cap ? 2 * s->cap : 64;
-        char(*d)[32] = realloc(s->dates, (size_t)cap * sizeof *d);
-        if (d)
-            s->dates = d;
-        double *sc = realloc(s->scores, (size_t)cap * sizeof *sc);
-        if (sc)
-            s->scores = sc;
-        if (!d || !sc)
-            return -1;
-        s->cap = cap;
-    }
-    ed_strlcpy(s->dates[s->finished], r->date, sizeof s->dates[0]);
-    s->scores[s->finished++] = p->score;
-    if (isnan(s->best) || p->score > s->best)
-        s->best = p->score;
-    s->sum += p->score;
-    return 0;
-}
-
-static void stats_trend(const ReportStats *s, ReportTrend *tr)
-{
-    const char **d = malloc((size_t)(s->finished ? s->finished : 1) * sizeof *d);
-    for (int i = 0; d && i < s->finished; i++)
-        d[i] = s->dates[i];
-    report_trend(d, s->scores, d ? s->finished : 0, tr);
-    free(d);
-}
-
-static void stats_free(ReportStats *s)
-{
-    free(s->dates);
-    free(s->scores);
-}
-
-static cJSON *stats_json(const ReportStats *s)
+static cJSON *stats_json(const DeskStats *s)
 {
     cJSON *o = cJSON_CreateObject();
     ReportTrend tr;
-    stats_trend(s, &tr);
+    desk_stats_trend(s, &tr);
     cJSON_AddNumberToObject(o, "runs", s->runs);
     cJSON_AddNumberToObject(o, "finished", s->finished);
     ed_json_num(o, "best", s->best, 0);
@@ -1143,11 +1085,11 @@ static cJSON *stats_json(const ReportStats *s)
     return o;
 }
 
-static void stats_text(const ReportStats *s)
+static void stats_text(const DeskStats *s)
 {
     char b1[24], b2[24], tt[160];
     ReportTrend tr;
-    stats_trend(s, &tr);
+    desk_stats_trend(s, &tr);
     fmt_num(b1, sizeof b1, "%.1f", s->best);
     fmt_num(b2, sizeof b2, "%.1f", s->finished ? s->sum / s->finished : NAN);
     trend_text(&tr, tt, sizeof tt);
@@ -1293,9 +1235,9 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             printf("\n");
         }
     }
-    ReportStats all, drv;
-    stats_start(&all);
-    stats_start(&drv);
+    DeskStats all, drv;
+    desk_stats_start(&all);
+    desk_stats_start(&drv);
     ReportTrend *trs = NULL; /* every driver's trend: the class's is their mean */
     int ntr = 0, captr = 0;
     int k = 0, ndrivers = 0;
@@ -1319,7 +1261,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
                     captr = ntr;
             }
             if (ntr < captr)
-                stats_trend(&drv, &trs[ntr++]);
+                desk_stats_trend(&drv, &trs[ntr++]);
             if (a->json) {
                 fputs("],\"statistics\":", stdout);
                 json_put(stats_json(&drv));
@@ -1327,8 +1269,8 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             } else {
                 stats_text(&drv);
             }
-            stats_free(&drv);
-            stats_start(&drv);
+            desk_stats_free(&drv);
+            desk_stats_start(&drv);
         }
         if (!found)
             break;
@@ -1356,7 +1298,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             drv.others++;
             all.others++;
         }
-        if (ns < 0 || (ing && (stats_add(&drv, &r) < 0 || stats_add(&all, &r) < 0))) {
+        if (ns < 0 || (ing && (desk_stats_add(&drv, &r) < 0 || desk_stats_add(&all, &r) < 0))) {
             fprintf(stderr, "ecodrive scores report: out of memory\n");
             store_record_free(&r);
             rc = ED_FAILED;
@@ -1410,8 +1352,8 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all.others,
                    all.others == 1 ? "" : "s");
     }
-    stats_free(&drv);
-    stats_free(&all);
+    desk_stats_free(&drv);
+    desk_stats_free(&all);
     report_plan_free(&plan);
     setup_free(&rs);
     free(ids);
