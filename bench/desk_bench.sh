@@ -4,7 +4,7 @@
 # (/usr/bin/time -f '%e %M %U %S': wall, peak RSS, and the CPU time, which a loaded machine
 # stretches less), the first run and the median of the repeats — on 10^5 runs (200
 # drivers, all on demo: bench/report_store.sh DB 50000), in SQLite and on a PostgreSQL server
-# (the same rows copied in with psql; tests/sh/pg_cluster.sh).  Beside it the process start
+# (the same rows copied in by `scores export --to`; tests/sh/pg_cluster.sh).  Beside it the process start
 # alone (`scores leaderboard --help`) and the leaderboard's inner query (ecodrive-bench scores,
 # printed by make bench before this).  Targets: leaderboard <= 50 ms and <= 30 MB, hash <= 1 s,
 # report of the line <= 1 s.  A figure, never a stop of make bench (exit 0).
@@ -33,6 +33,10 @@ timed() {
         cat "$T/t" >>"$T/all"
         k=$((k + 1))
     done
+    if [ "$REPEAT" = 0 ]; then
+        echo "$first" | awk -v l="$label" '{ printf "desk: %-40s once %6.0f ms %5.1f MB (cpu %5.0f ms)\n", l, $1 * 1000, $2 / 1024, ($3 + $4) * 1000 }'
+        return
+    fi
     med=$(sort -n "$T/all" | awk -v n="$REPEAT" 'NR == int((n + 1) / 2) { print }')
     echo "$first" "$med" | awk -v l="$label" '{ printf "desk: %-40s first %6.0f ms %5.1f MB (cpu %5.0f ms); repeated (median of %d) %6.0f ms %5.1f MB (cpu %5.0f ms)\n", l, $1 * 1000, $2 / 1024, ($3 + $4) * 1000, '"$REPEAT"', $5 * 1000, $6 / 1024, ($7 + $8) * 1000 }'
 }
@@ -52,27 +56,10 @@ if ! pg_start; then
     rm -rf "$T"
     exit 0
 fi
-"$E" scores leaderboard --line demo --db "$PG_URI" >/dev/null 2>&1 # the schema
-PSQL="$PG_BIN/psql"
-cols=$(sqlite3 "$DB" "SELECT group_concat(name, ',') FROM pragma_table_info('runs')")
-sel=$(echo "$cols" | sed 's/\btrace\b/hex(trace)/')
-sqlite3 -csv "$DB" "SELECT $sel FROM runs" >"$T/runs.csv"
-sqlite3 -csv "$DB" "SELECT * FROM timing WHERE run_id IN (SELECT id FROM runs)" >"$T/timing.csv" # (report_store.sh leaves its seed runs' rows)
-sqlite3 -csv "$DB" "SELECT * FROM events WHERE run_id IN (SELECT id FROM runs)" >"$T/events.csv"
-chmod 644 "$T"/*.csv
-chmod 755 "$T"
-scols=$(echo "$cols" | sed 's/\btrace\b/trace_hex/')
-pg_as "$PSQL" -q -d "$PG_URI" -v ON_ERROR_STOP=1 <<EOF >/dev/null 2>"$T/psql.err" || { echo "desk (PostgreSQL): loading failed: $(head -c 300 "$T/psql.err")"; pg_stop; rm -rf "$T"; exit 0; }
-CREATE TEMP TABLE r AS SELECT * FROM runs WHERE false;
-ALTER TABLE r DROP COLUMN trace;
-ALTER TABLE r ADD COLUMN trace_hex text;
-\copy r($scols) FROM '$T/runs.csv' CSV
-INSERT INTO runs($cols) SELECT $(echo "$cols" | sed "s/\btrace\b/decode(trace_hex, 'hex')/") FROM r;
-\copy timing FROM '$T/timing.csv' CSV
-\copy events FROM '$T/events.csv' CSV
-ANALYZE;
-EOF
-echo "desk (PostgreSQL): $(pg_as "$PSQL" -tA -d "$PG_URI" -c 'SELECT count(*) FROM runs') runs copied in"
+# the rows copied in as a trainer restores a backup onto the depot (scores export --to): value by
+# value, so the two hashes must agree (a CSV load through sqlite3 would round the reals to 15 digits)
+REPEAT=0 timed "export --to postgresql://… (10^5 runs)" "$E" scores export --to "$PG_URI" --db "$DB"
+echo "desk (PostgreSQL): $(pg_as "$PG_BIN/psql" -tA -d "$PG_URI" -c 'SELECT count(*) FROM runs') runs copied in"
 timed "PG leaderboard --line demo" "$E" scores leaderboard --line demo --db "$PG_URI"
 timed "PG history --driver 'driver 007'" "$E" scores history --driver "driver 007" --db "$PG_URI"
 REPEAT=1 timed "PG hash" "$E" scores hash --db "$PG_URI"

@@ -48,6 +48,7 @@ static int copy_table(Db *src, Db *dst, const char *table, const char *const *co
     DbStmt *s, *w;
     if (db_prepare(src, sel, &s) != 0)
         return -1;
+    db_stream(s); /* a server's table row by row, never whole in memory */
     if (db_prepare(dst, ins, &w) != 0) {
         db_finalize(s);
         return -2;

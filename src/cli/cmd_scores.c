@@ -1730,8 +1730,13 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("  − unreached points    %6.1f\n", p->unreached_penalty);
     printf("  − not finished        %6.1f\n", isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty);
     printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
-    if (r.policy)
-        printf("  policy values         %s\n", r.policy);
+    if (r.policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
+        cJSON *pj = cJSON_Parse(r.policy);
+        char *pt = pj ? cJSON_PrintUnformatted(pj) : NULL;
+        printf("  policy values         %s\n", pt ? pt : r.policy);
+        free(pt);
+        cJSON_Delete(pj);
+    }
     printf("timing points  %-28s %8s %9s %9s %8s %8s\n", "", "km", "scheduled", "actual", "min", "stop m");
     for (int i = 0; i < r.ntiming; i++) {
         const RunTiming *t = &r.timing[i];
