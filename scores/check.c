@@ -53,13 +53,17 @@ int store_date_plausible(const char *date, long now, char *why, size_t n)
     return 0;
 }
 
-/* Runs whose recorded content is another's under a new id: sorted by what a copy keeps. */
+/* Runs whose recorded content is another's under a new id: sorted by what a copy keeps.  Only
+ * runs driven in the cab: a person never drives the same run twice to the bit, while a script
+ * or a virtual driver is deterministic (a batch of identical jobs records identical runs, two in
+ * the same millisecond when they are fast), so their repeats are no copies. */
 static int duplicates(Store *st, Walk *w)
 {
     DbStmt *s;
     if (db_prepare(st->db,
                    "SELECT id, date, line_hash, stock_hash, fuel_l, time_s, distance_km, n_timing, n_events,"
-                   " length(trace), driver FROM runs ORDER BY date, driver, fuel_l, time_s, line_hash, stock_hash, rowid",
+                   " length(trace), driver FROM runs WHERE mode = 'cab'"
+                   " ORDER BY date, driver, fuel_l, time_s, line_hash, stock_hash, rowid",
                    &s) != 0)
         return -1;
     typedef struct {

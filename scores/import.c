@@ -432,13 +432,14 @@ static int was_deleted(Store *st, const char *id)
 }
 
 /* The id of another run here (by this driver at this date) with run id's recorded content: a
- * copy under a new id.  1 with other, 0 none, -1 error. */
+ * copy under a new id.  Cab runs only (check.c: a scripted or virtual driver's runs repeat to the
+ * bit).  1 with other, 0 none, -1 error. */
 static int copy_of(Store *st, const char *id, char other[STORE_ID_LEN + 1])
 {
     DbStmt *q;
     if (db_prepare(st->db,
                    "SELECT b.id FROM runs a JOIN runs b ON b.driver=a.driver AND b.date=a.date AND b.id!=a.id"
-                   " WHERE a.id=?1 AND b.line_hash=a.line_hash AND b.stock_hash=a.stock_hash"
+                   " WHERE a.id=?1 AND a.mode='cab' AND b.mode='cab' AND b.line_hash=a.line_hash AND b.stock_hash=a.stock_hash"
                    " AND b.fuel_l IS NOT DISTINCT FROM a.fuel_l AND b.time_s IS NOT DISTINCT FROM a.time_s"
                    " AND b.distance_km IS NOT DISTINCT FROM a.distance_km AND b.trace IS NOT DISTINCT FROM a.trace LIMIT 1",
                    &q) != 0)

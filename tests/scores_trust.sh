@@ -80,6 +80,9 @@ expect_rc 1 "$E" scores check --json --db "$T/edited.db"
 
 # --- a copy under a new id
 cp "$LAP" "$T/copy.db"
+# (a copy of a cab run: a person never drives the same run twice to the bit; identical scripted or
+# virtual-driver runs are no copies, scores_pg_rel.sh's batches record them in the same millisecond)
+sqlite3 "$T/copy.db" "UPDATE runs SET mode = 'cab' WHERE id = '$flat'" || fail "sqlite3"
 new=abababababababababababababababab
 cols=$(sqlite3 "$T/copy.db" "SELECT group_concat(name, ',') FROM pragma_table_info('runs')")
 sel=$(echo "$cols" | sed "s/^id,/'$new',/; s/,id,/,'$new',/")
