@@ -19,7 +19,7 @@ SRC_ui     := $(wildcard ui/*.c)
 SRC_cli    := $(filter-out src/cli/main.c,$(wildcard src/cli/*.c))
 SRC_bench  := $(wildcard bench/*.c)
 LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -lxml2 -lm
-LDLIBS_scores := -lsqlite3 $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq) -lunistring
+LDLIBS_scores := -lsqlite3 $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq) -lunistring $(shell pkg-config --libs icu-i18n icu-uc 2>/dev/null || echo -licui18n -licuuc -licudata)
 LDLIBS_ui     := -lcairo -lncursesw
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka
@@ -199,7 +199,7 @@ lane-valgrind:
 
 # make bench: the figures on stdout and in bench/RESULTS.md (bench/results.sh: its first part)
 bench: deps $(REL)/ecodrive $(REL)/ecodrive-bench $(REL)/tests/test_workbench
-	@{ $(REL)/ecodrive-bench && REL=$(REL) sh bench/scores_pg_bench.sh && REL=$(REL) sh bench/workbench_bench.sh; \
+	@{ $(REL)/ecodrive-bench && REL=$(REL) sh bench/scores_pg_bench.sh && REL=$(REL) sh bench/desk_bench.sh && REL=$(REL) sh bench/workbench_bench.sh; \
 	    echo $$? > build/bench.rc; } 2>&1 | ECODRIVE=$(REL)/ecodrive sh bench/results.sh bench/RESULTS.md
 	@[ "$$(cat build/bench.rc)" = 0 ]
 

@@ -44,7 +44,7 @@ static int run_ids(Store *st, const char *line_id, char (**ids)[STORE_ID_LEN + 1
     *ids = NULL;
     *n = 0;
     DbStmt *s;
-    if (db_prepare(st->db, "SELECT id FROM runs WHERE ?1 IS NULL OR line_id=?1 ORDER BY rowid", &s) != 0)
+    if (db_prepare(st->db, "SELECT id FROM runs WHERE CAST(?1 AS TEXT) IS NULL OR line_id=?1 ORDER BY rowid", &s) != 0)
         return store_db_fail(st, err, "listing the runs");
     if (line_id)
         db_bind_text(s, 1, line_id);
@@ -97,6 +97,61 @@ static int ref_fits(const char *wanted, const char *kind)
     return 1; /* auto: the plan, else the best run, else the coast driver */
 }
 
+/* 1 when run id matches its stored checksum, 0 when not, -1 error. */
+static int stored_checksum_ok(Store *st, const char *id)
+{
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT checksum FROM runs WHERE id=?1", &q) != 0)
+        return -1;
+    db_bind_text(q, 1, id);
+    char sum[17] = "";
+    int has = 0, rc = db_step(q);
+    if (rc == DB_ROW && db_column_text(q, 0)) {
+        ed_strlcpy(sum, db_column_text(q, 0), sizeof sum);
+        has = 1;
+    }
+    db_finalize(q);
+    if (rc != DB_ROW)
+        return -1;
+    return store_run_verified(st->db, id, has ? sum : NULL);
+}
+
+/* r (read in full, its checksum verified) re-judged under p against its stored reference: its
+ * judgement now kept as its next past judgement, the new one written, its checksum signed again.
+ * keep / judge: keep_sql / judge_sql prepared.  res (may be NULL) counts ref_kept and no_ref.
+ * 0, or -1 (SQL error; the caller rolls back). */
+static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *now, DbStmt *keep, DbStmt *judge,
+                   RescoreResult *res)
+{
+    ScoreRef ref;
+    ed_strlcpy(ref.kind, r->parts.ref_kind[0] ? r->parts.ref_kind : "none", sizeof ref.kind);
+    ref.fuel_l = r->parts.ref_fuel_l;
+    if (res && !ref_fits(p->reference, ref.kind))
+        res->ref_kept++;
+    if (res && r->status == RUN_FINISHED && !(ref.fuel_l > 0))
+        res->no_ref++;
+    score_run(p, r, &ref);
+    const ScoreParts *q = &r->parts;
+    db_bind_text(keep, 1, r->id);
+    db_bind_text(keep, 2, now);
+    db_bind_text(judge, 1, r->id);
+    db_bind_int(judge, 2, r->on_time);
+    bind_num(judge, 3, q->score);
+    db_bind_text(judge, 4, q->policy_hash);
+    db_bind_text(judge, 5, p->json);
+    const double parts[] = {q->fuel_bonus,        q->fuel_penalty,    q->late_penalty, q->early_penalty,
+                            q->overspeed_penalty, q->braking_penalty, q->stop_penalty, q->missed_penalty,
+                            q->unreached_penalty, q->unfinished_penalty};
+    for (int k = 0; k < 10; k++)
+        bind_num(judge, 6 + k, parts[k]);
+    char sum[17];
+    if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum_db(st->db, r->id, sum) != 0)
+        return -1;
+    db_bind_text(st->set_checksum, 1, sum);
+    db_bind_text(st->set_checksum, 2, r->id);
+    return store_step_done(st->set_checksum);
+}
+
 int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
 {
     memset(res, 0, sizeof *res);
@@ -130,45 +185,31 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
             store_record_free(&r);
             continue;
         }
+        /* a run that does not match its checksum (edited since it was written) is never
+         * re-judged: that would sign what nobody verified */
+        int v = stored_checksum_ok(st, r.id);
+        if (v < 0) {
+            rollback_fail(st, err, "checking a run's checksum");
+            goto fail;
+        }
+        if (v == 0) {
+            if (res->nunverified < RESCORE_NAMED)
+                ed_strlcpy(res->unverified[res->nunverified], r.id, sizeof res->unverified[0]);
+            res->nunverified++;
+            store_record_free(&r);
+            continue;
+        }
         RescoreChange c;
         memset(&c, 0, sizeof c);
         ed_strlcpy(c.id, r.id, sizeof c.id);
         ed_strlcpy(c.driver, r.driver, sizeof c.driver);
         ed_strlcpy(c.old_policy_hash, r.parts.policy_hash, sizeof c.old_policy_hash);
         c.old_score = r.parts.score;
-        ScoreRef ref;
-        ed_strlcpy(ref.kind, r.parts.ref_kind[0] ? r.parts.ref_kind : "none", sizeof ref.kind);
-        ref.fuel_l = r.parts.ref_fuel_l;
-        if (!ref_fits(p->reference, ref.kind))
-            res->ref_kept++;
-        if (r.status == RUN_FINISHED && !(ref.fuel_l > 0))
-            res->no_ref++;
-        score_run(p, &r, &ref);
+        if (rejudge(st, &r, p, now, keep, judge, res) < 0) {
+            rollback_fail(st, err, "rescoring a run");
+            goto fail;
+        }
         c.new_score = r.parts.score;
-        const ScoreParts *q = &r.parts;
-        db_bind_text(keep, 1, r.id);
-        db_bind_text(keep, 2, now);
-        db_bind_text(judge, 1, r.id);
-        db_bind_int(judge, 2, r.on_time);
-        bind_num(judge, 3, q->score);
-        db_bind_text(judge, 4, q->policy_hash);
-        db_bind_text(judge, 5, p->json);
-        const double parts[] = {q->fuel_bonus,        q->fuel_penalty,    q->late_penalty, q->early_penalty,
-                                q->overspeed_penalty, q->braking_penalty, q->stop_penalty, q->missed_penalty,
-                                q->unreached_penalty, q->unfinished_penalty};
-        for (int k = 0; k < 10; k++)
-            bind_num(judge, 6 + k, parts[k]);
-        char sum[17];
-        if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum_db(st->db, r.id, sum) != 0) {
-            rollback_fail(st, err, "rescoring a run");
-            goto fail;
-        }
-        db_bind_text(st->set_checksum, 1, sum);
-        db_bind_text(st->set_checksum, 2, r.id);
-        if (store_step_done(st->set_checksum) < 0) {
-            rollback_fail(st, err, "rescoring a run");
-            goto fail;
-        }
         store_record_free(&r);
         if (res->nchanges == cap) {
             cap = cap ? 2 * cap : 64;
@@ -181,6 +222,11 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
             res->changes = nv;
         }
         res->changes[res->nchanges++] = c;
+    }
+    /* the whole store re-judged: its policy from now on (leaderboards by default, imports) */
+    if (!line_id && store_policy_set(st, p, now) < 0) {
+        rollback_fail(st, err, "keeping the store's policy");
+        goto fail;
     }
     if (db_exec(st->db, "COMMIT") != 0) {
         rollback_fail(st, err, "committing the rescore");
@@ -299,6 +345,39 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
     }
     if (dry_run)
         return 1;
+    /* remembered: an import never brings it back unasked (store_import_ex, undelete) */
+    char now[32], sum[17] = "";
+    iso_now(now);
+    DbStmt *cs;
+    if (db_prepare(st->db, "SELECT checksum FROM runs WHERE id=?1", &cs) == 0) {
+        db_bind_text(cs, 1, full);
+        if (db_step(cs) == DB_ROW && db_column_text(cs, 0))
+            ed_strlcpy(sum, db_column_text(cs, 0), sizeof sum);
+        db_finalize(cs);
+    }
+    DbStmt *tomb;
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0
+        || db_prepare(st->db, "INSERT INTO " STORE_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)"
+                              " ON CONFLICT(id) DO UPDATE SET checksum=excluded.checksum, date=excluded.date",
+                      &tomb) != 0) {
+        rollback_fail(st, err, "remembering the deleted run");
+        store_record_free(&res->run);
+        return -1;
+    }
+    db_bind_text(tomb, 1, full);
+    if (sum[0])
+        db_bind_text(tomb, 2, sum);
+    else
+        db_bind_null(tomb, 2);
+    db_bind_text(tomb, 3, now);
+    int tok = db_step(tomb) == DB_DONE;
+    db_finalize(tomb);
+    if (!tok) {
+        rollback_fail(st, err, "remembering the deleted run");
+        store_record_free(&res->run);
+        return -1;
+    }
     static const char *const dels[] = {
         "DELETE FROM judgements WHERE run_id=?1", "DELETE FROM events WHERE run_id=?1",
         "DELETE FROM timing WHERE run_id=?1", "DELETE FROM runs WHERE id=?1"};
@@ -329,29 +408,107 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
 int store_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                         EdError *err)
 {
+    return store_rename_driver_v(st, old_name, new_name, moved, merged_into, NULL, err);
+}
+
+int store_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+                          long *unverified, EdError *err)
+{
     *moved = *merged_into = 0;
+    if (unverified)
+        *unverified = 0;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to rename a driver");
     long before = count_rows(st, "SELECT count(*) FROM runs WHERE driver=?1", new_name);
     if (before < 0)
         return rollback_fail(st, err, "renaming a driver");
+    /* every run to rename checked against its checksum first: only those that match are signed
+     * again under the new name (a run edited since it was written stays unverified) */
+    StoreSigned *sig = NULL;
+    long nsig = 0, bad = 0;
+    if (store_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", old_name, NULL, NULL, &sig,
+                          &nsig) < 0)
+        return rollback_fail(st, err, "checking the runs to rename");
     DbStmt *s;
-    if (db_prepare(st->db, "UPDATE runs SET driver=?2, checksum=NULL WHERE driver=?1", &s) != 0)
+    if (db_prepare(st->db, "UPDATE runs SET driver=?2 WHERE driver=?1", &s) != 0) {
+        free(sig);
         return rollback_fail(st, err, "renaming a driver");
+    }
     db_bind_text(s, 1, old_name);
     db_bind_text(s, 2, new_name);
     int ok = db_step(s) == DB_DONE;
     db_finalize(s);
-    if (!ok)
+    long n = ok ? db_changes(st->db) : 0;
+    if (!ok || store_resign(st->db, sig, nsig, &bad) < 0) {
+        free(sig);
         return rollback_fail(st, err, "renaming a driver");
-    long n = db_changes(st->db);
-    if (schema_fill_checksums(st->db, st->path, err) < 0) {
-        db_exec(st->db, "ROLLBACK");
-        return -1;
     }
+    free(sig);
     if (db_exec(st->db, "COMMIT") != 0)
         return rollback_fail(st, err, "committing the rename");
     *moved = n;
     *merged_into = before;
+    if (unverified)
+        *unverified = bad;
     return 0;
+}
+
+/* ---- the store's policy (issue 27) ---- */
+
+int store_policy_set(Store *st, const ScorePolicy *p, const char *date)
+{
+    DbStmt *q;
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_POLICY_TABLE " (k INTEGER PRIMARY KEY CHECK (k = 1),"
+                            " policy TEXT NOT NULL, policy_hash TEXT NOT NULL, source TEXT, date TEXT NOT NULL)") != 0
+        || db_prepare(st->db, "INSERT INTO " STORE_POLICY_TABLE "(k, policy, policy_hash, source, date)"
+                              " VALUES (1, ?1, ?2, ?3, ?4) ON CONFLICT(k) DO UPDATE SET policy=excluded.policy,"
+                              " policy_hash=excluded.policy_hash, source=excluded.source, date=excluded.date",
+                      &q) != 0)
+        return -1;
+    db_bind_text(q, 1, p->json);
+    db_bind_text(q, 2, p->hash);
+    db_bind_text(q, 3, p->path[0] ? p->path : "built-in defaults");
+    db_bind_text(q, 4, date);
+    int ok = db_step(q) == DB_DONE;
+    db_finalize(q);
+    return ok ? 0 : -1;
+}
+
+int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32])
+{
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT policy, source, date FROM " STORE_POLICY_TABLE " WHERE k = 1", &q) != 0)
+        return 0; /* no table: never rescored as a whole */
+    int rc = db_step(q), found = 0;
+    if (rc == DB_ROW && db_column_text(q, 0) && score_policy_from_json(p, db_column_text(q, 0)) == 0) {
+        found = 1;
+        if (source)
+            ed_strlcpy(source, db_column_text(q, 1) ? db_column_text(q, 1) : "", n);
+        if (date)
+            ed_strlcpy(date, db_column_text(q, 2) ? db_column_text(q, 2) : "", 32);
+    }
+    db_finalize(q);
+    return rc == DB_ROW || rc == DB_DONE ? found : -1;
+}
+
+int store_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err)
+{
+    char now[32];
+    iso_now(now);
+    DbStmt *keep = NULL, *judge = NULL;
+    RunRecord r;
+    memset(&r, 0, sizeof r);
+    int got = store_get_run(st, id, &r, err);
+    if (got <= 0)
+        return got == 0 ? ed_fail(err, st->path, 0, "run %.32s not found to re-judge", id) : -1;
+    int rc = -1;
+    if (db_prepare(st->db, keep_sql, &keep) == 0 && db_prepare(st->db, judge_sql, &judge) == 0
+        && rejudge(st, &r, p, now, keep, judge, NULL) == 0)
+        rc = 0;
+    else
+        store_db_fail(st, err, "re-judging an imported run");
+    db_finalize(keep);
+    db_finalize(judge);
+    store_record_free(&r);
+    return rc;
 }

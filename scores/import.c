@@ -7,7 +7,11 @@
 #include "store_int.h"
 
 #include "../src/fnv.h"
+#include "desk.h"
 #include "import_check.h"
+#include "isodate.h"
+#include "ref_check.h"
+#include "spoof.h"
 #include "schema.h"
 
 #include <cjson/cJSON.h>
@@ -371,7 +375,93 @@ static void close_other(Db *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_st
 
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
-    *added = *skipped = 0;
+    StoreImportOpts o = {0, 1, 1, 0};
+    StoreImportResult r;
+    int rc = store_import_ex(st, other_path, &o, &r, err);
+    *added = r.added;
+    *skipped = r.skipped;
+    return rc;
+}
+
+/* A line or stock id that names a directory under lines/ or stock/ (no path). */
+static int plain_id(const char *s)
+{
+    if (!s || !*s || *s == '.')
+        return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') || *s == '-'
+              || *s == '_' || *s == '.'))
+            return 0;
+    return 1;
+}
+
+/* The other store's run (current row of sel): its plan reference against the plan here. */
+static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, StoreImportResult *res)
+{
+    const char *const *c = schema_run_columns;
+#define T(name) ((const char *)sqlite3_column_text(sel, col_index(c, name)))
+    const char *kind = T("ref_kind");
+    if (!kind || strcmp(kind, "plan") != 0)
+        return 0;
+    const char *line_id = T("line_id"), *stock_id = T("stock_id");
+    if (!plain_id(line_id) || !plain_id(stock_id)) {
+        res->refs_unchecked++;
+        return 0;
+    }
+    double ref = sqlite3_column_double(sel, col_index(c, "ref_fuel_l")), plan;
+    int r = ref_check_run(rc, line_id, T("line_hash"), stock_id, T("stock_hash"), T("options"), kind, ref, &plan,
+                          why, n);
+#undef T
+    if (r == REF_OK)
+        res->refs_checked++;
+    else if (r == REF_UNCHECKED)
+        res->refs_unchecked++;
+    return r == REF_FORGED || r < 0 ? -1 : 0;
+}
+
+/* 1 when id is remembered as deleted here (store_delete_run), 0 when not, -1 error. */
+static int was_deleted(Store *st, const char *id)
+{
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT 1 FROM " STORE_DELETED_TABLE " WHERE id=?1", &q) != 0)
+        return 0; /* no table: nothing was ever deleted here */
+    db_bind_text(q, 1, id);
+    int rc = db_step(q);
+    db_finalize(q);
+    return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
+}
+
+/* The id of another run here (by this driver at this date) with run id's recorded content: a
+ * copy under a new id.  Cab runs only (check.c: a scripted or virtual driver's runs repeat to the
+ * bit).  1 with other, 0 none, -1 error. */
+static int copy_of(Store *st, const char *id, char other[STORE_ID_LEN + 1])
+{
+    DbStmt *q;
+    if (db_prepare(st->db,
+                   "SELECT b.id FROM runs a JOIN runs b ON b.driver=a.driver AND b.date=a.date AND b.id!=a.id"
+                   " WHERE a.id=?1 AND a.mode='cab' AND b.mode='cab' AND b.line_hash=a.line_hash AND b.stock_hash=a.stock_hash"
+                   " AND b.fuel_l IS NOT DISTINCT FROM a.fuel_l AND b.time_s IS NOT DISTINCT FROM a.time_s"
+                   " AND b.distance_km IS NOT DISTINCT FROM a.distance_km AND b.trace IS NOT DISTINCT FROM a.trace LIMIT 1",
+                   &q) != 0)
+        return -1;
+    db_bind_text(q, 1, id);
+    int rc = db_step(q);
+    if (rc == DB_ROW)
+        ed_strlcpy(other, db_column_text(q, 0) ? db_column_text(q, 0) : "", STORE_ID_LEN + 1);
+    db_finalize(q);
+    return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
+}
+
+int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
+                    EdError *err)
+{
+    memset(res, 0, sizeof *res);
+    long added_v = 0, skipped_v = 0, *added = &added_v, *skipped = &skipped_v;
+    RefCheck refc;
+    ref_check_init(&refc, st);
+    ScorePolicy spol;
+    int has_pol = store_policy_get(st, &spol, NULL, 0, NULL) == 1;
+    NameSpoof *spoof = NULL;
     sqlite3 *o = NULL;
     Db *od = NULL; /* o, for the hashes */
     sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL;
@@ -411,11 +501,11 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         goto fail;
     }
     rc = sqlite3_step(ic);
-    const char *res = rc == SQLITE_ROW ? (const char *)sqlite3_column_text(ic, 0) : NULL;
-    if (!res || strcmp(res, "ok") != 0) {
+    const char *icres = rc == SQLITE_ROW ? (const char *)sqlite3_column_text(ic, 0) : NULL;
+    if (!icres || strcmp(icres, "ok") != 0) {
         /* one line: SQLite's report has newlines */
         char what[160];
-        ed_strlcpy(what, res ? res : sqlite3_errmsg(o), sizeof what);
+        ed_strlcpy(what, icres ? icres : sqlite3_errmsg(o), sizeof what);
         for (char *p = what; *p; p++)
             if ((unsigned char)*p < 0x20)
                 *p = ' ';
@@ -446,6 +536,13 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         store_db_fail(st, err, "preparing the import");
         goto fail;
     }
+    /* the deleted runs' table there before the transaction (a statement failing inside one on a
+     * server would abort it) */
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0) {
+        store_db_fail(st, err, "preparing the import");
+        goto fail;
+    }
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
         store_db_fail(st, err, "cannot lock the score store to import");
         goto fail;
@@ -456,6 +553,25 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
         nrow++;
         long nt, ne;
         char why[320];
+        /* a date that cannot be (a laptop's clock ahead or reset): that run refused with the
+         * real reason, the others still taken (unless all or nothing) */
+        int dcol = col_index(schema_run_columns, "date");
+        const char *rdate = sqlite3_column_type(sel, dcol) == SQLITE_TEXT ? (const char *)sqlite3_column_text(sel, dcol) : NULL;
+        char dwhy[200];
+        if (rdate && !isnan(iso_utc_s(rdate)) && store_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
+            const unsigned char *rid = sqlite3_column_text(sel, 0);
+            int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
+            if (opts->all_or_nothing) {
+                ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s): its date %s; nothing imported", nrow,
+                        named ? ", id " : "", named ? (const char *)rid : "", dwhy);
+                goto fail;
+            }
+            if (res->nrefused < STORE_IMPORT_NAMED)
+                snprintf(res->refused[res->nrefused], sizeof res->refused[0], "run %ld (in file order%s%.32s): date %s",
+                         nrow, named ? ", id " : "", named ? (const char *)rid : "", dwhy);
+            res->nrefused++;
+            continue;
+        }
         if (check_run_row(sel, &nt, &ne, why, sizeof why) < 0) {
             const unsigned char *rid = sqlite3_column_text(sel, 0);
             int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
@@ -464,6 +580,46 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
             goto fail;
         }
         const char *id = (const char *)sqlite3_column_text(sel, 0);
+        /* a new driver whose name looks like an existing one's (UTS #39), or mixes scripts */
+        const char *drv = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "driver"));
+        if (!spoof && name_spoof_open(&spoof, st, err) < 0)
+            goto fail;
+        char like[STORE_DRIVER_MAX + 80];
+        int sp = name_spoof_check(spoof, drv, like, sizeof like);
+        if (sp < 0) {
+            ed_fail(err, other_path, 0, "run %ld: checking its driver's name with ICU failed; nothing imported", nrow);
+            goto fail;
+        }
+        if (sp && !opts->new_driver) {
+            if (sp == 1)
+                ed_fail(err, other_path, 0,
+                        "run %ld (in file order, id %.32s): driver '%s' looks like the driver '%s' already here "
+                        "(confusable, UTS #39); nothing imported (--new-driver if it is another person)",
+                        nrow, id, drv, like);
+            else
+                ed_fail(err, other_path, 0,
+                        "run %ld (in file order, id %.32s): driver '%s': %s; nothing imported (--new-driver if it "
+                        "is the name)",
+                        nrow, id, drv, like);
+            goto fail;
+        }
+        if (name_spoof_add(spoof, drv) < 0) {
+            ed_fail(err, other_path, 0, "out of memory");
+            goto fail;
+        }
+        int del = was_deleted(st, id);
+        if (del < 0) {
+            store_db_fail(st, err, "reading the deleted runs");
+            goto fail;
+        }
+        if (del && !opts->undelete) { /* deleted here: never brought back unasked */
+            res->deleted_skipped++;
+            continue;
+        }
+        if (opts->check_refs && import_ref(&refc, sel, why, sizeof why, res) < 0) {
+            ed_fail(err, other_path, 0, "run %ld (in file order, id %.32s): %s; nothing imported", nrow, id, why);
+            goto fail;
+        }
         db_bind_text(exists, 1, id);
         int ex = db_step(exists);
         db_reset(exists);
@@ -525,6 +681,42 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
                          : "it has no checksum");
             goto fail;
         }
+        char orig[STORE_ID_LEN + 1];
+        int cp = copy_of(st, id, orig);
+        if (cp < 0) {
+            store_db_fail(st, err, "looking for a copy of the run");
+            goto fail;
+        }
+        if (cp) {
+            ed_fail(err, other_path, 0,
+                    "run %ld (in file order, id %.32s): the same recorded content as run %.32s under another id (a "
+                    "copy, counted twice); nothing imported",
+                    nrow, id, orig);
+            goto fail;
+        }
+        if (del) {
+            DbStmt *u;
+            if (db_prepare(st->db, "DELETE FROM " STORE_DELETED_TABLE " WHERE id=?1", &u) != 0) {
+                store_db_fail(st, err, "undeleting a run");
+                goto fail;
+            }
+            db_bind_text(u, 1, id);
+            int ok = db_step(u) == DB_DONE;
+            db_finalize(u);
+            if (!ok) {
+                store_db_fail(st, err, "undeleting a run");
+                goto fail;
+            }
+            res->undeleted++;
+        }
+        /* judged under another policy than the store's (a laptop's): judged under the store's
+         * now, the laptop's judgement kept as its past one */
+        const char *rpol = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "policy"));
+        if (has_pol && (!rpol || strcmp(rpol, spol.json) != 0)) {
+            if (store_rejudge_run(st, id, &spol, err) < 0)
+                goto fail;
+            res->rejudged++;
+        }
         (*added)++;
     }
     if (rc != SQLITE_DONE) {
@@ -545,6 +737,10 @@ int store_import(Store *st, const char *other_path, long *added, long *skipped, 
     sqlite3_finalize(selj);
     db_finalize(insj);
     close_other(od, sel, selt, sele, exists);
+    ref_check_free(&refc);
+    name_spoof_close(spoof);
+    res->added = *added;
+    res->skipped = *skipped;
     return 0;
 fail:
     for (size_t i = 0; i < sizeof ins / sizeof ins[0]; i++) {
@@ -559,6 +755,8 @@ fail:
         close_other(od, sel, selt, sele, exists);
     else
         close_other(NULL, sel, selt, sele, exists);
-    *added = *skipped = 0;
+    ref_check_free(&refc);
+    name_spoof_close(spoof);
+    memset(res, 0, sizeof *res);
     return -1;
 }

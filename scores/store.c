@@ -640,6 +640,9 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
 {
     *out = NULL;
     *n = 0;
+    /* read, not mapped (issue 27): each of the ~2 seeks a driver faults in the kernel's 64 KB
+     * around its page through the 256 MB map, 28 MB of a 10^5-run store for 200 drivers */
+    store_mmap(st, 0);
     char cols[2048], inner[2048], sql[8192];
     run_cols_sql(cols, sizeof cols, "r.", 0, 0);
     /* A skip-scan over runs_rank: the next driver after d.driver is one index
@@ -688,6 +691,7 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
     db_bind_text(s, 4, g->policy_hash ? g->policy_hash : "");
     int rc = collect_runs(st, s, out, n, err);
     db_finalize(s);
+    store_mmap(st, 1);
     return rc;
 }
 
@@ -797,6 +801,11 @@ static void file_pragma(Store *st, const char *sql)
 {
     if (!db_server(st->db))
         db_exec(st->db, sql);
+}
+
+void store_mmap(Store *st, int on)
+{
+    file_pragma(st, on ? "PRAGMA mmap_size=268435456" : "PRAGMA mmap_size=0");
 }
 
 int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRunFn fn, void *ctx, EdError *err)
@@ -1014,79 +1023,3 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 }
 
 /* SQLite's PRAGMA integrity_check (a server keeps its pages itself): 0 sound, 1 not (err), -1 error. */
-static int file_sound(Store *st, EdError *err)
-{
-    if (db_server(st->db))
-        return 0;
-    DbStmt *s;
-    if (db_prepare(st->db, "PRAGMA integrity_check", &s) != 0)
-        return store_db_fail(st, err, "checking the store");
-    int rc = db_step(s);
-    if (rc != DB_ROW) {
-        db_finalize(s);
-        return store_db_fail(st, err, "checking the store");
-    }
-    const char *res = (const char *)db_column_text(s, 0);
-    rc = !res || strcmp(res, "ok") != 0;
-    if (rc)
-        ed_fail(err, st->path, 0, "integrity check: %.200s", res ? res : "?");
-    db_finalize(s);
-    return rc;
-}
-
-int store_check(Store *st, EdError *err)
-{
-    DbStmt *s;
-    int rc = file_sound(st, err);
-    if (rc != 0)
-        return rc;
-    long bad = 0, orphans = 0;
-    if (store_count_of(st->db,
-                 "SELECT count(*) FROM runs WHERE n_events != (SELECT count(*) FROM events WHERE run_id = runs.id)"
-                 " OR n_timing != (SELECT count(*) FROM timing WHERE run_id = runs.id)",
-                 &bad) < 0
-        || store_count_of(st->db,
-                    "SELECT (SELECT count(*) FROM events WHERE run_id NOT IN (SELECT id FROM runs))"
-                    " + (SELECT count(*) FROM timing WHERE run_id NOT IN (SELECT id FROM runs))",
-                    &orphans) < 0)
-        return store_db_fail(st, err, "checking the store");
-    if (bad || orphans) {
-        ed_fail(err, st->path, 0, "%ld runs with missing timing points or events, %ld rows without a run", bad,
-                orphans);
-        return 1;
-    }
-    /* every run's checksum, hashed again from its rows */
-    if (db_prepare(st->db, "SELECT id, checksum FROM runs ORDER BY id", &s) != 0)
-        return store_db_fail(st, err, "checking the store");
-    long nbad = 0;
-    char names[3 * (STORE_ID_LEN + 40)] = "";
-    while ((rc = db_step(s)) == DB_ROW) {
-        const char *id = (const char *)db_column_text(s, 0);
-        const char *want = (const char *)db_column_text(s, 1);
-        char got[17];
-        if (!id)
-            continue;
-        int c = store_run_checksum_db(st->db, id, got);
-        if (c < 0) {
-            db_finalize(s);
-            return store_db_fail(st, err, "checking a run's checksum");
-        }
-        if (c == 0 && want && strcmp(want, got) == 0)
-            continue;
-        if (nbad < 3) {
-            size_t k = strlen(names);
-            snprintf(names + k, sizeof names - k, "%srun %.32s (%s)", k ? ", " : "", id,
-                     want ? "its content does not match its checksum" : "no checksum");
-        }
-        nbad++;
-    }
-    db_finalize(s);
-    if (rc != DB_DONE)
-        return store_db_fail(st, err, "checking the store");
-    if (nbad) {
-        ed_fail(err, st->path, 0, "%ld run%s changed since %s written: %s%s", nbad, nbad == 1 ? "" : "s",
-                nbad == 1 ? "it was" : "they were", names, nbad > 3 ? ", …" : "");
-        return 1;
-    }
-    return 0;
-}

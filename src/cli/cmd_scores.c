@@ -1,12 +1,14 @@
 /* ecodrive scores — leaderboards, a driver's history, the trainer's report, one
  * run in full, import of another store, export.  See docs/scores.md. */
 #include "commands.h"
+#include "json_error.h"
 #include "cmd_scores_desk.h"
 #include "../jsonutil.h"
 #include "../line.h"
 #include "../setup.h"
 #include "../textcol.h"
 #include "../../scores/desk.h"
+#include "../../scores/desk_stats.h"
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
 #include "../report.h"
@@ -35,13 +37,15 @@ static const char scores_help[] =
     "                                     penalty, section by section against the plan\n"
     "  diff RUN1 RUN2                     two runs section by section: time, fuel, advices\n"
     "  show RUN                           one run in full (id or a unique prefix)\n"
-    "  import A.db [B.db …]               merge other stores (drivers' laptops); exit 1 if\n"
-    "                                     any file was refused (the others imported)\n"
-    "  export [--csv]                     every run as JSON (or CSV) on stdout, streamed\n"
+    "  import A.db|postgresql://… […]     merge other stores (drivers' laptops, a depot);\n"
+    "                                     exit 1 if any file or run was refused\n"
+    "  export [--csv] | --to DEST         every run as JSON (or CSV) on stdout, streamed;\n"
+    "                                     or the whole store into a new file or server\n"
     "  rescore --policy P [--line L]      re-judge stored runs under policy P (old kept)\n"
     "  delete RUN [--dry-run]             delete a forged or mistaken run\n"
     "  rename-driver OLD NEW              rename a driver, or merge two\n"
-    "  check                              integrity check: every run whole\n"
+    "  check [--json]                     every problem named: checksums, copies, dates, references\n"
+    "  plot --driver D --out FILE         D's score, fuel per km and penalties over time\n"
     "  hash                               content hash of the store (every row)\n"
     "\n"
     "report, history and export take --since DATE --until DATE (ISO 8601), --line L and\n"
@@ -63,13 +67,17 @@ typedef struct ScoresArgs {
     int npos;
     char driver_buf[STORE_DRIVER_MAX]; /* --driver normalised; a->driver points here */
     const char *since_arg, *until_arg;  /* --since / --until as given */
+    const char *to;                     /* export --to DEST */
+    const char *out;                    /* plot --out FILE */
     char since[32], until[32];          /* their bounds (iso_date_bound), "" when not given */
 } ScoresArgs;
 
 enum {
     A_LINE = 1, A_STOCK = 2, A_DRIVER = 4, A_CSV = 8, A_JSON = 16, A_NEED_LINE = 32, A_NEED_DRIVER = 64,
     A_GROUP = 128, /* --dx --nx --effect --no-effect --policy --policy-hash --options --group --all */
-    A_DATES = 256  /* --since --until */
+    A_DATES = 256, /* --since --until */
+    A_TO = 512,    /* export --to DEST */
+    A_OUT = 1024   /* plot --out FILE */
 };
 
 /* --since / --until into their bounds (iso_date_bound): a date that does not exist, or a
@@ -112,7 +120,8 @@ static int opt_no_effect(void *ctx, const char *arg) { return model_arg(ctx, "no
 #define FLAG(name, field) {name, 0, offsetof(ScoresArgs, field), NULL}
 static const SetupOpt o_db[] = {ARG("db", db)}, o_line[] = {ARG("line", line)}, o_stock[] = {ARG("stock", stock)},
                       o_driver[] = {ARG("driver", driver)}, o_csv[] = {FLAG("csv", csv)},
-                      o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)};
+                      o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)},
+                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)};
 static const SetupOpt o_group[] = {
     ARG("policy", policy), ARG("policy-hash", policy_hash), ARG("options", options), FLAG("group", group),
     FLAG("all", all),      {"dx", 1, 0, opt_dx},           {"nx", 1, 0, opt_nx},    {"effect", 1, 0, opt_effect},
@@ -135,6 +144,8 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         {o_csv, 1, a, allowed & A_CSV},
         {o_json, 1, a, allowed & A_JSON},
         {o_group, SETUP_NOPTS(o_group), a, allowed & A_GROUP},
+        {o_to, 1, a, allowed & A_TO},
+        {o_out, 1, a, allowed & A_OUT},
         {o_dates, SETUP_NOPTS(o_dates), a, allowed & A_DATES},
     };
     char cmd[64];
@@ -401,23 +412,6 @@ static int counted(const RunRecord *r)
     return r->status == RUN_FINISHED && !isnan(r->parts.score);
 }
 
-/* The trend over dates (report_trend: gsl_fit_linear of score against weeks) of the
- * finished scored runs among v[0..n-1]. */
-static void trend_of(const RunRecord *v, int n, ReportTrend *tr)
-{
-    const char **dates = malloc((size_t)(n > 0 ? n : 1) * sizeof *dates);
-    double *sc = malloc((size_t)(n > 0 ? n : 1) * sizeof *sc);
-    int k = 0;
-    for (int i = 0; dates && sc && i < n; i++)
-        if (counted(&v[i])) {
-            dates[k] = v[i].date;
-            sc[k++] = v[i].parts.score;
-        }
-    report_trend(dates, sc, k, tr);
-    free(dates);
-    free(sc);
-}
-
 /* The trend as text: "+1.25 points per week over 5 runs in 21.0 days", or why there is none. */
 static void trend_text(const ReportTrend *tr, char *buf, size_t n)
 {
@@ -497,12 +491,22 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
         long moved;
         EdError err;
         store_rekey_hashes(*st, t->hashes[0], t->hashes[1], t->hashes[2], t->hashes[3], &moved, &err);
+        /* a store rescored as a whole judges by its policy (issue 27: after `rescore` the default
+         * leaderboard was empty), unless the command names one */
+        const char *env = getenv("ECODRIVE_POLICY");
+        ScorePolicy sp;
+        char src[400], when[32];
+        if (!a->policy && !a->policy_hash && !(env && *env) && store_policy_get(*st, &sp, src, sizeof src, when) == 1) {
+            ed_strlcpy(t->policy_hash, sp.hash, sizeof t->policy_hash);
+            snprintf(t->policy_from, sizeof t->policy_from, "the store's policy since `scores rescore --policy %.300s`, %.10s",
+                     src, when);
+        }
     }
     return ED_GO_ON;
 }
 
 static const char leaderboard_help[] =
-    "usage: ecodrive scores leaderboard --line L [--stock S] [group] [--group] [--all] [--json] [--db FILE]\n"
+    "usage: ecodrive scores leaderboard --line L [--stock S] [group] [--group] [--all] [--json | --csv] [--db FILE]\n"
     "\n"
     "The best finished run of every driver on line L as its files are now, with stock S\n"
     "(default 592): rank, driver, score, fuel, l/km, running time, delay at the\n"
@@ -515,7 +519,9 @@ static const char leaderboard_help[] =
     "  --policy FILE       the policy in FILE (default $ECODRIVE_POLICY, else scores/policy.ini)\n"
     "  --policy-hash H     the policy by its hash, as --group prints it\n"
     "  --group             list the groups present on the line and stock with their counts\n"
-    "  --all               list also the runs not ranked (unfinished, other options or policy)\n";
+    "  --all               list also the runs not ranked (unfinished, other options or policy)\n"
+    "  --csv               one row per ranked driver: rank, driver, run, score, fuel_l,\n"
+    "                      fuel_l_per_km, time_s, delay_s, date, the group's keys, not_ranked\n";
 
 /* Options text into JSON (the canonical text parses; a v2 marker is an object too). */
 static cJSON *options_json(const char *text)
@@ -614,18 +620,58 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
         return store_failed(st, &err);
-    /* the runs on this line and stock that are not ranked, counted (and listed with --all) */
-    StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0};
-    if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
-        store_records_free(v, n);
-        return store_failed(st, &err);
-    }
+    /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
+     * whole line was read for it, 1.1-1.9 s and 386 MB at 10^5 runs), listed with --all */
     int others = 0, unfinished = 0;
-    for (int i = 0; i < nall; i++)
-        if (!in_group(&all[i], t)) {
-            others++;
-            unfinished += all[i].status != RUN_FINISHED;
+    if (a->all) {
+        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0};
+        if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
+            store_records_free(v, n);
+            return store_failed(st, &err);
         }
+        for (int i = 0; i < nall; i++)
+            if (!in_group(&all[i], t)) {
+                others++;
+                unfinished += all[i].status != RUN_FINISHED;
+            }
+    } else {
+        long o = 0, u = 0;
+        if (store_count_not_ranked(st, &g, &o, &u, &err) < 0) {
+            store_records_free(v, n);
+            return store_failed(st, &err);
+        }
+        others = (int)o;
+        unfinished = (int)u;
+    }
+    if (a->csv) {
+        if (a->json || a->all) {
+            fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
+            store_records_free(all, nall);
+            return records_done(st, v, n, ED_BAD_USAGE);
+        }
+        fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
+              "policy_hash,options,not_ranked\n", stdout);
+        for (int i = 0; i < n; i++) {
+            const RunRecord *r = &v[i];
+            printf("%d,", i + 1);
+            csv_text(stdout, r->driver);
+            printf(",%s,", r->id);
+            const double nums[] = {r->parts.score, r->fuel_l, r->fuel_l_per_km, r->time_s, r->delay_s};
+            for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
+                csv_num(stdout, nums[k]);
+                fputc(',', stdout);
+            }
+            printf("%s,", r->date);
+            csv_text(stdout, t->line_id);
+            printf(",%s,", t->line_hash);
+            csv_text(stdout, t->stock_id);
+            printf(",%s,%s,", t->stock_hash, t->policy_hash);
+            csv_text(stdout, t->options);
+            printf(",%d\n", others);
+        }
+        store_records_free(all, nall);
+        return records_done(st, v, n, ED_DONE);
+    }
     if (a->json) {
         cJSON *o = target_json(t, 0, 1);
         cJSON *arr = cJSON_AddArrayToObject(o, "entries");
@@ -695,7 +741,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
 
 static const char history_help[] =
     "usage: ecodrive scores history --driver D [--line L [--stock S]] [--since DATE] [--until DATE]\n"
-    "                               [--json] [--db FILE]\n"
+    "                               [--json | --csv] [--db FILE]\n"
     "\n"
     "Every run of driver D in the order driven (on line L as it is now when given, from\n"
     "--since up to --until: ISO-8601 dates or date-times, a date is its whole day):\n"
@@ -703,7 +749,29 @@ static const char history_help[] =
     "trend over dates: the least-squares slope of the score against the runs' dates, in\n"
     "points per week (+ = better), over the finished runs, with their number and span\n"
     "(none with fewer than 3 runs or a span under a day); an unfinished run is shown,\n"
-    "marked *, and not counted.\n";
+    "marked *, and not counted.  Runs fall into groups as the leaderboard ranks them\n"
+    "(line content, stock content, model options, policy; column `group`): best, mean\n"
+    "and trend are taken within one group, never across (a run under a private policy,\n"
+    "at --dx 0.5 or of a part is another group); the trend line is of the group with\n"
+    "the most finished runs (with --line: the leaderboard's group), then every group.\n"
+    "--csv: the export's columns per run, then group, group_best, group_mean and\n"
+    "group_trend_per_week.\n";
+
+/* The group a history's trend line is of: with --line the leaderboard's default group when the
+ * driver has finished runs in it, else the group with most finished runs (the first of equals). */
+static int main_group(const DeskGroup *g, int ng, const Target *t, int with_line)
+{
+    int best = -1;
+    for (int k = 0; k < ng; k++) {
+        if (with_line && g[k].finished && strcmp(g[k].line_hash, t->line_hash) == 0
+            && strcmp(g[k].stock_hash, t->stock_hash) == 0 && strcmp(g[k].policy_hash, t->policy_hash) == 0
+            && g[k].options && strcmp(g[k].options, t->options) == 0)
+            return k;
+        if (best < 0 || g[k].finished > g[best].finished)
+            best = k;
+    }
+    return best;
+}
 
 static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
 {
@@ -714,15 +782,82 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
     int n;
     if (store_list_runs_dated(st, &f, &dd, &v, &n, &err) < 0)
         return store_failed(st, &err);
+    /* best, mean and trend within each group (line × stock × options × policy), never across */
+    DeskGroup *g = NULL;
+    int ng = 0;
+    int *of = malloc((size_t)(n > 0 ? n : 1) * sizeof *of);
+    if (!of || desk_groups(v, n, &g, &ng, of) < 0) {
+        free(of);
+        fprintf(stderr, "ecodrive scores history: out of memory\n");
+        return records_done(st, v, n, ED_FAILED);
+    }
+    int mg = main_group(g, ng, t, a->line != NULL);
     ReportTrend tr;
-    trend_of(v, n, &tr);
+    if (mg >= 0)
+        tr = g[mg].trend;
+    else
+        report_trend(NULL, NULL, 0, &tr);
+    if (a->csv) {
+        if (a->json) {
+            fprintf(stderr, "ecodrive scores history: --csv and --json: choose one\n");
+            free(g);
+            free(of);
+            return records_done(st, v, n, ED_BAD_USAGE);
+        }
+        /* the export's columns, then the run's group and that group's best, mean and trend */
+        printf("%.*s,group,group_best,group_mean,group_trend_per_week\n", (int)strlen(csv_header) - 1, csv_header);
+        for (int i = 0; i < n; i++) {
+            char line[8192];
+            FILE *mf = fmemopen(line, sizeof line, "w");
+            if (!mf)
+                break;
+            csv_run(mf, &v[i], i + 1);
+            fclose(mf);
+            line[sizeof line - 1] = '\0';
+            size_t len = strlen(line);
+            if (len && line[len - 1] == '\n')
+                line[--len] = '\0';
+            const DeskGroup *gg = &g[of[i]];
+            printf("%s,%s,", line, gg->label);
+            csv_num(stdout, gg->best);
+            fputc(',', stdout);
+            csv_num(stdout, gg->mean);
+            fputc(',', stdout);
+            csv_num(stdout, gg->trend.status == TREND_OK ? gg->trend.points_per_week : NAN);
+            fputc('\n', stdout);
+        }
+        free(g);
+        free(of);
+        return records_done(st, v, n, ED_DONE);
+    }
     if (a->json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "driver", a->driver);
         cJSON *arr = cJSON_AddArrayToObject(o, "runs");
-        for (int i = 0; i < n; i++)
-            cJSON_AddItemToArray(arr, json_run(&v[i], 0));
+        for (int i = 0; i < n; i++) {
+            cJSON *r = json_run(&v[i], 0);
+            cJSON_AddStringToObject(r, "group", g[of[i]].label);
+            cJSON_AddItemToArray(arr, r);
+        }
         cJSON_AddItemToObject(o, "trend", trend_json(&tr));
+        mg >= 0 ? (void)cJSON_AddStringToObject(o, "trend_group", g[mg].label) : (void)cJSON_AddNullToObject(o, "trend_group");
+        cJSON *ga = cJSON_AddArrayToObject(o, "groups");
+        for (int k = 0; k < ng; k++) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddStringToObject(e, "group", g[k].label);
+            cJSON_AddStringToObject(e, "line", g[k].line_id);
+            cJSON_AddStringToObject(e, "line_hash", g[k].line_hash);
+            cJSON_AddStringToObject(e, "stock", g[k].stock_id);
+            cJSON_AddStringToObject(e, "stock_hash", g[k].stock_hash);
+            cJSON_AddItemToObject(e, "options", options_json(g[k].options));
+            cJSON_AddStringToObject(e, "policy_hash", g[k].policy_hash);
+            cJSON_AddNumberToObject(e, "runs", g[k].runs);
+            cJSON_AddNumberToObject(e, "finished", g[k].finished);
+            ed_json_num(e, "best", g[k].best, 0);
+            ed_json_num(e, "mean", g[k].mean, 0);
+            cJSON_AddItemToObject(e, "trend", trend_json(&g[k].trend));
+            cJSON_AddItemToArray(ga, e);
+        }
         ed_json_print(o);
     } else {
         int unfinished = 0;
@@ -732,8 +867,8 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
         if (n) {
             printf("%3s  %-24s ", "#", "date");
             put_col(stdout, "line", 16);
-            printf(" %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "mode", "status", "time", "fuel l", "score", "bonus",
-                   "penalty", "run");
+            printf(" %-5s %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "group", "mode", "status", "time", "fuel l", "score",
+                   "bonus", "penalty", "run");
         }
         for (int i = 0; i < n; i++) {
             const RunRecord *r = &v[i];
@@ -743,7 +878,7 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
             fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
             printf("%3d  %-24s ", i + 1, r->date);
             put_col(stdout, r->line_id, 16);
-            printf(" %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", store_mode_name(r->mode),
+            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, store_mode_name(r->mode),
                    store_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
                    store_penalties(&r->parts), r->id);
             unfinished += !counted(r);
@@ -752,8 +887,27 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
             printf("* not finished: not counted in the trend (%d run%s)\n", unfinished, unfinished == 1 ? "" : "s");
         char tt[160];
         trend_text(&tr, tt, sizeof tt);
-        printf("trend          %s\n", tt);
+        if (ng > 1 && mg >= 0)
+            printf("trend          %s, group %s\n", tt, g[mg].label);
+        else
+            printf("trend          %s\n", tt);
+        if (ng > 1) {
+            printf("groups         best, mean and trend within each (runs compared as the leaderboard compares them):\n");
+            for (int k = 0; k < ng; k++) {
+                char b1[24], b2[24];
+                fmt_num(b1, sizeof b1, "%.1f", g[k].best);
+                fmt_num(b2, sizeof b2, "%.1f", g[k].mean);
+                trend_text(&g[k].trend, tt, sizeof tt);
+                printf("  %-4s %s (%.8s), stock %s, policy %.8s, options %s\n", g[k].label, g[k].line_id,
+                       g[k].line_hash, g[k].stock_id, g[k].policy_hash[0] ? g[k].policy_hash : "\"\"",
+                       g[k].options ? g[k].options : "(unknown)");
+                printf("       runs %d (finished %d)  best %s  mean %s  trend %s\n", g[k].runs, g[k].finished, b1, b2,
+                       tt);
+            }
+        }
     }
+    free(g);
+    free(of);
     return records_done(st, v, n, ED_DONE);
 }
 
@@ -916,68 +1070,11 @@ static cJSON *report_sections_json(const RunSection *sec, int ns, const ReportPl
 }
 
 /* Statistics of a set of runs (a driver's, or the report's), kept as the runs stream by. */
-typedef struct ReportStats {
-    int     runs, finished;
-    double  best, sum, bonus, penalty;
-    char  (*dates)[32];     /* the finished runs' dates and scores, for the trend */
-    double *scores;
-    int     cap;
-} ReportStats;
-
-static void stats_start(ReportStats *s)
-{
-    memset(s, 0, sizeof *s);
-    s->best = NAN;
-}
-
-static int stats_add(ReportStats *s, const RunRecord *r)
-{
-    const ScoreParts *p = &r->parts;
-    s->runs++;
-    s->bonus += isnan(p->fuel_bonus) ? 0 : p->fuel_bonus;
-    s->penalty += store_penalties(p);
-    if (!counted(r))
-        return 0;
-    if (s->finished >= s->cap) {
-        int cap = s->cap ? 2 * s->cap : 64;
-        char(*d)[32] = realloc(s->dates, (size_t)cap * sizeof *d);
-        if (d)
-            s->dates = d;
-        double *sc = realloc(s->scores, (size_t)cap * sizeof *sc);
-        if (sc)
-            s->scores = sc;
-        if (!d || !sc)
-            return -1;
-        s->cap = cap;
-    }
-    ed_strlcpy(s->dates[s->finished], r->date, sizeof s->dates[0]);
-    s->scores[s->finished++] = p->score;
-    if (isnan(s->best) || p->score > s->best)
-        s->best = p->score;
-    s->sum += p->score;
-    return 0;
-}
-
-static void stats_trend(const ReportStats *s, ReportTrend *tr)
-{
-    const char **d = malloc((size_t)(s->finished ? s->finished : 1) * sizeof *d);
-    for (int i = 0; d && i < s->finished; i++)
-        d[i] = s->dates[i];
-    report_trend(d, s->scores, d ? s->finished : 0, tr);
-    free(d);
-}
-
-static void stats_free(ReportStats *s)
-{
-    free(s->dates);
-    free(s->scores);
-}
-
-static cJSON *stats_json(const ReportStats *s)
+static cJSON *stats_json(const DeskStats *s)
 {
     cJSON *o = cJSON_CreateObject();
     ReportTrend tr;
-    stats_trend(s, &tr);
+    desk_stats_trend(s, &tr);
     cJSON_AddNumberToObject(o, "runs", s->runs);
     cJSON_AddNumberToObject(o, "finished", s->finished);
     ed_json_num(o, "best", s->best, 0);
@@ -985,20 +1082,24 @@ static cJSON *stats_json(const ReportStats *s)
     ed_json_num(o, "bonus", s->bonus, 0);
     ed_json_num(o, "penalty", s->penalty, 0);
     cJSON_AddItemToObject(o, "trend", trend_json(&tr));
+    cJSON_AddNumberToObject(o, "other_groups", s->others);
     return o;
 }
 
-static void stats_text(const ReportStats *s)
+static void stats_text(const DeskStats *s)
 {
     char b1[24], b2[24], tt[160];
     ReportTrend tr;
-    stats_trend(s, &tr);
+    desk_stats_trend(s, &tr);
     fmt_num(b1, sizeof b1, "%.1f", s->best);
     fmt_num(b2, sizeof b2, "%.1f", s->finished ? s->sum / s->finished : NAN);
     trend_text(&tr, tt, sizeof tt);
     printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", s->runs, s->finished, b1, b2,
            s->bonus, s->penalty);
     printf("  trend %s\n", tt);
+    if (s->others)
+        printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", s->others,
+               s->others == 1 ? "" : "s");
 }
 
 /* Print o unformatted without its closing brace (the rest of the object follows). */
@@ -1025,7 +1126,7 @@ static void json_put(cJSON *o)
 }
 
 /* The run row of the text report (numbered k within its driver). */
-static void report_run_text(const RunRecord *r, int k)
+static void report_run_text(const RunRecord *r, int k, int in_group)
 {
     const ScoreParts *p = &r->parts;
     char sc[24], rf[24];
@@ -1033,7 +1134,8 @@ static void report_run_text(const RunRecord *r, int k)
     fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
     printf("  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
            "%5.1f %5.1f  %.8s\n",
-           k, r->date, store_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc, counted(r) ? " " : "*",
+           k, r->date, store_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
+           !in_group ? "~" : counted(r) ? " " : "*",
            isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, store_penalties(p), p->fuel_penalty, p->late_penalty,
            p->early_penalty, p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
            p->unreached_penalty, isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty, r->id);
@@ -1134,9 +1236,11 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             printf("\n");
         }
     }
-    ReportStats all, drv;
-    stats_start(&all);
-    stats_start(&drv);
+    DeskStats all, drv;
+    desk_stats_start(&all);
+    desk_stats_start(&drv);
+    ReportTrend *trs = NULL; /* every driver's trend: the class's is their mean */
+    int ntr = 0, captr = 0;
     int k = 0, ndrivers = 0;
     char cur[STORE_DRIVER_MAX] = "";
     rc = ED_DONE;
@@ -1149,6 +1253,16 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         }
         int new_driver = i == n || !found || strcmp(r.driver, cur) != 0;
         if (new_driver && cur[0]) { /* the driver before is done */
+            if (ntr == captr) {
+                captr = captr ? 2 * captr : 64;
+                ReportTrend *nv = realloc(trs, (size_t)captr * sizeof *nv);
+                if (nv)
+                    trs = nv;
+                else
+                    captr = ntr;
+            }
+            if (ntr < captr)
+                desk_stats_trend(&drv, &trs[ntr++]);
             if (a->json) {
                 fputs("],\"statistics\":", stdout);
                 json_put(stats_json(&drv));
@@ -1156,8 +1270,8 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             } else {
                 stats_text(&drv);
             }
-            stats_free(&drv);
-            stats_start(&drv);
+            desk_stats_free(&drv);
+            desk_stats_start(&drv);
         }
         if (!found)
             break;
@@ -1179,7 +1293,13 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         }
         RunSection *sec;
         int ns = report_run_sections(&r, &rs.stock, &sec, NULL);
-        if (ns < 0 || stats_add(&drv, &r) < 0 || stats_add(&all, &r) < 0) {
+        /* best, mean and trend within the report's group only (as the leaderboard ranks) */
+        int ing = desk_same_group(&r, t->line_hash, t->stock_hash, t->options, t->policy_hash);
+        if (!ing) {
+            drv.others++;
+            all.others++;
+        }
+        if (ns < 0 || (ing && (desk_stats_add(&drv, &r) < 0 || desk_stats_add(&all, &r) < 0))) {
             fprintf(stderr, "ecodrive scores report: out of memory\n");
             store_record_free(&r);
             rc = ED_FAILED;
@@ -1188,29 +1308,53 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         k++;
         if (a->json) {
             cJSON *o = json_run(&r, 0);
+            cJSON_AddBoolToObject(o, "in_group", ing);
             cJSON_AddItemToObject(o, "sections", report_sections_json(sec, ns, &plan, &rs));
             if (k > 1)
                 fputc(',', stdout);
             json_put(o);
         } else {
-            report_run_text(&r, k);
+            report_run_text(&r, k, ing);
             report_sections_text(sec, ns, &plan, &rs);
         }
         free(sec);
         store_record_free(&r);
     }
+    /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
+     * on which day says nothing of anybody's progress) */
+    int ntrend = 0;
+    double class_ppw = desk_class_trend(trs, ntr, &ntrend);
+    free(trs);
     if (a->json && rc == ED_DONE) {
         fputs("],\"statistics\":", stdout);
         cJSON *so = stats_json(&all);
         cJSON_AddNumberToObject(so, "drivers", ndrivers);
+        cJSON_DeleteItemFromObject(so, "trend");
+        cJSON *ct = cJSON_AddObjectToObject(so, "trend");
+        ed_json_num(ct, "points_per_week", class_ppw, 0);
+        cJSON_AddNumberToObject(ct, "drivers", ntrend);
+        cJSON_AddStringToObject(ct, "kind", "mean_of_driver_trends");
+        cJSON_AddStringToObject(ct, "status", ntrend ? "ok" : "no_driver_trend");
         json_put(so);
         fputs("}\n", stdout);
     } else if (!a->json && rc == ED_DONE && ndrivers > 1) {
         printf("\nAll drivers (%d)\n", ndrivers);
-        stats_text(&all);
+        char b1[24], b2[24];
+        fmt_num(b1, sizeof b1, "%.1f", all.best);
+        fmt_num(b2, sizeof b2, "%.1f", all.finished ? all.sum / all.finished : NAN);
+        printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", all.runs, all.finished, b1, b2,
+               all.bonus, all.penalty);
+        if (ntrend)
+            printf("  class trend %+.2f points per week: the mean of %d driver%s' own trends (of %d drivers)\n",
+                   class_ppw, ntrend, ntrend == 1 ? "" : "s", ndrivers);
+        else
+            printf("  class trend — (no driver has a trend: 3 finished runs over a day or more each)\n");
+        if (all.others)
+            printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all.others,
+                   all.others == 1 ? "" : "s");
     }
-    stats_free(&drv);
-    stats_free(&all);
+    desk_stats_free(&drv);
+    desk_stats_free(&all);
     report_plan_free(&plan);
     setup_free(&rs);
     free(ids);
@@ -1587,8 +1731,13 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("  − unreached points    %6.1f\n", p->unreached_penalty);
     printf("  − not finished        %6.1f\n", isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty);
     printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
-    if (r.policy)
-        printf("  policy values         %s\n", r.policy);
+    if (r.policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
+        cJSON *pj = cJSON_Parse(r.policy);
+        char *pt = pj ? cJSON_PrintUnformatted(pj) : NULL;
+        printf("  policy values         %s\n", pt ? pt : r.policy);
+        free(pt);
+        cJSON_Delete(pj);
+    }
     printf("timing points  %-28s %8s %9s %9s %8s %8s\n", "", "km", "scheduled", "actual", "min", "stop m");
     for (int i = 0; i < r.ntiming; i++) {
         const RunTiming *t = &r.timing[i];
@@ -1637,6 +1786,15 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
 static const char export_help[] =
     "usage: ecodrive scores export [--line L [--stock S]] [--driver D] [--since DATE] [--until DATE]\n"
     "                              [--csv] [--db FILE]\n"
+    "       ecodrive scores export --to DEST [--db FILE]\n"
+    "\n"
+    "--to DEST: the whole store copied into DEST, a new SQLite file or an empty store on a\n"
+    "PostgreSQL server (postgresql://…): every run, timing point, event and past\n"
+    "judgement value by value in one snapshot, the store's policy and deleted runs too;\n"
+    "`ecodrive scores hash` is then equal on both sides (backup; restore with --db and\n"
+    "--to swapped, or `scores import`).  A file is written under a temporary name and\n"
+    "renamed when whole; an existing file or a server store with runs is refused, and a\n"
+    "failure leaves nothing behind.\n"
     "\n"
     "Every run on stdout: one JSON object {\"schema_version\", \"runs\": [...]} with\n"
     "each run's figures, score parts, timing points and events; or with --csv one\n"
@@ -1677,6 +1835,23 @@ static int export_run(void *ctx, const RunRecord *r)
 static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
 {
     EdError err;
+    if (a->to) {
+        if (a->csv || a->line || a->driver || a->since_arg || a->until_arg) {
+            fprintf(stderr, "ecodrive scores export: --to copies the whole store: no --csv, --line, --driver, "
+                            "--since or --until\n");
+            store_close(st);
+            return ED_BAD_USAGE;
+        }
+        long runs;
+        int r = store_copy_to(st, a->to, &runs, &err);
+        if (r == 0) {
+            char name[ED_ERR_FILE];
+            if (!store_path_is_server(a->to) || store_server_name(a->to, name, sizeof name) < 0)
+                ed_strlcpy(name, a->to, sizeof name);
+            printf("copied %ld run%s into %s\n", runs, runs == 1 ? "" : "s", name);
+        }
+        return store_done(st, r, &err);
+    }
     StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0};
     StoreDates dd = dates_of(a);
     ExportCtx x = {a->csv, 0, 1, ""};
@@ -1694,24 +1869,104 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
 }
 
 static const char check_help[] =
-    "usage: ecodrive scores check [--db FILE]\n"
+    "usage: ecodrive scores check [--json] [--db FILE]\n"
     "\n"
-    "Runs SQLite's integrity check on the store, checks that every run is whole\n"
-    "(its timing points and events all there) and that every run's content still\n"
-    "matches the checksum written with it (a changed value names the run).  Prints\n"
-    "the counts; exit 1 when not sound.\n";
+    "Checks the store and names every problem it finds, one line each (run, what,\n"
+    "why): SQLite's integrity check; every run whole (its timing points and events\n"
+    "all there); every run's content still matching the checksum written with it;\n"
+    "dates that cannot be (in the future, before 2020); a run scored against the plan\n"
+    "whose reference is not the plan for its line, stock and options as computed here\n"
+    "(from the line and stock on this machine, never from the store's own cache: a\n"
+    "forged cache); a run whose recorded content is another's under a new id (a copy).\n"
+    "Prints the counts; exit 1 when anything is wrong.  --json: {ok, runs, timing,\n"
+    "events, problems: [{run, what, why}], references_unchecked}.\n";
+
+typedef struct CheckOut {
+    int    json;
+    cJSON *list;
+} CheckOut;
+
+static int check_problem(void *ctx, const char *run, const char *what, const char *why)
+{
+    CheckOut *c = ctx;
+    if (c->json) {
+        cJSON *o = cJSON_CreateObject();
+        if (run)
+            cJSON_AddStringToObject(o, "run", run);
+        else
+            cJSON_AddNullToObject(o, "run");
+        cJSON_AddStringToObject(o, "what", what);
+        cJSON_AddStringToObject(o, "why", why);
+        cJSON_AddItemToArray(c->list, o);
+    } else if (run) {
+        printf("run %s: %s: %s\n", run, what, why);
+    } else {
+        printf("store: %s: %s\n", what, why);
+    }
+    return 0;
+}
 
 static EdStatus sub_check(ScoresArgs *a, Target *t, Store *st)
 {
-    (void)a;
     (void)t;
     EdError err;
-    int r = store_check(st, &err);
+    CheckOut c = {a->json, a->json ? cJSON_CreateArray() : NULL};
+    StoreCheckOpts o = {1, 0};
+    long np = 0, unref = 0;
+    int r = store_check_each(st, &o, check_problem, &c, &np, &unref, &err);
     long runs = 0, timing = 0, events = 0;
     if (r == 0 && store_counts(st, &runs, &timing, &events, &err) < 0)
         r = -1;
+    if (r < 0) {
+        cJSON_Delete(c.list);
+        return store_done(st, r, &err);
+    }
+    if (a->json) {
+        cJSON *j = cJSON_CreateObject();
+        cJSON_AddBoolToObject(j, "ok", np == 0);
+        cJSON_AddNumberToObject(j, "runs", (double)runs);
+        cJSON_AddNumberToObject(j, "timing", (double)timing);
+        cJSON_AddNumberToObject(j, "events", (double)events);
+        cJSON_AddItemToObject(j, "problems", c.list);
+        cJSON_AddNumberToObject(j, "references_unchecked", (double)unref);
+        json_put(j);
+        putchar('\n');
+        json_error_answered();
+    } else {
+        if (np == 0)
+            printf("ok: %ld runs, %ld timing points, %ld events\n", runs, timing, events);
+        else
+            printf("not sound: %ld problem%s in %s (%ld runs, %ld timing points, %ld events)\n", np,
+                   np == 1 ? "" : "s", store_path(st), runs, timing, events);
+        if (unref)
+            printf("note: %ld run%s scored against the plan not checked against it: %s line or stock is not on this "
+                   "machine\n",
+                   unref, unref == 1 ? "" : "s", unref == 1 ? "its" : "their");
+    }
+    store_close(st);
+    return np == 0 ? ED_DONE : ED_FAILED;
+}
+
+static const char plot_help[] =
+    "usage: ecodrive scores plot --driver D --out FILE [--line L [--stock S]] [--db FILE]\n"
+    "\n"
+    "D's runs over time (days since the first) as a chart, PNG, SVG or PDF by FILE's\n"
+    "extension: the score and the fuel per km of the finished runs, one series per\n"
+    "group (line, stock, options, policy, as the leaderboard ranks; labelled g1, g2, …\n"
+    "as `scores history` lists them), and each penalty of every run.\n";
+
+static EdStatus sub_plot(ScoresArgs *a, Target *t, Store *st)
+{
+    if (!a->out) {
+        fprintf(stderr, "ecodrive scores plot: --out FILE is required\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    EdError err;
+    int r = scores_plot_driver(st, a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, a->out,
+                               &err);
     if (r == 0)
-        printf("ok: %ld runs, %ld timing points, %ld events\n", runs, timing, events);
+        printf("wrote %s\n", a->out);
     return store_done(st, r, &err);
 }
 
@@ -1747,14 +2002,15 @@ typedef struct ScoresSub {
 } ScoresSub;
 
 static const ScoresSub subs[] = {
-    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_GROUP, 0, leaderboard_help, sub_leaderboard, NULL},
-    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_DATES, 0, history_help, sub_history, NULL},
+    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_CSV | A_GROUP, 0, leaderboard_help, sub_leaderboard, NULL},
+    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_CSV | A_DATES, 0, history_help, sub_history, NULL},
     {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES, 0, report_help, sub_report, NULL},
     {"diff", A_JSON, 2, diff_help, sub_diff, NULL},
     {"show", A_JSON, 1, show_help, sub_show, NULL},
-    {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES, 0, export_help, sub_export, NULL},
-    {"check", 0, 0, check_help, sub_check, NULL},
+    {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES | A_TO, 0, export_help, sub_export, NULL},
+    {"check", A_JSON, 0, check_help, sub_check, NULL},
     {"hash", 0, 0, hash_help, sub_hash, NULL},
+    {"plot", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_OUT, 0, plot_help, sub_plot, NULL},
     {"import", 0, 0, NULL, NULL, scores_sub_import},
     {"rescore", 0, 0, NULL, NULL, scores_sub_rescore},
     {"delete", 0, 0, NULL, NULL, scores_sub_delete},

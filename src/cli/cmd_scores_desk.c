@@ -7,6 +7,7 @@
 #include "../../scores/desk.h"
 #include "../../scores/pending.h"
 #include "../../scores/score.h"
+#include "../../scores/spoof.h"
 #include "../../scores/store.h"
 
 #include <math.h>
@@ -14,20 +15,24 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct DeskArgs {
     const char *db, *policy, *line;
-    int dry_run;
+    int dry_run, undelete, all_or_nothing, new_driver;
     const char *pos[256];
     int npos;
 } DeskArgs;
 
-enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4 };
+enum { D_POLICY = 1, D_LINE = 2, D_DRY_RUN = 4, D_UNDELETE = 8, D_ALL_OR_NOTHING = 16, D_NEW_DRIVER = 32 };
 
 static const SetupOpt d_db[] = {{"db", 1, offsetof(DeskArgs, db), NULL}},
                       d_policy[] = {{"policy", 1, offsetof(DeskArgs, policy), NULL}},
                       d_line[] = {{"line", 1, offsetof(DeskArgs, line), NULL}},
-                      d_dry_run[] = {{"dry-run", 0, offsetof(DeskArgs, dry_run), NULL}};
+                      d_dry_run[] = {{"dry-run", 0, offsetof(DeskArgs, dry_run), NULL}},
+                      d_undelete[] = {{"undelete", 0, offsetof(DeskArgs, undelete), NULL}},
+                      d_aon[] = {{"all-or-nothing", 0, offsetof(DeskArgs, all_or_nothing), NULL}},
+                      d_newdrv[] = {{"new-driver", 0, offsetof(DeskArgs, new_driver), NULL}};
 
 /* Options of subcommand sub (allowed: D_* mask), then between npos_min and npos_max
  * positional arguments.  ED_GO_ON, ED_DONE (--help printed) or ED_BAD_USAGE. */
@@ -40,6 +45,9 @@ static EdStatus desk_args(int argc, char **argv, const char *sub, int allowed, i
         {d_policy, 1, a, allowed & D_POLICY},
         {d_line, 1, a, allowed & D_LINE},
         {d_dry_run, 1, a, allowed & D_DRY_RUN},
+        {d_undelete, 1, a, allowed & D_UNDELETE},
+        {d_aon, 1, a, allowed & D_ALL_OR_NOTHING},
+        {d_newdrv, 1, a, allowed & D_NEW_DRIVER},
     };
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
@@ -115,6 +123,10 @@ EdStatus scores_sub_rescore(int argc, char **argv)
     }
     printf("rescored %ld run%s under %s (policy %s); %ld already judged under it, unchanged\n", res.nchanges,
            res.nchanges == 1 ? "" : "s", a.policy, pol.hash, res.unchanged);
+    if (!line)
+        printf("policy %s is now this store's: leaderboards, history and reports judge by it unless --policy, "
+               "--policy-hash or $ECODRIVE_POLICY say otherwise, and imported runs are re-judged under it\n",
+               pol.hash);
     if (res.ref_kept)
         printf("note: %ld run%s judged against %s stored fuel reference, not the '%s' the policy asks for "
                "(a reference is not recomputed)\n",
@@ -122,8 +134,18 @@ EdStatus scores_sub_rescore(int argc, char **argv)
     if (res.no_ref)
         printf("note: %ld finished run%s without a stored fuel reference: fuel not judged\n", res.no_ref,
                res.no_ref == 1 ? "" : "s");
+    long nu = res.nunverified;
+    if (nu) {
+        fprintf(stderr, "ecodrive scores rescore: %ld run%s not re-judged: %s not match %s checksum (changed since "
+                        "written; never signed again, `ecodrive scores check` names %s):",
+                nu, nu == 1 ? "" : "s", nu == 1 ? "it does" : "they do", nu == 1 ? "its" : "their",
+                nu == 1 ? "it" : "them");
+        for (long i = 0; i < nu && i < RESCORE_NAMED; i++)
+            fprintf(stderr, " %.12s", res.unverified[i]);
+        fprintf(stderr, "%s\n", nu > RESCORE_NAMED ? " …" : "");
+    }
     desk_rescore_free(&res);
-    return ED_DONE;
+    return nu ? ED_FAILED : ED_DONE;
 }
 
 int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
@@ -207,18 +229,21 @@ EdStatus scores_sub_delete(int argc, char **argv)
 /* ---- rename-driver ---- */
 
 static const char rename_help[] =
-    "usage: ecodrive scores rename-driver OLD NEW [--db FILE]\n"
+    "usage: ecodrive scores rename-driver OLD NEW [--new-driver] [--db FILE]\n"
     "\n"
     "Gives every run of driver OLD the name NEW; when NEW has runs already, the two\n"
     "drivers are merged.  Both names are normalised and checked as --driver is (NFC,\n"
     "trimmed, single spaces; control, zero-width and bidi characters refused in NEW);\n"
     "OLD may also be a stored name holding such a character, given exactly.  One\n"
-    "transaction; every renamed run's checksum is recomputed.\n";
+    "transaction; a renamed run's checksum is recomputed when it matched before (a run\n"
+    "edited since it was written is renamed but never signed again).  A NEW that is no\n"
+    "driver yet but looks like one (UTS #39 confusable) or mixes scripts is refused\n"
+    "unless --new-driver.\n";
 
 EdStatus scores_sub_rename_driver(int argc, char **argv)
 {
     DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "rename-driver", 0, 2, 2, rename_help, &a);
+    EdStatus rc = desk_args(argc, argv, "rename-driver", D_NEW_DRIVER, 2, 2, rename_help, &a);
     if (rc != ED_GO_ON)
         return rc;
     char oldn[STORE_DRIVER_MAX], newn[STORE_DRIVER_MAX], why[128];
@@ -242,8 +267,30 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     EdError err;
-    long moved, before;
-    int r = store_rename_driver(st, oldn, newn, &moved, &before, &err);
+    if (!a.new_driver) {
+        NameSpoof *ns;
+        char like[STORE_DRIVER_MAX + 80];
+        if (name_spoof_open(&ns, st, &err) < 0) {
+            setup_print_error(&err);
+            store_close(st);
+            return ED_FAILED;
+        }
+        int sp = name_spoof_check(ns, newn, like, sizeof like);
+        name_spoof_close(ns);
+        if (sp != 0 && strcmp(like, oldn) != 0) {
+            if (sp == 1)
+                fprintf(stderr, "ecodrive scores rename-driver: NEW '%s' looks like the driver '%s' already here "
+                                "(confusable, UTS #39); nothing renamed (--new-driver if it is another name)\n",
+                        newn, like);
+            else
+                fprintf(stderr, "ecodrive scores rename-driver: NEW '%s': %s; nothing renamed (--new-driver)\n", newn,
+                        sp < 0 ? "ICU's spoof checker failed" : like);
+            store_close(st);
+            return ED_FAILED;
+        }
+    }
+    long moved, before, unverified;
+    int r = store_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
     store_close(st);
     if (r < 0) {
         setup_print_error(&err);
@@ -258,13 +305,18 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     if (before)
         printf(", merged with the %ld run%s '%s' had", before, before == 1 ? "" : "s", newn);
     printf("\n");
+    if (unverified)
+        fprintf(stderr,
+                "ecodrive scores rename-driver: %ld of them did not match their checksum (changed since written): "
+                "renamed, not signed again (`ecodrive scores check` names them)\n",
+                unverified);
     return ED_DONE;
 }
 
 /* ---- import ---- */
 
 static const char import_help[] =
-    "usage: ecodrive scores import A.db [B.db …] [--db FILE]\n"
+    "usage: ecodrive scores import A.db [B.db …] [--undelete] [--all-or-nothing] [--new-driver] [--db FILE]\n"
     "\n"
     "Merges the runs of other score stores (e.g. drivers' laptops) into this one,\n"
     "each file on its own: opened read-only and treated as untrusted, it must pass\n"
@@ -277,34 +329,89 @@ static const char import_help[] =
     "importing a file twice adds nothing the second time; the same run id with other\n"
     "content refuses that file and names the conflicting ids.  One summary line per\n"
     "file; a refused file is named with why, the other files are still imported, and\n"
-    "the exit status is then 1.  `ecodrive scores hash` shows the store is untouched.\n";
+    "the exit status is then 1.  `ecodrive scores hash` shows the store is untouched.\n"
+    "A run scored against the plan must carry the plan for its line, stock and options\n"
+    "as computed here (when that line and stock are on this machine): a laptop's plan\n"
+    "cache cannot flatter its runs.  A run whose recorded content is another run's\n"
+    "here under a new id (a copy) refuses the file.  A run deleted here (`scores\n"
+    "delete`) is not brought back: skipped and counted, unless --undelete.  A run\n"
+    "whose date cannot be (more than 5 min in the future, before 2020: a laptop's\n"
+    "clock) is refused alone, named with why, the file's other runs imported; with\n"
+    "--all-or-nothing it refuses the whole file.  A new driver whose name looks like\n"
+    "a driver's here (\"Аna\" with a Cyrillic А, a full-width \"Ａna\": UTS #39,\n"
+    "ICU's spoof checker) or mixes scripts refuses the file naming both, unless\n"
+    "--new-driver.  Exit 1 when any run or file was refused.\n";
 
 EdStatus scores_sub_import(int argc, char **argv)
 {
     DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "import", 0, 1, 256, import_help, &a);
+    EdStatus rc = desk_args(argc, argv, "import", D_UNDELETE | D_ALL_OR_NOTHING | D_NEW_DRIVER, 1, 256, import_help, &a);
     if (rc != ED_GO_ON)
         return rc;
     Store *st;
     if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     int refused = 0;
-    long total = 0;
+    long total = 0, refused_runs = 0;
     for (int i = 0; i < a.npos; i++) {
         EdError err;
-        long added, skipped;
-        if (store_import(st, a.pos[i], &added, &skipped, &err) < 0) {
+        StoreImportOpts io = {a.undelete, 1, a.all_or_nothing, a.new_driver};
+        StoreImportResult r;
+        /* a server's store (the depot's): copied into a private SQLite file first (store_copy_to),
+         * then imported from it as any laptop's, every check the same */
+        char tmpdir[] = "/tmp/ecodrive-import-XXXXXX", tmpdb[64] = "";
+        const char *from = a.pos[i];
+        int ok = 1;
+        if (store_path_is_server(a.pos[i])) {
+            Store *src = NULL;
+            long copied;
+            ok = mkdtemp(tmpdir) != NULL;
+            if (!ok)
+                ed_fail(&err, a.pos[i], 0, "cannot make a directory in /tmp");
+            snprintf(tmpdb, sizeof tmpdb, "%s/server.db", tmpdir);
+            ok = ok && store_open(&src, a.pos[i], &err) == 0 && store_copy_to(src, tmpdb, &copied, &err) == 0;
+            store_close(src);
+            from = tmpdb;
+        }
+        int ir = ok ? store_import_ex(st, from, &io, &r, &err) : -1;
+        if (tmpdb[0]) {
+            unlink(tmpdb);
+            rmdir(tmpdir);
+        }
+        if (ir < 0) {
             setup_print_error(&err); /* FILE: why; nothing imported */
             printf("refused %s: nothing imported from it\n", a.pos[i]);
             refused++;
             continue;
         }
-        printf("imported %ld run%s from %s, %ld already present\n", added, added == 1 ? "" : "s", a.pos[i], skipped);
+        for (long k = 0; k < r.nrefused && k < STORE_IMPORT_NAMED; k++)
+            fprintf(stderr, "%s:0: %s; not imported\n", a.pos[i], r.refused[k]);
+        if (r.nrefused > STORE_IMPORT_NAMED)
+            fprintf(stderr, "%s:0: … and %ld more runs refused for their dates\n", a.pos[i], r.nrefused - STORE_IMPORT_NAMED);
+        long added = r.added;
+        printf("imported %ld run%s from %s, %ld already present", added, added == 1 ? "" : "s", a.pos[i], r.skipped);
+        if (r.deleted_skipped)
+            printf(", %ld skipped as deleted here (--undelete brings %s back)", r.deleted_skipped,
+                   r.deleted_skipped == 1 ? "it" : "them");
+        if (r.undeleted)
+            printf(", %ld of them deleted here before (--undelete)", r.undeleted);
+        if (r.rejudged)
+            printf(", %ld re-judged under this store's policy", r.rejudged);
+        if (r.nrefused)
+            printf(", %ld refused for %s date%s (named above; --all-or-nothing refuses the file)", r.nrefused,
+                   r.nrefused == 1 ? "its" : "their", r.nrefused == 1 ? "" : "s");
+        printf("\n");
+        if (r.refs_unchecked)
+            printf("note: %ld run%s scored against the plan not checked against it: %s line or stock is not on this "
+                   "machine\n",
+                   r.refs_unchecked, r.refs_unchecked == 1 ? "" : "s", r.refs_unchecked == 1 ? "its" : "their");
         total += added;
+        if (r.nrefused)
+            refused_runs += r.nrefused;
     }
     store_close(st);
     if (a.npos > 1)
         printf("%d file%s: %d imported, %d refused; %ld run%s added\n", a.npos, a.npos == 1 ? "" : "s",
                a.npos - refused, refused, total, total == 1 ? "" : "s");
-    return refused ? ED_FAILED : ED_DONE;
+    return refused || refused_runs ? ED_FAILED : ED_DONE;
 }

@@ -1234,7 +1234,7 @@ EdStatus cmd_fit(int argc, char **argv)
                 jf->nwarn ? jf->warn[0].message : unphys);
         rc = ED_FAILED;
         if (a.json)
-            json_error_printed(); /* its fit object, printed above, has the warnings */
+            json_error_answered(); /* its fit object, printed above, has the warnings */
     } else if (a.write) {
         if (jf->nwarn || implausible)
             fprintf(stderr, "ecodrive fit: warning: --force: writing a rejected fit to %s\n", a.write);
@@ -1538,7 +1538,7 @@ EdStatus cmd_calibrate(int argc, char **argv)
             cJSON_AddStringToObject(o, "rejected_because", refuse);
         ed_json_print(o);
         if (!written)
-            json_error_printed(); /* the object says why: no error object after it */
+            json_error_answered(); /* the object says why: no error object after it */
     } else {
         printf("stopped at %s\n\n", stop);
         figures_text(stdout, "before", &before);

@@ -7,11 +7,17 @@
 #include <unistd.h>
 
 static struct {
-    int    on, printed;
+    int    on;
     FILE  *real; /* the original stderr */
     char   last[1024], cur[1024];
     size_t ncur;
+    int    answered; /* the command printed its own JSON object for a nonzero exit */
 } je;
+
+void json_error_answered(void)
+{
+    je.answered = 1;
+}
 
 static ssize_t tee_write(void *c, const char *buf, size_t n)
 {
@@ -55,11 +61,6 @@ void json_error_start(int argc, char **argv)
     stderr = f;
 }
 
-void json_error_printed(void)
-{
-    je.printed = 1;
-}
-
 int json_error_finish(int code)
 {
     if (!je.on)
@@ -69,7 +70,7 @@ int json_error_finish(int code)
         je.cur[je.ncur] = '\0';
         memcpy(je.last, je.cur, je.ncur + 1);
     }
-    if (code != 0 && !je.printed) {
+    if (code != 0 && !je.answered) {
         const char *msg = je.last[0] ? je.last : "failed";
         /* the message as the loaders print it, without the program's own prefix */
         if (strncmp(msg, "ecodrive: ", 10) == 0)
