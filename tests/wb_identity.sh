@@ -37,7 +37,7 @@ for dir in lines/*/; do
             || fail "$L $M: run --log: $(head -c 300 "$T/err")"
         $E run --line "$L" --stock 592 --driver-model "$M" --log "$T/l20.csv" --log-every 20 >/dev/null 2>&1 \
             || fail "$L $M: run --log-every 20"
-        { echo "km,notch"; awk -F, 'NR > 1 { print $1 "," $4 }' "$T/t.csv"; } >"$T/s.csv"
+        { echo "km,notch"; awk -F, '/^#/ { next } h++ { print $1 "," $4 }' "$T/t.csv"; } >"$T/s.csv"
         $E run --line "$L" --stock 592 --script "$T/s.csv" --trace "$T/t2.csv" --json >"$T/b.json" 2>"$T/err" \
             || fail "$L $M: the trace replayed as a script: $(head -c 300 "$T/err")"
         # the run's model options: its step and mass points
@@ -62,7 +62,7 @@ def load(fn):
         return None
 c1, c20, d20 = load(T + '/c1.json'), load(T + '/c20.json'), load(T + '/d20.json') or {}
 def stops(fn):
-    return [r['km'] for r in csv.DictReader(open(fn)) if r['stop_min']]
+    return [r['km'] for r in csv.DictReader(l for l in open(fn) if not l.startswith('#')) if r['stop_min']]
 bad = []
 # the log: SPEC columns, the line and stock named, 1 s rows, the last at the terminus
 import os
