@@ -780,7 +780,7 @@ EdStatus cmd_diagnose(int argc, char **argv)
         cJSON *fc = cJSON_AddArrayToObject(o, "fuel_ranking");
         for (int q = 0; q < v.nfc; q++)
             cJSON_AddItemToArray(fc, fuel_cand_json(&v.fc[q]));
-        if (v.has_where || getenv("ECODRIVE_WB_WHERE"))
+        if (v.has_where)
             cJSON_AddItemToObject(o, "where", where_json(&v.where));
         cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
         cJSON_AddItemToObject(o, "speed_rmse_kmh", ed_json_num_item(rmse_kmh, 0));
