@@ -39,6 +39,15 @@ int effect_implausible(const EffectInst *e, const TrainParams *stock, char *why,
     return e->def->implausible && e->def->implausible(e->p, stock, why, n);
 }
 
+char *effect_mask_names(unsigned mask, char *buf, size_t n)
+{
+    buf[0] = 0;
+    for (int e = 0; effect_registry[e] && e < 32; e++)
+        if (mask & (1u << e))
+            snprintf(buf + strlen(buf), n - strlen(buf), "%s%s", buf[0] ? ", " : "", effect_registry[e]->name);
+    return buf;
+}
+
 int effect_nprobes(const EffectDef *def)
 {
     return def->probe && def->nprobes > 0 ? def->nprobes : 1;
@@ -54,6 +63,14 @@ void effect_probe(const EffectDef *def, int k, const TrainParams *tp, EffectInst
         def->inherit(out->p, tp);
     if (def->probe && def->nprobes > 0)
         def->probe(k, out->p, tp);
+}
+
+void effect_at_size(const EffectDef *def, int k, const TrainParams *tp, double size, EffectInst *out)
+{
+    effect_probe(def, k, tp, out);
+    for (int i = 0; i < def->nparams; i++)
+        if (def->params[i].fit)
+            out->p[i] = def->neutral[i] + size * (out->p[i] - def->neutral[i]);
 }
 
 int effect_param_index(const EffectDef *def, const char *key)

@@ -151,6 +151,10 @@ const EffectDef *effect_find(const char *name);
 /* An effect's row in effect_registry (its bit in a mask of effects), -1 when not registered. */
 int effect_index(const EffectDef *def);
 
+/* The names of the effects in registry mask (bit e: effect_registry[e]), comma-separated ("" for
+ * none) into buf; returns buf. */
+char *effect_mask_names(unsigned mask, char *buf, size_t n);
+
 /* Parse an effect and its parameters: value is "" (defaults), a bare number or
  * choice name (the first parameter), or "key:value,key:value".  Returns 0, or -1
  * with why (size n) saying what is wrong. */
@@ -171,6 +175,10 @@ void effect_format(const EffectInst *inst, char *buf, size_t n);
  * effect_nprobes is at least 1. */
 int  effect_nprobes(const EffectDef *def);
 void effect_probe(const EffectDef *def, int k, const TrainParams *tp, EffectInst *out);
+
+/* Probe k of def scaled to a diagnose size: each `fit` parameter linear between the effect's
+ * neutral value (size 0: it changes nothing) and the probe's (size 1). */
+void effect_at_size(const EffectDef *def, int k, const TrainParams *tp, double size, EffectInst *out);
 
 /* Index of a parameter key in def, -1 when absent. */
 int effect_param_index(const EffectDef *def, const char *key);

@@ -384,10 +384,7 @@ static inline __attribute__((always_inline)) double accel_ng(const Model *m, dou
         te = traction_N(m, band_kmh, (int)(notch + 0.5), v_ms * 3.6);
         if (te > TAB(m)->te_cap)
             te = TAB(m)->te_cap;
-        /* the governor cuts traction at the stock's top speed (faded over the last 2 km/h) */
-        double over = (m->v_top_ms - v_ms) * (3.6 / 2.0);
-        if (over < 1)
-            te *= over > 0 ? over : 0;
+        te *= governor(m, v_ms); /* the governor cuts traction at the stock's top speed */
     } else if (notch < 0) {
         fb = brake_share(m, -notch) * m->brake_max_N;
         if (fb > tp->brake_cap_N) /* adhesion (an effect) */

@@ -282,6 +282,13 @@ typedef struct WbJointFit {
 int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int nfree, const char *target,
                  const char *pinned, WbJointFit *out, EdError *err);
 
+/* 1 when figures after gain on before: speed RMSE under WB_NO_GAIN × it, or a fuel error over
+ * WB_FUEL_GAIN_PCT cut to WB_FUEL_GAIN_SHARE of it (no_gain is the opposite). */
+int wb_figures_gain(const WbFigures *after, const WbFigures *before);
+
+/* 1 when a fitted parameter of f ended at its bound. */
+int wb_fit_at_bound(const WbFit *f);
+
 /* The stock's own train parameters (no effect on) of wb's model. */
 void wb_stock_params(const Wb *wb, TrainParams *own);
 

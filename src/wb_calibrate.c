@@ -180,23 +180,13 @@ static void warn_mimics(WbJointFit *jf, const char *v, const unsigned *mim)
             other &= ~(1u << e);
     if (!other || jf->nwarn >= WB_MAX_FIT_WARN)
         return;
-    char mn[160] = "";
-    for (int e = 0; effect_registry[e] && e < 32; e++)
-        if (other & (1u << e))
-            snprintf(mn + strlen(mn), sizeof mn - strlen(mn), "%s%s", mn[0] ? ", " : "", effect_registry[e]->name);
+    char mn[160];
+    effect_mask_names(other, mn, sizeof mn);
     WbFitWarning *w = &jf->warn[jf->nwarn++];
     w->kind = "unidentifiable";
     snprintf(w->message, sizeof w->message,
              "%.23s reproduces the signature of %.50s on these logs (R² ≥ %g): the fit may be that, not %.23s", v, mn,
              WB_MIMIC_R2, v);
-}
-
-static int gains(const WbFigures *after, const WbFigures *before)
-{
-    int speed = after->speed_rmse_kmh < WB_NO_GAIN * before->speed_rmse_kmh;
-    int fuel = isfinite(before->fuel_error_pct) && fabs(before->fuel_error_pct) > WB_FUEL_GAIN_PCT &&
-               fabs(after->fuel_error_pct) < WB_FUEL_GAIN_SHARE * fabs(before->fuel_error_pct);
-    return speed || fuel;
 }
 
 int wb_calibrate(Wb **wb, int nlog, const char *hold, const char *fitted0, const int *log_wind, WbCalibration *c,
@@ -279,7 +269,7 @@ int wb_calibrate(Wb **wb, int nlog, const char *hold, const char *fitted0, const
                 goto out;
             have = 1;
         }
-        int bad = have && !gains(&jf->after, &c->after);
+        int bad = have && !wb_figures_gain(&jf->after, &c->after);
         if (bad && c->nrej < WB_CAL_MAX_STEPS * 2) { /* say what it was and why not */
             WbCalRejected *r = &c->rej[c->nrej++];
             ed_strlcpy(r->verdict, v, sizeof r->verdict);

@@ -639,13 +639,8 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
                     "%s and %s are correlated %+.3f (|r| > %.2f): the log%s cannot separate them", a, b, out->corr_max,
                     WB_CORR_MAX, nlog > 1 ? "s" : "");
     }
-    /* gain on either side: speed, or fuel (a fuel-only effect moves no speed) */
     const WbFigures *b0 = &out->before, *a0 = &out->after;
-    int speed_gain = a0->speed_rmse_kmh < WB_NO_GAIN * b0->speed_rmse_kmh;
-    int fuel_gain = isfinite(b0->fuel_error_pct) && isfinite(a0->fuel_error_pct) &&
-                    fabs(b0->fuel_error_pct) > WB_FUEL_GAIN_PCT &&
-                    fabs(a0->fuel_error_pct) < WB_FUEL_GAIN_SHARE * fabs(b0->fuel_error_pct);
-    if (!speed_gain && !fuel_gain) {
+    if (!wb_figures_gain(a0, b0)) {
         if (isfinite(b0->fuel_error_pct))
             add_warning(out, "no_gain", "speed RMSE %.3f → %.3f km/h, fuel %+.2f → %+.2f %%: the fit gains less than %.0f %%",
                         b0->speed_rmse_kmh, a0->speed_rmse_kmh, b0->fuel_error_pct, a0->fuel_error_pct,
@@ -719,6 +714,25 @@ int wb_fit(Wb *wb, const EffectInst *start, const char *pinned, WbFit *out, EdEr
     effect_format(&out->best, params, sizeof params);
     snprintf(out->line, sizeof out->line, "%s = %s", def->name, params);
     free(jf);
+    return 0;
+}
+
+int wb_figures_gain(const WbFigures *after, const WbFigures *before)
+{
+    /* gain on either side: speed, or fuel (a fuel-only effect moves no speed) */
+    int speed = after->speed_rmse_kmh < WB_NO_GAIN * before->speed_rmse_kmh;
+    int fuel = isfinite(before->fuel_error_pct) && isfinite(after->fuel_error_pct) &&
+               fabs(before->fuel_error_pct) > WB_FUEL_GAIN_PCT &&
+               fabs(after->fuel_error_pct) < WB_FUEL_GAIN_SHARE * fabs(before->fuel_error_pct);
+    return speed || fuel;
+}
+
+int wb_fit_at_bound(const WbFit *f)
+{
+    const EffectDef *def = f->best.def;
+    for (int k = 0; k < def->nparams; k++)
+        if (f->fitted[k] && (f->best.p[k] <= def->params[k].lo + 1e-9 || f->best.p[k] >= def->params[k].hi - 1e-9))
+            return 1;
     return 0;
 }
 

@@ -235,16 +235,11 @@ int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int m
             c->explained_pct = ss0 > 0 ? 100.0 * (1.0 - c->chi2_after / ss0) : 0;
             c->n = n;
             c->physical = !def->has_size_range || (c->size >= def->size_min && c->size <= def->size_max);
-            /* the fitted parameter: the first `fit` key, linear between the model (size 0: the
-             * effect's neutral value) and the probe (size 1) */
-            c->inst = probe;
-            for (int k = 0; k < def->nparams; k++)
-                if (def->params[k].fit) {
-                    double p0 = def->neutral[k];
-                    c->inst.p[k] = p0 + c->size * (probe.p[k] - p0);
+            /* the effect at that size; the first `fit` key names it */
+            effect_at_size(def, p, &base.m.tp, c->size, &c->inst);
+            for (int k = 0; k < def->nparams && !c->param_key; k++)
+                if (def->params[k].fit)
                     c->param_key = def->params[k].key;
-                    break;
-                }
         }
     }
     /* best first: the largest share explained by a physically possible size */

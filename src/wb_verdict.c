@@ -49,11 +49,7 @@ static int screen(Wb *wb, const WbDiagnosis *d, const EffectDef *skip, WbScreen 
             return -1;
         out[n].def = start.def;
         out[n].rmse_kmh = f.after.speed_rmse_kmh;
-        out[n].at_bound = 0;
-        for (int k = 0; k < start.def->nparams; k++)
-            if (f.fitted[k] && (f.best.p[k] <= start.def->params[k].lo + 1e-9 ||
-                                f.best.p[k] >= start.def->params[k].hi - 1e-9))
-                out[n].at_bound = 1;
+        out[n].at_bound = wb_fit_at_bound(&f);
         ed_strlcpy(out[n].line, f.line, sizeof out[n].line);
         n++;
     }
@@ -330,13 +326,7 @@ static int confirmed(Wb *wb, const WbCandidate *c, WbFit *f)
     EdError err;
     if (effect_parse(c->def->name, "", &start, why, sizeof why) < 0 || wb_fit(wb, &start, "", f, &err) < 0)
         return 1; /* nothing to say against it */
-    for (int k = 0; k < c->def->nparams; k++)
-        if (f->fitted[k] && (f->best.p[k] <= c->def->params[k].lo + 1e-9 || f->best.p[k] >= c->def->params[k].hi - 1e-9))
-            return 0;
-    int speed_gain = f->after.speed_rmse_kmh < WB_NO_GAIN * f->before.speed_rmse_kmh;
-    int fuel_gain = isfinite(f->before.fuel_error_pct) && fabs(f->before.fuel_error_pct) > WB_FUEL_GAIN_PCT &&
-                    fabs(f->after.fuel_error_pct) < WB_FUEL_GAIN_SHARE * fabs(f->before.fuel_error_pct);
-    return speed_gain || fuel_gain;
+    return !wb_fit_at_bound(f) && wb_figures_gain(&f->after, &f->before);
 }
 
 /* 1 when candidate c at its estimated size would put the fuel model off, or further off than
@@ -345,12 +335,7 @@ static int fuel_contradicts(const Wb *wb, const WbCandidate *c, const WbFuel *ba
 {
     EffectInst probe;
     EffectSet fx = wb->opt.effects;
-    effect_probe(c->def, 0, &wb->sim.m.tp, &probe);
-    for (int k = 0; k < c->def->nparams; k++)
-        if (c->def->params[k].fit) {
-            double p0 = c->def->neutral[k];
-            probe.p[k] = p0 + c->estimate[0] * (probe.p[k] - p0);
-        }
+    effect_at_size(c->def, 0, &wb->sim.m.tp, c->estimate[0], &probe);
     if (effects_enable(&fx, &probe) < 0)
         return 0;
     WbFuel f;

@@ -674,16 +674,6 @@ EdStatus cmd_compare(int argc, char **argv)
 
 /* ---- diagnose ---- */
 
-/* The names of the effects in registry mask m, comma-separated ("" for none); returns buf. */
-static char *mask_names(unsigned m, char *buf, size_t n)
-{
-    buf[0] = 0;
-    for (int e = 0; effect_registry[e] && e < 32; e++)
-        if (m & (1u << e))
-            snprintf(buf + strlen(buf), n - strlen(buf), "%s%s", buf[0] ? ", " : "", effect_registry[e]->name);
-    return buf;
-}
-
 /* diagnose --plot: the residual force per window along km (tunnels and curves shaded) and,
  * below, the windows that support each of the leading testable candidates (one row each). */
 static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis *d)
@@ -915,7 +905,7 @@ EdStatus cmd_diagnose(int argc, char **argv)
         if (!strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none") && d.cand[0].mimics)
             printf("not separable on this log: %s reproduces the signature of %s (R² ≥ %g): a fit of %s may be "
                    "that, not %s\n",
-                   d.verdict, mask_names(d.cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d.verdict, d.verdict);
+                   d.verdict, effect_mask_names(d.cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d.verdict, d.verdict);
         if (isfinite(ratio))
             printf("speed error left %.2f km/h = %.2f × the log's noise floor %.2f km/h%s\n", rmse_kmh, ratio, floor_kmh,
                    far ? "" : ": near it, nothing more this log can show");
