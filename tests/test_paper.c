@@ -1,8 +1,9 @@
 /* The model against the paper (issue 11): Salvador Zuriaga 2016 Fig. 3-4 driven with the paper's own control,
  * the 592's tank-to-wheel efficiency by notch, a lower limit entered too fast, and advice
  * counts that do not depend on the distance step.  The paper's figures are its simulator's
- * output (../shared/data/paper-003/), made with its explicit v² rule (about 8 % fast over the
- * first kilometre from rest); the tolerances are the issue's. */
+ * output (its spreadsheet rows of Fig. 3–5; docs/physics.md has them beside ours), made with
+ * its explicit v² rule (about 8 % fast over the first kilometre from rest); the tolerances are
+ * the issue's. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
