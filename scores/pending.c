@@ -8,6 +8,7 @@
 #include "datadir.h"
 #include "store_int.h"
 #include "record_json.h"
+#include "../src/jsonutil.h"
 #include "schema.h"
 
 #include <cjson/cJSON.h>
@@ -107,7 +108,7 @@ char *store_record_json(const RunRecord *r, const char *db_path)
     cJSON_AddNumberToObject(o, "schema_version", SCHEMA_VERSION);
     if (db_path)
         cJSON_AddStringToObject(o, "db", store_canonical_path(db_path, canon, sizeof canon) == 0 ? canon : db_path);
-    char *s = record_json_add(o, r, RECORD_JSON_KEEP) == 0 ? cJSON_PrintUnformatted(o) : NULL;
+    char *s = record_json_add(o, r, RECORD_JSON_KEEP) == 0 ? ed_json_text(o) : NULL;
     cJSON_Delete(o);
     size_t len = s ? strlen(s) : 0;
     char *t = s && len > 1 ? realloc(s, len + PENDING_SUM_TAIL + 1) : NULL;

@@ -1,18 +1,22 @@
 /* jsonutil.c — numbers into cJSON (see jsonutil.h). */
 #include "jsonutil.h"
 
+#include "outfmt.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 cJSON *ed_json_num_item(double v, int digits)
 {
     if (!isfinite(v))
         return cJSON_CreateNull();
-    if (digits <= 0)
-        return cJSON_CreateNumber(v);
     char buf[48];
-    snprintf(buf, sizeof buf, "%.*g", digits > 17 ? 17 : digits, v);
+    if (digits <= 0 || digits >= 17)
+        outfmt_num(buf, sizeof buf, v);
+    else
+        snprintf(buf, sizeof buf, "%.*g", digits, v);
     return cJSON_CreateRaw(buf);
 }
 
@@ -37,9 +41,40 @@ void ed_json_put_fields(cJSON *o, const void *rec, const EdJsonField *f, int n, 
     }
 }
 
+void ed_json_shortest(cJSON *o)
+{
+    for (cJSON *c = o; c; c = c->next) {
+        if (cJSON_IsNumber(c)) {
+            int keep = c->type & ~0xFF; /* cJSON's flags (cJSON_StringIsConst: the key's) */
+            if (!isfinite(c->valuedouble)) {
+                c->type = keep | cJSON_NULL;
+                continue;
+            }
+            char buf[48];
+            outfmt_num(buf, sizeof buf, c->valuedouble);
+            char *t = malloc(strlen(buf) + 1); /* freed by cJSON_Delete (cJSON's default hooks) */
+            if (!t)
+                continue; /* printed as cJSON prints it */
+            memcpy(t, buf, strlen(buf) + 1);
+            c->valuestring = t;
+            c->type = keep | cJSON_Raw;
+        } else if (c->child) {
+            ed_json_shortest(c->child);
+        }
+    }
+}
+
+char *ed_json_text(cJSON *o)
+{
+    if (!o)
+        return NULL;
+    ed_json_shortest(o);
+    return cJSON_PrintUnformatted(o);
+}
+
 void ed_json_print(cJSON *o)
 {
-    char *s = cJSON_PrintUnformatted(o);
+    char *s = ed_json_text(o);
     if (s)
         puts(s);
     free(s);

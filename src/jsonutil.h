@@ -1,9 +1,11 @@
 /* jsonutil.h — numbers into cJSON, the one NaN → null rule of every JSON output.
  *
  * A number that is NaN or ±inf is written as null.  digits says how a finite
- * number is printed: 0 as cJSON prints it (%.15g, or %.17g when cJSON judges
- * that one short), or with "%.<digits>g" exactly (17 round-trips every double:
- * the score store's pending files).  Each output keeps the precision it has. */
+ * number is printed: 0 or 17 as the shortest text that reads back to the same
+ * double (outfmt_num: every output the program prints, docs/formats.md), else
+ * rounded with "%.<digits>g".  Every JSON text the program prints or writes goes
+ * through ed_json_text (or ed_json_shortest), which gives the numbers cJSON made
+ * (cJSON_AddNumberToObject) the same shortest form. */
 #ifndef ED_JSONUTIL_H
 #define ED_JSONUTIL_H
 
@@ -29,7 +31,14 @@ typedef struct EdJsonField {
  * (int, as true/false), longs, strings (char arrays); keep = 0 skips the keep_only ones. */
 void ed_json_put_fields(cJSON *o, const void *rec, const EdJsonField *f, int n, int keep, int digits);
 
-/* Print o unformatted on a line of stdout (nothing when out of memory), then delete it. */
+/* Every number of the tree o (and its siblings after it) as the shortest text that reads
+ * back (a raw item), NaN and ±inf as null: what cJSON prints is then that text. */
+void ed_json_shortest(cJSON *o);
+/* o printed unformatted with its numbers shortest (ed_json_shortest); the caller frees it
+ * (free); NULL when o is NULL or out of memory.  o is kept. */
+char *ed_json_text(cJSON *o);
+
+/* Print o unformatted (ed_json_text) on a line of stdout (nothing when out of memory), then delete it. */
 void ed_json_print(cJSON *o);
 
 #endif

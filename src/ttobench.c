@@ -1447,6 +1447,7 @@ static cJSON *metadata(const char *path, const char *created, const char *note, 
 /* o printed (indented) to path through a temporary file beside it; o deleted. */
 static int write_json(cJSON *o, const char *path, EdError *err)
 {
+    ed_json_shortest(o);
     char *text = cJSON_Print(o);
     cJSON_Delete(o);
     if (!text)

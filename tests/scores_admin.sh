@@ -172,8 +172,10 @@ has "ok: 5 runs, 15 timing points, 32 events"
 # export: one JSON object, the v3 binary's keys and values but for schema_version
 expect_rc 0 "$E" scores export --db "$T/v3.db"
 jq -e '.schema_version == 4 and (.runs | length) == 5' "$T/out" >/dev/null || fail "export: not one JSON object of 5 runs"
-jq -S 'del(.schema_version)' "$T/out" >"$T/new.json"
-jq -S 'del(.schema_version)' tests/data/scores-v3/export-v3.json >"$T/old.json"
+# (to 1e-9: the v3 binary printed cJSON's 15 digits where they do not read back, 87.7797693413842 for
+# 87.77976934138421; the export now prints the shortest text that does, docs/formats.md)
+jq -S 'del(.schema_version) | walk(if type == "number" then (. * 1e9 | round) else . end)' "$T/out" >"$T/new.json"
+jq -S 'del(.schema_version) | walk(if type == "number" then (. * 1e9 | round) else . end)' tests/data/scores-v3/export-v3.json >"$T/old.json"
 cmp -s "$T/new.json" "$T/old.json" || fail "export differs from the v3 binary's: $(diff "$T/old.json" "$T/new.json" | head -5)"
 expect_rc 0 "$E" scores export --csv --db "$T/v3.db"
 [ "$(wc -l <"$T/out")" = 6 ] || fail "export --csv: expected header + 5 runs"

@@ -15,6 +15,7 @@
 #include "../scores/score.h"
 #include "../scores/store.h"
 #include "../src/driver.h"
+#include "../src/outfmt.h"
 
 #include <math.h>
 #include <sqlite3.h>
@@ -358,6 +359,47 @@ static void test_filters_are_sql_on_the_indexes(void **state)
     rmdir(path);
 }
 
+/* issue 25: every number printed is the shortest text that reads back to the same double */
+static void test_numbers_are_the_shortest_text_that_reads_back(void **state)
+{
+    (void)state;
+    static const struct { double v; const char *want; } c[] = {
+        {1500, "1500"},         {855, "855"},           {0.1, "0.1"},       {1105.8, "1105.8"},
+        {0.0001, "0.0001"},     {1.5e-5, "0.000015"},   {1e-6, "1e-06"},    {1e20, "1e+20"},
+        {1e16, "10000000000000000"}, {1e17, "1e+17"},   {-2.5, "-2.5"},     {-0.0, "-0"},
+        {0, "0"},               {8836.195960212004, "8836.195960212004"},  {1.0 / 3, "0.3333333333333333"},
+        {5e-324, "5e-324"},     {1.7976931348623157e308, "1.7976931348623157e+308"},
+        {9007199254740993.0, "9007199254740992"}, {0.5, "0.5"}, {1024, "1024"},
+    };
+    char buf[32];
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+        outfmt_num(buf, sizeof buf, c[i].v);
+        assert_string_equal(buf, c[i].want);
+    }
+    /* every power of two and its neighbours (where the rounding interval is not symmetric), and a
+     * spread of others: each reads back bit-equal, and one digit fewer does not */
+    for (int e = -1074; e <= 1023; e += 7)
+        for (int k = -1; k <= 1; k++) {
+            double v = nextafter(ldexp(1, e), k < 0 ? 0 : k > 0 ? INFINITY : ldexp(1, e));
+            outfmt_num(buf, sizeof buf, v * 3.7);
+            assert_true(strtod(buf, NULL) == v * 3.7);
+            outfmt_num(buf, sizeof buf, v);
+            assert_true(strtod(buf, NULL) == v);
+            char d[40]; /* the significant digits: no leading nor trailing zeros */
+            int digits = 0;
+            for (const char *p = buf; *p && *p != 'e'; p++)
+                if (*p >= '0' && *p <= '9' && (digits || *p != '0'))
+                    d[digits++] = *p;
+            while (digits > 1 && d[digits - 1] == '0')
+                digits--;
+            char fewer[40];
+            if (digits > 1) {
+                snprintf(fewer, sizeof fewer, "%.*e", digits - 2, v);
+                assert_true(strtod(fewer, NULL) != v);
+            }
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -366,6 +408,7 @@ int main(void)
         cmocka_unit_test(test_trend_is_the_least_squares_slope_per_week),
         cmocka_unit_test(test_date_bounds_exist_and_cover_what_they_name),
         cmocka_unit_test(test_filters_are_sql_on_the_indexes),
+        cmocka_unit_test(test_numbers_are_the_shortest_text_that_reads_back),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -13,6 +13,7 @@
 #include "run_job.h"
 
 #include "../csv.h"
+#include "../jsonutil.h"
 #include "../setup.h"
 #include "../../scores/plan_cache.h"
 
@@ -379,7 +380,7 @@ static char *error_line(const BatchJob *j)
     cJSON_AddStringToObject(o, "error", j->err);
     for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
         cJSON_AddNullToObject(o, keys[i]);
-    char *s = cJSON_PrintUnformatted(o);
+    char *s = ed_json_text(o);
     cJSON_Delete(o);
     return s;
 }
@@ -390,7 +391,7 @@ static char *run_line(const BatchJob *j, const char *run_json, const char *error
     char *e = NULL;
     if (error) {
         cJSON *s = cJSON_CreateString(error);
-        e = s ? cJSON_PrintUnformatted(s) : NULL;
+        e = s ? ed_json_text(s) : NULL;
         cJSON_Delete(s);
     }
     size_t n = strlen(run_json) + (e ? strlen(e) : 4) + 48;
@@ -490,7 +491,7 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
         j->bad = 1;
     }
     cJSON *o = run_job_json(&d, b->a.driver);
-    char *rs = o ? cJSON_PrintUnformatted(o) : NULL;
+    char *rs = o ? ed_json_text(o) : NULL;
     cJSON_Delete(o);
     j->out = rs ? run_line(j, rs, error) : NULL;
     free(rs);

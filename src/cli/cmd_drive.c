@@ -237,6 +237,7 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     sigaction(SIGCONT, &sa, NULL);
     crash_handlers();
     setlocale(LC_ALL, "");
+    setlocale(LC_NUMERIC, "C"); /* the screen in the user's characters; every number written (trace, store, JSON) with a '.' */
     SCREEN *scr = isatty(0) && isatty(1) ? newterm(NULL, stdout, stdin) : NULL;
     if (!scr) {
         fprintf(stderr, "ecodrive drive: needs a terminal (try `ecodrive run` for a headless run)\n");

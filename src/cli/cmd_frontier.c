@@ -89,24 +89,33 @@ static double sched_s(const LineStation *s)
     return s->has_arrive ? s->arrive_s : s->depart_s;
 }
 
-/* The stations of line with every section's running time × k, dwells kept (caller frees). */
-static LineStation *stretch(const Line *line, double k)
+/* Time t_s in hundredths of a second (a timetable's times are whole seconds). */
+static long long cs(double t_s)
+{
+    return llround(t_s * 100);
+}
+
+/* The stations of line with every section's running time × (100 + pct) / 100, dwells kept
+ * (caller frees).  Worked in whole hundredths of a second, each section's stretched time
+ * rounded to them, so that the times are exact decimals (1078.5 s at −3 % on the demo line,
+ * not 1078.4999999999964: 1 + pct/100 is no binary fraction, and the sums carried its error). */
+static LineStation *stretch(const Line *line, double pct)
 {
     LineStation *st = malloc((size_t)line->nstations * sizeof *st);
     if (!st)
         return NULL;
     memcpy(st, line->stations, (size_t)line->nstations * sizeof *st);
-    double prev_old = line->stations[0].depart_s, prev_new = prev_old;
+    long long prev_old = cs(line->stations[0].depart_s), prev_new = prev_old;
     for (int i = 1; i < line->nstations; i++) {
         const LineStation *o = &line->stations[i];
-        double at = prev_new + (sched_s(o) - prev_old) * k;
-        double dwell = o->has_arrive && o->has_depart ? o->depart_s - o->arrive_s : 0;
+        long long at = prev_new + llround((double)(cs(sched_s(o)) - prev_old) * (100 + pct) / 100);
+        long long dwell = o->has_arrive && o->has_depart ? cs(o->depart_s) - cs(o->arrive_s) : 0;
         if (o->has_arrive)
-            st[i].arrive_s = at;
+            st[i].arrive_s = (double)at / 100;
         if (o->has_depart)
-            st[i].depart_s = at + dwell;
-        prev_old = o->has_depart ? o->depart_s : sched_s(o);
-        prev_new = st[i].has_depart ? st[i].depart_s : at;
+            st[i].depart_s = (double)(at + dwell) / 100;
+        prev_old = cs(o->has_depart ? o->depart_s : sched_s(o));
+        prev_new = st[i].has_depart ? at + dwell : at;
     }
     return st;
 }
@@ -129,7 +138,7 @@ typedef struct Frontier {
 static void plan_point(const RunSetup *rs, FrontierPoint *p)
 {
     Line l = rs->line; /* shallow: the same profile and limits, its own timetable */
-    LineStation *st = stretch(&rs->line, 1 + p->allowance_pct / 100.0);
+    LineStation *st = stretch(&rs->line, p->allowance_pct);
     if (!st) {
         p->failed = 1;
         ed_fail(&p->err, "", 0, "out of memory");

@@ -1105,7 +1105,7 @@ static void stats_text(const DeskStats *s)
 /* Print o unformatted without its closing brace (the rest of the object follows). */
 static void json_open(cJSON *o)
 {
-    char *t = cJSON_PrintUnformatted(o);
+    char *t = ed_json_text(o);
     cJSON_Delete(o);
     if (!t)
         return;
@@ -1118,7 +1118,7 @@ static void json_open(cJSON *o)
 
 static void json_put(cJSON *o)
 {
-    char *t = cJSON_PrintUnformatted(o);
+    char *t = ed_json_text(o);
     cJSON_Delete(o);
     if (t)
         fputs(t, stdout);
@@ -1733,7 +1733,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
     if (r.policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
         cJSON *pj = cJSON_Parse(r.policy);
-        char *pt = pj ? cJSON_PrintUnformatted(pj) : NULL;
+        char *pt = pj ? ed_json_text(pj) : NULL;
         printf("  policy values         %s\n", pt ? pt : r.policy);
         free(pt);
         cJSON_Delete(pj);
@@ -1818,7 +1818,7 @@ static int export_run(void *ctx, const RunRecord *r)
         csv_run(stdout, r, x->k);
     } else {
         cJSON *o = json_run(r, 1);
-        char *t = o ? cJSON_PrintUnformatted(o) : NULL;
+        char *t = o ? ed_json_text(o) : NULL;
         cJSON_Delete(o);
         if (!t) {
             fprintf(stderr, "ecodrive scores export: out of memory\n");
