@@ -72,8 +72,15 @@ char *ed_json_text(cJSON *o)
     return cJSON_PrintUnformatted(o);
 }
 
+void ed_json_stamp(cJSON *o)
+{
+    if (cJSON_IsObject(o) && !cJSON_GetObjectItemCaseSensitive(o, "started_utc"))
+        cJSON_AddStringToObject(o, "started_utc", outfmt_started_utc());
+}
+
 void ed_json_print(cJSON *o)
 {
+    ed_json_stamp(o);
     char *s = ed_json_text(o);
     if (s)
         puts(s);

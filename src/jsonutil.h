@@ -38,7 +38,11 @@ void ed_json_shortest(cJSON *o);
  * (free); NULL when o is NULL or out of memory.  o is kept. */
 char *ed_json_text(cJSON *o);
 
-/* Print o unformatted (ed_json_text) on a line of stdout (nothing when out of memory), then delete it. */
+/* Add "started_utc" (the command's start, outfmt_started_utc) to the object o unless it has one
+ * (docs/formats.md, "Output conventions"). */
+void ed_json_stamp(cJSON *o);
+
+/* A command's output object o: stamped (ed_json_stamp), printed unformatted (ed_json_text) on a line of stdout (nothing when out of memory), then delete it. */
 void ed_json_print(cJSON *o);
 
 #endif

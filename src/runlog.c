@@ -1,6 +1,8 @@
 /* runlog.c — a model run written as a measured run (runlog.h). */
 #include "runlog.h"
 
+#include "outfmt.h"
+
 #include <math.h>
 #include <string.h>
 
@@ -15,8 +17,10 @@ int runlog_open(RunLog *w, const char *path, double every_s, const Sim *sim, EdE
         return ed_fail(err, path, 0, "cannot write the log");
     FILE *f = w->out.fp;
     const TrainParams *tp = &sim->m.tp;
-    fprintf(f, "# a model run (ecodrive run --log), sampled every %g s and where the notch changes\n", every_s);
-    fprintf(f, "# line = %s\n# stock = %s\n", sim->m.line->id, sim->m.stock->id);
+    char what[128];
+    snprintf(what, sizeof what, "a model run (ecodrive run --log), sampled every %g s and where the notch changes",
+             every_s);
+    outfmt_provenance(f, sim->m.line->id, sim->m.stock->id, what);
     if (effects_get(&sim->m.opt.effects, "mass"))
         fprintf(f, "# mass_t = %.10g\n", tp->mass_kg / 1000.0);
     if (effects_get(&sim->m.opt.effects, "wind"))

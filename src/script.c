@@ -1,5 +1,7 @@
 #include "script.h"
 
+#include "outfmt.h"
+
 #include "outfile.h"
 
 #include "csv.h"
@@ -87,10 +89,7 @@ int script_write(const char *path, const ScriptRow *rows, int n, const char *lin
     FILE *f = o.fp;
     if (comment && *comment)
         fprintf(f, "# %s\n", comment);
-    if (line_id && *line_id)
-        fprintf(f, "# line = %s\n", line_id);
-    if (stock_id && *stock_id)
-        fprintf(f, "# stock = %s\n", stock_id);
+    outfmt_provenance(f, line_id, stock_id, "a driving script (km, notch: docs/formats.md)");
     fprintf(f, "km,notch\n");
     for (int i = 0; i < n; i++)
         fprintf(f, "%.4f,%.10g\n", rows[i].km, rows[i].notch);

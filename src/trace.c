@@ -1,5 +1,7 @@
 #include "trace.h"
 
+#include "outfmt.h"
+
 #include <math.h>
 #include <string.h>
 #include <unistd.h>
@@ -30,10 +32,10 @@ void trace_start(TraceWriter *w, const Sim *sim)
     if (w->started)
         return;
     w->started = 1;
-    if (sim && sim->m.line && sim->m.stock)
-        fprintf(w->fp, "# line = %s\n# stock = %s\n", sim->m.line->id, sim->m.stock->id);
-    fprintf(w->fp, "# written by ecodrive: the trace of a run, one row a distance step (docs/formats.md)\n%s\n",
-            trace_header);
+    int known = sim && sim->m.line && sim->m.stock;
+    outfmt_provenance(w->fp, known ? sim->m.line->id : NULL, known ? sim->m.stock->id : NULL,
+                      "the trace of a run, one row a distance step (docs/formats.md)");
+    fprintf(w->fp, "%s\n", trace_header);
 }
 
 static void csv_text(FILE *fp, const char *s)

@@ -49,8 +49,8 @@ has "0 runs"
 expect_rc 0 "$E" scores report --line demo --db "$DB"
 has "runs 2"
 expect_rc 0 "$E" scores report --line demo --db "$DB" --csv
-head -1 "$T/out" | grep -q '^driver,run,date,id,' || fail "report --csv header"
-[ "$(wc -l <"$T/out")" = 5 ] || fail "report --csv: expected header + 4 runs"
+grep -v '^#' "$T/out" | head -1 | grep -q '^driver,run,date,id,' || fail "report --csv header"
+[ "$(grep -vc '^#' "$T/out")" = 5 ] || fail "report --csv: expected header + 4 runs"
 has '"Say ""hi"", x",'
 
 # --- show, by a prefix
@@ -86,7 +86,7 @@ expect_rc 0 "$E" scores export --db "$DB"
 has '"schema_version":4'
 [ "$(grep -o '"id":"' "$T/out" | wc -l)" = 7 ] || fail "export: expected 7 runs"
 expect_rc 0 "$E" scores export --csv --db "$DB"
-[ "$(wc -l <"$T/out")" = 8 ] || fail "export --csv: expected header + 7 runs"
+[ "$(grep -vc '^#' "$T/out")" = 8 ] || fail "export --csv: expected header + 7 runs"
 
 # --- the default store: $ECODRIVE_DB, else under $HOME
 ECODRIVE_DB="$T/env.db" expect_rc 0 "$E" run --line demo --driver-model coast --driver envy

@@ -169,16 +169,16 @@ has "ok: 5 runs, 15 timing points, 32 events"
 [ "$(sqlite3 "$T/v3.db" 'PRAGMA user_version')" = 4 ] || fail "v3 store not migrated to 4"
 [ "$sums_before" = "$(sqlite3 "$T/v3.db" "SELECT id || ' ' || checksum FROM runs ORDER BY id")" ] \
     || fail "the migration changed checksums"
-# export: one JSON object, the v3 binary's keys and values but for schema_version
+# export: one JSON object, the v3 binary's keys and values but for schema_version and started_utc
 expect_rc 0 "$E" scores export --db "$T/v3.db"
 jq -e '.schema_version == 4 and (.runs | length) == 5' "$T/out" >/dev/null || fail "export: not one JSON object of 5 runs"
 # (to 1e-9: the v3 binary printed cJSON's 15 digits where they do not read back, 87.7797693413842 for
 # 87.77976934138421; the export now prints the shortest text that does, docs/formats.md)
-jq -S 'del(.schema_version) | walk(if type == "number" then (. * 1e9 | round) else . end)' "$T/out" >"$T/new.json"
+jq -S 'del(.schema_version, .started_utc) | walk(if type == "number" then (. * 1e9 | round) else . end)' "$T/out" >"$T/new.json"
 jq -S 'del(.schema_version) | walk(if type == "number" then (. * 1e9 | round) else . end)' tests/data/scores-v3/export-v3.json >"$T/old.json"
 cmp -s "$T/new.json" "$T/old.json" || fail "export differs from the v3 binary's: $(diff "$T/old.json" "$T/new.json" | head -5)"
 expect_rc 0 "$E" scores export --csv --db "$T/v3.db"
-[ "$(wc -l <"$T/out")" = 6 ] || fail "export --csv: expected header + 5 runs"
+[ "$(grep -vc '^#' "$T/out")" = 6 ] || fail "export --csv: expected header + 5 runs"
 # the v3 store's base-90 run (Dee) imports from the migrated file: its own base is used
 expect_rc 0 "$E" scores import "$T/v3.db" --db "$T/fresh.db"
 has "imported 5 runs from $T/v3.db"

@@ -89,7 +89,7 @@ widths=$(while IFS= read -r l; do printf '%s\n' "$l" | LC_ALL=C.UTF-8 wc -L; don
 grep -q '^李明$' "$T/report.txt" || fail "driver heading"
 # CSV is kept
 expect_rc 0 "$E" scores report --line demo --db "$DB" --csv
-[ "$(wc -l <"$T/out")" = 7 ] || fail "report --csv: header + 6 runs"
+[ "$(grep -vc '^#' "$T/out")" = 7 ] || fail "report --csv: header + 6 runs"
 
 # --- filters, against sqlite3's own counts
 cnt() { q "SELECT count(*) FROM runs WHERE $1"; }
@@ -109,7 +109,7 @@ expect_rc 0 "$E" scores export --since 2026-03-20 --db "$DB"
 expect_rc 0 "$E" scores export --line test-flat --db "$DB"
 [ "$(jq '.runs | length' "$T/out")" = 1 ] || fail "export --line test-flat"
 expect_rc 0 "$E" scores export --driver Ana --until 2026-03-31 --csv --db "$DB"
-[ "$(wc -l <"$T/out")" = 4 ] || fail "export --driver --until --csv: header + 3"
+[ "$(grep -vc '^#' "$T/out")" = 4 ] || fail "export --driver --until --csv: header + 3"
 expect_rc 0 "$E" scores history --driver Ana --since 2026-03-02T09:00+01:00 --db "$DB" --json
 [ "$(jq '.runs | length' "$T/out")" = "$(cnt "driver='Ana' AND date >= '2026-03-02T08:00'")" ] || fail "an offset"
 for bad in 2026-02-30 2026-03-01T24:00 yesterday 2026-3-1; do

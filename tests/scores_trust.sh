@@ -185,12 +185,12 @@ grep -q "NEW 'Αna' looks like the driver 'Ana'" "$T/err" || fail "rename to a l
 
 # --- --csv on leaderboard and history (report had it): one header, one row per driver / run
 expect_rc 0 "$E" scores leaderboard --line demo --csv --db "$G"
-[ "$(head -1 "$T/out" | cut -d, -f1-4)" = "rank,driver,run,score" ] || fail "leaderboard --csv header: $(head -1 "$T/out")"
-[ "$(wc -l <"$T/out")" = 2 ] || fail "leaderboard --csv: not one row for Dee"
-grep -q '^1,Dee,.*,2$' "$T/out" || fail "leaderboard --csv row: $(sed -n 2p "$T/out")"
+[ "$(grep -v '^#' "$T/out" | head -1 | cut -d, -f1-4)" = "rank,driver,run,score" ] || fail "leaderboard --csv header: $(head -1 "$T/out")"
+[ "$(grep -vc '^#' "$T/out")" = 2 ] || fail "leaderboard --csv: not one row for Dee"
+grep -q '^1,Dee,.*,2$' "$T/out" || fail "leaderboard --csv row: $(grep -v '^#' "$T/out" | sed -n 2p)"
 expect_rc 0 "$E" scores history --driver Dee --csv --db "$G"
-[ "$(wc -l <"$T/out")" = 5 ] || fail "history --csv: not 4 runs"
-[ "$(cut -d, -f1 "$T/out" | sort -u | tr '\n' ' ')" = "Dee driver " ] || fail "history --csv drivers"
+[ "$(grep -vc '^#' "$T/out")" = 5 ] || fail "history --csv: not 4 runs"
+[ "$(grep -v '^#' "$T/out" | cut -d, -f1 | sort -u | tr '\n' ' ')" = "Dee driver " ] || fail "history --csv drivers"
 
 # --- scores plot --driver: a PNG and an SVG with a series per group
 expect_rc 0 "$E" scores plot --driver Dee --out "$T/dee.png" --db "$G"

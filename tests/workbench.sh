@@ -23,7 +23,7 @@ assert f['tunnel']['growth_kmh_per_km'] > 2 and abs(f['elsewhere']['growth_kmh_p
 " || fail "compare --json: by_speed / by_feature"
 $E compare tests/data/wb-tunnel.csv $L | grep -q "^  tunnel .* km/h per km over" || fail "compare prints no feature table"
 $E compare tests/data/wb-tunnel.csv $L --trace "$T/t.csv" --plot "$T/c.svg" >"$T/c.txt" || fail "compare --trace --plot"
-head -1 "$T/t.csv" | grep -q "speed_kmh,model_speed_kmh" || fail "trace header"
+grep -v '^#' "$T/t.csv" | head -1 | grep -q "speed_kmh,model_speed_kmh" || fail "trace header"
 [ "$(wc -l <"$T/t.csv")" -gt 1000 ] || fail "trace rows"
 grep -q "<svg" "$T/c.svg" || fail "compare --plot wrote no SVG"
 grep -q "tunnel Tunel" "$T/c.txt" || fail "compare names no tunnel among the worst stretches"

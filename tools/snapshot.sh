@@ -8,6 +8,8 @@ OUT=${1:?usage: tools/snapshot.sh OUT}
 E=${ECODRIVE:-./build/rel/ecodrive}
 mkdir -p "$OUT"
 export XDG_DATA_HOME="$OUT/xdg" XDG_CACHE_HOME="$OUT/xdg-cache"
+# every output's started_utc one fixed time (docs/formats.md, "Output conventions")
+export SOURCE_DATE_EPOCH=${SOURCE_DATE_EPOCH:-1798153265}
 for l in demo valencia-cuenca cuenca-aranjuez valencia-aranjuez test-flat test-slope test-stop test-descent; do
     for d in coast flatout; do
         "$E" run --line $l --stock 592 --driver-model $d --trace "$OUT/$l-$d.csv" --json > "$OUT/$l-$d.json"
@@ -36,5 +38,9 @@ rm -rf "$OUT/xdg" "$OUT/xdg-cache" "$DB" "$DB"-*
 # what changes from run to run by design: wall-clock figures, run ids, dates
 for f in "$OUT"/*.json; do
     sed -i 's/"elapsed_s":[-0-9.e]*/"elapsed_s":-/g; s/"id":"[0-9a-f]*"/"id":"-"/g; s/"run":"[0-9a-f]*"/"run":"-"/g; s/"date":"[^"]*"/"date":"-"/g' "$f"
+done
+# the version a written CSV names (`# written by ecodrive 0.25 (abc1234):`) changes with every commit
+for f in "$OUT"/*.csv; do
+    sed -i 's/^# written by ecodrive [^:]*:/# written by ecodrive:/' "$f"
 done
 echo "snapshot in $OUT"

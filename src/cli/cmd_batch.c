@@ -458,7 +458,7 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     Sim *sim = slot_sim(slots, next_evict, j->setup, &opt, &err, s);
     RunJob rj = {&s->rs.line, &s->rs.stock, &opt, j->script ? &sc : NULL, &j->dp, NULL, b->a.driver,
                  b->a.db_path, b->a.policy_path, memo_plan, &b->plans, b->policy_ok ? &b->policy : NULL,
-                 b->a.driver ? &b->store_mu : NULL, sim, NULL, 0, 0};
+                 b->a.driver ? &b->store_mu : NULL, sim, NULL, 0, 0, 1};
     RunDone d;
     if (!sim || run_job(&rj, &d, &err) < 0) {
         script_free(&sc);

@@ -160,7 +160,7 @@ EdStatus cmd_run(int argc, char **argv)
     }
     RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
                   policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, a.log_path,
-                  isnan(a.log_every_s) ? 1.0 : a.log_every_s, a.force ? OUTFILE_FORCE : 0};
+                  isnan(a.log_every_s) ? 1.0 : a.log_every_s, a.force ? OUTFILE_FORCE : 0, 0};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
         setup_print_error(&err);

@@ -4,6 +4,7 @@
 #include "json_error.h"
 #include "cmd_scores_desk.h"
 #include "../jsonutil.h"
+#include "../outfmt.h"
 #include "../line.h"
 #include "../setup.h"
 #include "../textcol.h"
@@ -371,6 +372,13 @@ static void csv_num(FILE *fp, double v)
         fprintf(fp, "%.6g", v);
 }
 
+/* A --csv's provenance comments on stdout before its header (docs/formats.md, "Output
+ * conventions": `#` starts a comment line): the line and stock when the command names them. */
+static void csv_provenance(const ScoresArgs *a, const Target *t, const char *what)
+{
+    outfmt_provenance(stdout, a->line ? t->line_id : NULL, a->line ? t->stock_id : NULL, what);
+}
+
 static const char csv_header[] =
     "driver,run,date,id,line_id,line_hash,stock_id,mode,status,time_s,fuel_l,fuel_l_per_km,co2_kg,cost,"
     "delay_s,on_time,ref_kind,ref_fuel_l,score,bonus,penalty,fuel_penalty,late_penalty,early_penalty,"
@@ -649,6 +657,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
             store_records_free(all, nall);
             return records_done(st, v, n, ED_BAD_USAGE);
         }
+        csv_provenance(a, t, "the leaderboard, best first (scores leaderboard --csv)");
         fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
               "policy_hash,options,not_ranked\n", stdout);
         for (int i = 0; i < n; i++) {
@@ -754,8 +763,8 @@ static const char history_help[] =
     "and trend are taken within one group, never across (a run under a private policy,\n"
     "at --dx 0.5 or of a part is another group); the trend line is of the group with\n"
     "the most finished runs (with --line: the leaderboard's group), then every group.\n"
-    "--csv: the export's columns per run, then group, group_best, group_mean and\n"
-    "group_trend_per_week.\n";
+    "--csv: the export's columns per run, then group, group_best_points,\n"
+    "group_mean_points and group_trend_points_per_week.\n";
 
 /* The group a history's trend line is of: with --line the leaderboard's default group when the
  * driver has finished runs in it, else the group with most finished runs (the first of equals). */
@@ -805,7 +814,9 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
             return records_done(st, v, n, ED_BAD_USAGE);
         }
         /* the export's columns, then the run's group and that group's best, mean and trend */
-        printf("%.*s,group,group_best,group_mean,group_trend_per_week\n", (int)strlen(csv_header) - 1, csv_header);
+        csv_provenance(a, t, "a driver's runs (scores history --csv)");
+        printf("%.*s,group,group_best_points,group_mean_points,group_trend_points_per_week\n",
+               (int)strlen(csv_header) - 1, csv_header);
         for (int i = 0; i < n; i++) {
             char line[8192];
             FILE *mf = fmemopen(line, sizeof line, "w");
@@ -1148,13 +1159,14 @@ static void report_runs_header(void)
            "stop", "miss", "unrch", "unfin", "run");
 }
 
-static EdStatus report_csv(Store *st, const StoreFilter *f, const StoreDates *d)
+static EdStatus report_csv(const ScoresArgs *a, const Target *t, Store *st, const StoreFilter *f, const StoreDates *d)
 {
     EdError err;
     RunRecord *v;
     int n;
     if (store_list_runs_dated(st, f, d, &v, &n, &err) < 0)
         return store_failed(st, &err);
+    csv_provenance(a, t, "every run of the report, by driver (scores report --csv)");
     fputs(csv_header, stdout);
     for (int i = 0, k = 0; i < n; i++) {
         k = i > 0 && strcmp(v[i].driver, v[i - 1].driver) == 0 ? k + 1 : 1;
@@ -1177,7 +1189,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     StoreFilter f = {a->driver, t->line_hash, t->stock_hash, 1, 0};
     StoreDates dd = dates_of(a);
     if (a->csv)
-        return report_csv(st, &f, &dd);
+        return report_csv(a, t, st, &f, &dd);
     EdError err;
     char(*ids)[STORE_ID_LEN + 1];
     int n;
@@ -1223,6 +1235,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         } else {
             cJSON_AddNullToObject(o, "plan");
         }
+        ed_json_stamp(o);
         json_open(o);
         fputs(",\"drivers\":[", stdout);
     } else {
@@ -1855,10 +1868,11 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
     StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0};
     StoreDates dd = dates_of(a);
     ExportCtx x = {a->csv, 0, 1, ""};
-    if (a->csv)
+    if (a->csv) {
+        csv_provenance(a, t, "every run (scores export --csv)");
         fputs(csv_header, stdout);
-    else
-        printf("{\"schema_version\":%d,\"runs\":[", SCHEMA_VERSION);
+    } else
+        printf("{\"schema_version\":%d,\"started_utc\":\"%s\",\"runs\":[", SCHEMA_VERSION, outfmt_started_utc());
     int r = store_each_run(st, &f, &dd, export_run, &x, &err);
     if (r < 0)
         setup_print_error(&err);
@@ -1929,6 +1943,7 @@ static EdStatus sub_check(ScoresArgs *a, Target *t, Store *st)
         cJSON_AddNumberToObject(j, "events", (double)events);
         cJSON_AddItemToObject(j, "problems", c.list);
         cJSON_AddNumberToObject(j, "references_unchecked", (double)unref);
+        ed_json_stamp(j);
         json_put(j);
         putchar('\n');
         json_error_answered();

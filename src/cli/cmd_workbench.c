@@ -3,6 +3,7 @@
 #include "json_error.h"
 #include "../../ui/plot.h"
 #include "../jsonutil.h"
+#include "../outfmt.h"
 #include "../script.h"
 #include "../setup.h"
 #include "../wb.h"
@@ -556,6 +557,8 @@ static EdStatus write_trace(const char *path, const Wb *wb, const WbRun *run)
         fprintf(stderr, "%s: cannot write: %s\n", path, strerror(errno));
         return ED_FAILED;
     }
+    outfmt_provenance(fp, wb->line->id, wb->stock->id,
+                      "a measured run and the model's replay, row by row (compare --trace: docs/workbench.md)");
     fprintf(fp, "section,time_s,km,notch,speed_kmh,model_speed_kmh,error_kmh,model_time_error_s\n");
     for (int k = 0; k < wb->nsec; k++)
         for (int i = wb->sec[k].i0; i <= wb->sec[k].i1; i++) {

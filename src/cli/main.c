@@ -1,4 +1,5 @@
 /* ecodrive — an eco-driving trainer for diesel multiple units.  See README.md. */
+#include "../outfmt.h"
 #include "commands.h"
 #include "json_error.h"
 #include "../setup.h"
@@ -81,6 +82,7 @@ int main(int argc, char **argv)
 {
     /* a file-size limit (ulimit -f) must give write errors we handle, not kill the run */
     signal(SIGXFSZ, SIG_IGN);
+    outfmt_start(ED_VERSION); /* the provenance comments' version, the command's started_utc */
     if (argc < 2) {
         usage(stderr);
         return 2;

@@ -2,6 +2,7 @@
 #include "run_job.h"
 
 #include "../jsonutil.h"
+#include "../outfmt.h"
 #include "../report.h"
 #include "../runlog.h"
 #include "../trace.h"
@@ -26,6 +27,10 @@ static int run_rows(void *ctx, const Sim *sim, const SimRow *row)
 int run_job(const RunJob *j, RunDone *d, EdError *err)
 {
     memset(d, 0, sizeof *d);
+    if (j->own_start)
+        outfmt_utc_now(d->started_utc);
+    else
+        snprintf(d->started_utc, sizeof d->started_utc, "%s", outfmt_started_utc());
     if (j->sim) {
         d->sim = j->sim;
         sim_reset(d->sim);
@@ -101,6 +106,7 @@ cJSON *run_job_json(const RunDone *d, const char *driver)
         cJSON_AddStringToObject(o, "run_id", d->rec.id);
     if (d->src == 1)
         cJSON_AddStringToObject(o, "pending", d->saved.pending);
+    cJSON_AddStringToObject(o, "started_utc", d->started_utc);
     return o;
 }
 

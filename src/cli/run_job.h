@@ -31,6 +31,8 @@ typedef struct RunJob {
     const char         *log_path;   /* NULL: no log; else the run written as a measured run (runlog.h) */
     double              log_every_s; /* its sampling interval (> 0) */
     int                 out_flags;  /* the trace file's outfile flags (OUTFILE_FORCE: --force) */
+    int                 own_start;  /* 1: started_utc is the job's own start (a batch job), 0: the
+                                     * command's (outfmt_started_utc, as its trace and log say) */
 } RunJob;
 
 /* What a job came to; free with run_done_free. */
@@ -47,6 +49,7 @@ typedef struct RunDone {
     EdError     trace_err;
     int         log_failed;   /* the log file could not be finished (log_err) */
     EdError     log_err;
+    char        started_utc[24]; /* when the job started (outfmt_utc_now) */
 } RunDone;
 
 /* Run j into *d.  Returns 0 (then free d with run_done_free), or -1 with err when the run

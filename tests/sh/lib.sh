@@ -7,6 +7,9 @@ T=$(mktemp -d "/tmp/ecodrive-$(basename "$0" .sh)-XXXXXX")
 trap 'rm -rf "$T"' EXIT
 # the reference plan's file cache (scores/plan_cache.h) of this test alone, never $HOME's
 export XDG_CACHE_HOME="$T/cache"
+# every output's started_utc (docs/formats.md) one fixed time, so that outputs of two commands
+# compare byte for byte (tests/outconv.sh unsets it where it checks the clock's)
+export SOURCE_DATE_EPOCH=${SOURCE_DATE_EPOCH:-1798153265}
 n=0
 fails=0
 
