@@ -4,6 +4,7 @@
 #include "err.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,23 +29,20 @@ int outfmt_num(char *buf, size_t n, double v)
     /* The fewest digits p that read back.  Reading back is monotone in p (the p+1-digit
      * rounding is at least as near to v as the p-digit one) while v's rounding interval is
      * symmetric; it is not at a power of two (the interval below is half the one above), so
-     * there every p is tried in turn. */
+     * there every p is tried in turn, as for a subnormal v.  Elsewhere: when 15 digits read back, they are the
+     * shortest digits followed by zeros (a double's ulp is below the spacing of 15-digit
+     * decimals: one of them at most lies within half an ulp of v), which are dropped below;
+     * else 16, else 17 (which always read back).  One to three conversions a number. */
     char e[48];
-    int m2;
-    int lo = 1, hi = 17;
-    if (fabs(frexp(v, &m2)) == 0.5) {
-        while (lo < 17 && !reads_back(v, lo, e, sizeof e))
-            lo++;
+    int m2, found = 0;
+    if (fabs(frexp(v, &m2)) == 0.5 || fabs(v) < DBL_MIN) { /* DBL_MIN: a subnormal's ulp is coarser */
+        for (int p = 1; p < 17 && !found; p++)
+            found = reads_back(v, p, e, sizeof e);
     } else {
-        while (lo < hi) {
-            int mid = (lo + hi) / 2;
-            if (reads_back(v, mid, e, sizeof e))
-                hi = mid;
-            else
-                lo = mid + 1;
-        }
+        found = reads_back(v, 15, e, sizeof e) || reads_back(v, 16, e, sizeof e);
     }
-    reads_back(v, lo, e, sizeof e);
+    if (!found)
+        reads_back(v, 17, e, sizeof e);
     /* e is [-]d[<point>ddd]e±XX, the point as the locale writes it: take the digits and the
      * exponent, and write them with a '.' */
     char dig[20];
