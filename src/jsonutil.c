@@ -52,7 +52,7 @@ void ed_json_shortest(cJSON *o)
             }
             char buf[48];
             outfmt_num(buf, sizeof buf, c->valuedouble);
-            char *t = malloc(strlen(buf) + 1); /* freed by cJSON_Delete (cJSON's default hooks) */
+            char *t = cJSON_malloc(strlen(buf) + 1); /* cJSON_Delete frees it */
             if (!t)
                 continue; /* printed as cJSON prints it */
             memcpy(t, buf, strlen(buf) + 1);

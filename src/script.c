@@ -1,8 +1,7 @@
 #include "script.h"
 
-#include "outfmt.h"
-
 #include "outfile.h"
+#include "outfmt.h"
 
 #include "csv.h"
 
