@@ -102,6 +102,7 @@ for f in t l plan wt sc-leaderboard sc-report sc-history sc-export; do
     done
 done
 # read back: the plan as a script, the trace by plot --trace, the log by compare (above)
+lsan_ignore_fontconfig
 n=$((n + 1))
 "$E" run --line test-stop --stock 592 --script "$T/plan.csv" >/dev/null || fail "the plan written does not run as a script"
 n=$((n + 1))
