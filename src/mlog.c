@@ -126,6 +126,7 @@ static int mlog_rows(void *rd, CsvReader *r, const char *path, EdError *err)
         return -1;
     int ifuel = csv_col(r, "fuel_l");
     lg->has_fuel = ifuel >= 0;
+    lg->fuel_decimals = 0;
     MlogRow prev = {0, 0, 0, 0, NAN};
     int have_prev = 0, prev_kept = 0, prev_line = 0;
     long long accepted = 0;
@@ -141,6 +142,11 @@ static int mlog_rows(void *rd, CsvReader *r, const char *path, EdError *err)
             || csv_number(r, idx[2], &w.speed_kmh, err) < 0 || csv_number(r, idx[3], &w.notch, err) < 0
             || (ifuel >= 0 && csv_number(r, ifuel, &w.fuel_l, err) < 0))
             return -1;
+        if (ifuel >= 0 && lg->fuel_decimals >= 0) {
+            const char *c = csv_field(r, ifuel), *dot = strchr(c, '.');
+            int d = dot ? (int)strspn(dot + 1, "0123456789") : 0;
+            lg->fuel_decimals = strpbrk(c, "eE") || d > 9 ? -1 : d > lg->fuel_decimals ? d : lg->fuel_decimals;
+        }
         if (w.speed_kmh < 0 || w.speed_kmh > 600)
             return ed_fail(err, path, line, "speed_kmh %g is outside 0 … 600 km/h", w.speed_kmh);
         if (w.notch > 6 || w.notch < -10)

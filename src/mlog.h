@@ -60,6 +60,9 @@ typedef struct Mlog {
     MlogRow *rows;     /* the kept samples */
     int      n;
     int      has_fuel;
+    int      fuel_decimals; /* the most digits after the point in a fuel_l cell, 0 … 9: the counter's
+                             * own decimals (its readings' differences are exact in them); -1 when a
+                             * cell has an exponent or more decimals */
     char     line_id[128], stock_id[128], date[64], driver[128];
     int      line_id_line, stock_id_line;
     double   mass_t, wind_kmh, wind_from_deg; /* NAN when not given */

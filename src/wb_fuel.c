@@ -37,6 +37,20 @@ typedef struct Iv {
 /* The intervals between consecutive rows with a fuel increment (both rows carry fuel, time
  * moves on): rest when both rows are at rest.  Returns how many (into *out, malloc'ed), -1
  * out of memory. */
+/* Litres l of the counter (a difference or a sum of its readings) in the counter's own decimals
+ * (Mlog.fuel_decimals): the decimal it is, 0.001 not 0.0009999999999976694.  The readings are
+ * decimals with at most that many places, so their exact differences and sums are too; the
+ * binary arithmetic's error (~1e-15 l) is far below half the last place.  Unchanged when the log's
+ * decimals are unknown. */
+static double on_counter(const Wb *wb, double l)
+{
+    int d = wb->lg->fuel_decimals;
+    if (d < 0 || !isfinite(l))
+        return l;
+    double k = pow(10, d);
+    return round(l * k) / k;
+}
+
 static int intervals(const Wb *wb, Iv **out, double *q_l)
 {
     const Mlog *lg = wb->lg;
@@ -47,7 +61,7 @@ static int intervals(const Wb *wb, Iv **out, double *q_l)
     int n = 0, gear = 1;
     double q = INFINITY;
     for (int i = 0; i + 1 < lg->n; i++) {
-        double dt = r[i + 1].time_s - r[i].time_s, df = r[i + 1].fuel_l - r[i].fuel_l;
+        double dt = r[i + 1].time_s - r[i].time_s, df = on_counter(wb, r[i + 1].fuel_l - r[i].fuel_l);
         int rest = r[i].speed_kmh < WB_STOP_KMH && r[i + 1].speed_kmh < WB_STOP_KMH;
         double v_kmh = rest ? 0 : 0.5 * (r[i].speed_kmh + r[i + 1].speed_kmh);
         gear = rest ? 1 : stock_gear_after(wb->stock, gear, v_kmh);
@@ -109,8 +123,9 @@ static void bin_add(WbFuelBin *b, double model, double meas, double var)
     b->n++;
 }
 
-static int bin_end(WbFuelBin *b)
+static int bin_end(const Wb *wb, WbFuelBin *b)
 {
+    b->measured_l = on_counter(wb, b->measured_l); /* a sum of the counter's increments */
     /* 3 σ of what the counter and the channels cannot resolve, and the model's own resolution
      * at the measured states (WB_FUEL_MODEL_SHARE: the engine books a step's fuel in the gear
      * it started in, and a log at 20 s hides where in an interval a notch changed) */
@@ -159,17 +174,17 @@ int wb_fuel_check(const Wb *wb, const EffectSet *fx, WbFuel *out)
         bin_add(&all, m, iv[k].meas_l, iv[k].var_l2);
     }
     free(iv);
-    out->mismatch = bin_end(&all);
+    out->mismatch = bin_end(wb, &all);
     out->model_l = all.model_l;
     out->measured_l = all.measured_l;
     out->error_pct = all.error_pct;
     out->floor_pct = all.measured_l > 0 ? 100.0 * all.floor_l / all.measured_l : NAN;
-    out->mismatch |= bin_end(&out->idle);
+    out->mismatch |= bin_end(wb, &out->idle);
     /* where: the bins beyond their floor, by notch (both gears together in the text), and at rest */
     for (int k = 0; k <= STOCK_NOTCHES; k++) {
         int bad = 0;
         for (int g = 0; g < 2; g++)
-            bad |= bin_end(&out->by_notch[g][k]);
+            bad |= bin_end(wb, &out->by_notch[g][k]);
         out->mismatch |= bad;
         double mo = out->by_notch[0][k].model_l + out->by_notch[1][k].model_l;
         double me = out->by_notch[0][k].measured_l + out->by_notch[1][k].measured_l;

@@ -27,6 +27,10 @@ n=$((n + 1))
 grep -q '"allowance_pct":-3,"scheduled_s":1078.5,' "$T/frontier.json" || fail "frontier: -3 % of the demo line: $(head -c 200 "$T/frontier.json")"
 "$E" compare tests/data/wb-tunnel.csv --line tests/lines/wb-line --stock tests/stock/r1/592 --json >"$T/compare.json"
 shortest "compare --json" "$T/compare.json"
+# the fuel counter's figures in its own decimals (3 in the log): 0.001, not 0.0009999999999976694
+n=$((n + 1))
+grep -q '"resolution_l":0.001,' "$T/compare.json" && ! grep -qE '"measured_l":[0-9]+\.[0-9]{4,}' "$T/compare.json" \
+    || fail "compare --json: the counter's figures: $(grep -oE '"(measured|resolution)_l":[0-9.e-]*' "$T/compare.json" | head -4)"
 printf 'line,stock,script,driver_model,vt,coast_below,brake_rate,dx\ndemo,592,,coast,,,,\ntest-stop,592,,flatout,,,,0.5\n' >"$T/jobs.csv"
 "$E" batch "$T/jobs.csv" --jobs 1 >"$T/batch.json"
 shortest "batch" "$T/batch.json"
