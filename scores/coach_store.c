@@ -171,12 +171,19 @@ static void coach_aggregate(CoachReport *r)
     double *v3 = malloc(sizeof *v3 * (size_t)(n > 0 ? n : 1));
     r->ncoached = 0;
     r->gap_l_per_run = r->explained_l_per_run = 0;
+    double together = 0;
+    int ntogether = 0;
     for (int i = 0; i < n; i++)
         if (r->runs[i].ok) {
             r->ncoached++;
             r->gap_l_per_run += r->runs[i].c.gap_l;
             r->explained_l_per_run += r->runs[i].c.explained_l;
+            if (isfinite(r->runs[i].c.together_l)) {
+                together += r->runs[i].c.together_l;
+                ntogether++;
+            }
         }
+    r->together_l_per_run = ntogether ? together / ntogether : NAN;
     if (r->ncoached) {
         r->gap_l_per_run /= r->ncoached;
         r->explained_l_per_run /= r->ncoached;

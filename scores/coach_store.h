@@ -50,6 +50,8 @@ typedef struct CoachReport {
     int        nruns, ncoached;
     CoachHabit habits[HABIT_COUNT]; /* most costly first */
     double     gap_l_per_run, explained_l_per_run;
+    double     together_l_per_run;          /* the habits replaced at once (RunCoach's together_l),
+                                               mean over the runs that have it; NAN when none */
     DriverParams model;             /* the 004 model of the driver: the kind of most runs, the
                                        median of their parameters */
     double     model_rmse_kmh;      /* mean of those runs' replay RMSE */

@@ -250,10 +250,14 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     const Line *l = sim->m.line;
     int nsec = l->nstations - 1;
     DebriefSection *sec = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *sec);
+    /* one habit's zones (at most one a section), then every zoned habit's and full power's
+     * for the replay with the habits replaced together */
     CoachZone *z = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *z);
-    if (!sec || !z) {
+    CoachZone *zt = calloc((size_t)(nsec > 0 ? nsec : 1) * HABIT_COUNT + 1, sizeof *zt);
+    if (!sec || !z || !zt) {
         free(sec);
         free(z);
+        free(zt);
         snprintf(why, whyn, "out of memory");
         return -1;
     }
@@ -323,6 +327,50 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
         hp->litres = f0 - fh;
         hp->seconds = t0 - th;
     }
+    /* the habits replaced together: every priced habit's zones (the first zone a km is in
+     * rules: the coasting habits', then braking's, whose zone is its whole section), the plan's
+     * notch wherever both power and no zone rules when full power is priced, the cruise cap and
+     * the limit cap; idling's litres added */
+    static const HabitKind zoned[] = {HABIT_COAST_LATE, HABIT_COAST_EARLY, HABIT_NO_COAST, HABIT_POWER_AGAIN,
+                                      HABIT_BRAKE_LATE};
+    CoachReplay all = base;
+    int nzt = 0, dummy;
+    all.zones = zt;
+    all.brake_rate_ms2 = out->plan_h.brake_rate_ms2;
+    for (size_t i = 0; i < sizeof zoned / sizeof zoned[0]; i++) {
+        const HabitPrice *hp = &out->price[zoned[i]];
+        if (hp->present && isfinite(hp->litres))
+            nzt += habit_zones(zoned[i], sec, nsec, zt + nzt, &dummy);
+    }
+    double idle_l = 0, idle_s = 0;
+    for (int k = 0; k < HABIT_COUNT; k++) {
+        const HabitPrice *hp = &out->price[k];
+        if (!hp->present || !isfinite(hp->litres))
+            continue;
+        switch ((HabitKind)k) {
+        case HABIT_CRUISE_HIGH:
+            all.vt_cap = out->plan_h.vt_share;
+            break;
+        case HABIT_OVERSPEED:
+            all.cap_limit = 1;
+            break;
+        case HABIT_IDLING:
+            idle_l = hp->litres;
+            idle_s = hp->seconds;
+            break;
+        default:
+            break;
+        }
+    }
+    if (out->price[HABIT_FULL_POWER].present && isfinite(out->price[HABIT_FULL_POWER].litres))
+        zt[nzt++] = (CoachZone){0, l->length_km + 1, ZONE_PLAN_POWER};
+    all.nzones = nzt;
+    double fa, ta;
+    out->together_l = out->together_s = NAN;
+    if (replay_figures(sim, &all, &fa, &ta) == 0) {
+        out->together_l = f0 - fa + idle_l;
+        out->together_s = t0 - ta + idle_s;
+    }
     double best = 0.005;
     for (int k = 0; k < HABIT_COUNT; k++) {
         if (!out->price[k].present || !isfinite(out->price[k].litres))
@@ -333,8 +381,10 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
             out->worst = k;
         }
     }
+    out->interaction_l = out->together_l - out->explained_l;
     free(sec);
     free(z);
+    free(zt);
     return 0;
 }
 

@@ -120,6 +120,11 @@ typedef struct RunCoach {
     double     replay_fuel_l, replay_time_s; /* the replay with every habit: how close it is */
     HabitPrice price[HABIT_COUNT];
     double     explained_l;    /* the prices added */
+    double     together_l, together_s; /* the replay with every priced habit replaced at once, less
+                                  the replay of the run (idling's price added); NAN when it did
+                                  not finish.  gap_l − together_l is what no habit names */
+    double     interaction_l;  /* together_l − explained_l: what the habits cost together beyond
+                                  their prices one at a time (− = less) */
     int        worst;          /* the most costly habit (litres), -1 when none costs fuel */
 } RunCoach;
 

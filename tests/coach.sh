@@ -35,7 +35,7 @@ expect_rc 0 "$E" coach Ana --db "$DB" --json
 expect_rc 0 "$E" coach Ana --db "$DB" --line demo --json
 cp "$T/out" "$T/ana.json"
 [ "$(jq .runs "$T/ana.json")" = 7 ] || fail "Ana on demo: 7 runs"
-for k in driver runs driver_model habits gap_l_per_run explained_l_per_run per_run; do
+for k in driver runs driver_model habits gap_l_per_run explained_l_per_run together_l_per_run per_run; do
     [ "$(jq "has(\"$k\")" "$T/ana.json")" = true ] || fail "coach --json lacks $k"
 done
 for k in habit litres_per_run seconds_per_run runs trend_per_week; do
@@ -89,6 +89,7 @@ expect_rc 0 "$E" coach Chen --db "$DB" --json
 expect_rc 0 "$E" coach Ana --db "$DB" --line demo --plot "$T/ana.png"
 [ -n "${COACH_KEEP:-}" ] && cp "$T/out" "$T/ana.png" "$COACH_KEEP"/
 has "change first"
+has "replaced together"
 has "driver model"
 [ "$(head -c 4 "$T/ana.png" | od -An -c | tr -d ' ')" = "211PNG" ] || fail "--plot wrote no PNG"
 # refused: --class (no class in the store), a bad date, an unknown option

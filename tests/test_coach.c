@@ -206,7 +206,13 @@ static RunCoach coach_of(World *w, const Pts *b)
 
 /* On line: every virtual driver's priced habits add up to its gap within 10 %, but for a run
  * later than the plan by more than 5 min (the Vt 0.80 driver on valencia-cuenca, 400–530 s
- * late, its early coasting saving what its slowness costs: measured 80–82 %), within 25 %. */
+ * late: measured 80–82 %), within 25 %.  That shortfall is interaction, not a part of the gap
+ * no habit prices: the habits replaced together (together_l) are the gap within 15 % for every
+ * driver (measured 88–108 % on valencia-cuenca, 100–101 % on demo), and for the late driver
+ * within 10 % (97–108 %).  Its slow cruise (0.80 of the limit, 25 km/h under the plan) keeps
+ * the plan's coasts out of the power_again replay alone (a coast is not made that far under the
+ * plan's speed); with coasting early replaced too the train is at the plan's speed there and
+ * coasts: +3.5 to +5.7 l of interaction, shown as such (interaction_l). */
 static void gap_on(const char *line)
 {
     World w;
@@ -221,11 +227,23 @@ static void gap_on(const char *line)
             assert_true(fabs(c.replay_fuel_l - c.fuel_l) < 0.005 * c.fuel_l);
             assert_true(c.gap_l > 5.0);
             double off = fabs(c.explained_l - c.gap_l) / c.gap_l;
-            double tol = c.time_s - c.plan_time_s > 300.0 ? 0.25 : 0.10;
+            int late = c.time_s - c.plan_time_s > 300.0;
+            double tol = late ? 0.25 : 0.10;
             if (off > tol)
                 fail_msg("%s %s Vt %.2f D %.2f (%+.0f s against the plan): habits add up to %.2f l, the gap is %.2f l",
                          line, k < 3 ? "coast" : "flatout", k < 3 ? vts[k] : 1.0, ds[j], c.time_s - c.plan_time_s,
                          c.explained_l, c.gap_l);
+            /* the habits replaced together: the gap but what no habit names */
+            assert_true(isfinite(c.together_l));
+            assert_true(fabs(c.interaction_l - (c.together_l - c.explained_l)) < 1e-9);
+            double off_all = fabs(c.together_l - c.gap_l) / c.gap_l;
+            if (off_all > (late ? 0.10 : 0.15))
+                fail_msg("%s %s Vt %.2f D %.2f: the habits replaced together %.2f l, the gap is %.2f l (priced one at a time %.2f l)",
+                         line, k < 3 ? "coast" : "flatout", k < 3 ? vts[k] : 1.0, ds[j], c.together_l, c.gap_l,
+                         c.explained_l);
+            if (late && !(c.interaction_l > 0.1 * c.gap_l))
+                fail_msg("%s coast Vt %.2f D %.2f: late by %.0f s, interaction %.2f l of a %.2f l gap", line, vts[k],
+                         ds[j], c.time_s - c.plan_time_s, c.interaction_l, c.gap_l);
             assert_true(c.worst >= 0 && c.price[c.worst].litres > 0);
             free(b.p);
         }

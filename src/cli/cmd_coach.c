@@ -158,6 +158,7 @@ static void print_json(const char *driver, const CoachReport *r)
     }
     ed_json_num(o, "gap_l_per_run", r->gap_l_per_run, 0);
     ed_json_num(o, "explained_l_per_run", r->explained_l_per_run, 0);
+    ed_json_num(o, "together_l_per_run", r->together_l_per_run, 0);
     cJSON_AddNumberToObject(o, "cab_runs", r->cab_runs);
     cJSON_AddItemToObject(o, "adherence", r->cab_runs ? json_adherence(&r->adh) : cJSON_CreateNull());
     cJSON *pr = cJSON_AddArrayToObject(o, "per_run");
@@ -182,6 +183,8 @@ static void print_json(const char *driver, const CoachReport *r)
         ed_json_num(x, "plan_fuel_l", c->plan_fuel_l, 0);
         ed_json_num(x, "gap_l", c->gap_l, 0);
         ed_json_num(x, "explained_l", c->explained_l, 0);
+        ed_json_num(x, "together_l", c->together_l, 0);
+        ed_json_num(x, "interaction_l", c->interaction_l, 0);
         ed_json_num(x, "replay_fuel_l", c->replay_fuel_l, 0);
         cJSON_AddItemToObject(x, "measured", json_run_habits(&c->h));
         cJSON_AddItemToObject(x, "adherence", cr->cab ? json_adherence(&cr->adh) : cJSON_CreateNull());
@@ -224,6 +227,11 @@ static void print_text(const char *driver, const CoachReport *r)
     printf("gap to plan    %+.2f l a run; the priced habits explain %+.2f l (%.0f %%)\n", r->gap_l_per_run,
            r->explained_l_per_run,
            fabs(r->gap_l_per_run) > 1e-9 ? 100.0 * r->explained_l_per_run / r->gap_l_per_run : 0.0);
+    if (isfinite(r->together_l_per_run))
+        printf("               replaced together %+.2f l (%.0f %%): interaction %+.2f l, no habit names %+.2f l\n",
+               r->together_l_per_run,
+               fabs(r->gap_l_per_run) > 1e-9 ? 100.0 * r->together_l_per_run / r->gap_l_per_run : 0.0,
+               r->together_l_per_run - r->explained_l_per_run, r->gap_l_per_run - r->together_l_per_run);
     if (r->model_runs) {
         printf("driver model   ");
         print_model_args(r);
