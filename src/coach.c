@@ -19,7 +19,7 @@ static const struct {
     [HABIT_BRAKE_LATE] = {"brake_late", "braking late and hard"},
     [HABIT_CRUISE_HIGH] = {"cruise_high", "cruising too close to the limit"},
     [HABIT_FULL_POWER] = {"full_power", "full power where the plan uses less"},
-    [HABIT_POWER_AGAIN] = {"power_again", "powering again where the plan coasts on"},
+    [HABIT_POWER_AGAIN] = {"power_again", "a saw-tooth cruise (powering again)"},
     [HABIT_OVERSPEED] = {"overspeed", "running over the limit"},
     [HABIT_IDLING] = {"idling", "idling beyond the dwell"},
 };
@@ -117,6 +117,8 @@ static double replay_decide(void *self, const Sim *sim)
         km_look = l->stations[s->stopped_at].km;
     double nb = rp->drv[point_at(rp->drv, rp->nd, &c->di, km_look)].notch;
     const CoachZone *z = zone_at(rp, km);
+    if (z && z->mode == ZONE_DRIVER)
+        z = NULL;
     if (!z && nb > 0)
         c->last_traction = nb;
     double driver_nb = nb;
@@ -194,47 +196,76 @@ static int replay_figures(Sim *sim, const CoachReplay *rp, double *fuel_l, doubl
     return st == SIM_FINISHED ? 0 : -1;
 }
 
-/* The zones of habit k over the sections (into z, at most nsec); returns their count. */
-static int habit_zones(HabitKind k, const DebriefSection *sec, int nsec, CoachZone *z, int *nsections)
+/* Does the drive power again after coasting, moving, between km a and b? */
+static int powers_again(const DrivePt *d, int n, double a, double b)
 {
-    int nz = 0;
+    for (int i = 1; i < n && d[i].km < b - KM_EPS; i++)
+        if (d[i].km > a + KM_EPS && d[i - 1].notch > -0.25 && d[i - 1].notch < 0.25 && d[i].notch >= 0.25 &&
+            d[i - 1].speed_kmh > 5.0)
+            return 1;
+    return 0;
+}
+
+/* The zones of habit k over the sections (into z, at most 2 a section) for the drive drv[nd];
+ * *nsections the sections that have it.  Returns the count of zones.
+ *
+ * Where the driver, after the section's first coast, powers again before the plan's coast
+ * point (or, where the plan does not coast, before braking), that first coast is the top of a
+ * saw-tooth cruise, not a coast toward the stop: that stretch is power_again's (the plan's
+ * control from the driver's coast point to the plan's, then coasting where the plan coasts),
+ * not coast_early's.  Priced apart, the two were one behaviour split at the plan's coast point:
+ * a slow cruise keeps the plan's coasts out of the power-again replay (a coast is not made far
+ * under the plan's speed) and takes them in with the cruise replaced. */
+static int habit_zones(HabitKind k, const DebriefSection *sec, int nsec, const DrivePt *drv, int nd, CoachZone *z,
+                       int *nsections)
+{
+    int nz = 0, ns = 0;
     for (int i = 0; i < nsec; i++) {
         const DebriefSection *s = &sec[i];
         if (!s->covered)
             continue;
         double dc = s->coast_km, pc = s->plan_coast_km, db = s->brake_km, pb = s->plan_brake_km;
-        double from = NAN, to = NAN;
-        ZoneMode mode = ZONE_PLAN;
+        /* the stretch a coast before the plan's would own: to the plan's coast point, or where the
+         * plan does not coast, to the driver's braking or the section's end */
+        double early_to = NAN;
+        if (isfinite(dc) && isfinite(pc) && pc - dc > COACH_MOVED_KM)
+            early_to = pc;
+        else if (isfinite(dc) && !isfinite(pc))
+            early_to = isfinite(db) && db > dc ? db : s->km_to;
+        int sawtooth = isfinite(early_to) && powers_again(drv, nd, dc, early_to);
+        int n0 = nz;
         switch (k) {
         case HABIT_COAST_LATE:
             if (isfinite(dc) && isfinite(pc) && dc - pc > COACH_MOVED_KM)
-                from = pc, to = dc;
+                z[nz++] = (CoachZone){pc, dc, ZONE_PLAN};
             break;
         case HABIT_COAST_EARLY:
-            if (isfinite(dc) && isfinite(pc) && pc - dc > COACH_MOVED_KM)
-                from = dc, to = pc;
-            else if (isfinite(dc) && !isfinite(pc))
-                from = dc, to = isfinite(db) && db > dc ? db : s->km_to;
+            if (isfinite(early_to) && !sawtooth)
+                z[nz++] = (CoachZone){dc, early_to, ZONE_PLAN};
             break;
         case HABIT_NO_COAST:
             if (!isfinite(dc) && isfinite(pc))
-                from = pc, to = isfinite(db) && db > pc ? db : s->km_to;
+                z[nz++] = (CoachZone){pc, isfinite(db) && db > pc ? db : s->km_to, ZONE_PLAN};
             break;
         case HABIT_POWER_AGAIN:
+            if (sawtooth)
+                z[nz++] = (CoachZone){dc, early_to, ZONE_PLAN};
             if (isfinite(dc))
-                from = isfinite(pc) && pc > dc ? pc : dc, to = s->km_to, mode = ZONE_PLAN_COAST;
+                z[nz++] = (CoachZone){sawtooth ? early_to : isfinite(pc) && pc > dc ? pc : dc, s->km_to, ZONE_PLAN_COAST};
             break;
         case HABIT_BRAKE_LATE:
             if (isfinite(db) && isfinite(pb) && db - pb > COACH_MOVED_KM)
-                from = s->km_from, to = s->km_to, mode = ZONE_BRAKE_RATE;
+                z[nz++] = (CoachZone){s->km_from, s->km_to, ZONE_BRAKE_RATE};
             break;
         default:
             break;
         }
-        if (isfinite(from) && to > from)
-            z[nz++] = (CoachZone){from, to, mode};
+        for (int j = n0; j < nz; j++) /* empty zones dropped */
+            if (!(z[j].to_km > z[j].from_km))
+                z[j--] = z[--nz];
+        ns += nz > n0;
     }
-    *nsections = nz;
+    *nsections = ns;
     return nz;
 }
 
@@ -252,8 +283,9 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     DebriefSection *sec = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *sec);
     /* one habit's zones (at most one a section), then every zoned habit's and full power's
      * for the replay with the habits replaced together */
-    CoachZone *z = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *z);
-    CoachZone *zt = calloc((size_t)(nsec > 0 ? nsec : 1) * HABIT_COUNT + 1, sizeof *zt);
+    size_t zmax = 2 * (size_t)(nsec > 0 ? nsec : 1) * HABIT_COUNT + 1;
+    CoachZone *z = calloc(zmax, sizeof *z);
+    CoachZone *zt = calloc(zmax, sizeof *zt);
     if (!sec || !z || !zt) {
         free(sec);
         free(z);
@@ -273,7 +305,6 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
 
     CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN};
     double f0, t0;
-    CoachZone z_all;
     replay_figures(sim, &base, &f0, &t0);
     out->replay_fuel_l = f0;
     out->replay_time_s = t0;
@@ -286,7 +317,7 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
         case HABIT_NO_COAST:
         case HABIT_POWER_AGAIN:
         case HABIT_BRAKE_LATE:
-            rp.nzones = habit_zones((HabitKind)k, sec, nsec, z, &hp->sections);
+            rp.nzones = habit_zones((HabitKind)k, sec, nsec, drv, nd, z, &hp->sections);
             rp.zones = z;
             rp.brake_rate_ms2 = out->plan_h.brake_rate_ms2;
             hp->present = rp.nzones > 0 && (k != HABIT_BRAKE_LATE || isfinite(rp.brake_rate_ms2));
@@ -296,12 +327,24 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
                           out->h.vt_share > out->plan_h.vt_share + COACH_VT_MARGIN;
             rp.vt_cap = out->plan_h.vt_share;
             break;
-        case HABIT_FULL_POWER:
+        case HABIT_FULL_POWER: {
+            /* the plan's notch wherever both power, but where another habit gives the plan's
+             * control (a km's control is replaced by one habit at most: the saw-tooth's power
+             * phases are power_again's) */
             hp->present = out->h.share_full > out->plan_h.share_full + COACH_SHARE_MARGIN;
-            z_all = (CoachZone){0, l->length_km + 1, ZONE_PLAN_POWER};
-            rp.zones = &z_all;
-            rp.nzones = 1;
+            static const HabitKind owners[] = {HABIT_COAST_LATE, HABIT_COAST_EARLY, HABIT_NO_COAST, HABIT_POWER_AGAIN};
+            int nzf = 0, dummy;
+            for (size_t i = 0; i < sizeof owners / sizeof owners[0]; i++) {
+                int n0 = nzf, n1 = habit_zones(owners[i], sec, nsec, drv, nd, z + n0, &dummy);
+                for (int j = n0; j < n0 + n1; j++)
+                    if (z[j].mode == ZONE_PLAN)
+                        z[nzf++] = (CoachZone){z[j].from_km, z[j].to_km, ZONE_DRIVER};
+            }
+            z[nzf++] = (CoachZone){0, l->length_km + 1, ZONE_PLAN_POWER};
+            rp.zones = z;
+            rp.nzones = nzf;
             break;
+        }
         case HABIT_OVERSPEED:
             hp->present = out->h.over_limit_s > 0;
             rp.cap_limit = 1;
@@ -340,7 +383,7 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     for (size_t i = 0; i < sizeof zoned / sizeof zoned[0]; i++) {
         const HabitPrice *hp = &out->price[zoned[i]];
         if (hp->present && isfinite(hp->litres))
-            nzt += habit_zones(zoned[i], sec, nsec, zt + nzt, &dummy);
+            nzt += habit_zones(zoned[i], sec, nsec, drv, nd, zt + nzt, &dummy);
     }
     double idle_l = 0, idle_s = 0;
     for (int k = 0; k < HABIT_COUNT; k++) {

@@ -11,7 +11,8 @@
  *   coast_late     the driver coasts later than the plan: from the plan's coast point to the
  *                  driver's, the plan's control;
  *   coast_early    the driver coasts earlier (or where the plan does not): the plan's control
- *                  from the driver's coast point to the plan's (or to the driver's braking);
+ *                  from the driver's coast point to the plan's (or to the driver's braking) —
+ *                  unless the driver powers again in that stretch (then it is power_again's);
  *   no_coast       the plan coasts in a section and the driver never does: the plan's control
  *                  from its coast point to the driver's braking (or the section's end);
  *   brake_late     the driver starts braking later than the plan: in those sections, braking
@@ -22,10 +23,13 @@
  *   full_power     more of the distance in notch 6 than the plan (by COACH_SHARE_MARGIN):
  *                  wherever both the driver and the plan power, the plan's notch (not where
  *                  the train is more than COACH_SLOW_KMH under the plan's speed: a part notch
- *                  at a speed well under the plan's is not the plan's acceleration);
- *   power_again    after coasting, powering again where the plan coasts on (a saw-tooth
- *                  cruise): from the later of the two coast points to the section's end,
- *                  coasting where the plan coasts;
+ *                  at a speed well under the plan's is not the plan's acceleration; not where
+ *                  another habit gives the plan's control: a km is replaced by one habit);
+ *   power_again    after coasting, powering again (a saw-tooth cruise): where the driver
+ *                  powers again before the plan's coast point, the plan's control from the
+ *                  driver's first coast to the plan's coast point; from there (or from the
+ *                  later of the two coast points) to the section's end, coasting where the
+ *                  plan coasts;
  *   overspeed      time over the limit: never above it;
  *   idling         rest beyond the dwell: at the stock's idle flow for that time (the engine's
  *                  own idle, no replay needed).
@@ -37,7 +41,8 @@
  * A habit's price is the replay with the habit less the replay without it: litres (+ = the
  * habit costs fuel) and seconds (+ = the habit costs time, − = it saves time).  The run's gap
  * to the plan is its recorded fuel less the plan's; the prices need not add up to it (two
- * habits in one section interact, and what no habit names — notch use — is left over). */
+ * habits in one section interact, and what no habit names is left over): RunCoach's together_l
+ * (every priced habit replaced at once) splits the two. */
 #ifndef ED_COACH_H
 #define ED_COACH_H
 
@@ -77,6 +82,7 @@ typedef enum {
     ZONE_BRAKE_RATE, /* brake along curves at the replay's brake_rate_ms2 */
     ZONE_PLAN_POWER, /* where both the driver and the plan power, the plan's notch */
     ZONE_PLAN_COAST, /* where the driver powers and the plan coasts, coast */
+    ZONE_DRIVER,     /* the driver's control (a stretch another habit owns) */
 } ZoneMode;
 typedef struct CoachZone {
     double   from_km, to_km;
