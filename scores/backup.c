@@ -112,7 +112,8 @@ int store_copy_to(Store *src, const char *dest, long *runs, EdError *err)
     } t[] = {{"runs", schema_run_columns},
              {"timing", schema_timing_columns},
              {"events", schema_event_columns},
-             {"judgements", schema_judgement_columns}};
+             {"judgements", schema_judgement_columns},
+             {"advice", schema_advice_columns}};
     int which = 0;
     for (size_t i = 0; ok && i < sizeof t / sizeof t[0]; i++) {
         long before = rows;

@@ -30,7 +30,37 @@ typedef struct CoachJob {
     DrivePt *pts;
     int      npts;
     double   fuel_l;
+    DrivePt *shown; /* what the cab's advisory showed (shown_points), NULL: judged against the plan */
+    int      nshown;
 } CoachJob;
+
+/* What a cab run's advisory showed (the record's advice, store.h), as points: the km, the band's
+ * middle as the speed and the control it asked as the notch (time 0, fuel NAN: not read), the
+ * records without advice left out.  *out malloc'd; returns the count (0 none), -1 out of memory. */
+static int shown_points(const RunRecord *r, DrivePt **out)
+{
+    *out = NULL;
+    size_t n = r->advice ? r->advice_len / STORE_ADVICE_REC : 0;
+    if (n == 0)
+        return 0;
+    DrivePt *p = malloc(sizeof *p * n);
+    if (!p)
+        return -1;
+    int m = 0;
+    for (size_t i = 0; i < n; i++) {
+        double km, target, notch;
+        int kind;
+        store_advice_get(r->advice, r->advice_len, i, &km, &target, &notch, &kind);
+        if (kind != 0 && isfinite(target))
+            p[m++] = (DrivePt){km, 0, target, notch, NAN};
+    }
+    if (m < 2) {
+        free(p);
+        return 0;
+    }
+    *out = p;
+    return m;
+}
 
 typedef struct CoachWork {
     CoachGroup *groups;
@@ -117,8 +147,11 @@ static void *coach_worker(void *arg)
         if (coach_run(&sims[job->group], job->pts, job->npts, job->fuel_l, g->plan, g->nplan, g->plan_fuel_l, &run->c,
                       run->why, sizeof run->why) == 0) {
             run->ok = 1;
+            /* against what the cab's advisory showed when the run kept it, else the plan */
+            run->adh_shown = job->shown != NULL;
             if (run->cab)
-                coach_adherence(&sims[job->group], job->pts, job->npts, g->plan, g->nplan, &run->adh);
+                coach_adherence(&sims[job->group], job->pts, job->npts, job->shown ? job->shown : g->plan,
+                                job->shown ? job->nshown : g->nplan, &run->adh);
         }
     }
     for (int i = 0; i < w->ngroups && have; i++)
@@ -278,6 +311,7 @@ static void coach_aggregate(CoachReport *r)
         if (!cr->ok || !cr->cab)
             continue;
         r->cab_runs++;
+        r->cab_runs_shown += cr->adh_shown;
         double x[3 + CUE_COUNT] = {cr->adh.in_band_share, cr->adh.litres_off_band, cr->adh.seconds_off_band};
         for (int k = 0; k < CUE_COUNT; k++) {
             x[3 + k] = cr->adh.response_s[k];
@@ -389,7 +423,16 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
             store_record_free(&full);
             continue;
         }
-        jobs[njobs++] = (CoachJob){ri, gi, pts, np, full.fuel_l};
+        DrivePt *shown = NULL;
+        int nshown = cr->cab ? shown_points(&full, &shown) : 0;
+        if (nshown < 0) {
+            free(pts);
+            store_record_free(&full);
+            ed_fail(err, NULL, 0, "out of memory");
+            rc = -1;
+            goto done;
+        }
+        jobs[njobs++] = (CoachJob){ri, gi, pts, np, full.fuel_l, shown, nshown};
         store_record_free(&full);
     }
     /* the coaching, in parallel */
@@ -413,8 +456,10 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
     pthread_mutex_destroy(&w.mu);
     coach_aggregate(out);
 done:
-    for (int i = 0; i < njobs; i++)
+    for (int i = 0; i < njobs; i++) {
         free(jobs[i].pts);
+        free(jobs[i].shown);
+    }
     free(jobs);
     for (int i = 0; i < ngroups; i++)
         group_free(&groups[i]);

@@ -29,6 +29,8 @@ typedef struct CoachRun {
     char     group[72];  /* the leaderboard's group: line and stock hashes, options hash, policy hash */
     int      ok;         /* 1: coached; 0: why says what stopped it */
     int      cab;        /* driven in the cab: adherence to its advisory (coach_adherence) */
+    int      adh_shown;  /* 1: adherence against what the advisory showed (the record's advice);
+                            0: against the plan (a run recorded before v5 kept it) */
     Adherence adh;
     char     why[200];
     RunCoach c;
@@ -58,6 +60,7 @@ typedef struct CoachReport {
     int        model_runs;          /* runs fitted with that kind */
     double     vt_se, c_se, d_se;   /* spread of the runs' parameters over √runs (NAN with one) */
     int        cab_runs;            /* coached runs driven in the cab */
+    int        cab_runs_shown;      /* of them, judged against what their advisory showed */
     Adherence  adh;                 /* their adherence, the mean of each figure (sums of counts) */
 } CoachReport;
 

@@ -379,8 +379,8 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
         return -1;
     }
     static const char *const dels[] = {
-        "DELETE FROM judgements WHERE run_id=?1", "DELETE FROM events WHERE run_id=?1",
-        "DELETE FROM timing WHERE run_id=?1", "DELETE FROM runs WHERE id=?1"};
+        "DELETE FROM advice WHERE run_id=?1", "DELETE FROM judgements WHERE run_id=?1",
+        "DELETE FROM events WHERE run_id=?1", "DELETE FROM timing WHERE run_id=?1", "DELETE FROM runs WHERE id=?1"};
     for (size_t k = 0; k < sizeof dels / sizeof dels[0]; k++) {
         DbStmt *s;
         if (db_prepare(st->db, dels[k], &s) != 0) {
@@ -391,7 +391,7 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
         db_bind_text(s, 1, full);
         int ok = db_step(s) == DB_DONE;
         db_finalize(s);
-        if (!ok || (k == 3 && db_changes(st->db) != 1)) {
+        if (!ok || (k == sizeof dels / sizeof dels[0] - 1 && db_changes(st->db) != 1)) {
             rollback_fail(st, err, "deleting the run");
             store_record_free(&res->run);
             return -1;

@@ -250,10 +250,14 @@ static int hash_tables(Db *db, const char *id, const char *const *run_cols, int 
         {"timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", "ORDER BY run_id, idx"},
         {"events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
         {"judgements", schema_judgement_columns, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
+        {"advice", schema_advice_columns, "WHERE run_id=?1", "ORDER BY run_id"},
     };
-    for (int i = 0; i < 3 + (judgements != 0); i++)
-        if (hash_rows_as(db, tabs[i].table, tabs[i].cols, id ? tabs[i].one : tabs[i].all, id, i == 3, h) < 0)
+    for (int i = 0; i < 5; i++) {
+        if (i == 3 && !judgements)
+            continue;
+        if (hash_rows_as(db, tabs[i].table, tabs[i].cols, id ? tabs[i].one : tabs[i].all, id, i >= 3, h) < 0)
             return -1;
+    }
     return 0;
 }
 

@@ -241,6 +241,37 @@ static int copy_judgements(sqlite3_stmt *sel, DbStmt *ins, const char *id, const
     return 0;
 }
 
+/* What the advisory showed along run id (schema v5; sel selects its row, ins inserts it),
+ * when the run has it: its format STORE_ADVICE_FORMAT, whole records, at most a trace's size. */
+static int copy_advice(sqlite3_stmt *sel, DbStmt *ins, const char *id, const char *other_path, EdError *err)
+{
+    sqlite3_bind_text(sel, 1, id, -1, SQLITE_TRANSIENT);
+    int rc = sqlite3_step(sel);
+    if (rc == SQLITE_ROW) {
+        const char *const *c = schema_advice_columns;
+        int fi = col_index(c, "format"), si = col_index(c, "shown");
+        const char *fmt = (const char *)sqlite3_column_text(sel, fi);
+        int bytes = sqlite3_column_type(sel, si) == SQLITE_BLOB ? sqlite3_column_bytes(sel, si) : -1;
+        if (!fmt || strcmp(fmt, STORE_ADVICE_FORMAT) != 0 || bytes <= 0 || bytes % STORE_ADVICE_REC != 0
+            || bytes > STORE_TRACE_MAX) {
+            sqlite3_reset(sel);
+            return ed_fail(err, other_path, 0,
+                           "run %.32s: what its advisory showed is not whole %s records of at most %d bytes; "
+                           "nothing imported",
+                           id, STORE_ADVICE_FORMAT, STORE_TRACE_MAX);
+        }
+        if (copy_row(sel, ins) < 0) {
+            sqlite3_reset(sel);
+            return ed_fail(err, other_path, 0, "run %.32s: a bad advice row; nothing imported", id);
+        }
+        rc = sqlite3_step(sel);
+    }
+    sqlite3_reset(sel);
+    if (rc != SQLITE_DONE)
+        return ed_fail(err, other_path, 0, "run %.32s: reading what its advisory showed; nothing imported", id);
+    return 0;
+}
+
 /* Every column c[i] of a child row but run_id and the text column text: a number or
  * null. Returns 0, or -1 when not. */
 static int numbers_but(sqlite3_stmt *s, const char *const *c, const char *text)
@@ -464,7 +495,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     NameSpoof *spoof = NULL;
     sqlite3 *o = NULL;
     Db *od = NULL; /* o, for the hashes */
-    sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL;
+    sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL, *sela = NULL;
     DbStmt *exists = NULL, *insj = NULL;
     DbStmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};
     int in_tx = 0, rc;
@@ -519,7 +550,8 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     if (prepare_select(o, "runs", schema_run_columns, "ORDER BY rowid", &sel) < 0
         || prepare_select(o, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
         || prepare_select(o, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", &sele) < 0
-        || prepare_select(o, "judgements", schema_judgement_columns, "WHERE run_id=?1 ORDER BY seq", &selj) < 0) {
+        || prepare_select(o, "judgements", schema_judgement_columns, "WHERE run_id=?1 ORDER BY seq", &selj) < 0
+        || prepare_select(o, "advice", schema_advice_columns, "WHERE run_id=?1", &sela) < 0) {
         ed_fail(err, other_path, 0, "reading the store: %s", sqlite3_errmsg(o));
         goto fail;
     }
@@ -662,7 +694,8 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         if (copy_rows(selt, st->ins_timing, check_timing_row, id, nt, "timing point", other_path, err) < 0
             || copy_rows(sele, st->ins_event, check_event_row, id, ne, "event", other_path, err) < 0
-            || copy_judgements(selj, insj, id, other_path, err) < 0)
+            || copy_judgements(selj, insj, id, other_path, err) < 0
+            || copy_advice(sela, st->ins_advice, id, other_path, err) < 0)
             goto fail;
         /* the run as written: its checksum over its row, timing points, events and past
          * judgements in the other file (a flipped byte anywhere in it shows here; after the
@@ -735,6 +768,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     }
     in_tx = 0;
     sqlite3_finalize(selj);
+    sqlite3_finalize(sela);
     db_finalize(insj);
     close_other(od, sel, selt, sele, exists);
     ref_check_free(&refc);
@@ -750,6 +784,7 @@ fail:
     if (in_tx)
         db_exec(st->db, "ROLLBACK");
     sqlite3_finalize(selj);
+    sqlite3_finalize(sela);
     db_finalize(insj);
     if (od)
         close_other(od, sel, selt, sele, exists);

@@ -28,7 +28,7 @@ void store_record_free(RunRecord *r)
 {
     if (!r)
         return;
-    ED_FREE_ALL(r->timing, r->events, r->trace, r->options, r->policy);
+    ED_FREE_ALL(r->timing, r->events, r->trace, r->options, r->policy, r->advice);
     memset(r, 0, sizeof *r);
 }
 
@@ -119,6 +119,10 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
         r->trace_len = t->len;
         t->buf = NULL;
         t->len = t->cap = 0;
+    }
+    if (t && t->advice && !t->advice->failed && t->advice->len && (r->advice = malloc(t->advice->len))) {
+        memcpy(r->advice, t->advice->buf, t->advice->len);
+        r->advice_len = t->advice->len;
     }
     return 0;
 }

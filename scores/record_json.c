@@ -85,6 +85,24 @@ static void event_head(cJSON *p, const void *row)
         cJSON_AddNumberToObject(p, "station", e->station);
 }
 
+
+/* key: the bytes b[n] as lower-case hex.  0, or -1 out of memory. */
+static int add_hex(cJSON *o, const char *key, const unsigned char *b, size_t n)
+{
+    char *hex = malloc(n * 2 + 1);
+    if (!hex)
+        return -1;
+    static const char digits[] = "0123456789abcdef";
+    for (size_t i = 0; i < n; i++) {
+        hex[2 * i] = digits[b[i] >> 4];
+        hex[2 * i + 1] = digits[b[i] & 15];
+    }
+    hex[n * 2] = '\0';
+    cJSON *v = cJSON_AddStringToObject(o, key, hex);
+    free(hex);
+    return v ? 0 : -1;
+}
+
 /* o[key]: an array of n objects, one per row (size bytes each): head's members (if any), then f's. */
 static int add_rows(cJSON *o, const char *key, const void *rows, int n, size_t size, const Field *f, int nf,
                     void (*head)(cJSON *, const void *), int keep, int dg)
@@ -140,18 +158,15 @@ int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
         return -1;
     cJSON_AddNumberToObject(o, "trace_points", (double)(r->trace_len / STORE_TRACE_REC));
     if (keep && r->trace && r->trace_len) {
-        char *hex = malloc(r->trace_len * 2 + 1);
-        if (!hex)
-            return -1;
-        static const char digits[] = "0123456789abcdef";
-        for (size_t i = 0; i < r->trace_len; i++) {
-            hex[2 * i] = digits[r->trace[i] >> 4];
-            hex[2 * i + 1] = digits[r->trace[i] & 15];
-        }
-        hex[r->trace_len * 2] = '\0';
         cJSON_AddStringToObject(o, "trace_format", STORE_TRACE_FORMAT);
-        cJSON_AddStringToObject(o, "trace", hex);
-        free(hex);
+        if (add_hex(o, "trace", r->trace, r->trace_len) < 0)
+            return -1;
+    }
+    /* what the cab's advisory showed (v5): only a run that has it carries the keys */
+    if (keep && r->advice && r->advice_len) {
+        cJSON_AddStringToObject(o, "advice_format", STORE_ADVICE_FORMAT);
+        if (add_hex(o, "advice", r->advice, r->advice_len) < 0)
+            return -1;
     }
     return 0;
 }
@@ -223,6 +238,34 @@ static void get_fields(const cJSON *o, void *rec, const Field *f, int n, int *ba
 static int hexval(int c)
 {
     return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+}
+
+/* The hex member key (with its format member fkey naming fmt), whole records of rec bytes of
+ * at most STORE_TRACE_MAX, into *out, *len (untouched when the member is absent).  0, -1 a bad
+ * member, -2 out of memory. */
+static int get_hex(const cJSON *o, const char *key, const char *fkey, const char *fmt, size_t rec,
+                   unsigned char **out, size_t *len)
+{
+    const cJSON *tr = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (!tr)
+        return 0;
+    const cJSON *tf = cJSON_GetObjectItemCaseSensitive(o, fkey);
+    if (!cJSON_IsString(tr) || !cJSON_IsString(tf) || strcmp(tf->valuestring, fmt) != 0)
+        return -1;
+    size_t hl = strlen(tr->valuestring);
+    if (hl % (2 * rec) != 0 || hl / 2 > STORE_TRACE_MAX)
+        return -1;
+    *len = hl / 2;
+    *out = malloc(*len ? *len : 1);
+    if (!*out)
+        return -2;
+    for (size_t k = 0; k < *len; k++) {
+        int a = hexval(tr->valuestring[2 * k]), b = hexval(tr->valuestring[2 * k + 1]);
+        if (a < 0 || b < 0)
+            return -1;
+        (*out)[k] = (unsigned char)(a << 4 | b);
+    }
+    return 0;
 }
 
 int record_json_read(const cJSON *o, RunRecord *r)
@@ -318,25 +361,13 @@ int record_json_read(const cJSON *o, RunRecord *r)
     r->nevents = ne;
     if (bad)
         goto bad;
-    const cJSON *tr = cJSON_GetObjectItemCaseSensitive(o, "trace");
-    if (tr) {
-        const cJSON *tf = cJSON_GetObjectItemCaseSensitive(o, "trace_format");
-        if (!cJSON_IsString(tr) || !cJSON_IsString(tf) || strcmp(tf->valuestring, STORE_TRACE_FORMAT) != 0)
-            goto bad;
-        size_t hl = strlen(tr->valuestring);
-        if (hl % (2 * STORE_TRACE_REC) != 0 || hl / 2 > STORE_TRACE_MAX)
-            goto bad;
-        r->trace_len = hl / 2;
-        r->trace = malloc(r->trace_len ? r->trace_len : 1);
-        if (!r->trace)
-            goto oom;
-        for (size_t k = 0; k < r->trace_len; k++) {
-            int a = hexval(tr->valuestring[2 * k]), b = hexval(tr->valuestring[2 * k + 1]);
-            if (a < 0 || b < 0)
-                goto bad;
-            r->trace[k] = (unsigned char)(a << 4 | b);
-        }
-    }
+    int hr = get_hex(o, "trace", "trace_format", STORE_TRACE_FORMAT, STORE_TRACE_REC, &r->trace, &r->trace_len);
+    if (hr == 0)
+        hr = get_hex(o, "advice", "advice_format", STORE_ADVICE_FORMAT, STORE_ADVICE_REC, &r->advice, &r->advice_len);
+    if (hr == -1)
+        goto bad;
+    if (hr == -2)
+        goto oom;
     return 0;
 bad:
     store_record_free(r);

@@ -121,7 +121,17 @@ static const char migrate_4[] =
     " unreached_penalty REAL, unfinished_penalty REAL,"
     " PRIMARY KEY (run_id, seq)) WITHOUT ROWID;";
 
-static const char *const migrations[SCHEMA_VERSION] = {migrate_1, migrate_2, migrate_3, migrate_4};
+/* Step 4 -> 5: what the cab's live advisory showed along a run (its band and control per
+ * distance step, STORE_ADVICE_FORMAT in store.h: after a re-plan the re-plan's, not the plan
+ * the run is judged by), one row per cab run that had an advisory.  No run changes: a run's
+ * checksum and the store's hash take the row in only when a run has one. */
+static const char migrate_5[] =
+    "CREATE TABLE advice ("
+    " run_id TEXT PRIMARY KEY REFERENCES runs(id) ON DELETE CASCADE,"
+    " format TEXT NOT NULL,"
+    " shown  BLOB NOT NULL);";
+
+static const char *const migrations[SCHEMA_VERSION] = {migrate_1, migrate_2, migrate_3, migrate_4, migrate_5};
 
 /* A store on a PostgreSQL server: the same steps (db_exec_ddl translates their types), the
  * version in a table of its own, and what SQLite has by itself: rowid (the order runs were
@@ -149,6 +159,7 @@ const char *const schema_timing_columns[] = {
     "stop_error_m", NULL};
 const char *const schema_event_columns[] = {
     "run_id", "seq", "kind", "station", "km", "time_s", "value", "value2", NULL};
+const char *const schema_advice_columns[] = {"run_id", "format", "shown", NULL};
 const char *const schema_judgement_columns[] = {
     "run_id", "seq", "date", "policy_hash", "policy", "score", "on_time", "fuel_bonus", "fuel_penalty",
     "late_penalty", "early_penalty", "overspeed_penalty", "braking_penalty", "stop_penalty", "missed_penalty",
@@ -355,7 +366,7 @@ static int check_schema(Db *db, const char *path, EdError *err)
             continue; /* the plan cache's table (plan_cache.h) is no part of the schema */
         if (strcmp(type, "table") == 0
             && (!strcmp(name, "runs") || !strcmp(name, "timing") || !strcmp(name, "events")
-                || !strcmp(name, "judgements"))) {
+                || !strcmp(name, "judgements") || !strcmp(name, "advice"))) {
             tables++;
             continue;
         }
@@ -366,12 +377,14 @@ static int check_schema(Db *db, const char *path, EdError *err)
     db_finalize(st);
     if (rc != DB_DONE)
         return db_fail(db, err, path, "reading the schema");
-    if (tables != 4)
-        return ed_fail(err, path, 0, "unexpected schema: expected the tables runs, timing, events and judgements");
+    if (tables != 5)
+        return ed_fail(err, path, 0,
+                       "unexpected schema: expected the tables runs, timing, events, judgements and advice");
     if (check_columns(db, path, "runs", schema_run_columns, err) < 0
         || check_columns(db, path, "timing", schema_timing_columns, err) < 0
         || check_columns(db, path, "events", schema_event_columns, err) < 0
-        || check_columns(db, path, "judgements", schema_judgement_columns, err) < 0)
+        || check_columns(db, path, "judgements", schema_judgement_columns, err) < 0
+        || check_columns(db, path, "advice", schema_advice_columns, err) < 0)
         return -1;
     return 0;
 }

@@ -14,7 +14,7 @@
 
 #include <sqlite3.h>
 
-#define SCHEMA_VERSION 4 /* the version this program writes */
+#define SCHEMA_VERSION 5 /* the version this program writes */
 
 /* Bring db up to SCHEMA_VERSION.  Takes a write lock (BEGIN IMMEDIATE) and
  * re-reads user_version inside it, so two processes opening the same new store
@@ -44,5 +44,6 @@ extern const char *const schema_run_columns[];
 extern const char *const schema_timing_columns[];
 extern const char *const schema_event_columns[];
 extern const char *const schema_judgement_columns[]; /* v4: a run's past judgements (scores rescore) */
+extern const char *const schema_advice_columns[];    /* v5: what the cab's advisory showed (store.h) */
 
 #endif

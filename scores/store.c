@@ -65,6 +65,7 @@ static int prepare_writes(Store *st, EdError *err)
     if (prepare_insert(st, "runs", schema_run_columns, "INSERT", &st->ins_run) < 0
         || prepare_insert(st, "timing", schema_timing_columns, "INSERT", &st->ins_timing) < 0
         || prepare_insert(st, "events", schema_event_columns, "INSERT", &st->ins_event) < 0
+        || prepare_insert(st, "advice", schema_advice_columns, "INSERT", &st->ins_advice) < 0
         || db_prepare(st->db, "UPDATE runs SET checksum=?1 WHERE id=?2", &st->set_checksum) != 0)
         return store_db_fail(st, err, "preparing the store's statements");
     return 0;
@@ -289,7 +290,7 @@ void store_close(Store *st)
 {
     if (!st)
         return;
-    DbStmt *const owned[] = {st->ins_run, st->ins_timing, st->ins_event, st->set_checksum};
+    DbStmt *const owned[] = {st->ins_run, st->ins_timing, st->ins_event, st->ins_advice, st->set_checksum};
     for (size_t i = 0; i < sizeof owned / sizeof owned[0]; i++)
         db_finalize(owned[i]);
     db_close(st->db);
@@ -460,6 +461,16 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         bind_num(s, 8, e->value2);
         if (store_step_done(s) < 0) {
             store_db_fail(st, err, "recording the run's events");
+            goto fail;
+        }
+    }
+    if (r->advice && r->advice_len) {
+        DbStmt *s = st->ins_advice;
+        db_bind_text(s, 1, r->id);
+        db_bind_text(s, 2, STORE_ADVICE_FORMAT);
+        db_bind_blob(s, 3, r->advice, r->advice_len);
+        if (store_step_done(s) < 0) {
+            store_db_fail(st, err, "recording what the run's advisory showed");
             goto fail;
         }
     }
@@ -967,6 +978,25 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
         e->time_s = store_col_num(s, 3);
         e->value = store_col_num(s, 4);
         e->value2 = store_col_num(s, 5);
+    }
+    db_finalize(s);
+    if (rc != DB_DONE)
+        goto dbfail;
+    /* what the cab's advisory showed (v5), when the run has it */
+    if (db_prepare(st->db, "SELECT format, shown FROM advice WHERE run_id=?1", &s) != 0)
+        goto dbfail;
+    db_bind_text(s, 1, r->id);
+    if ((rc = db_step(s)) == DB_ROW) {
+        const char *fmt = (const char *)db_column_text(s, 0);
+        int bytes = db_column_bytes(s, 1);
+        const void *blob = db_column_blob(s, 1);
+        if (fmt && !strcmp(fmt, STORE_ADVICE_FORMAT) && blob && bytes > 0 && bytes % STORE_ADVICE_REC == 0) {
+            if (!(r->advice = malloc((size_t)bytes)))
+                goto oom;
+            memcpy(r->advice, blob, (size_t)bytes);
+            r->advice_len = (size_t)bytes;
+        }
+        rc = db_step(s);
     }
     db_finalize(s);
     if (rc != DB_DONE)

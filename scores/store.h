@@ -94,7 +94,34 @@ typedef struct RunRecord {
     RunTiming *timing;  int ntiming;
     RunEvent  *events;  int nevents;
     unsigned char *trace; size_t trace_len; /* STORE_TRACE_FORMAT records */
+    unsigned char *advice; size_t advice_len; /* STORE_ADVICE_FORMAT records: what the cab's
+                                                 advisory showed (v5); NULL when none */
 } RunRecord;
+
+/* ---- what the cab's live advisory showed (v5) ----
+ * The cab records its advisory (the band's middle and the control it asks) each time the train
+ * enters a distance step or the advice changes: one 9-byte little-endian record, u32 metres,
+ * u16 the band's middle in 0.01 km/h (0xffff: no advice), i16 the control × 100, u8 its kind
+ * (ui/cab.h's CabAdviceKind: 0 none, 1 the plan's or re-plan's, 2 brake to the stop, 3 hold,
+ * 4 depart).  After a re-plan that is the re-plan's, not the plan the run is judged by; coach
+ * judges adherence against it (docs/coach.md).  ~20 KB for 200 km at dx 0.1 km. */
+#define STORE_ADVICE_FORMAT "mtnk9"
+#define STORE_ADVICE_REC    9
+typedef struct RunAdvice {
+    unsigned char *buf;
+    size_t len, cap;
+    int    failed;            /* out of memory: dropped (the run is recorded without it) */
+    double last_km;           /* the last record's, to record one a distance step */
+    int    last_kind;
+    double last_notch;
+} RunAdvice;
+/* Append what the advisory shows at km (target NAN: none); one record a dx_km step unless the
+ * kind or control changed.  Never fails the run (a buffer that cannot grow is dropped). */
+void store_advice_note(RunAdvice *a, double km, double dx_km, int kind, double target_kmh, double notch);
+void store_advice_free(RunAdvice *a);
+/* Decode record i.  Returns 0, or -1 out of range; *target_kmh NAN when no advice. */
+int  store_advice_get(const unsigned char *buf, size_t len, size_t i, double *km, double *target_kmh, double *notch,
+                      int *kind);
 
 /* ---- the compact trace ----
  * Per distance step one 12-byte little-endian record: u32 km·1000 (m), u32 time
@@ -110,6 +137,8 @@ typedef struct RunTrace {
     unsigned char *buf;
     size_t len, cap;
     int    failed;            /* out of memory: the trace is dropped, the run is not */
+    const RunAdvice *advice;  /* what the cab's advisory showed along the run (NULL none): copied
+                                 into the record (store_record_from_sim) */
 } RunTrace;
 
 /* A SimRowFn: append row to the RunTrace ctx (zero-initialise it first).

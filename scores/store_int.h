@@ -13,7 +13,7 @@
 struct Store {
     Db           *db;         /* SQLite or the server (db.h) */
     char          path[ED_ERR_FILE];
-    DbStmt       *ins_run, *ins_timing, *ins_event;
+    DbStmt       *ins_run, *ins_timing, *ins_event, *ins_advice;
     DbStmt       *set_checksum; /* UPDATE runs SET checksum=?1 WHERE id=?2 */
     int           scratch;    /* a scratch store of the process's own (pending.c's checks): its
                                * lock says nothing of the user's store's (store_lock_wait_ms) */

@@ -76,3 +76,55 @@ int store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km, 
     *notch = (int16_t)get_u16(p + 10) / 100.0;
     return 0;
 }
+
+/* ---- what the cab's advisory showed (STORE_ADVICE_FORMAT) ---- */
+
+void store_advice_note(RunAdvice *a, double km, double dx_km, int kind, double target_kmh, double notch)
+{
+    if (a->failed)
+        return;
+    if (a->len > 0 && kind == a->last_kind && fabs(notch - a->last_notch) < 0.005 &&
+        km < a->last_km + dx_km - 0.0005)
+        return; /* the same advice within the step recorded last */
+    if (a->len + STORE_ADVICE_REC > a->cap) {
+        size_t cap = a->cap ? a->cap * 2 : 1024 * STORE_ADVICE_REC;
+        unsigned char *b = cap <= STORE_TRACE_MAX ? realloc(a->buf, cap) : NULL;
+        if (!b) {
+            a->failed = 1;
+            return;
+        }
+        a->buf = b;
+        a->cap = cap;
+    }
+    unsigned char *p = a->buf + a->len;
+    put_u32(p, (uint32_t)lround(clampd(km * 1000.0, 0, 4e9)));
+    put_u16(p + 4, isfinite(target_kmh) ? (uint16_t)lround(clampd(target_kmh * 100.0, 0, 65534)) : 0xffff);
+    put_u16(p + 6, (uint16_t)(int16_t)lround(clampd(notch * 100.0, -32768, 32767)));
+    p[8] = (unsigned char)(kind < 0 ? 0 : kind > 255 ? 255 : kind);
+    a->len += STORE_ADVICE_REC;
+    a->last_km = km;
+    a->last_kind = kind;
+    a->last_notch = notch;
+}
+
+void store_advice_free(RunAdvice *a)
+{
+    if (!a)
+        return;
+    free(a->buf);
+    memset(a, 0, sizeof *a);
+}
+
+int store_advice_get(const unsigned char *buf, size_t len, size_t i, double *km, double *target_kmh, double *notch,
+                     int *kind)
+{
+    if (!buf || i >= len / STORE_ADVICE_REC)
+        return -1;
+    const unsigned char *p = buf + i * STORE_ADVICE_REC;
+    *km = get_u32(p) / 1000.0;
+    uint16_t t = get_u16(p + 4);
+    *target_kmh = t == 0xffff ? NAN : t / 100.0;
+    *notch = (int16_t)get_u16(p + 6) / 100.0;
+    *kind = p[8];
+    return 0;
+}

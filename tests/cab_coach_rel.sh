@@ -4,7 +4,8 @@
 # soon as a lower limit is met.  The results screen names the run's most costly habit in one
 # line ("most costly habit: never coasting, +14.4 l (-40 s)"); `coach` names the same habit
 # first with its litres, and the cab run's adherence to the advisory (in the band a quarter of
-# the distance, the coast cues all missed).
+# the distance, the coast cues all missed), judged against what the advisory showed (the run's
+# record keeps it, re-plans and all).
 TMUX_NAME=ecodrive-coach
 . tests/sh/tmux.sh
 DB=$TMP/s.db
@@ -50,4 +51,8 @@ jq -e '.habits[0].litres_per_run > 1' "$TMP/coach.json" >/dev/null || fail "neve
 [ "$(jq .cab_runs "$TMP/coach.json")" = 1 ] || fail "the cab run is not counted as one"
 jq -e '.adherence.in_band_share < 0.6 and .adherence.response.coast.missed == .adherence.response.coast.cues and .adherence.litres_off_band > 1' \
     "$TMP/coach.json" >/dev/null || fail "adherence: $(jq -c .adherence "$TMP/coach.json")"
+# judged against what the advisory showed (its re-plans), kept with the run (schema v5)
+jq -e '.cab_runs_shown == 1 and .per_run[0].adherence.against == "shown"' "$TMP/coach.json" >/dev/null \
+    || fail "adherence not against what the advisory showed: $(jq -c '[.cab_runs_shown, .per_run[0].adherence.against]' "$TMP/coach.json")"
+[ "$(sqlite3 "$DB" 'SELECT count(*) FROM advice')" = 1 ] || fail "the cab run's record keeps no advice row"
 echo "cab_coach: all passed"

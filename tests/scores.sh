@@ -83,7 +83,7 @@ expect_rc 1 "$E" scores import "$T/absent.db" --db "$DB"
 
 # --- export
 expect_rc 0 "$E" scores export --db "$DB"
-has '"schema_version":4'
+has '"schema_version":5'
 [ "$(grep -o '"id":"' "$T/out" | wc -l)" = 7 ] || fail "export: expected 7 runs"
 expect_rc 0 "$E" scores export --csv --db "$DB"
 [ "$(wc -l <"$T/out")" = 8 ] || fail "export --csv: expected header + 7 runs"

@@ -161,17 +161,17 @@ has "imported 2 runs from $T/laptop2-orig.db, 0 already present"
 has "imported 0 runs from $L1, 2 already present"
 expect_rc 2 "$E" scores import --db "$DB"
 
-# --- a real v3 store (main's 018ed1f) migrates to v4 keeping every run and checksum
+# --- a real v3 store (main's 018ed1f) migrates to v5 keeping every run and checksum
 cp tests/data/scores-v3/scores.db "$T/v3.db"
 sums_before=$(sqlite3 "$T/v3.db" "SELECT id || ' ' || checksum FROM runs ORDER BY id")
 expect_rc 0 "$E" scores check --db "$T/v3.db"
 has "ok: 5 runs, 15 timing points, 32 events"
-[ "$(sqlite3 "$T/v3.db" 'PRAGMA user_version')" = 4 ] || fail "v3 store not migrated to 4"
+[ "$(sqlite3 "$T/v3.db" 'PRAGMA user_version')" = 5 ] || fail "v3 store not migrated to 5"
 [ "$sums_before" = "$(sqlite3 "$T/v3.db" "SELECT id || ' ' || checksum FROM runs ORDER BY id")" ] \
     || fail "the migration changed checksums"
 # export: one JSON object, the v3 binary's keys and values but for schema_version
 expect_rc 0 "$E" scores export --db "$T/v3.db"
-jq -e '.schema_version == 4 and (.runs | length) == 5' "$T/out" >/dev/null || fail "export: not one JSON object of 5 runs"
+jq -e '.schema_version == 5 and (.runs | length) == 5' "$T/out" >/dev/null || fail "export: not one JSON object of 5 runs"
 jq -S 'del(.schema_version)' "$T/out" >"$T/new.json"
 jq -S 'del(.schema_version)' tests/data/scores-v3/export-v3.json >"$T/old.json"
 cmp -s "$T/new.json" "$T/old.json" || fail "export differs from the v3 binary's: $(diff "$T/old.json" "$T/new.json" | head -5)"

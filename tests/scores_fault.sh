@@ -129,7 +129,7 @@ if [ "$(id -u)" = 0 ] && mount -t tmpfs -o size=1m tmpfs "$F" 2>/dev/null; then
     cmp -s "$T/out" "$T/export.want" || fail "scores export on a full disk differs from the export beside it"
     # an older schema cannot be migrated there: said so
     out=$(XDG_DATA_HOME="$T/none" "$E" scores check --db "$F/v2.db" 2>&1 >/dev/null); rc=$?
-    [ "$rc" = 1 ] && echo "$out" | grep -q "^$F/v2.db: score store has schema version 2 and must be migrated to 4 to be read, which needs writing it: it is open read-only (for writing: " \
+    [ "$rc" = 1 ] && echo "$out" | grep -q "^$F/v2.db: score store has schema version 2 and must be migrated to 5 to be read, which needs writing it: it is open read-only (for writing: " \
         || fail "a v2 store on a full disk: exit $rc: $out"
     # a run pending for it cannot be recorded now: read without it, and said so
     # (made by a run on that disk: a pending file edited by hand fails its checksum, issue 28)

@@ -19,6 +19,7 @@
 #include "scratch.h"
 
 #include "../scores/db.h"
+#include "../scores/desk.h"
 #include "../scores/import_check.h"
 #include "../scores/schema.h"
 #include "../scores/score.h"
@@ -997,6 +998,83 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     }
 }
 
+/* What a cab's advisory showed (schema v5, issue 29) goes with its run: stored and read back,
+ * in its checksum (a changed byte of it is a changed run), in a pending file, through import,
+ * and gone with the run; a run without it hashes as before v5 (no advice row). */
+static void test_advice_goes_with_its_run(void **state)
+{
+    (void)state;
+    RunRecord r, plain;
+    make_run(&r, "ana", "00000000000000aa", 80, 31, RUN_FINISHED, 3, 2);
+    make_run(&plain, "bea", "00000000000000aa", 70, 32, RUN_FINISHED, 3, 2);
+    RunAdvice a = {0};
+    for (int i = 0; i < 40; i++)
+        store_advice_note(&a, 0.05 * i, 0.1, i < 30 ? 1 : 2, i < 30 ? 80.0 + i : NAN, i < 20 ? 6 : -1.5);
+    double km, t, n;
+    int kind;
+    /* one a 100 m step, and one where the advice changes: 20 + 1 (at 1.0 km) … */
+    assert_int_equal(store_advice_get(a.buf, a.len, 0, &km, &t, &n, &kind), 0);
+    assert_true(km == 0 && t == 80 && n == 6 && kind == 1);
+    size_t nrec = a.len / STORE_ADVICE_REC;
+    assert_true(nrec >= 20 && nrec <= 23);
+    assert_int_equal(store_advice_get(a.buf, a.len, nrec - 1, &km, &t, &n, &kind), 0);
+    assert_true(isnan(t) && n == -1.5 && kind == 2);
+    r.advice = malloc(a.len);
+    memcpy(r.advice, a.buf, a.len);
+    r.advice_len = a.len;
+    char path[512];
+    EdError err;
+    Store *st = open_fresh_at("advice.db", path);
+    assert_int_equal(store_add_run(st, &r, &err), 0);
+    assert_int_equal(store_add_run(st, &plain, &err), 0);
+    RunRecord back;
+    assert_int_equal(store_get_run(st, r.id, &back, &err), 1);
+    assert_true(back.advice_len == a.len && memcmp(back.advice, a.buf, a.len) == 0);
+    store_record_free(&back);
+    assert_int_equal(store_get_run(st, plain.id, &back, &err), 1);
+    assert_true(back.advice == NULL && back.advice_len == 0);
+    store_record_free(&back);
+    assert_int_equal(store_check(st, &err), 0);
+    /* the pending file keeps it */
+    char *json = store_record_json(&r, path);
+    assert_non_null(json);
+    assert_non_null(strstr(json, "\"advice_format\":\"" STORE_ADVICE_FORMAT "\""));
+    char db[512];
+    assert_int_equal(store_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
+    assert_true(back.advice_len == a.len && memcmp(back.advice, a.buf, a.len) == 0);
+    store_record_free(&back);
+    free(json);
+    /* import carries it, the same content */
+    Store *other = open_fresh("advice-other.db");
+    long added, skipped;
+    store_close(st);
+    assert_int_equal(store_import(other, path, &added, &skipped, &err), 0);
+    assert_int_equal(added, 2);
+    assert_int_equal(store_get_run(other, r.id, &back, &err), 1);
+    assert_true(back.advice_len == a.len && memcmp(back.advice, a.buf, a.len) == 0);
+    store_record_free(&back);
+    store_close(other);
+    /* a changed byte of it is a changed run */
+    assert_int_equal(store_open(&st, path, &err), 0);
+    assert_int_equal(sqlite3_exec(store_db(st), "UPDATE advice SET shown = zeroblob(length(shown))", NULL, NULL, NULL),
+                     SQLITE_OK);
+    assert_int_equal(store_check(st, &err), 1);
+    assert_non_null(strstr(err.msg, r.id));
+    /* deleted with its run */
+    DeleteResult del;
+    assert_int_equal(store_delete_run(st, r.id, 0, &del, &err), 1);
+    store_record_free(&del.run);
+    sqlite3_stmt *q;
+    assert_int_equal(sqlite3_prepare_v2(store_db(st), "SELECT count(*) FROM advice", -1, &q, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    assert_int_equal(sqlite3_column_int(q, 0), 0);
+    sqlite3_finalize(q);
+    store_close(st);
+    store_advice_free(&a);
+    store_record_free(&r);
+    store_record_free(&plain);
+}
+
 /* A pending file holds the run exactly: stored from it or directly, same content. */
 static void test_pending_json_round_trips_exactly(void **state)
 {
@@ -1236,7 +1314,7 @@ static void test_read_only_open_never_creates_nor_writes(void **state)
     sqlite3_exec(store_db(st), "PRAGMA user_version = 3", NULL, NULL, NULL);
     store_close(st);
     assert_int_equal(store_open_readonly(&st, path, &err), -2);
-    assert_non_null(strstr(err.msg, "schema version 3 and must be migrated to 4"));
+    assert_non_null(strstr(err.msg, "schema version 3 and must be migrated to 5"));
 }
 
 /* ---- crash safety and concurrency ---- */
@@ -1695,6 +1773,7 @@ int main(void)
         cmocka_unit_test(test_disk_full_while_recording_keeps_the_run_pending),
         cmocka_unit_test(test_read_only_or_missing_store_keeps_the_run_pending),
         cmocka_unit_test(test_pending_json_round_trips_exactly),
+        cmocka_unit_test(test_advice_goes_with_its_run),
         cmocka_unit_test(test_forged_pending_run_is_refused_once),
         cmocka_unit_test(test_stopped_lock_holder_does_not_stall_writers),
         cmocka_unit_test(test_older_schema_is_migrated_keeping_every_run),

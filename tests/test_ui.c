@@ -10,6 +10,7 @@
 
 #include "../src/fnv.h"
 #include "../ui/plot.h"
+#include "../scores/coach_store.h"
 #include "../scores/store.h"
 #include "../src/report.h"
 #include "../ui/runplot.h"
@@ -989,6 +990,77 @@ static void test_advisory_brakes_to_the_platform_then_holds_and_departs(void **s
     assert_true(c->adv.notch >= 1);
 }
 
+/* Issue 29: the run's record keeps what the live advisory showed.  Driven headless as the screen
+ * loop drives it (frames: the clock, a re-plan when due, the advice shown), always at full power
+ * but for the brakes the advisory asks (so it stops at every platform), never coasting: the
+ * advisory re-plans, and the record's advice is the re-plans' band, not the plan's (the band's
+ * middle more than 10 km/h from the plan's speed at the same km on some of it); coach judges the
+ * run's adherence against it (against: shown), and the band it showed holds the driver more of
+ * the way than the plan's does (measured: 12 re-plans, 49 of 220 records off the plan's speed,
+ * in the band shown 69 % of the way against the plan's 18 %, leaving it cost 7.4 l against 13.8). */
+static void test_record_keeps_what_the_advisory_showed(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    c->comp_idx = 2; /* 4x */
+    for (int i = 0; i < 20000 && !cab_over(c); i++) {
+        drive_on(c, 0.25);
+        if (cab_replan_due(c))
+            cab_replan(c);
+        cab_advise(c);
+        cab_note_shown(c);
+        const CabAdvice *a = &c->adv;
+        cab_set_notch(c, a->kind == CAB_ADV_HOLD ? 0 : a->notch < 0 || a->kind == CAB_ADV_STOP ? a->notch : 6);
+    }
+    assert_true(cab_over(c));
+    assert_true(c->replans > 0);
+    size_t n = c->shown.len / STORE_ADVICE_REC;
+    assert_true(n > 150 && !c->shown.failed); /* a record a 100 m step at least */
+    int off_plan = 0;
+    for (size_t i = 0, k = 0; i < n; i++) {
+        double km, target, notch;
+        int kind;
+        assert_int_equal(store_advice_get(c->shown.buf, c->shown.len, i, &km, &target, &notch, &kind), 0);
+        if (kind != CAB_ADV_PLAN)
+            continue;
+        while (k + 1 < (size_t)c->plan.npts && c->plan.pts[k + 1].km <= km)
+            k++;
+        off_plan += fabs(target - c->plan.pts[k].speed_kmh) > 10.0;
+    }
+    if (!(off_plan > 10))
+        fail_msg("%d re-plans, but the advice recorded is the plan's but for %d records of %zu", c->replans, off_plan, n);
+    cab_record(c);
+    assert_int_equal((int)strlen(c->store_id), 32);
+    Store *st;
+    EdError err;
+    assert_int_equal(store_open(&st, c->db_path, &err), 0);
+    RunRecord r;
+    assert_int_equal(store_get_run(st, c->store_id, &r, &err), 1);
+    assert_true(r.advice_len == c->shown.len && memcmp(r.advice, c->shown.buf, r.advice_len) == 0);
+    store_record_free(&r);
+    CoachQuery q = {"tester", NULL, NULL, 1};
+    CoachReport cr;
+    assert_int_equal(coach_store_driver(st, &q, &cr, &err), 0);
+    assert_int_equal(cr.ncoached, 1);
+    assert_int_equal(cr.cab_runs_shown, 1);
+    assert_true(cr.runs[0].adh_shown);
+    Adherence shown = cr.runs[0].adh, plan;
+    /* the same run against the plan */
+    Sim sim;
+    assert_int_equal(sim_init(&sim, &f->rs.line, &f->rs.stock, &f->rs.opt, &err), 0);
+    DrivePt *pts = NULL, *pp = NULL;
+    int np = debrief_from_rows(c->rows, c->nrows, &pts), npp = debrief_from_plan(&c->plan, &pp);
+    assert_int_equal(coach_adherence(&sim, pts, np, pp, npp, &plan), 0);
+    if (!(shown.in_band_share > plan.in_band_share + 0.05))
+        fail_msg("in the band it showed %.2f of the way, in the plan's %.2f", shown.in_band_share, plan.in_band_share);
+    sim_free(&sim);
+    free(pts);
+    free(pp);
+    coach_report_free(&cr);
+    store_close(st);
+}
+
 /* Issue 26, finding 5: a re-plan on the move that disagrees with the last prediction for its stop
  * by more than the re-plan lag is refused and said so; the same answer a second time is taken. */
 static void test_outlier_replan_is_refused_then_confirmed(void **state)
@@ -1204,6 +1276,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_pacing_at_rest_runs_the_clock_at_8x, fix_setup, fix_teardown),
         cmocka_unit_test(test_delay_words_and_signs_one_rule),
         cmocka_unit_test_setup_teardown(test_outlier_replan_is_refused_then_confirmed, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_record_keeps_what_the_advisory_showed, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_advisory_brakes_to_the_platform_then_holds_and_departs, fix_setup,
                                         fix_teardown),
         cmocka_unit_test_setup_teardown(test_pacing_under_power_keeps_real_time_times_compression, fix_setup,

@@ -115,6 +115,7 @@ void cab_free(Cab *c)
     optimize_report_free(&c->live);
     optimize_replanner_free(c->replanner);
     c->replanner = NULL;
+    store_advice_free(&c->shown);
     if (c->probe_ok)
         sim_free(&c->probe);
     c->probe_ok = 0;
@@ -980,6 +981,7 @@ static int record_in_store(Cab *c, EdError *err)
     memset(&tr, 0, sizeof tr);
     for (int i = 0; i < c->nrows; i++)
         store_trace_row(&tr, &c->sim, &c->rows[i]);
+    tr.advice = &c->shown; /* what the advisory showed: the record keeps it */
     RunStatus status = c->aborted ? RUN_ABORTED : store_status_from_sim(&c->sim);
     RunRecord r;
     ScoreSaved saved;

@@ -117,6 +117,8 @@ typedef struct Cab {
     double     rest_replan_x_m; /* where the train last was re-planned at rest (NAN: not yet) */
     /* the advisory near stops (cab_advise): the brake to the platform, hold, depart */
     CabAdvice  adv;
+    RunAdvice  shown;           /* what the advisory showed along the run (cab_note_shown), recorded
+                                   with it (store.h STORE_ADVICE_FORMAT; coach's adherence) */
     Sim        probe;           /* scratch engine: a brake position held to rest (sim_copy of sim) */
     int        probe_ok;
     int        stop_engaged;    /* the stop the advisory brakes for (latched), -1 none */
@@ -205,6 +207,10 @@ int  cab_replan(Cab *c);
  * departure; then the (re-)plan's control to leave; elsewhere the plan's control, rounded to one
  * the keys can set.  Called once a frame before drawing (ui_tick). */
 void cab_advise(Cab *c);
+/* Record what the advisory shows now (c->adv: its kind, control and band's middle) at the
+ * train's km, one record a distance step or when it changes (store_advice_note); the run's
+ * record keeps it.  Called where the advisory is shown (after cab_advise). */
+void cab_note_shown(Cab *c);
 /* The rest point (m past the stop's km, INFINITY when the train would run on past it) of brake
  * position p held from now; *alarm 1 when a step of it passes the harsh-braking alarm. */
 double cab_rest_with(Cab *c, double p, double stop_m, int *alarm);

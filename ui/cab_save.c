@@ -125,6 +125,9 @@ int cab_save(Cab *c, EdError *err)
 #undef PUT
     ok = ok && (c->nrows == 0 || fwrite(c->rows, sizeof *c->rows, (size_t)c->nrows, m) == (size_t)c->nrows);
     ok = ok && (c->nlog == 0 || fwrite(c->log, sizeof *c->log, (size_t)c->nlog, m) == (size_t)c->nlog);
+    /* what the advisory showed so far (a save without it, by an older ecodrive, resumes without) */
+    uint64_t shown = c->shown.failed ? 0 : c->shown.len;
+    ok = ok && fwrite(&shown, sizeof shown, 1, m) == 1 && (shown == 0 || fwrite(c->shown.buf, 1, shown, m) == shown);
     ok = fclose(m) == 0 && ok;
     if (!ok) {
         free(mem);
@@ -391,6 +394,17 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         ok = 0;
         snprintf(why, sizeof why, "the rows or the log are cut short");
     }
+    uint64_t shown = 0;
+    unsigned char *shown_buf = NULL;
+    if (ok && fread(&shown, sizeof shown, 1, fp) == 1) {
+        if (shown % STORE_ADVICE_REC != 0 || shown > STORE_TRACE_MAX) {
+            ok = 0;
+            snprintf(why, sizeof why, "what the advisory showed is out of range");
+        } else if (shown > 0 && (!(shown_buf = malloc((size_t)shown)) || fread(shown_buf, 1, (size_t)shown, fp) != shown)) {
+            ok = 0;
+            snprintf(why, sizeof why, "what the advisory showed is cut short");
+        }
+    }
     for (int i = 0; ok && i < cs->nrows; i++) {
         char bad[200];
         if (sim_row_check(&c->sim, &c->rows[i], bad, sizeof bad) < 0) {
@@ -416,11 +430,24 @@ int cab_resume(Cab *c, const char *path, EdError *err)
 #define SET(f) c->f = cs->f;
         CAB_SAVED(SET)
 #undef SET
+        store_advice_free(&c->shown);
+        if (shown_buf) {
+            c->shown.buf = shown_buf;
+            c->shown.len = c->shown.cap = (size_t)shown;
+            shown_buf = NULL;
+            double km, t, n;
+            int kind;
+            store_advice_get(c->shown.buf, c->shown.len, c->shown.len / STORE_ADVICE_REC - 1, &km, &t, &n, &kind);
+            c->shown.last_km = km;
+            c->shown.last_kind = kind;
+            c->shown.last_notch = n;
+        }
         for (int i = 0; i < c->nlog; i++)
             c->log[i].text[CAB_MSG - 1] = 0;
         c->pv_ok = 0;
     }
     free(cs);
+    free(shown_buf);
     if (!ok)
         return ed_fail(err, path, lineno + 1, "%s", why);
     snprintf(c->resume_path, sizeof c->resume_path, "%.500s", path);

@@ -160,6 +160,7 @@ static void print_json(const char *driver, const CoachReport *r)
     ed_json_num(o, "explained_l_per_run", r->explained_l_per_run, 0);
     ed_json_num(o, "together_l_per_run", r->together_l_per_run, 0);
     cJSON_AddNumberToObject(o, "cab_runs", r->cab_runs);
+    cJSON_AddNumberToObject(o, "cab_runs_shown", r->cab_runs_shown);
     cJSON_AddItemToObject(o, "adherence", r->cab_runs ? json_adherence(&r->adh) : cJSON_CreateNull());
     cJSON *pr = cJSON_AddArrayToObject(o, "per_run");
     for (int i = 0; i < r->nruns && pr; i++) {
@@ -187,7 +188,10 @@ static void print_json(const char *driver, const CoachReport *r)
         ed_json_num(x, "interaction_l", c->interaction_l, 0);
         ed_json_num(x, "replay_fuel_l", c->replay_fuel_l, 0);
         cJSON_AddItemToObject(x, "measured", json_run_habits(&c->h));
-        cJSON_AddItemToObject(x, "adherence", cr->cab ? json_adherence(&cr->adh) : cJSON_CreateNull());
+        cJSON *ad = cr->cab ? json_adherence(&cr->adh) : cJSON_CreateNull();
+        if (cr->cab && ad)
+            cJSON_AddStringToObject(ad, "against", cr->adh_shown ? "shown" : "plan");
+        cJSON_AddItemToObject(x, "adherence", ad);
         cJSON *rh = cJSON_AddArrayToObject(x, "habits");
         for (int k = 0; k < HABIT_COUNT && rh; k++) {
             const HabitPrice *p = &c->price[k];
@@ -261,6 +265,8 @@ static void print_text(const char *driver, const CoachReport *r)
         printf("\nadvisory       %d cab run%s: %.0f %% of the distance in the band; response to coast %s, brake %s, "
                "power %s; leaving the band cost %+.2f l a run\n",
                r->cab_runs, r->cab_runs == 1 ? "" : "s", 100.0 * a->in_band_share, rc, rb, rp, a->litres_off_band);
+        printf("               against what the advisory showed in %d of them (the plan in the others)\n",
+               r->cab_runs_shown);
     }
     if (r->habits[0].runs && r->habits[0].litres_per_run > 0.005)
         printf("\nchange first   %s: %+.2f l a run (%+.0f s)\n", coach_habit_words(r->habits[0].kind),
