@@ -170,28 +170,12 @@ static int cmp_habit(const void *a, const void *b)
     return (int)x->kind - (int)y->kind;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* Median of v[n] (reordered) and the spread over √n. */
 static double median_spread(double *v, int n, double *se)
 {
-    *se = NAN;
-    if (n <= 0)
-        return NAN;
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    double m = 0, s2 = 0;
-    for (int i = 0; i < n; i++)
-        m += v[i];
-    m /= n;
-    for (int i = 0; i < n; i++)
-        s2 += (v[i] - m) * (v[i] - m);
-    if (n > 1)
-        *se = sqrt(s2 / (n - 1)) / sqrt((double)n);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    double sd, med = habits_median_sd(v, n, &sd);
+    *se = isfinite(sd) ? sd / sqrt((double)n) : NAN;
+    return med;
 }
 
 /* The driver over the coached runs: habits ranked, trends, the driver model. */

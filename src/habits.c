@@ -18,21 +18,29 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-/* Median of v[lo … n−1] (sorted), its standard error (1.2533 σ/√n), into *med, *se. */
-static void median_se(const double *v, int n, double *med, double *se)
+double habits_median_sd(double *v, int n, double *sd)
 {
-    if (n <= 0) {
-        *med = *se = NAN;
-        return;
-    }
-    *med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    *sd = NAN;
+    if (n <= 0)
+        return NAN;
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
     double m = 0, s2 = 0;
     for (int i = 0; i < n; i++)
         m += v[i];
     m /= n;
     for (int i = 0; i < n; i++)
         s2 += (v[i] - m) * (v[i] - m);
-    *se = n > 1 ? 1.2533 * sqrt(s2 / (n - 1)) / sqrt((double)n) : NAN;
+    if (n > 1)
+        *sd = sqrt(s2 / (n - 1));
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* Median of v[n] (sorted here) and its standard error (a median's 1.2533 σ/√n) into *med, *se. */
+static void median_se(double *v, int n, double *med, double *se)
+{
+    double sd;
+    *med = habits_median_sd(v, n, &sd);
+    *se = isfinite(sd) ? 1.2533 * sd / sqrt((double)n) : NAN;
 }
 
 static int is_coast(double notch) { return fabs(notch) < NOTCH_EPS; }

@@ -82,6 +82,10 @@ int habits_fit_driver(Sim *sim, const RunHabits *h, const DrivePt *drv, int nd, 
 struct Mlog;
 int habits_points_from_log(const struct Mlog *lg, DrivePt **out);
 
+/* The median of v[n] (sorted here), and the values' standard deviation (over n − 1; NAN when
+ * n < 2) into *sd; NAN for both when n is 0. */
+double habits_median_sd(double *v, int n, double *sd);
+
 /* The speed RMSE (km/h) of a simulated drive sim_pts[ns] against drv[nd], by distance, over
  * the points of drv that move; NAN when none. */
 double habits_rmse_kmh(const DrivePt *drv, int nd, const DrivePt *sim_pts, int ns);
