@@ -8,8 +8,8 @@
 void cab_note_shown(Cab *c)
 {
     const CabAdvice *a = &c->adv;
-    if (c->phase != CAB_DRIVING)
-        return;
+    if (c->phase != CAB_DRIVING || (a->kind == CAB_ADV_NONE && c->shown.len == 0))
+        return; /* a run without an advisory (no ghost) keeps no record of one */
     /* the band is the middle ± CAB_BAND_KMH (its lower edge held at 0): the middle from its top */
     double target = a->kind == CAB_ADV_NONE ? NAN : fmax(0, a->hi_kmh - CAB_BAND_KMH);
     store_advice_note(&c->shown, cab_km(c), c->sim.m.opt.dx_km, (int)a->kind, target, a->notch);
