@@ -141,10 +141,10 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
               RunCoach *out, char *why, size_t whyn);
 
 /* ---- advice adherence (cab runs) ----
- * The cab's advisory shows a target band of ± COACH_BAND_KMH around the plan's speed at the
- * driver's km (ui/cab.h's CAB_BAND_KMH is this), and cues where the plan changes: coast (its
- * traction gives way to coasting), brake (its first brake position while moving), power (coasting
- * gives way to traction while moving).  From the drive and the plan it was shown:
+ * The cab's advisory shows a target band of ± COACH_BAND_KMH around the (re-)plan's speed at the
+ * driver's km (ui/cab.h's CAB_BAND_KMH is this), and cues where the control it asks changes: coast
+ * (traction gives way to coasting), brake (its first brake position while moving), power (coasting
+ * gives way to traction while moving).  From the drive and the advice it was shown:
  *   in_band_share  share of the distance moving within the band (steps from or to rest aside);
  *   response_s     per cue kind, the mean time from the driver passing the cue's km to the
  *                  driver's own change of that kind (the first within COACH_CUE_BEFORE_KM
@@ -153,8 +153,9 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
  *   litres_off_band the replay with every stretch out of the band (at least COACH_OFF_MIN_KM)
  *                  given the plan's control, less the replay of the run: what leaving the band
  *                  cost.
- * The band is the plan's; a re-plan the cab made after the driver left it (the live advisory)
- * is not in the stored run, so a cue after a re-plan is read from the plan. */
+ * `plan` is what the advisory showed: a cab run's record keeps it (the band's middle as the speed,
+ * the control asked as the notch, re-plans and all: scores/store.h STORE_ADVICE_FORMAT, read by
+ * coach_store.c); for a run recorded without it, the plan the run was judged by. */
 #define COACH_BAND_KMH      5.0
 #define COACH_CUE_BEFORE_KM 0.5
 #define COACH_CUE_AFTER_KM  2.0
@@ -167,7 +168,7 @@ typedef struct Adherence {
     double litres_off_band, seconds_off_band; /* NAN when the replay did not finish */
     double off_band_km;
 } Adherence;
-/* Adherence of the drive drv[nd] to the plan plan[np] on sim (reset and run here).  0, or -1
+/* Adherence of the drive drv[nd] to the advice plan[np] on sim (reset and run here).  0, or -1
  * (a drive or plan of fewer than 2 points, out of memory). */
 int coach_adherence(Sim *sim, const DrivePt *drv, int nd, const DrivePt *plan, int np, Adherence *out);
 
