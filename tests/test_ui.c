@@ -1061,6 +1061,38 @@ static void test_record_keeps_what_the_advisory_showed(void **state)
     store_close(st);
 }
 
+/* A saved run keeps what its advisory showed so far: resumed, the record goes on from it. */
+static void test_saved_run_keeps_what_the_advisory_showed(void **state)
+{
+    Fix *f = *state;
+    Cab *c = &f->cab;
+    char *argv[] = {"drive", "--line", "demo", NULL};
+    c->argc = 3;
+    c->argv = argv;
+    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    c->comp_idx = 3;
+    for (int i = 0; i < 200 && cab_km(c) < 3.0; i++) {
+        drive_on(c, 0.25);
+        cab_advise(c);
+        cab_note_shown(c);
+        cab_set_notch(c, 6);
+    }
+    assert_true(c->shown.len >= 20 * STORE_ADVICE_REC);
+    EdError err;
+    assert_int_equal(cab_save(c, &err), 0);
+    Cab c2;
+    assert_int_equal(cab_init(&c2, &f->rs, &err), 0);
+    assert_int_equal(cab_resume(&c2, c->save_path, &err), 0);
+    assert_true(c2.shown.len == c->shown.len && memcmp(c2.shown.buf, c->shown.buf, c->shown.len) == 0);
+    size_t before = c2.shown.len;
+    c2.adv = c->adv;
+    c2.adv.notch += 1; /* another advice at the same km: one more record */
+    cab_note_shown(&c2);
+    assert_int_equal(c2.shown.len, before + STORE_ADVICE_REC);
+    cab_free(&c2);
+    unlink(c->save_path);
+}
+
 /* Issue 26, finding 5: a re-plan on the move that disagrees with the last prediction for its stop
  * by more than the re-plan lag is refused and said so; the same answer a second time is taken. */
 static void test_outlier_replan_is_refused_then_confirmed(void **state)
@@ -1277,6 +1309,7 @@ int main(void)
         cmocka_unit_test(test_delay_words_and_signs_one_rule),
         cmocka_unit_test_setup_teardown(test_outlier_replan_is_refused_then_confirmed, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_record_keeps_what_the_advisory_showed, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_saved_run_keeps_what_the_advisory_showed, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_advisory_brakes_to_the_platform_then_holds_and_departs, fix_setup,
                                         fix_teardown),
         cmocka_unit_test_setup_teardown(test_pacing_under_power_keeps_real_time_times_compression, fix_setup,
