@@ -209,9 +209,9 @@ static int powers_again(const DrivePt *d, int n, double a, double b)
 /* The zones of habit k over the sections (into z, at most 2 a section) for the drive drv[nd];
  * *nsections the sections that have it.  Returns the count of zones.
  *
- * Where the driver, after the section's first coast, powers again before the plan's coast
- * point (or, where the plan does not coast, before braking), that first coast is the top of a
- * saw-tooth cruise, not a coast toward the stop: that stretch is power_again's (the plan's
+ * Where the driver's first coast in a section comes before the plan's (or where the plan does
+ * not coast) and the driver powers again after it in the section, that first coast is the top
+ * of a saw-tooth cruise, not a coast toward the stop: that stretch is power_again's (the plan's
  * control from the driver's coast point to the plan's, then coasting where the plan coasts),
  * not coast_early's.  Priced apart, the two were one behaviour split at the plan's coast point:
  * a slow cruise keeps the plan's coasts out of the power-again replay (a coast is not made far
@@ -232,7 +232,7 @@ static int habit_zones(HabitKind k, const DebriefSection *sec, int nsec, const D
             early_to = pc;
         else if (isfinite(dc) && !isfinite(pc))
             early_to = isfinite(db) && db > dc ? db : s->km_to;
-        int sawtooth = isfinite(early_to) && powers_again(drv, nd, dc, early_to);
+        int sawtooth = isfinite(early_to) && powers_again(drv, nd, dc, s->km_to);
         int n0 = nz;
         switch (k) {
         case HABIT_COAST_LATE:

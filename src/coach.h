@@ -12,7 +12,7 @@
  *                  driver's, the plan's control;
  *   coast_early    the driver coasts earlier (or where the plan does not): the plan's control
  *                  from the driver's coast point to the plan's (or to the driver's braking) —
- *                  unless the driver powers again in that stretch (then it is power_again's);
+ *                  unless the driver powers again after it in the section (power_again's);
  *   no_coast       the plan coasts in a section and the driver never does: the plan's control
  *                  from its coast point to the driver's braking (or the section's end);
  *   brake_late     the driver starts braking later than the plan: in those sections, braking
@@ -26,7 +26,7 @@
  *                  at a speed well under the plan's is not the plan's acceleration; not where
  *                  another habit gives the plan's control: a km is replaced by one habit);
  *   power_again    after coasting, powering again (a saw-tooth cruise): where the driver
- *                  powers again before the plan's coast point, the plan's control from the
+ *                  coasts before the plan and powers again after it, the plan's control from the
  *                  driver's first coast to the plan's coast point; from there (or from the
  *                  later of the two coast points) to the section's end, coasting where the
  *                  plan coasts;

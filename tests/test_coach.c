@@ -211,7 +211,7 @@ static RunCoach coach_of(World *w, const Pts *b)
  * on the long lines, 400–530 s late, summed to 80–83 % when its saw-tooth cruise was priced as
  * two habits split at the plan's coast point (coasting early, then powering again: the slow
  * cruise kept the plan's coasts out of the power-again replay, +3.5 to +5.7 l of interaction);
- * priced as one (power_again) with full power not pricing the same km again: 94–95 %. */
+ * priced as one (power_again) with full power not pricing the same km again: 96 %. */
 static void gap_on(const char *line, double tol)
 {
     World w;
