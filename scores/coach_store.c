@@ -30,7 +30,37 @@ typedef struct CoachJob {
     DrivePt *pts;
     int      npts;
     double   fuel_l;
+    DrivePt *shown; /* what the cab's advisory showed (shown_points), NULL: judged against the plan */
+    int      nshown;
 } CoachJob;
+
+/* What a cab run's advisory showed (the record's advice, store.h), as points: the km, the band's
+ * middle as the speed and the control it asked as the notch (time 0, fuel NAN: not read), the
+ * records without advice left out.  *out malloc'd; returns the count (0 none), -1 out of memory. */
+static int shown_points(const RunRecord *r, DrivePt **out)
+{
+    *out = NULL;
+    size_t n = r->advice ? r->advice_len / STORE_ADVICE_REC : 0;
+    if (n == 0)
+        return 0;
+    DrivePt *p = malloc(sizeof *p * n);
+    if (!p)
+        return -1;
+    int m = 0;
+    for (size_t i = 0; i < n; i++) {
+        double km, target, notch;
+        int kind;
+        store_advice_get(r->advice, r->advice_len, i, &km, &target, &notch, &kind);
+        if (kind != 0 && isfinite(target))
+            p[m++] = (DrivePt){km, 0, target, notch, NAN};
+    }
+    if (m < 2) {
+        free(p);
+        return 0;
+    }
+    *out = p;
+    return m;
+}
 
 typedef struct CoachWork {
     CoachGroup *groups;
@@ -117,8 +147,11 @@ static void *coach_worker(void *arg)
         if (coach_run(&sims[job->group], job->pts, job->npts, job->fuel_l, g->plan, g->nplan, g->plan_fuel_l, &run->c,
                       run->why, sizeof run->why) == 0) {
             run->ok = 1;
+            /* against what the cab's advisory showed when the run kept it, else the plan */
+            run->adh_shown = job->shown != NULL;
             if (run->cab)
-                coach_adherence(&sims[job->group], job->pts, job->npts, g->plan, g->nplan, &run->adh);
+                coach_adherence(&sims[job->group], job->pts, job->npts, job->shown ? job->shown : g->plan,
+                                job->shown ? job->nshown : g->nplan, &run->adh);
         }
     }
     for (int i = 0; i < w->ngroups && have; i++)
@@ -137,28 +170,12 @@ static int cmp_habit(const void *a, const void *b)
     return (int)x->kind - (int)y->kind;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* Median of v[n] (reordered) and the spread over √n. */
 static double median_spread(double *v, int n, double *se)
 {
-    *se = NAN;
-    if (n <= 0)
-        return NAN;
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    double m = 0, s2 = 0;
-    for (int i = 0; i < n; i++)
-        m += v[i];
-    m /= n;
-    for (int i = 0; i < n; i++)
-        s2 += (v[i] - m) * (v[i] - m);
-    if (n > 1)
-        *se = sqrt(s2 / (n - 1)) / sqrt((double)n);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    double sd, med = habits_median_sd(v, n, &sd);
+    *se = isfinite(sd) ? sd / sqrt((double)n) : NAN;
+    return med;
 }
 
 /* The driver over the coached runs: habits ranked, trends, the driver model. */
@@ -171,12 +188,19 @@ static void coach_aggregate(CoachReport *r)
     double *v3 = malloc(sizeof *v3 * (size_t)(n > 0 ? n : 1));
     r->ncoached = 0;
     r->gap_l_per_run = r->explained_l_per_run = 0;
+    double together = 0;
+    int ntogether = 0;
     for (int i = 0; i < n; i++)
         if (r->runs[i].ok) {
             r->ncoached++;
             r->gap_l_per_run += r->runs[i].c.gap_l;
             r->explained_l_per_run += r->runs[i].c.explained_l;
+            if (isfinite(r->runs[i].c.together_l)) {
+                together += r->runs[i].c.together_l;
+                ntogether++;
+            }
         }
+    r->together_l_per_run = ntogether ? together / ntogether : NAN;
     if (r->ncoached) {
         r->gap_l_per_run /= r->ncoached;
         r->explained_l_per_run /= r->ncoached;
@@ -271,6 +295,7 @@ static void coach_aggregate(CoachReport *r)
         if (!cr->ok || !cr->cab)
             continue;
         r->cab_runs++;
+        r->cab_runs_shown += cr->adh_shown;
         double x[3 + CUE_COUNT] = {cr->adh.in_band_share, cr->adh.litres_off_band, cr->adh.seconds_off_band};
         for (int k = 0; k < CUE_COUNT; k++) {
             x[3 + k] = cr->adh.response_s[k];
@@ -382,7 +407,16 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
             store_record_free(&full);
             continue;
         }
-        jobs[njobs++] = (CoachJob){ri, gi, pts, np, full.fuel_l};
+        DrivePt *shown = NULL;
+        int nshown = cr->cab ? shown_points(&full, &shown) : 0;
+        if (nshown < 0) {
+            free(pts);
+            store_record_free(&full);
+            ed_fail(err, NULL, 0, "out of memory");
+            rc = -1;
+            goto done;
+        }
+        jobs[njobs++] = (CoachJob){ri, gi, pts, np, full.fuel_l, shown, nshown};
         store_record_free(&full);
     }
     /* the coaching, in parallel */
@@ -406,8 +440,10 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
     pthread_mutex_destroy(&w.mu);
     coach_aggregate(out);
 done:
-    for (int i = 0; i < njobs; i++)
+    for (int i = 0; i < njobs; i++) {
         free(jobs[i].pts);
+        free(jobs[i].shown);
+    }
     free(jobs);
     for (int i = 0; i < ngroups; i++)
         group_free(&groups[i]);

@@ -11,7 +11,8 @@
  *   coast_late     the driver coasts later than the plan: from the plan's coast point to the
  *                  driver's, the plan's control;
  *   coast_early    the driver coasts earlier (or where the plan does not): the plan's control
- *                  from the driver's coast point to the plan's (or to the driver's braking);
+ *                  from the driver's coast point to the plan's (or to the driver's braking) —
+ *                  unless the driver powers again after it in the section (power_again's);
  *   no_coast       the plan coasts in a section and the driver never does: the plan's control
  *                  from its coast point to the driver's braking (or the section's end);
  *   brake_late     the driver starts braking later than the plan: in those sections, braking
@@ -22,10 +23,13 @@
  *   full_power     more of the distance in notch 6 than the plan (by COACH_SHARE_MARGIN):
  *                  wherever both the driver and the plan power, the plan's notch (not where
  *                  the train is more than COACH_SLOW_KMH under the plan's speed: a part notch
- *                  at a speed well under the plan's is not the plan's acceleration);
- *   power_again    after coasting, powering again where the plan coasts on (a saw-tooth
- *                  cruise): from the later of the two coast points to the section's end,
- *                  coasting where the plan coasts;
+ *                  at a speed well under the plan's is not the plan's acceleration; not where
+ *                  another habit gives the plan's control: a km is replaced by one habit);
+ *   power_again    after coasting, powering again (a saw-tooth cruise): where the driver
+ *                  coasts before the plan and powers again after it, the plan's control from the
+ *                  driver's first coast to the plan's coast point; from there (or from the
+ *                  later of the two coast points) to the section's end, coasting where the
+ *                  plan coasts;
  *   overspeed      time over the limit: never above it;
  *   idling         rest beyond the dwell: at the stock's idle flow for that time (the engine's
  *                  own idle, no replay needed).
@@ -37,7 +41,8 @@
  * A habit's price is the replay with the habit less the replay without it: litres (+ = the
  * habit costs fuel) and seconds (+ = the habit costs time, − = it saves time).  The run's gap
  * to the plan is its recorded fuel less the plan's; the prices need not add up to it (two
- * habits in one section interact, and what no habit names — notch use — is left over). */
+ * habits in one section interact, and what no habit names is left over): RunCoach's together_l
+ * (every priced habit replaced at once) splits the two. */
 #ifndef ED_COACH_H
 #define ED_COACH_H
 
@@ -77,6 +82,7 @@ typedef enum {
     ZONE_BRAKE_RATE, /* brake along curves at the replay's brake_rate_ms2 */
     ZONE_PLAN_POWER, /* where both the driver and the plan power, the plan's notch */
     ZONE_PLAN_COAST, /* where the driver powers and the plan coasts, coast */
+    ZONE_DRIVER,     /* the driver's control (a stretch another habit owns) */
 } ZoneMode;
 typedef struct CoachZone {
     double   from_km, to_km;
@@ -120,6 +126,11 @@ typedef struct RunCoach {
     double     replay_fuel_l, replay_time_s; /* the replay with every habit: how close it is */
     HabitPrice price[HABIT_COUNT];
     double     explained_l;    /* the prices added */
+    double     together_l, together_s; /* the replay with every priced habit replaced at once, less
+                                  the replay of the run (idling's price added); NAN when it did
+                                  not finish.  gap_l − together_l is what no habit names */
+    double     interaction_l;  /* together_l − explained_l: what the habits cost together beyond
+                                  their prices one at a time (− = less) */
     int        worst;          /* the most costly habit (litres), -1 when none costs fuel */
 } RunCoach;
 
@@ -130,10 +141,10 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
               RunCoach *out, char *why, size_t whyn);
 
 /* ---- advice adherence (cab runs) ----
- * The cab's advisory shows a target band of ± COACH_BAND_KMH around the plan's speed at the
- * driver's km (ui/cab.h's CAB_BAND_KMH is this), and cues where the plan changes: coast (its
- * traction gives way to coasting), brake (its first brake position while moving), power (coasting
- * gives way to traction while moving).  From the drive and the plan it was shown:
+ * The cab's advisory shows a target band of ± COACH_BAND_KMH around the (re-)plan's speed at the
+ * driver's km (ui/cab.h's CAB_BAND_KMH is this), and cues where the control it asks changes: coast
+ * (traction gives way to coasting), brake (its first brake position while moving), power (coasting
+ * gives way to traction while moving).  From the drive and the advice it was shown:
  *   in_band_share  share of the distance moving within the band (steps from or to rest aside);
  *   response_s     per cue kind, the mean time from the driver passing the cue's km to the
  *                  driver's own change of that kind (the first within COACH_CUE_BEFORE_KM
@@ -142,8 +153,9 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
  *   litres_off_band the replay with every stretch out of the band (at least COACH_OFF_MIN_KM)
  *                  given the plan's control, less the replay of the run: what leaving the band
  *                  cost.
- * The band is the plan's; a re-plan the cab made after the driver left it (the live advisory)
- * is not in the stored run, so a cue after a re-plan is read from the plan. */
+ * `plan` is what the advisory showed: a cab run's record keeps it (the band's middle as the speed,
+ * the control asked as the notch, re-plans and all: scores/store.h STORE_ADVICE_FORMAT, read by
+ * coach_store.c); for a run recorded without it, the plan the run was judged by. */
 #define COACH_BAND_KMH      5.0
 #define COACH_CUE_BEFORE_KM 0.5
 #define COACH_CUE_AFTER_KM  2.0
@@ -156,7 +168,7 @@ typedef struct Adherence {
     double litres_off_band, seconds_off_band; /* NAN when the replay did not finish */
     double off_band_km;
 } Adherence;
-/* Adherence of the drive drv[nd] to the plan plan[np] on sim (reset and run here).  0, or -1
+/* Adherence of the drive drv[nd] to the advice plan[np] on sim (reset and run here).  0, or -1
  * (a drive or plan of fewer than 2 points, out of memory). */
 int coach_adherence(Sim *sim, const DrivePt *drv, int nd, const DrivePt *plan, int np, Adherence *out);
 

@@ -158,7 +158,9 @@ static void print_json(const char *driver, const CoachReport *r)
     }
     ed_json_num(o, "gap_l_per_run", r->gap_l_per_run, 0);
     ed_json_num(o, "explained_l_per_run", r->explained_l_per_run, 0);
+    ed_json_num(o, "together_l_per_run", r->together_l_per_run, 0);
     cJSON_AddNumberToObject(o, "cab_runs", r->cab_runs);
+    cJSON_AddNumberToObject(o, "cab_runs_shown", r->cab_runs_shown);
     cJSON_AddItemToObject(o, "adherence", r->cab_runs ? json_adherence(&r->adh) : cJSON_CreateNull());
     cJSON *pr = cJSON_AddArrayToObject(o, "per_run");
     for (int i = 0; i < r->nruns && pr; i++) {
@@ -182,9 +184,14 @@ static void print_json(const char *driver, const CoachReport *r)
         ed_json_num(x, "plan_fuel_l", c->plan_fuel_l, 0);
         ed_json_num(x, "gap_l", c->gap_l, 0);
         ed_json_num(x, "explained_l", c->explained_l, 0);
+        ed_json_num(x, "together_l", c->together_l, 0);
+        ed_json_num(x, "interaction_l", c->interaction_l, 0);
         ed_json_num(x, "replay_fuel_l", c->replay_fuel_l, 0);
         cJSON_AddItemToObject(x, "measured", json_run_habits(&c->h));
-        cJSON_AddItemToObject(x, "adherence", cr->cab ? json_adherence(&cr->adh) : cJSON_CreateNull());
+        cJSON *ad = cr->cab ? json_adherence(&cr->adh) : cJSON_CreateNull();
+        if (cr->cab && ad)
+            cJSON_AddStringToObject(ad, "against", cr->adh_shown ? "shown" : "plan");
+        cJSON_AddItemToObject(x, "adherence", ad);
         cJSON *rh = cJSON_AddArrayToObject(x, "habits");
         for (int k = 0; k < HABIT_COUNT && rh; k++) {
             const HabitPrice *p = &c->price[k];
@@ -224,6 +231,11 @@ static void print_text(const char *driver, const CoachReport *r)
     printf("gap to plan    %+.2f l a run; the priced habits explain %+.2f l (%.0f %%)\n", r->gap_l_per_run,
            r->explained_l_per_run,
            fabs(r->gap_l_per_run) > 1e-9 ? 100.0 * r->explained_l_per_run / r->gap_l_per_run : 0.0);
+    if (isfinite(r->together_l_per_run))
+        printf("               replaced together %+.2f l (%.0f %%): interaction %+.2f l, no habit names %+.2f l\n",
+               r->together_l_per_run,
+               fabs(r->gap_l_per_run) > 1e-9 ? 100.0 * r->together_l_per_run / r->gap_l_per_run : 0.0,
+               r->together_l_per_run - r->explained_l_per_run, r->gap_l_per_run - r->together_l_per_run);
     if (r->model_runs) {
         printf("driver model   ");
         print_model_args(r);
@@ -253,6 +265,8 @@ static void print_text(const char *driver, const CoachReport *r)
         printf("\nadvisory       %d cab run%s: %.0f %% of the distance in the band; response to coast %s, brake %s, "
                "power %s; leaving the band cost %+.2f l a run\n",
                r->cab_runs, r->cab_runs == 1 ? "" : "s", 100.0 * a->in_band_share, rc, rb, rp, a->litres_off_band);
+        printf("               against what the advisory showed in %d of them (the plan in the others)\n",
+               r->cab_runs_shown);
     }
     if (r->habits[0].runs && r->habits[0].litres_per_run > 0.005)
         printf("\nchange first   %s: %+.2f l a run (%+.0f s)\n", coach_habit_words(r->habits[0].kind),
