@@ -161,14 +161,17 @@ uninstall:
 run: deps ecodrive
 	./ecodrive drive 2>/dev/null || ./ecodrive run --line lines/demo --stock stock/592 --driver-model coast
 
+# each test: "== NAME (lane)" before, "   NAME (lane): N s" after; REL_SH picks the shell tests
+# (check-rel: every one; the release lane of make test: the *_rel.sh ones but the cab's)
+TIMED = s=$$(date +%s); $(1) || exit 1; echo "   $(2): $$(( $$(date +%s) - s )) s"
+REL_SH ?= tests/*.sh
 check-rel: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
-	@for t in $(TESTS); do echo "== $$t (release)"; $(REL)/tests/$$t || exit 1; done
-	@for t in tests/*.sh; do case $$t in *_rel.sh) ;; *) [ -n "$(REL_ONLY)" ] && continue;; esac; \
-	    echo "== $$t (release)"; ECODRIVE=$(REL)/ecodrive sh $$t || exit 1; done
+	@[ -n "$(NO_TESTS)" ] || for t in $(TESTS); do echo "== $$t (release)"; $(call TIMED,$(REL)/tests/$$t,$$t (release)); done
+	@for t in $(REL_SH); do echo "== $$t (release)"; $(call TIMED,ECODRIVE=$(REL)/ecodrive sh $$t,$$t (release)); done
 
 check-san: $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
-	@for t in $(TESTS); do echo "== $$t (ASan+UBSan)"; ASAN_OPTIONS=detect_leaks=1 $(SAN)/tests/$$t || exit 1; done
-	@for t in tests/*.sh; do case $$t in *_rel.sh) continue;; esac; echo "== $$t (ASan+UBSan)"; ECODRIVE=$(SAN)/ecodrive sh $$t || exit 1; done
+	@for t in $(TESTS); do echo "== $$t (ASan+UBSan)"; $(call TIMED,ASAN_OPTIONS=detect_leaks=1 $(SAN)/tests/$$t,$$t (ASan+UBSan)); done
+	@for t in tests/*.sh; do case $$t in *_rel.sh) continue;; esac; echo "== $$t (ASan+UBSan)"; $(call TIMED,ECODRIVE=$(SAN)/ecodrive sh $$t,$$t (ASan+UBSan)); done
 
 # valgrind: the C tests (ECODRIVE_VALGRIND trims their heaviest repeats) and the loaders' bad-input
 # catalogue through the program (tests/cli.sh); the other shell tests run under ASan + UBSan above.
@@ -177,21 +180,27 @@ VG_SH := tests/cli.sh
 VG := valgrind -q --child-silent-after-fork=yes --error-exitcode=125 --leak-check=full --errors-for-leak-kinds=definite,indirect --suppressions=tests/valgrind.supp
 check-valgrind: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 	@sed 's#@BIN@#$(CURDIR)/$(REL)/ecodrive#; s#@SUPP@#$(CURDIR)/tests/valgrind.supp#' tests/valgrind-wrap.sh.in > $(REL)/ecodrive-vg && chmod +x $(REL)/ecodrive-vg
-	@for t in $(TESTS); do echo "== $$t (valgrind)"; ECODRIVE_VALGRIND=1 $(VG) $(REL)/tests/$$t >$(REL)/$$t.vg.log 2>&1 || { cat $(REL)/$$t.vg.log; exit 1; }; done
-	@for t in $(VG_SH); do echo "== $$t (valgrind)"; ECODRIVE=$(REL)/ecodrive-vg sh $$t || exit 1; done
+	@for t in $(TESTS); do echo "== $$t (valgrind)"; $(call TIMED,ECODRIVE_VALGRIND=1 $(VG) $(REL)/tests/$$t >$(REL)/$$t.vg.log 2>&1 || { cat $(REL)/$$t.vg.log; false; },$$t (valgrind)); done
+	@for t in $(VG_SH); do echo "== $$t (valgrind)"; $(call TIMED,ECODRIVE=$(REL)/ecodrive-vg sh $$t,$$t (valgrind)); done
 
-# make test: both trees built first (-j2), then three lanes side by side (each line of output whole,
-# lanes interleaved): the release tree (its tmux and timing tests mostly wait on the screen), ASan +
-# UBSan, and valgrind — the two that compute share the two cores while the release lane waits.
+# make test: both trees built first (-j2), then five lanes side by side (each line of output whole,
+# lanes interleaved, each test's seconds after it): ASan + UBSan and valgrind compute and share the
+# two cores; the release tree's C tests and shell tests, the cab's tmux tests and the ghost
+# follower (its own lane: five drives one after the other) mostly wait on a screen or a clock.
+CAB_SH = $(filter-out tests/cab_follow_rel.sh,$(wildcard tests/cab_*_rel.sh))
 test: deps
 	@$(MAKE) --no-print-directory -j2 test-build
-	@$(MAKE) --no-print-directory -j3 --output-sync=line test-lanes
-	@echo "all tests passed"
+	@s=$$(date +%s); $(MAKE) --no-print-directory -j5 --output-sync=line test-lanes && \
+	    echo "all tests passed ($$(( $$(date +%s) - s )) s after the build)"
 
 test-build: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS)) $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
-test-lanes: lane-rel lane-san lane-valgrind
+test-lanes: lane-rel lane-cab lane-follow lane-san lane-valgrind
 lane-rel:
-	@$(MAKE) --no-print-directory check-rel REL_ONLY=1
+	@$(MAKE) --no-print-directory check-rel REL_SH="$(filter-out $(CAB_SH) tests/cab_follow_rel.sh,$(wildcard tests/*_rel.sh))"
+lane-cab:
+	@$(MAKE) --no-print-directory check-rel NO_TESTS=1 REL_SH="$(CAB_SH)"
+lane-follow:
+	@$(MAKE) --no-print-directory check-rel NO_TESTS=1 REL_SH=tests/cab_follow_rel.sh
 lane-san:
 	@$(MAKE) --no-print-directory check-san
 lane-valgrind:

@@ -4,8 +4,8 @@
 # `brake X` the brake keys to X (b / Left, 0.5 a press), `hold` keeps the train at rest — must
 # make every scheduled stop within ±20 m of its km and keep every timing point (no LATE, no
 # MISSED STOP, no STOPPED SHORT; the results say late 0, missed stops 0).  Driven at 64× on demo
-# and Valencia–Cuenca whole, at 8× on a part of each, and at 64× on an imported TTOBench line
-# (Yizhuang, 13 stops).  The stop errors are read from the cab's log ("stopped at NAME, +N m") as
+# whole and on a part of Valencia–Cuenca, at 8× on a part of each, and at 64× on an imported
+# TTOBench line (Yizhuang, 13 stops).  The stop errors are read from the cab's log ("stopped at NAME, +N m") as
 # the run goes and from the results table at the end.
 #   FOLLOW_ONLY=NAME runs one drive (demo64, demo8, vc64, vc8, tto64).
 set -u
@@ -86,10 +86,11 @@ pair() {
     [ $ra = 0 ] && [ $rb = 0 ] || exit 1
 }
 
-# the drives: NAME TIME ARGS…  (make test: demo whole at 64x, Valencia–Cuenca from Valencia to
-# Requena at 64x (two timing points, three stops) and Requena–Utiel at 8x, one after the other:
-# side by side the followers' reactions slow; FOLLOW_ALL=1 adds demo's last part at 8x,
-# Valencia–Cuenca whole at 64x and the TTOBench Yizhuang line (13 stops) at 64x)
+# the drives: NAME TIME ARGS…  (make test: demo whole at 64x and its last part at 8x,
+# Valencia–Cuenca from Valencia to Requena at 64x (two timing points, three stops) and
+# Requena–Utiel at 8x, the TTOBench Yizhuang line (13 stops) at 64x, one after the other: side
+# by side the followers' reactions slow; make test gives this test a lane of its own;
+# FOLLOW_ALL=1 adds Valencia–Cuenca whole at 64x)
 DEMO64="demo64 64 --line demo"
 DEMO8="demo8 8 --line demo --from 2 --to 3"
 VC64="vc64 64 --line valencia-cuenca --from 0 --to Requena"
@@ -102,12 +103,10 @@ if [ -n "${FOLLOW_ONLY:-}" ]; then
     done
 else
     follow $DEMO64
+    follow $DEMO8
     follow $VC64
     follow $VC8
-    if [ -n "${FOLLOW_ALL:-}" ]; then
-        follow $DEMO8
-        follow $VCALL
-        follow $TTO
-    fi
+    follow $TTO
+    [ -n "${FOLLOW_ALL:-}" ] && follow $VCALL
 fi
 echo "cab_follow_rel: ok"

@@ -98,13 +98,19 @@ static Pts drive_model(World *w, DriverKind kind, double vt, double d)
     return b;
 }
 
+/* Under valgrind (the memory, not the statistics: release and ASan run every case) a long line
+ * is driven by one virtual driver only; demo by all of them. */
+static int vg_long(const char *line)
+{
+    return getenv("ECODRIVE_VALGRIND") && !strstr(line, "demo");
+}
+
 static void recover_on(const char *line)
 {
     World w;
     world_open(&w, line);
     static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
-    /* under valgrind the long line only at its corners */
-    int every = getenv("ECODRIVE_VALGRIND") && strstr(line, "valencia") ? 2 : 1;
+    int every = vg_long(line) ? 3 : 1;
     for (int i = 0; i < 3; i += every)
         for (int j = 0; j < 3; j += every) {
             Pts b = drive_model(&w, DRIVER_COAST, vts[i], ds[j]);
@@ -176,6 +182,8 @@ static void coast_point_early_and_late_within_200_m(void **state)
     static const char *lines[] = {"lines/demo", "lines/valencia-cuenca"};
     static const double shifts[] = {-0.6, 0.6, 1.0};
     for (int li = 0; li < 2; li++) {
+        if (vg_long(lines[li]))
+            continue;
         World w;
         world_open(&w, lines[li]);
         DebriefSection sec[64], got[64];
@@ -217,8 +225,8 @@ static void gap_on(const char *line, double tol)
     World w;
     world_open(&w, line);
     static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
-    int every = getenv("ECODRIVE_VALGRIND") && strstr(line, "valencia") ? 2 : 1;
-    for (int k = 0; k < 4; k++)
+    int every = vg_long(line) ? 3 : 1;
+    for (int k = 0; k < 4; k += every)
         for (int j = 0; j < 3; j += every) {
             Pts b = k < 3 ? drive_model(&w, DRIVER_COAST, vts[k], ds[j]) : drive_model(&w, DRIVER_FLATOUT, 1, ds[j]);
             RunCoach c = coach_of(&w, &b);

@@ -509,6 +509,8 @@ static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
 static void test_valencia_cuenca_by_skip_in_few_keys(void **state)
 {
     (void)state;
+    if (getenv("ECODRIVE_VALGRIND"))
+        skip(); /* the long line's keys and figures: release and ASan; the memory: the demo cases */
     RunSetup rs;
     setup_defaults(&rs);
     rs.line_arg = "valencia-cuenca";

@@ -725,7 +725,7 @@ static void test_long_log_thinned_and_folded(void **state)
     (void)state;
     char path[128];
     log_path(path, sizeof path, "long");
-    const int rows = 400000;
+    const int rows = getenv("ECODRIVE_VALGRIND") ? 100000 : 400000; /* valgrind: the memory */
     assert_int_equal(write_big_log("tests/data/wb-none.csv", path, rows), 0);
     int n;
     MlogRow *raw = raw_rows(path, &n);

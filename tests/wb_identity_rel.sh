@@ -117,5 +117,5 @@ EOF
         [ "$fails" -eq "$fails0" ] || bad_cases=$((bad_cases + 1))
     done
 done
-echo "wb_identity: $((n - bad_cases)) passed, $bad_cases failed"
+echo "wb_identity_rel: $((n - bad_cases)) passed, $bad_cases failed"
 [ "$fails" -eq 0 ]
