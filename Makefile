@@ -19,7 +19,10 @@ SRC_ui     := $(wildcard ui/*.c)
 SRC_cli    := $(filter-out src/cli/main.c,$(wildcard src/cli/*.c))
 SRC_bench  := $(wildcard bench/*.c)
 LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -lxml2 -lm
-LDLIBS_scores := -lsqlite3 $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq) -lunistring $(shell pkg-config --libs icu-i18n icu-uc 2>/dev/null || echo -licui18n -licuuc -licudata)
+# libpq is not linked: scores/db.c loads it (dlopen) when a server is named, so a command on a file
+# does not pay its start-up; the benchmarks call it themselves and link it
+PQ_LIBS := $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq)
+LDLIBS_scores := -lsqlite3 -ldl -lunistring $(shell pkg-config --libs icu-i18n icu-uc 2>/dev/null || echo -licui18n -licuuc -licudata)
 LDLIBS_ui     := -lcairo -lncursesw
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka
@@ -115,7 +118,7 @@ $(SAN)/tests/%: $(SAN)/tests/%.o $(SAN_TH) $$(call room_libs,$$(call rooms_of,$$
 # the benchmarks (bench/) live only here, never in ecodrive
 BENCH_ROOMS := ui scores model
 $(REL)/ecodrive-bench: $(patsubst %.c,$(REL)/%.o,$(SRC_bench)) $(call room_libs,$(BENCH_ROOMS),$(REL))
-	$(CC) $(OPT) $^ -o $@ $(call room_ldlibs,$(BENCH_ROOMS))
+	$(CC) $(OPT) $^ -o $@ $(call room_ldlibs,$(BENCH_ROOMS)) $(PQ_LIBS)
 
 # a link in the top directory, so the README's commands can say ./ecodrive
 ecodrive: $(REL)/ecodrive

@@ -7,10 +7,78 @@
 #include "../src/err.h"
 
 #include <ctype.h>
+#include <dlfcn.h>
 #include <libpq-fe.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* libpq is loaded when a server is first named (issue 27): linked in, its start-up (libssl,
+ * Kerberos, LDAP, GnuTLS and their constructors) cost every command ~9 ms of CPU — a fifth of
+ * a leaderboard — though a store on a file never calls it.  Every PQ call below goes through
+ * this table, filled by pq_load from libpq.so.5 (Debian's libpq5). */
+#define PQ_FUNCS(X)                                                                                                   \
+    X(PQclear) X(PQcmdStatus) X(PQcmdTuples) X(PQconnectdbParams) X(PQenterPipelineMode) X(PQerrorMessage)           \
+    X(PQexec) X(PQexecParams) X(PQexitPipelineMode) X(PQfinish) X(PQfreemem) X(PQftype) X(PQgetResult)              \
+    X(PQgetisnull) X(PQgetlength) X(PQgetvalue) X(PQnfields) X(PQntuples) X(PQpipelineSync)                         \
+    X(PQresultErrorMessage) X(PQresultStatus) X(PQsendQueryParams) X(PQsetNoticeProcessor) X(PQsetSingleRowMode)     \
+    X(PQstatus) X(PQunescapeBytea)
+static struct {
+#define PQ_FIELD(f) __typeof__(f) *f;
+    PQ_FUNCS(PQ_FIELD)
+#undef PQ_FIELD
+} pq;
+
+/* 0 when libpq is there (loaded now or before), else -1 with why. */
+static int pq_load(char *why, size_t n)
+{
+    static int state; /* 0 not tried, 1 loaded, -1 not there */
+    static char failed[200];
+    if (state == 0) {
+        void *h = dlopen("libpq.so.5", RTLD_NOW | RTLD_LOCAL);
+        state = h ? 1 : -1;
+        if (!h)
+            snprintf(failed, sizeof failed, "cannot load PostgreSQL's client library (libpq.so.5: install libpq5): %.120s",
+                     dlerror());
+#define PQ_SYM(f)                                                                                                     \
+    if (state == 1 && !(pq.f = (__typeof__(pq.f))dlsym(h, #f))) {                                                     \
+        state = -1;                                                                                                   \
+        snprintf(failed, sizeof failed, "PostgreSQL's client library libpq.so.5 has no %s (too old)", #f);            \
+    }
+        PQ_FUNCS(PQ_SYM)
+#undef PQ_SYM
+    }
+    if (state < 0)
+        snprintf(why, n, "%s", failed);
+    return state > 0 ? 0 : -1;
+}
+#define PQ_CALL(f) pq.f
+#define PQclear PQ_CALL(PQclear)
+#define PQcmdStatus PQ_CALL(PQcmdStatus)
+#define PQcmdTuples PQ_CALL(PQcmdTuples)
+#define PQconnectdbParams PQ_CALL(PQconnectdbParams)
+#define PQenterPipelineMode PQ_CALL(PQenterPipelineMode)
+#define PQerrorMessage PQ_CALL(PQerrorMessage)
+#define PQexec PQ_CALL(PQexec)
+#define PQexecParams PQ_CALL(PQexecParams)
+#define PQexitPipelineMode PQ_CALL(PQexitPipelineMode)
+#define PQfinish PQ_CALL(PQfinish)
+#define PQfreemem PQ_CALL(PQfreemem)
+#define PQftype PQ_CALL(PQftype)
+#define PQgetResult PQ_CALL(PQgetResult)
+#define PQgetisnull PQ_CALL(PQgetisnull)
+#define PQgetlength PQ_CALL(PQgetlength)
+#define PQgetvalue PQ_CALL(PQgetvalue)
+#define PQnfields PQ_CALL(PQnfields)
+#define PQntuples PQ_CALL(PQntuples)
+#define PQpipelineSync PQ_CALL(PQpipelineSync)
+#define PQresultErrorMessage PQ_CALL(PQresultErrorMessage)
+#define PQresultStatus PQ_CALL(PQresultStatus)
+#define PQsendQueryParams PQ_CALL(PQsendQueryParams)
+#define PQsetNoticeProcessor PQ_CALL(PQsetNoticeProcessor)
+#define PQsetSingleRowMode PQ_CALL(PQsetSingleRowMode)
+#define PQstatus PQ_CALL(PQstatus)
+#define PQunescapeBytea PQ_CALL(PQunescapeBytea)
 
 /* type oids (catalog/pg_type_d.h, stable since forever) */
 #define OID_BOOL    16
@@ -161,6 +229,8 @@ int db_connect(Db **out, const char *uri, char *why, size_t n)
         keys[2] = "options", vals[2] = SESSION_OPTIONS;
         keys[3] = "dbname", vals[3] = uri;
     }
+    if (pq_load(why, n) < 0)
+        return -1;
     PGconn *c = PQconnectdbParams(keys, vals, 1);
     if (!c || PQstatus(c) != CONNECTION_OK) {
         one_line(why, n, c ? PQerrorMessage(c) : "out of memory");

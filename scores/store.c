@@ -808,30 +808,199 @@ void store_mmap(Store *st, int on)
     file_pragma(st, on ? "PRAGMA mmap_size=268435456" : "PRAGMA mmap_size=0");
 }
 
-int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRunFn fn, void *ctx, EdError *err)
+/* ---- a walk over runs, one full run at a time (issue 27: `scores report` of 10^5 runs took
+ * 25 s preparing three statements a run, each in its own implicit transaction) ---- */
+
+struct StoreWalk {
+    Store     *st;
+    long long *rowids; /* the runs, in the listing's order */
+    int        n, next;
+    DbStmt    *run, *timing, *events; /* prepared once, reset for each run */
+    int        began;
+};
+
+/* The run whose rowid is bound to w->run, with its timing points and events, into r. */
+static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
+
+int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, StoreWalk **out, EdError *err)
 {
-    char sql[1024];
-    filter_sql(sql, sizeof sql, "id", f, d);
+    *out = NULL;
+    StoreWalk *w = calloc(1, sizeof *w);
+    if (!w)
+        return ed_fail(err, st->path, 0, "out of memory");
+    w->st = st;
     /* read, not mapped: the store's 256 MB memory map (store_open) would count every page of
      * a whole-store walk in the process's memory; the page cache alone stays ~2 MB */
-    file_pragma(st, "PRAGMA mmap_size=0");
-    DbStmt *s = NULL;
-    if (db_exec(st->db, "BEGIN") != 0 || db_prepare(st->db, sql, &s) != 0) {
-        store_db_fail(st, err, "reading the runs");
-        db_exec(st->db, "COMMIT");
-        file_pragma(st, "PRAGMA mmap_size=268435456");
-        return -1;
+    store_mmap(st, 0);
+    if (db_exec(st->db, "BEGIN") != 0) {
+        store_walk_end(w);
+        return store_db_fail(st, err, "reading the runs");
+    }
+    w->began = 1;
+    char sql[1024], cols[2048], one[4096];
+    filter_sql(sql, sizeof sql, "rowid", f, d);
+    run_cols_sql(cols, sizeof cols, "", 1, 1);
+    snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0) {
+        store_walk_end(w);
+        return store_db_fail(st, err, "preparing the run list");
     }
     filter_bind(s, f, d);
-    int rc, ret = 0;
+    int rc, cap = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        char id[STORE_ID_LEN + 1];
-        const char *t = (const char *)db_column_text(s, 0);
-        ed_strlcpy(id, t ? t : "", sizeof id);
+        long long *g = store_grow(w->rowids, w->n, &cap, 256, sizeof *w->rowids);
+        if (!g) {
+            db_finalize(s);
+            store_walk_end(w);
+            return ed_fail(err, st->path, 0, "out of memory");
+        }
+        w->rowids = g;
+        w->rowids[w->n++] = db_column_int64(s, 0);
+    }
+    db_finalize(s);
+    if (rc != DB_DONE || db_prepare(st->db, one, &w->run) != 0
+        || db_prepare(st->db,
+                      "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
+                      " FROM timing WHERE run_id=?1 ORDER BY idx",
+                      &w->timing) != 0
+        || db_prepare(st->db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
+                      &w->events) != 0) {
+        store_db_fail(st, err, "reading the run list");
+        store_walk_end(w);
+        return -1;
+    }
+    *out = w;
+    return 0;
+}
+
+int store_walk_count(const StoreWalk *w)
+{
+    return w->n;
+}
+
+int store_walk_next(StoreWalk *w, RunRecord *r, EdError *err)
+{
+    memset(r, 0, sizeof *r);
+    if (w->next >= w->n)
+        return 0;
+    db_bind_int(w->run, 1, w->rowids[w->next++]);
+    return walk_read(w, r, err);
+}
+
+void store_walk_end(StoreWalk *w)
+{
+    if (!w)
+        return;
+    db_finalize(w->run);
+    db_finalize(w->timing);
+    db_finalize(w->events);
+    if (w->began)
+        db_exec(w->st->db, "COMMIT");
+    store_mmap(w->st, 1); /* as store_open set it */
+    free(w->rowids);
+    free(w);
+}
+
+/* The timing points (s: timing WHERE run_id=?1, bound) into r. 0, -1 out of memory, -2 db. */
+static int read_timing(DbStmt *s, RunRecord *r)
+{
+    int cap = 0, rc;
+    r->ntiming = 0;
+    while ((rc = db_step(s)) == DB_ROW) {
+        RunTiming *nt = store_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
+        if (!nt)
+            return -1;
+        r->timing = nt;
+        RunTiming *t = &r->timing[r->ntiming++];
+        t->idx = db_column_int(s, 0);
+        col_text(s, 1, t->station, sizeof t->station);
+        t->km = store_col_num(s, 2);
+        t->stop = db_column_int(s, 3);
+        t->scheduled_s = store_col_num(s, 4);
+        t->actual_s = store_col_num(s, 5);
+        t->delay_s = store_col_num(s, 6);
+        t->reached = db_column_type(s, 6) != DB_NULL;
+        t->stopped = db_column_int(s, 7);
+        t->stop_error_m = store_col_num(s, 8);
+    }
+    return rc == DB_DONE ? 0 : -2;
+}
+
+/* The events (s: events WHERE run_id=?1, bound) into r. 0, -1 out of memory, -2 db. */
+static int read_events(DbStmt *s, RunRecord *r)
+{
+    int cap = 0, rc;
+    r->nevents = 0;
+    while ((rc = db_step(s)) == DB_ROW) {
+        RunEvent *ne = store_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
+        if (!ne)
+            return -1;
+        r->events = ne;
+        RunEvent *e = &r->events[r->nevents++];
+        char kind[32];
+        col_text(s, 0, kind, sizeof kind);
+        if (store_event_parse(kind, &e->kind) < 0)
+            e->kind = EV_TIMING;
+        e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
+        e->km = store_col_num(s, 2);
+        e->time_s = store_col_num(s, 3);
+        e->value = store_col_num(s, 4);
+        e->value2 = store_col_num(s, 5);
+    }
+    return rc == DB_DONE ? 0 : -2;
+}
+
+/* After the run's row (in r): its timing points and events by the statements t and e
+ * (prepared; reset here).  1, or -1 with err (r freed). */
+static int read_children(Store *st, DbStmt *t, DbStmt *e, RunRecord *r, EdError *err)
+{
+    int rc;
+    db_bind_text(t, 1, r->id);
+    rc = read_timing(t, r);
+    db_reset(t);
+    if (rc == 0) {
+        db_bind_text(e, 1, r->id);
+        rc = read_events(e, r);
+        db_reset(e);
+    }
+    if (rc == 0)
+        return 1;
+    store_record_free(r);
+    if (rc == -1)
+        return ed_fail(err, st->path, 0, "out of memory");
+    return store_db_fail(st, err, "reading the run");
+}
+
+static int walk_read(StoreWalk *w, RunRecord *r, EdError *err)
+{
+    int rc = db_step(w->run);
+    if (rc != DB_ROW) {
+        db_reset(w->run);
+        if (rc == DB_DONE) /* gone since it was listed: cannot be, inside one snapshot */
+            return ed_fail(err, w->st->path, 0, "a run listed is no longer there");
+        return store_db_fail(w->st, err, "reading the run");
+    }
+    if (read_run_row(w->run, r) < 0) {
+        db_reset(w->run);
+        store_record_free(r);
+        return ed_fail(err, w->st->path, 0, "out of memory");
+    }
+    db_reset(w->run);
+    return read_children(w->st, w->timing, w->events, r, err);
+}
+
+int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRunFn fn, void *ctx, EdError *err)
+{
+    StoreWalk *w;
+    if (store_walk_start(st, f, d, &w, err) < 0)
+        return -1;
+    int ret = 0;
+    for (;;) {
         RunRecord r;
-        int got = store_get_run(st, id, &r, err);
+        int got = store_walk_next(w, &r, err);
         if (got <= 0) {
-            ret = -1;
+            ret = got;
             break;
         }
         ret = fn(ctx, &r);
@@ -839,11 +1008,7 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
         if (ret != 0)
             break;
     }
-    if (ret == 0 && rc != DB_DONE)
-        ret = store_db_fail(st, err, "reading the runs");
-    db_finalize(s);
-    db_exec(st->db, "COMMIT");
-    file_pragma(st, "PRAGMA mmap_size=268435456"); /* as store_open set it */
+    store_walk_end(w);
     return ret;
 }
 
@@ -921,65 +1086,22 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     db_finalize(s);
 
     /* timing points and events */
-    if (db_prepare(st->db, "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
-                           " FROM timing WHERE run_id=?1 ORDER BY idx", &s) != 0)
-        goto dbfail;
-    db_bind_text(s, 1, r->id);
-    int cap = 0;
-    r->ntiming = 0;
-    while ((rc = db_step(s)) == DB_ROW) {
-        RunTiming *nt = store_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
-        if (!nt)
-            goto oom;
-        r->timing = nt;
-        RunTiming *t = &r->timing[r->ntiming++];
-        t->idx = db_column_int(s, 0);
-        col_text(s, 1, t->station, sizeof t->station);
-        t->km = store_col_num(s, 2);
-        t->stop = db_column_int(s, 3);
-        t->scheduled_s = store_col_num(s, 4);
-        t->actual_s = store_col_num(s, 5);
-        t->delay_s = store_col_num(s, 6);
-        t->reached = db_column_type(s, 6) != DB_NULL;
-        t->stopped = db_column_int(s, 7);
-        t->stop_error_m = store_col_num(s, 8);
+    DbStmt *t = NULL, *e = NULL;
+    if (db_prepare(st->db,
+                   "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
+                   " FROM timing WHERE run_id=?1 ORDER BY idx",
+                   &t) != 0
+        || db_prepare(st->db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
+                      &e) != 0) {
+        db_finalize(t);
+        store_db_fail(st, err, "reading the run");
+        store_record_free(r);
+        return -1;
     }
-    db_finalize(s);
-    if (rc != DB_DONE)
-        goto dbfail;
-    if (db_prepare(st->db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq", &s) != 0)
-        goto dbfail;
-    db_bind_text(s, 1, r->id);
-    cap = 0;
-    r->nevents = 0;
-    while ((rc = db_step(s)) == DB_ROW) {
-        RunEvent *ne = store_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
-        if (!ne)
-            goto oom;
-        r->events = ne;
-        RunEvent *e = &r->events[r->nevents++];
-        char kind[32];
-        col_text(s, 0, kind, sizeof kind);
-        if (store_event_parse(kind, &e->kind) < 0)
-            e->kind = EV_TIMING;
-        e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
-        e->km = store_col_num(s, 2);
-        e->time_s = store_col_num(s, 3);
-        e->value = store_col_num(s, 4);
-        e->value2 = store_col_num(s, 5);
-    }
-    db_finalize(s);
-    if (rc != DB_DONE)
-        goto dbfail;
-    return 1;
-oom:
-    db_finalize(s);
-    store_record_free(r);
-    return ed_fail(err, st->path, 0, "out of memory");
-dbfail:
-    store_db_fail(st, err, "reading the run");
-    store_record_free(r);
-    return -1;
+    rc = read_children(st, t, e, r, err);
+    db_finalize(t);
+    db_finalize(e);
+    return rc;
 }
 
 int store_best_on_time_fuel(Store *st, const char *line_hash, const char *stock_hash, double *fuel_l,

@@ -418,6 +418,17 @@ int store_list_runs_dated(Store *st, const StoreFilter *f, const StoreDates *d, 
 typedef int (*StoreRunFn)(void *ctx, const RunRecord *r);
 int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRunFn fn, void *ctx, EdError *err);
 
+/* The same walk, pulled: store_walk_start lists the runs f and d select (store_list_runs'
+ * order) inside one read transaction (a consistent snapshot), store_walk_next reads the next
+ * one in full (timing points, events, trace) into r (free it with store_record_free): 1, 0
+ * at the end, -1 with err; the three statements it reads with are prepared once for the whole
+ * walk.  store_walk_end ends the transaction (call it once, also after an error). */
+typedef struct StoreWalk StoreWalk;
+int  store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, StoreWalk **w, EdError *err);
+int  store_walk_count(const StoreWalk *w); /* how many runs the walk has */
+int  store_walk_next(StoreWalk *w, RunRecord *r, EdError *err);
+void store_walk_end(StoreWalk *w);
+
 /* The ids of the runs store_list_runs_dated would list, in its order, into *ids (malloc'd,
  * n × 33 bytes): what a command that reads one full run at a time walks.  0 or -1 with err. */
 int store_list_ids(Store *st, const StoreFilter *f, const StoreDates *d, char (**ids)[STORE_ID_LEN + 1], int *n,

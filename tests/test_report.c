@@ -346,6 +346,51 @@ static void test_filters_are_sql_on_the_indexes(void **state)
     StoreFilter none = {NULL, NULL, NULL, 0, 0};
     assert_int_equal(store_list_ids(st, &none, NULL, &ids, &n, &err), 0);
     assert_int_equal(n, 3);
+    /* the walk the report reads with (issue 27: statements prepared once, one snapshot) gives
+     * the runs store_list_ids lists, in its order, each as store_get_run reads it */
+    StoreFilter byd = {NULL, lh, sh, 1, 1};
+    char (*ids2)[STORE_ID_LEN + 1];
+    int n2;
+    assert_int_equal(store_list_ids(st, &byd, NULL, &ids2, &n2, &err), 0);
+    assert_int_equal(n2, 3);
+    StoreWalk *w;
+    assert_int_equal(store_walk_start(st, &byd, NULL, &w, &err), 0);
+    assert_int_equal(store_walk_count(w), 3);
+    for (int i = 0; i < n2; i++) {
+        RunRecord a, b;
+        assert_int_equal(store_walk_next(w, &a, &err), 1);
+        assert_int_equal(store_get_run(st, ids2[i], &b, &err), 1);
+        assert_string_equal(a.id, ids2[i]);
+        assert_string_equal(a.driver, b.driver);
+        assert_string_equal(a.date, b.date);
+        assert_memory_equal(&a.parts, &b.parts, offsetof(ScoreParts, fuel_pct));
+        assert_int_equal(a.ntiming, b.ntiming);
+        assert_true(a.ntiming > 0);
+        for (int k = 0; k < a.ntiming; k++) {
+            const RunTiming *x = &a.timing[k], *y = &b.timing[k];
+            assert_int_equal(x->idx, y->idx);
+            assert_string_equal(x->station, y->station);
+            assert_true(x->km == y->km && x->stop == y->stop && x->reached == y->reached && x->stopped == y->stopped);
+            assert_memory_equal(&x->scheduled_s, &y->scheduled_s, sizeof x->scheduled_s);
+            assert_memory_equal(&x->actual_s, &y->actual_s, sizeof x->actual_s);
+            assert_memory_equal(&x->delay_s, &y->delay_s, sizeof x->delay_s);
+            assert_memory_equal(&x->stop_error_m, &y->stop_error_m, sizeof x->stop_error_m);
+        }
+        assert_int_equal(a.nevents, b.nevents);
+        if (a.nevents)
+            assert_memory_equal(a.events, b.events, (size_t)a.nevents * sizeof *a.events);
+        assert_int_equal(a.trace_len, b.trace_len);
+        assert_true(a.trace_len > 0);
+        assert_memory_equal(a.trace, b.trace, a.trace_len);
+        assert_string_equal(a.options, b.options);
+        assert_string_equal(a.policy ? a.policy : "", b.policy ? b.policy : "");
+        store_record_free(&a);
+        store_record_free(&b);
+    }
+    RunRecord end;
+    assert_int_equal(store_walk_next(w, &end, &err), 0);
+    store_walk_end(w);
+    free(ids2);
     free(ids);
     store_close(st);
     line_free(&f.line);

@@ -1179,20 +1179,20 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     if (a->csv)
         return report_csv(st, &f, &dd);
     EdError err;
-    char(*ids)[STORE_ID_LEN + 1];
-    int n;
-    if (store_list_ids(st, &f, &dd, &ids, &n, &err) < 0)
+    StoreWalk *w;
+    if (store_walk_start(st, &f, &dd, &w, &err) < 0)
         return store_failed(st, &err);
+    int n = store_walk_count(w);
     RunSetup rs;
     if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
-        free(ids);
+        store_walk_end(w);
         store_close(st);
         return rc;
     }
     ReportPlan plan = {0};
     if (n > 0 && report_plan(&rs, &plan, &err) < 0) {
         setup_print_error(&err);
-        free(ids);
+        store_walk_end(w);
         report_plan_free(&plan);
         setup_free(&rs);
         store_close(st);
@@ -1247,7 +1247,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     for (int i = 0; i <= n; i++) {
         RunRecord r;
         int found = 0;
-        if (i < n && (found = store_get_run(st, ids[i], &r, &err)) <= 0) {
+        if (i < n && (found = store_walk_next(w, &r, &err)) <= 0) {
             setup_print_error(&err);
             rc = ED_FAILED;
         }
@@ -1357,7 +1357,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     desk_stats_free(&all);
     report_plan_free(&plan);
     setup_free(&rs);
-    free(ids);
+    store_walk_end(w);
     store_close(st);
     return rc;
 }
