@@ -319,7 +319,7 @@ static int find_group(CoachGroup **gs, int *ng, const RunRecord *r)
 int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError *err)
 {
     memset(out, 0, sizeof *out);
-    StoreFilter f = {q->driver, NULL, NULL, 0, 0};
+    StoreFilter f = {q->driver, NULL, NULL, 0, 0, NULL};
     StoreDates d = {q->since, NULL};
     RunRecord *list = NULL;
     int nlist = 0;

@@ -351,7 +351,7 @@ static int check_schema(Db *db, const char *path, EdError *err)
             continue;
         if (strcmp(type, "index") == 0
             || (strcmp(type, "table") == 0 && (plan_cache_own_table(name) || !strcmp(name, STORE_DELETED_TABLE)
-                                           || !strcmp(name, "store_policy"))))
+                                           || !strcmp(name, "store_policy") || !strcmp(name, "classes"))))
             continue; /* the plan cache's table (plan_cache.h) is no part of the schema */
         if (strcmp(type, "table") == 0
             && (!strcmp(name, "runs") || !strcmp(name, "timing") || !strcmp(name, "events")

@@ -753,11 +753,12 @@ void store_groups_free(StoreGroupCount *g, int n)
  * statement then binds them with filter_bind. */
 static void filter_sql(char *buf, size_t n, const char *cols, const StoreFilter *f, const StoreDates *d)
 {
-    static const char *const cond[] = {"driver=?1", "line_hash=?2", "stock_hash=?3", "date>=?4", "date<?5"};
-    const char *given[] = {f->driver, f->line_hash, f->stock_hash, d ? d->since : NULL, d ? d->until : NULL};
+    static const char *const cond[] = {"driver=?1", "line_hash=?2", "stock_hash=?3", "date>=?4", "date<?5",
+                                       "driver IN (SELECT driver FROM classes WHERE class=?6)"};
+    const char *given[] = {f->driver, f->line_hash, f->stock_hash, d ? d->since : NULL, d ? d->until : NULL, f->klass};
     size_t k = (size_t)snprintf(buf, n, "SELECT %s FROM runs", cols);
     int first = 1;
-    for (int i = 0; i < 5 && k < n; i++)
+    for (int i = 0; i < 6 && k < n; i++)
         if (given[i]) {
             k += (size_t)snprintf(buf + k, n - k, " %s %s", first ? "WHERE" : "AND", cond[i]);
             first = 0;
@@ -768,8 +769,8 @@ static void filter_sql(char *buf, size_t n, const char *cols, const StoreFilter 
 
 static void filter_bind(DbStmt *s, const StoreFilter *f, const StoreDates *d)
 {
-    const char *given[] = {f->driver, f->line_hash, f->stock_hash, d ? d->since : NULL, d ? d->until : NULL};
-    for (int i = 0; i < 5; i++)
+    const char *given[] = {f->driver, f->line_hash, f->stock_hash, d ? d->since : NULL, d ? d->until : NULL, f->klass};
+    for (int i = 0; i < 6; i++)
         if (given[i])
             db_bind_text(s, i + 1, given[i]);
 }

@@ -399,6 +399,7 @@ typedef struct StoreFilter {
     const char *driver, *line_hash, *stock_hash;
     int by_driver;
     int with_policy;          /* 1: read each run's policy text too */
+    const char *klass;        /* the drivers of this class (classes.h) only; NULL: any */
 } StoreFilter;
 int store_list_runs(Store *st, const StoreFilter *f, RunRecord **out, int *n, EdError *err);
 

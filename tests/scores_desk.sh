@@ -162,5 +162,63 @@ grep -q 'are on different line content' "$T/err" || fail "diff across lines: $(c
 [ ! -s "$T/out" ] || fail "diff across lines printed a table"
 expect_rc 2 "$E" scores diff "$a1" --db "$DB"
 
+# --- named classes of trainees (issue 27): scores class add/list/remove, --class on leaderboard,
+#     report (its class trend the mean of its drivers' own), history and coach; Bo is not in the class
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bo --db "$DB"
+h_before=$("$E" scores hash --db "$DB")
+expect_rc 2 "$E" scores class add Morning --db "$DB"
+expect_rc 0 "$E" scores class add Morning Ana "李明" "Nobody" --db "$DB"
+has "class Morning: 3 drivers added, 0 already in it"
+has "note: Nobody has no run in this store yet"
+expect_rc 0 "$E" scores class remove Morning Nobody --db "$DB"
+expect_rc 1 "$E" scores class remove Morning Nobody --db "$DB"
+expect_rc 0 "$E" scores class list --db "$DB"
+has "Morning (2 drivers)"
+grep -Eq "^  Ana +4 runs$" "$T/out" || fail "class list: Ana's 4 runs: $(cat "$T/out")"
+grep -Eq "^  李明 +2 runs$" "$T/out" || fail "class list: 李明's 2 runs"
+[ "$("$E" scores hash --db "$DB")" = "$h_before" ] || fail "a class changed the store's content hash"
+expect_rc 0 "$E" scores leaderboard --line demo --db "$DB" --json
+jq -e '[.entries[].driver] | index("Bo") != null' "$T/out" >/dev/null || fail "Bo not on the whole leaderboard"
+expect_rc 0 "$E" scores leaderboard --line demo --class Morning --db "$DB" --json
+jq -e '.class == "Morning" and .class_drivers == 2 and ([.entries[].driver] | sort) == ["Ana", "李明"]
+       and ([.entries[].rank] == [1, 2])' "$T/out" >/dev/null || fail "leaderboard --class: $(head -c 300 "$T/out")"
+expect_rc 0 "$E" scores leaderboard --line demo --class Morning --db "$DB"
+has "class          Morning: 2 of its 2 drivers ranked here"
+expect_rc 1 "$E" scores leaderboard --line demo --class Evening --db "$DB"
+grep -q "no class 'Evening' in this store" "$T/err" || fail "unknown class: $(cat "$T/err")"
+expect_rc 2 "$E" scores report --line demo --class Morning --driver Ana --db "$DB"
+expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB" --json
+ncl=$(q "SELECT count(*) FROM runs WHERE line_id='demo' AND driver IN ('Ana', '李明')")
+jq -e --argjson n "$ncl" '.filters.class == "Morning" and ([.drivers[].driver] == ["Ana", "李明"])
+       and ([.drivers[].runs | length] | add) == $n and .statistics.drivers == 2' "$T/out" >/dev/null \
+    || fail "report --class --json: $(head -c 300 "$T/out")"
+ppw=$(jq '.statistics.trend.points_per_week' "$T/out")
+expect_rc 0 "$E" scores report --line demo --driver Ana --db "$DB" --json
+[ "$(jq '.drivers[0].statistics.trend.points_per_week' "$T/out")" = "$ppw" ] \
+    || fail "the class trend is not Ana's own (the only driver of Morning with a trend): $ppw"
+expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB"
+has "Class Morning (2 of its 2 drivers drove here)"
+expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB" --csv
+[ "$(($(wc -l <"$T/out") - 1))" = "$ncl" ] || fail "report --class --csv: $(wc -l <"$T/out") lines, $ncl runs"
+grep -q '^Bo,' "$T/out" && fail "report --class --csv lists Bo"
+expect_rc 0 "$E" scores history --class Morning --db "$DB" --json
+jq -e '.class == "Morning" and ([.histories[].driver] == ["Ana", "李明"])' "$T/out" >/dev/null \
+    || fail "history --class --json: $(head -c 300 "$T/out")"
+expect_rc 0 "$E" coach --class Morning --db "$DB" --json --jobs 2
+jq -e '.summary.drivers == 2 and ([.drivers[].driver] == ["Ana", "李明"])
+       and (.summary.most_common_costly_habit == null or (.summary.first_for_drivers >= 1))' "$T/out" >/dev/null \
+    || fail "coach --class --json: $(head -c 300 "$T/out")"
+top=$(jq -r '[.drivers[] | select(.habits | length > 0) | .habits[0].habit] | group_by(.) | max_by(length) | .[0]' "$T/out")
+[ "$(jq -r '.summary.most_common_costly_habit' "$T/out")" = "$top" ] || fail "coach --class: the most common first habit is $top"
+# a renamed driver keeps the class; a store with classes is still imported (they are not copied)
+expect_rc 0 "$E" scores rename-driver "李明" "Li Ming" --new-driver --db "$DB"
+expect_rc 0 "$E" scores class list Morning --db "$DB"
+has "Li Ming"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Cid --db "$T/lap.db"
+expect_rc 0 "$E" scores class add Laptop Cid --db "$T/lap.db"
+expect_rc 0 "$E" scores import "$T/lap.db" --db "$T/trainer.db"
+expect_rc 0 "$E" scores class list --db "$T/trainer.db"
+has "no classes"
+
 [ "$fails" = 0 ] || { echo "scores_desk.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_desk.sh: ok"

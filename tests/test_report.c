@@ -314,7 +314,7 @@ static void test_filters_are_sql_on_the_indexes(void **state)
     sqlite3 *h = store_db(st);
     sqlite3_exec(h, "ANALYZE", NULL, NULL, NULL);
     sqlite3_trace_v2(h, SQLITE_TRACE_STMT, on_trace, NULL);
-    StoreFilter fl = {"Ana", NULL, NULL, 0, 0};
+    StoreFilter fl = {"Ana", NULL, NULL, 0, 0, NULL};
     StoreDates d = {"2026-03-02T00:00:00.000", "2026-03-10T00:00:00.000"};
     char (*ids)[STORE_ID_LEN + 1];
     int n;
@@ -334,7 +334,7 @@ static void test_filters_are_sql_on_the_indexes(void **state)
     char lh[17], sh[17];
     store_hash_hex(f.line.hash, lh);
     store_hash_hex(f.stock.hash, sh);
-    StoreFilter fline = {NULL, lh, sh, 1, 0};
+    StoreFilter fline = {NULL, lh, sh, 1, 0, NULL};
     StoreDates since = {"2026-03-05T00:00:00.000", NULL};
     assert_int_equal(store_list_ids(st, &fline, &since, &ids, &n, &err), 0);
     assert_int_equal(n, 2);
@@ -343,12 +343,12 @@ static void test_filters_are_sql_on_the_indexes(void **state)
     printf("# --line --since: %s\n", plan);
     assert_non_null(strstr(plan, "USING INDEX runs_rank (line_hash=? AND stock_hash=?)"));
     /* nothing given: every run */
-    StoreFilter none = {NULL, NULL, NULL, 0, 0};
+    StoreFilter none = {NULL, NULL, NULL, 0, 0, NULL};
     assert_int_equal(store_list_ids(st, &none, NULL, &ids, &n, &err), 0);
     assert_int_equal(n, 3);
     /* the walk the report reads with (issue 27: statements prepared once, one snapshot) gives
      * the runs store_list_ids lists, in its order, each as store_get_run reads it */
-    StoreFilter byd = {NULL, lh, sh, 1, 1};
+    StoreFilter byd = {NULL, lh, sh, 1, 1, NULL};
     char (*ids2)[STORE_ID_LEN + 1];
     int n2;
     assert_int_equal(store_list_ids(st, &byd, NULL, &ids2, &n2, &err), 0);

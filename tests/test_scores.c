@@ -275,7 +275,7 @@ static void test_names_with_quotes_and_accents_round_trip(void **state)
     }
     store_records_free(v, n);
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-        StoreFilter f = {names[i], NULL, NULL, 0, 0};
+        StoreFilter f = {names[i], NULL, NULL, 0, 0, NULL};
         assert_int_equal(store_list_runs(st, &f, &v, &n, &err), 0);
         assert_int_equal(n, 1);
         assert_string_equal(v[0].driver, names[i]);
@@ -428,7 +428,7 @@ static void test_leaderboard_is_best_per_driver_on_current_line(void **state)
     sqlite3_finalize(s);
 
     /* history: in the order driven */
-    StoreFilter f = {"ana", NULL, NULL, 0, 0};
+    StoreFilter f = {"ana", NULL, NULL, 0, 0, NULL};
     assert_int_equal(store_list_runs(st, &f, &v, &n, &err), 0);
     assert_int_equal(n, 4);
     assert_float_equal(v[0].parts.score, 80, 1e-9);

@@ -5,6 +5,7 @@
 #include "../jsonutil.h"
 #include "../mlog.h"
 #include "../setup.h"
+#include "../../scores/classes.h"
 #include "../../scores/coach_store.h"
 #include "../../scores/isodate.h"
 #include "../../scores/store.h"
@@ -35,7 +36,8 @@ static const char coach_help[] =
     "  --plot F            the top habits over time, PNG, SVG or PDF by F's extension\n"
     "  --as-driver-model   print the fitted virtual driver as `run` options\n"
     "  --jobs N            threads for the re-simulation (default: the machine's cores)\n"
-    "  --class C           (refused: the store has no class or group of trainees yet)\n"
+    "  --class C           every driver of class C (scores class add), then the class's most\n"
+    "                      common costly habit (the habit first for most of its drivers)\n"
     "  --log LOG           no store: the 004 driver model fitted to a measured run (time_s,km,\n"
     "                      speed_kmh,notch) on line L with stock S (default 592), printed as\n"
     "                      `run` options with its uncertainty and the replay's RMSE\n";
@@ -327,6 +329,86 @@ static EdStatus coach_log(const CoachArgs *a)
     return rc;
 }
 
+/* coach --class C: the coach table of each driver of the class, then the class's summary: the
+ * most common costly habit (the one first for most drivers).  A thin loop over coach_store_driver. */
+static EdStatus coach_class(const CoachArgs *a, CoachQuery q)
+{
+    char klass[STORE_DRIVER_MAX], why[160];
+    if (store_name_normalize(a->class_arg, klass, sizeof klass, why, sizeof why) < 0 || !klass[0]) {
+        fprintf(stderr, "ecodrive coach: --class: %s\n", klass[0] ? why : "an empty name");
+        return ED_BAD_USAGE;
+    }
+    Store *st = NULL;
+    EdStatus rc = scores_open(a->db, 1, &st);
+    if (rc != ED_GO_ON)
+        return rc;
+    EdError err;
+    char (*drv)[STORE_DRIVER_MAX];
+    int nd;
+    if (store_class_drivers(st, klass, &drv, &nd, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return ED_FAILED;
+    }
+    if (nd == 0) {
+        fprintf(stderr, "ecodrive coach: no class '%s' in this store (ecodrive scores class list)\n", klass);
+        store_close(st);
+        return ED_FAILED;
+    }
+    int first[HABIT_COUNT] = {0}, coached = 0;
+    if (a->json) {
+        cJSON *c = cJSON_CreateString(klass);
+        char *cs = cJSON_PrintUnformatted(c);
+        cJSON_Delete(c);
+        printf("{\"class\":%s,\"drivers\":[\n", cs ? cs : "null");
+        free(cs);
+    }
+    EdStatus out = ED_DONE;
+    for (int i = 0; i < nd; i++) {
+        CoachReport r;
+        q.driver = drv[i];
+        if (coach_store_driver(st, &q, &r, &err) < 0) {
+            setup_print_error(&err);
+            out = ED_FAILED;
+            break;
+        }
+        if (r.ncoached > 0 && r.habits[0].litres_per_run > 0) {
+            first[r.habits[0].kind]++;
+            coached++;
+        }
+        if (a->json) {
+            if (i)
+                fputs(",", stdout);
+            print_json(drv[i], &r);
+        } else {
+            printf("%sclass %s, driver %d of %d\n", i ? "\n" : "", klass, i + 1, nd);
+            print_text(drv[i], &r);
+        }
+        coach_report_free(&r);
+    }
+    store_close(st);
+    int best = -1;
+    for (int k = 0; k < HABIT_COUNT; k++)
+        if (first[k] && (best < 0 || first[k] > first[best]))
+            best = k;
+    if (a->json) {
+        printf("],\"summary\":{\"drivers\":%d,\"coached\":%d,\"most_common_costly_habit\":", nd, coached);
+        if (best >= 0)
+            printf("\"%s\",\"first_for_drivers\":%d}}\n", coach_habit_key((HabitKind)best), first[best]);
+        else
+            printf("null,\"first_for_drivers\":0}}\n");
+    } else {
+        printf("\nclass %s: %d driver%s, %d with a costly habit\n", klass, nd, nd == 1 ? "" : "s", coached);
+        if (best >= 0)
+            printf("most common costly habit: %s (the first to change for %d of them)\n",
+                   coach_habit_words((HabitKind)best), first[best]);
+        else
+            printf("most common costly habit: — (no driver has a coached run with a costly habit)\n");
+    }
+    free(drv);
+    return out;
+}
+
 EdStatus cmd_coach(int argc, char **argv)
 {
     CoachArgs a;
@@ -344,12 +426,14 @@ EdStatus cmd_coach(int argc, char **argv)
         }
         return coach_log(&a);
     }
-    if (npos != 1 || a.stock) {
-        fprintf(stderr, "ecodrive coach: %s\n", a.stock ? "--stock goes with --log" : "which DRIVER? (ecodrive coach --help)");
+    if ((npos != 1 && !a.class_arg) || (npos && a.class_arg) || a.stock) {
+        fprintf(stderr, "ecodrive coach: %s\n", a.stock ? "--stock goes with --log"
+                                                : npos && a.class_arg ? "DRIVER or --class C: choose one"
+                                                                      : "which DRIVER? (ecodrive coach --help)");
         return ED_BAD_USAGE;
     }
-    if (a.class_arg) {
-        fprintf(stderr, "ecodrive coach: --class: the store keeps no class or group of trainees (coach one driver at a time)\n");
+    if (a.class_arg && (a.plot || a.as_model)) {
+        fprintf(stderr, "ecodrive coach: --class: not with --plot or --as-driver-model (one driver at a time)\n");
         return ED_BAD_USAGE;
     }
     CoachQuery q = {NULL, a.line, NULL, 0};
@@ -370,6 +454,8 @@ EdStatus cmd_coach(int argc, char **argv)
         }
         q.since = since;
     }
+    if (a.class_arg)
+        return coach_class(&a, q);
     char driver[STORE_DRIVER_MAX];
     if (store_name_normalize(pos[0], driver, sizeof driver, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive coach: driver name: %s\n", why);

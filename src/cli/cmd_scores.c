@@ -7,6 +7,7 @@
 #include "../line.h"
 #include "../setup.h"
 #include "../textcol.h"
+#include "../../scores/classes.h"
 #include "../../scores/desk.h"
 #include "../../scores/desk_stats.h"
 #include "../../scores/record_json.h"
@@ -47,6 +48,8 @@ static const char scores_help[] =
     "  check [--json]                     every problem named: checksums, copies, dates, references\n"
     "  plot --driver D --out FILE         D's score, fuel per km and penalties over time\n"
     "  hash                               content hash of the store (every row)\n"
+    "  class add C D… | list | remove C   named classes of trainees (--class C on leaderboard,\n"
+    "                                     history, report and ecodrive coach)\n"
     "\n"
     "report, history and export take --since DATE --until DATE (ISO 8601), --line L and\n"
     "--driver D to choose the runs.\n"
@@ -70,6 +73,10 @@ typedef struct ScoresArgs {
     const char *to;                     /* export --to DEST */
     const char *out;                    /* plot --out FILE */
     char since[32], until[32];          /* their bounds (iso_date_bound), "" when not given */
+    const char *klass;                  /* --class C: its stored form (class_buf) */
+    char class_buf[STORE_DRIVER_MAX];
+    char (*members)[STORE_DRIVER_MAX];  /* the class's drivers, sorted (store_class_drivers) */
+    int nmembers;
 } ScoresArgs;
 
 enum {
@@ -77,7 +84,8 @@ enum {
     A_GROUP = 128, /* --dx --nx --effect --no-effect --policy --policy-hash --options --group --all */
     A_DATES = 256, /* --since --until */
     A_TO = 512,    /* export --to DEST */
-    A_OUT = 1024   /* plot --out FILE */
+    A_OUT = 1024,  /* plot --out FILE */
+    A_CLASS = 2048 /* --class C */
 };
 
 /* --since / --until into their bounds (iso_date_bound): a date that does not exist, or a
@@ -121,7 +129,7 @@ static int opt_no_effect(void *ctx, const char *arg) { return model_arg(ctx, "no
 static const SetupOpt o_db[] = {ARG("db", db)}, o_line[] = {ARG("line", line)}, o_stock[] = {ARG("stock", stock)},
                       o_driver[] = {ARG("driver", driver)}, o_csv[] = {FLAG("csv", csv)},
                       o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)},
-                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)};
+                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)}, o_class[] = {ARG("class", klass)};
 static const SetupOpt o_group[] = {
     ARG("policy", policy), ARG("policy-hash", policy_hash), ARG("options", options), FLAG("group", group),
     FLAG("all", all),      {"dx", 1, 0, opt_dx},           {"nx", 1, 0, opt_nx},    {"effect", 1, 0, opt_effect},
@@ -147,6 +155,7 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         {o_to, 1, a, allowed & A_TO},
         {o_out, 1, a, allowed & A_OUT},
         {o_dates, SETUP_NOPTS(o_dates), a, allowed & A_DATES},
+        {o_class, 1, a, allowed & A_CLASS},
     };
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
@@ -161,6 +170,18 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
             return ED_BAD_USAGE;
         }
         a->driver = a->driver_buf;
+    }
+    if (a->klass) {
+        char why[128];
+        if (a->driver) {
+            fprintf(stderr, "ecodrive scores %s: --class and --driver: choose one\n", sub);
+            return ED_BAD_USAGE;
+        }
+        if (store_name_normalize(a->klass, a->class_buf, sizeof a->class_buf, why, sizeof why) < 0 || !a->class_buf[0]) {
+            fprintf(stderr, "ecodrive scores %s: --class: %s\n", sub, a->class_buf[0] ? why : "an empty name");
+            return ED_BAD_USAGE;
+        }
+        a->klass = a->class_buf;
     }
     return parse_dates(a, sub);
 }
@@ -477,8 +498,8 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
     EdStatus rc = parse_args(argc, argv, name, flags, npos, help, a);
     if (rc != ED_GO_ON)
         return rc;
-    if ((flags & A_NEED_DRIVER) && !a->driver) {
-        fprintf(stderr, "ecodrive scores %s: --driver D is required\n", name);
+    if ((flags & A_NEED_DRIVER) && !a->driver && !a->klass) {
+        fprintf(stderr, "ecodrive scores %s: --driver D%s is required\n", name, flags & A_CLASS ? " (or --class C)" : "");
         return ED_BAD_USAGE;
     }
     if ((flags & A_NEED_LINE) && !a->line) {
@@ -487,6 +508,20 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
     }
     if ((t && a->line && (rc = load_target(a, t)) != ED_GO_ON) || (rc = scores_open(a->db, 1, st)) != ED_GO_ON)
         return rc;
+    if (a->klass) { /* the class's drivers: none is a class that is not there */
+        EdError err;
+        if (store_class_drivers(*st, a->klass, &a->members, &a->nmembers, &err) < 0) {
+            setup_print_error(&err);
+            store_close(*st);
+            return ED_FAILED;
+        }
+        if (a->nmembers == 0) {
+            fprintf(stderr, "ecodrive scores %s: no class '%s' in this store (scores class list; scores class add %s DRIVER…)\n",
+                    name, a->klass, a->klass);
+            store_close(*st);
+            return ED_FAILED;
+        }
+    }
     if (t && a->line) { /* runs under the line's raw-byte hash: to its content hash (best effort) */
         long moved;
         EdError err;
@@ -530,14 +565,15 @@ static cJSON *options_json(const char *text)
     return o ? o : cJSON_CreateNull();
 }
 
-static void lb_header(const Target *t, const RunRecord *v, int n, int w)
+static void lb_header(const Target *t, const char *class_note, int n, int w)
 {
-    (void)v;
     printf("Leaderboard — %s (%s, line hash %s), stock %s (hash %s)\n", t->line_name, t->line_id, t->line_hash,
            t->stock_id, t->stock_hash);
     printf("compared       finished runs on this line and stock content, made with options %s\n", t->options);
     printf("               and judged by policy %s (%s)\n", t->policy_hash[0] ? t->policy_hash : "\"\"",
            t->policy_from);
+    if (class_note)
+        printf("class          %s\n", class_note);
     if (n == 0) {
         printf("no finished runs recorded in this group\n");
         return;
@@ -620,11 +656,24 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
         return store_failed(st, &err);
+    if (a->klass) { /* the class's drivers alone, ranked among themselves */
+        int k = 0;
+        for (int i = 0; i < n; i++) {
+            if (store_class_has(a->members, a->nmembers, v[i].driver)) {
+                RunRecord tmp = v[k];
+                v[k++] = v[i];
+                v[i] = tmp;
+            }
+        }
+        for (int i = k; i < n; i++)
+            store_record_free(&v[i]);
+        n = k;
+    }
     /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
      * whole line was read for it, 1.1-1.9 s and 386 MB at 10^5 runs), listed with --all */
     int others = 0, unfinished = 0;
     if (a->all) {
-        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0};
+        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0, NULL};
         if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
             store_records_free(v, n);
             return store_failed(st, &err);
@@ -674,6 +723,10 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     }
     if (a->json) {
         cJSON *o = target_json(t, 0, 1);
+        if (a->klass) {
+            cJSON_AddStringToObject(o, "class", a->klass);
+            cJSON_AddNumberToObject(o, "class_drivers", a->nmembers);
+        }
         cJSON *arr = cJSON_AddArrayToObject(o, "entries");
         for (int i = 0; i < n; i++) {
             cJSON *r = cJSON_CreateObject();
@@ -699,7 +752,10 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
         ed_json_print(o);
     } else {
         int w = driver_width(v, n);
-        lb_header(t, v, n, w);
+        char note[STORE_DRIVER_MAX + 64];
+        snprintf(note, sizeof note, "%s: %d of its %d driver%s ranked here", a->klass ? a->klass : "", n, a->nmembers,
+                 a->nmembers == 1 ? "" : "s");
+        lb_header(t, a->klass ? note : NULL, n, w);
         for (int i = 0; i < n; i++) {
             const RunRecord *r = &v[i];
             char tm[24], dl[24], sc[24];
@@ -775,7 +831,7 @@ static int main_group(const DeskGroup *g, int ng, const Target *t, int with_line
 
 static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
 {
-    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 0, 0};
+    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 0, 0, NULL};
     StoreDates dd = dates_of(a);
     EdError err;
     RunRecord *v;
@@ -931,6 +987,44 @@ static const char report_help[] =
     "                      drivers with their runs and sections, the statistics\n"
     "  --csv               one row per run with every part (text starting with = + - @ is\n"
     "                      prefixed with ' so a spreadsheet does not read it as a formula)\n";
+
+/* history --class C: every driver of the class in turn (as --driver D each), text, or --json:
+ * {"class": C, "histories": [the history object of each driver]}. */
+static EdStatus sub_history_class(ScoresArgs *a, Target *t, Store *st)
+{
+    if (!a->klass)
+        return sub_history(a, t, st);
+    if (a->csv) {
+        fprintf(stderr, "ecodrive scores history: --class with --csv: one driver at a time (--driver D), or "
+                        "`scores report --line L --class C --csv`\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    if (a->json) {
+        cJSON *c = cJSON_CreateString(a->klass);
+        char *cs = cJSON_PrintUnformatted(c);
+        cJSON_Delete(c);
+        printf("{\"class\":%s,\"histories\":[\n", cs ? cs : "null");
+        free(cs);
+    }
+    EdStatus rc = ED_DONE;
+    for (int i = 0; i < a->nmembers; i++) {
+        if (i && (rc = scores_open(a->db, 1, &st)) != ED_GO_ON)
+            break;
+        if (!a->json)
+            printf("%sclass %s, driver %d of %d\n", i ? "\n" : "", a->klass, i + 1, a->nmembers);
+        else if (i)
+            fputs(",", stdout);
+        ed_strlcpy(a->driver_buf, a->members[i], sizeof a->driver_buf);
+        a->driver = a->driver_buf;
+        EdStatus r = sub_history(a, t, st);
+        if (r != ED_DONE)
+            rc = r;
+    }
+    if (a->json)
+        puts("]}");
+    return rc;
+}
 
 /* Line and stock of --line / --stock loaded (the report's sections and plan need them). */
 static EdStatus load_line_stock(const ScoresArgs *a, RunSetup *rs)
@@ -1174,7 +1268,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         store_close(st);
         return ED_BAD_USAGE;
     }
-    StoreFilter f = {a->driver, t->line_hash, t->stock_hash, 1, 0};
+    StoreFilter f = {a->driver, t->line_hash, t->stock_hash, 1, 0, a->klass};
     StoreDates dd = dates_of(a);
     if (a->csv)
         return report_csv(st, &f, &dd);
@@ -1206,6 +1300,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         a->driver ? (void)cJSON_AddStringToObject(fl, "driver", a->driver) : (void)cJSON_AddNullToObject(fl, "driver");
         a->since[0] ? (void)cJSON_AddStringToObject(fl, "since", a->since) : (void)cJSON_AddNullToObject(fl, "since");
         a->until[0] ? (void)cJSON_AddStringToObject(fl, "until", a->until) : (void)cJSON_AddNullToObject(fl, "until");
+        a->klass ? (void)cJSON_AddStringToObject(fl, "class", a->klass) : (void)cJSON_AddNullToObject(fl, "class");
         if (plan.ok) {
             cJSON *pj = cJSON_AddObjectToObject(o, "plan");
             ed_json_num(pj, "fuel_l", plan.total_l, 0);
@@ -1226,8 +1321,8 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         json_open(o);
         fputs(",\"drivers\":[", stdout);
     } else {
-        printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s\n", t->line_name, t->line_id, t->line_hash,
-               t->stock_id, n, n == 1 ? "" : "s", rg);
+        printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s%s%s\n", t->line_name, t->line_id, t->line_hash,
+               t->stock_id, n, n == 1 ? "" : "s", rg, a->klass ? ", class " : "", a->klass ? a->klass : "");
         if (plan.ok) {
             printf("plan           %.2f l on the default grid (the score's `plan` reference)%s%s; per section:", plan.total_l,
                    plan.keeps ? "" : ", not a reference: it ", plan.keeps ? "" : plan.why);
@@ -1337,8 +1432,12 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         cJSON_AddStringToObject(ct, "status", ntrend ? "ok" : "no_driver_trend");
         json_put(so);
         fputs("}\n", stdout);
-    } else if (!a->json && rc == ED_DONE && ndrivers > 1) {
-        printf("\nAll drivers (%d)\n", ndrivers);
+    } else if (!a->json && rc == ED_DONE && (ndrivers > 1 || (a->klass && ndrivers))) {
+        if (a->klass)
+            printf("\nClass %s (%d of its %d driver%s drove here)\n", a->klass, ndrivers, a->nmembers,
+                   a->nmembers == 1 ? "" : "s");
+        else
+            printf("\nAll drivers (%d)\n", ndrivers);
         char b1[24], b2[24];
         fmt_num(b1, sizeof b1, "%.1f", all.best);
         fmt_num(b2, sizeof b2, "%.1f", all.finished ? all.sum / all.finished : NAN);
@@ -1852,7 +1951,7 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
         }
         return store_done(st, r, &err);
     }
-    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0};
+    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0, NULL};
     StoreDates dd = dates_of(a);
     ExportCtx x = {a->csv, 0, 1, ""};
     if (a->csv)
@@ -2002,9 +2101,12 @@ typedef struct ScoresSub {
 } ScoresSub;
 
 static const ScoresSub subs[] = {
-    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_CSV | A_GROUP, 0, leaderboard_help, sub_leaderboard, NULL},
-    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_CSV | A_DATES, 0, history_help, sub_history, NULL},
-    {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES, 0, report_help, sub_report, NULL},
+    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_CSV | A_GROUP | A_CLASS, 0, leaderboard_help, sub_leaderboard,
+     NULL},
+    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_CSV | A_DATES | A_CLASS, 0, history_help,
+     sub_history_class, NULL},
+    {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES | A_CLASS, 0, report_help, sub_report,
+     NULL},
     {"diff", A_JSON, 2, diff_help, sub_diff, NULL},
     {"show", A_JSON, 1, show_help, sub_show, NULL},
     {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES | A_TO, 0, export_help, sub_export, NULL},
@@ -2015,6 +2117,7 @@ static const ScoresSub subs[] = {
     {"rescore", 0, 0, NULL, NULL, scores_sub_rescore},
     {"delete", 0, 0, NULL, NULL, scores_sub_delete},
     {"rename-driver", 0, 0, NULL, NULL, scores_sub_rename_driver},
+    {"class", 0, 0, NULL, NULL, scores_sub_class},
 };
 
 static EdStatus run_sub(const ScoresSub *c, int argc, char **argv)
@@ -2025,7 +2128,10 @@ static EdStatus run_sub(const ScoresSub *c, int argc, char **argv)
     Target t;
     Store *st;
     EdStatus rc = subcommand_start(argc, argv, c->name, c->flags, c->npos, c->help, &a, &t, &st);
-    return rc != ED_GO_ON ? rc : c->run(&a, &t, st);
+    if (rc == ED_GO_ON)
+        rc = c->run(&a, &t, st);
+    free(a.members);
+    return rc;
 }
 
 EdStatus cmd_scores(int argc, char **argv)

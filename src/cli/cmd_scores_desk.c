@@ -4,6 +4,7 @@
 
 #include "../jsonutil.h"
 #include "../setup.h"
+#include "../../scores/classes.h"
 #include "../../scores/desk.h"
 #include "../../scores/pending.h"
 #include "../../scores/score.h"
@@ -291,6 +292,9 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     }
     long moved, before, unverified;
     int r = store_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
+    EdError cerr; /* the driver's classes follow the name (a class is the desk's own table) */
+    if (r == 0 && moved > 0 && store_class_rename(st, oldn, newn, &cerr) < 0)
+        setup_print_error(&cerr);
     store_close(st);
     if (r < 0) {
         setup_print_error(&err);
@@ -414,4 +418,105 @@ EdStatus scores_sub_import(int argc, char **argv)
         printf("%d file%s: %d imported, %d refused; %ld run%s added\n", a.npos, a.npos == 1 ? "" : "s",
                a.npos - refused, refused, total, total == 1 ? "" : "s");
     return refused || refused_runs ? ED_FAILED : ED_DONE;
+}
+
+/* ---- classes of trainees ---- */
+
+static const char class_help[] =
+    "usage: ecodrive scores class add CLASS DRIVER… | list [CLASS] | remove CLASS [DRIVER…] [--db FILE]\n"
+    "\n"
+    "Named classes of trainees, kept in the store (its table `classes`): add drivers to a\n"
+    "class (made when new), list the classes with each driver's runs, remove drivers (or,\n"
+    "without any, the whole class).  leaderboard, history, report and `ecodrive coach` take\n"
+    "--class CLASS for the class's drivers.  Names as --driver takes them (normalised).\n";
+
+EdStatus scores_sub_class(int argc, char **argv)
+{
+    DeskArgs a;
+    EdStatus rc = desk_args(argc, argv, "class", 0, 1, 256, class_help, &a);
+    if (rc != ED_GO_ON)
+        return rc;
+    const char *verb = a.pos[0];
+    int add = !strcmp(verb, "add"), list = !strcmp(verb, "list"), rem = !strcmp(verb, "remove");
+    if (!add && !list && !rem) {
+        fprintf(stderr, "ecodrive scores class: '%s': expected add, list or remove\n", verb);
+        return ED_BAD_USAGE;
+    }
+    if ((add && a.npos < 3) || (rem && a.npos < 2) || (list && a.npos > 2)) {
+        fprintf(stderr, "ecodrive scores class %s: %s\n", verb,
+                add ? "CLASS and at least one DRIVER" : rem ? "which CLASS?" : "at most one CLASS");
+        return ED_BAD_USAGE;
+    }
+    /* every name in its stored form: the class, then the drivers */
+    static char names[256][STORE_DRIVER_MAX];
+    const char *ptr[256];
+    char why[160];
+    for (int i = 1; i < a.npos; i++) {
+        if (store_name_normalize(a.pos[i], names[i], sizeof names[i], why, sizeof why) < 0 || !names[i][0]) {
+            fprintf(stderr, "ecodrive scores class %s: %s '%.60s': %s\n", verb, i == 1 ? "CLASS" : "DRIVER", a.pos[i],
+                    names[i][0] ? why : "an empty name");
+            return ED_BAD_USAGE;
+        }
+        ptr[i] = names[i];
+    }
+    Store *st;
+    if ((rc = scores_open(a.db, list, &st)) != ED_GO_ON)
+        return rc;
+    EdError err;
+    long n = 0;
+    if (add || rem) {
+        int r = add ? store_class_add(st, names[1], ptr + 2, a.npos - 2, &n, &err)
+                    : store_class_remove(st, names[1], ptr + 2, a.npos - 2, &n, &err);
+        if (r < 0) {
+            setup_print_error(&err);
+            store_close(st);
+            return ED_FAILED;
+        }
+        if (add) {
+            printf("class %s: %ld driver%s added, %ld already in it\n", names[1], n, n == 1 ? "" : "s",
+                   (long)(a.npos - 2) - n);
+            StoreClassMember *m; /* say who has no run here yet (a typo, or a trainee still to drive) */
+            int k;
+            if (store_class_list(st, names[1], &m, &k, &err) == 0) {
+                for (int i = 0; i < k; i++)
+                    if (m[i].runs == 0)
+                        printf("note: %s has no run in this store yet\n", m[i].driver);
+                free(m);
+            }
+        } else if (n == 0) {
+            fprintf(stderr, "ecodrive scores class remove: %s\n",
+                    a.npos > 2 ? "none of these drivers is in that class" : "no such class");
+            store_close(st);
+            return ED_FAILED;
+        } else {
+            printf("class %s: %ld driver%s removed\n", names[1], n, n == 1 ? "" : "s");
+        }
+        store_close(st);
+        return ED_DONE;
+    }
+    StoreClassMember *m;
+    int k;
+    if (store_class_list(st, a.npos > 1 ? names[1] : NULL, &m, &k, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return ED_FAILED;
+    }
+    store_close(st);
+    if (k == 0 && a.npos > 1) {
+        fprintf(stderr, "ecodrive scores class list: no class %s\n", names[1]);
+        return ED_FAILED;
+    }
+    if (k == 0)
+        printf("no classes (scores class add CLASS DRIVER…)\n");
+    for (int i = 0; i < k; i++) {
+        if (i == 0 || strcmp(m[i].klass, m[i - 1].klass) != 0) {
+            int c = 0;
+            for (int j = i; j < k && !strcmp(m[j].klass, m[i].klass); j++)
+                c++;
+            printf("%s%s (%d driver%s)\n", i ? "\n" : "", m[i].klass, c, c == 1 ? "" : "s");
+        }
+        printf("  %-40s %6ld run%s\n", m[i].driver, m[i].runs, m[i].runs == 1 ? "" : "s");
+    }
+    free(m);
+    return ED_DONE;
 }

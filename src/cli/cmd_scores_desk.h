@@ -17,6 +17,7 @@ EdStatus scores_sub_rescore(int argc, char **argv);
 EdStatus scores_sub_delete(int argc, char **argv);
 EdStatus scores_sub_rename_driver(int argc, char **argv);
 EdStatus scores_sub_import(int argc, char **argv);
+EdStatus scores_sub_class(int argc, char **argv); /* class add | list | remove */
 
 /* `scores plot --driver D --out FILE` (cmd_scores_plot.c): D's runs (on line_hash / stock_hash
  * when not NULL) over time: score and fuel per km per group, each penalty.  0, or -1 with err. */

@@ -19,7 +19,7 @@ static const unsigned colours[] = {0x1f77b4, 0xd62728, 0x2ca02c, 0x9467bd, 0xff7
 int scores_plot_driver(struct Store *st, const char *driver, const char *line_hash, const char *stock_hash,
                        const char *out, EdError *err)
 {
-    StoreFilter f = {driver, line_hash, stock_hash, 0, 0};
+    StoreFilter f = {driver, line_hash, stock_hash, 0, 0, NULL};
     RunRecord *v;
     int n;
     if (store_list_runs(st, &f, &v, &n, err) < 0)

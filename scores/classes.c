@@ -1,0 +1,200 @@
+/* classes.c — named classes of trainees (classes.h). */
+#include "classes.h"
+
+#include "store_int.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static int make_table(Store *st)
+{
+    return db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_CLASSES_TABLE " (class TEXT NOT NULL,"
+                               " driver TEXT NOT NULL, PRIMARY KEY (class, driver)) WITHOUT ROWID");
+}
+
+/* 1 when the class table is there, 0 when not, -1 error. */
+static int have_table(Store *st)
+{
+    DbStmt *q;
+    const char *sql = db_server(st->db) ? "SELECT to_regclass('" STORE_CLASSES_TABLE "') IS NOT NULL"
+                                        : "SELECT count(*) FROM sqlite_schema WHERE type='table' AND name='" STORE_CLASSES_TABLE "'";
+    if (db_prepare(st->db, sql, &q) != 0)
+        return -1;
+    int rc = db_step(q), have = rc == DB_ROW && db_column_int(q, 0) != 0;
+    db_finalize(q);
+    return rc == DB_ROW ? have : -1;
+}
+
+int store_class_add(Store *st, const char *klass, const char *const *drivers, int n, long *added, EdError *err)
+{
+    *added = 0;
+    DbStmt *q = NULL;
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
+        return store_db_fail(st, err, "locking the store to add to a class");
+    if (make_table(st) != 0
+        || db_prepare(st->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
+                      &q) != 0)
+        goto fail;
+    for (int i = 0; i < n; i++) {
+        db_bind_text(q, 1, klass);
+        db_bind_text(q, 2, drivers[i]);
+        if (store_step_done(q) < 0)
+            goto fail;
+        *added += db_changes(st->db);
+    }
+    db_finalize(q);
+    if (db_exec(st->db, "COMMIT") != 0)
+        goto fail;
+    return 0;
+fail:
+    store_db_fail(st, err, "adding to the class");
+    db_finalize(q);
+    db_exec(st->db, "ROLLBACK");
+    *added = 0;
+    return -1;
+}
+
+int store_class_remove(Store *st, const char *klass, const char *const *drivers, int n, long *removed, EdError *err)
+{
+    *removed = 0;
+    int have = have_table(st);
+    if (have <= 0)
+        return have < 0 ? store_db_fail(st, err, "reading the classes") : 0;
+    DbStmt *q = NULL;
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
+        return store_db_fail(st, err, "locking the store to remove from a class");
+    if (db_prepare(st->db, n ? "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1 AND driver=?2"
+                             : "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1",
+                   &q) != 0)
+        goto fail;
+    for (int i = 0; i < (n ? n : 1); i++) {
+        db_bind_text(q, 1, klass);
+        if (n)
+            db_bind_text(q, 2, drivers[i]);
+        if (store_step_done(q) < 0)
+            goto fail;
+        *removed += db_changes(st->db);
+    }
+    db_finalize(q);
+    if (db_exec(st->db, "COMMIT") != 0)
+        goto fail;
+    return 0;
+fail:
+    store_db_fail(st, err, "removing from the class");
+    db_finalize(q);
+    db_exec(st->db, "ROLLBACK");
+    *removed = 0;
+    return -1;
+}
+
+int store_class_list(Store *st, const char *klass, StoreClassMember **out, int *n, EdError *err)
+{
+    *out = NULL;
+    *n = 0;
+    int have = have_table(st);
+    if (have <= 0)
+        return have < 0 ? store_db_fail(st, err, "reading the classes") : 0;
+    DbStmt *q;
+    /* the runs of each member: one seek on runs_driver each */
+    const char *sql = klass ? "SELECT c.class, c.driver, (SELECT count(*) FROM runs r WHERE r.driver = c.driver)"
+                              " FROM " STORE_CLASSES_TABLE " c WHERE c.class=?1 ORDER BY c.class, c.driver"
+                            : "SELECT c.class, c.driver, (SELECT count(*) FROM runs r WHERE r.driver = c.driver)"
+                              " FROM " STORE_CLASSES_TABLE " c ORDER BY c.class, c.driver";
+    if (db_prepare(st->db, sql, &q) != 0)
+        return store_db_fail(st, err, "reading the classes");
+    if (klass)
+        db_bind_text(q, 1, klass);
+    int rc, cap = 0;
+    while ((rc = db_step(q)) == DB_ROW) {
+        StoreClassMember *g = store_grow(*out, *n, &cap, 16, sizeof *g);
+        if (!g) {
+            rc = DB_ERROR;
+            break;
+        }
+        *out = g;
+        StoreClassMember *m = &(*out)[(*n)++];
+        const char *c = db_column_text(q, 0), *d = db_column_text(q, 1);
+        ed_strlcpy(m->klass, c ? c : "", sizeof m->klass);
+        ed_strlcpy(m->driver, d ? d : "", sizeof m->driver);
+        m->runs = (long)db_column_int64(q, 2);
+    }
+    db_finalize(q);
+    if (rc != DB_DONE) {
+        free(*out);
+        *out = NULL;
+        *n = 0;
+        return store_db_fail(st, err, "reading the classes");
+    }
+    return 0;
+}
+
+int store_class_drivers(Store *st, const char *klass, char (**drivers)[STORE_DRIVER_MAX], int *n, EdError *err)
+{
+    *drivers = NULL;
+    *n = 0;
+    StoreClassMember *m;
+    int k;
+    if (store_class_list(st, klass, &m, &k, err) < 0)
+        return -1;
+    if (k) {
+        *drivers = malloc((size_t)k * sizeof **drivers);
+        if (!*drivers) {
+            free(m);
+            return ed_fail(err, st->path, 0, "out of memory");
+        }
+        for (int i = 0; i < k; i++)
+            ed_strlcpy((*drivers)[i], m[i].driver, STORE_DRIVER_MAX);
+        *n = k;
+    }
+    free(m);
+    return 0;
+}
+
+int store_class_has(char (*drivers)[STORE_DRIVER_MAX], int n, const char *driver)
+{
+    int lo = 0, hi = n - 1;
+    while (lo <= hi) { /* sorted by the store's byte order, as strcmp */
+        int mid = (lo + hi) / 2, c = strcmp(drivers[mid], driver);
+        if (c == 0)
+            return 1;
+        if (c < 0)
+            lo = mid + 1;
+        else
+            hi = mid - 1;
+    }
+    return 0;
+}
+
+int store_class_rename(Store *st, const char *old_name, const char *new_name, EdError *err)
+{
+    int have = have_table(st);
+    if (have <= 0)
+        return have < 0 ? store_db_fail(st, err, "reading the classes") : 0;
+    DbStmt *q = NULL;
+    /* a member of a class the new name is in already just goes */
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0
+        || db_prepare(st->db, "DELETE FROM " STORE_CLASSES_TABLE " WHERE driver=?1 AND class IN (SELECT class FROM "
+                              STORE_CLASSES_TABLE " WHERE driver=?2)", &q) != 0)
+        goto fail;
+    db_bind_text(q, 1, old_name);
+    db_bind_text(q, 2, new_name);
+    if (store_step_done(q) < 0)
+        goto fail;
+    db_finalize(q);
+    q = NULL;
+    if (db_prepare(st->db, "UPDATE " STORE_CLASSES_TABLE " SET driver=?2 WHERE driver=?1", &q) != 0)
+        goto fail;
+    db_bind_text(q, 1, old_name);
+    db_bind_text(q, 2, new_name);
+    if (store_step_done(q) < 0)
+        goto fail;
+    db_finalize(q);
+    if (db_exec(st->db, "COMMIT") != 0)
+        goto fail;
+    return 0;
+fail:
+    store_db_fail(st, err, "moving the renamed driver's classes");
+    db_finalize(q);
+    db_exec(st->db, "ROLLBACK");
+    return -1;
+}
