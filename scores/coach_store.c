@@ -1,6 +1,8 @@
 /* coach_store.c — a driver's runs from the store, coached in parallel.  See coach_store.h. */
 #include "coach_store.h"
 
+#include "run_content.h"
+
 #include "isodate.h"
 
 #include "../src/setup.h"
@@ -44,22 +46,18 @@ typedef struct CoachWork {
 
 static int group_load(Store *st, CoachGroup *g)
 {
-    setup_defaults(&g->rs);
-    g->rs.line_arg = g->line_id;
-    g->rs.stock_arg = g->stock_id;
     EdError err;
-    if (setup_load_err(&g->rs, &err) != ED_GO_ON) {
+    if (run_content_load(&g->rs, g->line_id, g->stock_id, &err) != ED_GO_ON) {
         snprintf(g->why, sizeof g->why, "line %.60s or stock %.60s cannot be loaded (%.100s)", g->line_id, g->stock_id,
                  err.msg);
         return -1;
     }
     g->loaded = 1;
-    char lh[17], sh[17];
-    store_hash_hex(g->rs.line.hash, lh);
-    store_hash_hex(g->rs.stock.hash, sh);
-    if (strcmp(lh, g->line_hash) != 0 || (g->stock_hash[0] && strcmp(sh, g->stock_hash) != 0)) {
-        snprintf(g->why, sizeof g->why, "%s %.60s has changed since the run", strcmp(lh, g->line_hash) ? "line" : "stock",
-                 strcmp(lh, g->line_hash) ? g->line_id : g->stock_id);
+    char now[17];
+    int changed = run_content_changed(&g->rs.line, &g->rs.stock, g->line_hash, g->stock_hash, now);
+    if (changed != RUN_CONTENT_SAME) {
+        snprintf(g->why, sizeof g->why, "%s %.60s has changed since the run", changed == RUN_CONTENT_LINE ? "line" : "stock",
+                 changed == RUN_CONTENT_LINE ? g->line_id : g->stock_id);
         return -1;
     }
     OptimizeReport rep;

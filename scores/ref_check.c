@@ -1,6 +1,8 @@
 /* ref_check.c — a run's plan reference checked here (ref_check.h). */
 #include "ref_check.h"
 
+#include "run_content.h"
+
 #include "plan_cache.h"
 #include "score.h"
 
@@ -96,19 +98,17 @@ static void plan_of(RefCheck *rc, RefCheckEntry *e, const char *line_id, const c
                     const char *stock_hash, const char *options)
 {
     RunSetup rs;
-    setup_defaults(&rs);
-    rs.line_arg = line_id;
-    rs.stock_arg = stock_id;
     EdError err;
     e->status = REF_UNCHECKED;
-    if (setup_load_err(&rs, &err) != ED_GO_ON) {
+    if (run_content_load(&rs, line_id, stock_id, &err) != ED_GO_ON) {
         snprintf(e->why, sizeof e->why, "line %.40s or stock %.40s is not on this machine", line_id, stock_id);
         return;
     }
-    char lh[17], sh[17];
+    char lh[17], sh[17], now[17];
     store_hash_hex(rs.line.hash, lh);
     store_hash_hex(rs.stock.hash, sh);
-    if (strcmp(lh, line_hash) != 0 || strcmp(sh, stock_hash) != 0) {
+    /* the stock strictly: a plan reference is always of a run with a stock hash */
+    if (!stock_hash[0] || run_content_changed(&rs.line, &rs.stock, line_hash, stock_hash, now) != RUN_CONTENT_SAME) {
         snprintf(e->why, sizeof e->why, "line %.40s (%s) or stock %.40s (%s) here has other content than the run's",
                  line_id, lh, stock_id, sh);
         setup_free(&rs);

@@ -208,6 +208,38 @@ int report_plan_sections(const Line *line, const Stock *stock, const SimOptions 
     return 0;
 }
 
+int report_plan_by_station(const Line *line, const Stock *stock, const SimOptions *opt, ReportPlan *p, EdError *err)
+{
+    memset(p, 0, sizeof *p);
+    int n = line->nstations - 1;
+    p->fuel_l = calloc((size_t)line->nstations, sizeof *p->fuel_l);
+    p->time_s = calloc((size_t)line->nstations, sizeof *p->time_s);
+    double *km = calloc((size_t)line->nstations, sizeof *km);
+    if (!p->fuel_l || !p->time_s || !km) {
+        free(km);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (int i = 0; i < n; i++)
+        km[i] = line->stations[i + 1].km;
+    int rc = n > 0 ? report_plan_sections(line, stock, opt, km, n, p->fuel_l + 1, p->time_s + 1, &p->total_l, &p->keeps,
+                                          p->why, sizeof p->why, err)
+                   : 0;
+    free(km);
+    p->ok = rc == 0 && n > 0;
+    return rc;
+}
+
+void report_plan_free(ReportPlan *p)
+{
+    free(p->fuel_l);
+    free(p->time_s);
+}
+
+double report_plan_fuel(const ReportPlan *p, const Line *line, int idx)
+{
+    return p->ok && idx >= 1 && idx < line->nstations ? p->fuel_l[idx] : NAN;
+}
+
 /* ---- trend ---- */
 
 void report_trend(const char *const *dates, const double *scores, int n, ReportTrend *out)

@@ -61,6 +61,21 @@ int report_plan_sections(const Line *line, const Stock *stock, const SimOptions 
                          double *fuel_l, double *time_s, double *total_fuel_l, int *keeps, char *why, size_t whyn,
                          EdError *err);
 
+/* The reference plan per section of a line, by stations.csv row (`scores report`): fuel_l[i]
+ * and time_s[i] of the section ending at row i (row 0, the origin, unused), the plan's whole
+ * fuel, whether it keeps the timetable (else why).  ok 0 when the line has no section. */
+typedef struct ReportPlan {
+    int     ok, keeps;
+    double  total_l;
+    double *fuel_l, *time_s; /* [nstations]; row 0 (the origin) unused */
+    char    why[160];
+} ReportPlan;
+/* report_plan_sections at each timing point of line: 0, or -1 with err (free p either way). */
+int report_plan_by_station(const Line *line, const Stock *stock, const SimOptions *opt, ReportPlan *p, EdError *err);
+void report_plan_free(ReportPlan *p);
+/* The plan's fuel in the section ending at stations.csv row idx, NAN when none. */
+double report_plan_fuel(const ReportPlan *p, const Line *line, int idx);
+
 /* The run's stored trace as drive points (src/debrief.h) for the debrief and `plot RUN`:
  * km, time, speed and notch as stored, and the fuel so far estimated as for the sections
  * (the stock's flow over each step, scaled to the fuel the engine recorded; NAN without a

@@ -12,12 +12,14 @@
 #include "../../scores/desk_stats.h"
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
+#include "../../scores/run_content.h"
 #include "../report.h"
 #include "../../scores/isodate.h"
 #include "../../scores/pending.h"
 #include "../../scores/schema.h"
 #include "../../scores/score.h"
 #include "../../scores/store.h"
+#include "../../scores/store_open.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -189,42 +191,10 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
 EdStatus scores_open(const char *db, int read_only, Store **st)
 {
     EdError err;
-    char def[ED_ERR_FILE];
-    const char *path = db;
-    if (!path) {
-        if (store_default_path(def, sizeof def, &err) < 0) {
-            setup_print_error(&err);
-            return ED_FAILED;
-        }
-        path = def;
-    }
-    /* a command that only reads never makes a store, but one with runs pending for it is a store to be */
-    long pending = read_only ? store_pending_count(path) : 0;
-    struct stat sb;
-    int server = store_path_is_server(path), exists = server || stat(path, &sb) == 0;
-    if (read_only && !exists && errno == ENOENT && pending == 0) {
-        ed_fail(&err, path, 0, "no such score store");
+    char notice[2 * ED_ERR_MSG + 600];
+    if (store_open_for(db, read_only, st, notice, sizeof notice, &err) < 0) {
         setup_print_error(&err);
         return ED_FAILED;
-    }
-    char notice[2 * ED_ERR_MSG];
-    if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
-        /* it cannot be written (a full disk, read-only media): a reader reads it read-only */
-        EdError rerr;
-        int ro = read_only && exists && !server ? store_open_readonly(st, path, &rerr) : -1;
-        if (ro < 0) {
-            if (ro == -2) { /* it reads, but only writing it would make it usable: both reasons */
-                char both[ED_ERR_MSG];
-                snprintf(both, sizeof both, "%.240s (for writing: %.240s)", rerr.msg, err.msg);
-                ed_fail(&err, path, 0, "%s", both);
-            }
-            setup_print_error(&err);
-            return ED_FAILED;
-        }
-        if (pending)
-            fprintf(stderr, "ecodrive scores: %s opened read-only (%s): %ld pending run%s not recorded, not counted\n",
-                    path, err.msg, pending, pending == 1 ? "" : "s");
-        return ED_GO_ON;
     }
     if (notice[0])
         fprintf(stderr, "ecodrive scores: %s\n", notice);
@@ -1036,45 +1006,10 @@ static EdStatus load_line_stock(const ScoresArgs *a, RunSetup *rs)
     return setup_load(rs);
 }
 
-/* The reference plan per section of the report's line, by stations.csv row. */
-typedef struct ReportPlan {
-    int     ok, keeps;
-    double  total_l;
-    double *fuel_l, *time_s; /* [nstations]; row 0 (the origin) unused */
-    char    why[160];
-} ReportPlan;
-
-static int report_plan(const RunSetup *rs, ReportPlan *p, EdError *err)
-{
-    memset(p, 0, sizeof *p);
-    int n = rs->line.nstations - 1;
-    p->fuel_l = calloc((size_t)rs->line.nstations, sizeof *p->fuel_l);
-    p->time_s = calloc((size_t)rs->line.nstations, sizeof *p->time_s);
-    double *km = calloc((size_t)rs->line.nstations, sizeof *km);
-    if (!p->fuel_l || !p->time_s || !km) {
-        free(km);
-        return ed_fail(err, "", 0, "out of memory");
-    }
-    for (int i = 0; i < n; i++)
-        km[i] = rs->line.stations[i + 1].km;
-    int rc = n > 0 ? report_plan_sections(&rs->line, &rs->stock, &rs->opt, km, n, p->fuel_l + 1, p->time_s + 1,
-                                          &p->total_l, &p->keeps, p->why, sizeof p->why, err)
-                   : 0;
-    free(km);
-    p->ok = rc == 0 && n > 0;
-    return rc;
-}
-
-static void report_plan_free(ReportPlan *p)
-{
-    free(p->fuel_l);
-    free(p->time_s);
-}
-
 /* The plan's fuel in the section ending at stations.csv row idx, NAN when none. */
 static double plan_fuel(const ReportPlan *p, const RunSetup *rs, int idx)
 {
-    return p->ok && idx >= 1 && idx < rs->line.nstations ? p->fuel_l[idx] : NAN;
+    return report_plan_fuel(p, &rs->line, idx);
 }
 
 /* A delay in seconds as "+1:05" / "-0:33" (min:s), "—" when NAN. */
@@ -1284,7 +1219,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         return rc;
     }
     ReportPlan plan = {0};
-    if (n > 0 && report_plan(&rs, &plan, &err) < 0) {
+    if (n > 0 && report_plan_by_station(&rs.line, &rs.stock, &rs.opt, &plan, &err) < 0) {
         setup_print_error(&err);
         store_walk_end(w);
         report_plan_free(&plan);
@@ -1481,8 +1416,7 @@ static int run_stock(const RunRecord *r, Stock *s, char *why, size_t n)
         snprintf(why, n, "stock %s cannot be loaded", r->stock_id);
         return 0;
     }
-    store_hash_hex(s->hash, h);
-    if (strcmp(h, r->stock_hash) != 0) {
+    if (run_content_changed(NULL, s, NULL, r->stock_hash[0] ? r->stock_hash : "-", h) != RUN_CONTENT_SAME) {
         snprintf(why, n, "stock %s has changed since run %.8s (hash %s, then %s)", r->stock_id, r->id, h,
                  r->stock_hash);
         return 0;
@@ -1658,66 +1592,6 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
     store_record_free(&r[0]);
     store_record_free(&r[1]);
     return rc;
-}
-
-/* ---- a run against the reference plan (scores show, plot RUN) ---- */
-
-int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
-{
-    memset(d, 0, sizeof *d);
-    d->worst = -1;
-    if (r->trace_len < 2 * STORE_TRACE_REC) {
-        snprintf(d->why, sizeof d->why, "run %.8s has no stored trace", r->id);
-        return -1;
-    }
-    setup_defaults(&d->rs);
-    d->rs.line_arg = r->line_id;
-    d->rs.stock_arg = r->stock_id;
-    EdError err;
-    if (setup_load_err(&d->rs, &err) != ED_GO_ON) {
-        snprintf(d->why, sizeof d->why, "line %.60s or stock %.60s of run %.8s cannot be loaded (%.200s)", r->line_id,
-                 r->stock_id, r->id, err.msg);
-        return -1;
-    }
-    d->have_rs = 1;
-    char lh[17], sh[17];
-    store_hash_hex(d->rs.line.hash, lh);
-    store_hash_hex(d->rs.stock.hash, sh);
-    if (strcmp(lh, r->line_hash) != 0 || (r->stock_hash[0] && strcmp(sh, r->stock_hash) != 0)) {
-        snprintf(d->why, sizeof d->why, "%s %.60s has changed since run %.8s (hash %s, then %s)",
-                 strcmp(lh, r->line_hash) ? "line" : "stock", strcmp(lh, r->line_hash) ? r->line_id : r->stock_id,
-                 r->id, strcmp(lh, r->line_hash) ? lh : sh, strcmp(lh, r->line_hash) ? r->line_hash : r->stock_hash);
-        return -1;
-    }
-    OptimizeReport rep;
-    char fault[160];
-    if (report_reference_plan(st, &d->rs.line, &d->rs.stock, &d->rs.opt, &rep, &d->keeps, fault, sizeof fault, &err) < 0) {
-        snprintf(d->why, sizeof d->why, "no reference plan: %.300s", err.msg);
-        return -1;
-    }
-    d->plan_fuel_l = rep.fuel_l;
-    d->nplan = debrief_from_plan(&rep, &d->plan);
-    optimize_report_free(&rep);
-    d->nrun = report_run_points(r, &d->rs.stock, &d->run);
-    int n = d->rs.line.nstations - 1;
-    d->sec = calloc((size_t)(n > 0 ? n : 1), sizeof *d->sec);
-    if (d->nplan < 0 || d->nrun < 0 || !d->sec) {
-        snprintf(d->why, sizeof d->why, "out of memory");
-        return -1;
-    }
-    d->nsec = debrief_sections(&d->rs.line, d->rs.opt.stop_tolerance_m, d->run, d->nrun, d->plan, d->nplan, d->sec);
-    d->worst = debrief_worst(d->sec, d->nsec);
-    return 0;
-}
-
-void scores_run_debrief_free(RunDebrief *d)
-{
-    if (d->have_rs)
-        setup_free(&d->rs);
-    free(d->run);
-    free(d->plan);
-    free(d->sec);
-    memset(d, 0, sizeof *d);
 }
 
 /* `scores show`: every section against the plan, and the biggest loss in words. */

@@ -5,6 +5,7 @@
 #define ED_CMD_SCORES_DESK_H
 
 #include "../debrief.h"
+#include "../../scores/run_debrief.h"
 #include "../setup.h"
 #include "../status.h"
 
@@ -36,26 +37,6 @@ EdStatus scores_open(const char *db, int read_only, struct Store **st);
 
 int scores_show_judgements(struct Store *st, const char *id, FILE *fp, cJSON *json);
 
-/* cmd_scores.c: a stored run against the reference plan (issue 15), for `scores show` and
- * `plot RUN`: the run's line and stock loaded by their ids as they are now (default model
- * options, the stock's effects) when their content is still the run's, the reference plan
- * (report_reference_plan: from the store st's cache when it is there) and the run's trace as drive points (report_run_points), and the
- * sections of the one against the other (debrief_sections). */
-struct RunRecord;
-typedef struct RunDebrief {
-    RunSetup        rs;          /* valid when have_rs (free with scores_run_debrief_free) */
-    int             have_rs;
-    DrivePt        *run, *plan;  /* the run's stored trace, the plan's drive */
-    int             nrun, nplan;
-    double          plan_fuel_l;
-    int             keeps;       /* the plan keeps the timetable */
-    DebriefSection *sec;
-    int             nsec, worst; /* worst: debrief_worst, -1 none */
-    char            why[400];    /* what is missing when it returns -1 */
-} RunDebrief;
-/* Returns 0 with everything, -1 with d->why (nothing to free then but what
- * scores_run_debrief_free frees; call it either way). */
-int  scores_run_debrief(struct Store *st, const struct RunRecord *r, RunDebrief *d);
-void scores_run_debrief_free(RunDebrief *d);
+/* scores_run_debrief, RunDebrief: scores/run_debrief.h (the store's room). */
 
 #endif
