@@ -220,5 +220,41 @@ expect_rc 0 "$E" scores import "$T/lap.db" --db "$T/trainer.db"
 expect_rc 0 "$E" scores class list --db "$T/trainer.db"
 has "no classes"
 
+# --- a printable report per driver (PDF) and the desk as one HTML page (issue 27); numbers traced to
+#     the runs: the PDF's text is the text report's, the HTML's cells are the leaderboard's and the runs'
+expect_rc 0 "$E" scores report --line demo --driver Ana --db "$DB"
+cp "$T/out" "$T/ana.txt"
+expect_rc 0 "$E" scores report --line demo --driver Ana --pdf "$T/ana.pdf" --db "$DB"
+has "wrote $T/ana.pdf (2 pages: the report of Ana on demo"
+[ "$(head -c 5 "$T/ana.pdf")" = "%PDF-" ] || fail "report --pdf: not a PDF"
+[ "$(pdfinfo "$T/ana.pdf" | sed -n 's/^Pages: *//p')" = 2 ] || fail "report --pdf: $(pdfinfo "$T/ana.pdf" | grep Pages)"
+pdftotext -raw "$T/ana.pdf" "$T/ana.pdf.txt"
+for id in $(q "SELECT substr(id, 1, 8) FROM runs WHERE driver='Ana' AND line_id='demo'"); do
+    grep -q "$id" "$T/ana.pdf.txt" || fail "report --pdf lacks Ana's run $id"
+done
+stats=$(grep '^  runs ' "$T/ana.txt" | tr -s ' ' | sed 's/^ //')
+tr -s ' ' <"$T/ana.pdf.txt" | sed 's/^ //' | grep -qxF -- "$stats" || fail "report --pdf: the statistics '$stats' not in the PDF"
+grep -q "Ana: 3 runs" "$T/ana.pdf.txt" || fail "report --pdf: no plot page of Ana's 3 runs"
+expect_rc 2 "$E" scores report --line demo --pdf "$T/x.pdf" --db "$DB"
+expect_rc 2 "$E" scores report --line demo --driver Ana --out "$T/x.png" --db "$DB"
+[ ! -e "$T/x.pdf" ] && [ ! -e "$T/x.png" ] || fail "a refused --pdf wrote a file"
+expect_rc 0 "$E" scores desk --html "$T/desk.html" --db "$DB"
+xmllint --noout "$T/desk.html" 2>"$T/xml" || fail "desk --html is not well-formed: $(head -c 300 "$T/xml")"
+grep -Eq '<script|<link|<img|(src|href)="(https?:)?//' "$T/desk.html" && fail "desk --html fetches something"
+x() { xmllint --xpath "$1" "$T/desk.html"; }
+[ "$(x "count(//*[local-name()='table' and @class='leaderboard'])")" = 2 ] || fail "desk --html: a leaderboard per line"
+[ "$(x "count(//*[local-name()='table' and @class='history'])")" = "$(q 'SELECT count(DISTINCT driver) FROM runs')" ] \
+    || fail "desk --html: a history table per driver"
+[ "$(x "count(//*[local-name()='div' and @class='plot']/*[local-name()='svg'])")" = "$(q 'SELECT count(DISTINCT driver) FROM runs')" ] \
+    || fail "desk --html: an inline SVG plot per driver"
+expect_rc 0 "$E" scores leaderboard --line demo --db "$DB" --json
+cell() { x "string((//*[local-name()='section' and @id='line-1']//*[local-name()='tbody']/*[local-name()='tr'])[$1]/*[local-name()='td'][$2])"; }
+[ "$(cell 1 2)" = "$(jq -r '.entries[0].driver' "$T/out")" ] || fail "desk --html: demo's first driver $(cell 1 2)"
+[ "$(cell 1 3)" = "$(jq -r '.entries[0].score | .*10 | round / 10 | tostring' "$T/out" | awk '{ printf "%.1f", $1 }')" ] \
+    || fail "desk --html: demo's best score $(cell 1 3)"
+nana=$(q "SELECT count(*) FROM runs WHERE driver='Ana'")
+[ "$(x "count(//*[local-name()='section' and *[local-name()='h2']='Ana']//*[local-name()='tbody']/*[local-name()='tr'])")" = "$nana" ] \
+    || fail "desk --html: Ana's $nana runs"
+
 [ "$fails" = 0 ] || { echo "scores_desk.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_desk.sh: ok"

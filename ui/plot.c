@@ -492,3 +492,108 @@ int plot_write(const Plot *p, const char *path, double W, double H, EdError *err
         return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
     return 0;
 }
+
+/* ---- a printable document and a chart as SVG text (issue 27: the trainer's per-driver PDF and
+ * the desk's HTML page) ---- */
+
+#define DOC_W 842.0 /* A4 landscape, points */
+#define DOC_H 595.0
+#define DOC_MARGIN 28.0
+#define DOC_FONT 6.4 /* monospace: a report's 170-column rows fit the width */
+#define DOC_LEAD 8.0
+
+static void doc_header(cairo_t *cr, const char *title, int page)
+{
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_BOLD);
+    cairo_set_font_size(cr, 10);
+    cairo_move_to(cr, DOC_MARGIN, DOC_MARGIN - 8);
+    cairo_show_text(cr, title);
+    char pg[32];
+    snprintf(pg, sizeof pg, "page %d", page);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 8);
+    text(cr, DOC_W - DOC_MARGIN, DOC_H - 10, pg, 1.0);
+}
+
+int plot_write_document(const char *path, const char *title, const char *const *lines, int nlines,
+                        const Plot *const *charts, int ncharts, int *pages, EdError *err)
+{
+    OutFile o;
+    if (outfile_open(&o, path) < 0)
+        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&o));
+    cairo_surface_t *sf = cairo_pdf_surface_create_for_stream(to_file, o.fp, DOC_W, DOC_H);
+    if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
+        cairo_surface_destroy(sf);
+        outfile_abort(&o);
+        return ed_fail(err, path, 0, "cannot create the PDF file");
+    }
+    cairo_t *cr = cairo_create(sf);
+    int per = (int)((DOC_H - 2 * DOC_MARGIN) / DOC_LEAD), page = 0;
+    for (int i = 0; i < nlines || (i == 0 && nlines == 0); i += per) {
+        if (page)
+            cairo_show_page(cr);
+        doc_header(cr, title, ++page);
+        cairo_select_font_face(cr, "monospace", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+        cairo_set_font_size(cr, DOC_FONT);
+        for (int k = i; k < nlines && k < i + per; k++) {
+            cairo_move_to(cr, DOC_MARGIN, DOC_MARGIN + 6 + (k - i) * DOC_LEAD);
+            cairo_show_text(cr, lines[k]);
+        }
+        if (nlines == 0)
+            break;
+    }
+    for (int c = 0; c < ncharts; c++) { /* each chart a page of its own, under the title */
+        cairo_show_page(cr);
+        doc_header(cr, title, ++page);
+        cairo_save(cr);
+        cairo_translate(cr, DOC_MARGIN, DOC_MARGIN);
+        draw(charts[c], cr, DOC_W - 2 * DOC_MARGIN, DOC_H - 2 * DOC_MARGIN - 6);
+        cairo_restore(cr);
+    }
+    cairo_destroy(cr);
+    cairo_surface_finish(sf);
+    int rc = cairo_surface_status(sf) == CAIRO_STATUS_SUCCESS ? 0 : ed_fail(err, path, 0, "cannot write the PDF file");
+    cairo_surface_destroy(sf);
+    if (rc) {
+        outfile_abort(&o);
+        return rc;
+    }
+    if (outfile_close(&o) < 0)
+        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
+    if (pages)
+        *pages = page;
+    return 0;
+}
+
+int plot_svg_text(const Plot *p, double W, double H, char **out, size_t *len, EdError *err)
+{
+    *out = NULL;
+    *len = 0;
+    FILE *mem = open_memstream(out, len);
+    if (!mem)
+        return ed_fail(err, "", 0, "out of memory");
+    cairo_surface_t *sf = cairo_svg_surface_create_for_stream(to_file, mem, W, H);
+    int rc = 0;
+    if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
+        rc = ed_fail(err, "", 0, "cannot make the SVG");
+    } else {
+        cairo_t *cr = cairo_create(sf);
+        draw(p, cr, W, H);
+        cairo_destroy(cr);
+        cairo_surface_finish(sf);
+        if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS)
+            rc = ed_fail(err, "", 0, "cannot make the SVG");
+    }
+    cairo_surface_destroy(sf);
+    if (fclose(mem) != 0 && !rc)
+        rc = ed_fail(err, "", 0, "out of memory");
+    if (rc) {
+        free(*out);
+        *out = NULL;
+        *len = 0;
+    }
+    return rc;
+}

@@ -68,4 +68,15 @@ void plot_robust_range(double *v, int n, double *lo, double *hi);
  * (.png, .svg, .pdf).  Returns 0, or -1 with err (unknown extension, I/O error). */
 int plot_write(const Plot *p, const char *path, double width, double height, EdError *err);
 
+/* A printable PDF (A4 landscape): the text lines (monospace, as a terminal shows them: a
+ * report's tables) over as many pages as they take, then each chart on a page of its own, every
+ * page headed by title and numbered; *pages (may be NULL) the count.  Written whole or not at
+ * all (src/outfile.h).  Returns 0, or -1 with err. */
+int plot_write_document(const char *path, const char *title, const char *const *lines, int nlines,
+                        const Plot *const *charts, int ncharts, int *pages, EdError *err);
+
+/* The chart as SVG text (width × height points) in *out (malloc'd, *len bytes; NUL-terminated),
+ * for a page that inlines it.  Returns 0, or -1 with err. */
+int plot_svg_text(const Plot *p, double width, double height, char **out, size_t *len, EdError *err);
+
 #endif

@@ -20,6 +20,8 @@
 #include "../../scores/score.h"
 #include "../../scores/store.h"
 #include "../../scores/store_open.h"
+#include "../../ui/plot.h"
+#include "../outfile.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -29,7 +31,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 static const char scores_help[] =
     "usage: ecodrive scores SUBCOMMAND [options]   (ecodrive scores SUBCOMMAND --help)\n"
@@ -75,6 +80,7 @@ typedef struct ScoresArgs {
     const char *to;                     /* export --to DEST */
     const char *out;                    /* plot --out FILE */
     char since[32], until[32];          /* their bounds (iso_date_bound), "" when not given */
+    const char *pdf, *html;             /* report --pdf FILE, desk --html FILE */
     const char *klass;                  /* --class C: its stored form (class_buf) */
     char class_buf[STORE_DRIVER_MAX];
     char (*members)[STORE_DRIVER_MAX];  /* the class's drivers, sorted (store_class_drivers) */
@@ -87,7 +93,9 @@ enum {
     A_DATES = 256, /* --since --until */
     A_TO = 512,    /* export --to DEST */
     A_OUT = 1024,  /* plot --out FILE */
-    A_CLASS = 2048 /* --class C */
+    A_CLASS = 2048, /* --class C */
+    A_PDF = 4096,   /* report --pdf FILE */
+    A_HTML = 8192   /* desk --html FILE */
 };
 
 /* --since / --until into their bounds (iso_date_bound): a date that does not exist, or a
@@ -131,7 +139,8 @@ static int opt_no_effect(void *ctx, const char *arg) { return model_arg(ctx, "no
 static const SetupOpt o_db[] = {ARG("db", db)}, o_line[] = {ARG("line", line)}, o_stock[] = {ARG("stock", stock)},
                       o_driver[] = {ARG("driver", driver)}, o_csv[] = {FLAG("csv", csv)},
                       o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)},
-                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)}, o_class[] = {ARG("class", klass)};
+                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)}, o_class[] = {ARG("class", klass)},
+                      o_pdf[] = {ARG("pdf", pdf)}, o_html[] = {ARG("html", html)};
 static const SetupOpt o_group[] = {
     ARG("policy", policy), ARG("policy-hash", policy_hash), ARG("options", options), FLAG("group", group),
     FLAG("all", all),      {"dx", 1, 0, opt_dx},           {"nx", 1, 0, opt_nx},    {"effect", 1, 0, opt_effect},
@@ -158,6 +167,8 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         {o_out, 1, a, allowed & A_OUT},
         {o_dates, SETUP_NOPTS(o_dates), a, allowed & A_DATES},
         {o_class, 1, a, allowed & A_CLASS},
+        {o_pdf, 1, a, allowed & A_PDF},
+        {o_html, 1, a, allowed & A_HTML},
     };
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
@@ -956,7 +967,9 @@ static const char report_help[] =
     "  --json              one object: line, stock and group, the plan per section, the\n"
     "                      drivers with their runs and sections, the statistics\n"
     "  --csv               one row per run with every part (text starting with = + - @ is\n"
-    "                      prefixed with ' so a spreadsheet does not read it as a formula)\n";
+    "                      prefixed with ' so a spreadsheet does not read it as a formula)\n"
+    "  --pdf FILE          (with --driver D; or --out FILE.pdf) a printable report to hand\n"
+    "                      over: the text report's tables, then D's plot (scores plot)\n";
 
 /* history --class C: every driver of the class in turn (as --driver D each), text, or --json:
  * {"class": C, "histories": [the history object of each driver]}. */
@@ -1195,8 +1208,21 @@ static EdStatus report_csv(Store *st, const StoreFilter *f, const StoreDates *d)
 /* The report streams: the ids of the runs (filtered in SQL), then one full run at a time
  * (its timing points, events and trace) cut into sections, printed and freed; per driver
  * only the finished runs' dates and scores are kept, for the trend. */
+static EdStatus report_pdf(ScoresArgs *a, Target *t, Store *st);
+
 static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
 {
+    if (a->out && !a->pdf) {
+        const char *dot = strrchr(a->out, '.');
+        if (!dot || strcasecmp(dot, ".pdf") != 0) {
+            fprintf(stderr, "ecodrive scores report: --out %s: only a .pdf (the printable report)\n", a->out);
+            store_close(st);
+            return ED_BAD_USAGE;
+        }
+        a->pdf = a->out;
+    }
+    if (a->pdf)
+        return report_pdf(a, t, st);
     EdStatus rc = ED_GO_ON;
     if (a->csv && a->json) {
         fprintf(stderr, "ecodrive scores report: --csv and --json: choose one\n");
@@ -1393,6 +1419,83 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     setup_free(&rs);
     store_walk_end(w);
     store_close(st);
+    return rc;
+}
+
+/* report --driver D --pdf FILE: the text report (sub_report, its stdout caught in a temporary
+ * file) as the document's pages, then D's plot on the line (scores_plot_driver_build). */
+static EdStatus report_pdf(ScoresArgs *a, Target *t, Store *st)
+{
+    const char *path = a->pdf;
+    if (!a->driver || a->csv || a->json || a->klass) {
+        fprintf(stderr, "ecodrive scores report: --pdf: one driver's report (--driver D), not with --csv, --json or --class\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    EdError err;
+    Plot *chart = NULL;
+    if (scores_plot_driver_build(st, a->driver, t->line_hash, t->stock_hash, &chart, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return ED_FAILED;
+    }
+    FILE *tmp = tmpfile();
+    int saved = -1;
+    fflush(stdout);
+    if (!tmp || (saved = dup(1)) < 0 || dup2(fileno(tmp), 1) < 0) {
+        fprintf(stderr, "ecodrive scores report: --pdf: no temporary file: %s\n", strerror(errno));
+        if (tmp)
+            fclose(tmp);
+        if (saved >= 0)
+            close(saved);
+        plot_free(chart);
+        store_close(st);
+        return ED_FAILED;
+    }
+    a->pdf = a->out = NULL;
+    EdStatus rc = sub_report(a, t, st); /* closes the store */
+    fflush(stdout);
+    dup2(saved, 1);
+    close(saved);
+    char **lines = NULL, *buf = NULL;
+    size_t cap = 0;
+    int n = 0, nal = 0;
+    rewind(tmp);
+    ssize_t got;
+    while (rc == ED_DONE && (got = getline(&buf, &cap, tmp)) >= 0) {
+        if (got && buf[got - 1] == '\n')
+            buf[got - 1] = '\0';
+        if (n == nal) {
+            nal = nal ? 2 * nal : 256;
+            char **g = realloc(lines, (size_t)nal * sizeof *g);
+            if (!g)
+                break;
+            lines = g;
+        }
+        if (!(lines[n] = strdup(buf)))
+            break;
+        n++;
+    }
+    free(buf);
+    fclose(tmp);
+    if (rc == ED_DONE) {
+        char title[STORE_DRIVER_MAX + 200];
+        snprintf(title, sizeof title, "ecodrive — %s on %s (%s), stock %s", a->driver, t->line_name, t->line_id,
+                 t->stock_id);
+        const Plot *charts[] = {chart};
+        int pages = 0;
+        if (plot_write_document(path, title, (const char *const *)lines, n, charts, 1, &pages, &err) < 0) {
+            setup_print_error(&err);
+            rc = ED_FAILED;
+        } else {
+            printf("wrote %s (%d pages: the report of %s on %s, %d lines, and the plot)\n", path, pages, a->driver,
+                   t->line_id, n);
+        }
+    }
+    for (int i = 0; i < n; i++)
+        free(lines[i]);
+    free(lines);
+    plot_free(chart);
     return rc;
 }
 
@@ -1963,6 +2066,217 @@ static EdStatus sub_hash(ScoresArgs *a, Target *t, Store *st)
     return store_done(st, r, &err);
 }
 
+static const char desk_help[] =
+    "usage: ecodrive scores desk --html FILE [--db FILE]\n"
+    "\n"
+    "The desk as one self-contained HTML page (no server, nothing fetched): the leaderboard of\n"
+    "every line the store has runs on (its default group, as `scores leaderboard --line L`),\n"
+    "then every driver's history table (each run: date, line, status, fuel, score, bonus,\n"
+    "penalty) with the driver's plot inline as SVG (as `scores plot --driver D`).  The page is\n"
+    "well-formed XML (xmllint --noout reads it), written whole or not at all.\n";
+
+/* Text into HTML (& < > " ' escaped). */
+static void html_text(FILE *fp, const char *s)
+{
+    for (; *s; s++)
+        switch (*s) {
+        case '&': fputs("&amp;", fp); break;
+        case '<': fputs("&lt;", fp); break;
+        case '>': fputs("&gt;", fp); break;
+        case '"': fputs("&quot;", fp); break;
+        case '\'': fputs("&#39;", fp); break;
+        default: fputc(*s, fp);
+        }
+}
+
+/* A number cell, "—" for NAN. */
+static void html_num(FILE *fp, const char *fmt, double v)
+{
+    char b[48];
+    fmt_num(b, sizeof b, fmt, v);
+    fprintf(fp, "<td class=\"n\">%s</td>", b);
+}
+
+/* cairo's SVG inlined: its XML prolog dropped, every id (and reference to one) prefixed with
+ * pre, so the glyphs and clips of two charts on one page cannot be taken for each other. */
+static void html_svg(FILE *fp, const char *svg, const char *pre)
+{
+    const char *p = strstr(svg, "<svg");
+    if (!p)
+        return;
+    static const char *const keys[] = {"id=\"", "href=\"#", "url(#"};
+    while (*p) {
+        int hit = -1;
+        for (int k = 0; k < 3 && hit < 0; k++)
+            if (!strncmp(p, keys[k], strlen(keys[k])))
+                hit = k;
+        if (hit >= 0) {
+            fputs(keys[hit], fp);
+            fputs(pre, fp);
+            p += strlen(keys[hit]);
+        } else {
+            fputc(*p++, fp);
+        }
+    }
+}
+
+static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
+{
+    (void)t;
+    if (!a->html) {
+        fprintf(stderr, "ecodrive scores desk: --html FILE is required\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    EdError err;
+    RunRecord *v;
+    int n;
+    StoreFilter f = {NULL, NULL, NULL, 1, 0, NULL};
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
+    OutFile o;
+    if (outfile_open(&o, a->html) < 0) {
+        fprintf(stderr, "%s: cannot write: %s\n", a->html, outfile_error(&o));
+        return records_done(st, v, n, ED_FAILED);
+    }
+    FILE *fp = o.fp;
+    char now[32];
+    time_t tnow = time(NULL);
+    struct tm tmn;
+    gmtime_r(&tnow, &tmn);
+    strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", &tmn);
+    /* the lines, in id order, and the drivers (v is by driver, then date) */
+    const char **lines = calloc((size_t)(n ? n : 1), sizeof *lines);
+    int nl = 0, nd = 0;
+    for (int i = 0; lines && i < n; i++) {
+        int seen = 0;
+        for (int k = 0; k < nl && !seen; k++)
+            seen = !strcmp(lines[k], v[i].line_id);
+        if (!seen)
+            lines[nl++] = v[i].line_id;
+        nd += i == 0 || strcmp(v[i].driver, v[i - 1].driver) != 0;
+    }
+    for (int i = 1; i < nl; i++) /* insertion sort: a store has a few lines */
+        for (int k = i; k > 0 && strcmp(lines[k - 1], lines[k]) > 0; k--) {
+            const char *x = lines[k];
+            lines[k] = lines[k - 1];
+            lines[k - 1] = x;
+        }
+    fputs("<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+          "<title>ecodrive — the trainer's desk</title>\n<style>\n"
+          "body{font-family:sans-serif;margin:1.5em;color:#111}table{border-collapse:collapse;margin:.5em 0 1.5em}"
+          "th,td{border:1px solid #bbb;padding:2px 6px}th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}"
+          "section{margin-bottom:2em}svg{max-width:100%;height:auto}\n</style>\n</head>\n<body>\n",
+          fp);
+    fprintf(fp, "<h1>The trainer's desk</h1>\n<p class=\"summary\">%d runs, %d drivers, %d lines in ", n, nd, nl);
+    html_text(fp, store_path(st));
+    fprintf(fp, "; written %s by ecodrive</p>\n", now);
+    EdStatus rc = ED_DONE;
+    for (int k = 0; k < nl; k++) {
+        ScoresArgs la;
+        memset(&la, 0, sizeof la);
+        la.line = lines[k];
+        Target lt;
+        fprintf(fp, "<section class=\"line\" id=\"line-%d\">\n", k + 1);
+        if (load_target(&la, &lt) != ED_GO_ON) {
+            fputs("<h2>Leaderboard — ", fp);
+            html_text(fp, lines[k]);
+            fputs("</h2>\n<p>this line cannot be loaded here: no leaderboard (the runs are in the histories)</p>\n</section>\n", fp);
+            continue;
+        }
+        ScorePolicy sp; /* the store's policy after a rescore, as the leaderboard judges by */
+        char src[400], when[32];
+        if (!getenv("ECODRIVE_POLICY") && store_policy_get(st, &sp, src, sizeof src, when) == 1)
+            ed_strlcpy(lt.policy_hash, sp.hash, sizeof lt.policy_hash);
+        StoreGroup g = {lt.line_hash, lt.stock_hash, lt.options, lt.policy_hash};
+        RunRecord *lb;
+        int nlb;
+        if (store_leaderboard(st, &g, &lb, &nlb, &err) < 0) {
+            setup_print_error(&err);
+            rc = ED_FAILED;
+            break;
+        }
+        fputs("<h2>Leaderboard — ", fp);
+        html_text(fp, lt.line_name);
+        fputs(" (", fp);
+        html_text(fp, lt.line_id);
+        fprintf(fp, "), stock ");
+        html_text(fp, lt.stock_id);
+        fprintf(fp, "</h2>\n<p>line hash %s, stock hash %s, policy %s, options <code>", lt.line_hash, lt.stock_hash,
+                lt.policy_hash);
+        html_text(fp, lt.options);
+        fputs("</code></p>\n<table class=\"leaderboard\">\n<thead><tr><th>rank</th><th>driver</th><th>score</th>"
+              "<th>fuel l</th><th>l/km</th><th>time</th><th>delay</th><th>date</th><th>run</th></tr></thead>\n<tbody>\n",
+              fp);
+        for (int i = 0; i < nlb; i++) {
+            char tm[24], dl[24];
+            hms(lb[i].time_s, tm, sizeof tm);
+            hms(lb[i].delay_s, dl, sizeof dl);
+            fprintf(fp, "<tr><td class=\"n\">%d</td><td>", i + 1);
+            html_text(fp, lb[i].driver);
+            fputs("</td>", fp);
+            html_num(fp, "%.1f", lb[i].parts.score);
+            html_num(fp, "%.1f", lb[i].fuel_l);
+            html_num(fp, "%.3f", lb[i].fuel_l_per_km);
+            fprintf(fp, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td><td><code>%.8s</code></td></tr>\n", tm,
+                    dl, lb[i].date, lb[i].id);
+        }
+        if (nlb == 0)
+            fputs("<tr><td colspan=\"9\">no finished runs in this group</td></tr>\n", fp);
+        fputs("</tbody>\n</table>\n</section>\n", fp);
+        store_records_free(lb, nlb);
+    }
+    for (int i = 0, d = 0; rc == ED_DONE && i < n; d++) {
+        int j = i;
+        while (j < n && !strcmp(v[j].driver, v[i].driver))
+            j++;
+        fprintf(fp, "<section class=\"driver\" id=\"driver-%d\">\n<h2>", d + 1);
+        html_text(fp, v[i].driver);
+        fprintf(fp, "</h2>\n<table class=\"history\">\n<thead><tr><th>#</th><th>date</th><th>line</th><th>status</th>"
+                    "<th>fuel l</th><th>score</th><th>bonus</th><th>penalty</th><th>run</th></tr></thead>\n<tbody>\n");
+        for (int k = i; k < j; k++) {
+            const RunRecord *r = &v[k];
+            fprintf(fp, "<tr><td class=\"n\">%d</td><td>%s</td><td>", k - i + 1, r->date);
+            html_text(fp, r->line_id);
+            fprintf(fp, "</td><td>%s</td>", store_status_name(r->status));
+            html_num(fp, "%.1f", r->fuel_l);
+            html_num(fp, "%.1f", r->parts.score);
+            html_num(fp, "%.1f", isnan(r->parts.fuel_bonus) ? 0 : r->parts.fuel_bonus);
+            html_num(fp, "%.1f", store_penalties(&r->parts));
+            fprintf(fp, "<td><code>%.8s</code></td></tr>\n", r->id);
+        }
+        fputs("</tbody>\n</table>\n", fp);
+        Plot *chart;
+        char *svg = NULL;
+        size_t len;
+        if (scores_plot_driver_build(st, v[i].driver, NULL, NULL, &chart, &err) == 0) {
+            if (plot_svg_text(chart, 900, 800, &svg, &len, &err) == 0) {
+                char pre[32];
+                snprintf(pre, sizeof pre, "d%d-", d + 1);
+                fputs("<div class=\"plot\">\n", fp);
+                html_svg(fp, svg, pre);
+                fputs("</div>\n", fp);
+            }
+            free(svg);
+            plot_free(chart);
+        }
+        fputs("</section>\n", fp);
+        i = j;
+    }
+    fputs("</body>\n</html>\n", fp);
+    free(lines);
+    if (rc != ED_DONE || ferror(fp)) {
+        outfile_abort(&o);
+        return records_done(st, v, n, ED_FAILED);
+    }
+    if (outfile_close(&o) < 0) {
+        fprintf(stderr, "%s: cannot write: %s\n", a->html, strerror(errno));
+        return records_done(st, v, n, ED_FAILED);
+    }
+    printf("wrote %s (%d lines, %d drivers, %d runs)\n", a->html, nl, nd, n);
+    return records_done(st, v, n, ED_DONE);
+}
+
 /* A subcommand: its name, the options it takes (A_*), its positional arguments and help;
  * run after subcommand_start has parsed, loaded the line when given and opened the store
  * (it closes the store), or raw with its own argv (the desk's). */
@@ -1979,8 +2293,9 @@ static const ScoresSub subs[] = {
      NULL},
     {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_CSV | A_DATES | A_CLASS, 0, history_help,
      sub_history_class, NULL},
-    {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES | A_CLASS, 0, report_help, sub_report,
-     NULL},
+    {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES | A_CLASS | A_PDF | A_OUT, 0, report_help,
+     sub_report, NULL},
+    {"desk", A_HTML, 0, desk_help, sub_desk, NULL},
     {"diff", A_JSON, 2, diff_help, sub_diff, NULL},
     {"show", A_JSON, 1, show_help, sub_show, NULL},
     {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES | A_TO, 0, export_help, sub_export, NULL},

@@ -24,6 +24,10 @@ EdStatus scores_sub_class(int argc, char **argv); /* class add | list | remove *
  * when not NULL) over time: score and fuel per km per group, each penalty.  0, or -1 with err. */
 int scores_plot_driver(struct Store *st, const char *driver, const char *line_hash, const char *stock_hash,
                        const char *out, EdError *err);
+/* The same chart, made and not written: *out (plot_free it).  0, or -1 with err. */
+struct Plot;
+int scores_plot_driver_build(struct Store *st, const char *driver, const char *line_hash, const char *stock_hash,
+                             struct Plot **out, EdError *err);
 
 /* The past judgements of run id (full id): printed as text on fp, or (json not NULL)
  * added to it as "judgements": [...].  Returns 0, or -1 when they cannot be read (the

@@ -19,6 +19,18 @@ static const unsigned colours[] = {0x1f77b4, 0xd62728, 0x2ca02c, 0x9467bd, 0xff7
 int scores_plot_driver(struct Store *st, const char *driver, const char *line_hash, const char *stock_hash,
                        const char *out, EdError *err)
 {
+    Plot *p;
+    if (scores_plot_driver_build(st, driver, line_hash, stock_hash, &p, err) < 0)
+        return -1;
+    int rc = plot_write(p, out, 900, 800, err);
+    plot_free(p);
+    return rc;
+}
+
+int scores_plot_driver_build(struct Store *st, const char *driver, const char *line_hash, const char *stock_hash,
+                             struct Plot **out, EdError *err)
+{
+    *out = NULL;
     StoreFilter f = {driver, line_hash, stock_hash, 0, 0, NULL};
     RunRecord *v;
     int n;
@@ -88,8 +100,8 @@ int scores_plot_driver(struct Store *st, const char *driver, const char *line_ha
         }
         plot_line(p, pp, names[j], x, y, n, colours[j], 1.0, j >= 4);
     }
-    rc = plot_write(p, out, 900, 800, err);
-    plot_free(p);
+    *out = p;
+    rc = 0;
 done:
     free(g);
     free(of);
