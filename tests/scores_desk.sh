@@ -10,6 +10,7 @@
 # --since, a trend per run).
 set -u
 . tests/sh/lib.sh
+lsan_ignore_fontconfig # the PDF and the desk page draw through cairo
 DB="$T/desk.db"
 printf 'km,notch\n0,0\n' >"$T/zero.csv"
 q() { sqlite3 "$DB" "$1"; }
