@@ -48,6 +48,10 @@ timed "history --driver 'driver 007'" "$E" scores history --driver "driver 007" 
 REPEAT=1 timed "hash" "$E" scores hash --db "$DB"
 REPEAT=1 timed "report --line demo --driver 'driver 007'" "$E" scores report --line demo --driver "driver 007" --db "$DB"
 REPEAT=1 timed "report --line demo (every driver)" "$E" scores report --line demo --db "$DB"
+# a class of five trainees (the store's own table: no run and no hash changes)
+"$E" scores class add bench "driver 001" "driver 002" "driver 003" "driver 004" "driver 005" --db "$DB" >/dev/null
+timed "leaderboard --line demo --class bench" "$E" scores leaderboard --line demo --class bench --db "$DB"
+REPEAT=1 timed "report --line demo --class bench (5 drivers)" "$E" scores report --line demo --class bench --db "$DB"
 
 # the same rows on a server
 . tests/sh/pg_cluster.sh
