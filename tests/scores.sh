@@ -122,5 +122,10 @@ expect_rc 2 "$E" scores leaderboard --line no-such-line --db "$DB"
 expect_rc 2 "$E" run --line demo --driver-model coast --db "$DB"
 expect_rc 2 "$E" run --line demo --driver-model coast --driver ""
 
+# libpq is loaded when a server is named (issue 27: linked, its start-up cost every command ~9 ms)
+if command -v ldd >/dev/null; then
+    ldd "$E" | grep -q 'libpq\.so' && fail "ecodrive is linked against libpq: $(ldd "$E" | grep libpq)"
+fi
+
 [ "$fails" = 0 ] || { echo "scores.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores.sh: ok"
