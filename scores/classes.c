@@ -25,13 +25,28 @@ static int have_table(Store *st)
     return rc == DB_ROW ? have : -1;
 }
 
+/* The members of klass now, into *n. 0 or -1. */
+static int members(Store *st, const char *klass, long *n)
+{
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT count(*) FROM " STORE_CLASSES_TABLE " WHERE class=?1", &q) != 0)
+        return -1;
+    db_bind_text(q, 1, klass);
+    int rc = db_step(q);
+    if (rc == DB_ROW)
+        *n = (long)db_column_int64(q, 0);
+    db_finalize(q);
+    return rc == DB_ROW ? 0 : -1;
+}
+
 int store_class_add(Store *st, const char *klass, const char *const *drivers, int n, long *added, EdError *err)
 {
     *added = 0;
     DbStmt *q = NULL;
+    long before = 0, after = 0;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to add to a class");
-    if (make_table(st) != 0
+    if (make_table(st) != 0 || members(st, klass, &before) < 0
         || db_prepare(st->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
                       &q) != 0)
         goto fail;
@@ -40,11 +55,13 @@ int store_class_add(Store *st, const char *klass, const char *const *drivers, in
         db_bind_text(q, 2, drivers[i]);
         if (store_step_done(q) < 0)
             goto fail;
-        *added += db_changes(st->db);
     }
     db_finalize(q);
-    if (db_exec(st->db, "COMMIT") != 0)
+    q = NULL;
+    /* counted, not summed from the INSERTs: a server's are pipelined (db.h), their changes unknown here */
+    if (db_sync(st->db) != 0 || members(st, klass, &after) < 0 || db_exec(st->db, "COMMIT") != 0)
         goto fail;
+    *added = after - before;
     return 0;
 fail:
     store_db_fail(st, err, "adding to the class");

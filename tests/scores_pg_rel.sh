@@ -85,6 +85,18 @@ same scores export
 same scores leaderboard --line demo
 same scores report --line demo --csv
 same scores history --driver Beatriz
+# a class of trainees on both (issue 27): the same counts (a server's INSERTs are pipelined: counted
+# after), listings and class views
+for db in "$LAP" "$SRV"; do
+    "$E" scores class add Morning Ana Beatriz --db "$db" >"$T/class.out" 2>&1 || fail "class add on $db"
+    grep -q "2 drivers added, 0 already" "$T/class.out" || fail "class add on $db: $(cat "$T/class.out")"
+done
+same scores class add Morning Ana
+same scores class list
+same scores leaderboard --line demo --class Morning --json
+same scores report --line demo --class Morning
+same scores history --class Morning
+same scores class remove Morning Ana
 # (the hash differs: a past judgement keeps when it was replaced, a rescore's own time)
 # the laptop, now with past judgements (rescore), a renamed driver and a run deleted, into a new
 # server database: the same content hash
