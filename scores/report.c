@@ -65,7 +65,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     if (!sec)
         return -1;
     size_t np = r->trace ? r->trace_len / STORE_TRACE_REC : 0;
-    double km0 = NAN, t, v, notch;
+    double km0 = NAN, t = NAN, v = NAN, notch = NAN;
     if (np)
         store_trace_get(r->trace, r->trace_len, 0, &km0, &t, &v, &notch);
     for (int k = 0; k < n; k++) {
@@ -83,11 +83,20 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
         s->time_s = np ? 0 : NAN;
         s->fuel_l = np && stock ? 0 : NAN;
     }
-    /* time and fuel flow over each trace step, into the section of the step's end */
+    /* time and fuel flow over each trace step, into the section of the step's end: trace_step's
+     * arithmetic, each row decoded once (issue 27: the report of 10^5 runs) */
     double est = 0;
     int k = 0, gear = 1;
+    double t_a = t, v_a = v, n_a = notch;
     for (size_t i = 1; i < np; i++) {
-        double km_b, dt, f = trace_step(r, stock, i, &gear, &km_b, &dt);
+        double km_b, t_b, v_b, n_b;
+        store_trace_get(r->trace, r->trace_len, i, &km_b, &t_b, &v_b, &n_b);
+        double dt = t_b > t_a ? t_b - t_a : 0, f = 0;
+        if (stock) {
+            f = flow_lph(stock, gear, n_a, 0.5 * (v_a + v_b), v_b <= 0) * dt / 3600.0;
+            gear = stock_gear_after(stock, gear, v_b);
+        }
+        t_a = t_b, v_a = v_b, n_a = n_b;
         k = section_of(r, km_b, k);
         sec[k].time_s += dt;
         if (stock) {
