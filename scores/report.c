@@ -65,7 +65,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     if (!sec)
         return -1;
     size_t np = r->trace ? r->trace_len / STORE_TRACE_REC : 0;
-    double km0 = NAN, t, v, notch;
+    double km0 = NAN, t = NAN, v = NAN, notch = NAN;
     if (np)
         store_trace_get(r->trace, r->trace_len, 0, &km0, &t, &v, &notch);
     for (int k = 0; k < n; k++) {
@@ -83,11 +83,20 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
         s->time_s = np ? 0 : NAN;
         s->fuel_l = np && stock ? 0 : NAN;
     }
-    /* time and fuel flow over each trace step, into the section of the step's end */
+    /* time and fuel flow over each trace step, into the section of the step's end: trace_step's
+     * arithmetic, each row decoded once (issue 27: the report of 10^5 runs) */
     double est = 0;
     int k = 0, gear = 1;
+    double t_a = t, v_a = v, n_a = notch;
     for (size_t i = 1; i < np; i++) {
-        double km_b, dt, f = trace_step(r, stock, i, &gear, &km_b, &dt);
+        double km_b, t_b, v_b, n_b;
+        store_trace_get(r->trace, r->trace_len, i, &km_b, &t_b, &v_b, &n_b);
+        double dt = t_b > t_a ? t_b - t_a : 0, f = 0;
+        if (stock) {
+            f = flow_lph(stock, gear, n_a, 0.5 * (v_a + v_b), v_b <= 0) * dt / 3600.0;
+            gear = stock_gear_after(stock, gear, v_b);
+        }
+        t_a = t_b, v_a = v_b, n_a = n_b;
         k = section_of(r, km_b, k);
         sec[k].time_s += dt;
         if (stock) {
@@ -206,6 +215,38 @@ int report_plan_sections(const Line *line, const Stock *stock, const SimOptions 
     }
     optimize_report_free(&rep);
     return 0;
+}
+
+int report_plan_by_station(const Line *line, const Stock *stock, const SimOptions *opt, ReportPlan *p, EdError *err)
+{
+    memset(p, 0, sizeof *p);
+    int n = line->nstations - 1;
+    p->fuel_l = calloc((size_t)line->nstations, sizeof *p->fuel_l);
+    p->time_s = calloc((size_t)line->nstations, sizeof *p->time_s);
+    double *km = calloc((size_t)line->nstations, sizeof *km);
+    if (!p->fuel_l || !p->time_s || !km) {
+        free(km);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    for (int i = 0; i < n; i++)
+        km[i] = line->stations[i + 1].km;
+    int rc = n > 0 ? report_plan_sections(line, stock, opt, km, n, p->fuel_l + 1, p->time_s + 1, &p->total_l, &p->keeps,
+                                          p->why, sizeof p->why, err)
+                   : 0;
+    free(km);
+    p->ok = rc == 0 && n > 0;
+    return rc;
+}
+
+void report_plan_free(ReportPlan *p)
+{
+    free(p->fuel_l);
+    free(p->time_s);
+}
+
+double report_plan_fuel(const ReportPlan *p, const Line *line, int idx)
+{
+    return p->ok && idx >= 1 && idx < line->nstations ? p->fuel_l[idx] : NAN;
 }
 
 /* ---- trend ---- */

@@ -10,6 +10,7 @@
 # --since, a trend per run).
 set -u
 . tests/sh/lib.sh
+lsan_ignore_fontconfig # the PDF and the desk page draw through cairo
 DB="$T/desk.db"
 printf 'km,notch\n0,0\n' >"$T/zero.csv"
 q() { sqlite3 "$DB" "$1"; }
@@ -161,6 +162,100 @@ expect_rc 2 "$E" scores diff "$a1" "$flat" --db "$DB"
 grep -q 'are on different line content' "$T/err" || fail "diff across lines: $(cat "$T/err")"
 [ ! -s "$T/out" ] || fail "diff across lines printed a table"
 expect_rc 2 "$E" scores diff "$a1" --db "$DB"
+
+# --- named classes of trainees (issue 27): scores class add/list/remove, --class on leaderboard,
+#     report (its class trend the mean of its drivers' own), history and coach; Bo is not in the class
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bo --db "$DB"
+h_before=$("$E" scores hash --db "$DB")
+expect_rc 2 "$E" scores class add Morning --db "$DB"
+expect_rc 0 "$E" scores class add Morning Ana "李明" "Nobody" --db "$DB"
+has "class Morning: 3 drivers added, 0 already in it"
+has "note: Nobody has no run in this store yet"
+expect_rc 0 "$E" scores class remove Morning Nobody --db "$DB"
+expect_rc 1 "$E" scores class remove Morning Nobody --db "$DB"
+expect_rc 0 "$E" scores class list --db "$DB"
+has "Morning (2 drivers)"
+grep -Eq "^  Ana +4 runs$" "$T/out" || fail "class list: Ana's 4 runs: $(cat "$T/out")"
+grep -Eq "^  李明 +2 runs$" "$T/out" || fail "class list: 李明's 2 runs"
+[ "$("$E" scores hash --db "$DB")" = "$h_before" ] || fail "a class changed the store's content hash"
+expect_rc 0 "$E" scores leaderboard --line demo --db "$DB" --json
+jq -e '[.entries[].driver] | index("Bo") != null' "$T/out" >/dev/null || fail "Bo not on the whole leaderboard"
+expect_rc 0 "$E" scores leaderboard --line demo --class Morning --db "$DB" --json
+jq -e '.class == "Morning" and .class_drivers == 2 and ([.entries[].driver] | sort) == ["Ana", "李明"]
+       and ([.entries[].rank] == [1, 2])' "$T/out" >/dev/null || fail "leaderboard --class: $(head -c 300 "$T/out")"
+expect_rc 0 "$E" scores leaderboard --line demo --class Morning --db "$DB"
+has "class          Morning: 2 of its 2 drivers ranked here"
+expect_rc 1 "$E" scores leaderboard --line demo --class Evening --db "$DB"
+grep -q "no class 'Evening' in this store" "$T/err" || fail "unknown class: $(cat "$T/err")"
+expect_rc 2 "$E" scores report --line demo --class Morning --driver Ana --db "$DB"
+expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB" --json
+ncl=$(q "SELECT count(*) FROM runs WHERE line_id='demo' AND driver IN ('Ana', '李明')")
+jq -e --argjson n "$ncl" '.filters.class == "Morning" and ([.drivers[].driver] == ["Ana", "李明"])
+       and ([.drivers[].runs | length] | add) == $n and .statistics.drivers == 2' "$T/out" >/dev/null \
+    || fail "report --class --json: $(head -c 300 "$T/out")"
+ppw=$(jq '.statistics.trend.points_per_week' "$T/out")
+expect_rc 0 "$E" scores report --line demo --driver Ana --db "$DB" --json
+[ "$(jq '.drivers[0].statistics.trend.points_per_week' "$T/out")" = "$ppw" ] \
+    || fail "the class trend is not Ana's own (the only driver of Morning with a trend): $ppw"
+expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB"
+has "Class Morning (2 of its 2 drivers drove here)"
+expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB" --csv
+[ "$(($(wc -l <"$T/out") - 1))" = "$ncl" ] || fail "report --class --csv: $(wc -l <"$T/out") lines, $ncl runs"
+grep -q '^Bo,' "$T/out" && fail "report --class --csv lists Bo"
+expect_rc 0 "$E" scores history --class Morning --db "$DB" --json
+jq -e '.class == "Morning" and ([.histories[].driver] == ["Ana", "李明"])' "$T/out" >/dev/null \
+    || fail "history --class --json: $(head -c 300 "$T/out")"
+expect_rc 0 "$E" coach --class Morning --db "$DB" --json --jobs 2
+jq -e '.summary.drivers == 2 and ([.drivers[].driver] == ["Ana", "李明"])
+       and (.summary.most_common_costly_habit == null or (.summary.first_for_drivers >= 1))' "$T/out" >/dev/null \
+    || fail "coach --class --json: $(head -c 300 "$T/out")"
+top=$(jq -r '[.drivers[] | select(.habits | length > 0) | .habits[0].habit] | group_by(.) | max_by(length) | .[0]' "$T/out")
+[ "$(jq -r '.summary.most_common_costly_habit' "$T/out")" = "$top" ] || fail "coach --class: the most common first habit is $top"
+# a renamed driver keeps the class; a store with classes is still imported (they are not copied)
+expect_rc 0 "$E" scores rename-driver "李明" "Li Ming" --new-driver --db "$DB"
+expect_rc 0 "$E" scores class list Morning --db "$DB"
+has "Li Ming"
+expect_rc 0 "$E" run --line demo --driver-model coast --driver Cid --db "$T/lap.db"
+expect_rc 0 "$E" scores class add Laptop Cid --db "$T/lap.db"
+expect_rc 0 "$E" scores import "$T/lap.db" --db "$T/trainer.db"
+expect_rc 0 "$E" scores class list --db "$T/trainer.db"
+has "no classes"
+
+# --- a printable report per driver (PDF) and the desk as one HTML page (issue 27); numbers traced to
+#     the runs: the PDF's text is the text report's, the HTML's cells are the leaderboard's and the runs'
+expect_rc 0 "$E" scores report --line demo --driver Ana --db "$DB"
+cp "$T/out" "$T/ana.txt"
+expect_rc 0 "$E" scores report --line demo --driver Ana --pdf "$T/ana.pdf" --db "$DB"
+has "wrote $T/ana.pdf (2 pages: the report of Ana on demo"
+[ "$(head -c 5 "$T/ana.pdf")" = "%PDF-" ] || fail "report --pdf: not a PDF"
+[ "$(pdfinfo "$T/ana.pdf" | sed -n 's/^Pages: *//p')" = 2 ] || fail "report --pdf: $(pdfinfo "$T/ana.pdf" | grep Pages)"
+pdftotext -raw "$T/ana.pdf" "$T/ana.pdf.txt"
+for id in $(q "SELECT substr(id, 1, 8) FROM runs WHERE driver='Ana' AND line_id='demo'"); do
+    grep -q "$id" "$T/ana.pdf.txt" || fail "report --pdf lacks Ana's run $id"
+done
+stats=$(grep '^  runs ' "$T/ana.txt" | tr -s ' ' | sed 's/^ //')
+tr -s ' ' <"$T/ana.pdf.txt" | sed 's/^ //' | grep -qxF -- "$stats" || fail "report --pdf: the statistics '$stats' not in the PDF"
+grep -q "Ana: 3 runs" "$T/ana.pdf.txt" || fail "report --pdf: no plot page of Ana's 3 runs"
+expect_rc 2 "$E" scores report --line demo --pdf "$T/x.pdf" --db "$DB"
+expect_rc 2 "$E" scores report --line demo --driver Ana --out "$T/x.png" --db "$DB"
+[ ! -e "$T/x.pdf" ] && [ ! -e "$T/x.png" ] || fail "a refused --pdf wrote a file"
+expect_rc 0 "$E" scores desk --html "$T/desk.html" --db "$DB"
+xmllint --noout "$T/desk.html" 2>"$T/xml" || fail "desk --html is not well-formed: $(head -c 300 "$T/xml")"
+grep -Eq '<script|<link|<img|(src|href)="(https?:)?//' "$T/desk.html" && fail "desk --html fetches something"
+x() { xmllint --xpath "$1" "$T/desk.html"; }
+[ "$(x "count(//*[local-name()='table' and @class='leaderboard'])")" = 2 ] || fail "desk --html: a leaderboard per line"
+[ "$(x "count(//*[local-name()='table' and @class='history'])")" = "$(q 'SELECT count(DISTINCT driver) FROM runs')" ] \
+    || fail "desk --html: a history table per driver"
+[ "$(x "count(//*[local-name()='div' and @class='plot']/*[local-name()='svg'])")" = "$(q 'SELECT count(DISTINCT driver) FROM runs')" ] \
+    || fail "desk --html: an inline SVG plot per driver"
+expect_rc 0 "$E" scores leaderboard --line demo --db "$DB" --json
+cell() { x "string((//*[local-name()='section' and @id='line-1']//*[local-name()='tbody']/*[local-name()='tr'])[$1]/*[local-name()='td'][$2])"; }
+[ "$(cell 1 2)" = "$(jq -r '.entries[0].driver' "$T/out")" ] || fail "desk --html: demo's first driver $(cell 1 2)"
+[ "$(cell 1 3)" = "$(jq -r '.entries[0].score | .*10 | round / 10 | tostring' "$T/out" | awk '{ printf "%.1f", $1 }')" ] \
+    || fail "desk --html: demo's best score $(cell 1 3)"
+nana=$(q "SELECT count(*) FROM runs WHERE driver='Ana'")
+[ "$(x "count(//*[local-name()='section' and *[local-name()='h2']='Ana']//*[local-name()='tbody']/*[local-name()='tr'])")" = "$nana" ] \
+    || fail "desk --html: Ana's $nana runs"
 
 [ "$fails" = 0 ] || { echo "scores_desk.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_desk.sh: ok"

@@ -8,16 +8,21 @@
 #include "../line.h"
 #include "../setup.h"
 #include "../textcol.h"
+#include "../../scores/classes.h"
 #include "../../scores/desk.h"
 #include "../../scores/desk_stats.h"
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
+#include "../../scores/run_content.h"
 #include "../report.h"
 #include "../../scores/isodate.h"
 #include "../../scores/pending.h"
 #include "../../scores/schema.h"
 #include "../../scores/score.h"
 #include "../../scores/store.h"
+#include "../../scores/store_open.h"
+#include "../../ui/plot.h"
+#include "../outfile.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -27,7 +32,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
 
 static const char scores_help[] =
     "usage: ecodrive scores SUBCOMMAND [options]   (ecodrive scores SUBCOMMAND --help)\n"
@@ -48,6 +56,8 @@ static const char scores_help[] =
     "  check [--json]                     every problem named: checksums, copies, dates, references\n"
     "  plot --driver D --out FILE         D's score, fuel per km and penalties over time\n"
     "  hash                               content hash of the store (every row)\n"
+    "  class add C D… | list | remove C   named classes of trainees (--class C on leaderboard,\n"
+    "                                     history, report and ecodrive coach)\n"
     "\n"
     "report, history and export take --since DATE --until DATE (ISO 8601), --line L and\n"
     "--driver D to choose the runs.\n"
@@ -71,6 +81,11 @@ typedef struct ScoresArgs {
     const char *to;                     /* export --to DEST */
     const char *out;                    /* plot --out FILE */
     char since[32], until[32];          /* their bounds (iso_date_bound), "" when not given */
+    const char *pdf, *html;             /* report --pdf FILE, desk --html FILE */
+    const char *klass;                  /* --class C: its stored form (class_buf) */
+    char class_buf[STORE_DRIVER_MAX];
+    char (*members)[STORE_DRIVER_MAX];  /* the class's drivers, sorted (store_class_drivers) */
+    int nmembers;
 } ScoresArgs;
 
 enum {
@@ -78,7 +93,10 @@ enum {
     A_GROUP = 128, /* --dx --nx --effect --no-effect --policy --policy-hash --options --group --all */
     A_DATES = 256, /* --since --until */
     A_TO = 512,    /* export --to DEST */
-    A_OUT = 1024   /* plot --out FILE */
+    A_OUT = 1024,  /* plot --out FILE */
+    A_CLASS = 2048, /* --class C */
+    A_PDF = 4096,   /* report --pdf FILE */
+    A_HTML = 8192   /* desk --html FILE */
 };
 
 /* --since / --until into their bounds (iso_date_bound): a date that does not exist, or a
@@ -122,7 +140,8 @@ static int opt_no_effect(void *ctx, const char *arg) { return model_arg(ctx, "no
 static const SetupOpt o_db[] = {ARG("db", db)}, o_line[] = {ARG("line", line)}, o_stock[] = {ARG("stock", stock)},
                       o_driver[] = {ARG("driver", driver)}, o_csv[] = {FLAG("csv", csv)},
                       o_json[] = {FLAG("json", json)}, o_dates[] = {ARG("since", since_arg), ARG("until", until_arg)},
-                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)};
+                      o_to[] = {ARG("to", to)}, o_out[] = {ARG("out", out)}, o_class[] = {ARG("class", klass)},
+                      o_pdf[] = {ARG("pdf", pdf)}, o_html[] = {ARG("html", html)};
 static const SetupOpt o_group[] = {
     ARG("policy", policy), ARG("policy-hash", policy_hash), ARG("options", options), FLAG("group", group),
     FLAG("all", all),      {"dx", 1, 0, opt_dx},           {"nx", 1, 0, opt_nx},    {"effect", 1, 0, opt_effect},
@@ -148,6 +167,9 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         {o_to, 1, a, allowed & A_TO},
         {o_out, 1, a, allowed & A_OUT},
         {o_dates, SETUP_NOPTS(o_dates), a, allowed & A_DATES},
+        {o_class, 1, a, allowed & A_CLASS},
+        {o_pdf, 1, a, allowed & A_PDF},
+        {o_html, 1, a, allowed & A_HTML},
     };
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
@@ -163,48 +185,28 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         }
         a->driver = a->driver_buf;
     }
+    if (a->klass) {
+        char why[128];
+        if (a->driver) {
+            fprintf(stderr, "ecodrive scores %s: --class and --driver: choose one\n", sub);
+            return ED_BAD_USAGE;
+        }
+        if (store_name_normalize(a->klass, a->class_buf, sizeof a->class_buf, why, sizeof why) < 0 || !a->class_buf[0]) {
+            fprintf(stderr, "ecodrive scores %s: --class: %s\n", sub, a->class_buf[0] ? why : "an empty name");
+            return ED_BAD_USAGE;
+        }
+        a->klass = a->class_buf;
+    }
     return parse_dates(a, sub);
 }
 
 EdStatus scores_open(const char *db, int read_only, Store **st)
 {
     EdError err;
-    char def[ED_ERR_FILE];
-    const char *path = db;
-    if (!path) {
-        if (store_default_path(def, sizeof def, &err) < 0) {
-            setup_print_error(&err);
-            return ED_FAILED;
-        }
-        path = def;
-    }
-    /* a command that only reads never makes a store, but one with runs pending for it is a store to be */
-    long pending = read_only ? store_pending_count(path) : 0;
-    struct stat sb;
-    int server = store_path_is_server(path), exists = server || stat(path, &sb) == 0;
-    if (read_only && !exists && errno == ENOENT && pending == 0) {
-        ed_fail(&err, path, 0, "no such score store");
+    char notice[2 * ED_ERR_MSG + 600];
+    if (store_open_for(db, read_only, st, notice, sizeof notice, &err) < 0) {
         setup_print_error(&err);
         return ED_FAILED;
-    }
-    char notice[2 * ED_ERR_MSG];
-    if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
-        /* it cannot be written (a full disk, read-only media): a reader reads it read-only */
-        EdError rerr;
-        int ro = read_only && exists && !server ? store_open_readonly(st, path, &rerr) : -1;
-        if (ro < 0) {
-            if (ro == -2) { /* it reads, but only writing it would make it usable: both reasons */
-                char both[ED_ERR_MSG];
-                snprintf(both, sizeof both, "%.240s (for writing: %.240s)", rerr.msg, err.msg);
-                ed_fail(&err, path, 0, "%s", both);
-            }
-            setup_print_error(&err);
-            return ED_FAILED;
-        }
-        if (pending)
-            fprintf(stderr, "ecodrive scores: %s opened read-only (%s): %ld pending run%s not recorded, not counted\n",
-                    path, err.msg, pending, pending == 1 ? "" : "s");
-        return ED_GO_ON;
     }
     if (notice[0])
         fprintf(stderr, "ecodrive scores: %s\n", notice);
@@ -485,8 +487,8 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
     EdStatus rc = parse_args(argc, argv, name, flags, npos, help, a);
     if (rc != ED_GO_ON)
         return rc;
-    if ((flags & A_NEED_DRIVER) && !a->driver) {
-        fprintf(stderr, "ecodrive scores %s: --driver D is required\n", name);
+    if ((flags & A_NEED_DRIVER) && !a->driver && !a->klass) {
+        fprintf(stderr, "ecodrive scores %s: --driver D%s is required\n", name, flags & A_CLASS ? " (or --class C)" : "");
         return ED_BAD_USAGE;
     }
     if ((flags & A_NEED_LINE) && !a->line) {
@@ -495,6 +497,20 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
     }
     if ((t && a->line && (rc = load_target(a, t)) != ED_GO_ON) || (rc = scores_open(a->db, 1, st)) != ED_GO_ON)
         return rc;
+    if (a->klass) { /* the class's drivers: none is a class that is not there */
+        EdError err;
+        if (store_class_drivers(*st, a->klass, &a->members, &a->nmembers, &err) < 0) {
+            setup_print_error(&err);
+            store_close(*st);
+            return ED_FAILED;
+        }
+        if (a->nmembers == 0) {
+            fprintf(stderr, "ecodrive scores %s: no class '%s' in this store (scores class list; scores class add %s DRIVER…)\n",
+                    name, a->klass, a->klass);
+            store_close(*st);
+            return ED_FAILED;
+        }
+    }
     if (t && a->line) { /* runs under the line's raw-byte hash: to its content hash (best effort) */
         long moved;
         EdError err;
@@ -538,14 +554,15 @@ static cJSON *options_json(const char *text)
     return o ? o : cJSON_CreateNull();
 }
 
-static void lb_header(const Target *t, const RunRecord *v, int n, int w)
+static void lb_header(const Target *t, const char *class_note, int n, int w)
 {
-    (void)v;
     printf("Leaderboard — %s (%s, line hash %s), stock %s (hash %s)\n", t->line_name, t->line_id, t->line_hash,
            t->stock_id, t->stock_hash);
     printf("compared       finished runs on this line and stock content, made with options %s\n", t->options);
     printf("               and judged by policy %s (%s)\n", t->policy_hash[0] ? t->policy_hash : "\"\"",
            t->policy_from);
+    if (class_note)
+        printf("class          %s\n", class_note);
     if (n == 0) {
         printf("no finished runs recorded in this group\n");
         return;
@@ -628,11 +645,24 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
         return store_failed(st, &err);
+    if (a->klass) { /* the class's drivers alone, ranked among themselves */
+        int k = 0;
+        for (int i = 0; i < n; i++) {
+            if (store_class_has(a->members, a->nmembers, v[i].driver)) {
+                RunRecord tmp = v[k];
+                v[k++] = v[i];
+                v[i] = tmp;
+            }
+        }
+        for (int i = k; i < n; i++)
+            store_record_free(&v[i]);
+        n = k;
+    }
     /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
      * whole line was read for it, 1.1-1.9 s and 386 MB at 10^5 runs), listed with --all */
     int others = 0, unfinished = 0;
     if (a->all) {
-        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0};
+        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0, NULL};
         if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
             store_records_free(v, n);
             return store_failed(st, &err);
@@ -683,6 +713,10 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     }
     if (a->json) {
         cJSON *o = target_json(t, 0, 1);
+        if (a->klass) {
+            cJSON_AddStringToObject(o, "class", a->klass);
+            cJSON_AddNumberToObject(o, "class_drivers", a->nmembers);
+        }
         cJSON *arr = cJSON_AddArrayToObject(o, "entries");
         for (int i = 0; i < n; i++) {
             cJSON *r = cJSON_CreateObject();
@@ -708,7 +742,10 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
         ed_json_print(o);
     } else {
         int w = driver_width(v, n);
-        lb_header(t, v, n, w);
+        char note[STORE_DRIVER_MAX + 64];
+        snprintf(note, sizeof note, "%s: %d of its %d driver%s ranked here", a->klass ? a->klass : "", n, a->nmembers,
+                 a->nmembers == 1 ? "" : "s");
+        lb_header(t, a->klass ? note : NULL, n, w);
         for (int i = 0; i < n; i++) {
             const RunRecord *r = &v[i];
             char tm[24], dl[24], sc[24];
@@ -784,7 +821,7 @@ static int main_group(const DeskGroup *g, int ng, const Target *t, int with_line
 
 static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
 {
-    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 0, 0};
+    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 0, 0, NULL};
     StoreDates dd = dates_of(a);
     EdError err;
     RunRecord *v;
@@ -941,7 +978,47 @@ static const char report_help[] =
     "  --json              one object: line, stock and group, the plan per section, the\n"
     "                      drivers with their runs and sections, the statistics\n"
     "  --csv               one row per run with every part (text starting with = + - @ is\n"
-    "                      prefixed with ' so a spreadsheet does not read it as a formula)\n";
+    "                      prefixed with ' so a spreadsheet does not read it as a formula)\n"
+    "  --pdf FILE          (with --driver D; or --out FILE.pdf) a printable report to hand\n"
+    "                      over: the text report's tables, then D's plot (scores plot)\n";
+
+/* history --class C: every driver of the class in turn (as --driver D each), text, or --json:
+ * {"class": C, "histories": [the history object of each driver]}. */
+static EdStatus sub_history_class(ScoresArgs *a, Target *t, Store *st)
+{
+    if (!a->klass)
+        return sub_history(a, t, st);
+    if (a->csv) {
+        fprintf(stderr, "ecodrive scores history: --class with --csv: one driver at a time (--driver D), or "
+                        "`scores report --line L --class C --csv`\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    if (a->json) {
+        cJSON *c = cJSON_CreateString(a->klass);
+        char *cs = cJSON_PrintUnformatted(c);
+        cJSON_Delete(c);
+        printf("{\"class\":%s,\"histories\":[\n", cs ? cs : "null");
+        free(cs);
+    }
+    EdStatus rc = ED_DONE;
+    for (int i = 0; i < a->nmembers; i++) {
+        if (i && (rc = scores_open(a->db, 1, &st)) != ED_GO_ON)
+            break;
+        if (!a->json)
+            printf("%sclass %s, driver %d of %d\n", i ? "\n" : "", a->klass, i + 1, a->nmembers);
+        else if (i)
+            fputs(",", stdout);
+        ed_strlcpy(a->driver_buf, a->members[i], sizeof a->driver_buf);
+        a->driver = a->driver_buf;
+        EdStatus r = sub_history(a, t, st);
+        if (r != ED_DONE)
+            rc = r;
+    }
+    if (a->json)
+        puts("]}");
+    return rc;
+}
 
 /* Line and stock of --line / --stock loaded (the report's sections and plan need them). */
 static EdStatus load_line_stock(const ScoresArgs *a, RunSetup *rs)
@@ -953,45 +1030,10 @@ static EdStatus load_line_stock(const ScoresArgs *a, RunSetup *rs)
     return setup_load(rs);
 }
 
-/* The reference plan per section of the report's line, by stations.csv row. */
-typedef struct ReportPlan {
-    int     ok, keeps;
-    double  total_l;
-    double *fuel_l, *time_s; /* [nstations]; row 0 (the origin) unused */
-    char    why[160];
-} ReportPlan;
-
-static int report_plan(const RunSetup *rs, ReportPlan *p, EdError *err)
-{
-    memset(p, 0, sizeof *p);
-    int n = rs->line.nstations - 1;
-    p->fuel_l = calloc((size_t)rs->line.nstations, sizeof *p->fuel_l);
-    p->time_s = calloc((size_t)rs->line.nstations, sizeof *p->time_s);
-    double *km = calloc((size_t)rs->line.nstations, sizeof *km);
-    if (!p->fuel_l || !p->time_s || !km) {
-        free(km);
-        return ed_fail(err, "", 0, "out of memory");
-    }
-    for (int i = 0; i < n; i++)
-        km[i] = rs->line.stations[i + 1].km;
-    int rc = n > 0 ? report_plan_sections(&rs->line, &rs->stock, &rs->opt, km, n, p->fuel_l + 1, p->time_s + 1,
-                                          &p->total_l, &p->keeps, p->why, sizeof p->why, err)
-                   : 0;
-    free(km);
-    p->ok = rc == 0 && n > 0;
-    return rc;
-}
-
-static void report_plan_free(ReportPlan *p)
-{
-    free(p->fuel_l);
-    free(p->time_s);
-}
-
 /* The plan's fuel in the section ending at stations.csv row idx, NAN when none. */
 static double plan_fuel(const ReportPlan *p, const RunSetup *rs, int idx)
 {
-    return p->ok && idx >= 1 && idx < rs->line.nstations ? p->fuel_l[idx] : NAN;
+    return report_plan_fuel(p, &rs->line, idx);
 }
 
 /* A delay in seconds as "+1:05" / "-0:33" (min:s), "—" when NAN. */
@@ -1178,33 +1220,46 @@ static EdStatus report_csv(const ScoresArgs *a, const Target *t, Store *st, cons
 /* The report streams: the ids of the runs (filtered in SQL), then one full run at a time
  * (its timing points, events and trace) cut into sections, printed and freed; per driver
  * only the finished runs' dates and scores are kept, for the trend. */
+static EdStatus report_pdf(ScoresArgs *a, Target *t, Store *st);
+
 static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
 {
+    if (a->out && !a->pdf) {
+        const char *dot = strrchr(a->out, '.');
+        if (!dot || strcasecmp(dot, ".pdf") != 0) {
+            fprintf(stderr, "ecodrive scores report: --out %s: only a .pdf (the printable report)\n", a->out);
+            store_close(st);
+            return ED_BAD_USAGE;
+        }
+        a->pdf = a->out;
+    }
+    if (a->pdf)
+        return report_pdf(a, t, st);
     EdStatus rc = ED_GO_ON;
     if (a->csv && a->json) {
         fprintf(stderr, "ecodrive scores report: --csv and --json: choose one\n");
         store_close(st);
         return ED_BAD_USAGE;
     }
-    StoreFilter f = {a->driver, t->line_hash, t->stock_hash, 1, 0};
+    StoreFilter f = {a->driver, t->line_hash, t->stock_hash, 1, 0, a->klass};
     StoreDates dd = dates_of(a);
     if (a->csv)
         return report_csv(a, t, st, &f, &dd);
     EdError err;
-    char(*ids)[STORE_ID_LEN + 1];
-    int n;
-    if (store_list_ids(st, &f, &dd, &ids, &n, &err) < 0)
+    StoreWalk *w;
+    if (store_walk_start(st, &f, &dd, &w, &err) < 0)
         return store_failed(st, &err);
+    int n = store_walk_count(w);
     RunSetup rs;
     if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
-        free(ids);
+        store_walk_end(w);
         store_close(st);
         return rc;
     }
     ReportPlan plan = {0};
-    if (n > 0 && report_plan(&rs, &plan, &err) < 0) {
+    if (n > 0 && report_plan_by_station(&rs.line, &rs.stock, &rs.opt, &plan, &err) < 0) {
         setup_print_error(&err);
-        free(ids);
+        store_walk_end(w);
         report_plan_free(&plan);
         setup_free(&rs);
         store_close(st);
@@ -1218,6 +1273,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         a->driver ? (void)cJSON_AddStringToObject(fl, "driver", a->driver) : (void)cJSON_AddNullToObject(fl, "driver");
         a->since[0] ? (void)cJSON_AddStringToObject(fl, "since", a->since) : (void)cJSON_AddNullToObject(fl, "since");
         a->until[0] ? (void)cJSON_AddStringToObject(fl, "until", a->until) : (void)cJSON_AddNullToObject(fl, "until");
+        a->klass ? (void)cJSON_AddStringToObject(fl, "class", a->klass) : (void)cJSON_AddNullToObject(fl, "class");
         if (plan.ok) {
             cJSON *pj = cJSON_AddObjectToObject(o, "plan");
             ed_json_num(pj, "fuel_l", plan.total_l, 0);
@@ -1239,8 +1295,8 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         json_open(o);
         fputs(",\"drivers\":[", stdout);
     } else {
-        printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s\n", t->line_name, t->line_id, t->line_hash,
-               t->stock_id, n, n == 1 ? "" : "s", rg);
+        printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s%s%s\n", t->line_name, t->line_id, t->line_hash,
+               t->stock_id, n, n == 1 ? "" : "s", rg, a->klass ? ", class " : "", a->klass ? a->klass : "");
         if (plan.ok) {
             printf("plan           %.2f l on the default grid (the score's `plan` reference)%s%s; per section:", plan.total_l,
                    plan.keeps ? "" : ", not a reference: it ", plan.keeps ? "" : plan.why);
@@ -1260,7 +1316,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     for (int i = 0; i <= n; i++) {
         RunRecord r;
         int found = 0;
-        if (i < n && (found = store_get_run(st, ids[i], &r, &err)) <= 0) {
+        if (i < n && (found = store_walk_next(w, &r, &err)) <= 0) {
             setup_print_error(&err);
             rc = ED_FAILED;
         }
@@ -1350,8 +1406,12 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         cJSON_AddStringToObject(ct, "status", ntrend ? "ok" : "no_driver_trend");
         json_put(so);
         fputs("}\n", stdout);
-    } else if (!a->json && rc == ED_DONE && ndrivers > 1) {
-        printf("\nAll drivers (%d)\n", ndrivers);
+    } else if (!a->json && rc == ED_DONE && (ndrivers > 1 || (a->klass && ndrivers))) {
+        if (a->klass)
+            printf("\nClass %s (%d of its %d driver%s drove here)\n", a->klass, ndrivers, a->nmembers,
+                   a->nmembers == 1 ? "" : "s");
+        else
+            printf("\nAll drivers (%d)\n", ndrivers);
         char b1[24], b2[24];
         fmt_num(b1, sizeof b1, "%.1f", all.best);
         fmt_num(b2, sizeof b2, "%.1f", all.finished ? all.sum / all.finished : NAN);
@@ -1370,8 +1430,85 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     desk_stats_free(&all);
     report_plan_free(&plan);
     setup_free(&rs);
-    free(ids);
+    store_walk_end(w);
     store_close(st);
+    return rc;
+}
+
+/* report --driver D --pdf FILE: the text report (sub_report, its stdout caught in a temporary
+ * file) as the document's pages, then D's plot on the line (scores_plot_driver_build). */
+static EdStatus report_pdf(ScoresArgs *a, Target *t, Store *st)
+{
+    const char *path = a->pdf;
+    if (!a->driver || a->csv || a->json || a->klass) {
+        fprintf(stderr, "ecodrive scores report: --pdf: one driver's report (--driver D), not with --csv, --json or --class\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    EdError err;
+    Plot *chart = NULL;
+    if (scores_plot_driver_build(st, a->driver, t->line_hash, t->stock_hash, &chart, &err) < 0) {
+        setup_print_error(&err);
+        store_close(st);
+        return ED_FAILED;
+    }
+    FILE *tmp = tmpfile();
+    int saved = -1;
+    fflush(stdout);
+    if (!tmp || (saved = dup(1)) < 0 || dup2(fileno(tmp), 1) < 0) {
+        fprintf(stderr, "ecodrive scores report: --pdf: no temporary file: %s\n", strerror(errno));
+        if (tmp)
+            fclose(tmp);
+        if (saved >= 0)
+            close(saved);
+        plot_free(chart);
+        store_close(st);
+        return ED_FAILED;
+    }
+    a->pdf = a->out = NULL;
+    EdStatus rc = sub_report(a, t, st); /* closes the store */
+    fflush(stdout);
+    dup2(saved, 1);
+    close(saved);
+    char **lines = NULL, *buf = NULL;
+    size_t cap = 0;
+    int n = 0, nal = 0;
+    rewind(tmp);
+    ssize_t got;
+    while (rc == ED_DONE && (got = getline(&buf, &cap, tmp)) >= 0) {
+        if (got && buf[got - 1] == '\n')
+            buf[got - 1] = '\0';
+        if (n == nal) {
+            nal = nal ? 2 * nal : 256;
+            char **g = realloc(lines, (size_t)nal * sizeof *g);
+            if (!g)
+                break;
+            lines = g;
+        }
+        if (!(lines[n] = strdup(buf)))
+            break;
+        n++;
+    }
+    free(buf);
+    fclose(tmp);
+    if (rc == ED_DONE) {
+        char title[STORE_DRIVER_MAX + 200];
+        snprintf(title, sizeof title, "ecodrive — %s on %s (%s), stock %s", a->driver, t->line_name, t->line_id,
+                 t->stock_id);
+        const Plot *charts[] = {chart};
+        int pages = 0;
+        if (plot_write_document(path, title, (const char *const *)lines, n, charts, 1, &pages, &err) < 0) {
+            setup_print_error(&err);
+            rc = ED_FAILED;
+        } else {
+            printf("wrote %s (%d pages: the report of %s on %s, %d lines, and the plot)\n", path, pages, a->driver,
+                   t->line_id, n);
+        }
+    }
+    for (int i = 0; i < n; i++)
+        free(lines[i]);
+    free(lines);
+    plot_free(chart);
     return rc;
 }
 
@@ -1395,8 +1532,7 @@ static int run_stock(const RunRecord *r, Stock *s, char *why, size_t n)
         snprintf(why, n, "stock %s cannot be loaded", r->stock_id);
         return 0;
     }
-    store_hash_hex(s->hash, h);
-    if (strcmp(h, r->stock_hash) != 0) {
+    if (run_content_changed(NULL, s, NULL, r->stock_hash[0] ? r->stock_hash : "-", h) != RUN_CONTENT_SAME) {
         snprintf(why, n, "stock %s has changed since run %.8s (hash %s, then %s)", r->stock_id, r->id, h,
                  r->stock_hash);
         return 0;
@@ -1572,66 +1708,6 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
     store_record_free(&r[0]);
     store_record_free(&r[1]);
     return rc;
-}
-
-/* ---- a run against the reference plan (scores show, plot RUN) ---- */
-
-int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
-{
-    memset(d, 0, sizeof *d);
-    d->worst = -1;
-    if (r->trace_len < 2 * STORE_TRACE_REC) {
-        snprintf(d->why, sizeof d->why, "run %.8s has no stored trace", r->id);
-        return -1;
-    }
-    setup_defaults(&d->rs);
-    d->rs.line_arg = r->line_id;
-    d->rs.stock_arg = r->stock_id;
-    EdError err;
-    if (setup_load_err(&d->rs, &err) != ED_GO_ON) {
-        snprintf(d->why, sizeof d->why, "line %.60s or stock %.60s of run %.8s cannot be loaded (%.200s)", r->line_id,
-                 r->stock_id, r->id, err.msg);
-        return -1;
-    }
-    d->have_rs = 1;
-    char lh[17], sh[17];
-    store_hash_hex(d->rs.line.hash, lh);
-    store_hash_hex(d->rs.stock.hash, sh);
-    if (strcmp(lh, r->line_hash) != 0 || (r->stock_hash[0] && strcmp(sh, r->stock_hash) != 0)) {
-        snprintf(d->why, sizeof d->why, "%s %.60s has changed since run %.8s (hash %s, then %s)",
-                 strcmp(lh, r->line_hash) ? "line" : "stock", strcmp(lh, r->line_hash) ? r->line_id : r->stock_id,
-                 r->id, strcmp(lh, r->line_hash) ? lh : sh, strcmp(lh, r->line_hash) ? r->line_hash : r->stock_hash);
-        return -1;
-    }
-    OptimizeReport rep;
-    char fault[160];
-    if (report_reference_plan(st, &d->rs.line, &d->rs.stock, &d->rs.opt, &rep, &d->keeps, fault, sizeof fault, &err) < 0) {
-        snprintf(d->why, sizeof d->why, "no reference plan: %.300s", err.msg);
-        return -1;
-    }
-    d->plan_fuel_l = rep.fuel_l;
-    d->nplan = debrief_from_plan(&rep, &d->plan);
-    optimize_report_free(&rep);
-    d->nrun = report_run_points(r, &d->rs.stock, &d->run);
-    int n = d->rs.line.nstations - 1;
-    d->sec = calloc((size_t)(n > 0 ? n : 1), sizeof *d->sec);
-    if (d->nplan < 0 || d->nrun < 0 || !d->sec) {
-        snprintf(d->why, sizeof d->why, "out of memory");
-        return -1;
-    }
-    d->nsec = debrief_sections(&d->rs.line, d->rs.opt.stop_tolerance_m, d->run, d->nrun, d->plan, d->nplan, d->sec);
-    d->worst = debrief_worst(d->sec, d->nsec);
-    return 0;
-}
-
-void scores_run_debrief_free(RunDebrief *d)
-{
-    if (d->have_rs)
-        setup_free(&d->rs);
-    free(d->run);
-    free(d->plan);
-    free(d->sec);
-    memset(d, 0, sizeof *d);
 }
 
 /* `scores show`: every section against the plan, and the biggest loss in words. */
@@ -1865,7 +1941,7 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
         }
         return store_done(st, r, &err);
     }
-    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0};
+    StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0, NULL};
     StoreDates dd = dates_of(a);
     ExportCtx x = {a->csv, 0, 1, ""};
     if (a->csv) {
@@ -2005,6 +2081,217 @@ static EdStatus sub_hash(ScoresArgs *a, Target *t, Store *st)
     return store_done(st, r, &err);
 }
 
+static const char desk_help[] =
+    "usage: ecodrive scores desk --html FILE [--db FILE]\n"
+    "\n"
+    "The desk as one self-contained HTML page (no server, nothing fetched): the leaderboard of\n"
+    "every line the store has runs on (its default group, as `scores leaderboard --line L`),\n"
+    "then every driver's history table (each run: date, line, status, fuel, score, bonus,\n"
+    "penalty) with the driver's plot inline as SVG (as `scores plot --driver D`).  The page is\n"
+    "well-formed XML (xmllint --noout reads it), written whole or not at all.\n";
+
+/* Text into HTML (& < > " ' escaped). */
+static void html_text(FILE *fp, const char *s)
+{
+    for (; *s; s++)
+        switch (*s) {
+        case '&': fputs("&amp;", fp); break;
+        case '<': fputs("&lt;", fp); break;
+        case '>': fputs("&gt;", fp); break;
+        case '"': fputs("&quot;", fp); break;
+        case '\'': fputs("&#39;", fp); break;
+        default: fputc(*s, fp);
+        }
+}
+
+/* A number cell, "—" for NAN. */
+static void html_num(FILE *fp, const char *fmt, double v)
+{
+    char b[48];
+    fmt_num(b, sizeof b, fmt, v);
+    fprintf(fp, "<td class=\"n\">%s</td>", b);
+}
+
+/* cairo's SVG inlined: its XML prolog dropped, every id (and reference to one) prefixed with
+ * pre, so the glyphs and clips of two charts on one page cannot be taken for each other. */
+static void html_svg(FILE *fp, const char *svg, const char *pre)
+{
+    const char *p = strstr(svg, "<svg");
+    if (!p)
+        return;
+    static const char *const keys[] = {"id=\"", "href=\"#", "url(#"};
+    while (*p) {
+        int hit = -1;
+        for (int k = 0; k < 3 && hit < 0; k++)
+            if (!strncmp(p, keys[k], strlen(keys[k])))
+                hit = k;
+        if (hit >= 0) {
+            fputs(keys[hit], fp);
+            fputs(pre, fp);
+            p += strlen(keys[hit]);
+        } else {
+            fputc(*p++, fp);
+        }
+    }
+}
+
+static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
+{
+    (void)t;
+    if (!a->html) {
+        fprintf(stderr, "ecodrive scores desk: --html FILE is required\n");
+        store_close(st);
+        return ED_BAD_USAGE;
+    }
+    EdError err;
+    RunRecord *v;
+    int n;
+    StoreFilter f = {NULL, NULL, NULL, 1, 0, NULL};
+    if (store_list_runs(st, &f, &v, &n, &err) < 0)
+        return store_failed(st, &err);
+    OutFile o;
+    if (outfile_open(&o, a->html) < 0) {
+        fprintf(stderr, "%s: cannot write: %s\n", a->html, outfile_error(&o));
+        return records_done(st, v, n, ED_FAILED);
+    }
+    FILE *fp = o.fp;
+    char now[32];
+    time_t tnow = time(NULL);
+    struct tm tmn;
+    gmtime_r(&tnow, &tmn);
+    strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", &tmn);
+    /* the lines, in id order, and the drivers (v is by driver, then date) */
+    const char **lines = calloc((size_t)(n ? n : 1), sizeof *lines);
+    int nl = 0, nd = 0;
+    for (int i = 0; lines && i < n; i++) {
+        int seen = 0;
+        for (int k = 0; k < nl && !seen; k++)
+            seen = !strcmp(lines[k], v[i].line_id);
+        if (!seen)
+            lines[nl++] = v[i].line_id;
+        nd += i == 0 || strcmp(v[i].driver, v[i - 1].driver) != 0;
+    }
+    for (int i = 1; i < nl; i++) /* insertion sort: a store has a few lines */
+        for (int k = i; k > 0 && strcmp(lines[k - 1], lines[k]) > 0; k--) {
+            const char *x = lines[k];
+            lines[k] = lines[k - 1];
+            lines[k - 1] = x;
+        }
+    fputs("<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+          "<title>ecodrive — the trainer's desk</title>\n<style>\n"
+          "body{font-family:sans-serif;margin:1.5em;color:#111}table{border-collapse:collapse;margin:.5em 0 1.5em}"
+          "th,td{border:1px solid #bbb;padding:2px 6px}th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}"
+          "section{margin-bottom:2em}svg{max-width:100%;height:auto}\n</style>\n</head>\n<body>\n",
+          fp);
+    fprintf(fp, "<h1>The trainer's desk</h1>\n<p class=\"summary\">%d runs, %d drivers, %d lines in ", n, nd, nl);
+    html_text(fp, store_path(st));
+    fprintf(fp, "; written %s by ecodrive</p>\n", now);
+    EdStatus rc = ED_DONE;
+    for (int k = 0; k < nl; k++) {
+        ScoresArgs la;
+        memset(&la, 0, sizeof la);
+        la.line = lines[k];
+        Target lt;
+        fprintf(fp, "<section class=\"line\" id=\"line-%d\">\n", k + 1);
+        if (load_target(&la, &lt) != ED_GO_ON) {
+            fputs("<h2>Leaderboard — ", fp);
+            html_text(fp, lines[k]);
+            fputs("</h2>\n<p>this line cannot be loaded here: no leaderboard (the runs are in the histories)</p>\n</section>\n", fp);
+            continue;
+        }
+        ScorePolicy sp; /* the store's policy after a rescore, as the leaderboard judges by */
+        char src[400], when[32];
+        if (!getenv("ECODRIVE_POLICY") && store_policy_get(st, &sp, src, sizeof src, when) == 1)
+            ed_strlcpy(lt.policy_hash, sp.hash, sizeof lt.policy_hash);
+        StoreGroup g = {lt.line_hash, lt.stock_hash, lt.options, lt.policy_hash};
+        RunRecord *lb;
+        int nlb;
+        if (store_leaderboard(st, &g, &lb, &nlb, &err) < 0) {
+            setup_print_error(&err);
+            rc = ED_FAILED;
+            break;
+        }
+        fputs("<h2>Leaderboard — ", fp);
+        html_text(fp, lt.line_name);
+        fputs(" (", fp);
+        html_text(fp, lt.line_id);
+        fprintf(fp, "), stock ");
+        html_text(fp, lt.stock_id);
+        fprintf(fp, "</h2>\n<p>line hash %s, stock hash %s, policy %s, options <code>", lt.line_hash, lt.stock_hash,
+                lt.policy_hash);
+        html_text(fp, lt.options);
+        fputs("</code></p>\n<table class=\"leaderboard\">\n<thead><tr><th>rank</th><th>driver</th><th>score</th>"
+              "<th>fuel l</th><th>l/km</th><th>time</th><th>delay</th><th>date</th><th>run</th></tr></thead>\n<tbody>\n",
+              fp);
+        for (int i = 0; i < nlb; i++) {
+            char tm[24], dl[24];
+            hms(lb[i].time_s, tm, sizeof tm);
+            hms(lb[i].delay_s, dl, sizeof dl);
+            fprintf(fp, "<tr><td class=\"n\">%d</td><td>", i + 1);
+            html_text(fp, lb[i].driver);
+            fputs("</td>", fp);
+            html_num(fp, "%.1f", lb[i].parts.score);
+            html_num(fp, "%.1f", lb[i].fuel_l);
+            html_num(fp, "%.3f", lb[i].fuel_l_per_km);
+            fprintf(fp, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td><td><code>%.8s</code></td></tr>\n", tm,
+                    dl, lb[i].date, lb[i].id);
+        }
+        if (nlb == 0)
+            fputs("<tr><td colspan=\"9\">no finished runs in this group</td></tr>\n", fp);
+        fputs("</tbody>\n</table>\n</section>\n", fp);
+        store_records_free(lb, nlb);
+    }
+    for (int i = 0, d = 0; rc == ED_DONE && i < n; d++) {
+        int j = i;
+        while (j < n && !strcmp(v[j].driver, v[i].driver))
+            j++;
+        fprintf(fp, "<section class=\"driver\" id=\"driver-%d\">\n<h2>", d + 1);
+        html_text(fp, v[i].driver);
+        fprintf(fp, "</h2>\n<table class=\"history\">\n<thead><tr><th>#</th><th>date</th><th>line</th><th>status</th>"
+                    "<th>fuel l</th><th>score</th><th>bonus</th><th>penalty</th><th>run</th></tr></thead>\n<tbody>\n");
+        for (int k = i; k < j; k++) {
+            const RunRecord *r = &v[k];
+            fprintf(fp, "<tr><td class=\"n\">%d</td><td>%s</td><td>", k - i + 1, r->date);
+            html_text(fp, r->line_id);
+            fprintf(fp, "</td><td>%s</td>", store_status_name(r->status));
+            html_num(fp, "%.1f", r->fuel_l);
+            html_num(fp, "%.1f", r->parts.score);
+            html_num(fp, "%.1f", isnan(r->parts.fuel_bonus) ? 0 : r->parts.fuel_bonus);
+            html_num(fp, "%.1f", store_penalties(&r->parts));
+            fprintf(fp, "<td><code>%.8s</code></td></tr>\n", r->id);
+        }
+        fputs("</tbody>\n</table>\n", fp);
+        Plot *chart;
+        char *svg = NULL;
+        size_t len;
+        if (scores_plot_driver_build(st, v[i].driver, NULL, NULL, &chart, &err) == 0) {
+            if (plot_svg_text(chart, 900, 800, &svg, &len, &err) == 0) {
+                char pre[32];
+                snprintf(pre, sizeof pre, "d%d-", d + 1);
+                fputs("<div class=\"plot\">\n", fp);
+                html_svg(fp, svg, pre);
+                fputs("</div>\n", fp);
+            }
+            free(svg);
+            plot_free(chart);
+        }
+        fputs("</section>\n", fp);
+        i = j;
+    }
+    fputs("</body>\n</html>\n", fp);
+    free(lines);
+    if (rc != ED_DONE || ferror(fp)) {
+        outfile_abort(&o);
+        return records_done(st, v, n, ED_FAILED);
+    }
+    if (outfile_close(&o) < 0) {
+        fprintf(stderr, "%s: cannot write: %s\n", a->html, strerror(errno));
+        return records_done(st, v, n, ED_FAILED);
+    }
+    printf("wrote %s (%d lines, %d drivers, %d runs)\n", a->html, nl, nd, n);
+    return records_done(st, v, n, ED_DONE);
+}
+
 /* A subcommand: its name, the options it takes (A_*), its positional arguments and help;
  * run after subcommand_start has parsed, loaded the line when given and opened the store
  * (it closes the store), or raw with its own argv (the desk's). */
@@ -2017,9 +2304,13 @@ typedef struct ScoresSub {
 } ScoresSub;
 
 static const ScoresSub subs[] = {
-    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_CSV | A_GROUP, 0, leaderboard_help, sub_leaderboard, NULL},
-    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_CSV | A_DATES, 0, history_help, sub_history, NULL},
-    {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES, 0, report_help, sub_report, NULL},
+    {"leaderboard", A_LINE | A_NEED_LINE | A_STOCK | A_JSON | A_CSV | A_GROUP | A_CLASS, 0, leaderboard_help, sub_leaderboard,
+     NULL},
+    {"history", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_JSON | A_CSV | A_DATES | A_CLASS, 0, history_help,
+     sub_history_class, NULL},
+    {"report", A_LINE | A_NEED_LINE | A_STOCK | A_CSV | A_JSON | A_DRIVER | A_DATES | A_CLASS | A_PDF | A_OUT, 0, report_help,
+     sub_report, NULL},
+    {"desk", A_HTML, 0, desk_help, sub_desk, NULL},
     {"diff", A_JSON, 2, diff_help, sub_diff, NULL},
     {"show", A_JSON, 1, show_help, sub_show, NULL},
     {"export", A_CSV | A_LINE | A_STOCK | A_DRIVER | A_DATES | A_TO, 0, export_help, sub_export, NULL},
@@ -2030,6 +2321,7 @@ static const ScoresSub subs[] = {
     {"rescore", 0, 0, NULL, NULL, scores_sub_rescore},
     {"delete", 0, 0, NULL, NULL, scores_sub_delete},
     {"rename-driver", 0, 0, NULL, NULL, scores_sub_rename_driver},
+    {"class", 0, 0, NULL, NULL, scores_sub_class},
 };
 
 static EdStatus run_sub(const ScoresSub *c, int argc, char **argv)
@@ -2040,7 +2332,10 @@ static EdStatus run_sub(const ScoresSub *c, int argc, char **argv)
     Target t;
     Store *st;
     EdStatus rc = subcommand_start(argc, argv, c->name, c->flags, c->npos, c->help, &a, &t, &st);
-    return rc != ED_GO_ON ? rc : c->run(&a, &t, st);
+    if (rc == ED_GO_ON)
+        rc = c->run(&a, &t, st);
+    free(a.members);
+    return rc;
 }
 
 EdStatus cmd_scores(int argc, char **argv)
