@@ -200,7 +200,7 @@ expect_rc 0 "$E" scores report --line demo --driver Ana --db "$DB" --json
 expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB"
 has "Class Morning (2 of its 2 drivers drove here)"
 expect_rc 0 "$E" scores report --line demo --class Morning --db "$DB" --csv
-[ "$(($(wc -l <"$T/out") - 1))" = "$ncl" ] || fail "report --class --csv: $(wc -l <"$T/out") lines, $ncl runs"
+[ "$(($(grep -vc "^#" "$T/out") - 1))" = "$ncl" ] || fail "report --class --csv: $(wc -l <"$T/out") lines, $ncl runs"
 grep -q '^Bo,' "$T/out" && fail "report --class --csv lists Bo"
 expect_rc 0 "$E" scores history --class Morning --db "$DB" --json
 jq -e '.class == "Morning" and ([.histories[].driver] == ["Ana", "李明"])' "$T/out" >/dev/null \
