@@ -168,32 +168,59 @@ int ui_bench(void)
            cab.sim.s.x_m / 1000.0);
 
     /* a re-plan at rest (issue 26): at, short of and past each stop of valencia-cuenca, early
-     * and late, the cab re-plans from the state to cue the departure */
-    double rest_worst = 0, rest_sum = 0;
-    int rest_n = 0;
+     * and late, the cab re-plans from the state to cue the departure.  Prepared: the cab's loop
+     * built the segment's transitions while the train drove to the stop (cab_replan_prepare,
+     * slices of CAB_PREPARE_S; timed here from 2 km before the stop); cold: nothing kept (as
+     * after a skip that left no turn of the loop to prepare in) */
+    double rest_worst = 0, rest_sum = 0, cold_worst = 0, cold_sum = 0, slice_worst = 0;
+    int rest_n = 0, cold_n = 0, slices = 0;
     for (int st = 1; st < vc.line.nstations - 1; st++) {
         if (!vc.line.stations[st].stop)
             continue;
         const double off_m[3] = {0, -40, 60}, late_s[2] = {-20, 90};
         for (int o = 0; o < 3; o++)
-            for (int k = 0; k < 2; k++) {
-                double t = vc.line.stations[st].arrive_s - vc.line.stations[0].depart_s + late_s[k];
-                sim_place(&cab.sim, vc.line.stations[st].km + off_m[o] / 1000.0, 0, t);
-                cab.rest_replan_x_m = NAN;
-                cab.paused = cab.hold = 0;
-                cab.overlay = CAB_OV_NONE;
-                if (cab_replan(&cab) == 0) {
-                    if (getenv("BENCH_VERBOSE"))
-                        printf("  re-plan at rest at %s %+.0f m %+.0f s: %.1f ms\n", vc.line.stations[st].name, off_m[o], late_s[k], cab.replan_ms);
-                    rest_sum += cab.replan_ms;
-                    rest_worst = cab.replan_ms > rest_worst ? cab.replan_ms : rest_worst;
-                    rest_n++;
+            for (int k = 0; k < 2; k++)
+                for (int cold = 0; cold < 2; cold++) {
+                    double t = vc.line.stations[st].arrive_s - vc.line.stations[0].depart_s + late_s[k];
+                    if (cold) {
+                        optimize_replanner_forget(cab.replanner);
+                    } else {
+                        sim_place(&cab.sim, vc.line.stations[st].km - 2.0, 0, t - 90);
+                        for (int n = 0; n < 10000; n++) {
+                            double w = wall_s();
+                            int done = cab_replan_prepare(&cab);
+                            slice_worst = fmax(slice_worst, (wall_s() - w) * 1e3);
+                            slices++;
+                            if (done)
+                                break;
+                        }
+                    }
+                    sim_place(&cab.sim, vc.line.stations[st].km + off_m[o] / 1000.0, 0, t);
+                    cab.rest_replan_x_m = NAN;
+                    cab.paused = cab.hold = 0;
+                    cab.overlay = CAB_OV_NONE;
+                    if (cab_replan(&cab) == 0) {
+                        if (getenv("BENCH_VERBOSE"))
+                            printf("  re-plan at rest at %s %+.0f m %+.0f s, %s: %.1f ms, %.1f l, arrival %+.1f s, %d passes, %d blocks\n",
+                                   vc.line.stations[st].name, off_m[o], late_s[k], cold ? "cold" : "prepared",
+                                   cab.replan_ms, cab.live.fuel_l, cab.live.delay_s, cab.live.dp_passes, cab.live.blocks);
+                        if (cold) {
+                            cold_sum += cab.replan_ms;
+                            cold_worst = fmax(cold_worst, cab.replan_ms);
+                            cold_n++;
+                        } else {
+                            rest_sum += cab.replan_ms;
+                            rest_worst = fmax(rest_worst, cab.replan_ms);
+                            rest_n++;
+                        }
+                    }
                 }
-            }
     }
-    printf("cab: re-plan at rest (valencia-cuenca, every stop: at, 40 m short, 60 m past; early, late): "
-           "%d re-plans, mean %.1f ms, worst %.1f ms\n",
-           rest_n, rest_sum / (rest_n ? rest_n : 1), rest_worst);
+    printf("cab: re-plan at rest (valencia-cuenca, every stop: at, 40 m short, 60 m past; early, late), prepared while "
+           "driving to the stop: %d re-plans, mean %.1f ms, worst %.1f ms (the preparing: %d turns of the loop, the "
+           "longest %.1f ms); cold: mean %.1f ms, worst %.1f ms\n",
+           rest_n, rest_sum / (rest_n ? rest_n : 1), rest_worst, slices, slice_worst, cold_sum / (cold_n ? cold_n : 1),
+           cold_worst);
 
     cab_free(&cab);
     setup_free(&vc);

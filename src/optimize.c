@@ -71,6 +71,8 @@ typedef struct Ctx {
     int    nblk, blk_end[MAX_BLOCKS];
     double blk_lam[MAX_BLOCKS];
     double dep_clock_s; /* actual departure from st0, clock */
+    int    tb_i, tb_raw_step, tb_raw_j; /* the transitions' build in progress (build_more) */
+    int    tr_ready;    /* solve_segment: the transitions of c->i0 … c->iN are built (a re-planner's) */
     int    replan;      /* optimize_replan: deadlines are the timetable's, from the state now */
     OptimizeReport *rep;
 } Ctx;
@@ -267,8 +269,10 @@ static int same_route(const Ctx *c, int s, int i)
     return 1;
 }
 
-/* All engine transitions of the segment, once (they do not depend on λ). */
-static int build_transitions(Ctx *c)
+/* All engine transitions of the segment, once (they do not depend on λ): begun by build_begin,
+ * built step by step by build_more (resumable: a re-planner prepares the next segment's in
+ * slices, optimize_replanner_prepare), whole by build_transitions. */
+static int build_begin(Ctx *c)
 {
     int J1 = c->J + 1;
     long nstate = (long)(c->iN - c->i0 + 1) * J1;
@@ -277,15 +281,29 @@ static int build_transitions(Ctx *c)
     if (!c->raw && !(c->raw = malloc((size_t)J1 * NCTL * sizeof *c->raw)))
         return -1;
     c->ntr = 0;
+    c->tb_i = c->i0;
+    c->tb_raw_step = c->tb_raw_j = -1; /* the step whose engine answers are in raw, up to speed raw_j */
+    return 0;
+}
+
+/* Build the steps from c->tb_i on, until the segment's end or the clock (now_s) passes
+ * until_s (checked before each step).  Returns 1 when the segment is complete, 0 when the
+ * time ran out first, -1 out of memory. */
+static int build_more(Ctx *c, double until_s)
+{
+    int J1 = c->J + 1;
+    long nstate = (long)(c->iN - c->i0 + 1) * J1;
     Sim *w = &c->work;
     const double x_stop = c->line->stations[c->st1].km * 1000.0;
     const int two_step = two_step_stop(c);
-    int raw_step = -1, raw_j = -1; /* the step whose engine answers are in raw, up to speed raw_j */
-    for (int i = c->i0; i < c->iN; i++) {
+    for (; c->tb_i < c->iN; c->tb_i++) {
+        if (isfinite(until_s) && now_s() > until_s)
+            return 0;
+        int i = c->tb_i;
         double x0 = grid_x(c, i);
-        if (raw_step < 0 || !same_route(c, raw_step, i)) {
-            raw_step = i;
-            raw_j = -1;
+        if (c->tb_raw_step < 0 || !same_route(c, c->tb_raw_step, i)) {
+            c->tb_raw_step = i;
+            c->tb_raw_j = -1;
         }
         for (int j = 0; j < J1; j++) {
             c->tr_at[(long)(i - c->i0) * J1 + j] = c->ntr;
@@ -295,8 +313,8 @@ static int build_transitions(Ctx *c)
                 return -1;
             double v0 = j * c->dv_ms;
             RawStep *raw = c->raw + (long)j * NCTL;
-            if (j > raw_j) {
-                sim_place_m(w, grid_x(c, raw_step), v0, 0);
+            if (j > c->tb_raw_j) {
+                sim_place_m(w, grid_x(c, c->tb_raw_step), v0, 0);
                 for (int u = 0; u < NCTL; u++) {
                     if (v0 <= 0 && c->ctl[u] <= 0) {
                         raw[u].status = SIM_NO_MOTION;
@@ -308,7 +326,7 @@ static int build_transitions(Ctx *c)
                     raw[u] = (RawStep){(float)pv.v_ms, (float)(pv.x_m - w->s.x_m), (float)pv.dt_s,
                                        (float)pv.fuel_l, pv.status};
                 }
-                raw_j = j;
+                c->tb_raw_j = j;
             }
             for (int u = 0; u < NCTL; u++) {
                 const RawStep *r = &raw[u];
@@ -348,7 +366,14 @@ static int build_transitions(Ctx *c)
     }
     for (long q = (long)(c->iN - c->i0) * J1; q <= nstate; q++)
         c->tr_at[q] = c->ntr;
-    c->rep->dp_states += nstate;
+    return 1;
+}
+
+static int build_transitions(Ctx *c)
+{
+    if (build_begin(c) < 0 || build_more(c, INFINITY) < 0)
+        return -1;
+    c->rep->dp_states += (long)(c->iN - c->i0 + 1) * (c->J + 1);
     return 0;
 }
 
@@ -681,20 +706,31 @@ static int solve_block(Ctx *c, int b)
     return evaluate(c);
 }
 
+/* The grid points of the segment in hand from the plan's state: i0 (the state's step, not
+ * before st0's point) to iN (st1's). */
+static void segment_bounds(const Ctx *c, int *i0, int *iN)
+{
+    *i0 = grid_index(c, c->plan.s.x_m);
+    if (station_grid(c, c->st0) > *i0)
+        *i0 = station_grid(c, c->st0);
+    *iN = station_grid(c, c->st1);
+    if (*iN <= *i0)
+        *iN = *i0 + 1;
+}
+
 static int solve_segment(Ctx *c)
 {
     const Line *l = c->line;
-    c->i0 = grid_index(c, c->plan.s.x_m);
-    if (station_grid(c, c->st0) > c->i0)
-        c->i0 = station_grid(c, c->st0);
-    c->iN = station_grid(c, c->st1);
-    if (c->iN <= c->i0)
-        c->iN = c->i0 + 1;
     double dwell = sim_dwell_left_s(&c->plan);
     c->dep_clock_s = c->plan.origin_depart_s + c->plan.s.t_s + dwell;
+    if (c->tr_ready) {
+        c->tr_ready = 0; /* the transitions in hand, from c->i0 (at or before the state's step) */
+    } else {
+        segment_bounds(c, &c->i0, &c->iN);
+        if (build_transitions(c) < 0)
+            return -1;
+    }
     long nstate = (long)(c->iN - c->i0 + 1) * (c->J + 1);
-    if (build_transitions(c) < 0)
-        return -1;
     double *V = realloc(c->V, (size_t)nstate * sizeof *V);
     if (!V)
         return -1;
@@ -1067,10 +1103,58 @@ double optimize_coast_from_km(const OptimizeReport *rep, double km)
 
 /* ---- re-planning from the train's state (the cab's DAS, issue 15) ---- */
 
+/* A segment's transitions kept by a re-planner: built from grid point i0 (the first re-plan's,
+ * or the previous stop's when prepared) to iN, the stop st1's; complete when tb_i == iN.
+ * They depend on the grid and the stop only (not on λ, the clock or the state), so every
+ * re-plan towards st1 from a step at or past i0 uses them: the DP rows before its own step
+ * are valued too and never visited (the choice is the same, to the bit). */
+typedef struct TrSet {
+    int      st1, i0, iN; /* st1 < 0: none */
+    int      tb_i, tb_raw_step, tb_raw_j;
+    Tr      *tr;
+    long     ntr, captr;
+    long    *tr_at;
+    long     capstate;
+    RawStep *raw;
+} TrSet;
+
 struct OptimizeReplanner {
-    Ctx             c;   /* kept between re-plans: the grids, the transition buffers, the last λ */
+    Ctx             c;   /* kept between re-plans: the grids, the buffers, the last λ */
     OptimizeOptions oo;
+    TrSet           set[2]; /* the segment in hand and the next one (prepared) */
+    int             prep_st1; /* the stop of the segment optimize_replanner_prepare builds */
 };
+
+/* Lend set k's buffers to the re-planner's context (rp_lend) and take them back (rp_keep):
+ * the context owns none between calls. */
+static void rp_lend(OptimizeReplanner *rp, int k)
+{
+    Ctx *c = &rp->c;
+    TrSet *t = &rp->set[k];
+    c->st1 = t->st1;
+    c->i0 = t->i0;
+    c->iN = t->iN;
+    c->tb_i = t->tb_i;
+    c->tb_raw_step = t->tb_raw_step;
+    c->tb_raw_j = t->tb_raw_j;
+    c->tr = t->tr;
+    c->ntr = t->ntr;
+    c->captr = t->captr;
+    c->tr_at = t->tr_at;
+    c->capstate = t->capstate;
+    c->raw = t->raw;
+}
+
+static void rp_keep(OptimizeReplanner *rp, int k)
+{
+    Ctx *c = &rp->c;
+    TrSet *t = &rp->set[k];
+    *t = (TrSet){c->st1, c->i0, c->iN, c->tb_i, c->tb_raw_step, c->tb_raw_j, c->tr, c->ntr, c->captr, c->tr_at, c->capstate, c->raw};
+    c->tr = NULL;
+    c->tr_at = NULL;
+    c->raw = NULL;
+    c->ntr = c->captr = c->capstate = 0;
+}
 
 OptimizeReplanner *optimize_replanner_new(const Line *line, const Stock *stock, const SimOptions *opt,
                                           const OptimizeOptions *oo, EdError *err)
@@ -1079,7 +1163,7 @@ OptimizeReplanner *optimize_replanner_new(const Line *line, const Stock *stock, 
         ed_fail(err, "", 0, "speed grid %g km/h is outside 0.05 … 10 km/h", oo->dv_kmh);
         return NULL;
     }
-    OptimizeReplanner *rp = malloc(sizeof *rp);
+    OptimizeReplanner *rp = calloc(1, sizeof *rp);
     if (!rp) {
         ed_fail(err, "", 0, "out of memory");
         return NULL;
@@ -1090,6 +1174,7 @@ OptimizeReplanner *optimize_replanner_new(const Line *line, const Stock *stock, 
         return NULL;
     }
     rp->c.replan = 1;
+    rp->set[0].st1 = rp->set[1].st1 = rp->prep_st1 = -1;
     return rp;
 }
 
@@ -1098,7 +1183,57 @@ void optimize_replanner_free(OptimizeReplanner *rp)
     if (!rp)
         return;
     ctx_free(&rp->c);
+    for (int k = 0; k < 2; k++)
+        ED_FREE_ALL(rp->set[k].tr, rp->set[k].tr_at, rp->set[k].raw);
     free(rp);
+}
+
+void optimize_replanner_forget(OptimizeReplanner *rp)
+{
+    rp->set[0].st1 = rp->set[1].st1 = rp->prep_st1 = -1;
+}
+
+int optimize_replanner_prepare(OptimizeReplanner *rp, const Sim *from, double budget_s)
+{
+    Ctx *c = &rp->c;
+    const Line *l = c->line;
+    if (from->s.finished || from->s.next_station >= l->nstations)
+        return 1;
+    int sa = line_next_stop(l, from->s.next_station);
+    if (sa >= l->nstations - 1)
+        return 1; /* the terminus next: nothing after it */
+    int sb = line_next_stop(l, sa + 1);
+    int i0 = station_grid(c, sa), iN = station_grid(c, sb);
+    if (iN <= i0)
+        iN = i0 + 1;
+    int k = rp->set[0].st1 == sb ? 0 : rp->set[1].st1 == sb ? 1 : -1;
+    if (k >= 0 && rp->set[k].i0 <= i0 && rp->set[k].iN == iN && rp->set[k].tb_i == iN)
+        return 1; /* ready */
+    OptimizeReport dummy = {0};
+    c->rep = &dummy;
+    if (k < 0 || rp->set[k].i0 > i0 || rp->set[k].iN != iN) {
+        /* not the segment the train is in (which the re-plans on the move use) */
+        int cur = line_next_stop(l, from->s.next_station);
+        k = rp->set[0].st1 == cur ? 1 : 0;
+        rp_lend(rp, k);
+        c->st1 = sb;
+        c->i0 = i0;
+        c->iN = iN;
+        if (build_begin(c) < 0) {
+            c->st1 = -1;
+            rp_keep(rp, k);
+            return -1;
+        }
+    } else {
+        rp_lend(rp, k);
+    }
+    rp->prep_st1 = sb;
+    int done = build_more(c, now_s() + budget_s);
+    if (done < 0)
+        c->st1 = -1;
+    rp_keep(rp, k);
+    c->rep = NULL;
+    return done;
 }
 
 int optimize_replan(OptimizeReplanner *rp, const Sim *from, OptimizeReport *rep, EdError *err)
@@ -1116,7 +1251,37 @@ int optimize_replan(OptimizeReplanner *rp, const Sim *from, OptimizeReport *rep,
     c->st1 = st1;
     c->nrows = 0;
     sim_copy(&c->plan, from);
-    if (solve_segment(c) < 0)
+    /* the transitions: a set towards st1 from at or before the state's step (prepared, or an
+     * earlier re-plan's), finished if need be; else built here, in the set not being prepared */
+    int i0, iN;
+    segment_bounds(c, &i0, &iN);
+    int sk = -1;
+    for (int q = 0; q < 2 && sk < 0; q++)
+        if (rp->set[q].st1 == st1 && rp->set[q].iN == iN && rp->set[q].i0 <= i0 && iN - i0 >= 3)
+            sk = q;
+    int fresh = sk < 0;
+    if (fresh)
+        sk = rp->set[0].st1 == rp->prep_st1 && rp->prep_st1 >= 0 ? 1 : 0;
+    rp_lend(rp, sk);
+    c->st1 = st1; /* rp_lend set the set's */
+    if (fresh) {
+        c->i0 = i0;
+        c->iN = iN;
+    }
+    int built = 0;
+    if (fresh ? build_begin(c) == 0 && (built = build_more(c, INFINITY)) == 1
+              : c->tb_i == c->iN || (built = build_more(c, INFINITY)) == 1) {
+        if (built)
+            rep->dp_states += (long)(c->iN - c->i0 + 1) * (c->J + 1);
+        c->tr_ready = 1;
+    } else {
+        c->st1 = -1;
+        rp_keep(rp, sk);
+        return ed_fail(err, "", 0, "out of memory");
+    }
+    int solved = solve_segment(c);
+    rp_keep(rp, sk);
+    if (solved < 0)
         return ed_fail(err, "", 0, "out of memory, or no drive from km %.3f at %.1f km/h reaches %s", from->s.x_m / 1000.0,
                        from->s.v_ms * 3.6, l->stations[st1].name);
     rep->segments = 1;

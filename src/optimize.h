@@ -123,4 +123,15 @@ void optimize_replanner_free(OptimizeReplanner *rp);
  * Returns 0, or -1 with err (past the last station, no drive reaches the stop, out of memory). */
 int optimize_replan(OptimizeReplanner *rp, const Sim *from, OptimizeReport *rep, EdError *err);
 
+/* Prepare, in a slice of at most about budget_s of wall time, the DP's engine transitions of
+ * the segment after from's next stop (its stop to the following one): a re-plan at rest
+ * there then only solves (the cab calls this between frames while driving).  A later call
+ * goes on where the last one stopped.  Returns 1 when ready (or nothing to prepare: the
+ * terminus next), 0 when there is more to do, -1 out of memory. */
+int optimize_replanner_prepare(OptimizeReplanner *rp, const Sim *from, double budget_s);
+
+/* Drop the transitions a re-planner keeps (the next re-plan builds its own: a cold one, as
+ * after a skip that left no time to prepare; the benchmark's). */
+void optimize_replanner_forget(OptimizeReplanner *rp);
+
 #endif

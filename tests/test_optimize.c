@@ -312,6 +312,62 @@ static void replan_from_any_state_keeps_the_timetable(void **st)
     case_close(&c);
 }
 
+/* optimize_replanner_prepare (issue 26: a re-plan at rest ≤ 50 ms): the next segment's
+ * transitions built in slices while the train is still short of the stop (0 while there is
+ * more to do, then 1); the re-plan at rest from the dwell then gives the same drive, point for
+ * point and to the bit, as a re-planner that prepared nothing. */
+static void replan_prepared_in_slices_is_the_cold_one(void **st)
+{
+    (void)st;
+    Case c;
+    case_open(&c, "lines/test-stop");
+    case_plan(&c);
+    EdError err;
+    OptimizeReplanner *warm = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
+    OptimizeReplanner *cold = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
+    assert_non_null(warm);
+    assert_non_null(cold);
+    Sim sim;
+    assert_int_equal(sim_init(&sim, &c.line, &c.stock, &c.so, &err), 0);
+    const OptimizePoint *p = plan_point_at(&c.rep, 2.0);
+    sim_place(&sim, p->km, p->speed_kmh, p->time_s);
+    int slices = 0, done = 0;
+    while (!done && slices < 100000) {
+        done = optimize_replanner_prepare(warm, &sim, 1e-5);
+        assert_true(done >= 0);
+        slices++;
+    }
+    assert_int_equal(done, 1);
+    assert_true(slices > 1); /* in slices, resumed */
+    assert_int_equal(optimize_replanner_prepare(warm, &sim, 1e-5), 1); /* ready */
+    sim_place_at_station(&sim, 1);
+    OptimizeReport a, b;
+    assert_int_equal(optimize_replan(warm, &sim, &a, &err), 0);
+    assert_int_equal(optimize_replan(cold, &sim, &b, &err), 0);
+    assert_true(a.dp_transitions < b.dp_transitions / 2); /* the prepared one built nothing */
+    assert_int_equal(a.npts, b.npts);
+    for (int k = 0; k < a.npts; k++) {
+        assert_true(a.pts[k].km == b.pts[k].km && a.pts[k].time_s == b.pts[k].time_s);
+        assert_true(a.pts[k].speed_kmh == b.pts[k].speed_kmh && a.pts[k].notch == b.pts[k].notch);
+        assert_true(a.pts[k].fuel_l == b.pts[k].fuel_l);
+    }
+    assert_true(a.fuel_l == b.fuel_l && a.time_s == b.time_s && a.delay_s == b.delay_s);
+    optimize_report_free(&a);
+    optimize_report_free(&b);
+    /* forgotten: built again, the same drive */
+    optimize_replanner_forget(warm);
+    OptimizeReport r;
+    assert_int_equal(optimize_replan(cold, &sim, &b, &err), 0);
+    assert_int_equal(optimize_replan(warm, &sim, &r, &err), 0);
+    assert_true(r.fuel_l == b.fuel_l && r.npts == b.npts);
+    optimize_report_free(&r);
+    optimize_report_free(&b);
+    sim_free(&sim);
+    optimize_replanner_free(warm);
+    optimize_replanner_free(cold);
+    case_close(&c);
+}
+
 /* The line's wind switched on as the CLI does (setup.c), so the plan and the truth train
  * (which takes the line's [weather]) see the same air. */
 /* The model as `ecodrive optimize` runs it: the stock's [effects] and the line's wind. */
@@ -436,6 +492,7 @@ int main(void)
         cmocka_unit_test(margin_makes_every_section_faster),
         cmocka_unit_test(ghost_follows_the_plan),
         cmocka_unit_test(replan_from_any_state_keeps_the_timetable),
+        cmocka_unit_test(replan_prepared_in_slices_is_the_cold_one),
         cmocka_unit_test(plans_driven_by_the_truth_train_keep_the_limits),
         cmocka_unit_test(entering_a_lower_limit_too_fast_is_refused),
         cmocka_unit_test(a_plan_that_cannot_keep_the_timetable_is_reported_broken),

@@ -383,6 +383,13 @@ int cab_replan(Cab *c)
     return 0;
 }
 
+int cab_replan_prepare(Cab *c)
+{
+    if (!c->replanner || !c->ghost_on || cab_over(c))
+        return 1;
+    return optimize_replanner_prepare(c->replanner, &c->sim, CAB_PREPARE_S) != 0;
+}
+
 /* ---- the advisory near stops: brake to the platform, hold, depart ---- */
 
 double cab_settable(const Cab *c, double notch)

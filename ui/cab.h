@@ -199,6 +199,12 @@ int  cab_replan_due(Cab *c);
  * there.  Logs one line (the predicted arrival, the time it took).  Returns 0, or -1 (logged). */
 int  cab_replan(Cab *c);
 
+/* Between frames while driving: prepare, in a slice of at most CAB_PREPARE_S of wall time, the
+ * re-plan of the segment after the next stop (optimize_replanner_prepare), so that the
+ * re-plan at rest there only solves.  Returns 1 when nothing is left to prepare. */
+#define CAB_PREPARE_S 0.003
+int  cab_replan_prepare(Cab *c);
+
 /* The advisory now, into c->adv: near a scheduled stop the brake position (in the keys' steps)
  * that, held, brings the train to rest at the platform (a closed loop: asked again every frame
  * from the state, so a late or coarse setting is corrected); at rest there `hold` until the

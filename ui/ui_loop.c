@@ -57,6 +57,8 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
      * drawing (bounded, ≤ 50 ms: make bench); the wall time it takes is the next frame's */
     if (cab_replan_due(c))
         cab_replan(c);
+    else
+        cab_replan_prepare(c); /* the next segment's re-plan, a slice at a time */
     t->last_s = now_s;
     if (c->phase == CAB_RESULTS && !c->recorded) {
         cab_record(c);
