@@ -146,6 +146,19 @@ int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *e
     return 0;
 }
 
+int store_options_part(const char *options, int nstations, int *from, int *to)
+{
+    *from = 0;
+    *to = nstations - 1;
+    const char *p = options ? strstr(options, ",\"part\":{\"from\":") : NULL;
+    int f, t;
+    if (!p || sscanf(p, ",\"part\":{\"from\":%d,\"to\":%d}", &f, &t) != 2 || f < 0 || t <= f || t >= nstations)
+        return 0;
+    *from = f;
+    *to = t;
+    return 1;
+}
+
 void store_fmt_exact(char *buf, size_t n, double v)
 {
     for (int prec = 1; prec <= 17; prec++) {

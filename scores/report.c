@@ -9,6 +9,7 @@
 #include "../src/optimize.h"
 
 #include <gsl/gsl_fit.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -152,9 +153,19 @@ int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out)
 int report_reference_plan(Store *st, const Line *line, const Stock *stock, const SimOptions *opt,
                           OptimizeReport *rep, int *keeps, char *why, size_t whyn, EdError *err)
 {
+    return report_reference_plan_part(st, line, stock, opt, 0, line->nstations - 1, rep, keeps, why, whyn, err);
+}
+
+int report_reference_plan_part(Store *st, const Line *line, const Stock *stock, const SimOptions *opt, int from, int to,
+                               OptimizeReport *rep, int *keeps, char *why, size_t whyn, EdError *err)
+{
     SimOptions o;
     OptimizeOptions oo;
     score_plan_options(opt, &o, &oo);
+    if (from > 0 || to < line->nstations - 1) { /* as score_plan_optimizer plans a part's reference */
+        oo.from_station = from;
+        oo.to_station = to;
+    }
     char key[PLAN_CACHE_KEY_MAX];
     int use_cache = st && plan_cache_key(key, sizeof key, line, stock, &o, &oo) == 0;
     PlanResult pr;
@@ -178,6 +189,55 @@ int report_reference_plan(Store *st, const Line *line, const Stock *stock, const
         plan_cache_put_points(st, key, rep->pts, rep->npts, &pr);
     }
     return 0;
+}
+
+int report_run_debrief(Store *st, const RunRecord *r, const Line *line, const Stock *stock, const SimOptions *opt,
+                        ReportRunDebrief *out, char *why, size_t whyn)
+{
+    memset(out, 0, sizeof *out);
+    out->worst = -1;
+    out->part = store_options_part(r->options, line->nstations, &out->from, &out->to);
+    OptimizeReport rep;
+    EdError err;
+    char fault[160];
+    if (report_reference_plan_part(st, line, stock, opt, out->from, out->to, &rep, &out->keeps, fault, sizeof fault,
+                                   &err) < 0) {
+        snprintf(why, whyn, "no reference plan: %.300s", err.msg);
+        return -1;
+    }
+    out->plan_fuel_l = rep.fuel_l;
+    out->nplan = debrief_from_plan(&rep, &out->plan);
+    optimize_report_free(&rep);
+    out->nrun = report_run_points(r, stock, &out->run);
+    int n = line->nstations - 1;
+    out->sec = calloc((size_t)(n > 0 ? n : 1), sizeof *out->sec);
+    if (out->nplan < 0 || out->nrun < 0 || !out->sec) {
+        snprintf(why, whyn, "out of memory");
+        return -1;
+    }
+    out->nsec = debrief_sections_part(line, out->from, out->to, opt->stop_tolerance_m, out->run, out->nrun, out->plan,
+                                      out->nplan, out->sec);
+    out->worst = debrief_worst(out->sec, out->nsec);
+    return 0;
+}
+
+void report_run_debrief_free(ReportRunDebrief *s)
+{
+    free(s->run);
+    free(s->plan);
+    free(s->sec);
+    memset(s, 0, sizeof *s);
+    s->worst = -1;
+}
+
+const char *report_run_end_name(const RunRecord *r)
+{
+    int from, to;
+    if (store_options_part(r->options, INT_MAX, &from, &to))
+        for (int i = 0; i < r->ntiming; i++)
+            if (r->timing[i].idx == to)
+                return r->timing[i].station;
+    return "the terminus";
 }
 
 int report_plan_sections(const Line *line, const Stock *stock, const SimOptions *opt, const double *km_to, int n,

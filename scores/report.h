@@ -75,6 +75,35 @@ int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out);
  * kept.  Returns 0, or -1 with err. */
 int report_reference_plan(Store *st, const Line *line, const Stock *stock, const SimOptions *opt,
                           OptimizeReport *rep, int *keeps, char *why, size_t whyn, EdError *err);
+/* The same for the part from station from to station to (drive --from --to, score_sim_part's
+ * reference): the plan of that part only, from from's departure to rest at to (no dwell after
+ * it); from 0 and to nstations - 1 is report_reference_plan. */
+int report_reference_plan_part(Store *st, const Line *line, const Stock *stock, const SimOptions *opt, int from, int to,
+                               OptimizeReport *rep, int *keeps, char *why, size_t whyn, EdError *err);
+
+/* A stored run against its reference plan, section by section, as the cab's debrief has it
+ * (issue 26, finding 8: `scores show`, `plot RUN`): for a part run (its options' part,
+ * store_options_part) the plan of that part (report_reference_plan_part) and only the part's
+ * sections (debrief_sections_part: the others not covered), else the whole line's; the run's
+ * drive from its stored trace (report_run_points).  line, stock, opt: the run's, loaded. */
+typedef struct ReportRunDebrief {
+    int             part, from, to;   /* the part (0 … nstations - 1 for a whole-line run) */
+    DrivePt        *run, *plan;       /* malloc'd (report_run_debrief_free) */
+    int             nrun, nplan;
+    double          plan_fuel_l;
+    int             keeps;            /* the plan keeps the timetable */
+    DebriefSection *sec;              /* nstations - 1 of them */
+    int             nsec, worst;      /* worst: debrief_worst, -1 none */
+} ReportRunDebrief;
+/* Returns 0, or -1 with why (no plan, out of memory); free with report_run_debrief_free
+ * either way. */
+int  report_run_debrief(Store *st, const RunRecord *r, const Line *line, const Stock *stock, const SimOptions *opt,
+                         ReportRunDebrief *out, char *why, size_t whyn);
+void report_run_debrief_free(ReportRunDebrief *s);
+/* What a stored run's last point is called, as report_end_name (src/report.h) calls it on the
+ * cab's results: "the terminus", or for a part run (its options' part) the name of its last
+ * stop (from the stored timing points). */
+const char *report_run_end_name(const RunRecord *r);
 
 /* The trend of the score over dates: the least-squares line (gsl_fit_linear) of score
  * against time in weeks, over the runs given (the caller passes finished runs only). */

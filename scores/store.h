@@ -158,6 +158,11 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
  * err (out of memory; r is left whole). */
 int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err);
 
+/* The part a run's options name (store_record_part's `"part":{"from":F,"to":T}` at their end):
+ * 1 with *from, *to; 0 (a whole-line run: *from 0, *to nstations - 1) when they name none or
+ * it does not fit the line's nstations stations. */
+int store_options_part(const char *options, int nstations, int *from, int *to);
+
 /* The status a simulation ended in: finished, stalled, or (stopped short) aborted. */
 RunStatus store_status_from_sim(const Sim *sim);
 

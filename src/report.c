@@ -48,6 +48,11 @@ void report_totals_part(const Sim *sim, int from, int to, RunTotals *t)
     t->status = status_name(sim);
 }
 
+const char *report_end_name(const Line *line, int from, int to)
+{
+    return from > 0 || to < line->nstations - 1 ? line->stations[to].name : "the terminus";
+}
+
 void report_delay_words(double delay_s, char *buf, size_t n)
 {
     if (!isfinite(delay_s)) {

@@ -28,6 +28,10 @@ void report_totals_part(const Sim *sim, int from, int to, RunTotals *t);
 /* A delay in words, whole seconds: "late 6 s", "late 2 min 05 s", "6 s ahead", "on time" (under
  * half a second: never a signed zero, never a late train called ahead). */
 void report_delay_words(double delay_s, char *buf, size_t n);
+/* What a run's last point is called: "the terminus", or for a part (from > 0 or to before the
+ * terminus) the name of its last stop, to (the cab's results; `scores show` the same,
+ * report_run_end_name). */
+const char *report_end_name(const Line *line, int from, int to);
 /* "Late" as every screen counts it: later than the score policy's tolerance (grace_s). */
 int  report_is_late(double delay_s, double grace_s);
 /* Timing points after from up to to reached later than grace_s. */

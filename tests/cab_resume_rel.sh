@@ -88,6 +88,15 @@ wait_for "EXITED" 10 || fail "q did not leave the results"
 screen | grep -q "^part  *Los Tejares del Monte – Peñarroble, timetable 0:09:00" || fail "the summary names no part"
 screen | grep -Eq "^  (Villanueva|Los Tejares|Puerto)" && fail "the summary lists timing points outside the part"
 screen | grep -Eq "^running time   0:00:[0-9]{2} " || fail "the summary's time does not count from 08:06:00"
+# scores show of the part (issue 26, finding 8): its own plan and section, its end by name
+pid=$("$BIN" scores export --db "$TMP/s.db" | jq -r '.runs[] | select(.options.part != null) | .id' | head -1)
+[ -n "$pid" ] || fail "no part run in the store"
+"$BIN" scores show "$pid" --db "$TMP/s.db" >"$TMP/part.txt" 2>&1 || fail "scores show of the part: $(cat "$TMP/part.txt")"
+grep -q "^delay .* at Peñarroble, " "$TMP/part.txt" || fail "scores show calls the part's end: $(grep '^delay' "$TMP/part.txt")"
+grep -q "reference plan of the part Los Tejares del Monte - Peñarroble" "$TMP/part.txt" \
+    || fail "scores show: not the part's plan: $(grep '^sections' "$TMP/part.txt")"
+grep -Eq "^  (Villanueva|Puerto de Ensayo|Prácticas)" "$TMP/part.txt" && fail "scores show lists a section outside the part"
+[ "$(grep -c '^  Los Tejares del Monte - Peñarroble ' "$TMP/part.txt")" = 1 ] || fail "scores show: not the part's one section"
 for bad in "--from Nowhere" "--from P" "--from Peñarroble --to Los"; do
     $ENV "$BIN" drive --line demo $bad </dev/null >/dev/null 2>"$TMP/err6"; rc=$?
     [ $rc = 2 ] || fail "drive $bad: exit $rc, expected 2: $(cat "$TMP/err6")"

@@ -10,6 +10,7 @@
 
 #include "../src/fnv.h"
 #include "../ui/plot.h"
+#include "../scores/report.h"
 #include "../scores/store.h"
 #include "../src/report.h"
 #include "../ui/runplot.h"
@@ -909,6 +910,38 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
      * driver who follows the plan is as fast as it (not "31 s faster") */
     print_message("part section: %.0f s against the plan's %.0f s\n", c->debrief[1].time_s, c->debrief[1].plan_time_s);
     assert_true(fabs(c->debrief[1].time_s - c->debrief[1].plan_time_s) < 10);
+    /* issue 26, finding 8: `scores show RUN` (report_run_debrief, from the stored record) says
+     * what the cab's debrief says: the part's own plan (the cab's ghost, planned apart), only
+     * the part's section, the same time, fuel and plan figures, "at Peñarroble", not the terminus */
+    ReportRunDebrief sd;
+    char why[400];
+    assert_int_equal(store_open(&st, c->db_path, &err), 0);
+    int sr = report_run_debrief(st, &r, &f->rs.line, &f->rs.stock, &f->rs.opt, &sd, why, sizeof why);
+    store_close(st);
+    assert_int_equal(sr, 0);
+    assert_true(sd.part && sd.from == 1 && sd.to == 2);
+    assert_true(fabs(sd.plan_fuel_l - c->plan.fuel_l) < 1e-6);
+    assert_int_equal(sd.nsec, c->ndebrief);
+    for (int k = 0; k < sd.nsec; k++) {
+        const DebriefSection *a = &c->debrief[k], *b = &sd.sec[k];
+        assert_int_equal(a->covered, b->covered);
+        if (!a->covered)
+            continue;
+        print_message("section %d: cab %.1f s %.3f l, plan %.1f s %.3f l; scores show %.1f s %.3f l, plan %.1f s %.3f l\n",
+                      k, a->time_s, a->fuel_l, a->plan_time_s, a->plan_fuel_l, b->time_s, b->fuel_l, b->plan_time_s,
+                      b->plan_fuel_l);
+        assert_true(fabs(a->time_s - b->time_s) < 0.5 && fabs(a->plan_time_s - b->plan_time_s) < 0.5);
+        assert_true(fabs(a->fuel_l - b->fuel_l) < 0.005 && fabs(a->plan_fuel_l - b->plan_fuel_l) < 0.005);
+        char wa[128], wb[128];
+        debrief_why(a, 0, wa, sizeof wa);
+        debrief_why(b, 0, wb, sizeof wb);
+        assert_string_equal(wa, wb);
+    }
+    assert_int_equal(sd.worst, c->worst);
+    assert_string_equal(report_run_end_name(&r), "Peñarroble");
+    assert_string_equal(report_end_name(&f->rs.line, c->part_from, c->part_to), "Peñarroble");
+    assert_string_equal(report_end_name(&f->rs.line, 0, f->rs.line.nstations - 1), "the terminus");
+    report_run_debrief_free(&sd);
     store_record_free(&r);
 }
 

@@ -487,9 +487,8 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     attron(A_BOLD);
     mvaddnstr(2, 0, line, COLS);
     attroff(A_BOLD);
-    char at[256] = "the terminus";
-    if (part)
-        ui_text(ui, at, sizeof at, e->name, 40);
+    char at[256];
+    ui_text(ui, at, sizeof at, report_end_name(l, c->part_from, c->part_to), 40); /* scores show's rule */
     if (isnan(t.delay_s)) {
         snprintf(line, sizeof line, "delay at %s: not reached", at);
         mvaddnstr(3, 0, line, COLS);

@@ -1590,25 +1590,21 @@ int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
                  r->id, strcmp(lh, r->line_hash) ? lh : sh, strcmp(lh, r->line_hash) ? r->line_hash : r->stock_hash);
         return -1;
     }
-    OptimizeReport rep;
-    char fault[160];
-    if (report_reference_plan(st, &d->rs.line, &d->rs.stock, &d->rs.opt, &rep, &d->keeps, fault, sizeof fault, &err) < 0) {
-        snprintf(d->why, sizeof d->why, "no reference plan: %.300s", err.msg);
-        return -1;
-    }
-    d->plan_fuel_l = rep.fuel_l;
-    d->nplan = debrief_from_plan(&rep, &d->plan);
-    optimize_report_free(&rep);
-    d->nrun = report_run_points(r, &d->rs.stock, &d->run);
-    int n = d->rs.line.nstations - 1;
-    d->sec = calloc((size_t)(n > 0 ? n : 1), sizeof *d->sec);
-    if (d->nplan < 0 || d->nrun < 0 || !d->sec) {
-        snprintf(d->why, sizeof d->why, "out of memory");
-        return -1;
-    }
-    d->nsec = debrief_sections(&d->rs.line, d->rs.opt.stop_tolerance_m, d->run, d->nrun, d->plan, d->nplan, d->sec);
-    d->worst = debrief_worst(d->sec, d->nsec);
-    return 0;
+    /* the arithmetic is the scores room's (report_run_debrief): a part run against its part's plan */
+    ReportRunDebrief rr;
+    int rc = report_run_debrief(st, r, &d->rs.line, &d->rs.stock, &d->rs.opt, &rr, d->why, sizeof d->why);
+    d->part_from = rr.from;
+    d->part_to = rr.to;
+    d->plan_fuel_l = rr.plan_fuel_l;
+    d->keeps = rr.keeps;
+    d->run = rr.run;
+    d->nrun = rr.nrun;
+    d->plan = rr.plan;
+    d->nplan = rr.nplan;
+    d->sec = rr.sec;
+    d->nsec = rr.nsec;
+    d->worst = rr.worst;
+    return rc;
 }
 
 void scores_run_debrief_free(RunDebrief *d)
@@ -1631,17 +1627,24 @@ static void show_sections(Store *st, const RunRecord *r)
         return;
     }
     const Line *l = &d.rs.line;
-    printf("sections       against the reference plan (the optimizer's, default grid, default options): %.1f l%s\n",
-           d.plan_fuel_l, d.keeps ? "" : ", which does not keep the timetable");
+    int part = d.part_from > 0 || d.part_to < l->nstations - 1;
+    if (part) /* the part's own plan and sections only (issue 26, finding 8) */
+        printf("sections       against the reference plan of the part %s - %s (the optimizer's, default grid, default "
+               "options): %.1f l%s\n",
+               l->stations[d.part_from].name, l->stations[d.part_to].name, d.plan_fuel_l,
+               d.keeps ? "" : ", which does not keep the timetable");
+    else
+        printf("sections       against the reference plan (the optimizer's, default grid, default options): %.1f l%s\n",
+               d.plan_fuel_l, d.keeps ? "" : ", which does not keep the timetable");
     int w = 8;
-    for (int k = 0; k < d.nsec; k++) {
+    for (int k = d.part_from; k < d.nsec && k < d.part_to; k++) {
         int c = ed_text_cols(l->stations[k].name) + 3 + ed_text_cols(l->stations[k + 1].name);
         w = c > w ? (c > 56 ? 56 : c) : w;
     }
     printf("  ");
     put_col(stdout, "from - to", w);
     printf(" %8s %8s %6s %7s %7s %7s  %s\n", "time", "plan", "diff", "fuel l", "plan l", "diff", "what differs");
-    for (int k = 0; k < d.nsec; k++) {
+    for (int k = d.part_from; k < d.nsec && k < d.part_to; k++) {
         const DebriefSection *x = &d.sec[k];
         char nm[2 * LINE_NAME + 8], tm[24], pt[24], dt[24], fu[24], pf[24], df[24], why[128];
         snprintf(nm, sizeof nm, "%s - %s", l->stations[x->from].name, l->stations[x->to].name);
@@ -1709,7 +1712,8 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("fuel           %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
            r.cost);
     report_delay_words(r.delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
-    printf("delay          %s at the terminus, %s\n", dl, r.on_time ? "on time" : "not on time");
+    /* a part's end is its own last stop, not the terminus (the cab's results say the same) */
+    printf("delay          %s at %s, %s\n", dl, report_run_end_name(&r), r.on_time ? "on time" : "not on time");
     printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
            r.overspeed_events, r.overspeed_kmh_km, r.decel_events, r.late_events, r.missed_stops);
     fmt_num(buf, sizeof buf, "%.1f l", p->ref_fuel_l);

@@ -50,6 +50,7 @@ typedef struct RunDebrief {
     int             keeps;       /* the plan keeps the timetable */
     DebriefSection *sec;
     int             nsec, worst; /* worst: debrief_worst, -1 none */
+    int             part_from, part_to; /* the part run's stations (0 … nstations - 1: the whole line) */
     char            why[400];    /* what is missing when it returns -1 */
 } RunDebrief;
 /* Returns 0 with everything, -1 with d->why (nothing to free then but what
