@@ -80,8 +80,10 @@ int debrief_sections_part(const Line *l, int from, int to, double stop_tol_m, co
         return 0;
     double tol = stop_tol_m / 1000.0;
     double last_km = nd > 0 ? drv[nd - 1].km : -INFINITY;
-    int da = nd > 0 ? boundary(drv, nd, l->stations[from].km, tol) : -1;
-    int pa = np > 0 ? boundary(plan, np, l->stations[from].km, tol) : -1;
+    /* the first section from the drive's first point (at rest at from: a wait before leaving
+     * is the section's too), so that the sections add up to the whole drive (issue 26) */
+    int da = nd > 0 ? 0 : -1;
+    int pa = np > 0 ? 0 : -1;
     for (int k = 0; k < n; k++) {
         DebriefSection *s = &out[k];
         memset(s, 0, sizeof *s);

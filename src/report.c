@@ -48,6 +48,44 @@ void report_totals_part(const Sim *sim, int from, int to, RunTotals *t)
     t->status = status_name(sim);
 }
 
+void report_round_parts(const double *v, int n, int decimals, double *out)
+{
+    double scale = pow(10, decimals), sum = 0;
+    long total, got = 0;
+    double rem[64];
+    long fl[64];
+    if (n > 64) { /* no room to share the remainders: each on its own */
+        for (int i = 0; i < n; i++)
+            out[i] = isfinite(v[i]) ? round(v[i] * scale) / scale : v[i];
+        return;
+    }
+    for (int i = 0; i < n; i++)
+        if (isfinite(v[i]))
+            sum += v[i] * scale;
+    total = lround(sum);
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(v[i])) {
+            rem[i] = -1;
+            continue;
+        }
+        fl[i] = (long)floor(v[i] * scale);
+        rem[i] = v[i] * scale - (double)fl[i];
+        got += fl[i];
+    }
+    for (; got < total; got++) { /* the largest remainders take the units left */
+        int b = -1;
+        for (int i = 0; i < n; i++)
+            if (rem[i] >= 0 && (b < 0 || rem[i] > rem[b]))
+                b = i;
+        if (b < 0)
+            break;
+        fl[b]++;
+        rem[b] = -0.5; /* once each */
+    }
+    for (int i = 0; i < n; i++)
+        out[i] = isfinite(v[i]) ? (double)fl[i] / scale : v[i];
+}
+
 const char *report_end_name(const Line *line, int from, int to)
 {
     return from > 0 || to < line->nstations - 1 ? line->stations[to].name : "the terminus";

@@ -32,6 +32,10 @@ void report_delay_words(double delay_s, char *buf, size_t n);
  * terminus) the name of its last stop, to (the cab's results; `scores show` the same,
  * report_run_end_name). */
 const char *report_end_name(const Line *line, int from, int to);
+/* Parts v[0..n-1] rounded to `decimals` so that they add up to their sum rounded the same way
+ * (largest remainder; NAN parts left out): the debrief's section fuel against its total, one
+ * rounding rule (issue 26: 42.30 l of sections under a total of 42.4 l).  out may be v. */
+void report_round_parts(const double *v, int n, int decimals, double *out);
 /* "Late" as every screen counts it: later than the score policy's tolerance (grace_s). */
 int  report_is_late(double delay_s, double grace_s);
 /* Timing points after from up to to reached later than grace_s. */

@@ -119,6 +119,26 @@ static void test_part_only_its_sections(void **state)
     assert_int_equal(debrief_worst(s, 2), 1);
 }
 
+/* Issue 26, finding 11: a wait at the origin before leaving is the first section's, so that the
+ * sections add up to the whole drive (0.1 l of idling: 10.6 l to Buñol, 15.5 l in all). */
+static void test_sections_add_up_to_the_drive(void **state)
+{
+    (void)state;
+    DrivePt w[9];
+    w[0] = (DrivePt){0, 0, 0, 0, 0}; /* 30 s at rest at Alba, idling */
+    for (int i = 0; i < 8; i++) {
+        w[i + 1] = drv[i];
+        w[i + 1].time_s += 30;
+        w[i + 1].fuel_l += 0.1;
+    }
+    LineStation st[3];
+    Line l = line3(st);
+    DebriefSection s[2];
+    assert_int_equal(debrief_sections(&l, 150, w, 9, plan, 8, s), 2);
+    assert_true(fabs(s[0].fuel_l - 10.6) < 1e-9 && fabs(s[0].time_s - 350) < 1e-9);
+    assert_true(fabs(s[0].fuel_l + s[1].fuel_l - 15.5) < 1e-9);
+}
+
 static void test_from_plan_moves_the_notch(void **state)
 {
     (void)state;
@@ -140,6 +160,7 @@ int main(void)
         cmocka_unit_test(test_sections_by_hand),
         cmocka_unit_test(test_unfinished_and_no_plan),
         cmocka_unit_test(test_part_only_its_sections),
+        cmocka_unit_test(test_sections_add_up_to_the_drive),
         cmocka_unit_test(test_from_plan_moves_the_notch),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

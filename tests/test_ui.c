@@ -457,8 +457,21 @@ static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
     cab_end(c, 0);
     cab_debrief(c);
     assert_int_equal(c->ndebrief, 12);
-    for (int k = 0; k < 12; k++)
+    double secs_l = 0, shown[12];
+    for (int k = 0; k < 12; k++) {
         assert_true(c->debrief[k].covered && isfinite(c->debrief[k].fuel_l) && isfinite(c->debrief[k].plan_fuel_l));
+        secs_l += c->debrief[k].fuel_l;
+        shown[k] = c->debrief[k].fuel_l;
+    }
+    /* issue 26, finding 11: the sections are the whole run (the wait at the origin in the
+     * first), and rounded as one they add up to the total shown (42.30 against 42.4 l before) */
+    assert_true(fabs(secs_l - c->sim.s.fuel_l) < 1e-6);
+    report_round_parts(shown, 12, 2, shown);
+    double shown_l = 0;
+    for (int k = 0; k < 12; k++)
+        shown_l += shown[k];
+    assert_true(fabs(shown_l - round(c->sim.s.fuel_l * 100) / 100) < 1e-6);
+    print_message("sections %.4f l, engine %.4f l, shown %.2f l\n", secs_l, c->sim.s.fuel_l, shown_l);
     FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
     SCREEN *scr = newterm("xterm-256color", out, in);
     assert_non_null(scr);
@@ -972,6 +985,10 @@ static void test_delay_words_and_signs_one_rule(void **state)
     assert_string_equal(b, "-0.503");
     report_decel_words(-0.62, -0.5, b, sizeof b);
     assert_string_equal(b, "-0.62");
+    /* finding 11: section fuel rounded as one adds up to the total (each on its own: 0.99) */
+    double v[4] = {0.334, 0.333, NAN, 0.333}, o[4];
+    report_round_parts(v, 4, 2, o);
+    assert_true(fabs(o[0] - 0.34) < 1e-12 && fabs(o[1] - 0.33) < 1e-12 && isnan(o[2]) && fabs(o[3] - 0.33) < 1e-12);
 }
 
 /* Issue 26, findings 1-4: following the advisory into Los Tejares (the keys' steps only) brings

@@ -388,6 +388,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
     mvhline(top, 0, ' ', COLS);
     mvaddnstr(top, 0, hdr, COLS);
     attroff(A_BOLD);
+    /* the sections' fuel rounded as one (report_round_parts): they add up to the total shown */
+    double fuel2[64];
+    int nf = c->ndebrief < 64 ? c->ndebrief : 64;
+    for (int k = 0; k < nf; k++)
+        fuel2[k] = c->debrief[k].covered ? c->debrief[k].fuel_l : NAN;
+    report_round_parts(fuel2, nf, 2, fuel2);
     for (int r = 0; r < vis && first + r < n; r++) {
         int i = c->part_from + first + r, row = top + 1 + r, x = 0;
         const TimingResult *tr = &s->timing[i];
@@ -432,7 +438,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, 0, cell);
         if (isfinite(d->fuel_l))
-            snprintf(cell, sizeof cell, "%.2f", d->fuel_l);
+            snprintf(cell, sizeof cell, "%.2f", i - 1 < nf ? fuel2[i - 1] : d->fuel_l);
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, 0, cell);
@@ -482,7 +488,7 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     snprintf(line, sizeof line, "time %s (timetable %s)   distance %.1f km   driver %.40s", tb, sb, t.distance_km,
              c->driver);
     mvaddnstr(1, 0, line, COLS);
-    snprintf(line, sizeof line, "fuel %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f   energy %.0f kWh", t.fuel_l,
+    snprintf(line, sizeof line, "fuel %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f   energy %.0f kWh", t.fuel_l,
              t.fuel_l_per_km, t.co2_kg, t.cost, t.energy_kWh);
     attron(A_BOLD);
     mvaddnstr(2, 0, line, COLS);

@@ -1644,6 +1644,13 @@ static void show_sections(Store *st, const RunRecord *r)
     printf("  ");
     put_col(stdout, "from - to", w);
     printf(" %8s %8s %6s %7s %7s %7s  %s\n", "time", "plan", "diff", "fuel l", "plan l", "diff", "what differs");
+    double fuel2[64], sum2 = 0; /* rounded as one (report_round_parts): they add up to the total row */
+    int nf = d.nsec < 64 ? d.nsec : 64;
+    for (int k = 0; k < nf; k++)
+        fuel2[k] = d.sec[k].covered && k >= d.part_from && k < d.part_to ? d.sec[k].fuel_l : NAN;
+    report_round_parts(fuel2, nf, 2, fuel2);
+    for (int k = 0; k < nf; k++)
+        sum2 += isfinite(fuel2[k]) ? fuel2[k] : 0;
     for (int k = d.part_from; k < d.nsec && k < d.part_to; k++) {
         const DebriefSection *x = &d.sec[k];
         char nm[2 * LINE_NAME + 8], tm[24], pt[24], dt[24], fu[24], pf[24], df[24], why[128];
@@ -1651,7 +1658,7 @@ static void show_sections(Store *st, const RunRecord *r)
         hms(x->time_s, tm, sizeof tm);
         hms(x->plan_time_s, pt, sizeof pt);
         fmt_num(dt, sizeof dt, "%+.0f s", x->time_s - x->plan_time_s);
-        fmt_num(fu, sizeof fu, "%.2f", x->fuel_l);
+        fmt_num(fu, sizeof fu, "%.2f", k < nf ? fuel2[k] : x->fuel_l);
         fmt_num(pf, sizeof pf, "%.2f", x->plan_fuel_l);
         fmt_num(df, sizeof df, "%+.2f", x->fuel_l - x->plan_fuel_l);
         debrief_why(x, 0, why, sizeof why);
@@ -1660,6 +1667,9 @@ static void show_sections(Store *st, const RunRecord *r)
         printf(" %8s %8s %6s %7s %7s %7s  %s\n", x->covered ? tm : "—", pt, x->covered ? dt : "—",
                x->covered ? fu : "—", pf, x->covered ? df : "—", x->covered ? why : "(not reached)");
     }
+    printf("  ");
+    put_col(stdout, "sections together", w);
+    printf(" %8s %8s %6s %7.2f\n", "", "", "", sum2);
     char loss[400];
     debrief_loss_text(l, d.worst >= 0 ? &d.sec[d.worst] : NULL, loss, sizeof loss);
     printf("biggest loss   %s\n", loss);
@@ -1709,7 +1719,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("date           %s\n", r.date);
     printf("mode           %s, %s\n", store_mode_name(r.mode), store_status_name(r.status));
     printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
-    printf("fuel           %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
+    printf("fuel           %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
            r.cost);
     report_delay_words(r.delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
     /* a part's end is its own last stop, not the terminus (the cab's results say the same) */
