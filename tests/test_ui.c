@@ -673,6 +673,33 @@ static void test_screens_draw_at_every_size(void **state)
     screen_close(&ts);
 }
 
+/* Issue 26, finding 11: the train's mark on the profile strip does not cover a limit number
+ * (at km 15.5 the 60 starts where the train stands: drawn just past it, ">60"; before, the mark
+ * covered its first digit, ">0"); a 200x60 window shows a long log (20 lines, not the last 6). */
+static void test_strip_marks_leave_the_limits_and_a_wide_log(void **state)
+{
+    Cab *c = &((Fix *)*state)->cab;
+    TestScreen ts;
+    screen_open(&ts, 0);
+    sim_place(&c->sim, 15.5, 0, 900);
+    draw_at(&ts.ui, c, 30, 100);
+    assert_true(screen_has(">60"));
+    for (int i = 0; i < 20; i++)
+        cab_log(c, 0, "log line %02d", i);
+    draw_at(&ts.ui, c, 60, 200);
+    int shown = 0;
+    for (int i = 0; i < 20; i++) {
+        char b[32];
+        snprintf(b, sizeof b, "log line %02d", i);
+        shown += screen_has(b);
+    }
+    print_message("200x60: %d of 20 log lines shown\n", shown);
+    assert_int_equal(shown, 20);
+    draw_at(&ts.ui, c, 24, 80); /* 80x24: the latest that fit */
+    assert_true(screen_has("log line 19") && !screen_has("log line 00"));
+    screen_close(&ts);
+}
+
 /* A screen row as text (ASCII screens). */
 static void screen_row(int row, char *buf, int n)
 {
@@ -1273,6 +1300,7 @@ int main(void)
                                         fix_teardown),
         cmocka_unit_test(test_valencia_cuenca_by_skip_in_few_keys),
         cmocka_unit_test_setup_teardown(test_screens_draw_at_every_size, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_strip_marks_leave_the_limits_and_a_wide_log, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ascii_names_and_monochrome_legends, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ghost_follows_the_plan_and_g_hides_it, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_no_ghost_when_the_timetable_cannot_be_kept, fix_setup, fix_teardown),

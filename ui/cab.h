@@ -16,7 +16,7 @@
 #include "../src/sim.h"
 
 #define CAB_NCOMP     7     /* 1×, 2×, 4×, … 64× */
-#define CAB_LOG       6     /* advice lines kept on screen */
+#define CAB_LOG       32    /* advice lines kept (as many shown as the window has rows for) */
 #define CAB_MSG       160
 #define CAB_BRAKE_RATE_MS2 0.45 /* rate of the "brake now" curve: under the −0.5 alarm */
 

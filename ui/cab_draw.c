@@ -354,20 +354,29 @@ static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
         put(ui, row + 1, col, fabs(pm) >= 10 ? UI_C_WARN : UI_C_DIM, 0, "%s", gb);
         last_end = col + (int)strlen(gb);
     }
+    CabGhost g;
+    int gc = c->ghost_on && cab_ghost(c, &g) == 0 ? (int)((g.at.km - k0) / per) : -1;
+    /* the limit numbers on the track row, moved just past the train's and the ghost's marks
+     * when one would cover them (issue 26: markers over the limit numbers) */
     for (int i = 1; i < l->nlimits; i++) {
         int col = (int)((l->limits[i].km - k0) / per);
         if (col < 0 || col >= W)
             continue;
-        put(ui, row + nalt + 1, col, UI_C_WARN, A_BOLD, "%.0f", l->limits[i].limit_kmh);
-    }
-    CabGhost g;
-    if (c->ghost_on && cab_ghost(c, &g) == 0) {
-        int gc = (int)((g.at.km - k0) / per);
-        if (gc >= 0 && gc < W && gc != train_col) {
-            ui_attr_on(ui, UI_C_S1, A_BOLD);
-            glyph(ui, row + nalt + 1, gc, "\u25b7", 'G');
-            ui_attr_off(ui, UI_C_S1, A_BOLD);
+        char nb[16];
+        int len = snprintf(nb, sizeof nb, "%.0f", l->limits[i].limit_kmh);
+        for (int k = 0; k < 2; k++) { /* past one mark, then maybe past the other right after it */
+            if (train_col >= col && train_col < col + len)
+                col = train_col + 1;
+            if (gc >= col && gc < col + len)
+                col = gc + 1;
         }
+        if (col + len <= W)
+            put(ui, row + nalt + 1, col, UI_C_WARN, A_BOLD, "%s", nb);
+    }
+    if (gc >= 0 && gc < W && gc != train_col) {
+        ui_attr_on(ui, UI_C_S1, A_BOLD);
+        glyph(ui, row + nalt + 1, gc, "\u25b7", 'G');
+        ui_attr_off(ui, UI_C_S1, A_BOLD);
     }
     if (train_col >= 0 && train_col < W) {
         ui_attr_on(ui, UI_C_WARN, A_BOLD);
@@ -563,9 +572,10 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
 
     ui_fill_row(0, UI_C_TITLE, ui);
     char ln[160], sn[100], dn[64];
-    ui_u8_trunc(ln, sizeof ln, l->name, 32);
-    ui_u8_trunc(sn, sizeof sn, st->name, 20);
-    ui_u8_trunc(dn, sizeof dn, c->driver, 14);
+    /* a wide window names the line, stock and driver whole (issue 26: 200x60 uses its space) */
+    ui_u8_trunc(ln, sizeof ln, l->name, COLS >= 160 ? 100 : COLS >= 120 ? 60 : 32);
+    ui_u8_trunc(sn, sizeof sn, st->name, COLS >= 160 ? 60 : 20);
+    ui_u8_trunc(dn, sizeof dn, c->driver, COLS >= 160 ? 40 : 14);
     put(ui, 0, 1, UI_C_TITLE, A_BOLD, "ecodrive  %s  %s  %s", ln, sn, dn);
     int held = cab_held(c) && !cab_over(c);
     snprintf(buf, sizeof buf, "%s x%d ", held ? "PAUSED" : "time", cab_compressions[c->comp_idx]);
@@ -661,7 +671,7 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
 
     /* the profile strip grows with the window */
     int extra = LINES - UI_MIN_ROWS;
-    int nalt = 3 + (extra > 0 ? (extra > 6 ? 3 : extra / 2) : 0);
+    int nalt = 3 + (extra > 0 ? (extra > 6 ? 3 + (extra - 6) / 4 > 7 ? 7 : 3 + (extra - 6) / 4 : extra / 2) : 0);
     profile_strip(ui, 11, nalt, c);
     int y = 11 + nalt + 3;
     advice_banner(ui, y, c);
