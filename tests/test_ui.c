@@ -700,6 +700,38 @@ static void test_strip_marks_leave_the_limits_and_a_wide_log(void **state)
     screen_close(&ts);
 }
 
+/* Issue 26, finding 12: the brake gauges, an indicator (cab_brake_gauges): released 0.0 / 5.0
+ * bar; full brake held 2 s (one lag) 3.8 (1 - 1/e) = 2.40 bar in the cylinder, 5 - 1.5 (1 - 1/e) =
+ * 4.05 in the pipe; then 3.8 / 3.5; half brake 1.9 / 4.25; shown at 80x24 and 200x60. */
+static void test_brake_gauges_follow_the_brake_with_a_lag(void **state)
+{
+    Cab *c = &((Fix *)*state)->cab;
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar) < 1e-12 && fabs(c->bp_bar - 5.0) < 1e-12);
+    c->notch = -c->sim.m.stock->brake_max_position;
+    double t0 = c->sim.s.t_s;
+    c->sim.s.t_s = t0 + 2.0; /* the gauges read the clock only */
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar - 3.8 * (1 - exp(-1))) < 1e-9);
+    assert_true(fabs(c->bp_bar - (5.0 - 1.5 * (1 - exp(-1)))) < 1e-9);
+    TestScreen ts;
+    screen_open(&ts, 0);
+    draw_at(&ts.ui, c, 24, 80);
+    assert_true(screen_has("brake cyl 2.4 bar  pipe 4.1 bar"));
+    draw_at(&ts.ui, c, 60, 200);
+    assert_true(screen_has("brake cyl 2.4 bar  pipe 4.1 bar"));
+    c->sim.s.t_s = t0 + 60;
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar - 3.8) < 1e-6 && fabs(c->bp_bar - 3.5) < 1e-6);
+    c->notch = -c->sim.m.stock->brake_max_position / 2;
+    c->sim.s.t_s = t0 + 120;
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar - 1.9) < 1e-6 && fabs(c->bp_bar - 4.25) < 1e-6);
+    screen_close(&ts);
+    c->sim.s.t_s = t0;
+    c->notch = 0;
+}
+
 /* A screen row as text (ASCII screens). */
 static void screen_row(int row, char *buf, int n)
 {
@@ -1301,6 +1333,7 @@ int main(void)
         cmocka_unit_test(test_valencia_cuenca_by_skip_in_few_keys),
         cmocka_unit_test_setup_teardown(test_screens_draw_at_every_size, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_strip_marks_leave_the_limits_and_a_wide_log, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_brake_gauges_follow_the_brake_with_a_lag, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ascii_names_and_monochrome_legends, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ghost_follows_the_plan_and_g_hides_it, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_no_ghost_when_the_timetable_cannot_be_kept, fix_setup, fix_teardown),

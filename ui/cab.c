@@ -77,6 +77,7 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
     c->replan_delay_s = NAN;
     c->replan_stop = -1;
     c->rest_replan_x_m = c->sim.s.x_m; /* at rest at the start: the plan is from here */
+    c->gauge_t_s = NAN; /* the brake gauges at the control's values on the first frame */
     c->stop_engaged = -1;
     c->short_logged_x_m = NAN;
     EdError perr2;
@@ -381,6 +382,23 @@ int cab_replan(Cab *c)
     cab_log(c, c->live.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%s s), %.0f ms",
             c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, dl, c->replan_ms);
     return 0;
+}
+
+void cab_brake_gauges(Cab *c)
+{
+    double pmax = c->sim.m.stock->brake_max_position;
+    double p = c->notch < 0 && pmax > 0 ? fmin(1.0, -c->notch / pmax) : 0;
+    double bc = CAB_BC_MAX_BAR * p, bp = CAB_BP_RELEASE_BAR - (CAB_BP_RELEASE_BAR - CAB_BP_FULL_BAR) * p;
+    double t = c->sim.s.t_s;
+    if (isnan(c->gauge_t_s) || t < c->gauge_t_s) {
+        c->bc_bar = bc;
+        c->bp_bar = bp;
+    } else {
+        double k = 1.0 - exp(-(t - c->gauge_t_s) / CAB_BRAKE_TAU_S);
+        c->bc_bar += (bc - c->bc_bar) * k;
+        c->bp_bar += (bp - c->bp_bar) * k;
+    }
+    c->gauge_t_s = t;
 }
 
 int cab_replan_prepare(Cab *c)

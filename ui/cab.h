@@ -115,6 +115,8 @@ typedef struct Cab {
     int        refused;         /* re-plans refused as outliers in a row (cab_replan) */
     double     refused_delay_s; /* the delay the last refused one predicted */
     double     rest_replan_x_m; /* where the train last was re-planned at rest (NAN: not yet) */
+    double     bc_bar, bp_bar;  /* the brake gauges (cab_brake_gauges): cylinder, pipe */
+    double     gauge_t_s;       /* sim time they were last moved to (NAN: set them to the control's) */
     /* the advisory near stops (cab_advise): the brake to the platform, hold, depart */
     CabAdvice  adv;
     Sim        probe;           /* scratch engine: a brake position held to rest (sim_copy of sim) */
@@ -204,6 +206,19 @@ int  cab_replan(Cab *c);
  * re-plan at rest there only solves.  Returns 1 when nothing is left to prepare. */
 #define CAB_PREPARE_S 0.003
 int  cab_replan_prepare(Cab *c);
+
+/* The brake gauges (issue 26, finding 12): an INDICATOR of what an air brake would show for the
+ * brake position set, not part of the physics (the engine brakes with the position's effort at
+ * once, stock.ini's brake table).  Brake position p of the stock's brake_max_position pmax: the
+ * cylinder aims at CAB_BC_MAX_BAR × p / pmax, the brake pipe at CAB_BP_RELEASE_BAR down to
+ * CAB_BP_FULL_BAR at pmax (full brake is shown as full service), each reached with a first-order
+ * lag of CAB_BRAKE_TAU_S seconds of simulated time (so the same at every speed-up).  Called once
+ * a frame: moves c->bc_bar and c->bp_bar on from gauge_t_s to the clock now. */
+#define CAB_BC_MAX_BAR     3.8
+#define CAB_BP_RELEASE_BAR 5.0
+#define CAB_BP_FULL_BAR    3.5
+#define CAB_BRAKE_TAU_S    2.0
+void cab_brake_gauges(Cab *c);
 
 /* The advisory now, into c->adv: near a scheduled stop the brake position (in the keys' steps)
  * that, held, brings the train to rest at the platform (a closed loop: asked again every frame

@@ -635,6 +635,10 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     else if (s->s.at_rest && !cab_over(c))
         put(ui, 6, rc + 16, UI_C_DIM, 0, "at rest");
 
+    /* the brake gauges: an indicator (cab_brake_gauges), not the engine's physics */
+    put(ui, 7, rc, c->bc_bar > 0.05 ? UI_C_WARN : UI_C_DIM, 0, "brake cyl %3.1f bar  pipe %3.1f bar", c->bc_bar,
+        c->bp_bar);
+
     /* timetable */
     int ns = cab_next_station(c);
     if (ns >= 0) {

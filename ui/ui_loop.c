@@ -68,6 +68,7 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
     if (!t->dirty && key == t->shown)
         return 0;
     cab_advise(c);
+    cab_brake_gauges(c);
     ui_draw(ui, c);
     wnoutrefresh(stdscr);
     doupdate();
