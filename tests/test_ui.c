@@ -451,6 +451,19 @@ static int  screen_has(const char *needle);
 /* Issue 15, finding 8: the results of a whole Valencia–Cuenca at 80x24 (5 of its 13 points at
  * once) and 100x30: every timing point reachable by scrolling (Down, PgDn, End, Home), whole
  * names, per section the time and fuel against the plan and the biggest loss in words. */
+/* Does a screen row start with text (ASCII screens)? */
+static int row_starts(const char *text)
+{
+    for (int y = 0; y < LINES; y++) {
+        char b[512];
+        b[0] = 0;
+        mvinnstr(y, 0, b, (int)sizeof b - 1);
+        if (strncmp(b, text, strlen(text)) == 0)
+            return 1;
+    }
+    return 0;
+}
+
 static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
 {
     assert_int_equal(cab_ghost_plan(c, rs), 0);
@@ -501,12 +514,17 @@ static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
         ui_dispatch(c, KEY_END);
         draw_at(&ui, c, sizes[z][0], sizes[z][1]);
         assert_true(screen_has("Carboneras de Guadazaon")); /* 23 characters, whole */
-        assert_false(screen_has("0.0    dep"));
+        assert_false(row_starts(" Valencia Sant Isidre ")); /* the origin's row (its km at 100 columns) */
         assert_true(screen_has("biggest loss: "));
         assert_true(screen_has("timing point"));
         ui_dispatch(c, KEY_HOME);
         draw_at(&ui, c, sizes[z][0], sizes[z][1]);
-        assert_true(screen_has("0.0    dep"));
+        assert_true(row_starts(" Valencia Sant Isidre "));
+        assert_true(screen_has(sizes[z][1] >= 100 ? "0.0    dep" : "      dep")); /* no km column under 100 */
+        assert_true(screen_has("h help  q quit")); /* the key line whole at 80x24 too */
+        if (sizes[z][1] < 100) /* "what differs" has room at 80x24: a phrase, not its first letters */
+            assert_true(screen_has("what differs") && (screen_has(" faster") || screen_has(" slower")
+                                                       || screen_has("no coast (plan km")));
         ui_dispatch(c, KEY_UP);
         assert_int_equal(c->res_scroll, 0);
     }

@@ -369,8 +369,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         if (cw > w)
             w = cw;
     }
-    if (w > COLS - TB_FIXED - 1)
-        w = COLS - TB_FIXED - 1 > 8 ? COLS - TB_FIXED - 1 : 8;
+    /* under 100 columns the figures are a column narrower and the station's km (on the cab's
+     * screen and in the names' order) is left out, so that "what differs" keeps 18 of 80 columns
+     * beside whole names (issue 26: cut to 2 at 80x24) */
+    int fw = COLS < 100 ? 6 : 7, ncol = fw < 7 ? 6 : 7;
+    if (w > COLS - ncol * fw - 1 - 8)
+        w = COLS - ncol * fw - 1 - 8 > 8 ? COLS - ncol * fw - 1 - 8 : 8;
     int first = c->res_scroll;
     if (first > n - vis)
         first = n - vis;
@@ -382,8 +386,14 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         snprintf(label, sizeof label, "timing points %d-%d of %d", first + 1, first + vis, n);
     else
         snprintf(label, sizeof label, "timing point");
-    snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, label, "km", "delay", "stop m", "time",
-             "+-plan", "fuel l", "+-plan", "section against the plan");
+    if ((int)strlen(label) > w && n > vis) /* the heading fits the name column when it can */
+        snprintf(label, sizeof label, "timing point %d-%d of %d", first + 1, first + vis, n);
+    if (fw < 7)
+        snprintf(hdr, sizeof hdr, " %-*s %5s %4s %5s %5s %5s %6s  %s", w, label, "delay", "stop", "time", "+-plan",
+                 "fuel", "+-plan", "what differs");
+    else
+        snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, label, "km", "delay", "stop m", "time",
+                 "+-plan", "fuel l", "+-plan", "section against the plan");
     attron(A_BOLD);
     mvhline(top, 0, ' ', COLS);
     mvaddnstr(top, 0, hdr, COLS);
@@ -404,9 +414,10 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         mvaddnstr(row, 1, name, COLS - 1);
         x = 1 + w;
         snprintf(cell, sizeof cell, "%.1f", st->km);
-        field(ui, row, &x, 7, 0, cell);
+        if (fw >= 7)
+            field(ui, row, &x, fw, 0, cell);
         if (i == c->part_from) {
-            field(ui, row, &x, 7, 0, "dep");
+            field(ui, row, &x, fw, 0, "dep");
             continue;
         }
         int late = tr->reached && report_is_late(tr->delay_s, c->late_grace_s);
@@ -414,7 +425,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             report_signed(tr->delay_s / 60.0, 1, cell, sizeof cell); /* no "-0.0" */
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, tr->reached ? (late ? UI_C_BAD : UI_C_GOOD) : 0, cell);
+        field(ui, row, &x, fw, tr->reached ? (late ? UI_C_BAD : UI_C_GOOD) : 0, cell);
         if (!st->stop)
             snprintf(cell, sizeof cell, "pass");
         else if (tr->reached && !tr->stopped)
@@ -423,12 +434,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             report_signed(tr->stop_error_m, 0, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell);
+        field(ui, row, &x, (fw < 7 ? 5 : 7), tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell);
         const DebriefSection *d = i - 1 < c->ndebrief ? &c->debrief[i - 1] : NULL;
         if (!d)
             continue;
         mss(d->time_s, cell, sizeof cell);
-        field(ui, row, &x, 7, 0, cell);
+        field(ui, row, &x, fw, 0, cell);
         double dt = d->time_s - d->plan_time_s, df = d->fuel_l - d->plan_fuel_l;
         if (isfinite(dt)) {
             report_signed(dt, 0, cell, sizeof cell);
@@ -436,12 +447,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         }
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, 0, cell);
+        field(ui, row, &x, fw, 0, cell);
         if (isfinite(d->fuel_l))
             snprintf(cell, sizeof cell, "%.2f", i - 1 < nf ? fuel2[i - 1] : d->fuel_l);
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, 0, cell);
+        field(ui, row, &x, fw, 0, cell);
         if (isfinite(df))
             report_signed(df, 2, cell, sizeof cell);
         else
@@ -480,6 +491,10 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     else if (end->reached && !end->stopped) /* ran through its last stop: a missed stop, not an arrival */
         snprintf(how, sizeof how, "NOT finished: missed %s at %.0f km/h", part ? "the last stop" : "the terminus",
                  end->pass_v_ms * 3.6);
+    if (!part) { /* the line's name gives way to what became of the run */
+        int room = COLS - 13 - (int)strlen(how);
+        ui_text(ui, lname, sizeof lname, l->name, room < 12 ? 12 : room > 100 ? 100 : room);
+    }
     snprintf(line, sizeof line, "RESULTS  %s  %s", lname, how);
     mvaddnstr(0, 1, line, part ? COLS - 1 : -1);
     ui_attr_off(ui, 0, 0);
@@ -510,7 +525,9 @@ void ui_draw_results(const Ui *ui, const Cab *c)
         ui_attr_off(ui, 0, 0);
     }
     int late_n = report_late_count(s, c->part_from, c->part_to, c->late_grace_s); /* as the store counts it */
-    snprintf(line, sizeof line, "advices: overspeed %d (worst +%.1f km/h)  harsh braking %d  late %d  missed stops %d",
+    snprintf(line, sizeof line,
+             COLS >= 90 ? "advices: overspeed %d (worst +%.1f km/h)  harsh braking %d  late %d  missed stops %d"
+                        : "advices: overspeed %d (+%.1f km/h)  harsh braking %d  late %d  missed stops %d",
              t.overspeed_events, t.max_overspeed_kmh, t.decel_events, late_n, t.missed_stops);
     mvaddnstr(4, 0, line, COLS);
     int row = 5 + draw_score(c, 5, 1);
@@ -541,7 +558,9 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     mvaddnstr(LINES - 2, 0, c->status, COLS);
     ui_attr_off(ui, 0, 0);
     ui_attr_on(ui, UI_C_DIM, 0);
-    mvaddnstr(LINES - 1, 0, "Up/Down PgUp/PgDn timing points  Tab next graph  1-4 graph  a all four  e export  h help  q quit",
+    mvaddnstr(LINES - 1, 0,
+              COLS >= 100 ? "Up/Down PgUp/PgDn timing points  Tab next graph  1-4 graph  a all four  e export  h help  q quit"
+                          : "Up/Dn PgUp/PgDn points  Tab graph  1-4 one  a all  e export  h help  q quit",
               COLS);
     ui_attr_off(ui, 0, 0);
 }
