@@ -50,7 +50,8 @@ extern const UiKey ui_result_keys[];
 /* Dispatch one key for the current phase and overlay; returns reaction flags. */
 int ui_dispatch(Cab *c, int key);
 
-/* After initscr/newterm: modes, colours, UTF-8 detection. */
+/* After initscr/newterm: modes, colours, UTF-8 detection (ui/draw.c, with the drawing
+ * primitives below it declares). */
 void ui_setup(Ui *ui);
 
 /* Draw the whole screen for the cab's phase and overlay into stdscr (no refresh). */
@@ -78,7 +79,8 @@ int  ui_results_rows(const Cab *c);
 void ui_draw_help(const Ui *ui, const Cab *c);
 void ui_draw_quit(const Ui *ui, const Cab *c);
 
-/* Helpers shared by the screens */
+/* The drawing primitives the screens share (ui/draw.c: cab_draw.c and results_draw.c stand on it,
+ * neither on the other) */
 void ui_attr_on(const Ui *ui, int pair, int extra);
 void ui_attr_off(const Ui *ui, int pair, int extra);
 void ui_fill_row(int row, int pair, const Ui *ui);
