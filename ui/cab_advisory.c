@@ -1,0 +1,444 @@
+/* cab_advisory.c — the cab's advisory, a DAS (issues 6, 15, 26): the ghost of the optimizer's
+ * plan read through its API, the re-plans from the train's state (prepared a slice at a time
+ * for the segment after the next stop), and the advice near stops (brake to the platform in the
+ * keys' steps, hold through the dwell, cue the departure).  Its own file (issue 30: `Cab` in
+ * parts with owners): it changes only the advisory's fields of the Cab (plan, live, replanner,
+ * the re-plan bookkeeping, adv) and the log.  No curses. */
+#include "cab.h"
+
+#include "../src/report.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- the ghost: the optimizer's plan, read through its API ---- */
+
+int cab_ghost_plan(Cab *c, const RunSetup *rs)
+{
+    optimize_report_free(&c->plan);
+    c->ghost_ok = c->ghost_on = 0;
+    OptimizeOptions oo;
+    optimize_options_default(&oo);
+    oo.from_station = c->part_from;
+    oo.to_station = c->part_to;
+    Script sc;
+    EdError err;
+    if (optimize_plan(&rs->line, &rs->stock, &rs->opt, &oo, &sc, &c->plan, &err) < 0) {
+        optimize_report_free(&c->plan);
+        snprintf(c->ghost_why, sizeof c->ghost_why, "the optimizer failed (%.60s)", err.msg);
+        cab_log(c, 2, "no ghost: %s", c->ghost_why);
+        return -1;
+    }
+    script_free(&sc);
+    char fault[160];
+    if (c->plan.npts < 2 || optimize_plan_fault(&c->plan, &rs->line, &rs->opt, fault, sizeof fault)) {
+        /* a plan that misses a stop, is late or goes over a limit is no ghost to follow */
+        if (c->plan.finished && isfinite(c->plan.worst_delay_s) && c->plan.worst_delay_s > 0)
+            snprintf(c->ghost_why, sizeof c->ghost_why, "the plan cannot keep the timetable (%+.0f s)",
+                     c->plan.worst_delay_s);
+        else if (c->plan.npts >= 2)
+            snprintf(c->ghost_why, sizeof c->ghost_why, "the plan %.80s", fault);
+        else
+            snprintf(c->ghost_why, sizeof c->ghost_why, "the plan does not reach the terminus");
+        optimize_report_free(&c->plan);
+        cab_log(c, 2, "no ghost: %s", c->ghost_why);
+        return -1;
+    }
+    c->ghost_ok = c->ghost_on = 1;
+    c->ghost_why[0] = 0;
+    cab_log(c, 0, "ghost: fuel-minimal plan, %.1f l, on time, computed in %.2f s", c->plan.fuel_l,
+            c->plan.elapsed_s);
+    /* the re-planner for the advisory: the same model, a coarser speed grid (bounded time) */
+    oo.dv_kmh = CAB_REPLAN_DV_KMH;
+    oo.margin_pct = CAB_REPLAN_MARGIN_PCT;
+    optimize_replanner_free(c->replanner);
+    c->replanner = optimize_replanner_new(&rs->line, &rs->stock, &rs->opt, &oo, &err);
+    if (!c->replanner)
+        cab_log(c, 2, "no re-plans: %.100s", err.msg);
+    return 0;
+}
+
+#define GHOST_EPS_KM 1e-6
+
+/* First index k with pts[k].km > km (after = 1) or >= km (after = 0), npts when none. */
+static int plan_index(const OptimizeReport *r, double km, int after)
+{
+    int lo = 0, hi = r->npts; /* the answer is in [lo, hi] */
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        int past = after ? r->pts[mid].km > km + GHOST_EPS_KM : r->pts[mid].km >= km - GHOST_EPS_KM;
+        if (past)
+            hi = mid;
+        else
+            lo = mid + 1;
+    }
+    return lo;
+}
+
+/* When the plan is at km: from the first time it gets there to the last (a dwell), and its
+ * speed on the first pass; returns 0, or -1 when the plan ends before km. */
+static int plan_at_km(const OptimizeReport *r, double km, double *t_first, double *t_last, double *v_kmh)
+{
+    const OptimizePoint *p = r->pts;
+    int n = r->npts;
+    int k = plan_index(r, km, 1), j = plan_index(r, km, 0);
+    if (j >= n) {
+        *t_first = p[n - 1].time_s;
+        *v_kmh = p[n - 1].speed_kmh;
+    } else if (j == 0 || !(p[j].km > p[j - 1].km)) {
+        *t_first = p[j].time_s;
+        *v_kmh = p[j].speed_kmh;
+    } else {
+        double f = fmax(0, fmin(1, (km - p[j - 1].km) / (p[j].km - p[j - 1].km)));
+        *t_first = p[j - 1].time_s + f * (p[j].time_s - p[j - 1].time_s);
+        /* v² linear in distance over a step (its force nearly constant), not v */
+        double a = p[j - 1].speed_kmh, b = p[j].speed_kmh;
+        *v_kmh = sqrt(fmax(0, a * a + f * (b * b - a * a)));
+    }
+    *t_last = k > 0 && fabs(p[k - 1].km - km) <= GHOST_EPS_KM ? p[k - 1].time_s : *t_first;
+    return j >= n && p[n - 1].km < km - GHOST_EPS_KM ? -1 : 0;
+}
+
+/* When the plan reaches station st (s since the origin's departure): a stop where it comes
+ * to rest within the stop tolerance of it (short of it, as the plan stops), a timing point
+ * where it passes its km; NAN when it does not. */
+static double plan_arrival(const OptimizeReport *r, const Sim *s, int st)
+{
+    if (st < 0)
+        return NAN;
+    const LineStation *n = &s->m.line->stations[st];
+    if (!n->stop) {
+        double t_first, t_last, v;
+        return plan_at_km(r, n->km, &t_first, &t_last, &v) == 0 ? t_first : NAN;
+    }
+    for (int k = plan_index(r, n->km - s->m.opt.stop_tolerance_m / 1000.0, 0); k < r->npts; k++) {
+        if (r->pts[k].km > n->km + s->m.opt.stop_tolerance_m / 1000.0)
+            break;
+        if (r->pts[k].speed_kmh <= 0)
+            return r->pts[k].time_s;
+    }
+    return NAN;
+}
+
+const OptimizeReport *cab_ghost_report(const Cab *c)
+{
+    return c->live.npts > 0 ? &c->live : &c->plan;
+}
+
+int cab_ghost(const Cab *c, CabGhost *g)
+{
+    const OptimizeReport *r = cab_ghost_report(c);
+    double t = cab_clock_s(c) - c->sim.origin_depart_s, km = cab_km(c);
+    if (!c->ghost_ok || optimize_ghost_at(r, t, &g->at) < 0)
+        return -1;
+    const OptimizePoint *p = r->pts;
+    int n = r->npts;
+    g->ahead_m = (km - g->at.km) * 1000.0;
+    /* the control over the plan's step from here: the first row past km */
+    int k = plan_index(r, km, 1);
+    g->here_notch = p[k < n ? k : n - 1].notch;
+    double t_first, t_last;
+    plan_at_km(r, km, &t_first, &t_last, &g->target_kmh);
+    g->ahead_s = t < t_first ? t_first - t : t > t_last ? t_last - t : 0;
+    g->coast_km = optimize_coast_from_km(r, km);
+    /* the arrival following the plan from here: its time from the driver's km (the clock's
+     * moment of it while the plan stands here too) to the station's */
+    g->next_st = cab_next_station(c);
+    g->eta_clock_s = NAN;
+    double s_first = plan_arrival(r, &c->sim, g->next_st);
+    if (!isnan(s_first)) {
+        double from = fmax(t_first, fmin(t, t_last));
+        g->eta_clock_s = cab_clock_s(c) + fmax(0, s_first - from);
+    }
+    return 0;
+}
+
+int cab_replan_due(Cab *c)
+{
+    const Sim *s = &c->sim;
+    CabGhost g;
+    double d;
+    int st;
+    /* at rest somewhere new (at, short of or past a platform, early or late): re-plan from here
+     * once, so that the departure is cued from the train's own state */
+    if (c->replanner && c->ghost_on && !cab_over(c) && !cab_held(c) && s->s.at_rest
+        && !(fabs(s->s.x_m - c->rest_replan_x_m) < 0.5) && s->s.next_station < s->m.line->nstations) {
+        c->off_since_s = NAN;
+        return 1;
+    }
+    if (!c->replanner || !c->ghost_on || cab_over(c) || cab_held(c) || s->s.v_ms < 1.0 || sim_dwell_left_s(s) > 0
+        || cab_stop_ahead(c, &d, &st) || cab_ghost(c, &g) < 0) {
+        c->off_since_s = NAN;
+        return 0;
+    }
+    int off = fabs(cab_speed_kmh(c) - g.target_kmh) > CAB_REPLAN_BAND_KMH || fabs(g.ahead_s) > CAB_REPLAN_LAG_S;
+    if (!off) {
+        c->off_since_s = NAN;
+        return 0;
+    }
+    if (isnan(c->off_since_s))
+        c->off_since_s = s->s.t_s;
+    return s->s.t_s - c->off_since_s >= CAB_REPLAN_HOLD_S && s->s.t_s - c->replan_t_s >= CAB_REPLAN_EVERY_S;
+}
+
+int cab_replan(Cab *c)
+{
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    OptimizeReport r;
+    EdError err;
+    int at_rest = s->s.at_rest;
+    c->replan_t_s = s->s.t_s;
+    c->off_since_s = NAN;
+    if (at_rest)
+        c->rest_replan_x_m = s->s.x_m;
+    if (!c->replanner || optimize_replan(c->replanner, s, &r, &err) < 0) {
+        cab_log(c, 2, "no re-plan from km %.2f: %.100s", cab_km(c), c->replanner ? err.msg : "no re-planner");
+        return -1;
+    }
+    int st = line_next_stop(l, s->s.next_station);
+    char clk[16];
+    line_format_time(s->origin_depart_s + r.time_s, clk, sizeof clk);
+    /* an outlier: a re-plan on the move that disagrees with the last prediction for the same stop
+     * (the last re-plan's, else the ghost's) by more than the lag that triggers a re-plan is not
+     * taken at once; the same answer a second time is (the train's state said so twice) */
+    if (!at_rest) {
+        double ref = c->replan_stop == st ? c->replan_delay_s : NAN;
+        CabGhost g;
+        if (isnan(ref) && cab_ghost(c, &g) == 0 && g.next_st >= 0 && isfinite(g.eta_clock_s)
+            && line_next_stop(l, g.next_st) == st) {
+            const LineStation *n = &l->stations[st];
+            ref = g.eta_clock_s - (n->has_arrive ? n->arrive_s : n->depart_s);
+        }
+        if (isfinite(ref) && fabs(r.delay_s - ref) > CAB_REPLAN_LAG_S
+            && !(c->refused > 0 && fabs(r.delay_s - c->refused_delay_s) <= CAB_REPLAN_LAG_S)) {
+            c->refused++;
+            c->refused_delay_s = r.delay_s;
+            char a[24], b[24];
+            report_signed(r.delay_s, 0, a, sizeof a);
+            report_signed(ref, 0, b, sizeof b);
+            cab_log(c, 0, "re-plan refused: %s %s (%s s) against %s s before: checked again in %.0f s",
+                    l->stations[st].name, clk, a, b, CAB_REPLAN_HOLD_S);
+            c->replan_t_s = s->s.t_s - CAB_REPLAN_EVERY_S + CAB_REPLAN_HOLD_S;
+            optimize_report_free(&r);
+            return -1;
+        }
+    }
+    c->refused = 0;
+    /* the re-plan to the next stop, then the plan from its first point after the arrival there */
+    const OptimizeReport *b = &c->plan;
+    const OptimizePoint *end = &r.pts[r.npts - 1];
+    int k = 0;
+    while (k < b->npts && !(b->pts[k].time_s > end->time_s + 1e-6 && b->pts[k].km >= end->km - 0.05))
+        k++;
+    OptimizePoint *pts = realloc(r.pts, (size_t)(r.npts + b->npts - k) * sizeof *pts);
+    if (!pts) {
+        optimize_report_free(&r);
+        cab_log(c, 2, "no re-plan: out of memory");
+        return -1;
+    }
+    memcpy(pts + r.npts, b->pts + k, (size_t)(b->npts - k) * sizeof *pts);
+    r.pts = pts;
+    r.npts += b->npts - k;
+    optimize_report_free(&c->live);
+    c->live = r;
+    c->replans++;
+    c->replan_ms = r.elapsed_s * 1000.0;
+    c->replan_ms_max = fmax(c->replan_ms_max, c->replan_ms);
+    c->replan_delay_s = c->live.delay_s;
+    c->replan_stop = st;
+    char dl[24];
+    report_signed(c->live.delay_s, 0, dl, sizeof dl);
+    cab_log(c, c->live.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%s s), %.0f ms",
+            c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, dl, c->replan_ms);
+    return 0;
+}
+
+int cab_replan_prepare(Cab *c)
+{
+    if (!c->replanner || !c->ghost_on || cab_over(c))
+        return 1;
+    return optimize_replanner_prepare(c->replanner, &c->sim, CAB_PREPARE_S) != 0;
+}
+
+/* ---- the advisory near stops: brake to the platform, hold, depart ---- */
+
+double cab_settable(const Cab *c, double notch)
+{
+    double bmax = c->sim.m.stock->brake_max_position;
+    if (notch > 0)
+        notch = fmin(STOCK_NOTCHES, floor(notch + 0.5));
+    else if (notch < 0)
+        notch = fmax(-bmax, -floor(-notch * 2 + 0.5) / 2.0);
+    return notch == 0 ? 0 : notch; /* no −0 */
+}
+
+double cab_rest_with(Cab *c, double p, double stop_m, int *alarm)
+{
+    *alarm = 0;
+    if (!c->probe_ok)
+        return NAN;
+    Sim *w = &c->probe;
+    sim_copy(w, &c->sim);
+    int dec0 = w->counts[EV_DECEL], os0 = w->counts[EV_OVERSPEED];
+    for (int i = 0; i < 4000; i++) {
+        SimStatus st = sim_step(w, -p);
+        if (st == SIM_FINISHED && w->s.v_ms > 0)
+            return INFINITY; /* ran off the end of the line */
+        if (st != SIM_MOVED)
+            break;
+        if (w->s.x_m > stop_m + 2 * CAB_STOP_SHOW_M)
+            return INFINITY;
+    }
+    *alarm = (w->counts[EV_DECEL] > dec0 ? 1 : 0) | (w->counts[EV_OVERSPEED] > os0 ? 2 : 0);
+    return w->s.x_m - stop_m;
+}
+
+/* A driver's reaction in simulated seconds: CAB_STOP_REACT_S, or a few frames of wall time at
+ * a high speed-up (0.05 s of wall time is 3.2 s at 64×). */
+static double cab_react_s(const Cab *c)
+{
+    return fmax(CAB_STOP_REACT_S, 0.05 * cab_compressions[c->comp_idx]);
+}
+
+/* The first positive control of the plan r from km on (the departure's), 0 when none. */
+static double plan_next_power(const OptimizeReport *r, double km)
+{
+    for (int k = plan_index(r, km, 1); k < r->npts; k++) {
+        if (r->pts[k].notch > 0)
+            return r->pts[k].notch;
+        if (r->pts[k].notch < 0)
+            break;
+    }
+    return 0;
+}
+
+void cab_advise(Cab *c)
+{
+    CabAdvice *a = &c->adv;
+    memset(a, 0, sizeof *a);
+    a->kind = CAB_ADV_NONE;
+    a->rest_m = a->depart_clock_s = NAN;
+    a->station = -1;
+    CabGhost g;
+    if (!c->ghost_on || cab_over(c) || cab_ghost(c, &g) < 0)
+        return;
+    const Sim *s = &c->sim;
+    const Line *l = s->m.line;
+    const OptimizeReport *r = cab_ghost_report(c);
+    a->kind = CAB_ADV_PLAN;
+    a->notch = cab_settable(c, g.here_notch);
+    /* a brake the plan starts within a driver's reaction ahead is asked for now (a limit's
+     * braking point: set late, the train would be over the limit when the plan is not) */
+    if (!s->s.at_rest && r->npts > 0) {
+        int k = plan_index(r, cab_km(c) + s->s.v_ms * cab_react_s(c) / 1000.0, 1);
+        double ahead = r->pts[k < r->npts ? k : r->npts - 1].notch;
+        if (ahead < 0 && ahead < a->notch)
+            a->notch = cab_settable(c, ahead);
+    }
+    a->lo_kmh = fmax(0, g.target_kmh - CAB_BAND_KMH);
+    a->hi_kmh = g.target_kmh + CAB_BAND_KMH;
+    if (s->s.at_rest) {
+        double dl = sim_dwell_left_s(s);
+        if (dl > 0) {
+            a->kind = CAB_ADV_HOLD;
+            a->notch = c->notch > 0 ? 0 : c->notch;
+            a->lo_kmh = a->hi_kmh = 0;
+            a->depart_clock_s = cab_clock_s(c) + dl;
+            a->station = s->s.dwell_station;
+            return;
+        }
+        /* the departure time has come (or the train stands short of its stop): the control the
+         * re-plan from here leaves with */
+        a->kind = CAB_ADV_DEPART;
+        double p = g.here_notch > 0 ? g.here_notch : plan_next_power(r, cab_km(c));
+        a->notch = cab_settable(c, p > 0 ? p : STOCK_NOTCHES / 2);
+        c->stop_engaged = -1;
+        return;
+    }
+    int ns = s->s.next_station;
+    if (ns >= l->nstations || !l->stations[ns].stop) {
+        c->stop_engaged = -1;
+        return;
+    }
+    double stop_m = l->stations[ns].km * 1000.0, d = stop_m - s->s.x_m, v = s->s.v_ms;
+    double bmax = c->sim.m.stock->brake_max_position, alarm = s->m.opt.decel_alarm_ms2;
+    /* the brake the stop is planned with: the strongest position whose deceleration here is
+     * within CAB_STOP_DECEL_SHARE of the alarm's (room left to brake harder for a late start) */
+    double p_eng = 0.5;
+    for (double p = 0.5; p <= bmax + 1e-9; p += 0.5)
+        if (sim_accel_now(s, -p) >= CAB_STOP_DECEL_SHARE * alarm)
+            p_eng = p;
+    if (c->stop_engaged != ns) {
+        /* far from it: follow the plan until braking with p_eng from here, a driver's reaction
+         * later, would end at the aim (or the plan brakes in the stop's last metres) */
+        double reach = v * v / (2 * 0.3 * fabs(alarm)) + 300.0;
+        if (d > reach)
+            return;
+        int al;
+        double rest = cab_rest_with(c, p_eng, stop_m, &al);
+        if (!(rest >= CAB_STOP_AIM_M - v * cab_react_s(c)) && !(g.here_notch < 0 && d < CAB_STOP_SHOW_M))
+            return;
+        c->stop_engaged = ns;
+    }
+    /* brake for the stop: keep the driver's brake while it ends in the window, else the
+     * weakest control (coast, then the brake positions) that does not overrun the aim */
+    a->kind = CAB_ADV_STOP;
+    a->station = ns;
+    int al = 0;
+    double rest = NAN, pick = NAN;
+    if (c->notch < 0) {
+        rest = cab_rest_with(c, -c->notch, stop_m, &al);
+        if (rest >= CAB_STOP_SHORT_M && rest <= CAB_STOP_LONG_M && !al)
+            pick = -c->notch;
+    }
+    int creep = 0;
+    if (isnan(pick)) {
+        /* the weakest control that does not overrun (coast, then the brake positions; one past
+         * the alarm only as the last resort) */
+        double pj = bmax, rj = NAN, rprev = NAN;
+        for (double p = 0; p <= bmax + 1e-9; p += 0.5) {
+            double rr = cab_rest_with(c, p, stop_m, &al);
+            pj = p;
+            rj = rr;
+            if (rr <= CAB_STOP_LONG_M && (!al || p >= bmax - 1e-9))
+                break;
+            rprev = rr;
+        }
+        pick = pj;
+        rest = rj;
+        /* a stronger one that still ends in the window stops sooner: the quickest of them */
+        for (double p = pj + 0.5; p <= bmax + 1e-9 && rest >= CAB_STOP_SHORT_M; p += 0.5) {
+            double rr = cab_rest_with(c, p, stop_m, &al);
+            if (al || rr < CAB_STOP_AIM_M - 5.0)
+                break;
+            pick = p;
+            rest = rr;
+        }
+        /* it would stop short: the weaker one (or a notch to creep on, slow and on coast) until
+         * the driver's reaction before this one's rest point reaches the aim */
+        if (pick == pj && rest < CAB_STOP_AIM_M - v * cab_react_s(c) && rest < CAB_STOP_SHORT_M) {
+            if (pj > 0) {
+                pick = pj - 0.5;
+                rest = rprev;
+            } else if (v * 3.6 < 30.0) {
+                creep = 1;
+            }
+        }
+    }
+    a->notch = creep ? 1 : pick > 0 ? -pick : 0;
+    a->rest_m = rest;
+    /* the band: the speed here of a braking that ends at the aim with the deceleration this
+     * brake gives (stopping distance ∝ v²) */
+    double vt = v * 3.6;
+    if (isfinite(rest) && d + rest > 1.0)
+        vt = v * 3.6 * sqrt(fmax(0, d + CAB_STOP_AIM_M) / (d + rest));
+    else if (!isfinite(rest))
+        vt = 0;
+    a->lo_kmh = fmax(0, vt - CAB_BAND_KMH);
+    a->hi_kmh = vt + CAB_BAND_KMH;
+}
+
+/* Turn the engine's new events into log lines: the advices as they happen. */
