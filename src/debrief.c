@@ -133,14 +133,14 @@ void debrief_why(const DebriefSection *s, int brief, char *buf, size_t n)
         return;
     double dc = s->coast_km - s->plan_coast_km, db = s->brake_km - s->plan_brake_km, dt = s->time_s - s->plan_time_s;
     if (isfinite(s->plan_coast_km) && isnan(s->coast_km))
-        snprintf(buf, n, brief ? "no coast (plan km %.1f)" : "no coasting (the plan coasts from km %.1f)",
+        snprintf(buf, n, brief > 1 ? "no coast (km %.1f)" : brief ? "no coast (plan km %.1f)" : "no coasting (the plan coasts from km %.1f)",
                  s->plan_coast_km);
     else if (isfinite(dc) && fabs(dc) >= MOVED_KM)
         snprintf(buf, n, brief ? "coast %.1f km %s" : "coasting started %.1f km %s", fabs(dc), dc > 0 ? "late" : "early");
     else if (isfinite(db) && fabs(db) >= MOVED_KM)
         snprintf(buf, n, brief ? "brake %.1f km %s" : "braking started %.1f km %s", fabs(db), db > 0 ? "late" : "early");
     else if (isfinite(s->plan_brake_km) && isnan(s->brake_km) && isfinite(s->coast_km))
-        snprintf(buf, n, brief ? "no brake (plan km %.1f)" : "no braking (the plan brakes from km %.1f)",
+        snprintf(buf, n, brief > 1 ? "no brake (km %.1f)" : brief ? "no brake (plan km %.1f)" : "no braking (the plan brakes from km %.1f)",
                  s->plan_brake_km);
     else if (fabs(dt) >= 5)
         snprintf(buf, n, brief ? "%.0f s %s" : "%.0f s %s than the plan", fabs(dt), dt < 0 ? "faster" : "slower");

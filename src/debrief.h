@@ -60,7 +60,8 @@ int debrief_worst(const DebriefSection *s, int n);
 /* What the driver did differently in section s, as a phrase: "coasting started 2.1 km late",
  * "no coasting (the plan coasts from km 33.1)", "braking started 0.8 km early", "38 s faster
  * than the plan"; "" when nothing stands out (or no plan).  brief: the short form for a table
- * column ("no coast (plan km 33.1)", "coast 2.1 km late", "brake 0.8 km early", "38 s faster"). */
+ * column ("no coast (plan km 33.1)", "coast 2.1 km late", "brake 0.8 km early", "38 s faster");
+ * brief 2: narrower still, at most 18 columns ("no coast (km 33.1)", the rest as brief 1). */
 void debrief_why(const DebriefSection *s, int brief, char *buf, size_t n);
 
 /* The loss in words: "+1.2 l between Cheste and Buñol, coasting started 2.1 km late"

@@ -373,8 +373,9 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
      * screen and in the names' order) is left out, so that "what differs" keeps 18 of 80 columns
      * beside whole names (issue 26: cut to 2 at 80x24) */
     int fw = COLS < 100 ? 6 : 7, ncol = fw < 7 ? 6 : 7;
-    if (w > COLS - ncol * fw - 1 - 8)
-        w = COLS - ncol * fw - 1 - 8 > 8 ? COLS - ncol * fw - 1 - 8 : 8;
+    int fixed = fw < 7 ? 6 + 7 + 5 + 6 + 6 + 7 : ncol * fw; /* delay, stop m, time, +-plan, fuel, +-plan */
+    if (w > COLS - fixed - 1 - 8)
+        w = COLS - fixed - 1 - 8 > 8 ? COLS - fixed - 1 - 8 : 8;
     int first = c->res_scroll;
     if (first > n - vis)
         first = n - vis;
@@ -389,8 +390,8 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
     if ((int)strlen(label) > w && n > vis) /* the heading fits the name column when it can */
         snprintf(label, sizeof label, "timing point %d-%d of %d", first + 1, first + vis, n);
     if (fw < 7)
-        snprintf(hdr, sizeof hdr, " %-*s %5s %4s %5s %5s %5s %6s  %s", w, label, "delay", "stop", "time", "+-plan",
-                 "fuel", "+-plan", "what differs");
+        snprintf(hdr, sizeof hdr, " %-*s %5s %6s %4s %5s %5s %6s %s", w, label, "delay", "stop m", "time", "diff",
+                 "fuel", "diff", "what differs");
     else
         snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, label, "km", "delay", "stop m", "time",
                  "+-plan", "fuel l", "+-plan", "section against the plan");
@@ -434,12 +435,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             report_signed(tr->stop_error_m, 0, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, (fw < 7 ? 5 : 7), tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell);
+        field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell); /* " missed" */
         const DebriefSection *d = i - 1 < c->ndebrief ? &c->debrief[i - 1] : NULL;
         if (!d)
             continue;
         mss(d->time_s, cell, sizeof cell);
-        field(ui, row, &x, fw, 0, cell);
+        field(ui, row, &x, fw < 7 ? 5 : 7, 0, cell);
         double dt = d->time_s - d->plan_time_s, df = d->fuel_l - d->plan_fuel_l;
         if (isfinite(dt)) {
             report_signed(dt, 0, cell, sizeof cell);
@@ -459,11 +460,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, isfinite(df) ? (df > 0.005 ? UI_C_BAD : UI_C_GOOD) : 0, cell);
         char why[128];
-        debrief_why(d, 1, why, sizeof why);
+        debrief_why(d, fw < 7 ? 2 : 1, why, sizeof why);
         if (!d->covered)
             snprintf(why, sizeof why, "(not reached)");
-        if (x + 2 < COLS)
-            mvaddnstr(row, x + 2, why, COLS - x - 2);
+        int gap = fw < 7 ? 1 : 2;
+        if (x + gap < COLS)
+            mvaddnstr(row, x + gap, why, COLS - x - gap);
     }
 }
 
