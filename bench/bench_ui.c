@@ -164,7 +164,7 @@ int ui_bench(void)
     cpu = cpu_s() - c0;
     printf("cab: valencia-cuenca loop at %dx with the ghost, notch 6 held: %d re-plans (worst %.1f ms), longest turn %.1f ms, "
            "CPU %.2f %%, train at km %.2f\n",
-           cab_compressions[cab.comp_idx], cab.replans, cab.replan_ms_max, worst_turn * 1e3, 100.0 * cpu / wall,
+           cab_compressions[cab.comp_idx], cab.das.replans, cab.das.replan_ms_max, worst_turn * 1e3, 100.0 * cpu / wall,
            cab.sim.s.x_m / 1000.0);
 
     /* a re-plan at rest (issue 26): at, short of and past each stop of valencia-cuenca, early
@@ -183,7 +183,7 @@ int ui_bench(void)
                 for (int cold = 0; cold < 2; cold++) {
                     double t = vc.line.stations[st].arrive_s - vc.line.stations[0].depart_s + late_s[k];
                     if (cold) {
-                        optimize_replanner_forget(cab.replanner);
+                        optimize_replanner_forget(cab.das.replanner);
                     } else {
                         sim_place(&cab.sim, vc.line.stations[st].km - 2.0, 0, t - 90);
                         for (int n = 0; n < 10000; n++) {
@@ -196,21 +196,21 @@ int ui_bench(void)
                         }
                     }
                     sim_place(&cab.sim, vc.line.stations[st].km + off_m[o] / 1000.0, 0, t);
-                    cab.rest_replan_x_m = NAN;
+                    cab.das.rest_replan_x_m = NAN;
                     cab.paused = cab.hold = 0;
                     cab.overlay = CAB_OV_NONE;
                     if (cab_replan(&cab) == 0) {
                         if (getenv("BENCH_VERBOSE"))
                             printf("  re-plan at rest at %s %+.0f m %+.0f s, %s: %.1f ms, %.1f l, arrival %+.1f s, %d passes, %d blocks\n",
                                    vc.line.stations[st].name, off_m[o], late_s[k], cold ? "cold" : "prepared",
-                                   cab.replan_ms, cab.live.fuel_l, cab.live.delay_s, cab.live.dp_passes, cab.live.blocks);
+                                   cab.das.replan_ms, cab.das.live.fuel_l, cab.das.live.delay_s, cab.das.live.dp_passes, cab.das.live.blocks);
                         if (cold) {
-                            cold_sum += cab.replan_ms;
-                            cold_worst = fmax(cold_worst, cab.replan_ms);
+                            cold_sum += cab.das.replan_ms;
+                            cold_worst = fmax(cold_worst, cab.das.replan_ms);
                             cold_n++;
                         } else {
-                            rest_sum += cab.replan_ms;
-                            rest_worst = fmax(rest_worst, cab.replan_ms);
+                            rest_sum += cab.das.replan_ms;
+                            rest_worst = fmax(rest_worst, cab.das.replan_ms);
                             rest_n++;
                         }
                     }

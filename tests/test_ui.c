@@ -1127,16 +1127,16 @@ static void test_outlier_replan_is_refused_then_confirmed(void **state)
     for (int i = 0; i < 400 && cab_km(c) < 2.0; i++)
         drive_on(c, 0.05);
     assert_true(c->sim.s.v_ms > 5);
-    c->replan_stop = 1;          /* as if the last re-plan had said Los Tejares 200 s late */
-    c->replan_delay_s = 200;
+    c->das.replan_stop = 1;          /* as if the last re-plan had said Los Tejares 200 s late */
+    c->das.replan_delay_s = 200;
     assert_int_equal(cab_replan(c), -1);
-    assert_int_equal(c->replans, 0);
-    assert_int_equal(c->live.npts, 0); /* the ghost stays the plan */
+    assert_int_equal(c->das.replans, 0);
+    assert_int_equal(c->das.live.npts, 0); /* the ghost stays the plan */
     assert_non_null(strstr(c->log[c->nlog - 1].text, "re-plan refused: Los Tejares del Monte"));
     assert_non_null(strstr(c->log[c->nlog - 1].text, "against +200 s before"));
     assert_int_equal(cab_replan(c), 0); /* the same answer again: taken */
-    assert_int_equal(c->replans, 1);
-    assert_true(fabs(c->replan_delay_s) < 60);
+    assert_int_equal(c->das.replans, 1);
+    assert_true(fabs(c->das.replan_delay_s) < 60);
 }
 
 /* ---- a saved run is untrusted input (issue 28) ---- */

@@ -70,13 +70,9 @@ int cab_init(Cab *c, const RunSetup *rs, EdError *err)
         score_policy_default(&pol);
     c->late_grace_s = pol.score_late_grace_s;
     snprintf(c->ghost_why, sizeof c->ghost_why, "no plan computed");
-    c->replan_t_s = -INFINITY;
-    c->off_since_s = NAN;
     c->part_from = 0;
     c->part_to = rs->line.nstations - 1;
-    c->replan_delay_s = NAN;
-    c->replan_stop = -1;
-    c->rest_replan_x_m = c->sim.s.x_m; /* at rest at the start: the plan is from here */
+    cab_das_init(&c->das, c->sim.s.x_m); /* at rest at the start: the plan is from here */
     c->gauge_t_s = NAN; /* the brake gauges at the control's values on the first frame */
     c->stop_engaged = -1;
     c->short_logged_x_m = NAN;
@@ -96,7 +92,7 @@ int cab_set_part(Cab *c, int from, int to)
     c->part_to = to;
     c->seen_events = c->sim.nevents;
     c->pv_ok = 0;
-    c->rest_replan_x_m = c->sim.s.x_m;
+    c->das.rest_replan_x_m = c->sim.s.x_m; /* the part's start: the plan is from here */
     return 0;
 }
 
@@ -113,9 +109,7 @@ void cab_free(Cab *c)
     free(c->lost_json);
     optimize_report_free(&c->plan);
     cab_debrief_free(c);
-    optimize_report_free(&c->live);
-    optimize_replanner_free(c->replanner);
-    c->replanner = NULL;
+    cab_das_free(&c->das);
     if (c->probe_ok)
         sim_free(&c->probe);
     c->probe_ok = 0;

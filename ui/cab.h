@@ -53,6 +53,28 @@ typedef struct CabAdvice {
     int    station;        /* the stop it is about (STOP, HOLD), -1 */
 } CabAdvice;
 
+/* The live advisory's state (issue 15, a DAS; issue 30: the Cab in parts with owners, this one
+ * changed only by ui/cab_advisory.c): when the driver has left the plan, a re-plan from the
+ * train's state (optimize_replan) to the next stop, followed by the plan's points past it, is the
+ * ghost; the Cab's `plan` stays the plan the run is judged against. */
+typedef struct CabDas {
+    OptimizeReplanner *replanner; /* NULL: no re-plans (no ghost, or it could not be made) */
+    OptimizeReport live;        /* the ghost after a re-plan; npts == 0: the plan itself */
+    int        replans;         /* re-plans made */
+    double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
+    double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
+    double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
+    double     replan_delay_s;  /* the delay the last accepted re-plan predicts at its stop (NAN: none) */
+    int        replan_stop;     /* the stop it plans to, -1 */
+    int        refused;         /* re-plans refused as outliers in a row (cab_replan) */
+    double     refused_delay_s; /* the delay the last refused one predicted */
+    double     rest_replan_x_m; /* where the train last was re-planned at rest (NAN: not yet) */
+} CabDas;
+/* A fresh advisory state, the train at rest at x_m (the plan is from there); frees what d held
+ * (d zeroed first, or a CabDas of cab_das_init).  cab_das_free frees it and zeroes it. */
+void cab_das_init(CabDas *d, double x_m);
+void cab_das_free(CabDas *d);
+
 typedef struct Cab {
     Sim        sim;
     const char *driver;     /* who drives (for the record), never NULL */
@@ -101,20 +123,8 @@ typedef struct Cab {
     char       habit_text[160]; /* the run's most costly habit priced by re-simulation (src/coach.h,
                                    issue 29): "most costly habit: …", "" when none or not a whole run */
     int        res_scroll;      /* results screen: first timing point shown in the table */
-    /* the live advisory (issue 15, a DAS): when the driver has left the plan, a re-plan from
-     * the train's state (optimize_replan) to the next stop, followed by the plan's points past
-     * it, is the ghost; `plan` stays the plan the run is judged against */
-    OptimizeReplanner *replanner; /* NULL: no re-plans (no ghost, or it could not be made) */
-    OptimizeReport live;        /* the ghost after a re-plan; npts == 0: the plan itself */
-    int        replans;         /* re-plans made */
-    double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
-    double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
-    double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
-    double     replan_delay_s;  /* the delay the last accepted re-plan predicts at its stop (NAN: none) */
-    int        replan_stop;     /* the stop it plans to, -1 */
-    int        refused;         /* re-plans refused as outliers in a row (cab_replan) */
-    double     refused_delay_s; /* the delay the last refused one predicted */
-    double     rest_replan_x_m; /* where the train last was re-planned at rest (NAN: not yet) */
+    /* the live advisory (issue 15, a DAS; changed only by ui/cab_advisory.c) */
+    CabDas     das;
     double     bc_bar, bp_bar;  /* the brake gauges (cab_brake_gauges): cylinder, pipe */
     double     gauge_t_s;       /* sim time they were last moved to (NAN: set them to the control's) */
     /* the advisory near stops (cab_advise): the brake to the platform, hold, depart */

@@ -13,6 +13,23 @@
 #include <stdlib.h>
 #include <string.h>
 
+void cab_das_init(CabDas *d, double x_m)
+{
+    cab_das_free(d);
+    d->replan_t_s = -INFINITY;
+    d->off_since_s = NAN;
+    d->replan_delay_s = NAN;
+    d->replan_stop = -1;
+    d->rest_replan_x_m = x_m;
+}
+
+void cab_das_free(CabDas *d)
+{
+    optimize_report_free(&d->live);
+    optimize_replanner_free(d->replanner);
+    memset(d, 0, sizeof *d);
+}
+
 /* ---- the ghost: the optimizer's plan, read through its API ---- */
 
 int cab_ghost_plan(Cab *c, const RunSetup *rs)
@@ -53,9 +70,9 @@ int cab_ghost_plan(Cab *c, const RunSetup *rs)
     /* the re-planner for the advisory: the same model, a coarser speed grid (bounded time) */
     oo.dv_kmh = CAB_REPLAN_DV_KMH;
     oo.margin_pct = CAB_REPLAN_MARGIN_PCT;
-    optimize_replanner_free(c->replanner);
-    c->replanner = optimize_replanner_new(&rs->line, &rs->stock, &rs->opt, &oo, &err);
-    if (!c->replanner)
+    optimize_replanner_free(c->das.replanner);
+    c->das.replanner = optimize_replanner_new(&rs->line, &rs->stock, &rs->opt, &oo, &err);
+    if (!c->das.replanner)
         cab_log(c, 2, "no re-plans: %.100s", err.msg);
     return 0;
 }
@@ -124,7 +141,7 @@ static double plan_arrival(const OptimizeReport *r, const Sim *s, int st)
 
 const OptimizeReport *cab_ghost_report(const Cab *c)
 {
-    return c->live.npts > 0 ? &c->live : &c->plan;
+    return c->das.live.npts > 0 ? &c->das.live : &c->plan;
 }
 
 int cab_ghost(const Cab *c, CabGhost *g)
@@ -163,24 +180,24 @@ int cab_replan_due(Cab *c)
     int st;
     /* at rest somewhere new (at, short of or past a platform, early or late): re-plan from here
      * once, so that the departure is cued from the train's own state */
-    if (c->replanner && c->ghost_on && !cab_over(c) && !cab_held(c) && s->s.at_rest
-        && !(fabs(s->s.x_m - c->rest_replan_x_m) < 0.5) && s->s.next_station < s->m.line->nstations) {
-        c->off_since_s = NAN;
+    if (c->das.replanner && c->ghost_on && !cab_over(c) && !cab_held(c) && s->s.at_rest
+        && !(fabs(s->s.x_m - c->das.rest_replan_x_m) < 0.5) && s->s.next_station < s->m.line->nstations) {
+        c->das.off_since_s = NAN;
         return 1;
     }
-    if (!c->replanner || !c->ghost_on || cab_over(c) || cab_held(c) || s->s.v_ms < 1.0 || sim_dwell_left_s(s) > 0
+    if (!c->das.replanner || !c->ghost_on || cab_over(c) || cab_held(c) || s->s.v_ms < 1.0 || sim_dwell_left_s(s) > 0
         || cab_stop_ahead(c, &d, &st) || cab_ghost(c, &g) < 0) {
-        c->off_since_s = NAN;
+        c->das.off_since_s = NAN;
         return 0;
     }
     int off = fabs(cab_speed_kmh(c) - g.target_kmh) > CAB_REPLAN_BAND_KMH || fabs(g.ahead_s) > CAB_REPLAN_LAG_S;
     if (!off) {
-        c->off_since_s = NAN;
+        c->das.off_since_s = NAN;
         return 0;
     }
-    if (isnan(c->off_since_s))
-        c->off_since_s = s->s.t_s;
-    return s->s.t_s - c->off_since_s >= CAB_REPLAN_HOLD_S && s->s.t_s - c->replan_t_s >= CAB_REPLAN_EVERY_S;
+    if (isnan(c->das.off_since_s))
+        c->das.off_since_s = s->s.t_s;
+    return s->s.t_s - c->das.off_since_s >= CAB_REPLAN_HOLD_S && s->s.t_s - c->das.replan_t_s >= CAB_REPLAN_EVERY_S;
 }
 
 int cab_replan(Cab *c)
@@ -190,12 +207,12 @@ int cab_replan(Cab *c)
     OptimizeReport r;
     EdError err;
     int at_rest = s->s.at_rest;
-    c->replan_t_s = s->s.t_s;
-    c->off_since_s = NAN;
+    c->das.replan_t_s = s->s.t_s;
+    c->das.off_since_s = NAN;
     if (at_rest)
-        c->rest_replan_x_m = s->s.x_m;
-    if (!c->replanner || optimize_replan(c->replanner, s, &r, &err) < 0) {
-        cab_log(c, 2, "no re-plan from km %.2f: %.100s", cab_km(c), c->replanner ? err.msg : "no re-planner");
+        c->das.rest_replan_x_m = s->s.x_m;
+    if (!c->das.replanner || optimize_replan(c->das.replanner, s, &r, &err) < 0) {
+        cab_log(c, 2, "no re-plan from km %.2f: %.100s", cab_km(c), c->das.replanner ? err.msg : "no re-planner");
         return -1;
     }
     int st = line_next_stop(l, s->s.next_station);
@@ -205,7 +222,7 @@ int cab_replan(Cab *c)
      * (the last re-plan's, else the ghost's) by more than the lag that triggers a re-plan is not
      * taken at once; the same answer a second time is (the train's state said so twice) */
     if (!at_rest) {
-        double ref = c->replan_stop == st ? c->replan_delay_s : NAN;
+        double ref = c->das.replan_stop == st ? c->das.replan_delay_s : NAN;
         CabGhost g;
         if (isnan(ref) && cab_ghost(c, &g) == 0 && g.next_st >= 0 && isfinite(g.eta_clock_s)
             && line_next_stop(l, g.next_st) == st) {
@@ -213,20 +230,20 @@ int cab_replan(Cab *c)
             ref = g.eta_clock_s - (n->has_arrive ? n->arrive_s : n->depart_s);
         }
         if (isfinite(ref) && fabs(r.delay_s - ref) > CAB_REPLAN_LAG_S
-            && !(c->refused > 0 && fabs(r.delay_s - c->refused_delay_s) <= CAB_REPLAN_LAG_S)) {
-            c->refused++;
-            c->refused_delay_s = r.delay_s;
+            && !(c->das.refused > 0 && fabs(r.delay_s - c->das.refused_delay_s) <= CAB_REPLAN_LAG_S)) {
+            c->das.refused++;
+            c->das.refused_delay_s = r.delay_s;
             char a[24], b[24];
             report_signed(r.delay_s, 0, a, sizeof a);
             report_signed(ref, 0, b, sizeof b);
             cab_log(c, 0, "re-plan refused: %s %s (%s s) against %s s before: checked again in %.0f s",
                     l->stations[st].name, clk, a, b, CAB_REPLAN_HOLD_S);
-            c->replan_t_s = s->s.t_s - CAB_REPLAN_EVERY_S + CAB_REPLAN_HOLD_S;
+            c->das.replan_t_s = s->s.t_s - CAB_REPLAN_EVERY_S + CAB_REPLAN_HOLD_S;
             optimize_report_free(&r);
             return -1;
         }
     }
-    c->refused = 0;
+    c->das.refused = 0;
     /* the re-plan to the next stop, then the plan from its first point after the arrival there */
     const OptimizeReport *b = &c->plan;
     const OptimizePoint *end = &r.pts[r.npts - 1];
@@ -242,25 +259,25 @@ int cab_replan(Cab *c)
     memcpy(pts + r.npts, b->pts + k, (size_t)(b->npts - k) * sizeof *pts);
     r.pts = pts;
     r.npts += b->npts - k;
-    optimize_report_free(&c->live);
-    c->live = r;
-    c->replans++;
-    c->replan_ms = r.elapsed_s * 1000.0;
-    c->replan_ms_max = fmax(c->replan_ms_max, c->replan_ms);
-    c->replan_delay_s = c->live.delay_s;
-    c->replan_stop = st;
+    optimize_report_free(&c->das.live);
+    c->das.live = r;
+    c->das.replans++;
+    c->das.replan_ms = r.elapsed_s * 1000.0;
+    c->das.replan_ms_max = fmax(c->das.replan_ms_max, c->das.replan_ms);
+    c->das.replan_delay_s = c->das.live.delay_s;
+    c->das.replan_stop = st;
     char dl[24];
-    report_signed(c->live.delay_s, 0, dl, sizeof dl);
-    cab_log(c, c->live.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%s s), %.0f ms",
-            c->replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, dl, c->replan_ms);
+    report_signed(c->das.live.delay_s, 0, dl, sizeof dl);
+    cab_log(c, c->das.live.worst_delay_s > c->late_grace_s ? 2 : 0, "RE-PLAN %d from km %.2f at %.0f km/h: %s %s (%s s), %.0f ms",
+            c->das.replans, cab_km(c), cab_speed_kmh(c), l->stations[st].name, clk, dl, c->das.replan_ms);
     return 0;
 }
 
 int cab_replan_prepare(Cab *c)
 {
-    if (!c->replanner || !c->ghost_on || cab_over(c))
+    if (!c->das.replanner || !c->ghost_on || cab_over(c))
         return 1;
-    return optimize_replanner_prepare(c->replanner, &c->sim, CAB_PREPARE_S) != 0;
+    return optimize_replanner_prepare(c->das.replanner, &c->sim, CAB_PREPARE_S) != 0;
 }
 
 /* ---- the advisory near stops: brake to the platform, hold, depart ---- */

@@ -366,8 +366,8 @@ static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
         snprintf(b, sizeof b, "  target %.0f-%.0f km/h", lo, hi);
     put(ui, row, col + n_b, v > hi || v < lo ? UI_C_WARN : 0, 0, "%s", b);
     n_b += (int)strlen(b);
-    if (c->replans > 0)
-        put(ui, row, col + n_b, UI_C_S1, 0, "  re-planned %d", c->replans);
+    if (c->das.replans > 0)
+        put(ui, row, col + n_b, UI_C_S1, 0, "  re-planned %d", c->das.replans);
 }
 
 static void advice_banner(const Ui *ui, int row, const Cab *c)

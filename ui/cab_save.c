@@ -51,7 +51,7 @@ static int save_opt(const char *arg, int *value)
 /* The cab's part of the state (the engine's is sim_save_state's). */
 #define CAB_SAVED(X) \
     X(notch) X(owed_s) X(comp_idx) X(row_open) X(seen_events) X(rows_dropped) X(nrows) X(nlog) X(part_from) \
-    X(part_to) X(replans)
+    X(part_to) X(das.replans)
 
 const char *cab_saved_dir(char *buf, size_t n)
 {
@@ -254,7 +254,7 @@ static int cab_saved_check(const Cab *c, const Cab *cs, char *why, size_t n)
         return snprintf(why, n, "the cab's notch %g is outside %g … %d", cs->notch, -bmax, STOCK_NOTCHES), -1;
     if (!(isfinite(cs->owed_s) && fabs(cs->owed_s) <= 86400))
         return snprintf(why, n, "the cab's owed time %g s is out of range", cs->owed_s), -1;
-    if ((cs->row_open != 0 && cs->row_open != 1) || cs->rows_dropped < 0 || cs->replans < 0)
+    if ((cs->row_open != 0 && cs->row_open != 1) || cs->rows_dropped < 0 || cs->das.replans < 0)
         return snprintf(why, n, "the cab's row_open, rows_dropped or replans is out of range"), -1;
     return 0;
 }

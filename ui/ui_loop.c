@@ -25,7 +25,7 @@ unsigned long ui_display_key(const Cab *c)
     MIX(c->graph);
     MIX(c->res_scroll);
     MIX(c->ghost_on);
-    MIX(c->replans);
+    MIX(c->das.replans);
     for (const char *p = c->status; *p; p++)
         MIX(*p);
 #undef MIX
