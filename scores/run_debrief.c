@@ -36,25 +36,21 @@ int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
                  line ? r->line_id : r->stock_id, r->id, now, line ? r->line_hash : r->stock_hash);
         return -1;
     }
-    OptimizeReport rep;
-    char fault[160];
-    if (report_reference_plan(st, &d->rs.line, &d->rs.stock, &d->rs.opt, &rep, &d->keeps, fault, sizeof fault, &err) < 0) {
-        snprintf(d->why, sizeof d->why, "no reference plan: %.300s", err.msg);
-        return -1;
-    }
-    d->plan_fuel_l = rep.fuel_l;
-    d->nplan = debrief_from_plan(&rep, &d->plan);
-    optimize_report_free(&rep);
-    d->nrun = report_run_points(r, &d->rs.stock, &d->run);
-    int n = d->rs.line.nstations - 1;
-    d->sec = calloc((size_t)(n > 0 ? n : 1), sizeof *d->sec);
-    if (d->nplan < 0 || d->nrun < 0 || !d->sec) {
-        snprintf(d->why, sizeof d->why, "out of memory");
-        return -1;
-    }
-    d->nsec = debrief_sections(&d->rs.line, d->rs.opt.stop_tolerance_m, d->run, d->nrun, d->plan, d->nplan, d->sec);
-    d->worst = debrief_worst(d->sec, d->nsec);
-    return 0;
+    /* the arithmetic is report_run_debrief's: a part run against its part's plan */
+    ReportRunDebrief rr;
+    int rc = report_run_debrief(st, r, &d->rs.line, &d->rs.stock, &d->rs.opt, &rr, d->why, sizeof d->why);
+    d->part_from = rr.from;
+    d->part_to = rr.to;
+    d->plan_fuel_l = rr.plan_fuel_l;
+    d->keeps = rr.keeps;
+    d->run = rr.run;
+    d->nrun = rr.nrun;
+    d->plan = rr.plan;
+    d->nplan = rr.nplan;
+    d->sec = rr.sec;
+    d->nsec = rr.nsec;
+    d->worst = rr.worst;
+    return rc;
 }
 
 void scores_run_debrief_free(RunDebrief *d)

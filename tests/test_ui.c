@@ -11,6 +11,7 @@
 #include "../src/fnv.h"
 #include "../ui/plot.h"
 #include "../scores/coach_store.h"
+#include "../scores/report.h"
 #include "../scores/store.h"
 #include "../src/report.h"
 #include "../ui/runplot.h"
@@ -451,14 +452,40 @@ static int  screen_has(const char *needle);
 /* Issue 15, finding 8: the results of a whole Valencia–Cuenca at 80x24 (5 of its 13 points at
  * once) and 100x30: every timing point reachable by scrolling (Down, PgDn, End, Home), whole
  * names, per section the time and fuel against the plan and the biggest loss in words. */
+/* Does a screen row start with text (ASCII screens)? */
+static int row_starts(const char *text)
+{
+    for (int y = 0; y < LINES; y++) {
+        char b[512];
+        b[0] = 0;
+        mvinnstr(y, 0, b, (int)sizeof b - 1);
+        if (strncmp(b, text, strlen(text)) == 0)
+            return 1;
+    }
+    return 0;
+}
+
 static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
 {
     assert_int_equal(cab_ghost_plan(c, rs), 0);
     cab_end(c, 0);
     cab_debrief(c);
     assert_int_equal(c->ndebrief, 12);
-    for (int k = 0; k < 12; k++)
+    double secs_l = 0, shown[12];
+    for (int k = 0; k < 12; k++) {
         assert_true(c->debrief[k].covered && isfinite(c->debrief[k].fuel_l) && isfinite(c->debrief[k].plan_fuel_l));
+        secs_l += c->debrief[k].fuel_l;
+        shown[k] = c->debrief[k].fuel_l;
+    }
+    /* issue 26, finding 11: the sections are the whole run (the wait at the origin in the
+     * first), and rounded as one they add up to the total shown (42.30 against 42.4 l before) */
+    assert_true(fabs(secs_l - c->sim.s.fuel_l) < 1e-6);
+    report_round_parts(shown, 12, 2, shown);
+    double shown_l = 0;
+    for (int k = 0; k < 12; k++)
+        shown_l += shown[k];
+    assert_true(fabs(shown_l - round(c->sim.s.fuel_l * 100) / 100) < 1e-6);
+    print_message("sections %.4f l, engine %.4f l, shown %.2f l\n", secs_l, c->sim.s.fuel_l, shown_l);
     FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
     SCREEN *scr = newterm("xterm-256color", out, in);
     assert_non_null(scr);
@@ -488,12 +515,17 @@ static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
         ui_dispatch(c, KEY_END);
         draw_at(&ui, c, sizes[z][0], sizes[z][1]);
         assert_true(screen_has("Carboneras de Guadazaon")); /* 23 characters, whole */
-        assert_false(screen_has("0.0    dep"));
+        assert_false(row_starts(" Valencia Sant Isidre ")); /* the origin's row (its km at 100 columns) */
         assert_true(screen_has("biggest loss: "));
         assert_true(screen_has("timing point"));
         ui_dispatch(c, KEY_HOME);
         draw_at(&ui, c, sizes[z][0], sizes[z][1]);
-        assert_true(screen_has("0.0    dep"));
+        assert_true(row_starts(" Valencia Sant Isidre "));
+        assert_true(screen_has(sizes[z][1] >= 100 ? "0.0    dep" : "      dep")); /* no km column under 100 */
+        assert_true(screen_has("h help  q quit")); /* the key line whole at 80x24 too */
+        if (sizes[z][1] < 100) /* "what differs" has room at 80x24: a phrase, not its first letters */
+            assert_true(screen_has("what differs") && (screen_has(" faster") || screen_has(" slower")
+                                                       || screen_has("no coast (plan km")));
         ui_dispatch(c, KEY_UP);
         assert_int_equal(c->res_scroll, 0);
     }
@@ -660,6 +692,65 @@ static void test_screens_draw_at_every_size(void **state)
         cab_record(c);
     }
     screen_close(&ts);
+}
+
+/* Issue 26, finding 11: the train's mark on the profile strip does not cover a limit number
+ * (at km 15.5 the 60 starts where the train stands: drawn just past it, ">60"; before, the mark
+ * covered its first digit, ">0"); a 200x60 window shows a long log (20 lines, not the last 6). */
+static void test_strip_marks_leave_the_limits_and_a_wide_log(void **state)
+{
+    Cab *c = &((Fix *)*state)->cab;
+    TestScreen ts;
+    screen_open(&ts, 0);
+    sim_place(&c->sim, 15.5, 0, 900);
+    draw_at(&ts.ui, c, 30, 100);
+    assert_true(screen_has(">60"));
+    for (int i = 0; i < 20; i++)
+        cab_log(c, 0, "log line %02d", i);
+    draw_at(&ts.ui, c, 60, 200);
+    int shown = 0;
+    for (int i = 0; i < 20; i++) {
+        char b[32];
+        snprintf(b, sizeof b, "log line %02d", i);
+        shown += screen_has(b);
+    }
+    print_message("200x60: %d of 20 log lines shown\n", shown);
+    assert_int_equal(shown, 20);
+    draw_at(&ts.ui, c, 24, 80); /* 80x24: the latest that fit */
+    assert_true(screen_has("log line 19") && !screen_has("log line 00"));
+    screen_close(&ts);
+}
+
+/* Issue 26, finding 12: the brake gauges, an indicator (cab_brake_gauges): released 0.0 / 5.0
+ * bar; full brake held 2 s (one lag) 3.8 (1 - 1/e) = 2.40 bar in the cylinder, 5 - 1.5 (1 - 1/e) =
+ * 4.05 in the pipe; then 3.8 / 3.5; half brake 1.9 / 4.25; shown at 80x24 and 200x60. */
+static void test_brake_gauges_follow_the_brake_with_a_lag(void **state)
+{
+    Cab *c = &((Fix *)*state)->cab;
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar) < 1e-12 && fabs(c->bp_bar - 5.0) < 1e-12);
+    c->notch = -c->sim.m.stock->brake_max_position;
+    double t0 = c->sim.s.t_s;
+    c->sim.s.t_s = t0 + 2.0; /* the gauges read the clock only */
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar - 3.8 * (1 - exp(-1))) < 1e-9);
+    assert_true(fabs(c->bp_bar - (5.0 - 1.5 * (1 - exp(-1)))) < 1e-9);
+    TestScreen ts;
+    screen_open(&ts, 0);
+    draw_at(&ts.ui, c, 24, 80);
+    assert_true(screen_has("brake cyl 2.4 bar  pipe 4.1 bar"));
+    draw_at(&ts.ui, c, 60, 200);
+    assert_true(screen_has("brake cyl 2.4 bar  pipe 4.1 bar"));
+    c->sim.s.t_s = t0 + 60;
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar - 3.8) < 1e-6 && fabs(c->bp_bar - 3.5) < 1e-6);
+    c->notch = -c->sim.m.stock->brake_max_position / 2;
+    c->sim.s.t_s = t0 + 120;
+    cab_brake_gauges(c);
+    assert_true(fabs(c->bc_bar - 1.9) < 1e-6 && fabs(c->bp_bar - 4.25) < 1e-6);
+    screen_close(&ts);
+    c->sim.s.t_s = t0;
+    c->notch = 0;
 }
 
 /* A screen row as text (ASCII screens). */
@@ -912,6 +1003,38 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
      * driver who follows the plan is as fast as it (not "31 s faster") */
     print_message("part section: %.0f s against the plan's %.0f s\n", c->debrief[1].time_s, c->debrief[1].plan_time_s);
     assert_true(fabs(c->debrief[1].time_s - c->debrief[1].plan_time_s) < 10);
+    /* issue 26, finding 8: `scores show RUN` (report_run_debrief, from the stored record) says
+     * what the cab's debrief says: the part's own plan (the cab's ghost, planned apart), only
+     * the part's section, the same time, fuel and plan figures, "at Peñarroble", not the terminus */
+    ReportRunDebrief sd;
+    char why[400];
+    assert_int_equal(store_open(&st, c->db_path, &err), 0);
+    int sr = report_run_debrief(st, &r, &f->rs.line, &f->rs.stock, &f->rs.opt, &sd, why, sizeof why);
+    store_close(st);
+    assert_int_equal(sr, 0);
+    assert_true(sd.part && sd.from == 1 && sd.to == 2);
+    assert_true(fabs(sd.plan_fuel_l - c->plan.fuel_l) < 1e-6);
+    assert_int_equal(sd.nsec, c->ndebrief);
+    for (int k = 0; k < sd.nsec; k++) {
+        const DebriefSection *a = &c->debrief[k], *b = &sd.sec[k];
+        assert_int_equal(a->covered, b->covered);
+        if (!a->covered)
+            continue;
+        print_message("section %d: cab %.1f s %.3f l, plan %.1f s %.3f l; scores show %.1f s %.3f l, plan %.1f s %.3f l\n",
+                      k, a->time_s, a->fuel_l, a->plan_time_s, a->plan_fuel_l, b->time_s, b->fuel_l, b->plan_time_s,
+                      b->plan_fuel_l);
+        assert_true(fabs(a->time_s - b->time_s) < 0.5 && fabs(a->plan_time_s - b->plan_time_s) < 0.5);
+        assert_true(fabs(a->fuel_l - b->fuel_l) < 0.005 && fabs(a->plan_fuel_l - b->plan_fuel_l) < 0.005);
+        char wa[128], wb[128];
+        debrief_why(a, 0, wa, sizeof wa);
+        debrief_why(b, 0, wb, sizeof wb);
+        assert_string_equal(wa, wb);
+    }
+    assert_int_equal(sd.worst, c->worst);
+    assert_string_equal(report_run_end_name(&r), "Peñarroble");
+    assert_string_equal(report_end_name(&f->rs.line, c->part_from, c->part_to), "Peñarroble");
+    assert_string_equal(report_end_name(&f->rs.line, 0, f->rs.line.nstations - 1), "the terminus");
+    report_run_debrief_free(&sd);
     store_record_free(&r);
 }
 
@@ -942,6 +1065,10 @@ static void test_delay_words_and_signs_one_rule(void **state)
     assert_string_equal(b, "-0.503");
     report_decel_words(-0.62, -0.5, b, sizeof b);
     assert_string_equal(b, "-0.62");
+    /* finding 11: section fuel rounded as one adds up to the total (each on its own: 0.99) */
+    double v[4] = {0.334, 0.333, NAN, 0.333}, o[4];
+    report_round_parts(v, 4, 2, o);
+    assert_true(fabs(o[0] - 0.34) < 1e-12 && fabs(o[1] - 0.33) < 1e-12 && isnan(o[2]) && fabs(o[3] - 0.33) < 1e-12);
 }
 
 /* Issue 26, findings 1-4: following the advisory into Los Tejares (the keys' steps only) brings
@@ -1016,7 +1143,7 @@ static void test_record_keeps_what_the_advisory_showed(void **state)
         cab_set_notch(c, a->kind == CAB_ADV_HOLD ? 0 : a->notch < 0 || a->kind == CAB_ADV_STOP ? a->notch : 6);
     }
     assert_true(cab_over(c));
-    assert_true(c->replans > 0);
+    assert_true(c->das.replans > 0);
     size_t n = c->shown.len / STORE_ADVICE_REC;
     assert_true(n > 150 && !c->shown.failed); /* a record a 100 m step at least */
     int off_plan = 0;
@@ -1031,7 +1158,7 @@ static void test_record_keeps_what_the_advisory_showed(void **state)
         off_plan += fabs(target - c->plan.pts[k].speed_kmh) > 10.0;
     }
     if (!(off_plan > 10))
-        fail_msg("%d re-plans, but the advice recorded is the plan's but for %d records of %zu", c->replans, off_plan, n);
+        fail_msg("%d re-plans, but the advice recorded is the plan's but for %d records of %zu", c->das.replans, off_plan, n);
     cab_record(c);
     assert_int_equal((int)strlen(c->store_id), 32);
     Store *st;
@@ -1106,16 +1233,16 @@ static void test_outlier_replan_is_refused_then_confirmed(void **state)
     for (int i = 0; i < 400 && cab_km(c) < 2.0; i++)
         drive_on(c, 0.05);
     assert_true(c->sim.s.v_ms > 5);
-    c->replan_stop = 1;          /* as if the last re-plan had said Los Tejares 200 s late */
-    c->replan_delay_s = 200;
+    c->das.replan_stop = 1;          /* as if the last re-plan had said Los Tejares 200 s late */
+    c->das.replan_delay_s = 200;
     assert_int_equal(cab_replan(c), -1);
-    assert_int_equal(c->replans, 0);
-    assert_int_equal(c->live.npts, 0); /* the ghost stays the plan */
+    assert_int_equal(c->das.replans, 0);
+    assert_int_equal(c->das.live.npts, 0); /* the ghost stays the plan */
     assert_non_null(strstr(c->log[c->nlog - 1].text, "re-plan refused: Los Tejares del Monte"));
     assert_non_null(strstr(c->log[c->nlog - 1].text, "against +200 s before"));
     assert_int_equal(cab_replan(c), 0); /* the same answer again: taken */
-    assert_int_equal(c->replans, 1);
-    assert_true(fabs(c->replan_delay_s) < 60);
+    assert_int_equal(c->das.replans, 1);
+    assert_true(fabs(c->das.replan_delay_s) < 60);
 }
 
 /* ---- a saved run is untrusted input (issue 28) ---- */
@@ -1331,6 +1458,8 @@ int main(void)
                                         fix_teardown),
         cmocka_unit_test(test_valencia_cuenca_by_skip_in_few_keys),
         cmocka_unit_test_setup_teardown(test_screens_draw_at_every_size, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_strip_marks_leave_the_limits_and_a_wide_log, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_brake_gauges_follow_the_brake_with_a_lag, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ascii_names_and_monochrome_legends, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_ghost_follows_the_plan_and_g_hides_it, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_no_ghost_when_the_timetable_cannot_be_kept, fix_setup, fix_teardown),

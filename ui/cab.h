@@ -16,7 +16,7 @@
 #include "../src/sim.h"
 
 #define CAB_NCOMP     7     /* 1×, 2×, 4×, … 64× */
-#define CAB_LOG       6     /* advice lines kept on screen */
+#define CAB_LOG       32    /* advice lines kept (as many shown as the window has rows for) */
 #define CAB_MSG       160
 #define CAB_BRAKE_RATE_MS2 0.45 /* rate of the "brake now" curve: under the −0.5 alarm */
 
@@ -52,6 +52,28 @@ typedef struct CabAdvice {
     double depart_clock_s; /* CAB_ADV_HOLD: the departure time (time of day) */
     int    station;        /* the stop it is about (STOP, HOLD), -1 */
 } CabAdvice;
+
+/* The live advisory's state (issue 15, a DAS; issue 30: the Cab in parts with owners, this one
+ * changed only by ui/cab_advisory.c): when the driver has left the plan, a re-plan from the
+ * train's state (optimize_replan) to the next stop, followed by the plan's points past it, is the
+ * ghost; the Cab's `plan` stays the plan the run is judged against. */
+typedef struct CabDas {
+    OptimizeReplanner *replanner; /* NULL: no re-plans (no ghost, or it could not be made) */
+    OptimizeReport live;        /* the ghost after a re-plan; npts == 0: the plan itself */
+    int        replans;         /* re-plans made */
+    double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
+    double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
+    double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
+    double     replan_delay_s;  /* the delay the last accepted re-plan predicts at its stop (NAN: none) */
+    int        replan_stop;     /* the stop it plans to, -1 */
+    int        refused;         /* re-plans refused as outliers in a row (cab_replan) */
+    double     refused_delay_s; /* the delay the last refused one predicted */
+    double     rest_replan_x_m; /* where the train last was re-planned at rest (NAN: not yet) */
+} CabDas;
+/* A fresh advisory state, the train at rest at x_m (the plan is from there); frees what d held
+ * (d zeroed first, or a CabDas of cab_das_init).  cab_das_free frees it and zeroes it. */
+void cab_das_init(CabDas *d, double x_m);
+void cab_das_free(CabDas *d);
 
 typedef struct Cab {
     Sim        sim;
@@ -101,20 +123,10 @@ typedef struct Cab {
     char       habit_text[160]; /* the run's most costly habit priced by re-simulation (src/coach.h,
                                    issue 29): "most costly habit: …", "" when none or not a whole run */
     int        res_scroll;      /* results screen: first timing point shown in the table */
-    /* the live advisory (issue 15, a DAS): when the driver has left the plan, a re-plan from
-     * the train's state (optimize_replan) to the next stop, followed by the plan's points past
-     * it, is the ghost; `plan` stays the plan the run is judged against */
-    OptimizeReplanner *replanner; /* NULL: no re-plans (no ghost, or it could not be made) */
-    OptimizeReport live;        /* the ghost after a re-plan; npts == 0: the plan itself */
-    int        replans;         /* re-plans made */
-    double     replan_t_s;      /* sim time of the last one (-INFINITY: none) */
-    double     off_since_s;     /* sim time since when the driver is off the plan's band (NAN: on it) */
-    double     replan_ms, replan_ms_max; /* wall time of the last and the slowest re-plan */
-    double     replan_delay_s;  /* the delay the last accepted re-plan predicts at its stop (NAN: none) */
-    int        replan_stop;     /* the stop it plans to, -1 */
-    int        refused;         /* re-plans refused as outliers in a row (cab_replan) */
-    double     refused_delay_s; /* the delay the last refused one predicted */
-    double     rest_replan_x_m; /* where the train last was re-planned at rest (NAN: not yet) */
+    /* the live advisory (issue 15, a DAS; changed only by ui/cab_advisory.c) */
+    CabDas     das;
+    double     bc_bar, bp_bar;  /* the brake gauges (cab_brake_gauges): cylinder, pipe */
+    double     gauge_t_s;       /* sim time they were last moved to (NAN: set them to the control's) */
     /* the advisory near stops (cab_advise): the brake to the platform, hold, depart */
     CabAdvice  adv;
     RunAdvice  shown;           /* what the advisory showed along the run (cab_note_shown), recorded
@@ -200,6 +212,25 @@ int  cab_replan_due(Cab *c);
  * the next stop, then the plan's from the first of its points after the re-plan's arrival
  * there.  Logs one line (the predicted arrival, the time it took).  Returns 0, or -1 (logged). */
 int  cab_replan(Cab *c);
+
+/* Between frames while driving: prepare, in a slice of at most CAB_PREPARE_S of wall time, the
+ * re-plan of the segment after the next stop (optimize_replanner_prepare), so that the
+ * re-plan at rest there only solves.  Returns 1 when nothing is left to prepare. */
+#define CAB_PREPARE_S 0.003
+int  cab_replan_prepare(Cab *c);
+
+/* The brake gauges (issue 26, finding 12): an INDICATOR of what an air brake would show for the
+ * brake position set, not part of the physics (the engine brakes with the position's effort at
+ * once, stock.ini's brake table).  Brake position p of the stock's brake_max_position pmax: the
+ * cylinder aims at CAB_BC_MAX_BAR × p / pmax, the brake pipe at CAB_BP_RELEASE_BAR down to
+ * CAB_BP_FULL_BAR at pmax (full brake is shown as full service), each reached with a first-order
+ * lag of CAB_BRAKE_TAU_S seconds of simulated time (so the same at every speed-up).  Called once
+ * a frame: moves c->bc_bar and c->bp_bar on from gauge_t_s to the clock now. */
+#define CAB_BC_MAX_BAR     3.8
+#define CAB_BP_RELEASE_BAR 5.0
+#define CAB_BP_FULL_BAR    3.5
+#define CAB_BRAKE_TAU_S    2.0
+void cab_brake_gauges(Cab *c);
 
 /* The advisory now, into c->adv: near a scheduled stop the brake position (in the keys' steps)
  * that, held, brings the train to rest at the platform (a closed loop: asked again every frame

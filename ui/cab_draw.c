@@ -5,137 +5,10 @@
 
 #include "../src/report.h"
 
-#include <langinfo.h>
-#include <locale.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
-
-void ui_setup(Ui *ui)
-{
-    const char *cs = nl_langinfo(CODESET);
-    ui->utf8 = cs && (strcmp(cs, "UTF-8") == 0 || strcmp(cs, "utf8") == 0);
-    cbreak(); /* not raw: Ctrl-C stays a signal, caught by the loop's handler */
-    noecho();
-    nonl();
-    keypad(stdscr, TRUE);
-    leaveok(stdscr, TRUE);
-    curs_set(0);
-    ui->color = 0;
-    if (has_colors() && start_color() == OK) {
-        use_default_colors();
-        init_pair(UI_C_NORMAL, -1, -1);
-        init_pair(UI_C_GOOD, COLOR_GREEN, -1);
-        init_pair(UI_C_BAD, COLOR_RED, -1);
-        init_pair(UI_C_WARN, COLOR_YELLOW, -1);
-        init_pair(UI_C_TITLE, COLOR_BLACK, COLOR_CYAN);
-        init_pair(UI_C_DIM, COLOR_BLUE, -1);
-        init_pair(UI_C_S1, COLOR_CYAN, -1);
-        init_pair(UI_C_S2, COLOR_RED, -1);
-        init_pair(UI_C_S3, COLOR_GREEN, -1);
-        init_pair(UI_C_S4, COLOR_MAGENTA, -1);
-        init_pair(UI_C_BANNER_BAD, COLOR_WHITE, COLOR_RED);
-        ui->color = 1;
-    }
-}
-
-void ui_attr_on(const Ui *ui, int pair, int extra)
-{
-    if (ui->color && pair)
-        attron(COLOR_PAIR(pair));
-    else if (pair == UI_C_BAD || pair == UI_C_BANNER_BAD || pair == UI_C_TITLE)
-        extra |= pair == UI_C_BAD ? A_BOLD : A_REVERSE; /* monochrome: bold / reverse */
-    if (extra)
-        attron(extra);
-}
-
-void ui_attr_off(const Ui *ui, int pair, int extra)
-{
-    (void)ui;
-    attrset(A_NORMAL);
-    (void)pair;
-    (void)extra;
-}
-
-void ui_fill_row(int row, int pair, const Ui *ui)
-{
-    ui_attr_on(ui, pair, 0);
-    mvhline(row, 0, ' ', COLS);
-    ui_attr_off(ui, pair, 0);
-}
-
-void ui_u8_trunc(char *dst, size_t n, const char *src, int max_chars)
-{
-    size_t o = 0;
-    int chars = 0;
-    for (const unsigned char *p = (const unsigned char *)src; *p && chars < max_chars;) {
-        size_t len = *p < 0x80 ? 1 : (*p >> 5) == 6 ? 2 : (*p >> 4) == 14 ? 3 : (*p >> 3) == 30 ? 4 : 1;
-        if (o + len >= n)
-            break;
-        for (size_t k = 0; k < len && p[k]; k++)
-            dst[o++] = (char)p[k];
-        p += len;
-        chars++;
-    }
-    dst[n ? (o < n ? o : n - 1) : 0] = 0;
-}
-
-/* One ASCII letter for each code point U+00A0 … U+017F (Latin-1 and Latin Extended-A: the
- * letters of Spanish, Catalan, Portuguese, French, German … names), from their NFKD base letter. */
-static const char ascii_latin[] =
-    " !????????a\"??????23???.?1o\"113?" /* U+00A0 */
-    "AAAAAAACEEEEIIIIDNOOOOOxOUUUUYTs" /* U+00C0 */
-    "aaaaaaaceeeeiiiidnooooo/ouuuuyty" /* U+00E0 */
-    "AaAaAaCcCcCcCcDdDdEeEeEeEeEeGgGg" /* U+0100 */
-    "GgGgHhHhIiIiIiIiIiIiJjKkkLlLlLlL" /* U+0120 */
-    "lLlNnNnNnnNnOoOoOoOoRrRrRrSsSsSs" /* U+0140 */
-    "SsTtTtTtUuUuUuUuUuUuWwYyYZzZzZzs" /* U+0160 */
-;
-
-void ui_ascii(char *dst, size_t n, const char *src)
-{
-    size_t o = 0;
-    for (const unsigned char *p = (const unsigned char *)src; *p && o + 1 < n;) {
-        unsigned cp = *p;
-        size_t len = *p < 0x80 ? 1 : (*p >> 5) == 6 ? 2 : (*p >> 4) == 14 ? 3 : (*p >> 3) == 30 ? 4 : 1;
-        if (*p >= 0x80 && len == 1)
-            cp = 0xFFFD; /* not a lead byte */
-        for (size_t k = 1; k < len; k++) {
-            if ((p[k] & 0xC0) != 0x80) { /* a broken sequence: one byte, shown as '?' */
-                len = 1;
-                cp = 0xFFFD;
-                break;
-            }
-            cp = (k == 1 ? cp & (0x7F >> len) : cp) << 6 | (p[k] & 0x3F);
-        }
-        char a = cp < 0x80 ? (char)cp : cp >= 0xA0 && cp < 0x180 ? ascii_latin[cp - 0xA0]
-               : cp == 0x2018 || cp == 0x2019 ? '\'' : cp == 0x201C || cp == 0x201D ? '"'
-               : cp == 0x2013 || cp == 0x2014 ? '-' : '?';
-        dst[o++] = a;
-        p += len;
-    }
-    if (n)
-        dst[o] = 0;
-}
-
-void ui_text(const Ui *ui, char *dst, size_t n, const char *src, int max_chars)
-{
-    ui_u8_trunc(dst, n, src, max_chars);
-    if (!ui->utf8) {
-        char a[512];
-        ui_ascii(a, sizeof a, dst);
-        snprintf(dst, n, "%s", a);
-    }
-}
-
-int ui_u8_width(const char *s)
-{
-    int w = 0;
-    for (const unsigned char *p = (const unsigned char *)s; *p; p++)
-        w += (*p & 0xC0) != 0x80;
-    return w;
-}
 
 /* printf at (row, col), clipped to the screen width (ASCII text). */
 static void put(const Ui *ui, int row, int col, int pair, int attr, const char *fmt, ...)
@@ -354,20 +227,29 @@ static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
         put(ui, row + 1, col, fabs(pm) >= 10 ? UI_C_WARN : UI_C_DIM, 0, "%s", gb);
         last_end = col + (int)strlen(gb);
     }
+    CabGhost g;
+    int gc = c->ghost_on && cab_ghost(c, &g) == 0 ? (int)((g.at.km - k0) / per) : -1;
+    /* the limit numbers on the track row, moved just past the train's and the ghost's marks
+     * when one would cover them (issue 26: markers over the limit numbers) */
     for (int i = 1; i < l->nlimits; i++) {
         int col = (int)((l->limits[i].km - k0) / per);
         if (col < 0 || col >= W)
             continue;
-        put(ui, row + nalt + 1, col, UI_C_WARN, A_BOLD, "%.0f", l->limits[i].limit_kmh);
-    }
-    CabGhost g;
-    if (c->ghost_on && cab_ghost(c, &g) == 0) {
-        int gc = (int)((g.at.km - k0) / per);
-        if (gc >= 0 && gc < W && gc != train_col) {
-            ui_attr_on(ui, UI_C_S1, A_BOLD);
-            glyph(ui, row + nalt + 1, gc, "\u25b7", 'G');
-            ui_attr_off(ui, UI_C_S1, A_BOLD);
+        char nb[16];
+        int len = snprintf(nb, sizeof nb, "%.0f", l->limits[i].limit_kmh);
+        for (int k = 0; k < 2; k++) { /* past one mark, then maybe past the other right after it */
+            if (train_col >= col && train_col < col + len)
+                col = train_col + 1;
+            if (gc >= col && gc < col + len)
+                col = gc + 1;
         }
+        if (col + len <= W)
+            put(ui, row + nalt + 1, col, UI_C_WARN, A_BOLD, "%s", nb);
+    }
+    if (gc >= 0 && gc < W && gc != train_col) {
+        ui_attr_on(ui, UI_C_S1, A_BOLD);
+        glyph(ui, row + nalt + 1, gc, "\u25b7", 'G');
+        ui_attr_off(ui, UI_C_S1, A_BOLD);
     }
     if (train_col >= 0 && train_col < W) {
         ui_attr_on(ui, UI_C_WARN, A_BOLD);
@@ -484,8 +366,8 @@ static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
         snprintf(b, sizeof b, "  target %.0f-%.0f km/h", lo, hi);
     put(ui, row, col + n_b, v > hi || v < lo ? UI_C_WARN : 0, 0, "%s", b);
     n_b += (int)strlen(b);
-    if (c->replans > 0)
-        put(ui, row, col + n_b, UI_C_S1, 0, "  re-planned %d", c->replans);
+    if (c->das.replans > 0)
+        put(ui, row, col + n_b, UI_C_S1, 0, "  re-planned %d", c->das.replans);
 }
 
 static void advice_banner(const Ui *ui, int row, const Cab *c)
@@ -563,9 +445,10 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
 
     ui_fill_row(0, UI_C_TITLE, ui);
     char ln[160], sn[100], dn[64];
-    ui_u8_trunc(ln, sizeof ln, l->name, 32);
-    ui_u8_trunc(sn, sizeof sn, st->name, 20);
-    ui_u8_trunc(dn, sizeof dn, c->driver, 14);
+    /* a wide window names the line, stock and driver whole (issue 26: 200x60 uses its space) */
+    ui_u8_trunc(ln, sizeof ln, l->name, COLS >= 160 ? 100 : COLS >= 120 ? 60 : 32);
+    ui_u8_trunc(sn, sizeof sn, st->name, COLS >= 160 ? 60 : 20);
+    ui_u8_trunc(dn, sizeof dn, c->driver, COLS >= 160 ? 40 : 14);
     put(ui, 0, 1, UI_C_TITLE, A_BOLD, "ecodrive  %s  %s  %s", ln, sn, dn);
     int held = cab_held(c) && !cab_over(c);
     snprintf(buf, sizeof buf, "%s x%d ", held ? "PAUSED" : "time", cab_compressions[c->comp_idx]);
@@ -625,6 +508,10 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     else if (s->s.at_rest && !cab_over(c))
         put(ui, 6, rc + 16, UI_C_DIM, 0, "at rest");
 
+    /* the brake gauges: an indicator (cab_brake_gauges), not the engine's physics */
+    put(ui, 7, rc, c->bc_bar > 0.05 ? UI_C_WARN : UI_C_DIM, 0, "brake cyl %3.1f bar  pipe %3.1f bar", c->bc_bar,
+        c->bp_bar);
+
     /* timetable */
     int ns = cab_next_station(c);
     if (ns >= 0) {
@@ -661,7 +548,7 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
 
     /* the profile strip grows with the window */
     int extra = LINES - UI_MIN_ROWS;
-    int nalt = 3 + (extra > 0 ? (extra > 6 ? 3 : extra / 2) : 0);
+    int nalt = 3 + (extra > 0 ? (extra > 6 ? 3 + (extra - 6) / 4 > 7 ? 7 : 3 + (extra - 6) / 4 : extra / 2) : 0);
     profile_strip(ui, 11, nalt, c);
     int y = 11 + nalt + 3;
     advice_banner(ui, y, c);

@@ -369,8 +369,13 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         if (cw > w)
             w = cw;
     }
-    if (w > COLS - TB_FIXED - 1)
-        w = COLS - TB_FIXED - 1 > 8 ? COLS - TB_FIXED - 1 : 8;
+    /* under 100 columns the figures are a column narrower and the station's km (on the cab's
+     * screen and in the names' order) is left out, so that "what differs" keeps 18 of 80 columns
+     * beside whole names (issue 26: cut to 2 at 80x24) */
+    int fw = COLS < 100 ? 6 : 7, ncol = fw < 7 ? 6 : 7;
+    int fixed = fw < 7 ? 6 + 7 + 5 + 6 + 6 + 7 : ncol * fw; /* delay, stop m, time, +-plan, fuel, +-plan */
+    if (w > COLS - fixed - 1 - 8)
+        w = COLS - fixed - 1 - 8 > 8 ? COLS - fixed - 1 - 8 : 8;
     int first = c->res_scroll;
     if (first > n - vis)
         first = n - vis;
@@ -382,12 +387,24 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         snprintf(label, sizeof label, "timing points %d-%d of %d", first + 1, first + vis, n);
     else
         snprintf(label, sizeof label, "timing point");
-    snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, label, "km", "delay", "stop m", "time",
-             "+-plan", "fuel l", "+-plan", "section against the plan");
+    if ((int)strlen(label) > w && n > vis) /* the heading fits the name column when it can */
+        snprintf(label, sizeof label, "timing point %d-%d of %d", first + 1, first + vis, n);
+    if (fw < 7)
+        snprintf(hdr, sizeof hdr, " %-*s %5s %6s %4s %5s %5s %6s %s", w, label, "delay", "stop m", "time", "diff",
+                 "fuel", "diff", "what differs");
+    else
+        snprintf(hdr, sizeof hdr, " %-*s %6s %6s %6s %6s %6s %6s %6s  %s", w, label, "km", "delay", "stop m", "time",
+                 "+-plan", "fuel l", "+-plan", "section against the plan");
     attron(A_BOLD);
     mvhline(top, 0, ' ', COLS);
     mvaddnstr(top, 0, hdr, COLS);
     attroff(A_BOLD);
+    /* the sections' fuel rounded as one (report_round_parts): they add up to the total shown */
+    double fuel2[64];
+    int nf = c->ndebrief < 64 ? c->ndebrief : 64;
+    for (int k = 0; k < nf; k++)
+        fuel2[k] = c->debrief[k].covered ? c->debrief[k].fuel_l : NAN;
+    report_round_parts(fuel2, nf, 2, fuel2);
     for (int r = 0; r < vis && first + r < n; r++) {
         int i = c->part_from + first + r, row = top + 1 + r, x = 0;
         const TimingResult *tr = &s->timing[i];
@@ -398,9 +415,10 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         mvaddnstr(row, 1, name, COLS - 1);
         x = 1 + w;
         snprintf(cell, sizeof cell, "%.1f", st->km);
-        field(ui, row, &x, 7, 0, cell);
+        if (fw >= 7)
+            field(ui, row, &x, fw, 0, cell);
         if (i == c->part_from) {
-            field(ui, row, &x, 7, 0, "dep");
+            field(ui, row, &x, fw, 0, "dep");
             continue;
         }
         int late = tr->reached && report_is_late(tr->delay_s, c->late_grace_s);
@@ -408,7 +426,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             report_signed(tr->delay_s / 60.0, 1, cell, sizeof cell); /* no "-0.0" */
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, tr->reached ? (late ? UI_C_BAD : UI_C_GOOD) : 0, cell);
+        field(ui, row, &x, fw, tr->reached ? (late ? UI_C_BAD : UI_C_GOOD) : 0, cell);
         if (!st->stop)
             snprintf(cell, sizeof cell, "pass");
         else if (tr->reached && !tr->stopped)
@@ -417,12 +435,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
             report_signed(tr->stop_error_m, 0, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell);
+        field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell); /* " missed" */
         const DebriefSection *d = i - 1 < c->ndebrief ? &c->debrief[i - 1] : NULL;
         if (!d)
             continue;
         mss(d->time_s, cell, sizeof cell);
-        field(ui, row, &x, 7, 0, cell);
+        field(ui, row, &x, fw < 7 ? 5 : 7, 0, cell);
         double dt = d->time_s - d->plan_time_s, df = d->fuel_l - d->plan_fuel_l;
         if (isfinite(dt)) {
             report_signed(dt, 0, cell, sizeof cell);
@@ -430,23 +448,24 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         }
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, 0, cell);
+        field(ui, row, &x, fw, 0, cell);
         if (isfinite(d->fuel_l))
-            snprintf(cell, sizeof cell, "%.2f", d->fuel_l);
+            snprintf(cell, sizeof cell, "%.2f", i - 1 < nf ? fuel2[i - 1] : d->fuel_l);
         else
             snprintf(cell, sizeof cell, "-");
-        field(ui, row, &x, 7, 0, cell);
+        field(ui, row, &x, fw, 0, cell);
         if (isfinite(df))
             report_signed(df, 2, cell, sizeof cell);
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, isfinite(df) ? (df > 0.005 ? UI_C_BAD : UI_C_GOOD) : 0, cell);
         char why[128];
-        debrief_why(d, 1, why, sizeof why);
+        debrief_why(d, fw < 7 ? 2 : 1, why, sizeof why);
         if (!d->covered)
             snprintf(why, sizeof why, "(not reached)");
-        if (x + 2 < COLS)
-            mvaddnstr(row, x + 2, why, COLS - x - 2);
+        int gap = fw < 7 ? 1 : 2;
+        if (x + gap < COLS)
+            mvaddnstr(row, x + gap, why, COLS - x - gap);
     }
 }
 
@@ -474,6 +493,10 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     else if (end->reached && !end->stopped) /* ran through its last stop: a missed stop, not an arrival */
         snprintf(how, sizeof how, "NOT finished: missed %s at %.0f km/h", part ? "the last stop" : "the terminus",
                  end->pass_v_ms * 3.6);
+    if (!part) { /* the line's name gives way to what became of the run */
+        int room = COLS - 13 - (int)strlen(how);
+        ui_text(ui, lname, sizeof lname, l->name, room < 12 ? 12 : room > 100 ? 100 : room);
+    }
     snprintf(line, sizeof line, "RESULTS  %s  %s", lname, how);
     mvaddnstr(0, 1, line, part ? COLS - 1 : -1);
     ui_attr_off(ui, 0, 0);
@@ -482,14 +505,13 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     snprintf(line, sizeof line, "time %s (timetable %s)   distance %.1f km   driver %.40s", tb, sb, t.distance_km,
              c->driver);
     mvaddnstr(1, 0, line, COLS);
-    snprintf(line, sizeof line, "fuel %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f   energy %.0f kWh", t.fuel_l,
+    snprintf(line, sizeof line, "fuel %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f   energy %.0f kWh", t.fuel_l,
              t.fuel_l_per_km, t.co2_kg, t.cost, t.energy_kWh);
     attron(A_BOLD);
     mvaddnstr(2, 0, line, COLS);
     attroff(A_BOLD);
-    char at[256] = "the terminus";
-    if (part)
-        ui_text(ui, at, sizeof at, e->name, 40);
+    char at[256];
+    ui_text(ui, at, sizeof at, report_end_name(l, c->part_from, c->part_to), 40); /* scores show's rule */
     if (isnan(t.delay_s)) {
         snprintf(line, sizeof line, "delay at %s: not reached", at);
         mvaddnstr(3, 0, line, COLS);
@@ -505,7 +527,9 @@ void ui_draw_results(const Ui *ui, const Cab *c)
         ui_attr_off(ui, 0, 0);
     }
     int late_n = report_late_count(s, c->part_from, c->part_to, c->late_grace_s); /* as the store counts it */
-    snprintf(line, sizeof line, "advices: overspeed %d (worst +%.1f km/h)  harsh braking %d  late %d  missed stops %d",
+    snprintf(line, sizeof line,
+             COLS >= 90 ? "advices: overspeed %d (worst +%.1f km/h)  harsh braking %d  late %d  missed stops %d"
+                        : "advices: overspeed %d (+%.1f km/h)  harsh braking %d  late %d  missed stops %d",
              t.overspeed_events, t.max_overspeed_kmh, t.decel_events, late_n, t.missed_stops);
     mvaddnstr(4, 0, line, COLS);
     int row = 5 + draw_score(c, 5, 1);
@@ -536,7 +560,9 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     mvaddnstr(LINES - 2, 0, c->status, COLS);
     ui_attr_off(ui, 0, 0);
     ui_attr_on(ui, UI_C_DIM, 0);
-    mvaddnstr(LINES - 1, 0, "Up/Down PgUp/PgDn timing points  Tab next graph  1-4 graph  a all four  e export  h help  q quit",
+    mvaddnstr(LINES - 1, 0,
+              COLS >= 100 ? "Up/Down PgUp/PgDn timing points  Tab next graph  1-4 graph  a all four  e export  h help  q quit"
+                          : "Up/Dn PgUp/PgDn points  Tab graph  1-4 one  a all  e export  h help  q quit",
               COLS);
     ui_attr_off(ui, 0, 0);
 }

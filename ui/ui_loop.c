@@ -25,7 +25,7 @@ unsigned long ui_display_key(const Cab *c)
     MIX(c->graph);
     MIX(c->res_scroll);
     MIX(c->ghost_on);
-    MIX(c->replans);
+    MIX(c->das.replans);
     for (const char *p = c->status; *p; p++)
         MIX(*p);
 #undef MIX
@@ -57,6 +57,8 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
      * drawing (bounded, ≤ 50 ms: make bench); the wall time it takes is the next frame's */
     if (cab_replan_due(c))
         cab_replan(c);
+    else
+        cab_replan_prepare(c); /* the next segment's re-plan, a slice at a time */
     t->last_s = now_s;
     if (c->phase == CAB_RESULTS && !c->recorded) {
         cab_record(c);
@@ -67,6 +69,7 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
         return 0;
     cab_advise(c);
     cab_note_shown(c);
+    cab_brake_gauges(c);
     ui_draw(ui, c);
     wnoutrefresh(stdscr);
     doupdate();

@@ -1720,24 +1720,38 @@ static void show_sections(Store *st, const RunRecord *r)
         return;
     }
     const Line *l = &d.rs.line;
-    printf("sections       against the reference plan (the optimizer's, default grid, default options): %.1f l%s\n",
-           d.plan_fuel_l, d.keeps ? "" : ", which does not keep the timetable");
+    int part = d.part_from > 0 || d.part_to < l->nstations - 1;
+    if (part) /* the part's own plan and sections only (issue 26, finding 8) */
+        printf("sections       against the reference plan of the part %s - %s (the optimizer's, default grid, default "
+               "options): %.1f l%s\n",
+               l->stations[d.part_from].name, l->stations[d.part_to].name, d.plan_fuel_l,
+               d.keeps ? "" : ", which does not keep the timetable");
+    else
+        printf("sections       against the reference plan (the optimizer's, default grid, default options): %.1f l%s\n",
+               d.plan_fuel_l, d.keeps ? "" : ", which does not keep the timetable");
     int w = 8;
-    for (int k = 0; k < d.nsec; k++) {
+    for (int k = d.part_from; k < d.nsec && k < d.part_to; k++) {
         int c = ed_text_cols(l->stations[k].name) + 3 + ed_text_cols(l->stations[k + 1].name);
         w = c > w ? (c > 56 ? 56 : c) : w;
     }
     printf("  ");
     put_col(stdout, "from - to", w);
     printf(" %8s %8s %6s %7s %7s %7s  %s\n", "time", "plan", "diff", "fuel l", "plan l", "diff", "what differs");
-    for (int k = 0; k < d.nsec; k++) {
+    double fuel2[64], sum2 = 0; /* rounded as one (report_round_parts): they add up to the total row */
+    int nf = d.nsec < 64 ? d.nsec : 64;
+    for (int k = 0; k < nf; k++)
+        fuel2[k] = d.sec[k].covered && k >= d.part_from && k < d.part_to ? d.sec[k].fuel_l : NAN;
+    report_round_parts(fuel2, nf, 2, fuel2);
+    for (int k = 0; k < nf; k++)
+        sum2 += isfinite(fuel2[k]) ? fuel2[k] : 0;
+    for (int k = d.part_from; k < d.nsec && k < d.part_to; k++) {
         const DebriefSection *x = &d.sec[k];
         char nm[2 * LINE_NAME + 8], tm[24], pt[24], dt[24], fu[24], pf[24], df[24], why[128];
         snprintf(nm, sizeof nm, "%s - %s", l->stations[x->from].name, l->stations[x->to].name);
         hms(x->time_s, tm, sizeof tm);
         hms(x->plan_time_s, pt, sizeof pt);
         fmt_num(dt, sizeof dt, "%+.0f s", x->time_s - x->plan_time_s);
-        fmt_num(fu, sizeof fu, "%.2f", x->fuel_l);
+        fmt_num(fu, sizeof fu, "%.2f", k < nf ? fuel2[k] : x->fuel_l);
         fmt_num(pf, sizeof pf, "%.2f", x->plan_fuel_l);
         fmt_num(df, sizeof df, "%+.2f", x->fuel_l - x->plan_fuel_l);
         debrief_why(x, 0, why, sizeof why);
@@ -1746,6 +1760,9 @@ static void show_sections(Store *st, const RunRecord *r)
         printf(" %8s %8s %6s %7s %7s %7s  %s\n", x->covered ? tm : "—", pt, x->covered ? dt : "—",
                x->covered ? fu : "—", pf, x->covered ? df : "—", x->covered ? why : "(not reached)");
     }
+    printf("  ");
+    put_col(stdout, "sections together", w);
+    printf(" %8s %8s %6s %7.2f\n", "", "", "", sum2);
     char loss[400];
     debrief_loss_text(l, d.worst >= 0 ? &d.sec[d.worst] : NULL, loss, sizeof loss);
     printf("biggest loss   %s\n", loss);
@@ -1795,10 +1812,11 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("date           %s\n", r.date);
     printf("mode           %s, %s\n", store_mode_name(r.mode), store_status_name(r.status));
     printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
-    printf("fuel           %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
+    printf("fuel           %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
            r.cost);
     report_delay_words(r.delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
-    printf("delay          %s at the terminus, %s\n", dl, r.on_time ? "on time" : "not on time");
+    /* a part's end is its own last stop, not the terminus (the cab's results say the same) */
+    printf("delay          %s at %s, %s\n", dl, report_run_end_name(&r), r.on_time ? "on time" : "not on time");
     printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
            r.overspeed_events, r.overspeed_kmh_km, r.decel_events, r.late_events, r.missed_stops);
     fmt_num(buf, sizeof buf, "%.1f l", p->ref_fuel_l);
