@@ -93,8 +93,8 @@ int plan_cache_key(char *key, size_t n, const Line *line, const Stock *stock, co
         if (put(key, n, &w, ")") < 0)
             return -1;
     }
-    return put(key, n, &w, ";optimize margin %a dv %a tol %a from %d to %d", oo->margin_pct, oo->dv_kmh,
-               oo->time_tol_s, oo->from_station, oo->to_station);
+    return put(key, n, &w, ";optimize margin %a dv %a tol %a early %a from %d to %d", oo->margin_pct, oo->dv_kmh,
+               oo->time_tol_s, oo->early_tol_s, oo->from_station, oo->to_station);
 }
 
 int plan_cache_dir(char *buf, size_t n)

@@ -8,6 +8,7 @@
 #include "../src/fnv.h"
 #include "../src/inifile.h"
 #include "../src/line.h"
+#include "../src/optimize.h"
 #include "../src/setup.h"
 
 #include <cjson/cJSON.h>
@@ -29,7 +30,7 @@ void score_policy_default(ScorePolicy *p)
     p->fuel_bonus_max = 20;
     p->score_late_grace_s = 30;
     p->late_per_min = 3;
-    p->early_tolerance_s = 30;
+    p->early_tolerance_s = OPTIMIZE_EARLY_TOL_S; /* 30: the tolerance the reference plan keeps */
     p->early_pass_per_min = 2;
     p->early_arrival_per_min = 0;
     p->unreached_per_point = 10;

@@ -19,6 +19,7 @@
 #define LAMBDA_MIN   1e-6        /* l/s */
 #define LAMBDA_MAX   50.0
 #define LAMBDA_START 0.05
+#define EARLY_AIM_S  5.0          /* a block split at a point passed too early ends this far inside the tolerance */
 /* A re-plan is bounded (the cab waits for it between frames): fewer λ trials per block and
  * Gauss–Seidel rounds; the lateness jumps with λ where the policy changes, and the last
  * trials only move it across such a jump by a second or two. */
@@ -70,6 +71,10 @@ typedef struct Ctx {
     /* blocks of the segment: end station per block and its λ */
     int    nblk, blk_end[MAX_BLOCKS];
     double blk_lam[MAX_BLOCKS];
+    int    blk_mix[MAX_BLOCKS]; /* grid point before which the block's steps take blk_lo (-1: none) */
+    double blk_lo[MAX_BLOCKS];
+    double blk_aim[MAX_BLOCKS]; /* s: the block ends this much after its deadline (0, or negative
+                                 * when split at a passing point it passed too early) */
     double dep_clock_s; /* actual departure from st0, clock */
     int    replan;      /* optimize_replan: deadlines are the timetable's, from the state now */
     OptimizeReport *rep;
@@ -81,6 +86,7 @@ void optimize_options_default(OptimizeOptions *o)
     o->margin_pct = 0;
     o->dv_kmh = 1.0;
     o->time_tol_s = 1.0;
+    o->early_tol_s = OPTIMIZE_EARLY_TOL_S;
     o->from_station = 0;
     o->to_station = -1;
 }
@@ -413,7 +419,7 @@ static void set_step_lambdas(Ctx *c)
     for (int i = c->i0; i < c->iN; i++) {
         while (b < c->nblk - 1 && i >= station_grid(c, c->blk_end[b]))
             b++;
-        c->lam[i - c->i0] = c->blk_lam[b];
+        c->lam[i - c->i0] = c->blk_mix[b] >= 0 && i >= c->blk_mix[b] ? c->blk_lo[b] : c->blk_lam[b];
     }
 }
 
@@ -624,6 +630,28 @@ static double lateness(const Ctx *c, int st)
     return tr->actual_s - (c->dep_clock_s + run);
 }
 
+/* Lateness of block b's end against where it aims. */
+static double block_lateness(const Ctx *c, int b)
+{
+    return lateness(c, c->blk_end[b]) - c->blk_aim[b];
+}
+
+/* The early tolerance at passing points, s (INFINITY: none). */
+static double early_tol(const Ctx *c)
+{
+    double e = c->oo->early_tol_s;
+    return e >= 0 && isfinite(e) ? e : INFINITY;
+}
+
+/* 1 when block b, aiming inside a passing point's early tolerance, ends f s (block_lateness)
+ * after its aim anywhere inside that tolerance and not late: as good as its aim (the blocks'
+ * times move each other, and λ may jump over the aim). */
+static int block_in_window(const Ctx *c, int b, double f)
+{
+    double real = f + c->blk_aim[b];
+    return c->blk_aim[b] < 0 && real <= c->work.m.opt.late_tolerance_s && real >= -(early_tol(c) - c->oo->time_tol_s);
+}
+
 static int evaluate(Ctx *c)
 {
     set_step_lambdas(c);
@@ -635,15 +663,24 @@ static int evaluate(Ctx *c)
  * (within time_tol_s early).  The other blocks' λ stay fixed. */
 static int solve_block(Ctx *c, int b)
 {
-    double lo = NAN, hi = NAN, flo = 0, fhi = 0;
+    double lo = NAN, hi = NAN, flo = 0, fhi = 0, flo_raw = INFINITY;
     double lam = c->blk_lam[b];
     int side = 0; /* Illinois: which end was kept twice */
+    if (c->blk_mix[b] >= 0) { /* still inside its window with the mix it had: keep it */
+        double f = evaluate(c) < 0 ? INFINITY : block_lateness(c, b);
+        if (block_in_window(c, b, f))
+            return 0;
+        c->blk_mix[b] = -1;
+    }
     for (int it = 0, nit = c->replan ? REPLAN_ITERS : 40; it < nit; it++) {
         c->blk_lam[b] = lam;
-        double f = evaluate(c) < 0 ? INFINITY : lateness(c, c->blk_end[b]);
+        double f = evaluate(c) < 0 ? INFINITY : block_lateness(c, b);
+        if (it == 0 && block_in_window(c, b, f))
+            return 0;
         if (f > 0) {
             lo = lam;
             flo = f;
+            flo_raw = f;
             if (side == -1)
                 fhi *= 0.5;
             side = -1;
@@ -678,6 +715,47 @@ static int solve_block(Ctx *c, int b)
         }
     }
     c->blk_lam[b] = isnan(hi) ? LAMBDA_MAX : hi;
+    /* a block aiming inside the early tolerance of a passing point, where λ jumps over its aim:
+     * the cheaper (later) side is as good when it is not late there */
+    if (!isnan(lo) && block_in_window(c, b, flo_raw)) {
+        c->blk_lam[b] = lo;
+        return evaluate(c);
+    }
+    /* neither side is (the two ends are two ways of driving, e.g. a long climb in notch 5 or
+     * in 6, that cost the same at the jump's price): the block's steps before a grid point take
+     * a dearer price than the jump's, the rest a cheaper one, the point found by bisection, so
+     * that the time moves with it in smaller steps.  The prices are spread[k] apart from the
+     * jump's ends; of those that land inside the tolerance, the least fuel is kept. */
+    if (c->blk_aim[b] < 0 && !isnan(lo) && !isnan(hi)) {
+        static const double spread[] = {1.05, 1.2, 1.5};
+        int best_m = -1;
+        double best_fuel = INFINITY, best_sp = 1;
+        for (size_t k = 0; k < sizeof spread / sizeof spread[0]; k++) {
+            int a = b > 0 ? station_grid(c, c->blk_end[b - 1]) : c->i0, z = station_grid(c, c->blk_end[b]);
+            c->blk_lo[b] = lo / spread[k];
+            c->blk_lam[b] = hi * spread[k];
+            for (int it = 0; it < 12 && z - a > 1; it++) {
+                int m = a + (z - a) / 2;
+                c->blk_mix[b] = m;
+                double f = evaluate(c) < 0 ? INFINITY : block_lateness(c, b);
+                if (block_in_window(c, b, f)) {
+                    if (c->work.s.fuel_l < best_fuel) {
+                        best_fuel = c->work.s.fuel_l;
+                        best_m = m;
+                        best_sp = spread[k];
+                    }
+                    break;
+                }
+                if (f > 0)
+                    a = m;
+                else
+                    z = m;
+            }
+        }
+        c->blk_mix[b] = best_m;
+        c->blk_lo[b] = lo / best_sp;
+        c->blk_lam[b] = best_m >= 0 ? hi * best_sp : hi;
+    }
     return evaluate(c);
 }
 
@@ -712,6 +790,11 @@ static int solve_segment(Ctx *c)
     c->nblk = 1;
     c->blk_end[0] = c->st1;
     c->blk_lam[0] = lam0;
+    c->blk_aim[0] = 0;
+    c->blk_mix[0] = -1;
+    /* passed earlier than this before its time, a passing point costs points under the policy */
+    const double early_s = early_tol(c);
+    const double aim_s = -fmax(0.0, early_s - EARLY_AIM_S);
     /* late as the engine judges it (its late events, optimize_plan_fault): a timing point
      * passed a fraction of a second after its time is late too */
     const double late_s = c->work.m.opt.late_tolerance_s;
@@ -723,18 +806,19 @@ static int solve_segment(Ctx *c)
                     return -1;
             int ok = 1;
             for (int b = 0; b < c->nblk; b++) {
-                double f = lateness(c, c->blk_end[b]);
+                double f = block_lateness(c, b);
                 /* a re-plan's block at the end of its price range is as good as it gets (late
                  * at the fastest, early at the cheapest): more rounds would not move it */
                 int stuck = c->replan && (f > 0 ? c->blk_lam[b] >= LAMBDA_MAX : c->blk_lam[b] <= LAMBDA_MIN);
-                ok &= (f <= late_s && f >= -3.0 * c->oo->time_tol_s) || stuck;
+                ok &= (f <= late_s && f >= -3.0 * c->oo->time_tol_s) || block_in_window(c, b, f) || stuck;
             }
             if (ok || c->nblk == 1)
                 break;
         }
-        /* a timing point inside a block passed late: split the block there */
-        int worst = -1;
-        double wf = late_s;
+        /* a timing point inside a block passed late, or else one passed too early: split the
+         * block there (a late one first; the early one's block aims inside the tolerance) */
+        int worst = -1, early = -1;
+        double wf = late_s, we = early_s;
         for (int st = c->st0 + 1; st < c->st1; st++) {
             double f = lateness(c, st);
             int is_end = 0;
@@ -744,6 +828,15 @@ static int solve_segment(Ctx *c)
                 wf = f;
                 worst = st;
             }
+            if (!is_end && !c->line->stations[st].stop && -f > we) {
+                we = -f;
+                early = st;
+            }
+        }
+        double aim = 0;
+        if (worst < 0 && early >= 0) {
+            worst = early;
+            aim = aim_s;
         }
         if (worst < 0 || c->nblk >= MAX_BLOCKS)
             break;
@@ -752,7 +845,12 @@ static int solve_segment(Ctx *c)
             b++;
         memmove(&c->blk_end[b + 1], &c->blk_end[b], (size_t)(c->nblk - b) * sizeof c->blk_end[0]);
         memmove(&c->blk_lam[b + 1], &c->blk_lam[b], (size_t)(c->nblk - b) * sizeof c->blk_lam[0]);
+        memmove(&c->blk_aim[b + 1], &c->blk_aim[b], (size_t)(c->nblk - b) * sizeof c->blk_aim[0]);
+        memmove(&c->blk_mix[b + 1], &c->blk_mix[b], (size_t)(c->nblk - b) * sizeof c->blk_mix[0]);
+        memmove(&c->blk_lo[b + 1], &c->blk_lo[b], (size_t)(c->nblk - b) * sizeof c->blk_lo[0]);
+        c->blk_mix[b] = c->blk_mix[b + 1] = -1;
         c->blk_end[b] = worst;
+        c->blk_aim[b] = aim;
         c->nblk++;
     }
     c->rep->blocks += c->nblk;

@@ -8,7 +8,8 @@
  * line and stock) and a stop at the segment's end (inside the segment's last step).  Cost = fuel + λ·time; λ (l/s) is a time price per block
  * of the segment, found by a bracketed search so that the block ends at its timing
  * point no later than scheduled (minus the margin).  A segment starts as one block;
- * a block is split at a timing point it would pass late.
+ * a block is split at a timing point it would pass late, or earlier than early_tol_s
+ * before its time (that block then ends there 5 s inside the tolerance).
  *
  * Every transition of the DP is one step of the engine (sim_preview), and the plan is
  * produced by driving the engine forward (sim_step) with the control that minimises
@@ -28,6 +29,8 @@ typedef struct OptimizeOptions {
     double margin_pct;   /* plan each section this % faster than scheduled (0) */
     double dv_kmh;       /* speed grid step, km/h (1) */
     double time_tol_s;   /* a block may end up to this much early (1 s) */
+    double early_tol_s;  /* a passing point (stop = no) is passed no earlier than this before its
+                          * time (OPTIMIZE_EARLY_TOL_S; < 0 or infinite: no bound) */
     int    from_station; /* index into line->stations of the first station (0) */
     int    to_station;   /* index of the last station (-1 = the terminus) */
 } OptimizeOptions;
@@ -58,7 +61,14 @@ typedef struct OptimizeReport {
     int            npts;
 } OptimizeReport;
 
-/* Defaults: margin 0 %, dv 1 km/h, tolerance 1 s, the whole line. */
+/* The shipped policy's early tolerance at passing points (scores/policy.ini [punctuality]
+ * early_tolerance_s; the built-in policy takes its default from here): a plan passing a point
+ * earlier than this would lose points it need not lose (issue 27 finding 11: 54 s early at
+ * Siete Aguas, 99.2). */
+#define OPTIMIZE_EARLY_TOL_S 30.0
+
+/* Defaults: margin 0 %, dv 1 km/h, tolerance 1 s, early tolerance OPTIMIZE_EARLY_TOL_S, the
+ * whole line. */
 void optimize_options_default(OptimizeOptions *o);
 
 /* Compute the plan.  line, stock, opt as for sim_init (opt->dx_km is the distance grid).

@@ -4,6 +4,20 @@
 # and D), saves >= 15 % against flatout, and halving both grids moves its fuel <= 0.5 %.
 . tests/sh/lib.sh
 
+# issue 27 finding 11: the reference plan scores exactly 100 under the shipped policy on every
+# shipped line (before: 99.2 on valencia-cuenca, 54 s early at Siete Aguas; 99.2 on
+# cuenca-aranjuez, 55 s early at Caracenilla; 98.4 on valencia-aranjuez): the plan passes no
+# timing point earlier than the policy's early tolerance (30 s)
+for l in $(ls lines); do
+    "$E" optimize --line $l --stock 592 --out "$T/ref.csv" --no-compare >/dev/null || { fail "$l: optimize"; continue; }
+    "$E" run --line $l --stock 592 --script "$T/ref.csv" --json >"$T/ref.json" || { fail "$l: run --script"; continue; }
+    s=$(jq -r .score "$T/ref.json"); k=$(jq -r .ref_kind "$T/ref.json")
+    [ "$s" = 100 ] && [ "$k" = plan ] || fail "$l: the optimizer's plan scores $s against $k, not 100 against its own plan"
+    e=$(jq '[.timing[] | select(.stop | not) | .delay_s] | min // 0' "$T/ref.json")
+    le -30 "$e" || fail "$l: the plan passes a timing point $e s early (tolerance 30 s)"
+    echo "$l: the plan scores $s ($(jq -r .fuel_l "$T/ref.json") l), earliest passing point $e s"
+done
+
 for l in valencia-cuenca cuenca-aranjuez; do
     "$E" optimize --line $l --stock 592 --out "$T/plan.csv" --json >"$T/opt.json" || { fail "$l: optimize"; continue; }
     "$E" run --line $l --stock 592 --script "$T/plan.csv" --json >"$T/run.json" || { fail "$l: run --script"; continue; }
