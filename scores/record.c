@@ -16,8 +16,11 @@
 
 RunStatus store_status_from_sim(const Sim *sim)
 {
+    const Line *l = sim->m.line;
+    int last = l ? l->nstations - 1 : -1;
     switch (sim->end_status) {
-    case SIM_FINISHED: return RUN_FINISHED;
+    case SIM_FINISHED: /* at the end of the line; a terminus passed without stopping is no finish */
+        return last >= 0 && l->stations[last].stop && !sim->timing[last].stopped ? RUN_OVERRAN : RUN_FINISHED;
     case SIM_STALLED: return RUN_STALLED;
     case SIM_NO_MOTION: return RUN_STOPPED_SHORT;
     default: return RUN_ABORTED;

@@ -260,7 +260,8 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
         r->policy = pj;
     }
 
-    int finished = r->status == RUN_FINISHED;
+    /* an overrun drove the whole line: its fuel is judged, its missed terminus counted below */
+    int finished = r->status == RUN_FINISHED || r->status == RUN_OVERRAN;
     int on_time = finished;
     for (int i = 0; i < r->ntiming; i++) {
         const RunTiming *t = &r->timing[i];

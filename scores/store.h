@@ -33,7 +33,10 @@ typedef enum { MODE_CAB, MODE_SCRIPT, MODE_DRIVER_MODEL, MODE_REPLAY, MODE_OPTIM
 /* How the run ended: finished at the terminus, given up by the driver (the cab's
  * quit), stalled on a grade, or stopped short (the controller made no progress, e.g.
  * a script `0,0`).  Only finished runs are ranked. */
-typedef enum { RUN_FINISHED, RUN_ABORTED, RUN_STALLED, RUN_STOPPED_SHORT } RunStatus;
+/* RUN_OVERRAN: reached the end of the line but passed the terminus (a stop) without stopping
+ * (issue 27): the whole line was driven, so fuel is judged and the missed stop counted, but the
+ * run is not finished and never ranked. */
+typedef enum { RUN_FINISHED, RUN_ABORTED, RUN_STALLED, RUN_STOPPED_SHORT, RUN_OVERRAN } RunStatus;
 
 /* One timing point (stations.csv row idx >= 1). Times are seconds after midnight;
  * NAN where not reached / not applicable. */
@@ -165,7 +168,7 @@ RunStatus store_status_from_sim(const Sim *sim);
 void store_record_free(RunRecord *r);
 
 const char *store_mode_name(RunMode m);     /* "cab", "script", "driver-model", "replay", "optimizer" */
-const char *store_status_name(RunStatus s); /* "finished", "aborted", "stalled", "stopped_short" */
+const char *store_status_name(RunStatus s); /* "finished", "aborted", "stalled", "stopped_short", "overran" */
 int store_mode_parse(const char *s, RunMode *m);       /* 0 or -1 */
 int store_status_parse(const char *s, RunStatus *st);  /* 0 or -1 */
 

@@ -15,7 +15,7 @@
 #include <unistd.h>
 
 static const char *const mode_names[] = {"cab", "script", "driver-model", "replay", "optimizer"};
-static const char *const status_names[] = {"finished", "aborted", "stalled", "stopped_short"};
+static const char *const status_names[] = {"finished", "aborted", "stalled", "stopped_short", "overran"};
 
 const char *store_mode_name(RunMode m)
 {

@@ -105,5 +105,22 @@ has "runs 1 (finished 0)  best —  mean —"
 expect_rc 0 "$E" scores check --db "$DB"
 has "ok: 10 runs"
 
+# --- issue 27 finding 11: a run that overruns the terminus without stopping (a script that
+# never brakes) is not `finished` but `overran`, stored so, never ranked; its score counts the
+# missed stop and judges its fuel (it drove the whole line)
+ODB="$T/over.db"
+printf 'km,notch\n0,6\n' >"$T/over.csv"
+expect_rc 0 "$E" run --line test-flat --script "$T/over.csv" --driver Over --db "$ODB" --json
+[ "$(jq -r .status "$T/out")" = overran ] || fail "an overrun run's status is $(jq -r .status "$T/out"), not overran"
+[ "$(jq -r .missed_stops "$T/out")" = 1 ] || fail "an overrun run: missed_stops $(jq -r .missed_stops "$T/out")"
+expect_rc 0 "$E" run --line test-flat --driver-model coast --driver Fine --db "$ODB"
+expect_rc 0 "$E" scores export --db "$ODB"
+[ "$(jq -r '.runs[] | select(.driver == "Over") | .status' "$T/out")" = overran ] || fail "the stored status of an overrun is not overran"
+[ "$(jq -r '.runs[] | select(.driver == "Over") | .parts.missed_penalty' "$T/out")" = 15 ] || fail "an overrun's missed stop is not counted"
+[ "$(jq -r '.runs[] | select(.driver == "Over") | .parts.unfinished_penalty' "$T/out")" = 0 ] || fail "an overrun (the whole line driven) is charged as unfinished"
+expect_rc 0 "$E" scores leaderboard --line test-flat --db "$ODB" --json
+[ "$(jq -r '[.entries[].driver] | join(",")' "$T/out")" = Fine ] || fail "an overrun is ranked: $(cat "$T/out")"
+expect_rc 0 "$E" scores check --db "$ODB"
+
 [ "$fails" = 0 ] || { echo "scores_judge.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_judge.sh: ok"
