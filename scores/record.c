@@ -112,7 +112,9 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
         r->events[i] = (RunEvent){e->kind, e->station, e->km, e->time_s, e->value, e->value2};
     }
     r->nevents = sim->nevents;
-    r->options = store_options_json(sim->m.opt.dx_km, sim->m.nx, &sim->m.opt.effects);
+    EffectSet fx; /* an effect that changes nothing does not split the run's group */
+    sim_effects_without_neutral(sim, &fx);
+    r->options = store_options_json(sim->m.opt.dx_km, sim->m.nx, &fx);
     if (!r->options) {
         store_record_free(r);
         return ed_fail(err, "", 0, "out of memory");

@@ -368,6 +368,10 @@ static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, 
                       RunRecord *out, ScoreSaved *saved, EdError *err)
 {
     int part = from > 0 || to < sim->m.line->nstations - 1;
+    /* the run's terminus is the part's: passed without stopping, the run overran it (a part's
+     * end is not the line's, which store_status_from_sim judges) */
+    if ((status == RUN_FINISHED || status == RUN_OVERRAN) && to >= 0 && to < sim->m.line->nstations)
+        status = sim->m.line->stations[to].stop && !sim->timing[to].stopped ? RUN_OVERRAN : RUN_FINISHED;
     ScoreSaved local;
     if (!saved)
         saved = &local;

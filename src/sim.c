@@ -1095,10 +1095,9 @@ int sim_load_state(Sim *sim, FILE *fp, char *why, size_t n)
     return ok ? 0 : -1;
 }
 
-/* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */
-static void model_tune(Model *m)
+/* The train parameters from the stock and the weather, before any effect. */
+static void train_params_base(const Model *m, TrainParams *tp)
 {
-    TrainParams *tp = &m->tp;
     tp->mass_kg = m->stock->mass_t * 1000.0;
     tp->rot_mass_kg = m->stock->rotating_mass_t * 1000.0;
     tp->a_N = m->stock->a_kN * 1000.0;
@@ -1122,6 +1121,34 @@ static void model_tune(Model *m)
         for (int i = 0; i < st->nte; i++)
             tp->notch_power_W[n] = fmax(tp->notch_power_W[n], st->te_kN[n][i] * 1000.0 * st->te_speed_kmh[i] / 3.6);
     }
+}
+
+void sim_effects_without_neutral(const Sim *sim, EffectSet *out)
+{
+    const Model *m = &sim->m;
+    TrainParams tp;
+    train_params_base(m, &tp);
+    out->n = 0;
+    for (int i = 0; i < m->opt.effects.n; i++) {
+        const EffectInst *e = &m->opt.effects.e[i];
+        const EffectDef *d = e->def;
+        int neutral = 0;
+        if (d->setup) {
+            TrainParams t2 = tp;
+            d->setup(e->p, &t2);
+            neutral = !d->at_mass && !d->at_effort && !d->at_fuel && memcmp(&t2, &tp, sizeof tp) == 0;
+            tp = t2;
+        }
+        if (!neutral)
+            out->e[out->n++] = *e;
+    }
+}
+
+/* The train parameters and per-mass hooks from the stock, the weather and m->opt.effects. */
+static void model_tune(Model *m)
+{
+    TrainParams *tp = &m->tp;
+    train_params_base(m, tp);
     for (int i = 0; i < m->opt.effects.n; i++) {
         const EffectInst *e = &m->opt.effects.e[i];
         if (e->def->setup)

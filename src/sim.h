@@ -180,6 +180,13 @@ void sim_options_default(SimOptions *o);
 /* Enable the stock's [effects] in o (before any --effect). Returns 0 or -1 with why. */
 int sim_options_stock_effects(SimOptions *o, const Stock *st, char *why, size_t n);
 
+/* sim's effects without those that change nothing for its train (issue 27): an effect acting
+ * only through the train's parameters (a setup hook and no other) whose setup leaves them bit
+ * for bit as the stock, the weather and the effects before it made them — `mass` at the stock's
+ * own mass_t, `davis` at its own coefficients, `traction` at share 1.  The options a run is
+ * recorded and grouped by are made from this set, so such a run ranks with the runs without it. */
+void sim_effects_without_neutral(const Sim *sim, EffectSet *out);
+
 /* Build a simulation at the origin, at rest, at the origin's departure time.
  * Returns 0, or -1 with err (bad options, out of memory). Free with sim_free. */
 int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *opt, EdError *err);

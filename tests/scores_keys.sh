@@ -98,5 +98,24 @@ done
 echo "# refused: $(cat "$T/err")"
 [ "$("$E" scores hash --db "$DB")" = "$h0" ] || fail "a refused name changed the store"
 
+# --- issue 27 finding 11: an effect at values that change nothing (mass and Davis at the
+# stock's own) does not split the group; one that changes something does
+NDB="$T/neutral.db"
+expect_rc 0 "$E" run --line test-flat --driver-model coast --driver Plain --db "$NDB" --json
+plain=$(jq -r .fuel_l "$T/out")
+expect_rc 0 "$E" run --line test-flat --driver-model coast --effect mass=mass_t:135 --driver OwnMass --db "$NDB" --json
+[ "$(jq -r .fuel_l "$T/out")" = "$plain" ] || fail "the stock's own mass changed the run ($(jq -r .fuel_l "$T/out") l, not $plain l)"
+expect_rc 0 "$E" run --line test-flat --driver-model coast --effect davis=a_kN:3.216,b_kN_per_kmh:0.03291,c_kN_per_kmh2:0.000244 \
+    --driver OwnDavis --db "$NDB" --json
+[ "$(jq -c .options "$T/out")" = '{"dx_km":0.1,"nx":1,"effects":{"curve":{"formula":"r8","scale":1},"tunnel":{"factor":2}}}' ] \
+    || fail "a neutral davis is in the run's options: $(jq -c .options "$T/out")"
+expect_rc 0 "$E" run --line test-flat --driver-model coast --effect mass=mass_t:150 --driver Heavy --db "$NDB"
+expect_rc 0 "$E" scores leaderboard --line test-flat --db "$NDB" --json
+[ "$(jq -r '[.entries[].driver] | sort | join(",")' "$T/out")" = OwnDavis,OwnMass,Plain ] \
+    || fail "neutral effects split the group: $(jq -c '[.entries[].driver]' "$T/out")"
+[ "$(jq -r .not_ranked "$T/out")" = 1 ] || fail "the heavier train is not in a group of its own: $(cat "$T/out")"
+expect_rc 0 "$E" scores leaderboard --line test-flat --effect mass=mass_t:135 --db "$NDB" --json
+[ "$(jq -r '.entries | length' "$T/out")" = 3 ] || fail "--effect mass at the stock's own selects another group: $(cat "$T/out")"
+
 [ "$fails" = 0 ] || { echo "scores_keys.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_keys.sh: ok"

@@ -271,7 +271,9 @@ static EdStatus load_target(const ScoresArgs *a, Target *t)
             setup_free(&rs);
             return ED_FAILED;
         }
-        char *o = store_options_json(rs.opt.dx_km, sim.m.nx, &rs.opt.effects);
+        EffectSet fx; /* as the run records them: effects that change nothing left out */
+        sim_effects_without_neutral(&sim, &fx);
+        char *o = store_options_json(rs.opt.dx_km, sim.m.nx, &fx);
         sim_free(&sim);
         if (!o) {
             fprintf(stderr, "ecodrive scores: out of memory\n");
