@@ -26,5 +26,28 @@ has "refused $CLK: nothing imported from it"
 expect_rc 1 "$E" scores check --db "$CLK"
 has "run $future: date:"
 
+# --- the recorder's clock (issue 27 Build: "the recorder warns when the clock is before the
+#     line's file date or after now + 5 min"): run, batch; check lists a 1979 date.  The line's
+#     files copied now (their modification time is today).
+cp -r lines/test-flat "$T/flat"
+RDB="$T/recorder.db"
+expect_rc 0 faketime -f '-1d' "$E" run --line "$T/flat" --driver-model coast --driver Cid --db "$RDB"
+grep -q "^ecodrive run: warning: the clock says .*, 1 day before $T/flat/.* was last written (.*); the run is recorded with that date" \
+    "$T/err" || fail "a clock behind the line's files: no warning: $(cat "$T/err")"
+expect_rc 0 faketime -f '+3d' "$E" run --line "$T/flat" --driver-model coast --driver Cid --db "$RDB"
+grep -q "^ecodrive run: warning: the clock says .*, 3 days ahead of the file system's clock" "$T/err" \
+    || fail "a clock 3 days ahead: no warning: $(cat "$T/err")"
+expect_rc 0 faketime '1979-06-01 08:00:00' "$E" run --line "$T/flat" --driver-model coast --driver Cid --db "$RDB"
+grep -q "^ecodrive run: warning: the clock says 1979-06-01T08:00:..Z, before 2020" "$T/err" \
+    || fail "a 1979 clock: no warning: $(cat "$T/err")"
+expect_rc 0 "$E" run --line "$T/flat" --driver-model coast --driver Cid --db "$RDB"
+[ ! -s "$T/err" ] || fail "a right clock warned: $(cat "$T/err")"
+printf 'line,stock,script,driver_model,vt,coast_below,brake_rate,dx\n%s,592,,coast,,,,\n' "$T/flat" >"$T/jobs.csv"
+expect_rc 0 faketime -f '+3d' "$E" batch "$T/jobs.csv" --driver Cid --db "$RDB"
+grep -q "^ecodrive batch: warning: the clock says .*, 3 days ahead" "$T/err" || fail "batch: no clock warning: $(cat "$T/err")"
+expect_rc 1 "$E" scores check --db "$RDB"
+grep -q "date: 1979-06-01T08:00:.*is before 2020" "$T/out" || fail "check does not list the 1979 date: $(cat "$T/out")"
+[ "$(grep -c "in the future" "$T/out")" = 2 ] || fail "check does not list both runs of the clock 3 days ahead: $(cat "$T/out")"
+
 [ "$fails" = 0 ] || exit 1
 echo "scores_clock_rel: ok"

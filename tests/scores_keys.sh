@@ -98,6 +98,27 @@ done
 echo "# refused: $(cat "$T/err")"
 [ "$("$E" scores hash --db "$DB")" = "$h0" ] || fail "a refused name changed the store"
 
+# --- issue 27 Build, names: a look-alike of a driver in the store (Cyrillic А, full-width Ａ) or
+# a mixed-script name is refused by run / batch with --driver, the existing name shown, exit 2,
+# nothing recorded, unless --new-driver
+SDB="$T/spoof.db"
+expect_rc 0 "$E" run --line test-flat --driver-model coast --driver Ana --db "$SDB"
+hs=$("$E" scores hash --db "$SDB")
+for name in "$(printf '\320\220na')" "An$(printf '\320\260')" "$(printf '\357\274\241')na"; do
+    expect_rc 2 "$E" run --line test-flat --driver-model coast --driver "$name" --db "$SDB"
+    grep -qF "ecodrive run: --driver '$name' looks like the driver 'Ana' already in $SDB (confusable, UTS #39); nothing recorded (--new-driver if it is another driver)" "$T/err" \
+        || fail "run --driver '$name': $(cat "$T/err")"
+done
+expect_rc 2 "$E" run --line test-flat --driver-model coast --driver "B$(printf '\320\265')a" --db "$SDB"
+grep -qF "mixes scripts" "$T/err" || fail "a mixed-script name: $(cat "$T/err")"
+printf 'line,stock,script,driver_model,vt,coast_below,brake_rate,dx\ntest-flat,592,,coast,,,,\n' >"$T/spoof-jobs.csv"
+expect_rc 2 "$E" batch "$T/spoof-jobs.csv" --driver "$(printf '\320\220na')" --db "$SDB"
+grep -qF "ecodrive batch: --driver" "$T/err" || fail "batch --driver look-alike: $(cat "$T/err")"
+[ "$("$E" scores hash --db "$SDB")" = "$hs" ] || fail "a refused look-alike recorded something"
+expect_rc 0 "$E" run --line test-flat --driver-model coast --driver "$(printf '\320\220na')" --new-driver --db "$SDB"
+expect_rc 0 "$E" run --line test-flat --driver-model coast --driver "$(printf '\320\220na')" --db "$SDB"
+[ "$(sqlite3 "$SDB" 'SELECT count(DISTINCT driver) FROM runs')" = 2 ] || fail "--new-driver did not make a second driver"
+
 # --- issue 27 finding 11: an effect at values that change nothing (mass and Davis at the
 # stock's own) does not split the group; one that changes something does
 NDB="$T/neutral.db"

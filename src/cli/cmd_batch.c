@@ -38,6 +38,7 @@ static const char batch_help[] =
     "  --rows A-B            only jobs A … B (1 = the first; A- and -B too): a campaign split\n"
     "                        over machines or GNU parallel\n"
     "  --driver NAME         who drove: every run is scored and recorded in the store\n"
+    "  --new-driver          NAME is a new driver although it looks like one in the store\n"
     "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB,\n"
     "                        else ~/.local/share/ecodrive/scores.db)\n"
     "  --policy FILE         scoring policy (default $ECODRIVE_POLICY, else scores/policy.ini)\n"
@@ -53,7 +54,7 @@ static const char batch_help[] =
 
 typedef struct BatchArgs {
     const char *jobs_arg, *rows_arg, *driver, *db_path, *policy_path;
-    int         quiet;
+    int         quiet, new_driver;
     long        nthreads, row_from, row_to;
 } BatchArgs;
 
@@ -105,6 +106,7 @@ static const SetupOpt batch_opts[] = {
     {"jobs", 1, 0, batch_jobs_opt},
     {"rows", 1, 0, batch_rows_opt},
     {"driver", 1, 0, batch_driver_opt},
+    {"new-driver", 0, offsetof(BatchArgs, new_driver), NULL},
     {"db", 1, offsetof(BatchArgs, db_path), NULL},
     {"policy", 1, offsetof(BatchArgs, policy_path), NULL},
     {"quiet", 0, offsetof(BatchArgs, quiet), NULL},
@@ -602,6 +604,17 @@ EdStatus cmd_batch(int argc, char **argv)
         batch_free(b);
         free(b);
         return jr == -2 ? ED_BAD_USAGE : ED_FAILED;
+    }
+    if (b->a.driver) { /* the clock against the first line's files; a look-alike name refused */
+        const char *ldir = NULL;
+        for (int i = 0; i < b->nsetups && !ldir; i++)
+            if (b->setups[i].st == ED_GO_ON)
+                ldir = b->setups[i].rs.line.dir;
+        if (run_job_recorder_check("batch", b->a.driver, b->a.db_path, ldir, b->a.new_driver) < 0) {
+            batch_free(b);
+            free(b);
+            return ED_BAD_USAGE;
+        }
     }
     EdError perr;
     b->policy_ok = score_policy_find(&b->policy, b->a.policy_path, &perr) == 0;

@@ -3,6 +3,7 @@
  * SIGTERM, SIGHUP) only set a flag; the loop then keeps the run as aborted,
  * restores the terminal and says where the run went. */
 #include "commands.h"
+#include "run_job.h"
 #include "../report.h"
 #include "../../scores/store.h"
 #include "../../ui/ui.h"
@@ -31,6 +32,7 @@ static const char drive_help[] =
     "  --to STATION          ... and end at rest at this stop (default the terminus); a part\n"
     "                        is scored against its own plan and ranks only with the same part\n"
     "  --driver NAME         who drives (recorded with the run; default $USER)\n"
+    "  --new-driver          NAME is a new driver although it looks like one in the store\n"
     "  --db FILE             score store, a file or postgresql://… (docs/store.md)\n"
     "  --trace FILE          write the trace CSV at the end (and with the e key)\n"
     "  --time N              start at N x real time: 1 2 4 8 16 32 64 (default 8)\n"
@@ -100,7 +102,7 @@ static double now_s(void)
 
 typedef struct DriveArgs {
     const char *driver, *db, *trace, *from, *to;
-    int         comp, resume;
+    int         comp, resume, new_driver;
 } DriveArgs;
 
 static int drive_time(void *ctx, const char *arg)
@@ -120,6 +122,7 @@ static int drive_time(void *ctx, const char *arg)
 
 static const SetupOpt drive_opts[] = {
     {"driver", 1, offsetof(DriveArgs, driver), NULL},
+    {"new-driver", 0, offsetof(DriveArgs, new_driver), NULL},
     {"db", 1, offsetof(DriveArgs, db), NULL},
     {"trace", 1, offsetof(DriveArgs, trace), NULL},
     {"from", 1, offsetof(DriveArgs, from), NULL},
@@ -132,7 +135,7 @@ static const SetupOpt drive_opts[] = {
 static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
 {
     RunSetup rs;
-    const DriveArgs a0 = {getenv("USER"), NULL, NULL, NULL, NULL, 8, 0};
+    const DriveArgs a0 = {getenv("USER"), NULL, NULL, NULL, NULL, 8, 0, 0};
     DriveArgs a = a0;
     EdStatus pr = setup_start(&rs, "drive", drive_help, argc, argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
     if (pr != ED_GO_ON)
@@ -195,6 +198,11 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     EdStatus rc = setup_load(&rs);
     if (rc != ED_GO_ON)
         return rc;
+    /* before the cab starts: the clock warned about, a look-alike name refused */
+    if (run_job_recorder_check("drive", driver && *driver ? driver : "anonymous", db, rs.line.dir, a.new_driver) < 0) {
+        setup_free(&rs);
+        return ED_BAD_USAGE;
+    }
     int from = 0, to = 0;
     if (setup_part(&rs.line, "drive", a.from, a.to, &from, &to) != ED_GO_ON) {
         setup_free(&rs);

@@ -36,6 +36,7 @@ static const char run_help[] =
     "  --force               replace a read-only --trace file, or a symbolic link itself\n"
     "  --json                one JSON object on stdout (the docs/formats.md keys)\n"
     "  --driver NAME         who drove: the run is scored and recorded in the store\n"
+    "  --new-driver          NAME is a new driver although it looks like one in the store\n"
     "  --db FILE             score store, a file or postgresql://… (default $ECODRIVE_DB, else\n"
     "                        ~/.local/share/ecodrive/scores.db; docs/store.md)\n"
     "  --policy FILE         scoring policy (default $ECODRIVE_POLICY, else scores/policy.ini)\n"
@@ -59,7 +60,7 @@ static int parse_unit(const char *flag, const char *arg, double lo, double hi, d
 typedef struct RunArgs {
     const char *script_path, *model, *trace_path, *driver, *db_path, *policy_path, *log_path;
     double      vt, cb, br, margin, log_every_s;
-    int         json, force;
+    int         json, force, new_driver;
 } RunArgs;
 
 static int run_driver(void *ctx, const char *arg)
@@ -101,6 +102,7 @@ static const SetupOpt run_opts[] = {
     {"json", 0, offsetof(RunArgs, json), NULL},
     {"force", 0, offsetof(RunArgs, force), NULL},
     {"driver", 1, 0, run_driver},
+    {"new-driver", 0, offsetof(RunArgs, new_driver), NULL},
     {"db", 1, offsetof(RunArgs, db_path), NULL},
     {"policy", 1, offsetof(RunArgs, policy_path), NULL},
 };
@@ -108,7 +110,7 @@ static const SetupOpt run_opts[] = {
 EdStatus cmd_run(int argc, char **argv)
 {
     RunSetup rs;
-    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, NAN, 0, 0};
+    RunArgs a = {NULL, NULL, NULL, NULL, NULL, NULL, NULL, NAN, NAN, NAN, NAN, NAN, 0, 0, 0};
     EdStatus pr = setup_start(&rs, "run", run_help, argc, argv, run_opts, SETUP_NOPTS(run_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
@@ -146,6 +148,10 @@ EdStatus cmd_run(int argc, char **argv)
     EdStatus rc = setup_load(&rs);
     if (rc != ED_GO_ON)
         return rc;
+    if (driver && run_job_recorder_check("run", driver, db_path, rs.line.dir, a.new_driver) < 0) {
+        setup_free(&rs);
+        return ED_BAD_USAGE;
+    }
     EdError err;
     Script sc = {0};
     if (script_path) {

@@ -6,8 +6,13 @@
 #include "../runlog.h"
 #include "../trace.h"
 
+#include "../../scores/clock.h"
+#include "../../scores/spoof.h"
+
+#include <errno.h>
 #include <math.h>
 #include <string.h>
+#include <sys/stat.h>
 
 /* The row sinks of a run: the trace file, the log file and the store's compact trace. */
 typedef struct RunSinks { TraceWriter *tw; RunTrace *rt; RunLog *lw; } RunSinks;
@@ -123,4 +128,48 @@ int run_job_driver_ok(const char *cmd, const char *arg)
         return -1;
     }
     return 0;
+}
+
+int run_job_recorder_check(const char *cmd, const char *driver, const char *db_path, const char *line_dir,
+                           int new_driver)
+{
+    char why[600];
+    if (store_clock_suspect(line_dir, why, sizeof why))
+        fprintf(stderr, "ecodrive %s: warning: %s; the run is recorded with that date (is the clock right?)\n", cmd,
+                why);
+    if (new_driver || !driver)
+        return 0;
+    char norm[STORE_DRIVER_MAX], nwhy[128], def[ED_ERR_FILE];
+    if (store_name_normalize(driver, norm, sizeof norm, nwhy, sizeof nwhy) < 0)
+        return 0; /* refused by run_job_driver_ok, with its message */
+    EdError err;
+    const char *path = db_path;
+    if (!path) {
+        if (store_default_path(def, sizeof def, &err) < 0)
+            return 0;
+        path = def;
+    }
+    struct stat sb;
+    if (!store_path_is_server(path) && stat(path, &sb) != 0)
+        return 0; /* no store yet: no driver to look like */
+    Store *st;
+    if (store_open_readonly(&st, path, &err) < 0)
+        return 0; /* the record says why, or keeps the run pending */
+    NameSpoof *ns;
+    char like[STORE_DRIVER_MAX + 80];
+    int sp = 0;
+    if (name_spoof_open(&ns, st, &err) == 0) {
+        sp = name_spoof_check(ns, norm, like, sizeof like);
+        name_spoof_close(ns);
+    }
+    store_close(st);
+    if (sp == 1)
+        fprintf(stderr,
+                "ecodrive %s: --driver '%s' looks like the driver '%s' already in %s (confusable, UTS #39); nothing "
+                "recorded (--new-driver if it is another driver)\n",
+                cmd, norm, like, path);
+    else if (sp == 2)
+        fprintf(stderr, "ecodrive %s: --driver '%s': %s; nothing recorded (--new-driver if it is the name)\n", cmd,
+                norm, like);
+    return sp == 1 || sp == 2 ? -1 : 0;
 }

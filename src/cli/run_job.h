@@ -62,4 +62,14 @@ void run_done_free(RunDone *d);
  * -1 after printing why (the command exits 2). */
 int run_job_driver_ok(const char *cmd, const char *arg);
 
+/* Before a recorded run (`run`, `drive`, `batch` with --driver; issue 27): warn on stderr when
+ * the clock the run will be dated by is suspect (store_clock_suspect: before 2020, behind the
+ * line's files, ahead of the file system's clock; line_dir may be NULL), and refuse a driver
+ * name that is new to the store at db_path (NULL: the default store) and looks like a driver
+ * already there, or mixes scripts (name_spoof_check, UTS #39), unless new_driver.  A store that
+ * does not exist yet or cannot be read has no drivers to look like.  Returns 0, or -1 after
+ * printing why, the existing name shown (the command exits 2, nothing recorded). */
+int run_job_recorder_check(const char *cmd, const char *driver, const char *db_path, const char *line_dir,
+                           int new_driver);
+
 #endif
