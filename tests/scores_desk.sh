@@ -162,5 +162,27 @@ grep -q 'are on different line content' "$T/err" || fail "diff across lines: $(c
 [ ! -s "$T/out" ] || fail "diff across lines printed a table"
 expect_rc 2 "$E" scores diff "$a1" --db "$DB"
 
+# --- issue 27 finding 11: report and show agree on a stopped-short run's first section (not
+# reached: no time, fuel or comparison with the plan's whole section; before, report said
+# 0:06:17, 3.70 l, -47.9 % against the plan where show said not reached); report says what was
+# driven in it; and show prints the policy's values as plain numbers (base 100, not 1e+02)
+SDB="$T/short.db"
+printf 'km,notch\n0,6\n0.5,0\n' >"$T/short.csv"
+expect_rc 0 "$E" run --line demo --script "$T/short.csv" --driver Short --db "$SDB" --json
+[ "$(jq -r .status "$T/out")" = stopped_short ] || fail "the short script does not stop short: $(jq -r .status "$T/out")"
+sid=$(jq -r .run_id "$T/out")
+expect_rc 0 "$E" scores show "$sid" --db "$SDB"
+grep -q "^  Villanueva de Prácticas - Los Tejares del Monte  *— .* — .*(not reached)$" "$T/out" \
+    || fail "show: the first section of a stopped-short run: $(grep 'Tejares' "$T/out")"
+grep -q '"base":100}' "$T/out" || fail "show: the policy's values are not plain numbers: $(grep 'policy values' "$T/out")"
+grep -q 'e+0' "$T/out" && fail "show prints a number as 1e+0…: $(grep 'e+0' "$T/out")"
+expect_rc 0 "$E" scores report --line demo --db "$SDB"
+grep -q "^        Los Tejares del Monte  *6.5  *—  *—  *—  *—  *7.10  *—  .*(not reached: 0:0[0-9]:[0-9][0-9], [0-9.]* l driven in it)$" "$T/out" \
+    || fail "report: the first section of a stopped-short run: $(grep 'Tejares' "$T/out")"
+expect_rc 0 "$E" scores report --line demo --db "$SDB" --json
+jq -e '.drivers[0].runs[0].sections[0] | .reached == false and .time_s == null and .fuel_l == null
+       and .fuel_vs_plan_pct == null and .driven_fuel_l > 0 and .driven_time_s > 0' "$T/out" >/dev/null \
+    || fail "report --json: $(jq -c '.drivers[0].runs[0].sections[0]' "$T/out")"
+
 [ "$fails" = 0 ] || { echo "scores_desk.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_desk.sh: ok"

@@ -1021,10 +1021,21 @@ static void report_sections_text(const RunSection *sec, int ns, const ReportPlan
         double pf = plan_fuel(plan, rs, x->idx);
         delay_text(x->delay_s, dl, sizeof dl);
         fmt_num(se, sizeof se, "%+.1f", x->stop_error_m);
-        hms(x->time_s, tm, sizeof tm);
-        fmt_num(fu, sizeof fu, "%.2f", x->fuel_l);
+        /* a section not reached is not compared with the plan's whole section, as `show` has it
+         * (issue 27): what the run drove in it before it ended is said beside it */
+        double ts = x->reached ? x->time_s : NAN, fl = x->reached ? x->fuel_l : NAN;
+        char nr[96] = "  (not reached)", dt[24];
+        if (!x->reached && isfinite(x->time_s)) {
+            hms(x->time_s, dt, sizeof dt);
+            snprintf(nr, sizeof nr, "  (not reached: %s", dt);
+            if (isfinite(x->fuel_l))
+                snprintf(nr + strlen(nr), sizeof nr - strlen(nr), ", %.2f l", x->fuel_l);
+            snprintf(nr + strlen(nr), sizeof nr - strlen(nr), " driven in it)");
+        }
+        hms(ts, tm, sizeof tm);
+        fmt_num(fu, sizeof fu, "%.2f", fl);
         fmt_num(pl, sizeof pl, "%.2f", pf);
-        fmt_num(pc, sizeof pc, "%+.1f %%", pf > 0 ? (x->fuel_l - pf) / pf * 100.0 : NAN);
+        fmt_num(pc, sizeof pc, "%+.1f %%", pf > 0 ? (fl - pf) / pf * 100.0 : NAN);
         printf("        ");
         put_col(stdout, x->station, w);
         printf(" %7.1f ", x->km_to);
@@ -1039,7 +1050,7 @@ static void report_sections_text(const RunSection *sec, int ns, const ReportPlan
         put_rcol(stdout, pl, 7);
         putchar(' ');
         put_rcol(stdout, pc, 8);
-        printf(" %5d %5d %5d%s\n", x->overspeed, x->decel, x->late, x->reached ? "" : "  (not reached)");
+        printf(" %5d %5d %5d%s\n", x->overspeed, x->decel, x->late, x->reached ? "" : nr);
     }
 }
 
@@ -1059,10 +1070,15 @@ static cJSON *report_sections_json(const RunSection *sec, int ns, const ReportPl
         cJSON_AddBoolToObject(o, "reached", x->reached);
         ed_json_num(o, "delay_s", x->delay_s, 0);
         ed_json_num(o, "stop_error_m", x->stop_error_m, 0);
-        ed_json_num(o, "time_s", x->time_s, 0);
-        ed_json_num(o, "fuel_l", x->fuel_l, 0);
+        double ts = x->reached ? x->time_s : NAN, fl = x->reached ? x->fuel_l : NAN; /* as the text */
+        ed_json_num(o, "time_s", ts, 0);
+        ed_json_num(o, "fuel_l", fl, 0);
+        if (!x->reached) {
+            ed_json_num(o, "driven_time_s", x->time_s, 0);
+            ed_json_num(o, "driven_fuel_l", x->fuel_l, 0);
+        }
         ed_json_num(o, "plan_fuel_l", pf, 0);
-        ed_json_num(o, "fuel_vs_plan_pct", pf > 0 ? (x->fuel_l - pf) / pf * 100.0 : NAN, 0);
+        ed_json_num(o, "fuel_vs_plan_pct", pf > 0 ? (fl - pf) / pf * 100.0 : NAN, 0);
         cJSON_AddNumberToObject(o, "overspeed", x->overspeed);
         cJSON_AddNumberToObject(o, "harsh_braking", x->decel);
         cJSON_AddNumberToObject(o, "late", x->late);
