@@ -71,7 +71,7 @@ typedef struct Ctx {
     /* blocks of the segment: end station per block and its λ */
     int    nblk, blk_end[MAX_BLOCKS];
     double blk_lam[MAX_BLOCKS];
-    int    blk_mix[MAX_BLOCKS]; /* grid point before which the block's steps take blk_lo (-1: none) */
+    int    blk_mix[MAX_BLOCKS]; /* grid point from which the block's steps take blk_lo (-1: none) */
     double blk_lo[MAX_BLOCKS];
     double blk_aim[MAX_BLOCKS]; /* s: the block ends this much after its deadline (0, or negative
                                  * when split at a passing point it passed too early) */
@@ -725,16 +725,19 @@ static int solve_block(Ctx *c, int b)
      * in 6, that cost the same at the jump's price): the block's steps before a grid point take
      * a dearer price than the jump's, the rest a cheaper one, the point found by bisection, so
      * that the time moves with it in smaller steps.  The prices are spread[k] apart from the
-     * jump's ends; of those that land inside the tolerance, the least fuel is kept. */
+     * jump's ends; of those that land inside the tolerance, the least fuel is kept.  A re-plan
+     * (bounded: the cab waits for it) tries one spread with fewer steps. */
     if (c->blk_aim[b] < 0 && !isnan(lo) && !isnan(hi)) {
-        static const double spread[] = {1.05, 1.2, 1.5};
-        int best_m = -1;
+        static const double spread_plan[] = {1.05, 1.2, 1.5}, spread_replan[] = {1.2};
+        const double *spread = c->replan ? spread_replan : spread_plan;
+        size_t nspread = c->replan ? 1 : sizeof spread_plan / sizeof spread_plan[0];
+        int best_m = -1, nbis = c->replan ? REPLAN_ITERS : 12;
         double best_fuel = INFINITY, best_sp = 1;
-        for (size_t k = 0; k < sizeof spread / sizeof spread[0]; k++) {
+        for (size_t k = 0; k < nspread; k++) {
             int a = b > 0 ? station_grid(c, c->blk_end[b - 1]) : c->i0, z = station_grid(c, c->blk_end[b]);
             c->blk_lo[b] = lo / spread[k];
             c->blk_lam[b] = hi * spread[k];
-            for (int it = 0; it < 12 && z - a > 1; it++) {
+            for (int it = 0; it < nbis && z - a > 1; it++) {
                 int m = a + (z - a) / 2;
                 c->blk_mix[b] = m;
                 double f = evaluate(c) < 0 ? INFINITY : block_lateness(c, b);
