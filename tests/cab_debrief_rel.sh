@@ -36,7 +36,7 @@ keys n n n n
 wait_for "stopped at Los Tejares del Monte" || fail "did not stop at Los Tejares"
 keys 6 n + + + Space
 wait_for "RESULTS" 60 || fail "no results screen at the end of the line"
-wait_for "recorded as finished" 10 || fail "the run was not recorded"
+wait_for "recorded as overran" 10 || fail "the run was not recorded (as overran: notch 6 through the terminus, issue 27)"
 shot demo-100x30
 S=$($TM capture-pane -p -t cab)
 for w in "score -?[0-9.]+ = base 100\.0 \+ fuel bonus [0-9.]+ - fuel [0-9.]+ " "- overspeed [0-9.]+" \

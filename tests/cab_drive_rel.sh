@@ -71,11 +71,12 @@ wait_for "limit now" || fail "the cab did not come back after the resize"
 $TM capture-pane -p -t cab | grep -q EXITED && fail "the cab died on resize"
 
 keys 6 n                         # the skip serves the dwell; then drive through to the end at 64x
-keys + + + Space                 # (skip never runs past a stop: the terminus at notch 6 is by time)
+keys + + + Space                 # (skip never runs past a stop: the terminus at notch 6 is by time;
+                                 #  it is passed without stopping: recorded as overran, issue 27)
 wait_for "RESULTS" 40 || fail "no results screen at the end of the line"
 wait_for "l/km" || fail "no fuel per km in the totals"
 for w in "fuel [0-9.]+ l" "CO2 [0-9.]+ kg" "cost [0-9.]+" "time 0:[0-9]+:[0-9]+" "delay at the terminus" \
-         "advices: overspeed [1-9]" "harsh braking [0-9]" "score +-?[0-9]" "recorded as finished" "time-distance"; do
+         "advices: overspeed [1-9]" "harsh braking [0-9]" "score +-?[0-9]" "recorded as overran" "time-distance"; do
     wait_for "$w" 2 || fail "results: '$w' missing"
 done
 keys Tab

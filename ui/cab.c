@@ -994,7 +994,7 @@ static int record_in_store(Cab *c, EdError *err)
     c->parts = r.parts;
     if (rc == 0) {
         snprintf(c->store_id, sizeof c->store_id, "%s", r.id);
-        snprintf(c->status, sizeof c->status, "run %.8s recorded as %s in %.100s", r.id, store_status_name(status),
+        snprintf(c->status, sizeof c->status, "run %.8s recorded as %s in %.100s", r.id, store_status_name(r.status),
                  path);
     } else if (rc == 1) {
         snprintf(c->pending_path, sizeof c->pending_path, "%.500s", saved.pending);
