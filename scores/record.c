@@ -16,8 +16,11 @@
 
 RunStatus store_status_from_sim(const Sim *sim)
 {
+    const Line *l = sim->m.line;
+    int last = l ? l->nstations - 1 : -1;
     switch (sim->end_status) {
-    case SIM_FINISHED: return RUN_FINISHED;
+    case SIM_FINISHED: /* at the end of the line; a terminus passed without stopping is no finish */
+        return last >= 0 && l->stations[last].stop && !sim->timing[last].stopped ? RUN_OVERRAN : RUN_FINISHED;
     case SIM_STALLED: return RUN_STALLED;
     case SIM_NO_MOTION: return RUN_STOPPED_SHORT;
     default: return RUN_ABORTED;
@@ -109,7 +112,9 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
         r->events[i] = (RunEvent){e->kind, e->station, e->km, e->time_s, e->value, e->value2};
     }
     r->nevents = sim->nevents;
-    r->options = store_options_json(sim->m.opt.dx_km, sim->m.nx, &sim->m.opt.effects);
+    EffectSet fx; /* an effect that changes nothing does not split the run's group */
+    sim_effects_without_neutral(sim, &fx);
+    r->options = store_options_json(sim->m.opt.dx_km, sim->m.nx, &fx);
     if (!r->options) {
         store_record_free(r);
         return ed_fail(err, "", 0, "out of memory");

@@ -8,6 +8,7 @@
 #include "../src/fnv.h"
 #include "../src/inifile.h"
 #include "../src/line.h"
+#include "../src/optimize.h"
 #include "../src/setup.h"
 
 #include <cjson/cJSON.h>
@@ -29,7 +30,7 @@ void score_policy_default(ScorePolicy *p)
     p->fuel_bonus_max = 20;
     p->score_late_grace_s = 30;
     p->late_per_min = 3;
-    p->early_tolerance_s = 30;
+    p->early_tolerance_s = OPTIMIZE_EARLY_TOL_S; /* 30: the tolerance the reference plan keeps */
     p->early_pass_per_min = 2;
     p->early_arrival_per_min = 0;
     p->unreached_per_point = 10;
@@ -259,7 +260,8 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
         r->policy = pj;
     }
 
-    int finished = r->status == RUN_FINISHED;
+    /* an overrun drove the whole line: its fuel is judged, its missed terminus counted below */
+    int finished = r->status == RUN_FINISHED || r->status == RUN_OVERRAN;
     int on_time = finished;
     for (int i = 0; i < r->ntiming; i++) {
         const RunTiming *t = &r->timing[i];
@@ -366,6 +368,10 @@ static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, 
                       RunRecord *out, ScoreSaved *saved, EdError *err)
 {
     int part = from > 0 || to < sim->m.line->nstations - 1;
+    /* the run's terminus is the part's: passed without stopping, the run overran it (a part's
+     * end is not the line's, which store_status_from_sim judges) */
+    if ((status == RUN_FINISHED || status == RUN_OVERRAN) && to >= 0 && to < sim->m.line->nstations)
+        status = sim->m.line->stations[to].stop && !sim->timing[to].stopped ? RUN_OVERRAN : RUN_FINISHED;
     ScoreSaved local;
     if (!saved)
         saved = &local;
