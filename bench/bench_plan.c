@@ -2,6 +2,7 @@
 #include "bench_plan.h"
 
 #include "../scores/plan_cache.h"
+#include "../scores/keep_run.h"
 #include "../scores/score.h"
 #include "../src/driver.h"
 #include "../src/setup.h"
@@ -69,14 +70,14 @@ static int run_in_process(const char *db, ScorePlanCtx *pc, Phases *ph)
     RunTrace rt = {0};
     driver_run(&sim, DRIVER_COAST, store_trace_row, &rt);
     double t3 = now_s();
-    RunRecord rec;
-    ScoreSaved saved;
-    int rc = score_sim(&sim, "Bench", MODE_DRIVER_MODEL, store_status_from_sim(&sim), &rt, db, NULL,
-                       score_plan_optimizer, pc, &rec, &saved, &err);
+    KeepJob j = {.sim = &sim, .driver = "Bench", .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&sim),
+                 .trace = &rt, .db_path = db, .plan_fn = score_plan_optimizer, .plan_ctx = pc};
+    KeptRun k;
+    KeepOutcome rc = keep_run(&j, NULL, &k, &err);
     double t4 = now_s();
     store_trace_free(&rt);
     if (rc >= 0)
-        store_record_free(&rec);
+        keep_run_free(&k);
     else
         fprintf(stderr, "plan_bench: %s:%d: %s\n", err.file, err.line, err.msg);
     sim_free(&sim);
@@ -227,8 +228,8 @@ int plan_bench(void)
             u[1][i] = un[i].total_ms;
         }
         printf("run plan    valencia-cuenca coast --driver --db, in process (median of %d, ms): load %.2f, sim_init "
-               "%.2f, run + trace rows %.2f, score_sim (store, reference, record) %.2f, total %.2f with the plan "
-               "cached; uncached score_sim %.1f, total %.1f (median of 5)\n",
+               "%.2f, run + trace rows %.2f, keep_run (store, reference, record) %.2f, total %.2f with the plan "
+               "cached; uncached keep_run %.1f, total %.1f (median of 5)\n",
                BP_REPS, median(v[0], BP_REPS), median(v[1], BP_REPS), median(v[2], BP_REPS),
                median(v[3], BP_REPS), median(v[4], BP_REPS), median(u[0], 5), median(u[1], 5));
     }

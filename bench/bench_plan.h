@@ -5,7 +5,7 @@
 
 /* valencia-cuenca, coast driver, --driver and a --db in a temporary directory:
  *   in process, the phases of `ecodrive run` (load, sim_init, the run with its trace rows,
- *   score_sim: store, reference, record) with the plan cached and uncached;
+ *   keep_run: store, reference, record) with the plan cached and uncached;
  *   the whole command (build/rel/ecodrive spawned: exec, dynamic loading, output), median
  *   of 15, cached (store / file cache) and uncached (a fresh cache each time);
  *   `--dx 0.001`: wall time and peak memory (ru_maxrss) of the command, cached and not.

@@ -46,7 +46,7 @@ typedef struct ScorePlanCtx {
     const char *cache_dir; /* the file cache's directory, NULL: plan_cache_dir */
     int         computed;  /* out: plans computed */
     int         hits;      /* out: results read from a cache */
-    int         part;      /* 1: the plan of the part from_station … to_station (score_sim_part) */
+    int         part;      /* 1: the plan of the part from_station … to_station (keep_run of a part) */
     int         from_station, to_station;
 } ScorePlanCtx;
 

@@ -1,9 +1,6 @@
 /* score.c — the bonus/penalty policy (see score.h, policy.ini). */
 #include "score.h"
 
-#include "../src/report.h"
-#include "datadir.h"
-
 #include "../src/driver.h"
 #include "../src/fnv.h"
 #include "../src/inifile.h"
@@ -193,9 +190,7 @@ static void set_ref(ScoreRef *ref, const char *kind, double fuel_l)
     ref->fuel_l = fuel_l;
 }
 
-/* The plan as the reference when the policy wants it ("auto") and plan_fn gives one: 1 with
- * *ref "plan", 0 with *ref "none" (no plan), -1 with err. */
-static int plan_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
+int score_plan_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
                           ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err)
 {
     set_ref(ref, "none", NAN);
@@ -215,7 +210,7 @@ static int plan_reference(Store *st, const ScorePolicy *p, const Line *line, con
 int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
                     ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err)
 {
-    int r = plan_reference(st, p, line, stock, opt, plan_fn, plan_ctx, ref, err);
+    int r = score_plan_reference(st, p, line, stock, opt, plan_fn, plan_ctx, ref, err);
     if (r != 0)
         return r < 0 ? -1 : 0;
     int want_best = strcmp(p->reference, "auto") == 0 || strcmp(p->reference, "best-run") == 0;
@@ -324,104 +319,4 @@ int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line
         return -1;
     score_run(p, r, &ref);
     return st ? store_add_run(st, r, err) : 0;
-}
-
-int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status, RunTrace *trace,
-              const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
-              RunRecord *out, ScoreSaved *saved, EdError *err)
-{
-    return score_sim_part(sim, 0, sim->m.line->nstations - 1, driver, mode, status, trace, db_path, policy_path,
-                          plan_fn, plan_ctx, out, saved, err);
-}
-
-static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, const char *driver, RunMode mode,
-                      RunStatus status, RunTrace *trace, const char *db_path, ScorePlanRefFn plan_fn, void *plan_ctx,
-                      RunRecord *out, ScoreSaved *saved, EdError *err);
-
-int score_sim_part(const Sim *sim, int from, int to, const char *driver, RunMode mode, RunStatus status,
-                   RunTrace *trace, const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn,
-                   void *plan_ctx, RunRecord *out, ScoreSaved *saved, EdError *err)
-{
-    ScorePolicy pol;
-    if (score_policy_find(&pol, policy_path, err) < 0) {
-        if (saved)
-            memset(saved, 0, sizeof *saved);
-        memset(out, 0, sizeof *out);
-        return -1;
-    }
-    return score_with(&pol, sim, from, to, driver, mode, status, trace, db_path, plan_fn, plan_ctx, out, saved, err);
-}
-
-int score_sim_policy(const ScorePolicy *pol, const Sim *sim, const char *driver, RunMode mode, RunStatus status,
-                     RunTrace *trace, const char *db_path, ScorePlanRefFn plan_fn, void *plan_ctx, RunRecord *out,
-                     ScoreSaved *saved, EdError *err)
-{
-    return score_with(pol, sim, 0, sim->m.line->nstations - 1, driver, mode, status, trace, db_path, plan_fn,
-                      plan_ctx, out, saved, err);
-}
-
-/* score_sim_part with the policy found */
-static int score_with(const ScorePolicy *pol, const Sim *sim, int from, int to, const char *driver, RunMode mode,
-                      RunStatus status, RunTrace *trace, const char *db_path, ScorePlanRefFn plan_fn, void *plan_ctx,
-                      RunRecord *out, ScoreSaved *saved, EdError *err)
-{
-    int part = from > 0 || to < sim->m.line->nstations - 1;
-    ScoreSaved local;
-    if (!saved)
-        saved = &local;
-    memset(saved, 0, sizeof *saved);
-    if (store_record_from_sim(out, sim, driver ? driver : "(not recorded)", mode, status, trace, err) < 0)
-        return -1;
-    if (part && store_record_part(out, sim, from, to, err) < 0)
-        goto fail;
-    /* "late" as every screen counts it: beyond the policy's tolerance, the part's points only */
-    out->late_events = report_late_count(sim, from, to, pol->score_late_grace_s);
-    Store *st = NULL;
-    EdError serr;
-    int store_ok = 1;
-    char def[ED_ERR_FILE]; /* the default store's path: db_path may point here to the end */
-    if (driver) {
-        int no_store = 0;
-        if (!db_path) {
-            /* no usable data directory (a file, /dev/null, /proc): the run is scored all the same and
-             * kept pending, or else its whole record goes to the caller (rc 2), never lost */
-            if (store_default_path(def, sizeof def, &serr) < 0) {
-                no_store = 1;
-                if (ed_data_dir(def, sizeof def, "scores.db") < 0)
-                    ed_strlcpy(def, "scores.db", sizeof def);
-            }
-            db_path = def;
-        }
-        ed_strlcpy(saved->db, db_path, sizeof saved->db);
-        if (no_store
-            || store_open_and_drain(&st, db_path, &saved->drained, saved->notice, sizeof saved->notice, &serr) < 0) {
-            store_ok = 0; /* scored without the store, then kept pending */
-            st = NULL;
-        } else { /* runs stored under the line's raw-byte hash: to its content hash (best effort) */
-            long moved;
-            store_rekey_hashes(st, sim->m.line->hash, sim->m.line->legacy_hash, sim->m.stock->hash,
-                               sim->m.stock->legacy_hash, &moved, &serr);
-        }
-    }
-    ScoreRef ref;
-    if ((part ? plan_reference(st, pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err)
-              : score_reference(st, pol, sim->m.line, sim->m.stock, &sim->m.opt, plan_fn, plan_ctx, &ref, err)) < 0) {
-        store_close(st);
-        goto fail;
-    }
-    score_run(pol, out, &ref);
-    if (st && store_add_run(st, out, &serr) < 0)
-        store_ok = 0;
-    store_close(st);
-    if (!driver || store_ok)
-        return 0;
-    ed_format(&serr, saved->store_error, sizeof saved->store_error);
-    EdError perr;
-    if (store_keep_pending(out, db_path, saved->pending, sizeof saved->pending, &perr) == 0)
-        return 1;
-    ed_strlcpy(saved->pending_error, perr.msg, sizeof saved->pending_error);
-    return 2;
-fail:
-    store_record_free(out);
-    return -1;
 }

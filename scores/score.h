@@ -97,6 +97,11 @@ int score_plan_optimizer(void *ctx, Store *st, const Line *line, const Stock *st
 int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock, const SimOptions *opt,
                     ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err);
 
+/* The plan as the reference when the policy wants it ("auto") and plan_fn gives one: 1 with
+ * *ref "plan", 0 with *ref "none" (no plan: a part's fuel is then not judged), -1 with err. */
+int score_plan_reference(Store *st, const ScorePolicy *p, const Line *line, const Stock *stock,
+                         const SimOptions *opt, ScorePlanRefFn plan_fn, void *plan_ctx, ScoreRef *ref, EdError *err);
+
 /* Score r against ref under p: fills r->parts (every part and the total, the fuel %
  * over the reference and whether a cap cut the fuel part), r->on_time and r->policy
  * (p->json; left as it was when out of memory).  Uses only r's figures, timing points
@@ -104,53 +109,9 @@ int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Sto
  * per_pct_not_covered per % of the line (the last timing point's km) not covered. */
 void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref);
 
-/* Convenience for `ecodrive run` and the cab: find the reference, score r, store
- * it.  Returns 0, or -1 with err (r is scored but not stored). */
+/* Find the reference, score r, store it (st not NULL; keep_run.h is the end of a run
+ * that also keeps it pending).  Returns 0, or -1 with err (r is scored but not stored). */
 int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line, const Stock *stock,
                  const SimOptions *opt, ScorePlanRefFn plan_fn, void *plan_ctx, EdError *err);
-
-/* Where score_sim put a run it was asked to record (driver not NULL). */
-typedef struct ScoreSaved {
-    char db[ED_ERR_FILE];            /* the store's path */
-    char pending[ED_ERR_FILE];       /* the pending file it was kept in, "" when stored */
-    char store_error[ED_ERR_FILE + ED_ERR_MSG + 16]; /* why the store could not be written */
-    char pending_error[ED_ERR_MSG];  /* why no pending file could be written either */
-    long drained;                    /* earlier pending runs written into the store on opening it */
-    char notice[2 * ED_ERR_MSG];     /* store_open_and_drain's notice */
-} ScoreSaved;
-
-/* Everything `ecodrive run --driver` and the cab do at the end of a run: build the
- * record from sim (store_record_from_sim; trace may be NULL), find the policy
- * (policy_path, or score_policy_find's order), score it and, when driver is not
- * NULL, store it in the store at db_path (NULL: store_default_path).  With driver
- * NULL nothing is stored and the reference comes without a store (the plan or the
- * coast driver).  Line, stock and options are sim's.  The plan hook may be NULL.
- * When the store cannot be opened or written (disk full, read-only, no such
- * directory) the run is never lost: it is scored without the store (reference
- * plan or coast driver) and kept as a pending file (store_keep_pending), written
- * into the store the next time it is opened.  saved (may be NULL) says where.
- * Returns, with *out filled (free with store_record_free):
- *   0  scored, and stored when driver is not NULL;
- *   1  scored, not stored: kept pending in saved->pending (saved->store_error says why);
- *   2  scored, neither stored nor kept (saved->store_error, saved->pending_error):
- *      the caller must show the record itself (store_record_json);
- * or -1 with err and *out empty (bad policy, bad driver name, out of memory). */
-int score_sim(const Sim *sim, const char *driver, RunMode mode, RunStatus status, RunTrace *trace,
-              const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn, void *plan_ctx,
-              RunRecord *out, ScoreSaved *saved, EdError *err);
-
-/* score_sim with the policy already found (a batch finds it once for all its runs). */
-int score_sim_policy(const ScorePolicy *policy, const Sim *sim, const char *driver, RunMode mode, RunStatus status,
-                     RunTrace *trace, const char *db_path, ScorePlanRefFn plan_fn, void *plan_ctx, RunRecord *out,
-                     ScoreSaved *saved, EdError *err);
-
-/* score_sim for a run of the part from station from to station to (to = nstations - 1 and
- * from = 0: the whole line, as score_sim): the record is store_record_part's, and its fuel
- * reference only the plan of that part (plan_ctx, a ScorePlanCtx with the same part, for
- * score_plan_optimizer): a best run or the coast driver are whole-line figures, so without a
- * plan of the part the fuel is not judged (reference "none"). */
-int score_sim_part(const Sim *sim, int from, int to, const char *driver, RunMode mode, RunStatus status,
-                   RunTrace *trace, const char *db_path, const char *policy_path, ScorePlanRefFn plan_fn,
-                   void *plan_ctx, RunRecord *out, ScoreSaved *saved, EdError *err);
 
 #endif

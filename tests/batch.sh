@@ -96,6 +96,16 @@ nrec=$(grep -o '"driver":"Batch Tester"' "$T/exp.jsonl" | wc -l)
 for id in $(sed 's/.*"run_id":"\([0-9a-f]*\)".*/\1/' "$T/out"); do
     grep -q "$id" "$T/exp.jsonl" || fail "run $id printed but not stored"
 done
+# one store for the whole batch (issue 30): a run kept pending (its store's directory missing)
+# is recorded by the batch's one opening, said once, in the words `run` uses
+expect_rc 3 env XDG_DATA_HOME="$T/pxdg" "$E" run --line demo --driver-model coast --driver P --db "$T/later/s.db"
+grep -q "^ecodrive run: run [0-9a-f]* is kept pending in $T/pxdg/ecodrive/pending/" "$T/err" \
+    || fail "run: not kept pending: $(cat "$T/err")"
+mkdir "$T/later"
+expect_rc 0 env XDG_DATA_HOME="$T/pxdg" "$E" batch "$T/rep.csv" --jobs 2 --driver P --db "$T/later/s.db"
+[ "$(grep -c 'recorded 1 pending run' "$T/err")" = 1 ] && grep -q '^ecodrive batch: job [0-9]*: recorded 1 pending run' "$T/err" \
+    || fail "batch: the pending run's notice is not said once: $(cat "$T/err")"
+[ "$("$E" scores export --db "$T/later/s.db" | grep -o '"driver":"P"' | wc -l)" = 13 ] || fail "batch: 12 runs + the pending one wanted"
 # killed half way: every run printed is stored, the store whole
 { echo "line,stock,script,driver_model,vt,coast_below,brake_rate,dx"; k=0; while [ $k -lt 400 ]; do
     echo "demo,592,,coast,,,,0.05"; k=$((k + 1)); done; } >"$T/long.csv"

@@ -165,14 +165,19 @@ expect_rc 0 "$E" scores history --driver "Pat" --db "$PEN"
 has "History of Pat — 1 run"
 grep -q "recorded 1 pending run" "$T/err" || fail "server back: no notice of the pending run: $(cat "$T/err")"
 [ "$(ls "$XDG_DATA_HOME/ecodrive/pending/" | wc -l)" = 0 ] || fail "server back: the pending file is still there"
-# a batch whose server goes away in the middle: what it could not record is pending, then stored
-: >"$T/q.out"
-head -41 "$T/jobs100.csv" >"$T/jobs40.csv"
-"$E" batch "$T/jobs40.csv" --jobs 1 --driver Q --db "$PEN" >"$T/q.out" 2>"$T/q.err" &
+# a batch whose server goes away in the middle: what it could not record is pending, then stored.
+# The batch writes into a FIFO read only after the server is down, so it stops (the pipe full,
+# ~48 of its 100 lines) with jobs still to run: no race with how fast a job is (the store is
+# opened once per batch, issue 30: 40 jobs used to outlast the server's stop only by taking
+# a connection each).
+mkfifo "$T/q.fifo"
+"$E" batch "$T/jobs100.csv" --jobs 1 --driver Q --db "$PEN" >"$T/q.fifo" 2>"$T/q.err" &
 pid=$!
-i=0
-while [ "$(wc -l <"$T/q.out")" -lt 3 ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+exec 3<"$T/q.fifo"
+head -n 3 <&3 >"$T/q.out"
 pg_down
+cat <&3 >>"$T/q.out"
+exec 3<&-
 wait $pid
 rc=$?
 [ "$rc" = 3 ] || fail "batch with the server gone: exit $rc, 3 wanted"
@@ -180,7 +185,7 @@ np=$(ls "$XDG_DATA_HOME/ecodrive/pending/" | wc -l)
 [ "$np" -ge 1 ] || fail "batch with the server gone: nothing pending"
 pg_up || fail "the server did not start again"
 expect_rc 0 "$E" scores check --db "$PEN"
-has "ok: $((40 + 1)) runs"
+has "ok: $((100 + 1)) runs"
 [ "$(ls "$XDG_DATA_HOME/ecodrive/pending/" | wc -l)" = 0 ] || fail "server back: pending files left"
 echo "# server gone in a batch: $np runs kept pending, all recorded after the restart"
 

@@ -18,6 +18,7 @@
 #include "../scores/plan_cache.h"
 #include "../scores/report.h"
 #include "../scores/schema.h"
+#include "../scores/keep_run.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
 #include "../src/driver.h"
@@ -295,19 +296,19 @@ static void test_unwritable_cache_dir_still_scores(void **state)
     assert_int_equal(c, 1); /* planned again: only time lost */
     assert_int_equal(plan(&w, NULL, NULL, 1, &f0, &c, &h), 1);
     assert_true(bits_equal(f1, f0) && bits_equal(f2, f0));
-    /* and a whole scored run through score_sim, no store, the default cache dir unwritable */
+    /* and a whole scored run through keep_run, no store, the default cache dir unwritable */
     setenv("XDG_CACHE_HOME", file, 1);
     Sim sim;
     EdError err;
     assert_int_equal(sim_init(&sim, &w.line, &w.stock, &w.o, &err), 0);
     driver_run(&sim, DRIVER_COAST, NULL, NULL);
-    RunRecord r;
-    assert_int_equal(score_sim(&sim, NULL, MODE_DRIVER_MODEL, store_status_from_sim(&sim), NULL, NULL, NULL,
-                               score_plan_optimizer, NULL, &r, NULL, &err),
-                     0);
-    assert_string_equal(r.parts.ref_kind, "plan");
-    assert_true(bits_equal(r.parts.ref_fuel_l, f0));
-    store_record_free(&r);
+    KeepJob j = {.sim = &sim, .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&sim),
+                 .plan_fn = score_plan_optimizer};
+    KeptRun k;
+    assert_int_equal(keep_run(&j, NULL, &k, &err), KEEP_STORED);
+    assert_string_equal(k.rec.parts.ref_kind, "plan");
+    assert_true(bits_equal(k.rec.parts.ref_fuel_l, f0));
+    keep_run_free(&k);
     sim_free(&sim);
     char back[160];
     path_in(back, sizeof back, "xdg-cache");
@@ -315,7 +316,7 @@ static void test_unwritable_cache_dir_still_scores(void **state)
     unload(&w);
 }
 
-/* a coast run on w scored and recorded in db by score_sim with ctx pc */
+/* a coast run on w scored and recorded in db by keep_run with ctx pc */
 static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fuel)
 {
     Sim sim;
@@ -323,12 +324,13 @@ static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fue
     assert_int_equal(sim_init(&sim, &w->line, &w->stock, &w->o, &err), 0);
     RunTrace rt = {0};
     driver_run(&sim, DRIVER_COAST, store_trace_row, &rt);
-    RunRecord r;
-    ScoreSaved saved;
-    int rc = score_sim(&sim, "Ana", MODE_DRIVER_MODEL, store_status_from_sim(&sim), &rt, db, NULL,
-                       score_plan_optimizer, pc, &r, &saved, &err);
-    if (rc != 0)
-        fail_msg("score_sim %d: %s:%d: %s / %s", rc, err.file, err.line, err.msg, saved.store_error);
+    KeepJob j = {.sim = &sim, .driver = "Ana", .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&sim),
+                 .trace = &rt, .db_path = db, .plan_fn = score_plan_optimizer, .plan_ctx = pc};
+    KeptRun k;
+    KeepOutcome rc = keep_run(&j, NULL, &k, &err);
+    if (rc != KEEP_STORED)
+        fail_msg("keep_run %d: %s:%d: %s / %s", rc, err.file, err.line, err.msg, k.saved.store_error);
+    RunRecord r = k.rec; /* freed as r below */
     assert_string_equal(r.parts.ref_kind, "plan");
     double s = r.parts.score;
     *ref_fuel = r.parts.ref_fuel_l;

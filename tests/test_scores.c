@@ -21,6 +21,7 @@
 #include "../scores/db.h"
 #include "../scores/import_check.h"
 #include "../scores/schema.h"
+#include "../scores/keep_run.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
 #include "../src/driver.h"
@@ -825,17 +826,18 @@ static void test_content_hash_is_canonical(void **state)
 
 /* ---- faults while recording ---- */
 
-/* A real run on the test-stop line, scored and recorded by score_sim (the path
- * of `ecodrive run --driver` and the cab). */
-static int record_real(const char *db, RunRecord *out, ScoreSaved *saved)
+/* A real run on the test-stop line, scored and recorded by keep_run (the path
+ * of `ecodrive run --driver` and the cab) into *k (free with keep_run_free). */
+static KeepOutcome record_real(const char *db, KeptRun *k)
 {
     TestRun w = {0};
     EdError err;
     drive_test_stop(&w);
-    int rc = score_sim(&w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, store_status_from_sim(&w.sim), &w.t, db, NULL, NULL,
-                       NULL, out, saved, &err);
+    KeepJob j = {.sim = &w.sim, .driver = "Núñez Ñandú", .mode = MODE_DRIVER_MODEL,
+                 .status = store_status_from_sim(&w.sim), .trace = &w.t, .db_path = db};
+    KeepOutcome rc = keep_run(&j, NULL, k, &err);
     if (rc < 0)
-        fail_msg("score_sim: %s", err.msg);
+        fail_msg("keep_run: %s", err.msg);
     store_trace_free(&w.t);
     sim_free(&w.sim);
     line_free(&w.line);
@@ -858,7 +860,7 @@ static int json_files(const char *dir)
 
 /* In a child with the file size limited to limit bytes (SIGXFSZ ignored, so a
  * write past it fails with EFBIG, as on a full disk): record a real run.  The
- * child exits with score_sim's result (2 only after checking the record it got). */
+ * child exits with keep_run's result (2 only after checking the record it got). */
 static int record_with_file_limit(const char *db, rlim_t limit)
 {
     pid_t pid = fork();
@@ -868,14 +870,16 @@ static int record_with_file_limit(const char *db, rlim_t limit)
         struct rlimit rl = {limit, limit};
         if (setrlimit(RLIMIT_FSIZE, &rl) != 0)
             _exit(10);
-        RunRecord r;
-        ScoreSaved saved;
-        int rc = record_real(db, &r, &saved);
-        fprintf(stderr, "# child (file size limit %lu B): score_sim %d; store: %s; pending: %s%s\n",
-                (unsigned long)limit, rc, saved.store_error, saved.pending, saved.pending_error);
-        if (rc == 2) {
+        KeptRun k;
+        KeepOutcome rc = record_real(db, &k);
+        const RunRecord r = k.rec;
+        fprintf(stderr, "# child (file size limit %lu B): keep_run %d; store: %s; pending: %s%s\n",
+                (unsigned long)limit, rc, k.saved.store_error, k.saved.pending, k.saved.pending_error);
+        if (rc == KEEP_LOST) {
             /* nothing could be written: the caller gets the whole record to show */
             char *json = store_record_json(&r, db);
+            if (!k.lost_json || strcmp(k.lost_json, json ? json : "") != 0)
+                _exit(12);
             RunRecord back;
             EdError err;
             if (!json || store_record_parse_json(json, strlen(json), &back, NULL, 0, &err) < 0
@@ -884,7 +888,7 @@ static int record_with_file_limit(const char *db, rlim_t limit)
             store_record_free(&back);
             free(json);
         }
-        store_record_free(&r);
+        keep_run_free(&k);
         _exit(rc);
     }
     int status;
@@ -914,7 +918,7 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     /* disk full at commit: the run is kept pending, the store untouched */
     int rc = record_with_file_limit(path, 32 * 1024);
     content_hash(st, after);
-    print_message("# fault disk full (32 KiB limit, WAL %ld B): score_sim %d, store before %s after %s, %d pending\n",
+    print_message("# fault disk full (32 KiB limit, WAL %ld B): keep_run %d, store before %s after %s, %d pending\n",
                   walsize, rc, before, after, json_files(pend));
     assert_int_equal(rc, 1);
     assert_string_equal(before, after);
@@ -924,7 +928,7 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     /* nothing writable at all (512 B): the record comes back to the caller */
     rc = record_with_file_limit(path, 512);
     content_hash(st, after);
-    print_message("# fault nothing writable (512 B limit): score_sim %d, store before %s after %s, %d pending\n", rc,
+    print_message("# fault nothing writable (512 B limit): keep_run %d, store before %s after %s, %d pending\n", rc,
                   before, after, json_files(pend));
     assert_int_equal(rc, 2);
     assert_string_equal(before, after);
@@ -932,12 +936,11 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     store_close(st);
 
     /* next time, normally: the pending run goes in, then the new one */
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 0);
-    assert_int_equal(saved.drained, 1);
-    assert_non_null(strstr(saved.notice, "recorded 1 pending run"));
-    store_record_free(&r);
+    KeptRun k;
+    assert_int_equal(record_real(path, &k), KEEP_STORED);
+    assert_int_equal(k.saved.drained, 1);
+    assert_non_null(strstr(k.saved.notice, "recorded 1 pending run"));
+    keep_run_free(&k);
     assert_int_equal(json_files(pend), 0);
     EdError err;
     assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
@@ -957,15 +960,14 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     snprintf(xdgp, sizeof xdgp, "%s/xdg/ecodrive/pending", scratch_dir);
     /* the store's directory does not exist: neither does <db>.pending's, so the
      * run waits in $XDG_DATA_HOME/ecodrive/pending */
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 1);
-    print_message("# fault missing directory: kept in %s (%s)\n", saved.pending, saved.store_error);
-    assert_non_null(strstr(saved.pending, xdgp));
-    assert_non_null(strstr(saved.pending, r.id));
+    KeptRun k;
+    assert_int_equal(record_real(path, &k), KEEP_PENDING);
+    print_message("# fault missing directory: kept in %s (%s)\n", k.saved.pending, k.saved.store_error);
+    assert_non_null(strstr(k.saved.pending, xdgp));
+    assert_non_null(strstr(k.saved.pending, k.rec.id));
     char id[40];
-    snprintf(id, sizeof id, "%s", r.id);
-    store_record_free(&r);
+    snprintf(id, sizeof id, "%s", k.rec.id);
+    keep_run_free(&k);
     /* another store does not take it */
     Store *st = open_fresh("unrelated.db");
     assert_int_equal(last_drained, 0);
@@ -986,11 +988,12 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
      * fallback there too: nothing can be written, the caller gets the record */
     char *old = getenv("XDG_DATA_HOME") ? strdup(getenv("XDG_DATA_HOME")) : NULL;
     setenv("XDG_DATA_HOME", "/proc/ecodrive-test", 1);
-    int rc = record_real("/proc/ecodrive-test/scores.db", &r, &saved);
-    print_message("# fault read-only fs: score_sim %d (%s; %s)\n", rc, saved.store_error, saved.pending_error);
-    assert_int_equal(rc, 2);
-    assert_true(r.id[0] && r.ntiming > 0);
-    store_record_free(&r);
+    KeepOutcome rc = record_real("/proc/ecodrive-test/scores.db", &k);
+    print_message("# fault read-only fs: keep_run %d (%s; %s)\n", rc, k.saved.store_error, k.saved.pending_error);
+    assert_int_equal(rc, KEEP_LOST);
+    assert_true(k.rec.id[0] && k.rec.ntiming > 0);
+    assert_non_null(k.lost_json);
+    keep_run_free(&k);
     if (old) {
         setenv("XDG_DATA_HOME", old, 1);
         free(old);
@@ -1049,9 +1052,9 @@ static void test_forged_pending_run_is_refused_once(void **state)
     db_path(path, sizeof path, "forged.db");
     snprintf(pend, sizeof pend, "%s.pending", path);
     snprintf(refused, sizeof refused, "%s/refused", pend);
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 0);
+    KeptRun kr;
+    assert_int_equal(record_real(path, &kr), KEEP_STORED);
+    RunRecord r = kr.rec; /* freed as r below */
     EdError err;
     char where[700];
     RunRecord f = r; /* shares r's arrays: only read */
@@ -1114,10 +1117,9 @@ static void test_stopped_lock_holder_does_not_stall_writers(void **state)
     (void)state;
     char path[600];
     db_path(path, sizeof path, "locked.db");
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 0);
-    store_record_free(&r);
+    KeptRun kr;
+    assert_int_equal(record_real(path, &kr), KEEP_STORED);
+    keep_run_free(&kr);
     sqlite3 *holder;
     assert_int_equal(sqlite3_open(path, &holder), SQLITE_OK);
     assert_int_equal(sqlite3_exec(holder, "BEGIN IMMEDIATE", NULL, NULL, NULL), SQLITE_OK);
@@ -1125,20 +1127,21 @@ static void test_stopped_lock_holder_does_not_stall_writers(void **state)
     double t[4];
     for (int k = 0; k < 3; k++) {
         double t0 = mono_s();
-        assert_int_equal(record_real(path, &r, &saved), 1); /* kept pending */
+        assert_int_equal(record_real(path, &kr), KEEP_PENDING); /* kept pending */
         t[k] = mono_s() - t0;
-        store_record_free(&r);
+        keep_run_free(&kr);
         assert_int_equal(store_lock_wait_ms(), STORE_LOCK_AGAIN_MS);
     }
     print_message("# a stopped lock holder: runs kept pending after %.2f s, %.2f s, %.2f s\n", t[0], t[1], t[2]);
     sqlite3_exec(holder, "COMMIT", NULL, NULL, NULL);
     sqlite3_close(holder);
     double t0 = mono_s();
-    assert_int_equal(record_real(path, &r, &saved), 0);
+    assert_int_equal(record_real(path, &kr), KEEP_STORED);
     t[3] = mono_s() - t0;
-    store_record_free(&r);
-    print_message("# the lock free again: stored in %.2f s, %ld pending runs recorded\n", t[3], saved.drained);
-    assert_int_equal(saved.drained, 3);
+    long drained = kr.saved.drained;
+    keep_run_free(&kr);
+    print_message("# the lock free again: stored in %.2f s, %ld pending runs recorded\n", t[3], drained);
+    assert_int_equal(drained, 3);
     assert_int_equal(store_lock_wait_ms(), STORE_LOCK_WAIT_MS);
 }
 
@@ -1458,7 +1461,7 @@ static void test_shipped_policy_file_is_the_defaults(void **state)
 /* ---- an unfinished run never beats a finished one ---- */
 
 /* The cab killed at km 0 (the run recorded as the cab records it: aborted, nothing
- * driven) against a finished flatout run on demo, both scored by score_sim with the
+ * driven) against a finished flatout run on demo, both scored by keep_run with the
  * shipped policy and the coast-driver reference.  Before v3 both scored 70.0. */
 static void test_cab_killed_at_km_0_scores_far_below_flatout(void **state)
 {
@@ -1474,19 +1477,20 @@ static void test_cab_killed_at_km_0_scores_far_below_flatout(void **state)
     assert_int_equal(sim_init(&cab, &line, &stock, &o, &err), 0);
     assert_int_equal(sim_init(&flat, &line, &stock, &o, &err), 0);
     assert_int_equal(driver_run(&flat, DRIVER_FLATOUT, NULL, NULL), SIM_FINISHED);
-    RunRecord rc, rf;
-    assert_int_equal(score_sim(&cab, NULL, MODE_CAB, RUN_ABORTED, NULL, NULL, NULL, NULL, NULL, &rc, NULL, &err), 0);
-    assert_int_equal(score_sim(&flat, NULL, MODE_DRIVER_MODEL, store_status_from_sim(&flat), NULL, NULL, NULL, NULL,
-                               NULL, &rf, NULL, &err),
-                     0);
+    KeepJob jc = {.sim = &cab, .mode = MODE_CAB, .status = RUN_ABORTED};
+    KeepJob jf = {.sim = &flat, .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&flat)};
+    KeptRun kc, kf;
+    assert_int_equal(keep_run(&jc, NULL, &kc, &err), KEEP_STORED);
+    assert_int_equal(keep_run(&jf, NULL, &kf, &err), KEEP_STORED);
+    RunRecord rc = kc.rec, rf = kf.rec;
     print_message("# cab killed at km 0: %.1f (not finished %.1f); flatout: %.1f\n", rc.parts.score,
                   rc.parts.unfinished_penalty, rf.parts.score);
     assert_int_equal(rc.status, RUN_ABORTED);
     assert_float_equal(rc.parts.unfinished_penalty, 60 + 100, 1e-9);
     assert_true(rc.parts.score < rf.parts.score - 100);
     assert_non_null(strstr(rc.options, "\"dx_km\":0.1,\"nx\":1,"));
-    store_record_free(&rc);
-    store_record_free(&rf);
+    keep_run_free(&kc);
+    keep_run_free(&kf);
     sim_free(&cab);
     sim_free(&flat);
     line_free(&line);

@@ -418,7 +418,7 @@ static void test_aborted_run_without_store_is_kept_as_a_trace(void **state)
 
 /* No data directory (XDG_DATA_HOME a regular file): an aborted run with no --db is neither
  * stored, kept pending nor kept as a trace, so its whole record is the cab's to print
- * (lost_json; the drive then exits 1).  It used to say "aborted run NOT saved: no data
+ * (kept.lost_json; the drive then exits 1).  It used to say "aborted run NOT saved: no data
  * directory", keep nothing, and exit 0. */
 static void test_no_data_directory_loses_no_run(void **state)
 {
@@ -437,10 +437,10 @@ static void test_no_data_directory_loses_no_run(void **state)
     cab_end(c, 1);
     cab_record(c);
     setenv("XDG_DATA_HOME", xdg0, 1);
-    assert_non_null(c->lost_json);
-    assert_non_null(strstr(c->lost_json, "\"format\":\"ecodrive-pending-run\""));
-    assert_non_null(strstr(c->lost_json, "\"driver\":\"tester\""));
-    assert_null(strchr(c->lost_json, '\n')); /* one line */
+    assert_non_null(c->kept.lost_json);
+    assert_non_null(strstr(c->kept.lost_json, "\"format\":\"ecodrive-pending-run\""));
+    assert_non_null(strstr(c->kept.lost_json, "\"driver\":\"tester\""));
+    assert_null(strchr(c->kept.lost_json, '\n')); /* one line */
     assert_non_null(strstr(c->status, "NOT stored nor kept pending"));
 }
 

@@ -109,7 +109,7 @@ void cab_free(Cab *c)
     if (!c)
         return;
     free(c->rows);
-    free(c->lost_json);
+    keep_run_free(&c->kept);
     optimize_report_free(&c->plan);
     cab_debrief_free(c);
     optimize_report_free(&c->live);
@@ -120,7 +120,6 @@ void cab_free(Cab *c)
     c->probe_ok = 0;
     sim_free(&c->sim);
     c->rows = NULL;
-    c->lost_json = NULL;
 }
 
 void cab_log(Cab *c, int severity, const char *fmt, ...)
@@ -971,43 +970,30 @@ const char *cab_aborted_dir(char *buf, size_t n)
 }
 
 /* Score the run and record it in the score store, the way `run --driver` does
- * (score_sim: the policy, the optimizer's plan as the fuel reference, the store).
- * Returns 0 stored, 1 kept pending (c->pending_path), 2 neither (c->lost_json),
- * -1 not scored (err). */
-static int record_in_store(Cab *c, EdError *err)
+ * (keep_run: the policy, the optimizer's plan as the fuel reference, the store) into
+ * c->kept, with the status line that says so.  Returns its outcome (KEEP_NOT_SCORED: err). */
+static KeepOutcome record_in_store(Cab *c, EdError *err)
 {
     RunTrace tr;
     memset(&tr, 0, sizeof tr);
     for (int i = 0; i < c->nrows; i++)
         store_trace_row(&tr, &c->sim, &c->rows[i]);
     RunStatus status = c->aborted ? RUN_ABORTED : store_status_from_sim(&c->sim);
-    RunRecord r;
-    ScoreSaved saved;
     ScorePlanCtx pc = {.part = cab_is_part(c), .from_station = c->part_from, .to_station = c->part_to};
-    int rc = score_sim_part(&c->sim, c->part_from, c->part_to, c->driver, MODE_CAB, status, &tr, c->db_path, NULL,
-                            score_plan_optimizer, &pc, &r, &saved, err);
+    KeepJob j = {.sim = &c->sim, .from = c->part_from, .to = c->part_to, .driver = c->driver, .mode = MODE_CAB,
+                 .status = status, .trace = &tr, .db_path = c->db_path, .plan_fn = score_plan_optimizer,
+                 .plan_ctx = &pc};
+    keep_run_free(&c->kept);
+    KeepOutcome kept = keep_run(&j, NULL, &c->kept, err);
     store_trace_free(&tr);
-    if (rc < 0)
-        return -1;
-    const char *path = saved.db; /* the store it went to, or would have (the default when no --db) */
-    c->score = r.parts.score;
-    c->parts = r.parts;
-    if (rc == 0) {
-        snprintf(c->store_id, sizeof c->store_id, "%s", r.id);
-        snprintf(c->status, sizeof c->status, "run %.8s recorded as %s in %.100s", r.id, store_status_name(status),
-                 path);
-    } else if (rc == 1) {
-        snprintf(c->pending_path, sizeof c->pending_path, "%.500s", saved.pending);
-        snprintf(c->status, sizeof c->status, "store not writable: run %.8s (%.8s) kept pending in %.96s", r.id,
-                 store_status_name(status), saved.pending);
-    } else {
-        free(c->lost_json);
-        c->lost_json = store_record_json(&r, path);
-        snprintf(c->status, sizeof c->status, "run %.8s NOT stored nor kept pending: %.100s", r.id,
-                 saved.pending_error);
-    }
-    store_record_free(&r);
-    return rc;
+    if (kept == KEEP_NOT_SCORED)
+        return kept;
+    c->score = c->kept.rec.parts.score;
+    c->parts = c->kept.rec.parts;
+    if (kept == KEEP_STORED)
+        snprintf(c->store_id, sizeof c->store_id, "%s", c->kept.rec.id);
+    keep_run_line(c->status, sizeof c->status, &c->kept, store_status_name(status));
+    return kept;
 }
 
 void cab_record(Cab *c)
@@ -1021,10 +1007,10 @@ void cab_record(Cab *c)
         if (cab_write_trace(c, c->trace_path, &err) == 0)
             snprintf(c->saved_path, sizeof c->saved_path, "%.500s", c->trace_path);
     }
-    int rc = record_in_store(c, &err);
-    if (c->resume_path[0] && (rc == 0 || rc == 1))
+    KeepOutcome rc = record_in_store(c, &err);
+    if (c->resume_path[0] && (rc == KEEP_STORED || rc == KEEP_PENDING))
         unlink(c->resume_path); /* the saved run it continued is recorded now: once */
-    if (rc == 0)
+    if (rc == KEEP_STORED)
         return;
     if (rc < 0)
         snprintf(c->status, sizeof c->status, "run NOT stored: %.130s", err.msg);

@@ -9,6 +9,7 @@
 #ifndef ED_CAB_H
 #define ED_CAB_H
 
+#include "../scores/keep_run.h"
 #include "../scores/store.h"
 #include "../src/debrief.h"
 #include "../src/optimize.h"
@@ -84,8 +85,8 @@ typedef struct Cab {
     double     score;       /* NAN until scored */
     char       saved_path[512]; /* where an aborted / exported trace went */
     char       store_id[40];    /* id of the run in the score store, "" when not stored */
-    char       pending_path[512]; /* store not writable: the pending file the run waits in */
-    char      *lost_json;       /* neither stored nor pending: the run record (JSON) to print */
+    KeptRun    kept;            /* the run's end (keep_run): stored, pending (kept.saved.pending) or
+                                 * lost (kept.lost_json, the record to print); its record */
     /* the ghost (issue 6): the optimizer's fuel-minimal plan for the same line, stock, options */
     OptimizeReport plan;        /* its drive, one point per step; npts == 0 when there is no ghost */
     int        ghost_ok;        /* 1 when the plan was made and keeps the timetable */
@@ -171,7 +172,7 @@ void cab_free(Cab *c);
 
 /* Drive only the part from station from to stop to (scheduled stops, from < to; before
  * cab_ghost_plan and the first step): the train at rest at from at its departure time.  The
- * run ends when it comes to rest at to, and is recorded as a part (score_sim_part: its own
+ * run ends when it comes to rest at to, and is recorded as a part (keep_run with the part: its own
  * leaderboard group, its plan as the fuel reference).  Returns 0, or -1 for a bad part. */
 int  cab_set_part(Cab *c, int from, int to);
 
@@ -268,11 +269,11 @@ void cab_end(Cab *c, int aborted);
 
 /* Record the finished or aborted run in the score store (c->db_path, else the
  * store's default path).  When the store cannot be written the run is kept as a
- * pending file (pending_path; written into the store the next time it is opened),
- * and when even that fails its record is left in lost_json for the caller to
- * print; an aborted run not in the store is also kept as a trace in
- * cab_aborted_dir(). Writes --trace FILE too. Fills store_id, saved_path,
- * pending_path, status.  Idempotent. */
+ * pending file (kept.saved.pending; written into the store the next time it is opened),
+ * and when even that fails its record is left in kept.lost_json for the caller to
+ * print (keep_run_say); an aborted run not in the store is also kept as a trace in
+ * cab_aborted_dir(). Writes --trace FILE too. Fills kept, store_id, saved_path,
+ * status.  Idempotent. */
 void cab_record(Cab *c);
 
 /* Write every kept row as a trace CSV (docs/formats.md) to path. Returns 0 or -1 with err. */

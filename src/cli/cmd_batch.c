@@ -6,9 +6,9 @@
  * and kept in memory for every job (plan_memo).  A job is run_job (run_job.h), the code of
  * `ecodrive run`, so its JSON is the same to the last digit.  Jobs are taken in order by
  * --jobs threads; each result is printed as soon as every job before it is, so the output is
- * in input order.  With --driver every run is recorded by score_sim under one lock: one
- * store transaction per job, committed when the job ends (killed half way, the jobs done
- * are in the store). */
+ * in input order.  With --driver every run is recorded by keep_run under one lock, in one
+ * store opened once for the batch (KeepStore): one store transaction per job, committed when
+ * the job ends (killed half way, the jobs done are in the store). */
 #include "commands.h"
 #include "run_job.h"
 
@@ -153,6 +153,7 @@ typedef struct Batch {
     PlanMemo        plans;
     ScorePolicy     policy;    /* the scoring policy, found once for every job (policy_ok) */
     int             policy_ok; /* else each job finds it and reports why it cannot */
+    KeepStore       keep;      /* the score store of every job (--driver), opened by the first */
     pthread_mutex_t store_mu, out_mu;
     atomic_int      next;
     int             printed, nbad, nnot_stored;
@@ -457,7 +458,7 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     Sim *sim = slot_sim(slots, next_evict, j->setup, &opt, &err, s);
     RunJob rj = {&s->rs.line, &s->rs.stock, &opt, j->script ? &sc : NULL, &j->dp, NULL, b->a.driver,
                  b->a.db_path, b->a.policy_path, memo_plan, &b->plans, b->policy_ok ? &b->policy : NULL,
-                 b->a.driver ? &b->store_mu : NULL, sim, NULL, 0, 0};
+                 b->a.driver ? &b->store_mu : NULL, &b->keep, sim, NULL, 0, 0};
     RunDone d;
     if (!sim || run_job(&rj, &d, &err) < 0) {
         script_free(&sc);
@@ -472,23 +473,16 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     }
     char ebuf[ED_ERR_FILE + ED_ERR_MSG + 32];
     const char *error = NULL;
-    if (d.src < 0) {
+    KeepOutcome kept = d.kept.outcome;
+    if (kept == KEEP_NOT_SCORED) {
         error = ed_format(&d.score_err, ebuf, sizeof ebuf);
         j->bad = 1;
-    } else if (d.src == 1) {
-        j->not_stored = 1;
-        fprintf(stderr, "ecodrive batch: job %d: the score store could not be written: %s; run %s is kept pending in %s\n",
-                j->job, d.saved.store_error, d.rec.id, d.saved.pending);
-    } else if (d.src == 2) {
-        char *rec = store_record_json(&d.rec, d.saved.db);
-        fprintf(stderr,
-                "ecodrive batch: job %d: the score store could not be written: %s; nor a pending file: %s\n"
-                "ecodrive batch: run %s is NOT stored; save the next line as %s.pending/%s.json\n%s\n",
-                j->job, d.saved.store_error, d.saved.pending_error, d.rec.id, d.saved.db, d.rec.id,
-                rec ? rec : "(out of memory)");
-        free(rec);
-        j->bad = 1;
     }
+    j->not_stored = kept == KEEP_PENDING;
+    j->bad |= kept == KEEP_LOST;
+    char who[48];
+    snprintf(who, sizeof who, "ecodrive batch: job %d", j->job);
+    keep_run_say(stderr, who, &d.kept);
     cJSON *o = run_job_json(&d, b->a.driver);
     char *rs = o ? cJSON_PrintUnformatted(o) : NULL;
     cJSON_Delete(o);
@@ -566,6 +560,7 @@ static void batch_free(Batch *b)
     }
     for (int i = 0; i < b->plans.n; i++)
         free(b->plans.e[i].key);
+    keep_store_close(&b->keep);
     pthread_mutex_destroy(&b->plans.mu);
     pthread_mutex_destroy(&b->store_mu);
     pthread_mutex_destroy(&b->out_mu);

@@ -313,17 +313,8 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
         fprintf(stderr, "  kept as a trace: %s\n", cab.saved_path);
     else if (cab.saved_path[0])
         fprintf(stderr, "ecodrive drive: trace written to %s\n", cab.saved_path);
-    if (cab.pending_path[0])
-        fprintf(stderr,
-                "ecodrive drive: the score store could not be written; the run is kept pending in\n  %s\n"
-                "and is written into the store the next time the store is opened\n",
-                cab.pending_path);
-    if (cab.lost_json)
-        fprintf(stderr,
-                "ecodrive drive: the run could be neither stored nor kept pending (%s); its whole record "
-                "follows (JSON; save it as STORE.pending/ID.json to have it recorded):\n%s\n",
-                cab.status, cab.lost_json);
-    int lost = cab.lost_json != NULL;
+    keep_run_say(stderr, "ecodrive drive", &cab.kept);
+    int lost = cab.kept.outcome == KEEP_LOST;
     cab_free(&cab);
     setup_free(&rs);
     return sig ? (EdStatus)(ED_SIGNALLED + sig) : lost ? ED_FAILED : ED_DONE;

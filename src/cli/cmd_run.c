@@ -159,7 +159,7 @@ EdStatus cmd_run(int argc, char **argv)
         }
     }
     RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
-                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, a.log_path,
+                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, NULL, a.log_path,
                   isnan(a.log_every_s) ? 1.0 : a.log_every_s, a.force ? OUTFILE_FORCE : 0};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
@@ -178,37 +178,18 @@ EdStatus cmd_run(int argc, char **argv)
         rc = ED_FAILED;
     }
     const Sim *sim = d.sim;
-    const RunRecord *rec = &d.rec;
-    const ScoreSaved *saved = &d.saved;
-    int src = d.src;
-    int scored = src >= 0, stored = src == 0 && driver;
+    const RunRecord *rec = &d.kept.rec;
+    KeepOutcome kept = d.kept.outcome;
+    int scored = kept >= 0, stored = kept == KEEP_STORED && driver;
     if (!scored) {
         setup_print_error(&d.score_err);
         rc = ED_FAILED;
     }
-    if (stored && saved->notice[0])
-        fprintf(stderr, "ecodrive run: %s\n", saved->notice);
-    if (src == 1) {
-        /* never lost: the run waits in a file and goes into the store next time */
-        fprintf(stderr,
-                "ecodrive run: the score store could not be written: %s\n"
-                "ecodrive run: run %s is kept pending in %s;"
-                " it is written into the store the next time the store is opened\n",
-                saved->store_error, rec->id, saved->pending);
+    keep_run_say(stderr, "ecodrive run", &d.kept);
+    if (kept == KEEP_PENDING)
         rc = ED_NOT_STORED;
-    } else if (src == 2) {
-        char *json = store_record_json(rec, saved->db);
-        fprintf(stderr,
-                "ecodrive run: the score store could not be written: %s\n"
-                "ecodrive run: nor a pending file: %s\n"
-                "ecodrive run: run %s is NOT stored; its whole record follows on one line (JSON). Save it as\n"
-                "ecodrive run:   %s.pending/%s.json\n"
-                "ecodrive run: and it is written into the store the next time the store is opened.\n"
-                "%s\n",
-                saved->store_error, saved->pending_error, rec->id, saved->db, rec->id, json ? json : "(out of memory)");
-        free(json);
+    else if (kept == KEEP_LOST)
         rc = ED_FAILED;
-    }
     double score = scored ? rec->parts.score : NAN;
     if (json) {
         cJSON *o = run_job_json(&d, driver);
@@ -233,8 +214,8 @@ EdStatus cmd_run(int argc, char **argv)
         }
         if (stored)
             printf("recorded       run %s for %s\n", rec->id, driver);
-        else if (src == 1)
-            printf("pending        run %s for %s, kept in %s\n", rec->id, driver, saved->pending);
+        else if (kept == KEEP_PENDING)
+            printf("pending        run %s for %s, kept in %s\n", rec->id, driver, d.kept.saved.pending);
     }
     run_done_free(&d);
     script_free(&sc);

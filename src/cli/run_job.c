@@ -67,10 +67,10 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
         pthread_mutex_lock(j->store_lock);
     RunMode mode = j->script ? MODE_SCRIPT : MODE_DRIVER_MODEL;
     RunStatus status = store_status_from_sim(d->sim);
-    d->src = j->policy ? score_sim_policy(j->policy, d->sim, j->driver, mode, status, &rt, j->db_path, j->plan_fn,
-                                          j->plan_ctx, &d->rec, &d->saved, &d->score_err)
-                       : score_sim(d->sim, j->driver, mode, status, &rt, j->db_path, j->policy_path, j->plan_fn,
-                                   j->plan_ctx, &d->rec, &d->saved, &d->score_err);
+    KeepJob kj = {.sim = d->sim, .driver = j->driver, .mode = mode, .status = status, .trace = &rt,
+                  .db_path = j->db_path, .policy = j->policy, .policy_path = j->policy_path, .plan_fn = j->plan_fn,
+                  .plan_ctx = j->plan_ctx};
+    keep_run(&kj, j->keep, &d->kept, &d->score_err);
     if (j->store_lock)
         pthread_mutex_unlock(j->store_lock);
     store_trace_free(&rt);
@@ -79,15 +79,15 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
 
 cJSON *run_job_json(const RunDone *d, const char *driver)
 {
-    int scored = d->src >= 0;
-    cJSON *o = report_json(d->sim, d->ctl_name, scored ? d->rec.parts.score : NAN);
+    int scored = d->kept.outcome >= 0;
+    cJSON *o = report_json(d->sim, d->ctl_name, scored ? d->kept.rec.parts.score : NAN);
     if (!o)
         return NULL;
     /* docs/formats.md: status by the store's name, what the run was judged with */
     cJSON_ReplaceItemInObjectCaseSensitive(o, "status",
                                            cJSON_CreateString(store_status_name(store_status_from_sim(d->sim))));
     if (scored) {
-        const RunRecord *rec = &d->rec;
+        const RunRecord *rec = &d->kept.rec;
         cJSON *oo = rec->options ? cJSON_Parse(rec->options) : NULL;
         cJSON_AddItemToObject(o, "options", oo ? oo : cJSON_CreateNull());
         cJSON_AddStringToObject(o, "policy_hash", rec->parts.policy_hash);
@@ -98,20 +98,19 @@ cJSON *run_job_json(const RunDone *d, const char *driver)
         ed_json_num(o, "unfinished_penalty", rec->parts.unfinished_penalty, 0);
     }
     if (scored && driver)
-        cJSON_AddStringToObject(o, "run_id", d->rec.id);
-    if (d->src == 1)
-        cJSON_AddStringToObject(o, "pending", d->saved.pending);
+        cJSON_AddStringToObject(o, "run_id", d->kept.rec.id);
+    if (d->kept.outcome == KEEP_PENDING)
+        cJSON_AddStringToObject(o, "pending", d->kept.saved.pending);
     return o;
 }
 
 void run_done_free(RunDone *d)
 {
-    if (d->src >= 0)
-        store_record_free(&d->rec);
+    keep_run_free(&d->kept);
     if (d->owns)
         sim_free(&d->own);
     memset(d, 0, sizeof *d);
-    d->src = -1;
+    d->kept.outcome = KEEP_NOT_SCORED;
 }
 
 int run_job_driver_ok(const char *cmd, const char *arg)

@@ -8,7 +8,7 @@
 #include "../driver.h"
 #include "../script.h"
 #include "../sim.h"
-#include "../../scores/score.h"
+#include "../../scores/keep_run.h"
 
 #include <cjson/cJSON.h>
 #include <pthread.h>
@@ -25,6 +25,7 @@ typedef struct RunJob {
     void               *plan_ctx;
     const ScorePolicy  *policy;     /* NULL, or the policy already found (batch: once); else policy_path's */
     pthread_mutex_t    *store_lock; /* NULL, or held around the scoring (and the store's writes) */
+    KeepStore          *keep;       /* NULL, or the store every run of the process shares (batch: opened once) */
     Sim                *sim;        /* NULL, or a simulation already built on line/stock/opt (sim_init):
                                      * the run resets and reuses it (batch: the route cells are built
                                      * once per thread, not once per job); the caller frees it */
@@ -39,10 +40,8 @@ typedef struct RunDone {
     Sim         own;
     int         owns;
     const char *ctl_name;
-    RunRecord   rec;
-    ScoreSaved  saved;
-    int         src;          /* score_sim: 0 scored (and stored), 1 kept pending, 2 neither, -1 not scored */
-    EdError     score_err;    /* why, when src < 0 */
+    KeptRun     kept;         /* keep_run's: the record and what became of it */
+    EdError     score_err;    /* why, when kept.outcome is KEEP_NOT_SCORED */
     int         trace_failed; /* the trace file could not be finished (trace_err) */
     EdError     trace_err;
     int         log_failed;   /* the log file could not be finished (log_err) */
