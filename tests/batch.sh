@@ -34,6 +34,14 @@ while read -r l; do
 done <"$T/out"
 cp "$T/out" "$T/all.out"
 cp "$T/err" "$T/all.err"
+# a job that did not run: each of its keys, null, is one of the run --json object's (one list
+# of them, run_job.c, that the batch's error line and the run object share)
+good=$(sed -n 1p "$T/all.out" | jq -r 'keys_unsorted | join(" ")')
+bad=$(sed -n 5p "$T/all.out" | jq -r 'del(.job, .error) | keys_unsorted | join(" ")')
+[ -n "$bad" ] || fail "job 5 (bad) has no run keys"
+for k in $bad; do case " $good " in *" $k "*) ;; *) fail "job 5's key $k is not a run --json key" ;; esac; done
+[ "$(sed -n 5p "$T/all.out" | jq '[del(.job, .error)[] | select(. != null)] | length')" = 0 ] \
+    || fail "job 5 (bad): a run key is not null"
 for want in \
     "$J:7: script $T/nope.csv: cannot open: No such file or directory" \
     "$J:8: both script and driver_model: give one of them" \

@@ -367,40 +367,28 @@ static int read_jobs(Batch *b)
 
 /* ---- running ---- */
 
-/* The JSON line of a job that did not run: job, error, the the docs/formats.md keys as null. */
-static char *error_line(const BatchJob *j)
+/* A job's JSON line: {"job":N,"error":E or null, then the members of run (a `run --json`
+ * object, or run_job_json_null's for a job that did not run)}, as one line; NULL when out of
+ * memory.  run is consumed. */
+static char *job_line(const BatchJob *j, cJSON *run, const char *error)
 {
-    static const char *const keys[] = {"time_s", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "score", "delay_s",
-                                       "overspeed_events", "decel_events", "late_events", "status", "distance_km",
-                                       "options", "policy_hash", "ref_kind", "ref_fuel_l"};
     cJSON *o = cJSON_CreateObject();
-    if (!o)
-        return NULL;
-    cJSON_AddNumberToObject(o, "job", j->job);
-    cJSON_AddStringToObject(o, "error", j->err);
-    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
-        cJSON_AddNullToObject(o, keys[i]);
-    char *s = cJSON_PrintUnformatted(o);
+    char *s = NULL;
+    if (o && run && cJSON_AddNumberToObject(o, "job", j->job)
+        && (error ? cJSON_AddStringToObject(o, "error", error) : cJSON_AddNullToObject(o, "error"))) {
+        for (cJSON *m = run->child; m; m = run->child)
+            cJSON_AddItemToObject(o, m->string, cJSON_DetachItemViaPointer(run, m));
+        s = cJSON_PrintUnformatted(o);
+    }
     cJSON_Delete(o);
+    cJSON_Delete(run);
     return s;
 }
 
-/* {"job":N,"error":E, then the members of the run's object as `run --json` prints them. */
-static char *run_line(const BatchJob *j, const char *run_json, const char *error)
+/* The JSON line of a job that did not run: job, its error, the docs/formats.md keys as null. */
+static char *error_line(const BatchJob *j)
 {
-    char *e = NULL;
-    if (error) {
-        cJSON *s = cJSON_CreateString(error);
-        e = s ? cJSON_PrintUnformatted(s) : NULL;
-        cJSON_Delete(s);
-    }
-    size_t n = strlen(run_json) + (e ? strlen(e) : 4) + 48;
-    char *out = malloc(n);
-    if (out)
-        snprintf(out, n, "{\"job\":%d,\"error\":%s%s%s", j->job, e ? e : "null", run_json[1] == '}' ? "" : ",",
-                 run_json + 1);
-    free(e);
-    return out;
+    return job_line(j, run_job_json_null(), j->err);
 }
 
 /* A worker's simulations, kept from job to job: one per line/stock and Δx, the oldest evicted. */
@@ -483,11 +471,7 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     char who[48];
     snprintf(who, sizeof who, "ecodrive batch: job %d", j->job);
     keep_run_say(stderr, who, &d.kept);
-    cJSON *o = run_job_json(&d, b->a.driver);
-    char *rs = o ? cJSON_PrintUnformatted(o) : NULL;
-    cJSON_Delete(o);
-    j->out = rs ? run_line(j, rs, error) : NULL;
-    free(rs);
+    j->out = job_line(j, run_job_json(&d, b->a.driver), error);
     run_done_free(&d);
     script_free(&sc);
 }

@@ -77,6 +77,23 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
     return 0;
 }
 
+/* The docs/formats.md keys every `run --json` object has, in the contract's order: the one
+ * list of them (a batch's job that did not run has each of them null, run_job_json_null). */
+static const char *const run_json_keys[] = {"time_s", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "score",
+                                            "delay_s", "overspeed_events", "decel_events", "late_events", "status",
+                                            "distance_km", "options", "policy_hash", "ref_kind", "ref_fuel_l"};
+
+cJSON *run_job_json_null(void)
+{
+    cJSON *o = cJSON_CreateObject();
+    for (size_t i = 0; o && i < sizeof run_json_keys / sizeof run_json_keys[0]; i++)
+        if (!cJSON_AddNullToObject(o, run_json_keys[i])) {
+            cJSON_Delete(o);
+            return NULL;
+        }
+    return o;
+}
+
 cJSON *run_job_json(const RunDone *d, const char *driver)
 {
     int scored = d->kept.outcome >= 0;

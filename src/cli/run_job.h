@@ -55,6 +55,10 @@ int run_job(const RunJob *j, RunDone *d, EdError *err);
 /* The `run --json` object of d (the docs/formats.md keys; driver: the job's, for run_id); NULL when out of memory. */
 cJSON *run_job_json(const RunDone *d, const char *driver);
 
+/* The `run --json` object of a run that did not happen: each docs/formats.md key of every run
+ * object (the one list of them, run_job.c), null; NULL when out of memory. */
+cJSON *run_job_json_null(void);
+
 void run_done_free(RunDone *d);
 
 /* --driver NAME of command cmd: a name the store takes (store_name_normalize). Returns 0, or
