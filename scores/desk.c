@@ -2,6 +2,7 @@
  * time (see desk.h). */
 #include "desk.h"
 
+#include "../src/invariant.h"
 #include "schema.h"
 #include "store_int.h"
 
@@ -131,6 +132,8 @@ static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *no
     if (res && r->status == RUN_FINISHED && !(ref.fuel_l > 0))
         res->no_ref++;
     score_run(p, r, &ref);
+    if (NEVER(!score_parts_add_up(p, &r->parts))) /* a wrong number is never written */
+        return -1;
     const ScoreParts *q = &r->parts;
     db_bind_text(keep, 1, r->id);
     db_bind_text(keep, 2, now);

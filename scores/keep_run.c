@@ -1,6 +1,7 @@
 /* keep_run.c — the end of a run: scored, then stored, kept pending or handed back (keep_run.h). */
 #include "keep_run.h"
 
+#include "../src/invariant.h"
 #include "../src/report.h"
 #include "datadir.h"
 
@@ -112,6 +113,12 @@ KeepOutcome keep_run(const KeepJob *j, KeepStore *ks, KeptRun *k, EdError *err)
         goto fail;
     }
     score_run(pol, out, &ref);
+    if (NEVER(!score_parts_add_up(pol, &out->parts))) { /* a wrong number is never stored */
+        ed_fail(err, "", 0, "the score of run %s does not add up (score = base + bonus - parts): not stored",
+                out->id);
+        keep_store_close(&own);
+        goto fail;
+    }
     if (st && store_add_run(st, out, &serr) < 0) {
         store_ok = 0;
         keep_store_close(ks); /* the next run opens it again (a server back, space freed) */

@@ -1,6 +1,7 @@
 /* score.c — the bonus/penalty policy (see score.h, policy.ini). */
 #include "score.h"
 
+#include "../src/invariant.h"
 #include "../src/driver.h"
 #include "../src/fnv.h"
 #include "../src/inifile.h"
@@ -311,6 +312,14 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
     s->score = p->base + s->fuel_bonus - store_penalties(s);
 }
 
+int score_parts_add_up(const ScorePolicy *p, const ScoreParts *s)
+{
+    if (!isfinite(s->fuel_bonus) || !isfinite(store_penalties(s)))
+        return 0;
+    double want = p->base + s->fuel_bonus - store_penalties(s);
+    return isfinite(s->score) && fabs(s->score - want) <= 1e-9 * fmax(1.0, fabs(want));
+}
+
 int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line, const Stock *stock,
                  const SimOptions *opt, ScorePlanRefFn plan_fn, void *plan_ctx, EdError *err)
 {
@@ -318,5 +327,8 @@ int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line
     if (score_reference(st, p, line, stock, opt, plan_fn, plan_ctx, &ref, err) < 0)
         return -1;
     score_run(p, r, &ref);
+    if (NEVER(!score_parts_add_up(p, &r->parts)))
+        return ed_fail(err, "", 0, "the score of run %s does not add up (score = base + bonus - parts): not stored",
+                       r->id);
     return st ? store_add_run(st, r, err) : 0;
 }

@@ -109,6 +109,11 @@ int score_plan_reference(Store *st, const ScorePolicy *p, const Line *line, cons
  * per_pct_not_covered per % of the line (the last timing point's km) not covered. */
 void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref);
 
+/* The store's invariant (asserted before a scored run is written, invariant.h): score =
+ * base + fuel bonus − the parts (store_penalties), each finite.  1 when s adds up under p,
+ * 0 when it does not. */
+int score_parts_add_up(const ScorePolicy *p, const ScoreParts *s);
+
 /* Find the reference, score r, store it (st not NULL; keep_run.h is the end of a run
  * that also keeps it pending).  Returns 0, or -1 with err (r is scored but not stored). */
 int score_record(Store *st, const ScorePolicy *p, RunRecord *r, const Line *line, const Stock *stock,

@@ -2,6 +2,8 @@
  * See optimize.h for the method; the comments here say why, not what. */
 #include "optimize.h"
 
+#include "invariant.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -1006,6 +1008,8 @@ int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, c
     ctx_free(&c);
     int rc = drive_plan(line, stock, opt, &oo, out, last, rep, err);
     rep->elapsed_s = now_s() - t0;
+    if (rc == 0 && NEVER(!optimize_plan_sane(out, rep, stock)))
+        rc = ed_fail(err, "", 0, "the plan goes back in km or time, or uses a notch out of range (a bug)");
     if (rc < 0) {
         script_free(out);
         optimize_report_free(rep);
@@ -1013,6 +1017,23 @@ int optimize_plan(const Line *line, const Stock *stock, const SimOptions *opt, c
     if (!rep_out)
         optimize_report_free(rep);
     return rc;
+}
+
+int optimize_plan_sane(const Script *plan, const OptimizeReport *rep, const Stock *stock)
+{
+    for (int k = 0; plan && k < plan->n; k++) {
+        const ScriptRow *r = &plan->rows[k];
+        if (!(r->notch >= -stock->brake_max_position && r->notch <= STOCK_NOTCHES) || !isfinite(r->km)
+            || (k > 0 && r->km < plan->rows[k - 1].km))
+            return 0;
+    }
+    for (int k = 0; rep && k < rep->npts; k++) {
+        const OptimizePoint *p = &rep->pts[k];
+        if (!isfinite(p->km) || !isfinite(p->time_s)
+            || (k > 0 && (p->km < rep->pts[k - 1].km || p->time_s < rep->pts[k - 1].time_s)))
+            return 0;
+    }
+    return 1;
 }
 
 /* ---- the ghost ---- */

@@ -80,6 +80,12 @@ void optimize_report_free(OptimizeReport *rep);
  * part, makes every scheduled stop and stays under every limit. */
 int optimize_plan_fault(const OptimizeReport *rep, const Line *line, const SimOptions *opt, char *why, size_t n);
 
+/* The plan's invariant (asserted at the end of optimize_plan, invariant.h): the script's km
+ * never go back and its notches are in range (-brake_max_position … STOCK_NOTCHES), the
+ * drive's points never go back in km nor in time and each time is finite.  1 when plan and
+ * rep (either may be NULL) hold to it, 0 when they do not. */
+int optimize_plan_sane(const Script *plan, const OptimizeReport *rep, const Stock *stock);
+
 /* The ghost: where the plan is at time_s (seconds since the origin's departure),
  * interpolated between grid rows: km, speed, the notch in force, fuel so far.
  * Returns 0, or -1 when the report has no points. */

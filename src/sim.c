@@ -1,5 +1,7 @@
 #include "sim_internal.h"
 
+#include "invariant.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1599,6 +1601,11 @@ const SimRow *sim_end_row(Sim *sim)
     return sim_row(sim);
 }
 
+int sim_step_sane(double x0_m, double t0_s, double x1_m, double v1_ms, double t1_s)
+{
+    return x1_m >= x0_m && isfinite(x1_m) && isfinite(v1_ms) && v1_ms >= 0 && isfinite(t1_s) && t1_s >= t0_s;
+}
+
 SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m)
 {
     SimState *s = &sim->s;
@@ -1611,11 +1618,12 @@ SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m)
             sim_wait(sim, left);
         depart_if_due(sim);
     }
-    double x0 = s->x_m, v0 = s->v_ms;
+    double x0 = s->x_m, v0 = s->v_ms, t0 = s->t_s;
     StepInfo info;
     s->notch = notch;
     row_start(sim);
     SimStatus st = advance(m, s, notch, &info, x_stop_m);
+    assert(sim_step_sane(x0, t0, s->x_m, s->v_ms, s->t_s));
     ROWSRC(sim)->effort_N = info.effort_N;
     ROWSRC(sim)->resist_N = info.resist_N;
     sim->row.notch = notch;

@@ -242,6 +242,12 @@ SimStatus sim_step(Sim *sim, double notch);
  * (a script row between grid points). */
 SimStatus sim_step_to(Sim *sim, double notch, double x_stop_m);
 
+/* The step's invariant (asserted after every step of sim_step_to, invariant.h): a step from
+ * x0_m (m) at t0_s (s) ends no further back (x1_m >= x0_m: km monotone), at a real speed
+ * (v1_ms finite and >= 0: v² >= 0) and at a finite time no earlier (t1_s >= t0_s).  1 when
+ * it holds, 0 when it does not. */
+int sim_step_sane(double x0_m, double t0_s, double x1_m, double v1_ms, double t1_s);
+
 /* The row of the state now with no step after it (the last row of a trace: the terminus). */
 const SimRow *sim_end_row(Sim *sim);
 

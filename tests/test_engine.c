@@ -9,6 +9,7 @@
 #include "must.h"
 
 #include "../src/driver.h"
+#include "../src/invariant.h"
 #include "../src/script.h"
 #include "../src/sim.h"
 
@@ -19,6 +20,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #define G 9.80665
 
@@ -661,10 +665,39 @@ static void line_times_pass_47_hours(void **state)
     assert_int_equal(line_parse_time("08:60", &t), -1);
 }
 
+/* The engine's step invariant (issue 30, invariant.h): a step never goes back in km or time,
+ * its speed is real (v² >= 0) and its time finite; a step that breaks it trips ALWAYS (the
+ * asserts are on in every build of the Makefile: no NDEBUG). */
+static void a_step_back_or_with_v2_below_zero_trips_the_step_invariant(void **state)
+{
+    (void)state;
+    assert_true(sim_step_sane(100, 10, 110, 5, 11));
+    assert_true(sim_step_sane(100, 10, 100, 0, 10)); /* at rest, no time: nothing happened */
+    assert_false(sim_step_sane(100, 10, 99.9, 5, 11));   /* km back */
+    assert_false(sim_step_sane(100, 10, 110, sqrt(-1.0), 11)); /* v² < 0 */
+    assert_false(sim_step_sane(100, 10, 110, -0.1, 11));
+    assert_false(sim_step_sane(100, 10, 110, 5, 9.9));   /* time back */
+    assert_false(sim_step_sane(100, 10, 110, 5, INFINITY));
+    assert_false(sim_step_sane(100, 10, NAN, 5, 11));
+    /* and the macro trips on it: the child aborts (SIGABRT) */
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (!freopen("/dev/null", "w", stderr))
+            _exit(3);
+        int ok = ALWAYS(sim_step_sane(100, 10, 99.9, 5, 11));
+        _exit(ok ? 1 : 2);
+    }
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    assert_true(WIFSIGNALED(st) && WTERMSIG(st) == SIGABRT);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(line_times_pass_47_hours),
+        cmocka_unit_test(a_step_back_or_with_v2_below_zero_trips_the_step_invariant),
         cmocka_unit_test(constant_net_force_on_level_track_gives_exact_v2_and_time),
         cmocka_unit_test(coasting_without_resistance_on_a_slope_conserves_energy),
         cmocka_unit_test(braking_at_constant_deceleration_stops_at_v2_over_2a),

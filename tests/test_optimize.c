@@ -107,6 +107,25 @@ static void level_line_plan_is_power_hold_coast_brake(void **st)
     assert_true(r->worst_delay_s <= 0.0);
     assert_int_equal(r->decel_events, 0);
     assert_int_equal(r->overspeed_events, 0);
+    /* the plan's invariant (issue 30, asserted at the end of optimize_plan): it holds here, and a
+     * plan broken on purpose fails it (a notch out of range, km or time going back) */
+    assert_true(optimize_plan_sane(&c.sc, r, &c.stock));
+    int mid = c.sc.n / 2;
+    double keep = c.sc.rows[mid].notch;
+    c.sc.rows[mid].notch = STOCK_NOTCHES + 1;
+    assert_false(optimize_plan_sane(&c.sc, NULL, &c.stock));
+    c.sc.rows[mid].notch = -c.stock.brake_max_position - 1;
+    assert_false(optimize_plan_sane(&c.sc, NULL, &c.stock));
+    c.sc.rows[mid].notch = keep;
+    keep = c.sc.rows[mid].km;
+    c.sc.rows[mid].km = c.sc.rows[mid - 1].km - 0.1;
+    assert_false(optimize_plan_sane(&c.sc, NULL, &c.stock));
+    c.sc.rows[mid].km = keep;
+    keep = c.rep.pts[10].time_s;
+    c.rep.pts[10].time_s = c.rep.pts[9].time_s - 1;
+    assert_false(optimize_plan_sane(NULL, &c.rep, &c.stock));
+    c.rep.pts[10].time_s = keep;
+    assert_true(optimize_plan_sane(&c.sc, &c.rep, &c.stock));
     case_close(&c);
 }
 

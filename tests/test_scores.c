@@ -1425,6 +1425,14 @@ static void test_policy_parts_follow_the_weights(void **state)
     assert_float_equal(r.parts.missed_penalty, p.missed_per_stop, 1e-9);
     assert_float_equal(r.parts.unreached_penalty, p.unreached_per_point, 1e-9);
     assert_float_equal(r.parts.fuel_penalty, 0, 1e-12); /* fuel is judged on whole runs only */
+    /* the store's invariant (issue 30, asserted before a write): score = base + bonus − parts;
+     * a part changed without the total, or a part not finite, fails it */
+    assert_true(score_parts_add_up(&p, &r.parts));
+    r.parts.late_penalty += 0.5;
+    assert_false(score_parts_add_up(&p, &r.parts));
+    r.parts.late_penalty -= 0.5;
+    r.parts.fuel_bonus = INFINITY;
+    assert_false(score_parts_add_up(&p, &r.parts));
     store_record_free(&r);
 }
 
