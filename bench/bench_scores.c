@@ -3,6 +3,7 @@
 #include "bench_scores.h"
 #include "bench_plan.h"
 
+#include "../scores/hash.h"
 #include "../scores/store.h"
 
 #include <libpq-fe.h>
@@ -107,7 +108,7 @@ static int generate(Store *st)
         sqlite3_bind_text(run, 11, other == 0 ? BENCH_OPTIONS2 : BENCH_OPTIONS, -1, SQLITE_STATIC);
         sqlite3_bind_text(run, 12, other == 1 ? "a4283ee1fec9e9d6" : BENCH_POLICY, -1, SQLITE_STATIC);
         char oh[17];
-        store_options_hash(other == 0 ? BENCH_OPTIONS2 : BENCH_OPTIONS, oh);
+        hash_options(other == 0 ? BENCH_OPTIONS2 : BENCH_OPTIONS, oh);
         sqlite3_bind_text(run, 13, oh, -1, SQLITE_TRANSIENT);
         sqlite3_bind_blob(run, 14, trace, sizeof trace, SQLITE_STATIC);
         if (sqlite3_step(run) != SQLITE_DONE)
@@ -217,8 +218,8 @@ out:
 static int generate_pg(const char *uri)
 {
     char oh1[17], oh2[17];
-    store_options_hash(BENCH_OPTIONS, oh1);
-    store_options_hash(BENCH_OPTIONS2, oh2);
+    hash_options(BENCH_OPTIONS, oh1);
+    hash_options(BENCH_OPTIONS2, oh2);
     static char trace_hex[2 * (BENCH_TRACE_POINTS * STORE_TRACE_REC) + 1];
     for (int k = 0; k < (BENCH_TRACE_POINTS * STORE_TRACE_REC); k++)
         snprintf(trace_hex + 2 * k, 3, "%02x", (unsigned char)(k * 7));
@@ -308,7 +309,7 @@ int scores_pg_bench(const char *uri)
     }
     /* the same answer by another query (a plain GROUP BY, no skip-scan): drivers and the top score */
     char oh[17], sql[512];
-    store_options_hash(BENCH_OPTIONS, oh);
+    hash_options(BENCH_OPTIONS, oh);
     snprintf(sql, sizeof sql,
              "SELECT count(*), max(s) FROM (SELECT driver, max(score) AS s FROM runs WHERE line_hash='00000000000000aa'"
              " AND stock_hash='00000000000000bb' AND options_hash='%s' AND policy_hash='%s' AND status='finished'"

@@ -57,7 +57,7 @@ static int copy_table(Db *src, Db *dst, const char *table, const char *const *co
     while (!bad && (rc = db_step(s)) == DB_ROW) {
         for (int k = 0; k < nc && !bad; k++)
             bad = bind_col(s, k, w, k + 1) != 0;
-        if (!bad && store_step_done(w) < 0)
+        if (!bad && db_step_done(w) < 0)
             bad = 2;
         (*rows)++;
     }
@@ -92,7 +92,7 @@ int store_copy_to(Store *src, const char *dest, long *runs, EdError *err)
         return -1;
     }
     long have = 0;
-    if (store_count_of(dst->db, "SELECT count(*) FROM runs", &have) < 0 || have > 0) {
+    if (db_count_of(dst->db, "SELECT count(*) FROM runs", &have) < 0 || have > 0) {
         if (have > 0)
             ed_fail(err, store_path(dst), 0, "holds %ld runs already: a copy goes only into an empty store (use "
                                              "`scores import` to merge; nothing written)", have);
@@ -109,10 +109,10 @@ int store_copy_to(Store *src, const char *dest, long *runs, EdError *err)
     const struct {
         const char        *table;
         const char *const *cols;
-    } t[] = {{"runs", schema_run_columns},
-             {"timing", schema_timing_columns},
-             {"events", schema_event_columns},
-             {"judgements", schema_judgement_columns}};
+    } t[] = {{"runs", columns_run},
+             {"timing", columns_timing},
+             {"events", columns_event},
+             {"judgements", columns_judgement}};
     int which = 0;
     for (size_t i = 0; ok && i < sizeof t / sizeof t[0]; i++) {
         long before = rows;
@@ -131,20 +131,20 @@ int store_copy_to(Store *src, const char *dest, long *runs, EdError *err)
         ok = 0;
     if (ok) {
         DbStmt *q;
-        if (db_prepare(src->db, "SELECT id, checksum, date FROM " STORE_DELETED_TABLE, &q) == 0) {
+        if (db_prepare(src->db, "SELECT id, checksum, date FROM " SCHEMA_DELETED_TABLE, &q) == 0) {
             DbStmt *w = NULL;
             int rc;
             while (ok && (rc = db_step(q)) == DB_ROW) {
-                if (!w && (db_exec_ddl(dst->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+                if (!w && (db_exec_ddl(dst->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_DELETED_TABLE
                                                 " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0
-                           || db_prepare(dst->db, "INSERT INTO " STORE_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)",
+                           || db_prepare(dst->db, "INSERT INTO " SCHEMA_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)",
                                          &w) != 0)) {
                     ok = 0;
                     break;
                 }
                 for (int k = 0; k < 3; k++)
                     bind_col(q, k, w, k + 1);
-                ok = store_step_done(w) == 0;
+                ok = db_step_done(w) == 0;
             }
             db_finalize(q);
             db_finalize(w);

@@ -84,7 +84,7 @@ static int duplicates(Store *st, Walk *w)
                  store_col_num(s, 6), db_column_int64(s, 7), db_column_int64(s, 8), db_column_int64(s, 9),
                  db_column_text(s, 10) ? db_column_text(s, 10) : "");
         if (prev.id[0] && strcmp(prev.key, cur.key) == 0) {
-            struct Pair *nv = store_grow(pairs, np, &cap, 8, sizeof *pairs);
+            struct Pair *nv = ed_grow(pairs, np, &cap, 8, sizeof *pairs);
             if (nv) {
                 pairs = nv;
                 ed_strlcpy(pairs[np].a, prev.id, sizeof pairs[np].a);
@@ -200,7 +200,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
     int nr = 0, cap = 0;
     time_t now = o && o->now ? o->now : time(NULL);
     while ((rc = db_step(s)) == DB_ROW) {
-        Row *nv = store_grow(rows, nr, &cap, 256, sizeof *rows);
+        Row *nv = ed_grow(rows, nr, &cap, 256, sizeof *rows);
         if (!nv)
             break;
         rows = nv;
@@ -226,7 +226,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
     long unref = 0;
     for (int i = 0; ok && i < nr; i++) {
         Row *r = &rows[i];
-        int v = store_run_verified(st->db, r->id, r->has_sum ? r->sum : NULL);
+        int v = hash_run_verified(st->db, r->id, r->has_sum ? r->sum : NULL);
         if (v < 0) {
             ok = 0;
             break;
@@ -302,7 +302,7 @@ int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *u
 {
     *others = *unfinished = 0;
     char oh[17];
-    store_options_hash(g->options, oh);
+    hash_options(g->options, oh);
     /* over the runs_rank index alone (line, stock, options hash, policy, status): the ranges
      * before and after the group's (options hash, policy hash, 'finished'), so only the runs
      * not ranked are counted, never the group's own; no run row is read */

@@ -1,6 +1,7 @@
 /* coach_store.c — a driver's runs from the store, coached in parallel.  See coach_store.h. */
 #include "coach_store.h"
 
+#include "hash.h"
 #include "isodate.h"
 
 #include "../src/setup.h"
@@ -345,7 +346,7 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         cr->date_s = iso_utc_s(l->date);
         cr->cab = l->mode == MODE_CAB;
         char oh[17];
-        store_options_hash(l->options, oh);
+        hash_options(l->options, oh);
         snprintf(cr->group, sizeof cr->group, "%.16s/%.16s/%.16s/%.16s", l->line_hash, l->stock_hash, oh,
                  l->parts.policy_hash);
         int ri = out->nruns++;

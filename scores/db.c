@@ -834,3 +834,23 @@ int db_column_bytes(DbStmt *s, int i)
     pg_bytes(s, i, &n);
     return (int)n;
 }
+
+int db_step_done(DbStmt *s)
+{
+    int rc = db_step(s);
+    db_reset(s);
+    db_clear_bindings(s);
+    return rc == DB_DONE ? 0 : -1;
+}
+
+int db_count_of(Db *db, const char *sql, long *out)
+{
+    DbStmt *s;
+    if (db_prepare(db, sql, &s) != 0)
+        return -1;
+    int rc = db_step(s);
+    if (rc == DB_ROW)
+        *out = (long)db_column_int64(s, 0);
+    db_finalize(s);
+    return rc == DB_ROW ? 0 : -1;
+}

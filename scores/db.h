@@ -10,7 +10,7 @@
  *
  * Values come back with SQLite's types (DB_INTEGER, DB_FLOAT, DB_TEXT, DB_BLOB,
  * DB_NULL): on the server from the column's declared type, so a value hashes the
- * same on both (store_run_checksum).  Reals travel as the shortest text that reads
+ * same on both (hash_run_checksum).  Reals travel as the shortest text that reads
  * back exactly (%.17g out; the server's default extra_float_digits = 1 in). */
 #ifndef ED_DB_H
 #define ED_DB_H
@@ -87,5 +87,10 @@ int db_column_bytes(DbStmt *s, int i);
 
 /* sql for the server (what db_prepare and db_exec send), malloc'd; NULL when out of memory. */
 char *db_translate(const char *sql, int ddl);
+
+/* Step s once, then reset it and clear its bindings. 0 when it was done, else -1. */
+int db_step_done(DbStmt *s);
+/* The one integer sql gives (its first row's first column) into *out. 0, or -1 (db_errmsg). */
+int db_count_of(Db *db, const char *sql, long *out);
 
 #endif

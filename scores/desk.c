@@ -114,7 +114,7 @@ static int stored_checksum_ok(Store *st, const char *id)
     db_finalize(q);
     if (rc != DB_ROW)
         return -1;
-    return store_run_verified(st->db, id, has ? sum : NULL);
+    return hash_run_verified(st->db, id, has ? sum : NULL);
 }
 
 /* r (read in full, its checksum verified) re-judged under p against its stored reference: its
@@ -148,11 +148,11 @@ static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *no
     for (int k = 0; k < 10; k++)
         bind_num(judge, 6 + k, parts[k]);
     char sum[17];
-    if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum_db(st->db, r->id, sum) != 0)
+    if (db_step_done(keep) < 0 || db_step_done(judge) < 0 || hash_run_checksum_db(st->db, r->id, sum) != 0)
         return -1;
     db_bind_text(st->set_checksum, 1, sum);
     db_bind_text(st->set_checksum, 2, r->id);
-    return store_step_done(st->set_checksum);
+    return db_step_done(st->set_checksum);
 }
 
 int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
@@ -266,7 +266,7 @@ int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError
     db_bind_text(s, 1, id);
     int rc, cap = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        Judgement *nv = store_grow(*out, *n, &cap, 4, sizeof **out);
+        Judgement *nv = ed_grow(*out, *n, &cap, 4, sizeof **out);
         if (!nv) {
             db_finalize(s);
             free(*out);
@@ -359,9 +359,9 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
         db_finalize(cs);
     }
     DbStmt *tomb;
-    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_DELETED_TABLE
                             " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0
-        || db_prepare(st->db, "INSERT INTO " STORE_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)"
+        || db_prepare(st->db, "INSERT INTO " SCHEMA_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)"
                               " ON CONFLICT(id) DO UPDATE SET checksum=excluded.checksum, date=excluded.date",
                       &tomb) != 0) {
         rollback_fail(st, err, "remembering the deleted run");
@@ -427,9 +427,9 @@ int store_rename_driver_v(Store *st, const char *old_name, const char *new_name,
         return rollback_fail(st, err, "renaming a driver");
     /* every run to rename checked against its checksum first: only those that match are signed
      * again under the new name (a run edited since it was written stays unverified) */
-    StoreSigned *sig = NULL;
+    HashSigned *sig = NULL;
     long nsig = 0, bad = 0;
-    if (store_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", old_name, NULL, NULL, &sig,
+    if (hash_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", old_name, NULL, NULL, &sig,
                           &nsig) < 0)
         return rollback_fail(st, err, "checking the runs to rename");
     DbStmt *s;
@@ -442,7 +442,7 @@ int store_rename_driver_v(Store *st, const char *old_name, const char *new_name,
     int ok = db_step(s) == DB_DONE;
     db_finalize(s);
     long n = ok ? db_changes(st->db) : 0;
-    if (!ok || store_resign(st->db, sig, nsig, &bad) < 0) {
+    if (!ok || hash_resign(st->db, sig, nsig, &bad) < 0) {
         free(sig);
         return rollback_fail(st, err, "renaming a driver");
     }

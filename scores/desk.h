@@ -4,7 +4,7 @@
  *
  * Every write is one transaction (BEGIN IMMEDIATE … COMMIT): a crash or a kill -9
  * leaves the store as it was before or as it is after, never between, and every run
- * it changes gets its checksum (store_run_checksum) recomputed in that transaction.
+ * it changes gets its checksum (hash_run_checksum) recomputed in that transaction.
  */
 #ifndef ED_DESK_H
 #define ED_DESK_H

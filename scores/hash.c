@@ -1,11 +1,12 @@
-/* hash.c — the content hash of a store (store_content_hash, store.h): FNV-1a 64
+/* hash.c — the hashes over a store's rows (hash.h): the content hash, FNV-1a 64
  * over a canonical dump of every row, each value with its type, so equal
- * content gives an equal hash whatever the page layout.  store_hash_content
+ * content gives an equal hash whatever the page layout.  hash_content
  * also hashes one run, for import to tell a duplicate from a conflict. */
-#include "store_int.h"
+#include "hash.h"
 
+#include "../src/err.h"
 #include "../src/fnv.h"
-#include "schema.h"
+#include "columns.h"
 
 #include <math.h>
 #include <sqlite3.h>
@@ -17,6 +18,12 @@
 static void fnv(uint64_t *h, const void *p, size_t n)
 {
     *h = ed_fnv1a(*h, p, n);
+}
+
+/* 16 hex digits, as store_hash_hex (text.c) writes them */
+static void hex16(uint64_t h, char out[17])
+{
+    snprintf(out, 17, "%016llx", (unsigned long long)h);
 }
 
 static void fnv_str(uint64_t *h, const char *s)
@@ -47,7 +54,7 @@ static const uint64_t pow10_u64[20] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 1
     100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL, 100000000000000000ULL,
     1000000000000000000ULL, 10000000000000000000ULL};
 
-int store_fmt_g17(char *buf, double v)
+int hash_fmt_g17(char *buf, double v)
 {
     if (v == 0)
         return (int)strlen(strcpy(buf, signbit(v) ? "-0" : "0"));
@@ -179,7 +186,7 @@ static void hash_value(uint64_t *h, DbStmt *s, int i)
     }
     case DB_FLOAT: {
         buf[0] = 'F';
-        int k = store_fmt_g17(buf + 1, db_column_double(s, i));
+        int k = hash_fmt_g17(buf + 1, db_column_double(s, i));
         buf[1 + k] = ';';
         fnv(h, buf, (size_t)k + 2);
         break;
@@ -247,9 +254,9 @@ static int hash_tables(Db *db, const char *id, const char *const *run_cols, int 
         const char        *one, *all; /* the tail for one run (?1 its id), for every run */
     } tabs[] = {
         {"runs", run_cols, "WHERE id=?1", "ORDER BY id"},
-        {"timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", "ORDER BY run_id, idx"},
-        {"events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
-        {"judgements", schema_judgement_columns, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
+        {"timing", columns_timing, "WHERE run_id=?1 ORDER BY idx", "ORDER BY run_id, idx"},
+        {"events", columns_event, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
+        {"judgements", columns_judgement, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
     };
     for (int i = 0; i < 3 + (judgements != 0); i++)
         if (hash_rows_as(db, tabs[i].table, tabs[i].cols, id ? tabs[i].one : tabs[i].all, id, i == 3, h) < 0)
@@ -257,9 +264,9 @@ static int hash_tables(Db *db, const char *id, const char *const *run_cols, int 
     return 0;
 }
 
-int store_hash_content(Db *db, const char *id, uint64_t *h)
+int hash_content(Db *db, const char *id, uint64_t *h)
 {
-    return hash_tables(db, id, schema_run_columns, 1, h);
+    return hash_tables(db, id, columns_run, 1, h);
 }
 
 /* The columns a judgement sets (scores rescore) or a trainer may change (the driver's
@@ -277,25 +284,25 @@ static int judged_column(const char *c)
     return 0;
 }
 
-int store_hash_recorded(Db *db, const char *id, uint64_t *h)
+int hash_recorded(Db *db, const char *id, uint64_t *h)
 {
     const char *cols[64];
     int k = 0;
-    for (int i = 0; schema_run_columns[i] && k < 63; i++)
-        if (!judged_column(schema_run_columns[i]))
-            cols[k++] = schema_run_columns[i];
+    for (int i = 0; columns_run[i] && k < 63; i++)
+        if (!judged_column(columns_run[i]))
+            cols[k++] = columns_run[i];
     cols[k] = NULL;
     return hash_tables(db, id, cols, 0, h);
 }
 
-int store_run_checksum_db(Db *db, const char *id, char out[17])
+int hash_run_checksum_db(Db *db, const char *id, char out[17])
 {
     /* every run column but the checksum itself */
     const char *cols[64];
     int k = 0;
-    for (int i = 0; schema_run_columns[i] && k < 63; i++)
-        if (strcmp(schema_run_columns[i], "checksum") != 0)
-            cols[k++] = schema_run_columns[i];
+    for (int i = 0; columns_run[i] && k < 63; i++)
+        if (strcmp(columns_run[i], "checksum") != 0)
+            cols[k++] = columns_run[i];
     cols[k] = NULL;
     DbStmt *s;
     if (db_prepare(db, "SELECT 1 FROM runs WHERE id=?1", &s) != 0)
@@ -311,55 +318,28 @@ int store_run_checksum_db(Db *db, const char *id, char out[17])
     fnv_str(&h, "ecodrive-run v3\n");
     if (hash_tables(db, id, cols, 1, &h) < 0)
         return -1;
-    store_hash_hex((unsigned long long)h, out);
+    hex16(h, out);
     return 0;
 }
 
-int store_run_checksum(sqlite3 *lite, const char *id, char out[17])
+int hash_run_checksum(sqlite3 *lite, const char *id, char out[17])
 {
     Db *db = db_wrap_sqlite(lite, 0);
-    int rc = db ? store_run_checksum_db(db, id, out) : -1;
+    int rc = db ? hash_run_checksum_db(db, id, out) : -1;
     db_close(db);
     return rc;
 }
 
-int store_content_hash(Store *st, char out[17], EdError *err)
-{
-    int v;
-    if (schema_version_db(st->db, st->path, &v, err) < 0)
-        return -1;
-    char head[64];
-    snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
-    uint64_t h = ED_FNV_OFFSET;
-    fnv_str(&h, head);
-    /* one read transaction: a consistent snapshot even while others write; read, not mapped
-     * (every page of the store would count in the process: 278 MB on 10^5 runs) */
-    store_mmap(st, 0);
-    if (db_exec(st->db, "BEGIN") != 0) {
-        store_mmap(st, 1);
-        return store_db_fail(st, err, "hashing the store");
-    }
-    int rc = store_hash_content(st->db, NULL, &h);
-    if (rc < 0)
-        store_db_fail(st, err, "hashing the store");
-    db_exec(st->db, "COMMIT");
-    store_mmap(st, 1);
-    if (rc < 0)
-        return -1;
-    store_hash_hex((unsigned long long)h, out);
-    return 0;
-}
-
-int store_run_verified(Db *db, const char *id, const char *stored)
+int hash_run_verified(Db *db, const char *id, const char *stored)
 {
     char got[17];
-    int c = store_run_checksum_db(db, id, got);
+    int c = hash_run_checksum_db(db, id, got);
     if (c < 0)
         return -1;
     return c == 0 && stored && strcmp(stored, got) == 0;
 }
 
-int store_signed_list(Db *db, const char *sql, const char *a, const char *b, const char *c, StoreSigned **out,
+int hash_signed_list(Db *db, const char *sql, const char *a, const char *b, const char *c, HashSigned **out,
                       long *n)
 {
     *out = NULL;
@@ -373,14 +353,14 @@ int store_signed_list(Db *db, const char *sql, const char *a, const char *b, con
             db_bind_text(s, i + 1, binds[i]);
     int rc, cap = 0, k = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        StoreSigned *nv = store_grow(*out, k, &cap, 16, sizeof **out);
+        HashSigned *nv = ed_grow(*out, k, &cap, 16, sizeof **out);
         if (!nv) {
             rc = DB_ERROR;
             break;
         }
         *out = nv;
         const char *id = db_column_text(s, 0), *sum = db_column_text(s, 1);
-        StoreSigned *e = &(*out)[k];
+        HashSigned *e = &(*out)[k];
         ed_strlcpy(e->id, id ? id : "", sizeof e->id);
         ed_strlcpy(e->checksum, sum ? sum : "", sizeof e->checksum);
         e->had_checksum = sum != NULL;
@@ -391,8 +371,8 @@ int store_signed_list(Db *db, const char *sql, const char *a, const char *b, con
     if (rc != DB_DONE)
         goto fail;
     for (long i = 0; i < *n; i++) { /* after the walk: a server's connection runs one statement at a time */
-        StoreSigned *e = &(*out)[i];
-        int v = store_run_verified(db, e->id, e->had_checksum ? e->checksum : NULL);
+        HashSigned *e = &(*out)[i];
+        int v = hash_run_verified(db, e->id, e->had_checksum ? e->checksum : NULL);
         if (v < 0)
             goto fail;
         e->ok = v;
@@ -405,7 +385,7 @@ fail:
     return -1;
 }
 
-int store_resign(Db *db, const StoreSigned *v, long n, long *unverified)
+int hash_resign(Db *db, const HashSigned *v, long n, long *unverified)
 {
     long bad = 0;
     DbStmt *upd;
@@ -422,14 +402,14 @@ int store_resign(Db *db, const StoreSigned *v, long n, long *unverified)
                 db_bind_null(upd, 1);
             bad++;
         } else {
-            if (store_run_checksum_db(db, v[i].id, sum) != 0) {
+            if (hash_run_checksum_db(db, v[i].id, sum) != 0) {
                 db_finalize(upd);
                 return -1;
             }
             db_bind_text(upd, 1, sum);
         }
         db_bind_text(upd, 2, v[i].id);
-        if (store_step_done(upd) < 0) {
+        if (db_step_done(upd) < 0) {
             db_finalize(upd);
             return -1;
         }
@@ -438,4 +418,13 @@ int store_resign(Db *db, const StoreSigned *v, long n, long *unverified)
     if (unverified)
         *unverified = bad;
     return 0;
+}
+
+void hash_options(const char *options, char out[17])
+{
+    if (!options) {
+        out[0] = '\0';
+        return;
+    }
+    hex16(ed_fnv1a(ED_FNV_OFFSET, options, strlen(options)), out);
 }

@@ -130,7 +130,7 @@ static int policy_base(const char *policy, const char *policy_hash, double *base
  * On failure why says which value is wrong. */
 static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *why, size_t n)
 {
-    const char *const *c = schema_run_columns;
+    const char *const *c = columns_run;
     const char *id, *driver, *x, *lh, *sh, *mode, *status, *ph, *tf, *pol;
     if (text_col(s, c, "id", STORE_ID_LEN + 1, 0, &id, why, n) < 0)
         return -1;
@@ -201,7 +201,7 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *
  * parts under its own policy's base. */
 static int check_judgement_row(sqlite3_stmt *s, char *why, size_t n)
 {
-    const char *const *c = schema_judgement_columns;
+    const char *const *c = columns_judgement;
     const char *x, *ph, *pol;
     if (text_col(s, c, "date", 32, 0, &x, why, n) < 0 || text_col(s, c, "policy_hash", 17, 1, &ph, why, n) < 0
         || text_col(s, c, "policy", 4096, 1, &pol, why, n) < 0)
@@ -253,7 +253,7 @@ static int numbers_but(sqlite3_stmt *s, const char *const *c, const char *text)
 
 static int check_timing_row(sqlite3_stmt *s, char *why, size_t n)
 {
-    const char *const *c = schema_timing_columns;
+    const char *const *c = columns_timing;
     const char *x;
     if (text_col(s, c, "station", STORE_NAME_MAX, 0, &x, why, n) < 0)
         return -1;
@@ -264,7 +264,7 @@ static int check_timing_row(sqlite3_stmt *s, char *why, size_t n)
 
 static int check_event_row(sqlite3_stmt *s, char *why, size_t n)
 {
-    const char *const *c = schema_event_columns;
+    const char *const *c = columns_event;
     const char *kind;
     SimEventKind k;
     if (text_col(s, c, "kind", 32, 0, &kind, why, n) < 0)
@@ -294,7 +294,7 @@ static int copy_row(sqlite3_stmt *from, DbStmt *ins)
     for (int i = 0; i < n; i++)
         if (db_bind_value(ins, i + 1, sqlite3_column_value(from, i)) != 0)
             return -1;
-    return store_step_done(ins);
+    return db_step_done(ins);
 }
 
 /* Before any value is read: the size of every trace and driver name, from the
@@ -398,7 +398,7 @@ static int plain_id(const char *s)
 /* The other store's run (current row of sel): its plan reference against the plan here. */
 static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, StoreImportResult *res)
 {
-    const char *const *c = schema_run_columns;
+    const char *const *c = columns_run;
 #define T(name) ((const char *)sqlite3_column_text(sel, col_index(c, name)))
     const char *kind = T("ref_kind");
     if (!kind || strcmp(kind, "plan") != 0)
@@ -423,7 +423,7 @@ static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, Stor
 static int was_deleted(Store *st, const char *id)
 {
     DbStmt *q;
-    if (db_prepare(st->db, "SELECT 1 FROM " STORE_DELETED_TABLE " WHERE id=?1", &q) != 0)
+    if (db_prepare(st->db, "SELECT 1 FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &q) != 0)
         return 0; /* no table: nothing was ever deleted here */
     db_bind_text(q, 1, id);
     int rc = db_step(q);
@@ -516,18 +516,18 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     sqlite3_finalize(ic);
     if (schema_check(o, other_path, err) < 0 || check_sizes(o, other_path, err) < 0)
         goto fail;
-    if (prepare_select(o, "runs", schema_run_columns, "ORDER BY rowid", &sel) < 0
-        || prepare_select(o, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
-        || prepare_select(o, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", &sele) < 0
-        || prepare_select(o, "judgements", schema_judgement_columns, "WHERE run_id=?1 ORDER BY seq", &selj) < 0) {
+    if (prepare_select(o, "runs", columns_run, "ORDER BY rowid", &sel) < 0
+        || prepare_select(o, "timing", columns_timing, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
+        || prepare_select(o, "events", columns_event, "WHERE run_id=?1 ORDER BY seq", &sele) < 0
+        || prepare_select(o, "judgements", columns_judgement, "WHERE run_id=?1 ORDER BY seq", &selj) < 0) {
         ed_fail(err, other_path, 0, "reading the store: %s", sqlite3_errmsg(o));
         goto fail;
     }
     char jsql[1024];
     size_t jl = (size_t)snprintf(jsql, sizeof jsql, "INSERT INTO judgements(");
     int nj = 0;
-    for (; schema_judgement_columns[nj]; nj++)
-        jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s%s", nj ? "," : "", schema_judgement_columns[nj]);
+    for (; columns_judgement[nj]; nj++)
+        jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s%s", nj ? "," : "", columns_judgement[nj]);
     jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, ") VALUES(");
     for (int k = 0; k < nj; k++)
         jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s?", k ? "," : "");
@@ -538,7 +538,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     }
     /* the deleted runs' table there before the transaction (a statement failing inside one on a
      * server would abort it) */
-    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_DELETED_TABLE
                             " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0) {
         store_db_fail(st, err, "preparing the import");
         goto fail;
@@ -555,7 +555,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         char why[320];
         /* a date that cannot be (a laptop's clock ahead or reset): that run refused with the
          * real reason, the others still taken (unless all or nothing) */
-        int dcol = col_index(schema_run_columns, "date");
+        int dcol = col_index(columns_run, "date");
         const char *rdate = sqlite3_column_type(sel, dcol) == SQLITE_TEXT ? (const char *)sqlite3_column_text(sel, dcol) : NULL;
         char dwhy[200];
         if (rdate && !isnan(iso_utc_s(rdate)) && store_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
@@ -581,7 +581,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         const char *id = (const char *)sqlite3_column_text(sel, 0);
         /* a new driver whose name looks like an existing one's (UTS #39), or mixes scripts */
-        const char *drv = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "driver"));
+        const char *drv = (const char *)sqlite3_column_text(sel, col_index(columns_run, "driver"));
         if (!spoof && name_spoof_open(&spoof, st, err) < 0)
             goto fail;
         char like[STORE_DRIVER_MAX + 80];
@@ -626,16 +626,16 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         if (ex == DB_ROW) {
             /* the same id: skipped when the content is the same, a conflict when not */
             uint64_t h1 = ED_FNV_OFFSET, h2 = h1;
-            if (store_hash_content(od, id, &h1) < 0) {
+            if (hash_content(od, id, &h1) < 0) {
                 ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
                 goto fail;
             }
-            if (store_hash_content(st->db, id, &h2) < 0) {
+            if (hash_content(st->db, id, &h2) < 0) {
                 store_db_fail(st, err, "reading a run to compare");
                 goto fail;
             }
             uint64_t r1 = ED_FNV_OFFSET, r2 = r1;
-            if (h1 != h2 && (store_hash_recorded(od, id, &r1) < 0 || store_hash_recorded(st->db, id, &r2) < 0)) {
+            if (h1 != h2 && (hash_recorded(od, id, &r1) < 0 || hash_recorded(st->db, id, &r2) < 0)) {
                 store_db_fail(st, err, "reading a run to compare");
                 goto fail;
             }
@@ -667,9 +667,9 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         /* the run as written: its checksum over its row, timing points, events and past
          * judgements in the other file (a flipped byte anywhere in it shows here; after the
          * values are checked, so a forged value is named as such) */
-        const char *want = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "checksum"));
+        const char *want = (const char *)sqlite3_column_text(sel, col_index(columns_run, "checksum"));
         char got[17];
-        int cs = store_run_checksum(o, id, got);
+        int cs = hash_run_checksum(o, id, got);
         if (cs < 0) {
             ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
             goto fail;
@@ -696,7 +696,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         if (del) {
             DbStmt *u;
-            if (db_prepare(st->db, "DELETE FROM " STORE_DELETED_TABLE " WHERE id=?1", &u) != 0) {
+            if (db_prepare(st->db, "DELETE FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &u) != 0) {
                 store_db_fail(st, err, "undeleting a run");
                 goto fail;
             }
@@ -711,7 +711,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         /* judged under another policy than the store's (a laptop's): judged under the store's
          * now, the laptop's judgement kept as its past one */
-        const char *rpol = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "policy"));
+        const char *rpol = (const char *)sqlite3_column_text(sel, col_index(columns_run, "policy"));
         if (has_pol && (!rpol || strcmp(rpol, spol.json) != 0)) {
             if (store_rejudge_run(st, id, &spol, err) < 0)
                 goto fail;

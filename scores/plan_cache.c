@@ -37,11 +37,6 @@
 #define ED_CC_TAG "cc"
 #endif
 
-int plan_cache_own_table(const char *name)
-{
-    return name && (strcmp(name, PLAN_CACHE_TABLE) == 0 || strcmp(name, PLAN_CACHE_PTS_TABLE) == 0);
-}
-
 /* append to key at *w; -1 when it does not fit */
 static int put(char *key, size_t n, size_t *w, const char *fmt, ...) __attribute__((format(printf, 4, 5)));
 static int put(char *key, size_t n, size_t *w, const char *fmt, ...)
@@ -144,7 +139,7 @@ static sqlite3_stmt *select_key(Store *st, const char *sql, const char *key)
     return NULL;
 }
 
-static int store_get(Store *st, const char *key, PlanResult *out)
+static int cache_get(Store *st, const char *key, PlanResult *out)
 {
     sqlite3_stmt *q = select_key(st, "SELECT fuel_l, ok FROM " PLAN_CACHE_TABLE " WHERE key = ?1", key);
     if (!q)
@@ -161,7 +156,7 @@ static int store_get(Store *st, const char *key, PlanResult *out)
     return found;
 }
 
-static int store_put(Store *st, const char *key, const PlanResult *in)
+static int cache_put(Store *st, const char *key, const PlanResult *in)
 {
     sqlite3 *db = store_db(st);
     sqlite3_stmt *q;
@@ -367,7 +362,7 @@ static int file_put(const char *dir, const char *key, const PlanResult *in)
 int plan_cache_get(Store *st, const char *dir, const char *key, PlanResult *out)
 {
     if (st)
-        return store_get(st, key, out);
+        return cache_get(st, key, out);
     return dir ? file_get(dir, key, out) : 0;
 }
 
@@ -376,6 +371,6 @@ int plan_cache_put(Store *st, const char *dir, const char *key, const PlanResult
     if (!valid(in) || strchr(key, '\n'))
         return -1;
     if (st)
-        return store_put(st, key, in);
+        return cache_put(st, key, in);
     return dir ? file_put(dir, key, in) : -1;
 }

@@ -20,14 +20,16 @@
 #ifndef ED_PLAN_CACHE_H
 #define ED_PLAN_CACHE_H
 
+#include "schema.h"
+#include "score_plan.h"
 #include "store.h"
 
 #include "../src/optimize.h"
 
 #include <stddef.h>
 
-#define PLAN_CACHE_TABLE   "plan_cache"
-#define PLAN_CACHE_PTS_TABLE "plan_cache_points" /* the plan's drive itself, under the same key */
+/* its tables, PLAN_CACHE_TABLE and PLAN_CACHE_PTS_TABLE: schema.h (the tables a store holds
+ * besides the schema's) */
 #define PLAN_CACHE_KEY_MAX 4096
 
 /* The build's model id as the key holds it: ED_MODEL_ID, the compiler, its optimisation and
@@ -39,24 +41,6 @@ typedef struct PlanResult {
     double fuel_l; /* the plan's fuel driven through the engine (finite, > 0) */
     int    ok;     /* 1: keeps the timetable (a reference); 0: optimize_plan_fault found a fault */
 } PlanResult;
-
-/* The optional context of score_plan_optimizer (plan_ctx; NULL = the defaults). */
-typedef struct ScorePlanCtx {
-    int         no_cache;  /* 1: always plan, never read nor write a cache */
-    const char *cache_dir; /* the file cache's directory, NULL: plan_cache_dir */
-    int         computed;  /* out: plans computed */
-    int         hits;      /* out: results read from a cache */
-    int         part;      /* 1: the plan of the part from_station … to_station (keep_run of a part) */
-    int         from_station, to_station;
-} ScorePlanCtx;
-
-/* The options the reference plan is computed under for a run made with opt: opt with the
- * default grid (Δx 0.1 km, nx from the train) and the optimizer's defaults.  One home for
- * score_plan_optimizer and the report's plan per section (scores/report.c). */
-void score_plan_options(const SimOptions *opt, SimOptions *o, OptimizeOptions *oo);
-
-/* 1 when name is a table this module keeps in a score store (schema_check lets it be). */
-int plan_cache_own_table(const char *name);
 
 /* The key for the plan of line/stock under opt (already normalised: the reference's Δx/nx)
  * and oo, into key (size n, at least PLAN_CACHE_KEY_MAX is plenty).  0, or -1 when it does

@@ -172,15 +172,6 @@ static int put(char **b, size_t *len, size_t *cap, const char *s)
     return 0;
 }
 
-void store_options_hash(const char *options, char out[17])
-{
-    if (!options) {
-        out[0] = '\0';
-        return;
-    }
-    store_hash_hex(ed_fnv1a(ED_FNV_OFFSET, options, strlen(options)), out);
-}
-
 char *store_options_json(double dx_km, int nx, const EffectSet *effects)
 {
     char *b = NULL, num[48];

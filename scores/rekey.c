@@ -39,7 +39,7 @@ static int names_to_fix(Store *st, Rename **out, int *n)
         if (!d || ed_strlcpy(r.name, d, sizeof r.name) >= sizeof r.name
             || store_name_normalize(r.name, r.norm, sizeof r.norm, NULL, 0) < 0 || strcmp(r.name, r.norm) == 0)
             continue;
-        Rename *g = store_grow(*out, *n, &cap, 8, sizeof *g);
+        Rename *g = ed_grow(*out, *n, &cap, 8, sizeof *g);
         if (!g)
             break;
         *out = g;
@@ -76,17 +76,17 @@ int store_migrate_names(Store *st, long *renamed, EdError *err)
     }
     for (int i = 0; i < nfix; i++) {
         /* the runs checked against their checksums first; only those that match are signed
-         * again over the new name (store_resign) */
-        StoreSigned *sig = NULL;
+         * again over the new name (hash_resign) */
+        HashSigned *sig = NULL;
         long nsig = 0;
-        if (store_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", fix[i].name, NULL, NULL, &sig,
+        if (hash_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", fix[i].name, NULL, NULL, &sig,
                               &nsig) < 0) {
             store_db_fail(st, err, "normalising driver names");
             goto fail;
         }
         db_bind_text(up, 1, fix[i].norm);
         db_bind_text(up, 2, fix[i].name);
-        if (store_step_done(up) < 0 || (*renamed += db_changes(st->db), store_resign(st->db, sig, nsig, NULL) < 0)) {
+        if (db_step_done(up) < 0 || (*renamed += db_changes(st->db), hash_resign(st->db, sig, nsig, NULL) < 0)) {
             free(sig);
             store_db_fail(st, err, "normalising driver names");
             goto fail;
@@ -143,7 +143,7 @@ static const char q_stock[] = "SELECT 1 FROM runs WHERE line_hash=?1 AND stock_h
 
 /* The runs store_rekey_hashes moves, each with whether it matches its checksum, into *out. */
 static int signed_of(Store *st, int do_line, int do_stock, const char *ln, const char *lo, const char *so,
-                     StoreSigned **out, long *n)
+                     HashSigned **out, long *n)
 {
     *out = NULL;
     *n = 0;
@@ -159,12 +159,12 @@ static int signed_of(Store *st, int do_line, int do_stock, const char *ln, const
     for (size_t i = 0; i < sizeof q / sizeof q[0]; i++) {
         if (!q[i].on)
             continue;
-        StoreSigned *v;
+        HashSigned *v;
         long k;
-        if (store_signed_list(st->db, q[i].sql, q[i].a, q[i].b, NULL, &v, &k) < 0)
+        if (hash_signed_list(st->db, q[i].sql, q[i].a, q[i].b, NULL, &v, &k) < 0)
             goto fail;
         if (k) {
-            StoreSigned *nv = realloc(*out, (size_t)(*n + k) * sizeof *nv);
+            HashSigned *nv = realloc(*out, (size_t)(*n + k) * sizeof *nv);
             if (!nv) {
                 free(v);
                 goto fail;
@@ -204,8 +204,8 @@ int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long lo
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to re-key runs");
     /* the runs to move, checked against their checksums first: only those that match are
-     * signed again over the new keys (store_resign); an edited run moves but stays unverified */
-    StoreSigned *sig = NULL;
+     * signed again over the new keys (hash_resign); an edited run moves but stays unverified */
+    HashSigned *sig = NULL;
     long nsig = 0;
     if (signed_of(st, do_line, do_stock, ln, lo, so, &sig, &nsig) < 0) {
         store_db_fail(st, err, "checking the runs to re-key");
@@ -218,7 +218,7 @@ int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long lo
     if ((do_stock && exec_update(st, up_stock, ln, so, sn, moved) < 0)
         || (do_stock && do_line && exec_update(st, up_stock, lo, so, sn, &also) < 0)
         || (do_line && exec_update(st, "UPDATE runs SET line_hash=?1 WHERE line_hash=?2", ln, lo, NULL, moved) < 0)
-        || store_resign(st->db, sig, nsig, NULL) < 0) { /* over the new keys */
+        || hash_resign(st->db, sig, nsig, NULL) < 0) { /* over the new keys */
         store_db_fail(st, err, "re-keying runs from a line's former hash");
         db_exec(st->db, "ROLLBACK");
         free(sig);

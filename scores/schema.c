@@ -6,8 +6,7 @@
  */
 #include "schema.h"
 
-#include "plan_cache.h"
-#include "store_int.h"
+#include "hash.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -88,8 +87,8 @@ static const char migrate_2[] =
  * values (canonical JSON; its hash is policy_hash), the unfinished part of the score,
  * and a per-run checksum (computed in C after this SQL: schema_migrate).  v2 runs keep
  * every value; their options were not recorded and are assumed the defaults of the
- * time (STORE_OPTIONS_V2), their policy text is unknown (NULL, the hash as stored).
- * The ranking index gains options_hash (FNV-1a 64 of the options text, store_options_hash:
+ * time (SCHEMA_OPTIONS_V2), their policy text is unknown (NULL, the hash as stored).
+ * The ranking index gains options_hash (FNV-1a 64 of the options text, hash_options:
  * a short key) and policy_hash: a leaderboard is one group, still one seek per driver. */
 static const char migrate_3[] =
     "ALTER TABLE runs ADD COLUMN options TEXT;"
@@ -136,23 +135,6 @@ static const char server_extra[] =
     "CREATE INDEX runs_rank ON runs(line_hash, stock_hash, options_hash, policy_hash, status, driver,"
     " score DESC NULLS LAST, fuel_l NULLS FIRST);";
 
-const char *const schema_run_columns[] = {
-    "id", "driver", "line_id", "line_hash", "stock_id", "stock_hash", "date", "mode", "status",
-    "time_s", "distance_km", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "delay_s", "on_time",
-    "overspeed_events", "decel_events", "late_events", "missed_stops", "overspeed_kmh_km",
-    "score", "ref_kind", "ref_fuel_l", "policy_hash", "fuel_bonus", "fuel_penalty", "late_penalty",
-    "early_penalty", "overspeed_penalty", "braking_penalty", "stop_penalty", "missed_penalty",
-    "unreached_penalty", "n_timing", "n_events", "trace_format", "trace", "options", "policy",
-    "unfinished_penalty", "checksum", "options_hash", NULL};
-const char *const schema_timing_columns[] = {
-    "run_id", "idx", "station", "km", "stop", "scheduled_s", "actual_s", "delay_s", "stopped",
-    "stop_error_m", NULL};
-const char *const schema_event_columns[] = {
-    "run_id", "seq", "kind", "station", "km", "time_s", "value", "value2", NULL};
-const char *const schema_judgement_columns[] = {
-    "run_id", "seq", "date", "policy_hash", "policy", "score", "on_time", "fuel_bonus", "fuel_penalty",
-    "late_penalty", "early_penalty", "overspeed_penalty", "braking_penalty", "stop_penalty", "missed_penalty",
-    "unreached_penalty", "unfinished_penalty", NULL};
 
 static int db_fail(Db *db, EdError *err, const char *path, const char *what)
 {
@@ -163,7 +145,7 @@ static int db_fail(Db *db, EdError *err, const char *path, const char *what)
 static int int_of(Db *db, const char *sql, int *v)
 {
     long n;
-    if (store_count_of(db, sql, &n) < 0)
+    if (db_count_of(db, sql, &n) < 0)
         return -1;
     *v = (int)n;
     return 0;
@@ -207,11 +189,11 @@ int schema_fill_checksums(Db *db, const char *path, EdError *err)
     while ((rc = db_step(sel)) == DB_ROW) {
         const char *id = (const char *)db_column_text(sel, 0);
         char sum[17];
-        if (!id || store_run_checksum_db(db, id, sum) != 0)
+        if (!id || hash_run_checksum_db(db, id, sum) != 0)
             break;
         db_bind_text(upd, 1, sum);
         db_bind_text(upd, 2, id);
-        if (store_step_done(upd) < 0)
+        if (db_step_done(upd) < 0)
             break;
     }
     db_finalize(sel);
@@ -227,7 +209,7 @@ static int checksum_all(Db *db, const char *path, EdError *err)
 {
     DbStmt *upd;
     char oh[17];
-    store_options_hash(STORE_OPTIONS_V2, oh);
+    hash_options(SCHEMA_OPTIONS_V2, oh);
     if (db_prepare(db, "UPDATE runs SET options_hash=?1 WHERE options_hash IS NULL", &upd) != 0)
         return db_fail(db, err, path, "migrating to version 3 (options)");
     db_bind_text(upd, 1, oh);
@@ -350,9 +332,10 @@ static int check_schema(Db *db, const char *path, EdError *err)
         if (!type || !name)
             continue;
         if (strcmp(type, "index") == 0
-            || (strcmp(type, "table") == 0 && (plan_cache_own_table(name) || !strcmp(name, STORE_DELETED_TABLE)
+            || (strcmp(type, "table") == 0 && (!strcmp(name, PLAN_CACHE_TABLE) || !strcmp(name, PLAN_CACHE_PTS_TABLE)
+                                           || !strcmp(name, SCHEMA_DELETED_TABLE)
                                            || !strcmp(name, "store_policy"))))
-            continue; /* the plan cache's table (plan_cache.h) is no part of the schema */
+            continue; /* the plan cache's tables (schema.h) are no part of the schema */
         if (strcmp(type, "table") == 0
             && (!strcmp(name, "runs") || !strcmp(name, "timing") || !strcmp(name, "events")
                 || !strcmp(name, "judgements"))) {
@@ -368,10 +351,10 @@ static int check_schema(Db *db, const char *path, EdError *err)
         return db_fail(db, err, path, "reading the schema");
     if (tables != 4)
         return ed_fail(err, path, 0, "unexpected schema: expected the tables runs, timing, events and judgements");
-    if (check_columns(db, path, "runs", schema_run_columns, err) < 0
-        || check_columns(db, path, "timing", schema_timing_columns, err) < 0
-        || check_columns(db, path, "events", schema_event_columns, err) < 0
-        || check_columns(db, path, "judgements", schema_judgement_columns, err) < 0)
+    if (check_columns(db, path, "runs", columns_run, err) < 0
+        || check_columns(db, path, "timing", columns_timing, err) < 0
+        || check_columns(db, path, "events", columns_event, err) < 0
+        || check_columns(db, path, "judgements", columns_judgement, err) < 0)
         return -1;
     return 0;
 }

@@ -10,11 +10,23 @@
 
 #include "../src/err.h"
 
+#include "columns.h"
 #include "db.h"
 
 #include <sqlite3.h>
 
 #define SCHEMA_VERSION 4 /* the version this program writes */
+
+/* The options a run of schema version 2 was made under (its options were not recorded: the
+ * defaults of the time) */
+#define SCHEMA_OPTIONS_V2 "{\"dx_km\":0.1,\"nx\":\"auto\",\"effects\":\"stock\"}"
+/* The table of deleted runs' ids (store_delete_run; import does not bring them back) */
+#define SCHEMA_DELETED_TABLE "deleted_runs"
+
+/* The tables other modules keep in a store, no part of the schema (schema_check lets them be;
+ * not versioned, not hashed, never imported): the plan cache's (plan_cache.c). */
+#define PLAN_CACHE_TABLE     "plan_cache"
+#define PLAN_CACHE_PTS_TABLE "plan_cache_points" /* the plan's drive itself, under the same key */
 
 /* Bring db up to SCHEMA_VERSION.  Takes a write lock (BEGIN IMMEDIATE) and
  * re-reads user_version inside it, so two processes opening the same new store
@@ -33,16 +45,10 @@ int schema_version(sqlite3 *db, const char *path, int *version, EdError *err); /
  * -1 with err saying what differs. */
 int schema_check(sqlite3 *db, const char *path, EdError *err);
 
-/* The checksum (store_run_checksum) of every run that has none: after a migration,
+/* The checksum (hash_run_checksum) of every run that has none: after a migration,
  * or after an UPDATE that changed runs and set their checksum to NULL.  Call it inside
  * the transaction that changed them.  Returns 0, or -1 with err. */
 int schema_fill_checksums(Db *db, const char *path, EdError *err);
 
-/* Column names of the current tables, in insert order, NULL-terminated (for
- * copying rows column by column with bound parameters). */
-extern const char *const schema_run_columns[];
-extern const char *const schema_timing_columns[];
-extern const char *const schema_event_columns[];
-extern const char *const schema_judgement_columns[]; /* v4: a run's past judgements (scores rescore) */
 
 #endif

@@ -16,6 +16,7 @@
 #define ED_SCORE_H
 
 #include "pending.h"
+#include "score_plan.h" /* the optimizer's plan as the ScorePlanRefFn below, and its ScorePlanCtx */
 #include "store.h"
 
 #define SCORE_POLICY_DEFAULT "scores/policy.ini"
@@ -83,12 +84,6 @@ typedef struct ScoreRef {
 typedef int (*ScorePlanRefFn)(void *ctx, Store *st, const Line *line, const Stock *stock, const SimOptions *opt,
                               double *fuel_l, EdError *err);
 
-/* The optimizer's plan (src/optimize.h) on the default grid as a ScorePlanRefFn: returns 1
- * with the plan's fuel when it keeps the timetable, 0 when it cannot, -1 on error.  The
- * result is computed once and cached (scores/plan_cache.h: in st when not NULL, else in
- * the user's cache directory).  ctx: NULL, or a ScorePlanCtx (plan_cache.h). */
-int score_plan_optimizer(void *ctx, Store *st, const Line *line, const Stock *stock, const SimOptions *opt,
-                         double *fuel_l, EdError *err);
 
 /* Find the reference for a run of line/stock under opt (policy p->reference):
  * plan (when plan_fn is not NULL and gives one), else the best on-time run in st

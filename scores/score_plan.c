@@ -2,8 +2,9 @@
  * a ScorePlanRefFn that plans the whole line on the default grid and returns the fuel of
  * the plan driven through the engine.  The result is computed once per key (plan_cache.h:
  * line and stock content, the options the plan reads, the build) and read back after. */
+#include "score_plan.h"
+
 #include "plan_cache.h"
-#include "score.h"
 
 #include "../src/optimize.h"
 

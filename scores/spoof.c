@@ -42,7 +42,7 @@ int name_spoof_add(NameSpoof *ns, const char *name)
     for (int i = 0; i < ns->n; i++)
         if (strcmp(ns->v[i].name, name) == 0)
             return 0;
-    Known *k = store_grow(ns->v, ns->n, &ns->cap, 64, sizeof *ns->v);
+    Known *k = ed_grow(ns->v, ns->n, &ns->cap, 64, sizeof *ns->v);
     if (!k)
         return -1;
     ns->v = k;

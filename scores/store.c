@@ -4,6 +4,7 @@
  * content hash is in hash.c, import in import.c. */
 #include "store_int.h"
 
+#include "../src/fnv.h"
 #include "datadir.h"
 #include "schema.h"
 
@@ -62,9 +63,9 @@ static int prepare_insert(Store *st, const char *table, const char *const *cols,
 /* The statements a run is written with (on a read-only store they fail when stepped). 0 or -1 with err. */
 static int prepare_writes(Store *st, EdError *err)
 {
-    if (prepare_insert(st, "runs", schema_run_columns, "INSERT", &st->ins_run) < 0
-        || prepare_insert(st, "timing", schema_timing_columns, "INSERT", &st->ins_timing) < 0
-        || prepare_insert(st, "events", schema_event_columns, "INSERT", &st->ins_event) < 0
+    if (prepare_insert(st, "runs", columns_run, "INSERT", &st->ins_run) < 0
+        || prepare_insert(st, "timing", columns_timing, "INSERT", &st->ins_timing) < 0
+        || prepare_insert(st, "events", columns_event, "INSERT", &st->ins_event) < 0
         || db_prepare(st->db, "UPDATE runs SET checksum=?1 WHERE id=?2", &st->set_checksum) != 0)
         return store_db_fail(st, err, "preparing the store's statements");
     return 0;
@@ -331,14 +332,6 @@ static void bind_num(DbStmt *s, int i, double v)
         db_bind_double(s, i, v);
 }
 
-int store_step_done(DbStmt *s)
-{
-    int rc = db_step(s);
-    db_reset(s);
-    db_clear_bindings(s);
-    return rc == DB_DONE ? 0 : -1;
-}
-
 static int bind_run(DbStmt *s, const RunRecord *r)
 {
     const ScoreParts *p = &r->parts;
@@ -398,7 +391,7 @@ static int bind_run(DbStmt *s, const RunRecord *r)
     bind_num(s, ++i, p->unfinished_penalty);
     db_bind_null(s, ++i); /* checksum: computed from the stored rows (store_add_run) */
     char oh[17];
-    store_options_hash(r->options, oh);
+    hash_options(r->options, oh);
     if (r->options)
         db_bind_text(s, ++i, oh);
     else
@@ -422,7 +415,7 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
                 db_param_count(st->ins_run));
         goto fail;
     }
-    if (store_step_done(st->ins_run) < 0) {
+    if (db_step_done(st->ins_run) < 0) {
         store_db_fail(st, err, "recording the run");
         goto fail;
     }
@@ -439,7 +432,7 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         bind_num(s, 8, t->reached ? t->delay_s : NAN);
         db_bind_int(s, 9, t->stopped);
         bind_num(s, 10, t->stop_error_m);
-        if (store_step_done(s) < 0) {
+        if (db_step_done(s) < 0) {
             store_db_fail(st, err, "recording the run's timing points");
             goto fail;
         }
@@ -458,7 +451,7 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         bind_num(s, 6, e->time_s);
         bind_num(s, 7, e->value);
         bind_num(s, 8, e->value2);
-        if (store_step_done(s) < 0) {
+        if (db_step_done(s) < 0) {
             store_db_fail(st, err, "recording the run's events");
             goto fail;
         }
@@ -469,13 +462,13 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
     }
     /* the checksum over the rows as stored, in the same transaction */
     char sum[17];
-    if (store_run_checksum_db(st->db, r->id, sum) != 0) {
+    if (hash_run_checksum_db(st->db, r->id, sum) != 0) {
         store_db_fail(st, err, "computing the run's checksum");
         goto fail;
     }
     db_bind_text(st->set_checksum, 1, sum);
     db_bind_text(st->set_checksum, 2, r->id);
-    if (store_step_done(st->set_checksum) < 0) {
+    if (db_step_done(st->set_checksum) < 0) {
         store_db_fail(st, err, "recording the run's checksum");
         goto fail;
     }
@@ -493,17 +486,6 @@ fail:
 
 /* ---- reading ---- */
 
-void *store_grow(void *v, int n, int *cap, int first, size_t size)
-{
-    if (n < *cap)
-        return v;
-    int want = *cap ? *cap * 2 : first;
-    void *g = realloc(v, (size_t)want * size);
-    if (g)
-        *cap = want; /* only once it is there */
-    return g;
-}
-
 double store_col_num(DbStmt *s, int i)
 {
     return db_column_type(s, i) == DB_NULL ? NAN : db_column_double(s, i);
@@ -515,14 +497,14 @@ static void col_text(DbStmt *s, int i, char *dst, size_t n)
     ed_strlcpy(dst, t ? t : "", n);
 }
 
-/* The select list of schema_run_columns (same order as bind_run), prefixed; the trace
+/* The select list of columns_run (same order as bind_run), prefixed; the trace
  * only with_trace, the policy text only with_trace or with_policy. */
 static void run_cols_sql(char *buf, size_t n, const char *prefix, int with_trace, int with_policy)
 {
     size_t k = 0;
     buf[0] = '\0';
-    for (int i = 0; schema_run_columns[i]; i++) {
-        const char *c = schema_run_columns[i];
+    for (int i = 0; columns_run[i]; i++) {
+        const char *c = columns_run[i];
         int skip = (!with_trace && (!strcmp(c, "trace") || !strcmp(c, "trace_format")))
                    || (!with_trace && !with_policy && !strcmp(c, "policy"));
         k += (size_t)snprintf(buf + k, n - k, "%s%s%s", i ? "," : "", skip ? "NULL" : prefix, skip ? "" : c);
@@ -615,7 +597,7 @@ static int collect_runs(Store *st, DbStmt *s, RunRecord **out, int *n, EdError *
     RunRecord *v = NULL;
     int cnt = 0, cap = 0, rc;
     while ((rc = db_step(s)) == DB_ROW) {
-        RunRecord *nv = store_grow(v, cnt, &cap, 32, sizeof *v);
+        RunRecord *nv = ed_grow(v, cnt, &cap, 32, sizeof *v);
         if (!nv) {
             store_records_free(v, cnt);
             return ed_fail(err, st->path, 0, "out of memory");
@@ -686,7 +668,7 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
     db_bind_text(s, 1, g->line_hash);
     db_bind_text(s, 2, g->stock_hash);
     char oh[17];
-    store_options_hash(g->options ? g->options : "", oh);
+    hash_options(g->options ? g->options : "", oh);
     db_bind_text(s, 3, oh);
     db_bind_text(s, 4, g->policy_hash ? g->policy_hash : "");
     int rc = collect_runs(st, s, out, n, err);
@@ -710,7 +692,7 @@ int store_groups(Store *st, const char *line_hash, const char *stock_hash, Store
     StoreGroupCount *v = NULL;
     int cnt = 0, cap = 0, rc;
     while ((rc = db_step(s)) == DB_ROW) {
-        StoreGroupCount *nv = store_grow(v, cnt, &cap, 8, sizeof *v);
+        StoreGroupCount *nv = ed_grow(v, cnt, &cap, 8, sizeof *v);
         if (!nv)
             goto oom;
         v = nv;
@@ -860,7 +842,7 @@ int store_list_ids(Store *st, const StoreFilter *f, const StoreDates *d, char (*
     filter_bind(s, f, d);
     int rc, cap = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        char (*g)[STORE_ID_LEN + 1] = store_grow(*ids, *n, &cap, 256, sizeof **ids);
+        char (*g)[STORE_ID_LEN + 1] = ed_grow(*ids, *n, &cap, 256, sizeof **ids);
         if (!g) {
             db_finalize(s);
             free(*ids);
@@ -928,7 +910,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     int cap = 0;
     r->ntiming = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        RunTiming *nt = store_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
+        RunTiming *nt = ed_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
         if (!nt)
             goto oom;
         r->timing = nt;
@@ -953,7 +935,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     cap = 0;
     r->nevents = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        RunEvent *ne = store_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
+        RunEvent *ne = ed_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
         if (!ne)
             goto oom;
         r->events = ne;
@@ -1001,25 +983,42 @@ int store_best_on_time_fuel(Store *st, const char *line_hash, const char *stock_
     return 0;
 }
 
-int store_count_of(Db *db, const char *sql, long *out)
-{
-    DbStmt *s;
-    if (db_prepare(db, sql, &s) != 0)
-        return -1;
-    int rc = db_step(s);
-    if (rc == DB_ROW)
-        *out = (long)db_column_int64(s, 0);
-    db_finalize(s);
-    return rc == DB_ROW ? 0 : -1;
-}
-
 int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err)
 {
-    if (store_count_of(st->db, "SELECT count(*) FROM runs", runs) < 0
-        || store_count_of(st->db, "SELECT count(*) FROM timing", timing) < 0
-        || store_count_of(st->db, "SELECT count(*) FROM events", events) < 0)
+    if (db_count_of(st->db, "SELECT count(*) FROM runs", runs) < 0
+        || db_count_of(st->db, "SELECT count(*) FROM timing", timing) < 0
+        || db_count_of(st->db, "SELECT count(*) FROM events", events) < 0)
         return store_db_fail(st, err, "counting runs");
     return 0;
 }
 
 /* SQLite's PRAGMA integrity_check (a server keeps its pages itself): 0 sound, 1 not (err), -1 error. */
+
+/* ---- the content hash (over hash.c's rows) ---- */
+
+int store_content_hash(Store *st, char out[17], EdError *err)
+{
+    int v;
+    if (schema_version_db(st->db, st->path, &v, err) < 0)
+        return -1;
+    char head[64];
+    snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
+    uint64_t h = ED_FNV_OFFSET;
+    h = ed_fnv1a(h, head, strlen(head));
+    /* one read transaction: a consistent snapshot even while others write; read, not mapped
+     * (every page of the store would count in the process: 278 MB on 10^5 runs) */
+    store_mmap(st, 0);
+    if (db_exec(st->db, "BEGIN") != 0) {
+        store_mmap(st, 1);
+        return store_db_fail(st, err, "hashing the store");
+    }
+    int rc = hash_content(st->db, NULL, &h);
+    if (rc < 0)
+        store_db_fail(st, err, "hashing the store");
+    db_exec(st->db, "COMMIT");
+    store_mmap(st, 1);
+    if (rc < 0)
+        return -1;
+    store_hash_hex((unsigned long long)h, out);
+    return 0;
+}

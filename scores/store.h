@@ -129,13 +129,8 @@ int  store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km,
  * points the model used.  Returns a malloc'd string, NULL when out of memory. */
 char *store_options_json(double dx_km, int nx, const EffectSet *effects);
 
-/* The 16 hex digits of FNV-1a 64 over an options text (the ranking index's short key);
- * "" for NULL. */
-void store_options_hash(const char *options, char out[17]);
-
-/* The options of v2 runs, stored before options were recorded: the defaults of the time
- * (Δx 0.1 km, nx from the train length, the stock's [effects]), assumed. */
-#define STORE_OPTIONS_V2 "{\"dx_km\":0.1,\"nx\":\"auto\",\"effects\":\"stock\"}"
+/* (an options text's short key: hash_options, hash.h; the options of v2 runs, stored before
+ * options were recorded: SCHEMA_OPTIONS_V2, schema.h) */
 
 /* The shortest %.*g form of v that reads back exactly into buf (at least 32 bytes). */
 void store_fmt_exact(char *buf, size_t n, double v);
@@ -241,11 +236,7 @@ int store_has_run(Store *st, const char *id);
  * their page layout.  Returns 0 with out[17], or -1 with err. */
 int store_content_hash(Store *st, char out[17], EdError *err);
 
-/* The checksum of run id (full id) as it is stored: FNV-1a 64 over its runs row (every
- * column but checksum), its timing rows and its events, each value with its type, as
- * 16 hex digits in out.  Written by store_add_run, checked by store_check.  Returns 0,
- * 1 when there is no such run, -1 on an SQLite error. */
-int store_run_checksum(struct sqlite3 *db, const char *id, char out[17]);
+/* (a run's checksum: hash_run_checksum, hash.h) */
 
 /* The SQLite connection (for the tests and the plan cache); NULL for a store on a server. */
 struct sqlite3 *store_db(Store *st);
@@ -283,7 +274,7 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 
 /* Check the store: PRAGMA integrity_check, every run whole (its stored n_timing /
  * n_events match its rows, no rows without a run), and every run's checksum (its
- * row, timing points and events hashed again, store_run_checksum) equal to the one
+ * row, timing points and events hashed again, hash_run_checksum) equal to the one
  * stored when it was written.  Returns 0 when sound, 1 with what is wrong in err
  * (the first bad runs named), -1 when it cannot be checked (err). */
 int store_check(Store *st, EdError *err);
@@ -320,7 +311,7 @@ int store_date_plausible(const char *date, long now, char *why, size_t n);
 int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
 
 /* store_import with options and every count (issue 27).  undelete: a run deleted here
- * (remembered in STORE_DELETED_TABLE by store_delete_run) is imported again (and forgotten as
+ * (remembered in SCHEMA_DELETED_TABLE by store_delete_run) is imported again (and forgotten as
  * deleted), else skipped and counted.  check_refs: a run scored against the plan must carry the
  * plan for its line, stock and options computed (or cached) here, when that line and stock are
  * on this machine (ref_check.h); else the file is refused naming the run.  A run whose recorded
@@ -355,9 +346,9 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o,
  * behind.  0 with *runs, or -1 with err. */
 int store_copy_to(Store *src, const char *dest, long *runs, EdError *err);
 
-/* The table a store remembers its deleted runs in (id, checksum, date deleted): created by the
- * first deletion; no part of the schema version nor of the content hash. */
-#define STORE_DELETED_TABLE "deleted_runs"
+/* The table a store remembers its deleted runs in (id, checksum, date deleted), created by the
+ * first deletion, no part of the schema version nor of the content hash: SCHEMA_DELETED_TABLE
+ * (schema.h). */
 
 /* ---- queries ----
  * Lists of runs come back as RunRecord arrays without timing, events or trace

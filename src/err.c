@@ -180,3 +180,14 @@ int ed_path_exists(const char *path)
     struct stat st;
     return lstat(path, &st) == 0 || errno != ENOENT;
 }
+
+void *ed_grow(void *v, int n, int *cap, int first, size_t size)
+{
+    if (n < *cap)
+        return v;
+    int want = *cap ? *cap * 2 : first;
+    void *g = realloc(v, (size_t)want * size);
+    if (g)
+        *cap = want; /* only once it is there */
+    return g;
+}

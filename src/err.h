@@ -68,4 +68,9 @@ FILE *ed_open_regular(const char *path, EdError *err);
  * optional file is skipped only when it is truly absent and is read — or refused — otherwise. */
 int ed_path_exists(const char *path);
 
+/* Room for one more element after n in array v of *cap elements of size bytes: v itself
+ * while n < *cap, else v grown (to first elements, then twice; *cap changed only then);
+ * NULL when out of memory (v is then still valid, *cap as it was). */
+void *ed_grow(void *v, int n, int *cap, int first, size_t size);
+
 #endif

@@ -19,6 +19,7 @@
 #include "scratch.h"
 
 #include "../scores/db.h"
+#include "../scores/hash.h"
 #include "../scores/import_check.h"
 #include "../scores/schema.h"
 #include "../scores/keep_run.h"
@@ -632,7 +633,7 @@ static void test_import_refuses_forged_values_of_real_runs(void **state)
         char id[40], sum[17];
         snprintf(id, sizeof id, "%s", (const char *)sqlite3_column_text(q, 0));
         sqlite3_finalize(q);
-        assert_int_equal(store_run_checksum(db, id, sum), 0);
+        assert_int_equal(hash_run_checksum(db, id, sum), 0);
         snprintf(sql, sizeof sql, "UPDATE runs SET checksum = '%s' WHERE id = '%s'", sum, id);
         assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
         assert_int_equal(sqlite3_close(db), SQLITE_OK);
@@ -1527,7 +1528,7 @@ static void test_v2_store_migrates_keeping_every_run(void **state)
     assert_int_equal(runs, 6); /* sqlite3 count(*) of the v2 file: 6, 17, 37 */
     assert_int_equal(timing, 17);
     assert_int_equal(events, 37);
-    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE options IS NOT '" STORE_OPTIONS_V2 "'"), 0);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE options IS NOT '" SCHEMA_OPTIONS_V2 "'"), 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE policy IS NOT NULL"), 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE policy_hash='4cab1c9aba185eb8'"), 5);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE policy_hash='3bd62f0d1b5338ec'"), 1);
@@ -1536,7 +1537,7 @@ static void test_v2_store_migrates_keeping_every_run(void **state)
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE length(checksum)=16"), 6);
     assert_int_equal(store_check(st, &err), 0);
     /* the v2 runs rank among themselves, under their own options and policy */
-    StoreGroup g = {"e10abaa29eacb9d6", "c7fa1473f8b667dd", STORE_OPTIONS_V2, "4cab1c9aba185eb8"};
+    StoreGroup g = {"e10abaa29eacb9d6", "c7fa1473f8b667dd", SCHEMA_OPTIONS_V2, "4cab1c9aba185eb8"};
     RunRecord *lb;
     int n;
     assert_int_equal(store_leaderboard(st, &g, &lb, &n, &err), 0);
@@ -1653,7 +1654,7 @@ static void test_server_sql_and_uri(void **state)
 /* The content hash's "%.17g" without printf (scores/hash.c, issue 27) writes printf's text for
  * every double: 10^6 values of five kinds (random bit patterns, decimals, binary fractions,
  * signed tenths, a log-uniform spread over 10^-13 … 10^13), zeros of both signs. */
-int store_fmt_g17(char *buf, double v);
+int hash_fmt_g17(char *buf, double v);
 static void test_fmt_g17_is_printf(void **state)
 {
     (void)state;
@@ -1678,11 +1679,11 @@ static void test_fmt_g17_is_printf(void **state)
             continue;
         char a[64], b[64];
         snprintf(a, sizeof a, "%.17g", v);
-        int k = store_fmt_g17(b, v);
+        int k = hash_fmt_g17(b, v);
         n++;
         if (strcmp(a, b) != 0 || k != (int)strlen(a)) {
             if (bad++ < 5)
-                print_message("%a: printf %s, store_fmt_g17 %s\n", v, a, b);
+                print_message("%a: printf %s, hash_fmt_g17 %s\n", v, a, b);
         }
     }
     assert_true(n > total * 9 / 10);

@@ -5,7 +5,6 @@
 #include "../src/report.h"
 #include "../src/trace.h"
 #include "../scores/datadir.h"
-#include "../scores/plan_cache.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
 

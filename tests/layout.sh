@@ -1,0 +1,18 @@
+#!/bin/sh
+# The rooms of docs/layout.md as the sources spell them (issue 30, finding 3): in scores/ the
+# store's foundations (columns, hash, schema, db) sit below store.c — none includes store.h or
+# store_int.h, none defines a store_* function — so the include graph has no circle there; the
+# plan cache's context and the score plan have their own header (score_plan.h), and the cab
+# needs no plan_cache.h.  Reads the sources only (no binary): cheap.
+. tests/sh/lib.sh
+for f in scores/columns.c scores/hash.c scores/hash.h scores/schema.c scores/schema.h scores/db.c scores/db.h; do
+    n=$((n + 1))
+    grep -n '#include "store\(_int\)\?\.h"' "$f" && fail "$f includes the store above it"
+    n=$((n + 1))
+    grep -nE '^[a-zA-Z][^;(]*[ *]store_[a-z0-9_]+\(' "$f" && fail "$f defines a store_* function (store_* live in store.c)"
+done
+n=$((n + 1))
+grep -n 'plan_cache_own_table' scores/schema.c && fail "schema.c asks the plan cache about its tables"
+n=$((n + 1))
+grep -n '#include "../scores/plan_cache.h"' ui/cab.c && fail "ui/cab.c includes plan_cache.h for ScorePlanCtx"
+[ "$fails" = 0 ] && echo "layout.sh: $n checks ok" || { echo "layout.sh: $fails failure(s)"; exit 1; }
