@@ -82,7 +82,7 @@ int coach_bench(void)
         Controller c = driver_controller(&dc, &p);
         RunTrace tr = {0};
         sim_reset(&sim);
-        SimStatus s = sim_run(&sim, &c, store_trace_row, &tr);
+        SimStatus s = sim_run(&sim, &c, trace_codec_row, &tr);
         RunRecord r;
         if (store_record_from_sim(&r, &sim, "Bench", MODE_DRIVER_MODEL, s == SIM_FINISHED ? RUN_FINISHED : RUN_STALLED,
                                   &tr, &err) < 0 ||

@@ -1,5 +1,5 @@
 /* backup.c — a whole store copied into another (issue 27: depot <-> laptop, backup and restore):
- * store_copy_to (store.h).  Every row of runs, timing points, events and past judgements value by
+ * backup_copy_to (store.h).  Every row of runs, timing points, events and past judgements value by
  * value with its type, read in one snapshot, written in one transaction: `scores hash` is equal on
  * both sides.  A new SQLite file is written under a temporary name beside it and renamed when
  * whole; anything that fails leaves nothing behind (the file removed, the server's transaction
@@ -66,7 +66,7 @@ static int copy_table(Db *src, Db *dst, const char *table, const char *const *co
     return bad ? -2 : rc == DB_DONE ? 0 : -1;
 }
 
-int store_copy_to(Store *src, const char *dest, long *runs, EdError *err)
+int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
 {
     *runs = 0;
     int server = store_path_is_server(dest);
@@ -127,7 +127,7 @@ int store_copy_to(Store *src, const char *dest, long *runs, EdError *err)
     /* the store's own memory: its policy and the runs it deleted (not in the content hash) */
     ScorePolicy pol;
     char when[32];
-    if (ok && store_policy_get(src, &pol, NULL, 0, when) == 1 && store_policy_set(dst, &pol, when) < 0)
+    if (ok && desk_policy_get(src, &pol, NULL, 0, when) == 1 && desk_policy_set(dst, &pol, when) < 0)
         ok = 0;
     if (ok) {
         DbStmt *q;

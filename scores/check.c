@@ -1,4 +1,4 @@
-/* check.c — `scores check`: every problem of a store, each named (store.h, store_check_each). */
+/* check.c — `scores check`: every problem of a store, each named (store.h, check_each). */
 #include "isodate.h"
 #include "ref_check.h"
 #include "store_int.h"
@@ -29,7 +29,7 @@ static int problem(Walk *w, const char *run, const char *what, const char *fmt, 
     return w->fn ? w->fn(w->ctx, run, what, why) : 0;
 }
 
-int store_date_plausible(const char *date, long now, char *why, size_t n)
+int check_date_plausible(const char *date, long now, char *why, size_t n)
 {
     double t = iso_utc_s(date);
     if (isnan(t))
@@ -129,7 +129,7 @@ static int duplicates(Store *st, Walk *w)
     return 0;
 }
 
-int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
+int check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
                      long *unverified_refs, EdError *err)
 {
     Walk w = {fn, ctx, 0};
@@ -236,7 +236,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
                     r->has_sum ? "its content does not match its checksum (changed since it was written)"
                                : "it has no checksum");
         char why[300];
-        if (store_date_plausible(r->date, now, why, sizeof why) < 0)
+        if (check_date_plausible(r->date, now, why, sizeof why) < 0)
             problem(&w, r->id, "date", "%s", why);
         if (o && o->check_refs && strcmp(r->kind, "plan") == 0) {
             double plan;
@@ -262,7 +262,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
     return 0;
 }
 
-/* store_check's message: the first three problems. */
+/* check_store's message: the first three problems. */
 typedef struct Brief {
     char msg[3 * (STORE_ID_LEN + 120)];
     long n, sums;
@@ -281,12 +281,12 @@ static int brief_fn(void *ctx, const char *run, const char *what, const char *wh
     return 0;
 }
 
-int store_check(Store *st, EdError *err)
+int check_store(Store *st, EdError *err)
 {
     Brief b;
     memset(&b, 0, sizeof b);
     long n;
-    if (store_check_each(st, NULL, brief_fn, &b, &n, NULL, err) < 0)
+    if (check_each(st, NULL, brief_fn, &b, &n, NULL, err) < 0)
         return -1;
     if (!n)
         return 0;
@@ -298,7 +298,7 @@ int store_check(Store *st, EdError *err)
     return 1;
 }
 
-int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err)
+int check_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err)
 {
     *others = *unfinished = 0;
     char oh[17];

@@ -155,7 +155,7 @@ static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *no
     return db_step_done(st->set_checksum);
 }
 
-int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
+int desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
 {
     memset(res, 0, sizeof *res);
     char (*ids)[STORE_ID_LEN + 1] = NULL;
@@ -227,7 +227,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         res->changes[res->nchanges++] = c;
     }
     /* the whole store re-judged: its policy from now on (leaderboards by default, imports) */
-    if (!line_id && store_policy_set(st, p, now) < 0) {
+    if (!line_id && desk_policy_set(st, p, now) < 0) {
         rollback_fail(st, err, "keeping the store's policy");
         goto fail;
     }
@@ -254,7 +254,7 @@ void desk_rescore_free(RescoreResult *res)
     memset(res, 0, sizeof *res);
 }
 
-int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError *err)
+int desk_judgements(Store *st, const char *id, Judgement **out, int *n, EdError *err)
 {
     *out = NULL;
     *n = 0;
@@ -316,7 +316,7 @@ static long count_rows(Store *st, const char *sql, const char *id)
     return n;
 }
 
-int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, EdError *err)
+int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, EdError *err)
 {
     memset(res, 0, sizeof *res);
     int in_tx = 0;
@@ -348,7 +348,7 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
     }
     if (dry_run)
         return 1;
-    /* remembered: an import never brings it back unasked (store_import_ex, undelete) */
+    /* remembered: an import never brings it back unasked (import_store_ex, undelete) */
     char now[32], sum[17] = "";
     iso_now(now);
     DbStmt *cs;
@@ -408,13 +408,13 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
     return 1;
 }
 
-int store_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+int desk_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                         EdError *err)
 {
-    return store_rename_driver_v(st, old_name, new_name, moved, merged_into, NULL, err);
+    return desk_rename_driver_v(st, old_name, new_name, moved, merged_into, NULL, err);
 }
 
-int store_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+int desk_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                           long *unverified, EdError *err)
 {
     *moved = *merged_into = 0;
@@ -458,7 +458,7 @@ int store_rename_driver_v(Store *st, const char *old_name, const char *new_name,
 
 /* ---- the store's policy (issue 27) ---- */
 
-int store_policy_set(Store *st, const ScorePolicy *p, const char *date)
+int desk_policy_set(Store *st, const ScorePolicy *p, const char *date)
 {
     DbStmt *q;
     if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_POLICY_TABLE " (k INTEGER PRIMARY KEY CHECK (k = 1),"
@@ -477,7 +477,7 @@ int store_policy_set(Store *st, const ScorePolicy *p, const char *date)
     return ok ? 0 : -1;
 }
 
-int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32])
+int desk_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32])
 {
     DbStmt *q;
     if (db_prepare(st->db, "SELECT policy, source, date FROM " STORE_POLICY_TABLE " WHERE k = 1", &q) != 0)
@@ -494,7 +494,7 @@ int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char dat
     return rc == DB_ROW || rc == DB_DONE ? found : -1;
 }
 
-int store_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err)
+int desk_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err)
 {
     char now[32];
     iso_now(now);

@@ -12,7 +12,7 @@
 #include "score.h"
 #include "store.h"
 
-/* One run re-judged by store_rescore. */
+/* One run re-judged by desk_rescore. */
 typedef struct RescoreChange {
     char   id[STORE_ID_LEN + 1];
     char   driver[STORE_DRIVER_MAX];
@@ -42,21 +42,21 @@ typedef struct RescoreResult {
  * other run the judgement it had (score, parts, on_time, policy) goes into the
  * judgements table, the new one into the run, and its checksum is recomputed; all in
  * one transaction.  Returns 0 with *res, or -1 with err (nothing changed). */
-int  store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err);
+int  desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err);
 void desk_rescore_free(RescoreResult *res);
 
-/* The store's policy (issue 27): set by a rescore of the whole store (store_rescore without a
+/* The store's policy (issue 27): set by a rescore of the whole store (desk_rescore without a
  * line), kept in STORE_POLICY_TABLE (no part of the schema version or of the content hash).
  * The leaderboard, history and report judge by it by default (unless --policy, --policy-hash or
  * $ECODRIVE_POLICY), and import re-judges a run judged under another policy under it (its
  * laptop judgement kept as a past judgement).  get: 1 with *p (source: the file it came from,
  * date: when), 0 when the store has none, -1 on error.  set: 0 or -1 (in the caller's
- * transaction).  store_rejudge_run: run id re-judged under p as store_rescore does (in the
+ * transaction).  desk_rejudge_run: run id re-judged under p as desk_rescore does (in the
  * caller's transaction); 0 or -1 with err. */
 #define STORE_POLICY_TABLE "store_policy"
-int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32]);
-int store_policy_set(Store *st, const ScorePolicy *p, const char *date);
-int store_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err);
+int desk_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32]);
+int desk_policy_set(Store *st, const ScorePolicy *p, const char *date);
+int desk_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err);
 
 /* One past judgement of a run (oldest first). */
 typedef struct Judgement {
@@ -70,9 +70,9 @@ typedef struct Judgement {
 
 /* The past judgements of run id (full id).  Returns 0 with *out (NULL when *n is 0;
  * free()), or -1 with err. */
-int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError *err);
+int desk_judgements(Store *st, const char *id, Judgement **out, int *n, EdError *err);
 
-/* What store_delete_run removed (or, dry_run, would remove). */
+/* What desk_delete_run removed (or, dry_run, would remove). */
 typedef struct DeleteResult {
     RunRecord run;             /* the run as it was (without trace); free with store_record_free */
     long timing, events, judgements;
@@ -82,19 +82,19 @@ typedef struct DeleteResult {
  * points, events and past judgements, in one transaction; with dry_run only say what
  * would go.  Returns 1 deleted (or found, dry_run), 0 not found or ambiguous (err),
  * -1 error with err. */
-int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, EdError *err);
+int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, EdError *err);
 
 /* Give the runs of driver old_name the name new_name (already in its stored form,
  * store_name_normalize); when new_name has runs already the two drivers are merged.
- * One transaction; each run's checksum recomputed when it matched before (store_rename_driver_v).  *moved: runs renamed, *merged_into:
+ * One transaction; each run's checksum recomputed when it matched before (desk_rename_driver_v).  *moved: runs renamed, *merged_into:
  * runs new_name had before.  Returns 0 (also when old_name has no run: *moved 0), or
  * -1 with err. */
-int store_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+int desk_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                         EdError *err);
 /* The same, and *unverified: the renamed runs that did not match their checksum before (edited
  * since they were written): renamed, never signed again (they keep their old checksum, so
  * `scores check` and import still refuse them). */
-int store_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+int desk_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                           long *unverified, EdError *err);
 
 

@@ -1,6 +1,6 @@
 /* hash.c — the score store's hashes over its rows (either back-end, db.h): the content hash
  * of every row or of one run (import tells a duplicate from a conflict), a run's checksum
- * (written with it, checked by store_check), re-signing only what was verified, and the
+ * (written with it, checked by check_store), re-signing only what was verified, and the
  * short key of an options text.  Below the store: it reads rows through Db, never a Store
  * (store_content_hash, store.c, is the Store's). */
 #ifndef ED_HASH_H
@@ -27,7 +27,7 @@ int hash_fmt_g17(char *buf, double v);
 
 /* The checksum of run id (full id) as it is stored: FNV-1a 64 over its runs row (every
  * column but checksum), its timing rows and its events, each value with its type, as
- * 16 hex digits in out.  Written by store_add_run, checked by store_check.  Returns 0,
+ * 16 hex digits in out.  Written by store_add_run, checked by check_store.  Returns 0,
  * 1 when there is no such run, -1 on an SQLite error. */
 int hash_run_checksum(struct sqlite3 *db, const char *id, char out[17]);
 /* hash_run_checksum over a Db (either back-end). */

@@ -1,4 +1,4 @@
-/* import.c — merging another store (store_import, store.h).  The other file is
+/* import.c — merging another store (import_store, store.h).  The other file is
  * untrusted input: opened read-only and defensive, sizes checked from the record
  * headers before any value is loaded, its schema exactly the current one, every
  * value checked, rows copied with bound parameters in one transaction; a bad
@@ -76,7 +76,7 @@ static int text_col(sqlite3_stmt *s, const char *const *cols, const char *name, 
 
 /* A driver name must be in its stored form (store_name_normalize): a store
  * written before names were normalised is normalised when this ecodrive opens it
- * (store_migrate_names), so it is refused here until then, not imported as
+ * (rekey_migrate_names), so it is refused here until then, not imported as
  * another driver.  Returns 0, or -1 with why. */
 static int import_driver_check(const char *driver, char *why, size_t n)
 {
@@ -373,11 +373,11 @@ static void close_other(Db *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_st
     db_close(o);
 }
 
-int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
+int import_store(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
     StoreImportOpts o = {0, 1, 1, 0};
     StoreImportResult r;
-    int rc = store_import_ex(st, other_path, &o, &r, err);
+    int rc = import_store_ex(st, other_path, &o, &r, err);
     *added = r.added;
     *skipped = r.skipped;
     return rc;
@@ -419,7 +419,7 @@ static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, Stor
     return r == REF_FORGED || r < 0 ? -1 : 0;
 }
 
-/* 1 when id is remembered as deleted here (store_delete_run), 0 when not, -1 error. */
+/* 1 when id is remembered as deleted here (desk_delete_run), 0 when not, -1 error. */
 static int was_deleted(Store *st, const char *id)
 {
     DbStmt *q;
@@ -452,7 +452,7 @@ static int copy_of(Store *st, const char *id, char other[STORE_ID_LEN + 1])
     return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
 }
 
-int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
+int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
                     EdError *err)
 {
     memset(res, 0, sizeof *res);
@@ -460,7 +460,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     RefCheck refc;
     ref_check_init(&refc, st);
     ScorePolicy spol;
-    int has_pol = store_policy_get(st, &spol, NULL, 0, NULL) == 1;
+    int has_pol = desk_policy_get(st, &spol, NULL, 0, NULL) == 1;
     NameSpoof *spoof = NULL;
     sqlite3 *o = NULL;
     Db *od = NULL; /* o, for the hashes */
@@ -558,7 +558,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         int dcol = col_index(columns_run, "date");
         const char *rdate = sqlite3_column_type(sel, dcol) == SQLITE_TEXT ? (const char *)sqlite3_column_text(sel, dcol) : NULL;
         char dwhy[200];
-        if (rdate && !isnan(iso_utc_s(rdate)) && store_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
+        if (rdate && !isnan(iso_utc_s(rdate)) && check_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
             const unsigned char *rid = sqlite3_column_text(sel, 0);
             int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
             if (opts->all_or_nothing) {
@@ -713,7 +713,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
          * now, the laptop's judgement kept as its past one */
         const char *rpol = (const char *)sqlite3_column_text(sel, col_index(columns_run, "policy"));
         if (has_pol && (!rpol || strcmp(rpol, spol.json) != 0)) {
-            if (store_rejudge_run(st, id, &spol, err) < 0)
+            if (desk_rejudge_run(st, id, &spol, err) < 0)
                 goto fail;
             res->rejudged++;
         }

@@ -28,7 +28,7 @@ static void rekey_once(KeepStore *ks, const Sim *sim)
             return;
     long moved;
     EdError err;
-    store_rekey_hashes(ks->st, l->hash, l->legacy_hash, s->hash, s->legacy_hash, &moved, &err);
+    rekey_hashes(ks->st, l->hash, l->legacy_hash, s->hash, s->legacy_hash, &moved, &err);
     if (ks->nrekeyed < KEEP_STORE_REKEYED) {
         ks->rekeyed[ks->nrekeyed].line = l->hash;
         ks->rekeyed[ks->nrekeyed].stock = s->hash;

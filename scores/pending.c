@@ -292,7 +292,7 @@ static char *read_small(const char *path, size_t *len, char *why, size_t whyn)
 
 /* ---- a pending run is untrusted input (issue 28): checked as `scores import` checks a run ----
  * The record goes into a scratch store of its own (a temporary directory), and that store is
- * imported into a second scratch store with store_import: every value, sum, the policy's hash
+ * imported into a second scratch store with import_store: every value, sum, the policy's hash
  * and the checksum recomputed from the content, exactly as for a foreign file.  Returns 0,
  * -1 refused (why), -2 it could not be checked now (no temporary directory: it stays pending). */
 static void rm_scratch(const char *dir)
@@ -330,7 +330,7 @@ static int pending_check(const RunRecord *r, char *why, size_t n)
         store_close(sa);
         sa = NULL;
         long added = 0, skipped = 0;
-        if (store_import(sb, a, &added, &skipped, &err) < 0) {
+        if (import_store(sb, a, &added, &skipped, &err) < 0) {
             /* the import's words name the scratch file: the reason alone */
             const char *m = err.msg;
             const char *run = strstr(m, "run ");
@@ -495,7 +495,7 @@ int store_open_and_drain(Store **out, const char *path, long *drained, char *not
     /* names recorded before they were normalised (and runs just drained): their one form */
     long renamed;
     EdError merr;
-    store_migrate_names(*out, &renamed, &merr);
+    rekey_migrate_names(*out, &renamed, &merr);
     if (drained)
         *drained = d;
     if (notice && n)

@@ -1,7 +1,7 @@
 /* rekey.c — the two in-place migrations of stored keys (store.h), run where a store is
- * opened: driver names to their normal form (store_migrate_names, on every open),
+ * opened: driver names to their normal form (rekey_migrate_names, on every open),
  * and the runs of a loaded line and stock from the hashes of their raw bytes, which
- * earlier versions stored, to the hashes of their parsed content (store_rekey_hashes,
+ * earlier versions stored, to the hashes of their parsed content (rekey_hashes,
  * where a command opens the store for a loaded line).  Both look first with indexed
  * reads and write (one transaction) only when a run has to change, so an up-to-date
  * store costs a few index seeks.  Nothing is deleted: only the key columns change. */
@@ -55,7 +55,7 @@ static int names_to_fix(Store *st, Rename **out, int *n)
     return 0;
 }
 
-int store_migrate_names(Store *st, long *renamed, EdError *err)
+int rekey_migrate_names(Store *st, long *renamed, EdError *err)
 {
     *renamed = 0;
     Rename *fix;
@@ -141,7 +141,7 @@ static int exec_update(Store *st, const char *sql, const char *a, const char *b,
 static const char q_line[] = "SELECT 1 FROM runs WHERE line_hash=?1 LIMIT 1";
 static const char q_stock[] = "SELECT 1 FROM runs WHERE line_hash=?1 AND stock_hash=?2 LIMIT 1";
 
-/* The runs store_rekey_hashes moves, each with whether it matches its checksum, into *out. */
+/* The runs rekey_hashes moves, each with whether it matches its checksum, into *out. */
 static int signed_of(Store *st, int do_line, int do_stock, const char *ln, const char *lo, const char *so,
                      HashSigned **out, long *n)
 {
@@ -183,7 +183,7 @@ fail:
     return -1;
 }
 
-int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
+int rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
                        unsigned long long stock_hash, unsigned long long stock_legacy, long *moved, EdError *err)
 {
     *moved = 0;

@@ -43,8 +43,8 @@ static int section_of(const RunRecord *r, double km, int from)
 static double trace_step(const RunRecord *r, const Stock *stock, size_t i, int *gear, double *km_b, double *dt_s)
 {
     double km_a, t_a, v_a, n_a, t_b, v_b, n_b;
-    store_trace_get(r->trace, r->trace_len, i - 1, &km_a, &t_a, &v_a, &n_a);
-    store_trace_get(r->trace, r->trace_len, i, km_b, &t_b, &v_b, &n_b);
+    trace_codec_get(r->trace, r->trace_len, i - 1, &km_a, &t_a, &v_a, &n_a);
+    trace_codec_get(r->trace, r->trace_len, i, km_b, &t_b, &v_b, &n_b);
     *dt_s = t_b > t_a ? t_b - t_a : 0;
     if (!stock)
         return 0;
@@ -67,7 +67,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     size_t np = r->trace ? r->trace_len / STORE_TRACE_REC : 0;
     double km0 = NAN, t, v, notch;
     if (np)
-        store_trace_get(r->trace, r->trace_len, 0, &km0, &t, &v, &notch);
+        trace_codec_get(r->trace, r->trace_len, 0, &km0, &t, &v, &notch);
     for (int k = 0; k < n; k++) {
         const RunTiming *tp = &r->timing[k];
         RunSection *s = &sec[k];
@@ -105,7 +105,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     /* a section the run never entered (it stopped before) has no time or fuel */
     if (np) {
         double last_km;
-        store_trace_get(r->trace, r->trace_len, np - 1, &last_km, &t, &v, &notch);
+        trace_codec_get(r->trace, r->trace_len, np - 1, &last_km, &t, &v, &notch);
         for (k = 0; k < n; k++)
             if (!sec[k].reached && last_km <= sec[k].km_from + 0.0005)
                 sec[k].time_s = sec[k].fuel_l = NAN;
@@ -137,7 +137,7 @@ int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out)
     int gear = 1;
     for (size_t i = 0; i < np; i++) {
         DrivePt *p = &(*out)[i];
-        store_trace_get(r->trace, r->trace_len, i, &p->km, &p->time_s, &p->speed_kmh, &p->notch);
+        trace_codec_get(r->trace, r->trace_len, i, &p->km, &p->time_s, &p->speed_kmh, &p->notch);
         double km, dt;
         if (i > 0)
             est += trace_step(r, stock, i, &gear, &km, &dt);

@@ -20,7 +20,7 @@
 /* The options a run of schema version 2 was made under (its options were not recorded: the
  * defaults of the time) */
 #define SCHEMA_OPTIONS_V2 "{\"dx_km\":0.1,\"nx\":\"auto\",\"effects\":\"stock\"}"
-/* The table of deleted runs' ids (store_delete_run; import does not bring them back) */
+/* The table of deleted runs' ids (desk_delete_run; import does not bring them back) */
 #define SCHEMA_DELETED_TABLE "deleted_runs"
 
 /* The tables other modules keep in a store, no part of the schema (schema_check lets them be;

@@ -583,7 +583,7 @@ static int read_run_row(DbStmt *s, RunRecord *r)
         *(k ? &r->policy : &r->options) = c;
     }
     p->unfinished_penalty = store_col_num(s, i++);
-    /* checksum: only store_check reads it; options_hash: only the ranking index */
+    /* checksum: only check_store reads it; options_hash: only the ranking index */
     if (r->parts.ref_fuel_l > 0 && !isnan(r->fuel_l) && r->status == RUN_FINISHED)
         p->fuel_pct = 100.0 * (r->fuel_l - p->ref_fuel_l) / p->ref_fuel_l;
     else

@@ -114,10 +114,10 @@ typedef struct RunTrace {
 
 /* A SimRowFn: append row to the RunTrace ctx (zero-initialise it first).
  * Always returns 0 (a trace that cannot grow is dropped, the run goes on). */
-int  store_trace_row(void *ctx, const Sim *sim, const SimRow *row);
-void store_trace_free(RunTrace *t);
+int  trace_codec_row(void *ctx, const Sim *sim, const SimRow *row);
+void trace_codec_free(RunTrace *t);
 /* Decode record i of a trace blob. Returns 0, or -1 when i is out of range. */
-int  store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
+int  trace_codec_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
                      double *speed_kmh, double *notch);
 
 /* ---- records ---- */
@@ -187,15 +187,15 @@ int store_name_check(const char *s, char *why, size_t whyn);
 int store_name_normalize(const char *s, char *out, size_t n, char *why, size_t whyn);
 
 /* Migrations of stored keys (rekey.c), best effort where a store is opened:
- * store_migrate_names gives every stored driver name its normal form
+ * rekey_migrate_names gives every stored driver name its normal form
  * (store_name_normalize; store_open_and_drain calls it); a name the check refuses is
- * kept as it is.  store_rekey_hashes moves the runs stored under a line's or a
+ * kept as it is.  rekey_hashes moves the runs stored under a line's or a
  * stock's legacy hash (Line.legacy_hash: its raw bytes, what ecodrive stored
  * before content hashes) to its content hash (Line.hash); a command that loads a
  * line and opens the store calls it.  *renamed / *moved: runs changed.  Each writes
  * one transaction, only when a run changes.  Return 0, or -1 with err (nothing changed). */
-int store_migrate_names(Store *st, long *renamed, EdError *err);
-int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
+int rekey_migrate_names(Store *st, long *renamed, EdError *err);
+int rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
                        unsigned long long stock_hash, unsigned long long stock_legacy, long *moved, EdError *err);
 
 /* 32 hex digits from the system's random source into out[33]. Returns 0 or -1. */
@@ -277,12 +277,12 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
  * row, timing points and events hashed again, hash_run_checksum) equal to the one
  * stored when it was written.  Returns 0 when sound, 1 with what is wrong in err
  * (the first bad runs named), -1 when it cannot be checked (err). */
-int store_check(Store *st, EdError *err);
+int check_store(Store *st, EdError *err);
 
 /* Every problem of the store, each given to fn (run id or NULL for the file, what: "file",
  * "rows", "orphan rows", "checksum", "date", "reference", "duplicate"; why: a sentence): the
  * file's integrity (SQLite), every run whole, its checksum, a plausible date
- * (store_date_plausible), with check_refs its plan reference against the plan for its line,
+ * (check_date_plausible), with check_refs its plan reference against the plan for its line,
  * stock and options computed here from the line and stock on this machine (ref_check.h; a
  * run whose line is not here is counted in *unverified_refs), and runs whose recorded content
  * is another run's under a new id (a copy).  fn returns 0 to go on.  Returns 0 with
@@ -292,14 +292,14 @@ typedef struct StoreCheckOpts {
     int    check_refs;  /* 1: plan each distinct line/stock/options and compare the references */
     long   now;         /* the time dates are judged against (0: now) */
 } StoreCheckOpts;
-int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
+int check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
                      long *unverified_refs, EdError *err);
 
 /* A stored date a run may have: a time that exists, no more than STORE_CLOCK_AHEAD_S after now
  * and not before STORE_EPOCH_S.  0, or -1 with why ("… is 3 days in the future (…)"). */
 #define STORE_CLOCK_AHEAD_S 300.0          /* 5 min */
 #define STORE_EPOCH_S       1577836800.0   /* 2020-01-01T00:00:00Z */
-int store_date_plausible(const char *date, long now, char *why, size_t n);
+int check_date_plausible(const char *date, long now, char *why, size_t n);
 
 /* Merge the store at other_path into st.  other is opened read-only and untrusted:
  * integrity_check must pass, its schema must be exactly the current one
@@ -308,10 +308,10 @@ int store_date_plausible(const char *date, long now, char *why, size_t n);
  * transaction — a bad file imports nothing.  Runs whose id is already present are
  * skipped (so importing twice adds nothing).  Returns 0 with *added and *skipped,
  * or -1 with err. */
-int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
+int import_store(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
 
-/* store_import with options and every count (issue 27).  undelete: a run deleted here
- * (remembered in SCHEMA_DELETED_TABLE by store_delete_run) is imported again (and forgotten as
+/* import_store with options and every count (issue 27).  undelete: a run deleted here
+ * (remembered in SCHEMA_DELETED_TABLE by desk_delete_run) is imported again (and forgotten as
  * deleted), else skipped and counted.  check_refs: a run scored against the plan must carry the
  * plan for its line, stock and options computed (or cached) here, when that line and stock are
  * on this machine (ref_check.h); else the file is refused naming the run.  A run whose recorded
@@ -332,10 +332,10 @@ typedef struct StoreImportResult {
     long refs_checked;        /* plan references compared with the plan here */
     long refs_unchecked;      /* plan references whose line or stock is not here */
     long rejudged;            /* of added: re-judged under the store's policy (desk.h) */
-    long nrefused;            /* runs refused alone (a date that cannot be: store_date_plausible) */
+    long nrefused;            /* runs refused alone (a date that cannot be: check_date_plausible) */
     char refused[STORE_IMPORT_NAMED][320]; /* the first of them: "run 2 (in file order, id …): date … is 3 days in the future (…)" */
 } StoreImportResult;
-int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
+int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
                     EdError *err);
 
 /* Copy every run of src (its rows, timing points, events, past judgements, each value with its
@@ -344,7 +344,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o,
  * restore, depot <-> laptop).  A file is written under a temporary name and renamed when whole;
  * dest existing (a file) or holding runs (a server) is refused.  On failure nothing is left
  * behind.  0 with *runs, or -1 with err. */
-int store_copy_to(Store *src, const char *dest, long *runs, EdError *err);
+int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err);
 
 /* The table a store remembers its deleted runs in (id, checksum, date deleted), created by the
  * first deletion, no part of the schema version nor of the content hash: SCHEMA_DELETED_TABLE
@@ -368,7 +368,7 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
 /* The runs on g's line and stock that g's leaderboard does not rank (*others: unfinished, or
  * in another group of options or policy) and, of them, the unfinished ones, counted on the
  * ranking index (issue 27: no run is read).  0, or -1 with err. */
-int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err);
+int check_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err);
 
 /* The groups present on a line hash and stock hash: each options text and policy
  * hash with its counts of finished runs and of all runs, most finished runs first. */

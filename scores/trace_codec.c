@@ -31,7 +31,7 @@ static double clampd(double v, double lo, double hi)
     return isnan(v) ? lo : v < lo ? lo : v > hi ? hi : v;
 }
 
-int store_trace_row(void *ctx, const Sim *sim, const SimRow *row)
+int trace_codec_row(void *ctx, const Sim *sim, const SimRow *row)
 {
     (void)sim;
     RunTrace *t = ctx;
@@ -56,7 +56,7 @@ int store_trace_row(void *ctx, const Sim *sim, const SimRow *row)
     return 0;
 }
 
-void store_trace_free(RunTrace *t)
+void trace_codec_free(RunTrace *t)
 {
     if (!t)
         return;
@@ -64,7 +64,7 @@ void store_trace_free(RunTrace *t)
     memset(t, 0, sizeof *t);
 }
 
-int store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
+int trace_codec_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
                     double *speed_kmh, double *notch)
 {
     if (!buf || i >= len / STORE_TRACE_REC)

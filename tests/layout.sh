@@ -11,6 +11,13 @@ for f in scores/columns.c scores/hash.c scores/hash.h scores/schema.c scores/sch
     n=$((n + 1))
     grep -nE '^[a-zA-Z][^;(]*[ *]store_[a-z0-9_]+\(' "$f" && fail "$f defines a store_* function (store_* live in store.c)"
 done
+# each file's own prefix (store_* only in store.c, and in the files not renamed yet: record.c,
+# text.c, pending.c)
+for f in scores/backup.c scores/check.c scores/desk.c scores/import.c scores/rekey.c scores/trace_codec.c \
+    scores/keep_run.c scores/plan_cache.c; do
+    n=$((n + 1))
+    grep -nE '^[a-zA-Z][^;(]*[ *]store_[a-z0-9_]+\(' "$f" && fail "$f defines a store_* function (store_* live in store.c)"
+done
 n=$((n + 1))
 grep -n 'plan_cache_own_table' scores/schema.c && fail "schema.c asks the plan cache about its tables"
 n=$((n + 1))

@@ -323,7 +323,7 @@ static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fue
     EdError err;
     assert_int_equal(sim_init(&sim, &w->line, &w->stock, &w->o, &err), 0);
     RunTrace rt = {0};
-    driver_run(&sim, DRIVER_COAST, store_trace_row, &rt);
+    driver_run(&sim, DRIVER_COAST, trace_codec_row, &rt);
     KeepJob j = {.sim = &sim, .driver = "Ana", .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&sim),
                  .trace = &rt, .db_path = db, .plan_fn = score_plan_optimizer, .plan_ctx = pc};
     KeptRun k;
@@ -335,7 +335,7 @@ static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fue
     double s = r.parts.score;
     *ref_fuel = r.parts.ref_fuel_l;
     store_record_free(&r);
-    store_trace_free(&rt);
+    trace_codec_free(&rt);
     sim_free(&sim);
     return s;
 }
@@ -382,7 +382,7 @@ static void test_store_keeps_its_own_table_and_the_score_is_the_same(void **stat
     Store *tr;
     assert_int_equal(store_open(&tr, other, &err), 0);
     long added, skipped;
-    must(store_import(tr, db, &added, &skipped, &err), &err);
+    must(import_store(tr, db, &added, &skipped, &err), &err);
     assert_int_equal(count(tr, "SELECT count(*) FROM runs"), 4);
     assert_int_equal(count(tr, "SELECT count(*) FROM " PLAN_CACHE_TABLE), 1);
     assert_int_equal(count(tr, "SELECT count(*) FROM " PLAN_CACHE_TABLE " WHERE typeof(fuel_l) = 'real'"), 1);

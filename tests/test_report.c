@@ -34,7 +34,7 @@ typedef struct Drive {
 static int on_row(void *ctx, const Sim *sim, const SimRow *row)
 {
     Drive *d = ctx;
-    store_trace_row(&d->t, sim, row);
+    trace_codec_row(&d->t, sim, row);
     for (int i = 1; i < d->line->nstations && i < 64; i++)
         if (row->km <= d->line->stations[i].km + 0.0005 && (i == 1 || row->km > d->line->stations[i - 1].km + 0.0005))
             d->fuel_at[i] = row->fuel_l; /* the last such row wins */

@@ -130,7 +130,7 @@ static void make_run(RunRecord *r, const char *driver, const char *line_hash, do
         row.time_s = 5.0 * i;
         row.speed_kmh = 10.0 * i;
         row.notch = i % 7 - 2;
-        store_trace_row(&t, NULL, &row);
+        trace_codec_row(&t, NULL, &row);
     }
     r->trace = t.buf;
     r->trace_len = t.len;
@@ -181,7 +181,7 @@ static int drive_test_stop(TestRun *w)
     must_load(&w->line, "lines/test-stop", &w->stock, "stock/592");
     sim_options_default(&w->o);
     assert_int_equal(sim_init(&w->sim, &w->line, &w->stock, &w->o, &err), 0);
-    return driver_run(&w->sim, DRIVER_FLATOUT, store_trace_row, &w->t);
+    return driver_run(&w->sim, DRIVER_FLATOUT, trace_codec_row, &w->t);
 }
 
 static void test_record_real_run_round_trips(void **state)
@@ -223,7 +223,7 @@ static void test_record_real_run_round_trips(void **state)
     assert_int_equal(back.trace_len, r.trace_len);
     assert_memory_equal(back.trace, r.trace, r.trace_len);
     double km, ts, v, n;
-    assert_int_equal(store_trace_get(back.trace, back.trace_len, back.trace_len / STORE_TRACE_REC - 1, &km, &ts, &v, &n), 0);
+    assert_int_equal(trace_codec_get(back.trace, back.trace_len, back.trace_len / STORE_TRACE_REC - 1, &km, &ts, &v, &n), 0);
     assert_float_equal(km, w.line.length_km, 0.001); /* last trace point at the terminus */
 
     /* a second run is judged against the first (best on-time run on this line hash) */
@@ -343,7 +343,7 @@ static void test_driver_names_have_one_form(void **state)
 }
 
 /* Names stored before they were normalised get their one form when the store is
- * opened (store_migrate_names): "Ana", "Ana " and " Ana" are then one driver on the
+ * opened (rekey_migrate_names): "Ana", "Ana " and " Ana" are then one driver on the
  * leaderboard; a name with a refused character is kept as it was. */
 static void test_stored_names_are_normalised_on_open(void **state)
 {
@@ -381,7 +381,7 @@ static void test_stored_names_are_normalised_on_open(void **state)
     store_records_free(v, n);
     /* the second opening finds nothing to do */
     long renamed = -1;
-    assert_int_equal(store_migrate_names(st, &renamed, &err), 0);
+    assert_int_equal(rekey_migrate_names(st, &renamed, &err), 0);
     assert_int_equal(renamed, 0);
     assert_sound(st);
     store_close(st);
@@ -457,7 +457,7 @@ static void test_import_twice_adds_nothing_the_second_time(void **state)
     db_path(path, sizeof path, "laptop.db");
     long added, skipped;
     EdError err;
-    if (store_import(trainer, path, &added, &skipped, &err) < 0)
+    if (import_store(trainer, path, &added, &skipped, &err) < 0)
         fail_msg("import: %s", err.msg);
     assert_int_equal(added, 6);
     assert_int_equal(skipped, 0);
@@ -466,7 +466,7 @@ static void test_import_twice_adds_nothing_the_second_time(void **state)
     assert_int_equal(r1, 7);
     assert_int_equal(t1, 7 * 3);
     assert_int_equal(e1, 7 * 2);
-    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(trainer, path, &added, &skipped, &err), 0);
     assert_int_equal(added, 0);
     assert_int_equal(skipped, 6);
     long r2, t2, e2;
@@ -507,7 +507,7 @@ static void refuse_file(const char *label, const char *path, const char *why_con
     content_hash(trainer, before);
     long added = -1, skipped = -1;
     EdError err;
-    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), -1);
+    assert_int_equal(import_store(trainer, path, &added, &skipped, &err), -1);
     content_hash(trainer, after);
     print_message("# hostile %s: before %s after %s: %s\n", label, before, after, err.msg);
     if (!strstr(err.msg, why_contains))
@@ -750,7 +750,7 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     Store *other = open_fresh("other.db");
     long added, skipped;
     EdError err;
-    assert_int_equal(store_import(other, tpath, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(other, tpath, &added, &skipped, &err), 0);
     assert_int_equal(added, 3);
     char id1[40], id2[40];
     sqlite3_stmt *q;
@@ -771,7 +771,7 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     store_close(other);
     db_path(opath, sizeof opath, "other.db");
     content_hash(trainer, before);
-    assert_int_equal(store_import(trainer, opath, &added, &skipped, &err), -1);
+    assert_int_equal(import_store(trainer, opath, &added, &skipped, &err), -1);
     content_hash(trainer, after);
     print_message("# hostile same run ids, other content: before %s after %s: %s\n", before, after, err.msg);
     assert_string_equal(before, after);
@@ -782,10 +782,10 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     assert_int_equal(count(trainer, "SELECT count(*) FROM runs"), 3);
     /* the same ids with the same content are still just skipped */
     Store *copy = open_fresh("copy.db");
-    assert_int_equal(store_import(copy, tpath, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(copy, tpath, &added, &skipped, &err), 0);
     store_close(copy);
     db_path(opath, sizeof opath, "copy.db");
-    assert_int_equal(store_import(trainer, opath, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(trainer, opath, &added, &skipped, &err), 0);
     assert_int_equal(added, 0);
     assert_int_equal(skipped, 3);
     content_hash(trainer, after);
@@ -839,7 +839,7 @@ static KeepOutcome record_real(const char *db, KeptRun *k)
     KeepOutcome rc = keep_run(&j, NULL, k, &err);
     if (rc < 0)
         fail_msg("keep_run: %s", err.msg);
-    store_trace_free(&w.t);
+    trace_codec_free(&w.t);
     sim_free(&w.sim);
     line_free(&w.line);
     return rc;
@@ -948,7 +948,7 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     assert_int_equal(last_drained, 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs"), runs0 + 2);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Núñez Ñandú'"), 2);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     store_close(st);
 }
 
@@ -981,7 +981,7 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
     assert_int_equal(last_drained, 1);
     assert_int_equal(store_has_run(st, id), 1);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     store_close(st);
     assert_int_equal(json_files(xdgp), 0);
 
@@ -1535,7 +1535,7 @@ static void test_v2_store_migrates_keeping_every_run(void **state)
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE status='aborted' AND distance_km=0"), 1);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE score=70"), 6);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE length(checksum)=16"), 6);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     /* the v2 runs rank among themselves, under their own options and policy */
     StoreGroup g = {"e10abaa29eacb9d6", "c7fa1473f8b667dd", SCHEMA_OPTIONS_V2, "4cab1c9aba185eb8"};
     RunRecord *lb;
@@ -1590,11 +1590,11 @@ static void test_check_names_a_run_with_a_flipped_byte(void **state)
     r.co2_kg = 86.648826819024805; /* a value found once in the file */
     assert_int_equal(store_add_run(st, &r, &err), 0);
     add_run(st, "cid", "00000000000000aa", 70, 32, RUN_FINISHED);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     store_close(st); /* the last connection: the WAL is checkpointed into the file */
     assert_true(flip_double_in_file(path, r.co2_kg) > 0);
     assert_int_equal(store_open(&st, path, &err), 0);
-    assert_int_equal(store_check(st, &err), 1);
+    assert_int_equal(check_store(st, &err), 1);
     assert_non_null(strstr(err.msg, r.id));
     assert_non_null(strstr(err.msg, "1 run changed"));
     store_close(st);
@@ -1605,7 +1605,7 @@ static void test_check_names_a_run_with_a_flipped_byte(void **state)
     char before[17], after[17];
     long added, skipped;
     content_hash(trainer, before);
-    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), -1);
+    assert_int_equal(import_store(trainer, path, &added, &skipped, &err), -1);
     content_hash(trainer, after);
     print_message("# hostile flipped bit in a stored double: before %s after %s: %s\n", before, after, err.msg);
     assert_string_equal(before, after);

@@ -976,7 +976,7 @@ static KeepOutcome record_in_store(Cab *c, EdError *err)
     RunTrace tr;
     memset(&tr, 0, sizeof tr);
     for (int i = 0; i < c->nrows; i++)
-        store_trace_row(&tr, &c->sim, &c->rows[i]);
+        trace_codec_row(&tr, &c->sim, &c->rows[i]);
     RunStatus status = c->aborted ? RUN_ABORTED : store_status_from_sim(&c->sim);
     ScorePlanCtx pc = {.part = cab_is_part(c), .from_station = c->part_from, .to_station = c->part_to};
     KeepJob j = {.sim = &c->sim, .from = c->part_from, .to = c->part_to, .driver = c->driver, .mode = MODE_CAB,
@@ -984,7 +984,7 @@ static KeepOutcome record_in_store(Cab *c, EdError *err)
                  .plan_ctx = &pc};
     keep_run_free(&c->kept);
     KeepOutcome kept = keep_run(&j, NULL, &c->kept, err);
-    store_trace_free(&tr);
+    trace_codec_free(&tr);
     if (kept == KEEP_NOT_SCORED)
         return kept;
     c->score = c->kept.rec.parts.score;

@@ -490,13 +490,13 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
     if (t && a->line) { /* runs under the line's raw-byte hash: to its content hash (best effort) */
         long moved;
         EdError err;
-        store_rekey_hashes(*st, t->hashes[0], t->hashes[1], t->hashes[2], t->hashes[3], &moved, &err);
+        rekey_hashes(*st, t->hashes[0], t->hashes[1], t->hashes[2], t->hashes[3], &moved, &err);
         /* a store rescored as a whole judges by its policy (issue 27: after `rescore` the default
          * leaderboard was empty), unless the command names one */
         const char *env = getenv("ECODRIVE_POLICY");
         ScorePolicy sp;
         char src[400], when[32];
-        if (!a->policy && !a->policy_hash && !(env && *env) && store_policy_get(*st, &sp, src, sizeof src, when) == 1) {
+        if (!a->policy && !a->policy_hash && !(env && *env) && desk_policy_get(*st, &sp, src, sizeof src, when) == 1) {
             ed_strlcpy(t->policy_hash, sp.hash, sizeof t->policy_hash);
             snprintf(t->policy_from, sizeof t->policy_from, "the store's policy since `scores rescore --policy %.300s`, %.10s",
                      src, when);
@@ -636,7 +636,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
             }
     } else {
         long o = 0, u = 0;
-        if (store_count_not_ranked(st, &g, &o, &u, &err) < 0) {
+        if (check_count_not_ranked(st, &g, &o, &u, &err) < 0) {
             store_records_free(v, n);
             return store_failed(st, &err);
         }
@@ -1769,7 +1769,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     double vmax = 0;
     for (size_t i = 0; i < np; i++) {
         double km, ts, v, notch;
-        store_trace_get(r.trace, r.trace_len, i, &km, &ts, &v, &notch);
+        trace_codec_get(r.trace, r.trace_len, i, &km, &ts, &v, &notch);
         if (v > vmax)
             vmax = v;
     }
@@ -1843,7 +1843,7 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
             return ED_BAD_USAGE;
         }
         long runs;
-        int r = store_copy_to(st, a->to, &runs, &err);
+        int r = backup_copy_to(st, a->to, &runs, &err);
         if (r == 0) {
             char name[ED_ERR_FILE];
             if (!store_path_is_server(a->to) || store_server_name(a->to, name, sizeof name) < 0)
@@ -1913,7 +1913,7 @@ static EdStatus sub_check(ScoresArgs *a, Target *t, Store *st)
     CheckOut c = {a->json, a->json ? cJSON_CreateArray() : NULL};
     StoreCheckOpts o = {1, 0};
     long np = 0, unref = 0;
-    int r = store_check_each(st, &o, check_problem, &c, &np, &unref, &err);
+    int r = check_each(st, &o, check_problem, &c, &np, &unref, &err);
     long runs = 0, timing = 0, events = 0;
     if (r == 0 && store_counts(st, &runs, &timing, &events, &err) < 0)
         r = -1;

@@ -107,7 +107,7 @@ EdStatus scores_sub_rescore(int argc, char **argv)
     if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     RescoreResult res;
-    if (store_rescore(st, &pol, line, &res, &err) < 0) {
+    if (desk_rescore(st, &pol, line, &res, &err) < 0) {
         setup_print_error(&err);
         store_close(st);
         return ED_FAILED;
@@ -153,7 +153,7 @@ int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
     EdError err;
     Judgement *v;
     int n;
-    if (store_judgements(st, id, &v, &n, &err) < 0) {
+    if (desk_judgements(st, id, &v, &n, &err) < 0) {
         setup_print_error(&err);
         return -1;
     }
@@ -208,7 +208,7 @@ EdStatus scores_sub_delete(int argc, char **argv)
         return rc;
     EdError err;
     DeleteResult res;
-    int found = store_delete_run(st, a.pos[0], a.dry_run, &res, &err);
+    int found = desk_delete_run(st, a.pos[0], a.dry_run, &res, &err);
     store_close(st);
     if (found <= 0) {
         setup_print_error(&err);
@@ -290,7 +290,7 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
         }
     }
     long moved, before, unverified;
-    int r = store_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
+    int r = desk_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
     store_close(st);
     if (r < 0) {
         setup_print_error(&err);
@@ -357,7 +357,7 @@ EdStatus scores_sub_import(int argc, char **argv)
         EdError err;
         StoreImportOpts io = {a.undelete, 1, a.all_or_nothing, a.new_driver};
         StoreImportResult r;
-        /* a server's store (the depot's): copied into a private SQLite file first (store_copy_to),
+        /* a server's store (the depot's): copied into a private SQLite file first (backup_copy_to),
          * then imported from it as any laptop's, every check the same */
         char tmpdir[] = "/tmp/ecodrive-import-XXXXXX", tmpdb[64] = "";
         const char *from = a.pos[i];
@@ -369,11 +369,11 @@ EdStatus scores_sub_import(int argc, char **argv)
             if (!ok)
                 ed_fail(&err, a.pos[i], 0, "cannot make a directory in /tmp");
             snprintf(tmpdb, sizeof tmpdb, "%s/server.db", tmpdir);
-            ok = ok && store_open(&src, a.pos[i], &err) == 0 && store_copy_to(src, tmpdb, &copied, &err) == 0;
+            ok = ok && store_open(&src, a.pos[i], &err) == 0 && backup_copy_to(src, tmpdb, &copied, &err) == 0;
             store_close(src);
             from = tmpdb;
         }
-        int ir = ok ? store_import_ex(st, from, &io, &r, &err) : -1;
+        int ir = ok ? import_store_ex(st, from, &io, &r, &err) : -1;
         if (tmpdb[0]) {
             unlink(tmpdb);
             rmdir(tmpdir);

@@ -16,7 +16,7 @@ static int run_rows(void *ctx, const Sim *sim, const SimRow *row)
 {
     RunSinks *k = ctx;
     if (k->rt)
-        store_trace_row(k->rt, sim, row);
+        trace_codec_row(k->rt, sim, row);
     int rc = k->tw ? trace_row(k->tw, sim, row) : 0;
     if (k->lw && runlog_row(k->lw, sim, row) < 0)
         rc = -1;
@@ -73,7 +73,7 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
     keep_run(&kj, j->keep, &d->kept, &d->score_err);
     if (j->store_lock)
         pthread_mutex_unlock(j->store_lock);
-    store_trace_free(&rt);
+    trace_codec_free(&rt);
     return 0;
 }
 

@@ -181,7 +181,7 @@ int fuzz_import(const uint8_t *data, size_t n)
     }
     const char *other = put_scratch("other.db", data, n);
     long added = 0, skipped = 0;
-    int ok = store_import(trainer, other, &added, &skipped, &err) == 0;
+    int ok = import_store(trainer, other, &added, &skipped, &err) == 0;
     remove(other);
     return verdict(ok, &err);
 }
