@@ -84,15 +84,15 @@ int coach_bench(void)
         sim_reset(&sim);
         SimStatus s = sim_run(&sim, &c, trace_codec_row, &tr);
         RunRecord r;
-        if (store_record_from_sim(&r, &sim, "Bench", MODE_DRIVER_MODEL, s == SIM_FINISHED ? RUN_FINISHED : RUN_STALLED,
+        if (record_from_sim(&r, &sim, "Bench", MODE_DRIVER_MODEL, s == SIM_FINISHED ? RUN_FINISHED : RUN_STALLED,
                                   &tr, &err) < 0 ||
             store_add_run(st, &r, &err) < 0) {
             fprintf(stderr, "coach_bench: %s\n", err.msg);
-            store_record_free(&r);
+            record_free(&r);
             sim_free(&sim);
             goto out;
         }
-        store_record_free(&r);
+        record_free(&r);
     }
     sim_free(&sim);
     printf("coach    %d runs of one driver on demo stored in %.2f s\n", COACH_BENCH_RUNS, now_s() - t0);

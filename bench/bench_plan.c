@@ -70,7 +70,7 @@ static int run_in_process(const char *db, ScorePlanCtx *pc, Phases *ph)
     RunTrace rt = {0};
     driver_run(&sim, DRIVER_COAST, trace_codec_row, &rt);
     double t3 = now_s();
-    KeepJob j = {.sim = &sim, .driver = "Bench", .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&sim),
+    KeepJob j = {.sim = &sim, .driver = "Bench", .mode = MODE_DRIVER_MODEL, .status = record_status_from_sim(&sim),
                  .trace = &rt, .db_path = db, .plan_fn = score_plan_optimizer, .plan_ctx = pc};
     KeptRun k;
     KeepOutcome rc = keep_run(&j, NULL, &k, &err);

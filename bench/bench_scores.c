@@ -58,7 +58,7 @@ static int time_leaderboards(Store *st, double *ms, int *n, double *best)
         }
         ms[q] = now_ms() - t;
         *best = *n ? v[0].parts.score : 0;
-        store_records_free(v, *n);
+        record_free_all(v, *n);
     }
     return 0;
 }
@@ -88,7 +88,7 @@ static int generate(Store *st)
     srand(12345);
     for (int i = 0; i < BENCH_RUNS; i++) {
         char id[STORE_ID_LEN + 1], driver[64], date[32];
-        if (store_new_id(id) < 0)
+        if (text_new_id(id) < 0)
             goto out;
         snprintf(driver, sizeof driver, "driver %03d", rand() % BENCH_DRIVERS);
         snprintf(date, sizeof date, "2024-%02d-%02dT%02d:%02d:00.000Z", 1 + i % 12, 1 + i % 28, i % 24, i % 60);
@@ -305,7 +305,7 @@ int scores_pg_bench(const char *uri)
         store_close(st);
         if (rc < 0)
             return -1;
-        store_records_free(v, m);
+        record_free_all(v, m);
     }
     /* the same answer by another query (a plain GROUP BY, no skip-scan): drivers and the top score */
     char oh[17], sql[512];

@@ -56,8 +56,8 @@ static int group_load(Store *st, CoachGroup *g)
     }
     g->loaded = 1;
     char lh[17], sh[17];
-    store_hash_hex(g->rs.line.hash, lh);
-    store_hash_hex(g->rs.stock.hash, sh);
+    text_hash_hex(g->rs.line.hash, lh);
+    text_hash_hex(g->rs.stock.hash, sh);
     if (strcmp(lh, g->line_hash) != 0 || (g->stock_hash[0] && strcmp(sh, g->stock_hash) != 0)) {
         snprintf(g->why, sizeof g->why, "%s %.60s has changed since the run", strcmp(lh, g->line_hash) ? "line" : "stock",
                  strcmp(lh, g->line_hash) ? g->line_id : g->stock_id);
@@ -362,7 +362,7 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         }
         int gi = find_group(&groups, &ngroups, &full);
         if (gi < 0) {
-            store_record_free(&full);
+            record_free(&full);
             ed_fail(err, NULL, 0, "out of memory");
             rc = -1;
             goto done;
@@ -372,7 +372,7 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
             group_load(st, g);
         if (g->why[0]) {
             snprintf(cr->why, sizeof cr->why, "%.199s", g->why);
-            store_record_free(&full);
+            record_free(&full);
             continue;
         }
         DrivePt *pts = NULL;
@@ -380,11 +380,11 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         if (np < 2) {
             snprintf(cr->why, sizeof cr->why, "%s", np < 0 ? "out of memory" : "no stored trace");
             free(pts);
-            store_record_free(&full);
+            record_free(&full);
             continue;
         }
         jobs[njobs++] = (CoachJob){ri, gi, pts, np, full.fuel_l};
-        store_record_free(&full);
+        record_free(&full);
     }
     /* the coaching, in parallel */
     CoachWork w = {groups, ngroups, jobs, njobs, out->runs, 0, PTHREAD_MUTEX_INITIALIZER};
@@ -413,7 +413,7 @@ done:
     for (int i = 0; i < ngroups; i++)
         group_free(&groups[i]);
     free(groups);
-    store_records_free(list, nlist);
+    record_free_all(list, nlist);
     if (rc < 0)
         coach_report_free(out);
     return rc;

@@ -185,7 +185,7 @@ int desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreRe
         }
         if (r.policy && strcmp(r.policy, p->json) == 0 && strcmp(r.parts.policy_hash, p->hash) == 0) {
             res->unchanged++;
-            store_record_free(&r);
+            record_free(&r);
             continue;
         }
         /* a run that does not match its checksum (edited since it was written) is never
@@ -199,7 +199,7 @@ int desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreRe
             if (res->nunverified < RESCORE_NAMED)
                 ed_strlcpy(res->unverified[res->nunverified], r.id, sizeof res->unverified[0]);
             res->nunverified++;
-            store_record_free(&r);
+            record_free(&r);
             continue;
         }
         RescoreChange c;
@@ -213,7 +213,7 @@ int desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreRe
             goto fail;
         }
         c.new_score = r.parts.score;
-        store_record_free(&r);
+        record_free(&r);
         if (res->nchanges == cap) {
             cap = cap ? 2 * cap : 64;
             void *nv = realloc(res->changes, (size_t)cap * sizeof *res->changes);
@@ -240,7 +240,7 @@ int desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreRe
     free(ids);
     return 0;
 fail:
-    store_record_free(&r);
+    record_free(&r);
     db_finalize(keep);
     db_finalize(judge);
     free(ids);
@@ -343,7 +343,7 @@ int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, E
             rollback_fail(st, err, "counting the run's rows");
         else
             store_db_fail(st, err, "counting the run's rows");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     if (dry_run)
@@ -365,7 +365,7 @@ int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, E
                               " ON CONFLICT(id) DO UPDATE SET checksum=excluded.checksum, date=excluded.date",
                       &tomb) != 0) {
         rollback_fail(st, err, "remembering the deleted run");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     db_bind_text(tomb, 1, full);
@@ -378,7 +378,7 @@ int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, E
     db_finalize(tomb);
     if (!tok) {
         rollback_fail(st, err, "remembering the deleted run");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     static const char *const dels[] = {
@@ -388,7 +388,7 @@ int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, E
         DbStmt *s;
         if (db_prepare(st->db, dels[k], &s) != 0) {
             rollback_fail(st, err, "deleting the run");
-            store_record_free(&res->run);
+            record_free(&res->run);
             return -1;
         }
         db_bind_text(s, 1, full);
@@ -396,13 +396,13 @@ int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, E
         db_finalize(s);
         if (!ok || (k == 3 && db_changes(st->db) != 1)) {
             rollback_fail(st, err, "deleting the run");
-            store_record_free(&res->run);
+            record_free(&res->run);
             return -1;
         }
     }
     if (db_exec(st->db, "COMMIT") != 0) {
         rollback_fail(st, err, "committing the deletion");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     return 1;
@@ -512,6 +512,6 @@ int desk_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *e
         store_db_fail(st, err, "re-judging an imported run");
     db_finalize(keep);
     db_finalize(judge);
-    store_record_free(&r);
+    record_free(&r);
     return rc;
 }

@@ -74,7 +74,7 @@ int desk_judgements(Store *st, const char *id, Judgement **out, int *n, EdError 
 
 /* What desk_delete_run removed (or, dry_run, would remove). */
 typedef struct DeleteResult {
-    RunRecord run;             /* the run as it was (without trace); free with store_record_free */
+    RunRecord run;             /* the run as it was (without trace); free with record_free */
     long timing, events, judgements;
 } DeleteResult;
 
@@ -85,7 +85,7 @@ typedef struct DeleteResult {
 int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, EdError *err);
 
 /* Give the runs of driver old_name the name new_name (already in its stored form,
- * store_name_normalize); when new_name has runs already the two drivers are merged.
+ * text_name_normalize); when new_name has runs already the two drivers are merged.
  * One transaction; each run's checksum recomputed when it matched before (desk_rename_driver_v).  *moved: runs renamed, *merged_into:
  * runs new_name had before.  Returns 0 (also when old_name has no run: *moved 0), or
  * -1 with err. */

@@ -127,7 +127,7 @@ int desk_stats_add(DeskStats *s, const RunRecord *r)
     const ScoreParts *p = &r->parts;
     s->runs++;
     s->bonus += isnan(p->fuel_bonus) ? 0 : p->fuel_bonus;
-    s->penalty += store_penalties(p);
+    s->penalty += record_penalties(p);
     if (!counted(r))
         return 0;
     if (s->finished >= s->cap) {

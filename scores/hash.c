@@ -20,7 +20,7 @@ static void fnv(uint64_t *h, const void *p, size_t n)
     *h = ed_fnv1a(*h, p, n);
 }
 
-/* 16 hex digits, as store_hash_hex (text.c) writes them */
+/* 16 hex digits, as text_hash_hex (text.c) writes them */
 static void hex16(uint64_t h, char out[17])
 {
     snprintf(out, 17, "%016llx", (unsigned long long)h);

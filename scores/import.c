@@ -66,7 +66,7 @@ static int text_col(sqlite3_stmt *s, const char *const *cols, const char *name, 
         snprintf(why, whyn, "%s holds a NUL byte", name);
         return -1;
     }
-    if (store_name_check(t, bad, sizeof bad) < 0) {
+    if (text_name_check(t, bad, sizeof bad) < 0) {
         snprintf(why, whyn, "%s: %s", name, bad);
         return -1;
     }
@@ -74,14 +74,14 @@ static int text_col(sqlite3_stmt *s, const char *const *cols, const char *name, 
     return 0;
 }
 
-/* A driver name must be in its stored form (store_name_normalize): a store
+/* A driver name must be in its stored form (text_name_normalize): a store
  * written before names were normalised is normalised when this ecodrive opens it
  * (rekey_migrate_names), so it is refused here until then, not imported as
  * another driver.  Returns 0, or -1 with why. */
 static int import_driver_check(const char *driver, char *why, size_t n)
 {
     char norm[STORE_DRIVER_MAX], bad[96];
-    if (store_name_normalize(driver, norm, sizeof norm, bad, sizeof bad) < 0)
+    if (text_name_normalize(driver, norm, sizeof norm, bad, sizeof bad) < 0)
         return snprintf(why, n, "driver: %s", bad), -1;
     if (strcmp(norm, driver) != 0)
         return snprintf(why, n,
@@ -110,7 +110,7 @@ static int policy_base(const char *policy, const char *policy_hash, double *base
     if (!policy)
         return 0;
     char h[17];
-    store_hash_hex(ed_fnv1a(ED_FNV_OFFSET, policy, strlen(policy)), h);
+    text_hash_hex(ed_fnv1a(ED_FNV_OFFSET, policy, strlen(policy)), h);
     if (!policy_hash || strcmp(h, policy_hash) != 0)
         return snprintf(why, n, "policy_hash %.16s is not the hash of the stored policy (%s)",
                         policy_hash ? policy_hash : "NULL", h),
@@ -134,7 +134,7 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *
     const char *id, *driver, *x, *lh, *sh, *mode, *status, *ph, *tf, *pol;
     if (text_col(s, c, "id", STORE_ID_LEN + 1, 0, &id, why, n) < 0)
         return -1;
-    if (!store_is_hex(id, STORE_ID_LEN))
+    if (!text_is_hex(id, STORE_ID_LEN))
         return snprintf(why, n, "id is not %d lower-case hex digits", STORE_ID_LEN), -1;
     if (text_col(s, c, "driver", STORE_DRIVER_MAX, 0, &driver, why, n) < 0)
         return -1;
@@ -153,11 +153,11 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *
         || text_col(s, c, "options", 4096, 1, &x, why, n) < 0 || text_col(s, c, "policy", 4096, 1, &pol, why, n) < 0
         || text_col(s, c, "checksum", 17, 1, &x, why, n) < 0 || text_col(s, c, "options_hash", 17, 1, &x, why, n) < 0)
         return -1;
-    if (!store_is_hex(lh, 16) || !(*sh == '\0' || store_is_hex(sh, 16)) || (ph && !store_is_hex(ph, 0)))
+    if (!text_is_hex(lh, 16) || !(*sh == '\0' || text_is_hex(sh, 16)) || (ph && !text_is_hex(ph, 0)))
         return snprintf(why, n, "line_hash, stock_hash or policy_hash is not hex"), -1;
     RunMode m;
     RunStatus stt;
-    if (store_mode_parse(mode, &m) < 0 || store_status_parse(status, &stt) < 0)
+    if (text_mode_parse(mode, &m) < 0 || text_status_parse(status, &stt) < 0)
         return snprintf(why, n, "unknown mode or status"), -1;
     int ti = col_index(c, "trace");
     int tt = sqlite3_column_type(s, ti);
@@ -206,7 +206,7 @@ static int check_judgement_row(sqlite3_stmt *s, char *why, size_t n)
     if (text_col(s, c, "date", 32, 0, &x, why, n) < 0 || text_col(s, c, "policy_hash", 17, 1, &ph, why, n) < 0
         || text_col(s, c, "policy", 4096, 1, &pol, why, n) < 0)
         return -1;
-    if (ph && !store_is_hex(ph, 0))
+    if (ph && !text_is_hex(ph, 0))
         return snprintf(why, n, "policy_hash is not hex"), -1;
     for (int i = 0; c[i]; i++)
         if (strcmp(c[i], "run_id") && strcmp(c[i], "date") && strcmp(c[i], "policy_hash") && strcmp(c[i], "policy")
@@ -269,7 +269,7 @@ static int check_event_row(sqlite3_stmt *s, char *why, size_t n)
     SimEventKind k;
     if (text_col(s, c, "kind", 32, 0, &kind, why, n) < 0)
         return -1;
-    if (store_event_parse(kind, &k) < 0)
+    if (text_event_parse(kind, &k) < 0)
         return snprintf(why, n, "kind '%.32s' is not an event ecodrive knows", kind), -1;
     if (sqlite3_column_type(s, col_index(c, "seq")) != SQLITE_INTEGER || numbers_but(s, c, "kind") < 0)
         return snprintf(why, n, "seq is not an integer or a value is not a number"), -1;
@@ -560,7 +560,7 @@ int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *op
         char dwhy[200];
         if (rdate && !isnan(iso_utc_s(rdate)) && check_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
             const unsigned char *rid = sqlite3_column_text(sel, 0);
-            int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
+            int named = rid && text_is_hex((const char *)rid, STORE_ID_LEN);
             if (opts->all_or_nothing) {
                 ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s): its date %s; nothing imported", nrow,
                         named ? ", id " : "", named ? (const char *)rid : "", dwhy);
@@ -574,7 +574,7 @@ int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         if (check_run_row(sel, &nt, &ne, why, sizeof why) < 0) {
             const unsigned char *rid = sqlite3_column_text(sel, 0);
-            int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
+            int named = rid && text_is_hex((const char *)rid, STORE_ID_LEN);
             ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s) has a bad or unexpected value (%s); nothing imported",
                     nrow, named ? ", id " : "", named ? (const char *)rid : "", why);
             goto fail;

@@ -41,7 +41,7 @@ static void rekey_once(KeepStore *ks, const Sim *sim)
 static int open_store(KeepStore *ks, const char *db, const Sim *sim, ScoreSaved *saved, EdError *serr)
 {
     if (!ks->st) {
-        if (store_open_and_drain(&ks->st, db, &saved->drained, saved->notice, sizeof saved->notice, serr) < 0) {
+        if (pending_open_and_drain(&ks->st, db, &saved->drained, saved->notice, sizeof saved->notice, serr) < 0) {
             ks->st = NULL;
             return -1;
         }
@@ -69,12 +69,12 @@ KeepOutcome keep_run(const KeepJob *j, KeepStore *ks, KeptRun *k, EdError *err)
     }
     ScoreSaved *saved = &k->saved;
     RunRecord *out = &k->rec;
-    if (store_record_from_sim(out, sim, j->driver ? j->driver : "(not recorded)", j->mode, j->status, j->trace,
+    if (record_from_sim(out, sim, j->driver ? j->driver : "(not recorded)", j->mode, j->status, j->trace,
                               err) < 0) {
         memset(out, 0, sizeof *out);
         return KEEP_NOT_SCORED;
     }
-    if (part && store_record_part(out, sim, from, to, err) < 0)
+    if (part && record_part(out, sim, from, to, err) < 0)
         goto fail;
     /* "late" as every screen counts it: beyond the policy's tolerance, the part's points only */
     out->late_events = report_late_count(sim, from, to, pol->score_late_grace_s);
@@ -128,13 +128,13 @@ KeepOutcome keep_run(const KeepJob *j, KeepStore *ks, KeptRun *k, EdError *err)
         return k->outcome = KEEP_STORED;
     ed_format(&serr, saved->store_error, sizeof saved->store_error);
     EdError perr;
-    if (store_keep_pending(out, db, saved->pending, sizeof saved->pending, &perr) == 0)
+    if (pending_keep(out, db, saved->pending, sizeof saved->pending, &perr) == 0)
         return k->outcome = KEEP_PENDING;
     ed_strlcpy(saved->pending_error, perr.msg, sizeof saved->pending_error);
-    k->lost_json = store_record_json(out, saved->db); /* the path the run would have gone to */
+    k->lost_json = pending_record_json(out, saved->db); /* the path the run would have gone to */
     return k->outcome = KEEP_LOST;
 fail:
-    store_record_free(out);
+    record_free(out);
     memset(k, 0, sizeof *k);
     k->outcome = KEEP_NOT_SCORED;
     return KEEP_NOT_SCORED;
@@ -145,7 +145,7 @@ void keep_run_free(KeptRun *k)
     if (!k)
         return;
     if (k->outcome >= 0)
-        store_record_free(&k->rec);
+        record_free(&k->rec);
     free(k->lost_json);
     memset(k, 0, sizeof *k);
     k->outcome = KEEP_NOT_SCORED;

@@ -30,18 +30,18 @@ typedef struct ScoreSaved {
     char store_error[ED_ERR_FILE + ED_ERR_MSG + 16]; /* why the store could not be written */
     char pending_error[ED_ERR_MSG];  /* why no pending file could be written either */
     long drained;                    /* earlier pending runs written into the store on opening it */
-    char notice[2 * ED_ERR_MSG];     /* store_open_and_drain's notice (the run that opened the store) */
+    char notice[2 * ED_ERR_MSG];     /* pending_open_and_drain's notice (the run that opened the store) */
 } ScoreSaved;
 
 /* One finished run to keep.  Line, stock and options are sim's. */
 typedef struct KeepJob {
     const Sim         *sim;
-    int                from, to;    /* a part: the run from station from to station to (store_record_part;
+    int                from, to;    /* a part: the run from station from to station to (record_part;
                                      * the fuel judged only against the plan of that part, plan_ctx a
                                      * ScorePlanCtx with the same part); to <= 0: the whole line */
     const char        *driver;      /* who drove; NULL: scored, not recorded (nothing is opened) */
     RunMode            mode;
-    RunStatus          status;      /* the status the run is stored with (store_status_from_sim, or aborted) */
+    RunStatus          status;      /* the status the run is stored with (record_status_from_sim, or aborted) */
     RunTrace          *trace;       /* the compact trace stored with the run, or NULL */
     const char        *db_path;     /* the store; NULL: store_default_path */
     const ScorePolicy *policy;      /* the policy already found (a batch: once), or NULL: policy_path's */
@@ -55,7 +55,7 @@ typedef struct KeptRun {
     KeepOutcome outcome;
     RunRecord   rec;       /* outcome >= 0: the scored record (rec.parts, rec.id) */
     ScoreSaved  saved;     /* where it went (driver given) */
-    char       *lost_json; /* KEEP_LOST: the whole record, one line (store_record_json), or NULL out of memory */
+    char       *lost_json; /* KEEP_LOST: the whole record, one line (pending_record_json), or NULL out of memory */
 } KeptRun;
 
 /* The score store of a process, opened once for all its runs (a batch: once, not once per

@@ -1,6 +1,6 @@
 /* pending.c — runs kept as files when the score store cannot be written (see
  * pending.h): the JSON form of a RunRecord, writing it atomically, and draining
- * it into the store the next time the store is opened (store_open_and_drain).
+ * it into the store the next time the store is opened (pending_open_and_drain).
  * Uses the store's API only; the store does not call back. */
 #include "pending.h"
 
@@ -31,7 +31,7 @@
 
 /* ---- the canonical path of a store (to match pending files to it) ---- */
 
-int store_canonical_path(const char *path, char *out, size_t n)
+int pending_canonical_path(const char *path, char *out, size_t n)
 {
     if (store_path_is_server(path)) /* a server's URI names it, without its password */
         return store_server_name(path, out, n);
@@ -78,7 +78,7 @@ int store_canonical_path(const char *path, char *out, size_t n)
     return ed_strlcpy(out, res, n) >= n ? -1 : 0;
 }
 
-int store_pending_dir(const char *db_path, char *buf, size_t n)
+int pending_dir(const char *db_path, char *buf, size_t n)
 {
     if (store_path_is_server(db_path))
         return -1; /* no directory beside a server: the fallback directory keeps its runs */
@@ -90,14 +90,14 @@ int store_pending_dir(const char *db_path, char *buf, size_t n)
 }
 
 /* $XDG_DATA_HOME/ecodrive/pending, else ~/.local/share/ecodrive/pending. */
-int store_pending_fallback_dir(char *buf, size_t n)
+int pending_fallback_dir(char *buf, size_t n)
 {
     return ed_data_dir(buf, n, "pending") < 0 ? -1 : 0;
 }
 
 /* ---- JSON: the record's one form (record_json.c) in an envelope ---- */
 
-char *store_record_json(const RunRecord *r, const char *db_path)
+char *pending_record_json(const RunRecord *r, const char *db_path)
 {
     cJSON *o = cJSON_CreateObject();
     if (!o)
@@ -106,7 +106,7 @@ char *store_record_json(const RunRecord *r, const char *db_path)
     cJSON_AddStringToObject(o, "format", PENDING_MAGIC);
     cJSON_AddNumberToObject(o, "schema_version", SCHEMA_VERSION);
     if (db_path)
-        cJSON_AddStringToObject(o, "db", store_canonical_path(db_path, canon, sizeof canon) == 0 ? canon : db_path);
+        cJSON_AddStringToObject(o, "db", pending_canonical_path(db_path, canon, sizeof canon) == 0 ? canon : db_path);
     char *s = record_json_add(o, r, RECORD_JSON_KEEP) == 0 ? cJSON_PrintUnformatted(o) : NULL;
     cJSON_Delete(o);
     size_t len = s ? strlen(s) : 0;
@@ -134,13 +134,13 @@ static int pending_sum_ok(const char *text, size_t len, char *why, size_t n)
     char hex[17];
     memcpy(hex, text + len - PENDING_SUM_TAIL + kl, 16);
     hex[16] = 0;
-    if (!store_is_hex(hex, 16))
+    if (!text_is_hex(hex, 16))
         return snprintf(why, n, "its checksum is not 16 hex digits"), -1;
     size_t body = len - PENDING_SUM_TAIL; /* the text before ,"sum": … and its closing } */
     uint64_t h = ed_fnv1a(ED_FNV_OFFSET, text, body);
     h = ed_fnv1a(h, "}", 1);
     char want[17];
-    store_hash_hex(h, want);
+    text_hash_hex(h, want);
     if (strcmp(want, hex) != 0)
         return snprintf(why, n, "its checksum %s is not that of its content (%s): changed since it was written",
                         hex, want),
@@ -148,7 +148,7 @@ static int pending_sum_ok(const char *text, size_t len, char *why, size_t n)
     return 0;
 }
 
-int store_record_parse_json(const char *text, size_t len, RunRecord *r, char *db, size_t dbn, EdError *err)
+int pending_record_parse_json(const char *text, size_t len, RunRecord *r, char *db, size_t dbn, EdError *err)
 {
     memset(r, 0, sizeof *r);
     if (db && dbn)
@@ -228,15 +228,15 @@ static int write_pending(const char *dir, const char *id, const char *text, char
     return 0;
 }
 
-int store_keep_pending(const RunRecord *r, const char *db_path, char *where, size_t n, EdError *err)
+int pending_keep(const RunRecord *r, const char *db_path, char *where, size_t n, EdError *err)
 {
     where[0] = '\0';
-    char *text = store_record_json(r, db_path);
+    char *text = pending_record_json(r, db_path);
     if (!text)
         return ed_fail(err, "", 0, "out of memory for the run record");
     char dir[ED_ERR_FILE], why1[ED_ERR_MSG] = "", why2[ED_ERR_MSG] = "";
     int ok = -1;
-    if (store_pending_dir(db_path, dir, sizeof dir) == 0) {
+    if (pending_dir(db_path, dir, sizeof dir) == 0) {
         if (mkdir(dir, 0755) != 0 && errno != EEXIST)
             snprintf(why1, sizeof why1, "%.300s: %s", dir, strerror(errno));
         else
@@ -245,7 +245,7 @@ int store_keep_pending(const RunRecord *r, const char *db_path, char *where, siz
         snprintf(why1, sizeof why1, store_path_is_server(db_path) ? "the store is on a server" : "store path too long");
     }
     if (ok < 0) {
-        if (store_pending_fallback_dir(dir, sizeof dir) < 0)
+        if (pending_fallback_dir(dir, sizeof dir) < 0)
             snprintf(why2, sizeof why2, "no $XDG_DATA_HOME or $HOME");
         else if (ed_mkdir_p(dir, 0755) < 0)
             snprintf(why2, sizeof why2, "%.300s: %s", dir, strerror(errno));
@@ -394,15 +394,15 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
         char db[ED_ERR_FILE];
         EdError err;
         int ok = 0, refused = !text && st;
-        if (text && store_record_parse_json(text, len, &r, db, sizeof db, &err) == 0) {
+        if (text && pending_record_parse_json(text, len, &r, db, sizeof db, &err) == 0) {
             if (only_db && strcmp(db, only_db) != 0) {
-                store_record_free(&r);
+                record_free(&r);
                 free(text);
                 continue; /* another store's */
             }
             if (!st) {
                 (*drained)++;
-                store_record_free(&r);
+                record_free(&r);
                 free(text);
                 continue;
             }
@@ -425,7 +425,7 @@ static void drain_dir(Store *st, const char *dir, const char *only_db, long *dra
             } else {
                 snprintf(why, sizeof why, "%.400s", err.msg);
             }
-            store_record_free(&r);
+            record_free(&r);
         } else if (text) {
             snprintf(why, sizeof why, "%.400s", err.msg);
             refused = st != NULL;
@@ -454,13 +454,13 @@ static void drain_both(Store *st, const char *db_path, long *drained, long *fail
 {
     int stuck = 0;
     char dir[ED_ERR_FILE], canon[ED_ERR_FILE];
-    if (store_pending_dir(db_path, dir, sizeof dir) == 0)
+    if (pending_dir(db_path, dir, sizeof dir) == 0)
         drain_dir(st, dir, NULL, drained, failed, notice, n, &stuck);
-    if (store_pending_fallback_dir(dir, sizeof dir) == 0 && store_canonical_path(db_path, canon, sizeof canon) == 0)
+    if (pending_fallback_dir(dir, sizeof dir) == 0 && pending_canonical_path(db_path, canon, sizeof canon) == 0)
         drain_dir(st, dir, canon, drained, failed, notice, n, &stuck);
 }
 
-long store_pending_count(const char *db_path)
+long pending_count(const char *db_path)
 {
     long count = 0, failed = 0;
     char tmp[2 * ED_ERR_MSG] = "";
@@ -468,7 +468,7 @@ long store_pending_count(const char *db_path)
     return count;
 }
 
-int store_drain_pending(Store *st, long *drained, char *notice, size_t n)
+int pending_drain(Store *st, long *drained, char *notice, size_t n)
 {
     *drained = 0;
     long failed = 0;
@@ -484,14 +484,14 @@ int store_drain_pending(Store *st, long *drained, char *notice, size_t n)
     return failed ? -1 : 0;
 }
 
-int store_open_and_drain(Store **out, const char *path, long *drained, char *notice, size_t n, EdError *err)
+int pending_open_and_drain(Store **out, const char *path, long *drained, char *notice, size_t n, EdError *err)
 {
     if (store_open(out, path, err) < 0)
         return -1;
     long d = 0;
     char tmp[2 * ED_ERR_MSG];
     /* runs kept when the store could not be written: in now, best effort */
-    store_drain_pending(*out, &d, tmp, sizeof tmp);
+    pending_drain(*out, &d, tmp, sizeof tmp);
     /* names recorded before they were normalised (and runs just drained): their one form */
     long renamed;
     EdError merr;

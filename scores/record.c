@@ -14,7 +14,7 @@
 #include <string.h>
 #include <time.h>
 
-RunStatus store_status_from_sim(const Sim *sim)
+RunStatus record_status_from_sim(const Sim *sim)
 {
     switch (sim->end_status) {
     case SIM_FINISHED: return RUN_FINISHED;
@@ -24,7 +24,7 @@ RunStatus store_status_from_sim(const Sim *sim)
     }
 }
 
-void store_record_free(RunRecord *r)
+void record_free(RunRecord *r)
 {
     if (!r)
         return;
@@ -52,23 +52,23 @@ static void parts_clear(ScoreParts *p)
     ed_strlcpy(p->ref_kind, "none", sizeof p->ref_kind);
 }
 
-int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
+int record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
                           RunStatus status, RunTrace *t, EdError *err)
 {
     memset(r, 0, sizeof *r);
     char why[128];
-    if (store_name_normalize(driver, r->driver, sizeof r->driver, why, sizeof why) < 0) {
+    if (text_name_normalize(driver, r->driver, sizeof r->driver, why, sizeof why) < 0) {
         memset(r, 0, sizeof *r);
         return ed_fail(err, "", 0, "driver name: %s", why);
     }
-    if (store_new_id(r->id) < 0)
+    if (text_new_id(r->id) < 0)
         return ed_fail(err, "", 0, "no random source for a run id: %s", strerror(errno));
     const Line *l = sim->m.line;
     const Stock *s = sim->m.stock;
     ed_strlcpy(r->line_id, l->id, sizeof r->line_id);
     ed_strlcpy(r->stock_id, s->id, sizeof r->stock_id);
-    store_hash_hex(l->hash, r->line_hash);
-    store_hash_hex(s->hash, r->stock_hash);
+    text_hash_hex(l->hash, r->line_hash);
+    text_hash_hex(s->hash, r->stock_hash);
     iso_now(r->date);
     r->mode = mode;
     r->status = status;
@@ -85,7 +85,7 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     r->timing = calloc(nt ? (size_t)nt : 1, sizeof *r->timing);
     r->events = calloc(sim->nevents ? (size_t)sim->nevents : 1, sizeof *r->events);
     if (!r->timing || !r->events) {
-        store_record_free(r);
+        record_free(r);
         return ed_fail(err, "", 0, "out of memory");
     }
     for (int i = 0; i < nt; i++) {
@@ -109,9 +109,9 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
         r->events[i] = (RunEvent){e->kind, e->station, e->km, e->time_s, e->value, e->value2};
     }
     r->nevents = sim->nevents;
-    r->options = store_options_json(sim->m.opt.dx_km, sim->m.nx, &sim->m.opt.effects);
+    r->options = record_options_json(sim->m.opt.dx_km, sim->m.nx, &sim->m.opt.effects);
     if (!r->options) {
-        store_record_free(r);
+        record_free(r);
         return ed_fail(err, "", 0, "out of memory");
     }
     if (t && !t->failed && t->len) {
@@ -123,7 +123,7 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     return 0;
 }
 
-int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err)
+int record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err)
 {
     size_t n = r->options ? strlen(r->options) : 0;
     char *o = n > 0 && r->options[n - 1] == '}' ? malloc(n + 48) : NULL;
@@ -146,7 +146,7 @@ int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *e
     return 0;
 }
 
-void store_fmt_exact(char *buf, size_t n, double v)
+void record_fmt_exact(char *buf, size_t n, double v)
 {
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, n, "%.*g", prec, v);
@@ -172,12 +172,12 @@ static int put(char **b, size_t *len, size_t *cap, const char *s)
     return 0;
 }
 
-char *store_options_json(double dx_km, int nx, const EffectSet *effects)
+char *record_options_json(double dx_km, int nx, const EffectSet *effects)
 {
     char *b = NULL, num[48];
     size_t len = 0, cap = 0;
     int bad = 0;
-    store_fmt_exact(num, sizeof num, dx_km);
+    record_fmt_exact(num, sizeof num, dx_km);
     bad |= put(&b, &len, &cap, "{\"dx_km\":") | put(&b, &len, &cap, num);
     snprintf(num, sizeof num, ",\"nx\":%d,\"effects\":{", nx);
     bad |= put(&b, &len, &cap, num);
@@ -201,7 +201,7 @@ char *store_options_json(double dx_km, int nx, const EffectSet *effects)
                 bad |= put(&b, &len, &cap, "\"") | put(&b, &len, &cap, d->params[k].names[(int)v])
                        | put(&b, &len, &cap, "\"");
             else {
-                store_fmt_exact(num, sizeof num, v);
+                record_fmt_exact(num, sizeof num, v);
                 bad |= put(&b, &len, &cap, num);
             }
         }
@@ -215,7 +215,7 @@ char *store_options_json(double dx_km, int nx, const EffectSet *effects)
     return b;
 }
 
-double store_penalties(const ScoreParts *p)
+double record_penalties(const ScoreParts *p)
 {
     const double v[] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty,
                         p->braking_penalty, p->stop_penalty, p->missed_penalty, p->unreached_penalty,
@@ -227,11 +227,11 @@ double store_penalties(const ScoreParts *p)
     return sum;
 }
 
-void store_records_free(RunRecord *r, int n)
+void record_free_all(RunRecord *r, int n)
 {
     if (!r)
         return;
     for (int i = 0; i < n; i++)
-        store_record_free(&r[i]);
+        record_free(&r[i]);
     free(r);
 }

@@ -70,7 +70,7 @@ static void add_parts(cJSON *o, const ScoreParts *p, int dg)
     cJSON_AddStringToObject(o, "ref_kind", p->ref_kind);
     ed_json_num(o, "ref_fuel_l", p->ref_fuel_l, dg);
     ed_json_num(o, "fuel_bonus", p->fuel_bonus, dg);
-    ed_json_num(o, "penalty", store_penalties(p), dg);
+    ed_json_num(o, "penalty", record_penalties(p), dg);
     for (int i = 0; i < NFIELDS(part_fields); i++)
         ed_json_num(o, part_fields[i].key, *AT_C(p, &part_fields[i], double), dg);
     cJSON_AddStringToObject(o, "policy_hash", p->policy_hash);
@@ -110,8 +110,8 @@ int record_json_add(cJSON *o, const RunRecord *r, unsigned flags)
     int keep = (flags & RECORD_JSON_KEEP) != 0, full = keep || (flags & RECORD_JSON_FULL);
     int dg = keep ? 17 : 0;
     ed_json_put_fields(o, r, run_names, NFIELDS(run_names), keep, dg);
-    cJSON_AddStringToObject(o, "mode", store_mode_name(r->mode));
-    cJSON_AddStringToObject(o, "status", store_status_name(r->status));
+    cJSON_AddStringToObject(o, "mode", text_mode_name(r->mode));
+    cJSON_AddStringToObject(o, "status", text_status_name(r->status));
     ed_json_put_fields(o, r, run_figures, NFIELDS(run_figures), keep, dg);
     ed_json_num(o, "score", r->parts.score, dg);
     cJSON *po = cJSON_AddObjectToObject(o, "parts");
@@ -193,7 +193,7 @@ static int gflag(const cJSON *o, const char *k, int *bad)
 static void gstr(const cJSON *o, const char *k, char *dst, size_t n, int *bad)
 {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    if (!cJSON_IsString(v) || !v->valuestring || strlen(v->valuestring) >= n || !store_name_ok(v->valuestring)) {
+    if (!cJSON_IsString(v) || !v->valuestring || strlen(v->valuestring) >= n || !text_name_ok(v->valuestring)) {
         *bad = 1;
         dst[0] = '\0';
         return;
@@ -238,10 +238,10 @@ int record_json_read(const cJSON *o, RunRecord *r)
     gstr(o, "stock_hash", r->stock_hash, sizeof r->stock_hash, &bad);
     gstr(o, "date", r->date, sizeof r->date, &bad);
     gstr(o, "mode", buf, sizeof buf, &bad);
-    if (!bad && store_mode_parse(buf, &r->mode) < 0)
+    if (!bad && text_mode_parse(buf, &r->mode) < 0)
         bad = 1;
     gstr(o, "status", buf, sizeof buf, &bad);
-    if (!bad && store_status_parse(buf, &r->status) < 0)
+    if (!bad && text_status_parse(buf, &r->status) < 0)
         bad = 1;
     r->time_s = gnum(o, "time_s", &bad);
     r->distance_km = gnum(o, "distance_km", &bad);
@@ -280,7 +280,7 @@ int record_json_read(const cJSON *o, RunRecord *r)
         if (!v)
             continue;
         if (!cJSON_IsString(v) || !v->valuestring || strlen(v->valuestring) >= 4096
-            || !store_name_ok(v->valuestring)) {
+            || !text_name_ok(v->valuestring)) {
             bad = 1;
             break;
         }
@@ -310,7 +310,7 @@ int record_json_read(const cJSON *o, RunRecord *r)
     cJSON_ArrayForEach(e, ea) {
         RunEvent *ev = &r->events[i++];
         gstr(e, "kind", buf, sizeof buf, &bad);
-        if (!bad && store_event_parse(buf, &ev->kind) < 0)
+        if (!bad && text_event_parse(buf, &ev->kind) < 0)
             bad = 1;
         ev->station = cJSON_GetObjectItemCaseSensitive(e, "station") ? gint(e, "station", -1, 1000000, &bad) : -1;
         get_fields(e, ev, event_fields, NFIELDS(event_fields), &bad);
@@ -339,9 +339,9 @@ int record_json_read(const cJSON *o, RunRecord *r)
     }
     return 0;
 bad:
-    store_record_free(r);
+    record_free(r);
     return -1;
 oom:
-    store_record_free(r);
+    record_free(r);
     return -2;
 }

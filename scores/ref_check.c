@@ -106,8 +106,8 @@ static void plan_of(RefCheck *rc, RefCheckEntry *e, const char *line_id, const c
         return;
     }
     char lh[17], sh[17];
-    store_hash_hex(rs.line.hash, lh);
-    store_hash_hex(rs.stock.hash, sh);
+    text_hash_hex(rs.line.hash, lh);
+    text_hash_hex(rs.stock.hash, sh);
     if (strcmp(lh, line_hash) != 0 || strcmp(sh, stock_hash) != 0) {
         snprintf(e->why, sizeof e->why, "line %.40s (%s) or stock %.40s (%s) here has other content than the run's",
                  line_id, lh, stock_id, sh);
@@ -120,7 +120,7 @@ static void plan_of(RefCheck *rc, RefCheckEntry *e, const char *line_id, const c
         return;
     }
     /* the options read back must be the run's text exactly, else this is not its plan */
-    char *again = store_options_json(rs.opt.dx_km, 1, &rs.opt.effects);
+    char *again = record_options_json(rs.opt.dx_km, 1, &rs.opt.effects);
     const char *eff_run = strstr(options, "\"effects\":"), *eff_here = again ? strstr(again, "\"effects\":") : NULL;
     size_t len_here = eff_here ? strlen(eff_here) - 1 : 0; /* without the closing brace */
     if (!eff_run || !eff_here || strncmp(eff_run, eff_here, len_here) != 0) {

@@ -34,7 +34,7 @@ void ref_check_free(RefCheck *rc);
 enum { REF_OK = 0, REF_FORGED = 1, REF_UNCHECKED = 2 };
 
 /* Check the run's reference: ref_kind "plan" with ref_fuel_l against the plan for line_id /
- * line_hash, stock_id / stock_hash under options (canonical text, store_options_json, with its
+ * line_hash, stock_id / stock_hash under options (canonical text, record_options_json, with its
  * "part" when a part run).  Other kinds are REF_UNCHECKED (why says so).  Returns REF_OK,
  * REF_FORGED (why: "its fuel reference 63.19 l (plan) is not the plan for its line, stock and
  * options here, 21.06 l"; *plan_l the plan's fuel), REF_UNCHECKED (why), or -1 with why (a

@@ -37,7 +37,7 @@ static int names_to_fix(Store *st, Rename **out, int *n)
         const char *d = (const char *)db_column_text(q, 0);
         /* a name the check refuses is kept as it is: never changed or lost unasked */
         if (!d || ed_strlcpy(r.name, d, sizeof r.name) >= sizeof r.name
-            || store_name_normalize(r.name, r.norm, sizeof r.norm, NULL, 0) < 0 || strcmp(r.name, r.norm) == 0)
+            || text_name_normalize(r.name, r.norm, sizeof r.norm, NULL, 0) < 0 || strcmp(r.name, r.norm) == 0)
             continue;
         Rename *g = ed_grow(*out, *n, &cap, 8, sizeof *g);
         if (!g)
@@ -188,10 +188,10 @@ int rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long lin
 {
     *moved = 0;
     char ln[17], lo[17], sn[17], so[17];
-    store_hash_hex(line_hash, ln);
-    store_hash_hex(line_legacy, lo);
-    store_hash_hex(stock_hash, sn);
-    store_hash_hex(stock_legacy, so);
+    text_hash_hex(line_hash, ln);
+    text_hash_hex(line_legacy, lo);
+    text_hash_hex(stock_hash, sn);
+    text_hash_hex(stock_legacy, so);
     int do_line = line_hash != line_legacy, do_stock = stock_hash != stock_legacy;
     /* the indexed look first (runs_rank begins line_hash, stock_hash): most opens end here */
     int l = do_line ? any_row(st, q_line, lo, NULL) : 0;

@@ -97,12 +97,12 @@ void score_policy_json(ScorePolicy *p)
         if (k->type == INI_STR) /* reference: one of three plain words (checked on load) */
             snprintf(num, sizeof num, "\"%.40s\"", (const char *)k->dst);
         else
-            store_fmt_exact(num, sizeof num, *(const double *)k->dst);
+            record_fmt_exact(num, sizeof num, *(const double *)k->dst);
         len += (size_t)snprintf(b + len, cap - len, "%s\"%s\":%s", new_sec ? "" : ",", k->key, num);
     }
     if (len < cap)
         snprintf(b + len, cap - len, "%s}", sec ? "}" : "");
-    store_hash_hex(ed_fnv1a(ED_FNV_OFFSET, p->json, strlen(p->json)), p->hash);
+    text_hash_hex(ed_fnv1a(ED_FNV_OFFSET, p->json, strlen(p->json)), p->hash);
 }
 
 int score_policy_from_json(ScorePolicy *p, const char *json)
@@ -218,8 +218,8 @@ int score_reference(Store *st, const ScorePolicy *p, const Line *line, const Sto
     double f = NAN;
     if (want_best && st) {
         char lh[17], sh[17];
-        store_hash_hex(line->hash, lh);
-        store_hash_hex(stock->hash, sh);
+        text_hash_hex(line->hash, lh);
+        text_hash_hex(stock->hash, sh);
         if (store_best_on_time_fuel(st, lh, sh, &f, err) < 0)
             return -1;
         if (f > 0) {
@@ -309,14 +309,14 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
             covered = 1;
         s->unfinished_penalty = p->not_finished + p->per_pct_not_covered * 100.0 * (1 - covered);
     }
-    s->score = p->base + s->fuel_bonus - store_penalties(s);
+    s->score = p->base + s->fuel_bonus - record_penalties(s);
 }
 
 int score_parts_add_up(const ScorePolicy *p, const ScoreParts *s)
 {
-    if (!isfinite(s->fuel_bonus) || !isfinite(store_penalties(s)))
+    if (!isfinite(s->fuel_bonus) || !isfinite(record_penalties(s)))
         return 0;
-    double want = p->base + s->fuel_bonus - store_penalties(s);
+    double want = p->base + s->fuel_bonus - record_penalties(s);
     return isfinite(s->score) && fabs(s->score - want) <= 1e-9 * fmax(1.0, fabs(want));
 }
 

@@ -105,7 +105,7 @@ int score_plan_reference(Store *st, const ScorePolicy *p, const Line *line, cons
 void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref);
 
 /* The store's invariant (asserted before a scored run is written, invariant.h): score =
- * base + fuel bonus − the parts (store_penalties), each finite.  1 when s adds up under p,
+ * base + fuel bonus − the parts (record_penalties), each finite.  1 when s adds up under p,
  * 0 when it does not. */
 int score_parts_add_up(const ScorePolicy *p, const ScoreParts *s);
 

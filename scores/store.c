@@ -343,8 +343,8 @@ static int bind_run(DbStmt *s, const RunRecord *r)
     db_bind_text(s, ++i, r->stock_id);
     db_bind_text(s, ++i, r->stock_hash);
     db_bind_text(s, ++i, r->date);
-    db_bind_text(s, ++i, store_mode_name(r->mode));
-    db_bind_text(s, ++i, store_status_name(r->status));
+    db_bind_text(s, ++i, text_mode_name(r->mode));
+    db_bind_text(s, ++i, text_status_name(r->status));
     bind_num(s, ++i, r->time_s);
     bind_num(s, ++i, r->distance_km);
     bind_num(s, ++i, r->fuel_l);
@@ -401,9 +401,9 @@ static int bind_run(DbStmt *s, const RunRecord *r)
 
 int store_add_run(Store *st, const RunRecord *r, EdError *err)
 {
-    if (!store_is_hex(r->id, STORE_ID_LEN))
+    if (!text_is_hex(r->id, STORE_ID_LEN))
         return ed_fail(err, st->path, 0, "run id '%.40s' is not %d hex digits", r->id, STORE_ID_LEN);
-    if (!*r->driver || !store_name_ok(r->driver))
+    if (!*r->driver || !text_name_ok(r->driver))
         return ed_fail(err, st->path, 0, "driver name is empty or not UTF-8 text");
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to record a run");
@@ -527,10 +527,10 @@ static int read_run_row(DbStmt *s, RunRecord *r)
     col_text(s, i++, r->date, sizeof r->date);
     char buf[32];
     col_text(s, i++, buf, sizeof buf);
-    if (store_mode_parse(buf, &r->mode) < 0)
+    if (text_mode_parse(buf, &r->mode) < 0)
         r->mode = MODE_SCRIPT;
     col_text(s, i++, buf, sizeof buf);
-    if (store_status_parse(buf, &r->status) < 0)
+    if (text_status_parse(buf, &r->status) < 0)
         r->status = RUN_ABORTED;
     r->time_s = store_col_num(s, i++);
     r->distance_km = store_col_num(s, i++);
@@ -577,7 +577,7 @@ static int read_run_row(DbStmt *s, RunRecord *r)
             continue;
         char *c = strdup(t);
         if (!c) {
-            store_record_free(r);
+            record_free(r);
             return -1;
         }
         *(k ? &r->policy : &r->options) = c;
@@ -599,18 +599,18 @@ static int collect_runs(Store *st, DbStmt *s, RunRecord **out, int *n, EdError *
     while ((rc = db_step(s)) == DB_ROW) {
         RunRecord *nv = ed_grow(v, cnt, &cap, 32, sizeof *v);
         if (!nv) {
-            store_records_free(v, cnt);
+            record_free_all(v, cnt);
             return ed_fail(err, st->path, 0, "out of memory");
         }
         v = nv;
         if (read_run_row(s, &v[cnt]) < 0) {
-            store_records_free(v, cnt);
+            record_free_all(v, cnt);
             return ed_fail(err, st->path, 0, "out of memory");
         }
         cnt++;
     }
     if (rc != DB_DONE) {
-        store_records_free(v, cnt);
+        record_free_all(v, cnt);
         return store_db_fail(st, err, "reading runs");
     }
     *out = v;
@@ -817,7 +817,7 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
             break;
         }
         ret = fn(ctx, &r);
-        store_record_free(&r);
+        record_free(&r);
         if (ret != 0)
             break;
     }
@@ -868,7 +868,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
 {
     memset(r, 0, sizeof *r);
     size_t len = strlen(id);
-    if (len < 6 || len > STORE_ID_LEN || !store_is_hex(id, 0))
+    if (len < 6 || len > STORE_ID_LEN || !text_is_hex(id, 0))
         return ed_fail(err, st->path, 0, "run id '%.40s': expected 6 … 32 lower-case hex digits", id);
     char hi[STORE_ID_LEN + 2];
     snprintf(hi, sizeof hi, "%sg", id); /* every id with this prefix sorts below prefix+"g" */
@@ -891,12 +891,12 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     }
     if (read_run_row(s, r) < 0) {
         db_finalize(s);
-        store_record_free(r);
+        record_free(r);
         return ed_fail(err, st->path, 0, "out of memory");
     }
     if (db_step(s) == DB_ROW) {
         db_finalize(s);
-        store_record_free(r);
+        record_free(r);
         ed_fail(err, st->path, 0, "run id prefix %s is ambiguous; give more digits", id);
         return 0;
     }
@@ -942,7 +942,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
         RunEvent *e = &r->events[r->nevents++];
         char kind[32];
         col_text(s, 0, kind, sizeof kind);
-        if (store_event_parse(kind, &e->kind) < 0)
+        if (text_event_parse(kind, &e->kind) < 0)
             e->kind = EV_TIMING;
         e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
         e->km = store_col_num(s, 2);
@@ -956,11 +956,11 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     return 1;
 oom:
     db_finalize(s);
-    store_record_free(r);
+    record_free(r);
     return ed_fail(err, st->path, 0, "out of memory");
 dbfail:
     store_db_fail(st, err, "reading the run");
-    store_record_free(r);
+    record_free(r);
     return -1;
 }
 
@@ -1019,6 +1019,6 @@ int store_content_hash(Store *st, char out[17], EdError *err)
     store_mmap(st, 1);
     if (rc < 0)
         return -1;
-    store_hash_hex((unsigned long long)h, out);
+    text_hash_hex((unsigned long long)h, out);
     return 0;
 }

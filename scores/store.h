@@ -27,7 +27,7 @@
 typedef struct Store Store;
 struct sqlite3;
 
-/* How the run was driven (stored as the text of store_mode_name). */
+/* How the run was driven (stored as the text of text_mode_name). */
 typedef enum { MODE_CAB, MODE_SCRIPT, MODE_DRIVER_MODEL, MODE_REPLAY, MODE_OPTIMIZER } RunMode;
 
 /* How the run ended: finished at the terminus, given up by the driver (the cab's
@@ -71,7 +71,7 @@ typedef struct ScoreParts {
 } ScoreParts;
 
 /* Everything kept about one run.  timing, events and trace are owned by the
- * record (store_record_free); a record from store_get_run likewise. */
+ * record (record_free); a record from store_get_run likewise. */
 typedef struct RunRecord {
     char      id[STORE_ID_LEN + 1];
     char      driver[STORE_DRIVER_MAX];
@@ -87,7 +87,7 @@ typedef struct RunRecord {
     int       overspeed_events, decel_events, late_events, missed_stops;
     double    overspeed_kmh_km;
     ScoreParts parts;            /* score NAN until scored */
-    char      *options;          /* the model options, canonical JSON (store_options_json); owned,
+    char      *options;          /* the model options, canonical JSON (record_options_json); owned,
                                     NULL when unknown */
     char      *policy;           /* the policy's values, canonical JSON (ScorePolicy.json); owned,
                                     NULL when unknown (a v2 run) or not read (lists) */
@@ -127,13 +127,13 @@ int  trace_codec_get(const unsigned char *buf, size_t len, size_t i, double *km,
  * registry's order, parameters in their definition's order, named choices as names,
  * numbers in the shortest form that reads back exactly.  nx is the number of mass
  * points the model used.  Returns a malloc'd string, NULL when out of memory. */
-char *store_options_json(double dx_km, int nx, const EffectSet *effects);
+char *record_options_json(double dx_km, int nx, const EffectSet *effects);
 
 /* (an options text's short key: hash_options, hash.h; the options of v2 runs, stored before
  * options were recorded: SCHEMA_OPTIONS_V2, schema.h) */
 
 /* The shortest %.*g form of v that reads back exactly into buf (at least 32 bytes). */
-void store_fmt_exact(char *buf, size_t n, double v);
+void record_fmt_exact(char *buf, size_t n, double v);
 
 /* Fill r from a finished (or stopped) simulation: a new random id, the date now,
  * the figures of report_totals, timing points, events, and trace (may be NULL; its
@@ -141,7 +141,7 @@ void store_fmt_exact(char *buf, size_t n, double v);
  * STORE_DRIVER_MAX−1 bytes, must be valid UTF-8, not empty).  The score is
  * left NAN and on_time 0 (score_run fills both).
  * Returns 0, or -1 with err (bad driver name, out of memory) and r empty. */
-int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
+int record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
                           RunStatus status, RunTrace *t, EdError *err);
 
 /* A record of a part of the line (issue 15's practice: `drive --from F --to T`, the run put at
@@ -149,26 +149,26 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
  * (from+1 … to), the distance and time from from's km and departure, delay_s at to, and
  * `"part":{"from":F,"to":T}` (stations.csv rows, 0 = the origin) at the end of the options, so
  * that a part never ranks with whole-line runs nor with another part.  r is sim's record
- * (store_record_from_sim); the part's figures are report_totals_part's.  Returns 0, or -1 with
+ * (record_from_sim); the part's figures are report_totals_part's.  Returns 0, or -1 with
  * err (out of memory; r is left whole). */
-int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err);
+int record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err);
 
 /* The status a simulation ended in: finished, stalled, or (stopped short) aborted. */
-RunStatus store_status_from_sim(const Sim *sim);
+RunStatus record_status_from_sim(const Sim *sim);
 
 /* Free what a record owns; the record is zeroed. NULL is accepted. */
-void store_record_free(RunRecord *r);
+void record_free(RunRecord *r);
 
-const char *store_mode_name(RunMode m);     /* "cab", "script", "driver-model", "replay", "optimizer" */
-const char *store_status_name(RunStatus s); /* "finished", "aborted", "stalled", "stopped_short" */
-int store_mode_parse(const char *s, RunMode *m);       /* 0 or -1 */
-int store_status_parse(const char *s, RunStatus *st);  /* 0 or -1 */
+const char *text_mode_name(RunMode m);     /* "cab", "script", "driver-model", "replay", "optimizer" */
+const char *text_status_name(RunStatus s); /* "finished", "aborted", "stalled", "stopped_short" */
+int text_mode_parse(const char *s, RunMode *m);       /* 0 or -1 */
+int text_status_parse(const char *s, RunStatus *st);  /* 0 or -1 */
 
 /* The SimEventKind named s (sim_event_name). Returns 0 or -1. */
-int store_event_parse(const char *s, SimEventKind *k);
+int text_event_parse(const char *s, SimEventKind *k);
 
-/* 1 when s is well-formed UTF-8 with no character store_name_check refuses. */
-int store_name_ok(const char *s);
+/* 1 when s is well-formed UTF-8 with no character text_name_check refuses. */
+int text_name_ok(const char *s);
 
 /* Check s, a name or any text the store keeps: well-formed UTF-8 (no overlong form,
  * surrogate or code point above U+10FFFF) and none of the characters that show as
@@ -177,18 +177,18 @@ int store_name_ok(const char *s);
  * U+180B–U+180F, U+200B–U+200F, U+2028–U+202E, U+2060–U+206F, U+3164, U+FE00–U+FE0F,
  * U+FEFF, U+FFA0, U+FFF9–U+FFFB, U+E0000–U+E0FFF), among them every bidi control.
  * Returns 0, or -1 with why = "U+202E (right-to-left override) at character 1". */
-int store_name_check(const char *s, char *why, size_t whyn);
+int text_name_check(const char *s, char *why, size_t whyn);
 
-/* A driver name in its one stored form: checked (store_name_check), NFC
+/* A driver name in its one stored form: checked (text_name_check), NFC
  * (libunistring), every space character (U+0020, U+00A0, U+2000–U+200A, …) made
  * U+0020, trimmed, runs of spaces folded to one.  So "Ana", " Ana" and "Ana "
  * are one driver, and NFC and NFD "Çelik" one.  Writes out[n] (n ≤ STORE_DRIVER_MAX);
  * returns 0, or -1 with why (a refused character, empty, too long). */
-int store_name_normalize(const char *s, char *out, size_t n, char *why, size_t whyn);
+int text_name_normalize(const char *s, char *out, size_t n, char *why, size_t whyn);
 
 /* Migrations of stored keys (rekey.c), best effort where a store is opened:
  * rekey_migrate_names gives every stored driver name its normal form
- * (store_name_normalize; store_open_and_drain calls it); a name the check refuses is
+ * (text_name_normalize; pending_open_and_drain calls it); a name the check refuses is
  * kept as it is.  rekey_hashes moves the runs stored under a line's or a
  * stock's legacy hash (Line.legacy_hash: its raw bytes, what ecodrive stored
  * before content hashes) to its content hash (Line.hash); a command that loads a
@@ -199,10 +199,10 @@ int rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long lin
                        unsigned long long stock_hash, unsigned long long stock_legacy, long *moved, EdError *err);
 
 /* 32 hex digits from the system's random source into out[33]. Returns 0 or -1. */
-int store_new_id(char out[STORE_ID_LEN + 1]);
+int text_new_id(char out[STORE_ID_LEN + 1]);
 
 /* 64-bit content hash as 16 lower-case hex digits. */
-void store_hash_hex(unsigned long long h, char out[17]);
+void text_hash_hex(unsigned long long h, char out[17]);
 
 /* ---- the store ---- */
 
@@ -213,7 +213,7 @@ int store_default_path(char *buf, size_t n, EdError *err);
 /* Open (creating when missing) and migrate the store at path: an SQLite file, or the
  * server a postgresql:// or postgres:// URI names (its database must exist; its tables are
  * made when missing; a server that cannot be reached is an error here).  Pending runs are
- * not drained here: store_open_and_drain (pending.h) opens and drains.
+ * not drained here: pending_open_and_drain (pending.h) opens and drains.
  * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
 /* Open the store at path read-only, for a command that only reads: never creates it, never
@@ -352,7 +352,7 @@ int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err);
 
 /* ---- queries ----
  * Lists of runs come back as RunRecord arrays without timing, events or trace
- * (ntiming/nevents still say how many are stored).  Free with store_records_free. */
+ * (ntiming/nevents still say how many are stored).  Free with record_free_all. */
 
 /* What a leaderboard compares: runs on the same line content, stock content, model
  * options (canonical text) and policy (hash). */
@@ -414,9 +414,9 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
 int store_list_ids(Store *st, const StoreFilter *f, const StoreDates *d, char (**ids)[STORE_ID_LEN + 1], int *n,
                    EdError *err);
 
-void store_records_free(RunRecord *r, int n);
+void record_free_all(RunRecord *r, int n);
 
 /* Sum of a run's penalties (points). */
-double store_penalties(const ScoreParts *p);
+double record_penalties(const ScoreParts *p);
 
 #endif

@@ -23,7 +23,7 @@ struct Store {
 /* err = "<path>: what: <SQLite's message>"; returns -1. */
 int store_db_fail(Store *st, EdError *err, const char *what);
 /* 1 when s is lower-case hex (of exactly n_exact digits unless 0). */
-int store_is_hex(const char *s, size_t n_exact);
+int text_is_hex(const char *s, size_t n_exact);
 
 
 /* Column i of s as a number, NAN for NULL. */

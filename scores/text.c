@@ -17,17 +17,17 @@
 static const char *const mode_names[] = {"cab", "script", "driver-model", "replay", "optimizer"};
 static const char *const status_names[] = {"finished", "aborted", "stalled", "stopped_short"};
 
-const char *store_mode_name(RunMode m)
+const char *text_mode_name(RunMode m)
 {
     return (unsigned)m < sizeof mode_names / sizeof mode_names[0] ? mode_names[m] : "?";
 }
 
-const char *store_status_name(RunStatus s)
+const char *text_status_name(RunStatus s)
 {
     return (unsigned)s < sizeof status_names / sizeof status_names[0] ? status_names[s] : "?";
 }
 
-int store_mode_parse(const char *s, RunMode *m)
+int text_mode_parse(const char *s, RunMode *m)
 {
     for (int i = 0; s && i < (int)(sizeof mode_names / sizeof mode_names[0]); i++)
         if (strcmp(s, mode_names[i]) == 0) {
@@ -37,7 +37,7 @@ int store_mode_parse(const char *s, RunMode *m)
     return -1;
 }
 
-int store_status_parse(const char *s, RunStatus *st)
+int text_status_parse(const char *s, RunStatus *st)
 {
     for (int i = 0; s && i < (int)(sizeof status_names / sizeof status_names[0]); i++)
         if (strcmp(s, status_names[i]) == 0) {
@@ -108,7 +108,7 @@ static int next_cp(const unsigned char *p, unsigned *cp)
     return n;
 }
 
-int store_name_check(const char *s, char *why, size_t whyn)
+int text_name_check(const char *s, char *why, size_t whyn)
 {
     const unsigned char *p = (const unsigned char *)s;
     char dummy[1];
@@ -129,9 +129,9 @@ int store_name_check(const char *s, char *why, size_t whyn)
     return 0;
 }
 
-int store_name_ok(const char *s)
+int text_name_ok(const char *s)
 {
-    return store_name_check(s, NULL, 0) == 0;
+    return text_name_check(s, NULL, 0) == 0;
 }
 
 /* Unicode's space separators (Zs) but U+0020 itself. */
@@ -141,14 +141,14 @@ static int is_space_cp(unsigned cp)
            || cp == 0x3000;
 }
 
-int store_name_normalize(const char *s, char *out, size_t n, char *why, size_t whyn)
+int text_name_normalize(const char *s, char *out, size_t n, char *why, size_t whyn)
 {
     char dummy[1];
     if (!why || !whyn)
         why = dummy, whyn = sizeof dummy;
     if (n)
         out[0] = '\0';
-    if (store_name_check(s, why, whyn) < 0)
+    if (text_name_check(s, why, whyn) < 0)
         return -1;
     size_t len = 0;
     uint8_t *nfc = u8_normalize(UNINORM_NFC, (const uint8_t *)s, strlen(s), NULL, &len);
@@ -192,7 +192,7 @@ int store_name_normalize(const char *s, char *out, size_t n, char *why, size_t w
     return 0;
 }
 
-int store_new_id(char out[STORE_ID_LEN + 1])
+int text_new_id(char out[STORE_ID_LEN + 1])
 {
     unsigned char b[16];
     if (getentropy(b, sizeof b) != 0)
@@ -202,12 +202,12 @@ int store_new_id(char out[STORE_ID_LEN + 1])
     return 0;
 }
 
-void store_hash_hex(unsigned long long h, char out[17])
+void text_hash_hex(unsigned long long h, char out[17])
 {
     snprintf(out, 17, "%016llx", h);
 }
 
-int store_is_hex(const char *s, size_t n_exact)
+int text_is_hex(const char *s, size_t n_exact)
 {
     size_t n = 0;
     for (; s[n]; n++)
@@ -216,7 +216,7 @@ int store_is_hex(const char *s, size_t n_exact)
     return n_exact ? n == n_exact : 1;
 }
 
-int store_event_parse(const char *s, SimEventKind *k)
+int text_event_parse(const char *s, SimEventKind *k)
 {
     for (int i = 0; s && i <= EV_STALL; i++)
         if (strcmp(s, sim_event_name((SimEventKind)i)) == 0) {

@@ -1,7 +1,7 @@
 #!/bin/sh
 # The rooms of docs/layout.md as the sources spell them (issue 30, finding 3): in scores/ the
 # store's foundations (columns, hash, schema, db) sit below store.c — none includes store.h or
-# store_int.h, none defines a store_* function — so the include graph has no circle there; the
+# store_int.h — so the include graph has no circle there; store_* are store.c's alone; the
 # plan cache's context and the score plan have their own header (score_plan.h), and the cab
 # needs no plan_cache.h.  Reads the sources only (no binary): cheap.
 . tests/sh/lib.sh
@@ -11,10 +11,9 @@ for f in scores/columns.c scores/hash.c scores/hash.h scores/schema.c scores/sch
     n=$((n + 1))
     grep -nE '^[a-zA-Z][^;(]*[ *]store_[a-z0-9_]+\(' "$f" && fail "$f defines a store_* function (store_* live in store.c)"
 done
-# each file's own prefix (store_* only in store.c, and in the files not renamed yet: record.c,
-# text.c, pending.c)
-for f in scores/backup.c scores/check.c scores/desk.c scores/import.c scores/rekey.c scores/trace_codec.c \
-    scores/keep_run.c scores/plan_cache.c; do
+# each file's own prefix: store_* defined in store.c alone
+for f in scores/*.c src/*.c src/cli/*.c ui/*.c; do
+    [ "$f" = scores/store.c ] && continue
     n=$((n + 1))
     grep -nE '^[a-zA-Z][^;(]*[ *]store_[a-z0-9_]+\(' "$f" && fail "$f defines a store_* function (store_* live in store.c)"
 done

@@ -302,7 +302,7 @@ static void test_unwritable_cache_dir_still_scores(void **state)
     EdError err;
     assert_int_equal(sim_init(&sim, &w.line, &w.stock, &w.o, &err), 0);
     driver_run(&sim, DRIVER_COAST, NULL, NULL);
-    KeepJob j = {.sim = &sim, .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&sim),
+    KeepJob j = {.sim = &sim, .mode = MODE_DRIVER_MODEL, .status = record_status_from_sim(&sim),
                  .plan_fn = score_plan_optimizer};
     KeptRun k;
     assert_int_equal(keep_run(&j, NULL, &k, &err), KEEP_STORED);
@@ -324,7 +324,7 @@ static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fue
     assert_int_equal(sim_init(&sim, &w->line, &w->stock, &w->o, &err), 0);
     RunTrace rt = {0};
     driver_run(&sim, DRIVER_COAST, trace_codec_row, &rt);
-    KeepJob j = {.sim = &sim, .driver = "Ana", .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&sim),
+    KeepJob j = {.sim = &sim, .driver = "Ana", .mode = MODE_DRIVER_MODEL, .status = record_status_from_sim(&sim),
                  .trace = &rt, .db_path = db, .plan_fn = score_plan_optimizer, .plan_ctx = pc};
     KeptRun k;
     KeepOutcome rc = keep_run(&j, NULL, &k, &err);
@@ -334,7 +334,7 @@ static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fue
     assert_string_equal(r.parts.ref_kind, "plan");
     double s = r.parts.score;
     *ref_fuel = r.parts.ref_fuel_l;
-    store_record_free(&r);
+    record_free(&r);
     trace_codec_free(&rt);
     sim_free(&sim);
     return s;

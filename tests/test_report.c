@@ -65,7 +65,7 @@ static void drive(Fixture *f, DriverKind kind, double dx_km, RunRecord *r, doubl
     Drive d = {0};
     d.line = &f->line;
     assert_int_equal(driver_run(&sim, kind, on_row, &d), SIM_FINISHED);
-    assert_int_equal(store_record_from_sim(r, &sim, "Test", MODE_DRIVER_MODEL, RUN_FINISHED, &d.t, &err), 0);
+    assert_int_equal(record_from_sim(r, &sim, "Test", MODE_DRIVER_MODEL, RUN_FINISHED, &d.t, &err), 0);
     for (int i = 1; i < f->line.nstations; i++)
         engine_sec[i - 1] = d.fuel_at[i] - (i > 1 ? d.fuel_at[i - 1] : 0);
     engine_sec[f->line.nstations - 2] = sim.s.fuel_l - d.fuel_at[f->line.nstations - 2];
@@ -115,7 +115,7 @@ static void check_sections(const char *line, DriverKind kind, double dx_km, doub
     n = report_run_sections(&r, &f.stock, &sec, &est);
     assert_true(isnan(sec[0].fuel_l) && isnan(sec[0].time_s) && !isnan(sec[0].delay_s));
     free(sec);
-    store_record_free(&r);
+    record_free(&r);
     line_free(&f.line);
 }
 
@@ -309,7 +309,7 @@ static void test_filters_are_sql_on_the_indexes(void **state)
         ed_strlcpy(r.date, when[i], sizeof r.date);
         r.parts.score = 70;
         assert_int_equal(store_add_run(st, &r, &err), 0);
-        store_record_free(&r);
+        record_free(&r);
     }
     sqlite3 *h = store_db(st);
     sqlite3_exec(h, "ANALYZE", NULL, NULL, NULL);
@@ -329,11 +329,11 @@ static void test_filters_are_sql_on_the_indexes(void **state)
     assert_int_equal(store_list_runs_dated(st, &fl, &d, &v, &n, &err), 0);
     assert_int_equal(n, 1);
     assert_string_equal(v[0].date, when[1]);
-    store_records_free(v, n);
+    record_free_all(v, n);
     /* a line and stock: the ranking index */
     char lh[17], sh[17];
-    store_hash_hex(f.line.hash, lh);
-    store_hash_hex(f.stock.hash, sh);
+    text_hash_hex(f.line.hash, lh);
+    text_hash_hex(f.stock.hash, sh);
     StoreFilter fline = {NULL, lh, sh, 1, 0};
     StoreDates since = {"2026-03-05T00:00:00.000", NULL};
     assert_int_equal(store_list_ids(st, &fline, &since, &ids, &n, &err), 0);

@@ -75,7 +75,7 @@ static Store *open_fresh_at(const char *name, char *path)
     rm_db(path);
     Store *st;
     EdError err;
-    if (store_open_and_drain(&st, path, &last_drained, NULL, 0, &err) < 0)
+    if (pending_open_and_drain(&st, path, &last_drained, NULL, 0, &err) < 0)
         fail_msg("%s: %s", err.file, err.msg);
     return st;
 }
@@ -91,7 +91,7 @@ static void make_run(RunRecord *r, const char *driver, const char *line_hash, do
                      RunStatus status, int nt, int ne)
 {
     memset(r, 0, sizeof *r);
-    assert_int_equal(store_new_id(r->id), 0);
+    assert_int_equal(text_new_id(r->id), 0);
     ed_strlcpy(r->driver, driver, sizeof r->driver);
     ed_strlcpy(r->line_id, "demo", sizeof r->line_id);
     ed_strlcpy(r->line_hash, line_hash, sizeof r->line_hash);
@@ -143,7 +143,7 @@ static void add_run(Store *st, const char *driver, const char *line_hash, double
     make_run(&r, driver, line_hash, score, fuel, s, 3, 2);
     if (store_add_run(st, &r, &err) < 0)
         fail_msg("store_add_run: %s", err.msg);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 /* PRAGMA integrity_check is "ok" and every run is whole: its stored counts match
@@ -195,7 +195,7 @@ static void test_record_real_run_round_trips(void **state)
     ScorePolicy pol;
     score_policy_default(&pol);
     RunRecord r;
-    assert_int_equal(store_record_from_sim(&r, &w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), 0);
+    assert_int_equal(record_from_sim(&r, &w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), 0);
     assert_null(w.t.buf); /* moved into the record */
     assert_int_equal(score_record(st, &pol, &r, &w.line, &w.stock, &w.o, NULL, NULL, &err), 0);
     assert_string_equal(r.parts.ref_kind, "coast-driver"); /* nothing recorded yet on this line */
@@ -228,8 +228,8 @@ static void test_record_real_run_round_trips(void **state)
 
     /* a second run is judged against the first (best on-time run on this line hash) */
     char lh[17], sh[17];
-    store_hash_hex(w.line.hash, lh);
-    store_hash_hex(w.stock.hash, sh);
+    text_hash_hex(w.line.hash, lh);
+    text_hash_hex(w.stock.hash, sh);
     double best;
     assert_int_equal(store_best_on_time_fuel(st, lh, sh, &best, &err), 0);
     if (r.on_time) {
@@ -244,11 +244,11 @@ static void test_record_real_run_round_trips(void **state)
     prefix[6] = '\0';
     RunRecord p2;
     assert_int_equal(store_get_run(st, prefix, &p2, &err), 1);
-    store_record_free(&p2);
+    record_free(&p2);
     assert_int_equal(store_get_run(st, "zz'; --", &p2, &err), -1);
     assert_sound(st);
-    store_record_free(&back);
-    store_record_free(&r);
+    record_free(&back);
+    record_free(&r);
     store_close(st);
     sim_free(&w.sim);
     line_free(&w.line);
@@ -275,20 +275,20 @@ static void test_names_with_quotes_and_accents_round_trip(void **state)
         /* best first: the last name has the highest score */
         assert_string_equal(v[i].driver, names[sizeof names / sizeof names[0] - 1 - i]);
     }
-    store_records_free(v, n);
+    record_free_all(v, n);
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         StoreFilter f = {names[i], NULL, NULL, 0, 0};
         assert_int_equal(store_list_runs(st, &f, &v, &n, &err), 0);
         assert_int_equal(n, 1);
         assert_string_equal(v[0].driver, names[i]);
-        store_records_free(v, n);
+        record_free_all(v, n);
     }
     assert_int_equal(count(st, "SELECT count(*) FROM timing"), 3 * (long)(sizeof names / sizeof names[0]));
     /* control characters and broken UTF-8 are not names */
-    assert_false(store_name_ok("tab\there"));
-    assert_false(store_name_ok("\xc3"));
-    assert_false(store_name_ok("\xc0\xaf"));
-    assert_true(store_name_ok("Núñez"));
+    assert_false(text_name_ok("tab\there"));
+    assert_false(text_name_ok("\xc3"));
+    assert_false(text_name_ok("\xc0\xaf"));
+    assert_true(text_name_ok("Núñez"));
     store_close(st);
 }
 
@@ -297,7 +297,7 @@ static void test_names_with_quotes_and_accents_round_trip(void **state)
 static void expect_norm(const char *in, const char *want)
 {
     char out[STORE_DRIVER_MAX], why[128] = "";
-    if (store_name_normalize(in, out, sizeof out, why, sizeof why) < 0)
+    if (text_name_normalize(in, out, sizeof out, why, sizeof why) < 0)
         fail_msg("'%s' refused: %s", in, why);
     assert_string_equal(out, want);
 }
@@ -305,11 +305,11 @@ static void expect_norm(const char *in, const char *want)
 static void expect_refused(const char *in, const char *why_contains)
 {
     char out[STORE_DRIVER_MAX], why[128] = "";
-    assert_int_equal(store_name_normalize(in, out, sizeof out, why, sizeof why), -1);
+    assert_int_equal(text_name_normalize(in, out, sizeof out, why, sizeof why), -1);
     print_message("# refused name: %s\n", why);
     if (!strstr(why, why_contains))
         fail_msg("expected '%s' in '%s'", why_contains, why);
-    assert_false(store_name_ok(in) && strstr(why_contains, "U+"));
+    assert_false(text_name_ok(in) && strstr(why_contains, "U+"));
 }
 
 static void test_driver_names_have_one_form(void **state)
@@ -367,7 +367,7 @@ static void test_stored_names_are_normalised_on_open(void **state)
     assert_int_equal(count(st, "SELECT count(DISTINCT driver) FROM runs"), 7);
     store_close(st);
     EdError err;
-    assert_int_equal(store_open_and_drain(&st, path, NULL, NULL, 0, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, NULL, NULL, 0, &err), 0);
     assert_int_equal(count(st, "SELECT count(DISTINCT driver) FROM runs"), 4);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver='Ana'"), 2);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver='Bea'"), 2);
@@ -378,7 +378,7 @@ static void test_stored_names_are_normalised_on_open(void **state)
     int n;
     assert_int_equal(store_leaderboard(st, &t_group, &v, &n, &err), 0);
     assert_int_equal(n, 4);
-    store_records_free(v, n);
+    record_free_all(v, n);
     /* the second opening finds nothing to do */
     long renamed = -1;
     assert_int_equal(rekey_migrate_names(st, &renamed, &err), 0);
@@ -410,7 +410,7 @@ static void test_leaderboard_is_best_per_driver_on_current_line(void **state)
     assert_string_equal(v[1].driver, "ana");
     assert_float_equal(v[1].parts.score, 95, 1e-9);
     assert_float_equal(v[1].fuel_l, 30, 1e-9);
-    store_records_free(v, n);
+    record_free_all(v, n);
 
     /* the query searches the index, never scans the table */
     sqlite3_stmt *s;
@@ -437,7 +437,7 @@ static void test_leaderboard_is_best_per_driver_on_current_line(void **state)
     assert_float_equal(v[3].parts.score, 120, 1e-9);
     for (int i = 1; i < n; i++)
         assert_true(strcmp(v[i - 1].date, v[i].date) <= 0);
-    store_records_free(v, n);
+    record_free_all(v, n);
     store_close(st);
 }
 
@@ -529,7 +529,7 @@ static void make_store(const char *name, int n, int ne)
         make_run(&r, "eve", "00000000000000aa", 90 + i, 30, RUN_FINISHED, 3, ne);
         if (store_add_run(st, &r, &err) < 0)
             fail_msg("%s", err.msg);
-        store_record_free(&r);
+        record_free(&r);
     }
     store_close(st);
 }
@@ -608,9 +608,9 @@ static void test_import_refuses_forged_values_of_real_runs(void **state)
         ScorePolicy pol;
         score_policy_default(&pol);
         RunRecord r;
-        must(store_record_from_sim(&r, &w.sim, "Ana", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), &err);
+        must(record_from_sim(&r, &w.sim, "Ana", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), &err);
         must(score_record(st, &pol, &r, &w.line, &w.stock, &w.o, NULL, NULL, &err), &err); /* scored, recorded */
-        store_record_free(&r);
+        record_free(&r);
         sim_free(&w.sim);
         line_free(&w.line);
     }
@@ -820,7 +820,7 @@ static void test_content_hash_is_canonical(void **state)
     content_hash(b, hb);
     assert_string_not_equal(ha, hb);
     for (int i = 0; i < 3; i++)
-        store_record_free(&r[i]);
+        record_free(&r[i]);
     store_close(a);
     store_close(b);
 }
@@ -835,7 +835,7 @@ static KeepOutcome record_real(const char *db, KeptRun *k)
     EdError err;
     drive_test_stop(&w);
     KeepJob j = {.sim = &w.sim, .driver = "Núñez Ñandú", .mode = MODE_DRIVER_MODEL,
-                 .status = store_status_from_sim(&w.sim), .trace = &w.t, .db_path = db};
+                 .status = record_status_from_sim(&w.sim), .trace = &w.t, .db_path = db};
     KeepOutcome rc = keep_run(&j, NULL, k, &err);
     if (rc < 0)
         fail_msg("keep_run: %s", err.msg);
@@ -878,15 +878,15 @@ static int record_with_file_limit(const char *db, rlim_t limit)
                 (unsigned long)limit, rc, k.saved.store_error, k.saved.pending, k.saved.pending_error);
         if (rc == KEEP_LOST) {
             /* nothing could be written: the caller gets the whole record to show */
-            char *json = store_record_json(&r, db);
+            char *json = pending_record_json(&r, db);
             if (!k.lost_json || strcmp(k.lost_json, json ? json : "") != 0)
                 _exit(12);
             RunRecord back;
             EdError err;
-            if (!json || store_record_parse_json(json, strlen(json), &back, NULL, 0, &err) < 0
+            if (!json || pending_record_parse_json(json, strlen(json), &back, NULL, 0, &err) < 0
                 || strcmp(back.id, r.id) != 0 || back.nevents != r.nevents || back.trace_len != r.trace_len)
                 _exit(11);
-            store_record_free(&back);
+            record_free(&back);
             free(json);
         }
         keep_run_free(&k);
@@ -944,7 +944,7 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     keep_run_free(&k);
     assert_int_equal(json_files(pend), 0);
     EdError err;
-    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
     assert_int_equal(last_drained, 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs"), runs0 + 2);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Núñez Ñandú'"), 2);
@@ -978,7 +978,7 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     /* the directory appears: the next opening records it */
     assert_int_equal(mkdir(dir, 0755), 0);
     EdError err;
-    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
     assert_int_equal(last_drained, 1);
     assert_int_equal(store_has_run(st, id), 1);
     assert_int_equal(check_store(st, &err), 0);
@@ -1012,14 +1012,14 @@ static void test_pending_json_round_trips_exactly(void **state)
     r.timing[1].actual_s = r.timing[1].delay_s = r.timing[1].stop_error_m = NAN;
     r.events[2].station = 3;
     r.events[3].value2 = -0.0;
-    char *json = store_record_json(&r, "x.db");
+    char *json = pending_record_json(&r, "x.db");
     assert_non_null(json);
     RunRecord back;
     char db[512];
     EdError err;
-    assert_int_equal(store_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
+    assert_int_equal(pending_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
     char canon[512];
-    assert_int_equal(store_canonical_path("x.db", canon, sizeof canon), 0);
+    assert_int_equal(pending_canonical_path("x.db", canon, sizeof canon), 0);
     assert_string_equal(db, canon);
     Store *a = open_fresh("rt-a.db"), *b = open_fresh("rt-b.db");
     assert_int_equal(store_add_run(a, &r, &err), 0);
@@ -1030,15 +1030,15 @@ static void test_pending_json_round_trips_exactly(void **state)
     assert_string_equal(ha, hb);
     store_close(a);
     store_close(b);
-    store_record_free(&back);
+    record_free(&back);
     /* damaged pending text is refused, not half-read */
     json[strlen(json) / 2] = '\0';
-    assert_int_equal(store_record_parse_json(json, strlen(json), &back, NULL, 0, &err), -1);
-    assert_int_equal(store_canonical_path("/a//b/./c/../d.db", canon, sizeof canon), 0);
+    assert_int_equal(pending_record_parse_json(json, strlen(json), &back, NULL, 0, &err), -1);
+    assert_int_equal(pending_canonical_path("/a//b/./c/../d.db", canon, sizeof canon), 0);
     assert_string_equal(canon, "/a/b/d.db");
     free(json);
-    store_record_free(&back);
-    store_record_free(&r);
+    record_free(&back);
+    record_free(&r);
 }
 
 
@@ -1063,15 +1063,15 @@ static void test_forged_pending_run_is_refused_once(void **state)
     snprintf(f.driver, sizeof f.driver, "Mallory");
     f.parts.score = 100;
     f.fuel_l = 0.5;
-    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    assert_int_equal(pending_keep(&f, path, where, sizeof where, &err), 0);
     RunRecord g = r; /* a genuine run, pending: recorded */
     memcpy(g.id, "0000000000000000000000000000000a", STORE_ID_LEN);
-    assert_int_equal(store_keep_pending(&g, path, where, sizeof where, &err), 0);
+    assert_int_equal(pending_keep(&g, path, where, sizeof where, &err), 0);
     assert_int_equal(json_files(pend), 2);
     Store *st;
     long drained = -1;
     char notice[2048];
-    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
     print_message("# forged pending run: %s\n", notice);
     assert_int_equal(drained, 1);
     assert_int_equal(store_has_run(st, g.id), 1);
@@ -1082,23 +1082,23 @@ static void test_forged_pending_run_is_refused_once(void **state)
     store_close(st);
     assert_int_equal(json_files(pend), 0);
     assert_int_equal(json_files(refused), 2); /* the file and its .json.why */
-    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
     assert_int_equal(drained, 0);
     assert_string_equal(notice, ""); /* said once */
     store_close(st);
     /* a pending file changed by hand (its checksum not made anew) is refused as well */
-    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    assert_int_equal(pending_keep(&f, path, where, sizeof where, &err), 0);
     FILE *fp = fopen(where, "r+");
     assert_non_null(fp);
     fseek(fp, 40, SEEK_SET);
     fputc(' ', fp);
     fclose(fp);
-    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
     assert_int_equal(drained, 0);
     assert_true(strstr(notice, "checksum") || strstr(notice, "not JSON"));
     store_close(st);
     assert_int_equal(json_files(pend), 0);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 
@@ -1193,7 +1193,7 @@ static void test_older_schema_is_migrated_keeping_every_run(void **state)
     assert_string_equal(r.timing[1].station, "Peñarroble");
     assert_float_equal(r.timing[1].delay_s, -3.0, 1e-12);
     assert_int_equal(r.nevents, 0);
-    store_record_free(&r);
+    record_free(&r);
     add_run(st, "ana", "00000000000000aa", 90, 30, RUN_FINISHED);
     assert_sound(st);
     store_close(st);
@@ -1232,7 +1232,7 @@ static void test_read_only_open_never_creates_nor_writes(void **state)
     RunRecord r;
     make_run(&r, "bea", "00000000000000aa", 80, 31, RUN_FINISHED, 3, 2);
     assert_int_equal(store_add_run(st, &r, &err), -1);
-    store_record_free(&r);
+    record_free(&r);
     store_close(st);
     assert_int_equal(store_open(&st, path, &err), 0);
     assert_int_equal(store_content_hash(st, h1, &err), 0);
@@ -1261,7 +1261,7 @@ static void writer(const char *path, const char *driver, int n, int nevents)
             fprintf(stderr, "writer %s: %s\n", driver, err.msg);
             _exit(4);
         }
-        store_record_free(&r);
+        record_free(&r);
     }
     store_close(st);
     _exit(0);
@@ -1367,28 +1367,28 @@ static void test_policy_parts_follow_the_weights(void **state)
     RunRecord r = scored_run(&p, 30, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.score, p.base, 1e-9);
     assert_true(r.on_time);
-    store_record_free(&r);
+    record_free(&r);
     /* 10 % under the reference, on time: bonus (10 − band) % × weight */
     r = scored_run(&p, 27, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_bonus, (10 - p.fuel_band_pct) * p.fuel_bonus_per_pct, 1e-9);
-    store_record_free(&r);
+    record_free(&r);
     /* under the reference but late: no bonus; late at 3 points beyond the tolerance */
     r = scored_run(&p, 27, 30, p.score_late_grace_s + 120, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_bonus, 0, 1e-12);
     assert_float_equal(r.parts.late_penalty, 3 * 2 * p.late_per_min, 1e-9);
     assert_false(r.on_time);
-    store_record_free(&r);
+    record_free(&r);
     /* far above the reference (+200 %): capped, and said so */
     r = scored_run(&p, 90, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_penalty, p.fuel_penalty_max, 1e-9);
     assert_float_equal(r.parts.fuel_pct, 200, 1e-9);
     assert_true(r.parts.fuel_capped);
-    store_record_free(&r);
+    record_free(&r);
     /* the normal range is not capped: +74 % (demo's flatout) costs (74 − band) × weight */
     r = scored_run(&p, 30 * 1.74, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_penalty, (74 - p.fuel_band_pct) * p.fuel_penalty_per_pct, 1e-9);
     assert_false(r.parts.fuel_capped);
-    store_record_free(&r);
+    record_free(&r);
     /* an unfinished run: not_finished + per % not covered (half of the 15 km to the last point) */
     r = scored_run(&p, 10, 30, 0, RUN_ABORTED);
     r.distance_km = 7.5;
@@ -1396,11 +1396,11 @@ static void test_policy_parts_follow_the_weights(void **state)
     score_run(&p, &r, &half);
     assert_float_equal(r.parts.unfinished_penalty, p.not_finished + 50 * p.per_pct_not_covered, 1e-9);
     assert_true(r.parts.score < p.base - p.fuel_penalty_max); /* below a finished run at the worst fuel */
-    store_record_free(&r);
+    record_free(&r);
     /* early at passing points costs; at stops by its own weight */
     r = scored_run(&p, 30, 30, -(p.early_tolerance_s + 60), RUN_FINISHED);
     assert_float_equal(r.parts.early_penalty, 3 * p.early_arrival_per_min, 1e-9);
-    store_record_free(&r);
+    record_free(&r);
     make_run(&r, "x", "00000000000000aa", NAN, 30, RUN_FINISHED, 2, 0);
     r.timing[0].stop = 0; /* a passing point, 90 s early */
     r.timing[0].stopped = 0;
@@ -1415,7 +1415,7 @@ static void test_policy_parts_follow_the_weights(void **state)
     assert_float_equal(r.parts.stop_penalty, p.stop_per_m * (30 - p.score_stop_grace_m), 1e-9);
     assert_float_equal(r.parts.overspeed_penalty, 5 * p.overspeed_per_kmh_km, 1e-9);
     assert_float_equal(r.parts.braking_penalty, 3 * p.braking_per_event, 1e-9);
-    assert_float_equal(r.parts.score, p.base - store_penalties(&r.parts), 1e-9);
+    assert_float_equal(r.parts.score, p.base - record_penalties(&r.parts), 1e-9);
     /* a missed stop and an unreached point */
     r.timing[1].stopped = 0;
     r.timing[1].stop_error_m = NAN;
@@ -1434,7 +1434,7 @@ static void test_policy_parts_follow_the_weights(void **state)
     r.parts.late_penalty -= 0.5;
     r.parts.fuel_bonus = INFINITY;
     assert_false(score_parts_add_up(&p, &r.parts));
-    store_record_free(&r);
+    record_free(&r);
 }
 
 static void test_shipped_policy_file_is_the_defaults(void **state)
@@ -1487,7 +1487,7 @@ static void test_cab_killed_at_km_0_scores_far_below_flatout(void **state)
     assert_int_equal(sim_init(&flat, &line, &stock, &o, &err), 0);
     assert_int_equal(driver_run(&flat, DRIVER_FLATOUT, NULL, NULL), SIM_FINISHED);
     KeepJob jc = {.sim = &cab, .mode = MODE_CAB, .status = RUN_ABORTED};
-    KeepJob jf = {.sim = &flat, .mode = MODE_DRIVER_MODEL, .status = store_status_from_sim(&flat)};
+    KeepJob jf = {.sim = &flat, .mode = MODE_DRIVER_MODEL, .status = record_status_from_sim(&flat)};
     KeptRun kc, kf;
     assert_int_equal(keep_run(&jc, NULL, &kc, &err), KEEP_STORED);
     assert_int_equal(keep_run(&jf, NULL, &kf, &err), KEEP_STORED);
@@ -1542,7 +1542,7 @@ static void test_v2_store_migrates_keeping_every_run(void **state)
     int n;
     assert_int_equal(store_leaderboard(st, &g, &lb, &n, &err), 0);
     assert_int_equal(n, 2); /* Ana (flatout) and Bea (coast, best of two); Cid aborted */
-    store_records_free(lb, n);
+    record_free_all(lb, n);
     store_close(st);
 }
 
@@ -1612,7 +1612,7 @@ static void test_check_names_a_run_with_a_flipped_byte(void **state)
     assert_non_null(strstr(err.msg, r.id));
     assert_non_null(strstr(err.msg, "does not match its checksum"));
     store_close(trainer);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 /* The one translation to the server's SQL (scores/db.c): parameters, the write lock, the planner

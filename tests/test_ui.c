@@ -909,7 +909,7 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
      * driver who follows the plan is as fast as it (not "31 s faster") */
     print_message("part section: %.0f s against the plan's %.0f s\n", c->debrief[1].time_s, c->debrief[1].plan_time_s);
     assert_true(fabs(c->debrief[1].time_s - c->debrief[1].plan_time_s) < 10);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 

@@ -977,7 +977,7 @@ static KeepOutcome record_in_store(Cab *c, EdError *err)
     memset(&tr, 0, sizeof tr);
     for (int i = 0; i < c->nrows; i++)
         trace_codec_row(&tr, &c->sim, &c->rows[i]);
-    RunStatus status = c->aborted ? RUN_ABORTED : store_status_from_sim(&c->sim);
+    RunStatus status = c->aborted ? RUN_ABORTED : record_status_from_sim(&c->sim);
     ScorePlanCtx pc = {.part = cab_is_part(c), .from_station = c->part_from, .to_station = c->part_to};
     KeepJob j = {.sim = &c->sim, .from = c->part_from, .to = c->part_to, .driver = c->driver, .mode = MODE_CAB,
                  .status = status, .trace = &tr, .db_path = c->db_path, .plan_fn = score_plan_optimizer,
@@ -991,7 +991,7 @@ static KeepOutcome record_in_store(Cab *c, EdError *err)
     c->parts = c->kept.rec.parts;
     if (kept == KEEP_STORED)
         snprintf(c->store_id, sizeof c->store_id, "%s", c->kept.rec.id);
-    keep_run_line(c->status, sizeof c->status, &c->kept, store_status_name(status));
+    keep_run_line(c->status, sizeof c->status, &c->kept, text_status_name(status));
     return kept;
 }
 

@@ -105,8 +105,8 @@ int cab_save(Cab *c, EdError *err)
     if (!m)
         return ed_fail(err, path, 0, "out of memory");
     char lh[17], sh[17];
-    store_hash_hex(s->m.line->hash, lh);
-    store_hash_hex(s->m.stock->hash, sh);
+    text_hash_hex(s->m.line->hash, lh);
+    text_hash_hex(s->m.stock->hash, sh);
     fprintf(m, SAVE_MAGIC "line_hash %s\nstock_hash %s\n", lh, sh);
     for (int i = 1; i < c->argc; i++) {
         int value;
@@ -349,8 +349,8 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         return -1;
     }
     char lh[17], sh[17];
-    store_hash_hex(c->sim.m.line->hash, lh);
-    store_hash_hex(c->sim.m.stock->hash, sh);
+    text_hash_hex(c->sim.m.line->hash, lh);
+    text_hash_hex(c->sim.m.stock->hash, sh);
     int same = strcmp(lh, a.line_hash) == 0 && strcmp(sh, a.stock_hash) == 0;
     cab_saved_args_free(&a);
     if (!same) {

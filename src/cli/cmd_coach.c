@@ -371,7 +371,7 @@ EdStatus cmd_coach(int argc, char **argv)
         q.since = since;
     }
     char driver[STORE_DRIVER_MAX];
-    if (store_name_normalize(pos[0], driver, sizeof driver, why, sizeof why) < 0) {
+    if (text_name_normalize(pos[0], driver, sizeof driver, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive coach: driver name: %s\n", why);
         return ED_BAD_USAGE;
     }

@@ -184,9 +184,9 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     }
     const char *driver = a.driver, *db = a.db, *trace = a.trace;
     int comp = a.comp;
-    if (driver && *driver) { /* refused now, not after the drive: see store_name_normalize */
+    if (driver && *driver) { /* refused now, not after the drive: see text_name_normalize */
         char norm[STORE_DRIVER_MAX], why[128];
-        if (store_name_normalize(driver, norm, sizeof norm, why, sizeof why) < 0) {
+        if (text_name_normalize(driver, norm, sizeof norm, why, sizeof why) < 0) {
             fprintf(stderr, "ecodrive drive: --driver%s: %s (a name is UTF-8 text of at most %d bytes)\n",
                     a.driver == getenv("USER") ? " (from $USER)" : "", why, STORE_DRIVER_MAX - 1);
             return ED_BAD_USAGE;

@@ -252,7 +252,7 @@ static EdStatus plot_run(const char *id, const char *db, const char *out)
         sim_free(&sim);
     free(rows.v);
     scores_run_debrief_free(&d);
-    store_record_free(&r);
+    record_free(&r);
     return rc;
 }
 

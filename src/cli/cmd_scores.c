@@ -156,7 +156,7 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         return rc;
     if (a->driver) { /* the stored form, so "Ana " finds Ana's runs */
         char why[128];
-        if (store_name_normalize(a->driver, a->driver_buf, sizeof a->driver_buf, why, sizeof why) < 0) {
+        if (text_name_normalize(a->driver, a->driver_buf, sizeof a->driver_buf, why, sizeof why) < 0) {
             fprintf(stderr, "ecodrive scores %s: --driver: %s\n", sub, why);
             return ED_BAD_USAGE;
         }
@@ -178,7 +178,7 @@ EdStatus scores_open(const char *db, int read_only, Store **st)
         path = def;
     }
     /* a command that only reads never makes a store, but one with runs pending for it is a store to be */
-    long pending = read_only ? store_pending_count(path) : 0;
+    long pending = read_only ? pending_count(path) : 0;
     struct stat sb;
     int server = store_path_is_server(path), exists = server || stat(path, &sb) == 0;
     if (read_only && !exists && errno == ENOENT && pending == 0) {
@@ -187,7 +187,7 @@ EdStatus scores_open(const char *db, int read_only, Store **st)
         return ED_FAILED;
     }
     char notice[2 * ED_ERR_MSG];
-    if (store_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
+    if (pending_open_and_drain(st, path, NULL, notice, sizeof notice, &err) < 0) {
         /* it cannot be written (a full disk, read-only media): a reader reads it read-only */
         EdError rerr;
         int ro = read_only && exists && !server ? store_open_readonly(st, path, &rerr) : -1;
@@ -212,7 +212,7 @@ EdStatus scores_open(const char *db, int read_only, Store **st)
 
 /* A subcommand's last store call came to r (0, or -1 with err): print why when it failed,
  * close the store; ED_DONE or ED_FAILED. */
-static EdStatus store_done(Store *st, int r, const EdError *err)
+static EdStatus scores_done(Store *st, int r, const EdError *err)
 {
     if (r < 0)
         setup_print_error(err);
@@ -221,7 +221,7 @@ static EdStatus store_done(Store *st, int r, const EdError *err)
 }
 
 /* A store call failed: print why, close the store; ED_FAILED. */
-static EdStatus store_failed(Store *st, const EdError *err)
+static EdStatus scores_failed(Store *st, const EdError *err)
 {
     setup_print_error(err);
     store_close(st);
@@ -231,7 +231,7 @@ static EdStatus store_failed(Store *st, const EdError *err)
 /* A listing is done: free its runs, close the store; returns rc. */
 static EdStatus records_done(Store *st, RunRecord *v, int n, EdStatus rc)
 {
-    store_records_free(v, n);
+    record_free_all(v, n);
     store_close(st);
     return rc;
 }
@@ -271,7 +271,7 @@ static EdStatus load_target(const ScoresArgs *a, Target *t)
             setup_free(&rs);
             return ED_FAILED;
         }
-        char *o = store_options_json(rs.opt.dx_km, sim.m.nx, &rs.opt.effects);
+        char *o = record_options_json(rs.opt.dx_km, sim.m.nx, &rs.opt.effects);
         sim_free(&sim);
         if (!o) {
             fprintf(stderr, "ecodrive scores: out of memory\n");
@@ -302,9 +302,9 @@ static EdStatus load_target(const ScoresArgs *a, Target *t)
     }
     ed_strlcpy(t->line_id, rs.line.id, sizeof t->line_id);
     ed_strlcpy(t->line_name, rs.line.name, sizeof t->line_name);
-    store_hash_hex(rs.line.hash, t->line_hash);
+    text_hash_hex(rs.line.hash, t->line_hash);
     ed_strlcpy(t->stock_id, rs.stock.id, sizeof t->stock_id);
-    store_hash_hex(rs.stock.hash, t->stock_hash);
+    text_hash_hex(rs.stock.hash, t->stock_hash);
     t->hashes[0] = rs.line.hash, t->hashes[1] = rs.line.legacy_hash;
     t->hashes[2] = rs.stock.hash, t->hashes[3] = rs.stock.legacy_hash;
     setup_free(&rs);
@@ -385,14 +385,14 @@ static void csv_run(FILE *fp, const RunRecord *r, int n)
     csv_text(fp, r->line_id);
     fprintf(fp, ",%s,", r->line_hash);
     csv_text(fp, r->stock_id);
-    fprintf(fp, ",%s,%s,", store_mode_name(r->mode), store_status_name(r->status));
+    fprintf(fp, ",%s,%s,", text_mode_name(r->mode), text_status_name(r->status));
     const double v1[] = {r->time_s, r->fuel_l, r->fuel_l_per_km, r->co2_kg, r->cost, r->delay_s};
     for (size_t i = 0; i < sizeof v1 / sizeof v1[0]; i++) {
         csv_num(fp, v1[i]);
         fputc(',', fp);
     }
     fprintf(fp, "%d,%s,", r->on_time, p->ref_kind);
-    const double v2[] = {p->ref_fuel_l, p->score, p->fuel_bonus, store_penalties(p), p->fuel_penalty,
+    const double v2[] = {p->ref_fuel_l, p->score, p->fuel_bonus, record_penalties(p), p->fuel_penalty,
                          p->late_penalty, p->early_penalty, p->overspeed_penalty, p->braking_penalty,
                          p->stop_penalty, p->missed_penalty, p->unreached_penalty, p->unfinished_penalty,
                          r->distance_km};
@@ -578,7 +578,7 @@ static EdStatus lb_groups(Store *st, const ScoresArgs *a, const Target *t)
     StoreGroupCount *g;
     int n;
     if (store_groups(st, t->line_hash, t->stock_hash, &g, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     if (a->json) {
         cJSON *o = target_json(t, 0, 0);
         cJSON *arr = cJSON_AddArrayToObject(o, "groups");
@@ -619,15 +619,15 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     int n, nall = 0;
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
      * whole line was read for it, 1.1-1.9 s and 386 MB at 10^5 runs), listed with --all */
     int others = 0, unfinished = 0;
     if (a->all) {
         StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0};
         if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
-            store_records_free(v, n);
-            return store_failed(st, &err);
+            record_free_all(v, n);
+            return scores_failed(st, &err);
         }
         for (int i = 0; i < nall; i++)
             if (!in_group(&all[i], t)) {
@@ -637,8 +637,8 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     } else {
         long o = 0, u = 0;
         if (check_count_not_ranked(st, &g, &o, &u, &err) < 0) {
-            store_records_free(v, n);
-            return store_failed(st, &err);
+            record_free_all(v, n);
+            return scores_failed(st, &err);
         }
         others = (int)o;
         unfinished = (int)u;
@@ -646,7 +646,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     if (a->csv) {
         if (a->json || a->all) {
             fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
-            store_records_free(all, nall);
+            record_free_all(all, nall);
             return records_done(st, v, n, ED_BAD_USAGE);
         }
         fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
@@ -669,7 +669,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
             csv_text(stdout, t->options);
             printf(",%d\n", others);
         }
-        store_records_free(all, nall);
+        record_free_all(all, nall);
         return records_done(st, v, n, ED_DONE);
     }
     if (a->json) {
@@ -729,13 +729,13 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
                 fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
                 printf("  ");
                 put_col(stdout, r->driver, wa);
-                printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, store_status_name(r->status), r->distance_km,
+                printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, text_status_name(r->status), r->distance_km,
                        r->fuel_l, r->parts.policy_hash[0] ? r->parts.policy_hash : "\"\"", r->id,
                        r->options ? r->options : "(unknown)");
             }
         }
     }
-    store_records_free(all, nall);
+    record_free_all(all, nall);
     return records_done(st, v, n, ED_DONE);
 }
 
@@ -781,7 +781,7 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
     RunRecord *v;
     int n;
     if (store_list_runs_dated(st, &f, &dd, &v, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     /* best, mean and trend within each group (line × stock × options × policy), never across */
     DeskGroup *g = NULL;
     int ng = 0;
@@ -878,9 +878,9 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
             fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
             printf("%3d  %-24s ", i + 1, r->date);
             put_col(stdout, r->line_id, 16);
-            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, store_mode_name(r->mode),
-                   store_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
-                   store_penalties(&r->parts), r->id);
+            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, text_mode_name(r->mode),
+                   text_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
+                   record_penalties(&r->parts), r->id);
             unfinished += !counted(r);
         }
         if (unfinished)
@@ -1134,9 +1134,9 @@ static void report_run_text(const RunRecord *r, int k, int in_group)
     fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
     printf("  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
            "%5.1f %5.1f  %.8s\n",
-           k, r->date, store_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
+           k, r->date, text_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
            !in_group ? "~" : counted(r) ? " " : "*",
-           isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, store_penalties(p), p->fuel_penalty, p->late_penalty,
+           isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, record_penalties(p), p->fuel_penalty, p->late_penalty,
            p->early_penalty, p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
            p->unreached_penalty, isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty, r->id);
 }
@@ -1154,7 +1154,7 @@ static EdStatus report_csv(Store *st, const StoreFilter *f, const StoreDates *d)
     RunRecord *v;
     int n;
     if (store_list_runs_dated(st, f, d, &v, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     fputs(csv_header, stdout);
     for (int i = 0, k = 0; i < n; i++) {
         k = i > 0 && strcmp(v[i].driver, v[i - 1].driver) == 0 ? k + 1 : 1;
@@ -1182,7 +1182,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     char(*ids)[STORE_ID_LEN + 1];
     int n;
     if (store_list_ids(st, &f, &dd, &ids, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     RunSetup rs;
     if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
         free(ids);
@@ -1301,7 +1301,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         }
         if (ns < 0 || (ing && (desk_stats_add(&drv, &r) < 0 || desk_stats_add(&all, &r) < 0))) {
             fprintf(stderr, "ecodrive scores report: out of memory\n");
-            store_record_free(&r);
+            record_free(&r);
             rc = ED_FAILED;
             break;
         }
@@ -1318,7 +1318,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             report_sections_text(sec, ns, &plan, &rs);
         }
         free(sec);
-        store_record_free(&r);
+        record_free(&r);
     }
     /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
      * on which day says nothing of anybody's progress) */
@@ -1382,7 +1382,7 @@ static int run_stock(const RunRecord *r, Stock *s, char *why, size_t n)
         snprintf(why, n, "stock %s cannot be loaded", r->stock_id);
         return 0;
     }
-    store_hash_hex(s->hash, h);
+    text_hash_hex(s->hash, h);
     if (strcmp(h, r->stock_hash) != 0) {
         snprintf(why, n, "stock %s has changed since run %.8s (hash %s, then %s)", r->stock_id, r->id, h,
                  r->stock_hash);
@@ -1406,7 +1406,7 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
     for (int i = 0; i < 2; i++)
         if (store_get_run(st, a->pos[i], &r[i], &err) <= 0) {
             setup_print_error(&err);
-            store_record_free(&r[0]);
+            record_free(&r[0]);
             store_close(st);
             return ED_FAILED;
         }
@@ -1416,8 +1416,8 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
                 "ecodrive scores diff: runs %.8s and %.8s are on different line content (%s hash %s, %s hash %s): "
                 "their sections are not the same track; nothing compared\n",
                 r[0].id, r[1].id, r[0].line_id, r[0].line_hash, r[1].line_id, r[1].line_hash);
-        store_record_free(&r[0]);
-        store_record_free(&r[1]);
+        record_free(&r[0]);
+        record_free(&r[1]);
         return ED_BAD_USAGE;
     }
     /* what judged them, when not the same */
@@ -1551,13 +1551,13 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
         printf(" %9s %9s %+8.0f | %7.2f %7.2f %+7.2f |\n", t1, t2, r[1].time_s - r[0].time_s, r[0].fuel_l,
                r[1].fuel_l, r[1].fuel_l - r[0].fuel_l);
         printf("score          %s against %s (%s); status %s against %s\n", sc1, sc2, dsc,
-               store_status_name(r[0].status), store_status_name(r[1].status));
+               text_status_name(r[0].status), text_status_name(r[1].status));
     }
     for (int i = 0; i < 2; i++)
         if (ns[i] >= 0)
             free(sec[i]);
-    store_record_free(&r[0]);
-    store_record_free(&r[1]);
+    record_free(&r[0]);
+    record_free(&r[1]);
     return rc;
 }
 
@@ -1582,8 +1582,8 @@ int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
     }
     d->have_rs = 1;
     char lh[17], sh[17];
-    store_hash_hex(d->rs.line.hash, lh);
-    store_hash_hex(d->rs.stock.hash, sh);
+    text_hash_hex(d->rs.line.hash, lh);
+    text_hash_hex(d->rs.stock.hash, sh);
     if (strcmp(lh, r->line_hash) != 0 || (r->stock_hash[0] && strcmp(sh, r->stock_hash) != 0)) {
         snprintf(d->why, sizeof d->why, "%s %.60s has changed since run %.8s (hash %s, then %s)",
                  strcmp(lh, r->line_hash) ? "line" : "stock", strcmp(lh, r->line_hash) ? r->line_id : r->stock_id,
@@ -1689,11 +1689,11 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
         store_close(st);
         if (jr < 0) {
             cJSON_Delete(o);
-            store_record_free(&r);
+            record_free(&r);
             return ED_FAILED;
         }
         ed_json_print(o);
-        store_record_free(&r);
+        record_free(&r);
         return ED_DONE;
     }
     const ScoreParts *p = &r.parts;
@@ -1704,7 +1704,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("line           %s (hash %s)\n", r.line_id, r.line_hash);
     printf("stock          %s (hash %s)\n", r.stock_id, r.stock_hash[0] ? r.stock_hash : "—");
     printf("date           %s\n", r.date);
-    printf("mode           %s, %s\n", store_mode_name(r.mode), store_status_name(r.status));
+    printf("mode           %s, %s\n", text_mode_name(r.mode), text_status_name(r.status));
     printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
     printf("fuel           %.1f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
            r.cost);
@@ -1779,7 +1779,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     show_sections(st, &r);
     int jr = scores_show_judgements(st, r.id, stdout, NULL); /* scores rescore's past judgements */
     store_close(st);
-    store_record_free(&r);
+    record_free(&r);
     return jr < 0 ? ED_FAILED : ED_DONE;
 }
 
@@ -1850,7 +1850,7 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
                 ed_strlcpy(name, a->to, sizeof name);
             printf("copied %ld run%s into %s\n", runs, runs == 1 ? "" : "s", name);
         }
-        return store_done(st, r, &err);
+        return scores_done(st, r, &err);
     }
     StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0};
     StoreDates dd = dates_of(a);
@@ -1919,7 +1919,7 @@ static EdStatus sub_check(ScoresArgs *a, Target *t, Store *st)
         r = -1;
     if (r < 0) {
         cJSON_Delete(c.list);
-        return store_done(st, r, &err);
+        return scores_done(st, r, &err);
     }
     if (a->json) {
         cJSON *j = cJSON_CreateObject();
@@ -1967,7 +1967,7 @@ static EdStatus sub_plot(ScoresArgs *a, Target *t, Store *st)
                                &err);
     if (r == 0)
         printf("wrote %s\n", a->out);
-    return store_done(st, r, &err);
+    return scores_done(st, r, &err);
 }
 
 static const char hash_help[] =
@@ -1987,7 +1987,7 @@ static EdStatus sub_hash(ScoresArgs *a, Target *t, Store *st)
     int r = store_content_hash(st, h, &err);
     if (r == 0)
         printf("%s\n", h);
-    return store_done(st, r, &err);
+    return scores_done(st, r, &err);
 }
 
 /* A subcommand: its name, the options it takes (A_*), its positional arguments and help;

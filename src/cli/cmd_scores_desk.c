@@ -169,7 +169,7 @@ int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
             ed_json_num(o, "score", v[i].score, 0);
             cJSON_AddBoolToObject(o, "on_time", v[i].on_time);
             ed_json_num(o, "fuel_bonus", v[i].parts.fuel_bonus, 0);
-            ed_json_num(o, "penalties", store_penalties(&v[i].parts), 0);
+            ed_json_num(o, "penalties", record_penalties(&v[i].parts), 0);
             cJSON_AddItemToArray(arr, o);
         }
     } else if (n) {
@@ -178,7 +178,7 @@ int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
             char s[24];
             fmt_score(s, sizeof s, v[i].score);
             fprintf(fp, "  %d. score %7s  bonus %5.1f  penalties %6.1f  policy %-16s  replaced %s\n", v[i].seq, s,
-                    isnan(v[i].parts.fuel_bonus) ? 0 : v[i].parts.fuel_bonus, store_penalties(&v[i].parts),
+                    isnan(v[i].parts.fuel_bonus) ? 0 : v[i].parts.fuel_bonus, record_penalties(&v[i].parts),
                     v[i].policy_hash[0] ? v[i].policy_hash : "\"\"", v[i].date);
         }
     }
@@ -219,10 +219,10 @@ EdStatus scores_sub_delete(int argc, char **argv)
     fmt_score(s, sizeof s, r->parts.score);
     printf("%s run %s: driver %s, line %s, %s, %s, score %s; with %ld timing point%s, %ld event%s, %ld past "
            "judgement%s\n",
-           a.dry_run ? "would delete" : "deleted", r->id, r->driver, r->line_id, r->date, store_status_name(r->status),
+           a.dry_run ? "would delete" : "deleted", r->id, r->driver, r->line_id, r->date, text_status_name(r->status),
            s, res.timing, res.timing == 1 ? "" : "s", res.events, res.events == 1 ? "" : "s", res.judgements,
            res.judgements == 1 ? "" : "s");
-    store_record_free(&res.run);
+    record_free(&res.run);
     return ED_DONE;
 }
 
@@ -247,11 +247,11 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     if (rc != ED_GO_ON)
         return rc;
     char oldn[STORE_DRIVER_MAX], newn[STORE_DRIVER_MAX], why[128];
-    if (store_name_normalize(a.pos[1], newn, sizeof newn, why, sizeof why) < 0) {
+    if (text_name_normalize(a.pos[1], newn, sizeof newn, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive scores rename-driver: NEW: %s\n", why);
         return ED_BAD_USAGE;
     }
-    int raw_old = store_name_normalize(a.pos[0], oldn, sizeof oldn, why, sizeof why) < 0;
+    int raw_old = text_name_normalize(a.pos[0], oldn, sizeof oldn, why, sizeof why) < 0;
     if (raw_old) { /* a stored name the check refuses (taken by an older ecodrive): exactly as given */
         if (strlen(a.pos[0]) >= sizeof oldn || !*a.pos[0]) {
             fprintf(stderr, "ecodrive scores rename-driver: OLD: %s\n", why);

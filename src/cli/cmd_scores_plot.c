@@ -25,7 +25,7 @@ int scores_plot_driver(struct Store *st, const char *driver, const char *line_ha
     if (store_list_runs(st, &f, &v, &n, err) < 0)
         return -1;
     if (n == 0) {
-        store_records_free(v, n);
+        record_free_all(v, n);
         return ed_fail(err, "", 0, "no run of driver '%s'%s: nothing to plot", driver, line_hash ? " on that line" : "");
     }
     DeskGroup *g = NULL;
@@ -95,6 +95,6 @@ done:
     free(of);
     free(x);
     free(y);
-    store_records_free(v, n);
+    record_free_all(v, n);
     return rc;
 }

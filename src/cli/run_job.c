@@ -66,7 +66,7 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
     if (j->store_lock)
         pthread_mutex_lock(j->store_lock);
     RunMode mode = j->script ? MODE_SCRIPT : MODE_DRIVER_MODEL;
-    RunStatus status = store_status_from_sim(d->sim);
+    RunStatus status = record_status_from_sim(d->sim);
     KeepJob kj = {.sim = d->sim, .driver = j->driver, .mode = mode, .status = status, .trace = &rt,
                   .db_path = j->db_path, .policy = j->policy, .policy_path = j->policy_path, .plan_fn = j->plan_fn,
                   .plan_ctx = j->plan_ctx};
@@ -102,7 +102,7 @@ cJSON *run_job_json(const RunDone *d, const char *driver)
         return NULL;
     /* docs/formats.md: status by the store's name, what the run was judged with */
     cJSON_ReplaceItemInObjectCaseSensitive(o, "status",
-                                           cJSON_CreateString(store_status_name(store_status_from_sim(d->sim))));
+                                           cJSON_CreateString(text_status_name(record_status_from_sim(d->sim))));
     if (scored) {
         const RunRecord *rec = &d->kept.rec;
         cJSON *oo = rec->options ? cJSON_Parse(rec->options) : NULL;
@@ -133,7 +133,7 @@ void run_done_free(RunDone *d)
 int run_job_driver_ok(const char *cmd, const char *arg)
 {
     char norm[STORE_DRIVER_MAX], why[128];
-    if (store_name_normalize(arg, norm, sizeof norm, why, sizeof why) < 0) {
+    if (text_name_normalize(arg, norm, sizeof norm, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive %s: --driver: %s (a name is UTF-8 text of at most %d bytes)\n", cmd, why,
                 STORE_DRIVER_MAX - 1);
         return -1;

@@ -61,7 +61,7 @@ cJSON *run_job_json_null(void);
 
 void run_done_free(RunDone *d);
 
-/* --driver NAME of command cmd: a name the store takes (store_name_normalize). Returns 0, or
+/* --driver NAME of command cmd: a name the store takes (text_name_normalize). Returns 0, or
  * -1 after printing why (the command exits 2). */
 int run_job_driver_ok(const char *cmd, const char *arg);
 

@@ -304,7 +304,7 @@ int fuzz_pending(const uint8_t *data, size_t n)
     EdError err;
     long drained = 0;
     char notice[2048] = "";
-    if (store_open_and_drain(&st, db, &drained, notice, sizeof notice, &err) < 0)
+    if (pending_open_and_drain(&st, db, &drained, notice, sizeof notice, &err) < 0)
         abort();
     store_close(st);
     /* recorded, or refused with the reason said */
