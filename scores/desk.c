@@ -3,6 +3,7 @@
 #include "desk.h"
 
 #include "../src/invariant.h"
+#include "parts.h"
 #include "schema.h"
 #include "store_int.h"
 
@@ -142,11 +143,8 @@ static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *no
     bind_num(judge, 3, q->score);
     db_bind_text(judge, 4, q->policy_hash);
     db_bind_text(judge, 5, p->json);
-    const double parts[] = {q->fuel_bonus,        q->fuel_penalty,    q->late_penalty, q->early_penalty,
-                            q->overspeed_penalty, q->braking_penalty, q->stop_penalty, q->missed_penalty,
-                            q->unreached_penalty, q->unfinished_penalty};
-    for (int k = 0; k < 10; k++)
-        bind_num(judge, 6 + k, parts[k]);
+    for (int k = 0; k < PARTS_N; k++) /* the judgement's columns 6 … 15: the parts in the table's order */
+        bind_num(judge, 6 + k, parts_value(q, k));
     char sum[17];
     if (db_step_done(keep) < 0 || db_step_done(judge) < 0 || hash_run_checksum_db(st->db, r->id, sum) != 0)
         return -1;

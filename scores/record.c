@@ -4,6 +4,8 @@
  * Knows the Sim and the report, not SQL or JSON. */
 #include "store.h"
 
+#include "parts.h"
+
 #include "../src/fnv.h"
 #include "../src/report.h"
 
@@ -217,13 +219,10 @@ char *record_options_json(double dx_km, int nx, const EffectSet *effects)
 
 double record_penalties(const ScoreParts *p)
 {
-    const double v[] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty,
-                        p->braking_penalty, p->stop_penalty, p->missed_penalty, p->unreached_penalty,
-                        p->unfinished_penalty};
-    double sum = 0;
-    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!isnan(v[i]))
-            sum += v[i];
+    double sum = 0; /* the penalties in the table's order (a v2 run's unfinished_penalty is NAN) */
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign < 0 && !isnan(parts_value(p, i)))
+            sum += parts_value(p, i);
     return sum;
 }
 

@@ -3,6 +3,8 @@
  * file's record. */
 #include "record_json.h"
 
+#include "parts.h"
+
 #include "../src/jsonutil.h"
 
 #include <math.h>
@@ -45,34 +47,19 @@ static const Field run_figures[] = {
 #undef RF
 #define NFIELDS(t) ED_JSON_NFIELDS(t)
 
-/* The score parts that are plain numbers, after fuel_bonus's "penalty" (their sum). */
-static const struct {
-    const char *key;
-    size_t      off;
-} part_fields[] = {
-    {"fuel_penalty", offsetof(ScoreParts, fuel_penalty)},
-    {"late_penalty", offsetof(ScoreParts, late_penalty)},
-    {"early_penalty", offsetof(ScoreParts, early_penalty)},
-    {"overspeed_penalty", offsetof(ScoreParts, overspeed_penalty)},
-    {"braking_penalty", offsetof(ScoreParts, braking_penalty)},
-    {"stop_penalty", offsetof(ScoreParts, stop_penalty)},
-    {"missed_penalty", offsetof(ScoreParts, missed_penalty)},
-    {"unreached_penalty", offsetof(ScoreParts, unreached_penalty)},
-    {"unfinished_penalty", offsetof(ScoreParts, unfinished_penalty)},
-};
-
 #define AT(rec, f, type) ((type *)(void *)((char *)(rec) + (f)->off))
-#define AT_C(rec, f, type) ((const type *)(const void *)((const char *)(rec) + (f)->off))
 
 static void add_parts(cJSON *o, const ScoreParts *p, int dg)
 {
     ed_json_num(o, "score", p->score, dg);
     cJSON_AddStringToObject(o, "ref_kind", p->ref_kind);
     ed_json_num(o, "ref_fuel_l", p->ref_fuel_l, dg);
-    ed_json_num(o, "fuel_bonus", p->fuel_bonus, dg);
-    ed_json_num(o, "penalty", record_penalties(p), dg);
-    for (int i = 0; i < NFIELDS(part_fields); i++)
-        ed_json_num(o, part_fields[i].key, *AT_C(p, &part_fields[i], double), dg);
+    /* the parts (parts.h): the bonus, then "penalty" (their sum), then each penalty */
+    for (int i = 0; i < PARTS_N; i++) {
+        ed_json_num(o, parts_fields[i].column, parts_value(p, i), dg);
+        if (parts_fields[i].sign > 0)
+            ed_json_num(o, "penalty", record_penalties(p), dg);
+    }
     cJSON_AddStringToObject(o, "policy_hash", p->policy_hash);
 }
 
@@ -265,13 +252,14 @@ int record_json_read(const cJSON *o, RunRecord *r)
         gstr(po, "ref_kind", p->ref_kind, sizeof p->ref_kind, &bad);
         p->ref_fuel_l = gnum(po, "ref_fuel_l", &bad);
         gstr(po, "policy_hash", p->policy_hash, sizeof p->policy_hash, &bad);
-        p->fuel_bonus = gnum(po, "fuel_bonus", &bad);
-        /* unfinished_penalty is absent in a pending file of the previous version: not known */
-        for (int k = 0; k < NFIELDS(part_fields); k++)
-            *AT(p, &part_fields[k], double) = cJSON_GetObjectItemCaseSensitive(po, part_fields[k].key)
-                                                      || strcmp(part_fields[k].key, "unfinished_penalty") != 0
-                                                  ? gnum(po, part_fields[k].key, &bad)
-                                                  : NAN;
+        /* the parts (parts.h); unfinished_penalty is absent in a pending file of the previous
+         * version: not known */
+        for (int k = 0; k < PARTS_N; k++) {
+            const char *key = parts_fields[k].column;
+            *parts_at(p, k) = cJSON_GetObjectItemCaseSensitive(po, key) || strcmp(key, "unfinished_penalty") != 0
+                                  ? gnum(po, key, &bad)
+                                  : NAN;
+        }
         p->fuel_pct = NAN;
     }
     /* options and policy texts: absent in a pending file of the previous version */

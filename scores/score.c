@@ -2,6 +2,7 @@
 #include "score.h"
 
 #include "../src/invariant.h"
+#include "parts.h"
 #include "../src/driver.h"
 #include "../src/fnv.h"
 #include "../src/inifile.h"
@@ -314,9 +315,13 @@ void score_run(const ScorePolicy *p, RunRecord *r, const ScoreRef *ref)
 
 int score_parts_add_up(const ScorePolicy *p, const ScoreParts *s)
 {
-    if (!isfinite(s->fuel_bonus) || !isfinite(record_penalties(s)))
+    double bonus = 0; /* the table's added parts (the fuel bonus) */
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign > 0)
+            bonus += parts_value(s, i);
+    if (!isfinite(bonus) || !isfinite(record_penalties(s)))
         return 0;
-    double want = p->base + s->fuel_bonus - record_penalties(s);
+    double want = p->base + bonus - record_penalties(s);
     return isfinite(s->score) && fabs(s->score - want) <= 1e-9 * fmax(1.0, fabs(want));
 }
 

@@ -20,6 +20,8 @@
 
 #include "../scores/db.h"
 #include "../scores/hash.h"
+#include "../scores/parts.h"
+#include "../scores/columns.h"
 #include "../scores/import_check.h"
 #include "../scores/schema.h"
 #include "../scores/keep_run.h"
@@ -1690,11 +1692,40 @@ static void test_fmt_g17_is_printf(void **state)
     assert_int_equal(bad, 0);
 }
 
+/* The score's parts are one field table (issue 30, finding 4, scores/parts.h): its columns are
+ * the judgements table's from fuel_bonus on and every one is a column of runs; each entry
+ * reaches its own ScoreParts field; the penalties it marks are what record_penalties adds. */
+static void test_score_parts_are_one_table(void **state)
+{
+    (void)state;
+    for (int i = 0; i < PARTS_N; i++) {
+        assert_string_equal(columns_judgement[7 + i], parts_fields[i].column);
+        int in_runs = 0;
+        for (int k = 0; columns_run[k]; k++)
+            in_runs |= strcmp(columns_run[k], parts_fields[i].column) == 0;
+        assert_true(in_runs);
+    }
+    assert_null(columns_judgement[7 + PARTS_N]);
+    ScoreParts p;
+    memset(&p, 0, sizeof p);
+    double pen = 0;
+    for (int i = 0; i < PARTS_N; i++) {
+        *parts_at(&p, i) = 1 << i; /* each field its own bit: two entries on one field would show */
+        pen += parts_fields[i].sign < 0 ? 1 << i : 0;
+    }
+    assert_float_equal(p.fuel_bonus, 1, 0);
+    assert_float_equal(p.unfinished_penalty, (1 << 9), 0);
+    assert_float_equal(p.stop_penalty, (1 << 6), 0);
+    assert_float_equal(record_penalties(&p), pen, 0);
+    assert_float_equal(pen, ((1 << 10) - 2), 0); /* every part but the bonus is a penalty */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fmt_g17_is_printf),
         cmocka_unit_test(test_record_real_run_round_trips),
+        cmocka_unit_test(test_score_parts_are_one_table),
         cmocka_unit_test(test_names_with_quotes_and_accents_round_trip),
         cmocka_unit_test(test_driver_names_have_one_form),
         cmocka_unit_test(test_stored_names_are_normalised_on_open),

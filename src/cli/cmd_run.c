@@ -7,6 +7,7 @@
 #include "../script.h"
 #include "../setup.h"
 #include "run_job.h"
+#include "../../scores/parts.h"
 #include "../../scores/score.h"
 
 #include <math.h>
@@ -205,11 +206,16 @@ EdStatus cmd_run(int argc, char **argv)
             else
                 printf("fuel judged    not judged (%s)\n",
                        rec->status != RUN_FINISHED ? "the run did not finish" : "no reference");
-            printf("score parts    +%.1f fuel bonus (ref %s %.1f l); − fuel %.1f, late %.1f, early %.1f, "
-                   "overspeed %.1f, braking %.1f, stops %.1f, missed %.1f, unreached %.1f, not finished %.1f\n",
-                   p->fuel_bonus, p->ref_kind, p->ref_fuel_l, p->fuel_penalty, p->late_penalty, p->early_penalty,
-                   p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
-                   p->unreached_penalty, p->unfinished_penalty);
+            /* the parts as the table has them (scores/parts.h): the bonus, then each penalty */
+            printf("score parts   ");
+            for (int i = 0, pen = 0; i < PARTS_N; i++) {
+                if (parts_fields[i].sign > 0)
+                    printf(" +%.1f %s (ref %s %.1f l);", parts_value(p, i), parts_fields[i].label, p->ref_kind,
+                           p->ref_fuel_l);
+                else
+                    printf("%s %s %.1f", pen++ ? "," : " −", parts_fields[i].label, parts_value(p, i));
+            }
+            printf("\n");
             printf("judged with    policy %s, options %s\n", p->policy_hash, rec->options ? rec->options : "?");
         }
         if (stored)

@@ -1,0 +1,31 @@
+/* parts.h — the ten parts of a score as one field table (parts.c): the column a part is
+ * stored in (runs and judgements), which is also its JSON key, the word a text names it by,
+ * where it is in ScoreParts (offsetof) and whether it is added (the fuel bonus) or taken
+ * away (a penalty).  score = base + bonus − penalties walks it (record_penalties,
+ * score_parts_add_up), and so do the desk's re-judging, the record's JSON and `run`'s text,
+ * as record_json.c's own table walks a record's fields. */
+#ifndef ED_PARTS_H
+#define ED_PARTS_H
+
+#include "store.h"
+
+#include <stddef.h>
+
+typedef struct PartField {
+    const char *column; /* the column and JSON key: "fuel_bonus", "fuel_penalty", … */
+    const char *label;  /* the text's word: "fuel bonus", "fuel", "late", … "not finished" */
+    size_t      off;    /* offsetof(ScoreParts, …), a double */
+    int         sign;   /* +1 added (the fuel bonus), -1 taken away (a penalty) */
+} PartField;
+
+#define PARTS_N 10
+/* In the judgements table's order: the fuel bonus first, then the nine penalties. */
+extern const PartField parts_fields[PARTS_N];
+
+/* Part i (0 … PARTS_N - 1) of p. */
+double parts_value(const ScoreParts *p, int i);
+
+/* Part i of p, to be written. */
+double *parts_at(ScoreParts *p, int i);
+
+#endif
