@@ -21,4 +21,14 @@ n=$((n + 1))
 grep -n 'plan_cache_own_table' scores/schema.c && fail "schema.c asks the plan cache about its tables"
 n=$((n + 1))
 grep -n '#include "../scores/plan_cache.h"' ui/cab.c && fail "ui/cab.c includes plan_cache.h for ScorePlanCtx"
+# src/cli/: the store as a command opens it is a file of its own (scores_open.c), not
+# cmd_scores.c's; each header declares its own file's functions
+n=$((n + 1))
+grep -n '^EdStatus scores_open(' src/cli/cmd_scores.c src/cli/cmd_scores_desk.h && fail "scores_open is cmd_scores.c's or declared in the desk's header"
+n=$((n + 1))
+grep -n 'scores_plot_driver(' src/cli/cmd_scores_desk.h && fail "cmd_scores_desk.h declares cmd_scores_plot.c's scores_plot_driver"
+for f in src/cli/cmd_coach.c src/cli/cmd_scores_plot.c; do
+    n=$((n + 1))
+    grep -n '#include "cmd_scores' "$f" | grep -v "$(basename "$f" .c).h" && fail "$f includes another command's header"
+done
 [ "$fails" = 0 ] && echo "layout.sh: $n checks ok" || { echo "layout.sh: $fails failure(s)"; exit 1; }

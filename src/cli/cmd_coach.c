@@ -1,6 +1,6 @@
 /* ecodrive coach — a driver's habits from their own runs, what each costs, and how they
  * change over time (issue 29; docs/coach.md). */
-#include "cmd_scores_desk.h"
+#include "scores_open.h"
 #include "commands.h"
 #include "../jsonutil.h"
 #include "../mlog.h"

@@ -2,7 +2,8 @@
  * a PNG, SVG or PDF file by the one cairo renderer (ui/plot.h).  The run is a driving script, a virtual
  * driver, a trace CSV (docs/formats.md) written by run --trace or the cab, or a run in the score store (its
  * stored trace).  The reference plan (the score's, scores/report.h) is drawn over it, dashed. */
-#include "cmd_scores_desk.h"
+#include "cmd_scores_desk.h" /* scores_run_debrief (cmd_scores.c; moving to scores/) */
+#include "scores_open.h"
 #include "commands.h"
 #include "../csv.h"
 #include "../driver.h"

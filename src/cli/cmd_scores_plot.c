@@ -2,7 +2,7 @@
  * 27): score, fuel per km and each penalty against the day driven, one series per group (line ×
  * stock × options × policy, as the leaderboard ranks: scores/desk_stats.h), through the one
  * cairo renderer (ui/plot.h); PNG, SVG or PDF by FILE's extension. */
-#include "cmd_scores_desk.h"
+#include "cmd_scores_plot.h"
 
 #include "../../scores/desk_stats.h"
 #include "../../scores/isodate.h"
