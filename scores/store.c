@@ -6,6 +6,7 @@
 
 #include "../src/fnv.h"
 #include "datadir.h"
+#include "parts.h"
 #include "schema.h"
 
 #include <errno.h>
@@ -362,15 +363,9 @@ static int bind_run(DbStmt *s, const RunRecord *r)
     db_bind_text(s, ++i, p->ref_kind);
     bind_num(s, ++i, p->ref_fuel_l);
     db_bind_text(s, ++i, p->policy_hash);
-    bind_num(s, ++i, p->fuel_bonus);
-    bind_num(s, ++i, p->fuel_penalty);
-    bind_num(s, ++i, p->late_penalty);
-    bind_num(s, ++i, p->early_penalty);
-    bind_num(s, ++i, p->overspeed_penalty);
-    bind_num(s, ++i, p->braking_penalty);
-    bind_num(s, ++i, p->stop_penalty);
-    bind_num(s, ++i, p->missed_penalty);
-    bind_num(s, ++i, p->unreached_penalty);
+    /* the parts (parts.h) but the last, unfinished_penalty, a column the runs table gained at its end */
+    for (int k = 0; k < PARTS_N - 1; k++)
+        bind_num(s, ++i, parts_value(p, k));
     db_bind_int(s, ++i, r->ntiming);
     db_bind_int(s, ++i, r->nevents);
     if (r->trace && r->trace_len) {
@@ -549,15 +544,8 @@ static int read_run_row(DbStmt *s, RunRecord *r)
     col_text(s, i++, p->ref_kind, sizeof p->ref_kind);
     p->ref_fuel_l = store_col_num(s, i++);
     col_text(s, i++, p->policy_hash, sizeof p->policy_hash);
-    p->fuel_bonus = store_col_num(s, i++);
-    p->fuel_penalty = store_col_num(s, i++);
-    p->late_penalty = store_col_num(s, i++);
-    p->early_penalty = store_col_num(s, i++);
-    p->overspeed_penalty = store_col_num(s, i++);
-    p->braking_penalty = store_col_num(s, i++);
-    p->stop_penalty = store_col_num(s, i++);
-    p->missed_penalty = store_col_num(s, i++);
-    p->unreached_penalty = store_col_num(s, i++);
+    for (int k = 0; k < PARTS_N - 1; k++) /* the parts but unfinished_penalty (at the row's end) */
+        *parts_at(p, k) = store_col_num(s, i++);
     r->ntiming = db_column_int(s, i++);
     r->nevents = db_column_int(s, i++);
     i++; /* trace_format: only STORE_TRACE_FORMAT is written */

@@ -1706,6 +1706,12 @@ static void test_score_parts_are_one_table(void **state)
         assert_true(in_runs);
     }
     assert_null(columns_judgement[7 + PARTS_N]);
+    int at = 0; /* in runs: the parts but the last in a row after policy_hash (bind_run walks them so) */
+    while (columns_run[at] && strcmp(columns_run[at], "policy_hash") != 0)
+        at++;
+    for (int i = 0; i < PARTS_N - 1; i++)
+        assert_string_equal(columns_run[at + 1 + i], parts_fields[i].column);
+    assert_string_equal(parts_fields[PARTS_N - 1].column, "unfinished_penalty");
     ScoreParts p;
     memset(&p, 0, sizeof p);
     double pen = 0;
