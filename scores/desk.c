@@ -76,19 +76,24 @@ static int run_ids(Store *st, const char *line_id, char (**ids)[STORE_ID_LEN + 1
     return 0;
 }
 
-/* The run's judgement now as its next past judgement (values copied as stored). */
-static const char keep_sql[] =
-    "INSERT INTO judgements(run_id, seq, date, policy_hash, policy, score, on_time, fuel_bonus, fuel_penalty,"
-    " late_penalty, early_penalty, overspeed_penalty, braking_penalty, stop_penalty, missed_penalty,"
-    " unreached_penalty, unfinished_penalty)"
-    " SELECT id, (SELECT coalesce(max(seq), 0) + 1 FROM judgements WHERE run_id=?1), ?2, policy_hash, policy,"
-    " score, on_time, fuel_bonus, fuel_penalty, late_penalty, early_penalty, overspeed_penalty, braking_penalty,"
-    " stop_penalty, missed_penalty, unreached_penalty, unfinished_penalty FROM runs WHERE id=?1";
-
-static const char judge_sql[] =
-    "UPDATE runs SET on_time=?2, score=?3, policy_hash=?4, policy=?5, fuel_bonus=?6, fuel_penalty=?7,"
-    " late_penalty=?8, early_penalty=?9, overspeed_penalty=?10, braking_penalty=?11, stop_penalty=?12,"
-    " missed_penalty=?13, unreached_penalty=?14, unfinished_penalty=?15, checksum=NULL WHERE id=?1";
+/* The run's judgement now as its next past judgement (values copied as stored), and the new
+ * judgement in the run's row (?2 on_time, ?3 score, ?4 policy_hash, ?5 policy, ?6… the parts
+ * in parts.h's order): both statements into keep / judge.  0, or -1 (db_errmsg). */
+static int prepare_judging(Db *db, DbStmt **keep, DbStmt **judge)
+{
+    char cols[PARTS_SQL_MAX], set[PARTS_SQL_MAX], k[2 * PARTS_SQL_MAX + 400], j[PARTS_SQL_MAX + 200];
+    parts_sql(cols, sizeof cols, 0);
+    parts_sql(set, sizeof set, 6);
+    snprintf(k, sizeof k,
+             "INSERT INTO judgements(run_id, seq, date, policy_hash, policy, score, on_time%s)"
+             " SELECT id, (SELECT coalesce(max(seq), 0) + 1 FROM judgements WHERE run_id=?1), ?2, policy_hash,"
+             " policy, score, on_time%s FROM runs WHERE id=?1",
+             cols, cols);
+    snprintf(j, sizeof j, "UPDATE runs SET on_time=?2, score=?3, policy_hash=?4, policy=?5%s, checksum=NULL WHERE id=?1",
+             set);
+    *keep = *judge = NULL;
+    return db_prepare(db, k, keep) != 0 || db_prepare(db, j, judge) != 0 ? -1 : 0;
+}
 
 static int ref_fits(const char *wanted, const char *kind)
 {
@@ -120,7 +125,7 @@ static int stored_checksum_ok(Store *st, const char *id)
 
 /* r (read in full, its checksum verified) re-judged under p against its stored reference: its
  * judgement now kept as its next past judgement, the new one written, its checksum signed again.
- * keep / judge: keep_sql / judge_sql prepared.  res (may be NULL) counts ref_kept and no_ref.
+ * keep / judge: prepare_judging's.  res (may be NULL) counts ref_kept and no_ref.
  * 0, or -1 (SQL error; the caller rolls back). */
 static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *now, DbStmt *keep, DbStmt *judge,
                    RescoreResult *res)
@@ -169,8 +174,7 @@ int desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreRe
         db_exec(st->db, "ROLLBACK");
         return -1;
     }
-    if (db_prepare(st->db, keep_sql, &keep) != 0
-        || db_prepare(st->db, judge_sql, &judge) != 0) {
+    if (prepare_judging(st->db, &keep, &judge) != 0) {
         rollback_fail(st, err, "preparing the rescore");
         goto fail;
     }
@@ -257,9 +261,10 @@ int desk_judgements(Store *st, const char *id, Judgement **out, int *n, EdError 
     *out = NULL;
     *n = 0;
     DbStmt *s;
-    if (db_prepare(st->db, "SELECT seq, date, policy_hash, score, on_time, fuel_bonus, fuel_penalty, late_penalty,"
-                           " early_penalty, overspeed_penalty, braking_penalty, stop_penalty, missed_penalty,"
-                           " unreached_penalty, unfinished_penalty FROM judgements WHERE run_id=?1 ORDER BY seq", &s) != 0)
+    char cols[PARTS_SQL_MAX], sql[PARTS_SQL_MAX + 160];
+    snprintf(sql, sizeof sql, "SELECT seq, date, policy_hash, score, on_time%s FROM judgements WHERE run_id=?1 ORDER BY seq",
+             parts_sql(cols, sizeof cols, 0));
+    if (db_prepare(st->db, sql, &s) != 0)
         return store_db_fail(st, err, "reading the run's judgements");
     db_bind_text(s, 1, id);
     int rc, cap = 0;
@@ -284,11 +289,8 @@ int desk_judgements(Store *st, const char *id, Judgement **out, int *n, EdError 
         j->on_time = db_column_int(s, 4);
         ScoreParts *q = &j->parts;
         q->score = j->score;
-        double *f[] = {&q->fuel_bonus,        &q->fuel_penalty,    &q->late_penalty, &q->early_penalty,
-                       &q->overspeed_penalty, &q->braking_penalty, &q->stop_penalty, &q->missed_penalty,
-                       &q->unreached_penalty, &q->unfinished_penalty};
-        for (int k = 0; k < 10; k++)
-            *f[k] = store_col_num(s, 5 + k);
+        for (int k = 0; k < PARTS_N; k++) /* columns 5 … 14: the parts in parts.h's order */
+            *parts_at(q, k) = store_col_num(s, 5 + k);
         ed_strlcpy(q->policy_hash, j->policy_hash, sizeof q->policy_hash);
         ed_strlcpy(q->ref_kind, "", sizeof q->ref_kind);
         q->ref_fuel_l = q->fuel_pct = NAN;
@@ -503,8 +505,7 @@ int desk_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *e
     if (got <= 0)
         return got == 0 ? ed_fail(err, st->path, 0, "run %.32s not found to re-judge", id) : -1;
     int rc = -1;
-    if (db_prepare(st->db, keep_sql, &keep) == 0 && db_prepare(st->db, judge_sql, &judge) == 0
-        && rejudge(st, &r, p, now, keep, judge, NULL) == 0)
+    if (prepare_judging(st->db, &keep, &judge) == 0 && rejudge(st, &r, p, now, keep, judge, NULL) == 0)
         rc = 0;
     else
         store_db_fail(st, err, "re-judging an imported run");

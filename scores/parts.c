@@ -1,6 +1,8 @@
 /* parts.c — the score's parts as one field table (see parts.h). */
 #include "parts.h"
 
+#include <stdio.h>
+
 #define PART(col, label, field, sign) {col, label, offsetof(ScoreParts, field), sign}
 const PartField parts_fields[PARTS_N] = {
     PART("fuel_bonus", "fuel bonus", fuel_bonus, +1),
@@ -24,4 +26,18 @@ double parts_value(const ScoreParts *p, int i)
 double *parts_at(ScoreParts *p, int i)
 {
     return (double *)(void *)((char *)p + parts_fields[i].off);
+}
+
+const char *parts_sql(char *buf, size_t n, int first_param)
+{
+    size_t k = 0;
+    buf[0] = '\0';
+    for (int i = 0; i < PARTS_N && k < n; i++) {
+        int w = first_param ? snprintf(buf + k, n - k, ", %s=?%d", parts_fields[i].column, first_param + i)
+                            : snprintf(buf + k, n - k, ", %s", parts_fields[i].column);
+        k += w < 0 ? n : (size_t)w;
+    }
+    if (k >= n)
+        buf[0] = '\0';
+    return buf;
 }

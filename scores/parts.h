@@ -28,4 +28,12 @@ double parts_value(const ScoreParts *p, int i);
 /* Part i of p, to be written. */
 double *parts_at(ScoreParts *p, int i);
 
+/* The parts' columns as SQL into buf (n bytes): ", fuel_bonus, fuel_penalty, …" when
+ * first_param is 0, else ", fuel_bonus=?F, fuel_penalty=?F+1, …" (each bound to a parameter,
+ * from ?first_param on).  Returns buf; "" when it does not fit. */
+const char *parts_sql(char *buf, size_t n, int first_param);
+
+/* Room for parts_sql's text */
+#define PARTS_SQL_MAX 512
+
 #endif

@@ -1712,6 +1712,10 @@ static void test_score_parts_are_one_table(void **state)
     for (int i = 0; i < PARTS_N - 1; i++)
         assert_string_equal(columns_run[at + 1 + i], parts_fields[i].column);
     assert_string_equal(parts_fields[PARTS_N - 1].column, "unfinished_penalty");
+    char sql[PARTS_SQL_MAX]; /* the desk's statements name the columns from the table */
+    assert_non_null(strstr(parts_sql(sql, sizeof sql, 6), ", fuel_bonus=?6, fuel_penalty=?7,"));
+    assert_non_null(strstr(sql, ", unfinished_penalty=?15"));
+    assert_string_equal(parts_sql(sql, 20, 0), ""); /* does not fit: nothing */
     ScoreParts p;
     memset(&p, 0, sizeof p);
     double pen = 0;
