@@ -261,72 +261,16 @@ void wb_diagnosis_free(WbDiagnosis *d)
     d->win_support = NULL;
 }
 
-int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
+/* Steps 2 and 3 (above), the windows: per WIN_S s of motion within a section, the residual force y (kN) that
+ * the base model leaves and each probe column's change of it (X, nw rows of WB_MAX_COLS), with
+ * the window's mean speed (wv, km/h), length (wlen, km), section (wsec) and, in out, its km,
+ * residual, speed and notch.  Returns the number of windows; *sum_res their residuals' sum. */
+static int cut_windows(const Wb *wb, const Sim *base, const Probe *pr, int ncols, const double *vs, double *y,
+                       double *X, double *wv, double *wlen, int *wsec, WbDiagnosis *out, double *sum_res)
 {
-    memset(out, 0, sizeof *out);
-    out->verdict = "none";
-    out->smooth_halfwidth_s = SMOOTH_S;
-    const Mlog *lg = wb->lg;
-    const MlogRow *r = lg->rows;
-    int n = lg->n;
-    /* the base model and one copy per probe sharing its route grid (sim_set_effects) */
-    Sim base = wb->sim;
-    sim_set_effects(&base, &wb->opt.effects);
-    /* candidates: every registered effect not on in the model; one Sim per probe */
-    Probe *pr = calloc(WB_MAX_COLS, sizeof *pr);
-    double *vs = malloc((size_t)n * sizeof *vs);
-    int maxw = n / 2 + 2;
-    double *y = malloc((size_t)maxw * sizeof *y);
-    double *X = malloc((size_t)maxw * WB_MAX_COLS * sizeof *X);
-    double *wv = malloc((size_t)maxw * sizeof *wv), *wlen = malloc((size_t)maxw * sizeof *wlen); /* km/h, km */
-    int *wsec = malloc((size_t)maxw * sizeof *wsec);
-    out->win_km = malloc((size_t)maxw * sizeof *out->win_km);
-    out->win_res_kN = malloc((size_t)maxw * sizeof *out->win_res_kN);
-    out->win_support = calloc((size_t)maxw, sizeof *out->win_support);
-    out->win_v_kmh = malloc((size_t)maxw * sizeof *out->win_v_kmh);
-    out->win_notch = malloc((size_t)maxw * sizeof *out->win_notch);
-    int rc = -1, ncols = 0;
-    if (!pr || !vs || !y || !X || !wv || !wlen || !wsec || !out->win_km || !out->win_res_kN || !out->win_support ||
-        !out->win_v_kmh || !out->win_notch) {
-        ed_fail(err, lg->path, 0, "out of memory");
-        goto done;
-    }
-    for (int e = 0; effect_registry[e] && out->ncand < WB_MAX_CAND; e++) {
-        const EffectDef *def = effect_registry[e];
-        if (effects_get(&wb->opt.effects, def->name) || wb_excluded(wb, def->name))
-            continue;
-        int np = effect_nprobes(def);
-        if (ncols + np > WB_MAX_COLS)
-            break;
-        WbCandidate *c = &out->cand[out->ncand];
-        c->def = def;
-        c->col0 = ncols;
-        c->ncols = np;
-        for (int k = 0; k < np; k++) {
-            SimOptions o = wb->opt;
-            EffectInst inst;
-            effect_probe(def, k, &base.m.tp, &inst);
-            if (effects_enable(&o.effects, &inst) < 0) {
-                ed_fail(err, lg->path, 0, "cannot build the model with %s", def->name);
-                goto done;
-            }
-            pr[ncols].sim = base;
-            sim_set_effects(&pr[ncols].sim, &o.effects);
-            pr[ncols].def = def;
-            pr[ncols].k = k;
-            if (k == 0)
-                effect_format(&inst, c->probe, sizeof c->probe);
-            ncols++;
-        }
-        out->ncand++;
-    }
-    for (int i = 0; i < n; i++)
-        vs[i] = NAN;
-    smooth(wb, vs);
-    /* windows */
-    double m_eff = base.m.m_eff_kg;
+    const MlogRow *r = wb->lg->rows;
+    double m_eff = base->m.m_eff_kg;
     int nw = 0;
-    double sum_res = 0;
     for (int k = 0; k < wb->nsec; k++) {
         const WbSection *s = &wb->sec[k];
         int i = s->i0;
@@ -338,7 +282,7 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
                 double dt = r[j + 1].time_s - r[j].time_s;
                 if (dt > 2.5) /* a gap: the window ends here */
                     break;
-                double a0 = interval_accel(&base, wb, vs, j);
+                double a0 = interval_accel(base, wb, vs, j);
                 ya += a0 * dt;
                 for (int c = 0; c < ncols; c++)
                     xa[c] += (interval_accel(&pr[c].sim, wb, vs, j) - a0) * dt;
@@ -363,31 +307,25 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
                 out->win_res_kN[nw] = y[nw];
                 out->win_v_kmh[nw] = wv[nw];
                 out->win_notch[nw] = r[i].notch;
-                sum_res += y[nw];
+                *sum_res += y[nw];
                 nw++;
             }
             i = j;
         }
     }
-    out->nwindows = nw;
-    if (nw < 10) {
-        ed_fail(err, lg->path, 0, "too little motion to diagnose (%d windows of %g s)", nw, WIN_S);
-        goto done;
-    }
-    support(wb, out, X, wv, wlen, wsec, nw);
-    mimics(out, X, nw);
-    out->nwarn = wb_data_checks(wb, out->warn, WB_MAX_WARN, &out->defective);
-    double sst = regress(X, WB_MAX_COLS, y, nw, NULL, 0, NULL, NULL);
-    out->residual_rms_kN = sqrt(sst / nw);
-    out->residual_mean_kN = sum_res / nw;
-    /* forward stepwise selection */
-    int sel[WB_MAX_COLS], nsel = 0, order[WB_MAX_CAND], nord = 0;
+    return nw;
+}
+
+/* Step 4 (above), forward stepwise selection: the candidate that explains most of what is left
+ * enters while its F test passes the family's alpha and it explains at least MIN_SHARE; a
+ * size outside the effect's physical range is set aside.  sel/nsel: the selected columns,
+ * order/nord: the candidates in order of entry; res_final: scratch (nw).  Returns the
+ * effective number of windows (the residual's lag-1 autocorrelation). */
+static double select_forward(WbDiagnosis *out, const double *X, const double *y, int nw, double sst, int *sel,
+                             int *nsel_out, int *order, int *nord_out, double *res_final)
+{
+    int nsel = 0, nord = 0;
     double sse_cur = sst;
-    double *res_final = malloc((size_t)nw * sizeof *res_final);
-    if (!res_final) {
-        ed_fail(err, lg->path, 0, "out of memory");
-        goto done;
-    }
     /* autocorrelation of the residual, for the effective number of windows */
     double neff = nw;
     int excluded[WB_MAX_CAND] = {0};
@@ -456,8 +394,17 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
         order[nord++] = best;
         sse_cur = best_sse;
     }
-    out->n_eff = neff;
-    /* estimates: each candidate with the selected ones (itself included once) */
+    *nsel_out = nsel;
+    *nord_out = nord;
+    return neff;
+}
+
+/* After the selection, the estimates: each candidate's sizes and their standard errors fitted with the
+ * selected ones (itself included once), whether they are physical, and for one not selected
+ * its share, F and p were it added. */
+static void estimate_candidates(WbDiagnosis *out, const double *X, const double *y, int nw, double sst,
+                                const int *sel, int nsel, double neff)
+{
     for (int c = 0; c < out->ncand; c++) {
         WbCandidate *cd = &out->cand[c];
         int cols[WB_MAX_COLS], nc = 0;
@@ -493,7 +440,12 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
             cd->p = df2 > 1 ? gsl_cdf_fdist_Q(cd->F, cd->ncols, df2) : 1;
         }
     }
-    /* rank: the selected in order of entry, then the others by share */
+}
+
+/* Last, the ranking: the selected in order of entry, then the others, the testable first,
+ * by share. */
+static void rank_candidates(WbDiagnosis *out, const int *order, int nord)
+{
     WbCandidate tmp[WB_MAX_CAND];
     int m = 0;
     for (int q = 0; q < nord; q++)
@@ -514,6 +466,94 @@ int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
     }
     memcpy(out->cand, tmp, (size_t)m * sizeof tmp[0]);
     out->ncand = m;
+}
+
+int wb_diagnose(Wb *wb, WbDiagnosis *out, EdError *err)
+{
+    memset(out, 0, sizeof *out);
+    out->verdict = "none";
+    out->smooth_halfwidth_s = SMOOTH_S;
+    const Mlog *lg = wb->lg;
+    int n = lg->n;
+    /* the base model and one copy per probe sharing its route grid (sim_set_effects) */
+    Sim base = wb->sim;
+    sim_set_effects(&base, &wb->opt.effects);
+    /* candidates: every registered effect not on in the model; one Sim per probe */
+    Probe *pr = calloc(WB_MAX_COLS, sizeof *pr);
+    double *vs = malloc((size_t)n * sizeof *vs);
+    int maxw = n / 2 + 2;
+    double *y = malloc((size_t)maxw * sizeof *y);
+    double *X = malloc((size_t)maxw * WB_MAX_COLS * sizeof *X);
+    double *wv = malloc((size_t)maxw * sizeof *wv), *wlen = malloc((size_t)maxw * sizeof *wlen); /* km/h, km */
+    int *wsec = malloc((size_t)maxw * sizeof *wsec);
+    out->win_km = malloc((size_t)maxw * sizeof *out->win_km);
+    out->win_res_kN = malloc((size_t)maxw * sizeof *out->win_res_kN);
+    out->win_support = calloc((size_t)maxw, sizeof *out->win_support);
+    out->win_v_kmh = malloc((size_t)maxw * sizeof *out->win_v_kmh);
+    out->win_notch = malloc((size_t)maxw * sizeof *out->win_notch);
+    int rc = -1, ncols = 0;
+    if (!pr || !vs || !y || !X || !wv || !wlen || !wsec || !out->win_km || !out->win_res_kN || !out->win_support ||
+        !out->win_v_kmh || !out->win_notch) {
+        ed_fail(err, lg->path, 0, "out of memory");
+        goto done;
+    }
+    for (int e = 0; effect_registry[e] && out->ncand < WB_MAX_CAND; e++) {
+        const EffectDef *def = effect_registry[e];
+        if (effects_get(&wb->opt.effects, def->name) || wb_excluded(wb, def->name))
+            continue;
+        int np = effect_nprobes(def);
+        if (ncols + np > WB_MAX_COLS)
+            break;
+        WbCandidate *c = &out->cand[out->ncand];
+        c->def = def;
+        c->col0 = ncols;
+        c->ncols = np;
+        for (int k = 0; k < np; k++) {
+            SimOptions o = wb->opt;
+            EffectInst inst;
+            effect_probe(def, k, &base.m.tp, &inst);
+            if (effects_enable(&o.effects, &inst) < 0) {
+                ed_fail(err, lg->path, 0, "cannot build the model with %s", def->name);
+                goto done;
+            }
+            pr[ncols].sim = base;
+            sim_set_effects(&pr[ncols].sim, &o.effects);
+            pr[ncols].def = def;
+            pr[ncols].k = k;
+            if (k == 0)
+                effect_format(&inst, c->probe, sizeof c->probe);
+            ncols++;
+        }
+        out->ncand++;
+    }
+    for (int i = 0; i < n; i++)
+        vs[i] = NAN;
+    smooth(wb, vs);
+    /* windows */
+    double sum_res = 0;
+    int nw = cut_windows(wb, &base, pr, ncols, vs, y, X, wv, wlen, wsec, out, &sum_res);
+    out->nwindows = nw;
+    if (nw < 10) {
+        ed_fail(err, lg->path, 0, "too little motion to diagnose (%d windows of %g s)", nw, WIN_S);
+        goto done;
+    }
+    support(wb, out, X, wv, wlen, wsec, nw);
+    mimics(out, X, nw);
+    out->nwarn = wb_data_checks(wb, out->warn, WB_MAX_WARN, &out->defective);
+    double sst = regress(X, WB_MAX_COLS, y, nw, NULL, 0, NULL, NULL);
+    out->residual_rms_kN = sqrt(sst / nw);
+    out->residual_mean_kN = sum_res / nw;
+    /* forward stepwise selection */
+    int sel[WB_MAX_COLS], nsel = 0, order[WB_MAX_CAND], nord = 0;
+    double *res_final = malloc((size_t)nw * sizeof *res_final);
+    if (!res_final) {
+        ed_fail(err, lg->path, 0, "out of memory");
+        goto done;
+    }
+    double neff = select_forward(out, X, y, nw, sst, sel, &nsel, order, &nord, res_final);
+    out->n_eff = neff;
+    estimate_candidates(out, X, y, nw, sst, sel, nsel, neff);
+    rank_candidates(out, order, nord);
     if (nord > 0 && !out->defective)
         out->verdict = out->cand[0].def->name;
     free(res_final);
