@@ -1,4 +1,4 @@
-/* check.c — `scores check`: every problem of a store, each named (store.h, store_check_each). */
+/* check.c — `scores check`: every problem of a store, each named (store.h, check_each). */
 #include "isodate.h"
 #include "ref_check.h"
 #include "store_int.h"
@@ -29,7 +29,7 @@ static int problem(Walk *w, const char *run, const char *what, const char *fmt, 
     return w->fn ? w->fn(w->ctx, run, what, why) : 0;
 }
 
-int store_date_plausible(const char *date, long now, char *why, size_t n)
+int check_date_plausible(const char *date, long now, char *why, size_t n)
 {
     double t = iso_utc_s(date);
     if (isnan(t))
@@ -84,7 +84,7 @@ static int duplicates(Store *st, Walk *w)
                  store_col_num(s, 6), db_column_int64(s, 7), db_column_int64(s, 8), db_column_int64(s, 9),
                  db_column_text(s, 10) ? db_column_text(s, 10) : "");
         if (prev.id[0] && strcmp(prev.key, cur.key) == 0) {
-            struct Pair *nv = store_grow(pairs, np, &cap, 8, sizeof *pairs);
+            struct Pair *nv = ed_grow(pairs, np, &cap, 8, sizeof *pairs);
             if (nv) {
                 pairs = nv;
                 ed_strlcpy(pairs[np].a, prev.id, sizeof pairs[np].a);
@@ -129,7 +129,7 @@ static int duplicates(Store *st, Walk *w)
     return 0;
 }
 
-int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
+int check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
                      long *unverified_refs, EdError *err)
 {
     Walk w = {fn, ctx, 0};
@@ -200,7 +200,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
     int nr = 0, cap = 0;
     time_t now = o && o->now ? o->now : time(NULL);
     while ((rc = db_step(s)) == DB_ROW) {
-        Row *nv = store_grow(rows, nr, &cap, 256, sizeof *rows);
+        Row *nv = ed_grow(rows, nr, &cap, 256, sizeof *rows);
         if (!nv)
             break;
         rows = nv;
@@ -226,7 +226,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
     long unref = 0;
     for (int i = 0; ok && i < nr; i++) {
         Row *r = &rows[i];
-        int v = store_run_verified(st->db, r->id, r->has_sum ? r->sum : NULL);
+        int v = hash_run_verified(st->db, r->id, r->has_sum ? r->sum : NULL);
         if (v < 0) {
             ok = 0;
             break;
@@ -236,7 +236,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
                     r->has_sum ? "its content does not match its checksum (changed since it was written)"
                                : "it has no checksum");
         char why[300];
-        if (store_date_plausible(r->date, now, why, sizeof why) < 0)
+        if (check_date_plausible(r->date, now, why, sizeof why) < 0)
             problem(&w, r->id, "date", "%s", why);
         if (o && o->check_refs && strcmp(r->kind, "plan") == 0) {
             double plan;
@@ -262,7 +262,7 @@ int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void
     return 0;
 }
 
-/* store_check's message: the first three problems. */
+/* check_store's message: the first three problems. */
 typedef struct Brief {
     char msg[3 * (STORE_ID_LEN + 120)];
     long n, sums;
@@ -281,12 +281,12 @@ static int brief_fn(void *ctx, const char *run, const char *what, const char *wh
     return 0;
 }
 
-int store_check(Store *st, EdError *err)
+int check_store(Store *st, EdError *err)
 {
     Brief b;
     memset(&b, 0, sizeof b);
     long n;
-    if (store_check_each(st, NULL, brief_fn, &b, &n, NULL, err) < 0)
+    if (check_each(st, NULL, brief_fn, &b, &n, NULL, err) < 0)
         return -1;
     if (!n)
         return 0;
@@ -298,11 +298,11 @@ int store_check(Store *st, EdError *err)
     return 1;
 }
 
-int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err)
+int check_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err)
 {
     *others = *unfinished = 0;
     char oh[17];
-    store_options_hash(g->options, oh);
+    hash_options(g->options, oh);
     /* over the runs_rank index alone (line, stock, options hash, policy, status): the ranges
      * before and after the group's (options hash, policy hash, 'finished'), so only the runs
      * not ranked are counted, never the group's own; no run row is read */

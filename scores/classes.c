@@ -39,7 +39,7 @@ static int members(Store *st, const char *klass, long *n)
     return rc == DB_ROW ? 0 : -1;
 }
 
-int store_class_add(Store *st, const char *klass, const char *const *drivers, int n, long *added, EdError *err)
+int classes_add(Store *st, const char *klass, const char *const *drivers, int n, long *added, EdError *err)
 {
     *added = 0;
     DbStmt *q = NULL;
@@ -53,7 +53,7 @@ int store_class_add(Store *st, const char *klass, const char *const *drivers, in
     for (int i = 0; i < n; i++) {
         db_bind_text(q, 1, klass);
         db_bind_text(q, 2, drivers[i]);
-        if (store_step_done(q) < 0)
+        if (db_step_done(q) < 0)
             goto fail;
     }
     db_finalize(q);
@@ -71,7 +71,7 @@ fail:
     return -1;
 }
 
-int store_class_remove(Store *st, const char *klass, const char *const *drivers, int n, long *removed, EdError *err)
+int classes_remove(Store *st, const char *klass, const char *const *drivers, int n, long *removed, EdError *err)
 {
     *removed = 0;
     int have = have_table(st);
@@ -88,7 +88,7 @@ int store_class_remove(Store *st, const char *klass, const char *const *drivers,
         db_bind_text(q, 1, klass);
         if (n)
             db_bind_text(q, 2, drivers[i]);
-        if (store_step_done(q) < 0)
+        if (db_step_done(q) < 0)
             goto fail;
         *removed += db_changes(st->db);
     }
@@ -104,7 +104,7 @@ fail:
     return -1;
 }
 
-int store_class_list(Store *st, const char *klass, StoreClassMember **out, int *n, EdError *err)
+int classes_list(Store *st, const char *klass, StoreClassMember **out, int *n, EdError *err)
 {
     *out = NULL;
     *n = 0;
@@ -123,7 +123,7 @@ int store_class_list(Store *st, const char *klass, StoreClassMember **out, int *
         db_bind_text(q, 1, klass);
     int rc, cap = 0;
     while ((rc = db_step(q)) == DB_ROW) {
-        StoreClassMember *g = store_grow(*out, *n, &cap, 16, sizeof *g);
+        StoreClassMember *g = ed_grow(*out, *n, &cap, 16, sizeof *g);
         if (!g) {
             rc = DB_ERROR;
             break;
@@ -145,13 +145,13 @@ int store_class_list(Store *st, const char *klass, StoreClassMember **out, int *
     return 0;
 }
 
-int store_class_drivers(Store *st, const char *klass, char (**drivers)[STORE_DRIVER_MAX], int *n, EdError *err)
+int classes_drivers(Store *st, const char *klass, char (**drivers)[STORE_DRIVER_MAX], int *n, EdError *err)
 {
     *drivers = NULL;
     *n = 0;
     StoreClassMember *m;
     int k;
-    if (store_class_list(st, klass, &m, &k, err) < 0)
+    if (classes_list(st, klass, &m, &k, err) < 0)
         return -1;
     if (k) {
         *drivers = malloc((size_t)k * sizeof **drivers);
@@ -167,7 +167,7 @@ int store_class_drivers(Store *st, const char *klass, char (**drivers)[STORE_DRI
     return 0;
 }
 
-int store_class_has(char (*drivers)[STORE_DRIVER_MAX], int n, const char *driver)
+int classes_has(char (*drivers)[STORE_DRIVER_MAX], int n, const char *driver)
 {
     int lo = 0, hi = n - 1;
     while (lo <= hi) { /* sorted by the store's byte order, as strcmp */
@@ -182,7 +182,7 @@ int store_class_has(char (*drivers)[STORE_DRIVER_MAX], int n, const char *driver
     return 0;
 }
 
-int store_class_rename(Store *st, const char *old_name, const char *new_name, EdError *err)
+int classes_rename(Store *st, const char *old_name, const char *new_name, EdError *err)
 {
     int have = have_table(st);
     if (have <= 0)
@@ -195,7 +195,7 @@ int store_class_rename(Store *st, const char *old_name, const char *new_name, Ed
         goto fail;
     db_bind_text(q, 1, old_name);
     db_bind_text(q, 2, new_name);
-    if (store_step_done(q) < 0)
+    if (db_step_done(q) < 0)
         goto fail;
     db_finalize(q);
     q = NULL;
@@ -203,7 +203,7 @@ int store_class_rename(Store *st, const char *old_name, const char *new_name, Ed
         goto fail;
     db_bind_text(q, 1, old_name);
     db_bind_text(q, 2, new_name);
-    if (store_step_done(q) < 0)
+    if (db_step_done(q) < 0)
         goto fail;
     db_finalize(q);
     if (db_exec(st->db, "COMMIT") != 0)

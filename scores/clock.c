@@ -84,7 +84,7 @@ static double fs_now(void)
     return t;
 }
 
-int store_clock_suspect(const char *line_dir, char *why, size_t n)
+int clock_suspect(const char *line_dir, char *why, size_t n)
 {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);

@@ -14,6 +14,6 @@
  *     file written now in $TMPDIR or /tmp: a clock moved for this process, as faketime or a time
  *     namespace does — a machine whose whole clock is ahead shows nothing offline).
  * line_dir may be NULL (no line check). */
-int store_clock_suspect(const char *line_dir, char *why, size_t n);
+int clock_suspect(const char *line_dir, char *why, size_t n);
 
 #endif

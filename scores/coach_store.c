@@ -3,6 +3,7 @@
 
 #include "run_content.h"
 
+#include "hash.h"
 #include "isodate.h"
 
 #include "../src/setup.h"
@@ -52,7 +53,7 @@ static int shown_points(const RunRecord *r, DrivePt **out)
     for (size_t i = 0; i < n; i++) {
         double km, target, notch;
         int kind;
-        store_advice_get(r->advice, r->advice_len, i, &km, &target, &notch, &kind);
+        trace_codec_advice_get(r->advice, r->advice_len, i, &km, &target, &notch, &kind);
         if (kind != 0 && isfinite(target))
             p[m++] = (DrivePt){km, 0, target, notch, NAN};
     }
@@ -368,7 +369,7 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         cr->date_s = iso_utc_s(l->date);
         cr->cab = l->mode == MODE_CAB;
         char oh[17];
-        store_options_hash(l->options, oh);
+        hash_options(l->options, oh);
         snprintf(cr->group, sizeof cr->group, "%.16s/%.16s/%.16s/%.16s", l->line_hash, l->stock_hash, oh,
                  l->parts.policy_hash);
         int ri = out->nruns++;
@@ -384,7 +385,7 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         }
         int gi = find_group(&groups, &ngroups, &full);
         if (gi < 0) {
-            store_record_free(&full);
+            record_free(&full);
             ed_fail(err, NULL, 0, "out of memory");
             rc = -1;
             goto done;
@@ -394,7 +395,7 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
             group_load(st, g);
         if (g->why[0]) {
             snprintf(cr->why, sizeof cr->why, "%.199s", g->why);
-            store_record_free(&full);
+            record_free(&full);
             continue;
         }
         DrivePt *pts = NULL;
@@ -402,20 +403,20 @@ int coach_store_driver(Store *st, const CoachQuery *q, CoachReport *out, EdError
         if (np < 2) {
             snprintf(cr->why, sizeof cr->why, "%s", np < 0 ? "out of memory" : "no stored trace");
             free(pts);
-            store_record_free(&full);
+            record_free(&full);
             continue;
         }
         DrivePt *shown = NULL;
         int nshown = cr->cab ? shown_points(&full, &shown) : 0;
         if (nshown < 0) {
             free(pts);
-            store_record_free(&full);
+            record_free(&full);
             ed_fail(err, NULL, 0, "out of memory");
             rc = -1;
             goto done;
         }
         jobs[njobs++] = (CoachJob){ri, gi, pts, np, full.fuel_l, shown, nshown};
-        store_record_free(&full);
+        record_free(&full);
     }
     /* the coaching, in parallel */
     CoachWork w = {groups, ngroups, jobs, njobs, out->runs, 0, PTHREAD_MUTEX_INITIALIZER};
@@ -446,7 +447,7 @@ done:
     for (int i = 0; i < ngroups; i++)
         group_free(&groups[i]);
     free(groups);
-    store_records_free(list, nlist);
+    record_free_all(list, nlist);
     if (rc < 0)
         coach_report_free(out);
     return rc;

@@ -2,6 +2,8 @@
  * time (see desk.h). */
 #include "desk.h"
 
+#include "../src/invariant.h"
+#include "parts.h"
 #include "schema.h"
 #include "store_int.h"
 
@@ -74,19 +76,24 @@ static int run_ids(Store *st, const char *line_id, char (**ids)[STORE_ID_LEN + 1
     return 0;
 }
 
-/* The run's judgement now as its next past judgement (values copied as stored). */
-static const char keep_sql[] =
-    "INSERT INTO judgements(run_id, seq, date, policy_hash, policy, score, on_time, fuel_bonus, fuel_penalty,"
-    " late_penalty, early_penalty, overspeed_penalty, braking_penalty, stop_penalty, missed_penalty,"
-    " unreached_penalty, unfinished_penalty)"
-    " SELECT id, (SELECT coalesce(max(seq), 0) + 1 FROM judgements WHERE run_id=?1), ?2, policy_hash, policy,"
-    " score, on_time, fuel_bonus, fuel_penalty, late_penalty, early_penalty, overspeed_penalty, braking_penalty,"
-    " stop_penalty, missed_penalty, unreached_penalty, unfinished_penalty FROM runs WHERE id=?1";
-
-static const char judge_sql[] =
-    "UPDATE runs SET on_time=?2, score=?3, policy_hash=?4, policy=?5, fuel_bonus=?6, fuel_penalty=?7,"
-    " late_penalty=?8, early_penalty=?9, overspeed_penalty=?10, braking_penalty=?11, stop_penalty=?12,"
-    " missed_penalty=?13, unreached_penalty=?14, unfinished_penalty=?15, checksum=NULL WHERE id=?1";
+/* The run's judgement now as its next past judgement (values copied as stored), and the new
+ * judgement in the run's row (?2 on_time, ?3 score, ?4 policy_hash, ?5 policy, ?6… the parts
+ * in parts.h's order): both statements into keep / judge.  0, or -1 (db_errmsg). */
+static int prepare_judging(Db *db, DbStmt **keep, DbStmt **judge)
+{
+    char cols[PARTS_SQL_MAX], set[PARTS_SQL_MAX], k[2 * PARTS_SQL_MAX + 400], j[PARTS_SQL_MAX + 200];
+    parts_sql(cols, sizeof cols, 0);
+    parts_sql(set, sizeof set, 6);
+    snprintf(k, sizeof k,
+             "INSERT INTO judgements(run_id, seq, date, policy_hash, policy, score, on_time%s)"
+             " SELECT id, (SELECT coalesce(max(seq), 0) + 1 FROM judgements WHERE run_id=?1), ?2, policy_hash,"
+             " policy, score, on_time%s FROM runs WHERE id=?1",
+             cols, cols);
+    snprintf(j, sizeof j, "UPDATE runs SET on_time=?2, score=?3, policy_hash=?4, policy=?5%s, checksum=NULL WHERE id=?1",
+             set);
+    *keep = *judge = NULL;
+    return db_prepare(db, k, keep) != 0 || db_prepare(db, j, judge) != 0 ? -1 : 0;
+}
 
 static int ref_fits(const char *wanted, const char *kind)
 {
@@ -113,12 +120,12 @@ static int stored_checksum_ok(Store *st, const char *id)
     db_finalize(q);
     if (rc != DB_ROW)
         return -1;
-    return store_run_verified(st->db, id, has ? sum : NULL);
+    return hash_run_verified(st->db, id, has ? sum : NULL);
 }
 
 /* r (read in full, its checksum verified) re-judged under p against its stored reference: its
  * judgement now kept as its next past judgement, the new one written, its checksum signed again.
- * keep / judge: keep_sql / judge_sql prepared.  res (may be NULL) counts ref_kept and no_ref.
+ * keep / judge: prepare_judging's.  res (may be NULL) counts ref_kept and no_ref.
  * 0, or -1 (SQL error; the caller rolls back). */
 static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *now, DbStmt *keep, DbStmt *judge,
                    RescoreResult *res)
@@ -131,6 +138,8 @@ static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *no
     if (res && r->status == RUN_FINISHED && !(ref.fuel_l > 0))
         res->no_ref++;
     score_run(p, r, &ref);
+    if (NEVER(!score_parts_add_up(p, &r->parts))) /* a wrong number is never written */
+        return -1;
     const ScoreParts *q = &r->parts;
     db_bind_text(keep, 1, r->id);
     db_bind_text(keep, 2, now);
@@ -139,20 +148,17 @@ static int rejudge(Store *st, RunRecord *r, const ScorePolicy *p, const char *no
     bind_num(judge, 3, q->score);
     db_bind_text(judge, 4, q->policy_hash);
     db_bind_text(judge, 5, p->json);
-    const double parts[] = {q->fuel_bonus,        q->fuel_penalty,    q->late_penalty, q->early_penalty,
-                            q->overspeed_penalty, q->braking_penalty, q->stop_penalty, q->missed_penalty,
-                            q->unreached_penalty, q->unfinished_penalty};
-    for (int k = 0; k < 10; k++)
-        bind_num(judge, 6 + k, parts[k]);
+    for (int k = 0; k < PARTS_N; k++) /* the judgement's columns 6 … 15: the parts in the table's order */
+        bind_num(judge, 6 + k, parts_value(q, k));
     char sum[17];
-    if (store_step_done(keep) < 0 || store_step_done(judge) < 0 || store_run_checksum_db(st->db, r->id, sum) != 0)
+    if (db_step_done(keep) < 0 || db_step_done(judge) < 0 || hash_run_checksum_db(st->db, r->id, sum) != 0)
         return -1;
     db_bind_text(st->set_checksum, 1, sum);
     db_bind_text(st->set_checksum, 2, r->id);
-    return store_step_done(st->set_checksum);
+    return db_step_done(st->set_checksum);
 }
 
-int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
+int desk_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreResult *res, EdError *err)
 {
     memset(res, 0, sizeof *res);
     char (*ids)[STORE_ID_LEN + 1] = NULL;
@@ -168,8 +174,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         db_exec(st->db, "ROLLBACK");
         return -1;
     }
-    if (db_prepare(st->db, keep_sql, &keep) != 0
-        || db_prepare(st->db, judge_sql, &judge) != 0) {
+    if (prepare_judging(st->db, &keep, &judge) != 0) {
         rollback_fail(st, err, "preparing the rescore");
         goto fail;
     }
@@ -182,7 +187,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         }
         if (r.policy && strcmp(r.policy, p->json) == 0 && strcmp(r.parts.policy_hash, p->hash) == 0) {
             res->unchanged++;
-            store_record_free(&r);
+            record_free(&r);
             continue;
         }
         /* a run that does not match its checksum (edited since it was written) is never
@@ -196,7 +201,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
             if (res->nunverified < RESCORE_NAMED)
                 ed_strlcpy(res->unverified[res->nunverified], r.id, sizeof res->unverified[0]);
             res->nunverified++;
-            store_record_free(&r);
+            record_free(&r);
             continue;
         }
         RescoreChange c;
@@ -210,7 +215,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
             goto fail;
         }
         c.new_score = r.parts.score;
-        store_record_free(&r);
+        record_free(&r);
         if (res->nchanges == cap) {
             cap = cap ? 2 * cap : 64;
             void *nv = realloc(res->changes, (size_t)cap * sizeof *res->changes);
@@ -224,7 +229,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
         res->changes[res->nchanges++] = c;
     }
     /* the whole store re-judged: its policy from now on (leaderboards by default, imports) */
-    if (!line_id && store_policy_set(st, p, now) < 0) {
+    if (!line_id && desk_policy_set(st, p, now) < 0) {
         rollback_fail(st, err, "keeping the store's policy");
         goto fail;
     }
@@ -237,7 +242,7 @@ int store_rescore(Store *st, const ScorePolicy *p, const char *line_id, RescoreR
     free(ids);
     return 0;
 fail:
-    store_record_free(&r);
+    record_free(&r);
     db_finalize(keep);
     db_finalize(judge);
     free(ids);
@@ -251,19 +256,20 @@ void desk_rescore_free(RescoreResult *res)
     memset(res, 0, sizeof *res);
 }
 
-int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError *err)
+int desk_judgements(Store *st, const char *id, Judgement **out, int *n, EdError *err)
 {
     *out = NULL;
     *n = 0;
     DbStmt *s;
-    if (db_prepare(st->db, "SELECT seq, date, policy_hash, score, on_time, fuel_bonus, fuel_penalty, late_penalty,"
-                           " early_penalty, overspeed_penalty, braking_penalty, stop_penalty, missed_penalty,"
-                           " unreached_penalty, unfinished_penalty FROM judgements WHERE run_id=?1 ORDER BY seq", &s) != 0)
+    char cols[PARTS_SQL_MAX], sql[PARTS_SQL_MAX + 160];
+    snprintf(sql, sizeof sql, "SELECT seq, date, policy_hash, score, on_time%s FROM judgements WHERE run_id=?1 ORDER BY seq",
+             parts_sql(cols, sizeof cols, 0));
+    if (db_prepare(st->db, sql, &s) != 0)
         return store_db_fail(st, err, "reading the run's judgements");
     db_bind_text(s, 1, id);
     int rc, cap = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        Judgement *nv = store_grow(*out, *n, &cap, 4, sizeof **out);
+        Judgement *nv = ed_grow(*out, *n, &cap, 4, sizeof **out);
         if (!nv) {
             db_finalize(s);
             free(*out);
@@ -283,11 +289,8 @@ int store_judgements(Store *st, const char *id, Judgement **out, int *n, EdError
         j->on_time = db_column_int(s, 4);
         ScoreParts *q = &j->parts;
         q->score = j->score;
-        double *f[] = {&q->fuel_bonus,        &q->fuel_penalty,    &q->late_penalty, &q->early_penalty,
-                       &q->overspeed_penalty, &q->braking_penalty, &q->stop_penalty, &q->missed_penalty,
-                       &q->unreached_penalty, &q->unfinished_penalty};
-        for (int k = 0; k < 10; k++)
-            *f[k] = store_col_num(s, 5 + k);
+        for (int k = 0; k < PARTS_N; k++) /* columns 5 … 14: the parts in parts.h's order */
+            *parts_at(q, k) = store_col_num(s, 5 + k);
         ed_strlcpy(q->policy_hash, j->policy_hash, sizeof q->policy_hash);
         ed_strlcpy(q->ref_kind, "", sizeof q->ref_kind);
         q->ref_fuel_l = q->fuel_pct = NAN;
@@ -313,7 +316,7 @@ static long count_rows(Store *st, const char *sql, const char *id)
     return n;
 }
 
-int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, EdError *err)
+int desk_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, EdError *err)
 {
     memset(res, 0, sizeof *res);
     int in_tx = 0;
@@ -340,12 +343,12 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
             rollback_fail(st, err, "counting the run's rows");
         else
             store_db_fail(st, err, "counting the run's rows");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     if (dry_run)
         return 1;
-    /* remembered: an import never brings it back unasked (store_import_ex, undelete) */
+    /* remembered: an import never brings it back unasked (import_store_ex, undelete) */
     char now[32], sum[17] = "";
     iso_now(now);
     DbStmt *cs;
@@ -356,13 +359,13 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
         db_finalize(cs);
     }
     DbStmt *tomb;
-    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_DELETED_TABLE
                             " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0
-        || db_prepare(st->db, "INSERT INTO " STORE_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)"
+        || db_prepare(st->db, "INSERT INTO " SCHEMA_DELETED_TABLE "(id, checksum, date) VALUES (?1, ?2, ?3)"
                               " ON CONFLICT(id) DO UPDATE SET checksum=excluded.checksum, date=excluded.date",
                       &tomb) != 0) {
         rollback_fail(st, err, "remembering the deleted run");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     db_bind_text(tomb, 1, full);
@@ -375,7 +378,7 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
     db_finalize(tomb);
     if (!tok) {
         rollback_fail(st, err, "remembering the deleted run");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     static const char *const dels[] = {
@@ -385,7 +388,7 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
         DbStmt *s;
         if (db_prepare(st->db, dels[k], &s) != 0) {
             rollback_fail(st, err, "deleting the run");
-            store_record_free(&res->run);
+            record_free(&res->run);
             return -1;
         }
         db_bind_text(s, 1, full);
@@ -393,25 +396,25 @@ int store_delete_run(Store *st, const char *id, int dry_run, DeleteResult *res, 
         db_finalize(s);
         if (!ok || (k == sizeof dels / sizeof dels[0] - 1 && db_changes(st->db) != 1)) {
             rollback_fail(st, err, "deleting the run");
-            store_record_free(&res->run);
+            record_free(&res->run);
             return -1;
         }
     }
     if (db_exec(st->db, "COMMIT") != 0) {
         rollback_fail(st, err, "committing the deletion");
-        store_record_free(&res->run);
+        record_free(&res->run);
         return -1;
     }
     return 1;
 }
 
-int store_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+int desk_rename_driver(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                         EdError *err)
 {
-    return store_rename_driver_v(st, old_name, new_name, moved, merged_into, NULL, err);
+    return desk_rename_driver_v(st, old_name, new_name, moved, merged_into, NULL, err);
 }
 
-int store_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
+int desk_rename_driver_v(Store *st, const char *old_name, const char *new_name, long *moved, long *merged_into,
                           long *unverified, EdError *err)
 {
     *moved = *merged_into = 0;
@@ -424,9 +427,9 @@ int store_rename_driver_v(Store *st, const char *old_name, const char *new_name,
         return rollback_fail(st, err, "renaming a driver");
     /* every run to rename checked against its checksum first: only those that match are signed
      * again under the new name (a run edited since it was written stays unverified) */
-    StoreSigned *sig = NULL;
+    HashSigned *sig = NULL;
     long nsig = 0, bad = 0;
-    if (store_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", old_name, NULL, NULL, &sig,
+    if (hash_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", old_name, NULL, NULL, &sig,
                           &nsig) < 0)
         return rollback_fail(st, err, "checking the runs to rename");
     DbStmt *s;
@@ -439,7 +442,7 @@ int store_rename_driver_v(Store *st, const char *old_name, const char *new_name,
     int ok = db_step(s) == DB_DONE;
     db_finalize(s);
     long n = ok ? db_changes(st->db) : 0;
-    if (!ok || store_resign(st->db, sig, nsig, &bad) < 0) {
+    if (!ok || hash_resign(st->db, sig, nsig, &bad) < 0) {
         free(sig);
         return rollback_fail(st, err, "renaming a driver");
     }
@@ -455,7 +458,7 @@ int store_rename_driver_v(Store *st, const char *old_name, const char *new_name,
 
 /* ---- the store's policy (issue 27) ---- */
 
-int store_policy_set(Store *st, const ScorePolicy *p, const char *date)
+int desk_policy_set(Store *st, const ScorePolicy *p, const char *date)
 {
     DbStmt *q;
     if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_POLICY_TABLE " (k INTEGER PRIMARY KEY CHECK (k = 1),"
@@ -474,7 +477,7 @@ int store_policy_set(Store *st, const ScorePolicy *p, const char *date)
     return ok ? 0 : -1;
 }
 
-int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32])
+int desk_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32])
 {
     DbStmt *q;
     if (db_prepare(st->db, "SELECT policy, source, date FROM " STORE_POLICY_TABLE " WHERE k = 1", &q) != 0)
@@ -491,7 +494,7 @@ int store_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char dat
     return rc == DB_ROW || rc == DB_DONE ? found : -1;
 }
 
-int store_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err)
+int desk_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *err)
 {
     char now[32];
     iso_now(now);
@@ -502,13 +505,12 @@ int store_rejudge_run(Store *st, const char *id, const ScorePolicy *p, EdError *
     if (got <= 0)
         return got == 0 ? ed_fail(err, st->path, 0, "run %.32s not found to re-judge", id) : -1;
     int rc = -1;
-    if (db_prepare(st->db, keep_sql, &keep) == 0 && db_prepare(st->db, judge_sql, &judge) == 0
-        && rejudge(st, &r, p, now, keep, judge, NULL) == 0)
+    if (prepare_judging(st->db, &keep, &judge) == 0 && rejudge(st, &r, p, now, keep, judge, NULL) == 0)
         rc = 0;
     else
         store_db_fail(st, err, "re-judging an imported run");
     db_finalize(keep);
     db_finalize(judge);
-    store_record_free(&r);
+    record_free(&r);
     return rc;
 }

@@ -1,4 +1,4 @@
-/* import.c — merging another store (store_import, store.h).  The other file is
+/* import.c — merging another store (import_store, store.h).  The other file is
  * untrusted input: opened read-only and defensive, sizes checked from the record
  * headers before any value is loaded, its schema exactly the current one, every
  * value checked, rows copied with bound parameters in one transaction; a bad
@@ -66,7 +66,7 @@ static int text_col(sqlite3_stmt *s, const char *const *cols, const char *name, 
         snprintf(why, whyn, "%s holds a NUL byte", name);
         return -1;
     }
-    if (store_name_check(t, bad, sizeof bad) < 0) {
+    if (text_name_check(t, bad, sizeof bad) < 0) {
         snprintf(why, whyn, "%s: %s", name, bad);
         return -1;
     }
@@ -74,14 +74,14 @@ static int text_col(sqlite3_stmt *s, const char *const *cols, const char *name, 
     return 0;
 }
 
-/* A driver name must be in its stored form (store_name_normalize): a store
+/* A driver name must be in its stored form (text_name_normalize): a store
  * written before names were normalised is normalised when this ecodrive opens it
- * (store_migrate_names), so it is refused here until then, not imported as
+ * (rekey_migrate_names), so it is refused here until then, not imported as
  * another driver.  Returns 0, or -1 with why. */
 static int import_driver_check(const char *driver, char *why, size_t n)
 {
     char norm[STORE_DRIVER_MAX], bad[96];
-    if (store_name_normalize(driver, norm, sizeof norm, bad, sizeof bad) < 0)
+    if (text_name_normalize(driver, norm, sizeof norm, bad, sizeof bad) < 0)
         return snprintf(why, n, "driver: %s", bad), -1;
     if (strcmp(norm, driver) != 0)
         return snprintf(why, n,
@@ -110,7 +110,7 @@ static int policy_base(const char *policy, const char *policy_hash, double *base
     if (!policy)
         return 0;
     char h[17];
-    store_hash_hex(ed_fnv1a(ED_FNV_OFFSET, policy, strlen(policy)), h);
+    text_hash_hex(ed_fnv1a(ED_FNV_OFFSET, policy, strlen(policy)), h);
     if (!policy_hash || strcmp(h, policy_hash) != 0)
         return snprintf(why, n, "policy_hash %.16s is not the hash of the stored policy (%s)",
                         policy_hash ? policy_hash : "NULL", h),
@@ -130,11 +130,11 @@ static int policy_base(const char *policy, const char *policy_hash, double *base
  * On failure why says which value is wrong. */
 static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *why, size_t n)
 {
-    const char *const *c = schema_run_columns;
+    const char *const *c = columns_run;
     const char *id, *driver, *x, *lh, *sh, *mode, *status, *ph, *tf, *pol;
     if (text_col(s, c, "id", STORE_ID_LEN + 1, 0, &id, why, n) < 0)
         return -1;
-    if (!store_is_hex(id, STORE_ID_LEN))
+    if (!text_is_hex(id, STORE_ID_LEN))
         return snprintf(why, n, "id is not %d lower-case hex digits", STORE_ID_LEN), -1;
     if (text_col(s, c, "driver", STORE_DRIVER_MAX, 0, &driver, why, n) < 0)
         return -1;
@@ -153,11 +153,11 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *
         || text_col(s, c, "options", 4096, 1, &x, why, n) < 0 || text_col(s, c, "policy", 4096, 1, &pol, why, n) < 0
         || text_col(s, c, "checksum", 17, 1, &x, why, n) < 0 || text_col(s, c, "options_hash", 17, 1, &x, why, n) < 0)
         return -1;
-    if (!store_is_hex(lh, 16) || !(*sh == '\0' || store_is_hex(sh, 16)) || (ph && !store_is_hex(ph, 0)))
+    if (!text_is_hex(lh, 16) || !(*sh == '\0' || text_is_hex(sh, 16)) || (ph && !text_is_hex(ph, 0)))
         return snprintf(why, n, "line_hash, stock_hash or policy_hash is not hex"), -1;
     RunMode m;
     RunStatus stt;
-    if (store_mode_parse(mode, &m) < 0 || store_status_parse(status, &stt) < 0)
+    if (text_mode_parse(mode, &m) < 0 || text_status_parse(status, &stt) < 0)
         return snprintf(why, n, "unknown mode or status"), -1;
     int ti = col_index(c, "trace");
     int tt = sqlite3_column_type(s, ti);
@@ -201,12 +201,12 @@ static int check_run_row(sqlite3_stmt *s, long *n_timing, long *n_events, char *
  * parts under its own policy's base. */
 static int check_judgement_row(sqlite3_stmt *s, char *why, size_t n)
 {
-    const char *const *c = schema_judgement_columns;
+    const char *const *c = columns_judgement;
     const char *x, *ph, *pol;
     if (text_col(s, c, "date", 32, 0, &x, why, n) < 0 || text_col(s, c, "policy_hash", 17, 1, &ph, why, n) < 0
         || text_col(s, c, "policy", 4096, 1, &pol, why, n) < 0)
         return -1;
-    if (ph && !store_is_hex(ph, 0))
+    if (ph && !text_is_hex(ph, 0))
         return snprintf(why, n, "policy_hash is not hex"), -1;
     for (int i = 0; c[i]; i++)
         if (strcmp(c[i], "run_id") && strcmp(c[i], "date") && strcmp(c[i], "policy_hash") && strcmp(c[i], "policy")
@@ -248,7 +248,7 @@ static int copy_advice(sqlite3_stmt *sel, DbStmt *ins, const char *id, const cha
     sqlite3_bind_text(sel, 1, id, -1, SQLITE_TRANSIENT);
     int rc = sqlite3_step(sel);
     if (rc == SQLITE_ROW) {
-        const char *const *c = schema_advice_columns;
+        const char *const *c = columns_advice;
         int fi = col_index(c, "format"), si = col_index(c, "shown");
         const char *fmt = (const char *)sqlite3_column_text(sel, fi);
         int bytes = sqlite3_column_type(sel, si) == SQLITE_BLOB ? sqlite3_column_bytes(sel, si) : -1;
@@ -284,7 +284,7 @@ static int numbers_but(sqlite3_stmt *s, const char *const *c, const char *text)
 
 static int check_timing_row(sqlite3_stmt *s, char *why, size_t n)
 {
-    const char *const *c = schema_timing_columns;
+    const char *const *c = columns_timing;
     const char *x;
     if (text_col(s, c, "station", STORE_NAME_MAX, 0, &x, why, n) < 0)
         return -1;
@@ -295,12 +295,12 @@ static int check_timing_row(sqlite3_stmt *s, char *why, size_t n)
 
 static int check_event_row(sqlite3_stmt *s, char *why, size_t n)
 {
-    const char *const *c = schema_event_columns;
+    const char *const *c = columns_event;
     const char *kind;
     SimEventKind k;
     if (text_col(s, c, "kind", 32, 0, &kind, why, n) < 0)
         return -1;
-    if (store_event_parse(kind, &k) < 0)
+    if (text_event_parse(kind, &k) < 0)
         return snprintf(why, n, "kind '%.32s' is not an event ecodrive knows", kind), -1;
     if (sqlite3_column_type(s, col_index(c, "seq")) != SQLITE_INTEGER || numbers_but(s, c, "kind") < 0)
         return snprintf(why, n, "seq is not an integer or a value is not a number"), -1;
@@ -325,7 +325,7 @@ static int copy_row(sqlite3_stmt *from, DbStmt *ins)
     for (int i = 0; i < n; i++)
         if (db_bind_value(ins, i + 1, sqlite3_column_value(from, i)) != 0)
             return -1;
-    return store_step_done(ins);
+    return db_step_done(ins);
 }
 
 /* Before any value is read: the size of every trace and driver name, from the
@@ -404,11 +404,11 @@ static void close_other(Db *o, sqlite3_stmt *sel, sqlite3_stmt *selt, sqlite3_st
     db_close(o);
 }
 
-int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
+int import_store(Store *st, const char *other_path, long *added, long *skipped, EdError *err)
 {
     StoreImportOpts o = {0, 1, 1, 0};
     StoreImportResult r;
-    int rc = store_import_ex(st, other_path, &o, &r, err);
+    int rc = import_store_ex(st, other_path, &o, &r, err);
     *added = r.added;
     *skipped = r.skipped;
     return rc;
@@ -429,7 +429,7 @@ static int plain_id(const char *s)
 /* The other store's run (current row of sel): its plan reference against the plan here. */
 static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, StoreImportResult *res)
 {
-    const char *const *c = schema_run_columns;
+    const char *const *c = columns_run;
 #define T(name) ((const char *)sqlite3_column_text(sel, col_index(c, name)))
     const char *kind = T("ref_kind");
     if (!kind || strcmp(kind, "plan") != 0)
@@ -450,11 +450,11 @@ static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, Stor
     return r == REF_FORGED || r < 0 ? -1 : 0;
 }
 
-/* 1 when id is remembered as deleted here (store_delete_run), 0 when not, -1 error. */
+/* 1 when id is remembered as deleted here (desk_delete_run), 0 when not, -1 error. */
 static int was_deleted(Store *st, const char *id)
 {
     DbStmt *q;
-    if (db_prepare(st->db, "SELECT 1 FROM " STORE_DELETED_TABLE " WHERE id=?1", &q) != 0)
+    if (db_prepare(st->db, "SELECT 1 FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &q) != 0)
         return 0; /* no table: nothing was ever deleted here */
     db_bind_text(q, 1, id);
     int rc = db_step(q);
@@ -483,7 +483,7 @@ static int copy_of(Store *st, const char *id, char other[STORE_ID_LEN + 1])
     return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
 }
 
-int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
+int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
                     EdError *err)
 {
     memset(res, 0, sizeof *res);
@@ -491,7 +491,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     RefCheck refc;
     ref_check_init(&refc, st);
     ScorePolicy spol;
-    int has_pol = store_policy_get(st, &spol, NULL, 0, NULL) == 1;
+    int has_pol = desk_policy_get(st, &spol, NULL, 0, NULL) == 1;
     NameSpoof *spoof = NULL;
     sqlite3 *o = NULL;
     Db *od = NULL; /* o, for the hashes */
@@ -547,19 +547,19 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     sqlite3_finalize(ic);
     if (schema_check(o, other_path, err) < 0 || check_sizes(o, other_path, err) < 0)
         goto fail;
-    if (prepare_select(o, "runs", schema_run_columns, "ORDER BY rowid", &sel) < 0
-        || prepare_select(o, "timing", schema_timing_columns, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
-        || prepare_select(o, "events", schema_event_columns, "WHERE run_id=?1 ORDER BY seq", &sele) < 0
-        || prepare_select(o, "judgements", schema_judgement_columns, "WHERE run_id=?1 ORDER BY seq", &selj) < 0
-        || prepare_select(o, "advice", schema_advice_columns, "WHERE run_id=?1", &sela) < 0) {
+    if (prepare_select(o, "runs", columns_run, "ORDER BY rowid", &sel) < 0
+        || prepare_select(o, "timing", columns_timing, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
+        || prepare_select(o, "events", columns_event, "WHERE run_id=?1 ORDER BY seq", &sele) < 0
+        || prepare_select(o, "judgements", columns_judgement, "WHERE run_id=?1 ORDER BY seq", &selj) < 0
+        || prepare_select(o, "advice", columns_advice, "WHERE run_id=?1", &sela) < 0) {
         ed_fail(err, other_path, 0, "reading the store: %s", sqlite3_errmsg(o));
         goto fail;
     }
     char jsql[1024];
     size_t jl = (size_t)snprintf(jsql, sizeof jsql, "INSERT INTO judgements(");
     int nj = 0;
-    for (; schema_judgement_columns[nj]; nj++)
-        jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s%s", nj ? "," : "", schema_judgement_columns[nj]);
+    for (; columns_judgement[nj]; nj++)
+        jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s%s", nj ? "," : "", columns_judgement[nj]);
     jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, ") VALUES(");
     for (int k = 0; k < nj; k++)
         jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s?", k ? "," : "");
@@ -570,7 +570,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
     }
     /* the deleted runs' table there before the transaction (a statement failing inside one on a
      * server would abort it) */
-    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " STORE_DELETED_TABLE
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_DELETED_TABLE
                             " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0) {
         store_db_fail(st, err, "preparing the import");
         goto fail;
@@ -587,12 +587,12 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         char why[320];
         /* a date that cannot be (a laptop's clock ahead or reset): that run refused with the
          * real reason, the others still taken (unless all or nothing) */
-        int dcol = col_index(schema_run_columns, "date");
+        int dcol = col_index(columns_run, "date");
         const char *rdate = sqlite3_column_type(sel, dcol) == SQLITE_TEXT ? (const char *)sqlite3_column_text(sel, dcol) : NULL;
         char dwhy[200];
-        if (rdate && !isnan(iso_utc_s(rdate)) && store_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
+        if (rdate && !isnan(iso_utc_s(rdate)) && check_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
             const unsigned char *rid = sqlite3_column_text(sel, 0);
-            int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
+            int named = rid && text_is_hex((const char *)rid, STORE_ID_LEN);
             if (opts->all_or_nothing) {
                 ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s): its date %s; nothing imported", nrow,
                         named ? ", id " : "", named ? (const char *)rid : "", dwhy);
@@ -606,14 +606,14 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         if (check_run_row(sel, &nt, &ne, why, sizeof why) < 0) {
             const unsigned char *rid = sqlite3_column_text(sel, 0);
-            int named = rid && store_is_hex((const char *)rid, STORE_ID_LEN);
+            int named = rid && text_is_hex((const char *)rid, STORE_ID_LEN);
             ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s) has a bad or unexpected value (%s); nothing imported",
                     nrow, named ? ", id " : "", named ? (const char *)rid : "", why);
             goto fail;
         }
         const char *id = (const char *)sqlite3_column_text(sel, 0);
         /* a new driver whose name looks like an existing one's (UTS #39), or mixes scripts */
-        const char *drv = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "driver"));
+        const char *drv = (const char *)sqlite3_column_text(sel, col_index(columns_run, "driver"));
         if (!spoof && name_spoof_open(&spoof, st, err) < 0)
             goto fail;
         char like[STORE_DRIVER_MAX + 80];
@@ -658,16 +658,16 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         if (ex == DB_ROW) {
             /* the same id: skipped when the content is the same, a conflict when not */
             uint64_t h1 = ED_FNV_OFFSET, h2 = h1;
-            if (store_hash_content(od, id, &h1) < 0) {
+            if (hash_content(od, id, &h1) < 0) {
                 ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
                 goto fail;
             }
-            if (store_hash_content(st->db, id, &h2) < 0) {
+            if (hash_content(st->db, id, &h2) < 0) {
                 store_db_fail(st, err, "reading a run to compare");
                 goto fail;
             }
             uint64_t r1 = ED_FNV_OFFSET, r2 = r1;
-            if (h1 != h2 && (store_hash_recorded(od, id, &r1) < 0 || store_hash_recorded(st->db, id, &r2) < 0)) {
+            if (h1 != h2 && (hash_recorded(od, id, &r1) < 0 || hash_recorded(st->db, id, &r2) < 0)) {
                 store_db_fail(st, err, "reading a run to compare");
                 goto fail;
             }
@@ -700,9 +700,9 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         /* the run as written: its checksum over its row, timing points, events and past
          * judgements in the other file (a flipped byte anywhere in it shows here; after the
          * values are checked, so a forged value is named as such) */
-        const char *want = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "checksum"));
+        const char *want = (const char *)sqlite3_column_text(sel, col_index(columns_run, "checksum"));
         char got[17];
-        int cs = store_run_checksum(o, id, got);
+        int cs = hash_run_checksum(o, id, got);
         if (cs < 0) {
             ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
             goto fail;
@@ -729,7 +729,7 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         if (del) {
             DbStmt *u;
-            if (db_prepare(st->db, "DELETE FROM " STORE_DELETED_TABLE " WHERE id=?1", &u) != 0) {
+            if (db_prepare(st->db, "DELETE FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &u) != 0) {
                 store_db_fail(st, err, "undeleting a run");
                 goto fail;
             }
@@ -744,9 +744,9 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *op
         }
         /* judged under another policy than the store's (a laptop's): judged under the store's
          * now, the laptop's judgement kept as its past one */
-        const char *rpol = (const char *)sqlite3_column_text(sel, col_index(schema_run_columns, "policy"));
+        const char *rpol = (const char *)sqlite3_column_text(sel, col_index(columns_run, "policy"));
         if (has_pol && (!rpol || strcmp(rpol, spol.json) != 0)) {
-            if (store_rejudge_run(st, id, &spol, err) < 0)
+            if (desk_rejudge_run(st, id, &spol, err) < 0)
                 goto fail;
             res->rejudged++;
         }

@@ -4,6 +4,8 @@
  * Knows the Sim and the report, not SQL or JSON. */
 #include "store.h"
 
+#include "parts.h"
+
 #include "../src/fnv.h"
 #include "../src/report.h"
 
@@ -14,7 +16,7 @@
 #include <string.h>
 #include <time.h>
 
-RunStatus store_status_from_sim(const Sim *sim)
+RunStatus record_status_from_sim(const Sim *sim)
 {
     const Line *l = sim->m.line;
     int last = l ? l->nstations - 1 : -1;
@@ -27,7 +29,7 @@ RunStatus store_status_from_sim(const Sim *sim)
     }
 }
 
-void store_record_free(RunRecord *r)
+void record_free(RunRecord *r)
 {
     if (!r)
         return;
@@ -55,23 +57,23 @@ static void parts_clear(ScoreParts *p)
     ed_strlcpy(p->ref_kind, "none", sizeof p->ref_kind);
 }
 
-int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
+int record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
                           RunStatus status, RunTrace *t, EdError *err)
 {
     memset(r, 0, sizeof *r);
     char why[128];
-    if (store_name_normalize(driver, r->driver, sizeof r->driver, why, sizeof why) < 0) {
+    if (text_name_normalize(driver, r->driver, sizeof r->driver, why, sizeof why) < 0) {
         memset(r, 0, sizeof *r);
         return ed_fail(err, "", 0, "driver name: %s", why);
     }
-    if (store_new_id(r->id) < 0)
+    if (text_new_id(r->id) < 0)
         return ed_fail(err, "", 0, "no random source for a run id: %s", strerror(errno));
     const Line *l = sim->m.line;
     const Stock *s = sim->m.stock;
     ed_strlcpy(r->line_id, l->id, sizeof r->line_id);
     ed_strlcpy(r->stock_id, s->id, sizeof r->stock_id);
-    store_hash_hex(l->hash, r->line_hash);
-    store_hash_hex(s->hash, r->stock_hash);
+    text_hash_hex(l->hash, r->line_hash);
+    text_hash_hex(s->hash, r->stock_hash);
     iso_now(r->date);
     r->mode = mode;
     r->status = status;
@@ -88,7 +90,7 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     r->timing = calloc(nt ? (size_t)nt : 1, sizeof *r->timing);
     r->events = calloc(sim->nevents ? (size_t)sim->nevents : 1, sizeof *r->events);
     if (!r->timing || !r->events) {
-        store_record_free(r);
+        record_free(r);
         return ed_fail(err, "", 0, "out of memory");
     }
     for (int i = 0; i < nt; i++) {
@@ -114,9 +116,9 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     r->nevents = sim->nevents;
     EffectSet fx; /* an effect that changes nothing does not split the run's group */
     sim_effects_without_neutral(sim, &fx);
-    r->options = store_options_json(sim->m.opt.dx_km, sim->m.nx, &fx);
+    r->options = record_options_json(sim->m.opt.dx_km, sim->m.nx, &fx);
     if (!r->options) {
-        store_record_free(r);
+        record_free(r);
         return ed_fail(err, "", 0, "out of memory");
     }
     if (t && !t->failed && t->len) {
@@ -132,7 +134,7 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
     return 0;
 }
 
-int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err)
+int record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err)
 {
     size_t n = r->options ? strlen(r->options) : 0;
     char *o = n > 0 && r->options[n - 1] == '}' ? malloc(n + 48) : NULL;
@@ -155,7 +157,7 @@ int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *e
     return 0;
 }
 
-int store_options_part(const char *options, int nstations, int *from, int *to)
+int record_options_part(const char *options, int nstations, int *from, int *to)
 {
     *from = 0;
     *to = nstations - 1;
@@ -168,7 +170,7 @@ int store_options_part(const char *options, int nstations, int *from, int *to)
     return 1;
 }
 
-void store_fmt_exact(char *buf, size_t n, double v)
+void record_fmt_exact(char *buf, size_t n, double v)
 {
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, n, "%.*g", prec, v);
@@ -194,21 +196,12 @@ static int put(char **b, size_t *len, size_t *cap, const char *s)
     return 0;
 }
 
-void store_options_hash(const char *options, char out[17])
-{
-    if (!options) {
-        out[0] = '\0';
-        return;
-    }
-    store_hash_hex(ed_fnv1a(ED_FNV_OFFSET, options, strlen(options)), out);
-}
-
-char *store_options_json(double dx_km, int nx, const EffectSet *effects)
+char *record_options_json(double dx_km, int nx, const EffectSet *effects)
 {
     char *b = NULL, num[48];
     size_t len = 0, cap = 0;
     int bad = 0;
-    store_fmt_exact(num, sizeof num, dx_km);
+    record_fmt_exact(num, sizeof num, dx_km);
     bad |= put(&b, &len, &cap, "{\"dx_km\":") | put(&b, &len, &cap, num);
     snprintf(num, sizeof num, ",\"nx\":%d,\"effects\":{", nx);
     bad |= put(&b, &len, &cap, num);
@@ -232,7 +225,7 @@ char *store_options_json(double dx_km, int nx, const EffectSet *effects)
                 bad |= put(&b, &len, &cap, "\"") | put(&b, &len, &cap, d->params[k].names[(int)v])
                        | put(&b, &len, &cap, "\"");
             else {
-                store_fmt_exact(num, sizeof num, v);
+                record_fmt_exact(num, sizeof num, v);
                 bad |= put(&b, &len, &cap, num);
             }
         }
@@ -246,23 +239,20 @@ char *store_options_json(double dx_km, int nx, const EffectSet *effects)
     return b;
 }
 
-double store_penalties(const ScoreParts *p)
+double record_penalties(const ScoreParts *p)
 {
-    const double v[] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty,
-                        p->braking_penalty, p->stop_penalty, p->missed_penalty, p->unreached_penalty,
-                        p->unfinished_penalty};
-    double sum = 0;
-    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!isnan(v[i]))
-            sum += v[i];
+    double sum = 0; /* the penalties in the table's order (a v2 run's unfinished_penalty is NAN) */
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign < 0 && !isnan(parts_value(p, i)))
+            sum += parts_value(p, i);
     return sum;
 }
 
-void store_records_free(RunRecord *r, int n)
+void record_free_all(RunRecord *r, int n)
 {
     if (!r)
         return;
     for (int i = 0; i < n; i++)
-        store_record_free(&r[i]);
+        record_free(&r[i]);
     free(r);
 }

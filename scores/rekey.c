@@ -1,7 +1,7 @@
 /* rekey.c — the two in-place migrations of stored keys (store.h), run where a store is
- * opened: driver names to their normal form (store_migrate_names, on every open),
+ * opened: driver names to their normal form (rekey_migrate_names, on every open),
  * and the runs of a loaded line and stock from the hashes of their raw bytes, which
- * earlier versions stored, to the hashes of their parsed content (store_rekey_hashes,
+ * earlier versions stored, to the hashes of their parsed content (rekey_hashes,
  * where a command opens the store for a loaded line).  Both look first with indexed
  * reads and write (one transaction) only when a run has to change, so an up-to-date
  * store costs a few index seeks.  Nothing is deleted: only the key columns change. */
@@ -37,9 +37,9 @@ static int names_to_fix(Store *st, Rename **out, int *n)
         const char *d = (const char *)db_column_text(q, 0);
         /* a name the check refuses is kept as it is: never changed or lost unasked */
         if (!d || ed_strlcpy(r.name, d, sizeof r.name) >= sizeof r.name
-            || store_name_normalize(r.name, r.norm, sizeof r.norm, NULL, 0) < 0 || strcmp(r.name, r.norm) == 0)
+            || text_name_normalize(r.name, r.norm, sizeof r.norm, NULL, 0) < 0 || strcmp(r.name, r.norm) == 0)
             continue;
-        Rename *g = store_grow(*out, *n, &cap, 8, sizeof *g);
+        Rename *g = ed_grow(*out, *n, &cap, 8, sizeof *g);
         if (!g)
             break;
         *out = g;
@@ -55,7 +55,7 @@ static int names_to_fix(Store *st, Rename **out, int *n)
     return 0;
 }
 
-int store_migrate_names(Store *st, long *renamed, EdError *err)
+int rekey_migrate_names(Store *st, long *renamed, EdError *err)
 {
     *renamed = 0;
     Rename *fix;
@@ -76,17 +76,17 @@ int store_migrate_names(Store *st, long *renamed, EdError *err)
     }
     for (int i = 0; i < nfix; i++) {
         /* the runs checked against their checksums first; only those that match are signed
-         * again over the new name (store_resign) */
-        StoreSigned *sig = NULL;
+         * again over the new name (hash_resign) */
+        HashSigned *sig = NULL;
         long nsig = 0;
-        if (store_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", fix[i].name, NULL, NULL, &sig,
+        if (hash_signed_list(st->db, "SELECT id, checksum FROM runs WHERE driver=?1", fix[i].name, NULL, NULL, &sig,
                               &nsig) < 0) {
             store_db_fail(st, err, "normalising driver names");
             goto fail;
         }
         db_bind_text(up, 1, fix[i].norm);
         db_bind_text(up, 2, fix[i].name);
-        if (store_step_done(up) < 0 || (*renamed += db_changes(st->db), store_resign(st->db, sig, nsig, NULL) < 0)) {
+        if (db_step_done(up) < 0 || (*renamed += db_changes(st->db), hash_resign(st->db, sig, nsig, NULL) < 0)) {
             free(sig);
             store_db_fail(st, err, "normalising driver names");
             goto fail;
@@ -141,9 +141,9 @@ static int exec_update(Store *st, const char *sql, const char *a, const char *b,
 static const char q_line[] = "SELECT 1 FROM runs WHERE line_hash=?1 LIMIT 1";
 static const char q_stock[] = "SELECT 1 FROM runs WHERE line_hash=?1 AND stock_hash=?2 LIMIT 1";
 
-/* The runs store_rekey_hashes moves, each with whether it matches its checksum, into *out. */
+/* The runs rekey_hashes moves, each with whether it matches its checksum, into *out. */
 static int signed_of(Store *st, int do_line, int do_stock, const char *ln, const char *lo, const char *so,
-                     StoreSigned **out, long *n)
+                     HashSigned **out, long *n)
 {
     *out = NULL;
     *n = 0;
@@ -159,12 +159,12 @@ static int signed_of(Store *st, int do_line, int do_stock, const char *ln, const
     for (size_t i = 0; i < sizeof q / sizeof q[0]; i++) {
         if (!q[i].on)
             continue;
-        StoreSigned *v;
+        HashSigned *v;
         long k;
-        if (store_signed_list(st->db, q[i].sql, q[i].a, q[i].b, NULL, &v, &k) < 0)
+        if (hash_signed_list(st->db, q[i].sql, q[i].a, q[i].b, NULL, &v, &k) < 0)
             goto fail;
         if (k) {
-            StoreSigned *nv = realloc(*out, (size_t)(*n + k) * sizeof *nv);
+            HashSigned *nv = realloc(*out, (size_t)(*n + k) * sizeof *nv);
             if (!nv) {
                 free(v);
                 goto fail;
@@ -183,15 +183,15 @@ fail:
     return -1;
 }
 
-int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
+int rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
                        unsigned long long stock_hash, unsigned long long stock_legacy, long *moved, EdError *err)
 {
     *moved = 0;
     char ln[17], lo[17], sn[17], so[17];
-    store_hash_hex(line_hash, ln);
-    store_hash_hex(line_legacy, lo);
-    store_hash_hex(stock_hash, sn);
-    store_hash_hex(stock_legacy, so);
+    text_hash_hex(line_hash, ln);
+    text_hash_hex(line_legacy, lo);
+    text_hash_hex(stock_hash, sn);
+    text_hash_hex(stock_legacy, so);
     int do_line = line_hash != line_legacy, do_stock = stock_hash != stock_legacy;
     /* the indexed look first (runs_rank begins line_hash, stock_hash): most opens end here */
     int l = do_line ? any_row(st, q_line, lo, NULL) : 0;
@@ -204,8 +204,8 @@ int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long lo
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to re-key runs");
     /* the runs to move, checked against their checksums first: only those that match are
-     * signed again over the new keys (store_resign); an edited run moves but stays unverified */
-    StoreSigned *sig = NULL;
+     * signed again over the new keys (hash_resign); an edited run moves but stays unverified */
+    HashSigned *sig = NULL;
     long nsig = 0;
     if (signed_of(st, do_line, do_stock, ln, lo, so, &sig, &nsig) < 0) {
         store_db_fail(st, err, "checking the runs to re-key");
@@ -218,7 +218,7 @@ int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long lo
     if ((do_stock && exec_update(st, up_stock, ln, so, sn, moved) < 0)
         || (do_stock && do_line && exec_update(st, up_stock, lo, so, sn, &also) < 0)
         || (do_line && exec_update(st, "UPDATE runs SET line_hash=?1 WHERE line_hash=?2", ln, lo, NULL, moved) < 0)
-        || store_resign(st->db, sig, nsig, NULL) < 0) { /* over the new keys */
+        || hash_resign(st->db, sig, nsig, NULL) < 0) { /* over the new keys */
         store_db_fail(st, err, "re-keying runs from a line's former hash");
         db_exec(st->db, "ROLLBACK");
         free(sig);

@@ -44,8 +44,8 @@ static int section_of(const RunRecord *r, double km, int from)
 static double trace_step(const RunRecord *r, const Stock *stock, size_t i, int *gear, double *km_b, double *dt_s)
 {
     double km_a, t_a, v_a, n_a, t_b, v_b, n_b;
-    store_trace_get(r->trace, r->trace_len, i - 1, &km_a, &t_a, &v_a, &n_a);
-    store_trace_get(r->trace, r->trace_len, i, km_b, &t_b, &v_b, &n_b);
+    trace_codec_get(r->trace, r->trace_len, i - 1, &km_a, &t_a, &v_a, &n_a);
+    trace_codec_get(r->trace, r->trace_len, i, km_b, &t_b, &v_b, &n_b);
     *dt_s = t_b > t_a ? t_b - t_a : 0;
     if (!stock)
         return 0;
@@ -68,7 +68,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     size_t np = r->trace ? r->trace_len / STORE_TRACE_REC : 0;
     double km0 = NAN, t = NAN, v = NAN, notch = NAN;
     if (np)
-        store_trace_get(r->trace, r->trace_len, 0, &km0, &t, &v, &notch);
+        trace_codec_get(r->trace, r->trace_len, 0, &km0, &t, &v, &notch);
     for (int k = 0; k < n; k++) {
         const RunTiming *tp = &r->timing[k];
         RunSection *s = &sec[k];
@@ -91,7 +91,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     double t_a = t, v_a = v, n_a = notch;
     for (size_t i = 1; i < np; i++) {
         double km_b, t_b, v_b, n_b;
-        store_trace_get(r->trace, r->trace_len, i, &km_b, &t_b, &v_b, &n_b);
+        trace_codec_get(r->trace, r->trace_len, i, &km_b, &t_b, &v_b, &n_b);
         double dt = t_b > t_a ? t_b - t_a : 0, f = 0;
         if (stock) {
             f = flow_lph(stock, gear, n_a, 0.5 * (v_a + v_b), v_b <= 0) * dt / 3600.0;
@@ -115,7 +115,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     /* a section the run never entered (it stopped before) has no time or fuel */
     if (np) {
         double last_km;
-        store_trace_get(r->trace, r->trace_len, np - 1, &last_km, &t, &v, &notch);
+        trace_codec_get(r->trace, r->trace_len, np - 1, &last_km, &t, &v, &notch);
         for (k = 0; k < n; k++)
             if (!sec[k].reached && last_km <= sec[k].km_from + 0.0005)
                 sec[k].time_s = sec[k].fuel_l = NAN;
@@ -147,7 +147,7 @@ int report_run_points(const RunRecord *r, const Stock *stock, DrivePt **out)
     int gear = 1;
     for (size_t i = 0; i < np; i++) {
         DrivePt *p = &(*out)[i];
-        store_trace_get(r->trace, r->trace_len, i, &p->km, &p->time_s, &p->speed_kmh, &p->notch);
+        trace_codec_get(r->trace, r->trace_len, i, &p->km, &p->time_s, &p->speed_kmh, &p->notch);
         double km, dt;
         if (i > 0)
             est += trace_step(r, stock, i, &gear, &km, &dt);
@@ -205,7 +205,7 @@ int report_run_debrief(Store *st, const RunRecord *r, const Line *line, const St
 {
     memset(out, 0, sizeof *out);
     out->worst = -1;
-    out->part = store_options_part(r->options, line->nstations, &out->from, &out->to);
+    out->part = record_options_part(r->options, line->nstations, &out->from, &out->to);
     OptimizeReport rep;
     EdError err;
     char fault[160];
@@ -242,7 +242,7 @@ void report_run_debrief_free(ReportRunDebrief *s)
 const char *report_run_end_name(const RunRecord *r)
 {
     int from, to;
-    if (store_options_part(r->options, INT_MAX, &from, &to))
+    if (record_options_part(r->options, INT_MAX, &from, &to))
         for (int i = 0; i < r->ntiming; i++)
             if (r->timing[i].idx == to)
                 return r->timing[i].station;

@@ -98,7 +98,7 @@ int report_reference_plan_part(Store *st, const Line *line, const Stock *stock, 
 
 /* A stored run against its reference plan, section by section, as the cab's debrief has it
  * (issue 26, finding 8: `scores show`, `plot RUN`): for a part run (its options' part,
- * store_options_part) the plan of that part (report_reference_plan_part) and only the part's
+ * record_options_part) the plan of that part (report_reference_plan_part) and only the part's
  * sections (debrief_sections_part: the others not covered), else the whole line's; the run's
  * drive from its stored trace (report_run_points).  line, stock, opt: the run's, loaded. */
 typedef struct ReportRunDebrief {

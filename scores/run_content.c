@@ -18,13 +18,13 @@ int run_content_changed(const Line *line, const Stock *stock, const char *line_h
 {
     char h[17];
     if (line) {
-        store_hash_hex(line->hash, h);
+        text_hash_hex(line->hash, h);
         if (strcmp(h, line_hash) != 0) {
             memcpy(now_hex, h, sizeof h);
             return RUN_CONTENT_LINE;
         }
     }
-    store_hash_hex(stock->hash, h);
+    text_hash_hex(stock->hash, h);
     if (stock_hash[0] && strcmp(h, stock_hash) != 0) {
         memcpy(now_hex, h, sizeof h);
         return RUN_CONTENT_STOCK;

@@ -4,7 +4,9 @@
  * content hash is in hash.c, import in import.c. */
 #include "store_int.h"
 
+#include "../src/fnv.h"
 #include "datadir.h"
+#include "parts.h"
 #include "schema.h"
 
 #include <errno.h>
@@ -62,10 +64,10 @@ static int prepare_insert(Store *st, const char *table, const char *const *cols,
 /* The statements a run is written with (on a read-only store they fail when stepped). 0 or -1 with err. */
 static int prepare_writes(Store *st, EdError *err)
 {
-    if (prepare_insert(st, "runs", schema_run_columns, "INSERT", &st->ins_run) < 0
-        || prepare_insert(st, "timing", schema_timing_columns, "INSERT", &st->ins_timing) < 0
-        || prepare_insert(st, "events", schema_event_columns, "INSERT", &st->ins_event) < 0
-        || prepare_insert(st, "advice", schema_advice_columns, "INSERT", &st->ins_advice) < 0
+    if (prepare_insert(st, "runs", columns_run, "INSERT", &st->ins_run) < 0
+        || prepare_insert(st, "timing", columns_timing, "INSERT", &st->ins_timing) < 0
+        || prepare_insert(st, "events", columns_event, "INSERT", &st->ins_event) < 0
+        || prepare_insert(st, "advice", columns_advice, "INSERT", &st->ins_advice) < 0
         || db_prepare(st->db, "UPDATE runs SET checksum=?1 WHERE id=?2", &st->set_checksum) != 0)
         return store_db_fail(st, err, "preparing the store's statements");
     return 0;
@@ -332,14 +334,6 @@ static void bind_num(DbStmt *s, int i, double v)
         db_bind_double(s, i, v);
 }
 
-int store_step_done(DbStmt *s)
-{
-    int rc = db_step(s);
-    db_reset(s);
-    db_clear_bindings(s);
-    return rc == DB_DONE ? 0 : -1;
-}
-
 static int bind_run(DbStmt *s, const RunRecord *r)
 {
     const ScoreParts *p = &r->parts;
@@ -351,8 +345,8 @@ static int bind_run(DbStmt *s, const RunRecord *r)
     db_bind_text(s, ++i, r->stock_id);
     db_bind_text(s, ++i, r->stock_hash);
     db_bind_text(s, ++i, r->date);
-    db_bind_text(s, ++i, store_mode_name(r->mode));
-    db_bind_text(s, ++i, store_status_name(r->status));
+    db_bind_text(s, ++i, text_mode_name(r->mode));
+    db_bind_text(s, ++i, text_status_name(r->status));
     bind_num(s, ++i, r->time_s);
     bind_num(s, ++i, r->distance_km);
     bind_num(s, ++i, r->fuel_l);
@@ -370,15 +364,9 @@ static int bind_run(DbStmt *s, const RunRecord *r)
     db_bind_text(s, ++i, p->ref_kind);
     bind_num(s, ++i, p->ref_fuel_l);
     db_bind_text(s, ++i, p->policy_hash);
-    bind_num(s, ++i, p->fuel_bonus);
-    bind_num(s, ++i, p->fuel_penalty);
-    bind_num(s, ++i, p->late_penalty);
-    bind_num(s, ++i, p->early_penalty);
-    bind_num(s, ++i, p->overspeed_penalty);
-    bind_num(s, ++i, p->braking_penalty);
-    bind_num(s, ++i, p->stop_penalty);
-    bind_num(s, ++i, p->missed_penalty);
-    bind_num(s, ++i, p->unreached_penalty);
+    /* the parts (parts.h) but the last, unfinished_penalty, a column the runs table gained at its end */
+    for (int k = 0; k < PARTS_N - 1; k++)
+        bind_num(s, ++i, parts_value(p, k));
     db_bind_int(s, ++i, r->ntiming);
     db_bind_int(s, ++i, r->nevents);
     if (r->trace && r->trace_len) {
@@ -399,7 +387,7 @@ static int bind_run(DbStmt *s, const RunRecord *r)
     bind_num(s, ++i, p->unfinished_penalty);
     db_bind_null(s, ++i); /* checksum: computed from the stored rows (store_add_run) */
     char oh[17];
-    store_options_hash(r->options, oh);
+    hash_options(r->options, oh);
     if (r->options)
         db_bind_text(s, ++i, oh);
     else
@@ -409,9 +397,9 @@ static int bind_run(DbStmt *s, const RunRecord *r)
 
 int store_add_run(Store *st, const RunRecord *r, EdError *err)
 {
-    if (!store_is_hex(r->id, STORE_ID_LEN))
+    if (!text_is_hex(r->id, STORE_ID_LEN))
         return ed_fail(err, st->path, 0, "run id '%.40s' is not %d hex digits", r->id, STORE_ID_LEN);
-    if (!*r->driver || !store_name_ok(r->driver))
+    if (!*r->driver || !text_name_ok(r->driver))
         return ed_fail(err, st->path, 0, "driver name is empty or not UTF-8 text");
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "cannot lock the score store to record a run");
@@ -423,7 +411,7 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
                 db_param_count(st->ins_run));
         goto fail;
     }
-    if (store_step_done(st->ins_run) < 0) {
+    if (db_step_done(st->ins_run) < 0) {
         store_db_fail(st, err, "recording the run");
         goto fail;
     }
@@ -440,7 +428,7 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         bind_num(s, 8, t->reached ? t->delay_s : NAN);
         db_bind_int(s, 9, t->stopped);
         bind_num(s, 10, t->stop_error_m);
-        if (store_step_done(s) < 0) {
+        if (db_step_done(s) < 0) {
             store_db_fail(st, err, "recording the run's timing points");
             goto fail;
         }
@@ -459,7 +447,7 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         bind_num(s, 6, e->time_s);
         bind_num(s, 7, e->value);
         bind_num(s, 8, e->value2);
-        if (store_step_done(s) < 0) {
+        if (db_step_done(s) < 0) {
             store_db_fail(st, err, "recording the run's events");
             goto fail;
         }
@@ -469,7 +457,7 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
         db_bind_text(s, 1, r->id);
         db_bind_text(s, 2, STORE_ADVICE_FORMAT);
         db_bind_blob(s, 3, r->advice, r->advice_len);
-        if (store_step_done(s) < 0) {
+        if (db_step_done(s) < 0) {
             store_db_fail(st, err, "recording what the run's advisory showed");
             goto fail;
         }
@@ -480,13 +468,13 @@ int store_add_run(Store *st, const RunRecord *r, EdError *err)
     }
     /* the checksum over the rows as stored, in the same transaction */
     char sum[17];
-    if (store_run_checksum_db(st->db, r->id, sum) != 0) {
+    if (hash_run_checksum_db(st->db, r->id, sum) != 0) {
         store_db_fail(st, err, "computing the run's checksum");
         goto fail;
     }
     db_bind_text(st->set_checksum, 1, sum);
     db_bind_text(st->set_checksum, 2, r->id);
-    if (store_step_done(st->set_checksum) < 0) {
+    if (db_step_done(st->set_checksum) < 0) {
         store_db_fail(st, err, "recording the run's checksum");
         goto fail;
     }
@@ -504,17 +492,6 @@ fail:
 
 /* ---- reading ---- */
 
-void *store_grow(void *v, int n, int *cap, int first, size_t size)
-{
-    if (n < *cap)
-        return v;
-    int want = *cap ? *cap * 2 : first;
-    void *g = realloc(v, (size_t)want * size);
-    if (g)
-        *cap = want; /* only once it is there */
-    return g;
-}
-
 double store_col_num(DbStmt *s, int i)
 {
     return db_column_type(s, i) == DB_NULL ? NAN : db_column_double(s, i);
@@ -526,14 +503,14 @@ static void col_text(DbStmt *s, int i, char *dst, size_t n)
     ed_strlcpy(dst, t ? t : "", n);
 }
 
-/* The select list of schema_run_columns (same order as bind_run), prefixed; the trace
+/* The select list of columns_run (same order as bind_run), prefixed; the trace
  * only with_trace, the policy text only with_trace or with_policy. */
 static void run_cols_sql(char *buf, size_t n, const char *prefix, int with_trace, int with_policy)
 {
     size_t k = 0;
     buf[0] = '\0';
-    for (int i = 0; schema_run_columns[i]; i++) {
-        const char *c = schema_run_columns[i];
+    for (int i = 0; columns_run[i]; i++) {
+        const char *c = columns_run[i];
         int skip = (!with_trace && (!strcmp(c, "trace") || !strcmp(c, "trace_format")))
                    || (!with_trace && !with_policy && !strcmp(c, "policy"));
         k += (size_t)snprintf(buf + k, n - k, "%s%s%s", i ? "," : "", skip ? "NULL" : prefix, skip ? "" : c);
@@ -556,10 +533,10 @@ static int read_run_row(DbStmt *s, RunRecord *r)
     col_text(s, i++, r->date, sizeof r->date);
     char buf[32];
     col_text(s, i++, buf, sizeof buf);
-    if (store_mode_parse(buf, &r->mode) < 0)
+    if (text_mode_parse(buf, &r->mode) < 0)
         r->mode = MODE_SCRIPT;
     col_text(s, i++, buf, sizeof buf);
-    if (store_status_parse(buf, &r->status) < 0)
+    if (text_status_parse(buf, &r->status) < 0)
         r->status = RUN_ABORTED;
     r->time_s = store_col_num(s, i++);
     r->distance_km = store_col_num(s, i++);
@@ -578,15 +555,8 @@ static int read_run_row(DbStmt *s, RunRecord *r)
     col_text(s, i++, p->ref_kind, sizeof p->ref_kind);
     p->ref_fuel_l = store_col_num(s, i++);
     col_text(s, i++, p->policy_hash, sizeof p->policy_hash);
-    p->fuel_bonus = store_col_num(s, i++);
-    p->fuel_penalty = store_col_num(s, i++);
-    p->late_penalty = store_col_num(s, i++);
-    p->early_penalty = store_col_num(s, i++);
-    p->overspeed_penalty = store_col_num(s, i++);
-    p->braking_penalty = store_col_num(s, i++);
-    p->stop_penalty = store_col_num(s, i++);
-    p->missed_penalty = store_col_num(s, i++);
-    p->unreached_penalty = store_col_num(s, i++);
+    for (int k = 0; k < PARTS_N - 1; k++) /* the parts but unfinished_penalty (at the row's end) */
+        *parts_at(p, k) = store_col_num(s, i++);
     r->ntiming = db_column_int(s, i++);
     r->nevents = db_column_int(s, i++);
     i++; /* trace_format: only STORE_TRACE_FORMAT is written */
@@ -606,13 +576,13 @@ static int read_run_row(DbStmt *s, RunRecord *r)
             continue;
         char *c = strdup(t);
         if (!c) {
-            store_record_free(r);
+            record_free(r);
             return -1;
         }
         *(k ? &r->policy : &r->options) = c;
     }
     p->unfinished_penalty = store_col_num(s, i++);
-    /* checksum: only store_check reads it; options_hash: only the ranking index */
+    /* checksum: only check_store reads it; options_hash: only the ranking index */
     if (r->parts.ref_fuel_l > 0 && !isnan(r->fuel_l) && r->status == RUN_FINISHED)
         p->fuel_pct = 100.0 * (r->fuel_l - p->ref_fuel_l) / p->ref_fuel_l;
     else
@@ -626,20 +596,20 @@ static int collect_runs(Store *st, DbStmt *s, RunRecord **out, int *n, EdError *
     RunRecord *v = NULL;
     int cnt = 0, cap = 0, rc;
     while ((rc = db_step(s)) == DB_ROW) {
-        RunRecord *nv = store_grow(v, cnt, &cap, 32, sizeof *v);
+        RunRecord *nv = ed_grow(v, cnt, &cap, 32, sizeof *v);
         if (!nv) {
-            store_records_free(v, cnt);
+            record_free_all(v, cnt);
             return ed_fail(err, st->path, 0, "out of memory");
         }
         v = nv;
         if (read_run_row(s, &v[cnt]) < 0) {
-            store_records_free(v, cnt);
+            record_free_all(v, cnt);
             return ed_fail(err, st->path, 0, "out of memory");
         }
         cnt++;
     }
     if (rc != DB_DONE) {
-        store_records_free(v, cnt);
+        record_free_all(v, cnt);
         return store_db_fail(st, err, "reading runs");
     }
     *out = v;
@@ -697,7 +667,7 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
     db_bind_text(s, 1, g->line_hash);
     db_bind_text(s, 2, g->stock_hash);
     char oh[17];
-    store_options_hash(g->options ? g->options : "", oh);
+    hash_options(g->options ? g->options : "", oh);
     db_bind_text(s, 3, oh);
     db_bind_text(s, 4, g->policy_hash ? g->policy_hash : "");
     int rc = collect_runs(st, s, out, n, err);
@@ -721,7 +691,7 @@ int store_groups(Store *st, const char *line_hash, const char *stock_hash, Store
     StoreGroupCount *v = NULL;
     int cnt = 0, cap = 0, rc;
     while ((rc = db_step(s)) == DB_ROW) {
-        StoreGroupCount *nv = store_grow(v, cnt, &cap, 8, sizeof *v);
+        StoreGroupCount *nv = ed_grow(v, cnt, &cap, 8, sizeof *v);
         if (!nv)
             goto oom;
         v = nv;
@@ -863,7 +833,7 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
     filter_bind(s, f, d);
     int rc, cap = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        long long *g = store_grow(w->rowids, w->n, &cap, 256, sizeof *w->rowids);
+        long long *g = ed_grow(w->rowids, w->n, &cap, 256, sizeof *w->rowids);
         if (!g) {
             db_finalize(s);
             store_walk_end(w);
@@ -924,7 +894,7 @@ static int read_timing(DbStmt *s, RunRecord *r)
     int cap = 0, rc;
     r->ntiming = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        RunTiming *nt = store_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
+        RunTiming *nt = ed_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
         if (!nt)
             return -1;
         r->timing = nt;
@@ -949,14 +919,14 @@ static int read_events(DbStmt *s, RunRecord *r)
     int cap = 0, rc;
     r->nevents = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        RunEvent *ne = store_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
+        RunEvent *ne = ed_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
         if (!ne)
             return -1;
         r->events = ne;
         RunEvent *e = &r->events[r->nevents++];
         char kind[32];
         col_text(s, 0, kind, sizeof kind);
-        if (store_event_parse(kind, &e->kind) < 0)
+        if (text_event_parse(kind, &e->kind) < 0)
             e->kind = EV_TIMING;
         e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
         e->km = store_col_num(s, 2);
@@ -1007,7 +977,7 @@ static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *
     }
     if (rc == 0)
         return 1;
-    store_record_free(r);
+    record_free(r);
     if (rc == -1)
         return ed_fail(err, st->path, 0, "out of memory");
     return store_db_fail(st, err, "reading the run");
@@ -1024,7 +994,7 @@ static int walk_read(StoreWalk *w, RunRecord *r, EdError *err)
     }
     if (read_run_row(w->run, r) < 0) {
         db_reset(w->run);
-        store_record_free(r);
+        record_free(r);
         return ed_fail(err, w->st->path, 0, "out of memory");
     }
     db_reset(w->run);
@@ -1045,7 +1015,7 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
             break;
         }
         ret = fn(ctx, &r);
-        store_record_free(&r);
+        record_free(&r);
         if (ret != 0)
             break;
     }
@@ -1066,7 +1036,7 @@ int store_list_ids(Store *st, const StoreFilter *f, const StoreDates *d, char (*
     filter_bind(s, f, d);
     int rc, cap = 0;
     while ((rc = db_step(s)) == DB_ROW) {
-        char (*g)[STORE_ID_LEN + 1] = store_grow(*ids, *n, &cap, 256, sizeof **ids);
+        char (*g)[STORE_ID_LEN + 1] = ed_grow(*ids, *n, &cap, 256, sizeof **ids);
         if (!g) {
             db_finalize(s);
             free(*ids);
@@ -1092,7 +1062,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
 {
     memset(r, 0, sizeof *r);
     size_t len = strlen(id);
-    if (len < 6 || len > STORE_ID_LEN || !store_is_hex(id, 0))
+    if (len < 6 || len > STORE_ID_LEN || !text_is_hex(id, 0))
         return ed_fail(err, st->path, 0, "run id '%.40s': expected 6 … 32 lower-case hex digits", id);
     char hi[STORE_ID_LEN + 2];
     snprintf(hi, sizeof hi, "%sg", id); /* every id with this prefix sorts below prefix+"g" */
@@ -1115,12 +1085,12 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
     }
     if (read_run_row(s, r) < 0) {
         db_finalize(s);
-        store_record_free(r);
+        record_free(r);
         return ed_fail(err, st->path, 0, "out of memory");
     }
     if (db_step(s) == DB_ROW) {
         db_finalize(s);
-        store_record_free(r);
+        record_free(r);
         ed_fail(err, st->path, 0, "run id prefix %s is ambiguous; give more digits", id);
         return 0;
     }
@@ -1136,7 +1106,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
                       &e) != 0) {
         db_finalize(t);
         store_db_fail(st, err, "reading the run");
-        store_record_free(r);
+        record_free(r);
         return -1;
     }
     DbStmt *a = NULL;
@@ -1144,7 +1114,7 @@ int store_get_run(Store *st, const char *id, RunRecord *r, EdError *err)
         db_finalize(t);
         db_finalize(e);
         store_db_fail(st, err, "reading the run");
-        store_record_free(r);
+        record_free(r);
         return -1;
     }
     rc = read_children(st, t, e, a, r, err);
@@ -1173,25 +1143,42 @@ int store_best_on_time_fuel(Store *st, const char *line_hash, const char *stock_
     return 0;
 }
 
-int store_count_of(Db *db, const char *sql, long *out)
-{
-    DbStmt *s;
-    if (db_prepare(db, sql, &s) != 0)
-        return -1;
-    int rc = db_step(s);
-    if (rc == DB_ROW)
-        *out = (long)db_column_int64(s, 0);
-    db_finalize(s);
-    return rc == DB_ROW ? 0 : -1;
-}
-
 int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err)
 {
-    if (store_count_of(st->db, "SELECT count(*) FROM runs", runs) < 0
-        || store_count_of(st->db, "SELECT count(*) FROM timing", timing) < 0
-        || store_count_of(st->db, "SELECT count(*) FROM events", events) < 0)
+    if (db_count_of(st->db, "SELECT count(*) FROM runs", runs) < 0
+        || db_count_of(st->db, "SELECT count(*) FROM timing", timing) < 0
+        || db_count_of(st->db, "SELECT count(*) FROM events", events) < 0)
         return store_db_fail(st, err, "counting runs");
     return 0;
 }
 
 /* SQLite's PRAGMA integrity_check (a server keeps its pages itself): 0 sound, 1 not (err), -1 error. */
+
+/* ---- the content hash (over hash.c's rows) ---- */
+
+int store_content_hash(Store *st, char out[17], EdError *err)
+{
+    int v;
+    if (schema_version_db(st->db, st->path, &v, err) < 0)
+        return -1;
+    char head[64];
+    snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
+    uint64_t h = ED_FNV_OFFSET;
+    h = ed_fnv1a(h, head, strlen(head));
+    /* one read transaction: a consistent snapshot even while others write; read, not mapped
+     * (every page of the store would count in the process: 278 MB on 10^5 runs) */
+    store_mmap(st, 0);
+    if (db_exec(st->db, "BEGIN") != 0) {
+        store_mmap(st, 1);
+        return store_db_fail(st, err, "hashing the store");
+    }
+    int rc = hash_content(st->db, NULL, &h);
+    if (rc < 0)
+        store_db_fail(st, err, "hashing the store");
+    db_exec(st->db, "COMMIT");
+    store_mmap(st, 1);
+    if (rc < 0)
+        return -1;
+    text_hash_hex((unsigned long long)h, out);
+    return 0;
+}

@@ -27,7 +27,7 @@
 typedef struct Store Store;
 struct sqlite3;
 
-/* How the run was driven (stored as the text of store_mode_name). */
+/* How the run was driven (stored as the text of text_mode_name). */
 typedef enum { MODE_CAB, MODE_SCRIPT, MODE_DRIVER_MODEL, MODE_REPLAY, MODE_OPTIMIZER } RunMode;
 
 /* How the run ended: finished at the terminus, given up by the driver (the cab's
@@ -74,7 +74,7 @@ typedef struct ScoreParts {
 } ScoreParts;
 
 /* Everything kept about one run.  timing, events and trace are owned by the
- * record (store_record_free); a record from store_get_run likewise. */
+ * record (record_free); a record from store_get_run likewise. */
 typedef struct RunRecord {
     char      id[STORE_ID_LEN + 1];
     char      driver[STORE_DRIVER_MAX];
@@ -90,7 +90,7 @@ typedef struct RunRecord {
     int       overspeed_events, decel_events, late_events, missed_stops;
     double    overspeed_kmh_km;
     ScoreParts parts;            /* score NAN until scored */
-    char      *options;          /* the model options, canonical JSON (store_options_json); owned,
+    char      *options;          /* the model options, canonical JSON (record_options_json); owned,
                                     NULL when unknown */
     char      *policy;           /* the policy's values, canonical JSON (ScorePolicy.json); owned,
                                     NULL when unknown (a v2 run) or not read (lists) */
@@ -120,10 +120,10 @@ typedef struct RunAdvice {
 } RunAdvice;
 /* Append what the advisory shows at km (target NAN: none); one record a dx_km step unless the
  * kind or control changed.  Never fails the run (a buffer that cannot grow is dropped). */
-void store_advice_note(RunAdvice *a, double km, double dx_km, int kind, double target_kmh, double notch);
-void store_advice_free(RunAdvice *a);
+void trace_codec_advice_note(RunAdvice *a, double km, double dx_km, int kind, double target_kmh, double notch);
+void trace_codec_advice_free(RunAdvice *a);
 /* Decode record i.  Returns 0, or -1 out of range; *target_kmh NAN when no advice. */
-int  store_advice_get(const unsigned char *buf, size_t len, size_t i, double *km, double *target_kmh, double *notch,
+int  trace_codec_advice_get(const unsigned char *buf, size_t len, size_t i, double *km, double *target_kmh, double *notch,
                       int *kind);
 
 /* ---- the compact trace ----
@@ -141,15 +141,15 @@ typedef struct RunTrace {
     size_t len, cap;
     int    failed;            /* out of memory: the trace is dropped, the run is not */
     const RunAdvice *advice;  /* what the cab's advisory showed along the run (NULL none): copied
-                                 into the record (store_record_from_sim) */
+                                 into the record (record_from_sim) */
 } RunTrace;
 
 /* A SimRowFn: append row to the RunTrace ctx (zero-initialise it first).
  * Always returns 0 (a trace that cannot grow is dropped, the run goes on). */
-int  store_trace_row(void *ctx, const Sim *sim, const SimRow *row);
-void store_trace_free(RunTrace *t);
+int  trace_codec_row(void *ctx, const Sim *sim, const SimRow *row);
+void trace_codec_free(RunTrace *t);
 /* Decode record i of a trace blob. Returns 0, or -1 when i is out of range. */
-int  store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
+int  trace_codec_get(const unsigned char *buf, size_t len, size_t i, double *km, double *time_s,
                      double *speed_kmh, double *notch);
 
 /* ---- records ---- */
@@ -159,18 +159,13 @@ int  store_trace_get(const unsigned char *buf, size_t len, size_t i, double *km,
  * registry's order, parameters in their definition's order, named choices as names,
  * numbers in the shortest form that reads back exactly.  nx is the number of mass
  * points the model used.  Returns a malloc'd string, NULL when out of memory. */
-char *store_options_json(double dx_km, int nx, const EffectSet *effects);
+char *record_options_json(double dx_km, int nx, const EffectSet *effects);
 
-/* The 16 hex digits of FNV-1a 64 over an options text (the ranking index's short key);
- * "" for NULL. */
-void store_options_hash(const char *options, char out[17]);
-
-/* The options of v2 runs, stored before options were recorded: the defaults of the time
- * (Δx 0.1 km, nx from the train length, the stock's [effects]), assumed. */
-#define STORE_OPTIONS_V2 "{\"dx_km\":0.1,\"nx\":\"auto\",\"effects\":\"stock\"}"
+/* (an options text's short key: hash_options, hash.h; the options of v2 runs, stored before
+ * options were recorded: SCHEMA_OPTIONS_V2, schema.h) */
 
 /* The shortest %.*g form of v that reads back exactly into buf (at least 32 bytes). */
-void store_fmt_exact(char *buf, size_t n, double v);
+void record_fmt_exact(char *buf, size_t n, double v);
 
 /* Fill r from a finished (or stopped) simulation: a new random id, the date now,
  * the figures of report_totals, timing points, events, and trace (may be NULL; its
@@ -178,7 +173,7 @@ void store_fmt_exact(char *buf, size_t n, double v);
  * STORE_DRIVER_MAX−1 bytes, must be valid UTF-8, not empty).  The score is
  * left NAN and on_time 0 (score_run fills both).
  * Returns 0, or -1 with err (bad driver name, out of memory) and r empty. */
-int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
+int record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunMode mode,
                           RunStatus status, RunTrace *t, EdError *err);
 
 /* A record of a part of the line (issue 15's practice: `drive --from F --to T`, the run put at
@@ -186,31 +181,31 @@ int store_record_from_sim(RunRecord *r, const Sim *sim, const char *driver, RunM
  * (from+1 … to), the distance and time from from's km and departure, delay_s at to, and
  * `"part":{"from":F,"to":T}` (stations.csv rows, 0 = the origin) at the end of the options, so
  * that a part never ranks with whole-line runs nor with another part.  r is sim's record
- * (store_record_from_sim); the part's figures are report_totals_part's.  Returns 0, or -1 with
+ * (record_from_sim); the part's figures are report_totals_part's.  Returns 0, or -1 with
  * err (out of memory; r is left whole). */
-int store_record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err);
+int record_part(RunRecord *r, const Sim *sim, int from, int to, EdError *err);
 
-/* The part a run's options name (store_record_part's `"part":{"from":F,"to":T}` at their end):
+/* The part a run's options name (record_part's `"part":{"from":F,"to":T}` at their end):
  * 1 with *from, *to; 0 (a whole-line run: *from 0, *to nstations - 1) when they name none or
  * it does not fit the line's nstations stations. */
-int store_options_part(const char *options, int nstations, int *from, int *to);
+int record_options_part(const char *options, int nstations, int *from, int *to);
 
 /* The status a simulation ended in: finished, stalled, or (stopped short) aborted. */
-RunStatus store_status_from_sim(const Sim *sim);
+RunStatus record_status_from_sim(const Sim *sim);
 
 /* Free what a record owns; the record is zeroed. NULL is accepted. */
-void store_record_free(RunRecord *r);
+void record_free(RunRecord *r);
 
-const char *store_mode_name(RunMode m);     /* "cab", "script", "driver-model", "replay", "optimizer" */
-const char *store_status_name(RunStatus s); /* "finished", "aborted", "stalled", "stopped_short", "overran" */
-int store_mode_parse(const char *s, RunMode *m);       /* 0 or -1 */
-int store_status_parse(const char *s, RunStatus *st);  /* 0 or -1 */
+const char *text_mode_name(RunMode m);     /* "cab", "script", "driver-model", "replay", "optimizer" */
+const char *text_status_name(RunStatus s); /* "finished", "aborted", "stalled", "stopped_short", "overran" */
+int text_mode_parse(const char *s, RunMode *m);       /* 0 or -1 */
+int text_status_parse(const char *s, RunStatus *st);  /* 0 or -1 */
 
 /* The SimEventKind named s (sim_event_name). Returns 0 or -1. */
-int store_event_parse(const char *s, SimEventKind *k);
+int text_event_parse(const char *s, SimEventKind *k);
 
-/* 1 when s is well-formed UTF-8 with no character store_name_check refuses. */
-int store_name_ok(const char *s);
+/* 1 when s is well-formed UTF-8 with no character text_name_check refuses. */
+int text_name_ok(const char *s);
 
 /* Check s, a name or any text the store keeps: well-formed UTF-8 (no overlong form,
  * surrogate or code point above U+10FFFF) and none of the characters that show as
@@ -219,32 +214,32 @@ int store_name_ok(const char *s);
  * U+180B–U+180F, U+200B–U+200F, U+2028–U+202E, U+2060–U+206F, U+3164, U+FE00–U+FE0F,
  * U+FEFF, U+FFA0, U+FFF9–U+FFFB, U+E0000–U+E0FFF), among them every bidi control.
  * Returns 0, or -1 with why = "U+202E (right-to-left override) at character 1". */
-int store_name_check(const char *s, char *why, size_t whyn);
+int text_name_check(const char *s, char *why, size_t whyn);
 
-/* A driver name in its one stored form: checked (store_name_check), NFC
+/* A driver name in its one stored form: checked (text_name_check), NFC
  * (libunistring), every space character (U+0020, U+00A0, U+2000–U+200A, …) made
  * U+0020, trimmed, runs of spaces folded to one.  So "Ana", " Ana" and "Ana "
  * are one driver, and NFC and NFD "Çelik" one.  Writes out[n] (n ≤ STORE_DRIVER_MAX);
  * returns 0, or -1 with why (a refused character, empty, too long). */
-int store_name_normalize(const char *s, char *out, size_t n, char *why, size_t whyn);
+int text_name_normalize(const char *s, char *out, size_t n, char *why, size_t whyn);
 
 /* Migrations of stored keys (rekey.c), best effort where a store is opened:
- * store_migrate_names gives every stored driver name its normal form
- * (store_name_normalize; store_open_and_drain calls it); a name the check refuses is
- * kept as it is.  store_rekey_hashes moves the runs stored under a line's or a
+ * rekey_migrate_names gives every stored driver name its normal form
+ * (text_name_normalize; pending_open_and_drain calls it); a name the check refuses is
+ * kept as it is.  rekey_hashes moves the runs stored under a line's or a
  * stock's legacy hash (Line.legacy_hash: its raw bytes, what ecodrive stored
  * before content hashes) to its content hash (Line.hash); a command that loads a
  * line and opens the store calls it.  *renamed / *moved: runs changed.  Each writes
  * one transaction, only when a run changes.  Return 0, or -1 with err (nothing changed). */
-int store_migrate_names(Store *st, long *renamed, EdError *err);
-int store_rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
+int rekey_migrate_names(Store *st, long *renamed, EdError *err);
+int rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
                        unsigned long long stock_hash, unsigned long long stock_legacy, long *moved, EdError *err);
 
 /* 32 hex digits from the system's random source into out[33]. Returns 0 or -1. */
-int store_new_id(char out[STORE_ID_LEN + 1]);
+int text_new_id(char out[STORE_ID_LEN + 1]);
 
 /* 64-bit content hash as 16 lower-case hex digits. */
-void store_hash_hex(unsigned long long h, char out[17]);
+void text_hash_hex(unsigned long long h, char out[17]);
 
 /* ---- the store ---- */
 
@@ -255,7 +250,7 @@ int store_default_path(char *buf, size_t n, EdError *err);
 /* Open (creating when missing) and migrate the store at path: an SQLite file, or the
  * server a postgresql:// or postgres:// URI names (its database must exist; its tables are
  * made when missing; a server that cannot be reached is an error here).  Pending runs are
- * not drained here: store_open_and_drain (pending.h) opens and drains.
+ * not drained here: pending_open_and_drain (pending.h) opens and drains.
  * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
 /* Open the store at path read-only, for a command that only reads: never creates it, never
@@ -278,11 +273,7 @@ int store_has_run(Store *st, const char *id);
  * their page layout.  Returns 0 with out[17], or -1 with err. */
 int store_content_hash(Store *st, char out[17], EdError *err);
 
-/* The checksum of run id (full id) as it is stored: FNV-1a 64 over its runs row (every
- * column but checksum), its timing rows and its events, each value with its type, as
- * 16 hex digits in out.  Written by store_add_run, checked by store_check.  Returns 0,
- * 1 when there is no such run, -1 on an SQLite error. */
-int store_run_checksum(struct sqlite3 *db, const char *id, char out[17]);
+/* (a run's checksum: hash_run_checksum, hash.h) */
 
 /* The SQLite connection (for the tests and the plan cache); NULL for a store on a server. */
 struct sqlite3 *store_db(Store *st);
@@ -320,15 +311,15 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 
 /* Check the store: PRAGMA integrity_check, every run whole (its stored n_timing /
  * n_events match its rows, no rows without a run), and every run's checksum (its
- * row, timing points and events hashed again, store_run_checksum) equal to the one
+ * row, timing points and events hashed again, hash_run_checksum) equal to the one
  * stored when it was written.  Returns 0 when sound, 1 with what is wrong in err
  * (the first bad runs named), -1 when it cannot be checked (err). */
-int store_check(Store *st, EdError *err);
+int check_store(Store *st, EdError *err);
 
 /* Every problem of the store, each given to fn (run id or NULL for the file, what: "file",
  * "rows", "orphan rows", "checksum", "date", "reference", "duplicate"; why: a sentence): the
  * file's integrity (SQLite), every run whole, its checksum, a plausible date
- * (store_date_plausible), with check_refs its plan reference against the plan for its line,
+ * (check_date_plausible), with check_refs its plan reference against the plan for its line,
  * stock and options computed here from the line and stock on this machine (ref_check.h; a
  * run whose line is not here is counted in *unverified_refs), and runs whose recorded content
  * is another run's under a new id (a copy).  fn returns 0 to go on.  Returns 0 with
@@ -338,14 +329,14 @@ typedef struct StoreCheckOpts {
     int    check_refs;  /* 1: plan each distinct line/stock/options and compare the references */
     long   now;         /* the time dates are judged against (0: now) */
 } StoreCheckOpts;
-int store_check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
+int check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
                      long *unverified_refs, EdError *err);
 
 /* A stored date a run may have: a time that exists, no more than STORE_CLOCK_AHEAD_S after now
  * and not before STORE_EPOCH_S.  0, or -1 with why ("… is 3 days in the future (…)"). */
 #define STORE_CLOCK_AHEAD_S 300.0          /* 5 min */
 #define STORE_EPOCH_S       1577836800.0   /* 2020-01-01T00:00:00Z */
-int store_date_plausible(const char *date, long now, char *why, size_t n);
+int check_date_plausible(const char *date, long now, char *why, size_t n);
 
 /* Merge the store at other_path into st.  other is opened read-only and untrusted:
  * integrity_check must pass, its schema must be exactly the current one
@@ -354,10 +345,10 @@ int store_date_plausible(const char *date, long now, char *why, size_t n);
  * transaction — a bad file imports nothing.  Runs whose id is already present are
  * skipped (so importing twice adds nothing).  Returns 0 with *added and *skipped,
  * or -1 with err. */
-int store_import(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
+int import_store(Store *st, const char *other_path, long *added, long *skipped, EdError *err);
 
-/* store_import with options and every count (issue 27).  undelete: a run deleted here
- * (remembered in STORE_DELETED_TABLE by store_delete_run) is imported again (and forgotten as
+/* import_store with options and every count (issue 27).  undelete: a run deleted here
+ * (remembered in SCHEMA_DELETED_TABLE by desk_delete_run) is imported again (and forgotten as
  * deleted), else skipped and counted.  check_refs: a run scored against the plan must carry the
  * plan for its line, stock and options computed (or cached) here, when that line and stock are
  * on this machine (ref_check.h); else the file is refused naming the run.  A run whose recorded
@@ -378,10 +369,10 @@ typedef struct StoreImportResult {
     long refs_checked;        /* plan references compared with the plan here */
     long refs_unchecked;      /* plan references whose line or stock is not here */
     long rejudged;            /* of added: re-judged under the store's policy (desk.h) */
-    long nrefused;            /* runs refused alone (a date that cannot be: store_date_plausible) */
+    long nrefused;            /* runs refused alone (a date that cannot be: check_date_plausible) */
     char refused[STORE_IMPORT_NAMED][320]; /* the first of them: "run 2 (in file order, id …): date … is 3 days in the future (…)" */
 } StoreImportResult;
-int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
+int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *o, StoreImportResult *res,
                     EdError *err);
 
 /* Copy every run of src (its rows, timing points, events, past judgements, each value with its
@@ -390,15 +381,15 @@ int store_import_ex(Store *st, const char *other_path, const StoreImportOpts *o,
  * restore, depot <-> laptop).  A file is written under a temporary name and renamed when whole;
  * dest existing (a file) or holding runs (a server) is refused.  On failure nothing is left
  * behind.  0 with *runs, or -1 with err. */
-int store_copy_to(Store *src, const char *dest, long *runs, EdError *err);
+int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err);
 
-/* The table a store remembers its deleted runs in (id, checksum, date deleted): created by the
- * first deletion; no part of the schema version nor of the content hash. */
-#define STORE_DELETED_TABLE "deleted_runs"
+/* The table a store remembers its deleted runs in (id, checksum, date deleted), created by the
+ * first deletion, no part of the schema version nor of the content hash: SCHEMA_DELETED_TABLE
+ * (schema.h). */
 
 /* ---- queries ----
  * Lists of runs come back as RunRecord arrays without timing, events or trace
- * (ntiming/nevents still say how many are stored).  Free with store_records_free. */
+ * (ntiming/nevents still say how many are stored).  Free with record_free_all. */
 
 /* What a leaderboard compares: runs on the same line content, stock content, model
  * options (canonical text) and policy (hash). */
@@ -414,7 +405,7 @@ int store_leaderboard(Store *st, const StoreGroup *g, RunRecord **out, int *n, E
 /* The runs on g's line and stock that g's leaderboard does not rank (*others: unfinished, or
  * in another group of options or policy) and, of them, the unfinished ones, counted on the
  * ranking index (issue 27: no run is read).  0, or -1 with err. */
-int store_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err);
+int check_count_not_ranked(Store *st, const StoreGroup *g, long *others, long *unfinished, EdError *err);
 
 /* The groups present on a line hash and stock hash: each options text and policy
  * hash with its counts of finished runs and of all runs, most finished runs first. */
@@ -458,7 +449,7 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
 
 /* The same walk, pulled: store_walk_start lists the runs f and d select (store_list_runs'
  * order) inside one read transaction (a consistent snapshot), store_walk_next reads the next
- * one in full (timing points, events, trace) into r (free it with store_record_free): 1, 0
+ * one in full (timing points, events, trace) into r (free it with record_free): 1, 0
  * at the end, -1 with err; the three statements it reads with are prepared once for the whole
  * walk.  store_walk_end ends the transaction (call it once, also after an error). */
 typedef struct StoreWalk StoreWalk;
@@ -472,9 +463,9 @@ void store_walk_end(StoreWalk *w);
 int store_list_ids(Store *st, const StoreFilter *f, const StoreDates *d, char (**ids)[STORE_ID_LEN + 1], int *n,
                    EdError *err);
 
-void store_records_free(RunRecord *r, int n);
+void record_free_all(RunRecord *r, int n);
 
 /* Sum of a run's penalties (points). */
-double store_penalties(const ScoreParts *p);
+double record_penalties(const ScoreParts *p);
 
 #endif

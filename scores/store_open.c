@@ -19,12 +19,12 @@ int store_open_for(const char *db, int read_only, Store **st, char *notice, size
         path = def;
     }
     /* a command that only reads never makes a store, but one with runs pending for it is a store to be */
-    long pending = read_only ? store_pending_count(path) : 0;
+    long pending = read_only ? pending_count(path) : 0;
     struct stat sb;
     int server = store_path_is_server(path), exists = server || stat(path, &sb) == 0;
     if (read_only && !exists && errno == ENOENT && pending == 0)
         return ed_fail(err, path, 0, "no such score store");
-    if (store_open_and_drain(st, path, NULL, notice, nn, err) < 0) {
+    if (pending_open_and_drain(st, path, NULL, notice, nn, err) < 0) {
         /* it cannot be written (a full disk, read-only media): a reader reads it read-only */
         EdError rerr;
         int ro = read_only && exists && !server ? store_open_readonly(st, path, &rerr) : -1;

@@ -11,7 +11,7 @@
  * read_only (a command that only reads): a store that is not there is not made ("no such score
  * store") unless runs are pending for it, and one that cannot be written (a full disk, read-only
  * media) is read read-only (store_open_readonly), when notice says how many pending runs were not
- * recorded.  Otherwise notice is store_open_and_drain's ("" when nothing to say).
+ * recorded.  Otherwise notice is pending_open_and_drain's ("" when nothing to say).
  * 0 with *st, or -1 with err (nothing open). */
 int store_open_for(const char *path, int read_only, Store **st, char *notice, size_t n, EdError *err);
 

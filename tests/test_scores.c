@@ -20,8 +20,12 @@
 
 #include "../scores/db.h"
 #include "../scores/desk.h"
+#include "../scores/hash.h"
+#include "../scores/parts.h"
+#include "../scores/columns.h"
 #include "../scores/import_check.h"
 #include "../scores/schema.h"
+#include "../scores/keep_run.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
 #include "../src/driver.h"
@@ -74,7 +78,7 @@ static Store *open_fresh_at(const char *name, char *path)
     rm_db(path);
     Store *st;
     EdError err;
-    if (store_open_and_drain(&st, path, &last_drained, NULL, 0, &err) < 0)
+    if (pending_open_and_drain(&st, path, &last_drained, NULL, 0, &err) < 0)
         fail_msg("%s: %s", err.file, err.msg);
     return st;
 }
@@ -90,7 +94,7 @@ static void make_run(RunRecord *r, const char *driver, const char *line_hash, do
                      RunStatus status, int nt, int ne)
 {
     memset(r, 0, sizeof *r);
-    assert_int_equal(store_new_id(r->id), 0);
+    assert_int_equal(text_new_id(r->id), 0);
     ed_strlcpy(r->driver, driver, sizeof r->driver);
     ed_strlcpy(r->line_id, "demo", sizeof r->line_id);
     ed_strlcpy(r->line_hash, line_hash, sizeof r->line_hash);
@@ -129,7 +133,7 @@ static void make_run(RunRecord *r, const char *driver, const char *line_hash, do
         row.time_s = 5.0 * i;
         row.speed_kmh = 10.0 * i;
         row.notch = i % 7 - 2;
-        store_trace_row(&t, NULL, &row);
+        trace_codec_row(&t, NULL, &row);
     }
     r->trace = t.buf;
     r->trace_len = t.len;
@@ -142,7 +146,7 @@ static void add_run(Store *st, const char *driver, const char *line_hash, double
     make_run(&r, driver, line_hash, score, fuel, s, 3, 2);
     if (store_add_run(st, &r, &err) < 0)
         fail_msg("store_add_run: %s", err.msg);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 /* PRAGMA integrity_check is "ok" and every run is whole: its stored counts match
@@ -180,7 +184,7 @@ static int drive_test_stop(TestRun *w)
     must_load(&w->line, "lines/test-stop", &w->stock, "stock/592");
     sim_options_default(&w->o);
     assert_int_equal(sim_init(&w->sim, &w->line, &w->stock, &w->o, &err), 0);
-    return driver_run(&w->sim, DRIVER_FLATOUT, store_trace_row, &w->t);
+    return driver_run(&w->sim, DRIVER_FLATOUT, trace_codec_row, &w->t);
 }
 
 static void test_record_real_run_round_trips(void **state)
@@ -194,7 +198,7 @@ static void test_record_real_run_round_trips(void **state)
     ScorePolicy pol;
     score_policy_default(&pol);
     RunRecord r;
-    assert_int_equal(store_record_from_sim(&r, &w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), 0);
+    assert_int_equal(record_from_sim(&r, &w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), 0);
     assert_null(w.t.buf); /* moved into the record */
     assert_int_equal(score_record(st, &pol, &r, &w.line, &w.stock, &w.o, NULL, NULL, &err), 0);
     assert_string_equal(r.parts.ref_kind, "coast-driver"); /* nothing recorded yet on this line */
@@ -222,13 +226,13 @@ static void test_record_real_run_round_trips(void **state)
     assert_int_equal(back.trace_len, r.trace_len);
     assert_memory_equal(back.trace, r.trace, r.trace_len);
     double km, ts, v, n;
-    assert_int_equal(store_trace_get(back.trace, back.trace_len, back.trace_len / STORE_TRACE_REC - 1, &km, &ts, &v, &n), 0);
+    assert_int_equal(trace_codec_get(back.trace, back.trace_len, back.trace_len / STORE_TRACE_REC - 1, &km, &ts, &v, &n), 0);
     assert_float_equal(km, w.line.length_km, 0.001); /* last trace point at the terminus */
 
     /* a second run is judged against the first (best on-time run on this line hash) */
     char lh[17], sh[17];
-    store_hash_hex(w.line.hash, lh);
-    store_hash_hex(w.stock.hash, sh);
+    text_hash_hex(w.line.hash, lh);
+    text_hash_hex(w.stock.hash, sh);
     double best;
     assert_int_equal(store_best_on_time_fuel(st, lh, sh, &best, &err), 0);
     if (r.on_time) {
@@ -243,11 +247,11 @@ static void test_record_real_run_round_trips(void **state)
     prefix[6] = '\0';
     RunRecord p2;
     assert_int_equal(store_get_run(st, prefix, &p2, &err), 1);
-    store_record_free(&p2);
+    record_free(&p2);
     assert_int_equal(store_get_run(st, "zz'; --", &p2, &err), -1);
     assert_sound(st);
-    store_record_free(&back);
-    store_record_free(&r);
+    record_free(&back);
+    record_free(&r);
     store_close(st);
     sim_free(&w.sim);
     line_free(&w.line);
@@ -274,20 +278,20 @@ static void test_names_with_quotes_and_accents_round_trip(void **state)
         /* best first: the last name has the highest score */
         assert_string_equal(v[i].driver, names[sizeof names / sizeof names[0] - 1 - i]);
     }
-    store_records_free(v, n);
+    record_free_all(v, n);
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         StoreFilter f = {names[i], NULL, NULL, 0, 0, NULL};
         assert_int_equal(store_list_runs(st, &f, &v, &n, &err), 0);
         assert_int_equal(n, 1);
         assert_string_equal(v[0].driver, names[i]);
-        store_records_free(v, n);
+        record_free_all(v, n);
     }
     assert_int_equal(count(st, "SELECT count(*) FROM timing"), 3 * (long)(sizeof names / sizeof names[0]));
     /* control characters and broken UTF-8 are not names */
-    assert_false(store_name_ok("tab\there"));
-    assert_false(store_name_ok("\xc3"));
-    assert_false(store_name_ok("\xc0\xaf"));
-    assert_true(store_name_ok("Núñez"));
+    assert_false(text_name_ok("tab\there"));
+    assert_false(text_name_ok("\xc3"));
+    assert_false(text_name_ok("\xc0\xaf"));
+    assert_true(text_name_ok("Núñez"));
     store_close(st);
 }
 
@@ -296,7 +300,7 @@ static void test_names_with_quotes_and_accents_round_trip(void **state)
 static void expect_norm(const char *in, const char *want)
 {
     char out[STORE_DRIVER_MAX], why[128] = "";
-    if (store_name_normalize(in, out, sizeof out, why, sizeof why) < 0)
+    if (text_name_normalize(in, out, sizeof out, why, sizeof why) < 0)
         fail_msg("'%s' refused: %s", in, why);
     assert_string_equal(out, want);
 }
@@ -304,11 +308,11 @@ static void expect_norm(const char *in, const char *want)
 static void expect_refused(const char *in, const char *why_contains)
 {
     char out[STORE_DRIVER_MAX], why[128] = "";
-    assert_int_equal(store_name_normalize(in, out, sizeof out, why, sizeof why), -1);
+    assert_int_equal(text_name_normalize(in, out, sizeof out, why, sizeof why), -1);
     print_message("# refused name: %s\n", why);
     if (!strstr(why, why_contains))
         fail_msg("expected '%s' in '%s'", why_contains, why);
-    assert_false(store_name_ok(in) && strstr(why_contains, "U+"));
+    assert_false(text_name_ok(in) && strstr(why_contains, "U+"));
 }
 
 static void test_driver_names_have_one_form(void **state)
@@ -342,7 +346,7 @@ static void test_driver_names_have_one_form(void **state)
 }
 
 /* Names stored before they were normalised get their one form when the store is
- * opened (store_migrate_names): "Ana", "Ana " and " Ana" are then one driver on the
+ * opened (rekey_migrate_names): "Ana", "Ana " and " Ana" are then one driver on the
  * leaderboard; a name with a refused character is kept as it was. */
 static void test_stored_names_are_normalised_on_open(void **state)
 {
@@ -366,7 +370,7 @@ static void test_stored_names_are_normalised_on_open(void **state)
     assert_int_equal(count(st, "SELECT count(DISTINCT driver) FROM runs"), 7);
     store_close(st);
     EdError err;
-    assert_int_equal(store_open_and_drain(&st, path, NULL, NULL, 0, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, NULL, NULL, 0, &err), 0);
     assert_int_equal(count(st, "SELECT count(DISTINCT driver) FROM runs"), 4);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver='Ana'"), 2);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver='Bea'"), 2);
@@ -377,10 +381,10 @@ static void test_stored_names_are_normalised_on_open(void **state)
     int n;
     assert_int_equal(store_leaderboard(st, &t_group, &v, &n, &err), 0);
     assert_int_equal(n, 4);
-    store_records_free(v, n);
+    record_free_all(v, n);
     /* the second opening finds nothing to do */
     long renamed = -1;
-    assert_int_equal(store_migrate_names(st, &renamed, &err), 0);
+    assert_int_equal(rekey_migrate_names(st, &renamed, &err), 0);
     assert_int_equal(renamed, 0);
     assert_sound(st);
     store_close(st);
@@ -409,7 +413,7 @@ static void test_leaderboard_is_best_per_driver_on_current_line(void **state)
     assert_string_equal(v[1].driver, "ana");
     assert_float_equal(v[1].parts.score, 95, 1e-9);
     assert_float_equal(v[1].fuel_l, 30, 1e-9);
-    store_records_free(v, n);
+    record_free_all(v, n);
 
     /* the query searches the index, never scans the table */
     sqlite3_stmt *s;
@@ -436,7 +440,7 @@ static void test_leaderboard_is_best_per_driver_on_current_line(void **state)
     assert_float_equal(v[3].parts.score, 120, 1e-9);
     for (int i = 1; i < n; i++)
         assert_true(strcmp(v[i - 1].date, v[i].date) <= 0);
-    store_records_free(v, n);
+    record_free_all(v, n);
     store_close(st);
 }
 
@@ -456,7 +460,7 @@ static void test_import_twice_adds_nothing_the_second_time(void **state)
     db_path(path, sizeof path, "laptop.db");
     long added, skipped;
     EdError err;
-    if (store_import(trainer, path, &added, &skipped, &err) < 0)
+    if (import_store(trainer, path, &added, &skipped, &err) < 0)
         fail_msg("import: %s", err.msg);
     assert_int_equal(added, 6);
     assert_int_equal(skipped, 0);
@@ -465,7 +469,7 @@ static void test_import_twice_adds_nothing_the_second_time(void **state)
     assert_int_equal(r1, 7);
     assert_int_equal(t1, 7 * 3);
     assert_int_equal(e1, 7 * 2);
-    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(trainer, path, &added, &skipped, &err), 0);
     assert_int_equal(added, 0);
     assert_int_equal(skipped, 6);
     long r2, t2, e2;
@@ -506,7 +510,7 @@ static void refuse_file(const char *label, const char *path, const char *why_con
     content_hash(trainer, before);
     long added = -1, skipped = -1;
     EdError err;
-    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), -1);
+    assert_int_equal(import_store(trainer, path, &added, &skipped, &err), -1);
     content_hash(trainer, after);
     print_message("# hostile %s: before %s after %s: %s\n", label, before, after, err.msg);
     if (!strstr(err.msg, why_contains))
@@ -528,7 +532,7 @@ static void make_store(const char *name, int n, int ne)
         make_run(&r, "eve", "00000000000000aa", 90 + i, 30, RUN_FINISHED, 3, ne);
         if (store_add_run(st, &r, &err) < 0)
             fail_msg("%s", err.msg);
-        store_record_free(&r);
+        record_free(&r);
     }
     store_close(st);
 }
@@ -607,9 +611,9 @@ static void test_import_refuses_forged_values_of_real_runs(void **state)
         ScorePolicy pol;
         score_policy_default(&pol);
         RunRecord r;
-        must(store_record_from_sim(&r, &w.sim, "Ana", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), &err);
+        must(record_from_sim(&r, &w.sim, "Ana", MODE_DRIVER_MODEL, RUN_FINISHED, &w.t, &err), &err);
         must(score_record(st, &pol, &r, &w.line, &w.stock, &w.o, NULL, NULL, &err), &err); /* scored, recorded */
-        store_record_free(&r);
+        record_free(&r);
         sim_free(&w.sim);
         line_free(&w.line);
     }
@@ -632,7 +636,7 @@ static void test_import_refuses_forged_values_of_real_runs(void **state)
         char id[40], sum[17];
         snprintf(id, sizeof id, "%s", (const char *)sqlite3_column_text(q, 0));
         sqlite3_finalize(q);
-        assert_int_equal(store_run_checksum(db, id, sum), 0);
+        assert_int_equal(hash_run_checksum(db, id, sum), 0);
         snprintf(sql, sizeof sql, "UPDATE runs SET checksum = '%s' WHERE id = '%s'", sum, id);
         assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
         assert_int_equal(sqlite3_close(db), SQLITE_OK);
@@ -749,7 +753,7 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     Store *other = open_fresh("other.db");
     long added, skipped;
     EdError err;
-    assert_int_equal(store_import(other, tpath, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(other, tpath, &added, &skipped, &err), 0);
     assert_int_equal(added, 3);
     char id1[40], id2[40];
     sqlite3_stmt *q;
@@ -770,7 +774,7 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     store_close(other);
     db_path(opath, sizeof opath, "other.db");
     content_hash(trainer, before);
-    assert_int_equal(store_import(trainer, opath, &added, &skipped, &err), -1);
+    assert_int_equal(import_store(trainer, opath, &added, &skipped, &err), -1);
     content_hash(trainer, after);
     print_message("# hostile same run ids, other content: before %s after %s: %s\n", before, after, err.msg);
     assert_string_equal(before, after);
@@ -781,10 +785,10 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     assert_int_equal(count(trainer, "SELECT count(*) FROM runs"), 3);
     /* the same ids with the same content are still just skipped */
     Store *copy = open_fresh("copy.db");
-    assert_int_equal(store_import(copy, tpath, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(copy, tpath, &added, &skipped, &err), 0);
     store_close(copy);
     db_path(opath, sizeof opath, "copy.db");
-    assert_int_equal(store_import(trainer, opath, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(trainer, opath, &added, &skipped, &err), 0);
     assert_int_equal(added, 0);
     assert_int_equal(skipped, 3);
     content_hash(trainer, after);
@@ -819,25 +823,26 @@ static void test_content_hash_is_canonical(void **state)
     content_hash(b, hb);
     assert_string_not_equal(ha, hb);
     for (int i = 0; i < 3; i++)
-        store_record_free(&r[i]);
+        record_free(&r[i]);
     store_close(a);
     store_close(b);
 }
 
 /* ---- faults while recording ---- */
 
-/* A real run on the test-stop line, scored and recorded by score_sim (the path
- * of `ecodrive run --driver` and the cab). */
-static int record_real(const char *db, RunRecord *out, ScoreSaved *saved)
+/* A real run on the test-stop line, scored and recorded by keep_run (the path
+ * of `ecodrive run --driver` and the cab) into *k (free with keep_run_free). */
+static KeepOutcome record_real(const char *db, KeptRun *k)
 {
     TestRun w = {0};
     EdError err;
     drive_test_stop(&w);
-    int rc = score_sim(&w.sim, "Núñez Ñandú", MODE_DRIVER_MODEL, store_status_from_sim(&w.sim), &w.t, db, NULL, NULL,
-                       NULL, out, saved, &err);
+    KeepJob j = {.sim = &w.sim, .driver = "Núñez Ñandú", .mode = MODE_DRIVER_MODEL,
+                 .status = record_status_from_sim(&w.sim), .trace = &w.t, .db_path = db};
+    KeepOutcome rc = keep_run(&j, NULL, k, &err);
     if (rc < 0)
-        fail_msg("score_sim: %s", err.msg);
-    store_trace_free(&w.t);
+        fail_msg("keep_run: %s", err.msg);
+    trace_codec_free(&w.t);
     sim_free(&w.sim);
     line_free(&w.line);
     return rc;
@@ -859,7 +864,7 @@ static int json_files(const char *dir)
 
 /* In a child with the file size limited to limit bytes (SIGXFSZ ignored, so a
  * write past it fails with EFBIG, as on a full disk): record a real run.  The
- * child exits with score_sim's result (2 only after checking the record it got). */
+ * child exits with keep_run's result (2 only after checking the record it got). */
 static int record_with_file_limit(const char *db, rlim_t limit)
 {
     pid_t pid = fork();
@@ -869,23 +874,25 @@ static int record_with_file_limit(const char *db, rlim_t limit)
         struct rlimit rl = {limit, limit};
         if (setrlimit(RLIMIT_FSIZE, &rl) != 0)
             _exit(10);
-        RunRecord r;
-        ScoreSaved saved;
-        int rc = record_real(db, &r, &saved);
-        fprintf(stderr, "# child (file size limit %lu B): score_sim %d; store: %s; pending: %s%s\n",
-                (unsigned long)limit, rc, saved.store_error, saved.pending, saved.pending_error);
-        if (rc == 2) {
+        KeptRun k;
+        KeepOutcome rc = record_real(db, &k);
+        const RunRecord r = k.rec;
+        fprintf(stderr, "# child (file size limit %lu B): keep_run %d; store: %s; pending: %s%s\n",
+                (unsigned long)limit, rc, k.saved.store_error, k.saved.pending, k.saved.pending_error);
+        if (rc == KEEP_LOST) {
             /* nothing could be written: the caller gets the whole record to show */
-            char *json = store_record_json(&r, db);
+            char *json = pending_record_json(&r, db);
+            if (!k.lost_json || strcmp(k.lost_json, json ? json : "") != 0)
+                _exit(12);
             RunRecord back;
             EdError err;
-            if (!json || store_record_parse_json(json, strlen(json), &back, NULL, 0, &err) < 0
+            if (!json || pending_record_parse_json(json, strlen(json), &back, NULL, 0, &err) < 0
                 || strcmp(back.id, r.id) != 0 || back.nevents != r.nevents || back.trace_len != r.trace_len)
                 _exit(11);
-            store_record_free(&back);
+            record_free(&back);
             free(json);
         }
-        store_record_free(&r);
+        keep_run_free(&k);
         _exit(rc);
     }
     int status;
@@ -915,7 +922,7 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     /* disk full at commit: the run is kept pending, the store untouched */
     int rc = record_with_file_limit(path, 32 * 1024);
     content_hash(st, after);
-    print_message("# fault disk full (32 KiB limit, WAL %ld B): score_sim %d, store before %s after %s, %d pending\n",
+    print_message("# fault disk full (32 KiB limit, WAL %ld B): keep_run %d, store before %s after %s, %d pending\n",
                   walsize, rc, before, after, json_files(pend));
     assert_int_equal(rc, 1);
     assert_string_equal(before, after);
@@ -925,7 +932,7 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     /* nothing writable at all (512 B): the record comes back to the caller */
     rc = record_with_file_limit(path, 512);
     content_hash(st, after);
-    print_message("# fault nothing writable (512 B limit): score_sim %d, store before %s after %s, %d pending\n", rc,
+    print_message("# fault nothing writable (512 B limit): keep_run %d, store before %s after %s, %d pending\n", rc,
                   before, after, json_files(pend));
     assert_int_equal(rc, 2);
     assert_string_equal(before, after);
@@ -933,19 +940,18 @@ static void test_disk_full_while_recording_keeps_the_run_pending(void **state)
     store_close(st);
 
     /* next time, normally: the pending run goes in, then the new one */
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 0);
-    assert_int_equal(saved.drained, 1);
-    assert_non_null(strstr(saved.notice, "recorded 1 pending run"));
-    store_record_free(&r);
+    KeptRun k;
+    assert_int_equal(record_real(path, &k), KEEP_STORED);
+    assert_int_equal(k.saved.drained, 1);
+    assert_non_null(strstr(k.saved.notice, "recorded 1 pending run"));
+    keep_run_free(&k);
     assert_int_equal(json_files(pend), 0);
     EdError err;
-    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
     assert_int_equal(last_drained, 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs"), runs0 + 2);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE driver = 'Núñez Ñandú'"), 2);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     store_close(st);
 }
 
@@ -958,15 +964,14 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     snprintf(xdgp, sizeof xdgp, "%s/xdg/ecodrive/pending", scratch_dir);
     /* the store's directory does not exist: neither does <db>.pending's, so the
      * run waits in $XDG_DATA_HOME/ecodrive/pending */
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 1);
-    print_message("# fault missing directory: kept in %s (%s)\n", saved.pending, saved.store_error);
-    assert_non_null(strstr(saved.pending, xdgp));
-    assert_non_null(strstr(saved.pending, r.id));
+    KeptRun k;
+    assert_int_equal(record_real(path, &k), KEEP_PENDING);
+    print_message("# fault missing directory: kept in %s (%s)\n", k.saved.pending, k.saved.store_error);
+    assert_non_null(strstr(k.saved.pending, xdgp));
+    assert_non_null(strstr(k.saved.pending, k.rec.id));
     char id[40];
-    snprintf(id, sizeof id, "%s", r.id);
-    store_record_free(&r);
+    snprintf(id, sizeof id, "%s", k.rec.id);
+    keep_run_free(&k);
     /* another store does not take it */
     Store *st = open_fresh("unrelated.db");
     assert_int_equal(last_drained, 0);
@@ -976,10 +981,10 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
     /* the directory appears: the next opening records it */
     assert_int_equal(mkdir(dir, 0755), 0);
     EdError err;
-    assert_int_equal(store_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &last_drained, NULL, 0, &err), 0);
     assert_int_equal(last_drained, 1);
     assert_int_equal(store_has_run(st, id), 1);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     store_close(st);
     assert_int_equal(json_files(xdgp), 0);
 
@@ -987,11 +992,12 @@ static void test_read_only_or_missing_store_keeps_the_run_pending(void **state)
      * fallback there too: nothing can be written, the caller gets the record */
     char *old = getenv("XDG_DATA_HOME") ? strdup(getenv("XDG_DATA_HOME")) : NULL;
     setenv("XDG_DATA_HOME", "/proc/ecodrive-test", 1);
-    int rc = record_real("/proc/ecodrive-test/scores.db", &r, &saved);
-    print_message("# fault read-only fs: score_sim %d (%s; %s)\n", rc, saved.store_error, saved.pending_error);
-    assert_int_equal(rc, 2);
-    assert_true(r.id[0] && r.ntiming > 0);
-    store_record_free(&r);
+    KeepOutcome rc = record_real("/proc/ecodrive-test/scores.db", &k);
+    print_message("# fault read-only fs: keep_run %d (%s; %s)\n", rc, k.saved.store_error, k.saved.pending_error);
+    assert_int_equal(rc, KEEP_LOST);
+    assert_true(k.rec.id[0] && k.rec.ntiming > 0);
+    assert_non_null(k.lost_json);
+    keep_run_free(&k);
     if (old) {
         setenv("XDG_DATA_HOME", old, 1);
         free(old);
@@ -1009,15 +1015,15 @@ static void test_advice_goes_with_its_run(void **state)
     make_run(&plain, "bea", "00000000000000aa", 70, 32, RUN_FINISHED, 3, 2);
     RunAdvice a = {0};
     for (int i = 0; i < 40; i++)
-        store_advice_note(&a, 0.05 * i, 0.1, i < 30 ? 1 : 2, i < 30 ? 80.0 + i : NAN, i < 20 ? 6 : -1.5);
+        trace_codec_advice_note(&a, 0.05 * i, 0.1, i < 30 ? 1 : 2, i < 30 ? 80.0 + i : NAN, i < 20 ? 6 : -1.5);
     double km, t, n;
     int kind;
     /* one a 100 m step, and one where the advice changes: 20 + 1 (at 1.0 km) … */
-    assert_int_equal(store_advice_get(a.buf, a.len, 0, &km, &t, &n, &kind), 0);
+    assert_int_equal(trace_codec_advice_get(a.buf, a.len, 0, &km, &t, &n, &kind), 0);
     assert_true(km == 0 && t == 80 && n == 6 && kind == 1);
     size_t nrec = a.len / STORE_ADVICE_REC;
     assert_true(nrec >= 20 && nrec <= 23);
-    assert_int_equal(store_advice_get(a.buf, a.len, nrec - 1, &km, &t, &n, &kind), 0);
+    assert_int_equal(trace_codec_advice_get(a.buf, a.len, nrec - 1, &km, &t, &n, &kind), 0);
     assert_true(isnan(t) && n == -1.5 && kind == 2);
     r.advice = malloc(a.len);
     memcpy(r.advice, a.buf, a.len);
@@ -1030,49 +1036,49 @@ static void test_advice_goes_with_its_run(void **state)
     RunRecord back;
     assert_int_equal(store_get_run(st, r.id, &back, &err), 1);
     assert_true(back.advice_len == a.len && memcmp(back.advice, a.buf, a.len) == 0);
-    store_record_free(&back);
+    record_free(&back);
     assert_int_equal(store_get_run(st, plain.id, &back, &err), 1);
     assert_true(back.advice == NULL && back.advice_len == 0);
-    store_record_free(&back);
-    assert_int_equal(store_check(st, &err), 0);
+    record_free(&back);
+    assert_int_equal(check_store(st, &err), 0);
     /* the pending file keeps it */
-    char *json = store_record_json(&r, path);
+    char *json = pending_record_json(&r, path);
     assert_non_null(json);
     assert_non_null(strstr(json, "\"advice_format\":\"" STORE_ADVICE_FORMAT "\""));
     char db[512];
-    assert_int_equal(store_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
+    assert_int_equal(pending_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
     assert_true(back.advice_len == a.len && memcmp(back.advice, a.buf, a.len) == 0);
-    store_record_free(&back);
+    record_free(&back);
     free(json);
     /* import carries it, the same content */
     Store *other = open_fresh("advice-other.db");
     long added, skipped;
     store_close(st);
-    assert_int_equal(store_import(other, path, &added, &skipped, &err), 0);
+    assert_int_equal(import_store(other, path, &added, &skipped, &err), 0);
     assert_int_equal(added, 2);
     assert_int_equal(store_get_run(other, r.id, &back, &err), 1);
     assert_true(back.advice_len == a.len && memcmp(back.advice, a.buf, a.len) == 0);
-    store_record_free(&back);
+    record_free(&back);
     store_close(other);
     /* a changed byte of it is a changed run */
     assert_int_equal(store_open(&st, path, &err), 0);
     assert_int_equal(sqlite3_exec(store_db(st), "UPDATE advice SET shown = zeroblob(length(shown))", NULL, NULL, NULL),
                      SQLITE_OK);
-    assert_int_equal(store_check(st, &err), 1);
+    assert_int_equal(check_store(st, &err), 1);
     assert_non_null(strstr(err.msg, r.id));
     /* deleted with its run */
     DeleteResult del;
-    assert_int_equal(store_delete_run(st, r.id, 0, &del, &err), 1);
-    store_record_free(&del.run);
+    assert_int_equal(desk_delete_run(st, r.id, 0, &del, &err), 1);
+    record_free(&del.run);
     sqlite3_stmt *q;
     assert_int_equal(sqlite3_prepare_v2(store_db(st), "SELECT count(*) FROM advice", -1, &q, NULL), SQLITE_OK);
     assert_int_equal(sqlite3_step(q), SQLITE_ROW);
     assert_int_equal(sqlite3_column_int(q, 0), 0);
     sqlite3_finalize(q);
     store_close(st);
-    store_advice_free(&a);
-    store_record_free(&r);
-    store_record_free(&plain);
+    trace_codec_advice_free(&a);
+    record_free(&r);
+    record_free(&plain);
 }
 
 /* A pending file holds the run exactly: stored from it or directly, same content. */
@@ -1086,14 +1092,14 @@ static void test_pending_json_round_trips_exactly(void **state)
     r.timing[1].actual_s = r.timing[1].delay_s = r.timing[1].stop_error_m = NAN;
     r.events[2].station = 3;
     r.events[3].value2 = -0.0;
-    char *json = store_record_json(&r, "x.db");
+    char *json = pending_record_json(&r, "x.db");
     assert_non_null(json);
     RunRecord back;
     char db[512];
     EdError err;
-    assert_int_equal(store_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
+    assert_int_equal(pending_record_parse_json(json, strlen(json), &back, db, sizeof db, &err), 0);
     char canon[512];
-    assert_int_equal(store_canonical_path("x.db", canon, sizeof canon), 0);
+    assert_int_equal(pending_canonical_path("x.db", canon, sizeof canon), 0);
     assert_string_equal(db, canon);
     Store *a = open_fresh("rt-a.db"), *b = open_fresh("rt-b.db");
     assert_int_equal(store_add_run(a, &r, &err), 0);
@@ -1104,15 +1110,15 @@ static void test_pending_json_round_trips_exactly(void **state)
     assert_string_equal(ha, hb);
     store_close(a);
     store_close(b);
-    store_record_free(&back);
+    record_free(&back);
     /* damaged pending text is refused, not half-read */
     json[strlen(json) / 2] = '\0';
-    assert_int_equal(store_record_parse_json(json, strlen(json), &back, NULL, 0, &err), -1);
-    assert_int_equal(store_canonical_path("/a//b/./c/../d.db", canon, sizeof canon), 0);
+    assert_int_equal(pending_record_parse_json(json, strlen(json), &back, NULL, 0, &err), -1);
+    assert_int_equal(pending_canonical_path("/a//b/./c/../d.db", canon, sizeof canon), 0);
     assert_string_equal(canon, "/a/b/d.db");
     free(json);
-    store_record_free(&back);
-    store_record_free(&r);
+    record_free(&back);
+    record_free(&r);
 }
 
 
@@ -1127,9 +1133,9 @@ static void test_forged_pending_run_is_refused_once(void **state)
     db_path(path, sizeof path, "forged.db");
     snprintf(pend, sizeof pend, "%s.pending", path);
     snprintf(refused, sizeof refused, "%s/refused", pend);
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 0);
+    KeptRun kr;
+    assert_int_equal(record_real(path, &kr), KEEP_STORED);
+    RunRecord r = kr.rec; /* freed as r below */
     EdError err;
     char where[700];
     RunRecord f = r; /* shares r's arrays: only read */
@@ -1137,15 +1143,15 @@ static void test_forged_pending_run_is_refused_once(void **state)
     snprintf(f.driver, sizeof f.driver, "Mallory");
     f.parts.score = 100;
     f.fuel_l = 0.5;
-    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    assert_int_equal(pending_keep(&f, path, where, sizeof where, &err), 0);
     RunRecord g = r; /* a genuine run, pending: recorded */
     memcpy(g.id, "0000000000000000000000000000000a", STORE_ID_LEN);
-    assert_int_equal(store_keep_pending(&g, path, where, sizeof where, &err), 0);
+    assert_int_equal(pending_keep(&g, path, where, sizeof where, &err), 0);
     assert_int_equal(json_files(pend), 2);
     Store *st;
     long drained = -1;
     char notice[2048];
-    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
     print_message("# forged pending run: %s\n", notice);
     assert_int_equal(drained, 1);
     assert_int_equal(store_has_run(st, g.id), 1);
@@ -1156,23 +1162,23 @@ static void test_forged_pending_run_is_refused_once(void **state)
     store_close(st);
     assert_int_equal(json_files(pend), 0);
     assert_int_equal(json_files(refused), 2); /* the file and its .json.why */
-    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
     assert_int_equal(drained, 0);
     assert_string_equal(notice, ""); /* said once */
     store_close(st);
     /* a pending file changed by hand (its checksum not made anew) is refused as well */
-    assert_int_equal(store_keep_pending(&f, path, where, sizeof where, &err), 0);
+    assert_int_equal(pending_keep(&f, path, where, sizeof where, &err), 0);
     FILE *fp = fopen(where, "r+");
     assert_non_null(fp);
     fseek(fp, 40, SEEK_SET);
     fputc(' ', fp);
     fclose(fp);
-    assert_int_equal(store_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
+    assert_int_equal(pending_open_and_drain(&st, path, &drained, notice, sizeof notice, &err), 0);
     assert_int_equal(drained, 0);
     assert_true(strstr(notice, "checksum") || strstr(notice, "not JSON"));
     store_close(st);
     assert_int_equal(json_files(pend), 0);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 
@@ -1192,10 +1198,9 @@ static void test_stopped_lock_holder_does_not_stall_writers(void **state)
     (void)state;
     char path[600];
     db_path(path, sizeof path, "locked.db");
-    RunRecord r;
-    ScoreSaved saved;
-    assert_int_equal(record_real(path, &r, &saved), 0);
-    store_record_free(&r);
+    KeptRun kr;
+    assert_int_equal(record_real(path, &kr), KEEP_STORED);
+    keep_run_free(&kr);
     sqlite3 *holder;
     assert_int_equal(sqlite3_open(path, &holder), SQLITE_OK);
     assert_int_equal(sqlite3_exec(holder, "BEGIN IMMEDIATE", NULL, NULL, NULL), SQLITE_OK);
@@ -1203,20 +1208,21 @@ static void test_stopped_lock_holder_does_not_stall_writers(void **state)
     double t[4];
     for (int k = 0; k < 3; k++) {
         double t0 = mono_s();
-        assert_int_equal(record_real(path, &r, &saved), 1); /* kept pending */
+        assert_int_equal(record_real(path, &kr), KEEP_PENDING); /* kept pending */
         t[k] = mono_s() - t0;
-        store_record_free(&r);
+        keep_run_free(&kr);
         assert_int_equal(store_lock_wait_ms(), STORE_LOCK_AGAIN_MS);
     }
     print_message("# a stopped lock holder: runs kept pending after %.2f s, %.2f s, %.2f s\n", t[0], t[1], t[2]);
     sqlite3_exec(holder, "COMMIT", NULL, NULL, NULL);
     sqlite3_close(holder);
     double t0 = mono_s();
-    assert_int_equal(record_real(path, &r, &saved), 0);
+    assert_int_equal(record_real(path, &kr), KEEP_STORED);
     t[3] = mono_s() - t0;
-    store_record_free(&r);
-    print_message("# the lock free again: stored in %.2f s, %ld pending runs recorded\n", t[3], saved.drained);
-    assert_int_equal(saved.drained, 3);
+    long drained = kr.saved.drained;
+    keep_run_free(&kr);
+    print_message("# the lock free again: stored in %.2f s, %ld pending runs recorded\n", t[3], drained);
+    assert_int_equal(drained, 3);
     assert_int_equal(store_lock_wait_ms(), STORE_LOCK_WAIT_MS);
 }
 
@@ -1267,7 +1273,7 @@ static void test_older_schema_is_migrated_keeping_every_run(void **state)
     assert_string_equal(r.timing[1].station, "Peñarroble");
     assert_float_equal(r.timing[1].delay_s, -3.0, 1e-12);
     assert_int_equal(r.nevents, 0);
-    store_record_free(&r);
+    record_free(&r);
     add_run(st, "ana", "00000000000000aa", 90, 30, RUN_FINISHED);
     assert_sound(st);
     store_close(st);
@@ -1306,7 +1312,7 @@ static void test_read_only_open_never_creates_nor_writes(void **state)
     RunRecord r;
     make_run(&r, "bea", "00000000000000aa", 80, 31, RUN_FINISHED, 3, 2);
     assert_int_equal(store_add_run(st, &r, &err), -1);
-    store_record_free(&r);
+    record_free(&r);
     store_close(st);
     assert_int_equal(store_open(&st, path, &err), 0);
     assert_int_equal(store_content_hash(st, h1, &err), 0);
@@ -1335,7 +1341,7 @@ static void writer(const char *path, const char *driver, int n, int nevents)
             fprintf(stderr, "writer %s: %s\n", driver, err.msg);
             _exit(4);
         }
-        store_record_free(&r);
+        record_free(&r);
     }
     store_close(st);
     _exit(0);
@@ -1441,28 +1447,28 @@ static void test_policy_parts_follow_the_weights(void **state)
     RunRecord r = scored_run(&p, 30, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.score, p.base, 1e-9);
     assert_true(r.on_time);
-    store_record_free(&r);
+    record_free(&r);
     /* 10 % under the reference, on time: bonus (10 − band) % × weight */
     r = scored_run(&p, 27, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_bonus, (10 - p.fuel_band_pct) * p.fuel_bonus_per_pct, 1e-9);
-    store_record_free(&r);
+    record_free(&r);
     /* under the reference but late: no bonus; late at 3 points beyond the tolerance */
     r = scored_run(&p, 27, 30, p.score_late_grace_s + 120, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_bonus, 0, 1e-12);
     assert_float_equal(r.parts.late_penalty, 3 * 2 * p.late_per_min, 1e-9);
     assert_false(r.on_time);
-    store_record_free(&r);
+    record_free(&r);
     /* far above the reference (+200 %): capped, and said so */
     r = scored_run(&p, 90, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_penalty, p.fuel_penalty_max, 1e-9);
     assert_float_equal(r.parts.fuel_pct, 200, 1e-9);
     assert_true(r.parts.fuel_capped);
-    store_record_free(&r);
+    record_free(&r);
     /* the normal range is not capped: +74 % (demo's flatout) costs (74 − band) × weight */
     r = scored_run(&p, 30 * 1.74, 30, 0, RUN_FINISHED);
     assert_float_equal(r.parts.fuel_penalty, (74 - p.fuel_band_pct) * p.fuel_penalty_per_pct, 1e-9);
     assert_false(r.parts.fuel_capped);
-    store_record_free(&r);
+    record_free(&r);
     /* an unfinished run: not_finished + per % not covered (half of the 15 km to the last point) */
     r = scored_run(&p, 10, 30, 0, RUN_ABORTED);
     r.distance_km = 7.5;
@@ -1470,11 +1476,11 @@ static void test_policy_parts_follow_the_weights(void **state)
     score_run(&p, &r, &half);
     assert_float_equal(r.parts.unfinished_penalty, p.not_finished + 50 * p.per_pct_not_covered, 1e-9);
     assert_true(r.parts.score < p.base - p.fuel_penalty_max); /* below a finished run at the worst fuel */
-    store_record_free(&r);
+    record_free(&r);
     /* early at passing points costs; at stops by its own weight */
     r = scored_run(&p, 30, 30, -(p.early_tolerance_s + 60), RUN_FINISHED);
     assert_float_equal(r.parts.early_penalty, 3 * p.early_arrival_per_min, 1e-9);
-    store_record_free(&r);
+    record_free(&r);
     make_run(&r, "x", "00000000000000aa", NAN, 30, RUN_FINISHED, 2, 0);
     r.timing[0].stop = 0; /* a passing point, 90 s early */
     r.timing[0].stopped = 0;
@@ -1489,7 +1495,7 @@ static void test_policy_parts_follow_the_weights(void **state)
     assert_float_equal(r.parts.stop_penalty, p.stop_per_m * (30 - p.score_stop_grace_m), 1e-9);
     assert_float_equal(r.parts.overspeed_penalty, 5 * p.overspeed_per_kmh_km, 1e-9);
     assert_float_equal(r.parts.braking_penalty, 3 * p.braking_per_event, 1e-9);
-    assert_float_equal(r.parts.score, p.base - store_penalties(&r.parts), 1e-9);
+    assert_float_equal(r.parts.score, p.base - record_penalties(&r.parts), 1e-9);
     /* a missed stop and an unreached point */
     r.timing[1].stopped = 0;
     r.timing[1].stop_error_m = NAN;
@@ -1500,7 +1506,15 @@ static void test_policy_parts_follow_the_weights(void **state)
     assert_float_equal(r.parts.missed_penalty, p.missed_per_stop, 1e-9);
     assert_float_equal(r.parts.unreached_penalty, p.unreached_per_point, 1e-9);
     assert_float_equal(r.parts.fuel_penalty, 0, 1e-12); /* fuel is judged on whole runs only */
-    store_record_free(&r);
+    /* the store's invariant (issue 30, asserted before a write): score = base + bonus − parts;
+     * a part changed without the total, or a part not finite, fails it */
+    assert_true(score_parts_add_up(&p, &r.parts));
+    r.parts.late_penalty += 0.5;
+    assert_false(score_parts_add_up(&p, &r.parts));
+    r.parts.late_penalty -= 0.5;
+    r.parts.fuel_bonus = INFINITY;
+    assert_false(score_parts_add_up(&p, &r.parts));
+    record_free(&r);
 }
 
 static void test_shipped_policy_file_is_the_defaults(void **state)
@@ -1536,7 +1550,7 @@ static void test_shipped_policy_file_is_the_defaults(void **state)
 /* ---- an unfinished run never beats a finished one ---- */
 
 /* The cab killed at km 0 (the run recorded as the cab records it: aborted, nothing
- * driven) against a finished flatout run on demo, both scored by score_sim with the
+ * driven) against a finished flatout run on demo, both scored by keep_run with the
  * shipped policy and the coast-driver reference.  Before v3 both scored 70.0. */
 static void test_cab_killed_at_km_0_scores_far_below_flatout(void **state)
 {
@@ -1552,19 +1566,20 @@ static void test_cab_killed_at_km_0_scores_far_below_flatout(void **state)
     assert_int_equal(sim_init(&cab, &line, &stock, &o, &err), 0);
     assert_int_equal(sim_init(&flat, &line, &stock, &o, &err), 0);
     assert_int_equal(driver_run(&flat, DRIVER_FLATOUT, NULL, NULL), SIM_FINISHED);
-    RunRecord rc, rf;
-    assert_int_equal(score_sim(&cab, NULL, MODE_CAB, RUN_ABORTED, NULL, NULL, NULL, NULL, NULL, &rc, NULL, &err), 0);
-    assert_int_equal(score_sim(&flat, NULL, MODE_DRIVER_MODEL, store_status_from_sim(&flat), NULL, NULL, NULL, NULL,
-                               NULL, &rf, NULL, &err),
-                     0);
+    KeepJob jc = {.sim = &cab, .mode = MODE_CAB, .status = RUN_ABORTED};
+    KeepJob jf = {.sim = &flat, .mode = MODE_DRIVER_MODEL, .status = record_status_from_sim(&flat)};
+    KeptRun kc, kf;
+    assert_int_equal(keep_run(&jc, NULL, &kc, &err), KEEP_STORED);
+    assert_int_equal(keep_run(&jf, NULL, &kf, &err), KEEP_STORED);
+    RunRecord rc = kc.rec, rf = kf.rec;
     print_message("# cab killed at km 0: %.1f (not finished %.1f); flatout: %.1f\n", rc.parts.score,
                   rc.parts.unfinished_penalty, rf.parts.score);
     assert_int_equal(rc.status, RUN_ABORTED);
     assert_float_equal(rc.parts.unfinished_penalty, 60 + 100, 1e-9);
     assert_true(rc.parts.score < rf.parts.score - 100);
     assert_non_null(strstr(rc.options, "\"dx_km\":0.1,\"nx\":1,"));
-    store_record_free(&rc);
-    store_record_free(&rf);
+    keep_run_free(&kc);
+    keep_run_free(&kf);
     sim_free(&cab);
     sim_free(&flat);
     line_free(&line);
@@ -1593,21 +1608,21 @@ static void test_v2_store_migrates_keeping_every_run(void **state)
     assert_int_equal(runs, 6); /* sqlite3 count(*) of the v2 file: 6, 17, 37 */
     assert_int_equal(timing, 17);
     assert_int_equal(events, 37);
-    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE options IS NOT '" STORE_OPTIONS_V2 "'"), 0);
+    assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE options IS NOT '" SCHEMA_OPTIONS_V2 "'"), 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE policy IS NOT NULL"), 0);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE policy_hash='4cab1c9aba185eb8'"), 5);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE policy_hash='3bd62f0d1b5338ec'"), 1);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE status='aborted' AND distance_km=0"), 1);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE score=70"), 6);
     assert_int_equal(count(st, "SELECT count(*) FROM runs WHERE length(checksum)=16"), 6);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     /* the v2 runs rank among themselves, under their own options and policy */
-    StoreGroup g = {"e10abaa29eacb9d6", "c7fa1473f8b667dd", STORE_OPTIONS_V2, "4cab1c9aba185eb8"};
+    StoreGroup g = {"e10abaa29eacb9d6", "c7fa1473f8b667dd", SCHEMA_OPTIONS_V2, "4cab1c9aba185eb8"};
     RunRecord *lb;
     int n;
     assert_int_equal(store_leaderboard(st, &g, &lb, &n, &err), 0);
     assert_int_equal(n, 2); /* Ana (flatout) and Bea (coast, best of two); Cid aborted */
-    store_records_free(lb, n);
+    record_free_all(lb, n);
     store_close(st);
 }
 
@@ -1655,11 +1670,11 @@ static void test_check_names_a_run_with_a_flipped_byte(void **state)
     r.co2_kg = 86.648826819024805; /* a value found once in the file */
     assert_int_equal(store_add_run(st, &r, &err), 0);
     add_run(st, "cid", "00000000000000aa", 70, 32, RUN_FINISHED);
-    assert_int_equal(store_check(st, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
     store_close(st); /* the last connection: the WAL is checkpointed into the file */
     assert_true(flip_double_in_file(path, r.co2_kg) > 0);
     assert_int_equal(store_open(&st, path, &err), 0);
-    assert_int_equal(store_check(st, &err), 1);
+    assert_int_equal(check_store(st, &err), 1);
     assert_non_null(strstr(err.msg, r.id));
     assert_non_null(strstr(err.msg, "1 run changed"));
     store_close(st);
@@ -1670,14 +1685,14 @@ static void test_check_names_a_run_with_a_flipped_byte(void **state)
     char before[17], after[17];
     long added, skipped;
     content_hash(trainer, before);
-    assert_int_equal(store_import(trainer, path, &added, &skipped, &err), -1);
+    assert_int_equal(import_store(trainer, path, &added, &skipped, &err), -1);
     content_hash(trainer, after);
     print_message("# hostile flipped bit in a stored double: before %s after %s: %s\n", before, after, err.msg);
     assert_string_equal(before, after);
     assert_non_null(strstr(err.msg, r.id));
     assert_non_null(strstr(err.msg, "does not match its checksum"));
     store_close(trainer);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 /* The one translation to the server's SQL (scores/db.c): parameters, the write lock, the planner
@@ -1719,7 +1734,7 @@ static void test_server_sql_and_uri(void **state)
 /* The content hash's "%.17g" without printf (scores/hash.c, issue 27) writes printf's text for
  * every double: 10^6 values of five kinds (random bit patterns, decimals, binary fractions,
  * signed tenths, a log-uniform spread over 10^-13 … 10^13), zeros of both signs. */
-int store_fmt_g17(char *buf, double v);
+int hash_fmt_g17(char *buf, double v);
 static void test_fmt_g17_is_printf(void **state)
 {
     (void)state;
@@ -1744,15 +1759,53 @@ static void test_fmt_g17_is_printf(void **state)
             continue;
         char a[64], b[64];
         snprintf(a, sizeof a, "%.17g", v);
-        int k = store_fmt_g17(b, v);
+        int k = hash_fmt_g17(b, v);
         n++;
         if (strcmp(a, b) != 0 || k != (int)strlen(a)) {
             if (bad++ < 5)
-                print_message("%a: printf %s, store_fmt_g17 %s\n", v, a, b);
+                print_message("%a: printf %s, hash_fmt_g17 %s\n", v, a, b);
         }
     }
     assert_true(n > total * 9 / 10);
     assert_int_equal(bad, 0);
+}
+
+/* The score's parts are one field table (issue 30, finding 4, scores/parts.h): its columns are
+ * the judgements table's from fuel_bonus on and every one is a column of runs; each entry
+ * reaches its own ScoreParts field; the penalties it marks are what record_penalties adds. */
+static void test_score_parts_are_one_table(void **state)
+{
+    (void)state;
+    for (int i = 0; i < PARTS_N; i++) {
+        assert_string_equal(columns_judgement[7 + i], parts_fields[i].column);
+        int in_runs = 0;
+        for (int k = 0; columns_run[k]; k++)
+            in_runs |= strcmp(columns_run[k], parts_fields[i].column) == 0;
+        assert_true(in_runs);
+    }
+    assert_null(columns_judgement[7 + PARTS_N]);
+    int at = 0; /* in runs: the parts but the last in a row after policy_hash (bind_run walks them so) */
+    while (columns_run[at] && strcmp(columns_run[at], "policy_hash") != 0)
+        at++;
+    for (int i = 0; i < PARTS_N - 1; i++)
+        assert_string_equal(columns_run[at + 1 + i], parts_fields[i].column);
+    assert_string_equal(parts_fields[PARTS_N - 1].column, "unfinished_penalty");
+    char sql[PARTS_SQL_MAX]; /* the desk's statements name the columns from the table */
+    assert_non_null(strstr(parts_sql(sql, sizeof sql, 6), ", fuel_bonus=?6, fuel_penalty=?7,"));
+    assert_non_null(strstr(sql, ", unfinished_penalty=?15"));
+    assert_string_equal(parts_sql(sql, 20, 0), ""); /* does not fit: nothing */
+    ScoreParts p;
+    memset(&p, 0, sizeof p);
+    double pen = 0;
+    for (int i = 0; i < PARTS_N; i++) {
+        *parts_at(&p, i) = 1 << i; /* each field its own bit: two entries on one field would show */
+        pen += parts_fields[i].sign < 0 ? 1 << i : 0;
+    }
+    assert_float_equal(p.fuel_bonus, 1, 0);
+    assert_float_equal(p.unfinished_penalty, (1 << 9), 0);
+    assert_float_equal(p.stop_penalty, (1 << 6), 0);
+    assert_float_equal(record_penalties(&p), pen, 0);
+    assert_float_equal(pen, ((1 << 10) - 2), 0); /* every part but the bonus is a penalty */
 }
 
 int main(void)
@@ -1760,6 +1813,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fmt_g17_is_printf),
         cmocka_unit_test(test_record_real_run_round_trips),
+        cmocka_unit_test(test_score_parts_are_one_table),
         cmocka_unit_test(test_names_with_quotes_and_accents_round_trip),
         cmocka_unit_test(test_driver_names_have_one_form),
         cmocka_unit_test(test_stored_names_are_normalised_on_open),

@@ -420,7 +420,7 @@ static void test_aborted_run_without_store_is_kept_as_a_trace(void **state)
 
 /* No data directory (XDG_DATA_HOME a regular file): an aborted run with no --db is neither
  * stored, kept pending nor kept as a trace, so its whole record is the cab's to print
- * (lost_json; the drive then exits 1).  It used to say "aborted run NOT saved: no data
+ * (kept.lost_json; the drive then exits 1).  It used to say "aborted run NOT saved: no data
  * directory", keep nothing, and exit 0. */
 static void test_no_data_directory_loses_no_run(void **state)
 {
@@ -439,10 +439,10 @@ static void test_no_data_directory_loses_no_run(void **state)
     cab_end(c, 1);
     cab_record(c);
     setenv("XDG_DATA_HOME", xdg0, 1);
-    assert_non_null(c->lost_json);
-    assert_non_null(strstr(c->lost_json, "\"format\":\"ecodrive-pending-run\""));
-    assert_non_null(strstr(c->lost_json, "\"driver\":\"tester\""));
-    assert_null(strchr(c->lost_json, '\n')); /* one line */
+    assert_non_null(c->kept.lost_json);
+    assert_non_null(strstr(c->kept.lost_json, "\"format\":\"ecodrive-pending-run\""));
+    assert_non_null(strstr(c->kept.lost_json, "\"driver\":\"tester\""));
+    assert_null(strchr(c->kept.lost_json, '\n')); /* one line */
     assert_non_null(strstr(c->status, "NOT stored nor kept pending"));
 }
 
@@ -1035,7 +1035,7 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     assert_string_equal(report_end_name(&f->rs.line, c->part_from, c->part_to), "Peñarroble");
     assert_string_equal(report_end_name(&f->rs.line, 0, f->rs.line.nstations - 1), "the terminus");
     report_run_debrief_free(&sd);
-    store_record_free(&r);
+    record_free(&r);
 }
 
 
@@ -1150,7 +1150,7 @@ static void test_record_keeps_what_the_advisory_showed(void **state)
     for (size_t i = 0, k = 0; i < n; i++) {
         double km, target, notch;
         int kind;
-        assert_int_equal(store_advice_get(c->shown.buf, c->shown.len, i, &km, &target, &notch, &kind), 0);
+        assert_int_equal(trace_codec_advice_get(c->shown.buf, c->shown.len, i, &km, &target, &notch, &kind), 0);
         if (kind != CAB_ADV_PLAN)
             continue;
         while (k + 1 < (size_t)c->plan.npts && c->plan.pts[k + 1].km <= km)
@@ -1167,7 +1167,7 @@ static void test_record_keeps_what_the_advisory_showed(void **state)
     RunRecord r;
     assert_int_equal(store_get_run(st, c->store_id, &r, &err), 1);
     assert_true(r.advice_len == c->shown.len && memcmp(r.advice, c->shown.buf, r.advice_len) == 0);
-    store_record_free(&r);
+    record_free(&r);
     CoachQuery q = {"tester", NULL, NULL, 1};
     CoachReport cr;
     assert_int_equal(coach_store_driver(st, &q, &cr, &err), 0);

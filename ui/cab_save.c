@@ -105,8 +105,8 @@ int cab_save(Cab *c, EdError *err)
     if (!m)
         return ed_fail(err, path, 0, "out of memory");
     char lh[17], sh[17];
-    store_hash_hex(s->m.line->hash, lh);
-    store_hash_hex(s->m.stock->hash, sh);
+    text_hash_hex(s->m.line->hash, lh);
+    text_hash_hex(s->m.stock->hash, sh);
     fprintf(m, SAVE_MAGIC "line_hash %s\nstock_hash %s\n", lh, sh);
     for (int i = 1; i < c->argc; i++) {
         int value;
@@ -352,8 +352,8 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         return -1;
     }
     char lh[17], sh[17];
-    store_hash_hex(c->sim.m.line->hash, lh);
-    store_hash_hex(c->sim.m.stock->hash, sh);
+    text_hash_hex(c->sim.m.line->hash, lh);
+    text_hash_hex(c->sim.m.stock->hash, sh);
     int same = strcmp(lh, a.line_hash) == 0 && strcmp(sh, a.stock_hash) == 0;
     cab_saved_args_free(&a);
     if (!same) {
@@ -430,14 +430,14 @@ int cab_resume(Cab *c, const char *path, EdError *err)
 #define SET(f) c->f = cs->f;
         CAB_SAVED(SET)
 #undef SET
-        store_advice_free(&c->shown);
+        trace_codec_advice_free(&c->shown);
         if (shown_buf) {
             c->shown.buf = shown_buf;
             c->shown.len = c->shown.cap = (size_t)shown;
             shown_buf = NULL;
             double km, t, n;
             int kind;
-            store_advice_get(c->shown.buf, c->shown.len, c->shown.len / STORE_ADVICE_REC - 1, &km, &t, &n, &kind);
+            trace_codec_advice_get(c->shown.buf, c->shown.len, c->shown.len / STORE_ADVICE_REC - 1, &km, &t, &n, &kind);
             c->shown.last_km = km;
             c->shown.last_kind = kind;
             c->shown.last_notch = n;

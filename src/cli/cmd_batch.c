@@ -6,9 +6,9 @@
  * and kept in memory for every job (plan_memo).  A job is run_job (run_job.h), the code of
  * `ecodrive run`, so its JSON is the same to the last digit.  Jobs are taken in order by
  * --jobs threads; each result is printed as soon as every job before it is, so the output is
- * in input order.  With --driver every run is recorded by score_sim under one lock: one
- * store transaction per job, committed when the job ends (killed half way, the jobs done
- * are in the store). */
+ * in input order.  With --driver every run is recorded by keep_run under one lock, in one
+ * store opened once for the batch (KeepStore): one store transaction per job, committed when
+ * the job ends (killed half way, the jobs done are in the store). */
 #include "commands.h"
 #include "run_job.h"
 
@@ -156,6 +156,7 @@ typedef struct Batch {
     PlanMemo        plans;
     ScorePolicy     policy;    /* the scoring policy, found once for every job (policy_ok) */
     int             policy_ok; /* else each job finds it and reports why it cannot */
+    KeepStore       keep;      /* the score store of every job (--driver), opened by the first */
     pthread_mutex_t store_mu, out_mu;
     atomic_int      next;
     int             printed, nbad, nnot_stored;
@@ -369,40 +370,28 @@ static int read_jobs(Batch *b)
 
 /* ---- running ---- */
 
-/* The JSON line of a job that did not run: job, error, the the docs/formats.md keys as null. */
-static char *error_line(const BatchJob *j)
+/* A job's JSON line: {"job":N,"error":E or null, then the members of run (a `run --json`
+ * object, or run_job_json_null's for a job that did not run)}, as one line; NULL when out of
+ * memory.  run is consumed. */
+static char *job_line(const BatchJob *j, cJSON *run, const char *error)
 {
-    static const char *const keys[] = {"time_s", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "score", "delay_s",
-                                       "overspeed_events", "decel_events", "late_events", "status", "distance_km",
-                                       "options", "policy_hash", "ref_kind", "ref_fuel_l"};
     cJSON *o = cJSON_CreateObject();
-    if (!o)
-        return NULL;
-    cJSON_AddNumberToObject(o, "job", j->job);
-    cJSON_AddStringToObject(o, "error", j->err);
-    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
-        cJSON_AddNullToObject(o, keys[i]);
-    char *s = ed_json_text(o);
+    char *s = NULL;
+    if (o && run && cJSON_AddNumberToObject(o, "job", j->job)
+        && (error ? cJSON_AddStringToObject(o, "error", error) : cJSON_AddNullToObject(o, "error"))) {
+        for (cJSON *m = run->child; m; m = run->child)
+            cJSON_AddItemToObject(o, m->string, cJSON_DetachItemViaPointer(run, m));
+        s = ed_json_text(o);
+    }
     cJSON_Delete(o);
+    cJSON_Delete(run);
     return s;
 }
 
-/* {"job":N,"error":E, then the members of the run's object as `run --json` prints them. */
-static char *run_line(const BatchJob *j, const char *run_json, const char *error)
+/* The JSON line of a job that did not run: job, its error, the docs/formats.md keys as null. */
+static char *error_line(const BatchJob *j)
 {
-    char *e = NULL;
-    if (error) {
-        cJSON *s = cJSON_CreateString(error);
-        e = s ? ed_json_text(s) : NULL;
-        cJSON_Delete(s);
-    }
-    size_t n = strlen(run_json) + (e ? strlen(e) : 4) + 48;
-    char *out = malloc(n);
-    if (out)
-        snprintf(out, n, "{\"job\":%d,\"error\":%s%s%s", j->job, e ? e : "null", run_json[1] == '}' ? "" : ",",
-                 run_json + 1);
-    free(e);
-    return out;
+    return job_line(j, run_job_json_null(), j->err);
 }
 
 /* A worker's simulations, kept from job to job: one per line/stock and Δx, the oldest evicted. */
@@ -460,7 +449,7 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     Sim *sim = slot_sim(slots, next_evict, j->setup, &opt, &err, s);
     RunJob rj = {&s->rs.line, &s->rs.stock, &opt, j->script ? &sc : NULL, &j->dp, NULL, b->a.driver,
                  b->a.db_path, b->a.policy_path, memo_plan, &b->plans, b->policy_ok ? &b->policy : NULL,
-                 b->a.driver ? &b->store_mu : NULL, sim, NULL, 0, 0, 1};
+                 b->a.driver ? &b->store_mu : NULL, &b->keep, sim, NULL, 0, 0, 1};
     RunDone d;
     if (!sim || run_job(&rj, &d, &err) < 0) {
         script_free(&sc);
@@ -475,28 +464,17 @@ static void run_one(Batch *b, BatchJob *j, SimSlot *slots, int *next_evict)
     }
     char ebuf[ED_ERR_FILE + ED_ERR_MSG + 32];
     const char *error = NULL;
-    if (d.src < 0) {
+    KeepOutcome kept = d.kept.outcome;
+    if (kept == KEEP_NOT_SCORED) {
         error = ed_format(&d.score_err, ebuf, sizeof ebuf);
         j->bad = 1;
-    } else if (d.src == 1) {
-        j->not_stored = 1;
-        fprintf(stderr, "ecodrive batch: job %d: the score store could not be written: %s; run %s is kept pending in %s\n",
-                j->job, d.saved.store_error, d.rec.id, d.saved.pending);
-    } else if (d.src == 2) {
-        char *rec = store_record_json(&d.rec, d.saved.db);
-        fprintf(stderr,
-                "ecodrive batch: job %d: the score store could not be written: %s; nor a pending file: %s\n"
-                "ecodrive batch: run %s is NOT stored; save the next line as %s.pending/%s.json\n%s\n",
-                j->job, d.saved.store_error, d.saved.pending_error, d.rec.id, d.saved.db, d.rec.id,
-                rec ? rec : "(out of memory)");
-        free(rec);
-        j->bad = 1;
     }
-    cJSON *o = run_job_json(&d, b->a.driver);
-    char *rs = o ? ed_json_text(o) : NULL;
-    cJSON_Delete(o);
-    j->out = rs ? run_line(j, rs, error) : NULL;
-    free(rs);
+    j->not_stored = kept == KEEP_PENDING;
+    j->bad |= kept == KEEP_LOST;
+    char who[48];
+    snprintf(who, sizeof who, "ecodrive batch: job %d", j->job);
+    keep_run_say(stderr, who, &d.kept);
+    j->out = job_line(j, run_job_json(&d, b->a.driver), error);
     run_done_free(&d);
     script_free(&sc);
 }
@@ -569,6 +547,7 @@ static void batch_free(Batch *b)
     }
     for (int i = 0; i < b->plans.n; i++)
         free(b->plans.e[i].key);
+    keep_store_close(&b->keep);
     pthread_mutex_destroy(&b->plans.mu);
     pthread_mutex_destroy(&b->store_mu);
     pthread_mutex_destroy(&b->out_mu);

@@ -1,6 +1,6 @@
 /* ecodrive coach — a driver's habits from their own runs, what each costs, and how they
  * change over time (issue 29; docs/coach.md). */
-#include "cmd_scores_desk.h"
+#include "scores_open.h"
 #include "commands.h"
 #include "../jsonutil.h"
 #include "../mlog.h"
@@ -348,7 +348,7 @@ static EdStatus coach_log(const CoachArgs *a)
 static EdStatus coach_class(const CoachArgs *a, CoachQuery q)
 {
     char klass[STORE_DRIVER_MAX], why[160];
-    if (store_name_normalize(a->class_arg, klass, sizeof klass, why, sizeof why) < 0 || !klass[0]) {
+    if (text_name_normalize(a->class_arg, klass, sizeof klass, why, sizeof why) < 0 || !klass[0]) {
         fprintf(stderr, "ecodrive coach: --class: %s\n", klass[0] ? why : "an empty name");
         return ED_BAD_USAGE;
     }
@@ -359,7 +359,7 @@ static EdStatus coach_class(const CoachArgs *a, CoachQuery q)
     EdError err;
     char (*drv)[STORE_DRIVER_MAX];
     int nd;
-    if (store_class_drivers(st, klass, &drv, &nd, &err) < 0) {
+    if (classes_drivers(st, klass, &drv, &nd, &err) < 0) {
         setup_print_error(&err);
         store_close(st);
         return ED_FAILED;
@@ -471,7 +471,7 @@ EdStatus cmd_coach(int argc, char **argv)
     if (a.class_arg)
         return coach_class(&a, q);
     char driver[STORE_DRIVER_MAX];
-    if (store_name_normalize(pos[0], driver, sizeof driver, why, sizeof why) < 0) {
+    if (text_name_normalize(pos[0], driver, sizeof driver, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive coach: driver name: %s\n", why);
         return ED_BAD_USAGE;
     }

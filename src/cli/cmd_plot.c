@@ -2,7 +2,8 @@
  * a PNG, SVG or PDF file by the one cairo renderer (ui/plot.h).  The run is a driving script, a virtual
  * driver, a trace CSV (docs/formats.md) written by run --trace or the cab, or a run in the score store (its
  * stored trace).  The reference plan (the score's, scores/report.h) is drawn over it, dashed. */
-#include "cmd_scores_desk.h"
+#include "cmd_scores_desk.h" /* scores_run_debrief (cmd_scores.c; moving to scores/) */
+#include "scores_open.h"
 #include "commands.h"
 #include "../csv.h"
 #include "../driver.h"
@@ -252,7 +253,7 @@ static EdStatus plot_run(const char *id, const char *db, const char *out)
         sim_free(&sim);
     free(rows.v);
     scores_run_debrief_free(&d);
-    store_record_free(&r);
+    record_free(&r);
     return rc;
 }
 

@@ -7,6 +7,7 @@
 #include "../script.h"
 #include "../setup.h"
 #include "run_job.h"
+#include "../../scores/parts.h"
 #include "../../scores/score.h"
 
 #include <math.h>
@@ -165,7 +166,7 @@ EdStatus cmd_run(int argc, char **argv)
         }
     }
     RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
-                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, a.log_path,
+                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, NULL, a.log_path,
                   isnan(a.log_every_s) ? 1.0 : a.log_every_s, a.force ? OUTFILE_FORCE : 0, 0};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
@@ -184,37 +185,18 @@ EdStatus cmd_run(int argc, char **argv)
         rc = ED_FAILED;
     }
     const Sim *sim = d.sim;
-    const RunRecord *rec = &d.rec;
-    const ScoreSaved *saved = &d.saved;
-    int src = d.src;
-    int scored = src >= 0, stored = src == 0 && driver;
+    const RunRecord *rec = &d.kept.rec;
+    KeepOutcome kept = d.kept.outcome;
+    int scored = kept >= 0, stored = kept == KEEP_STORED && driver;
     if (!scored) {
         setup_print_error(&d.score_err);
         rc = ED_FAILED;
     }
-    if (stored && saved->notice[0])
-        fprintf(stderr, "ecodrive run: %s\n", saved->notice);
-    if (src == 1) {
-        /* never lost: the run waits in a file and goes into the store next time */
-        fprintf(stderr,
-                "ecodrive run: the score store could not be written: %s\n"
-                "ecodrive run: run %s is kept pending in %s;"
-                " it is written into the store the next time the store is opened\n",
-                saved->store_error, rec->id, saved->pending);
+    keep_run_say(stderr, "ecodrive run", &d.kept);
+    if (kept == KEEP_PENDING)
         rc = ED_NOT_STORED;
-    } else if (src == 2) {
-        char *json = store_record_json(rec, saved->db);
-        fprintf(stderr,
-                "ecodrive run: the score store could not be written: %s\n"
-                "ecodrive run: nor a pending file: %s\n"
-                "ecodrive run: run %s is NOT stored; its whole record follows on one line (JSON). Save it as\n"
-                "ecodrive run:   %s.pending/%s.json\n"
-                "ecodrive run: and it is written into the store the next time the store is opened.\n"
-                "%s\n",
-                saved->store_error, saved->pending_error, rec->id, saved->db, rec->id, json ? json : "(out of memory)");
-        free(json);
+    else if (kept == KEEP_LOST)
         rc = ED_FAILED;
-    }
     double score = scored ? rec->parts.score : NAN;
     if (json) {
         cJSON *o = run_job_json(&d, driver);
@@ -230,17 +212,22 @@ EdStatus cmd_run(int argc, char **argv)
             else
                 printf("fuel judged    not judged (%s)\n",
                        rec->status != RUN_FINISHED ? "the run did not finish" : "no reference");
-            printf("score parts    +%.1f fuel bonus (ref %s %.1f l); − fuel %.1f, late %.1f, early %.1f, "
-                   "overspeed %.1f, braking %.1f, stops %.1f, missed %.1f, unreached %.1f, not finished %.1f\n",
-                   p->fuel_bonus, p->ref_kind, p->ref_fuel_l, p->fuel_penalty, p->late_penalty, p->early_penalty,
-                   p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
-                   p->unreached_penalty, p->unfinished_penalty);
+            /* the parts as the table has them (scores/parts.h): the bonus, then each penalty */
+            printf("score parts   ");
+            for (int i = 0, pen = 0; i < PARTS_N; i++) {
+                if (parts_fields[i].sign > 0)
+                    printf(" +%.1f %s (ref %s %.1f l);", parts_value(p, i), parts_fields[i].label, p->ref_kind,
+                           p->ref_fuel_l);
+                else
+                    printf("%s %s %.1f", pen++ ? "," : " −", parts_fields[i].label, parts_value(p, i));
+            }
+            printf("\n");
             printf("judged with    policy %s, options %s\n", p->policy_hash, rec->options ? rec->options : "?");
         }
         if (stored)
             printf("recorded       run %s for %s\n", rec->id, driver);
-        else if (src == 1)
-            printf("pending        run %s for %s, kept in %s\n", rec->id, driver, saved->pending);
+        else if (kept == KEEP_PENDING)
+            printf("pending        run %s for %s, kept in %s\n", rec->id, driver, d.kept.saved.pending);
     }
     run_done_free(&d);
     script_free(&sc);

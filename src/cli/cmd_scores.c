@@ -3,6 +3,8 @@
 #include "commands.h"
 #include "json_error.h"
 #include "cmd_scores_desk.h"
+#include "cmd_scores_plot.h"
+#include "scores_open.h"
 #include "../jsonutil.h"
 #include "../outfmt.h"
 #include "../line.h"
@@ -84,7 +86,7 @@ typedef struct ScoresArgs {
     const char *pdf, *html;             /* report --pdf FILE, desk --html FILE */
     const char *klass;                  /* --class C: its stored form (class_buf) */
     char class_buf[STORE_DRIVER_MAX];
-    char (*members)[STORE_DRIVER_MAX];  /* the class's drivers, sorted (store_class_drivers) */
+    char (*members)[STORE_DRIVER_MAX];  /* the class's drivers, sorted (classes_drivers) */
     int nmembers;
 } ScoresArgs;
 
@@ -179,7 +181,7 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
         return rc;
     if (a->driver) { /* the stored form, so "Ana " finds Ana's runs */
         char why[128];
-        if (store_name_normalize(a->driver, a->driver_buf, sizeof a->driver_buf, why, sizeof why) < 0) {
+        if (text_name_normalize(a->driver, a->driver_buf, sizeof a->driver_buf, why, sizeof why) < 0) {
             fprintf(stderr, "ecodrive scores %s: --driver: %s\n", sub, why);
             return ED_BAD_USAGE;
         }
@@ -191,7 +193,7 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
             fprintf(stderr, "ecodrive scores %s: --class and --driver: choose one\n", sub);
             return ED_BAD_USAGE;
         }
-        if (store_name_normalize(a->klass, a->class_buf, sizeof a->class_buf, why, sizeof why) < 0 || !a->class_buf[0]) {
+        if (text_name_normalize(a->klass, a->class_buf, sizeof a->class_buf, why, sizeof why) < 0 || !a->class_buf[0]) {
             fprintf(stderr, "ecodrive scores %s: --class: %s\n", sub, a->class_buf[0] ? why : "an empty name");
             return ED_BAD_USAGE;
         }
@@ -200,22 +202,9 @@ static EdStatus parse_args(int argc, char **argv, const char *sub, int allowed, 
     return parse_dates(a, sub);
 }
 
-EdStatus scores_open(const char *db, int read_only, Store **st)
-{
-    EdError err;
-    char notice[2 * ED_ERR_MSG + 600];
-    if (store_open_for(db, read_only, st, notice, sizeof notice, &err) < 0) {
-        setup_print_error(&err);
-        return ED_FAILED;
-    }
-    if (notice[0])
-        fprintf(stderr, "ecodrive scores: %s\n", notice);
-    return ED_GO_ON;
-}
-
 /* A subcommand's last store call came to r (0, or -1 with err): print why when it failed,
  * close the store; ED_DONE or ED_FAILED. */
-static EdStatus store_done(Store *st, int r, const EdError *err)
+static EdStatus scores_done(Store *st, int r, const EdError *err)
 {
     if (r < 0)
         setup_print_error(err);
@@ -224,7 +213,7 @@ static EdStatus store_done(Store *st, int r, const EdError *err)
 }
 
 /* A store call failed: print why, close the store; ED_FAILED. */
-static EdStatus store_failed(Store *st, const EdError *err)
+static EdStatus scores_failed(Store *st, const EdError *err)
 {
     setup_print_error(err);
     store_close(st);
@@ -234,7 +223,7 @@ static EdStatus store_failed(Store *st, const EdError *err)
 /* A listing is done: free its runs, close the store; returns rc. */
 static EdStatus records_done(Store *st, RunRecord *v, int n, EdStatus rc)
 {
-    store_records_free(v, n);
+    record_free_all(v, n);
     store_close(st);
     return rc;
 }
@@ -276,7 +265,7 @@ static EdStatus load_target(const ScoresArgs *a, Target *t)
         }
         EffectSet fx; /* as the run records them: effects that change nothing left out */
         sim_effects_without_neutral(&sim, &fx);
-        char *o = store_options_json(rs.opt.dx_km, sim.m.nx, &fx);
+        char *o = record_options_json(rs.opt.dx_km, sim.m.nx, &fx);
         sim_free(&sim);
         if (!o) {
             fprintf(stderr, "ecodrive scores: out of memory\n");
@@ -307,9 +296,9 @@ static EdStatus load_target(const ScoresArgs *a, Target *t)
     }
     ed_strlcpy(t->line_id, rs.line.id, sizeof t->line_id);
     ed_strlcpy(t->line_name, rs.line.name, sizeof t->line_name);
-    store_hash_hex(rs.line.hash, t->line_hash);
+    text_hash_hex(rs.line.hash, t->line_hash);
     ed_strlcpy(t->stock_id, rs.stock.id, sizeof t->stock_id);
-    store_hash_hex(rs.stock.hash, t->stock_hash);
+    text_hash_hex(rs.stock.hash, t->stock_hash);
     t->hashes[0] = rs.line.hash, t->hashes[1] = rs.line.legacy_hash;
     t->hashes[2] = rs.stock.hash, t->hashes[3] = rs.stock.legacy_hash;
     setup_free(&rs);
@@ -397,14 +386,14 @@ static void csv_run(FILE *fp, const RunRecord *r, int n)
     csv_text(fp, r->line_id);
     fprintf(fp, ",%s,", r->line_hash);
     csv_text(fp, r->stock_id);
-    fprintf(fp, ",%s,%s,", store_mode_name(r->mode), store_status_name(r->status));
+    fprintf(fp, ",%s,%s,", text_mode_name(r->mode), text_status_name(r->status));
     const double v1[] = {r->time_s, r->fuel_l, r->fuel_l_per_km, r->co2_kg, r->cost, r->delay_s};
     for (size_t i = 0; i < sizeof v1 / sizeof v1[0]; i++) {
         csv_num(fp, v1[i]);
         fputc(',', fp);
     }
     fprintf(fp, "%d,%s,", r->on_time, p->ref_kind);
-    const double v2[] = {p->ref_fuel_l, p->score, p->fuel_bonus, store_penalties(p), p->fuel_penalty,
+    const double v2[] = {p->ref_fuel_l, p->score, p->fuel_bonus, record_penalties(p), p->fuel_penalty,
                          p->late_penalty, p->early_penalty, p->overspeed_penalty, p->braking_penalty,
                          p->stop_penalty, p->missed_penalty, p->unreached_penalty, p->unfinished_penalty,
                          r->distance_km};
@@ -501,7 +490,7 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
         return rc;
     if (a->klass) { /* the class's drivers: none is a class that is not there */
         EdError err;
-        if (store_class_drivers(*st, a->klass, &a->members, &a->nmembers, &err) < 0) {
+        if (classes_drivers(*st, a->klass, &a->members, &a->nmembers, &err) < 0) {
             setup_print_error(&err);
             store_close(*st);
             return ED_FAILED;
@@ -516,13 +505,13 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
     if (t && a->line) { /* runs under the line's raw-byte hash: to its content hash (best effort) */
         long moved;
         EdError err;
-        store_rekey_hashes(*st, t->hashes[0], t->hashes[1], t->hashes[2], t->hashes[3], &moved, &err);
+        rekey_hashes(*st, t->hashes[0], t->hashes[1], t->hashes[2], t->hashes[3], &moved, &err);
         /* a store rescored as a whole judges by its policy (issue 27: after `rescore` the default
          * leaderboard was empty), unless the command names one */
         const char *env = getenv("ECODRIVE_POLICY");
         ScorePolicy sp;
         char src[400], when[32];
-        if (!a->policy && !a->policy_hash && !(env && *env) && store_policy_get(*st, &sp, src, sizeof src, when) == 1) {
+        if (!a->policy && !a->policy_hash && !(env && *env) && desk_policy_get(*st, &sp, src, sizeof src, when) == 1) {
             ed_strlcpy(t->policy_hash, sp.hash, sizeof t->policy_hash);
             snprintf(t->policy_from, sizeof t->policy_from, "the store's policy since `scores rescore --policy %.300s`, %.10s",
                      src, when);
@@ -605,7 +594,7 @@ static EdStatus lb_groups(Store *st, const ScoresArgs *a, const Target *t)
     StoreGroupCount *g;
     int n;
     if (store_groups(st, t->line_hash, t->stock_hash, &g, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     if (a->json) {
         cJSON *o = target_json(t, 0, 0);
         cJSON *arr = cJSON_AddArrayToObject(o, "groups");
@@ -646,18 +635,18 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     int n, nall = 0;
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     if (a->klass) { /* the class's drivers alone, ranked among themselves */
         int k = 0;
         for (int i = 0; i < n; i++) {
-            if (store_class_has(a->members, a->nmembers, v[i].driver)) {
+            if (classes_has(a->members, a->nmembers, v[i].driver)) {
                 RunRecord tmp = v[k];
                 v[k++] = v[i];
                 v[i] = tmp;
             }
         }
         for (int i = k; i < n; i++)
-            store_record_free(&v[i]);
+            record_free(&v[i]);
         n = k;
     }
     /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
@@ -666,8 +655,8 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     if (a->all) {
         StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0, NULL};
         if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
-            store_records_free(v, n);
-            return store_failed(st, &err);
+            record_free_all(v, n);
+            return scores_failed(st, &err);
         }
         for (int i = 0; i < nall; i++)
             if (!in_group(&all[i], t)) {
@@ -676,9 +665,9 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
             }
     } else {
         long o = 0, u = 0;
-        if (store_count_not_ranked(st, &g, &o, &u, &err) < 0) {
-            store_records_free(v, n);
-            return store_failed(st, &err);
+        if (check_count_not_ranked(st, &g, &o, &u, &err) < 0) {
+            record_free_all(v, n);
+            return scores_failed(st, &err);
         }
         others = (int)o;
         unfinished = (int)u;
@@ -686,7 +675,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
     if (a->csv) {
         if (a->json || a->all) {
             fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
-            store_records_free(all, nall);
+            record_free_all(all, nall);
             return records_done(st, v, n, ED_BAD_USAGE);
         }
         csv_provenance(a, t, "the leaderboard, best first (scores leaderboard --csv)");
@@ -710,7 +699,7 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
             csv_text(stdout, t->options);
             printf(",%d\n", others);
         }
-        store_records_free(all, nall);
+        record_free_all(all, nall);
         return records_done(st, v, n, ED_DONE);
     }
     if (a->json) {
@@ -777,13 +766,13 @@ static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
                 fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
                 printf("  ");
                 put_col(stdout, r->driver, wa);
-                printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, store_status_name(r->status), r->distance_km,
+                printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, text_status_name(r->status), r->distance_km,
                        r->fuel_l, r->parts.policy_hash[0] ? r->parts.policy_hash : "\"\"", r->id,
                        r->options ? r->options : "(unknown)");
             }
         }
     }
-    store_records_free(all, nall);
+    record_free_all(all, nall);
     return records_done(st, v, n, ED_DONE);
 }
 
@@ -829,7 +818,7 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
     RunRecord *v;
     int n;
     if (store_list_runs_dated(st, &f, &dd, &v, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     /* best, mean and trend within each group (line × stock × options × policy), never across */
     DeskGroup *g = NULL;
     int ng = 0;
@@ -928,9 +917,9 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
             fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
             printf("%3d  %-24s ", i + 1, r->date);
             put_col(stdout, r->line_id, 16);
-            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, store_mode_name(r->mode),
-                   store_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
-                   store_penalties(&r->parts), r->id);
+            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, text_mode_name(r->mode),
+                   text_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
+                   record_penalties(&r->parts), r->id);
             unfinished += !counted(r);
         }
         if (unfinished)
@@ -1205,9 +1194,9 @@ static void report_run_text(const RunRecord *r, int k, int in_group)
     fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
     printf("  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
            "%5.1f %5.1f  %.8s\n",
-           k, r->date, store_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
+           k, r->date, text_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
            !in_group ? "~" : counted(r) ? " " : "*",
-           isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, store_penalties(p), p->fuel_penalty, p->late_penalty,
+           isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, record_penalties(p), p->fuel_penalty, p->late_penalty,
            p->early_penalty, p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
            p->unreached_penalty, isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty, r->id);
 }
@@ -1225,7 +1214,7 @@ static EdStatus report_csv(const ScoresArgs *a, const Target *t, Store *st, cons
     RunRecord *v;
     int n;
     if (store_list_runs_dated(st, f, d, &v, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     csv_provenance(a, t, "every run of the report, by driver (scores report --csv)");
     fputs(csv_header, stdout);
     for (int i = 0, k = 0; i < n; i++) {
@@ -1266,7 +1255,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     EdError err;
     StoreWalk *w;
     if (store_walk_start(st, &f, &dd, &w, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     int n = store_walk_count(w);
     RunSetup rs;
     if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
@@ -1388,7 +1377,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
         }
         if (ns < 0 || (ing && (desk_stats_add(&drv, &r) < 0 || desk_stats_add(&all, &r) < 0))) {
             fprintf(stderr, "ecodrive scores report: out of memory\n");
-            store_record_free(&r);
+            record_free(&r);
             rc = ED_FAILED;
             break;
         }
@@ -1405,7 +1394,7 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             report_sections_text(sec, ns, &plan, &rs);
         }
         free(sec);
-        store_record_free(&r);
+        record_free(&r);
     }
     /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
      * on which day says nothing of anybody's progress) */
@@ -1573,7 +1562,7 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
     for (int i = 0; i < 2; i++)
         if (store_get_run(st, a->pos[i], &r[i], &err) <= 0) {
             setup_print_error(&err);
-            store_record_free(&r[0]);
+            record_free(&r[0]);
             store_close(st);
             return ED_FAILED;
         }
@@ -1583,8 +1572,8 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
                 "ecodrive scores diff: runs %.8s and %.8s are on different line content (%s hash %s, %s hash %s): "
                 "their sections are not the same track; nothing compared\n",
                 r[0].id, r[1].id, r[0].line_id, r[0].line_hash, r[1].line_id, r[1].line_hash);
-        store_record_free(&r[0]);
-        store_record_free(&r[1]);
+        record_free(&r[0]);
+        record_free(&r[1]);
         return ED_BAD_USAGE;
     }
     /* what judged them, when not the same */
@@ -1718,13 +1707,13 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
         printf(" %9s %9s %+8.0f | %7.2f %7.2f %+7.2f |\n", t1, t2, r[1].time_s - r[0].time_s, r[0].fuel_l,
                r[1].fuel_l, r[1].fuel_l - r[0].fuel_l);
         printf("score          %s against %s (%s); status %s against %s\n", sc1, sc2, dsc,
-               store_status_name(r[0].status), store_status_name(r[1].status));
+               text_status_name(r[0].status), text_status_name(r[1].status));
     }
     for (int i = 0; i < 2; i++)
         if (ns[i] >= 0)
             free(sec[i]);
-    store_record_free(&r[0]);
-    store_record_free(&r[1]);
+    record_free(&r[0]);
+    record_free(&r[1]);
     return rc;
 }
 
@@ -1813,11 +1802,11 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
         store_close(st);
         if (jr < 0) {
             cJSON_Delete(o);
-            store_record_free(&r);
+            record_free(&r);
             return ED_FAILED;
         }
         ed_json_print(o);
-        store_record_free(&r);
+        record_free(&r);
         return ED_DONE;
     }
     const ScoreParts *p = &r.parts;
@@ -1828,7 +1817,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("line           %s (hash %s)\n", r.line_id, r.line_hash);
     printf("stock          %s (hash %s)\n", r.stock_id, r.stock_hash[0] ? r.stock_hash : "—");
     printf("date           %s\n", r.date);
-    printf("mode           %s, %s\n", store_mode_name(r.mode), store_status_name(r.status));
+    printf("mode           %s, %s\n", text_mode_name(r.mode), text_status_name(r.status));
     printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
     printf("fuel           %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
            r.cost);
@@ -1894,7 +1883,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     double vmax = 0;
     for (size_t i = 0; i < np; i++) {
         double km, ts, v, notch;
-        store_trace_get(r.trace, r.trace_len, i, &km, &ts, &v, &notch);
+        trace_codec_get(r.trace, r.trace_len, i, &km, &ts, &v, &notch);
         if (v > vmax)
             vmax = v;
     }
@@ -1904,7 +1893,7 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     show_sections(st, &r);
     int jr = scores_show_judgements(st, r.id, stdout, NULL); /* scores rescore's past judgements */
     store_close(st);
-    store_record_free(&r);
+    record_free(&r);
     return jr < 0 ? ED_FAILED : ED_DONE;
 }
 
@@ -1968,14 +1957,14 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
             return ED_BAD_USAGE;
         }
         long runs;
-        int r = store_copy_to(st, a->to, &runs, &err);
+        int r = backup_copy_to(st, a->to, &runs, &err);
         if (r == 0) {
             char name[ED_ERR_FILE];
             if (!store_path_is_server(a->to) || store_server_name(a->to, name, sizeof name) < 0)
                 ed_strlcpy(name, a->to, sizeof name);
             printf("copied %ld run%s into %s\n", runs, runs == 1 ? "" : "s", name);
         }
-        return store_done(st, r, &err);
+        return scores_done(st, r, &err);
     }
     StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 1, 0, NULL};
     StoreDates dd = dates_of(a);
@@ -2039,13 +2028,13 @@ static EdStatus sub_check(ScoresArgs *a, Target *t, Store *st)
     CheckOut c = {a->json, a->json ? cJSON_CreateArray() : NULL};
     StoreCheckOpts o = {1, 0};
     long np = 0, unref = 0;
-    int r = store_check_each(st, &o, check_problem, &c, &np, &unref, &err);
+    int r = check_each(st, &o, check_problem, &c, &np, &unref, &err);
     long runs = 0, timing = 0, events = 0;
     if (r == 0 && store_counts(st, &runs, &timing, &events, &err) < 0)
         r = -1;
     if (r < 0) {
         cJSON_Delete(c.list);
-        return store_done(st, r, &err);
+        return scores_done(st, r, &err);
     }
     if (a->json) {
         cJSON *j = cJSON_CreateObject();
@@ -2094,7 +2083,7 @@ static EdStatus sub_plot(ScoresArgs *a, Target *t, Store *st)
                                &err);
     if (r == 0)
         printf("wrote %s\n", a->out);
-    return store_done(st, r, &err);
+    return scores_done(st, r, &err);
 }
 
 static const char hash_help[] =
@@ -2114,7 +2103,7 @@ static EdStatus sub_hash(ScoresArgs *a, Target *t, Store *st)
     int r = store_content_hash(st, h, &err);
     if (r == 0)
         printf("%s\n", h);
-    return store_done(st, r, &err);
+    return scores_done(st, r, &err);
 }
 
 static const char desk_help[] =
@@ -2184,7 +2173,7 @@ static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
     int n;
     StoreFilter f = {NULL, NULL, NULL, 1, 0, NULL};
     if (store_list_runs(st, &f, &v, &n, &err) < 0)
-        return store_failed(st, &err);
+        return scores_failed(st, &err);
     OutFile o;
     if (outfile_open(&o, a->html) < 0) {
         fprintf(stderr, "%s: cannot write: %s\n", a->html, outfile_error(&o));
@@ -2237,7 +2226,7 @@ static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
         }
         ScorePolicy sp; /* the store's policy after a rescore, as the leaderboard judges by */
         char src[400], when[32];
-        if (!getenv("ECODRIVE_POLICY") && store_policy_get(st, &sp, src, sizeof src, when) == 1)
+        if (!getenv("ECODRIVE_POLICY") && desk_policy_get(st, &sp, src, sizeof src, when) == 1)
             ed_strlcpy(lt.policy_hash, sp.hash, sizeof lt.policy_hash);
         StoreGroup g = {lt.line_hash, lt.stock_hash, lt.options, lt.policy_hash};
         RunRecord *lb;
@@ -2275,7 +2264,7 @@ static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
         if (nlb == 0)
             fputs("<tr><td colspan=\"9\">no finished runs in this group</td></tr>\n", fp);
         fputs("</tbody>\n</table>\n</section>\n", fp);
-        store_records_free(lb, nlb);
+        record_free_all(lb, nlb);
     }
     for (int i = 0, d = 0; rc == ED_DONE && i < n; d++) {
         int j = i;
@@ -2289,11 +2278,11 @@ static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
             const RunRecord *r = &v[k];
             fprintf(fp, "<tr><td class=\"n\">%d</td><td>%s</td><td>", k - i + 1, r->date);
             html_text(fp, r->line_id);
-            fprintf(fp, "</td><td>%s</td>", store_status_name(r->status));
+            fprintf(fp, "</td><td>%s</td>", text_status_name(r->status));
             html_num(fp, "%.1f", r->fuel_l);
             html_num(fp, "%.1f", r->parts.score);
             html_num(fp, "%.1f", isnan(r->parts.fuel_bonus) ? 0 : r->parts.fuel_bonus);
-            html_num(fp, "%.1f", store_penalties(&r->parts));
+            html_num(fp, "%.1f", record_penalties(&r->parts));
             fprintf(fp, "<td><code>%.8s</code></td></tr>\n", r->id);
         }
         fputs("</tbody>\n</table>\n", fp);

@@ -108,7 +108,7 @@ EdStatus scores_sub_rescore(int argc, char **argv)
     if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
         return rc;
     RescoreResult res;
-    if (store_rescore(st, &pol, line, &res, &err) < 0) {
+    if (desk_rescore(st, &pol, line, &res, &err) < 0) {
         setup_print_error(&err);
         store_close(st);
         return ED_FAILED;
@@ -154,7 +154,7 @@ int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
     EdError err;
     Judgement *v;
     int n;
-    if (store_judgements(st, id, &v, &n, &err) < 0) {
+    if (desk_judgements(st, id, &v, &n, &err) < 0) {
         setup_print_error(&err);
         return -1;
     }
@@ -170,7 +170,7 @@ int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
             ed_json_num(o, "score", v[i].score, 0);
             cJSON_AddBoolToObject(o, "on_time", v[i].on_time);
             ed_json_num(o, "fuel_bonus", v[i].parts.fuel_bonus, 0);
-            ed_json_num(o, "penalties", store_penalties(&v[i].parts), 0);
+            ed_json_num(o, "penalties", record_penalties(&v[i].parts), 0);
             cJSON_AddItemToArray(arr, o);
         }
     } else if (n) {
@@ -179,7 +179,7 @@ int scores_show_judgements(Store *st, const char *id, FILE *fp, cJSON *json)
             char s[24];
             fmt_score(s, sizeof s, v[i].score);
             fprintf(fp, "  %d. score %7s  bonus %5.1f  penalties %6.1f  policy %-16s  replaced %s\n", v[i].seq, s,
-                    isnan(v[i].parts.fuel_bonus) ? 0 : v[i].parts.fuel_bonus, store_penalties(&v[i].parts),
+                    isnan(v[i].parts.fuel_bonus) ? 0 : v[i].parts.fuel_bonus, record_penalties(&v[i].parts),
                     v[i].policy_hash[0] ? v[i].policy_hash : "\"\"", v[i].date);
         }
     }
@@ -209,7 +209,7 @@ EdStatus scores_sub_delete(int argc, char **argv)
         return rc;
     EdError err;
     DeleteResult res;
-    int found = store_delete_run(st, a.pos[0], a.dry_run, &res, &err);
+    int found = desk_delete_run(st, a.pos[0], a.dry_run, &res, &err);
     store_close(st);
     if (found <= 0) {
         setup_print_error(&err);
@@ -220,10 +220,10 @@ EdStatus scores_sub_delete(int argc, char **argv)
     fmt_score(s, sizeof s, r->parts.score);
     printf("%s run %s: driver %s, line %s, %s, %s, score %s; with %ld timing point%s, %ld event%s, %ld past "
            "judgement%s\n",
-           a.dry_run ? "would delete" : "deleted", r->id, r->driver, r->line_id, r->date, store_status_name(r->status),
+           a.dry_run ? "would delete" : "deleted", r->id, r->driver, r->line_id, r->date, text_status_name(r->status),
            s, res.timing, res.timing == 1 ? "" : "s", res.events, res.events == 1 ? "" : "s", res.judgements,
            res.judgements == 1 ? "" : "s");
-    store_record_free(&res.run);
+    record_free(&res.run);
     return ED_DONE;
 }
 
@@ -248,11 +248,11 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
     if (rc != ED_GO_ON)
         return rc;
     char oldn[STORE_DRIVER_MAX], newn[STORE_DRIVER_MAX], why[128];
-    if (store_name_normalize(a.pos[1], newn, sizeof newn, why, sizeof why) < 0) {
+    if (text_name_normalize(a.pos[1], newn, sizeof newn, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive scores rename-driver: NEW: %s\n", why);
         return ED_BAD_USAGE;
     }
-    int raw_old = store_name_normalize(a.pos[0], oldn, sizeof oldn, why, sizeof why) < 0;
+    int raw_old = text_name_normalize(a.pos[0], oldn, sizeof oldn, why, sizeof why) < 0;
     if (raw_old) { /* a stored name the check refuses (taken by an older ecodrive): exactly as given */
         if (strlen(a.pos[0]) >= sizeof oldn || !*a.pos[0]) {
             fprintf(stderr, "ecodrive scores rename-driver: OLD: %s\n", why);
@@ -291,9 +291,9 @@ EdStatus scores_sub_rename_driver(int argc, char **argv)
         }
     }
     long moved, before, unverified;
-    int r = store_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
+    int r = desk_rename_driver_v(st, oldn, newn, &moved, &before, &unverified, &err);
     EdError cerr; /* the driver's classes follow the name (a class is the desk's own table) */
-    if (r == 0 && moved > 0 && store_class_rename(st, oldn, newn, &cerr) < 0)
+    if (r == 0 && moved > 0 && classes_rename(st, oldn, newn, &cerr) < 0)
         setup_print_error(&cerr);
     store_close(st);
     if (r < 0) {
@@ -361,7 +361,7 @@ EdStatus scores_sub_import(int argc, char **argv)
         EdError err;
         StoreImportOpts io = {a.undelete, 1, a.all_or_nothing, a.new_driver};
         StoreImportResult r;
-        /* a server's store (the depot's): copied into a private SQLite file first (store_copy_to),
+        /* a server's store (the depot's): copied into a private SQLite file first (backup_copy_to),
          * then imported from it as any laptop's, every check the same */
         char tmpdir[] = "/tmp/ecodrive-import-XXXXXX", tmpdb[64] = "";
         const char *from = a.pos[i];
@@ -373,11 +373,11 @@ EdStatus scores_sub_import(int argc, char **argv)
             if (!ok)
                 ed_fail(&err, a.pos[i], 0, "cannot make a directory in /tmp");
             snprintf(tmpdb, sizeof tmpdb, "%s/server.db", tmpdir);
-            ok = ok && store_open(&src, a.pos[i], &err) == 0 && store_copy_to(src, tmpdb, &copied, &err) == 0;
+            ok = ok && store_open(&src, a.pos[i], &err) == 0 && backup_copy_to(src, tmpdb, &copied, &err) == 0;
             store_close(src);
             from = tmpdb;
         }
-        int ir = ok ? store_import_ex(st, from, &io, &r, &err) : -1;
+        int ir = ok ? import_store_ex(st, from, &io, &r, &err) : -1;
         if (tmpdb[0]) {
             unlink(tmpdb);
             rmdir(tmpdir);
@@ -452,7 +452,7 @@ EdStatus scores_sub_class(int argc, char **argv)
     const char *ptr[256];
     char why[160];
     for (int i = 1; i < a.npos; i++) {
-        if (store_name_normalize(a.pos[i], names[i], sizeof names[i], why, sizeof why) < 0 || !names[i][0]) {
+        if (text_name_normalize(a.pos[i], names[i], sizeof names[i], why, sizeof why) < 0 || !names[i][0]) {
             fprintf(stderr, "ecodrive scores class %s: %s '%.60s': %s\n", verb, i == 1 ? "CLASS" : "DRIVER", a.pos[i],
                     names[i][0] ? why : "an empty name");
             return ED_BAD_USAGE;
@@ -465,8 +465,8 @@ EdStatus scores_sub_class(int argc, char **argv)
     EdError err;
     long n = 0;
     if (add || rem) {
-        int r = add ? store_class_add(st, names[1], ptr + 2, a.npos - 2, &n, &err)
-                    : store_class_remove(st, names[1], ptr + 2, a.npos - 2, &n, &err);
+        int r = add ? classes_add(st, names[1], ptr + 2, a.npos - 2, &n, &err)
+                    : classes_remove(st, names[1], ptr + 2, a.npos - 2, &n, &err);
         if (r < 0) {
             setup_print_error(&err);
             store_close(st);
@@ -477,7 +477,7 @@ EdStatus scores_sub_class(int argc, char **argv)
                    (long)(a.npos - 2) - n);
             StoreClassMember *m; /* say who has no run here yet (a typo, or a trainee still to drive) */
             int k;
-            if (store_class_list(st, names[1], &m, &k, &err) == 0) {
+            if (classes_list(st, names[1], &m, &k, &err) == 0) {
                 for (int i = 0; i < k; i++)
                     if (m[i].runs == 0)
                         printf("note: %s has no run in this store yet\n", m[i].driver);
@@ -496,7 +496,7 @@ EdStatus scores_sub_class(int argc, char **argv)
     }
     StoreClassMember *m;
     int k;
-    if (store_class_list(st, a.npos > 1 ? names[1] : NULL, &m, &k, &err) < 0) {
+    if (classes_list(st, a.npos > 1 ? names[1] : NULL, &m, &k, &err) < 0) {
         setup_print_error(&err);
         store_close(st);
         return ED_FAILED;

@@ -2,7 +2,7 @@
  * 27): score, fuel per km and each penalty against the day driven, one series per group (line ×
  * stock × options × policy, as the leaderboard ranks: scores/desk_stats.h), through the one
  * cairo renderer (ui/plot.h); PNG, SVG or PDF by FILE's extension. */
-#include "cmd_scores_desk.h"
+#include "cmd_scores_plot.h"
 
 #include "../../scores/desk_stats.h"
 #include "../../scores/isodate.h"
@@ -37,7 +37,7 @@ int scores_plot_driver_build(struct Store *st, const char *driver, const char *l
     if (store_list_runs(st, &f, &v, &n, err) < 0)
         return -1;
     if (n == 0) {
-        store_records_free(v, n);
+        record_free_all(v, n);
         return ed_fail(err, "", 0, "no run of driver '%s'%s: nothing to plot", driver, line_hash ? " on that line" : "");
     }
     DeskGroup *g = NULL;
@@ -107,6 +107,6 @@ done:
     free(of);
     free(x);
     free(y);
-    store_records_free(v, n);
+    record_free_all(v, n);
     return rc;
 }

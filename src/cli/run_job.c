@@ -22,7 +22,7 @@ static int run_rows(void *ctx, const Sim *sim, const SimRow *row)
 {
     RunSinks *k = ctx;
     if (k->rt)
-        store_trace_row(k->rt, sim, row);
+        trace_codec_row(k->rt, sim, row);
     int rc = k->tw ? trace_row(k->tw, sim, row) : 0;
     if (k->lw && runlog_row(k->lw, sim, row) < 0)
         rc = -1;
@@ -76,28 +76,45 @@ int run_job(const RunJob *j, RunDone *d, EdError *err)
     if (j->store_lock)
         pthread_mutex_lock(j->store_lock);
     RunMode mode = j->script ? MODE_SCRIPT : MODE_DRIVER_MODEL;
-    RunStatus status = store_status_from_sim(d->sim);
-    d->src = j->policy ? score_sim_policy(j->policy, d->sim, j->driver, mode, status, &rt, j->db_path, j->plan_fn,
-                                          j->plan_ctx, &d->rec, &d->saved, &d->score_err)
-                       : score_sim(d->sim, j->driver, mode, status, &rt, j->db_path, j->policy_path, j->plan_fn,
-                                   j->plan_ctx, &d->rec, &d->saved, &d->score_err);
+    RunStatus status = record_status_from_sim(d->sim);
+    KeepJob kj = {.sim = d->sim, .driver = j->driver, .mode = mode, .status = status, .trace = &rt,
+                  .db_path = j->db_path, .policy = j->policy, .policy_path = j->policy_path, .plan_fn = j->plan_fn,
+                  .plan_ctx = j->plan_ctx};
+    keep_run(&kj, j->keep, &d->kept, &d->score_err);
     if (j->store_lock)
         pthread_mutex_unlock(j->store_lock);
-    store_trace_free(&rt);
+    trace_codec_free(&rt);
     return 0;
+}
+
+/* The docs/formats.md keys every `run --json` object has, in the contract's order: the one
+ * list of them (a batch's job that did not run has each of them null, run_job_json_null). */
+static const char *const run_json_keys[] = {"time_s", "fuel_l", "fuel_l_per_km", "co2_kg", "cost", "score",
+                                            "delay_s", "overspeed_events", "decel_events", "late_events", "status",
+                                            "distance_km", "options", "policy_hash", "ref_kind", "ref_fuel_l"};
+
+cJSON *run_job_json_null(void)
+{
+    cJSON *o = cJSON_CreateObject();
+    for (size_t i = 0; o && i < sizeof run_json_keys / sizeof run_json_keys[0]; i++)
+        if (!cJSON_AddNullToObject(o, run_json_keys[i])) {
+            cJSON_Delete(o);
+            return NULL;
+        }
+    return o;
 }
 
 cJSON *run_job_json(const RunDone *d, const char *driver)
 {
-    int scored = d->src >= 0;
-    cJSON *o = report_json(d->sim, d->ctl_name, scored ? d->rec.parts.score : NAN);
+    int scored = d->kept.outcome >= 0;
+    cJSON *o = report_json(d->sim, d->ctl_name, scored ? d->kept.rec.parts.score : NAN);
     if (!o)
         return NULL;
     /* docs/formats.md: status by the store's name, what the run was judged with */
     cJSON_ReplaceItemInObjectCaseSensitive(o, "status",
-                                           cJSON_CreateString(store_status_name(store_status_from_sim(d->sim))));
+                                           cJSON_CreateString(text_status_name(record_status_from_sim(d->sim))));
     if (scored) {
-        const RunRecord *rec = &d->rec;
+        const RunRecord *rec = &d->kept.rec;
         cJSON *oo = rec->options ? cJSON_Parse(rec->options) : NULL;
         cJSON_AddItemToObject(o, "options", oo ? oo : cJSON_CreateNull());
         cJSON_AddStringToObject(o, "policy_hash", rec->parts.policy_hash);
@@ -108,27 +125,26 @@ cJSON *run_job_json(const RunDone *d, const char *driver)
         ed_json_num(o, "unfinished_penalty", rec->parts.unfinished_penalty, 0);
     }
     if (scored && driver)
-        cJSON_AddStringToObject(o, "run_id", d->rec.id);
-    if (d->src == 1)
-        cJSON_AddStringToObject(o, "pending", d->saved.pending);
+        cJSON_AddStringToObject(o, "run_id", d->kept.rec.id);
+    if (d->kept.outcome == KEEP_PENDING)
+        cJSON_AddStringToObject(o, "pending", d->kept.saved.pending);
     cJSON_AddStringToObject(o, "started_utc", d->started_utc);
     return o;
 }
 
 void run_done_free(RunDone *d)
 {
-    if (d->src >= 0)
-        store_record_free(&d->rec);
+    keep_run_free(&d->kept);
     if (d->owns)
         sim_free(&d->own);
     memset(d, 0, sizeof *d);
-    d->src = -1;
+    d->kept.outcome = KEEP_NOT_SCORED;
 }
 
 int run_job_driver_ok(const char *cmd, const char *arg)
 {
     char norm[STORE_DRIVER_MAX], why[128];
-    if (store_name_normalize(arg, norm, sizeof norm, why, sizeof why) < 0) {
+    if (text_name_normalize(arg, norm, sizeof norm, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive %s: --driver: %s (a name is UTF-8 text of at most %d bytes)\n", cmd, why,
                 STORE_DRIVER_MAX - 1);
         return -1;
@@ -140,13 +156,13 @@ int run_job_recorder_check(const char *cmd, const char *driver, const char *db_p
                            int new_driver)
 {
     char why[600];
-    if (store_clock_suspect(line_dir, why, sizeof why))
+    if (clock_suspect(line_dir, why, sizeof why))
         fprintf(stderr, "ecodrive %s: warning: %s; the run is recorded with that date (is the clock right?)\n", cmd,
                 why);
     if (new_driver || !driver)
         return 0;
     char norm[STORE_DRIVER_MAX], nwhy[128], def[ED_ERR_FILE];
-    if (store_name_normalize(driver, norm, sizeof norm, nwhy, sizeof nwhy) < 0)
+    if (text_name_normalize(driver, norm, sizeof norm, nwhy, sizeof nwhy) < 0)
         return 0; /* refused by run_job_driver_ok, with its message */
     EdError err;
     const char *path = db_path;

@@ -8,7 +8,7 @@
 #include "../driver.h"
 #include "../script.h"
 #include "../sim.h"
-#include "../../scores/score.h"
+#include "../../scores/keep_run.h"
 
 #include <cjson/cJSON.h>
 #include <pthread.h>
@@ -25,6 +25,7 @@ typedef struct RunJob {
     void               *plan_ctx;
     const ScorePolicy  *policy;     /* NULL, or the policy already found (batch: once); else policy_path's */
     pthread_mutex_t    *store_lock; /* NULL, or held around the scoring (and the store's writes) */
+    KeepStore          *keep;       /* NULL, or the store every run of the process shares (batch: opened once) */
     Sim                *sim;        /* NULL, or a simulation already built on line/stock/opt (sim_init):
                                      * the run resets and reuses it (batch: the route cells are built
                                      * once per thread, not once per job); the caller frees it */
@@ -41,10 +42,8 @@ typedef struct RunDone {
     Sim         own;
     int         owns;
     const char *ctl_name;
-    RunRecord   rec;
-    ScoreSaved  saved;
-    int         src;          /* score_sim: 0 scored (and stored), 1 kept pending, 2 neither, -1 not scored */
-    EdError     score_err;    /* why, when src < 0 */
+    KeptRun     kept;         /* keep_run's: the record and what became of it */
+    EdError     score_err;    /* why, when kept.outcome is KEEP_NOT_SCORED */
     int         trace_failed; /* the trace file could not be finished (trace_err) */
     EdError     trace_err;
     int         log_failed;   /* the log file could not be finished (log_err) */
@@ -59,14 +58,18 @@ int run_job(const RunJob *j, RunDone *d, EdError *err);
 /* The `run --json` object of d (the docs/formats.md keys; driver: the job's, for run_id); NULL when out of memory. */
 cJSON *run_job_json(const RunDone *d, const char *driver);
 
+/* The `run --json` object of a run that did not happen: each docs/formats.md key of every run
+ * object (the one list of them, run_job.c), null; NULL when out of memory. */
+cJSON *run_job_json_null(void);
+
 void run_done_free(RunDone *d);
 
-/* --driver NAME of command cmd: a name the store takes (store_name_normalize). Returns 0, or
+/* --driver NAME of command cmd: a name the store takes (text_name_normalize). Returns 0, or
  * -1 after printing why (the command exits 2). */
 int run_job_driver_ok(const char *cmd, const char *arg);
 
 /* Before a recorded run (`run`, `drive`, `batch` with --driver; issue 27): warn on stderr when
- * the clock the run will be dated by is suspect (store_clock_suspect: before 2020, behind the
+ * the clock the run will be dated by is suspect (clock_suspect: before 2020, behind the
  * line's files, ahead of the file system's clock; line_dir may be NULL), and refuse a driver
  * name that is new to the store at db_path (NULL: the default store) and looks like a driver
  * already there, or mixes scripts (name_spoof_check, UTS #39), unless new_driver.  A store that

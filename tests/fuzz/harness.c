@@ -181,7 +181,7 @@ int fuzz_import(const uint8_t *data, size_t n)
     }
     const char *other = put_scratch("other.db", data, n);
     long added = 0, skipped = 0;
-    int ok = store_import(trainer, other, &added, &skipped, &err) == 0;
+    int ok = import_store(trainer, other, &added, &skipped, &err) == 0;
     remove(other);
     return verdict(ok, &err);
 }
@@ -304,7 +304,7 @@ int fuzz_pending(const uint8_t *data, size_t n)
     EdError err;
     long drained = 0;
     char notice[2048] = "";
-    if (store_open_and_drain(&st, db, &drained, notice, sizeof notice, &err) < 0)
+    if (pending_open_and_drain(&st, db, &drained, notice, sizeof notice, &err) < 0)
         abort();
     store_close(st);
     /* recorded, or refused with the reason said */
