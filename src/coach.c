@@ -41,6 +41,7 @@ typedef struct ReplayCtl {
     const CoachReplay *rp;
     int    di, si, pi, ps; /* cursors: driver's notch, driver's speed ahead, plan's notch, plan's speed */
     double last_traction; /* the last traction notch outside a zone (ZONE_HOLD) */
+    int    si2;           /* cursor: driver's speed here */
 } ReplayCtl;
 
 /* The point of p at or last before km (the control of the step from there), moving *cur on. */
@@ -117,16 +118,28 @@ static double replay_decide(void *self, const Sim *sim)
         km_look = l->stations[s->stopped_at].km;
     double nb = rp->drv[point_at(rp->drv, rp->nd, &c->di, km_look)].notch;
     const CoachZone *z = zone_at(rp, km);
-    if (z && z->mode == ZONE_DRIVER)
+    int own = z && z->mode == ZONE_DRIVER;
+    if (own)
         z = NULL;
     if (!z && nb > 0)
         c->last_traction = nb;
+    /* the driver's stretch (another habit's) entered slower than the driver was there: the
+     * driver's coast is one made at its speed, so power on to it */
+    if (own && fabs(nb) < 0.25 && c->last_traction > 0 && !s->at_rest &&
+        s->v_ms < speed_at_ms(rp->drv, rp->nd, &c->si2, km) - COACH_FAST_KMH / 3.6)
+        nb = c->last_traction;
     double driver_nb = nb;
     int to_coast = 0; /* the zone makes the driver's power a coast */
     if (z && rp->np > 0 && (z->mode == ZONE_PLAN || z->mode == ZONE_PLAN_POWER || z->mode == ZONE_PLAN_COAST)) {
         double pn = rp->plan[point_at(rp->plan, rp->np, &c->pi, km_look)].notch;
-        if (z->mode == ZONE_PLAN)
+        if (z->mode == ZONE_PLAN) {
             nb = pn;
+            /* the plan does not power above its own speed: a train that came in faster (the
+             * driver's harder start) coasts down to it, and is handed on at the plan's state */
+            if (rp->plan_speed_cap && nb > 0 &&
+                s->v_ms > speed_at_ms(rp->plan, rp->np, &c->ps, km) + COACH_FAST_KMH / 3.6)
+                nb = 0;
+        }
         else if (z->mode == ZONE_PLAN_POWER && nb > 0 && pn > 0 &&
                  s->v_ms >= speed_at_ms(rp->plan, rp->np, &c->ps, km) - COACH_SLOW_KMH / 3.6)
             nb = pn; /* the plan's notch, not where the train is well under the plan's speed */
@@ -179,7 +192,7 @@ static double replay_decide(void *self, const Sim *sim)
 
 SimStatus coach_replay(Sim *sim, const CoachReplay *rp, SimRowFn row_fn, void *row_ctx)
 {
-    ReplayCtl ctl = {rp, 0, 0, 0, 0, 0};
+    ReplayCtl ctl = {rp, 0, 0, 0, 0, 0, 0};
     Controller c = {.name = "replay", .decide = replay_decide, .self = &ctl};
     sim_reset(sim);
     return sim_run(sim, &c, row_fn, row_ctx);
@@ -194,6 +207,28 @@ static int replay_figures(Sim *sim, const CoachReplay *rp, double *fuel_l, doubl
     *fuel_l = sim->s.fuel_l;
     *time_s = sim->s.t_s;
     return st == SIM_FINISHED ? 0 : -1;
+}
+
+/* Where the plan coasts in [a, b): its first traction -> coast, moving, that it holds for at
+ * least COACH_COAST_MIN_KM (or to a brake, or to b).  NAN when none.  A mixed-price block (the
+ * optimizer's notch alternating a grid point at a time to hold a speed, coasting a step in
+ * it) is the plan's cruise, not its coast: a slow saw-tooth replaced "up to the plan's coast
+ * point" would get the plan's control only to the block's first coasting step, and keep its
+ * own slow cruise over the rest of the plan's cruise. */
+static double plan_coast_held_km(const DrivePt *p, int n, double a, double b)
+{
+    for (int i = 1; i < n && p[i].km < b - KM_EPS; i++) {
+        if (p[i].km < a - KM_EPS || !(p[i - 1].notch >= 0.25 && fabs(p[i].notch) < 0.25 && p[i].speed_kmh > 0.05))
+            continue;
+        int j = i;
+        while (j + 1 < n && fabs(p[j + 1].notch) < 0.25 && p[j + 1].km < b - KM_EPS &&
+               p[j + 1].km - p[i].km < COACH_COAST_MIN_KM - KM_EPS)
+            j++;
+        if (j + 1 >= n || p[j + 1].notch <= -0.25 || p[j + 1].km >= b - KM_EPS ||
+            p[j + 1].km - p[i].km >= COACH_COAST_MIN_KM - KM_EPS)
+            return p[i].km;
+    }
+    return NAN;
 }
 
 /* Does the drive power again after coasting, moving, between km a and b? */
@@ -216,21 +251,22 @@ static int powers_again(const DrivePt *d, int n, double a, double b)
  * not coast_early's.  Priced apart, the two were one behaviour split at the plan's coast point:
  * a slow cruise keeps the plan's coasts out of the power-again replay (a coast is not made far
  * under the plan's speed) and takes them in with the cruise replaced. */
-static int habit_zones(HabitKind k, const DebriefSection *sec, int nsec, const DrivePt *drv, int nd, CoachZone *z,
-                       int *nsections)
+static int habit_zones(HabitKind k, const DebriefSection *sec, const double *held, int nsec, const DrivePt *drv,
+                       int nd, CoachZone *z, int *nsections)
 {
     int nz = 0, ns = 0;
     for (int i = 0; i < nsec; i++) {
         const DebriefSection *s = &sec[i];
         if (!s->covered)
             continue;
-        double dc = s->coast_km, pc = s->plan_coast_km, db = s->brake_km, pb = s->plan_brake_km;
-        /* the stretch a coast before the plan's would own: to the plan's coast point, or where the
-         * plan does not coast, to the driver's braking or the section's end */
+        double dc = s->coast_km, pc = s->plan_coast_km, db = s->brake_km, pb = s->plan_brake_km, ph = held[i];
+        /* the stretch a coast before the plan's would own: to the plan's held coast (not a
+         * coasting step of its cruise), or where the plan does not coast, to the driver's
+         * braking or the section's end */
         double early_to = NAN;
-        if (isfinite(dc) && isfinite(pc) && pc - dc > COACH_MOVED_KM)
-            early_to = pc;
-        else if (isfinite(dc) && !isfinite(pc))
+        if (isfinite(dc) && isfinite(ph) && ph - dc > COACH_MOVED_KM)
+            early_to = ph;
+        else if (isfinite(dc) && !isfinite(ph))
             early_to = isfinite(db) && db > dc ? db : s->km_to;
         int sawtooth = isfinite(early_to) && powers_again(drv, nd, dc, s->km_to);
         int n0 = nz;
@@ -251,7 +287,7 @@ static int habit_zones(HabitKind k, const DebriefSection *sec, int nsec, const D
             if (sawtooth)
                 z[nz++] = (CoachZone){dc, early_to, ZONE_PLAN};
             if (isfinite(dc))
-                z[nz++] = (CoachZone){sawtooth ? early_to : isfinite(pc) && pc > dc ? pc : dc, s->km_to, ZONE_PLAN_COAST};
+                z[nz++] = (CoachZone){sawtooth ? early_to : isfinite(ph) && ph > dc ? ph : dc, s->km_to, ZONE_PLAN_COAST};
             break;
         case HABIT_BRAKE_LATE:
             if (isfinite(db) && isfinite(pb) && db - pb > COACH_MOVED_KM)
@@ -286,7 +322,9 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     size_t zmax = 2 * (size_t)(nsec > 0 ? nsec : 1) * HABIT_COUNT + 1;
     CoachZone *z = calloc(zmax, sizeof *z);
     CoachZone *zt = calloc(zmax, sizeof *zt);
-    if (!sec || !z || !zt) {
+    double *held = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *held);
+    if (!sec || !z || !zt || !held) {
+        free(held);
         free(sec);
         free(z);
         free(zt);
@@ -295,6 +333,11 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     }
     nsec = debrief_sections(l, sim->m.opt.stop_tolerance_m, drv, nd, plan, np, sec);
     habits_measure(sim, drv, nd, sec, nsec, &out->h);
+    /* the zones take the plan's held coast, not a coasting step of its cruise */
+    for (int i = 0; i < nsec; i++)
+        held[i] = sec[i].covered && isfinite(sec[i].plan_coast_km)
+                      ? plan_coast_held_km(plan, np, sec[i].km_from, sec[i].km_to)
+                      : sec[i].plan_coast_km;
     habits_measure(sim, plan, np, NULL, 0, &out->plan_h);
     out->fit_ok = habits_fit_driver(sim, &out->h, drv, nd, &out->fit) == 0;
     out->fuel_l = fuel_l;
@@ -303,7 +346,7 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     out->plan_time_s = plan[np - 1].time_s;
     out->gap_l = fuel_l - plan_fuel_l;
 
-    CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN};
+    CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN, 1};
     double f0, t0;
     replay_figures(sim, &base, &f0, &t0);
     out->replay_fuel_l = f0;
@@ -317,7 +360,7 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
         case HABIT_NO_COAST:
         case HABIT_POWER_AGAIN:
         case HABIT_BRAKE_LATE:
-            rp.nzones = habit_zones((HabitKind)k, sec, nsec, drv, nd, z, &hp->sections);
+            rp.nzones = habit_zones((HabitKind)k, sec, held, nsec, drv, nd, z, &hp->sections);
             rp.zones = z;
             rp.brake_rate_ms2 = out->plan_h.brake_rate_ms2;
             hp->present = rp.nzones > 0 && (k != HABIT_BRAKE_LATE || isfinite(rp.brake_rate_ms2));
@@ -335,7 +378,7 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
             static const HabitKind owners[] = {HABIT_COAST_LATE, HABIT_COAST_EARLY, HABIT_NO_COAST, HABIT_POWER_AGAIN};
             int nzf = 0, dummy;
             for (size_t i = 0; i < sizeof owners / sizeof owners[0]; i++) {
-                int n0 = nzf, n1 = habit_zones(owners[i], sec, nsec, drv, nd, z + n0, &dummy);
+                int n0 = nzf, n1 = habit_zones(owners[i], sec, held, nsec, drv, nd, z + n0, &dummy);
                 for (int j = n0; j < n0 + n1; j++)
                     if (z[j].mode == ZONE_PLAN)
                         z[nzf++] = (CoachZone){z[j].from_km, z[j].to_km, ZONE_DRIVER};
@@ -383,7 +426,7 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     for (size_t i = 0; i < sizeof zoned / sizeof zoned[0]; i++) {
         const HabitPrice *hp = &out->price[zoned[i]];
         if (hp->present && isfinite(hp->litres))
-            nzt += habit_zones(zoned[i], sec, nsec, drv, nd, zt + nzt, &dummy);
+            nzt += habit_zones(zoned[i], sec, held, nsec, drv, nd, zt + nzt, &dummy);
     }
     double idle_l = 0, idle_s = 0;
     for (int k = 0; k < HABIT_COUNT; k++) {
@@ -425,6 +468,7 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
         }
     }
     out->interaction_l = out->together_l - out->explained_l;
+    free(held);
     free(sec);
     free(z);
     free(zt);
@@ -534,8 +578,8 @@ int coach_adherence(Sim *sim, const DrivePt *drv, int nd, const DrivePt *plan, i
     }
     /* what leaving the band cost: the replay with the plan's control there */
     if (nz > 0) {
-        CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN};
-        CoachReplay rp = {drv, nd, plan, np, z, nz, NAN, 0, NAN};
+        CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN, 0};
+        CoachReplay rp = {drv, nd, plan, np, z, nz, NAN, 0, NAN, 0};
         double f0, t0, f1, t1;
         if (replay_figures(sim, &base, &f0, &t0) == 0 && replay_figures(sim, &rp, &f1, &t1) == 0) {
             a->litres_off_band = f0 - f1;

@@ -53,6 +53,8 @@
 #define COACH_VT_MARGIN 0.02 /* cruise share over the plan's by more than this is a habit */
 #define COACH_MOVED_KM  0.1  /* coast or brake points this far apart are different */
 #define COACH_SLOW_KMH  10.0 /* a zone's coast or part notch is not made this far under the plan's speed */
+#define COACH_COAST_MIN_KM 0.5 /* the plan's coast is one it holds this far (or to a brake, a section's end) */
+#define COACH_FAST_KMH  1.0  /* a zone's plan traction is not used this far over the plan's speed */
 #define COACH_SHARE_MARGIN 0.05 /* a share of the distance in notch 6 over the plan's by more */
 
 typedef enum {
@@ -102,6 +104,8 @@ typedef struct CoachReplay {
     double          vt_cap;
     int             cap_limit;
     double          brake_rate_ms2;
+    int             plan_speed_cap; /* 1: in a ZONE_PLAN zone, coast where the train is over the
+                                       plan's speed by COACH_FAST_KMH (the plan would not power) */
 } CoachReplay;
 
 /* Run the replay on sim (reset here); rows to row_fn (may be NULL).  Returns the status the

@@ -170,7 +170,7 @@ static Pts drive_plan_shifted(World *w, double shift_km, DebriefSection *sec, in
         else
             z[nz++] = (CoachZone){pc + shift_km, pc, ZONE_COAST};
     }
-    CoachReplay rp = {w->plan, w->nplan, w->plan, w->nplan, z, nz, NAN, 0, NAN};
+    CoachReplay rp = {w->plan, w->nplan, w->plan, w->nplan, z, nz, NAN, 0, NAN, 0};
     Pts b = {0};
     assert_int_equal(coach_replay(&w->sim, &rp, collect, &b), SIM_FINISHED);
     return b;
@@ -300,7 +300,7 @@ static void a_price_follows_the_habit(void **state)
     if (!(litres[1] > 1.5 * litres[0]))
         fail_msg("coasting 1.5 km late priced %.2f l, 0.5 km late %.2f l", litres[1], litres[0]);
     Pts b = {0};
-    CoachReplay rp = {w.plan, w.nplan, w.plan, w.nplan, NULL, 0, NAN, 0, NAN};
+    CoachReplay rp = {w.plan, w.nplan, w.plan, w.nplan, NULL, 0, NAN, 0, NAN, 0};
     assert_int_equal(coach_replay(&w.sim, &rp, collect, &b), SIM_FINISHED);
     RunCoach c = coach_of(&w, &b);
     for (int k = 0; k < HABIT_COUNT; k++)
@@ -320,7 +320,7 @@ static void advice_adherence_of_the_plan_and_of_a_late_coaster(void **state)
     World w;
     world_open(&w, "lines/demo");
     Pts b = {0};
-    CoachReplay rp = {w.plan, w.nplan, w.plan, w.nplan, NULL, 0, NAN, 0, NAN};
+    CoachReplay rp = {w.plan, w.nplan, w.plan, w.nplan, NULL, 0, NAN, 0, NAN, 0};
     assert_int_equal(coach_replay(&w.sim, &rp, collect, &b), SIM_FINISHED);
     Adherence a;
     assert_int_equal(coach_adherence(&w.sim, b.p, b.n, w.plan, w.nplan, &a), 0);
