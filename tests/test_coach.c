@@ -214,8 +214,13 @@ static RunCoach coach_of(World *w, const Pts *b)
 }
 
 /* On line: every virtual driver's priced habits add up to its gap within tol, and the habits
- * replaced together (together_l) are the gap within 15 % (what no habit names; measured 88–108 %
- * on valencia-cuenca, 89–109 % on valencia-aranjuez, 100.3–100.7 % on demo).  The Vt 0.80 driver
+ * replaced together (together_l) are the gap within 15 % (what no habit names; measured 89–95 %
+ * on valencia-cuenca, 92–97 % on valencia-aranjuez, 100.3–100.7 % on demo).  With r27b's plans
+ * (passing points kept within the early tolerance) the Vt 0.80 driver on valencia-aranjuez
+ * summed to 113–116 %: the plan's first coast in a section was a coasting step of its
+ * mixed-price cruise, and the saw-tooth replaced only to there kept the driver's 96 km/h cruise
+ * where the plan cruises at 118 (7 l cheaper than the plan); the zones now take the plan's held
+ * coast (99–100 %; valencia-cuenca 94–98 %, demo 91–110 %).  The Vt 0.80 driver
  * on the long lines, 400–530 s late, summed to 80–83 % when its saw-tooth cruise was priced as
  * two habits split at the plan's coast point (coasting early, then powering again: the slow
  * cruise kept the plan's coasts out of the power-again replay, +3.5 to +5.7 l of interaction);
@@ -251,8 +256,8 @@ static void gap_on(const char *line, double tol)
     world_close(&w);
 }
 
-/* demo within 15 %: its Vt 0.80 / 0.87 drivers sum to 86–91 % (measured; together 100.4–100.6 %:
- * full power and the saw-tooth interact there, +1.1 to +1.6 l), the others 101–109 % */
+/* demo within 15 %: its Vt 0.87 drivers sum to 91–92 % (measured; together 100.5–100.6 %: full
+ * power and the saw-tooth interact there, +1.0 l), the flatout 108–110 %, the others 100–104 % */
 static void priced_habits_add_up_to_the_gap_on_demo(void **state)
 {
     (void)state;
