@@ -11,7 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define LINE_MAX_ROWS 1000000 /* bounds the memory a hostile file can take */
 #define LINE_MAX_KM   10000.0
 #define LINE_MAX_GRADIENT_PERMILLE 100.0
 #define KM_EPS 1e-9

@@ -9,6 +9,7 @@
 #include "err.h"
 
 #define LINE_NAME 128
+#define LINE_MAX_ROWS 1000000 /* rows of a line file at most: bounds the memory a hostile file can take */
 
 typedef struct { double km, altitude_m; } LineProfilePt;
 typedef struct { double km, limit_kmh; } LineLimit;

@@ -596,6 +596,7 @@ static int read_doc(RmlInfra *r, xmlDocPtr doc, int doctype_line, Ctx *c)
     if (!attr(net, "id", r->net_id, sizeof r->net_id) || !*r->net_id)
         return efail(c, net, "netElement: no id (required)");
     c->net = r->net_id;
+    r->net_line = line_of(net);
     if (need_num(c, net, "length", "m", &r->length_m) < 0)
         return -1;
     if (!(r->length_m >= 100 && r->length_m <= RML_MAX_M))
@@ -723,6 +724,7 @@ static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
     if (!attr(track, "id", r->net_id, sizeof r->net_id) || !*r->net_id)
         return efail(c, track, "track: no id (required)");
     c->net = r->net_id;
+    r->net_line = line_of(track);
     xmlNodePtr topo = child(track, "trackTopology");
     xmlNodePtr tb = child(topo, "trackBegin"), tend = child(topo, "trackEnd");
     if (!tb || !tend)
@@ -921,7 +923,10 @@ static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, Ed
     double L = r->length_m;
     l->length_km = L / 1000.0;
     l->pk_direction = 1;
-    snprintf(l->name, sizeof l->name, "%.50s – %.50s (railML)", r->stations[0].name, r->stations[r->nstations - 1].name);
+    char na[52], nb[52]; /* each end's name to 51 bytes, cut at a character's boundary (issue 28) */
+    name_copy(na, r->stations[0].name, sizeof na);
+    name_copy(nb, r->stations[r->nstations - 1].name, sizeof nb);
+    snprintf(l->name, sizeof l->name, "%s – %s (railML)", na, nb);
     int ng = r->ngradients ? r->ngradients : 1;
     l->profile = malloc((size_t)(ng + 1) * sizeof *l->profile);
     l->limits = malloc((size_t)r->nlimits * sizeof *l->limits);
@@ -955,7 +960,7 @@ static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, Ed
     return 0;
 }
 
-typedef struct RmlReadme { const RmlInfra *r; const TtoImportOptions *io; const Stock *st; } RmlReadme;
+typedef struct RmlReadme { const RmlInfra *r; const TtoImportOptions *io; const Stock *st; const char *path; } RmlReadme;
 
 static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const TtoImportReport *rep,
                       EdError *err)
@@ -1009,6 +1014,28 @@ static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src
     return 0;
 }
 
+/* where a row of the line made from r came from: the element's line in the file */
+static int rml_where(void *ctx, const char *file, int row, char *loc, size_t n)
+{
+    const RmlReadme *c = ctx;
+    const RmlInfra *r = c->r;
+    int line = 0;
+    if (strcmp(file, "stations.csv") == 0 && row < r->nstations)
+        line = r->stations[row].line;
+    else if (strcmp(file, "profile.csv") == 0)
+        line = r->ngradients ? r->gradients[row > 0 && row <= r->ngradients ? row - 1 : 0].line : r->net_line;
+    else if (strcmp(file, "speed.csv") == 0 && row < r->nlimits)
+        line = r->limits[row].line;
+    else if (strcmp(file, "curves.csv") == 0 && row < r->ncurves)
+        line = r->curves[row].line;
+    else if (strcmp(file, "line.ini") == 0)
+        line = r->net_line;
+    if (line <= 0)
+        return 0;
+    snprintf(loc, n, "%s:%d", c->path, line);
+    return 1;
+}
+
 int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
                const TtoImportOptions *io, TtoImportReport *rep, EdError *err)
 {
@@ -1031,8 +1058,8 @@ int rml_import(const char *path, const char *out_dir, const Stock *st, const Sim
     rep->ncurve_sections = rep->ncurve_rows = r.ncurves;
     TtoImportOptions o = *io;
     o.format = "railml";
-    RmlReadme rc = {&r, &o, st};
-    int res = tto_import_line(&mem, path, out_dir, st, opt, &o, rml_readme, &rc, rep, err);
+    RmlReadme rc = {&r, &o, st, path};
+    int res = tto_import_line(&mem, path, out_dir, st, opt, &o, rml_readme, rml_where, &rc, rep, err);
     line_free(&mem);
     rml_free(&r);
     return res;

@@ -33,6 +33,7 @@ typedef struct RmlPoint { double pos_m; char name[LINE_NAME]; int line; } RmlPoi
 typedef struct RmlInfra {
     char      version[16];     /* the railML version attribute, "3.2" */
     char      net_id[128];     /* the netElement's id */
+    int       net_line;        /* its line in the file */
     double    length_m;        /* the netElement's length */
     RmlSpan  *gradients; int ngradients; /* sorted, contiguous from 0 to length (none: level) */
     RmlSpan  *limits;    int nlimits;    /* sorted, contiguous from 0 to length */

@@ -505,6 +505,11 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
         if (!(t->gradients = read_into(&c, gr, &s_gra, L, &rows, &n, sizeof *t->gradients)))
             goto fail;
         t->ngradients = n;
+        if (n >= LINE_MAX_ROWS) { /* profile.csv: a row more than the gradients */
+            free(rows);
+            jfail(&c, "gradients.values", "%d entries: the line's profile takes at most %d gradients", n, LINE_MAX_ROWS - 1);
+            goto fail;
+        }
         double a = t->altitude_m;
         for (int i = 0; i < n; i++) {
             t->gradients[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
@@ -1245,6 +1250,42 @@ static int track_readme(void *ctx, const char *dir, const Line *l, const char *s
     return write_readme(dir, c->t, l, src, c->st, c->io, r, err) < 0 || copy_source(c->path, dir, err) < 0 ? -1 : 0;
 }
 
+/* where a row of the line made from the track came from: the field's JSON path in the file
+ * (a journey's stations: not known, the made file's row is named) */
+static int track_where(void *ctx, const char *file, int row, char *loc, size_t n)
+{
+    const TrackReadme *c = ctx;
+    const TtoTrack *t = c->t;
+    char p[96] = "";
+    if (strcmp(file, "stations.csv") == 0 && !c->io->journey && row < t->nstops)
+        sfmt(p, sizeof p, "stops.values[%d]", row);
+    else if (strcmp(file, "profile.csv") == 0 && row == 0 && t->has_altitude)
+        sfmt(p, sizeof p, "altitude.value");
+    else if (strcmp(file, "profile.csv") == 0 && t->ngradients)
+        sfmt(p, sizeof p, "gradients.values[%d]", row > 0 && row <= t->ngradients ? row - 1 : 0);
+    else if (strcmp(file, "speed.csv") == 0 && row < t->nlimits)
+        sfmt(p, sizeof p, "speed limits.values[%d]", row);
+    else if (strcmp(file, "tunnels.csv") == 0 && row < t->ntunnels)
+        sfmt(p, sizeof p, "tunnels.values[%d]", row);
+    else if (strcmp(file, "curves.csv") == 0) { /* the section whose pieces hold the row */
+        int k = 0;
+        for (int i = 0; i < t->ncurves && !*p; i++) {
+            TtoTrack one = *t;
+            one.curves = &t->curves[i];
+            one.ncurves = 1;
+            double to = i + 1 < t->ncurves ? t->curves[i + 1].from_m : t->stops_m[t->nstops - 1];
+            k += curve_rows(&one, to, c->io->piece_m, NULL, NULL);
+            if (row < k)
+                sfmt(p, sizeof p, "curvatures.values[%d]", i);
+        }
+    } else if (strcmp(file, "line.ini") == 0 || strcmp(file, "profile.csv") == 0)
+        sfmt(p, sizeof p, "stops.values[%d]", t->nstops - 1); /* the length: the last stop */
+    if (!*p)
+        return 0;
+    sfmt(loc, n, "%s: %s", c->path, p);
+    return 1;
+}
+
 int tto_import(const char *json_path, const char *out_dir, const Stock *st, const SimOptions *opt,
                const TtoImportOptions *io, TtoImportReport *rep, EdError *err)
 {
@@ -1272,15 +1313,15 @@ int tto_import(const char *json_path, const char *out_dir, const Stock *st, cons
     rep->ncurve_rows = curve_rows(&t, t.stops_m[t.nstops - 1], io->piece_m, NULL, &rep->nclothoids);
     rep->ntunnels = t.ntunnels;
     TrackReadme rc = {&t, io, st, json_path};
-    int r = tto_import_line(&mem, json_path, out_dir, st, opt, io, track_readme, &rc, rep, err);
+    int r = tto_import_line(&mem, json_path, out_dir, st, opt, io, track_readme, track_where, &rc, rep, err);
     line_free(&mem);
     tto_free(&t);
     return r;
 }
 
 int tto_import_line(Line *mem, const char *src_path, const char *out_dir, const Stock *st, const SimOptions *opt,
-                    const TtoImportOptions *io, TtoReadmeFn readme, void *readme_ctx, TtoImportReport *rep,
-                    EdError *err)
+                    const TtoImportOptions *io, TtoReadmeFn readme, TtoWhereFn where, void *readme_ctx,
+                    TtoImportReport *rep, EdError *err)
 {
     int earlier;
     if (tto_out_ok(out_dir, &earlier, err) < 0)
@@ -1378,15 +1419,22 @@ done:
     line_free(&l);
     size_t wl = strlen(work);
     if (rc < 0 && made && wl && strncmp(err->file, work, wl) == 0 && err->file[wl] == '/') {
-        /* never the temporary directory (gone now): the user's input, and which file of the line
-         * made from it said what */
-        char what[ED_ERR_MSG], part[ED_ERR_FILE];
+        /* never the temporary directory (gone now): the user's input — the element, the JSON
+         * path — that the failing row was made from, else which file of the line made from it */
+        char what[ED_ERR_MSG], part[ED_ERR_FILE], loc[ED_ERR_FILE];
+        const char *file = err->file + wl + 1;
         ed_strlcpy(what, err->msg, sizeof what);
-        if (err->line > 0)
-            snprintf(part, sizeof part, "%.100s line %d", err->file + wl + 1, err->line);
-        else
-            snprintf(part, sizeof part, "%.100s", err->file + wl + 1);
-        ed_fail(err, src_path, 0, "the line made from it (its %s): %.300s", part, what);
+        /* every CSV written has a comment and a header line: data row 0 is line 3; line.ini is the line as a whole */
+        int ini = strcmp(file, "line.ini") == 0, row = ini ? -1 : err->line - 3;
+        if (where && (ini || row >= 0) && where(readme_ctx, file, row, loc, sizeof loc) > 0) {
+            ed_fail(err, "", 0, "%.200s: %.400s", loc, what);
+        } else {
+            if (err->line > 0)
+                snprintf(part, sizeof part, "%.100s line %d", file, err->line);
+            else
+                snprintf(part, sizeof part, "%.100s", file);
+            ed_fail(err, src_path, 0, "the line made from it (its %s): %.300s", part, what);
+        }
     }
     return rc;
 }

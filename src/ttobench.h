@@ -88,9 +88,14 @@ int tto_import(const char *json_path, const char *out_dir, const Stock *st, cons
  * times are set).  Fills the report's length, altitude, limit and flatout figures. */
 typedef int (*TtoReadmeFn)(void *ctx, const char *dir, const Line *l, const char *src, const TtoImportReport *r,
                            EdError *err);
+/* where(ctx, file, row, loc, n): the place in the user's input that data row `row` (0 the first
+ * after the header) of the made file came from (row -1: line.ini, the line as a whole), as an
+ * error's prefix ("T.xml:12", "T.json: stops.values[3]"); 1 when known, else 0 (the error then
+ * names the input and the made file's row).  A row the loader refuses is reported there. */
+typedef int (*TtoWhereFn)(void *ctx, const char *file, int row, char *loc, size_t n);
 int tto_import_line(Line *mem, const char *src_path, const char *out_dir, const Stock *st, const SimOptions *opt,
-                    const TtoImportOptions *io, TtoReadmeFn readme, void *readme_ctx, TtoImportReport *rep,
-                    EdError *err);
+                    const TtoImportOptions *io, TtoReadmeFn readme, TtoWhereFn where, void *readme_ctx,
+                    TtoImportReport *rep, EdError *err);
 
 /* A TTOBench track file of line l (stops = the scheduled stops; a note of what the format
  * cannot carry in metadata.description), written to path through a temporary file. */

@@ -9,7 +9,8 @@
 #   7  `import --out LINK` (LINK -> an earlier import) is refused: the import it points to is
 #      kept whole, the link stays, no .NAME.old-PID is left;
 #  10  import errors name the user's input, never the temporary directory (a TTOBench stop at
-#      1e-9 m); a railML name too long is cut at a character's boundary (100 × ñ loads), and
+#      1e-9 m, reported at its JSON path stops.values[1]); a railML name too long is cut at a
+#      character's boundary (100 × ñ and 100 × € load, the line's name too), and
 #      length="0x1388" is refused, not read as 5000;
 #  12  an imported line directory gets the mode of the --out it replaces (0755 stays 0755), a
 #      new one the umask's (0755 under umask 022), not mkdtemp's 0700; a relative XDG_DATA_HOME is
@@ -77,12 +78,18 @@ chmod 750 "$T/o12"
 sed '16s/^\( *\)8500.0,/\11e-9, 8500.0,/' tests/data/ttobench/00_reference.json >"$T/stop.json" # stops 0, 1e-9 m, …
 n=$((n + 1))
 out=$("$E" import ttobench "$T/stop.json" --out "$T/o10" --depart 8:00 2>&1); rc=$?
-[ "$rc" = 1 ] && echo "$out" | grep -q "^$T/stop.json: the line made from it (its stations.csv" \
+[ "$rc" = 1 ] && echo "$out" | grep -q "^$T/stop.json: stops.values\[1\]: station at km 1e-12 " \
     && ! echo "$out" | grep -q "import-" || fail "10: a stop at 1e-9 m: exit $rc: $out"
 long=$(printf 'ñ%.0s' $(seq 100))
 sed "s|<name name=\"A\"/>|<name name=\"$long\"/>|" tests/data/railml/minimal.xml >"$T/long.xml"
 n=$((n + 1))
 "$E" import railml "$T/long.xml" --out "$T/o10b" >/dev/null 2>"$T/err" || fail "10: a long UTF-8 name: $(cat "$T/err")"
+# a three-byte character: the line's name (each end's name to 51 bytes) was cut inside one
+long=$(printf '€%.0s' $(seq 100))
+sed "s|<name name=\"A\"/>|<name name=\"$long\"/>|" tests/data/railml/minimal.xml >"$T/long3.xml"
+n=$((n + 1))
+"$E" import railml "$T/long3.xml" --out "$T/o10d" >/dev/null 2>"$T/err" || fail "10: a long UTF-8 name (3 bytes a character): $(cat "$T/err")"
+grep -qx "name = $(printf '€%.0s' $(seq 17)) – B (railML)" "$T/o10d/line.ini" || fail "10: the line's name: $(grep '^name' "$T/o10d/line.ini")"
 sed 's/length="5000"/length="0x1388"/' tests/data/railml/minimal.xml >"$T/hex.xml"
 n=$((n + 1))
 out=$("$E" import railml "$T/hex.xml" --out "$T/o10c" 2>&1); rc=$?

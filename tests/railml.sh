@@ -78,6 +78,14 @@ mk opstart '' '' '<operationalPoint id="a"><name name="A"/><spotLocation id="as"
 bad opstart ":4: operationalPoint 'A': the first is at 500 m; the subset needs one at the netElement's start (0 m), where the line begins"
 mk opnoloc '' '' '<operationalPoint id="a"><name name="A"/></operationalPoint>'
 bad opnoloc ':4: operationalPoint a: 0 spotLocations (the subset places it by exactly one)'
+# what the subset takes but the line made from it cannot be (issue 28, finding 10): reported at the
+# element's own line, never at the line's temporary directory (the operational points one a line)
+op() { printf '<operationalPoint id="%s"><name name="%s"/><spotLocation id="%ss" netElementRef="ne1" intrinsicCoord="%s"/></operationalPoint>' "$1" "$1" "$1" "$2"; }
+mk opclose '' '' "$(op A 0)
+$(op B 0.5)
+$(op C 0.52)
+$(op D 1)"
+bad opclose ':6: station at km 2.6 is 100 m after the one at km 2.5: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
 printf '<railML>\000</railML>' > "$T/nul.xml"
 bad nul ':1: NUL byte in text file (binary data?)'
 truncate -s 65M "$T/huge.xml"
@@ -123,6 +131,23 @@ for l in c3 sl mini; do
     lt "$pf" "$fo" || fail "$l: the plan ($pf l) uses no less fuel than flatout ($fo l)"
     echo "   $l: flatout $fo l, plan $pf l"
 done
+
+# ---- a long line (issue 28, finding 10: lines over ≈ 3 500 km were refused, their times past 47 h):
+# 10 000 km, the subset's bound, imports; 4 000 km at 80 km/h (its terminus at 62:26:30) is driven end
+# to end headless
+long() { # long NAME LENGTH_M
+    printf '<railML %s><infrastructure id="i">\n<topology><netElements><netElement id="ne1" length="%s"/></netElements></topology>\n<functionalInfrastructure><operationalPoints>%s%s%s</operationalPoints>\n<speeds><speedSection id="s1" maxSpeed="80">%s</speedSection></speeds></functionalInfrastructure>\n</infrastructure></railML>\n' \
+        "$NS" "$2" "$(op A 0)" "$(op M 0.5)" "$(op B 1)" "$(loc s1 0 1)" > "$T/$1.xml"
+}
+long far 10000000
+expect_rc 0 "$E" import railml "$T/far.xml" --out "$T/far"
+has "10000.000 km, 3 stations"
+[ "$(tail -1 "$T/far/stations.csv")" = "10000,B,144:02:30,,yes" ] || fail "10 000 km: terminus $(tail -1 "$T/far/stations.csv")"
+long f4 4000000
+expect_rc 0 "$E" import railml "$T/f4.xml" --out "$T/f4"
+expect_rc 0 "$E" run --line "$T/f4" --stock 592 --driver-model coast --dx 1 --json
+[ "$(jq -c '[.status, .distance_km, .missed_stops, .timing[1].scheduled]' "$T/out")" = '["finished",4000,0,"62:26:30"]' ] \
+    || fail "4 000 km driven: $(head -c 300 "$T/out")"
 
 # ---- --out: an earlier import (of either format) replaced, a bad file over it changes nothing
 expect_rc 0 "$E" import railml "$D/minimal.xml" --out "$T/c3"

@@ -54,6 +54,14 @@ bad r0 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,0,0]]}}" ': curvatures.valu
 bad noid "{\"metadata\":{\"library version\":\"TTOBench v1.2\"},$S,$L}" ': metadata.id: missing (required)'
 bad badid "{\"metadata\":{\"id\":\"St Gallen\",\"library version\":\"TTOBench v1.2\"},$S,$L}" ": metadata.id: 'St Gallen' has a character other than letters, digits and '_'"
 bad tunnel "{$M,$S,$L,\"tunnels\":{$TU,\"values\":[[4800,500,40]]}}" ': tunnels.values[0]: the tunnel ends at 5300 m, beyond the end of the track (5000 m)'
+# what the reader takes but the line made from it cannot be (issue 28, finding 10): reported at the
+# file's own JSON path, never at the line's temporary directory
+bad close "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e-9,5000]},$L}" ': stops.values[1]: station at km 1e-12 is 0 m after the one at km 0: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
+bad close2 "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,4900,5000]},$L}" ': stops.values[2]: station at km 5 is 100 m after the one at km 4.9: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
+awk -v m="$M" -v s="$S" -v l="$L" 'BEGIN { printf "{%s,%s,%s,\"gradients\":{\"units\":{\"position\":\"m\",\"slope\":\"permil\"},\"values\":[", m, s, l
+    for (i = 0; i < 1000000; i++) printf "%s[%.3f,%d]", i ? "," : "", i * 0.004, i % 3 - 1; printf "]}}" }' > "$T/grad6.json"
+expect "10^6 gradients" "$T/grad6.json: gradients.values: 1000000 entries: the line's profile takes at most 999999 gradients" \
+    "$E" import ttobench "$T/grad6.json" --out "$T/o-grad6"
 printf '{"metadata":\000}' > "$T/nul.json"
 expect "NUL byte" "$T/nul.json:1: NUL byte in text file (binary data?)" "$E" import ttobench "$T/nul.json" --out "$T/o-nul"
 expect "no such file" "$T/none.json: cannot open: No such file or directory" "$E" import ttobench "$T/none.json" --out "$T/o-none"
