@@ -148,6 +148,111 @@ static void one_line(char *dst, size_t n, const char *msg)
             *p = ' ';
 }
 
+/* service NAME is defined in the service file at path: a line "[NAME]" (libpq's own rule) */
+static int service_in(const char *path, const char *name)
+{
+    FILE *f = path ? fopen(path, "r") : NULL;
+    if (!f)
+        return 0;
+    char line[512];
+    int found = 0;
+    size_t k = strlen(name);
+    while (!found && fgets(line, sizeof line, f)) {
+        char *p = line;
+        while (isspace((unsigned char)*p))
+            p++;
+        size_t e = strlen(p);
+        while (e && isspace((unsigned char)p[e - 1]))
+            p[--e] = '\0';
+        found = e == k + 2 && p[0] == '[' && p[e - 1] == ']' && strncmp(p + 1, name, k) == 0;
+    }
+    fclose(f);
+    return found;
+}
+
+#ifndef ED_PG_SYSCONFDIR
+#define ED_PG_SYSCONFDIR "/etc/postgresql-common" /* Debian's libpq: pg_config --sysconfdir */
+#endif
+
+int db_uri_check(const char *uri, char *why, size_t n)
+{
+    char *msg = NULL;
+    PQconninfoOption *opts = PQconninfoParse(uri, &msg);
+    if (!opts) { /* a bad %-escape, an unknown parameter, a malformed URI */
+        one_line(why, n, msg ? msg : "out of memory");
+        PQfreemem(msg);
+        return -1;
+    }
+    static const struct { const char *key, *values; } enums[] = {
+        {"sslmode", "disable allow prefer require verify-ca verify-full"},
+        {"gssencmode", "disable prefer require"},
+        {"channel_binding", "disable prefer require"},
+        {"target_session_attrs", "any read-write read-only primary standby prefer-standby"},
+        {"load_balance_hosts", "disable random"},
+        {"sslnegotiation", "postgres direct"},
+    };
+    int rc = 0;
+    const char *dbname = NULL;
+    for (PQconninfoOption *o = opts; o->keyword && rc == 0; o++) {
+        if (!o->val)
+            continue;
+        if (strcmp(o->keyword, "dbname") == 0)
+            dbname = o->val;
+        for (size_t i = 0; i < sizeof enums / sizeof enums[0]; i++) {
+            if (strcmp(o->keyword, enums[i].key) != 0)
+                continue;
+            const char *v = enums[i].values;
+            size_t k = strlen(o->val);
+            int ok = 0;
+            for (const char *w = v; *w && !ok; w += strcspn(w, " "), w += *w == ' ')
+                ok = k && strncmp(w, o->val, k) == 0 && (w[k] == ' ' || w[k] == '\0');
+            if (!ok) {
+                snprintf(why, n, "%s '%.60s' is not one of %s", o->keyword, o->val, v);
+                rc = -1;
+            }
+        }
+        if (rc == 0 && (strcmp(o->keyword, "connect_timeout") == 0 || strcmp(o->keyword, "port") == 0)
+            && (!*o->val || o->val[strspn(o->val, "0123456789,")] != '\0')) {
+            snprintf(why, n, "%s '%.60s' is not a number", o->keyword, o->val);
+            rc = -1;
+        }
+        if (rc == 0 && strcmp(o->keyword, "service") == 0) {
+            /* where libpq looks: $PGSERVICEFILE (else ~/.pg_service.conf), then
+             * $PGSYSCONFDIR/pg_service.conf (else its compiled-in directory's) */
+            char user[1024] = "", sys[1024];
+            const char *home = getenv("HOME"), *psf = getenv("PGSERVICEFILE"), *psd = getenv("PGSYSCONFDIR");
+            if (psf)
+                snprintf(user, sizeof user, "%s", psf);
+            else if (home)
+                snprintf(user, sizeof user, "%s/.pg_service.conf", home);
+            snprintf(sys, sizeof sys, "%s/pg_service.conf", psd ? psd : ED_PG_SYSCONFDIR);
+            if (!service_in(user, o->val) && !service_in(sys, o->val)) {
+                snprintf(why, n, "service '%.60s' is defined neither in %s nor in %s", o->val,
+                         *user ? user : "~/.pg_service.conf", sys);
+                rc = -1;
+            }
+        }
+    }
+    /* a database named twice (the path and ?dbname=): libpq takes the query's, silently */
+    const char *auth = strstr(uri, "://");
+    auth = auth ? auth + 3 : uri;
+    const char *slash = auth + strcspn(auth, "/?");
+    if (rc == 0 && *slash == '/' && dbname) {
+        size_t plen = strcspn(slash + 1, "?");
+        const char *q = strchr(slash, '?');
+        int in_query = 0;
+        for (const char *p = q; p && *p; p += strcspn(p + 1, "&") + 1)
+            in_query |= strncmp(p + 1, "dbname=", 7) == 0;
+        if (plen && in_query) {
+            snprintf(why, n, "the database is named twice, /%.*s in the path and dbname=%.60s in the query "
+                     "(libpq would use the query's): give it once", (int)(plen > 60 ? 60 : plen), slash + 1, dbname);
+            rc = -1;
+        }
+    }
+    PQconninfoFree(opts);
+    return rc;
+}
+
 int db_connect(Db **out, const char *uri, char *why, size_t n)
 {
     *out = NULL;

@@ -28,6 +28,12 @@ enum { DB_INTEGER = SQLITE_INTEGER, DB_FLOAT = SQLITE_FLOAT, DB_TEXT = SQLITE_TE
 /* 1 when where names a server (postgresql:// or postgres://), 0 for a file. */
 int db_is_server(const char *where);
 
+/* A server URI checked without connecting: its syntax and parameters (libpq's
+ * PQconninfoParse: a bad %-escape, an unknown parameter), the values of the enumerated
+ * parameters (sslmode, gssencmode, …), numbers, a service= defined in a service file, and a
+ * database not named twice (the path's and ?dbname='s).  0, or -1 with why. */
+int db_uri_check(const char *uri, char *why, size_t n);
+
 /* uri without its password (user:PASSWORD@ and a password=… parameter dropped): the form
  * messages and pending files name a server's store by.  0, or -1 when it does not fit in n. */
 int db_uri_public(const char *uri, char *out, size_t n);

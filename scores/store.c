@@ -301,6 +301,11 @@ int store_path_is_server(const char *path)
     return db_is_server(path);
 }
 
+int store_uri_check(const char *uri, char *why, size_t n)
+{
+    return db_is_server(uri) ? db_uri_check(uri, why, n) : 0;
+}
+
 int store_server_name(const char *uri, char *out, size_t n)
 {
     return db_uri_public(uri, out, n);

@@ -254,6 +254,9 @@ int store_path_is_server(const char *path);
 /* A server's URI without its password (user:PASSWORD@, password=…), as messages and pending
  * files name the store.  0, or -1 when it does not fit in n. */
 int store_server_name(const char *uri, char *out, size_t n);
+/* A server URI checked without connecting (db_uri_check: syntax, parameters and their
+ * values, service=, the database named once); 0 for a file path.  0, or -1 with why. */
+int store_uri_check(const char *uri, char *why, size_t n);
 const char *store_path(const Store *st);
 
 /* Write r (whole: run, timing points, events) in one transaction.

@@ -1044,7 +1044,7 @@ int rml_import(const char *path, const char *out_dir, const Stock *st, const Sim
     RmlInfra r = {0};
     Line mem;
     /* DIR first (no reading a file for nothing); rml_read zeroes r even when it fails */
-    if (tto_out_ok(out_dir, &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
+    if (tto_out_ok(out_dir, "railml", &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
         rml_free(&r);
         return -1;
     }

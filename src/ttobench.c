@@ -26,7 +26,6 @@
 #define TTO_STRAIGHT_K 1e-5       /* 1/m: a clothoid piece flatter than R 100 km is taken as straight */
 
 #define TTO_SOURCE_FILE "ttobench.json" /* the imported track file, kept beside the line */
-static const char IMPORT_MARK[] = "; imported by ecodrive import ttobench";
 static const char IMPORT_PREFIX[] = "; imported by ecodrive import "; /* any format's import (railml.c) */
 /* what an import writes: an earlier import holds these and nothing else */
 static const char *const IMPORT_FILES[] = {"line.ini", "profile.csv", "speed.csv", "stations.csv",
@@ -1148,7 +1147,7 @@ static int is_import_file(const char *name)
     return 0;
 }
 
-int tto_out_ok(const char *dir, int *earlier, EdError *err)
+int tto_out_ok(const char *dir, const char *format, int *earlier, EdError *err)
 {
     *earlier = 0;
     struct stat sb;
@@ -1185,7 +1184,8 @@ int tto_out_ok(const char *dir, int *earlier, EdError *err)
     }
     if (foreign || strncmp(first, IMPORT_PREFIX, sizeof IMPORT_PREFIX - 1) != 0)
         return ed_fail(err, dir, 0, "exists, is not empty and is not an earlier import (its line.ini would start "
-                                    "'%s'); choose a new or empty --out; nothing written", IMPORT_MARK);
+                                    "'%s%s'%s); choose a new or empty --out; nothing written", IMPORT_PREFIX, format,
+                       strcmp(format, "ttobench") == 0 ? " or '… railml'" : " or '… ttobench'");
     *earlier = 1;
     return 0;
 }
@@ -1295,7 +1295,7 @@ int tto_import(const char *json_path, const char *out_dir, const Stock *st, cons
     Line mem;
     /* DIR first (no reading a file for nothing); tto_read zeroes t even when it fails */
     int nskipped = 0;
-    if (tto_out_ok(out_dir, &earlier, err) < 0 || tto_read(&t, json_path, err) < 0
+    if (tto_out_ok(out_dir, "ttobench", &earlier, err) < 0 || tto_read(&t, json_path, err) < 0
         || track_line(&t, io, &mem, err) < 0) {
         tto_free(&t);
         return -1;
@@ -1324,7 +1324,7 @@ int tto_import_line(Line *mem, const char *src_path, const char *out_dir, const 
                     TtoImportReport *rep, EdError *err)
 {
     int earlier;
-    if (tto_out_ok(out_dir, &earlier, err) < 0)
+    if (tto_out_ok(out_dir, io->format, &earlier, err) < 0)
         return -1;
     char src[ED_ERR_FILE], tmp[ED_ERR_FILE];
     ed_strlcpy(src, ed_dir_base(src_path, tmp, sizeof tmp), sizeof src);

@@ -62,10 +62,10 @@ typedef struct TtoImportReport {
     int    replaced;                       /* DIR held an earlier import, now replaced */
 } TtoImportReport;
 
-/* DIR is writable for an import: absent, empty, or an earlier import (line.ini's first line
- * says so and it holds only the files an import writes).  Returns 0 (*earlier = 1 for an
+/* DIR is writable for an import of format ("ttobench", "railml": the refusal names it): absent,
+ * empty, or an earlier import of either format (line.ini's first line says so and it holds only the files an import writes).  Returns 0 (*earlier = 1 for an
  * earlier import), or -1 with err saying why not. */
-int tto_out_ok(const char *dir, int *earlier, EdError *err);
+int tto_out_ok(const char *dir, const char *format, int *earlier, EdError *err);
 
 /* Stop i of the n stops of an imported line: at km (the last at length_km, the terminus), a
  * stop, arriving (but the origin) and departing (but the terminus) at depart_s: the timetable

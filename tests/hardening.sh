@@ -18,6 +18,8 @@
 #      beside it (the run waits in the data directory); `batch --rows A-` past the file's jobs is
 #      bad usage (exit 2), not exit 0 having run nothing; a row the model refuses (dx = 1e-6) is
 #      reported with JOBS.csv:LINE; U+202E, U+FEFF and a C1 control are dropped from railML names;
+#      a malformed store URI (sslmode=bogus, %zz, an unknown service=, the database named twice
+#      in the path and ?dbname=) is a bad argument (exit 2) with nothing kept pending;
 set -u
 . tests/sh/lib.sh
 unset ECODRIVE_DB
@@ -119,6 +121,29 @@ n=$((n + 1))
 sed "s|<name name=\"A\"/>|<name name=\"$(printf '\342\200\256Al\357\273\277pha\302\205')\"/>|" tests/data/railml/minimal.xml >"$T/bidi.xml"
 "$E" import railml "$T/bidi.xml" --out "$T/o12b" >/dev/null 2>"$T/err" || fail "12: bidi name: $(cat "$T/err")"
 [ "$(sed -n 3p "$T/o12b/stations.csv" | cut -d, -f2)" = Alpha ] || fail "12: a railML name keeps its hidden characters: $(sed -n 3p "$T/o12b/stations.csv" | od -c | head -2)"
+
+# --- 12: a malformed store URI is a bad argument (exit 2), nothing kept pending — not a server
+# that cannot be reached (exit 3, pending for ever); the database named twice is refused
+pgq="postgresql://ecodrive@/eco?host=$T/nosock"
+for u in "$pgq&sslmode=bogus|sslmode 'bogus' is not one of" "postgresql://ecodrive@/e%zzco?host=$T/nosock|invalid percent-encoded token" \
+    "$pgq&service=nosuch12|service 'nosuch12' is defined neither in" "$pgq&dbname=postgres|the database is named twice, /eco in the path and dbname=postgres"; do
+    n=$((n + 1))
+    rm -rf "$T/xdg12u"
+    XDG_DATA_HOME="$T/xdg12u" PGSERVICEFILE="$T/none.conf" "$E" run --line demo --driver-model coast --driver a --db "${u%%|*}" >/dev/null 2>"$T/err"; rc=$?
+    [ "$rc" = 2 ] && grep -q "bad store URI: ${u#*|}" "$T/err" && ! ls "$T/xdg12u/ecodrive/pending/"*.json >/dev/null 2>&1 \
+        || fail "12: --db ${u%%|*}: exit $rc: $(head -c 300 "$T/err")"
+done
+n=$((n + 1))
+XDG_DATA_HOME="$T/xdg12u" ECODRIVE_DB="$pgq&sslmode=bogus" "$E" scores leaderboard --line demo >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" = 2 ] && grep -q '\$ECODRIVE_DB .*bad store URI' "$T/err" || fail "12: ECODRIVE_DB malformed: exit $rc: $(cat "$T/err")"
+n=$((n + 1))
+"$E" scores import "$pgq&sslmode=bogus" --db "$T/imp12.db" >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" = 2 ] && [ ! -e "$T/imp12.db" ] || fail "12: scores import a malformed URI: exit $rc: $(cat "$T/err")"
+# a service that is defined passes the check (and the server is then merely unreachable: kept pending)
+printf '[svc12]\nhost=%s/nosock\n' "$T" >"$T/svc.conf"
+n=$((n + 1))
+XDG_DATA_HOME="$T/xdg12s" PGSERVICEFILE="$T/svc.conf" "$E" run --line demo --driver-model coast --driver a --db "postgresql:///eco?service=svc12" >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" = 3 ] || fail "12: a defined service=: exit $rc: $(cat "$T/err")"
 
 [ "$fails" = 0 ] || { echo "hardening: $fails of $n cases failed" >&2; exit 1; }
 echo "hardening: $n cases ok"

@@ -160,7 +160,8 @@ expect "bad file over an earlier import" "$T/steep.xml:3: gradientCurve g1: grad
     "$E" import railml "$T/steep.xml" --out "$T/c3"
 grep -q '^6,Mittelberg,' "$T/c3/stations.csv" || fail "bad file over an earlier import: changed"
 cp -r lines/demo "$T/notimport"
-expect_rc 1 "$E" import railml "$D/minimal.xml" --out "$T/notimport"
+expect "--out a line not imported" "$T/notimport: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import railml' or '… ttobench'); choose a new or empty --out; nothing written" \
+    "$E" import railml "$D/minimal.xml" --out "$T/notimport"
 cmp -s lines/demo/stations.csv "$T/notimport/stations.csv" || fail "--out a line not imported: changed"
 
 # ---- railML 2.4 (issue 25): the same subset on one track; the 3.2 sample said in railML 2 becomes

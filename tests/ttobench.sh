@@ -93,11 +93,11 @@ expect_rc 0 "$E" run --line "$G" --stock 592 --driver-model flatout --json
 
 # ---- --out: a foreign directory refused (kept as it was), an earlier import replaced, an empty one taken
 mkdir -p "$T/mine" && echo keep > "$T/mine/notes.txt"
-expect "--out foreign" "$T/mine: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
+expect "--out foreign" "$T/mine: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench' or '… railml'); choose a new or empty --out; nothing written" \
     "$E" import ttobench "$T/good.json" --out "$T/mine"
 [ "$(cat "$T/mine/notes.txt")" = keep ] && [ "$(ls "$T/mine")" = notes.txt ] || fail "--out foreign: changed"
 cp -r lines/demo "$T/notimport"
-expect "--out a line not imported" "$T/notimport: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
+expect "--out a line not imported" "$T/notimport: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench' or '… railml'); choose a new or empty --out; nothing written" \
     "$E" import ttobench "$T/good.json" --out "$T/notimport"
 expect_rc 0 "$E" import ttobench "$D/00_reference.json" --out "$G"
 has "(an earlier import replaced)"
