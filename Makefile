@@ -13,6 +13,8 @@ SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-r
 # (src/cli/) sit on all three.  A test links only the rooms it tests, so a room reaching above
 # itself fails to link.
 ROOMS      := cli ui scores model
+# the model's files include the importers' rooms: ttobench (the TTOBench reader), tto_import and
+# tto_export, railml, line_import (the one pipeline they feed), line_write, outdir (beside outfile)
 SRC_model  := $(wildcard src/*.c src/effects/*.c)
 SRC_scores := $(wildcard scores/*.c)
 SRC_ui     := $(wildcard ui/*.c)

@@ -917,7 +917,7 @@ int rml_read(RmlInfra *r, const char *path, EdError *err)
 
 /* ---------------------------------------------------------------- the import */
 
-static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, EdError *err)
+static int infra_line(const RmlInfra *r, const ImportOptions *io, Line *l, EdError *err)
 {
     memset(l, 0, sizeof *l);
     double L = r->length_m;
@@ -953,16 +953,16 @@ static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, Ed
         l->curves[i] = (LineCurve){r->curves[i].from_m / 1000.0, r->curves[i].to_m / 1000.0, r->curves[i].value};
     l->ncurves = r->ncurves;
     for (int i = 0; i < r->nstations; i++) {
-        tto_stop_station(&l->stations[i], i, r->nstations, r->stations[i].pos_m / 1000.0, l->length_km, io->depart_s);
+        import_stop_station(&l->stations[i], i, r->nstations, r->stations[i].pos_m / 1000.0, l->length_km, io->depart_s);
         name_copy(l->stations[i].name, r->stations[i].name, sizeof l->stations[i].name);
     }
     l->nstations = r->nstations;
     return 0;
 }
 
-typedef struct RmlReadme { const RmlInfra *r; const TtoImportOptions *io; const Stock *st; const char *path; } RmlReadme;
+typedef struct RmlReadme { const RmlInfra *r; const ImportOptions *io; const Stock *st; const char *path; } RmlReadme;
 
-static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const TtoImportReport *rep,
+static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const ImportReport *rep,
                       EdError *err)
 {
     const RmlReadme *c = ctx;
@@ -1037,14 +1037,14 @@ static int rml_where(void *ctx, const char *file, int row, char *loc, size_t n)
 }
 
 int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const TtoImportOptions *io, TtoImportReport *rep, EdError *err)
+               const ImportOptions *io, ImportReport *rep, EdError *err)
 {
     memset(rep, 0, sizeof *rep);
     int earlier;
     RmlInfra r = {0};
     Line mem;
     /* DIR first (no reading a file for nothing); rml_read zeroes r even when it fails */
-    if (tto_out_ok(out_dir, "railml", &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
+    if (import_out_ok(out_dir, "railml", &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
         rml_free(&r);
         return -1;
     }
@@ -1056,10 +1056,11 @@ int rml_import(const char *path, const char *out_dir, const Stock *st, const Sim
     rep->nstops = r.nstations;
     rep->ngradients = r.ngradients;
     rep->ncurve_sections = rep->ncurve_rows = r.ncurves;
-    TtoImportOptions o = *io;
+    ImportOptions o = *io;
     o.format = "railml";
     RmlReadme rc = {&r, &o, st, path};
-    int res = tto_import_line(&mem, path, out_dir, st, opt, &o, rml_readme, rml_where, &rc, rep, err);
+    ImportSource src = {path, rml_readme, rml_where, &rc};
+    int res = import_line(&mem, &src, out_dir, st, opt, &o, rep, err);
     line_free(&mem);
     rml_free(&r);
     return res;

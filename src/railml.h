@@ -23,7 +23,7 @@
 #include "line.h"
 #include "sim.h"
 #include "stock.h"
-#include "ttobench.h"
+#include "line_import.h"
 
 #define RML_MAX_BYTES (64L << 20) /* a railML file larger than this is refused */
 
@@ -45,10 +45,10 @@ typedef struct RmlInfra {
 int rml_read(RmlInfra *r, const char *path, EdError *err);
 void rml_free(RmlInfra *r);
 
-/* The file at path as a line directory at out_dir (tto_import_line: the timetable sized by the
+/* The file at path as a line directory at out_dir (line_import.h's import_line: the timetable sized by the
  * flatout driver of st, checked, written whole or not at all).  rep: the figures (id = the file's
  * base name; ncurve_sections = ncurve_rows = the arcs). Returns 0, or -1 with err. */
 int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const TtoImportOptions *io, TtoImportReport *rep, EdError *err);
+               const ImportOptions *io, ImportReport *rep, EdError *err);
 
 #endif

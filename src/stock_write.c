@@ -1,10 +1,11 @@
 /* stock_write.c — a copy of a stock with effects in its unit.ini's [effects] (what `fit
  * --write` and `calibrate --out` write): the stock's files copied, unit.ini with a line
  * NAME = PARAMS for each effect (replacing the stock's own line for it), into a temporary
- * directory beside the target, renamed onto it at the end: never half a stock, never over one. */
+ * directory beside the target, renamed onto it at the end (outdir.h): never half a stock, never over one. */
 #include "stock.h"
 
 #include "effects.h"
+#include "outdir.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -28,20 +29,6 @@ static int copy_file(const char *from, const char *to)
     if (out && fclose(out) != 0)
         rc = -1;
     return rc;
-}
-
-static void remove_tmp_dir(const char *tmp)
-{
-    DIR *d = opendir(tmp);
-    struct dirent *de;
-    while (d && (de = readdir(d))) {
-        char f[ED_ERR_FILE];
-        if (strcmp(de->d_name, ".") && strcmp(de->d_name, "..") && ed_path(f, sizeof f, tmp, de->d_name) == 0)
-            unlink(f);
-    }
-    if (d)
-        closedir(d);
-    rmdir(tmp);
 }
 
 static void write_effect_line(FILE *fp, const EffectInst *e)
@@ -133,27 +120,12 @@ static int fill_stock_copy(const Stock *st, const char *dir, const EffectSet *se
  * rename when it appeared meanwhile).  Never half a stock, never over one. */
 int stock_write_copy(const Stock *st, const char *dir, const struct EffectSet *set, const char *by, EdError *err)
 {
-    char path[ED_ERR_FILE], parent[ED_ERR_FILE], base[ED_ERR_FILE], tmp[ED_ERR_FILE];
-    ed_strlcpy(path, dir, sizeof path);
-    for (size_t n = strlen(path); n > 1 && path[n - 1] == '/'; n--)
-        path[n - 1] = '\0';
-    char *slash = strrchr(path, '/');
-    ed_strlcpy(parent, slash ? (slash == path ? "/" : path) : ".", sizeof parent);
-    if (slash && slash != path)
-        parent[slash - path] = '\0';
-    ed_strlcpy(base, slash ? slash + 1 : path, sizeof base);
-    if (ed_mkdir_p(parent, 0777) != 0)
-        return ed_fail(err, parent, 0, "cannot create: %s", strerror(errno));
-    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmpXXXXXX", parent, base) >= (int)sizeof tmp || !mkdtemp(tmp))
-        return ed_fail(err, dir, 0, "cannot create a temporary directory beside it: %s", strerror(errno));
-    mode_t um = umask(0); /* mkdtemp makes it 0700: the mode a new directory would get */
-    umask(um);
-    chmod(tmp, 0777 & ~um);
-    int rc = fill_stock_copy(st, tmp, set, by, err);
-    if (rc == 0 && rename(tmp, path) != 0)
-        rc = ed_fail(err, dir, 0, "cannot write: %s (nothing written)", strerror(errno));
-    if (rc < 0)
-        remove_tmp_dir(tmp);
-    return rc;
+    OutDir d; /* a new or empty dir: the rename refuses one that was filled meanwhile */
+    if (outdir_begin(&d, dir, "tmp", 0, err) < 0)
+        return -1;
+    if (fill_stock_copy(st, d.work, set, by, err) < 0 || outdir_commit(&d, 0, NULL, err) < 0) {
+        outdir_abort(&d, outdir_remove_flat);
+        return -1;
+    }
+    return 0;
 }
-

@@ -3,7 +3,8 @@
 #include "../jsonutil.h"
 #include "../railml.h"
 #include "../setup.h"
-#include "../ttobench.h"
+#include "../tto_export.h"
+#include "../tto_import.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -49,7 +50,7 @@ static const char export_help[] =
     "One of:\n";
 
 typedef struct ImportArgs {
-    TtoImportOptions io;
+    ImportOptions io;
     const char      *out;
     int              json;
 } ImportArgs;
@@ -116,7 +117,7 @@ static EdStatus format_arg(const char *cmd, const char *help, int argc, char **a
 }
 
 /* import --json: the report's figures, in the order written */
-#define RF(key, kind, m) ED_JSON_FIELD(TtoImportReport, key, kind, m)
+#define RF(key, kind, m) ED_JSON_FIELD(ImportReport, key, kind, m)
 static const EdJsonField report_fields[] = {
     RF("length_km", ED_JSON_NUM, length_km),         RF("altitude_min_m", ED_JSON_NUM, alt_min_m),
     RF("altitude_max_m", ED_JSON_NUM, alt_max_m),    RF("limit_min_kmh", ED_JSON_NUM, limit_min_kmh),
@@ -136,7 +137,7 @@ EdStatus cmd_import(int argc, char **argv)
     if (rc != ED_GO_ON)
         return rc;
     ImportArgs a = {.out = NULL, .json = 0};
-    tto_import_defaults(&a.io);
+    import_defaults(&a.io);
     const char *track = NULL;
     int railml = strcmp(argv[1], "railml") == 0;
     const char *cmdname = railml ? "import railml" : "import ttobench";
@@ -155,7 +156,7 @@ EdStatus cmd_import(int argc, char **argv)
     if ((rc = setup_load_stock(&rs)) != ED_GO_ON)
         return rc;
     EdError err;
-    TtoImportReport r;
+    ImportReport r;
     if ((railml ? rml_import : tto_import)(track, a.out, &rs.stock, &rs.opt, &a.io, &r, &err) < 0) {
         setup_print_error(&err);
         return ED_FAILED;
