@@ -167,7 +167,9 @@ static double driver_decide(void *self, const Sim *sim)
     double vmax1 = sim_max_kmh(sim, km1) / 3.6;
     double vmax_now = sim_max_kmh(sim, s->x_m / 1000.0) / 3.6;
     double hold = fmin(vmax1, vmax_now) - p->margin_kmh / 3.6;
-    double curve = driver_brake_curve_margin_ms(sim, x1, DRIVER_BRAKE_AIM * p->decel_ms2, p->margin_kmh / 3.6);
+    /* a stock's comfort limit ([limits] max_decel_ms2) below the driver's rate is what it can brake at */
+    double rate = m->decel_max_ms2 > 0 && m->decel_max_ms2 < p->decel_ms2 ? m->decel_max_ms2 : p->decel_ms2;
+    double curve = driver_brake_curve_margin_ms(sim, x1, DRIVER_BRAKE_AIM * rate, p->margin_kmh / 3.6);
     double v_allow = fmin(hold, curve);
     if (v_allow < 0)
         v_allow = 0;

@@ -365,6 +365,13 @@ static double accel_fx(const Model *m, double band_kmh, double x_m, double v_ms,
             fb = ep.brake_cap_N > 0 ? ep.brake_cap_N : 0;
     }
     double r = resist_ng(m, x_m, v_ms);
+    if (m->limited) { /* the stock's comfort limits ([limits]): the whole acceleration, gravity in */
+        double grav = tp->mass_kg * G * ep.grade, cap;
+        if (m->accel_max_ms2 > 0 && te > 0 && te > (cap = m->accel_max_ms2 * m->m_eff_kg + r + grav))
+            te = cap > 0 ? cap : 0;
+        if (m->decel_max_ms2 > 0 && fb > 0 && fb > (cap = m->decel_max_ms2 * m->m_eff_kg - r - grav))
+            fb = cap > 0 ? cap : 0;
+    }
     *effort_N = te - fb;
     *resist_N = r;
     return (te - fb - r) * m->inv_m_eff;
@@ -377,7 +384,7 @@ static inline __attribute__((always_inline)) double accel_ng(const Model *m, dou
                                                             double *resist_N)
 {
     const TrainParams *tp = &m->tp;
-    if (m->neffort)
+    if (m->neffort || m->limited)
         return accel_fx(m, band_kmh, x_m, v_ms, notch, effort_N, resist_N);
     double te = 0, fb = 0; /* te before the traction share */
     if (notch > 0) {
@@ -1185,6 +1192,9 @@ int sim_init(Sim *sim, const Line *line, const Stock *stock, const SimOptions *o
     model_tune(m);
     m->v_top_ms = stock->max_speed_kmh * KMH;
     m->brake_max_N = stock->brake_max_kN * 1000.0;
+    m->accel_max_ms2 = stock->max_accel_ms2;
+    m->decel_max_ms2 = stock->max_decel_ms2;
+    m->limited = stock->max_accel_ms2 > 0 || stock->max_decel_ms2 > 0;
 
     if (build_cells(m) < 0) {
         sim_free(sim);

@@ -124,6 +124,8 @@ typedef struct Model {
     double       inv_m_eff;         /* 1 / m_eff_kg */
     double       v_top_ms;
     double       brake_max_N;
+    double       accel_max_ms2, decel_max_ms2; /* the stock's [limits] (comfort), 0: none; limited: either */
+    int          limited;
     const EffectInst *hooks[EFFECT_MAX]; /* active effects with a per-mass hook */
     int          nhooks;
     const EffectInst *effort_hooks[EFFECT_MAX]; /* … with an effort hook (at_effort) */

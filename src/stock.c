@@ -144,6 +144,8 @@ int stock_load(Stock *s, const char *dir, EdError *err)
         {"brake", "max_position", INI_NUM, &s->brake_max_position, 0, 1, 0.5, 100, 0},
         {"fuel", "co2_kg_per_l", INI_NUM, &s->co2_kg_per_l, 0, 1, 0, 10, 0},
         {"fuel", "price_per_l", INI_NUM, &s->price_per_l, 0, 1, 0, 1000, 0},
+        {"limits", "max_accel_ms2", INI_NUM, &s->max_accel_ms2, 0, 0, 0.01, 10, 0},
+        {"limits", "max_decel_ms2", INI_NUM, &s->max_decel_ms2, 0, 0, 0.01, 10, 0},
     };
     int nkeys = (int)(sizeof keys / sizeof keys[0]);
     if (ed_path(path, sizeof path, dir, "unit.ini") < 0) {

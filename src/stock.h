@@ -25,6 +25,10 @@ typedef struct Stock {
     double gear2_from_kmh;
     double brake_max_kN, brake_max_position;
     double co2_kg_per_l, price_per_l;
+    /* [limits] (optional; TTOBench's max acceleration / deceleration, passenger comfort): the
+     * engine caps traction so the train's acceleration, gravity in, is at most max_accel_ms2, and
+     * the brake so its deceleration is at most max_decel_ms2; 0: no limit */
+    double max_accel_ms2, max_decel_ms2;
     /* traction.csv: effort (kN, whole unit) at te_speed_kmh[i] for notch n in te_kN[n][i] */
     int    nte;
     double te_speed_kmh[STOCK_MAX_TE];
@@ -76,5 +80,11 @@ double stock_fuel_lph(const Stock *s, int notch, double v_kmh);
  * comment when the section is new.  Atomic (stock_write.c).  Returns 0 or -1 with err. */
 struct EffectSet;
 int stock_write_copy(const Stock *st, const char *dir, const struct EffectSet *set, const char *by, EdError *err);
+
+/* A copy of stock st in the new directory dir (as stock_write_copy) with [unit] length_m and
+ * [limits] max_accel_ms2 / max_decel_ms2 set from ed (a value 0: left as the stock has it, a
+ * limit 0: none; the stock's own [limits] replaced), by: the comment above [limits]. */
+typedef struct StockUnitEdit { double length_m, max_accel_ms2, max_decel_ms2; } StockUnitEdit;
+int stock_write_unit(const Stock *st, const char *dir, const StockUnitEdit *ed, const char *by, EdError *err);
 
 #endif

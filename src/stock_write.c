@@ -118,6 +118,63 @@ static int fill_stock_copy(const Stock *st, const char *dir, const EffectSet *se
 /* Write the copy to dir atomically: a temporary directory beside it, filled, then renamed
  * to dir (an empty dir is replaced; anything else refused by check_write_dir, or by the
  * rename when it appeared meanwhile).  Never half a stock, never over one. */
+/* unit.ini in dir with [unit] length_m and the [limits] section of ed (an earlier [limits] dropped) */
+static int edit_unit(const char *dir, const StockUnitEdit *ed, const char *by, EdError *err)
+{
+    char a[ED_ERR_FILE], b[ED_ERR_FILE + 8];
+    ed_path(a, sizeof a, dir, "unit.ini");
+    snprintf(b, sizeof b, "%s.new", a);
+    FILE *in = fopen(a, "r"), *out = in ? fopen(b, "w") : NULL;
+    if (!in || !out) {
+        if (in)
+            fclose(in);
+        return ed_fail(err, b, 0, "cannot write");
+    }
+    char buf[1024];
+    int in_unit = 0, in_limits = 0;
+    while (fgets(buf, sizeof buf, in)) {
+        const char *s = buf + strspn(buf, " \t");
+        if (*s == '[') {
+            in_unit = !strncmp(s, "[unit]", 6);
+            in_limits = !strncmp(s, "[limits]", 8);
+        }
+        if (in_limits)
+            continue;
+        if (in_unit && ed->length_m > 0 && !strncmp(s, "length_m", 8) && strchr(" \t=", s[8])) {
+            fprintf(out, "length_m = %.10g\n", ed->length_m);
+            continue;
+        }
+        fputs(buf, out);
+    }
+    if (ed->max_accel_ms2 > 0 || ed->max_decel_ms2 > 0) {
+        fprintf(out, "\n; %s\n[limits]\n", by);
+        if (ed->max_accel_ms2 > 0)
+            fprintf(out, "max_accel_ms2 = %.10g\n", ed->max_accel_ms2);
+        if (ed->max_decel_ms2 > 0)
+            fprintf(out, "max_decel_ms2 = %.10g\n", ed->max_decel_ms2);
+    }
+    int bad = ferror(in);
+    fclose(in);
+    if (fclose(out) != 0 || bad || rename(b, a) != 0)
+        return ed_fail(err, a, 0, "write error");
+    return 0;
+}
+
+int stock_write_unit(const Stock *st, const char *dir, const StockUnitEdit *ed, const char *by, EdError *err)
+{
+    OutDir d;
+    EffectSet none;
+    memset(&none, 0, sizeof none);
+    if (outdir_begin(&d, dir, "tmp", 0, err) < 0)
+        return -1;
+    if (fill_stock_copy(st, d.work, &none, by, err) < 0 || edit_unit(d.work, ed, by, err) < 0
+        || outdir_commit(&d, 0, NULL, err) < 0) {
+        outdir_abort(&d, outdir_remove_flat);
+        return -1;
+    }
+    return 0;
+}
+
 int stock_write_copy(const Stock *st, const char *dir, const struct EffectSet *set, const char *by, EdError *err)
 {
     OutDir d; /* a new or empty dir: the rename refuses one that was filled meanwhile */

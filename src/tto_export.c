@@ -240,7 +240,13 @@ int tto_export_stock(const Stock *s, const char *path, EdError *err)
             fmax_kN = fmax(fmax_kN, f);
             pmax_kW = fmax(pmax_kW, f * v / 3.6); /* kN · m/s */
         }
-    char note[1024], created[256];
+    char note[1280], created[256], limits[200];
+    if (s->max_accel_ms2 > 0 || s->max_decel_ms2 > 0)
+        sfmt(limits, sizeof limits, "its comfort limits ([limits] of unit.ini) as 'max acceleration' and 'max "
+             "deceleration'%s.", s->max_accel_ms2 > 0 && s->max_decel_ms2 > 0 ? "" : " (the one it has)");
+    else
+        sfmt(limits, sizeof limits, "no 'max acceleration' or 'max deceleration' (the stock has no comfort limits: "
+             "harsh braking below %g m/s2 is an advice, not a limit).", 0.5);
     sfmt(note, sizeof note,
              "ecodrive stock '%s' (%s), %d engines. TTOBench carries the length, mass, rho, maximum traction force and "
              "power (notch 6 at the wheel), brake force, top speed and Davis r0 r1 r2. It cannot carry: the "
@@ -250,9 +256,8 @@ int tto_export_stock(const Stock *s, const char *path, EdError *err)
              "transmission): TTOBench requires 'max reg braking force' and 'max reg braking power' strictly "
              "positive, so they are the least it takes, 1 N and 1 W (nothing to recover), and the whole "
              "service brake is 'max pn braking force'; no efficiencies, as a diesel's fuel use is not one "
-             "efficiency; no 'max acceleration' or 'max deceleration' (the stock has no comfort limits: "
-             "harsh braking below %g m/s2 is an advice, not a limit).",
-             s->id, s->name, s->engines, STOCK_NOTCHES, s->nte, s->gear2_from_kmh, 0.5);
+             "efficiency; %s",
+             s->id, s->name, s->engines, STOCK_NOTCHES, s->nte, s->gear2_from_kmh, limits);
     sfmt(created, sizeof created, "ecodrive export ttobench --stock %s", s->id);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddItemToObject(o, "metadata", metadata(path, created, note, NULL));
@@ -264,6 +269,10 @@ int tto_export_stock(const Stock *s, const char *path, EdError *err)
     add_value(o, "max traction force", "kN", fmax_kN, 1e-6);
     add_value(o, "max reg braking force", "N", 1, 0);
     add_value(o, "max pn braking force", "kN", s->brake_max_kN, 1e-6);
+    if (s->max_accel_ms2 > 0)
+        add_value(o, "max acceleration", "m/s^2", s->max_accel_ms2, 0);
+    if (s->max_decel_ms2 > 0)
+        add_value(o, "max deceleration", "m/s^2", s->max_decel_ms2, 0);
     add_value(o, "max speed", "km/h", s->max_speed_kmh, 1e-6);
     add_value(o, "rolling resistance r0", "kN", s->a_kN, 0);
     add_value(o, "rolling resistance r1", "kN/(km/h)", s->b_kN_per_kmh, 0);

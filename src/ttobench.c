@@ -823,3 +823,75 @@ int tto_curve_rows(const TtoTrack *t, double L, double piece_m, LineCurve *rows,
     return n;
 }
 
+
+/* ---------------------------------------------------------------- trains */
+
+/* an optional {"unit": …, "value": …} of the train, in the units given; 1 read, 0 absent, -1 bad */
+static int train_value(JCtx *c, const cJSON *root, const char *key, const Unit *u, const char *what, double lo,
+                       double hi, double *out)
+{
+    const cJSON *o = cJSON_GetObjectItemCaseSensitive(root, key);
+    if (!o)
+        return 0;
+    static const char *const keys[] = {"unit", "value"};
+    char pu[96], pv[96];
+    sfmt(pu, sizeof pu, "%s.unit", key);
+    sfmt(pv, sizeof pv, "%s.value", key);
+    const cJSON *ju, *jv;
+    double f;
+    if (check_keys(c, o, key, keys, 2, 1) < 0 || !(ju = need(c, o, key, "unit")) || junit(c, ju, pu, what, u, &f) < 0
+        || !(jv = need(c, o, key, "value")) || jnumber(c, jv, pv, out) < 0)
+        return -1;
+    *out *= f;
+    if (!(*out >= lo && *out <= hi))
+        return jfail(c, pv, "%g is outside %g … %g (%s)", *out, lo, hi, u[0].name);
+    return 1;
+}
+
+int tto_read_train(TtoTrain *t, const char *path, EdError *err)
+{
+    memset(t, 0, sizeof *t);
+    size_t len;
+    char *text = slurp(path, &len, err);
+    if (!text)
+        return -1;
+    JCtx c = {path, err};
+    cJSON *root = cJSON_ParseWithLength(text, len);
+    free(text);
+    if (!root)
+        return ed_fail(err, path, 0, "not valid JSON: not a TTOBench train");
+    /* TTOBench v1.5's train fields (utils/validate_trains.py); only the length and the limits are read */
+    static const char *const top[] = {"metadata", "mass", "max speed", "max traction power", "max reg braking power",
+                                      "max traction force", "max reg braking force", "rolling resistance r0",
+                                      "rolling resistance r1", "rolling resistance r2", "rho", "num seats",
+                                      "num coaches", "length", "max pn braking force", "max acceleration",
+                                      "max deceleration", "efficiency traction", "efficiency reg brake",
+                                      "tunnel resistance", "ETCS braking data"};
+    static const Unit U_ACCEL[] = {{"m/s^2", 1}, {NULL, 0}};
+    int rc = -1, k;
+    const cJSON *md, *id;
+    if (!cJSON_IsObject(root)) {
+        jfail(&c, "top level", "expected an object, found %s", jtype(root));
+        goto done;
+    }
+    if (check_keys(&c, root, "", top, (int)(sizeof top / sizeof top[0]), 1) < 0)
+        goto done;
+    if (!cJSON_GetObjectItemCaseSensitive(root, "max traction force")) {
+        jfail(&c, "max traction force", "missing (required): not a TTOBench train");
+        goto done;
+    }
+    if (!(md = need(&c, root, "", "metadata")) || !(id = need(&c, md, "metadata", "id"))
+        || jstring(&c, id, "metadata.id", t->id, sizeof t->id) < 0)
+        goto done;
+    if ((k = train_value(&c, root, "length", U_LENGTH, "length", 1, 5000, &t->length_m)) < 0)
+        goto done;
+    t->has_length = k;
+    if ((k = train_value(&c, root, "max acceleration", U_ACCEL, "acceleration", 0.01, 10, &t->max_accel_ms2)) < 0)
+        goto done;
+    if ((k = train_value(&c, root, "max deceleration", U_ACCEL, "acceleration", 0.01, 10, &t->max_decel_ms2)) < 0)
+        goto done;
+    rc = 0;
+done:
+    cJSON_Delete(root);
+    return rc;
+}

@@ -53,4 +53,17 @@ void tto_stop_name(const TtoTrack *t, int i, char *out, size_t n);
  * Returns the number of rows. */
 int tto_curve_rows(const TtoTrack *t, double L, double piece_m, LineCurve *rows, int *nclothoids);
 
+/* What ecodrive reads of a TTOBench train file: its id, length and comfort limits (the rest —
+ * mass, forces, Davis — describes an electric train's model, not a diesel's notch and fuel
+ * tables; `import ttobench-train` puts these on a copy of a stock). */
+typedef struct TtoTrain {
+    char   id[128];
+    double length_m; int has_length;     /* "length" (m or km), 1 … 5000 m */
+    double max_accel_ms2, max_decel_ms2; /* "max acceleration" / "max deceleration" (m/s^2, 0.01 … 10); 0: not given */
+} TtoTrain;
+
+/* Read and check a train file (TTOBench v1.5's fields, each known; the three above checked).
+ * Returns 0, or -1 with err "FILE: path: message". */
+int tto_read_train(TtoTrain *t, const char *path, EdError *err);
+
 #endif

@@ -229,5 +229,38 @@ grep -q '"rollingresistancer0":{"unit":"kN","value":3.216}' "$T/592.flat" || fai
 grep -q '"rollingresistancer2":{"unit":"kN/(km/h)^2","value":0.000244}' "$T/592.flat" || fail "train: r2"
 grep -q 'thenotchfueltablespergear' "$T/592.flat" || fail "train: the note of what TTOBench cannot carry"
 
+# ---- a TTOBench train's length and comfort limits (issue 25, finding 8): read onto a copy of the
+# 592 ([unit] length_m, [limits]), honoured by the engine (checked against a hand calculation),
+# written back by export
+tv() { printf '{"unit":"%s","value":%s}' "$1" "$2"; }
+TRAIN="\"metadata\":{\"id\":\"X_Comfort\",\"library version\":\"TTOBench v1.5\"},\"mass\":$(tv kg 135000),\"max speed\":$(tv km/h 140),\"max traction power\":$(tv kW 747),\"max reg braking power\":$(tv W 1),\"max traction force\":$(tv kN 103),\"max reg braking force\":$(tv N 1),\"rolling resistance r0\":$(tv kN 3.216),\"rolling resistance r1\":$(tv 'kN/(km/h)' 0.03291),\"rolling resistance r2\":$(tv 'kN/(km/h)^2' 0.000244)"
+printf '{%s,"length":%s,"max acceleration":%s,"max deceleration":%s}' "$TRAIN" "$(tv m 58.6)" "$(tv m/s^2 0.2)" "$(tv m/s^2 0.3)" > "$T/X_Comfort.json"
+expect_rc 0 "$E" import ttobench-train "$T/X_Comfort.json" --stock 592 --out "$T/comfort"
+has "length 58.6 m, max acceleration 0.2 m/s2, max deceleration 0.3 m/s2"
+grep -qx 'length_m = 58.6' "$T/comfort/unit.ini" && grep -qx 'max_accel_ms2 = 0.2' "$T/comfort/unit.ini" \
+    && grep -qx 'max_decel_ms2 = 0.3' "$T/comfort/unit.ini" && cmp -s stock/592/traction.csv "$T/comfort/traction.csv" \
+    || fail "train: the stock copy: $(grep -v '^;' "$T/comfort/unit.ini" | tr '\n' ' ')"
+# level track, full traction from rest: the 592 could do 0.72 m/s² (103 kN / 142.2 t); capped at
+# a = 0.2 m/s² the speed after x m is sqrt(2·0.2·x): 22.768 km/h at 100 m, 31.62 s (v / a);
+# braking at −4 (102 kN, 0.72 m/s²) capped at 0.3 m/s² with the resistance in
+printf 'km,notch\n0,6\n3,-4\n' > "$T/c.csv"
+expect_rc 0 "$E" run --line test-flat --stock "$T/comfort" --script "$T/c.csv" --trace "$T/c-tr.csv" --dx 0.1
+awk -F, '!/^#/ && $1 == "0.1000" { print $5, $8 }' "$T/c-tr.csv" | grep -qx '22.768 31.62' || fail "train: 0.2 m/s²: at 100 m $(awk -F, '$1 == "0.1000"' "$T/c-tr.csv")"
+awk -F, '!/^#/ && NR > 4 && ($18 > 0.2000001 || $18 < -0.3000001) { bad = bad " " $1 ":" $18 } END { if (bad) { print bad; exit 1 } }' "$T/c-tr.csv" \
+    || fail "train: an acceleration outside −0.3 … 0.2 m/s²"
+awk -F, '!/^#/ && $4 == "-4" && $5 > 1 { print $18 }' "$T/c-tr.csv" | sort -u | grep -qx -- '-0.3000' || fail "train: braking at −4 is not −0.3 m/s²: $(awk -F, '$4 == "-4"' "$T/c-tr.csv" | head -3)"
+# the virtual drivers brake within it and still stop at the terminus; the 592 itself is unchanged
+expect_rc 0 "$E" run --line test-flat --stock "$T/comfort" --driver-model flatout --json
+[ "$(jq -c '[.status, .distance_km, .missed_stops]' "$T/out")" = '["finished",10,0]' ] || fail "train: flatout with the limits: $(head -c 200 "$T/out")"
+expect_rc 0 "$E" export ttobench --stock "$T/comfort" --out "$T/X_Comfort_out.json"
+[ "$(jq -c '[.length.value, .["max acceleration"], .["max deceleration"]]' "$T/X_Comfort_out.json")" = '[58.6,{"unit":"m/s^2","value":0.2},{"unit":"m/s^2","value":0.3}]' ] \
+    || fail "train: export: $(jq -c '[.length, .["max acceleration"], .["max deceleration"]]' "$T/X_Comfort_out.json")"
+printf '{%s,"max acceleration":%s}' "$TRAIN" "$(tv m/s2 0.2)" > "$T/badunit.json"
+expect "train: a bad unit" "$T/badunit.json: max acceleration.unit: 'm/s2' is not a unit of acceleration (expected m/s^2)" \
+    "$E" import ttobench-train "$T/badunit.json" --stock 592 --out "$T/o-badunit"
+printf '{%s,"max deceleration":%s}' "$TRAIN" "$(tv m/s^2 0)" > "$T/bad0.json"
+expect "train: a limit of 0" "$T/bad0.json: max deceleration.value: 0 is outside 0.01 … 10 (m/s^2)" \
+    "$E" import ttobench-train "$T/bad0.json" --stock 592 --out "$T/o-bad0"
+
 echo "ttobench: $n bad-input cases, $fails failures"
 [ "$fails" -eq 0 ]

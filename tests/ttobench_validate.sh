@@ -1,6 +1,7 @@
 #!/bin/sh
 # Every file `ecodrive export ttobench` writes, read by TTOBench's own validators (issue 25):
-# each shipped line and the 592, and St. Gallen–Wil imported then exported, go through
+# each shipped line and the 592 (also with TTOBench's FLIRT's comfort limits put on it), and St.
+# Gallen–Wil imported then exported, go through
 # utils/validate_tracks.py / utils/validate_trains.py of a TTOBench checkout (TTOBench v1.5:
 # https://github.com/nuorail/ttobench — the validators use the Python standard library only).
 # The checkout is not part of this repository: give it as $TTOBENCH_DIR; without one the test
@@ -18,6 +19,11 @@ done
 "$E" export ttobench --stock 592 --out "$T/x/Renfe_592_200.json" >/dev/null 2>"$T/err" || fail "export --stock 592: $(cat "$T/err")"
 "$E" import ttobench tests/data/ttobench/CH_StGallen_Wil.json --out "$T/sgw" >/dev/null 2>"$T/err" || fail "import St. Gallen: $(cat "$T/err")"
 "$E" export ttobench --line "$T/sgw" --out "$T/x/CH_StGallen_Wil.json" >/dev/null 2>"$T/err" || fail "export St. Gallen: $(cat "$T/err")"
+# a stock with comfort limits (its [limits], from a TTOBench train of TTOBench's own: the FLIRT's
+# 1.1 m/s² each way) exported with them: max acceleration / max deceleration (issue 25, finding 8)
+"$E" import ttobench-train "$TTOBENCH_DIR/trains/CH_Stadler_FLIRT_TPF.json" --stock 592 --out "$T/flirt" >/dev/null 2>"$T/err" || fail "import ttobench-train: $(cat "$T/err")"
+"$E" export ttobench --stock "$T/flirt" --out "$T/x/Renfe_592_200_limited.json" >/dev/null 2>"$T/err" || fail "export --stock limited: $(cat "$T/err")"
+grep -q '"max acceleration"' "$T/x/Renfe_592_200_limited.json" || fail "export --stock limited: no max acceleration"
 cat > "$T/validate.py" <<'PY'
 import os, sys
 sys.path.insert(0, os.path.join(os.environ["TTOBENCH_DIR"], "utils"))

@@ -52,7 +52,7 @@ _ecodrive() {
         return ;;
     esac
     case $cmd in
-    import) [ "$prev" = import ] && { COMPREPLY=($(compgen -W "ttobench railml" -- "$cur")); return; } ;;
+    import) [ "$prev" = import ] && { COMPREPLY=($(compgen -W "ttobench railml ttobench-train" -- "$cur")); return; } ;;
     export) [ "$prev" = export ] && { COMPREPLY=($(compgen -W "ttobench" -- "$cur")); return; } ;;
     scores) [ "$prev" = scores ] && { COMPREPLY=($(compgen -W "leaderboard history report diff show import export rescore delete rename-driver check hash" -- "$cur")); return; } ;;
     esac

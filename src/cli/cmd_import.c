@@ -6,6 +6,7 @@
 #include "../tto_export.h"
 #include "../tto_import.h"
 
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,6 +15,7 @@
 static const char import_help[] =
     "usage: ecodrive import ttobench TRACK.json --out DIR [options]\n"
     "       ecodrive import railml FILE.xml --out DIR [options]\n"
+    "       ecodrive import ttobench-train TRAIN.json --stock S --out DIR\n"
     "\n"
     "Makes a line directory (docs/formats.md: line.ini, profile.csv, speed.csv, stations.csv,\n"
     "curves.csv, tunnels.csv where the track has them, and a README.md saying what came\n"
@@ -35,6 +37,10 @@ static const char import_help[] =
     "  --json                the figures as one JSON object on stdout\n"
     "  --journey J.json      ttobench: the timetable from a TTOBench journey of the track (timing\n"
     "                        windows: a stop's latest arrival, its earliest departure)\n"
+    "ttobench-train TRAIN.json --stock S --out DIR: a copy of the stock S with the TTOBench\n"
+    "train's length and its comfort limits (max acceleration, max deceleration) in its\n"
+    "unit.ini ([unit] length_m, [limits]): the engine keeps the train's acceleration and\n"
+    "deceleration within them; DIR must be new or empty.\n"
     "The stock and the model options size the timetable:\n";
 
 static const char export_help[] =
@@ -107,10 +113,10 @@ static EdStatus format_arg(const char *cmd, const char *help, int argc, char **a
                          setup_help_of(strcmp(cmd, "import") == 0 ? import_common : export_common, help2, sizeof help2));
         return ED_DONE;
     }
-    int railml = strcmp(cmd, "import") == 0 && strcmp(argv[1], "railml") == 0;
+    int railml = strcmp(cmd, "import") == 0 && (strcmp(argv[1], "railml") == 0 || strcmp(argv[1], "ttobench-train") == 0);
     if (strcmp(argv[1], "ttobench") != 0 && !railml) {
         fprintf(stderr, "ecodrive %s: unknown format '%s' (known: ttobench%s)\n", cmd, argv[1],
-                strcmp(cmd, "import") == 0 ? ", railml" : "");
+                strcmp(cmd, "import") == 0 ? ", railml, ttobench-train" : "");
         return ED_BAD_USAGE;
     }
     return ED_GO_ON;
@@ -130,6 +136,51 @@ static const EdJsonField report_fields[] = {
 };
 #undef RF
 
+/* import ttobench-train TRAIN.json --stock S --out DIR */
+static EdStatus import_train(RunSetup *rs, const ImportArgs *a, const char *path)
+{
+    struct stat sb;
+    if (stat(a->out, &sb) == 0) {
+        DIR *d = S_ISDIR(sb.st_mode) ? opendir(a->out) : NULL;
+        struct dirent *de;
+        int empty = d != NULL;
+        while (d && (de = readdir(d)))
+            empty &= !strcmp(de->d_name, ".") || !strcmp(de->d_name, "..");
+        if (d)
+            closedir(d);
+        if (!empty) {
+            fprintf(stderr, "ecodrive import ttobench-train: --out %s exists and is not an empty directory: give a new "
+                            "one (nothing is written over)\n", a->out);
+            return ED_BAD_USAGE;
+        }
+    }
+    EdError err;
+    TtoTrain t;
+    EdStatus rc;
+    if (tto_read_train(&t, path, &err) < 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    if ((rc = setup_load_stock(rs)) != ED_GO_ON)
+        return rc;
+    StockUnitEdit ed = {t.has_length ? t.length_m : 0, t.max_accel_ms2, t.max_decel_ms2};
+    char by[256];
+    snprintf(by, sizeof by, "the comfort limits of the TTOBench train %.100s (ecodrive import ttobench-train)", t.id);
+    if (stock_write_unit(&rs->stock, a->out, &ed, by, &err) < 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    char acc[32] = "none", dec[32] = "none";
+    if (t.max_accel_ms2 > 0)
+        snprintf(acc, sizeof acc, "%g m/s2", t.max_accel_ms2);
+    if (t.max_decel_ms2 > 0)
+        snprintf(dec, sizeof dec, "%g m/s2", t.max_decel_ms2);
+    printf("imported the TTOBench train %s onto stock %s as %s: length %g m%s, max acceleration %s, max deceleration %s\n",
+           t.id, rs->stock.id, a->out, t.has_length ? t.length_m : rs->stock.length_m,
+           t.has_length ? "" : " (the stock's: none in the file)", acc, dec);
+    return ED_DONE;
+}
+
 EdStatus cmd_import(int argc, char **argv)
 {
     RunSetup rs;
@@ -139,8 +190,8 @@ EdStatus cmd_import(int argc, char **argv)
     ImportArgs a = {.out = NULL, .json = 0};
     import_defaults(&a.io);
     const char *track = NULL;
-    int railml = strcmp(argv[1], "railml") == 0;
-    const char *cmdname = railml ? "import railml" : "import ttobench";
+    int railml = strcmp(argv[1], "railml") == 0, train = strcmp(argv[1], "ttobench-train") == 0;
+    const char *cmdname = railml ? "import railml" : train ? "import ttobench-train" : "import ttobench";
     rc = setup_parse_some(&rs, cmdname, import_help, argc - 1, argv + 1, import_opts, SETUP_NOPTS(import_opts),
                      &a, &track, import_common);
     if (rc != ED_GO_ON)
@@ -149,10 +200,12 @@ EdStatus cmd_import(int argc, char **argv)
         fprintf(stderr, "ecodrive %s: --out DIR is required (see --help)\n", cmdname);
         return ED_BAD_USAGE;
     }
-    if (railml && a.io.journey) {
+    if ((railml || train) && a.io.journey) {
         fprintf(stderr, "ecodrive import railml: --journey is a TTOBench journey, for import ttobench\n");
         return ED_BAD_USAGE;
     }
+    if (strcmp(argv[1], "ttobench-train") == 0)
+        return import_train(&rs, &a, track);
     if ((rc = setup_load_stock(&rs)) != ED_GO_ON)
         return rc;
     EdError err;
