@@ -320,10 +320,10 @@ static int pending_check(const RunRecord *r, char *why, size_t n)
     Store *sa = NULL, *sb = NULL;
     EdError err;
     int rc = 0;
-    if (store_open(&sa, a, &err) < 0 || (sa->scratch = 1, store_open(&sb, b, &err) < 0)) {
+    if (store_open_scratch(&sa, a, &err) < 0 || store_open_scratch(&sb, b, &err) < 0) {
         snprintf(why, n, "cannot check it now (a scratch store: %.200s)", err.msg);
         rc = -2;
-    } else if ((sb->scratch = 1, store_add_run(sa, r, &err) < 0)) {
+    } else if (store_add_run(sa, r, &err) < 0) {
         snprintf(why, n, "%.300s", err.msg);
         rc = -1;
     } else {

@@ -127,6 +127,11 @@ static int open_file(Store *st, const char *path, EdError *err)
         return store_db_fail(st, err, "cannot open the score store");
     sqlite3_extended_result_codes(lite, 1);
     sqlite3_busy_handler(lite, busy_wait, NULL);
+    if (st->scratch) { /* thrown away when checked: no log, no sync (a crash loses nothing of the user's) */
+        if (db_exec(st->db, "PRAGMA journal_mode=MEMORY; PRAGMA synchronous=OFF; PRAGMA foreign_keys=ON") != 0)
+            return store_db_fail(st, err, "cannot set up the scratch store");
+        return 0;
+    }
     /* a WAL-mode switch needs a moment of exclusivity: retry a busy one */
     sqlite3_stmt *q = NULL;
     int ok = 0;
@@ -154,11 +159,24 @@ static int open_file(Store *st, const char *path, EdError *err)
     return 0;
 }
 
+static int open_as(Store **out, const char *path, int scratch, EdError *err);
+
 int store_open(Store **out, const char *path, EdError *err)
+{
+    return open_as(out, path, 0, err);
+}
+
+int store_open_scratch(Store **out, const char *path, EdError *err)
+{
+    return db_is_server(path) ? ed_fail(err, path, 0, "a scratch store is a file") : open_as(out, path, 1, err);
+}
+
+static int open_as(Store **out, const char *path, int scratch, EdError *err)
 {
     Store *st = store_new(out, path, err);
     if (!st)
         return -1;
+    st->scratch = scratch;
     /* the back-end: a server for a postgresql:// or postgres:// URI, else an SQLite file */
     int rc;
     if (db_is_server(path)) {

@@ -221,6 +221,10 @@ int store_default_path(char *buf, size_t n, EdError *err);
  * not drained here: store_open_and_drain (pending.h) opens and drains.
  * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
+
+/* store_open for a scratch store of the process's own, thrown away when used (pending.c's
+ * checks): the same schema and checks, without the write-ahead log or syncs to the disk. */
+int store_open_scratch(Store **out, const char *path, EdError *err);
 /* Open the store at path read-only, for a command that only reads: never creates it, never
  * writes it or its journal, no migration (a store of an older schema is an error saying it
  * must be migrated); where SQLite cannot set up its WAL index (a full disk, read-only media)

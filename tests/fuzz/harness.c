@@ -10,9 +10,11 @@
 #include "../../src/sim.h"
 #include "../../ui/cab.h"
 
+#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 static char scratch[256];
@@ -273,14 +275,77 @@ int fuzz_saved(const uint8_t *data, size_t n)
     return verdict(ok, &err);
 }
 
+/* the files of dir removed (one level: dir/refused/ and its files too), dir kept */
+static void empty_dir(const char *dir)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    while (d && (e = readdir(d))) {
+        char p[1024];
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+            continue;
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        if (unlink(p) != 0) { /* a directory: refused/ */
+            DIR *sd = opendir(p);
+            struct dirent *f;
+            while (sd && (f = readdir(sd))) {
+                char q[1400];
+                snprintf(q, sizeof q, "%s/%s", p, f->d_name);
+                if (strcmp(f->d_name, ".") && strcmp(f->d_name, ".."))
+                    unlink(q);
+            }
+            if (sd)
+                closedir(sd);
+            rmdir(p);
+        }
+    }
+    if (d)
+        closedir(d);
+}
+
+static void copy_bytes(const char *from, const char *to)
+{
+    FILE *in = fopen(from, "rb"), *out = in ? fopen(to, "wb") : NULL;
+    char buf[65536];
+    size_t k;
+    if (!in || !out)
+        abort();
+    while ((k = fread(buf, 1, sizeof buf, in)) > 0)
+        if (fwrite(buf, 1, k, out) != k)
+            abort();
+    fclose(in);
+    if (fclose(out) != 0)
+        abort();
+}
+
+/* Each input against a fresh store: a copy of one made once (its schema not made again per input),
+ * the pending directory emptied in the process (no shell per input: a fork of a fuzzer's address
+ * space is most of an input's time) */
 int fuzz_pending(const uint8_t *data, size_t n)
 {
-    char db[512], pend[560], file[600], cmd[3000];
-    snprintf(db, sizeof db, "%s/pend.db", fuzz_scratch());
-    snprintf(pend, sizeof pend, "%s.pending", db);
-    snprintf(cmd, sizeof cmd, "rm -rf %s %s-wal %s-shm %s && mkdir -p %s", db, db, db, pend, pend);
-    if (system(cmd) != 0)
-        abort();
+    static char db[512], pend[560], tmpl[560];
+    static int ready;
+    char path[600], file[600];
+    if (!ready) {
+        snprintf(db, sizeof db, "%s/pend.db", fuzz_scratch());
+        snprintf(pend, sizeof pend, "%s.pending", db);
+        snprintf(tmpl, sizeof tmpl, "%s/pend-template.db", fuzz_scratch());
+        Store *t;
+        EdError terr;
+        remove(tmpl);
+        if (store_open(&t, tmpl, &terr) < 0)
+            abort();
+        store_close(t);
+        mkdir(pend, 0700);
+        ready = 1;
+    }
+    static const char *const sfx[] = {"-wal", "-shm"};
+    for (int i = 0; i < 2; i++) {
+        snprintf(path, sizeof path, "%s%s", db, sfx[i]);
+        remove(path);
+    }
+    copy_bytes(tmpl, db);
+    empty_dir(pend);
     snprintf(file, sizeof file, "%s/0123456789abcdef0123456789abcdef.json", pend);
     FILE *f = fopen(file, "wb");
     if (!f)
