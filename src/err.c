@@ -34,6 +34,15 @@ const char *ed_format(const EdError *err, char *buf, size_t n)
     return buf;
 }
 
+int ed_sfmt(char *buf, size_t n, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int k = vsnprintf(buf, n, fmt, ap);
+    va_end(ap);
+    return k;
+}
+
 size_t ed_strlcpy(char *dst, const char *src, size_t n)
 {
     size_t len = strlen(src);

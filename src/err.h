@@ -27,6 +27,10 @@ int ed_fail(EdError *err, const char *file, int line, const char *fmt, ...)
  * file as a whole), "message" when there is no file. Returns buf. */
 const char *ed_format(const EdError *err, char *buf, size_t n);
 
+/* snprintf for text that may be cut (every text it writes is bounded, and a cut message is still
+ * a message): returns what snprintf returns. */
+int ed_sfmt(char *buf, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+
 /* Bounded string copy: always NUL-terminates, returns strlen(src). */
 size_t ed_strlcpy(char *dst, const char *src, size_t n);
 

@@ -21,16 +21,6 @@ static const char *const IMPORT_FILES[] = {"line.ini", "profile.csv", "speed.csv
                                            "curves.csv", "tunnels.csv", "README.md", IMPORT_TTO_SOURCE};
 enum { NIMPORT_FILES = sizeof IMPORT_FILES / sizeof IMPORT_FILES[0] };
 
-/* snprintf that may cut (every text here is bounded and a cut message is still a message) */
-__attribute__((format(printf, 3, 4))) static int sfmt(char *b, size_t n, const char *f, ...)
-{
-    va_list ap;
-    va_start(ap, f);
-    int k = vsnprintf(b, n, f, ap);
-    va_end(ap);
-    return k;
-}
-
 void import_defaults(ImportOptions *o)
 {
     o->margin_pct = 7;
@@ -61,16 +51,16 @@ static int flatout(const Line *l, const Stock *st, const SimOptions *opt, Sim *s
     const char *why = NULL;
     char buf[256];
     if (s != SIM_FINISHED)
-        why = (sfmt(buf, sizeof buf, "the flatout driver of %s %s at km %.2f: the stock cannot run this track",
+        why = (ed_sfmt(buf, sizeof buf, "the flatout driver of %s %s at km %.2f: the stock cannot run this track",
                         st->id, sim->end_status == SIM_STALLED ? "stalls" : "stops short", sim->s.x_m / 1000.0),
                buf);
     for (int i = 1; !why && i < l->nstations; i++) {
         const TimingResult *tr = &sim->timing[i];
         if (!tr->reached || (l->stations[i].stop && !tr->stopped)) /* a timing point (a journey's) is passed */
-            why = (sfmt(buf, sizeof buf, "the flatout driver of %s does not stop at %s (km %g)", st->id,
+            why = (ed_sfmt(buf, sizeof buf, "the flatout driver of %s does not stop at %s (km %g)", st->id,
                             l->stations[i].name, l->stations[i].km), buf);
         else if (check_time && tr->delay_s > 0.5)
-            why = (sfmt(buf, sizeof buf, "the flatout driver of %s is %.0f s late at %s (km %g) on the timetable",
+            why = (ed_sfmt(buf, sizeof buf, "the flatout driver of %s is %.0f s late at %s (km %g) on the timetable",
                             st->id, tr->delay_s, l->stations[i].name, l->stations[i].km), buf);
     }
     if (why) {
@@ -175,21 +165,21 @@ typedef struct Notes {
 static void make_notes(Notes *n, const char *src, const ImportOptions *io)
 {
     const char *format = io->format;
-    sfmt(n->ini, sizeof n->ini, "%s%s from %s\n; see README.md for what came from the file and what was added\n",
+    ed_sfmt(n->ini, sizeof n->ini, "%s%s from %s\n; see README.md for what came from the file and what was added\n",
          IMPORT_PREFIX, format, src);
-    sfmt(n->profile, sizeof n->profile, "imported from %s: the altitude at 0 and the gradients, integrated", src);
-    sfmt(n->speed, sizeof n->speed, "imported from %s: speed limits", src);
-    sfmt(n->curves, sizeof n->curves, "imported from %s: curvatures%s", src,
+    ed_sfmt(n->profile, sizeof n->profile, "imported from %s: the altitude at 0 and the gradients, integrated", src);
+    ed_sfmt(n->speed, sizeof n->speed, "imported from %s: speed limits", src);
+    ed_sfmt(n->curves, sizeof n->curves, "imported from %s: curvatures%s", src,
          strcmp(format, "ttobench") == 0 ? " (clothoids cut into constant-radius pieces; see README.md)" : "");
-    sfmt(n->tunnels, sizeof n->tunnels, "imported from %s: tunnels (name: the cross section)", src);
+    ed_sfmt(n->tunnels, sizeof n->tunnels, "imported from %s: tunnels (name: the cross section)", src);
     if (io->journey)
-        sfmt(n->stations, sizeof n->stations,
+        ed_sfmt(n->stations, sizeof n->stations,
              "imported from %s: the stops and timing points of the TTOBench journey given; see README.md", src);
     else if (strcmp(format, "ttobench") == 0)
-        sfmt(n->stations, sizeof n->stations, "imported from %s (TTOBench stops); names and times added: see README.md",
+        ed_sfmt(n->stations, sizeof n->stations, "imported from %s (TTOBench stops); names and times added: see README.md",
              src);
     else
-        sfmt(n->stations, sizeof n->stations, "imported from %s (%s operational points); times added: see README.md",
+        ed_sfmt(n->stations, sizeof n->stations, "imported from %s (%s operational points); times added: see README.md",
              src, format);
     n->w = (LineWriteNotes){n->ini, n->profile, n->speed, n->stations, n->curves, n->tunnels};
 }

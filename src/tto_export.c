@@ -13,16 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* snprintf that may cut (every text here is bounded and a cut message is still a message) */
-__attribute__((format(printf, 3, 4))) static int sfmt(char *b, size_t n, const char *f, ...)
-{
-    va_list ap;
-    va_start(ap, f);
-    int k = vsnprintf(b, n, f, ap);
-    va_end(ap);
-    return k;
-}
-
 /* a number to cJSON, rounded to `step` (positions to 0.1 mm print as 49.6, not 49.599999999999994) */
 static cJSON *num(double v, double step) { return cJSON_CreateNumber(step > 0 ? round(v / step) * step : v); }
 
@@ -135,13 +125,13 @@ static int source_track(const Line *l, TtoTrack *t)
 int tto_export_line(const Line *l, const char *path, EdError *err)
 {
     char note[1024], created[256];
-    sfmt(note, sizeof note,
+    ed_sfmt(note, sizeof note,
              "ecodrive line '%s' (%s). Stops are its scheduled stops; not carried by TTOBench: the timetable "
              "(times, dwells), station names, timing points (stop = no), kilometre posts, headings and wind%s%s; "
              "a curve's side comes from the line's headings (right-hand when it has none).",
              l->id, l->name, l->ntunnels ? ", tunnels (no cross section known)" : "",
              l->ncurves ? "" : "");
-    sfmt(created, sizeof created, "ecodrive export ttobench --line %s", l->id);
+    ed_sfmt(created, sizeof created, "ecodrive export ttobench --line %s", l->id);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddItemToObject(o, "metadata", metadata(path, created, note, NULL));
     cJSON *alt = cJSON_AddObjectToObject(o, "altitude");
@@ -242,12 +232,12 @@ int tto_export_stock(const Stock *s, const char *path, EdError *err)
         }
     char note[1280], created[256], limits[200];
     if (s->max_accel_ms2 > 0 || s->max_decel_ms2 > 0)
-        sfmt(limits, sizeof limits, "its comfort limits ([limits] of unit.ini) as 'max acceleration' and 'max "
+        ed_sfmt(limits, sizeof limits, "its comfort limits ([limits] of unit.ini) as 'max acceleration' and 'max "
              "deceleration'%s.", s->max_accel_ms2 > 0 && s->max_decel_ms2 > 0 ? "" : " (the one it has)");
     else
-        sfmt(limits, sizeof limits, "no 'max acceleration' or 'max deceleration' (the stock has no comfort limits: "
+        ed_sfmt(limits, sizeof limits, "no 'max acceleration' or 'max deceleration' (the stock has no comfort limits: "
              "harsh braking below %g m/s2 is an advice, not a limit).", 0.5);
-    sfmt(note, sizeof note,
+    ed_sfmt(note, sizeof note,
              "ecodrive stock '%s' (%s), %d engines. TTOBench carries the length, mass, rho, maximum traction force and "
              "power (notch 6 at the wheel), brake force, top speed and Davis r0 r1 r2. It cannot carry: the "
              "tractive effort per notch (traction.csv: %d notches x %d speeds), the notch fuel tables per gear "
@@ -258,7 +248,7 @@ int tto_export_stock(const Stock *s, const char *path, EdError *err)
              "service brake is 'max pn braking force'; no efficiencies, as a diesel's fuel use is not one "
              "efficiency; %s",
              s->id, s->name, s->engines, STOCK_NOTCHES, s->nte, s->gear2_from_kmh, limits);
-    sfmt(created, sizeof created, "ecodrive export ttobench --stock %s", s->id);
+    ed_sfmt(created, sizeof created, "ecodrive export ttobench --stock %s", s->id);
     cJSON *o = cJSON_CreateObject();
     cJSON_AddItemToObject(o, "metadata", metadata(path, created, note, NULL));
     add_value(o, "length", "m", s->length_m, 1e-6);

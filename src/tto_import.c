@@ -11,16 +11,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* snprintf that may cut (every text here is bounded and a cut message is still a message) */
-__attribute__((format(printf, 3, 4))) static int sfmt(char *b, size_t n, const char *f, ...)
-{
-    va_list ap;
-    va_start(ap, f);
-    int k = vsnprintf(b, n, f, ap);
-    va_end(ap);
-    return k;
-}
-
 /* The track as a Line in memory, with a timetable of the origin's departure time everywhere
  * (the flatout run then sizes it). */
 static int track_line(const TtoTrack *t, const ImportOptions *io, Line *l, EdError *err)
@@ -29,7 +19,7 @@ static int track_line(const TtoTrack *t, const ImportOptions *io, Line *l, EdErr
     double L = t->stops_m[t->nstops - 1];
     l->length_km = L / 1000.0;
     l->pk_direction = 1;
-    sfmt(l->name, sizeof l->name, "%s (TTOBench)", t->id);
+    ed_sfmt(l->name, sizeof l->name, "%s (TTOBench)", t->id);
     for (char *q = l->name; *q; q++)
         if (*q == '_')
             *q = ' ';
@@ -62,7 +52,7 @@ static int track_line(const TtoTrack *t, const ImportOptions *io, Line *l, EdErr
         LineTunnel *tn = &l->tunnels[i];
         tn->from_km = t->tunnels[i].from_m / 1000.0;
         tn->to_km = fmin(t->tunnels[i].from_m + t->tunnels[i].length_m, L) / 1000.0;
-        sfmt(tn->name, sizeof tn->name, "tunnel %d (%g m2)", i + 1, t->tunnels[i].section_m2);
+        ed_sfmt(tn->name, sizeof tn->name, "tunnel %d (%g m2)", i + 1, t->tunnels[i].section_m2);
     }
     l->ntunnels = t->ntunnels;
     for (int i = 0; i < t->nstops; i++) {
@@ -202,15 +192,15 @@ static int track_where(void *ctx, const char *file, int row, char *loc, size_t n
     const TtoTrack *t = c->t;
     char p[96] = "";
     if (strcmp(file, "stations.csv") == 0 && !c->io->journey && row < t->nstops)
-        sfmt(p, sizeof p, "stops.values[%d]", row);
+        ed_sfmt(p, sizeof p, "stops.values[%d]", row);
     else if (strcmp(file, "profile.csv") == 0 && row == 0 && t->has_altitude)
-        sfmt(p, sizeof p, "altitude.value");
+        ed_sfmt(p, sizeof p, "altitude.value");
     else if (strcmp(file, "profile.csv") == 0 && t->ngradients)
-        sfmt(p, sizeof p, "gradients.values[%d]", row > 0 && row <= t->ngradients ? row - 1 : 0);
+        ed_sfmt(p, sizeof p, "gradients.values[%d]", row > 0 && row <= t->ngradients ? row - 1 : 0);
     else if (strcmp(file, "speed.csv") == 0 && row < t->nlimits)
-        sfmt(p, sizeof p, "speed limits.values[%d]", row);
+        ed_sfmt(p, sizeof p, "speed limits.values[%d]", row);
     else if (strcmp(file, "tunnels.csv") == 0 && row < t->ntunnels)
-        sfmt(p, sizeof p, "tunnels.values[%d]", row);
+        ed_sfmt(p, sizeof p, "tunnels.values[%d]", row);
     else if (strcmp(file, "curves.csv") == 0) { /* the section whose pieces hold the row */
         int k = 0;
         for (int i = 0; i < t->ncurves && !*p; i++) {
@@ -220,13 +210,13 @@ static int track_where(void *ctx, const char *file, int row, char *loc, size_t n
             double to = i + 1 < t->ncurves ? t->curves[i + 1].from_m : t->stops_m[t->nstops - 1];
             k += tto_curve_rows(&one, to, c->io->piece_m, NULL, NULL);
             if (row < k)
-                sfmt(p, sizeof p, "curvatures.values[%d]", i);
+                ed_sfmt(p, sizeof p, "curvatures.values[%d]", i);
         }
     } else if (strcmp(file, "line.ini") == 0 || strcmp(file, "profile.csv") == 0)
-        sfmt(p, sizeof p, "stops.values[%d]", t->nstops - 1); /* the length: the last stop */
+        ed_sfmt(p, sizeof p, "stops.values[%d]", t->nstops - 1); /* the length: the last stop */
     if (!*p)
         return 0;
-    sfmt(loc, n, "%s: %s", c->path, p);
+    ed_sfmt(loc, n, "%s: %s", c->path, p);
     return 1;
 }
 

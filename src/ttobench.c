@@ -18,16 +18,6 @@
 #define TTO_MIN_RADIUS 50.0       /* m, the line loader's bound */
 #define TTO_STRAIGHT_K 1e-5       /* 1/m: a clothoid piece flatter than R 100 km is taken as straight */
 
-/* snprintf that may cut (every text here is bounded and a cut message is still a message) */
-__attribute__((format(printf, 3, 4))) static int sfmt(char *b, size_t n, const char *f, ...)
-{
-    va_list ap;
-    va_start(ap, f);
-    int k = vsnprintf(b, n, f, ap);
-    va_end(ap);
-    return k;
-}
-
 /* ---------------------------------------------------------------- reading */
 
 typedef struct JCtx { const char *file; EdError *err; } JCtx;
@@ -67,7 +57,7 @@ static int check_keys(JCtx *c, const cJSON *obj, const char *path, const char *c
         return jfail(c, path, "expected an object, found %s", jtype(obj));
     for (const cJSON *a = obj->child; a; a = a->next) {
         char p[256];
-        sfmt(p, sizeof p, "%s%s%s", path, *path ? "." : "", a->string);
+        ed_sfmt(p, sizeof p, "%s%s%s", path, *path ? "." : "", a->string);
         for (const cJSON *b = obj->child; b != a; b = b->next)
             if (strcmp(a->string, b->string) == 0)
                 return jfail(c, p, "given twice");
@@ -77,7 +67,7 @@ static int check_keys(JCtx *c, const cJSON *obj, const char *path, const char *c
         if (strict && !known) {
             char list[256] = "";
             for (int i = 0; i < n; i++)
-                sfmt(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? ", " : "", allowed[i]);
+                ed_sfmt(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? ", " : "", allowed[i]);
             return jfail(c, p, "unknown field (expected %s)", list);
         }
     }
@@ -89,7 +79,7 @@ static const cJSON *need(JCtx *c, const cJSON *obj, const char *path, const char
     const cJSON *j = cJSON_GetObjectItemCaseSensitive(obj, key);
     if (!j) {
         char p[256];
-        sfmt(p, sizeof p, "%s%s%s", path, *path ? "." : "", key);
+        ed_sfmt(p, sizeof p, "%s%s%s", path, *path ? "." : "", key);
         jfail(c, p, "missing (required)");
     }
     return j;
@@ -131,7 +121,7 @@ static int junit(JCtx *c, const cJSON *j, const char *path, const char *what, co
             *factor = u[i].factor;
             return 0;
         }
-        sfmt(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? " or " : "", u[i].name);
+        ed_sfmt(list + strlen(list), sizeof list - strlen(list), "%s%s", i ? " or " : "", u[i].name);
     }
     return jfail(c, path, "'%.20s' is not a unit of %s (expected %s)", j->valuestring, what, list);
 }
@@ -157,18 +147,18 @@ static int read_sections(JCtx *c, const cJSON *sec, const Sections *s, double le
     if (check_keys(c, sec, s->name, keys, 2, 1) < 0)
         return -1;
     char p[256], q[256];
-    sfmt(p, sizeof p, "%s.units", s->name);
+    ed_sfmt(p, sizeof p, "%s.units", s->name);
     const cJSON *units = need(c, sec, s->name, "units");
     if (!units || check_keys(c, units, p, s->cols, s->ncol, 1) < 0)
         return -1;
     double factor[4];
     for (int k = 0; k < s->ncol; k++) {
         const cJSON *u = need(c, units, p, s->cols[k]);
-        sfmt(q, sizeof q, "%s.%s", p, s->cols[k]);
+        ed_sfmt(q, sizeof q, "%s.%s", p, s->cols[k]);
         if (!u || junit(c, u, q, s->what[k], s->units[k], &factor[k]) < 0)
             return -1;
     }
-    sfmt(p, sizeof p, "%s.values", s->name);
+    ed_sfmt(p, sizeof p, "%s.values", s->name);
     const cJSON *vals = need(c, sec, s->name, "values");
     if (!vals)
         return -1;
@@ -184,11 +174,11 @@ static int read_sections(JCtx *c, const cJSON *sec, const Sections *s, double le
         return jfail(c, p, "out of memory");
     int i = 0;
     for (const cJSON *row = vals->child; row; row = row->next, i++) {
-        sfmt(q, sizeof q, "%s[%d]", p, i);
+        ed_sfmt(q, sizeof q, "%s[%d]", p, i);
         if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != s->ncol) {
             char cols[128] = "";
             for (int k = 0; k < s->ncol; k++)
-                sfmt(cols + strlen(cols), sizeof cols - strlen(cols), "%s%s", k ? ", " : "", s->cols[k]);
+                ed_sfmt(cols + strlen(cols), sizeof cols - strlen(cols), "%s%s", k ? ", " : "", s->cols[k]);
             if (cJSON_IsArray(row))
                 jfail(c, q, "expected [%s], found %d values", cols, cJSON_GetArraySize(row));
             else
@@ -198,7 +188,7 @@ static int read_sections(JCtx *c, const cJSON *sec, const Sections *s, double le
         int k = 0;
         for (const cJSON *v = row->child; v; v = v->next, k++) {
             char pk[272];
-            sfmt(pk, sizeof pk, "%s[%d]", q, k);
+            ed_sfmt(pk, sizeof pk, "%s[%d]", q, k);
             double x;
             if (s->inf_ok && s->inf_ok[k] && cJSON_IsString(v)) {
                 if (strcasecmp(v->valuestring, "infinity") != 0 && strcasecmp(v->valuestring, "-infinity") != 0) {
@@ -215,7 +205,7 @@ static int read_sections(JCtx *c, const cJSON *sec, const Sections *s, double le
         }
         double pos = r[i * s->ncol];
         char pk[272];
-        sfmt(pk, sizeof pk, "%s[0]", q);
+        ed_sfmt(pk, sizeof pk, "%s[0]", q);
         if (pos < 0) {
             jfail(c, pk, "position %g m is negative", pos);
             goto fail;
@@ -335,7 +325,7 @@ static int read_metadata(JCtx *c, const cJSON *md, TtoTrack *t)
     for (size_t i = 0; i < sizeof opt / sizeof opt[0]; i++) {
         const cJSON *j = cJSON_GetObjectItemCaseSensitive(md, opt[i].key);
         char p[64];
-        sfmt(p, sizeof p, "metadata.%s", opt[i].key);
+        ed_sfmt(p, sizeof p, "metadata.%s", opt[i].key);
         if (j && jstring(c, j, p, (char *)t + opt[i].off, opt[i].n) < 0)
             return -1;
     }
@@ -371,7 +361,7 @@ static int read_stops(JCtx *c, const cJSON *st, TtoTrack *t)
     int i = 0;
     for (const cJSON *x = v->child; x; x = x->next, i++) {
         char p[64];
-        sfmt(p, sizeof p, "stops.values[%d]", i);
+        ed_sfmt(p, sizeof p, "stops.values[%d]", i);
         double m;
         if (jnumber(c, x, p, &m) < 0)
             return -1;
@@ -475,7 +465,7 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
         t->limits[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
         if (!(rows[2 * i + 1] > 0 && rows[2 * i + 1] <= 500)) {
             char p[64];
-            sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
+            ed_sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
             free(rows);
             jfail(&c, p, "%g km/h must be above 0 and at most 500 km/h", t->limits[i].value);
             goto fail;
@@ -499,7 +489,7 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
         for (int i = 0; i < n; i++) {
             t->gradients[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
             char p[64];
-            sfmt(p, sizeof p, "gradients.values[%d][1]", i);
+            ed_sfmt(p, sizeof p, "gradients.values[%d][1]", i);
             if (fabs(rows[2 * i + 1]) > TTO_MAX_GRADIENT) {
                 free(rows);
                 jfail(&c, p, "%g ‰ is steeper than %g ‰", t->gradients[i].value, TTO_MAX_GRADIENT);
@@ -528,7 +518,7 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
             double r[2] = {rows[3 * i + 1], rows[3 * i + 2]};
             for (int k = 0; k < 2; k++) {
                 char p[64];
-                sfmt(p, sizeof p, "curvatures.values[%d][%d]", i, k + 1);
+                ed_sfmt(p, sizeof p, "curvatures.values[%d][%d]", i, k + 1);
                 if (isinf(r[k])) {
                     r[k] = 0;
                 } else if (r[k] == 0) {
@@ -556,16 +546,16 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
         for (int i = 0; i < n; i++) {
             TtoTunnel tn = {rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]};
             char p[64];
-            sfmt(p, sizeof p, "tunnels.values[%d]", i);
+            ed_sfmt(p, sizeof p, "tunnels.values[%d]", i);
             const char *why = NULL;
             char buf[160];
             if (!(tn.length_m > 0))
                 why = "the length must be above 0";
             else if (tn.from_m + tn.length_m > L + 1e-3)
-                why = (sfmt(buf, sizeof buf, "the tunnel ends at %g m, beyond the end of the track (%g m)",
+                why = (ed_sfmt(buf, sizeof buf, "the tunnel ends at %g m, beyond the end of the track (%g m)",
                                 tn.from_m + tn.length_m, L), buf);
             else if (i > 0 && tn.from_m < t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m)
-                why = (sfmt(buf, sizeof buf, "the tunnel at %g m starts inside the previous one (to %g m)",
+                why = (ed_sfmt(buf, sizeof buf, "the tunnel at %g m starts inside the previous one (to %g m)",
                                 tn.from_m, t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m), buf);
             else if (!(tn.section_m2 > 0))
                 why = "the cross section must be above 0";
@@ -649,7 +639,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
     const char *what[5] = {"length", "time", "time", "speed", "speed"};
     for (int k = 0; k < 5; k++) {
         char p[96];
-        sfmt(p, sizeof p, "timing points.units.%s", cols[k]);
+        ed_sfmt(p, sizeof p, "timing points.units.%s", cols[k]);
         const cJSON *x = need(&c, u, "timing points.units", cols[k]);
         if (!x || junit(&c, x, p, what[k], uu[k], &f[k]) < 0)
             goto done;
@@ -669,7 +659,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
     for (int i = 0; i < n; i++) {
         const cJSON *row = cJSON_GetArrayItem(v, i);
         char p[96];
-        sfmt(p, sizeof p, "timing points.values[%d]", i);
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
         if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != 5) {
             jfail(&c, p, "expected [position, lower time, upper time, lower speed, upper speed]");
             goto done;
@@ -677,7 +667,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
         double x[5];
         for (int k = 0; k < 5; k++) {
             const cJSON *e = cJSON_GetArrayItem(row, k);
-            sfmt(p, sizeof p, "timing points.values[%d][%d]", i, k);
+            ed_sfmt(p, sizeof p, "timing points.values[%d][%d]", i, k);
             if (k > 0 && cJSON_IsNull(e))
                 x[k] = NAN;
             else if (jnumber(&c, e, p, &x[k]) < 0)
@@ -686,7 +676,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
                 x[k] *= f[k];
         }
         pt[i] = (JPoint){x[0], x[1], x[2], x[3], x[4]};
-        sfmt(p, sizeof p, "timing points.values[%d]", i);
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
         if (x[0] < 0 || x[0] > L + 1e-3) {
             jfail(&c, p, "position %g m is outside the track (0 … %g m)", x[0], L);
             goto done;
@@ -711,7 +701,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
         memset(s, 0, sizeof *s);
         s->km = i == n - 1 ? L / 1000.0 : a->pos_m / 1000.0;
         char p[96];
-        sfmt(p, sizeof p, "timing points.values[%d]", i);
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
         double arr = !isnan(a->t_hi) ? a->t_hi : a->t_lo, dep = !isnan(a->t_lo) ? a->t_lo : a->t_hi;
         if (i == 0 || i == n - 1) {
             if (isnan(arr)) {
@@ -742,7 +732,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
             s->stop = s->has_arrive = s->has_depart = 1;
             s->arrive_s = depart_s + round(arr);
             s->depart_s = depart_s + round(d);
-            sfmt(s->name, sizeof s->name, "Stop %d", ns);
+            ed_sfmt(s->name, sizeof s->name, "Stop %d", ns);
             ns++;
             i++;
         } else if (i + 1 < n && pt[i + 1].pos_m == a->pos_m) {
@@ -753,7 +743,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
         } else {
             s->has_depart = 1;
             s->depart_s = depart_s + round(arr);
-            sfmt(s->name, sizeof s->name, "Timing point %d", ns);
+            ed_sfmt(s->name, sizeof s->name, "Timing point %d", ns);
             ns++;
         }
     }
@@ -773,15 +763,15 @@ done:
  * every other stop is "Stop k" (k its index). */
 void tto_stop_name(const TtoTrack *t, int i, char *out, size_t n)
 {
-    sfmt(out, n, "Stop %d", i);
+    ed_sfmt(out, n, "Stop %d", i);
     const char *u1 = strchr(t->id, '_'), *u2 = u1 ? strchr(u1 + 1, '_') : NULL;
     if (!u1 || !u2 || strchr(u2 + 1, '_') || u1 - t->id != 2 || !(t->id[0] >= 'A' && t->id[0] <= 'Z')
         || !(t->id[1] >= 'A' && t->id[1] <= 'Z') || u2 == u1 + 1 || !u2[1])
         return;
     if (i == 0)
-        sfmt(out, n, "%.*s", (int)(u2 - u1 - 1), u1 + 1);
+        ed_sfmt(out, n, "%.*s", (int)(u2 - u1 - 1), u1 + 1);
     else if (i == t->nstops - 1)
-        sfmt(out, n, "%s", u2 + 1);
+        ed_sfmt(out, n, "%s", u2 + 1);
 }
 
 /* The constant-radius curve rows of the curvature sections: a constant section as it is, a
@@ -835,8 +825,8 @@ static int train_value(JCtx *c, const cJSON *root, const char *key, const Unit *
         return 0;
     static const char *const keys[] = {"unit", "value"};
     char pu[96], pv[96];
-    sfmt(pu, sizeof pu, "%s.unit", key);
-    sfmt(pv, sizeof pv, "%s.value", key);
+    ed_sfmt(pu, sizeof pu, "%s.unit", key);
+    ed_sfmt(pv, sizeof pv, "%s.value", key);
     const cJSON *ju, *jv;
     double f;
     if (check_keys(c, o, key, keys, 2, 1) < 0 || !(ju = need(c, o, key, "unit")) || junit(c, ju, pu, what, u, &f) < 0
