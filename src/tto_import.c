@@ -216,7 +216,11 @@ static int track_where(void *ctx, const char *file, int row, char *loc, size_t n
         ed_sfmt(p, sizeof p, "stops.values[%d]", t->nstops - 1); /* the length: the last stop */
     if (!*p)
         return 0;
-    ed_sfmt(loc, n, "%s: %s", c->path, p);
+    int line = tto_json_line(c->path, p);
+    if (line > 0)
+        ed_sfmt(loc, n, "%s:%d: %s", c->path, line, p);
+    else
+        ed_sfmt(loc, n, "%s: %s", c->path, p);
     return 1;
 }
 

@@ -20,9 +20,118 @@
 
 /* ---------------------------------------------------------------- reading */
 
-typedef struct JCtx { const char *file; EdError *err; } JCtx;
+static char *slurp(const char *path, size_t *len, EdError *err);
 
-/* "FILE: path: message": the whole text in msg, file empty (ed_format prints msg alone). */
+typedef struct JCtx { const char *file; EdError *err; const char *text; size_t len; } JCtx;
+
+/* ---- where a JSON path's value is in the text (cJSON keeps no positions) ---- */
+
+static const char *jws(const char *p, const char *e)
+{
+    while (p < e && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r'))
+        p++;
+    return p;
+}
+
+/* past the string at p (at its '"'), or NULL */
+static const char *jpast_string(const char *p, const char *e)
+{
+    for (p++; p < e && *p != '"'; p++)
+        if (*p == '\\')
+            p++;
+    return p < e ? p + 1 : NULL;
+}
+
+/* past the value at p, or NULL */
+static const char *jpast(const char *p, const char *e, int depth)
+{
+    p = jws(p, e);
+    if (p >= e || depth > 256)
+        return NULL;
+    if (*p == '"')
+        return jpast_string(p, e);
+    if (*p != '{' && *p != '[') {
+        while (p < e && !strchr(",]} \t\r\n", *p))
+            p++;
+        return p;
+    }
+    char close = *p == '{' ? '}' : ']';
+    p = jws(p + 1, e);
+    if (p < e && *p == close)
+        return p + 1;
+    for (;;) {
+        if (close == '}') {
+            p = jws(p, e);
+            if (p >= e || *p != '"' || !(p = jpast_string(p, e)) || (p = jws(p, e)) >= e || *p != ':')
+                return NULL;
+            p++;
+        }
+        if (!(p = jpast(p, e, depth + 1)) || (p = jws(p, e)) >= e)
+            return NULL;
+        if (*p == close)
+            return p + 1;
+        if (*p++ != ',')
+            return NULL;
+    }
+}
+
+/* The line of the value at path ("speed limits.values[1][0]": keys, then [index]es) in the
+ * text; as far as the path is found (a missing key: its object's line); 0 when not JSON. */
+static int jline(const char *text, size_t len, const char *path)
+{
+    const char *e = text + len, *p = jws(text, e), *q = path;
+    while (p < e && *q) {
+        if (*q == '.')
+            q++;
+        if (*q == '[') {
+            char *end;
+            long k = strtol(q + 1, &end, 10);
+            if (*end != ']' || *p != '[')
+                break;
+            const char *v = p + 1;
+            for (long i = 0; v && i < k; i++)
+                if ((v = jpast(v, e, 0)) && (v = jws(v, e)) < e && *v == ',')
+                    v++;
+                else
+                    v = NULL;
+            if (!v)
+                break;
+            p = jws(v, e);
+            q = end + 1;
+            continue;
+        }
+        size_t n = strcspn(q, ".[");
+        if (*p != '{')
+            break;
+        const char *v = NULL, *m = jws(p + 1, e);
+        while (m < e && *m == '"') {
+            const char *ks = m + 1, *ke = jpast_string(m, e);
+            if (!ke || (m = jws(ke, e)) >= e || *m != ':')
+                break;
+            m = jws(m + 1, e);
+            if ((size_t)(ke - 1 - ks) == n && memcmp(ks, q, n) == 0) {
+                v = m;
+                break;
+            }
+            if (!(m = jpast(m, e, 0)) || (m = jws(m, e)) >= e || *m != ',')
+                break;
+            m = jws(m + 1, e);
+        }
+        if (!v)
+            break;
+        p = v;
+        q += n;
+    }
+    if (p >= e)
+        return 0;
+    int line = 1;
+    for (const char *r = text; r < p; r++)
+        line += *r == '\n';
+    return line;
+}
+
+/* "FILE:LINE: path: message" (LINE where the path's value starts; "FILE: path: message" without
+ * the text): the whole text in msg, file empty (ed_format prints msg alone). */
 __attribute__((format(printf, 3, 4))) static int jfail(JCtx *c, const char *path, const char *fmt, ...)
 {
     char m[ED_ERR_MSG];
@@ -30,7 +139,20 @@ __attribute__((format(printf, 3, 4))) static int jfail(JCtx *c, const char *path
     va_start(ap, fmt);
     vsnprintf(m, sizeof m, fmt, ap);
     va_end(ap);
+    int line = c->text ? jline(c->text, c->len, strcmp(path, "top level") ? path : "") : 0;
+    if (line > 0)
+        return ed_fail(c->err, "", 0, "%s:%d: %s: %s", c->file, line, path, m);
     return ed_fail(c->err, "", 0, "%s: %s: %s", c->file, path, m);
+}
+
+int tto_json_line(const char *path, const char *json_path)
+{
+    EdError e;
+    size_t len;
+    char *text = slurp(path, &len, &e);
+    int line = text ? jline(text, len, json_path) : 0;
+    free(text);
+    return line;
 }
 
 static const char *jtype(const cJSON *j)
@@ -385,7 +507,7 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     char *text = slurp(path, &len, err);
     if (!text)
         return -1;
-    JCtx c = {path, err};
+    JCtx c = {path, err, text, len};
     const char *end = NULL;
     cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1) /* the NUL counted: cJSON asks for it */;
     if (!root) {
@@ -409,7 +531,6 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
         free(text);
         return -1;
     }
-    free(text);
     static const char *const top[] = {"metadata", "altitude", "stops", "speed limits", "gradients", "curvatures",
                                       "tunnels"};
     if (!cJSON_IsObject(root)) {
@@ -569,9 +690,11 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
         free(rows);
     }
     cJSON_Delete(root);
+    free(text);
     return 0;
 fail:
     cJSON_Delete(root);
+    free(text);
     tto_free(t);
     return -1;
 }
@@ -599,9 +722,8 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
     char *text = slurp(path, &len, err);
     if (!text)
         return -1;
-    JCtx c = {path, err};
+    JCtx c = {path, err, text, len};
     cJSON *root = cJSON_ParseWithLength(text, len);
-    free(text);
     JPoint *pt = NULL;
     LineStation *st = NULL;
     int rc = -1, n = 0, ns = 0;
@@ -754,6 +876,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
     rc = 0;
 done:
     cJSON_Delete(root);
+    free(text);
     free(pt);
     free(st);
     return rc;
@@ -845,11 +968,12 @@ int tto_read_train(TtoTrain *t, const char *path, EdError *err)
     char *text = slurp(path, &len, err);
     if (!text)
         return -1;
-    JCtx c = {path, err};
+    JCtx c = {path, err, text, len};
     cJSON *root = cJSON_ParseWithLength(text, len);
-    free(text);
-    if (!root)
+    if (!root) {
+        free(text);
         return ed_fail(err, path, 0, "not valid JSON: not a TTOBench train");
+    }
     /* TTOBench v1.5's train fields (utils/validate_trains.py); only the length and the limits are read */
     static const char *const top[] = {"metadata", "mass", "max speed", "max traction power", "max reg braking power",
                                       "max traction force", "max reg braking force", "rolling resistance r0",
@@ -883,5 +1007,6 @@ int tto_read_train(TtoTrain *t, const char *path, EdError *err)
     rc = 0;
 done:
     cJSON_Delete(root);
+    free(text);
     return rc;
 }

@@ -7,8 +7,9 @@
  * timetable, no station names and no heading.  tto_import.h makes a line directory of it (through
  * line_import.h's pipeline), tto_export.h writes TTOBench files of our lines and stock.
  *
- * A bad file is reported as "FILE: path.to.field: message" (err->file empty, the whole text
- * in err->msg), a JSON syntax error as "FILE:LINE: message". */
+ * A bad file is reported as "FILE:LINE: path.to.field: message" (LINE where the field's value
+ * starts, or its object's when it is missing; err->file empty, the whole text in err->msg), a
+ * JSON syntax error as "FILE:LINE: message". */
 #ifndef ED_TTOBENCH_H
 #define ED_TTOBENCH_H
 
@@ -29,6 +30,10 @@ typedef struct TtoTrack {
     TtoCurve *curves;      int ncurves;    /* none: straight */
     TtoTunnel *tunnels;    int ntunnels;
 } TtoTrack;
+
+/* The line of the value at json_path ("stops.values[3]") in the JSON file at path, 0 when
+ * it cannot be read or found (tto_import.c: a row the line loader refused, at the input). */
+int tto_json_line(const char *path, const char *json_path);
 
 /* Read and check a track file. Returns 0, or -1 with err (nothing left allocated). */
 int tto_read(TtoTrack *t, const char *path, EdError *err);

@@ -80,7 +80,7 @@ chmod 750 "$T/o12"
 sed '16s/^\( *\)8500.0,/\11e-9, 8500.0,/' tests/data/ttobench/00_reference.json >"$T/stop.json" # stops 0, 1e-9 m, …
 n=$((n + 1))
 out=$("$E" import ttobench "$T/stop.json" --out "$T/o10" --depart 8:00 2>&1); rc=$?
-[ "$rc" = 1 ] && echo "$out" | grep -q "^$T/stop.json: stops.values\[1\]: station at km 1e-12 " \
+[ "$rc" = 1 ] && echo "$out" | grep -q "^$T/stop.json:16: stops.values\[1\]: station at km 1e-12 " \
     && ! echo "$out" | grep -q "import-" || fail "10: a stop at 1e-9 m: exit $rc: $out"
 long=$(printf 'ñ%.0s' $(seq 100))
 sed "s|<name name=\"A\"/>|<name name=\"$long\"/>|" tests/data/railml/minimal.xml >"$T/long.xml"

@@ -1,6 +1,6 @@
 #!/bin/sh
 # TTOBench in and out (issue 17): the catalogue of bad track files with their exact
-# `FILE: path.to.field: message` (exit 1, nothing written); what a good file becomes (units,
+# `FILE:LINE: path.to.field: message` (exit 1, nothing written); what a good file becomes (units,
 # the profile, a clothoid cut into pieces, tunnels); the --out rules; every shipped track
 # (tests/data/ttobench: the TTOBench tracks, BSD 2-Clause, its LICENSE beside them) imported,
 # driven flatout and optimized; a round trip line → export → import; the 592 as a train file.
@@ -15,7 +15,7 @@ GU='"units":{"position":"m","slope":"permil"}'
 CU='"units":{"position":"m","radius at start":"m","radius at end":"m"}'
 TU='"units":{"position":"m","length":"m","cross section":"m^2"}'
 
-# bad NAME 'JSON' 'MESSAGE AFTER "FILE"': exit 1, exactly that message, no --out directory, no temporary left
+# bad NAME 'JSON' 'MESSAGE AFTER "FILE"' (the JSON on one line: FILE:1: path: message): exit 1, exactly that message, no --out directory, no temporary left
 bad() {
     printf '%s' "$2" > "$T/$1.json"
     expect "$1" "$T/$1.json$3" "$E" import ttobench "$T/$1.json" --out "$T/o-$1"
@@ -28,39 +28,39 @@ bad syntax '{"metadata": {"id": "t",
  "x": ]}' ':2: not valid JSON near '"']}'"
 bad short '{"metadata": ' ':1: not valid JSON: the text ends too early'
 bad empty '' ':1: empty file: not a TTOBench track (JSON)'
-bad array '[1]' ': top level: expected an object, found an array'
-bad unknown "{$M,$S,$L,\"gradient\":{}}" ': gradient: unknown field (expected metadata, altitude, stops, speed limits, gradients, curvatures, tunnels)'
-bad nostops "{$M,$L}" ': stops: missing (required)'
-bad twice "{$M,$S,$S,$L}" ': stops: given twice'
-bad unit "{$M,\"stops\":{\"unit\":\"ft\",\"values\":[0,5000]},$L}" ": stops.unit: 'ft' is not a unit of length (expected m or km)"
-bad onestop "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0]},$L}" ': stops.values: 1 stop: at least the origin (0) and the terminus are needed'
-bad first "{$M,\"stops\":{\"unit\":\"m\",\"values\":[10,5000]},$L}" ': stops.values[0]: the first stop (the origin) must be at 0, not 10 m'
-bad order "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,3000,2000,5000]},$L}" ': stops.values[2]: 2000 m is not after the previous stop (3000 m)'
-bad huge "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e999]},$L}" ': stops.values[1]: not a finite number'
-bad bool "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,true]},$L}" ': stops.values[1]: expected a number, found true'
-bad limstr "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,\"fast\"]]}}" ': speed limits.values[0][1]: expected a number, found a string'
-bad lim0 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[1000,0]]}}" ': speed limits.values[1][1]: 0 km/h must be above 0 and at most 500 km/h'
-bad limend "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[5000,80]]}}" ': speed limits.values[1][0]: 5000 m is not before the end of the track (the last stop, 5000 m)'
-bad limorder "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[3000,80],[2000,90]]}}" ': speed limits.values[2][0]: 2000 m is not after the previous position (3000 m)'
-bad limfirst "{$M,$S,\"speed limits\":{$LU,\"values\":[[100,100]]}}" ': speed limits.values[0][0]: the first entry must be at position 0, not 100 m'
-bad lim3 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100,5]]}}" ': speed limits.values[0]: expected [position, velocity], found 3 values'
-bad limunit "{$M,$S,\"speed limits\":{\"units\":{\"position\":\"m\",\"speed\":\"km/h\"},\"values\":[[0,100]]}}" ': speed limits.units.speed: unknown field (expected position, velocity)'
-bad steep "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ': gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
-bad slopeunit "{$M,$S,$L,\"gradients\":{\"units\":{\"position\":\"m\",\"slope\":\"%\"},\"values\":[[0,0]]}}" ": gradients.units.slope: '%' is not a unit of slope (expected permil)"
-bad high "{$M,\"altitude\":{\"unit\":\"m\",\"value\":8990},$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,5]]}}" ': gradients.values[1][1]: the altitude reaches 9005.0 m at 5000 m (from the altitude and the gradients), outside -500 … 9000 m'
-bad r30 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"infinity\"],[1000,30,30]]}}" ': curvatures.values[1][1]: radius 30 m is below 50 m, not a running line'
-bad rword "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"straight\"]]}}" ": curvatures.values[0][2]: expected a number or \"infinity\", found 'straight'"
-bad r0 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,0,0]]}}" ': curvatures.values[0][1]: radius 0 m: a straight is "infinity"'
-bad noid "{\"metadata\":{\"library version\":\"TTOBench v1.2\"},$S,$L}" ': metadata.id: missing (required)'
-bad badid "{\"metadata\":{\"id\":\"St Gallen\",\"library version\":\"TTOBench v1.2\"},$S,$L}" ": metadata.id: 'St Gallen' has a character other than letters, digits and '_'"
-bad tunnel "{$M,$S,$L,\"tunnels\":{$TU,\"values\":[[4800,500,40]]}}" ': tunnels.values[0]: the tunnel ends at 5300 m, beyond the end of the track (5000 m)'
+bad array '[1]' ':1: top level: expected an object, found an array'
+bad unknown "{$M,$S,$L,\"gradient\":{}}" ':1: gradient: unknown field (expected metadata, altitude, stops, speed limits, gradients, curvatures, tunnels)'
+bad nostops "{$M,$L}" ':1: stops: missing (required)'
+bad twice "{$M,$S,$S,$L}" ':1: stops: given twice'
+bad unit "{$M,\"stops\":{\"unit\":\"ft\",\"values\":[0,5000]},$L}" ":1: stops.unit: 'ft' is not a unit of length (expected m or km)"
+bad onestop "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0]},$L}" ':1: stops.values: 1 stop: at least the origin (0) and the terminus are needed'
+bad first "{$M,\"stops\":{\"unit\":\"m\",\"values\":[10,5000]},$L}" ':1: stops.values[0]: the first stop (the origin) must be at 0, not 10 m'
+bad order "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,3000,2000,5000]},$L}" ':1: stops.values[2]: 2000 m is not after the previous stop (3000 m)'
+bad huge "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e999]},$L}" ':1: stops.values[1]: not a finite number'
+bad bool "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,true]},$L}" ':1: stops.values[1]: expected a number, found true'
+bad limstr "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,\"fast\"]]}}" ':1: speed limits.values[0][1]: expected a number, found a string'
+bad lim0 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[1000,0]]}}" ':1: speed limits.values[1][1]: 0 km/h must be above 0 and at most 500 km/h'
+bad limend "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[5000,80]]}}" ':1: speed limits.values[1][0]: 5000 m is not before the end of the track (the last stop, 5000 m)'
+bad limorder "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[3000,80],[2000,90]]}}" ':1: speed limits.values[2][0]: 2000 m is not after the previous position (3000 m)'
+bad limfirst "{$M,$S,\"speed limits\":{$LU,\"values\":[[100,100]]}}" ':1: speed limits.values[0][0]: the first entry must be at position 0, not 100 m'
+bad lim3 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100,5]]}}" ':1: speed limits.values[0]: expected [position, velocity], found 3 values'
+bad limunit "{$M,$S,\"speed limits\":{\"units\":{\"position\":\"m\",\"speed\":\"km/h\"},\"values\":[[0,100]]}}" ':1: speed limits.units.speed: unknown field (expected position, velocity)'
+bad steep "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ':1: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
+bad slopeunit "{$M,$S,$L,\"gradients\":{\"units\":{\"position\":\"m\",\"slope\":\"%\"},\"values\":[[0,0]]}}" ":1: gradients.units.slope: '%' is not a unit of slope (expected permil)"
+bad high "{$M,\"altitude\":{\"unit\":\"m\",\"value\":8990},$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,5]]}}" ':1: gradients.values[1][1]: the altitude reaches 9005.0 m at 5000 m (from the altitude and the gradients), outside -500 … 9000 m'
+bad r30 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"infinity\"],[1000,30,30]]}}" ':1: curvatures.values[1][1]: radius 30 m is below 50 m, not a running line'
+bad rword "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"straight\"]]}}" ":1: curvatures.values[0][2]: expected a number or \"infinity\", found 'straight'"
+bad r0 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,0,0]]}}" ':1: curvatures.values[0][1]: radius 0 m: a straight is "infinity"'
+bad noid "{\"metadata\":{\"library version\":\"TTOBench v1.2\"},$S,$L}" ':1: metadata.id: missing (required)'
+bad badid "{\"metadata\":{\"id\":\"St Gallen\",\"library version\":\"TTOBench v1.2\"},$S,$L}" ":1: metadata.id: 'St Gallen' has a character other than letters, digits and '_'"
+bad tunnel "{$M,$S,$L,\"tunnels\":{$TU,\"values\":[[4800,500,40]]}}" ':1: tunnels.values[0]: the tunnel ends at 5300 m, beyond the end of the track (5000 m)'
 # what the reader takes but the line made from it cannot be (issue 28, finding 10): reported at the
 # file's own JSON path, never at the line's temporary directory
-bad close "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e-9,5000]},$L}" ': stops.values[1]: station at km 1e-12 is 0 m after the one at km 0: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
-bad close2 "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,4900,5000]},$L}" ': stops.values[2]: station at km 5 is 100 m after the one at km 4.9: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
+bad close "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e-9,5000]},$L}" ':1: stops.values[1]: station at km 1e-12 is 0 m after the one at km 0: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
+bad close2 "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,4900,5000]},$L}" ':1: stops.values[2]: station at km 5 is 100 m after the one at km 4.9: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
 awk -v m="$M" -v s="$S" -v l="$L" 'BEGIN { printf "{%s,%s,%s,\"gradients\":{\"units\":{\"position\":\"m\",\"slope\":\"permil\"},\"values\":[", m, s, l
     for (i = 0; i < 1000000; i++) printf "%s[%.3f,%d]", i ? "," : "", i * 0.004, i % 3 - 1; printf "]}}" }' > "$T/grad6.json"
-expect "10^6 gradients" "$T/grad6.json: gradients.values: 1000000 entries: the line's profile takes at most 999999 gradients" \
+expect "10^6 gradients" "$T/grad6.json:1: gradients.values: 1000000 entries: the line's profile takes at most 999999 gradients" \
     "$E" import ttobench "$T/grad6.json" --out "$T/o-grad6"
 printf '{"metadata":\000}' > "$T/nul.json"
 expect "NUL byte" "$T/nul.json:1: NUL byte in text file (binary data?)" "$E" import ttobench "$T/nul.json" --out "$T/o-nul"
@@ -108,9 +108,9 @@ mkdir "$T/empty"
 expect_rc 0 "$E" import ttobench "$D/00_reference.json" --out "$T/empty"
 echo x > "$T/afile"
 expect "--out a file" "$T/afile: exists and is not a directory; nothing written" "$E" import ttobench "$D/00_reference.json" --out "$T/afile"
-bad steep2 "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ': gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
+bad steep2 "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ':1: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
 cp "$T/steep2.json" "$T/steep3.json"
-expect "bad file over an earlier import" "$T/steep3.json: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰" "$E" import ttobench "$T/steep3.json" --out "$G"
+expect "bad file over an earlier import" "$T/steep3.json:1: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰" "$E" import ttobench "$T/steep3.json" --out "$G"
 grep -q '^13.71,Stop 2,' "$G/stations.csv" || fail "bad file over an earlier import: the import changed"
 
 # ---- arguments
@@ -206,15 +206,15 @@ jbad() {
     n=$((n + 1))
     jq "$2" "$J" > "$T/jb.json"
     out=$("$E" import ttobench "$SG" --journey "$T/jb.json" --out "$T/o-j" 2>&1 >/dev/null); rc=$?
-    [ $rc = 1 ] && [ "$out" = "$T/jb.json: $3" ] || fail "journey $1: exit $rc: $out"
+    [ $rc = 1 ] && [ "$out" = "$T/jb.json:$3" ] || fail "journey $1: exit $rc: $out"
     [ -e "$T/o-j" ] && fail "journey $1: written"
 }
-jbad "another track" '.metadata["associated track"] = "CH_Fribourg_Bern"' "metadata.associated track: 'CH_Fribourg_Bern' is not this track ('CH_StGallen_Wil')"
-jbad "going back" '.["timing points"].values[2][0] = 9000' "timing points.values[2]: position 9000 m is before the previous point's 10000 m"
-jbad "a window upside down" '.["timing points"].values[1][1] = 500' "timing points.values[1]: a lower constraint above its upper one, or a negative one"
-jbad "a lone stopping point" 'del(.["timing points"].values[3])' "timing points.values[2]: a stop on the way is two stopping points at one position (its arrival, then its departure)"
-jbad "not ending at the end" '.["timing points"].values[5][0] = 25000' "timing points.values: the first and the last point must be stopping points (speeds 0) at the track's ends, 0 and 29556.1 m"
-jbad "an unknown unit" '.["timing points"].units["upper time constraint"] = "ms"' "timing points.units.upper time constraint: 'ms' is not a unit of time (expected s or min or h)"
+jbad "another track" '.metadata["associated track"] = "CH_Fribourg_Bern"' "4: metadata.associated track: 'CH_Fribourg_Bern' is not this track ('CH_StGallen_Wil')"
+jbad "going back" '.["timing points"].values[2][0] = 9000' "32: timing points.values[2]: position 9000 m is before the previous point's 10000 m"
+jbad "a window upside down" '.["timing points"].values[1][1] = 500' "25: timing points.values[1]: a lower constraint above its upper one, or a negative one"
+jbad "a lone stopping point" 'del(.["timing points"].values[3])' "32: timing points.values[2]: a stop on the way is two stopping points at one position (its arrival, then its departure)"
+jbad "not ending at the end" '.["timing points"].values[5][0] = 25000' "17: timing points.values: the first and the last point must be stopping points (speeds 0) at the track's ends, 0 and 29556.1 m"
+jbad "an unknown unit" '.["timing points"].units["upper time constraint"] = "ms"' "13: timing points.units.upper time constraint: 'ms' is not a unit of time (expected s or min or h)"
 n=$((n + 1)); out=$("$E" import railml tests/data/railml/minimal.xml --journey "$J" --out "$T/o-r" 2>&1); rc=$?
 [ $rc = 2 ] || fail "railml --journey: exit $rc: $out"
 
@@ -256,10 +256,10 @@ expect_rc 0 "$E" export ttobench --stock "$T/comfort" --out "$T/X_Comfort_out.js
 [ "$(jq -c '[.length.value, .["max acceleration"], .["max deceleration"]]' "$T/X_Comfort_out.json")" = '[58.6,{"unit":"m/s^2","value":0.2},{"unit":"m/s^2","value":0.3}]' ] \
     || fail "train: export: $(jq -c '[.length, .["max acceleration"], .["max deceleration"]]' "$T/X_Comfort_out.json")"
 printf '{%s,"max acceleration":%s}' "$TRAIN" "$(tv m/s2 0.2)" > "$T/badunit.json"
-expect "train: a bad unit" "$T/badunit.json: max acceleration.unit: 'm/s2' is not a unit of acceleration (expected m/s^2)" \
+expect "train: a bad unit" "$T/badunit.json:1: max acceleration.unit: 'm/s2' is not a unit of acceleration (expected m/s^2)" \
     "$E" import ttobench-train "$T/badunit.json" --stock 592 --out "$T/o-badunit"
 printf '{%s,"max deceleration":%s}' "$TRAIN" "$(tv m/s^2 0)" > "$T/bad0.json"
-expect "train: a limit of 0" "$T/bad0.json: max deceleration.value: 0 is outside 0.01 … 10 (m/s^2)" \
+expect "train: a limit of 0" "$T/bad0.json:1: max deceleration.value: 0 is outside 0.01 … 10 (m/s^2)" \
     "$E" import ttobench-train "$T/bad0.json" --stock 592 --out "$T/o-bad0"
 
 echo "ttobench: $n bad-input cases, $fails failures"
