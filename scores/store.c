@@ -130,6 +130,11 @@ static int open_file(Store *st, const char *path, EdError *err)
         return store_db_fail(st, err, "cannot open the score store");
     sqlite3_extended_result_codes(lite, 1);
     sqlite3_busy_handler(lite, busy_wait, NULL);
+    if (st->scratch) { /* thrown away when checked: no log, no sync (a crash loses nothing of the user's) */
+        if (db_exec(st->db, "PRAGMA journal_mode=MEMORY; PRAGMA synchronous=OFF; PRAGMA foreign_keys=ON") != 0)
+            return store_db_fail(st, err, "cannot set up the scratch store");
+        return 0;
+    }
     /* a WAL-mode switch needs a moment of exclusivity: retry a busy one */
     sqlite3_stmt *q = NULL;
     int ok = 0;
@@ -157,11 +162,24 @@ static int open_file(Store *st, const char *path, EdError *err)
     return 0;
 }
 
+static int open_as(Store **out, const char *path, int scratch, EdError *err);
+
 int store_open(Store **out, const char *path, EdError *err)
+{
+    return open_as(out, path, 0, err);
+}
+
+int store_open_scratch(Store **out, const char *path, EdError *err)
+{
+    return db_is_server(path) ? ed_fail(err, path, 0, "a scratch store is a file") : open_as(out, path, 1, err);
+}
+
+static int open_as(Store **out, const char *path, int scratch, EdError *err)
 {
     Store *st = store_new(out, path, err);
     if (!st)
         return -1;
+    st->scratch = scratch;
     /* the back-end: a server for a postgresql:// or postgres:// URI, else an SQLite file */
     int rc;
     if (db_is_server(path)) {
@@ -302,6 +320,11 @@ void store_close(Store *st)
 int store_path_is_server(const char *path)
 {
     return db_is_server(path);
+}
+
+int store_uri_check(const char *uri, char *why, size_t n)
+{
+    return db_is_server(uri) ? db_uri_check(uri, why, n) : 0;
 }
 
 int store_server_name(const char *uri, char *out, size_t n)

@@ -253,6 +253,10 @@ int store_default_path(char *buf, size_t n, EdError *err);
  * not drained here: pending_open_and_drain (pending.h) opens and drains.
  * Returns 0 with *out set, or -1 with err and *out NULL.  Close with store_close. */
 int store_open(Store **out, const char *path, EdError *err);
+
+/* store_open for a scratch store of the process's own, thrown away when used (pending.c's
+ * checks): the same schema and checks, without the write-ahead log or syncs to the disk. */
+int store_open_scratch(Store **out, const char *path, EdError *err);
 /* Open the store at path read-only, for a command that only reads: never creates it, never
  * writes it or its journal, no migration (a store of an older schema is an error saying it
  * must be migrated); where SQLite cannot set up its WAL index (a full disk, read-only media)
@@ -282,6 +286,9 @@ int store_path_is_server(const char *path);
 /* A server's URI without its password (user:PASSWORD@, password=…), as messages and pending
  * files name the store.  0, or -1 when it does not fit in n. */
 int store_server_name(const char *uri, char *out, size_t n);
+/* A server URI checked without connecting (db_uri_check: syntax, parameters and their
+ * values, service=, the database named once); 0 for a file path.  0, or -1 with why. */
+int store_uri_check(const char *uri, char *why, size_t n);
 const char *store_path(const Store *st);
 
 /* Write r (whole: run, timing points, events) in one transaction.

@@ -596,6 +596,7 @@ static int read_doc(RmlInfra *r, xmlDocPtr doc, int doctype_line, Ctx *c)
     if (!attr(net, "id", r->net_id, sizeof r->net_id) || !*r->net_id)
         return efail(c, net, "netElement: no id (required)");
     c->net = r->net_id;
+    r->net_line = line_of(net);
     if (need_num(c, net, "length", "m", &r->length_m) < 0)
         return -1;
     if (!(r->length_m >= 100 && r->length_m <= RML_MAX_M))
@@ -723,6 +724,7 @@ static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
     if (!attr(track, "id", r->net_id, sizeof r->net_id) || !*r->net_id)
         return efail(c, track, "track: no id (required)");
     c->net = r->net_id;
+    r->net_line = line_of(track);
     xmlNodePtr topo = child(track, "trackTopology");
     xmlNodePtr tb = child(topo, "trackBegin"), tend = child(topo, "trackEnd");
     if (!tb || !tend)
@@ -915,13 +917,16 @@ int rml_read(RmlInfra *r, const char *path, EdError *err)
 
 /* ---------------------------------------------------------------- the import */
 
-static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, EdError *err)
+static int infra_line(const RmlInfra *r, const ImportOptions *io, Line *l, EdError *err)
 {
     memset(l, 0, sizeof *l);
     double L = r->length_m;
     l->length_km = L / 1000.0;
     l->pk_direction = 1;
-    snprintf(l->name, sizeof l->name, "%.50s – %.50s (railML)", r->stations[0].name, r->stations[r->nstations - 1].name);
+    char na[52], nb[52]; /* each end's name to 51 bytes, cut at a character's boundary (issue 28) */
+    name_copy(na, r->stations[0].name, sizeof na);
+    name_copy(nb, r->stations[r->nstations - 1].name, sizeof nb);
+    snprintf(l->name, sizeof l->name, "%s – %s (railML)", na, nb);
     int ng = r->ngradients ? r->ngradients : 1;
     l->profile = malloc((size_t)(ng + 1) * sizeof *l->profile);
     l->limits = malloc((size_t)r->nlimits * sizeof *l->limits);
@@ -948,16 +953,16 @@ static int infra_line(const RmlInfra *r, const TtoImportOptions *io, Line *l, Ed
         l->curves[i] = (LineCurve){r->curves[i].from_m / 1000.0, r->curves[i].to_m / 1000.0, r->curves[i].value};
     l->ncurves = r->ncurves;
     for (int i = 0; i < r->nstations; i++) {
-        tto_stop_station(&l->stations[i], i, r->nstations, r->stations[i].pos_m / 1000.0, l->length_km, io->depart_s);
+        import_stop_station(&l->stations[i], i, r->nstations, r->stations[i].pos_m / 1000.0, l->length_km, io->depart_s);
         name_copy(l->stations[i].name, r->stations[i].name, sizeof l->stations[i].name);
     }
     l->nstations = r->nstations;
     return 0;
 }
 
-typedef struct RmlReadme { const RmlInfra *r; const TtoImportOptions *io; const Stock *st; } RmlReadme;
+typedef struct RmlReadme { const RmlInfra *r; const ImportOptions *io; const Stock *st; const char *path; } RmlReadme;
 
-static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const TtoImportReport *rep,
+static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const ImportReport *rep,
                       EdError *err)
 {
     const RmlReadme *c = ctx;
@@ -1009,15 +1014,37 @@ static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src
     return 0;
 }
 
+/* where a row of the line made from r came from: the element's line in the file */
+static int rml_where(void *ctx, const char *file, int row, char *loc, size_t n)
+{
+    const RmlReadme *c = ctx;
+    const RmlInfra *r = c->r;
+    int line = 0;
+    if (strcmp(file, "stations.csv") == 0 && row < r->nstations)
+        line = r->stations[row].line;
+    else if (strcmp(file, "profile.csv") == 0)
+        line = r->ngradients ? r->gradients[row > 0 && row <= r->ngradients ? row - 1 : 0].line : r->net_line;
+    else if (strcmp(file, "speed.csv") == 0 && row < r->nlimits)
+        line = r->limits[row].line;
+    else if (strcmp(file, "curves.csv") == 0 && row < r->ncurves)
+        line = r->curves[row].line;
+    else if (strcmp(file, "line.ini") == 0)
+        line = r->net_line;
+    if (line <= 0)
+        return 0;
+    snprintf(loc, n, "%s:%d", c->path, line);
+    return 1;
+}
+
 int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const TtoImportOptions *io, TtoImportReport *rep, EdError *err)
+               const ImportOptions *io, ImportReport *rep, EdError *err)
 {
     memset(rep, 0, sizeof *rep);
     int earlier;
     RmlInfra r = {0};
     Line mem;
     /* DIR first (no reading a file for nothing); rml_read zeroes r even when it fails */
-    if (tto_out_ok(out_dir, &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
+    if (import_out_ok(out_dir, "railml", &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
         rml_free(&r);
         return -1;
     }
@@ -1029,10 +1056,11 @@ int rml_import(const char *path, const char *out_dir, const Stock *st, const Sim
     rep->nstops = r.nstations;
     rep->ngradients = r.ngradients;
     rep->ncurve_sections = rep->ncurve_rows = r.ncurves;
-    TtoImportOptions o = *io;
+    ImportOptions o = *io;
     o.format = "railml";
-    RmlReadme rc = {&r, &o, st};
-    int res = tto_import_line(&mem, path, out_dir, st, opt, &o, rml_readme, &rc, rep, err);
+    RmlReadme rc = {&r, &o, st, path};
+    ImportSource src = {path, rml_readme, rml_where, &rc};
+    int res = import_line(&mem, &src, out_dir, st, opt, &o, rep, err);
     line_free(&mem);
     rml_free(&r);
     return res;

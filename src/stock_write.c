@@ -1,10 +1,11 @@
 /* stock_write.c — a copy of a stock with effects in its unit.ini's [effects] (what `fit
  * --write` and `calibrate --out` write): the stock's files copied, unit.ini with a line
  * NAME = PARAMS for each effect (replacing the stock's own line for it), into a temporary
- * directory beside the target, renamed onto it at the end: never half a stock, never over one. */
+ * directory beside the target, renamed onto it at the end (outdir.h): never half a stock, never over one. */
 #include "stock.h"
 
 #include "effects.h"
+#include "outdir.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -28,20 +29,6 @@ static int copy_file(const char *from, const char *to)
     if (out && fclose(out) != 0)
         rc = -1;
     return rc;
-}
-
-static void remove_tmp_dir(const char *tmp)
-{
-    DIR *d = opendir(tmp);
-    struct dirent *de;
-    while (d && (de = readdir(d))) {
-        char f[ED_ERR_FILE];
-        if (strcmp(de->d_name, ".") && strcmp(de->d_name, "..") && ed_path(f, sizeof f, tmp, de->d_name) == 0)
-            unlink(f);
-    }
-    if (d)
-        closedir(d);
-    rmdir(tmp);
 }
 
 static void write_effect_line(FILE *fp, const EffectInst *e)
@@ -131,29 +118,71 @@ static int fill_stock_copy(const Stock *st, const char *dir, const EffectSet *se
 /* Write the copy to dir atomically: a temporary directory beside it, filled, then renamed
  * to dir (an empty dir is replaced; anything else refused by check_write_dir, or by the
  * rename when it appeared meanwhile).  Never half a stock, never over one. */
-int stock_write_copy(const Stock *st, const char *dir, const struct EffectSet *set, const char *by, EdError *err)
+/* unit.ini in dir with [unit] length_m and the [limits] section of ed (an earlier [limits] dropped) */
+static int edit_unit(const char *dir, const StockUnitEdit *ed, const char *by, EdError *err)
 {
-    char path[ED_ERR_FILE], parent[ED_ERR_FILE], base[ED_ERR_FILE], tmp[ED_ERR_FILE];
-    ed_strlcpy(path, dir, sizeof path);
-    for (size_t n = strlen(path); n > 1 && path[n - 1] == '/'; n--)
-        path[n - 1] = '\0';
-    char *slash = strrchr(path, '/');
-    ed_strlcpy(parent, slash ? (slash == path ? "/" : path) : ".", sizeof parent);
-    if (slash && slash != path)
-        parent[slash - path] = '\0';
-    ed_strlcpy(base, slash ? slash + 1 : path, sizeof base);
-    if (ed_mkdir_p(parent, 0777) != 0)
-        return ed_fail(err, parent, 0, "cannot create: %s", strerror(errno));
-    if (snprintf(tmp, sizeof tmp, "%s/.%s.tmpXXXXXX", parent, base) >= (int)sizeof tmp || !mkdtemp(tmp))
-        return ed_fail(err, dir, 0, "cannot create a temporary directory beside it: %s", strerror(errno));
-    mode_t um = umask(0); /* mkdtemp makes it 0700: the mode a new directory would get */
-    umask(um);
-    chmod(tmp, 0777 & ~um);
-    int rc = fill_stock_copy(st, tmp, set, by, err);
-    if (rc == 0 && rename(tmp, path) != 0)
-        rc = ed_fail(err, dir, 0, "cannot write: %s (nothing written)", strerror(errno));
-    if (rc < 0)
-        remove_tmp_dir(tmp);
-    return rc;
+    char a[ED_ERR_FILE], b[ED_ERR_FILE + 8];
+    ed_path(a, sizeof a, dir, "unit.ini");
+    snprintf(b, sizeof b, "%s.new", a);
+    FILE *in = fopen(a, "r"), *out = in ? fopen(b, "w") : NULL;
+    if (!in || !out) {
+        if (in)
+            fclose(in);
+        return ed_fail(err, b, 0, "cannot write");
+    }
+    char buf[1024];
+    int in_unit = 0, in_limits = 0;
+    while (fgets(buf, sizeof buf, in)) {
+        const char *s = buf + strspn(buf, " \t");
+        if (*s == '[') {
+            in_unit = !strncmp(s, "[unit]", 6);
+            in_limits = !strncmp(s, "[limits]", 8);
+        }
+        if (in_limits)
+            continue;
+        if (in_unit && ed->length_m > 0 && !strncmp(s, "length_m", 8) && strchr(" \t=", s[8])) {
+            fprintf(out, "length_m = %.10g\n", ed->length_m);
+            continue;
+        }
+        fputs(buf, out);
+    }
+    if (ed->max_accel_ms2 > 0 || ed->max_decel_ms2 > 0) {
+        fprintf(out, "\n; %s\n[limits]\n", by);
+        if (ed->max_accel_ms2 > 0)
+            fprintf(out, "max_accel_ms2 = %.10g\n", ed->max_accel_ms2);
+        if (ed->max_decel_ms2 > 0)
+            fprintf(out, "max_decel_ms2 = %.10g\n", ed->max_decel_ms2);
+    }
+    int bad = ferror(in);
+    fclose(in);
+    if (fclose(out) != 0 || bad || rename(b, a) != 0)
+        return ed_fail(err, a, 0, "write error");
+    return 0;
 }
 
+int stock_write_unit(const Stock *st, const char *dir, const StockUnitEdit *ed, const char *by, EdError *err)
+{
+    OutDir d;
+    EffectSet none;
+    memset(&none, 0, sizeof none);
+    if (outdir_begin(&d, dir, "tmp", 0, err) < 0)
+        return -1;
+    if (fill_stock_copy(st, d.work, &none, by, err) < 0 || edit_unit(d.work, ed, by, err) < 0
+        || outdir_commit(&d, 0, NULL, err) < 0) {
+        outdir_abort(&d, outdir_remove_flat);
+        return -1;
+    }
+    return 0;
+}
+
+int stock_write_copy(const Stock *st, const char *dir, const struct EffectSet *set, const char *by, EdError *err)
+{
+    OutDir d; /* a new or empty dir: the rename refuses one that was filled meanwhile */
+    if (outdir_begin(&d, dir, "tmp", 0, err) < 0)
+        return -1;
+    if (fill_stock_copy(st, d.work, set, by, err) < 0 || outdir_commit(&d, 0, NULL, err) < 0) {
+        outdir_abort(&d, outdir_remove_flat);
+        return -1;
+    }
+    return 0;
+}

@@ -9,7 +9,8 @@
 #   7  `import --out LINK` (LINK -> an earlier import) is refused: the import it points to is
 #      kept whole, the link stays, no .NAME.old-PID is left;
 #  10  import errors name the user's input, never the temporary directory (a TTOBench stop at
-#      1e-9 m); a railML name too long is cut at a character's boundary (100 × ñ loads), and
+#      1e-9 m, reported at its JSON path stops.values[1]); a railML name too long is cut at a
+#      character's boundary (100 × ñ and 100 × € load, the line's name too), and
 #      length="0x1388" is refused, not read as 5000;
 #  12  an imported line directory gets the mode of the --out it replaces (0755 stays 0755), a
 #      new one the umask's (0755 under umask 022), not mkdtemp's 0700; a relative XDG_DATA_HOME is
@@ -17,6 +18,8 @@
 #      beside it (the run waits in the data directory); `batch --rows A-` past the file's jobs is
 #      bad usage (exit 2), not exit 0 having run nothing; a row the model refuses (dx = 1e-6) is
 #      reported with JOBS.csv:LINE; U+202E, U+FEFF and a C1 control are dropped from railML names;
+#      a malformed store URI (sslmode=bogus, %zz, an unknown service=, the database named twice
+#      in the path and ?dbname=) is a bad argument (exit 2) with nothing kept pending;
 set -u
 . tests/sh/lib.sh
 unset ECODRIVE_DB
@@ -77,12 +80,18 @@ chmod 750 "$T/o12"
 sed '16s/^\( *\)8500.0,/\11e-9, 8500.0,/' tests/data/ttobench/00_reference.json >"$T/stop.json" # stops 0, 1e-9 m, …
 n=$((n + 1))
 out=$("$E" import ttobench "$T/stop.json" --out "$T/o10" --depart 8:00 2>&1); rc=$?
-[ "$rc" = 1 ] && echo "$out" | grep -q "^$T/stop.json: the line made from it (its stations.csv" \
+[ "$rc" = 1 ] && echo "$out" | grep -q "^$T/stop.json:16: stops.values\[1\]: station at km 1e-12 " \
     && ! echo "$out" | grep -q "import-" || fail "10: a stop at 1e-9 m: exit $rc: $out"
 long=$(printf 'ñ%.0s' $(seq 100))
 sed "s|<name name=\"A\"/>|<name name=\"$long\"/>|" tests/data/railml/minimal.xml >"$T/long.xml"
 n=$((n + 1))
 "$E" import railml "$T/long.xml" --out "$T/o10b" >/dev/null 2>"$T/err" || fail "10: a long UTF-8 name: $(cat "$T/err")"
+# a three-byte character: the line's name (each end's name to 51 bytes) was cut inside one
+long=$(printf '€%.0s' $(seq 100))
+sed "s|<name name=\"A\"/>|<name name=\"$long\"/>|" tests/data/railml/minimal.xml >"$T/long3.xml"
+n=$((n + 1))
+"$E" import railml "$T/long3.xml" --out "$T/o10d" >/dev/null 2>"$T/err" || fail "10: a long UTF-8 name (3 bytes a character): $(cat "$T/err")"
+grep -qx "name = $(printf '€%.0s' $(seq 17)) – B (railML)" "$T/o10d/line.ini" || fail "10: the line's name: $(grep '^name' "$T/o10d/line.ini")"
 sed 's/length="5000"/length="0x1388"/' tests/data/railml/minimal.xml >"$T/hex.xml"
 n=$((n + 1))
 out=$("$E" import railml "$T/hex.xml" --out "$T/o10c" 2>&1); rc=$?
@@ -112,6 +121,29 @@ n=$((n + 1))
 sed "s|<name name=\"A\"/>|<name name=\"$(printf '\342\200\256Al\357\273\277pha\302\205')\"/>|" tests/data/railml/minimal.xml >"$T/bidi.xml"
 "$E" import railml "$T/bidi.xml" --out "$T/o12b" >/dev/null 2>"$T/err" || fail "12: bidi name: $(cat "$T/err")"
 [ "$(sed -n 3p "$T/o12b/stations.csv" | cut -d, -f2)" = Alpha ] || fail "12: a railML name keeps its hidden characters: $(sed -n 3p "$T/o12b/stations.csv" | od -c | head -2)"
+
+# --- 12: a malformed store URI is a bad argument (exit 2), nothing kept pending — not a server
+# that cannot be reached (exit 3, pending for ever); the database named twice is refused
+pgq="postgresql://ecodrive@/eco?host=$T/nosock"
+for u in "$pgq&sslmode=bogus|sslmode 'bogus' is not one of" "postgresql://ecodrive@/e%zzco?host=$T/nosock|invalid percent-encoded token" \
+    "$pgq&service=nosuch12|service 'nosuch12' is defined neither in" "$pgq&dbname=postgres|the database is named twice, /eco in the path and dbname=postgres"; do
+    n=$((n + 1))
+    rm -rf "$T/xdg12u"
+    XDG_DATA_HOME="$T/xdg12u" PGSERVICEFILE="$T/none.conf" "$E" run --line demo --driver-model coast --driver a --db "${u%%|*}" >/dev/null 2>"$T/err"; rc=$?
+    [ "$rc" = 2 ] && grep -q "bad store URI: ${u#*|}" "$T/err" && ! ls "$T/xdg12u/ecodrive/pending/"*.json >/dev/null 2>&1 \
+        || fail "12: --db ${u%%|*}: exit $rc: $(head -c 300 "$T/err")"
+done
+n=$((n + 1))
+XDG_DATA_HOME="$T/xdg12u" ECODRIVE_DB="$pgq&sslmode=bogus" "$E" scores leaderboard --line demo >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" = 2 ] && grep -q '\$ECODRIVE_DB .*bad store URI' "$T/err" || fail "12: ECODRIVE_DB malformed: exit $rc: $(cat "$T/err")"
+n=$((n + 1))
+"$E" scores import "$pgq&sslmode=bogus" --db "$T/imp12.db" >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" = 2 ] && [ ! -e "$T/imp12.db" ] || fail "12: scores import a malformed URI: exit $rc: $(cat "$T/err")"
+# a service that is defined passes the check (and the server is then merely unreachable: kept pending)
+printf '[svc12]\nhost=%s/nosock\n' "$T" >"$T/svc.conf"
+n=$((n + 1))
+XDG_DATA_HOME="$T/xdg12s" PGSERVICEFILE="$T/svc.conf" "$E" run --line demo --driver-model coast --driver a --db "postgresql:///eco?service=svc12" >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" = 3 ] || fail "12: a defined service=: exit $rc: $(cat "$T/err")"
 
 [ "$fails" = 0 ] || { echo "hardening: $fails of $n cases failed" >&2; exit 1; }
 echo "hardening: $n cases ok"

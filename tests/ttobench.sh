@@ -1,6 +1,6 @@
 #!/bin/sh
 # TTOBench in and out (issue 17): the catalogue of bad track files with their exact
-# `FILE: path.to.field: message` (exit 1, nothing written); what a good file becomes (units,
+# `FILE:LINE: path.to.field: message` (exit 1, nothing written); what a good file becomes (units,
 # the profile, a clothoid cut into pieces, tunnels); the --out rules; every shipped track
 # (tests/data/ttobench: the TTOBench tracks, BSD 2-Clause, its LICENSE beside them) imported,
 # driven flatout and optimized; a round trip line → export → import; the 592 as a train file.
@@ -15,7 +15,7 @@ GU='"units":{"position":"m","slope":"permil"}'
 CU='"units":{"position":"m","radius at start":"m","radius at end":"m"}'
 TU='"units":{"position":"m","length":"m","cross section":"m^2"}'
 
-# bad NAME 'JSON' 'MESSAGE AFTER "FILE"': exit 1, exactly that message, no --out directory, no temporary left
+# bad NAME 'JSON' 'MESSAGE AFTER "FILE"' (the JSON on one line: FILE:1: path: message): exit 1, exactly that message, no --out directory, no temporary left
 bad() {
     printf '%s' "$2" > "$T/$1.json"
     expect "$1" "$T/$1.json$3" "$E" import ttobench "$T/$1.json" --out "$T/o-$1"
@@ -28,32 +28,40 @@ bad syntax '{"metadata": {"id": "t",
  "x": ]}' ':2: not valid JSON near '"']}'"
 bad short '{"metadata": ' ':1: not valid JSON: the text ends too early'
 bad empty '' ':1: empty file: not a TTOBench track (JSON)'
-bad array '[1]' ': top level: expected an object, found an array'
-bad unknown "{$M,$S,$L,\"gradient\":{}}" ': gradient: unknown field (expected metadata, altitude, stops, speed limits, gradients, curvatures, tunnels)'
-bad nostops "{$M,$L}" ': stops: missing (required)'
-bad twice "{$M,$S,$S,$L}" ': stops: given twice'
-bad unit "{$M,\"stops\":{\"unit\":\"ft\",\"values\":[0,5000]},$L}" ": stops.unit: 'ft' is not a unit of length (expected m or km)"
-bad onestop "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0]},$L}" ': stops.values: 1 stop: at least the origin (0) and the terminus are needed'
-bad first "{$M,\"stops\":{\"unit\":\"m\",\"values\":[10,5000]},$L}" ': stops.values[0]: the first stop (the origin) must be at 0, not 10 m'
-bad order "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,3000,2000,5000]},$L}" ': stops.values[2]: 2000 m is not after the previous stop (3000 m)'
-bad huge "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e999]},$L}" ': stops.values[1]: not a finite number'
-bad bool "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,true]},$L}" ': stops.values[1]: expected a number, found true'
-bad limstr "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,\"fast\"]]}}" ': speed limits.values[0][1]: expected a number, found a string'
-bad lim0 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[1000,0]]}}" ': speed limits.values[1][1]: 0 km/h must be above 0 and at most 500 km/h'
-bad limend "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[5000,80]]}}" ': speed limits.values[1][0]: 5000 m is not before the end of the track (the last stop, 5000 m)'
-bad limorder "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[3000,80],[2000,90]]}}" ': speed limits.values[2][0]: 2000 m is not after the previous position (3000 m)'
-bad limfirst "{$M,$S,\"speed limits\":{$LU,\"values\":[[100,100]]}}" ': speed limits.values[0][0]: the first entry must be at position 0, not 100 m'
-bad lim3 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100,5]]}}" ': speed limits.values[0]: expected [position, velocity], found 3 values'
-bad limunit "{$M,$S,\"speed limits\":{\"units\":{\"position\":\"m\",\"speed\":\"km/h\"},\"values\":[[0,100]]}}" ': speed limits.units.speed: unknown field (expected position, velocity)'
-bad steep "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ': gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
-bad slopeunit "{$M,$S,$L,\"gradients\":{\"units\":{\"position\":\"m\",\"slope\":\"%\"},\"values\":[[0,0]]}}" ": gradients.units.slope: '%' is not a unit of slope (expected permil)"
-bad high "{$M,\"altitude\":{\"unit\":\"m\",\"value\":8990},$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,5]]}}" ': gradients.values[1][1]: the altitude reaches 9005.0 m at 5000 m (from the altitude and the gradients), outside -500 … 9000 m'
-bad r30 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"infinity\"],[1000,30,30]]}}" ': curvatures.values[1][1]: radius 30 m is below 50 m, not a running line'
-bad rword "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"straight\"]]}}" ": curvatures.values[0][2]: expected a number or \"infinity\", found 'straight'"
-bad r0 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,0,0]]}}" ': curvatures.values[0][1]: radius 0 m: a straight is "infinity"'
-bad noid "{\"metadata\":{\"library version\":\"TTOBench v1.2\"},$S,$L}" ': metadata.id: missing (required)'
-bad badid "{\"metadata\":{\"id\":\"St Gallen\",\"library version\":\"TTOBench v1.2\"},$S,$L}" ": metadata.id: 'St Gallen' has a character other than letters, digits and '_'"
-bad tunnel "{$M,$S,$L,\"tunnels\":{$TU,\"values\":[[4800,500,40]]}}" ': tunnels.values[0]: the tunnel ends at 5300 m, beyond the end of the track (5000 m)'
+bad array '[1]' ':1: top level: expected an object, found an array'
+bad unknown "{$M,$S,$L,\"gradient\":{}}" ':1: gradient: unknown field (expected metadata, altitude, stops, speed limits, gradients, curvatures, tunnels)'
+bad nostops "{$M,$L}" ':1: stops: missing (required)'
+bad twice "{$M,$S,$S,$L}" ':1: stops: given twice'
+bad unit "{$M,\"stops\":{\"unit\":\"ft\",\"values\":[0,5000]},$L}" ":1: stops.unit: 'ft' is not a unit of length (expected m or km)"
+bad onestop "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0]},$L}" ':1: stops.values: 1 stop: at least the origin (0) and the terminus are needed'
+bad first "{$M,\"stops\":{\"unit\":\"m\",\"values\":[10,5000]},$L}" ':1: stops.values[0]: the first stop (the origin) must be at 0, not 10 m'
+bad order "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,3000,2000,5000]},$L}" ':1: stops.values[2]: 2000 m is not after the previous stop (3000 m)'
+bad huge "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e999]},$L}" ':1: stops.values[1]: not a finite number'
+bad bool "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,true]},$L}" ':1: stops.values[1]: expected a number, found true'
+bad limstr "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,\"fast\"]]}}" ':1: speed limits.values[0][1]: expected a number, found a string'
+bad lim0 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[1000,0]]}}" ':1: speed limits.values[1][1]: 0 km/h must be above 0 and at most 500 km/h'
+bad limend "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[5000,80]]}}" ':1: speed limits.values[1][0]: 5000 m is not before the end of the track (the last stop, 5000 m)'
+bad limorder "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100],[3000,80],[2000,90]]}}" ':1: speed limits.values[2][0]: 2000 m is not after the previous position (3000 m)'
+bad limfirst "{$M,$S,\"speed limits\":{$LU,\"values\":[[100,100]]}}" ':1: speed limits.values[0][0]: the first entry must be at position 0, not 100 m'
+bad lim3 "{$M,$S,\"speed limits\":{$LU,\"values\":[[0,100,5]]}}" ':1: speed limits.values[0]: expected [position, velocity], found 3 values'
+bad limunit "{$M,$S,\"speed limits\":{\"units\":{\"position\":\"m\",\"speed\":\"km/h\"},\"values\":[[0,100]]}}" ':1: speed limits.units.speed: unknown field (expected position, velocity)'
+bad steep "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ':1: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
+bad slopeunit "{$M,$S,$L,\"gradients\":{\"units\":{\"position\":\"m\",\"slope\":\"%\"},\"values\":[[0,0]]}}" ":1: gradients.units.slope: '%' is not a unit of slope (expected permil)"
+bad high "{$M,\"altitude\":{\"unit\":\"m\",\"value\":8990},$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,5]]}}" ':1: gradients.values[1][1]: the altitude reaches 9005.0 m at 5000 m (from the altitude and the gradients), outside -500 … 9000 m'
+bad r30 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"infinity\"],[1000,30,30]]}}" ':1: curvatures.values[1][1]: radius 30 m is below 50 m, not a running line'
+bad rword "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,\"infinity\",\"straight\"]]}}" ":1: curvatures.values[0][2]: expected a number or \"infinity\", found 'straight'"
+bad r0 "{$M,$S,$L,\"curvatures\":{$CU,\"values\":[[0,0,0]]}}" ':1: curvatures.values[0][1]: radius 0 m: a straight is "infinity"'
+bad noid "{\"metadata\":{\"library version\":\"TTOBench v1.2\"},$S,$L}" ':1: metadata.id: missing (required)'
+bad badid "{\"metadata\":{\"id\":\"St Gallen\",\"library version\":\"TTOBench v1.2\"},$S,$L}" ":1: metadata.id: 'St Gallen' has a character other than letters, digits and '_'"
+bad tunnel "{$M,$S,$L,\"tunnels\":{$TU,\"values\":[[4800,500,40]]}}" ':1: tunnels.values[0]: the tunnel ends at 5300 m, beyond the end of the track (5000 m)'
+# what the reader takes but the line made from it cannot be (issue 28, finding 10): reported at the
+# file's own JSON path, never at the line's temporary directory
+bad close "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,1e-9,5000]},$L}" ':1: stops.values[1]: station at km 1e-12 is 0 m after the one at km 0: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
+bad close2 "{$M,\"stops\":{\"unit\":\"m\",\"values\":[0,4900,5000]},$L}" ':1: stops.values[2]: station at km 5 is 100 m after the one at km 4.9: a stop and its neighbours must be at least 150 m apart (the stop tolerance)'
+awk -v m="$M" -v s="$S" -v l="$L" 'BEGIN { printf "{%s,%s,%s,\"gradients\":{\"units\":{\"position\":\"m\",\"slope\":\"permil\"},\"values\":[", m, s, l
+    for (i = 0; i < 1000000; i++) printf "%s[%.3f,%d]", i ? "," : "", i * 0.004, i % 3 - 1; printf "]}}" }' > "$T/grad6.json"
+expect "10^6 gradients" "$T/grad6.json:1: gradients.values: 1000000 entries: the line's profile takes at most 999999 gradients" \
+    "$E" import ttobench "$T/grad6.json" --out "$T/o-grad6"
 printf '{"metadata":\000}' > "$T/nul.json"
 expect "NUL byte" "$T/nul.json:1: NUL byte in text file (binary data?)" "$E" import ttobench "$T/nul.json" --out "$T/o-nul"
 expect "no such file" "$T/none.json: cannot open: No such file or directory" "$E" import ttobench "$T/none.json" --out "$T/o-none"
@@ -85,11 +93,11 @@ expect_rc 0 "$E" run --line "$G" --stock 592 --driver-model flatout --json
 
 # ---- --out: a foreign directory refused (kept as it was), an earlier import replaced, an empty one taken
 mkdir -p "$T/mine" && echo keep > "$T/mine/notes.txt"
-expect "--out foreign" "$T/mine: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
+expect "--out foreign" "$T/mine: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench' or '… railml'); choose a new or empty --out; nothing written" \
     "$E" import ttobench "$T/good.json" --out "$T/mine"
 [ "$(cat "$T/mine/notes.txt")" = keep ] && [ "$(ls "$T/mine")" = notes.txt ] || fail "--out foreign: changed"
 cp -r lines/demo "$T/notimport"
-expect "--out a line not imported" "$T/notimport: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench'); choose a new or empty --out; nothing written" \
+expect "--out a line not imported" "$T/notimport: exists, is not empty and is not an earlier import (its line.ini would start '; imported by ecodrive import ttobench' or '… railml'); choose a new or empty --out; nothing written" \
     "$E" import ttobench "$T/good.json" --out "$T/notimport"
 expect_rc 0 "$E" import ttobench "$D/00_reference.json" --out "$G"
 has "(an earlier import replaced)"
@@ -100,9 +108,9 @@ mkdir "$T/empty"
 expect_rc 0 "$E" import ttobench "$D/00_reference.json" --out "$T/empty"
 echo x > "$T/afile"
 expect "--out a file" "$T/afile: exists and is not a directory; nothing written" "$E" import ttobench "$D/00_reference.json" --out "$T/afile"
-bad steep2 "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ': gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
+bad steep2 "{$M,$S,$L,\"gradients\":{$GU,\"values\":[[0,0],[2000,120]]}}" ':1: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰'
 cp "$T/steep2.json" "$T/steep3.json"
-expect "bad file over an earlier import" "$T/steep3.json: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰" "$E" import ttobench "$T/steep3.json" --out "$G"
+expect "bad file over an earlier import" "$T/steep3.json:1: gradients.values[1][1]: 120 ‰ is steeper than 100 ‰" "$E" import ttobench "$T/steep3.json" --out "$G"
 grep -q '^13.71,Stop 2,' "$G/stations.csv" || fail "bad file over an earlier import: the import changed"
 
 # ---- arguments
@@ -198,15 +206,15 @@ jbad() {
     n=$((n + 1))
     jq "$2" "$J" > "$T/jb.json"
     out=$("$E" import ttobench "$SG" --journey "$T/jb.json" --out "$T/o-j" 2>&1 >/dev/null); rc=$?
-    [ $rc = 1 ] && [ "$out" = "$T/jb.json: $3" ] || fail "journey $1: exit $rc: $out"
+    [ $rc = 1 ] && [ "$out" = "$T/jb.json:$3" ] || fail "journey $1: exit $rc: $out"
     [ -e "$T/o-j" ] && fail "journey $1: written"
 }
-jbad "another track" '.metadata["associated track"] = "CH_Fribourg_Bern"' "metadata.associated track: 'CH_Fribourg_Bern' is not this track ('CH_StGallen_Wil')"
-jbad "going back" '.["timing points"].values[2][0] = 9000' "timing points.values[2]: position 9000 m is before the previous point's 10000 m"
-jbad "a window upside down" '.["timing points"].values[1][1] = 500' "timing points.values[1]: a lower constraint above its upper one, or a negative one"
-jbad "a lone stopping point" 'del(.["timing points"].values[3])' "timing points.values[2]: a stop on the way is two stopping points at one position (its arrival, then its departure)"
-jbad "not ending at the end" '.["timing points"].values[5][0] = 25000' "timing points.values: the first and the last point must be stopping points (speeds 0) at the track's ends, 0 and 29556.1 m"
-jbad "an unknown unit" '.["timing points"].units["upper time constraint"] = "ms"' "timing points.units.upper time constraint: 'ms' is not a unit of time (expected s or min or h)"
+jbad "another track" '.metadata["associated track"] = "CH_Fribourg_Bern"' "4: metadata.associated track: 'CH_Fribourg_Bern' is not this track ('CH_StGallen_Wil')"
+jbad "going back" '.["timing points"].values[2][0] = 9000' "32: timing points.values[2]: position 9000 m is before the previous point's 10000 m"
+jbad "a window upside down" '.["timing points"].values[1][1] = 500' "25: timing points.values[1]: a lower constraint above its upper one, or a negative one"
+jbad "a lone stopping point" 'del(.["timing points"].values[3])' "32: timing points.values[2]: a stop on the way is two stopping points at one position (its arrival, then its departure)"
+jbad "not ending at the end" '.["timing points"].values[5][0] = 25000' "17: timing points.values: the first and the last point must be stopping points (speeds 0) at the track's ends, 0 and 29556.1 m"
+jbad "an unknown unit" '.["timing points"].units["upper time constraint"] = "ms"' "13: timing points.units.upper time constraint: 'ms' is not a unit of time (expected s or min or h)"
 n=$((n + 1)); out=$("$E" import railml tests/data/railml/minimal.xml --journey "$J" --out "$T/o-r" 2>&1); rc=$?
 [ $rc = 2 ] || fail "railml --journey: exit $rc: $out"
 
@@ -220,6 +228,39 @@ grep -q "\"maxtractionforce\":{\"unit\":\"kN\",\"value\":$f6}" "$T/592.flat" || 
 grep -q '"rollingresistancer0":{"unit":"kN","value":3.216}' "$T/592.flat" || fail "train: r0"
 grep -q '"rollingresistancer2":{"unit":"kN/(km/h)^2","value":0.000244}' "$T/592.flat" || fail "train: r2"
 grep -q 'thenotchfueltablespergear' "$T/592.flat" || fail "train: the note of what TTOBench cannot carry"
+
+# ---- a TTOBench train's length and comfort limits (issue 25, finding 8): read onto a copy of the
+# 592 ([unit] length_m, [limits]), honoured by the engine (checked against a hand calculation),
+# written back by export
+tv() { printf '{"unit":"%s","value":%s}' "$1" "$2"; }
+TRAIN="\"metadata\":{\"id\":\"X_Comfort\",\"library version\":\"TTOBench v1.5\"},\"mass\":$(tv kg 135000),\"max speed\":$(tv km/h 140),\"max traction power\":$(tv kW 747),\"max reg braking power\":$(tv W 1),\"max traction force\":$(tv kN 103),\"max reg braking force\":$(tv N 1),\"rolling resistance r0\":$(tv kN 3.216),\"rolling resistance r1\":$(tv 'kN/(km/h)' 0.03291),\"rolling resistance r2\":$(tv 'kN/(km/h)^2' 0.000244)"
+printf '{%s,"length":%s,"max acceleration":%s,"max deceleration":%s}' "$TRAIN" "$(tv m 58.6)" "$(tv m/s^2 0.2)" "$(tv m/s^2 0.3)" > "$T/X_Comfort.json"
+expect_rc 0 "$E" import ttobench-train "$T/X_Comfort.json" --stock 592 --out "$T/comfort"
+has "length 58.6 m, max acceleration 0.2 m/s2, max deceleration 0.3 m/s2"
+grep -qx 'length_m = 58.6' "$T/comfort/unit.ini" && grep -qx 'max_accel_ms2 = 0.2' "$T/comfort/unit.ini" \
+    && grep -qx 'max_decel_ms2 = 0.3' "$T/comfort/unit.ini" && cmp -s stock/592/traction.csv "$T/comfort/traction.csv" \
+    || fail "train: the stock copy: $(grep -v '^;' "$T/comfort/unit.ini" | tr '\n' ' ')"
+# level track, full traction from rest: the 592 could do 0.72 m/s² (103 kN / 142.2 t); capped at
+# a = 0.2 m/s² the speed after x m is sqrt(2·0.2·x): 22.768 km/h at 100 m, 31.62 s (v / a);
+# braking at −4 (102 kN, 0.72 m/s²) capped at 0.3 m/s² with the resistance in
+printf 'km,notch\n0,6\n3,-4\n' > "$T/c.csv"
+expect_rc 0 "$E" run --line test-flat --stock "$T/comfort" --script "$T/c.csv" --trace "$T/c-tr.csv" --dx 0.1
+awk -F, '!/^#/ && $1 == "0.1000" { print $5, $8 }' "$T/c-tr.csv" | grep -qx '22.768 31.62' || fail "train: 0.2 m/s²: at 100 m $(awk -F, '$1 == "0.1000"' "$T/c-tr.csv")"
+awk -F, '!/^#/ && NR > 4 && ($18 > 0.2000001 || $18 < -0.3000001) { bad = bad " " $1 ":" $18 } END { if (bad) { print bad; exit 1 } }' "$T/c-tr.csv" \
+    || fail "train: an acceleration outside −0.3 … 0.2 m/s²"
+awk -F, '!/^#/ && $4 == "-4" && $5 > 1 { print $18 }' "$T/c-tr.csv" | sort -u | grep -qx -- '-0.3000' || fail "train: braking at −4 is not −0.3 m/s²: $(awk -F, '$4 == "-4"' "$T/c-tr.csv" | head -3)"
+# the virtual drivers brake within it and still stop at the terminus; the 592 itself is unchanged
+expect_rc 0 "$E" run --line test-flat --stock "$T/comfort" --driver-model flatout --json
+[ "$(jq -c '[.status, .distance_km, .missed_stops]' "$T/out")" = '["finished",10,0]' ] || fail "train: flatout with the limits: $(head -c 200 "$T/out")"
+expect_rc 0 "$E" export ttobench --stock "$T/comfort" --out "$T/X_Comfort_out.json"
+[ "$(jq -c '[.length.value, .["max acceleration"], .["max deceleration"]]' "$T/X_Comfort_out.json")" = '[58.6,{"unit":"m/s^2","value":0.2},{"unit":"m/s^2","value":0.3}]' ] \
+    || fail "train: export: $(jq -c '[.length, .["max acceleration"], .["max deceleration"]]' "$T/X_Comfort_out.json")"
+printf '{%s,"max acceleration":%s}' "$TRAIN" "$(tv m/s2 0.2)" > "$T/badunit.json"
+expect "train: a bad unit" "$T/badunit.json:1: max acceleration.unit: 'm/s2' is not a unit of acceleration (expected m/s^2)" \
+    "$E" import ttobench-train "$T/badunit.json" --stock 592 --out "$T/o-badunit"
+printf '{%s,"max deceleration":%s}' "$TRAIN" "$(tv m/s^2 0)" > "$T/bad0.json"
+expect "train: a limit of 0" "$T/bad0.json:1: max deceleration.value: 0 is outside 0.01 … 10 (m/s^2)" \
+    "$E" import ttobench-train "$T/bad0.json" --stock 592 --out "$T/o-bad0"
 
 echo "ttobench: $n bad-input cases, $fails failures"
 [ "$fails" -eq 0 ]
