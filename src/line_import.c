@@ -207,6 +207,24 @@ static void at_input(EdError *err, const char *work, const ImportSource *src)
     ed_fail(err, src->path, 0, "the line made from it (its %s): %.300s", part, what);
 }
 
+/* The report's figures of the line as written and read back (29.5561 km as line.ini says it,
+ * not the 29.556099999999997 of metres over 1000). */
+static void report_figures(const Line *l, ImportReport *rep)
+{
+    rep->length_km = l->length_km;
+    rep->nlimits = l->nlimits;
+    rep->alt_min_m = rep->alt_max_m = l->profile[0].altitude_m;
+    for (int i = 1; i < l->nprofile; i++) {
+        rep->alt_min_m = fmin(rep->alt_min_m, l->profile[i].altitude_m);
+        rep->alt_max_m = fmax(rep->alt_max_m, l->profile[i].altitude_m);
+    }
+    rep->limit_min_kmh = rep->limit_max_kmh = l->limits[0].limit_kmh;
+    for (int i = 1; i < l->nlimits; i++) {
+        rep->limit_min_kmh = fmin(rep->limit_min_kmh, l->limits[i].limit_kmh);
+        rep->limit_max_kmh = fmax(rep->limit_max_kmh, l->limits[i].limit_kmh);
+    }
+}
+
 int import_line(Line *mem, const ImportSource *source, const char *out_dir, const Stock *st, const SimOptions *opt,
                 const ImportOptions *io, ImportReport *rep, EdError *err)
 {
@@ -221,19 +239,6 @@ int import_line(Line *mem, const ImportSource *source, const char *out_dir, cons
             *q = '?';
     Notes notes;
     make_notes(&notes, src, io);
-    /* the figures of the report */
-    rep->length_km = mem->length_km;
-    rep->nlimits = mem->nlimits;
-    rep->alt_min_m = rep->alt_max_m = mem->profile[0].altitude_m;
-    for (int i = 1; i < mem->nprofile; i++) {
-        rep->alt_min_m = fmin(rep->alt_min_m, mem->profile[i].altitude_m);
-        rep->alt_max_m = fmax(rep->alt_max_m, mem->profile[i].altitude_m);
-    }
-    rep->limit_min_kmh = rep->limit_max_kmh = mem->limits[0].limit_kmh;
-    for (int i = 1; i < mem->nlimits; i++) {
-        rep->limit_min_kmh = fmin(rep->limit_min_kmh, mem->limits[i].limit_kmh);
-        rep->limit_max_kmh = fmax(rep->limit_max_kmh, mem->limits[i].limit_kmh);
-    }
     rep->replaced = earlier;
 
     /* into a temporary directory beside out_dir, with the mode of the --out it replaces, else the umask's */
@@ -266,6 +271,7 @@ int import_line(Line *mem, const ImportSource *source, const char *out_dir, cons
     rep->flatout_fuel_l = sim.s.fuel_l;
     rep->scheduled_s = l.stations[l.nstations - 1].arrive_s - l.stations[0].depart_s;
     sim_free(&sim);
+    report_figures(&l, rep);
     if (source->readme(source->ctx, work, &l, src, rep, err) < 0)
         goto done;
     /* in place: over an empty directory at once; an earlier import moved aside first */

@@ -15,7 +15,15 @@
 #include <string.h>
 
 /* a number to cJSON, rounded to `step` (positions to 0.1 mm print as 49.6, not 49.599999999999994) */
-static cJSON *num(double v, double step) { return cJSON_CreateNumber(step > 0 ? round(v / step) * step : v); }
+/* (divided by the step's whole inverse, 10^k: 58600000 / 1e6 is the double nearest 58.6, where
+ * 58600000 * 1e-6 is 58.599999999999994; steps are powers of ten) */
+static cJSON *num(double v, double step)
+{
+    if (!(step > 0))
+        return cJSON_CreateNumber(v);
+    double inv = round(1.0 / step);
+    return cJSON_CreateNumber(inv >= 1.0 ? round(v * inv) / inv : round(v / step) * step);
+}
 
 static cJSON *pair(double a, double b, double step_b)
 {

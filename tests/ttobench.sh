@@ -246,7 +246,7 @@ grep -qx 'length_m = 58.6' "$T/comfort/unit.ini" && grep -qx 'max_accel_ms2 = 0.
 printf 'km,notch\n0,6\n3,-4\n' > "$T/c.csv"
 expect_rc 0 "$E" run --line test-flat --stock "$T/comfort" --script "$T/c.csv" --trace "$T/c-tr.csv" --dx 0.1
 awk -F, '!/^#/ && $1 == "0.1000" { print $5, $8 }' "$T/c-tr.csv" | grep -qx '22.768 31.62' || fail "train: 0.2 m/s²: at 100 m $(awk -F, '$1 == "0.1000"' "$T/c-tr.csv")"
-awk -F, '!/^#/ && NR > 4 && ($18 > 0.2000001 || $18 < -0.3000001) { bad = bad " " $1 ":" $18 } END { if (bad) { print bad; exit 1 } }' "$T/c-tr.csv" \
+awk -F, '$1 ~ /^[0-9]/ && ($18 > 0.2000001 || $18 < -0.3000001) { bad = bad " " $1 ":" $18 } END { if (bad) { print bad; exit 1 } }' "$T/c-tr.csv" \
     || fail "train: an acceleration outside −0.3 … 0.2 m/s²"
 awk -F, '!/^#/ && $4 == "-4" && $5 > 1 { print $18 }' "$T/c-tr.csv" | sort -u | grep -qx -- '-0.3000' || fail "train: braking at −4 is not −0.3 m/s²: $(awk -F, '$4 == "-4"' "$T/c-tr.csv" | head -3)"
 # the virtual drivers brake within it and still stop at the terminus; the 592 itself is unchanged
