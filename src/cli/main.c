@@ -84,7 +84,7 @@ static void version(void)
  * export --to URI) or $ECODRIVE_DB for a command that keeps runs — checked before the command
  * starts: a malformed one (sslmode=bogus, %zz, an unknown service=, the database named twice)
  * is a bad argument (exit 2), never a server that cannot be reached (which keeps runs pending). */
-static int store_uris_ok(int argc, char **argv)
+static int db_uris_ok(int argc, char **argv)
 {
     static const char *const keepers[] = {"run", "batch", "drive", "scores", "coach", "plot"};
     const char *env = getenv("ECODRIVE_DB");
@@ -139,7 +139,7 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(argv[1], commands[i].name) == 0) {
             json_error_start(argc - 1, argv + 1);
-            if (!store_uris_ok(argc - 1, argv + 1))
+            if (!db_uris_ok(argc - 1, argv + 1))
                 return json_error_finish(2);
             return json_error_finish(exit_code(commands[i].fn(argc - 1, argv + 1)));
         }
