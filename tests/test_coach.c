@@ -98,11 +98,12 @@ static Pts drive_model(World *w, DriverKind kind, double vt, double d)
     return b;
 }
 
-/* Under valgrind (the memory, not the statistics: release and ASan run every case) a long line
- * is driven by one virtual driver only; demo by all of them. */
+/* Under valgrind (the memory, not the statistics: release and ASan run every case) a line is
+ * driven by one virtual driver of each kind only, and the coast-point case on demo alone. */
 static int vg_long(const char *line)
 {
-    return getenv("ECODRIVE_VALGRIND") && !strstr(line, "demo");
+    (void)line;
+    return getenv("ECODRIVE_VALGRIND") != NULL;
 }
 
 static void recover_on(const char *line)
@@ -182,7 +183,7 @@ static void coast_point_early_and_late_within_200_m(void **state)
     static const char *lines[] = {"lines/demo", "lines/valencia-cuenca"};
     static const double shifts[] = {-0.6, 0.6, 1.0};
     for (int li = 0; li < 2; li++) {
-        if (vg_long(lines[li]))
+        if (li > 0 && vg_long(lines[li]))
             continue;
         World w;
         world_open(&w, lines[li]);
