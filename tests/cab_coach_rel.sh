@@ -11,7 +11,7 @@ TMUX_NAME=ecodrive-coach
 DB=$TMP/s.db
 next_server
 $TM new-session -d -s cab -x 100 -y 30 -c "$PWD" \
-    "env XDG_DATA_HOME=$TMP/data XDG_CACHE_HOME=$TMP/cache LANG=C.UTF-8 $BIN drive --time 16 --line demo --db $DB --driver Late; echo EXITED \$?; sleep 60"
+    "env XDG_DATA_HOME=$TMP/data XDG_CACHE_HOME=$TMP/cache LANG=C.UTF-8 $BIN drive --line demo --db $DB --driver Late; echo EXITED \$?; sleep 60"
 wait_for "ready at Villanueva" 20 || fail "the cab did not start"
 keys Space
 wait_for PAUSED || fail "no pause"

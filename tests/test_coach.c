@@ -98,20 +98,22 @@ static Pts drive_model(World *w, DriverKind kind, double vt, double d)
     return b;
 }
 
-/* Under valgrind (the memory, not the statistics: release and ASan run every case) a line is
- * driven by one virtual driver of each kind only, and the coast-point case on demo alone. */
+/* Under valgrind (the memory, not the statistics: release and ASan run every case) demo alone,
+ * by one virtual driver of each kind: a long line's plan and replays are the same code, ten
+ * times slower there. */
 static int vg_long(const char *line)
 {
-    (void)line;
+    if (getenv("ECODRIVE_VALGRIND") && !strstr(line, "demo"))
+        skip();
     return getenv("ECODRIVE_VALGRIND") != NULL;
 }
 
 static void recover_on(const char *line)
 {
+    int every = vg_long(line) ? 3 : 1; /* before anything is allocated: it may skip */
     World w;
     world_open(&w, line);
     static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
-    int every = vg_long(line) ? 3 : 1;
     for (int i = 0; i < 3; i += every)
         for (int j = 0; j < 3; j += every) {
             Pts b = drive_model(&w, DRIVER_COAST, vts[i], ds[j]);
@@ -228,10 +230,10 @@ static RunCoach coach_of(World *w, const Pts *b)
  * priced as one (power_again) with full power not pricing the same km again: 96 %. */
 static void gap_on(const char *line, double tol)
 {
+    int every = vg_long(line) ? 3 : 1; /* before anything is allocated: it may skip */
     World w;
     world_open(&w, line);
     static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
-    int every = vg_long(line) ? 3 : 1;
     for (int k = 0; k < 4; k += every)
         for (int j = 0; j < 3; j += every) {
             Pts b = k < 3 ? drive_model(&w, DRIVER_COAST, vts[k], ds[j]) : drive_model(&w, DRIVER_FLATOUT, 1, ds[j]);
