@@ -377,6 +377,32 @@ static int heading_row(Line *l, CsvReader *r, const int *idx, EdError *err)
     return APPEND(l->headings, l->nheadings, h);
 }
 
+/* path = dir/file (for a test of existence; a path too long simply does not exist) */
+static const char *path_of(char *path, const char *dir, const char *file)
+{
+    if (ed_path(path, ED_ERR_FILE, dir, file) < 0)
+        path[0] = 0;
+    return path;
+}
+
+static int pkpost_row(Line *l, CsvReader *r, const int *idx, EdError *err)
+{
+    LinePkPost b;
+    double dir;
+    if (csv_number(r, idx[0], &b.km, err) < 0 || csv_number(r, idx[1], &b.pk, err) < 0
+        || csv_number(r, idx[2], &dir, err) < 0 || km_in_line(l, r, b.km, err) < 0)
+        return -1;
+    if (dir != 1 && dir != -1)
+        return ed_fail(err, csv_path(r), csv_line(r), "pk_direction must be 1 or -1, not %g", dir);
+    if (fabs(b.pk) > 100000)
+        return ed_fail(err, csv_path(r), csv_line(r), "pk %g is outside -100000 … 100000", b.pk);
+    if (l->npkposts > 0 && b.km <= l->pkposts[l->npkposts - 1].km)
+        return ed_fail(err, csv_path(r), csv_line(r), "km %g is not after the previous row's km %g", b.km,
+                       l->pkposts[l->npkposts - 1].km);
+    b.direction = (int)dir;
+    return APPEND(l->pkposts, l->npkposts, b);
+}
+
 int line_load(Line *l, const char *dir, EdError *err)
 {
     memset(l, 0, sizeof *l);
@@ -415,7 +441,8 @@ int line_load(Line *l, const char *dir, EdError *err)
     static const char *const c_profile[] = {"km", "altitude_m"}, *const c_speed[] = {"km", "limit_kmh"},
                              *const c_stations[] = {"km", "name", "arrive", "depart", "stop"},
                              *const c_curves[] = {"from_km", "to_km", "radius_m"},
-                             *const c_tunnels[] = {"from_km", "to_km", "name"}, *const c_heading[] = {"km", "heading_deg"};
+                             *const c_tunnels[] = {"from_km", "to_km", "name"}, *const c_heading[] = {"km", "heading_deg"},
+                             *const c_pkposts[] = {"km", "pk", "pk_direction"};
     static const struct {
         const char *file;
         const char *const *cols;
@@ -429,6 +456,7 @@ int line_load(Line *l, const char *dir, EdError *err)
         {"curves.csv", c_curves, 3, 1, curve_row, NULL},
         {"tunnels.csv", c_tunnels, 3, 1, tunnel_row, NULL},
         {"heading.csv", c_heading, 2, 1, heading_row, NULL},
+        {"kmposts.csv", c_pkposts, 3, 1, pkpost_row, NULL},
     };
     for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) {
         ed_path(path, sizeof path, dir, parts[i].file);
@@ -438,9 +466,14 @@ int line_load(Line *l, const char *dir, EdError *err)
             goto fail;
     }
     EdHashPart hp[1 + sizeof parts / sizeof parts[0]] = {{"line.ini", NULL, 0, 0}};
-    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
-        hp[i + 1] = (EdHashPart){parts[i].file, parts[i].cols, parts[i].ncols, parts[i].optional};
-    if (ed_hash_parsed(dir, hp, (int)(sizeof hp / sizeof hp[0]), &l->hash, err) < 0)
+    int nhp = 1;
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) {
+        /* kmposts.csv came later: absent, it adds nothing, so the lines without it keep their hash */
+        if (strcmp(parts[i].file, "kmposts.csv") == 0 && !l->npkposts && !ed_path_exists(path_of(path, dir, parts[i].file)))
+            continue;
+        hp[nhp++] = (EdHashPart){parts[i].file, parts[i].cols, parts[i].ncols, parts[i].optional};
+    }
+    if (ed_hash_parsed(dir, hp, nhp, &l->hash, err) < 0)
         goto fail;
     return 0;
 fail:
@@ -452,7 +485,7 @@ void line_free(Line *l)
 {
     if (!l)
         return;
-    ED_FREE_ALL(l->profile, l->limits, l->stations, l->curves, l->tunnels, l->headings);
+    ED_FREE_ALL(l->profile, l->limits, l->stations, l->curves, l->tunnels, l->headings, l->pkposts);
     memset(l, 0, sizeof *l);
 }
 
@@ -557,7 +590,13 @@ double line_heading_deg(const Line *l, double km) { return line_heading_deg_at(l
 double line_radius_m(const Line *l, double km) { return line_radius_m_at(l, km, NULL); }
 int line_in_tunnel(const Line *l, double km) { return line_in_tunnel_at(l, km, NULL); }
 
-double line_pk(const Line *l, double km) { return l->pk_origin + l->pk_direction * km; }
+double line_pk(const Line *l, double km)
+{
+    for (int i = l->npkposts - 1; i >= 0; i--)
+        if (km >= l->pkposts[i].km)
+            return l->pkposts[i].pk + l->pkposts[i].direction * (km - l->pkposts[i].km);
+    return l->pk_origin + l->pk_direction * km;
+}
 
 const LineStation *line_origin(const Line *l) { return &l->stations[0]; }
 

@@ -16,6 +16,7 @@ typedef struct { double km, limit_kmh; } LineLimit;
 typedef struct { double from_km, to_km, radius_m; } LineCurve;
 typedef struct { double from_km, to_km; char name[LINE_NAME]; } LineTunnel;
 typedef struct { double km, heading_deg; } LineHeading;
+typedef struct { double km, pk; int direction; } LinePkPost; /* a chainage break: from km, posts read pk ± (km' − km) */
 
 typedef struct LineStation {
     double km;
@@ -40,6 +41,7 @@ typedef struct Line {
     LineCurve     *curves;  int ncurves;
     LineTunnel    *tunnels; int ntunnels;
     LineHeading   *headings; int nheadings;
+    LinePkPost    *pkposts; int npkposts; /* kmposts.csv (optional): where the posts' series changes */
     unsigned long long hash;        /* content hash of what was parsed from the files (ed_hash_parsed) */
     unsigned long long legacy_hash; /* hash of the files' raw bytes (ed_hash_files): what older versions stored */
 } Line;
@@ -57,7 +59,7 @@ double line_limit_kmh(const Line *l, double km);      /* limit in force at km */
 double line_radius_m(const Line *l, double km);       /* 0 on straight track */
 int    line_in_tunnel(const Line *l, double km);      /* 1 inside a tunnel */
 double line_heading_deg(const Line *l, double km);    /* 0 when no heading.csv */
-double line_pk(const Line *l, double km);             /* kilometre post shown at km */
+double line_pk(const Line *l, double km);             /* kilometre post shown at km (kmposts.csv's series) */
 
 /* The same queries for a sweep along the line (sim_init's route grid): each starts from
  * where the cursor's last query of its kind found its row, instead of searching (the same

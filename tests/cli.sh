@@ -51,6 +51,19 @@ newline; put l/speed.csv 'km,limit_kmh\n0,0\n'
 expect "speed: zero limit" "$T/l/speed.csv:2: limit 0 km/h must be above 0 and at most 500 km/h" runl
 newline; put l/heading.csv 'km,heading_deg\n0,400\n'
 expect "heading: out of range" "$T/l/heading.csv:2: heading 400° is outside 0 … 360°" runl
+# ---- line: kmposts.csv (optional; a change of kilometre-post series, issue 26: no negative posts)
+newline; put l/kmposts.csv 'km,pk,pk_direction\n5,100,2\n'
+expect "kmposts: direction" "$T/l/kmposts.csv:2: pk_direction must be 1 or -1, not 2" runl
+newline; put l/kmposts.csv 'km,pk,pk_direction\n5,100,1\n4,90,1\n'
+expect "kmposts: km not increasing" "$T/l/kmposts.csv:3: km 4 is not after the previous row's km 5" runl
+newline; put l/kmposts.csv 'km,pk,pk_direction\n50,100,1\n'
+expect "kmposts: off the line" "$T/l/kmposts.csv:2: km 50 is outside the line (0 … 10 km)" runl
+# the posts as kmposts.csv says (pk_origin 0 rising, then 100 falling from km 5)
+n=$((n + 1))
+newline; put l/kmposts.csv 'km,pk,pk_direction\n5,100,-1\n'
+"$E" run --line "$T/l" --stock stock/592 --driver-model flatout --trace "$T/pk.csv" >/dev/null 2>&1
+[ "$(awk -F, '$1 == "4.9000" || $1 == "5.0000" || $1 == "6.0000" { printf "%s ", $2 }' "$T/pk.csv")" = "4.9000 100.0000 99.0000 " ] \
+    || fail "kmposts: posts $(awk -F, '$1 == "4.9000" || $1 == "5.0000" || $1 == "6.0000" { printf "%s ", $2 }' "$T/pk.csv")"
 # ---- line: stations.csv
 newline; put l/stations.csv 'km,name,arrive,depart,stop\n0,A,,08:00:00,yes\n5,B,08:61:00,08:07:00,yes\n10,C,08:13:00,,yes\n'
 expect "stations: bad time" "$T/l/stations.csv:3: arrive time '08:61:00' is not hh:mm or hh:mm:ss (two-digit minutes and seconds)" runl
