@@ -379,6 +379,16 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     }
     if (ok && cab_saved_check(c, cs, why, sizeof why) < 0)
         ok = 0;
+    /* no more rows than the rest of the file holds: a forged count is not an allocation */
+    long at = ok ? ftell(fp) : -1, end = -1;
+    if (at >= 0 && fseek(fp, 0, SEEK_END) == 0) /* the save is read into memory (open_save): seekable */
+        end = ftell(fp);
+    if (at >= 0 && fseek(fp, at, SEEK_SET) != 0)
+        end = -1;
+    if (ok && (at < 0 || end < at || (double)cs->nrows * sizeof *c->rows > (double)(end - at))) {
+        ok = 0;
+        snprintf(why, sizeof why, "the rows or the log are cut short");
+    }
     if (ok && cs->nrows > c->caprows) {
         SimRow *r = realloc(c->rows, (size_t)cs->nrows * sizeof *r);
         if (r) {
