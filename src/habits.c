@@ -285,6 +285,8 @@ static int replay_model(Sim *sim, const DriverParams *p, const DrivePt *drv, int
         free(b.p);
         return -1;
     }
+    memset(f, 0, sizeof *f); /* the whole fit: the caller copies it (standard errors: not measured here) */
+    f->vt_se = f->c_se = f->d_se = NAN;
     f->p = *p;
     f->rmse_kmh = habits_rmse_kmh(drv, nd, b.p, b.n);
     f->time_error_s = b.n && nd ? b.p[b.n - 1].time_s - drv[nd - 1].time_s : NAN;

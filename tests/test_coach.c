@@ -138,6 +138,11 @@ static void recover_on(const char *line)
         if (f.p.kind != DRIVER_FLATOUT || fabs(f.p.decel_ms2 - ds[j]) > 0.05 || f.rmse_kmh > 0.5)
             fail_msg("%s: flatout D %.2f fitted as %s D %.3f (RMSE %.2f km/h)", line, ds[j],
                      f.p.kind == DRIVER_COAST ? "coast" : "flatout", f.p.decel_ms2, f.rmse_kmh);
+        /* a flatout model has no Vt or coast-below to be uncertain about (coach --json printed
+         * the replay's uninitialised stack there: 4.6e-310) */
+        if (!isnan(f.vt_se) || !isnan(f.c_se))
+            fail_msg("%s: flatout D %.2f: Vt and coast-below uncertainties %g, %g (not NaN)", line, ds[j], f.vt_se,
+                     f.c_se);
         free(b.p);
     }
     world_close(&w);
