@@ -90,24 +90,24 @@ static cJSON *json_model(const DriverParams *p, double rmse, double vt_se, doubl
     return o;
 }
 
+/* a run's habits in coach --json, in the order written */
+#define HF(key, kind, m) ED_JSON_FIELD(RunHabits, key, kind, m)
+static const EdJsonField habit_fields[] = {
+    HF("vt_share", ED_JSON_NUM, vt_share),           HF("coast_below", ED_JSON_NUM, coast_below),
+    HF("brake_rate_ms2", ED_JSON_NUM, brake_rate_ms2), HF("coast_offset_m", ED_JSON_NUM, coast_offset_m),
+    HF("no_coast_sections", ED_JSON_INT, n_no_coast), HF("brake_offset_m", ED_JSON_NUM, brake_offset_m),
+    HF("share_notch6", ED_JSON_NUM, share_full),     HF("share_part", ED_JSON_NUM, share_part),
+    HF("share_coast", ED_JSON_NUM, share_coast),     HF("share_brake", ED_JSON_NUM, share_brake),
+    HF("over_limit_s", ED_JSON_NUM, over_limit_s),   HF("idle_extra_s", ED_JSON_NUM, idle_extra_s),
+    HF("arrival_margin_s", ED_JSON_NUM, arrival_margin_s),
+};
+#undef HF
+
 static cJSON *json_run_habits(const RunHabits *h)
 {
     cJSON *o = cJSON_CreateObject();
-    if (!o)
-        return NULL;
-    ed_json_num(o, "vt_share", h->vt_share, 0);
-    ed_json_num(o, "coast_below", h->coast_below, 0);
-    ed_json_num(o, "brake_rate_ms2", h->brake_rate_ms2, 0);
-    ed_json_num(o, "coast_offset_m", h->coast_offset_m, 0);
-    cJSON_AddNumberToObject(o, "no_coast_sections", h->n_no_coast);
-    ed_json_num(o, "brake_offset_m", h->brake_offset_m, 0);
-    ed_json_num(o, "share_notch6", h->share_full, 0);
-    ed_json_num(o, "share_part", h->share_part, 0);
-    ed_json_num(o, "share_coast", h->share_coast, 0);
-    ed_json_num(o, "share_brake", h->share_brake, 0);
-    ed_json_num(o, "over_limit_s", h->over_limit_s, 0);
-    ed_json_num(o, "idle_extra_s", h->idle_extra_s, 0);
-    ed_json_num(o, "arrival_margin_s", h->arrival_margin_s, 0);
+    if (o)
+        ed_json_put_fields(o, h, habit_fields, ED_JSON_NFIELDS(habit_fields), 1, 0);
     return o;
 }
 
