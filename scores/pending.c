@@ -10,6 +10,7 @@
 #include "record_json.h"
 #include "../src/jsonutil.h"
 #include "schema.h"
+#include "tmpdir.h"
 
 #include <cjson/cJSON.h>
 #include <dirent.h>
@@ -296,25 +297,10 @@ static char *read_small(const char *path, size_t *len, char *why, size_t whyn)
  * imported into a second scratch store with import_store: every value, sum, the policy's hash
  * and the checksum recomputed from the content, exactly as for a foreign file.  Returns 0,
  * -1 refused (why), -2 it could not be checked now (no temporary directory: it stays pending). */
-static void rm_scratch(const char *dir)
-{
-    static const char *const names[] = {"a.db", "a.db-wal", "a.db-shm", "a.db-journal",
-                                        "b.db", "b.db-wal", "b.db-shm", "b.db-journal"};
-    char p[ED_ERR_FILE + 16];
-    for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
-        snprintf(p, sizeof p, "%s/%s", dir, names[i]);
-        unlink(p);
-    }
-    rmdir(dir);
-}
-
 static int pending_check(const RunRecord *r, char *why, size_t n)
 {
-    const char *tmp = getenv("TMPDIR");
     char dir[ED_ERR_FILE], a[ED_ERR_FILE + 8], b[ED_ERR_FILE + 8];
-    if (!tmp || tmp[0] != '/' || (size_t)snprintf(dir, sizeof dir, "%s/ecodrive-pending-check-XXXXXX", tmp) >= sizeof dir)
-        snprintf(dir, sizeof dir, "/tmp/ecodrive-pending-check-XXXXXX");
-    if (!mkdtemp(dir))
+    if (tmpdir_make(dir, sizeof dir, "pending-check") < 0)
         return snprintf(why, n, "cannot check it now (no temporary directory: %s)", strerror(errno)), -2;
     snprintf(a, sizeof a, "%s/a.db", dir);
     snprintf(b, sizeof b, "%s/b.db", dir);
@@ -341,7 +327,7 @@ static int pending_check(const RunRecord *r, char *why, size_t n)
     }
     store_close(sa);
     store_close(sb);
-    rm_scratch(dir);
+    tmpdir_remove(dir);
     return rc;
 }
 

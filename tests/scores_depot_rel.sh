@@ -21,8 +21,15 @@ has "copied 2 runs into postgresql://"
 h1=$("$E" scores hash --db "$PG_URI")
 expect_rc 0 "$E" scores export --to "$T/back.db" --db "$PG_URI"
 h2=$("$E" scores hash --db "$T/back.db")
+mkdir "$T/tmp"
+before=$(ls /tmp | grep -c ecodrive-import-)
+export TMPDIR="$T/tmp" # every scratch file of the commands below
 expect_rc 0 "$E" scores import "$PG_URI" --db "$T/trainer.db"
 has "imported 2 runs from postgresql://"
+# the server's copy, with the -wal and -shm SQLite made beside it, is gone (before: a directory
+# /tmp/ecodrive-import-XXXXXX with server.db-wal and server.db-shm was left at every import)
+[ -z "$(ls -A "$T/tmp")" ] || fail "an import from the server left files in \$TMPDIR: $(ls -AR "$T/tmp")"
+[ "$(ls /tmp | grep -c ecodrive-import-)" = "$before" ] || fail "an import from the server left a directory in /tmp"
 h3=$("$E" scores hash --db "$T/trainer.db")
 echo "# hashes: laptop $h0, depot $h1, back $h2, imported from the depot $h3"
 [ "$h0" = "$h1" ] && [ "$h1" = "$h2" ] && [ "$h2" = "$h3" ] || fail "hashes differ: $h0 $h1 $h2 $h3"
@@ -36,10 +43,9 @@ grep -q "exists: a copy is written only into a new file" "$T/err" || fail "an ex
 expect_rc 1 "$E" scores export --to "$PG_URI" --db "$DB"
 grep -q "holds 2 runs already" "$T/err" || fail "a server store with runs: $(cat "$T/err")"
 [ "$("$E" scores hash --db "$PG_URI")" = "$h1" ] || fail "the depot changed"
-before=$(ls /tmp | grep -c ecodrive-import-)
 expect_rc 1 "$E" scores import "postgresql:///nosuch?host=$T/nosocket" --db "$T/trainer.db"
 grep -q "cannot reach the score store's server" "$T/err" || fail "unreachable server: $(cat "$T/err")"
-[ "$(ls /tmp | grep -c ecodrive-import-)" = "$before" ] || fail "a failed import left a temporary directory"
+[ -z "$(ls -A "$T/tmp")" ] || fail "a failed import left a temporary directory: $(ls -A "$T/tmp")"
 ls "$T" | grep -q "nosuch\|postgresql" && fail "a failed open left a file: $(ls "$T")"
 [ "$("$E" scores hash --db "$T/trainer.db")" = "$h3" ] || fail "the trainer's store changed"
 [ "$fails" = 0 ] || exit 1

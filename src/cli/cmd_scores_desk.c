@@ -7,10 +7,12 @@
 #include "../../scores/classes.h"
 #include "../../scores/desk.h"
 #include "../../scores/pending.h"
+#include "../../scores/tmpdir.h"
 #include "../../scores/score.h"
 #include "../../scores/spoof.h"
 #include "../../scores/store.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -363,25 +365,24 @@ EdStatus scores_sub_import(int argc, char **argv)
         StoreImportResult r;
         /* a server's store (the depot's): copied into a private SQLite file first (backup_copy_to),
          * then imported from it as any laptop's, every check the same */
-        char tmpdir[] = "/tmp/ecodrive-import-XXXXXX", tmpdb[64] = "";
+        char tmpdir[4096], tmpdb[4200];
+        int made = 0; /* tmpdir was made */
         const char *from = a.pos[i];
         int ok = 1;
         if (store_path_is_server(a.pos[i])) {
             Store *src = NULL;
             long copied;
-            ok = mkdtemp(tmpdir) != NULL;
+            ok = made = tmpdir_make(tmpdir, sizeof tmpdir, "import") == 0;
             if (!ok)
-                ed_fail(&err, a.pos[i], 0, "cannot make a directory in /tmp");
+                ed_fail(&err, a.pos[i], 0, "cannot make a temporary directory: %s", strerror(errno));
             snprintf(tmpdb, sizeof tmpdb, "%s/server.db", tmpdir);
             ok = ok && store_open(&src, a.pos[i], &err) == 0 && backup_copy_to(src, tmpdb, &copied, &err) == 0;
             store_close(src);
             from = tmpdb;
         }
         int ir = ok ? import_store_ex(st, from, &io, &r, &err) : -1;
-        if (tmpdb[0]) {
-            unlink(tmpdb);
-            rmdir(tmpdir);
-        }
+        if (made) /* the copy with the -wal and -shm SQLite left beside it */
+            tmpdir_remove(tmpdir);
         if (ir < 0) {
             setup_print_error(&err); /* FILE: why; nothing imported */
             printf("refused %s: nothing imported from it\n", a.pos[i]);
