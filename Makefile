@@ -9,8 +9,10 @@ SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-r
 
 # ---- rooms: one static library each, linked from the top down (cli -> ui -> scores -> model) ----
 # The model (src/, src/effects/; never src/cli/) links with no curses, SQLite or cairo; the store
-# (scores/) needs SQLite; the cab and the cairo renderer (ui/) need curses and cairo; the commands
-# (src/cli/) sit on all three.  A test links only the rooms it tests, so a room reaching above
+# (scores/) needs SQLite; the cab (ui/) needs curses; the commands (src/cli/) sit on all three.
+# cairo (ui/plot.c), ICU (scores/spoof.c) and libxml2 (src/railml.c) are not linked: each is
+# loaded when first needed (src/dynlib.c), so a command that draws nothing does not map them;
+# their headers are still what the files are compiled against.  A test links only the rooms it tests, so a room reaching above
 # itself fails to link.
 ROOMS      := cli ui scores model
 # the model's files include the importers' rooms: ttobench (the TTOBench reader), tto_import and
@@ -20,12 +22,12 @@ SRC_scores := $(wildcard scores/*.c)
 SRC_ui     := $(wildcard ui/*.c)
 SRC_cli    := $(filter-out src/cli/main.c,$(wildcard src/cli/*.c))
 SRC_bench  := $(wildcard bench/*.c)
-LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -lxml2 -lm
+LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -ldl -lm
 # libpq is not linked: scores/db.c loads it (dlopen) when a server is named, so a command on a file
 # does not pay its start-up; the benchmarks call it themselves and link it
 PQ_LIBS := $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq)
-LDLIBS_scores := -lsqlite3 -ldl -lunistring $(shell pkg-config --libs icu-i18n icu-uc 2>/dev/null || echo -licui18n -licuuc -licudata)
-LDLIBS_ui     := -lcairo -lncursesw
+LDLIBS_scores := -lsqlite3 -ldl -lunistring
+LDLIBS_ui     := -lncursesw -ldl
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka
 

@@ -7,6 +7,18 @@
 #include <stdlib.h>
 #include <string.h>
 #include <unicode/uspoof.h>
+#include <unicode/uversion.h>
+
+#include "../src/dynlib.h"
+
+/* ICU, loaded when a name is first checked (dynlib.h); its symbols carry the major version
+ * (uspoof_open is uspoof_open_72), and so does the library's file name */
+#define ICU_FUNCS(X)                                                                                               \
+    X(uspoof_open) X(uspoof_close) X(uspoof_setChecks) X(uspoof_setRestrictionLevel) X(uspoof_getSkeletonUTF8)   \
+    X(uspoof_checkUTF8) X(u_errorName)
+DYNLIB_TABLE(icu, ICU_FUNCS, "libicui18n.so." DYNLIB_STR(U_ICU_VERSION_MAJOR_NUM),
+             "libicu" DYNLIB_STR(U_ICU_VERSION_MAJOR_NUM), "ICU's spoof checker (look-alike names)");
+#define ICU(f) DYNLIB_FN(icu, f)
 
 typedef struct Known {
     char *name, *skel;
@@ -22,14 +34,14 @@ struct NameSpoof {
 static char *skeleton(const USpoofChecker *sc, const char *s)
 {
     UErrorCode e = U_ZERO_ERROR;
-    int32_t len = uspoof_getSkeletonUTF8(sc, 0, s, -1, NULL, 0, &e);
+    int32_t len = ICU(uspoof_getSkeletonUTF8)(sc, 0, s, -1, NULL, 0, &e);
     if (e != U_BUFFER_OVERFLOW_ERROR && U_FAILURE(e))
         return NULL;
     char *out = malloc((size_t)len + 1);
     if (!out)
         return NULL;
     e = U_ZERO_ERROR;
-    uspoof_getSkeletonUTF8(sc, 0, s, -1, out, len + 1, &e);
+    ICU(uspoof_getSkeletonUTF8)(sc, 0, s, -1, out, len + 1, &e);
     if (U_FAILURE(e)) {
         free(out);
         return NULL;
@@ -60,20 +72,23 @@ int name_spoof_add(NameSpoof *ns, const char *name)
 int name_spoof_open(NameSpoof **out, Store *st, EdError *err)
 {
     *out = NULL;
+    char why[400];
+    if (dynlib_load(&icu, why, sizeof why) < 0)
+        return ed_fail(err, store_path(st), 0, "%s", why);
     NameSpoof *ns = calloc(1, sizeof *ns);
     UErrorCode e = U_ZERO_ERROR;
     if (!ns)
         return ed_fail(err, store_path(st), 0, "out of memory");
-    ns->sc = uspoof_open(&e);
+    ns->sc = ICU(uspoof_open)(&e);
     UErrorCode e2 = U_ZERO_ERROR;
-    ns->mixed = uspoof_open(&e2);
+    ns->mixed = ICU(uspoof_open)(&e2);
     if (U_FAILURE(e) || U_FAILURE(e2)) {
         name_spoof_close(ns);
-        return ed_fail(err, store_path(st), 0, "ICU's spoof checker: %s", u_errorName(U_FAILURE(e) ? e : e2));
+        return ed_fail(err, store_path(st), 0, "ICU's spoof checker: %s", ICU(u_errorName)(U_FAILURE(e) ? e : e2));
     }
     e = U_ZERO_ERROR;
-    uspoof_setRestrictionLevel(ns->mixed, USPOOF_HIGHLY_RESTRICTIVE);
-    uspoof_setChecks(ns->mixed, USPOOF_RESTRICTION_LEVEL, &e);
+    ICU(uspoof_setRestrictionLevel)(ns->mixed, USPOOF_HIGHLY_RESTRICTIVE);
+    ICU(uspoof_setChecks)(ns->mixed, USPOOF_RESTRICTION_LEVEL, &e);
     /* every distinct driver: a skip-scan over runs_driver */
     DbStmt *q;
     if (db_prepare(store_dbh(st),
@@ -107,9 +122,9 @@ void name_spoof_close(NameSpoof *ns)
     }
     free(ns->v);
     if (ns->sc)
-        uspoof_close(ns->sc);
+        ICU(uspoof_close)(ns->sc);
     if (ns->mixed)
-        uspoof_close(ns->mixed);
+        ICU(uspoof_close)(ns->mixed);
     free(ns);
 }
 
@@ -129,7 +144,7 @@ int name_spoof_check(NameSpoof *ns, const char *name, char *existing, size_t n)
         }
     free(sk);
     UErrorCode e = U_ZERO_ERROR;
-    int32_t r = uspoof_checkUTF8(ns->mixed, name, -1, NULL, &e);
+    int32_t r = ICU(uspoof_checkUTF8)(ns->mixed, name, -1, NULL, &e);
     if (U_FAILURE(e))
         return -1;
     if (r & USPOOF_RESTRICTION_LEVEL) {

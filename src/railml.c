@@ -4,6 +4,8 @@
 #include <libxml/parser.h>
 #include <libxml/tree.h>
 
+#include "dynlib.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -17,6 +19,22 @@
 #define RML_MIN_RADIUS   50.0  /* m, the line loader's bound */
 #define RML_TOL_M        0.5   /* positions this close are the same place */
 #define RML_MAX_ITEMS    1000000
+
+/* libxml2, loaded when a railML file is first read (dynlib.h): the calls below read as its own */
+#define XML_FUNCS(X)                                                                                               \
+    X(xmlNewParserCtxt) X(xmlCtxtReadMemory) X(xmlCtxtGetLastError) X(xmlDocGetRootElement) X(xmlFreeDoc)         \
+    X(xmlFreeParserCtxt) X(xmlGetLineNo) X(xmlGetProp) X(xmlFree)
+DYNLIB_TABLE(xml_lib, XML_FUNCS, "libxml2.so.2", "libxml2", "libxml2 (railML)");
+#define xmlNewParserCtxt DYNLIB_FN(xml_lib, xmlNewParserCtxt)
+#define xmlCtxtReadMemory DYNLIB_FN(xml_lib, xmlCtxtReadMemory)
+#define xmlCtxtGetLastError DYNLIB_FN(xml_lib, xmlCtxtGetLastError)
+#define xmlDocGetRootElement DYNLIB_FN(xml_lib, xmlDocGetRootElement)
+#define xmlFreeDoc DYNLIB_FN(xml_lib, xmlFreeDoc)
+#define xmlFreeParserCtxt DYNLIB_FN(xml_lib, xmlFreeParserCtxt)
+#define xmlGetLineNo DYNLIB_FN(xml_lib, xmlGetLineNo)
+#define xmlGetProp DYNLIB_FN(xml_lib, xmlGetProp)
+#undef xmlFree
+#define xmlFree DYNLIB_FN(xml_lib, xmlFree) /* a variable: the library's free function */
 
 typedef struct Ctx {
     const char *path;
@@ -876,6 +894,11 @@ int rml_read(RmlInfra *r, const char *path, EdError *err)
     if (memchr(buf, '\0', n)) {
         free(buf);
         return ed_fail(err, path, 1, "NUL byte in text file (binary data?)");
+    }
+    char why[400];
+    if (dynlib_load(&xml_lib, why, sizeof why) < 0) {
+        free(buf);
+        return ed_fail(err, path, 0, "%s", why);
     }
     xmlParserCtxtPtr px = xmlNewParserCtxt();
     if (!px) {

@@ -1,11 +1,17 @@
 #!/bin/sh
 # ecodrive plot: the four results graphs to PNG, SVG and PDF, from a virtual driver,
-# a driving script and a trace; bad arguments exit 2, bad data exit 1.
+# a driving script and a trace; bad arguments exit 2, bad data exit 1.  cairo, ICU and libxml2 are
+# not mapped at the program's start (src/dynlib.c loads each when a figure, a name check or a
+# railML file needs it), and the figures are still drawn.
 set -u
 . tests/sh/lib.sh
 TMP=$T
 fail() { echo "FAIL: $*"; exit 1; }
 lsan_ignore_fontconfig
+case $(head -c 2 "$E") in
+'#!') ;; # a wrapper script (valgrind): not an ELF file to ask
+*) ldd "$E" | grep -E 'libcairo|libicu|libxml2' && fail "linked at start: $(ldd "$E" | grep -E 'libcairo|libicu|libxml2' | tr '\n' ' ')" ;;
+esac
 $E plot --line demo --stock 592 --driver-model coast --out "$TMP/a.png" >/dev/null || fail "png from a driver"
 [ "$(head -c 8 "$TMP/a.png" | od -An -c | tr -d ' ')" = '211PNG\r\n032\n' ] || fail "not a PNG"
 $E plot --line demo --stock 592 --driver-model flatout --out "$TMP/a.svg" >/dev/null || fail "svg"

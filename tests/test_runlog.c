@@ -1,7 +1,8 @@
 /* run --log (src/runlog.c) and the motion inside a step it samples (src/motion.c): the
  * uniformly accelerated step read exactly (hand calculation), a model run's log read back by
  * the log loader with the run's own ends, dwell and notch changes, and replayed by the
- * workbench at zero. */
+ * workbench at zero.  Also the model's lazy loader (src/dynlib.c): a library that is not there, or
+ * lacks a symbol, is named with the package to install, and asked again gives the same answer. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -11,6 +12,7 @@
 #include "scratch.h"
 
 #include "../src/driver.h"
+#include "../src/dynlib.h"
 #include "../src/mlog.h"
 #include "../src/motion.h"
 #include "../src/runlog.h"
@@ -141,11 +143,38 @@ static void a_run_written_as_a_log_is_the_run(void **st)
     line_free(&line);
 }
 
+/* two tables: a library that does not exist, and libm (always there) asked for a symbol it has
+ * and one it has not */
+#define NO_FUNCS(X) X(tan) /* symbols are indexed per file: not cos or sin again */
+DYNLIB_TABLE(no_lib, NO_FUNCS, "libecodrive-nosuch.so.9", "ecodrive-nosuch9", "a test library");
+#define M_FUNCS(X) X(cos) X(sin)
+DYNLIB_TABLE(m_lib, M_FUNCS, "libm.so.6", "libc6", "the maths library");
+static const char *const m_bad_names[] = {"cos", "ecodrive_no_such_function"};
+static void *m_bad_fns[2];
+static DynLib m_bad = {"libm.so.6", "libc6", "the maths library", m_bad_names, m_bad_fns, 2, 0, ""};
+
+static void a_missing_library_is_named_with_its_package(void **state)
+{
+    (void)state;
+    char why[400] = "";
+    assert_int_equal(dynlib_load(&no_lib, why, sizeof why), -1);
+    assert_non_null(strstr(why, "cannot load a test library (libecodrive-nosuch.so.9: install ecodrive-nosuch9)"));
+    why[0] = 0;
+    assert_int_equal(dynlib_load(&no_lib, why, sizeof why), -1); /* asked again: the same answer */
+    assert_non_null(strstr(why, "install ecodrive-nosuch9"));
+    assert_int_equal(dynlib_load(&m_lib, why, sizeof why), 0);
+    assert_true(DYNLIB_FN(m_lib, cos)(0.0) == 1.0);
+    assert_true(DYNLIB_FN(m_lib, sin)(0.0) == 0.0);
+    assert_int_equal(dynlib_load(&m_bad, why, sizeof why), -1);
+    assert_string_equal(why, "libm.so.6 has no ecodrive_no_such_function (too old: install a newer libc6)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(a_uniformly_accelerated_step_is_read_as_its_parabola),
         cmocka_unit_test(a_run_written_as_a_log_is_the_run),
+        cmocka_unit_test(a_missing_library_is_named_with_its_package),
     };
     return cmocka_run_group_tests(tests, scratch_setup, scratch_teardown);
 }

@@ -12,6 +12,58 @@
 #include <string.h>
 #include <strings.h>
 
+#include "../src/dynlib.h"
+
+/* cairo, loaded when a figure is first drawn (dynlib.h): the calls below read as its own */
+#define CAIRO_FUNCS(X)                                                                                             \
+    X(cairo_clip) X(cairo_close_path) X(cairo_create) X(cairo_destroy) X(cairo_fill) \
+    X(cairo_image_surface_create) X(cairo_line_to) X(cairo_move_to) X(cairo_new_path) X(cairo_paint) \
+    X(cairo_pdf_surface_create_for_stream) X(cairo_rectangle) X(cairo_restore) X(cairo_rotate) X(cairo_save) \
+    X(cairo_select_font_face) X(cairo_set_dash) X(cairo_set_font_size) X(cairo_set_line_width) \
+    X(cairo_set_source_rgb) X(cairo_set_source_rgba) X(cairo_show_page) X(cairo_show_text) X(cairo_stroke) \
+    X(cairo_surface_destroy) X(cairo_surface_finish) X(cairo_surface_status) \
+    X(cairo_surface_write_to_png_stream) X(cairo_svg_surface_create_for_stream) X(cairo_text_extents) \
+    X(cairo_translate)
+DYNLIB_TABLE(cairo_lib, CAIRO_FUNCS, "libcairo.so.2", "libcairo2", "cairo (figures)");
+#define cairo_clip DYNLIB_FN(cairo_lib, cairo_clip)
+#define cairo_close_path DYNLIB_FN(cairo_lib, cairo_close_path)
+#define cairo_create DYNLIB_FN(cairo_lib, cairo_create)
+#define cairo_destroy DYNLIB_FN(cairo_lib, cairo_destroy)
+#define cairo_fill DYNLIB_FN(cairo_lib, cairo_fill)
+#define cairo_image_surface_create DYNLIB_FN(cairo_lib, cairo_image_surface_create)
+#define cairo_line_to DYNLIB_FN(cairo_lib, cairo_line_to)
+#define cairo_move_to DYNLIB_FN(cairo_lib, cairo_move_to)
+#define cairo_new_path DYNLIB_FN(cairo_lib, cairo_new_path)
+#define cairo_paint DYNLIB_FN(cairo_lib, cairo_paint)
+#define cairo_pdf_surface_create_for_stream DYNLIB_FN(cairo_lib, cairo_pdf_surface_create_for_stream)
+#define cairo_rectangle DYNLIB_FN(cairo_lib, cairo_rectangle)
+#define cairo_restore DYNLIB_FN(cairo_lib, cairo_restore)
+#define cairo_rotate DYNLIB_FN(cairo_lib, cairo_rotate)
+#define cairo_save DYNLIB_FN(cairo_lib, cairo_save)
+#define cairo_select_font_face DYNLIB_FN(cairo_lib, cairo_select_font_face)
+#define cairo_set_dash DYNLIB_FN(cairo_lib, cairo_set_dash)
+#define cairo_set_font_size DYNLIB_FN(cairo_lib, cairo_set_font_size)
+#define cairo_set_line_width DYNLIB_FN(cairo_lib, cairo_set_line_width)
+#define cairo_set_source_rgb DYNLIB_FN(cairo_lib, cairo_set_source_rgb)
+#define cairo_set_source_rgba DYNLIB_FN(cairo_lib, cairo_set_source_rgba)
+#define cairo_show_page DYNLIB_FN(cairo_lib, cairo_show_page)
+#define cairo_show_text DYNLIB_FN(cairo_lib, cairo_show_text)
+#define cairo_stroke DYNLIB_FN(cairo_lib, cairo_stroke)
+#define cairo_surface_destroy DYNLIB_FN(cairo_lib, cairo_surface_destroy)
+#define cairo_surface_finish DYNLIB_FN(cairo_lib, cairo_surface_finish)
+#define cairo_surface_status DYNLIB_FN(cairo_lib, cairo_surface_status)
+#define cairo_surface_write_to_png_stream DYNLIB_FN(cairo_lib, cairo_surface_write_to_png_stream)
+#define cairo_svg_surface_create_for_stream DYNLIB_FN(cairo_lib, cairo_svg_surface_create_for_stream)
+#define cairo_text_extents DYNLIB_FN(cairo_lib, cairo_text_extents)
+#define cairo_translate DYNLIB_FN(cairo_lib, cairo_translate)
+
+/* 0 when cairo is there, else -1: err at path (nothing written) */
+static int cairo_ready(const char *path, EdError *err)
+{
+    char why[400];
+    return dynlib_load(&cairo_lib, why, sizeof why) < 0 ? ed_fail(err, path, 0, "%s", why) : 0;
+}
+
 #define MAX_PANELS 8
 #define MAX_SERIES 32
 #define MAX_SPANS  1024
@@ -462,6 +514,8 @@ int plot_write(const Plot *p, const char *path, double W, double H, EdError *err
     int png = dot && !strcasecmp(dot, ".png");
     if (!svg && !pdf && !png)
         return ed_fail(err, path, 0, "unknown plot format (use .png, .svg or .pdf)");
+    if (cairo_ready(path, err) < 0)
+        return -1;
     /* through an OutFile (src/outfile.h): whole or not at all, never into /dev or through a link */
     OutFile o;
     if (outfile_open(&o, path) < 0)
@@ -521,6 +575,8 @@ static void doc_header(cairo_t *cr, const char *title, int page)
 int plot_write_document(const char *path, const char *title, const char *const *lines, int nlines,
                         const Plot *const *charts, int ncharts, int *pages, EdError *err)
 {
+    if (cairo_ready(path, err) < 0)
+        return -1;
     OutFile o;
     if (outfile_open(&o, path) < 0)
         return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&o));
@@ -572,6 +628,8 @@ int plot_svg_text(const Plot *p, double W, double H, char **out, size_t *len, Ed
 {
     *out = NULL;
     *len = 0;
+    if (cairo_ready("", err) < 0)
+        return -1;
     FILE *mem = open_memstream(out, len);
     if (!mem)
         return ed_fail(err, "", 0, "out of memory");
