@@ -19,6 +19,15 @@
 
 static char scratch[256];
 
+/* at exit (a fuzzing run's end, or -runs=N done): the scratch goes, not left in /tmp */
+static void scratch_gone(void)
+{
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", scratch);
+    if (system(cmd) != 0)
+        fprintf(stderr, "fuzz: cannot remove %s\n", scratch);
+}
+
 const char *fuzz_scratch(void)
 {
     if (!scratch[0]) {
@@ -30,6 +39,7 @@ const char *fuzz_scratch(void)
             fprintf(stderr, "fuzz: cannot set up %s (run from the repository root)\n", scratch);
             abort();
         }
+        atexit(scratch_gone);
     }
     return scratch;
 }
