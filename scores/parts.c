@@ -1,22 +1,18 @@
 /* parts.c — the score's parts as one field table (see parts.h). */
 #include "parts.h"
 
+#include "store.h"
+
 #include <stdio.h>
 
-#define PART(col, label, field, sign) {col, label, offsetof(ScoreParts, field), sign}
-const PartField parts_fields[PARTS_N] = {
-    PART("fuel_bonus", "fuel bonus", fuel_bonus, +1),
-    PART("fuel_penalty", "fuel", fuel_penalty, -1),
-    PART("late_penalty", "late", late_penalty, -1),
-    PART("early_penalty", "early", early_penalty, -1),
-    PART("overspeed_penalty", "overspeed", overspeed_penalty, -1),
-    PART("braking_penalty", "braking", braking_penalty, -1),
-    PART("stop_penalty", "stops", stop_penalty, -1),
-    PART("missed_penalty", "missed", missed_penalty, -1),
-    PART("unreached_penalty", "unreached", unreached_penalty, -1),
-    PART("unfinished_penalty", "not finished", unfinished_penalty, -1),
-};
-#undef PART
+#define PART_V2(field, label, title, sign) {#field, label, title, offsetof(ScoreParts, field), sign, 2},
+#define PART_V3(field, label, title, sign) {#field, label, title, offsetof(ScoreParts, field), sign, 3},
+const PartField parts_fields[PARTS_N] = {PARTS_V2(PART_V2) PARTS_V3(PART_V3)};
+#undef PART_V2
+#undef PART_V3
+#define PART_ONE(field, label, title, sign) +1
+_Static_assert(0 PARTS_ALL(PART_ONE) == PARTS_N, "PARTS_N is the number of PARTS_ALL's parts");
+#undef PART_ONE
 
 double parts_value(const ScoreParts *p, int i)
 {

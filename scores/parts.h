@@ -1,21 +1,49 @@
-/* parts.h — the ten parts of a score as one field table (parts.c): the column a part is
- * stored in (runs and judgements), which is also its JSON key, the word a text names it by,
- * where it is in ScoreParts (offsetof) and whether it is added (the fuel bonus) or taken
- * away (a penalty).  score = base + bonus − penalties walks it (record_penalties,
- * score_parts_add_up), and so do the desk's re-judging, the record's JSON and `run`'s text,
- * as record_json.c's own table walks a record's fields. */
+/* parts.h — the ten parts of a score, written once (PARTS_ALL below), and the field table
+ * made from them (parts.c): the column a part is stored in (runs and judgements), which is
+ * also its JSON key, the words a text names it by, where it is in ScoreParts (offsetof) and
+ * whether it is added (the fuel bonus) or taken away (a penalty).  score = base + bonus −
+ * penalties walks it (record_penalties, score_parts_add_up), and so do the desk's re-judging,
+ * the record's JSON, `run`'s and `scores show`'s text and the CSV, as record_json.c's own
+ * table walks a record's fields; the store's DDL (schema.c) and the tables' column lists
+ * (columns.c) are made from the same list at compile time.  No store.h here: schema.c and
+ * columns.c sit below the store (tests/layout.sh). */
 #ifndef ED_PARTS_H
 #define ED_PARTS_H
 
-#include "store.h"
-
 #include <stddef.h>
+
+/* The parts in the store's column order, X(field, label, title, sign): field the ScoreParts
+ * member and the column, label the short word (`run`'s text, "late"), title the long one
+ * (`scores show`, "stop accuracy"), sign +1 added, -1 taken away.  A v2 store has the first
+ * nine (PARTS_V2); v3 added the last (PARTS_V3, at the runs table's end).  The order is the
+ * stored one, never to change: a new part goes at the end with a migration step of its own
+ * (schema.c) that adds its column to runs and judgements. */
+#define PARTS_V2(X)                                                                                     \
+    X(fuel_bonus, "fuel bonus", "fuel bonus", +1)                                                       \
+    X(fuel_penalty, "fuel", "fuel", -1)                                                                 \
+    X(late_penalty, "late", "late", -1)                                                                 \
+    X(early_penalty, "early", "early", -1)                                                              \
+    X(overspeed_penalty, "overspeed", "overspeed", -1)                                                  \
+    X(braking_penalty, "braking", "harsh braking", -1)                                                  \
+    X(stop_penalty, "stops", "stop accuracy", -1)                                                       \
+    X(missed_penalty, "missed", "missed stops", -1)                                                     \
+    X(unreached_penalty, "unreached", "unreached points", -1)
+#define PARTS_V3(X) X(unfinished_penalty, "not finished", "not finished", -1)
+#define PARTS_ALL(X) PARTS_V2(X) PARTS_V3(X)
+
+/* X for the lists of column names (columns.c): "fuel_bonus", "fuel_penalty", … */
+#define PARTS_COLUMN_NAME(field, label, title, sign) #field,
+
+typedef struct ScoreParts ScoreParts; /* store.h */
 
 typedef struct PartField {
     const char *column; /* the column and JSON key: "fuel_bonus", "fuel_penalty", … */
     const char *label;  /* the text's word: "fuel bonus", "fuel", "late", … "not finished" */
+    const char *title;  /* scores show's words: "fuel bonus", … "harsh braking", "stop accuracy" */
     size_t      off;    /* offsetof(ScoreParts, …), a double */
     int         sign;   /* +1 added (the fuel bonus), -1 taken away (a penalty) */
+    int         since;  /* the schema version that added it: 2, or 3 (the unfinished part: NULL,
+                           read as NAN, in a run a v2 store wrote) */
 } PartField;
 
 #define PARTS_N 10

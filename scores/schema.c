@@ -7,9 +7,16 @@
 #include "schema.h"
 
 #include "hash.h"
+#include "parts.h" /* the score parts' columns: PARTS_V2, PARTS_V3 */
 
 #include <stdio.h>
 #include <string.h>
+
+/* The score's parts (parts.h: the one list of them, in the stored order), each a REAL column:
+ * step 2 adds the first nine to runs, step 3 the unfinished part, step 4's judgements have
+ * them all.  The SQL they make is the text these steps always had, byte for byte. */
+#define ADD_PART(field, label, title, sign) "ALTER TABLE runs ADD COLUMN " #field " REAL;"
+#define PART_COLUMN(field, label, title, sign) " " #field " REAL,"
 
 /* Step 0 -> 1: the first store (runs and their timing points). */
 static const char migrate_1[] =
@@ -51,15 +58,7 @@ static const char migrate_2[] =
     "ALTER TABLE runs ADD COLUMN ref_kind TEXT;"
     "ALTER TABLE runs ADD COLUMN ref_fuel_l REAL;"
     "ALTER TABLE runs ADD COLUMN policy_hash TEXT;"
-    "ALTER TABLE runs ADD COLUMN fuel_bonus REAL;"
-    "ALTER TABLE runs ADD COLUMN fuel_penalty REAL;"
-    "ALTER TABLE runs ADD COLUMN late_penalty REAL;"
-    "ALTER TABLE runs ADD COLUMN early_penalty REAL;"
-    "ALTER TABLE runs ADD COLUMN overspeed_penalty REAL;"
-    "ALTER TABLE runs ADD COLUMN braking_penalty REAL;"
-    "ALTER TABLE runs ADD COLUMN stop_penalty REAL;"
-    "ALTER TABLE runs ADD COLUMN missed_penalty REAL;"
-    "ALTER TABLE runs ADD COLUMN unreached_penalty REAL;"
+    PARTS_V2(ADD_PART) /* ALTER TABLE runs ADD COLUMN fuel_bonus REAL; … unreached_penalty */
     "ALTER TABLE runs ADD COLUMN n_timing INTEGER NOT NULL DEFAULT 0;"
     "ALTER TABLE runs ADD COLUMN n_events INTEGER NOT NULL DEFAULT 0;"
     "ALTER TABLE runs ADD COLUMN trace_format TEXT;"
@@ -93,7 +92,7 @@ static const char migrate_2[] =
 static const char migrate_3[] =
     "ALTER TABLE runs ADD COLUMN options TEXT;"
     "ALTER TABLE runs ADD COLUMN policy TEXT;"
-    "ALTER TABLE runs ADD COLUMN unfinished_penalty REAL;"
+    PARTS_V3(ADD_PART) /* ALTER TABLE runs ADD COLUMN unfinished_penalty REAL; */
     "ALTER TABLE runs ADD COLUMN checksum TEXT;"
     "ALTER TABLE runs ADD COLUMN options_hash TEXT;"
     "UPDATE runs SET options = '{\"dx_km\":0.1,\"nx\":\"auto\",\"effects\":\"stock\"}';"
@@ -115,9 +114,7 @@ static const char migrate_4[] =
     " policy  TEXT,"                      /* canonical JSON, NULL when unknown (a v2 run) */
     " score   REAL,"
     " on_time INTEGER,"
-    " fuel_bonus REAL, fuel_penalty REAL, late_penalty REAL, early_penalty REAL,"
-    " overspeed_penalty REAL, braking_penalty REAL, stop_penalty REAL, missed_penalty REAL,"
-    " unreached_penalty REAL, unfinished_penalty REAL,"
+    PARTS_ALL(PART_COLUMN)                /* fuel_bonus REAL, … unfinished_penalty REAL, */
     " PRIMARY KEY (run_id, seq)) WITHOUT ROWID;";
 
 /* Step 4 -> 5: what the cab's live advisory showed along a run (its band and control per

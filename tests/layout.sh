@@ -32,4 +32,14 @@ for f in src/cli/cmd_coach.c src/cli/cmd_scores_plot.c; do
     n=$((n + 1))
     grep -n '#include "cmd_scores' "$f" | grep -v "$(basename "$f" .c).h" && fail "$f includes another command's header"
 done
+# the score parts written once (issue 30, finding 4): parts.h's PARTS_ALL; the store's DDL, the
+# tables' column lists, the scores CSV and show's text and run's text are made from it
+for f in scores/schema.c scores/columns.c src/cli/cmd_scores.c src/cli/cmd_run.c; do
+    n=$((n + 1))
+    grep -nE '"[^"]*(fuel|late|early|overspeed|braking|stop|missed|unreached|unfinished)_penalty' "$f" \
+        && fail "$f names a score part's column (the parts are parts.h's list)"
+    n=$((n + 1))
+    grep -nE "[+−] (harsh braking|stop accuracy|missed stops|unreached points)" "$f" \
+        && fail "$f names a score part's words (parts.h's titles)"
+done
 [ "$fails" = 0 ] && echo "layout.sh: $n checks ok" || { echo "layout.sh: $fails failure(s)"; exit 1; }

@@ -122,6 +122,17 @@ expect_rc 2 "$E" scores leaderboard --line no-such-line --db "$DB"
 expect_rc 2 "$E" run --line demo --driver-model coast --db "$DB"
 expect_rc 2 "$E" run --line demo --driver-model coast --driver ""
 
+# show's parts of a v2 run (tests/data/scores-v2.db, migrated on open): each part as stored,
+# the unfinished part the v2 store had no column for as 0 (parts.h: since 3), not "nan"
+cp tests/data/scores-v2.db "$T/v2.db"
+v2run=$(sqlite3 tests/data/scores-v2.db "SELECT id FROM runs WHERE score=70 ORDER BY id LIMIT 1")
+expect_rc 0 "$E" scores show "$v2run" --db "$T/v2.db"
+has "  + fuel bonus             0.0"
+has "  − stop accuracy          0.0"
+has "  − not finished           0.0"
+grep -q nan "$T/out" && fail "scores show of a v2 run prints nan"
+[ "$(grep -c '^  [+−] ' "$T/out")" = 10 ] || fail "scores show of a v2 run: not the ten parts"
+
 # libpq is loaded when a server is named (issue 27: linked, its start-up cost every command ~9 ms)
 if command -v ldd >/dev/null; then
     ldd "$E" | grep -q 'libpq\.so' && fail "ecodrive is linked against libpq: $(ldd "$E" | grep libpq)"

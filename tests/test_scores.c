@@ -1806,6 +1806,30 @@ static void test_score_parts_are_one_table(void **state)
     assert_float_equal(p.stop_penalty, (1 << 6), 0);
     assert_float_equal(record_penalties(&p), pen, 0);
     assert_float_equal(pen, ((1 << 10) - 2), 0); /* every part but the bonus is a penalty */
+    for (int i = 0; i < PARTS_N; i++) /* v2's nine, then v3's unfinished part */
+        assert_int_equal(parts_fields[i].since, i < PARTS_N - 1 ? 2 : 3);
+    /* the DDL a new store gets, made from parts.h's list: the text it always had (aebbe62),
+     * the parts' columns where steps 2-4 put them */
+    char path[512];
+    db_path(path, sizeof path, "ddl.db");
+    rm_db(path);
+    Store *st;
+    EdError err;
+    if (store_open(&st, path, &err) < 0)
+        fail_msg("%s", err.msg);
+    assert_int_equal(count(st, "SELECT count(*) FROM sqlite_schema WHERE name='runs' AND sql LIKE '%, policy_hash TEXT,"
+                               " fuel_bonus REAL, fuel_penalty REAL, late_penalty REAL, early_penalty REAL,"
+                               " overspeed_penalty REAL, braking_penalty REAL, stop_penalty REAL, missed_penalty REAL,"
+                               " unreached_penalty REAL, n_timing INTEGER%, policy TEXT, unfinished_penalty REAL,"
+                               " checksum TEXT, options_hash TEXT)'"),
+                     1);
+    assert_int_equal(count(st, "SELECT count(*) FROM sqlite_schema WHERE name='judgements' AND sql LIKE '%"
+                               " on_time INTEGER, fuel_bonus REAL, fuel_penalty REAL, late_penalty REAL,"
+                               " early_penalty REAL, overspeed_penalty REAL, braking_penalty REAL, stop_penalty REAL,"
+                               " missed_penalty REAL, unreached_penalty REAL, unfinished_penalty REAL,"
+                               " PRIMARY KEY (run_id, seq)) WITHOUT ROWID'"),
+                     1);
+    store_close(st);
 }
 
 int main(void)

@@ -18,6 +18,7 @@
 #include "../../scores/run_content.h"
 #include "../report.h"
 #include "../../scores/isodate.h"
+#include "../../scores/parts.h"
 #include "../../scores/pending.h"
 #include "../../scores/schema.h"
 #include "../../scores/score.h"
@@ -372,11 +373,19 @@ static void csv_provenance(const ScoresArgs *a, const Target *t, const char *wha
     outfmt_provenance(stdout, a->line ? t->line_id : NULL, a->line ? t->stock_id : NULL, what);
 }
 
-static const char csv_header[] =
-    "driver,run,date,id,line_id,line_hash,stock_id,mode,status,time_s,fuel_l,fuel_l_per_km,co2_kg,cost,"
-    "delay_s,on_time,ref_kind,ref_fuel_l,score,bonus,penalty,fuel_penalty,late_penalty,early_penalty,"
-    "overspeed_penalty,braking_penalty,stop_penalty,missed_penalty,unreached_penalty,unfinished_penalty,"
-    "distance_km,policy_hash,options\n";
+/* The CSV's header (docs/formats.md), then more (a history's group columns, or "") and the
+ * line's end: the score's parts as parts.h has them, the bonus (the part added), the
+ * penalties' sum, then each penalty under its column's name. */
+static void csv_header(FILE *fp, const char *more)
+{
+    fputs("driver,run,date,id,line_id,line_hash,stock_id,mode,status,time_s,fuel_l,fuel_l_per_km,co2_kg,cost,"
+          "delay_s,on_time,ref_kind,ref_fuel_l,score,bonus,penalty",
+          fp);
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign < 0)
+            fprintf(fp, ",%s", parts_fields[i].column);
+    fprintf(fp, ",distance_km,policy_hash,options%s\n", more);
+}
 
 static void csv_run(FILE *fp, const RunRecord *r, int n)
 {
@@ -393,15 +402,23 @@ static void csv_run(FILE *fp, const RunRecord *r, int n)
         fputc(',', fp);
     }
     fprintf(fp, "%d,%s,", r->on_time, p->ref_kind);
-    const double v2[] = {p->ref_fuel_l, p->score, p->fuel_bonus, record_penalties(p), p->fuel_penalty,
-                         p->late_penalty, p->early_penalty, p->overspeed_penalty, p->braking_penalty,
-                         p->stop_penalty, p->missed_penalty, p->unreached_penalty, p->unfinished_penalty,
-                         r->distance_km};
-    for (size_t i = 0; i < sizeof v2 / sizeof v2[0]; i++) {
-        if (i)
+    csv_num(fp, p->ref_fuel_l);
+    fputc(',', fp);
+    csv_num(fp, p->score);
+    for (int i = 0; i < PARTS_N; i++) /* the bonus: csv_header's order */
+        if (parts_fields[i].sign > 0) {
             fputc(',', fp);
-        csv_num(fp, v2[i]);
-    }
+            csv_num(fp, parts_value(p, i));
+        }
+    fputc(',', fp);
+    csv_num(fp, record_penalties(p));
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign < 0) {
+            fputc(',', fp);
+            csv_num(fp, parts_value(p, i));
+        }
+    fputc(',', fp);
+    csv_num(fp, r->distance_km);
     fprintf(fp, ",%s,", p->policy_hash);
     csv_text(fp, r->options ? r->options : "");
     fputc('\n', fp);
@@ -843,8 +860,7 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
         }
         /* the export's columns, then the run's group and that group's best, mean and trend */
         csv_provenance(a, t, "a driver's runs (scores history --csv)");
-        printf("%.*s,group,group_best_points,group_mean_points,group_trend_points_per_week\n",
-               (int)strlen(csv_header) - 1, csv_header);
+        csv_header(stdout, ",group,group_best_points,group_mean_points,group_trend_points_per_week");
         for (int i = 0; i < n; i++) {
             char line[8192];
             FILE *mf = fmemopen(line, sizeof line, "w");
@@ -1216,7 +1232,7 @@ static EdStatus report_csv(const ScoresArgs *a, const Target *t, Store *st, cons
     if (store_list_runs_dated(st, f, d, &v, &n, &err) < 0)
         return scores_failed(st, &err);
     csv_provenance(a, t, "every run of the report, by driver (scores report --csv)");
-    fputs(csv_header, stdout);
+    csv_header(stdout, "");
     for (int i = 0, k = 0; i < n; i++) {
         k = i > 0 && strcmp(v[i].driver, v[i - 1].driver) == 0 ? k + 1 : 1;
         csv_run(stdout, &v[i], k);
@@ -1834,16 +1850,11 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
     printf("options        %s\n", r.options ? r.options : "(unknown)");
     fmt_num(buf, sizeof buf, "%.1f", p->score);
     printf("score          %s\n", buf);
-    printf("  + fuel bonus          %6.1f\n", p->fuel_bonus);
-    printf("  − fuel                %6.1f\n", p->fuel_penalty);
-    printf("  − late                %6.1f\n", p->late_penalty);
-    printf("  − early               %6.1f\n", p->early_penalty);
-    printf("  − overspeed           %6.1f\n", p->overspeed_penalty);
-    printf("  − harsh braking       %6.1f\n", p->braking_penalty);
-    printf("  − stop accuracy       %6.1f\n", p->stop_penalty);
-    printf("  − missed stops        %6.1f\n", p->missed_penalty);
-    printf("  − unreached points    %6.1f\n", p->unreached_penalty);
-    printf("  − not finished        %6.1f\n", isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty);
+    for (int i = 0; i < PARTS_N; i++) { /* the parts (parts.h); a v2 run has no unfinished part: 0 */
+        double v = parts_value(p, i);
+        printf("  %s %-20s%6.1f\n", parts_fields[i].sign > 0 ? "+" : "−", parts_fields[i].title,
+               isnan(v) && parts_fields[i].since > 2 ? 0 : v);
+    }
     printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
     if (r.policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
         cJSON *pj = cJSON_Parse(r.policy);
@@ -1971,7 +1982,7 @@ static EdStatus sub_export(ScoresArgs *a, Target *t, Store *st)
     ExportCtx x = {a->csv, 0, 1, ""};
     if (a->csv) {
         csv_provenance(a, t, "every run (scores export --csv)");
-        fputs(csv_header, stdout);
+        csv_header(stdout, "");
     } else
         printf("{\"schema_version\":%d,\"started_utc\":\"%s\",\"runs\":[", SCHEMA_VERSION, outfmt_started_utc());
     int r = store_each_run(st, &f, &dd, export_run, &x, &err);
