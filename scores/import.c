@@ -483,37 +483,45 @@ static int copy_of(Store *st, const char *id, char other[STORE_ID_LEN + 1])
     return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
 }
 
-int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
-                    EdError *err)
+/* One import (import_store_ex): the other file and its statements, the statements here, what
+ * is counted so far and the conflicts found (the file is refused after the last run, naming
+ * them all). */
+typedef struct Import {
+    Store                   *st;
+    const char              *path; /* the other file */
+    const StoreImportOpts   *opts;
+    StoreImportResult       *res;
+    sqlite3                 *o;  /* the other file, read only */
+    Db                      *od; /* o, for the hashes (owns o) */
+    sqlite3_stmt            *sel, *selt, *sele, *selj, *sela; /* its runs, timing, events, judgements, advice */
+    DbStmt                  *exists, *insj; /* here: a run by id; a past judgement inserted */
+    RefCheck                 refc;
+    ScorePolicy              spol; /* the store's policy, when has_pol */
+    int                      has_pol;
+    NameSpoof               *spoof;
+    long                     added, skipped, nrow, nconflict;
+    char                     conflicts[6 * (STORE_ID_LEN + 2) + 8]; /* the first five, ", " between */
+} Import;
+
+/* Phase 1: the other file opened read-only, nothing in it able to run code, no value larger
+ * than a run's largest trace loaded.  0, or -1 with err. */
+static int open_other(Import *im, EdError *err)
 {
-    memset(res, 0, sizeof *res);
-    long added_v = 0, skipped_v = 0, *added = &added_v, *skipped = &skipped_v;
-    RefCheck refc;
-    ref_check_init(&refc, st);
-    ScorePolicy spol;
-    int has_pol = desk_policy_get(st, &spol, NULL, 0, NULL) == 1;
-    NameSpoof *spoof = NULL;
-    sqlite3 *o = NULL;
-    Db *od = NULL; /* o, for the hashes */
-    sqlite3_stmt *sel = NULL, *selt = NULL, *sele = NULL, *selj = NULL, *sela = NULL;
-    DbStmt *exists = NULL, *insj = NULL;
-    DbStmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};
-    int in_tx = 0, rc;
-    long nconflict = 0;
-    char conflicts[6 * (STORE_ID_LEN + 2) + 8] = "";
     struct stat sb;
-    if (stat(other_path, &sb) != 0)
-        return ed_fail(err, other_path, 0, "cannot open: %s", strerror(errno));
+    if (stat(im->path, &sb) != 0)
+        return ed_fail(err, im->path, 0, "cannot open: %s", strerror(errno));
     if (!S_ISREG(sb.st_mode))
-        return ed_fail(err, other_path, 0, "not a regular file");
-    int orc = sqlite3_open_v2(other_path, &o, SQLITE_OPEN_READONLY, NULL);
-    od = o ? db_wrap_sqlite(o, 1) : NULL;
-    if (!od)
+        return ed_fail(err, im->path, 0, "not a regular file");
+    sqlite3 *o = NULL;
+    int orc = sqlite3_open_v2(im->path, &o, SQLITE_OPEN_READONLY, NULL);
+    im->od = o ? db_wrap_sqlite(o, 1) : NULL;
+    if (!im->od)
         sqlite3_close_v2(o);
-    if (orc != SQLITE_OK || !od) {
-        ed_fail(err, other_path, 0, "cannot open as a score store: %s", od ? sqlite3_errmsg(o) : "out of memory");
-        goto fail;
-    }
+    else
+        im->o = o;
+    if (orc != SQLITE_OK || !im->od)
+        return ed_fail(err, im->path, 0, "cannot open as a score store: %s",
+                       im->od ? sqlite3_errmsg(o) : "out of memory");
     /* nothing in the file may run code: no trusted schema, defensive mode, reads only */
     sqlite3_db_config(o, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, (int *)NULL);
     sqlite3_db_config(o, SQLITE_DBCONFIG_DEFENSIVE, 1, (int *)NULL);
@@ -522,16 +530,20 @@ int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *op
     /* no value larger than a run's largest trace is ever loaded */
     sqlite3_limit(o, SQLITE_LIMIT_LENGTH, STORE_TRACE_MAX);
     sqlite3_busy_timeout(o, 10000);
-    if (sqlite3_exec(o, "PRAGMA query_only=1", NULL, NULL, NULL) != SQLITE_OK) {
-        ed_fail(err, other_path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
-        goto fail;
-    }
+    if (sqlite3_exec(o, "PRAGMA query_only=1", NULL, NULL, NULL) != SQLITE_OK)
+        return ed_fail(err, im->path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
+    return 0;
+}
+
+/* Phase 2: the other file sound (SQLite's integrity check), its schema exactly the current one,
+ * its sizes within bounds (check_sizes).  0, or -1 with err. */
+static int check_other(Import *im, EdError *err)
+{
+    sqlite3 *o = im->o;
     sqlite3_stmt *ic;
-    if (sqlite3_prepare_v2(o, "PRAGMA integrity_check", -1, &ic, NULL) != SQLITE_OK) {
-        ed_fail(err, other_path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
-        goto fail;
-    }
-    rc = sqlite3_step(ic);
+    if (sqlite3_prepare_v2(o, "PRAGMA integrity_check", -1, &ic, NULL) != SQLITE_OK)
+        return ed_fail(err, im->path, 0, "not a sound score store (%s); nothing imported", sqlite3_errmsg(o));
+    int rc = sqlite3_step(ic);
     const char *icres = rc == SQLITE_ROW ? (const char *)sqlite3_column_text(ic, 0) : NULL;
     if (!icres || strcmp(icres, "ok") != 0) {
         /* one line: SQLite's report has newlines */
@@ -540,21 +552,27 @@ int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *op
         for (char *p = what; *p; p++)
             if ((unsigned char)*p < 0x20)
                 *p = ' ';
-        ed_fail(err, other_path, 0, "not a sound score store (integrity check: %s); nothing imported", what);
+        ed_fail(err, im->path, 0, "not a sound score store (integrity check: %s); nothing imported", what);
         sqlite3_finalize(ic);
-        goto fail;
+        return -1;
     }
     sqlite3_finalize(ic);
-    if (schema_check(o, other_path, err) < 0 || check_sizes(o, other_path, err) < 0)
-        goto fail;
-    if (prepare_select(o, "runs", columns_run, "ORDER BY rowid", &sel) < 0
-        || prepare_select(o, "timing", columns_timing, "WHERE run_id=?1 ORDER BY idx", &selt) < 0
-        || prepare_select(o, "events", columns_event, "WHERE run_id=?1 ORDER BY seq", &sele) < 0
-        || prepare_select(o, "judgements", columns_judgement, "WHERE run_id=?1 ORDER BY seq", &selj) < 0
-        || prepare_select(o, "advice", columns_advice, "WHERE run_id=?1", &sela) < 0) {
-        ed_fail(err, other_path, 0, "reading the store: %s", sqlite3_errmsg(o));
-        goto fail;
-    }
+    if (schema_check(o, im->path, err) < 0 || check_sizes(o, im->path, err) < 0)
+        return -1;
+    return 0;
+}
+
+/* Phase 3: the statements: the other file's tables read column by column (columns.h), a run
+ * looked up here, a past judgement inserted; the deleted runs' table made.  0, or -1 with err. */
+static int prepare_import(Import *im, EdError *err)
+{
+    Store *st = im->st;
+    if (prepare_select(im->o, "runs", columns_run, "ORDER BY rowid", &im->sel) < 0
+        || prepare_select(im->o, "timing", columns_timing, "WHERE run_id=?1 ORDER BY idx", &im->selt) < 0
+        || prepare_select(im->o, "events", columns_event, "WHERE run_id=?1 ORDER BY seq", &im->sele) < 0
+        || prepare_select(im->o, "judgements", columns_judgement, "WHERE run_id=?1 ORDER BY seq", &im->selj) < 0
+        || prepare_select(im->o, "advice", columns_advice, "WHERE run_id=?1", &im->sela) < 0)
+        return ed_fail(err, im->path, 0, "reading the store: %s", sqlite3_errmsg(im->o));
     char jsql[1024];
     size_t jl = (size_t)snprintf(jsql, sizeof jsql, "INSERT INTO judgements(");
     int nj = 0;
@@ -564,234 +582,259 @@ int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *op
     for (int k = 0; k < nj; k++)
         jl += (size_t)snprintf(jsql + jl, sizeof jsql - jl, "%s?", k ? "," : "");
     snprintf(jsql + jl, sizeof jsql - jl, ")");
-    if (db_prepare(st->db, "SELECT 1 FROM runs WHERE id=?1", &exists) != 0 || db_prepare(st->db, jsql, &insj) != 0) {
-        store_db_fail(st, err, "preparing the import");
-        goto fail;
-    }
+    if (db_prepare(st->db, "SELECT 1 FROM runs WHERE id=?1", &im->exists) != 0
+        || db_prepare(st->db, jsql, &im->insj) != 0)
+        return store_db_fail(st, err, "preparing the import");
     /* the deleted runs' table there before the transaction (a statement failing inside one on a
      * server would abort it) */
     if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_DELETED_TABLE
-                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0) {
-        store_db_fail(st, err, "preparing the import");
-        goto fail;
+                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0)
+        return store_db_fail(st, err, "preparing the import");
+    return 0;
+}
+
+/* The current run's id when it is one (32 hex digits), else NULL: the messages name it. */
+static const char *row_id(sqlite3_stmt *sel)
+{
+    const unsigned char *rid = sqlite3_column_text(sel, 0);
+    return rid && text_is_hex((const char *)rid, STORE_ID_LEN) ? (const char *)rid : NULL;
+}
+
+/* A date that cannot be (a laptop's clock ahead or reset): that run refused with the real
+ * reason, the others still taken (unless all or nothing).  1 refused, 0 the date is fine, -1
+ * the file refused (err). */
+static int refuse_date(Import *im, EdError *err)
+{
+    int dcol = col_index(columns_run, "date");
+    const char *rdate =
+        sqlite3_column_type(im->sel, dcol) == SQLITE_TEXT ? (const char *)sqlite3_column_text(im->sel, dcol) : NULL;
+    char dwhy[200];
+    if (!rdate || isnan(iso_utc_s(rdate)) || check_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) >= 0)
+        return 0;
+    const char *rid = row_id(im->sel);
+    if (im->opts->all_or_nothing)
+        return ed_fail(err, im->path, 0, "run %ld (in file order%s%.32s): its date %s; nothing imported", im->nrow,
+                       rid ? ", id " : "", rid ? rid : "", dwhy);
+    StoreImportResult *res = im->res;
+    if (res->nrefused < STORE_IMPORT_NAMED)
+        snprintf(res->refused[res->nrefused], sizeof res->refused[0], "run %ld (in file order%s%.32s): date %s",
+                 im->nrow, rid ? ", id " : "", rid ? rid : "", dwhy);
+    res->nrefused++;
+    return 1;
+}
+
+/* A new driver whose name looks like an existing one's (UTS #39), or mixes scripts: the file
+ * refused unless --new-driver.  0, or -1 with err. */
+static int check_driver(Import *im, const char *id, EdError *err)
+{
+    const char *drv = (const char *)sqlite3_column_text(im->sel, col_index(columns_run, "driver"));
+    if (!im->spoof && name_spoof_open(&im->spoof, im->st, err) < 0)
+        return -1;
+    char like[STORE_DRIVER_MAX + 80];
+    int sp = name_spoof_check(im->spoof, drv, like, sizeof like);
+    if (sp < 0)
+        return ed_fail(err, im->path, 0, "run %ld: checking its driver's name with ICU failed; nothing imported",
+                       im->nrow);
+    if (sp && !im->opts->new_driver) {
+        if (sp == 1)
+            return ed_fail(err, im->path, 0,
+                           "run %ld (in file order, id %.32s): driver '%s' looks like the driver '%s' already here "
+                           "(confusable, UTS #39); nothing imported (--new-driver if it is another person)",
+                           im->nrow, id, drv, like);
+        return ed_fail(err, im->path, 0,
+                       "run %ld (in file order, id %.32s): driver '%s': %s; nothing imported (--new-driver if it "
+                       "is the name)",
+                       im->nrow, id, drv, like);
     }
+    if (name_spoof_add(im->spoof, drv) < 0)
+        return ed_fail(err, im->path, 0, "out of memory");
+    return 0;
+}
+
+/* A run whose id is here already: skipped when the content is the same, a conflict (counted,
+ * the first five named) when not.  0, or -1 with err. */
+static int same_or_conflict(Import *im, const char *id, EdError *err)
+{
+    uint64_t h1 = ED_FNV_OFFSET, h2 = h1;
+    if (hash_content(im->od, id, &h1) < 0)
+        return ed_fail(err, im->path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(im->o));
+    if (hash_content(im->st->db, id, &h2) < 0)
+        return store_db_fail(im->st, err, "reading a run to compare");
+    uint64_t r1 = ED_FNV_OFFSET, r2 = r1;
+    if (h1 != h2 && (hash_recorded(im->od, id, &r1) < 0 || hash_recorded(im->st->db, id, &r2) < 0))
+        return store_db_fail(im->st, err, "reading a run to compare");
+    /* the same run, re-judged (scores rescore) or renamed (scores rename-driver) in one
+     * of the stores since: this store's judgement and name stay */
+    if (h1 == h2 || r1 == r2) {
+        im->skipped++;
+        return 0;
+    }
+    if (im->nconflict < 5) {
+        size_t k = strlen(im->conflicts);
+        snprintf(im->conflicts + k, sizeof im->conflicts - k, "%s%.32s", k ? ", " : "", id);
+    }
+    im->nconflict++;
+    return 0;
+}
+
+/* A new run copied here: its row, timing points (nt), events (ne), past judgements and advice,
+ * each checked; then its checksum over the rows as the other file has them, and no run here
+ * with the same recorded content under another id.  0, or -1 with err. */
+static int copy_run(Import *im, const char *id, long nt, long ne, EdError *err)
+{
+    Store *st = im->st;
+    if (copy_row(im->sel, st->ins_run) < 0)
+        return store_db_fail(st, err, "importing a run");
+    if (copy_rows(im->selt, st->ins_timing, check_timing_row, id, nt, "timing point", im->path, err) < 0
+        || copy_rows(im->sele, st->ins_event, check_event_row, id, ne, "event", im->path, err) < 0
+        || copy_judgements(im->selj, im->insj, id, im->path, err) < 0
+        || copy_advice(im->sela, st->ins_advice, id, im->path, err) < 0)
+        return -1;
+    /* the run as written: its checksum over its row, timing points, events and past
+     * judgements in the other file (a flipped byte anywhere in it shows here; after the
+     * values are checked, so a forged value is named as such) */
+    const char *want = (const char *)sqlite3_column_text(im->sel, col_index(columns_run, "checksum"));
+    char got[17];
+    if (hash_run_checksum(im->o, id, got) < 0)
+        return ed_fail(err, im->path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(im->o));
+    if (!want || strcmp(want, got) != 0)
+        return ed_fail(err, im->path, 0, "run %ld (in file order, id %.32s): %s; nothing imported", im->nrow, id,
+                       want ? "its content does not match its checksum (changed since it was written)"
+                            : "it has no checksum");
+    char orig[STORE_ID_LEN + 1];
+    int cp = copy_of(st, id, orig);
+    if (cp < 0)
+        return store_db_fail(st, err, "looking for a copy of the run");
+    if (cp)
+        return ed_fail(err, im->path, 0,
+                       "run %ld (in file order, id %.32s): the same recorded content as run %.32s under another id (a "
+                       "copy, counted twice); nothing imported",
+                       im->nrow, id, orig);
+    return 0;
+}
+
+/* A run deleted here and imported again (--undelete): no longer remembered as deleted.  0, or
+ * -1 with err. */
+static int undelete(Import *im, const char *id, EdError *err)
+{
+    DbStmt *u;
+    if (db_prepare(im->st->db, "DELETE FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &u) != 0)
+        return store_db_fail(im->st, err, "undeleting a run");
+    db_bind_text(u, 1, id);
+    int ok = db_step(u) == DB_DONE;
+    db_finalize(u);
+    if (!ok)
+        return store_db_fail(im->st, err, "undeleting a run");
+    im->res->undeleted++;
+    return 0;
+}
+
+/* Phase 4, one run of the other file (im->sel's row): checked, then skipped, refused, counted
+ * as a conflict or copied, in that order.  0 (the next run), or -1: the file refused (err). */
+static int import_run(Import *im, EdError *err)
+{
+    const StoreImportOpts *opts = im->opts;
+    StoreImportResult *res = im->res;
+    im->nrow++;
+    int r = refuse_date(im, err);
+    if (r != 0)
+        return r < 0 ? -1 : 0;
+    long nt, ne;
+    char why[320];
+    if (check_run_row(im->sel, &nt, &ne, why, sizeof why) < 0) {
+        const char *rid = row_id(im->sel);
+        return ed_fail(err, im->path, 0,
+                       "run %ld (in file order%s%.32s) has a bad or unexpected value (%s); nothing imported", im->nrow,
+                       rid ? ", id " : "", rid ? rid : "", why);
+    }
+    const char *id = (const char *)sqlite3_column_text(im->sel, 0);
+    if (check_driver(im, id, err) < 0)
+        return -1;
+    int del = was_deleted(im->st, id);
+    if (del < 0)
+        return store_db_fail(im->st, err, "reading the deleted runs");
+    if (del && !opts->undelete) { /* deleted here: never brought back unasked */
+        res->deleted_skipped++;
+        return 0;
+    }
+    if (opts->check_refs && import_ref(&im->refc, im->sel, why, sizeof why, res) < 0)
+        return ed_fail(err, im->path, 0, "run %ld (in file order, id %.32s): %s; nothing imported", im->nrow, id, why);
+    db_bind_text(im->exists, 1, id);
+    int ex = db_step(im->exists);
+    db_reset(im->exists);
+    if (ex == DB_ROW)
+        return same_or_conflict(im, id, err);
+    if (ex != DB_DONE)
+        return store_db_fail(im->st, err, "checking for the run");
+    if (copy_run(im, id, nt, ne, err) < 0 || (del && undelete(im, id, err) < 0))
+        return -1;
+    /* judged under another policy than the store's (a laptop's): judged under the store's
+     * now, the laptop's judgement kept as its past one */
+    const char *rpol = (const char *)sqlite3_column_text(im->sel, col_index(columns_run, "policy"));
+    if (im->has_pol && (!rpol || strcmp(rpol, im->spol.json) != 0)) {
+        if (desk_rejudge_run(im->st, id, &im->spol, err) < 0)
+            return -1;
+        res->rejudged++;
+    }
+    im->added++;
+    return 0;
+}
+
+int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *opts, StoreImportResult *res,
+                    EdError *err)
+{
+    memset(res, 0, sizeof *res);
+    Import im = {.st = st, .path = other_path, .opts = opts, .res = res};
+    ref_check_init(&im.refc, st);
+    im.has_pol = desk_policy_get(st, &im.spol, NULL, 0, NULL) == 1;
+    int in_tx = 0, ok = 0, rc;
+    if (open_other(&im, err) < 0 || check_other(&im, err) < 0 || prepare_import(&im, err) < 0)
+        goto done;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
         store_db_fail(st, err, "cannot lock the score store to import");
-        goto fail;
+        goto done;
     }
     in_tx = 1;
-    long nrow = 0;
-    while ((rc = sqlite3_step(sel)) == SQLITE_ROW) {
-        nrow++;
-        long nt, ne;
-        char why[320];
-        /* a date that cannot be (a laptop's clock ahead or reset): that run refused with the
-         * real reason, the others still taken (unless all or nothing) */
-        int dcol = col_index(columns_run, "date");
-        const char *rdate = sqlite3_column_type(sel, dcol) == SQLITE_TEXT ? (const char *)sqlite3_column_text(sel, dcol) : NULL;
-        char dwhy[200];
-        if (rdate && !isnan(iso_utc_s(rdate)) && check_date_plausible(rdate, (long)time(NULL), dwhy, sizeof dwhy) < 0) {
-            const unsigned char *rid = sqlite3_column_text(sel, 0);
-            int named = rid && text_is_hex((const char *)rid, STORE_ID_LEN);
-            if (opts->all_or_nothing) {
-                ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s): its date %s; nothing imported", nrow,
-                        named ? ", id " : "", named ? (const char *)rid : "", dwhy);
-                goto fail;
-            }
-            if (res->nrefused < STORE_IMPORT_NAMED)
-                snprintf(res->refused[res->nrefused], sizeof res->refused[0], "run %ld (in file order%s%.32s): date %s",
-                         nrow, named ? ", id " : "", named ? (const char *)rid : "", dwhy);
-            res->nrefused++;
-            continue;
-        }
-        if (check_run_row(sel, &nt, &ne, why, sizeof why) < 0) {
-            const unsigned char *rid = sqlite3_column_text(sel, 0);
-            int named = rid && text_is_hex((const char *)rid, STORE_ID_LEN);
-            ed_fail(err, other_path, 0, "run %ld (in file order%s%.32s) has a bad or unexpected value (%s); nothing imported",
-                    nrow, named ? ", id " : "", named ? (const char *)rid : "", why);
-            goto fail;
-        }
-        const char *id = (const char *)sqlite3_column_text(sel, 0);
-        /* a new driver whose name looks like an existing one's (UTS #39), or mixes scripts */
-        const char *drv = (const char *)sqlite3_column_text(sel, col_index(columns_run, "driver"));
-        if (!spoof && name_spoof_open(&spoof, st, err) < 0)
-            goto fail;
-        char like[STORE_DRIVER_MAX + 80];
-        int sp = name_spoof_check(spoof, drv, like, sizeof like);
-        if (sp < 0) {
-            ed_fail(err, other_path, 0, "run %ld: checking its driver's name with ICU failed; nothing imported", nrow);
-            goto fail;
-        }
-        if (sp && !opts->new_driver) {
-            if (sp == 1)
-                ed_fail(err, other_path, 0,
-                        "run %ld (in file order, id %.32s): driver '%s' looks like the driver '%s' already here "
-                        "(confusable, UTS #39); nothing imported (--new-driver if it is another person)",
-                        nrow, id, drv, like);
-            else
-                ed_fail(err, other_path, 0,
-                        "run %ld (in file order, id %.32s): driver '%s': %s; nothing imported (--new-driver if it "
-                        "is the name)",
-                        nrow, id, drv, like);
-            goto fail;
-        }
-        if (name_spoof_add(spoof, drv) < 0) {
-            ed_fail(err, other_path, 0, "out of memory");
-            goto fail;
-        }
-        int del = was_deleted(st, id);
-        if (del < 0) {
-            store_db_fail(st, err, "reading the deleted runs");
-            goto fail;
-        }
-        if (del && !opts->undelete) { /* deleted here: never brought back unasked */
-            res->deleted_skipped++;
-            continue;
-        }
-        if (opts->check_refs && import_ref(&refc, sel, why, sizeof why, res) < 0) {
-            ed_fail(err, other_path, 0, "run %ld (in file order, id %.32s): %s; nothing imported", nrow, id, why);
-            goto fail;
-        }
-        db_bind_text(exists, 1, id);
-        int ex = db_step(exists);
-        db_reset(exists);
-        if (ex == DB_ROW) {
-            /* the same id: skipped when the content is the same, a conflict when not */
-            uint64_t h1 = ED_FNV_OFFSET, h2 = h1;
-            if (hash_content(od, id, &h1) < 0) {
-                ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
-                goto fail;
-            }
-            if (hash_content(st->db, id, &h2) < 0) {
-                store_db_fail(st, err, "reading a run to compare");
-                goto fail;
-            }
-            uint64_t r1 = ED_FNV_OFFSET, r2 = r1;
-            if (h1 != h2 && (hash_recorded(od, id, &r1) < 0 || hash_recorded(st->db, id, &r2) < 0)) {
-                store_db_fail(st, err, "reading a run to compare");
-                goto fail;
-            }
-            /* the same run, re-judged (scores rescore) or renamed (scores rename-driver) in one
-             * of the stores since: this store's judgement and name stay */
-            if (h1 == h2 || r1 == r2) {
-                (*skipped)++;
-            } else {
-                if (nconflict < 5) {
-                    size_t k = strlen(conflicts);
-                    snprintf(conflicts + k, sizeof conflicts - k, "%s%.32s", k ? ", " : "", id);
-                }
-                nconflict++;
-            }
-            continue;
-        }
-        if (ex != DB_DONE) {
-            store_db_fail(st, err, "checking for the run");
-            goto fail;
-        }
-        if (copy_row(sel, st->ins_run) < 0) {
-            store_db_fail(st, err, "importing a run");
-            goto fail;
-        }
-        if (copy_rows(selt, st->ins_timing, check_timing_row, id, nt, "timing point", other_path, err) < 0
-            || copy_rows(sele, st->ins_event, check_event_row, id, ne, "event", other_path, err) < 0
-            || copy_judgements(selj, insj, id, other_path, err) < 0
-            || copy_advice(sela, st->ins_advice, id, other_path, err) < 0)
-            goto fail;
-        /* the run as written: its checksum over its row, timing points, events and past
-         * judgements in the other file (a flipped byte anywhere in it shows here; after the
-         * values are checked, so a forged value is named as such) */
-        const char *want = (const char *)sqlite3_column_text(sel, col_index(columns_run, "checksum"));
-        char got[17];
-        int cs = hash_run_checksum(o, id, got);
-        if (cs < 0) {
-            ed_fail(err, other_path, 0, "reading run %.32s: %s", id, sqlite3_errmsg(o));
-            goto fail;
-        }
-        if (!want || strcmp(want, got) != 0) {
-            ed_fail(err, other_path, 0,
-                    "run %ld (in file order, id %.32s): %s; nothing imported", nrow, id,
-                    want ? "its content does not match its checksum (changed since it was written)"
-                         : "it has no checksum");
-            goto fail;
-        }
-        char orig[STORE_ID_LEN + 1];
-        int cp = copy_of(st, id, orig);
-        if (cp < 0) {
-            store_db_fail(st, err, "looking for a copy of the run");
-            goto fail;
-        }
-        if (cp) {
-            ed_fail(err, other_path, 0,
-                    "run %ld (in file order, id %.32s): the same recorded content as run %.32s under another id (a "
-                    "copy, counted twice); nothing imported",
-                    nrow, id, orig);
-            goto fail;
-        }
-        if (del) {
-            DbStmt *u;
-            if (db_prepare(st->db, "DELETE FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &u) != 0) {
-                store_db_fail(st, err, "undeleting a run");
-                goto fail;
-            }
-            db_bind_text(u, 1, id);
-            int ok = db_step(u) == DB_DONE;
-            db_finalize(u);
-            if (!ok) {
-                store_db_fail(st, err, "undeleting a run");
-                goto fail;
-            }
-            res->undeleted++;
-        }
-        /* judged under another policy than the store's (a laptop's): judged under the store's
-         * now, the laptop's judgement kept as its past one */
-        const char *rpol = (const char *)sqlite3_column_text(sel, col_index(columns_run, "policy"));
-        if (has_pol && (!rpol || strcmp(rpol, spol.json) != 0)) {
-            if (desk_rejudge_run(st, id, &spol, err) < 0)
-                goto fail;
-            res->rejudged++;
-        }
-        (*added)++;
-    }
+    while ((rc = sqlite3_step(im.sel)) == SQLITE_ROW)
+        if (import_run(&im, err) < 0)
+            goto done;
     if (rc != SQLITE_DONE) {
-        ed_fail(err, other_path, 0, "reading the store: %s; nothing imported", sqlite3_errmsg(o));
-        goto fail;
+        ed_fail(err, other_path, 0, "reading the store: %s; nothing imported", sqlite3_errmsg(im.o));
+        goto done;
     }
-    if (nconflict) {
+    if (im.nconflict) {
         ed_fail(err, other_path, 0,
                 "%ld run%s already in this store with other content (conflicting run ids: %s%s); nothing imported",
-                nconflict, nconflict == 1 ? " is" : "s are", conflicts, nconflict > 5 ? ", …" : "");
-        goto fail;
+                im.nconflict, im.nconflict == 1 ? " is" : "s are", im.conflicts, im.nconflict > 5 ? ", …" : "");
+        goto done;
     }
     if (db_exec(st->db, "COMMIT") != 0) {
         store_db_fail(st, err, "committing the import");
-        goto fail;
+        goto done;
     }
     in_tx = 0;
-    sqlite3_finalize(selj);
-    sqlite3_finalize(sela);
-    db_finalize(insj);
-    close_other(od, sel, selt, sele, exists);
-    ref_check_free(&refc);
-    name_spoof_close(spoof);
-    res->added = *added;
-    res->skipped = *skipped;
-    return 0;
-fail:
-    for (size_t i = 0; i < sizeof ins / sizeof ins[0]; i++) {
-        db_reset(ins[i]);
-        db_clear_bindings(ins[i]);
+    ok = 1;
+done:
+    if (!ok) { /* nothing imported: the half-bound inserts cleared, the transaction rolled back */
+        DbStmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};
+        for (size_t i = 0; i < sizeof ins / sizeof ins[0]; i++) {
+            db_reset(ins[i]);
+            db_clear_bindings(ins[i]);
+        }
+        if (in_tx)
+            db_exec(st->db, "ROLLBACK");
     }
-    if (in_tx)
-        db_exec(st->db, "ROLLBACK");
-    sqlite3_finalize(selj);
-    sqlite3_finalize(sela);
-    db_finalize(insj);
-    if (od)
-        close_other(od, sel, selt, sele, exists);
-    else
-        close_other(NULL, sel, selt, sele, exists);
-    ref_check_free(&refc);
-    name_spoof_close(spoof);
-    memset(res, 0, sizeof *res);
-    return -1;
+    sqlite3_finalize(im.selj);
+    sqlite3_finalize(im.sela);
+    db_finalize(im.insj);
+    close_other(im.od, im.sel, im.selt, im.sele, im.exists);
+    ref_check_free(&im.refc);
+    name_spoof_close(im.spoof);
+    if (!ok) {
+        memset(res, 0, sizeof *res);
+        return -1;
+    }
+    res->added = im.added;
+    res->skipped = im.skipped;
+    return 0;
 }
