@@ -131,52 +131,53 @@ static const SetupOpt drive_opts[] = {
     {"resume", 0, offsetof(DriveArgs, resume), NULL},
 };
 
-/* The drive; a --resume's saved command line is kept in *saved (freed by the caller). */
-static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
+/* Phase 1, --resume: the saved run's own command line parsed again into *a (a0 the defaults),
+ * its --db and --trace this command's; *argc, *argv become the saved ones (in *saved), the
+ * save's path in resume (n bytes).  ED_GO_ON, or how drive ends. */
+static EdStatus resume_args(RunSetup *rs, DriveArgs *a, const DriveArgs *a0, int *argc, char ***argv,
+                            CabSavedArgs *saved, char *resume, size_t n)
 {
-    RunSetup rs;
-    const DriveArgs a0 = {getenv("USER"), NULL, NULL, NULL, NULL, 8, 0, 0};
-    DriveArgs a = a0;
-    EdStatus pr = setup_start(&rs, "drive", drive_help, argc, argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
-    if (pr != ED_GO_ON)
-        return pr;
-    /* --resume: the saved run's own command line, parsed again */
-    char resume[600] = "";
-    if (a.resume) {
-        EdError err;
-        char dir[512];
-        for (int i = 1; i < argc; i++) { /* --db and --trace: where the run goes is this command's */
-            const char *x = argv[i];
-            int with_value = !strcmp(x, "--db") || !strcmp(x, "--trace");
-            if (with_value)
-                i++;
-            else if (strcmp(x, "--resume") && strncmp(x, "--db=", 5) && strncmp(x, "--trace=", 8)) {
-                fprintf(stderr, "ecodrive drive: --resume takes no other option but --db and --trace (the saved "
-                                "run's own are used)\n");
-                return ED_BAD_USAGE;
-            }
+    EdError err;
+    char dir[512];
+    for (int i = 1; i < *argc; i++) { /* --db and --trace: where the run goes is this command's */
+        const char *x = (*argv)[i];
+        int with_value = !strcmp(x, "--db") || !strcmp(x, "--trace");
+        if (with_value)
+            i++;
+        else if (strcmp(x, "--resume") && strncmp(x, "--db=", 5) && strncmp(x, "--trace=", 8)) {
+            fprintf(stderr, "ecodrive drive: --resume takes no other option but --db and --trace (the saved "
+                            "run's own are used)\n");
+            return ED_BAD_USAGE;
         }
-        if (cab_saved_newest(resume, sizeof resume) < 0) {
-            fprintf(stderr, "ecodrive drive: no saved run in %s (q then s in the cab saves one)\n",
-                    cab_saved_dir(dir, sizeof dir) ? dir : "$XDG_DATA_HOME/ecodrive/saved");
-            return ED_FAILED;
-        }
-        if (cab_saved_args(resume, saved, &err) < 0) {
-            setup_print_error(&err);
-            return ED_FAILED;
-        }
-        const char *db0 = a.db, *trace0 = a.trace;
-        a = a0;
-        pr = setup_start(&rs, "drive", drive_help, saved->argc, saved->argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
-        if (pr != ED_GO_ON || a.resume) {
-            fprintf(stderr, "%s: its command line is not one drive takes now\n", resume);
-            return ED_FAILED;
-        }
-        argc = saved->argc;
-        argv = saved->argv;
-        a.db = db0;
-        a.trace = trace0;
     }
+    if (cab_saved_newest(resume, n) < 0) {
+        fprintf(stderr, "ecodrive drive: no saved run in %s (q then s in the cab saves one)\n",
+                cab_saved_dir(dir, sizeof dir) ? dir : "$XDG_DATA_HOME/ecodrive/saved");
+        return ED_FAILED;
+    }
+    if (cab_saved_args(resume, saved, &err) < 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    const char *db0 = a->db, *trace0 = a->trace;
+    *a = *a0;
+    EdStatus pr =
+        setup_start(rs, "drive", drive_help, saved->argc, saved->argv, drive_opts, SETUP_NOPTS(drive_opts), a);
+    if (pr != ED_GO_ON || a->resume) {
+        fprintf(stderr, "%s: its command line is not one drive takes now\n", resume);
+        return ED_FAILED;
+    }
+    *argc = saved->argc;
+    *argv = saved->argv;
+    a->db = db0;
+    a->trace = trace0;
+    return ED_GO_ON;
+}
+
+/* Phase 2, what can be refused before anything is loaded: a terminal that cannot show the cab,
+ * a driver's name that cannot be stored.  ED_GO_ON, or how drive ends. */
+static EdStatus refuse_early(const DriveArgs *a)
+{
     const char *term = getenv("TERM");
     if (!term || !*term || strcmp(term, "dumb") == 0) {
         /* a terminal that cannot move the cursor draws the cab as a stream of garbage */
@@ -185,54 +186,51 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
                 term && *term ? term : "(unset)");
         return ED_FAILED;
     }
-    const char *driver = a.driver, *db = a.db, *trace = a.trace;
-    int comp = a.comp;
-    if (driver && *driver) { /* refused now, not after the drive: see text_name_normalize */
+    if (a->driver && *a->driver) { /* refused now, not after the drive: see text_name_normalize */
         char norm[STORE_DRIVER_MAX], why[128];
-        if (text_name_normalize(driver, norm, sizeof norm, why, sizeof why) < 0) {
+        if (text_name_normalize(a->driver, norm, sizeof norm, why, sizeof why) < 0) {
             fprintf(stderr, "ecodrive drive: --driver%s: %s (a name is UTF-8 text of at most %d bytes)\n",
-                    a.driver == getenv("USER") ? " (from $USER)" : "", why, STORE_DRIVER_MAX - 1);
+                    a->driver == getenv("USER") ? " (from $USER)" : "", why, STORE_DRIVER_MAX - 1);
             return ED_BAD_USAGE;
         }
     }
-    EdStatus rc = setup_load(&rs);
-    if (rc != ED_GO_ON)
-        return rc;
-    /* before the cab starts: the clock warned about, a look-alike name refused */
-    if (run_job_recorder_check("drive", driver && *driver ? driver : "anonymous", db, rs.line.dir, a.new_driver) < 0) {
-        setup_free(&rs);
-        return ED_BAD_USAGE;
-    }
-    int from = 0, to = 0;
-    if (setup_part(&rs.line, "drive", a.from, a.to, &from, &to) != ED_GO_ON) {
-        setup_free(&rs);
-        return ED_BAD_USAGE;
-    }
-    Cab cab;
-    EdError err;
-    if (cab_init(&cab, &rs, &err) < 0) {
-        setup_print_error(&err);
-        setup_free(&rs);
-        return ED_FAILED;
-    }
-    cab_set_part(&cab, from, to); /* checked by setup_part */
-    cab.argc = argc;
-    cab.argv = argv;
-    if (resume[0] && cab_resume(&cab, resume, &err) < 0) {
-        setup_print_error(&err);
-        cab_free(&cab);
-        setup_free(&rs);
-        return ED_FAILED;
-    }
-    cab.driver = driver && *driver ? driver : "anonymous";
-    cab.db_path = db;
-    cab.trace_path = trace;
-    for (int i = 0; i < CAB_NCOMP; i++)
-        if (cab_compressions[i] == comp)
-            cab.comp_idx = i;
-    cab_ghost_plan(&cab, &rs); /* without a plan the cab drives with no ghost (its log line says why) */
+    return ED_GO_ON;
+}
 
-    /* our handlers before initscr, so curses keeps them (it installs its own only on SIG_DFL) */
+/* Phase 3, the cab on rs's line and stock: the part from-to, the saved run resumed (resume, when
+ * not ""), who drives and where the run goes (a), the time compression, the ghost's plan.
+ * 0, or -1 (said on stderr; nothing to free). */
+static int cab_start(Cab *cab, RunSetup *rs, const DriveArgs *a, int from, int to, int argc, char **argv,
+                     const char *resume)
+{
+    EdError err;
+    if (cab_init(cab, rs, &err) < 0) {
+        setup_print_error(&err);
+        return -1;
+    }
+    cab_set_part(cab, from, to); /* checked by setup_part */
+    cab->argc = argc;
+    cab->argv = argv;
+    if (resume[0] && cab_resume(cab, resume, &err) < 0) {
+        setup_print_error(&err);
+        cab_free(cab);
+        return -1;
+    }
+    cab->driver = a->driver && *a->driver ? a->driver : "anonymous";
+    cab->db_path = a->db;
+    cab->trace_path = a->trace;
+    for (int i = 0; i < CAB_NCOMP; i++)
+        if (cab_compressions[i] == a->comp)
+            cab->comp_idx = i;
+    cab_ghost_plan(cab, rs); /* without a plan the cab drives with no ghost (its log line says why) */
+    return 0;
+}
+
+/* Phase 4, the terminal taken: our signal handlers (before initscr, so curses keeps them: it
+ * installs its own only on SIG_DFL), the locale, the screen, flow control off.  The screen, or
+ * NULL when stdin and stdout are not a terminal. */
+static SCREEN *screen_start(Ui *ui)
+{
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -247,15 +245,10 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     setlocale(LC_ALL, "");
     setlocale(LC_NUMERIC, "C"); /* the screen in the user's characters; every number written (trace, store, JSON) with a '.' */
     SCREEN *scr = isatty(0) && isatty(1) ? newterm(NULL, stdout, stdin) : NULL;
-    if (!scr) {
-        fprintf(stderr, "ecodrive drive: needs a terminal (try `ecodrive run` for a headless run)\n");
-        cab_free(&cab);
-        setup_free(&rs);
-        return ED_FAILED;
-    }
+    if (!scr)
+        return NULL;
     atexit(restore_terminal);
-    Ui ui;
-    ui_setup(&ui);
+    ui_setup(ui);
     /* Ctrl-S / Ctrl-Q reach the cab as keys (pause, go on) instead of freezing the terminal's
      * output while the train runs on: flow control off in the cab's mode (endwin restores it) */
     struct termios tio;
@@ -264,16 +257,27 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
         tcsetattr(0, TCSANOW, &tio);
         def_prog_mode();
     }
-    cab.hold |= CAB_HOLD_START; /* the clock starts with the first key */
-    if (cab_is_part(&cab))
-        cab_log(&cab, 0, "practising %.40s - %.40s", rs.line.stations[from].name, rs.line.stations[to].name);
-    if (resume[0])
-        cab_log(&cab, 0, "resumed at km %.2f, %s (saved in %.60s)", cab_km(&cab),
-                cab.sim.s.v_ms > 0 ? "moving" : "at rest", resume);
-    else
-        cab_log(&cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[from].name);
-    cab_log(&cab, 0, "the clock starts with the first key");
+    return scr;
+}
 
+/* Phase 5, the cab's first lines: the clock held until the first key, where and how it starts. */
+static void greet(Cab *cab, const RunSetup *rs, int from, int to, const char *resume)
+{
+    cab->hold |= CAB_HOLD_START; /* the clock starts with the first key */
+    if (cab_is_part(cab))
+        cab_log(cab, 0, "practising %.40s - %.40s", rs->line.stations[from].name, rs->line.stations[to].name);
+    if (resume[0])
+        cab_log(cab, 0, "resumed at km %.2f, %s (saved in %.60s)", cab_km(cab),
+                cab->sim.s.v_ms > 0 ? "moving" : "at rest", resume);
+    else
+        cab_log(cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs->line.stations[from].name);
+    cab_log(cab, 0, "the clock starts with the first key");
+}
+
+/* Phase 6, the cab's loop (htop's three phases: the model when due, the screen when changed, a
+ * key with a timeout) until q or a signal. */
+static void drive_loop(Cab *cab, Ui *ui)
+{
     UiTick tick;
     ui_tick_start(&tick, now_s());
     int quit = 0;
@@ -282,23 +286,91 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
             g_continued = 0;
             tick.last_s = now_s();
             tick.dirty = 1;
-            if (cab.phase == CAB_DRIVING && !cab.paused) {
-                cab.paused = 1;
-                snprintf(cab.status, sizeof cab.status, "paused while suspended (Space goes on)");
+            if (cab->phase == CAB_DRIVING && !cab->paused) {
+                cab->paused = 1;
+                snprintf(cab->status, sizeof cab->status, "paused while suspended (Space goes on)");
             }
         }
-        ui_tick(&tick, &ui, &cab, now_s());
+        ui_tick(&tick, ui, cab, now_s());
         /* a short timeout while the train runs (the speedometer moves), longer otherwise */
-        timeout(cab.phase == CAB_DRIVING && !cab.paused ? 40 : 250);
+        timeout(cab->phase == CAB_DRIVING && !cab->paused ? 40 : 250);
         int k = getch();
         if (k == ERR)
             continue;
-        int react = ui_dispatch(&cab, k);
+        int react = ui_dispatch(cab, k);
         if (react & UI_REDRAW)
             tick.dirty = 1;
         if (react & UI_QUIT)
             quit = 1;
     }
+}
+
+/* Phase 7, after the screen is given back: the signal, the summary, where a saved, aborted or
+ * traced run is, and the run's outcome (keep_run_say). */
+static void say_end(const Cab *cab, int sig, int aborted, const DriveArgs *a)
+{
+    const char *db = a->db, *trace = a->trace;
+    if (sig)
+        fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
+    if (!cab->save_path[0]) /* a saved run is not over: no summary ("stopped short at km nan") */
+        report_text_part(stdout, &cab->sim, cab->part_from, cab->part_to, "the cab", cab->score);
+    if (cab->save_path[0])
+        fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume%s%s%s%s` goes on with it\n",
+                cab->sim.s.x_m / 1000.0, cab->save_path, db ? " --db " : "", db ? db : "", trace ? " --trace " : "",
+                trace ? trace : "");
+    if (aborted)
+        fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab->sim.s.x_m / 1000.0,
+                cab->saved_path[0] ? "kept as a trace:" : cab->status);
+    if (aborted && cab->saved_path[0])
+        fprintf(stderr, "  kept as a trace: %s\n", cab->saved_path);
+    else if (cab->saved_path[0])
+        fprintf(stderr, "ecodrive drive: trace written to %s\n", cab->saved_path);
+    keep_run_say(stderr, "ecodrive drive", &cab->kept);
+}
+
+/* The drive; a --resume's saved command line is kept in *saved (freed by the caller). */
+static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
+{
+    RunSetup rs;
+    const DriveArgs a0 = {getenv("USER"), NULL, NULL, NULL, NULL, 8, 0, 0};
+    DriveArgs a = a0;
+    EdStatus pr = setup_start(&rs, "drive", drive_help, argc, argv, drive_opts, SETUP_NOPTS(drive_opts), &a);
+    if (pr != ED_GO_ON)
+        return pr;
+    char resume[600] = ""; /* --resume: the saved run's own command line, parsed again */
+    if (a.resume && (pr = resume_args(&rs, &a, &a0, &argc, &argv, saved, resume, sizeof resume)) != ED_GO_ON)
+        return pr;
+    if ((pr = refuse_early(&a)) != ED_GO_ON)
+        return pr;
+    EdStatus rc = setup_load(&rs);
+    if (rc != ED_GO_ON)
+        return rc;
+    /* before the cab starts: the clock warned about, a look-alike name refused */
+    if (run_job_recorder_check("drive", a.driver && *a.driver ? a.driver : "anonymous", a.db, rs.line.dir,
+                               a.new_driver) < 0) {
+        setup_free(&rs);
+        return ED_BAD_USAGE;
+    }
+    int from = 0, to = 0;
+    if (setup_part(&rs.line, "drive", a.from, a.to, &from, &to) != ED_GO_ON) {
+        setup_free(&rs);
+        return ED_BAD_USAGE;
+    }
+    Cab cab;
+    if (cab_start(&cab, &rs, &a, from, to, argc, argv, resume) < 0) {
+        setup_free(&rs);
+        return ED_FAILED;
+    }
+    Ui ui;
+    SCREEN *scr = screen_start(&ui);
+    if (!scr) {
+        fprintf(stderr, "ecodrive drive: needs a terminal (try `ecodrive run` for a headless run)\n");
+        cab_free(&cab);
+        setup_free(&rs);
+        return ED_FAILED;
+    }
+    greet(&cab, &rs, from, to, resume);
+    drive_loop(&cab, &ui);
     int sig = g_signal;
     int aborted = cab.phase == CAB_DRIVING && !cab.save_path[0]; /* a saved run is recorded when it ends */
     if (aborted) {
@@ -307,22 +379,7 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     }
     endwin();
     delscreen(scr);
-    if (sig)
-        fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
-    if (!cab.save_path[0]) /* a saved run is not over: no summary ("stopped short at km nan") */
-        report_text_part(stdout, &cab.sim, cab.part_from, cab.part_to, "the cab", cab.score);
-    if (cab.save_path[0])
-        fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume%s%s%s%s` goes on with it\n",
-                cab.sim.s.x_m / 1000.0, cab.save_path, db ? " --db " : "", db ? db : "", trace ? " --trace " : "",
-                trace ? trace : "");
-    if (aborted)
-        fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.sim.s.x_m / 1000.0,
-                cab.saved_path[0] ? "kept as a trace:" : cab.status);
-    if (aborted && cab.saved_path[0])
-        fprintf(stderr, "  kept as a trace: %s\n", cab.saved_path);
-    else if (cab.saved_path[0])
-        fprintf(stderr, "ecodrive drive: trace written to %s\n", cab.saved_path);
-    keep_run_say(stderr, "ecodrive drive", &cab.kept);
+    say_end(&cab, sig, aborted, &a);
     int lost = cab.kept.outcome == KEEP_LOST;
     cab_free(&cab);
     setup_free(&rs);
