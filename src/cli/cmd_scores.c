@@ -1568,6 +1568,168 @@ static void diff_num(char *buf, size_t n, const char *fmt, double a, double b)
     fmt_num(buf, n, fmt, isnan(a) || isnan(b) ? NAN : b - a);
 }
 
+/* A diff's notes: what judged the two runs or made them, when not the same, and why a run has
+ * no fuel per section. */
+#define DIFF_NOTES_MAX 4
+typedef char DiffNote[700];
+
+static int same_options(const RunRecord r[2])
+{
+    return r[0].options && r[1].options && !strcmp(r[0].options, r[1].options);
+}
+
+/* The notes on what judged the two runs and the stock that made them, when not the same: how
+ * many (at most 3) in notes. */
+static int diff_judged_notes(const RunRecord r[2], DiffNote *notes)
+{
+    int nnotes = 0;
+    if (!same_options(r))
+        snprintf(notes[nnotes++], sizeof notes[0], "judged under different options: %.300s against %.300s",
+                 r[0].options ? r[0].options : "(unknown)", r[1].options ? r[1].options : "(unknown)");
+    if (strcmp(r[0].parts.policy_hash, r[1].parts.policy_hash) != 0)
+        snprintf(notes[nnotes++], sizeof notes[0], "judged under different policies: %s against %s",
+                 r[0].parts.policy_hash[0] ? r[0].parts.policy_hash : "\"\"",
+                 r[1].parts.policy_hash[0] ? r[1].parts.policy_hash : "\"\"");
+    if (strcmp(r[0].stock_hash, r[1].stock_hash) != 0)
+        snprintf(notes[nnotes++], sizeof notes[0], "made with different stock: %s (hash %s) against %s (hash %s)",
+                 r[0].stock_id, r[0].stock_hash, r[1].stock_id, r[1].stock_hash);
+    return nnotes;
+}
+
+/* Each run's sections (report_run_sections) into sec[i] (ns[i] of them, -1 out of memory), with
+ * the fuel per section when the run's stock is here, else a note why (notes, *nnotes). */
+static void diff_sections(const RunRecord r[2], DiffNote *notes, int *nnotes, RunSection *sec[2], int ns[2])
+{
+    Stock stk[2];
+    int have[2];
+    for (int i = 0; i < 2; i++) {
+        char why[300];
+        have[i] = run_stock(&r[i], &stk[i], why, sizeof why);
+        if (!have[i] && *nnotes < DIFF_NOTES_MAX)
+            snprintf(notes[(*nnotes)++], sizeof notes[0], "no fuel per section for run %.8s: %s", r[i].id, why);
+    }
+    for (int i = 0; i < 2; i++)
+        ns[i] = report_run_sections(&r[i], have[i] ? &stk[i] : NULL, &sec[i], NULL);
+}
+
+/* scores diff --json (docs/formats.md): the runs, what judged them, each section's figures of
+ * both runs and their difference, the whole runs' differences. */
+static void diff_json(const RunRecord r[2], const DiffNote *notes, int nnotes, RunSection *const sec[2], int ns)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON *runs = cJSON_AddArrayToObject(o, "runs");
+    for (int i = 0; i < 2; i++) {
+        cJSON *j = json_run(&r[i], 0);
+        cJSON_AddItemToObject(j, "options", options_json(r[i].options));
+        cJSON_AddItemToArray(runs, j);
+    }
+    cJSON_AddStringToObject(o, "line", r[0].line_id);
+    cJSON_AddStringToObject(o, "line_hash", r[0].line_hash);
+    cJSON_AddBoolToObject(o, "same_options", same_options(r));
+    cJSON_AddBoolToObject(o, "same_policy", !strcmp(r[0].parts.policy_hash, r[1].parts.policy_hash));
+    cJSON_AddBoolToObject(o, "same_stock", !strcmp(r[0].stock_hash, r[1].stock_hash));
+    cJSON *na = cJSON_AddArrayToObject(o, "notes");
+    for (int i = 0; i < nnotes; i++)
+        cJSON_AddItemToArray(na, cJSON_CreateString(notes[i]));
+    cJSON *sa = cJSON_AddArrayToObject(o, "sections");
+    for (int k = 0; k < ns; k++) {
+        const RunSection *x = &sec[0][k], *y = &sec[1][k];
+        cJSON *e = cJSON_CreateObject();
+        cJSON_AddNumberToObject(e, "idx", x->idx);
+        cJSON_AddStringToObject(e, "station", x->station);
+        ed_json_num(e, "km_to", x->km_to, 0);
+        const double va[][2] = {{x->time_s, y->time_s}, {x->fuel_l, y->fuel_l}, {x->delay_s, y->delay_s},
+                                {x->stop_error_m, y->stop_error_m}};
+        const char *names[] = {"time_s", "fuel_l", "delay_s", "stop_error_m"};
+        for (int q = 0; q < 4; q++) {
+            cJSON *arr = cJSON_AddArrayToObject(e, names[q]);
+            cJSON_AddItemToArray(arr, ed_json_num_item(va[q][0], 0));
+            cJSON_AddItemToArray(arr, ed_json_num_item(va[q][1], 0));
+            char dk[32];
+            snprintf(dk, sizeof dk, "%s_diff", names[q]);
+            ed_json_num(e, dk, isnan(va[q][0]) || isnan(va[q][1]) ? NAN : va[q][1] - va[q][0], 0);
+        }
+        const int ia[][2] = {{x->overspeed, y->overspeed}, {x->decel, y->decel}, {x->late, y->late}};
+        const char *inames[] = {"overspeed", "harsh_braking", "late"};
+        for (int q = 0; q < 3; q++) {
+            cJSON *arr = cJSON_AddArrayToObject(e, inames[q]);
+            cJSON_AddItemToArray(arr, cJSON_CreateNumber(ia[q][0]));
+            cJSON_AddItemToArray(arr, cJSON_CreateNumber(ia[q][1]));
+        }
+        cJSON_AddItemToArray(sa, e);
+    }
+    ed_json_num(o, "score_diff", r[1].parts.score - r[0].parts.score, 0);
+    ed_json_num(o, "fuel_l_diff", r[1].fuel_l - r[0].fuel_l, 0);
+    ed_json_num(o, "time_s_diff", r[1].time_s - r[0].time_s, 0);
+    ed_json_print(o);
+}
+
+/* The text diff's columns after the station's: heads and widths. */
+#define DIFF_COLS 14
+static const char *const diff_heads[DIFF_COLS] = {"time 1", "time 2", "Δ s", "|", "fuel 1", "fuel 2", "Δ l",
+                                                  "|",      "dly 1",  "dly 2", "|", "over 1/2", "brake 1/2",
+                                                  "late 1/2"};
+static const int diff_widths[DIFF_COLS] = {9, 9, 8, 1, 7, 7, 7, 1, 6, 6, 1, 9, 9, 9};
+
+/* One section of the text diff: run 1's section x against run 2's y, the station w columns. */
+static void diff_text_section(const RunSection *x, const RunSection *y, int w)
+{
+    char t1[24], t2[24], dt[24], f1[24], f2[24], df[24], d1[24], d2[24], c1[24], c2[24], c3[24];
+    hms(x->time_s, t1, sizeof t1);
+    hms(y->time_s, t2, sizeof t2);
+    diff_num(dt, sizeof dt, "%+.0f", x->time_s, y->time_s);
+    fmt_num(f1, sizeof f1, "%.2f", x->fuel_l);
+    fmt_num(f2, sizeof f2, "%.2f", y->fuel_l);
+    diff_num(df, sizeof df, "%+.2f", x->fuel_l, y->fuel_l);
+    delay_text(x->delay_s, d1, sizeof d1);
+    delay_text(y->delay_s, d2, sizeof d2);
+    snprintf(c1, sizeof c1, "%d/%d", x->overspeed, y->overspeed);
+    snprintf(c2, sizeof c2, "%d/%d", x->decel, y->decel);
+    snprintf(c3, sizeof c3, "%d/%d", x->late, y->late);
+    printf("  ");
+    put_col(stdout, x->station, w);
+    const char *cells[DIFF_COLS] = {t1, t2, dt, "|", f1, f2, df, "|", d1, d2, "|", c1, c2, c3};
+    for (int q = 0; q < DIFF_COLS; q++) {
+        putchar(' ');
+        put_rcol(stdout, cells[q], diff_widths[q]);
+    }
+    putchar('\n');
+}
+
+/* scores diff as text: the runs, the notes, a row per section and the whole runs. */
+static void diff_text(const RunRecord r[2], const DiffNote *notes, int nnotes, RunSection *const sec[2], int ns)
+{
+    printf("Diff — %s (line hash %s): run 1 %.8s (%s, %s), run 2 %.8s (%s, %s)\n", r[0].line_id, r[0].line_hash,
+           r[0].id, r[0].driver, r[0].date, r[1].id, r[1].driver, r[1].date);
+    for (int i = 0; i < nnotes; i++)
+        printf("note           %s\n", notes[i]);
+    int w = 8;
+    for (int k = 0; k < ns; k++)
+        if (ed_text_cols(sec[0][k].station) > w)
+            w = ed_text_cols(sec[0][k].station) > 40 ? 40 : ed_text_cols(sec[0][k].station);
+    printf("  ");
+    put_col(stdout, "to", w);
+    for (int q = 0; q < DIFF_COLS; q++) {
+        putchar(' ');
+        put_rcol(stdout, diff_heads[q], diff_widths[q]);
+    }
+    putchar('\n');
+    for (int k = 0; k < ns; k++)
+        diff_text_section(&sec[0][k], &sec[1][k], w);
+    char t1[24], t2[24], sc1[24], sc2[24], dsc[24];
+    hms(r[0].time_s, t1, sizeof t1);
+    hms(r[1].time_s, t2, sizeof t2);
+    fmt_num(sc1, sizeof sc1, "%.1f", r[0].parts.score);
+    fmt_num(sc2, sizeof sc2, "%.1f", r[1].parts.score);
+    diff_num(dsc, sizeof dsc, "%+.1f", r[0].parts.score, r[1].parts.score);
+    printf("  ");
+    put_col(stdout, "whole run", w);
+    printf(" %9s %9s %+8.0f | %7.2f %7.2f %+7.2f |\n", t1, t2, r[1].time_s - r[0].time_s, r[0].fuel_l,
+           r[1].fuel_l, r[1].fuel_l - r[0].fuel_l);
+    printf("score          %s against %s (%s); status %s against %s\n", sc1, sc2, dsc,
+           text_status_name(r[0].status), text_status_name(r[1].status));
+}
+
 static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
 {
     (void)t;
@@ -1592,139 +1754,20 @@ static EdStatus sub_diff(ScoresArgs *a, Target *t, Store *st)
         record_free(&r[1]);
         return ED_BAD_USAGE;
     }
-    /* what judged them, when not the same */
-    char notes[4][700];
-    int nnotes = 0;
-    int same_opt = r[0].options && r[1].options && !strcmp(r[0].options, r[1].options);
-    if (!same_opt)
-        snprintf(notes[nnotes++], sizeof notes[0], "judged under different options: %.300s against %.300s",
-                 r[0].options ? r[0].options : "(unknown)", r[1].options ? r[1].options : "(unknown)");
-    if (strcmp(r[0].parts.policy_hash, r[1].parts.policy_hash) != 0)
-        snprintf(notes[nnotes++], sizeof notes[0], "judged under different policies: %s against %s",
-                 r[0].parts.policy_hash[0] ? r[0].parts.policy_hash : "\"\"",
-                 r[1].parts.policy_hash[0] ? r[1].parts.policy_hash : "\"\"");
-    if (strcmp(r[0].stock_hash, r[1].stock_hash) != 0)
-        snprintf(notes[nnotes++], sizeof notes[0], "made with different stock: %s (hash %s) against %s (hash %s)",
-                 r[0].stock_id, r[0].stock_hash, r[1].stock_id, r[1].stock_hash);
-    Stock stk[2];
-    int have[2];
-    for (int i = 0; i < 2; i++) {
-        char why[300];
-        have[i] = run_stock(&r[i], &stk[i], why, sizeof why);
-        if (!have[i] && nnotes < 4)
-            snprintf(notes[nnotes++], sizeof notes[0], "no fuel per section for run %.8s: %s", r[i].id, why);
-    }
+    DiffNote notes[DIFF_NOTES_MAX];
+    int nnotes = diff_judged_notes(r, notes); /* what judged them, when not the same */
     RunSection *sec[2];
     int ns[2];
-    for (int i = 0; i < 2; i++)
-        ns[i] = report_run_sections(&r[i], have[i] ? &stk[i] : NULL, &sec[i], NULL);
+    diff_sections(r, notes, &nnotes, sec, ns);
     rc = ED_DONE;
     if (ns[0] < 0 || ns[1] < 0 || ns[0] != ns[1]) {
         fprintf(stderr, "ecodrive scores diff: %s\n", ns[0] < 0 || ns[1] < 0 ? "out of memory"
                                                       : "the runs have different timing points");
         rc = ED_FAILED;
-    } else if (a->json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON *runs = cJSON_AddArrayToObject(o, "runs");
-        for (int i = 0; i < 2; i++) {
-            cJSON *j = json_run(&r[i], 0);
-            cJSON_AddItemToObject(j, "options", options_json(r[i].options));
-            cJSON_AddItemToArray(runs, j);
-        }
-        cJSON_AddStringToObject(o, "line", r[0].line_id);
-        cJSON_AddStringToObject(o, "line_hash", r[0].line_hash);
-        cJSON_AddBoolToObject(o, "same_options", same_opt);
-        cJSON_AddBoolToObject(o, "same_policy", !strcmp(r[0].parts.policy_hash, r[1].parts.policy_hash));
-        cJSON_AddBoolToObject(o, "same_stock", !strcmp(r[0].stock_hash, r[1].stock_hash));
-        cJSON *na = cJSON_AddArrayToObject(o, "notes");
-        for (int i = 0; i < nnotes; i++)
-            cJSON_AddItemToArray(na, cJSON_CreateString(notes[i]));
-        cJSON *sa = cJSON_AddArrayToObject(o, "sections");
-        for (int k = 0; k < ns[0]; k++) {
-            const RunSection *x = &sec[0][k], *y = &sec[1][k];
-            cJSON *e = cJSON_CreateObject();
-            cJSON_AddNumberToObject(e, "idx", x->idx);
-            cJSON_AddStringToObject(e, "station", x->station);
-            ed_json_num(e, "km_to", x->km_to, 0);
-            const double va[][2] = {{x->time_s, y->time_s}, {x->fuel_l, y->fuel_l}, {x->delay_s, y->delay_s},
-                                    {x->stop_error_m, y->stop_error_m}};
-            const char *names[] = {"time_s", "fuel_l", "delay_s", "stop_error_m"};
-            for (int q = 0; q < 4; q++) {
-                cJSON *arr = cJSON_AddArrayToObject(e, names[q]);
-                cJSON_AddItemToArray(arr, ed_json_num_item(va[q][0], 0));
-                cJSON_AddItemToArray(arr, ed_json_num_item(va[q][1], 0));
-                char dk[32];
-                snprintf(dk, sizeof dk, "%s_diff", names[q]);
-                ed_json_num(e, dk, isnan(va[q][0]) || isnan(va[q][1]) ? NAN : va[q][1] - va[q][0], 0);
-            }
-            const int ia[][2] = {{x->overspeed, y->overspeed}, {x->decel, y->decel}, {x->late, y->late}};
-            const char *inames[] = {"overspeed", "harsh_braking", "late"};
-            for (int q = 0; q < 3; q++) {
-                cJSON *arr = cJSON_AddArrayToObject(e, inames[q]);
-                cJSON_AddItemToArray(arr, cJSON_CreateNumber(ia[q][0]));
-                cJSON_AddItemToArray(arr, cJSON_CreateNumber(ia[q][1]));
-            }
-            cJSON_AddItemToArray(sa, e);
-        }
-        ed_json_num(o, "score_diff", r[1].parts.score - r[0].parts.score, 0);
-        ed_json_num(o, "fuel_l_diff", r[1].fuel_l - r[0].fuel_l, 0);
-        ed_json_num(o, "time_s_diff", r[1].time_s - r[0].time_s, 0);
-        ed_json_print(o);
-    } else {
-        printf("Diff — %s (line hash %s): run 1 %.8s (%s, %s), run 2 %.8s (%s, %s)\n", r[0].line_id, r[0].line_hash,
-               r[0].id, r[0].driver, r[0].date, r[1].id, r[1].driver, r[1].date);
-        for (int i = 0; i < nnotes; i++)
-            printf("note           %s\n", notes[i]);
-        int w = 8;
-        for (int k = 0; k < ns[0]; k++)
-            if (ed_text_cols(sec[0][k].station) > w)
-                w = ed_text_cols(sec[0][k].station) > 40 ? 40 : ed_text_cols(sec[0][k].station);
-        printf("  ");
-        put_col(stdout, "to", w);
-        const char *heads[] = {"time 1", "time 2", "Δ s", "|", "fuel 1", "fuel 2", "Δ l", "|", "dly 1", "dly 2",
-                               "|", "over 1/2", "brake 1/2", "late 1/2"};
-        const int widths[] = {9, 9, 8, 1, 7, 7, 7, 1, 6, 6, 1, 9, 9, 9};
-        for (int q = 0; q < 14; q++) {
-            putchar(' ');
-            put_rcol(stdout, heads[q], widths[q]);
-        }
-        putchar('\n');
-        for (int k = 0; k < ns[0]; k++) {
-            const RunSection *x = &sec[0][k], *y = &sec[1][k];
-            char t1[24], t2[24], dt[24], f1[24], f2[24], df[24], d1[24], d2[24], c1[24], c2[24], c3[24];
-            hms(x->time_s, t1, sizeof t1);
-            hms(y->time_s, t2, sizeof t2);
-            diff_num(dt, sizeof dt, "%+.0f", x->time_s, y->time_s);
-            fmt_num(f1, sizeof f1, "%.2f", x->fuel_l);
-            fmt_num(f2, sizeof f2, "%.2f", y->fuel_l);
-            diff_num(df, sizeof df, "%+.2f", x->fuel_l, y->fuel_l);
-            delay_text(x->delay_s, d1, sizeof d1);
-            delay_text(y->delay_s, d2, sizeof d2);
-            snprintf(c1, sizeof c1, "%d/%d", x->overspeed, y->overspeed);
-            snprintf(c2, sizeof c2, "%d/%d", x->decel, y->decel);
-            snprintf(c3, sizeof c3, "%d/%d", x->late, y->late);
-            printf("  ");
-            put_col(stdout, x->station, w);
-            const char *cells[] = {t1, t2, dt, "|", f1, f2, df, "|", d1, d2, "|", c1, c2, c3};
-            for (int q = 0; q < 14; q++) {
-                putchar(' ');
-                put_rcol(stdout, cells[q], widths[q]);
-            }
-            putchar('\n');
-        }
-        char t1[24], t2[24], sc1[24], sc2[24], dsc[24];
-        hms(r[0].time_s, t1, sizeof t1);
-        hms(r[1].time_s, t2, sizeof t2);
-        fmt_num(sc1, sizeof sc1, "%.1f", r[0].parts.score);
-        fmt_num(sc2, sizeof sc2, "%.1f", r[1].parts.score);
-        diff_num(dsc, sizeof dsc, "%+.1f", r[0].parts.score, r[1].parts.score);
-        printf("  ");
-        put_col(stdout, "whole run", w);
-        printf(" %9s %9s %+8.0f | %7.2f %7.2f %+7.2f |\n", t1, t2, r[1].time_s - r[0].time_s, r[0].fuel_l,
-               r[1].fuel_l, r[1].fuel_l - r[0].fuel_l);
-        printf("score          %s against %s (%s); status %s against %s\n", sc1, sc2, dsc,
-               text_status_name(r[0].status), text_status_name(r[1].status));
-    }
+    } else if (a->json)
+        diff_json(r, notes, nnotes, sec, ns[0]);
+    else
+        diff_text(r, notes, nnotes, sec, ns[0]);
     for (int i = 0; i < 2; i++)
         if (ns[i] >= 0)
             free(sec[i]);
