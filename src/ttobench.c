@@ -500,6 +500,204 @@ static int read_stops(JCtx *c, const cJSON *st, TtoTrack *t)
     return 0;
 }
 
+/* Phase 1: text (len bytes, NUL-terminated) parsed as JSON; NULL with err naming the line (and
+ * the text near where cJSON stopped) when it is not. */
+static cJSON *parse_json(const char *path, const char *text, size_t len, EdError *err)
+{
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1) /* the NUL counted: cJSON asks for it */;
+    if (root)
+        return root;
+    const char *at = end ? end : cJSON_GetErrorPtr();
+    if (!at || at < text || at > text + len)
+        at = text + len;
+    int line = 1;
+    for (const char *q = text; q < at; q++)
+        line += *q == '\n';
+    char near[24];
+    size_t k = 0;
+    for (const char *q = at; *q && *q != '\n' && k < 20; q++)
+        near[k++] = *q;
+    near[k] = '\0';
+    if (len == 0 || strspn(text, " \t\r\n") == len)
+        ed_fail(err, path, line, "empty file: not a TTOBench track (JSON)");
+    else if (k)
+        ed_fail(err, path, line, "not valid JSON near '%s'", near);
+    else
+        ed_fail(err, path, line, "not valid JSON: the text ends too early");
+    return NULL;
+}
+
+/* The altitude at the origin (optional): {"unit", "value"}, -500 … 9000 m.  0 or -1. */
+static int read_altitude(JCtx *c, const cJSON *root, TtoTrack *t)
+{
+    const cJSON *alt = cJSON_GetObjectItemCaseSensitive(root, "altitude");
+    if (!alt)
+        return 0;
+    static const char *const keys[] = {"unit", "value"};
+    double f;
+    const cJSON *u, *v;
+    if (check_keys(c, alt, "altitude", keys, 2, 1) < 0 || !(u = need(c, alt, "altitude", "unit"))
+        || junit(c, u, "altitude.unit", "length", U_LENGTH, &f) < 0 || !(v = need(c, alt, "altitude", "value"))
+        || jnumber(c, v, "altitude.value", &t->altitude_m) < 0)
+        return -1;
+    t->altitude_m *= f;
+    if (t->altitude_m < -500 || t->altitude_m > 9000)
+        return jfail(c, "altitude.value", "%g m is not plausible (-500 … 9000 m)", t->altitude_m);
+    t->has_altitude = 1;
+    return 0;
+}
+
+/* The speed limits (required) over the track's L m: [position, velocity], above 0 and at most
+ * 500 km/h.  0 or -1. */
+static int read_limits(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const char *const cols[] = {"position", "velocity"}, *const what[] = {"length", "speed"};
+    static const Unit *const units[] = {U_LENGTH, U_SPEED};
+    double *rows;
+    int n;
+    const cJSON *sl = need(c, root, "", "speed limits");
+    Sections s_lim = {"speed limits", cols, units, what, 2, 1, 1, NULL};
+    if (!sl || !(t->limits = read_into(c, sl, &s_lim, L, &rows, &n, sizeof *t->limits)))
+        return -1;
+    t->nlimits = n;
+    for (int i = 0; i < n; i++) {
+        t->limits[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
+        if (!(rows[2 * i + 1] > 0 && rows[2 * i + 1] <= 500)) {
+            char p[64];
+            ed_sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
+            free(rows);
+            return jfail(c, p, "%g km/h must be above 0 and at most 500 km/h", t->limits[i].value);
+        }
+    }
+    free(rows);
+    return 0;
+}
+
+/* The gradients (optional: level): [position, slope], no steeper than TTO_MAX_GRADIENT, the
+ * altitude they make from the origin's within -500 … 9000 m, fewer than the profile's rows.
+ * 0 or -1. */
+static int read_gradients(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const char *const cols[] = {"position", "slope"}, *const what[] = {"length", "slope"};
+    static const Unit *const units[] = {U_LENGTH, U_SLOPE};
+    const cJSON *gr = cJSON_GetObjectItemCaseSensitive(root, "gradients");
+    if (!gr)
+        return 0;
+    double *rows;
+    int n;
+    Sections s_gra = {"gradients", cols, units, what, 2, 1, 1, NULL};
+    if (!(t->gradients = read_into(c, gr, &s_gra, L, &rows, &n, sizeof *t->gradients)))
+        return -1;
+    t->ngradients = n;
+    if (n >= LINE_MAX_ROWS) { /* profile.csv: a row more than the gradients */
+        free(rows);
+        return jfail(c, "gradients.values", "%d entries: the line's profile takes at most %d gradients", n,
+                     LINE_MAX_ROWS - 1);
+    }
+    double a = t->altitude_m;
+    for (int i = 0; i < n; i++) {
+        t->gradients[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
+        char p[64];
+        ed_sfmt(p, sizeof p, "gradients.values[%d][1]", i);
+        if (fabs(rows[2 * i + 1]) > TTO_MAX_GRADIENT) {
+            free(rows);
+            return jfail(c, p, "%g ‰ is steeper than %g ‰", t->gradients[i].value, TTO_MAX_GRADIENT);
+        }
+        double to = i + 1 < n ? rows[2 * (i + 1)] : L;
+        a += rows[2 * i + 1] * (to - rows[2 * i]) / 1000.0;
+        if (a < -500 || a > 9000) {
+            free(rows);
+            return jfail(c, p,
+                         "the altitude reaches %.1f m at %g m (from the altitude and the gradients), outside -500 … "
+                         "9000 m",
+                         a, to);
+        }
+    }
+    free(rows);
+    return 0;
+}
+
+/* The curvatures (optional: straight): [position, radius at start, radius at end], "infinity" a
+ * straight (0), no radius 0 nor below TTO_MIN_RADIUS.  0 or -1. */
+static int read_curvatures(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const int inf_radius[] = {0, 1, 1};
+    static const char *const cols[] = {"position", "radius at start", "radius at end"},
+                             *const what[] = {"length", "length", "length"};
+    static const Unit *const units[] = {U_LENGTH, U_LENGTH, U_LENGTH};
+    const cJSON *cu = cJSON_GetObjectItemCaseSensitive(root, "curvatures");
+    if (!cu)
+        return 0;
+    double *rows;
+    int n;
+    Sections s_cur = {"curvatures", cols, units, what, 3, 1, 1, inf_radius};
+    if (!(t->curves = read_into(c, cu, &s_cur, L, &rows, &n, sizeof *t->curves)))
+        return -1;
+    t->ncurves = n;
+    for (int i = 0; i < n; i++) {
+        double r[2] = {rows[3 * i + 1], rows[3 * i + 2]};
+        for (int k = 0; k < 2; k++) {
+            char p[64];
+            ed_sfmt(p, sizeof p, "curvatures.values[%d][%d]", i, k + 1);
+            if (isinf(r[k])) {
+                r[k] = 0;
+            } else if (r[k] == 0) {
+                free(rows);
+                return jfail(c, p, "radius 0 m: a straight is \"infinity\"");
+            } else if (fabs(r[k]) < TTO_MIN_RADIUS) {
+                free(rows);
+                return jfail(c, p, "radius %g m is below %g m, not a running line", r[k], TTO_MIN_RADIUS);
+            }
+        }
+        t->curves[i] = (TtoCurve){rows[3 * i], r[0], r[1]};
+    }
+    free(rows);
+    return 0;
+}
+
+/* The tunnels (optional; TTOBench v1.4): [position, length, cross section], each inside the
+ * track, after the previous one, its length and cross section above 0.  0 or -1. */
+static int read_tunnels(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const char *const cols[] = {"position", "length", "cross section"},
+                             *const what[] = {"length", "length", "area"};
+    static const Unit *const units[] = {U_LENGTH, U_LENGTH, U_AREA};
+    const cJSON *tu = cJSON_GetObjectItemCaseSensitive(root, "tunnels");
+    if (!tu)
+        return 0;
+    double *rows;
+    int n;
+    Sections s_tun = {"tunnels", cols, units, what, 3, 0, 0, NULL};
+    if (!(t->tunnels = read_into(c, tu, &s_tun, L, &rows, &n, sizeof *t->tunnels)))
+        return -1;
+    t->ntunnels = n;
+    for (int i = 0; i < n; i++) {
+        TtoTunnel tn = {rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]};
+        char p[64];
+        ed_sfmt(p, sizeof p, "tunnels.values[%d]", i);
+        const char *why = NULL;
+        char buf[160];
+        if (!(tn.length_m > 0))
+            why = "the length must be above 0";
+        else if (tn.from_m + tn.length_m > L + 1e-3)
+            why = (ed_sfmt(buf, sizeof buf, "the tunnel ends at %g m, beyond the end of the track (%g m)",
+                            tn.from_m + tn.length_m, L), buf);
+        else if (i > 0 && tn.from_m < t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m)
+            why = (ed_sfmt(buf, sizeof buf, "the tunnel at %g m starts inside the previous one (to %g m)",
+                            tn.from_m, t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m), buf);
+        else if (!(tn.section_m2 > 0))
+            why = "the cross section must be above 0";
+        if (why) {
+            free(rows);
+            return jfail(c, p, "%s", why);
+        }
+        t->tunnels[i] = tn;
+    }
+    free(rows);
+    return 0;
+}
+
 int tto_read(TtoTrack *t, const char *path, EdError *err)
 {
     memset(t, 0, sizeof *t);
@@ -508,26 +706,8 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     if (!text)
         return -1;
     JCtx c = {path, err, text, len};
-    const char *end = NULL;
-    cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1) /* the NUL counted: cJSON asks for it */;
+    cJSON *root = parse_json(path, text, len, err);
     if (!root) {
-        const char *at = end ? end : cJSON_GetErrorPtr();
-        if (!at || at < text || at > text + len)
-            at = text + len;
-        int line = 1;
-        for (const char *q = text; q < at; q++)
-            line += *q == '\n';
-        char near[24];
-        size_t k = 0;
-        for (const char *q = at; *q && *q != '\n' && k < 20; q++)
-            near[k++] = *q;
-        near[k] = '\0';
-        if (len == 0 || strspn(text, " \t\r\n") == len)
-            ed_fail(err, path, line, "empty file: not a TTOBench track (JSON)");
-        else if (k)
-            ed_fail(err, path, line, "not valid JSON near '%s'", near);
-        else
-            ed_fail(err, path, line, "not valid JSON: the text ends too early");
         free(text);
         return -1;
     }
@@ -545,150 +725,10 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     const cJSON *st = need(&c, root, "", "stops");
     if (!st || read_stops(&c, st, t) < 0)
         goto fail;
-    double L = t->stops_m[t->nstops - 1];
-    const cJSON *alt = cJSON_GetObjectItemCaseSensitive(root, "altitude");
-    if (alt) {
-        static const char *const keys[] = {"unit", "value"};
-        double f;
-        const cJSON *u, *v;
-        if (check_keys(&c, alt, "altitude", keys, 2, 1) < 0 || !(u = need(&c, alt, "altitude", "unit"))
-            || junit(&c, u, "altitude.unit", "length", U_LENGTH, &f) < 0 || !(v = need(&c, alt, "altitude", "value"))
-            || jnumber(&c, v, "altitude.value", &t->altitude_m) < 0)
-            goto fail;
-        t->altitude_m *= f;
-        if (t->altitude_m < -500 || t->altitude_m > 9000) {
-            jfail(&c, "altitude.value", "%g m is not plausible (-500 … 9000 m)", t->altitude_m);
-            goto fail;
-        }
-        t->has_altitude = 1;
-    }
-    double *rows;
-    int n;
-    static const int inf_radius[] = {0, 1, 1};
-    static const char *const c_lim[] = {"position", "velocity"}, *const w_lim[] = {"length", "speed"};
-    static const Unit *const u_lim[] = {U_LENGTH, U_SPEED};
-    static const char *const c_gra[] = {"position", "slope"}, *const w_gra[] = {"length", "slope"};
-    static const Unit *const u_gra[] = {U_LENGTH, U_SLOPE};
-    static const char *const c_cur[] = {"position", "radius at start", "radius at end"},
-                             *const w_cur[] = {"length", "length", "length"};
-    static const Unit *const u_cur[] = {U_LENGTH, U_LENGTH, U_LENGTH};
-    static const char *const c_tun[] = {"position", "length", "cross section"},
-                             *const w_tun[] = {"length", "length", "area"};
-    static const Unit *const u_tun[] = {U_LENGTH, U_LENGTH, U_AREA};
-
-    /* speed limits (required) */
-    const cJSON *sl = need(&c, root, "", "speed limits");
-    Sections s_lim = {"speed limits", c_lim, u_lim, w_lim, 2, 1, 1, NULL};
-    if (!sl || !(t->limits = read_into(&c, sl, &s_lim, L, &rows, &n, sizeof *t->limits)))
+    double L = t->stops_m[t->nstops - 1]; /* the track's length: every section within it */
+    if (read_altitude(&c, root, t) < 0 || read_limits(&c, root, t, L) < 0 || read_gradients(&c, root, t, L) < 0
+        || read_curvatures(&c, root, t, L) < 0 || read_tunnels(&c, root, t, L) < 0)
         goto fail;
-    t->nlimits = n;
-    for (int i = 0; i < n; i++) {
-        t->limits[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
-        if (!(rows[2 * i + 1] > 0 && rows[2 * i + 1] <= 500)) {
-            char p[64];
-            ed_sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
-            free(rows);
-            jfail(&c, p, "%g km/h must be above 0 and at most 500 km/h", t->limits[i].value);
-            goto fail;
-        }
-    }
-    free(rows);
-
-    /* gradients (optional: level) */
-    const cJSON *gr = cJSON_GetObjectItemCaseSensitive(root, "gradients");
-    if (gr) {
-        Sections s_gra = {"gradients", c_gra, u_gra, w_gra, 2, 1, 1, NULL};
-        if (!(t->gradients = read_into(&c, gr, &s_gra, L, &rows, &n, sizeof *t->gradients)))
-            goto fail;
-        t->ngradients = n;
-        if (n >= LINE_MAX_ROWS) { /* profile.csv: a row more than the gradients */
-            free(rows);
-            jfail(&c, "gradients.values", "%d entries: the line's profile takes at most %d gradients", n, LINE_MAX_ROWS - 1);
-            goto fail;
-        }
-        double a = t->altitude_m;
-        for (int i = 0; i < n; i++) {
-            t->gradients[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
-            char p[64];
-            ed_sfmt(p, sizeof p, "gradients.values[%d][1]", i);
-            if (fabs(rows[2 * i + 1]) > TTO_MAX_GRADIENT) {
-                free(rows);
-                jfail(&c, p, "%g ‰ is steeper than %g ‰", t->gradients[i].value, TTO_MAX_GRADIENT);
-                goto fail;
-            }
-            double to = i + 1 < n ? rows[2 * (i + 1)] : L;
-            a += rows[2 * i + 1] * (to - rows[2 * i]) / 1000.0;
-            if (a < -500 || a > 9000) {
-                free(rows);
-                jfail(&c, p, "the altitude reaches %.1f m at %g m (from the altitude and the gradients), outside -500 … 9000 m",
-                      a, to);
-                goto fail;
-            }
-        }
-        free(rows);
-    }
-
-    /* curvatures (optional: straight) */
-    const cJSON *cu = cJSON_GetObjectItemCaseSensitive(root, "curvatures");
-    if (cu) {
-        Sections s_cur = {"curvatures", c_cur, u_cur, w_cur, 3, 1, 1, inf_radius};
-        if (!(t->curves = read_into(&c, cu, &s_cur, L, &rows, &n, sizeof *t->curves)))
-            goto fail;
-        t->ncurves = n;
-        for (int i = 0; i < n; i++) {
-            double r[2] = {rows[3 * i + 1], rows[3 * i + 2]};
-            for (int k = 0; k < 2; k++) {
-                char p[64];
-                ed_sfmt(p, sizeof p, "curvatures.values[%d][%d]", i, k + 1);
-                if (isinf(r[k])) {
-                    r[k] = 0;
-                } else if (r[k] == 0) {
-                    free(rows);
-                    jfail(&c, p, "radius 0 m: a straight is \"infinity\"");
-                    goto fail;
-                } else if (fabs(r[k]) < TTO_MIN_RADIUS) {
-                    free(rows);
-                    jfail(&c, p, "radius %g m is below %g m, not a running line", r[k], TTO_MIN_RADIUS);
-                    goto fail;
-                }
-            }
-            t->curves[i] = (TtoCurve){rows[3 * i], r[0], r[1]};
-        }
-        free(rows);
-    }
-
-    /* tunnels (optional; TTOBench v1.4): [position, length, cross section] */
-    const cJSON *tu = cJSON_GetObjectItemCaseSensitive(root, "tunnels");
-    if (tu) {
-        Sections s_tun = {"tunnels", c_tun, u_tun, w_tun, 3, 0, 0, NULL};
-        if (!(t->tunnels = read_into(&c, tu, &s_tun, L, &rows, &n, sizeof *t->tunnels)))
-            goto fail;
-        t->ntunnels = n;
-        for (int i = 0; i < n; i++) {
-            TtoTunnel tn = {rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]};
-            char p[64];
-            ed_sfmt(p, sizeof p, "tunnels.values[%d]", i);
-            const char *why = NULL;
-            char buf[160];
-            if (!(tn.length_m > 0))
-                why = "the length must be above 0";
-            else if (tn.from_m + tn.length_m > L + 1e-3)
-                why = (ed_sfmt(buf, sizeof buf, "the tunnel ends at %g m, beyond the end of the track (%g m)",
-                                tn.from_m + tn.length_m, L), buf);
-            else if (i > 0 && tn.from_m < t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m)
-                why = (ed_sfmt(buf, sizeof buf, "the tunnel at %g m starts inside the previous one (to %g m)",
-                                tn.from_m, t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m), buf);
-            else if (!(tn.section_m2 > 0))
-                why = "the cross section must be above 0";
-            if (why) {
-                free(rows);
-                jfail(&c, p, "%s", why);
-                goto fail;
-            }
-            t->tunnels[i] = tn;
-        }
-        free(rows);
-    }
     cJSON_Delete(root);
     free(text);
     return 0;
