@@ -225,73 +225,101 @@ static void data_range(const Plot *p, int k, int axis, int want_x, double *lo, d
     }
 }
 
-/* Draw panel k with its plotting area l … r × t … b and x range x0 … x1; with xticks the
- * tick labels go under it, with own_title the panel's title and legend go above it. */
-static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, double r, double b, double x0,
-                       double x1, int xticks, int own_title)
+/* A panel's frame on the page: its plotting area l … r × t … b, the x range x0 … x1 and each
+ * y axis's range y0 … y1; xp and yp put a value on the page. */
+typedef struct Frame {
+    double l, t, r, b, x0, x1, y0[2], y1[2];
+} Frame;
+
+static double xp(const Frame *f, double v)
+{
+    return f->l + (v - f->x0) / (f->x1 - f->x0) * (f->r - f->l);
+}
+
+static double yp(const Frame *f, double v, int a)
+{
+    return f->b - (v - f->y0[a]) / (f->y1[a] - f->y0[a]) * (f->b - f->t);
+}
+
+/* Each y axis's range of panel k: the panel's fixed one, else its series' values, padded by 5 %
+ * (±1 about a single value, or 0). */
+static void panel_y_ranges(const Plot *p, int k, Frame *f)
 {
     const Panel *pn = &p->pn[k];
-    double y0[2], y1[2];
     for (int a = 0; a < 2; a++) {
         if (pn->fixed_y[a]) {
-            y0[a] = pn->y0[a], y1[a] = pn->y1[a];
+            f->y0[a] = pn->y0[a], f->y1[a] = pn->y1[a];
             continue;
         }
-        data_range(p, k, a, 0, &y0[a], &y1[a]);
-        if (!(y1[a] > y0[a])) {
-            double c = isfinite(y0[a]) ? y0[a] : 0;
-            y0[a] = c - 1, y1[a] = c + 1;
+        data_range(p, k, a, 0, &f->y0[a], &f->y1[a]);
+        if (!(f->y1[a] > f->y0[a])) {
+            double c = isfinite(f->y0[a]) ? f->y0[a] : 0;
+            f->y0[a] = c - 1, f->y1[a] = c + 1;
         }
-        double pad = 0.05 * (y1[a] - y0[a]);
-        y0[a] -= pad, y1[a] += pad;
+        double pad = 0.05 * (f->y1[a] - f->y0[a]);
+        f->y0[a] -= pad, f->y1[a] += pad;
     }
-#define XP(v) (l + ((v) - x0) / (x1 - x0) * (r - l))
-#define YP(v, a) (b - ((v) - y0[a]) / (y1[a] - y0[a]) * (b - t))
-    /* spans */
+}
+
+/* The spans (tunnels, curves, …) across the frame's height, under everything else. */
+static void draw_spans(const Plot *p, cairo_t *cr, const Frame *f)
+{
     for (int i = 0; i < p->nsp; i++) {
         const Span *s = &p->sp[i];
-        double a = fmax(s->x0, x0), e = fmin(s->x1, x1);
+        double a = fmax(s->x0, f->x0), e = fmin(s->x1, f->x1);
         if (e <= a)
             continue;
         set_rgb(cr, s->argb, 1.0 - ((s->argb >> 24) & 255) / 255.0);
-        cairo_rectangle(cr, XP(a), t, fmax(XP(e) - XP(a), 0.8), b - t);
+        cairo_rectangle(cr, xp(f, a), f->t, fmax(xp(f, e) - xp(f, a), 0.8), f->b - f->t);
         cairo_fill(cr);
     }
-    /* grid, ticks */
+}
+
+/* The grid and the ticks: y's of each axis (the grid lines of the first), x's (labelled under
+ * the frame with xticks); then the frame. */
+static void draw_grid(const Panel *pn, cairo_t *cr, const Frame *f, int xticks)
+{
     cairo_set_line_width(cr, 0.5);
     cairo_set_font_size(cr, 9);
     char buf[32];
     for (int a = 0; a < pn->naxes; a++) {
-        double ystep = nice_step(y1[a] - y0[a], 5);
-        for (double y = ceil(y0[a] / ystep) * ystep; y <= y1[a] + 1e-9 * ystep; y += ystep) {
+        double ystep = nice_step(f->y1[a] - f->y0[a], 5);
+        for (double y = ceil(f->y0[a] / ystep) * ystep; y <= f->y1[a] + 1e-9 * ystep; y += ystep) {
             if (a == 0) {
                 cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
-                cairo_move_to(cr, l, YP(y, a));
-                cairo_line_to(cr, r, YP(y, a));
+                cairo_move_to(cr, f->l, yp(f, y, a));
+                cairo_line_to(cr, f->r, yp(f, y, a));
                 cairo_stroke(cr);
             }
             snprintf(buf, sizeof buf, "%g", fabs(y) < 1e-9 * ystep ? 0.0 : y);
             cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-            text(cr, a == 0 ? l - 5 : r + 5, YP(y, a) + 3, buf, a == 0 ? 1 : 0);
+            text(cr, a == 0 ? f->l - 5 : f->r + 5, yp(f, y, a) + 3, buf, a == 0 ? 1 : 0);
         }
     }
+    double x0 = f->x0, x1 = f->x1;
     double xstep = pn->xclock ? (x1 - x0 > 7200 ? 1800 : x1 - x0 > 1800 ? 600 : 300) : nice_step(x1 - x0, 10);
     for (double x = ceil(x0 / xstep) * xstep; x <= x1 + 1e-9 * xstep; x += xstep) {
         cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
-        cairo_move_to(cr, XP(x), t);
-        cairo_line_to(cr, XP(x), b);
+        cairo_move_to(cr, xp(f, x), f->t);
+        cairo_line_to(cr, xp(f, x), f->b);
         cairo_stroke(cr);
         if (xticks) {
             xtick_label(pn, x, xstep, buf, sizeof buf);
             cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
-            text(cr, XP(x), b + 12, buf, 0.5);
+            text(cr, xp(f, x), f->b + 12, buf, 0.5);
         }
     }
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_set_line_width(cr, 0.8);
-    cairo_rectangle(cr, l, t, r - l, b - t);
+    cairo_rectangle(cr, f->l, f->t, f->r - f->l, f->b - f->t);
     cairo_stroke(cr);
-    /* y labels, rotated, beside the tick labels */
+}
+
+/* The y labels, rotated, beside the tick labels; with own_title the panel's title above and its
+ * x label under. */
+static void draw_labels(const Panel *pn, cairo_t *cr, const Frame *f, int own_title)
+{
+    double l = f->l, t = f->t, r = f->r, b = f->b;
     cairo_set_font_size(cr, 10);
     for (int a = 0; a < pn->naxes; a++) {
         cairo_save(cr);
@@ -308,10 +336,14 @@ static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, do
             text(cr, (l + r) / 2, b + 26, pn->xlabel, 0.5);
         }
     }
-    /* series, clipped to the panel: lines (broken at a NAN), stairs (a value holds until the
-     * next x) or a filled area down to the axis */
+}
+
+/* Panel k's series, clipped to the frame: lines (broken at a NAN), stairs (a value holds until
+ * the next x) or a filled area down to the axis. */
+static void draw_series(const Plot *p, int k, cairo_t *cr, const Frame *f)
+{
     cairo_save(cr);
-    cairo_rectangle(cr, l, t, r - l, b - t);
+    cairo_rectangle(cr, f->l, f->t, f->r - f->l, f->b - f->t);
     cairo_clip(cr);
     for (int i = 0; i < p->ns; i++) {
         const Series *s = &p->s[i];
@@ -327,11 +359,11 @@ static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, do
                 pen = 0;
                 continue;
             }
-            double x = XP(s->x[q]), y = YP(s->y[q], a);
+            double x = xp(f, s->x[q]), y = yp(f, s->y[q], a);
             if (!pen)
                 cairo_move_to(cr, x, y);
             else if (s->style == PLOT_STAIRS) {
-                cairo_line_to(cr, x, YP(s->y[last], a));
+                cairo_line_to(cr, x, yp(f, s->y[last], a));
                 cairo_line_to(cr, x, y);
             } else
                 cairo_line_to(cr, x, y);
@@ -341,8 +373,8 @@ static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, do
             pen = 1;
         }
         if (s->style == PLOT_FILL && first >= 0) {
-            cairo_line_to(cr, XP(s->x[last]), b);
-            cairo_line_to(cr, XP(s->x[first]), b);
+            cairo_line_to(cr, xp(f, s->x[last]), f->b);
+            cairo_line_to(cr, xp(f, s->x[first]), f->b);
             cairo_close_path(cr);
             set_rgb(cr, s->rgb, s->alpha);
             cairo_fill(cr);
@@ -354,11 +386,13 @@ static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, do
         cairo_set_dash(cr, NULL, 0, 0);
     }
     cairo_restore(cr);
-#undef XP
-#undef YP
-    /* legend: the panel's series, and the span kinds in the first panel; above a panel
-     * with its own title, inside the top left corner of a stacked one */
-    double lx = own_title ? l : l + 8, ly = own_title ? t - 6 : t + 12;
+}
+
+/* The legend: panel k's series, and the span kinds in the first panel (each kind once); above
+ * a panel with its own title, inside the top left corner of a stacked one. */
+static void draw_legend(const Plot *p, int k, cairo_t *cr, const Frame *f, int own_title)
+{
+    double lx = own_title ? f->l : f->l + 8, ly = own_title ? f->t - 6 : f->t + 12;
     cairo_set_font_size(cr, 9);
     for (int i = 0; i < p->ns; i++) {
         const Series *s = &p->s[i];
@@ -376,27 +410,42 @@ static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, do
         cairo_text_extents(cr, s->label, &te);
         lx += 30 + te.x_advance;
     }
-    if (k == 0) {
-        unsigned seen[16];
-        int nseen = 0;
-        for (int i = 0; i < p->nsp && nseen < 16; i++) {
-            int dup = 0;
-            for (int q = 0; q < nseen; q++)
-                dup |= seen[q] == p->sp[i].argb;
-            if (dup || !p->sp[i].label[0])
-                continue;
-            seen[nseen++] = p->sp[i].argb;
-            set_rgb(cr, p->sp[i].argb, 1.0 - ((p->sp[i].argb >> 24) & 255) / 255.0);
-            cairo_rectangle(cr, lx, ly - 8, 14, 9);
-            cairo_fill(cr);
-            cairo_set_source_rgb(cr, 0, 0, 0);
-            cairo_move_to(cr, lx + 18, ly);
-            cairo_show_text(cr, p->sp[i].label);
-            cairo_text_extents_t te;
-            cairo_text_extents(cr, p->sp[i].label, &te);
-            lx += 28 + te.x_advance;
-        }
+    if (k != 0)
+        return;
+    unsigned seen[16];
+    int nseen = 0;
+    for (int i = 0; i < p->nsp && nseen < 16; i++) {
+        int dup = 0;
+        for (int q = 0; q < nseen; q++)
+            dup |= seen[q] == p->sp[i].argb;
+        if (dup || !p->sp[i].label[0])
+            continue;
+        seen[nseen++] = p->sp[i].argb;
+        set_rgb(cr, p->sp[i].argb, 1.0 - ((p->sp[i].argb >> 24) & 255) / 255.0);
+        cairo_rectangle(cr, lx, ly - 8, 14, 9);
+        cairo_fill(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_move_to(cr, lx + 18, ly);
+        cairo_show_text(cr, p->sp[i].label);
+        cairo_text_extents_t te;
+        cairo_text_extents(cr, p->sp[i].label, &te);
+        lx += 28 + te.x_advance;
     }
+}
+
+/* Draw panel k with its plotting area l … r × t … b and x range x0 … x1; with xticks the
+ * tick labels go under it, with own_title the panel's title and legend go above it. */
+static void draw_panel(const Plot *p, int k, cairo_t *cr, double l, double t, double r, double b, double x0,
+                       double x1, int xticks, int own_title)
+{
+    const Panel *pn = &p->pn[k];
+    Frame f = {l, t, r, b, x0, x1, {0, 0}, {0, 0}};
+    panel_y_ranges(p, k, &f);
+    draw_spans(p, cr, &f);
+    draw_grid(pn, cr, &f, xticks);
+    draw_labels(pn, cr, &f, own_title);
+    draw_series(p, k, cr, &f);
+    draw_legend(p, k, cr, &f, own_title);
 }
 
 static void draw(const Plot *p, cairo_t *cr, double W, double H)
