@@ -749,6 +749,149 @@ typedef struct JPoint { double pos_m, t_lo, t_hi, v_lo, v_hi; } JPoint;
 
 static int jpoint_stops(const JPoint *p) { return p->v_lo == 0 && p->v_hi == 0; }
 
+/* The timing points' columns, and the units each takes. */
+#define JCOLS 5
+static const char *const jcols[JCOLS] = {"position", "lower time constraint", "upper time constraint",
+                                         "lower speed constraint", "upper speed constraint"};
+
+/* Phase 1, the journey's keys and its metadata, which must name track t.  The timing points'
+ * object into *tp.  0 or -1. */
+static int journey_head(JCtx *c, const cJSON *root, const TtoTrack *t, const cJSON **tp)
+{
+    static const char *const top[] = {"metadata", "timing points"};
+    static const char *const mdk[] = {"id", "associated track", "library version", "description", "created by", "license"};
+    if (check_keys(c, root, "", top, 2, 1) < 0)
+        return -1;
+    const cJSON *md = need(c, root, "", "metadata");
+    *tp = need(c, root, "", "timing points");
+    if (!md || !*tp || check_keys(c, md, "metadata", mdk, 6, 1) < 0)
+        return -1;
+    const cJSON *assoc = need(c, md, "metadata", "associated track");
+    char at[128];
+    if (!assoc || jstring(c, assoc, "metadata.associated track", at, sizeof at) < 0)
+        return -1;
+    if (strcmp(at, t->id) != 0)
+        return jfail(c, "metadata.associated track", "'%s' is not this track ('%s')", at, t->id);
+    return 0;
+}
+
+/* Phase 2, the timing points' units: each column's factor to m, s and km/h into f; their list
+ * into *values (at least two points).  0 or -1. */
+static int journey_units(JCtx *c, const cJSON *tp, double f[JCOLS], const cJSON **values)
+{
+    static const char *const tpk[] = {"units", "values"};
+    static const Unit U_TIME[] = {{"s", 1}, {"min", 60}, {"h", 3600}, {NULL, 0}};
+    if (check_keys(c, tp, "timing points", tpk, 2, 1) < 0)
+        return -1;
+    const cJSON *u = need(c, tp, "timing points", "units"), *v = need(c, tp, "timing points", "values");
+    if (!u || !v || check_keys(c, u, "timing points.units", jcols, JCOLS, 1) < 0)
+        return -1;
+    const Unit *uu[JCOLS] = {U_LENGTH, U_TIME, U_TIME, U_SPEED, U_SPEED};
+    const char *what[JCOLS] = {"length", "time", "time", "speed", "speed"};
+    for (int k = 0; k < JCOLS; k++) {
+        char p[96];
+        ed_sfmt(p, sizeof p, "timing points.units.%s", jcols[k]);
+        const cJSON *x = need(c, u, "timing points.units", jcols[k]);
+        if (!x || junit(c, x, p, what[k], uu[k], &f[k]) < 0)
+            return -1;
+    }
+    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 2)
+        return jfail(c, "timing points.values", "expected a list of at least two timing points");
+    *values = v;
+    return 0;
+}
+
+/* Phase 3, the n timing points of v into pt (units f), each on the track's L m, positions not
+ * decreasing, lower <= upper, none negative; the first and the last stopping points at the
+ * track's ends.  0 or -1. */
+static int journey_points(JCtx *c, const cJSON *v, const double f[JCOLS], double L, JPoint *pt, int n)
+{
+    for (int i = 0; i < n; i++) {
+        const cJSON *row = cJSON_GetArrayItem(v, i);
+        char p[96];
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
+        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != JCOLS)
+            return jfail(c, p, "expected [position, lower time, upper time, lower speed, upper speed]");
+        double x[JCOLS];
+        for (int k = 0; k < JCOLS; k++) {
+            const cJSON *e = cJSON_GetArrayItem(row, k);
+            ed_sfmt(p, sizeof p, "timing points.values[%d][%d]", i, k);
+            if (k > 0 && cJSON_IsNull(e))
+                x[k] = NAN;
+            else if (jnumber(c, e, p, &x[k]) < 0)
+                return -1;
+            else
+                x[k] *= f[k];
+        }
+        pt[i] = (JPoint){x[0], x[1], x[2], x[3], x[4]};
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
+        if (x[0] < 0 || x[0] > L + 1e-3)
+            return jfail(c, p, "position %g m is outside the track (0 … %g m)", x[0], L);
+        if (i > 0 && x[0] < pt[i - 1].pos_m)
+            return jfail(c, p, "position %g m is before the previous point's %g m", x[0], pt[i - 1].pos_m);
+        if ((x[1] > x[2]) || (x[3] > x[4]) || x[1] < 0 || x[2] < 0 || x[3] < 0 || x[4] < 0)
+            return jfail(c, p, "a lower constraint above its upper one, or a negative one");
+    }
+    if (!jpoint_stops(&pt[0]) || !jpoint_stops(&pt[n - 1]) || pt[0].pos_m > 1e-3 || pt[n - 1].pos_m < L - 1e-3)
+        return jfail(c, "timing points.values", "the first and the last point must be stopping points (speeds 0) at "
+                                                "the track's ends, 0 and %g m", L);
+    return 0;
+}
+
+/* Phase 4, the n points pt as stations into st (*ns of them, *nskipped skipped), the rules of
+ * tto_read_journey; times from depart_s.  0 or -1. */
+static int journey_stations(JCtx *c, const TtoTrack *t, const JPoint *pt, int n, double L, double depart_s,
+                            LineStation *st, int *ns, int *nskipped)
+{
+    for (int i = 0; i < n; i++) {
+        const JPoint *a = &pt[i];
+        LineStation *s = &st[*ns];
+        memset(s, 0, sizeof *s);
+        s->km = i == n - 1 ? L / 1000.0 : a->pos_m / 1000.0;
+        char p[96];
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
+        double arr = !isnan(a->t_hi) ? a->t_hi : a->t_lo, dep = !isnan(a->t_lo) ? a->t_lo : a->t_hi;
+        if (i == 0 || i == n - 1) {
+            if (isnan(arr))
+                return jfail(c, p, "the %s needs a time", i ? "last point (the arrival)" : "first point (the departure)");
+            s->stop = 1;
+            if (i == 0) {
+                s->has_depart = 1;
+                s->depart_s = depart_s + round(dep);
+            } else {
+                s->has_arrive = 1;
+                s->arrive_s = depart_s + round(arr);
+            }
+            tto_stop_name(t, i ? t->nstops - 1 : 0, s->name, sizeof s->name);
+            (*ns)++;
+        } else if (jpoint_stops(a)) {
+            const JPoint *b = i + 1 < n - 1 ? &pt[i + 1] : NULL;
+            if (!b || b->pos_m != a->pos_m || !jpoint_stops(b))
+                return jfail(c, p,
+                             "a stop on the way is two stopping points at one position (its arrival, then its departure)");
+            double d = !isnan(b->t_lo) ? b->t_lo : b->t_hi;
+            if (isnan(arr) || isnan(d))
+                return jfail(c, p, "a stop on the way needs an arrival and a departure time");
+            s->stop = s->has_arrive = s->has_depart = 1;
+            s->arrive_s = depart_s + round(arr);
+            s->depart_s = depart_s + round(d);
+            ed_sfmt(s->name, sizeof s->name, "Stop %d", *ns);
+            (*ns)++;
+            i++;
+        } else if (i + 1 < n && pt[i + 1].pos_m == a->pos_m) {
+            return jfail(c, p, "two points at one position that are not a stop's arrival and departure");
+        } else if (isnan(arr)) {
+            (*nskipped)++; /* speed constraints only: nothing a timetable carries */
+        } else {
+            s->has_depart = 1;
+            s->depart_s = depart_s + round(arr);
+            ed_sfmt(s->name, sizeof s->name, "Timing point %d", *ns);
+            (*ns)++;
+        }
+    }
+    return 0;
+}
+
 /* The journey path of track t as mem's stations (replacing the track's stops): a stopping
  * point pair at one position is a stop (arrival: the window's latest time, else its earliest;
  * departure: the earliest, else the latest), a passing point with a time a timing point
@@ -772,44 +915,10 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
         ed_fail(err, path, 0, "not valid JSON: not a TTOBench journey");
         goto done;
     }
-    static const char *const top[] = {"metadata", "timing points"};
-    static const char *const mdk[] = {"id", "associated track", "library version", "description", "created by", "license"};
-    if (check_keys(&c, root, "", top, 2, 1) < 0)
+    const cJSON *tp = NULL, *v = NULL;
+    double f[JCOLS];
+    if (journey_head(&c, root, t, &tp) < 0 || journey_units(&c, tp, f, &v) < 0)
         goto done;
-    const cJSON *md = need(&c, root, "", "metadata"), *tp = need(&c, root, "", "timing points");
-    if (!md || !tp || check_keys(&c, md, "metadata", mdk, 6, 1) < 0)
-        goto done;
-    const cJSON *assoc = need(&c, md, "metadata", "associated track");
-    char at[128];
-    if (!assoc || jstring(&c, assoc, "metadata.associated track", at, sizeof at) < 0)
-        goto done;
-    if (strcmp(at, t->id) != 0) {
-        jfail(&c, "metadata.associated track", "'%s' is not this track ('%s')", at, t->id);
-        goto done;
-    }
-    static const char *const tpk[] = {"units", "values"};
-    static const char *const cols[] = {"position", "lower time constraint", "upper time constraint",
-                                       "lower speed constraint", "upper speed constraint"};
-    static const Unit U_TIME[] = {{"s", 1}, {"min", 60}, {"h", 3600}, {NULL, 0}};
-    if (check_keys(&c, tp, "timing points", tpk, 2, 1) < 0)
-        goto done;
-    const cJSON *u = need(&c, tp, "timing points", "units"), *v = need(&c, tp, "timing points", "values");
-    if (!u || !v || check_keys(&c, u, "timing points.units", cols, 5, 1) < 0)
-        goto done;
-    double f[5];
-    const Unit *uu[5] = {U_LENGTH, U_TIME, U_TIME, U_SPEED, U_SPEED};
-    const char *what[5] = {"length", "time", "time", "speed", "speed"};
-    for (int k = 0; k < 5; k++) {
-        char p[96];
-        ed_sfmt(p, sizeof p, "timing points.units.%s", cols[k]);
-        const cJSON *x = need(&c, u, "timing points.units", cols[k]);
-        if (!x || junit(&c, x, p, what[k], uu[k], &f[k]) < 0)
-            goto done;
-    }
-    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 2) {
-        jfail(&c, "timing points.values", "expected a list of at least two timing points");
-        goto done;
-    }
     n = cJSON_GetArraySize(v);
     pt = calloc((size_t)n, sizeof *pt);
     st = calloc((size_t)n, sizeof *st);
@@ -818,97 +927,9 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
         goto done;
     }
     double L = t->stops_m[t->nstops - 1];
-    for (int i = 0; i < n; i++) {
-        const cJSON *row = cJSON_GetArrayItem(v, i);
-        char p[96];
-        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
-        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != 5) {
-            jfail(&c, p, "expected [position, lower time, upper time, lower speed, upper speed]");
-            goto done;
-        }
-        double x[5];
-        for (int k = 0; k < 5; k++) {
-            const cJSON *e = cJSON_GetArrayItem(row, k);
-            ed_sfmt(p, sizeof p, "timing points.values[%d][%d]", i, k);
-            if (k > 0 && cJSON_IsNull(e))
-                x[k] = NAN;
-            else if (jnumber(&c, e, p, &x[k]) < 0)
-                goto done;
-            else
-                x[k] *= f[k];
-        }
-        pt[i] = (JPoint){x[0], x[1], x[2], x[3], x[4]};
-        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
-        if (x[0] < 0 || x[0] > L + 1e-3) {
-            jfail(&c, p, "position %g m is outside the track (0 … %g m)", x[0], L);
-            goto done;
-        }
-        if (i > 0 && x[0] < pt[i - 1].pos_m) {
-            jfail(&c, p, "position %g m is before the previous point's %g m", x[0], pt[i - 1].pos_m);
-            goto done;
-        }
-        if ((x[1] > x[2]) || (x[3] > x[4]) || x[1] < 0 || x[2] < 0 || x[3] < 0 || x[4] < 0) {
-            jfail(&c, p, "a lower constraint above its upper one, or a negative one");
-            goto done;
-        }
-    }
-    if (!jpoint_stops(&pt[0]) || !jpoint_stops(&pt[n - 1]) || pt[0].pos_m > 1e-3 || pt[n - 1].pos_m < L - 1e-3) {
-        jfail(&c, "timing points.values", "the first and the last point must be stopping points (speeds 0) at "
-                                          "the track's ends, 0 and %g m", L);
+    if (journey_points(&c, v, f, L, pt, n) < 0
+        || journey_stations(&c, t, pt, n, L, depart_s, st, &ns, nskipped) < 0)
         goto done;
-    }
-    for (int i = 0; i < n; i++) {
-        const JPoint *a = &pt[i];
-        LineStation *s = &st[ns];
-        memset(s, 0, sizeof *s);
-        s->km = i == n - 1 ? L / 1000.0 : a->pos_m / 1000.0;
-        char p[96];
-        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
-        double arr = !isnan(a->t_hi) ? a->t_hi : a->t_lo, dep = !isnan(a->t_lo) ? a->t_lo : a->t_hi;
-        if (i == 0 || i == n - 1) {
-            if (isnan(arr)) {
-                jfail(&c, p, "the %s needs a time", i ? "last point (the arrival)" : "first point (the departure)");
-                goto done;
-            }
-            s->stop = 1;
-            if (i == 0) {
-                s->has_depart = 1;
-                s->depart_s = depart_s + round(dep);
-            } else {
-                s->has_arrive = 1;
-                s->arrive_s = depart_s + round(arr);
-            }
-            tto_stop_name(t, i ? t->nstops - 1 : 0, s->name, sizeof s->name);
-            ns++;
-        } else if (jpoint_stops(a)) {
-            const JPoint *b = i + 1 < n - 1 ? &pt[i + 1] : NULL;
-            if (!b || b->pos_m != a->pos_m || !jpoint_stops(b)) {
-                jfail(&c, p, "a stop on the way is two stopping points at one position (its arrival, then its departure)");
-                goto done;
-            }
-            double d = !isnan(b->t_lo) ? b->t_lo : b->t_hi;
-            if (isnan(arr) || isnan(d)) {
-                jfail(&c, p, "a stop on the way needs an arrival and a departure time");
-                goto done;
-            }
-            s->stop = s->has_arrive = s->has_depart = 1;
-            s->arrive_s = depart_s + round(arr);
-            s->depart_s = depart_s + round(d);
-            ed_sfmt(s->name, sizeof s->name, "Stop %d", ns);
-            ns++;
-            i++;
-        } else if (i + 1 < n && pt[i + 1].pos_m == a->pos_m) {
-            jfail(&c, p, "two points at one position that are not a stop's arrival and departure");
-            goto done;
-        } else if (isnan(arr)) {
-            (*nskipped)++; /* speed constraints only: nothing a timetable carries */
-        } else {
-            s->has_depart = 1;
-            s->depart_s = depart_s + round(arr);
-            ed_sfmt(s->name, sizeof s->name, "Timing point %d", ns);
-            ns++;
-        }
-    }
     free(mem->stations);
     mem->stations = st;
     mem->nstations = ns;
