@@ -16,8 +16,9 @@
  * member and the column, label the short word (`run`'s text, "late"), title the long one
  * (`scores show`, "stop accuracy"), sign +1 added, -1 taken away.  A v2 store has the first
  * nine (PARTS_V2); v3 added the last (PARTS_V3, at the runs table's end).  The order is the
- * stored one, never to change: a new part goes at the end with a migration step of its own
- * (schema.c) that adds its column to runs and judgements. */
+ * stored one, never to change, and a released step's SQL names its own groups (schema.c), not
+ * PARTS_ALL: a new part goes in a group of its own at the end of PARTS_ALL, with a migration
+ * step that adds its column to runs and judgements, and at the runs' end in columns.c. */
 #define PARTS_V2(X)                                                                                     \
     X(fuel_bonus, "fuel bonus", "fuel bonus", +1)                                                       \
     X(fuel_penalty, "fuel", "fuel", -1)                                                                 \

@@ -14,7 +14,8 @@
 
 /* The score's parts (parts.h: the one list of them, in the stored order), each a REAL column:
  * step 2 adds the first nine to runs, step 3 the unfinished part, step 4's judgements have
- * them all.  The SQL they make is the text these steps always had, byte for byte. */
+ * those ten (each step names its own groups: a part added later is a later step's).  The SQL
+ * they make is the text these steps always had, byte for byte. */
 #define ADD_PART(field, label, title, sign) "ALTER TABLE runs ADD COLUMN " #field " REAL;"
 #define PART_COLUMN(field, label, title, sign) " " #field " REAL,"
 
@@ -114,7 +115,7 @@ static const char migrate_4[] =
     " policy  TEXT,"                      /* canonical JSON, NULL when unknown (a v2 run) */
     " score   REAL,"
     " on_time INTEGER,"
-    PARTS_ALL(PART_COLUMN)                /* fuel_bonus REAL, … unfinished_penalty REAL, */
+    PARTS_V2(PART_COLUMN) PARTS_V3(PART_COLUMN) /* fuel_bonus REAL, … unfinished_penalty REAL, */
     " PRIMARY KEY (run_id, seq)) WITHOUT ROWID;";
 
 /* Step 4 -> 5: what the cab's live advisory showed along a run (its band and control per
