@@ -500,6 +500,204 @@ static int read_stops(JCtx *c, const cJSON *st, TtoTrack *t)
     return 0;
 }
 
+/* Phase 1: text (len bytes, NUL-terminated) parsed as JSON; NULL with err naming the line (and
+ * the text near where cJSON stopped) when it is not. */
+static cJSON *parse_json(const char *path, const char *text, size_t len, EdError *err)
+{
+    const char *end = NULL;
+    cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1) /* the NUL counted: cJSON asks for it */;
+    if (root)
+        return root;
+    const char *at = end ? end : cJSON_GetErrorPtr();
+    if (!at || at < text || at > text + len)
+        at = text + len;
+    int line = 1;
+    for (const char *q = text; q < at; q++)
+        line += *q == '\n';
+    char near[24];
+    size_t k = 0;
+    for (const char *q = at; *q && *q != '\n' && k < 20; q++)
+        near[k++] = *q;
+    near[k] = '\0';
+    if (len == 0 || strspn(text, " \t\r\n") == len)
+        ed_fail(err, path, line, "empty file: not a TTOBench track (JSON)");
+    else if (k)
+        ed_fail(err, path, line, "not valid JSON near '%s'", near);
+    else
+        ed_fail(err, path, line, "not valid JSON: the text ends too early");
+    return NULL;
+}
+
+/* The altitude at the origin (optional): {"unit", "value"}, -500 … 9000 m.  0 or -1. */
+static int read_altitude(JCtx *c, const cJSON *root, TtoTrack *t)
+{
+    const cJSON *alt = cJSON_GetObjectItemCaseSensitive(root, "altitude");
+    if (!alt)
+        return 0;
+    static const char *const keys[] = {"unit", "value"};
+    double f;
+    const cJSON *u, *v;
+    if (check_keys(c, alt, "altitude", keys, 2, 1) < 0 || !(u = need(c, alt, "altitude", "unit"))
+        || junit(c, u, "altitude.unit", "length", U_LENGTH, &f) < 0 || !(v = need(c, alt, "altitude", "value"))
+        || jnumber(c, v, "altitude.value", &t->altitude_m) < 0)
+        return -1;
+    t->altitude_m *= f;
+    if (t->altitude_m < -500 || t->altitude_m > 9000)
+        return jfail(c, "altitude.value", "%g m is not plausible (-500 … 9000 m)", t->altitude_m);
+    t->has_altitude = 1;
+    return 0;
+}
+
+/* The speed limits (required) over the track's L m: [position, velocity], above 0 and at most
+ * 500 km/h.  0 or -1. */
+static int read_limits(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const char *const cols[] = {"position", "velocity"}, *const what[] = {"length", "speed"};
+    static const Unit *const units[] = {U_LENGTH, U_SPEED};
+    double *rows;
+    int n;
+    const cJSON *sl = need(c, root, "", "speed limits");
+    Sections s_lim = {"speed limits", cols, units, what, 2, 1, 1, NULL};
+    if (!sl || !(t->limits = read_into(c, sl, &s_lim, L, &rows, &n, sizeof *t->limits)))
+        return -1;
+    t->nlimits = n;
+    for (int i = 0; i < n; i++) {
+        t->limits[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
+        if (!(rows[2 * i + 1] > 0 && rows[2 * i + 1] <= 500)) {
+            char p[64];
+            ed_sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
+            free(rows);
+            return jfail(c, p, "%g km/h must be above 0 and at most 500 km/h", t->limits[i].value);
+        }
+    }
+    free(rows);
+    return 0;
+}
+
+/* The gradients (optional: level): [position, slope], no steeper than TTO_MAX_GRADIENT, the
+ * altitude they make from the origin's within -500 … 9000 m, fewer than the profile's rows.
+ * 0 or -1. */
+static int read_gradients(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const char *const cols[] = {"position", "slope"}, *const what[] = {"length", "slope"};
+    static const Unit *const units[] = {U_LENGTH, U_SLOPE};
+    const cJSON *gr = cJSON_GetObjectItemCaseSensitive(root, "gradients");
+    if (!gr)
+        return 0;
+    double *rows;
+    int n;
+    Sections s_gra = {"gradients", cols, units, what, 2, 1, 1, NULL};
+    if (!(t->gradients = read_into(c, gr, &s_gra, L, &rows, &n, sizeof *t->gradients)))
+        return -1;
+    t->ngradients = n;
+    if (n >= LINE_MAX_ROWS) { /* profile.csv: a row more than the gradients */
+        free(rows);
+        return jfail(c, "gradients.values", "%d entries: the line's profile takes at most %d gradients", n,
+                     LINE_MAX_ROWS - 1);
+    }
+    double a = t->altitude_m;
+    for (int i = 0; i < n; i++) {
+        t->gradients[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
+        char p[64];
+        ed_sfmt(p, sizeof p, "gradients.values[%d][1]", i);
+        if (fabs(rows[2 * i + 1]) > TTO_MAX_GRADIENT) {
+            free(rows);
+            return jfail(c, p, "%g ‰ is steeper than %g ‰", t->gradients[i].value, TTO_MAX_GRADIENT);
+        }
+        double to = i + 1 < n ? rows[2 * (i + 1)] : L;
+        a += rows[2 * i + 1] * (to - rows[2 * i]) / 1000.0;
+        if (a < -500 || a > 9000) {
+            free(rows);
+            return jfail(c, p,
+                         "the altitude reaches %.1f m at %g m (from the altitude and the gradients), outside -500 … "
+                         "9000 m",
+                         a, to);
+        }
+    }
+    free(rows);
+    return 0;
+}
+
+/* The curvatures (optional: straight): [position, radius at start, radius at end], "infinity" a
+ * straight (0), no radius 0 nor below TTO_MIN_RADIUS.  0 or -1. */
+static int read_curvatures(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const int inf_radius[] = {0, 1, 1};
+    static const char *const cols[] = {"position", "radius at start", "radius at end"},
+                             *const what[] = {"length", "length", "length"};
+    static const Unit *const units[] = {U_LENGTH, U_LENGTH, U_LENGTH};
+    const cJSON *cu = cJSON_GetObjectItemCaseSensitive(root, "curvatures");
+    if (!cu)
+        return 0;
+    double *rows;
+    int n;
+    Sections s_cur = {"curvatures", cols, units, what, 3, 1, 1, inf_radius};
+    if (!(t->curves = read_into(c, cu, &s_cur, L, &rows, &n, sizeof *t->curves)))
+        return -1;
+    t->ncurves = n;
+    for (int i = 0; i < n; i++) {
+        double r[2] = {rows[3 * i + 1], rows[3 * i + 2]};
+        for (int k = 0; k < 2; k++) {
+            char p[64];
+            ed_sfmt(p, sizeof p, "curvatures.values[%d][%d]", i, k + 1);
+            if (isinf(r[k])) {
+                r[k] = 0;
+            } else if (r[k] == 0) {
+                free(rows);
+                return jfail(c, p, "radius 0 m: a straight is \"infinity\"");
+            } else if (fabs(r[k]) < TTO_MIN_RADIUS) {
+                free(rows);
+                return jfail(c, p, "radius %g m is below %g m, not a running line", r[k], TTO_MIN_RADIUS);
+            }
+        }
+        t->curves[i] = (TtoCurve){rows[3 * i], r[0], r[1]};
+    }
+    free(rows);
+    return 0;
+}
+
+/* The tunnels (optional; TTOBench v1.4): [position, length, cross section], each inside the
+ * track, after the previous one, its length and cross section above 0.  0 or -1. */
+static int read_tunnels(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    static const char *const cols[] = {"position", "length", "cross section"},
+                             *const what[] = {"length", "length", "area"};
+    static const Unit *const units[] = {U_LENGTH, U_LENGTH, U_AREA};
+    const cJSON *tu = cJSON_GetObjectItemCaseSensitive(root, "tunnels");
+    if (!tu)
+        return 0;
+    double *rows;
+    int n;
+    Sections s_tun = {"tunnels", cols, units, what, 3, 0, 0, NULL};
+    if (!(t->tunnels = read_into(c, tu, &s_tun, L, &rows, &n, sizeof *t->tunnels)))
+        return -1;
+    t->ntunnels = n;
+    for (int i = 0; i < n; i++) {
+        TtoTunnel tn = {rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]};
+        char p[64];
+        ed_sfmt(p, sizeof p, "tunnels.values[%d]", i);
+        const char *why = NULL;
+        char buf[160];
+        if (!(tn.length_m > 0))
+            why = "the length must be above 0";
+        else if (tn.from_m + tn.length_m > L + 1e-3)
+            why = (ed_sfmt(buf, sizeof buf, "the tunnel ends at %g m, beyond the end of the track (%g m)",
+                            tn.from_m + tn.length_m, L), buf);
+        else if (i > 0 && tn.from_m < t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m)
+            why = (ed_sfmt(buf, sizeof buf, "the tunnel at %g m starts inside the previous one (to %g m)",
+                            tn.from_m, t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m), buf);
+        else if (!(tn.section_m2 > 0))
+            why = "the cross section must be above 0";
+        if (why) {
+            free(rows);
+            return jfail(c, p, "%s", why);
+        }
+        t->tunnels[i] = tn;
+    }
+    free(rows);
+    return 0;
+}
+
 int tto_read(TtoTrack *t, const char *path, EdError *err)
 {
     memset(t, 0, sizeof *t);
@@ -508,26 +706,8 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     if (!text)
         return -1;
     JCtx c = {path, err, text, len};
-    const char *end = NULL;
-    cJSON *root = cJSON_ParseWithLengthOpts(text, len + 1, &end, 1) /* the NUL counted: cJSON asks for it */;
+    cJSON *root = parse_json(path, text, len, err);
     if (!root) {
-        const char *at = end ? end : cJSON_GetErrorPtr();
-        if (!at || at < text || at > text + len)
-            at = text + len;
-        int line = 1;
-        for (const char *q = text; q < at; q++)
-            line += *q == '\n';
-        char near[24];
-        size_t k = 0;
-        for (const char *q = at; *q && *q != '\n' && k < 20; q++)
-            near[k++] = *q;
-        near[k] = '\0';
-        if (len == 0 || strspn(text, " \t\r\n") == len)
-            ed_fail(err, path, line, "empty file: not a TTOBench track (JSON)");
-        else if (k)
-            ed_fail(err, path, line, "not valid JSON near '%s'", near);
-        else
-            ed_fail(err, path, line, "not valid JSON: the text ends too early");
         free(text);
         return -1;
     }
@@ -545,150 +725,10 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     const cJSON *st = need(&c, root, "", "stops");
     if (!st || read_stops(&c, st, t) < 0)
         goto fail;
-    double L = t->stops_m[t->nstops - 1];
-    const cJSON *alt = cJSON_GetObjectItemCaseSensitive(root, "altitude");
-    if (alt) {
-        static const char *const keys[] = {"unit", "value"};
-        double f;
-        const cJSON *u, *v;
-        if (check_keys(&c, alt, "altitude", keys, 2, 1) < 0 || !(u = need(&c, alt, "altitude", "unit"))
-            || junit(&c, u, "altitude.unit", "length", U_LENGTH, &f) < 0 || !(v = need(&c, alt, "altitude", "value"))
-            || jnumber(&c, v, "altitude.value", &t->altitude_m) < 0)
-            goto fail;
-        t->altitude_m *= f;
-        if (t->altitude_m < -500 || t->altitude_m > 9000) {
-            jfail(&c, "altitude.value", "%g m is not plausible (-500 … 9000 m)", t->altitude_m);
-            goto fail;
-        }
-        t->has_altitude = 1;
-    }
-    double *rows;
-    int n;
-    static const int inf_radius[] = {0, 1, 1};
-    static const char *const c_lim[] = {"position", "velocity"}, *const w_lim[] = {"length", "speed"};
-    static const Unit *const u_lim[] = {U_LENGTH, U_SPEED};
-    static const char *const c_gra[] = {"position", "slope"}, *const w_gra[] = {"length", "slope"};
-    static const Unit *const u_gra[] = {U_LENGTH, U_SLOPE};
-    static const char *const c_cur[] = {"position", "radius at start", "radius at end"},
-                             *const w_cur[] = {"length", "length", "length"};
-    static const Unit *const u_cur[] = {U_LENGTH, U_LENGTH, U_LENGTH};
-    static const char *const c_tun[] = {"position", "length", "cross section"},
-                             *const w_tun[] = {"length", "length", "area"};
-    static const Unit *const u_tun[] = {U_LENGTH, U_LENGTH, U_AREA};
-
-    /* speed limits (required) */
-    const cJSON *sl = need(&c, root, "", "speed limits");
-    Sections s_lim = {"speed limits", c_lim, u_lim, w_lim, 2, 1, 1, NULL};
-    if (!sl || !(t->limits = read_into(&c, sl, &s_lim, L, &rows, &n, sizeof *t->limits)))
+    double L = t->stops_m[t->nstops - 1]; /* the track's length: every section within it */
+    if (read_altitude(&c, root, t) < 0 || read_limits(&c, root, t, L) < 0 || read_gradients(&c, root, t, L) < 0
+        || read_curvatures(&c, root, t, L) < 0 || read_tunnels(&c, root, t, L) < 0)
         goto fail;
-    t->nlimits = n;
-    for (int i = 0; i < n; i++) {
-        t->limits[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
-        if (!(rows[2 * i + 1] > 0 && rows[2 * i + 1] <= 500)) {
-            char p[64];
-            ed_sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
-            free(rows);
-            jfail(&c, p, "%g km/h must be above 0 and at most 500 km/h", t->limits[i].value);
-            goto fail;
-        }
-    }
-    free(rows);
-
-    /* gradients (optional: level) */
-    const cJSON *gr = cJSON_GetObjectItemCaseSensitive(root, "gradients");
-    if (gr) {
-        Sections s_gra = {"gradients", c_gra, u_gra, w_gra, 2, 1, 1, NULL};
-        if (!(t->gradients = read_into(&c, gr, &s_gra, L, &rows, &n, sizeof *t->gradients)))
-            goto fail;
-        t->ngradients = n;
-        if (n >= LINE_MAX_ROWS) { /* profile.csv: a row more than the gradients */
-            free(rows);
-            jfail(&c, "gradients.values", "%d entries: the line's profile takes at most %d gradients", n, LINE_MAX_ROWS - 1);
-            goto fail;
-        }
-        double a = t->altitude_m;
-        for (int i = 0; i < n; i++) {
-            t->gradients[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
-            char p[64];
-            ed_sfmt(p, sizeof p, "gradients.values[%d][1]", i);
-            if (fabs(rows[2 * i + 1]) > TTO_MAX_GRADIENT) {
-                free(rows);
-                jfail(&c, p, "%g ‰ is steeper than %g ‰", t->gradients[i].value, TTO_MAX_GRADIENT);
-                goto fail;
-            }
-            double to = i + 1 < n ? rows[2 * (i + 1)] : L;
-            a += rows[2 * i + 1] * (to - rows[2 * i]) / 1000.0;
-            if (a < -500 || a > 9000) {
-                free(rows);
-                jfail(&c, p, "the altitude reaches %.1f m at %g m (from the altitude and the gradients), outside -500 … 9000 m",
-                      a, to);
-                goto fail;
-            }
-        }
-        free(rows);
-    }
-
-    /* curvatures (optional: straight) */
-    const cJSON *cu = cJSON_GetObjectItemCaseSensitive(root, "curvatures");
-    if (cu) {
-        Sections s_cur = {"curvatures", c_cur, u_cur, w_cur, 3, 1, 1, inf_radius};
-        if (!(t->curves = read_into(&c, cu, &s_cur, L, &rows, &n, sizeof *t->curves)))
-            goto fail;
-        t->ncurves = n;
-        for (int i = 0; i < n; i++) {
-            double r[2] = {rows[3 * i + 1], rows[3 * i + 2]};
-            for (int k = 0; k < 2; k++) {
-                char p[64];
-                ed_sfmt(p, sizeof p, "curvatures.values[%d][%d]", i, k + 1);
-                if (isinf(r[k])) {
-                    r[k] = 0;
-                } else if (r[k] == 0) {
-                    free(rows);
-                    jfail(&c, p, "radius 0 m: a straight is \"infinity\"");
-                    goto fail;
-                } else if (fabs(r[k]) < TTO_MIN_RADIUS) {
-                    free(rows);
-                    jfail(&c, p, "radius %g m is below %g m, not a running line", r[k], TTO_MIN_RADIUS);
-                    goto fail;
-                }
-            }
-            t->curves[i] = (TtoCurve){rows[3 * i], r[0], r[1]};
-        }
-        free(rows);
-    }
-
-    /* tunnels (optional; TTOBench v1.4): [position, length, cross section] */
-    const cJSON *tu = cJSON_GetObjectItemCaseSensitive(root, "tunnels");
-    if (tu) {
-        Sections s_tun = {"tunnels", c_tun, u_tun, w_tun, 3, 0, 0, NULL};
-        if (!(t->tunnels = read_into(&c, tu, &s_tun, L, &rows, &n, sizeof *t->tunnels)))
-            goto fail;
-        t->ntunnels = n;
-        for (int i = 0; i < n; i++) {
-            TtoTunnel tn = {rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]};
-            char p[64];
-            ed_sfmt(p, sizeof p, "tunnels.values[%d]", i);
-            const char *why = NULL;
-            char buf[160];
-            if (!(tn.length_m > 0))
-                why = "the length must be above 0";
-            else if (tn.from_m + tn.length_m > L + 1e-3)
-                why = (ed_sfmt(buf, sizeof buf, "the tunnel ends at %g m, beyond the end of the track (%g m)",
-                                tn.from_m + tn.length_m, L), buf);
-            else if (i > 0 && tn.from_m < t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m)
-                why = (ed_sfmt(buf, sizeof buf, "the tunnel at %g m starts inside the previous one (to %g m)",
-                                tn.from_m, t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m), buf);
-            else if (!(tn.section_m2 > 0))
-                why = "the cross section must be above 0";
-            if (why) {
-                free(rows);
-                jfail(&c, p, "%s", why);
-                goto fail;
-            }
-            t->tunnels[i] = tn;
-        }
-        free(rows);
-    }
     cJSON_Delete(root);
     free(text);
     return 0;
@@ -708,6 +748,149 @@ fail:
 typedef struct JPoint { double pos_m, t_lo, t_hi, v_lo, v_hi; } JPoint;
 
 static int jpoint_stops(const JPoint *p) { return p->v_lo == 0 && p->v_hi == 0; }
+
+/* The timing points' columns, and the units each takes. */
+#define JCOLS 5
+static const char *const jcols[JCOLS] = {"position", "lower time constraint", "upper time constraint",
+                                         "lower speed constraint", "upper speed constraint"};
+
+/* Phase 1, the journey's keys and its metadata, which must name track t.  The timing points'
+ * object into *tp.  0 or -1. */
+static int journey_head(JCtx *c, const cJSON *root, const TtoTrack *t, const cJSON **tp)
+{
+    static const char *const top[] = {"metadata", "timing points"};
+    static const char *const mdk[] = {"id", "associated track", "library version", "description", "created by", "license"};
+    if (check_keys(c, root, "", top, 2, 1) < 0)
+        return -1;
+    const cJSON *md = need(c, root, "", "metadata");
+    *tp = need(c, root, "", "timing points");
+    if (!md || !*tp || check_keys(c, md, "metadata", mdk, 6, 1) < 0)
+        return -1;
+    const cJSON *assoc = need(c, md, "metadata", "associated track");
+    char at[128];
+    if (!assoc || jstring(c, assoc, "metadata.associated track", at, sizeof at) < 0)
+        return -1;
+    if (strcmp(at, t->id) != 0)
+        return jfail(c, "metadata.associated track", "'%s' is not this track ('%s')", at, t->id);
+    return 0;
+}
+
+/* Phase 2, the timing points' units: each column's factor to m, s and km/h into f; their list
+ * into *values (at least two points).  0 or -1. */
+static int journey_units(JCtx *c, const cJSON *tp, double f[JCOLS], const cJSON **values)
+{
+    static const char *const tpk[] = {"units", "values"};
+    static const Unit U_TIME[] = {{"s", 1}, {"min", 60}, {"h", 3600}, {NULL, 0}};
+    if (check_keys(c, tp, "timing points", tpk, 2, 1) < 0)
+        return -1;
+    const cJSON *u = need(c, tp, "timing points", "units"), *v = need(c, tp, "timing points", "values");
+    if (!u || !v || check_keys(c, u, "timing points.units", jcols, JCOLS, 1) < 0)
+        return -1;
+    const Unit *uu[JCOLS] = {U_LENGTH, U_TIME, U_TIME, U_SPEED, U_SPEED};
+    const char *what[JCOLS] = {"length", "time", "time", "speed", "speed"};
+    for (int k = 0; k < JCOLS; k++) {
+        char p[96];
+        ed_sfmt(p, sizeof p, "timing points.units.%s", jcols[k]);
+        const cJSON *x = need(c, u, "timing points.units", jcols[k]);
+        if (!x || junit(c, x, p, what[k], uu[k], &f[k]) < 0)
+            return -1;
+    }
+    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 2)
+        return jfail(c, "timing points.values", "expected a list of at least two timing points");
+    *values = v;
+    return 0;
+}
+
+/* Phase 3, the n timing points of v into pt (units f), each on the track's L m, positions not
+ * decreasing, lower <= upper, none negative; the first and the last stopping points at the
+ * track's ends.  0 or -1. */
+static int journey_points(JCtx *c, const cJSON *v, const double f[JCOLS], double L, JPoint *pt, int n)
+{
+    for (int i = 0; i < n; i++) {
+        const cJSON *row = cJSON_GetArrayItem(v, i);
+        char p[96];
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
+        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != JCOLS)
+            return jfail(c, p, "expected [position, lower time, upper time, lower speed, upper speed]");
+        double x[JCOLS];
+        for (int k = 0; k < JCOLS; k++) {
+            const cJSON *e = cJSON_GetArrayItem(row, k);
+            ed_sfmt(p, sizeof p, "timing points.values[%d][%d]", i, k);
+            if (k > 0 && cJSON_IsNull(e))
+                x[k] = NAN;
+            else if (jnumber(c, e, p, &x[k]) < 0)
+                return -1;
+            else
+                x[k] *= f[k];
+        }
+        pt[i] = (JPoint){x[0], x[1], x[2], x[3], x[4]};
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
+        if (x[0] < 0 || x[0] > L + 1e-3)
+            return jfail(c, p, "position %g m is outside the track (0 … %g m)", x[0], L);
+        if (i > 0 && x[0] < pt[i - 1].pos_m)
+            return jfail(c, p, "position %g m is before the previous point's %g m", x[0], pt[i - 1].pos_m);
+        if ((x[1] > x[2]) || (x[3] > x[4]) || x[1] < 0 || x[2] < 0 || x[3] < 0 || x[4] < 0)
+            return jfail(c, p, "a lower constraint above its upper one, or a negative one");
+    }
+    if (!jpoint_stops(&pt[0]) || !jpoint_stops(&pt[n - 1]) || pt[0].pos_m > 1e-3 || pt[n - 1].pos_m < L - 1e-3)
+        return jfail(c, "timing points.values", "the first and the last point must be stopping points (speeds 0) at "
+                                                "the track's ends, 0 and %g m", L);
+    return 0;
+}
+
+/* Phase 4, the n points pt as stations into st (*ns of them, *nskipped skipped), the rules of
+ * tto_read_journey; times from depart_s.  0 or -1. */
+static int journey_stations(JCtx *c, const TtoTrack *t, const JPoint *pt, int n, double L, double depart_s,
+                            LineStation *st, int *ns, int *nskipped)
+{
+    for (int i = 0; i < n; i++) {
+        const JPoint *a = &pt[i];
+        LineStation *s = &st[*ns];
+        memset(s, 0, sizeof *s);
+        s->km = i == n - 1 ? L / 1000.0 : a->pos_m / 1000.0;
+        char p[96];
+        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
+        double arr = !isnan(a->t_hi) ? a->t_hi : a->t_lo, dep = !isnan(a->t_lo) ? a->t_lo : a->t_hi;
+        if (i == 0 || i == n - 1) {
+            if (isnan(arr))
+                return jfail(c, p, "the %s needs a time", i ? "last point (the arrival)" : "first point (the departure)");
+            s->stop = 1;
+            if (i == 0) {
+                s->has_depart = 1;
+                s->depart_s = depart_s + round(dep);
+            } else {
+                s->has_arrive = 1;
+                s->arrive_s = depart_s + round(arr);
+            }
+            tto_stop_name(t, i ? t->nstops - 1 : 0, s->name, sizeof s->name);
+            (*ns)++;
+        } else if (jpoint_stops(a)) {
+            const JPoint *b = i + 1 < n - 1 ? &pt[i + 1] : NULL;
+            if (!b || b->pos_m != a->pos_m || !jpoint_stops(b))
+                return jfail(c, p,
+                             "a stop on the way is two stopping points at one position (its arrival, then its departure)");
+            double d = !isnan(b->t_lo) ? b->t_lo : b->t_hi;
+            if (isnan(arr) || isnan(d))
+                return jfail(c, p, "a stop on the way needs an arrival and a departure time");
+            s->stop = s->has_arrive = s->has_depart = 1;
+            s->arrive_s = depart_s + round(arr);
+            s->depart_s = depart_s + round(d);
+            ed_sfmt(s->name, sizeof s->name, "Stop %d", *ns);
+            (*ns)++;
+            i++;
+        } else if (i + 1 < n && pt[i + 1].pos_m == a->pos_m) {
+            return jfail(c, p, "two points at one position that are not a stop's arrival and departure");
+        } else if (isnan(arr)) {
+            (*nskipped)++; /* speed constraints only: nothing a timetable carries */
+        } else {
+            s->has_depart = 1;
+            s->depart_s = depart_s + round(arr);
+            ed_sfmt(s->name, sizeof s->name, "Timing point %d", *ns);
+            (*ns)++;
+        }
+    }
+    return 0;
+}
 
 /* The journey path of track t as mem's stations (replacing the track's stops): a stopping
  * point pair at one position is a stop (arrival: the window's latest time, else its earliest;
@@ -732,44 +915,10 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
         ed_fail(err, path, 0, "not valid JSON: not a TTOBench journey");
         goto done;
     }
-    static const char *const top[] = {"metadata", "timing points"};
-    static const char *const mdk[] = {"id", "associated track", "library version", "description", "created by", "license"};
-    if (check_keys(&c, root, "", top, 2, 1) < 0)
+    const cJSON *tp = NULL, *v = NULL;
+    double f[JCOLS];
+    if (journey_head(&c, root, t, &tp) < 0 || journey_units(&c, tp, f, &v) < 0)
         goto done;
-    const cJSON *md = need(&c, root, "", "metadata"), *tp = need(&c, root, "", "timing points");
-    if (!md || !tp || check_keys(&c, md, "metadata", mdk, 6, 1) < 0)
-        goto done;
-    const cJSON *assoc = need(&c, md, "metadata", "associated track");
-    char at[128];
-    if (!assoc || jstring(&c, assoc, "metadata.associated track", at, sizeof at) < 0)
-        goto done;
-    if (strcmp(at, t->id) != 0) {
-        jfail(&c, "metadata.associated track", "'%s' is not this track ('%s')", at, t->id);
-        goto done;
-    }
-    static const char *const tpk[] = {"units", "values"};
-    static const char *const cols[] = {"position", "lower time constraint", "upper time constraint",
-                                       "lower speed constraint", "upper speed constraint"};
-    static const Unit U_TIME[] = {{"s", 1}, {"min", 60}, {"h", 3600}, {NULL, 0}};
-    if (check_keys(&c, tp, "timing points", tpk, 2, 1) < 0)
-        goto done;
-    const cJSON *u = need(&c, tp, "timing points", "units"), *v = need(&c, tp, "timing points", "values");
-    if (!u || !v || check_keys(&c, u, "timing points.units", cols, 5, 1) < 0)
-        goto done;
-    double f[5];
-    const Unit *uu[5] = {U_LENGTH, U_TIME, U_TIME, U_SPEED, U_SPEED};
-    const char *what[5] = {"length", "time", "time", "speed", "speed"};
-    for (int k = 0; k < 5; k++) {
-        char p[96];
-        ed_sfmt(p, sizeof p, "timing points.units.%s", cols[k]);
-        const cJSON *x = need(&c, u, "timing points.units", cols[k]);
-        if (!x || junit(&c, x, p, what[k], uu[k], &f[k]) < 0)
-            goto done;
-    }
-    if (!cJSON_IsArray(v) || cJSON_GetArraySize(v) < 2) {
-        jfail(&c, "timing points.values", "expected a list of at least two timing points");
-        goto done;
-    }
     n = cJSON_GetArraySize(v);
     pt = calloc((size_t)n, sizeof *pt);
     st = calloc((size_t)n, sizeof *st);
@@ -778,97 +927,9 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
         goto done;
     }
     double L = t->stops_m[t->nstops - 1];
-    for (int i = 0; i < n; i++) {
-        const cJSON *row = cJSON_GetArrayItem(v, i);
-        char p[96];
-        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
-        if (!cJSON_IsArray(row) || cJSON_GetArraySize(row) != 5) {
-            jfail(&c, p, "expected [position, lower time, upper time, lower speed, upper speed]");
-            goto done;
-        }
-        double x[5];
-        for (int k = 0; k < 5; k++) {
-            const cJSON *e = cJSON_GetArrayItem(row, k);
-            ed_sfmt(p, sizeof p, "timing points.values[%d][%d]", i, k);
-            if (k > 0 && cJSON_IsNull(e))
-                x[k] = NAN;
-            else if (jnumber(&c, e, p, &x[k]) < 0)
-                goto done;
-            else
-                x[k] *= f[k];
-        }
-        pt[i] = (JPoint){x[0], x[1], x[2], x[3], x[4]};
-        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
-        if (x[0] < 0 || x[0] > L + 1e-3) {
-            jfail(&c, p, "position %g m is outside the track (0 … %g m)", x[0], L);
-            goto done;
-        }
-        if (i > 0 && x[0] < pt[i - 1].pos_m) {
-            jfail(&c, p, "position %g m is before the previous point's %g m", x[0], pt[i - 1].pos_m);
-            goto done;
-        }
-        if ((x[1] > x[2]) || (x[3] > x[4]) || x[1] < 0 || x[2] < 0 || x[3] < 0 || x[4] < 0) {
-            jfail(&c, p, "a lower constraint above its upper one, or a negative one");
-            goto done;
-        }
-    }
-    if (!jpoint_stops(&pt[0]) || !jpoint_stops(&pt[n - 1]) || pt[0].pos_m > 1e-3 || pt[n - 1].pos_m < L - 1e-3) {
-        jfail(&c, "timing points.values", "the first and the last point must be stopping points (speeds 0) at "
-                                          "the track's ends, 0 and %g m", L);
+    if (journey_points(&c, v, f, L, pt, n) < 0
+        || journey_stations(&c, t, pt, n, L, depart_s, st, &ns, nskipped) < 0)
         goto done;
-    }
-    for (int i = 0; i < n; i++) {
-        const JPoint *a = &pt[i];
-        LineStation *s = &st[ns];
-        memset(s, 0, sizeof *s);
-        s->km = i == n - 1 ? L / 1000.0 : a->pos_m / 1000.0;
-        char p[96];
-        ed_sfmt(p, sizeof p, "timing points.values[%d]", i);
-        double arr = !isnan(a->t_hi) ? a->t_hi : a->t_lo, dep = !isnan(a->t_lo) ? a->t_lo : a->t_hi;
-        if (i == 0 || i == n - 1) {
-            if (isnan(arr)) {
-                jfail(&c, p, "the %s needs a time", i ? "last point (the arrival)" : "first point (the departure)");
-                goto done;
-            }
-            s->stop = 1;
-            if (i == 0) {
-                s->has_depart = 1;
-                s->depart_s = depart_s + round(dep);
-            } else {
-                s->has_arrive = 1;
-                s->arrive_s = depart_s + round(arr);
-            }
-            tto_stop_name(t, i ? t->nstops - 1 : 0, s->name, sizeof s->name);
-            ns++;
-        } else if (jpoint_stops(a)) {
-            const JPoint *b = i + 1 < n - 1 ? &pt[i + 1] : NULL;
-            if (!b || b->pos_m != a->pos_m || !jpoint_stops(b)) {
-                jfail(&c, p, "a stop on the way is two stopping points at one position (its arrival, then its departure)");
-                goto done;
-            }
-            double d = !isnan(b->t_lo) ? b->t_lo : b->t_hi;
-            if (isnan(arr) || isnan(d)) {
-                jfail(&c, p, "a stop on the way needs an arrival and a departure time");
-                goto done;
-            }
-            s->stop = s->has_arrive = s->has_depart = 1;
-            s->arrive_s = depart_s + round(arr);
-            s->depart_s = depart_s + round(d);
-            ed_sfmt(s->name, sizeof s->name, "Stop %d", ns);
-            ns++;
-            i++;
-        } else if (i + 1 < n && pt[i + 1].pos_m == a->pos_m) {
-            jfail(&c, p, "two points at one position that are not a stop's arrival and departure");
-            goto done;
-        } else if (isnan(arr)) {
-            (*nskipped)++; /* speed constraints only: nothing a timetable carries */
-        } else {
-            s->has_depart = 1;
-            s->depart_s = depart_s + round(arr);
-            ed_sfmt(s->name, sizeof s->name, "Timing point %d", ns);
-            ns++;
-        }
-    }
     free(mem->stations);
     mem->stations = st;
     mem->nstations = ns;
