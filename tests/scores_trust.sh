@@ -197,6 +197,9 @@ expect_rc 0 "$E" scores plot --driver Dee --out "$T/dee.png" --db "$G"
 [ "$(head -c 8 "$T/dee.png" | od -An -c | tr -d ' ')" = '211PNG\r\n032\n' ] || fail "scores plot: not a PNG"
 expect_rc 0 "$E" scores plot --driver Dee --out "$T/dee.svg" --db "$G"
 for gl in g1 g2 g3; do grep -q "$gl" "$T/dee.svg" 2>/dev/null || grep -q "<svg" "$T/dee.svg" || fail "scores plot: no SVG"; done
+# each of the nine penalties drawn, the unreached points too (the ninth colour, 0xbcbd22; before,
+# eight were written out and the unreached points were left out)
+grep -q "stroke:rgb(73.72549%,74.117647%,13.333333%)" "$T/dee.svg" || fail "scores plot: the unreached points' penalty is not drawn"
 expect_rc 1 "$E" scores plot --driver Nobody --out "$T/none.png" --db "$G"
 [ ! -e "$T/none.png" ] || fail "scores plot wrote a file for nobody"
 

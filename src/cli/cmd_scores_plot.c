@@ -6,6 +6,7 @@
 
 #include "../../scores/desk_stats.h"
 #include "../../scores/isodate.h"
+#include "../../scores/parts.h"
 #include "../../scores/store.h"
 #include "../../ui/plot.h"
 
@@ -14,7 +15,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const unsigned colours[] = {0x1f77b4, 0xd62728, 0x2ca02c, 0x9467bd, 0xff7f0e, 0x8c564b, 0xe377c2, 0x7f7f7f};
+static const unsigned colours[] = {0x1f77b4, 0xd62728, 0x2ca02c, 0x9467bd, 0xff7f0e,
+                                   0x8c564b, 0xe377c2, 0x7f7f7f, 0xbcbd22};
 
 int scores_plot_driver(struct Store *st, const char *driver, const char *line_hash, const char *stock_hash,
                        const char *out, EdError *err)
@@ -88,17 +90,19 @@ int scores_plot_driver_build(struct Store *st, const char *driver, const char *l
         if (m)
             plot_line(p, pf, label, x, y, m, c, 1.5, 0);
     }
-    /* each penalty over every run (a driver's habits whatever the group) */
-    static const char *const names[] = {"fuel", "late", "early", "overspeed", "braking", "stops", "missed", "not finished"};
-    for (int j = 0; j < 8; j++) {
+    /* each penalty over every run (a driver's habits whatever the group): the parts' table, the
+     * nine taken away (before, eight written out here: the unreached points were not drawn) */
+    for (int j = 0, drawn = 0; j < PARTS_N; j++) {
+        if (parts_fields[j].sign > 0)
+            continue;
         for (int i = 0; i < n; i++) {
-            const ScoreParts *q = &v[i].parts;
-            const double pv[] = {q->fuel_penalty,    q->late_penalty, q->early_penalty,  q->overspeed_penalty,
-                                 q->braking_penalty, q->stop_penalty, q->missed_penalty, q->unfinished_penalty};
+            double pv = parts_value(&v[i].parts, j);
             x[i] = (iso_utc_s(v[i].date) - t0) / 86400.0;
-            y[i] = isnan(pv[j]) ? 0 : pv[j];
+            y[i] = isnan(pv) ? 0 : pv;
         }
-        plot_line(p, pp, names[j], x, y, n, colours[j], 1.0, j >= 4);
+        plot_line(p, pp, parts_fields[j].label, x, y, n, colours[drawn % (sizeof colours / sizeof colours[0])], 1.0,
+                  drawn >= 4);
+        drawn++;
     }
     *out = p;
     rc = 0;
