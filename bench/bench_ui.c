@@ -28,10 +28,10 @@ static void frames(const Ui *ui, Cab *c, int rows, int cols, int n, const char *
     resizeterm(rows, cols);
     double sum = 0, worst = 0;
     for (int i = 0; i < n; i++) {
-        if (c->phase == CAB_DRIVING)
+        if (c->run.phase == CAB_DRIVING)
             cab_advance(c, 0.05); /* not timed: the engine's share */
         double t0 = wall_s();
-        cab_advise(c); /* a frame's advisory (ui_tick): the brake to the platform near a stop */
+        cab_advise(&c->das, &c->run); /* a frame's advisory (ui_tick): the brake to the platform near a stop */
         ui_draw(ui, c);
         wnoutrefresh(stdscr);
         doupdate();
@@ -39,8 +39,8 @@ static void frames(const Ui *ui, Cab *c, int rows, int cols, int n, const char *
         sum += dt;
         if (dt > worst)
             worst = dt;
-        if (c->phase == CAB_RESULTS)
-            c->graph = (c->graph + 1) % 5;
+        if (c->run.phase == CAB_RESULTS)
+            c->screen.graph = (c->screen.graph + 1) % 5;
     }
     printf("cab: %-28s %3dx%-3d %7.3f ms/frame (worst %.3f ms, %d frames)\n", what, cols, rows, sum / n * 1e3,
            worst * 1e3, n);
@@ -60,7 +60,7 @@ int ui_bench(void)
         return -1;
     }
     cab.db_path = "/dev/null/none"; /* the bench records nothing */
-    cab_ghost_plan(&cab, &rs);        /* frames with the ghost, as in `drive` */
+    cab_ghost_plan(&cab.das, &cab.run, &rs);        /* frames with the ghost, as in `drive` */
     FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
     SCREEN *scr = out && in ? newterm("xterm-256color", out, in) : NULL;
     if (!scr) {
@@ -76,7 +76,7 @@ int ui_bench(void)
     Ui ui;
     ui_setup(&ui);
     ui.utf8 = 1;
-    cab_set_notch(&cab, 6);
+    cab_set_notch(&cab.run, 6);
     frames(&ui, &cab, 24, 80, 2000, "drive, UTF-8");
     frames(&ui, &cab, 60, 200, 1000, "drive, UTF-8");
     ui.utf8 = 0;
@@ -86,22 +86,22 @@ int ui_bench(void)
      * positions held to rest are in every one of them */
     for (int big = 0; big < 2; big++) {
         double t_first = NAN;
-        for (int k = 0; k < cab.plan.npts; k++)
-            if (cab.plan.pts[k].km >= 5.6) {
-                t_first = cab.plan.pts[k].time_s;
+        for (int k = 0; k < cab.das.plan.npts; k++)
+            if (cab.das.plan.pts[k].km >= 5.6) {
+                t_first = cab.das.plan.pts[k].time_s;
                 break;
             }
         cab_free(&cab);
         cab_init(&cab, &rs, &err);
         cab.db_path = "/dev/null/none";
-        cab_ghost_plan(&cab, &rs);
-        sim_place(&cab.sim, 5.6, 90, t_first);
+        cab_ghost_plan(&cab.das, &cab.run, &rs);
+        sim_place(&cab.run.sim, 5.6, 90, t_first);
         resizeterm(big ? 60 : 24, big ? 200 : 80);
         double sum = 0, worst = 0;
         int n = 0;
-        while (!cab.sim.s.at_rest && n < 5000) {
+        while (!cab.run.sim.s.at_rest && n < 5000) {
             double t0 = wall_s();
-            cab_advise(&cab);
+            cab_advise(&cab.das, &cab.run);
             ui_draw(&ui, &cab);
             wnoutrefresh(stdscr);
             doupdate();
@@ -109,20 +109,20 @@ int ui_bench(void)
             sum += dt;
             worst = dt > worst ? dt : worst;
             n++;
-            cab_set_notch(&cab, cab.adv.notch);
+            cab_set_notch(&cab.run, cab.das.adv.notch);
             cab_advance(&cab, 0.05);
         }
         printf("cab: %-28s %3dx%-3d %7.3f ms/frame (worst %.3f ms, %d frames), at rest %+.0f m from it\n",
                "braking to a stop, advised", big ? 200 : 80, big ? 60 : 24, sum / (n ? n : 1) * 1e3, worst * 1e3, n,
-               cab.sim.timing[1].stopped ? cab.sim.timing[1].stop_error_m : NAN);
+               cab.run.sim.timing[1].stopped ? cab.run.sim.timing[1].stop_error_m : NAN);
     }
 
     /* CPU share of the real loop at 8x: ui_tick, then the 40 ms key timeout */
     cab_free(&cab);
     cab_init(&cab, &rs, &err);
     cab.db_path = "/dev/null/none";
-    cab_set_notch(&cab, 6);
-    cab.comp_idx = 3;
+    cab_set_notch(&cab.run, 6);
+    cab.run.comp_idx = 3;
     ui.utf8 = 1;
     resizeterm(24, 80);
     UiTick tick;
@@ -134,7 +134,7 @@ int ui_bench(void)
     }
     double wall = wall_s() - w0, cpu = cpu_s() - c0;
     printf("cab: loop at %dx, 10 s wall: CPU %.2f %% (%.3f s), %ld frames, train at km %.2f\n",
-           cab_compressions[cab.comp_idx], 100.0 * cpu / wall, cpu, tick.frames, cab.sim.s.x_m / 1000.0);
+           cab_compressions[cab.run.comp_idx], 100.0 * cpu / wall, cpu, tick.frames, cab.run.sim.s.x_m / 1000.0);
 
     /* the same with the ghost and notch 6 held past its plan: the loop re-plans (issue 15);
      * the longest turn of the loop is what a driver could see */
@@ -146,14 +146,14 @@ int ui_bench(void)
     cab_free(&cab);
     cab_init(&cab, &vc, &err);
     cab.db_path = "/dev/null/none";
-    cab_ghost_plan(&cab, &vc);
-    cab_set_notch(&cab, 6);
-    cab.comp_idx = 6;
+    cab_ghost_plan(&cab.das, &cab.run, &vc);
+    cab_set_notch(&cab.run, 6);
+    cab.run.comp_idx = 6;
     double worst_turn = 0;
     w0 = wall_s();
     c0 = cpu_s();
     ui_tick_start(&tick, w0);
-    while (wall_s() - w0 < 10.0 && !cab_over(&cab)) {
+    while (wall_s() - w0 < 10.0 && !cab_over(&cab.run)) {
         double t0 = wall_s();
         ui_tick(&tick, &ui, &cab, t0);
         if (wall_s() - t0 > worst_turn)
@@ -164,8 +164,8 @@ int ui_bench(void)
     cpu = cpu_s() - c0;
     printf("cab: valencia-cuenca loop at %dx with the ghost, notch 6 held: %d re-plans (worst %.1f ms), longest turn %.1f ms, "
            "CPU %.2f %%, train at km %.2f\n",
-           cab_compressions[cab.comp_idx], cab.das.replans, cab.das.replan_ms_max, worst_turn * 1e3, 100.0 * cpu / wall,
-           cab.sim.s.x_m / 1000.0);
+           cab_compressions[cab.run.comp_idx], cab.das.replans, cab.das.replan_ms_max, worst_turn * 1e3, 100.0 * cpu / wall,
+           cab.run.sim.s.x_m / 1000.0);
 
     /* a re-plan at rest (issue 26): at, short of and past each stop of valencia-cuenca, early
      * and late, the cab re-plans from the state to cue the departure.  Prepared: the cab's loop
@@ -185,21 +185,21 @@ int ui_bench(void)
                     if (cold) {
                         optimize_replanner_forget(cab.das.replanner);
                     } else {
-                        sim_place(&cab.sim, vc.line.stations[st].km - 2.0, 0, t - 90);
+                        sim_place(&cab.run.sim, vc.line.stations[st].km - 2.0, 0, t - 90);
                         for (int n = 0; n < 10000; n++) {
                             double w = wall_s();
-                            int done = cab_replan_prepare(&cab);
+                            int done = cab_replan_prepare(&cab.das, &cab.run);
                             slice_worst = fmax(slice_worst, (wall_s() - w) * 1e3);
                             slices++;
                             if (done)
                                 break;
                         }
                     }
-                    sim_place(&cab.sim, vc.line.stations[st].km + off_m[o] / 1000.0, 0, t);
+                    sim_place(&cab.run.sim, vc.line.stations[st].km + off_m[o] / 1000.0, 0, t);
                     cab.das.rest_replan_x_m = NAN;
-                    cab.paused = cab.hold = 0;
-                    cab.overlay = CAB_OV_NONE;
-                    if (cab_replan(&cab) == 0) {
+                    cab.run.paused = cab.run.hold = 0;
+                    cab.screen.overlay = CAB_OV_NONE;
+                    if (cab_replan(&cab.das, &cab.run) == 0) {
                         if (getenv("BENCH_VERBOSE"))
                             printf("  re-plan at rest at %s %+.0f m %+.0f s, %s: %.1f ms, %.1f l, arrival %+.1f s, %d passes, %d blocks\n",
                                    vc.line.stations[st].name, off_m[o], late_s[k], cold ? "cold" : "prepared",
@@ -226,18 +226,18 @@ int ui_bench(void)
     setup_free(&vc);
     cab_init(&cab, &rs, &err);
     cab.db_path = "/dev/null/none";
-    cab_set_notch(&cab, 6);
-    for (int i = 0; i < 500 && !cab_over(&cab); i++)
+    cab_set_notch(&cab.run, 6);
+    for (int i = 0; i < 500 && !cab_over(&cab.run); i++)
         cab_skip(&cab);
     /* the results as the driver sees them: the score broken down, the debrief against the
      * ghost's plan (cab_debrief, as cab_record makes it), the plan over the graphs */
-    cab_end(&cab, !cab_over(&cab));
-    cab.recorded = 1;
-    cab_ghost_plan(&cab, &rs);
+    cab_end(&cab, !cab_over(&cab.run));
+    cab.out.recorded = 1;
+    cab_ghost_plan(&cab.das, &cab.run, &rs);
     cab_debrief(&cab);
-    cab.score = cab.parts.score = 42.0;
-    snprintf(cab.parts.ref_kind, sizeof cab.parts.ref_kind, "plan");
-    cab.parts.ref_fuel_l = cab.parts.fuel_pct = NAN;
+    cab.out.score = cab.out.parts.score = 42.0;
+    snprintf(cab.out.parts.ref_kind, sizeof cab.out.parts.ref_kind, "plan");
+    cab.out.parts.ref_fuel_l = cab.out.parts.fuel_pct = NAN;
     frames(&ui, &cab, 24, 80, 500, "results + debrief, UTF-8");
     frames(&ui, &cab, 60, 200, 200, "results + debrief, UTF-8");
     endwin();

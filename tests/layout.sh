@@ -32,4 +32,33 @@ for f in src/cli/cmd_coach.c src/cli/cmd_scores_plot.c; do
     n=$((n + 1))
     grep -n '#include "cmd_scores' "$f" | grep -v "$(basename "$f" .c).h" && fail "$f includes another command's header"
 done
+# ui/: no circle among the files (issue 30, finding 3): a file and its header are one room; room B
+# stands on room A when B's file or header includes A's header, or B's file (comments left out)
+# names a function or object that A's file alone defines (ui/cab.c <-> ui/cab_advisory.c was such a
+# circle: the advisory on cab.c's helpers, cab.c on the advisory's init and free).  tsort finds a loop.
+mkdir "$T/rooms"
+for a in ui/*.c ui/*.h; do
+    r=$(basename "$a"); r=${r%.[ch]}
+    touch "$T/rooms/$r.code"
+    case $a in *.c) cc -fpreprocessed -dD -E -P "$a" 2>/dev/null | grep -v '^#define' > "$T/rooms/$r.code" ;; esac
+    grep -h '^#include "[a-z_]*\.h"' "$a" | sed 's/^#include "\([a-z_]*\)\.h".*/\1/' >> "$T/rooms/$r.inc"
+done
+for a in ui/*.c; do
+    r=$(basename "$a" .c)
+    grep -E '^[a-zA-Z][a-zA-Z0-9_ *]*[ *][a-z_][a-z0-9_]*(\(|\[| =)' "$a" | grep -v '^static' \
+        | sed -E 's/^[^=([]*[ *]([a-z_][a-z0-9_]*) *[=([].*/\1/' | sort -u > "$T/rooms/$r.defs"
+done
+for b in "$T"/rooms/*.code; do
+    rb=$(basename "$b" .code)
+    echo "$rb $rb"
+    for a in "$T"/rooms/*.code; do
+        ra=$(basename "$a" .code)
+        [ "$ra" = "$rb" ] && continue
+        if grep -qx "$ra" "$T/rooms/$rb.inc" || { [ -s "$T/rooms/$ra.defs" ] && grep -qwf "$T/rooms/$ra.defs" "$b"; }; then
+            echo "$rb $ra"
+        fi
+    done
+done > "$T/rooms.edges"
+n=$((n + 1))
+tsort "$T/rooms.edges" > /dev/null 2> "$T/rooms.loop" || fail "ui/ has an include or call circle: $(grep -v 'input contains' "$T/rooms.loop" | sed 's/^tsort: //' | tr '\n' ' ')"
 [ "$fails" = 0 ] && echo "layout.sh: $n checks ok" || { echo "layout.sh: $fails failure(s)"; exit 1; }

@@ -34,7 +34,7 @@ typedef struct Fix {
  * finding 9); the driver goes on (Space) and the clock runs. */
 static int drive_on(Cab *c, double real_dt_s)
 {
-    c->paused = 0;
+    c->run.paused = 0;
     return cab_advance(c, real_dt_s);
 }
 
@@ -68,12 +68,12 @@ static int fix_teardown(void **state)
 static void test_pacing_at_rest_runs_the_clock_at_8x(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    assert_int_equal(cab_compressions[c->comp_idx], 8);
+    assert_int_equal(cab_compressions[c->run.comp_idx], 8);
     for (int i = 0; i < 200; i++)
         cab_advance(c, 0.05);
-    assert_true(fabs(c->sim.s.t_s - 80.0) < 1e-6);
-    assert_true(c->sim.s.x_m == 0);
-    assert_int_equal(c->nrows, 0); /* a row per step taken (the state at its start and the step) */
+    assert_true(fabs(c->run.sim.s.t_s - 80.0) < 1e-6);
+    assert_true(c->run.sim.s.x_m == 0);
+    assert_int_equal(c->run.nrows, 0); /* a row per step taken (the state at its start and the step) */
 }
 
 /* Under power the engine is stepped while a whole step is owed: the clock the driver
@@ -81,17 +81,17 @@ static void test_pacing_at_rest_runs_the_clock_at_8x(void **state)
 static void test_pacing_under_power_keeps_real_time_times_compression(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    cab_set_notch(c, 6);
-    c->comp_idx = 4; /* 16× */
+    cab_set_notch(&c->run, 6);
+    c->run.comp_idx = 4; /* 16× */
     for (int i = 0; i < 400; i++)
         cab_advance(c, 0.025); /* 10 s */
-    assert_true(fabs(c->sim.s.t_s + c->owed_s - 160.0) < 1e-6);
-    assert_true(fabs(cab_clock_s(c) - c->sim.origin_depart_s - 160.0) < 0.05 * 16);
-    assert_true(fabs(c->owed_s) < 0.05 * 16);
-    assert_true(c->sim.s.x_m > 1000.0);
+    assert_true(fabs(c->run.sim.s.t_s + c->run.owed_s - 160.0) < 1e-6);
+    assert_true(fabs(cab_clock_s(&c->run) - c->run.sim.origin_depart_s - 160.0) < 0.05 * 16);
+    assert_true(fabs(c->run.owed_s) < 0.05 * 16);
+    assert_true(c->run.sim.s.x_m > 1000.0);
     /* a row per grid step started (the frames' parts of one step are one row) */
-    assert_int_equal(c->nrows, (int)ceil(c->sim.s.x_m / 100.0 - 1e-6));
-    assert_true(cab_speed_kmh(c) == c->sim.s.v_ms * 3.6);
+    assert_int_equal(c->run.nrows, (int)ceil(c->run.sim.s.x_m / 100.0 - 1e-6));
+    assert_true(cab_speed_kmh(&c->run) == c->run.sim.s.v_ms * 3.6);
 }
 
 static void test_pause_stops_the_clock(void **state)
@@ -99,10 +99,10 @@ static void test_pause_stops_the_clock(void **state)
     Cab *c = &((Fix *)*state)->cab;
     assert_int_equal(ui_dispatch(c, ' '), UI_REDRAW);
     assert_int_equal(cab_advance(c, 5.0), 0);
-    assert_true(c->sim.s.t_s == 0);
+    assert_true(c->run.sim.s.t_s == 0);
     ui_dispatch(c, 'p');
     assert_int_equal(cab_advance(c, 1.0), 1);
-    assert_true(c->sim.s.t_s > 0);
+    assert_true(c->run.sim.s.t_s > 0);
 }
 
 /* Pauses that pause (issue 15): the help, the quit dialog, the start screen and a window too
@@ -112,80 +112,80 @@ static void test_overlays_holds_and_stalls_do_not_run_the_clock(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
     ui_dispatch(c, '6');
-    for (int i = 0; i < 100 && c->sim.s.x_m <= 0; i++)
+    for (int i = 0; i < 100 && c->run.sim.s.x_m <= 0; i++)
         cab_advance(c, 0.1);
-    double t0 = c->sim.s.t_s, x0 = c->sim.s.x_m;
+    double t0 = c->run.sim.s.t_s, x0 = c->run.sim.s.x_m;
     assert_true(x0 > 0);
     ui_dispatch(c, 'h');
     assert_int_equal(cab_advance(c, 5.0), 0);
     ui_dispatch(c, 'x'); /* any key closes the help; the key is not acted on */
-    assert_int_equal(c->overlay, CAB_OV_NONE);
+    assert_int_equal(c->screen.overlay, CAB_OV_NONE);
     ui_dispatch(c, 'q');
     assert_int_equal(cab_advance(c, 5.0), 0);
     ui_dispatch(c, 'n'); /* go on driving */
-    c->hold = CAB_HOLD_START;
+    c->run.hold = CAB_HOLD_START;
     assert_int_equal(cab_advance(c, 5.0), 0);
-    assert_true(c->sim.s.t_s == t0 && c->sim.s.x_m == x0);
+    assert_true(c->run.sim.s.t_s == t0 && c->run.sim.s.x_m == x0);
     ui_dispatch(c, KEY_RESIZE); /* not a key the driver pressed */
-    assert_int_equal(c->hold, CAB_HOLD_START);
+    assert_int_equal(c->run.hold, CAB_HOLD_START);
     /* issue 26, finding 11: help on the start screen, and closing it, do not start the clock */
     ui_dispatch(c, 'h');
-    assert_int_equal(c->hold, CAB_HOLD_START);
+    assert_int_equal(c->run.hold, CAB_HOLD_START);
     ui_dispatch(c, 'x');
-    assert_int_equal(c->overlay, CAB_OV_NONE);
-    assert_int_equal(c->hold, CAB_HOLD_START);
+    assert_int_equal(c->screen.overlay, CAB_OV_NONE);
+    assert_int_equal(c->run.hold, CAB_HOLD_START);
     assert_int_equal(cab_advance(c, 5.0), 0);
     ui_dispatch(c, '6');
-    assert_int_equal(c->hold, 0);
+    assert_int_equal(c->run.hold, 0);
 }
 
 static void test_controls_notch_brake_and_clamps(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
     ui_dispatch(c, '6');
-    assert_true(c->notch == 6);
+    assert_true(c->run.notch == 6);
     ui_dispatch(c, KEY_UP);
-    assert_true(c->notch == 6); /* no notch 7 */
+    assert_true(c->run.notch == 6); /* no notch 7 */
     ui_dispatch(c, 'z');
-    assert_true(c->notch == 5);
+    assert_true(c->run.notch == 5);
     ui_dispatch(c, 'c');
-    assert_true(c->notch == 0);
+    assert_true(c->run.notch == 0);
     ui_dispatch(c, KEY_DOWN);
-    assert_true(c->notch == -0.5);
+    assert_true(c->run.notch == -0.5);
     ui_dispatch(c, 'b');
-    assert_true(c->notch == -1.0);
+    assert_true(c->run.notch == -1.0);
     ui_dispatch(c, KEY_RIGHT);
-    assert_true(c->notch == -1.5);
+    assert_true(c->run.notch == -1.5);
     ui_dispatch(c, 'B'); /* Caps Lock: B is b (issue 15: it released the brake) */
-    assert_true(c->notch == -2.0);
+    assert_true(c->run.notch == -2.0);
     ui_dispatch(c, KEY_LEFT);
-    assert_true(c->notch == -1.5);
+    assert_true(c->run.notch == -1.5);
     ui_dispatch(c, KEY_LEFT);
-    assert_true(c->notch == -1.0);
+    assert_true(c->run.notch == -1.0);
     ui_dispatch(c, 'a');
-    assert_true(c->notch == -0.5);
+    assert_true(c->run.notch == -0.5);
     ui_dispatch(c, 'x');
-    assert_true(c->notch == -4);
+    assert_true(c->run.notch == -4);
     ui_dispatch(c, 'C');
-    assert_true(c->notch == 0);
+    assert_true(c->run.notch == 0);
     ui_dispatch(c, 'X');
-    assert_true(c->notch == -4);
+    assert_true(c->run.notch == -4);
     assert_int_equal(ui_dispatch(c, KEY_F(1)), UI_REDRAW);
-    assert_int_equal(c->overlay, CAB_OV_HELP);
+    assert_int_equal(c->screen.overlay, CAB_OV_HELP);
     ui_dispatch(c, ' ');
-    assert_int_equal(c->overlay, CAB_OV_NONE);
+    assert_int_equal(c->screen.overlay, CAB_OV_NONE);
     ui_dispatch(c, 'b');
-    assert_true(c->notch == -4); /* the brake ends at -4 */
-    cab_set_notch(c, -1.3);
-    assert_true(c->notch == -1.5);
+    assert_true(c->run.notch == -4); /* the brake ends at -4 */
+    cab_set_notch(&c->run, -1.3);
+    assert_true(c->run.notch == -1.5);
     ui_dispatch(c, '3');
-    assert_true(c->notch == 3);
+    assert_true(c->run.notch == 3);
     for (int i = 0; i < 10; i++)
         ui_dispatch(c, '+');
-    assert_int_equal(cab_compressions[c->comp_idx], 64);
+    assert_int_equal(cab_compressions[c->run.comp_idx], 64);
     for (int i = 0; i < 10; i++)
         ui_dispatch(c, '-');
-    assert_int_equal(cab_compressions[c->comp_idx], 1);
+    assert_int_equal(cab_compressions[c->run.comp_idx], 1);
 }
 
 /* Every key in the tables has a help line (the help overlay is drawn from them). */
@@ -207,79 +207,79 @@ static void test_skip_stops_at_advice_and_braking_point(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
     assert_int_equal(cab_skip(c), 0);
-    assert_non_null(strstr(c->status, "take power"));
-    cab_set_notch(c, 6);
+    assert_non_null(strstr(c->screen.status, "take power"));
+    cab_set_notch(&c->run, 6);
     int n = cab_skip(c);
     assert_true(n > 10);
-    assert_int_equal(c->sim.counts[EV_OVERSPEED], 1);
-    assert_true(c->sim.row.advice & 1);
-    assert_non_null(strstr(c->log[c->nlog - 1].text, "OVERSPEED"));
+    assert_int_equal(c->run.sim.counts[EV_OVERSPEED], 1);
+    assert_true(c->run.sim.row.advice & 1);
+    assert_non_null(strstr(c->run.log[c->run.nlog - 1].text, "OVERSPEED"));
     /* the skip stops a few seconds before the braking point for the stop at km 6.5 (issue 15,
      * finding 4: it arrived with BRAKE NOW showing, over the curve) */
-    c->comp_idx = CAB_NCOMP - 1; /* at 64x (issue 26, finding 9): the skip lands paused */
+    c->run.comp_idx = CAB_NCOMP - 1; /* at 64x (issue 26, finding 9): the skip lands paused */
     cab_skip(c);
-    assert_non_null(strstr(c->status, "braking point ahead"));
-    assert_false(cab_brake_now(c));
-    assert_true(c->paused);
-    double t0 = c->sim.s.t_s;
+    assert_non_null(strstr(c->screen.status, "braking point ahead"));
+    assert_false(cab_brake_now(&c->run));
+    assert_true(c->run.paused);
+    double t0 = c->run.sim.s.t_s;
     assert_int_equal(cab_advance(c, 1.0), 0); /* a second of wall time: nothing moves */
-    assert_true(c->sim.s.t_s == t0);
-    c->comp_idx = 3;
-    for (int i = 0; i < 2000 && !cab_brake_now(c); i++)
+    assert_true(c->run.sim.s.t_s == t0);
+    c->run.comp_idx = 3;
+    for (int i = 0; i < 2000 && !cab_brake_now(&c->run); i++)
         drive_on(c, 0.05);
-    double warn_s = c->sim.s.t_s - t0;
-    print_message("skip: %.1f s before BRAKE NOW, at %.1f km/h\n", warn_s, cab_speed_kmh(c));
+    double warn_s = c->run.sim.s.t_s - t0;
+    print_message("skip: %.1f s before BRAKE NOW, at %.1f km/h\n", warn_s, cab_speed_kmh(&c->run));
     assert_true(warn_s >= 2.0 && warn_s <= 12.0);
-    assert_true(c->sim.s.x_m < 6500.0);
+    assert_true(c->run.sim.s.x_m < 6500.0);
     /* holding n: never past the stop */
-    double x0 = c->sim.s.x_m;
+    double x0 = c->run.sim.s.x_m;
     for (int i = 0; i < 50; i++)
         cab_skip(c);
-    assert_non_null(strstr(c->status, "no skip"));
-    assert_true(c->sim.s.x_m == x0);
-    assert_int_equal(c->sim.counts[EV_MISSED_STOP], 0);
-    assert_int_equal(c->sim.s.next_station, 1);
+    assert_non_null(strstr(c->screen.status, "no skip"));
+    assert_true(c->run.sim.s.x_m == x0);
+    assert_int_equal(c->run.sim.counts[EV_MISSED_STOP], 0);
+    assert_int_equal(c->run.sim.s.next_station, 1);
 }
 
 /* Holding n with too weak a brake never runs through a stop: no skip leaves its window moving. */
 static void test_skip_never_past_a_stop(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     cab_skip(c);
     cab_skip(c); /* before the braking point for the stop at km 6.5 */
-    for (int i = 0; i < 2000 && !cab_brake_now(c); i++)
+    for (int i = 0; i < 2000 && !cab_brake_now(&c->run); i++)
         drive_on(c, 0.05);
-    cab_set_notch(c, -0.5);
+    cab_set_notch(&c->run, -0.5);
     for (int i = 0; i < 200; i++)
         cab_skip(c);
-    const LineStation *st = &c->sim.m.line->stations[1];
+    const LineStation *st = &c->run.sim.m.line->stations[1];
     assert_true(st->stop);
-    assert_int_equal(c->sim.counts[EV_MISSED_STOP], 0);
-    assert_int_equal(c->sim.s.next_station, 1);
-    assert_true(c->sim.s.x_m <= st->km * 1000.0 + c->sim.m.opt.stop_tolerance_m);
-    assert_non_null(strstr(c->status, "brake for the stop at"));
+    assert_int_equal(c->run.sim.counts[EV_MISSED_STOP], 0);
+    assert_int_equal(c->run.sim.s.next_station, 1);
+    assert_true(c->run.sim.s.x_m <= st->km * 1000.0 + c->run.sim.m.opt.stop_tolerance_m);
+    assert_non_null(strstr(c->screen.status, "brake for the stop at"));
 }
 
 /* Braking from the braking point stops at the station; the dwell is served by a skip. */
 static void test_skip_brake_to_a_stop_at_the_station(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     cab_skip(c);
     cab_skip(c);
-    for (int i = 0; i < 2000 && !cab_brake_now(c); i++) /* a few seconds on to BRAKE NOW */
+    for (int i = 0; i < 2000 && !cab_brake_now(&c->run); i++) /* a few seconds on to BRAKE NOW */
         drive_on(c, 0.05);
-    cab_set_notch(c, -2.5);
-    for (int i = 0; i < 10 && !c->sim.s.at_rest; i++)
+    cab_set_notch(&c->run, -2.5);
+    for (int i = 0; i < 10 && !c->run.sim.s.at_rest; i++)
         cab_skip(c);
-    assert_true(c->sim.s.at_rest);
-    assert_true(c->sim.timing[1].stopped);
-    assert_true(fabs(c->sim.timing[1].stop_error_m) < 150);
-    assert_true(sim_dwell_left_s(&c->sim) > 0);
+    assert_true(c->run.sim.s.at_rest);
+    assert_true(c->run.sim.timing[1].stopped);
+    assert_true(fabs(c->run.sim.timing[1].stop_error_m) < 150);
+    assert_true(sim_dwell_left_s(&c->run.sim) > 0);
     cab_skip(c); /* serves the dwell */
-    assert_true(sim_dwell_left_s(&c->sim) == 0);
-    assert_int_equal(c->sim.counts[EV_DEPART], 1);
+    assert_true(sim_dwell_left_s(&c->run.sim) == 0);
+    assert_int_equal(c->run.sim.counts[EV_DEPART], 1);
 }
 
 /* What is shown is the engine's state (issue 15, finding 3): every frame the speed, km and
@@ -291,51 +291,51 @@ static void test_skip_brake_to_a_stop_at_the_station(void **state)
 static void test_shown_is_the_engines_state_and_a_key_splits_the_step(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     double km_prev = 0;
     int frames = 0;
-    for (; frames < 4000 && c->sim.s.v_ms * 3.6 < 80; frames++) {
+    for (; frames < 4000 && c->run.sim.s.v_ms * 3.6 < 80; frames++) {
         drive_on(c, 0.05);
-        assert_true(fabs(cab_km(c) - c->sim.s.x_m / 1000.0) < 1e-12);
-        assert_true(fabs(cab_speed_kmh(c) - c->sim.s.v_ms * 3.6) < 1e-12);
-        assert_true(fabs(cab_clock_s(c) - c->sim.origin_depart_s - c->sim.s.t_s) < 1e-9);
-        assert_true(cab_km(c) >= km_prev);
-        km_prev = cab_km(c);
-        if (c->sim.s.x_m > 0) {
-            const SimRow *r = sim_row(&c->sim);
-            assert_false(c->sim.s.at_rest);
+        assert_true(fabs(cab_km(&c->run) - c->run.sim.s.x_m / 1000.0) < 1e-12);
+        assert_true(fabs(cab_speed_kmh(&c->run) - c->run.sim.s.v_ms * 3.6) < 1e-12);
+        assert_true(fabs(cab_clock_s(&c->run) - c->run.sim.origin_depart_s - c->run.sim.s.t_s) < 1e-9);
+        assert_true(cab_km(&c->run) >= km_prev);
+        km_prev = cab_km(&c->run);
+        if (c->run.sim.s.x_m > 0) {
+            const SimRow *r = sim_row(&c->run.sim);
+            assert_false(c->run.sim.s.at_rest);
             assert_true(r->effort_kN > 0);
             assert_true(r->rpm > 800);
             assert_true(r->notch == 6);
         }
     }
-    assert_true(c->sim.s.v_ms * 3.6 >= 80);
+    assert_true(c->run.sim.s.v_ms * 3.6 >= 80);
     /* pressed between grid points: the brake takes effect here */
-    double km_key = cab_km(c);
+    double km_key = cab_km(&c->run);
     assert_true(fmod(km_key * 1000.0 + 1e-6, 100.0) > 1e-3);
-    cab_set_notch(c, -2);
-    int n0 = c->nrows;
+    cab_set_notch(&c->run, -2);
+    int n0 = c->run.nrows;
     drive_on(c, 0.05);
-    assert_true(c->nrows > n0);
-    assert_true(fabs(c->rows[n0].km - km_key) < 1e-9);
-    assert_true(c->rows[n0].notch == -2);
+    assert_true(c->run.nrows > n0);
+    assert_true(fabs(c->run.rows[n0].km - km_key) < 1e-9);
+    assert_true(c->run.rows[n0].notch == -2);
     for (int i = 0; i < 20; i++) { /* 1 s at 8x */
-        double v0 = cab_speed_kmh(c), k0 = cab_km(c);
+        double v0 = cab_speed_kmh(&c->run), k0 = cab_km(&c->run);
         drive_on(c, 0.05);
-        assert_true(cab_speed_kmh(c) < v0);
-        assert_true(cab_km(c) >= k0);
+        assert_true(cab_speed_kmh(&c->run) < v0);
+        assert_true(cab_km(&c->run) >= k0);
     }
-    double v_before = cab_speed_kmh(c), km_rel = cab_km(c);
-    cab_set_notch(c, 0); /* release: coast */
-    assert_true(cab_speed_kmh(c) == v_before);
-    n0 = c->nrows;
+    double v_before = cab_speed_kmh(&c->run), km_rel = cab_km(&c->run);
+    cab_set_notch(&c->run, 0); /* release: coast */
+    assert_true(cab_speed_kmh(&c->run) == v_before);
+    n0 = c->run.nrows;
     drive_on(c, 0.05);
-    assert_true(cab_speed_kmh(c) <= v_before + 0.05);
-    assert_true(cab_km(c) >= km_rel);
-    assert_true(fabs(c->rows[n0].km - km_rel) < 1e-9 && c->rows[n0].notch == 0);
+    assert_true(cab_speed_kmh(&c->run) <= v_before + 0.05);
+    assert_true(cab_km(&c->run) >= km_rel);
+    assert_true(fabs(c->run.rows[n0].km - km_rel) < 1e-9 && c->run.rows[n0].notch == 0);
     /* a steady control keeps one row per grid step: the rows of the notch-6 start are on the grid */
-    for (int i = 1; i + 1 < c->nrows && c->rows[i].notch == 6; i++)
-        assert_true(fabs(c->rows[i].km * 10.0 - floor(c->rows[i].km * 10.0 + 0.5)) < 1e-9);
+    for (int i = 1; i + 1 < c->run.nrows && c->run.rows[i].notch == 6; i++)
+        assert_true(fabs(c->run.rows[i].km * 10.0 - floor(c->run.rows[i].km * 10.0 + 0.5)) < 1e-9);
 }
 
 /* Driving to the end with the skip key finishes the run, keeps a row per step, writes
@@ -344,24 +344,24 @@ static void test_drive_to_the_end_rows_trace_and_record(void **state)
 {
     Fix *f = *state;
     Cab *c = &f->cab;
-    cab_set_notch(c, 6);
-    for (int i = 0; i < 2000 && !cab_over(c); i++)
+    cab_set_notch(&c->run, 6);
+    for (int i = 0; i < 2000 && !cab_over(&c->run); i++)
         if (cab_skip(c) == 0) /* no skip past a stop: through it by frames */
             drive_on(c, 1.0);
-    assert_true(cab_over(c));
-    assert_int_equal(c->phase, CAB_RESULTS);
-    assert_int_equal(c->aborted, 0);
-    assert_true(c->nrows >= 201 && c->nrows <= 210);
-    assert_true(c->rows[0].km == 0);
+    assert_true(cab_over(&c->run));
+    assert_int_equal(c->run.phase, CAB_RESULTS);
+    assert_int_equal(c->run.aborted, 0);
+    assert_true(c->run.nrows >= 201 && c->run.nrows <= 210);
+    assert_true(c->run.rows[0].km == 0);
     /* through the terminus at notch 6: on past the end to the stop window's end, a missed stop */
-    assert_true(fabs(c->rows[c->nrows - 1].km - (20.0 + c->sim.m.opt.stop_tolerance_m / 1000.0)) < 1e-9);
-    assert_true(c->sim.timing[3].reached && !c->sim.timing[3].stopped);
-    for (int i = 1; i < c->nrows; i++)
-        assert_true(c->rows[i].time_s >= c->rows[i - 1].time_s);
+    assert_true(fabs(c->run.rows[c->run.nrows - 1].km - (20.0 + c->run.sim.m.opt.stop_tolerance_m / 1000.0)) < 1e-9);
+    assert_true(c->run.sim.timing[3].reached && !c->run.sim.timing[3].stopped);
+    for (int i = 1; i < c->run.nrows; i++)
+        assert_true(c->run.rows[i].time_s >= c->run.rows[i - 1].time_s);
     char path[128];
     snprintf(path, sizeof path, "%s/t.csv", f->tmp);
     EdError err;
-    assert_int_equal(cab_write_trace(c, path, &err), 0);
+    assert_int_equal(cab_write_trace(&c->run, path, &err), 0);
     FILE *fp = fopen(path, "r");
     assert_non_null(fp);
     int lines = 0, line_claim = 0;
@@ -371,15 +371,15 @@ static void test_drive_to_the_end_rows_trace_and_record(void **state)
         line_claim |= strncmp(buf, "# line = ", 9) == 0;
     }
     fclose(fp);
-    assert_int_equal(lines, c->nrows + 1);
+    assert_int_equal(lines, c->run.nrows + 1);
     assert_true(line_claim);
     cab_record(c);
-    assert_int_equal((int)strlen(c->store_id), 32);
-    assert_true(isfinite(c->score));
+    assert_int_equal((int)strlen(c->out.store_id), 32);
+    assert_true(isfinite(c->out.score));
     RunPlot rp;
-    assert_int_equal(runplot_build(&rp, &c->sim, c->rows, c->nrows), 0);
+    assert_int_equal(runplot_build(&rp, &c->run.sim, c->run.rows, c->run.nrows), 0);
     assert_int_equal(rp.g[0].ns, 2);
-    assert_int_equal(rp.g[1].s[2].n, c->nrows);
+    assert_int_equal(rp.g[1].s[2].n, c->run.nrows);
     assert_true(rp.g[0].xclock);
     runplot_free(&rp);
 }
@@ -388,17 +388,17 @@ static void test_drive_to_the_end_rows_trace_and_record(void **state)
 static void test_quit_needs_confirmation(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     cab_skip(c);
     assert_int_equal(ui_dispatch(c, 'q'), UI_REDRAW);
-    assert_int_equal(c->overlay, CAB_OV_QUIT);
+    assert_int_equal(c->screen.overlay, CAB_OV_QUIT);
     assert_int_equal(ui_dispatch(c, 'n'), UI_REDRAW);
-    assert_int_equal(c->phase, CAB_DRIVING);
+    assert_int_equal(c->run.phase, CAB_DRIVING);
     ui_dispatch(c, 'q');
     assert_int_equal(ui_dispatch(c, 'r'), UI_REDRAW);
-    assert_int_equal(c->phase, CAB_RESULTS);
-    assert_int_equal(c->aborted, 1);
-    assert_non_null(strstr(c->status, "aborted"));
+    assert_int_equal(c->run.phase, CAB_RESULTS);
+    assert_int_equal(c->run.aborted, 1);
+    assert_non_null(strstr(c->screen.status, "aborted"));
     assert_int_equal(ui_dispatch(c, 'q'), UI_QUIT);
 }
 
@@ -408,13 +408,13 @@ static void test_aborted_run_without_store_is_kept_as_a_trace(void **state)
     Fix *f = *state;
     Cab *c = &f->cab;
     c->db_path = "/nonexistent-dir/x/scores.db";
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     cab_skip(c);
     cab_end(c, 1);
     cab_record(c);
-    assert_non_null(strstr(c->saved_path, f->tmp));
-    assert_non_null(strstr(c->saved_path, "/ecodrive/aborted-demo-"));
-    assert_int_equal(access(c->saved_path, R_OK), 0);
+    assert_non_null(strstr(c->out.saved_path, f->tmp));
+    assert_non_null(strstr(c->out.saved_path, "/ecodrive/aborted-demo-"));
+    assert_int_equal(access(c->out.saved_path, R_OK), 0);
 }
 
 
@@ -434,16 +434,16 @@ static void test_no_data_directory_loses_no_run(void **state)
     setenv("XDG_DATA_HOME", file, 1);
     unsetenv("ECODRIVE_DB");
     c->db_path = NULL;
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     cab_skip(c);
     cab_end(c, 1);
     cab_record(c);
     setenv("XDG_DATA_HOME", xdg0, 1);
-    assert_non_null(c->kept.lost_json);
-    assert_non_null(strstr(c->kept.lost_json, "\"format\":\"ecodrive-pending-run\""));
-    assert_non_null(strstr(c->kept.lost_json, "\"driver\":\"tester\""));
-    assert_null(strchr(c->kept.lost_json, '\n')); /* one line */
-    assert_non_null(strstr(c->status, "NOT stored nor kept pending"));
+    assert_non_null(c->out.kept.lost_json);
+    assert_non_null(strstr(c->out.kept.lost_json, "\"format\":\"ecodrive-pending-run\""));
+    assert_non_null(strstr(c->out.kept.lost_json, "\"driver\":\"tester\""));
+    assert_null(strchr(c->out.kept.lost_json, '\n')); /* one line */
+    assert_non_null(strstr(c->screen.status, "NOT stored nor kept pending"));
 }
 
 static void draw_at(const Ui *ui, const Cab *c, int rows, int cols);
@@ -467,32 +467,32 @@ static int row_starts(const char *text)
 
 static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
 {
-    assert_int_equal(cab_ghost_plan(c, rs), 0);
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, rs), 0);
     cab_end(c, 0);
     cab_debrief(c);
-    assert_int_equal(c->ndebrief, 12);
+    assert_int_equal(c->out.ndebrief, 12);
     double secs_l = 0, shown[12];
     for (int k = 0; k < 12; k++) {
-        assert_true(c->debrief[k].covered && isfinite(c->debrief[k].fuel_l) && isfinite(c->debrief[k].plan_fuel_l));
-        secs_l += c->debrief[k].fuel_l;
-        shown[k] = c->debrief[k].fuel_l;
+        assert_true(c->out.debrief[k].covered && isfinite(c->out.debrief[k].fuel_l) && isfinite(c->out.debrief[k].plan_fuel_l));
+        secs_l += c->out.debrief[k].fuel_l;
+        shown[k] = c->out.debrief[k].fuel_l;
     }
     /* issue 26, finding 11: the sections are the whole run (the wait at the origin in the
      * first), and rounded as one they add up to the total shown (42.30 against 42.4 l before) */
-    assert_true(fabs(secs_l - c->sim.s.fuel_l) < 1e-6);
+    assert_true(fabs(secs_l - c->run.sim.s.fuel_l) < 1e-6);
     report_round_parts(shown, 12, 2, shown);
     double shown_l = 0;
     for (int k = 0; k < 12; k++)
         shown_l += shown[k];
-    assert_true(fabs(shown_l - round(c->sim.s.fuel_l * 100) / 100) < 1e-6);
-    print_message("sections %.4f l, engine %.4f l, shown %.2f l\n", secs_l, c->sim.s.fuel_l, shown_l);
+    assert_true(fabs(shown_l - round(c->run.sim.s.fuel_l * 100) / 100) < 1e-6);
+    print_message("sections %.4f l, engine %.4f l, shown %.2f l\n", secs_l, c->run.sim.s.fuel_l, shown_l);
     FILE *out = fopen("/dev/null", "w"), *in = fopen("/dev/null", "r");
     SCREEN *scr = newterm("xterm-256color", out, in);
     assert_non_null(scr);
     Ui ui;
     ui_setup(&ui);
     ui.utf8 = 0; /* the test runs in the C locale: the names in ASCII, one letter each */
-    const Line *l = c->sim.m.line;
+    const Line *l = c->run.sim.m.line;
     static const int sizes[2][2] = {{24, 80}, {30, 100}};
     for (int z = 0; z < 2; z++) {
         resizeterm(sizes[z][0], sizes[z][1]);
@@ -527,7 +527,7 @@ static void debrief_reaches_every_timing_point(Cab *c, const RunSetup *rs)
             assert_true(screen_has("what differs") && (screen_has(" faster") || screen_has(" slower")
                                                        || screen_has("no coast (plan km")));
         ui_dispatch(c, KEY_UP);
-        assert_int_equal(c->res_scroll, 0);
+        assert_int_equal(c->screen.res_scroll, 0);
     }
     endwin();
     delscreen(scr);
@@ -551,29 +551,29 @@ static void test_valencia_cuenca_by_skip_in_few_keys(void **state)
     EdError err;
     assert_int_equal(cab_init(&c, &rs, &err), 0);
     int keys = 0;
-    cab_set_notch(&c, 6);
+    cab_set_notch(&c.run, 6);
     keys++;
-    while (!cab_over(&c) && keys < 2000) {
-        double v = c.sim.s.v_ms * 3.6, vmax = sim_max_kmh(&c.sim, c.sim.s.x_m / 1000.0);
-        if (c.sim.s.at_rest && c.notch <= 0) {
-            cab_set_notch(&c, 6);
+    while (!cab_over(&c.run) && keys < 2000) {
+        double v = c.run.sim.s.v_ms * 3.6, vmax = sim_max_kmh(&c.run.sim, c.run.sim.s.x_m / 1000.0);
+        if (c.run.sim.s.at_rest && c.run.notch <= 0) {
+            cab_set_notch(&c.run, 6);
             keys++;
-        } else if (cab_brake_now(&c) || v > vmax + 2 || strstr(c.status, "braking point")
-                   || strstr(c.status, "brake for the stop")) {
-            cab_set_notch(&c, -2.5);
+        } else if (cab_brake_now(&c.run) || v > vmax + 2 || strstr(c.screen.status, "braking point")
+                   || strstr(c.screen.status, "brake for the stop")) {
+            cab_set_notch(&c.run, -2.5);
             keys++;
-        } else if (c.notch < 0 && v < cab_brake_curve_kmh(&c) - 5 && v < vmax - 10) {
-            cab_set_notch(&c, 6);
+        } else if (c.run.notch < 0 && v < cab_brake_curve_kmh(&c.run) - 5 && v < vmax - 10) {
+            cab_set_notch(&c.run, 6);
             keys++;
         }
         if (cab_skip(&c) == 0) /* no skip (a braking point close, a stop ahead): drive on by frames */
             drive_on(&c, 0.5);
         keys++;
     }
-    print_message("vc: over %d keys %d km %.2f v %.1f notch %.1f status %s\n", cab_over(&c), keys, cab_km(&c), cab_speed_kmh(&c), c.notch, c.status);
-    assert_true(cab_over(&c));
+    print_message("vc: over %d keys %d km %.2f v %.1f notch %.1f status %s\n", cab_over(&c.run), keys, cab_km(&c.run), cab_speed_kmh(&c.run), c.run.notch, c.screen.status);
+    assert_true(cab_over(&c.run));
     assert_true(keys < 450);
-    print_message("valencia-cuenca: %d keys, %.0f min driven\n", keys, c.sim.s.t_s / 60);
+    print_message("valencia-cuenca: %d keys, %.0f min driven\n", keys, c.run.sim.s.t_s / 60);
     debrief_reaches_every_timing_point(&c, &rs);
     cab_free(&c);
     setup_free(&rs);
@@ -638,20 +638,20 @@ static void assert_screen(const Cab *c, int rows, int cols)
             fail_msg("%dx%d: no 'enlarge the window' notice", cols, rows);
         return;
     }
-    if (c->overlay == CAB_OV_HELP && !screen_has("keys ("))
+    if (c->screen.overlay == CAB_OV_HELP && !screen_has("keys ("))
         fail_msg("%dx%d: no help overlay", cols, rows);
-    if (c->overlay == CAB_OV_QUIT && !screen_has("Quit this run?"))
+    if (c->screen.overlay == CAB_OV_QUIT && !screen_has("Quit this run?"))
         fail_msg("%dx%d: no quit overlay", cols, rows);
-    if (c->overlay != CAB_OV_NONE)
+    if (c->screen.overlay != CAB_OV_NONE)
         return;
-    if (c->phase == CAB_RESULTS) {
+    if (c->run.phase == CAB_RESULTS) {
         if (!screen_has("RESULTS"))
             fail_msg("%dx%d: no results heading", cols, rows);
         /* the debrief: the score broken down, the loss against the plan, the timing points */
-        if (!isnan(c->score) && (!screen_has("base 100.0") || !screen_has("+ fuel bonus") || !screen_has("late")
+        if (!isnan(c->out.score) && (!screen_has("base 100.0") || !screen_has("+ fuel bonus") || !screen_has("late")
                                   || !screen_has("not finished")))
             fail_msg("%dx%d: the score is not broken down", cols, rows);
-        if (c->nplan_pts > 0 && !screen_has("biggest loss: "))
+        if (c->out.nplan_pts > 0 && !screen_has("biggest loss: "))
             fail_msg("%dx%d: no biggest loss against the plan", cols, rows);
         if (!screen_has("Los Tejares del Monte"))
             fail_msg("%dx%d: no timing point in the table", cols, rows);
@@ -668,27 +668,27 @@ static void test_screens_draw_at_every_size(void **state)
     screen_open(&ts, 1);
     Ui ui = ts.ui;
     static const int sizes[][2] = {{24, 80}, {20, 60}, {5, 10}, {30, 100}, {60, 200}, {1, 1}};
-    assert_int_equal(cab_ghost_plan(c, &((Fix *)*state)->rs), 0); /* with the ghost on the cab */
-    cab_set_notch(c, 6);
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &((Fix *)*state)->rs), 0); /* with the ghost on the cab */
+    cab_set_notch(&c->run, 6);
     for (int phase = 0; phase < 2; phase++) {
         for (int ov = 0; ov < 3; ov++) {
-            c->overlay = (CabOverlay)ov;
+            c->screen.overlay = (CabOverlay)ov;
             for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
                 for (int utf = 0; utf < 2; utf++) {
                     ui.utf8 = utf;
                     for (int g = 0; g < 5; g++) {
-                        c->graph = g;
+                        c->screen.graph = g;
                         draw_at(&ui, c, sizes[k][0], sizes[k][1]);
                         assert_screen(c, sizes[k][0], sizes[k][1]);
                     }
                 }
             }
         }
-        c->overlay = CAB_OV_NONE;
-        for (int i = 0; i < 2000 && !cab_over(c); i++)
+        c->screen.overlay = CAB_OV_NONE;
+        for (int i = 0; i < 2000 && !cab_over(&c->run); i++)
             if (cab_skip(c) == 0) /* no skip past a stop: through it by frames */
                 drive_on(c, 1.0);
-        assert_true(cab_over(c));
+        assert_true(cab_over(&c->run));
         cab_record(c);
     }
     screen_close(&ts);
@@ -702,11 +702,11 @@ static void test_strip_marks_leave_the_limits_and_a_wide_log(void **state)
     Cab *c = &((Fix *)*state)->cab;
     TestScreen ts;
     screen_open(&ts, 0);
-    sim_place(&c->sim, 15.5, 0, 900);
+    sim_place(&c->run.sim, 15.5, 0, 900);
     draw_at(&ts.ui, c, 30, 100);
     assert_true(screen_has(">60"));
     for (int i = 0; i < 20; i++)
-        cab_log(c, 0, "log line %02d", i);
+        cab_log(&c->run, 0, "log line %02d", i);
     draw_at(&ts.ui, c, 60, 200);
     int shown = 0;
     for (int i = 0; i < 20; i++) {
@@ -727,30 +727,30 @@ static void test_strip_marks_leave_the_limits_and_a_wide_log(void **state)
 static void test_brake_gauges_follow_the_brake_with_a_lag(void **state)
 {
     Cab *c = &((Fix *)*state)->cab;
-    cab_brake_gauges(c);
-    assert_true(fabs(c->bc_bar) < 1e-12 && fabs(c->bp_bar - 5.0) < 1e-12);
-    c->notch = -c->sim.m.stock->brake_max_position;
-    double t0 = c->sim.s.t_s;
-    c->sim.s.t_s = t0 + 2.0; /* the gauges read the clock only */
-    cab_brake_gauges(c);
-    assert_true(fabs(c->bc_bar - 3.8 * (1 - exp(-1))) < 1e-9);
-    assert_true(fabs(c->bp_bar - (5.0 - 1.5 * (1 - exp(-1)))) < 1e-9);
+    cab_brake_gauges(&c->screen, &c->run);
+    assert_true(fabs(c->screen.bc_bar) < 1e-12 && fabs(c->screen.bp_bar - 5.0) < 1e-12);
+    c->run.notch = -c->run.sim.m.stock->brake_max_position;
+    double t0 = c->run.sim.s.t_s;
+    c->run.sim.s.t_s = t0 + 2.0; /* the gauges read the clock only */
+    cab_brake_gauges(&c->screen, &c->run);
+    assert_true(fabs(c->screen.bc_bar - 3.8 * (1 - exp(-1))) < 1e-9);
+    assert_true(fabs(c->screen.bp_bar - (5.0 - 1.5 * (1 - exp(-1)))) < 1e-9);
     TestScreen ts;
     screen_open(&ts, 0);
     draw_at(&ts.ui, c, 24, 80);
     assert_true(screen_has("brake cyl 2.4 bar  pipe 4.1 bar"));
     draw_at(&ts.ui, c, 60, 200);
     assert_true(screen_has("brake cyl 2.4 bar  pipe 4.1 bar"));
-    c->sim.s.t_s = t0 + 60;
-    cab_brake_gauges(c);
-    assert_true(fabs(c->bc_bar - 3.8) < 1e-6 && fabs(c->bp_bar - 3.5) < 1e-6);
-    c->notch = -c->sim.m.stock->brake_max_position / 2;
-    c->sim.s.t_s = t0 + 120;
-    cab_brake_gauges(c);
-    assert_true(fabs(c->bc_bar - 1.9) < 1e-6 && fabs(c->bp_bar - 4.25) < 1e-6);
+    c->run.sim.s.t_s = t0 + 60;
+    cab_brake_gauges(&c->screen, &c->run);
+    assert_true(fabs(c->screen.bc_bar - 3.8) < 1e-6 && fabs(c->screen.bp_bar - 3.5) < 1e-6);
+    c->run.notch = -c->run.sim.m.stock->brake_max_position / 2;
+    c->run.sim.s.t_s = t0 + 120;
+    cab_brake_gauges(&c->screen, &c->run);
+    assert_true(fabs(c->screen.bc_bar - 1.9) < 1e-6 && fabs(c->screen.bp_bar - 4.25) < 1e-6);
     screen_close(&ts);
-    c->sim.s.t_s = t0;
-    c->notch = 0;
+    c->run.sim.s.t_s = t0;
+    c->run.notch = 0;
 }
 
 /* A screen row as text (ASCII screens). */
@@ -778,20 +778,20 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
     Fix *f = *state;
     Cab *c = &f->cab;
     CabGhost g;
-    assert_int_equal(cab_ghost(c, &g), -1); /* none before it is planned */
-    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
-    assert_true(c->ghost_ok && c->ghost_on);
-    assert_true(c->plan.npts > 150 && c->plan.finished && c->plan.worst_delay_s <= 0);
-    assert_non_null(strstr(c->log[c->nlog - 1].text, "ghost: fuel-minimal plan"));
+    assert_int_equal(cab_ghost(&c->das, &c->run, &g), -1); /* none before it is planned */
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &f->rs), 0);
+    assert_true(c->das.ghost_ok && c->das.ghost_on);
+    assert_true(c->das.plan.npts > 150 && c->das.plan.finished && c->das.plan.worst_delay_s <= 0);
+    assert_non_null(strstr(c->run.log[c->run.nlog - 1].text, "ghost: fuel-minimal plan"));
 
     /* 60 s at rest at the origin (7.5 s of wall time at 8x): the ghost has left */
     drive_on(c, 7.5);
-    assert_true(fabs(c->sim.s.t_s - 60.0) < 1e-6);
-    assert_int_equal(cab_ghost(c, &g), 0);
+    assert_true(fabs(c->run.sim.s.t_s - 60.0) < 1e-6);
+    assert_int_equal(cab_ghost(&c->das, &c->run, &g), 0);
     assert_true(g.at.km > 0.3 && g.at.km < 3.0);
     assert_true(fabs(g.ahead_m + g.at.km * 1000.0) < 1e-6);
     assert_true(fabs(g.ahead_s + 60.0) < 1e-6); /* the plan left km 0 at 0 s */
-    assert_int_equal((int)(g.here_notch * 2), plan_notch_from_km(&c->plan, 0));
+    assert_int_equal((int)(g.here_notch * 2), plan_notch_from_km(&c->das.plan, 0));
     assert_true(g.here_notch > 0);
 
     /* the screen at 80x24 (ASCII): the ghost line on row 1, its mark on the track row */
@@ -808,8 +808,8 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
     assert_non_null(strstr(row1, "coast from km "));
     assert_non_null(strchr(track, 'G'));
     assert_int_equal(ui_dispatch(c, 'g'), UI_REDRAW);
-    assert_int_equal(c->ghost_on, 0);
-    assert_non_null(strstr(c->status, "ghost hidden"));
+    assert_int_equal(c->das.ghost_on, 0);
+    assert_non_null(strstr(c->screen.status, "ghost hidden"));
     draw_at(&ui, c, 24, 80);
     screen_row(1, row1, sizeof row1);
     screen_row(15, track, sizeof track);
@@ -817,46 +817,46 @@ static void test_ghost_follows_the_plan_and_g_hides_it(void **state)
     assert_non_null(strstr(row1, "ghost hidden"));
     assert_null(strchr(track, 'G'));
     ui_dispatch(c, 'g');
-    assert_int_equal(c->ghost_on, 1);
+    assert_int_equal(c->das.ghost_on, 1);
     draw_at(&ui, c, 24, 80);
     screen_row(1, row1, sizeof row1);
     assert_non_null(strstr(row1, "coast from km "));
     screen_close(&ts);
 
     /* driving: stepped by the pacing and by skips, to the end */
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     int checks = 0, coasts = 0;
-    for (int i = 0; i < 400 && !cab_over(c); i++) {
+    for (int i = 0; i < 400 && !cab_over(&c->run); i++) {
         if (i % 3)
             cab_skip(c);
         else
             drive_on(c, 0.3);
-        if (cab_brake_now(c))
-            cab_set_notch(c, -2.5);
-        else if (c->sim.s.at_rest || (c->notch < 0 && c->sim.s.v_ms * 3.6 < cab_brake_curve_kmh(c) - 10))
-            cab_set_notch(c, 6);
-        if (cab_over(c))
+        if (cab_brake_now(&c->run))
+            cab_set_notch(&c->run, -2.5);
+        else if (c->run.sim.s.at_rest || (c->run.notch < 0 && c->run.sim.s.v_ms * 3.6 < cab_brake_curve_kmh(&c->run) - 10))
+            cab_set_notch(&c->run, 6);
+        if (cab_over(&c->run))
             break;
-        assert_int_equal(cab_ghost(c, &g), 0);
-        double t = cab_clock_s(c) - c->sim.origin_depart_s, km = cab_km(c);
+        assert_int_equal(cab_ghost(&c->das, &c->run, &g), 0);
+        double t = cab_clock_s(&c->run) - c->run.sim.origin_depart_s, km = cab_km(&c->run);
         OptimizePoint ref;
-        assert_int_equal(optimize_ghost_at(&c->plan, t, &ref), 0);
+        assert_int_equal(optimize_ghost_at(&c->das.plan, t, &ref), 0);
         assert_true(g.at.km == ref.km && g.at.notch == ref.notch && g.at.time_s == ref.time_s);
         assert_true(fabs(g.ahead_m - (km - ref.km) * 1000.0) < 1e-6);
-        assert_int_equal((int)(g.here_notch * 2), plan_notch_from_km(&c->plan, km));
-        double ck = optimize_coast_from_km(&c->plan, km);
+        assert_int_equal((int)(g.here_notch * 2), plan_notch_from_km(&c->das.plan, km));
+        double ck = optimize_coast_from_km(&c->das.plan, km);
         assert_true(isnan(ck) ? isnan(g.coast_km) : g.coast_km == ck);
         if (isfinite(g.coast_km)) {
             assert_true(g.coast_km >= km - 1e-6); /* ahead of the train */
             int k = 1;
-            while (k < c->plan.npts && fabs(c->plan.pts[k - 1].km - g.coast_km) > 1e-9)
+            while (k < c->das.plan.npts && fabs(c->das.plan.pts[k - 1].km - g.coast_km) > 1e-9)
                 k++;
-            assert_true(k < c->plan.npts);
+            assert_true(k < c->das.plan.npts);
             coasts++;
         }
         checks++;
     }
-    assert_true(cab_over(c));
+    assert_true(cab_over(&c->run));
     print_message("ghost: %d checks, %d with a coast ahead\n", checks, coasts);
     assert_true(checks >= 20 && coasts >= 10);
 }
@@ -870,18 +870,18 @@ static void test_no_ghost_when_the_timetable_cannot_be_kept(void **state)
     LineStation *st = &f->rs.line.stations[1];
     assert_true(st->has_arrive && st->stop);
     st->arrive_s = f->rs.line.stations[0].depart_s + 60;
-    assert_int_equal(cab_ghost_plan(c, &f->rs), -1);
-    assert_int_equal(c->ghost_ok, 0);
-    assert_int_equal(c->plan.npts, 0);
-    assert_non_null(strstr(c->log[c->nlog - 1].text, "no ghost: the plan cannot keep the timetable"));
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &f->rs), -1);
+    assert_int_equal(c->das.ghost_ok, 0);
+    assert_int_equal(c->das.plan.npts, 0);
+    assert_non_null(strstr(c->run.log[c->run.nlog - 1].text, "no ghost: the plan cannot keep the timetable"));
     CabGhost g;
-    assert_int_equal(cab_ghost(c, &g), -1);
+    assert_int_equal(cab_ghost(&c->das, &c->run, &g), -1);
     ui_dispatch(c, 'g');
-    assert_int_equal(c->ghost_on, 0);
-    assert_non_null(strstr(c->status, "no ghost"));
-    cab_set_notch(c, 6);
+    assert_int_equal(c->das.ghost_on, 0);
+    assert_non_null(strstr(c->screen.status, "no ghost"));
+    cab_set_notch(&c->run, 6);
     cab_skip(c); /* drives as before */
-    assert_true(c->sim.s.x_m > 1000);
+    assert_true(c->run.sim.s.x_m > 1000);
 }
 
 /* Readable without UTF-8 and without colour (issue 15, finding 9): under LANG=C the names are
@@ -898,18 +898,18 @@ static void test_ascii_names_and_monochrome_legends(void **state)
     TestScreen ts;
     screen_open(&ts, 0);
     Ui ui = ts.ui;
-    cab_log(c, 0, "ready at %s", c->sim.m.line->stations[0].name);
+    cab_log(&c->run, 0, "ready at %s", c->run.sim.m.line->stations[0].name);
     draw_at(&ui, c, 30, 100);
     assert_true(screen_has("Villanueva de Practicas"));
     assert_false(screen_has("Pr?"));
-    cab_set_notch(c, 6);
-    for (int i = 0; i < 2000 && !cab_over(c); i++)
+    cab_set_notch(&c->run, 6);
+    for (int i = 0; i < 2000 && !cab_over(&c->run); i++)
         if (cab_skip(c) == 0)
             drive_on(c, 1.0);
-    assert_true(cab_over(c));
+    assert_true(cab_over(&c->run));
     ui.utf8 = 1;
     ui.color = 0;
-    c->graph = 1;
+    c->screen.graph = 1;
     draw_at(&ui, c, 30, 100);
     assert_true(screen_has("RESULTS"));
     assert_true(screen_has("* speed"));
@@ -948,61 +948,61 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     Cab *c = &f->cab;
     assert_int_equal(cab_set_part(c, 2, 1), -1);
     assert_int_equal(cab_set_part(c, 1, 2), 0);
-    assert_true(cab_is_part(c));
-    assert_true(fabs(cab_km(c) - 6.5) < 1e-9);
+    assert_true(cab_is_part(&c->run));
+    assert_true(fabs(cab_km(&c->run) - 6.5) < 1e-9);
     char clk[16];
-    line_format_time(cab_clock_s(c), clk, sizeof clk);
+    line_format_time(cab_clock_s(&c->run), clk, sizeof clk);
     assert_string_equal(clk, "08:06:00");
-    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
-    assert_true(fabs(c->plan.pts[0].km - 6.5) < 1e-9);
-    for (int i = 0; i < 40000 && !cab_over(c); i++) {
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &f->rs), 0);
+    assert_true(fabs(c->das.plan.pts[0].km - 6.5) < 1e-9);
+    for (int i = 0; i < 40000 && !cab_over(&c->run); i++) {
         CabGhost g;
-        if (cab_ghost(c, &g) == 0 && g.here_notch != c->notch) {
-            c->notch = g.here_notch; /* the plan's brake positions, finer than the keys' */
-            c->pv_ok = 0;
+        if (cab_ghost(&c->das, &c->run, &g) == 0 && g.here_notch != c->run.notch) {
+            c->run.notch = g.here_notch; /* the plan's brake positions, finer than the keys' */
+            c->run.pv_ok = 0;
         }
         drive_on(c, 0.05);
     }
-    assert_true(cab_over(c));
-    assert_int_equal(c->aborted, 0);
-    assert_true(fabs(cab_km(c) - 17.5) < 0.05);
+    assert_true(cab_over(&c->run));
+    assert_int_equal(c->run.aborted, 0);
+    assert_true(fabs(cab_km(&c->run) - 17.5) < 0.05);
     cab_record(c);
-    assert_int_equal((int)strlen(c->store_id), 32);
+    assert_int_equal((int)strlen(c->out.store_id), 32);
     Store *st;
     EdError err;
     RunRecord r;
     assert_int_equal(store_open(&st, c->db_path, &err), 0);
-    assert_int_equal(store_get_run(st, c->store_id, &r, &err), 1);
+    assert_int_equal(store_get_run(st, c->out.store_id, &r, &err), 1);
     store_close(st);
     assert_non_null(strstr(r.options, ",\"part\":{\"from\":1,\"to\":2}}"));
     assert_int_equal(r.status, RUN_FINISHED);
     /* issue 26, finding 7: "late" stored as the results count it (beyond the policy's tolerance) */
-    assert_int_equal(r.late_events, report_late_count(&c->sim, c->part_from, c->part_to, c->late_grace_s));
+    assert_int_equal(r.late_events, report_late_count(&c->run.sim, c->run.part_from, c->run.part_to, c->run.late_grace_s));
     assert_int_equal(r.ntiming, 1);
     assert_int_equal(r.timing[0].idx, 2);
     assert_true(r.timing[0].reached && r.timing[0].stopped);
     assert_true(fabs(r.distance_km - 11.0) < 0.05);
     assert_string_equal(r.parts.ref_kind, "plan");
-    assert_true(fabs(r.parts.ref_fuel_l - c->plan.fuel_l) < 1e-6);
-    assert_true(fabs(r.fuel_l - c->plan.fuel_l) < 0.05 * c->plan.fuel_l);
-    print_message("part: %.2f l against the part's plan %.2f l, score %.1f\n", r.fuel_l, c->plan.fuel_l,
+    assert_true(fabs(r.parts.ref_fuel_l - c->das.plan.fuel_l) < 1e-6);
+    assert_true(fabs(r.fuel_l - c->das.plan.fuel_l) < 0.05 * c->das.plan.fuel_l);
+    print_message("part: %.2f l against the part's plan %.2f l, score %.1f\n", r.fuel_l, c->das.plan.fuel_l,
                   r.parts.score);
     /* the results describe the part as recorded: its time (on time with the plan: about
      * 08:15:00 − 08:06:00 = 540 s), its 11 km, the delay at Peñarroble; the debrief only its section */
     RunTotals t;
-    report_totals_part(&c->sim, c->part_from, c->part_to, &t);
+    report_totals_part(&c->run.sim, c->run.part_from, c->run.part_to, &t);
     assert_true(fabs(t.time_s - r.time_s) < 1e-9 && fabs(t.distance_km - r.distance_km) < 1e-9);
     assert_true(fabs(t.delay_s - r.delay_s) < 1e-9 && fabs(t.time_s - 540) < 30);
-    assert_int_equal(c->ndebrief, 3);
-    assert_false(c->debrief[0].covered || c->debrief[2].covered);
-    assert_true(c->debrief[1].covered && isfinite(c->debrief[1].fuel_l) && isfinite(c->debrief[1].plan_fuel_l));
-    assert_true(fabs(c->debrief[1].fuel_l - r.fuel_l) < 0.05);
+    assert_int_equal(c->out.ndebrief, 3);
+    assert_false(c->out.debrief[0].covered || c->out.debrief[2].covered);
+    assert_true(c->out.debrief[1].covered && isfinite(c->out.debrief[1].fuel_l) && isfinite(c->out.debrief[1].plan_fuel_l));
+    assert_true(fabs(c->out.debrief[1].fuel_l - r.fuel_l) < 0.05);
     print_message("part results: %.0f s (timetable 540 s), %.2f km, delay %+.0f s\n", t.time_s, t.distance_km,
                   t.delay_s);
     /* issue 26, finding 8: the part's plan to its arrival at Peñarroble, not its dwell there: a
      * driver who follows the plan is as fast as it (not "31 s faster") */
-    print_message("part section: %.0f s against the plan's %.0f s\n", c->debrief[1].time_s, c->debrief[1].plan_time_s);
-    assert_true(fabs(c->debrief[1].time_s - c->debrief[1].plan_time_s) < 10);
+    print_message("part section: %.0f s against the plan's %.0f s\n", c->out.debrief[1].time_s, c->out.debrief[1].plan_time_s);
+    assert_true(fabs(c->out.debrief[1].time_s - c->out.debrief[1].plan_time_s) < 10);
     /* issue 26, finding 8: `scores show RUN` (report_run_debrief, from the stored record) says
      * what the cab's debrief says: the part's own plan (the cab's ghost, planned apart), only
      * the part's section, the same time, fuel and plan figures, "at Peñarroble", not the terminus */
@@ -1013,10 +1013,10 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
     store_close(st);
     assert_int_equal(sr, 0);
     assert_true(sd.part && sd.from == 1 && sd.to == 2);
-    assert_true(fabs(sd.plan_fuel_l - c->plan.fuel_l) < 1e-6);
-    assert_int_equal(sd.nsec, c->ndebrief);
+    assert_true(fabs(sd.plan_fuel_l - c->das.plan.fuel_l) < 1e-6);
+    assert_int_equal(sd.nsec, c->out.ndebrief);
     for (int k = 0; k < sd.nsec; k++) {
-        const DebriefSection *a = &c->debrief[k], *b = &sd.sec[k];
+        const DebriefSection *a = &c->out.debrief[k], *b = &sd.sec[k];
         assert_int_equal(a->covered, b->covered);
         if (!a->covered)
             continue;
@@ -1030,9 +1030,9 @@ static void test_practise_a_part_is_scored_as_a_part(void **state)
         debrief_why(b, 0, wb, sizeof wb);
         assert_string_equal(wa, wb);
     }
-    assert_int_equal(sd.worst, c->worst);
+    assert_int_equal(sd.worst, c->out.worst);
     assert_string_equal(report_run_end_name(&r), "Peñarroble");
-    assert_string_equal(report_end_name(&f->rs.line, c->part_from, c->part_to), "Peñarroble");
+    assert_string_equal(report_end_name(&f->rs.line, c->run.part_from, c->run.part_to), "Peñarroble");
     assert_string_equal(report_end_name(&f->rs.line, 0, f->rs.line.nstations - 1), "the terminus");
     report_run_debrief_free(&sd);
     record_free(&r);
@@ -1078,45 +1078,45 @@ static void test_advisory_brakes_to_the_platform_then_holds_and_departs(void **s
 {
     Fix *f = *state;
     Cab *c = &f->cab;
-    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &f->rs), 0);
     /* 700 m before the stop at 70 km/h, on the plan's time there */
     double t_first = NAN;
-    for (int k = 0; k < c->plan.npts; k++)
-        if (c->plan.pts[k].km >= 5.8) {
-            t_first = c->plan.pts[k].time_s;
+    for (int k = 0; k < c->das.plan.npts; k++)
+        if (c->das.plan.pts[k].km >= 5.8) {
+            t_first = c->das.plan.pts[k].time_s;
             break;
         }
-    sim_place(&c->sim, 5.8, 70, t_first);
-    c->pv_ok = 0;
+    sim_place(&c->run.sim, 5.8, 70, t_first);
+    c->run.pv_ok = 0;
     int stop_seen = 0;
-    for (int i = 0; i < 3000 && !c->sim.s.at_rest; i++) {
-        cab_advise(c);
-        assert_true(c->adv.kind == CAB_ADV_PLAN || c->adv.kind == CAB_ADV_STOP);
-        if (c->adv.kind == CAB_ADV_STOP) {
+    for (int i = 0; i < 3000 && !c->run.sim.s.at_rest; i++) {
+        cab_advise(&c->das, &c->run);
+        assert_true(c->das.adv.kind == CAB_ADV_PLAN || c->das.adv.kind == CAB_ADV_STOP);
+        if (c->das.adv.kind == CAB_ADV_STOP) {
             stop_seen = 1;
-            assert_true(c->adv.notch <= 1);
-            assert_true(fabs(c->adv.notch * 2 - round(c->adv.notch * 2)) < 1e-9); /* a key's step */
-            if (cab_km(c) > 6.45)
-                assert_true(c->adv.hi_kmh < 25); /* no power, no 9-19 km/h at the platform */
+            assert_true(c->das.adv.notch <= 1);
+            assert_true(fabs(c->das.adv.notch * 2 - round(c->das.adv.notch * 2)) < 1e-9); /* a key's step */
+            if (cab_km(&c->run) > 6.45)
+                assert_true(c->das.adv.hi_kmh < 25); /* no power, no 9-19 km/h at the platform */
         }
-        cab_set_notch(c, c->adv.notch);
+        cab_set_notch(&c->run, c->das.adv.notch);
         drive_on(c, 0.05);
     }
     assert_true(stop_seen);
-    const TimingResult *tr = &c->sim.timing[1];
+    const TimingResult *tr = &c->run.sim.timing[1];
     assert_true(tr->stopped);
     assert_true(fabs(tr->stop_error_m) <= 20);
-    cab_advise(c);
-    assert_int_equal(c->adv.kind, CAB_ADV_HOLD);
-    assert_true(c->adv.hi_kmh == 0 && c->adv.notch <= 0 && isfinite(c->adv.depart_clock_s));
+    cab_advise(&c->das, &c->run);
+    assert_int_equal(c->das.adv.kind, CAB_ADV_HOLD);
+    assert_true(c->das.adv.hi_kmh == 0 && c->das.adv.notch <= 0 && isfinite(c->das.adv.depart_clock_s));
     /* at rest somewhere new: a re-plan from here */
-    assert_int_equal(cab_replan_due(c), 1);
-    assert_int_equal(cab_replan(c), 0);
-    assert_int_equal(cab_replan_due(c), 0);
-    drive_on(c, sim_dwell_left_s(&c->sim) / 8.0 + 0.01);
-    cab_advise(c);
-    assert_int_equal(c->adv.kind, CAB_ADV_DEPART);
-    assert_true(c->adv.notch >= 1);
+    assert_int_equal(cab_replan_due(&c->das, &c->run, cab_held(c)), 1);
+    assert_int_equal(cab_replan(&c->das, &c->run), 0);
+    assert_int_equal(cab_replan_due(&c->das, &c->run, cab_held(c)), 0);
+    drive_on(c, sim_dwell_left_s(&c->run.sim) / 8.0 + 0.01);
+    cab_advise(&c->das, &c->run);
+    assert_int_equal(c->das.adv.kind, CAB_ADV_DEPART);
+    assert_true(c->das.adv.notch >= 1);
 }
 
 /* Issue 29: the run's record keeps what the live advisory showed.  Driven headless as the screen
@@ -1131,42 +1131,42 @@ static void test_record_keeps_what_the_advisory_showed(void **state)
 {
     Fix *f = *state;
     Cab *c = &f->cab;
-    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
-    c->comp_idx = 2; /* 4x */
-    for (int i = 0; i < 20000 && !cab_over(c); i++) {
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &f->rs), 0);
+    c->run.comp_idx = 2; /* 4x */
+    for (int i = 0; i < 20000 && !cab_over(&c->run); i++) {
         drive_on(c, 0.25);
-        if (cab_replan_due(c))
-            cab_replan(c);
-        cab_advise(c);
-        cab_note_shown(c);
-        const CabAdvice *a = &c->adv;
-        cab_set_notch(c, a->kind == CAB_ADV_HOLD ? 0 : a->notch < 0 || a->kind == CAB_ADV_STOP ? a->notch : 6);
+        if (cab_replan_due(&c->das, &c->run, cab_held(c)))
+            cab_replan(&c->das, &c->run);
+        cab_advise(&c->das, &c->run);
+        cab_note_shown(&c->das, &c->run);
+        const CabAdvice *a = &c->das.adv;
+        cab_set_notch(&c->run, a->kind == CAB_ADV_HOLD ? 0 : a->notch < 0 || a->kind == CAB_ADV_STOP ? a->notch : 6);
     }
-    assert_true(cab_over(c));
+    assert_true(cab_over(&c->run));
     assert_true(c->das.replans > 0);
-    size_t n = c->shown.len / STORE_ADVICE_REC;
-    assert_true(n > 150 && !c->shown.failed); /* a record a 100 m step at least */
+    size_t n = c->das.shown.len / STORE_ADVICE_REC;
+    assert_true(n > 150 && !c->das.shown.failed); /* a record a 100 m step at least */
     int off_plan = 0;
     for (size_t i = 0, k = 0; i < n; i++) {
         double km, target, notch;
         int kind;
-        assert_int_equal(trace_codec_advice_get(c->shown.buf, c->shown.len, i, &km, &target, &notch, &kind), 0);
+        assert_int_equal(trace_codec_advice_get(c->das.shown.buf, c->das.shown.len, i, &km, &target, &notch, &kind), 0);
         if (kind != CAB_ADV_PLAN)
             continue;
-        while (k + 1 < (size_t)c->plan.npts && c->plan.pts[k + 1].km <= km)
+        while (k + 1 < (size_t)c->das.plan.npts && c->das.plan.pts[k + 1].km <= km)
             k++;
-        off_plan += fabs(target - c->plan.pts[k].speed_kmh) > 10.0;
+        off_plan += fabs(target - c->das.plan.pts[k].speed_kmh) > 10.0;
     }
     if (!(off_plan > 10))
         fail_msg("%d re-plans, but the advice recorded is the plan's but for %d records of %zu", c->das.replans, off_plan, n);
     cab_record(c);
-    assert_int_equal((int)strlen(c->store_id), 32);
+    assert_int_equal((int)strlen(c->out.store_id), 32);
     Store *st;
     EdError err;
     assert_int_equal(store_open(&st, c->db_path, &err), 0);
     RunRecord r;
-    assert_int_equal(store_get_run(st, c->store_id, &r, &err), 1);
-    assert_true(r.advice_len == c->shown.len && memcmp(r.advice, c->shown.buf, r.advice_len) == 0);
+    assert_int_equal(store_get_run(st, c->out.store_id, &r, &err), 1);
+    assert_true(r.advice_len == c->das.shown.len && memcmp(r.advice, c->das.shown.buf, r.advice_len) == 0);
     record_free(&r);
     CoachQuery q = {"tester", NULL, NULL, 1};
     CoachReport cr;
@@ -1179,7 +1179,7 @@ static void test_record_keeps_what_the_advisory_showed(void **state)
     Sim sim;
     assert_int_equal(sim_init(&sim, &f->rs.line, &f->rs.stock, &f->rs.opt, &err), 0);
     DrivePt *pts = NULL, *pp = NULL;
-    int np = debrief_from_rows(c->rows, c->nrows, &pts), npp = debrief_from_plan(&c->plan, &pp);
+    int np = debrief_from_rows(c->run.rows, c->run.nrows, &pts), npp = debrief_from_plan(&c->das.plan, &pp);
     assert_int_equal(coach_adherence(&sim, pts, np, pp, npp, &plan), 0);
     if (!(shown.in_band_share > plan.in_band_share + 0.05))
         fail_msg("in the band it showed %.2f of the way, in the plan's %.2f", shown.in_band_share, plan.in_band_share);
@@ -1198,26 +1198,26 @@ static void test_saved_run_keeps_what_the_advisory_showed(void **state)
     char *argv[] = {"drive", "--line", "demo", NULL};
     c->argc = 3;
     c->argv = argv;
-    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
-    c->comp_idx = 3;
-    for (int i = 0; i < 200 && cab_km(c) < 3.0; i++) {
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &f->rs), 0);
+    c->run.comp_idx = 3;
+    for (int i = 0; i < 200 && cab_km(&c->run) < 3.0; i++) {
         drive_on(c, 0.25);
-        cab_advise(c);
-        cab_note_shown(c);
-        cab_set_notch(c, 6);
+        cab_advise(&c->das, &c->run);
+        cab_note_shown(&c->das, &c->run);
+        cab_set_notch(&c->run, 6);
     }
-    assert_true(c->shown.len >= 20 * STORE_ADVICE_REC);
+    assert_true(c->das.shown.len >= 20 * STORE_ADVICE_REC);
     EdError err;
     assert_int_equal(cab_save(c, &err), 0);
     Cab c2;
     assert_int_equal(cab_init(&c2, &f->rs, &err), 0);
     assert_int_equal(cab_resume(&c2, c->save_path, &err), 0);
-    assert_true(c2.shown.len == c->shown.len && memcmp(c2.shown.buf, c->shown.buf, c->shown.len) == 0);
-    size_t before = c2.shown.len;
-    c2.adv = c->adv;
-    c2.adv.notch += 1; /* another advice at the same km: one more record */
-    cab_note_shown(&c2);
-    assert_int_equal(c2.shown.len, before + STORE_ADVICE_REC);
+    assert_true(c2.das.shown.len == c->das.shown.len && memcmp(c2.das.shown.buf, c->das.shown.buf, c->das.shown.len) == 0);
+    size_t before = c2.das.shown.len;
+    c2.das.adv = c->das.adv;
+    c2.das.adv.notch += 1; /* another advice at the same km: one more record */
+    cab_note_shown(&c2.das, &c2.run);
+    assert_int_equal(c2.das.shown.len, before + STORE_ADVICE_REC);
     cab_free(&c2);
     unlink(c->save_path);
 }
@@ -1228,19 +1228,19 @@ static void test_outlier_replan_is_refused_then_confirmed(void **state)
 {
     Fix *f = *state;
     Cab *c = &f->cab;
-    assert_int_equal(cab_ghost_plan(c, &f->rs), 0);
-    cab_set_notch(c, 5);
-    for (int i = 0; i < 400 && cab_km(c) < 2.0; i++)
+    assert_int_equal(cab_ghost_plan(&c->das, &c->run, &f->rs), 0);
+    cab_set_notch(&c->run, 5);
+    for (int i = 0; i < 400 && cab_km(&c->run) < 2.0; i++)
         drive_on(c, 0.05);
-    assert_true(c->sim.s.v_ms > 5);
+    assert_true(c->run.sim.s.v_ms > 5);
     c->das.replan_stop = 1;          /* as if the last re-plan had said Los Tejares 200 s late */
     c->das.replan_delay_s = 200;
-    assert_int_equal(cab_replan(c), -1);
+    assert_int_equal(cab_replan(&c->das, &c->run), -1);
     assert_int_equal(c->das.replans, 0);
     assert_int_equal(c->das.live.npts, 0); /* the ghost stays the plan */
-    assert_non_null(strstr(c->log[c->nlog - 1].text, "re-plan refused: Los Tejares del Monte"));
-    assert_non_null(strstr(c->log[c->nlog - 1].text, "against +200 s before"));
-    assert_int_equal(cab_replan(c), 0); /* the same answer again: taken */
+    assert_non_null(strstr(c->run.log[c->run.nlog - 1].text, "re-plan refused: Los Tejares del Monte"));
+    assert_non_null(strstr(c->run.log[c->run.nlog - 1].text, "against +200 s before"));
+    assert_int_equal(cab_replan(&c->das, &c->run), 0); /* the same answer again: taken */
     assert_int_equal(c->das.replans, 1);
     assert_true(fabs(c->das.replan_delay_s) < 60);
 }
@@ -1283,8 +1283,8 @@ static int resume_fresh(Fix *f, const char *path, EdError *err)
     c2.driver = "tester";
     int rc = cab_resume(&c2, path, err);
     if (rc == 0) { /* what was resumed drives on, under the sanitizers too */
-        cab_set_notch(&c2, 6);
-        for (int k = 0; k < 3 && c2.phase == CAB_DRIVING; k++)
+        cab_set_notch(&c2.run, 6);
+        for (int k = 0; k < 3 && c2.run.phase == CAB_DRIVING; k++)
             cab_skip(&c2);
     }
     cab_free(&c2);
@@ -1311,25 +1311,25 @@ static void test_saved_run_is_untrusted_input(void **state)
     w->db_path = c->db_path;
     w->driver = "tester";
     int k = 0;
-    for (; k < 40 && w->phase == CAB_DRIVING; k++) {
-        cab_set_notch(w, k % 7 == 5 ? -2 : k % 7 == 6 ? 0 : 6);
+    for (; k < 40 && w->run.phase == CAB_DRIVING; k++) {
+        cab_set_notch(&w->run, k % 7 == 5 ? -2 : k % 7 == 6 ? 0 : 6);
         if (k)
             cab_skip(w);
         w->save_path[0] = 0;
         if (cab_save(w, &err) != 0)
             fail_msg("save %d: %s", k, err.msg);
         if (resume_fresh(f, w->save_path, &err) != 0)
-            fail_msg("a save at km %.3f (step %d) is refused: %s:%d: %s", w->sim.s.x_m / 1000, k, err.file, err.line,
+            fail_msg("a save at km %.3f (step %d) is refused: %s:%d: %s", w->run.sim.s.x_m / 1000, k, err.file, err.line,
                      err.msg);
         unlink(w->save_path);
     }
-    print_message("saves at %d points resumed, up to km %.2f of %.2f\n", k, w->sim.s.x_m / 1000, w->sim.m.length_m / 1000);
+    print_message("saves at %d points resumed, up to km %.2f of %.2f\n", k, w->run.sim.s.x_m / 1000, w->run.sim.m.length_m / 1000);
     cab_free(w);
     free(w);
-    cab_set_notch(c, 6);
+    cab_set_notch(&c->run, 6);
     for (int k = 0; k < 4; k++)
         cab_skip(c);
-    assert_true(c->sim.s.x_m > 500 && c->nrows > 2);
+    assert_true(c->run.sim.s.x_m > 500 && c->run.nrows > 2);
     assert_int_equal(cab_save(c, &err), 0);
     char path[600];
     snprintf(path, sizeof path, "%s", c->save_path);
@@ -1350,7 +1350,7 @@ static void test_saved_run_is_untrusted_input(void **state)
     char *simbytes = NULL;
     size_t simlen = 0;
     FILE *m = open_memstream(&simbytes, &simlen);
-    assert_int_equal(sim_save_state(&c->sim, m), 0);
+    assert_int_equal(sim_save_state(&c->run.sim, m), 0);
     fclose(m);
     free(simbytes);
     size_t off_cab = off_state + simlen;

@@ -73,10 +73,10 @@ static void big_number(const Ui *ui, int row, int col, int value, int pair)
 
 static void control_text(const Cab *c, char *buf, size_t n)
 {
-    if (c->notch > 0)
-        snprintf(buf, n, "NOTCH %.0f", c->notch);
-    else if (c->notch < 0)
-        snprintf(buf, n, "BRAKE %.1f", c->notch);
+    if (c->run.notch > 0)
+        snprintf(buf, n, "NOTCH %.0f", c->run.notch);
+    else if (c->run.notch < 0)
+        snprintf(buf, n, "BRAKE %.1f", c->run.notch);
     else
         snprintf(buf, n, "COAST  0");
 }
@@ -84,17 +84,17 @@ static void control_text(const Cab *c, char *buf, size_t n)
 /* The controller's travel: brake −4 … 0 … 6, the position marked. */
 static void control_bar(const Ui *ui, int row, int col, const Cab *c)
 {
-    double bmax = c->sim.m.stock->brake_max_position;
+    double bmax = c->run.sim.m.stock->brake_max_position;
     int nb = (int)(bmax * 2 + 0.5); /* half steps of brake */
     put(ui, row, col, 0, 0, "B");
     int x = col + 1;
     for (int i = nb; i >= 1; i--, x++) {
-        int on = c->notch < 0 && -c->notch * 2 >= i - 1e-9;
+        int on = c->run.notch < 0 && -c->run.notch * 2 >= i - 1e-9;
         put(ui, row, x, on ? UI_C_BAD : UI_C_DIM, on ? A_REVERSE : 0, "%c", i % 2 ? '-' : '=');
     }
-    put(ui, row, x++, c->notch == 0 ? UI_C_GOOD : 0, c->notch == 0 ? A_REVERSE : 0, "0");
+    put(ui, row, x++, c->run.notch == 0 ? UI_C_GOOD : 0, c->run.notch == 0 ? A_REVERSE : 0, "0");
     for (int i = 1; i <= STOCK_NOTCHES; i++, x++) {
-        int on = c->notch >= i;
+        int on = c->run.notch >= i;
         put(ui, row, x, on ? UI_C_GOOD : UI_C_DIM, on ? A_REVERSE : 0, "%d", i);
     }
 }
@@ -107,7 +107,7 @@ static void fmt_clock(double s, char *buf, size_t n)
 /* Lower limits and stops ahead, as text. */
 static void limits_ahead(const Ui *ui, int row, const Cab *c)
 {
-    const Sim *s = &c->sim;
+    const Sim *s = &c->run.sim;
     const Line *l = s->m.line;
     double km = s->s.x_m / 1000.0, v = s->s.v_ms;
     int col = 0;
@@ -143,11 +143,11 @@ static void limits_ahead(const Ui *ui, int row, const Cab *c)
 /* The profile ahead: altitude (filled), tunnels, curves, stations, limit changes, the train. */
 static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
 {
-    const Sim *s = &c->sim;
+    const Sim *s = &c->run.sim;
     const Line *l = s->m.line;
     int W = COLS;
     double span = fmin(10.0, l->length_km);
-    double km = cab_km(c);
+    double km = cab_km(&c->run);
     double k0 = km - 0.1 * span;
     if (k0 + span > l->length_km)
         k0 = l->length_km - span;
@@ -228,7 +228,7 @@ static void profile_strip(const Ui *ui, int row, int nalt, const Cab *c)
         last_end = col + (int)strlen(gb);
     }
     CabGhost g;
-    int gc = c->ghost_on && cab_ghost(c, &g) == 0 ? (int)((g.at.km - k0) / per) : -1;
+    int gc = c->das.ghost_on && cab_ghost(&c->das, &c->run, &g) == 0 ? (int)((g.at.km - k0) / per) : -1;
     /* the limit numbers on the track row, moved just past the train's and the ghost's marks
      * when one would cover them (issue 26: markers over the limit numbers) */
     for (int i = 1; i < l->nlimits; i++) {
@@ -271,7 +271,7 @@ static void notch_words(double notch, char *buf, size_t n)
 /* At rest and the control set does not move the train (no acceleration to show). */
 static int at_rest_with(const Cab *c)
 {
-    return c->notch <= 0;
+    return c->run.notch <= 0;
 }
 
 /* The ghost of the optimizer's plan, one line: where it is now, the driver's gap to it,
@@ -279,18 +279,18 @@ static int at_rest_with(const Cab *c)
 static void ghost_line(const Ui *ui, int row, const Cab *c)
 {
     CabGhost g;
-    if (!c->ghost_ok) {
-        put(ui, row, 1, UI_C_DIM, 0, "no ghost: %s", c->ghost_why);
+    if (!c->das.ghost_ok) {
+        put(ui, row, 1, UI_C_DIM, 0, "no ghost: %s", c->das.ghost_why);
         return;
     }
-    if (!c->ghost_on || cab_ghost(c, &g) < 0) {
+    if (!c->das.ghost_on || cab_ghost(&c->das, &c->run, &g) < 0) {
         put(ui, row, 1, UI_C_DIM, 0, "ghost hidden (g shows it)");
         return;
     }
     char gap[48], here[64], coast[48];
     double am = fabs(g.ahead_m);
     const char *side = g.ahead_m >= 0 ? "ahead" : "behind";
-    const CabAdvice *a = &c->adv;
+    const CabAdvice *a = &c->das.adv;
     int gapped = a->kind != CAB_ADV_HOLD && a->kind != CAB_ADV_STOP;
     if (!gapped)
         snprintf(gap, sizeof gap, "%s", a->kind == CAB_ADV_STOP ? "braking to the stop" : "at rest");
@@ -302,7 +302,7 @@ static void ghost_line(const Ui *ui, int row, const Cab *c)
         snprintf(gap, sizeof gap, "%.2f km %s", am / 1000.0, side);
     if (gapped && fabs(g.ahead_s) >= 0.5 && am >= 1)
         snprintf(gap + strlen(gap), sizeof gap - strlen(gap), " (%.0f s)", fabs(g.ahead_s));
-    notch_words(a->kind != CAB_ADV_NONE ? a->notch : cab_settable(c, g.here_notch), here, sizeof here);
+    notch_words(a->kind != CAB_ADV_NONE ? a->notch : cab_settable(&c->run, g.here_notch), here, sizeof here);
     if (a->kind == CAB_ADV_HOLD) {
         char clk[16];
         fmt_clock(a->depart_clock_s, clk, sizeof clk);
@@ -344,9 +344,9 @@ static void ghost_line(const Ui *ui, int row, const Cab *c)
 static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
 {
     CabGhost g;
-    if (!c->ghost_on || cab_ghost(c, &g) < 0 || g.next_st < 0 || cab_over(c))
+    if (!c->das.ghost_on || cab_ghost(&c->das, &c->run, &g) < 0 || g.next_st < 0 || cab_over(&c->run))
         return;
-    const LineStation *n = &c->sim.m.line->stations[g.next_st];
+    const LineStation *n = &c->run.sim.m.line->stations[g.next_st];
     char clk[16], b[96];
     int n_b = 0;
     if (isfinite(g.eta_clock_s)) {
@@ -355,11 +355,11 @@ static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
         char lw[24];
         report_signed(late, 0, lw, sizeof lw); /* no "-0 s" */
         n_b = snprintf(b, sizeof b, "arr %s %s s", clk, lw);
-        put(ui, row, col, late > c->late_grace_s ? UI_C_BAD : UI_C_GOOD, A_BOLD, "%s", b);
+        put(ui, row, col, late > c->run.late_grace_s ? UI_C_BAD : UI_C_GOOD, A_BOLD, "%s", b);
     }
-    double lo = c->adv.kind != CAB_ADV_NONE ? c->adv.lo_kmh : fmax(0, g.target_kmh - CAB_BAND_KMH);
-    double hi = c->adv.kind != CAB_ADV_NONE ? c->adv.hi_kmh : g.target_kmh + CAB_BAND_KMH;
-    double v = cab_speed_kmh(c);
+    double lo = c->das.adv.kind != CAB_ADV_NONE ? c->das.adv.lo_kmh : fmax(0, g.target_kmh - CAB_BAND_KMH);
+    double hi = c->das.adv.kind != CAB_ADV_NONE ? c->das.adv.hi_kmh : g.target_kmh + CAB_BAND_KMH;
+    double v = cab_speed_kmh(&c->run);
     if (hi < 0.5)
         snprintf(b, sizeof b, "  target 0 km/h");
     else
@@ -372,9 +372,9 @@ static void advisory_line(const Ui *ui, int row, int col, const Cab *c)
 
 static void advice_banner(const Ui *ui, int row, const Cab *c)
 {
-    const Sim *s = &c->sim;
+    const Sim *s = &c->run.sim;
     /* the advices of the step being driven: its kept row gathers those of the frames' parts */
-    const SimRow *r = c->nrows > 0 ? &c->rows[c->nrows - 1] : &s->row;
+    const SimRow *r = c->run.nrows > 0 ? &c->run.rows[c->run.nrows - 1] : &s->row;
     int col = 0;
     mvhline(row, 0, ' ', COLS);
     /* a step's advices are the banner's for a few seconds, not while the train stands after it */
@@ -389,13 +389,13 @@ static void advice_banner(const Ui *ui, int row, const Cab *c)
         put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " HARSH BRAKING %s m/s2 ", dw);
         col += 28;
     }
-    if (s->s.has_delay && report_is_late(s->s.last_delay_s, c->late_grace_s)) {
+    if (s->s.has_delay && report_is_late(s->s.last_delay_s, c->run.late_grace_s)) {
         char dw[48];
         report_delay_words(s->s.last_delay_s, dw, sizeof dw);
         put(ui, row, col, UI_C_BANNER_BAD, A_BOLD, " LATE: %s ", dw);
         col += 9 + (int)strlen(dw);
     }
-    if (cab_brake_now(c)) {
+    if (cab_brake_now(&c->run)) {
         put(ui, row, col, UI_C_WARN, A_REVERSE | A_BOLD, " BRAKE NOW ");
         col += 12;
     }
@@ -409,9 +409,9 @@ static void stop_countdown(const Ui *ui, int row, int col, const Cab *c)
 {
     double d;
     int ns;
-    if (!cab_stop_ahead(c, &d, &ns))
+    if (!cab_stop_ahead(&c->run, &d, &ns))
         return;
-    double tol = c->sim.m.opt.stop_tolerance_m;
+    double tol = c->run.sim.m.opt.stop_tolerance_m;
     char g[64];
     int npast = (int)ceil(tol / 30.0), head; /* the head's cell: 0 … 29 before, 31 … past */
     if (npast > 20)
@@ -426,7 +426,7 @@ static void stop_countdown(const Ui *ui, int row, int col, const Cab *c)
         g[n++] = i == head ? '>' : i == 30 ? '|' : i < head ? '=' : '.';
     g[n++] = ']';
     g[n] = 0;
-    int at = d <= tol && d >= -tol && c->sim.s.at_rest;
+    int at = d <= tol && d >= -tol && c->run.sim.s.at_rest;
     if (d >= 0.5)
         put(ui, row, col, UI_C_WARN, A_BOLD | A_REVERSE, " STOP %3.0f m to go ", d);
     else if (d > -0.5)
@@ -438,7 +438,7 @@ static void stop_countdown(const Ui *ui, int row, int col, const Cab *c)
 
 void ui_draw_cab(const Ui *ui, const Cab *c)
 {
-    const Sim *s = &c->sim;
+    const Sim *s = &c->run.sim;
     const Line *l = s->m.line;
     const Stock *st = s->m.stock;
     char buf[64], clk[16];
@@ -450,21 +450,21 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     ui_u8_trunc(sn, sizeof sn, st->name, COLS >= 160 ? 60 : 20);
     ui_u8_trunc(dn, sizeof dn, c->driver, COLS >= 160 ? 40 : 14);
     put(ui, 0, 1, UI_C_TITLE, A_BOLD, "ecodrive  %s  %s  %s", ln, sn, dn);
-    int held = cab_held(c) && !cab_over(c);
-    snprintf(buf, sizeof buf, "%s x%d ", held ? "PAUSED" : "time", cab_compressions[c->comp_idx]);
+    int held = cab_held(c) && !cab_over(&c->run);
+    snprintf(buf, sizeof buf, "%s x%d ", held ? "PAUSED" : "time", cab_compressions[c->run.comp_idx]);
     put(ui, 0, COLS - (int)strlen(buf) - 1, UI_C_TITLE, held ? A_BOLD | A_BLINK : A_BOLD, "%s", buf);
 
     ghost_line(ui, 1, c);
 
     /* speed */
-    double v = cab_speed_kmh(c), km = cab_km(c);
+    double v = cab_speed_kmh(&c->run), km = cab_km(&c->run);
     double vmax = sim_max_kmh(s, s->s.x_m / 1000.0);
     int over = v > vmax + s->m.opt.overspeed_tolerance_kmh;
     big_number(ui, 2, 1, (int)floor(v + 0.5), over ? UI_C_BAD : UI_C_GOOD);
     put(ui, 7, 1, over ? UI_C_BAD : 0, A_BOLD, "%6.1f km/h", v);
     stop_countdown(ui, 7, 15, c);
 
-    double curve = cab_brake_curve_kmh(c);
+    double curve = cab_brake_curve_kmh(&c->run);
     put(ui, 2, 15, 0, 0, "limit now %5.0f km/h", line_limit_kmh(l, s->s.x_m / 1000.0));
     put(ui, 3, 15, over ? UI_C_BAD : 0, 0, "max speed %5.0f km/h", vmax);
     if (isfinite(curve) && curve < 400)
@@ -480,11 +480,11 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     int rc = 42;
     char ctl[32];
     control_text(c, ctl, sizeof ctl);
-    put(ui, 2, rc, c->notch < 0 ? UI_C_BAD : c->notch > 0 ? UI_C_GOOD : UI_C_WARN, A_BOLD, "%-10s", ctl);
+    put(ui, 2, rc, c->run.notch < 0 ? UI_C_BAD : c->run.notch > 0 ? UI_C_GOOD : UI_C_WARN, A_BOLD, "%-10s", ctl);
     control_bar(ui, 2, rc + 12, c);
     const SimRow *r = &s->row;
     /* acceleration now with the control set (the engine's), against the harsh-braking alarm */
-    double acc = s->s.at_rest && at_rest_with(c) ? 0 : sim_accel_now(s, c->notch), alarm = s->m.opt.decel_alarm_ms2;
+    double acc = s->s.at_rest && at_rest_with(c) ? 0 : sim_accel_now(s, c->run.notch), alarm = s->m.opt.decel_alarm_ms2;
     char aw[24];
     report_signed(acc, 2, aw, sizeof aw);
     put(ui, 3, rc, acc < alarm ? UI_C_BAD : acc < 0.8 * alarm ? UI_C_WARN : 0, acc < alarm ? A_BOLD | A_REVERSE : 0,
@@ -493,27 +493,27 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     if (COLS >= 100)
         put(ui, 3, rc + 32, UI_C_DIM, 0, "gear %d  rpm %4.0f  alarm %.1f m/s2", r->gear, r->rpm, alarm);
     double flow = r->fuel_lph_engine * st->engines;
-    if (c->sim.s.at_rest)
+    if (c->run.sim.s.at_rest)
         flow = stock_fuel_lph(st, 0, 0) * st->engines;
     put(ui, 4, rc, 0, 0, "fuel %6.1f l/h   total %7.2f l", flow, s->s.fuel_l);
     /* the part's own km (drive --from): fuel per km driven, not per km from the line's km 0 */
-    double dist = s->s.x_m / 1000.0 - l->stations[c->part_from].km;
+    double dist = s->s.x_m / 1000.0 - l->stations[c->run.part_from].km;
     put(ui, 5, rc, 0, 0, "CO2  %6.1f kg  %5.2f l/km  cost %.2f", s->s.fuel_l * st->co2_kg_per_l,
         dist > 0.05 ? s->s.fuel_l / dist : 0.0, s->s.fuel_l * st->price_per_l);
-    fmt_clock(cab_clock_s(c), clk, sizeof clk);
+    fmt_clock(cab_clock_s(&c->run), clk, sizeof clk);
     put(ui, 6, rc, 0, A_BOLD, "clock %s", clk);
     double dwell = sim_dwell_left_s(s);
     if (dwell > 0)
         put(ui, 6, rc + 16, UI_C_WARN, A_BOLD, "DWELL %.0f s", dwell);
-    else if (s->s.at_rest && !cab_over(c))
+    else if (s->s.at_rest && !cab_over(&c->run))
         put(ui, 6, rc + 16, UI_C_DIM, 0, "at rest");
 
     /* the brake gauges: an indicator (cab_brake_gauges), not the engine's physics */
-    put(ui, 7, rc, c->bc_bar > 0.05 ? UI_C_WARN : UI_C_DIM, 0, "brake cyl %3.1f bar  pipe %3.1f bar", c->bc_bar,
-        c->bp_bar);
+    put(ui, 7, rc, c->screen.bc_bar > 0.05 ? UI_C_WARN : UI_C_DIM, 0, "brake cyl %3.1f bar  pipe %3.1f bar", c->screen.bc_bar,
+        c->screen.bp_bar);
 
     /* timetable */
-    int ns = cab_next_station(c);
+    int ns = cab_next_station(&c->run);
     if (ns >= 0) {
         const LineStation *n = &l->stations[ns];
         char sched[16];
@@ -523,8 +523,8 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
         /* time to go: the ghost's arrival from here, else at the speed now */
         CabGhost g;
         double togo = NAN;
-        if (c->ghost_on && cab_ghost(c, &g) == 0 && isfinite(g.eta_clock_s))
-            togo = g.eta_clock_s - cab_clock_s(c);
+        if (c->das.ghost_on && cab_ghost(&c->das, &c->run, &g) == 0 && isfinite(g.eta_clock_s))
+            togo = g.eta_clock_s - cab_clock_s(&c->run);
         else if (s->s.v_ms > 0.5)
             togo = (n->km - km) * 1000.0 / s->s.v_ms;
         char tg[48] = "";
@@ -536,7 +536,7 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
         put(ui, 8, 0, UI_C_GOOD, 0, "terminus reached");
     }
     if (s->s.has_delay) {
-        int late = report_is_late(s->s.last_delay_s, c->late_grace_s);
+        int late = report_is_late(s->s.last_delay_s, c->run.late_grace_s);
         char dw[48];
         report_delay_words(s->s.last_delay_s, dw, sizeof dw);
         put(ui, 9, 0, late ? UI_C_BAD : UI_C_GOOD, A_BOLD | A_REVERSE, " %s ", dw);
@@ -554,13 +554,13 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     advice_banner(ui, y, c);
     y++;
     int nlog = LINES - 2 - y;
-    int first = c->nlog - nlog;
-    for (int i = first < 0 ? 0 : first; i < c->nlog; i++, y++) {
-        const CabLogLine *lg = &c->log[i];
+    int first = c->run.nlog - nlog;
+    for (int i = first < 0 ? 0 : first; i < c->run.nlog; i++, y++) {
+        const CabLogLine *lg = &c->run.log[i];
         fmt_clock(lg->clock_s, clk, sizeof clk);
         put(ui, y, 0, lg->severity == 2 ? UI_C_BAD : lg->severity == 1 ? UI_C_GOOD : 0, 0, "%s  %s", clk, lg->text);
     }
-    put(ui, LINES - 2, 0, UI_C_WARN, 0, "%s", c->status);
+    put(ui, LINES - 2, 0, UI_C_WARN, 0, "%s", c->screen.status);
     put(ui, LINES - 1, 0, UI_C_DIM, 0,
         "a/z notch  b brake  c coast  +- time  spc pause  n skip  g ghost  h help  q quit");
 }
@@ -583,7 +583,7 @@ static void box_at(const Ui *ui, int y0, int x0, int h, int w)
 
 void ui_draw_help(const Ui *ui, const Cab *c)
 {
-    const UiKey *t = c->phase == CAB_RESULTS ? ui_result_keys : ui_drive_keys;
+    const UiKey *t = c->run.phase == CAB_RESULTS ? ui_result_keys : ui_drive_keys;
     int n = 0;
     for (const UiKey *k = t; k->fn; k++)
         n += k->label != NULL;
@@ -596,7 +596,7 @@ void ui_draw_help(const Ui *ui, const Cab *c)
     if (y0 < 0)
         y0 = 0;
     box_at(ui, y0, x0, h > LINES ? LINES : h, w);
-    put(ui, y0, x0 + 2, 0, A_BOLD, " keys (%s) ", c->phase == CAB_RESULTS ? "results" : "driving");
+    put(ui, y0, x0 + 2, 0, A_BOLD, " keys (%s) ", c->run.phase == CAB_RESULTS ? "results" : "driving");
     int y = y0 + 2;
     for (const UiKey *k = t; k->fn && y < LINES - 1; k++) {
         if (!k->label)
@@ -638,12 +638,12 @@ void ui_draw(const Ui *ui, const Cab *c)
             mvaddnstr(LINES / 2 + 1, 0, "q y quits", COLS);
         return;
     }
-    if (c->phase == CAB_RESULTS)
+    if (c->run.phase == CAB_RESULTS)
         ui_draw_results(ui, c);
     else
         ui_draw_cab(ui, c);
-    if (c->overlay == CAB_OV_HELP)
+    if (c->screen.overlay == CAB_OV_HELP)
         ui_draw_help(ui, c);
-    else if (c->overlay == CAB_OV_QUIT)
+    else if (c->screen.overlay == CAB_OV_QUIT)
         ui_draw_quit(ui, c);
 }

@@ -50,8 +50,8 @@ static int save_opt(const char *arg, int *value)
 
 /* The cab's part of the state (the engine's is sim_save_state's). */
 #define CAB_SAVED(X) \
-    X(notch) X(owed_s) X(comp_idx) X(row_open) X(seen_events) X(rows_dropped) X(nrows) X(nlog) X(part_from) \
-    X(part_to) X(das.replans)
+    X(run.notch) X(run.owed_s) X(run.comp_idx) X(run.row_open) X(run.seen_events) X(run.rows_dropped) X(run.nrows) \
+    X(run.nlog) X(run.part_from) X(run.part_to) X(das.replans)
 
 const char *cab_saved_dir(char *buf, size_t n)
 {
@@ -89,7 +89,7 @@ static int new_save_path(char *path, size_t n, const char *dir, const char *id)
 
 int cab_save(Cab *c, EdError *err)
 {
-    const Sim *s = &c->sim;
+    const Sim *s = &c->run.sim;
     char dir[512], path[600];
     if (c->resume_path[0])
         snprintf(path, sizeof path, "%s", c->resume_path);
@@ -123,11 +123,11 @@ int cab_save(Cab *c, EdError *err)
 #define PUT(f) ok = ok && fwrite(&c->f, sizeof c->f, 1, m) == 1;
     CAB_SAVED(PUT)
 #undef PUT
-    ok = ok && (c->nrows == 0 || fwrite(c->rows, sizeof *c->rows, (size_t)c->nrows, m) == (size_t)c->nrows);
-    ok = ok && (c->nlog == 0 || fwrite(c->log, sizeof *c->log, (size_t)c->nlog, m) == (size_t)c->nlog);
+    ok = ok && (c->run.nrows == 0 || fwrite(c->run.rows, sizeof *c->run.rows, (size_t)c->run.nrows, m) == (size_t)c->run.nrows);
+    ok = ok && (c->run.nlog == 0 || fwrite(c->run.log, sizeof *c->run.log, (size_t)c->run.nlog, m) == (size_t)c->run.nlog);
     /* what the advisory showed so far (a save without it, by an older ecodrive, resumes without) */
-    uint64_t shown = c->shown.failed ? 0 : c->shown.len;
-    ok = ok && fwrite(&shown, sizeof shown, 1, m) == 1 && (shown == 0 || fwrite(c->shown.buf, 1, shown, m) == shown);
+    uint64_t shown = c->das.shown.failed ? 0 : c->das.shown.len;
+    ok = ok && fwrite(&shown, sizeof shown, 1, m) == 1 && (shown == 0 || fwrite(c->das.shown.buf, 1, shown, m) == shown);
     ok = fclose(m) == 0 && ok;
     if (!ok) {
         free(mem);
@@ -252,12 +252,12 @@ static int read_header(FILE *fp, const char *path, CabSavedArgs *a, int *lineno,
 /* The cab's fields of a save (cs) against the cab c it is to go on in: in range, finite. */
 static int cab_saved_check(const Cab *c, const Cab *cs, char *why, size_t n)
 {
-    double bmax = c->sim.m.stock->brake_max_position;
-    if (!(isfinite(cs->notch) && cs->notch >= -bmax && cs->notch <= STOCK_NOTCHES))
-        return snprintf(why, n, "the cab's notch %g is outside %g … %d", cs->notch, -bmax, STOCK_NOTCHES), -1;
-    if (!(isfinite(cs->owed_s) && fabs(cs->owed_s) <= 86400))
-        return snprintf(why, n, "the cab's owed time %g s is out of range", cs->owed_s), -1;
-    if ((cs->row_open != 0 && cs->row_open != 1) || cs->rows_dropped < 0 || cs->das.replans < 0)
+    double bmax = c->run.sim.m.stock->brake_max_position;
+    if (!(isfinite(cs->run.notch) && cs->run.notch >= -bmax && cs->run.notch <= STOCK_NOTCHES))
+        return snprintf(why, n, "the cab's notch %g is outside %g … %d", cs->run.notch, -bmax, STOCK_NOTCHES), -1;
+    if (!(isfinite(cs->run.owed_s) && fabs(cs->run.owed_s) <= 86400))
+        return snprintf(why, n, "the cab's owed time %g s is out of range", cs->run.owed_s), -1;
+    if ((cs->run.row_open != 0 && cs->run.row_open != 1) || cs->run.rows_dropped < 0 || cs->das.replans < 0)
         return snprintf(why, n, "the cab's row_open, rows_dropped or replans is out of range"), -1;
     return 0;
 }
@@ -352,8 +352,8 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         return -1;
     }
     char lh[17], sh[17];
-    text_hash_hex(c->sim.m.line->hash, lh);
-    text_hash_hex(c->sim.m.stock->hash, sh);
+    text_hash_hex(c->run.sim.m.line->hash, lh);
+    text_hash_hex(c->run.sim.m.stock->hash, sh);
     int same = strcmp(lh, a.line_hash) == 0 && strcmp(sh, a.stock_hash) == 0;
     cab_saved_args_free(&a);
     if (!same) {
@@ -366,14 +366,14 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     int ok = cs != NULL;
     if (!ok)
         snprintf(why, sizeof why, "out of memory");
-    ok = ok && sim_load_state(&c->sim, fp, why, sizeof why) == 0;
+    ok = ok && sim_load_state(&c->run.sim, fp, why, sizeof why) == 0;
     int got = ok;
 #define GET(f) got = got && fread(&cs->f, sizeof cs->f, 1, fp) == 1;
     CAB_SAVED(GET)
 #undef GET
-    if (ok && (!got || cs->nrows < 0 || cs->nrows > 50000000 || cs->nlog < 0 || cs->nlog > CAB_LOG || cs->comp_idx < 0
-               || cs->comp_idx >= CAB_NCOMP || cs->part_from != c->part_from || cs->part_to != c->part_to
-               || cs->seen_events < 0 || cs->seen_events > c->sim.nevents)) {
+    if (ok && (!got || cs->run.nrows < 0 || cs->run.nrows > 50000000 || cs->run.nlog < 0 || cs->run.nlog > CAB_LOG || cs->run.comp_idx < 0
+               || cs->run.comp_idx >= CAB_NCOMP || cs->run.part_from != c->run.part_from || cs->run.part_to != c->run.part_to
+               || cs->run.seen_events < 0 || cs->run.seen_events > c->run.sim.nevents)) {
         ok = 0;
         snprintf(why, sizeof why, "the cab's state is cut short or out of range");
     }
@@ -385,22 +385,22 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         end = ftell(fp);
     if (at >= 0 && fseek(fp, at, SEEK_SET) != 0)
         end = -1;
-    if (ok && (at < 0 || end < at || (double)cs->nrows * sizeof *c->rows > (double)(end - at))) {
+    if (ok && (at < 0 || end < at || (double)cs->run.nrows * sizeof *c->run.rows > (double)(end - at))) {
         ok = 0;
         snprintf(why, sizeof why, "the rows or the log are cut short");
     }
-    if (ok && cs->nrows > c->caprows) {
-        SimRow *r = realloc(c->rows, (size_t)cs->nrows * sizeof *r);
+    if (ok && cs->run.nrows > c->run.caprows) {
+        SimRow *r = realloc(c->run.rows, (size_t)cs->run.nrows * sizeof *r);
         if (r) {
-            c->rows = r;
-            c->caprows = cs->nrows;
+            c->run.rows = r;
+            c->run.caprows = cs->run.nrows;
         } else {
             ok = 0;
             snprintf(why, sizeof why, "out of memory");
         }
     }
-    if (ok && ((cs->nrows > 0 && fread(c->rows, sizeof *c->rows, (size_t)cs->nrows, fp) != (size_t)cs->nrows)
-               || (cs->nlog > 0 && fread(c->log, sizeof *c->log, (size_t)cs->nlog, fp) != (size_t)cs->nlog))) {
+    if (ok && ((cs->run.nrows > 0 && fread(c->run.rows, sizeof *c->run.rows, (size_t)cs->run.nrows, fp) != (size_t)cs->run.nrows)
+               || (cs->run.nlog > 0 && fread(c->run.log, sizeof *c->run.log, (size_t)cs->run.nlog, fp) != (size_t)cs->run.nlog))) {
         ok = 0;
         snprintf(why, sizeof why, "the rows or the log are cut short");
     }
@@ -415,15 +415,15 @@ int cab_resume(Cab *c, const char *path, EdError *err)
             snprintf(why, sizeof why, "what the advisory showed is cut short");
         }
     }
-    for (int i = 0; ok && i < cs->nrows; i++) {
+    for (int i = 0; ok && i < cs->run.nrows; i++) {
         char bad[200];
-        if (sim_row_check(&c->sim, &c->rows[i], bad, sizeof bad) < 0) {
+        if (sim_row_check(&c->run.sim, &c->run.rows[i], bad, sizeof bad) < 0) {
             ok = 0;
             snprintf(why, sizeof why, "row %d: %.140s", i + 1, bad);
         }
     }
-    for (int i = 0; ok && i < cs->nlog; i++) {
-        const CabLogLine *g = &c->log[i];
+    for (int i = 0; ok && i < cs->run.nlog; i++) {
+        const CabLogLine *g = &c->run.log[i];
         if (g->severity < 0 || g->severity > 2 || !(isfinite(g->clock_s) && fabs(g->clock_s) < 1e8)
             || !memchr(g->text, 0, sizeof g->text)) {
             ok = 0;
@@ -433,28 +433,28 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     fclose(fp);
     free(mem);
     if (!ok) { /* nothing of the file is kept: the log and the rows it overwrote go */
-        c->nrows = 0;
-        c->nlog = 0;
+        c->run.nrows = 0;
+        c->run.nlog = 0;
     }
     if (ok) {
 #define SET(f) c->f = cs->f;
         CAB_SAVED(SET)
 #undef SET
-        trace_codec_advice_free(&c->shown);
+        trace_codec_advice_free(&c->das.shown);
         if (shown_buf) {
-            c->shown.buf = shown_buf;
-            c->shown.len = c->shown.cap = (size_t)shown;
+            c->das.shown.buf = shown_buf;
+            c->das.shown.len = c->das.shown.cap = (size_t)shown;
             shown_buf = NULL;
             double km, t, n;
             int kind;
-            trace_codec_advice_get(c->shown.buf, c->shown.len, c->shown.len / STORE_ADVICE_REC - 1, &km, &t, &n, &kind);
-            c->shown.last_km = km;
-            c->shown.last_kind = kind;
-            c->shown.last_notch = n;
+            trace_codec_advice_get(c->das.shown.buf, c->das.shown.len, c->das.shown.len / STORE_ADVICE_REC - 1, &km, &t, &n, &kind);
+            c->das.shown.last_km = km;
+            c->das.shown.last_kind = kind;
+            c->das.shown.last_notch = n;
         }
-        for (int i = 0; i < c->nlog; i++)
-            c->log[i].text[CAB_MSG - 1] = 0;
-        c->pv_ok = 0;
+        for (int i = 0; i < c->run.nlog; i++)
+            c->run.log[i].text[CAB_MSG - 1] = 0;
+        c->run.pv_ok = 0;
     }
     free(cs);
     free(shown_buf);

@@ -162,9 +162,9 @@ static void draw_graph(const Ui *ui, const RpGraph *g, int top, int left, int h,
 #define SCORE_ITEMS 14
 static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
 {
-    if (isnan(c->score))
+    if (isnan(c->out.score))
         return 0;
-    const ScoreParts *p = &c->parts;
+    const ScoreParts *p = &c->out.parts;
     double pen[9] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty, p->braking_penalty,
                      p->stop_penalty, p->missed_penalty, p->unreached_penalty,
                      isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty};
@@ -179,9 +179,9 @@ static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
     snprintf(b[n++], 64, "+ fuel bonus %.1f", p->fuel_bonus);
     if (p->fuel_bonus < 0.05 && isfinite(p->fuel_pct) && p->fuel_pct < 0) { /* less fuel, no bonus: why */
         RunTotals t;
-        report_totals_part(&c->sim, c->part_from, c->part_to, &t);
+        report_totals_part(&c->run.sim, c->run.part_from, c->run.part_to, &t);
         const char *why = t.missed_stops > 0 ? "a missed stop"
-                        : report_late_count(&c->sim, c->part_from, c->part_to, c->late_grace_s) > 0 ? "late"
+                        : report_late_count(&c->run.sim, c->run.part_from, c->run.part_to, c->run.late_grace_s) > 0 ? "late"
                         : "within the policy's band";
         snprintf(b[n - 1], 64, "+ fuel bonus 0.0 (none: %s)", why);
     }
@@ -250,7 +250,7 @@ static int draw_score(const Cab *c, int row, int draw)
 /* Rows of the table below `top` and the graph's share, for a screen of LINES × COLS. */
 static void table_layout(const Cab *c, int top, int *table_rows, int *graph_top)
 {
-    int bottom = LINES - 2, avail = bottom - top, need = c->part_to - c->part_from + 2;
+    int bottom = LINES - 2, avail = bottom - top, need = c->run.part_to - c->run.part_from + 2;
     int t = avail - 8; /* a graph keeps at least 8 rows */
     if (t < 4)
         t = 4;
@@ -268,15 +268,15 @@ static int draw_loss(const Ui *ui, const Cab *c, int row, int draw)
 {
     char text[512], loss[400];
     int driven = 0;
-    for (int k = 0; k < c->ndebrief; k++)
-        driven |= c->debrief[k].covered;
-    if (c->nplan_pts > 0 && c->ndebrief > 0 && !driven) {
+    for (int k = 0; k < c->out.ndebrief; k++)
+        driven |= c->out.debrief[k].covered;
+    if (c->out.nplan_pts > 0 && c->out.ndebrief > 0 && !driven) {
         snprintf(text, sizeof text, "no section driven to compare with the plan");
-    } else if (c->nplan_pts > 0 && c->ndebrief > 0) {
-        debrief_loss_text(c->sim.m.line, c->worst >= 0 ? &c->debrief[c->worst] : NULL, loss, sizeof loss);
+    } else if (c->out.nplan_pts > 0 && c->out.ndebrief > 0) {
+        debrief_loss_text(c->run.sim.m.line, c->out.worst >= 0 ? &c->out.debrief[c->out.worst] : NULL, loss, sizeof loss);
         ui_text(ui, text, sizeof text, loss, 300);
     } else {
-        snprintf(text, sizeof text, "no plan to compare with (%.96s)", c->ghost_why);
+        snprintf(text, sizeof text, "no plan to compare with (%.96s)", c->das.ghost_why);
     }
     int lead = 14, room = COLS - lead, len = ui_u8_width(text), cut = len;
     if (len > room) { /* break at the last ", " that fits */
@@ -289,15 +289,15 @@ static int draw_loss(const Ui *ui, const Cab *c, int row, int draw)
     }
     /* a row more: the costliest habit (issue 29), on a screen taller than 80x24's (there the
      * table keeps its five timing points) */
-    int habit = c->habit_text[0] != '\0' && LINES > 24;
+    int habit = c->out.habit_text[0] != '\0' && LINES > 24;
     if (!draw)
         return (len > room && cut > 0 ? 2 : 1) + habit;
     if (habit) {
         int hrow = row + (len > room && cut > 0 ? 2 : 1);
-        mvaddnstr(hrow, 0, c->habit_text, COLS);
+        mvaddnstr(hrow, 0, c->out.habit_text, COLS);
     }
     mvaddnstr(row, 0, "biggest loss: ", COLS);
-    ui_attr_on(ui, c->worst >= 0 ? UI_C_WARN : UI_C_GOOD, A_BOLD);
+    ui_attr_on(ui, c->out.worst >= 0 ? UI_C_WARN : UI_C_GOOD, A_BOLD);
     if (len > room && cut > 0) {
         mvaddnstr(row, lead, text, cut < COLS - lead ? cut : COLS - lead);
         mvaddnstr(row + 1, lead, text + cut + 1, COLS - lead);
@@ -354,16 +354,16 @@ static void field(const Ui *ui, int row, int *x, int w, int pair, const char *te
     *x += w;
 }
 
-/* Every timing point of the part driven (scrolled: c->res_scroll), and for each the section
+/* Every timing point of the part driven (scrolled: c->screen.res_scroll), and for each the section
  * that ends there: the driver's time and fuel against the plan's, and what differed. */
 static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
 {
-    const Sim *s = &c->sim;
+    const Sim *s = &c->run.sim;
     const Line *l = s->m.line;
-    int n = c->part_to - c->part_from + 1, vis = rows - 1;
+    int n = c->run.part_to - c->run.part_from + 1, vis = rows - 1;
     int w = 12;
     char name[256];
-    for (int i = c->part_from; i <= c->part_to; i++) {
+    for (int i = c->run.part_from; i <= c->run.part_to; i++) {
         ui_text(ui, name, sizeof name, l->stations[i].name, 200);
         int cw = ed_text_cols(name);
         if (cw > w)
@@ -376,7 +376,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
     int fixed = fw < 7 ? 6 + 7 + 5 + 6 + 6 + 7 : ncol * fw; /* delay, stop m, time, +-plan, fuel, +-plan */
     if (w > COLS - fixed - 1 - 8)
         w = COLS - fixed - 1 - 8 > 8 ? COLS - fixed - 1 - 8 : 8;
-    int first = c->res_scroll;
+    int first = c->screen.res_scroll;
     if (first > n - vis)
         first = n - vis;
     if (first < 0)
@@ -401,12 +401,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
     attroff(A_BOLD);
     /* the sections' fuel rounded as one (report_round_parts): they add up to the total shown */
     double fuel2[64];
-    int nf = c->ndebrief < 64 ? c->ndebrief : 64;
+    int nf = c->out.ndebrief < 64 ? c->out.ndebrief : 64;
     for (int k = 0; k < nf; k++)
-        fuel2[k] = c->debrief[k].covered ? c->debrief[k].fuel_l : NAN;
+        fuel2[k] = c->out.debrief[k].covered ? c->out.debrief[k].fuel_l : NAN;
     report_round_parts(fuel2, nf, 2, fuel2);
     for (int r = 0; r < vis && first + r < n; r++) {
-        int i = c->part_from + first + r, row = top + 1 + r, x = 0;
+        int i = c->run.part_from + first + r, row = top + 1 + r, x = 0;
         const TimingResult *tr = &s->timing[i];
         const LineStation *st = &l->stations[i];
         mvhline(row, 0, ' ', COLS);
@@ -417,11 +417,11 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         snprintf(cell, sizeof cell, "%.1f", st->km);
         if (fw >= 7)
             field(ui, row, &x, fw, 0, cell);
-        if (i == c->part_from) {
+        if (i == c->run.part_from) {
             field(ui, row, &x, fw, 0, "dep");
             continue;
         }
-        int late = tr->reached && report_is_late(tr->delay_s, c->late_grace_s);
+        int late = tr->reached && report_is_late(tr->delay_s, c->run.late_grace_s);
         if (tr->reached)
             report_signed(tr->delay_s / 60.0, 1, cell, sizeof cell); /* no "-0.0" */
         else
@@ -436,7 +436,7 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
         else
             snprintf(cell, sizeof cell, "-");
         field(ui, row, &x, 7, tr->reached && st->stop && !tr->stopped ? UI_C_BAD : 0, cell); /* " missed" */
-        const DebriefSection *d = i - 1 < c->ndebrief ? &c->debrief[i - 1] : NULL;
+        const DebriefSection *d = i - 1 < c->out.ndebrief ? &c->out.debrief[i - 1] : NULL;
         if (!d)
             continue;
         mss(d->time_s, cell, sizeof cell);
@@ -471,12 +471,12 @@ static void draw_table(const Ui *ui, const Cab *c, int top, int rows)
 
 void ui_draw_results(const Ui *ui, const Cab *c)
 {
-    const Sim *s = &c->sim;
+    const Sim *s = &c->run.sim;
     const Line *l = s->m.line;
-    const LineStation *o = &l->stations[c->part_from], *e = &l->stations[c->part_to];
-    int part = cab_is_part(c);
+    const LineStation *o = &l->stations[c->run.part_from], *e = &l->stations[c->run.part_to];
+    int part = cab_is_part(&c->run);
     RunTotals t;
-    report_totals_part(s, c->part_from, c->part_to, &t);
+    report_totals_part(s, c->run.part_from, c->run.part_to, &t);
     ui_fill_row(0, UI_C_TITLE, ui);
     ui_attr_on(ui, UI_C_TITLE, A_BOLD);
     char lname[256], line[512], tb[24], sb[24];
@@ -486,9 +486,9 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     } else {
         ui_text(ui, lname, sizeof lname, l->name, 40);
     }
-    const TimingResult *end = &s->timing[c->part_to];
+    const TimingResult *end = &s->timing[c->run.part_to];
     char how[96] = "finished";
-    if (c->aborted)
+    if (c->run.aborted)
         snprintf(how, sizeof how, "ABORTED (stopped by the driver)");
     else if (end->reached && !end->stopped) /* ran through its last stop: a missed stop, not an arrival */
         snprintf(how, sizeof how, "NOT finished: missed %s at %.0f km/h", part ? "the last stop" : "the terminus",
@@ -511,12 +511,12 @@ void ui_draw_results(const Ui *ui, const Cab *c)
     mvaddnstr(2, 0, line, COLS);
     attroff(A_BOLD);
     char at[256];
-    ui_text(ui, at, sizeof at, report_end_name(l, c->part_from, c->part_to), 40); /* scores show's rule */
+    ui_text(ui, at, sizeof at, report_end_name(l, c->run.part_from, c->run.part_to), 40); /* scores show's rule */
     if (isnan(t.delay_s)) {
         snprintf(line, sizeof line, "delay at %s: not reached", at);
         mvaddnstr(3, 0, line, COLS);
     } else {
-        int late = report_is_late(t.delay_s, c->late_grace_s), lead = 11 + ui_u8_width(at);
+        int late = report_is_late(t.delay_s, c->run.late_grace_s), lead = 11 + ui_u8_width(at);
         snprintf(line, sizeof line, "delay at %s: ", at);
         mvaddnstr(3, 0, line, COLS);
         char dw[48];
@@ -526,7 +526,7 @@ void ui_draw_results(const Ui *ui, const Cab *c)
         mvaddnstr(3, lead, line, COLS - lead);
         ui_attr_off(ui, 0, 0);
     }
-    int late_n = report_late_count(s, c->part_from, c->part_to, c->late_grace_s); /* as the store counts it */
+    int late_n = report_late_count(s, c->run.part_from, c->run.part_to, c->run.late_grace_s); /* as the store counts it */
     snprintf(line, sizeof line,
              COLS >= 90 ? "advices: overspeed %d (worst +%.1f km/h)  harsh braking %d  late %d  missed stops %d"
                         : "advices: overspeed %d (+%.1f km/h)  harsh braking %d  late %d  missed stops %d",
@@ -540,16 +540,16 @@ void ui_draw_results(const Ui *ui, const Cab *c)
 
     RunPlot rp;
     int bottom = LINES - 2, h = bottom - gtop;
-    if (h >= 5 && runplot_build_plan(&rp, s, c->rows, c->nrows, c->plan_pts, c->nplan_pts) == 0) {
+    if (h >= 5 && runplot_build_plan(&rp, s, c->run.rows, c->run.nrows, c->out.plan_pts, c->out.nplan_pts) == 0) {
         if (part)
-            runplot_part(&rp, l, c->part_from, c->part_to);
-        int all = c->graph == 4 && h >= 20 && COLS >= 100;
+            runplot_part(&rp, l, c->run.part_from, c->run.part_to);
+        int all = c->screen.graph == 4 && h >= 20 && COLS >= 100;
         if (all) {
             int hh = h / 2, ww = COLS / 2;
             for (int k = 0; k < 4; k++)
                 draw_graph(ui, &rp.g[k], gtop + (k / 2) * hh, (k % 2) * ww, hh, ww - 1);
         } else {
-            int k = c->graph == 4 ? 0 : c->graph;
+            int k = c->screen.graph == 4 ? 0 : c->screen.graph;
             draw_graph(ui, &rp.g[k], gtop, 0, h, COLS);
         }
         runplot_free(&rp);
@@ -557,7 +557,7 @@ void ui_draw_results(const Ui *ui, const Cab *c)
         mvprintw(gtop, 0, "(out of memory for the graphs)");
     }
     ui_attr_on(ui, UI_C_WARN, 0);
-    mvaddnstr(LINES - 2, 0, c->status, COLS);
+    mvaddnstr(LINES - 2, 0, c->screen.status, COLS);
     ui_attr_off(ui, 0, 0);
     ui_attr_on(ui, UI_C_DIM, 0);
     mvaddnstr(LINES - 1, 0,

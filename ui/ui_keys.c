@@ -8,91 +8,89 @@ static int act_notch_up(Cab *c, int key)
 {
     (void)key;
     /* from a brake position, one step up releases the brake by 0.5 */
-    cab_set_notch(c, c->notch < 0 ? c->notch + 0.5 : c->notch + 1);
+    cab_set_notch(&c->run, c->run.notch < 0 ? c->run.notch + 0.5 : c->run.notch + 1);
     return UI_REDRAW;
 }
 
 static int act_notch_down(Cab *c, int key)
 {
     (void)key;
-    cab_set_notch(c, c->notch > 0 ? c->notch - 1 : c->notch - 0.5);
+    cab_set_notch(&c->run, c->run.notch > 0 ? c->run.notch - 1 : c->run.notch - 0.5);
     return UI_REDRAW;
 }
 
 static int act_notch_direct(Cab *c, int key)
 {
-    cab_set_notch(c, key - '0');
+    cab_set_notch(&c->run, key - '0');
     return UI_REDRAW;
 }
 
 static int act_brake_more(Cab *c, int key)
 {
     (void)key;
-    cab_set_notch(c, c->notch > 0 ? -0.5 : c->notch - 0.5);
+    cab_set_notch(&c->run, c->run.notch > 0 ? -0.5 : c->run.notch - 0.5);
     return UI_REDRAW;
 }
 
 static int act_brake_less(Cab *c, int key)
 {
     (void)key;
-    if (c->notch < 0)
-        cab_set_notch(c, c->notch + 0.5);
+    if (c->run.notch < 0)
+        cab_set_notch(&c->run, c->run.notch + 0.5);
     return UI_REDRAW;
 }
 
 static int act_brake_full(Cab *c, int key)
 {
     (void)key;
-    cab_set_notch(c, -c->sim.m.stock->brake_max_position);
+    cab_set_notch(&c->run, -c->run.sim.m.stock->brake_max_position);
     return UI_REDRAW;
 }
 
 static int act_coast(Cab *c, int key)
 {
     (void)key;
-    cab_set_notch(c, 0);
+    cab_set_notch(&c->run, 0);
     return UI_REDRAW;
 }
 
 static int act_faster(Cab *c, int key)
 {
     (void)key;
-    if (c->comp_idx < CAB_NCOMP - 1)
-        c->comp_idx++;
-    snprintf(c->status, sizeof c->status, "time x%d", cab_compressions[c->comp_idx]);
+    cab_set_compression(&c->run, c->run.comp_idx + 1);
+    cab_say(&c->screen, "time x%d", cab_compressions[c->run.comp_idx]);
     return UI_REDRAW;
 }
 
 static int act_slower(Cab *c, int key)
 {
     (void)key;
-    if (c->comp_idx > 0)
-        c->comp_idx--;
-    snprintf(c->status, sizeof c->status, "time x%d", cab_compressions[c->comp_idx]);
+    cab_set_compression(&c->run, c->run.comp_idx - 1);
+    cab_say(&c->screen, "time x%d", cab_compressions[c->run.comp_idx]);
     return UI_REDRAW;
 }
 
 static int act_pause(Cab *c, int key)
 {
     (void)key;
-    c->paused = !c->paused;
-    snprintf(c->status, sizeof c->status, "%s", c->paused ? "paused" : "running");
+    cab_set_paused(&c->run, !c->run.paused);
+    cab_say(&c->screen, "%s", c->run.paused ? "paused" : "running");
     return UI_REDRAW;
 }
 
 static int act_pause_on(Cab *c, int key)
 {
     (void)key;
-    c->paused = 1;
-    snprintf(c->status, sizeof c->status, "paused (Ctrl-Q or Space goes on)");
+    cab_set_paused(&c->run, 1);
+    cab_say(&c->screen, "paused (Ctrl-Q or Space goes on)");
     return UI_REDRAW;
 }
 
 static int act_pause_off(Cab *c, int key)
 {
     (void)key;
-    c->paused = 0;
-    snprintf(c->status, sizeof c->status, "running");
+    cab_set_paused(&c->run, 0);
+    cab_say(&c->screen, "running");
     return UI_REDRAW;
 }
 
@@ -106,44 +104,32 @@ static int act_skip(Cab *c, int key)
 static int act_ghost(Cab *c, int key)
 {
     (void)key;
-    if (!c->ghost_ok) {
-        snprintf(c->status, sizeof c->status, "no ghost: %s", c->ghost_why);
+    if (!c->das.ghost_ok) {
+        cab_say(&c->screen, "no ghost: %s", c->das.ghost_why);
         return UI_REDRAW;
     }
-    c->ghost_on = !c->ghost_on;
-    snprintf(c->status, sizeof c->status, "ghost %s", c->ghost_on ? "shown" : "hidden");
+    cab_say(&c->screen, "ghost %s", cab_ghost_toggle(&c->das) ? "shown" : "hidden");
     return UI_REDRAW;
 }
 
 static int act_help(Cab *c, int key)
 {
     (void)key;
-    c->overlay = c->overlay == CAB_OV_HELP ? CAB_OV_NONE : CAB_OV_HELP;
+    cab_set_overlay(&c->screen, c->screen.overlay == CAB_OV_HELP ? CAB_OV_NONE : CAB_OV_HELP);
     return UI_REDRAW;
 }
 
 static int act_quit_ask(Cab *c, int key)
 {
     (void)key;
-    c->overlay = CAB_OV_QUIT;
+    cab_set_overlay(&c->screen, CAB_OV_QUIT);
     return UI_REDRAW;
 }
 
 static int act_export(Cab *c, int key)
 {
     (void)key;
-    char path[480];
-    if (c->trace_path)
-        snprintf(path, sizeof path, "%.470s", c->trace_path);
-    else
-        snprintf(path, sizeof path, "ecodrive-%.100s-%.0f.csv", c->sim.m.line->id, c->sim.s.t_s);
-    EdError err;
-    if (cab_write_trace(c, path, &err) == 0) {
-        snprintf(c->saved_path, sizeof c->saved_path, "%s", path);
-        snprintf(c->status, sizeof c->status, "trace written to %.140s", path);
-    } else {
-        snprintf(c->status, sizeof c->status, "trace NOT written: %.120s", err.msg);
-    }
+    cab_export(c);
     return UI_REDRAW;
 }
 
@@ -158,24 +144,24 @@ static int act_redraw(Cab *c, int key)
 static int act_graph_next(Cab *c, int key)
 {
     (void)key;
-    c->graph = (c->graph + 1) % 5;
+    cab_set_graph(&c->screen, (c->screen.graph + 1) % 5);
     return UI_REDRAW;
 }
 
 static int act_graph_direct(Cab *c, int key)
 {
-    c->graph = key == 'a' ? 4 : key - '1';
+    cab_set_graph(&c->screen, key == 'a' ? 4 : key - '1');
     return UI_REDRAW;
 }
 
 /* The timing-point table of the results: Up/Down one, PgUp/PgDn a page, Home/End. */
 static int act_scroll(Cab *c, int key)
 {
-    int vis = ui_results_rows(c), n = c->part_to - c->part_from + 1, max = n - vis > 0 ? n - vis : 0;
-    int page = vis > 1 ? vis - 1 : 1, v = c->res_scroll;
+    int vis = ui_results_rows(c), n = c->run.part_to - c->run.part_from + 1, max = n - vis > 0 ? n - vis : 0;
+    int page = vis > 1 ? vis - 1 : 1, v = c->screen.res_scroll;
     v = key == KEY_UP ? v - 1 : key == KEY_DOWN ? v + 1 : key == KEY_PPAGE ? v - page : key == KEY_NPAGE ? v + page
         : key == KEY_HOME ? 0 : max;
-    c->res_scroll = v < 0 ? 0 : v > max ? max : v;
+    cab_set_scroll(&c->screen, v < 0 ? 0 : v > max ? max : v);
     return UI_REDRAW;
 }
 
@@ -248,11 +234,11 @@ int ui_dispatch(Cab *c, int key)
     if (key == KEY_RESIZE)
         return UI_REDRAW;
     /* the start screen holds the clock until the first driving key: help (and closing it) is not one */
-    int helpkey = key == 'h' || key == 'H' || key == '?' || key == KEY_F(1) || c->overlay == CAB_OV_HELP;
+    int helpkey = key == 'h' || key == 'H' || key == '?' || key == KEY_F(1) || c->screen.overlay == CAB_OV_HELP;
     if (!helpkey)
-        c->hold &= ~CAB_HOLD_START;
-    if (c->overlay == CAB_OV_QUIT) {
-        c->overlay = CAB_OV_NONE;
+        cab_set_hold(&c->run, CAB_HOLD_START, 0);
+    if (c->screen.overlay == CAB_OV_QUIT) {
+        cab_set_overlay(&c->screen, CAB_OV_NONE);
         if (key == 'y' || key == 'Y')
             return UI_QUIT;
         if (key == 'r' || key == 'R') {
@@ -262,17 +248,17 @@ int ui_dispatch(Cab *c, int key)
             EdError err;
             if (cab_save(c, &err) == 0)
                 return UI_QUIT; /* saved, not recorded: drive --resume goes on with it */
-            snprintf(c->status, sizeof c->status, "NOT saved: %.140s", err.msg);
+            cab_say(&c->screen, "NOT saved: %.140s", err.msg);
         } else {
-            snprintf(c->status, sizeof c->status, "go on driving");
+            cab_say(&c->screen, "go on driving");
         }
         return UI_REDRAW;
     }
-    if (c->overlay == CAB_OV_HELP) {
-        c->overlay = CAB_OV_NONE;
+    if (c->screen.overlay == CAB_OV_HELP) {
+        cab_set_overlay(&c->screen, CAB_OV_NONE);
         return UI_REDRAW;
     }
-    const UiKey *t = c->phase == CAB_RESULTS ? ui_result_keys : ui_drive_keys;
+    const UiKey *t = c->run.phase == CAB_RESULTS ? ui_result_keys : ui_drive_keys;
     /* letters in either case (Caps Lock): the table's lower-case key */
     int lk = key >= 'A' && key <= 'Z' ? key - 'A' + 'a' : key;
     for (; t->fn; t++)

@@ -11,22 +11,22 @@ unsigned long ui_display_key(const Cab *c)
 {
     unsigned long h = 1469598103UL;
 #define MIX(v) (h = (h ^ (unsigned long)(long)(v)) * 1099511UL)
-    MIX(floor(cab_speed_kmh(c) * 10));
-    MIX(floor(cab_clock_s(c)));
-    MIX(floor(cab_km(c) * 100));
-    MIX(c->nrows);
-    MIX(c->sim.nevents);
-    MIX(c->notch * 2);
-    MIX(c->comp_idx);
-    MIX(c->paused);
-    MIX(c->hold);
-    MIX(c->phase);
-    MIX(c->overlay);
-    MIX(c->graph);
-    MIX(c->res_scroll);
-    MIX(c->ghost_on);
+    MIX(floor(cab_speed_kmh(&c->run) * 10));
+    MIX(floor(cab_clock_s(&c->run)));
+    MIX(floor(cab_km(&c->run) * 100));
+    MIX(c->run.nrows);
+    MIX(c->run.sim.nevents);
+    MIX(c->run.notch * 2);
+    MIX(c->run.comp_idx);
+    MIX(c->run.paused);
+    MIX(c->run.hold);
+    MIX(c->run.phase);
+    MIX(c->screen.overlay);
+    MIX(c->screen.graph);
+    MIX(c->screen.res_scroll);
+    MIX(c->das.ghost_on);
     MIX(c->das.replans);
-    for (const char *p = c->status; *p; p++)
+    for (const char *p = c->screen.status; *p; p++)
         MIX(*p);
 #undef MIX
     return h;
@@ -44,32 +44,32 @@ int ui_tick(UiTick *t, const Ui *ui, Cab *c, double now_s)
 {
     /* a window too small to show the cab holds the clock */
     int small = COLS < UI_MIN_COLS || LINES < UI_MIN_ROWS;
-    if (!small && (c->hold & CAB_HOLD_SMALL) && c->phase == CAB_DRIVING && !c->paused) {
-        c->paused = 1; /* back from a small window: paused, not running on at once */
-        snprintf(c->status, sizeof c->status, "paused while the window was small (Space goes on)");
+    if (!small && (c->run.hold & CAB_HOLD_SMALL) && c->run.phase == CAB_DRIVING && !c->run.paused) {
+        cab_set_paused(&c->run, 1); /* back from a small window: paused, not running on at once */
+        cab_say(&c->screen, "paused while the window was small (Space goes on)");
     }
-    c->hold = small ? c->hold | CAB_HOLD_SMALL : c->hold & ~CAB_HOLD_SMALL;
+    cab_set_hold(&c->run, CAB_HOLD_SMALL, small);
     /* after any stall (a slow frame, the process stopped, a blocked terminal) no more than
      * one frame's worth of time is caught up */
     double dt = now_s - t->last_s;
     cab_advance(c, dt < UI_MAX_FRAME_S ? dt : UI_MAX_FRAME_S);
     /* the driver has left the plan: re-plan from here between this frame's step and its
      * drawing (bounded, ≤ 50 ms: make bench); the wall time it takes is the next frame's */
-    if (cab_replan_due(c))
-        cab_replan(c);
+    if (cab_replan_due(&c->das, &c->run, cab_held(c)))
+        cab_replan(&c->das, &c->run);
     else
-        cab_replan_prepare(c); /* the next segment's re-plan, a slice at a time */
+        cab_replan_prepare(&c->das, &c->run); /* the next segment's re-plan, a slice at a time */
     t->last_s = now_s;
-    if (c->phase == CAB_RESULTS && !c->recorded) {
+    if (c->run.phase == CAB_RESULTS && !c->out.recorded) {
         cab_record(c);
         t->dirty = 1;
     }
     unsigned long key = ui_display_key(c);
     if (!t->dirty && key == t->shown)
         return 0;
-    cab_advise(c);
-    cab_note_shown(c);
-    cab_brake_gauges(c);
+    cab_advise(&c->das, &c->run);
+    cab_note_shown(&c->das, &c->run);
+    cab_brake_gauges(&c->screen, &c->run);
     ui_draw(ui, c);
     wnoutrefresh(stdscr);
     doupdate();

@@ -229,8 +229,8 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     cab.trace_path = trace;
     for (int i = 0; i < CAB_NCOMP; i++)
         if (cab_compressions[i] == comp)
-            cab.comp_idx = i;
-    cab_ghost_plan(&cab, &rs); /* without a plan the cab drives with no ghost (its log line says why) */
+            cab_set_compression(&cab.run, i);
+    cab_ghost_plan(&cab.das, &cab.run, &rs); /* without a plan the cab drives with no ghost (its log line says why) */
 
     /* our handlers before initscr, so curses keeps them (it installs its own only on SIG_DFL) */
     struct sigaction sa;
@@ -264,15 +264,15 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
         tcsetattr(0, TCSANOW, &tio);
         def_prog_mode();
     }
-    cab.hold |= CAB_HOLD_START; /* the clock starts with the first key */
-    if (cab_is_part(&cab))
-        cab_log(&cab, 0, "practising %.40s - %.40s", rs.line.stations[from].name, rs.line.stations[to].name);
+    cab_set_hold(&cab.run, CAB_HOLD_START, 1); /* the clock starts with the first key */
+    if (cab_is_part(&cab.run))
+        cab_log(&cab.run, 0, "practising %.40s - %.40s", rs.line.stations[from].name, rs.line.stations[to].name);
     if (resume[0])
-        cab_log(&cab, 0, "resumed at km %.2f, %s (saved in %.60s)", cab_km(&cab),
-                cab.sim.s.v_ms > 0 ? "moving" : "at rest", resume);
+        cab_log(&cab.run, 0, "resumed at km %.2f, %s (saved in %.60s)", cab_km(&cab.run),
+                cab.run.sim.s.v_ms > 0 ? "moving" : "at rest", resume);
     else
-        cab_log(&cab, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[from].name);
-    cab_log(&cab, 0, "the clock starts with the first key");
+        cab_log(&cab.run, 0, "ready at %.40s: notch up (a or Up) to start, h for help", rs.line.stations[from].name);
+    cab_log(&cab.run, 0, "the clock starts with the first key");
 
     UiTick tick;
     ui_tick_start(&tick, now_s());
@@ -282,14 +282,14 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
             g_continued = 0;
             tick.last_s = now_s();
             tick.dirty = 1;
-            if (cab.phase == CAB_DRIVING && !cab.paused) {
-                cab.paused = 1;
-                snprintf(cab.status, sizeof cab.status, "paused while suspended (Space goes on)");
+            if (cab.run.phase == CAB_DRIVING && !cab.run.paused) {
+                cab_set_paused(&cab.run, 1);
+                cab_say(&cab.screen, "paused while suspended (Space goes on)");
             }
         }
         ui_tick(&tick, &ui, &cab, now_s());
         /* a short timeout while the train runs (the speedometer moves), longer otherwise */
-        timeout(cab.phase == CAB_DRIVING && !cab.paused ? 40 : 250);
+        timeout(cab.run.phase == CAB_DRIVING && !cab.run.paused ? 40 : 250);
         int k = getch();
         if (k == ERR)
             continue;
@@ -300,7 +300,7 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
             quit = 1;
     }
     int sig = g_signal;
-    int aborted = cab.phase == CAB_DRIVING && !cab.save_path[0]; /* a saved run is recorded when it ends */
+    int aborted = cab.run.phase == CAB_DRIVING && !cab.save_path[0]; /* a saved run is recorded when it ends */
     if (aborted) {
         cab_end(&cab, 1);
         cab_record(&cab);
@@ -310,20 +310,20 @@ static EdStatus drive(int argc, char **argv, CabSavedArgs *saved)
     if (sig)
         fprintf(stderr, "ecodrive drive: interrupted (signal %d)\n", sig);
     if (!cab.save_path[0]) /* a saved run is not over: no summary ("stopped short at km nan") */
-        report_text_part(stdout, &cab.sim, cab.part_from, cab.part_to, "the cab", cab.score);
+        report_text_part(stdout, &cab.run.sim, cab.run.part_from, cab.run.part_to, "the cab", cab.out.score);
     if (cab.save_path[0])
         fprintf(stderr, "ecodrive drive: the run is saved at km %.2f in\n  %s\n`ecodrive drive --resume%s%s%s%s` goes on with it\n",
-                cab.sim.s.x_m / 1000.0, cab.save_path, db ? " --db " : "", db ? db : "", trace ? " --trace " : "",
+                cab.run.sim.s.x_m / 1000.0, cab.save_path, db ? " --db " : "", db ? db : "", trace ? " --trace " : "",
                 trace ? trace : "");
     if (aborted)
-        fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.sim.s.x_m / 1000.0,
-                cab.saved_path[0] ? "kept as a trace:" : cab.status);
-    if (aborted && cab.saved_path[0])
-        fprintf(stderr, "  kept as a trace: %s\n", cab.saved_path);
-    else if (cab.saved_path[0])
-        fprintf(stderr, "ecodrive drive: trace written to %s\n", cab.saved_path);
-    keep_run_say(stderr, "ecodrive drive", &cab.kept);
-    int lost = cab.kept.outcome == KEEP_LOST;
+        fprintf(stderr, "ecodrive drive: the run was aborted at km %.2f; %s\n", cab.run.sim.s.x_m / 1000.0,
+                cab.out.saved_path[0] ? "kept as a trace:" : cab.screen.status);
+    if (aborted && cab.out.saved_path[0])
+        fprintf(stderr, "  kept as a trace: %s\n", cab.out.saved_path);
+    else if (cab.out.saved_path[0])
+        fprintf(stderr, "ecodrive drive: trace written to %s\n", cab.out.saved_path);
+    keep_run_say(stderr, "ecodrive drive", &cab.out.kept);
+    int lost = cab.out.kept.outcome == KEEP_LOST;
     cab_free(&cab);
     setup_free(&rs);
     return sig ? (EdStatus)(ED_SIGNALLED + sig) : lost ? ED_FAILED : ED_DONE;

@@ -219,7 +219,7 @@ int fuzz_saved_seed(uint8_t **out, size_t *n)
     c.argc = 3;
     c.argv = argv;
     c.driver = "seed";
-    cab_set_notch(&c, 6);
+    cab_set_notch(&c.run, 6);
     for (int k = 0; k < 5; k++)
         cab_skip(&c);
     int rc = cab_save(&c, &err);
@@ -260,13 +260,13 @@ int fuzz_saved(const uint8_t *data, size_t n)
     c.db_path = NULL;
     int ok = cab_resume(&c, path, &err) == 0;
     if (ok) { /* what was taken drives on: the fields it reads are in range */
-        cab_set_notch(&c, 6);
-        for (int k = 0; k < 3 && c.phase == CAB_DRIVING; k++)
+        cab_set_notch(&c.run, 6);
+        for (int k = 0; k < 3 && c.run.phase == CAB_DRIVING; k++)
             cab_skip(&c);
-        cab_set_notch(&c, -2);
-        for (int k = 0; k < 3 && c.phase == CAB_DRIVING; k++)
+        cab_set_notch(&c.run, -2);
+        for (int k = 0; k < 3 && c.run.phase == CAB_DRIVING; k++)
             cab_skip(&c);
-        const SimRow *r = sim_row(&c.sim);
+        const SimRow *r = sim_row(&c.run.sim);
         (void)r;
     }
     c.resume_path[0] = 0;
