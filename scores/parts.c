@@ -3,18 +3,18 @@
 
 #include <stdio.h>
 
-#define PART(col, label, field, sign) {col, label, offsetof(ScoreParts, field), sign}
+#define PART(col, label, words, field, sign) {col, label, words, offsetof(ScoreParts, field), sign}
 const PartField parts_fields[PARTS_N] = {
-    PART("fuel_bonus", "fuel bonus", fuel_bonus, +1),
-    PART("fuel_penalty", "fuel", fuel_penalty, -1),
-    PART("late_penalty", "late", late_penalty, -1),
-    PART("early_penalty", "early", early_penalty, -1),
-    PART("overspeed_penalty", "overspeed", overspeed_penalty, -1),
-    PART("braking_penalty", "braking", braking_penalty, -1),
-    PART("stop_penalty", "stops", stop_penalty, -1),
-    PART("missed_penalty", "missed", missed_penalty, -1),
-    PART("unreached_penalty", "unreached", unreached_penalty, -1),
-    PART("unfinished_penalty", "not finished", unfinished_penalty, -1),
+    PART("fuel_bonus", "fuel bonus", "fuel bonus", fuel_bonus, +1),
+    PART("fuel_penalty", "fuel", "fuel", fuel_penalty, -1),
+    PART("late_penalty", "late", "late", late_penalty, -1),
+    PART("early_penalty", "early", "early", early_penalty, -1),
+    PART("overspeed_penalty", "overspeed", "overspeed", overspeed_penalty, -1),
+    PART("braking_penalty", "braking", "harsh braking", braking_penalty, -1),
+    PART("stop_penalty", "stops", "stop accuracy", stop_penalty, -1),
+    PART("missed_penalty", "missed", "missed stops", missed_penalty, -1),
+    PART("unreached_penalty", "unreached", "unreached points", unreached_penalty, -1),
+    PART("unfinished_penalty", "not finished", "not finished", unfinished_penalty, -1),
 };
 #undef PART
 

@@ -2,7 +2,8 @@
  * stored in (runs and judgements), which is also its JSON key, the word a text names it by,
  * where it is in ScoreParts (offsetof) and whether it is added (the fuel bonus) or taken
  * away (a penalty).  score = base + bonus − penalties walks it (record_penalties,
- * score_parts_add_up), and so do the desk's re-judging, the record's JSON and `run`'s text,
+ * score_parts_add_up), and so do the desk's re-judging, the record's JSON, `run`'s text and the
+ * cab's results screen (ui/results_draw.c),
  * as record_json.c's own table walks a record's fields. */
 #ifndef ED_PARTS_H
 #define ED_PARTS_H
@@ -14,6 +15,7 @@
 typedef struct PartField {
     const char *column; /* the column and JSON key: "fuel_bonus", "fuel_penalty", … */
     const char *label;  /* the text's word: "fuel bonus", "fuel", "late", … "not finished" */
+    const char *words;  /* the cab's results screen's: "fuel bonus", "fuel", … "harsh braking", "stop accuracy" */
     size_t      off;    /* offsetof(ScoreParts, …), a double */
     int         sign;   /* +1 added (the fuel bonus), -1 taken away (a penalty) */
 } PartField;

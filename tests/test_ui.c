@@ -11,6 +11,7 @@
 #include "../src/fnv.h"
 #include "../ui/plot.h"
 #include "../scores/coach_store.h"
+#include "../scores/parts.h"
 #include "../scores/report.h"
 #include "../scores/store.h"
 #include "../src/report.h"
@@ -651,6 +652,9 @@ static void assert_screen(const Cab *c, int rows, int cols)
         if (!isnan(c->out.score) && (!screen_has("base 100.0") || !screen_has("+ fuel bonus") || !screen_has("late")
                                   || !screen_has("not finished")))
             fail_msg("%dx%d: the score is not broken down", cols, rows);
+        for (int i = 0; !isnan(c->out.score) && i < PARTS_N; i++) /* every part, by the table's words */
+            if (!screen_has(parts_fields[i].words))
+                fail_msg("%dx%d: the score's part %s is not shown", cols, rows, parts_fields[i].column);
         if (c->out.nplan_pts > 0 && !screen_has("biggest loss: "))
             fail_msg("%dx%d: no biggest loss against the plan", cols, rows);
         if (!screen_has("Los Tejares del Monte"))

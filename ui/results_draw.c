@@ -3,6 +3,7 @@
 #include "runplot.h"
 #include "ui.h"
 
+#include "../scores/parts.h"
 #include "../src/report.h"
 #include "../src/textcol.h"
 
@@ -165,18 +166,22 @@ static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
     if (isnan(c->out.score))
         return 0;
     const ScoreParts *p = &c->out.parts;
-    double pen[9] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty, p->braking_penalty,
-                     p->stop_penalty, p->missed_penalty, p->unreached_penalty,
-                     isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty};
-    static const char *const pname[9] = {"fuel", "late", "early", "overspeed", "harsh braking", "stop accuracy",
-                                         "missed stops", "unreached points", "not finished"};
-    double base = p->score - p->fuel_bonus;
-    for (int i = 0; i < 9; i++)
-        base += pen[i];
+    /* the parts as the one table lists them (scores/parts.h): the base is the score without the
+     * bonus and with the penalties (a penalty not judged, NAN, counts 0) */
+    double v[PARTS_N];
+    double base = p->score;
+    for (int i = 0; i < PARTS_N; i++) {
+        v[i] = parts_value(p, i);
+        if (parts_fields[i].sign < 0 && isnan(v[i]))
+            v[i] = 0;
+        base -= parts_fields[i].sign * v[i];
+    }
     int n = 0;
     snprintf(b[n++], 64, "score %.1f =", p->score);
     snprintf(b[n++], 64, "base %.1f", base);
-    snprintf(b[n++], 64, "+ fuel bonus %.1f", p->fuel_bonus);
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign > 0)
+            snprintf(b[n++], 64, "+ %s %.1f", parts_fields[i].words, v[i]);
     if (p->fuel_bonus < 0.05 && isfinite(p->fuel_pct) && p->fuel_pct < 0) { /* less fuel, no bonus: why */
         RunTotals t;
         report_totals_part(&c->run.sim, c->run.part_from, c->run.part_to, &t);
@@ -187,13 +192,13 @@ static int score_items(const Cab *c, char b[SCORE_ITEMS][64])
     }
     /* the penalties that cost points one by one, then those at 0 named together ("- 0: late,
      * early, …", one item a name so they wrap): every part is shown */
-    for (int i = 0; i < 9; i++)
-        if (fabs(pen[i]) >= 0.05)
-            snprintf(b[n++], 64, "- %s %.1f", pname[i], pen[i]);
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign < 0 && fabs(v[i]) >= 0.05)
+            snprintf(b[n++], 64, "- %s %.1f", parts_fields[i].words, v[i]);
     int z0 = n;
-    for (int i = 0; i < 9; i++)
-        if (fabs(pen[i]) < 0.05) {
-            snprintf(b[n], 64, "%s%s,", n == z0 ? "- 0: " : "", pname[i]);
+    for (int i = 0; i < PARTS_N; i++)
+        if (parts_fields[i].sign < 0 && fabs(v[i]) < 0.05) {
+            snprintf(b[n], 64, "%s%s,", n == z0 ? "- 0: " : "", parts_fields[i].words);
             n++;
         }
     if (n > z0)
