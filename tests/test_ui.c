@@ -15,6 +15,7 @@
 #include "../scores/report.h"
 #include "../scores/store.h"
 #include "../src/report.h"
+#include "../ui/cab_save.h"
 #include "../ui/runplot.h"
 #include "../ui/ui.h"
 

@@ -1,6 +1,6 @@
 /* cab_save.c — a long route saved and resumed (issue 15): the cab's state to a file, and back.
  * No curses. */
-#include "cab.h"
+#include "cab_save.h"
 
 #include "../src/fnv.h"
 #include "../src/outfile.h"

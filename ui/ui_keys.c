@@ -2,6 +2,8 @@
  * The help overlay is drawn from these tables, so a key cannot be undocumented. */
 #include "ui.h"
 
+#include "cab_save.h"
+
 #include <stdio.h>
 
 static int act_notch_up(Cab *c, int key)

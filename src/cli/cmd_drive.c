@@ -6,6 +6,7 @@
 #include "run_job.h"
 #include "../report.h"
 #include "../../scores/store.h"
+#include "../../ui/cab_save.h"
 #include "../../ui/ui.h"
 
 #include <locale.h>

@@ -8,7 +8,7 @@
 #include "../../src/script.h"
 #include "../../src/fnv.h"
 #include "../../src/sim.h"
-#include "../../ui/cab.h"
+#include "../../ui/cab_save.h"
 
 #include <dirent.h>
 #include <stdio.h>
