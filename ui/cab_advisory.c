@@ -29,6 +29,22 @@ void cab_das_init(CabDas *d, const RunSetup *rs, double x_m)
 
 void cab_das_start_at(CabDas *d, double x_m) { d->rest_replan_x_m = x_m; }
 
+void cab_das_take_saved(CabDas *d, int replans, unsigned char *shown, size_t len)
+{
+    d->replans = replans;
+    trace_codec_advice_free(&d->shown);
+    if (!shown)
+        return;
+    d->shown.buf = shown;
+    d->shown.len = d->shown.cap = len;
+    double km, t, n;
+    int kind;
+    trace_codec_advice_get(d->shown.buf, d->shown.len, d->shown.len / STORE_ADVICE_REC - 1, &km, &t, &n, &kind);
+    d->shown.last_km = km;
+    d->shown.last_kind = kind;
+    d->shown.last_notch = n;
+}
+
 void cab_das_free(CabDas *d)
 {
     optimize_report_free(&d->plan);

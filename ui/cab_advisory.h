@@ -64,6 +64,9 @@ void cab_das_init(CabDas *d, const RunSetup *rs, double x_m);
 void cab_das_free(CabDas *d);
 /* The run starts elsewhere (cab_run_set_part): at rest at x_m, the plan is from there. */
 void cab_das_start_at(CabDas *d, double x_m);
+/* A saved run's part of the advisory (ui/cab_save.c, checked): its re-plans made and what it
+ * showed (shown, len bytes of STORE_ADVICE_FORMAT records, taken; NULL when none). */
+void cab_das_take_saved(CabDas *d, int replans, unsigned char *shown, size_t len);
 
 /* What the ghost says at the cab's clock and km, all read from the plan's points
  * through the optimizer's API (optimize_ghost_at, optimize_coast_from_km). */

@@ -507,3 +507,30 @@ int cab_write_trace(const CabRun *r, const char *path, EdError *err)
         trace_format_row(w.fp, &r->sim, &r->rows[i]);
     return trace_close(&w, err);
 }
+
+int cab_run_load_state(CabRun *r, FILE *fp, char *why, size_t n)
+{
+    r->pv_ok = 0;
+    return sim_load_state(&r->sim, fp, why, n);
+}
+
+int cab_run_take_saved(CabRun *r, const CabRun *saved)
+{
+    if (saved->nrows > r->caprows) {
+        SimRow *rows = realloc(r->rows, (size_t)saved->nrows * sizeof *rows);
+        if (!rows)
+            return -1;
+        r->rows = rows;
+        r->caprows = saved->nrows;
+    }
+    if (saved->nrows > 0)
+        memcpy(r->rows, saved->rows, (size_t)saved->nrows * sizeof *r->rows);
+    memcpy(r->log, saved->log, (size_t)saved->nlog * sizeof *r->log);
+#define TAKE(f) r->f = saved->f;
+    CAB_RUN_SAVED(TAKE)
+#undef TAKE
+    for (int i = 0; i < r->nlog; i++)
+        r->log[i].text[CAB_MSG - 1] = 0;
+    r->pv_ok = 0;
+    return 0;
+}

@@ -1,7 +1,7 @@
 /* cab_run.h — the cab's run (issue 30: `Cab` in parts with owners): the engine, the control
  * the driver has set, the clock paced in real time × compression, the rows kept for the
- * results graphs and the advice log.  A CabRun is changed by ui/cab_run.c alone (and read
- * back from a saved run by ui/cab_save.c, the run's own file); every other file reads it
+ * results graphs and the advice log.  A CabRun is changed by ui/cab_run.c alone (a saved
+ * run's part is read by ui/cab_save.c and taken by cab_run_take_saved); every other file reads it
  * through a const pointer or the accessors below.  No curses here; the physics is the
  * engine's: the run only calls sim_step / sim_wait / sim_preview, the same controller
  * interface a script, a virtual driver, a replay and the optimizer drive.
@@ -11,6 +11,8 @@
 
 #include "../src/setup.h"
 #include "../src/sim.h"
+
+#include <stdio.h>
 
 #define CAB_NCOMP     7     /* 1×, 2×, 4×, … 64× */
 #define CAB_LOG       32    /* advice lines kept (as many shown as the window has rows for) */
@@ -132,6 +134,17 @@ int  cab_over(const CabRun *r);
 /* Stop the run: the driver quit (aborted = 1) or it finished: its last row, the phase
  * CAB_RESULTS, the engine's end status.  Idempotent. */
 void cab_run_end(CabRun *r, int aborted);
+
+/* A saved run (ui/cab_save.c): the fields of a CabRun a save holds, in the save's order (X(f)
+ * for each), then its rows and log lines. */
+#define CAB_RUN_SAVED(X) \
+    X(notch) X(owed_s) X(comp_idx) X(row_open) X(seen_events) X(rows_dropped) X(nrows) X(nlog) X(part_from) X(part_to)
+/* The engine's state of a saved run (sim_load_state) into r.  Returns 0, or -1 with why. */
+int  cab_run_load_state(CabRun *r, FILE *fp, char *why, size_t n);
+/* Take a saved run's part, read and checked by cab_save.c: its CAB_RUN_SAVED fields, its
+ * saved->nrows rows (saved->rows) and its log lines.  Returns 0, or -1 (out of memory, r
+ * unchanged). */
+int  cab_run_take_saved(CabRun *r, const CabRun *saved);
 
 /* Write every kept row as a trace CSV (docs/formats.md) to path. Returns 0 or -1 with err. */
 int  cab_write_trace(const CabRun *r, const char *path, EdError *err);

@@ -49,9 +49,7 @@ static int save_opt(const char *arg, int *value)
 }
 
 /* The cab's part of the state (the engine's is sim_save_state's). */
-#define CAB_SAVED(X) \
-    X(run.notch) X(run.owed_s) X(run.comp_idx) X(run.row_open) X(run.seen_events) X(run.rows_dropped) X(run.nrows) \
-    X(run.nlog) X(run.part_from) X(run.part_to) X(das.replans)
+#define CAB_SAVED(X, X_RUN) CAB_RUN_SAVED(X_RUN) X(das.replans)
 
 const char *cab_saved_dir(char *buf, size_t n)
 {
@@ -121,7 +119,9 @@ int cab_save(Cab *c, EdError *err)
     fputs("state\n", m);
     int ok = sim_save_state(s, m) == 0;
 #define PUT(f) ok = ok && fwrite(&c->f, sizeof c->f, 1, m) == 1;
-    CAB_SAVED(PUT)
+#define PUT_RUN(f) PUT(run.f)
+    CAB_SAVED(PUT, PUT_RUN)
+#undef PUT_RUN
 #undef PUT
     ok = ok && (c->run.nrows == 0 || fwrite(c->run.rows, sizeof *c->run.rows, (size_t)c->run.nrows, m) == (size_t)c->run.nrows);
     ok = ok && (c->run.nlog == 0 || fwrite(c->run.log, sizeof *c->run.log, (size_t)c->run.nlog, m) == (size_t)c->run.nlog);
@@ -366,10 +366,12 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     int ok = cs != NULL;
     if (!ok)
         snprintf(why, sizeof why, "out of memory");
-    ok = ok && sim_load_state(&c->run.sim, fp, why, sizeof why) == 0;
+    ok = ok && cab_run_load_state(&c->run, fp, why, sizeof why) == 0;
     int got = ok;
 #define GET(f) got = got && fread(&cs->f, sizeof cs->f, 1, fp) == 1;
-    CAB_SAVED(GET)
+#define GET_RUN(f) GET(run.f)
+    CAB_SAVED(GET, GET_RUN)
+#undef GET_RUN
 #undef GET
     if (ok && (!got || cs->run.nrows < 0 || cs->run.nrows > 50000000 || cs->run.nlog < 0 || cs->run.nlog > CAB_LOG || cs->run.comp_idx < 0
                || cs->run.comp_idx >= CAB_NCOMP || cs->run.part_from != c->run.part_from || cs->run.part_to != c->run.part_to
@@ -389,18 +391,12 @@ int cab_resume(Cab *c, const char *path, EdError *err)
         ok = 0;
         snprintf(why, sizeof why, "the rows or the log are cut short");
     }
-    if (ok && cs->run.nrows > c->run.caprows) {
-        SimRow *r = realloc(c->run.rows, (size_t)cs->run.nrows * sizeof *r);
-        if (r) {
-            c->run.rows = r;
-            c->run.caprows = cs->run.nrows;
-        } else {
-            ok = 0;
-            snprintf(why, sizeof why, "out of memory");
-        }
+    if (ok && cs->run.nrows > 0 && !(cs->run.rows = malloc((size_t)cs->run.nrows * sizeof *cs->run.rows))) {
+        ok = 0;
+        snprintf(why, sizeof why, "out of memory");
     }
-    if (ok && ((cs->run.nrows > 0 && fread(c->run.rows, sizeof *c->run.rows, (size_t)cs->run.nrows, fp) != (size_t)cs->run.nrows)
-               || (cs->run.nlog > 0 && fread(c->run.log, sizeof *c->run.log, (size_t)cs->run.nlog, fp) != (size_t)cs->run.nlog))) {
+    if (ok && ((cs->run.nrows > 0 && fread(cs->run.rows, sizeof *cs->run.rows, (size_t)cs->run.nrows, fp) != (size_t)cs->run.nrows)
+               || (cs->run.nlog > 0 && fread(cs->run.log, sizeof *cs->run.log, (size_t)cs->run.nlog, fp) != (size_t)cs->run.nlog))) {
         ok = 0;
         snprintf(why, sizeof why, "the rows or the log are cut short");
     }
@@ -417,13 +413,13 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     }
     for (int i = 0; ok && i < cs->run.nrows; i++) {
         char bad[200];
-        if (sim_row_check(&c->run.sim, &c->run.rows[i], bad, sizeof bad) < 0) {
+        if (sim_row_check(&c->run.sim, &cs->run.rows[i], bad, sizeof bad) < 0) {
             ok = 0;
             snprintf(why, sizeof why, "row %d: %.140s", i + 1, bad);
         }
     }
     for (int i = 0; ok && i < cs->run.nlog; i++) {
-        const CabLogLine *g = &c->run.log[i];
+        const CabLogLine *g = &cs->run.log[i];
         if (g->severity < 0 || g->severity > 2 || !(isfinite(g->clock_s) && fabs(g->clock_s) < 1e8)
             || !memchr(g->text, 0, sizeof g->text)) {
             ok = 0;
@@ -432,30 +428,18 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     }
     fclose(fp);
     free(mem);
-    if (!ok) { /* nothing of the file is kept: the log and the rows it overwrote go */
-        c->run.nrows = 0;
-        c->run.nlog = 0;
+    /* nothing of the file is taken unless all of it is good: the run's part (its fields, rows
+     * and log: cab_run.c), the advisory's (its re-plans and what it showed: cab_advisory.c) */
+    if (ok && cab_run_take_saved(&c->run, &cs->run) < 0) {
+        ok = 0;
+        snprintf(why, sizeof why, "out of memory");
     }
     if (ok) {
-#define SET(f) c->f = cs->f;
-        CAB_SAVED(SET)
-#undef SET
-        trace_codec_advice_free(&c->das.shown);
-        if (shown_buf) {
-            c->das.shown.buf = shown_buf;
-            c->das.shown.len = c->das.shown.cap = (size_t)shown;
-            shown_buf = NULL;
-            double km, t, n;
-            int kind;
-            trace_codec_advice_get(c->das.shown.buf, c->das.shown.len, c->das.shown.len / STORE_ADVICE_REC - 1, &km, &t, &n, &kind);
-            c->das.shown.last_km = km;
-            c->das.shown.last_kind = kind;
-            c->das.shown.last_notch = n;
-        }
-        for (int i = 0; i < c->run.nlog; i++)
-            c->run.log[i].text[CAB_MSG - 1] = 0;
-        c->run.pv_ok = 0;
+        cab_das_take_saved(&c->das, cs->das.replans, shown_buf, (size_t)shown);
+        shown_buf = NULL;
     }
+    if (cs)
+        free(cs->run.rows);
     free(cs);
     free(shown_buf);
     if (!ok)
