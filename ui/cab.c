@@ -65,7 +65,8 @@ int cab_skip(Cab *c)
 {
     char say[CAB_MSG] = "";
     int n = cab_run_skip(&c->run, say, sizeof say);
-    cab_say(&c->screen, "%s", say);
+    if (say[0]) /* the run over: no skip, and the status line as it was */
+        cab_say(&c->screen, "%s", say);
     return n;
 }
 

@@ -89,7 +89,7 @@ int  cab_run_advance(CabRun *r, double real_dt_s);
 /* "Skip to the next event": run with the current control until the next limit change,
  * gradient change, station, the braking point of a lower limit or stop, a new advice, a stop
  * or the end (pausing before a stop or a braking point).  A dwell is served at once.  Says
- * what it did into say.  Returns steps taken. */
+ * what it did into say (nothing when the run is over).  Returns steps taken. */
 int  cab_run_skip(CabRun *r, char *say, size_t n);
 
 /* The driver's controls: the notch (clamped to −brake_max … 6; brake in steps of 0.5), the
