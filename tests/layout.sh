@@ -32,6 +32,19 @@ for f in src/cli/cmd_coach.c src/cli/cmd_scores_plot.c; do
     n=$((n + 1))
     grep -n '#include "cmd_scores' "$f" | grep -v "$(basename "$f" .c).h" && fail "$f includes another command's header"
 done
+# the Cab's parts are changed by their owners only (issue 30, finding 5; docs/cab.md): no
+# assignment to, or copy into, c->run / das / screen / out (the Cab is `c`, in cmd_drive.c `cab`)
+# outside cab_run.c, cab_advisory.c, cab_screen.c and cab.c (the others call their functions;
+# cab_save.c checks a save in a scratch Cab, `cs`, and hands its parts to their owners)
+for part in run:ui/cab_run.c das:ui/cab_advisory.c screen:ui/cab_screen.c out:ui/cab.c; do
+    p=${part%%:*} owner=${part#*:}
+    for f in ui/*.c src/cli/*.c; do
+        [ "$f" = "$owner" ] && continue
+        n=$((n + 1))
+        grep -nE "\b(c|cab)(->|\.)$p\.[a-z_.0-9]*(\[[^]]*\])? *(=[^=]|\+=|-=|\*=|/=|\|=|&=|\+\+|--)|(snprintf|memset|memcpy|strcpy|vsnprintf)\(&?(c|cab)(->|\.)$p\." "$f" \
+            && fail "$f changes the Cab's $p part ($owner's)"
+    done
+done
 # ui/: no circle among the files (issue 30, finding 3): a file and its header are one room; room B
 # stands on room A when B's file or header includes A's header, or B's file (comments left out)
 # names a function or object that A's file alone defines (ui/cab.c <-> ui/cab_advisory.c was such a
