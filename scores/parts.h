@@ -3,7 +3,8 @@
  * also its JSON key, the words a text names it by, where it is in ScoreParts (offsetof) and
  * whether it is added (the fuel bonus) or taken away (a penalty).  score = base + bonus −
  * penalties walks it (record_penalties, score_parts_add_up), and so do the desk's re-judging,
- * the record's JSON, `run`'s and `scores show`'s text and the CSV, as record_json.c's own
+ * the record's JSON, `run`'s and `scores show`'s text, the CSV and the cab's results screen
+ * (ui/results_draw.c: the title), as record_json.c's own
  * table walks a record's fields; the store's DDL (schema.c) and the tables' column lists
  * (columns.c) are made from the same list at compile time.  No store.h here: schema.c and
  * columns.c sit below the store (tests/layout.sh). */
@@ -40,7 +41,7 @@ typedef struct ScoreParts ScoreParts; /* store.h */
 typedef struct PartField {
     const char *column; /* the column and JSON key: "fuel_bonus", "fuel_penalty", … */
     const char *label;  /* the text's word: "fuel bonus", "fuel", "late", … "not finished" */
-    const char *title;  /* scores show's words: "fuel bonus", … "harsh braking", "stop accuracy" */
+    const char *title;  /* scores show's and the results screen's words: … "harsh braking", "stop accuracy" */
     size_t      off;    /* offsetof(ScoreParts, …), a double */
     int         sign;   /* +1 added (the fuel bonus), -1 taken away (a penalty) */
     int         since;  /* the schema version that added it: 2, or 3 (the unfinished part: NULL,
