@@ -4,6 +4,7 @@
 #include "err.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,9 +49,34 @@ char *effect_mask_names(unsigned mask, char *buf, size_t n)
     return buf;
 }
 
+int effect_refuse(char *why, size_t n, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(why, n, fmt, ap);
+    va_end(ap);
+    return 1;
+}
+
+int effect_on_stretch(double x_m, double from_km, double to_km)
+{
+    double km = x_m / 1000.0;
+    return km >= from_km && km < to_km;
+}
+
+int effect_sizes_possible(const EffectDef *def, double lo, double hi)
+{
+    return !def->size.known || (hi >= def->size.min && lo <= def->size.max);
+}
+
+static int has_probes(const EffectDef *def)
+{
+    return def->nprobes > 0 && (def->probe || def->probe_nset > 0);
+}
+
 int effect_nprobes(const EffectDef *def)
 {
-    return def->probe && def->nprobes > 0 ? def->nprobes : 1;
+    return has_probes(def) ? def->nprobes : 1;
 }
 
 void effect_probe(const EffectDef *def, int k, const TrainParams *tp, EffectInst *out)
@@ -61,8 +87,12 @@ void effect_probe(const EffectDef *def, int k, const TrainParams *tp, EffectInst
         out->p[i] = def->params[i].def;
     if (def->inherit)
         def->inherit(out->p, tp);
-    if (def->probe && def->nprobes > 0)
+    if (!has_probes(def))
+        return;
+    if (def->probe)
         def->probe(k, out->p, tp);
+    else
+        memcpy(out->p, def->probe_p[k], (size_t)def->probe_nset * sizeof out->p[0]);
 }
 
 void effect_at_size(const EffectDef *def, int k, const TrainParams *tp, double size, EffectInst *out)

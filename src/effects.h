@@ -27,6 +27,8 @@
 #define EFFECT_MAX_PARAMS 4
 #define EFFECT_MAX        16
 #define EFFECT_NOTCHES    6  /* traction notches 1…6 (stock.h STOCK_NOTCHES) */
+#define EFFECT_MAX_PROBES 5  /* diagnose columns an effect's probe table may list */
+#define EFFECT_G_MS2      9.80665 /* standard gravity, for the effects' µ·m·g and kg/t */
 
 typedef struct EffectParam {
     const char *key;           /* docs/formats.md parameter key */
@@ -92,7 +94,7 @@ typedef struct EffectDef {
     const char *name;
     const char *summary;   /* one line: the formula and its source */
     const char *signature; /* one line: where it shows in a residual */
-    int         nparams;
+    int         nparams;   /* set with params by EFFECT_PARAMS, which counts them */
     EffectParam params[EFFECT_MAX_PARAMS];
     void (*setup)(const double *p, TrainParams *tp); /* NULL when none */
     void (*at_mass)(const double *p, const TrainParams *tp, MassPoint *mp); /* NULL when none */
@@ -103,16 +105,20 @@ typedef struct EffectDef {
      *          (where `fit` starts, and what an `[effects]` line prints for them);
      * probe:   probe k (0 … nprobes−1) fills p with parameters at which the effect makes a
      *          clearly visible difference to the train tp; each probe is one column of the
-     *          `diagnose` regression (NULL, nprobes 0: one probe at the defaults). */
+     *          `diagnose` regression (nprobes 0: one probe at the defaults).
+     * Probes that do not depend on the train are data instead of a hook: without one, probe
+     * k sets the first probe_nset parameters to probe_p[k]. */
     void (*inherit)(double *p, const TrainParams *tp);
     int  nprobes;
     void (*probe)(int k, double *p, const TrainParams *tp);
+    int    probe_nset;
+    double probe_p[EFFECT_MAX_PROBES][EFFECT_MAX_PARAMS];
     /* The physical range of each diagnose column's size (in units of its probe, 0 = the
-     * model as it is, 1 = as large as the probe), when has_size_range: a size outside it is
-     * an impossible direction (a tunnel that helps, more traction than the table) or beyond
-     * the parameter's bounds, and diagnose does not count the candidate (issue 14). */
-    int    has_size_range;
-    double size_min, size_max;
+     * model as it is, 1 = as large as the probe), set by EFFECT_SIZE (none: any size): a size
+     * outside it is an impossible direction (a tunnel that helps, more traction than the
+     * table) or beyond the parameter's bounds, and diagnose does not count the candidate
+     * (issue 14).  effect_sizes_possible asks it. */
+    struct { int known; double min, max; } size;
     /* needs_headings: the effect acts through the track's compass heading (heading.csv); on a
      * line without one diagnose lists it as untestable (a wind there is a change of Davis). */
     int    needs_headings;
@@ -121,12 +127,30 @@ typedef struct EffectDef {
     double neutral[EFFECT_MAX_PARAMS];
     /* implausible (optional): 1, with why, when parameters p are outside what a real train
      * of the stock's kind has (stock: the stock's own parameters, before any effect) — a
-     * fit there is refused by `fit --write` and `calibrate --out` unless --force. */
+     * fit there is refused by `fit --write` and `calibrate --out` unless --force.
+     * effect_refuse writes the why and returns the 1. */
     int (*implausible)(const double *p, const TrainParams *stock, char *why, size_t n);
     /* per_run: the effect's parameters belong to one run, not to the train (the wind of that
      * day): calibrate fits them per log and never writes them to the stock */
     int per_run;
 } EffectDef;
+
+/* In an EffectDef's initializer: its parameters (EffectParam rows) and their count. */
+#define EFFECT_PARAMS(...)                                                                      \
+    .nparams = (int)(sizeof((EffectParam[]){__VA_ARGS__}) / sizeof(EffectParam)), .params = {__VA_ARGS__}
+/* In an EffectDef's initializer: the physical range of a diagnose size. */
+#define EFFECT_SIZE(lo, hi) .size = {1, (lo), (hi)}
+
+/* 1 when the sizes lo … hi of a diagnose column meet def's physical size range (lo = hi:
+ * that size is within it), or def has none; 0 when it has one and lo or hi is NaN. */
+int effect_sizes_possible(const EffectDef *def, double lo, double hi);
+
+/* 1 when x_m (m from the line's origin) is on the stretch [from_km, to_km) of localres and
+ * lowadh. */
+int effect_on_stretch(double x_m, double from_km, double to_km);
+
+/* For an implausible hook: the why, formatted into why (size n); returns 1. */
+int effect_refuse(char *why, size_t n, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
 
 typedef struct EffectInst {

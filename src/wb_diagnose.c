@@ -141,11 +141,9 @@ static double regress(const double *X, int ld, const double *y, int n, const int
  * k standard errors (se NULL: the sizes themselves). */
 static int sizes_physical(const EffectDef *def, const double *size, const double *se, double k, int n)
 {
-    if (!def->has_size_range)
-        return 1;
     for (int q = 0; q < n; q++) {
         double w = se ? k * se[q] : 0;
-        if (!(size[q] + w >= def->size_min && size[q] - w <= def->size_max))
+        if (!effect_sizes_possible(def, size[q] - w, size[q] + w))
             return 0;
     }
     return 1;

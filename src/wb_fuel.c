@@ -249,7 +249,7 @@ int wb_fuel_candidates(const Wb *wb, const EffectSet *fx, WbFuelCand *out, int m
             c->chi2_after = ss0 - c->size * c->size * sxx;
             c->explained_pct = ss0 > 0 ? 100.0 * (1.0 - c->chi2_after / ss0) : 0;
             c->n = n;
-            c->physical = !def->has_size_range || (c->size >= def->size_min && c->size <= def->size_max);
+            c->physical = effect_sizes_possible(def, c->size, c->size);
             /* the effect at that size; the first `fit` key names it */
             effect_at_size(def, p, &base.m.tp, c->size, &c->inst);
             for (int k = 0; k < def->nparams && !c->param_key; k++)

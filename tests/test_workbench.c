@@ -97,6 +97,54 @@ static int teardown(void **state)
 
 /* ---- the clean log: the model as it is, verdict none ---- */
 
+/* Each effect's record: its parameter count is its list's, every probe is within the
+ * parameters' bounds, the probes written as data give diagnose's columns (fuelscale's five
+ * notch ranges, wind from the north and the east, adhesion's µ 0.10), and a size range
+ * refuses a NaN size and sizes beyond it (an effect without one: any size). */
+static void test_effect_records_probes_and_size_ranges(void **state)
+{
+    (void)state;
+    TrainParams tp = {.mass_kg = 100e3, .a_N = 2000, .b_Ns_per_m = 40, .c_Ns2_per_m2 = 6};
+    for (int e = 0; effect_registry[e]; e++) {
+        const EffectDef *d = effect_registry[e];
+        assert_true(d->nparams >= 1 && d->nparams <= EFFECT_MAX_PARAMS);
+        for (int i = 0; i < EFFECT_MAX_PARAMS; i++)
+            assert_true((d->params[i].key != NULL) == (i < d->nparams));
+        assert_true(d->probe || d->nprobes <= EFFECT_MAX_PROBES);
+        for (int k = 0; k < effect_nprobes(d); k++) {
+            EffectInst in;
+            effect_probe(d, k, &tp, &in);
+            for (int i = 0; i < d->nparams; i++)
+                assert_true(isnan(d->params[i].def) || (in.p[i] >= d->params[i].lo && in.p[i] <= d->params[i].hi));
+        }
+    }
+    const EffectDef *fs = effect_find("fuelscale");
+    static const double range[5][2] = {{4, 6}, {1, 3}, {0, 0}, {1, 6}, {0, 6}};
+    assert_int_equal(effect_nprobes(fs), 5);
+    for (int k = 0; k < 5; k++) {
+        EffectInst in;
+        effect_probe(fs, k, &tp, &in);
+        assert_true(in.p[0] == 1.05 && in.p[1] == range[k][0] && in.p[2] == range[k][1]);
+    }
+    EffectInst w0, w1, ad;
+    effect_probe(effect_find("wind"), 0, &tp, &w0);
+    effect_probe(effect_find("wind"), 1, &tp, &w1);
+    assert_true(w0.p[0] == 20 && w0.p[1] == 0 && w1.p[0] == 20 && w1.p[1] == 90);
+    effect_probe(effect_find("adhesion"), 0, &tp, &ad);
+    assert_true(ad.p[0] == 0.10 && ad.p[1] == 0.667); /* powered_share stays the default */
+    const EffectDef *tr = effect_find("traction");
+    assert_true(effect_sizes_possible(tr, 0, 4) && effect_sizes_possible(tr, -1, 0) && effect_sizes_possible(tr, 4, 5));
+    assert_false(effect_sizes_possible(tr, 4.01, 4.01) || effect_sizes_possible(tr, -0.01, -0.01));
+    assert_false(effect_sizes_possible(tr, NAN, NAN));
+    assert_true(effect_sizes_possible(fs, -1e9, -1e9) && effect_sizes_possible(fs, NAN, NAN));
+    char why[160];
+    EffectInst tun;
+    assert_int_equal(effect_parse("tunnel", "4", &tun, why, sizeof why), 0);
+    TrainParams st = tp;
+    assert_int_equal(effect_implausible(&tun, &st, why, sizeof why), 1);
+    assert_string_equal(why, "factor = 4: tunnels measured by 000 have 1.35 … 2.90");
+}
+
 static void test_clean_log_model_fits_and_diagnose_says_none(void **state)
 {
     (void)state;
@@ -902,6 +950,7 @@ int main(int argc, char **argv)
     if (argc == 3 && !strcmp(argv[1], "--write-logs"))
         return write_logs(argv[2]);
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_effect_records_probes_and_size_ranges),
         cmocka_unit_test(test_clean_log_model_fits_and_diagnose_says_none),
         cmocka_unit_test(test_gravity_at_a_start_on_a_gradient_at_km0),
         cmocka_unit_test(test_real_tracks_null_says_none),

@@ -9,8 +9,6 @@
  * traction lowers fuel, an auxiliary load raises it). */
 #include "../effects.h"
 
-#include <stdio.h>
-
 static void at_effort(const double *p, const TrainParams *tp, EffortPoint *ep)
 {
     if (ep->notch < 1 || tp->notch_power_W[ep->notch] <= 0)
@@ -28,11 +26,9 @@ static void at_fuel(const double *p, const TrainParams *tp, FuelPoint *fp)
 /* a hotel load beyond 40 % of the full notch's power is not an auxiliary load */
 static int implausible(const double *p, const TrainParams *st, char *why, size_t n)
 {
-    if (p[0] > 0.4 * st->notch_power_W[EFFECT_NOTCHES] / 1000.0) {
-        snprintf(why, n, "kw = %.4g: more than 40 %% of the full notch's %.0f kW", p[0],
-                 st->notch_power_W[EFFECT_NOTCHES] / 1000.0);
-        return 1;
-    }
+    double full_kw = st->notch_power_W[EFFECT_NOTCHES] / 1000.0;
+    if (p[0] > 0.4 * full_kw)
+        return effect_refuse(why, n, "kw = %.4g: more than 40 %% of the full notch's %.0f kW", p[0], full_kw);
     return 0;
 }
 
@@ -40,13 +36,10 @@ const EffectDef effect_aux = {
     .name = "aux",
     .summary = "auxiliary load P kW from the engines: fuel P·sfc at every state, P taken from each notch's power",
     .signature = "fuel above the tables by a constant l/h, at rest too; under power a loss of effort ∝ P / P_notch",
-    .nparams = 2,
-    .params = {{"kw", "kW", 40.0, 0.0, 400.0, NULL, "auxiliary power drawn from the engines", 1},
-               {"l_per_kwh", "l/kWh", 0.25, 0.15, 0.5, NULL, "the engines' specific fuel consumption (diesel ≈ 0.25)"}},
+    EFFECT_PARAMS({"kw", "kW", 40.0, 0.0, 400.0, NULL, "auxiliary power drawn from the engines", 1},
+                  {"l_per_kwh", "l/kWh", 0.25, 0.15, 0.5, NULL, "the engines' specific fuel consumption (diesel ≈ 0.25)", 0}),
     .at_effort = at_effort,
     .at_fuel = at_fuel,
-    .has_size_range = 1, /* a load takes power (probe: 40 kW) */
-    .size_min = 0.0,
-    .size_max = 10.0,
+    EFFECT_SIZE(0.0, 10.0), /* a load takes power (probe: 40 kW) */
     .implausible = implausible,
 };

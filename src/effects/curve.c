@@ -13,8 +13,6 @@
 
 static const char *const formulas[] = {"r8", "hay", "k600", "k700", "k800", "desdouits", "rockl", "r400", NULL};
 
-#define G 9.80665
-
 double curve_specific_N_per_kg(int formula, double radius_m)
 {
     double R = radius_m;
@@ -32,7 +30,7 @@ double curve_specific_N_per_kg(int formula, double radius_m)
     case 7: kg_per_t = R > 20 ? 400.0 / (R - 20.0) : 400.0; break;
     default: return 0;
     }
-    return kg_per_t * G / 1000.0;
+    return kg_per_t * EFFECT_G_MS2 / 1000.0;
 }
 
 static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
@@ -46,12 +44,9 @@ const EffectDef effect_curve = {
     .name = "curve",
     .summary = "curve resistance m·c(R): r8 (Salvador Zuriaga 2016), hay, k600/k700/k800, desdouits, rockl (Rangelov), r400 (the CC203/CC206 paper)",
     .signature = "a drag proportional to mass/R on curves, zero on straight track",
-    .nparams = 2,
-    .params = {{"formula", "", 0, 0, 7, formulas, "formula name"},
-               {"scale", "", 1.0, 0.0, 10.0, NULL, "factor on the published formula", 1}},
+    EFFECT_PARAMS({"formula", "", 0, 0, 7, formulas, "formula name", 0},
+                  {"scale", "", 1.0, 0.0, 10.0, NULL, "factor on the published formula", 1}),
     .setup = NULL,
     .at_mass = at_mass,
-    .has_size_range = 1, /* scale 0 … 10 (probe: r8 × 1) */
-    .size_min = 0.0,
-    .size_max = 10.0,
+    EFFECT_SIZE(0.0, 10.0), /* scale 0 … 10 (probe: r8 × 1) */
 };

@@ -19,11 +19,8 @@ const EffectDef effect_derate = {
     .name = "derate",
     .summary = "tractive effort × (1 − pct/100 · (altitude − from) / 100 m) above from_m; fuel unchanged",
     .signature = "a loss of effort under power growing with altitude above from_m, nothing below it",
-    .nparams = 2,
-    .params = {{"pct_per_100m", "%/100 m", 3.0, 0.0, 20.0, NULL, "power lost per 100 m above from_m", 1},
-               {"from_m", "m", 600.0, 0.0, 3000.0, NULL, "altitude where the derate starts"}},
+    EFFECT_PARAMS({"pct_per_100m", "%/100 m", 3.0, 0.0, 20.0, NULL, "power lost per 100 m above from_m", 1},
+                  {"from_m", "m", 600.0, 0.0, 3000.0, NULL, "altitude where the derate starts", 0}),
     .at_effort = at_effort,
-    .has_size_range = 1, /* power lost, never gained (probe: 3 %/100 m) */
-    .size_min = 0.0,
-    .size_max = 6.0,
+    EFFECT_SIZE(0.0, 6.0), /* power lost, never gained (probe: 3 %/100 m) */
 };

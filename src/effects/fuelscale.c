@@ -11,26 +11,16 @@ static void at_fuel(const double *p, const TrainParams *tp, FuelPoint *fp)
         fp->lps *= p[0];
 }
 
-/* diagnose's probes: one notch range each (the fuel screen fits each alone) */
-static void probe(int k, double *p, const TrainParams *tp)
-{
-    static const double range[][2] = {{4, 6}, {1, 3}, {0, 0}, {1, 6}, {0, 6}};
-    (void)tp;
-    p[0] = 1.05;
-    p[1] = range[k][0];
-    p[2] = range[k][1];
-}
-
 const EffectDef effect_fuelscale = {
     .name = "fuelscale",
     .summary = "fuel.csv's l/h × scale at notches from_notch … to_notch (0 = idle)",
     .signature = "fuel off by a share at those notches; motion unchanged",
     .neutral = {1.0},
-    .nparams = 3,
-    .params = {{"scale", "", 1.05, 0.5, 2.0, NULL, "factor on the tables' fuel flow", 1},
-               {"from_notch", "", 0.0, 0.0, 6.0, NULL, "lowest notch scaled (0: idle too)"},
-               {"to_notch", "", 6.0, 0.0, 6.0, NULL, "highest notch scaled"}},
+    EFFECT_PARAMS({"scale", "", 1.05, 0.5, 2.0, NULL, "factor on the tables' fuel flow", 1},
+                  {"from_notch", "", 0.0, 0.0, 6.0, NULL, "lowest notch scaled (0: idle too)", 0},
+                  {"to_notch", "", 6.0, 0.0, 6.0, NULL, "highest notch scaled", 0}),
     .at_fuel = at_fuel,
-    .nprobes = 5,
-    .probe = probe,
+    .nprobes = 5, /* scale 1.05 at one notch range each (the fuel screen fits each alone) */
+    .probe_nset = 3,
+    .probe_p = {{1.05, 4, 6}, {1.05, 1, 3}, {1.05, 0, 0}, {1.05, 1, 6}, {1.05, 0, 6}},
 };

@@ -6,26 +6,20 @@
  * Where it shows: a drag at every speed, on that stretch only, under power and coasting alike. */
 #include "../effects.h"
 
-#define G 9.80665
-
 static void at_mass(const double *p, const TrainParams *tp, MassPoint *mp)
 {
     (void)tp;
-    double km = mp->x_m / 1000.0;
-    if (km >= p[1] && km < p[2])
-        mp->extra_N += p[0] * G / 1000.0 * mp->mass_kg;
+    if (effect_on_stretch(mp->x_m, p[1], p[2]))
+        mp->extra_N += p[0] * EFFECT_G_MS2 / 1000.0 * mp->mass_kg;
 }
 
 const EffectDef effect_localres = {
     .name = "localres",
     .summary = "between from_km and to_km: an extra resistance of kg_per_t per tonne of each mass point",
     .signature = "a drag at every speed on one stretch of line only",
-    .nparams = 3,
-    .params = {{"kg_per_t", "kg/t", 2.0, 0.0, 50.0, NULL, "extra resistance on the stretch", 1},
-               {"from_km", "km", 0.0, 0.0, 10000.0, NULL, "where the stretch starts"},
-               {"to_km", "km", 0.0, 0.0, 10000.0, NULL, "where it ends"}},
+    EFFECT_PARAMS({"kg_per_t", "kg/t", 2.0, 0.0, 50.0, NULL, "extra resistance on the stretch", 1},
+                  {"from_km", "km", 0.0, 0.0, 10000.0, NULL, "where the stretch starts", 0},
+                  {"to_km", "km", 0.0, 0.0, 10000.0, NULL, "where it ends", 0}),
     .at_mass = at_mass,
-    .has_size_range = 1, /* a drag, never a push */
-    .size_min = 0.0,
-    .size_max = 25.0,
+    EFFECT_SIZE(0.0, 25.0), /* a drag, never a push */
 };

@@ -7,14 +7,11 @@
  * longer braking, on that stretch only. */
 #include "../effects.h"
 
-#define G 9.80665
-
 static void at_effort(const double *p, const TrainParams *tp, EffortPoint *ep)
 {
-    double km = ep->x_m / 1000.0;
-    if (km < p[1] || km >= p[2])
+    if (!effect_on_stretch(ep->x_m, p[1], p[2]))
         return;
-    double w = p[0] * tp->mass_kg * G;
+    double w = p[0] * tp->mass_kg * EFFECT_G_MS2;
     if (w * p[3] < ep->traction_cap_N)
         ep->traction_cap_N = w * p[3];
     if (w < ep->brake_cap_N)
@@ -25,13 +22,10 @@ const EffectDef effect_lowadh = {
     .name = "lowadh",
     .summary = "between from_km and to_km: traction ≤ µ·m·g·powered_share, brake ≤ µ·m·g",
     .signature = "the effort capped under heavy traction on one stretch of line only",
-    .nparams = 4,
-    .params = {{"mu", "", 0.08, 0.02, 0.6, NULL, "adhesion coefficient on the stretch", 1},
-               {"from_km", "km", 0.0, 0.0, 10000.0, NULL, "where the stretch starts (head)"},
-               {"to_km", "km", 0.0, 0.0, 10000.0, NULL, "where it ends"},
-               {"powered_share", "", 0.667, 0.05, 1.0, NULL, "share of the weight on powered axles"}},
+    EFFECT_PARAMS({"mu", "", 0.08, 0.02, 0.6, NULL, "adhesion coefficient on the stretch", 1},
+                  {"from_km", "km", 0.0, 0.0, 10000.0, NULL, "where the stretch starts (head)", 0},
+                  {"to_km", "km", 0.0, 0.0, 10000.0, NULL, "where it ends", 0},
+                  {"powered_share", "", 0.667, 0.05, 1.0, NULL, "share of the weight on powered axles", 0}),
     .at_effort = at_effort,
-    .has_size_range = 1, /* a limit only takes effort away */
-    .size_min = 0.0,
-    .size_max = 1e9,
+    EFFECT_SIZE(0.0, 1e9), /* a limit only takes effort away */
 };

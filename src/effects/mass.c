@@ -1,8 +1,6 @@
 /* mass — the mass the model uses (payload): replaces the stock's mass_t. */
 #include "../effects.h"
 
-#include <stdio.h>
-
 #include <math.h>
 
 static void setup(const double *p, TrainParams *tp)
@@ -28,10 +26,8 @@ static void probe(int k, double *p, const TrainParams *tp)
 static int implausible(const double *p, const TrainParams *st, char *why, size_t n)
 {
     double own = st->mass_kg / 1000.0;
-    if (!isnan(p[0]) && (p[0] < 0.8 * own || p[0] > 1.6 * own)) {
-        snprintf(why, n, "mass_t = %.4g t against the stock's %.4g t (0.8 … 1.6 × is what a unit carries)", p[0], own);
-        return 1;
-    }
+    if (!isnan(p[0]) && (p[0] < 0.8 * own || p[0] > 1.6 * own))
+        return effect_refuse(why, n, "mass_t = %.4g t against the stock's %.4g t (0.8 … 1.6 × is what a unit carries)", p[0], own);
     return 0;
 }
 
@@ -39,14 +35,11 @@ const EffectDef effect_mass = {
     .name = "mass",
     .summary = "train mass (payload) in place of the stock's mass_t",
     .signature = "a force ∝ (C_mg·a + g·i): strongest on climbs and when accelerating",
-    .nparams = 1,
-    .params = {{"mass_t", "t", NAN, 1, 100000, NULL, "mass the model uses", 1}},
+    EFFECT_PARAMS({"mass_t", "t", NAN, 1, 100000, NULL, "mass the model uses", 1}),
     .setup = setup,
     .inherit = inherit,
     .nprobes = 1,
     .probe = probe,
-    .has_size_range = 1, /* mass above 1 t (probe: +10 %) */
-    .size_min = -9.9,
-    .size_max = INFINITY,
+    EFFECT_SIZE(-9.9, INFINITY), /* mass above 1 t (probe: +10 %) */
     .implausible = implausible,
 };

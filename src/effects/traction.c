@@ -13,10 +13,7 @@ const EffectDef effect_traction = {
     .summary = "tractive effort × share (engines out), fuel from the working engines",
     .signature = "a force ∝ the tractive effort: only under power",
     .neutral = {1.0},
-    .nparams = 1,
-    .params = {{"share", "", 0.75, 0.0, 1.0, NULL, "fraction of tractive effort available", 1}},
+    EFFECT_PARAMS({"share", "", 0.75, 0.0, 1.0, NULL, "fraction of tractive effort available", 1}),
     .setup = setup,
-    .has_size_range = 1, /* share 1 … 0 (probe: 0.75) */
-    .size_min = 0.0,
-    .size_max = 4.0,
+    EFFECT_SIZE(0.0, 4.0), /* share 1 … 0 (probe: 0.75) */
 };

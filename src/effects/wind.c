@@ -31,29 +31,19 @@ static void inherit(double *p, const TrainParams *tp)
         p[1] = tp->wind_from_deg;
 }
 
-/* two columns: 20 km/h from the north and from the east (any direction is a mix) */
-static void probe(int k, double *p, const TrainParams *tp)
-{
-    (void)tp;
-    p[0] = 20.0;
-    p[1] = k == 0 ? 0.0 : 90.0;
-}
-
 const EffectDef effect_wind = {
     .name = "wind",
     .summary = "air speed v + w·cos(from − heading) in the aerodynamic term (Salvador Zuriaga 2016 eq. 1)",
     .signature = "drag that changes sign with the track heading against the wind",
-    .nparams = 2,
-    .params = {{"speed_kmh", "km/h", NAN, 0, 200, NULL, "wind speed", 1},
-               {"from_deg", "deg", NAN, 0, 360, NULL, "compass direction the wind blows from", 1}},
+    EFFECT_PARAMS({"speed_kmh", "km/h", NAN, 0, 200, NULL, "wind speed", 1},
+                  {"from_deg", "deg", NAN, 0, 360, NULL, "compass direction the wind blows from", 1}),
     .setup = setup,
     .at_mass = at_mass,
     .inherit = inherit,
-    .nprobes = 2,
-    .probe = probe,
-    .has_size_range = 1, /* each component ≤ 200 km/h (probe: 20 km/h) */
-    .size_min = -10.0,
-    .size_max = 10.0,
+    .nprobes = 2, /* 20 km/h from the north and from the east (any direction is a mix) */
+    .probe_nset = 2,
+    .probe_p = {{20.0, 0.0}, {20.0, 90.0}},
+    EFFECT_SIZE(-10.0, 10.0), /* each component ≤ 200 km/h (probe: 20 km/h) */
     .needs_headings = 1, /* heading 0 everywhere: from the north is a head wind, a Davis change */
     .per_run = 1,
 };
