@@ -39,6 +39,25 @@ static int members(Store *st, const char *klass, long *n)
     return rc == DB_ROW ? 0 : -1;
 }
 
+/* Prepared statement q run to its end with ?1 = a and, when b is not NULL, ?2 = b. 0 or -1. */
+static int step2(DbStmt *q, const char *a, const char *b)
+{
+    db_bind_text(q, 1, a);
+    if (b)
+        db_bind_text(q, 2, b);
+    return db_step_done(q);
+}
+
+/* A write that failed: the store's error (what it was doing) into err, q finalized, the
+ * transaction rolled back.  Returns -1. */
+static int undo(Store *st, DbStmt *q, EdError *err, const char *what)
+{
+    store_db_fail(st, err, what);
+    db_finalize(q);
+    db_exec(st->db, "ROLLBACK");
+    return -1;
+}
+
 int classes_add(Store *st, const char *klass, const char *const *drivers, int n, long *added, EdError *err)
 {
     *added = 0;
@@ -50,12 +69,9 @@ int classes_add(Store *st, const char *klass, const char *const *drivers, int n,
         || db_prepare(st->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
                       &q) != 0)
         goto fail;
-    for (int i = 0; i < n; i++) {
-        db_bind_text(q, 1, klass);
-        db_bind_text(q, 2, drivers[i]);
-        if (db_step_done(q) < 0)
+    for (int i = 0; i < n; i++)
+        if (step2(q, klass, drivers[i]) < 0)
             goto fail;
-    }
     db_finalize(q);
     q = NULL;
     /* counted, not summed from the INSERTs: a server's are pipelined (db.h), their changes unknown here */
@@ -64,11 +80,8 @@ int classes_add(Store *st, const char *klass, const char *const *drivers, int n,
     *added = after - before;
     return 0;
 fail:
-    store_db_fail(st, err, "adding to the class");
-    db_finalize(q);
-    db_exec(st->db, "ROLLBACK");
     *added = 0;
-    return -1;
+    return undo(st, q, err, "adding to the class");
 }
 
 int classes_remove(Store *st, const char *klass, const char *const *drivers, int n, long *removed, EdError *err)
@@ -85,23 +98,18 @@ int classes_remove(Store *st, const char *klass, const char *const *drivers, int
                    &q) != 0)
         goto fail;
     for (int i = 0; i < (n ? n : 1); i++) {
-        db_bind_text(q, 1, klass);
-        if (n)
-            db_bind_text(q, 2, drivers[i]);
-        if (db_step_done(q) < 0)
+        if (step2(q, klass, n ? drivers[i] : NULL) < 0)
             goto fail;
         *removed += db_changes(st->db);
     }
     db_finalize(q);
+    q = NULL;
     if (db_exec(st->db, "COMMIT") != 0)
         goto fail;
     return 0;
 fail:
-    store_db_fail(st, err, "removing from the class");
-    db_finalize(q);
-    db_exec(st->db, "ROLLBACK");
     *removed = 0;
-    return -1;
+    return undo(st, q, err, "removing from the class");
 }
 
 int classes_list(Store *st, const char *klass, StoreClassMember **out, int *n, EdError *err)
@@ -187,31 +195,24 @@ int classes_rename(Store *st, const char *old_name, const char *new_name, EdErro
     int have = have_table(st);
     if (have <= 0)
         return have < 0 ? store_db_fail(st, err, "reading the classes") : 0;
+    static const char *const sql[] = {
+        /* a member of a class the new name is in already just goes */
+        "DELETE FROM " STORE_CLASSES_TABLE " WHERE driver=?1 AND class IN (SELECT class FROM " STORE_CLASSES_TABLE
+        " WHERE driver=?2)",
+        "UPDATE " STORE_CLASSES_TABLE " SET driver=?2 WHERE driver=?1",
+    };
     DbStmt *q = NULL;
-    /* a member of a class the new name is in already just goes */
-    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0
-        || db_prepare(st->db, "DELETE FROM " STORE_CLASSES_TABLE " WHERE driver=?1 AND class IN (SELECT class FROM "
-                              STORE_CLASSES_TABLE " WHERE driver=?2)", &q) != 0)
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         goto fail;
-    db_bind_text(q, 1, old_name);
-    db_bind_text(q, 2, new_name);
-    if (db_step_done(q) < 0)
-        goto fail;
-    db_finalize(q);
-    q = NULL;
-    if (db_prepare(st->db, "UPDATE " STORE_CLASSES_TABLE " SET driver=?2 WHERE driver=?1", &q) != 0)
-        goto fail;
-    db_bind_text(q, 1, old_name);
-    db_bind_text(q, 2, new_name);
-    if (db_step_done(q) < 0)
-        goto fail;
-    db_finalize(q);
+    for (int i = 0; i < 2; i++) {
+        if (db_prepare(st->db, sql[i], &q) != 0 || step2(q, old_name, new_name) < 0)
+            goto fail;
+        db_finalize(q);
+        q = NULL;
+    }
     if (db_exec(st->db, "COMMIT") != 0)
         goto fail;
     return 0;
 fail:
-    store_db_fail(st, err, "moving the renamed driver's classes");
-    db_finalize(q);
-    db_exec(st->db, "ROLLBACK");
-    return -1;
+    return undo(st, q, err, "moving the renamed driver's classes");
 }

@@ -178,6 +178,19 @@ has "Morning (2 drivers)"
 grep -Eq "^  Ana +4 runs$" "$T/out" || fail "class list: Ana's 4 runs: $(cat "$T/out")"
 grep -Eq "^  李明 +2 runs$" "$T/out" || fail "class list: 李明's 2 runs"
 [ "$("$E" scores hash --db "$DB")" = "$h_before" ] || fail "a class changed the store's content hash"
+# a class remove whose COMMIT fails (a file-size limit the write-ahead log outgrows: 3000
+# members, 64 blocks of dash's 512 bytes): exit 1 with the store's error, the class as it was,
+# and a remove after it works (it finalized its statement a second time before: a crash or a hang)
+CL="$T/classes.db"
+for k in 0 1 2 3 4 5 6 7 8 9 10 11; do
+    "$E" scores class add Big $(seq -f "a-trainee-with-a-long-name-$k-%06g" 1 250) --db "$CL" >/dev/null 2>&1
+done
+expect_rc 1 timeout 60 dash -c 'trap "" XFSZ; ulimit -f 64; exec "$@"' sh "$E" scores class remove Big --db "$CL"
+grep -q "classes.db: removing from the class: disk I/O error" "$T/err" || fail "failed remove: $(cat "$T/err")"
+expect_rc 0 "$E" scores class list Big --db "$CL"
+has "Big (3000 drivers)"
+expect_rc 0 "$E" scores class remove Big --db "$CL"
+has "class Big: 3000 drivers removed"
 expect_rc 0 "$E" scores leaderboard --line demo --db "$DB" --json
 jq -e '[.entries[].driver] | index("Bo") != null' "$T/out" >/dev/null || fail "Bo not on the whole leaderboard"
 expect_rc 0 "$E" scores leaderboard --line demo --class Morning --db "$DB" --json
