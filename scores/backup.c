@@ -66,6 +66,17 @@ static int copy_table(Db *src, Db *dst, const char *table, const char *const *co
     return bad ? -2 : rc == DB_DONE ? 0 : -1;
 }
 
+/* A copy that failed (err says why): dst closed (NULL: it is already), the new file tmp removed
+ * (a server's copy: its transaction rolled back before), no runs copied.  Returns -1. */
+static int discard(Store *dst, int server, const char *tmp, long *runs)
+{
+    store_close(dst);
+    if (!server)
+        unlink(tmp);
+    *runs = 0;
+    return -1;
+}
+
 int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
 {
     *runs = 0;
@@ -98,10 +109,7 @@ int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
                                              "`scores import` to merge; nothing written)", have);
         else
             store_db_fail(dst, err, "counting its runs");
-        store_close(dst);
-        if (!server)
-            unlink(tmp);
-        return -1;
+        return discard(dst, server, tmp, runs);
     }
     store_mmap(src, 0);
     int ok = db_exec(src->db, "BEGIN") == 0 && db_exec(dst->db, "BEGIN IMMEDIATE") == 0;
@@ -153,33 +161,20 @@ int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
     }
     db_exec(src->db, "COMMIT");
     store_mmap(src, 1);
-    if (!ok) {
-        if (which == -1)
-            store_db_fail(src, err, "reading the store to copy");
-        else
-            store_db_fail(dst, err, "writing the copy");
-        db_exec(dst->db, "ROLLBACK");
-        store_close(dst);
-        if (!server)
-            unlink(tmp);
-        *runs = 0;
-        return -1;
-    }
-    if (db_exec(dst->db, "COMMIT") != 0) {
+    if (!ok)
+        store_db_fail(which == -1 ? src : dst, err, which == -1 ? "reading the store to copy" : "writing the copy");
+    else if (db_exec(dst->db, "COMMIT") != 0) {
         store_db_fail(dst, err, "committing the copy");
+        ok = 0;
+    }
+    if (!ok) {
         db_exec(dst->db, "ROLLBACK");
-        store_close(dst);
-        if (!server)
-            unlink(tmp);
-        *runs = 0;
-        return -1;
+        return discard(dst, server, tmp, runs);
     }
     store_close(dst); /* the last connection: the log checkpointed into the file */
     if (!server && rename(tmp, dest) != 0) {
         ed_fail(err, dest, 0, "cannot rename the copy into place: %s (nothing written)", strerror(errno));
-        unlink(tmp);
-        *runs = 0;
-        return -1;
+        return discard(NULL, server, tmp, runs);
     }
     return 0;
 }
