@@ -11,6 +11,7 @@
  *            coach` runs only this one)
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
+#include "bench_clock.h"
 #include "optimize_bench.h"
 #include "bench_plan.h"
 #include "bench_batch.h"
@@ -24,13 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 static int load(Line *l, Stock *s, const char *line, const char *stock)
 {
@@ -63,7 +57,7 @@ static void bench_steps(int nx)
     double rate[BENCH_WINDOWS];
     for (int w = 0; w < BENCH_WINDOWS; w++) {
         long steps = 0;
-        double t0 = now_s(), el;
+        double t0 = bench_wall_s(), el;
         do {
             sim_reset(&sim);
             ScriptCtl ctl;
@@ -74,7 +68,7 @@ static void bench_steps(int nx)
                 if (r == SIM_NO_MOTION || r == SIM_STALLED)
                     break;
             }
-            el = now_s() - t0;
+            el = bench_wall_s() - t0;
         } while (el < 0.4);
         rate[w] = steps / el;
         for (int k = w; k > 0 && rate[k] > rate[k - 1]; k--) { /* keep them sorted, best first */
@@ -105,7 +99,7 @@ static void bench_realtime(void)
     DriverParams p;
     driver_defaults(&p, DRIVER_FLATOUT);
     int runs = 0;
-    double t0 = now_s(), el, sim_s = 0;
+    double t0 = bench_wall_s(), el, sim_s = 0;
     do {
         sim_reset(&sim);
         DriverCtl dc;
@@ -113,7 +107,7 @@ static void bench_realtime(void)
         sim_run(&sim, &c, NULL, NULL);
         sim_s += sim.s.t_s;
         runs++;
-        el = now_s() - t0;
+        el = bench_wall_s() - t0;
     } while (el < 1.5);
     printf("realtime    Valencia–Aranjuez, flatout driver: %.0f × real time (%.0f s simulated per run, %.2f ms per run)\n",
            sim_s / el, sim.s.t_s, 1e3 * el / runs);

@@ -1,5 +1,6 @@
 /* bench_coach.c — coach of one driver over 500 stored runs (see bench_coach.h). */
 #include "bench_coach.h"
+#include "bench_clock.h"
 
 #include "../scores/coach_store.h"
 #include "../src/driver.h"
@@ -13,34 +14,19 @@
 
 #define COACH_BENCH_RUNS 500
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-/* CPU seconds of the process so far (every thread). */
-static double cpu_s(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-}
-
 static double time_coach(Store *st, int jobs, int *coached, double *gap, double *cpu)
 {
-    double c0 = cpu_s();
+    double c0 = bench_cpu_s();
     CoachQuery q = {"Bench", NULL, NULL, jobs};
     CoachReport r;
     EdError err;
-    double t = now_s();
+    double t = bench_wall_s();
     if (coach_store_driver(st, &q, &r, &err) < 0) {
         fprintf(stderr, "coach_bench: %s\n", err.msg);
         return -1;
     }
-    t = now_s() - t;
-    *cpu = cpu_s() - c0;
+    t = bench_wall_s() - t;
+    *cpu = bench_cpu_s() - c0;
     *coached = r.ncoached;
     *gap = r.gap_l_per_run;
     coach_report_free(&r);
@@ -71,7 +57,7 @@ int coach_bench(void)
     Sim sim;
     if (sim_init(&sim, &l, &sk, &o, &err) < 0)
         goto out;
-    double t0 = now_s();
+    double t0 = bench_wall_s();
     for (int i = 0; i < COACH_BENCH_RUNS; i++) {
         DriverParams p;
         driver_defaults(&p, i % 5 == 4 ? DRIVER_FLATOUT : DRIVER_COAST);
@@ -95,7 +81,7 @@ int coach_bench(void)
         record_free(&r);
     }
     sim_free(&sim);
-    printf("coach    %d runs of one driver on demo stored in %.2f s\n", COACH_BENCH_RUNS, now_s() - t0);
+    printf("coach    %d runs of one driver on demo stored in %.2f s\n", COACH_BENCH_RUNS, bench_wall_s() - t0);
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     int n;
     double gap;

@@ -1,5 +1,6 @@
 /* bench_plan.c — `run` latency with the reference plan cached and not (see bench_plan.h). */
 #include "bench_plan.h"
+#include "bench_clock.h"
 
 #include "../scores/plan_cache.h"
 #include "../scores/keep_run.h"
@@ -25,22 +26,9 @@ extern char **environ;
 #define BP_EXE   "build/rel/ecodrive"
 #define BP_REPS  15
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 static double median(double *v, int n)
 {
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    bench_sort(v, n);
     return v[n / 2];
 }
 
@@ -52,29 +40,29 @@ typedef struct Phases {
 
 static int run_in_process(const char *db, ScorePlanCtx *pc, Phases *ph)
 {
-    double t0 = now_s();
+    double t0 = bench_wall_s();
     RunSetup rs;
     setup_defaults(&rs);
     rs.line_arg = BP_LINE;
     rs.stock_arg = BP_STOCK;
     if (setup_load(&rs) != ED_GO_ON)
         return -1;
-    double t1 = now_s();
+    double t1 = bench_wall_s();
     Sim sim;
     EdError err;
     if (sim_init(&sim, &rs.line, &rs.stock, &rs.opt, &err) < 0) {
         setup_free(&rs);
         return -1;
     }
-    double t2 = now_s();
+    double t2 = bench_wall_s();
     RunTrace rt = {0};
     driver_run(&sim, DRIVER_COAST, trace_codec_row, &rt);
-    double t3 = now_s();
+    double t3 = bench_wall_s();
     KeepJob j = {.sim = &sim, .driver = "Bench", .mode = MODE_DRIVER_MODEL, .status = record_status_from_sim(&sim),
                  .trace = &rt, .db_path = db, .plan_fn = score_plan_optimizer, .plan_ctx = pc};
     KeptRun k;
     KeepOutcome rc = keep_run(&j, NULL, &k, &err);
-    double t4 = now_s();
+    double t4 = bench_wall_s();
     trace_codec_free(&rt);
     if (rc >= 0)
         keep_run_free(&k);
@@ -82,7 +70,7 @@ static int run_in_process(const char *db, ScorePlanCtx *pc, Phases *ph)
         fprintf(stderr, "plan_bench: %s:%d: %s\n", err.file, err.line, err.msg);
     sim_free(&sim);
     setup_free(&rs);
-    double t5 = now_s();
+    double t5 = bench_wall_s();
     *ph = (Phases){1e3 * (t1 - t0), 1e3 * (t2 - t1), 1e3 * (t3 - t2), 1e3 * (t4 - t3), 1e3 * (t5 - t0),
                    pc->hits, pc->computed};
     return rc == 0 ? 0 : -1;
@@ -96,7 +84,7 @@ int plan_bench_helper(int argc, char **argv)
 {
     if (argc < 4)
         return 2;
-    double t0 = now_s();
+    double t0 = bench_wall_s();
     pid_t pid = fork();
     if (pid < 0)
         return 2;
@@ -113,7 +101,7 @@ int plan_bench_helper(int argc, char **argv)
     struct rusage ru;
     if (wait4(pid, &status, 0, &ru) != pid)
         return 2;
-    double ms = 1e3 * (now_s() - t0);
+    double ms = 1e3 * (bench_wall_s() - t0);
     FILE *f = fopen(argv[2], "w");
     if (!f)
         return 2;

@@ -1,6 +1,7 @@
 /* bench_scores.c — leaderboard over 100 000 stored runs, in SQLite and on a PostgreSQL
  * server (see bench_scores.h; bench/scores_pg_bench.sh starts the throw-away server). */
 #include "bench_scores.h"
+#include "bench_clock.h"
 #include "bench_plan.h"
 
 #include "../scores/hash.h"
@@ -23,19 +24,6 @@ extern char **environ;
 #define BENCH_QUERIES 50
 #define BENCH_TRACE_POINTS 201
 
-static double now_ms(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
-
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* The group ranked: one options text and policy hash, as a run records them; one run in
  * ten is in another group (other options, or another policy), so the query must skip them. */
 #define BENCH_OPTIONS "{\"dx_km\":0.1,\"nx\":1,\"effects\":{\"curve\":{\"formula\":\"r8\",\"scale\":1}}}"
@@ -50,13 +38,13 @@ static int time_leaderboards(Store *st, double *ms, int *n, double *best)
     for (int q = 0; q < BENCH_QUERIES; q++) {
         RunRecord *v;
         EdError err;
-        double t = now_ms();
+        double t = 1e3 * bench_wall_s();
         StoreGroup g = {"00000000000000aa", "00000000000000bb", BENCH_OPTIONS, BENCH_POLICY};
         if (store_leaderboard(st, &g, &v, n, &err) < 0) {
             fprintf(stderr, "scores_bench: %s\n", err.msg);
             return -1;
         }
-        ms[q] = now_ms() - t;
+        ms[q] = 1e3 * bench_wall_s() - t;
         *best = *n ? v[0].parts.score : 0;
         record_free_all(v, *n);
     }
@@ -163,12 +151,12 @@ int scores_bench(void)
         fprintf(stderr, "scores_bench: %s: %s\n", err.file, err.msg);
         goto out;
     }
-    double t0 = now_ms();
+    double t0 = 1e3 * bench_wall_s();
     if (generate(st) < 0) {
         store_close(st);
         goto out;
     }
-    double gen_ms = now_ms() - t0;
+    double gen_ms = 1e3 * bench_wall_s() - t0;
     store_close(st);
     /* a fresh connection, as `ecodrive scores leaderboard` has */
     if (store_open(&st, path, &err) < 0) {
@@ -182,7 +170,7 @@ int scores_bench(void)
         goto out;
     }
     double first = ms[0];
-    qsort(ms, BENCH_QUERIES, sizeof ms[0], cmp_d);
+    bench_sort(ms, BENCH_QUERIES);
     printf("scores: %d runs generated in %.0f ms; leaderboard of %d drivers: first %.2f ms, median %.2f ms, "
            "worst %.2f ms (target <= 20 ms)\n",
            BENCH_RUNS, gen_ms, n, first, ms[BENCH_QUERIES / 2], ms[BENCH_QUERIES - 1]);
@@ -273,16 +261,16 @@ int scores_pg_bench(const char *uri)
         return -1;
     }
     store_close(st);
-    double t0 = now_ms();
+    double t0 = 1e3 * bench_wall_s();
     if (generate_pg(uri) < 0)
         return -1;
-    double gen_ms = now_ms() - t0;
-    t0 = now_ms();
+    double gen_ms = 1e3 * bench_wall_s() - t0;
+    t0 = 1e3 * bench_wall_s();
     if (store_open(&st, uri, &err) < 0) { /* a fresh connection, as `ecodrive scores leaderboard` has */
         fprintf(stderr, "scores_pg_bench: %s: %s\n", err.file, err.msg);
         return -1;
     }
-    double open_ms = now_ms() - t0;
+    double open_ms = 1e3 * bench_wall_s() - t0;
     double ms[BENCH_QUERIES], best;
     int n = 0;
     int timed = time_leaderboards(st, ms, &n, &best);
@@ -299,9 +287,9 @@ int scores_pg_bench(const char *uri)
         RunRecord *v;
         int m;
         StoreGroup g = {"00000000000000aa", "00000000000000bb", BENCH_OPTIONS, BENCH_POLICY};
-        double t = now_ms();
+        double t = 1e3 * bench_wall_s();
         int rc = store_leaderboard(st, &g, &v, &m, &err);
-        later[k] = now_ms() - t;
+        later[k] = 1e3 * bench_wall_s() - t;
         store_close(st);
         if (rc < 0)
             return -1;
@@ -325,7 +313,7 @@ int scores_pg_bench(const char *uri)
     PQclear(r);
     PQfinish(c);
     double first = ms[0];
-    qsort(ms, BENCH_QUERIES, sizeof ms[0], cmp_d);
+    bench_sort(ms, BENCH_QUERIES);
     printf("scores (PostgreSQL): %d runs generated in %.0f ms; connection %.1f ms; leaderboard of %d drivers: first "
            "%.2f ms, median %.2f ms, worst %.2f ms; first on each of 3 later connections %.1f, %.1f, %.1f ms (target <= 20 ms)\n",
            BENCH_RUNS, gen_ms, open_ms, n, first, ms[BENCH_QUERIES / 2], ms[BENCH_QUERIES - 1], later[0], later[1],

@@ -1,5 +1,6 @@
 /* bench_ui.c — see bench_ui.h. */
 #include "bench_ui.h"
+#include "bench_clock.h"
 #include "../ui/ui.h"
 
 #include <math.h>
@@ -7,20 +8,6 @@
 #include <stdlib.h>
 #include <sys/resource.h>
 #include <time.h>
-
-static double wall_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static double cpu_s(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 + ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6;
-}
 
 /* Mean and worst time of one frame (draw + doupdate), the model moved between frames. */
 static void frames(const Ui *ui, Cab *c, int rows, int cols, int n, const char *what)
@@ -30,12 +17,12 @@ static void frames(const Ui *ui, Cab *c, int rows, int cols, int n, const char *
     for (int i = 0; i < n; i++) {
         if (c->phase == CAB_DRIVING)
             cab_advance(c, 0.05); /* not timed: the engine's share */
-        double t0 = wall_s();
+        double t0 = bench_wall_s();
         cab_advise(c); /* a frame's advisory (ui_tick): the brake to the platform near a stop */
         ui_draw(ui, c);
         wnoutrefresh(stdscr);
         doupdate();
-        double dt = wall_s() - t0;
+        double dt = bench_wall_s() - t0;
         sum += dt;
         if (dt > worst)
             worst = dt;
@@ -100,12 +87,12 @@ int ui_bench(void)
         double sum = 0, worst = 0;
         int n = 0;
         while (!cab.sim.s.at_rest && n < 5000) {
-            double t0 = wall_s();
+            double t0 = bench_wall_s();
             cab_advise(&cab);
             ui_draw(&ui, &cab);
             wnoutrefresh(stdscr);
             doupdate();
-            double dt = wall_s() - t0;
+            double dt = bench_wall_s() - t0;
             sum += dt;
             worst = dt > worst ? dt : worst;
             n++;
@@ -126,13 +113,13 @@ int ui_bench(void)
     ui.utf8 = 1;
     resizeterm(24, 80);
     UiTick tick;
-    double w0 = wall_s(), c0 = cpu_s();
+    double w0 = bench_wall_s(), c0 = bench_cpu_s();
     ui_tick_start(&tick, w0);
-    while (wall_s() - w0 < 10.0) {
-        ui_tick(&tick, &ui, &cab, wall_s());
+    while (bench_wall_s() - w0 < 10.0) {
+        ui_tick(&tick, &ui, &cab, bench_wall_s());
         napms(40);
     }
-    double wall = wall_s() - w0, cpu = cpu_s() - c0;
+    double wall = bench_wall_s() - w0, cpu = bench_cpu_s() - c0;
     printf("cab: loop at %dx, 10 s wall: CPU %.2f %% (%.3f s), %ld frames, train at km %.2f\n",
            cab_compressions[cab.comp_idx], 100.0 * cpu / wall, cpu, tick.frames, cab.sim.s.x_m / 1000.0);
 
@@ -150,18 +137,18 @@ int ui_bench(void)
     cab_set_notch(&cab, 6);
     cab.comp_idx = 6;
     double worst_turn = 0;
-    w0 = wall_s();
-    c0 = cpu_s();
+    w0 = bench_wall_s();
+    c0 = bench_cpu_s();
     ui_tick_start(&tick, w0);
-    while (wall_s() - w0 < 10.0 && !cab_over(&cab)) {
-        double t0 = wall_s();
+    while (bench_wall_s() - w0 < 10.0 && !cab_over(&cab)) {
+        double t0 = bench_wall_s();
         ui_tick(&tick, &ui, &cab, t0);
-        if (wall_s() - t0 > worst_turn)
-            worst_turn = wall_s() - t0;
+        if (bench_wall_s() - t0 > worst_turn)
+            worst_turn = bench_wall_s() - t0;
         napms(40);
     }
-    wall = wall_s() - w0;
-    cpu = cpu_s() - c0;
+    wall = bench_wall_s() - w0;
+    cpu = bench_cpu_s() - c0;
     printf("cab: valencia-cuenca loop at %dx with the ghost, notch 6 held: %d re-plans (worst %.1f ms), longest turn %.1f ms, "
            "CPU %.2f %%, train at km %.2f\n",
            cab_compressions[cab.comp_idx], cab.das.replans, cab.das.replan_ms_max, worst_turn * 1e3, 100.0 * cpu / wall,
@@ -187,9 +174,9 @@ int ui_bench(void)
                     } else {
                         sim_place(&cab.sim, vc.line.stations[st].km - 2.0, 0, t - 90);
                         for (int n = 0; n < 10000; n++) {
-                            double w = wall_s();
+                            double w = bench_wall_s();
                             int done = cab_replan_prepare(&cab);
-                            slice_worst = fmax(slice_worst, (wall_s() - w) * 1e3);
+                            slice_worst = fmax(slice_worst, (bench_wall_s() - w) * 1e3);
                             slices++;
                             if (done)
                                 break;

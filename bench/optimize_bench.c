@@ -2,6 +2,7 @@
  * with the 592, default grids, one thread; prints the wall-clock time of optimize_plan,
  * then of optimize_replan from states off the plan (the cab's re-plan, issue 15). */
 #include "optimize_bench.h"
+#include "bench_clock.h"
 #include "../src/optimize.h"
 
 #include <math.h>
@@ -9,12 +10,6 @@
 #include <stdlib.h>
 
 #define REPLAN_STATES 40
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 /* Re-plans from REPLAN_STATES states spread over the line: at a km of the plan, 20 km/h under
  * its speed and 15 s behind it, or 10 km/h over it (under the limit) and 10 s ahead, the
@@ -59,7 +54,7 @@ static void replan_bench(const Line *line, const Stock *stock, const SimOptions 
         worst_late = fmax(worst_late, r.worst_delay_s);
         optimize_report_free(&r);
     }
-    qsort(ms, (size_t)n, sizeof ms[0], cmp_double);
+    bench_sort(ms, n);
     if (n > 0)
         printf("replan valencia-cuenca from %d states off the plan (to the next stop, dv %.2f km/h): median %.1f ms, "
                "worst %.1f ms per re-plan; %d on time (worst delay %+.1f s), %.1f l in all, %d failed\n",

@@ -108,12 +108,22 @@ static int vg_long(const char *line)
     return getenv("ECODRIVE_VALGRIND") != NULL;
 }
 
+/* The grid of virtual coast drivers both checks drive: Vt (share of the limit) × brake rate (m/s²) */
+static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
+
+/* The world of line, and the stride over the grid: 3 under valgrind on a long line (which
+ * vg_long may skip, before anything is allocated), else 1. */
+static int grid_world(World *w, const char *line)
+{
+    int every = vg_long(line) ? 3 : 1;
+    world_open(w, line);
+    return every;
+}
+
 static void recover_on(const char *line)
 {
-    int every = vg_long(line) ? 3 : 1; /* before anything is allocated: it may skip */
     World w;
-    world_open(&w, line);
-    static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
+    int every = grid_world(&w, line);
     for (int i = 0; i < 3; i += every)
         for (int j = 0; j < 3; j += every) {
             Pts b = drive_model(&w, DRIVER_COAST, vts[i], ds[j]);
@@ -235,10 +245,8 @@ static RunCoach coach_of(World *w, const Pts *b)
  * priced as one (power_again) with full power not pricing the same km again: 96 %. */
 static void gap_on(const char *line, double tol)
 {
-    int every = vg_long(line) ? 3 : 1; /* before anything is allocated: it may skip */
     World w;
-    world_open(&w, line);
-    static const double vts[] = {0.80, 0.87, 0.95}, ds[] = {0.4, 0.6, 0.8};
+    int every = grid_world(&w, line);
     for (int k = 0; k < 4; k += every)
         for (int j = 0; j < 3; j += every) {
             Pts b = k < 3 ? drive_model(&w, DRIVER_COAST, vts[k], ds[j]) : drive_model(&w, DRIVER_FLATOUT, 1, ds[j]);

@@ -50,6 +50,13 @@ static void world_open(World *w, const char *line, const char *stock, double dx_
     assert_int_equal(sim_init(&w->sim, &w->line, &w->stock, &o, &err), 0);
 }
 
+/* The ideal train (tests/stock/ideal: no resistance, no rotating mass) on line, one mass point,
+ * the 0.1 km step: the cases a hand calculation checks. */
+static void ideal_world(World *w, const char *line)
+{
+    world_open(w, line, "tests/stock/ideal", 0.1, 1, NULL);
+}
+
 static void world_close(World *w)
 {
     sim_free(&w->sim);
@@ -61,7 +68,7 @@ static void constant_net_force_on_level_track_gives_exact_v2_and_time(void **st)
 {
     (void)st;
     World w;
-    world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
+    ideal_world(&w, "lines/test-flat");
     double a = 100e3 / 100e3; /* 100 kN on 100 t */
     for (int k = 1; k <= 30; k++) {
         assert_int_equal(sim_step(&w.sim, 6), SIM_MOVED);
@@ -82,7 +89,7 @@ static void coasting_without_resistance_on_a_slope_conserves_energy(void **st)
 {
     (void)st;
     World w;
-    world_open(&w, "lines/test-descent", "tests/stock/ideal", 0.1, 1, NULL);
+    ideal_world(&w, "lines/test-descent");
     sim_place_m(&w.sim, 0, 10.0, 0);
     double e0 = 0.5 * 100.0 + G * model_altitude_m(&w.sim.m, -w.sim.m.mass_offset_m[0]);
     SimStatus s;
@@ -102,7 +109,7 @@ static void braking_at_constant_deceleration_stops_at_v2_over_2a(void **st)
 {
     (void)st;
     World w;
-    world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
+    ideal_world(&w, "lines/test-flat");
     double v0 = 23.0, a = 1.0; /* −4: 100 kN on 100 t */
     sim_place_m(&w.sim, 0, v0, 0);
     SimStatus s;
@@ -127,7 +134,7 @@ static void a_step_with_zero_acceleration_takes_dx_over_v(void **st)
 {
     (void)st;
     World w;
-    world_open(&w, "lines/test-flat", "tests/stock/ideal", 0.1, 1, NULL);
+    ideal_world(&w, "lines/test-flat");
     sim_place_m(&w.sim, 0, 25.0, 0);
     assert_int_equal(sim_step(&w.sim, 0), SIM_MOVED);
     assert_true(fabs(w.sim.s.t_s - 100.0 / 25.0) < 1e-12);

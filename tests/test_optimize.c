@@ -46,6 +46,13 @@ static void case_plan(Case *c)
         fail_msg("optimize_plan: %s", err.msg);
 }
 
+/* case_open, then case_plan: a case with the plan made */
+static void case_planned(Case *c, const char *line)
+{
+    case_open(c, line);
+    case_plan(c);
+}
+
 static void case_close(Case *c)
 {
     script_free(&c->sc);
@@ -67,8 +74,7 @@ static void level_line_plan_is_power_hold_coast_brake(void **st)
 {
     (void)st;
     Case c;
-    case_open(&c, "lines/test-flat");
-    case_plan(&c);
+    case_planned(&c, "lines/test-flat");
     const OptimizeReport *r = &c.rep;
     assert_true(r->npts > 50);
     /* power: the start under traction, in a part notch or above (notch 3 beats notch 6 at low
@@ -152,8 +158,7 @@ static void plan_replayed_as_script_gives_the_reported_figures(void **st)
 {
     (void)st;
     Case c;
-    case_open(&c, "lines/test-stop");
-    case_plan(&c);
+    case_planned(&c, "lines/test-stop");
     char path[64];
     snprintf(path, sizeof path, "/tmp/test_optimize_%ld.csv", (long)getpid());
     EdError err;
@@ -205,8 +210,7 @@ static void plan_uses_less_fuel_than_drivers_that_are_not_later(void **st)
 {
     (void)st;
     Case c;
-    case_open(&c, "lines/test-stop");
-    case_plan(&c);
+    case_planned(&c, "lines/test-stop");
     double t;
     double fo = driver_fuel(&c, DRIVER_FLATOUT, 1, &t);
     assert_true(t <= c.rep.time_s);
@@ -235,8 +239,7 @@ static void ghost_follows_the_plan(void **st)
 {
     (void)st;
     Case c;
-    case_open(&c, "lines/test-stop");
-    case_plan(&c);
+    case_planned(&c, "lines/test-stop");
     OptimizePoint g, g2;
     assert_int_equal(optimize_ghost_at(&c.rep, 0, &g), 0);
     assert_float_equal(g.km, 0, 1e-9);
@@ -288,8 +291,7 @@ static void replan_from_any_state_keeps_the_timetable(void **st)
 {
     (void)st;
     Case c;
-    case_open(&c, "lines/test-stop");
-    case_plan(&c);
+    case_planned(&c, "lines/test-stop");
     EdError err;
     OptimizeReplanner *rp = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
     assert_non_null(rp);
@@ -339,8 +341,7 @@ static void replan_prepared_in_slices_is_the_cold_one(void **st)
 {
     (void)st;
     Case c;
-    case_open(&c, "lines/test-stop");
-    case_plan(&c);
+    case_planned(&c, "lines/test-stop");
     EdError err;
     OptimizeReplanner *warm = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
     OptimizeReplanner *cold = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
@@ -479,8 +480,7 @@ static void a_plan_that_cannot_keep_the_timetable_is_reported_broken(void **st)
     assert_int_equal(optimize_plan_fault(&c.rep, &c.line, &c.so, why, sizeof why), 1);
     assert_non_null(strstr(why, "late at End"));
     case_close(&c);
-    case_open(&c, "lines/test-stop");
-    case_plan(&c);
+    case_planned(&c, "lines/test-stop");
     assert_int_equal(optimize_plan_fault(&c.rep, &c.line, &c.so, why, sizeof why), 0);
     assert_string_equal(why, "");
     case_close(&c);

@@ -73,6 +73,14 @@ static void open_wb(const char *path, Mlog *lg, Wb *wb)
     assert_int_equal(wb_open(wb, lg, &line, &stock, &o, &err), 0);
 }
 
+/* The truth log of case name (options o, NULL: the defaults) loaded into lg and opened in wb. */
+static void open_case(const char *name, const TruthOptions *o, Mlog *lg, Wb *wb)
+{
+    char path[128];
+    make_log(name, o, path, sizeof path);
+    open_wb(path, lg, wb);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -148,11 +156,9 @@ static void test_effect_records_probes_and_size_ranges(void **state)
 static void test_clean_log_model_fits_and_diagnose_says_none(void **state)
 {
     (void)state;
-    char path[128];
-    make_log("none", NULL, path, sizeof path);
     Mlog lg;
     Wb wb;
-    open_wb(path, &lg, &wb);
+    open_case("none", NULL, &lg, &wb);
     assert_int_equal(wb.nsec, 5); /* five sections between the six stations */
     WbRun run;
     EdError err;
@@ -373,12 +379,11 @@ static void hidden_effect(const char *name, const char *start_arg, const char *p
         skip();
     }
     assert_false(isnan(clean_rmse)); /* the clean case runs first */
-    char path[128], why[256];
-    make_log(name, NULL, path, sizeof path);
+    char why[256];
     Mlog lg;
     Wb wb;
     EdError err;
-    open_wb(path, &lg, &wb);
+    open_case(name, NULL, &lg, &wb);
     WbDiagnosis d;
     assert_int_equal(wb_diagnose(&wb, &d, &err), 0);
     printf("  %-8s diagnose: verdict %s, explains %.1f %% (F %.1f, p %.2g)\n", name, d.verdict, d.cand[0].explained_pct,
@@ -417,12 +422,11 @@ static void fuel_side(const char *name, const char *verdict, const char *side, c
         print_message("  %-8s skipped under valgrind (the release and ASan trees run it)\n", name);
         skip();
     }
-    char path[128], why[256];
-    make_log(name, NULL, path, sizeof path);
+    char why[256];
     Mlog lg;
     Wb wb;
     EdError err;
-    open_wb(path, &lg, &wb);
+    open_case(name, NULL, &lg, &wb);
     WbFuel fu;
     assert_int_equal(wb_fuel_check(&wb, NULL, &fu), 0);
     printf("  %-8s fuel model at the measured states: %+.2f %% (floor %.2f %%), where: %s\n", name, fu.error_pct,
@@ -462,11 +466,9 @@ static void test_fuel_side_injectors(void **s)
 static void test_fuel_side_clean(void **state)
 {
     (void)state;
-    char path[128];
-    make_log("none", NULL, path, sizeof path);
     Mlog lg;
     Wb wb;
-    open_wb(path, &lg, &wb);
+    open_case("none", NULL, &lg, &wb);
     WbFuel fu;
     assert_int_equal(wb_fuel_check(&wb, NULL, &fu), 0);
     printf("  clean    fuel model %+.3f %% (floor %.2f %%, resolution %.3g l)\n", fu.error_pct, fu.floor_pct, fu.resolution_l);
@@ -592,15 +594,13 @@ static void test_log_off_the_line_is_refused(void **state)
 static void test_gaps_repeats_and_gps_jump_are_repaired(void **state)
 {
     (void)state;
-    char path[128];
     TruthOptions o;
     truth_options_default(&o);
     o.defects = 1;
-    make_log("defects", &o, path, sizeof path);
     Mlog lg;
     Wb wb;
     EdError err;
-    open_wb(path, &lg, &wb);
+    open_case("defects", &o, &lg, &wb);
     assert_true(lg.gaps >= 1);
     assert_true(lg.repeats >= 2);
     assert_true(lg.jumps >= 1);
