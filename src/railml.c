@@ -241,20 +241,16 @@ typedef struct Vec { Item *v; int n, cap; } Vec;
 
 static Item *vec_push(Ctx *c, Vec *a, xmlNodePtr n)
 {
-    if (a->n == a->cap) {
-        if (a->cap >= RML_MAX_ITEMS) {
-            efail(c, n, "more than %d %ss", RML_MAX_ITEMS, (const char *)n->name);
-            return NULL;
-        }
-        int cap = a->cap ? 2 * a->cap : 16;
-        Item *v = realloc(a->v, (size_t)cap * sizeof *v);
-        if (!v) {
-            ed_fail(c->err, c->path, 0, "out of memory");
-            return NULL;
-        }
-        a->v = v;
-        a->cap = cap;
+    if (a->n == a->cap && a->cap >= RML_MAX_ITEMS) {
+        efail(c, n, "more than %d %ss", RML_MAX_ITEMS, (const char *)n->name);
+        return NULL;
     }
+    Item *v = ed_grow(a->v, a->n, &a->cap, 16, sizeof *v);
+    if (!v) {
+        ed_fail(c->err, c->path, 0, "out of memory");
+        return NULL;
+    }
+    a->v = v;
     Item *it = &a->v[a->n++];
     memset(it, 0, sizeof *it);
     it->line = line_of(n);
@@ -419,6 +415,22 @@ static void clean_name(const char *in, char *out, size_t n)
 
 typedef struct OpVec { RmlPoint *v; int n, cap; } OpVec;
 
+/* A new zeroed point at the end of ops, read from element e (its line); NULL when ops cannot
+ * grow (at most RML_MAX_ITEMS, or out of memory: ops as it was). */
+static RmlPoint *ops_push(OpVec *ops, xmlNodePtr e)
+{
+    if (ops->n == ops->cap && (ops->cap ? 2 * ops->cap : 8) > RML_MAX_ITEMS)
+        return NULL;
+    RmlPoint *v = ed_grow(ops->v, ops->n, &ops->cap, 8, sizeof *v);
+    if (!v)
+        return NULL;
+    ops->v = v;
+    RmlPoint *p = &ops->v[ops->n++];
+    memset(p, 0, sizeof *p);
+    p->line = line_of(e);
+    return p;
+}
+
 static int by_pos(const void *a, const void *b)
 {
     const RmlPoint *x = a, *y = b;
@@ -438,19 +450,11 @@ static int ops_collect(Ctx *c, xmlNodePtr infra, RmlInfra *r)
             for (xmlNodePtr e = b->children; e; e = e->next) {
                 if (!is_el(e, "operationalPoint"))
                     continue;
-                if (ops.n == ops.cap) {
-                    int cap = ops.cap ? 2 * ops.cap : 8;
-                    RmlPoint *v = cap <= RML_MAX_ITEMS ? realloc(ops.v, (size_t)cap * sizeof *v) : NULL;
-                    if (!v) {
-                        free(ops.v);
-                        return ed_fail(c->err, c->path, line_of(e), "too many operational points, or out of memory");
-                    }
-                    ops.v = v;
-                    ops.cap = cap;
+                RmlPoint *p = ops_push(&ops, e);
+                if (!p) {
+                    free(ops.v);
+                    return ed_fail(c->err, c->path, line_of(e), "too many operational points, or out of memory");
                 }
-                RmlPoint *p = &ops.v[ops.n++];
-                memset(p, 0, sizeof *p);
-                p->line = line_of(e);
                 char raw[LINE_NAME] = "";
                 xmlNodePtr nm = child(e, "name");
                 if (!nm || !attr(nm, "name", raw, sizeof raw) || !*raw)
@@ -796,19 +800,11 @@ static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
             efail(c, x, "%s: ocpRef '%s' is no ocp of infrastructure/operationControlPoints", who(x, w, sizeof w), ref);
             goto done;
         }
-        if (ops.n == ops.cap) {
-            int cap = ops.cap ? 2 * ops.cap : 8;
-            RmlPoint *pv = cap <= RML_MAX_ITEMS ? realloc(ops.v, (size_t)cap * sizeof *pv) : NULL;
-            if (!pv) {
-                ed_fail(c->err, c->path, line_of(x), "too many crossSections, or out of memory");
-                goto done;
-            }
-            ops.v = pv;
-            ops.cap = cap;
+        RmlPoint *p = ops_push(&ops, x);
+        if (!p) {
+            ed_fail(c->err, c->path, line_of(x), "too many crossSections, or out of memory");
+            goto done;
         }
-        RmlPoint *p = &ops.v[ops.n++];
-        memset(p, 0, sizeof *p);
-        p->line = line_of(x);
         char raw[LINE_NAME] = "";
         if (!attr(o, "name", raw, sizeof raw) || !*raw)
             attr(o, "id", raw, sizeof raw);
