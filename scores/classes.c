@@ -48,10 +48,17 @@ static int step2(DbStmt *q, const char *a, const char *b)
     return db_step_done(q);
 }
 
-/* A write that failed: the store's error (what it was doing) into err, q finalized, the
- * transaction rolled back.  Returns -1. */
-static int undo(Store *st, DbStmt *q, EdError *err, const char *what)
+/* The end of a write: when ok, q finalized and the transaction committed (0); when not (or
+ * the COMMIT fails), the store's error (what it was doing) into err, q finalized and the
+ * transaction rolled back (-1). */
+static int end_write(Store *st, DbStmt *q, int ok, EdError *err, const char *what)
 {
+    if (ok) {
+        db_finalize(q);
+        q = NULL;
+        if (db_exec(st->db, "COMMIT") == 0)
+            return 0;
+    }
     store_db_fail(st, err, what);
     db_finalize(q);
     db_exec(st->db, "ROLLBACK");
@@ -65,23 +72,21 @@ int classes_add(Store *st, const char *klass, const char *const *drivers, int n,
     long before = 0, after = 0;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to add to a class");
-    if (make_table(st) != 0 || members(st, klass, &before) < 0
-        || db_prepare(st->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
-                      &q) != 0)
-        goto fail;
-    for (int i = 0; i < n; i++)
-        if (step2(q, klass, drivers[i]) < 0)
-            goto fail;
-    db_finalize(q);
-    q = NULL;
-    /* counted, not summed from the INSERTs: a server's are pipelined (db.h), their changes unknown here */
-    if (db_sync(st->db) != 0 || members(st, klass, &after) < 0 || db_exec(st->db, "COMMIT") != 0)
-        goto fail;
+    int ok = make_table(st) == 0 && members(st, klass, &before) == 0
+             && db_prepare(st->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
+                           &q) == 0;
+    for (int i = 0; ok && i < n; i++)
+        ok = step2(q, klass, drivers[i]) == 0;
+    if (ok) {
+        db_finalize(q);
+        q = NULL;
+        /* counted, not summed from the INSERTs: a server's are pipelined (db.h), their changes unknown here */
+        ok = db_sync(st->db) == 0 && members(st, klass, &after) == 0;
+    }
+    if (end_write(st, q, ok, err, "adding to the class") < 0)
+        return -1;
     *added = after - before;
     return 0;
-fail:
-    *added = 0;
-    return undo(st, q, err, "adding to the class");
 }
 
 int classes_remove(Store *st, const char *klass, const char *const *drivers, int n, long *removed, EdError *err)
@@ -93,23 +98,18 @@ int classes_remove(Store *st, const char *klass, const char *const *drivers, int
     DbStmt *q = NULL;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to remove from a class");
-    if (db_prepare(st->db, n ? "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1 AND driver=?2"
-                             : "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1",
-                   &q) != 0)
-        goto fail;
-    for (int i = 0; i < (n ? n : 1); i++) {
-        if (step2(q, klass, n ? drivers[i] : NULL) < 0)
-            goto fail;
+    int ok = db_prepare(st->db, n ? "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1 AND driver=?2"
+                                  : "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1",
+                        &q) == 0;
+    for (int i = 0; ok && i < (n ? n : 1); i++) {
+        ok = step2(q, klass, n ? drivers[i] : NULL) == 0;
         *removed += db_changes(st->db);
     }
-    db_finalize(q);
-    q = NULL;
-    if (db_exec(st->db, "COMMIT") != 0)
-        goto fail;
+    if (end_write(st, q, ok, err, "removing from the class") < 0) {
+        *removed = 0;
+        return -1;
+    }
     return 0;
-fail:
-    *removed = 0;
-    return undo(st, q, err, "removing from the class");
 }
 
 int classes_list(Store *st, const char *klass, StoreClassMember **out, int *n, EdError *err)
@@ -202,17 +202,11 @@ int classes_rename(Store *st, const char *old_name, const char *new_name, EdErro
         "UPDATE " STORE_CLASSES_TABLE " SET driver=?2 WHERE driver=?1",
     };
     DbStmt *q = NULL;
-    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
-        goto fail;
-    for (int i = 0; i < 2; i++) {
-        if (db_prepare(st->db, sql[i], &q) != 0 || step2(q, old_name, new_name) < 0)
-            goto fail;
+    int ok = db_exec(st->db, "BEGIN IMMEDIATE") == 0;
+    for (int i = 0; ok && i < 2; i++) {
         db_finalize(q);
         q = NULL;
+        ok = db_prepare(st->db, sql[i], &q) == 0 && step2(q, old_name, new_name) == 0;
     }
-    if (db_exec(st->db, "COMMIT") != 0)
-        goto fail;
-    return 0;
-fail:
-    return undo(st, q, err, "moving the renamed driver's classes");
+    return end_write(st, q, ok, err, "moving the renamed driver's classes");
 }

@@ -233,6 +233,13 @@ expect_rc 0 "$E" scores class add Laptop Cid --db "$T/lap.db"
 expect_rc 0 "$E" scores import "$T/lap.db" --db "$T/trainer.db"
 expect_rc 0 "$E" scores class list --db "$T/trainer.db"
 has "no classes"
+# a driver renamed onto one of the same class (a merge): the class keeps one of them
+expect_rc 0 "$E" run --line demo --driver-model flatout --driver Dee --db "$T/lap.db"
+expect_rc 0 "$E" scores class add Laptop Dee --db "$T/lap.db"
+expect_rc 0 "$E" scores rename-driver Cid Dee --db "$T/lap.db"
+expect_rc 0 "$E" scores class list Laptop --db "$T/lap.db"
+has "Laptop (1 driver"
+grep -Eq "^  Dee +2 runs$" "$T/out" || fail "class after a merge: $(cat "$T/out")"
 
 # --- a printable report per driver (PDF) and the desk as one HTML page (issue 27); numbers traced to
 #     the runs: the PDF's text is the text report's, the HTML's cells are the leaderboard's and the runs'
