@@ -286,3 +286,16 @@ done:
     }
     return rc;
 }
+
+int import_file(ImportReadFn read, const ImportSource *src, const char *out_dir, const Stock *st, const SimOptions *opt,
+                const ImportOptions *io, ImportReport *rep, EdError *err)
+{
+    memset(rep, 0, sizeof *rep);
+    int earlier;
+    Line mem;
+    if (import_out_ok(out_dir, io->format, &earlier, err) < 0 || read(src->ctx, src->path, io, &mem, rep, err) < 0)
+        return -1;
+    int r = import_line(&mem, src, out_dir, st, opt, io, rep, err);
+    line_free(&mem);
+    return r;
+}

@@ -80,4 +80,16 @@ typedef struct ImportSource {
 int import_line(Line *mem, const ImportSource *src, const char *out_dir, const Stock *st, const SimOptions *opt,
                 const ImportOptions *io, ImportReport *rep, EdError *err);
 
+/* An importer's reading of its user's file (the pipeline's first step): from the file at path,
+ * line mem (stations at placeholder times) and the report's counts and id.  ctx is the
+ * importer's (its ImportSource's ctx).  0, or -1 with err and nothing of mem to free. */
+typedef int (*ImportReadFn)(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
+                            EdError *err);
+
+/* A whole import of src's file as out_dir in io->format: the report zeroed, out_dir checked
+ * before anything is read (import_out_ok: no reading a file for nothing), read, then
+ * import_line; mem freed.  Returns 0, or -1 with err. */
+int import_file(ImportReadFn read, const ImportSource *src, const char *out_dir, const Stock *st, const SimOptions *opt,
+                const ImportOptions *io, ImportReport *rep, EdError *err);
+
 #endif

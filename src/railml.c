@@ -956,7 +956,7 @@ static int infra_line(const RmlInfra *r, const ImportOptions *io, Line *l, EdErr
     return 0;
 }
 
-typedef struct RmlReadme { const RmlInfra *r; const ImportOptions *io; const Stock *st; const char *path; } RmlReadme;
+typedef struct RmlReadme { RmlInfra *r; const ImportOptions *io; const Stock *st; const char *path; } RmlReadme;
 
 static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const ImportReport *rep,
                       EdError *err)
@@ -1032,32 +1032,34 @@ static int rml_where(void *ctx, const char *file, int row, char *loc, size_t n)
     return 1;
 }
 
-int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const ImportOptions *io, ImportReport *rep, EdError *err)
+/* import_file's reading: the infrastructure into c->r (rml_read zeroes it even when it fails:
+ * the caller frees it), the line made from it */
+static int rml_read_line(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
+                         EdError *err)
 {
-    memset(rep, 0, sizeof *rep);
-    int earlier;
-    RmlInfra r = {0};
-    Line mem;
-    /* DIR first (no reading a file for nothing); rml_read zeroes r even when it fails */
-    if (import_out_ok(out_dir, "railml", &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
-        rml_free(&r);
+    RmlInfra *r = ((RmlReadme *)ctx)->r;
+    if (rml_read(r, path, err) < 0 || infra_line(r, io, mem, err) < 0)
         return -1;
-    }
     char tmp[ED_ERR_FILE];
     ed_strlcpy(rep->id, ed_dir_base(path, tmp, sizeof tmp), sizeof rep->id);
     char *dot = strrchr(rep->id, '.');
     if (dot && dot != rep->id)
         *dot = '\0';
-    rep->nstops = r.nstations;
-    rep->ngradients = r.ngradients;
-    rep->ncurve_sections = rep->ncurve_rows = r.ncurves;
+    rep->nstops = r->nstations;
+    rep->ngradients = r->ngradients;
+    rep->ncurve_sections = rep->ncurve_rows = r->ncurves;
+    return 0;
+}
+
+int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
+               const ImportOptions *io, ImportReport *rep, EdError *err)
+{
+    RmlInfra r = {0};
     ImportOptions o = *io;
     o.format = "railml";
     RmlReadme rc = {&r, &o, st, path};
     ImportSource src = {path, rml_readme, rml_where, &rc};
-    int res = import_line(&mem, &src, out_dir, st, opt, &o, rep, err);
-    line_free(&mem);
+    int res = import_file(rml_read_line, &src, out_dir, st, opt, &o, rep, err);
     rml_free(&r);
     return res;
 }

@@ -151,7 +151,7 @@ static int write_readme(const char *dir, const TtoTrack *t, const Line *l, const
 }
 
 
-typedef struct TrackReadme { const TtoTrack *t; const ImportOptions *io; const Stock *st; const char *path; } TrackReadme;
+typedef struct TrackReadme { TtoTrack *t; const ImportOptions *io; const Stock *st; const char *path; } TrackReadme;
 
 /* The track file itself beside the line (IMPORT_TTO_SOURCE): what the line format cannot carry — a
  * curve's side, its clothoids as sections, the licence — kept for export (tto_export_line). */
@@ -224,36 +224,38 @@ static int track_where(void *ctx, const char *file, int row, char *loc, size_t n
     return 1;
 }
 
-int tto_import(const char *json_path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const ImportOptions *io, ImportReport *rep, EdError *err)
+/* import_file's reading: the track into c->t (tto_read zeroes it even when it fails: the caller
+ * frees it), the line made from it, the journey's stations and times when there is one */
+static int track_read_line(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
+                           EdError *err)
 {
-    memset(rep, 0, sizeof *rep);
-    int earlier;
-    TtoTrack t = {0};
-    Line mem;
-    /* DIR first (no reading a file for nothing); tto_read zeroes t even when it fails */
+    TtoTrack *t = ((TrackReadme *)ctx)->t;
     int nskipped = 0;
-    if (import_out_ok(out_dir, "ttobench", &earlier, err) < 0 || tto_read(&t, json_path, err) < 0
-        || track_line(&t, io, &mem, err) < 0) {
-        tto_free(&t);
+    if (tto_read(t, path, err) < 0 || track_line(t, io, mem, err) < 0)
         return -1;
-    }
-    if (io->journey && tto_read_journey(&t, io->journey, io->depart_s, &mem, &nskipped, err) < 0) {
-        line_free(&mem);
-        tto_free(&t);
+    if (io->journey && tto_read_journey(t, io->journey, io->depart_s, mem, &nskipped, err) < 0) {
+        line_free(mem);
         return -1;
     }
     rep->journey_skipped = nskipped;
-    ed_strlcpy(rep->id, t.id, sizeof rep->id);
-    rep->nstops = t.nstops;
-    rep->ngradients = t.ngradients;
-    rep->ncurve_sections = t.ncurves;
-    rep->ncurve_rows = tto_curve_rows(&t, t.stops_m[t.nstops - 1], io->piece_m, NULL, &rep->nclothoids);
-    rep->ntunnels = t.ntunnels;
-    TrackReadme rc = {&t, io, st, json_path};
+    ed_strlcpy(rep->id, t->id, sizeof rep->id);
+    rep->nstops = t->nstops;
+    rep->ngradients = t->ngradients;
+    rep->ncurve_sections = t->ncurves;
+    rep->ncurve_rows = tto_curve_rows(t, t->stops_m[t->nstops - 1], io->piece_m, NULL, &rep->nclothoids);
+    rep->ntunnels = t->ntunnels;
+    return 0;
+}
+
+int tto_import(const char *json_path, const char *out_dir, const Stock *st, const SimOptions *opt,
+               const ImportOptions *io, ImportReport *rep, EdError *err)
+{
+    TtoTrack t = {0};
+    ImportOptions o = *io;
+    o.format = "ttobench";
+    TrackReadme rc = {&t, &o, st, json_path};
     ImportSource src = {json_path, track_readme, track_where, &rc};
-    int r = import_line(&mem, &src, out_dir, st, opt, io, rep, err);
-    line_free(&mem);
+    int r = import_file(track_read_line, &src, out_dir, st, opt, &o, rep, err);
     tto_free(&t);
     return r;
 }
