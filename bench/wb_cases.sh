@@ -13,14 +13,9 @@
 # Slow-ish (≈ 1-2 min at 10 seeds on one core); `make test` runs a fast subset
 # (tests/wb_cases.sh and test_workbench.c).
 set -e
-B=${REL:-build/rel}
-SEEDS=${1:-10}
-T=$(mktemp -d /tmp/ecodrive-wbcases-XXXXXX)
-trap 'rm -rf "$T"' EXIT
-exec python3 - "$B" "$SEEDS" "$T" <<'EOF'
-import json, subprocess, sys
-B, SEEDS, T = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-E, G, S = B + "/ecodrive", B + "/tests/test_workbench", "tests/stock/r1/592"
+exec env PYTHONPATH=bench python3 - "${REL:-build/rel}" "${1:-10}" <<'EOF'
+import sys
+from wb_truth import SEEDS, T, S, run, truth_log
 TR = {"SG": "tto-stgallen-wil", "VK": "tto-vasteras-kolback", "FB": "tto-fribourg-bern",
       "YZ": "tto-yizhuang", "WB": "wb-line"}
 LD = {k: "tests/lines/" + v for k, v in TR.items()}
@@ -32,15 +27,7 @@ open(T + "/vk-heading/heading.csv", "w").write("km,heading_deg\n0,250\n")
 TR["VH"], LD["VH"] = "tto-vasteras-kolback + heading 250", T + "/vk-heading"
 
 def log(track, case, seed, opts="-"):
-    p = "%s/%s-%s-%s-%d.csv" % (T, track, case.replace("+", "_"), opts.replace(",", "_"), seed)
-    subprocess.run([G, "--write-log", LD[track], case, str(seed), p, opts], check=True)
-    return p
-
-def run(*args):
-    r = subprocess.run([E] + list(args), capture_output=True, text=True)
-    if r.returncode not in (0,):
-        raise SystemExit("FAIL: %s exit %d: %s" % (" ".join(args), r.returncode, r.stderr))
-    return json.loads(r.stdout)
+    return truth_log(LD[track], case, seed, "%s-%s-%s-%d.csv" % (track, case.replace("+", "_"), opts.replace(",", "_"), seed), opts)
 
 def model(track):
     return ["--line", LD[track], "--stock", S]

@@ -11,14 +11,8 @@
 #
 #   sh bench/wb_fuel_cases.sh [SEEDS]      (default 10; release build: build/rel)
 set -e
-B=${REL:-build/rel}
-SEEDS=${1:-10}
-T=$(mktemp -d /tmp/ecodrive-wbfuel-XXXXXX)
-trap 'rm -rf "$T"' EXIT
-exec python3 - "$B" "$SEEDS" "$T" <<'PY'
-import json, subprocess, sys
-B, SEEDS, T = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-E, G, S = B + "/ecodrive", B + "/tests/test_workbench", "tests/stock/r1/592"
+exec env PYTHONPATH=bench python3 - "${REL:-build/rel}" "${1:-10}" <<'PY'
+from wb_truth import SEEDS, T, S, run, truth_log
 LINES = {"VC": "lines/valencia-cuenca", "YZ": "tests/lines/tto-yizhuang", "SG": "tests/lines/tto-stgallen-wil"}
 TRUTH = {"none": "-", "fuel": "fuel x 1.065 at notches 4-6 (injector wear)", "aux": "aux 40 kW hotel load",
          "derate": "derate 4 %/100 m above 600 m", "lowadh": "mu 0.06 on the 2 km after the first stop",
@@ -27,16 +21,8 @@ TRUTH = {"none": "-", "fuel": "fuel x 1.065 at notches 4-6 (injector wear)", "au
 # the effect each case hides, left out of the library for the 'before' diagnose
 OWN = {"fuel": "fuelscale", "aux": "aux", "derate": "derate", "lowadh": "lowadh", "localres": "localres"}
 
-def run(*args, ok=(0,)):
-    r = subprocess.run([E] + list(args), capture_output=True, text=True)
-    if r.returncode not in ok:
-        raise SystemExit("FAIL: %s exit %d: %s" % (" ".join(args), r.returncode, r.stderr))
-    return json.loads(r.stdout)
-
 def log(track, case, seed):
-    p = "%s/%s-%s-%d.csv" % (T, track, case.replace("+", "_"), seed)
-    subprocess.run([G, "--write-log", LINES[track], case, str(seed), p], check=True)
-    return p
+    return truth_log(LINES[track], case, seed, "%s-%s-%d.csv" % (track, case.replace("+", "_"), seed))
 
 def model(track, stock=S):
     return ["--line", LINES[track], "--stock", stock]
