@@ -11,7 +11,7 @@
  *            coach` runs only this one)
  * Other modules add their benchmarks below when they exist. */
 #include "../src/driver.h"
-#include "bench_clock.h"
+#include "bench_util.h"
 #include "optimize_bench.h"
 #include "bench_plan.h"
 #include "bench_batch.h"

@@ -2,6 +2,7 @@
 #include "bench_batch.h"
 
 #include "bench_plan.h"
+#include "bench_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -92,7 +93,7 @@ static int same_as_run(const char *out, int job, const char *args)
 int batch_bench(void)
 {
     char dir[] = "/tmp/ecodrive-bench-batch-XXXXXX";
-    if (!mkdtemp(dir))
+    if (bench_tmpdir(dir, "batch_bench") < 0)
         return -1;
     char jobs[600], out[600], cache[600];
     snprintf(jobs, sizeof jobs, "%s/jobs.csv", dir);
@@ -169,8 +170,5 @@ int batch_bench(void)
         else
             printf("frontier    %s: failed\n", line);
     }
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0)
-        return -1;
-    return 0;
+    return bench_rmtree(dir, "batch_bench");
 }

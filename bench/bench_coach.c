@@ -1,6 +1,6 @@
 /* bench_coach.c — coach of one driver over 500 stored runs (see bench_coach.h). */
 #include "bench_coach.h"
-#include "bench_clock.h"
+#include "bench_util.h"
 
 #include "../scores/coach_store.h"
 #include "../src/driver.h"
@@ -36,7 +36,7 @@ static double time_coach(Store *st, int jobs, int *coached, double *gap, double 
 int coach_bench(void)
 {
     char dir[] = "/tmp/ecodrive-coach-bench-XXXXXX";
-    if (!mkdtemp(dir))
+    if (bench_tmpdir(dir, "coach_bench") < 0)
         return -1;
     char db[256];
     snprintf(db, sizeof db, "%s/coach.db", dir);
@@ -99,9 +99,7 @@ int coach_bench(void)
 out:
     store_close(st);
     line_free(&l);
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0)
+    if (bench_rmtree(dir, "coach_bench") < 0)
         rc = -1;
     return rc;
 }

@@ -1,6 +1,6 @@
 /* bench_plan.c — `run` latency with the reference plan cached and not (see bench_plan.h). */
 #include "bench_plan.h"
-#include "bench_clock.h"
+#include "bench_util.h"
 
 #include "../scores/plan_cache.h"
 #include "../scores/keep_run.h"
@@ -176,11 +176,9 @@ static int run_command(const char *db, const char *cache, const char *dx, double
 int plan_bench(void)
 {
     char dir[] = "/tmp/ecodrive-bench-plan-XXXXXX";
-    if (!mkdtemp(dir)) {
-        perror("plan_bench: mkdtemp");
+    if (bench_tmpdir(dir, "plan_bench") < 0)
         return -1;
-    }
-    char db[256], cache[256], cmd[600];
+    char db[256], cache[256];
     snprintf(db, sizeof db, "%s/s.db", dir);
     snprintf(cache, sizeof cache, "%s/cache", dir);
     int ret = 0;
@@ -262,8 +260,6 @@ int plan_bench(void)
     }
     if (ret < 0)
         fprintf(stderr, "plan_bench: a run failed (run `make build/rel/ecodrive` first; from the top directory)\n");
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0)
-        fprintf(stderr, "plan_bench: could not remove %s\n", dir);
+    bench_rmtree(dir, "plan_bench");
     return ret < 0 ? -1 : med_c <= 30 ? 0 : 1;
 }

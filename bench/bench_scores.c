@@ -1,7 +1,7 @@
 /* bench_scores.c — leaderboard over 100 000 stored runs, in SQLite and on a PostgreSQL
  * server (see bench_scores.h; bench/scores_pg_bench.sh starts the throw-away server). */
 #include "bench_scores.h"
-#include "bench_clock.h"
+#include "bench_util.h"
 #include "bench_plan.h"
 
 #include "../scores/hash.h"
@@ -136,14 +136,10 @@ static int export_rss(const char *path, int csv, double *ms, double *rss_mb)
 int scores_bench(void)
 {
     char dir[] = "/tmp/ecodrive-bench-XXXXXX";
-    if (!mkdtemp(dir)) {
-        perror("scores_bench: mkdtemp");
+    if (bench_tmpdir(dir, "scores_bench") < 0)
         return -1;
-    }
-    char path[256], wal[300], shm[300];
+    char path[256];
     snprintf(path, sizeof path, "%s/scores.db", dir);
-    snprintf(wal, sizeof wal, "%s-wal", path);
-    snprintf(shm, sizeof shm, "%s-shm", path);
     Store *st;
     EdError err;
     int rc = -1;
@@ -191,10 +187,7 @@ int scores_bench(void)
             rc = 1;
     }
 out:
-    unlink(wal);
-    unlink(shm);
-    unlink(path);
-    rmdir(dir);
+    bench_rmtree(dir, "scores_bench");
     return rc;
 }
 

@@ -1,6 +1,6 @@
 /* bench_ui.c — see bench_ui.h. */
 #include "bench_ui.h"
-#include "bench_clock.h"
+#include "bench_util.h"
 #include "../ui/ui.h"
 
 #include <math.h>

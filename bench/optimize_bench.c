@@ -2,7 +2,7 @@
  * with the 592, default grids, one thread; prints the wall-clock time of optimize_plan,
  * then of optimize_replan from states off the plan (the cab's re-plan, issue 15). */
 #include "optimize_bench.h"
-#include "bench_clock.h"
+#include "bench_util.h"
 #include "../src/optimize.h"
 
 #include <math.h>

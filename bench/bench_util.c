@@ -1,7 +1,10 @@
-/* bench_clock.c — see bench_clock.h. */
-#include "bench_clock.h"
+/* bench_util.c — see bench_util.h. */
+#include "bench_util.h"
 
+#include <errno.h>
+#include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <sys/resource.h>
 #include <time.h>
 
@@ -17,6 +20,23 @@ double bench_cpu_s(void)
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+int bench_tmpdir(char *dir, const char *who)
+{
+    if (mkdtemp(dir))
+        return 0;
+    fprintf(stderr, "%s: mkdtemp: %s\n", who, strerror(errno));
+    return -1;
+}
+
+int bench_rmtree(const char *dir, const char *who)
+{
+    char cmd[600];
+    if (snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir) < (int)sizeof cmd && system(cmd) == 0)
+        return 0;
+    fprintf(stderr, "%s: could not remove %s\n", who, dir);
+    return -1;
 }
 
 static int cmp_d(const void *a, const void *b)
