@@ -39,6 +39,32 @@ static int members(Store *st, const char *klass, long *n)
     return rc == DB_ROW ? 0 : -1;
 }
 
+/* Prepared statement q run to its end with ?1 = a and, when b is not NULL, ?2 = b. 0 or -1. */
+static int step2(DbStmt *q, const char *a, const char *b)
+{
+    db_bind_text(q, 1, a);
+    if (b)
+        db_bind_text(q, 2, b);
+    return db_step_done(q);
+}
+
+/* The end of a write: when ok, q finalized and the transaction committed (0); when not (or
+ * the COMMIT fails), the store's error (what it was doing) into err, q finalized and the
+ * transaction rolled back (-1). */
+static int end_write(Store *st, DbStmt *q, int ok, EdError *err, const char *what)
+{
+    if (ok) {
+        db_finalize(q);
+        q = NULL;
+        if (db_exec(st->db, "COMMIT") == 0)
+            return 0;
+    }
+    store_db_fail(st, err, what);
+    db_finalize(q);
+    db_exec(st->db, "ROLLBACK");
+    return -1;
+}
+
 int classes_add(Store *st, const char *klass, const char *const *drivers, int n, long *added, EdError *err)
 {
     *added = 0;
@@ -46,29 +72,21 @@ int classes_add(Store *st, const char *klass, const char *const *drivers, int n,
     long before = 0, after = 0;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to add to a class");
-    if (make_table(st) != 0 || members(st, klass, &before) < 0
-        || db_prepare(st->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
-                      &q) != 0)
-        goto fail;
-    for (int i = 0; i < n; i++) {
-        db_bind_text(q, 1, klass);
-        db_bind_text(q, 2, drivers[i]);
-        if (db_step_done(q) < 0)
-            goto fail;
+    int ok = make_table(st) == 0 && members(st, klass, &before) == 0
+             && db_prepare(st->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2) ON CONFLICT DO NOTHING",
+                           &q) == 0;
+    for (int i = 0; ok && i < n; i++)
+        ok = step2(q, klass, drivers[i]) == 0;
+    if (ok) {
+        db_finalize(q);
+        q = NULL;
+        /* counted, not summed from the INSERTs: a server's are pipelined (db.h), their changes unknown here */
+        ok = db_sync(st->db) == 0 && members(st, klass, &after) == 0;
     }
-    db_finalize(q);
-    q = NULL;
-    /* counted, not summed from the INSERTs: a server's are pipelined (db.h), their changes unknown here */
-    if (db_sync(st->db) != 0 || members(st, klass, &after) < 0 || db_exec(st->db, "COMMIT") != 0)
-        goto fail;
+    if (end_write(st, q, ok, err, "adding to the class") < 0)
+        return -1;
     *added = after - before;
     return 0;
-fail:
-    store_db_fail(st, err, "adding to the class");
-    db_finalize(q);
-    db_exec(st->db, "ROLLBACK");
-    *added = 0;
-    return -1;
 }
 
 int classes_remove(Store *st, const char *klass, const char *const *drivers, int n, long *removed, EdError *err)
@@ -80,28 +98,18 @@ int classes_remove(Store *st, const char *klass, const char *const *drivers, int
     DbStmt *q = NULL;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
         return store_db_fail(st, err, "locking the store to remove from a class");
-    if (db_prepare(st->db, n ? "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1 AND driver=?2"
-                             : "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1",
-                   &q) != 0)
-        goto fail;
-    for (int i = 0; i < (n ? n : 1); i++) {
-        db_bind_text(q, 1, klass);
-        if (n)
-            db_bind_text(q, 2, drivers[i]);
-        if (db_step_done(q) < 0)
-            goto fail;
+    int ok = db_prepare(st->db, n ? "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1 AND driver=?2"
+                                  : "DELETE FROM " STORE_CLASSES_TABLE " WHERE class=?1",
+                        &q) == 0;
+    for (int i = 0; ok && i < (n ? n : 1); i++) {
+        ok = step2(q, klass, n ? drivers[i] : NULL) == 0;
         *removed += db_changes(st->db);
     }
-    db_finalize(q);
-    if (db_exec(st->db, "COMMIT") != 0)
-        goto fail;
+    if (end_write(st, q, ok, err, "removing from the class") < 0) {
+        *removed = 0;
+        return -1;
+    }
     return 0;
-fail:
-    store_db_fail(st, err, "removing from the class");
-    db_finalize(q);
-    db_exec(st->db, "ROLLBACK");
-    *removed = 0;
-    return -1;
 }
 
 int classes_list(Store *st, const char *klass, StoreClassMember **out, int *n, EdError *err)
@@ -187,31 +195,18 @@ int classes_rename(Store *st, const char *old_name, const char *new_name, EdErro
     int have = have_table(st);
     if (have <= 0)
         return have < 0 ? store_db_fail(st, err, "reading the classes") : 0;
+    static const char *const sql[] = {
+        /* a member of a class the new name is in already just goes */
+        "DELETE FROM " STORE_CLASSES_TABLE " WHERE driver=?1 AND class IN (SELECT class FROM " STORE_CLASSES_TABLE
+        " WHERE driver=?2)",
+        "UPDATE " STORE_CLASSES_TABLE " SET driver=?2 WHERE driver=?1",
+    };
     DbStmt *q = NULL;
-    /* a member of a class the new name is in already just goes */
-    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0
-        || db_prepare(st->db, "DELETE FROM " STORE_CLASSES_TABLE " WHERE driver=?1 AND class IN (SELECT class FROM "
-                              STORE_CLASSES_TABLE " WHERE driver=?2)", &q) != 0)
-        goto fail;
-    db_bind_text(q, 1, old_name);
-    db_bind_text(q, 2, new_name);
-    if (db_step_done(q) < 0)
-        goto fail;
-    db_finalize(q);
-    q = NULL;
-    if (db_prepare(st->db, "UPDATE " STORE_CLASSES_TABLE " SET driver=?2 WHERE driver=?1", &q) != 0)
-        goto fail;
-    db_bind_text(q, 1, old_name);
-    db_bind_text(q, 2, new_name);
-    if (db_step_done(q) < 0)
-        goto fail;
-    db_finalize(q);
-    if (db_exec(st->db, "COMMIT") != 0)
-        goto fail;
-    return 0;
-fail:
-    store_db_fail(st, err, "moving the renamed driver's classes");
-    db_finalize(q);
-    db_exec(st->db, "ROLLBACK");
-    return -1;
+    int ok = db_exec(st->db, "BEGIN IMMEDIATE") == 0;
+    for (int i = 0; ok && i < 2; i++) {
+        db_finalize(q);
+        q = NULL;
+        ok = db_prepare(st->db, sql[i], &q) == 0 && step2(q, old_name, new_name) == 0;
+    }
+    return end_write(st, q, ok, err, "moving the renamed driver's classes");
 }

@@ -259,20 +259,16 @@ typedef struct Vec { Item *v; int n, cap; } Vec;
 
 static Item *vec_push(Ctx *c, Vec *a, xmlNodePtr n)
 {
-    if (a->n == a->cap) {
-        if (a->cap >= RML_MAX_ITEMS) {
-            efail(c, n, "more than %d %ss", RML_MAX_ITEMS, (const char *)n->name);
-            return NULL;
-        }
-        int cap = a->cap ? 2 * a->cap : 16;
-        Item *v = realloc(a->v, (size_t)cap * sizeof *v);
-        if (!v) {
-            ed_fail(c->err, c->path, 0, "out of memory");
-            return NULL;
-        }
-        a->v = v;
-        a->cap = cap;
+    if (a->n == a->cap && a->cap >= RML_MAX_ITEMS) {
+        efail(c, n, "more than %d %ss", RML_MAX_ITEMS, (const char *)n->name);
+        return NULL;
     }
+    Item *v = ed_grow(a->v, a->n, &a->cap, 16, sizeof *v);
+    if (!v) {
+        ed_fail(c->err, c->path, 0, "out of memory");
+        return NULL;
+    }
+    a->v = v;
     Item *it = &a->v[a->n++];
     memset(it, 0, sizeof *it);
     it->line = line_of(n);
@@ -437,6 +433,22 @@ static void clean_name(const char *in, char *out, size_t n)
 
 typedef struct OpVec { RmlPoint *v; int n, cap; } OpVec;
 
+/* A new zeroed point at the end of ops, read from element e (its line); NULL when ops cannot
+ * grow (at most RML_MAX_ITEMS, or out of memory: ops as it was). */
+static RmlPoint *ops_push(OpVec *ops, xmlNodePtr e)
+{
+    if (ops->n == ops->cap && (ops->cap ? 2 * ops->cap : 8) > RML_MAX_ITEMS)
+        return NULL;
+    RmlPoint *v = ed_grow(ops->v, ops->n, &ops->cap, 8, sizeof *v);
+    if (!v)
+        return NULL;
+    ops->v = v;
+    RmlPoint *p = &ops->v[ops->n++];
+    memset(p, 0, sizeof *p);
+    p->line = line_of(e);
+    return p;
+}
+
 static int by_pos(const void *a, const void *b)
 {
     const RmlPoint *x = a, *y = b;
@@ -456,19 +468,11 @@ static int ops_collect(Ctx *c, xmlNodePtr infra, RmlInfra *r)
             for (xmlNodePtr e = b->children; e; e = e->next) {
                 if (!is_el(e, "operationalPoint"))
                     continue;
-                if (ops.n == ops.cap) {
-                    int cap = ops.cap ? 2 * ops.cap : 8;
-                    RmlPoint *v = cap <= RML_MAX_ITEMS ? realloc(ops.v, (size_t)cap * sizeof *v) : NULL;
-                    if (!v) {
-                        free(ops.v);
-                        return ed_fail(c->err, c->path, line_of(e), "too many operational points, or out of memory");
-                    }
-                    ops.v = v;
-                    ops.cap = cap;
+                RmlPoint *p = ops_push(&ops, e);
+                if (!p) {
+                    free(ops.v);
+                    return ed_fail(c->err, c->path, line_of(e), "too many operational points, or out of memory");
                 }
-                RmlPoint *p = &ops.v[ops.n++];
-                memset(p, 0, sizeof *p);
-                p->line = line_of(e);
                 char raw[LINE_NAME] = "";
                 xmlNodePtr nm = child(e, "name");
                 if (!nm || !attr(nm, "name", raw, sizeof raw) || !*raw)
@@ -814,19 +818,11 @@ static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
             efail(c, x, "%s: ocpRef '%s' is no ocp of infrastructure/operationControlPoints", who(x, w, sizeof w), ref);
             goto done;
         }
-        if (ops.n == ops.cap) {
-            int cap = ops.cap ? 2 * ops.cap : 8;
-            RmlPoint *pv = cap <= RML_MAX_ITEMS ? realloc(ops.v, (size_t)cap * sizeof *pv) : NULL;
-            if (!pv) {
-                ed_fail(c->err, c->path, line_of(x), "too many crossSections, or out of memory");
-                goto done;
-            }
-            ops.v = pv;
-            ops.cap = cap;
+        RmlPoint *p = ops_push(&ops, x);
+        if (!p) {
+            ed_fail(c->err, c->path, line_of(x), "too many crossSections, or out of memory");
+            goto done;
         }
-        RmlPoint *p = &ops.v[ops.n++];
-        memset(p, 0, sizeof *p);
-        p->line = line_of(x);
         char raw[LINE_NAME] = "";
         if (!attr(o, "name", raw, sizeof raw) || !*raw)
             attr(o, "id", raw, sizeof raw);
@@ -983,7 +979,7 @@ static int infra_line(const RmlInfra *r, const ImportOptions *io, Line *l, EdErr
     return 0;
 }
 
-typedef struct RmlReadme { const RmlInfra *r; const ImportOptions *io; const Stock *st; const char *path; } RmlReadme;
+typedef struct RmlReadme { RmlInfra *r; const ImportOptions *io; const Stock *st; const char *path; } RmlReadme;
 
 static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const ImportReport *rep,
                       EdError *err)
@@ -1059,32 +1055,34 @@ static int rml_where(void *ctx, const char *file, int row, char *loc, size_t n)
     return 1;
 }
 
-int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const ImportOptions *io, ImportReport *rep, EdError *err)
+/* import_file's reading: the infrastructure into c->r (rml_read zeroes it even when it fails:
+ * the caller frees it), the line made from it */
+static int rml_read_line(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
+                         EdError *err)
 {
-    memset(rep, 0, sizeof *rep);
-    int earlier;
-    RmlInfra r = {0};
-    Line mem;
-    /* DIR first (no reading a file for nothing); rml_read zeroes r even when it fails */
-    if (import_out_ok(out_dir, "railml", &earlier, err) < 0 || rml_read(&r, path, err) < 0 || infra_line(&r, io, &mem, err) < 0) {
-        rml_free(&r);
+    RmlInfra *r = ((RmlReadme *)ctx)->r;
+    if (rml_read(r, path, err) < 0 || infra_line(r, io, mem, err) < 0)
         return -1;
-    }
     char tmp[ED_ERR_FILE];
     ed_strlcpy(rep->id, ed_dir_base(path, tmp, sizeof tmp), sizeof rep->id);
     char *dot = strrchr(rep->id, '.');
     if (dot && dot != rep->id)
         *dot = '\0';
-    rep->nstops = r.nstations;
-    rep->ngradients = r.ngradients;
-    rep->ncurve_sections = rep->ncurve_rows = r.ncurves;
+    rep->nstops = r->nstations;
+    rep->ngradients = r->ngradients;
+    rep->ncurve_sections = rep->ncurve_rows = r->ncurves;
+    return 0;
+}
+
+int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
+               const ImportOptions *io, ImportReport *rep, EdError *err)
+{
+    RmlInfra r = {0};
     ImportOptions o = *io;
     o.format = "railml";
     RmlReadme rc = {&r, &o, st, path};
     ImportSource src = {path, rml_readme, rml_where, &rc};
-    int res = import_line(&mem, &src, out_dir, st, opt, &o, rep, err);
-    line_free(&mem);
+    int res = import_file(rml_read_line, &src, out_dir, st, opt, &o, rep, err);
     rml_free(&r);
     return res;
 }
