@@ -193,7 +193,9 @@ check-valgrind: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 # make test: both trees built first (-j2), then five lanes side by side (each line of output whole,
 # lanes interleaved, each test's seconds after it): ASan + UBSan and valgrind compute and share the
 # two cores; the release tree's C tests and shell tests, the cab's tmux tests and the ghost
-# follower (its own lane: five drives one after the other) mostly wait on a screen or a clock.
+# follower (its own lane: five drives one after the other) mostly wait on a screen or a clock,
+# and react to it in time: the two computing lanes run at nice 10, so a loaded machine slows them
+# and not the follower's reactions (at 64x a look 0.5 s late is 32 s late on the line).
 CAB_SH = $(filter-out tests/cab_follow_rel.sh,$(wildcard tests/cab_*_rel.sh))
 test: deps
 	@$(MAKE) --no-print-directory -j2 test-build
@@ -209,9 +211,9 @@ lane-cab:
 lane-follow:
 	@$(MAKE) --no-print-directory check-rel NO_TESTS=1 REL_SH=tests/cab_follow_rel.sh
 lane-san:
-	@$(MAKE) --no-print-directory check-san
+	@nice -n 10 $(MAKE) --no-print-directory check-san
 lane-valgrind:
-	@$(MAKE) --no-print-directory check-valgrind
+	@nice -n 10 $(MAKE) --no-print-directory check-valgrind
 
 # make bench: the figures on stdout and in bench/RESULTS.md (bench/results.sh: its first part)
 bench: deps $(REL)/ecodrive $(REL)/ecodrive-bench $(REL)/tests/test_workbench
