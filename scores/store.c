@@ -120,7 +120,7 @@ static int busy_wait(void *ctx, int count)
 static int open_file(Store *st, const char *path, EdError *err)
 {
     sqlite3 *lite = NULL;
-    int rc = sqlite3_open_v2(path, &lite, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    int rc = sqlite3_open_v2(path, &lite, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, NULL);
     st->db = lite ? db_wrap_sqlite(lite, 1) : NULL;
     if (!st->db) {
         sqlite3_close_v2(lite);
@@ -227,7 +227,7 @@ static int open_ro(Store *st, const char *uri, int *version, int *code, EdError 
     db_close(st->db);
     st->db = NULL;
     sqlite3 *lite = NULL;
-    *code = sqlite3_open_v2(uri, &lite, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, NULL);
+    *code = sqlite3_open_v2(uri, &lite, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX, NULL);
     st->db = lite ? db_wrap_sqlite(lite, 1) : NULL;
     if (!st->db) {
         sqlite3_close_v2(lite);
@@ -810,7 +810,8 @@ static void file_pragma(Store *st, const char *sql)
 
 void store_mmap(Store *st, int on)
 {
-    file_pragma(st, on ? "PRAGMA mmap_size=268435456" : "PRAGMA mmap_size=0");
+    file_pragma(st, on == STORE_MMAP_WHOLE ? "PRAGMA mmap_size=2147418112"
+                    : on ? "PRAGMA mmap_size=268435456" : "PRAGMA mmap_size=0");
 }
 
 /* ---- a walk over runs, one full run at a time (issue 27: `scores report` of 10^5 runs took
@@ -836,9 +837,14 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
     if (!w)
         return ed_fail(err, st->path, 0, "out of memory");
     w->st = st;
-    /* read, not mapped: the store's 256 MB memory map (store_open) would count every page of
-     * a whole-store walk in the process's memory; the page cache alone stays ~2 MB */
-    store_mmap(st, 0);
+    /* mapped, the whole file (up to SQLite's 2 GB limit), not read (issue 27): a walk over
+     * every run reads most of the store, and each page through read() is a system call and a
+     * copy, a third of `scores report`'s time on 10^5 runs (3.65 s, with the map 2.31 s).  The
+     * mapped pages are the file's own page cache, counted in the process's RSS (531 MB on
+     * 10^5 runs) but shared and dropped by the kernel under pressure, not memory the report
+     * takes; the report has no memory target, the leaderboard (which reads a few pages) keeps
+     * its map off */
+    store_mmap(st, STORE_MMAP_WHOLE);
     if (db_exec(st->db, "BEGIN") != 0) {
         store_walk_end(w);
         return store_db_fail(st, err, "reading the runs");

@@ -34,6 +34,7 @@ double store_col_num(DbStmt *s, int i);
  * page cache, ~2 MB): a command touching scattered pages of a big store maps 64 KB around each
  * (kernel fault-around), all counted in its memory.  Nothing on a server. */
 void store_mmap(Store *st, int on);
+#define STORE_MMAP_WHOLE 2 /* on: the whole file, up to SQLite's limit (2 GB): a walk over every page */
 
 
 /* The Store's connection (db.h). */
