@@ -24,7 +24,7 @@ LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -lxml2 -lm
 # libpq is not linked: scores/db.c loads it (dlopen) when a server is named, so a command on a file
 # does not pay its start-up; the benchmarks call it themselves and link it
 PQ_LIBS := $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq)
-LDLIBS_scores := -lsqlite3 -ldl -lunistring $(shell pkg-config --libs icu-i18n icu-uc 2>/dev/null || echo -licui18n -licuuc -licudata)
+LDLIBS_scores := -lsqlite3 -ldl -lunistring -pthread $(shell pkg-config --libs icu-i18n icu-uc 2>/dev/null || echo -licui18n -licuuc -licudata)
 LDLIBS_ui     := -lcairo -lncursesw
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka

@@ -1015,6 +1015,42 @@ int db_column_bytes(DbStmt *s, int i)
     return (int)n;
 }
 
+void db_column_value(DbStmt *s, int i, DbValue *v)
+{
+    if (s->lite) {
+        /* the column's value (unprotected: the connection is opened without its mutex, where
+         * SQLite's protected and unprotected values are the same; read here, in its thread) */
+        sqlite3_value *x = sqlite3_column_value(s->lite, i);
+        switch ((v->type = sqlite3_value_type(x))) {
+        case SQLITE_INTEGER: v->i64 = sqlite3_value_int64(x); break;
+        case SQLITE_FLOAT: v->f64 = sqlite3_value_double(x); break;
+        case SQLITE_TEXT:
+            v->p = sqlite3_value_text(x); /* the bytes before their length, as SQLite asks */
+            v->n = sqlite3_value_bytes(x);
+            break;
+        case SQLITE_BLOB:
+            v->p = sqlite3_value_blob(x);
+            v->n = sqlite3_value_bytes(x);
+            break;
+        default: break;
+        }
+        return;
+    }
+    switch ((v->type = db_column_type(s, i))) {
+    case DB_INTEGER: v->i64 = db_column_int64(s, i); break;
+    case DB_FLOAT: v->f64 = db_column_double(s, i); break;
+    case DB_TEXT:
+        v->p = db_column_text(s, i);
+        v->n = db_column_bytes(s, i);
+        break;
+    case DB_BLOB:
+        v->p = db_column_blob(s, i);
+        v->n = db_column_bytes(s, i);
+        break;
+    default: break;
+    }
+}
+
 int db_step_done(DbStmt *s)
 {
     int rc = db_step(s);

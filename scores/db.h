@@ -90,6 +90,17 @@ int db_column_int(DbStmt *s, int i);
 double db_column_double(DbStmt *s, int i);
 const void *db_column_blob(DbStmt *s, int i);   /* NULL for NULL or empty */
 int db_column_bytes(DbStmt *s, int i);
+/* Column i at once: its type and its value (i64 for DB_INTEGER, f64 for DB_FLOAT, p and n for
+ * DB_TEXT and DB_BLOB, valid as db_column_text's) — one call for what db_column_type and a
+ * getter give (issue 27: half the column calls of `scores hash`). */
+typedef struct DbValue {
+    int         type;
+    long long   i64;
+    double      f64;
+    const void *p;
+    int         n;
+} DbValue;
+void db_column_value(DbStmt *s, int i, DbValue *v);
 
 /* sql for the server (what db_prepare and db_exec send), malloc'd; NULL when out of memory. */
 char *db_translate(const char *sql, int ddl);

@@ -9,15 +9,37 @@
 #include "columns.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <sqlite3.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-static void fnv(uint64_t *h, const void *p, size_t n)
+/* Where the canonical dump goes: folded into h at once, or (pipe set) appended to the pipe's
+ * chunks for another thread to fold (hash_content_piped) — the same bytes in the same order,
+ * so the same FNV-1a stream. */
+typedef struct HashPipe HashPipe;
+typedef struct HashSink {
+    uint64_t  h;
+    HashPipe *pipe;
+    unsigned char *buf; /* the chunk being filled (pipe only) */
+    size_t    len, cap;
+    size_t    raw;      /* where the open run of bytes' header is in buf, or RAW_NONE */
+} HashSink;
+#define RAW_NONE ((size_t)-1)
+/* A chunk is a list of ops: PIPE_RAW, a 4-byte length and that many bytes of the dump;
+ * PIPE_INT / PIPE_FLOAT and the 8 bytes of a long long / double, whose text the folder writes. */
+enum { PIPE_RAW, PIPE_INT, PIPE_FLOAT };
+
+static void pipe_put(HashSink *k, const void *p, size_t n);
+
+static void fnv(HashSink *k, const void *p, size_t n)
 {
-    *h = ed_fnv1a(*h, p, n);
+    if (k->pipe)
+        pipe_put(k, p, n);
+    else
+        k->h = ed_fnv1a(k->h, p, n);
 }
 
 /* 16 hex digits, as text_hash_hex (text.c) writes them */
@@ -26,7 +48,7 @@ static void hex16(uint64_t h, char out[17])
     snprintf(out, 17, "%016llx", (unsigned long long)h);
 }
 
-static void fnv_str(uint64_t *h, const char *s)
+static void fnv_str(HashSink *h, const char *s)
 {
     fnv(h, s, strlen(s));
 }
@@ -150,7 +172,7 @@ int hash_fmt_g17(char *buf, double v)
 }
 
 /* <tag><len>:<bytes>; for text and blobs */
-static void hash_sized(uint64_t *h, char tag, const void *p, int n)
+static void hash_sized(HashSink *h, char tag, const void *p, int n)
 {
     char buf[32], *q = buf;
     *q++ = tag;
@@ -159,48 +181,60 @@ static void hash_sized(uint64_t *h, char tag, const void *p, int n)
     fnv(h, buf, (size_t)(q - buf));
     if (p)
         fnv(h, p, (size_t)n);
-    fnv_str(h, ";");
+    fnv(h, ";", 1);
 }
 
-/* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; */
-static void hash_value(uint64_t *h, DbStmt *s, int i)
+/* "I<int>;" and "F<%.17g>;" of a value into buf (64 bytes); their length. */
+static size_t int_text(char *buf, long long v)
+{
+    char *p = buf;
+    *p++ = 'I';
+    if (v < 0) {
+        *p++ = '-';
+        p = put_u64(p, (uint64_t)0 - (uint64_t)v);
+    } else {
+        p = put_u64(p, (uint64_t)v);
+    }
+    *p++ = ';';
+    return (size_t)(p - buf);
+}
+
+static size_t float_text(char *buf, double v)
+{
+    buf[0] = 'F';
+    int k = hash_fmt_g17(buf + 1, v);
+    buf[1 + k] = ';';
+    return (size_t)k + 2;
+}
+
+static void pipe_put_num(HashSink *k, unsigned char op, const void *v8);
+
+/* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; (a pipe is
+ * given a number as it is, and the folding thread writes its text) */
+static void hash_value(HashSink *h, DbStmt *s, int i)
 {
     char buf[64];
-    switch (db_column_type(s, i)) {
+    DbValue v;
+    db_column_value(s, i, &v);
+    switch (v.type) {
     case DB_NULL:
-        fnv_str(h, "N;");
+        fnv(h, "N;", 2);
         break;
-    case DB_INTEGER: {
-        long long v = (long long)db_column_int64(s, i);
-        char *p = buf;
-        *p++ = 'I';
-        if (v < 0) {
-            *p++ = '-';
-            p = put_u64(p, (uint64_t)0 - (uint64_t)v);
-        } else {
-            p = put_u64(p, (uint64_t)v);
-        }
-        *p++ = ';';
-        fnv(h, buf, (size_t)(p - buf));
+    case DB_INTEGER:
+        if (h->pipe)
+            pipe_put_num(h, PIPE_INT, &v.i64);
+        else
+            fnv(h, buf, int_text(buf, v.i64));
         break;
-    }
-    case DB_FLOAT: {
-        buf[0] = 'F';
-        int k = hash_fmt_g17(buf + 1, db_column_double(s, i));
-        buf[1 + k] = ';';
-        fnv(h, buf, (size_t)k + 2);
+    case DB_FLOAT:
+        if (h->pipe)
+            pipe_put_num(h, PIPE_FLOAT, &v.f64);
+        else
+            fnv(h, buf, float_text(buf, v.f64));
         break;
-    }
-    case DB_TEXT: {
-        const void *t = db_column_text(s, i); /* the bytes before their length, as SQLite asks */
-        hash_sized(h, 'T', t, db_column_bytes(s, i));
+    default:
+        hash_sized(h, v.type == DB_TEXT ? 'T' : 'B', v.p, v.n);
         break;
-    }
-    default: {
-        const void *b = db_column_blob(s, i);
-        hash_sized(h, 'B', b, db_column_bytes(s, i));
-        break;
-    }
     }
 }
 
@@ -209,7 +243,7 @@ static void hash_value(uint64_t *h, DbStmt *s, int i)
  * (the judgements of v4: a store or a run without any hashes as before).
  * Returns 0 or -1 (SQLite error). */
 static int hash_rows_as(Db *db, const char *table, const char *const *cols, const char *tail,
-                        const char *id, int lazy, uint64_t *h)
+                        const char *id, int lazy, HashSink *h)
 {
     char sql[2048];
     size_t n = (size_t)snprintf(sql, sizeof sql, "SELECT ");
@@ -237,7 +271,7 @@ static int hash_rows_as(Db *db, const char *table, const char *const *cols, cons
         }
         for (int i = 0, nc = db_column_count(s); i < nc; i++)
             hash_value(h, s, i);
-        fnv_str(h, "\n");
+        fnv(h, "\n", 1);
     }
     db_finalize(s);
     return rc == DB_DONE ? 0 : -1;
@@ -246,7 +280,7 @@ static int hash_rows_as(Db *db, const char *table, const char *const *cols, cons
 /* Every row of the four tables, or (id not NULL) of one run, in key order: the runs with the
  * columns run_cols, their timing points and events, and (judgements) their past judgements
  * (v4), only when a run has some. */
-static int hash_tables(Db *db, const char *id, const char *const *run_cols, int judgements, uint64_t *h)
+static int hash_tables(Db *db, const char *id, const char *const *run_cols, int judgements, HashSink *h)
 {
     const struct {
         const char        *table;
@@ -270,7 +304,178 @@ static int hash_tables(Db *db, const char *id, const char *const *run_cols, int 
 
 int hash_content(Db *db, const char *id, uint64_t *h)
 {
-    return hash_tables(db, id, columns_run, 1, h);
+    HashSink k = {*h, NULL, NULL, 0, 0, RAW_NONE};
+    int rc = hash_tables(db, id, columns_run, 1, &k);
+    *h = k.h;
+    return rc;
+}
+
+/* ---- the whole store's hash, pipelined (issue 27: `scores hash` of 10^5 runs took 1.8 s, a
+ * quarter of it FNV over 260 MB of traces).  FNV-1a is one stream and cannot be split, but
+ * reading the rows and folding their bytes can overlap: a reader thread walks the tables on
+ * the connection (nobody else uses it meanwhile) and appends the canonical dump to chunks;
+ * this thread folds the chunks in order.  A chunk belongs to the reader while it is not
+ * `full`, to the folder while it is; the flag changes under the mutex only. ---- */
+
+#define PIPE_SLOTS 4
+
+struct HashPipe {
+    pthread_mutex_t mu;
+    pthread_cond_t  cv; /* a chunk handed over or given back, or the reader done */
+    unsigned char  *slot[PIPE_SLOTS];
+    size_t          used[PIPE_SLOTS], chunk;
+    int             full[PIPE_SLOTS];
+    int             fill, fold; /* the slot the reader fills, the one folded next */
+    int             done, rc;   /* the reader has handed over its last chunk; its result */
+    Db             *db;
+};
+
+/* Hand the chunk being filled to the folder and take the next slot when it is free. */
+static void pipe_flush(HashSink *k)
+{
+    HashPipe *p = k->pipe;
+    if (k->len == 0)
+        return;
+    pthread_mutex_lock(&p->mu);
+    p->used[p->fill] = k->len;
+    p->full[p->fill] = 1;
+    p->fill = (p->fill + 1) % PIPE_SLOTS;
+    pthread_cond_broadcast(&p->cv);
+    while (p->full[p->fill])
+        pthread_cond_wait(&p->cv, &p->mu);
+    pthread_mutex_unlock(&p->mu);
+    k->buf = p->slot[p->fill];
+    k->len = 0;
+    k->raw = RAW_NONE;
+}
+
+static void pipe_put(HashSink *k, const void *src, size_t n)
+{
+    const unsigned char *b = src;
+    while (n > 0) {
+        if (k->raw == RAW_NONE) { /* open a run of bytes */
+            if (k->cap - k->len < 6)
+                pipe_flush(k);
+            k->buf[k->len] = PIPE_RAW;
+            k->raw = k->len + 1;
+            memset(k->buf + k->raw, 0, 4);
+            k->len += 5;
+        }
+        size_t room = k->cap - k->len, m = n < room ? n : room;
+        uint32_t have;
+        memcpy(&have, k->buf + k->raw, 4);
+        have += (uint32_t)m;
+        memcpy(k->buf + k->raw, &have, 4);
+        memcpy(k->buf + k->len, b, m);
+        k->len += m;
+        b += m;
+        n -= m;
+        if (k->len == k->cap)
+            pipe_flush(k);
+    }
+}
+
+static void pipe_put_num(HashSink *k, unsigned char op, const void *v8)
+{
+    k->raw = RAW_NONE;
+    if (k->cap - k->len < 9)
+        pipe_flush(k);
+    k->buf[k->len] = op;
+    memcpy(k->buf + k->len + 1, v8, 8);
+    k->len += 9;
+}
+
+/* Fold one chunk's ops into h. */
+static uint64_t pipe_fold(uint64_t h, const unsigned char *c, size_t n)
+{
+    char buf[64];
+    for (size_t i = 0; i < n;) {
+        unsigned char op = c[i];
+        if (op == PIPE_RAW) {
+            uint32_t m;
+            memcpy(&m, c + i + 1, 4);
+            h = ed_fnv1a(h, c + i + 5, m);
+            i += 5 + (size_t)m;
+        } else {
+            if (op == PIPE_INT) {
+                long long v;
+                memcpy(&v, c + i + 1, 8);
+                h = ed_fnv1a(h, buf, int_text(buf, v));
+            } else {
+                double v;
+                memcpy(&v, c + i + 1, 8);
+                h = ed_fnv1a(h, buf, float_text(buf, v));
+            }
+            i += 9;
+        }
+    }
+    return h;
+}
+
+static void *pipe_reader(void *arg)
+{
+    HashPipe *p = arg;
+    HashSink k = {0, p, p->slot[0], 0, p->chunk, RAW_NONE};
+    int rc = hash_tables(p->db, NULL, columns_run, 1, &k);
+    pipe_flush(&k);
+    pthread_mutex_lock(&p->mu);
+    p->rc = rc;
+    p->done = 1;
+    pthread_cond_broadcast(&p->cv);
+    pthread_mutex_unlock(&p->mu);
+    return NULL;
+}
+
+int hash_content_piped(Db *db, uint64_t *h, size_t chunk)
+{
+    HashPipe p;
+    memset(&p, 0, sizeof p);
+    p.chunk = chunk >= 16 ? chunk : chunk ? 16 : (size_t)1 << 20; /* room for an op and a byte */
+    p.db = db;
+    int ok = 1;
+    for (int i = 0; i < PIPE_SLOTS; i++)
+        ok = (p.slot[i] = malloc(p.chunk)) != NULL && ok;
+    pthread_t th;
+    int started = 0;
+    if (ok && pthread_mutex_init(&p.mu, NULL) == 0) {
+        if (pthread_cond_init(&p.cv, NULL) == 0) {
+            started = pthread_create(&th, NULL, pipe_reader, &p) == 0;
+            if (!started)
+                pthread_cond_destroy(&p.cv);
+        }
+        if (!started)
+            pthread_mutex_destroy(&p.mu);
+    }
+    if (!started) { /* no memory or no thread: the same stream, read and folded here */
+        for (int i = 0; i < PIPE_SLOTS; i++)
+            free(p.slot[i]);
+        return hash_content(db, NULL, h);
+    }
+    uint64_t v = *h;
+    pthread_mutex_lock(&p.mu);
+    for (;;) {
+        while (!p.full[p.fold] && !p.done)
+            pthread_cond_wait(&p.cv, &p.mu);
+        if (!p.full[p.fold])
+            break; /* done, and every chunk it handed over is folded */
+        int i = p.fold;
+        pthread_mutex_unlock(&p.mu);
+        v = pipe_fold(v, p.slot[i], p.used[i]);
+        pthread_mutex_lock(&p.mu);
+        p.full[i] = 0;
+        p.fold = (i + 1) % PIPE_SLOTS;
+        pthread_cond_broadcast(&p.cv);
+    }
+    int rc = p.rc;
+    pthread_mutex_unlock(&p.mu);
+    pthread_join(th, NULL);
+    pthread_cond_destroy(&p.cv);
+    pthread_mutex_destroy(&p.mu);
+    for (int i = 0; i < PIPE_SLOTS; i++)
+        free(p.slot[i]);
+    if (rc == 0)
+        *h = v;
+    return rc;
 }
 
 /* The columns a judgement sets (scores rescore) or a trainer may change (the driver's
@@ -296,7 +501,10 @@ int hash_recorded(Db *db, const char *id, uint64_t *h)
         if (!judged_column(columns_run[i]))
             cols[k++] = columns_run[i];
     cols[k] = NULL;
-    return hash_tables(db, id, cols, 0, h);
+    HashSink sk = {*h, NULL, NULL, 0, 0, RAW_NONE};
+    int rc = hash_tables(db, id, cols, 0, &sk);
+    *h = sk.h;
+    return rc;
 }
 
 int hash_run_checksum_db(Db *db, const char *id, char out[17])
@@ -318,11 +526,11 @@ int hash_run_checksum_db(Db *db, const char *id, char out[17])
         return 1;
     if (rc != DB_ROW)
         return -1;
-    uint64_t h = ED_FNV_OFFSET;
+    HashSink h = {ED_FNV_OFFSET, NULL, NULL, 0, 0, RAW_NONE};
     fnv_str(&h, "ecodrive-run v3\n");
     if (hash_tables(db, id, cols, 1, &h) < 0)
         return -1;
-    hex16(h, out);
+    hex16(h.h, out);
     return 0;
 }
 

@@ -1194,14 +1194,16 @@ int store_content_hash(Store *st, char out[17], EdError *err)
     snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
     uint64_t h = ED_FNV_OFFSET;
     h = ed_fnv1a(h, head, strlen(head));
-    /* one read transaction: a consistent snapshot even while others write; read, not mapped
-     * (every page of the store would count in the process: 278 MB on 10^5 runs) */
-    store_mmap(st, 0);
+    /* one read transaction: a consistent snapshot even while others write; the whole file
+     * mapped (issue 27): the hash reads every page once, and read() of each was a system call
+     * and a copy; the mapped pages are the file's page cache (counted in RSS, ~the store's
+     * size, shared and reclaimable), and the hash has no memory target */
+    store_mmap(st, STORE_MMAP_WHOLE);
     if (db_exec(st->db, "BEGIN") != 0) {
         store_mmap(st, 1);
         return store_db_fail(st, err, "hashing the store");
     }
-    int rc = hash_content(st->db, NULL, &h);
+    int rc = hash_content_piped(st->db, &h, 0);
     if (rc < 0)
         store_db_fail(st, err, "hashing the store");
     db_exec(st->db, "COMMIT");

@@ -28,7 +28,9 @@
 #include "../scores/keep_run.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
+#include "../scores/store_int.h"
 #include "../src/driver.h"
+#include "../src/fnv.h"
 
 #include <math.h>
 #include <signal.h>
@@ -794,6 +796,52 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     content_hash(trainer, after);
     assert_string_equal(before, after);
     store_close(trainer);
+}
+
+/* The pipelined whole-store hash (a reader thread, chunks folded here; issue 27) is the one
+ * stream of hash_content, chunk boundaries anywhere (16 bytes: every op split off), on an
+ * empty store, on runs with texts, blobs, NULLs and negative numbers, and with a table
+ * empty; a table that cannot be read mid-stream fails (-1), no hang. */
+static void piped_equals_sequential(Db *db)
+{
+    static const size_t chunks[] = {0, 1, 16, 17, 29, 100, 4096};
+    uint64_t seq = ED_FNV_OFFSET;
+    assert_int_equal(hash_content(db, NULL, &seq), 0);
+    for (size_t i = 0; i < sizeof chunks / sizeof *chunks; i++) {
+        uint64_t piped = ED_FNV_OFFSET;
+        assert_int_equal(hash_content_piped(db, &piped, chunks[i]), 0);
+        assert_true(piped == seq);
+    }
+}
+
+static void test_piped_hash_is_the_stream(void **state)
+{
+    (void)state;
+    Store *st = open_fresh("hpipe.db");
+    piped_equals_sequential(store_dbh(st)); /* no runs: every table empty */
+    RunRecord r[3];
+    make_run(&r[0], "ana", "00000000000000aa", 80, 33, RUN_FINISHED, 3, 2);
+    make_run(&r[1], "b\xc3\xa9" "a", "00000000000000aa", -81.25, 32, RUN_ABORTED, 2, 0); /* no events */
+    make_run(&r[2], "cid", "00000000000000aa", 82, 31, RUN_STALLED, 0, 0);
+    EdError err;
+    for (int i = 0; i < 3; i++)
+        assert_int_equal(store_add_run(st, &r[i], &err), 0);
+    piped_equals_sequential(store_dbh(st));
+    assert_int_equal(sqlite3_exec(store_db(st), "UPDATE runs SET delay_s = -7 WHERE driver = 'cid';"
+                                  "UPDATE runs SET cost = NULL WHERE driver = 'ana'; DELETE FROM events",
+                                  NULL, NULL, NULL), SQLITE_OK);
+    piped_equals_sequential(store_dbh(st)); /* events empty, a NULL, a negative integer */
+    char h[17];
+    assert_int_equal(store_content_hash(st, h, &err), 0);
+    /* a table gone mid-stream (after runs and timing were read): an error, and the thread ends */
+    assert_int_equal(sqlite3_exec(store_db(st), "DROP TABLE advice", NULL, NULL, NULL), SQLITE_OK);
+    uint64_t v = ED_FNV_OFFSET;
+    assert_int_equal(hash_content_piped(store_dbh(st), &v, 16), -1);
+    assert_int_equal(store_content_hash(st, h, &err), -1);
+    assert_non_null(strstr(err.msg, "hashing the store"));
+    for (int i = 0; i < 3; i++)
+        record_free(&r[i]);
+    store_close(st);
 }
 
 /* The content hash sees every value and nothing else: the same runs written in
@@ -1812,6 +1860,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fmt_g17_is_printf),
+        cmocka_unit_test(test_piped_hash_is_the_stream),
         cmocka_unit_test(test_record_real_run_round_trips),
         cmocka_unit_test(test_score_parts_are_one_table),
         cmocka_unit_test(test_names_with_quotes_and_accents_round_trip),
