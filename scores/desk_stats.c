@@ -122,13 +122,22 @@ void desk_stats_start(DeskStats *s)
     s->best = NAN;
 }
 
-int desk_stats_add(DeskStats *s, const RunRecord *r)
+void desk_stats_values(const RunRecord *r, DeskStatsValues *v)
 {
     const ScoreParts *p = &r->parts;
+    ed_strlcpy(v->date, r->date, sizeof v->date);
+    v->score = p->score;
+    v->bonus = isnan(p->fuel_bonus) ? 0 : p->fuel_bonus;
+    v->penalty = record_penalties(p);
+    v->counted = counted(r);
+}
+
+int desk_stats_add_values(DeskStats *s, const DeskStatsValues *v)
+{
     s->runs++;
-    s->bonus += isnan(p->fuel_bonus) ? 0 : p->fuel_bonus;
-    s->penalty += record_penalties(p);
-    if (!counted(r))
+    s->bonus += v->bonus;
+    s->penalty += v->penalty;
+    if (!v->counted)
         return 0;
     if (s->finished >= s->cap) {
         int cap = s->cap ? 2 * s->cap : 64;
@@ -142,12 +151,19 @@ int desk_stats_add(DeskStats *s, const RunRecord *r)
             return -1;
         s->cap = cap;
     }
-    ed_strlcpy(s->dates[s->finished], r->date, sizeof s->dates[0]);
-    s->scores[s->finished++] = p->score;
-    if (isnan(s->best) || p->score > s->best)
-        s->best = p->score;
-    s->sum += p->score;
+    ed_strlcpy(s->dates[s->finished], v->date, sizeof s->dates[0]);
+    s->scores[s->finished++] = v->score;
+    if (isnan(s->best) || v->score > s->best)
+        s->best = v->score;
+    s->sum += v->score;
     return 0;
+}
+
+int desk_stats_add(DeskStats *s, const RunRecord *r)
+{
+    DeskStatsValues v;
+    desk_stats_values(r, &v);
+    return desk_stats_add_values(s, &v);
 }
 
 void desk_stats_trend(const DeskStats *s, ReportTrend *tr)

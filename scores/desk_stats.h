@@ -43,6 +43,15 @@ typedef struct DeskStats {
     int     cap;
 } DeskStats;
 void desk_stats_start(DeskStats *s);
+/* What desk_stats_add takes of a run, so that stats over runs read elsewhere (a worker
+ * thread's, scores/report_walk.c) add up here in the listing's order, the same sums. */
+typedef struct DeskStatsValues {
+    char   date[32];
+    double score, bonus, penalty;
+    int    counted;
+} DeskStatsValues;
+void desk_stats_values(const RunRecord *r, DeskStatsValues *v);
+int  desk_stats_add_values(DeskStats *s, const DeskStatsValues *v);
 int  desk_stats_add(DeskStats *s, const RunRecord *r);
 void desk_stats_trend(const DeskStats *s, ReportTrend *tr);
 void desk_stats_free(DeskStats *s);

@@ -755,18 +755,27 @@ void store_groups_free(StoreGroupCount *g, int n)
 /* The WHERE of a StoreFilter: only the conditions given (so the indexes serve them), each
  * with its own parameter number (?1 driver, ?2 line, ?3 stock, ?4 since, ?5 until); the
  * statement then binds them with filter_bind. */
-static void filter_sql(char *buf, size_t n, const char *cols, const StoreFilter *f, const StoreDates *d)
+static size_t filter_where(char *buf, size_t n, const StoreFilter *f, const StoreDates *d)
 {
     static const char *const cond[] = {"driver=?1", "line_hash=?2", "stock_hash=?3", "date>=?4", "date<?5",
                                        "driver IN (SELECT driver FROM classes WHERE class=?6)"};
     const char *given[] = {f->driver, f->line_hash, f->stock_hash, d ? d->since : NULL, d ? d->until : NULL, f->klass};
-    size_t k = (size_t)snprintf(buf, n, "SELECT %s FROM runs", cols);
+    size_t k = 0;
+    buf[0] = '\0';
     int first = 1;
     for (int i = 0; i < 6 && k < n; i++)
         if (given[i]) {
             k += (size_t)snprintf(buf + k, n - k, " %s %s", first ? "WHERE" : "AND", cond[i]);
             first = 0;
         }
+    return k;
+}
+
+static void filter_sql(char *buf, size_t n, const char *cols, const StoreFilter *f, const StoreDates *d)
+{
+    size_t k = (size_t)snprintf(buf, n, "SELECT %s FROM runs", cols);
+    if (k < n)
+        k += filter_where(buf + k, n - k, f, d);
     if (k < n)
         snprintf(buf + k, n - k, " ORDER BY %s date, rowid", f->by_driver ? "driver," : "");
 }
@@ -821,14 +830,122 @@ void store_mmap(Store *st, int on)
 
 struct StoreWalk {
     Store     *st;
-    long long *rowids; /* the runs, in the listing's order */
-    int        n, next;
+    long long *rowids; /* the runs, in the listing's order (a twin's: its first walk's) */
+    int       *starts; /* where each driver's runs begin, in a listing by driver (nstarts) */
+    int        n, next, nstarts;
     DbStmt    *run, *timing, *events, *advice; /* prepared once, reset for each run */
     int        began;
+    int        twin; /* a twin (store_walk_start_twins): its own read-only Store, closed at its end */
+    /* by driver, listed per driver (store_walk_start_twins): the first walk has the drivers
+     * and their counts (starts), each twin lists one driver's runs when it takes it */
+    char           **drivers;
+    const StoreWalk *first;   /* a twin's */
+    DbStmt          *list;    /* a twin's: the rowids of one driver (?1) */
+    StoreFilter      f;       /* a twin's filter (the driver bound at each listing) */
+    StoreDates       d;
+    int              has_d, rcap; /* rcap: a twin's room in rowids */
 };
 
 /* The run whose rowid is bound to w->run, with its timing points and events, into r. */
 static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
+
+/* w's statements on its Store's connection. 0 or -1 (err). */
+static int walk_prepare(StoreWalk *w, EdError *err)
+{
+    char cols[2048], one[4096];
+    run_cols_sql(cols, sizeof cols, "", 1, 1);
+    snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
+    Db *db = w->st->db;
+    if (db_prepare(db, one, &w->run) != 0
+        || db_prepare(db,
+                      "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
+                      " FROM timing WHERE run_id=?1 ORDER BY idx",
+                      &w->timing) != 0
+        || db_prepare(db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
+                      &w->events) != 0
+        || db_prepare(db, ADVICE_SQL, &w->advice) != 0)
+        return store_db_fail(w->st, err, "reading the run list");
+    return 0;
+}
+
+/* The rowids f and d select into w (and, by driver, where each driver begins). 0 or -1 (err). */
+static int walk_list(StoreWalk *w, const StoreFilter *f, const StoreDates *d, EdError *err)
+{
+    Store *st = w->st;
+    char sql[1024];
+    filter_sql(sql, sizeof sql, f->by_driver ? "rowid, driver" : "rowid", f, d);
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
+        return store_db_fail(st, err, "preparing the run list");
+    filter_bind(s, f, d);
+    int rc, cap = 0, scap = 0;
+    char last[STORE_DRIVER_MAX] = "";
+    while ((rc = db_step(s)) == DB_ROW) {
+        long long *g = ed_grow(w->rowids, w->n, &cap, 256, sizeof *w->rowids);
+        if (!g) {
+            db_finalize(s);
+            return ed_fail(err, st->path, 0, "out of memory");
+        }
+        w->rowids = g;
+        if (f->by_driver) {
+            const char *dv = db_column_text(s, 1);
+            if (w->n == 0 || strcmp(dv ? dv : "", last) != 0) {
+                int *ns = ed_grow(w->starts, w->nstarts, &scap, 64, sizeof *w->starts);
+                if (!ns) {
+                    db_finalize(s);
+                    return ed_fail(err, st->path, 0, "out of memory");
+                }
+                w->starts = ns;
+                w->starts[w->nstarts++] = w->n;
+                ed_strlcpy(last, dv ? dv : "", sizeof last);
+            }
+        }
+        w->rowids[w->n++] = db_column_int64(s, 0);
+    }
+    db_finalize(s);
+    if (rc != DB_DONE)
+        return store_db_fail(st, err, "reading the run list");
+    return 0;
+}
+
+/* The drivers f and d select, with how many runs each, into w (drivers, starts, n): one pass
+ * over the ranking index when no date bounds ask for the rows (the runs' pages are read by
+ * whoever then reads the runs, not twice).  0 or -1 (err). */
+static int walk_list_drivers(StoreWalk *w, const StoreFilter *f, const StoreDates *d, EdError *err)
+{
+    Store *st = w->st;
+    char where[1024], sql[2048];
+    filter_where(where, sizeof where, f, d);
+    int rank = f->line_hash && f->stock_hash && !(d && (d->since || d->until));
+    snprintf(sql, sizeof sql, "SELECT driver, count(*) FROM runs%s%s GROUP BY driver ORDER BY driver",
+             rank ? " INDEXED BY runs_rank" : "", where);
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
+        return store_db_fail(st, err, "preparing the run list");
+    filter_bind(s, f, d);
+    int rc, cap = 0, dcap = 0;
+    while ((rc = db_step(s)) == DB_ROW) {
+        const char *dv = db_column_text(s, 0);
+        int *ns = ed_grow(w->starts, w->nstarts, &cap, 64, sizeof *w->starts);
+        if (ns)
+            w->starts = ns;
+        char **nd = ns ? ed_grow(w->drivers, w->nstarts, &dcap, 64, sizeof *w->drivers) : NULL;
+        if (nd)
+            w->drivers = nd;
+        char *name = nd ? strdup(dv ? dv : "") : NULL;
+        if (!name) {
+            db_finalize(s);
+            return ed_fail(err, st->path, 0, "out of memory");
+        }
+        w->drivers[w->nstarts] = name;
+        w->starts[w->nstarts++] = w->n;
+        w->n += db_column_int(s, 1);
+    }
+    db_finalize(s);
+    if (rc != DB_DONE)
+        return store_db_fail(st, err, "reading the run list");
+    return 0;
+}
 
 int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, StoreWalk **out, EdError *err)
 {
@@ -850,39 +967,81 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
         return store_db_fail(st, err, "reading the runs");
     }
     w->began = 1;
-    char sql[1024], cols[2048], one[4096];
-    filter_sql(sql, sizeof sql, "rowid", f, d);
-    run_cols_sql(cols, sizeof cols, "", 1, 1);
-    snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
-    DbStmt *s;
-    if (db_prepare(st->db, sql, &s) != 0) {
-        store_walk_end(w);
-        return store_db_fail(st, err, "preparing the run list");
-    }
-    filter_bind(s, f, d);
-    int rc, cap = 0;
-    while ((rc = db_step(s)) == DB_ROW) {
-        long long *g = ed_grow(w->rowids, w->n, &cap, 256, sizeof *w->rowids);
-        if (!g) {
-            db_finalize(s);
-            store_walk_end(w);
-            return ed_fail(err, st->path, 0, "out of memory");
-        }
-        w->rowids = g;
-        w->rowids[w->n++] = db_column_int64(s, 0);
-    }
-    db_finalize(s);
-    if (rc != DB_DONE || db_prepare(st->db, one, &w->run) != 0
-        || db_prepare(st->db,
-                      "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
-                      " FROM timing WHERE run_id=?1 ORDER BY idx",
-                      &w->timing) != 0
-        || db_prepare(st->db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
-                      &w->events) != 0
-        || db_prepare(st->db, ADVICE_SQL, &w->advice) != 0) {
-        store_db_fail(st, err, "reading the run list");
+    if (walk_list(w, f, d, err) < 0 || walk_prepare(w, err) < 0) {
         store_walk_end(w);
         return -1;
+    }
+    *out = w;
+    return 0;
+}
+
+int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, int n, StoreWalk **out,
+                           StoreWalk **twins, EdError *err)
+{
+    *out = NULL;
+    for (int i = 0; i < n; i++)
+        twins[i] = NULL;
+    if (db_server(st->db))
+        return 1;
+    StoreWalk *w = calloc(1, sizeof *w);
+    if (!w)
+        return ed_fail(err, st->path, 0, "out of memory");
+    w->st = st;
+    /* The twins' snapshots are the listing's: this connection holds the write lock (not
+     * waiting for it: a writer busy means the one-connection walk) while it lists the runs and
+     * each twin starts its read transaction, so nothing can be committed in between; then it
+     * lets go (an empty write transaction writes nothing).  A store that cannot be written
+     * here (read-only) has no such lock: the one-connection walk. */
+    sqlite3 *lite = store_db(st);
+    sqlite3_busy_timeout(lite, 0);
+    int rc = db_exec(st->db, "BEGIN IMMEDIATE") == 0 ? 0 : 1;
+    if (rc == 0) {
+        w->began = 1;
+        if (walk_list_drivers(w, f, d, err) < 0)
+            rc = -1;
+        for (int i = 0; rc == 0 && i < n; i++) {
+            EdError e;
+            Store *ts;
+            StoreWalk *tw = calloc(1, sizeof *tw);
+            if (!tw || store_open_readonly(&ts, st->path, &e) < 0) {
+                free(tw);
+                rc = 1; /* the one-connection walk */
+                break;
+            }
+            tw->st = ts;
+            tw->twin = 1;
+            tw->first = w;
+            tw->f = *f;
+            tw->f.driver = ""; /* bound at each listing */
+            tw->f.by_driver = 0;
+            tw->has_d = d != NULL;
+            if (d)
+                tw->d = *d;
+            twins[i] = tw;
+            store_mmap(ts, STORE_MMAP_WHOLE);
+            if (db_exec(ts->db, "BEGIN") != 0 || db_exec(ts->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
+                rc = store_db_fail(ts, err, "reading the runs");
+                break;
+            }
+            tw->began = 1;
+            char sql[1024];
+            filter_sql(sql, sizeof sql, "rowid", &tw->f, tw->has_d ? &tw->d : NULL);
+            if (walk_prepare(tw, err) < 0)
+                rc = -1;
+            else if (db_prepare(ts->db, sql, &tw->list) != 0)
+                rc = store_db_fail(ts, err, "preparing the run list");
+        }
+        db_exec(st->db, "COMMIT");
+        w->began = 0;
+    }
+    sqlite3_busy_handler(lite, busy_wait, NULL);
+    if (rc != 0) {
+        for (int i = 0; i < n; i++) {
+            store_walk_end(twins[i]);
+            twins[i] = NULL;
+        }
+        store_walk_end(w);
+        return rc;
     }
     *out = w;
     return 0;
@@ -891,6 +1050,46 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
 int store_walk_count(const StoreWalk *w)
 {
     return w->n;
+}
+
+int store_walk_drivers(const StoreWalk *w, const int **starts)
+{
+    *starts = w->starts;
+    return w->nstarts;
+}
+
+int store_walk_driver(StoreWalk *w, int k, int *from, int *to, EdError *err)
+{
+    const StoreWalk *p = w->first ? w->first : w;
+    int a = p->starts[k], b = k + 1 < p->nstarts ? p->starts[k + 1] : p->n;
+    if (!w->first) {
+        *from = a;
+        *to = b;
+        return 0;
+    }
+    /* a twin: driver k's runs, in the listing's order */
+    w->f.driver = p->drivers[k];
+    db_reset(w->list);
+    filter_bind(w->list, &w->f, w->has_d ? &w->d : NULL);
+    int rc, cnt = 0;
+    while ((rc = db_step(w->list)) == DB_ROW) {
+        long long *g = ed_grow(w->rowids, cnt, &w->rcap, 256, sizeof *w->rowids);
+        if (!g) {
+            db_reset(w->list);
+            return ed_fail(err, w->st->path, 0, "out of memory");
+        }
+        w->rowids = g;
+        w->rowids[cnt++] = db_column_int64(w->list, 0);
+    }
+    db_reset(w->list);
+    w->f.driver = "";
+    if (rc != DB_DONE)
+        return store_db_fail(w->st, err, "reading the run list");
+    if (cnt != b - a) /* cannot be, inside one snapshot */
+        return ed_fail(err, w->st->path, 0, "the runs of %s changed while listed", p->drivers[k]);
+    *from = 0;
+    *to = cnt;
+    return 0;
 }
 
 int store_walk_next(StoreWalk *w, RunRecord *r, EdError *err)
@@ -902,6 +1101,15 @@ int store_walk_next(StoreWalk *w, RunRecord *r, EdError *err)
     return walk_read(w, r, err);
 }
 
+int store_walk_read_at(StoreWalk *w, int i, RunRecord *r, EdError *err)
+{
+    memset(r, 0, sizeof *r);
+    if (i < 0 || (!w->first && i >= w->n))
+        return 0;
+    db_bind_int(w->run, 1, w->rowids[i]);
+    return walk_read(w, r, err);
+}
+
 void store_walk_end(StoreWalk *w)
 {
     if (!w)
@@ -910,10 +1118,20 @@ void store_walk_end(StoreWalk *w)
     db_finalize(w->timing);
     db_finalize(w->events);
     db_finalize(w->advice);
+    db_finalize(w->list);
     if (w->began)
         db_exec(w->st->db, "COMMIT");
-    store_mmap(w->st, 1); /* as store_open set it */
     free(w->rowids);
+    if (w->twin) {
+        store_close(w->st); /* its own */
+        free(w);
+        return;
+    }
+    store_mmap(w->st, 1); /* as store_open set it */
+    free(w->starts);
+    for (int i = 0; w->drivers && i < w->nstarts; i++)
+        free(w->drivers[i]);
+    free(w->drivers);
     free(w);
 }
 

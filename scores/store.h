@@ -464,6 +464,19 @@ int  store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Stor
 int  store_walk_count(const StoreWalk *w); /* how many runs the walk has */
 int  store_walk_next(StoreWalk *w, RunRecord *r, EdError *err);
 void store_walk_end(StoreWalk *w);
+/* The walk of store_walk_start and n twins: each twin a walk of its own over the same runs on
+ * its own read-only connection with the same snapshot (for n threads, one each; a twin's end
+ * before its first walk's).  0, 1 when it cannot be (a server, a store busy or not writable
+ * here: nothing open, use store_walk_start), -1 error (err). */
+int  store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, int n, StoreWalk **w,
+                            StoreWalk **twins, EdError *err);
+/* Run i of the listing into r (as store_walk_next: 1, 0 past the end, -1 with err). */
+int  store_walk_read_at(StoreWalk *w, int i, RunRecord *r, EdError *err);
+/* A listing by driver: how many drivers, and where each one's runs begin (*starts). */
+int  store_walk_drivers(const StoreWalk *w, const int **starts);
+/* Driver k's runs: store_walk_read_at's i from *from to *to (a twin lists them here, in the
+ * listing's order).  0 or -1 (err). */
+int  store_walk_driver(StoreWalk *w, int k, int *from, int *to, EdError *err);
 
 /* The ids of the runs store_list_runs_dated would list, in its order, into *ids (malloc'd,
  * n × 33 bytes): what a command that reads one full run at a time walks.  0 or -1 with err. */

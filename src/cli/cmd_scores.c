@@ -15,6 +15,7 @@
 #include "../../scores/desk_stats.h"
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
+#include "../../scores/report_walk.h"
 #include "../../scores/run_content.h"
 #include "../report.h"
 #include "../../scores/isodate.h"
@@ -1047,15 +1048,15 @@ static void put_rcol(FILE *fp, const char *s, int w)
 }
 
 /* A run's sections as a table under its row. */
-static void report_sections_text(const RunSection *sec, int ns, const ReportPlan *plan, const RunSetup *rs)
+static void report_sections_text(FILE *fp, const RunSection *sec, int ns, const ReportPlan *plan, const RunSetup *rs)
 {
     int w = 8;
     for (int k = 0; k < ns; k++)
         if (ed_text_cols(sec[k].station) > w)
             w = ed_text_cols(sec[k].station) > 40 ? 40 : ed_text_cols(sec[k].station);
-    printf("        ");
-    put_col(stdout, "to", w);
-    printf(" %7s %7s %7s %9s %7s %7s %8s %5s %5s %5s\n", "km", "delay", "stop m", "time", "fuel l", "plan l",
+    fprintf(fp, "        ");
+    put_col(fp, "to", w);
+    fprintf(fp, " %7s %7s %7s %9s %7s %7s %8s %5s %5s %5s\n", "km", "delay", "stop m", "time", "fuel l", "plan l",
            "vs plan", "over", "brake", "late");
     for (int k = 0; k < ns; k++) {
         const RunSection *x = &sec[k];
@@ -1078,21 +1079,21 @@ static void report_sections_text(const RunSection *sec, int ns, const ReportPlan
         fmt_num(fu, sizeof fu, "%.2f", fl);
         fmt_num(pl, sizeof pl, "%.2f", pf);
         fmt_num(pc, sizeof pc, "%+.1f %%", pf > 0 ? (fl - pf) / pf * 100.0 : NAN);
-        printf("        ");
-        put_col(stdout, x->station, w);
-        printf(" %7.1f ", x->km_to);
-        put_rcol(stdout, dl, 7);
-        putchar(' ');
-        put_rcol(stdout, x->stop ? se : "", 7);
-        putchar(' ');
-        put_rcol(stdout, tm, 9);
-        putchar(' ');
-        put_rcol(stdout, fu, 7);
-        putchar(' ');
-        put_rcol(stdout, pl, 7);
-        putchar(' ');
-        put_rcol(stdout, pc, 8);
-        printf(" %5d %5d %5d%s\n", x->overspeed, x->decel, x->late, x->reached ? "" : nr);
+        fprintf(fp, "        ");
+        put_col(fp, x->station, w);
+        fprintf(fp, " %7.1f ", x->km_to);
+        put_rcol(fp, dl, 7);
+        fputc(' ', fp);
+        put_rcol(fp, x->stop ? se : "", 7);
+        fputc(' ', fp);
+        put_rcol(fp, tm, 9);
+        fputc(' ', fp);
+        put_rcol(fp, fu, 7);
+        fputc(' ', fp);
+        put_rcol(fp, pl, 7);
+        fputc(' ', fp);
+        put_rcol(fp, pc, 8);
+        fprintf(fp, " %5d %5d %5d%s\n", x->overspeed, x->decel, x->late, x->reached ? "" : nr);
     }
 }
 
@@ -1146,7 +1147,7 @@ static cJSON *stats_json(const DeskStats *s)
     return o;
 }
 
-static void stats_text(const DeskStats *s)
+static void stats_text(FILE *fp, const DeskStats *s)
 {
     char b1[24], b2[24], tt[160];
     ReportTrend tr;
@@ -1154,16 +1155,16 @@ static void stats_text(const DeskStats *s)
     fmt_num(b1, sizeof b1, "%.1f", s->best);
     fmt_num(b2, sizeof b2, "%.1f", s->finished ? s->sum / s->finished : NAN);
     trend_text(&tr, tt, sizeof tt);
-    printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", s->runs, s->finished, b1, b2,
+    fprintf(fp, "  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", s->runs, s->finished, b1, b2,
            s->bonus, s->penalty);
-    printf("  trend %s\n", tt);
+    fprintf(fp, "  trend %s\n", tt);
     if (s->others)
-        printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", s->others,
+        fprintf(fp, "  ~ %d run%s of other groups (options or policy): shown, not counted\n", s->others,
                s->others == 1 ? "" : "s");
 }
 
 /* Print o unformatted without its closing brace (the rest of the object follows). */
-static void json_open(cJSON *o)
+static void json_open_to(FILE *fp, cJSON *o)
 {
     char *t = ed_json_text(o);
     cJSON_Delete(o);
@@ -1172,27 +1173,37 @@ static void json_open(cJSON *o)
     size_t n = strlen(t);
     if (n && t[n - 1] == '}')
         t[--n] = 0;
-    fputs(t, stdout);
+    fputs(t, fp);
+    free(t);
+}
+
+static void json_open(cJSON *o)
+{
+    json_open_to(stdout, o);
+}
+
+static void json_put_to(FILE *fp, cJSON *o)
+{
+    char *t = ed_json_text(o);
+    cJSON_Delete(o);
+    if (t)
+        fputs(t, fp);
     free(t);
 }
 
 static void json_put(cJSON *o)
 {
-    char *t = ed_json_text(o);
-    cJSON_Delete(o);
-    if (t)
-        fputs(t, stdout);
-    free(t);
+    json_put_to(stdout, o);
 }
 
 /* The run row of the text report (numbered k within its driver). */
-static void report_run_text(const RunRecord *r, int k, int in_group)
+static void report_run_text(FILE *fp, const RunRecord *r, int k, int in_group)
 {
     const ScoreParts *p = &r->parts;
     char sc[24], rf[24];
     fmt_num(sc, sizeof sc, "%.1f", p->score);
     fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
-    printf("  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
+    fprintf(fp, "  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
            "%5.1f %5.1f  %.8s\n",
            k, r->date, text_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
            !in_group ? "~" : counted(r) ? " " : "*",
@@ -1201,9 +1212,9 @@ static void report_run_text(const RunRecord *r, int k, int in_group)
            p->unreached_penalty, isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty, r->id);
 }
 
-static void report_runs_header(void)
+static void report_runs_header(FILE *fp)
 {
-    printf("  %3s %-24s %-13s %8s %8s %-12s %7s  %6s %6s | %5s %5s %5s %5s %5s %5s %5s %5s %5s  %s\n", "#", "date",
+    fprintf(fp, "  %3s %-24s %-13s %8s %8s %-12s %7s  %6s %6s | %5s %5s %5s %5s %5s %5s %5s %5s %5s  %s\n", "#", "date",
            "status", "fuel l", "ref l", "ref", "score", "bonus", "pen", "fuel", "late", "early", "over", "brake",
            "stop", "miss", "unrch", "unfin", "run");
 }
@@ -1222,6 +1233,58 @@ static EdStatus report_csv(const ScoresArgs *a, const Target *t, Store *st, cons
         csv_run(stdout, &v[i], k);
     }
     return records_done(st, v, n, ED_DONE);
+}
+
+/* The report's output, per driver and run (report_walk.h: called in a worker thread, writing
+ * to its buffer; reads only the plan and the setup). */
+typedef struct ReportOut {
+    int               json;
+    const ReportPlan *plan;
+    const RunSetup   *rs;
+} ReportOut;
+
+static void report_driver_start(void *ctx, FILE *fp, const char *driver, int d)
+{
+    const ReportOut *ro = ctx;
+    if (ro->json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "driver", driver);
+        if (d)
+            fputc(',', fp);
+        json_open_to(fp, o);
+        fputs(",\"runs\":[", fp);
+    } else {
+        fprintf(fp, "\n%s\n", driver);
+        report_runs_header(fp);
+    }
+}
+
+static void report_run(void *ctx, FILE *fp, const RunRecord *r, int k, int in_group, const RunSection *sec, int ns)
+{
+    const ReportOut *ro = ctx;
+    if (ro->json) {
+        cJSON *o = json_run(r, 0);
+        cJSON_AddBoolToObject(o, "in_group", in_group);
+        cJSON_AddItemToObject(o, "sections", report_sections_json(sec, ns, ro->plan, ro->rs));
+        if (k > 1)
+            fputc(',', fp);
+        json_put_to(fp, o);
+    } else {
+        report_run_text(fp, r, k, in_group);
+        report_sections_text(fp, sec, ns, ro->plan, ro->rs);
+    }
+}
+
+static void report_driver_end(void *ctx, FILE *fp, const DeskStats *drv)
+{
+    const ReportOut *ro = ctx;
+    if (ro->json) {
+        fputs("],\"statistics\":", fp);
+        json_put_to(fp, stats_json(drv));
+        fputs("}", fp);
+    } else {
+        stats_text(fp, drv);
+    }
 }
 
 /* The report streams: the ids of the runs (filtered in SQL), then one full run at a time
@@ -1253,20 +1316,20 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     if (a->csv)
         return report_csv(a, t, st, &f, &dd);
     EdError err;
-    StoreWalk *w;
-    if (store_walk_start(st, &f, &dd, &w, &err) < 0)
+    ReportWalk *w;
+    if (report_walk_open(st, &f, &dd, 0, &w, &err) < 0)
         return scores_failed(st, &err);
-    int n = store_walk_count(w);
+    int n = report_walk_count(w);
     RunSetup rs;
     if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
-        store_walk_end(w);
+        report_walk_close(w);
         store_close(st);
         return rc;
     }
     ReportPlan plan = {0};
     if (n > 0 && report_plan_by_station(&rs.line, &rs.stock, &rs.opt, &plan, &err) < 0) {
         setup_print_error(&err);
-        store_walk_end(w);
+        report_walk_close(w);
         report_plan_free(&plan);
         setup_free(&rs);
         store_close(st);
@@ -1312,90 +1375,22 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             printf("\n");
         }
     }
-    DeskStats all, drv;
-    desk_stats_start(&all);
-    desk_stats_start(&drv);
-    ReportTrend *trs = NULL; /* every driver's trend: the class's is their mean */
-    int ntr = 0, captr = 0;
-    int k = 0, ndrivers = 0;
-    char cur[STORE_DRIVER_MAX] = "";
+    ReportOut ro = {a->json, &plan, &rs};
+    ReportFormat fmt = {&ro, report_driver_start, report_run, report_driver_end};
+    StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
+    ReportTotals tot;
+    int wr = report_walk_run(w, &rs.stock, &g, &fmt, stdout, &tot, &err);
     rc = ED_DONE;
-    for (int i = 0; i <= n; i++) {
-        RunRecord r;
-        int found = 0;
-        if (i < n && (found = store_walk_next(w, &r, &err)) <= 0) {
-            setup_print_error(&err);
-            rc = ED_FAILED;
-        }
-        int new_driver = i == n || !found || strcmp(r.driver, cur) != 0;
-        if (new_driver && cur[0]) { /* the driver before is done */
-            if (ntr == captr) {
-                captr = captr ? 2 * captr : 64;
-                ReportTrend *nv = realloc(trs, (size_t)captr * sizeof *nv);
-                if (nv)
-                    trs = nv;
-                else
-                    captr = ntr;
-            }
-            if (ntr < captr)
-                desk_stats_trend(&drv, &trs[ntr++]);
-            if (a->json) {
-                fputs("],\"statistics\":", stdout);
-                json_put(stats_json(&drv));
-                fputs("}", stdout);
-            } else {
-                stats_text(&drv);
-            }
-            desk_stats_free(&drv);
-            desk_stats_start(&drv);
-        }
-        if (!found)
-            break;
-        if (new_driver) {
-            ed_strlcpy(cur, r.driver, sizeof cur);
-            k = 0;
-            if (a->json) {
-                cJSON *d = cJSON_CreateObject();
-                cJSON_AddStringToObject(d, "driver", r.driver);
-                if (ndrivers)
-                    fputc(',', stdout);
-                json_open(d);
-                fputs(",\"runs\":[", stdout);
-            } else {
-                printf("\n%s\n", r.driver);
-                report_runs_header();
-            }
-            ndrivers++;
-        }
-        RunSection *sec;
-        int ns = report_run_sections(&r, &rs.stock, &sec, NULL);
-        /* best, mean and trend within the report's group only (as the leaderboard ranks) */
-        int ing = desk_same_group(&r, t->line_hash, t->stock_hash, t->options, t->policy_hash);
-        if (!ing) {
-            drv.others++;
-            all.others++;
-        }
-        if (ns < 0 || (ing && (desk_stats_add(&drv, &r) < 0 || desk_stats_add(&all, &r) < 0))) {
-            fprintf(stderr, "ecodrive scores report: out of memory\n");
-            record_free(&r);
-            rc = ED_FAILED;
-            break;
-        }
-        k++;
-        if (a->json) {
-            cJSON *o = json_run(&r, 0);
-            cJSON_AddBoolToObject(o, "in_group", ing);
-            cJSON_AddItemToObject(o, "sections", report_sections_json(sec, ns, &plan, &rs));
-            if (k > 1)
-                fputc(',', stdout);
-            json_put(o);
-        } else {
-            report_run_text(&r, k, ing);
-            report_sections_text(sec, ns, &plan, &rs);
-        }
-        free(sec);
-        record_free(&r);
+    if (wr == -1) {
+        setup_print_error(&err);
+        rc = ED_FAILED;
+    } else if (wr == -2) {
+        fprintf(stderr, "ecodrive scores report: out of memory\n");
+        rc = ED_FAILED;
     }
+    DeskStats all = tot.all;
+    ReportTrend *trs = tot.trends;
+    int ntr = tot.ntrends, ndrivers = tot.drivers;
     /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
      * on which day says nothing of anybody's progress) */
     int ntrend = 0;
@@ -1433,11 +1428,10 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all.others,
                    all.others == 1 ? "" : "s");
     }
-    desk_stats_free(&drv);
     desk_stats_free(&all);
     report_plan_free(&plan);
     setup_free(&rs);
-    store_walk_end(w);
+    report_walk_close(w);
     store_close(st);
     return rc;
 }
