@@ -26,6 +26,7 @@ typedef struct HashSink {
     unsigned char *buf; /* the chunk being filled (pipe only) */
     size_t    len, cap;
     size_t    raw;      /* where the open run of bytes' header is in buf, or RAW_NONE */
+    uint32_t  rawn;     /* its length so far (written into the header when it closes) */
 } HashSink;
 #define RAW_NONE ((size_t)-1)
 /* A chunk is a list of ops: PIPE_RAW, a 4-byte length and that many bytes of the dump;
@@ -34,12 +35,17 @@ enum { PIPE_RAW, PIPE_INT, PIPE_FLOAT };
 
 static void pipe_put(HashSink *k, const void *p, size_t n);
 
-static void fnv(HashSink *k, const void *p, size_t n)
+static inline void fnv(HashSink *k, const void *p, size_t n)
 {
-    if (k->pipe)
-        pipe_put(k, p, n);
-    else
+    if (!k->pipe) {
         k->h = ed_fnv1a(k->h, p, n);
+    } else if (k->raw != RAW_NONE && n < k->cap - k->len) { /* the common case: the open run grows */
+        memcpy(k->buf + k->len, p, n);
+        k->len += n;
+        k->rawn += (uint32_t)n;
+    } else {
+        pipe_put(k, p, n);
+    }
 }
 
 /* 16 hex digits, as text_hash_hex (text.c) writes them */
@@ -304,7 +310,7 @@ static int hash_tables(Db *db, const char *id, const char *const *run_cols, int 
 
 int hash_content(Db *db, const char *id, uint64_t *h)
 {
-    HashSink k = {*h, NULL, NULL, 0, 0, RAW_NONE};
+    HashSink k = {*h, NULL, NULL, 0, 0, RAW_NONE, 0};
     int rc = hash_tables(db, id, columns_run, 1, &k);
     *h = k.h;
     return rc;
@@ -330,10 +336,19 @@ struct HashPipe {
     Db             *db;
 };
 
+/* The open run of bytes closed: its length into its header. */
+static void raw_close(HashSink *k)
+{
+    if (k->raw != RAW_NONE)
+        memcpy(k->buf + k->raw, &k->rawn, 4);
+    k->raw = RAW_NONE;
+}
+
 /* Hand the chunk being filled to the folder and take the next slot when it is free. */
 static void pipe_flush(HashSink *k)
 {
     HashPipe *p = k->pipe;
+    raw_close(k);
     if (k->len == 0)
         return;
     pthread_mutex_lock(&p->mu);
@@ -346,7 +361,6 @@ static void pipe_flush(HashSink *k)
     pthread_mutex_unlock(&p->mu);
     k->buf = p->slot[p->fill];
     k->len = 0;
-    k->raw = RAW_NONE;
 }
 
 static void pipe_put(HashSink *k, const void *src, size_t n)
@@ -358,16 +372,13 @@ static void pipe_put(HashSink *k, const void *src, size_t n)
                 pipe_flush(k);
             k->buf[k->len] = PIPE_RAW;
             k->raw = k->len + 1;
-            memset(k->buf + k->raw, 0, 4);
+            k->rawn = 0;
             k->len += 5;
         }
         size_t room = k->cap - k->len, m = n < room ? n : room;
-        uint32_t have;
-        memcpy(&have, k->buf + k->raw, 4);
-        have += (uint32_t)m;
-        memcpy(k->buf + k->raw, &have, 4);
         memcpy(k->buf + k->len, b, m);
         k->len += m;
+        k->rawn += (uint32_t)m;
         b += m;
         n -= m;
         if (k->len == k->cap)
@@ -377,7 +388,7 @@ static void pipe_put(HashSink *k, const void *src, size_t n)
 
 static void pipe_put_num(HashSink *k, unsigned char op, const void *v8)
 {
-    k->raw = RAW_NONE;
+    raw_close(k);
     if (k->cap - k->len < 9)
         pipe_flush(k);
     k->buf[k->len] = op;
@@ -415,7 +426,7 @@ static uint64_t pipe_fold(uint64_t h, const unsigned char *c, size_t n)
 static void *pipe_reader(void *arg)
 {
     HashPipe *p = arg;
-    HashSink k = {0, p, p->slot[0], 0, p->chunk, RAW_NONE};
+    HashSink k = {0, p, p->slot[0], 0, p->chunk, RAW_NONE, 0};
     int rc = hash_tables(p->db, NULL, columns_run, 1, &k);
     pipe_flush(&k);
     pthread_mutex_lock(&p->mu);
@@ -501,7 +512,7 @@ int hash_recorded(Db *db, const char *id, uint64_t *h)
         if (!judged_column(columns_run[i]))
             cols[k++] = columns_run[i];
     cols[k] = NULL;
-    HashSink sk = {*h, NULL, NULL, 0, 0, RAW_NONE};
+    HashSink sk = {*h, NULL, NULL, 0, 0, RAW_NONE, 0};
     int rc = hash_tables(db, id, cols, 0, &sk);
     *h = sk.h;
     return rc;
@@ -526,7 +537,7 @@ int hash_run_checksum_db(Db *db, const char *id, char out[17])
         return 1;
     if (rc != DB_ROW)
         return -1;
-    HashSink h = {ED_FNV_OFFSET, NULL, NULL, 0, 0, RAW_NONE};
+    HashSink h = {ED_FNV_OFFSET, NULL, NULL, 0, 0, RAW_NONE, 0};
     fnv_str(&h, "ecodrive-run v3\n");
     if (hash_tables(db, id, cols, 1, &h) < 0)
         return -1;

@@ -11,11 +11,14 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 
 /* ---- opening ---- */
 
@@ -75,8 +78,19 @@ static int prepare_writes(Store *st, EdError *err)
 
 /* A Store for path, nothing open yet (named without a server's password, for messages and
  * pending files): *out NULL, the Store, or NULL with err (out of memory). */
+/* Before SQLite's first use: no memory statistics (issue 27: each of SQLite's allocations
+ * took its one global mutex for them, contended when the report's two workers read at once;
+ * ecodrive never asks for them). */
+static pthread_once_t sqlite_setup_once = PTHREAD_ONCE_INIT;
+
+static void sqlite_setup(void)
+{
+    sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0); /* SQLITE_MISUSE when already started: harmless */
+}
+
 static Store *store_new(Store **out, const char *path, EdError *err)
 {
+    pthread_once(&sqlite_setup_once, sqlite_setup);
     *out = NULL;
     Store *st = calloc(1, sizeof *st);
     if (!st) {
@@ -849,6 +863,69 @@ struct StoreWalk {
 /* The run whose rowid is bound to w->run, with its timing points and events, into r. */
 static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
 
+/* ---- the maps of the file filled at once (issue 27) ----
+ * On this kind of machine (a virtual one) the first touch of each page of a map costs more
+ * than reading it: a page fault, and the page tables set up page by page (a quarter of
+ * `scores report`'s time on 10^5 runs).  A walk over the whole store touches nearly every page
+ * anyway, so after its connection has mapped the file (its first read) the map is filled in
+ * one call, madvise(MADV_POPULATE_READ) (Linux 5.14; elsewhere it fails and nothing changes).
+ * SQLite does not say where its map is: it is found in /proc/self/maps by the file's device and
+ * inode, and only maps that were not there before (seen; or were smaller) are filled. */
+#ifndef MADV_POPULATE_READ
+#define MADV_POPULATE_READ 22
+#endif
+#define MAPS_MAX 16
+
+typedef struct FileMaps {
+    int           n;
+    unsigned long from[MAPS_MAX], to[MAPS_MAX];
+} FileMaps;
+
+/* The maps of path's file in this process into m. */
+static void file_maps(const char *path, FileMaps *m)
+{
+    m->n = 0;
+    struct stat sb;
+    FILE *f = stat(path, &sb) == 0 ? fopen("/proc/self/maps", "re") : NULL;
+    if (!f)
+        return;
+    char line[1024];
+    while (m->n < MAPS_MAX && fgets(line, sizeof line, f)) {
+        unsigned long a, b, off, ino;
+        unsigned maj, min;
+        char perm[8];
+        if (sscanf(line, "%lx-%lx %7s %lx %x:%x %lu", &a, &b, perm, &off, &maj, &min, &ino) == 7
+            && ino == (unsigned long)sb.st_ino && makedev(maj, min) == sb.st_dev && perm[0] == 'r') {
+            m->from[m->n] = a;
+            m->to[m->n++] = b;
+        }
+        if (!strchr(line, '\n')) { /* a longer line: skip its rest */
+            int c;
+            while ((c = fgetc(f)) != EOF && c != '\n')
+                ;
+        }
+    }
+    fclose(f);
+}
+
+/* Fill the maps of st's file that are not in seen. */
+static void store_populate(Store *st, const FileMaps *seen)
+{
+    if (db_server(st->db))
+        return;
+    FileMaps now;
+    file_maps(st->path, &now);
+    for (int i = 0; i < now.n; i++) {
+        int old = 0;
+        for (int j = 0; seen && j < seen->n && !old; j++)
+            old = seen->from[j] == now.from[i] && seen->to[j] == now.to[i]; /* a map grown is new */
+        if (!old)
+            (void)madvise((void *)now.from[i], now.to[i] - now.from[i], MADV_POPULATE_READ);
+    }
+}
+
+
+
 /* w's statements on its Store's connection. 0 or -1 (err). */
 static int walk_prepare(StoreWalk *w, EdError *err)
 {
@@ -961,6 +1038,8 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
      * 10^5 runs) but shared and dropped by the kernel under pressure, not memory the report
      * takes; the report has no memory target, the leaderboard (which reads a few pages) keeps
      * its map off */
+    FileMaps seen;
+    file_maps(st->path, &seen);
     store_mmap(st, STORE_MMAP_WHOLE);
     if (db_exec(st->db, "BEGIN") != 0) {
         store_walk_end(w);
@@ -971,6 +1050,8 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
         store_walk_end(w);
         return -1;
     }
+    if (w->n > 1000) /* a walk over many runs: its map (made by the listing) filled at once */
+        store_populate(st, &seen);
     *out = w;
     return 0;
 }
@@ -994,6 +1075,8 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
      * here (read-only) has no such lock: the one-connection walk. */
     sqlite3 *lite = store_db(st);
     sqlite3_busy_timeout(lite, 0);
+    FileMaps seen;
+    file_maps(st->path, &seen);
     int rc = db_exec(st->db, "BEGIN IMMEDIATE") == 0 ? 0 : 1;
     if (rc == 0) {
         w->began = 1;
@@ -1033,6 +1116,8 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
         }
         db_exec(st->db, "COMMIT");
         w->began = 0;
+        if (rc == 0)
+            store_populate(st, &seen); /* the twins' maps, not the store's own (the listing's) */
     }
     sqlite3_busy_handler(lite, busy_wait, NULL);
     if (rc != 0) {
@@ -1416,11 +1501,15 @@ int store_content_hash(Store *st, char out[17], EdError *err)
      * mapped (issue 27): the hash reads every page once, and read() of each was a system call
      * and a copy; the mapped pages are the file's page cache (counted in RSS, ~the store's
      * size, shared and reclaimable), and the hash has no memory target */
+    FileMaps seen;
+    file_maps(st->path, &seen);
     store_mmap(st, STORE_MMAP_WHOLE);
-    if (db_exec(st->db, "BEGIN") != 0) {
+    if (db_exec(st->db, "BEGIN") != 0 || db_exec(st->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
+        db_exec(st->db, "COMMIT");
         store_mmap(st, 1);
         return store_db_fail(st, err, "hashing the store");
     }
+    store_populate(st, &seen); /* the map (made by the read above) filled at once: every page is read */
     int rc = hash_content_piped(st->db, &h, 0);
     if (rc < 0)
         store_db_fail(st, err, "hashing the store");

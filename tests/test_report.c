@@ -12,6 +12,7 @@
 #include "../scores/plan_cache.h"
 #include "../scores/report.h"
 #include "../scores/isodate.h"
+#include "../scores/numtext.h"
 #include "../scores/score.h"
 #include "../scores/store.h"
 #include "../src/driver.h"
@@ -445,9 +446,49 @@ static void test_numbers_are_the_shortest_text_that_reads_back(void **state)
         }
 }
 
+/* num_fixed writes what snprintf's "%.Nf" writes (issue 27: the report's numbers without
+ * printf): 2.4·10^5 values of every magnitude the report prints, ties and their neighbours
+ * (k/20, k/200, k/2000 and one ulp either side), negative and signed zeros, each at 0 to 3
+ * decimals, with and without '+'. */
+static void expect_fixed(double v)
+{
+    char a[64], b[64];
+    for (int prec = 0; prec <= 3; prec++)
+        for (int plus = 0; plus < 2; plus++) {
+            int n = num_fixed(a, v, prec, plus);
+            snprintf(b, sizeof b, plus ? "%+.*f" : "%.*f", prec, v);
+            if (strcmp(a, b) != 0 || n != (int)strlen(b))
+                fail_msg("num_fixed(%.17g, %d, %d) = \"%s\", printf \"%s\"", v, prec, plus, a, b);
+        }
+}
+
+static void test_fixed_is_printf(void **state)
+{
+    (void)state;
+    static const double some[] = {0.0, -0.0, 0.05, 0.15, 0.25, 0.35, 0.45, 2.675, 1.005, 0.125, -0.04, -0.05,
+                                  -0.25, 9.95, 99.95, 999.95, 0.5, 1.5, 2.5, -2.5, 1e-300, -1e-300, 5e-324,
+                                  4503599627370495.0, 4503599627370496.0, 1e15, 123456789.125, NAN, -NAN,
+                                  INFINITY, -INFINITY};
+    for (size_t i = 0; i < sizeof some / sizeof *some; i++)
+        expect_fixed(some[i]);
+    unsigned long long x = 88172645463325252ULL;
+    for (int i = 0; i < 60000; i++) {
+        x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+        double u = (double)(x >> 11) / 9007199254740992.0; /* [0, 1) */
+        int e = (int)(x % 20) - 8;                          /* 10^-8 .. 10^11 */
+        double v = u * pow(10, e) * ((x >> 5) & 1 ? -1 : 1);
+        expect_fixed(v);
+        double t = (double)(long long)(x % 2000000) / (x >> 3 & 1 ? 20 : x >> 4 & 1 ? 200 : 2000);
+        expect_fixed(t);
+        expect_fixed(nextafter(t, INFINITY));
+        expect_fixed(nextafter(t, -INFINITY));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_fixed_is_printf),
         cmocka_unit_test(test_fuel_per_section_from_the_trace_matches_the_engine),
         cmocka_unit_test(test_plan_per_section_adds_up_to_the_reference),
         cmocka_unit_test(test_trend_is_the_least_squares_slope_per_week),

@@ -19,6 +19,7 @@
 #include "../../scores/run_content.h"
 #include "../report.h"
 #include "../../scores/isodate.h"
+#include "../../scores/numtext.h"
 #include "../../scores/pending.h"
 #include "../../scores/schema.h"
 #include "../../scores/score.h"
@@ -1048,22 +1049,206 @@ static void put_rcol(FILE *fp, const char *s, int w)
 }
 
 /* A run's sections as a table under its row. */
+/* ---- the report's lines built in memory and written at once (issue 27: printf, fputc and
+ * fwrite field by field were a fifth of `scores report`'s time on 10^5 runs); the same bytes
+ * as the printf formats they replace (noted at each) ---- */
+typedef struct Ln {
+    FILE  *fp;
+    size_t n;
+    char   b[1024];
+} Ln;
+
+static void ln_flush(Ln *l)
+{
+    if (l->n)
+        fwrite(l->b, 1, l->n, l->fp);
+    l->n = 0;
+}
+
+static void ln_bytes(Ln *l, const char *s, size_t k)
+{
+    if (l->n + k > sizeof l->b) {
+        ln_flush(l);
+        if (k > sizeof l->b) {
+            fwrite(s, 1, k, l->fp);
+            return;
+        }
+    }
+    memcpy(l->b + l->n, s, k);
+    l->n += k;
+}
+
+static void ln_str(Ln *l, const char *s)
+{
+    ln_bytes(l, s, strlen(s));
+}
+
+static void ln_pad(Ln *l, int k)
+{
+    static const char sp[] = "                                ";
+    while (k > 0) {
+        int m = k < 32 ? k : 32;
+        ln_bytes(l, sp, (size_t)m);
+        k -= m;
+    }
+}
+
+/* %-Ws and %Ws (bytes) */
+static void ln_left(Ln *l, const char *s, int w)
+{
+    size_t k = strlen(s);
+    ln_bytes(l, s, k);
+    ln_pad(l, w - (int)k);
+}
+
+static void ln_right(Ln *l, const char *s, int w)
+{
+    size_t k = strlen(s);
+    ln_pad(l, w - (int)k);
+    ln_bytes(l, s, k);
+}
+
+/* %Wd */
+static void ln_int(Ln *l, long v, int w)
+{
+    char t[24], *p = t + sizeof t;
+    unsigned long u = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
+    do
+        *--p = (char)('0' + u % 10);
+    while (u /= 10);
+    if (v < 0)
+        *--p = '-';
+    size_t k = (size_t)(t + sizeof t - p);
+    ln_pad(l, w - (int)k);
+    ln_bytes(l, p, k);
+}
+
+/* %W.Pf */
+static void ln_fixed(Ln *l, double v, int prec, int w)
+{
+    char t[48];
+    int k = num_fixed(t, v, prec, 0);
+    ln_pad(l, w - k);
+    ln_bytes(l, t, (size_t)k);
+}
+
+/* the display columns of s when it is printable ASCII (one a byte), else -1 */
+static int ascii_cols(const char *s)
+{
+    const char *p = s;
+    for (; *p; p++)
+        if ((unsigned char)*p < 0x20 || (unsigned char)*p > 0x7e)
+            return -1;
+    return (int)(p - s);
+}
+
+/* put_col and put_rcol: s in w display columns */
+static void ln_col(Ln *l, const char *s, int w)
+{
+    int c = ascii_cols(s);
+    if (c < 0) {
+        ln_flush(l);
+        put_col(l->fp, s, w);
+        return;
+    }
+    ln_bytes(l, s, (size_t)(c < w ? c : w < 0 ? 0 : w));
+    ln_pad(l, w - c);
+}
+
+static void ln_rcol(Ln *l, const char *s, int w)
+{
+    int c = ascii_cols(s);
+    ln_pad(l, w - (c < 0 ? ed_text_cols(s) : c));
+    ln_str(l, s);
+}
+
+/* fmt_num's "%.Pf" / "%+.Pf" (and a suffix), "—" for NAN */
+static void fix_text(char *buf, double v, int prec, int plus, const char *suffix)
+{
+    if (isnan(v)) {
+        strcpy(buf, "—");
+        return;
+    }
+    int k = num_fixed(buf, v, prec, plus);
+    strcpy(buf + k, suffix);
+}
+
+/* two digits, %02ld */
+static char *put2(char *p, long v)
+{
+    if (v >= 100)
+        return p + sprintf(p, "%02ld", v);
+    *p++ = (char)('0' + v / 10);
+    *p++ = (char)('0' + v % 10);
+    return p;
+}
+
+static char *put_long(char *p, long v)
+{
+    char t[24];
+    int k = 0;
+    do
+        t[k++] = (char)('0' + v % 10);
+    while (v /= 10);
+    while (k)
+        *p++ = t[--k];
+    return p;
+}
+
+/* delay_text and hms without printf (t >= 0: a rounded magnitude) */
+static void delay_fast(double s, char *buf)
+{
+    if (isnan(s) || fabs(s) > 1e15) {
+        delay_text(s, buf, 24);
+        return;
+    }
+    long t = (long)floor(fabs(s) + 0.5);
+    char *p = buf;
+    *p++ = s < 0 ? '-' : '+';
+    p = put_long(p, t / 60);
+    *p++ = ':';
+    p = put2(p, t % 60);
+    *p = '\0';
+}
+
+static void hms_fast(double s, char *buf)
+{
+    if (isnan(s) || fabs(s) > 1e15) {
+        hms(s, buf, 24);
+        return;
+    }
+    long t = (long)floor(fabs(s) + 0.5);
+    char *p = buf;
+    if (s < 0)
+        *p++ = '-';
+    p = put_long(p, t / 3600);
+    *p++ = ':';
+    p = put2(p, (t / 60) % 60);
+    *p++ = ':';
+    p = put2(p, t % 60);
+    *p = '\0';
+}
+
+/* A run's sections as a table under its row. */
 static void report_sections_text(FILE *fp, const RunSection *sec, int ns, const ReportPlan *plan, const RunSetup *rs)
 {
     int w = 8;
     for (int k = 0; k < ns; k++)
         if (ed_text_cols(sec[k].station) > w)
             w = ed_text_cols(sec[k].station) > 40 ? 40 : ed_text_cols(sec[k].station);
-    fprintf(fp, "        ");
-    put_col(fp, "to", w);
-    fprintf(fp, " %7s %7s %7s %9s %7s %7s %8s %5s %5s %5s\n", "km", "delay", "stop m", "time", "fuel l", "plan l",
-           "vs plan", "over", "brake", "late");
+    Ln l;
+    l.fp = fp;
+    l.n = 0;
+    ln_str(&l, "        ");
+    ln_col(&l, "to", w);
+    /* " %7s %7s %7s %9s %7s %7s %8s %5s %5s %5s\n" */
+    ln_str(&l, "      km   delay  stop m      time  fuel l  plan l  vs plan  over brake  late\n");
     for (int k = 0; k < ns; k++) {
         const RunSection *x = &sec[k];
-        char dl[24], se[24], tm[24], fu[24], pl[24], pc[24];
+        char dl[24], se[48], tm[24], fu[48], pl[48], pc[48];
         double pf = plan_fuel(plan, rs, x->idx);
-        delay_text(x->delay_s, dl, sizeof dl);
-        fmt_num(se, sizeof se, "%+.1f", x->stop_error_m);
+        delay_fast(x->delay_s, dl);
+        fix_text(se, x->stop_error_m, 1, 1, ""); /* "%+.1f" */
         /* a section not reached is not compared with the plan's whole section, as `show` has it
          * (issue 27): what the run drove in it before it ended is said beside it */
         double ts = x->reached ? x->time_s : NAN, fl = x->reached ? x->fuel_l : NAN;
@@ -1075,26 +1260,37 @@ static void report_sections_text(FILE *fp, const RunSection *sec, int ns, const 
                 snprintf(nr + strlen(nr), sizeof nr - strlen(nr), ", %.2f l", x->fuel_l);
             snprintf(nr + strlen(nr), sizeof nr - strlen(nr), " driven in it)");
         }
-        hms(ts, tm, sizeof tm);
-        fmt_num(fu, sizeof fu, "%.2f", fl);
-        fmt_num(pl, sizeof pl, "%.2f", pf);
-        fmt_num(pc, sizeof pc, "%+.1f %%", pf > 0 ? (fl - pf) / pf * 100.0 : NAN);
-        fprintf(fp, "        ");
-        put_col(fp, x->station, w);
-        fprintf(fp, " %7.1f ", x->km_to);
-        put_rcol(fp, dl, 7);
-        fputc(' ', fp);
-        put_rcol(fp, x->stop ? se : "", 7);
-        fputc(' ', fp);
-        put_rcol(fp, tm, 9);
-        fputc(' ', fp);
-        put_rcol(fp, fu, 7);
-        fputc(' ', fp);
-        put_rcol(fp, pl, 7);
-        fputc(' ', fp);
-        put_rcol(fp, pc, 8);
-        fprintf(fp, " %5d %5d %5d%s\n", x->overspeed, x->decel, x->late, x->reached ? "" : nr);
+        hms_fast(ts, tm);
+        fix_text(fu, fl, 2, 0, "");                                             /* "%.2f" */
+        fix_text(pl, pf, 2, 0, "");                                             /* "%.2f" */
+        fix_text(pc, pf > 0 ? (fl - pf) / pf * 100.0 : NAN, 1, 1, " %");      /* "%+.1f %%" */
+        ln_str(&l, "        ");
+        ln_col(&l, x->station, w);
+        ln_str(&l, " "); /* " %7.1f " */
+        ln_fixed(&l, x->km_to, 1, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, dl, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, x->stop ? se : "", 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, tm, 9);
+        ln_str(&l, " ");
+        ln_rcol(&l, fu, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, pl, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, pc, 8);
+        ln_str(&l, " "); /* " %5d %5d %5d%s\n" */
+        ln_int(&l, x->overspeed, 5);
+        ln_str(&l, " ");
+        ln_int(&l, x->decel, 5);
+        ln_str(&l, " ");
+        ln_int(&l, x->late, 5);
+        if (!x->reached)
+            ln_str(&l, nr);
+        ln_str(&l, "\n");
     }
+    ln_flush(&l);
 }
 
 /* A run's sections as JSON. */
@@ -1200,16 +1396,45 @@ static void json_put(cJSON *o)
 static void report_run_text(FILE *fp, const RunRecord *r, int k, int in_group)
 {
     const ScoreParts *p = &r->parts;
-    char sc[24], rf[24];
-    fmt_num(sc, sizeof sc, "%.1f", p->score);
-    fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
-    fprintf(fp, "  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
-           "%5.1f %5.1f  %.8s\n",
-           k, r->date, text_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
-           !in_group ? "~" : counted(r) ? " " : "*",
-           isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, record_penalties(p), p->fuel_penalty, p->late_penalty,
-           p->early_penalty, p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
-           p->unreached_penalty, isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty, r->id);
+    char sc[48], rf[48];
+    fix_text(sc, p->score, 1, 0, "");
+    fix_text(rf, p->ref_fuel_l, 1, 0, "");
+    /* "  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f
+     *  %5.1f %5.1f %5.1f  %.8s\n" */
+    Ln l;
+    l.fp = fp;
+    l.n = 0;
+    ln_str(&l, "  ");
+    ln_int(&l, k, 3);
+    ln_str(&l, " ");
+    ln_left(&l, r->date, 24);
+    ln_str(&l, " ");
+    ln_left(&l, text_status_name(r->status), 13);
+    ln_str(&l, " ");
+    ln_fixed(&l, r->fuel_l, 1, 8);
+    ln_str(&l, " ");
+    ln_right(&l, rf, 8);
+    ln_str(&l, " ");
+    ln_left(&l, p->ref_kind, 12);
+    ln_str(&l, " ");
+    ln_right(&l, sc, 7);
+    ln_str(&l, !in_group ? "~ " : counted(r) ? "  " : "* ");
+    ln_fixed(&l, isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, 1, 6);
+    ln_str(&l, " ");
+    ln_fixed(&l, record_penalties(p), 1, 6);
+    ln_str(&l, " |");
+    const double pen[] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty,
+                          p->braking_penalty, p->stop_penalty, p->missed_penalty, p->unreached_penalty,
+                          isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty};
+    for (int i = 0; i < 9; i++) {
+        ln_str(&l, " ");
+        ln_fixed(&l, pen[i], 1, 5);
+    }
+    ln_str(&l, "  ");
+    size_t idn = strlen(r->id);
+    ln_bytes(&l, r->id, idn < 8 ? idn : 8);
+    ln_str(&l, "\n");
+    ln_flush(&l);
 }
 
 static void report_runs_header(FILE *fp)
