@@ -81,6 +81,11 @@ int report_walk_open(Store *st, const StoreFilter *f, const StoreDates *d, int t
     return 0;
 }
 
+int report_walk_workers(const ReportWalk *rw)
+{
+    return rw->nworkers;
+}
+
 int report_walk_count(const ReportWalk *rw)
 {
     return store_walk_count(rw->w);

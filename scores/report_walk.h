@@ -43,6 +43,8 @@ typedef struct ReportWalk ReportWalk;
 int  report_walk_open(Store *st, const StoreFilter *f, const StoreDates *d, int threads, ReportWalk **rw,
                       EdError *err);
 int  report_walk_count(const ReportWalk *rw);
+/* How many worker threads it will use (0: the walk here, on the store's connection). */
+int  report_walk_workers(const ReportWalk *rw);
 /* Walk every run: fmt's calls, their output into out in order; *tot filled.  0; -1 a run could
  * not be read (err; what came before is written, the driver's statistics too); -2 out of
  * memory (what came before is written). */

@@ -29,6 +29,7 @@
 #include "../scores/score.h"
 #include "../scores/store.h"
 #include "../scores/store_int.h"
+#include "../scores/report_walk.h"
 #include "../src/driver.h"
 #include "../src/fnv.h"
 
@@ -841,6 +842,97 @@ static void test_piped_hash_is_the_stream(void **state)
     assert_non_null(strstr(err.msg, "hashing the store"));
     for (int i = 0; i < 3; i++)
         record_free(&r[i]);
+    store_close(st);
+}
+
+/* The report's walk in two threads (a worker per driver, each on its own connection; issue 27)
+ * gives what the walk on the store's connection gives: the same calls in the same order with
+ * the same runs and sections, the same statistics per driver and over all (sums added in the
+ * listing's order), on a store of 6 drivers with runs in and out of the group, one driver
+ * without runs in it, finished and not. */
+static void walk_driver_start(void *ctx, FILE *fp, const char *driver, int d)
+{
+    (void)ctx;
+    fprintf(fp, "driver %s %d\n", driver, d);
+}
+
+static void walk_run(void *ctx, FILE *fp, const RunRecord *r, int k, int in_group, const RunSection *sec, int ns)
+{
+    (void)ctx;
+    fprintf(fp, " %d %s %s %d %.17g %d:", k, r->id, r->date, in_group, r->parts.score, ns);
+    for (int i = 0; i < ns; i++)
+        fprintf(fp, " %s %.17g %.17g %.17g", sec[i].station, sec[i].km_to, sec[i].time_s, sec[i].delay_s);
+    fputc('\n', fp);
+}
+
+static void walk_driver_end(void *ctx, FILE *fp, const DeskStats *drv)
+{
+    (void)ctx;
+    ReportTrend tr;
+    desk_stats_trend(drv, &tr);
+    fprintf(fp, "stats %d %d %d %.17g %.17g %.17g %.17g %d\n", drv->runs, drv->finished, drv->others, drv->best,
+            drv->sum, drv->bonus, drv->penalty, (int)tr.status);
+}
+
+/* The walk with threads (1: none) as text, its totals after. */
+static char *walk_text(Store *st, int threads, int *workers)
+{
+    StoreFilter f = {NULL, "00000000000000aa", "00000000000000bb", 1, 0, NULL};
+    StoreDates d = {NULL, NULL};
+    ReportWalk *rw;
+    EdError err;
+    assert_int_equal(report_walk_open(st, &f, &d, threads, &rw, &err), 0);
+    *workers = report_walk_workers(rw);
+    char *text = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&text, &len);
+    assert_non_null(out);
+    fprintf(out, "runs %d\n", report_walk_count(rw));
+    ReportFormat fmt = {NULL, walk_driver_start, walk_run, walk_driver_end};
+    ReportTotals tot;
+    assert_int_equal(report_walk_run(rw, NULL, &t_group, &fmt, out, &tot, &err), 0);
+    fprintf(out, "all %d %d %d %.17g %.17g %.17g %.17g drivers %d trends %d", tot.all.runs, tot.all.finished,
+            tot.all.others, tot.all.best, tot.all.sum, tot.all.bonus, tot.all.penalty, tot.drivers, tot.ntrends);
+    for (int i = 0; i < tot.ntrends; i++)
+        fprintf(out, " %d %.17g", (int)tot.trends[i].status, tot.trends[i].points_per_week);
+    fputc('\n', out);
+    fclose(out);
+    free(tot.trends);
+    desk_stats_free(&tot.all);
+    report_walk_close(rw);
+    return text;
+}
+
+static void test_report_walk_in_threads_is_the_walk(void **state)
+{
+    (void)state;
+    Store *st = open_fresh("walk.db");
+    EdError err;
+    static const char *const drivers[] = {"ana", "bea", "cid", "dan", "eva", "zed"};
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 2 + 3 * i % 5; j++) {
+            RunRecord r;
+            make_run(&r, drivers[i], "00000000000000aa", 60 + 7.25 * j - 3.5 * i + 0.1 * (i * j % 3),
+                     30 - j * 0.37, j % 4 == 3 ? RUN_ABORTED : RUN_FINISHED, 1 + j % 3, j % 2);
+            snprintf(r.date, sizeof r.date, "2024-02-%02dT08:%02d:00.000Z", 1 + 2 * (j & 7), i & 31);
+            if (i == 5 || j == 2) { /* another policy: shown, not counted */
+                ed_strlcpy(r.parts.policy_hash, "00000000000000dd", sizeof r.parts.policy_hash);
+            }
+            assert_int_equal(store_add_run(st, &r, &err), 0);
+            record_free(&r);
+        }
+    add_run(st, "ana", "00000000000000ee", 99, 20, RUN_FINISHED); /* another line: not listed */
+    int w1, w2, w0;
+    char *one = walk_text(st, 1, &w1), *two = walk_text(st, 2, &w2), *dflt = walk_text(st, 0, &w0);
+    assert_int_equal(w1, 0);
+    assert_int_equal(w2, 2);
+    assert_string_equal(one, two);
+    assert_string_equal(one, dflt);
+    assert_non_null(strstr(one, "driver zed 5\n"));
+    assert_non_null(strstr(one, "runs 22\n"));
+    free(one);
+    free(two);
+    free(dflt);
     store_close(st);
 }
 
@@ -1861,6 +1953,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fmt_g17_is_printf),
         cmocka_unit_test(test_piped_hash_is_the_stream),
+        cmocka_unit_test(test_report_walk_in_threads_is_the_walk),
         cmocka_unit_test(test_record_real_run_round_trips),
         cmocka_unit_test(test_score_parts_are_one_table),
         cmocka_unit_test(test_names_with_quotes_and_accents_round_trip),

@@ -1,0 +1,31 @@
+#!/bin/sh
+# The whole-store walks of issue 27 (scores report's two workers, scores hash's reader thread)
+# when a page of the store is damaged half-way: the command says what it could not read and
+# exits 1 (no hang, nothing half-said as a success).  The runs' own page is broken (its b-tree
+# page type), so the listing (through the ranking index) goes well and the walk meets it; the
+# same store before the damage reports and hashes with exit 0.
+set -u
+. tests/sh/lib.sh
+DB="$T/w.db"
+for d in Ana Bea Cid; do
+    "$E" run --line demo --driver-model coast --driver "$d" --db "$DB" >/dev/null || fail "run $d"
+done
+"$E" scores report --line demo --db "$DB" >"$T/before" 2>"$T/err" || fail "report before: $(cat "$T/err")"
+grep -q "^All drivers (3)" "$T/before" || fail "report before: no class block"
+"$E" scores hash --db "$DB" >"$T/h" 2>"$T/err" || fail "hash before: $(cat "$T/err")"
+sqlite3 "$DB" "PRAGMA wal_checkpoint(TRUNCATE)" >/dev/null
+page=$(sqlite3 "$DB" "SELECT max(pageno) FROM dbstat WHERE name='runs' AND pagetype='leaf'")
+[ -n "$page" ] || fail "no leaf page of runs"
+printf '\377' | dd of="$DB" bs=1 seek=$(( (page - 1) * 4096 )) conv=notrunc 2>/dev/null
+for cmd in "report --line demo" "report --line demo --json" hash; do
+    n=$((n + 1))
+    # shellcheck disable=SC2086
+    "$E" scores $cmd --db "$DB" >"$T/out" 2>"$T/err"
+    rc=$?
+    [ "$rc" = 1 ] || fail "scores $cmd on a damaged page: exit $rc, expected 1"
+    grep -q "^$DB: .*malformed" "$T/err" || fail "scores $cmd on a damaged page: $(cat "$T/err")"
+    grep -q "^All drivers" "$T/out" && fail "scores $cmd on a damaged page: the class block printed"
+    echo "# scores $cmd, a damaged page: exit $rc, $(cat "$T/err")"
+done
+[ "$fails" = 0 ] || exit 1
+echo "scores_walk.sh: ok"
