@@ -437,7 +437,7 @@ static void *pipe_reader(void *arg)
     return NULL;
 }
 
-int hash_content_piped(Db *db, uint64_t *h, size_t chunk)
+int hash_content_piped(Db *db, uint64_t *h, size_t chunk, void (*meanwhile)(void *), void *arg)
 {
     HashPipe p;
     memset(&p, 0, sizeof p);
@@ -460,8 +460,12 @@ int hash_content_piped(Db *db, uint64_t *h, size_t chunk)
     if (!started) { /* no memory or no thread: the same stream, read and folded here */
         for (int i = 0; i < PIPE_SLOTS; i++)
             free(p.slot[i]);
+        if (meanwhile)
+            meanwhile(arg);
         return hash_content(db, NULL, h);
     }
+    if (meanwhile) /* while the reader starts */
+        meanwhile(arg);
     uint64_t v = *h;
     pthread_mutex_lock(&p.mu);
     for (;;) {

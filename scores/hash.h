@@ -19,9 +19,10 @@ struct sqlite3;
 int hash_content(Db *db, const char *id, uint64_t *h);
 /* hash_content of every row (id NULL), the same value, with the reading and the folding in two
  * threads (a reader thread serialises the rows into chunks of chunk bytes, 0: 1 MB; this one
- * folds them in order); the connection is the reader's until it returns.  No thread or no
+ * folds them in order); the connection is the reader's until it returns.  meanwhile (may be
+ * NULL) is called here once the reader has started (it must not touch db).  No thread or no
  * memory: hash_content.  0 or -1 (the connection's error). */
-int hash_content_piped(Db *db, uint64_t *h, size_t chunk);
+int hash_content_piped(Db *db, uint64_t *h, size_t chunk, void (*meanwhile)(void *), void *arg);
 /* FNV-1a 64 of what was recorded of run id: its row but the columns a judgement or a
  * trainer changes (driver, on_time, score, policy, its parts, checksum), its timing points
  * and events; so a laptop's run re-judged or renamed here is still the same run. 0 or -1. */

@@ -151,13 +151,14 @@ static void walk_chunk(ReportWalk *rw, StoreWalk *w, Chunk *c, int d, FILE *out)
 
 typedef struct Worker {
     ReportWalk *rw;
-    StoreWalk  *w;
+    StoreWalk  *w, **slot; /* its walk, and where the ReportWalk keeps it (NULL once ended) */
 } Worker;
 
 static void *worker(void *arg)
 {
     Worker *wk = arg;
     ReportWalk *rw = wk->rw;
+    store_walk_fill(wk->w); /* here, beside the other worker, not before both start */
     pthread_mutex_lock(&rw->mu);
     for (;;) {
         while (!rw->stop && rw->next < rw->nchunks && rw->next >= rw->written + REPORT_AHEAD)
@@ -182,6 +183,8 @@ static void *worker(void *arg)
         pthread_cond_broadcast(&rw->cv);
     }
     pthread_mutex_unlock(&rw->mu);
+    store_walk_end(wk->w); /* its connection closed (its map let go) here too, beside the other */
+    *wk->slot = NULL;
     return NULL;
 }
 
@@ -228,6 +231,7 @@ int report_walk_run(ReportWalk *rw, const Stock *stock, const StoreGroup *g, con
             for (int i = 0; i < rw->nworkers; i++) {
                 wk[i].rw = rw;
                 wk[i].w = rw->twin[i];
+                wk[i].slot = &rw->twin[i];
                 if (pthread_create(&th[started], NULL, worker, &wk[i]) == 0)
                     started++;
             }

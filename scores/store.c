@@ -842,27 +842,6 @@ void store_mmap(Store *st, int on)
 
 #define ADVICE_SQL "SELECT format, shown FROM advice WHERE run_id=?1"
 
-struct StoreWalk {
-    Store     *st;
-    long long *rowids; /* the runs, in the listing's order (a twin's: its first walk's) */
-    int       *starts; /* where each driver's runs begin, in a listing by driver (nstarts) */
-    int        n, next, nstarts;
-    DbStmt    *run, *timing, *events, *advice; /* prepared once, reset for each run */
-    int        began;
-    int        twin; /* a twin (store_walk_start_twins): its own read-only Store, closed at its end */
-    /* by driver, listed per driver (store_walk_start_twins): the first walk has the drivers
-     * and their counts (starts), each twin lists one driver's runs when it takes it */
-    char           **drivers;
-    const StoreWalk *first;   /* a twin's */
-    DbStmt          *list;    /* a twin's: the rowids of one driver (?1) */
-    StoreFilter      f;       /* a twin's filter (the driver bound at each listing) */
-    StoreDates       d;
-    int              has_d, rcap; /* rcap: a twin's room in rowids */
-};
-
-/* The run whose rowid is bound to w->run, with its timing points and events, into r. */
-static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
-
 /* ---- the maps of the file filled at once (issue 27) ----
  * On this kind of machine (a virtual one) the first touch of each page of a map costs more
  * than reading it: a page fault, and the page tables set up page by page (a quarter of
@@ -908,23 +887,62 @@ static void file_maps(const char *path, FileMaps *m)
     fclose(f);
 }
 
+/* The maps of path's file that are not in seen into fresh. */
+static void file_maps_new(const char *path, const FileMaps *seen, FileMaps *fresh)
+{
+    FileMaps now;
+    file_maps(path, &now);
+    fresh->n = 0;
+    for (int i = 0; i < now.n; i++) {
+        int old = 0;
+        for (int j = 0; seen && j < seen->n && !old; j++)
+            old = seen->from[j] == now.from[i] && seen->to[j] == now.to[i]; /* a map grown is new */
+        if (!old) {
+            fresh->from[fresh->n] = now.from[i];
+            fresh->to[fresh->n++] = now.to[i];
+        }
+    }
+}
+
+static void maps_fill(const FileMaps *m)
+{
+    for (int i = 0; i < m->n; i++)
+        (void)madvise((void *)m->from[i], m->to[i] - m->from[i], MADV_POPULATE_READ);
+}
+
 /* Fill the maps of st's file that are not in seen. */
 static void store_populate(Store *st, const FileMaps *seen)
 {
     if (db_server(st->db))
         return;
-    FileMaps now;
-    file_maps(st->path, &now);
-    for (int i = 0; i < now.n; i++) {
-        int old = 0;
-        for (int j = 0; seen && j < seen->n && !old; j++)
-            old = seen->from[j] == now.from[i] && seen->to[j] == now.to[i]; /* a map grown is new */
-        if (!old)
-            (void)madvise((void *)now.from[i], now.to[i] - now.from[i], MADV_POPULATE_READ);
-    }
+    FileMaps fresh;
+    file_maps_new(st->path, seen, &fresh);
+    maps_fill(&fresh);
 }
 
 
+
+struct StoreWalk {
+    Store     *st;
+    long long *rowids; /* the runs, in the listing's order (a twin's: its first walk's) */
+    int       *starts; /* where each driver's runs begin, in a listing by driver (nstarts) */
+    int        n, next, nstarts;
+    DbStmt    *run, *timing, *events, *advice; /* prepared once, reset for each run */
+    int        began;
+    int        twin; /* a twin (store_walk_start_twins): its own read-only Store, closed at its end */
+    /* by driver, listed per driver (store_walk_start_twins): the first walk has the drivers
+     * and their counts (starts), each twin lists one driver's runs when it takes it */
+    char           **drivers;
+    const StoreWalk *first;   /* a twin's */
+    DbStmt          *list;    /* a twin's: the rowids of one driver (?1) */
+    StoreFilter      f;       /* a twin's filter (the driver bound at each listing) */
+    StoreDates       d;
+    int              has_d, rcap; /* rcap: a twin's room in rowids */
+    FileMaps         maps;        /* a twin's map of the file (store_walk_fill) */
+};
+
+/* The run whose rowid is bound to w->run, with its timing points and events, into r. */
+static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
 
 /* w's statements on its Store's connection. 0 or -1 (err). */
 static int walk_prepare(StoreWalk *w, EdError *err)
@@ -1075,8 +1093,6 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
      * here (read-only) has no such lock: the one-connection walk. */
     sqlite3 *lite = store_db(st);
     sqlite3_busy_timeout(lite, 0);
-    FileMaps seen;
-    file_maps(st->path, &seen);
     int rc = db_exec(st->db, "BEGIN IMMEDIATE") == 0 ? 0 : 1;
     if (rc == 0) {
         w->began = 1;
@@ -1085,6 +1101,8 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
         for (int i = 0; rc == 0 && i < n; i++) {
             EdError e;
             Store *ts;
+            FileMaps seen;
+            file_maps(st->path, &seen);
             StoreWalk *tw = calloc(1, sizeof *tw);
             if (!tw || store_open_readonly(&ts, st->path, &e) < 0) {
                 free(tw);
@@ -1107,6 +1125,7 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
                 break;
             }
             tw->began = 1;
+            file_maps_new(st->path, &seen, &tw->maps); /* its map, made by the read above */
             char sql[1024];
             filter_sql(sql, sizeof sql, "rowid", &tw->f, tw->has_d ? &tw->d : NULL);
             if (walk_prepare(tw, err) < 0)
@@ -1116,8 +1135,6 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
         }
         db_exec(st->db, "COMMIT");
         w->began = 0;
-        if (rc == 0)
-            store_populate(st, &seen); /* the twins' maps, not the store's own (the listing's) */
     }
     sqlite3_busy_handler(lite, busy_wait, NULL);
     if (rc != 0) {
@@ -1130,6 +1147,11 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
     }
     *out = w;
     return 0;
+}
+
+void store_walk_fill(StoreWalk *w)
+{
+    maps_fill(&w->maps);
 }
 
 int store_walk_count(const StoreWalk *w)
@@ -1488,6 +1510,11 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 
 /* ---- the content hash (over hash.c's rows) ---- */
 
+static void fill_maps(void *m)
+{
+    maps_fill(m);
+}
+
 int store_content_hash(Store *st, char out[17], EdError *err)
 {
     int v;
@@ -1509,8 +1536,9 @@ int store_content_hash(Store *st, char out[17], EdError *err)
         store_mmap(st, 1);
         return store_db_fail(st, err, "hashing the store");
     }
-    store_populate(st, &seen); /* the map (made by the read above) filled at once: every page is read */
-    int rc = hash_content_piped(st->db, &h, 0);
+    FileMaps fresh; /* the map (made by the read above), filled while the reader starts: every page is read */
+    file_maps_new(st->path, &seen, &fresh);
+    int rc = hash_content_piped(st->db, &h, 0, fill_maps, &fresh);
     if (rc < 0)
         store_db_fail(st, err, "hashing the store");
     db_exec(st->db, "COMMIT");

@@ -470,6 +470,9 @@ void store_walk_end(StoreWalk *w);
  * here: nothing open, use store_walk_start), -1 error (err). */
 int  store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, int n, StoreWalk **w,
                             StoreWalk **twins, EdError *err);
+/* A twin's map of the file filled at once (from the thread that walks it; store.c's
+ * store_populate says why). */
+void store_walk_fill(StoreWalk *w);
 /* Run i of the listing into r (as store_walk_next: 1, 0 past the end, -1 with err). */
 int  store_walk_read_at(StoreWalk *w, int i, RunRecord *r, EdError *err);
 /* A listing by driver: how many drivers, and where each one's runs begin (*starts). */

@@ -810,7 +810,7 @@ static void piped_equals_sequential(Db *db)
     assert_int_equal(hash_content(db, NULL, &seq), 0);
     for (size_t i = 0; i < sizeof chunks / sizeof *chunks; i++) {
         uint64_t piped = ED_FNV_OFFSET;
-        assert_int_equal(hash_content_piped(db, &piped, chunks[i]), 0);
+        assert_int_equal(hash_content_piped(db, &piped, chunks[i], NULL, NULL), 0);
         assert_true(piped == seq);
     }
 }
@@ -837,7 +837,7 @@ static void test_piped_hash_is_the_stream(void **state)
     /* a table gone mid-stream (after runs and timing were read): an error, and the thread ends */
     assert_int_equal(sqlite3_exec(store_db(st), "DROP TABLE advice", NULL, NULL, NULL), SQLITE_OK);
     uint64_t v = ED_FNV_OFFSET;
-    assert_int_equal(hash_content_piped(store_dbh(st), &v, 16), -1);
+    assert_int_equal(hash_content_piped(store_dbh(st), &v, 16, NULL, NULL), -1);
     assert_int_equal(store_content_hash(st, h, &err), -1);
     assert_non_null(strstr(err.msg, "hashing the store"));
     for (int i = 0; i < 3; i++)
