@@ -2,17 +2,25 @@
 #include "textcol.h"
 
 #include <locale.h>
+#include <stdatomic.h>
 #include <string.h>
 #include <wchar.h>
 
-/* wcwidth in a UTF-8 locale, whatever the program's own locale is. */
+/* wcwidth in a UTF-8 locale, whatever the program's own locale is.  The locale is made once,
+ * by whichever thread needs it first (scores report's two workers may both: the one that loses
+ * the exchange frees its copy). */
 static int cols_of(wchar_t wc)
 {
-    static locale_t utf8;
+    static _Atomic(locale_t) made;
     if (wc < 0x80)
         return wc >= 0x20 && wc != 0x7f;
-    if (!utf8)
-        utf8 = newlocale(LC_CTYPE_MASK, "C.UTF-8", (locale_t)0);
+    locale_t utf8 = atomic_load(&made);
+    if (!utf8) {
+        locale_t mine = newlocale(LC_CTYPE_MASK, "C.UTF-8", (locale_t)0), none = (locale_t)0;
+        if (mine && !atomic_compare_exchange_strong(&made, &none, mine))
+            freelocale(mine); /* another thread's is there: none holds it */
+        utf8 = atomic_load(&made);
+    }
     if (!utf8)
         return 1;
     locale_t old = uselocale(utf8);
