@@ -76,8 +76,6 @@ static int prepare_writes(Store *st, EdError *err)
     return 0;
 }
 
-/* A Store for path, nothing open yet (named without a server's password, for messages and
- * pending files): *out NULL, the Store, or NULL with err (out of memory). */
 /* Before SQLite's first use: no memory statistics (issue 27: each of SQLite's allocations
  * took its one global mutex for them, contended when the report's two workers read at once;
  * ecodrive never asks for them). */
@@ -88,6 +86,8 @@ static void sqlite_setup(void)
     sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0); /* SQLITE_MISUSE when already started: harmless */
 }
 
+/* A Store for path, nothing open yet (named without a server's password, for messages and
+ * pending files): *out NULL, the Store, or NULL with err (out of memory). */
 static Store *store_new(Store **out, const char *path, EdError *err)
 {
     pthread_once(&sqlite_setup_once, sqlite_setup);
