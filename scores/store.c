@@ -904,6 +904,16 @@ static void file_maps_new(const char *path, const FileMaps *seen, FileMaps *fres
     }
 }
 
+/* 1 when a walk of n runs reads most of st's runs (a quarter or more of its rowids): then its
+ * map is worth filling at once, else the pages it touches are faulted in as it goes. */
+static int walk_is_whole(Store *st, int n)
+{
+    long top = 0;
+    if (db_count_of(st->db, "SELECT coalesce(max(rowid), 0) FROM runs", &top) < 0)
+        return 0;
+    return n > 1000 && 4L * n >= top;
+}
+
 static void maps_fill(const FileMaps *m)
 {
     for (int i = 0; i < m->n; i++)
@@ -1049,16 +1059,15 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
     if (!w)
         return ed_fail(err, st->path, 0, "out of memory");
     w->st = st;
-    /* mapped, the whole file (up to SQLite's 2 GB limit), not read (issue 27): a walk over
-     * every run reads most of the store, and each page through read() is a system call and a
-     * copy, a third of `scores report`'s time on 10^5 runs (3.65 s, with the map 2.31 s).  The
-     * mapped pages are the file's own page cache, counted in the process's RSS (531 MB on
-     * 10^5 runs) but shared and dropped by the kernel under pressure, not memory the report
-     * takes; the report has no memory target, the leaderboard (which reads a few pages) keeps
-     * its map off */
-    FileMaps seen;
-    file_maps(st->path, &seen);
-    store_mmap(st, STORE_MMAP_WHOLE);
+    /* read, not mapped, while it lists (a walk of a few runs faults in few pages: the page
+     * cache alone stays ~2 MB); a walk over most of the store's runs then maps the whole file
+     * (up to SQLite's 2 GB limit) and fills the map at once (issue 27): each page through
+     * read() is a system call and a copy, a third of `scores report`'s time on 10^5 runs.  The
+     * mapped pages are the file's own page cache, counted in the process's RSS (~ the file's
+     * size) but shared and dropped by the kernel under pressure, not memory the report takes;
+     * the report has no memory target, the leaderboard (which reads a few pages) keeps its map
+     * off */
+    store_mmap(st, 0);
     if (db_exec(st->db, "BEGIN") != 0) {
         store_walk_end(w);
         return store_db_fail(st, err, "reading the runs");
@@ -1068,8 +1077,13 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
         store_walk_end(w);
         return -1;
     }
-    if (w->n > 1000) /* a walk over many runs: its map (made by the listing) filled at once */
-        store_populate(st, &seen);
+    if (walk_is_whole(st, w->n)) {
+        FileMaps seen;
+        file_maps(st->path, &seen);
+        store_mmap(st, STORE_MMAP_WHOLE);
+        if (db_exec(st->db, "SELECT count(*) FROM runs WHERE rowid=0") == 0) /* the map made */
+            store_populate(st, &seen);
+    }
     *out = w;
     return 0;
 }
@@ -1098,6 +1112,9 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
         w->began = 1;
         if (walk_list_drivers(w, f, d, err) < 0)
             rc = -1;
+        else if (w->nstarts < 2)
+            rc = 1; /* one driver or none: nothing to share, the one-connection walk */
+        int whole = rc == 0 && walk_is_whole(st, w->n);
         for (int i = 0; rc == 0 && i < n; i++) {
             EdError e;
             Store *ts;
@@ -1119,13 +1136,14 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
             if (d)
                 tw->d = *d;
             twins[i] = tw;
-            store_mmap(ts, STORE_MMAP_WHOLE);
+            store_mmap(ts, whole ? STORE_MMAP_WHOLE : 0); /* as store_walk_start's */
             if (db_exec(ts->db, "BEGIN") != 0 || db_exec(ts->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
                 rc = store_db_fail(ts, err, "reading the runs");
                 break;
             }
             tw->began = 1;
-            file_maps_new(st->path, &seen, &tw->maps); /* its map, made by the read above */
+            if (whole)
+                file_maps_new(st->path, &seen, &tw->maps); /* its map, made by the read above */
             char sql[1024];
             filter_sql(sql, sizeof sql, "rowid", &tw->f, tw->has_d ? &tw->d : NULL);
             if (walk_prepare(tw, err) < 0)
