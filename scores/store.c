@@ -1016,40 +1016,81 @@ static int walk_list(StoreWalk *w, const StoreFilter *f, const StoreDates *d, Ed
 /* The drivers f and d select, with how many runs each, into w (drivers, starts, n): one pass
  * over the ranking index when no date bounds ask for the rows (the runs' pages are read by
  * whoever then reads the runs, not twice).  0 or -1 (err). */
+typedef struct DriverCount {
+    char *name;
+    int   n;
+} DriverCount;
+
+static int by_name(const void *a, const void *b)
+{
+    return strcmp(((const DriverCount *)a)->name, ((const DriverCount *)b)->name);
+}
+
 static int walk_list_drivers(StoreWalk *w, const StoreFilter *f, const StoreDates *d, EdError *err)
 {
     Store *st = w->st;
     char where[1024], sql[2048];
     filter_where(where, sizeof where, f, d);
+    /* over the ranking index in its own order (group key, status, driver): no sort, the counts
+     * of a driver in each group merged here, the drivers then in the listing's (BINARY) order */
     int rank = f->line_hash && f->stock_hash && !(d && (d->since || d->until));
-    snprintf(sql, sizeof sql, "SELECT driver, count(*) FROM runs%s%s GROUP BY driver ORDER BY driver",
-             rank ? " INDEXED BY runs_rank" : "", where);
+    if (rank)
+        snprintf(sql, sizeof sql, "SELECT driver, count(*) FROM runs INDEXED BY runs_rank%s"
+                 " GROUP BY options_hash, policy_hash, status, driver", where);
+    else
+        snprintf(sql, sizeof sql, "SELECT driver, count(*) FROM runs%s GROUP BY driver ORDER BY driver", where);
     DbStmt *s;
     if (db_prepare(st->db, sql, &s) != 0)
         return store_db_fail(st, err, "preparing the run list");
     filter_bind(s, f, d);
-    int rc, cap = 0, dcap = 0;
-    while ((rc = db_step(s)) == DB_ROW) {
+    DriverCount *v = NULL;
+    int rc, cap = 0, k = 0, oom = 0;
+    while (!oom && (rc = db_step(s)) == DB_ROW) {
         const char *dv = db_column_text(s, 0);
-        int *ns = ed_grow(w->starts, w->nstarts, &cap, 64, sizeof *w->starts);
+        DriverCount *nv = ed_grow(v, k, &cap, 64, sizeof *v);
+        char *name = nv ? strdup(dv ? dv : "") : NULL;
+        if (nv)
+            v = nv;
+        if (!name) {
+            oom = 1;
+            break;
+        }
+        v[k].name = name;
+        v[k++].n = db_column_int(s, 1);
+    }
+    db_finalize(s);
+    if (!oom && rc != DB_DONE) {
+        for (int i = 0; i < k; i++)
+            free(v[i].name);
+        free(v);
+        return store_db_fail(st, err, "reading the run list");
+    }
+    if (k > 1)
+        qsort(v, (size_t)k, sizeof *v, by_name);
+    int dcap = 0, scap = 0;
+    for (int i = 0; i < k && !oom; i++) {
+        if (w->nstarts > 0 && strcmp(w->drivers[w->nstarts - 1], v[i].name) == 0) {
+            w->n += v[i].n; /* the same driver in another group */
+            continue;
+        }
+        int *ns = ed_grow(w->starts, w->nstarts, &scap, 64, sizeof *w->starts);
         if (ns)
             w->starts = ns;
         char **nd = ns ? ed_grow(w->drivers, w->nstarts, &dcap, 64, sizeof *w->drivers) : NULL;
-        if (nd)
-            w->drivers = nd;
-        char *name = nd ? strdup(dv ? dv : "") : NULL;
-        if (!name) {
-            db_finalize(s);
-            return ed_fail(err, st->path, 0, "out of memory");
+        if (!nd) {
+            oom = 1;
+            break;
         }
-        w->drivers[w->nstarts] = name;
+        w->drivers = nd;
+        w->drivers[w->nstarts] = v[i].name;
+        v[i].name = NULL; /* the walk's now */
         w->starts[w->nstarts++] = w->n;
-        w->n += db_column_int(s, 1);
+        w->n += v[i].n;
     }
-    db_finalize(s);
-    if (rc != DB_DONE)
-        return store_db_fail(st, err, "reading the run list");
-    return 0;
+    for (int i = 0; i < k; i++)
+        free(v[i].name);
+    free(v);
+    return oom ? ed_fail(err, st->path, 0, "out of memory") : 0;
 }
 
 int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, StoreWalk **out, EdError *err)
@@ -1107,6 +1148,7 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
      * here (read-only) has no such lock: the one-connection walk. */
     sqlite3 *lite = store_db(st);
     sqlite3_busy_timeout(lite, 0);
+    store_mmap(st, 0); /* the listing reads the ranking index: through read(), not faulted in (issue 27) */
     int rc = db_exec(st->db, "BEGIN IMMEDIATE") == 0 ? 0 : 1;
     if (rc == 0) {
         w->began = 1;

@@ -31,6 +31,7 @@
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <sqlite3.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -1512,6 +1513,21 @@ static void report_driver_end(void *ctx, FILE *fp, const DeskStats *drv)
     }
 }
 
+/* The reference plan by station (report_plan_by_station) as a thread's job. */
+typedef struct PlanJob {
+    const RunSetup *rs;
+    ReportPlan      plan;
+    EdError         err;
+    int             rc;
+} PlanJob;
+
+static void *plan_job(void *arg)
+{
+    PlanJob *j = arg;
+    j->rc = report_plan_by_station(&j->rs->line, &j->rs->stock, &j->rs->opt, &j->plan, &j->err);
+    return NULL;
+}
+
 /* The report streams: the ids of the runs (filtered in SQL), then one full run at a time
  * (its timing points, events and trace) cut into sections, printed and freed; per driver
  * only the finished runs' dates and scores are kept, for the trend. */
@@ -1541,25 +1557,43 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     if (a->csv)
         return report_csv(a, t, st, &f, &dd);
     EdError err;
-    ReportWalk *w;
-    if (report_walk_open(st, &f, &dd, 0, &w, &err) < 0)
-        return scores_failed(st, &err);
-    int n = report_walk_count(w);
     RunSetup rs;
     if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
-        report_walk_close(w);
         store_close(st);
         return rc;
     }
+    /* the reference plan (the optimizer, ~35 ms on demo) in a thread of its own while the
+     * runs are listed (issue 27); kept only when there are runs, as before */
+    PlanJob pj;
+    memset(&pj, 0, sizeof pj);
+    pj.rs = &rs;
+    pthread_t pth;
+    int threaded = pthread_create(&pth, NULL, plan_job, &pj) == 0;
+    ReportWalk *w;
+    int wo = report_walk_open(st, &f, &dd, 0, &w, &err);
+    if (threaded)
+        pthread_join(pth, NULL);
+    else if (wo == 0 && report_walk_count(w) > 0)
+        plan_job(&pj);
+    if (wo < 0) {
+        report_plan_free(&pj.plan);
+        setup_free(&rs);
+        return scores_failed(st, &err);
+    }
+    int n = report_walk_count(w);
     ReportPlan plan = {0};
-    if (n > 0 && report_plan_by_station(&rs.line, &rs.stock, &rs.opt, &plan, &err) < 0) {
-        setup_print_error(&err);
+    if (n > 0 && pj.rc < 0) {
+        setup_print_error(&pj.err);
         report_walk_close(w);
-        report_plan_free(&plan);
+        report_plan_free(&pj.plan);
         setup_free(&rs);
         store_close(st);
         return ED_FAILED;
     }
+    if (n > 0)
+        plan = pj.plan;
+    else
+        report_plan_free(&pj.plan);
     char rg[128];
     range_text(a, rg, sizeof rg);
     if (a->json) {
