@@ -947,12 +947,14 @@ struct StoreWalk {
     DbStmt          *list;    /* a twin's: the rowids of one driver (?1) */
     StoreFilter      f;       /* a twin's filter (the driver bound at each listing) */
     StoreDates       d;
-    int              has_d, rcap; /* rcap: a twin's room in rowids */
+    int              has_d;
     FileMaps         maps;        /* a twin's map of the file (store_walk_fill) */
+    const char      *ndriver;     /* a twin's driver being read */
 };
 
 /* The run whose rowid is bound to w->run, with its timing points and events, into r. */
 static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
+static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *r, EdError *err);
 
 /* w's statements on its Store's connection. 0 or -1 (err). */
 static int walk_prepare(StoreWalk *w, EdError *err)
@@ -1186,8 +1188,9 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
             tw->began = 1;
             if (whole)
                 file_maps_new(st->path, &seen, &tw->maps); /* its map, made by the read above */
-            char sql[1024];
-            filter_sql(sql, sizeof sql, "rowid", &tw->f, tw->has_d ? &tw->d : NULL);
+            char sql[4096], cols[2048];
+            run_cols_sql(cols, sizeof cols, "", 1, 1);
+            filter_sql(sql, sizeof sql, cols, &tw->f, tw->has_d ? &tw->d : NULL);
             if (walk_prepare(tw, err) < 0)
                 rc = -1;
             else if (db_prepare(ts->db, sql, &tw->list) != 0)
@@ -1227,6 +1230,7 @@ int store_walk_drivers(const StoreWalk *w, const int **starts)
 
 int store_walk_driver(StoreWalk *w, int k, int *from, int *to, EdError *err)
 {
+    (void)err;
     const StoreWalk *p = w->first ? w->first : w;
     int a = p->starts[k], b = k + 1 < p->nstarts ? p->starts[k + 1] : p->n;
     if (!w->first) {
@@ -1234,28 +1238,14 @@ int store_walk_driver(StoreWalk *w, int k, int *from, int *to, EdError *err)
         *to = b;
         return 0;
     }
-    /* a twin: driver k's runs, in the listing's order */
+    /* a twin: driver k's runs in the listing's order, each run's row read as it is listed (one
+     * statement, not a listing then a look-up by rowid a run: issue 27) */
     w->f.driver = p->drivers[k];
     db_reset(w->list);
     filter_bind(w->list, &w->f, w->has_d ? &w->d : NULL);
-    int rc, cnt = 0;
-    while ((rc = db_step(w->list)) == DB_ROW) {
-        long long *g = ed_grow(w->rowids, cnt, &w->rcap, 256, sizeof *w->rowids);
-        if (!g) {
-            db_reset(w->list);
-            return ed_fail(err, w->st->path, 0, "out of memory");
-        }
-        w->rowids = g;
-        w->rowids[cnt++] = db_column_int64(w->list, 0);
-    }
-    db_reset(w->list);
-    w->f.driver = "";
-    if (rc != DB_DONE)
-        return store_db_fail(w->st, err, "reading the run list");
-    if (cnt != b - a) /* cannot be, inside one snapshot */
-        return ed_fail(err, w->st->path, 0, "the runs of %s changed while listed", p->drivers[k]);
+    w->ndriver = p->drivers[k];
     *from = 0;
-    *to = cnt;
+    *to = b - a;
     return 0;
 }
 
@@ -1271,7 +1261,21 @@ int store_walk_next(StoreWalk *w, RunRecord *r, EdError *err)
 int store_walk_read_at(StoreWalk *w, int i, RunRecord *r, EdError *err)
 {
     memset(r, 0, sizeof *r);
-    if (i < 0 || (!w->first && i >= w->n))
+    if (w->first) { /* a twin: the next row of its driver's listing (store_walk_driver) */
+        int rc = db_step(w->list);
+        if (rc != DB_ROW) {
+            db_reset(w->list);
+            if (rc == DB_DONE) /* cannot be, inside one snapshot */
+                return ed_fail(err, w->st->path, 0, "the runs of %s changed while listed", w->ndriver);
+            return store_db_fail(w->st, err, "reading the run");
+        }
+        if (read_run_row(w->list, r) < 0) {
+            record_free(r);
+            return ed_fail(err, w->st->path, 0, "out of memory");
+        }
+        return read_children(w->st, w->timing, w->events, w->advice, r, err);
+    }
+    if (i < 0 || i >= w->n)
         return 0;
     db_bind_int(w->run, 1, w->rowids[i]);
     return walk_read(w, r, err);
