@@ -972,6 +972,13 @@ static int walk_prepare(StoreWalk *w, EdError *err)
                       &w->events) != 0
         || db_prepare(db, ADVICE_SQL, &w->advice) != 0)
         return store_db_fail(w->st, err, "reading the run list");
+    /* no advice recorded in this snapshot (a store of runs before v5, or of scripts): no
+     * look-up a run for it (issue 27) */
+    long any = 1;
+    if (db_count_of(db, "SELECT EXISTS (SELECT 1 FROM advice)", &any) == 0 && !any) {
+        db_finalize(w->advice);
+        w->advice = NULL;
+    }
     return 0;
 }
 
@@ -1388,7 +1395,7 @@ static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *
         rc = read_events(e, r);
         db_reset(e);
     }
-    if (rc == 0) {
+    if (rc == 0 && a) { /* a NULL: no advice in the store */
         db_bind_text(a, 1, r->id);
         rc = read_advice(a, r);
         db_reset(a);
