@@ -1,16 +1,16 @@
 /* report_walk.c — the walk of `scores report`, by driver, in two threads (report_walk.h).
  *
  * Threads: the workers and this thread share only the ReportWalk's chunk table, under its
- * mutex.  A chunk (one driver's runs) is taken by one worker (next_chunk), filled by it alone
- * (its text buffer, its values, its trend), then marked done; this thread reads a chunk only
- * once it is done, and frees it.  Each worker reads through its own walk (its own connection);
- * the Stock and the group are read-only.  The store's own connection is not used while the
- * workers run. */
+ * mutex.  A chunk (one driver's runs) is taken by one worker (rw->next, under the mutex),
+ * filled by it alone (its text buffer, its values, its trend), then marked done; this thread
+ * reads a chunk only once it is done, and frees it.  Each worker reads through its own walk
+ * (its own connection, which it fills at its start and closes at its end); the Stock, the
+ * group and the format's context are read-only.  The store's own connection is not used while
+ * the workers run. */
 #include "report_walk.h"
 
 #include "../src/err.h"
 
-#include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
