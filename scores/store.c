@@ -236,7 +236,7 @@ static int file_uri(char *out, size_t n, const char *path, const char *query)
 }
 
 /* Open uri read-only into st->db and read its schema version: 0, or -1 with the SQLite result code in *code. */
-static int open_ro(Store *st, const char *uri, int *version, int *code, EdError *err)
+static int open_ro(Store *st, const char *uri, int busy_ms, int *version, int *code, EdError *err)
 {
     db_close(st->db);
     st->db = NULL;
@@ -250,7 +250,7 @@ static int open_ro(Store *st, const char *uri, int *version, int *code, EdError 
     if (*code != SQLITE_OK)
         return store_db_fail(st, err, "cannot open the score store");
     sqlite3_extended_result_codes(lite, 1);
-    sqlite3_busy_timeout(lite, 10000);
+    sqlite3_busy_timeout(lite, busy_ms);
     if (schema_version(lite, st->path, version, err) < 0) {
         *code = sqlite3_extended_errcode(lite);
         return -1;
@@ -258,7 +258,15 @@ static int open_ro(Store *st, const char *uri, int *version, int *code, EdError 
     return 0;
 }
 
+/* store_open_readonly, waiting busy_ms at most for a lock. */
+static int open_readonly_waiting(Store **out, const char *path, int busy_ms, EdError *err);
+
 int store_open_readonly(Store **out, const char *path, EdError *err)
+{
+    return open_readonly_waiting(out, path, 10000, err);
+}
+
+static int open_readonly_waiting(Store **out, const char *path, int busy_ms, EdError *err)
 {
     Store *st = store_new(out, path, err);
     if (!st)
@@ -269,7 +277,7 @@ int store_open_readonly(Store **out, const char *path, EdError *err)
         ed_fail(err, path, 0, "path too long");
         goto fail;
     }
-    if (open_ro(st, uri, &v, &code, err) < 0) {
+    if (open_ro(st, uri, busy_ms, &v, &code, err) < 0) {
         /* WAL needs its -shm index even to read; where that cannot be made (a full disk, read-only
          * media) the file alone is the whole store when its log is empty: read it as immutable */
         int prim = code & 0xff;
@@ -283,7 +291,7 @@ int store_open_readonly(Store **out, const char *path, EdError *err)
             rc = -2;
             goto fail;
         }
-        if (file_uri(uri, sizeof uri, path, "immutable=1") < 0 || open_ro(st, uri, &v, &code, err) < 0)
+        if (file_uri(uri, sizeof uri, path, "immutable=1") < 0 || open_ro(st, uri, busy_ms, &v, &code, err) < 0)
             goto fail;
     }
     if (v != SCHEMA_VERSION) {
@@ -1172,7 +1180,8 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
             FileMaps seen;
             file_maps(st->path, &seen);
             StoreWalk *tw = calloc(1, sizeof *tw);
-            if (!tw || store_open_readonly(&ts, st->path, &e) < 0) {
+            /* not waiting long: a lock in the way means the one-connection walk, not a stall */
+            if (!tw || open_readonly_waiting(&ts, st->path, 100, &e) < 0) {
                 free(tw);
                 rc = 1; /* the one-connection walk */
                 break;
@@ -1193,6 +1202,7 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
                 break;
             }
             tw->began = 1;
+            sqlite3_busy_timeout(store_db(ts), 10000); /* its snapshot held: as store_open_readonly waits */
             if (whole)
                 file_maps_new(st->path, &seen, &tw->maps); /* its map, made by the read above */
             char sql[4096], cols[2048];
