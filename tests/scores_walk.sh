@@ -3,7 +3,8 @@
 # when a page of the store is damaged half-way: the command says what it could not read and
 # exits 1 (no hang, nothing half-said as a success).  The runs' own page is broken (its b-tree
 # page type), so the listing (through the ranking index) goes well and the walk meets it; the
-# same store before the damage reports and hashes with exit 0.
+# same store before the damage reports and hashes with exit 0, also beside a writer that holds
+# the write lock (the two workers need it for a moment: without it, the walk on one connection).
 set -u
 . tests/sh/lib.sh
 DB="$T/w.db"
@@ -13,6 +14,17 @@ done
 "$E" scores report --line demo --db "$DB" >"$T/before" 2>"$T/err" || fail "report before: $(cat "$T/err")"
 grep -q "^All drivers (3)" "$T/before" || fail "report before: no class block"
 "$E" scores hash --db "$DB" >"$T/h" 2>"$T/err" || fail "hash before: $(cat "$T/err")"
+# a writer holding the store's write lock: the report does not wait for it (the walk on one
+# connection, the same text)
+n=$((n + 1))
+printf 'BEGIN IMMEDIATE;\nINSERT INTO classes(class, driver) VALUES (%s, %s);\n.system sleep 3\nROLLBACK;\n' \
+    "'walk'" "'Ana'" | sqlite3 "$DB" >/dev/null 2>&1 &
+writer=$!
+sleep 1
+"$E" scores report --line demo --db "$DB" >"$T/busy" 2>"$T/err" || fail "report beside a writer: $(cat "$T/err")"
+cmp -s "$T/before" "$T/busy" || fail "report beside a writer: not the same text"
+wait $writer
+echo "# report beside a writer holding the write lock: exit 0, the same $(wc -c <"$T/busy") bytes"
 sqlite3 "$DB" "PRAGMA wal_checkpoint(TRUNCATE)" >/dev/null
 page=$(sqlite3 "$DB" "SELECT max(pageno) FROM dbstat WHERE name='runs' AND pagetype='leaf'")
 [ -n "$page" ] || fail "no leaf page of runs"
