@@ -1169,13 +1169,13 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
     int rc = db_exec(st->db, "BEGIN IMMEDIATE") == 0 ? 0 : 1;
     if (rc == 0) {
         w->began = 1;
-        if (walk_list_drivers(w, f, d, err) < 0)
-            rc = -1;
+        EdError e;
+        if (walk_list_drivers(w, f, d, &e) < 0)
+            rc = 1; /* whatever fails here steps aside: the one-connection walk says it, if it fails too */
         else if (w->nstarts < 2)
             rc = 1; /* one driver or none: nothing to share, the one-connection walk */
         int whole = rc == 0 && walk_is_whole(st, w->n);
         for (int i = 0; rc == 0 && i < n; i++) {
-            EdError e;
             Store *ts;
             FileMaps seen;
             file_maps(st->path, &seen);
@@ -1198,7 +1198,7 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
             twins[i] = tw;
             store_mmap(ts, whole ? STORE_MMAP_WHOLE : 0); /* as store_walk_start's */
             if (db_exec(ts->db, "BEGIN") != 0 || db_exec(ts->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
-                rc = store_db_fail(ts, err, "reading the runs");
+                rc = 1;
                 break;
             }
             tw->began = 1;
@@ -1208,10 +1208,8 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
             char sql[4096], cols[2048];
             run_cols_sql(cols, sizeof cols, "", 1, 1);
             filter_sql(sql, sizeof sql, cols, &tw->f, tw->has_d ? &tw->d : NULL);
-            if (walk_prepare(tw, err) < 0)
-                rc = -1;
-            else if (db_prepare(ts->db, sql, &tw->list) != 0)
-                rc = store_db_fail(ts, err, "preparing the run list");
+            if (walk_prepare(tw, &e) < 0 || db_prepare(ts->db, sql, &tw->list) != 0)
+                rc = 1;
         }
         db_exec(st->db, "COMMIT");
         w->began = 0;

@@ -467,7 +467,8 @@ void store_walk_end(StoreWalk *w);
 /* The walk of store_walk_start and n twins: each twin a walk of its own over the same runs on
  * its own read-only connection with the same snapshot (for n threads, one each; a twin's end
  * before its first walk's).  0, 1 when it cannot be (a server, a store busy or not writable
- * here: nothing open, use store_walk_start), -1 error (err). */
+ * here, one driver or none, anything failing on the way: nothing open, use store_walk_start),
+ * -1 out of memory (err). */
 int  store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, int n, StoreWalk **w,
                             StoreWalk **twins, EdError *err);
 /* A twin's map of the file filled at once (from the thread that walks it; store.c's
