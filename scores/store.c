@@ -11,11 +11,14 @@
 
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 
 /* ---- opening ---- */
 
@@ -73,10 +76,21 @@ static int prepare_writes(Store *st, EdError *err)
     return 0;
 }
 
+/* Before SQLite's first use: no memory statistics (issue 27: each of SQLite's allocations
+ * took its one global mutex for them, contended when the report's two workers read at once;
+ * ecodrive never asks for them). */
+static pthread_once_t sqlite_setup_once = PTHREAD_ONCE_INIT;
+
+static void sqlite_setup(void)
+{
+    sqlite3_config(SQLITE_CONFIG_MEMSTATUS, 0); /* SQLITE_MISUSE when already started: harmless */
+}
+
 /* A Store for path, nothing open yet (named without a server's password, for messages and
  * pending files): *out NULL, the Store, or NULL with err (out of memory). */
 static Store *store_new(Store **out, const char *path, EdError *err)
 {
+    pthread_once(&sqlite_setup_once, sqlite_setup);
     *out = NULL;
     Store *st = calloc(1, sizeof *st);
     if (!st) {
@@ -120,7 +134,7 @@ static int busy_wait(void *ctx, int count)
 static int open_file(Store *st, const char *path, EdError *err)
 {
     sqlite3 *lite = NULL;
-    int rc = sqlite3_open_v2(path, &lite, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    int rc = sqlite3_open_v2(path, &lite, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, NULL);
     st->db = lite ? db_wrap_sqlite(lite, 1) : NULL;
     if (!st->db) {
         sqlite3_close_v2(lite);
@@ -222,12 +236,12 @@ static int file_uri(char *out, size_t n, const char *path, const char *query)
 }
 
 /* Open uri read-only into st->db and read its schema version: 0, or -1 with the SQLite result code in *code. */
-static int open_ro(Store *st, const char *uri, int *version, int *code, EdError *err)
+static int open_ro(Store *st, const char *uri, int busy_ms, int *version, int *code, EdError *err)
 {
     db_close(st->db);
     st->db = NULL;
     sqlite3 *lite = NULL;
-    *code = sqlite3_open_v2(uri, &lite, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, NULL);
+    *code = sqlite3_open_v2(uri, &lite, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX, NULL);
     st->db = lite ? db_wrap_sqlite(lite, 1) : NULL;
     if (!st->db) {
         sqlite3_close_v2(lite);
@@ -236,7 +250,7 @@ static int open_ro(Store *st, const char *uri, int *version, int *code, EdError 
     if (*code != SQLITE_OK)
         return store_db_fail(st, err, "cannot open the score store");
     sqlite3_extended_result_codes(lite, 1);
-    sqlite3_busy_timeout(lite, 10000);
+    sqlite3_busy_timeout(lite, busy_ms);
     if (schema_version(lite, st->path, version, err) < 0) {
         *code = sqlite3_extended_errcode(lite);
         return -1;
@@ -244,7 +258,15 @@ static int open_ro(Store *st, const char *uri, int *version, int *code, EdError 
     return 0;
 }
 
+/* store_open_readonly, waiting busy_ms at most for a lock. */
+static int open_readonly_waiting(Store **out, const char *path, int busy_ms, EdError *err);
+
 int store_open_readonly(Store **out, const char *path, EdError *err)
+{
+    return open_readonly_waiting(out, path, 10000, err);
+}
+
+static int open_readonly_waiting(Store **out, const char *path, int busy_ms, EdError *err)
 {
     Store *st = store_new(out, path, err);
     if (!st)
@@ -255,7 +277,7 @@ int store_open_readonly(Store **out, const char *path, EdError *err)
         ed_fail(err, path, 0, "path too long");
         goto fail;
     }
-    if (open_ro(st, uri, &v, &code, err) < 0) {
+    if (open_ro(st, uri, busy_ms, &v, &code, err) < 0) {
         /* WAL needs its -shm index even to read; where that cannot be made (a full disk, read-only
          * media) the file alone is the whole store when its log is empty: read it as immutable */
         int prim = code & 0xff;
@@ -269,7 +291,7 @@ int store_open_readonly(Store **out, const char *path, EdError *err)
             rc = -2;
             goto fail;
         }
-        if (file_uri(uri, sizeof uri, path, "immutable=1") < 0 || open_ro(st, uri, &v, &code, err) < 0)
+        if (file_uri(uri, sizeof uri, path, "immutable=1") < 0 || open_ro(st, uri, busy_ms, &v, &code, err) < 0)
             goto fail;
     }
     if (v != SCHEMA_VERSION) {
@@ -755,18 +777,27 @@ void store_groups_free(StoreGroupCount *g, int n)
 /* The WHERE of a StoreFilter: only the conditions given (so the indexes serve them), each
  * with its own parameter number (?1 driver, ?2 line, ?3 stock, ?4 since, ?5 until); the
  * statement then binds them with filter_bind. */
-static void filter_sql(char *buf, size_t n, const char *cols, const StoreFilter *f, const StoreDates *d)
+static size_t filter_where(char *buf, size_t n, const StoreFilter *f, const StoreDates *d)
 {
     static const char *const cond[] = {"driver=?1", "line_hash=?2", "stock_hash=?3", "date>=?4", "date<?5",
                                        "driver IN (SELECT driver FROM classes WHERE class=?6)"};
     const char *given[] = {f->driver, f->line_hash, f->stock_hash, d ? d->since : NULL, d ? d->until : NULL, f->klass};
-    size_t k = (size_t)snprintf(buf, n, "SELECT %s FROM runs", cols);
+    size_t k = 0;
+    buf[0] = '\0';
     int first = 1;
     for (int i = 0; i < 6 && k < n; i++)
         if (given[i]) {
             k += (size_t)snprintf(buf + k, n - k, " %s %s", first ? "WHERE" : "AND", cond[i]);
             first = 0;
         }
+    return k;
+}
+
+static void filter_sql(char *buf, size_t n, const char *cols, const StoreFilter *f, const StoreDates *d)
+{
+    size_t k = (size_t)snprintf(buf, n, "SELECT %s FROM runs", cols);
+    if (k < n)
+        k += filter_where(buf + k, n - k, f, d);
     if (k < n)
         snprintf(buf + k, n - k, " ORDER BY %s date, rowid", f->by_driver ? "driver," : "");
 }
@@ -810,7 +841,8 @@ static void file_pragma(Store *st, const char *sql)
 
 void store_mmap(Store *st, int on)
 {
-    file_pragma(st, on ? "PRAGMA mmap_size=268435456" : "PRAGMA mmap_size=0");
+    file_pragma(st, on == STORE_MMAP_WHOLE ? "PRAGMA mmap_size=2147418112"
+                    : on ? "PRAGMA mmap_size=268435456" : "PRAGMA mmap_size=0");
 }
 
 /* ---- a walk over runs, one full run at a time (issue 27: `scores report` of 10^5 runs took
@@ -818,16 +850,265 @@ void store_mmap(Store *st, int on)
 
 #define ADVICE_SQL "SELECT format, shown FROM advice WHERE run_id=?1"
 
+/* ---- the maps of the file filled at once (issue 27) ----
+ * On this kind of machine (a virtual one) the first touch of each page of a map costs more
+ * than reading it: a page fault, and the page tables set up page by page (a quarter of
+ * `scores report`'s time on 10^5 runs).  A walk over the whole store touches nearly every page
+ * anyway, so after its connection has mapped the file (its first read) the map is filled in
+ * one call, madvise(MADV_POPULATE_READ) (Linux 5.14; elsewhere it fails and nothing changes).
+ * SQLite does not say where its map is: it is found in /proc/self/maps by the file's device and
+ * inode, and only maps that were not there before (seen; or were smaller) are filled. */
+#ifndef MADV_POPULATE_READ
+#define MADV_POPULATE_READ 22
+#endif
+#define MAPS_MAX 16
+
+typedef struct FileMaps {
+    int           n;
+    unsigned long from[MAPS_MAX], to[MAPS_MAX];
+} FileMaps;
+
+/* The maps of path's file in this process into m. */
+static void file_maps(const char *path, FileMaps *m)
+{
+    m->n = 0;
+    struct stat sb;
+    FILE *f = stat(path, &sb) == 0 ? fopen("/proc/self/maps", "re") : NULL;
+    if (!f)
+        return;
+    char line[1024];
+    while (m->n < MAPS_MAX && fgets(line, sizeof line, f)) {
+        unsigned long a, b, off, ino;
+        unsigned maj, min;
+        char perm[8];
+        if (sscanf(line, "%lx-%lx %7s %lx %x:%x %lu", &a, &b, perm, &off, &maj, &min, &ino) == 7
+            && ino == (unsigned long)sb.st_ino && makedev(maj, min) == sb.st_dev && perm[0] == 'r') {
+            m->from[m->n] = a;
+            m->to[m->n++] = b;
+        }
+        if (!strchr(line, '\n')) { /* a longer line: skip its rest */
+            int c;
+            while ((c = fgetc(f)) != EOF && c != '\n')
+                ;
+        }
+    }
+    fclose(f);
+}
+
+/* The maps of path's file that are not in seen into fresh. */
+static void file_maps_new(const char *path, const FileMaps *seen, FileMaps *fresh)
+{
+    FileMaps now;
+    file_maps(path, &now);
+    fresh->n = 0;
+    for (int i = 0; i < now.n; i++) {
+        int old = 0;
+        for (int j = 0; seen && j < seen->n && !old; j++)
+            old = seen->from[j] == now.from[i] && seen->to[j] == now.to[i]; /* a map grown is new */
+        if (!old) {
+            fresh->from[fresh->n] = now.from[i];
+            fresh->to[fresh->n++] = now.to[i];
+        }
+    }
+}
+
+/* 1 when a walk of n runs reads most of st's runs (a quarter or more of its rowids): then its
+ * map is worth filling at once, else the pages it touches are faulted in as it goes. */
+static int walk_is_whole(Store *st, int n)
+{
+    long top = 0;
+    if (db_count_of(st->db, "SELECT coalesce(max(rowid), 0) FROM runs", &top) < 0)
+        return 0;
+    return n > 1000 && 4L * n >= top;
+}
+
+static void maps_fill(const FileMaps *m)
+{
+    for (int i = 0; i < m->n; i++)
+        (void)madvise((void *)m->from[i], m->to[i] - m->from[i], MADV_POPULATE_READ);
+}
+
+/* Fill the maps of st's file that are not in seen. */
+static void store_populate(Store *st, const FileMaps *seen)
+{
+    if (db_server(st->db))
+        return;
+    FileMaps fresh;
+    file_maps_new(st->path, seen, &fresh);
+    maps_fill(&fresh);
+}
+
+
+
 struct StoreWalk {
     Store     *st;
-    long long *rowids; /* the runs, in the listing's order */
-    int        n, next;
+    long long *rowids; /* the runs, in the listing's order (a twin's: its first walk's) */
+    int       *starts; /* where each driver's runs begin, in a listing by driver (nstarts) */
+    int        n, next, nstarts;
     DbStmt    *run, *timing, *events, *advice; /* prepared once, reset for each run */
     int        began;
+    int        twin; /* a twin (store_walk_start_twins): its own read-only Store, closed at its end */
+    /* by driver, listed per driver (store_walk_start_twins): the first walk has the drivers
+     * and their counts (starts), each twin lists one driver's runs when it takes it */
+    char           **drivers;
+    const StoreWalk *first;   /* a twin's */
+    DbStmt          *list;    /* a twin's: the rowids of one driver (?1) */
+    StoreFilter      f;       /* a twin's filter (the driver bound at each listing) */
+    StoreDates       d;
+    int              has_d;
+    FileMaps         maps;        /* a twin's map of the file (store_walk_fill) */
+    const char      *ndriver;     /* a twin's driver being read */
 };
 
 /* The run whose rowid is bound to w->run, with its timing points and events, into r. */
 static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
+static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *r, EdError *err);
+
+/* w's statements on its Store's connection. 0 or -1 (err). */
+static int walk_prepare(StoreWalk *w, EdError *err)
+{
+    char cols[2048], one[4096];
+    run_cols_sql(cols, sizeof cols, "", 1, 1);
+    snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
+    Db *db = w->st->db;
+    if (db_prepare(db, one, &w->run) != 0
+        || db_prepare(db,
+                      "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
+                      " FROM timing WHERE run_id=?1 ORDER BY idx",
+                      &w->timing) != 0
+        || db_prepare(db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
+                      &w->events) != 0
+        || db_prepare(db, ADVICE_SQL, &w->advice) != 0)
+        return store_db_fail(w->st, err, "reading the run list");
+    /* no advice recorded in this snapshot (a store of runs before v5, or of scripts): no
+     * look-up a run for it (issue 27) */
+    long any = 1;
+    if (db_count_of(db, "SELECT EXISTS (SELECT 1 FROM advice)", &any) == 0 && !any) {
+        db_finalize(w->advice);
+        w->advice = NULL;
+    }
+    return 0;
+}
+
+/* The rowids f and d select into w (and, by driver, where each driver begins). 0 or -1 (err). */
+static int walk_list(StoreWalk *w, const StoreFilter *f, const StoreDates *d, EdError *err)
+{
+    Store *st = w->st;
+    char sql[1024];
+    filter_sql(sql, sizeof sql, f->by_driver ? "rowid, driver" : "rowid", f, d);
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
+        return store_db_fail(st, err, "preparing the run list");
+    filter_bind(s, f, d);
+    int rc, cap = 0, scap = 0;
+    char last[STORE_DRIVER_MAX] = "";
+    while ((rc = db_step(s)) == DB_ROW) {
+        long long *g = ed_grow(w->rowids, w->n, &cap, 256, sizeof *w->rowids);
+        if (!g) {
+            db_finalize(s);
+            return ed_fail(err, st->path, 0, "out of memory");
+        }
+        w->rowids = g;
+        if (f->by_driver) {
+            const char *dv = db_column_text(s, 1);
+            if (w->n == 0 || strcmp(dv ? dv : "", last) != 0) {
+                int *ns = ed_grow(w->starts, w->nstarts, &scap, 64, sizeof *w->starts);
+                if (!ns) {
+                    db_finalize(s);
+                    return ed_fail(err, st->path, 0, "out of memory");
+                }
+                w->starts = ns;
+                w->starts[w->nstarts++] = w->n;
+                ed_strlcpy(last, dv ? dv : "", sizeof last);
+            }
+        }
+        w->rowids[w->n++] = db_column_int64(s, 0);
+    }
+    db_finalize(s);
+    if (rc != DB_DONE)
+        return store_db_fail(st, err, "reading the run list");
+    return 0;
+}
+
+/* The drivers f and d select, with how many runs each, into w (drivers, starts, n): one pass
+ * over the ranking index when no date bounds ask for the rows (the runs' pages are read by
+ * whoever then reads the runs, not twice).  0 or -1 (err). */
+typedef struct DriverCount {
+    char *name;
+    int   n;
+} DriverCount;
+
+static int by_name(const void *a, const void *b)
+{
+    return strcmp(((const DriverCount *)a)->name, ((const DriverCount *)b)->name);
+}
+
+static int walk_list_drivers(StoreWalk *w, const StoreFilter *f, const StoreDates *d, EdError *err)
+{
+    Store *st = w->st;
+    char where[1024], sql[2048];
+    filter_where(where, sizeof where, f, d);
+    /* over the ranking index in its own order (group key, status, driver): no sort, the counts
+     * of a driver in each group merged here, the drivers then in the listing's (BINARY) order */
+    int rank = f->line_hash && f->stock_hash && !(d && (d->since || d->until));
+    if (rank)
+        snprintf(sql, sizeof sql, "SELECT driver, count(*) FROM runs INDEXED BY runs_rank%s"
+                 " GROUP BY options_hash, policy_hash, status, driver", where);
+    else
+        snprintf(sql, sizeof sql, "SELECT driver, count(*) FROM runs%s GROUP BY driver ORDER BY driver", where);
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
+        return store_db_fail(st, err, "preparing the run list");
+    filter_bind(s, f, d);
+    DriverCount *v = NULL;
+    int rc, cap = 0, k = 0, oom = 0;
+    while (!oom && (rc = db_step(s)) == DB_ROW) {
+        const char *dv = db_column_text(s, 0);
+        DriverCount *nv = ed_grow(v, k, &cap, 64, sizeof *v);
+        char *name = nv ? strdup(dv ? dv : "") : NULL;
+        if (nv)
+            v = nv;
+        if (!name) {
+            oom = 1;
+            break;
+        }
+        v[k].name = name;
+        v[k++].n = db_column_int(s, 1);
+    }
+    db_finalize(s);
+    if (!oom && rc != DB_DONE) {
+        for (int i = 0; i < k; i++)
+            free(v[i].name);
+        free(v);
+        return store_db_fail(st, err, "reading the run list");
+    }
+    if (k > 1)
+        qsort(v, (size_t)k, sizeof *v, by_name);
+    int dcap = 0, scap = 0;
+    for (int i = 0; i < k && !oom; i++) {
+        if (w->nstarts > 0 && strcmp(w->drivers[w->nstarts - 1], v[i].name) == 0) {
+            w->n += v[i].n; /* the same driver in another group */
+            continue;
+        }
+        int *ns = ed_grow(w->starts, w->nstarts, &scap, 64, sizeof *w->starts);
+        if (ns)
+            w->starts = ns;
+        char **nd = ns ? ed_grow(w->drivers, w->nstarts, &dcap, 64, sizeof *w->drivers) : NULL;
+        if (!nd) {
+            oom = 1;
+            break;
+        }
+        w->drivers = nd;
+        w->drivers[w->nstarts] = v[i].name;
+        v[i].name = NULL; /* the walk's now */
+        w->starts[w->nstarts++] = w->n;
+        w->n += v[i].n;
+    }
+    for (int i = 0; i < k; i++)
+        free(v[i].name);
+    free(v);
+    return oom ? ed_fail(err, st->path, 0, "out of memory") : 0;
+}
 
 int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, StoreWalk **out, EdError *err)
 {
@@ -836,55 +1117,151 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
     if (!w)
         return ed_fail(err, st->path, 0, "out of memory");
     w->st = st;
-    /* read, not mapped: the store's 256 MB memory map (store_open) would count every page of
-     * a whole-store walk in the process's memory; the page cache alone stays ~2 MB */
+    /* read, not mapped, while it lists (a walk of a few runs faults in few pages: the page
+     * cache alone stays ~2 MB); a walk over most of the store's runs then maps the whole file
+     * (up to SQLite's 2 GB limit) and fills the map at once (issue 27): each page through
+     * read() is a system call and a copy, a third of `scores report`'s time on 10^5 runs.  The
+     * mapped pages are the file's own page cache, counted in the process's RSS (~ the file's
+     * size) but shared and dropped by the kernel under pressure, not memory the report takes;
+     * the report has no memory target, the leaderboard (which reads a few pages) keeps its map
+     * off */
     store_mmap(st, 0);
     if (db_exec(st->db, "BEGIN") != 0) {
         store_walk_end(w);
         return store_db_fail(st, err, "reading the runs");
     }
     w->began = 1;
-    char sql[1024], cols[2048], one[4096];
-    filter_sql(sql, sizeof sql, "rowid", f, d);
-    run_cols_sql(cols, sizeof cols, "", 1, 1);
-    snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
-    DbStmt *s;
-    if (db_prepare(st->db, sql, &s) != 0) {
-        store_walk_end(w);
-        return store_db_fail(st, err, "preparing the run list");
-    }
-    filter_bind(s, f, d);
-    int rc, cap = 0;
-    while ((rc = db_step(s)) == DB_ROW) {
-        long long *g = ed_grow(w->rowids, w->n, &cap, 256, sizeof *w->rowids);
-        if (!g) {
-            db_finalize(s);
-            store_walk_end(w);
-            return ed_fail(err, st->path, 0, "out of memory");
-        }
-        w->rowids = g;
-        w->rowids[w->n++] = db_column_int64(s, 0);
-    }
-    db_finalize(s);
-    if (rc != DB_DONE || db_prepare(st->db, one, &w->run) != 0
-        || db_prepare(st->db,
-                      "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
-                      " FROM timing WHERE run_id=?1 ORDER BY idx",
-                      &w->timing) != 0
-        || db_prepare(st->db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
-                      &w->events) != 0
-        || db_prepare(st->db, ADVICE_SQL, &w->advice) != 0) {
-        store_db_fail(st, err, "reading the run list");
+    if (walk_list(w, f, d, err) < 0 || walk_prepare(w, err) < 0) {
         store_walk_end(w);
         return -1;
+    }
+    if (walk_is_whole(st, w->n)) {
+        FileMaps seen;
+        file_maps(st->path, &seen);
+        store_mmap(st, STORE_MMAP_WHOLE);
+        if (db_exec(st->db, "SELECT count(*) FROM runs WHERE rowid=0") == 0) /* the map made */
+            store_populate(st, &seen);
     }
     *out = w;
     return 0;
 }
 
+int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, int n, StoreWalk **out,
+                           StoreWalk **twins, EdError *err)
+{
+    *out = NULL;
+    for (int i = 0; i < n; i++)
+        twins[i] = NULL;
+    if (db_server(st->db))
+        return 1;
+    StoreWalk *w = calloc(1, sizeof *w);
+    if (!w)
+        return ed_fail(err, st->path, 0, "out of memory");
+    w->st = st;
+    /* The twins' snapshots are the listing's: this connection holds the write lock (not
+     * waiting for it: a writer busy means the one-connection walk) while it lists the runs and
+     * each twin starts its read transaction, so nothing can be committed in between; then it
+     * lets go (an empty write transaction writes nothing).  A store that cannot be written
+     * here (read-only) has no such lock: the one-connection walk. */
+    sqlite3 *lite = store_db(st);
+    sqlite3_busy_timeout(lite, 0);
+    store_mmap(st, 0); /* the listing reads the ranking index: through read(), not faulted in (issue 27) */
+    int rc = db_exec(st->db, "BEGIN IMMEDIATE") == 0 ? 0 : 1;
+    if (rc == 0) {
+        w->began = 1;
+        EdError e;
+        if (walk_list_drivers(w, f, d, &e) < 0)
+            rc = 1; /* whatever fails here steps aside: the one-connection walk says it, if it fails too */
+        else if (w->nstarts < 2)
+            rc = 1; /* one driver or none: nothing to share, the one-connection walk */
+        int whole = rc == 0 && walk_is_whole(st, w->n);
+        for (int i = 0; rc == 0 && i < n; i++) {
+            Store *ts;
+            FileMaps seen;
+            file_maps(st->path, &seen);
+            StoreWalk *tw = calloc(1, sizeof *tw);
+            /* not waiting long: a lock in the way means the one-connection walk, not a stall */
+            if (!tw || open_readonly_waiting(&ts, st->path, 100, &e) < 0) {
+                free(tw);
+                rc = 1; /* the one-connection walk */
+                break;
+            }
+            tw->st = ts;
+            tw->twin = 1;
+            tw->first = w;
+            tw->f = *f;
+            tw->f.driver = ""; /* bound at each listing */
+            tw->f.by_driver = 0;
+            tw->has_d = d != NULL;
+            if (d)
+                tw->d = *d;
+            twins[i] = tw;
+            store_mmap(ts, whole ? STORE_MMAP_WHOLE : 0); /* as store_walk_start's */
+            if (db_exec(ts->db, "BEGIN") != 0 || db_exec(ts->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
+                rc = 1;
+                break;
+            }
+            tw->began = 1;
+            sqlite3_busy_timeout(store_db(ts), 10000); /* its snapshot held: as store_open_readonly waits */
+            if (whole)
+                file_maps_new(st->path, &seen, &tw->maps); /* its map, made by the read above */
+            char sql[4096], cols[2048];
+            run_cols_sql(cols, sizeof cols, "", 1, 1);
+            filter_sql(sql, sizeof sql, cols, &tw->f, tw->has_d ? &tw->d : NULL);
+            if (walk_prepare(tw, &e) < 0 || db_prepare(ts->db, sql, &tw->list) != 0)
+                rc = 1;
+        }
+        db_exec(st->db, "COMMIT");
+        w->began = 0;
+    }
+    sqlite3_busy_handler(lite, busy_wait, NULL);
+    if (rc != 0) {
+        for (int i = 0; i < n; i++) {
+            store_walk_end(twins[i]);
+            twins[i] = NULL;
+        }
+        store_walk_end(w);
+        return rc;
+    }
+    *out = w;
+    return 0;
+}
+
+void store_walk_fill(StoreWalk *w)
+{
+    maps_fill(&w->maps);
+}
+
 int store_walk_count(const StoreWalk *w)
 {
     return w->n;
+}
+
+int store_walk_drivers(const StoreWalk *w, const int **starts)
+{
+    *starts = w->starts;
+    return w->nstarts;
+}
+
+int store_walk_driver(StoreWalk *w, int k, int *from, int *to, EdError *err)
+{
+    (void)err;
+    const StoreWalk *p = w->first ? w->first : w;
+    int a = p->starts[k], b = k + 1 < p->nstarts ? p->starts[k + 1] : p->n;
+    if (!w->first) {
+        *from = a;
+        *to = b;
+        return 0;
+    }
+    /* a twin: driver k's runs in the listing's order, each run's row read as it is listed (one
+     * statement, not a listing then a look-up by rowid a run: issue 27) */
+    w->f.driver = p->drivers[k];
+    db_reset(w->list);
+    filter_bind(w->list, &w->f, w->has_d ? &w->d : NULL);
+    w->ndriver = p->drivers[k];
+    *from = 0;
+    *to = b - a;
+    return 0;
 }
 
 int store_walk_next(StoreWalk *w, RunRecord *r, EdError *err)
@@ -896,6 +1273,29 @@ int store_walk_next(StoreWalk *w, RunRecord *r, EdError *err)
     return walk_read(w, r, err);
 }
 
+int store_walk_read_at(StoreWalk *w, int i, RunRecord *r, EdError *err)
+{
+    memset(r, 0, sizeof *r);
+    if (w->first) { /* a twin: the next row of its driver's listing (store_walk_driver) */
+        int rc = db_step(w->list);
+        if (rc != DB_ROW) {
+            db_reset(w->list);
+            if (rc == DB_DONE) /* cannot be, inside one snapshot */
+                return ed_fail(err, w->st->path, 0, "the runs of %s changed while listed", w->ndriver);
+            return store_db_fail(w->st, err, "reading the run");
+        }
+        if (read_run_row(w->list, r) < 0) {
+            record_free(r);
+            return ed_fail(err, w->st->path, 0, "out of memory");
+        }
+        return read_children(w->st, w->timing, w->events, w->advice, r, err);
+    }
+    if (i < 0 || i >= w->n)
+        return 0;
+    db_bind_int(w->run, 1, w->rowids[i]);
+    return walk_read(w, r, err);
+}
+
 void store_walk_end(StoreWalk *w)
 {
     if (!w)
@@ -904,10 +1304,20 @@ void store_walk_end(StoreWalk *w)
     db_finalize(w->timing);
     db_finalize(w->events);
     db_finalize(w->advice);
+    db_finalize(w->list);
     if (w->began)
         db_exec(w->st->db, "COMMIT");
-    store_mmap(w->st, 1); /* as store_open set it */
     free(w->rowids);
+    if (w->twin) {
+        store_close(w->st); /* its own */
+        free(w);
+        return;
+    }
+    store_mmap(w->st, 1); /* as store_open set it */
+    free(w->starts);
+    for (int i = 0; w->drivers && i < w->nstarts; i++)
+        free(w->drivers[i]);
+    free(w->drivers);
     free(w);
 }
 
@@ -993,7 +1403,7 @@ static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *
         rc = read_events(e, r);
         db_reset(e);
     }
-    if (rc == 0) {
+    if (rc == 0 && a) { /* a NULL: no advice in the store */
         db_bind_text(a, 1, r->id);
         rc = read_advice(a, r);
         db_reset(a);
@@ -1179,6 +1589,11 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 
 /* ---- the content hash (over hash.c's rows) ---- */
 
+static void fill_maps(void *m)
+{
+    maps_fill(m);
+}
+
 int store_content_hash(Store *st, char out[17], EdError *err)
 {
     int v;
@@ -1188,14 +1603,21 @@ int store_content_hash(Store *st, char out[17], EdError *err)
     snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
     uint64_t h = ED_FNV_OFFSET;
     h = ed_fnv1a(h, head, strlen(head));
-    /* one read transaction: a consistent snapshot even while others write; read, not mapped
-     * (every page of the store would count in the process: 278 MB on 10^5 runs) */
-    store_mmap(st, 0);
-    if (db_exec(st->db, "BEGIN") != 0) {
+    /* one read transaction: a consistent snapshot even while others write; the whole file
+     * mapped (issue 27): the hash reads every page once, and read() of each was a system call
+     * and a copy; the mapped pages are the file's page cache (counted in RSS, ~the store's
+     * size, shared and reclaimable), and the hash has no memory target */
+    FileMaps seen;
+    file_maps(st->path, &seen);
+    store_mmap(st, STORE_MMAP_WHOLE);
+    if (db_exec(st->db, "BEGIN") != 0 || db_exec(st->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
+        db_exec(st->db, "COMMIT");
         store_mmap(st, 1);
         return store_db_fail(st, err, "hashing the store");
     }
-    int rc = hash_content(st->db, NULL, &h);
+    FileMaps fresh; /* the map (made by the read above), filled while the reader starts: every page is read */
+    file_maps_new(st->path, &seen, &fresh);
+    int rc = hash_content_piped(st->db, &h, 0, fill_maps, &fresh);
     if (rc < 0)
         store_db_fail(st, err, "hashing the store");
     db_exec(st->db, "COMMIT");

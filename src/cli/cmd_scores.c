@@ -15,9 +15,11 @@
 #include "../../scores/desk_stats.h"
 #include "../../scores/record_json.h"
 #include "../../scores/report.h"
+#include "../../scores/report_walk.h"
 #include "../../scores/run_content.h"
 #include "../report.h"
 #include "../../scores/isodate.h"
+#include "../../scores/numtext.h"
 #include "../../scores/parts.h"
 #include "../../scores/pending.h"
 #include "../../scores/schema.h"
@@ -30,6 +32,7 @@
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
+#include <pthread.h>
 #include <sqlite3.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -1063,22 +1066,206 @@ static void put_rcol(FILE *fp, const char *s, int w)
 }
 
 /* A run's sections as a table under its row. */
-static void report_sections_text(const RunSection *sec, int ns, const ReportPlan *plan, const RunSetup *rs)
+/* ---- the report's lines built in memory and written at once (issue 27: printf, fputc and
+ * fwrite field by field were a fifth of `scores report`'s time on 10^5 runs); the same bytes
+ * as the printf formats they replace (noted at each) ---- */
+typedef struct Ln {
+    FILE  *fp;
+    size_t n;
+    char   b[1024];
+} Ln;
+
+static void ln_flush(Ln *l)
+{
+    if (l->n)
+        fwrite(l->b, 1, l->n, l->fp);
+    l->n = 0;
+}
+
+static void ln_bytes(Ln *l, const char *s, size_t k)
+{
+    if (l->n + k > sizeof l->b) {
+        ln_flush(l);
+        if (k > sizeof l->b) {
+            fwrite(s, 1, k, l->fp);
+            return;
+        }
+    }
+    memcpy(l->b + l->n, s, k);
+    l->n += k;
+}
+
+static void ln_str(Ln *l, const char *s)
+{
+    ln_bytes(l, s, strlen(s));
+}
+
+static void ln_pad(Ln *l, int k)
+{
+    static const char sp[] = "                                ";
+    while (k > 0) {
+        int m = k < 32 ? k : 32;
+        ln_bytes(l, sp, (size_t)m);
+        k -= m;
+    }
+}
+
+/* %-Ws and %Ws (bytes) */
+static void ln_left(Ln *l, const char *s, int w)
+{
+    size_t k = strlen(s);
+    ln_bytes(l, s, k);
+    ln_pad(l, w - (int)k);
+}
+
+static void ln_right(Ln *l, const char *s, int w)
+{
+    size_t k = strlen(s);
+    ln_pad(l, w - (int)k);
+    ln_bytes(l, s, k);
+}
+
+/* %Wd */
+static void ln_int(Ln *l, long v, int w)
+{
+    char t[24], *p = t + sizeof t;
+    unsigned long u = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
+    do
+        *--p = (char)('0' + u % 10);
+    while (u /= 10);
+    if (v < 0)
+        *--p = '-';
+    size_t k = (size_t)(t + sizeof t - p);
+    ln_pad(l, w - (int)k);
+    ln_bytes(l, p, k);
+}
+
+/* %W.Pf */
+static void ln_fixed(Ln *l, double v, int prec, int w)
+{
+    char t[48];
+    int k = num_fixed(t, v, prec, 0);
+    ln_pad(l, w - k);
+    ln_bytes(l, t, (size_t)k);
+}
+
+/* the display columns of s when it is printable ASCII (one a byte), else -1 */
+static int ascii_cols(const char *s)
+{
+    const char *p = s;
+    for (; *p; p++)
+        if ((unsigned char)*p < 0x20 || (unsigned char)*p > 0x7e)
+            return -1;
+    return (int)(p - s);
+}
+
+/* put_col and put_rcol: s in w display columns */
+static void ln_col(Ln *l, const char *s, int w)
+{
+    int c = ascii_cols(s);
+    if (c < 0) {
+        ln_flush(l);
+        put_col(l->fp, s, w);
+        return;
+    }
+    ln_bytes(l, s, (size_t)(c < w ? c : w < 0 ? 0 : w));
+    ln_pad(l, w - c);
+}
+
+static void ln_rcol(Ln *l, const char *s, int w)
+{
+    int c = ascii_cols(s);
+    ln_pad(l, w - (c < 0 ? ed_text_cols(s) : c));
+    ln_str(l, s);
+}
+
+/* fmt_num's "%.Pf" / "%+.Pf" (and a suffix), "—" for NAN */
+static void fix_text(char *buf, double v, int prec, int plus, const char *suffix)
+{
+    if (isnan(v)) {
+        strcpy(buf, "—");
+        return;
+    }
+    int k = num_fixed(buf, v, prec, plus);
+    strcpy(buf + k, suffix);
+}
+
+/* two digits, %02ld */
+static char *put2(char *p, long v)
+{
+    if (v >= 100)
+        return p + sprintf(p, "%02ld", v);
+    *p++ = (char)('0' + v / 10);
+    *p++ = (char)('0' + v % 10);
+    return p;
+}
+
+static char *put_long(char *p, long v)
+{
+    char t[24];
+    int k = 0;
+    do
+        t[k++] = (char)('0' + v % 10);
+    while (v /= 10);
+    while (k)
+        *p++ = t[--k];
+    return p;
+}
+
+/* delay_text and hms without printf (t >= 0: a rounded magnitude) */
+static void delay_fast(double s, char *buf)
+{
+    if (isnan(s) || fabs(s) > 1e15) {
+        delay_text(s, buf, 24);
+        return;
+    }
+    long t = (long)floor(fabs(s) + 0.5);
+    char *p = buf;
+    *p++ = s < 0 ? '-' : '+';
+    p = put_long(p, t / 60);
+    *p++ = ':';
+    p = put2(p, t % 60);
+    *p = '\0';
+}
+
+static void hms_fast(double s, char *buf)
+{
+    if (isnan(s) || fabs(s) > 1e15) {
+        hms(s, buf, 24);
+        return;
+    }
+    long t = (long)floor(fabs(s) + 0.5);
+    char *p = buf;
+    if (s < 0)
+        *p++ = '-';
+    p = put_long(p, t / 3600);
+    *p++ = ':';
+    p = put2(p, (t / 60) % 60);
+    *p++ = ':';
+    p = put2(p, t % 60);
+    *p = '\0';
+}
+
+/* A run's sections as a table under its row. */
+static void report_sections_text(FILE *fp, const RunSection *sec, int ns, const ReportPlan *plan, const RunSetup *rs)
 {
     int w = 8;
     for (int k = 0; k < ns; k++)
         if (ed_text_cols(sec[k].station) > w)
             w = ed_text_cols(sec[k].station) > 40 ? 40 : ed_text_cols(sec[k].station);
-    printf("        ");
-    put_col(stdout, "to", w);
-    printf(" %7s %7s %7s %9s %7s %7s %8s %5s %5s %5s\n", "km", "delay", "stop m", "time", "fuel l", "plan l",
-           "vs plan", "over", "brake", "late");
+    Ln l;
+    l.fp = fp;
+    l.n = 0;
+    ln_str(&l, "        ");
+    ln_col(&l, "to", w);
+    /* " %7s %7s %7s %9s %7s %7s %8s %5s %5s %5s\n" */
+    ln_str(&l, "      km   delay  stop m      time  fuel l  plan l  vs plan  over brake  late\n");
     for (int k = 0; k < ns; k++) {
         const RunSection *x = &sec[k];
-        char dl[24], se[24], tm[24], fu[24], pl[24], pc[24];
+        char dl[24], se[48], tm[24], fu[48], pl[48], pc[48];
         double pf = plan_fuel(plan, rs, x->idx);
-        delay_text(x->delay_s, dl, sizeof dl);
-        fmt_num(se, sizeof se, "%+.1f", x->stop_error_m);
+        delay_fast(x->delay_s, dl);
+        fix_text(se, x->stop_error_m, 1, 1, ""); /* "%+.1f" */
         /* a section not reached is not compared with the plan's whole section, as `show` has it
          * (issue 27): what the run drove in it before it ended is said beside it */
         double ts = x->reached ? x->time_s : NAN, fl = x->reached ? x->fuel_l : NAN;
@@ -1090,26 +1277,37 @@ static void report_sections_text(const RunSection *sec, int ns, const ReportPlan
                 snprintf(nr + strlen(nr), sizeof nr - strlen(nr), ", %.2f l", x->fuel_l);
             snprintf(nr + strlen(nr), sizeof nr - strlen(nr), " driven in it)");
         }
-        hms(ts, tm, sizeof tm);
-        fmt_num(fu, sizeof fu, "%.2f", fl);
-        fmt_num(pl, sizeof pl, "%.2f", pf);
-        fmt_num(pc, sizeof pc, "%+.1f %%", pf > 0 ? (fl - pf) / pf * 100.0 : NAN);
-        printf("        ");
-        put_col(stdout, x->station, w);
-        printf(" %7.1f ", x->km_to);
-        put_rcol(stdout, dl, 7);
-        putchar(' ');
-        put_rcol(stdout, x->stop ? se : "", 7);
-        putchar(' ');
-        put_rcol(stdout, tm, 9);
-        putchar(' ');
-        put_rcol(stdout, fu, 7);
-        putchar(' ');
-        put_rcol(stdout, pl, 7);
-        putchar(' ');
-        put_rcol(stdout, pc, 8);
-        printf(" %5d %5d %5d%s\n", x->overspeed, x->decel, x->late, x->reached ? "" : nr);
+        hms_fast(ts, tm);
+        fix_text(fu, fl, 2, 0, "");                                             /* "%.2f" */
+        fix_text(pl, pf, 2, 0, "");                                             /* "%.2f" */
+        fix_text(pc, pf > 0 ? (fl - pf) / pf * 100.0 : NAN, 1, 1, " %");      /* "%+.1f %%" */
+        ln_str(&l, "        ");
+        ln_col(&l, x->station, w);
+        ln_str(&l, " "); /* " %7.1f " */
+        ln_fixed(&l, x->km_to, 1, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, dl, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, x->stop ? se : "", 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, tm, 9);
+        ln_str(&l, " ");
+        ln_rcol(&l, fu, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, pl, 7);
+        ln_str(&l, " ");
+        ln_rcol(&l, pc, 8);
+        ln_str(&l, " "); /* " %5d %5d %5d%s\n" */
+        ln_int(&l, x->overspeed, 5);
+        ln_str(&l, " ");
+        ln_int(&l, x->decel, 5);
+        ln_str(&l, " ");
+        ln_int(&l, x->late, 5);
+        if (!x->reached)
+            ln_str(&l, nr);
+        ln_str(&l, "\n");
     }
+    ln_flush(&l);
 }
 
 /* A run's sections as JSON. */
@@ -1162,7 +1360,7 @@ static cJSON *stats_json(const DeskStats *s)
     return o;
 }
 
-static void stats_text(const DeskStats *s)
+static void stats_text(FILE *fp, const DeskStats *s)
 {
     char b1[24], b2[24], tt[160];
     ReportTrend tr;
@@ -1170,16 +1368,16 @@ static void stats_text(const DeskStats *s)
     fmt_num(b1, sizeof b1, "%.1f", s->best);
     fmt_num(b2, sizeof b2, "%.1f", s->finished ? s->sum / s->finished : NAN);
     trend_text(&tr, tt, sizeof tt);
-    printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", s->runs, s->finished, b1, b2,
+    fprintf(fp, "  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", s->runs, s->finished, b1, b2,
            s->bonus, s->penalty);
-    printf("  trend %s\n", tt);
+    fprintf(fp, "  trend %s\n", tt);
     if (s->others)
-        printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", s->others,
+        fprintf(fp, "  ~ %d run%s of other groups (options or policy): shown, not counted\n", s->others,
                s->others == 1 ? "" : "s");
 }
 
 /* Print o unformatted without its closing brace (the rest of the object follows). */
-static void json_open(cJSON *o)
+static void json_open_to(FILE *fp, cJSON *o)
 {
     char *t = ed_json_text(o);
     cJSON_Delete(o);
@@ -1188,38 +1386,77 @@ static void json_open(cJSON *o)
     size_t n = strlen(t);
     if (n && t[n - 1] == '}')
         t[--n] = 0;
-    fputs(t, stdout);
+    fputs(t, fp);
+    free(t);
+}
+
+static void json_open(cJSON *o)
+{
+    json_open_to(stdout, o);
+}
+
+static void json_put_to(FILE *fp, cJSON *o)
+{
+    char *t = ed_json_text(o);
+    cJSON_Delete(o);
+    if (t)
+        fputs(t, fp);
     free(t);
 }
 
 static void json_put(cJSON *o)
 {
-    char *t = ed_json_text(o);
-    cJSON_Delete(o);
-    if (t)
-        fputs(t, stdout);
-    free(t);
+    json_put_to(stdout, o);
 }
 
 /* The run row of the text report (numbered k within its driver). */
-static void report_run_text(const RunRecord *r, int k, int in_group)
+static void report_run_text(FILE *fp, const RunRecord *r, int k, int in_group)
 {
     const ScoreParts *p = &r->parts;
-    char sc[24], rf[24];
-    fmt_num(sc, sizeof sc, "%.1f", p->score);
-    fmt_num(rf, sizeof rf, "%.1f", p->ref_fuel_l);
-    printf("  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f "
-           "%5.1f %5.1f  %.8s\n",
-           k, r->date, text_status_name(r->status), r->fuel_l, rf, p->ref_kind, sc,
-           !in_group ? "~" : counted(r) ? " " : "*",
-           isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, record_penalties(p), p->fuel_penalty, p->late_penalty,
-           p->early_penalty, p->overspeed_penalty, p->braking_penalty, p->stop_penalty, p->missed_penalty,
-           p->unreached_penalty, isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty, r->id);
+    char sc[48], rf[48];
+    fix_text(sc, p->score, 1, 0, "");
+    fix_text(rf, p->ref_fuel_l, 1, 0, "");
+    /* "  %3d %-24s %-13s %8.1f %8s %-12s %7s%s %6.1f %6.1f | %5.1f %5.1f %5.1f %5.1f %5.1f %5.1f
+     *  %5.1f %5.1f %5.1f  %.8s\n" */
+    Ln l;
+    l.fp = fp;
+    l.n = 0;
+    ln_str(&l, "  ");
+    ln_int(&l, k, 3);
+    ln_str(&l, " ");
+    ln_left(&l, r->date, 24);
+    ln_str(&l, " ");
+    ln_left(&l, text_status_name(r->status), 13);
+    ln_str(&l, " ");
+    ln_fixed(&l, r->fuel_l, 1, 8);
+    ln_str(&l, " ");
+    ln_right(&l, rf, 8);
+    ln_str(&l, " ");
+    ln_left(&l, p->ref_kind, 12);
+    ln_str(&l, " ");
+    ln_right(&l, sc, 7);
+    ln_str(&l, !in_group ? "~ " : counted(r) ? "  " : "* ");
+    ln_fixed(&l, isnan(p->fuel_bonus) ? 0 : p->fuel_bonus, 1, 6);
+    ln_str(&l, " ");
+    ln_fixed(&l, record_penalties(p), 1, 6);
+    ln_str(&l, " |");
+    const double pen[] = {p->fuel_penalty, p->late_penalty, p->early_penalty, p->overspeed_penalty,
+                          p->braking_penalty, p->stop_penalty, p->missed_penalty, p->unreached_penalty,
+                          isnan(p->unfinished_penalty) ? 0 : p->unfinished_penalty};
+    for (int i = 0; i < 9; i++) {
+        ln_str(&l, " ");
+        ln_fixed(&l, pen[i], 1, 5);
+    }
+    ln_str(&l, "  ");
+    size_t idn = strlen(r->id);
+    ln_bytes(&l, r->id, idn < 8 ? idn : 8);
+    ln_str(&l, "\n");
+    ln_flush(&l);
 }
 
-static void report_runs_header(void)
+static void report_runs_header(FILE *fp)
 {
-    printf("  %3s %-24s %-13s %8s %8s %-12s %7s  %6s %6s | %5s %5s %5s %5s %5s %5s %5s %5s %5s  %s\n", "#", "date",
+    fprintf(fp, "  %3s %-24s %-13s %8s %8s %-12s %7s  %6s %6s | %5s %5s %5s %5s %5s %5s %5s %5s %5s  %s\n", "#", "date",
            "status", "fuel l", "ref l", "ref", "score", "bonus", "pen", "fuel", "late", "early", "over", "brake",
            "stop", "miss", "unrch", "unfin", "run");
 }
@@ -1238,6 +1475,73 @@ static EdStatus report_csv(const ScoresArgs *a, const Target *t, Store *st, cons
         csv_run(stdout, &v[i], k);
     }
     return records_done(st, v, n, ED_DONE);
+}
+
+/* The report's output, per driver and run (report_walk.h: called in a worker thread, writing
+ * to its buffer; reads only the plan and the setup). */
+typedef struct ReportOut {
+    int               json;
+    const ReportPlan *plan;
+    const RunSetup   *rs;
+} ReportOut;
+
+static void report_driver_start(void *ctx, FILE *fp, const char *driver, int d)
+{
+    const ReportOut *ro = ctx;
+    if (ro->json) {
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "driver", driver);
+        if (d)
+            fputc(',', fp);
+        json_open_to(fp, o);
+        fputs(",\"runs\":[", fp);
+    } else {
+        fprintf(fp, "\n%s\n", driver);
+        report_runs_header(fp);
+    }
+}
+
+static void report_run(void *ctx, FILE *fp, const RunRecord *r, int k, int in_group, const RunSection *sec, int ns)
+{
+    const ReportOut *ro = ctx;
+    if (ro->json) {
+        cJSON *o = json_run(r, 0);
+        cJSON_AddBoolToObject(o, "in_group", in_group);
+        cJSON_AddItemToObject(o, "sections", report_sections_json(sec, ns, ro->plan, ro->rs));
+        if (k > 1)
+            fputc(',', fp);
+        json_put_to(fp, o);
+    } else {
+        report_run_text(fp, r, k, in_group);
+        report_sections_text(fp, sec, ns, ro->plan, ro->rs);
+    }
+}
+
+static void report_driver_end(void *ctx, FILE *fp, const DeskStats *drv)
+{
+    const ReportOut *ro = ctx;
+    if (ro->json) {
+        fputs("],\"statistics\":", fp);
+        json_put_to(fp, stats_json(drv));
+        fputs("}", fp);
+    } else {
+        stats_text(fp, drv);
+    }
+}
+
+/* The reference plan by station (report_plan_by_station) as a thread's job. */
+typedef struct PlanJob {
+    const RunSetup *rs;
+    ReportPlan      plan;
+    EdError         err;
+    int             rc;
+} PlanJob;
+
+static void *plan_job(void *arg)
+{
+    PlanJob *j = arg;
+    j->rc = report_plan_by_station(&j->rs->line, &j->rs->stock, &j->rs->opt, &j->plan, &j->err);
+    return NULL;
 }
 
 /* The report streams: the ids of the runs (filtered in SQL), then one full run at a time
@@ -1269,25 +1573,43 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     if (a->csv)
         return report_csv(a, t, st, &f, &dd);
     EdError err;
-    StoreWalk *w;
-    if (store_walk_start(st, &f, &dd, &w, &err) < 0)
-        return scores_failed(st, &err);
-    int n = store_walk_count(w);
     RunSetup rs;
     if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
-        store_walk_end(w);
         store_close(st);
         return rc;
     }
+    /* the reference plan (the optimizer, ~35 ms on demo) in a thread of its own while the
+     * runs are listed (issue 27); kept only when there are runs, as before */
+    PlanJob pj;
+    memset(&pj, 0, sizeof pj);
+    pj.rs = &rs;
+    pthread_t pth;
+    int threaded = pthread_create(&pth, NULL, plan_job, &pj) == 0;
+    ReportWalk *w;
+    int wo = report_walk_open(st, &f, &dd, 0, &w, &err);
+    if (threaded)
+        pthread_join(pth, NULL);
+    else if (wo == 0 && report_walk_count(w) > 0)
+        plan_job(&pj);
+    if (wo < 0) {
+        report_plan_free(&pj.plan);
+        setup_free(&rs);
+        return scores_failed(st, &err);
+    }
+    int n = report_walk_count(w);
     ReportPlan plan = {0};
-    if (n > 0 && report_plan_by_station(&rs.line, &rs.stock, &rs.opt, &plan, &err) < 0) {
-        setup_print_error(&err);
-        store_walk_end(w);
-        report_plan_free(&plan);
+    if (n > 0 && pj.rc < 0) {
+        setup_print_error(&pj.err);
+        report_walk_close(w);
+        report_plan_free(&pj.plan);
         setup_free(&rs);
         store_close(st);
         return ED_FAILED;
     }
+    if (n > 0)
+        plan = pj.plan;
+    else
+        report_plan_free(&pj.plan);
     char rg[128];
     range_text(a, rg, sizeof rg);
     if (a->json) {
@@ -1328,90 +1650,22 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             printf("\n");
         }
     }
-    DeskStats all, drv;
-    desk_stats_start(&all);
-    desk_stats_start(&drv);
-    ReportTrend *trs = NULL; /* every driver's trend: the class's is their mean */
-    int ntr = 0, captr = 0;
-    int k = 0, ndrivers = 0;
-    char cur[STORE_DRIVER_MAX] = "";
+    ReportOut ro = {a->json, &plan, &rs};
+    ReportFormat fmt = {&ro, report_driver_start, report_run, report_driver_end};
+    StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
+    ReportTotals tot;
+    int wr = report_walk_run(w, &rs.stock, &g, &fmt, stdout, &tot, &err);
     rc = ED_DONE;
-    for (int i = 0; i <= n; i++) {
-        RunRecord r;
-        int found = 0;
-        if (i < n && (found = store_walk_next(w, &r, &err)) <= 0) {
-            setup_print_error(&err);
-            rc = ED_FAILED;
-        }
-        int new_driver = i == n || !found || strcmp(r.driver, cur) != 0;
-        if (new_driver && cur[0]) { /* the driver before is done */
-            if (ntr == captr) {
-                captr = captr ? 2 * captr : 64;
-                ReportTrend *nv = realloc(trs, (size_t)captr * sizeof *nv);
-                if (nv)
-                    trs = nv;
-                else
-                    captr = ntr;
-            }
-            if (ntr < captr)
-                desk_stats_trend(&drv, &trs[ntr++]);
-            if (a->json) {
-                fputs("],\"statistics\":", stdout);
-                json_put(stats_json(&drv));
-                fputs("}", stdout);
-            } else {
-                stats_text(&drv);
-            }
-            desk_stats_free(&drv);
-            desk_stats_start(&drv);
-        }
-        if (!found)
-            break;
-        if (new_driver) {
-            ed_strlcpy(cur, r.driver, sizeof cur);
-            k = 0;
-            if (a->json) {
-                cJSON *d = cJSON_CreateObject();
-                cJSON_AddStringToObject(d, "driver", r.driver);
-                if (ndrivers)
-                    fputc(',', stdout);
-                json_open(d);
-                fputs(",\"runs\":[", stdout);
-            } else {
-                printf("\n%s\n", r.driver);
-                report_runs_header();
-            }
-            ndrivers++;
-        }
-        RunSection *sec;
-        int ns = report_run_sections(&r, &rs.stock, &sec, NULL);
-        /* best, mean and trend within the report's group only (as the leaderboard ranks) */
-        int ing = desk_same_group(&r, t->line_hash, t->stock_hash, t->options, t->policy_hash);
-        if (!ing) {
-            drv.others++;
-            all.others++;
-        }
-        if (ns < 0 || (ing && (desk_stats_add(&drv, &r) < 0 || desk_stats_add(&all, &r) < 0))) {
-            fprintf(stderr, "ecodrive scores report: out of memory\n");
-            record_free(&r);
-            rc = ED_FAILED;
-            break;
-        }
-        k++;
-        if (a->json) {
-            cJSON *o = json_run(&r, 0);
-            cJSON_AddBoolToObject(o, "in_group", ing);
-            cJSON_AddItemToObject(o, "sections", report_sections_json(sec, ns, &plan, &rs));
-            if (k > 1)
-                fputc(',', stdout);
-            json_put(o);
-        } else {
-            report_run_text(&r, k, ing);
-            report_sections_text(sec, ns, &plan, &rs);
-        }
-        free(sec);
-        record_free(&r);
+    if (wr == -1) {
+        setup_print_error(&err);
+        rc = ED_FAILED;
+    } else if (wr == -2) {
+        fprintf(stderr, "ecodrive scores report: out of memory\n");
+        rc = ED_FAILED;
     }
+    DeskStats all = tot.all;
+    ReportTrend *trs = tot.trends;
+    int ntr = tot.ntrends, ndrivers = tot.drivers;
     /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
      * on which day says nothing of anybody's progress) */
     int ntrend = 0;
@@ -1449,11 +1703,10 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
             printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all.others,
                    all.others == 1 ? "" : "s");
     }
-    desk_stats_free(&drv);
     desk_stats_free(&all);
     report_plan_free(&plan);
     setup_free(&rs);
-    store_walk_end(w);
+    report_walk_close(w);
     store_close(st);
     return rc;
 }
