@@ -1,9 +1,11 @@
 /* backup.c — a whole store copied into another (issue 27: depot <-> laptop, backup and restore):
- * backup_copy_to (store.h).  Every row of runs, timing points, events and past judgements value by
+ * backup_copy_to (store.h).  Every row of runs, timing points, events, past judgements and advice, the
+ * store's policy, its classes and the runs it deleted; the rows value by
  * value with its type, read in one snapshot, written in one transaction: `scores hash` is equal on
  * both sides.  A new SQLite file is written under a temporary name beside it and renamed when
  * whole; anything that fails leaves nothing behind (the file removed, the server's transaction
  * rolled back). */
+#include "classes.h"
 #include "desk.h"
 #include "schema.h"
 #include "store_int.h"
@@ -133,10 +135,13 @@ int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
         if (i == 0)
             *runs = rows - before;
     }
-    /* the store's own memory: its policy and the runs it deleted (not in the content hash) */
+    /* the store's own memory: its policy, its classes of trainees and the runs it deleted (not
+     * in the content hash; before, the classes were left behind) */
     ScorePolicy pol;
     char when[32];
     if (ok && desk_policy_get(src, &pol, NULL, 0, when) == 1 && desk_policy_set(dst, &pol, when) < 0)
+        ok = 0;
+    if (ok && classes_copy(src, dst) < 0)
         ok = 0;
     if (ok) {
         DbStmt *q;

@@ -15,14 +15,7 @@ static int make_table(Store *st)
 /* 1 when the class table is there, 0 when not, -1 error. */
 static int have_table(Store *st)
 {
-    DbStmt *q;
-    const char *sql = db_server(st->db) ? "SELECT to_regclass('" STORE_CLASSES_TABLE "') IS NOT NULL"
-                                        : "SELECT count(*) FROM sqlite_schema WHERE type='table' AND name='" STORE_CLASSES_TABLE "'";
-    if (db_prepare(st->db, sql, &q) != 0)
-        return -1;
-    int rc = db_step(q), have = rc == DB_ROW && db_column_int(q, 0) != 0;
-    db_finalize(q);
-    return rc == DB_ROW ? have : -1;
+    return db_has_table(st->db, STORE_CLASSES_TABLE);
 }
 
 /* The members of klass now, into *n. 0 or -1. */
@@ -209,4 +202,24 @@ int classes_rename(Store *st, const char *old_name, const char *new_name, EdErro
         ok = db_prepare(st->db, sql[i], &q) == 0 && step2(q, old_name, new_name) == 0;
     }
     return end_write(st, q, ok, err, "moving the renamed driver's classes");
+}
+
+int classes_copy(Store *src, Store *dst)
+{
+    int have = have_table(src);
+    if (have <= 0)
+        return have;
+    DbStmt *q, *w = NULL;
+    if (make_table(dst) != 0 || db_prepare(src->db, "SELECT class, driver FROM " STORE_CLASSES_TABLE, &q) != 0)
+        return -1;
+    if (db_prepare(dst->db, "INSERT INTO " STORE_CLASSES_TABLE "(class, driver) VALUES (?1, ?2)", &w) != 0) {
+        db_finalize(q);
+        return -1;
+    }
+    int rc, ok = 1;
+    while (ok && (rc = db_step(q)) == DB_ROW)
+        ok = step2(w, db_column_text(q, 0), db_column_text(q, 1)) == 0;
+    db_finalize(q);
+    db_finalize(w);
+    return ok && rc == DB_DONE ? 0 : -1;
 }

@@ -40,5 +40,8 @@ int classes_has(char (*drivers)[STORE_DRIVER_MAX], int n, const char *driver);
 
 /* A driver renamed (scores rename-driver): its memberships follow.  0, or -1 with err. */
 int classes_rename(Store *st, const char *old_name, const char *new_name, EdError *err);
+/* Every class of src into dst (a backup: `scores export --to`), inside the caller's
+ * transactions: nothing when src has none.  0, or -1 (the store's error). */
+int classes_copy(Store *src, Store *dst);
 
 #endif

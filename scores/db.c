@@ -1070,3 +1070,16 @@ int db_count_of(Db *db, const char *sql, long *out)
     db_finalize(s);
     return rc == DB_ROW ? 0 : -1;
 }
+
+int db_has_table(Db *db, const char *name)
+{
+    DbStmt *q;
+    if (db_prepare(db, db_server(db) ? "SELECT to_regclass(?1) IS NOT NULL"
+                                     : "SELECT count(*) FROM sqlite_schema WHERE type='table' AND name=?1",
+                   &q) != 0)
+        return -1;
+    db_bind_text(q, 1, name);
+    int rc = db_step(q), have = rc == DB_ROW && db_column_int(q, 0) != 0;
+    db_finalize(q);
+    return rc == DB_ROW ? have : -1;
+}

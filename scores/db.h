@@ -109,5 +109,9 @@ char *db_translate(const char *sql, int ddl);
 int db_step_done(DbStmt *s);
 /* The one integer sql gives (its first row's first column) into *out. 0, or -1 (db_errmsg). */
 int db_count_of(Db *db, const char *sql, long *out);
+/* 1 when table name (a fixed identifier, never user input) exists, 0 when not, -1 on an error:
+ * asked of the catalogue, so a missing table is no failing statement (on a server, an error in
+ * its log at every command). */
+int db_has_table(Db *db, const char *name);
 
 #endif

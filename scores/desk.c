@@ -480,8 +480,11 @@ int desk_policy_set(Store *st, const ScorePolicy *p, const char *date)
 int desk_policy_get(Store *st, ScorePolicy *p, char *source, size_t n, char date[32])
 {
     DbStmt *q;
+    int have = db_has_table(st->db, STORE_POLICY_TABLE);
+    if (have <= 0)
+        return have; /* no table: never rescored as a whole (asked, not a failing statement) */
     if (db_prepare(st->db, "SELECT policy, source, date FROM " STORE_POLICY_TABLE " WHERE k = 1", &q) != 0)
-        return 0; /* no table: never rescored as a whole */
+        return -1;
     int rc = db_step(q), found = 0;
     if (rc == DB_ROW && db_column_text(q, 0) && score_policy_from_json(p, db_column_text(q, 0)) == 0) {
         found = 1;

@@ -4,7 +4,7 @@
 # imported from the server (`scores import postgresql://…`): `scores hash` equal at every step;
 # an existing file or a server store with runs is refused and left as it was; an unreachable
 # server leaves no file behind.  (Before: `import postgresql://…` "cannot open" and an empty
-# file; no --to.)
+# file; no --to.)  The store's classes of trainees go with the copy.
 set -u
 . tests/sh/lib.sh
 . tests/sh/pg_cluster.sh
@@ -15,6 +15,7 @@ expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bea --json --db
 gone=$(jq -r .run_id "$T/out")
 expect_rc 0 "$E" scores delete "$gone" --db "$DB"
 expect_rc 0 "$E" run --line demo --driver-model flatout --driver Bea --db "$DB"
+expect_rc 0 "$E" scores class add week Ana Bea --db "$DB"
 h0=$("$E" scores hash --db "$DB")
 expect_rc 0 "$E" scores export --to "$PG_URI" --db "$DB"
 has "copied 2 runs into postgresql://"
@@ -34,6 +35,11 @@ h3=$("$E" scores hash --db "$T/trainer.db")
 echo "# hashes: laptop $h0, depot $h1, back $h2, imported from the depot $h3"
 [ "$h0" = "$h1" ] && [ "$h1" = "$h2" ] && [ "$h2" = "$h3" ] || fail "hashes differ: $h0 $h1 $h2 $h3"
 expect_rc 0 "$E" scores check --db "$T/back.db"
+# the classes of trainees go with the copy, to the depot and back (before: left behind)
+for d in "$PG_URI" "$T/back.db"; do
+    expect_rc 0 "$E" scores class list --db "$d"
+    has "week (2 drivers)"
+done
 # the deletion is remembered in the copy too: the laptop's deleted run is not brought back
 expect_rc 0 "$E" scores import "$DB" --db "$T/back.db"
 has "imported 0 runs from $DB, 2 already present"
