@@ -528,6 +528,23 @@ static cJSON *parse_json(const char *path, const char *text, size_t len, EdError
     return NULL;
 }
 
+/* The first phase of every reader: path's text into *text (the caller's to free, *len bytes)
+ * and parsed: the JSON, or NULL (text freed) with err: what NULL, parse_json's line and text;
+ * else "not valid JSON: not a TTOBench <what>". */
+static cJSON *json_open(const char *path, const char *what, char **text, size_t *len, EdError *err)
+{
+    if (!(*text = slurp(path, len, err)))
+        return NULL;
+    cJSON *root = what ? cJSON_ParseWithLength(*text, *len) : parse_json(path, *text, *len, err);
+    if (!root) {
+        free(*text);
+        *text = NULL;
+        if (what)
+            ed_fail(err, path, 0, "not valid JSON: not a TTOBench %s", what);
+    }
+    return root;
+}
+
 /* The altitude at the origin (optional): {"unit", "value"}, -500 … 9000 m.  0 or -1. */
 static int read_altitude(JCtx *c, const cJSON *root, TtoTrack *t)
 {
@@ -548,129 +565,85 @@ static int read_altitude(JCtx *c, const cJSON *root, TtoTrack *t)
     return 0;
 }
 
+/* Each section's rows, once read (read_track_sections): into track t as array a of n elements
+ * (the caller's to free on failure, through tto_free), each row checked.  0 or -1 with c's
+ * error; rows stay the caller's. */
+typedef int (*RowsFill)(JCtx *c, TtoTrack *t, void *a, const double *rows, int n, double L);
+
 /* The speed limits (required) over the track's L m: [position, velocity], above 0 and at most
- * 500 km/h.  0 or -1. */
-static int read_limits(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+ * 500 km/h. */
+static int fill_limits(JCtx *c, TtoTrack *t, void *a, const double *rows, int n, double L)
 {
-    static const char *const cols[] = {"position", "velocity"}, *const what[] = {"length", "speed"};
-    static const Unit *const units[] = {U_LENGTH, U_SPEED};
-    double *rows;
-    int n;
-    const cJSON *sl = need(c, root, "", "speed limits");
-    Sections s_lim = {"speed limits", cols, units, what, 2, 1, 1, NULL};
-    if (!sl || !(t->limits = read_into(c, sl, &s_lim, L, &rows, &n, sizeof *t->limits)))
-        return -1;
+    (void)L;
+    t->limits = a;
     t->nlimits = n;
     for (int i = 0; i < n; i++) {
         t->limits[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
         if (!(rows[2 * i + 1] > 0 && rows[2 * i + 1] <= 500)) {
             char p[64];
             ed_sfmt(p, sizeof p, "speed limits.values[%d][1]", i);
-            free(rows);
             return jfail(c, p, "%g km/h must be above 0 and at most 500 km/h", t->limits[i].value);
         }
     }
-    free(rows);
     return 0;
 }
 
 /* The gradients (optional: level): [position, slope], no steeper than TTO_MAX_GRADIENT, the
- * altitude they make from the origin's within -500 … 9000 m, fewer than the profile's rows.
- * 0 or -1. */
-static int read_gradients(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+ * altitude they make from the origin's within -500 … 9000 m, fewer than the profile's rows. */
+static int fill_gradients(JCtx *c, TtoTrack *t, void *a, const double *rows, int n, double L)
 {
-    static const char *const cols[] = {"position", "slope"}, *const what[] = {"length", "slope"};
-    static const Unit *const units[] = {U_LENGTH, U_SLOPE};
-    const cJSON *gr = cJSON_GetObjectItemCaseSensitive(root, "gradients");
-    if (!gr)
-        return 0;
-    double *rows;
-    int n;
-    Sections s_gra = {"gradients", cols, units, what, 2, 1, 1, NULL};
-    if (!(t->gradients = read_into(c, gr, &s_gra, L, &rows, &n, sizeof *t->gradients)))
-        return -1;
+    t->gradients = a;
     t->ngradients = n;
-    if (n >= LINE_MAX_ROWS) { /* profile.csv: a row more than the gradients */
-        free(rows);
+    if (n >= LINE_MAX_ROWS) /* profile.csv: a row more than the gradients */
         return jfail(c, "gradients.values", "%d entries: the line's profile takes at most %d gradients", n,
                      LINE_MAX_ROWS - 1);
-    }
-    double a = t->altitude_m;
+    double alt = t->altitude_m;
     for (int i = 0; i < n; i++) {
         t->gradients[i] = (TtoPair){rows[2 * i], rows[2 * i + 1]};
         char p[64];
         ed_sfmt(p, sizeof p, "gradients.values[%d][1]", i);
-        if (fabs(rows[2 * i + 1]) > TTO_MAX_GRADIENT) {
-            free(rows);
+        if (fabs(rows[2 * i + 1]) > TTO_MAX_GRADIENT)
             return jfail(c, p, "%g ‰ is steeper than %g ‰", t->gradients[i].value, TTO_MAX_GRADIENT);
-        }
         double to = i + 1 < n ? rows[2 * (i + 1)] : L;
-        a += rows[2 * i + 1] * (to - rows[2 * i]) / 1000.0;
-        if (a < -500 || a > 9000) {
-            free(rows);
+        alt += rows[2 * i + 1] * (to - rows[2 * i]) / 1000.0;
+        if (alt < -500 || alt > 9000)
             return jfail(c, p,
                          "the altitude reaches %.1f m at %g m (from the altitude and the gradients), outside -500 … "
                          "9000 m",
-                         a, to);
-        }
+                         alt, to);
     }
-    free(rows);
     return 0;
 }
 
 /* The curvatures (optional: straight): [position, radius at start, radius at end], "infinity" a
- * straight (0), no radius 0 nor below TTO_MIN_RADIUS.  0 or -1. */
-static int read_curvatures(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+ * straight (0), no radius 0 nor below TTO_MIN_RADIUS. */
+static int fill_curvatures(JCtx *c, TtoTrack *t, void *a, const double *rows, int n, double L)
 {
-    static const int inf_radius[] = {0, 1, 1};
-    static const char *const cols[] = {"position", "radius at start", "radius at end"},
-                             *const what[] = {"length", "length", "length"};
-    static const Unit *const units[] = {U_LENGTH, U_LENGTH, U_LENGTH};
-    const cJSON *cu = cJSON_GetObjectItemCaseSensitive(root, "curvatures");
-    if (!cu)
-        return 0;
-    double *rows;
-    int n;
-    Sections s_cur = {"curvatures", cols, units, what, 3, 1, 1, inf_radius};
-    if (!(t->curves = read_into(c, cu, &s_cur, L, &rows, &n, sizeof *t->curves)))
-        return -1;
+    (void)L;
+    t->curves = a;
     t->ncurves = n;
     for (int i = 0; i < n; i++) {
         double r[2] = {rows[3 * i + 1], rows[3 * i + 2]};
         for (int k = 0; k < 2; k++) {
             char p[64];
             ed_sfmt(p, sizeof p, "curvatures.values[%d][%d]", i, k + 1);
-            if (isinf(r[k])) {
+            if (isinf(r[k]))
                 r[k] = 0;
-            } else if (r[k] == 0) {
-                free(rows);
+            else if (r[k] == 0)
                 return jfail(c, p, "radius 0 m: a straight is \"infinity\"");
-            } else if (fabs(r[k]) < TTO_MIN_RADIUS) {
-                free(rows);
+            else if (fabs(r[k]) < TTO_MIN_RADIUS)
                 return jfail(c, p, "radius %g m is below %g m, not a running line", r[k], TTO_MIN_RADIUS);
-            }
         }
         t->curves[i] = (TtoCurve){rows[3 * i], r[0], r[1]};
     }
-    free(rows);
     return 0;
 }
 
 /* The tunnels (optional; TTOBench v1.4): [position, length, cross section], each inside the
- * track, after the previous one, its length and cross section above 0.  0 or -1. */
-static int read_tunnels(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+ * track, after the previous one, its length and cross section above 0. */
+static int fill_tunnels(JCtx *c, TtoTrack *t, void *a, const double *rows, int n, double L)
 {
-    static const char *const cols[] = {"position", "length", "cross section"},
-                             *const what[] = {"length", "length", "area"};
-    static const Unit *const units[] = {U_LENGTH, U_LENGTH, U_AREA};
-    const cJSON *tu = cJSON_GetObjectItemCaseSensitive(root, "tunnels");
-    if (!tu)
-        return 0;
-    double *rows;
-    int n;
-    Sections s_tun = {"tunnels", cols, units, what, 3, 0, 0, NULL};
-    if (!(t->tunnels = read_into(c, tu, &s_tun, L, &rows, &n, sizeof *t->tunnels)))
-        return -1;
+    t->tunnels = a;
     t->ntunnels = n;
     for (int i = 0; i < n; i++) {
         TtoTunnel tn = {rows[3 * i], rows[3 * i + 1], rows[3 * i + 2]};
@@ -688,13 +661,60 @@ static int read_tunnels(JCtx *c, const cJSON *root, TtoTrack *t, double L)
                             tn.from_m, t->tunnels[i - 1].from_m + t->tunnels[i - 1].length_m), buf);
         else if (!(tn.section_m2 > 0))
             why = "the cross section must be above 0";
-        if (why) {
-            free(rows);
+        if (why)
             return jfail(c, p, "%s", why);
-        }
         t->tunnels[i] = tn;
     }
-    free(rows);
+    return 0;
+}
+
+/* The track's section lists, in the order read (and checked): each its columns (Sections),
+ * whether the file must have it, the size of the element its rows become, and its filler. */
+static const int inf_radius[] = {0, 1, 1};
+static const struct {
+    Sections s;
+    int      required;
+    size_t   size;
+    RowsFill fill;
+} track_sections[] = {
+    {{"speed limits", (const char *const[]){"position", "velocity"}, (const Unit *const[]){U_LENGTH, U_SPEED},
+      (const char *const[]){"length", "speed"}, 2, 1, 1, NULL},
+     1, sizeof(TtoPair), fill_limits},
+    {{"gradients", (const char *const[]){"position", "slope"}, (const Unit *const[]){U_LENGTH, U_SLOPE},
+      (const char *const[]){"length", "slope"}, 2, 1, 1, NULL},
+     0, sizeof(TtoPair), fill_gradients},
+    {{"curvatures", (const char *const[]){"position", "radius at start", "radius at end"},
+      (const Unit *const[]){U_LENGTH, U_LENGTH, U_LENGTH}, (const char *const[]){"length", "length", "length"}, 3, 1,
+      1, inf_radius},
+     0, sizeof(TtoCurve), fill_curvatures},
+    {{"tunnels", (const char *const[]){"position", "length", "cross section"},
+      (const Unit *const[]){U_LENGTH, U_LENGTH, U_AREA}, (const char *const[]){"length", "length", "area"}, 3, 0, 0,
+      NULL},
+     0, sizeof(TtoTunnel), fill_tunnels},
+};
+
+/* Every section list of track_sections from root, over the track's L m: a required one absent
+ * an error, an optional one absent left empty.  0 or -1. */
+static int read_track_sections(JCtx *c, const cJSON *root, TtoTrack *t, double L)
+{
+    for (size_t k = 0; k < sizeof track_sections / sizeof track_sections[0]; k++) {
+        const Sections *s = &track_sections[k].s;
+        const cJSON *node = track_sections[k].required ? need(c, root, "", s->name)
+                                                       : cJSON_GetObjectItemCaseSensitive(root, s->name);
+        if (!node && track_sections[k].required)
+            return -1;
+        if (!node)
+            continue;
+        double *rows;
+        int n;
+        void *a = read_into(c, node, s, L, &rows, &n, track_sections[k].size);
+        if (!a)
+            return -1;
+        int rc = track_sections[k].fill(c, t, a, rows, n, L);
+        free(rows);
+        if (rc < 0)
+            return -1;
+    }
     return 0;
 }
 
@@ -702,15 +722,11 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
 {
     memset(t, 0, sizeof *t);
     size_t len;
-    char *text = slurp(path, &len, err);
-    if (!text)
+    char *text;
+    cJSON *root = json_open(path, NULL, &text, &len, err);
+    if (!root)
         return -1;
     JCtx c = {path, err, text, len};
-    cJSON *root = parse_json(path, text, len, err);
-    if (!root) {
-        free(text);
-        return -1;
-    }
     static const char *const top[] = {"metadata", "altitude", "stops", "speed limits", "gradients", "curvatures",
                                       "tunnels"};
     if (!cJSON_IsObject(root)) {
@@ -726,8 +742,7 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     if (!st || read_stops(&c, st, t) < 0)
         goto fail;
     double L = t->stops_m[t->nstops - 1]; /* the track's length: every section within it */
-    if (read_altitude(&c, root, t) < 0 || read_limits(&c, root, t, L) < 0 || read_gradients(&c, root, t, L) < 0
-        || read_curvatures(&c, root, t, L) < 0 || read_tunnels(&c, root, t, L) < 0)
+    if (read_altitude(&c, root, t) < 0 || read_track_sections(&c, root, t, L) < 0)
         goto fail;
     cJSON_Delete(root);
     free(text);
@@ -902,19 +917,15 @@ static int journey_stations(JCtx *c, const TtoTrack *t, const JPoint *pt, int n,
 int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line *mem, int *nskipped, EdError *err)
 {
     size_t len;
-    char *text = slurp(path, &len, err);
-    if (!text)
+    char *text;
+    *nskipped = 0;
+    cJSON *root = json_open(path, "journey", &text, &len, err);
+    if (!root)
         return -1;
     JCtx c = {path, err, text, len};
-    cJSON *root = cJSON_ParseWithLength(text, len);
     JPoint *pt = NULL;
     LineStation *st = NULL;
     int rc = -1, n = 0, ns = 0;
-    *nskipped = 0;
-    if (!root) {
-        ed_fail(err, path, 0, "not valid JSON: not a TTOBench journey");
-        goto done;
-    }
     const cJSON *tp = NULL, *v = NULL;
     double f[JCOLS];
     if (journey_head(&c, root, t, &tp) < 0 || journey_units(&c, tp, f, &v) < 0)
@@ -1026,15 +1037,11 @@ int tto_read_train(TtoTrain *t, const char *path, EdError *err)
 {
     memset(t, 0, sizeof *t);
     size_t len;
-    char *text = slurp(path, &len, err);
-    if (!text)
+    char *text;
+    cJSON *root = json_open(path, "train", &text, &len, err);
+    if (!root)
         return -1;
     JCtx c = {path, err, text, len};
-    cJSON *root = cJSON_ParseWithLength(text, len);
-    if (!root) {
-        free(text);
-        return ed_fail(err, path, 0, "not valid JSON: not a TTOBench train");
-    }
     /* TTOBench v1.5's train fields (utils/validate_trains.py); only the length and the limits are read */
     static const char *const top[] = {"metadata", "mass", "max speed", "max traction power", "max reg braking power",
                                       "max traction force", "max reg braking force", "rolling resistance r0",

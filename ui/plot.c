@@ -556,6 +556,46 @@ static cairo_status_t to_file(void *closure, const unsigned char *data, unsigned
     return fwrite(data, 1, n, (FILE *)closure) == n ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
+/* Phase 1 of writing a plot file: path through an OutFile (src/outfile.h: whole or not at all,
+ * never into /dev or through a link) and a cairo surface of W × H on it, of kind 's' (SVG), 'p'
+ * (PDF) or 'i' (an image, written as PNG at the end); NULL with err when either fails (what: the
+ * file's kind for the message). */
+static cairo_surface_t *surface_open(OutFile *o, const char *path, char kind, double W, double H, const char *what,
+                                     EdError *err)
+{
+    if (outfile_open(o, path) < 0) {
+        ed_fail(err, path, 0, "cannot write: %s", outfile_error(o));
+        return NULL;
+    }
+    cairo_surface_t *sf = kind == 's'   ? cairo_svg_surface_create_for_stream(to_file, o->fp, W, H)
+                          : kind == 'p' ? cairo_pdf_surface_create_for_stream(to_file, o->fp, W, H)
+                                        : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)W, (int)H);
+    if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
+        cairo_surface_destroy(sf);
+        outfile_abort(o);
+        ed_fail(err, path, 0, "cannot create the %s file", what);
+        return NULL;
+    }
+    return sf;
+}
+
+/* The last phase: surface sf finished and freed, the OutFile kept when rc is 0 and cairo wrote
+ * all, else dropped (nothing left at path).  0 or -1 with err. */
+static int surface_close(cairo_surface_t *sf, OutFile *o, int rc, const char *path, const char *what, EdError *err)
+{
+    cairo_surface_finish(sf);
+    if (!rc && cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS)
+        rc = ed_fail(err, path, 0, "cannot write the %s file", what);
+    cairo_surface_destroy(sf);
+    if (rc) {
+        outfile_abort(o);
+        return rc;
+    }
+    if (outfile_close(o) < 0)
+        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
+    return 0;
+}
+
 int plot_write(const Plot *p, const char *path, double W, double H, EdError *err)
 {
     const char *dot = strrchr(path, '.');
@@ -565,35 +605,17 @@ int plot_write(const Plot *p, const char *path, double W, double H, EdError *err
         return ed_fail(err, path, 0, "unknown plot format (use .png, .svg or .pdf)");
     if (cairo_ready(path, err) < 0)
         return -1;
-    /* through an OutFile (src/outfile.h): whole or not at all, never into /dev or through a link */
     OutFile o;
-    if (outfile_open(&o, path) < 0)
-        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&o));
-    cairo_surface_t *sf = svg   ? cairo_svg_surface_create_for_stream(to_file, o.fp, W, H)
-                          : pdf ? cairo_pdf_surface_create_for_stream(to_file, o.fp, W, H)
-                                : cairo_image_surface_create(CAIRO_FORMAT_ARGB32, (int)W, (int)H);
-    if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(sf);
-        outfile_abort(&o);
-        return ed_fail(err, path, 0, "cannot create the plot file");
-    }
+    cairo_surface_t *sf = surface_open(&o, path, svg ? 's' : pdf ? 'p' : 'i', W, H, "plot", err);
+    if (!sf)
+        return -1;
     cairo_t *cr = cairo_create(sf);
     draw(p, cr, W, H);
     cairo_destroy(cr);
     int rc = 0;
     if (png && cairo_surface_write_to_png_stream(sf, to_file, o.fp) != CAIRO_STATUS_SUCCESS)
         rc = ed_fail(err, path, 0, "cannot write the PNG file");
-    cairo_surface_finish(sf);
-    if (!rc && cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS)
-        rc = ed_fail(err, path, 0, "cannot write the plot file");
-    cairo_surface_destroy(sf);
-    if (rc) {
-        outfile_abort(&o);
-        return rc;
-    }
-    if (outfile_close(&o) < 0)
-        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
-    return 0;
+    return surface_close(sf, &o, rc, path, "plot", err);
 }
 
 /* ---- a printable document and a chart as SVG text (issue 27: the trainer's per-driver PDF and
@@ -627,14 +649,9 @@ int plot_write_document(const char *path, const char *title, const char *const *
     if (cairo_ready(path, err) < 0)
         return -1;
     OutFile o;
-    if (outfile_open(&o, path) < 0)
-        return ed_fail(err, path, 0, "cannot write: %s", outfile_error(&o));
-    cairo_surface_t *sf = cairo_pdf_surface_create_for_stream(to_file, o.fp, DOC_W, DOC_H);
-    if (cairo_surface_status(sf) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(sf);
-        outfile_abort(&o);
-        return ed_fail(err, path, 0, "cannot create the PDF file");
-    }
+    cairo_surface_t *sf = surface_open(&o, path, 'p', DOC_W, DOC_H, "PDF", err);
+    if (!sf)
+        return -1;
     cairo_t *cr = cairo_create(sf);
     int per = (int)((DOC_H - 2 * DOC_MARGIN) / DOC_LEAD), page = 0;
     for (int i = 0; i < nlines || (i == 0 && nlines == 0); i += per) {
@@ -659,15 +676,8 @@ int plot_write_document(const char *path, const char *title, const char *const *
         cairo_restore(cr);
     }
     cairo_destroy(cr);
-    cairo_surface_finish(sf);
-    int rc = cairo_surface_status(sf) == CAIRO_STATUS_SUCCESS ? 0 : ed_fail(err, path, 0, "cannot write the PDF file");
-    cairo_surface_destroy(sf);
-    if (rc) {
-        outfile_abort(&o);
-        return rc;
-    }
-    if (outfile_close(&o) < 0)
-        return ed_fail(err, path, 0, "cannot write: %s", strerror(errno));
+    if (surface_close(sf, &o, 0, path, "PDF", err) < 0)
+        return -1;
     if (pages)
         *pages = page;
     return 0;
