@@ -215,6 +215,11 @@ jbad "a window upside down" '.["timing points"].values[1][1] = 500' "25: timing 
 jbad "a lone stopping point" 'del(.["timing points"].values[3])' "32: timing points.values[2]: a stop on the way is two stopping points at one position (its arrival, then its departure)"
 jbad "not ending at the end" '.["timing points"].values[5][0] = 25000' "17: timing points.values: the first and the last point must be stopping points (speeds 0) at the track's ends, 0 and 29556.1 m"
 jbad "an unknown unit" '.["timing points"].units["upper time constraint"] = "ms"' "13: timing points.units.upper time constraint: 'ms' is not a unit of time (expected s or min or h)"
+printf '{"metadata": ' > "$T/cut.json" # the text ends too early: the journey's and the train's reader say it
+expect "a journey cut short" "$T/cut.json: not valid JSON: not a TTOBench journey" \
+    "$E" import ttobench "$SG" --journey "$T/cut.json" --out "$T/o-jcut"
+expect "a train cut short" "$T/cut.json: not valid JSON: not a TTOBench train" \
+    "$E" import ttobench-train "$T/cut.json" --stock 592 --out "$T/o-tcut"
 n=$((n + 1)); out=$("$E" import railml tests/data/railml/minimal.xml --journey "$J" --out "$T/o-r" 2>&1); rc=$?
 [ $rc = 2 ] || fail "railml --journey: exit $rc: $out"
 
