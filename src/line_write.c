@@ -2,6 +2,7 @@
 #include "line_write.h"
 
 #include <errno.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -53,6 +54,43 @@ static void note(FILE *f, const char *text)
         fprintf(f, "# %s\n", text);
 }
 
+/* One of a line's CSV files: its n rows of stride bytes from rows, each ncol columns at off[k],
+ * a double written G but column str_col (-1: none) a string; none written when optional and n
+ * is 0. */
+typedef struct CsvPart {
+    const char *file, *note, *header;
+    const void *rows;
+    int         n, optional;
+    size_t      stride;
+    int         ncol, str_col;
+    size_t      off[3];
+} CsvPart;
+
+static int write_part(const char *dir, const CsvPart *p, EdError *err)
+{
+    if (p->optional && p->n == 0)
+        return 0;
+    LineFile o;
+    if (line_file_open(&o, dir, p->file, err) < 0)
+        return -1;
+    note(o.f, p->note);
+    fprintf(o.f, "%s\n", p->header);
+    for (int i = 0; i < p->n; i++) {
+        const char *r = (const char *)p->rows + (size_t)i * p->stride;
+        for (int k = 0; k < p->ncol; k++) {
+            if (k)
+                fputc(',', o.f);
+            double x;
+            if (k == p->str_col)
+                fputs(r + p->off[k], o.f);
+            else
+                fprintf(o.f, G, (memcpy(&x, r + p->off[k], sizeof x), x));
+        }
+        fputc('\n', o.f);
+    }
+    return line_file_close(&o, err);
+}
+
 int line_write(const Line *l, const char *dir, const LineWriteNotes *n, EdError *err)
 {
     LineFile o;
@@ -60,39 +98,20 @@ int line_write(const Line *l, const char *dir, const LineWriteNotes *n, EdError 
         return -1;
     fprintf(o.f, "%s[line]\n", n->ini ? n->ini : "");
     fprintf(o.f, "name = %s\nlength_km = " G "\npk_origin = 0\npk_direction = 1\n", l->name, l->length_km);
-    if (line_file_close(&o, err) < 0 || line_file_open(&o, dir, "profile.csv", err) < 0)
-        return -1;
-    note(o.f, n->profile);
-    fprintf(o.f, "km,altitude_m\n");
-    for (int i = 0; i < l->nprofile; i++)
-        fprintf(o.f, G "," G "\n", l->profile[i].km, l->profile[i].altitude_m);
-    if (line_file_close(&o, err) < 0 || line_file_open(&o, dir, "speed.csv", err) < 0)
-        return -1;
-    note(o.f, n->speed);
-    fprintf(o.f, "km,limit_kmh\n");
-    for (int i = 0; i < l->nlimits; i++)
-        fprintf(o.f, G "," G "\n", l->limits[i].km, l->limits[i].limit_kmh);
     if (line_file_close(&o, err) < 0)
         return -1;
-    if (l->ncurves) {
-        if (line_file_open(&o, dir, "curves.csv", err) < 0)
+    const CsvPart parts[] = {
+        {"profile.csv", n->profile, "km,altitude_m", l->profile, l->nprofile, 0, sizeof *l->profile, 2, -1,
+         {offsetof(LineProfilePt, km), offsetof(LineProfilePt, altitude_m)}},
+        {"speed.csv", n->speed, "km,limit_kmh", l->limits, l->nlimits, 0, sizeof *l->limits, 2, -1,
+         {offsetof(LineLimit, km), offsetof(LineLimit, limit_kmh)}},
+        {"curves.csv", n->curves, "from_km,to_km,radius_m", l->curves, l->ncurves, 1, sizeof *l->curves, 3, -1,
+         {offsetof(LineCurve, from_km), offsetof(LineCurve, to_km), offsetof(LineCurve, radius_m)}},
+        {"tunnels.csv", n->tunnels, "from_km,to_km,name", l->tunnels, l->ntunnels, 1, sizeof *l->tunnels, 3, 2,
+         {offsetof(LineTunnel, from_km), offsetof(LineTunnel, to_km), offsetof(LineTunnel, name)}},
+    };
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++)
+        if (write_part(dir, &parts[i], err) < 0)
             return -1;
-        note(o.f, n->curves);
-        fprintf(o.f, "from_km,to_km,radius_m\n");
-        for (int i = 0; i < l->ncurves; i++)
-            fprintf(o.f, G "," G "," G "\n", l->curves[i].from_km, l->curves[i].to_km, l->curves[i].radius_m);
-        if (line_file_close(&o, err) < 0)
-            return -1;
-    }
-    if (l->ntunnels) {
-        if (line_file_open(&o, dir, "tunnels.csv", err) < 0)
-            return -1;
-        note(o.f, n->tunnels);
-        fprintf(o.f, "from_km,to_km,name\n");
-        for (int i = 0; i < l->ntunnels; i++)
-            fprintf(o.f, G "," G ",%s\n", l->tunnels[i].from_km, l->tunnels[i].to_km, l->tunnels[i].name);
-        if (line_file_close(&o, err) < 0)
-            return -1;
-    }
     return line_write_stations(l, dir, n->stations, err);
 }
