@@ -528,21 +528,30 @@ static cJSON *parse_json(const char *path, const char *text, size_t len, EdError
     return NULL;
 }
 
-/* The first phase of every reader: path's text into *text (the caller's to free, *len bytes)
- * and parsed: the JSON, or NULL (text freed) with err: what NULL, parse_json's line and text;
- * else "not valid JSON: not a TTOBench <what>". */
-static cJSON *json_open(const char *path, const char *what, char **text, size_t *len, EdError *err)
+/* The first phase of every reader: path's text read and parsed, c made for it: the JSON, or
+ * NULL (nothing kept) with err: what NULL, parse_json's line and text; else "not valid JSON:
+ * not a TTOBench <what>".  json_close frees both. */
+static cJSON *json_open(JCtx *c, const char *path, const char *what, EdError *err)
 {
-    if (!(*text = slurp(path, len, err)))
+    size_t len;
+    char *text = slurp(path, &len, err);
+    if (!text)
         return NULL;
-    cJSON *root = what ? cJSON_ParseWithLength(*text, *len) : parse_json(path, *text, *len, err);
+    cJSON *root = what ? cJSON_ParseWithLength(text, len) : parse_json(path, text, len, err);
     if (!root) {
-        free(*text);
-        *text = NULL;
+        free(text);
         if (what)
             ed_fail(err, path, 0, "not valid JSON: not a TTOBench %s", what);
+        return NULL;
     }
+    *c = (JCtx){path, err, text, len};
     return root;
+}
+
+static void json_close(JCtx *c, cJSON *root)
+{
+    cJSON_Delete(root);
+    free((char *)c->text);
 }
 
 /* The altitude at the origin (optional): {"unit", "value"}, -500 … 9000 m.  0 or -1. */
@@ -721,12 +730,10 @@ static int read_track_sections(JCtx *c, const cJSON *root, TtoTrack *t, double L
 int tto_read(TtoTrack *t, const char *path, EdError *err)
 {
     memset(t, 0, sizeof *t);
-    size_t len;
-    char *text;
-    cJSON *root = json_open(path, NULL, &text, &len, err);
+    JCtx c;
+    cJSON *root = json_open(&c, path, NULL, err);
     if (!root)
         return -1;
-    JCtx c = {path, err, text, len};
     static const char *const top[] = {"metadata", "altitude", "stops", "speed limits", "gradients", "curvatures",
                                       "tunnels"};
     if (!cJSON_IsObject(root)) {
@@ -744,12 +751,10 @@ int tto_read(TtoTrack *t, const char *path, EdError *err)
     double L = t->stops_m[t->nstops - 1]; /* the track's length: every section within it */
     if (read_altitude(&c, root, t) < 0 || read_track_sections(&c, root, t, L) < 0)
         goto fail;
-    cJSON_Delete(root);
-    free(text);
+    json_close(&c, root);
     return 0;
 fail:
-    cJSON_Delete(root);
-    free(text);
+    json_close(&c, root);
     tto_free(t);
     return -1;
 }
@@ -916,13 +921,11 @@ static int journey_stations(JCtx *c, const TtoTrack *t, const JPoint *pt, int n,
  * upper; and ours: the first at 0, the last at the track's end.  Times are s from depart_s. */
 int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line *mem, int *nskipped, EdError *err)
 {
-    size_t len;
-    char *text;
     *nskipped = 0;
-    cJSON *root = json_open(path, "journey", &text, &len, err);
+    JCtx c;
+    cJSON *root = json_open(&c, path, "journey", err);
     if (!root)
         return -1;
-    JCtx c = {path, err, text, len};
     JPoint *pt = NULL;
     LineStation *st = NULL;
     int rc = -1, n = 0, ns = 0;
@@ -947,8 +950,7 @@ int tto_read_journey(const TtoTrack *t, const char *path, double depart_s, Line 
     st = NULL;
     rc = 0;
 done:
-    cJSON_Delete(root);
-    free(text);
+    json_close(&c, root);
     free(pt);
     free(st);
     return rc;
@@ -1036,12 +1038,10 @@ static int train_value(JCtx *c, const cJSON *root, const char *key, const Unit *
 int tto_read_train(TtoTrain *t, const char *path, EdError *err)
 {
     memset(t, 0, sizeof *t);
-    size_t len;
-    char *text;
-    cJSON *root = json_open(path, "train", &text, &len, err);
+    JCtx c;
+    cJSON *root = json_open(&c, path, "train", err);
     if (!root)
         return -1;
-    JCtx c = {path, err, text, len};
     /* TTOBench v1.5's train fields (utils/validate_trains.py); only the length and the limits are read */
     static const char *const top[] = {"metadata", "mass", "max speed", "max traction power", "max reg braking power",
                                       "max traction force", "max reg braking force", "rolling resistance r0",
@@ -1074,7 +1074,6 @@ int tto_read_train(TtoTrain *t, const char *path, EdError *err)
         goto done;
     rc = 0;
 done:
-    cJSON_Delete(root);
-    free(text);
+    json_close(&c, root);
     return rc;
 }
