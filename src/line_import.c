@@ -287,15 +287,19 @@ done:
     return rc;
 }
 
-int import_file(ImportReadFn read, const ImportSource *src, const char *out_dir, const Stock *st, const SimOptions *opt,
-                const ImportOptions *io, ImportReport *rep, EdError *err)
+int import_file(const ImportKind *k, void *data, const char *path, const char *out_dir, const Stock *st,
+                const SimOptions *opt, const ImportOptions *io, ImportReport *rep, EdError *err)
 {
+    ImportOptions o = *io;
+    o.format = k->format;
+    ImportCtx c = {data, &o, st, path};
+    ImportSource src = {path, k->readme, k->where, &c};
     memset(rep, 0, sizeof *rep);
     int earlier;
     Line mem;
-    if (import_out_ok(out_dir, io->format, &earlier, err) < 0 || read(src->ctx, src->path, io, &mem, rep, err) < 0)
+    if (import_out_ok(out_dir, o.format, &earlier, err) < 0 || k->read(&c, path, &o, &mem, rep, err) < 0)
         return -1;
-    int r = import_line(&mem, src, out_dir, st, opt, io, rep, err);
+    int r = import_line(&mem, &src, out_dir, st, opt, &o, rep, err);
     line_free(&mem);
     return r;
 }

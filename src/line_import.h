@@ -86,10 +86,28 @@ int import_line(Line *mem, const ImportSource *src, const char *out_dir, const S
 typedef int (*ImportReadFn)(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
                             EdError *err);
 
-/* A whole import of src's file as out_dir in io->format: the report zeroed, out_dir checked
- * before anything is read (import_out_ok: no reading a file for nothing), read, then
- * import_line; mem freed.  Returns 0, or -1 with err. */
-int import_file(ImportReadFn read, const ImportSource *src, const char *out_dir, const Stock *st, const SimOptions *opt,
-                const ImportOptions *io, ImportReport *rep, EdError *err);
+/* What import_file gives an importer's steps as their ctx: the importer's own data (what it
+ * reads the file into), the options (format set), the stock and the user's file. */
+typedef struct ImportCtx {
+    void                *data;
+    const ImportOptions *io;
+    const Stock         *st;
+    const char          *path;
+} ImportCtx;
+
+/* An importer: its format's name (io->format) and its steps, each given an ImportCtx. */
+typedef struct ImportKind {
+    const char    *format;
+    ImportReadFn   read;
+    ImportReadmeFn readme;
+    ImportWhereFn  where;
+} ImportKind;
+
+/* A whole import of the file at path as out_dir with importer k (data: what it reads into, the
+ * caller's to free), io as given but its format k's: the report zeroed, out_dir checked before
+ * anything is read (import_out_ok: no reading a file for nothing), read, then import_line; mem
+ * freed.  Returns 0, or -1 with err. */
+int import_file(const ImportKind *k, void *data, const char *path, const char *out_dir, const Stock *st,
+                const SimOptions *opt, const ImportOptions *io, ImportReport *rep, EdError *err);
 
 #endif

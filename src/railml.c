@@ -979,13 +979,12 @@ static int infra_line(const RmlInfra *r, const ImportOptions *io, Line *l, EdErr
     return 0;
 }
 
-typedef struct RmlReadme { RmlInfra *r; const ImportOptions *io; const Stock *st; const char *path; } RmlReadme;
 
 static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src, const ImportReport *rep,
                       EdError *err)
 {
-    const RmlReadme *c = ctx;
-    const RmlInfra *r = c->r;
+    const ImportCtx *c = ctx;
+    const RmlInfra *r = c->data;
     char path[ED_ERR_FILE], a[16], b[16];
     if (ed_path(path, sizeof path, dir, "README.md") < 0)
         return ed_fail(err, dir, 0, "path too long");
@@ -1036,8 +1035,8 @@ static int rml_readme(void *ctx, const char *dir, const Line *l, const char *src
 /* where a row of the line made from r came from: the element's line in the file */
 static int rml_where(void *ctx, const char *file, int row, char *loc, size_t n)
 {
-    const RmlReadme *c = ctx;
-    const RmlInfra *r = c->r;
+    const ImportCtx *c = ctx;
+    const RmlInfra *r = c->data;
     int line = 0;
     if (strcmp(file, "stations.csv") == 0 && row < r->nstations)
         line = r->stations[row].line;
@@ -1055,12 +1054,12 @@ static int rml_where(void *ctx, const char *file, int row, char *loc, size_t n)
     return 1;
 }
 
-/* import_file's reading: the infrastructure into c->r (rml_read zeroes it even when it fails:
+/* import_file's reading: the infrastructure into c->data (rml_read zeroes it even when it fails:
  * the caller frees it), the line made from it */
 static int rml_read_line(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
                          EdError *err)
 {
-    RmlInfra *r = ((RmlReadme *)ctx)->r;
+    RmlInfra *r = ((ImportCtx *)ctx)->data;
     if (rml_read(r, path, err) < 0 || infra_line(r, io, mem, err) < 0)
         return -1;
     char tmp[ED_ERR_FILE];
@@ -1077,12 +1076,9 @@ static int rml_read_line(void *ctx, const char *path, const ImportOptions *io, L
 int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
                const ImportOptions *io, ImportReport *rep, EdError *err)
 {
+    static const ImportKind railml = {"railml", rml_read_line, rml_readme, rml_where};
     RmlInfra r = {0};
-    ImportOptions o = *io;
-    o.format = "railml";
-    RmlReadme rc = {&r, &o, st, path};
-    ImportSource src = {path, rml_readme, rml_where, &rc};
-    int res = import_file(rml_read_line, &src, out_dir, st, opt, &o, rep, err);
+    int res = import_file(&railml, &r, path, out_dir, st, opt, io, rep, err);
     rml_free(&r);
     return res;
 }

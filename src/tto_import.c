@@ -151,7 +151,6 @@ static int write_readme(const char *dir, const TtoTrack *t, const Line *l, const
 }
 
 
-typedef struct TrackReadme { TtoTrack *t; const ImportOptions *io; const Stock *st; const char *path; } TrackReadme;
 
 /* The track file itself beside the line (IMPORT_TTO_SOURCE): what the line format cannot carry — a
  * curve's side, its clothoids as sections, the licence — kept for export (tto_export_line). */
@@ -180,16 +179,16 @@ static int copy_source(const char *from, const char *dir, EdError *err)
 
 static int track_readme(void *ctx, const char *dir, const Line *l, const char *src, const ImportReport *r, EdError *err)
 {
-    const TrackReadme *c = ctx;
-    return write_readme(dir, c->t, l, src, c->st, c->io, r, err) < 0 || copy_source(c->path, dir, err) < 0 ? -1 : 0;
+    const ImportCtx *c = ctx;
+    return write_readme(dir, c->data, l, src, c->st, c->io, r, err) < 0 || copy_source(c->path, dir, err) < 0 ? -1 : 0;
 }
 
 /* where a row of the line made from the track came from: the field's JSON path in the file
  * (a journey's stations: not known, the made file's row is named) */
 static int track_where(void *ctx, const char *file, int row, char *loc, size_t n)
 {
-    const TrackReadme *c = ctx;
-    const TtoTrack *t = c->t;
+    const ImportCtx *c = ctx;
+    const TtoTrack *t = c->data;
     char p[96] = "";
     if (strcmp(file, "stations.csv") == 0 && !c->io->journey && row < t->nstops)
         ed_sfmt(p, sizeof p, "stops.values[%d]", row);
@@ -224,12 +223,12 @@ static int track_where(void *ctx, const char *file, int row, char *loc, size_t n
     return 1;
 }
 
-/* import_file's reading: the track into c->t (tto_read zeroes it even when it fails: the caller
+/* import_file's reading: the track into c->data (tto_read zeroes it even when it fails: the caller
  * frees it), the line made from it, the journey's stations and times when there is one */
 static int track_read_line(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
                            EdError *err)
 {
-    TtoTrack *t = ((TrackReadme *)ctx)->t;
+    TtoTrack *t = ((ImportCtx *)ctx)->data;
     int nskipped = 0;
     if (tto_read(t, path, err) < 0 || track_line(t, io, mem, err) < 0)
         return -1;
@@ -250,12 +249,9 @@ static int track_read_line(void *ctx, const char *path, const ImportOptions *io,
 int tto_import(const char *json_path, const char *out_dir, const Stock *st, const SimOptions *opt,
                const ImportOptions *io, ImportReport *rep, EdError *err)
 {
+    static const ImportKind ttobench = {"ttobench", track_read_line, track_readme, track_where};
     TtoTrack t = {0};
-    ImportOptions o = *io;
-    o.format = "ttobench";
-    TrackReadme rc = {&t, &o, st, json_path};
-    ImportSource src = {json_path, track_readme, track_where, &rc};
-    int r = import_file(track_read_line, &src, out_dir, st, opt, &o, rep, err);
+    int r = import_file(&ttobench, &t, json_path, out_dir, st, opt, io, rep, err);
     tto_free(&t);
     return r;
 }
