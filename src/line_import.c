@@ -287,19 +287,26 @@ done:
     return rc;
 }
 
-int import_file(const ImportKind *k, void *data, const char *path, const char *out_dir, const Stock *st,
-                const SimOptions *opt, const ImportOptions *io, ImportReport *rep, EdError *err)
+int import_file(const ImportKind *k, const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
+                const ImportOptions *io, ImportReport *rep, EdError *err)
 {
+    memset(rep, 0, sizeof *rep);
     ImportOptions o = *io;
     o.format = k->format;
-    ImportCtx c = {data, &o, st, path};
-    ImportSource src = {path, k->readme, k->where, &c};
-    memset(rep, 0, sizeof *rep);
     int earlier;
-    Line mem;
-    if (import_out_ok(out_dir, o.format, &earlier, err) < 0 || k->read(&c, path, &o, &mem, rep, err) < 0)
+    if (import_out_ok(out_dir, o.format, &earlier, err) < 0)
         return -1;
-    int r = import_line(&mem, &src, out_dir, st, opt, &o, rep, err);
-    line_free(&mem);
+    ImportCtx c = {calloc(1, k->data_size), &o, st, path};
+    if (!c.data)
+        return ed_fail(err, path, 0, "out of memory");
+    ImportSource src = {path, k->readme, k->where, &c};
+    Line mem;
+    int r = k->read(&c, path, &o, &mem, rep, err);
+    if (r == 0) {
+        r = import_line(&mem, &src, out_dir, st, opt, &o, rep, err);
+        line_free(&mem);
+    }
+    k->data_free(c.data);
+    free(c.data);
     return r;
 }

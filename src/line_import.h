@@ -95,19 +95,23 @@ typedef struct ImportCtx {
     const char          *path;
 } ImportCtx;
 
-/* An importer: its format's name (io->format) and its steps, each given an ImportCtx. */
+/* An importer: its format's name (io->format), its steps, each given an ImportCtx, and what it
+ * reads the file into (data_size bytes, zeroed; data_free frees what read left in it, even
+ * when reading failed).  railml.h and tto_import.h give theirs. */
 typedef struct ImportKind {
     const char    *format;
     ImportReadFn   read;
     ImportReadmeFn readme;
     ImportWhereFn  where;
+    size_t         data_size;
+    void (*data_free)(void *data);
 } ImportKind;
 
-/* A whole import of the file at path as out_dir with importer k (data: what it reads into, the
- * caller's to free), io as given but its format k's: the report zeroed, out_dir checked before
- * anything is read (import_out_ok: no reading a file for nothing), read, then import_line; mem
- * freed.  Returns 0, or -1 with err. */
-int import_file(const ImportKind *k, void *data, const char *path, const char *out_dir, const Stock *st,
-                const SimOptions *opt, const ImportOptions *io, ImportReport *rep, EdError *err);
+/* A whole import of the file at path as out_dir with importer k, io as given but its format
+ * k's: the report zeroed, out_dir checked before anything is read (import_out_ok: no reading a
+ * file for nothing), read, then import_line; mem and the importer's data freed.  Returns 0, or
+ * -1 with err. */
+int import_file(const ImportKind *k, const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
+                const ImportOptions *io, ImportReport *rep, EdError *err);
 
 #endif

@@ -1073,12 +1073,6 @@ static int rml_read_line(void *ctx, const char *path, const ImportOptions *io, L
     return 0;
 }
 
-int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const ImportOptions *io, ImportReport *rep, EdError *err)
-{
-    static const ImportKind railml = {"railml", rml_read_line, rml_readme, rml_where};
-    RmlInfra r = {0};
-    int res = import_file(&railml, &r, path, out_dir, st, opt, io, rep, err);
-    rml_free(&r);
-    return res;
-}
+static void rml_data_free(void *r) { rml_free(r); }
+
+const ImportKind rml_importer = {"railml", rml_read_line, rml_readme, rml_where, sizeof(RmlInfra), rml_data_free};

@@ -45,10 +45,10 @@ typedef struct RmlInfra {
 int rml_read(RmlInfra *r, const char *path, EdError *err);
 void rml_free(RmlInfra *r);
 
-/* The file at path as a line directory at out_dir (line_import.h's import_line: the timetable sized by the
- * flatout driver of st, checked, written whole or not at all).  rep: the figures (id = the file's
- * base name; ncurve_sections = ncurve_rows = the arcs). Returns 0, or -1 with err. */
-int rml_import(const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const ImportOptions *io, ImportReport *rep, EdError *err);
+/* railML's importer, for line_import.h's import_file: the file at path as a line directory at
+ * out_dir (import_line: the timetable sized by the flatout driver of st, checked, written whole
+ * or not at all).  rep: the figures (id = the file's base name; ncurve_sections = ncurve_rows =
+ * the arcs). */
+extern const ImportKind rml_importer;
 
 #endif

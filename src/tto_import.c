@@ -246,13 +246,7 @@ static int track_read_line(void *ctx, const char *path, const ImportOptions *io,
     return 0;
 }
 
-int tto_import(const char *json_path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const ImportOptions *io, ImportReport *rep, EdError *err)
-{
-    static const ImportKind ttobench = {"ttobench", track_read_line, track_readme, track_where};
-    TtoTrack t = {0};
-    int r = import_file(&ttobench, &t, json_path, out_dir, st, opt, io, rep, err);
-    tto_free(&t);
-    return r;
-}
+static void track_free(void *t) { tto_free(t); }
+
+const ImportKind tto_importer = {"ttobench", track_read_line, track_readme, track_where, sizeof(TtoTrack), track_free};
 

@@ -11,9 +11,8 @@
 #include "line_import.h"
 #include "ttobench.h"
 
-/* The track file at json_path as a line directory at out_dir (import_line).  Returns 0 with
- * rep, or -1 with err. */
-int tto_import(const char *json_path, const char *out_dir, const Stock *st, const SimOptions *opt,
-               const ImportOptions *io, ImportReport *rep, EdError *err);
+/* TTOBench's importer: with import_file (line_import.h), a track file as a line directory at
+ * out_dir (import_line; --journey its timetable). */
+extern const ImportKind tto_importer;
 
 #endif

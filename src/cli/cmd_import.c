@@ -210,7 +210,7 @@ EdStatus cmd_import(int argc, char **argv)
         return rc;
     EdError err;
     ImportReport r;
-    if ((railml ? rml_import : tto_import)(track, a.out, &rs.stock, &rs.opt, &a.io, &r, &err) < 0) {
+    if (import_file(railml ? &rml_importer : &tto_importer, track, a.out, &rs.stock, &rs.opt, &a.io, &r, &err) < 0) {
         setup_print_error(&err);
         return ED_FAILED;
     }
