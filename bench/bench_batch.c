@@ -92,11 +92,9 @@ static int same_as_run(const char *out, int job, const char *args)
 
 int batch_bench(void)
 {
-    char dir[] = "/tmp/ecodrive-bench-batch-XXXXXX";
-    if (bench_tmpdir(dir, "batch_bench") < 0)
+    char dir[] = "/tmp/ecodrive-bench-batch-XXXXXX", jobs[600], out[600], cache[600];
+    if (bench_tmpdir(dir, "batch_bench", "jobs.csv", jobs, sizeof jobs) < 0)
         return -1;
-    char jobs[600], out[600], cache[600];
-    snprintf(jobs, sizeof jobs, "%s/jobs.csv", dir);
     snprintf(out, sizeof out, "%s/out.jsonl", dir);
     snprintf(cache, sizeof cache, "%s/cache", dir);
     setenv("XDG_CACHE_HOME", cache, 1);

@@ -35,11 +35,9 @@ static double time_coach(Store *st, int jobs, int *coached, double *gap, double 
 
 int coach_bench(void)
 {
-    char dir[] = "/tmp/ecodrive-coach-bench-XXXXXX";
-    if (bench_tmpdir(dir, "coach_bench") < 0)
+    char dir[] = "/tmp/ecodrive-coach-bench-XXXXXX", db[256];
+    if (bench_tmpdir(dir, "coach_bench", "coach.db", db, sizeof db) < 0)
         return -1;
-    char db[256];
-    snprintf(db, sizeof db, "%s/coach.db", dir);
     int rc = -1;
     Store *st = NULL;
     Line l;

@@ -175,11 +175,9 @@ static int run_command(const char *db, const char *cache, const char *dx, double
 
 int plan_bench(void)
 {
-    char dir[] = "/tmp/ecodrive-bench-plan-XXXXXX";
-    if (bench_tmpdir(dir, "plan_bench") < 0)
+    char dir[] = "/tmp/ecodrive-bench-plan-XXXXXX", db[256], cache[256];
+    if (bench_tmpdir(dir, "plan_bench", "s.db", db, sizeof db) < 0)
         return -1;
-    char db[256], cache[256];
-    snprintf(db, sizeof db, "%s/s.db", dir);
     snprintf(cache, sizeof cache, "%s/cache", dir);
     int ret = 0;
 

@@ -135,11 +135,9 @@ static int export_rss(const char *path, int csv, double *ms, double *rss_mb)
 
 int scores_bench(void)
 {
-    char dir[] = "/tmp/ecodrive-bench-XXXXXX";
-    if (bench_tmpdir(dir, "scores_bench") < 0)
+    char dir[] = "/tmp/ecodrive-bench-XXXXXX", path[256];
+    if (bench_tmpdir(dir, "scores_bench", "scores.db", path, sizeof path) < 0)
         return -1;
-    char path[256];
-    snprintf(path, sizeof path, "%s/scores.db", dir);
     Store *st;
     EdError err;
     int rc = -1;

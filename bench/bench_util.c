@@ -22,12 +22,18 @@ double bench_cpu_s(void)
     return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + 1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
-int bench_tmpdir(char *dir, const char *who)
+int bench_tmpdir(char *dir, const char *who, const char *file, char *path, size_t n)
 {
-    if (mkdtemp(dir))
-        return 0;
-    fprintf(stderr, "%s: mkdtemp: %s\n", who, strerror(errno));
-    return -1;
+    if (!mkdtemp(dir)) {
+        fprintf(stderr, "%s: mkdtemp: %s\n", who, strerror(errno));
+        return -1;
+    }
+    if (file && (size_t)snprintf(path, n, "%s/%s", dir, file) >= n) {
+        fprintf(stderr, "%s: %s/%s: path too long\n", who, dir, file);
+        bench_rmtree(dir, who);
+        return -1;
+    }
+    return 0;
 }
 
 int bench_rmtree(const char *dir, const char *who)
