@@ -5,6 +5,7 @@
 
 #include "../src/err.h"
 #include "../src/line.h"
+#include "../src/sim.h"
 #include "../src/stock.h"
 
 /* rc of a call that reports into err: below 0 fails the test with err's message */
@@ -22,6 +23,16 @@ static inline void must_load(Line *l, const char *line_dir, Stock *s, const char
         must(line_load(l, line_dir, &err), &err);
     if (s)
         must(stock_load(s, stock_dir, &err), &err);
+}
+
+/* line and stock loaded (must_load), o the default options with the stock's [effects] */
+static inline void must_load_run(Line *l, const char *line_dir, Stock *s, const char *stock_dir, SimOptions *o)
+{
+    must_load(l, line_dir, s, stock_dir);
+    sim_options_default(o);
+    char why[256];
+    if (sim_options_stock_effects(o, s, why, sizeof why) < 0)
+        fail_msg("%s: [effects]: %s", stock_dir, why);
 }
 
 #endif

@@ -56,10 +56,7 @@ typedef struct World {
 
 static void load(World *w, const char *line, const char *stock)
 {
-    must_load(&w->line, line, &w->stock, stock);
-    sim_options_default(&w->o);
-    char why[256];
-    assert_int_equal(sim_options_stock_effects(&w->o, &w->stock, why, sizeof why), 0);
+    must_load_run(&w->line, line, &w->stock, stock, &w->o);
 }
 
 static void unload(World *w)

@@ -73,11 +73,8 @@ static void a_run_written_as_a_log_is_the_run(void **st)
     Line line;
     Stock stock;
     EdError err;
-    must_load(&line, "lines/test-stop", &stock, "stock/592");
     SimOptions o;
-    sim_options_default(&o);
-    char why[128];
-    assert_int_equal(sim_options_stock_effects(&o, &stock, why, sizeof why), 0);
+    must_load_run(&line, "lines/test-stop", &stock, "stock/592", &o);
     Sim sim;
     must(sim_init(&sim, &line, &stock, &o, &err), &err);
     char path[128];

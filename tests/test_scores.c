@@ -1558,10 +1558,8 @@ static void test_cab_killed_at_km_0_scores_far_below_flatout(void **state)
     Line line;
     Stock stock;
     EdError err;
-    must_load(&line, "lines/demo", &stock, "stock/592");
     SimOptions o;
-    sim_options_default(&o);
-    assert_int_equal(sim_options_stock_effects(&o, &stock, err.msg, sizeof err.msg), 0);
+    must_load_run(&line, "lines/demo", &stock, "stock/592", &o);
     Sim cab, flat;
     assert_int_equal(sim_init(&cab, &line, &stock, &o, &err), 0);
     assert_int_equal(sim_init(&flat, &line, &stock, &o, &err), 0);
