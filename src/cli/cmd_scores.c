@@ -2396,11 +2396,11 @@ static const ScoresSub subs[] = {
     {"check", A_JSON, 0, check_help, sub_check, NULL},
     {"hash", 0, 0, hash_help, sub_hash, NULL},
     {"plot", A_DRIVER | A_NEED_DRIVER | A_LINE | A_STOCK | A_OUT, 0, plot_help, sub_plot, NULL},
-    {"import", 0, 0, NULL, NULL, scores_sub_import},
-    {"rescore", 0, 0, NULL, NULL, scores_sub_rescore},
-    {"delete", 0, 0, NULL, NULL, scores_sub_delete},
-    {"rename-driver", 0, 0, NULL, NULL, scores_sub_rename_driver},
-    {"class", 0, 0, NULL, NULL, scores_sub_class},
+    {"import", 0, 0, NULL, NULL, scores_sub_desk},
+    {"rescore", 0, 0, NULL, NULL, scores_sub_desk},
+    {"delete", 0, 0, NULL, NULL, scores_sub_desk},
+    {"rename-driver", 0, 0, NULL, NULL, scores_sub_desk},
+    {"class", 0, 0, NULL, NULL, scores_sub_desk},
 };
 
 static EdStatus run_sub(const ScoresSub *c, int argc, char **argv)

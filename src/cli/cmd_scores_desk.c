@@ -80,23 +80,20 @@ static const char rescore_help[] =
     "had (score, parts, policy) is kept; `scores show RUN` lists them.  One\n"
     "transaction: all the runs are re-judged or none.  Prints old -> new per run.\n";
 
-EdStatus scores_sub_rescore(int argc, char **argv)
+static EdStatus run_rescore(const DeskArgs *a)
 {
-    DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "rescore", D_POLICY | D_LINE, 0, 0, rescore_help, &a);
-    if (rc != ED_GO_ON)
-        return rc;
-    if (!a.policy) {
+    EdStatus rc;
+    if (!a->policy) {
         fprintf(stderr, "ecodrive scores rescore: --policy FILE is required (see --help)\n");
         return ED_BAD_USAGE;
     }
     EdError err;
     ScorePolicy pol;
-    if (score_policy_load(&pol, a.policy, &err) < 0) {
+    if (score_policy_load(&pol, a->policy, &err) < 0) {
         setup_print_error(&err);
         return ED_FAILED;
     }
-    const char *line = a.line;
+    const char *line = a->line;
     if (line) { /* lines/demo/ or demo: the stored id is the directory's name */
         size_t n = strlen(line);
         while (n > 1 && line[n - 1] == '/')
@@ -107,7 +104,7 @@ EdStatus scores_sub_rescore(int argc, char **argv)
         line = slash ? slash + 1 : base;
     }
     Store *st;
-    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a->db, 0, &st)) != ED_GO_ON)
         return rc;
     RescoreResult res;
     if (desk_rescore(st, &pol, line, &res, &err) < 0) {
@@ -125,7 +122,7 @@ EdStatus scores_sub_rescore(int argc, char **argv)
                c->old_policy_hash[0] ? c->old_policy_hash : "\"\"", pol.hash);
     }
     printf("rescored %ld run%s under %s (policy %s); %ld already judged under it, unchanged\n", res.nchanges,
-           res.nchanges == 1 ? "" : "s", a.policy, pol.hash, res.unchanged);
+           res.nchanges == 1 ? "" : "s", a->policy, pol.hash, res.unchanged);
     if (!line)
         printf("policy %s is now this store's: leaderboards, history and reports judge by it unless --policy, "
                "--policy-hash or $ECODRIVE_POLICY say otherwise, and imported runs are re-judged under it\n",
@@ -200,18 +197,15 @@ static const char delete_help[] =
     "would go and changes nothing.  Importing the file that brought the run again\n"
     "brings it back.\n";
 
-EdStatus scores_sub_delete(int argc, char **argv)
+static EdStatus run_delete(const DeskArgs *a)
 {
-    DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "delete", D_DRY_RUN, 1, 1, delete_help, &a);
-    if (rc != ED_GO_ON)
-        return rc;
+    EdStatus rc;
     Store *st;
-    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a->db, 0, &st)) != ED_GO_ON)
         return rc;
     EdError err;
     DeleteResult res;
-    int found = desk_delete_run(st, a.pos[0], a.dry_run, &res, &err);
+    int found = desk_delete_run(st, a->pos[0], a->dry_run, &res, &err);
     store_close(st);
     if (found <= 0) {
         setup_print_error(&err);
@@ -222,7 +216,7 @@ EdStatus scores_sub_delete(int argc, char **argv)
     fmt_score(s, sizeof s, r->parts.score);
     printf("%s run %s: driver %s, line %s, %s, %s, score %s; with %ld timing point%s, %ld event%s, %ld past "
            "judgement%s\n",
-           a.dry_run ? "would delete" : "deleted", r->id, r->driver, r->line_id, r->date, text_status_name(r->status),
+           a->dry_run ? "would delete" : "deleted", r->id, r->driver, r->line_id, r->date, text_status_name(r->status),
            s, res.timing, res.timing == 1 ? "" : "s", res.events, res.events == 1 ? "" : "s", res.judgements,
            res.judgements == 1 ? "" : "s");
     record_free(&res.run);
@@ -243,34 +237,31 @@ static const char rename_help[] =
     "driver yet but looks like one (UTS #39 confusable) or mixes scripts is refused\n"
     "unless --new-driver.\n";
 
-EdStatus scores_sub_rename_driver(int argc, char **argv)
+static EdStatus run_rename_driver(const DeskArgs *a)
 {
-    DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "rename-driver", D_NEW_DRIVER, 2, 2, rename_help, &a);
-    if (rc != ED_GO_ON)
-        return rc;
+    EdStatus rc;
     char oldn[STORE_DRIVER_MAX], newn[STORE_DRIVER_MAX], why[128];
-    if (text_name_normalize(a.pos[1], newn, sizeof newn, why, sizeof why) < 0) {
+    if (text_name_normalize(a->pos[1], newn, sizeof newn, why, sizeof why) < 0) {
         fprintf(stderr, "ecodrive scores rename-driver: NEW: %s\n", why);
         return ED_BAD_USAGE;
     }
-    int raw_old = text_name_normalize(a.pos[0], oldn, sizeof oldn, why, sizeof why) < 0;
+    int raw_old = text_name_normalize(a->pos[0], oldn, sizeof oldn, why, sizeof why) < 0;
     if (raw_old) { /* a stored name the check refuses (taken by an older ecodrive): exactly as given */
-        if (strlen(a.pos[0]) >= sizeof oldn || !*a.pos[0]) {
+        if (strlen(a->pos[0]) >= sizeof oldn || !*a->pos[0]) {
             fprintf(stderr, "ecodrive scores rename-driver: OLD: %s\n", why);
             return ED_BAD_USAGE;
         }
-        ed_strlcpy(oldn, a.pos[0], sizeof oldn);
+        ed_strlcpy(oldn, a->pos[0], sizeof oldn);
     }
     if (strcmp(oldn, newn) == 0) {
         fprintf(stderr, "ecodrive scores rename-driver: OLD and NEW are the same name '%s'\n", newn);
         return ED_BAD_USAGE;
     }
     Store *st;
-    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a->db, 0, &st)) != ED_GO_ON)
         return rc;
     EdError err;
-    if (!a.new_driver) {
+    if (!a->new_driver) {
         NameSpoof *ns;
         char like[STORE_DRIVER_MAX + 80];
         if (name_spoof_open(&ns, st, &err) < 0) {
@@ -348,35 +339,32 @@ static const char import_help[] =
     "ICU's spoof checker) or mixes scripts refuses the file naming both, unless\n"
     "--new-driver.  Exit 1 when any run or file was refused.\n";
 
-EdStatus scores_sub_import(int argc, char **argv)
+static EdStatus run_import(const DeskArgs *a)
 {
-    DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "import", D_UNDELETE | D_ALL_OR_NOTHING | D_NEW_DRIVER, 1, 256, import_help, &a);
-    if (rc != ED_GO_ON)
-        return rc;
+    EdStatus rc;
     Store *st;
-    if ((rc = scores_open(a.db, 0, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a->db, 0, &st)) != ED_GO_ON)
         return rc;
     int refused = 0;
     long total = 0, refused_runs = 0;
-    for (int i = 0; i < a.npos; i++) {
+    for (int i = 0; i < a->npos; i++) {
         EdError err;
-        StoreImportOpts io = {a.undelete, 1, a.all_or_nothing, a.new_driver};
+        StoreImportOpts io = {a->undelete, 1, a->all_or_nothing, a->new_driver};
         StoreImportResult r;
         /* a server's store (the depot's): copied into a private SQLite file first (backup_copy_to),
          * then imported from it as any laptop's, every check the same */
         char tmpdir[4096], tmpdb[4200];
         int made = 0; /* tmpdir was made */
-        const char *from = a.pos[i];
+        const char *from = a->pos[i];
         int ok = 1;
-        if (store_path_is_server(a.pos[i])) {
+        if (store_path_is_server(a->pos[i])) {
             Store *src = NULL;
             long copied;
             ok = made = tmpdir_make(tmpdir, sizeof tmpdir, "import") == 0;
             if (!ok)
-                ed_fail(&err, a.pos[i], 0, "cannot make a temporary directory: %s", strerror(errno));
+                ed_fail(&err, a->pos[i], 0, "cannot make a temporary directory: %s", strerror(errno));
             snprintf(tmpdb, sizeof tmpdb, "%s/server.db", tmpdir);
-            ok = ok && store_open(&src, a.pos[i], &err) == 0 && backup_copy_to(src, tmpdb, &copied, &err) == 0;
+            ok = ok && store_open(&src, a->pos[i], &err) == 0 && backup_copy_to(src, tmpdb, &copied, &err) == 0;
             store_close(src);
             from = tmpdb;
         }
@@ -385,16 +373,16 @@ EdStatus scores_sub_import(int argc, char **argv)
             tmpdir_remove(tmpdir);
         if (ir < 0) {
             setup_print_error(&err); /* FILE: why; nothing imported */
-            printf("refused %s: nothing imported from it\n", a.pos[i]);
+            printf("refused %s: nothing imported from it\n", a->pos[i]);
             refused++;
             continue;
         }
         for (long k = 0; k < r.nrefused && k < STORE_IMPORT_NAMED; k++)
-            fprintf(stderr, "%s:0: %s; not imported\n", a.pos[i], r.refused[k]);
+            fprintf(stderr, "%s:0: %s; not imported\n", a->pos[i], r.refused[k]);
         if (r.nrefused > STORE_IMPORT_NAMED)
-            fprintf(stderr, "%s:0: … and %ld more runs refused for their dates\n", a.pos[i], r.nrefused - STORE_IMPORT_NAMED);
+            fprintf(stderr, "%s:0: … and %ld more runs refused for their dates\n", a->pos[i], r.nrefused - STORE_IMPORT_NAMED);
         long added = r.added;
-        printf("imported %ld run%s from %s, %ld already present", added, added == 1 ? "" : "s", a.pos[i], r.skipped);
+        printf("imported %ld run%s from %s, %ld already present", added, added == 1 ? "" : "s", a->pos[i], r.skipped);
         if (r.deleted_skipped)
             printf(", %ld skipped as deleted here (--undelete brings %s back)", r.deleted_skipped,
                    r.deleted_skipped == 1 ? "it" : "them");
@@ -415,9 +403,9 @@ EdStatus scores_sub_import(int argc, char **argv)
             refused_runs += r.nrefused;
     }
     store_close(st);
-    if (a.npos > 1)
-        printf("%d file%s: %d imported, %d refused; %ld run%s added\n", a.npos, a.npos == 1 ? "" : "s",
-               a.npos - refused, refused, total, total == 1 ? "" : "s");
+    if (a->npos > 1)
+        printf("%d file%s: %d imported, %d refused; %ld run%s added\n", a->npos, a->npos == 1 ? "" : "s",
+               a->npos - refused, refused, total, total == 1 ? "" : "s");
     return refused || refused_runs ? ED_FAILED : ED_DONE;
 }
 
@@ -431,19 +419,16 @@ static const char class_help[] =
     "without any, the whole class).  leaderboard, history, report and `ecodrive coach` take\n"
     "--class CLASS for the class's drivers.  Names as --driver takes them (normalised).\n";
 
-EdStatus scores_sub_class(int argc, char **argv)
+static EdStatus run_class(const DeskArgs *a)
 {
-    DeskArgs a;
-    EdStatus rc = desk_args(argc, argv, "class", 0, 1, 256, class_help, &a);
-    if (rc != ED_GO_ON)
-        return rc;
-    const char *verb = a.pos[0];
+    EdStatus rc;
+    const char *verb = a->pos[0];
     int add = !strcmp(verb, "add"), list = !strcmp(verb, "list"), rem = !strcmp(verb, "remove");
     if (!add && !list && !rem) {
         fprintf(stderr, "ecodrive scores class: '%s': expected add, list or remove\n", verb);
         return ED_BAD_USAGE;
     }
-    if ((add && a.npos < 3) || (rem && a.npos < 2) || (list && a.npos > 2)) {
+    if ((add && a->npos < 3) || (rem && a->npos < 2) || (list && a->npos > 2)) {
         fprintf(stderr, "ecodrive scores class %s: %s\n", verb,
                 add ? "CLASS and at least one DRIVER" : rem ? "which CLASS?" : "at most one CLASS");
         return ED_BAD_USAGE;
@@ -452,22 +437,22 @@ EdStatus scores_sub_class(int argc, char **argv)
     static char names[256][STORE_DRIVER_MAX];
     const char *ptr[256];
     char why[160];
-    for (int i = 1; i < a.npos; i++) {
-        if (text_name_normalize(a.pos[i], names[i], sizeof names[i], why, sizeof why) < 0 || !names[i][0]) {
-            fprintf(stderr, "ecodrive scores class %s: %s '%.60s': %s\n", verb, i == 1 ? "CLASS" : "DRIVER", a.pos[i],
+    for (int i = 1; i < a->npos; i++) {
+        if (text_name_normalize(a->pos[i], names[i], sizeof names[i], why, sizeof why) < 0 || !names[i][0]) {
+            fprintf(stderr, "ecodrive scores class %s: %s '%.60s': %s\n", verb, i == 1 ? "CLASS" : "DRIVER", a->pos[i],
                     names[i][0] ? why : "an empty name");
             return ED_BAD_USAGE;
         }
         ptr[i] = names[i];
     }
     Store *st;
-    if ((rc = scores_open(a.db, list, &st)) != ED_GO_ON)
+    if ((rc = scores_open(a->db, list, &st)) != ED_GO_ON)
         return rc;
     EdError err;
     long n = 0;
     if (add || rem) {
-        int r = add ? classes_add(st, names[1], ptr + 2, a.npos - 2, &n, &err)
-                    : classes_remove(st, names[1], ptr + 2, a.npos - 2, &n, &err);
+        int r = add ? classes_add(st, names[1], ptr + 2, a->npos - 2, &n, &err)
+                    : classes_remove(st, names[1], ptr + 2, a->npos - 2, &n, &err);
         if (r < 0) {
             setup_print_error(&err);
             store_close(st);
@@ -475,7 +460,7 @@ EdStatus scores_sub_class(int argc, char **argv)
         }
         if (add) {
             printf("class %s: %ld driver%s added, %ld already in it\n", names[1], n, n == 1 ? "" : "s",
-                   (long)(a.npos - 2) - n);
+                   (long)(a->npos - 2) - n);
             StoreClassMember *m; /* say who has no run here yet (a typo, or a trainee still to drive) */
             int k;
             if (classes_list(st, names[1], &m, &k, &err) == 0) {
@@ -486,7 +471,7 @@ EdStatus scores_sub_class(int argc, char **argv)
             }
         } else if (n == 0) {
             fprintf(stderr, "ecodrive scores class remove: %s\n",
-                    a.npos > 2 ? "none of these drivers is in that class" : "no such class");
+                    a->npos > 2 ? "none of these drivers is in that class" : "no such class");
             store_close(st);
             return ED_FAILED;
         } else {
@@ -497,13 +482,13 @@ EdStatus scores_sub_class(int argc, char **argv)
     }
     StoreClassMember *m;
     int k;
-    if (classes_list(st, a.npos > 1 ? names[1] : NULL, &m, &k, &err) < 0) {
+    if (classes_list(st, a->npos > 1 ? names[1] : NULL, &m, &k, &err) < 0) {
         setup_print_error(&err);
         store_close(st);
         return ED_FAILED;
     }
     store_close(st);
-    if (k == 0 && a.npos > 1) {
+    if (k == 0 && a->npos > 1) {
         fprintf(stderr, "ecodrive scores class list: no class %s\n", names[1]);
         return ED_FAILED;
     }
@@ -520,4 +505,32 @@ EdStatus scores_sub_class(int argc, char **argv)
     }
     free(m);
     return ED_DONE;
+}
+
+/* ---- the desk's subcommands: their options (D_*), positional arguments and help ---- */
+
+static const struct {
+    const char *name;
+    int         allowed, npos_min, npos_max;
+    const char *help;
+    EdStatus (*run)(const DeskArgs *a);
+} desk_subs[] = {
+    {"rescore", D_POLICY | D_LINE, 0, 0, rescore_help, run_rescore},
+    {"delete", D_DRY_RUN, 1, 1, delete_help, run_delete},
+    {"rename-driver", D_NEW_DRIVER, 2, 2, rename_help, run_rename_driver},
+    {"import", D_UNDELETE | D_ALL_OR_NOTHING | D_NEW_DRIVER, 1, 256, import_help, run_import},
+    {"class", 0, 1, 256, class_help, run_class},
+};
+
+EdStatus scores_sub_desk(int argc, char **argv)
+{
+    for (size_t i = 0; i < sizeof desk_subs / sizeof desk_subs[0]; i++)
+        if (strcmp(argv[0], desk_subs[i].name) == 0) {
+            DeskArgs a;
+            EdStatus rc = desk_args(argc, argv, desk_subs[i].name, desk_subs[i].allowed, desk_subs[i].npos_min,
+                                    desk_subs[i].npos_max, desk_subs[i].help, &a);
+            return rc != ED_GO_ON ? rc : desk_subs[i].run(&a);
+        }
+    fprintf(stderr, "ecodrive scores: unknown subcommand '%s'\n", argv[0]);
+    return ED_BAD_USAGE;
 }

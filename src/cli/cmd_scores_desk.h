@@ -15,11 +15,9 @@
 
 struct Store;
 
-EdStatus scores_sub_rescore(int argc, char **argv);
-EdStatus scores_sub_delete(int argc, char **argv);
-EdStatus scores_sub_rename_driver(int argc, char **argv);
-EdStatus scores_sub_import(int argc, char **argv);
-EdStatus scores_sub_class(int argc, char **argv); /* class add | list | remove */
+/* scores rescore | delete | rename-driver | import | class (add | list | remove): argv[0] the
+ * subcommand, its options and arguments after it. */
+EdStatus scores_sub_desk(int argc, char **argv);
 
 
 /* The past judgements of run id (full id): printed as text on fp, or (json not NULL)
