@@ -80,8 +80,9 @@ static const char rescore_help[] =
     "had (score, parts, policy) is kept; `scores show RUN` lists them.  One\n"
     "transaction: all the runs are re-judged or none.  Prints old -> new per run.\n";
 
-static EdStatus run_rescore(const DeskArgs *a)
+static EdStatus run_rescore(const DeskArgs *a, Store *unopened)
 {
+    (void)unopened;
     EdStatus rc;
     if (!a->policy) {
         fprintf(stderr, "ecodrive scores rescore: --policy FILE is required (see --help)\n");
@@ -197,12 +198,8 @@ static const char delete_help[] =
     "would go and changes nothing.  Importing the file that brought the run again\n"
     "brings it back.\n";
 
-static EdStatus run_delete(const DeskArgs *a)
+static EdStatus run_delete(const DeskArgs *a, Store *st)
 {
-    EdStatus rc;
-    Store *st;
-    if ((rc = scores_open(a->db, 0, &st)) != ED_GO_ON)
-        return rc;
     EdError err;
     DeleteResult res;
     int found = desk_delete_run(st, a->pos[0], a->dry_run, &res, &err);
@@ -237,8 +234,9 @@ static const char rename_help[] =
     "driver yet but looks like one (UTS #39 confusable) or mixes scripts is refused\n"
     "unless --new-driver.\n";
 
-static EdStatus run_rename_driver(const DeskArgs *a)
+static EdStatus run_rename_driver(const DeskArgs *a, Store *unopened)
 {
+    (void)unopened;
     EdStatus rc;
     char oldn[STORE_DRIVER_MAX], newn[STORE_DRIVER_MAX], why[128];
     if (text_name_normalize(a->pos[1], newn, sizeof newn, why, sizeof why) < 0) {
@@ -339,12 +337,8 @@ static const char import_help[] =
     "ICU's spoof checker) or mixes scripts refuses the file naming both, unless\n"
     "--new-driver.  Exit 1 when any run or file was refused.\n";
 
-static EdStatus run_import(const DeskArgs *a)
+static EdStatus run_import(const DeskArgs *a, Store *st)
 {
-    EdStatus rc;
-    Store *st;
-    if ((rc = scores_open(a->db, 0, &st)) != ED_GO_ON)
-        return rc;
     int refused = 0;
     long total = 0, refused_runs = 0;
     for (int i = 0; i < a->npos; i++) {
@@ -419,8 +413,9 @@ static const char class_help[] =
     "without any, the whole class).  leaderboard, history, report and `ecodrive coach` take\n"
     "--class CLASS for the class's drivers.  Names as --driver takes them (normalised).\n";
 
-static EdStatus run_class(const DeskArgs *a)
+static EdStatus run_class(const DeskArgs *a, Store *unopened)
 {
+    (void)unopened;
     EdStatus rc;
     const char *verb = a->pos[0];
     int add = !strcmp(verb, "add"), list = !strcmp(verb, "list"), rem = !strcmp(verb, "remove");
@@ -513,13 +508,14 @@ static const struct {
     const char *name;
     int         allowed, npos_min, npos_max;
     const char *help;
-    EdStatus (*run)(const DeskArgs *a);
+    int         opens; /* the store opened before run (which closes it); else run opens it itself, after its checks */
+    EdStatus (*run)(const DeskArgs *a, Store *st);
 } desk_subs[] = {
-    {"rescore", D_POLICY | D_LINE, 0, 0, rescore_help, run_rescore},
-    {"delete", D_DRY_RUN, 1, 1, delete_help, run_delete},
-    {"rename-driver", D_NEW_DRIVER, 2, 2, rename_help, run_rename_driver},
-    {"import", D_UNDELETE | D_ALL_OR_NOTHING | D_NEW_DRIVER, 1, 256, import_help, run_import},
-    {"class", 0, 1, 256, class_help, run_class},
+    {"rescore", D_POLICY | D_LINE, 0, 0, rescore_help, 0, run_rescore},
+    {"delete", D_DRY_RUN, 1, 1, delete_help, 1, run_delete},
+    {"rename-driver", D_NEW_DRIVER, 2, 2, rename_help, 0, run_rename_driver},
+    {"import", D_UNDELETE | D_ALL_OR_NOTHING | D_NEW_DRIVER, 1, 256, import_help, 1, run_import},
+    {"class", 0, 1, 256, class_help, 0, run_class},
 };
 
 EdStatus scores_sub_desk(int argc, char **argv)
@@ -529,7 +525,10 @@ EdStatus scores_sub_desk(int argc, char **argv)
             DeskArgs a;
             EdStatus rc = desk_args(argc, argv, desk_subs[i].name, desk_subs[i].allowed, desk_subs[i].npos_min,
                                     desk_subs[i].npos_max, desk_subs[i].help, &a);
-            return rc != ED_GO_ON ? rc : desk_subs[i].run(&a);
+            Store *st = NULL;
+            if (rc == ED_GO_ON && desk_subs[i].opens)
+                rc = scores_open(a.db, 0, &st);
+            return rc != ED_GO_ON ? rc : desk_subs[i].run(&a, st);
         }
     fprintf(stderr, "ecodrive scores: unknown subcommand '%s'\n", argv[0]);
     return ED_BAD_USAGE;
