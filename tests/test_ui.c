@@ -107,6 +107,49 @@ static void test_pause_stops_the_clock(void **state)
     assert_true(c->run.sim.s.t_s > 0);
 }
 
+/* The controller, time and pause keys (one action each in ui/ui_keys.c): from a notch, what
+ * each key leaves on the 592 (full brake -4), and the messages they give. */
+static void test_controller_time_and_pause_keys(void **state)
+{
+    Cab *c = &((Fix *)*state)->cab;
+    static const struct { double from; int key; double to; } steps[] = {
+        {0, KEY_UP, 1}, {1, 'a', 2}, {6, 'a', 6}, {-2, KEY_UP, -1.5}, {3, KEY_DOWN, 2}, {0, 'z', -0.5},
+        {-4, 'z', -4}, {4, '2', 2}, {0, '6', 6}, {6, '0', 0}, {5, 'b', -0.5}, {-1, KEY_RIGHT, -1.5},
+        {-4, 'b', -4}, {-1, KEY_LEFT, -0.5}, {3, KEY_LEFT, 3}, {0, KEY_LEFT, 0}, {2, 'x', -4}, {-3, 'c', 0},
+        {4, 'C', 0}, {0, 'A', 1},
+    };
+    for (size_t i = 0; i < sizeof steps / sizeof steps[0]; i++) {
+        cab_set_notch(&c->run, steps[i].from);
+        assert_int_equal(ui_dispatch(c, steps[i].key), UI_REDRAW);
+        if (c->run.notch != steps[i].to)
+            fail_msg("key %d from notch %g: %g, expected %g", steps[i].key, steps[i].from, c->run.notch, steps[i].to);
+    }
+    int k = c->run.comp_idx;
+    ui_dispatch(c, '+');
+    assert_int_equal(c->run.comp_idx, k + 1);
+    ui_dispatch(c, '=');
+    assert_int_equal(c->run.comp_idx, k + 2);
+    ui_dispatch(c, '-');
+    assert_int_equal(c->run.comp_idx, k + 1);
+    char want[32];
+    snprintf(want, sizeof want, "time x%d", cab_compressions[k + 1]);
+    assert_string_equal(c->screen.status, want);
+    ui_dispatch(c, 19);
+    assert_true(c->run.paused);
+    assert_string_equal(c->screen.status, "paused (Ctrl-Q or Space goes on)");
+    ui_dispatch(c, 19); /* Ctrl-S again: still paused */
+    assert_true(c->run.paused);
+    ui_dispatch(c, 17);
+    assert_false(c->run.paused);
+    assert_string_equal(c->screen.status, "running");
+    ui_dispatch(c, 'P');
+    assert_true(c->run.paused);
+    assert_string_equal(c->screen.status, "paused");
+    ui_dispatch(c, ' ');
+    assert_false(c->run.paused);
+    assert_string_equal(c->screen.status, "running");
+}
+
 /* Pauses that pause (issue 15): the help, the quit dialog, the start screen and a window too
  * small hold the clock (the train ran on behind them).  (The cap on catching up after a stall,
  * UI_MAX_FRAME_S a turn, is tests/cab_trust_rel.sh's: Ctrl-Z.) */
@@ -1450,6 +1493,7 @@ int main(void)
                                         fix_teardown),
         cmocka_unit_test_setup_teardown(test_overlays_holds_and_stalls_do_not_run_the_clock, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_pause_stops_the_clock, fix_setup, fix_teardown),
+        cmocka_unit_test_setup_teardown(test_controller_time_and_pause_keys, fix_setup, fix_teardown),
         cmocka_unit_test_setup_teardown(test_controls_notch_brake_and_clamps, fix_setup, fix_teardown),
         cmocka_unit_test(test_every_key_is_documented),
         cmocka_unit_test_setup_teardown(test_shown_is_the_engines_state_and_a_key_splits_the_step, fix_setup,

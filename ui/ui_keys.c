@@ -6,93 +6,52 @@
 
 #include <stdio.h>
 
-static int act_notch_up(Cab *c, int key)
+/* The controller keys: the notch (or brake position, below 0) each sets from the present one p.
+ * Up from a brake position releases it by 0.5; the brake keys go by 0.5 down to the stock's
+ * full brake bmax. */
+static double notch_after(int key, double p, double bmax)
 {
-    (void)key;
-    /* from a brake position, one step up releases the brake by 0.5 */
-    cab_set_notch(&c->run, c->run.notch < 0 ? c->run.notch + 0.5 : c->run.notch + 1);
+    switch (key) {
+    case KEY_UP:
+    case 'a':
+        return p < 0 ? p + 0.5 : p + 1;
+    case KEY_DOWN:
+    case 'z':
+        return p > 0 ? p - 1 : p - 0.5;
+    case 'b':
+    case KEY_RIGHT:
+        return p > 0 ? -0.5 : p - 0.5;
+    case KEY_LEFT:
+        return p < 0 ? p + 0.5 : p;
+    case 'x':
+        return -bmax;
+    case 'c':
+        return 0;
+    default: /* '0' … '6' */
+        return key - '0';
+    }
+}
+
+static int act_notch(Cab *c, int key)
+{
+    cab_set_notch(&c->run, notch_after(key, c->run.notch, c->run.sim.m.stock->brake_max_position));
     return UI_REDRAW;
 }
 
-static int act_notch_down(Cab *c, int key)
+/* time faster ('+', '=') or slower ('-') */
+static int act_time(Cab *c, int key)
 {
-    (void)key;
-    cab_set_notch(&c->run, c->run.notch > 0 ? c->run.notch - 1 : c->run.notch - 0.5);
-    return UI_REDRAW;
-}
-
-static int act_notch_direct(Cab *c, int key)
-{
-    cab_set_notch(&c->run, key - '0');
-    return UI_REDRAW;
-}
-
-static int act_brake_more(Cab *c, int key)
-{
-    (void)key;
-    cab_set_notch(&c->run, c->run.notch > 0 ? -0.5 : c->run.notch - 0.5);
-    return UI_REDRAW;
-}
-
-static int act_brake_less(Cab *c, int key)
-{
-    (void)key;
-    if (c->run.notch < 0)
-        cab_set_notch(&c->run, c->run.notch + 0.5);
-    return UI_REDRAW;
-}
-
-static int act_brake_full(Cab *c, int key)
-{
-    (void)key;
-    cab_set_notch(&c->run, -c->run.sim.m.stock->brake_max_position);
-    return UI_REDRAW;
-}
-
-static int act_coast(Cab *c, int key)
-{
-    (void)key;
-    cab_set_notch(&c->run, 0);
-    return UI_REDRAW;
-}
-
-static int act_faster(Cab *c, int key)
-{
-    (void)key;
-    cab_set_compression(&c->run, c->run.comp_idx + 1);
+    cab_set_compression(&c->run, c->run.comp_idx + (key == '-' ? -1 : 1));
     cab_say(&c->screen, "time x%d", cab_compressions[c->run.comp_idx]);
     return UI_REDRAW;
 }
 
-static int act_slower(Cab *c, int key)
-{
-    (void)key;
-    cab_set_compression(&c->run, c->run.comp_idx - 1);
-    cab_say(&c->screen, "time x%d", cab_compressions[c->run.comp_idx]);
-    return UI_REDRAW;
-}
-
+/* Space and p: pause / go on; Ctrl-S (19) pause, Ctrl-Q (17) go on */
 static int act_pause(Cab *c, int key)
 {
-    (void)key;
-    cab_set_paused(&c->run, !c->run.paused);
-    cab_say(&c->screen, "%s", c->run.paused ? "paused" : "running");
-    return UI_REDRAW;
-}
-
-static int act_pause_on(Cab *c, int key)
-{
-    (void)key;
-    cab_set_paused(&c->run, 1);
-    cab_say(&c->screen, "paused (Ctrl-Q or Space goes on)");
-    return UI_REDRAW;
-}
-
-static int act_pause_off(Cab *c, int key)
-{
-    (void)key;
-    cab_set_paused(&c->run, 0);
-    cab_say(&c->screen, "running");
+    int on = key == 19 ? 1 : key == 17 ? 0 : !c->run.paused;
+    cab_set_paused(&c->run, on);
+    cab_say(&c->screen, "%s", key == 19 ? "paused (Ctrl-Q or Space goes on)" : on ? "paused" : "running");
     return UI_REDRAW;
 }
 
@@ -175,29 +134,29 @@ static int act_quit_now(Cab *c, int key)
 }
 
 const UiKey ui_drive_keys[] = {
-    {KEY_UP, act_notch_up, "Up  a", "notch up (from a brake: release 0.5)"},
-    {'a', act_notch_up, NULL, NULL},
-    {KEY_DOWN, act_notch_down, "Down  z", "notch down (below 0: brake 0.5 more)"},
-    {'z', act_notch_down, NULL, NULL},
-    {'0', act_notch_direct, "0 … 6", "notch directly (0 = idle, coast)"},
-    {'1', act_notch_direct, NULL, NULL},
-    {'2', act_notch_direct, NULL, NULL},
-    {'3', act_notch_direct, NULL, NULL},
-    {'4', act_notch_direct, NULL, NULL},
-    {'5', act_notch_direct, NULL, NULL},
-    {'6', act_notch_direct, NULL, NULL},
-    {'b', act_brake_more, "b  Right", "brake 0.5 more (down to -4)"},
-    {KEY_RIGHT, act_brake_more, NULL, NULL},
-    {KEY_LEFT, act_brake_less, "Left", "brake 0.5 less"},
-    {'x', act_brake_full, "x", "full brake (-4)"},
-    {'c', act_coast, "c", "coast (notch 0, brake released)"},
-    {'+', act_faster, "+  =", "time faster: 1 2 4 8 16 32 64 x"},
-    {'=', act_faster, NULL, NULL},
-    {'-', act_slower, "-", "time slower"},
+    {KEY_UP, act_notch, "Up  a", "notch up (from a brake: release 0.5)"},
+    {'a', act_notch, NULL, NULL},
+    {KEY_DOWN, act_notch, "Down  z", "notch down (below 0: brake 0.5 more)"},
+    {'z', act_notch, NULL, NULL},
+    {'0', act_notch, "0 … 6", "notch directly (0 = idle, coast)"},
+    {'1', act_notch, NULL, NULL},
+    {'2', act_notch, NULL, NULL},
+    {'3', act_notch, NULL, NULL},
+    {'4', act_notch, NULL, NULL},
+    {'5', act_notch, NULL, NULL},
+    {'6', act_notch, NULL, NULL},
+    {'b', act_notch, "b  Right", "brake 0.5 more (down to -4)"},
+    {KEY_RIGHT, act_notch, NULL, NULL},
+    {KEY_LEFT, act_notch, "Left", "brake 0.5 less"},
+    {'x', act_notch, "x", "full brake (-4)"},
+    {'c', act_notch, "c", "coast (notch 0, brake released)"},
+    {'+', act_time, "+  =", "time faster: 1 2 4 8 16 32 64 x"},
+    {'=', act_time, NULL, NULL},
+    {'-', act_time, "-", "time slower"},
     {' ', act_pause, "Space  p", "pause / go on"},
     {'p', act_pause, NULL, NULL},
-    {19, act_pause_on, "Ctrl-S  Q", "pause (Ctrl-S), go on (Ctrl-Q)"},
-    {17, act_pause_off, NULL, NULL},
+    {19, act_pause, "Ctrl-S  Q", "pause (Ctrl-S), go on (Ctrl-Q)"},
+    {17, act_pause, NULL, NULL},
     {'n', act_skip, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
     {'g', act_ghost, "g", "ghost of the fuel-optimal plan: show / hide"},
     {'e', act_export, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
