@@ -73,17 +73,10 @@ static int act_ghost(Cab *c, int key)
     return UI_REDRAW;
 }
 
-static int act_help(Cab *c, int key)
+/* the overlays: q asks whether to quit, the help keys show the help or close it */
+static int act_overlay(Cab *c, int key)
 {
-    (void)key;
-    cab_set_overlay(&c->screen, c->screen.overlay == CAB_OV_HELP ? CAB_OV_NONE : CAB_OV_HELP);
-    return UI_REDRAW;
-}
-
-static int act_quit_ask(Cab *c, int key)
-{
-    (void)key;
-    cab_set_overlay(&c->screen, CAB_OV_QUIT);
+    cab_set_overlay(&c->screen, key == 'q' ? CAB_OV_QUIT : c->screen.overlay == CAB_OV_HELP ? CAB_OV_NONE : CAB_OV_HELP);
     return UI_REDRAW;
 }
 
@@ -160,10 +153,10 @@ const UiKey ui_drive_keys[] = {
     {'n', act_skip, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
     {'g', act_ghost, "g", "ghost of the fuel-optimal plan: show / hide"},
     {'e', act_export, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
-    {'h', act_help, "h  ?  F1", "this help (any key closes it; letters in either case)"},
-    {'?', act_help, NULL, NULL},
-    {KEY_F(1), act_help, NULL, NULL},
-    {'q', act_quit_ask, "q", "quit: y now (kept as aborted), r end here + results, s save (drive --resume)"},
+    {'h', act_overlay, "h  ?  F1", "this help (any key closes it; letters in either case)"},
+    {'?', act_overlay, NULL, NULL},
+    {KEY_F(1), act_overlay, NULL, NULL},
+    {'q', act_overlay, "q", "quit: y now (kept as aborted), r end here + results, s save (drive --resume)"},
     {12, act_redraw, "Ctrl-L", "redraw the screen"},
     {0, NULL, NULL, NULL},
 };
@@ -182,9 +175,9 @@ const UiKey ui_result_keys[] = {
     {'4', act_graph_direct, NULL, NULL},
     {'a', act_graph_direct, "a", "all four graphs (on a large window)"},
     {'e', act_export, "e", "export the trace CSV"},
-    {'h', act_help, "h  ?  F1", "this help"},
-    {'?', act_help, NULL, NULL},
-    {KEY_F(1), act_help, NULL, NULL},
+    {'h', act_overlay, "h  ?  F1", "this help"},
+    {'?', act_overlay, NULL, NULL},
+    {KEY_F(1), act_overlay, NULL, NULL},
     {'q', act_quit_now, "q", "quit (the run is already recorded)"},
     {12, act_redraw, "Ctrl-L", "redraw the screen"},
     {0, NULL, NULL, NULL},
