@@ -214,6 +214,31 @@ static EdStatus start(WbArgs *a, const char *cmd, const char *help, int argc, ch
     return rc != ED_GO_ON ? rc : load_all(a, NULL);
 }
 
+/* compare and diagnose: the arguments parsed and loaded (start), then body, which frees them. */
+static EdStatus start_then(const char *cmd, const char *help, int argc, char **argv, EdStatus (*body)(WbArgs *a))
+{
+    WbArgs a;
+    EdStatus rc = start(&a, cmd, help, argc, argv);
+    return rc != ED_GO_ON ? rc : body(&a);
+}
+
+/* The last phase of a workbench plot: p (ok 0: out of memory) written to path at 1000 × 560,
+ * then freed.  ED_GO_ON, or ED_FAILED said on stderr. */
+static EdStatus plot_finish(Plot *p, int ok, const char *path)
+{
+    EdStatus rc = ED_GO_ON;
+    EdError err;
+    if (!ok) {
+        fprintf(stderr, "ecodrive: out of memory for the plot\n");
+        rc = ED_FAILED;
+    } else if (plot_write(p, path, 1000, 560, &err) < 0) {
+        setup_print_error(&err);
+        rc = ED_FAILED;
+    }
+    plot_free(p);
+    return rc;
+}
+
 /* A workbench step failed: print why, free all; ED_FAILED. */
 static EdStatus failed_all(WbArgs *a, const EdError *err)
 {
@@ -472,13 +497,9 @@ static EdStatus write_plot(const char *path, const Wb *wb, const char *title, co
     int n = wb->lg->n;
     double *x = malloc((size_t)n * sizeof *x), *y = malloc((size_t)n * sizeof *y);
     Plot *p = plot_new(title, "km");
-    EdStatus rc = ED_GO_ON;
-    EdError err;
-    if (!x || !y || !p) {
-        fprintf(stderr, "ecodrive: out of memory for the plot\n");
-        rc = ED_FAILED;
+    int ok = x && y && p;
+    if (!ok)
         goto done;
-    }
     int top = plot_panel(p, "speed km/h", 2.2), bot = plot_panel(p, "model - measured km/h", 1.0);
     add_track(p, wb);
     rows_xy(wb, before->v_model_kmh, 0, x, y);
@@ -498,15 +519,10 @@ static EdStatus write_plot(const char *path, const Wb *wb, const char *title, co
     rows_xy(wb, before->v_model_kmh, 2, x, y);
     robust_y(p, bot, y, y2, n);
     free(y2);
-    if (plot_write(p, path, 1000, 560, &err) < 0) {
-        setup_print_error(&err);
-        rc = ED_FAILED;
-    }
 done:
-    plot_free(p);
     free(x);
     free(y);
-    return rc;
+    return plot_finish(p, ok, path);
 }
 
 /* ---- compare ---- */
@@ -573,25 +589,27 @@ static EdStatus write_trace(const char *path, const Wb *wb, const WbRun *run)
     return close_written(fp, path);
 }
 
-EdStatus cmd_compare(int argc, char **argv)
+/* compare --json: a worst stretch's figures, in the order written (then its features) */
+#define WF(key, m) ED_JSON_FIELD(WbStretch, key, ED_JSON_NUM, m)
+static const EdJsonField worst_fields[] = {WF("from_km", from_km), WF("to_km", to_km),
+                                           WF("mean_error_kmh", mean_error_kmh)};
+#undef WF
+
+/* compare: WbArgs parsed and loaded (start); frees them (free_all) */
+static EdStatus compare(WbArgs *a)
 {
-    WbArgs a;
-    EdStatus rc = start(&a, "compare", compare_help, argc, argv);
-    if (rc != ED_GO_ON)
-        return rc;
+    EdStatus rc;
     WbRun run;
     EdError err;
-    if (wb_replay(&a.wb, NULL, 1, &run, NULL, NULL, &err) < 0)
-        return failed_all(&a, &err);
-    const Wb *wb = &a.wb;
-    if (a.json) {
+    if (wb_replay(&a->wb, NULL, 1, &run, NULL, NULL, &err) < 0)
+        return failed_all(a, &err);
+    const Wb *wb = &a->wb;
+    if (a->json) {
         cJSON *o = figures_json(&run.fig);
         cJSON *w = cJSON_AddArrayToObject(o, "worst");
         for (int i = 0; i < run.nworst; i++) {
             cJSON *s = cJSON_CreateObject();
-            cJSON_AddNumberToObject(s, "from_km", run.worst[i].from_km);
-            cJSON_AddNumberToObject(s, "to_km", run.worst[i].to_km);
-            cJSON_AddNumberToObject(s, "mean_error_kmh", run.worst[i].mean_error_kmh);
+            ed_json_put_fields(s, &run.worst[i], worst_fields, ED_JSON_NFIELDS(worst_fields), 1, 0);
             cJSON *f = cJSON_AddArrayToObject(s, "features");
             for (int q = 0; q < run.worst[i].nfeatures; q++)
                 cJSON_AddItemToArray(f, cJSON_CreateString(run.worst[i].features[q]));
@@ -617,30 +635,30 @@ EdStatus cmd_compare(int argc, char **argv)
         if (wb_fuel_check(wb, NULL, &fu) == 0)
             cJSON_AddItemToObject(o, "fuel", fuel_json(&fu));
         cJSON *lg = cJSON_AddObjectToObject(o, "log");
-        cJSON_AddNumberToObject(lg, "gaps", a.lg.gaps);
-        cJSON_AddNumberToObject(lg, "repeated_timestamps", a.lg.repeats);
-        cJSON_AddNumberToObject(lg, "gps_jumps", a.lg.jumps);
-        cJSON_AddStringToObject(lg, "notes", a.lg.notes);
-        cJSON_AddNumberToObject(lg, "rows", (double)a.lg.rows_read);
-        cJSON_AddNumberToObject(lg, "samples_kept", a.lg.n);
-        cJSON_AddNumberToObject(lg, "thinned", (double)a.lg.thinned);
-        cJSON_AddNumberToObject(lg, "folded_at_rest", (double)a.lg.collapsed);
+        cJSON_AddNumberToObject(lg, "gaps", a->lg.gaps);
+        cJSON_AddNumberToObject(lg, "repeated_timestamps", a->lg.repeats);
+        cJSON_AddNumberToObject(lg, "gps_jumps", a->lg.jumps);
+        cJSON_AddStringToObject(lg, "notes", a->lg.notes);
+        cJSON_AddNumberToObject(lg, "rows", (double)a->lg.rows_read);
+        cJSON_AddNumberToObject(lg, "samples_kept", a->lg.n);
+        cJSON_AddNumberToObject(lg, "thinned", (double)a->lg.thinned);
+        cJSON_AddNumberToObject(lg, "folded_at_rest", (double)a->lg.collapsed);
         ed_json_print(o);
     } else {
-        if (a.lg.rows_read != a.lg.n)
-            printf("%s on %s, %s: %d samples kept of %lld rows, %d sections between stops\n", a.log, a.rs.line.name,
-                   a.rs.stock.name, a.lg.n, a.lg.rows_read, wb->nsec);
+        if (a->lg.rows_read != a->lg.n)
+            printf("%s on %s, %s: %d samples kept of %lld rows, %d sections between stops\n", a->log, a->rs.line.name,
+                   a->rs.stock.name, a->lg.n, a->lg.rows_read, wb->nsec);
         else
-            printf("%s on %s, %s: %d samples, %d sections between stops\n", a.log, a.rs.line.name,
-                   a.rs.stock.name, a.lg.n, wb->nsec);
-        model_text(stdout, &a.rs.opt);
+            printf("%s on %s, %s: %d samples, %d sections between stops\n", a->log, a->rs.line.name,
+                   a->rs.stock.name, a->lg.n, wb->nsec);
+        model_text(stdout, &a->rs.opt);
         figures_text(stdout, "overall", &run.fig);
         printf("\nsection            km        measured    model−meas   speed RMSE   fuel model−meas\n");
         for (int k = 0; k < wb->nsec; k++) {
             printf("  %2d  %6.2f–%-6.2f   %7.0f s   %+8.1f s   %7.2f km/h", k + 1, wb->sec[k].from_km,
                    wb->sec[k].to_km, wb->sec[k].t_meas_s, run.sec[k].t_model_s - wb->sec[k].t_meas_s,
                    run.sec[k].rmse_kmh);
-            if (a.lg.has_fuel)
+            if (a->lg.has_fuel)
                 printf("   %+.2f l", run.sec[k].fuel_model_l - wb->sec[k].fuel_meas_l);
             if (run.sec[k].status == 1)
                 printf("   (model stalled)");
@@ -663,17 +681,19 @@ EdStatus cmd_compare(int argc, char **argv)
                 printf("%s%s", q ? ", " : "", run.worst[i].features[q]);
             printf("\n");
         }
-        printf("\nnext: ecodrive diagnose %s --line %s --stock %s\n", a.log, a.rs.line_arg, a.rs.stock_arg);
+        printf("\nnext: ecodrive diagnose %s --line %s --stock %s\n", a->log, a->rs.line_arg, a->rs.stock_arg);
     }
     rc = ED_DONE;
-    if (a.trace && write_trace(a.trace, wb, &run) != ED_GO_ON)
+    if (a->trace && write_trace(a->trace, wb, &run) != ED_GO_ON)
         rc = ED_FAILED;
-    if (a.plot && write_plot(a.plot, wb, "compare: measured and model speed", &run, NULL) != ED_GO_ON)
+    if (a->plot && write_plot(a->plot, wb, "compare: measured and model speed", &run, NULL) != ED_GO_ON)
         rc = ED_FAILED;
     wb_run_free(&run);
-    free_all(&a);
+    free_all(a);
     return rc;
 }
+
+EdStatus cmd_compare(int argc, char **argv) { return start_then("compare", compare_help, argc, argv, compare); }
 
 /* ---- diagnose ---- */
 
@@ -686,13 +706,9 @@ static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis 
     char title[256];
     snprintf(title, sizeof title, "diagnose: residual force, verdict %s", d->verdict);
     Plot *p = plot_new(title, "km");
-    EdStatus rc = ED_GO_ON;
-    EdError err;
-    if (!y || !p) {
-        fprintf(stderr, "ecodrive: out of memory for the plot\n");
-        rc = ED_FAILED;
+    int ok = y && p;
+    if (!ok)
         goto done;
-    }
     int top = plot_panel(p, "residual force kN (real - model)", 2.0), bot = plot_panel(p, "supporting windows", 1.0);
     add_track(p, wb);
     plot_line(p, top, "residual per 4 s window", d->win_km, d->win_res_kN, n, 0x909090, 0.6, 0);
@@ -720,48 +736,40 @@ static EdStatus diagnose_plot(const char *path, const Wb *wb, const WbDiagnosis 
         plot_line(p, bot, label, d->win_km, y, n, colours[shown], 4.0, 0);
         shown++;
     }
-    if (plot_write(p, path, 1000, 560, &err) < 0) {
-        setup_print_error(&err);
-        rc = ED_FAILED;
-    }
 done:
-    plot_free(p);
     free(y);
-    return rc;
+    return plot_finish(p, ok, path);
 }
 
-EdStatus cmd_diagnose(int argc, char **argv)
+/* diagnose: WbArgs parsed and loaded (start); frees them (free_all) */
+static EdStatus diagnose(WbArgs *a)
 {
-    WbArgs a;
-    EdStatus rc = start(&a, "diagnose", diagnose_help, argc, argv);
-    if (rc != ED_GO_ON)
-        return rc;
     WbVerdict v;
     EdError err;
-    if (a.exclude) {
+    if (a->exclude) {
         char buf[256], *save = NULL;
-        ed_strlcpy(buf, a.exclude, sizeof buf);
+        ed_strlcpy(buf, a->exclude, sizeof buf);
         for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save))
             if (!effect_find(t)) {
                 fprintf(stderr, "ecodrive diagnose: --exclude: unknown effect '%s'\n", t);
-                free_all(&a);
+                free_all(a);
                 return ED_BAD_USAGE;
             }
-        ed_strlcpy(a.wb.exclude, a.exclude, sizeof a.wb.exclude);
+        ed_strlcpy(a->wb.exclude, a->exclude, sizeof a->wb.exclude);
     }
-    if (wb_verdict(&a.wb, &v, &err) < 0)
-        return failed_all(&a, &err);
+    if (wb_verdict(&a->wb, &v, &err) < 0)
+        return failed_all(a, &err);
     WbDiagnosis d = v.d;
     const WbScreen *scr = v.scr;
     int nscr = v.nscr;
     double floor_kmh = v.floor_kmh, rmse_kmh = v.rmse_kmh, ratio = v.ratio;
     int far = v.far;
-    if (a.plot && diagnose_plot(a.plot, &a.wb, &d) != ED_GO_ON) {
+    if (a->plot && diagnose_plot(a->plot, &a->wb, &d) != ED_GO_ON) {
         wb_verdict_free(&v);
-        free_all(&a);
+        free_all(a);
         return ED_FAILED;
     }
-    if (a.json) {
+    if (a->json) {
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "verdict", v.verdict);
         cJSON_AddStringToObject(o, "side", v.side);
@@ -848,8 +856,8 @@ EdStatus cmd_diagnose(int argc, char **argv)
         ed_json_print(o);
     } else {
         printf("%s: residual force over %d windows of 4 s (speed smoothed by a local quadratic over ±%g s)\n",
-               a.log, d.nwindows, d.smooth_halfwidth_s);
-        model_text(stdout, &a.rs.opt);
+               a->log, d.nwindows, d.smooth_halfwidth_s);
+        model_text(stdout, &a->rs.opt);
         for (int q = 0; q < d.nwarn; q++)
             printf("data warning (%s): %s\n", d.warn[q].kind, d.warn[q].message);
         printf("log covers: %d start%s from rest, %.1f tunnel km, %.1f curve km, %.0f-%.0f km/h\n", d.starts,
@@ -925,15 +933,17 @@ EdStatus cmd_diagnose(int argc, char **argv)
             printf("nothing in the library closes it: the tables above say where the residual is and what it "
                    "follows;\nwrite the effect (docs/workbench.md, \"Adding an effect\"), rebuild, and fit it\n");
         else if (strcmp(v.verdict, "none"))
-            printf("next: ecodrive fit %s --line %s --stock %s --effect %s\n", a.log, a.rs.line_arg, a.rs.stock_arg,
+            printf("next: ecodrive fit %s --line %s --stock %s --effect %s\n", a->log, a->rs.line_arg, a->rs.stock_arg,
                    v.verdict);
         else
             printf("(no testable candidate explains a significant share with a physically possible size)\n");
     }
     wb_verdict_free(&v);
-    free_all(&a);
+    free_all(a);
     return ED_DONE;
 }
+
+EdStatus cmd_diagnose(int argc, char **argv) { return start_then("diagnose", diagnose_help, argc, argv, diagnose); }
 
 /* ---- fit ---- */
 
