@@ -250,11 +250,7 @@ void wb_diagnosis_free(WbDiagnosis *d)
 {
     if (!d)
         return;
-    free(d->win_km);
-    free(d->win_res_kN);
-    free(d->win_support);
-    free(d->win_v_kmh);
-    free(d->win_notch);
+    ED_FREE_ALL(d->win_km, d->win_res_kN, d->win_support, d->win_v_kmh, d->win_notch);
     d->win_km = d->win_res_kN = d->win_v_kmh = d->win_notch = NULL;
     d->win_support = NULL;
 }
