@@ -60,6 +60,24 @@ static void case_close(Case *c)
     line_free(&c->line);
 }
 
+/* cmocka's fixture of the tests on the planned test-stop: *st a Case, planned; freed after */
+static int stop_planned(void **st)
+{
+    Case *c = malloc(sizeof *c);
+    if (!c)
+        return -1;
+    case_planned(c, "lines/test-stop");
+    *st = c;
+    return 0;
+}
+
+static int case_teardown(void **st)
+{
+    case_close(*st);
+    free(*st);
+    return 0;
+}
+
 /* km where the last coasting phase before the final braking starts */
 static double final_coast_km(const OptimizeReport *r)
 {
@@ -156,36 +174,33 @@ static void steep_descent_makes_the_plan_coast_earlier(void **st)
 /* the script written to a file and driven by the engine gives the reported figures */
 static void plan_replayed_as_script_gives_the_reported_figures(void **st)
 {
-    (void)st;
-    Case c;
-    case_planned(&c, "lines/test-stop");
+    Case *c = *st;
     char path[64];
     snprintf(path, sizeof path, "/tmp/test_optimize_%ld.csv", (long)getpid());
     EdError err;
-    assert_int_equal(script_write(path, c.sc.rows, c.sc.n, c.line.id, c.stock.id, "test", &err), 0);
+    assert_int_equal(script_write(path, c->sc.rows, c->sc.n, c->line.id, c->stock.id, "test", &err), 0);
     Script sc;
-    assert_int_equal(script_load(&sc, path, c.stock.brake_max_position, &err), 0);
+    assert_int_equal(script_load(&sc, path, c->stock.brake_max_position, &err), 0);
     remove(path);
     Sim sim;
-    assert_int_equal(sim_init(&sim, &c.line, &c.stock, &c.so, &err), 0);
+    assert_int_equal(sim_init(&sim, &c->line, &c->stock, &c->so, &err), 0);
     ScriptCtl ctl;
     Controller k = script_controller(&ctl, &sc);
     assert_int_equal(sim_run(&sim, &k, NULL, NULL), SIM_FINISHED);
-    assert_float_equal(sim.s.fuel_l, c.rep.fuel_l, 1e-9);
-    assert_float_equal(sim.s.t_s, c.rep.time_s, 1e-9);
+    assert_float_equal(sim.s.fuel_l, c->rep.fuel_l, 1e-9);
+    assert_float_equal(sim.s.t_s, c->rep.time_s, 1e-9);
     /* the stop at Middle is made and its dwell kept; both arrivals on time */
     const TimingResult *mid = &sim.timing[1], *end = &sim.timing[2];
     assert_true(mid->stopped && end->stopped);
     assert_true(mid->delay_s <= 0 && end->delay_s <= 0);
     assert_true(mid->delay_s > -10 && end->delay_s > -10); /* not needlessly early */
-    assert_true(mid->depart_s >= c.line.stations[1].depart_s - 1e-6);
+    assert_true(mid->depart_s >= c->line.stations[1].depart_s - 1e-6);
     /* it stops at the mark, not anywhere within the engine's 150 m tolerance */
     assert_true(fabs(mid->stop_error_m) <= 5.5 && fabs(end->stop_error_m) <= 5.5);
     assert_int_equal(sim.counts[EV_DECEL] + sim.counts[EV_OVERSPEED] + sim.counts[EV_LATE], 0);
     assert_int_equal(sim.counts[EV_MISSED_STOP], 0);
     sim_free(&sim);
     script_free(&sc);
-    case_close(&c);
 }
 
 static double driver_fuel(const Case *c, DriverKind kind, double f, double *time_s)
@@ -208,19 +223,16 @@ static double driver_fuel(const Case *c, DriverKind kind, double f, double *time
 
 static void plan_uses_less_fuel_than_drivers_that_are_not_later(void **st)
 {
-    (void)st;
-    Case c;
-    case_planned(&c, "lines/test-stop");
+    Case *c = *st;
     double t;
-    double fo = driver_fuel(&c, DRIVER_FLATOUT, 1, &t);
-    assert_true(t <= c.rep.time_s);
-    assert_true(c.rep.fuel_l < 0.85 * fo);
+    double fo = driver_fuel(c, DRIVER_FLATOUT, 1, &t);
+    assert_true(t <= c->rep.time_s);
+    assert_true(c->rep.fuel_l < 0.85 * fo);
     for (double f = 0.5; f <= 1.0001; f += 0.1) {
-        double fc = driver_fuel(&c, DRIVER_COAST, f, &t);
-        if (t <= c.rep.time_s)
-            assert_true(c.rep.fuel_l < fc);
+        double fc = driver_fuel(c, DRIVER_COAST, f, &t);
+        if (t <= c->rep.time_s)
+            assert_true(c->rep.fuel_l < fc);
     }
-    case_close(&c);
 }
 
 static void margin_makes_every_section_faster(void **st)
@@ -237,31 +249,28 @@ static void margin_makes_every_section_faster(void **st)
 
 static void ghost_follows_the_plan(void **st)
 {
-    (void)st;
-    Case c;
-    case_planned(&c, "lines/test-stop");
+    Case *c = *st;
     OptimizePoint g, g2;
-    assert_int_equal(optimize_ghost_at(&c.rep, 0, &g), 0);
+    assert_int_equal(optimize_ghost_at(&c->rep, 0, &g), 0);
     assert_float_equal(g.km, 0, 1e-9);
     assert_true(g.notch > 0);
     /* during the dwell at Middle (km 5, 08:06–08:07) the ghost stands at the station */
-    assert_int_equal(optimize_ghost_at(&c.rep, 390, &g), 0);
+    assert_int_equal(optimize_ghost_at(&c->rep, 390, &g), 0);
     assert_float_equal(g.km, 5.0, 0.15);
     assert_float_equal(g.speed_kmh, 0, 1e-9);
     double last = -1;
-    for (double t = 0; t < c.rep.time_s + 60; t += 7) {
-        assert_int_equal(optimize_ghost_at(&c.rep, t, &g2), 0);
+    for (double t = 0; t < c->rep.time_s + 60; t += 7) {
+        assert_int_equal(optimize_ghost_at(&c->rep, t, &g2), 0);
         assert_true(g2.km >= last - 1e-9);
         last = g2.km;
     }
     assert_float_equal(last, 10.0, 0.15);
-    double k = optimize_coast_from_km(&c.rep, 0);
+    double k = optimize_coast_from_km(&c->rep, 0);
     assert_false(isnan(k));
     assert_true(k > 0 && k < 5);
-    assert_true(isnan(optimize_coast_from_km(&c.rep, 10.0)));
+    assert_true(isnan(optimize_coast_from_km(&c->rep, 10.0)));
     OptimizeReport empty = {0};
     assert_int_equal(optimize_ghost_at(&empty, 0, &g), -1);
-    case_close(&c);
 }
 
 /* The plan's point nearest km (the first at or past it). */
@@ -289,15 +298,13 @@ static double plan_fuel_to(const OptimizeReport *r, const OptimizePoint *p, doub
  * past the terminus it is an error. */
 static void replan_from_any_state_keeps_the_timetable(void **st)
 {
-    (void)st;
-    Case c;
-    case_planned(&c, "lines/test-stop");
+    Case *c = *st;
     EdError err;
-    OptimizeReplanner *rp = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
+    OptimizeReplanner *rp = optimize_replanner_new(&c->line, &c->stock, &c->so, &c->oo, &err);
     assert_non_null(rp);
     Sim sim;
-    assert_int_equal(sim_init(&sim, &c.line, &c.stock, &c.so, &err), 0);
-    const OptimizePoint *p = plan_point_at(&c.rep, 2.0);
+    assert_int_equal(sim_init(&sim, &c->line, &c->stock, &c->so, &err), 0);
+    const OptimizePoint *p = plan_point_at(&c->rep, 2.0);
     sim_place(&sim, p->km, p->speed_kmh, p->time_s);
     OptimizeReport r;
     assert_int_equal(optimize_replan(rp, &sim, &r, &err), 0);
@@ -306,7 +313,7 @@ static void replan_from_any_state_keeps_the_timetable(void **st)
     assert_float_equal(r.pts[r.npts - 1].km, 5.0, 0.03);
     assert_float_equal(r.pts[0].km, p->km, 1e-9);
     assert_float_equal(r.pts[0].time_s, p->time_s, 1e-9);
-    double plan_l = plan_fuel_to(&c.rep, p, 5.0);
+    double plan_l = plan_fuel_to(&c->rep, p, 5.0);
     assert_true(r.fuel_l <= plan_l * 1.03 + 0.01);
     assert_true(r.fuel_l >= plan_l * 0.97 - 0.01);
     optimize_report_free(&r);
@@ -330,7 +337,6 @@ static void replan_from_any_state_keeps_the_timetable(void **st)
     assert_int_equal(optimize_replan(rp, &sim, &r, &err), -1);
     sim_free(&sim);
     optimize_replanner_free(rp);
-    case_close(&c);
 }
 
 /* optimize_replanner_prepare (issue 26: a re-plan at rest ≤ 50 ms): the next segment's
@@ -339,17 +345,15 @@ static void replan_from_any_state_keeps_the_timetable(void **st)
  * point and to the bit, as a re-planner that prepared nothing. */
 static void replan_prepared_in_slices_is_the_cold_one(void **st)
 {
-    (void)st;
-    Case c;
-    case_planned(&c, "lines/test-stop");
+    Case *c = *st;
     EdError err;
-    OptimizeReplanner *warm = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
-    OptimizeReplanner *cold = optimize_replanner_new(&c.line, &c.stock, &c.so, &c.oo, &err);
+    OptimizeReplanner *warm = optimize_replanner_new(&c->line, &c->stock, &c->so, &c->oo, &err);
+    OptimizeReplanner *cold = optimize_replanner_new(&c->line, &c->stock, &c->so, &c->oo, &err);
     assert_non_null(warm);
     assert_non_null(cold);
     Sim sim;
-    assert_int_equal(sim_init(&sim, &c.line, &c.stock, &c.so, &err), 0);
-    const OptimizePoint *p = plan_point_at(&c.rep, 2.0);
+    assert_int_equal(sim_init(&sim, &c->line, &c->stock, &c->so, &err), 0);
+    const OptimizePoint *p = plan_point_at(&c->rep, 2.0);
     sim_place(&sim, p->km, p->speed_kmh, p->time_s);
     int slices = 0, done = 0;
     while (!done && slices < 100000) {
@@ -385,7 +389,6 @@ static void replan_prepared_in_slices_is_the_cold_one(void **st)
     sim_free(&sim);
     optimize_replanner_free(warm);
     optimize_replanner_free(cold);
-    case_close(&c);
 }
 
 /* The line's wind switched on as the CLI does (setup.c), so the plan and the truth train
@@ -503,15 +506,17 @@ static void bad_options_are_errors_not_crashes(void **st)
 
 int main(void)
 {
+/* a test of the planned test-stop: its Case made and freed by the fixture */
+#define ON_STOP_PLANNED(t) cmocka_unit_test_setup_teardown(t, stop_planned, case_teardown)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(level_line_plan_is_power_hold_coast_brake),
         cmocka_unit_test(steep_descent_makes_the_plan_coast_earlier),
-        cmocka_unit_test(plan_replayed_as_script_gives_the_reported_figures),
-        cmocka_unit_test(plan_uses_less_fuel_than_drivers_that_are_not_later),
+        ON_STOP_PLANNED(plan_replayed_as_script_gives_the_reported_figures),
+        ON_STOP_PLANNED(plan_uses_less_fuel_than_drivers_that_are_not_later),
         cmocka_unit_test(margin_makes_every_section_faster),
-        cmocka_unit_test(ghost_follows_the_plan),
-        cmocka_unit_test(replan_from_any_state_keeps_the_timetable),
-        cmocka_unit_test(replan_prepared_in_slices_is_the_cold_one),
+        ON_STOP_PLANNED(ghost_follows_the_plan),
+        ON_STOP_PLANNED(replan_from_any_state_keeps_the_timetable),
+        ON_STOP_PLANNED(replan_prepared_in_slices_is_the_cold_one),
         cmocka_unit_test(plans_driven_by_the_truth_train_keep_the_limits),
         cmocka_unit_test(entering_a_lower_limit_too_fast_is_refused),
         cmocka_unit_test(a_plan_that_cannot_keep_the_timetable_is_reported_broken),
