@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <cmocka.h>
 
+#include "fixture.h"
 #include "must.h"
 
 #include "../src/driver.h"
@@ -57,31 +58,36 @@ static void ideal_world(World *w, const char *line)
     world_open(w, line, "tests/stock/ideal", 0.1, 1, NULL);
 }
 
-static void world_close(World *w)
+/* (void *: also the fixture's close) */
+static void world_close(void *obj)
 {
+    World *w = obj;
     sim_free(&w->sim);
     line_free(&w->line);
 }
 
+/* cmocka's fixture of the hand-calculation cases on level track: *st the ideal train on
+ * lines/test-flat (ideal_world); closed after */
+static void open_ideal_flat(void *w) { ideal_world(w, "lines/test-flat"); }
+static int ideal_flat(void **st) { return fixture_new(st, sizeof(World), open_ideal_flat); }
+static int world_teardown(void **st) { return fixture_free(st, world_close); }
+
 /* a = F/m exactly: v² = 2·a·x and t = √(2x/a) at every grid point */
 static void constant_net_force_on_level_track_gives_exact_v2_and_time(void **st)
 {
-    (void)st;
-    World w;
-    ideal_world(&w, "lines/test-flat");
+    World *w = *st;
     double a = 100e3 / 100e3; /* 100 kN on 100 t */
     for (int k = 1; k <= 30; k++) {
-        assert_int_equal(sim_step(&w.sim, 6), SIM_MOVED);
-        double x = w.sim.s.x_m;
+        assert_int_equal(sim_step(&w->sim, 6), SIM_MOVED);
+        double x = w->sim.s.x_m;
         assert_true(fabs(x - k * 100.0) < 1e-6);
-        double v2 = w.sim.s.v_ms * w.sim.s.v_ms;
+        double v2 = w->sim.s.v_ms * w->sim.s.v_ms;
         if (fabs(v2 - 2 * a * x) > 1e-9 * (2 * a * x))
             fail_msg("v² = %.12g at x = %g, expected %.12g", v2, x, 2 * a * x);
         double t = sqrt(2 * x / a);
-        if (fabs(w.sim.s.t_s - t) > 1e-9 * t)
-            fail_msg("t = %.12g at x = %g, expected %.12g", w.sim.s.t_s, x, t);
+        if (fabs(w->sim.s.t_s - t) > 1e-9 * t)
+            fail_msg("t = %.12g at x = %g, expected %.12g", w->sim.s.t_s, x, t);
     }
-    world_close(&w);
 }
 
 /* no resistance, no rotating mass: v²/2 + g·h is constant all the way down */
@@ -107,40 +113,34 @@ static void coasting_without_resistance_on_a_slope_conserves_energy(void **st)
 /* a constant brake force from v stops the train at v²/2a, in v/a seconds */
 static void braking_at_constant_deceleration_stops_at_v2_over_2a(void **st)
 {
-    (void)st;
-    World w;
-    ideal_world(&w, "lines/test-flat");
+    World *w = *st;
     double v0 = 23.0, a = 1.0; /* −4: 100 kN on 100 t */
-    sim_place_m(&w.sim, 0, v0, 0);
+    sim_place_m(&w->sim, 0, v0, 0);
     SimStatus s;
     int steps = 0;
-    while ((s = sim_step(&w.sim, -4)) == SIM_MOVED)
+    while ((s = sim_step(&w->sim, -4)) == SIM_MOVED)
         steps++;
     assert_int_equal(s, SIM_STOPPED);
     double d = v0 * v0 / (2 * a);
-    if (fabs(w.sim.s.x_m - d) > 1e-6)
-        fail_msg("stopped at %.9f m, expected v²/2a = %.9f m", w.sim.s.x_m, d);
-    if (fabs(w.sim.s.t_s - v0 / a) > 1e-6)
-        fail_msg("stopped after %.9f s, expected v/a = %.9f s", w.sim.s.t_s, v0 / a);
-    assert_true(w.sim.s.v_ms == 0 && w.sim.s.at_rest);
+    if (fabs(w->sim.s.x_m - d) > 1e-6)
+        fail_msg("stopped at %.9f m, expected v²/2a = %.9f m", w->sim.s.x_m, d);
+    if (fabs(w->sim.s.t_s - v0 / a) > 1e-6)
+        fail_msg("stopped after %.9f s, expected v/a = %.9f s", w->sim.s.t_s, v0 / a);
+    assert_true(w->sim.s.v_ms == 0 && w->sim.s.at_rest);
     /* and it stays at rest under the brake: no negative v², no motion */
-    assert_int_equal(sim_step(&w.sim, -4), SIM_NO_MOTION);
-    assert_true(w.sim.s.x_m == d || fabs(w.sim.s.x_m - d) < 1e-6);
-    world_close(&w);
+    assert_int_equal(sim_step(&w->sim, -4), SIM_NO_MOTION);
+    assert_true(w->sim.s.x_m == d || fabs(w->sim.s.x_m - d) < 1e-6);
 }
 
 /* a = 0: the step takes Δx/v, finite */
 static void a_step_with_zero_acceleration_takes_dx_over_v(void **st)
 {
-    (void)st;
-    World w;
-    ideal_world(&w, "lines/test-flat");
-    sim_place_m(&w.sim, 0, 25.0, 0);
-    assert_int_equal(sim_step(&w.sim, 0), SIM_MOVED);
-    assert_true(fabs(w.sim.s.t_s - 100.0 / 25.0) < 1e-12);
-    assert_true(fabs(sim_row(&w.sim)->dt_s - 4.0) < 1e-12);
-    assert_true(w.sim.s.v_ms == 25.0);
-    world_close(&w);
+    World *w = *st;
+    sim_place_m(&w->sim, 0, 25.0, 0);
+    assert_int_equal(sim_step(&w->sim, 0), SIM_MOVED);
+    assert_true(fabs(w->sim.s.t_s - 100.0 / 25.0) < 1e-12);
+    assert_true(fabs(sim_row(&w->sim)->dt_s - 4.0) < 1e-12);
+    assert_true(w->sim.s.v_ms == 25.0);
 }
 
 /* a train that cannot climb is reported as stalled at km X, not looped for ever */
@@ -702,13 +702,15 @@ static void a_step_back_or_with_v2_below_zero_trips_the_step_invariant(void **st
 
 int main(void)
 {
+/* a hand-calculation case on level track: its World made and freed by the fixture */
+#define ON_IDEAL_FLAT(t) cmocka_unit_test_setup_teardown(t, ideal_flat, world_teardown)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(line_times_pass_47_hours),
         cmocka_unit_test(a_step_back_or_with_v2_below_zero_trips_the_step_invariant),
-        cmocka_unit_test(constant_net_force_on_level_track_gives_exact_v2_and_time),
+        ON_IDEAL_FLAT(constant_net_force_on_level_track_gives_exact_v2_and_time),
         cmocka_unit_test(coasting_without_resistance_on_a_slope_conserves_energy),
-        cmocka_unit_test(braking_at_constant_deceleration_stops_at_v2_over_2a),
-        cmocka_unit_test(a_step_with_zero_acceleration_takes_dx_over_v),
+        ON_IDEAL_FLAT(braking_at_constant_deceleration_stops_at_v2_over_2a),
+        ON_IDEAL_FLAT(a_step_with_zero_acceleration_takes_dx_over_v),
         cmocka_unit_test(a_train_that_cannot_climb_is_reported_stalled),
         cmocka_unit_test(the_train_dwells_at_a_scheduled_stop_until_departure),
         cmocka_unit_test(dx_01_km_converges_to_a_1_m_run_on_valencia_cuenca),

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <cmocka.h>
 
+#include "fixture.h"
 #include "must.h"
 
 #include "../src/driver.h"
@@ -53,30 +54,19 @@ static void case_planned(Case *c, const char *line)
     case_plan(c);
 }
 
-static void case_close(Case *c)
+/* (void *: also the fixture's close) */
+static void case_close(void *obj)
 {
+    Case *c = obj;
     script_free(&c->sc);
     optimize_report_free(&c->rep);
     line_free(&c->line);
 }
 
-/* cmocka's fixture of the tests on the planned test-stop: *st a Case, planned; freed after */
-static int stop_planned(void **st)
-{
-    Case *c = malloc(sizeof *c);
-    if (!c)
-        return -1;
-    case_planned(c, "lines/test-stop");
-    *st = c;
-    return 0;
-}
-
-static int case_teardown(void **st)
-{
-    case_close(*st);
-    free(*st);
-    return 0;
-}
+/* cmocka's fixture of the tests on the planned test-stop: *st a Case, planned; closed after */
+static void open_stop_planned(void *c) { case_planned(c, "lines/test-stop"); }
+static int stop_planned(void **st) { return fixture_new(st, sizeof(Case), open_stop_planned); }
+static int case_teardown(void **st) { return fixture_free(st, case_close); }
 
 /* km where the last coasting phase before the final braking starts */
 static double final_coast_km(const OptimizeReport *r)
