@@ -111,10 +111,8 @@ void plot_free(Plot *p)
 {
     if (!p)
         return;
-    for (int i = 0; i < p->ns; i++) {
-        free(p->s[i].x);
-        free(p->s[i].y);
-    }
+    for (int i = 0; i < p->ns; i++) /* each series' own arrays */
+        ED_FREE_ALL(p->s[i].x, p->s[i].y);
     free(p);
 }
 
