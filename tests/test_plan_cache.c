@@ -33,9 +33,13 @@
 #include <unistd.h>
 
 
-static void path_in(char *buf, size_t n, const char *name)
+/* a path in the test's scratch directory */
+typedef struct ScratchPath { char p[128]; } ScratchPath;
+static ScratchPath in_scratch(const char *name)
 {
-    snprintf(buf, n, "%s/%s", scratch_dir, name);
+    ScratchPath s;
+    snprintf(s.p, sizeof s.p, "%s/%s", scratch_dir, name);
+    return s;
 }
 
 static void sh(const char *fmt, ...)
@@ -96,21 +100,20 @@ static void key_of(World *w, char *key, size_t n)
 static void test_cached_fuel_is_the_recomputed_one_exactly(void **state)
 {
     (void)state;
-    char dir[128];
-    path_in(dir, sizeof dir, "cache-exact");
+    ScratchPath dir = in_scratch("cache-exact");
     World w;
     load(&w, "lines/valencia-cuenca", "stock/592");
     w.o.dx_km = 0.01; /* the run's own step: the reference stays on the default grid */
     double f1, f2, f0;
     int c, h;
-    assert_int_equal(plan(&w, NULL, dir, 0, &f1, &c, &h), 1);
+    assert_int_equal(plan(&w, NULL, dir.p, 0, &f1, &c, &h), 1);
     assert_int_equal(c, 1);
     assert_int_equal(h, 0);
-    assert_int_equal(plan(&w, NULL, dir, 0, &f2, &c, &h), 1);
+    assert_int_equal(plan(&w, NULL, dir.p, 0, &f2, &c, &h), 1);
     assert_int_equal(c, 0); /* read back, not planned */
     assert_int_equal(h, 1);
     assert_true(bits_equal(f1, f2));
-    assert_int_equal(plan(&w, NULL, dir, 1, &f0, &c, &h), 1);
+    assert_int_equal(plan(&w, NULL, dir.p, 1, &f0, &c, &h), 1);
     assert_int_equal(c, 1);
     assert_true(bits_equal(f0, f2));
     /* and the optimizer's own figure for the plan on the default grid (Δx 0.1 km, nx 0) */
@@ -129,7 +132,7 @@ static void test_cached_fuel_is_the_recomputed_one_exactly(void **state)
     optimize_report_free(&rep);
     /* a run at any Δx reads the same entry */
     w.o.dx_km = 0.05;
-    assert_int_equal(plan(&w, NULL, dir, 0, &f2, &c, &h), 1);
+    assert_int_equal(plan(&w, NULL, dir.p, 0, &f2, &c, &h), 1);
     assert_int_equal(h, 1);
     unload(&w);
 }
@@ -150,44 +153,41 @@ static double miss_then_hit(World *w, const char *dir)
 static void test_changed_line_timetable_stock_or_option_misses(void **state)
 {
     (void)state;
-    char dir[128], lcopy[128], scopy[128];
-    path_in(dir, sizeof dir, "cache-miss");
-    path_in(lcopy, sizeof lcopy, "line");
-    path_in(scopy, sizeof scopy, "stock");
-    sh("cp -r lines/test-stop '%s' && cp -r stock/592 '%s'", lcopy, scopy);
+    ScratchPath dir = in_scratch("cache-miss"), lcopy = in_scratch("line"), scopy = in_scratch("stock");
+    sh("cp -r lines/test-stop '%s' && cp -r stock/592 '%s'", lcopy.p, scopy.p);
     World w;
-    load(&w, lcopy, scopy);
-    double base = miss_then_hit(&w, dir);
+    load(&w, lcopy.p, scopy.p);
+    double base = miss_then_hit(&w, dir.p);
     unload(&w);
 
     /* a speed limit (a value of the line) */
-    sh("sed -i 's/^0,120$/0,70/' '%s/speed.csv' && grep -q '^0,70$' '%s/speed.csv'", lcopy, lcopy);
-    load(&w, lcopy, scopy);
-    double slower = miss_then_hit(&w, dir);
+    sh("sed -i 's/^0,120$/0,70/' '%s/speed.csv' && grep -q '^0,70$' '%s/speed.csv'", lcopy.p, lcopy.p);
+    load(&w, lcopy.p, scopy.p);
+    double slower = miss_then_hit(&w, dir.p);
     assert_false(bits_equal(slower, base));
     unload(&w);
 
     /* the timetable: a later arrival at the terminus */
     sh("sed -i 's/^10,End,08:13:00,,yes$/10,End,08:15:00,,yes/' '%s/stations.csv' && grep -q '08:15:00' '%s/stations.csv'",
-       lcopy, lcopy);
-    load(&w, lcopy, scopy);
-    double later = miss_then_hit(&w, dir);
+       lcopy.p, lcopy.p);
+    load(&w, lcopy.p, scopy.p);
+    double later = miss_then_hit(&w, dir.p);
     assert_false(bits_equal(later, slower)); /* more time: less fuel */
     unload(&w);
 
     /* the stock: a heavier train */
-    sh("sed -i 's/^mass_t = 135$/mass_t = 140/' '%s/unit.ini' && grep -q '^mass_t = 140$' '%s/unit.ini'", scopy, scopy);
-    load(&w, lcopy, scopy);
-    double heavier = miss_then_hit(&w, dir);
+    sh("sed -i 's/^mass_t = 135$/mass_t = 140/' '%s/unit.ini' && grep -q '^mass_t = 140$' '%s/unit.ini'", scopy.p, scopy.p);
+    load(&w, lcopy.p, scopy.p);
+    double heavier = miss_then_hit(&w, dir.p);
     assert_true(heavier > later);
 
     /* an option the plan reads: the dwell, an effect's parameter */
     w.o.min_dwell_s += 10;
-    miss_then_hit(&w, dir);
+    miss_then_hit(&w, dir.p);
     w.o.min_dwell_s -= 10;
     double f;
     int c, h;
-    plan(&w, NULL, dir, 0, &f, &c, &h);
+    plan(&w, NULL, dir.p, 0, &f, &c, &h);
     assert_int_equal(h, 1); /* back to the stored options: the earlier entry */
     assert_true(bits_equal(f, heavier));
     SimOptions keep = w.o;
@@ -195,12 +195,12 @@ static void test_changed_line_timetable_stock_or_option_misses(void **state)
     char why[128];
     assert_int_equal(effect_parse_arg("curve=scale:1.5", &e, why, sizeof why), 0);
     effects_enable(&w.o.effects, &e);
-    miss_then_hit(&w, dir);
+    miss_then_hit(&w, dir.p);
     w.o = keep;
     /* but not the run's own step or mass points: the reference is planned on the default grid */
     w.o.dx_km = 0.02;
     w.o.nx = 7;
-    plan(&w, NULL, dir, 0, &f, &c, &h);
+    plan(&w, NULL, dir.p, 0, &f, &c, &h);
     assert_int_equal(h, 1);
     assert_true(bits_equal(f, heavier));
     unload(&w);
@@ -217,13 +217,13 @@ static void write_file(const char *path, const char *text, size_t n)
 static void test_corrupt_entry_is_recomputed(void **state)
 {
     (void)state;
-    char dir[128], file[1024], key[PLAN_CACHE_KEY_MAX];
-    path_in(dir, sizeof dir, "cache-corrupt");
+    ScratchPath dir = in_scratch("cache-corrupt");
+    char file[1024], key[PLAN_CACHE_KEY_MAX];
     World w;
     load(&w, "lines/test-stop", "stock/592");
-    double good = miss_then_hit(&w, dir);
+    double good = miss_then_hit(&w, dir.p);
     key_of(&w, key, sizeof key);
-    assert_int_equal(plan_cache_file(file, sizeof file, dir, key), 0);
+    assert_int_equal(plan_cache_file(file, sizeof file, dir.p, key), 0);
     struct stat sb;
     assert_int_equal(stat(file, &sb), 0);
 
@@ -256,10 +256,10 @@ static void test_corrupt_entry_is_recomputed(void **state)
         write_file(file, text, strlen(text));
         double f;
         int c, h;
-        assert_int_equal(plan(&w, NULL, dir, 0, &f, &c, &h), 1);
+        assert_int_equal(plan(&w, NULL, dir.p, 0, &f, &c, &h), 1);
         assert_int_equal(c, 1); /* recomputed */
         assert_true(bits_equal(f, good));
-        plan(&w, NULL, dir, 0, &f, &c, &h); /* and rewritten whole */
+        plan(&w, NULL, dir.p, 0, &f, &c, &h); /* and rewritten whole */
         assert_int_equal(h, 1);
         assert_true(bits_equal(f, good));
     }
@@ -269,7 +269,7 @@ static void test_corrupt_entry_is_recomputed(void **state)
     write_file(file, text, strlen(text));
     double f;
     int c, h;
-    plan(&w, NULL, dir, 0, &f, &c, &h);
+    plan(&w, NULL, dir.p, 0, &f, &c, &h);
     assert_int_equal(h, 1);
     assert_true(bits_equal(f, 1.5 * good));
     free(text);
@@ -279,10 +279,10 @@ static void test_corrupt_entry_is_recomputed(void **state)
 static void test_unwritable_cache_dir_still_scores(void **state)
 {
     (void)state;
-    char file[128], dir[160];
-    path_in(file, sizeof file, "a-file");
-    write_file(file, "x", 1);
-    snprintf(dir, sizeof dir, "%s/ecodrive", file); /* under a regular file: nothing can be made there (even as root) */
+    ScratchPath file = in_scratch("a-file");
+    char dir[160];
+    write_file(file.p, "x", 1);
+    snprintf(dir, sizeof dir, "%s/ecodrive", file.p); /* under a regular file: nothing can be made there (even as root) */
     World w;
     load(&w, "lines/test-stop", "stock/592");
     double f1, f2, f0;
@@ -294,7 +294,7 @@ static void test_unwritable_cache_dir_still_scores(void **state)
     assert_int_equal(plan(&w, NULL, NULL, 1, &f0, &c, &h), 1);
     assert_true(bits_equal(f1, f0) && bits_equal(f2, f0));
     /* and a whole scored run through keep_run, no store, the default cache dir unwritable */
-    setenv("XDG_CACHE_HOME", file, 1);
+    setenv("XDG_CACHE_HOME", file.p, 1);
     Sim sim;
     EdError err;
     assert_int_equal(sim_init(&sim, &w.line, &w.stock, &w.o, &err), 0);
@@ -307,9 +307,8 @@ static void test_unwritable_cache_dir_still_scores(void **state)
     assert_true(bits_equal(k.rec.parts.ref_fuel_l, f0));
     keep_run_free(&k);
     sim_free(&sim);
-    char back[160];
-    path_in(back, sizeof back, "xdg-cache");
-    setenv("XDG_CACHE_HOME", back, 1);
+    ScratchPath back = in_scratch("xdg-cache");
+    setenv("XDG_CACHE_HOME", back.p, 1);
     unload(&w);
 }
 
@@ -340,46 +339,43 @@ static double scored(World *w, const char *db, ScorePlanCtx *pc, double *ref_fue
 static void test_store_keeps_its_own_table_and_the_score_is_the_same(void **state)
 {
     (void)state;
-    char db[128], other[128], dir[128];
-    path_in(db, sizeof db, "plans.db");
-    path_in(other, sizeof other, "trainer.db");
-    path_in(dir, sizeof dir, "cache-store");
+    ScratchPath db = in_scratch("plans.db"), other = in_scratch("trainer.db"), dir = in_scratch("cache-store");
     World w;
     load(&w, "lines/test-stop", "stock/592");
-    ScorePlanCtx none = {.no_cache = 1}, first = {.cache_dir = dir}, second = {.cache_dir = dir};
+    ScorePlanCtx none = {.no_cache = 1}, first = {.cache_dir = dir.p}, second = {.cache_dir = dir.p};
     double r0, r1, r2;
-    double s0 = scored(&w, db, &none, &r0);
-    double s1 = scored(&w, db, &first, &r1);
-    double s2 = scored(&w, db, &second, &r2);
+    double s0 = scored(&w, db.p, &none, &r0);
+    double s1 = scored(&w, db.p, &first, &r1);
+    double s2 = scored(&w, db.p, &second, &r2);
     assert_int_equal(first.computed, 1);
     assert_int_equal(second.computed, 0);
     assert_int_equal(second.hits, 1);
     assert_true(bits_equal(s0, s1) && bits_equal(s1, s2) && bits_equal(r0, r2));
     struct stat sb;
-    assert_int_not_equal(stat(dir, &sb), 0); /* with a store, the store is the cache: no file made */
+    assert_int_not_equal(stat(dir.p, &sb), 0); /* with a store, the store is the cache: no file made */
 
     Store *st;
     EdError err;
-    assert_int_equal(store_open(&st, db, &err), 0);
+    assert_int_equal(store_open(&st, db.p, &err), 0);
     assert_int_equal(count(st, "SELECT count(*) FROM " PLAN_CACHE_TABLE), 1);
     assert_int_equal(count(st, "SELECT count(*) FROM " PLAN_CACHE_PTS_TABLE), 1); /* the drive too (issue 15) */
-    assert_int_equal(schema_check(store_db(st), db, &err), 0); /* `scores check` and import accept it */
+    assert_int_equal(schema_check(store_db(st), db.p, &err), 0); /* `scores check` and import accept it */
     /* a value that is no fuel in the table: a miss, recomputed and replaced */
     assert_int_equal(sqlite3_exec(store_db(st), "UPDATE " PLAN_CACHE_TABLE " SET fuel_l = 'x'", NULL, NULL, NULL),
                      SQLITE_OK);
     store_close(st);
-    ScorePlanCtx third = {.cache_dir = dir};
+    ScorePlanCtx third = {.cache_dir = dir.p};
     double r3;
-    assert_true(bits_equal(scored(&w, db, &third, &r3), s0));
+    assert_true(bits_equal(scored(&w, db.p, &third, &r3), s0));
     assert_int_equal(third.computed, 1);
 
     /* the trainer imports the laptop's store, plan table and all: the runs come, the table not;
      * the trainer's own plan (issue 27: each run's reference is checked against it) is planned
      * here and kept in its own table, one entry, whatever the laptop's held */
     Store *tr;
-    assert_int_equal(store_open(&tr, other, &err), 0);
+    assert_int_equal(store_open(&tr, other.p, &err), 0);
     long added, skipped;
-    must(import_store(tr, db, &added, &skipped, &err), &err);
+    must(import_store(tr, db.p, &added, &skipped, &err), &err);
     assert_int_equal(count(tr, "SELECT count(*) FROM runs"), 4);
     assert_int_equal(count(tr, "SELECT count(*) FROM " PLAN_CACHE_TABLE), 1);
     assert_int_equal(count(tr, "SELECT count(*) FROM " PLAN_CACHE_TABLE " WHERE typeof(fuel_l) = 'real'"), 1);
@@ -407,13 +403,12 @@ static int same_drive(const OptimizeReport *a, const OptimizeReport *b)
 static void test_plan_points_cached_in_the_store(void **state)
 {
     (void)state;
-    char db[128];
-    path_in(db, sizeof db, "points.db");
+    ScratchPath db = in_scratch("points.db");
     World w;
     load(&w, "lines/test-stop", "stock/592");
     Store *st;
     EdError err;
-    assert_int_equal(store_open(&st, db, &err), 0);
+    assert_int_equal(store_open(&st, db.p, &err), 0);
     OptimizeReport fresh, first, hit, again;
     int keeps;
     char why[160];
@@ -427,7 +422,7 @@ static void test_plan_points_cached_in_the_store(void **state)
                      SQLITE_OK);
     must(report_reference_plan(st, &w.line, &w.stock, &w.o, &again, &keeps, why, sizeof why, &err), &err);
     assert_true(again.dp_states > 0 && same_drive(&fresh, &again));
-    assert_int_equal(schema_check(store_db(st), db, &err), 0);
+    assert_int_equal(schema_check(store_db(st), db.p, &err), 0);
     OptimizeReport *all[4] = {&fresh, &first, &hit, &again};
     for (int i = 0; i < 4; i++)
         optimize_report_free(all[i]);
