@@ -123,6 +123,12 @@ expect_rc 0 "$E" scores check --db "$DB"
 has "ok: 2 runs"
 expect_rc 1 "$E" scores delete "$id_Cid" --db "$DB"
 grep -q "no run $id_Cid" "$T/err" || fail "delete twice: $(cat "$T/err")"
+# each desk subcommand takes only its own options (cmd_scores_desk.c's table): refused, nothing done
+for c in "delete $id_Cid --policy scores/policy.ini:--policy" "rescore --dry-run:--dry-run" "class list --undelete:--undelete" \
+    "rename-driver Ana Bo --all-or-nothing:--all-or-nothing"; do
+    expect_rc 2 "$E" scores ${c%%:*} --db "$DB"
+    grep -qF "ecodrive scores ${c%% *}: ${c##*:} does not apply here" "$T/err" || fail "${c%%:*}: $(cat "$T/err")"
+done
 
 # --- import of several files: each all-or-nothing, named; exit 1 when one is refused
 L1="$T/laptop1.db" L2="$T/laptop2.db" L3="$T/laptop3.db" L4="$T/laptop4.db"

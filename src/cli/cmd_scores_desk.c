@@ -36,6 +36,9 @@ static const SetupOpt d_db[] = {{"db", 1, offsetof(DeskArgs, db), NULL}},
                       d_undelete[] = {{"undelete", 0, offsetof(DeskArgs, undelete), NULL}},
                       d_aon[] = {{"all-or-nothing", 0, offsetof(DeskArgs, all_or_nothing), NULL}},
                       d_newdrv[] = {{"new-driver", 0, offsetof(DeskArgs, new_driver), NULL}};
+/* the desk's options: --db for all, then each other one allowed by the D_* bit of its place,
+ * desk_opts[k] by 1 << (k - 1) (the enum's order) */
+static const SetupOpt *const desk_opts[] = {d_db, d_policy, d_line, d_dry_run, d_undelete, d_aon, d_newdrv};
 
 /* Options of subcommand sub (allowed: D_* mask), then between npos_min and npos_max
  * positional arguments.  ED_GO_ON, ED_DONE (--help printed) or ED_BAD_USAGE. */
@@ -43,15 +46,9 @@ static EdStatus desk_args(int argc, char **argv, const char *sub, int allowed, i
                           const char *help, DeskArgs *a)
 {
     memset(a, 0, sizeof *a);
-    const SetupTable tabs[] = {
-        {d_db, 1, a, 1},
-        {d_policy, 1, a, allowed & D_POLICY},
-        {d_line, 1, a, allowed & D_LINE},
-        {d_dry_run, 1, a, allowed & D_DRY_RUN},
-        {d_undelete, 1, a, allowed & D_UNDELETE},
-        {d_aon, 1, a, allowed & D_ALL_OR_NOTHING},
-        {d_newdrv, 1, a, allowed & D_NEW_DRIVER},
-    };
+    SetupTable tabs[SETUP_NOPTS(desk_opts)];
+    for (int k = 0; k < SETUP_NOPTS(desk_opts); k++)
+        tabs[k] = (SetupTable){desk_opts[k], 1, a, k == 0 || (allowed & 1 << (k - 1))};
     char cmd[64];
     snprintf(cmd, sizeof cmd, "scores %s", sub);
     int max = npos_max < SETUP_NOPTS(a->pos) ? npos_max : SETUP_NOPTS(a->pos);
