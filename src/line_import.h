@@ -86,10 +86,32 @@ int import_line(Line *mem, const ImportSource *src, const char *out_dir, const S
 typedef int (*ImportReadFn)(void *ctx, const char *path, const ImportOptions *io, Line *mem, ImportReport *rep,
                             EdError *err);
 
-/* A whole import of src's file as out_dir in io->format: the report zeroed, out_dir checked
- * before anything is read (import_out_ok: no reading a file for nothing), read, then
- * import_line; mem freed.  Returns 0, or -1 with err. */
-int import_file(ImportReadFn read, const ImportSource *src, const char *out_dir, const Stock *st, const SimOptions *opt,
+/* What import_file gives an importer's steps as their ctx: the importer's own data (what it
+ * reads the file into), the options (format set), the stock and the user's file. */
+typedef struct ImportCtx {
+    void                *data;
+    const ImportOptions *io;
+    const Stock         *st;
+    const char          *path;
+} ImportCtx;
+
+/* An importer: its format's name (io->format), its steps, each given an ImportCtx, and what it
+ * reads the file into (data_size bytes, zeroed; data_free frees what read left in it, even
+ * when reading failed).  railml.h and tto_import.h give theirs. */
+typedef struct ImportKind {
+    const char    *format;
+    ImportReadFn   read;
+    ImportReadmeFn readme;
+    ImportWhereFn  where;
+    size_t         data_size;
+    void (*data_free)(void *data);
+} ImportKind;
+
+/* A whole import of the file at path as out_dir with importer k, io as given but its format
+ * k's: the report zeroed, out_dir checked before anything is read (import_out_ok: no reading a
+ * file for nothing), read, then import_line; mem and the importer's data freed.  Returns 0, or
+ * -1 with err. */
+int import_file(const ImportKind *k, const char *path, const char *out_dir, const Stock *st, const SimOptions *opt,
                 const ImportOptions *io, ImportReport *rep, EdError *err);
 
 #endif
