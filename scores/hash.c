@@ -227,17 +227,14 @@ static void hash_value(HashSink *h, DbStmt *s, int i)
         fnv(h, "N;", 2);
         break;
     case DB_INTEGER:
+    case DB_FLOAT: { /* a number: to the pipe as it is (formatted there), or formatted and folded here */
+        int f = v.type == DB_FLOAT;
         if (h->pipe)
-            pipe_put_num(h, PIPE_INT, &v.i64);
+            pipe_put_num(h, f ? PIPE_FLOAT : PIPE_INT, f ? (const void *)&v.f64 : (const void *)&v.i64);
         else
-            fnv(h, buf, int_text(buf, v.i64));
+            fnv(h, buf, f ? float_text(buf, v.f64) : int_text(buf, v.i64));
         break;
-    case DB_FLOAT:
-        if (h->pipe)
-            pipe_put_num(h, PIPE_FLOAT, &v.f64);
-        else
-            fnv(h, buf, float_text(buf, v.f64));
-        break;
+    }
     default:
         hash_sized(h, v.type == DB_TEXT ? 'T' : 'B', v.p, v.n);
         break;

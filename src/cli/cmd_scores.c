@@ -1212,36 +1212,27 @@ static char *put_long(char *p, long v)
     return p;
 }
 
-/* delay_text and hms without printf (t >= 0: a rounded magnitude) */
-static void delay_fast(double s, char *buf)
+/* delay_text's "+M:SS" (hours 0: the sign always, the minutes unbounded) and hms's "H:MM:SS"
+ * (hours 1: "-" only below 0) without printf; either of them beyond a plain rounded clock */
+static void clock_fast(double s, char *buf, int hours)
 {
     if (isnan(s) || fabs(s) > 1e15) {
-        delay_text(s, buf, 24);
+        if (hours)
+            hms(s, buf, 24);
+        else
+            delay_text(s, buf, 24);
         return;
     }
     long t = (long)floor(fabs(s) + 0.5);
     char *p = buf;
-    *p++ = s < 0 ? '-' : '+';
-    p = put_long(p, t / 60);
+    if (!hours || s < 0)
+        *p++ = s < 0 ? '-' : '+';
+    p = put_long(p, hours ? t / 3600 : t / 60);
     *p++ = ':';
-    p = put2(p, t % 60);
-    *p = '\0';
-}
-
-static void hms_fast(double s, char *buf)
-{
-    if (isnan(s) || fabs(s) > 1e15) {
-        hms(s, buf, 24);
-        return;
+    if (hours) {
+        p = put2(p, (t / 60) % 60);
+        *p++ = ':';
     }
-    long t = (long)floor(fabs(s) + 0.5);
-    char *p = buf;
-    if (s < 0)
-        *p++ = '-';
-    p = put_long(p, t / 3600);
-    *p++ = ':';
-    p = put2(p, (t / 60) % 60);
-    *p++ = ':';
     p = put2(p, t % 60);
     *p = '\0';
 }
@@ -1264,7 +1255,7 @@ static void report_sections_text(FILE *fp, const RunSection *sec, int ns, const 
         const RunSection *x = &sec[k];
         char dl[24], se[48], tm[24], fu[48], pl[48], pc[48];
         double pf = plan_fuel(plan, rs, x->idx);
-        delay_fast(x->delay_s, dl);
+        clock_fast(x->delay_s, dl, 0);
         fix_text(se, x->stop_error_m, 1, 1, ""); /* "%+.1f" */
         /* a section not reached is not compared with the plan's whole section, as `show` has it
          * (issue 27): what the run drove in it before it ended is said beside it */
@@ -1277,7 +1268,7 @@ static void report_sections_text(FILE *fp, const RunSection *sec, int ns, const 
                 snprintf(nr + strlen(nr), sizeof nr - strlen(nr), ", %.2f l", x->fuel_l);
             snprintf(nr + strlen(nr), sizeof nr - strlen(nr), " driven in it)");
         }
-        hms_fast(ts, tm);
+        clock_fast(ts, tm, 1);
         fix_text(fu, fl, 2, 0, "");                                             /* "%.2f" */
         fix_text(pl, pf, 2, 0, "");                                             /* "%.2f" */
         fix_text(pc, pf > 0 ? (fl - pf) / pf * 100.0 : NAN, 1, 1, " %");      /* "%+.1f %%" */
