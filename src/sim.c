@@ -524,69 +524,213 @@ static inline double next_grid_m(const Model *m, double x_m)
     return grid_x_m(m, (long)(x_m * m->inv_dx + 1e-9) + 1); /* x_m >= 0: the cast is floor */
 }
 
+/* The integrator's running state over one step (advance): where the train is, v² and the force
+ * there (carried from sub-step to sub-step), and what the step has burnt so far. */
+typedef struct Walk {
+    double x, v, t, w0;         /* m, m/s, s; w0 = v² */
+    double fuel, energy;        /* l, J */
+    int    gear;
+    double band;                /* the shift speed while in second gear (traction_N) */
+    double a0, eff, res, alt_x; /* the acceleration but gravity's, effort and resistance at x; altitude at x */
+} Walk;
+
+/* Where a step ends: the next grid point (k_end), the end of the stop window past the line's end,
+ * or a control change before either (split: the step ends off the grid). */
+typedef struct StepEnd {
+    double x_end, alt_end;
+    long   k_end;
+    int    split;
+} StepEnd;
+
+/* Phase 1, the step's start: on the grid everything at x and at the next grid point is carried
+ * from the step before (FSAL) or indexed; off it, the gear brought in line with the speed and
+ * the rest computed. */
+static inline __attribute__((always_inline)) void step_start(const Model *m, const SimState *s, double notch,
+                                                             Walk *w, StepEnd *e)
+{
+    double x = s->x_m, v = s->v_ms;
+    double eff, res; /* apart from *w: accel_ng's hooks (accel_fx) take their address */
+    w->x = x;
+    w->v = v;
+    w->t = s->t_s;
+    w->fuel = s->fuel_l;
+    w->energy = s->energy_J;
+    w->gear = s->gear;
+    w->band = w->gear == 2 ? TAB(m)->gear2_kmh : 0;
+    int on_grid = CARRY(s)->fsal_ok && CARRY(s)->fsal_x == x && CARRY(s)->fsal_v == v;
+    if (on_grid) {
+        w->w0 = CARRY(s)->fsal_w;
+        w->alt_x = CARRY(s)->fsal_alt;
+        e->x_end = CARRY(s)->fsal_next;
+        e->alt_end = CARRY(s)->fsal_alt_next;
+        e->k_end = CARRY(s)->fsal_k;
+        if (CARRY(s)->fsal_notch == notch) {
+            w->a0 = CARRY(s)->fsal_a;
+            w->eff = CARRY(s)->fsal_eff;
+            w->res = CARRY(s)->fsal_res;
+        } else {
+            w->a0 = accel_ng(m, w->band, x, v, notch, &eff, &res);
+            w->eff = eff;
+            w->res = res;
+        }
+    } else {
+        w->gear = gear_after(m, w->gear, v); /* a state put at a speed (the DP, the workbench) brings its gear in line */
+        w->band = w->gear == 2 ? TAB(m)->gear2_kmh : 0;
+        w->w0 = v * v;
+        w->alt_x = mean_alt_m(m, x);
+        e->k_end = (long)(x * m->inv_dx + 1e-9) + 1; /* x >= 0: the cast is floor */
+        e->x_end = grid_x_m(m, e->k_end);
+        e->alt_end = grid_alt(m, e->k_end);
+        w->a0 = accel_ng(m, w->band, x, v, notch, &eff, &res);
+        w->eff = eff;
+        w->res = res;
+    }
+}
+
+/* Phase 2, the step's end: past the line's end, in the terminus's stop window (overrun_end_m),
+ * steps of Δx on level track up to the window's end, off the grid; a control change before the
+ * next grid point ends the step there. */
+static inline __attribute__((always_inline)) void step_end(const Model *m, const Walk *w, double x_stop, StepEnd *e)
+{
+    double x = w->x;
+    int overrun = e->x_end <= x + 1e-9 && x >= m->length_m - 1e-6;
+    if (overrun) {
+        e->x_end = fmin(x + m->dx_m, overrun_end_m(m));
+        e->alt_end = mean_alt_m(m, e->x_end);
+    }
+    e->split = overrun || x_stop < e->x_end - 1e-9;
+    if (e->split && x_stop < e->x_end - 1e-9) {
+        e->x_end = x_stop;
+        e->alt_end = mean_alt_m(m, e->x_end);
+    }
+}
+
+/* One sub-step's predictor: its length h (a first guess keeping the change of v²/2 under
+ * SUB_TOL of the scale), the altitude at x + h, gravity's work over it and the predicted change
+ * of v²/2. */
+typedef struct Sub {
+    double h, alt1, gw, de, scale;
+} Sub;
+
+/* Phase 3a, the predictor over at most h_try towards x_end. */
+static inline __attribute__((always_inline)) Sub substep_predict(const Model *m, const Walk *w, const StepEnd *e,
+                                                                 double h_try)
+{
+    Sub u;
+    u.h = e->x_end - w->x < h_try ? e->x_end - w->x : h_try;
+    u.alt1 = u.h == e->x_end - w->x ? e->alt_end : mean_alt_m(m, w->x + u.h);
+    u.gw = gravity_work(m, w->alt_x, u.alt1);
+    u.de = w->a0 * u.h + u.gw; /* the predictor's change of v²/2 */
+    u.scale = 0.5 * w->w0 + E_FLOOR;
+    if (fabs(u.de) > SUB_TOL * u.scale && u.h > H_MIN) {
+        u.h *= SUB_TOL * u.scale / fabs(u.de);
+        if (u.h < H_MIN)
+            u.h = H_MIN;
+        u.alt1 = mean_alt_m(m, w->x + u.h);
+        u.gw = gravity_work(m, w->alt_x, u.alt1);
+        u.de = w->a0 * u.h + u.gw;
+    }
+    return u;
+}
+
+/* Phase 3b, the train comes to rest inside the sub-step: v² falls linearly to 0 at the stop
+ * point; the walk ends there at rest. */
+static inline __attribute__((always_inline)) SimStatus substep_rest(const Model *m, Walk *w, const Sub *u, double notch,
+                                                                    int tn, int first, StepInfo *info)
+{
+    double e0 = 0.5 * w->w0;
+    double af = u->de / u->h; /* the whole acceleration, gravity's mean over h */
+    double a1f = model_accel(m, w->x + e0 / -af, 0.0, notch, NULL, NULL);
+    double abar = 0.5 * (af + a1f);
+    if (abar >= 0)
+        abar = af;
+    double sd = e0 / -abar;
+    if (sd > u->h)
+        sd = u->h;
+    double v = w->v;
+    double dt = v > 0 ? 2.0 * sd / v : 0;
+    note_crossings(m, first, w->x, sd, e0, 0, w->t, v, info);
+    w->fuel += fuel_rate_lps(m, w->gear, tn, 0.5 * v, w->eff * 0.5 * v) * dt;
+    if (notch > 0 && w->eff > 0)
+        w->energy += w->eff * sd;
+    w->x += sd;
+    w->t += dt;
+    w->v = 0;
+    w->w0 = 0;
+    return notch > 0 ? SIM_STALLED : SIM_STOPPED;
+}
+
+/* Phase 3c, a sub-step taken to x + h at v² = w1: crossings, fuel, a gear shift (the force at
+ * the sub-step's end is then the new gear's), and the end's state becomes the next start's. */
+static inline __attribute__((always_inline)) void substep_take(const Model *m, Walk *w, const Sub *u, double w1,
+                                                               double a1, double eff1, double res1, double notch,
+                                                               int tn, int first, double x_station, StepInfo *info)
+{
+    double h = u->h, v = w->v;
+    double v1 = sqrt(w1);
+    double dt = 2.0 * h / (v + v1);
+    if (w->x + h >= x_station - 1e-9)
+        note_crossings(m, first, w->x, h, 0.5 * w->w0, 0.5 * w1, w->t, v, info);
+    w->fuel += fuel_rate_lps(m, w->gear, tn, 0.5 * (v + v1), 0.25 * (w->eff + eff1) * (v + v1)) * dt;
+    if (w->gear == 1 ? v1 >= TAB(m)->gear2_ms : v1 < TAB(m)->gear1_ms) {
+        w->gear = 3 - w->gear;
+        w->band = w->gear == 2 ? TAB(m)->gear2_kmh : 0;
+        a1 = accel_ng(m, w->band, w->x + h, v1, notch, &eff1, &res1);
+    }
+    w->x += h;
+    w->t += dt;
+    w->v = v1;
+    w->w0 = w1;
+    w->alt_x = u->alt1;
+    w->a0 = a1;
+    w->eff = eff1;
+    w->res = res1;
+}
+
+/* Phase 4, the step's end carried to the next step (FSAL) when it ended moving on the grid. */
+static inline __attribute__((always_inline)) void step_carry(const Model *m, SimState *s, const Walk *w, double notch,
+                                                             long k_end)
+{
+    CARRY(s)->fsal_ok = 1;
+    CARRY(s)->fsal_x = w->x;
+    CARRY(s)->fsal_v = w->v;
+    CARRY(s)->fsal_w = w->w0;
+    CARRY(s)->fsal_notch = notch;
+    CARRY(s)->fsal_a = w->a0;
+    CARRY(s)->fsal_eff = w->eff;
+    CARRY(s)->fsal_res = w->res;
+    CARRY(s)->fsal_alt = w->alt_x;
+    CARRY(s)->fsal_k = k_end + 1;
+    CARRY(s)->fsal_next = grid_x_m(m, k_end + 1);
+    CARRY(s)->fsal_alt_next = grid_alt(m, k_end + 1);
+}
+
 /* Integrate from s->x_m to the next grid point under `notch`. Pure in the model; updates
  * *s's kinematics, time, fuel and energy only.  Each sub-step h: Heun on v² for every
  * force but gravity (predictor at x + h), the gradient's work exactly from the altitudes.
  * The step is bound by the latency of one chain (v² → predicted speed → force →
  * corrected v²), so everything else is kept off it: v² itself is carried from step to
- * step, with the force, the altitudes and the next grid point (PEC / FSAL). */
+ * step, with the force, the altitudes and the next grid point (PEC / FSAL).
+ * Phases: the step's start (step_start) and end (step_end); at rest, whether the train leaves;
+ * the sub-steps (substep_predict, the corrector with its error control here, substep_rest or
+ * substep_take); the carry (step_carry) and the state written back. */
 static inline __attribute__((always_inline)) SimStatus advance(const Model *m, SimState *s, double notch, StepInfo *info,
                                                               double x_stop)
 {
-    double x = s->x_m, v = s->v_ms, t = s->t_s;
-    double fuel = s->fuel_l, energy = s->energy_J;
-    int gear = s->gear;
-    double band = gear == 2 ? TAB(m)->gear2_kmh : 0; /* the shift speed while in second gear (traction_N) */
     int tn = notch > 0 ? (int)(notch + 0.5) : 0; /* the traction notch; braking burns idle fuel */
-    double w0, eff, res, a0, alt_x, x_end, alt_end; /* w = v² */
-    long k_end;     /* grid index of x_end */
-    int on_grid = CARRY(s)->fsal_ok && CARRY(s)->fsal_x == x && CARRY(s)->fsal_v == v;
-    if (on_grid) {
-        /* on the grid: everything at x and at the next grid point is known or indexed */
-        w0 = CARRY(s)->fsal_w;
-        alt_x = CARRY(s)->fsal_alt;
-        x_end = CARRY(s)->fsal_next;
-        alt_end = CARRY(s)->fsal_alt_next;
-        k_end = CARRY(s)->fsal_k;
-        if (CARRY(s)->fsal_notch == notch) {
-            a0 = CARRY(s)->fsal_a;
-            eff = CARRY(s)->fsal_eff;
-            res = CARRY(s)->fsal_res;
-        } else {
-            a0 = accel_ng(m, band, x, v, notch, &eff, &res);
-        }
-    } else {
-        gear = gear_after(m, gear, v); /* a state put at a speed (the DP, the workbench) brings its gear in line */
-        band = gear == 2 ? TAB(m)->gear2_kmh : 0;
-        w0 = v * v;
-        alt_x = mean_alt_m(m, x);
-        k_end = (long)(x * m->inv_dx + 1e-9) + 1; /* x >= 0: the cast is floor */
-        x_end = grid_x_m(m, k_end);
-        alt_end = grid_alt(m, k_end);
-        a0 = accel_ng(m, band, x, v, notch, &eff, &res);
-    }
-    /* past the line's end, in the terminus's stop window (overrun_end_m): steps of Δx on
-     * level track up to the window's end, off the grid */
-    int overrun = x_end <= x + 1e-9 && x >= m->length_m - 1e-6;
-    if (overrun) {
-        x_end = fmin(x + m->dx_m, overrun_end_m(m));
-        alt_end = mean_alt_m(m, x_end);
-    }
-    /* a control change before the next grid point ends the step there */
-    int split = overrun || x_stop < x_end - 1e-9;
-    if (split && x_stop < x_end - 1e-9) {
-        x_end = x_stop;
-        alt_end = mean_alt_m(m, x_end);
-    }
+    Walk w;
+    StepEnd e;
+    step_start(m, s, notch, &w, &e);
+    step_end(m, &w, x_stop, &e);
     CARRY(s)->fsal_ok = 0;
     /* the gradient's resistance at x (N): for the row, and to know whether a train at rest leaves */
-    double grav_x = v <= 0 ? gravity_N(m, x) : 0; /* the row adds it when read (fill_row) */
+    double grav_x = w.v <= 0 ? gravity_N(m, w.x) : 0; /* the row adds it when read (fill_row) */
     if (info) {
-        info->effort_N = eff;
-        info->resist_N = res; /* gravity's part: fill_row */
+        info->effort_N = w.eff;
+        info->resist_N = w.res; /* gravity's part: fill_row */
         info->ncross = 0;
     }
-    if (v <= 0 && (notch <= 0 || a0 - grav_x * m->inv_m_eff <= 0)) {
+    if (w.v <= 0 && (notch <= 0 || w.a0 - grav_x * m->inv_m_eff <= 0)) {
         s->at_rest = 1;
         return notch > 0 ? SIM_STALLED : SIM_NO_MOTION;
     }
@@ -595,105 +739,45 @@ static inline __attribute__((always_inline)) SimStatus advance(const Model *m, S
     /* crossings are looked for only in the sub-step that reaches the next station */
     double x_station = info ? TAB(m)->station_x_m[first] : INFINITY;
     double h_try = INFINITY;
-    double eff1 = eff, res1 = res;
-    while (x < x_end - 1e-9) {
-        double h = x_end - x < h_try ? x_end - x : h_try;
-        double alt1 = h == x_end - x ? alt_end : mean_alt_m(m, x + h);
-        double gw = gravity_work(m, alt_x, alt1);
-        double de = a0 * h + gw; /* the predictor's change of v²/2 */
-        double scale = 0.5 * w0 + E_FLOOR;
-        if (fabs(de) > SUB_TOL * scale && h > H_MIN) {
-            h *= SUB_TOL * scale / fabs(de);
-            if (h < H_MIN)
-                h = H_MIN;
-            alt1 = mean_alt_m(m, x + h);
-            gw = gravity_work(m, alt_x, alt1);
-            de = a0 * h + gw;
-        }
-        double w1p = w0 + 2.0 * de;
-        double a1, w1;
+    double eff1 = w.eff, res1 = w.res;
+    while (w.x < e.x_end - 1e-9) {
+        Sub u = substep_predict(m, &w, &e, h_try);
+        double w1p = w.w0 + 2.0 * u.de;
+        double a1 = 0, w1;
         if (w1p > 0) {
-            /* the part of the corrector known before the predicted force, so that the
-             * chain after it is one multiply-add */
-            double wk = w0 + 2.0 * gw + h * a0;
-            a1 = accel_ng(m, band, x + h, sqrt(w1p), notch, &eff1, &res1);
+            /* the corrector: the part known before the predicted force, so that the chain
+             * after it is one multiply-add */
+            double wk = w.w0 + 2.0 * u.gw + u.h * w.a0;
+            a1 = accel_ng(m, w.band, w.x + u.h, sqrt(w1p), notch, &eff1, &res1);
             /* error control: the speed-dependent force must not change much over h */
-            if (fabs(a1 - a0) * h > SUB_ATOL * scale && h > 2 * H_MIN) {
-                h_try = 0.5 * h;
+            if (fabs(a1 - w.a0) * u.h > SUB_ATOL * u.scale && u.h > 2 * H_MIN) {
+                h_try = 0.5 * u.h;
                 continue;
             }
-            w1 = wk + h * a1;
-            if (notch > 0 && eff > 0)
-                energy += 0.5 * (eff + eff1) * h;
+            w1 = wk + u.h * a1;
+            if (notch > 0 && w.eff > 0)
+                w.energy += 0.5 * (w.eff + eff1) * u.h;
         } else {
             w1 = -1;
         }
-        double e0 = 0.5 * w0;
         if (w1 <= 0) {
-            /* comes to rest inside this sub-step: v² falls linearly to 0 at the stop point */
-            double af = de / h; /* the whole acceleration, gravity's mean over h */
-            double a1f = model_accel(m, x + e0 / -af, 0.0, notch, NULL, NULL);
-            double abar = 0.5 * (af + a1f);
-            if (abar >= 0)
-                abar = af;
-            double sd = e0 / -abar;
-            if (sd > h)
-                sd = h;
-            double dt = v > 0 ? 2.0 * sd / v : 0;
-            note_crossings(m, first, x, sd, e0, 0, t, v, info);
-            fuel += fuel_rate_lps(m, gear, tn, 0.5 * v, eff * 0.5 * v) * dt;
-            if (notch > 0 && eff > 0)
-                energy += eff * sd;
-            x += sd;
-            t += dt;
-            v = 0;
-            w0 = 0;
-            st = notch > 0 ? SIM_STALLED : SIM_STOPPED;
+            st = substep_rest(m, &w, &u, notch, tn, first, info);
             break;
         }
-        double v1 = sqrt(w1);
-        double dt = 2.0 * h / (v + v1);
-        if (x + h >= x_station - 1e-9)
-            note_crossings(m, first, x, h, e0, 0.5 * w1, t, v, info);
-        fuel += fuel_rate_lps(m, gear, tn, 0.5 * (v + v1), 0.25 * (eff + eff1) * (v + v1)) * dt;
-        if (gear == 1 ? v1 >= TAB(m)->gear2_ms : v1 < TAB(m)->gear1_ms) { /* shifted: the force at the sub-step's end is the new gear's */
-            gear = 3 - gear;
-            band = gear == 2 ? TAB(m)->gear2_kmh : 0;
-            a1 = accel_ng(m, band, x + h, v1, notch, &eff1, &res1);
-        }
-        x += h;
-        t += dt;
-        v = v1;
-        w0 = w1;
-        h_try = 2.0 * h;
-        alt_x = alt1;
-        a0 = a1;
-        eff = eff1;
-        res = res1;
+        substep_take(m, &w, &u, w1, a1, eff1, res1, notch, tn, first, x_station, info);
+        h_try = 2.0 * u.h;
     }
-    if (x > x_end)
-        x = x_end;
-    if (st == SIM_MOVED && !split) {
-        CARRY(s)->fsal_ok = 1;
-        CARRY(s)->fsal_x = x;
-        CARRY(s)->fsal_v = v;
-        CARRY(s)->fsal_w = w0;
-        CARRY(s)->fsal_notch = notch;
-        CARRY(s)->fsal_a = a0;
-        CARRY(s)->fsal_eff = eff;
-        CARRY(s)->fsal_res = res;
-        CARRY(s)->fsal_alt = alt_x;
-        CARRY(s)->fsal_k = k_end + 1;
-        CARRY(s)->fsal_next = grid_x_m(m, k_end + 1);
-        CARRY(s)->fsal_alt_next = grid_alt(m, k_end + 1);
-    }
-    s->gear = gear;
-    s->x_m = x;
-    s->v_ms = v;
-    s->t_s = t;
-    s->fuel_l = fuel;
-    s->energy_J = energy;
-    s->at_rest = v <= 0;
+    if (w.x > e.x_end)
+        w.x = e.x_end;
+    if (st == SIM_MOVED && !e.split)
+        step_carry(m, s, &w, notch, e.k_end);
+    s->gear = w.gear;
+    s->x_m = w.x;
+    s->v_ms = w.v;
+    s->t_s = w.t;
+    s->fuel_l = w.fuel;
+    s->energy_J = w.energy;
+    s->at_rest = w.v <= 0;
     return st;
 }
 
