@@ -494,51 +494,17 @@ static void free_name(const WbFree *f, char *buf, size_t n)
         snprintf(buf, n, "%s.%s", f->effect, key);
 }
 
-int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int nfree, const char *target,
-                 const char *pinned, WbJointFit *out, EdError *err)
+/* wb_fit_joint's starts: each free parameter's bounds, and its start from the models, or
+ * inherited from the train (the model without that effect) when NAN. */
+static int fit_starts(FitCtx *c, Wb **wb, const WbFree *fr, int nfree, EdError *err)
 {
-    memset(out, 0, sizeof *out);
-    /* GSL's default handler aborts (a flat Jacobian is rank 0): errors are return codes here */
-    gsl_set_error_handler_off();
-    if (nlog < 1 || nlog > WB_MAX_LOGS || nfree > WB_MAX_FREE)
-        return ed_fail(err, "", 0, "a joint fit takes 1 … %d logs and up to %d free parameters", WB_MAX_LOGS,
-                       WB_MAX_FREE);
-    FitCtx *c = calloc(1, sizeof *c);
-    FitBest *best = calloc(1, sizeof *best), *overall = calloc(1, sizeof *overall);
-    if (!c || !best || !overall) {
-        free(c);
-        free(best);
-        free(overall);
-        return ed_fail(err, wb[0]->lg->path, 0, "out of memory for the fit");
-    }
-    c->wb = wb;
-    c->nlog = nlog;
-    c->nfree = nfree;
-    memcpy(c->fr, fr, (size_t)nfree * sizeof fr[0]);
-    int rc = -1;
-    /* before: each log's model without target */
-    for (int l = 0; l < nlog; l++) {
-        c->fx[l] = fx[l];
-        if (target)
-            effects_disable(&c->fx[l], target);
-    }
-    evaluate_figs(c, NULL, out->before_log);
-    if (c->failed)
-        goto failed;
-    wb_figures_pool(out->before_log, nlog, &out->before);
-    c->evals = 0; /* replays of the fit itself */
-    for (int l = 0; l < nlog; l++)
-        c->fx[l] = fx[l];
-    /* each free parameter: its bounds; its start from the models, or inherited from the
-     * train (the model without that effect) when NAN */
     for (int j = 0; j < nfree; j++) {
         const EffectDef *d = effect_find(fr[j].effect);
         int l0 = fr[j].log < 0 ? 0 : fr[j].log;
         EffectInst *e = d ? find_inst(&c->fx[l0], fr[j].effect) : NULL;
-        if (!e || fr[j].k < 0 || fr[j].k >= d->nparams) {
-            ed_fail(err, wb[0]->lg->path, 0, "the fit's parameter %s #%d is not in the model", fr[j].effect, fr[j].k);
-            goto out;
-        }
+        if (!e || fr[j].k < 0 || fr[j].k >= d->nparams)
+            return ed_fail(err, wb[0]->lg->path, 0, "the fit's parameter %s #%d is not in the model", fr[j].effect,
+                           fr[j].k);
         c->lo[j] = d->params[fr[j].k].lo;
         c->hi[j] = d->params[fr[j].k].hi;
         double v = isnan(c->fr[j].value) ? e->p[fr[j].k] : c->fr[j].value;
@@ -556,29 +522,42 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
             v = 0.5 * (c->lo[j] + c->hi[j]);
         set_value(c, j, v);
     }
-    c->nres = 0;
-    for (int l = 0; l < nlog; l++)
-        c->nres += count_residuals(wb[l]);
-    /* the target's named choice (the curve formula) not pinned: each in turn */
+    return 0;
+}
+
+/* The target's named choice (the curve formula) not pinned, -1 if none; *nchoices how many
+ * names it has (1 without a choice). */
+static int target_choice(const char *target, const char *pinned, int *nchoices)
+{
     const EffectDef *td = target ? effect_find(target) : NULL;
-    int choice = -1, nchoices = 1;
+    int choice = -1;
+    *nchoices = 1;
     for (int i = 0; td && i < td->nparams && choice < 0; i++) {
         int pin = is_pinned(pinned, td->params[i].key);
         if (td->params[i].names && !pin)
             choice = i;
     }
     if (choice >= 0)
-        for (nchoices = 0; td->params[choice].names[nchoices]; nchoices++)
+        for (*nchoices = 0; td->params[choice].names[*nchoices]; ++*nchoices)
             ;
+    return choice;
+}
+
+/* The fit from the starts, once per choice of the target's named parameter (each in turn: the
+ * grid start, then Levenberg–Marquardt); the best of them left in c, its inflation and largest
+ * correlation in out.  -1 when the model failed. */
+static int fit_each_choice(FitCtx *c, const char *target, int choice, int nchoices, FitBest *best,
+                           FitBest *overall, WbJointFit *out)
+{
     FitCtx start = *c;
     overall->ss = INFINITY;
     double infl = 1, corr = 0;
     int ca = -1, cb = -1;
     for (int ch = 0; ch < nchoices; ch++) {
-        memcpy(c->fx, start.fx, (size_t)nlog * sizeof c->fx[0]);
+        memcpy(c->fx, start.fx, (size_t)c->nlog * sizeof c->fx[0]);
         memcpy(c->fr, start.fr, sizeof c->fr);
         if (choice >= 0)
-            for (int l = 0; l < nlog; l++) {
+            for (int l = 0; l < c->nlog; l++) {
                 EffectInst *e = find_inst(&c->fx[l], target);
                 if (e)
                     e->p[choice] = ch;
@@ -592,7 +571,7 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
         if (c->nfree > 0 && lm(c, best, &trial) < 0)
             c->failed = 1;
         if (c->failed)
-            goto failed;
+            return -1;
         if (best->ss < overall->ss) {
             *overall = *best;
             infl = trial.inflation;
@@ -607,15 +586,13 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
     out->corr_max = corr;
     out->corr_a = ca;
     out->corr_b = cb;
-    evaluate_figs(c, NULL, out->after_log);
-    if (c->failed)
-        goto failed;
-    wb_figures_pool(out->after_log, nlog, &out->after);
-    memcpy(out->fx, c->fx, (size_t)nlog * sizeof c->fx[0]);
-    memcpy(out->fr, c->fr, (size_t)nfree * sizeof c->fr[0]);
-    out->nfree = nfree;
-    /* warnings: an estimate at a bound, one the logs cannot pin (huge uncertainty or two
-     * parameters that trade off), a fit that does not lower the error */
+    return 0;
+}
+
+/* The fit's warnings: an estimate at a bound, one the logs cannot pin (huge uncertainty or two
+ * parameters that trade off), a fit that does not lower the error, values no real train has. */
+static void fit_warnings(const FitCtx *c, Wb **wb, int nlog, int nfree, WbJointFit *out)
+{
     for (int j = 0; j < nfree; j++) {
         WbFree *f = &out->fr[j];
         const EffectParam *pp = &effect_find(f->effect)->params[f->k];
@@ -661,6 +638,62 @@ int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int n
         if (freed && effect_implausible(e, &own, why, sizeof why))
             add_warning(out, "unphysical", "%s: %s", e->def->name, why);
     }
+}
+
+/* Phases: the figures before (each log's model without target), the starts (fit_starts), the
+ * fit per choice of the target's named parameter (target_choice, fit_each_choice), the
+ * figures after, the warnings (fit_warnings). */
+int wb_fit_joint(Wb **wb, int nlog, const EffectSet *fx, const WbFree *fr, int nfree, const char *target,
+                 const char *pinned, WbJointFit *out, EdError *err)
+{
+    memset(out, 0, sizeof *out);
+    /* GSL's default handler aborts (a flat Jacobian is rank 0): errors are return codes here */
+    gsl_set_error_handler_off();
+    if (nlog < 1 || nlog > WB_MAX_LOGS || nfree > WB_MAX_FREE)
+        return ed_fail(err, "", 0, "a joint fit takes 1 … %d logs and up to %d free parameters", WB_MAX_LOGS,
+                       WB_MAX_FREE);
+    FitCtx *c = calloc(1, sizeof *c);
+    FitBest *best = calloc(1, sizeof *best), *overall = calloc(1, sizeof *overall);
+    if (!c || !best || !overall) {
+        free(c);
+        free(best);
+        free(overall);
+        return ed_fail(err, wb[0]->lg->path, 0, "out of memory for the fit");
+    }
+    c->wb = wb;
+    c->nlog = nlog;
+    c->nfree = nfree;
+    memcpy(c->fr, fr, (size_t)nfree * sizeof fr[0]);
+    int rc = -1;
+    /* before: each log's model without target */
+    for (int l = 0; l < nlog; l++) {
+        c->fx[l] = fx[l];
+        if (target)
+            effects_disable(&c->fx[l], target);
+    }
+    evaluate_figs(c, NULL, out->before_log);
+    if (c->failed)
+        goto failed;
+    wb_figures_pool(out->before_log, nlog, &out->before);
+    c->evals = 0; /* replays of the fit itself */
+    for (int l = 0; l < nlog; l++)
+        c->fx[l] = fx[l];
+    if (fit_starts(c, wb, fr, nfree, err) < 0)
+        goto out;
+    c->nres = 0;
+    for (int l = 0; l < nlog; l++)
+        c->nres += count_residuals(wb[l]);
+    int nchoices, choice = target_choice(target, pinned, &nchoices);
+    if (fit_each_choice(c, target, choice, nchoices, best, overall, out) < 0)
+        goto failed;
+    evaluate_figs(c, NULL, out->after_log);
+    if (c->failed)
+        goto failed;
+    wb_figures_pool(out->after_log, nlog, &out->after);
+    memcpy(out->fx, c->fx, (size_t)nlog * sizeof c->fx[0]);
+    memcpy(out->fr, c->fr, (size_t)nfree * sizeof c->fr[0]);
+    out->nfree = nfree;
+    fit_warnings(c, wb, nlog, nfree, out);
     rc = 0;
     goto out;
 failed:
