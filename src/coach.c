@@ -305,39 +305,34 @@ static int habit_zones(HabitKind k, const DebriefSection *sec, const double *hel
     return nz;
 }
 
-int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt *plan, int np, double plan_fuel_l,
-              RunCoach *out, char *why, size_t whyn)
+/* coach_run's working set: the run's sections with the plan's held coast, and the zone
+ * buffers (one habit's; every priced habit's for the replay together). */
+typedef struct CoachWork {
+    Sim            *sim;
+    const DrivePt  *drv;
+    int             nd, nsec;
+    DebriefSection *sec;
+    double         *held;
+    CoachZone      *z, *zt;
+} CoachWork;
+
+/* The measuring: the run's sections against the plan, the habits of the run and of the plan,
+ * the plan's held coast per section (the zones take it, not a coasting step of its cruise),
+ * the driver's fit and the run's and the plan's figures. */
+static void coach_measure(CoachWork *w, double fuel_l, const DrivePt *plan, int np, double plan_fuel_l,
+                          RunCoach *out)
 {
-    memset(out, 0, sizeof *out);
-    out->worst = -1;
-    if (nd < 2 || np < 2) {
-        snprintf(why, whyn, nd < 2 ? "the run has no drive to coach" : "no plan to coach against");
-        return -1;
-    }
+    Sim *sim = w->sim;
     const Line *l = sim->m.line;
-    int nsec = l->nstations - 1;
-    DebriefSection *sec = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *sec);
-    /* one habit's zones (at most one a section), then every zoned habit's and full power's
-     * for the replay with the habits replaced together */
-    size_t zmax = 2 * (size_t)(nsec > 0 ? nsec : 1) * HABIT_COUNT + 1;
-    CoachZone *z = calloc(zmax, sizeof *z);
-    CoachZone *zt = calloc(zmax, sizeof *zt);
-    double *held = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *held);
-    if (!sec || !z || !zt || !held) {
-        free(held);
-        free(sec);
-        free(z);
-        free(zt);
-        snprintf(why, whyn, "out of memory");
-        return -1;
-    }
-    nsec = debrief_sections(l, sim->m.opt.stop_tolerance_m, drv, nd, plan, np, sec);
+    const DrivePt *drv = w->drv;
+    int nd = w->nd;
+    DebriefSection *sec = w->sec;
+    int nsec = w->nsec = debrief_sections(l, sim->m.opt.stop_tolerance_m, drv, nd, plan, np, sec);
     habits_measure(sim, drv, nd, sec, nsec, &out->h);
-    /* the zones take the plan's held coast, not a coasting step of its cruise */
     for (int i = 0; i < nsec; i++)
-        held[i] = sec[i].covered && isfinite(sec[i].plan_coast_km)
-                      ? plan_coast_held_km(plan, np, sec[i].km_from, sec[i].km_to)
-                      : sec[i].plan_coast_km;
+        w->held[i] = sec[i].covered && isfinite(sec[i].plan_coast_km)
+                         ? plan_coast_held_km(plan, np, sec[i].km_from, sec[i].km_to)
+                         : sec[i].plan_coast_km;
     habits_measure(sim, plan, np, NULL, 0, &out->plan_h);
     out->fit_ok = habits_fit_driver(sim, &out->h, drv, nd, &out->fit) == 0;
     out->fuel_l = fuel_l;
@@ -345,88 +340,94 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
     out->plan_fuel_l = plan_fuel_l;
     out->plan_time_s = plan[np - 1].time_s;
     out->gap_l = fuel_l - plan_fuel_l;
+}
 
-    CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN, 1};
-    double f0, t0;
-    replay_figures(sim, &base, &f0, &t0);
-    out->replay_fuel_l = f0;
-    out->replay_time_s = t0;
-    for (int k = 0; k < HABIT_COUNT; k++) {
-        HabitPrice *hp = &out->price[k];
-        CoachReplay rp = base;
-        switch ((HabitKind)k) {
-        case HABIT_COAST_LATE:
-        case HABIT_COAST_EARLY:
-        case HABIT_NO_COAST:
-        case HABIT_POWER_AGAIN:
-        case HABIT_BRAKE_LATE:
-            rp.nzones = habit_zones((HabitKind)k, sec, held, nsec, drv, nd, z, &hp->sections);
-            rp.zones = z;
-            rp.brake_rate_ms2 = out->plan_h.brake_rate_ms2;
-            hp->present = rp.nzones > 0 && (k != HABIT_BRAKE_LATE || isfinite(rp.brake_rate_ms2));
-            break;
-        case HABIT_CRUISE_HIGH:
-            hp->present = isfinite(out->h.vt_share) && isfinite(out->plan_h.vt_share) &&
-                          out->h.vt_share > out->plan_h.vt_share + COACH_VT_MARGIN;
-            rp.vt_cap = out->plan_h.vt_share;
-            break;
-        case HABIT_FULL_POWER: {
-            /* the plan's notch wherever both power, but where another habit gives the plan's
-             * control (a km's control is replaced by one habit at most: the saw-tooth's power
-             * phases are power_again's) */
-            hp->present = out->h.share_full > out->plan_h.share_full + COACH_SHARE_MARGIN;
-            static const HabitKind owners[] = {HABIT_COAST_LATE, HABIT_COAST_EARLY, HABIT_NO_COAST, HABIT_POWER_AGAIN};
-            int nzf = 0, dummy;
-            for (size_t i = 0; i < sizeof owners / sizeof owners[0]; i++) {
-                int n0 = nzf, n1 = habit_zones(owners[i], sec, held, nsec, drv, nd, z + n0, &dummy);
-                for (int j = n0; j < n0 + n1; j++)
-                    if (z[j].mode == ZONE_PLAN)
-                        z[nzf++] = (CoachZone){z[j].from_km, z[j].to_km, ZONE_DRIVER};
-            }
-            z[nzf++] = (CoachZone){0, l->length_km + 1, ZONE_PLAN_POWER};
-            rp.zones = z;
-            rp.nzones = nzf;
-            break;
+/* One habit's price: whether the run has it, and the litres and seconds the replay with that
+ * habit replaced by the plan's control saves against the replay as driven (f0, t0). */
+static void price_habit(CoachWork *w, HabitKind k, const CoachReplay *base, double f0, double t0, RunCoach *out)
+{
+    Sim *sim = w->sim;
+    const Line *l = sim->m.line;
+    CoachZone *z = w->z;
+    HabitPrice *hp = &out->price[k];
+    CoachReplay rp = *base;
+    switch (k) {
+    case HABIT_COAST_LATE:
+    case HABIT_COAST_EARLY:
+    case HABIT_NO_COAST:
+    case HABIT_POWER_AGAIN:
+    case HABIT_BRAKE_LATE:
+        rp.nzones = habit_zones(k, w->sec, w->held, w->nsec, w->drv, w->nd, z, &hp->sections);
+        rp.zones = z;
+        rp.brake_rate_ms2 = out->plan_h.brake_rate_ms2;
+        hp->present = rp.nzones > 0 && (k != HABIT_BRAKE_LATE || isfinite(rp.brake_rate_ms2));
+        break;
+    case HABIT_CRUISE_HIGH:
+        hp->present = isfinite(out->h.vt_share) && isfinite(out->plan_h.vt_share) &&
+                      out->h.vt_share > out->plan_h.vt_share + COACH_VT_MARGIN;
+        rp.vt_cap = out->plan_h.vt_share;
+        break;
+    case HABIT_FULL_POWER: {
+        /* the plan's notch wherever both power, but where another habit gives the plan's
+         * control (a km's control is replaced by one habit at most: the saw-tooth's power
+         * phases are power_again's) */
+        hp->present = out->h.share_full > out->plan_h.share_full + COACH_SHARE_MARGIN;
+        static const HabitKind owners[] = {HABIT_COAST_LATE, HABIT_COAST_EARLY, HABIT_NO_COAST, HABIT_POWER_AGAIN};
+        int nzf = 0, dummy;
+        for (size_t i = 0; i < sizeof owners / sizeof owners[0]; i++) {
+            int n0 = nzf, n1 = habit_zones(owners[i], w->sec, w->held, w->nsec, w->drv, w->nd, z + n0, &dummy);
+            for (int j = n0; j < n0 + n1; j++)
+                if (z[j].mode == ZONE_PLAN)
+                    z[nzf++] = (CoachZone){z[j].from_km, z[j].to_km, ZONE_DRIVER};
         }
-        case HABIT_OVERSPEED:
-            hp->present = out->h.over_limit_s > 0;
-            rp.cap_limit = 1;
-            break;
-        case HABIT_IDLING:
-            hp->present = out->h.idle_extra_s > 0;
-            if (hp->present) {
-                const Stock *st = sim->m.stock;
-                hp->litres = stock_fuel_lph(st, 0, 0) * st->engines * out->h.idle_extra_s / 3600.0;
-                hp->seconds = out->h.idle_extra_s;
-            }
-            continue;
-        case HABIT_COUNT:
-            break;
-        }
-        if (!hp->present)
-            continue;
-        double fh, th;
-        if (replay_figures(sim, &rp, &fh, &th) < 0) {
-            hp->litres = hp->seconds = NAN; /* the replay did not finish: no price */
-            continue;
-        }
-        hp->litres = f0 - fh;
-        hp->seconds = t0 - th;
+        z[nzf++] = (CoachZone){0, l->length_km + 1, ZONE_PLAN_POWER};
+        rp.zones = z;
+        rp.nzones = nzf;
+        break;
     }
-    /* the habits replaced together: every priced habit's zones (the first zone a km is in
-     * rules: the coasting habits', then braking's, whose zone is its whole section), the plan's
-     * notch wherever both power and no zone rules when full power is priced, the cruise cap and
-     * the limit cap; idling's litres added */
+    case HABIT_OVERSPEED:
+        hp->present = out->h.over_limit_s > 0;
+        rp.cap_limit = 1;
+        break;
+    case HABIT_IDLING:
+        hp->present = out->h.idle_extra_s > 0;
+        if (hp->present) {
+            const Stock *st = sim->m.stock;
+            hp->litres = stock_fuel_lph(st, 0, 0) * st->engines * out->h.idle_extra_s / 3600.0;
+            hp->seconds = out->h.idle_extra_s;
+        }
+        return;
+    case HABIT_COUNT:
+        break;
+    }
+    if (!hp->present)
+        return;
+    double fh, th;
+    if (replay_figures(sim, &rp, &fh, &th) < 0) {
+        hp->litres = hp->seconds = NAN; /* the replay did not finish: no price */
+        return;
+    }
+    hp->litres = f0 - fh;
+    hp->seconds = t0 - th;
+}
+
+/* The habits replaced together: every priced habit's zones (the first zone a km is in rules:
+ * the coasting habits', then braking's, whose zone is its whole section), the plan's notch
+ * wherever both power and no zone rules when full power is priced, the cruise cap and the
+ * limit cap; idling's litres added. */
+static void price_together(CoachWork *w, const CoachReplay *base, double f0, double t0, RunCoach *out)
+{
     static const HabitKind zoned[] = {HABIT_COAST_LATE, HABIT_COAST_EARLY, HABIT_NO_COAST, HABIT_POWER_AGAIN,
                                       HABIT_BRAKE_LATE};
-    CoachReplay all = base;
+    CoachZone *zt = w->zt;
+    CoachReplay all = *base;
     int nzt = 0, dummy;
     all.zones = zt;
     all.brake_rate_ms2 = out->plan_h.brake_rate_ms2;
     for (size_t i = 0; i < sizeof zoned / sizeof zoned[0]; i++) {
         const HabitPrice *hp = &out->price[zoned[i]];
         if (hp->present && isfinite(hp->litres))
-            nzt += habit_zones(zoned[i], sec, held, nsec, drv, nd, zt + nzt, &dummy);
+            nzt += habit_zones(zoned[i], w->sec, w->held, w->nsec, w->drv, w->nd, zt + nzt, &dummy);
     }
     double idle_l = 0, idle_s = 0;
     for (int k = 0; k < HABIT_COUNT; k++) {
@@ -449,14 +450,20 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
         }
     }
     if (out->price[HABIT_FULL_POWER].present && isfinite(out->price[HABIT_FULL_POWER].litres))
-        zt[nzt++] = (CoachZone){0, l->length_km + 1, ZONE_PLAN_POWER};
+        zt[nzt++] = (CoachZone){0, w->sim->m.line->length_km + 1, ZONE_PLAN_POWER};
     all.nzones = nzt;
     double fa, ta;
     out->together_l = out->together_s = NAN;
-    if (replay_figures(sim, &all, &fa, &ta) == 0) {
+    if (replay_figures(w->sim, &all, &fa, &ta) == 0) {
         out->together_l = f0 - fa + idle_l;
         out->together_s = t0 - ta + idle_s;
     }
+}
+
+/* The priced habits summed (explained), the worst of them (over 5 ml), and what the habits'
+ * interaction leaves. */
+static void coach_worst(RunCoach *out)
+{
     double best = 0.005;
     for (int k = 0; k < HABIT_COUNT; k++) {
         if (!out->price[k].present || !isfinite(out->price[k].litres))
@@ -468,11 +475,49 @@ int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt
         }
     }
     out->interaction_l = out->together_l - out->explained_l;
-    free(held);
-    free(sec);
-    free(z);
-    free(zt);
-    return 0;
+}
+
+/* Phases: the measuring (coach_measure), the replay as driven, each habit's price
+ * (price_habit), the habits together (price_together), the worst (coach_worst). */
+int coach_run(Sim *sim, const DrivePt *drv, int nd, double fuel_l, const DrivePt *plan, int np, double plan_fuel_l,
+              RunCoach *out, char *why, size_t whyn)
+{
+    memset(out, 0, sizeof *out);
+    out->worst = -1;
+    if (nd < 2 || np < 2) {
+        snprintf(why, whyn, nd < 2 ? "the run has no drive to coach" : "no plan to coach against");
+        return -1;
+    }
+    int nsec = sim->m.line->nstations - 1;
+    CoachWork w = {sim, drv, nd, 0, NULL, NULL, NULL, NULL};
+    w.sec = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *w.sec);
+    /* one habit's zones (at most one a section), then every zoned habit's and full power's
+     * for the replay with the habits replaced together */
+    size_t zmax = 2 * (size_t)(nsec > 0 ? nsec : 1) * HABIT_COUNT + 1;
+    w.z = calloc(zmax, sizeof *w.z);
+    w.zt = calloc(zmax, sizeof *w.zt);
+    w.held = calloc((size_t)(nsec > 0 ? nsec : 1), sizeof *w.held);
+    int rc = -1;
+    if (!w.sec || !w.z || !w.zt || !w.held) {
+        snprintf(why, whyn, "out of memory");
+    } else {
+        coach_measure(&w, fuel_l, plan, np, plan_fuel_l, out);
+        CoachReplay base = {drv, nd, plan, np, NULL, 0, NAN, 0, NAN, 1};
+        double f0, t0;
+        replay_figures(sim, &base, &f0, &t0);
+        out->replay_fuel_l = f0;
+        out->replay_time_s = t0;
+        for (int k = 0; k < HABIT_COUNT; k++)
+            price_habit(&w, (HabitKind)k, &base, f0, t0, out);
+        price_together(&w, &base, f0, t0, out);
+        coach_worst(out);
+        rc = 0;
+    }
+    free(w.held);
+    free(w.sec);
+    free(w.z);
+    free(w.zt);
+    return rc;
 }
 
 /* ---- advice adherence ---- */
