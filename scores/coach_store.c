@@ -177,14 +177,11 @@ static double median_spread(double *v, int n, double *se)
     return med;
 }
 
-/* The driver over the coached runs: habits ranked, trends, the driver model. */
-static void coach_aggregate(CoachReport *r)
+/* The totals over the coached runs: the gap to the plan, what the priced habits explain and
+ * the habits replaced together, each a run. */
+static void aggregate_totals(CoachReport *r)
 {
     int n = r->nruns;
-    const char **dates = malloc(sizeof *dates * (size_t)(n > 0 ? n : 1));
-    double *v = malloc(sizeof *v * (size_t)(n > 0 ? n : 1));
-    double *v2 = malloc(sizeof *v2 * (size_t)(n > 0 ? n : 1));
-    double *v3 = malloc(sizeof *v3 * (size_t)(n > 0 ? n : 1));
     r->ncoached = 0;
     r->gap_l_per_run = r->explained_l_per_run = 0;
     double together = 0;
@@ -205,6 +202,45 @@ static void coach_aggregate(CoachReport *r)
         r->explained_l_per_run /= r->ncoached;
     } else
         r->gap_l_per_run = r->explained_l_per_run = NAN;
+}
+
+/* Habit k's trend (litres a week) within each leaderboard group (a group first met at run g),
+ * weighted by runs; dates[] and v[] scratch of r->nruns. */
+static double habit_trend(const CoachReport *r, int k, const char **dates, double *v)
+{
+    int n = r->nruns;
+    double slope_sum = 0;
+    int weight = 0;
+    for (int g = 0; g < n && dates && v; g++) {
+        if (!r->runs[g].ok)
+            continue;
+        int first = 1;
+        for (int i = 0; i < g && first; i++)
+            first = !(r->runs[i].ok && strcmp(r->runs[i].group, r->runs[g].group) == 0);
+        if (!first)
+            continue;
+        int m = 0;
+        for (int i = g; i < n; i++) {
+            if (!r->runs[i].ok || strcmp(r->runs[i].group, r->runs[g].group) != 0)
+                continue;
+            const HabitPrice *p = &r->runs[i].c.price[k];
+            dates[m] = r->runs[i].date;
+            v[m++] = p->present && isfinite(p->litres) ? p->litres : 0;
+        }
+        ReportTrend t;
+        report_trend(dates, v, m, &t);
+        if (t.status == TREND_OK) {
+            slope_sum += t.points_per_week * t.runs;
+            weight += t.runs;
+        }
+    }
+    return weight ? slope_sum / weight : NAN;
+}
+
+/* The habits over the coached runs, each a run, with their trends, ranked (cmp_habit). */
+static void aggregate_habits(CoachReport *r, const char **dates, double *v)
+{
+    int n = r->nruns;
     for (int k = 0; k < HABIT_COUNT; k++) {
         CoachHabit *h = &r->habits[k];
         memset(h, 0, sizeof *h);
@@ -221,36 +257,16 @@ static void coach_aggregate(CoachReport *r)
             h->litres_per_run /= r->ncoached;
             h->seconds_per_run /= r->ncoached;
         }
-        /* the trend within each leaderboard group (a group first met at run g), weighted by runs */
-        double slope_sum = 0;
-        int weight = 0;
-        for (int g = 0; g < n && dates && v; g++) {
-            if (!r->runs[g].ok)
-                continue;
-            int first = 1;
-            for (int i = 0; i < g && first; i++)
-                first = !(r->runs[i].ok && strcmp(r->runs[i].group, r->runs[g].group) == 0);
-            if (!first)
-                continue;
-            int m = 0;
-            for (int i = g; i < n; i++) {
-                if (!r->runs[i].ok || strcmp(r->runs[i].group, r->runs[g].group) != 0)
-                    continue;
-                const HabitPrice *p = &r->runs[i].c.price[k];
-                dates[m] = r->runs[i].date;
-                v[m++] = p->present && isfinite(p->litres) ? p->litres : 0;
-            }
-            ReportTrend t;
-            report_trend(dates, v, m, &t);
-            if (t.status == TREND_OK) {
-                slope_sum += t.points_per_week * t.runs;
-                weight += t.runs;
-            }
-        }
-        h->trend_per_week = weight ? slope_sum / weight : NAN;
+        h->trend_per_week = habit_trend(r, k, dates, v);
     }
     qsort(r->habits, HABIT_COUNT, sizeof r->habits[0], cmp_habit);
-    /* the driver model: the kind most runs were fitted with, the median of their parameters */
+}
+
+/* The driver model: the kind most runs were fitted with, the median of their parameters with
+ * the spread; v, v2, v3 scratch of r->nruns. */
+static void aggregate_model(CoachReport *r, double *v, double *v2, double *v3)
+{
+    int n = r->nruns;
     int ncoast = 0, nflat = 0;
     for (int i = 0; i < n; i++)
         if (r->runs[i].ok && r->runs[i].c.fit_ok)
@@ -279,11 +295,12 @@ static void coach_aggregate(CoachReport *r)
         if (kind == DRIVER_FLATOUT)
             r->vt_se = r->c_se = NAN;
     }
-    free(dates);
-    free(v);
-    free(v2);
-    free(v3);
-    /* adherence of the cab runs: the mean of each figure over the runs that have it */
+}
+
+/* Adherence of the cab runs: the mean of each figure over the runs that have it. */
+static void aggregate_adherence(CoachReport *r)
+{
+    int n = r->nruns;
     Adherence *A = &r->adh;
     memset(A, 0, sizeof *A);
     double sum[3 + CUE_COUNT] = {0};
@@ -318,6 +335,25 @@ static void coach_aggregate(CoachReport *r)
         A->response_s[k] = mean[3 + k];
     if (r->cab_runs)
         A->off_band_km /= r->cab_runs;
+}
+
+/* The driver over the coached runs, in phases: the totals, the habits ranked with their
+ * trends, the driver model, the cab runs' adherence. */
+static void coach_aggregate(CoachReport *r)
+{
+    int n = r->nruns;
+    const char **dates = malloc(sizeof *dates * (size_t)(n > 0 ? n : 1));
+    double *v = malloc(sizeof *v * (size_t)(n > 0 ? n : 1));
+    double *v2 = malloc(sizeof *v2 * (size_t)(n > 0 ? n : 1));
+    double *v3 = malloc(sizeof *v3 * (size_t)(n > 0 ? n : 1));
+    aggregate_totals(r);
+    aggregate_habits(r, dates, v);
+    aggregate_model(r, v, v2, v3);
+    free(dates);
+    free(v);
+    free(v2);
+    free(v3);
+    aggregate_adherence(r);
 }
 
 static int find_group(CoachGroup **gs, int *ng, const RunRecord *r)
