@@ -67,118 +67,136 @@ static int stop_at(const Line *l, double km, double tol_km)
     return -1;
 }
 
-int habits_measure(const Sim *sim, const DrivePt *d, int n, const DebriefSection *sec, int nsec, RunHabits *h)
+/* habits_measure's walk over the drive: the samples it collects (traction → coast shares vt,
+ * power-again shares cb, braking phases' rates br, the current phase's step rates), the
+ * distance under each control, and the rest being timed. */
+typedef struct HabitWalk {
+    double *vt, *cb, *br, *step;
+    int     nvt, ncb, nbr, nstep;
+    double  dist_full, dist_part, dist_coast, dist_brake;
+    int     b0; /* start of the braking phase, -1 outside one */
+    double  rest_s, rest_arrive;
+    int     rest_station, resting;
+} HabitWalk;
+
+/* At point i: the share of the limit where traction gives way to coasting (vt) and where the
+ * driver powers again (cb: at the first point under c × limit, c lies between this point's
+ * share and the one before; the middle). */
+static void walk_shares(const Sim *sim, const DrivePt *d, int i, HabitWalk *w)
 {
-    memset(h, 0, sizeof *h);
+    const DrivePt *p = &d[i];
+    double lim = sim_max_kmh(sim, p->km);
+    if (lim > 0 && is_traction(d[i - 1].notch) && is_coast(p->notch))
+        w->vt[w->nvt++] = p->speed_kmh / lim;
+    double lim0 = sim_max_kmh(sim, d[i - 1].km);
+    if (lim > 0 && lim0 > 0 && is_coast(d[i - 1].notch) && is_traction(p->notch) && d[i - 1].speed_kmh > MOVING_KMH)
+        w->cb[w->ncb++] = 0.5 * (p->speed_kmh / lim + d[i - 1].speed_kmh / lim0);
+}
+
+/* Braking phases: a brake position while moving, to where it ends; each step's rate
+ * (v0² − v1²)/2Δx where the speed falls (a brake held to keep a limit downhill does not); a
+ * phase of 3 steps or more over HABITS_BRAKE_MIN_KM gives its median rate. */
+static void walk_braking(const DrivePt *d, int n, int i, int moving, HabitWalk *w)
+{
+    const DrivePt *p = &d[i];
+    int braking = moving && is_brake(p->notch) && i + 1 < n;
+    if (braking) {
+        if (w->b0 < 0) {
+            w->b0 = i;
+            w->nstep = 0;
+        }
+        double dk = (d[i + 1].km - p->km) * 1000.0;
+        double v0 = p->speed_kmh / 3.6, v1 = d[i + 1].speed_kmh / 3.6;
+        double rate = dk > 1.0 ? (v0 * v0 - v1 * v1) / (2.0 * dk) : 0;
+        if (rate > HABITS_BRAKE_MIN_MS2 && d[i + 1].speed_kmh > AT_REST_KMH)
+            w->step[w->nstep++] = rate;
+    }
+    if (!braking && w->b0 >= 0) {
+        int ns = w->nstep;
+        if (ns >= 3 && p->km - d[w->b0].km >= HABITS_BRAKE_MIN_KM) {
+            qsort(w->step, (size_t)ns, sizeof *w->step, cmp_double);
+            w->br[w->nbr++] = ns % 2 ? w->step[ns / 2] : 0.5 * (w->step[ns / 2 - 1] + w->step[ns / 2]);
+        }
+        w->b0 = -1;
+    }
+}
+
+/* From point i to i + 1 while moving: the distance under each control, the time over the limit. */
+static void walk_controls(const Sim *sim, const DrivePt *d, int i, HabitWalk *w, RunHabits *h)
+{
+    const DrivePt *p = &d[i];
+    double dk = d[i + 1].km - p->km, dt = d[i + 1].time_s - p->time_s;
+    if (p->notch >= STOCK_NOTCHES - NOTCH_EPS)
+        w->dist_full += dk;
+    else if (is_traction(p->notch))
+        w->dist_part += dk;
+    else if (is_coast(p->notch))
+        w->dist_coast += dk;
+    else
+        w->dist_brake += dk;
+    double lim = sim_max_kmh(sim, p->km);
+    if (fmax(p->speed_kmh, d[i + 1].speed_kmh) > lim + 0.5)
+        h->over_limit_s += dt;
+}
+
+/* Rests: consecutive points at rest at one place; a rest's time over what its stop allows
+ * (none away from a stop; the terminus and the start not counted) is idling. */
+static void walk_rests(const Sim *sim, const DrivePt *d, int n, int i, int moving, double tol_km, HabitWalk *w,
+                       RunHabits *h)
+{
     const Line *l = sim->m.line;
-    if (n < 0)
-        n = 0;
-    double *vt = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1));
-    double *cb = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1));
-    double *br = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1));
-    int nvt = 0, ncb = 0, nbr = 0;
-    double dist_full = 0, dist_part = 0, dist_coast = 0, dist_brake = 0;
-    double *step = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1)); /* a phase's step rates */
-    int nstep = 0;
-    double tol_km = sim->m.opt.stop_tolerance_m / 1000.0;
-    int b0 = -1; /* start of the braking phase */
-    double rest_s = 0, rest_arrive = 0;
-    int rest_station = -1, resting = 0;
-    for (int i = 0; i < n; i++) {
-        const DrivePt *p = &d[i];
-        int moving = p->speed_kmh > AT_REST_KMH;
-        if (i > 0 && moving && p->speed_kmh > MOVING_KMH) {
-            double lim = sim_max_kmh(sim, p->km);
-            if (lim > 0 && is_traction(d[i - 1].notch) && is_coast(p->notch))
-                vt[nvt++] = p->speed_kmh / lim;
-            /* the driver powers again at the first point under c × limit: c lies between this
-             * point's share and the one before; the middle */
-            double lim0 = sim_max_kmh(sim, d[i - 1].km);
-            if (lim > 0 && lim0 > 0 && is_coast(d[i - 1].notch) && is_traction(p->notch) && d[i - 1].speed_kmh > MOVING_KMH)
-                cb[ncb++] = 0.5 * (p->speed_kmh / lim + d[i - 1].speed_kmh / lim0);
+    const DrivePt *p = &d[i];
+    double dk = d[i + 1].km - p->km, dt = d[i + 1].time_s - p->time_s;
+    int rest_step = !moving && d[i + 1].speed_kmh <= AT_REST_KMH && dk < KM_EPS;
+    if (rest_step) {
+        if (!w->resting) {
+            w->resting = 1;
+            w->rest_s = 0;
+            w->rest_arrive = p->time_s;
+            w->rest_station = stop_at(l, p->km, tol_km);
         }
-        /* braking phases: a brake position while moving, to where it ends; each step's rate
-         * (v0² − v1²)/2Δx where the speed falls (a brake held to keep a limit downhill does not) */
-        int braking = moving && is_brake(p->notch) && i + 1 < n;
-        if (braking) {
-            if (b0 < 0) {
-                b0 = i;
-                nstep = 0;
-            }
-            double dk = (d[i + 1].km - p->km) * 1000.0;
-            double v0 = p->speed_kmh / 3.6, v1 = d[i + 1].speed_kmh / 3.6;
-            double rate = dk > 1.0 ? (v0 * v0 - v1 * v1) / (2.0 * dk) : 0;
-            if (rate > HABITS_BRAKE_MIN_MS2 && d[i + 1].speed_kmh > AT_REST_KMH)
-                step[nstep++] = rate;
-        }
-        if (!braking && b0 >= 0) {
-            if (nstep >= 3 && p->km - d[b0].km >= HABITS_BRAKE_MIN_KM) {
-                qsort(step, (size_t)nstep, sizeof *step, cmp_double);
-                br[nbr++] = nstep % 2 ? step[nstep / 2] : 0.5 * (step[nstep / 2 - 1] + step[nstep / 2]);
-            }
-            b0 = -1;
-        }
-        if (i + 1 < n) {
-            double dk = d[i + 1].km - p->km, dt = d[i + 1].time_s - p->time_s;
-            if (moving || d[i + 1].speed_kmh > AT_REST_KMH) {
-                if (p->notch >= STOCK_NOTCHES - NOTCH_EPS)
-                    dist_full += dk;
-                else if (is_traction(p->notch))
-                    dist_part += dk;
-                else if (is_coast(p->notch))
-                    dist_coast += dk;
-                else
-                    dist_brake += dk;
-                double lim = sim_max_kmh(sim, p->km);
-                if (fmax(p->speed_kmh, d[i + 1].speed_kmh) > lim + 0.5)
-                    h->over_limit_s += dt;
-            }
-            /* rests: consecutive points at rest at one place */
-            int rest_step = !moving && d[i + 1].speed_kmh <= AT_REST_KMH && dk < KM_EPS;
-            if (rest_step) {
-                if (!resting) {
-                    resting = 1;
-                    rest_s = 0;
-                    rest_arrive = p->time_s;
-                    rest_station = stop_at(l, p->km, tol_km);
-                }
-                rest_s += dt;
-            }
-            if (resting && (!rest_step || i + 2 == n)) {
-                resting = 0;
-                int terminus = l->nstations > 0 && rest_station == l->nstations - 1;
-                if (!terminus && p->km > KM_EPS) {
-                    double allowed = rest_station >= 0 ? dwell_allowed_s(sim, rest_station, rest_arrive) : 0;
-                    if (rest_s > allowed + 1.0)
-                        h->idle_extra_s += rest_s - allowed;
-                }
-            }
+        w->rest_s += dt;
+    }
+    if (w->resting && (!rest_step || i + 2 == n)) {
+        w->resting = 0;
+        int terminus = l->nstations > 0 && w->rest_station == l->nstations - 1;
+        if (!terminus && p->km > KM_EPS) {
+            double allowed = w->rest_station >= 0 ? dwell_allowed_s(sim, w->rest_station, w->rest_arrive) : 0;
+            if (w->rest_s > allowed + 1.0)
+                h->idle_extra_s += w->rest_s - allowed;
         }
     }
-    double moving_km = dist_full + dist_part + dist_coast + dist_brake;
+}
+
+/* The walk's samples summed up: the shares of distance under each control; Vt, the highest
+ * third of the traction → coast shares (a coast that starts early for a lower limit ahead, or
+ * a stop, is no cruise); the power-again share and the braking rate: medians, standard errors. */
+static void walk_figures(HabitWalk *w, RunHabits *h)
+{
+    double moving_km = w->dist_full + w->dist_part + w->dist_coast + w->dist_brake;
     if (moving_km > 0) {
-        h->share_full = dist_full / moving_km;
-        h->share_part = dist_part / moving_km;
-        h->share_coast = dist_coast / moving_km;
-        h->share_brake = dist_brake / moving_km;
+        h->share_full = w->dist_full / moving_km;
+        h->share_part = w->dist_part / moving_km;
+        h->share_coast = w->dist_coast / moving_km;
+        h->share_brake = w->dist_brake / moving_km;
     }
-    /* Vt: the highest third of the traction → coast shares (a coast that starts early for a
-     * lower limit ahead, or a stop, is no cruise); median and standard error */
-    qsort(vt, (size_t)nvt, sizeof *vt, cmp_double);
+    int nvt = w->nvt;
+    qsort(w->vt, (size_t)nvt, sizeof *w->vt, cmp_double);
     int top = nvt - (nvt + 2) / 3;
-    median_se(vt + top, nvt - top, &h->vt_share, &h->vt_se);
+    median_se(w->vt + top, nvt - top, &h->vt_share, &h->vt_se);
     h->n_vt = nvt - top;
-    qsort(cb, (size_t)ncb, sizeof *cb, cmp_double);
-    median_se(cb, ncb, &h->coast_below, &h->coast_below_se);
-    h->n_cb = ncb;
-    qsort(br, (size_t)nbr, sizeof *br, cmp_double);
-    median_se(br, nbr, &h->brake_rate_ms2, &h->brake_rate_se);
-    h->n_brake = nbr;
-    free(step);
-    free(vt);
-    free(cb);
-    free(br);
-    /* against the plan, section by section */
+    qsort(w->cb, (size_t)w->ncb, sizeof *w->cb, cmp_double);
+    median_se(w->cb, w->ncb, &h->coast_below, &h->coast_below_se);
+    h->n_cb = w->ncb;
+    qsort(w->br, (size_t)w->nbr, sizeof *w->br, cmp_double);
+    median_se(w->br, w->nbr, &h->brake_rate_ms2, &h->brake_rate_se);
+    h->n_brake = w->nbr;
+}
+
+/* Against the plan, section by section: the mean offsets of the coast and brake points, the
+ * sections where the plan coasts and the run does not. */
+static void habits_vs_plan(const DebriefSection *sec, int nsec, RunHabits *h)
+{
     double co = 0, bo = 0;
     for (int k = 0; k < nsec; k++) {
         const DebriefSection *s = &sec[k];
@@ -196,17 +214,55 @@ int habits_measure(const Sim *sim, const DrivePt *d, int n, const DebriefSection
     }
     h->coast_offset_m = h->n_coast_sections ? 1000.0 * co / h->n_coast_sections : NAN;
     h->brake_offset_m = h->n_brake_sections ? 1000.0 * bo / h->n_brake_sections : NAN;
-    /* arrival at the terminus */
-    h->arrival_margin_s = NAN;
+}
+
+/* The arrival at the terminus: the timetable's running time less the run's (NAN when the run
+ * did not reach it or it has no arrival). */
+static double arrival_margin_s(const Line *l, const DrivePt *d, int n, double tol_km)
+{
     if (n > 0 && l->nstations > 1) {
         const LineStation *t = line_terminus(l), *o = line_origin(l);
         if (d[n - 1].km >= t->km - tol_km && t->has_arrive) {
             double arr = d[n - 1].time_s;
             for (int i = n - 1; i > 0 && d[i - 1].speed_kmh <= AT_REST_KMH && d[i - 1].km >= t->km - tol_km; i--)
                 arr = d[i - 1].time_s;
-            h->arrival_margin_s = (t->arrive_s - o->depart_s) - arr;
+            return (t->arrive_s - o->depart_s) - arr;
         }
     }
+    return NAN;
+}
+
+/* Phases: one walk over the points (walk_shares, walk_braking, walk_controls, walk_rests), its
+ * figures (walk_figures), the sections against the plan (habits_vs_plan), the arrival. */
+int habits_measure(const Sim *sim, const DrivePt *d, int n, const DebriefSection *sec, int nsec, RunHabits *h)
+{
+    memset(h, 0, sizeof *h);
+    if (n < 0)
+        n = 0;
+    size_t nb = (size_t)(n > 0 ? n : 1);
+    HabitWalk w = {.vt = malloc(sizeof(double) * nb), .cb = malloc(sizeof(double) * nb),
+                   .br = malloc(sizeof(double) * nb), .step = malloc(sizeof(double) * nb), /* a phase's step rates */
+                   .b0 = -1, .rest_station = -1};
+    double tol_km = sim->m.opt.stop_tolerance_m / 1000.0;
+    for (int i = 0; i < n; i++) {
+        const DrivePt *p = &d[i];
+        int moving = p->speed_kmh > AT_REST_KMH;
+        if (i > 0 && moving && p->speed_kmh > MOVING_KMH)
+            walk_shares(sim, d, i, &w);
+        walk_braking(d, n, i, moving, &w);
+        if (i + 1 < n) {
+            if (moving || d[i + 1].speed_kmh > AT_REST_KMH)
+                walk_controls(sim, d, i, &w, h);
+            walk_rests(sim, d, n, i, moving, tol_km, &w, h);
+        }
+    }
+    walk_figures(&w, h);
+    free(w.step);
+    free(w.vt);
+    free(w.cb);
+    free(w.br);
+    habits_vs_plan(sec, nsec, h);
+    h->arrival_margin_s = arrival_margin_s(sim->m.line, d, n, tol_km);
     return 0;
 }
 
