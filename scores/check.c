@@ -129,82 +129,85 @@ static int duplicates(Store *st, Walk *w)
     return 0;
 }
 
-int check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
-                     long *unverified_refs, EdError *err)
+/* The file's integrity (SQLite only): 1 when damaged (its rows cannot be trusted to be read),
+ * 0 when sound, -1 when it could not be checked. */
+static int check_file(Store *st, Walk *w)
 {
-    Walk w = {fn, ctx, 0};
-    *nproblems = 0;
-    if (unverified_refs)
-        *unverified_refs = 0;
     DbStmt *s;
-    if (!db_server(st->db)) {
-        if (db_prepare(st->db, "PRAGMA integrity_check", &s) != 0)
-            return store_db_fail(st, err, "checking the store");
-        int rc;
-        while ((rc = db_step(s)) == DB_ROW) {
-            const char *res = db_column_text(s, 0);
-            if (!res || strcmp(res, "ok") != 0)
-                problem(&w, NULL, "file", "integrity check: %.200s", res ? res : "?");
-        }
-        db_finalize(s);
-        if (rc != DB_DONE)
-            return store_db_fail(st, err, "checking the store");
-        if (w.n) { /* a damaged file: its rows cannot be trusted to be read */
-            *nproblems = w.n;
-            return 0;
-        }
+    if (db_prepare(st->db, "PRAGMA integrity_check", &s) != 0)
+        return -1;
+    int rc;
+    while ((rc = db_step(s)) == DB_ROW) {
+        const char *res = db_column_text(s, 0);
+        if (!res || strcmp(res, "ok") != 0)
+            problem(w, NULL, "file", "integrity check: %.200s", res ? res : "?");
     }
-    /* runs without all their rows, rows without a run */
+    db_finalize(s);
+    if (rc != DB_DONE)
+        return -1;
+    return w->n > 0;
+}
+
+/* Runs without all their rows, rows without a run; -1 when the store could not be read. */
+static int check_rows(Store *st, Walk *w)
+{
+    DbStmt *s;
     if (db_prepare(st->db,
                    "SELECT id, n_timing, (SELECT count(*) FROM timing WHERE run_id = runs.id), n_events,"
                    " (SELECT count(*) FROM events WHERE run_id = runs.id) FROM runs"
                    " WHERE n_events != (SELECT count(*) FROM events WHERE run_id = runs.id)"
                    " OR n_timing != (SELECT count(*) FROM timing WHERE run_id = runs.id) ORDER BY id",
                    &s) != 0)
-        return store_db_fail(st, err, "checking the store");
+        return -1;
     int rc;
     while ((rc = db_step(s)) == DB_ROW)
-        problem(&w, db_column_text(s, 0), "rows", "%lld timing points and %lld events announced, %lld and %lld stored",
+        problem(w, db_column_text(s, 0), "rows", "%lld timing points and %lld events announced, %lld and %lld stored",
                 db_column_int64(s, 1), db_column_int64(s, 3), db_column_int64(s, 2), db_column_int64(s, 4));
     db_finalize(s);
     if (rc != DB_DONE)
-        return store_db_fail(st, err, "checking the store");
+        return -1;
     if (db_prepare(st->db,
                    "SELECT run_id, 'events', count(*) FROM events WHERE run_id NOT IN (SELECT id FROM runs) GROUP BY run_id"
                    " UNION ALL SELECT run_id, 'timing points', count(*) FROM timing WHERE run_id NOT IN (SELECT id FROM runs)"
                    " GROUP BY run_id",
                    &s) != 0)
-        return store_db_fail(st, err, "checking the store");
+        return -1;
     while ((rc = db_step(s)) == DB_ROW)
-        problem(&w, db_column_text(s, 0), "orphan rows", "%lld %s of a run that is not in the store",
+        problem(w, db_column_text(s, 0), "orphan rows", "%lld %s of a run that is not in the store",
                 db_column_int64(s, 2), db_column_text(s, 1));
     db_finalize(s);
-    if (rc != DB_DONE)
-        return store_db_fail(st, err, "checking the store");
-    /* every run's checksum, hashed again from its rows; its date; its reference */
-    RefCheck refc;
-    ref_check_init(&refc, NULL); /* planned here, never read from this store's own cache */
+    return rc != DB_DONE ? -1 : 0;
+}
+
+/* What check_runs needs of a run, read before any of them is checked (hashing reads the store). */
+typedef struct CheckRow {
+    char   id[STORE_ID_LEN + 1], sum[17], date[40], line_id[STORE_NAME_MAX], lh[17], stock_id[STORE_NAME_MAX],
+           sh[17], kind[16];
+    int    has_sum;
+    char  *options;
+    double ref;
+} CheckRow;
+
+/* Every run's row, by id, into *rows (*nr of them; the caller frees each options and the
+ * array, also on failure); -1 when the store could not be read (a failed allocation ends
+ * the list there, as before). */
+static int read_check_rows(Store *st, CheckRow **rows, int *nr)
+{
+    DbStmt *s;
+    *rows = NULL;
+    *nr = 0;
     if (db_prepare(st->db,
                    "SELECT id, checksum, date, line_id, line_hash, stock_id, stock_hash, options, ref_kind, ref_fuel_l"
                    " FROM runs ORDER BY id",
                    &s) != 0)
-        return store_db_fail(st, err, "checking the store");
-    typedef struct {
-        char   id[STORE_ID_LEN + 1], sum[17], date[40], line_id[STORE_NAME_MAX], lh[17], stock_id[STORE_NAME_MAX],
-               sh[17], kind[16];
-        int    has_sum;
-        char  *options;
-        double ref;
-    } Row;
-    Row *rows = NULL;
-    int nr = 0, cap = 0;
-    time_t now = o && o->now ? o->now : time(NULL);
+        return -2;
+    int cap = 0, rc;
     while ((rc = db_step(s)) == DB_ROW) {
-        Row *nv = ed_grow(rows, nr, &cap, 256, sizeof *rows);
+        CheckRow *nv = ed_grow(*rows, *nr, &cap, 256, sizeof **rows);
         if (!nv)
             break;
-        rows = nv;
-        Row *r = &rows[nr++];
+        *rows = nv;
+        CheckRow *r = &(*rows)[(*nr)++];
         memset(r, 0, sizeof *r);
         const char *t;
 #define CP(dst, i) ed_strlcpy(dst, (t = db_column_text(s, i)) ? t : "", sizeof dst)
@@ -222,36 +225,76 @@ int check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx,
         r->ref = store_col_num(s, 9);
     }
     db_finalize(s);
-    int ok = rc == DB_DONE;
-    long unref = 0;
-    for (int i = 0; ok && i < nr; i++) {
-        Row *r = &rows[i];
+    return rc == DB_DONE ? 0 : -1;
+}
+
+/* Each run's checksum, hashed again from its rows; its date; its reference (planned here,
+ * never read from this store's own cache) when o asks, *unref counting those not checked.
+ * -1 when a checksum could not be computed. */
+static int check_runs(Store *st, const StoreCheckOpts *o, const CheckRow *rows, int nr, Walk *w, long *unref)
+{
+    RefCheck refc;
+    ref_check_init(&refc, NULL);
+    time_t now = o && o->now ? o->now : time(NULL);
+    int ok = 1;
+    for (int i = 0; i < nr; i++) {
+        const CheckRow *r = &rows[i];
         int v = hash_run_verified(st->db, r->id, r->has_sum ? r->sum : NULL);
         if (v < 0) {
             ok = 0;
             break;
         }
         if (!v)
-            problem(&w, r->id, "checksum", "%s",
+            problem(w, r->id, "checksum", "%s",
                     r->has_sum ? "its content does not match its checksum (changed since it was written)"
                                : "it has no checksum");
         char why[300];
         if (check_date_plausible(r->date, now, why, sizeof why) < 0)
-            problem(&w, r->id, "date", "%s", why);
+            problem(w, r->id, "date", "%s", why);
         if (o && o->check_refs && strcmp(r->kind, "plan") == 0) {
             double plan;
             int c = ref_check_run(&refc, r->line_id, r->lh, r->stock_id, r->sh, r->options, r->kind, r->ref, &plan,
                                   why, sizeof why);
             if (c == REF_FORGED || c < 0)
-                problem(&w, r->id, "reference", "%s", why);
+                problem(w, r->id, "reference", "%s", why);
             else if (c == REF_UNCHECKED)
-                unref++;
+                ++*unref;
         }
     }
+    ref_check_free(&refc);
+    return ok ? 0 : -1;
+}
+
+/* Phases: the file's integrity (check_file; a damaged file ends the check), the rows
+ * (check_rows), the runs (read_check_rows, check_runs), the copies (duplicates). */
+int check_each(Store *st, const StoreCheckOpts *o, StoreProblemFn fn, void *ctx, long *nproblems,
+                     long *unverified_refs, EdError *err)
+{
+    Walk w = {fn, ctx, 0};
+    *nproblems = 0;
+    if (unverified_refs)
+        *unverified_refs = 0;
+    if (!db_server(st->db)) {
+        int damaged = check_file(st, &w);
+        if (damaged < 0)
+            return store_db_fail(st, err, "checking the store");
+        if (damaged) {
+            *nproblems = w.n;
+            return 0;
+        }
+    }
+    if (check_rows(st, &w) < 0)
+        return store_db_fail(st, err, "checking the store");
+    CheckRow *rows;
+    int nr;
+    int rr = read_check_rows(st, &rows, &nr);
+    if (rr == -2)
+        return store_db_fail(st, err, "checking the store");
+    long unref = 0;
+    int ok = rr == 0 && check_runs(st, o, rows, nr, &w, &unref) == 0;
     for (int i = 0; i < nr; i++)
         free(rows[i].options);
     free(rows);
-    ref_check_free(&refc);
     if (!ok)
         return store_db_fail(st, err, "checking a run's checksum");
     if (duplicates(st, &w) < 0)
