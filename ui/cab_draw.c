@@ -436,16 +436,16 @@ static void stop_countdown(const Ui *ui, int row, int col, const Cab *c)
     put(ui, row, col + 20, 0, 0, "%s", g);
 }
 
-void ui_draw_cab(const Ui *ui, const Cab *c)
+/* The title row: the line, stock and driver (whole in a wide window: issue 26, 200x60 uses its
+ * space), the time compression or PAUSED. */
+static void draw_title(const Ui *ui, const Cab *c)
 {
     const Sim *s = &c->run.sim;
     const Line *l = s->m.line;
     const Stock *st = s->m.stock;
-    char buf[64], clk[16];
-
+    char buf[64];
     ui_fill_row(0, UI_C_TITLE, ui);
     char ln[160], sn[100], dn[64];
-    /* a wide window names the line, stock and driver whole (issue 26: 200x60 uses its space) */
     ui_u8_trunc(ln, sizeof ln, l->name, COLS >= 160 ? 100 : COLS >= 120 ? 60 : 32);
     ui_u8_trunc(sn, sizeof sn, st->name, COLS >= 160 ? 60 : 20);
     ui_u8_trunc(dn, sizeof dn, c->driver, COLS >= 160 ? 40 : 14);
@@ -453,10 +453,14 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     int held = cab_held(c) && !cab_over(&c->run);
     snprintf(buf, sizeof buf, "%s x%d ", held ? "PAUSED" : "time", cab_compressions[c->run.comp_idx]);
     put(ui, 0, COLS - (int)strlen(buf) - 1, UI_C_TITLE, held ? A_BOLD | A_BLINK : A_BOLD, "%s", buf);
+}
 
-    ghost_line(ui, 1, c);
-
-    /* speed */
+/* The speed panel (rows 2-7, left): the big speed, the limits and the braking curve, km and
+ * gradient, the stop countdown. */
+static void draw_speed(const Ui *ui, const Cab *c)
+{
+    const Sim *s = &c->run.sim;
+    const Line *l = s->m.line;
     double v = cab_speed_kmh(&c->run), km = cab_km(&c->run);
     double vmax = sim_max_kmh(s, s->s.x_m / 1000.0);
     int over = v > vmax + s->m.opt.overspeed_tolerance_kmh;
@@ -475,8 +479,16 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     int ci = (int)(s->s.x_m / s->m.cell_m);
     ci = ci < 0 ? 0 : ci >= s->m.ncells ? s->m.ncells - 1 : ci;
     put(ui, 6, 15, 0, 0, "gradient %+6.1f %s", s->m.cells[ci].grade * 1000.0, ui->utf8 ? "\u2030" : "o/oo");
+}
 
-    /* control and engine */
+/* The control and engine panel (rows 2-7 from column 42): the control, acceleration against
+ * the harsh-braking alarm, effort, fuel, CO2 and cost, the clock and dwell, the brake gauges. */
+static void draw_control(const Ui *ui, const Cab *c)
+{
+    const Sim *s = &c->run.sim;
+    const Line *l = s->m.line;
+    const Stock *st = s->m.stock;
+    char clk[16];
     int rc = 42;
     char ctl[32];
     control_text(c, ctl, sizeof ctl);
@@ -511,8 +523,14 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     /* the brake gauges: an indicator (cab_brake_gauges), not the engine's physics */
     put(ui, 7, rc, c->screen.bc_bar > 0.05 ? UI_C_WARN : UI_C_DIM, 0, "brake cyl %3.1f bar  pipe %3.1f bar", c->screen.bc_bar,
         c->screen.bp_bar);
+}
 
-    /* timetable */
+/* The timetable rows (8-9): the next station with the time to go, the delay, the advisory. */
+static void draw_timetable(const Ui *ui, const Cab *c)
+{
+    const Sim *s = &c->run.sim;
+    const Line *l = s->m.line;
+    double km = cab_km(&c->run);
     int ns = cab_next_station(&c->run);
     if (ns >= 0) {
         const LineStation *n = &l->stations[ns];
@@ -544,8 +562,14 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
         put(ui, 9, 0, UI_C_DIM, 0, "timetable: no timing point passed yet");
     }
     advisory_line(ui, 9, 40, c);
-    limits_ahead(ui, 10, c);
+}
 
+/* Below: the limits ahead, the profile strip (it grows with the window), the advice banner,
+ * the log, the status line and the keys. */
+static void draw_below(const Ui *ui, const Cab *c)
+{
+    char clk[16];
+    limits_ahead(ui, 10, c);
     /* the profile strip grows with the window */
     int extra = LINES - UI_MIN_ROWS;
     int nalt = 3 + (extra > 0 ? (extra > 6 ? 3 + (extra - 6) / 4 > 7 ? 7 : 3 + (extra - 6) / 4 : extra / 2) : 0);
@@ -563,6 +587,18 @@ void ui_draw_cab(const Ui *ui, const Cab *c)
     put(ui, LINES - 2, 0, UI_C_WARN, 0, "%s", c->screen.status);
     put(ui, LINES - 1, 0, UI_C_DIM, 0,
         "a/z notch  b brake  c coast  +- time  spc pause  n skip  g ghost  h help  q quit");
+}
+
+/* The cab screen, in its areas: the title, the ghost line, the speed and the control panels,
+ * the timetable, what is below. */
+void ui_draw_cab(const Ui *ui, const Cab *c)
+{
+    draw_title(ui, c);
+    ghost_line(ui, 1, c);
+    draw_speed(ui, c);
+    draw_control(ui, c);
+    draw_timetable(ui, c);
+    draw_below(ui, c);
 }
 
 static void box_at(const Ui *ui, int y0, int x0, int h, int w)
