@@ -162,17 +162,20 @@ static void where_text(char *buf, size_t size, const char *what, const WbWhereBi
     }
 }
 
-void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
+/* wb_where's speed bands (km/h) and gradient bands (‰). */
+static const double where_vb[WB_NBANDS + 1] = {0, 30, 60, 90, 120, INFINITY};
+static const double where_gb[WB_WHERE_GRADE + 1] = {-INFINITY, -10, -5, 0, 5, 10, INFINITY};
+
+/* The bins, labelled: km (bins of 1 km up to 50 km of line, wider on a longer line), speed,
+ * notch, altitude (100 m bands over the line's range), gradient; *width_km, *alt0_m and
+ * *astep_m say where a window falls. */
+static void where_bins(const Line *l, WbWhere *w, double *width_km, double *alt0_m, double *astep_m)
 {
-    memset(w, 0, sizeof *w);
-    const Line *l = wb->line;
-    int n = d->nwindows;
-    if (n <= 0)
-        return;
-    /* km: bins of 1 km up to 50 km of line, wider on a longer line (at most WB_WHERE_KM) */
+    /* km: at most WB_WHERE_KM bins */
     double width = ceil(l->length_km / WB_WHERE_KM);
     if (width < 1)
         width = 1;
+    *width_km = width;
     w->nkm = (int)ceil(l->length_km / width);
     if (w->nkm > WB_WHERE_KM)
         w->nkm = WB_WHERE_KM;
@@ -181,14 +184,13 @@ void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
         w->by_km[i].to = fmin((i + 1) * width, l->length_km);
         snprintf(w->by_km[i].label, sizeof w->by_km[i].label, "km %g–%g", w->by_km[i].from, w->by_km[i].to);
     }
-    static const double vb[WB_NBANDS + 1] = {0, 30, 60, 90, 120, INFINITY};
     for (int i = 0; i < WB_NBANDS; i++) {
-        w->by_speed[i].from = vb[i];
-        w->by_speed[i].to = vb[i + 1];
-        if (isinf(vb[i + 1]))
-            snprintf(w->by_speed[i].label, sizeof w->by_speed[i].label, "%g+ km/h", vb[i]);
+        w->by_speed[i].from = where_vb[i];
+        w->by_speed[i].to = where_vb[i + 1];
+        if (isinf(where_vb[i + 1]))
+            snprintf(w->by_speed[i].label, sizeof w->by_speed[i].label, "%g+ km/h", where_vb[i]);
         else
-            snprintf(w->by_speed[i].label, sizeof w->by_speed[i].label, "%g-%g km/h", vb[i], vb[i + 1]);
+            snprintf(w->by_speed[i].label, sizeof w->by_speed[i].label, "%g-%g km/h", where_vb[i], where_vb[i + 1]);
     }
     /* notch: braking, coasting, 1 … 6 */
     w->nnotch = STOCK_NOTCHES + 2;
@@ -205,33 +207,32 @@ void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
     double amin = INFINITY, amax = -INFINITY;
     for (int i = 0; i < l->nprofile; i++)
         amin = fmin(amin, l->profile[i].altitude_m), amax = fmax(amax, l->profile[i].altitude_m);
-    double a0 = floor(amin / 100.0) * 100.0;
+    double a0 = *alt0_m = floor(amin / 100.0) * 100.0;
     w->nalt = (int)ceil((amax - a0) / 100.0 + 1e-9);
     if (w->nalt < 1)
         w->nalt = 1;
     if (w->nalt > WB_WHERE_ALT)
         w->nalt = WB_WHERE_ALT;
-    double astep = fmax(100.0, ceil((amax - a0) / w->nalt / 100.0) * 100.0);
+    double astep = *astep_m = fmax(100.0, ceil((amax - a0) / w->nalt / 100.0) * 100.0);
     for (int i = 0; i < w->nalt; i++) {
         w->by_altitude[i].from = a0 + i * astep;
         w->by_altitude[i].to = a0 + (i + 1) * astep;
         snprintf(w->by_altitude[i].label, sizeof w->by_altitude[i].label, "%g-%g m", w->by_altitude[i].from,
                  w->by_altitude[i].to);
     }
-    static const double gb[WB_WHERE_GRADE + 1] = {-INFINITY, -10, -5, 0, 5, 10, INFINITY};
     for (int i = 0; i < WB_WHERE_GRADE; i++) {
-        w->by_gradient[i].from = gb[i];
-        w->by_gradient[i].to = gb[i + 1];
-        snprintf(w->by_gradient[i].label, sizeof w->by_gradient[i].label, "%s%g…%g ‰", "", gb[i], gb[i + 1]);
+        w->by_gradient[i].from = where_gb[i];
+        w->by_gradient[i].to = where_gb[i + 1];
+        snprintf(w->by_gradient[i].label, sizeof w->by_gradient[i].label, "%s%g…%g ‰", "", where_gb[i], where_gb[i + 1]);
     }
-    double *alt = malloc((size_t)n * 4 * sizeof *alt);
-    int *power = malloc((size_t)n * sizeof *power);
-    if (!alt || !power) {
-        free(alt);
-        free(power);
-        return;
-    }
-    double *grd = alt + n, *kmv = alt + 2 * n, *nt = alt + 3 * n;
+}
+
+/* Each window's residual into its bins, and the series the correlations take (altitude,
+ * gradient, km, notch, under power); the residual's sum of squares. */
+static double where_fill(const Line *l, const WbDiagnosis *d, WbWhere *w, double width, double a0, double astep,
+                         double *alt, double *grd, double *kmv, double *nt, int *power)
+{
+    int n = d->nwindows;
     double ss = 0;
     for (int i = 0; i < n; i++) {
         double km = d->win_km[i], res = d->win_res_kN[i];
@@ -244,24 +245,24 @@ void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
         int k = (int)(km / width);
         bin_put(&w->by_km[k < 0 ? 0 : k >= w->nkm ? w->nkm - 1 : k], res);
         for (int b = 0; b < WB_NBANDS; b++)
-            if (d->win_v_kmh[i] >= vb[b] && d->win_v_kmh[i] < vb[b + 1])
+            if (d->win_v_kmh[i] >= where_vb[b] && d->win_v_kmh[i] < where_vb[b + 1])
                 bin_put(&w->by_speed[b], res);
         int tn = d->win_notch[i] < 0 ? 0 : d->win_notch[i] > 0 ? 1 + (int)(d->win_notch[i] + 0.5) : 1;
         bin_put(&w->by_notch[tn > w->nnotch - 1 ? w->nnotch - 1 : tn], res);
         int ab = (int)((alt[i] - a0) / astep);
         bin_put(&w->by_altitude[ab < 0 ? 0 : ab >= w->nalt ? w->nalt - 1 : ab], res);
         for (int b = 0; b < WB_WHERE_GRADE; b++)
-            if (grd[i] >= gb[b] && grd[i] < gb[b + 1])
+            if (grd[i] >= where_gb[b] && grd[i] < where_gb[b + 1])
                 bin_put(&w->by_gradient[b], res);
     }
-    double sd = sqrt(ss / n), share = 1;
-    bins_close(w->by_km, w->nkm, sd, share);
-    km_robust_z(w->by_km, w->nkm);
-    bins_close(w->by_speed, WB_NBANDS, sd, share);
-    bins_close(w->by_notch, w->nnotch, sd, share);
-    bins_close(w->by_altitude, w->nalt, sd, share);
-    bins_close(w->by_gradient, WB_WHERE_GRADE, sd, share);
-    /* what the residual follows: over every window, and under power alone */
+    return ss;
+}
+
+/* What the residual follows: over every window, and under power alone; strongest first. */
+static void where_corr(const WbDiagnosis *d, WbWhere *w, const double *alt, const double *grd, const double *kmv,
+                       const double *nt, const int *power)
+{
+    int n = d->nwindows;
     struct { const char *name; const double *x; const int *use; } v[] = {
         {"altitude_m", alt, NULL}, {"gradient_permille", grd, NULL}, {"speed_kmh", d->win_v_kmh, NULL},
         {"notch", nt, NULL}, {"km", kmv, NULL}, {"altitude_m under power", alt, power},
@@ -281,6 +282,37 @@ void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
             w->corr[b] = w->corr[b - 1];
             w->corr[b - 1] = t;
         }
+}
+
+/* Phases: the bins (where_bins), the windows into them (where_fill), the bins' figures
+ * (bins_close, km_robust_z), the correlations (where_corr), the summary and whether the
+ * residual is local. */
+void wb_where(const Wb *wb, const WbDiagnosis *d, WbWhere *w)
+{
+    memset(w, 0, sizeof *w);
+    const Line *l = wb->line;
+    int n = d->nwindows;
+    if (n <= 0)
+        return;
+    double width, a0, astep;
+    where_bins(l, w, &width, &a0, &astep);
+    double *alt = malloc((size_t)n * 4 * sizeof *alt);
+    int *power = malloc((size_t)n * sizeof *power);
+    if (!alt || !power) {
+        free(alt);
+        free(power);
+        return;
+    }
+    double *grd = alt + n, *kmv = alt + 2 * n, *nt = alt + 3 * n;
+    double ss = where_fill(l, d, w, width, a0, astep, alt, grd, kmv, nt, power);
+    double sd = sqrt(ss / n), share = 1;
+    bins_close(w->by_km, w->nkm, sd, share);
+    km_robust_z(w->by_km, w->nkm);
+    bins_close(w->by_speed, WB_NBANDS, sd, share);
+    bins_close(w->by_notch, w->nnotch, sd, share);
+    bins_close(w->by_altitude, w->nalt, sd, share);
+    bins_close(w->by_gradient, WB_WHERE_GRADE, sd, share);
+    where_corr(d, w, alt, grd, kmv, nt, power);
     where_text(w->summary, sizeof w->summary, "km", w->by_km, w->nkm, WB_WHERE_KM_Z, WB_LOCAL_MIN_KN);
     where_text(w->summary, sizeof w->summary, "altitude", w->by_altitude, w->nalt, WB_WHERE_T, WB_WHERE_MIN_KN);
     where_text(w->summary, sizeof w->summary, "notch", w->by_notch, w->nnotch, WB_WHERE_T, WB_WHERE_MIN_KN);
