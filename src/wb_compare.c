@@ -591,111 +591,110 @@ static void traj_at_time(const double *tr, int nt, double t, double *v_kmh, doub
     *fuel_l = tr[4 * lo + 3] + (dt > 0 ? (t - m.t0_s) / dt : 1) * (tr[4 * (lo + 1) + 3] - tr[4 * lo + 3]);
 }
 
-int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn, void *ctx, EdError *err)
+/* The sums over every section's rows that the run's figures take (wb_replay). */
+typedef struct ReplaySums {
+    double se, sy, syy;         /* speed: squared errors, measured speeds, their squares (km/h) */
+    double tm, tmod, fm, fmod;  /* running time (s) and fuel (l), measured and model */
+    int    cnt;
+} ReplaySums;
+
+/* The model's clock against the log's: a section from rest whose row i0 already moves, seconds
+ * after the last row at rest (a sparse log), left between the two: when the model, from rest,
+ * first runs at row i0's speed.  In a dense log the departure is row i0 (a shift of the clock
+ * there would hide a slow start: starting resistance).  The offset (s), 0 when none. */
+static double departure_offset_s(const MlogRow *r, const WbSection *sec, const double *tr, int nt)
 {
-    memset(run, 0, sizeof *run);
-    const Mlog *lg = wb->lg;
-    int n = lg->n;
-    run->sec = calloc((size_t)wb->nsec, sizeof *run->sec);
-    run->v_model_kmh = malloc((size_t)n * sizeof *run->v_model_kmh);
-    run->dt_model_s = malloc((size_t)n * sizeof *run->dt_model_s);
-    if (!run->sec || !run->v_model_kmh || !run->dt_model_s) {
-        wb_run_free(run);
-        return ed_fail(err, lg->path, 0, "out of memory");
+    double t0 = r[sec->i0].time_s;
+    if (!(sec->v0_kmh <= 0 && r[sec->i0].speed_kmh > 0 && sec->i0 > 0 && t0 - r[sec->i0 - 1].time_s > WB_SPARSE_S))
+        return 0;
+    double lo = 0, hi = sec->i0 > 0 ? t0 - r[sec->i0 - 1].time_s : 0, v, f;
+    traj_at_time(tr, nt, hi, &v, &f);
+    if (v <= r[sec->i0].speed_kmh)
+        lo = hi;
+    for (int it = 0; it < 60 && hi - lo > 1e-9; it++) {
+        double mid = 0.5 * (lo + hi);
+        traj_at_time(tr, nt, mid, &v, &f);
+        if (v < r[sec->i0].speed_kmh)
+            lo = mid;
+        else
+            hi = mid;
     }
-    for (int i = 0; i < n; i++)
-        run->v_model_kmh[i] = run->dt_model_s[i] = NAN;
-    Sim *sim = &wb->sim;
-    sim_set_effects(sim, opt ? &opt->effects : &wb->opt.effects);
-    double se = 0, sy = 0, syy = 0, tm = 0, tmod = 0, fm = 0, fmod = 0;
-    int cnt = 0;
-    for (int k = 0; k < wb->nsec; k++) {
-        const WbSection *sec = &wb->sec[k];
-        WbSectionResult *res = &run->sec[k];
-        int nt;
-        double idle_lps;
-        run_section(wb, sim, k, res, &nt, &idle_lps, fn, ctx);
-        const double *tr = wb->traj;
-        const MlogRow *r = lg->rows;
-        double t0 = r[sec->i0].time_s;
-        /* the model's clock against the log's: a section from rest whose row i0 already moves,
-         * seconds after the last row at rest (a sparse log), left between the two: when the model,
-         * from rest, first runs at row i0's speed.  In a dense log the departure is row i0 (a
-         * shift of the clock there would hide a slow start: starting resistance). */
-        double t_off = 0;
-        if (sec->v0_kmh <= 0 && r[sec->i0].speed_kmh > 0 && sec->i0 > 0 && t0 - r[sec->i0 - 1].time_s > WB_SPARSE_S) {
-            double lo = 0, hi = sec->i0 > 0 ? t0 - r[sec->i0 - 1].time_s : 0, v, f;
-            traj_at_time(tr, nt, hi, &v, &f);
-            if (v <= r[sec->i0].speed_kmh)
-                lo = hi;
-            for (int it = 0; it < 60 && hi - lo > 1e-9; it++) {
-                double mid = 0.5 * (lo + hi);
-                traj_at_time(tr, nt, mid, &v, &f);
-                if (v < r[sec->i0].speed_kmh)
-                    lo = mid;
-                else
-                    hi = mid;
+    return 0.5 * (lo + hi);
+}
+
+/* The model's speed and time at each row of the section, against the log's; the section's sum
+ * of squared speed errors (the run's sums in *sum too). */
+static double section_speeds(const Wb *wb, const WbSection *sec, const double *tr, int nt, double t_off, WbRun *run,
+                             ReplaySums *sum)
+{
+    const MlogRow *r = wb->lg->rows;
+    double t0 = r[sec->i0].time_s;
+    double sse = 0;
+    int by_time = 1;
+    for (int i = sec->i0; i <= sec->i1; i++) {
+        double vmod, tmodel = traj_at_km(tr, nt, wb->km[i], &vmod); /* NAN beyond where the model came to rest */
+        double vm = r[i].speed_kmh;
+        if (by_time) {
+            /* the first slow metres of a start: compared at the same time after the
+             * start, since there a metre of km error is a large speed difference */
+            if (vm >= WB_BYTIME_KMH)
+                by_time = 0;
+            else if (sec->v0_kmh <= 0) {
+                double fuel;
+                traj_at_time(tr, nt, r[i].time_s - t0 + t_off, &vmod, &fuel);
             }
-            t_off = 0.5 * (lo + hi);
         }
-        double sse = 0;
-        int by_time = 1;
-        for (int i = sec->i0; i <= sec->i1; i++) {
-            double vmod, tmodel = traj_at_km(tr, nt, wb->km[i], &vmod); /* NAN beyond where the model came to rest */
-            double vm = r[i].speed_kmh;
-            if (by_time) {
-                /* the first slow metres of a start: compared at the same time after the
-                 * start, since there a metre of km error is a large speed difference */
-                if (vm >= WB_BYTIME_KMH)
-                    by_time = 0;
-                else if (sec->v0_kmh <= 0) {
-                    double fuel;
-                    traj_at_time(tr, nt, r[i].time_s - t0 + t_off, &vmod, &fuel);
-                }
-            }
-            run->v_model_kmh[i] = vmod;
-            run->dt_model_s[i] = tmodel - t_off - (r[i].time_s - t0);
-            double e = vmod - vm;
-            sse += e * e;
-            se += e * e;
-            sy += vm;
-            syy += vm * vm;
-            cnt++;
-        }
-        /* fuel over the rows' interval [i0, i1] on both sides: the model's counter at those
-         * times (idling at rest after its stop) */
-        {
-            double v, f_a, f_b, t_b = r[sec->i1].time_s - t0 + t_off;
-            traj_at_time(tr, nt, t_off, &v, &f_a);
-            traj_at_time(tr, nt, t_b, &v, &f_b);
-            if (t_b > tr[4 * (nt - 1) + 2])
-                f_b += idle_lps * (t_b - tr[4 * (nt - 1) + 2]);
-            res->fuel_model_l = f_b - f_a;
-            res->t_model_s -= t_off;
-        }
-        res->n = sec->i1 - sec->i0 + 1;
-        res->rmse_kmh = sqrt(sse / res->n);
-        /* Running time: the stop-to-stop time of the model would hang on the last metres of
-         * creep to the stopping mark, which depend on the driver's last brake touches more
-         * than on the train; so the time error is taken where the measured train last ran at
-         * WB_TIMING_KMH or more before the stop, and the model's time is the measured one
-         * plus that error. */
-        if (sec->ends_at_rest) {
-            int ie = -1;
-            for (int i = sec->i1; i >= sec->i0; i--)
-                if (lg->rows[i].speed_kmh >= WB_TIMING_KMH) {
-                    ie = i;
-                    break;
-                }
-            if (ie >= 0 && !isnan(run->dt_model_s[ie]))
-                res->t_model_s = sec->t_meas_s + run->dt_model_s[ie];
-        }
-        tm += sec->t_meas_s;
-        tmod += res->t_model_s;
-        fm += sec->fuel_meas_l;
-        fmod += res->fuel_model_l;
+        run->v_model_kmh[i] = vmod;
+        run->dt_model_s[i] = tmodel - t_off - (r[i].time_s - t0);
+        double e = vmod - vm;
+        sse += e * e;
+        sum->se += e * e;
+        sum->sy += vm;
+        sum->syy += vm * vm;
+        sum->cnt++;
     }
-    WbFigures *f = &run->fig;
+    return sse;
+}
+
+/* The model's fuel over the rows' interval [i0, i1], as the log's: its counter at those times
+ * (idling at rest after its stop); its running time from the departure offset. */
+static void section_fuel(const MlogRow *r, const WbSection *sec, const double *tr, int nt, double t_off,
+                         double idle_lps, WbSectionResult *res)
+{
+    double t0 = r[sec->i0].time_s;
+    double v, f_a, f_b, t_b = r[sec->i1].time_s - t0 + t_off;
+    traj_at_time(tr, nt, t_off, &v, &f_a);
+    traj_at_time(tr, nt, t_b, &v, &f_b);
+    if (t_b > tr[4 * (nt - 1) + 2])
+        f_b += idle_lps * (t_b - tr[4 * (nt - 1) + 2]);
+    res->fuel_model_l = f_b - f_a;
+    res->t_model_s -= t_off;
+}
+
+/* Running time: the stop-to-stop time of the model would hang on the last metres of creep to
+ * the stopping mark, which depend on the driver's last brake touches more than on the train;
+ * so the time error is taken where the measured train last ran at WB_TIMING_KMH or more before
+ * the stop, and the model's time is the measured one plus that error. */
+static void section_time(const Mlog *lg, const WbSection *sec, const WbRun *run, WbSectionResult *res)
+{
+    if (!sec->ends_at_rest)
+        return;
+    int ie = -1;
+    for (int i = sec->i1; i >= sec->i0; i--)
+        if (lg->rows[i].speed_kmh >= WB_TIMING_KMH) {
+            ie = i;
+            break;
+        }
+    if (ie >= 0 && !isnan(run->dt_model_s[ie]))
+        res->t_model_s = sec->t_meas_s + run->dt_model_s[ie];
+}
+
+/* The run's figures from the sums: speed RMSE and fit, time and fuel errors. */
+static void replay_run_figures(const Mlog *lg, const ReplaySums *sum, WbFigures *f)
+{
+    double se = sum->se, sy = sum->sy, syy = sum->syy, tm = sum->tm, tmod = sum->tmod, fm = sum->fm,
+           fmod = sum->fmod;
+    int cnt = sum->cnt;
     f->nsamples = cnt;
     f->speed_rmse_kmh = sqrt(se / cnt);
     double var = syy - sy * sy / cnt;
@@ -713,6 +712,46 @@ int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn,
         f->fuel_meas_l = f->fuel_error_l = f->fuel_error_pct = NAN;
         f->fuel_model_l = fmod;
     }
+}
+
+/* Phases, section by section: the model's run (run_section), its clock against the log's
+ * (departure_offset_s), the speeds (section_speeds), fuel (section_fuel) and running time
+ * (section_time); then the run's figures (replay_run_figures) and its worst windows. */
+int wb_replay(Wb *wb, const SimOptions *opt, int worst, WbRun *run, WbStepFn fn, void *ctx, EdError *err)
+{
+    memset(run, 0, sizeof *run);
+    const Mlog *lg = wb->lg;
+    int n = lg->n;
+    run->sec = calloc((size_t)wb->nsec, sizeof *run->sec);
+    run->v_model_kmh = malloc((size_t)n * sizeof *run->v_model_kmh);
+    run->dt_model_s = malloc((size_t)n * sizeof *run->dt_model_s);
+    if (!run->sec || !run->v_model_kmh || !run->dt_model_s) {
+        wb_run_free(run);
+        return ed_fail(err, lg->path, 0, "out of memory");
+    }
+    for (int i = 0; i < n; i++)
+        run->v_model_kmh[i] = run->dt_model_s[i] = NAN;
+    Sim *sim = &wb->sim;
+    sim_set_effects(sim, opt ? &opt->effects : &wb->opt.effects);
+    ReplaySums sum = {0};
+    for (int k = 0; k < wb->nsec; k++) {
+        const WbSection *sec = &wb->sec[k];
+        WbSectionResult *res = &run->sec[k];
+        int nt;
+        double idle_lps;
+        run_section(wb, sim, k, res, &nt, &idle_lps, fn, ctx);
+        double t_off = departure_offset_s(lg->rows, sec, wb->traj, nt);
+        double sse = section_speeds(wb, sec, wb->traj, nt, t_off, run, &sum);
+        section_fuel(lg->rows, sec, wb->traj, nt, t_off, idle_lps, res);
+        res->n = sec->i1 - sec->i0 + 1;
+        res->rmse_kmh = sqrt(sse / res->n);
+        section_time(lg, sec, run, res);
+        sum.tm += sec->t_meas_s;
+        sum.tmod += res->t_model_s;
+        sum.fm += sec->fuel_meas_l;
+        sum.fmod += res->fuel_model_l;
+    }
+    replay_run_figures(lg, &sum, &run->fig);
     if (worst)
         find_worst(wb, run);
     return 0;
