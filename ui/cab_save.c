@@ -338,18 +338,18 @@ int cab_saved_args(const char *path, CabSavedArgs *a, EdError *err)
     return rc;
 }
 
-int cab_resume(Cab *c, const char *path, EdError *err)
+/* cab_resume's header: the save opened (into *mem) and its header read; it must be of this
+ * line and stock.  NULL with *err set when not. */
+static FILE *resume_open(const Cab *c, const char *path, char **mem, int *lineno, EdError *err)
 {
-    char *mem;
-    FILE *fp = open_save(path, &mem, err);
+    FILE *fp = open_save(path, mem, err);
     if (!fp)
-        return -1;
+        return NULL;
     CabSavedArgs a;
-    int lineno;
-    if (read_header(fp, path, &a, &lineno, err) < 0) {
+    if (read_header(fp, path, &a, lineno, err) < 0) {
         fclose(fp);
-        free(mem);
-        return -1;
+        free(*mem);
+        return NULL;
     }
     char lh[17], sh[17];
     text_hash_hex(c->run.sim.m.line->hash, lh);
@@ -358,74 +358,118 @@ int cab_resume(Cab *c, const char *path, EdError *err)
     cab_saved_args_free(&a);
     if (!same) {
         fclose(fp);
-        free(mem);
-        return ed_fail(err, path, 2, "the line or the stock has changed since the run was saved: it cannot go on");
+        free(*mem);
+        ed_fail(err, path, 2, "the line or the stock has changed since the run was saved: it cannot go on");
+        return NULL;
     }
-    char why[160];
-    Cab *cs = calloc(1, sizeof *cs); /* what the file says, checked before any of it is taken */
-    int ok = cs != NULL;
-    if (!ok)
-        snprintf(why, sizeof why, "out of memory");
-    ok = ok && cab_run_load_state(&c->run, fp, why, sizeof why) == 0;
-    int got = ok;
+    return fp;
+}
+
+/* The run's state (into c's run, as before) and the cab's saved fields (into cs), each in range
+ * and consistent with c (cab_saved_check); -1 with why set when not. */
+static int resume_fields(Cab *c, Cab *cs, FILE *fp, char *why, size_t whyn)
+{
+    if (cab_run_load_state(&c->run, fp, why, whyn) != 0)
+        return -1;
+    int got = 1;
 #define GET(f) got = got && fread(&cs->f, sizeof cs->f, 1, fp) == 1;
 #define GET_RUN(f) GET(run.f)
     CAB_SAVED(GET, GET_RUN)
 #undef GET_RUN
 #undef GET
-    if (ok && (!got || cs->run.nrows < 0 || cs->run.nrows > 50000000 || cs->run.nlog < 0 || cs->run.nlog > CAB_LOG || cs->run.comp_idx < 0
-               || cs->run.comp_idx >= CAB_NCOMP || cs->run.part_from != c->run.part_from || cs->run.part_to != c->run.part_to
-               || cs->run.seen_events < 0 || cs->run.seen_events > c->run.sim.nevents)) {
-        ok = 0;
-        snprintf(why, sizeof why, "the cab's state is cut short or out of range");
+    if (!got || cs->run.nrows < 0 || cs->run.nrows > 50000000 || cs->run.nlog < 0 || cs->run.nlog > CAB_LOG || cs->run.comp_idx < 0
+        || cs->run.comp_idx >= CAB_NCOMP || cs->run.part_from != c->run.part_from || cs->run.part_to != c->run.part_to
+        || cs->run.seen_events < 0 || cs->run.seen_events > c->run.sim.nevents) {
+        snprintf(why, whyn, "the cab's state is cut short or out of range");
+        return -1;
     }
-    if (ok && cab_saved_check(c, cs, why, sizeof why) < 0)
-        ok = 0;
-    /* no more rows than the rest of the file holds: a forged count is not an allocation */
-    long at = ok ? ftell(fp) : -1, end = -1;
+    return cab_saved_check(c, cs, why, whyn) < 0 ? -1 : 0;
+}
+
+/* The rows and the log lines (into cs), no more rows than the rest of the file holds: a forged
+ * count is not an allocation; -1 with why set when they are cut short. */
+static int resume_rows(const Cab *c, Cab *cs, FILE *fp, char *why, size_t whyn)
+{
+    long at = ftell(fp), end = -1;
     if (at >= 0 && fseek(fp, 0, SEEK_END) == 0) /* the save is read into memory (open_save): seekable */
         end = ftell(fp);
     if (at >= 0 && fseek(fp, at, SEEK_SET) != 0)
         end = -1;
-    if (ok && (at < 0 || end < at || (double)cs->run.nrows * sizeof *c->run.rows > (double)(end - at))) {
-        ok = 0;
-        snprintf(why, sizeof why, "the rows or the log are cut short");
+    if (at < 0 || end < at || (double)cs->run.nrows * sizeof *c->run.rows > (double)(end - at)) {
+        snprintf(why, whyn, "the rows or the log are cut short");
+        return -1;
     }
-    if (ok && cs->run.nrows > 0 && !(cs->run.rows = malloc((size_t)cs->run.nrows * sizeof *cs->run.rows))) {
-        ok = 0;
-        snprintf(why, sizeof why, "out of memory");
+    if (cs->run.nrows > 0 && !(cs->run.rows = malloc((size_t)cs->run.nrows * sizeof *cs->run.rows))) {
+        snprintf(why, whyn, "out of memory");
+        return -1;
     }
-    if (ok && ((cs->run.nrows > 0 && fread(cs->run.rows, sizeof *cs->run.rows, (size_t)cs->run.nrows, fp) != (size_t)cs->run.nrows)
-               || (cs->run.nlog > 0 && fread(cs->run.log, sizeof *cs->run.log, (size_t)cs->run.nlog, fp) != (size_t)cs->run.nlog))) {
-        ok = 0;
-        snprintf(why, sizeof why, "the rows or the log are cut short");
+    if ((cs->run.nrows > 0 && fread(cs->run.rows, sizeof *cs->run.rows, (size_t)cs->run.nrows, fp) != (size_t)cs->run.nrows)
+        || (cs->run.nlog > 0 && fread(cs->run.log, sizeof *cs->run.log, (size_t)cs->run.nlog, fp) != (size_t)cs->run.nlog)) {
+        snprintf(why, whyn, "the rows or the log are cut short");
+        return -1;
     }
-    uint64_t shown = 0;
-    unsigned char *shown_buf = NULL;
-    if (ok && fread(&shown, sizeof shown, 1, fp) == 1) {
-        if (shown % STORE_ADVICE_REC != 0 || shown > STORE_TRACE_MAX) {
-            ok = 0;
-            snprintf(why, sizeof why, "what the advisory showed is out of range");
-        } else if (shown > 0 && (!(shown_buf = malloc((size_t)shown)) || fread(shown_buf, 1, (size_t)shown, fp) != shown)) {
-            ok = 0;
-            snprintf(why, sizeof why, "what the advisory showed is cut short");
-        }
+    return 0;
+}
+
+/* What the advisory showed (*shown bytes into *buf), when the save has it; -1 with why set when
+ * it is out of range or cut short. */
+static int resume_shown(FILE *fp, uint64_t *shown, unsigned char **buf, char *why, size_t whyn)
+{
+    if (fread(shown, sizeof *shown, 1, fp) != 1)
+        return 0;
+    if (*shown % STORE_ADVICE_REC != 0 || *shown > STORE_TRACE_MAX) {
+        snprintf(why, whyn, "what the advisory showed is out of range");
+        return -1;
     }
-    for (int i = 0; ok && i < cs->run.nrows; i++) {
+    if (*shown > 0 && (!(*buf = malloc((size_t)*shown)) || fread(*buf, 1, (size_t)*shown, fp) != *shown)) {
+        snprintf(why, whyn, "what the advisory showed is cut short");
+        return -1;
+    }
+    return 0;
+}
+
+/* Each row as the engine could have written it (sim_row_check), each log line in range. */
+static int resume_check(const Cab *c, const Cab *cs, char *why, size_t whyn)
+{
+    for (int i = 0; i < cs->run.nrows; i++) {
         char bad[200];
         if (sim_row_check(&c->run.sim, &cs->run.rows[i], bad, sizeof bad) < 0) {
-            ok = 0;
-            snprintf(why, sizeof why, "row %d: %.140s", i + 1, bad);
+            snprintf(why, whyn, "row %d: %.140s", i + 1, bad);
+            return -1;
         }
     }
-    for (int i = 0; ok && i < cs->run.nlog; i++) {
+    for (int i = 0; i < cs->run.nlog; i++) {
         const CabLogLine *g = &cs->run.log[i];
         if (g->severity < 0 || g->severity > 2 || !(isfinite(g->clock_s) && fabs(g->clock_s) < 1e8)
             || !memchr(g->text, 0, sizeof g->text)) {
-            ok = 0;
-            snprintf(why, sizeof why, "log line %d is out of range", i + 1);
+            snprintf(why, whyn, "log line %d is out of range", i + 1);
+            return -1;
         }
     }
+    return 0;
+}
+
+/* Phases: the header (resume_open), then into a scratch Cab, checked before any of it is taken:
+ * the fields (resume_fields), the rows and log (resume_rows), what the advisory showed
+ * (resume_shown), the rows' and log's values (resume_check); then taken by their owners. */
+int cab_resume(Cab *c, const char *path, EdError *err)
+{
+    char *mem;
+    int lineno;
+    FILE *fp = resume_open(c, path, &mem, &lineno, err);
+    if (!fp)
+        return -1;
+    char why[160];
+    Cab *cs = calloc(1, sizeof *cs); /* what the file says, checked before any of it is taken */
+    int ok = cs != NULL;
+    if (!ok)
+        snprintf(why, sizeof why, "out of memory");
+    ok = ok && resume_fields(c, cs, fp, why, sizeof why) == 0;
+    ok = ok && resume_rows(c, cs, fp, why, sizeof why) == 0;
+    uint64_t shown = 0;
+    unsigned char *shown_buf = NULL;
+    ok = ok && resume_shown(fp, &shown, &shown_buf, why, sizeof why) == 0;
+    ok = ok && resume_check(c, cs, why, sizeof why) == 0;
     fclose(fp);
     free(mem);
     /* nothing of the file is taken unless all of it is good: the run's part (its fields, rows
