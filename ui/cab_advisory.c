@@ -356,6 +356,122 @@ static double plan_next_power(const OptimizeReport *r, double km)
     return 0;
 }
 
+/* The plan's advice from the ghost: its control here, or a brake the plan starts within a
+ * driver's reaction ahead, asked for now (a limit's braking point: set late, the train would be
+ * over the limit when the plan is not); the band around the ghost's speed. */
+static void advise_plan(CabAdvice *a, const CabDas *d, const CabRun *r, const CabGhost *g)
+{
+    const Sim *s = &r->sim;
+    const OptimizeReport *gr = cab_ghost_report(d);
+    a->kind = CAB_ADV_PLAN;
+    a->notch = cab_settable(r, g->here_notch);
+    if (!s->s.at_rest && gr->npts > 0) {
+        int k = plan_index(gr, cab_km(r) + s->s.v_ms * cab_react_s(r) / 1000.0, 1);
+        double ahead = gr->pts[k < gr->npts ? k : gr->npts - 1].notch;
+        if (ahead < 0 && ahead < a->notch)
+            a->notch = cab_settable(r, ahead);
+    }
+    a->lo_kmh = fmax(0, g->target_kmh - CAB_BAND_KMH);
+    a->hi_kmh = g->target_kmh + CAB_BAND_KMH;
+}
+
+/* At rest: hold while the dwell lasts; then (or standing short of its stop) the control the
+ * re-plan from here leaves with. */
+static void advise_at_rest(CabAdvice *a, CabDas *d, const CabRun *r, const CabGhost *g)
+{
+    const Sim *s = &r->sim;
+    double dl = sim_dwell_left_s(s);
+    if (dl > 0) {
+        a->kind = CAB_ADV_HOLD;
+        a->notch = r->notch > 0 ? 0 : r->notch;
+        a->lo_kmh = a->hi_kmh = 0;
+        a->depart_clock_s = cab_clock_s(r) + dl;
+        a->station = s->s.dwell_station;
+        return;
+    }
+    a->kind = CAB_ADV_DEPART;
+    double p = g->here_notch > 0 ? g->here_notch : plan_next_power(cab_ghost_report(d), cab_km(r));
+    a->notch = cab_settable(r, p > 0 ? p : STOCK_NOTCHES / 2);
+    d->stop_engaged = -1;
+}
+
+/* Whether the advisory takes over for stop ns (once engaged, until the stop): far from it, the
+ * plan is followed until braking with the stop's planned brake from here, a driver's reaction
+ * later, would end at the aim (or the plan brakes in the stop's last metres).  The planned brake:
+ * the strongest position whose deceleration here is within CAB_STOP_DECEL_SHARE of the alarm's
+ * (room left to brake harder for a late start). */
+static int stop_engage(CabDas *d, const CabRun *r, const CabGhost *g, int ns, double stop_m)
+{
+    const Sim *s = &r->sim;
+    double to_go = stop_m - s->s.x_m, v = s->s.v_ms;
+    double bmax = r->sim.m.stock->brake_max_position, alarm = s->m.opt.decel_alarm_ms2;
+    if (d->stop_engaged == ns)
+        return 1;
+    double p_eng = 0.5;
+    for (double p = 0.5; p <= bmax + 1e-9; p += 0.5)
+        if (sim_accel_now(s, -p) >= CAB_STOP_DECEL_SHARE * alarm)
+            p_eng = p;
+    double reach = v * v / (2 * 0.3 * fabs(alarm)) + 300.0;
+    if (to_go > reach)
+        return 0;
+    int al;
+    double rest = cab_rest_with(d, r, p_eng, stop_m, &al);
+    if (!(rest >= CAB_STOP_AIM_M - v * cab_react_s(r)) && !(g->here_notch < 0 && to_go < CAB_STOP_SHOW_M))
+        return 0;
+    d->stop_engaged = ns;
+    return 1;
+}
+
+/* The control for the stop: the driver's brake while it ends in the window, else the weakest
+ * control (coast, then the brake positions; one past the alarm only as the last resort) that
+ * does not overrun the aim, a stronger one that still ends in the window (the quickest), or, when
+ * it would stop short, the weaker one (or a notch to creep on, slow and on coast) until the
+ * driver's reaction before this one's rest point reaches the aim.  a->notch and a->rest_m. */
+static void stop_pick(CabAdvice *a, CabDas *d, const CabRun *r, double stop_m)
+{
+    double v = r->sim.s.v_ms, bmax = r->sim.m.stock->brake_max_position;
+    int al = 0;
+    double rest = NAN, pick = NAN;
+    if (r->notch < 0) {
+        rest = cab_rest_with(d, r, -r->notch, stop_m, &al);
+        if (rest >= CAB_STOP_SHORT_M && rest <= CAB_STOP_LONG_M && !al)
+            pick = -r->notch;
+    }
+    int creep = 0;
+    if (isnan(pick)) {
+        double pj = bmax, rj = NAN, rprev = NAN;
+        for (double p = 0; p <= bmax + 1e-9; p += 0.5) {
+            double rr = cab_rest_with(d, r, p, stop_m, &al);
+            pj = p;
+            rj = rr;
+            if (rr <= CAB_STOP_LONG_M && (!al || p >= bmax - 1e-9))
+                break;
+            rprev = rr;
+        }
+        pick = pj;
+        rest = rj;
+        for (double p = pj + 0.5; p <= bmax + 1e-9 && rest >= CAB_STOP_SHORT_M; p += 0.5) {
+            double rr = cab_rest_with(d, r, p, stop_m, &al);
+            if (al || rr < CAB_STOP_AIM_M - 5.0)
+                break;
+            pick = p;
+            rest = rr;
+        }
+        if (pick == pj && rest < CAB_STOP_AIM_M - v * cab_react_s(r) && rest < CAB_STOP_SHORT_M) {
+            if (pj > 0) {
+                pick = pj - 0.5;
+                rest = rprev;
+            } else if (v * 3.6 < 30.0) {
+                creep = 1;
+            }
+        }
+    }
+    a->notch = creep ? 1 : pick > 0 ? -pick : 0;
+    a->rest_m = rest;
+}
+
+/* Phases: the plan's advice (advise_plan); at rest, hold or depart (advise_at_rest); moving
+ * towards a stop, whether to take over (stop_engage), the control (stop_pick) and the band. */
 void cab_advise(CabDas *d, const CabRun *r)
 {
     CabAdvice *a = &d->adv;
@@ -368,35 +484,9 @@ void cab_advise(CabDas *d, const CabRun *r)
         return;
     const Sim *s = &r->sim;
     const Line *l = s->m.line;
-    const OptimizeReport *gr = cab_ghost_report(d);
-    a->kind = CAB_ADV_PLAN;
-    a->notch = cab_settable(r, g.here_notch);
-    /* a brake the plan starts within a driver's reaction ahead is asked for now (a limit's
-     * braking point: set late, the train would be over the limit when the plan is not) */
-    if (!s->s.at_rest && gr->npts > 0) {
-        int k = plan_index(gr, cab_km(r) + s->s.v_ms * cab_react_s(r) / 1000.0, 1);
-        double ahead = gr->pts[k < gr->npts ? k : gr->npts - 1].notch;
-        if (ahead < 0 && ahead < a->notch)
-            a->notch = cab_settable(r, ahead);
-    }
-    a->lo_kmh = fmax(0, g.target_kmh - CAB_BAND_KMH);
-    a->hi_kmh = g.target_kmh + CAB_BAND_KMH;
+    advise_plan(a, d, r, &g);
     if (s->s.at_rest) {
-        double dl = sim_dwell_left_s(s);
-        if (dl > 0) {
-            a->kind = CAB_ADV_HOLD;
-            a->notch = r->notch > 0 ? 0 : r->notch;
-            a->lo_kmh = a->hi_kmh = 0;
-            a->depart_clock_s = cab_clock_s(r) + dl;
-            a->station = s->s.dwell_station;
-            return;
-        }
-        /* the departure time has come (or the train stands short of its stop): the control the
-         * re-plan from here leaves with */
-        a->kind = CAB_ADV_DEPART;
-        double p = g.here_notch > 0 ? g.here_notch : plan_next_power(gr, cab_km(r));
-        a->notch = cab_settable(r, p > 0 ? p : STOCK_NOTCHES / 2);
-        d->stop_engaged = -1;
+        advise_at_rest(a, d, r, &g);
         return;
     }
     int ns = s->s.next_station;
@@ -405,75 +495,15 @@ void cab_advise(CabDas *d, const CabRun *r)
         return;
     }
     double stop_m = l->stations[ns].km * 1000.0, to_go = stop_m - s->s.x_m, v = s->s.v_ms;
-    double bmax = r->sim.m.stock->brake_max_position, alarm = s->m.opt.decel_alarm_ms2;
-    /* the brake the stop is planned with: the strongest position whose deceleration here is
-     * within CAB_STOP_DECEL_SHARE of the alarm's (room left to brake harder for a late start) */
-    double p_eng = 0.5;
-    for (double p = 0.5; p <= bmax + 1e-9; p += 0.5)
-        if (sim_accel_now(s, -p) >= CAB_STOP_DECEL_SHARE * alarm)
-            p_eng = p;
-    if (d->stop_engaged != ns) {
-        /* far from it: follow the plan until braking with p_eng from here, a driver's reaction
-         * later, would end at the aim (or the plan brakes in the stop's last metres) */
-        double reach = v * v / (2 * 0.3 * fabs(alarm)) + 300.0;
-        if (to_go > reach)
-            return;
-        int al;
-        double rest = cab_rest_with(d, r, p_eng, stop_m, &al);
-        if (!(rest >= CAB_STOP_AIM_M - v * cab_react_s(r)) && !(g.here_notch < 0 && to_go < CAB_STOP_SHOW_M))
-            return;
-        d->stop_engaged = ns;
-    }
-    /* brake for the stop: keep the driver's brake while it ends in the window, else the
-     * weakest control (coast, then the brake positions) that does not overrun the aim */
+    if (!stop_engage(d, r, &g, ns, stop_m))
+        return;
+    /* brake for the stop */
     a->kind = CAB_ADV_STOP;
     a->station = ns;
-    int al = 0;
-    double rest = NAN, pick = NAN;
-    if (r->notch < 0) {
-        rest = cab_rest_with(d, r, -r->notch, stop_m, &al);
-        if (rest >= CAB_STOP_SHORT_M && rest <= CAB_STOP_LONG_M && !al)
-            pick = -r->notch;
-    }
-    int creep = 0;
-    if (isnan(pick)) {
-        /* the weakest control that does not overrun (coast, then the brake positions; one past
-         * the alarm only as the last resort) */
-        double pj = bmax, rj = NAN, rprev = NAN;
-        for (double p = 0; p <= bmax + 1e-9; p += 0.5) {
-            double rr = cab_rest_with(d, r, p, stop_m, &al);
-            pj = p;
-            rj = rr;
-            if (rr <= CAB_STOP_LONG_M && (!al || p >= bmax - 1e-9))
-                break;
-            rprev = rr;
-        }
-        pick = pj;
-        rest = rj;
-        /* a stronger one that still ends in the window stops sooner: the quickest of them */
-        for (double p = pj + 0.5; p <= bmax + 1e-9 && rest >= CAB_STOP_SHORT_M; p += 0.5) {
-            double rr = cab_rest_with(d, r, p, stop_m, &al);
-            if (al || rr < CAB_STOP_AIM_M - 5.0)
-                break;
-            pick = p;
-            rest = rr;
-        }
-        /* it would stop short: the weaker one (or a notch to creep on, slow and on coast) until
-         * the driver's reaction before this one's rest point reaches the aim */
-        if (pick == pj && rest < CAB_STOP_AIM_M - v * cab_react_s(r) && rest < CAB_STOP_SHORT_M) {
-            if (pj > 0) {
-                pick = pj - 0.5;
-                rest = rprev;
-            } else if (v * 3.6 < 30.0) {
-                creep = 1;
-            }
-        }
-    }
-    a->notch = creep ? 1 : pick > 0 ? -pick : 0;
-    a->rest_m = rest;
+    stop_pick(a, d, r, stop_m);
     /* the band: the speed here of a braking that ends at the aim with the deceleration this
      * brake gives (stopping distance ∝ v²) */
-    double vt = v * 3.6;
+    double rest = a->rest_m, vt = v * 3.6;
     if (isfinite(rest) && to_go + rest > 1.0)
         vt = v * 3.6 * sqrt(fmax(0, to_go + CAB_STOP_AIM_M) / (to_go + rest));
     else if (!isfinite(rest))
