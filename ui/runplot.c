@@ -69,42 +69,39 @@ static void plan_series(RpGraph *g, const char *name, int axis, RpStyle style, c
     g->s[g->ns++] = (RpSeries){name, axis, style, 2, np, x, y, 1};
 }
 
-int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, const DrivePt *plan, int np)
+/* The next k values of the run plot's buffer (*b moves past them). */
+static double *take(double **b, int k)
 {
-    memset(p, 0, sizeof *p);
-    const Line *l = sim->m.line;
-    const Stock *st = sim->m.stock;
-    int nst = l->nstations;
-    int npl = plan ? np : 0;
-    np = l->nprofile;
-    size_t need = (size_t)n * 12 + (size_t)nst * 4 + (size_t)np * 6 + (size_t)npl * 8 + 16;
-    p->buf = calloc(need, sizeof *p->buf);
-    if (!p->buf)
-        return -1;
-    double *b = p->buf;
-#define TAKE(k) (b += (k), b - (k))
-/* the plan's series on graph g (its x and y arrays taken from the buffer, x first) */
-#define PLAN(name, axis, style, t0, which)                                                                  \
-    do {                                                                                                   \
-        double *px_ = TAKE(npl), *py_ = TAKE(npl);                                                         \
-        plan_series(g, name, axis, style, plan, npl, px_, py_, t0, which);                                 \
-    } while (0)
-    /* the altitude profile, shared by three graphs (the same arrays) */
-    double *ax = TAKE(np), *ay = TAKE(np);
-    for (int i = 0; i < np; i++) {
-        ax[i] = l->profile[i].km;
-        ay[i] = l->profile[i].altitude_m;
-    }
-    RpSeries alt = {"altitude m", 1, RP_LINE, 3, np, ax, ay, 0};
+    double *x = *b;
+    *b += k;
+    return x;
+}
 
-    /* 1: time–distance */
-    RpGraph *g = &p->g[0];
+/* The plan (npl points, none without a plan) on the graphs, its x and y arrays taken from the
+ * buffer, x first. */
+typedef struct RpPlan {
+    const DrivePt *pts;
+    int            n;
+} RpPlan;
+
+static void plan_on(RpGraph *g, double **b, const RpPlan *pl, const char *name, int axis, RpStyle style, double t0,
+                    int which)
+{
+    double *px = take(b, pl->n), *py = take(b, pl->n);
+    plan_series(g, name, axis, style, pl->pts, pl->n, px, py, t0, which);
+}
+
+/* Graph 1, time–distance: the timetable, the run and the plan against the time of day. */
+static void graph_time_distance(RpGraph *g, double **b, const Sim *sim, const SimRow *rows, int n, const RpPlan *pl)
+{
+    const Line *l = sim->m.line;
+    int nst = l->nstations;
     g->title = "time-distance: actual and timetable";
     g->xlabel = "time of day";
     g->ylabel[0] = "km";
     g->xclock = 1;
     g->naxes = 1;
-    double *sx = TAKE(2 * nst), *sy = TAKE(2 * nst);
+    double *sx = take(b, 2 * nst), *sy = take(b, 2 * nst);
     int ns = 0;
     for (int i = 0; i < nst; i++) {
         const LineStation *s = &l->stations[i];
@@ -118,24 +115,29 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
         }
     }
     g->s[g->ns++] = (RpSeries){"timetable", 0, RP_LINE, 1, ns, sx, sy, 0};
-    double *tx = TAKE(n), *ty = TAKE(n);
+    double *tx = take(b, n), *ty = take(b, n);
     for (int i = 0; i < n; i++) {
         tx[i] = sim->origin_depart_s + rows[i].time_s;
         ty[i] = rows[i].km;
     }
     g->s[g->ns++] = (RpSeries){"actual", 0, RP_LINE, 0, n, tx, ty, 0};
-    PLAN("plan", 0, RP_LINE, sim->origin_depart_s, 0);
+    plan_on(g, b, pl, "plan", 0, RP_LINE, sim->origin_depart_s, 0);
     g->x0 = fmin(ns ? sx[0] : tx[0], n ? tx[0] : INFINITY);
     g->x1 = fmax(ns ? sx[ns - 1] : 0, n ? tx[n - 1] : 0);
     if (!(g->x1 > g->x0))
         g->x1 = g->x0 + 60;
     g->y0[0] = 0;
     g->y1[0] = l->length_km;
+}
 
-    /* 2: speed and maximum speed over the profile */
-    g = km_graph(&p->g[1], "speed and maximum speed over the profile", "km/h", "altitude m", l->length_km);
-    g->s[g->ns++] = alt;
-    double *mx = TAKE(n), *my = TAKE(n), *vx = TAKE(n), *vy = TAKE(n);
+/* Graph 2: speed and maximum speed over the profile (0 … the top speed or the run's highest). */
+static void graph_speed(RpGraph *g, double **b, const Sim *sim, const SimRow *rows, int n, const RpPlan *pl,
+                        const RpSeries *alt)
+{
+    const Line *l = sim->m.line;
+    g = km_graph(g, "speed and maximum speed over the profile", "km/h", "altitude m", l->length_km);
+    g->s[g->ns++] = *alt;
+    double *mx = take(b, n), *my = take(b, n), *vx = take(b, n), *vy = take(b, n);
     for (int i = 0; i < n; i++) {
         mx[i] = vx[i] = rows[i].km;
         my[i] = rows[i].max_kmh;
@@ -143,28 +145,36 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
     }
     g->s[g->ns++] = (RpSeries){"max speed", 0, RP_STAIRS, 1, n, mx, my, 0};
     g->s[g->ns++] = (RpSeries){"speed", 0, RP_LINE, 0, n, vx, vy, 0};
-    PLAN("plan speed", 0, RP_LINE, 0, 1);
+    plan_on(g, b, pl, "plan speed", 0, RP_LINE, 0, 1);
     g->y0[0] = 0;
-    g->y1[0] = st->max_speed_kmh;
+    g->y1[0] = sim->m.stock->max_speed_kmh;
     for (int i = 0; i < n; i++)
         g->y1[0] = fmax(g->y1[0], rows[i].speed_kmh);
+}
 
-    /* 3: notch over the profile */
-    g = km_graph(&p->g[2], "notch (brake < 0) over the profile", "notch", "altitude m", l->length_km);
-    g->s[g->ns++] = alt;
-    double *nx = TAKE(n), *ny = TAKE(n);
+/* Graph 3: the notch (brake < 0) over the profile, −brake … 6. */
+static void graph_notch(RpGraph *g, double **b, const Sim *sim, const SimRow *rows, int n, const RpPlan *pl,
+                        const RpSeries *alt)
+{
+    g = km_graph(g, "notch (brake < 0) over the profile", "notch", "altitude m", sim->m.line->length_km);
+    g->s[g->ns++] = *alt;
+    double *nx = take(b, n), *ny = take(b, n);
     for (int i = 0; i < n; i++) {
         nx[i] = rows[i].km;
         ny[i] = rows[i].notch; /* the control over the step from this row's km */
     }
     g->s[g->ns++] = (RpSeries){"notch", 0, RP_STAIRS, 0, n, nx, ny, 0};
-    PLAN("plan notch", 0, RP_STAIRS, 0, 2);
-    g->y0[0] = -st->brake_max_position;
+    plan_on(g, b, pl, "plan notch", 0, RP_STAIRS, 0, 2);
+    g->y0[0] = -sim->m.stock->brake_max_position;
     g->y1[0] = STOCK_NOTCHES;
+}
 
-    /* 4: fuel */
-    g = km_graph(&p->g[3], "fuel flow and cumulative fuel", "l/h", "fuel l", l->length_km);
-    double *fx = TAKE(n), *fy = TAKE(n), *cx = TAKE(n), *cy = TAKE(n);
+/* Graph 4: fuel flow and cumulative fuel. */
+static void graph_fuel(RpGraph *g, double **b, const Sim *sim, const SimRow *rows, int n, const RpPlan *pl)
+{
+    const Stock *st = sim->m.stock;
+    g = km_graph(g, "fuel flow and cumulative fuel", "l/h", "fuel l", sim->m.line->length_km);
+    double *fx = take(b, n), *fy = take(b, n), *cx = take(b, n), *cy = take(b, n);
     for (int i = 0; i < n; i++) {
         fx[i] = cx[i] = rows[i].km;
         fy[i] = rows[i].fuel_lph_engine * st->engines;
@@ -172,11 +182,15 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
     }
     g->s[g->ns++] = (RpSeries){"fuel flow l/h", 0, RP_STAIRS, 0, n, fx, fy, 0};
     g->s[g->ns++] = (RpSeries){"cumulative l", 1, RP_LINE, 1, n, cx, cy, 0};
-    PLAN("plan cumulative l", 1, RP_LINE, 0, 3);
-#undef PLAN
-#undef TAKE
+    plan_on(g, b, pl, "plan cumulative l", 1, RP_LINE, 0, 3);
+}
+
+/* The y ranges of graphs 2-4 from their series (speed's and the notch's set by their graphs):
+ * the altitude padded, fuel from 0 with 5 % above. */
+static void graph_ranges(RunPlot *p)
+{
     for (int k = 1; k < RP_GRAPHS; k++) {
-        g = &p->g[k];
+        RpGraph *g = &p->g[k];
         double lo, hi;
         for (int a = 0; a < g->naxes; a++) {
             range(g->s, a, g, &lo, &hi);
@@ -189,6 +203,34 @@ int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, co
             g->y1[a] = k == 3 ? hi * 1.05 : hi + pad * 0.5;
         }
     }
+}
+
+/* Phases: one buffer for every series; the altitude profile, shared by three graphs (the same
+ * arrays); the four graphs (graph_time_distance, graph_speed, graph_notch, graph_fuel); their
+ * ranges (graph_ranges). */
+int runplot_build_plan(RunPlot *p, const Sim *sim, const SimRow *rows, int n, const DrivePt *plan, int np)
+{
+    memset(p, 0, sizeof *p);
+    const Line *l = sim->m.line;
+    int nst = l->nstations;
+    RpPlan pl = {plan, plan ? np : 0};
+    int npr = l->nprofile;
+    size_t need = (size_t)n * 12 + (size_t)nst * 4 + (size_t)npr * 6 + (size_t)pl.n * 8 + 16;
+    p->buf = calloc(need, sizeof *p->buf);
+    if (!p->buf)
+        return -1;
+    double *b = p->buf;
+    double *ax = take(&b, npr), *ay = take(&b, npr);
+    for (int i = 0; i < npr; i++) {
+        ax[i] = l->profile[i].km;
+        ay[i] = l->profile[i].altitude_m;
+    }
+    RpSeries alt = {"altitude m", 1, RP_LINE, 3, npr, ax, ay, 0};
+    graph_time_distance(&p->g[0], &b, sim, rows, n, &pl);
+    graph_speed(&p->g[1], &b, sim, rows, n, &pl, &alt);
+    graph_notch(&p->g[2], &b, sim, rows, n, &pl, &alt);
+    graph_fuel(&p->g[3], &b, sim, rows, n, &pl);
+    graph_ranges(p);
     return 0;
 }
 
