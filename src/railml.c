@@ -728,79 +728,88 @@ static int changes(Ctx *c, xmlNodePtr track, const char *group, const char *el, 
  *   infrastructure/operationControlPoints/ocp            @name (else @id), placed by a
  *                                                        track/trackTopology/crossSections/crossSection
  *                                                        @ocpRef @pos */
-static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
+/* railML 2's one track: its id, and its length from trackBegin and trackEnd (c->L, c->origin_m);
+ * NULL with the error set when it is not there or not usable. */
+static xmlNodePtr doc2_track(RmlInfra *r, xmlNodePtr infra, Ctx *c)
 {
     char w[128];
-    xmlNodePtr infra = child(root, "infrastructure");
-    if (!infra)
-        return efail(c, root, "no infrastructure element (railml/infrastructure): nothing to import");
     xmlNodePtr tracks = child(infra, "tracks"), track = NULL;
     for (xmlNodePtr t = tracks ? tracks->children : NULL; t; t = t->next)
         if (is_el(t, "track")) {
             if (track)
-                return efail(c, t, "%s: a second track: the subset is one track (the line along it)", who(t, w, sizeof w));
+                return efail(c, t, "%s: a second track: the subset is one track (the line along it)", who(t, w, sizeof w)),
+                       NULL;
             track = t;
         }
     if (!track)
-        return efail(c, infra, "no track (infrastructure/tracks/track): nothing to place the line on");
+        return efail(c, infra, "no track (infrastructure/tracks/track): nothing to place the line on"), NULL;
     if (!attr(track, "id", r->net_id, sizeof r->net_id) || !*r->net_id)
-        return efail(c, track, "track: no id (required)");
+        return efail(c, track, "track: no id (required)"), NULL;
     c->net = r->net_id;
     r->net_line = line_of(track);
     xmlNodePtr topo = child(track, "trackTopology");
     xmlNodePtr tb = child(topo, "trackBegin"), tend = child(topo, "trackEnd");
     if (!tb || !tend)
         return efail(c, topo ? topo : track, "%s: no trackTopology/trackBegin and trackEnd: the track's length is "
-                     "unknown", who(track, w, sizeof w));
+                     "unknown", who(track, w, sizeof w)), NULL;
     double b, e;
     if (need_num(c, tb, "pos", "m", &b) < 0 || need_num(c, tend, "pos", "m", &e) < 0)
-        return -1;
+        return NULL;
     r->length_m = e - b;
     if (!(r->length_m >= 100 && r->length_m <= RML_MAX_M))
         return efail(c, tend, "%s: length %g m (trackEnd pos − trackBegin pos) is outside 100 m … %g km",
-                     who(track, w, sizeof w), r->length_m, RML_MAX_M / 1000);
+                     who(track, w, sizeof w), r->length_m, RML_MAX_M / 1000), NULL;
     c->L = r->length_m;
     c->origin_m = b;
-    Vec g = {0}, v = {0}, h = {0};
+    return track;
+}
+
+/* The track's gradient, speed and radius changes into g, v and h, each checked (slopes, the
+ * limits there and in range, radii of a running line); straights dropped, the side (the sign)
+ * too. */
+static int doc2_changes(xmlNodePtr track, Ctx *c, Vec *g, Vec *v, Vec *h)
+{
+    char w[128];
+    if (changes(c, track, "gradientChanges", "gradientChange", "slope", "‰", 1, g) < 0)
+        return -1;
+    for (int i = 0; i < g->n; i++)
+        if (fabs(g->v[i].value) > RML_MAX_GRADIENT)
+            return ed_fail(c->err, c->path, g->v[i].line, "gradientChange %s: slope %g ‰ is steeper than %g ‰",
+                           g->v[i].id, g->v[i].value, RML_MAX_GRADIENT);
+    if (changes(c, track, "speedChanges", "speedChange", "vMax", "km/h", 1, v) < 0)
+        return -1;
+    if (!v->n)
+        return efail(c, track, "%s: no speedChange (track/trackElements/speedChanges/speedChange): the line needs its "
+                               "limits", who(track, w, sizeof w));
+    for (int i = 0; i < v->n; i++)
+        if (!(v->v[i].value > 0 && v->v[i].value <= 500))
+            return ed_fail(c->err, c->path, v->v[i].line,
+                           "speedChange %s: vMax %g km/h must be above 0 and at most 500 km/h", v->v[i].id,
+                           v->v[i].value);
+    if (changes(c, track, "radiusChanges", "radiusChange", "radius", "m, 0 straight", 0, h) < 0)
+        return -1;
+    int k = 0;
+    for (int i = 0; i < h->n; i++) {
+        if (h->v[i].value != 0 && fabs(h->v[i].value) < RML_MIN_RADIUS)
+            return ed_fail(c->err, c->path, h->v[i].line, "radiusChange %s: radius %g m is below %g m, not a running "
+                           "line (0 is straight)", h->v[i].id, h->v[i].value, RML_MIN_RADIUS);
+        if (h->v[i].value != 0) {
+            h->v[k] = h->v[i];
+            h->v[k++].value = fabs(h->v[i].value);
+        }
+    }
+    h->n = k;
+    return 0;
+}
+
+/* The stations: each ocp placed by a crossSection of the track, by position, at least two, none
+ * at another's place, one at each end (put exactly there); into r->stations. */
+static int doc2_stations(RmlInfra *r, xmlNodePtr infra, xmlNodePtr track, Ctx *c)
+{
+    char w[128];
     OpVec ops = {NULL, 0, 0};
     int rc = -1;
-    if (changes(c, track, "gradientChanges", "gradientChange", "slope", "‰", 1, &g) < 0)
-        goto done;
-    for (int i = 0; i < g.n; i++)
-        if (fabs(g.v[i].value) > RML_MAX_GRADIENT) {
-            ed_fail(c->err, c->path, g.v[i].line, "gradientChange %s: slope %g ‰ is steeper than %g ‰", g.v[i].id,
-                    g.v[i].value, RML_MAX_GRADIENT);
-            goto done;
-        }
-    if (changes(c, track, "speedChanges", "speedChange", "vMax", "km/h", 1, &v) < 0)
-        goto done;
-    if (!v.n) {
-        efail(c, track, "%s: no speedChange (track/trackElements/speedChanges/speedChange): the line needs its limits",
-              who(track, w, sizeof w));
-        goto done;
-    }
-    for (int i = 0; i < v.n; i++)
-        if (!(v.v[i].value > 0 && v.v[i].value <= 500)) {
-            ed_fail(c->err, c->path, v.v[i].line, "speedChange %s: vMax %g km/h must be above 0 and at most 500 km/h",
-                    v.v[i].id, v.v[i].value);
-            goto done;
-        }
-    if (changes(c, track, "radiusChanges", "radiusChange", "radius", "m, 0 straight", 0, &h) < 0)
-        goto done;
-    int k = 0; /* straights dropped, the side (the sign) too */
-    for (int i = 0; i < h.n; i++) {
-        if (h.v[i].value != 0 && fabs(h.v[i].value) < RML_MIN_RADIUS) {
-            ed_fail(c->err, c->path, h.v[i].line, "radiusChange %s: radius %g m is below %g m, not a running line "
-                    "(0 is straight)", h.v[i].id, h.v[i].value, RML_MIN_RADIUS);
-            goto done;
-        }
-        if (h.v[i].value != 0) {
-            h.v[k] = h.v[i];
-            h.v[k++].value = fabs(h.v[i].value);
-        }
-    }
-    h.n = k;
-    /* the stations: each ocp placed by a crossSection of the track */
+    xmlNodePtr topo = child(track, "trackTopology");
     xmlNodePtr ocps = child(infra, "operationControlPoints"), css = child(topo, "crossSections");
     for (xmlNodePtr x = css ? css->children : NULL; x; x = x->next) {
         if (!is_el(x, "crossSection"))
@@ -853,12 +862,32 @@ static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
     r->stations = ops.v;
     r->nstations = ops.n;
     ops.v = NULL;
+    rc = 0;
+done:
+    free(ops.v);
+    return rc;
+}
+
+/* railML 2.x, in phases: the track (doc2_track), its changes (doc2_changes), the stations
+ * (doc2_stations), the spans. */
+static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
+{
+    xmlNodePtr infra = child(root, "infrastructure");
+    if (!infra)
+        return efail(c, root, "no infrastructure element (railml/infrastructure): nothing to import");
+    xmlNodePtr track = doc2_track(r, infra, c);
+    if (!track)
+        return -1;
+    Vec g = {0}, v = {0}, h = {0};
+    int rc = -1;
+    if (doc2_changes(track, c, &g, &v, &h) < 0 || doc2_stations(r, infra, track, c) < 0)
+        goto done;
     if (to_spans(c, &g, &r->gradients, &r->ngradients) < 0 || to_spans(c, &v, &r->limits, &r->nlimits) < 0
         || to_spans(c, &h, &r->curves, &r->ncurves) < 0)
         goto done;
     rc = 0;
 done:
-    ED_FREE_ALL(g.v, v.v, h.v, ops.v);
+    ED_FREE_ALL(g.v, v.v, h.v);
     return rc;
 }
 
