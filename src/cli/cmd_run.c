@@ -108,6 +108,101 @@ static const SetupOpt run_opts[] = {
     {"policy", 1, offsetof(RunArgs, policy_path), NULL},
 };
 
+/* The arguments together: --db and --log-every need their partners, a script or a driver model
+ * (its parameters from --vt, --coast-below, --brake-rate, --margin into *dp). */
+static EdStatus run_check_args(const RunArgs *a, DriverParams *dp)
+{
+    if (a->db_path && !a->driver) {
+        fprintf(stderr, "ecodrive run: --db needs --driver NAME (who drove)\n");
+        return ED_BAD_USAGE;
+    }
+    if (!isnan(a->log_every_s) && !a->log_path) {
+        fprintf(stderr, "ecodrive run: --log-every needs --log FILE\n");
+        return ED_BAD_USAGE;
+    }
+    if (!!a->script_path == !!a->model) {
+        fprintf(stderr, "ecodrive run: give either --script F or --driver-model M\n");
+        return ED_BAD_USAGE;
+    }
+    if (!a->model)
+        return ED_GO_ON;
+    if (setup_driver_model("run", a->model, dp) != ED_GO_ON)
+        return ED_BAD_USAGE;
+    if (!isnan(a->vt))
+        dp->f = a->vt;
+    if (!isnan(a->cb))
+        dp->c = a->cb;
+    if (!isnan(a->br))
+        dp->decel_ms2 = a->br;
+    if (!isnan(a->margin))
+        dp->margin_kmh = a->margin;
+    if (dp->c > dp->f)
+        dp->c = dp->f;
+    return ED_GO_ON;
+}
+
+/* The run's exit status from what failed after it ran (the trace, the log, the score) and from
+ * what became of its record (kept pending: ED_NOT_STORED; lost: ED_FAILED), each said on stderr. */
+static EdStatus run_outcome(const RunDone *d)
+{
+    EdStatus rc = ED_DONE;
+    if (d->trace_failed) {
+        setup_print_error(&d->trace_err);
+        rc = ED_FAILED;
+    }
+    if (d->log_failed) {
+        setup_print_error(&d->log_err);
+        rc = ED_FAILED;
+    }
+    KeepOutcome kept = d->kept.outcome;
+    if (kept < 0) {
+        setup_print_error(&d->score_err);
+        rc = ED_FAILED;
+    }
+    keep_run_say(stderr, "ecodrive run", &d->kept);
+    if (kept == KEEP_PENDING)
+        rc = ED_NOT_STORED;
+    else if (kept == KEEP_LOST)
+        rc = ED_FAILED;
+    return rc;
+}
+
+/* The run as text: the report, the score judged and its parts as the table has them
+ * (scores/parts.h: the bonus, then each penalty), where the record went. */
+static void run_print_text(const RunDone *d, const char *driver)
+{
+    const RunRecord *rec = &d->kept.rec;
+    KeepOutcome kept = d->kept.outcome;
+    int scored = kept >= 0, stored = kept == KEEP_STORED && driver;
+    report_text(stdout, d->sim, d->ctl_name, scored ? rec->parts.score : NAN);
+    if (scored) {
+        const ScoreParts *p = &rec->parts;
+        if (!isnan(p->fuel_pct))
+            printf("fuel judged    %+.1f %% against the reference (%s %.1f l)%s\n", p->fuel_pct, p->ref_kind,
+                   p->ref_fuel_l, p->fuel_capped ? "; the cap applies (the policy's maximum)" : "");
+        else
+            printf("fuel judged    not judged (%s)\n",
+                   rec->status != RUN_FINISHED ? "the run did not finish" : "no reference");
+        printf("score parts   ");
+        for (int i = 0, pen = 0; i < PARTS_N; i++) {
+            if (parts_fields[i].sign > 0)
+                printf(" +%.1f %s (ref %s %.1f l);", parts_value(p, i), parts_fields[i].label, p->ref_kind,
+                       p->ref_fuel_l);
+            else
+                printf("%s %s %.1f", pen++ ? "," : " −", parts_fields[i].label, parts_value(p, i));
+        }
+        printf("\n");
+        printf("judged with    policy %s, options %s\n", p->policy_hash, rec->options ? rec->options : "?");
+    }
+    if (stored)
+        printf("recorded       run %s for %s\n", rec->id, driver);
+    else if (kept == KEEP_PENDING)
+        printf("pending        run %s for %s, kept in %s\n", rec->id, driver, d->kept.saved.pending);
+}
+
+/* Phases: the arguments (setup_start, run_check_args), the line and stock, the recorder's
+ * check, the script, the run (run_job), its exit status (run_outcome), the output (JSON or
+ * run_print_text). */
 EdStatus cmd_run(int argc, char **argv)
 {
     RunSetup rs;
@@ -115,41 +210,15 @@ EdStatus cmd_run(int argc, char **argv)
     EdStatus pr = setup_start(&rs, "run", run_help, argc, argv, run_opts, SETUP_NOPTS(run_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
-    const char *script_path = a.script_path, *model = a.model, *trace_path = a.trace_path;
-    const char *driver = a.driver, *db_path = a.db_path, *policy_path = a.policy_path;
-    double vt = a.vt, cb = a.cb, br = a.br, margin = a.margin;
-    int json = a.json;
-    if (db_path && !driver) {
-        fprintf(stderr, "ecodrive run: --db needs --driver NAME (who drove)\n");
-        return ED_BAD_USAGE;
-    }
-    if (!isnan(a.log_every_s) && !a.log_path) {
-        fprintf(stderr, "ecodrive run: --log-every needs --log FILE\n");
-        return ED_BAD_USAGE;
-    }
-    if (!!script_path == !!model) {
-        fprintf(stderr, "ecodrive run: give either --script F or --driver-model M\n");
-        return ED_BAD_USAGE;
-    }
+    const char *script_path = a.script_path, *driver = a.driver;
     DriverParams dp;
-    if (model && setup_driver_model("run", model, &dp) != ED_GO_ON)
-        return ED_BAD_USAGE;
-    if (model) {
-        if (!isnan(vt))
-            dp.f = vt;
-        if (!isnan(cb))
-            dp.c = cb;
-        if (!isnan(br))
-            dp.decel_ms2 = br;
-        if (!isnan(margin))
-            dp.margin_kmh = margin;
-        if (dp.c > dp.f)
-            dp.c = dp.f;
-    }
-    EdStatus rc = setup_load(&rs);
+    EdStatus rc = run_check_args(&a, &dp);
     if (rc != ED_GO_ON)
         return rc;
-    if (driver && run_job_recorder_check("run", driver, db_path, rs.line.dir, a.new_driver) < 0) {
+    rc = setup_load(&rs);
+    if (rc != ED_GO_ON)
+        return rc;
+    if (driver && run_job_recorder_check("run", driver, a.db_path, rs.line.dir, a.new_driver) < 0) {
         setup_free(&rs);
         return ED_BAD_USAGE;
     }
@@ -165,8 +234,8 @@ EdStatus cmd_run(int argc, char **argv)
             return ED_FAILED;
         }
     }
-    RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, trace_path, driver, db_path,
-                  policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, NULL, a.log_path,
+    RunJob job = {&rs.line, &rs.stock, &rs.opt, script_path ? &sc : NULL, &dp, a.trace_path, driver, a.db_path,
+                  a.policy_path, score_plan_optimizer, NULL, NULL, NULL, NULL, NULL, a.log_path,
                   isnan(a.log_every_s) ? 1.0 : a.log_every_s, a.force ? OUTFILE_FORCE : 0, 0};
     RunDone d;
     if (run_job(&job, &d, &err) < 0) {
@@ -175,59 +244,13 @@ EdStatus cmd_run(int argc, char **argv)
         setup_free(&rs);
         return ED_FAILED;
     }
-    rc = ED_DONE;
-    if (d.trace_failed) {
-        setup_print_error(&d.trace_err);
-        rc = ED_FAILED;
-    }
-    if (d.log_failed) {
-        setup_print_error(&d.log_err);
-        rc = ED_FAILED;
-    }
-    const Sim *sim = d.sim;
-    const RunRecord *rec = &d.kept.rec;
-    KeepOutcome kept = d.kept.outcome;
-    int scored = kept >= 0, stored = kept == KEEP_STORED && driver;
-    if (!scored) {
-        setup_print_error(&d.score_err);
-        rc = ED_FAILED;
-    }
-    keep_run_say(stderr, "ecodrive run", &d.kept);
-    if (kept == KEEP_PENDING)
-        rc = ED_NOT_STORED;
-    else if (kept == KEEP_LOST)
-        rc = ED_FAILED;
-    double score = scored ? rec->parts.score : NAN;
-    if (json) {
+    rc = run_outcome(&d);
+    if (a.json) {
         cJSON *o = run_job_json(&d, driver);
         if (o)
             ed_json_print(o);
     } else {
-        report_text(stdout, sim, d.ctl_name, score);
-        if (scored) {
-            const ScoreParts *p = &rec->parts;
-            if (!isnan(p->fuel_pct))
-                printf("fuel judged    %+.1f %% against the reference (%s %.1f l)%s\n", p->fuel_pct, p->ref_kind,
-                       p->ref_fuel_l, p->fuel_capped ? "; the cap applies (the policy's maximum)" : "");
-            else
-                printf("fuel judged    not judged (%s)\n",
-                       rec->status != RUN_FINISHED ? "the run did not finish" : "no reference");
-            /* the parts as the table has them (scores/parts.h): the bonus, then each penalty */
-            printf("score parts   ");
-            for (int i = 0, pen = 0; i < PARTS_N; i++) {
-                if (parts_fields[i].sign > 0)
-                    printf(" +%.1f %s (ref %s %.1f l);", parts_value(p, i), parts_fields[i].label, p->ref_kind,
-                           p->ref_fuel_l);
-                else
-                    printf("%s %s %.1f", pen++ ? "," : " −", parts_fields[i].label, parts_value(p, i));
-            }
-            printf("\n");
-            printf("judged with    policy %s, options %s\n", p->policy_hash, rec->options ? rec->options : "?");
-        }
-        if (stored)
-            printf("recorded       run %s for %s\n", rec->id, driver);
-        else if (kept == KEEP_PENDING)
-            printf("pending        run %s for %s, kept in %s\n", rec->id, driver, d.kept.saved.pending);
+        run_print_text(&d, driver);
     }
     run_done_free(&d);
     script_free(&sc);
