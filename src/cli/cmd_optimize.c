@@ -131,6 +131,110 @@ static const SetupOpt optimize_opts[] = {
     {"no-compare", 0, 0, opt_no_compare},
 };
 
+/* The plan driven through the engine from the part's first stop (sim, set up here), into the
+ * trace when asked; ED_FAILED when the engine or the trace failed (said on stderr), and then
+ * *ready says whether sim was set up. */
+static EdStatus plan_drive(const RunSetup *rs, const OptimizeOptions *oo, const Script *sc, const char *trace_path,
+                           Sim *sim, int *ready)
+{
+    EdError err;
+    *ready = 0;
+    if (sim_init(sim, &rs->line, &rs->stock, &rs->opt, &err) < 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    *ready = 1;
+    optimize_start_at(sim, oo->from_station);
+    ScriptCtl sctl;
+    Controller ctl = script_controller(&sctl, sc);
+    TraceWriter tw;
+    if (trace_path && trace_open(&tw, trace_path, &err) < 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    sim_run(sim, &ctl, trace_path ? trace_row : NULL, trace_path ? &tw : NULL);
+    if (trace_path && trace_close(&tw, &err) < 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    return ED_DONE;
+}
+
+/* The plan against the flatout driver and the coast driver of the same running time (the whole
+ * line only; none when a baseline could not be run). */
+typedef struct Baselines {
+    int      compare;
+    Baseline fo, co;
+    double   sv_fo, sv_co; /* the plan's saving against each, % */
+} Baselines;
+
+static void plan_baselines(const RunSetup *rs, const OptimizeOptions *oo, const Sim *sim, int compare, Baselines *bl)
+{
+    const Line *l = &rs->line;
+    int whole = oo->from_station == 0 && oo->to_station == l->nstations - 1;
+    *bl = (Baselines){0};
+    if (compare && whole) {
+        DriverParams p;
+        driver_defaults(&p, DRIVER_FLATOUT);
+        if (run_driver(rs, &p, &bl->fo) < 0 || coast_same_time(rs, sim->s.t_s, &bl->co) < 0)
+            compare = 0;
+    }
+    compare &= whole;
+    bl->compare = compare;
+    bl->sv_fo = compare ? 100.0 * (1.0 - sim->s.fuel_l / bl->fo.fuel_l) : NAN;
+    bl->sv_co = compare ? 100.0 * (1.0 - sim->s.fuel_l / bl->co.fuel_l) : NAN;
+}
+
+/* The figures as JSON: the run's keys, the optimizer's work, the baselines (docs/formats.md). */
+static void plan_print_json(const Sim *sim, const OptimizeOptions *oo, const OptimizeReport *rep, const Script *sc,
+                            const Baselines *bl)
+{
+    cJSON *o = report_json(sim, "optimize", NAN);
+#define W(key, kind, m) ED_JSON_FIELD(OptimizeReport, key, kind, m)
+    static const EdJsonField work[] = {
+        W("segments", ED_JSON_INT, segments), W("blocks", ED_JSON_INT, blocks),
+        W("dp_passes", ED_JSON_INT, dp_passes), W("dp_states", ED_JSON_LONG, dp_states),
+        W("dp_transitions", ED_JSON_LONG, dp_transitions), W("elapsed_s", ED_JSON_NUM, elapsed_s),
+    };
+#undef W
+    cJSON *op = cJSON_AddObjectToObject(o, "optimizer");
+    cJSON_AddNumberToObject(op, "margin_pct", oo->margin_pct);
+    cJSON_AddNumberToObject(op, "dv_kmh", oo->dv_kmh);
+    ed_json_put_fields(op, rep, work, ED_JSON_NFIELDS(work), 0, 0);
+    cJSON_AddNumberToObject(op, "script_rows", sc->n);
+    cJSON_AddNumberToObject(op, "worst_delay_s", rep->worst_delay_s);
+    if (bl->compare) {
+        cJSON *b = cJSON_AddObjectToObject(o, "baselines");
+        cJSON_AddNumberToObject(b, "flatout_fuel_l", bl->fo.fuel_l);
+        cJSON_AddNumberToObject(b, "flatout_time_s", bl->fo.time_s);
+        cJSON_AddNumberToObject(b, "saving_vs_flatout_pct", bl->sv_fo);
+        cJSON_AddNumberToObject(b, "coast_vt", bl->co.f);
+        cJSON_AddNumberToObject(b, "coast_fuel_l", bl->co.fuel_l);
+        cJSON_AddNumberToObject(b, "coast_time_s", bl->co.time_s);
+        cJSON_AddNumberToObject(b, "saving_vs_coast_pct", bl->sv_co);
+    }
+    ed_json_print(o);
+}
+
+/* The figures as text: the run's report, the optimizer's work, the baselines, where the plan went. */
+static void plan_print_text(const Sim *sim, const OptimizeReport *rep, const Script *sc, const Baselines *bl,
+                            const char *written)
+{
+    report_text(stdout, sim, "optimize", NAN);
+    printf("optimizer      %d segments, %d blocks, %d DP passes, %ld states, %.2f s; %d script rows\n",
+           rep->segments, rep->blocks, rep->dp_passes, rep->dp_states, rep->elapsed_s, sc->n);
+    if (bl->compare) {
+        printf("vs flatout     %.1f l in %.0f s: saving %.1f %%\n", bl->fo.fuel_l, bl->fo.time_s, bl->sv_fo);
+        printf("vs coast       Vt %.3f, %.1f l in %.0f s: saving %.1f %%\n", bl->co.f, bl->co.fuel_l, bl->co.time_s,
+               bl->sv_co);
+    }
+    if (written)
+        printf("plan written to %s\n", written);
+}
+
+/* Phases: the arguments and the part, the plan (optimize_plan; one with a fault is no result),
+ * the script written, the plan driven (plan_drive), the baselines (plan_baselines), the figures
+ * (plan_print_json, plan_print_text). */
 EdStatus cmd_optimize(int argc, char **argv)
 {
     RunSetup rs;
@@ -140,13 +244,12 @@ EdStatus cmd_optimize(int argc, char **argv)
     EdStatus pr = setup_start(&rs, "optimize", optimize_help, argc, argv, optimize_opts, SETUP_NOPTS(optimize_opts), &a);
     if (pr != ED_GO_ON)
         return pr;
-    const char *from = a.from, *to = a.to, *out_path = a.out_path, *trace_path = a.trace_path;
-    int json = a.json, compare = a.compare;
+    const char *out_path = a.out_path;
     EdStatus rc = setup_load(&rs);
     if (rc != ED_GO_ON)
         return rc;
     const Line *l = &rs.line;
-    if (setup_part(l, "optimize", from, to, &oo.from_station, &oo.to_station) != ED_GO_ON) {
+    if (setup_part(l, "optimize", a.from, a.to, &oo.from_station, &oo.to_station) != ED_GO_ON) {
         setup_free(&rs);
         return ED_BAD_USAGE;
     }
@@ -177,75 +280,17 @@ EdStatus cmd_optimize(int argc, char **argv)
         setup_print_error(&err);
         rc = ED_FAILED;
     }
-    /* the figures: the plan driven through the engine */
     Sim sim;
-    if (rc == ED_DONE && sim_init(&sim, l, &rs.stock, &rs.opt, &err) < 0) {
-        setup_print_error(&err);
-        rc = ED_FAILED;
-    }
-    if (rc == ED_DONE) {
-        optimize_start_at(&sim, oo.from_station);
-        ScriptCtl sctl;
-        Controller ctl = script_controller(&sctl, &sc);
-        TraceWriter tw;
-        if (trace_path && trace_open(&tw, trace_path, &err) < 0) {
-            setup_print_error(&err);
-            rc = ED_FAILED;
-        } else {
-            sim_run(&sim, &ctl, trace_path ? trace_row : NULL, trace_path ? &tw : NULL);
-            if (trace_path && trace_close(&tw, &err) < 0) {
-                setup_print_error(&err);
-                rc = ED_FAILED;
-            }
-        }
-        int whole = oo.from_station == 0 && oo.to_station == l->nstations - 1;
-        Baseline fo = {0}, co = {0};
-        if (compare && whole) {
-            DriverParams p;
-            driver_defaults(&p, DRIVER_FLATOUT);
-            if (run_driver(&rs, &p, &fo) < 0 || coast_same_time(&rs, sim.s.t_s, &co) < 0)
-                compare = 0;
-        }
-        compare &= whole;
-        double sv_fo = compare ? 100.0 * (1.0 - sim.s.fuel_l / fo.fuel_l) : NAN;
-        double sv_co = compare ? 100.0 * (1.0 - sim.s.fuel_l / co.fuel_l) : NAN;
-        if (json) {
-            cJSON *o = report_json(&sim, "optimize", NAN);
-#define W(key, kind, m) ED_JSON_FIELD(OptimizeReport, key, kind, m)
-            static const EdJsonField work[] = {
-                W("segments", ED_JSON_INT, segments), W("blocks", ED_JSON_INT, blocks),
-                W("dp_passes", ED_JSON_INT, dp_passes), W("dp_states", ED_JSON_LONG, dp_states),
-                W("dp_transitions", ED_JSON_LONG, dp_transitions), W("elapsed_s", ED_JSON_NUM, elapsed_s),
-            };
-#undef W
-            cJSON *op = cJSON_AddObjectToObject(o, "optimizer");
-            cJSON_AddNumberToObject(op, "margin_pct", oo.margin_pct);
-            cJSON_AddNumberToObject(op, "dv_kmh", oo.dv_kmh);
-            ed_json_put_fields(op, &rep, work, ED_JSON_NFIELDS(work), 0, 0);
-            cJSON_AddNumberToObject(op, "script_rows", sc.n);
-            cJSON_AddNumberToObject(op, "worst_delay_s", rep.worst_delay_s);
-            if (compare) {
-                cJSON *b = cJSON_AddObjectToObject(o, "baselines");
-                cJSON_AddNumberToObject(b, "flatout_fuel_l", fo.fuel_l);
-                cJSON_AddNumberToObject(b, "flatout_time_s", fo.time_s);
-                cJSON_AddNumberToObject(b, "saving_vs_flatout_pct", sv_fo);
-                cJSON_AddNumberToObject(b, "coast_vt", co.f);
-                cJSON_AddNumberToObject(b, "coast_fuel_l", co.fuel_l);
-                cJSON_AddNumberToObject(b, "coast_time_s", co.time_s);
-                cJSON_AddNumberToObject(b, "saving_vs_coast_pct", sv_co);
-            }
-            ed_json_print(o);
-        } else {
-            report_text(stdout, &sim, "optimize", NAN);
-            printf("optimizer      %d segments, %d blocks, %d DP passes, %ld states, %.2f s; %d script rows\n",
-                   rep.segments, rep.blocks, rep.dp_passes, rep.dp_states, rep.elapsed_s, sc.n);
-            if (compare) {
-                printf("vs flatout     %.1f l in %.0f s: saving %.1f %%\n", fo.fuel_l, fo.time_s, sv_fo);
-                printf("vs coast       Vt %.3f, %.1f l in %.0f s: saving %.1f %%\n", co.f, co.fuel_l, co.time_s, sv_co);
-            }
-            if (out_path && rc == ED_DONE)
-                printf("plan written to %s\n", out_path);
-        }
+    int ready = 0;
+    if (rc == ED_DONE)
+        rc = plan_drive(&rs, &oo, &sc, a.trace_path, &sim, &ready);
+    if (ready) {
+        Baselines bl;
+        plan_baselines(&rs, &oo, &sim, a.compare, &bl);
+        if (a.json)
+            plan_print_json(&sim, &oo, &rep, &sc, &bl);
+        else
+            plan_print_text(&sim, &rep, &sc, &bl, out_path && rc == ED_DONE ? out_path : NULL);
         sim_free(&sim);
     }
     optimize_report_free(&rep);
