@@ -270,6 +270,100 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
+/* The frontier's points, each allowance planned by the workers (threads of frontier_worker,
+ * nthreads or one a processor, at most one a point; this thread one of them). */
+static void plan_points(const RunSetup *rs, FrontierPoint *pts, int n, long nthreads)
+{
+    Frontier f = {rs, pts, n, PTHREAD_MUTEX_INITIALIZER, 0};
+    long nt = nthreads > 0 ? nthreads : sysconf(_SC_NPROCESSORS_ONLN);
+    if (nt < 1)
+        nt = 1;
+    if (nt > n)
+        nt = n;
+    pthread_t th[64];
+    int started = 0;
+    for (long i = 1; i < nt; i++)
+        if (pthread_create(&th[started], NULL, frontier_worker, &f) == 0)
+            started++;
+    frontier_worker(&f);
+    for (int i = 0; i < started; i++)
+        pthread_join(th[i], NULL);
+}
+
+/* The frontier as JSON (docs/formats.md): the points, the drivers, the time it took. */
+static void frontier_json(const RunSetup *rs, const FrontierPoint *pts, int n, const DriverPoint *d, double sched0,
+                          double el)
+{
+    cJSON *o = cJSON_CreateObject(), *pa = cJSON_CreateArray(), *da = cJSON_CreateArray();
+    cJSON_AddStringToObject(o, "line", rs->line.id);
+    cJSON_AddStringToObject(o, "stock", rs->stock.id);
+    ed_json_num(o, "scheduled_s", sched0, 0);
+    for (int i = 0; i < n; i++) {
+        cJSON *q = cJSON_CreateObject();
+        ed_json_num(q, "allowance_pct", pts[i].allowance_pct, 0);
+        ed_json_num(q, "scheduled_s", pts[i].scheduled_s, 0);
+        ed_json_num(q, "time_s", pts[i].failed ? NAN : pts[i].time_s, 0);
+        ed_json_num(q, "fuel_l", pts[i].failed ? NAN : pts[i].fuel_l, 0);
+        cJSON_AddBoolToObject(q, "on_time", pts[i].on_time && !pts[i].failed);
+        if (pts[i].fault[0])
+            cJSON_AddStringToObject(q, "fault", pts[i].fault);
+        else
+            cJSON_AddNullToObject(q, "fault");
+        cJSON_AddItemToArray(pa, q);
+    }
+    for (int i = 0; i < NDRIVERS; i++) {
+        cJSON *q = cJSON_CreateObject();
+        cJSON_AddStringToObject(q, "driver", d[i].name);
+        ed_json_num(q, "vt", d[i].vt, 0);
+        ed_json_num(q, "brake_rate", d[i].br, 0);
+        ed_json_num(q, "time_s", d[i].time_s, 0);
+        ed_json_num(q, "fuel_l", d[i].fuel_l, 0);
+        cJSON_AddStringToObject(q, "status", d[i].status);
+        cJSON_AddItemToArray(da, q);
+    }
+    cJSON_AddItemToObject(o, "points", pa);
+    cJSON_AddItemToObject(o, "drivers", da);
+    ed_json_num(o, "elapsed_s", el, 0);
+    ed_json_print(o);
+}
+
+/* The frontier as text: each point against the one nearest the timetable, the drivers. */
+static void frontier_text(const RunSetup *rs, const FrontierPoint *pts, int n, const DriverPoint *d, double sched0,
+                          double el)
+{
+    printf("frontier on %s with %s: the timetable's running time %d:%02d:%02d\n", rs->line.name, rs->stock.id,
+           (int)sched0 / 3600, (int)sched0 / 60 % 60, (int)sched0 % 60);
+    double f0 = NAN, a0 = NAN;
+    for (int i = 0; i < n; i++) /* against the point nearest the timetable */
+        if (!pts[i].failed && (isnan(a0) || fabs(pts[i].allowance_pct) < fabs(a0))) {
+            a0 = pts[i].allowance_pct;
+            f0 = pts[i].fuel_l;
+        }
+    printf("allowance  scheduled   plan time   fuel l  vs %+.1f %%  on time\n", a0);
+    for (int i = 0; i < n; i++) {
+        const FrontierPoint *q = &pts[i];
+        if (q->failed) {
+            printf("%+8.1f %%  (failed)\n", q->allowance_pct);
+            continue;
+        }
+        printf("%+8.1f %%  %3d:%02d:%02d  %3d:%02d:%02d  %7.1f  %+7.1f %%  %s%s\n", q->allowance_pct,
+               (int)q->scheduled_s / 3600, (int)q->scheduled_s / 60 % 60, (int)q->scheduled_s % 60,
+               (int)q->time_s / 3600, (int)q->time_s / 60 % 60, (int)q->time_s % 60, q->fuel_l,
+               100 * (q->fuel_l / f0 - 1), q->on_time ? "yes" : "no: ", q->on_time ? "" : q->fault);
+    }
+    printf("drivers on the published timetable:\n");
+    for (int i = 0; i < NDRIVERS; i++) {
+        char vt[24] = "";
+        if (!isnan(d[i].vt))
+            snprintf(vt, sizeof vt, "vt %.2f", d[i].vt);
+        printf("  %-8s %-8s %3d:%02d:%02d  %7.1f l  %s\n", d[i].name, vt, (int)d[i].time_s / 3600,
+               (int)d[i].time_s / 60 % 60, (int)d[i].time_s % 60, d[i].fuel_l, d[i].status);
+    }
+    printf("(%d points in %.2f s)\n", n, el);
+}
+
+/* Phases: the arguments, the points planned (plan_points), the drivers (drive_drivers), the
+ * failed points said, the output (frontier_json, frontier_text), the plot. */
 EdStatus cmd_frontier(int argc, char **argv)
 {
     RunSetup rs;
@@ -291,20 +385,7 @@ EdStatus cmd_frontier(int argc, char **argv)
     memset(pts, 0, sizeof pts);
     for (int i = 0; i < n; i++)
         pts[i].allowance_pct = a.from_pct + (a.to_pct - a.from_pct) * i / (n - 1);
-    Frontier f = {&rs, pts, n, PTHREAD_MUTEX_INITIALIZER, 0};
-    long nt = a.nthreads > 0 ? a.nthreads : sysconf(_SC_NPROCESSORS_ONLN);
-    if (nt < 1)
-        nt = 1;
-    if (nt > n)
-        nt = n;
-    pthread_t th[64];
-    int started = 0;
-    for (long i = 1; i < nt; i++)
-        if (pthread_create(&th[started], NULL, frontier_worker, &f) == 0)
-            started++;
-    frontier_worker(&f);
-    for (int i = 0; i < started; i++)
-        pthread_join(th[i], NULL);
+    plan_points(&rs, pts, n, a.nthreads);
     DriverPoint d[NDRIVERS];
     EdError err;
     if (drive_drivers(&rs, d, &err) < 0) {
@@ -323,69 +404,10 @@ EdStatus cmd_frontier(int argc, char **argv)
                     ed_format(&pts[i].err, buf, sizeof buf));
             rc = ED_FAILED;
         }
-    if (a.json) {
-        cJSON *o = cJSON_CreateObject(), *pa = cJSON_CreateArray(), *da = cJSON_CreateArray();
-        cJSON_AddStringToObject(o, "line", rs.line.id);
-        cJSON_AddStringToObject(o, "stock", rs.stock.id);
-        ed_json_num(o, "scheduled_s", sched0, 0);
-        for (int i = 0; i < n; i++) {
-            cJSON *q = cJSON_CreateObject();
-            ed_json_num(q, "allowance_pct", pts[i].allowance_pct, 0);
-            ed_json_num(q, "scheduled_s", pts[i].scheduled_s, 0);
-            ed_json_num(q, "time_s", pts[i].failed ? NAN : pts[i].time_s, 0);
-            ed_json_num(q, "fuel_l", pts[i].failed ? NAN : pts[i].fuel_l, 0);
-            cJSON_AddBoolToObject(q, "on_time", pts[i].on_time && !pts[i].failed);
-            if (pts[i].fault[0])
-                cJSON_AddStringToObject(q, "fault", pts[i].fault);
-            else
-                cJSON_AddNullToObject(q, "fault");
-            cJSON_AddItemToArray(pa, q);
-        }
-        for (int i = 0; i < NDRIVERS; i++) {
-            cJSON *q = cJSON_CreateObject();
-            cJSON_AddStringToObject(q, "driver", d[i].name);
-            ed_json_num(q, "vt", d[i].vt, 0);
-            ed_json_num(q, "brake_rate", d[i].br, 0);
-            ed_json_num(q, "time_s", d[i].time_s, 0);
-            ed_json_num(q, "fuel_l", d[i].fuel_l, 0);
-            cJSON_AddStringToObject(q, "status", d[i].status);
-            cJSON_AddItemToArray(da, q);
-        }
-        cJSON_AddItemToObject(o, "points", pa);
-        cJSON_AddItemToObject(o, "drivers", da);
-        ed_json_num(o, "elapsed_s", el, 0);
-        ed_json_print(o);
-    } else {
-        printf("frontier on %s with %s: the timetable's running time %d:%02d:%02d\n", rs.line.name, rs.stock.id,
-               (int)sched0 / 3600, (int)sched0 / 60 % 60, (int)sched0 % 60);
-        double f0 = NAN, a0 = NAN;
-        for (int i = 0; i < n; i++) /* against the point nearest the timetable */
-            if (!pts[i].failed && (isnan(a0) || fabs(pts[i].allowance_pct) < fabs(a0))) {
-                a0 = pts[i].allowance_pct;
-                f0 = pts[i].fuel_l;
-            }
-        printf("allowance  scheduled   plan time   fuel l  vs %+.1f %%  on time\n", a0);
-        for (int i = 0; i < n; i++) {
-            const FrontierPoint *q = &pts[i];
-            if (q->failed) {
-                printf("%+8.1f %%  (failed)\n", q->allowance_pct);
-                continue;
-            }
-            printf("%+8.1f %%  %3d:%02d:%02d  %3d:%02d:%02d  %7.1f  %+7.1f %%  %s%s\n", q->allowance_pct,
-                   (int)q->scheduled_s / 3600, (int)q->scheduled_s / 60 % 60, (int)q->scheduled_s % 60,
-                   (int)q->time_s / 3600, (int)q->time_s / 60 % 60, (int)q->time_s % 60, q->fuel_l,
-                   100 * (q->fuel_l / f0 - 1), q->on_time ? "yes" : "no: ", q->on_time ? "" : q->fault);
-        }
-        printf("drivers on the published timetable:\n");
-        for (int i = 0; i < NDRIVERS; i++) {
-            char vt[24] = "";
-            if (!isnan(d[i].vt))
-                snprintf(vt, sizeof vt, "vt %.2f", d[i].vt);
-            printf("  %-8s %-8s %3d:%02d:%02d  %7.1f l  %s\n", d[i].name, vt, (int)d[i].time_s / 3600,
-                   (int)d[i].time_s / 60 % 60, (int)d[i].time_s % 60, d[i].fuel_l, d[i].status);
-        }
-        printf("(%d points in %.2f s)\n", n, el);
-    }
+    if (a.json)
+        frontier_json(&rs, pts, n, d, sched0, el);
+    else
+        frontier_text(&rs, pts, n, d, sched0, el);
     if (a.plot_path && write_plot(a.plot_path, &rs, pts, n, d, sched0) < 0)
         rc = ED_FAILED;
     setup_free(&rs);
