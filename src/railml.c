@@ -879,16 +879,11 @@ static int read_doc2(RmlInfra *r, xmlNodePtr root, Ctx *c)
     if (!track)
         return -1;
     Vec g = {0}, v = {0}, h = {0};
-    int rc = -1;
-    if (doc2_changes(track, c, &g, &v, &h) < 0 || doc2_stations(r, infra, track, c) < 0)
-        goto done;
-    if (to_spans(c, &g, &r->gradients, &r->ngradients) < 0 || to_spans(c, &v, &r->limits, &r->nlimits) < 0
-        || to_spans(c, &h, &r->curves, &r->ncurves) < 0)
-        goto done;
-    rc = 0;
-done:
+    int bad = doc2_changes(track, c, &g, &v, &h) < 0 || doc2_stations(r, infra, track, c) < 0
+              || to_spans(c, &g, &r->gradients, &r->ngradients) < 0 || to_spans(c, &v, &r->limits, &r->nlimits) < 0
+              || to_spans(c, &h, &r->curves, &r->ncurves) < 0;
     ED_FREE_ALL(g.v, v.v, h.v);
-    return rc;
+    return bad ? -1 : 0;
 }
 
 /* the parser's first error (its last one is often a consequence) */
