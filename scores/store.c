@@ -1321,53 +1321,70 @@ void store_walk_end(StoreWalk *w)
     free(w);
 }
 
+/* Every row of s (bound) into the growing array v of *n elements of sz bytes, each filled by
+ * fill; returns the array (moved as it grew), *rc 0, -1 out of memory, -2 db. */
+static void *read_rows(DbStmt *s, void *v, int *n, size_t sz, void (*fill)(DbStmt *s, void *elem), int *rc)
+{
+    int cap = 0;
+    *n = 0;
+    while ((*rc = db_step(s)) == DB_ROW) {
+        char *g = ed_grow(v, *n, &cap, 16, sz);
+        if (!g) {
+            *rc = -1;
+            return v;
+        }
+        v = g;
+        fill(s, g + (size_t)(*n)++ * sz);
+    }
+    *rc = *rc == DB_DONE ? 0 : -2;
+    return v;
+}
+
+/* A timing point from its row (timing WHERE run_id=?1) */
+static void fill_timing(DbStmt *s, void *elem)
+{
+    RunTiming *t = elem;
+    t->idx = db_column_int(s, 0);
+    col_text(s, 1, t->station, sizeof t->station);
+    t->km = store_col_num(s, 2);
+    t->stop = db_column_int(s, 3);
+    t->scheduled_s = store_col_num(s, 4);
+    t->actual_s = store_col_num(s, 5);
+    t->delay_s = store_col_num(s, 6);
+    t->reached = db_column_type(s, 6) != DB_NULL;
+    t->stopped = db_column_int(s, 7);
+    t->stop_error_m = store_col_num(s, 8);
+}
+
 /* The timing points (s: timing WHERE run_id=?1, bound) into r. 0, -1 out of memory, -2 db. */
 static int read_timing(DbStmt *s, RunRecord *r)
 {
-    int cap = 0, rc;
-    r->ntiming = 0;
-    while ((rc = db_step(s)) == DB_ROW) {
-        RunTiming *nt = ed_grow(r->timing, r->ntiming, &cap, 16, sizeof *nt);
-        if (!nt)
-            return -1;
-        r->timing = nt;
-        RunTiming *t = &r->timing[r->ntiming++];
-        t->idx = db_column_int(s, 0);
-        col_text(s, 1, t->station, sizeof t->station);
-        t->km = store_col_num(s, 2);
-        t->stop = db_column_int(s, 3);
-        t->scheduled_s = store_col_num(s, 4);
-        t->actual_s = store_col_num(s, 5);
-        t->delay_s = store_col_num(s, 6);
-        t->reached = db_column_type(s, 6) != DB_NULL;
-        t->stopped = db_column_int(s, 7);
-        t->stop_error_m = store_col_num(s, 8);
-    }
-    return rc == DB_DONE ? 0 : -2;
+    int rc;
+    r->timing = read_rows(s, r->timing, &r->ntiming, sizeof *r->timing, fill_timing, &rc);
+    return rc;
+}
+
+/* An event from its row (events WHERE run_id=?1) */
+static void fill_event(DbStmt *s, void *elem)
+{
+    RunEvent *e = elem;
+    char kind[32];
+    col_text(s, 0, kind, sizeof kind);
+    if (text_event_parse(kind, &e->kind) < 0)
+        e->kind = EV_TIMING;
+    e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
+    e->km = store_col_num(s, 2);
+    e->time_s = store_col_num(s, 3);
+    e->value = store_col_num(s, 4);
+    e->value2 = store_col_num(s, 5);
 }
 
 /* The events (s: events WHERE run_id=?1, bound) into r. 0, -1 out of memory, -2 db. */
 static int read_events(DbStmt *s, RunRecord *r)
 {
-    int cap = 0, rc;
-    r->nevents = 0;
-    while ((rc = db_step(s)) == DB_ROW) {
-        RunEvent *ne = ed_grow(r->events, r->nevents, &cap, 16, sizeof *ne);
-        if (!ne)
-            return -1;
-        r->events = ne;
-        RunEvent *e = &r->events[r->nevents++];
-        char kind[32];
-        col_text(s, 0, kind, sizeof kind);
-        if (text_event_parse(kind, &e->kind) < 0)
-            e->kind = EV_TIMING;
-        e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
-        e->km = store_col_num(s, 2);
-        e->time_s = store_col_num(s, 3);
-        e->value = store_col_num(s, 4);
-        e->value2 = store_col_num(s, 5);
-    }
-    return rc == DB_DONE ? 0 : -2;
+    int rc;
+    r->events = read_rows(s, r->events, &r->nevents, sizeof *r->events, fill_event, &rc);
+    return rc;
 }
 
 /* What the cab's advisory showed (v5), when the run has it (s: ADVICE_SQL, bound) into r.
@@ -1394,20 +1411,17 @@ static int read_advice(DbStmt *s, RunRecord *r)
  * t, e and a (prepared; reset here).  1, or -1 with err (r freed). */
 static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *r, EdError *err)
 {
-    int rc;
-    db_bind_text(t, 1, r->id);
-    rc = read_timing(t, r);
-    db_reset(t);
-    if (rc == 0) {
-        db_bind_text(e, 1, r->id);
-        rc = read_events(e, r);
-        db_reset(e);
-    }
-    if (rc == 0 && a) { /* a NULL: no advice in the store */
-        db_bind_text(a, 1, r->id);
-        rc = read_advice(a, r);
-        db_reset(a);
-    }
+    const struct {
+        DbStmt *s;
+        int (*read)(DbStmt *s, RunRecord *r);
+    } q[] = {{t, read_timing}, {e, read_events}, {a, read_advice}}; /* a NULL: no advice in the store */
+    int rc = 0;
+    for (size_t i = 0; rc == 0 && i < sizeof q / sizeof q[0]; i++)
+        if (q[i].s) {
+            db_bind_text(q[i].s, 1, r->id);
+            rc = q[i].read(q[i].s, r);
+            db_reset(q[i].s);
+        }
     if (rc == 0)
         return 1;
     record_free(r);
