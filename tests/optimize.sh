@@ -41,4 +41,12 @@ grep -q "late at End" "$T/tight.err" || fail "an unkeepable timetable: stderr do
 [ ! -e "$T/tight.csv" ] || fail "an unkeepable timetable: the script was written"
 [ ! -s "$T/tight.out" ] || fail "an unkeepable timetable: figures printed as if it were a plan"
 
+# a trace that cannot be written: exit 1, the reason, and no figures of a drive that was not made
+# (before: "run stopped short at km 0.000 ... saving 100.0 %" on stdout)
+"$E" optimize --line test-stop --stock 592 --dv 2 --trace "$T/no/such/dir/t.csv" >"$T/notrace.out" 2>"$T/notrace.err"
+rc=$?
+[ $rc -eq 1 ] || fail "an unwritable trace exits $rc, not 1"
+grep -q "cannot write the trace" "$T/notrace.err" || fail "an unwritable trace: stderr: $(cat "$T/notrace.err")"
+[ ! -s "$T/notrace.out" ] || fail "an unwritable trace: figures printed: $(head -2 "$T/notrace.out")"
+
 [ $fails -eq 0 ] && echo "optimize.sh: ok" || { echo "optimize.sh: $fails failures"; exit 1; }

@@ -284,7 +284,9 @@ EdStatus cmd_optimize(int argc, char **argv)
     int ready = 0;
     if (rc == ED_DONE)
         rc = plan_drive(&rs, &oo, &sc, a.trace_path, &sim, &ready);
-    if (ready) {
+    if (ready && rc != ED_DONE) /* the trace could not be written: no figures of a drive not made */
+        sim_free(&sim);
+    else if (ready) {
         Baselines bl;
         plan_baselines(&rs, &oo, &sim, a.compare, &bl);
         if (a.json)
