@@ -472,7 +472,8 @@ static void test_fixed_is_printf(void **state)
     for (size_t i = 0; i < sizeof some / sizeof *some; i++)
         expect_fixed(some[i]);
     unsigned long long x = 88172645463325252ULL;
-    for (int i = 0; i < 60000; i++) {
+    int n = getenv("ECODRIVE_VALGRIND") ? 3000 : 60000; /* valgrind: 80 s for all; release and ASan run all */
+    for (int i = 0; i < n; i++) {
         x ^= x << 13, x ^= x >> 7, x ^= x << 17;
         double u = (double)(x >> 11) / 9007199254740992.0; /* [0, 1) */
         int e = (int)(x % 20) - 8;                          /* 10^-8 .. 10^11 */
