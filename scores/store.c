@@ -1356,14 +1356,6 @@ static void fill_timing(DbStmt *s, void *elem)
     t->stop_error_m = store_col_num(s, 8);
 }
 
-/* The timing points (s: timing WHERE run_id=?1, bound) into r. 0, -1 out of memory, -2 db. */
-static int read_timing(DbStmt *s, RunRecord *r)
-{
-    int rc;
-    r->timing = read_rows(s, r->timing, &r->ntiming, sizeof *r->timing, fill_timing, &rc);
-    return rc;
-}
-
 /* An event from its row (events WHERE run_id=?1) */
 static void fill_event(DbStmt *s, void *elem)
 {
@@ -1377,14 +1369,6 @@ static void fill_event(DbStmt *s, void *elem)
     e->time_s = store_col_num(s, 3);
     e->value = store_col_num(s, 4);
     e->value2 = store_col_num(s, 5);
-}
-
-/* The events (s: events WHERE run_id=?1, bound) into r. 0, -1 out of memory, -2 db. */
-static int read_events(DbStmt *s, RunRecord *r)
-{
-    int rc;
-    r->events = read_rows(s, r->events, &r->nevents, sizeof *r->events, fill_event, &rc);
-    return rc;
 }
 
 /* What the cab's advisory showed (v5), when the run has it (s: ADVICE_SQL, bound) into r.
@@ -1411,17 +1395,20 @@ static int read_advice(DbStmt *s, RunRecord *r)
  * t, e and a (prepared; reset here).  1, or -1 with err (r freed). */
 static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *r, EdError *err)
 {
-    const struct {
-        DbStmt *s;
-        int (*read)(DbStmt *s, RunRecord *r);
-    } q[] = {{t, read_timing}, {e, read_events}, {a, read_advice}}; /* a NULL: no advice in the store */
+    DbStmt *q[] = {t, e, a}; /* a NULL: no advice in the store */
     int rc = 0;
-    for (size_t i = 0; rc == 0 && i < sizeof q / sizeof q[0]; i++)
-        if (q[i].s) {
-            db_bind_text(q[i].s, 1, r->id);
-            rc = q[i].read(q[i].s, r);
-            db_reset(q[i].s);
-        }
+    for (int i = 0; rc == 0 && i < 3; i++) {
+        if (!q[i])
+            continue;
+        db_bind_text(q[i], 1, r->id);
+        if (i == 0)
+            r->timing = read_rows(q[i], r->timing, &r->ntiming, sizeof *r->timing, fill_timing, &rc);
+        else if (i == 1)
+            r->events = read_rows(q[i], r->events, &r->nevents, sizeof *r->events, fill_event, &rc);
+        else
+            rc = read_advice(q[i], r);
+        db_reset(q[i]);
+    }
     if (rc == 0)
         return 1;
     record_free(r);
