@@ -16,7 +16,7 @@
 int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
 {
     memset(d, 0, sizeof *d);
-    d->worst = -1;
+    d->vs.worst = -1;
     if (r->trace_len < 2 * STORE_TRACE_REC) {
         snprintf(d->why, sizeof d->why, "run %.8s has no stored trace", r->id);
         return -1;
@@ -37,19 +37,7 @@ int scores_run_debrief(Store *st, const RunRecord *r, RunDebrief *d)
         return -1;
     }
     /* the arithmetic is report_run_debrief's: a part run against its part's plan */
-    ReportRunDebrief rr;
-    int rc = report_run_debrief(st, r, &d->rs.line, &d->rs.stock, &d->rs.opt, &rr, d->why, sizeof d->why);
-    d->part_from = rr.from;
-    d->part_to = rr.to;
-    d->plan_fuel_l = rr.plan_fuel_l;
-    d->keeps = rr.keeps;
-    d->run = rr.run;
-    d->nrun = rr.nrun;
-    d->plan = rr.plan;
-    d->nplan = rr.nplan;
-    d->sec = rr.sec;
-    d->nsec = rr.nsec;
-    d->worst = rr.worst;
+    int rc = report_run_debrief(st, r, &d->rs.line, &d->rs.stock, &d->rs.opt, &d->vs, d->why, sizeof d->why);
     return rc;
 }
 
@@ -57,8 +45,6 @@ void scores_run_debrief_free(RunDebrief *d)
 {
     if (d->have_rs)
         setup_free(&d->rs);
-    free(d->run);
-    free(d->plan);
-    free(d->sec);
-    memset(d, 0, sizeof *d);
+    report_run_debrief_free(&d->vs);
+    d->have_rs = 0;
 }

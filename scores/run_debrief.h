@@ -3,6 +3,7 @@
 #ifndef ED_RUN_DEBRIEF_H
 #define ED_RUN_DEBRIEF_H
 
+#include "report.h"
 #include "store.h"
 
 #include "../src/debrief.h"
@@ -14,16 +15,10 @@
  * (report_reference_plan: from the store st's cache when it is there) and the run's trace as drive points (report_run_points), and the
  * sections of the one against the other (debrief_sections). */
 typedef struct RunDebrief {
-    RunSetup        rs;          /* valid when have_rs (free with scores_run_debrief_free) */
-    int             have_rs;
-    DrivePt        *run, *plan;  /* the run's stored trace, the plan's drive */
-    int             nrun, nplan;
-    double          plan_fuel_l;
-    int             keeps;       /* the plan keeps the timetable */
-    DebriefSection *sec;
-    int             nsec, worst; /* worst: debrief_worst, -1 none */
-    int             part_from, part_to; /* the part run's stations (0 … nstations - 1: the whole line) */
-    char            why[400];    /* what is missing when it returns -1 */
+    RunSetup         rs;        /* valid when have_rs (free with scores_run_debrief_free) */
+    int              have_rs;
+    ReportRunDebrief vs;        /* the run versus its plan: report_run_debrief's (report.h) */
+    char             why[400];  /* what is missing when it returns -1 */
 } RunDebrief;
 /* Returns 0 with everything, -1 with d->why (nothing to free then but what
  * scores_run_debrief_free frees; call it either way). */

@@ -230,14 +230,14 @@ static EdStatus plot_run(const char *id, const char *db, const char *out)
         fprintf(stderr, "ecodrive plot: %s\n", d.why);
     } else if (sim_init(&sim, &d.rs.line, &d.rs.stock, &d.rs.opt, &err) < 0) {
         setup_print_error(&err);
-    } else if ((have_sim = 1, rows_from_points(&rows, &sim, d.run, d.nrun)) < 0) {
+    } else if ((have_sim = 1, rows_from_points(&rows, &sim, d.vs.run, d.vs.nrun)) < 0) {
         fprintf(stderr, "ecodrive plot: out of memory\n");
     } else {
         RunPlot p;
         char title[400];
         snprintf(title, sizeof title, "%.120s  -  %.80s  -  run %.8s by %.60s, plan dashed", d.rs.line.name,
                  d.rs.stock.name, r.id, r.driver);
-        if (runplot_build_plan(&p, &sim, rows.v, rows.n, d.plan, d.nplan) < 0) {
+        if (runplot_build_plan(&p, &sim, rows.v, rows.n, d.vs.plan, d.vs.nplan) < 0) {
             fprintf(stderr, "ecodrive plot: out of memory\n");
         } else {
             if (write_plot(&p, title, out, &err) < 0)
@@ -248,7 +248,7 @@ static EdStatus plot_run(const char *id, const char *db, const char *out)
         }
     }
     if (rc == ED_DONE)
-        printf("wrote %s (4 graphs, run %.8s: %d rows, the plan %d points)\n", out, r.id, rows.n, d.nplan);
+        printf("wrote %s (4 graphs, run %.8s: %d rows, the plan %d points)\n", out, r.id, rows.n, d.vs.nplan);
     if (have_sim)
         sim_free(&sim);
     free(rows.v);

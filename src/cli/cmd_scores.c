@@ -2030,17 +2030,18 @@ static void show_sections(Store *st, const RunRecord *r)
         return;
     }
     const Line *l = &d.rs.line;
-    int part = d.part_from > 0 || d.part_to < l->nstations - 1;
+    const ReportRunDebrief *v = &d.vs;
+    int part = v->from > 0 || v->to < l->nstations - 1;
     if (part) /* the part's own plan and sections only (issue 26, finding 8) */
         printf("sections       against the reference plan of the part %s - %s (the optimizer's, default grid, default "
                "options): %.1f l%s\n",
-               l->stations[d.part_from].name, l->stations[d.part_to].name, d.plan_fuel_l,
-               d.keeps ? "" : ", which does not keep the timetable");
+               l->stations[v->from].name, l->stations[v->to].name, v->plan_fuel_l,
+               v->keeps ? "" : ", which does not keep the timetable");
     else
         printf("sections       against the reference plan (the optimizer's, default grid, default options): %.1f l%s\n",
-               d.plan_fuel_l, d.keeps ? "" : ", which does not keep the timetable");
+               v->plan_fuel_l, v->keeps ? "" : ", which does not keep the timetable");
     int w = 8;
-    for (int k = d.part_from; k < d.nsec && k < d.part_to; k++) {
+    for (int k = v->from; k < v->nsec && k < v->to; k++) {
         int c = ed_text_cols(l->stations[k].name) + 3 + ed_text_cols(l->stations[k + 1].name);
         w = c > w ? (c > 56 ? 56 : c) : w;
     }
@@ -2048,14 +2049,14 @@ static void show_sections(Store *st, const RunRecord *r)
     put_col(stdout, "from - to", w);
     printf(" %8s %8s %6s %7s %7s %7s  %s\n", "time", "plan", "diff", "fuel l", "plan l", "diff", "what differs");
     double fuel2[64], sum2 = 0; /* rounded as one (report_round_parts): they add up to the total row */
-    int nf = d.nsec < 64 ? d.nsec : 64;
+    int nf = v->nsec < 64 ? v->nsec : 64;
     for (int k = 0; k < nf; k++)
-        fuel2[k] = d.sec[k].covered && k >= d.part_from && k < d.part_to ? d.sec[k].fuel_l : NAN;
+        fuel2[k] = v->sec[k].covered && k >= v->from && k < v->to ? v->sec[k].fuel_l : NAN;
     report_round_parts(fuel2, nf, 2, fuel2);
     for (int k = 0; k < nf; k++)
         sum2 += isfinite(fuel2[k]) ? fuel2[k] : 0;
-    for (int k = d.part_from; k < d.nsec && k < d.part_to; k++) {
-        const DebriefSection *x = &d.sec[k];
+    for (int k = v->from; k < v->nsec && k < v->to; k++) {
+        const DebriefSection *x = &v->sec[k];
         char nm[2 * LINE_NAME + 8], tm[24], pt[24], dt[24], fu[24], pf[24], df[24], why[128];
         snprintf(nm, sizeof nm, "%s - %s", l->stations[x->from].name, l->stations[x->to].name);
         hms(x->time_s, tm, sizeof tm);
@@ -2074,7 +2075,7 @@ static void show_sections(Store *st, const RunRecord *r)
     put_col(stdout, "sections together", w);
     printf(" %8s %8s %6s %7.2f\n", "", "", "", sum2);
     char loss[400];
-    debrief_loss_text(l, d.worst >= 0 ? &d.sec[d.worst] : NULL, loss, sizeof loss);
+    debrief_loss_text(l, v->worst >= 0 ? &v->sec[v->worst] : NULL, loss, sizeof loss);
     printf("biggest loss   %s\n", loss);
     scores_run_debrief_free(&d);
 }
