@@ -55,10 +55,13 @@ static int act_pause(Cab *c, int key)
     return UI_REDRAW;
 }
 
-static int act_skip(Cab *c, int key)
+/* the cab's own moves: n skips to the next event, e exports the trace so far */
+static int act_cab(Cab *c, int key)
 {
-    (void)key;
-    cab_skip(c);
+    if (key == 'n')
+        cab_skip(c);
+    else
+        cab_export(c);
     return UI_REDRAW;
 }
 
@@ -77,13 +80,6 @@ static int act_ghost(Cab *c, int key)
 static int act_overlay(Cab *c, int key)
 {
     cab_set_overlay(&c->screen, key == 'q' ? CAB_OV_QUIT : c->screen.overlay == CAB_OV_HELP ? CAB_OV_NONE : CAB_OV_HELP);
-    return UI_REDRAW;
-}
-
-static int act_export(Cab *c, int key)
-{
-    (void)key;
-    cab_export(c);
     return UI_REDRAW;
 }
 
@@ -150,9 +146,9 @@ const UiKey ui_drive_keys[] = {
     {'p', act_pause, NULL, NULL},
     {19, act_pause, "Ctrl-S  Q", "pause (Ctrl-S), go on (Ctrl-Q)"},
     {17, act_pause, NULL, NULL},
-    {'n', act_skip, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
+    {'n', act_cab, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
     {'g', act_ghost, "g", "ghost of the fuel-optimal plan: show / hide"},
-    {'e', act_export, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
+    {'e', act_cab, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
     {'h', act_overlay, "h  ?  F1", "this help (any key closes it; letters in either case)"},
     {'?', act_overlay, NULL, NULL},
     {KEY_F(1), act_overlay, NULL, NULL},
@@ -174,7 +170,7 @@ const UiKey ui_result_keys[] = {
     {'3', act_graph_direct, NULL, NULL},
     {'4', act_graph_direct, NULL, NULL},
     {'a', act_graph_direct, "a", "all four graphs (on a large window)"},
-    {'e', act_export, "e", "export the trace CSV"},
+    {'e', act_cab, "e", "export the trace CSV"},
     {'h', act_overlay, "h  ?  F1", "this help"},
     {'?', act_overlay, NULL, NULL},
     {KEY_F(1), act_overlay, NULL, NULL},
