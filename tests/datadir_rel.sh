@@ -85,6 +85,10 @@ if command -v tmux >/dev/null; then
     $TM capture-pane -p -t cab | grep -q "ready at Villanueva de Prácticas" \
         || fail "4: drive from /tmp did not start on the demo line: $($TM capture-pane -p -t cab | head -5)"
     $TM send-keys -t cab q y
+    # the cab gone before its server: killed while it was still storing its run, it went on
+    # writing $T/s.db's -wal and -shm after the EXIT trap had removed $T, and left the directory
+    i=0
+    until $TM capture-pane -p -t cab | grep -q "EXITED" || [ $i -ge 100 ]; do sleep 0.1; i=$((i + 1)); done
     $TM kill-server 2>/dev/null
 fi
 [ "$fails" = 0 ] && echo "datadir_rel: ok ($n cases)"
