@@ -26,8 +26,8 @@ LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -ldl -lm
 # libpq is not linked: scores/db.c loads it (dlopen) when a server is named, so a command on a file
 # does not pay its start-up; the benchmarks call it themselves and link it
 PQ_LIBS := $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq)
-LDLIBS_scores := -lsqlite3 -ldl -lunistring -pthread
-LDLIBS_ui     := -lncursesw -ldl
+LDLIBS_scores := -lsqlite3 -lunistring -pthread
+LDLIBS_ui     := -lncursesw
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka
 

@@ -4,10 +4,10 @@
  * it (PQexecParams) and later steps walk the result's rows. */
 #include "db.h"
 
+#include "../src/dynlib.h"
 #include "../src/err.h"
 
 #include <ctype.h>
-#include <dlfcn.h>
 #include <libpq-fe.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,7 +16,8 @@
 /* libpq is loaded when a server is first named (issue 27): linked in, its start-up (libssl,
  * Kerberos, LDAP, GnuTLS and their constructors) cost every command ~9 ms of CPU — a fifth of
  * a leaderboard — though a store on a file never calls it.  Every PQ call below goes through
- * this table, filled by pq_load from libpq.so.5 (Debian's libpq5). */
+ * this table, filled by pq_load from libpq.so.5 (Debian's libpq5) with src/dynlib.c, as cairo, ICU
+ * and libxml2 are. */
 #define PQ_FUNCS(X)                                                                                                   \
     X(PQclear) X(PQcmdStatus) X(PQcmdTuples) X(PQconninfoFree) X(PQconninfoParse) X(PQconnectdbParams)              \
     X(PQenterPipelineMode) X(PQerrorMessage)                                                                          \
@@ -24,36 +25,14 @@
     X(PQgetisnull) X(PQgetlength) X(PQgetvalue) X(PQnfields) X(PQntuples) X(PQpipelineSync)                         \
     X(PQresultErrorMessage) X(PQresultStatus) X(PQsendQueryParams) X(PQsetNoticeProcessor) X(PQsetSingleRowMode)     \
     X(PQstatus) X(PQunescapeBytea)
-static struct {
-#define PQ_FIELD(f) __typeof__(f) *f;
-    PQ_FUNCS(PQ_FIELD)
-#undef PQ_FIELD
-} pq;
+DYNLIB_TABLE(pq_lib, PQ_FUNCS, "libpq.so.5", "libpq5", "PostgreSQL's client library");
 
 /* 0 when libpq is there (loaded now or before), else -1 with why. */
 static int pq_load(char *why, size_t n)
 {
-    static int state; /* 0 not tried, 1 loaded, -1 not there */
-    static char failed[200];
-    if (state == 0) {
-        void *h = dlopen("libpq.so.5", RTLD_NOW | RTLD_LOCAL);
-        state = h ? 1 : -1;
-        if (!h)
-            snprintf(failed, sizeof failed, "cannot load PostgreSQL's client library (libpq.so.5: install libpq5): %.120s",
-                     dlerror());
-#define PQ_SYM(f)                                                                                                     \
-    if (state == 1 && !(pq.f = (__typeof__(pq.f))dlsym(h, #f))) {                                                     \
-        state = -1;                                                                                                   \
-        snprintf(failed, sizeof failed, "PostgreSQL's client library libpq.so.5 has no %s (too old)", #f);            \
-    }
-        PQ_FUNCS(PQ_SYM)
-#undef PQ_SYM
-    }
-    if (state < 0)
-        snprintf(why, n, "%s", failed);
-    return state > 0 ? 0 : -1;
+    return dynlib_load(&pq_lib, why, n);
 }
-#define PQ_CALL(f) pq.f
+#define PQ_CALL(f) DYNLIB_FN(pq_lib, f)
 #define PQclear PQ_CALL(PQclear)
 #define PQcmdStatus PQ_CALL(PQcmdStatus)
 #define PQcmdTuples PQ_CALL(PQcmdTuples)
