@@ -145,7 +145,9 @@ int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
         ok = 0;
     if (ok) {
         DbStmt *q;
-        if (db_prepare(src->db, "SELECT id, checksum, date FROM " SCHEMA_DELETED_TABLE, &q) == 0) {
+        /* asked first: a missing table is no failing statement (a server's log, its transaction) */
+        if (db_has_table(src->db, SCHEMA_DELETED_TABLE) == 1
+            && db_prepare(src->db, "SELECT id, checksum, date FROM " SCHEMA_DELETED_TABLE, &q) == 0) {
             DbStmt *w = NULL;
             int rc;
             while (ok && (rc = db_step(q)) == DB_ROW) {

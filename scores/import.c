@@ -450,15 +450,13 @@ static int import_ref(RefCheck *rc, sqlite3_stmt *sel, char *why, size_t n, Stor
     return r == REF_FORGED || r < 0 ? -1 : 0;
 }
 
-/* 1 when id is remembered as deleted here (desk_delete_run), 0 when not, -1 error. */
-static int was_deleted(Store *st, const char *id)
+/* 1 when id is remembered as deleted here (desk_delete_run; q: prepare_import's), 0 when not,
+ * -1 error. */
+static int was_deleted(DbStmt *q, const char *id)
 {
-    DbStmt *q;
-    if (db_prepare(st->db, "SELECT 1 FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &q) != 0)
-        return 0; /* no table: nothing was ever deleted here */
     db_bind_text(q, 1, id);
     int rc = db_step(q);
-    db_finalize(q);
+    db_reset(q);
     return rc == DB_ROW ? 1 : rc == DB_DONE ? 0 : -1;
 }
 
@@ -494,7 +492,8 @@ typedef struct Import {
     sqlite3                 *o;  /* the other file, read only */
     Db                      *od; /* o, for the hashes (owns o) */
     sqlite3_stmt            *sel, *selt, *sele, *selj, *sela; /* its runs, timing, events, judgements, advice */
-    DbStmt                  *exists, *insj; /* here: a run by id; a past judgement inserted */
+    DbStmt                  *exists, *insj, *deleted; /* here: a run by id; a past judgement inserted;
+                                                       a run remembered as deleted, by id */
     RefCheck                 refc;
     ScorePolicy              spol; /* the store's policy, when has_pol */
     int                      has_pol;
@@ -588,7 +587,8 @@ static int prepare_import(Import *im, EdError *err)
     /* the deleted runs' table there before the transaction (a statement failing inside one on a
      * server would abort it) */
     if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_DELETED_TABLE
-                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0)
+                            " (id TEXT PRIMARY KEY, checksum TEXT, date TEXT NOT NULL)") != 0
+        || db_prepare(st->db, "SELECT 1 FROM " SCHEMA_DELETED_TABLE " WHERE id=?1", &im->deleted) != 0)
         return store_db_fail(st, err, "preparing the import");
     return 0;
 }
@@ -750,7 +750,7 @@ static int import_run(Import *im, EdError *err)
     const char *id = (const char *)sqlite3_column_text(im->sel, 0);
     if (check_driver(im, id, err) < 0)
         return -1;
-    int del = was_deleted(im->st, id);
+    int del = was_deleted(im->deleted, id);
     if (del < 0)
         return store_db_fail(im->st, err, "reading the deleted runs");
     if (del && !opts->undelete) { /* deleted here: never brought back unasked */
@@ -827,6 +827,7 @@ done:
     sqlite3_finalize(im.selj);
     sqlite3_finalize(im.sela);
     db_finalize(im.insj);
+    db_finalize(im.deleted);
     close_other(im.od, im.sel, im.selt, im.sele, im.exists);
     ref_check_free(&im.refc);
     name_spoof_close(im.spoof);
