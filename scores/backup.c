@@ -143,6 +143,9 @@ int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
         ok = 0;
     if (ok && classes_copy(src, dst) < 0)
         ok = 0;
+    /* names copied as they are: the copy's next opening reads them (rekey_migrate_names) */
+    if (ok && rekey_unmark_names(dst) < 0)
+        ok = 0;
     if (ok) {
         DbStmt *q;
         /* asked first: a missing table is no failing statement (a server's log, its transaction) */

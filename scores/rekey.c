@@ -1,5 +1,6 @@
 /* rekey.c — the two in-place migrations of stored keys (store.h), run where a store is
- * opened: driver names to their normal form (rekey_migrate_names, on every open),
+ * opened: driver names to their normal form (rekey_migrate_names, where a store is opened,
+ * until its names are marked normal),
  * and the runs of a loaded line and stock from the hashes of their raw bytes, which
  * earlier versions stored, to the hashes of their parsed content (rekey_hashes,
  * where a command opens the store for a loaded line).  Both look first with indexed
@@ -55,15 +56,72 @@ static int names_to_fix(Store *st, Rename **out, int *n)
     return 0;
 }
 
+/* 1 when the store says every driver name is in its normal form (SCHEMA_MARK_NAMES), 0 when
+ * not, -1 when it could not be read.  Asked first whether the table is there: a missing table
+ * is no failing statement (a server's log). */
+static int names_marked(Store *st)
+{
+    int have = db_has_table(st->db, SCHEMA_MARKS_TABLE);
+    if (have != 1)
+        return have;
+    DbStmt *q;
+    if (db_prepare(st->db, "SELECT count(*) FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q) != 0)
+        return -1;
+    db_bind_text(q, 1, SCHEMA_MARK_NAMES);
+    int rc = db_step(q), marked = rc == DB_ROW && db_column_int(q, 0) > 0;
+    db_finalize(q);
+    return rc == DB_ROW ? marked : -1;
+}
+
+/* The mark written once every stored name is in its normal form, best effort, in a
+ * transaction of its own: a server's user without the right to make tables, a store locked
+ * now, only mean the names are read again at the next opening. */
+static void names_mark(Store *st)
+{
+    DbStmt *q;
+    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_MARKS_TABLE " (name TEXT PRIMARY KEY)") != 0
+        || db_prepare(st->db, "INSERT INTO " SCHEMA_MARKS_TABLE "(name) SELECT ?1 WHERE NOT EXISTS"
+                              " (SELECT 1 FROM " SCHEMA_MARKS_TABLE " WHERE name=?1)", &q) != 0)
+        return;
+    db_bind_text(q, 1, SCHEMA_MARK_NAMES);
+    db_step_done(q);
+    db_finalize(q);
+}
+
+int rekey_unmark_names(Store *st)
+{
+    int have = db_has_table(st->db, SCHEMA_MARKS_TABLE);
+    if (have != 1)
+        return have;
+    DbStmt *q;
+    if (db_prepare(st->db, "DELETE FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q) != 0)
+        return -1;
+    db_bind_text(q, 1, SCHEMA_MARK_NAMES);
+    int rc = db_step_done(q);
+    db_finalize(q);
+    return rc;
+}
+
+/* Once a store's names are all in their normal form it is marked, and later openings read only
+ * the mark: every writer of a store at schema version 4 or later (and no older ecodrive opens
+ * one) stores a name in its normal form — record_from_sim, rename-driver, import and the
+ * pending runs (checked as an import) — so no name can lose it afterwards but by a copy from
+ * a store not yet made normal (backup_copy_to: it takes the mark away) or a hand edit, which
+ * breaks the run's checksum (`scores check`). */
 int rekey_migrate_names(Store *st, long *renamed, EdError *err)
 {
     *renamed = 0;
+    if (names_marked(st) == 1)
+        return 0; /* the common case: two indexed reads, nothing written */
     Rename *fix;
     int nfix;
     if (names_to_fix(st, &fix, &nfix) < 0)
         return store_db_fail(st, err, "reading the driver names");
-    if (nfix == 0)
-        return 0; /* the common case: an indexed read, nothing written */
+    if (nfix == 0) {
+        free(fix);
+        names_mark(st);
+        return 0;
+    }
     DbStmt *up = NULL;
     if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
         store_db_fail(st, err, "locking the store to normalise driver names");
@@ -99,6 +157,7 @@ int rekey_migrate_names(Store *st, long *renamed, EdError *err)
     }
     db_finalize(up);
     free(fix);
+    names_mark(st);
     return 0;
 fail:
     db_exec(st->db, "ROLLBACK");

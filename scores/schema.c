@@ -341,7 +341,7 @@ static int check_schema(Db *db, const char *path, EdError *err)
             continue;
         if (strcmp(type, "index") == 0
             || (strcmp(type, "table") == 0 && (!strcmp(name, PLAN_CACHE_TABLE) || !strcmp(name, PLAN_CACHE_PTS_TABLE)
-                                           || !strcmp(name, SCHEMA_DELETED_TABLE)
+                                           || !strcmp(name, SCHEMA_DELETED_TABLE) || !strcmp(name, SCHEMA_MARKS_TABLE)
                                            || !strcmp(name, "store_policy") || !strcmp(name, "classes"))))
             continue; /* the plan cache's tables (schema.h) are no part of the schema */
         if (strcmp(type, "table") == 0

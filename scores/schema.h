@@ -22,6 +22,10 @@
 #define SCHEMA_OPTIONS_V2 "{\"dx_km\":0.1,\"nx\":\"auto\",\"effects\":\"stock\"}"
 /* The table of deleted runs' ids (desk_delete_run; import does not bring them back) */
 #define SCHEMA_DELETED_TABLE "deleted_runs"
+/* The store's marks of migrations done once (rekey.c: SCHEMA_MARK_NAMES, every driver name in its
+ * normal form), one row each; not versioned, not hashed, never copied or imported */
+#define SCHEMA_MARKS_TABLE "store_marks"
+#define SCHEMA_MARK_NAMES  "driver names normal"
 
 /* The tables other modules keep in a store, no part of the schema (schema_check lets them be;
  * not versioned, not hashed, never imported): the plan cache's (plan_cache.c). */

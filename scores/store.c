@@ -344,6 +344,16 @@ int store_path_is_server(const char *path)
     return db_is_server(path);
 }
 
+void store_preload(const char *path)
+{
+    char def[ED_ERR_FILE];
+    EdError err;
+    if (!path && store_default_path(def, sizeof def, &err) == 0)
+        path = def;
+    if (path && db_is_server(path))
+        db_preload_server();
+}
+
 int store_uri_check(const char *uri, char *why, size_t n)
 {
     return db_is_server(uri) ? db_uri_check(uri, why, n) : 0;

@@ -226,12 +226,15 @@ int text_name_normalize(const char *s, char *out, size_t n, char *why, size_t wh
 /* Migrations of stored keys (rekey.c), best effort where a store is opened:
  * rekey_migrate_names gives every stored driver name its normal form
  * (text_name_normalize; pending_open_and_drain calls it); a name the check refuses is
- * kept as it is.  rekey_hashes moves the runs stored under a line's or a
+ * kept as it is.  Once done, the store is marked (schema.h, SCHEMA_MARK_NAMES) and later
+ * openings read the mark alone; rekey_unmark_names takes it away (a copy of another store's
+ * rows: backup_copy_to), 0 or -1.  rekey_hashes moves the runs stored under a line's or a
  * stock's legacy hash (Line.legacy_hash: its raw bytes, what ecodrive stored
  * before content hashes) to its content hash (Line.hash); a command that loads a
  * line and opens the store calls it.  *renamed / *moved: runs changed.  Each writes
  * one transaction, only when a run changes.  Return 0, or -1 with err (nothing changed). */
 int rekey_migrate_names(Store *st, long *renamed, EdError *err);
+int rekey_unmark_names(Store *st);
 int rekey_hashes(Store *st, unsigned long long line_hash, unsigned long long line_legacy,
                        unsigned long long stock_hash, unsigned long long stock_legacy, long *moved, EdError *err);
 
@@ -283,6 +286,10 @@ int store_content_hash(Store *st, char out[17], EdError *err);
 struct sqlite3 *store_db(Store *st);
 /* 1 when path names a store on a PostgreSQL server (postgresql://… or postgres://…). */
 int store_path_is_server(const char *path);
+/* When path (NULL: the default store) is on a server, its client library starts loading now,
+ * in a thread of its own (db_preload_server), while the command loads its line and stock: the
+ * store's opening then finds it loaded.  Nothing for an SQLite file. */
+void store_preload(const char *path);
 /* A server's URI without its password (user:PASSWORD@, password=…), as messages and pending
  * files name the store.  0, or -1 when it does not fit in n. */
 int store_server_name(const char *uri, char *out, size_t n);

@@ -54,5 +54,20 @@ grep -q "cannot reach the score store's server" "$T/err" || fail "unreachable se
 [ -z "$(ls -A "$T/tmp")" ] || fail "a failed import left a temporary directory: $(ls -A "$T/tmp")"
 ls "$T" | grep -q "nosuch\|postgresql" && fail "a failed open left a file: $(ls "$T")"
 [ "$("$E" scores hash --db "$T/trainer.db")" = "$h3" ] || fail "the trainer's store changed"
+# a copy onto a depot store already opened (so marked: every driver name in its normal form)
+# takes the mark away: the names come as they were, from a laptop read read-only whose name
+# lost its form by hand, and the depot's next opening gives them their form
+cp "$DB" "$T/ro.db"
+sqlite3 "$T/ro.db" "DROP TABLE IF EXISTS store_marks; UPDATE runs SET driver = 'Bea ' WHERE driver = 'Bea'" || fail "sqlite3"
+chmod 444 "$T/ro.db"
+MK=$(pg_newdb marked) || fail "createdb marked"
+expect_rc 0 "$E" scores check --db "$MK"
+marks() { pg_as "$PG_BIN/psql" -tA -h "$PG_DIR" -U ecodrive -d marked -c "SELECT count(*) FROM store_marks"; }
+[ "$(marks)" = 1 ] || fail "an opened depot store is not marked: $(marks)"
+expect_rc 0 "$E" scores export --to "$MK" --db "$T/ro.db"
+[ "$(marks)" = 0 ] || fail "the copy kept the depot's mark: $(marks)"
+expect_rc 0 "$E" scores history --driver Bea --db "$MK"
+has "— 1 run"
+[ "$(marks)" = 1 ] || fail "the depot not marked again: $(marks)"
 [ "$fails" = 0 ] || exit 1
 echo "scores_depot_rel: ok"

@@ -362,8 +362,10 @@ static void test_stored_names_are_normalised_on_open(void **state)
     add_run(st, "C\xcc\xa7" "elik", "00000000000000aa", 60, 33, RUN_FINISHED);
     add_run(st, "\xc3\x87" "elik", "00000000000000aa", 61, 33, RUN_FINISHED);
     add_run(st, "Zed", "00000000000000aa", 50, 33, RUN_FINISHED);
-    /* as an older ecodrive stored them */
+    /* as an older ecodrive stored them (it made no mark: every name normal) */
+    assert_int_equal(count(st, "SELECT count(*) FROM " SCHEMA_MARKS_TABLE), 1);
     assert_int_equal(sqlite3_exec(store_db(st),
+                                  "DROP TABLE " SCHEMA_MARKS_TABLE ";"
                                   "UPDATE runs SET driver=' Ana' WHERE score=80;"
                                   "UPDATE runs SET driver='Bea ' WHERE score=71;"
                                   "UPDATE runs SET driver='Z' || char(0x200b) || 'ed' WHERE score=50;",
@@ -385,11 +387,27 @@ static void test_stored_names_are_normalised_on_open(void **state)
     assert_int_equal(store_leaderboard(st, &t_group, &v, &n, &err), 0);
     assert_int_equal(n, 4);
     record_free_all(v, n);
-    /* the second opening finds nothing to do */
+    /* marked once done, and the second opening finds nothing to do */
+    assert_int_equal(count(st, "SELECT count(*) FROM " SCHEMA_MARKS_TABLE " WHERE name='" SCHEMA_MARK_NAMES "'"), 1);
     long renamed = -1;
     assert_int_equal(rekey_migrate_names(st, &renamed, &err), 0);
     assert_int_equal(renamed, 0);
     assert_sound(st);
+    /* a copy is not marked: a name that lost its form in the original (a hand edit) comes
+     * as it is, and the copy's first opening gives it its form */
+    assert_int_equal(sqlite3_exec(store_db(st), "UPDATE runs SET driver='Bea ' WHERE score=71", NULL, NULL, NULL),
+                     SQLITE_OK);
+    char copy[512];
+    db_path(copy, sizeof copy, "oldnames-copy.db");
+    rm_db(copy);
+    long copied = 0;
+    assert_int_equal(backup_copy_to(st, copy, &copied, &err), 0);
+    assert_int_equal(copied, 7);
+    Store *cp;
+    assert_int_equal(pending_open_and_drain(&cp, copy, NULL, NULL, 0, &err), 0);
+    assert_int_equal(count(cp, "SELECT count(*) FROM runs WHERE driver='Bea'"), 2);
+    assert_int_equal(count(cp, "SELECT count(*) FROM " SCHEMA_MARKS_TABLE), 1);
+    store_close(cp);
     store_close(st);
 }
 
