@@ -346,10 +346,8 @@ int store_path_is_server(const char *path)
 
 void store_preload(const char *path)
 {
-    char def[ED_ERR_FILE];
-    EdError err;
-    if (!path && store_default_path(def, sizeof def, &err) == 0)
-        path = def;
+    if (!path) /* the default: $ECODRIVE_DB, or a file (store_default_path, which makes its directory) */
+        path = getenv("ECODRIVE_DB");
     if (path && db_is_server(path))
         db_preload_server();
 }
