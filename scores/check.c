@@ -129,54 +129,62 @@ static int duplicates(Store *st, Walk *w)
     return 0;
 }
 
+/* Each row of sql (no parameters) to row; 0, or -1 when the store could not be read. */
+static int each_row(Store *st, Walk *w, const char *sql, void (*row)(Walk *, DbStmt *))
+{
+    DbStmt *s;
+    if (db_prepare(st->db, sql, &s) != 0)
+        return -1;
+    int rc;
+    while ((rc = db_step(s)) == DB_ROW)
+        row(w, s);
+    db_finalize(s);
+    return rc == DB_DONE ? 0 : -1;
+}
+
+static void integrity_row(Walk *w, DbStmt *s)
+{
+    const char *res = db_column_text(s, 0);
+    if (!res || strcmp(res, "ok") != 0)
+        problem(w, NULL, "file", "integrity check: %.200s", res ? res : "?");
+}
+
 /* The file's integrity (SQLite only): 1 when damaged (its rows cannot be trusted to be read),
  * 0 when sound, -1 when it could not be checked. */
 static int check_file(Store *st, Walk *w)
 {
-    DbStmt *s;
-    if (db_prepare(st->db, "PRAGMA integrity_check", &s) != 0)
-        return -1;
-    int rc;
-    while ((rc = db_step(s)) == DB_ROW) {
-        const char *res = db_column_text(s, 0);
-        if (!res || strcmp(res, "ok") != 0)
-            problem(w, NULL, "file", "integrity check: %.200s", res ? res : "?");
-    }
-    db_finalize(s);
-    if (rc != DB_DONE)
+    if (each_row(st, w, "PRAGMA integrity_check", integrity_row) < 0)
         return -1;
     return w->n > 0;
+}
+
+static void counts_row(Walk *w, DbStmt *s)
+{
+    problem(w, db_column_text(s, 0), "rows", "%lld timing points and %lld events announced, %lld and %lld stored",
+            db_column_int64(s, 1), db_column_int64(s, 3), db_column_int64(s, 2), db_column_int64(s, 4));
+}
+
+static void orphan_row(Walk *w, DbStmt *s)
+{
+    problem(w, db_column_text(s, 0), "orphan rows", "%lld %s of a run that is not in the store", db_column_int64(s, 2),
+            db_column_text(s, 1));
 }
 
 /* Runs without all their rows, rows without a run; -1 when the store could not be read. */
 static int check_rows(Store *st, Walk *w)
 {
-    DbStmt *s;
-    if (db_prepare(st->db,
-                   "SELECT id, n_timing, (SELECT count(*) FROM timing WHERE run_id = runs.id), n_events,"
-                   " (SELECT count(*) FROM events WHERE run_id = runs.id) FROM runs"
-                   " WHERE n_events != (SELECT count(*) FROM events WHERE run_id = runs.id)"
-                   " OR n_timing != (SELECT count(*) FROM timing WHERE run_id = runs.id) ORDER BY id",
-                   &s) != 0)
+    if (each_row(st, w,
+                 "SELECT id, n_timing, (SELECT count(*) FROM timing WHERE run_id = runs.id), n_events,"
+                 " (SELECT count(*) FROM events WHERE run_id = runs.id) FROM runs"
+                 " WHERE n_events != (SELECT count(*) FROM events WHERE run_id = runs.id)"
+                 " OR n_timing != (SELECT count(*) FROM timing WHERE run_id = runs.id) ORDER BY id",
+                 counts_row) < 0)
         return -1;
-    int rc;
-    while ((rc = db_step(s)) == DB_ROW)
-        problem(w, db_column_text(s, 0), "rows", "%lld timing points and %lld events announced, %lld and %lld stored",
-                db_column_int64(s, 1), db_column_int64(s, 3), db_column_int64(s, 2), db_column_int64(s, 4));
-    db_finalize(s);
-    if (rc != DB_DONE)
-        return -1;
-    if (db_prepare(st->db,
-                   "SELECT run_id, 'events', count(*) FROM events WHERE run_id NOT IN (SELECT id FROM runs) GROUP BY run_id"
-                   " UNION ALL SELECT run_id, 'timing points', count(*) FROM timing WHERE run_id NOT IN (SELECT id FROM runs)"
-                   " GROUP BY run_id",
-                   &s) != 0)
-        return -1;
-    while ((rc = db_step(s)) == DB_ROW)
-        problem(w, db_column_text(s, 0), "orphan rows", "%lld %s of a run that is not in the store",
-                db_column_int64(s, 2), db_column_text(s, 1));
-    db_finalize(s);
-    return rc != DB_DONE ? -1 : 0;
+    return each_row(st, w,
+                    "SELECT run_id, 'events', count(*) FROM events WHERE run_id NOT IN (SELECT id FROM runs) GROUP BY run_id"
+                    " UNION ALL SELECT run_id, 'timing points', count(*) FROM timing WHERE run_id NOT IN (SELECT id FROM runs)"
+                    " GROUP BY run_id",
+                    orphan_row);
 }
 
 /* What check_runs needs of a run, read before any of them is checked (hashing reads the store). */

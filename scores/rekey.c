@@ -56,18 +56,28 @@ static int names_to_fix(Store *st, Rename **out, int *n)
     return 0;
 }
 
-/* 1 when the store says every driver name is in its normal form (SCHEMA_MARK_NAMES), 0 when
- * not, -1 when it could not be read.  Asked first whether the table is there: a missing table
- * is no failing statement (a server's log). */
-static int names_marked(Store *st)
+/* The statement sql on the names mark, ?1 bound to SCHEMA_MARK_NAMES, into *q: 1, or 0 when
+ * the store has no table of marks, -1 on an error.  Asked first whether the table is there: a
+ * missing table is no failing statement (a server's log). */
+static int mark_prepare(Store *st, const char *sql, DbStmt **q)
 {
     int have = db_has_table(st->db, SCHEMA_MARKS_TABLE);
     if (have != 1)
         return have;
-    DbStmt *q;
-    if (db_prepare(st->db, "SELECT count(*) FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q) != 0)
+    if (db_prepare(st->db, sql, q) != 0)
         return -1;
-    db_bind_text(q, 1, SCHEMA_MARK_NAMES);
+    db_bind_text(*q, 1, SCHEMA_MARK_NAMES);
+    return 1;
+}
+
+/* 1 when the store says every driver name is in its normal form (SCHEMA_MARK_NAMES), 0 when
+ * not, -1 when it could not be read. */
+static int names_marked(Store *st)
+{
+    DbStmt *q;
+    int have = mark_prepare(st, "SELECT count(*) FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q);
+    if (have != 1)
+        return have;
     int rc = db_step(q), marked = rc == DB_ROW && db_column_int(q, 0) > 0;
     db_finalize(q);
     return rc == DB_ROW ? marked : -1;
@@ -90,44 +100,22 @@ static void names_mark(Store *st)
 
 int rekey_unmark_names(Store *st)
 {
-    int have = db_has_table(st->db, SCHEMA_MARKS_TABLE);
+    DbStmt *q;
+    int have = mark_prepare(st, "DELETE FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q);
     if (have != 1)
         return have;
-    DbStmt *q;
-    if (db_prepare(st->db, "DELETE FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q) != 0)
-        return -1;
-    db_bind_text(q, 1, SCHEMA_MARK_NAMES);
     int rc = db_step_done(q);
     db_finalize(q);
     return rc;
 }
 
-/* Once a store's names are all in their normal form it is marked, and later openings read only
- * the mark: every writer of a store at schema version 4 or later (and no older ecodrive opens
- * one) stores a name in its normal form — record_from_sim, rename-driver, import and the
- * pending runs (checked as an import) — so no name can lose it afterwards but by a copy from
- * a store not yet made normal (backup_copy_to: it takes the mark away) or a hand edit, which
- * breaks the run's checksum (`scores check`). */
-int rekey_migrate_names(Store *st, long *renamed, EdError *err)
+/* The runs of each name in fix renamed to its normal form, in one transaction: *renamed runs.
+ * 0, or -1 with err (nothing changed). */
+static int rename_all(Store *st, const Rename *fix, int nfix, long *renamed, EdError *err)
 {
-    *renamed = 0;
-    if (names_marked(st) == 1)
-        return 0; /* the common case: two indexed reads, nothing written */
-    Rename *fix;
-    int nfix;
-    if (names_to_fix(st, &fix, &nfix) < 0)
-        return store_db_fail(st, err, "reading the driver names");
-    if (nfix == 0) {
-        free(fix);
-        names_mark(st);
-        return 0;
-    }
     DbStmt *up = NULL;
-    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0) {
-        store_db_fail(st, err, "locking the store to normalise driver names");
-        free(fix);
-        return -1;
-    }
+    if (db_exec(st->db, "BEGIN IMMEDIATE") != 0)
+        return store_db_fail(st, err, "locking the store to normalise driver names");
     if (db_prepare(st->db, "UPDATE runs SET driver=?1 WHERE driver=?2", &up) != 0) {
         store_db_fail(st, err, "normalising driver names");
         goto fail;
@@ -151,20 +139,38 @@ int rekey_migrate_names(Store *st, long *renamed, EdError *err)
         }
         free(sig);
     }
-    if (db_exec(st->db, "COMMIT") != 0) {
-        store_db_fail(st, err, "committing the normalised driver names");
-        goto fail;
-    }
     db_finalize(up);
-    free(fix);
-    names_mark(st);
-    return 0;
+    if (db_exec(st->db, "COMMIT") == 0)
+        return 0;
+    store_db_fail(st, err, "committing the normalised driver names");
+    up = NULL;
 fail:
     db_exec(st->db, "ROLLBACK");
     db_finalize(up);
-    free(fix);
     *renamed = 0;
     return -1;
+}
+
+/* Once a store's names are all in their normal form it is marked, and later openings read only
+ * the mark: every writer of a store at schema version 4 or later (and no older ecodrive opens
+ * one) stores a name in its normal form — record_from_sim, rename-driver, import and the
+ * pending runs (checked as an import) — so no name can lose it afterwards but by a copy from
+ * a store not yet made normal (backup_copy_to: it takes the mark away) or a hand edit, which
+ * breaks the run's checksum (`scores check`). */
+int rekey_migrate_names(Store *st, long *renamed, EdError *err)
+{
+    *renamed = 0;
+    if (names_marked(st) == 1)
+        return 0; /* the common case: two indexed reads, nothing written */
+    Rename *fix;
+    int nfix;
+    if (names_to_fix(st, &fix, &nfix) < 0)
+        return store_db_fail(st, err, "reading the driver names");
+    int rc = nfix ? rename_all(st, fix, nfix, renamed, err) : 0;
+    free(fix);
+    if (rc == 0)
+        names_mark(st);
+    return rc;
 }
 
 /* 1 when the statement sql with ?1, ?2 bound finds a row, 0 when not, -1 error. */

@@ -1851,6 +1851,30 @@ static void test_check_names_a_run_with_a_flipped_byte(void **state)
     record_free(&r);
 }
 
+/* A run short of a row, and the row under an id no run has: `check` names both (each_row). */
+static void test_check_names_missing_and_orphan_rows(void **state)
+{
+    (void)state;
+    char path[512];
+    Store *st = open_fresh_at("rows.db", path);
+    RunRecord r;
+    EdError err;
+    make_run(&r, "bea", "00000000000000aa", 80, 31, RUN_FINISHED, 3, 2);
+    assert_int_equal(store_add_run(st, &r, &err), 0);
+    assert_int_equal(check_store(st, &err), 0);
+    char sql[300]; /* the foreign key off, as in a file another program wrote */
+    snprintf(sql, sizeof sql, "PRAGMA foreign_keys = OFF;"
+             "UPDATE events SET run_id = 'ffffffffffffffffffffffffffffffff' WHERE run_id = '%s' AND seq = 0",
+             r.id);
+    assert_int_equal(sqlite3_exec(store_db(st), sql, NULL, NULL, NULL), SQLITE_OK);
+    assert_int_equal(check_store(st, &err), 1);
+    print_message("# %s\n", err.msg);
+    assert_non_null(strstr(err.msg, "(rows: 3 timing points and 2 events announced, 3 and 1 stored)"));
+    assert_non_null(strstr(err.msg, "run ffffffffffffffffffffffffffffffff (orphan rows: 1 events of a run that is not in the store)"));
+    store_close(st);
+    record_free(&r);
+}
+
 /* The one translation to the server's SQL (scores/db.c): parameters, the write lock, the planner
  * hint, and in DDL the types; quoted text untouched.  A server's URI named without its password. */
 static void test_server_sql_and_uri(void **state)
@@ -2021,6 +2045,7 @@ int main(void)
         cmocka_unit_test(test_cab_killed_at_km_0_scores_far_below_flatout),
         cmocka_unit_test(test_v2_store_migrates_keeping_every_run),
         cmocka_unit_test(test_check_names_a_run_with_a_flipped_byte),
+        cmocka_unit_test(test_check_names_missing_and_orphan_rows),
         cmocka_unit_test(test_server_sql_and_uri),
     };
     return cmocka_run_group_tests(tests, scratch_setup, scratch_teardown);
