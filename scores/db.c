@@ -38,6 +38,11 @@ void db_preload_server(void)
 {
     dynlib_preload(&pq_lib);
 }
+
+void db_preload_wait(void)
+{
+    dynlib_wait(&pq_lib);
+}
 #define PQclear PQ_CALL(PQclear)
 #define PQcmdStatus PQ_CALL(PQcmdStatus)
 #define PQcmdTuples PQ_CALL(PQcmdTuples)

@@ -30,6 +30,8 @@ int db_is_server(const char *where);
 /* A server's client library (libpq) starts loading in a thread of its own (dynlib_preload), so a
  * command that will open a server store can do its other work meanwhile. */
 void db_preload_server(void);
+/* Waits for that thread (a command that ends without opening the store). */
+void db_preload_wait(void);
 
 /* A server URI checked without connecting: its syntax and parameters (libpq's
  * PQconninfoParse: a bad %-escape, an unknown parameter), the values of the enumerated

@@ -352,6 +352,11 @@ void store_preload(const char *path)
         db_preload_server();
 }
 
+void store_preload_wait(void)
+{
+    db_preload_wait();
+}
+
 int store_uri_check(const char *uri, char *why, size_t n)
 {
     return db_is_server(uri) ? db_uri_check(uri, why, n) : 0;

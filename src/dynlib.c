@@ -34,12 +34,17 @@ void dynlib_preload(DynLib *l)
         l->loading = pthread_create(&l->thread, NULL, load_thread, l) == 0;
 }
 
-int dynlib_load(DynLib *l, char *why, size_t n)
+void dynlib_wait(DynLib *l)
 {
     if (l->loading) {
         pthread_join(l->thread, NULL);
         l->loading = 0;
     }
+}
+
+int dynlib_load(DynLib *l, char *why, size_t n)
+{
+    dynlib_wait(l);
     load_now(l);
     if (l->state < 0 && why && n)
         snprintf(why, n, "%s", l->why);

@@ -46,6 +46,8 @@ int dynlib_load(DynLib *l, char *why, size_t n);
  * next dynlib_load waits for it and answers as if it had loaded l itself.  Nothing when l was
  * tried already or no thread can be made (dynlib_load then loads it). */
 void dynlib_preload(DynLib *l);
+/* Waits for dynlib_preload's thread, if any (a command that ends before it needs l). */
+void dynlib_wait(DynLib *l);
 
 #define DYNLIB_STR_(f) #f
 #define DYNLIB_STR(f) DYNLIB_STR_(f)

@@ -507,7 +507,11 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
         return ED_BAD_USAGE;
     }
     store_preload(a->db); /* a server's library loaded while the line and stock are */
-    if ((t && a->line && (rc = load_target(a, t)) != ED_GO_ON) || (rc = scores_open(a->db, 1, st)) != ED_GO_ON)
+    if (t && a->line && (rc = load_target(a, t)) != ED_GO_ON) {
+        store_preload_wait();
+        return rc;
+    }
+    if ((rc = scores_open(a->db, 1, st)) != ED_GO_ON)
         return rc;
     if (a->klass) { /* the class's drivers: none is a class that is not there */
         EdError err;
