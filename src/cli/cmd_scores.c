@@ -646,154 +646,194 @@ static EdStatus lb_groups(Store *st, const ScoresArgs *a, const Target *t)
     return ED_DONE;
 }
 
+/* The runs on a leaderboard's line and stock that it does not rank: how many, how many of them
+ * unfinished, and (--all) the listing they are picked from (all, nall: owned). */
+typedef struct NotRanked {
+    RunRecord *all;
+    int        nall, others, unfinished;
+} NotRanked;
+
+/* --class: keep of v[0..*n-1] the class's drivers alone, in rank order, ranked among
+ * themselves (the others freed, *n the count kept). */
+static void lb_keep_class(const ScoresArgs *a, RunRecord *v, int *n)
+{
+    int k = 0;
+    for (int i = 0; i < *n; i++) {
+        if (classes_has(a->members, a->nmembers, v[i].driver)) {
+            RunRecord tmp = v[k];
+            v[k++] = v[i];
+            v[i] = tmp;
+        }
+    }
+    for (int i = k; i < *n; i++)
+        record_free(&v[i]);
+    *n = k;
+}
+
+/* The runs not ranked in group g, counted on the index (issue 27: the whole line was read for
+ * it, 1.1-1.9 s and 386 MB at 10^5 runs), or with --all listed and counted.  0, or -1 with err. */
+static int lb_not_ranked(Store *st, const ScoresArgs *a, const Target *t, const StoreGroup *g, NotRanked *nr,
+                         EdError *err)
+{
+    memset(nr, 0, sizeof *nr);
+    if (a->all) {
+        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0, NULL};
+        if (store_list_runs(st, &f, &nr->all, &nr->nall, err) < 0)
+            return -1;
+        for (int i = 0; i < nr->nall; i++)
+            if (!in_group(&nr->all[i], t)) {
+                nr->others++;
+                nr->unfinished += nr->all[i].status != RUN_FINISHED;
+            }
+        return 0;
+    }
+    long o = 0, u = 0;
+    if (check_count_not_ranked(st, g, &o, &u, err) < 0)
+        return -1;
+    nr->others = (int)o;
+    nr->unfinished = (int)u;
+    return 0;
+}
+
+/* --csv: one row per ranked run, the group's keys and the not-ranked count on each. */
+static void lb_csv(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, int others)
+{
+    csv_provenance(a, t, "the leaderboard, best first (scores leaderboard --csv)");
+    fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
+          "policy_hash,options,not_ranked\n", stdout);
+    for (int i = 0; i < n; i++) {
+        const RunRecord *r = &v[i];
+        printf("%d,", i + 1);
+        csv_text(stdout, r->driver);
+        printf(",%s,", r->id);
+        const double nums[] = {r->parts.score, r->fuel_l, r->fuel_l_per_km, r->time_s, r->delay_s};
+        for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
+            csv_num(stdout, nums[k]);
+            fputc(',', stdout);
+        }
+        printf("%s,", r->date);
+        csv_text(stdout, t->line_id);
+        printf(",%s,", t->line_hash);
+        csv_text(stdout, t->stock_id);
+        printf(",%s,%s,", t->stock_hash, t->policy_hash);
+        csv_text(stdout, t->options);
+        printf(",%d\n", others);
+    }
+}
+
+/* --json: the target, the class, the entries, the not-ranked count and (--all) those runs. */
+static void lb_json(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, const NotRanked *nr)
+{
+    cJSON *o = target_json(t, 0, 1);
+    if (a->klass) {
+        cJSON_AddStringToObject(o, "class", a->klass);
+        cJSON_AddNumberToObject(o, "class_drivers", a->nmembers);
+    }
+    cJSON *arr = cJSON_AddArrayToObject(o, "entries");
+    for (int i = 0; i < n; i++) {
+        cJSON *r = cJSON_CreateObject();
+        cJSON_AddNumberToObject(r, "rank", i + 1);
+        cJSON_AddStringToObject(r, "driver", v[i].driver);
+        cJSON_AddStringToObject(r, "run", v[i].id);
+        ed_json_num(r, "score", v[i].parts.score, 0);
+        ed_json_num(r, "fuel_l", v[i].fuel_l, 0);
+        ed_json_num(r, "time_s", v[i].time_s, 0);
+        cJSON_AddStringToObject(r, "date", v[i].date);
+        cJSON_AddItemToArray(arr, r);
+    }
+    cJSON_AddNumberToObject(o, "not_ranked", nr->others);
+    if (a->all) {
+        cJSON *oa = cJSON_AddArrayToObject(o, "not_ranked_runs");
+        for (int i = 0; i < nr->nall; i++)
+            if (!in_group(&nr->all[i], t)) {
+                cJSON *r = json_run(&nr->all[i], 0);
+                cJSON_AddItemToObject(r, "options", options_json(nr->all[i].options));
+                cJSON_AddItemToArray(oa, r);
+            }
+    }
+    ed_json_print(o);
+}
+
+/* The text's note on the runs not ranked, and with --all their table. */
+static void lb_text_not_ranked(const ScoresArgs *a, const Target *t, const NotRanked *nr)
+{
+    int others = nr->others;
+    if (others)
+        printf("not ranked     %d run%s on this line and stock: %d unfinished, %d with other options or policy%s\n",
+               others, others == 1 ? "" : "s", nr->unfinished, others - nr->unfinished,
+               a->all ? "" : " (--all lists them, --group the groups)");
+    if (!a->all || !others)
+        return;
+    int wa = driver_width(nr->all, nr->nall);
+    printf("  ");
+    put_col(stdout, "driver", wa);
+    printf(" %7s %-13s %7s %8s  %-16s %-8s  %s\n", "score", "status", "km", "fuel l", "policy", "run", "options");
+    for (int i = 0; i < nr->nall; i++) {
+        const RunRecord *r = &nr->all[i];
+        if (in_group(r, t))
+            continue;
+        char sc[24];
+        fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+        printf("  ");
+        put_col(stdout, r->driver, wa);
+        printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, text_status_name(r->status), r->distance_km, r->fuel_l,
+               r->parts.policy_hash[0] ? r->parts.policy_hash : "\"\"", r->id, r->options ? r->options : "(unknown)");
+    }
+}
+
+/* The text: the header (with the class's note), the ranked rows, the not-ranked note. */
+static void lb_text(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, const NotRanked *nr)
+{
+    int w = driver_width(v, n);
+    char note[STORE_DRIVER_MAX + 64];
+    snprintf(note, sizeof note, "%s: %d of its %d driver%s ranked here", a->klass ? a->klass : "", n, a->nmembers,
+             a->nmembers == 1 ? "" : "s");
+    lb_header(t, a->klass ? note : NULL, n, w);
+    for (int i = 0; i < n; i++) {
+        const RunRecord *r = &v[i];
+        char tm[24], dl[24], sc[24];
+        hms(r->time_s, tm, sizeof tm);
+        hms(r->delay_s, dl, sizeof dl);
+        fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+        printf("%4d  ", i + 1);
+        put_col(stdout, r->driver, w);
+        printf(" %7s %8.1f %7.3f %9s %8s  %-24s %.8s\n", sc, r->fuel_l, r->fuel_l_per_km, tm, dl, r->date, r->id);
+    }
+    lb_text_not_ranked(a, t, nr);
+}
+
+/* leaderboard: (--group: the groups) the group's ranked runs, the class's alone with --class,
+ * the runs not ranked, then CSV, JSON or text. */
 static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
 {
     if (a->group)
         return lb_groups(st, a, t);
     EdError err;
-    RunRecord *v, *all = NULL;
-    int n, nall = 0;
+    RunRecord *v;
+    int n;
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
         return scores_failed(st, &err);
-    if (a->klass) { /* the class's drivers alone, ranked among themselves */
-        int k = 0;
-        for (int i = 0; i < n; i++) {
-            if (classes_has(a->members, a->nmembers, v[i].driver)) {
-                RunRecord tmp = v[k];
-                v[k++] = v[i];
-                v[i] = tmp;
-            }
-        }
-        for (int i = k; i < n; i++)
-            record_free(&v[i]);
-        n = k;
+    if (a->klass)
+        lb_keep_class(a, v, &n);
+    NotRanked nr;
+    if (lb_not_ranked(st, a, t, &g, &nr, &err) < 0) {
+        record_free_all(v, n);
+        return scores_failed(st, &err);
     }
-    /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
-     * whole line was read for it, 1.1-1.9 s and 386 MB at 10^5 runs), listed with --all */
-    int others = 0, unfinished = 0;
-    if (a->all) {
-        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0, NULL};
-        if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
-            record_free_all(v, n);
-            return scores_failed(st, &err);
-        }
-        for (int i = 0; i < nall; i++)
-            if (!in_group(&all[i], t)) {
-                others++;
-                unfinished += all[i].status != RUN_FINISHED;
-            }
+    EdStatus rc = ED_DONE;
+    if (a->csv && (a->json || a->all)) {
+        fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
+        rc = ED_BAD_USAGE;
+    } else if (a->csv) {
+        lb_csv(a, t, v, n, nr.others);
+    } else if (a->json) {
+        lb_json(a, t, v, n, &nr);
     } else {
-        long o = 0, u = 0;
-        if (check_count_not_ranked(st, &g, &o, &u, &err) < 0) {
-            record_free_all(v, n);
-            return scores_failed(st, &err);
-        }
-        others = (int)o;
-        unfinished = (int)u;
+        lb_text(a, t, v, n, &nr);
     }
-    if (a->csv) {
-        if (a->json || a->all) {
-            fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
-            record_free_all(all, nall);
-            return records_done(st, v, n, ED_BAD_USAGE);
-        }
-        csv_provenance(a, t, "the leaderboard, best first (scores leaderboard --csv)");
-        fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
-              "policy_hash,options,not_ranked\n", stdout);
-        for (int i = 0; i < n; i++) {
-            const RunRecord *r = &v[i];
-            printf("%d,", i + 1);
-            csv_text(stdout, r->driver);
-            printf(",%s,", r->id);
-            const double nums[] = {r->parts.score, r->fuel_l, r->fuel_l_per_km, r->time_s, r->delay_s};
-            for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
-                csv_num(stdout, nums[k]);
-                fputc(',', stdout);
-            }
-            printf("%s,", r->date);
-            csv_text(stdout, t->line_id);
-            printf(",%s,", t->line_hash);
-            csv_text(stdout, t->stock_id);
-            printf(",%s,%s,", t->stock_hash, t->policy_hash);
-            csv_text(stdout, t->options);
-            printf(",%d\n", others);
-        }
-        record_free_all(all, nall);
-        return records_done(st, v, n, ED_DONE);
-    }
-    if (a->json) {
-        cJSON *o = target_json(t, 0, 1);
-        if (a->klass) {
-            cJSON_AddStringToObject(o, "class", a->klass);
-            cJSON_AddNumberToObject(o, "class_drivers", a->nmembers);
-        }
-        cJSON *arr = cJSON_AddArrayToObject(o, "entries");
-        for (int i = 0; i < n; i++) {
-            cJSON *r = cJSON_CreateObject();
-            cJSON_AddNumberToObject(r, "rank", i + 1);
-            cJSON_AddStringToObject(r, "driver", v[i].driver);
-            cJSON_AddStringToObject(r, "run", v[i].id);
-            ed_json_num(r, "score", v[i].parts.score, 0);
-            ed_json_num(r, "fuel_l", v[i].fuel_l, 0);
-            ed_json_num(r, "time_s", v[i].time_s, 0);
-            cJSON_AddStringToObject(r, "date", v[i].date);
-            cJSON_AddItemToArray(arr, r);
-        }
-        cJSON_AddNumberToObject(o, "not_ranked", others);
-        if (a->all) {
-            cJSON *oa = cJSON_AddArrayToObject(o, "not_ranked_runs");
-            for (int i = 0; i < nall; i++)
-                if (!in_group(&all[i], t)) {
-                    cJSON *r = json_run(&all[i], 0);
-                    cJSON_AddItemToObject(r, "options", options_json(all[i].options));
-                    cJSON_AddItemToArray(oa, r);
-                }
-        }
-        ed_json_print(o);
-    } else {
-        int w = driver_width(v, n);
-        char note[STORE_DRIVER_MAX + 64];
-        snprintf(note, sizeof note, "%s: %d of its %d driver%s ranked here", a->klass ? a->klass : "", n, a->nmembers,
-                 a->nmembers == 1 ? "" : "s");
-        lb_header(t, a->klass ? note : NULL, n, w);
-        for (int i = 0; i < n; i++) {
-            const RunRecord *r = &v[i];
-            char tm[24], dl[24], sc[24];
-            hms(r->time_s, tm, sizeof tm);
-            hms(r->delay_s, dl, sizeof dl);
-            fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
-            printf("%4d  ", i + 1);
-            put_col(stdout, r->driver, w);
-            printf(" %7s %8.1f %7.3f %9s %8s  %-24s %.8s\n", sc, r->fuel_l, r->fuel_l_per_km, tm, dl, r->date,
-                   r->id);
-        }
-        if (others)
-            printf("not ranked     %d run%s on this line and stock: %d unfinished, %d with other options or policy%s\n",
-                   others, others == 1 ? "" : "s", unfinished, others - unfinished,
-                   a->all ? "" : " (--all lists them, --group the groups)");
-        if (a->all && others) {
-            int wa = driver_width(all, nall);
-            printf("  ");
-            put_col(stdout, "driver", wa);
-            printf(" %7s %-13s %7s %8s  %-16s %-8s  %s\n", "score", "status", "km", "fuel l", "policy", "run",
-                   "options");
-            for (int i = 0; i < nall; i++) {
-                const RunRecord *r = &all[i];
-                if (in_group(r, t))
-                    continue;
-                char sc[24];
-                fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
-                printf("  ");
-                put_col(stdout, r->driver, wa);
-                printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, text_status_name(r->status), r->distance_km,
-                       r->fuel_l, r->parts.policy_hash[0] ? r->parts.policy_hash : "\"\"", r->id,
-                       r->options ? r->options : "(unknown)");
-            }
-        }
-    }
-    record_free_all(all, nall);
-    return records_done(st, v, n, ED_DONE);
+    record_free_all(nr.all, nr.nall);
+    return records_done(st, v, n, rc);
 }
 
 static const char history_help[] =
