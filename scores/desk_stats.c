@@ -100,6 +100,45 @@ int desk_groups(const RunRecord *v, int n, DeskGroup **out, int *ng, int *group)
     return 0;
 }
 
+int desk_main_group(const DeskGroup *g, int ng, const StoreGroup *lb)
+{
+    int best = -1;
+    for (int k = 0; k < ng; k++) {
+        if (lb && g[k].finished && strcmp(g[k].line_hash, lb->line_hash) == 0
+            && strcmp(g[k].stock_hash, lb->stock_hash) == 0 && strcmp(g[k].policy_hash, lb->policy_hash) == 0
+            && g[k].options && strcmp(g[k].options, lb->options) == 0)
+            return k;
+        if (best < 0 || g[k].finished > g[best].finished)
+            best = k;
+    }
+    return best;
+}
+
+int desk_history(const RunRecord *v, int n, const StoreGroup *lb, DeskHistory *h)
+{
+    memset(h, 0, sizeof *h);
+    h->of = malloc((size_t)(n > 0 ? n : 1) * sizeof *h->of);
+    if (!h->of || desk_groups(v, n, &h->g, &h->ng, h->of) < 0) {
+        free(h->of);
+        h->of = NULL;
+        return -1;
+    }
+    h->main = desk_main_group(h->g, h->ng, lb);
+    if (h->main >= 0)
+        h->trend = h->g[h->main].trend;
+    else
+        report_trend(NULL, NULL, 0, &h->trend);
+    return 0;
+}
+
+void desk_history_free(DeskHistory *h)
+{
+    free(h->g);
+    free(h->of);
+    h->g = NULL;
+    h->of = NULL;
+}
+
 double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers)
 {
     double sum = 0;

@@ -26,6 +26,23 @@ int desk_groups(const RunRecord *v, int n, DeskGroup **out, int *ng, int *group)
 int desk_same_group(const RunRecord *r, const char *line_hash, const char *stock_hash, const char *options,
                     const char *policy_hash);
 
+/* The group a history's trend line is of: with lb (the leaderboard's default group, --line) the
+ * group equal to it when it has finished runs, else the group with most finished runs (the first
+ * of equals); -1 when ng is 0. */
+int desk_main_group(const DeskGroup *g, int ng, const StoreGroup *lb);
+
+/* A driver's history in groups (scores history): g[0..ng-1] and of[i] (run i's group) as
+ * desk_groups, main its trend line's group (desk_main_group, lb as there; -1 without runs) and
+ * trend that group's trend (the trend of no runs when main is -1).  0, or -1 out of memory
+ * (nothing to free); desk_history_free frees g and of. */
+typedef struct DeskHistory {
+    DeskGroup  *g;
+    int         ng, *of, main;
+    ReportTrend trend;
+} DeskHistory;
+int  desk_history(const RunRecord *v, int n, const StoreGroup *lb, DeskHistory *h);
+void desk_history_free(DeskHistory *h);
+
 /* The class's trend: the mean of the per-driver trends that exist (TREND_OK), over *ndrivers of them;
  * NAN when none. */
 double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers);

@@ -854,22 +854,129 @@ static const char history_help[] =
     "--csv: the export's columns per run, then group, group_best_points,\n"
     "group_mean_points and group_trend_points_per_week.\n";
 
-/* The group a history's trend line is of: with --line the leaderboard's default group when the
- * driver has finished runs in it, else the group with most finished runs (the first of equals). */
-static int main_group(const DeskGroup *g, int ng, const Target *t, int with_line)
+/* --csv: the export's columns per run, then the run's group and that group's best, mean and trend. */
+static void history_csv(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, const DeskHistory *h)
 {
-    int best = -1;
-    for (int k = 0; k < ng; k++) {
-        if (with_line && g[k].finished && strcmp(g[k].line_hash, t->line_hash) == 0
-            && strcmp(g[k].stock_hash, t->stock_hash) == 0 && strcmp(g[k].policy_hash, t->policy_hash) == 0
-            && g[k].options && strcmp(g[k].options, t->options) == 0)
-            return k;
-        if (best < 0 || g[k].finished > g[best].finished)
-            best = k;
+    csv_provenance(a, t, "a driver's runs (scores history --csv)");
+    csv_header(stdout, ",group,group_best_points,group_mean_points,group_trend_points_per_week");
+    for (int i = 0; i < n; i++) {
+        char line[8192];
+        FILE *mf = fmemopen(line, sizeof line, "w");
+        if (!mf)
+            break;
+        csv_run(mf, &v[i], i + 1);
+        fclose(mf);
+        line[sizeof line - 1] = '\0';
+        size_t len = strlen(line);
+        if (len && line[len - 1] == '\n')
+            line[--len] = '\0';
+        const DeskGroup *gg = &h->g[h->of[i]];
+        printf("%s,%s,", line, gg->label);
+        csv_num(stdout, gg->best);
+        fputc(',', stdout);
+        csv_num(stdout, gg->mean);
+        fputc(',', stdout);
+        csv_num(stdout, gg->trend.status == TREND_OK ? gg->trend.points_per_week : NAN);
+        fputc('\n', stdout);
     }
-    return best;
 }
 
+/* One group of a history as JSON: its label, keys, counts, best, mean and trend. */
+static cJSON *history_group_json(const DeskGroup *g)
+{
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddStringToObject(e, "group", g->label);
+    cJSON_AddStringToObject(e, "line", g->line_id);
+    cJSON_AddStringToObject(e, "line_hash", g->line_hash);
+    cJSON_AddStringToObject(e, "stock", g->stock_id);
+    cJSON_AddStringToObject(e, "stock_hash", g->stock_hash);
+    cJSON_AddItemToObject(e, "options", options_json(g->options));
+    cJSON_AddStringToObject(e, "policy_hash", g->policy_hash);
+    cJSON_AddNumberToObject(e, "runs", g->runs);
+    cJSON_AddNumberToObject(e, "finished", g->finished);
+    ed_json_num(e, "best", g->best, 0);
+    ed_json_num(e, "mean", g->mean, 0);
+    cJSON_AddItemToObject(e, "trend", trend_json(&g->trend));
+    return e;
+}
+
+/* --json: the driver, the runs with their group, the trend and its group, the groups. */
+static void history_json(const ScoresArgs *a, const RunRecord *v, int n, const DeskHistory *h)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "driver", a->driver);
+    cJSON *arr = cJSON_AddArrayToObject(o, "runs");
+    for (int i = 0; i < n; i++) {
+        cJSON *r = json_run(&v[i], 0);
+        cJSON_AddStringToObject(r, "group", h->g[h->of[i]].label);
+        cJSON_AddItemToArray(arr, r);
+    }
+    cJSON_AddItemToObject(o, "trend", trend_json(&h->trend));
+    h->main >= 0 ? (void)cJSON_AddStringToObject(o, "trend_group", h->g[h->main].label)
+                 : (void)cJSON_AddNullToObject(o, "trend_group");
+    cJSON *ga = cJSON_AddArrayToObject(o, "groups");
+    for (int k = 0; k < h->ng; k++)
+        cJSON_AddItemToArray(ga, history_group_json(&h->g[k]));
+    ed_json_print(o);
+}
+
+/* The text's title and run rows (an unfinished run marked *, then the note counting them). */
+static void history_text_runs(const ScoresArgs *a, const RunRecord *v, int n, const DeskHistory *h)
+{
+    int unfinished = 0;
+    char rg[128];
+    range_text(a, rg, sizeof rg);
+    printf("History of %s — %d run%s%s\n", a->driver, n, n == 1 ? "" : "s", rg);
+    if (n) {
+        printf("%3s  %-24s ", "#", "date");
+        put_col(stdout, "line", 16);
+        printf(" %-5s %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "group", "mode", "status", "time", "fuel l", "score",
+               "bonus", "penalty", "run");
+    }
+    for (int i = 0; i < n; i++) {
+        const RunRecord *r = &v[i];
+        char tm[24], sc[24], bo[24];
+        hms(r->time_s, tm, sizeof tm);
+        fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+        fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
+        printf("%3d  %-24s ", i + 1, r->date);
+        put_col(stdout, r->line_id, 16);
+        printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", h->g[h->of[i]].label, text_mode_name(r->mode),
+               text_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
+               record_penalties(&r->parts), r->id);
+        unfinished += !counted(r);
+    }
+    if (unfinished)
+        printf("* not finished: not counted in the trend (%d run%s)\n", unfinished, unfinished == 1 ? "" : "s");
+}
+
+/* The text's trend line (of which group, when there are several), then every group with its
+ * best, mean and trend. */
+static void history_text_groups(const DeskHistory *h)
+{
+    char tt[160];
+    trend_text(&h->trend, tt, sizeof tt);
+    if (h->ng > 1 && h->main >= 0)
+        printf("trend          %s, group %s\n", tt, h->g[h->main].label);
+    else
+        printf("trend          %s\n", tt);
+    if (h->ng <= 1)
+        return;
+    printf("groups         best, mean and trend within each (runs compared as the leaderboard compares them):\n");
+    for (int k = 0; k < h->ng; k++) {
+        const DeskGroup *g = &h->g[k];
+        char b1[24], b2[24];
+        fmt_num(b1, sizeof b1, "%.1f", g->best);
+        fmt_num(b2, sizeof b2, "%.1f", g->mean);
+        trend_text(&g->trend, tt, sizeof tt);
+        printf("  %-4s %s (%.8s), stock %s, policy %.8s, options %s\n", g->label, g->line_id, g->line_hash,
+               g->stock_id, g->policy_hash[0] ? g->policy_hash : "\"\"", g->options ? g->options : "(unknown)");
+        printf("       runs %d (finished %d)  best %s  mean %s  trend %s\n", g->runs, g->finished, b1, b2, tt);
+    }
+}
+
+/* history: the driver's runs (filtered by line and dates), in groups with best, mean and trend
+ * within each (desk_history), then CSV, JSON or text. */
 static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
 {
     StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 0, 0, NULL};
@@ -879,134 +986,26 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
     int n;
     if (store_list_runs_dated(st, &f, &dd, &v, &n, &err) < 0)
         return scores_failed(st, &err);
-    /* best, mean and trend within each group (line × stock × options × policy), never across */
-    DeskGroup *g = NULL;
-    int ng = 0;
-    int *of = malloc((size_t)(n > 0 ? n : 1) * sizeof *of);
-    if (!of || desk_groups(v, n, &g, &ng, of) < 0) {
-        free(of);
+    StoreGroup lb = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
+    DeskHistory h;
+    if (desk_history(v, n, a->line ? &lb : NULL, &h) < 0) {
         fprintf(stderr, "ecodrive scores history: out of memory\n");
         return records_done(st, v, n, ED_FAILED);
     }
-    int mg = main_group(g, ng, t, a->line != NULL);
-    ReportTrend tr;
-    if (mg >= 0)
-        tr = g[mg].trend;
-    else
-        report_trend(NULL, NULL, 0, &tr);
-    if (a->csv) {
-        if (a->json) {
-            fprintf(stderr, "ecodrive scores history: --csv and --json: choose one\n");
-            free(g);
-            free(of);
-            return records_done(st, v, n, ED_BAD_USAGE);
-        }
-        /* the export's columns, then the run's group and that group's best, mean and trend */
-        csv_provenance(a, t, "a driver's runs (scores history --csv)");
-        csv_header(stdout, ",group,group_best_points,group_mean_points,group_trend_points_per_week");
-        for (int i = 0; i < n; i++) {
-            char line[8192];
-            FILE *mf = fmemopen(line, sizeof line, "w");
-            if (!mf)
-                break;
-            csv_run(mf, &v[i], i + 1);
-            fclose(mf);
-            line[sizeof line - 1] = '\0';
-            size_t len = strlen(line);
-            if (len && line[len - 1] == '\n')
-                line[--len] = '\0';
-            const DeskGroup *gg = &g[of[i]];
-            printf("%s,%s,", line, gg->label);
-            csv_num(stdout, gg->best);
-            fputc(',', stdout);
-            csv_num(stdout, gg->mean);
-            fputc(',', stdout);
-            csv_num(stdout, gg->trend.status == TREND_OK ? gg->trend.points_per_week : NAN);
-            fputc('\n', stdout);
-        }
-        free(g);
-        free(of);
-        return records_done(st, v, n, ED_DONE);
-    }
-    if (a->json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "driver", a->driver);
-        cJSON *arr = cJSON_AddArrayToObject(o, "runs");
-        for (int i = 0; i < n; i++) {
-            cJSON *r = json_run(&v[i], 0);
-            cJSON_AddStringToObject(r, "group", g[of[i]].label);
-            cJSON_AddItemToArray(arr, r);
-        }
-        cJSON_AddItemToObject(o, "trend", trend_json(&tr));
-        mg >= 0 ? (void)cJSON_AddStringToObject(o, "trend_group", g[mg].label) : (void)cJSON_AddNullToObject(o, "trend_group");
-        cJSON *ga = cJSON_AddArrayToObject(o, "groups");
-        for (int k = 0; k < ng; k++) {
-            cJSON *e = cJSON_CreateObject();
-            cJSON_AddStringToObject(e, "group", g[k].label);
-            cJSON_AddStringToObject(e, "line", g[k].line_id);
-            cJSON_AddStringToObject(e, "line_hash", g[k].line_hash);
-            cJSON_AddStringToObject(e, "stock", g[k].stock_id);
-            cJSON_AddStringToObject(e, "stock_hash", g[k].stock_hash);
-            cJSON_AddItemToObject(e, "options", options_json(g[k].options));
-            cJSON_AddStringToObject(e, "policy_hash", g[k].policy_hash);
-            cJSON_AddNumberToObject(e, "runs", g[k].runs);
-            cJSON_AddNumberToObject(e, "finished", g[k].finished);
-            ed_json_num(e, "best", g[k].best, 0);
-            ed_json_num(e, "mean", g[k].mean, 0);
-            cJSON_AddItemToObject(e, "trend", trend_json(&g[k].trend));
-            cJSON_AddItemToArray(ga, e);
-        }
-        ed_json_print(o);
+    EdStatus rc = ED_DONE;
+    if (a->csv && a->json) {
+        fprintf(stderr, "ecodrive scores history: --csv and --json: choose one\n");
+        rc = ED_BAD_USAGE;
+    } else if (a->csv) {
+        history_csv(a, t, v, n, &h);
+    } else if (a->json) {
+        history_json(a, v, n, &h);
     } else {
-        int unfinished = 0;
-        char rg[128];
-        range_text(a, rg, sizeof rg);
-        printf("History of %s — %d run%s%s\n", a->driver, n, n == 1 ? "" : "s", rg);
-        if (n) {
-            printf("%3s  %-24s ", "#", "date");
-            put_col(stdout, "line", 16);
-            printf(" %-5s %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "group", "mode", "status", "time", "fuel l", "score",
-                   "bonus", "penalty", "run");
-        }
-        for (int i = 0; i < n; i++) {
-            const RunRecord *r = &v[i];
-            char tm[24], sc[24], bo[24];
-            hms(r->time_s, tm, sizeof tm);
-            fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
-            fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
-            printf("%3d  %-24s ", i + 1, r->date);
-            put_col(stdout, r->line_id, 16);
-            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, text_mode_name(r->mode),
-                   text_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
-                   record_penalties(&r->parts), r->id);
-            unfinished += !counted(r);
-        }
-        if (unfinished)
-            printf("* not finished: not counted in the trend (%d run%s)\n", unfinished, unfinished == 1 ? "" : "s");
-        char tt[160];
-        trend_text(&tr, tt, sizeof tt);
-        if (ng > 1 && mg >= 0)
-            printf("trend          %s, group %s\n", tt, g[mg].label);
-        else
-            printf("trend          %s\n", tt);
-        if (ng > 1) {
-            printf("groups         best, mean and trend within each (runs compared as the leaderboard compares them):\n");
-            for (int k = 0; k < ng; k++) {
-                char b1[24], b2[24];
-                fmt_num(b1, sizeof b1, "%.1f", g[k].best);
-                fmt_num(b2, sizeof b2, "%.1f", g[k].mean);
-                trend_text(&g[k].trend, tt, sizeof tt);
-                printf("  %-4s %s (%.8s), stock %s, policy %.8s, options %s\n", g[k].label, g[k].line_id,
-                       g[k].line_hash, g[k].stock_id, g[k].policy_hash[0] ? g[k].policy_hash : "\"\"",
-                       g[k].options ? g[k].options : "(unknown)");
-                printf("       runs %d (finished %d)  best %s  mean %s  trend %s\n", g[k].runs, g[k].finished, b1, b2,
-                       tt);
-            }
-        }
+        history_text_runs(a, v, n, &h);
+        history_text_groups(&h);
     }
-    free(g);
-    free(of);
-    return records_done(st, v, n, ED_DONE);
+    desk_history_free(&h);
+    return records_done(st, v, n, rc);
 }
 
 static const char report_help[] =
