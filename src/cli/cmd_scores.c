@@ -1574,25 +1574,226 @@ static void *plan_job(void *arg)
     return NULL;
 }
 
+/* A report under way: the line and stock as they are now, the walk over the runs, and the
+ * reference plan (kept only when there are runs; plan.ok 0 otherwise). */
+typedef struct ReportRun {
+    RunSetup    rs;
+    ReportWalk *w;
+    int         n;
+    ReportPlan  plan;
+} ReportRun;
+
+/* --out FILE: only a .pdf, taken as --pdf FILE.  0, or -1 (said). */
+static int report_out_arg(ScoresArgs *a)
+{
+    if (!a->out || a->pdf)
+        return 0;
+    const char *dot = strrchr(a->out, '.');
+    if (!dot || strcasecmp(dot, ".pdf") != 0) {
+        fprintf(stderr, "ecodrive scores report: --out %s: only a .pdf (the printable report)\n", a->out);
+        return -1;
+    }
+    a->pdf = a->out;
+    return 0;
+}
+
+/* Load the line and stock, open the walk over the runs of f and dd while the reference plan
+ * (the optimizer, ~35 ms on demo) is made in a thread of its own (issue 27).  ED_GO_ON with
+ * *rr (report_close frees it), else the status with what failed said and the store closed. */
+static EdStatus report_open(const ScoresArgs *a, Store *st, const StoreFilter *f, const StoreDates *dd, ReportRun *rr)
+{
+    memset(rr, 0, sizeof *rr);
+    EdStatus rc = load_line_stock(a, &rr->rs);
+    if (rc != ED_GO_ON) {
+        store_close(st);
+        return rc;
+    }
+    PlanJob pj;
+    memset(&pj, 0, sizeof pj);
+    pj.rs = &rr->rs;
+    pthread_t pth;
+    int threaded = pthread_create(&pth, NULL, plan_job, &pj) == 0;
+    EdError err;
+    int wo = report_walk_open(st, f, dd, 0, &rr->w, &err);
+    if (threaded)
+        pthread_join(pth, NULL);
+    else if (wo == 0 && report_walk_count(rr->w) > 0)
+        plan_job(&pj);
+    if (wo < 0) {
+        report_plan_free(&pj.plan);
+        setup_free(&rr->rs);
+        return scores_failed(st, &err);
+    }
+    rr->n = report_walk_count(rr->w);
+    if (rr->n > 0 && pj.rc < 0) {
+        setup_print_error(&pj.err);
+        report_walk_close(rr->w);
+        report_plan_free(&pj.plan);
+        setup_free(&rr->rs);
+        store_close(st);
+        return ED_FAILED;
+    }
+    if (rr->n > 0)
+        rr->plan = pj.plan;
+    else
+        report_plan_free(&pj.plan);
+    return ED_GO_ON;
+}
+
+/* Free what report_open made (the store stays open). */
+static void report_close(ReportRun *rr)
+{
+    report_plan_free(&rr->plan);
+    setup_free(&rr->rs);
+    report_walk_close(rr->w);
+}
+
+/* --json: the object opened with the target, the filters, the plan per section and the stamp,
+ * up to its "drivers" array (the walk writes the drivers into it). */
+static void report_head_json(const ScoresArgs *a, const Target *t, const ReportRun *rr)
+{
+    const ReportPlan *plan = &rr->plan;
+    const Line *line = &rr->rs.line;
+    cJSON *o = target_json(t, 1, 1);
+    cJSON *fl = cJSON_AddObjectToObject(o, "filters");
+    a->driver ? (void)cJSON_AddStringToObject(fl, "driver", a->driver) : (void)cJSON_AddNullToObject(fl, "driver");
+    a->since[0] ? (void)cJSON_AddStringToObject(fl, "since", a->since) : (void)cJSON_AddNullToObject(fl, "since");
+    a->until[0] ? (void)cJSON_AddStringToObject(fl, "until", a->until) : (void)cJSON_AddNullToObject(fl, "until");
+    a->klass ? (void)cJSON_AddStringToObject(fl, "class", a->klass) : (void)cJSON_AddNullToObject(fl, "class");
+    if (plan->ok) {
+        cJSON *pj = cJSON_AddObjectToObject(o, "plan");
+        ed_json_num(pj, "fuel_l", plan->total_l, 0);
+        cJSON_AddBoolToObject(pj, "keeps_timetable", plan->keeps);
+        cJSON *ps = cJSON_AddArrayToObject(pj, "sections");
+        for (int i = 1; i < line->nstations; i++) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddNumberToObject(e, "idx", i);
+            cJSON_AddStringToObject(e, "station", line->stations[i].name);
+            ed_json_num(e, "km_to", line->stations[i].km, 0);
+            ed_json_num(e, "fuel_l", plan->fuel_l[i], 0);
+            ed_json_num(e, "time_s", plan->time_s[i], 0);
+            cJSON_AddItemToArray(ps, e);
+        }
+    } else {
+        cJSON_AddNullToObject(o, "plan");
+    }
+    ed_json_stamp(o);
+    json_open(o);
+    fputs(",\"drivers\":[", stdout);
+}
+
+/* The text's title (line, stock, runs, dates, class) and the plan's line per section. */
+static void report_head_text(const ScoresArgs *a, const Target *t, const ReportRun *rr)
+{
+    const ReportPlan *plan = &rr->plan;
+    const Line *line = &rr->rs.line;
+    int n = rr->n;
+    char rg[128];
+    range_text(a, rg, sizeof rg);
+    printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s%s%s\n", t->line_name, t->line_id, t->line_hash,
+           t->stock_id, n, n == 1 ? "" : "s", rg, a->klass ? ", class " : "", a->klass ? a->klass : "");
+    if (!plan->ok)
+        return;
+    printf("plan           %.2f l on the default grid (the score's `plan` reference)%s%s; per section:", plan->total_l,
+           plan->keeps ? "" : ", not a reference: it ", plan->keeps ? "" : plan->why);
+    for (int i = 1; i < line->nstations; i++)
+        printf("%s %s %.2f l", i > 1 ? "," : "", line->stations[i].name, plan->fuel_l[i]);
+    printf("\n");
+}
+
+/* The class's trend: the mean of the drivers' own trends (a regression over whoever drove on
+ * which day says nothing of anybody's progress), over ntrend drivers of ndrivers. */
+typedef struct ReportClassTrend {
+    double ppw;
+    int    ntrend, ndrivers;
+} ReportClassTrend;
+
+/* --json: the statistics over all drivers with the class trend, closing the object. */
+static void report_totals_json(const DeskStats *all, const ReportClassTrend *ct)
+{
+    fputs("],\"statistics\":", stdout);
+    cJSON *so = stats_json(all);
+    cJSON_AddNumberToObject(so, "drivers", ct->ndrivers);
+    cJSON_DeleteItemFromObject(so, "trend");
+    cJSON *tr = cJSON_AddObjectToObject(so, "trend");
+    ed_json_num(tr, "points_per_week", ct->ppw, 0);
+    cJSON_AddNumberToObject(tr, "drivers", ct->ntrend);
+    cJSON_AddStringToObject(tr, "kind", "mean_of_driver_trends");
+    cJSON_AddStringToObject(tr, "status", ct->ntrend ? "ok" : "no_driver_trend");
+    json_put(so);
+    fputs("}\n", stdout);
+}
+
+/* The text's totals over all drivers (or the class's), when there are several drivers (or a
+ * class): runs, best, mean, bonus and penalty, the class trend, the runs of other groups. */
+static void report_totals_text(const ScoresArgs *a, const DeskStats *all, const ReportClassTrend *ct)
+{
+    int ndrivers = ct->ndrivers, ntrend = ct->ntrend;
+    if (!(ndrivers > 1 || (a->klass && ndrivers)))
+        return;
+    if (a->klass)
+        printf("\nClass %s (%d of its %d driver%s drove here)\n", a->klass, ndrivers, a->nmembers,
+               a->nmembers == 1 ? "" : "s");
+    else
+        printf("\nAll drivers (%d)\n", ndrivers);
+    char b1[24], b2[24];
+    fmt_num(b1, sizeof b1, "%.1f", all->best);
+    fmt_num(b2, sizeof b2, "%.1f", all->finished ? all->sum / all->finished : NAN);
+    printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", all->runs, all->finished, b1, b2,
+           all->bonus, all->penalty);
+    if (ntrend)
+        printf("  class trend %+.2f points per week: the mean of %d driver%s' own trends (of %d drivers)\n", ct->ppw,
+               ntrend, ntrend == 1 ? "" : "s", ndrivers);
+    else
+        printf("  class trend — (no driver has a trend: 3 finished runs over a day or more each)\n");
+    if (all->others)
+        printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all->others,
+               all->others == 1 ? "" : "s");
+}
+
+/* The walk: every driver's runs and sections printed as they come (report_walk_run with the
+ * ReportOut writers), then the totals over all drivers.  ED_DONE or ED_FAILED (said). */
+static EdStatus report_body(const ScoresArgs *a, const Target *t, ReportRun *rr)
+{
+    ReportOut ro = {a->json, &rr->plan, &rr->rs};
+    ReportFormat fmt = {&ro, report_driver_start, report_run, report_driver_end};
+    StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
+    ReportTotals tot;
+    EdError err;
+    int wr = report_walk_run(rr->w, &rr->rs.stock, &g, &fmt, stdout, &tot, &err);
+    EdStatus rc = ED_DONE;
+    if (wr == -1) {
+        setup_print_error(&err);
+        rc = ED_FAILED;
+    } else if (wr == -2) {
+        fprintf(stderr, "ecodrive scores report: out of memory\n");
+        rc = ED_FAILED;
+    }
+    ReportClassTrend ct = {0, 0, tot.drivers};
+    ct.ppw = desk_class_trend(tot.trends, tot.ntrends, &ct.ntrend);
+    free(tot.trends);
+    if (rc == ED_DONE && a->json)
+        report_totals_json(&tot.all, &ct);
+    else if (rc == ED_DONE)
+        report_totals_text(a, &tot.all, &ct);
+    desk_stats_free(&tot.all);
+    return rc;
+}
+
 /* The report streams: the ids of the runs (filtered in SQL), then one full run at a time
  * (its timing points, events and trace) cut into sections, printed and freed; per driver
- * only the finished runs' dates and scores are kept, for the trend. */
+ * only the finished runs' dates and scores are kept, for the trend.  report: (--pdf, --out:
+ * report_pdf; --csv: report_csv) open, the head, the walk and the totals, close. */
 static EdStatus report_pdf(ScoresArgs *a, Target *t, Store *st);
 
 static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
 {
-    if (a->out && !a->pdf) {
-        const char *dot = strrchr(a->out, '.');
-        if (!dot || strcasecmp(dot, ".pdf") != 0) {
-            fprintf(stderr, "ecodrive scores report: --out %s: only a .pdf (the printable report)\n", a->out);
-            store_close(st);
-            return ED_BAD_USAGE;
-        }
-        a->pdf = a->out;
+    if (report_out_arg(a) < 0) {
+        store_close(st);
+        return ED_BAD_USAGE;
     }
     if (a->pdf)
         return report_pdf(a, t, st);
-    EdStatus rc = ED_GO_ON;
     if (a->csv && a->json) {
         fprintf(stderr, "ecodrive scores report: --csv and --json: choose one\n");
         store_close(st);
@@ -1602,141 +1803,16 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     StoreDates dd = dates_of(a);
     if (a->csv)
         return report_csv(a, t, st, &f, &dd);
-    EdError err;
-    RunSetup rs;
-    if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
-        store_close(st);
+    ReportRun rr;
+    EdStatus rc = report_open(a, st, &f, &dd, &rr);
+    if (rc != ED_GO_ON)
         return rc;
-    }
-    /* the reference plan (the optimizer, ~35 ms on demo) in a thread of its own while the
-     * runs are listed (issue 27); kept only when there are runs, as before */
-    PlanJob pj;
-    memset(&pj, 0, sizeof pj);
-    pj.rs = &rs;
-    pthread_t pth;
-    int threaded = pthread_create(&pth, NULL, plan_job, &pj) == 0;
-    ReportWalk *w;
-    int wo = report_walk_open(st, &f, &dd, 0, &w, &err);
-    if (threaded)
-        pthread_join(pth, NULL);
-    else if (wo == 0 && report_walk_count(w) > 0)
-        plan_job(&pj);
-    if (wo < 0) {
-        report_plan_free(&pj.plan);
-        setup_free(&rs);
-        return scores_failed(st, &err);
-    }
-    int n = report_walk_count(w);
-    ReportPlan plan = {0};
-    if (n > 0 && pj.rc < 0) {
-        setup_print_error(&pj.err);
-        report_walk_close(w);
-        report_plan_free(&pj.plan);
-        setup_free(&rs);
-        store_close(st);
-        return ED_FAILED;
-    }
-    if (n > 0)
-        plan = pj.plan;
+    if (a->json)
+        report_head_json(a, t, &rr);
     else
-        report_plan_free(&pj.plan);
-    char rg[128];
-    range_text(a, rg, sizeof rg);
-    if (a->json) {
-        cJSON *o = target_json(t, 1, 1);
-        cJSON *fl = cJSON_AddObjectToObject(o, "filters");
-        a->driver ? (void)cJSON_AddStringToObject(fl, "driver", a->driver) : (void)cJSON_AddNullToObject(fl, "driver");
-        a->since[0] ? (void)cJSON_AddStringToObject(fl, "since", a->since) : (void)cJSON_AddNullToObject(fl, "since");
-        a->until[0] ? (void)cJSON_AddStringToObject(fl, "until", a->until) : (void)cJSON_AddNullToObject(fl, "until");
-        a->klass ? (void)cJSON_AddStringToObject(fl, "class", a->klass) : (void)cJSON_AddNullToObject(fl, "class");
-        if (plan.ok) {
-            cJSON *pj = cJSON_AddObjectToObject(o, "plan");
-            ed_json_num(pj, "fuel_l", plan.total_l, 0);
-            cJSON_AddBoolToObject(pj, "keeps_timetable", plan.keeps);
-            cJSON *ps = cJSON_AddArrayToObject(pj, "sections");
-            for (int i = 1; i < rs.line.nstations; i++) {
-                cJSON *e = cJSON_CreateObject();
-                cJSON_AddNumberToObject(e, "idx", i);
-                cJSON_AddStringToObject(e, "station", rs.line.stations[i].name);
-                ed_json_num(e, "km_to", rs.line.stations[i].km, 0);
-                ed_json_num(e, "fuel_l", plan.fuel_l[i], 0);
-                ed_json_num(e, "time_s", plan.time_s[i], 0);
-                cJSON_AddItemToArray(ps, e);
-            }
-        } else {
-            cJSON_AddNullToObject(o, "plan");
-        }
-        ed_json_stamp(o);
-        json_open(o);
-        fputs(",\"drivers\":[", stdout);
-    } else {
-        printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s%s%s\n", t->line_name, t->line_id, t->line_hash,
-               t->stock_id, n, n == 1 ? "" : "s", rg, a->klass ? ", class " : "", a->klass ? a->klass : "");
-        if (plan.ok) {
-            printf("plan           %.2f l on the default grid (the score's `plan` reference)%s%s; per section:", plan.total_l,
-                   plan.keeps ? "" : ", not a reference: it ", plan.keeps ? "" : plan.why);
-            for (int i = 1; i < rs.line.nstations; i++)
-                printf("%s %s %.2f l", i > 1 ? "," : "", rs.line.stations[i].name, plan.fuel_l[i]);
-            printf("\n");
-        }
-    }
-    ReportOut ro = {a->json, &plan, &rs};
-    ReportFormat fmt = {&ro, report_driver_start, report_run, report_driver_end};
-    StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
-    ReportTotals tot;
-    int wr = report_walk_run(w, &rs.stock, &g, &fmt, stdout, &tot, &err);
-    rc = ED_DONE;
-    if (wr == -1) {
-        setup_print_error(&err);
-        rc = ED_FAILED;
-    } else if (wr == -2) {
-        fprintf(stderr, "ecodrive scores report: out of memory\n");
-        rc = ED_FAILED;
-    }
-    DeskStats all = tot.all;
-    ReportTrend *trs = tot.trends;
-    int ntr = tot.ntrends, ndrivers = tot.drivers;
-    /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
-     * on which day says nothing of anybody's progress) */
-    int ntrend = 0;
-    double class_ppw = desk_class_trend(trs, ntr, &ntrend);
-    free(trs);
-    if (a->json && rc == ED_DONE) {
-        fputs("],\"statistics\":", stdout);
-        cJSON *so = stats_json(&all);
-        cJSON_AddNumberToObject(so, "drivers", ndrivers);
-        cJSON_DeleteItemFromObject(so, "trend");
-        cJSON *ct = cJSON_AddObjectToObject(so, "trend");
-        ed_json_num(ct, "points_per_week", class_ppw, 0);
-        cJSON_AddNumberToObject(ct, "drivers", ntrend);
-        cJSON_AddStringToObject(ct, "kind", "mean_of_driver_trends");
-        cJSON_AddStringToObject(ct, "status", ntrend ? "ok" : "no_driver_trend");
-        json_put(so);
-        fputs("}\n", stdout);
-    } else if (!a->json && rc == ED_DONE && (ndrivers > 1 || (a->klass && ndrivers))) {
-        if (a->klass)
-            printf("\nClass %s (%d of its %d driver%s drove here)\n", a->klass, ndrivers, a->nmembers,
-                   a->nmembers == 1 ? "" : "s");
-        else
-            printf("\nAll drivers (%d)\n", ndrivers);
-        char b1[24], b2[24];
-        fmt_num(b1, sizeof b1, "%.1f", all.best);
-        fmt_num(b2, sizeof b2, "%.1f", all.finished ? all.sum / all.finished : NAN);
-        printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", all.runs, all.finished, b1, b2,
-               all.bonus, all.penalty);
-        if (ntrend)
-            printf("  class trend %+.2f points per week: the mean of %d driver%s' own trends (of %d drivers)\n",
-                   class_ppw, ntrend, ntrend == 1 ? "" : "s", ndrivers);
-        else
-            printf("  class trend — (no driver has a trend: 3 finished runs over a day or more each)\n");
-        if (all.others)
-            printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all.others,
-                   all.others == 1 ? "" : "s");
-    }
-    desk_stats_free(&all);
-    report_plan_free(&plan);
-    setup_free(&rs);
-    report_walk_close(w);
+        report_head_text(a, t, &rr);
+    rc = report_body(a, t, &rr);
+    report_close(&rr);
     store_close(st);
     return rc;
 }
