@@ -139,6 +139,29 @@ void desk_history_free(DeskHistory *h)
     h->of = NULL;
 }
 
+int desk_lines(const RunRecord *v, int n, const char ***lines, int *nl, int *ndrivers)
+{
+    *nl = *ndrivers = 0;
+    const char **l = *lines = calloc((size_t)(n ? n : 1), sizeof *l);
+    if (!l)
+        return -1;
+    for (int i = 0; i < n; i++) {
+        int seen = 0;
+        for (int k = 0; k < *nl && !seen; k++)
+            seen = !strcmp(l[k], v[i].line_id);
+        if (!seen)
+            l[(*nl)++] = v[i].line_id;
+        *ndrivers += i == 0 || strcmp(v[i].driver, v[i - 1].driver) != 0;
+    }
+    for (int i = 1; i < *nl; i++) /* insertion sort: a store has a few lines */
+        for (int k = i; k > 0 && strcmp(l[k - 1], l[k]) > 0; k--) {
+            const char *x = l[k];
+            l[k] = l[k - 1];
+            l[k - 1] = x;
+        }
+    return 0;
+}
+
 double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers)
 {
     double sum = 0;

@@ -43,6 +43,11 @@ typedef struct DeskHistory {
 int  desk_history(const RunRecord *v, int n, const StoreGroup *lb, DeskHistory *h);
 void desk_history_free(DeskHistory *h);
 
+/* The lines of a listing v[0..n-1] ordered by driver (scores desk): *lines (malloc'd, n of
+ * them at most, pointing into v) each line id once in id order, *nl of them, and *ndrivers the
+ * drivers.  0, or -1 out of memory (*lines NULL). */
+int desk_lines(const RunRecord *v, int n, const char ***lines, int *nl, int *ndrivers);
+
 /* The class's trend: the mean of the per-driver trends that exist (TREND_OK), over *ndrivers of them;
  * NAN when none. */
 double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers);

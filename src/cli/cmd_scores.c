@@ -2574,6 +2574,150 @@ static void html_svg(FILE *fp, const char *svg, const char *pre)
     }
 }
 
+/* The page's head: doctype, style, title and the summary (runs, drivers, lines, the store, the
+ * time it was written). */
+static void desk_page_head(FILE *fp, Store *st, int n, int nd, int nl)
+{
+    char now[32];
+    time_t tnow = time(NULL);
+    struct tm tmn;
+    gmtime_r(&tnow, &tmn);
+    strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", &tmn);
+    fputs("<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+          "<title>ecodrive — the trainer's desk</title>\n<style>\n"
+          "body{font-family:sans-serif;margin:1.5em;color:#111}table{border-collapse:collapse;margin:.5em 0 1.5em}"
+          "th,td{border:1px solid #bbb;padding:2px 6px}th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}"
+          "section{margin-bottom:2em}svg{max-width:100%;height:auto}\n</style>\n</head>\n<body>\n",
+          fp);
+    fprintf(fp, "<h1>The trainer's desk</h1>\n<p class=\"summary\">%d runs, %d drivers, %d lines in ", n, nd, nl);
+    html_text(fp, store_path(st));
+    fprintf(fp, "; written %s by ecodrive</p>\n", now);
+}
+
+/* A line's leaderboard: its title, the group it ranks, the table of lb[0..nlb-1]. */
+static void desk_leaderboard_table(FILE *fp, const Target *lt, const RunRecord *lb, int nlb)
+{
+    fputs("<h2>Leaderboard — ", fp);
+    html_text(fp, lt->line_name);
+    fputs(" (", fp);
+    html_text(fp, lt->line_id);
+    fprintf(fp, "), stock ");
+    html_text(fp, lt->stock_id);
+    fprintf(fp, "</h2>\n<p>line hash %s, stock hash %s, policy %s, options <code>", lt->line_hash, lt->stock_hash,
+            lt->policy_hash);
+    html_text(fp, lt->options);
+    fputs("</code></p>\n<table class=\"leaderboard\">\n<thead><tr><th>rank</th><th>driver</th><th>score</th>"
+          "<th>fuel l</th><th>l/km</th><th>time</th><th>delay</th><th>date</th><th>run</th></tr></thead>\n<tbody>\n",
+          fp);
+    for (int i = 0; i < nlb; i++) {
+        char tm[24], dl[24];
+        hms(lb[i].time_s, tm, sizeof tm);
+        hms(lb[i].delay_s, dl, sizeof dl);
+        fprintf(fp, "<tr><td class=\"n\">%d</td><td>", i + 1);
+        html_text(fp, lb[i].driver);
+        fputs("</td>", fp);
+        html_num(fp, "%.1f", lb[i].parts.score);
+        html_num(fp, "%.1f", lb[i].fuel_l);
+        html_num(fp, "%.3f", lb[i].fuel_l_per_km);
+        fprintf(fp, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td><td><code>%.8s</code></td></tr>\n", tm,
+                dl, lb[i].date, lb[i].id);
+    }
+    if (nlb == 0)
+        fputs("<tr><td colspan=\"9\">no finished runs in this group</td></tr>\n", fp);
+    fputs("</tbody>\n</table>\n", fp);
+}
+
+/* Line k's section: its leaderboard in its default group (as `scores leaderboard --line L`,
+ * judged by the store's policy after a rescore), or a note when the line cannot be loaded
+ * here.  0, or -1 when the store failed (said). */
+static int desk_line_section(FILE *fp, Store *st, int k, const char *line_id)
+{
+    ScoresArgs la;
+    memset(&la, 0, sizeof la);
+    la.line = line_id;
+    Target lt;
+    fprintf(fp, "<section class=\"line\" id=\"line-%d\">\n", k + 1);
+    if (load_target(&la, &lt) != ED_GO_ON) {
+        fputs("<h2>Leaderboard — ", fp);
+        html_text(fp, line_id);
+        fputs("</h2>\n<p>this line cannot be loaded here: no leaderboard (the runs are in the histories)</p>\n</section>\n", fp);
+        return 0;
+    }
+    ScorePolicy sp; /* the store's policy after a rescore, as the leaderboard judges by */
+    char src[400], when[32];
+    if (!getenv("ECODRIVE_POLICY") && desk_policy_get(st, &sp, src, sizeof src, when) == 1)
+        ed_strlcpy(lt.policy_hash, sp.hash, sizeof lt.policy_hash);
+    StoreGroup g = {lt.line_hash, lt.stock_hash, lt.options, lt.policy_hash};
+    RunRecord *lb;
+    int nlb;
+    EdError err;
+    if (store_leaderboard(st, &g, &lb, &nlb, &err) < 0) {
+        setup_print_error(&err);
+        return -1;
+    }
+    desk_leaderboard_table(fp, &lt, lb, nlb);
+    fputs("</section>\n", fp);
+    record_free_all(lb, nlb);
+    return 0;
+}
+
+/* Driver d's section: the history table of its runs v[0..n-1], then its plot inline as SVG
+ * (as `scores plot --driver D`; left out when it cannot be drawn). */
+static void desk_driver_section(FILE *fp, Store *st, int d, const RunRecord *v, int n)
+{
+    fprintf(fp, "<section class=\"driver\" id=\"driver-%d\">\n<h2>", d + 1);
+    html_text(fp, v[0].driver);
+    fprintf(fp, "</h2>\n<table class=\"history\">\n<thead><tr><th>#</th><th>date</th><th>line</th><th>status</th>"
+                "<th>fuel l</th><th>score</th><th>bonus</th><th>penalty</th><th>run</th></tr></thead>\n<tbody>\n");
+    for (int k = 0; k < n; k++) {
+        const RunRecord *r = &v[k];
+        fprintf(fp, "<tr><td class=\"n\">%d</td><td>%s</td><td>", k + 1, r->date);
+        html_text(fp, r->line_id);
+        fprintf(fp, "</td><td>%s</td>", text_status_name(r->status));
+        html_num(fp, "%.1f", r->fuel_l);
+        html_num(fp, "%.1f", r->parts.score);
+        html_num(fp, "%.1f", isnan(r->parts.fuel_bonus) ? 0 : r->parts.fuel_bonus);
+        html_num(fp, "%.1f", record_penalties(&r->parts));
+        fprintf(fp, "<td><code>%.8s</code></td></tr>\n", r->id);
+    }
+    fputs("</tbody>\n</table>\n", fp);
+    Plot *chart;
+    char *svg = NULL;
+    size_t len;
+    EdError err;
+    if (scores_plot_driver_build(st, v[0].driver, NULL, NULL, &chart, &err) == 0) {
+        if (plot_svg_text(chart, 900, 800, &svg, &len, &err) == 0) {
+            char pre[32];
+            snprintf(pre, sizeof pre, "d%d-", d + 1);
+            fputs("<div class=\"plot\">\n", fp);
+            html_svg(fp, svg, pre);
+            fputs("</div>\n", fp);
+        }
+        free(svg);
+        plot_free(chart);
+    }
+    fputs("</section>\n", fp);
+}
+
+/* The page's body: every line's leaderboard (desk_lines: in id order), then every driver's
+ * section (v is by driver, then date).  0, or -1 when the store failed (said). */
+static int desk_page_body(FILE *fp, Store *st, const RunRecord *v, int n, const char **lines, int nl)
+{
+    for (int k = 0; k < nl; k++)
+        if (desk_line_section(fp, st, k, lines[k]) < 0)
+            return -1;
+    for (int i = 0, d = 0; i < n; d++) {
+        int j = i;
+        while (j < n && !strcmp(v[j].driver, v[i].driver))
+            j++;
+        desk_driver_section(fp, st, d, v + i, j - i);
+        i = j;
+    }
+    return 0;
+}
+
+/* desk: every run listed, the page written to a temporary file (outfile) and renamed into
+ * place whole, or removed. */
 static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
 {
     (void)t;
@@ -2588,138 +2732,23 @@ static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
     StoreFilter f = {NULL, NULL, NULL, 1, 0, NULL};
     if (store_list_runs(st, &f, &v, &n, &err) < 0)
         return scores_failed(st, &err);
+    const char **lines;
+    int nl, nd;
+    if (desk_lines(v, n, &lines, &nl, &nd) < 0) {
+        fprintf(stderr, "ecodrive scores desk: out of memory\n");
+        return records_done(st, v, n, ED_FAILED);
+    }
     OutFile o;
     if (outfile_open(&o, a->html) < 0) {
         fprintf(stderr, "%s: cannot write: %s\n", a->html, outfile_error(&o));
+        free(lines);
         return records_done(st, v, n, ED_FAILED);
     }
-    FILE *fp = o.fp;
-    char now[32];
-    time_t tnow = time(NULL);
-    struct tm tmn;
-    gmtime_r(&tnow, &tmn);
-    strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", &tmn);
-    /* the lines, in id order, and the drivers (v is by driver, then date) */
-    const char **lines = calloc((size_t)(n ? n : 1), sizeof *lines);
-    int nl = 0, nd = 0;
-    for (int i = 0; lines && i < n; i++) {
-        int seen = 0;
-        for (int k = 0; k < nl && !seen; k++)
-            seen = !strcmp(lines[k], v[i].line_id);
-        if (!seen)
-            lines[nl++] = v[i].line_id;
-        nd += i == 0 || strcmp(v[i].driver, v[i - 1].driver) != 0;
-    }
-    for (int i = 1; i < nl; i++) /* insertion sort: a store has a few lines */
-        for (int k = i; k > 0 && strcmp(lines[k - 1], lines[k]) > 0; k--) {
-            const char *x = lines[k];
-            lines[k] = lines[k - 1];
-            lines[k - 1] = x;
-        }
-    fputs("<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
-          "<title>ecodrive — the trainer's desk</title>\n<style>\n"
-          "body{font-family:sans-serif;margin:1.5em;color:#111}table{border-collapse:collapse;margin:.5em 0 1.5em}"
-          "th,td{border:1px solid #bbb;padding:2px 6px}th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}"
-          "section{margin-bottom:2em}svg{max-width:100%;height:auto}\n</style>\n</head>\n<body>\n",
-          fp);
-    fprintf(fp, "<h1>The trainer's desk</h1>\n<p class=\"summary\">%d runs, %d drivers, %d lines in ", n, nd, nl);
-    html_text(fp, store_path(st));
-    fprintf(fp, "; written %s by ecodrive</p>\n", now);
-    EdStatus rc = ED_DONE;
-    for (int k = 0; k < nl; k++) {
-        ScoresArgs la;
-        memset(&la, 0, sizeof la);
-        la.line = lines[k];
-        Target lt;
-        fprintf(fp, "<section class=\"line\" id=\"line-%d\">\n", k + 1);
-        if (load_target(&la, &lt) != ED_GO_ON) {
-            fputs("<h2>Leaderboard — ", fp);
-            html_text(fp, lines[k]);
-            fputs("</h2>\n<p>this line cannot be loaded here: no leaderboard (the runs are in the histories)</p>\n</section>\n", fp);
-            continue;
-        }
-        ScorePolicy sp; /* the store's policy after a rescore, as the leaderboard judges by */
-        char src[400], when[32];
-        if (!getenv("ECODRIVE_POLICY") && desk_policy_get(st, &sp, src, sizeof src, when) == 1)
-            ed_strlcpy(lt.policy_hash, sp.hash, sizeof lt.policy_hash);
-        StoreGroup g = {lt.line_hash, lt.stock_hash, lt.options, lt.policy_hash};
-        RunRecord *lb;
-        int nlb;
-        if (store_leaderboard(st, &g, &lb, &nlb, &err) < 0) {
-            setup_print_error(&err);
-            rc = ED_FAILED;
-            break;
-        }
-        fputs("<h2>Leaderboard — ", fp);
-        html_text(fp, lt.line_name);
-        fputs(" (", fp);
-        html_text(fp, lt.line_id);
-        fprintf(fp, "), stock ");
-        html_text(fp, lt.stock_id);
-        fprintf(fp, "</h2>\n<p>line hash %s, stock hash %s, policy %s, options <code>", lt.line_hash, lt.stock_hash,
-                lt.policy_hash);
-        html_text(fp, lt.options);
-        fputs("</code></p>\n<table class=\"leaderboard\">\n<thead><tr><th>rank</th><th>driver</th><th>score</th>"
-              "<th>fuel l</th><th>l/km</th><th>time</th><th>delay</th><th>date</th><th>run</th></tr></thead>\n<tbody>\n",
-              fp);
-        for (int i = 0; i < nlb; i++) {
-            char tm[24], dl[24];
-            hms(lb[i].time_s, tm, sizeof tm);
-            hms(lb[i].delay_s, dl, sizeof dl);
-            fprintf(fp, "<tr><td class=\"n\">%d</td><td>", i + 1);
-            html_text(fp, lb[i].driver);
-            fputs("</td>", fp);
-            html_num(fp, "%.1f", lb[i].parts.score);
-            html_num(fp, "%.1f", lb[i].fuel_l);
-            html_num(fp, "%.3f", lb[i].fuel_l_per_km);
-            fprintf(fp, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td><td><code>%.8s</code></td></tr>\n", tm,
-                    dl, lb[i].date, lb[i].id);
-        }
-        if (nlb == 0)
-            fputs("<tr><td colspan=\"9\">no finished runs in this group</td></tr>\n", fp);
-        fputs("</tbody>\n</table>\n</section>\n", fp);
-        record_free_all(lb, nlb);
-    }
-    for (int i = 0, d = 0; rc == ED_DONE && i < n; d++) {
-        int j = i;
-        while (j < n && !strcmp(v[j].driver, v[i].driver))
-            j++;
-        fprintf(fp, "<section class=\"driver\" id=\"driver-%d\">\n<h2>", d + 1);
-        html_text(fp, v[i].driver);
-        fprintf(fp, "</h2>\n<table class=\"history\">\n<thead><tr><th>#</th><th>date</th><th>line</th><th>status</th>"
-                    "<th>fuel l</th><th>score</th><th>bonus</th><th>penalty</th><th>run</th></tr></thead>\n<tbody>\n");
-        for (int k = i; k < j; k++) {
-            const RunRecord *r = &v[k];
-            fprintf(fp, "<tr><td class=\"n\">%d</td><td>%s</td><td>", k - i + 1, r->date);
-            html_text(fp, r->line_id);
-            fprintf(fp, "</td><td>%s</td>", text_status_name(r->status));
-            html_num(fp, "%.1f", r->fuel_l);
-            html_num(fp, "%.1f", r->parts.score);
-            html_num(fp, "%.1f", isnan(r->parts.fuel_bonus) ? 0 : r->parts.fuel_bonus);
-            html_num(fp, "%.1f", record_penalties(&r->parts));
-            fprintf(fp, "<td><code>%.8s</code></td></tr>\n", r->id);
-        }
-        fputs("</tbody>\n</table>\n", fp);
-        Plot *chart;
-        char *svg = NULL;
-        size_t len;
-        if (scores_plot_driver_build(st, v[i].driver, NULL, NULL, &chart, &err) == 0) {
-            if (plot_svg_text(chart, 900, 800, &svg, &len, &err) == 0) {
-                char pre[32];
-                snprintf(pre, sizeof pre, "d%d-", d + 1);
-                fputs("<div class=\"plot\">\n", fp);
-                html_svg(fp, svg, pre);
-                fputs("</div>\n", fp);
-            }
-            free(svg);
-            plot_free(chart);
-        }
-        fputs("</section>\n", fp);
-        i = j;
-    }
-    fputs("</body>\n</html>\n", fp);
+    desk_page_head(o.fp, st, n, nd, nl);
+    int body = desk_page_body(o.fp, st, v, n, lines, nl);
+    fputs("</body>\n</html>\n", o.fp);
     free(lines);
-    if (rc != ED_DONE || ferror(fp)) {
+    if (body < 0 || ferror(o.fp)) {
         outfile_abort(&o);
         return records_done(st, v, n, ED_FAILED);
     }
