@@ -20,6 +20,7 @@
 
 #include "../scores/db.h"
 #include "../scores/desk.h"
+#include "../scores/desk_stats.h"
 #include "../scores/hash.h"
 #include "../scores/parts.h"
 #include "../scores/columns.h"
@@ -1908,6 +1909,60 @@ static void test_fmt_g17_is_printf(void **state)
     assert_int_equal(bad, 0);
 }
 
+/* scores/desk_stats.c: the desk's lines in id order with its driver count (scores desk), and
+ * the group a history's trend line is of: the leaderboard's group when given and it has finished
+ * runs, else the group with most finished runs (scores history). */
+static void test_desk_lines_and_history_group(void **state)
+{
+    (void)state;
+    static const struct { const char *driver, *line, *policy; } rows[] = {
+        {"Ana", "demo", "p1"}, {"Ana", "demo", "p1"}, {"Ana", "demo", "p2"}, {"Ana", "demo", "p2"},
+        {"Ana", "demo", "p2"}, {"Bob", "alpha", "p1"},
+    };
+    enum { N = sizeof rows / sizeof rows[0] };
+    RunRecord v[N];
+    char opt[] = "{}";
+    memset(v, 0, sizeof v);
+    for (int i = 0; i < N; i++) {
+        snprintf(v[i].driver, sizeof v[i].driver, "%s", rows[i].driver);
+        snprintf(v[i].line_id, sizeof v[i].line_id, "%s", rows[i].line);
+        snprintf(v[i].line_hash, sizeof v[i].line_hash, "%s", rows[i].line[0] == 'd' ? "aaaa" : "bbbb");
+        snprintf(v[i].stock_hash, sizeof v[i].stock_hash, "cccc");
+        snprintf(v[i].parts.policy_hash, sizeof v[i].parts.policy_hash, "%s", rows[i].policy);
+        snprintf(v[i].date, sizeof v[i].date, "2026-03-0%cT08:00:00.000Z", (char)('1' + i));
+        v[i].status = RUN_FINISHED;
+        v[i].parts.score = 60 + i;
+        v[i].options = opt;
+    }
+    const char **lines;
+    int nl, nd;
+    assert_int_equal(desk_lines(v, N, &lines, &nl, &nd), 0);
+    assert_int_equal(nl, 2);
+    assert_int_equal(nd, 2);
+    assert_string_equal(lines[0], "alpha");
+    assert_string_equal(lines[1], "demo");
+    free(lines);
+    StoreGroup lb = {"aaaa", "cccc", "{}", "p1"};
+    DeskHistory h;
+    assert_int_equal(desk_history(v, N, &lb, &h), 0);
+    assert_int_equal(h.ng, 3);
+    assert_int_equal(h.of[0], 0);
+    assert_int_equal(h.of[2], 1);
+    assert_int_equal(h.main, 0); /* the leaderboard's group, though g2 has more finished runs */
+    assert_int_equal(h.trend.status, h.g[0].trend.status);
+    desk_history_free(&h);
+    assert_int_equal(desk_history(v, N, NULL, &h), 0);
+    assert_int_equal(h.main, 1); /* without --line: the group with most finished runs */
+    assert_int_equal(h.trend.status, TREND_OK);
+    desk_history_free(&h);
+    StoreGroup none = {"aaaa", "cccc", "{}", "p3"};
+    assert_int_equal(desk_main_group(NULL, 0, &none), -1);
+    assert_int_equal(desk_history(v, 0, &none, &h), 0);
+    assert_int_equal(h.main, -1);
+    assert_int_not_equal(h.trend.status, TREND_OK);
+    desk_history_free(&h);
+}
+
 /* The score's parts are one field table (issue 30, finding 4, scores/parts.h): its columns are
  * the judgements table's from fuel_bonus on and every one is a column of runs; each entry
  * reaches its own ScoreParts field; the penalties it marks are what record_penalties adds. */
@@ -1978,6 +2033,7 @@ int main(void)
         cmocka_unit_test(test_report_walk_in_threads_is_the_walk),
         cmocka_unit_test(test_record_real_run_round_trips),
         cmocka_unit_test(test_score_parts_are_one_table),
+        cmocka_unit_test(test_desk_lines_and_history_group),
         cmocka_unit_test(test_names_with_quotes_and_accents_round_trip),
         cmocka_unit_test(test_driver_names_have_one_form),
         cmocka_unit_test(test_stored_names_are_normalised_on_open),
