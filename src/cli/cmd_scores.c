@@ -2091,6 +2091,112 @@ static const char show_help[] =
     "(time and fuel, where coasting and braking started against the plan's) and the\n"
     "biggest loss in words.  RUN is the run id or a unique prefix of at least 6 digits.\n";
 
+/* show's text: the run's identity, its drive (time, fuel, delay, advices), its reference and
+ * options. */
+static void show_run_text(const RunRecord *r)
+{
+    const ScoreParts *p = &r->parts;
+    char tm[24], dl[48], buf[24];
+    hms(r->time_s, tm, sizeof tm);
+    printf("run            %s\n", r->id);
+    printf("driver         %s\n", r->driver);
+    printf("line           %s (hash %s)\n", r->line_id, r->line_hash);
+    printf("stock          %s (hash %s)\n", r->stock_id, r->stock_hash[0] ? r->stock_hash : "—");
+    printf("date           %s\n", r->date);
+    printf("mode           %s, %s\n", text_mode_name(r->mode), text_status_name(r->status));
+    printf("running time   %s (%.0f s) over %.1f km\n", tm, r->time_s, r->distance_km);
+    printf("fuel           %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r->fuel_l, r->fuel_l_per_km, r->co2_kg,
+           r->cost);
+    report_delay_words(r->delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
+    /* a part's end is its own last stop, not the terminus (the cab's results say the same) */
+    printf("delay          %s at %s, %s\n", dl, report_run_end_name(r), r->on_time ? "on time" : "not on time");
+    printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
+           r->overspeed_events, r->overspeed_kmh_km, r->decel_events, r->late_events, r->missed_stops);
+    fmt_num(buf, sizeof buf, "%.1f l", p->ref_fuel_l);
+    printf("reference      %s %s", p->ref_kind, buf);
+    if (!isnan(p->fuel_pct))
+        printf(", fuel %+.1f %% against it", p->fuel_pct);
+    printf("\n");
+    printf("options        %s\n", r->options ? r->options : "(unknown)");
+}
+
+/* show's text: the score, each part (parts.h), the policy it was judged by and its values. */
+static void show_score_text(const RunRecord *r)
+{
+    const ScoreParts *p = &r->parts;
+    char buf[24];
+    fmt_num(buf, sizeof buf, "%.1f", p->score);
+    printf("score          %s\n", buf);
+    for (int i = 0; i < PARTS_N; i++) { /* the parts (parts.h); a v2 run has no unfinished part: 0 */
+        double v = parts_value(p, i);
+        printf("  %s %-20s%6.1f\n", parts_fields[i].sign > 0 ? "+" : "−", parts_fields[i].title,
+               isnan(v) && parts_fields[i].since > 2 ? 0 : v);
+    }
+    printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
+    if (r->policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
+        cJSON *pj = cJSON_Parse(r->policy);
+        char *pt = pj ? ed_json_text(pj) : NULL;
+        printf("  policy values         %s\n", pt ? pt : r->policy);
+        free(pt);
+        cJSON_Delete(pj);
+    }
+}
+
+/* show's text: the timing points, scheduled against actual, with the stop errors. */
+static void show_timing_text(const RunRecord *r)
+{
+    printf("timing points  %-28s %8s %9s %9s %8s %8s\n", "", "km", "scheduled", "actual", "min", "stop m");
+    for (int i = 0; i < r->ntiming; i++) {
+        const RunTiming *t = &r->timing[i];
+        char sched[16] = "—", act[16] = "—", diff[16] = "—", se[16] = "";
+        if (!isnan(t->scheduled_s))
+            line_format_time(t->scheduled_s, sched, sizeof sched);
+        if (t->reached) {
+            line_format_time(t->actual_s, act, sizeof act);
+            snprintf(diff, sizeof diff, "%+.2f", t->delay_s / 60.0);
+        }
+        if (!isnan(t->stop_error_m))
+            snprintf(se, sizeof se, "%+.0f", t->stop_error_m);
+        printf("  ");
+        put_col(stdout, t->station, 28);
+        printf(" %s %8.1f %9s %9s %8s %8s%s\n", t->stop ? "stop" : "pass", t->km, sched, act, diff, se,
+               t->reached && t->stop && !t->stopped ? "  (did not stop)" : "");
+    }
+}
+
+/* show's text: the events (the cab's advices) with their km, time and value. */
+static void show_events_text(const RunRecord *r)
+{
+    printf("events         %d\n", r->nevents);
+    for (int i = 0; i < r->nevents; i++) {
+        const RunEvent *e = &r->events[i];
+        char ts[24];
+        hms(e->time_s, ts, sizeof ts);
+        printf("  %-12s km %8.3f  t %9s  value %9.3f", sim_event_name(e->kind), e->km, ts, e->value);
+        if (e->kind == EV_OVERSPEED)
+            printf("  (%.3f km/h·km)", e->value2);
+        printf("\n");
+    }
+}
+
+/* show's text: the stored trace's points and top speed. */
+static void show_trace_text(const RunRecord *r)
+{
+    size_t np = r->trace_len / STORE_TRACE_REC;
+    double vmax = 0;
+    for (size_t i = 0; i < np; i++) {
+        double km, ts, v, notch;
+        trace_codec_get(r->trace, r->trace_len, i, &km, &ts, &v, &notch);
+        if (v > vmax)
+            vmax = v;
+    }
+    printf("trace          %zu points%s", np, np ? "" : "\n");
+    if (np)
+        printf(", top speed %.1f km/h\n", vmax);
+}
+
+/* show RUN: the run in full (--json: json_run with its judgements), or the text: the run, the
+ * score, timing points, events, trace, sections against the plan, past judgements. */
 static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
 {
     (void)t;
@@ -2115,82 +2221,11 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
         record_free(&r);
         return ED_DONE;
     }
-    const ScoreParts *p = &r.parts;
-    char tm[24], dl[48], buf[24];
-    hms(r.time_s, tm, sizeof tm);
-    printf("run            %s\n", r.id);
-    printf("driver         %s\n", r.driver);
-    printf("line           %s (hash %s)\n", r.line_id, r.line_hash);
-    printf("stock          %s (hash %s)\n", r.stock_id, r.stock_hash[0] ? r.stock_hash : "—");
-    printf("date           %s\n", r.date);
-    printf("mode           %s, %s\n", text_mode_name(r.mode), text_status_name(r.status));
-    printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
-    printf("fuel           %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
-           r.cost);
-    report_delay_words(r.delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
-    /* a part's end is its own last stop, not the terminus (the cab's results say the same) */
-    printf("delay          %s at %s, %s\n", dl, report_run_end_name(&r), r.on_time ? "on time" : "not on time");
-    printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
-           r.overspeed_events, r.overspeed_kmh_km, r.decel_events, r.late_events, r.missed_stops);
-    fmt_num(buf, sizeof buf, "%.1f l", p->ref_fuel_l);
-    printf("reference      %s %s", p->ref_kind, buf);
-    if (!isnan(p->fuel_pct))
-        printf(", fuel %+.1f %% against it", p->fuel_pct);
-    printf("\n");
-    printf("options        %s\n", r.options ? r.options : "(unknown)");
-    fmt_num(buf, sizeof buf, "%.1f", p->score);
-    printf("score          %s\n", buf);
-    for (int i = 0; i < PARTS_N; i++) { /* the parts (parts.h); a v2 run has no unfinished part: 0 */
-        double v = parts_value(p, i);
-        printf("  %s %-20s%6.1f\n", parts_fields[i].sign > 0 ? "+" : "−", parts_fields[i].title,
-               isnan(v) && parts_fields[i].since > 2 ? 0 : v);
-    }
-    printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
-    if (r.policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
-        cJSON *pj = cJSON_Parse(r.policy);
-        char *pt = pj ? ed_json_text(pj) : NULL;
-        printf("  policy values         %s\n", pt ? pt : r.policy);
-        free(pt);
-        cJSON_Delete(pj);
-    }
-    printf("timing points  %-28s %8s %9s %9s %8s %8s\n", "", "km", "scheduled", "actual", "min", "stop m");
-    for (int i = 0; i < r.ntiming; i++) {
-        const RunTiming *t = &r.timing[i];
-        char sched[16] = "—", act[16] = "—", diff[16] = "—", se[16] = "";
-        if (!isnan(t->scheduled_s))
-            line_format_time(t->scheduled_s, sched, sizeof sched);
-        if (t->reached) {
-            line_format_time(t->actual_s, act, sizeof act);
-            snprintf(diff, sizeof diff, "%+.2f", t->delay_s / 60.0);
-        }
-        if (!isnan(t->stop_error_m))
-            snprintf(se, sizeof se, "%+.0f", t->stop_error_m);
-        printf("  ");
-        put_col(stdout, t->station, 28);
-        printf(" %s %8.1f %9s %9s %8s %8s%s\n", t->stop ? "stop" : "pass", t->km, sched, act, diff, se,
-               t->reached && t->stop && !t->stopped ? "  (did not stop)" : "");
-    }
-    printf("events         %d\n", r.nevents);
-    for (int i = 0; i < r.nevents; i++) {
-        const RunEvent *e = &r.events[i];
-        char ts[24];
-        hms(e->time_s, ts, sizeof ts);
-        printf("  %-12s km %8.3f  t %9s  value %9.3f", sim_event_name(e->kind), e->km, ts, e->value);
-        if (e->kind == EV_OVERSPEED)
-            printf("  (%.3f km/h·km)", e->value2);
-        printf("\n");
-    }
-    size_t np = r.trace_len / STORE_TRACE_REC;
-    double vmax = 0;
-    for (size_t i = 0; i < np; i++) {
-        double km, ts, v, notch;
-        trace_codec_get(r.trace, r.trace_len, i, &km, &ts, &v, &notch);
-        if (v > vmax)
-            vmax = v;
-    }
-    printf("trace          %zu points%s", np, np ? "" : "\n");
-    if (np)
-        printf(", top speed %.1f km/h\n", vmax);
+    show_run_text(&r);
+    show_score_text(&r);
+    show_timing_text(&r);
+    show_events_text(&r);
+    show_trace_text(&r);
     show_sections(st, &r);
     int jr = scores_show_judgements(st, r.id, stdout, NULL); /* scores rescore's past judgements */
     store_close(st);
