@@ -100,6 +100,68 @@ int desk_groups(const RunRecord *v, int n, DeskGroup **out, int *ng, int *group)
     return 0;
 }
 
+int desk_main_group(const DeskGroup *g, int ng, const StoreGroup *lb)
+{
+    int best = -1;
+    for (int k = 0; k < ng; k++) {
+        if (lb && g[k].finished && strcmp(g[k].line_hash, lb->line_hash) == 0
+            && strcmp(g[k].stock_hash, lb->stock_hash) == 0 && strcmp(g[k].policy_hash, lb->policy_hash) == 0
+            && g[k].options && strcmp(g[k].options, lb->options) == 0)
+            return k;
+        if (best < 0 || g[k].finished > g[best].finished)
+            best = k;
+    }
+    return best;
+}
+
+int desk_history(const RunRecord *v, int n, const StoreGroup *lb, DeskHistory *h)
+{
+    memset(h, 0, sizeof *h);
+    h->of = malloc((size_t)(n > 0 ? n : 1) * sizeof *h->of);
+    if (!h->of || desk_groups(v, n, &h->g, &h->ng, h->of) < 0) {
+        free(h->of);
+        h->of = NULL;
+        return -1;
+    }
+    h->main = desk_main_group(h->g, h->ng, lb);
+    if (h->main >= 0)
+        h->trend = h->g[h->main].trend;
+    else
+        report_trend(NULL, NULL, 0, &h->trend);
+    return 0;
+}
+
+void desk_history_free(DeskHistory *h)
+{
+    free(h->g);
+    free(h->of);
+    h->g = NULL;
+    h->of = NULL;
+}
+
+int desk_lines(const RunRecord *v, int n, const char ***lines, int *nl, int *ndrivers)
+{
+    *nl = *ndrivers = 0;
+    const char **l = *lines = calloc((size_t)(n ? n : 1), sizeof *l);
+    if (!l)
+        return -1;
+    for (int i = 0; i < n; i++) {
+        int seen = 0;
+        for (int k = 0; k < *nl && !seen; k++)
+            seen = !strcmp(l[k], v[i].line_id);
+        if (!seen)
+            l[(*nl)++] = v[i].line_id;
+        *ndrivers += i == 0 || strcmp(v[i].driver, v[i - 1].driver) != 0;
+    }
+    for (int i = 1; i < *nl; i++) /* insertion sort: a store has a few lines */
+        for (int k = i; k > 0 && strcmp(l[k - 1], l[k]) > 0; k--) {
+            const char *x = l[k];
+            l[k] = l[k - 1];
+            l[k - 1] = x;
+        }
+    return 0;
+}
+
 double desk_class_trend(const ReportTrend *per_driver, int n, int *ndrivers)
 {
     double sum = 0;

@@ -4,6 +4,7 @@
 #include "json_error.h"
 #include "cmd_scores_desk.h"
 #include "cmd_scores_plot.h"
+#include "cmd_scores_text.h"
 #include "scores_open.h"
 #include "../jsonutil.h"
 #include "../outfmt.h"
@@ -651,154 +652,194 @@ static EdStatus lb_groups(Store *st, const ScoresArgs *a, const Target *t)
     return ED_DONE;
 }
 
+/* The runs on a leaderboard's line and stock that it does not rank: how many, how many of them
+ * unfinished, and (--all) the listing they are picked from (all, nall: owned). */
+typedef struct NotRanked {
+    RunRecord *all;
+    int        nall, others, unfinished;
+} NotRanked;
+
+/* --class: keep of v[0..*n-1] the class's drivers alone, in rank order, ranked among
+ * themselves (the others freed, *n the count kept). */
+static void lb_keep_class(const ScoresArgs *a, RunRecord *v, int *n)
+{
+    int k = 0;
+    for (int i = 0; i < *n; i++) {
+        if (classes_has(a->members, a->nmembers, v[i].driver)) {
+            RunRecord tmp = v[k];
+            v[k++] = v[i];
+            v[i] = tmp;
+        }
+    }
+    for (int i = k; i < *n; i++)
+        record_free(&v[i]);
+    *n = k;
+}
+
+/* The runs not ranked in group g, counted on the index (issue 27: the whole line was read for
+ * it, 1.1-1.9 s and 386 MB at 10^5 runs), or with --all listed and counted.  0, or -1 with err. */
+static int lb_not_ranked(Store *st, const ScoresArgs *a, const Target *t, const StoreGroup *g, NotRanked *nr,
+                         EdError *err)
+{
+    memset(nr, 0, sizeof *nr);
+    if (a->all) {
+        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0, NULL};
+        if (store_list_runs(st, &f, &nr->all, &nr->nall, err) < 0)
+            return -1;
+        for (int i = 0; i < nr->nall; i++)
+            if (!in_group(&nr->all[i], t)) {
+                nr->others++;
+                nr->unfinished += nr->all[i].status != RUN_FINISHED;
+            }
+        return 0;
+    }
+    long o = 0, u = 0;
+    if (check_count_not_ranked(st, g, &o, &u, err) < 0)
+        return -1;
+    nr->others = (int)o;
+    nr->unfinished = (int)u;
+    return 0;
+}
+
+/* --csv: one row per ranked run, the group's keys and the not-ranked count on each. */
+static void lb_csv(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, int others)
+{
+    csv_provenance(a, t, "the leaderboard, best first (scores leaderboard --csv)");
+    fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
+          "policy_hash,options,not_ranked\n", stdout);
+    for (int i = 0; i < n; i++) {
+        const RunRecord *r = &v[i];
+        printf("%d,", i + 1);
+        csv_text(stdout, r->driver);
+        printf(",%s,", r->id);
+        const double nums[] = {r->parts.score, r->fuel_l, r->fuel_l_per_km, r->time_s, r->delay_s};
+        for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
+            csv_num(stdout, nums[k]);
+            fputc(',', stdout);
+        }
+        printf("%s,", r->date);
+        csv_text(stdout, t->line_id);
+        printf(",%s,", t->line_hash);
+        csv_text(stdout, t->stock_id);
+        printf(",%s,%s,", t->stock_hash, t->policy_hash);
+        csv_text(stdout, t->options);
+        printf(",%d\n", others);
+    }
+}
+
+/* --json: the target, the class, the entries, the not-ranked count and (--all) those runs. */
+static void lb_json(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, const NotRanked *nr)
+{
+    cJSON *o = target_json(t, 0, 1);
+    if (a->klass) {
+        cJSON_AddStringToObject(o, "class", a->klass);
+        cJSON_AddNumberToObject(o, "class_drivers", a->nmembers);
+    }
+    cJSON *arr = cJSON_AddArrayToObject(o, "entries");
+    for (int i = 0; i < n; i++) {
+        cJSON *r = cJSON_CreateObject();
+        cJSON_AddNumberToObject(r, "rank", i + 1);
+        cJSON_AddStringToObject(r, "driver", v[i].driver);
+        cJSON_AddStringToObject(r, "run", v[i].id);
+        ed_json_num(r, "score", v[i].parts.score, 0);
+        ed_json_num(r, "fuel_l", v[i].fuel_l, 0);
+        ed_json_num(r, "time_s", v[i].time_s, 0);
+        cJSON_AddStringToObject(r, "date", v[i].date);
+        cJSON_AddItemToArray(arr, r);
+    }
+    cJSON_AddNumberToObject(o, "not_ranked", nr->others);
+    if (a->all) {
+        cJSON *oa = cJSON_AddArrayToObject(o, "not_ranked_runs");
+        for (int i = 0; i < nr->nall; i++)
+            if (!in_group(&nr->all[i], t)) {
+                cJSON *r = json_run(&nr->all[i], 0);
+                cJSON_AddItemToObject(r, "options", options_json(nr->all[i].options));
+                cJSON_AddItemToArray(oa, r);
+            }
+    }
+    ed_json_print(o);
+}
+
+/* The text's note on the runs not ranked, and with --all their table. */
+static void lb_text_not_ranked(const ScoresArgs *a, const Target *t, const NotRanked *nr)
+{
+    int others = nr->others;
+    if (others)
+        printf("not ranked     %d run%s on this line and stock: %d unfinished, %d with other options or policy%s\n",
+               others, others == 1 ? "" : "s", nr->unfinished, others - nr->unfinished,
+               a->all ? "" : " (--all lists them, --group the groups)");
+    if (!a->all || !others)
+        return;
+    int wa = driver_width(nr->all, nr->nall);
+    printf("  ");
+    put_col(stdout, "driver", wa);
+    printf(" %7s %-13s %7s %8s  %-16s %-8s  %s\n", "score", "status", "km", "fuel l", "policy", "run", "options");
+    for (int i = 0; i < nr->nall; i++) {
+        const RunRecord *r = &nr->all[i];
+        if (in_group(r, t))
+            continue;
+        char sc[24];
+        fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+        printf("  ");
+        put_col(stdout, r->driver, wa);
+        printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, text_status_name(r->status), r->distance_km, r->fuel_l,
+               r->parts.policy_hash[0] ? r->parts.policy_hash : "\"\"", r->id, r->options ? r->options : "(unknown)");
+    }
+}
+
+/* The text: the header (with the class's note), the ranked rows, the not-ranked note. */
+static void lb_text(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, const NotRanked *nr)
+{
+    int w = driver_width(v, n);
+    char note[STORE_DRIVER_MAX + 64];
+    snprintf(note, sizeof note, "%s: %d of its %d driver%s ranked here", a->klass ? a->klass : "", n, a->nmembers,
+             a->nmembers == 1 ? "" : "s");
+    lb_header(t, a->klass ? note : NULL, n, w);
+    for (int i = 0; i < n; i++) {
+        const RunRecord *r = &v[i];
+        char tm[24], dl[24], sc[24];
+        hms(r->time_s, tm, sizeof tm);
+        hms(r->delay_s, dl, sizeof dl);
+        fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+        printf("%4d  ", i + 1);
+        put_col(stdout, r->driver, w);
+        printf(" %7s %8.1f %7.3f %9s %8s  %-24s %.8s\n", sc, r->fuel_l, r->fuel_l_per_km, tm, dl, r->date, r->id);
+    }
+    lb_text_not_ranked(a, t, nr);
+}
+
+/* leaderboard: (--group: the groups) the group's ranked runs, the class's alone with --class,
+ * the runs not ranked, then CSV, JSON or text. */
 static EdStatus sub_leaderboard(ScoresArgs *a, Target *t, Store *st)
 {
     if (a->group)
         return lb_groups(st, a, t);
     EdError err;
-    RunRecord *v, *all = NULL;
-    int n, nall = 0;
+    RunRecord *v;
+    int n;
     StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
     if (store_leaderboard(st, &g, &v, &n, &err) < 0)
         return scores_failed(st, &err);
-    if (a->klass) { /* the class's drivers alone, ranked among themselves */
-        int k = 0;
-        for (int i = 0; i < n; i++) {
-            if (classes_has(a->members, a->nmembers, v[i].driver)) {
-                RunRecord tmp = v[k];
-                v[k++] = v[i];
-                v[i] = tmp;
-            }
-        }
-        for (int i = k; i < n; i++)
-            record_free(&v[i]);
-        n = k;
+    if (a->klass)
+        lb_keep_class(a, v, &n);
+    NotRanked nr;
+    if (lb_not_ranked(st, a, t, &g, &nr, &err) < 0) {
+        record_free_all(v, n);
+        return scores_failed(st, &err);
     }
-    /* the runs on this line and stock that are not ranked, counted on the index (issue 27: the
-     * whole line was read for it, 1.1-1.9 s and 386 MB at 10^5 runs), listed with --all */
-    int others = 0, unfinished = 0;
-    if (a->all) {
-        StoreFilter f = {NULL, t->line_hash, t->stock_hash, 0, 0, NULL};
-        if (store_list_runs(st, &f, &all, &nall, &err) < 0) {
-            record_free_all(v, n);
-            return scores_failed(st, &err);
-        }
-        for (int i = 0; i < nall; i++)
-            if (!in_group(&all[i], t)) {
-                others++;
-                unfinished += all[i].status != RUN_FINISHED;
-            }
+    EdStatus rc = ED_DONE;
+    if (a->csv && (a->json || a->all)) {
+        fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
+        rc = ED_BAD_USAGE;
+    } else if (a->csv) {
+        lb_csv(a, t, v, n, nr.others);
+    } else if (a->json) {
+        lb_json(a, t, v, n, &nr);
     } else {
-        long o = 0, u = 0;
-        if (check_count_not_ranked(st, &g, &o, &u, &err) < 0) {
-            record_free_all(v, n);
-            return scores_failed(st, &err);
-        }
-        others = (int)o;
-        unfinished = (int)u;
+        lb_text(a, t, v, n, &nr);
     }
-    if (a->csv) {
-        if (a->json || a->all) {
-            fprintf(stderr, "ecodrive scores leaderboard: --csv: not with --json or --all\n");
-            record_free_all(all, nall);
-            return records_done(st, v, n, ED_BAD_USAGE);
-        }
-        csv_provenance(a, t, "the leaderboard, best first (scores leaderboard --csv)");
-        fputs("rank,driver,run,score,fuel_l,fuel_l_per_km,time_s,delay_s,date,line_id,line_hash,stock_id,stock_hash,"
-              "policy_hash,options,not_ranked\n", stdout);
-        for (int i = 0; i < n; i++) {
-            const RunRecord *r = &v[i];
-            printf("%d,", i + 1);
-            csv_text(stdout, r->driver);
-            printf(",%s,", r->id);
-            const double nums[] = {r->parts.score, r->fuel_l, r->fuel_l_per_km, r->time_s, r->delay_s};
-            for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++) {
-                csv_num(stdout, nums[k]);
-                fputc(',', stdout);
-            }
-            printf("%s,", r->date);
-            csv_text(stdout, t->line_id);
-            printf(",%s,", t->line_hash);
-            csv_text(stdout, t->stock_id);
-            printf(",%s,%s,", t->stock_hash, t->policy_hash);
-            csv_text(stdout, t->options);
-            printf(",%d\n", others);
-        }
-        record_free_all(all, nall);
-        return records_done(st, v, n, ED_DONE);
-    }
-    if (a->json) {
-        cJSON *o = target_json(t, 0, 1);
-        if (a->klass) {
-            cJSON_AddStringToObject(o, "class", a->klass);
-            cJSON_AddNumberToObject(o, "class_drivers", a->nmembers);
-        }
-        cJSON *arr = cJSON_AddArrayToObject(o, "entries");
-        for (int i = 0; i < n; i++) {
-            cJSON *r = cJSON_CreateObject();
-            cJSON_AddNumberToObject(r, "rank", i + 1);
-            cJSON_AddStringToObject(r, "driver", v[i].driver);
-            cJSON_AddStringToObject(r, "run", v[i].id);
-            ed_json_num(r, "score", v[i].parts.score, 0);
-            ed_json_num(r, "fuel_l", v[i].fuel_l, 0);
-            ed_json_num(r, "time_s", v[i].time_s, 0);
-            cJSON_AddStringToObject(r, "date", v[i].date);
-            cJSON_AddItemToArray(arr, r);
-        }
-        cJSON_AddNumberToObject(o, "not_ranked", others);
-        if (a->all) {
-            cJSON *oa = cJSON_AddArrayToObject(o, "not_ranked_runs");
-            for (int i = 0; i < nall; i++)
-                if (!in_group(&all[i], t)) {
-                    cJSON *r = json_run(&all[i], 0);
-                    cJSON_AddItemToObject(r, "options", options_json(all[i].options));
-                    cJSON_AddItemToArray(oa, r);
-                }
-        }
-        ed_json_print(o);
-    } else {
-        int w = driver_width(v, n);
-        char note[STORE_DRIVER_MAX + 64];
-        snprintf(note, sizeof note, "%s: %d of its %d driver%s ranked here", a->klass ? a->klass : "", n, a->nmembers,
-                 a->nmembers == 1 ? "" : "s");
-        lb_header(t, a->klass ? note : NULL, n, w);
-        for (int i = 0; i < n; i++) {
-            const RunRecord *r = &v[i];
-            char tm[24], dl[24], sc[24];
-            hms(r->time_s, tm, sizeof tm);
-            hms(r->delay_s, dl, sizeof dl);
-            fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
-            printf("%4d  ", i + 1);
-            put_col(stdout, r->driver, w);
-            printf(" %7s %8.1f %7.3f %9s %8s  %-24s %.8s\n", sc, r->fuel_l, r->fuel_l_per_km, tm, dl, r->date,
-                   r->id);
-        }
-        if (others)
-            printf("not ranked     %d run%s on this line and stock: %d unfinished, %d with other options or policy%s\n",
-                   others, others == 1 ? "" : "s", unfinished, others - unfinished,
-                   a->all ? "" : " (--all lists them, --group the groups)");
-        if (a->all && others) {
-            int wa = driver_width(all, nall);
-            printf("  ");
-            put_col(stdout, "driver", wa);
-            printf(" %7s %-13s %7s %8s  %-16s %-8s  %s\n", "score", "status", "km", "fuel l", "policy", "run",
-                   "options");
-            for (int i = 0; i < nall; i++) {
-                const RunRecord *r = &all[i];
-                if (in_group(r, t))
-                    continue;
-                char sc[24];
-                fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
-                printf("  ");
-                put_col(stdout, r->driver, wa);
-                printf(" %7s %-13s %7.1f %8.1f  %-16s %.8s  %s\n", sc, text_status_name(r->status), r->distance_km,
-                       r->fuel_l, r->parts.policy_hash[0] ? r->parts.policy_hash : "\"\"", r->id,
-                       r->options ? r->options : "(unknown)");
-            }
-        }
-    }
-    record_free_all(all, nall);
-    return records_done(st, v, n, ED_DONE);
+    record_free_all(nr.all, nr.nall);
+    return records_done(st, v, n, rc);
 }
 
 static const char history_help[] =
@@ -819,22 +860,129 @@ static const char history_help[] =
     "--csv: the export's columns per run, then group, group_best_points,\n"
     "group_mean_points and group_trend_points_per_week.\n";
 
-/* The group a history's trend line is of: with --line the leaderboard's default group when the
- * driver has finished runs in it, else the group with most finished runs (the first of equals). */
-static int main_group(const DeskGroup *g, int ng, const Target *t, int with_line)
+/* --csv: the export's columns per run, then the run's group and that group's best, mean and trend. */
+static void history_csv(const ScoresArgs *a, const Target *t, const RunRecord *v, int n, const DeskHistory *h)
 {
-    int best = -1;
-    for (int k = 0; k < ng; k++) {
-        if (with_line && g[k].finished && strcmp(g[k].line_hash, t->line_hash) == 0
-            && strcmp(g[k].stock_hash, t->stock_hash) == 0 && strcmp(g[k].policy_hash, t->policy_hash) == 0
-            && g[k].options && strcmp(g[k].options, t->options) == 0)
-            return k;
-        if (best < 0 || g[k].finished > g[best].finished)
-            best = k;
+    csv_provenance(a, t, "a driver's runs (scores history --csv)");
+    csv_header(stdout, ",group,group_best_points,group_mean_points,group_trend_points_per_week");
+    for (int i = 0; i < n; i++) {
+        char line[8192];
+        FILE *mf = fmemopen(line, sizeof line, "w");
+        if (!mf)
+            break;
+        csv_run(mf, &v[i], i + 1);
+        fclose(mf);
+        line[sizeof line - 1] = '\0';
+        size_t len = strlen(line);
+        if (len && line[len - 1] == '\n')
+            line[--len] = '\0';
+        const DeskGroup *gg = &h->g[h->of[i]];
+        printf("%s,%s,", line, gg->label);
+        csv_num(stdout, gg->best);
+        fputc(',', stdout);
+        csv_num(stdout, gg->mean);
+        fputc(',', stdout);
+        csv_num(stdout, gg->trend.status == TREND_OK ? gg->trend.points_per_week : NAN);
+        fputc('\n', stdout);
     }
-    return best;
 }
 
+/* One group of a history as JSON: its label, keys, counts, best, mean and trend. */
+static cJSON *history_group_json(const DeskGroup *g)
+{
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddStringToObject(e, "group", g->label);
+    cJSON_AddStringToObject(e, "line", g->line_id);
+    cJSON_AddStringToObject(e, "line_hash", g->line_hash);
+    cJSON_AddStringToObject(e, "stock", g->stock_id);
+    cJSON_AddStringToObject(e, "stock_hash", g->stock_hash);
+    cJSON_AddItemToObject(e, "options", options_json(g->options));
+    cJSON_AddStringToObject(e, "policy_hash", g->policy_hash);
+    cJSON_AddNumberToObject(e, "runs", g->runs);
+    cJSON_AddNumberToObject(e, "finished", g->finished);
+    ed_json_num(e, "best", g->best, 0);
+    ed_json_num(e, "mean", g->mean, 0);
+    cJSON_AddItemToObject(e, "trend", trend_json(&g->trend));
+    return e;
+}
+
+/* --json: the driver, the runs with their group, the trend and its group, the groups. */
+static void history_json(const ScoresArgs *a, const RunRecord *v, int n, const DeskHistory *h)
+{
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "driver", a->driver);
+    cJSON *arr = cJSON_AddArrayToObject(o, "runs");
+    for (int i = 0; i < n; i++) {
+        cJSON *r = json_run(&v[i], 0);
+        cJSON_AddStringToObject(r, "group", h->g[h->of[i]].label);
+        cJSON_AddItemToArray(arr, r);
+    }
+    cJSON_AddItemToObject(o, "trend", trend_json(&h->trend));
+    h->main >= 0 ? (void)cJSON_AddStringToObject(o, "trend_group", h->g[h->main].label)
+                 : (void)cJSON_AddNullToObject(o, "trend_group");
+    cJSON *ga = cJSON_AddArrayToObject(o, "groups");
+    for (int k = 0; k < h->ng; k++)
+        cJSON_AddItemToArray(ga, history_group_json(&h->g[k]));
+    ed_json_print(o);
+}
+
+/* The text's title and run rows (an unfinished run marked *, then the note counting them). */
+static void history_text_runs(const ScoresArgs *a, const RunRecord *v, int n, const DeskHistory *h)
+{
+    int unfinished = 0;
+    char rg[128];
+    range_text(a, rg, sizeof rg);
+    printf("History of %s — %d run%s%s\n", a->driver, n, n == 1 ? "" : "s", rg);
+    if (n) {
+        printf("%3s  %-24s ", "#", "date");
+        put_col(stdout, "line", 16);
+        printf(" %-5s %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "group", "mode", "status", "time", "fuel l", "score",
+               "bonus", "penalty", "run");
+    }
+    for (int i = 0; i < n; i++) {
+        const RunRecord *r = &v[i];
+        char tm[24], sc[24], bo[24];
+        hms(r->time_s, tm, sizeof tm);
+        fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
+        fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
+        printf("%3d  %-24s ", i + 1, r->date);
+        put_col(stdout, r->line_id, 16);
+        printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", h->g[h->of[i]].label, text_mode_name(r->mode),
+               text_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
+               record_penalties(&r->parts), r->id);
+        unfinished += !counted(r);
+    }
+    if (unfinished)
+        printf("* not finished: not counted in the trend (%d run%s)\n", unfinished, unfinished == 1 ? "" : "s");
+}
+
+/* The text's trend line (of which group, when there are several), then every group with its
+ * best, mean and trend. */
+static void history_text_groups(const DeskHistory *h)
+{
+    char tt[160];
+    trend_text(&h->trend, tt, sizeof tt);
+    if (h->ng > 1 && h->main >= 0)
+        printf("trend          %s, group %s\n", tt, h->g[h->main].label);
+    else
+        printf("trend          %s\n", tt);
+    if (h->ng <= 1)
+        return;
+    printf("groups         best, mean and trend within each (runs compared as the leaderboard compares them):\n");
+    for (int k = 0; k < h->ng; k++) {
+        const DeskGroup *g = &h->g[k];
+        char b1[24], b2[24];
+        fmt_num(b1, sizeof b1, "%.1f", g->best);
+        fmt_num(b2, sizeof b2, "%.1f", g->mean);
+        trend_text(&g->trend, tt, sizeof tt);
+        printf("  %-4s %s (%.8s), stock %s, policy %.8s, options %s\n", g->label, g->line_id, g->line_hash,
+               g->stock_id, g->policy_hash[0] ? g->policy_hash : "\"\"", g->options ? g->options : "(unknown)");
+        printf("       runs %d (finished %d)  best %s  mean %s  trend %s\n", g->runs, g->finished, b1, b2, tt);
+    }
+}
+
+/* history: the driver's runs (filtered by line and dates), in groups with best, mean and trend
+ * within each (desk_history), then CSV, JSON or text. */
 static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
 {
     StoreFilter f = {a->driver, a->line ? t->line_hash : NULL, a->line ? t->stock_hash : NULL, 0, 0, NULL};
@@ -844,134 +992,26 @@ static EdStatus sub_history(ScoresArgs *a, Target *t, Store *st)
     int n;
     if (store_list_runs_dated(st, &f, &dd, &v, &n, &err) < 0)
         return scores_failed(st, &err);
-    /* best, mean and trend within each group (line × stock × options × policy), never across */
-    DeskGroup *g = NULL;
-    int ng = 0;
-    int *of = malloc((size_t)(n > 0 ? n : 1) * sizeof *of);
-    if (!of || desk_groups(v, n, &g, &ng, of) < 0) {
-        free(of);
+    StoreGroup lb = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
+    DeskHistory h;
+    if (desk_history(v, n, a->line ? &lb : NULL, &h) < 0) {
         fprintf(stderr, "ecodrive scores history: out of memory\n");
         return records_done(st, v, n, ED_FAILED);
     }
-    int mg = main_group(g, ng, t, a->line != NULL);
-    ReportTrend tr;
-    if (mg >= 0)
-        tr = g[mg].trend;
-    else
-        report_trend(NULL, NULL, 0, &tr);
-    if (a->csv) {
-        if (a->json) {
-            fprintf(stderr, "ecodrive scores history: --csv and --json: choose one\n");
-            free(g);
-            free(of);
-            return records_done(st, v, n, ED_BAD_USAGE);
-        }
-        /* the export's columns, then the run's group and that group's best, mean and trend */
-        csv_provenance(a, t, "a driver's runs (scores history --csv)");
-        csv_header(stdout, ",group,group_best_points,group_mean_points,group_trend_points_per_week");
-        for (int i = 0; i < n; i++) {
-            char line[8192];
-            FILE *mf = fmemopen(line, sizeof line, "w");
-            if (!mf)
-                break;
-            csv_run(mf, &v[i], i + 1);
-            fclose(mf);
-            line[sizeof line - 1] = '\0';
-            size_t len = strlen(line);
-            if (len && line[len - 1] == '\n')
-                line[--len] = '\0';
-            const DeskGroup *gg = &g[of[i]];
-            printf("%s,%s,", line, gg->label);
-            csv_num(stdout, gg->best);
-            fputc(',', stdout);
-            csv_num(stdout, gg->mean);
-            fputc(',', stdout);
-            csv_num(stdout, gg->trend.status == TREND_OK ? gg->trend.points_per_week : NAN);
-            fputc('\n', stdout);
-        }
-        free(g);
-        free(of);
-        return records_done(st, v, n, ED_DONE);
-    }
-    if (a->json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "driver", a->driver);
-        cJSON *arr = cJSON_AddArrayToObject(o, "runs");
-        for (int i = 0; i < n; i++) {
-            cJSON *r = json_run(&v[i], 0);
-            cJSON_AddStringToObject(r, "group", g[of[i]].label);
-            cJSON_AddItemToArray(arr, r);
-        }
-        cJSON_AddItemToObject(o, "trend", trend_json(&tr));
-        mg >= 0 ? (void)cJSON_AddStringToObject(o, "trend_group", g[mg].label) : (void)cJSON_AddNullToObject(o, "trend_group");
-        cJSON *ga = cJSON_AddArrayToObject(o, "groups");
-        for (int k = 0; k < ng; k++) {
-            cJSON *e = cJSON_CreateObject();
-            cJSON_AddStringToObject(e, "group", g[k].label);
-            cJSON_AddStringToObject(e, "line", g[k].line_id);
-            cJSON_AddStringToObject(e, "line_hash", g[k].line_hash);
-            cJSON_AddStringToObject(e, "stock", g[k].stock_id);
-            cJSON_AddStringToObject(e, "stock_hash", g[k].stock_hash);
-            cJSON_AddItemToObject(e, "options", options_json(g[k].options));
-            cJSON_AddStringToObject(e, "policy_hash", g[k].policy_hash);
-            cJSON_AddNumberToObject(e, "runs", g[k].runs);
-            cJSON_AddNumberToObject(e, "finished", g[k].finished);
-            ed_json_num(e, "best", g[k].best, 0);
-            ed_json_num(e, "mean", g[k].mean, 0);
-            cJSON_AddItemToObject(e, "trend", trend_json(&g[k].trend));
-            cJSON_AddItemToArray(ga, e);
-        }
-        ed_json_print(o);
+    EdStatus rc = ED_DONE;
+    if (a->csv && a->json) {
+        fprintf(stderr, "ecodrive scores history: --csv and --json: choose one\n");
+        rc = ED_BAD_USAGE;
+    } else if (a->csv) {
+        history_csv(a, t, v, n, &h);
+    } else if (a->json) {
+        history_json(a, v, n, &h);
     } else {
-        int unfinished = 0;
-        char rg[128];
-        range_text(a, rg, sizeof rg);
-        printf("History of %s — %d run%s%s\n", a->driver, n, n == 1 ? "" : "s", rg);
-        if (n) {
-            printf("%3s  %-24s ", "#", "date");
-            put_col(stdout, "line", 16);
-            printf(" %-5s %-12s %-13s %9s %8s %7s  %6s %7s  %s\n", "group", "mode", "status", "time", "fuel l", "score",
-                   "bonus", "penalty", "run");
-        }
-        for (int i = 0; i < n; i++) {
-            const RunRecord *r = &v[i];
-            char tm[24], sc[24], bo[24];
-            hms(r->time_s, tm, sizeof tm);
-            fmt_num(sc, sizeof sc, "%.1f", r->parts.score);
-            fmt_num(bo, sizeof bo, "%.1f", r->parts.fuel_bonus);
-            printf("%3d  %-24s ", i + 1, r->date);
-            put_col(stdout, r->line_id, 16);
-            printf(" %-5s %-12s %-13s %9s %8.1f %7s%s %6s %7.1f  %.8s\n", g[of[i]].label, text_mode_name(r->mode),
-                   text_status_name(r->status), tm, r->fuel_l, sc, counted(r) ? " " : "*", bo,
-                   record_penalties(&r->parts), r->id);
-            unfinished += !counted(r);
-        }
-        if (unfinished)
-            printf("* not finished: not counted in the trend (%d run%s)\n", unfinished, unfinished == 1 ? "" : "s");
-        char tt[160];
-        trend_text(&tr, tt, sizeof tt);
-        if (ng > 1 && mg >= 0)
-            printf("trend          %s, group %s\n", tt, g[mg].label);
-        else
-            printf("trend          %s\n", tt);
-        if (ng > 1) {
-            printf("groups         best, mean and trend within each (runs compared as the leaderboard compares them):\n");
-            for (int k = 0; k < ng; k++) {
-                char b1[24], b2[24];
-                fmt_num(b1, sizeof b1, "%.1f", g[k].best);
-                fmt_num(b2, sizeof b2, "%.1f", g[k].mean);
-                trend_text(&g[k].trend, tt, sizeof tt);
-                printf("  %-4s %s (%.8s), stock %s, policy %.8s, options %s\n", g[k].label, g[k].line_id,
-                       g[k].line_hash, g[k].stock_id, g[k].policy_hash[0] ? g[k].policy_hash : "\"\"",
-                       g[k].options ? g[k].options : "(unknown)");
-                printf("       runs %d (finished %d)  best %s  mean %s  trend %s\n", g[k].runs, g[k].finished, b1, b2,
-                       tt);
-            }
-        }
+        history_text_runs(a, v, n, &h);
+        history_text_groups(&h);
     }
-    free(g);
-    free(of);
-    return records_done(st, v, n, ED_DONE);
+    desk_history_free(&h);
+    return records_done(st, v, n, rc);
 }
 
 static const char report_help[] =
@@ -1068,120 +1108,6 @@ static void put_rcol(FILE *fp, const char *s, int w)
     for (int c = ed_text_cols(s); c < w; c++)
         fputc(' ', fp);
     fputs(s, fp);
-}
-
-/* A run's sections as a table under its row. */
-/* ---- the report's lines built in memory and written at once (issue 27: printf, fputc and
- * fwrite field by field were a fifth of `scores report`'s time on 10^5 runs); the same bytes
- * as the printf formats they replace (noted at each) ---- */
-typedef struct Ln {
-    FILE  *fp;
-    size_t n;
-    char   b[1024];
-} Ln;
-
-static void ln_flush(Ln *l)
-{
-    if (l->n)
-        fwrite(l->b, 1, l->n, l->fp);
-    l->n = 0;
-}
-
-static void ln_bytes(Ln *l, const char *s, size_t k)
-{
-    if (l->n + k > sizeof l->b) {
-        ln_flush(l);
-        if (k > sizeof l->b) {
-            fwrite(s, 1, k, l->fp);
-            return;
-        }
-    }
-    memcpy(l->b + l->n, s, k);
-    l->n += k;
-}
-
-static void ln_str(Ln *l, const char *s)
-{
-    ln_bytes(l, s, strlen(s));
-}
-
-static void ln_pad(Ln *l, int k)
-{
-    static const char sp[] = "                                ";
-    while (k > 0) {
-        int m = k < 32 ? k : 32;
-        ln_bytes(l, sp, (size_t)m);
-        k -= m;
-    }
-}
-
-/* %-Ws and %Ws (bytes) */
-static void ln_left(Ln *l, const char *s, int w)
-{
-    size_t k = strlen(s);
-    ln_bytes(l, s, k);
-    ln_pad(l, w - (int)k);
-}
-
-static void ln_right(Ln *l, const char *s, int w)
-{
-    size_t k = strlen(s);
-    ln_pad(l, w - (int)k);
-    ln_bytes(l, s, k);
-}
-
-/* %Wd */
-static void ln_int(Ln *l, long v, int w)
-{
-    char t[24], *p = t + sizeof t;
-    unsigned long u = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
-    do
-        *--p = (char)('0' + u % 10);
-    while (u /= 10);
-    if (v < 0)
-        *--p = '-';
-    size_t k = (size_t)(t + sizeof t - p);
-    ln_pad(l, w - (int)k);
-    ln_bytes(l, p, k);
-}
-
-/* %W.Pf */
-static void ln_fixed(Ln *l, double v, int prec, int w)
-{
-    char t[48];
-    int k = num_fixed(t, v, prec, 0);
-    ln_pad(l, w - k);
-    ln_bytes(l, t, (size_t)k);
-}
-
-/* the display columns of s when it is printable ASCII (one a byte), else -1 */
-static int ascii_cols(const char *s)
-{
-    const char *p = s;
-    for (; *p; p++)
-        if ((unsigned char)*p < 0x20 || (unsigned char)*p > 0x7e)
-            return -1;
-    return (int)(p - s);
-}
-
-/* put_col and put_rcol: s in w display columns */
-static void ln_col(Ln *l, const char *s, int w)
-{
-    int c = ascii_cols(s);
-    if (c < 0) {
-        ln_flush(l);
-        put_col(l->fp, s, w);
-        return;
-    }
-    ln_bytes(l, s, (size_t)(c < w ? c : w < 0 ? 0 : w));
-    ln_pad(l, w - c);
-}
-
-static void ln_rcol(Ln *l, const char *s, int w)
-{
-    int c = ascii_cols(s);
-    ln_pad(l, w - (c < 0 ? ed_text_cols(s) : c));
-    ln_str(l, s);
 }
 
 /* fmt_num's "%.Pf" / "%+.Pf" (and a suffix), "—" for NAN */
@@ -1540,25 +1466,226 @@ static void *plan_job(void *arg)
     return NULL;
 }
 
+/* A report under way: the line and stock as they are now, the walk over the runs, and the
+ * reference plan (kept only when there are runs; plan.ok 0 otherwise). */
+typedef struct ReportRun {
+    RunSetup    rs;
+    ReportWalk *w;
+    int         n;
+    ReportPlan  plan;
+} ReportRun;
+
+/* --out FILE: only a .pdf, taken as --pdf FILE.  0, or -1 (said). */
+static int report_out_arg(ScoresArgs *a)
+{
+    if (!a->out || a->pdf)
+        return 0;
+    const char *dot = strrchr(a->out, '.');
+    if (!dot || strcasecmp(dot, ".pdf") != 0) {
+        fprintf(stderr, "ecodrive scores report: --out %s: only a .pdf (the printable report)\n", a->out);
+        return -1;
+    }
+    a->pdf = a->out;
+    return 0;
+}
+
+/* Load the line and stock, open the walk over the runs of f and dd while the reference plan
+ * (the optimizer, ~35 ms on demo) is made in a thread of its own (issue 27).  ED_GO_ON with
+ * *rr (report_close frees it), else the status with what failed said and the store closed. */
+static EdStatus report_open(const ScoresArgs *a, Store *st, const StoreFilter *f, const StoreDates *dd, ReportRun *rr)
+{
+    memset(rr, 0, sizeof *rr);
+    EdStatus rc = load_line_stock(a, &rr->rs);
+    if (rc != ED_GO_ON) {
+        store_close(st);
+        return rc;
+    }
+    PlanJob pj;
+    memset(&pj, 0, sizeof pj);
+    pj.rs = &rr->rs;
+    pthread_t pth;
+    int threaded = pthread_create(&pth, NULL, plan_job, &pj) == 0;
+    EdError err;
+    int wo = report_walk_open(st, f, dd, 0, &rr->w, &err);
+    if (threaded)
+        pthread_join(pth, NULL);
+    else if (wo == 0 && report_walk_count(rr->w) > 0)
+        plan_job(&pj);
+    if (wo < 0) {
+        report_plan_free(&pj.plan);
+        setup_free(&rr->rs);
+        return scores_failed(st, &err);
+    }
+    rr->n = report_walk_count(rr->w);
+    if (rr->n > 0 && pj.rc < 0) {
+        setup_print_error(&pj.err);
+        report_walk_close(rr->w);
+        report_plan_free(&pj.plan);
+        setup_free(&rr->rs);
+        store_close(st);
+        return ED_FAILED;
+    }
+    if (rr->n > 0)
+        rr->plan = pj.plan;
+    else
+        report_plan_free(&pj.plan);
+    return ED_GO_ON;
+}
+
+/* Free what report_open made (the store stays open). */
+static void report_close(ReportRun *rr)
+{
+    report_plan_free(&rr->plan);
+    setup_free(&rr->rs);
+    report_walk_close(rr->w);
+}
+
+/* --json: the object opened with the target, the filters, the plan per section and the stamp,
+ * up to its "drivers" array (the walk writes the drivers into it). */
+static void report_head_json(const ScoresArgs *a, const Target *t, const ReportRun *rr)
+{
+    const ReportPlan *plan = &rr->plan;
+    const Line *line = &rr->rs.line;
+    cJSON *o = target_json(t, 1, 1);
+    cJSON *fl = cJSON_AddObjectToObject(o, "filters");
+    a->driver ? (void)cJSON_AddStringToObject(fl, "driver", a->driver) : (void)cJSON_AddNullToObject(fl, "driver");
+    a->since[0] ? (void)cJSON_AddStringToObject(fl, "since", a->since) : (void)cJSON_AddNullToObject(fl, "since");
+    a->until[0] ? (void)cJSON_AddStringToObject(fl, "until", a->until) : (void)cJSON_AddNullToObject(fl, "until");
+    a->klass ? (void)cJSON_AddStringToObject(fl, "class", a->klass) : (void)cJSON_AddNullToObject(fl, "class");
+    if (plan->ok) {
+        cJSON *pj = cJSON_AddObjectToObject(o, "plan");
+        ed_json_num(pj, "fuel_l", plan->total_l, 0);
+        cJSON_AddBoolToObject(pj, "keeps_timetable", plan->keeps);
+        cJSON *ps = cJSON_AddArrayToObject(pj, "sections");
+        for (int i = 1; i < line->nstations; i++) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddNumberToObject(e, "idx", i);
+            cJSON_AddStringToObject(e, "station", line->stations[i].name);
+            ed_json_num(e, "km_to", line->stations[i].km, 0);
+            ed_json_num(e, "fuel_l", plan->fuel_l[i], 0);
+            ed_json_num(e, "time_s", plan->time_s[i], 0);
+            cJSON_AddItemToArray(ps, e);
+        }
+    } else {
+        cJSON_AddNullToObject(o, "plan");
+    }
+    ed_json_stamp(o);
+    json_open(o);
+    fputs(",\"drivers\":[", stdout);
+}
+
+/* The text's title (line, stock, runs, dates, class) and the plan's line per section. */
+static void report_head_text(const ScoresArgs *a, const Target *t, const ReportRun *rr)
+{
+    const ReportPlan *plan = &rr->plan;
+    const Line *line = &rr->rs.line;
+    int n = rr->n;
+    char rg[128];
+    range_text(a, rg, sizeof rg);
+    printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s%s%s\n", t->line_name, t->line_id, t->line_hash,
+           t->stock_id, n, n == 1 ? "" : "s", rg, a->klass ? ", class " : "", a->klass ? a->klass : "");
+    if (!plan->ok)
+        return;
+    printf("plan           %.2f l on the default grid (the score's `plan` reference)%s%s; per section:", plan->total_l,
+           plan->keeps ? "" : ", not a reference: it ", plan->keeps ? "" : plan->why);
+    for (int i = 1; i < line->nstations; i++)
+        printf("%s %s %.2f l", i > 1 ? "," : "", line->stations[i].name, plan->fuel_l[i]);
+    printf("\n");
+}
+
+/* The class's trend: the mean of the drivers' own trends (a regression over whoever drove on
+ * which day says nothing of anybody's progress), over ntrend drivers of ndrivers. */
+typedef struct ReportClassTrend {
+    double ppw;
+    int    ntrend, ndrivers;
+} ReportClassTrend;
+
+/* --json: the statistics over all drivers with the class trend, closing the object. */
+static void report_totals_json(const DeskStats *all, const ReportClassTrend *ct)
+{
+    fputs("],\"statistics\":", stdout);
+    cJSON *so = stats_json(all);
+    cJSON_AddNumberToObject(so, "drivers", ct->ndrivers);
+    cJSON_DeleteItemFromObject(so, "trend");
+    cJSON *tr = cJSON_AddObjectToObject(so, "trend");
+    ed_json_num(tr, "points_per_week", ct->ppw, 0);
+    cJSON_AddNumberToObject(tr, "drivers", ct->ntrend);
+    cJSON_AddStringToObject(tr, "kind", "mean_of_driver_trends");
+    cJSON_AddStringToObject(tr, "status", ct->ntrend ? "ok" : "no_driver_trend");
+    json_put(so);
+    fputs("}\n", stdout);
+}
+
+/* The text's totals over all drivers (or the class's), when there are several drivers (or a
+ * class): runs, best, mean, bonus and penalty, the class trend, the runs of other groups. */
+static void report_totals_text(const ScoresArgs *a, const DeskStats *all, const ReportClassTrend *ct)
+{
+    int ndrivers = ct->ndrivers, ntrend = ct->ntrend;
+    if (!(ndrivers > 1 || (a->klass && ndrivers)))
+        return;
+    if (a->klass)
+        printf("\nClass %s (%d of its %d driver%s drove here)\n", a->klass, ndrivers, a->nmembers,
+               a->nmembers == 1 ? "" : "s");
+    else
+        printf("\nAll drivers (%d)\n", ndrivers);
+    char b1[24], b2[24];
+    fmt_num(b1, sizeof b1, "%.1f", all->best);
+    fmt_num(b2, sizeof b2, "%.1f", all->finished ? all->sum / all->finished : NAN);
+    printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", all->runs, all->finished, b1, b2,
+           all->bonus, all->penalty);
+    if (ntrend)
+        printf("  class trend %+.2f points per week: the mean of %d driver%s' own trends (of %d drivers)\n", ct->ppw,
+               ntrend, ntrend == 1 ? "" : "s", ndrivers);
+    else
+        printf("  class trend — (no driver has a trend: 3 finished runs over a day or more each)\n");
+    if (all->others)
+        printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all->others,
+               all->others == 1 ? "" : "s");
+}
+
+/* The walk: every driver's runs and sections printed as they come (report_walk_run with the
+ * ReportOut writers), then the totals over all drivers.  ED_DONE or ED_FAILED (said). */
+static EdStatus report_body(const ScoresArgs *a, const Target *t, ReportRun *rr)
+{
+    ReportOut ro = {a->json, &rr->plan, &rr->rs};
+    ReportFormat fmt = {&ro, report_driver_start, report_run, report_driver_end};
+    StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
+    ReportTotals tot;
+    EdError err;
+    int wr = report_walk_run(rr->w, &rr->rs.stock, &g, &fmt, stdout, &tot, &err);
+    EdStatus rc = ED_DONE;
+    if (wr == -1) {
+        setup_print_error(&err);
+        rc = ED_FAILED;
+    } else if (wr == -2) {
+        fprintf(stderr, "ecodrive scores report: out of memory\n");
+        rc = ED_FAILED;
+    }
+    ReportClassTrend ct = {0, 0, tot.drivers};
+    ct.ppw = desk_class_trend(tot.trends, tot.ntrends, &ct.ntrend);
+    free(tot.trends);
+    if (rc == ED_DONE && a->json)
+        report_totals_json(&tot.all, &ct);
+    else if (rc == ED_DONE)
+        report_totals_text(a, &tot.all, &ct);
+    desk_stats_free(&tot.all);
+    return rc;
+}
+
 /* The report streams: the ids of the runs (filtered in SQL), then one full run at a time
  * (its timing points, events and trace) cut into sections, printed and freed; per driver
- * only the finished runs' dates and scores are kept, for the trend. */
+ * only the finished runs' dates and scores are kept, for the trend.  report: (--pdf, --out:
+ * report_pdf; --csv: report_csv) open, the head, the walk and the totals, close. */
 static EdStatus report_pdf(ScoresArgs *a, Target *t, Store *st);
 
 static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
 {
-    if (a->out && !a->pdf) {
-        const char *dot = strrchr(a->out, '.');
-        if (!dot || strcasecmp(dot, ".pdf") != 0) {
-            fprintf(stderr, "ecodrive scores report: --out %s: only a .pdf (the printable report)\n", a->out);
-            store_close(st);
-            return ED_BAD_USAGE;
-        }
-        a->pdf = a->out;
+    if (report_out_arg(a) < 0) {
+        store_close(st);
+        return ED_BAD_USAGE;
     }
     if (a->pdf)
         return report_pdf(a, t, st);
-    EdStatus rc = ED_GO_ON;
     if (a->csv && a->json) {
         fprintf(stderr, "ecodrive scores report: --csv and --json: choose one\n");
         store_close(st);
@@ -1568,141 +1695,16 @@ static EdStatus sub_report(ScoresArgs *a, Target *t, Store *st)
     StoreDates dd = dates_of(a);
     if (a->csv)
         return report_csv(a, t, st, &f, &dd);
-    EdError err;
-    RunSetup rs;
-    if ((rc = load_line_stock(a, &rs)) != ED_GO_ON) {
-        store_close(st);
+    ReportRun rr;
+    EdStatus rc = report_open(a, st, &f, &dd, &rr);
+    if (rc != ED_GO_ON)
         return rc;
-    }
-    /* the reference plan (the optimizer, ~35 ms on demo) in a thread of its own while the
-     * runs are listed (issue 27); kept only when there are runs, as before */
-    PlanJob pj;
-    memset(&pj, 0, sizeof pj);
-    pj.rs = &rs;
-    pthread_t pth;
-    int threaded = pthread_create(&pth, NULL, plan_job, &pj) == 0;
-    ReportWalk *w;
-    int wo = report_walk_open(st, &f, &dd, 0, &w, &err);
-    if (threaded)
-        pthread_join(pth, NULL);
-    else if (wo == 0 && report_walk_count(w) > 0)
-        plan_job(&pj);
-    if (wo < 0) {
-        report_plan_free(&pj.plan);
-        setup_free(&rs);
-        return scores_failed(st, &err);
-    }
-    int n = report_walk_count(w);
-    ReportPlan plan = {0};
-    if (n > 0 && pj.rc < 0) {
-        setup_print_error(&pj.err);
-        report_walk_close(w);
-        report_plan_free(&pj.plan);
-        setup_free(&rs);
-        store_close(st);
-        return ED_FAILED;
-    }
-    if (n > 0)
-        plan = pj.plan;
+    if (a->json)
+        report_head_json(a, t, &rr);
     else
-        report_plan_free(&pj.plan);
-    char rg[128];
-    range_text(a, rg, sizeof rg);
-    if (a->json) {
-        cJSON *o = target_json(t, 1, 1);
-        cJSON *fl = cJSON_AddObjectToObject(o, "filters");
-        a->driver ? (void)cJSON_AddStringToObject(fl, "driver", a->driver) : (void)cJSON_AddNullToObject(fl, "driver");
-        a->since[0] ? (void)cJSON_AddStringToObject(fl, "since", a->since) : (void)cJSON_AddNullToObject(fl, "since");
-        a->until[0] ? (void)cJSON_AddStringToObject(fl, "until", a->until) : (void)cJSON_AddNullToObject(fl, "until");
-        a->klass ? (void)cJSON_AddStringToObject(fl, "class", a->klass) : (void)cJSON_AddNullToObject(fl, "class");
-        if (plan.ok) {
-            cJSON *pj = cJSON_AddObjectToObject(o, "plan");
-            ed_json_num(pj, "fuel_l", plan.total_l, 0);
-            cJSON_AddBoolToObject(pj, "keeps_timetable", plan.keeps);
-            cJSON *ps = cJSON_AddArrayToObject(pj, "sections");
-            for (int i = 1; i < rs.line.nstations; i++) {
-                cJSON *e = cJSON_CreateObject();
-                cJSON_AddNumberToObject(e, "idx", i);
-                cJSON_AddStringToObject(e, "station", rs.line.stations[i].name);
-                ed_json_num(e, "km_to", rs.line.stations[i].km, 0);
-                ed_json_num(e, "fuel_l", plan.fuel_l[i], 0);
-                ed_json_num(e, "time_s", plan.time_s[i], 0);
-                cJSON_AddItemToArray(ps, e);
-            }
-        } else {
-            cJSON_AddNullToObject(o, "plan");
-        }
-        ed_json_stamp(o);
-        json_open(o);
-        fputs(",\"drivers\":[", stdout);
-    } else {
-        printf("Report — %s (%s, line hash %s), stock %s: %d run%s%s%s%s\n", t->line_name, t->line_id, t->line_hash,
-               t->stock_id, n, n == 1 ? "" : "s", rg, a->klass ? ", class " : "", a->klass ? a->klass : "");
-        if (plan.ok) {
-            printf("plan           %.2f l on the default grid (the score's `plan` reference)%s%s; per section:", plan.total_l,
-                   plan.keeps ? "" : ", not a reference: it ", plan.keeps ? "" : plan.why);
-            for (int i = 1; i < rs.line.nstations; i++)
-                printf("%s %s %.2f l", i > 1 ? "," : "", rs.line.stations[i].name, plan.fuel_l[i]);
-            printf("\n");
-        }
-    }
-    ReportOut ro = {a->json, &plan, &rs};
-    ReportFormat fmt = {&ro, report_driver_start, report_run, report_driver_end};
-    StoreGroup g = {t->line_hash, t->stock_hash, t->options, t->policy_hash};
-    ReportTotals tot;
-    int wr = report_walk_run(w, &rs.stock, &g, &fmt, stdout, &tot, &err);
-    rc = ED_DONE;
-    if (wr == -1) {
-        setup_print_error(&err);
-        rc = ED_FAILED;
-    } else if (wr == -2) {
-        fprintf(stderr, "ecodrive scores report: out of memory\n");
-        rc = ED_FAILED;
-    }
-    DeskStats all = tot.all;
-    ReportTrend *trs = tot.trends;
-    int ntr = tot.ntrends, ndrivers = tot.drivers;
-    /* the class's trend: the mean of the drivers' own trends (a regression over whoever drove
-     * on which day says nothing of anybody's progress) */
-    int ntrend = 0;
-    double class_ppw = desk_class_trend(trs, ntr, &ntrend);
-    free(trs);
-    if (a->json && rc == ED_DONE) {
-        fputs("],\"statistics\":", stdout);
-        cJSON *so = stats_json(&all);
-        cJSON_AddNumberToObject(so, "drivers", ndrivers);
-        cJSON_DeleteItemFromObject(so, "trend");
-        cJSON *ct = cJSON_AddObjectToObject(so, "trend");
-        ed_json_num(ct, "points_per_week", class_ppw, 0);
-        cJSON_AddNumberToObject(ct, "drivers", ntrend);
-        cJSON_AddStringToObject(ct, "kind", "mean_of_driver_trends");
-        cJSON_AddStringToObject(ct, "status", ntrend ? "ok" : "no_driver_trend");
-        json_put(so);
-        fputs("}\n", stdout);
-    } else if (!a->json && rc == ED_DONE && (ndrivers > 1 || (a->klass && ndrivers))) {
-        if (a->klass)
-            printf("\nClass %s (%d of its %d driver%s drove here)\n", a->klass, ndrivers, a->nmembers,
-                   a->nmembers == 1 ? "" : "s");
-        else
-            printf("\nAll drivers (%d)\n", ndrivers);
-        char b1[24], b2[24];
-        fmt_num(b1, sizeof b1, "%.1f", all.best);
-        fmt_num(b2, sizeof b2, "%.1f", all.finished ? all.sum / all.finished : NAN);
-        printf("  runs %d (finished %d)  best %s  mean %s  bonus %.1f  penalty %.1f\n", all.runs, all.finished, b1, b2,
-               all.bonus, all.penalty);
-        if (ntrend)
-            printf("  class trend %+.2f points per week: the mean of %d driver%s' own trends (of %d drivers)\n",
-                   class_ppw, ntrend, ntrend == 1 ? "" : "s", ndrivers);
-        else
-            printf("  class trend — (no driver has a trend: 3 finished runs over a day or more each)\n");
-        if (all.others)
-            printf("  ~ %d run%s of other groups (options or policy): shown, not counted\n", all.others,
-                   all.others == 1 ? "" : "s");
-    }
-    desk_stats_free(&all);
-    report_plan_free(&plan);
-    setup_free(&rs);
-    report_walk_close(w);
+        report_head_text(a, t, &rr);
+    rc = report_body(a, t, &rr);
+    report_close(&rr);
     store_close(st);
     return rc;
 }
@@ -2094,6 +2096,112 @@ static const char show_help[] =
     "(time and fuel, where coasting and braking started against the plan's) and the\n"
     "biggest loss in words.  RUN is the run id or a unique prefix of at least 6 digits.\n";
 
+/* show's text: the run's identity, its drive (time, fuel, delay, advices), its reference and
+ * options. */
+static void show_run_text(const RunRecord *r)
+{
+    const ScoreParts *p = &r->parts;
+    char tm[24], dl[48], buf[24];
+    hms(r->time_s, tm, sizeof tm);
+    printf("run            %s\n", r->id);
+    printf("driver         %s\n", r->driver);
+    printf("line           %s (hash %s)\n", r->line_id, r->line_hash);
+    printf("stock          %s (hash %s)\n", r->stock_id, r->stock_hash[0] ? r->stock_hash : "—");
+    printf("date           %s\n", r->date);
+    printf("mode           %s, %s\n", text_mode_name(r->mode), text_status_name(r->status));
+    printf("running time   %s (%.0f s) over %.1f km\n", tm, r->time_s, r->distance_km);
+    printf("fuel           %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r->fuel_l, r->fuel_l_per_km, r->co2_kg,
+           r->cost);
+    report_delay_words(r->delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
+    /* a part's end is its own last stop, not the terminus (the cab's results say the same) */
+    printf("delay          %s at %s, %s\n", dl, report_run_end_name(r), r->on_time ? "on time" : "not on time");
+    printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
+           r->overspeed_events, r->overspeed_kmh_km, r->decel_events, r->late_events, r->missed_stops);
+    fmt_num(buf, sizeof buf, "%.1f l", p->ref_fuel_l);
+    printf("reference      %s %s", p->ref_kind, buf);
+    if (!isnan(p->fuel_pct))
+        printf(", fuel %+.1f %% against it", p->fuel_pct);
+    printf("\n");
+    printf("options        %s\n", r->options ? r->options : "(unknown)");
+}
+
+/* show's text: the score, each part (parts.h), the policy it was judged by and its values. */
+static void show_score_text(const RunRecord *r)
+{
+    const ScoreParts *p = &r->parts;
+    char buf[24];
+    fmt_num(buf, sizeof buf, "%.1f", p->score);
+    printf("score          %s\n", buf);
+    for (int i = 0; i < PARTS_N; i++) { /* the parts (parts.h); a v2 run has no unfinished part: 0 */
+        double v = parts_value(p, i);
+        printf("  %s %-20s%6.1f\n", parts_fields[i].sign > 0 ? "+" : "−", parts_fields[i].title,
+               isnan(v) && parts_fields[i].since > 2 ? 0 : v);
+    }
+    printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
+    if (r->policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
+        cJSON *pj = cJSON_Parse(r->policy);
+        char *pt = pj ? ed_json_text(pj) : NULL;
+        printf("  policy values         %s\n", pt ? pt : r->policy);
+        free(pt);
+        cJSON_Delete(pj);
+    }
+}
+
+/* show's text: the timing points, scheduled against actual, with the stop errors. */
+static void show_timing_text(const RunRecord *r)
+{
+    printf("timing points  %-28s %8s %9s %9s %8s %8s\n", "", "km", "scheduled", "actual", "min", "stop m");
+    for (int i = 0; i < r->ntiming; i++) {
+        const RunTiming *t = &r->timing[i];
+        char sched[16] = "—", act[16] = "—", diff[16] = "—", se[16] = "";
+        if (!isnan(t->scheduled_s))
+            line_format_time(t->scheduled_s, sched, sizeof sched);
+        if (t->reached) {
+            line_format_time(t->actual_s, act, sizeof act);
+            snprintf(diff, sizeof diff, "%+.2f", t->delay_s / 60.0);
+        }
+        if (!isnan(t->stop_error_m))
+            snprintf(se, sizeof se, "%+.0f", t->stop_error_m);
+        printf("  ");
+        put_col(stdout, t->station, 28);
+        printf(" %s %8.1f %9s %9s %8s %8s%s\n", t->stop ? "stop" : "pass", t->km, sched, act, diff, se,
+               t->reached && t->stop && !t->stopped ? "  (did not stop)" : "");
+    }
+}
+
+/* show's text: the events (the cab's advices) with their km, time and value. */
+static void show_events_text(const RunRecord *r)
+{
+    printf("events         %d\n", r->nevents);
+    for (int i = 0; i < r->nevents; i++) {
+        const RunEvent *e = &r->events[i];
+        char ts[24];
+        hms(e->time_s, ts, sizeof ts);
+        printf("  %-12s km %8.3f  t %9s  value %9.3f", sim_event_name(e->kind), e->km, ts, e->value);
+        if (e->kind == EV_OVERSPEED)
+            printf("  (%.3f km/h·km)", e->value2);
+        printf("\n");
+    }
+}
+
+/* show's text: the stored trace's points and top speed. */
+static void show_trace_text(const RunRecord *r)
+{
+    size_t np = r->trace_len / STORE_TRACE_REC;
+    double vmax = 0;
+    for (size_t i = 0; i < np; i++) {
+        double km, ts, v, notch;
+        trace_codec_get(r->trace, r->trace_len, i, &km, &ts, &v, &notch);
+        if (v > vmax)
+            vmax = v;
+    }
+    printf("trace          %zu points%s", np, np ? "" : "\n");
+    if (np)
+        printf(", top speed %.1f km/h\n", vmax);
+}
+
+/* show RUN: the run in full (--json: json_run with its judgements), or the text: the run, the
+ * score, timing points, events, trace, sections against the plan, past judgements. */
 static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
 {
     (void)t;
@@ -2118,82 +2226,11 @@ static EdStatus sub_show(ScoresArgs *a, Target *t, Store *st)
         record_free(&r);
         return ED_DONE;
     }
-    const ScoreParts *p = &r.parts;
-    char tm[24], dl[48], buf[24];
-    hms(r.time_s, tm, sizeof tm);
-    printf("run            %s\n", r.id);
-    printf("driver         %s\n", r.driver);
-    printf("line           %s (hash %s)\n", r.line_id, r.line_hash);
-    printf("stock          %s (hash %s)\n", r.stock_id, r.stock_hash[0] ? r.stock_hash : "—");
-    printf("date           %s\n", r.date);
-    printf("mode           %s, %s\n", text_mode_name(r.mode), text_status_name(r.status));
-    printf("running time   %s (%.0f s) over %.1f km\n", tm, r.time_s, r.distance_km);
-    printf("fuel           %.2f l   %.3f l/km   CO2 %.1f kg   cost %.2f\n", r.fuel_l, r.fuel_l_per_km, r.co2_kg,
-           r.cost);
-    report_delay_words(r.delay_s, dl, sizeof dl); /* the cab's words: "late 6 s", never "-0:00:06" */
-    /* a part's end is its own last stop, not the terminus (the cab's results say the same) */
-    printf("delay          %s at %s, %s\n", dl, report_run_end_name(&r), r.on_time ? "on time" : "not on time");
-    printf("advices        overspeed %d (%.2f km/h·km), harsh braking %d, late %d, missed stops %d\n",
-           r.overspeed_events, r.overspeed_kmh_km, r.decel_events, r.late_events, r.missed_stops);
-    fmt_num(buf, sizeof buf, "%.1f l", p->ref_fuel_l);
-    printf("reference      %s %s", p->ref_kind, buf);
-    if (!isnan(p->fuel_pct))
-        printf(", fuel %+.1f %% against it", p->fuel_pct);
-    printf("\n");
-    printf("options        %s\n", r.options ? r.options : "(unknown)");
-    fmt_num(buf, sizeof buf, "%.1f", p->score);
-    printf("score          %s\n", buf);
-    for (int i = 0; i < PARTS_N; i++) { /* the parts (parts.h); a v2 run has no unfinished part: 0 */
-        double v = parts_value(p, i);
-        printf("  %s %-20s%6.1f\n", parts_fields[i].sign > 0 ? "+" : "−", parts_fields[i].title,
-               isnan(v) && parts_fields[i].since > 2 ? 0 : v);
-    }
-    printf("  policy                %s\n", p->policy_hash[0] ? p->policy_hash : "\"\" (v2 built-in defaults)");
-    if (r.policy) { /* the stored text (hashed) keeps its shortest exact form, 1e+02; shown as numbers are read */
-        cJSON *pj = cJSON_Parse(r.policy);
-        char *pt = pj ? ed_json_text(pj) : NULL;
-        printf("  policy values         %s\n", pt ? pt : r.policy);
-        free(pt);
-        cJSON_Delete(pj);
-    }
-    printf("timing points  %-28s %8s %9s %9s %8s %8s\n", "", "km", "scheduled", "actual", "min", "stop m");
-    for (int i = 0; i < r.ntiming; i++) {
-        const RunTiming *t = &r.timing[i];
-        char sched[16] = "—", act[16] = "—", diff[16] = "—", se[16] = "";
-        if (!isnan(t->scheduled_s))
-            line_format_time(t->scheduled_s, sched, sizeof sched);
-        if (t->reached) {
-            line_format_time(t->actual_s, act, sizeof act);
-            snprintf(diff, sizeof diff, "%+.2f", t->delay_s / 60.0);
-        }
-        if (!isnan(t->stop_error_m))
-            snprintf(se, sizeof se, "%+.0f", t->stop_error_m);
-        printf("  ");
-        put_col(stdout, t->station, 28);
-        printf(" %s %8.1f %9s %9s %8s %8s%s\n", t->stop ? "stop" : "pass", t->km, sched, act, diff, se,
-               t->reached && t->stop && !t->stopped ? "  (did not stop)" : "");
-    }
-    printf("events         %d\n", r.nevents);
-    for (int i = 0; i < r.nevents; i++) {
-        const RunEvent *e = &r.events[i];
-        char ts[24];
-        hms(e->time_s, ts, sizeof ts);
-        printf("  %-12s km %8.3f  t %9s  value %9.3f", sim_event_name(e->kind), e->km, ts, e->value);
-        if (e->kind == EV_OVERSPEED)
-            printf("  (%.3f km/h·km)", e->value2);
-        printf("\n");
-    }
-    size_t np = r.trace_len / STORE_TRACE_REC;
-    double vmax = 0;
-    for (size_t i = 0; i < np; i++) {
-        double km, ts, v, notch;
-        trace_codec_get(r.trace, r.trace_len, i, &km, &ts, &v, &notch);
-        if (v > vmax)
-            vmax = v;
-    }
-    printf("trace          %zu points%s", np, np ? "" : "\n");
-    if (np)
-        printf(", top speed %.1f km/h\n", vmax);
+    show_run_text(&r);
+    show_score_text(&r);
+    show_timing_text(&r);
+    show_events_text(&r);
+    show_trace_text(&r);
     show_sections(st, &r);
     int jr = scores_show_judgements(st, r.id, stdout, NULL); /* scores rescore's past judgements */
     store_close(st);
@@ -2464,6 +2501,150 @@ static void html_svg(FILE *fp, const char *svg, const char *pre)
     }
 }
 
+/* The page's head: doctype, style, title and the summary (runs, drivers, lines, the store, the
+ * time it was written). */
+static void desk_page_head(FILE *fp, Store *st, int n, int nd, int nl)
+{
+    char now[32];
+    time_t tnow = time(NULL);
+    struct tm tmn;
+    gmtime_r(&tnow, &tmn);
+    strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", &tmn);
+    fputs("<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
+          "<title>ecodrive — the trainer's desk</title>\n<style>\n"
+          "body{font-family:sans-serif;margin:1.5em;color:#111}table{border-collapse:collapse;margin:.5em 0 1.5em}"
+          "th,td{border:1px solid #bbb;padding:2px 6px}th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}"
+          "section{margin-bottom:2em}svg{max-width:100%;height:auto}\n</style>\n</head>\n<body>\n",
+          fp);
+    fprintf(fp, "<h1>The trainer's desk</h1>\n<p class=\"summary\">%d runs, %d drivers, %d lines in ", n, nd, nl);
+    html_text(fp, store_path(st));
+    fprintf(fp, "; written %s by ecodrive</p>\n", now);
+}
+
+/* A line's leaderboard: its title, the group it ranks, the table of lb[0..nlb-1]. */
+static void desk_leaderboard_table(FILE *fp, const Target *lt, const RunRecord *lb, int nlb)
+{
+    fputs("<h2>Leaderboard — ", fp);
+    html_text(fp, lt->line_name);
+    fputs(" (", fp);
+    html_text(fp, lt->line_id);
+    fprintf(fp, "), stock ");
+    html_text(fp, lt->stock_id);
+    fprintf(fp, "</h2>\n<p>line hash %s, stock hash %s, policy %s, options <code>", lt->line_hash, lt->stock_hash,
+            lt->policy_hash);
+    html_text(fp, lt->options);
+    fputs("</code></p>\n<table class=\"leaderboard\">\n<thead><tr><th>rank</th><th>driver</th><th>score</th>"
+          "<th>fuel l</th><th>l/km</th><th>time</th><th>delay</th><th>date</th><th>run</th></tr></thead>\n<tbody>\n",
+          fp);
+    for (int i = 0; i < nlb; i++) {
+        char tm[24], dl[24];
+        hms(lb[i].time_s, tm, sizeof tm);
+        hms(lb[i].delay_s, dl, sizeof dl);
+        fprintf(fp, "<tr><td class=\"n\">%d</td><td>", i + 1);
+        html_text(fp, lb[i].driver);
+        fputs("</td>", fp);
+        html_num(fp, "%.1f", lb[i].parts.score);
+        html_num(fp, "%.1f", lb[i].fuel_l);
+        html_num(fp, "%.3f", lb[i].fuel_l_per_km);
+        fprintf(fp, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td><td><code>%.8s</code></td></tr>\n", tm,
+                dl, lb[i].date, lb[i].id);
+    }
+    if (nlb == 0)
+        fputs("<tr><td colspan=\"9\">no finished runs in this group</td></tr>\n", fp);
+    fputs("</tbody>\n</table>\n", fp);
+}
+
+/* Line k's section: its leaderboard in its default group (as `scores leaderboard --line L`,
+ * judged by the store's policy after a rescore), or a note when the line cannot be loaded
+ * here.  0, or -1 when the store failed (said). */
+static int desk_line_section(FILE *fp, Store *st, int k, const char *line_id)
+{
+    ScoresArgs la;
+    memset(&la, 0, sizeof la);
+    la.line = line_id;
+    Target lt;
+    fprintf(fp, "<section class=\"line\" id=\"line-%d\">\n", k + 1);
+    if (load_target(&la, &lt) != ED_GO_ON) {
+        fputs("<h2>Leaderboard — ", fp);
+        html_text(fp, line_id);
+        fputs("</h2>\n<p>this line cannot be loaded here: no leaderboard (the runs are in the histories)</p>\n</section>\n", fp);
+        return 0;
+    }
+    ScorePolicy sp; /* the store's policy after a rescore, as the leaderboard judges by */
+    char src[400], when[32];
+    if (!getenv("ECODRIVE_POLICY") && desk_policy_get(st, &sp, src, sizeof src, when) == 1)
+        ed_strlcpy(lt.policy_hash, sp.hash, sizeof lt.policy_hash);
+    StoreGroup g = {lt.line_hash, lt.stock_hash, lt.options, lt.policy_hash};
+    RunRecord *lb;
+    int nlb;
+    EdError err;
+    if (store_leaderboard(st, &g, &lb, &nlb, &err) < 0) {
+        setup_print_error(&err);
+        return -1;
+    }
+    desk_leaderboard_table(fp, &lt, lb, nlb);
+    fputs("</section>\n", fp);
+    record_free_all(lb, nlb);
+    return 0;
+}
+
+/* Driver d's section: the history table of its runs v[0..n-1], then its plot inline as SVG
+ * (as `scores plot --driver D`; left out when it cannot be drawn). */
+static void desk_driver_section(FILE *fp, Store *st, int d, const RunRecord *v, int n)
+{
+    fprintf(fp, "<section class=\"driver\" id=\"driver-%d\">\n<h2>", d + 1);
+    html_text(fp, v[0].driver);
+    fprintf(fp, "</h2>\n<table class=\"history\">\n<thead><tr><th>#</th><th>date</th><th>line</th><th>status</th>"
+                "<th>fuel l</th><th>score</th><th>bonus</th><th>penalty</th><th>run</th></tr></thead>\n<tbody>\n");
+    for (int k = 0; k < n; k++) {
+        const RunRecord *r = &v[k];
+        fprintf(fp, "<tr><td class=\"n\">%d</td><td>%s</td><td>", k + 1, r->date);
+        html_text(fp, r->line_id);
+        fprintf(fp, "</td><td>%s</td>", text_status_name(r->status));
+        html_num(fp, "%.1f", r->fuel_l);
+        html_num(fp, "%.1f", r->parts.score);
+        html_num(fp, "%.1f", isnan(r->parts.fuel_bonus) ? 0 : r->parts.fuel_bonus);
+        html_num(fp, "%.1f", record_penalties(&r->parts));
+        fprintf(fp, "<td><code>%.8s</code></td></tr>\n", r->id);
+    }
+    fputs("</tbody>\n</table>\n", fp);
+    Plot *chart;
+    char *svg = NULL;
+    size_t len;
+    EdError err;
+    if (scores_plot_driver_build(st, v[0].driver, NULL, NULL, &chart, &err) == 0) {
+        if (plot_svg_text(chart, 900, 800, &svg, &len, &err) == 0) {
+            char pre[32];
+            snprintf(pre, sizeof pre, "d%d-", d + 1);
+            fputs("<div class=\"plot\">\n", fp);
+            html_svg(fp, svg, pre);
+            fputs("</div>\n", fp);
+        }
+        free(svg);
+        plot_free(chart);
+    }
+    fputs("</section>\n", fp);
+}
+
+/* The page's body: every line's leaderboard (desk_lines: in id order), then every driver's
+ * section (v is by driver, then date).  0, or -1 when the store failed (said). */
+static int desk_page_body(FILE *fp, Store *st, const RunRecord *v, int n, const char **lines, int nl)
+{
+    for (int k = 0; k < nl; k++)
+        if (desk_line_section(fp, st, k, lines[k]) < 0)
+            return -1;
+    for (int i = 0, d = 0; i < n; d++) {
+        int j = i;
+        while (j < n && !strcmp(v[j].driver, v[i].driver))
+            j++;
+        desk_driver_section(fp, st, d, v + i, j - i);
+        i = j;
+    }
+    return 0;
+}
+
+/* desk: every run listed, the page written to a temporary file (outfile) and renamed into
+ * place whole, or removed. */
 static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
 {
     (void)t;
@@ -2478,138 +2659,23 @@ static EdStatus sub_desk(ScoresArgs *a, Target *t, Store *st)
     StoreFilter f = {NULL, NULL, NULL, 1, 0, NULL};
     if (store_list_runs(st, &f, &v, &n, &err) < 0)
         return scores_failed(st, &err);
+    const char **lines;
+    int nl, nd;
+    if (desk_lines(v, n, &lines, &nl, &nd) < 0) {
+        fprintf(stderr, "ecodrive scores desk: out of memory\n");
+        return records_done(st, v, n, ED_FAILED);
+    }
     OutFile o;
     if (outfile_open(&o, a->html) < 0) {
         fprintf(stderr, "%s: cannot write: %s\n", a->html, outfile_error(&o));
+        free(lines);
         return records_done(st, v, n, ED_FAILED);
     }
-    FILE *fp = o.fp;
-    char now[32];
-    time_t tnow = time(NULL);
-    struct tm tmn;
-    gmtime_r(&tnow, &tmn);
-    strftime(now, sizeof now, "%Y-%m-%dT%H:%M:%SZ", &tmn);
-    /* the lines, in id order, and the drivers (v is by driver, then date) */
-    const char **lines = calloc((size_t)(n ? n : 1), sizeof *lines);
-    int nl = 0, nd = 0;
-    for (int i = 0; lines && i < n; i++) {
-        int seen = 0;
-        for (int k = 0; k < nl && !seen; k++)
-            seen = !strcmp(lines[k], v[i].line_id);
-        if (!seen)
-            lines[nl++] = v[i].line_id;
-        nd += i == 0 || strcmp(v[i].driver, v[i - 1].driver) != 0;
-    }
-    for (int i = 1; i < nl; i++) /* insertion sort: a store has a few lines */
-        for (int k = i; k > 0 && strcmp(lines[k - 1], lines[k]) > 0; k--) {
-            const char *x = lines[k];
-            lines[k] = lines[k - 1];
-            lines[k - 1] = x;
-        }
-    fputs("<!DOCTYPE html>\n<html xmlns=\"http://www.w3.org/1999/xhtml\" lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
-          "<title>ecodrive — the trainer's desk</title>\n<style>\n"
-          "body{font-family:sans-serif;margin:1.5em;color:#111}table{border-collapse:collapse;margin:.5em 0 1.5em}"
-          "th,td{border:1px solid #bbb;padding:2px 6px}th{background:#eee}td.n{text-align:right;font-variant-numeric:tabular-nums}"
-          "section{margin-bottom:2em}svg{max-width:100%;height:auto}\n</style>\n</head>\n<body>\n",
-          fp);
-    fprintf(fp, "<h1>The trainer's desk</h1>\n<p class=\"summary\">%d runs, %d drivers, %d lines in ", n, nd, nl);
-    html_text(fp, store_path(st));
-    fprintf(fp, "; written %s by ecodrive</p>\n", now);
-    EdStatus rc = ED_DONE;
-    for (int k = 0; k < nl; k++) {
-        ScoresArgs la;
-        memset(&la, 0, sizeof la);
-        la.line = lines[k];
-        Target lt;
-        fprintf(fp, "<section class=\"line\" id=\"line-%d\">\n", k + 1);
-        if (load_target(&la, &lt) != ED_GO_ON) {
-            fputs("<h2>Leaderboard — ", fp);
-            html_text(fp, lines[k]);
-            fputs("</h2>\n<p>this line cannot be loaded here: no leaderboard (the runs are in the histories)</p>\n</section>\n", fp);
-            continue;
-        }
-        ScorePolicy sp; /* the store's policy after a rescore, as the leaderboard judges by */
-        char src[400], when[32];
-        if (!getenv("ECODRIVE_POLICY") && desk_policy_get(st, &sp, src, sizeof src, when) == 1)
-            ed_strlcpy(lt.policy_hash, sp.hash, sizeof lt.policy_hash);
-        StoreGroup g = {lt.line_hash, lt.stock_hash, lt.options, lt.policy_hash};
-        RunRecord *lb;
-        int nlb;
-        if (store_leaderboard(st, &g, &lb, &nlb, &err) < 0) {
-            setup_print_error(&err);
-            rc = ED_FAILED;
-            break;
-        }
-        fputs("<h2>Leaderboard — ", fp);
-        html_text(fp, lt.line_name);
-        fputs(" (", fp);
-        html_text(fp, lt.line_id);
-        fprintf(fp, "), stock ");
-        html_text(fp, lt.stock_id);
-        fprintf(fp, "</h2>\n<p>line hash %s, stock hash %s, policy %s, options <code>", lt.line_hash, lt.stock_hash,
-                lt.policy_hash);
-        html_text(fp, lt.options);
-        fputs("</code></p>\n<table class=\"leaderboard\">\n<thead><tr><th>rank</th><th>driver</th><th>score</th>"
-              "<th>fuel l</th><th>l/km</th><th>time</th><th>delay</th><th>date</th><th>run</th></tr></thead>\n<tbody>\n",
-              fp);
-        for (int i = 0; i < nlb; i++) {
-            char tm[24], dl[24];
-            hms(lb[i].time_s, tm, sizeof tm);
-            hms(lb[i].delay_s, dl, sizeof dl);
-            fprintf(fp, "<tr><td class=\"n\">%d</td><td>", i + 1);
-            html_text(fp, lb[i].driver);
-            fputs("</td>", fp);
-            html_num(fp, "%.1f", lb[i].parts.score);
-            html_num(fp, "%.1f", lb[i].fuel_l);
-            html_num(fp, "%.3f", lb[i].fuel_l_per_km);
-            fprintf(fp, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td><td><code>%.8s</code></td></tr>\n", tm,
-                    dl, lb[i].date, lb[i].id);
-        }
-        if (nlb == 0)
-            fputs("<tr><td colspan=\"9\">no finished runs in this group</td></tr>\n", fp);
-        fputs("</tbody>\n</table>\n</section>\n", fp);
-        record_free_all(lb, nlb);
-    }
-    for (int i = 0, d = 0; rc == ED_DONE && i < n; d++) {
-        int j = i;
-        while (j < n && !strcmp(v[j].driver, v[i].driver))
-            j++;
-        fprintf(fp, "<section class=\"driver\" id=\"driver-%d\">\n<h2>", d + 1);
-        html_text(fp, v[i].driver);
-        fprintf(fp, "</h2>\n<table class=\"history\">\n<thead><tr><th>#</th><th>date</th><th>line</th><th>status</th>"
-                    "<th>fuel l</th><th>score</th><th>bonus</th><th>penalty</th><th>run</th></tr></thead>\n<tbody>\n");
-        for (int k = i; k < j; k++) {
-            const RunRecord *r = &v[k];
-            fprintf(fp, "<tr><td class=\"n\">%d</td><td>%s</td><td>", k - i + 1, r->date);
-            html_text(fp, r->line_id);
-            fprintf(fp, "</td><td>%s</td>", text_status_name(r->status));
-            html_num(fp, "%.1f", r->fuel_l);
-            html_num(fp, "%.1f", r->parts.score);
-            html_num(fp, "%.1f", isnan(r->parts.fuel_bonus) ? 0 : r->parts.fuel_bonus);
-            html_num(fp, "%.1f", record_penalties(&r->parts));
-            fprintf(fp, "<td><code>%.8s</code></td></tr>\n", r->id);
-        }
-        fputs("</tbody>\n</table>\n", fp);
-        Plot *chart;
-        char *svg = NULL;
-        size_t len;
-        if (scores_plot_driver_build(st, v[i].driver, NULL, NULL, &chart, &err) == 0) {
-            if (plot_svg_text(chart, 900, 800, &svg, &len, &err) == 0) {
-                char pre[32];
-                snprintf(pre, sizeof pre, "d%d-", d + 1);
-                fputs("<div class=\"plot\">\n", fp);
-                html_svg(fp, svg, pre);
-                fputs("</div>\n", fp);
-            }
-            free(svg);
-            plot_free(chart);
-        }
-        fputs("</section>\n", fp);
-        i = j;
-    }
-    fputs("</body>\n</html>\n", fp);
+    desk_page_head(o.fp, st, n, nd, nl);
+    int body = desk_page_body(o.fp, st, v, n, lines, nl);
+    fputs("</body>\n</html>\n", o.fp);
     free(lines);
-    if (rc != ED_DONE || ferror(fp)) {
+    if (body < 0 || ferror(o.fp)) {
         outfile_abort(&o);
         return records_done(st, v, n, ED_FAILED);
     }
