@@ -189,6 +189,206 @@ static void warn_mimics(WbJointFit *jf, const char *v, const unsigned *mim)
              WB_MIMIC_R2, v);
 }
 
+/* The logs' noise floor (each log's, pooled by samples) and the target, WB_FLOOR_NEAR × it. */
+static void cal_floor(Wb **wb, int nlog, WbCalibration *c)
+{
+    double fs = 0;
+    int fn = 0;
+    for (int l = 0; l < nlog; l++) {
+        double f = wb_noise_floor_kmh(wb[l]->lg);
+        if (isfinite(f))
+            fs += f * f * wb[l]->lg->n, fn += wb[l]->lg->n;
+    }
+    c->floor_kmh = fn > 0 ? sqrt(fs / fn) : NAN;
+    c->target_kmh = WB_FLOOR_NEAR * c->floor_kmh;
+}
+
+/* Before the first step: the model as given replayed on every log (each log's figures, and
+ * pooled: c->before, c->after the same), the stop the step limit.  0, or -1 with err. */
+static int cal_start(Wb **wb, int nlog, WbCalibration *c, EdError *err)
+{
+    WbFigures figs[WB_MAX_LOGS];
+    for (int l = 0; l < nlog; l++) {
+        WbRun run;
+        if (wb_replay(wb[l], NULL, 0, &run, NULL, NULL, err) < 0)
+            return -1;
+        figs[l] = run.fig;
+        c->after_log[l] = run.fig;
+        wb_run_free(&run);
+    }
+    wb_figures_pool(figs, nlog, &c->before);
+    c->after = c->before;
+    c->stop = "the step limit";
+    return 0;
+}
+
+/* What a step fits: the verdict (an effect name or "none"), how it was found, the fuel-side
+ * candidate it starts from (def NULL: the motion verdict), what each effect mimics. */
+typedef struct CalPick {
+    const char *v, *how;
+    EffectInst fuel_start;
+    unsigned mim[32];
+} CalPick;
+
+/* The step's verdict: at the floor, the fuel side's; else diagnose's over the logs, a
+ * significant but small one before every effect is screened.  1 chosen, 0 the loop stops
+ * (c->stop says why: the floor reached, a fuel error nothing explains, a defective log),
+ * -1 with err. */
+static int cal_choose(Wb **wb, int nlog, WbCalibration *c, const char *hold, CalPick *k, EdError *err)
+{
+    memset(&k->fuel_start, 0, sizeof k->fuel_start);
+    k->v = "none";
+    k->how = "diagnose";
+    int at_floor = c->after.speed_rmse_kmh <= c->target_kmh;
+    if (at_floor && !cal_fuel(wb, nlog, c->fx, hold, &k->fuel_start)) {
+        c->stop = "the noise floor";
+        return 0;
+    }
+    if (at_floor) {
+        if (!k->fuel_start.def) {
+            c->stop = "a fuel error nothing in the library explains (see `ecodrive diagnose`)";
+            return 0;
+        }
+        k->v = k->fuel_start.def->name;
+        k->how = "fuel";
+        memset(k->mim, 0, sizeof k->mim);
+        return 1;
+    }
+    int defective = 0;
+    const char *small = NULL;
+    k->v = cal_verdict(wb, nlog, c->fx, &defective, k->mim, &small, err);
+    if (!k->v)
+        return -1;
+    if (defective) { /* a recorder's fault is not physics: no screening fit may absorb it */
+        c->stop = "a defective log";
+        return 0;
+    }
+    if (!strcmp(k->v, "none") && small && !wb_in_list(hold, small)) {
+        k->v = small; /* significant but small: fitted before every effect is screened */
+        k->how = "small";
+    }
+    return 1;
+}
+
+/* The verdict fitted jointly into jf (from its fuel-side start, else its defaults): 1 fitted,
+ * 0 not (none, or held), -1 with err. */
+static int cal_fit_verdict(Wb **wb, int nlog, const WbCalibration *c, const char *hold, const int *log_wind,
+                           const CalPick *k, WbJointFit *jf, EdError *err)
+{
+    if (!strcmp(k->v, "none") || wb_in_list(hold, k->v))
+        return 0;
+    EffectInst e;
+    char why[256];
+    if (k->fuel_start.def)
+        e = k->fuel_start;
+    else
+        effect_parse(k->v, "", &e, why, sizeof why);
+    return cal_fit(wb, nlog, c->fx, &e, c->fitted, log_wind, jf, err) < 0 ? -1 : 1;
+}
+
+/* A fitted verdict v that gains nothing: said in c->rej with its error and warnings. */
+static void cal_reject(WbCalibration *c, const char *v, const WbJointFit *jf)
+{
+    if (c->nrej >= WB_CAL_MAX_STEPS * 2)
+        return;
+    WbCalRejected *r = &c->rej[c->nrej++];
+    ed_strlcpy(r->verdict, v, sizeof r->verdict);
+    r->rmse_kmh = jf->after.speed_rmse_kmh;
+    r->nwarn = jf->nwarn;
+    memcpy(r->warn, jf->warn, sizeof r->warn);
+}
+
+/* No candidate qualifies (or it gains nothing) far above the floor: every effect not yet in
+ * the model nor held screened by a joint fit (in t); the lowest error that gains, none of its
+ * own parameters at a bound, copied to jf with *pick its name (NULL: none gains).  0, or -1
+ * with err. */
+static int cal_screen(Wb **wb, int nlog, const WbCalibration *c, const char *hold, const int *log_wind,
+                      WbJointFit *jf, WbJointFit *t, const char **pick, EdError *err)
+{
+    double best = WB_NO_GAIN * c->after.speed_rmse_kmh;
+    *pick = NULL;
+    for (const EffectDef *const *d = effect_registry; *d; d++) {
+        if (effects_get(&c->fx[0], (*d)->name) || wb_in_list(hold, (*d)->name))
+            continue;
+        EffectInst e;
+        char why[256];
+        effect_parse((*d)->name, "", &e, why, sizeof why);
+        if (cal_fit(wb, nlog, c->fx, &e, c->fitted, log_wind, t, err) < 0)
+            return -1;
+        int atb = 0;
+        for (int j = 0; j < t->nfree; j++)
+            atb |= t->fr[j].at_bound && !strcmp(t->fr[j].effect, (*d)->name);
+        if (!atb && t->after.speed_rmse_kmh < best)
+            best = t->after.speed_rmse_kmh, *pick = (*d)->name, *jf = *t;
+    }
+    return 0;
+}
+
+/* Accept the step: jf's models become the logs', v joins the refitted effects, the first
+ * warning of a step the reason to refuse the calibration; the step recorded in c->step. */
+static void cal_accept(WbCalibration *c, int nlog, const WbJointFit *jf, const char *v, const char *how)
+{
+    for (int l = 0; l < nlog; l++) {
+        c->fx[l] = jf->fx[l];
+        c->after_log[l] = jf->after_log[l];
+    }
+    list_add(c->fitted, sizeof c->fitted, v);
+    c->after = jf->after;
+    if (jf->nwarn && !c->refuse[0])
+        snprintf(c->refuse, sizeof c->refuse, "step %d (%s): %s: %s", c->nsteps + 1, v, jf->warn[0].kind,
+                 jf->warn[0].message);
+    WbCalStep *s = &c->step[c->nsteps++];
+    ed_strlcpy(s->verdict, v, sizeof s->verdict);
+    ed_strlcpy(s->how, how, sizeof s->how);
+    ed_strlcpy(s->fitted, c->fitted, sizeof s->fitted);
+    s->after = c->after;
+    s->nwarn = jf->nwarn;
+    memcpy(s->warn, jf->warn, sizeof s->warn);
+    memcpy(s->fx, c->fx, (size_t)nlog * sizeof c->fx[0]);
+}
+
+/* One step of the loop: the verdict chosen and fitted (screened when it gains nothing),
+ * accepted.  1 taken, 0 the loop stops (c->stop says why), -1 with err.  jf, t: scratch. */
+static int cal_step(Wb **wb, int nlog, const char *hold, const int *log_wind, WbCalibration *c, WbJointFit *jf,
+                    WbJointFit *t, EdError *err)
+{
+    CalPick k;
+    int rc = cal_choose(wb, nlog, c, hold, &k, err);
+    if (rc <= 0)
+        return rc;
+    int have = cal_fit_verdict(wb, nlog, c, hold, log_wind, &k, jf, err);
+    if (have < 0)
+        return -1;
+    int bad = have && !wb_figures_gain(&jf->after, &c->after);
+    if (bad) /* say what it was and why not */
+        cal_reject(c, k.v, jf);
+    if (!have || bad) {
+        const char *pick;
+        if (cal_screen(wb, nlog, c, hold, log_wind, jf, t, &pick, err) < 0)
+            return -1;
+        if (!pick) {
+            c->stop = "no effect that lowers the error";
+            return 0;
+        }
+        k.v = pick;
+        k.how = "screen";
+    }
+    warn_mimics(jf, k.v, k.mim);
+    cal_accept(c, nlog, jf, k.v, k.how);
+    return 1;
+}
+
+/* The calibrated stock: the shared effects refitted (not the logs' own wind or mass); refused
+ * when a size is implausible, unless a step refused it already. */
+static void cal_out(const Wb *wb0, WbCalibration *c)
+{
+    for (int q = 0; q < c->fx[0].n; q++)
+        if (wb_in_list(c->fitted, c->fx[0].e[q].def->name) && !c->fx[0].e[q].def->per_run)
+            effects_enable(&c->out, &c->fx[0].e[q]);
+    if (!c->refuse[0])
+        wb_implausible(wb0, &c->out, c->refuse, sizeof c->refuse);
+}
+
 int wb_calibrate(Wb **wb, int nlog, const char *hold, const char *fitted0, const int *log_wind, WbCalibration *c,
                  EdError *err)
 {
@@ -199,138 +399,17 @@ int wb_calibrate(Wb **wb, int nlog, const char *hold, const char *fitted0, const
         free(t);
         return ed_fail(err, wb[0]->lg->path, 0, "out of memory");
     }
-    int rc = -1;
     for (int l = 0; l < nlog; l++)
         c->fx[l] = wb[l]->opt.effects;
     ed_strlcpy(c->fitted, fitted0 ? fitted0 : "", sizeof c->fitted);
-    /* the noise floor: each log's, pooled by samples */
-    double fs = 0;
-    int fn = 0;
-    for (int l = 0; l < nlog; l++) {
-        double f = wb_noise_floor_kmh(wb[l]->lg);
-        if (isfinite(f))
-            fs += f * f * wb[l]->lg->n, fn += wb[l]->lg->n;
-    }
-    c->floor_kmh = fn > 0 ? sqrt(fs / fn) : NAN;
-    c->target_kmh = WB_FLOOR_NEAR * c->floor_kmh;
-    WbFigures figs[WB_MAX_LOGS];
-    for (int l = 0; l < nlog; l++) {
-        WbRun run;
-        if (wb_replay(wb[l], NULL, 0, &run, NULL, NULL, err) < 0)
-            goto out;
-        figs[l] = run.fig;
-        c->after_log[l] = run.fig;
-        wb_run_free(&run);
-    }
-    wb_figures_pool(figs, nlog, &c->before);
-    c->after = c->before;
-    c->stop = "the step limit";
-    while (c->nsteps < WB_CAL_MAX_STEPS) {
-        EffectInst fuel_start = {0};
-        int at_floor = c->after.speed_rmse_kmh <= c->target_kmh;
-        if (at_floor && !cal_fuel(wb, nlog, c->fx, hold, &fuel_start)) {
-            c->stop = "the noise floor";
-            break;
-        }
-        int defective = 0;
-        unsigned mim[32];
-        const char *small = NULL, *v = "none", *how = "diagnose";
-        if (at_floor) {
-            if (!fuel_start.def) {
-                c->stop = "a fuel error nothing in the library explains (see `ecodrive diagnose`)";
-                break;
-            }
-            v = fuel_start.def->name;
-            how = "fuel";
-        } else {
-            v = cal_verdict(wb, nlog, c->fx, &defective, mim, &small, err);
-            if (!v)
-                goto out;
-            if (defective) { /* a recorder's fault is not physics: no screening fit may absorb it */
-                c->stop = "a defective log";
-                break;
-            }
-            if (!strcmp(v, "none") && small && !wb_in_list(hold, small)) {
-                v = small; /* significant but small: fitted before every effect is screened */
-                how = "small";
-            }
-        }
-        if (at_floor)
-            memset(mim, 0, sizeof mim);
-        int have = 0;
-        if (strcmp(v, "none") && !wb_in_list(hold, v)) {
-            EffectInst e;
-            char why[256];
-            if (fuel_start.def)
-                e = fuel_start;
-            else
-                effect_parse(v, "", &e, why, sizeof why);
-            if (cal_fit(wb, nlog, c->fx, &e, c->fitted, log_wind, jf, err) < 0)
-                goto out;
-            have = 1;
-        }
-        int bad = have && !wb_figures_gain(&jf->after, &c->after);
-        if (bad && c->nrej < WB_CAL_MAX_STEPS * 2) { /* say what it was and why not */
-            WbCalRejected *r = &c->rej[c->nrej++];
-            ed_strlcpy(r->verdict, v, sizeof r->verdict);
-            r->rmse_kmh = jf->after.speed_rmse_kmh;
-            r->nwarn = jf->nwarn;
-            memcpy(r->warn, jf->warn, sizeof r->warn);
-        }
-        if (!have || bad) {
-            /* no candidate qualifies (or it gains nothing) far above the floor: screen every
-             * effect not yet in the model by a joint fit; the lowest error that gains wins */
-            how = "screen";
-            double best = WB_NO_GAIN * c->after.speed_rmse_kmh;
-            const char *pick = NULL;
-            for (const EffectDef *const *d = effect_registry; *d; d++) {
-                if (effects_get(&c->fx[0], (*d)->name) || wb_in_list(hold, (*d)->name))
-                    continue;
-                EffectInst e;
-                char why[256];
-                effect_parse((*d)->name, "", &e, why, sizeof why);
-                if (cal_fit(wb, nlog, c->fx, &e, c->fitted, log_wind, t, err) < 0)
-                    goto out;
-                int atb = 0;
-                for (int j = 0; j < t->nfree; j++)
-                    atb |= t->fr[j].at_bound && !strcmp(t->fr[j].effect, (*d)->name);
-                if (!atb && t->after.speed_rmse_kmh < best)
-                    best = t->after.speed_rmse_kmh, pick = (*d)->name, *jf = *t;
-            }
-            if (!pick) {
-                c->stop = "no effect that lowers the error";
-                break;
-            }
-            v = pick;
-        }
-        warn_mimics(jf, v, mim);
-        /* accept: the models, the effect among the refitted ones */
-        for (int l = 0; l < nlog; l++) {
-            c->fx[l] = jf->fx[l];
-            c->after_log[l] = jf->after_log[l];
-        }
-        list_add(c->fitted, sizeof c->fitted, v);
-        c->after = jf->after;
-        if (jf->nwarn && !c->refuse[0])
-            snprintf(c->refuse, sizeof c->refuse, "step %d (%s): %s: %s", c->nsteps + 1, v, jf->warn[0].kind,
-                     jf->warn[0].message);
-        WbCalStep *s = &c->step[c->nsteps++];
-        ed_strlcpy(s->verdict, v, sizeof s->verdict);
-        ed_strlcpy(s->how, how, sizeof s->how);
-        ed_strlcpy(s->fitted, c->fitted, sizeof s->fitted);
-        s->after = c->after;
-        s->nwarn = jf->nwarn;
-        memcpy(s->warn, jf->warn, sizeof s->warn);
-        memcpy(s->fx, c->fx, (size_t)nlog * sizeof c->fx[0]);
-    }
-    /* the calibrated stock: the shared effects refitted (not the logs' own wind or mass) */
-    for (int q = 0; q < c->fx[0].n; q++)
-        if (wb_in_list(c->fitted, c->fx[0].e[q].def->name) && !c->fx[0].e[q].def->per_run)
-            effects_enable(&c->out, &c->fx[0].e[q]);
-    if (!c->refuse[0])
-        wb_implausible(wb[0], &c->out, c->refuse, sizeof c->refuse);
-    rc = 0;
-out:
+    cal_floor(wb, nlog, c);
+    int rc = cal_start(wb, nlog, c, err), more = rc == 0;
+    while (more > 0 && c->nsteps < WB_CAL_MAX_STEPS)
+        more = cal_step(wb, nlog, hold, log_wind, c, jf, t, err);
+    if (more < 0)
+        rc = -1;
+    if (rc == 0)
+        cal_out(wb[0], c);
     for (int l = 0; l < nlog; l++)
         wb[l]->opt.effects = c->fx[l]; /* each log's model as calibrated */
     free(jf);

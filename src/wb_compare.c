@@ -14,16 +14,11 @@
 
 static int at_rest(const MlogRow *r) { return r->speed_kmh < WB_STOP_KMH; }
 
-int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOptions *opt, EdError *err)
+/* The log's extremes (mlog.h) against line l and stock st: 0, or -1 with err naming the row
+ * in the file of the first that does not fit (km off the line, a speed far above the top
+ * speed, a notch beyond the brake). */
+static int log_fits(const Mlog *lg, const Line *l, const Stock *st, EdError *err)
 {
-    memset(wb, 0, sizeof *wb);
-    wb->lg = lg;
-    wb->line = l;
-    wb->stock = st;
-    wb->opt = *opt;
-    const MlogRow *r = lg->rows;
-    int n = lg->n;
-    /* the extremes of every sample read (mlog.h), with their lines in the file */
     if (lg->km_max > l->length_km + 0.2 || lg->km_min < -0.2) {
         int hi = lg->km_max > l->length_km + 0.2;
         int lo = lg->km_min < -0.2;
@@ -41,107 +36,176 @@ int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOpt
         return ed_fail(err, lg->path, lg->notch_min_line,
                        "notch %g at time %g s is beyond the brake of stock '%s' (positions 0 … -%g)", lg->notch_min,
                        lg->notch_min_t, st->id, st->brake_max_position);
+    return 0;
+}
+
+/* The workbench's arrays (km per row, set to the log's; the sections; the replay's scratch)
+ * and its model, built once: 0, or -1 with err after closing wb. */
+static int wb_alloc(Wb *wb, EdError *err)
+{
+    const Mlog *lg = wb->lg;
+    int n = lg->n;
     wb->km = malloc((size_t)n * sizeof *wb->km);
     wb->sec = calloc((size_t)n / 2 + 2, sizeof *wb->sec);
-    wb->traj_cap = (int)(l->length_km * 1000.0 / (opt->dx_km * 1000.0)) + 4096;
+    wb->traj_cap = (int)(wb->line->length_km * 1000.0 / (wb->opt.dx_km * 1000.0)) + 4096;
     wb->traj = malloc((size_t)wb->traj_cap * 4 * sizeof *wb->traj);
     if (!wb->km || !wb->sec || !wb->traj) {
         wb_close(wb);
         return ed_fail(err, lg->path, 0, "out of memory");
     }
-    if (sim_init(&wb->sim, l, st, opt, err) < 0) {
+    if (sim_init(&wb->sim, wb->line, wb->stock, &wb->opt, err) < 0) {
         wb_close(wb);
         return -1;
     }
     for (int t = 0; t < n; t++)
-        wb->km[t] = r[t].km;
-    unsigned char *gap_before = calloc((size_t)n + 1, 1); /* row t follows a gap (mlog_gap_next) */
+        wb->km[t] = lg->rows[t].km;
+    return 0;
+}
+
+/* Per row t of lg, 1 when it follows a gap (mlog_gap_next); NULL when out of memory. */
+static unsigned char *gap_marks(const Mlog *lg)
+{
+    const MlogRow *r = lg->rows;
+    unsigned char *gap_before = calloc((size_t)lg->n + 1, 1);
+    if (!gap_before)
+        return NULL;
+    MlogCadence cad = {0, 0};
+    for (int t = 1; t < lg->n; t++)
+        gap_before[t] = (unsigned char)mlog_gap_next(&cad, r[t].time_s - r[t - 1].time_s, at_rest(&r[t]) && at_rest(&r[t - 1]));
+    return gap_before;
+}
+
+/* The departure after the rest rows [a, rest_end): from rest, the first traction row (rows
+ * before it at rest count as rest); rest_end itself without rest rows; n when none. */
+static int departure_row(const MlogRow *r, int n, int a, int rest_end)
+{
+    if (rest_end == a)
+        return rest_end;
+    int i0 = rest_end - 1;
+    if (r[i0].notch > 0) /* traction applied while still (nearly) at rest: from its first row */
+        while (i0 - 1 >= a && r[i0 - 1].notch > 0)
+            i0--;
+    while (i0 < n && !(r[i0].notch > 0) && r[i0].speed_kmh < 2 * WB_STOP_KMH)
+        i0++;
+    return i0;
+}
+
+/* The row after the section departing at i0: the next rest row once it went fast, n at the
+ * end of the log, or the row after a gap (*gap 1: the notches in a gap are unknown, the
+ * replay restarts after it). */
+static int section_end(const MlogRow *r, int n, const unsigned char *gap_before, int i0, int *gap)
+{
+    int j = i0 + 1, fast = 0;
+    *gap = 0;
+    while (j < n && !(fast && at_rest(&r[j]))) {
+        if (gap_before[j]) {
+            *gap = 1;
+            break;
+        }
+        fast |= r[j].speed_kmh >= 2.5 * WB_STOP_KMH;
+        j++;
+    }
+    return j;
+}
+
+/* Where section s (rows i0 … i1, ending at row j) arrives and how long it took: at rest,
+ * the stop point and the time the speed reaches zero; else its last row. */
+static void section_arrival(const Mlog *lg, WbSection *s, int i0, int i1, int j)
+{
+    const MlogRow *r = lg->rows;
+    int n = lg->n;
+    if (s->ends_at_rest) {
+        int b = j;
+        while (b < n && at_rest(&r[b]))
+            b++;
+        s->to_km = mlog_rest_km(lg, j, b);
+        /* arrival time: the speed extrapolated to zero after the last moving row */
+        const MlogRow *p = &r[j - 1], *q = j >= 2 ? &r[j - 2] : p;
+        double dv = q->speed_kmh - p->speed_kmh, dt = p->time_s - q->time_s;
+        double tz = dv > 0 && dt > 0 ? p->speed_kmh / dv * dt : 0.5;
+        if (tz > r[j].time_s - p->time_s)
+            tz = r[j].time_s - p->time_s;
+        s->t_meas_s = p->time_s + tz - r[i0].time_s;
+    } else {
+        s->to_km = r[i1].km;
+        s->t_meas_s = r[i1].time_s - r[i0].time_s;
+    }
+}
+
+/* km inside section s: a complementary filter of the measured speed (dead reckoning from the
+ * stop point, exact over a few seconds) and the GPS km (right in the long run), so the km of
+ * the first slow metres is not GPS noise; kept monotone. */
+static void section_km(Wb *wb, const WbSection *s)
+{
+    const MlogRow *r = wb->lg->rows;
+    int i0 = s->i0, i1 = s->i1;
+    double k = s->v0_kmh <= 0 && r[i0].speed_kmh >= WB_STOP_KMH ? fmax(s->from_km, r[i0].km) : s->from_km;
+    wb->km[i0] = k;
+    for (int t = i0 + 1; t <= i1; t++) {
+        double dt = r[t].time_s - r[t - 1].time_s;
+        double pred = k + 0.5 * (r[t].speed_kmh + r[t - 1].speed_kmh) / 3600.0 * dt;
+        double alpha = dt > 5.0 ? 1.0 : KM_ALPHA;
+        double nk = pred + alpha * (r[t].km - pred);
+        if (nk > k)
+            k = nk;
+        wb->km[t] = k;
+    }
+}
+
+/* The section from row i: a run of rest rows, then rows until the next rest row (or a gap),
+ * its figures and km filled, kept in wb->sec when it moves, takes time and makes distance.
+ * Returns the row the next one starts at (after a gap: that row, moving); n at the end. */
+static int next_section(Wb *wb, const unsigned char *gap_before, int i)
+{
+    const Mlog *lg = wb->lg;
+    const MlogRow *r = lg->rows;
+    int n = lg->n, a = i;
+    while (i < n && at_rest(&r[i]))
+        i++;
+    int rest_end = i; /* rows [a, rest_end) at rest */
+    if (rest_end > a)
+        wb->stalls_at_rest++;
+    if (i >= n)
+        return n;
+    int i0 = departure_row(r, n, a, rest_end);
+    if (i0 >= n)
+        return n;
+    int gap, j = section_end(r, n, gap_before, i0, &gap);
+    int i1 = gap ? j - 1 : j < n ? j : n - 1;
+    if (gap)
+        wb->gaps_restarted++;
+    WbSection *s = &wb->sec[wb->nsec];
+    s->i0 = i0;
+    s->i1 = i1;
+    s->from_km = rest_end > a ? mlog_rest_km(lg, a, rest_end) : r[i0].km;
+    /* after a rest the model leaves from rest at the stop point, even when row i0 already
+     * moves (a sparse log): the replay finds when it left (wb_replay) */
+    s->v0_kmh = rest_end > a || r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
+    s->ends_at_rest = j < n && !gap;
+    section_arrival(lg, s, i0, i1, j);
+    s->fuel_meas_l = lg->has_fuel ? r[i1].fuel_l - r[i0].fuel_l : NAN;
+    section_km(wb, s);
+    if (s->t_meas_s > 0 && s->to_km > s->from_km + 0.01 && i1 > i0)
+        wb->nsec++;
+    return j;
+}
+
+int wb_open(Wb *wb, const Mlog *lg, const Line *l, const Stock *st, const SimOptions *opt, EdError *err)
+{
+    memset(wb, 0, sizeof *wb);
+    wb->lg = lg;
+    wb->line = l;
+    wb->stock = st;
+    wb->opt = *opt;
+    if (log_fits(lg, l, st, err) < 0 || wb_alloc(wb, err) < 0)
+        return -1;
+    unsigned char *gap_before = gap_marks(lg); /* row t follows a gap */
     if (!gap_before) {
         wb_close(wb);
         return ed_fail(err, lg->path, 0, "out of memory");
     }
-    MlogCadence cad = {0, 0};
-    for (int t = 1; t < n; t++)
-        gap_before[t] = (unsigned char)mlog_gap_next(&cad, r[t].time_s - r[t - 1].time_s, at_rest(&r[t]) && at_rest(&r[t - 1]));
-    /* sections: a run of rest rows, then rows until the next rest row */
-    int i = 0;
-    while (i < n) {
-        int a = i;
-        while (i < n && at_rest(&r[i]))
-            i++;
-        int rest_end = i; /* rows [a, rest_end) at rest */
-        if (rest_end > a)
-            wb->stalls_at_rest++;
-        if (i >= n)
-            break;
-        /* departure: from rest, the first traction row (rows before it at rest count as rest) */
-        int i0 = rest_end;
-        if (rest_end > a) {
-            i0 = rest_end - 1;
-            if (r[i0].notch > 0) /* traction applied while still (nearly) at rest: from its first row */
-                while (i0 - 1 >= a && r[i0 - 1].notch > 0)
-                    i0--;
-            while (i0 < n && !(r[i0].notch > 0) && r[i0].speed_kmh < 2 * WB_STOP_KMH)
-                i0++;
-            if (i0 >= n)
-                break;
-        }
-        int j = i0 + 1, fast = 0, gap = 0;
-        while (j < n && !(fast && at_rest(&r[j]))) {
-            if (gap_before[j]) {
-                gap = 1; /* the notches in a gap are unknown: the replay restarts after it */
-                break;
-            }
-            fast |= r[j].speed_kmh >= 2.5 * WB_STOP_KMH;
-            j++;
-        }
-        int i1 = gap ? j - 1 : j < n ? j : n - 1;
-        if (gap)
-            wb->gaps_restarted++;
-        WbSection *s = &wb->sec[wb->nsec];
-        s->i0 = i0;
-        s->i1 = i1;
-        s->from_km = rest_end > a ? mlog_rest_km(lg, a, rest_end) : r[i0].km;
-        /* after a rest the model leaves from rest at the stop point, even when row i0 already
-         * moves (a sparse log): the replay finds when it left (wb_replay) */
-        s->v0_kmh = rest_end > a || r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
-        s->ends_at_rest = j < n && !gap;
-        if (s->ends_at_rest) {
-            int b = j;
-            while (b < n && at_rest(&r[b]))
-                b++;
-            s->to_km = mlog_rest_km(lg, j, b);
-            /* arrival time: the speed extrapolated to zero after the last moving row */
-            const MlogRow *p = &r[j - 1], *q = j >= 2 ? &r[j - 2] : p;
-            double dv = q->speed_kmh - p->speed_kmh, dt = p->time_s - q->time_s;
-            double tz = dv > 0 && dt > 0 ? p->speed_kmh / dv * dt : 0.5;
-            if (tz > r[j].time_s - p->time_s)
-                tz = r[j].time_s - p->time_s;
-            s->t_meas_s = p->time_s + tz - r[i0].time_s;
-        } else {
-            s->to_km = r[i1].km;
-            s->t_meas_s = r[i1].time_s - r[i0].time_s;
-        }
-        s->fuel_meas_l = lg->has_fuel ? r[i1].fuel_l - r[i0].fuel_l : NAN;
-        /* km inside the section: a complementary filter of the measured speed (dead
-         * reckoning from the stop point, exact over a few seconds) and the GPS km (right
-         * in the long run), so the km of the first slow metres is not GPS noise; kept
-         * monotone */
-        double k = s->v0_kmh <= 0 && r[i0].speed_kmh >= WB_STOP_KMH ? fmax(s->from_km, r[i0].km) : s->from_km;
-        wb->km[i0] = k;
-        for (int t = i0 + 1; t <= i1; t++) {
-            double dt = r[t].time_s - r[t - 1].time_s;
-            double pred = k + 0.5 * (r[t].speed_kmh + r[t - 1].speed_kmh) / 3600.0 * dt;
-            double alpha = dt > 5.0 ? 1.0 : KM_ALPHA;
-            double nk = pred + alpha * (r[t].km - pred);
-            if (nk > k)
-                k = nk;
-            wb->km[t] = k;
-        }
-        if (s->t_meas_s > 0 && s->to_km > s->from_km + 0.01 && i1 > i0)
-            wb->nsec++;
-        i = j; /* after a gap: the next section starts at row j, moving (v0 = its speed) */
-    }
+    for (int i = 0; i < lg->n;)
+        i = next_section(wb, gap_before, i);
     free(gap_before);
     if (wb->nsec == 0) {
         wb_close(wb);
