@@ -741,206 +741,248 @@ done:
     return plot_finish(p, ok, path);
 }
 
+/* diagnose --exclude: every name an effect (then copied to the workbench): ED_GO_ON, else
+ * ED_BAD_USAGE after naming the first unknown one. */
+static EdStatus diagnose_exclude(WbArgs *a)
+{
+    if (!a->exclude)
+        return ED_GO_ON;
+    char buf[256], *save = NULL;
+    ed_strlcpy(buf, a->exclude, sizeof buf);
+    for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save))
+        if (!effect_find(t)) {
+            fprintf(stderr, "ecodrive diagnose: --exclude: unknown effect '%s'\n", t);
+            return ED_BAD_USAGE;
+        }
+    ed_strlcpy(a->wb.exclude, a->exclude, sizeof a->wb.exclude);
+    return ED_GO_ON;
+}
+
+/* diagnose --json: one candidate of the ranking, its test, size, mimics and support. */
+static cJSON *candidate_json(const WbCandidate *cd)
+{
+    cJSON *e = cJSON_CreateObject();
+    cJSON_AddStringToObject(e, "effect", cd->def->name);
+    cJSON_AddNumberToObject(e, "explained_pct", cd->explained_pct);
+    cJSON_AddItemToObject(e, "estimate", ed_json_num_item(cd->estimate[0], 0));
+    cJSON_AddItemToObject(e, "estimate_se", ed_json_num_item(cd->se[0], 0));
+    cJSON *es = cJSON_AddArrayToObject(e, "estimates");
+    for (int q = 0; q < cd->ncols && q < 4; q++)
+        cJSON_AddItemToArray(es, ed_json_num_item(cd->estimate[q], 0));
+    cJSON_AddStringToObject(e, "probe", cd->probe);
+    cJSON_AddNumberToObject(e, "F", cd->F);
+    cJSON_AddNumberToObject(e, "p", cd->p);
+    cJSON_AddBoolToObject(e, "significant", cd->selected);
+    cJSON_AddBoolToObject(e, "testable", cd->testable);
+    if (!cd->testable)
+        cJSON_AddStringToObject(e, "untestable_why", cd->untestable_why);
+    cJSON *mi = cJSON_AddArrayToObject(e, "mimics"); /* effects this log cannot tell from it */
+    for (int q = 0; effect_registry[q] && q < 32; q++)
+        if (cd->mimics & (1u << q))
+            cJSON_AddItemToArray(mi, cJSON_CreateString(effect_registry[q]->name));
+    cJSON_AddBoolToObject(e, "physical", cd->physical);
+    cJSON *su = cJSON_AddObjectToObject(e, "support");
+    cJSON_AddNumberToObject(su, "windows", cd->support_windows);
+    cJSON_AddNumberToObject(su, "stretches", cd->support_stretches);
+    cJSON_AddNumberToObject(su, "km", cd->support_km);
+    cJSON_AddItemToObject(su, "speed_min_kmh", ed_json_num_item(cd->support_vmin_kmh, 0));
+    cJSON_AddItemToObject(su, "speed_max_kmh", ed_json_num_item(cd->support_vmax_kmh, 0));
+    return e;
+}
+
+/* diagnose --json, the verdict's part into o: the verdict and its side, the fuel check and
+ * its ranking, where it fails, the noise floor and the effects screened by a fit. */
+static void verdict_json(cJSON *o, const WbVerdict *v)
+{
+    cJSON_AddStringToObject(o, "verdict", v->verdict);
+    cJSON_AddStringToObject(o, "side", v->side);
+    cJSON_AddStringToObject(o, "motion_verdict", v->d.verdict);
+    if (v->contradicted || v->unconfirmed)
+        cJSON_AddStringToObject(o, "set_aside", (v->contradicted ? v->contradicted : v->unconfirmed)->name);
+    if (v->has_fuel)
+        cJSON_AddItemToObject(o, "fuel", fuel_json(&v->fuel));
+    cJSON *fc = cJSON_AddArrayToObject(o, "fuel_ranking");
+    for (int q = 0; q < v->nfc; q++)
+        cJSON_AddItemToArray(fc, fuel_cand_json(&v->fc[q]));
+    if (v->has_where)
+        cJSON_AddItemToObject(o, "where", where_json(&v->where));
+    cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(v->floor_kmh, 0));
+    cJSON_AddItemToObject(o, "speed_rmse_kmh", ed_json_num_item(v->rmse_kmh, 0));
+    cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(v->ratio, 0));
+    cJSON_AddBoolToObject(o, "near_floor", isfinite(v->ratio) && !v->far);
+    cJSON *sc = cJSON_AddArrayToObject(o, "screened");
+    for (int q = 0; q < v->nscr; q++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "effect", v->scr[q].def->name);
+        cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(v->scr[q].rmse_kmh, 0));
+        cJSON_AddStringToObject(x, "effects_line", v->scr[q].line);
+        cJSON_AddItemToArray(sc, x);
+    }
+}
+
+/* diagnose --json, the motion screen's part into o: the ranking, the untestable, the data
+ * warnings, what the log covers, the multiple testing and the residual. */
+static void motion_json(cJSON *o, const WbDiagnosis *d)
+{
+    cJSON *r = cJSON_AddArrayToObject(o, "ranking");
+    for (int c = 0; c < d->ncand; c++)
+        cJSON_AddItemToArray(r, candidate_json(&d->cand[c]));
+    cJSON *un = cJSON_AddArrayToObject(o, "untestable");
+    for (int c = 0; c < d->ncand; c++)
+        if (!d->cand[c].testable)
+            cJSON_AddItemToArray(un, cJSON_CreateString(d->cand[c].def->name));
+    cJSON *dw = cJSON_AddArrayToObject(o, "data_warnings");
+    for (int q = 0; q < d->nwarn; q++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "kind", d->warn[q].kind);
+        cJSON_AddStringToObject(x, "message", d->warn[q].message);
+        cJSON_AddNumberToObject(x, "value", d->warn[q].value);
+        cJSON_AddItemToArray(dw, x);
+    }
+    cJSON_AddBoolToObject(o, "defective", d->defective);
+#define S(key, kind, m) ED_JSON_FIELD(WbDiagnosis, key, kind, m)
+    static const EdJsonField support[] = {
+        S("starts", ED_JSON_INT, starts), S("tunnel_km", ED_JSON_NUM, tunnel_km), S("curve_km", ED_JSON_NUM, curve_km),
+        S("speed_min_kmh", ED_JSON_NUM, vmin_kmh), S("speed_max_kmh", ED_JSON_NUM, vmax_kmh),
+    };
+#undef S
+    ed_json_put_fields(cJSON_AddObjectToObject(o, "support"), d, support, ED_JSON_NFIELDS(support), 0, 0);
+    char mt[160];
+    snprintf(mt, sizeof mt, "Holm-Bonferroni, family-wise alpha %g over %d testable candidates", WB_FAMILY_ALPHA,
+             d->ntestable);
+    cJSON_AddStringToObject(o, "multiple_testing", mt);
+    cJSON_AddNumberToObject(o, "windows", d->nwindows);
+    cJSON_AddNumberToObject(o, "residual_rms_kN", d->residual_rms_kN);
+    cJSON_AddNumberToObject(o, "residual_mean_kN", d->residual_mean_kN);
+}
+
+/* diagnose's text, the motion screen: the windows, the model, the data warnings, what the log
+ * covers, the residual and the table of candidates. */
+static void motion_text(const WbArgs *a, const WbDiagnosis *d)
+{
+    printf("%s: residual force over %d windows of 4 s (speed smoothed by a local quadratic over ±%g s)\n", a->log,
+           d->nwindows, d->smooth_halfwidth_s);
+    model_text(stdout, &a->rs.opt);
+    for (int q = 0; q < d->nwarn; q++)
+        printf("data warning (%s): %s\n", d->warn[q].kind, d->warn[q].message);
+    printf("log covers: %d start%s from rest, %.1f tunnel km, %.1f curve km, %.0f-%.0f km/h\n", d->starts,
+           d->starts == 1 ? "" : "s", d->tunnel_km, d->curve_km, d->vmin_kmh, d->vmax_kmh);
+    printf("residual: rms %.2f kN, mean %+.2f kN (positive: the real train pulls harder than the model)\n\n",
+           d->residual_rms_kN, d->residual_mean_kN);
+    printf("  effect     explains     F        p        size (× probe)       support (windows/stretches, km/h)   probe\n");
+    for (int c = 0; c < d->ncand; c++) {
+        const WbCandidate *cd = &d->cand[c];
+        char sup[64];
+        if (cd->support_windows > 0)
+            snprintf(sup, sizeof sup, "%4d/%-3d %3.0f-%3.0f", cd->support_windows, cd->support_stretches,
+                     cd->support_vmin_kmh, cd->support_vmax_kmh);
+        else
+            snprintf(sup, sizeof sup, "%4d", 0);
+        if (!cd->testable)
+            printf("  %-9s      untestable (%s)%*s %-20s  %s\n", cd->def->name, cd->untestable_why,
+                   (int)(strlen(cd->untestable_why) < 20 ? 20 - strlen(cd->untestable_why) : 0), "", sup, cd->probe);
+        else {
+            printf("  %-9s %6.1f %%  %8.1f  %8.2g   %6.2f ± %-5.2f %s%s %-20s  %s\n", cd->def->name,
+                   cd->explained_pct, cd->F, cd->p, cd->estimate[0], cd->se[0], cd->selected ? "*" : " ",
+                   cd->physical ? " " : "!", sup, cd->probe);
+            /* every probe column of a multi-column effect (wind: north, east; Davis: A, B, C) */
+            for (int q = 1; q < cd->ncols && q < 4; q++)
+                printf("  %-9s   column %d                      %6.2f ± %-5.2f\n", "", q + 1, cd->estimate[q],
+                       cd->se[q]);
+        }
+    }
+    printf("  (* entered: physical, p under Holm-Bonferroni at family-wise %g over %d testable, >= 4 %% of the "
+           "residual; ! a size no real train has)\n",
+           WB_FAMILY_ALPHA, d->ntestable);
+}
+
+/* diagnose's text, the fuel side: the fuel check and the fuel-side candidates. */
+static void fuel_side_text(const WbVerdict *v)
+{
+    if (v->has_fuel)
+        fuel_text(stdout, &v->fuel);
+    if (v->nfc > 0) {
+        printf("fuel-side candidates (each fitted alone to the fuel residual of every interval):\n");
+        for (int q = 0; q < v->nfc; q++)
+            printf("  %-10s explains %5.1f %%  size %6.2f ± %-5.2f %s  %s = %.4g   (probe %s)\n", v->fc[q].def->name,
+                   v->fc[q].explained_pct, v->fc[q].size, v->fc[q].se, v->fc[q].physical ? " " : "!",
+                   v->fc[q].param_key ? v->fc[q].param_key : "-",
+                   v->fc[q].param_key ? v->fc[q].inst.p[effect_param_index(v->fc[q].def, v->fc[q].param_key)] : NAN,
+                   v->fc[q].probe_text);
+    }
+}
+
+/* diagnose's text, the verdict: what was set aside, where it fails, what it cannot be told
+ * from, the speed error against the floor, the effects screened by a fit, and what next. */
+static void verdict_text(const WbArgs *a, const WbVerdict *v)
+{
+    const WbDiagnosis *d = &v->d;
+    printf("\nverdict: %s   (%s)\n", v->verdict, v->side);
+    if (v->contradicted)
+        printf("(the motion screen alone says %s, but at that size it would put the fuel model, right as it "
+               "is, off: set aside)\n", v->contradicted->name);
+    else if (v->unconfirmed)
+        printf("(the motion screen alone says %s, but its fit is rejected (at a bound, or no gain): set aside)\n",
+               v->unconfirmed->name);
+    else if (strcmp(v->verdict, d->verdict) && strcmp(d->verdict, "none"))
+        printf("(the motion screen alone says %s: the fuel column tells them apart)\n", d->verdict);
+    if (v->has_where)
+        where_text(stdout, &v->where);
+    char mn[160];
+    if (!strcmp(v->verdict, d->verdict) && strcmp(d->verdict, "none") && d->cand[0].mimics)
+        printf("not separable on this log: %s reproduces the signature of %s (R² ≥ %g): a fit of %s may be "
+               "that, not %s\n",
+               d->verdict, effect_mask_names(d->cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d->verdict, d->verdict);
+    if (isfinite(v->ratio))
+        printf("speed error left %.2f km/h = %.2f × the log's noise floor %.2f km/h%s\n", v->rmse_kmh, v->ratio,
+               v->floor_kmh, v->far ? "" : ": near it, nothing more this log can show");
+    if (v->nscr > 0) {
+        printf("far above the floor and no candidate qualifies: each screened by a fit (speed RMSE after):\n");
+        for (int q = 0; q < v->nscr; q++)
+            printf("  %-9s %6.2f km/h  (%.2f × floor)   %s\n", v->scr[q].def->name, v->scr[q].rmse_kmh,
+                   v->scr[q].rmse_kmh / v->floor_kmh, v->scr[q].line);
+    }
+    if (d->defective)
+        printf("(the log is defective: see the data warnings above; fix or correct the recording before "
+               "diagnosing physics)\n");
+    else if (!strcmp(v->verdict, "unexplained"))
+        printf("nothing in the library closes it: the tables above say where the residual is and what it "
+               "follows;\nwrite the effect (docs/workbench.md, \"Adding an effect\"), rebuild, and fit it\n");
+    else if (strcmp(v->verdict, "none"))
+        printf("next: ecodrive fit %s --line %s --stock %s --effect %s\n", a->log, a->rs.line_arg, a->rs.stock_arg,
+               v->verdict);
+    else
+        printf("(no testable candidate explains a significant share with a physically possible size)\n");
+}
+
 /* diagnose: WbArgs parsed and loaded (start); frees them (free_all) */
 static EdStatus diagnose(WbArgs *a)
 {
     WbVerdict v;
     EdError err;
-    if (a->exclude) {
-        char buf[256], *save = NULL;
-        ed_strlcpy(buf, a->exclude, sizeof buf);
-        for (char *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save))
-            if (!effect_find(t)) {
-                fprintf(stderr, "ecodrive diagnose: --exclude: unknown effect '%s'\n", t);
-                free_all(a);
-                return ED_BAD_USAGE;
-            }
-        ed_strlcpy(a->wb.exclude, a->exclude, sizeof a->wb.exclude);
+    EdStatus rc = diagnose_exclude(a);
+    if (rc != ED_GO_ON) {
+        free_all(a);
+        return rc;
     }
     if (wb_verdict(&a->wb, &v, &err) < 0)
         return failed_all(a, &err);
-    WbDiagnosis d = v.d;
-    const WbScreen *scr = v.scr;
-    int nscr = v.nscr;
-    double floor_kmh = v.floor_kmh, rmse_kmh = v.rmse_kmh, ratio = v.ratio;
-    int far = v.far;
-    if (a->plot && diagnose_plot(a->plot, &a->wb, &d) != ED_GO_ON) {
-        wb_verdict_free(&v);
-        free_all(a);
-        return ED_FAILED;
-    }
-    if (a->json) {
+    rc = ED_DONE;
+    if (a->plot && diagnose_plot(a->plot, &a->wb, &v.d) != ED_GO_ON)
+        rc = ED_FAILED;
+    else if (a->json) {
         cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "verdict", v.verdict);
-        cJSON_AddStringToObject(o, "side", v.side);
-        cJSON_AddStringToObject(o, "motion_verdict", d.verdict);
-        if (v.contradicted || v.unconfirmed)
-            cJSON_AddStringToObject(o, "set_aside", (v.contradicted ? v.contradicted : v.unconfirmed)->name);
-        if (v.has_fuel)
-            cJSON_AddItemToObject(o, "fuel", fuel_json(&v.fuel));
-        cJSON *fc = cJSON_AddArrayToObject(o, "fuel_ranking");
-        for (int q = 0; q < v.nfc; q++)
-            cJSON_AddItemToArray(fc, fuel_cand_json(&v.fc[q]));
-        if (v.has_where)
-            cJSON_AddItemToObject(o, "where", where_json(&v.where));
-        cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
-        cJSON_AddItemToObject(o, "speed_rmse_kmh", ed_json_num_item(rmse_kmh, 0));
-        cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(ratio, 0));
-        cJSON_AddBoolToObject(o, "near_floor", isfinite(ratio) && !far);
-        cJSON *sc = cJSON_AddArrayToObject(o, "screened");
-        for (int q = 0; q < nscr; q++) {
-            cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "effect", scr[q].def->name);
-            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(scr[q].rmse_kmh, 0));
-            cJSON_AddStringToObject(x, "effects_line", scr[q].line);
-            cJSON_AddItemToArray(sc, x);
-        }
-        cJSON *r = cJSON_AddArrayToObject(o, "ranking");
-        for (int c = 0; c < d.ncand; c++) {
-            const WbCandidate *cd = &d.cand[c];
-            cJSON *e = cJSON_CreateObject();
-            cJSON_AddStringToObject(e, "effect", cd->def->name);
-            cJSON_AddNumberToObject(e, "explained_pct", cd->explained_pct);
-            cJSON_AddItemToObject(e, "estimate", ed_json_num_item(cd->estimate[0], 0));
-            cJSON_AddItemToObject(e, "estimate_se", ed_json_num_item(cd->se[0], 0));
-            cJSON *es = cJSON_AddArrayToObject(e, "estimates");
-            for (int q = 0; q < cd->ncols && q < 4; q++)
-                cJSON_AddItemToArray(es, ed_json_num_item(cd->estimate[q], 0));
-            cJSON_AddStringToObject(e, "probe", cd->probe);
-            cJSON_AddNumberToObject(e, "F", cd->F);
-            cJSON_AddNumberToObject(e, "p", cd->p);
-            cJSON_AddBoolToObject(e, "significant", cd->selected);
-            cJSON_AddBoolToObject(e, "testable", cd->testable);
-            if (!cd->testable)
-                cJSON_AddStringToObject(e, "untestable_why", cd->untestable_why);
-            cJSON *mi = cJSON_AddArrayToObject(e, "mimics"); /* effects this log cannot tell from it */
-            for (int q = 0; effect_registry[q] && q < 32; q++)
-                if (cd->mimics & (1u << q))
-                    cJSON_AddItemToArray(mi, cJSON_CreateString(effect_registry[q]->name));
-            cJSON_AddBoolToObject(e, "physical", cd->physical);
-            cJSON *su = cJSON_AddObjectToObject(e, "support");
-            cJSON_AddNumberToObject(su, "windows", cd->support_windows);
-            cJSON_AddNumberToObject(su, "stretches", cd->support_stretches);
-            cJSON_AddNumberToObject(su, "km", cd->support_km);
-            cJSON_AddItemToObject(su, "speed_min_kmh", ed_json_num_item(cd->support_vmin_kmh, 0));
-            cJSON_AddItemToObject(su, "speed_max_kmh", ed_json_num_item(cd->support_vmax_kmh, 0));
-            cJSON_AddItemToArray(r, e);
-        }
-        cJSON *un = cJSON_AddArrayToObject(o, "untestable");
-        for (int c = 0; c < d.ncand; c++)
-            if (!d.cand[c].testable)
-                cJSON_AddItemToArray(un, cJSON_CreateString(d.cand[c].def->name));
-        cJSON *dw = cJSON_AddArrayToObject(o, "data_warnings");
-        for (int q = 0; q < d.nwarn; q++) {
-            cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "kind", d.warn[q].kind);
-            cJSON_AddStringToObject(x, "message", d.warn[q].message);
-            cJSON_AddNumberToObject(x, "value", d.warn[q].value);
-            cJSON_AddItemToArray(dw, x);
-        }
-        cJSON_AddBoolToObject(o, "defective", d.defective);
-#define S(key, kind, m) ED_JSON_FIELD(WbDiagnosis, key, kind, m)
-        static const EdJsonField support[] = {
-            S("starts", ED_JSON_INT, starts), S("tunnel_km", ED_JSON_NUM, tunnel_km), S("curve_km", ED_JSON_NUM, curve_km),
-            S("speed_min_kmh", ED_JSON_NUM, vmin_kmh), S("speed_max_kmh", ED_JSON_NUM, vmax_kmh),
-        };
-#undef S
-        ed_json_put_fields(cJSON_AddObjectToObject(o, "support"), &d, support, ED_JSON_NFIELDS(support), 0, 0);
-        char mt[160];
-        snprintf(mt, sizeof mt, "Holm-Bonferroni, family-wise alpha %g over %d testable candidates", WB_FAMILY_ALPHA,
-                 d.ntestable);
-        cJSON_AddStringToObject(o, "multiple_testing", mt);
-        cJSON_AddNumberToObject(o, "windows", d.nwindows);
-        cJSON_AddNumberToObject(o, "residual_rms_kN", d.residual_rms_kN);
-        cJSON_AddNumberToObject(o, "residual_mean_kN", d.residual_mean_kN);
+        verdict_json(o, &v);
+        motion_json(o, &v.d);
         ed_json_print(o);
     } else {
-        printf("%s: residual force over %d windows of 4 s (speed smoothed by a local quadratic over ±%g s)\n",
-               a->log, d.nwindows, d.smooth_halfwidth_s);
-        model_text(stdout, &a->rs.opt);
-        for (int q = 0; q < d.nwarn; q++)
-            printf("data warning (%s): %s\n", d.warn[q].kind, d.warn[q].message);
-        printf("log covers: %d start%s from rest, %.1f tunnel km, %.1f curve km, %.0f-%.0f km/h\n", d.starts,
-               d.starts == 1 ? "" : "s", d.tunnel_km, d.curve_km, d.vmin_kmh, d.vmax_kmh);
-        printf("residual: rms %.2f kN, mean %+.2f kN (positive: the real train pulls harder than the model)\n\n",
-               d.residual_rms_kN, d.residual_mean_kN);
-        printf("  effect     explains     F        p        size (× probe)       support (windows/stretches, km/h)   probe\n");
-        for (int c = 0; c < d.ncand; c++) {
-            const WbCandidate *cd = &d.cand[c];
-            char sup[64];
-            if (cd->support_windows > 0)
-                snprintf(sup, sizeof sup, "%4d/%-3d %3.0f-%3.0f", cd->support_windows, cd->support_stretches,
-                         cd->support_vmin_kmh, cd->support_vmax_kmh);
-            else
-                snprintf(sup, sizeof sup, "%4d", 0);
-            if (!cd->testable)
-                printf("  %-9s      untestable (%s)%*s %-20s  %s\n", cd->def->name, cd->untestable_why,
-                       (int)(strlen(cd->untestable_why) < 20 ? 20 - strlen(cd->untestable_why) : 0), "", sup, cd->probe);
-            else
-            {
-                printf("  %-9s %6.1f %%  %8.1f  %8.2g   %6.2f ± %-5.2f %s%s %-20s  %s\n", cd->def->name,
-                       cd->explained_pct, cd->F, cd->p, cd->estimate[0], cd->se[0], cd->selected ? "*" : " ",
-                       cd->physical ? " " : "!", sup, cd->probe);
-                /* every probe column of a multi-column effect (wind: north, east; Davis: A, B, C) */
-                for (int q = 1; q < cd->ncols && q < 4; q++)
-                    printf("  %-9s   column %d                      %6.2f ± %-5.2f\n", "", q + 1, cd->estimate[q],
-                           cd->se[q]);
-            }
-        }
-        printf("  (* entered: physical, p under Holm-Bonferroni at family-wise %g over %d testable, >= 4 %% of the "
-               "residual; ! a size no real train has)\n",
-               WB_FAMILY_ALPHA, d.ntestable);
-        if (v.has_fuel)
-            fuel_text(stdout, &v.fuel);
-        if (v.nfc > 0) {
-            printf("fuel-side candidates (each fitted alone to the fuel residual of every interval):\n");
-            for (int q = 0; q < v.nfc; q++)
-                printf("  %-10s explains %5.1f %%  size %6.2f ± %-5.2f %s  %s = %.4g   (probe %s)\n", v.fc[q].def->name,
-                       v.fc[q].explained_pct, v.fc[q].size, v.fc[q].se, v.fc[q].physical ? " " : "!",
-                       v.fc[q].param_key ? v.fc[q].param_key : "-",
-                       v.fc[q].param_key ? v.fc[q].inst.p[effect_param_index(v.fc[q].def, v.fc[q].param_key)] : NAN,
-                       v.fc[q].probe_text);
-        }
-        printf("\nverdict: %s   (%s)\n", v.verdict, v.side);
-        if (v.contradicted)
-            printf("(the motion screen alone says %s, but at that size it would put the fuel model, right as it "
-                   "is, off: set aside)\n", v.contradicted->name);
-        else if (v.unconfirmed)
-            printf("(the motion screen alone says %s, but its fit is rejected (at a bound, or no gain): set aside)\n",
-                   v.unconfirmed->name);
-        else if (strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none"))
-            printf("(the motion screen alone says %s: the fuel column tells them apart)\n", d.verdict);
-        if (v.has_where)
-            where_text(stdout, &v.where);
-        char mn[160];
-        if (!strcmp(v.verdict, d.verdict) && strcmp(d.verdict, "none") && d.cand[0].mimics)
-            printf("not separable on this log: %s reproduces the signature of %s (R² ≥ %g): a fit of %s may be "
-                   "that, not %s\n",
-                   d.verdict, effect_mask_names(d.cand[0].mimics, mn, sizeof mn), WB_MIMIC_R2, d.verdict, d.verdict);
-        if (isfinite(ratio))
-            printf("speed error left %.2f km/h = %.2f × the log's noise floor %.2f km/h%s\n", rmse_kmh, ratio, floor_kmh,
-                   far ? "" : ": near it, nothing more this log can show");
-        if (nscr > 0) {
-            printf("far above the floor and no candidate qualifies: each screened by a fit (speed RMSE after):\n");
-            for (int q = 0; q < nscr; q++)
-                printf("  %-9s %6.2f km/h  (%.2f × floor)   %s\n", scr[q].def->name, scr[q].rmse_kmh,
-                       scr[q].rmse_kmh / floor_kmh, scr[q].line);
-        }
-        if (d.defective)
-            printf("(the log is defective: see the data warnings above; fix or correct the recording before "
-                   "diagnosing physics)\n");
-        else if (!strcmp(v.verdict, "unexplained"))
-            printf("nothing in the library closes it: the tables above say where the residual is and what it "
-                   "follows;\nwrite the effect (docs/workbench.md, \"Adding an effect\"), rebuild, and fit it\n");
-        else if (strcmp(v.verdict, "none"))
-            printf("next: ecodrive fit %s --line %s --stock %s --effect %s\n", a->log, a->rs.line_arg, a->rs.stock_arg,
-                   v.verdict);
-        else
-            printf("(no testable candidate explains a significant share with a physically possible size)\n");
+        motion_text(a, &v.d);
+        fuel_side_text(&v);
+        verdict_text(a, &v);
     }
     wb_verdict_free(&v);
     free_all(a);
-    return ED_DONE;
+    return rc;
 }
 
 EdStatus cmd_diagnose(int argc, char **argv) { return start_then("diagnose", diagnose_help, argc, argv, diagnose); }
