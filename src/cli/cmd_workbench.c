@@ -833,10 +833,11 @@ static void motion_json(cJSON *o, const WbDiagnosis *d)
             cJSON_AddItemToArray(un, cJSON_CreateString(d->cand[c].def->name));
     cJSON *dw = cJSON_AddArrayToObject(o, "data_warnings");
     for (int q = 0; q < d->nwarn; q++) {
+        const WbDataWarning *w = &d->warn[q];
         cJSON *x = cJSON_CreateObject();
-        cJSON_AddStringToObject(x, "kind", d->warn[q].kind);
-        cJSON_AddStringToObject(x, "message", d->warn[q].message);
-        cJSON_AddNumberToObject(x, "value", d->warn[q].value);
+        cJSON_AddStringToObject(x, "kind", w->kind);
+        cJSON_AddStringToObject(x, "message", w->message);
+        cJSON_AddNumberToObject(x, "value", w->value);
         cJSON_AddItemToArray(dw, x);
     }
     cJSON_AddBoolToObject(o, "defective", d->defective);
@@ -1113,210 +1114,297 @@ static int add_hold(void *ctx, const char *arg)
     return 0;
 }
 
-EdStatus cmd_fit(int argc, char **argv)
+/* fit: the effect to fit, the effects refitted jointly with it, and the fit. */
+typedef struct FitJob {
+    const char *farg;             /* the last --effect: the one to fit */
+    EffectInst start;             /* its starting point */
+    char pinned[256];             /* its parameters given as K:V: they stay as given */
+    WbFree fr[WB_MAX_FREE];       /* the free parameters, its own and the refitted effects' */
+    int nf;
+    EffectSet fx;                 /* the model with it */
+    char joint[256];              /* the effects refitted with it, ", " between */
+    WbJointFit *jf;               /* the fit (allocated) */
+    const EffectInst *best;       /* its fitted instance */
+    EffectSet changed;            /* what the fit changed: it and the ones refitted with it */
+    double floor_kmh;             /* the log's noise floor */
+} FitJob;
+
+/* The effect to fit from the last --effect (it is not part of the model before), with at
+ * least one parameter left free and not held: ED_GO_ON, else ED_BAD_USAGE after saying why. */
+static EdStatus fit_target(WbArgs *a, FitJob *f)
 {
-    WbArgs a;
-    EdStatus rc = parse_args(&a, "fit", fit_help, argc, argv);
-    if (rc != ED_GO_ON)
-        return rc;
-    if (a.rs.neffect_args == 0) {
+    if (a->rs.neffect_args == 0) {
         fprintf(stderr, "ecodrive fit: name the effect to fit with --effect NAME (see --help)\n");
         return ED_BAD_USAGE;
     }
-    /* the last --effect is the one to fit: it is not part of the model before */
-    const char *farg = a.rs.effect_args[--a.rs.neffect_args];
-    EffectInst start;
-    char why[256], pinned[256];
-    effect_parse_arg(farg, &start, why, sizeof why);
-    given_keys(&start, farg, pinned, sizeof pinned);
+    f->farg = a->rs.effect_args[--a->rs.neffect_args];
+    char why[256];
+    effect_parse_arg(f->farg, &f->start, why, sizeof why);
+    given_keys(&f->start, f->farg, f->pinned, sizeof f->pinned);
+    const EffectDef *def = f->start.def;
     int nfree = 0;
-    for (int i = 0; i < start.def->nparams; i++)
-        nfree += start.def->params[i].fit && !wb_in_list(pinned, start.def->params[i].key);
+    for (int i = 0; i < def->nparams; i++)
+        nfree += def->params[i].fit && !wb_in_list(f->pinned, def->params[i].key);
     if (nfree == 0) {
-        fprintf(stderr, "ecodrive fit: --effect %s leaves no parameter of %s to fit\n", farg, start.def->name);
+        fprintf(stderr, "ecodrive fit: --effect %s leaves no parameter of %s to fit\n", f->farg, def->name);
         return ED_BAD_USAGE;
     }
-    if (wb_in_list(a.hold, start.def->name)) {
-        fprintf(stderr, "ecodrive fit: --hold %s: that is the effect to fit\n", start.def->name);
+    if (wb_in_list(a->hold, def->name)) {
+        fprintf(stderr, "ecodrive fit: --hold %s: that is the effect to fit\n", def->name);
         return ED_BAD_USAGE;
     }
-    if ((rc = load_all(&a, start.def->name)) != ED_GO_ON)
+    return ED_GO_ON;
+}
+
+/* The joint fit's free parameters: the effect's, and those of every effect already in the
+ * model that the stock's [effects] or an --effect put there (not the log's measured wind and
+ * mass, not the line's weather), unless --hold; their parameters given as K:V stay as given. */
+static void fit_joint_set(WbArgs *a, FitJob *f)
+{
+    effects_disable(&a->wb.opt.effects, f->start.def->name);
+    f->nf = wb_add_free(f->fr, 0, &f->start, f->pinned, -1);
+    f->fx = a->wb.opt.effects;
+    effects_enable(&f->fx, &f->start);
+    f->joint[0] = '\0';
+    for (int q = 0; q < a->wb.opt.effects.n; q++) {
+        const EffectInst *e = &a->wb.opt.effects.e[q];
+        const char *name = e->def->name;
+        int from_arg = -1;
+        for (int i = 0; i < a->rs.neffect_args; i++) {
+            size_t k = strcspn(a->rs.effect_args[i], "=");
+            if (k == strlen(name) && !strncmp(a->rs.effect_args[i], name, k))
+                from_arg = i;
+        }
+        if (wb_in_list(a->hold, name) || (from_arg < 0 && !stock_effect(&a->rs.stock, name)))
+            continue;
+        char pin[256] = "";
+        if (from_arg >= 0)
+            given_keys(e, a->rs.effect_args[from_arg], pin, sizeof pin);
+        int before = f->nf;
+        f->nf = wb_add_free(f->fr, f->nf, e, pin, -1);
+        if (f->nf > before)
+            snprintf(f->joint + strlen(f->joint), sizeof f->joint - strlen(f->joint), "%s%s", f->joint[0] ? ", " : "",
+                     name);
+    }
+}
+
+/* The joint fit (f->jf allocated here), its effect's fitted instance and what it changed,
+ * the noise floor: ED_GO_ON, or ED_FAILED after saying why (f->jf freed). */
+static EdStatus fit_run(WbArgs *a, FitJob *f)
+{
+    const EffectDef *def = f->start.def;
+    EdError err;
+    Wb *one[1] = {&a->wb};
+    f->jf = malloc(sizeof *f->jf);
+    if (!f->jf) {
+        fprintf(stderr, "ecodrive fit: out of memory\n");
+        return ED_FAILED;
+    }
+    if (wb_fit_joint(one, 1, &f->fx, f->fr, f->nf, def->name, f->pinned, f->jf, &err) < 0) {
+        free(f->jf);
+        setup_print_error(&err);
+        return ED_FAILED;
+    }
+    const WbJointFit *jf = f->jf;
+    f->best = effects_get(&jf->fx[0], def->name);
+    f->changed = (EffectSet){.n = 0};
+    effects_enable(&f->changed, f->best);
+    for (int j = 0; j < jf->nfree; j++)
+        if (!effects_get(&f->changed, jf->fr[j].effect))
+            effects_enable(&f->changed, effects_get(&jf->fx[0], jf->fr[j].effect));
+    f->floor_kmh = wb_noise_floor_kmh(&a->lg);
+    return ED_GO_ON;
+}
+
+/* fit --json: the effect, its parameters and uncertainty, all that changed, the figures
+ * before and after, the warnings, the floor and the [effects] line. */
+static void fit_json(const FitJob *f)
+{
+    const EffectDef *def = f->start.def;
+    const WbJointFit *jf = f->jf;
+    const EffectSet *changed = &f->changed;
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "effect", def->name);
+    cJSON_AddItemToObject(o, "params", params_json(f->best));
+    cJSON *u = cJSON_AddObjectToObject(o, "uncertainty");
+    for (int j = 0; j < jf->nfree; j++)
+        if (!strcmp(jf->fr[j].effect, def->name))
+            cJSON_AddItemToObject(u, def->params[jf->fr[j].k].key, ed_json_num_item(jf->fr[j].se, 0));
+    cJSON *ap = cJSON_AddObjectToObject(o, "all_params"), *au = cJSON_AddObjectToObject(o, "all_uncertainty");
+    for (int q = 0; q < changed->n; q++) {
+        cJSON_AddItemToObject(ap, changed->e[q].def->name, params_json(&changed->e[q]));
+        cJSON *x = cJSON_AddObjectToObject(au, changed->e[q].def->name);
+        for (int j = 0; j < jf->nfree; j++)
+            if (!strcmp(jf->fr[j].effect, changed->e[q].def->name))
+                cJSON_AddItemToObject(x, changed->e[q].def->params[jf->fr[j].k].key, ed_json_num_item(jf->fr[j].se, 0));
+    }
+    cJSON_AddItemToObject(o, "before", figures_json(&jf->before));
+    cJSON_AddItemToObject(o, "after", figures_json(&jf->after));
+    cJSON_AddItemToObject(o, "warnings", warnings_json(jf->warn, jf->nwarn));
+    cJSON_AddItemToObject(o, "max_correlation", ed_json_num_item(jf->corr_max, 0));
+    cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(f->floor_kmh, 0));
+    char line[256], params[200];
+    effect_format(f->best, params, sizeof params);
+    snprintf(line, sizeof line, "%s = %s", def->name, params);
+    cJSON_AddStringToObject(o, "effects_line", line);
+    cJSON_AddNumberToObject(o, "replays", jf->evaluations);
+    ed_json_print(o);
+}
+
+/* fit's text, the parameters: of each effect changed, every parameter with its uncertainty
+ * (or chosen, given, held), then how the uncertainty is widened and the replays. */
+static void fit_params_text(const FitJob *f)
+{
+    const WbJointFit *jf = f->jf;
+    for (int q = 0; q < f->changed.n; q++) {
+        const EffectInst *e = &f->changed.e[q];
+        if (f->changed.n > 1)
+            printf("  %s:\n", e->def->name);
+        for (int i = 0; i < e->def->nparams; i++) {
+            const EffectParam *pp = &e->def->params[i];
+            int j = -1;
+            for (int t = 0; t < jf->nfree; t++)
+                if (!strcmp(jf->fr[t].effect, e->def->name) && jf->fr[t].k == i)
+                    j = t;
+            if (pp->names)
+                printf("  %-15s %s%s\n", pp->key, pp->names[(int)e->p[i]],
+                       e->def != f->start.def || wb_in_list(f->pinned, pp->key) ? "   (given)"
+                                                                                : "   (chosen: the lowest error)");
+            else if (j >= 0)
+                printf("  %-15s %.5g ± %.2g %s%s\n", pp->key, e->p[i], jf->fr[j].se, pp->unit,
+                       jf->fr[j].at_bound ? "   (at its bound)" : "");
+            else
+                printf("  %-15s %.5g %s   (held)\n", pp->key, e->p[i], pp->unit);
+        }
+    }
+    printf("  (± one standard error, widened ×%.1f for correlated residuals; %d replays", jf->inflation,
+           jf->evaluations);
+    if (jf->nfree > 1)
+        printf("; largest correlation %+.2f", jf->corr_max);
+    printf(")\n\n");
+}
+
+/* fit's text: what is fitted with what, the model, the parameters, the figures before and
+ * after against the floor, the warnings or the [effects] lines to add. */
+static void fit_text(const WbArgs *a, const FitJob *f)
+{
+    const EffectDef *def = f->start.def;
+    const WbJointFit *jf = f->jf;
+    printf("%s: fit of %s (%s)%s%s\n", a->log, def->name, def->summary, f->joint[0] ? ", jointly with " : "",
+           f->joint);
+    model_text(stdout, &a->wb.opt);
+    fit_params_text(f);
+    figures_text(stdout, "before", &jf->before);
+    figures_text(stdout, "after", &jf->after);
+    if (isfinite(f->floor_kmh))
+        printf("noise floor %.2f km/h (the log's speed noise): after = %.2f × the floor\n", f->floor_kmh,
+               jf->after.speed_rmse_kmh / f->floor_kmh);
+    for (int q = 0; q < jf->nwarn; q++)
+        printf("warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
+    if (jf->nwarn)
+        printf("\n(not worth adding to the stock as it is: see the warnings)\n");
+    else {
+        printf("\nadd to the stock's unit.ini:\n  [effects]\n");
+        for (int q = 0; q < f->changed.n; q++) {
+            char b[200];
+            effect_format(&f->changed.e[q], b, sizeof b);
+            printf("  %s = %s\n", f->changed.e[q].def->name, b);
+        }
+    }
+}
+
+/* fit --write: the stock copy with what changed, unless the fit is rejected (warnings, or a
+ * size no real train has) and not --force: then nothing is written, the next diagnose would
+ * build on it.  ED_DONE, or ED_FAILED (said on stderr). */
+static EdStatus fit_write(const WbArgs *a, const FitJob *f)
+{
+    const WbJointFit *jf = f->jf;
+    char unphys[256];
+    int implausible = wb_implausible(&a->wb, &f->changed, unphys, sizeof unphys);
+    if (a->write && (jf->nwarn || implausible) && !a->force) {
+        fprintf(stderr, "ecodrive fit: %s not written: the fit is rejected (%s%s%s); --force writes it all the same\n",
+                a->write, jf->nwarn ? jf->warn[0].kind : "unphysical", jf->nwarn ? ": " : ": ",
+                jf->nwarn ? jf->warn[0].message : unphys);
+        if (a->json)
+            json_error_answered(); /* its fit object, printed above, has the warnings */
+        return ED_FAILED;
+    }
+    if (!a->write)
+        return ED_DONE;
+    if (jf->nwarn || implausible)
+        fprintf(stderr, "ecodrive fit: warning: --force: writing a rejected fit to %s\n", a->write);
+    if (write_stock(&a->rs.stock, a->write, &f->changed, "fit") != ED_GO_ON)
+        return ED_FAILED;
+    if (!a->json)
+        printf("wrote %s (a copy of %s with the line%s above)\n", a->write, a->rs.stock.dir, f->changed.n > 1 ? "s" : "");
+    return ED_DONE;
+}
+
+/* fit's text, the last line: what to run next (diagnose what is left, or keep the fit). */
+static void fit_next(const WbArgs *a, const FitJob *f)
+{
+    if (a->write)
+        printf("next: ecodrive diagnose %s --line %s --stock %s   (what is left)\n", a->log, a->rs.line_arg, a->write);
+    else if (f->jf->nwarn)
+        printf("next: ecodrive diagnose %s --line %s --stock %s   (look for the effect this log shows; or "
+               "ecodrive calibrate to fit over several logs)\n",
+               a->log, a->rs.line_arg, a->rs.stock_arg);
+    else
+        printf("next: ecodrive fit %s --line %s --stock %s --effect %s --write fitted/%s   (keep it; then "
+               "diagnose with --stock fitted/%s)\n",
+               a->log, a->rs.line_arg, a->rs.stock_arg, f->farg, a->rs.stock.id, a->rs.stock.id);
+}
+
+/* fit --plot: measured, the model before and after the fit.  ED_GO_ON, or ED_FAILED when the
+ * plot is not written (a replay that fails draws nothing). */
+static EdStatus fit_plot(WbArgs *a, const FitJob *f)
+{
+    const EffectDef *def = f->start.def;
+    EdStatus rc = ED_GO_ON;
+    EdError err;
+    SimOptions ob = a->wb.opt, oa = a->wb.opt;
+    oa.effects = f->jf->fx[0];
+    WbRun rb, ra;
+    if (wb_replay(&a->wb, &ob, 0, &rb, NULL, NULL, &err) == 0) {
+        if (wb_replay(&a->wb, &oa, 0, &ra, NULL, NULL, &err) == 0) {
+            char title[320], params[200];
+            effect_format(f->best, params, sizeof params);
+            snprintf(title, sizeof title, "fit of %s: %s = %s", def->name, def->name, params);
+            if (write_plot(a->plot, &a->wb, title, &rb, &ra) != ED_GO_ON)
+                rc = ED_FAILED;
+            wb_run_free(&ra);
+        }
+        wb_run_free(&rb);
+    }
+    return rc;
+}
+
+EdStatus cmd_fit(int argc, char **argv)
+{
+    WbArgs a;
+    FitJob f;
+    EdStatus rc = parse_args(&a, "fit", fit_help, argc, argv);
+    if (rc != ED_GO_ON || (rc = fit_target(&a, &f)) != ED_GO_ON || (rc = load_all(&a, f.start.def->name)) != ED_GO_ON)
         return rc;
     if (a.write && (rc = check_write_dir("fit", "--write", a.write, &a.rs.stock)) != ED_GO_ON) {
         free_all(&a);
         return rc;
     }
-    effects_disable(&a.wb.opt.effects, start.def->name);
-    /* the joint fit: the effect, and every effect already in the model that the stock's
-     * [effects] or an --effect put there (not the log's measured wind and mass, not the
-     * line's weather), unless --hold; their parameters given as K:V stay as given */
-    const EffectDef *def = start.def;
-    WbFree fr[WB_MAX_FREE];
-    int nf = wb_add_free(fr, 0, &start, pinned, -1);
-    EffectSet fx = a.wb.opt.effects;
-    effects_enable(&fx, &start);
-    char joint[256] = "";
-    for (int q = 0; q < a.wb.opt.effects.n; q++) {
-        const EffectInst *e = &a.wb.opt.effects.e[q];
-        const char *name = e->def->name;
-        int from_arg = -1;
-        for (int i = 0; i < a.rs.neffect_args; i++) {
-            size_t k = strcspn(a.rs.effect_args[i], "=");
-            if (k == strlen(name) && !strncmp(a.rs.effect_args[i], name, k))
-                from_arg = i;
-        }
-        if (wb_in_list(a.hold, name) || (from_arg < 0 && !stock_effect(&a.rs.stock, name)))
-            continue;
-        char pin[256] = "";
-        if (from_arg >= 0)
-            given_keys(e, a.rs.effect_args[from_arg], pin, sizeof pin);
-        int before = nf;
-        nf = wb_add_free(fr, nf, e, pin, -1);
-        if (nf > before)
-            snprintf(joint + strlen(joint), sizeof joint - strlen(joint), "%s%s", joint[0] ? ", " : "", name);
-    }
-    WbJointFit *jf = malloc(sizeof *jf);
-    EdError err;
-    Wb *one[1] = {&a.wb};
-    if (!jf) {
-        fprintf(stderr, "ecodrive fit: out of memory\n");
+    fit_joint_set(&a, &f);
+    if (fit_run(&a, &f) != ED_GO_ON) {
         free_all(&a);
         return ED_FAILED;
     }
-    if (wb_fit_joint(one, 1, &fx, fr, nf, def->name, pinned, jf, &err) < 0) {
-        free(jf);
-        return failed_all(&a, &err);
-    }
-    const EffectInst *best = effects_get(&jf->fx[0], def->name);
-    /* what the fit changed: the effect and the ones refitted with it */
-    EffectSet changed = {.n = 0};
-    effects_enable(&changed, best);
-    for (int j = 0; j < jf->nfree; j++)
-        if (!effects_get(&changed, jf->fr[j].effect))
-            effects_enable(&changed, effects_get(&jf->fx[0], jf->fr[j].effect));
-    double floor_kmh = wb_noise_floor_kmh(&a.lg);
-    if (a.json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON_AddStringToObject(o, "effect", def->name);
-        cJSON_AddItemToObject(o, "params", params_json(best));
-        cJSON *u = cJSON_AddObjectToObject(o, "uncertainty");
-        for (int j = 0; j < jf->nfree; j++)
-            if (!strcmp(jf->fr[j].effect, def->name))
-                cJSON_AddItemToObject(u, def->params[jf->fr[j].k].key, ed_json_num_item(jf->fr[j].se, 0));
-        cJSON *ap = cJSON_AddObjectToObject(o, "all_params"), *au = cJSON_AddObjectToObject(o, "all_uncertainty");
-        for (int q = 0; q < changed.n; q++) {
-            cJSON_AddItemToObject(ap, changed.e[q].def->name, params_json(&changed.e[q]));
-            cJSON *x = cJSON_AddObjectToObject(au, changed.e[q].def->name);
-            for (int j = 0; j < jf->nfree; j++)
-                if (!strcmp(jf->fr[j].effect, changed.e[q].def->name))
-                    cJSON_AddItemToObject(x, changed.e[q].def->params[jf->fr[j].k].key,
-                                          ed_json_num_item(jf->fr[j].se, 0));
-        }
-        cJSON_AddItemToObject(o, "before", figures_json(&jf->before));
-        cJSON_AddItemToObject(o, "after", figures_json(&jf->after));
-        cJSON_AddItemToObject(o, "warnings", warnings_json(jf->warn, jf->nwarn));
-        cJSON_AddItemToObject(o, "max_correlation", ed_json_num_item(jf->corr_max, 0));
-        cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
-        char line[256], params[200];
-        effect_format(best, params, sizeof params);
-        snprintf(line, sizeof line, "%s = %s", def->name, params);
-        cJSON_AddStringToObject(o, "effects_line", line);
-        cJSON_AddNumberToObject(o, "replays", jf->evaluations);
-        ed_json_print(o);
-    } else {
-        printf("%s: fit of %s (%s)%s%s\n", a.log, def->name, def->summary, joint[0] ? ", jointly with " : "", joint);
-        model_text(stdout, &a.wb.opt);
-        for (int q = 0; q < changed.n; q++) {
-            const EffectInst *e = &changed.e[q];
-            if (changed.n > 1)
-                printf("  %s:\n", e->def->name);
-            for (int i = 0; i < e->def->nparams; i++) {
-                const EffectParam *pp = &e->def->params[i];
-                int j = -1;
-                for (int t = 0; t < jf->nfree; t++)
-                    if (!strcmp(jf->fr[t].effect, e->def->name) && jf->fr[t].k == i)
-                        j = t;
-                if (pp->names)
-                    printf("  %-15s %s%s\n", pp->key, pp->names[(int)e->p[i]],
-                           e->def != def || wb_in_list(pinned, pp->key) ? "   (given)" : "   (chosen: the lowest error)");
-                else if (j >= 0)
-                    printf("  %-15s %.5g ± %.2g %s%s\n", pp->key, e->p[i], jf->fr[j].se, pp->unit,
-                           jf->fr[j].at_bound ? "   (at its bound)" : "");
-                else
-                    printf("  %-15s %.5g %s   (held)\n", pp->key, e->p[i], pp->unit);
-            }
-        }
-        printf("  (± one standard error, widened ×%.1f for correlated residuals; %d replays", jf->inflation,
-               jf->evaluations);
-        if (jf->nfree > 1)
-            printf("; largest correlation %+.2f", jf->corr_max);
-        printf(")\n\n");
-        figures_text(stdout, "before", &jf->before);
-        figures_text(stdout, "after", &jf->after);
-        if (isfinite(floor_kmh))
-            printf("noise floor %.2f km/h (the log's speed noise): after = %.2f × the floor\n", floor_kmh,
-                   jf->after.speed_rmse_kmh / floor_kmh);
-        for (int q = 0; q < jf->nwarn; q++)
-            printf("warning (%s): %s\n", jf->warn[q].kind, jf->warn[q].message);
-        if (jf->nwarn)
-            printf("\n(not worth adding to the stock as it is: see the warnings)\n");
-        else {
-            printf("\nadd to the stock's unit.ini:\n  [effects]\n");
-            for (int q = 0; q < changed.n; q++) {
-                char b[200];
-                effect_format(&changed.e[q], b, sizeof b);
-                printf("  %s = %s\n", changed.e[q].def->name, b);
-            }
-        }
-    }
-    rc = ED_DONE;
-    char unphys[256];
-    int implausible = wb_implausible(&a.wb, &changed, unphys, sizeof unphys);
-    if (a.write && (jf->nwarn || implausible) && !a.force) {
-        /* a rejected fit is never written: the next diagnose would build on it */
-        fprintf(stderr, "ecodrive fit: %s not written: the fit is rejected (%s%s%s); --force writes it all the same\n",
-                a.write, jf->nwarn ? jf->warn[0].kind : "unphysical", jf->nwarn ? ": " : ": ",
-                jf->nwarn ? jf->warn[0].message : unphys);
+    if (a.json)
+        fit_json(&f);
+    else
+        fit_text(&a, &f);
+    rc = fit_write(&a, &f);
+    if (!a.json && rc == ED_DONE)
+        fit_next(&a, &f);
+    if (a.plot && fit_plot(&a, &f) != ED_GO_ON)
         rc = ED_FAILED;
-        if (a.json)
-            json_error_answered(); /* its fit object, printed above, has the warnings */
-    } else if (a.write) {
-        if (jf->nwarn || implausible)
-            fprintf(stderr, "ecodrive fit: warning: --force: writing a rejected fit to %s\n", a.write);
-        if (write_stock(&a.rs.stock, a.write, &changed, "fit") != ED_GO_ON)
-            rc = ED_FAILED;
-        else if (!a.json)
-            printf("wrote %s (a copy of %s with the line%s above)\n", a.write, a.rs.stock.dir, changed.n > 1 ? "s" : "");
-    }
-    if (!a.json && rc == ED_DONE) {
-        if (a.write)
-            printf("next: ecodrive diagnose %s --line %s --stock %s   (what is left)\n", a.log, a.rs.line_arg, a.write);
-        else if (jf->nwarn)
-            printf("next: ecodrive diagnose %s --line %s --stock %s   (look for the effect this log shows; or "
-                   "ecodrive calibrate to fit over several logs)\n",
-                   a.log, a.rs.line_arg, a.rs.stock_arg);
-        else
-            printf("next: ecodrive fit %s --line %s --stock %s --effect %s --write fitted/%s   (keep it; then "
-                   "diagnose with --stock fitted/%s)\n",
-                   a.log, a.rs.line_arg, a.rs.stock_arg, farg, a.rs.stock.id, a.rs.stock.id);
-    }
-    if (a.plot) {
-        SimOptions ob = a.wb.opt, oa = a.wb.opt;
-        oa.effects = jf->fx[0];
-        WbRun rb, ra;
-        if (wb_replay(&a.wb, &ob, 0, &rb, NULL, NULL, &err) == 0) {
-            if (wb_replay(&a.wb, &oa, 0, &ra, NULL, NULL, &err) == 0) {
-                char title[320], params[200];
-                effect_format(best, params, sizeof params);
-                snprintf(title, sizeof title, "fit of %s: %s = %s", def->name, def->name, params);
-                if (write_plot(a.plot, &a.wb, title, &rb, &ra) != ED_GO_ON)
-                    rc = ED_FAILED;
-                wb_run_free(&ra);
-            }
-            wb_run_free(&rb);
-        }
-    }
-    free(jf);
+    free(f.jf);
     free_all(&a);
     return rc;
 }
@@ -1401,22 +1489,45 @@ static int cal_open(const RunSetup *rs, const char *path, const SimOptions *base
     return 0;
 }
 
-EdStatus cmd_calibrate(int argc, char **argv)
-{
-    CalArgs ca;
-    memset(&ca, 0, sizeof ca);
-    setup_defaults(&ca.w.rs);
+/* calibrate: the logs, opened, the calibration, and the held-out logs checked with it. */
+typedef struct CalJob {
     const char *logs[WB_MAX_LOGS];
-    int nlog = 0;
-    EdStatus rc = setup_parse_n(&ca.w.rs, "calibrate", calibrate_help, argc, argv, calibrate_opts,
-                                SETUP_NOPTS(calibrate_opts), &ca, logs, 1, WB_MAX_LOGS, &nlog);
+    int nlog;
+    Mlog *lg;                     /* nlog logs, then the --validate ones (allocated) */
+    Wb *wbs;                      /* the workbench on each (allocated) */
+    Wb *wb[WB_MAX_LOGS];          /* the calibrated logs' */
+    int opened;                   /* lg[0 … opened) and wbs[…] open */
+    int log_wind[WB_MAX_LOGS];    /* the log records its wind */
+    WbCalibration *cal;           /* (allocated) */
+    int written;                  /* the calibrated stock written to --out */
+    WbFigures val[CAL_MAX_VALIDATE];
+    double vfloor[CAL_MAX_VALIDATE];
+} CalJob;
+
+/* calibrate's arguments: the logs, the options, --out required.  ED_GO_ON when parsed, else
+ * what setup_parse_n returns or ED_BAD_USAGE without --out (said why). */
+static EdStatus cal_parse(CalArgs *ca, CalJob *j, int argc, char **argv)
+{
+    memset(ca, 0, sizeof *ca);
+    memset(j, 0, sizeof *j);
+    setup_defaults(&ca->w.rs);
+    EdStatus rc = setup_parse_n(&ca->w.rs, "calibrate", calibrate_help, argc, argv, calibrate_opts,
+                                SETUP_NOPTS(calibrate_opts), ca, j->logs, 1, WB_MAX_LOGS, &j->nlog);
     if (rc != ED_GO_ON)
         return rc;
-    RunSetup *rs = &ca.w.rs;
-    if (!ca.out) {
+    if (!ca->out) {
         fprintf(stderr, "ecodrive calibrate: give --out DIR, where the calibrated stock goes (see --help)\n");
         return ED_BAD_USAGE;
     }
+    return ED_GO_ON;
+}
+
+/* The line and the stock at the workbench's step and mass points (unless --dx/--nx), --out
+ * checked (check_write_dir): ED_GO_ON, else the setup freed and what refused it. */
+static EdStatus cal_load(CalArgs *ca)
+{
+    RunSetup *rs = &ca->w.rs;
+    EdStatus rc;
     if (!rs->dx_given)
         rs->dx_km = WB_DX_KM;
     if ((rc = setup_load(rs)) != ED_GO_ON)
@@ -1425,202 +1536,292 @@ EdStatus cmd_calibrate(int argc, char **argv)
         int nx = (int)floor(rs->stock.length_m / WB_CELL_M + 0.5);
         rs->opt.nx = nx < 1 ? 1 : nx;
     }
-    if ((rc = check_write_dir("calibrate", "--out", ca.out, &rs->stock)) != ED_GO_ON) {
+    if ((rc = check_write_dir("calibrate", "--out", ca->out, &rs->stock)) != ED_GO_ON) {
         setup_free(rs);
         return rc;
     }
-    Mlog *lg = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *lg);
-    Wb *wbs = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *wbs);
-    Wb *wb[WB_MAX_LOGS];
-    WbCalibration *cal = malloc(sizeof *cal);
-    int opened = 0, log_wind[WB_MAX_LOGS] = {0};
-    EdError err;
-    rc = ED_FAILED;
-    if (!lg || !wbs || !cal) {
+    return ED_GO_ON;
+}
+
+/* Every log opened (cal_open) with the model as given: ED_GO_ON, or ED_FAILED said on stderr
+ * (out of memory, a log refused); j->opened counts the open ones either way. */
+static EdStatus cal_open_logs(const CalArgs *ca, CalJob *j)
+{
+    const RunSetup *rs = &ca->w.rs;
+    j->lg = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *j->lg);
+    j->wbs = calloc(WB_MAX_LOGS + CAL_MAX_VALIDATE, sizeof *j->wbs);
+    j->cal = malloc(sizeof *j->cal);
+    if (!j->lg || !j->wbs || !j->cal) {
         fprintf(stderr, "ecodrive calibrate: out of memory\n");
-        goto done;
+        return ED_FAILED;
     }
-    for (; opened < nlog; opened++) {
-        if (cal_open(rs, logs[opened], &rs->opt, &lg[opened], &wbs[opened]) < 0)
-            goto done;
-        wb[opened] = &wbs[opened];
-        log_wind[opened] = isfinite(lg[opened].wind_kmh);
+    for (; j->opened < j->nlog; j->opened++) {
+        int l = j->opened;
+        if (cal_open(rs, j->logs[l], &rs->opt, &j->lg[l], &j->wbs[l]) < 0)
+            return ED_FAILED;
+        j->wb[l] = &j->wbs[l];
+        j->log_wind[l] = isfinite(j->lg[l].wind_kmh);
     }
-    /* what is refitted at every step: the stock's [effects] and --effect, unless held */
+    return ED_GO_ON;
+}
+
+/* The loop over the logs (wb_calibrate), refitting at every step the stock's [effects] and
+ * --effect unless held: ED_GO_ON, or ED_FAILED said on stderr. */
+static EdStatus cal_run(const CalArgs *ca, CalJob *j)
+{
+    const RunSetup *rs = &ca->w.rs;
     char fitted0[256] = "";
-    const EffectSet *fx0 = &wbs[0].opt.effects;
+    const EffectSet *fx0 = &j->wbs[0].opt.effects;
     for (int q = 0; q < fx0->n; q++) {
         const char *name = fx0->e[q].def->name;
-        if (!wb_in_list(ca.w.hold, name) && (named(rs, name, 0) || stock_effect(&rs->stock, name)))
+        if (!wb_in_list(ca->w.hold, name) && (named(rs, name, 0) || stock_effect(&rs->stock, name)))
             snprintf(fitted0 + strlen(fitted0), sizeof fitted0 - strlen(fitted0), "%s%s", fitted0[0] ? "," : "", name);
     }
-    if (wb_calibrate(wb, nlog, ca.w.hold, fitted0, log_wind, cal, &err) < 0)
-        goto failed;
-    const char *stop = cal->stop;
-    double floor_kmh = cal->floor_kmh;
-    WbFigures before = cal->before, after = cal->after;
-    const EffectSet *fx = cal->fx;
-    if (!ca.w.json) {
-        printf("calibrate %s on %d log%s (%s", rs->stock.id, nlog, nlog == 1 ? "" : "s", logs[0]);
-        for (int l = 1; l < nlog; l++)
-            printf(", %s", logs[l]);
-        printf(")\nnoise floor %.2f km/h (speed noise of the logs): target %.2f km/h (%.1f × the floor)\n", floor_kmh,
-               cal->target_kmh, WB_FLOOR_NEAR);
-        printf("step 0   model as given: speed RMSE %.2f km/h (%.2f × floor)\n", before.speed_rmse_kmh,
-               before.speed_rmse_kmh / floor_kmh);
-        for (int q = 0; q < cal->nsteps; q++) {
-            const WbCalStep *st = &cal->step[q];
-            printf("step %d   %s: %s, fitted jointly with [%s]: speed RMSE %.2f km/h (%.2f × floor)\n", q + 1, st->how,
-                   st->verdict, st->fitted, st->after.speed_rmse_kmh, st->after.speed_rmse_kmh / floor_kmh);
-            for (int k = 0; k < st->fx[0].n; k++)
-                if (wb_in_list(st->fitted, st->fx[0].e[k].def->name)) {
-                    char b[200];
-                    int per = st->fx[0].e[k].def->per_run;
-                    for (int l = 0; l < (per ? nlog : 1); l++) {
-                        const EffectInst *x = effects_get(&st->fx[l], st->fx[0].e[k].def->name);
-                        effect_format(x, b, sizeof b);
-                        if (per)
-                            printf("           %s = %s   (%s)\n", x->def->name, b, logs[l]);
-                        else
-                            printf("           %s = %s\n", x->def->name, b);
-                    }
-                }
-            for (int k = 0; k < st->nwarn; k++)
-                printf("           warning (%s): %s\n", st->warn[k].kind, st->warn[k].message);
-        }
-        for (int r = 0; r < cal->nrej; r++) {
-            printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n",
-                   cal->rej[r].verdict, cal->rej[r].rmse_kmh);
-            for (int k = 0; k < cal->rej[r].nwarn; k++)
-                printf("           warning (%s): %s\n", cal->rej[r].warn[k].kind, cal->rej[r].warn[k].message);
-        }
-        if (!strcmp(stop, "a defective log"))
-            printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
-                   "no physics is fitted to it\n");
+    EdError err;
+    if (wb_calibrate(j->wb, j->nlog, ca->w.hold, fitted0, j->log_wind, j->cal, &err) < 0) {
+        setup_print_error(&err);
+        return ED_FAILED;
     }
-    const EffectSet *out_fx = &cal->out;
-    const char *refuse = cal->refuse;
-    int written = !refuse[0] || ca.force;
+    return ED_GO_ON;
+}
+
+/* The effects a calibration step refitted, with their parameters (per log for per-run ones),
+ * then its warnings: the step's lines of calibrate's text. */
+static void cal_step_text(const CalJob *j, const WbCalStep *st)
+{
+    for (int k = 0; k < st->fx[0].n; k++)
+        if (wb_in_list(st->fitted, st->fx[0].e[k].def->name)) {
+            char b[200];
+            int per = st->fx[0].e[k].def->per_run;
+            for (int l = 0; l < (per ? j->nlog : 1); l++) {
+                const EffectInst *x = effects_get(&st->fx[l], st->fx[0].e[k].def->name);
+                effect_format(x, b, sizeof b);
+                if (per)
+                    printf("           %s = %s   (%s)\n", x->def->name, b, j->logs[l]);
+                else
+                    printf("           %s = %s\n", x->def->name, b);
+            }
+        }
+    for (int k = 0; k < st->nwarn; k++)
+        printf("           warning (%s): %s\n", st->warn[k].kind, st->warn[k].message);
+}
+
+/* calibrate's text, before the stock is written: the logs, the floor and target, each step
+ * and each fit not taken. */
+static void cal_steps_text(const CalArgs *ca, const CalJob *j)
+{
+    const WbCalibration *cal = j->cal;
+    int nlog = j->nlog;
+    printf("calibrate %s on %d log%s (%s", ca->w.rs.stock.id, nlog, nlog == 1 ? "" : "s", j->logs[0]);
+    for (int l = 1; l < nlog; l++)
+        printf(", %s", j->logs[l]);
+    printf(")\nnoise floor %.2f km/h (speed noise of the logs): target %.2f km/h (%.1f × the floor)\n", cal->floor_kmh,
+           cal->target_kmh, WB_FLOOR_NEAR);
+    printf("step 0   model as given: speed RMSE %.2f km/h (%.2f × floor)\n", cal->before.speed_rmse_kmh,
+           cal->before.speed_rmse_kmh / cal->floor_kmh);
+    for (int q = 0; q < cal->nsteps; q++) {
+        const WbCalStep *st = &cal->step[q];
+        printf("step %d   %s: %s, fitted jointly with [%s]: speed RMSE %.2f km/h (%.2f × floor)\n", q + 1, st->how,
+               st->verdict, st->fitted, st->after.speed_rmse_kmh, st->after.speed_rmse_kmh / cal->floor_kmh);
+        cal_step_text(j, st);
+    }
+    for (int r = 0; r < cal->nrej; r++) {
+        printf("         diagnose: %s, fitted jointly: speed RMSE %.2f km/h, gains < 2 %%: not taken\n",
+               cal->rej[r].verdict, cal->rej[r].rmse_kmh);
+        for (int k = 0; k < cal->rej[r].nwarn; k++)
+            printf("           warning (%s): %s\n", cal->rej[r].warn[k].kind, cal->rej[r].warn[k].message);
+    }
+    if (!strcmp(cal->stop, "a defective log"))
+        printf("         a log is defective (see the data warnings of `ecodrive diagnose` on each): "
+               "no physics is fitted to it\n");
+}
+
+/* The calibrated stock to --out, unless the calibration is rejected and not --force (said on
+ * stderr either way): ED_GO_ON (j->written says whether), or ED_FAILED when writing failed. */
+static EdStatus cal_write(const CalArgs *ca, CalJob *j)
+{
+    const char *refuse = j->cal->refuse;
+    j->written = !refuse[0] || ca->force;
     if (refuse[0])
-        fprintf(stderr, "ecodrive calibrate: %s%s: the calibration is rejected (%s)%s\n", ca.out,
-                ca.force ? " written all the same (--force)" : " not written", refuse,
-                ca.force ? "" : "; --force writes it all the same");
-    if (written && write_stock(&rs->stock, ca.out, out_fx, "calibrate") != ED_GO_ON)
-        goto done;
-    /* held-out logs: the calibrated stock's effects, each log's own wind and mass */
-    WbFigures val[CAL_MAX_VALIDATE];
-    double vfloor[CAL_MAX_VALIDATE];
-    for (int v = 0; v < ca.nvalidate; v++) {
+        fprintf(stderr, "ecodrive calibrate: %s%s: the calibration is rejected (%s)%s\n", ca->out,
+                ca->force ? " written all the same (--force)" : " not written", refuse,
+                ca->force ? "" : "; --force writes it all the same");
+    if (j->written && write_stock(&ca->w.rs.stock, ca->out, &j->cal->out, "calibrate") != ED_GO_ON)
+        return ED_FAILED;
+    return ED_GO_ON;
+}
+
+/* The held-out logs: each opened with the calibrated stock's effects (its own wind and mass)
+ * and replayed, its figures and noise floor kept.  ED_GO_ON, or ED_FAILED said on stderr. */
+static EdStatus cal_validate(const CalArgs *ca, CalJob *j)
+{
+    const RunSetup *rs = &ca->w.rs;
+    const EffectSet *out_fx = &j->cal->out;
+    for (int v = 0; v < ca->nvalidate; v++) {
         SimOptions o = rs->opt;
         for (int q = 0; q < out_fx->n; q++)
             effects_enable(&o.effects, &out_fx->e[q]);
-        int k = nlog + v;
-        if (cal_open(rs, ca.validate[v], &o, &lg[k], &wbs[k]) < 0) {
-            opened = k;
-            goto done;
-        }
-        opened = k + 1;
+        int k = j->nlog + v;
+        if (cal_open(rs, ca->validate[v], &o, &j->lg[k], &j->wbs[k]) < 0)
+            return ED_FAILED;
+        j->opened = k + 1;
         WbRun run;
-        if (wb_replay(&wbs[k], NULL, 0, &run, NULL, NULL, &err) < 0)
-            goto failed;
-        val[v] = run.fig;
+        EdError err;
+        if (wb_replay(&j->wbs[k], NULL, 0, &run, NULL, NULL, &err) < 0) {
+            setup_print_error(&err);
+            return ED_FAILED;
+        }
+        j->val[v] = run.fig;
         wb_run_free(&run);
-        vfloor[v] = wb_noise_floor_kmh(&lg[k]);
+        j->vfloor[v] = wb_noise_floor_kmh(&j->lg[k]);
     }
-    if (ca.w.json) {
-        cJSON *o = cJSON_CreateObject();
-        cJSON *st = cJSON_AddArrayToObject(o, "steps");
-        for (int q = 0; q < cal->nsteps; q++) {
-            const WbCalStep *sp = &cal->step[q];
-            cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "verdict", sp->verdict);
-            cJSON_AddStringToObject(x, "how", sp->how);
-            cJSON_AddItemToObject(x, "params", params_json(effects_get(&fx[0], sp->verdict)));
-            cJSON *all = cJSON_AddObjectToObject(x, "all_params");
-            for (int k = 0; k < sp->fx[0].n; k++)
-                if (wb_in_list(sp->fitted, sp->fx[0].e[k].def->name))
-                    cJSON_AddItemToObject(all, sp->fx[0].e[k].def->name, params_json(&sp->fx[0].e[k]));
-            cJSON_AddItemToObject(x, "warnings", warnings_json(sp->warn, sp->nwarn));
-            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(sp->after.speed_rmse_kmh, 0));
-            cJSON_AddItemToArray(st, x);
-        }
-        cJSON *ef = cJSON_AddObjectToObject(o, "effects");
-        for (int q = 0; q < out_fx->n; q++)
-            cJSON_AddItemToObject(ef, out_fx->e[q].def->name, params_json(&out_fx->e[q]));
-        cJSON *pl = cJSON_AddArrayToObject(o, "per_log");
-        for (int l = 0; l < nlog; l++) {
-            cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "log", logs[l]);
-            for (int k = 0; k < fx[l].n; k++)
-                if (fx[l].e[k].def->per_run)
-                    cJSON_AddItemToObject(x, fx[l].e[k].def->name, params_json(&fx[l].e[k]));
-            cJSON_AddItemToObject(x, "after", figures_json(&cal->after_log[l]));
-            cJSON_AddItemToArray(pl, x);
-        }
-        cJSON_AddItemToObject(o, "before", figures_json(&before));
-        cJSON_AddItemToObject(o, "after", figures_json(&after));
-        cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(floor_kmh, 0));
-        cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(after.speed_rmse_kmh / floor_kmh, 0));
-        cJSON_AddStringToObject(o, "stopped_at", stop);
-        cJSON *rj = cJSON_AddArrayToObject(o, "rejected");
-        for (int r = 0; r < cal->nrej; r++) {
-            cJSON *x = cJSON_CreateObject();
-            cJSON_AddStringToObject(x, "verdict", cal->rej[r].verdict);
-            cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(cal->rej[r].rmse_kmh, 0));
-            cJSON_AddItemToObject(x, "warnings", warnings_json(cal->rej[r].warn, cal->rej[r].nwarn));
-            cJSON_AddItemToArray(rj, x);
-        }
-        cJSON *va = cJSON_AddArrayToObject(o, "validation");
-        for (int v = 0; v < ca.nvalidate; v++) {
-            cJSON *x = figures_json(&val[v]);
-            cJSON_AddStringToObject(x, "log", ca.validate[v]);
-            cJSON_AddItemToObject(x, "floor_kmh", ed_json_num_item(vfloor[v], 0));
-            cJSON_AddItemToArray(va, x);
-        }
-        cJSON_AddStringToObject(o, "out", ca.out);
-        cJSON_AddBoolToObject(o, "written", written);
-        if (refuse[0])
-            cJSON_AddStringToObject(o, "rejected_because", refuse);
-        ed_json_print(o);
-        if (!written)
-            json_error_answered(); /* the object says why: no error object after it */
-    } else {
-        printf("stopped at %s\n\n", stop);
-        figures_text(stdout, "before", &before);
-        figures_text(stdout, "after", &after);
-        printf("         = %.2f × the noise floor %.2f km/h\n", after.speed_rmse_kmh / floor_kmh, floor_kmh);
-        for (int v = 0; v < ca.nvalidate; v++) {
-            char t[32];
-            snprintf(t, sizeof t, "held-out");
-            figures_text(stdout, t, &val[v]);
-            printf("         %s: %.2f × its floor %.2f km/h\n", ca.validate[v], val[v].speed_rmse_kmh / vfloor[v],
-                   vfloor[v]);
-        }
-        printf("\n%s %s (a copy of %s with [effects]:", written ? "wrote" : "NOT written:", ca.out, rs->stock.dir);
-        for (int q = 0; q < out_fx->n; q++) {
-            char b[200];
-            effect_format(&out_fx->e[q], b, sizeof b);
-            printf(" %s = %s%s", out_fx->e[q].def->name, b, q + 1 < out_fx->n ? ";" : "");
-        }
-        if (!strcmp(stop, "a defective log"))
-            printf(")\nnext: ecodrive diagnose %s --line %s --stock %s   (its data warnings: correct the recording "
-                   "first)\n", logs[0], rs->line_arg, rs->stock_arg);
+    return ED_GO_ON;
+}
+
+/* calibrate --json, the steps: each verdict, how found, its parameters and all refitted with
+ * it, the warnings and the speed error after it. */
+static cJSON *cal_steps_json(const WbCalibration *cal)
+{
+    cJSON *st = cJSON_CreateArray();
+    for (int q = 0; q < cal->nsteps; q++) {
+        const WbCalStep *sp = &cal->step[q];
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "verdict", sp->verdict);
+        cJSON_AddStringToObject(x, "how", sp->how);
+        cJSON_AddItemToObject(x, "params", params_json(effects_get(&cal->fx[0], sp->verdict)));
+        cJSON *all = cJSON_AddObjectToObject(x, "all_params");
+        for (int k = 0; k < sp->fx[0].n; k++)
+            if (wb_in_list(sp->fitted, sp->fx[0].e[k].def->name))
+                cJSON_AddItemToObject(all, sp->fx[0].e[k].def->name, params_json(&sp->fx[0].e[k]));
+        cJSON_AddItemToObject(x, "warnings", warnings_json(sp->warn, sp->nwarn));
+        cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(sp->after.speed_rmse_kmh, 0));
+        cJSON_AddItemToArray(st, x);
+    }
+    return st;
+}
+
+/* calibrate --json, per log: its own (per-run) effects and its figures after. */
+static cJSON *cal_per_log_json(const CalJob *j)
+{
+    const EffectSet *fx = j->cal->fx;
+    cJSON *pl = cJSON_CreateArray();
+    for (int l = 0; l < j->nlog; l++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "log", j->logs[l]);
+        for (int k = 0; k < fx[l].n; k++)
+            if (fx[l].e[k].def->per_run)
+                cJSON_AddItemToObject(x, fx[l].e[k].def->name, params_json(&fx[l].e[k]));
+        cJSON_AddItemToObject(x, "after", figures_json(&j->cal->after_log[l]));
+        cJSON_AddItemToArray(pl, x);
+    }
+    return pl;
+}
+
+/* calibrate --json: the steps, the effects, per log, before and after against the floor, the
+ * fits not taken, the held-out logs, where and whether it was written. */
+static void cal_json(const CalArgs *ca, const CalJob *j)
+{
+    const WbCalibration *cal = j->cal;
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddItemToObject(o, "steps", cal_steps_json(cal));
+    cJSON *ef = cJSON_AddObjectToObject(o, "effects");
+    for (int q = 0; q < cal->out.n; q++)
+        cJSON_AddItemToObject(ef, cal->out.e[q].def->name, params_json(&cal->out.e[q]));
+    cJSON_AddItemToObject(o, "per_log", cal_per_log_json(j));
+    cJSON_AddItemToObject(o, "before", figures_json(&cal->before));
+    cJSON_AddItemToObject(o, "after", figures_json(&cal->after));
+    cJSON_AddItemToObject(o, "floor_kmh", ed_json_num_item(cal->floor_kmh, 0));
+    cJSON_AddItemToObject(o, "floor_ratio", ed_json_num_item(cal->after.speed_rmse_kmh / cal->floor_kmh, 0));
+    cJSON_AddStringToObject(o, "stopped_at", cal->stop);
+    cJSON *rj = cJSON_AddArrayToObject(o, "rejected");
+    for (int r = 0; r < cal->nrej; r++) {
+        cJSON *x = cJSON_CreateObject();
+        cJSON_AddStringToObject(x, "verdict", cal->rej[r].verdict);
+        cJSON_AddItemToObject(x, "speed_rmse_kmh", ed_json_num_item(cal->rej[r].rmse_kmh, 0));
+        cJSON_AddItemToObject(x, "warnings", warnings_json(cal->rej[r].warn, cal->rej[r].nwarn));
+        cJSON_AddItemToArray(rj, x);
+    }
+    cJSON *va = cJSON_AddArrayToObject(o, "validation");
+    for (int v = 0; v < ca->nvalidate; v++) {
+        cJSON *x = figures_json(&j->val[v]);
+        cJSON_AddStringToObject(x, "log", ca->validate[v]);
+        cJSON_AddItemToObject(x, "floor_kmh", ed_json_num_item(j->vfloor[v], 0));
+        cJSON_AddItemToArray(va, x);
+    }
+    cJSON_AddStringToObject(o, "out", ca->out);
+    cJSON_AddBoolToObject(o, "written", j->written);
+    if (cal->refuse[0])
+        cJSON_AddStringToObject(o, "rejected_because", cal->refuse);
+    ed_json_print(o);
+    if (!j->written)
+        json_error_answered(); /* the object says why: no error object after it */
+}
+
+/* calibrate's text, after the stock is written: where it stopped, before and after against
+ * the floor, the held-out logs, what was (not) written, and what next. */
+static void cal_text(const CalArgs *ca, const CalJob *j)
+{
+    const WbCalibration *cal = j->cal;
+    const RunSetup *rs = &ca->w.rs;
+    printf("stopped at %s\n\n", cal->stop);
+    figures_text(stdout, "before", &cal->before);
+    figures_text(stdout, "after", &cal->after);
+    printf("         = %.2f × the noise floor %.2f km/h\n", cal->after.speed_rmse_kmh / cal->floor_kmh, cal->floor_kmh);
+    for (int v = 0; v < ca->nvalidate; v++) {
+        figures_text(stdout, "held-out", &j->val[v]);
+        printf("         %s: %.2f × its floor %.2f km/h\n", ca->validate[v], j->val[v].speed_rmse_kmh / j->vfloor[v],
+               j->vfloor[v]);
+    }
+    printf("\n%s %s (a copy of %s with [effects]:", j->written ? "wrote" : "NOT written:", ca->out, rs->stock.dir);
+    for (int q = 0; q < cal->out.n; q++) {
+        char b[200];
+        effect_format(&cal->out.e[q], b, sizeof b);
+        printf(" %s = %s%s", cal->out.e[q].def->name, b, q + 1 < cal->out.n ? ";" : "");
+    }
+    if (!strcmp(cal->stop, "a defective log"))
+        printf(")\nnext: ecodrive diagnose %s --line %s --stock %s   (its data warnings: correct the recording "
+               "first)\n", j->logs[0], rs->line_arg, rs->stock_arg);
+    else
+        printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", j->logs[0],
+               rs->line_arg, ca->out);
+}
+
+/* The logs opened (workbench and log), the allocations and the setup freed. */
+static void cal_close(CalArgs *ca, CalJob *j)
+{
+    for (int l = 0; l < j->opened; l++) {
+        wb_close(&j->wbs[l]);
+        mlog_free(&j->lg[l]);
+    }
+    free(j->lg);
+    free(j->wbs);
+    free(j->cal);
+    setup_free(&ca->w.rs);
+}
+
+EdStatus cmd_calibrate(int argc, char **argv)
+{
+    CalArgs ca;
+    CalJob j;
+    EdStatus rc = cal_parse(&ca, &j, argc, argv);
+    if (rc != ED_GO_ON || (rc = cal_load(&ca)) != ED_GO_ON)
+        return rc;
+    rc = cal_open_logs(&ca, &j);
+    if (rc == ED_GO_ON)
+        rc = cal_run(&ca, &j);
+    if (rc == ED_GO_ON && !ca.w.json)
+        cal_steps_text(&ca, &j);
+    if (rc == ED_GO_ON)
+        rc = cal_write(&ca, &j);
+    if (rc == ED_GO_ON)
+        rc = cal_validate(&ca, &j);
+    if (rc == ED_GO_ON) {
+        if (ca.w.json)
+            cal_json(&ca, &j);
         else
-            printf(")\nnext: ecodrive compare %s --line %s --stock %s   (and drive or optimize with it)\n", logs[0],
-                   rs->line_arg, ca.out);
+            cal_text(&ca, &j);
+        rc = j.written ? ED_DONE : ED_FAILED;
     }
-    rc = written ? ED_DONE : ED_FAILED;
-    goto done;
-failed:
-    setup_print_error(&err);
-done:
-    for (int l = 0; l < opened; l++) {
-        wb_close(&wbs[l]);
-        mlog_free(&lg[l]);
-    }
-    free(lg);
-    free(wbs);
-    free(cal);
-    setup_free(rs);
+    cal_close(&ca, &j);
     return rc;
 }
