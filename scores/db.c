@@ -9,6 +9,7 @@
 
 #include <ctype.h>
 #include <libpq-fe.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -952,6 +953,15 @@ double db_column_double(DbStmt *s, int i)
         return sqlite3_column_double(s->lite, i);
     const char *t = db_column_text(s, i);
     return t ? strtod(t, NULL) : 0.0;
+}
+
+double db_column_num(DbStmt *s, int i)
+{
+    if (s->lite) { /* one look at the column, not two (issue 27: 10^7 of them in a report of 10^5 runs) */
+        sqlite3_value *v = sqlite3_column_value(s->lite, i);
+        return sqlite3_value_type(v) == SQLITE_NULL ? NAN : sqlite3_value_double(v);
+    }
+    return db_column_type(s, i) == DB_NULL ? NAN : db_column_double(s, i);
 }
 
 /* Column i as bytes: a bytea decoded (kept for the row), text as it is. */

@@ -88,6 +88,8 @@ const char *db_column_text(DbStmt *s, int i);   /* NULL for NULL */
 long long db_column_int64(DbStmt *s, int i);
 int db_column_int(DbStmt *s, int i);
 double db_column_double(DbStmt *s, int i);
+/* Column i as a number, NAN when NULL (db_column_type, then db_column_double, in one). */
+double db_column_num(DbStmt *s, int i);
 const void *db_column_blob(DbStmt *s, int i);   /* NULL for NULL or empty */
 int db_column_bytes(DbStmt *s, int i);
 /* Column i at once: its type and its value (i64 for DB_INTEGER, f64 for DB_FLOAT, p and n for

@@ -539,7 +539,7 @@ fail:
 
 double store_col_num(DbStmt *s, int i)
 {
-    return db_column_type(s, i) == DB_NULL ? NAN : db_column_double(s, i);
+    return db_column_num(s, i);
 }
 
 static void col_text(DbStmt *s, int i, char *dst, size_t n)
@@ -1360,9 +1360,7 @@ static void fill_timing(DbStmt *s, void *elem)
 static void fill_event(DbStmt *s, void *elem)
 {
     RunEvent *e = elem;
-    char kind[32];
-    col_text(s, 0, kind, sizeof kind);
-    if (text_event_parse(kind, &e->kind) < 0)
+    if (text_event_parse(db_column_text(s, 0), &e->kind) < 0) /* NULL: not one */
         e->kind = EV_TIMING;
     e->station = db_column_type(s, 1) == DB_NULL ? -1 : db_column_int(s, 1);
     e->km = store_col_num(s, 2);
