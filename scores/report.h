@@ -50,6 +50,9 @@ typedef struct RunSection {
  * (NULL: fuel NAN).  *fuel_est_l (may be NULL): the unscaled trace estimate of the run's
  * fuel (NAN without a trace or stock).  Returns the number of sections, or -1 (out of memory). */
 int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out, double *fuel_est_l);
+/* The kinds of event report_run_sections counts (bits 1u << SimEventKind): its sections are
+ * the same from a record holding only its events of these kinds (store_walk_start_kinds). */
+#define REPORT_SECTION_EVENTS ((1u << EV_OVERSPEED) | (1u << EV_DECEL) | (1u << EV_LATE))
 
 /* The reference plan cut into sections: the optimizer's plan computed through the path the
  * score's reference takes (score_plan_options: the default grid, the run's effects), driven

@@ -63,9 +63,11 @@ int report_walk_open(Store *st, const StoreFilter *f, const StoreDates *d, int t
         threads = report_walk_threads();
     if (threads > REPORT_WORKERS_MAX)
         threads = REPORT_WORKERS_MAX;
+    /* a run's events: only those its sections count (what the formats are given of a run) */
+    const unsigned kinds = REPORT_SECTION_EVENTS;
     int rc = 1;
     if (threads > 1) {
-        rc = store_walk_start_twins(st, f, d, threads, &rw->w, rw->twin, err);
+        rc = store_walk_start_twins(st, f, d, kinds, threads, &rw->w, rw->twin, err);
         if (rc < 0) {
             free(rw);
             return -1;
@@ -73,7 +75,7 @@ int report_walk_open(Store *st, const StoreFilter *f, const StoreDates *d, int t
         if (rc == 0)
             rw->nworkers = threads;
     }
-    if (rc == 1 && store_walk_start(st, f, d, &rw->w, err) < 0) {
+    if (rc == 1 && store_walk_start_kinds(st, f, d, kinds, &rw->w, err) < 0) {
         free(rw);
         return -1;
     }

@@ -22,7 +22,8 @@ typedef struct ReportFormat {
     void *ctx;
     /* the first run of a driver is next; d: how many drivers came before it */
     void (*driver_start)(void *ctx, FILE *out, const char *driver, int d);
-    /* run r, the k-th (from 1) of its driver, in the report's group or not, and its sections */
+    /* run r, the k-th (from 1) of its driver, in the report's group or not, and its sections;
+     * r holds only the events its sections count (REPORT_SECTION_EVENTS, report.h) */
     void (*run)(void *ctx, FILE *out, const RunRecord *r, int k, int in_group, const RunSection *sec, int ns);
     /* the driver's statistics (its runs in the group) after its last run */
     void (*driver_end)(void *ctx, FILE *out, const DeskStats *drv);

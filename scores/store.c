@@ -965,19 +965,34 @@ static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
 static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *r, EdError *err);
 
 /* w's statements on its Store's connection. 0 or -1 (err). */
-static int walk_prepare(StoreWalk *w, EdError *err)
+static int walk_prepare(StoreWalk *w, unsigned events_only, EdError *err)
 {
-    char cols[2048], one[4096];
+    char cols[2048], one[4096], ev[512];
     run_cols_sql(cols, sizeof cols, "", 1, 1);
     snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
+    /* only the kinds asked for (issue 27: the report counts three kinds, and a run's other
+     * events — its timing points, stops and departures, 8 of 8 a run on demo — were most of
+     * the rows it decoded); the kinds as text_event_parse reads them, by name, each compared
+     * (kind IN (…) would make SQLite build a table of the list at each run) */
+    size_t k = (size_t)snprintf(ev, sizeof ev, "SELECT kind, station, km, time_s, value, value2 FROM events"
+                                " WHERE run_id=?1");
+    for (int i = 0, first = 1; events_only && i <= EV_STALL && k < sizeof ev; i++)
+        if (events_only & (1u << i)) {
+            k += (size_t)snprintf(ev + k, sizeof ev - k, "%skind='%s'", first ? " AND (" : " OR ",
+                                  sim_event_name((SimEventKind)i));
+            first = 0;
+        }
+    if (events_only && k < sizeof ev)
+        k += (size_t)snprintf(ev + k, sizeof ev - k, ")");
+    if (k < sizeof ev)
+        snprintf(ev + k, sizeof ev - k, " ORDER BY seq");
     Db *db = w->st->db;
     if (db_prepare(db, one, &w->run) != 0
         || db_prepare(db,
                       "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
                       " FROM timing WHERE run_id=?1 ORDER BY idx",
                       &w->timing) != 0
-        || db_prepare(db, "SELECT kind, station, km, time_s, value, value2 FROM events WHERE run_id=?1 ORDER BY seq",
-                      &w->events) != 0
+        || db_prepare(db, ev, &w->events) != 0
         || db_prepare(db, ADVICE_SQL, &w->advice) != 0)
         return store_db_fail(w->st, err, "reading the run list");
     /* no advice recorded in this snapshot (a store of runs before v5, or of scripts): no
@@ -1112,6 +1127,12 @@ static int walk_list_drivers(StoreWalk *w, const StoreFilter *f, const StoreDate
 
 int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, StoreWalk **out, EdError *err)
 {
+    return store_walk_start_kinds(st, f, d, 0, out, err);
+}
+
+int store_walk_start_kinds(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, StoreWalk **out,
+                           EdError *err)
+{
     *out = NULL;
     StoreWalk *w = calloc(1, sizeof *w);
     if (!w)
@@ -1131,7 +1152,7 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
         return store_db_fail(st, err, "reading the runs");
     }
     w->began = 1;
-    if (walk_list(w, f, d, err) < 0 || walk_prepare(w, err) < 0) {
+    if (walk_list(w, f, d, err) < 0 || walk_prepare(w, events_only, err) < 0) {
         store_walk_end(w);
         return -1;
     }
@@ -1146,8 +1167,8 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
     return 0;
 }
 
-int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, int n, StoreWalk **out,
-                           StoreWalk **twins, EdError *err)
+int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, int n,
+                           StoreWalk **out, StoreWalk **twins, EdError *err)
 {
     *out = NULL;
     for (int i = 0; i < n; i++)
@@ -1208,7 +1229,7 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
             char sql[4096], cols[2048];
             run_cols_sql(cols, sizeof cols, "", 1, 1);
             filter_sql(sql, sizeof sql, cols, &tw->f, tw->has_d ? &tw->d : NULL);
-            if (walk_prepare(tw, &e) < 0 || db_prepare(ts->db, sql, &tw->list) != 0)
+            if (walk_prepare(tw, events_only, &e) < 0 || db_prepare(ts->db, sql, &tw->list) != 0)
                 rc = 1;
         }
         db_exec(st->db, "COMMIT");

@@ -461,6 +461,10 @@ int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRu
  * walk.  store_walk_end ends the transaction (call it once, also after an error). */
 typedef struct StoreWalk StoreWalk;
 int  store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, StoreWalk **w, EdError *err);
+/* store_walk_start, each run's events only those of the kinds events_only has (bits
+ * 1u << SimEventKind; nevents then how many of them; 0: every event). */
+int  store_walk_start_kinds(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, StoreWalk **w,
+                            EdError *err);
 int  store_walk_count(const StoreWalk *w); /* how many runs the walk has */
 int  store_walk_next(StoreWalk *w, RunRecord *r, EdError *err);
 void store_walk_end(StoreWalk *w);
@@ -469,8 +473,8 @@ void store_walk_end(StoreWalk *w);
  * before its first walk's).  0, 1 when it cannot be (a server, a store busy or not writable
  * here, one driver or none, anything failing on the way: nothing open, use store_walk_start),
  * -1 out of memory (err). */
-int  store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, int n, StoreWalk **w,
-                            StoreWalk **twins, EdError *err);
+int  store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, int n,
+                            StoreWalk **w, StoreWalk **twins, EdError *err);
 /* A twin's map of the file filled at once (from the thread that walks it; store.c's
  * store_populate says why). */
 void store_walk_fill(StoreWalk *w);
