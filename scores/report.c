@@ -3,6 +3,7 @@
 #include "report.h"
 
 #include "isodate.h"
+#include "trace_rec.h"
 
 #include "plan_cache.h"
 
@@ -91,7 +92,7 @@ int report_run_sections(const RunRecord *r, const Stock *stock, RunSection **out
     double t_a = t, v_a = v, n_a = notch;
     for (size_t i = 1; i < np; i++) {
         double km_b, t_b, v_b, n_b;
-        trace_codec_get(r->trace, r->trace_len, i, &km_b, &t_b, &v_b, &n_b);
+        trace_rec_get(r->trace + i * STORE_TRACE_REC, &km_b, &t_b, &v_b, &n_b); /* i < np: in the blob */
         double dt = t_b > t_a ? t_b - t_a : 0, f = 0;
         if (stock) {
             f = flow_lph(stock, gear, n_a, 0.5 * (v_a + v_b), v_b <= 0) * dt / 3600.0;

@@ -3,6 +3,7 @@
  * decoder of record i.  Values are clamped to the fields' ranges; a trace that
  * cannot grow is dropped (t->failed), never the run. */
 #include "store.h"
+#include "trace_rec.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -69,11 +70,7 @@ int trace_codec_get(const unsigned char *buf, size_t len, size_t i, double *km, 
 {
     if (!buf || i >= len / STORE_TRACE_REC)
         return -1;
-    const unsigned char *p = buf + i * STORE_TRACE_REC;
-    *km = get_u32(p) / 1000.0;
-    *time_s = get_u32(p + 4) / 10.0;
-    *speed_kmh = get_u16(p + 8) / 100.0;
-    *notch = (int16_t)get_u16(p + 10) / 100.0;
+    trace_rec_get(buf + i * STORE_TRACE_REC, km, time_s, speed_kmh, notch);
     return 0;
 }
 
