@@ -941,20 +941,12 @@ static void test_report_walk_in_threads_is_the_walk(void **state)
  * the whole record: the same overspeed, braking and late counts and overspeed km·km/h, on the
  * one-connection walk and on the two threads' (a run's timing points, stops and departures
  * among its events, in and out of order of kind). */
-typedef struct EvCheck {
-    int  bad; /* events of a kind the sections do not count, seen by the format */
-    char got[4096];
-} EvCheck;
-
-static void ev_counts(char *buf, size_t n, const char *id, const RunSection *sec, int ns)
+static void ev_counts(FILE *fp, const char *id, const RunSection *sec, int ns)
 {
-    size_t k = strlen(buf);
-    k += (size_t)snprintf(buf + k, n - k, "%.8s", id);
-    for (int i = 0; i < ns && k < n; i++)
-        k += (size_t)snprintf(buf + k, n - k, " %d/%d/%d/%.17g", sec[i].overspeed, sec[i].decel, sec[i].late,
-                              sec[i].overspeed_kmh_km);
-    if (k < n)
-        snprintf(buf + k, n - k, "\n");
+    fprintf(fp, "%.8s", id);
+    for (int i = 0; i < ns; i++)
+        fprintf(fp, " %d/%d/%d/%.17g", sec[i].overspeed, sec[i].decel, sec[i].late, sec[i].overspeed_kmh_km);
+    fputc('\n', fp);
 }
 
 static void ev_start(void *ctx, FILE *fp, const char *driver, int d)
@@ -962,14 +954,14 @@ static void ev_start(void *ctx, FILE *fp, const char *driver, int d)
     (void)ctx, (void)fp, (void)driver, (void)d;
 }
 
+/* (in a worker thread: what it sees goes to its buffer, fp) */
 static void ev_run(void *ctx, FILE *fp, const RunRecord *r, int k, int in_group, const RunSection *sec, int ns)
 {
-    (void)fp, (void)k, (void)in_group;
-    EvCheck *c = ctx;
+    (void)ctx, (void)k, (void)in_group;
     for (int i = 0; i < r->nevents; i++)
         if (!(REPORT_SECTION_EVENTS & (1u << r->events[i].kind)))
-            c->bad++;
-    ev_counts(c->got, sizeof c->got, r->id, sec, ns);
+            fprintf(fp, "event of kind %s given\n", sim_event_name(r->events[i].kind));
+    ev_counts(fp, r->id, sec, ns);
 }
 
 static void ev_end(void *ctx, FILE *fp, const DeskStats *drv)
@@ -986,42 +978,48 @@ static void test_report_walk_reads_the_events_its_sections_count(void **state)
     static const SimEventKind kinds[] = {EV_TIMING, EV_OVERSPEED, EV_STOP, EV_DECEL, EV_DEPART, EV_LATE,
                                          EV_OVERSPEED, EV_MISSED_STOP, EV_DECEL, EV_STALL};
     const int nk = (int)(sizeof kinds / sizeof kinds[0]);
-    char want[4096] = "";
+    char *want = NULL;
+    size_t wlen = 0;
+    FILE *wf = open_memstream(&want, &wlen);
+    assert_non_null(wf);
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 2; j++) {
             RunRecord r;
             make_run(&r, drivers[i], "00000000000000aa", 70 + i + 0.5 * j, 30, RUN_FINISHED, 3, nk);
-            snprintf(r.date, sizeof r.date, "2024-03-%02dT08:00:00.000Z", 1 + j);
+            snprintf(r.date, sizeof r.date, "2024-03-%02dT08:00:00.000Z", 1 + (j & 7));
             for (int e = 0; e < nk; e++) /* across the three sections (km 5, 10, 15), by driver and run */
-                r.events[e] = (RunEvent){kinds[(e + i + j) % nk], -1, 1.5 * e + 0.25 * i, 30.0 * e, 80 + e,
+                r.events[e] = (RunEvent){kinds[(e + i + 2 * j) % nk], -1, 1.5 * e + 0.25 * i, 30.0 * e, 80 + e,
                                          e % 3 ? 2.5 + 0.125 * e : NAN};
             RunSection *sec;
             int ns = report_run_sections(&r, NULL, &sec, NULL);
             assert_int_equal(ns, 3);
-            ev_counts(want, sizeof want, r.id, sec, ns); /* over the whole record */
+            ev_counts(wf, r.id, sec, ns); /* over the whole record, in the listing's order */
             free(sec);
             assert_int_equal(store_add_run(st, &r, &err), 0);
             record_free(&r);
         }
+    fclose(wf);
     StoreFilter f = {NULL, "00000000000000aa", "00000000000000bb", 1, 0, NULL};
     StoreDates d = {NULL, NULL};
     for (int threads = 1; threads <= 2; threads++) {
         ReportWalk *rw;
         assert_int_equal(report_walk_open(st, &f, &d, threads, &rw, &err), 0);
         assert_int_equal(report_walk_workers(rw), threads == 2 ? 2 : 0);
-        EvCheck c = {0, ""};
-        ReportFormat fmt = {&c, ev_start, ev_run, ev_end};
-        ReportTotals tot;
-        FILE *out = fopen("/dev/null", "w");
+        char *got = NULL;
+        size_t glen = 0;
+        FILE *out = open_memstream(&got, &glen);
         assert_non_null(out);
+        ReportFormat fmt = {NULL, ev_start, ev_run, ev_end};
+        ReportTotals tot;
         assert_int_equal(report_walk_run(rw, NULL, &t_group, &fmt, out, &tot, &err), 0);
         fclose(out);
         free(tot.trends);
         desk_stats_free(&tot.all);
         report_walk_close(rw);
-        assert_int_equal(c.bad, 0);
-        assert_string_equal(c.got, want);
+        assert_string_equal(got, want);
+        free(got);
     }
+    free(want);
     store_close(st);
 }
 
