@@ -34,16 +34,6 @@ static int pq_load(char *why, size_t n)
     return dynlib_load(&pq_lib, why, n);
 }
 #define PQ_CALL(f) DYNLIB_FN(pq_lib, f)
-
-void db_preload_server(void)
-{
-    dynlib_preload(&pq_lib);
-}
-
-void db_preload_wait(void)
-{
-    dynlib_wait(&pq_lib);
-}
 #define PQclear PQ_CALL(PQclear)
 #define PQcmdStatus PQ_CALL(PQcmdStatus)
 #define PQcmdTuples PQ_CALL(PQcmdTuples)

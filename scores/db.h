@@ -27,11 +27,6 @@ enum { DB_INTEGER = SQLITE_INTEGER, DB_FLOAT = SQLITE_FLOAT, DB_TEXT = SQLITE_TE
 
 /* 1 when where names a server (postgresql:// or postgres://), 0 for a file. */
 int db_is_server(const char *where);
-/* A server's client library (libpq) starts loading in a thread of its own (dynlib_preload), so a
- * command that will open a server store can do its other work meanwhile. */
-void db_preload_server(void);
-/* Waits for that thread (a command that ends without opening the store). */
-void db_preload_wait(void);
 
 /* A server URI checked without connecting: its syntax and parameters (libpq's
  * PQconninfoParse: a bad %-escape, an unknown parameter), the values of the enumerated

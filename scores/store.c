@@ -344,19 +344,6 @@ int store_path_is_server(const char *path)
     return db_is_server(path);
 }
 
-void store_preload(const char *path)
-{
-    if (!path) /* the default: $ECODRIVE_DB, or a file (store_default_path, which makes its directory) */
-        path = getenv("ECODRIVE_DB");
-    if (path && db_is_server(path))
-        db_preload_server();
-}
-
-void store_preload_wait(void)
-{
-    db_preload_wait();
-}
-
 int store_uri_check(const char *uri, char *why, size_t n)
 {
     return db_is_server(uri) ? db_uri_check(uri, why, n) : 0;

@@ -286,13 +286,6 @@ int store_content_hash(Store *st, char out[17], EdError *err);
 struct sqlite3 *store_db(Store *st);
 /* 1 when path names a store on a PostgreSQL server (postgresql://… or postgres://…). */
 int store_path_is_server(const char *path);
-/* When path (NULL: the default store) is on a server, its client library starts loading now,
- * in a thread of its own (db_preload_server), while the command loads its line and stock: the
- * store's opening then finds it loaded.  Nothing for an SQLite file. */
-void store_preload(const char *path);
-/* Waits for store_preload's thread: a command that ends before it opens the store calls it
- * (the process then exits with no thread still loading). */
-void store_preload_wait(void);
 /* A server's URI without its password (user:PASSWORD@, password=…), as messages and pending
  * files name the store.  0, or -1 when it does not fit in n. */
 int store_server_name(const char *uri, char *out, size_t n);

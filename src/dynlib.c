@@ -4,7 +4,7 @@
 #include <dlfcn.h>
 #include <stdio.h>
 
-static void load_now(DynLib *l)
+int dynlib_load(DynLib *l, char *why, size_t n)
 {
     if (l->state == 0) {
         void *h = dlopen(l->soname, RTLD_NOW | RTLD_LOCAL);
@@ -20,32 +20,6 @@ static void load_now(DynLib *l)
                 break;
             }
     }
-}
-
-static void *load_thread(void *l)
-{
-    load_now(l);
-    return NULL;
-}
-
-void dynlib_preload(DynLib *l)
-{
-    if (l->state == 0 && !l->loading)
-        l->loading = pthread_create(&l->thread, NULL, load_thread, l) == 0;
-}
-
-void dynlib_wait(DynLib *l)
-{
-    if (l->loading) {
-        pthread_join(l->thread, NULL);
-        l->loading = 0;
-    }
-}
-
-int dynlib_load(DynLib *l, char *why, size_t n)
-{
-    dynlib_wait(l);
-    load_now(l);
     if (l->state < 0 && why && n)
         snprintf(why, n, "%s", l->why);
     return l->state > 0 ? 0 : -1;

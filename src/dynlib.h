@@ -15,13 +15,11 @@
  *
  * Names are the library's real symbols after its headers' macros (ICU's uspoof_open is
  * uspoof_open_72), so the type and the looked-up name follow the headers the file was built
- * with.  Not thread-safe: load from the thread that starts the work (dynlib_preload's thread
- * is the one exception, and dynlib_load waits for it).  The model's own room: it knows no
- * library (the table is the caller's). */
+ * with.  Not thread-safe: load from the thread that starts the work.  The model's own room:
+ * it knows no library (the table is the caller's). */
 #ifndef ED_DYNLIB_H
 #define ED_DYNLIB_H
 
-#include <pthread.h>
 #include <stddef.h>
 
 typedef struct DynLib {
@@ -33,21 +31,11 @@ typedef struct DynLib {
     int                n;
     int                state;   /* 0 not tried, 1 loaded, -1 not there */
     char               why[320];
-    int                loading; /* dynlib_preload's thread is loading it (joined by dynlib_load) */
-    pthread_t          thread;
 } DynLib;
 
 /* Loads l (once; later calls answer from the first): 0, or -1 with why (n bytes) saying which
  * library or symbol is missing and which package to install. */
 int dynlib_load(DynLib *l, char *why, size_t n);
-
-/* Starts loading l in a thread of its own, while the caller goes on with other work (a
- * library of a dozen others takes milliseconds to map and relocate: libpq 7 ms here); the
- * next dynlib_load waits for it and answers as if it had loaded l itself.  Nothing when l was
- * tried already or no thread can be made (dynlib_load then loads it). */
-void dynlib_preload(DynLib *l);
-/* Waits for dynlib_preload's thread, if any (a command that ends before it needs l). */
-void dynlib_wait(DynLib *l);
 
 #define DYNLIB_STR_(f) #f
 #define DYNLIB_STR(f) DYNLIB_STR_(f)
@@ -57,12 +45,11 @@ void dynlib_wait(DynLib *l);
 #define DYNLIB_IDX_(f) DYNLIB_IDX(f),
 #define DYNLIB_NAME_(f) DYNLIB_STR(f),
 /* the table tab of the symbols LIST names, from soname (package: its Debian package) */
-#define DYNLIB_TABLE(tab, LIST, so, pkg, why_for)                                                          \
+#define DYNLIB_TABLE(tab, LIST, soname, package, purpose)                                                          \
     enum { LIST(DYNLIB_IDX_) tab##_count };                                                                        \
     static const char *const tab##_names[] = {LIST(DYNLIB_NAME_)};                                                 \
     static void *tab##_fns[tab##_count];                                                                           \
-    static DynLib tab = {.soname = so, .package = pkg, .purpose = why_for, .names = tab##_names,           \
-                         .fns = tab##_fns, .n = tab##_count}
+    static DynLib tab = {soname, package, purpose, tab##_names, tab##_fns, tab##_count, 0, ""}
 /* the symbol f of tab, as the headers declare it (a function to call, or a variable) */
 #define DYNLIB_FN(tab, f) (*(__typeof__(f) *)tab##_fns[DYNLIB_IDX(f)])
 

@@ -136,6 +136,11 @@ done
 n=$((n + 1))
 XDG_DATA_HOME="$T/xdg12u" ECODRIVE_DB="$pgq&sslmode=bogus" "$E" scores leaderboard --line demo >/dev/null 2>"$T/err"; rc=$?
 [ "$rc" = 2 ] && grep -q '\$ECODRIVE_DB .*bad store URI' "$T/err" || fail "12: ECODRIVE_DB malformed: exit $rc: $(cat "$T/err")"
+# scores checks its URI while it loads the line (uri_check.c): a bad line and a bad URI, both named
+n=$((n + 1))
+XDG_DATA_HOME="$T/xdg12u" "$E" scores leaderboard --line nosuch12 --db "$pgq&sslmode=bogus" >/dev/null 2>"$T/err"; rc=$?
+[ "$rc" = 2 ] && grep -q "line 'nosuch12' not found" "$T/err" && grep -q "bad store URI: sslmode 'bogus'" "$T/err" \
+    || fail "12: a bad line and a bad URI: exit $rc: $(cat "$T/err")"
 n=$((n + 1))
 "$E" scores import "$pgq&sslmode=bogus" --db "$T/imp12.db" >/dev/null 2>"$T/err"; rc=$?
 [ "$rc" = 2 ] && [ ! -e "$T/imp12.db" ] || fail "12: scores import a malformed URI: exit $rc: $(cat "$T/err")"

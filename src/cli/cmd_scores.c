@@ -6,6 +6,7 @@
 #include "cmd_scores_plot.h"
 #include "cmd_scores_text.h"
 #include "scores_open.h"
+#include "uri_check.h"
 #include "../jsonutil.h"
 #include "../outfmt.h"
 #include "../line.h"
@@ -507,11 +508,11 @@ static EdStatus subcommand_start(int argc, char **argv, const char *name, int fl
         fprintf(stderr, "ecodrive scores %s: --line L is required\n", name);
         return ED_BAD_USAGE;
     }
-    store_preload(a->db); /* a server's library loaded while the line and stock are */
-    if (t && a->line && (rc = load_target(a, t)) != ED_GO_ON) {
-        store_preload_wait();
-        return rc;
-    }
+    /* the store's URI checked meanwhile (uri_check.h): its verdict before the store is opened */
+    if (t && a->line && (rc = load_target(a, t)) != ED_GO_ON)
+        return uri_check_ok() ? rc : ED_BAD_USAGE;
+    if (!uri_check_ok())
+        return ED_BAD_USAGE;
     if ((rc = scores_open(a->db, 1, st)) != ED_GO_ON)
         return rc;
     if (a->klass) { /* the class's drivers: none is a class that is not there */
@@ -2722,7 +2723,7 @@ static const ScoresSub subs[] = {
 static EdStatus run_sub(const ScoresSub *c, int argc, char **argv)
 {
     if (c->raw)
-        return c->raw(argc, argv);
+        return uri_check_ok() ? c->raw(argc, argv) : ED_BAD_USAGE;
     ScoresArgs a;
     Target t;
     Store *st;

@@ -2,6 +2,7 @@
 #include "../outfmt.h"
 #include "commands.h"
 #include "json_error.h"
+#include "uri_check.h"
 #include "../setup.h"
 #include "../../scores/plan_cache.h"
 #include "../../scores/store.h"
@@ -80,33 +81,6 @@ static void version(void)
     printf("stores     SQLite, PostgreSQL (libpq)\n");
 }
 
-/* Every store URI the command is given — an argument (--db URI, --db=URI, scores import URI,
- * export --to URI) or $ECODRIVE_DB for a command that keeps runs — checked before the command
- * starts: a malformed one (sslmode=bogus, %zz, an unknown service=, the database named twice)
- * is a bad argument (exit 2), never a server that cannot be reached (which keeps runs pending). */
-static int db_uris_ok(int argc, char **argv)
-{
-    static const char *const keepers[] = {"run", "batch", "drive", "scores", "coach", "plot"};
-    const char *env = getenv("ECODRIVE_DB");
-    int uses_env = 0;
-    for (size_t i = 0; i < sizeof keepers / sizeof keepers[0]; i++)
-        uses_env |= strcmp(argv[0], keepers[i]) == 0;
-    for (int i = uses_env ? 0 : 1; i <= argc; i++) {
-        const char *u = i == 0 ? env : i < argc ? argv[i] : NULL;
-        if (u && strncmp(u, "--", 2) == 0 && strchr(u, '='))
-            u = strchr(u, '=') + 1;
-        char why[512], pub[512];
-        if (!u || !store_path_is_server(u) || store_uri_check(u, why, sizeof why) == 0)
-            continue;
-        if (store_server_name(u, pub, sizeof pub) < 0)
-            snprintf(pub, sizeof pub, "postgresql://…");
-        fprintf(stderr, "ecodrive %s: %s%s: bad store URI: %s (docs/store.md)\n", argv[0], i == 0 ? "$ECODRIVE_DB " : "",
-                pub, why);
-        return 0;
-    }
-    return 1;
-}
-
 int main(int argc, char **argv)
 {
     /* a file-size limit (ulimit -f) must give write errors we handle, not kill the run */
@@ -139,9 +113,12 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(argv[1], commands[i].name) == 0) {
             json_error_start(argc - 1, argv + 1);
-            if (!db_uris_ok(argc - 1, argv + 1))
+            /* scores: the URIs checked while it loads its line and stock (uri_check.h) */
+            uri_check_start(argc - 1, argv + 1, commands[i].fn == cmd_scores);
+            if (commands[i].fn != cmd_scores && !uri_check_ok())
                 return json_error_finish(2);
-            return json_error_finish(exit_code(commands[i].fn(argc - 1, argv + 1)));
+            int rc = exit_code(commands[i].fn(argc - 1, argv + 1));
+            return json_error_finish(uri_check_ok() ? rc : 2);
         }
     const char *names[sizeof commands / sizeof commands[0]];
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
