@@ -18,6 +18,10 @@ DB=${DESK_STORE:-$T/desk.db}
 if [ ! -e "$DB" ]; then
     ECODRIVE=$E sh bench/report_store.sh "$DB" 50000 >/dev/null || { echo "desk: cannot make the store" >&2; exit 0; }
 fi
+# the store's pages written out first: a store just made or copied has its file's pages dirty, and
+# the first command that commits (the drivers' names marked once, docs/scores.md) would time
+# their writeback (0.28 s for a copy of the 525 MB store), not itself
+sync "$DB"
 echo "desk: load $(cut -d' ' -f1-3 /proc/loadavg), $(sqlite3 "$DB" 'SELECT count(*) FROM runs') runs in $DB"
 
 # timed LABEL CMD...: first run, then REPEAT more; prints wall and peak RSS

@@ -88,14 +88,20 @@ static int names_marked(Store *st)
  * now, only mean the names are read again at the next opening. */
 static void names_mark(Store *st)
 {
-    DbStmt *q;
-    if (db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_MARKS_TABLE " (name TEXT PRIMARY KEY)") != 0
-        || db_prepare(st->db, "INSERT INTO " SCHEMA_MARKS_TABLE "(name) SELECT ?1 WHERE NOT EXISTS"
-                              " (SELECT 1 FROM " SCHEMA_MARKS_TABLE " WHERE name=?1)", &q) != 0)
-        return;
-    db_bind_text(q, 1, SCHEMA_MARK_NAMES);
-    db_step_done(q);
+    DbStmt *q = NULL;
+    int ok = db_exec(st->db, "BEGIN IMMEDIATE") == 0; /* one commit (one sync), not one a statement */
+    if (ok && db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_MARKS_TABLE " (name TEXT PRIMARY KEY)") == 0
+        && db_prepare(st->db, "INSERT INTO " SCHEMA_MARKS_TABLE "(name) SELECT ?1 WHERE NOT EXISTS"
+                              " (SELECT 1 FROM " SCHEMA_MARKS_TABLE " WHERE name=?1)", &q) == 0) {
+        db_bind_text(q, 1, SCHEMA_MARK_NAMES);
+        ok = db_step_done(q) == 0;
+    } else {
+        ok = 0;
+    }
     db_finalize(q);
+    if (ok && db_exec(st->db, "COMMIT") == 0)
+        return;
+    db_exec(st->db, "ROLLBACK");
 }
 
 int rekey_unmark_names(Store *st)
