@@ -79,7 +79,7 @@ typedef struct WbArgs {
     RunSetup rs;
     const char *log, *trace, *plot, *write, *exclude;
     char hold[256];              /* fit --hold NAME,… */
-    int json, dx_given, nx_given;
+    int json;
     int force;                   /* fit --write of a rejected fit all the same */
     Mlog lg;
     Wb wb;
@@ -126,8 +126,6 @@ static EdStatus parse_args(WbArgs *a, const char *cmd, const char *help, int arg
     memset(a, 0, sizeof *a);
     setup_defaults(&a->rs);
     EdStatus pr = setup_parse(&a->rs, cmd, help, argc, argv, own, nown, a, &a->log);
-    a->dx_given = a->rs.dx_given;
-    a->nx_given = a->rs.nx_given;
     return pr;
 }
 
@@ -166,17 +164,27 @@ static EdStatus load_failed(WbArgs *a, const EdError *err)
 
 /* Load line, stock and log, check the log's claims, open the workbench.
  * skip: an effect name whose log metadata must not be applied (the one being fitted). */
-static EdStatus load_all(WbArgs *a, const char *skip)
+/* The line and stock loaded as the workbench runs its model: the step WB_DX_KM unless --dx, and
+ * unless --nx one mass point per WB_CELL_M of the train. */
+static EdStatus wb_setup_load(RunSetup *rs)
 {
-    if (!a->dx_given)
-        a->rs.dx_km = WB_DX_KM;
-    EdStatus rc = setup_load(&a->rs);
+    if (!rs->dx_given)
+        rs->dx_km = WB_DX_KM;
+    EdStatus rc = setup_load(rs);
     if (rc != ED_GO_ON)
         return rc;
-    if (!a->nx_given) {
-        int nx = (int)floor(a->rs.stock.length_m / WB_CELL_M + 0.5);
-        a->rs.opt.nx = nx < 1 ? 1 : nx;
+    if (!rs->nx_given) {
+        int nx = (int)floor(rs->stock.length_m / WB_CELL_M + 0.5);
+        rs->opt.nx = nx < 1 ? 1 : nx;
     }
+    return ED_GO_ON;
+}
+
+static EdStatus load_all(WbArgs *a, const char *skip)
+{
+    EdStatus rc = wb_setup_load(&a->rs);
+    if (rc != ED_GO_ON)
+        return rc;
     EdError err;
     Progress pg = {isatty(2), 0};
     int lrc = mlog_load_progress(&a->lg, a->log, progress, &pg, &err);
@@ -1528,14 +1536,8 @@ static EdStatus cal_load(CalArgs *ca)
 {
     RunSetup *rs = &ca->w.rs;
     EdStatus rc;
-    if (!rs->dx_given)
-        rs->dx_km = WB_DX_KM;
-    if ((rc = setup_load(rs)) != ED_GO_ON)
+    if ((rc = wb_setup_load(rs)) != ED_GO_ON)
         return rc;
-    if (!rs->nx_given) {
-        int nx = (int)floor(rs->stock.length_m / WB_CELL_M + 0.5);
-        rs->opt.nx = nx < 1 ? 1 : nx;
-    }
     if ((rc = check_write_dir("calibrate", "--out", ca->out, &rs->stock)) != ED_GO_ON) {
         setup_free(rs);
         return rc;
