@@ -26,7 +26,7 @@ LDLIBS_model  := -linih -lcjson -lgsl -lgslcblas -ldl -lm
 # libpq is not linked: scores/db.c loads it (dlopen) when a server is named, so a command on a file
 # does not pay its start-up; the benchmarks call it themselves and link it
 PQ_LIBS := $(shell pkg-config --libs libpq 2>/dev/null || echo -lpq)
-LDLIBS_scores := -lsqlite3 -lunistring -pthread
+LDLIBS_scores := -lsqlite3 -lxxhash -lunistring -pthread
 LDLIBS_ui     := -lncursesw
 LDLIBS_cli    := -pthread
 TESTLIBS := -lcmocka
@@ -70,7 +70,7 @@ INST := build/install
 PREFIX_STAMP := build/prefix
 # ecodrive --version: the release and the commit (git describe), how it was built; build/version
 # keeps them, rewritten only when they change, and main.o depends on it
-VERSION := 0.25
+VERSION := 0.26
 GIT_DESC := $(shell git describe --always --dirty 2>/dev/null || echo "no git")
 VERSION_TEXT := $(VERSION) ($(GIT_DESC))
 VERSION_STAMP := build/version

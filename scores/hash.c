@@ -1,7 +1,8 @@
-/* hash.c — the hashes over a store's rows (hash.h): the content hash, FNV-1a 64
- * over a canonical dump of every row, each value with its type, so equal
- * content gives an equal hash whatever the page layout.  hash_content
- * also hashes one run, for import to tell a duplicate from a conflict. */
+/* hash.c — the hashes over a store's rows (hash.h), each over a canonical dump of rows, each
+ * value with its type, so equal content gives an equal hash whatever the page layout: the
+ * store's content hash (XXH3-64 of its 16 parts, each part's rows hashed on its own, so the
+ * parts can be read in parallel), and FNV-1a 64 of one run (import tells a duplicate from a
+ * conflict; a run's checksum). */
 #include "hash.h"
 
 #include "../src/err.h"
@@ -14,37 +15,42 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <stdatomic.h>
 #include <string.h>
+#include <xxhash.h>
 
-/* Where the canonical dump goes: folded into h at once, or (pipe set) appended to the pipe's
- * chunks for another thread to fold (hash_content_piped) — the same bytes in the same order,
- * so the same FNV-1a stream. */
-typedef struct HashPipe HashPipe;
+/* Where the canonical dump goes: folded into h with FNV-1a 64 (x NULL: a run's hash and
+ * checksum), or gathered in buf and fed to the XXH3-64 state x (a part of the content hash). */
 typedef struct HashSink {
-    uint64_t  h;
-    HashPipe *pipe;
-    unsigned char *buf; /* the chunk being filled (pipe only) */
-    size_t    len, cap;
-    size_t    raw;      /* where the open run of bytes' header is in buf, or RAW_NONE */
-    uint32_t  rawn;     /* its length so far (written into the header when it closes) */
+    uint64_t       h;
+    XXH3_state_t  *x;
+    unsigned char *buf;
+    size_t         len, cap;
 } HashSink;
-#define RAW_NONE ((size_t)-1)
-/* A chunk is a list of ops: PIPE_RAW, a 4-byte length and that many bytes of the dump;
- * PIPE_INT / PIPE_FLOAT and the 8 bytes of a long long / double, whose text the folder writes. */
-enum { PIPE_RAW, PIPE_INT, PIPE_FLOAT };
+#define SINK_FNV(h0) {(h0), NULL, NULL, 0, 0}
 
-static void pipe_put(HashSink *k, const void *p, size_t n);
+static void sink_flush(HashSink *k)
+{
+    if (k->len)
+        (void)XXH3_64bits_update(k->x, k->buf, k->len);
+    k->len = 0;
+}
 
 static inline void fnv(HashSink *k, const void *p, size_t n)
 {
-    if (!k->pipe) {
+    if (!k->x) {
         k->h = ed_fnv1a(k->h, p, n);
-    } else if (k->raw != RAW_NONE && n < k->cap - k->len) { /* the common case: the open run grows */
+    } else if (n <= k->cap - k->len) { /* the common case: a value's few bytes */
         memcpy(k->buf + k->len, p, n);
         k->len += n;
-        k->rawn += (uint32_t)n;
     } else {
-        pipe_put(k, p, n);
+        sink_flush(k);
+        if (n >= k->cap) { /* a trace: fed as it is */
+            (void)XXH3_64bits_update(k->x, p, n);
+        } else {
+            memcpy(k->buf, p, n);
+            k->len = n;
+        }
     }
 }
 
@@ -213,10 +219,7 @@ static size_t float_text(char *buf, double v)
     return (size_t)k + 2;
 }
 
-static void pipe_put_num(HashSink *k, unsigned char op, const void *v8);
-
-/* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; (a pipe is
- * given a number as it is, and the folding thread writes its text) */
+/* One value, with its type: N; I<int>; F<%.17g>; T<len>:<bytes>; B<len>:<bytes>; */
 static void hash_value(HashSink *h, DbStmt *s, int i)
 {
     char buf[64];
@@ -227,39 +230,56 @@ static void hash_value(HashSink *h, DbStmt *s, int i)
         fnv(h, "N;", 2);
         break;
     case DB_INTEGER:
-    case DB_FLOAT: { /* a number: to the pipe as it is (formatted there), or formatted and folded here */
-        int f = v.type == DB_FLOAT;
-        if (h->pipe)
-            pipe_put_num(h, f ? PIPE_FLOAT : PIPE_INT, f ? (const void *)&v.f64 : (const void *)&v.i64);
-        else
-            fnv(h, buf, f ? float_text(buf, v.f64) : int_text(buf, v.i64));
+        fnv(h, buf, int_text(buf, v.i64));
         break;
-    }
+    case DB_FLOAT:
+        fnv(h, buf, float_text(buf, v.f64));
+        break;
     default:
         hash_sized(h, v.type == DB_TEXT ? 'T' : 'B', v.p, v.n);
         break;
     }
 }
 
-/* Hash "table NAME\n" and every row of `SELECT cols FROM table tail` (id bound to
- * ?1 when not NULL), one line per row; when lazy, nothing at all unless there is a row
+/* The rows a dump reads: one run's (id, bound to ?1), or a part's (lo <= key < hi, either
+ * NULL: no bound; no lo: a NULL key too), or (neither) every row. */
+typedef struct HashRows {
+    const char *id, *lo, *hi;
+} HashRows;
+
+/* Hash "table NAME\n" and every row of `SELECT cols FROM table WHERE … order` (which rows:
+ * w, on the column key), one line per row; when lazy, nothing at all unless there is a row
  * (the judgements of v4: a store or a run without any hashes as before).
- * Returns 0 or -1 (SQLite error). */
-static int hash_rows_as(Db *db, const char *table, const char *const *cols, const char *tail,
-                        const char *id, int lazy, HashSink *h)
+ * Returns 0 or -1 (the connection's error). */
+static int hash_rows_as(Db *db, const char *table, const char *const *cols, const char *key, const char *order,
+                        const HashRows *w, int lazy, HashSink *h)
 {
     char sql[2048];
     size_t n = (size_t)snprintf(sql, sizeof sql, "SELECT ");
     for (int k = 0; cols[k]; k++)
         n += (size_t)snprintf(sql + n, sizeof sql - n, "%s%s", k ? "," : "", cols[k]);
-    snprintf(sql + n, sizeof sql - n, " FROM %s %s", table, tail);
+    n += (size_t)snprintf(sql + n, sizeof sql - n, " FROM %s", table);
+    if (w->id)
+        n += (size_t)snprintf(sql + n, sizeof sql - n, " WHERE %s=?1", key);
+    else if (w->lo && w->hi)
+        n += (size_t)snprintf(sql + n, sizeof sql - n, " WHERE %s>=?1 AND %s<?2", key, key);
+    else if (w->lo)
+        n += (size_t)snprintf(sql + n, sizeof sql - n, " WHERE %s>=?1", key);
+    else if (w->hi)
+        n += (size_t)snprintf(sql + n, sizeof sql - n, " WHERE %s<?1 OR %s IS NULL", key, key);
+    snprintf(sql + n, sizeof sql - n, " ORDER BY %s", order);
     DbStmt *s;
     if (db_prepare(db, sql, &s) != 0)
         return -1;
-    if (id)
-        db_bind_text(s, 1, id);
-    else
-        db_stream(s); /* a whole table: row by row, not all of it in memory (a server's 674 MB) */
+    int b = 1;
+    if (w->id)
+        db_bind_text(s, b++, w->id);
+    if (w->lo)
+        db_bind_text(s, b++, w->lo);
+    if (w->hi)
+        db_bind_text(s, b++, w->hi);
+    if (!w->id)
+        db_stream(s); /* many rows: row by row, not all of them in memory (a server's 674 MB) */
     int rc, rows = 0;
     if (!lazy) {
         fnv_str(h, "table ");
@@ -280,26 +300,26 @@ static int hash_rows_as(Db *db, const char *table, const char *const *cols, cons
     return rc == DB_DONE ? 0 : -1;
 }
 
-/* Every row of the four tables, or (id not NULL) of one run, in key order: the runs with the
- * columns run_cols, their timing points and events, and (judgements) their past judgements
- * (v4), only when a run has some. */
-static int hash_tables(Db *db, const char *id, const char *const *run_cols, int judgements, HashSink *h)
+/* The rows w of the tables, in key order: the runs with the columns run_cols, their timing
+ * points and events, and (judgements) their past judgements (v4) and advice (v5), these two
+ * only when there are some. */
+static int hash_tables(Db *db, const HashRows *w, const char *const *run_cols, int judgements, HashSink *h)
 {
     const struct {
         const char        *table;
         const char *const *cols;
-        const char        *one, *all; /* the tail for one run (?1 its id), for every run */
+        const char        *key, *order;
     } tabs[] = {
-        {"runs", run_cols, "WHERE id=?1", "ORDER BY id"},
-        {"timing", columns_timing, "WHERE run_id=?1 ORDER BY idx", "ORDER BY run_id, idx"},
-        {"events", columns_event, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
-        {"judgements", columns_judgement, "WHERE run_id=?1 ORDER BY seq", "ORDER BY run_id, seq"},
-        {"advice", columns_advice, "WHERE run_id=?1", "ORDER BY run_id"},
+        {"runs", run_cols, "id", "id"},
+        {"timing", columns_timing, "run_id", "run_id, idx"},
+        {"events", columns_event, "run_id", "run_id, seq"},
+        {"judgements", columns_judgement, "run_id", "run_id, seq"},
+        {"advice", columns_advice, "run_id", "run_id"},
     };
     for (int i = 0; i < 5; i++) {
         if (i == 3 && !judgements)
             continue;
-        if (hash_rows_as(db, tabs[i].table, tabs[i].cols, id ? tabs[i].one : tabs[i].all, id, i >= 3, h) < 0)
+        if (hash_rows_as(db, tabs[i].table, tabs[i].cols, tabs[i].key, tabs[i].order, w, i >= 3, h) < 0)
             return -1;
     }
     return 0;
@@ -307,187 +327,97 @@ static int hash_tables(Db *db, const char *id, const char *const *run_cols, int 
 
 int hash_content(Db *db, const char *id, uint64_t *h)
 {
-    HashSink k = {*h, NULL, NULL, 0, 0, RAW_NONE, 0};
-    int rc = hash_tables(db, id, columns_run, 1, &k);
+    HashSink k = SINK_FNV(*h);
+    HashRows w = {id, NULL, NULL};
+    int rc = hash_tables(db, &w, columns_run, 1, &k);
     *h = k.h;
     return rc;
 }
 
-/* ---- the whole store's hash, pipelined (issue 27: `scores hash` of 10^5 runs took 1.8 s, a
- * quarter of it FNV over 260 MB of traces).  FNV-1a is one stream and cannot be split, but
- * reading the rows and folding their bytes can overlap: a reader thread walks the tables on
- * the connection (nobody else uses it meanwhile) and appends the canonical dump to chunks;
- * this thread folds the chunks in order.  A chunk belongs to the reader while it is not
- * `full`, to the folder while it is; the flag changes under the mutex only. ---- */
+/* ---- the store's content hash in parts (issue 27: one FNV-1a stream over the 420 MB dump of
+ * 10^5 runs was 1.1 s, its reading and folding one after the other on one core).  A part is
+ * the runs whose id begins with one hex digit and every row of theirs; ids are random, so the
+ * parts are of a size, and each is hashed on its own: on n connections in one snapshot, n
+ * threads take the parts in turn.  The value does not depend on n. ---- */
 
-#define PIPE_SLOTS 4
+static const char *const part_bound[HASH_PARTS - 1] = {"1", "2", "3", "4", "5", "6", "7", "8",
+                                                       "9", "a", "b", "c", "d", "e", "f"};
 
-struct HashPipe {
-    pthread_mutex_t mu;
-    pthread_cond_t  cv; /* a chunk handed over or given back, or the reader done */
-    unsigned char  *slot[PIPE_SLOTS];
-    size_t          used[PIPE_SLOTS], chunk;
-    int             full[PIPE_SLOTS];
-    int             fill, fold; /* the slot the reader fills, the one folded next */
-    int             done, rc;   /* the reader has handed over its last chunk; its result */
-    Db             *db;
-};
-
-/* The open run of bytes closed: its length into its header. */
-static void raw_close(HashSink *k)
+int hash_part(Db *db, int part, uint64_t *digest)
 {
-    if (k->raw != RAW_NONE)
-        memcpy(k->buf + k->raw, &k->rawn, 4);
-    k->raw = RAW_NONE;
-}
-
-/* Hand the chunk being filled to the folder and take the next slot when it is free. */
-static void pipe_flush(HashSink *k)
-{
-    HashPipe *p = k->pipe;
-    raw_close(k);
-    if (k->len == 0)
-        return;
-    pthread_mutex_lock(&p->mu);
-    p->used[p->fill] = k->len;
-    p->full[p->fill] = 1;
-    p->fill = (p->fill + 1) % PIPE_SLOTS;
-    pthread_cond_broadcast(&p->cv);
-    while (p->full[p->fill])
-        pthread_cond_wait(&p->cv, &p->mu);
-    pthread_mutex_unlock(&p->mu);
-    k->buf = p->slot[p->fill];
-    k->len = 0;
-}
-
-static void pipe_put(HashSink *k, const void *src, size_t n)
-{
-    const unsigned char *b = src;
-    while (n > 0) {
-        if (k->raw == RAW_NONE) { /* open a run of bytes */
-            if (k->cap - k->len < 6)
-                pipe_flush(k);
-            k->buf[k->len] = PIPE_RAW;
-            k->raw = k->len + 1;
-            k->rawn = 0;
-            k->len += 5;
-        }
-        size_t room = k->cap - k->len, m = n < room ? n : room;
-        memcpy(k->buf + k->len, b, m);
-        k->len += m;
-        k->rawn += (uint32_t)m;
-        b += m;
-        n -= m;
-        if (k->len == k->cap)
-            pipe_flush(k);
+    XXH3_state_t *x = XXH3_createState();
+    unsigned char *buf = malloc(1 << 16);
+    int rc = -1;
+    if (x && buf && XXH3_64bits_reset(x) == XXH_OK) {
+        HashSink k = {0, x, buf, 0, 1 << 16};
+        HashRows w = {NULL, part > 0 ? part_bound[part - 1] : NULL, part < HASH_PARTS - 1 ? part_bound[part] : NULL};
+        rc = hash_tables(db, &w, columns_run, 1, &k);
+        sink_flush(&k);
+        *digest = XXH3_64bits_digest(x);
     }
+    free(buf);
+    XXH3_freeState(x);
+    return rc;
 }
 
-static void pipe_put_num(HashSink *k, unsigned char op, const void *v8)
-{
-    raw_close(k);
-    if (k->cap - k->len < 9)
-        pipe_flush(k);
-    k->buf[k->len] = op;
-    memcpy(k->buf + k->len + 1, v8, 8);
-    k->len += 9;
-}
+typedef struct PartWork {
+    Db *const  *dbs;
+    uint64_t   *digest;
+    atomic_int  next;   /* the next part to take */
+    atomic_int  failed; /* 1 + the connection that failed, or 0 */
+} PartWork;
 
-/* Fold one chunk's ops into h. */
-static uint64_t pipe_fold(uint64_t h, const unsigned char *c, size_t n)
+typedef struct PartWorker {
+    PartWork *pw;
+    int       i; /* its connection */
+} PartWorker;
+
+static void *part_worker(void *arg)
 {
-    char buf[64];
-    for (size_t i = 0; i < n;) {
-        unsigned char op = c[i];
-        if (op == PIPE_RAW) {
-            uint32_t m;
-            memcpy(&m, c + i + 1, 4);
-            h = ed_fnv1a(h, c + i + 5, m);
-            i += 5 + (size_t)m;
-        } else {
-            if (op == PIPE_INT) {
-                long long v;
-                memcpy(&v, c + i + 1, 8);
-                h = ed_fnv1a(h, buf, int_text(buf, v));
-            } else {
-                double v;
-                memcpy(&v, c + i + 1, 8);
-                h = ed_fnv1a(h, buf, float_text(buf, v));
-            }
-            i += 9;
+    PartWorker *me = arg;
+    PartWork *pw = me->pw;
+    for (int p; !atomic_load(&pw->failed) && (p = atomic_fetch_add(&pw->next, 1)) < HASH_PARTS;) {
+        if (hash_part(pw->dbs[me->i], p, &pw->digest[p]) < 0) {
+            int none = 0;
+            atomic_compare_exchange_strong(&pw->failed, &none, 1 + me->i);
         }
     }
-    return h;
-}
-
-static void *pipe_reader(void *arg)
-{
-    HashPipe *p = arg;
-    HashSink k = {0, p, p->slot[0], 0, p->chunk, RAW_NONE, 0};
-    int rc = hash_tables(p->db, NULL, columns_run, 1, &k);
-    pipe_flush(&k);
-    pthread_mutex_lock(&p->mu);
-    p->rc = rc;
-    p->done = 1;
-    pthread_cond_broadcast(&p->cv);
-    pthread_mutex_unlock(&p->mu);
     return NULL;
 }
 
-int hash_content_piped(Db *db, uint64_t *h, size_t chunk, void (*meanwhile)(void *), void *arg)
+int hash_parts(Db *const *dbs, int n, uint64_t digest[HASH_PARTS], int *which)
 {
-    HashPipe p;
-    memset(&p, 0, sizeof p);
-    p.chunk = chunk >= 16 ? chunk : chunk ? 16 : (size_t)1 << 20; /* room for an op and a byte */
-    p.db = db;
-    int ok = 1;
-    for (int i = 0; i < PIPE_SLOTS; i++)
-        ok = (p.slot[i] = malloc(p.chunk)) != NULL && ok;
-    pthread_t th;
-    int started = 0;
-    if (ok && pthread_mutex_init(&p.mu, NULL) == 0) {
-        if (pthread_cond_init(&p.cv, NULL) == 0) {
-            started = pthread_create(&th, NULL, pipe_reader, &p) == 0;
-            if (!started)
-                pthread_cond_destroy(&p.cv);
-        }
-        if (!started)
-            pthread_mutex_destroy(&p.mu);
+    enum { MAX_WORKERS = 8 };
+    if (n > MAX_WORKERS)
+        n = MAX_WORKERS;
+    PartWork pw = {dbs, digest, 0, 0};
+    PartWorker wk[MAX_WORKERS];
+    pthread_t th[MAX_WORKERS];
+    int started[MAX_WORKERS] = {0};
+    for (int i = 0; i < n; i++) {
+        wk[i] = (PartWorker){&pw, i};
+        started[i] = i > 0 && pthread_create(&th[i], NULL, part_worker, &wk[i]) == 0;
     }
-    if (!started) { /* no memory or no thread: the same stream, read and folded here */
-        for (int i = 0; i < PIPE_SLOTS; i++)
-            free(p.slot[i]);
-        if (meanwhile)
-            meanwhile(arg);
-        return hash_content(db, NULL, h);
+    part_worker(&wk[0]); /* connection 0's parts here; a thread that did not start: the others take its parts */
+    for (int i = 1; i < n; i++)
+        if (started[i])
+            pthread_join(th[i], NULL);
+    int f = atomic_load(&pw.failed);
+    if (which)
+        *which = f ? f - 1 : 0;
+    return f ? -1 : 0;
+}
+
+uint64_t hash_parts_fold(const char *head, const uint64_t digest[HASH_PARTS])
+{
+    char text[64 + HASH_PARTS * 17];
+    size_t n = (size_t)snprintf(text, 64, "%s", head);
+    for (int p = 0; p < HASH_PARTS; p++) {
+        hex16(digest[p], text + n);
+        n += 16;
+        text[n++] = '\n';
     }
-    if (meanwhile) /* while the reader starts */
-        meanwhile(arg);
-    uint64_t v = *h;
-    pthread_mutex_lock(&p.mu);
-    for (;;) {
-        while (!p.full[p.fold] && !p.done)
-            pthread_cond_wait(&p.cv, &p.mu);
-        if (!p.full[p.fold])
-            break; /* done, and every chunk it handed over is folded */
-        int i = p.fold;
-        pthread_mutex_unlock(&p.mu);
-        v = pipe_fold(v, p.slot[i], p.used[i]);
-        pthread_mutex_lock(&p.mu);
-        p.full[i] = 0;
-        p.fold = (i + 1) % PIPE_SLOTS;
-        pthread_cond_broadcast(&p.cv);
-    }
-    int rc = p.rc;
-    pthread_mutex_unlock(&p.mu);
-    pthread_join(th, NULL);
-    pthread_cond_destroy(&p.cv);
-    pthread_mutex_destroy(&p.mu);
-    for (int i = 0; i < PIPE_SLOTS; i++)
-        free(p.slot[i]);
-    if (rc == 0)
-        *h = v;
-    return rc;
+    return XXH3_64bits(text, n);
 }
 
 /* The columns a judgement sets (scores rescore) or a trainer may change (the driver's
@@ -513,8 +443,9 @@ int hash_recorded(Db *db, const char *id, uint64_t *h)
         if (!judged_column(columns_run[i]))
             cols[k++] = columns_run[i];
     cols[k] = NULL;
-    HashSink sk = {*h, NULL, NULL, 0, 0, RAW_NONE, 0};
-    int rc = hash_tables(db, id, cols, 0, &sk);
+    HashSink sk = SINK_FNV(*h);
+    HashRows w = {id, NULL, NULL};
+    int rc = hash_tables(db, &w, cols, 0, &sk);
     *h = sk.h;
     return rc;
 }
@@ -538,9 +469,10 @@ int hash_run_checksum_db(Db *db, const char *id, char out[17])
         return 1;
     if (rc != DB_ROW)
         return -1;
-    HashSink h = {ED_FNV_OFFSET, NULL, NULL, 0, 0, RAW_NONE, 0};
+    HashSink h = SINK_FNV(ED_FNV_OFFSET);
+    HashRows w = {id, NULL, NULL};
     fnv_str(&h, "ecodrive-run v3\n");
-    if (hash_tables(db, id, cols, 1, &h) < 0)
+    if (hash_tables(db, &w, cols, 1, &h) < 0)
         return -1;
     hex16(h.h, out);
     return 0;

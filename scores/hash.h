@@ -15,14 +15,23 @@ struct sqlite3;
 
 #define HASH_ID_LEN 32 /* a run id's hex digits (STORE_ID_LEN) */
 
-/* FNV-1a 64 of every row of the three tables (id NULL) or of one run, folded into *h. 0 or -1. */
+/* FNV-1a 64 of one run's rows (id; NULL: every row of the store), folded into *h. 0 or -1. */
 int hash_content(Db *db, const char *id, uint64_t *h);
-/* hash_content of every row (id NULL), the same value, with the reading and the folding in two
- * threads (a reader thread serialises the rows into chunks of chunk bytes, 0: 1 MB; this one
- * folds them in order); the connection is the reader's until it returns.  meanwhile (may be
- * NULL) is called here once the reader has started (it must not touch db).  No thread or no
- * memory: hash_content.  0 or -1 (the connection's error). */
-int hash_content_piped(Db *db, uint64_t *h, size_t chunk, void (*meanwhile)(void *), void *arg);
+
+/* The store's content hash (docs/store.md) is over HASH_PARTS parts: part p is the runs whose
+ * id sorts from the hex digit p up to the next (part 0: below "1", a NULL id too; part 15:
+ * from "f" on) and the rows of the other tables whose run_id does.  hash_part: XXH3-64 of the
+ * part's canonical dump, into *digest; 0 or -1 (the connection's error). */
+#define HASH_PARTS 16
+int hash_part(Db *db, int part, uint64_t *digest);
+/* hash_part of every part over n connections (n >= 1), all in one snapshot: connection 0 in
+ * this thread, each other in a thread of its own, the parts taken in turn; the same digests
+ * whatever n.  0, or -1 with *which the connection that failed. */
+int hash_parts(Db *const *dbs, int n, uint64_t digest[HASH_PARTS], int *which);
+/* The content hash: XXH3-64 of head (a line of text) then each digest as 16 hex digits and a
+ * newline. */
+uint64_t hash_parts_fold(const char *head, const uint64_t digest[HASH_PARTS]);
+
 /* FNV-1a 64 of what was recorded of run id: its row but the columns a judgement or a
  * trainer changes (driver, on_time, score, policy, its parts, checksum), its timing points
  * and events; so a laptop's run re-judged or renamed here is still the same run. 0 or -1. */

@@ -19,6 +19,7 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
+#include <unistd.h>
 
 /* ---- opening ---- */
 
@@ -1167,6 +1168,31 @@ int store_walk_start_kinds(Store *st, const StoreFilter *f, const StoreDates *d,
     return 0;
 }
 
+/* A twin of st, begun while st holds the write lock (so nothing can be committed meanwhile):
+ * its own read-only connection to st's file (not waiting long: a lock in the way means one
+ * connection, not a stall), mapped as mmap says, in a read transaction whose snapshot is
+ * st's; maps (may be NULL): the maps of the file its first read made.  0, or -1 (*ts NULL). */
+static int twin_begin(Store *st, int mmap, Store **ts, FileMaps *maps)
+{
+    FileMaps seen;
+    EdError e;
+    file_maps(st->path, &seen);
+    if (open_readonly_waiting(ts, st->path, 100, &e) < 0) {
+        *ts = NULL;
+        return -1;
+    }
+    store_mmap(*ts, mmap);
+    if (db_exec((*ts)->db, "BEGIN") != 0 || db_exec((*ts)->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
+        store_close(*ts);
+        *ts = NULL;
+        return -1;
+    }
+    sqlite3_busy_timeout(store_db(*ts), 10000); /* its snapshot held: as store_open_readonly waits */
+    if (maps)
+        file_maps_new(st->path, &seen, maps);
+    return 0;
+}
+
 int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, int n,
                            StoreWalk **out, StoreWalk **twins, EdError *err)
 {
@@ -1198,16 +1224,14 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
         int whole = rc == 0 && walk_is_whole(st, w->n);
         for (int i = 0; rc == 0 && i < n; i++) {
             Store *ts;
-            FileMaps seen;
-            file_maps(st->path, &seen);
             StoreWalk *tw = calloc(1, sizeof *tw);
-            /* not waiting long: a lock in the way means the one-connection walk, not a stall */
-            if (!tw || open_readonly_waiting(&ts, st->path, 100, &e) < 0) {
+            if (!tw || twin_begin(st, whole ? STORE_MMAP_WHOLE : 0, &ts, whole ? &tw->maps : NULL) < 0) {
                 free(tw);
                 rc = 1; /* the one-connection walk */
                 break;
             }
             tw->st = ts;
+            tw->began = 1;
             tw->twin = 1;
             tw->first = w;
             tw->f = *f;
@@ -1217,15 +1241,6 @@ int store_walk_start_twins(Store *st, const StoreFilter *f, const StoreDates *d,
             if (d)
                 tw->d = *d;
             twins[i] = tw;
-            store_mmap(ts, whole ? STORE_MMAP_WHOLE : 0); /* as store_walk_start's */
-            if (db_exec(ts->db, "BEGIN") != 0 || db_exec(ts->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
-                rc = 1;
-                break;
-            }
-            tw->began = 1;
-            sqlite3_busy_timeout(store_db(ts), 10000); /* its snapshot held: as store_open_readonly waits */
-            if (whole)
-                file_maps_new(st->path, &seen, &tw->maps); /* its map, made by the read above */
             char sql[4096], cols[2048];
             run_cols_sql(cols, sizeof cols, "", 1, 1);
             filter_sql(sql, sizeof sql, cols, &tw->f, tw->has_d ? &tw->d : NULL);
@@ -1607,11 +1622,36 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 
 /* SQLite's PRAGMA integrity_check (a server keeps its pages itself): 0 sound, 1 not (err), -1 error. */
 
-/* ---- the content hash (over hash.c's rows) ---- */
+/* ---- the content hash (over hash.c's parts) ---- */
 
-static void fill_maps(void *m)
+#define HASH_TWINS_MAX 4
+
+/* The content hash's connections: up to HASH_TWINS_MAX twins of st (one a core) in one
+ * snapshot.  Each reads its pages with read(), not mapped: the parts' rows are everywhere in
+ * the file, and a map of it each was a first touch of every page twice (1.65 s of CPU on
+ * 10^5 runs against 1.27 s, 0.86 s wall against 0.70 s on two cores).  How many:
+ * 0 when there is no such lock to hold (a server, a store read-only here, a writer busy) or
+ * one core: st's own connection then reads every part. */
+static int hash_twins(Store *st, Store **tw)
 {
-    maps_fill(m);
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    int n = cores < 2 ? 0 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores;
+    if (n == 0 || db_server(st->db))
+        return 0;
+    sqlite3 *lite = store_db(st);
+    sqlite3_busy_timeout(lite, 0);
+    int k = 0;
+    if (db_exec(st->db, "BEGIN IMMEDIATE") == 0) {
+        while (k < n && twin_begin(st, 0, &tw[k], NULL) == 0)
+            k++;
+        db_exec(st->db, "COMMIT"); /* an empty write transaction: nothing written */
+    }
+    sqlite3_busy_handler(lite, busy_wait, NULL);
+    if (k < n) { /* not all of them: one connection, as when there are none */
+        while (k > 0)
+            store_close(tw[--k]);
+    }
+    return k;
 }
 
 int store_content_hash(Store *st, char out[17], EdError *err)
@@ -1621,29 +1661,33 @@ int store_content_hash(Store *st, char out[17], EdError *err)
         return -1;
     char head[64];
     snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
-    uint64_t h = ED_FNV_OFFSET;
-    h = ed_fnv1a(h, head, strlen(head));
-    /* one read transaction: a consistent snapshot even while others write; the whole file
-     * mapped (issue 27): the hash reads every page once, and read() of each was a system call
-     * and a copy; the mapped pages are the file's page cache (counted in RSS, ~the store's
-     * size, shared and reclaimable), and the hash has no memory target */
-    FileMaps seen;
-    file_maps(st->path, &seen);
-    store_mmap(st, STORE_MMAP_WHOLE);
-    if (db_exec(st->db, "BEGIN") != 0 || db_exec(st->db, "SELECT count(*) FROM runs WHERE rowid=0") != 0) {
+    uint64_t digest[HASH_PARTS];
+    Store *tw[HASH_TWINS_MAX];
+    int n = hash_twins(st, tw), rc, which = 0;
+    if (n > 0) {
+        Db *dbs[HASH_TWINS_MAX];
+        for (int i = 0; i < n; i++)
+            dbs[i] = tw[i]->db;
+        rc = hash_parts(dbs, n, digest, &which);
+        if (rc < 0)
+            store_db_fail(tw[which], err, "hashing the store");
+        for (int i = 0; i < n; i++) {
+            db_exec(tw[i]->db, "COMMIT");
+            store_close(tw[i]);
+        }
+    } else {
+        /* one read transaction: a consistent snapshot even while others write; the whole file
+         * mapped (issue 27): every page is read once, and read() of each was a system call and
+         * a copy (the mapped pages are the file's page cache, shared and reclaimable) */
+        store_mmap(st, STORE_MMAP_WHOLE);
+        rc = db_exec(st->db, "BEGIN") == 0 ? hash_parts(&st->db, 1, digest, NULL) : -1;
+        if (rc < 0)
+            store_db_fail(st, err, "hashing the store");
         db_exec(st->db, "COMMIT");
         store_mmap(st, 1);
-        return store_db_fail(st, err, "hashing the store");
     }
-    FileMaps fresh; /* the map (made by the read above), filled while the reader starts: every page is read */
-    file_maps_new(st->path, &seen, &fresh);
-    int rc = hash_content_piped(st->db, &h, 0, fill_maps, &fresh);
-    if (rc < 0)
-        store_db_fail(st, err, "hashing the store");
-    db_exec(st->db, "COMMIT");
-    store_mmap(st, 1);
     if (rc < 0)
         return -1;
-    text_hash_hex((unsigned long long)h, out);
+    text_hash_hex((unsigned long long)hash_parts_fold(head, digest), out);
     return 0;
 }

@@ -42,6 +42,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <dirent.h>
+#include <xxhash.h>
 #include <errno.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -818,48 +819,114 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     store_close(trainer);
 }
 
-/* The pipelined whole-store hash (a reader thread, chunks folded here; issue 27) is the one
- * stream of hash_content, chunk boundaries anywhere (16 bytes: every op split off), on an
- * empty store, on runs with texts, blobs, NULLs and negative numbers, and with a table
- * empty; a table that cannot be read mid-stream fails (-1), no hang. */
-static void piped_equals_sequential(Db *db)
+/* The store's content hash in parts (issue 27; docs/store.md): part p holds the runs whose id
+ * sorts from the hex digit p on and their rows; its digest is XXH3-64 of its canonical dump,
+ * the same whatever the number of connections reading the parts; a run changed changes its
+ * part's digest alone; rows with no run and ids out of the hex digits are still hashed; a
+ * table that cannot be read fails (-1, named), no hang. */
+static void digests_by(Store *st, const char *path, int n, uint64_t d[HASH_PARTS])
 {
-    static const size_t chunks[] = {0, 1, 16, 17, 29, 100, 4096};
-    uint64_t seq = ED_FNV_OFFSET;
-    assert_int_equal(hash_content(db, NULL, &seq), 0);
-    for (size_t i = 0; i < sizeof chunks / sizeof *chunks; i++) {
-        uint64_t piped = ED_FNV_OFFSET;
-        assert_int_equal(hash_content_piped(db, &piped, chunks[i], NULL, NULL), 0);
-        assert_true(piped == seq);
+    Store *ro[3] = {NULL, NULL, NULL};
+    Db *dbs[4] = {store_dbh(st)};
+    EdError err;
+    for (int i = 1; i < n; i++) {
+        assert_int_equal(store_open_readonly(&ro[i - 1], path, &err), 0);
+        dbs[i] = store_dbh(ro[i - 1]);
+    }
+    int which = -1;
+    assert_int_equal(hash_parts(dbs, n, d, &which), 0);
+    for (int i = 0; i < 3; i++)
+        if (ro[i])
+            store_close(ro[i]);
+}
+
+static void assert_parts_agree(Store *st, const char *path, uint64_t d[HASH_PARTS])
+{
+    digests_by(st, path, 1, d);
+    for (int n = 2; n <= 4; n++) {
+        uint64_t e[HASH_PARTS];
+        digests_by(st, path, n, e);
+        assert_memory_equal(d, e, sizeof e);
     }
 }
 
-static void test_piped_hash_is_the_stream(void **state)
+static void test_content_hash_in_parts(void **state)
 {
     (void)state;
-    Store *st = open_fresh("hpipe.db");
-    piped_equals_sequential(store_dbh(st)); /* no runs: every table empty */
-    RunRecord r[3];
-    make_run(&r[0], "ana", "00000000000000aa", 80, 33, RUN_FINISHED, 3, 2);
-    make_run(&r[1], "b\xc3\xa9" "a", "00000000000000aa", -81.25, 32, RUN_ABORTED, 2, 0); /* no events */
-    make_run(&r[2], "cid", "00000000000000aa", 82, 31, RUN_STALLED, 0, 0);
+    char path[512];
+    Store *st = open_fresh_at("hparts.db", path);
     EdError err;
-    for (int i = 0; i < 3; i++)
+    /* by hand: an empty part is its three tables' names; the hash, XXH3-64 of the head line
+     * and the sixteen digests as hex lines */
+    static const char empty_dump[] = "table runs\ntable timing\ntable events\n";
+    uint64_t d[HASH_PARTS], e[HASH_PARTS];
+    assert_parts_agree(st, path, d);
+    char text[1024];
+    int n = snprintf(text, sizeof text, "ecodrive-store user_version=%d\n", SCHEMA_VERSION);
+    for (int p = 0; p < HASH_PARTS; p++) {
+        assert_true(d[p] == XXH3_64bits(empty_dump, strlen(empty_dump)));
+        n += snprintf(text + n, sizeof text - (size_t)n, "%016llx\n", (unsigned long long)d[p]);
+    }
+    char want[17], got[17];
+    snprintf(want, sizeof want, "%016llx", (unsigned long long)XXH3_64bits(text, (size_t)n));
+    assert_int_equal(store_content_hash(st, got, &err), 0);
+    assert_string_equal(got, want);
+
+    /* runs in parts 0, 9, 10 and 15, with texts, blobs, NULLs and negative numbers */
+    static const char first[] = "09af";
+    RunRecord r[4];
+    for (int i = 0; i < 4; i++) {
+        make_run(&r[i], i == 1 ? "b\xc3\xa9" "a" : "ana", "00000000000000aa", 80 - i, 33, RUN_FINISHED, 3 - i, 2);
+        r[i].id[0] = first[i];
         assert_int_equal(store_add_run(st, &r[i], &err), 0);
-    piped_equals_sequential(store_dbh(st));
-    assert_int_equal(sqlite3_exec(store_db(st), "UPDATE runs SET delay_s = -7 WHERE driver = 'cid';"
-                                  "UPDATE runs SET cost = NULL WHERE driver = 'ana'; DELETE FROM events",
+    }
+    assert_parts_agree(st, path, d);
+    for (int p = 0; p < HASH_PARTS; p++)
+        assert_int_equal(d[p] == XXH3_64bits(empty_dump, strlen(empty_dump)), !(p == 0 || p == 9 || p == 10 || p == 15));
+    char h0[17], h1[17];
+    assert_int_equal(store_content_hash(st, h0, &err), 0);
+    assert_string_not_equal(h0, got);
+
+    /* one value of the run in part 9 changed: its digest alone */
+    char sql[256];
+    snprintf(sql, sizeof sql, "UPDATE runs SET delay_s = -7, cost = NULL WHERE id = '%s'", r[1].id);
+    assert_int_equal(sqlite3_exec(store_db(st), sql, NULL, NULL, NULL), SQLITE_OK);
+    assert_parts_agree(st, path, e);
+    for (int p = 0; p < HASH_PARTS; p++)
+        assert_int_equal(d[p] != e[p], p == 9);
+    assert_int_equal(store_content_hash(st, h1, &err), 0);
+    assert_string_not_equal(h0, h1);
+
+    /* a timing row of no run, and a run whose id is no hex digit, are hashed too (check names them) */
+    assert_int_equal(sqlite3_exec(store_db(st), "PRAGMA foreign_keys=OFF; INSERT INTO timing SELECT 'zz', idx, station,"
+                                  " km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m FROM timing LIMIT 1",
                                   NULL, NULL, NULL), SQLITE_OK);
-    piped_equals_sequential(store_dbh(st)); /* events empty, a NULL, a negative integer */
-    char h[17];
-    assert_int_equal(store_content_hash(st, h, &err), 0);
-    /* a table gone mid-stream (after runs and timing were read): an error, and the thread ends */
+    digests_by(st, path, 2, d);
+    for (int p = 0; p < HASH_PARTS; p++)
+        assert_int_equal(d[p] != e[p], p == 15);
+    snprintf(sql, sizeof sql, "DELETE FROM events WHERE run_id = '%s'; DELETE FROM timing WHERE run_id = '%s';"
+             " UPDATE runs SET id = ':' WHERE id = '%s'", r[0].id, r[0].id, r[0].id);
+    assert_int_equal(sqlite3_exec(store_db(st), sql, NULL, NULL, NULL), SQLITE_OK);
+    digests_by(st, path, 3, e);
+    assert_true(e[0] != d[0] && e[9] != d[9]); /* gone from part 0; ':' sorts after '9' */
+
+    /* the one-connection hash (a store read-only here) is the twins' */
+    Store *ro;
+    assert_int_equal(store_content_hash(st, h0, &err), 0);
+    assert_int_equal(store_open_readonly(&ro, path, &err), 0);
+    assert_int_equal(store_content_hash(ro, h1, &err), 0);
+    assert_string_equal(h0, h1);
+    store_close(ro);
+
+    /* a table gone: an error, on either path, and every thread ends */
     assert_int_equal(sqlite3_exec(store_db(st), "DROP TABLE advice", NULL, NULL, NULL), SQLITE_OK);
-    uint64_t v = ED_FNV_OFFSET;
-    assert_int_equal(hash_content_piped(store_dbh(st), &v, 16, NULL, NULL), -1);
-    assert_int_equal(store_content_hash(st, h, &err), -1);
+    Db *one[1] = {store_dbh(st)};
+    int which = -1;
+    assert_int_equal(hash_parts(one, 1, d, &which), -1);
+    assert_int_equal(which, 0);
+    assert_int_equal(store_content_hash(st, h0, &err), -1);
     assert_non_null(strstr(err.msg, "hashing the store"));
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < 4; i++)
         record_free(&r[i]);
     store_close(st);
 }
@@ -2158,7 +2225,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fmt_g17_is_printf),
-        cmocka_unit_test(test_piped_hash_is_the_stream),
+        cmocka_unit_test(test_content_hash_in_parts),
         cmocka_unit_test(test_report_walk_in_threads_is_the_walk),
         cmocka_unit_test(test_report_walk_reads_the_events_its_sections_count),
         cmocka_unit_test(test_record_real_run_round_trips),
