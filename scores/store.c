@@ -1168,8 +1168,8 @@ int store_walk_start_kinds(Store *st, const StoreFilter *f, const StoreDates *d,
     return 0;
 }
 
-/* A twin of st, begun while st holds the write lock (so nothing can be committed meanwhile):
- * its own read-only connection to st's file (not waiting long: a lock in the way means one
+/* A twin of st, begun while nothing can be committed (st holds the write lock, or checks the
+ * data version before and after): its own read-only connection to st's file (not waiting long: a lock in the way means one
  * connection, not a stall), mapped as mmap says, in a read transaction whose snapshot is
  * st's; maps (may be NULL): the maps of the file its first read made.  0, or -1 (*ts NULL). */
 static int twin_begin(Store *st, int mmap, Store **ts, FileMaps *maps)
@@ -1626,28 +1626,25 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 
 #define HASH_TWINS_MAX 4
 
-/* The content hash's connections: up to HASH_TWINS_MAX twins of st (one a core) in one
- * snapshot.  Each reads its pages with read(), not mapped: the parts' rows are everywhere in
- * the file, and a map of it each was a first touch of every page twice (1.65 s of CPU on
- * 10^5 runs against 1.27 s, 0.86 s wall against 0.70 s on two cores).  How many:
- * 0 when there is no such lock to hold (a server, a store read-only here, a writer busy) or
- * one core: st's own connection then reads every part. */
+/* The content hash's connections: up to HASH_TWINS_MAX read-only connections of st's file (one
+ * a core) in one snapshot, without a lock: st's connection reads the store's data version
+ * (PRAGMA data_version, which changes when any other connection commits) before the first
+ * begins its read transaction and after the last has, and the two are equal only when nothing
+ * was committed in between, so all began on one snapshot; else, as on a server or one core, 0:
+ * st's own connection reads every part.  Writers are never held up, and a store read-only here
+ * has its twins too.  Each reads its pages with read(), not mapped: the parts' rows are
+ * everywhere in the file, and a map of it each was a first touch of every page twice (1.65 s
+ * of CPU on 10^5 runs against 1.27 s, 0.86 s wall against 0.70 s on two cores). */
 static int hash_twins(Store *st, Store **tw)
 {
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    int n = cores < 2 ? 0 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores;
-    if (n == 0 || db_server(st->db))
+    int n = cores < 2 ? 0 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores, k = 0;
+    long before, after;
+    if (n == 0 || db_server(st->db) || db_count_of(st->db, "PRAGMA data_version", &before) < 0)
         return 0;
-    sqlite3 *lite = store_db(st);
-    sqlite3_busy_timeout(lite, 0);
-    int k = 0;
-    if (db_exec(st->db, "BEGIN IMMEDIATE") == 0) {
-        while (k < n && twin_begin(st, 0, &tw[k], NULL) == 0)
-            k++;
-        db_exec(st->db, "COMMIT"); /* an empty write transaction: nothing written */
-    }
-    sqlite3_busy_handler(lite, busy_wait, NULL);
-    if (k < n) { /* not all of them: one connection, as when there are none */
+    while (k < n && twin_begin(st, 0, &tw[k], NULL) == 0)
+        k++;
+    if (k < n || db_count_of(st->db, "PRAGMA data_version", &after) < 0 || after != before) {
         while (k > 0)
             store_close(tw[--k]);
     }

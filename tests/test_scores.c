@@ -886,6 +886,9 @@ static void test_content_hash_in_parts(void **state)
     char h0[17], h1[17];
     assert_int_equal(store_content_hash(st, h0, &err), 0);
     assert_string_not_equal(h0, got);
+    text[n - HASH_PARTS * 17] = '\0'; /* the head line alone */
+    snprintf(want, sizeof want, "%016llx", (unsigned long long)hash_parts_fold(text, d));
+    assert_string_equal(h0, want);
 
     /* one value of the run in part 9 changed: its digest alone */
     char sql[256];
@@ -910,10 +913,21 @@ static void test_content_hash_in_parts(void **state)
     digests_by(st, path, 3, e);
     assert_true(e[0] != d[0] && e[9] != d[9]); /* gone from part 0; ':' sorts after '9' */
 
-    /* the one-connection hash (a store read-only here) is the twins' */
+    /* the hash's twins begin in one snapshot when the data version, read before and after on
+     * the store's connection, is unchanged: it changes when another connection commits, a
+     * connection read-only here included, and not otherwise */
     Store *ro;
-    assert_int_equal(store_content_hash(st, h0, &err), 0);
     assert_int_equal(store_open_readonly(&ro, path, &err), 0);
+    long v0, v1, v2;
+    assert_int_equal(db_count_of(store_dbh(ro), "PRAGMA data_version", &v0), 0);
+    assert_int_equal(db_count_of(store_dbh(ro), "PRAGMA data_version", &v1), 0);
+    assert_true(v0 == v1);
+    assert_int_equal(sqlite3_exec(store_db(st), "UPDATE runs SET cost = 1 WHERE cost IS NULL", NULL, NULL, NULL),
+                     SQLITE_OK);
+    assert_int_equal(db_count_of(store_dbh(ro), "PRAGMA data_version", &v2), 0);
+    assert_true(v2 != v1);
+    /* the hash of a store read-only here is the writer's */
+    assert_int_equal(store_content_hash(st, h0, &err), 0);
     assert_int_equal(store_content_hash(ro, h1, &err), 0);
     assert_string_equal(h0, h1);
     store_close(ro);
