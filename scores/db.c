@@ -78,6 +78,7 @@ struct Db {
     sqlite3 *lite;
     int      owned;
     PGconn  *pg;
+    char    *uri;             /* the server's URI as given (db_connect_again) */
     long     changes;
     int      in_tx;           /* inside BEGIN … COMMIT/ROLLBACK */
     int      queued;          /* INSERTs sent in pipeline mode, their results not read yet */
@@ -342,8 +343,24 @@ int db_connect(Db **out, const char *uri, char *why, size_t n)
         return -1;
     }
     db->pg = c;
+    db->uri = strdup(uri);
+    if (!db->uri) {
+        one_line(why, n, "out of memory");
+        db_close(db);
+        return -1;
+    }
     *out = db;
     return 0;
+}
+
+int db_connect_again(Db *db, Db **out, char *why, size_t n)
+{
+    *out = NULL;
+    if (!db->pg) {
+        snprintf(why, n, "not a server's connection");
+        return -1;
+    }
+    return db_connect(out, db->uri, why, n);
 }
 
 void db_close(Db *db)
@@ -356,6 +373,7 @@ void db_close(Db *db)
     }
     if (db->lite && db->owned)
         sqlite3_close_v2(db->lite);
+    free(db->uri);
     free(db);
 }
 

@@ -43,6 +43,8 @@ Db *db_wrap_sqlite(sqlite3 *lite, int owned);
 /* Connect to the server at uri (libpq; connect_timeout 5 s unless the URI says).  0 with *out,
  * or -1 with why (libpq's message, one line) and *out NULL. */
 int db_connect(Db **out, const char *uri, char *why, size_t n);
+/* Another connection to db's server, as db_connect made db's (the same URI). 0 or -1 (why). */
+int db_connect_again(Db *db, Db **out, char *why, size_t n);
 void db_close(Db *db);                 /* NULL accepted */
 int  db_server(const Db *db);          /* 1 PostgreSQL, 0 SQLite */
 sqlite3 *db_sqlite(Db *db);            /* the SQLite connection, NULL on a server */

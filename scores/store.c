@@ -1630,8 +1630,8 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
  * a core) in one snapshot, without a lock: st's connection reads the store's data version
  * (PRAGMA data_version, which changes when any other connection commits) before the first
  * begins its read transaction and after the last has, and the two are equal only when nothing
- * was committed in between, so all began on one snapshot; else, as on a server or one core, 0:
- * st's own connection reads every part.  Writers are never held up, and a store read-only here
+ * was committed in between, so all began on one snapshot; else, as on one core, 0: st's own
+ * connection reads every part.  Writers are never held up, and a store read-only here
  * has its twins too.  Each reads its pages with read(), not mapped: the parts' rows are
  * everywhere in the file, and a map of it each was a first touch of every page twice (1.65 s
  * of CPU on 10^5 runs against 1.27 s, 0.86 s wall against 0.70 s on two cores). */
@@ -1640,13 +1640,54 @@ static int hash_twins(Store *st, Store **tw)
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
     int n = cores < 2 ? 0 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores, k = 0;
     long before, after;
-    if (n == 0 || db_server(st->db) || db_count_of(st->db, "PRAGMA data_version", &before) < 0)
+    if (n == 0 || db_count_of(st->db, "PRAGMA data_version", &before) < 0)
         return 0;
     while (k < n && twin_begin(st, 0, &tw[k], NULL) == 0)
         k++;
     if (k < n || db_count_of(st->db, "PRAGMA data_version", &after) < 0 || after != before) {
         while (k > 0)
             store_close(tw[--k]);
+    }
+    return k;
+}
+
+/* The hash's plan on a server, for its transaction only: each part read in key order through
+ * its table's primary key, not gathered by a bitmap scan and sorted (a part of the runs is
+ * 25 MB of rows), and by its connection's backend alone (the connections are the parallelism;
+ * the server's parallel workers competed with them): 2.7 s on 10^5 runs against 3.9 s. */
+#define HASH_SERVER_PLAN                                                                                            \
+    "SET LOCAL enable_bitmapscan = off; SET LOCAL enable_seqscan = off; SET LOCAL max_parallel_workers_per_gather = 0"
+
+/* On a server: st's connection in a read transaction (REPEATABLE READ) and up to n - 1 more
+ * connections in its very snapshot (pg_export_snapshot, SET TRANSACTION SNAPSHOT), each a
+ * backend of its own on the server, into dbs.  How many (1: st's alone), or -1 when st's
+ * transaction cannot begin. */
+static int hash_server_conns(Store *st, int n, Db **dbs)
+{
+    dbs[0] = st->db;
+    if (db_exec(st->db, "BEGIN") != 0)
+        return -1;
+    if (db_exec(st->db, HASH_SERVER_PLAN) != 0)
+        return -1;
+    char snap[64] = "";
+    DbStmt *q;
+    if (n > 1 && db_prepare(st->db, "SELECT pg_export_snapshot()", &q) == 0) {
+        if (db_step(q) == DB_ROW && db_column_text(q, 0))
+            ed_strlcpy(snap, db_column_text(q, 0), sizeof snap);
+        db_finalize(q);
+    }
+    if (!*snap || strspn(snap, "0123456789ABCDEFabcdef-") != strlen(snap))
+        return 1;
+    int k = 1;
+    for (; k < n; k++) {
+        char why[ED_ERR_MSG], sql[128];
+        if (db_connect_again(st->db, &dbs[k], why, sizeof why) < 0)
+            break;
+        snprintf(sql, sizeof sql, "BEGIN ISOLATION LEVEL REPEATABLE READ; SET TRANSACTION SNAPSHOT '%s'", snap);
+        if (db_exec(dbs[k], sql) != 0 || db_exec(dbs[k], HASH_SERVER_PLAN) != 0) {
+            db_close(dbs[k]);
+            break;
+        }
     }
     return k;
 }
@@ -1660,9 +1701,20 @@ int store_content_hash(Store *st, char out[17], EdError *err)
     snprintf(head, sizeof head, "ecodrive-store user_version=%d\n", v);
     uint64_t digest[HASH_PARTS];
     Store *tw[HASH_TWINS_MAX];
-    int n = hash_twins(st, tw), rc, which = 0;
-    if (n > 0) {
-        Db *dbs[HASH_TWINS_MAX];
+    Db *dbs[HASH_TWINS_MAX];
+    int n, rc, which = 0;
+    if (db_server(st->db)) {
+        long cores = sysconf(_SC_NPROCESSORS_ONLN);
+        n = hash_server_conns(st, cores < 2 ? 1 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores, dbs);
+        rc = n < 0 ? -1 : hash_parts(dbs, n, digest, &which);
+        if (rc < 0)
+            ed_fail(err, st->path, 0, "hashing the store: %s", db_errmsg(dbs[which]));
+        for (int i = n - 1; i >= 0; i--) {
+            db_exec(dbs[i], "COMMIT");
+            if (i > 0)
+                db_close(dbs[i]);
+        }
+    } else if ((n = hash_twins(st, tw)) > 0) {
         for (int i = 0; i < n; i++)
             dbs[i] = tw[i]->db;
         rc = hash_parts(dbs, n, digest, &which);
