@@ -8,6 +8,7 @@
 #include "datadir.h"
 #include "parts.h"
 #include "schema.h"
+#include "shared_map.h"
 
 #include <errno.h>
 #include <math.h>
@@ -242,7 +243,9 @@ static int open_ro(Store *st, const char *uri, int busy_ms, int *version, int *c
     db_close(st->db);
     st->db = NULL;
     sqlite3 *lite = NULL;
-    *code = sqlite3_open_v2(uri, &lite, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX, NULL);
+    /* read-only connections share one map of the file in this process (shared_map.c): the
+     * report's workers read the same pages side by side */
+    *code = sqlite3_open_v2(uri, &lite, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX, shared_map_vfs());
     st->db = lite ? db_wrap_sqlite(lite, 1) : NULL;
     if (!st->db) {
         sqlite3_close_v2(lite);
@@ -1680,7 +1683,7 @@ static int hash_server_conns(Store *st, int n, Db **dbs)
         return 1;
     int k = 1;
     for (; k < n; k++) {
-        char why[ED_ERR_MSG], sql[128];
+        char why[ED_ERR_MSG], sql[192];
         if (db_connect_again(st->db, &dbs[k], why, sizeof why) < 0)
             break;
         snprintf(sql, sizeof sql, "BEGIN ISOLATION LEVEL REPEATABLE READ; SET TRANSACTION SNAPSHOT '%s'", snap);

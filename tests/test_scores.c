@@ -46,6 +46,7 @@
 #include <errno.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -817,6 +818,78 @@ static void test_import_refuses_huge_corrupt_and_conflicting_stores(void **state
     content_hash(trainer, after);
     assert_string_equal(before, after);
     store_close(trainer);
+}
+
+/* The maps of path's file in this process (/proc/self/maps, by device and inode). */
+static int file_map_count(const char *path)
+{
+    struct stat sb;
+    assert_int_equal(stat(path, &sb), 0);
+    FILE *f = fopen("/proc/self/maps", "r");
+    assert_non_null(f);
+    char line[1024];
+    int n = 0;
+    while (fgets(line, sizeof line, f)) {
+        unsigned long a, b, off, ino;
+        unsigned maj, min;
+        char perm[8];
+        if (sscanf(line, "%lx-%lx %7s %lx %x:%x %lu", &a, &b, perm, &off, &maj, &min, &ino) == 7
+            && ino == (unsigned long)sb.st_ino && makedev(maj, min) == sb.st_dev)
+            n++;
+    }
+    fclose(f);
+    return n;
+}
+
+static long long trace_bytes(Store *st)
+{
+    long v = -1;
+    assert_int_equal(db_count_of(store_dbh(st), "SELECT sum(length(trace)) + count(*) FROM runs", &v), 0);
+    return v;
+}
+
+/* Read-only connections share one map of the file (scores/shared_map.c, issue 27: the report's
+ * workers touched each page once in each map): two of them mapping the whole file make one map,
+ * read what the writer reads, and the map goes with the last of them; a file grown since the
+ * map was made is read whole (the pages beyond the map through read()). */
+static void test_readers_share_one_map(void **state)
+{
+    (void)state;
+    char path[512];
+    Store *st = open_fresh_at("shmap.db", path);
+    for (int i = 0; i < 40; i++)
+        add_run(st, i % 2 ? "ana" : "bob", "00000000000000aa", 70 + i, 30, RUN_FINISHED);
+    assert_int_equal(sqlite3_exec(store_db(st), "PRAGMA wal_checkpoint(TRUNCATE)", NULL, NULL, NULL), SQLITE_OK);
+    long long want = trace_bytes(st);
+    store_mmap(st, 0);
+    int before = file_map_count(path);
+    Store *ro[2];
+    EdError err;
+    for (int i = 0; i < 2; i++) {
+        assert_int_equal(store_open_readonly(&ro[i], path, &err), 0);
+        store_mmap(ro[i], STORE_MMAP_WHOLE);
+        assert_true(trace_bytes(ro[i]) == want);
+    }
+    assert_int_equal(file_map_count(path), before + 1);
+    /* the writer adds runs and writes them into the file: it grows past the map */
+    for (int i = 0; i < 60; i++)
+        add_run(st, "cid", "00000000000000aa", 50, 31, RUN_FINISHED);
+    assert_int_equal(sqlite3_exec(store_db(st), "PRAGMA wal_checkpoint(TRUNCATE)", NULL, NULL, NULL), SQLITE_OK);
+    long long grown = trace_bytes(st);
+    assert_true(grown > want);
+    Store *late;
+    assert_int_equal(store_open_readonly(&late, path, &err), 0);
+    store_mmap(late, STORE_MMAP_WHOLE);
+    for (int i = 0; i < 2; i++)
+        assert_true(trace_bytes(ro[i]) == grown);
+    assert_true(trace_bytes(late) == grown);
+    assert_int_equal(file_map_count(path), before + 1);
+    store_close(late);
+    store_close(ro[0]);
+    assert_int_equal(file_map_count(path), before + 1);
+    store_close(ro[1]);
+    assert_int_equal(file_map_count(path), before);
+    store_close(st);
 }
 
 /* The store's content hash in parts (issue 27; docs/store.md): part p holds the runs whose id
@@ -2240,6 +2313,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fmt_g17_is_printf),
         cmocka_unit_test(test_content_hash_in_parts),
+        cmocka_unit_test(test_readers_share_one_map),
         cmocka_unit_test(test_report_walk_in_threads_is_the_walk),
         cmocka_unit_test(test_report_walk_reads_the_events_its_sections_count),
         cmocka_unit_test(test_record_real_run_round_trips),
