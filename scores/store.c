@@ -1630,7 +1630,7 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 #define HASH_TWINS_MAX 4
 
 /* The content hash's connections: up to HASH_TWINS_MAX read-only connections of st's file (one
- * a core) in one snapshot, without a lock: st's connection reads the store's data version
+ * a processor) in one snapshot, without a lock: st's connection reads the store's data version
  * (PRAGMA data_version, which changes when any other connection commits) before the first
  * begins its read transaction and after the last has, and the two are equal only when nothing
  * was committed in between, so all began on one snapshot; else, as on one core, 0: st's own
@@ -1638,12 +1638,18 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
  * has its twins too.  Each reads its pages with read(), not mapped: the parts' rows are
  * everywhere in the file, and a map of it each was a first touch of every page twice (1.65 s
  * of CPU on 10^5 runs against 1.27 s, 0.86 s wall against 0.70 s on two cores). */
-static int hash_twins(Store *st, Store **tw)
+/* How many connections the hash reads its parts with: one a processor, up to HASH_TWINS_MAX. */
+static int hash_conns_wanted(void)
 {
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    int n = cores < 2 ? 0 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores, k = 0;
+    return cores < 2 ? 1 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores;
+}
+
+static int hash_twins(Store *st, Store **tw)
+{
+    int n = hash_conns_wanted(), k = 0;
     long before, after;
-    if (n == 0 || db_count_of(st->db, "PRAGMA data_version", &before) < 0)
+    if (n < 2 || db_count_of(st->db, "PRAGMA data_version", &before) < 0)
         return 0;
     while (k < n && twin_begin(st, 0, &tw[k], NULL) == 0)
         k++;
@@ -1663,14 +1669,13 @@ static int hash_twins(Store *st, Store **tw)
 
 /* On a server: st's connection in a read transaction (REPEATABLE READ) and up to n - 1 more
  * connections in its very snapshot (pg_export_snapshot, SET TRANSACTION SNAPSHOT), each a
- * backend of its own on the server, into dbs.  How many (1: st's alone), or -1 when st's
- * transaction cannot begin. */
+ * backend of its own on the server, into dbs.  How many (1: st's alone; a connection that
+ * cannot be made or take the snapshot is not used), or -1 when st's transaction cannot begin
+ * (st's error; the caller rolls it back). */
 static int hash_server_conns(Store *st, int n, Db **dbs)
 {
     dbs[0] = st->db;
-    if (db_exec(st->db, "BEGIN") != 0)
-        return -1;
-    if (db_exec(st->db, HASH_SERVER_PLAN) != 0)
+    if (db_exec(st->db, "BEGIN") != 0 || db_exec(st->db, HASH_SERVER_PLAN) != 0)
         return -1;
     char snap[64] = "";
     DbStmt *q;
@@ -1707,11 +1712,12 @@ int store_content_hash(Store *st, char out[17], EdError *err)
     Db *dbs[HASH_TWINS_MAX];
     int n, rc, which = 0;
     if (db_server(st->db)) {
-        long cores = sysconf(_SC_NPROCESSORS_ONLN);
-        n = hash_server_conns(st, cores < 2 ? 1 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores, dbs);
+        n = hash_server_conns(st, hash_conns_wanted(), dbs);
         rc = n < 0 ? -1 : hash_parts(dbs, n, digest, &which);
         if (rc < 0)
             ed_fail(err, st->path, 0, "hashing the store: %s", db_errmsg(dbs[which]));
+        if (n < 0)
+            db_exec(st->db, "ROLLBACK");
         for (int i = n - 1; i >= 0; i--) {
             db_exec(dbs[i], "COMMIT");
             if (i > 0)
