@@ -89,6 +89,12 @@ static int names_marked(Store *st)
 static void names_mark(Store *st)
 {
     DbStmt *q = NULL;
+    /* a server's user who may not make the table is not asked to (a failed statement is an
+     * error in the server's log at every opening) */
+    long may = 1;
+    if (db_server(st->db) && db_has_table(st->db, SCHEMA_MARKS_TABLE) == 0
+        && (db_count_of(st->db, "SELECT has_schema_privilege(current_schema(), 'CREATE')::int", &may) < 0 || !may))
+        return;
     int ok = db_exec(st->db, "BEGIN IMMEDIATE") == 0; /* one commit (one sync), not one a statement */
     if (ok && db_exec_ddl(st->db, "CREATE TABLE IF NOT EXISTS " SCHEMA_MARKS_TABLE " (name TEXT PRIMARY KEY)") == 0
         && db_prepare(st->db, "INSERT INTO " SCHEMA_MARKS_TABLE "(name) SELECT ?1 WHERE NOT EXISTS"

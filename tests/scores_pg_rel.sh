@@ -12,7 +12,8 @@
 #      too): all 300 there, `scores check` clean;
 #   4. a writer killed with -9 mid-run: nothing half-written, every printed run stored;
 #   5. the server down: the run is kept pending, and recorded once the server is back;
-#   6. a run the server refuses half way: nothing of it stored, pending, recorded later.
+#   6. a run the server refuses half way: nothing of it stored, pending, recorded later;
+#   7. a trainer's role without the right to make tables: no refused statement at its openings.
 set -u
 . tests/sh/lib.sh
 . tests/sh/pg_cluster.sh
@@ -215,6 +216,29 @@ refuse "ALTER TABLE timing DROP CONSTRAINT no_terminus"
 expect_rc 0 "$E" scores check --db "$REF"
 has "ok: 1 runs, 3 timing points"
 grep -q "recorded 1 pending run" "$T/err" || fail "refused run: not recorded after: $(cat "$T/err")"
+
+# ---- 7. a trainer's role that may read and write the rows but not make tables (PostgreSQL 15's
+# default on the public schema for a role that does not own it), on a depot made before the
+# names mark (its table dropped): each opening reads the names again, and asks the server
+# nothing it is refused (no error in the server's log), the hash in one snapshot too
+DEP=$(pg_newdb dml) || fail "createdb dml"
+"$E" run --line demo --driver-model coast --driver "Ana" --db "$DEP" >/dev/null 2>&1 || fail "dml: the owner's run"
+dml() { pg_as "$PG_BIN/psql" -q -h "$PG_DIR" -U ecodrive -d dml -c "$1" >/dev/null || fail "psql: $1"; }
+dml "DROP TABLE store_marks"
+dml "CREATE ROLE trainer LOGIN"
+dml "GRANT SELECT, INSERT, UPDATE, DELETE ON ALL TABLES IN SCHEMA public TO trainer"
+TR="postgresql://trainer@/dml?host=$PG_DIR"
+before=$(grep -c ERROR "$PG_DIR/log")
+for k in 1 2; do
+    expect_rc 0 "$E" scores leaderboard --line demo --db "$TR"
+    has "Ana"
+done
+expect_rc 0 "$E" scores hash --db "$TR"
+h_tr=$(cat "$T/out")
+expect_rc 0 "$E" scores hash --db "$DEP"
+[ "$(cat "$T/out")" = "$h_tr" ] || fail "dml: the trainer's hash $h_tr is not the owner's $(cat "$T/out")"
+after=$(grep -c ERROR "$PG_DIR/log")
+[ "$after" = "$before" ] || fail "dml: the trainer's openings left errors in the server's log: $(grep ERROR "$PG_DIR/log" | tail -3)"
 
 [ "$fails" = 0 ] || { echo "scores_pg_rel.sh: $fails failure(s)" >&2; exit 1; }
 echo "scores_pg_rel.sh: ok"
