@@ -63,25 +63,30 @@ static int mf_close(sqlite3_file *f)
         pthread_mutex_unlock(&maps_mu);
         m->map = NULL;
     }
-    int rc = REAL(f)->pMethods->xClose(REAL(f));
-    return rc;
+    return REAL(f)->pMethods->xClose(REAL(f));
 }
 
-static int mf_read(sqlite3_file *f, void *b, int n, sqlite3_int64 off) { return REAL(f)->pMethods->xRead(REAL(f), b, n, off); }
-static int mf_write(sqlite3_file *f, const void *b, int n, sqlite3_int64 off) { return REAL(f)->pMethods->xWrite(REAL(f), b, n, off); }
-static int mf_truncate(sqlite3_file *f, sqlite3_int64 size) { return REAL(f)->pMethods->xTruncate(REAL(f), size); }
-static int mf_sync(sqlite3_file *f, int flags) { return REAL(f)->pMethods->xSync(REAL(f), flags); }
-static int mf_size(sqlite3_file *f, sqlite3_int64 *size) { return REAL(f)->pMethods->xFileSize(REAL(f), size); }
-static int mf_lock(sqlite3_file *f, int l) { return REAL(f)->pMethods->xLock(REAL(f), l); }
-static int mf_unlock(sqlite3_file *f, int l) { return REAL(f)->pMethods->xUnlock(REAL(f), l); }
-static int mf_reserved(sqlite3_file *f, int *out) { return REAL(f)->pMethods->xCheckReservedLock(REAL(f), out); }
-static int mf_control(sqlite3_file *f, int op, void *arg) { return REAL(f)->pMethods->xFileControl(REAL(f), op, arg); }
+/* everything but the map: the unix VFS's file */
+#define TO_REAL(method, ...) REAL(f)->pMethods->method(REAL(f), __VA_ARGS__)
+static int mf_read(sqlite3_file *f, void *b, int n, sqlite3_int64 off) { return TO_REAL(xRead, b, n, off); }
+static int mf_write(sqlite3_file *f, const void *b, int n, sqlite3_int64 off) { return TO_REAL(xWrite, b, n, off); }
+static int mf_truncate(sqlite3_file *f, sqlite3_int64 size) { return TO_REAL(xTruncate, size); }
+static int mf_sync(sqlite3_file *f, int flags) { return TO_REAL(xSync, flags); }
+static int mf_size(sqlite3_file *f, sqlite3_int64 *size) { return TO_REAL(xFileSize, size); }
+static int mf_lock(sqlite3_file *f, int l) { return TO_REAL(xLock, l); }
+static int mf_unlock(sqlite3_file *f, int l) { return TO_REAL(xUnlock, l); }
+static int mf_reserved(sqlite3_file *f, int *out) { return TO_REAL(xCheckReservedLock, out); }
+static int mf_control(sqlite3_file *f, int op, void *arg) { return TO_REAL(xFileControl, op, arg); }
 static int mf_sector(sqlite3_file *f) { return REAL(f)->pMethods->xSectorSize(REAL(f)); }
 static int mf_device(sqlite3_file *f) { return REAL(f)->pMethods->xDeviceCharacteristics(REAL(f)); }
-static int mf_shm_map(sqlite3_file *f, int pg, int sz, int ext, void volatile **pp) { return REAL(f)->pMethods->xShmMap(REAL(f), pg, sz, ext, pp); }
-static int mf_shm_lock(sqlite3_file *f, int off, int n, int flags) { return REAL(f)->pMethods->xShmLock(REAL(f), off, n, flags); }
+static int mf_shm_map(sqlite3_file *f, int pg, int sz, int ext, void volatile **pp)
+{
+    return TO_REAL(xShmMap, pg, sz, ext, pp);
+}
+static int mf_shm_lock(sqlite3_file *f, int off, int n, int flags) { return TO_REAL(xShmLock, off, n, flags); }
 static void mf_shm_barrier(sqlite3_file *f) { REAL(f)->pMethods->xShmBarrier(REAL(f)); }
-static int mf_shm_unmap(sqlite3_file *f, int del) { return REAL(f)->pMethods->xShmUnmap(REAL(f), del); }
+static int mf_shm_unmap(sqlite3_file *f, int del) { return TO_REAL(xShmUnmap, del); }
+#undef TO_REAL
 
 /* The process's map of m's file, made when there is none (of the file's size now): the file
  * opened again read-only by its name (the unix VFS's descriptor is its own), and only when it
@@ -171,11 +176,23 @@ static int mv_open(sqlite3_vfs *v, sqlite3_filename name, sqlite3_file *f, int f
 
 #define U unix_vfs
 static int mv_delete(sqlite3_vfs *v, const char *n, int sync) { (void)v; return U->xDelete(U, n, sync); }
-static int mv_access(sqlite3_vfs *v, const char *n, int flags, int *out) { (void)v; return U->xAccess(U, n, flags, out); }
-static int mv_full(sqlite3_vfs *v, const char *n, int len, char *out) { (void)v; return U->xFullPathname(U, n, len, out); }
+static int mv_access(sqlite3_vfs *v, const char *n, int flags, int *out)
+{
+    (void)v;
+    return U->xAccess(U, n, flags, out);
+}
+static int mv_full(sqlite3_vfs *v, const char *n, int len, char *out)
+{
+    (void)v;
+    return U->xFullPathname(U, n, len, out);
+}
 static void *mv_dlopen(sqlite3_vfs *v, const char *n) { (void)v; return U->xDlOpen(U, n); }
 static void mv_dlerror(sqlite3_vfs *v, int n, char *msg) { (void)v; U->xDlError(U, n, msg); }
-static void (*mv_dlsym(sqlite3_vfs *v, void *h, const char *sym))(void) { (void)v; return U->xDlSym(U, h, sym); }
+static void (*mv_dlsym(sqlite3_vfs *v, void *h, const char *sym))(void)
+{
+    (void)v;
+    return U->xDlSym(U, h, sym);
+}
 static void mv_dlclose(sqlite3_vfs *v, void *h) { (void)v; U->xDlClose(U, h); }
 static int mv_random(sqlite3_vfs *v, int n, char *out) { (void)v; return U->xRandomness(U, n, out); }
 static int mv_sleep(sqlite3_vfs *v, int us) { (void)v; return U->xSleep(U, us); }
@@ -194,8 +211,7 @@ static void do_register(void)
         return;
     map_vfs = (sqlite3_vfs){2, (int)(sizeof(MapFile) + (size_t)unix_vfs->szOsFile), unix_vfs->mxPathname, NULL,
                             SHARED_MAP_VFS, NULL, mv_open, mv_delete, mv_access, mv_full, mv_dlopen, mv_dlerror,
-                            mv_dlsym, mv_dlclose, mv_random, mv_sleep, mv_time, mv_error, mv_time64,
-                            NULL, NULL, NULL};
+                            mv_dlsym, mv_dlclose, mv_random, mv_sleep, mv_time, mv_error, mv_time64, NULL, NULL, NULL};
     registered = sqlite3_vfs_register(&map_vfs, 0) == SQLITE_OK;
 }
 

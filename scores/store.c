@@ -1172,9 +1172,10 @@ int store_walk_start_kinds(Store *st, const StoreFilter *f, const StoreDates *d,
 }
 
 /* A twin of st, begun while nothing can be committed (st holds the write lock, or checks the
- * data version before and after): its own read-only connection to st's file (not waiting long: a lock in the way means one
- * connection, not a stall), mapped as mmap says, in a read transaction whose snapshot is
- * st's; maps (may be NULL): the maps of the file its first read made.  0, or -1 (*ts NULL). */
+ * data version before and after): its own read-only connection to st's file (not waiting
+ * long: a lock in the way means one connection, not a stall), mapped as mmap says, in a read
+ * transaction whose snapshot is st's; maps (may be NULL): the maps of the file its first read
+ * made.  0, or -1 (*ts NULL). */
 static int twin_begin(Store *st, int mmap, Store **ts, FileMaps *maps)
 {
     FileMaps seen;
