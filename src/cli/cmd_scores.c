@@ -2431,10 +2431,13 @@ static EdStatus sub_plot(ScoresArgs *a, Target *t, Store *st)
 static const char hash_help[] =
     "usage: ecodrive scores hash [--db FILE]\n"
     "\n"
-    "Prints the content hash of the store (16 hex digits): FNV-1a 64 over a canonical\n"
-    "dump of every row of runs, timing and events in primary-key order, each value\n"
-    "with its type.  Two stores with the same runs give the same hash whatever their\n"
-    "file layout; any changed, added or removed value changes it.\n";
+    "Prints the content hash of the store (16 hex digits): XXH3-64 over a canonical\n"
+    "dump of every row of runs, timing, events, judgements and advice in primary-key\n"
+    "order, each value with its type, in 16 parts by the run id's first hex digit\n"
+    "(read side by side; docs/store.md).  Two stores with the same runs give the same\n"
+    "hash whatever their file layout or back-end; any changed, added or removed value\n"
+    "changes it.  Hashes made before ecodrive 0.26 (one FNV-1a stream) differ: compare\n"
+    "hashes made by the same version.\n";
 
 static EdStatus sub_hash(ScoresArgs *a, Target *t, Store *st)
 {
