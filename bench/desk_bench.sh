@@ -71,6 +71,7 @@ echo "desk (PostgreSQL): $(pg_as "$PG_BIN/psql" -tA -d "$PG_URI" -c 'SELECT coun
 timed "PG leaderboard --line demo" "$E" scores leaderboard --line demo --db "$PG_URI"
 timed "PG history --driver 'driver 007'" "$E" scores history --driver "driver 007" --db "$PG_URI"
 REPEAT=1 timed "PG report --line demo --driver 'driver 007'" "$E" scores report --line demo --driver "driver 007" --db "$PG_URI"
+REPEAT=0 timed "PG report --line demo (every driver)" "$E" scores report --line demo --db "$PG_URI"
 REPEAT=1 timed "PG hash" "$E" scores hash --db "$PG_URI"
 h1=$("$E" scores hash --db "$DB")
 h2=$("$E" scores hash --db "$PG_URI")

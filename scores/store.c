@@ -962,49 +962,260 @@ struct StoreWalk {
     int              has_d;
     FileMaps         maps;        /* a twin's map of the file (store_walk_fill) */
     const char      *ndriver;     /* a twin's driver being read */
+    struct WalkBatch *batch;      /* on a server: its runs read WALK_BATCH at a time */
 };
 
 /* The run whose rowid is bound to w->run, with its timing points and events, into r. */
 static int walk_read(StoreWalk *w, RunRecord *r, EdError *err);
 static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *r, EdError *err);
 
-/* w's statements on its Store's connection. 0 or -1 (err). */
-static int walk_prepare(StoreWalk *w, unsigned events_only, EdError *err)
+/* The columns fill_timing and fill_event read, in their order. */
+#define TIMING_COLS "idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
+#define EVENT_COLS  "kind, station, km, time_s, value, value2"
+static void fill_timing(DbStmt *s, void *elem);
+static void fill_event(DbStmt *s, void *elem);
+
+/* " AND (kind='…' OR …)" for the kinds events_only has, "" for every kind (issue 27: the report
+ * counts three kinds, and a run's other events — its timing points, stops and departures, 8 of
+ * 8 a run on demo — were most of the rows it decoded); the kinds as text_event_parse reads
+ * them, by name, each compared (kind IN (…) would make SQLite build a table of the list at
+ * each run). */
+static void event_kinds_sql(char *buf, size_t n, unsigned events_only)
 {
-    char cols[2048], one[4096], ev[512];
-    run_cols_sql(cols, sizeof cols, "", 1, 1);
-    snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
-    /* only the kinds asked for (issue 27: the report counts three kinds, and a run's other
-     * events — its timing points, stops and departures, 8 of 8 a run on demo — were most of
-     * the rows it decoded); the kinds as text_event_parse reads them, by name, each compared
-     * (kind IN (…) would make SQLite build a table of the list at each run) */
-    size_t k = (size_t)snprintf(ev, sizeof ev, "SELECT kind, station, km, time_s, value, value2 FROM events"
-                                " WHERE run_id=?1");
-    for (int i = 0, first = 1; events_only && i <= EV_STALL && k < sizeof ev; i++)
+    size_t k = 0;
+    buf[0] = '\0';
+    for (int i = 0, first = 1; events_only && i <= EV_STALL && k < n; i++)
         if (events_only & (1u << i)) {
-            k += (size_t)snprintf(ev + k, sizeof ev - k, "%skind='%s'", first ? " AND (" : " OR ",
+            k += (size_t)snprintf(buf + k, n - k, "%skind='%s'", first ? " AND (" : " OR ",
                                   sim_event_name((SimEventKind)i));
             first = 0;
         }
-    if (events_only && k < sizeof ev)
-        k += (size_t)snprintf(ev + k, sizeof ev - k, ")");
-    if (k < sizeof ev)
-        snprintf(ev + k, sizeof ev - k, " ORDER BY seq");
+    if (events_only && k < n)
+        snprintf(buf + k, n - k, ")");
+}
+
+/* ---- a server's walk in batches (issue 27: a run read by three queries was three round trips
+ * to the server, 34 s of the report of 10^5 runs on a depot): the rows of WALK_BATCH runs of
+ * the listing in one query, their timing points, events and advice in one query each, each
+ * child row with its run's id last to tell whose it is.  Read in the listing's order (the
+ * report's and the export's), each batch read once. ---- */
+#define WALK_BATCH 256
+
+typedef struct WalkBatch {
+    DbStmt   *run, *timing, *events, *advice; /* WHERE rowid / run_id IN (?1 … ?WALK_BATCH) */
+    RunRecord r[WALK_BATCH];
+    struct BatchId {
+        const char *id;
+        int         i;
+    } by_id[WALK_BATCH]; /* r's ids and indexes, in the order of the ids */
+    int       from, n; /* runs from .. from + n of the listing, read (each handed over once) */
+} WalkBatch;
+
+/* "IN (?1, …, ?WALK_BATCH)" */
+static void batch_in(char *buf, size_t n)
+{
+    size_t k = (size_t)snprintf(buf, n, "IN (");
+    for (int i = 1; i <= WALK_BATCH && k < n; i++)
+        k += (size_t)snprintf(buf + k, n - k, "%s?%d", i > 1 ? "," : "", i);
+    if (k < n)
+        snprintf(buf + k, n - k, ")");
+}
+
+static int batch_prepare(StoreWalk *w, const char *cols, const char *kinds, EdError *err)
+{
+    WalkBatch *b = calloc(1, sizeof *b);
+    if (!b)
+        return ed_fail(err, w->st->path, 0, "out of memory");
+    w->batch = b;
+    char in[WALK_BATCH * 6 + 8], sql[4][8192];
+    batch_in(in, sizeof in);
+    snprintf(sql[0], sizeof sql[0], "SELECT %s, rowid FROM runs WHERE rowid %s", cols, in);
+    snprintf(sql[1], sizeof sql[1], "SELECT " TIMING_COLS ", run_id FROM timing WHERE run_id %s ORDER BY run_id, idx", in);
+    snprintf(sql[2], sizeof sql[2], "SELECT " EVENT_COLS ", run_id FROM events WHERE run_id %s%s ORDER BY run_id, seq", in,
+             kinds);
+    snprintf(sql[3], sizeof sql[3], "SELECT format, shown, run_id FROM advice WHERE run_id %s", in);
+    DbStmt **q[] = {&b->run, &b->timing, &b->events, &b->advice};
+    for (int i = 0; i < 4; i++)
+        if (db_prepare(w->st->db, sql[i], q[i]) != 0)
+            return store_db_fail(w->st, err, "reading the run list");
+    return 0;
+}
+
+static void batch_free(WalkBatch *b)
+{
+    if (!b)
+        return;
+    for (int i = 0; i < b->n; i++)
+        record_free(&b->r[i]);
+    db_finalize(b->run);
+    db_finalize(b->timing);
+    db_finalize(b->events);
+    db_finalize(b->advice);
+    free(b);
+}
+
+static int by_run_id(const void *a, const void *b)
+{
+    return strcmp(((const struct BatchId *)a)->id, ((const struct BatchId *)b)->id);
+}
+
+static void batch_sort(WalkBatch *b)
+{
+    for (int i = 0; i < b->n; i++)
+        b->by_id[i] = (struct BatchId){b->r[i].id, i};
+    qsort(b->by_id, (size_t)b->n, sizeof *b->by_id, by_run_id);
+}
+
+/* The run of the batch whose id s's column col holds, or NULL. */
+static RunRecord *batch_run_of(WalkBatch *b, DbStmt *s, int col)
+{
+    struct BatchId key = {db_column_text(s, col), 0};
+    const struct BatchId *f = key.id ? bsearch(&key, b->by_id, (size_t)b->n, sizeof key, by_run_id) : NULL;
+    return f ? &b->r[f->i] : NULL;
+}
+
+/* Every row of s (bound, its last column the run id, by run id) appended to its run's timing
+ * points (events 0) or events: 0, -1 out of memory, -2 the server's error. */
+static int batch_children(WalkBatch *b, DbStmt *s, int events)
+{
+    RunRecord *r = NULL;
+    int rc, cap = 0, idcol = events ? 6 : 9;
+    size_t sz = events ? sizeof(RunEvent) : sizeof(RunTiming);
+    while ((rc = db_step(s)) == DB_ROW) {
+        const char *id = db_column_text(s, idcol);
+        if (!r || !id || strcmp(r->id, id) != 0) {
+            r = batch_run_of(b, s, idcol);
+            cap = 0;
+            if (!r)
+                continue; /* cannot be: the run ids bound are the batch's */
+        }
+        void **v = events ? (void **)&r->events : (void **)&r->timing;
+        int *n = events ? &r->nevents : &r->ntiming;
+        char *g = ed_grow(*v, *n, &cap, 16, sz);
+        if (!g)
+            return -1;
+        *v = g;
+        (events ? fill_event : fill_timing)(s, g + (size_t)(*n)++ * sz);
+    }
+    return rc == DB_DONE ? 0 : -2;
+}
+
+/* The advice rows of s (bound) into their runs: 0, -1 out of memory, -2 the server's error. */
+static int batch_advice(WalkBatch *b, DbStmt *s)
+{
+    int rc;
+    while ((rc = db_step(s)) == DB_ROW) {
+        RunRecord *r = batch_run_of(b, s, 2);
+        const char *fmt = (const char *)db_column_text(s, 0);
+        int bytes = db_column_bytes(s, 1);
+        const void *blob = db_column_blob(s, 1);
+        if (r && !r->advice && fmt && !strcmp(fmt, STORE_ADVICE_FORMAT) && blob && bytes > 0
+            && bytes % STORE_ADVICE_REC == 0) {
+            if (!(r->advice = malloc((size_t)bytes)))
+                return -1;
+            memcpy(r->advice, blob, (size_t)bytes);
+            r->advice_len = (size_t)bytes;
+        }
+    }
+    return rc == DB_DONE ? 0 : -2;
+}
+
+/* Runs from .. from + WALK_BATCH of w's listing (fewer at its end) read into its batch. 0, or
+ * -1 with err. */
+static int batch_read(StoreWalk *w, int from, EdError *err)
+{
+    WalkBatch *b = w->batch;
+    for (int i = 0; i < b->n; i++)
+        record_free(&b->r[i]);
+    b->from = from;
+    b->n = w->n - from < WALK_BATCH ? w->n - from : WALK_BATCH;
+    for (int i = 0; i < WALK_BATCH; i++) {
+        if (i < b->n)
+            db_bind_int(b->run, i + 1, w->rowids[from + i]);
+        else
+            db_bind_null(b->run, i + 1);
+    }
+    int rc, got = 0, ncols = -1;
+    while ((rc = db_step(b->run)) == DB_ROW) {
+        if (ncols < 0)
+            ncols = db_column_count(b->run);
+        long long rowid = db_column_int64(b->run, ncols - 1);
+        int k = 0;
+        while (k < b->n && w->rowids[from + k] != rowid)
+            k++;
+        if (k == b->n || b->r[k].id[0])
+            continue; /* cannot be: the rowids bound are the batch's, each once */
+        if (read_run_row(b->run, &b->r[k]) < 0) {
+            db_reset(b->run);
+            return ed_fail(err, w->st->path, 0, "out of memory");
+        }
+        got++;
+    }
+    db_reset(b->run);
+    if (rc != DB_DONE)
+        return store_db_fail(w->st, err, "reading the run");
+    if (got < b->n) /* gone since it was listed: cannot be, inside one snapshot */
+        return ed_fail(err, w->st->path, 0, "a run listed is no longer there");
+    for (int i = 0; i < b->n; i++) /* the row's counts: what its children's rows now say */
+        b->r[i].ntiming = b->r[i].nevents = 0;
+    batch_sort(b);
+    DbStmt *q[] = {b->timing, b->events, b->advice};
+    rc = 0;
+    for (int j = 0; rc == 0 && j < 3; j++) {
+        if (!q[j])
+            continue;
+        for (int i = 0; i < WALK_BATCH; i++) {
+            if (i < b->n)
+                db_bind_text(q[j], i + 1, b->r[i].id);
+            else
+                db_bind_null(q[j], i + 1);
+        }
+        rc = j < 2 ? batch_children(b, q[j], j == 1) : batch_advice(b, q[j]);
+        db_reset(q[j]);
+    }
+    if (rc == -1)
+        return ed_fail(err, w->st->path, 0, "out of memory");
+    if (rc < 0)
+        return store_db_fail(w->st, err, "reading the run");
+    return 0;
+}
+
+/* Run i of w's listing into r, from its batch (read when i is not in it): 1, or -1 with err. */
+static int batch_take(StoreWalk *w, int i, RunRecord *r, EdError *err)
+{
+    WalkBatch *b = w->batch;
+    if ((i < b->from || i >= b->from + b->n || !b->r[i - b->from].id[0]) && batch_read(w, i, err) < 0)
+        return -1;
+    *r = b->r[i - b->from];
+    memset(&b->r[i - b->from], 0, sizeof *r); /* handed over */
+    return 1;
+}
+
+/* w's statements on its Store's connection. 0 or -1 (err). */
+static int walk_prepare(StoreWalk *w, unsigned events_only, EdError *err)
+{
+    char cols[2048], one[4096], ev[512], kinds[400];
+    run_cols_sql(cols, sizeof cols, "", 1, 1);
+    snprintf(one, sizeof one, "SELECT %s FROM runs WHERE rowid=?1", cols);
+    event_kinds_sql(kinds, sizeof kinds, events_only);
+    snprintf(ev, sizeof ev, "SELECT " EVENT_COLS " FROM events WHERE run_id=?1%s ORDER BY seq", kinds);
     Db *db = w->st->db;
-    if (db_prepare(db, one, &w->run) != 0
-        || db_prepare(db,
-                      "SELECT idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m"
-                      " FROM timing WHERE run_id=?1 ORDER BY idx",
-                      &w->timing) != 0
+    if (db_prepare(db, one, &w->run) != 0 || db_prepare(db, "SELECT " TIMING_COLS " FROM timing WHERE run_id=?1 ORDER BY idx", &w->timing) != 0
         || db_prepare(db, ev, &w->events) != 0
         || db_prepare(db, ADVICE_SQL, &w->advice) != 0)
         return store_db_fail(w->st, err, "reading the run list");
+    if (db_server(db) && batch_prepare(w, cols, kinds, err) < 0)
+        return -1;
     /* no advice recorded in this snapshot (a store of runs before v5, or of scripts): no
      * look-up a run for it (issue 27) */
     long any = 1;
     if (db_count_of(db, "SELECT EXISTS (SELECT 1 FROM advice)", &any) == 0 && !any) {
         db_finalize(w->advice);
         w->advice = NULL;
+        if (w->batch) {
+            db_finalize(w->batch->advice);
+            w->batch->advice = NULL;
+        }
     }
     return 0;
 }
@@ -1309,6 +1520,8 @@ int store_walk_next(StoreWalk *w, RunRecord *r, EdError *err)
     memset(r, 0, sizeof *r);
     if (w->next >= w->n)
         return 0;
+    if (w->batch)
+        return batch_take(w, w->next++, r, err);
     db_bind_int(w->run, 1, w->rowids[w->next++]);
     return walk_read(w, r, err);
 }
@@ -1332,6 +1545,8 @@ int store_walk_read_at(StoreWalk *w, int i, RunRecord *r, EdError *err)
     }
     if (i < 0 || i >= w->n)
         return 0;
+    if (w->batch)
+        return batch_take(w, i, r, err);
     db_bind_int(w->run, 1, w->rowids[i]);
     return walk_read(w, r, err);
 }
@@ -1340,6 +1555,7 @@ void store_walk_end(StoreWalk *w)
 {
     if (!w)
         return;
+    batch_free(w->batch);
     db_finalize(w->run);
     db_finalize(w->timing);
     db_finalize(w->events);

@@ -136,6 +136,17 @@ for w in 1 2 3; do
         grep -q "$id" "$T/con.csv" || { fail "writer $w: run $id printed but not stored"; break; }
     done
 done
+# the 300 runs read back by a server's walk, 256 runs a batch (scores/store.c): the report and
+# the export of the server byte for byte those of its copy in a file (across a batch's end)
+expect_rc 0 "$E" scores export --to "$T/con.db" --db "$CON"
+for c in "report --line demo" "report --line demo --csv" "export" "history --driver Writer_2"; do
+    set -- $c
+    [ "$c" = "history --driver Writer_2" ] && set -- history --driver "Writer 2"
+    SOURCE_DATE_EPOCH=1798153265 "$E" scores "$@" --db "$CON" >"$T/c1" 2>&1
+    SOURCE_DATE_EPOCH=1798153265 "$E" scores "$@" --db "$T/con.db" >"$T/c2" 2>&1
+    cmp -s "$T/c1" "$T/c2" || fail "scores $c: the server's and its copy's differ: $(diff "$T/c1" "$T/c2" | head -4)"
+    [ -s "$T/c1" ] || fail "scores $c: no output"
+done
 
 # ---- 4. a writer killed with -9 mid-run
 { echo "line,stock,script,driver_model,vt,coast_below,brake_rate,dx"; k=0; while [ $k -lt 400 ]; do
