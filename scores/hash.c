@@ -36,7 +36,7 @@ static void sink_flush(HashSink *k)
     k->len = 0;
 }
 
-static inline void fnv(HashSink *k, const void *p, size_t n)
+static inline void sink_put(HashSink *k, const void *p, size_t n)
 {
     if (!k->x) {
         k->h = ed_fnv1a(k->h, p, n);
@@ -60,9 +60,9 @@ static void hex16(uint64_t h, char out[17])
     snprintf(out, 17, "%016llx", (unsigned long long)h);
 }
 
-static void fnv_str(HashSink *h, const char *s)
+static void sink_str(HashSink *h, const char *s)
 {
-    fnv(h, s, strlen(s));
+    sink_put(h, s, strlen(s));
 }
 
 /* ---- "%.17g" without printf (issue 27: printf's exact conversion was half of `scores hash`,
@@ -190,10 +190,10 @@ static void hash_sized(HashSink *h, char tag, const void *p, int n)
     *q++ = tag;
     q = put_u64(q, (uint64_t)(n < 0 ? 0 : n));
     *q++ = ':';
-    fnv(h, buf, (size_t)(q - buf));
+    sink_put(h, buf, (size_t)(q - buf));
     if (p)
-        fnv(h, p, (size_t)n);
-    fnv(h, ";", 1);
+        sink_put(h, p, (size_t)n);
+    sink_put(h, ";", 1);
 }
 
 /* "I<int>;" and "F<%.17g>;" of a value into buf (64 bytes); their length. */
@@ -227,13 +227,13 @@ static void hash_value(HashSink *h, DbStmt *s, int i)
     db_column_value(s, i, &v);
     switch (v.type) {
     case DB_NULL:
-        fnv(h, "N;", 2);
+        sink_put(h, "N;", 2);
         break;
     case DB_INTEGER:
-        fnv(h, buf, int_text(buf, v.i64));
+        sink_put(h, buf, int_text(buf, v.i64));
         break;
     case DB_FLOAT:
-        fnv(h, buf, float_text(buf, v.f64));
+        sink_put(h, buf, float_text(buf, v.f64));
         break;
     default:
         hash_sized(h, v.type == DB_TEXT ? 'T' : 'B', v.p, v.n);
@@ -282,19 +282,19 @@ static int hash_rows_as(Db *db, const char *table, const char *const *cols, cons
         db_stream(s); /* many rows: row by row, not all of them in memory (a server's 674 MB) */
     int rc, rows = 0;
     if (!lazy) {
-        fnv_str(h, "table ");
-        fnv_str(h, table);
-        fnv_str(h, "\n");
+        sink_str(h, "table ");
+        sink_str(h, table);
+        sink_str(h, "\n");
     }
     while ((rc = db_step(s)) == DB_ROW) {
         if (lazy && rows++ == 0) {
-            fnv_str(h, "table ");
-            fnv_str(h, table);
-            fnv_str(h, "\n");
+            sink_str(h, "table ");
+            sink_str(h, table);
+            sink_str(h, "\n");
         }
         for (int i = 0, nc = db_column_count(s); i < nc; i++)
             hash_value(h, s, i);
-        fnv(h, "\n", 1);
+        sink_put(h, "\n", 1);
     }
     db_finalize(s);
     return rc == DB_DONE ? 0 : -1;
@@ -471,7 +471,7 @@ int hash_run_checksum_db(Db *db, const char *id, char out[17])
         return -1;
     HashSink h = SINK_FNV(ED_FNV_OFFSET);
     HashRows w = {id, NULL, NULL};
-    fnv_str(&h, "ecodrive-run v3\n");
+    sink_str(&h, "ecodrive-run v3\n");
     if (hash_tables(db, &w, cols, 1, &h) < 0)
         return -1;
     hex16(h.h, out);
