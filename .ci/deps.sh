@@ -1,7 +1,7 @@
 #!/bin/sh
 # Install the Debian packages ecodrive needs, when missing (README: Dependencies).
 # As root: apt-get install. Otherwise: print the one line to run, and fail.
-PKGS="gcc make pkg-config libncurses-dev libsqlite3-dev libxxhash-dev libinih-dev libcjson-dev libgsl-dev libcairo2-dev libcmocka-dev libunistring-dev libxml2-dev libpq-dev postgresql tmux valgrind man-db parallel jq faketime libicu-dev poppler-utils sqlite3 python3"
+PKGS="gcc make pkg-config libncurses-dev libsqlite3-dev libxxhash-dev libinih-dev libcjson-dev libgsl-dev libcairo2-dev libcmocka-dev libunistring-dev libxml2-dev libpq-dev postgresql tmux valgrind man-db parallel jq faketime libicu-dev poppler-utils sqlite3 python3 xxhash"
 # extra packages for one target (make fuzz: clang libclang-rt-14-dev)
 [ $# -gt 0 ] && PKGS="$*"
 missing=""

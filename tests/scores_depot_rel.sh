@@ -4,7 +4,8 @@
 # imported from the server (`scores import postgresql://…`): `scores hash` equal at every step;
 # an existing file or a server store with runs is refused and left as it was; an unreachable
 # server leaves no file behind.  (Before: `import postgresql://…` "cannot open" and an empty
-# file; no --to.)  The store's classes of trainees go with the copy.
+# file; no --to.)  The store's classes of trainees go with the copy.  The hash against its
+# definition, computed by another program (tests/sh/store_hash.py).
 set -u
 . tests/sh/lib.sh
 . tests/sh/pg_cluster.sh
@@ -69,5 +70,27 @@ expect_rc 0 "$E" scores export --to "$MK" --db "$T/ro.db"
 expect_rc 0 "$E" scores history --driver Bea --db "$MK"
 has "— 1 run"
 [ "$(marks)" = 1 ] || fail "the depot not marked again: $(marks)"
+# the hash against its definition (docs/store.md) computed by another program, Python's sqlite3 and
+# xxhsum (tests/sh/store_hash.py): the laptop's, and a store with past judgements (a rescore), an
+# advice row, a NULL, a run whose id is no hex digit and a timing row of no run
+indep() { # DB: ecodrive's hash and the other program's, equal
+    a=$("$E" scores hash --db "$1") || fail "scores hash $1"
+    b=$(python3 tests/sh/store_hash.py "$1") || fail "store_hash.py $1"
+    [ -n "$a" ] && [ "$a" = "$b" ] || fail "scores hash of $1: ecodrive $a, its definition $b"
+}
+indep "$DB"
+cp "$DB" "$T/rich.db"
+printf '[score]\nbase = 90\n' >"$T/strict.ini"
+expect_rc 0 "$E" scores rescore --policy "$T/strict.ini" --line demo --db "$T/rich.db"
+sqlite3 "$T/rich.db" "PRAGMA foreign_keys=OFF;
+    INSERT INTO advice SELECT id, 'mtnk9', x'0000000010270000000102' FROM runs LIMIT 1;
+    UPDATE runs SET cost = NULL WHERE driver = 'Ana';
+    INSERT INTO timing SELECT 'zz', idx, station, km, stop, scheduled_s, actual_s, delay_s, stopped, stop_error_m FROM timing LIMIT 1;
+    UPDATE events SET run_id = ':' WHERE run_id = (SELECT id FROM runs WHERE driver = 'Bea');
+    UPDATE timing SET run_id = ':' WHERE run_id = (SELECT id FROM runs WHERE driver = 'Bea');
+    UPDATE runs SET id = ':' WHERE driver = 'Bea'" || fail "sqlite3 rich.db"
+[ "$(sqlite3 "$T/rich.db" 'SELECT count(*) FROM judgements')" -gt 0 ] || fail "rich.db: no past judgement"
+indep "$T/rich.db"
+
 [ "$fails" = 0 ] || exit 1
 echo "scores_depot_rel: ok"
