@@ -21,7 +21,7 @@ follow() {
         "env XDG_DATA_HOME=$TMP/data LANG=C.UTF-8 $BIN drive --time $comp --db $TMP/$label.db --driver follower $*; echo EXITED \$?; sleep 600"
     wait_for "clock starts with the first key" 20 || fail "$label: the cab did not start"
     : >"$TMP/log.$label"
-    n=0 t0=$(date +%s)
+    n=0 t0=$(date +%s) pace=$(awk -v c="$comp" 'BEGIN { printf "%.4f", 0.8 / c }')
     while :; do
         s=$(screen)
         case "$s" in *RESULTS*) break ;; *EXITED*) fail "$label: the cab exited while driving" ;; esac
@@ -48,6 +48,10 @@ follow() {
         [ -n "${FOLLOW_TRACE:-}" ] && printf '%s\n' "$s" | grep -E '^ ghost|km/h +STOP| km/h$|NOTCH|BRAKE|COAST|clock|OVERSPEED|arr ' | tr '\n' '|' >>"$FOLLOW_TRACE" && echo " KEYS $k" >>"$FOLLOW_TRACE"
         n=$((n + 1))
         [ $n -gt 20000 ] && fail "$label: still driving after 20000 looks"
+        # a look costs ~15 ms of CPU (tmux and awk); one every 0.8 s of the line's time at most
+        # (12.5 ms at 64x, 0.1 s at 8x: the 8x follower lags the line less than the 64x one did
+        # unpaced), so the follower does not take a core from the lanes that compute
+        sleep "$pace"
         [ $n -eq 1 ] && [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.start"
     done
     [ -n "${FOLLOW_SCREEN:-}" ] && screen >"$FOLLOW_SCREEN.$label.results"

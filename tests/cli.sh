@@ -293,9 +293,10 @@ n=$((n + 1)); out=$("$E" optimize --line "$T/l" --stock stock/592 --json 2>/dev/
 n=$((n + 1)); out=$("$E" run --line lines/nonesuch --driver-model flatout --json 2>/dev/null); rc=$?
 [ $rc -eq 2 ] && [ "$out" = '{"error":"line '"'lines/nonesuch'"' not found: no such directory; known lines: '"$(ls lines | tr '\n' ' ' | sed 's/ $//')"'"}' ] || fail "run --json bad line: exit $rc: $out"
 
-# ---- run --json: the the docs/formats.md keys
+# ---- run --json: the docs/formats.md keys (demo: its tunnels, curves and timetable; the keys are
+# every line's, and Valencia–Cuenca took 10 s under valgrind)
 n=$((n + 1))
-json=$("$E" run --line lines/valencia-cuenca --stock stock/592 --driver-model coast --json)
+json=$("$E" run --line lines/demo --stock stock/592 --driver-model coast --json)
 for k in time_s fuel_l fuel_l_per_km co2_kg cost score delay_s overspeed_events decel_events late_events; do
     printf '%s' "$json" | grep -q "\"$k\":" || fail "run --json lacks key $k"
 done

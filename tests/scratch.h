@@ -17,4 +17,19 @@ int scratch_remove(const char *dir);
 int scratch_setup(void **state);
 int scratch_teardown(void **state);
 
+/* ED_TEST_SANITIZED: 1 in the ASan + UBSan tree (gcc's -fsanitize=address defines
+ * __SANITIZE_ADDRESS__; clang says so by __has_feature), else 0.  A test trims its heaviest
+ * repeats there as under ECODRIVE_VALGRIND (the memory, not the statistics), every distinct case
+ * kept: the release tree runs them whole. */
+#if defined(__SANITIZE_ADDRESS__)
+#define ED_TEST_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define ED_TEST_SANITIZED 1
+#endif
+#endif
+#ifndef ED_TEST_SANITIZED
+#define ED_TEST_SANITIZED 0
+#endif
+
 #endif

@@ -546,14 +546,35 @@ static void test_hidden_wind_direction_recovered(void **state)
 
 /* ---- bad logs ---- */
 
+/* The log of tests/data/wb-none.csv (a truth run on this line) at name, its `# KEY = …` comment
+ * saying value: a log recorded on another line or stock (only the claim differs; the truth
+ * integrator's run, 3 s under valgrind, made the same log). */
+static void claim_log(const char *name, const char *key, const char *value, char *path, size_t n)
+{
+    log_path(path, n, name);
+    FILE *in = fopen("tests/data/wb-none.csv", "r"), *out = fopen(path, "w");
+    assert_non_null(in);
+    assert_non_null(out);
+    char buf[512], want[64];
+    snprintf(want, sizeof want, "# %s = ", key);
+    int said = 0;
+    while (fgets(buf, sizeof buf, in)) {
+        if (!strncmp(buf, want, strlen(want))) {
+            fprintf(out, "%s%s\n", want, value);
+            said++;
+        } else
+            fputs(buf, out);
+    }
+    fclose(in);
+    assert_int_equal(fclose(out), 0);
+    assert_int_equal(said, 1);
+}
+
 static void test_log_of_another_line_or_stock_is_refused(void **state)
 {
     (void)state;
     char path[128];
-    TruthOptions o;
-    truth_options_default(&o);
-    o.line_id = "valencia-cuenca";
-    make_log("otherline", &o, path, sizeof path);
+    claim_log("otherline", "line", "valencia-cuenca", path, sizeof path);
     Mlog lg;
     EdError err;
     assert_int_equal(mlog_load(&lg, path, &err), 0);
@@ -562,9 +583,7 @@ static void test_log_of_another_line_or_stock_is_refused(void **state)
     assert_int_equal(err.line, 2);
     assert_non_null(strstr(err.msg, "valencia-cuenca"));
     mlog_free(&lg);
-    truth_options_default(&o);
-    o.stock_id = "599";
-    make_log("otherstock", &o, path, sizeof path);
+    claim_log("otherstock", "stock", "599", path, sizeof path);
     assert_int_equal(mlog_load(&lg, path, &err), 0);
     assert_int_equal(check_claim(path, lg.stock_id_line, "stock", lg.stock_id, stock.id, &err), -1);
     assert_non_null(strstr(err.msg, "599"));
@@ -644,9 +663,9 @@ static char *put_fixed(char *p, double v, int d)
 
 /* A 10 Hz recorder left on for `rows` rows, built from the 1 Hz log src: parked at the
  * origin, src's run interpolated to 10 Hz (km, speed, fuel linear, the notch held), a
- * 2-hour layover at the first intermediate stop, parked at the terminus.  At rest: GPS
- * noise of 1.5 m on km and 0.2 km/h on speed, the engine off (fuel constant). */
-static int write_big_log(const char *src, const char *out, long long rows)
+ * layover of `lay` rows (72000: 2 hours) at the first intermediate stop, parked at the terminus.
+ * At rest: GPS noise of 1.5 m on km and 0.2 km/h on speed, the engine off (fuel constant). */
+static int write_big_log(const char *src, const char *out, long long rows, long long lay)
 {
     Mlog s;
     EdError err;
@@ -668,7 +687,7 @@ static int write_big_log(const char *src, const char *out, long long rows)
         fprintf(fp, "# stock = %s\n", s.stock_id);
     fprintf(fp, "time_s,km,speed_kmh,notch,fuel_l\n");
     const MlogRow *r = s.rows;
-    long long lay = 72000, run = 10LL * (s.n - 1), pre = (rows - run - lay) / 2, post = rows - pre - run - lay;
+    long long run = 10LL * (s.n - 1), pre = (rows - run - lay) / 2, post = rows - pre - run - lay;
     if (pre < 0)
         pre = post = 0;
     long long T = 0;
@@ -773,8 +792,11 @@ static void test_long_log_thinned_and_folded(void **state)
     (void)state;
     char path[128];
     log_path(path, sizeof path, "long");
-    const int rows = getenv("ECODRIVE_VALGRIND") ? 100000 : 400000; /* valgrind: the memory */
-    assert_int_equal(write_big_log("tests/data/wb-none.csv", path, rows), 0);
+    /* valgrind and ASan: the memory, on 30000 rows (a 3-minute layover, the rests at both ends
+     * still folded: every path of the 400000-row case of the release tree) */
+    const int small = getenv("ECODRIVE_VALGRIND") || ED_TEST_SANITIZED;
+    const int rows = small ? 30000 : 400000;
+    assert_int_equal(write_big_log("tests/data/wb-none.csv", path, rows, small ? 2000 : 72000), 0);
     int n;
     MlogRow *raw = raw_rows(path, &n);
     assert_int_equal(n, rows);
@@ -946,7 +968,7 @@ int main(int argc, char **argv)
     if ((argc == 6 || argc == 7) && !strcmp(argv[1], "--write-log"))
         return write_one_log(argv, argc);
     if (argc == 5 && !strcmp(argv[1], "--write-big-log"))
-        return write_big_log(argv[2], argv[3], atoll(argv[4])) < 0;
+        return write_big_log(argv[2], argv[3], atoll(argv[4]), 72000) < 0;
     if (argc == 3 && !strcmp(argv[1], "--write-logs"))
         return write_logs(argv[2]);
     const struct CMUnitTest tests[] = {
