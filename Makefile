@@ -182,9 +182,10 @@ check-san: $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
 
 # valgrind: the C tests (ECODRIVE_VALGRIND trims their heaviest repeats) and the loaders' bad-input
 # catalogue through the program (tests/cli.sh); the other shell tests run under ASan + UBSan above.
-# Memory errors and definite leaks fail it.
+# Memory errors and definite leaks fail it.  --read-inline-info=no: the same errors found, a report's
+# frames without the inlined callees (45 ms less per process; cli.sh starts ~120).
 VG_SH := tests/cli.sh
-VG := valgrind -q --child-silent-after-fork=yes --error-exitcode=125 --leak-check=full --errors-for-leak-kinds=definite,indirect --suppressions=tests/valgrind.supp
+VG := valgrind -q --read-inline-info=no --child-silent-after-fork=yes --error-exitcode=125 --leak-check=full --errors-for-leak-kinds=definite,indirect --suppressions=tests/valgrind.supp
 check-valgrind: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 	@sed 's#@BIN@#$(CURDIR)/$(REL)/ecodrive#; s#@SUPP@#$(CURDIR)/tests/valgrind.supp#' tests/valgrind-wrap.sh.in > $(REL)/ecodrive-vg && chmod +x $(REL)/ecodrive-vg
 	@for t in $(TESTS); do echo "== $$t (valgrind)"; $(call TIMED,ECODRIVE_VALGRIND=1 $(VG) $(REL)/tests/$$t >$(REL)/$$t.vg.log 2>&1 || { cat $(REL)/$$t.vg.log; false; },$$t (valgrind)); done

@@ -523,11 +523,54 @@ static Store *trainer_with_runs(const char *name)
     return t;
 }
 
+/* The two stores every refusal starts from, made once and copied (~40 cases; made anew, their
+ * schemas and runs were half the test's time under valgrind): 1, a trainer's store with runs
+ * (trainer_with_runs); 0, a laptop's good store of two runs that a case damages. */
+static const char *template_store(int trainer)
+{
+    static char paths[2][512];
+    char *p = paths[trainer != 0];
+    if (!p[0]) {
+        Store *st;
+        if (trainer) {
+            st = trainer_with_runs("template-trainer.db");
+            db_path(p, 512, "template-trainer.db");
+        } else {
+            st = open_fresh_at("template-laptop.db", p);
+            add_run(st, "eve", "00000000000000aa", 90, 30, RUN_FINISHED);
+            add_run(st, "eve", "00000000000000aa", 91, 30, RUN_FINISHED);
+        }
+        store_close(st); /* checkpointed: the whole store in its one file */
+    }
+    return p;
+}
+
+/* A fresh copy at `to` (its -wal and -shm gone) of the closed store `from`. */
+static void copy_store(const char *from, const char *to)
+{
+    rm_db(to);
+    FILE *a = fopen(from, "rb"), *b = fopen(to, "wb");
+    assert_non_null(a);
+    assert_non_null(b);
+    char buf[8192];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, a)) > 0)
+        assert_int_equal(fwrite(buf, 1, n, b), n);
+    fclose(a);
+    assert_int_equal(fclose(b), 0);
+}
+
 /* Import the file at path into a trainer store with runs: refused, the error
  * says why_contains, and the trainer's content hash is the same after. */
 static void refuse_file(const char *label, const char *path, const char *why_contains)
 {
-    Store *trainer = trainer_with_runs("trainer2.db");
+    char tpath[512];
+    db_path(tpath, sizeof tpath, "trainer2.db");
+    copy_store(template_store(1), tpath);
+    Store *trainer;
+    EdError oerr;
+    if (pending_open_and_drain(&trainer, tpath, &last_drained, NULL, 0, &oerr) < 0)
+        fail_msg("%s: %s", oerr.file, oerr.msg);
     char before[17], after[17];
     content_hash(trainer, before);
     long added = -1, skipped = -1;
@@ -564,14 +607,15 @@ static void make_store(const char *name, int n, int ne)
 static void refuse_damaged(const char *sql, const char *why_contains)
 {
     char path[512];
-    Store *bad = open_fresh_at("bad.db", path);
-    add_run(bad, "eve", "00000000000000aa", 90, 30, RUN_FINISHED);
-    add_run(bad, "eve", "00000000000000aa", 91, 30, RUN_FINISHED);
+    db_path(path, sizeof path, "bad.db");
+    copy_store(template_store(0), path);
+    sqlite3 *bad;
+    assert_int_equal(sqlite3_open(path, &bad), SQLITE_OK);
     /* foreign keys off: a damaged file need not respect them */
-    assert_int_equal(sqlite3_exec(store_db(bad), "PRAGMA foreign_keys=OFF", NULL, NULL, NULL), SQLITE_OK);
-    if (sqlite3_exec(store_db(bad), sql, NULL, NULL, NULL) != SQLITE_OK)
-        fail_msg("damaging with '%s': %s", sql, sqlite3_errmsg(store_db(bad)));
-    store_close(bad);
+    assert_int_equal(sqlite3_exec(bad, "PRAGMA foreign_keys=OFF", NULL, NULL, NULL), SQLITE_OK);
+    if (sqlite3_exec(bad, sql, NULL, NULL, NULL) != SQLITE_OK)
+        fail_msg("damaging with '%s': %s", sql, sqlite3_errmsg(bad));
+    assert_int_equal(sqlite3_close(bad), SQLITE_OK);
     refuse_file(sql, path, why_contains);
 }
 
