@@ -25,6 +25,9 @@ follow() {
     while :; do
         s=$(screen)
         case "$s" in *RESULTS*) break ;; *EXITED*) fail "$label: the cab exited while driving" ;; esac
+        # stopped and continued by something outside the test (SIGSTOP, SIGCONT), the cab pauses
+        # itself: go on, as a driver would (before, the follower looked 20000 times at a paused cab)
+        case "$s" in *"paused while suspended"*) printf '%s\n' "$s" | head -1 | grep -q PAUSED && $TM send-keys -t cab Space ;; esac
         # what the here: line asks and what the controller is at now -> the keys to press
         k=$(printf '%s\n' "$s" | awk -v lf="$TMP/log.$label" '
             /^[0-9][0-9]:[0-9][0-9]:[0-9][0-9]  (stopped at|STOPPED SHORT|MISSED STOP|LATE|RE-PLAN|re-plan refused|.*: (late [0-9]|[0-9]+ s ahead|[0-9]+ min [0-9]+ s ahead|on time))/ { print >>lf }
