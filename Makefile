@@ -81,7 +81,7 @@ $(REL)/src/cli/main.o: CSTD += -DED_VERSION='"$(VERSION_TEXT)"' -DED_BUILD='"rel
 $(SAN)/src/cli/main.o: CSTD += -DED_VERSION='"$(VERSION_TEXT)"' -DED_BUILD='"ASan + UBSan, $(CC) -O1 -g"' 
 $(REL)/scores/plan_cache.o $(SAN)/scores/plan_cache.o $(FZ)/scores/plan_cache.o: $(PLAN_SRC)
 
-.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install uninstall man completion test-build test-lanes lane-rel lane-san lane-valgrind
+.PHONY: all run test bench deps clean check-rel check-san check-valgrind fuzz fuzz-build install uninstall man completion test-build test-lanes lane-rel lane-san lane-san-sh lane-valgrind
 # keep every object: the suite builds three trees and make must not delete them as intermediates
 .SECONDARY:
 .SECONDEXPANSION:
@@ -176,9 +176,10 @@ check-rel: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 	@[ -n "$(NO_TESTS)" ] || for t in $(TESTS); do echo "== $$t (release)"; $(call TIMED,$(REL)/tests/$$t,$$t (release)); done
 	@for t in $(REL_SH); do echo "== $$t (release)"; $(call TIMED,ECODRIVE=$(REL)/ecodrive sh $$t,$$t (release)); done
 
+# (NO_TESTS: the shell tests alone, NO_SH: the C tests alone; make test runs them in two lanes)
 check-san: $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
-	@for t in $(TESTS); do echo "== $$t (ASan+UBSan)"; $(call TIMED,ASAN_OPTIONS=detect_leaks=1 $(SAN)/tests/$$t,$$t (ASan+UBSan)); done
-	@for t in tests/*.sh; do case $$t in *_rel.sh) continue;; esac; echo "== $$t (ASan+UBSan)"; $(call TIMED,ECODRIVE=$(SAN)/ecodrive sh $$t,$$t (ASan+UBSan)); done
+	@[ -n "$(NO_TESTS)" ] || for t in $(TESTS); do echo "== $$t (ASan+UBSan)"; $(call TIMED,ASAN_OPTIONS=detect_leaks=1 $(SAN)/tests/$$t,$$t (ASan+UBSan)); done
+	@[ -n "$(NO_SH)" ] || for t in tests/*.sh; do case $$t in *_rel.sh) continue;; esac; echo "== $$t (ASan+UBSan)"; $(call TIMED,ECODRIVE=$(SAN)/ecodrive sh $$t,$$t (ASan+UBSan)); done
 
 # valgrind: the C tests (ECODRIVE_VALGRIND trims their heaviest repeats) and the loaders' bad-input
 # catalogue through the program (tests/cli.sh); the other shell tests run under ASan + UBSan above.
@@ -191,20 +192,21 @@ check-valgrind: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS))
 	@for t in $(TESTS); do echo "== $$t (valgrind)"; $(call TIMED,ECODRIVE_VALGRIND=1 $(VG) $(REL)/tests/$$t >$(REL)/$$t.vg.log 2>&1 || { cat $(REL)/$$t.vg.log; false; },$$t (valgrind)); done
 	@for t in $(VG_SH); do echo "== $$t (valgrind)"; $(call TIMED,ECODRIVE=$(REL)/ecodrive-vg sh $$t,$$t (valgrind)); done
 
-# make test: both trees built first (-j2), then five lanes side by side (each line of output whole,
-# lanes interleaved, each test's seconds after it): ASan + UBSan and valgrind compute and share the
-# two cores; the release tree's C tests and shell tests, the cab's tmux tests and the ghost
+# make test: both trees built first (-j2), then six lanes side by side (each line of output whole,
+# lanes interleaved, each test's seconds after it): ASan + UBSan (its C tests and its shell tests,
+# two lanes: the shell tests and valgrind, the two longest, then end together) and valgrind compute
+# and share the two cores; the release tree's C tests and shell tests, the cab's tmux tests and the ghost
 # follower (its own lane: five drives one after the other) mostly wait on a screen or a clock,
 # and react to it in time: the two computing lanes run at nice 10, so a loaded machine slows them
 # and not the follower's reactions (at 64x a look 0.5 s late is 32 s late on the line).
 CAB_SH = $(filter-out tests/cab_follow_rel.sh,$(wildcard tests/cab_*_rel.sh))
 test: deps
 	@$(MAKE) --no-print-directory -j2 test-build
-	@s=$$(date +%s); $(MAKE) --no-print-directory -j5 --output-sync=line test-lanes && \
+	@s=$$(date +%s); $(MAKE) --no-print-directory -j6 --output-sync=line test-lanes && \
 	    echo "all tests passed ($$(( $$(date +%s) - s )) s after the build)"
 
 test-build: $(REL)/ecodrive $(addprefix $(REL)/tests/,$(TESTS)) $(SAN)/ecodrive $(addprefix $(SAN)/tests/,$(TESTS))
-test-lanes: lane-rel lane-cab lane-follow lane-san lane-valgrind
+test-lanes: lane-rel lane-cab lane-follow lane-san lane-san-sh lane-valgrind
 lane-rel:
 	@$(MAKE) --no-print-directory check-rel REL_SH="$(filter-out $(CAB_SH) tests/cab_follow_rel.sh,$(wildcard tests/*_rel.sh))"
 lane-cab:
@@ -212,7 +214,9 @@ lane-cab:
 lane-follow:
 	@$(MAKE) --no-print-directory check-rel NO_TESTS=1 REL_SH=tests/cab_follow_rel.sh
 lane-san:
-	@nice -n 10 $(MAKE) --no-print-directory check-san
+	@nice -n 10 $(MAKE) --no-print-directory check-san NO_SH=1
+lane-san-sh:
+	@nice -n 10 $(MAKE) --no-print-directory check-san NO_TESTS=1
 lane-valgrind:
 	@nice -n 10 $(MAKE) --no-print-directory check-valgrind
 
