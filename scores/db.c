@@ -353,6 +353,12 @@ int db_connect(Db **out, const char *uri, char *why, size_t n)
     return 0;
 }
 
+void db_analyze(Db *db)
+{
+    if (db->pg) /* best effort: a user who does not own the tables is skipped with a warning */
+        (void)db_exec(db, "ANALYZE runs, timing, events, judgements, advice");
+}
+
 int db_connect_again(Db *db, Db **out, char *why, size_t n)
 {
     *out = NULL;

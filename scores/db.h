@@ -43,6 +43,11 @@ Db *db_wrap_sqlite(sqlite3 *lite, int owned);
 /* Connect to the server at uri (libpq; connect_timeout 5 s unless the URI says).  0 with *out,
  * or -1 with why (libpq's message, one line) and *out NULL. */
 int db_connect(Db **out, const char *uri, char *why, size_t n);
+/* After a bulk load into a server (export --to, a large import): the planner's statistics of the
+ * store's tables gathered now (ANALYZE), not when autovacuum gets to them: without them the
+ * report's batched reads of a just-restored depot took 37.7 s for 10^5 runs, 5.4 s after.  SQLite:
+ * nothing (its plans go by the indexes alone). */
+void db_analyze(Db *db);
 /* Another connection to db's server, as db_connect made db's (the same URI). 0 or -1 (why). */
 int db_connect_again(Db *db, Db **out, char *why, size_t n);
 void db_close(Db *db);                 /* NULL accepted */

@@ -814,6 +814,8 @@ int import_store_ex(Store *st, const char *other_path, const StoreImportOpts *op
     }
     in_tx = 0;
     ok = 1;
+    if (im.added >= 1000) /* a bulk load (a depot restored): the server's statistics now */
+        db_analyze(st->db);
 done:
     if (!ok) { /* nothing imported: the half-bound inserts cleared, the transaction rolled back */
         DbStmt *const ins[] = {st->ins_run, st->ins_timing, st->ins_event};

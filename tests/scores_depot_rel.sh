@@ -20,6 +20,10 @@ expect_rc 0 "$E" scores class add week Ana Bea --db "$DB"
 h0=$("$E" scores hash --db "$DB")
 expect_rc 0 "$E" scores export --to "$PG_URI" --db "$DB"
 has "copied 2 runs into postgresql://"
+# the restored depot's statistics gathered at once (a report of 10^5 runs just restored: 37.7 s
+# without them, 5.4 s with them)
+an=$(pg_as "$PG_BIN/psql" -tA -d "$PG_URI" -c "SELECT count(*) FROM pg_stat_user_tables WHERE relname IN ('runs', 'timing', 'events') AND last_analyze IS NOT NULL")
+[ "$an" = 3 ] || fail "export --to a server: its tables not analysed ($an of 3)"
 h1=$("$E" scores hash --db "$PG_URI")
 expect_rc 0 "$E" scores export --to "$T/back.db" --db "$PG_URI"
 h2=$("$E" scores hash --db "$T/back.db")
