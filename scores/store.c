@@ -1345,8 +1345,19 @@ int store_walk_start(Store *st, const StoreFilter *f, const StoreDates *d, Store
     return store_walk_start_kinds(st, f, d, 0, out, err);
 }
 
+/* store_walk_start_kinds, the whole file mapped for a walk over most of the store only when
+ * whole (store_each_run, the export's stream, has a memory target: it reads its pages). */
+static int walk_start(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, int whole,
+                      StoreWalk **out, EdError *err);
+
 int store_walk_start_kinds(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, StoreWalk **out,
                            EdError *err)
+{
+    return walk_start(st, f, d, events_only, 1, out, err);
+}
+
+static int walk_start(Store *st, const StoreFilter *f, const StoreDates *d, unsigned events_only, int whole,
+                      StoreWalk **out, EdError *err)
 {
     *out = NULL;
     StoreWalk *w = calloc(1, sizeof *w);
@@ -1371,7 +1382,7 @@ int store_walk_start_kinds(Store *st, const StoreFilter *f, const StoreDates *d,
         store_walk_end(w);
         return -1;
     }
-    if (walk_is_whole(st, w->n)) {
+    if (whole && walk_is_whole(st, w->n)) {
         FileMaps seen;
         file_maps(st->path, &seen);
         store_mmap(st, STORE_MMAP_WHOLE);
@@ -1692,7 +1703,9 @@ static int walk_read(StoreWalk *w, RunRecord *r, EdError *err)
 int store_each_run(Store *st, const StoreFilter *f, const StoreDates *d, StoreRunFn fn, void *ctx, EdError *err)
 {
     StoreWalk *w;
-    if (store_walk_start(st, f, d, &w, err) < 0)
+    /* the export's stream: its pages read, not the whole file mapped (they would count in its
+     * memory, ≤ 50 MB: bench/RESULTS.md, `scores: export`) */
+    if (walk_start(st, f, d, 0, 0, &w, err) < 0)
         return -1;
     int ret = 0;
     for (;;) {
