@@ -974,6 +974,8 @@ static int read_children(Store *st, DbStmt *t, DbStmt *e, DbStmt *a, RunRecord *
 #define EVENT_COLS  "kind, station, km, time_s, value, value2"
 static void fill_timing(DbStmt *s, void *elem);
 static void fill_event(DbStmt *s, void *elem);
+static int  row_append(DbStmt *s, void **v, int *n, int *cap, size_t sz, void (*fill)(DbStmt *s, void *elem));
+static int  advice_take(DbStmt *s, RunRecord *r);
 
 /* " AND (kind='…' OR …)" for the kinds events_only has, "" for every kind (issue 27: the report
  * counts three kinds, and a run's other events — its timing points, stops and departures, 8 of
@@ -1080,7 +1082,6 @@ static int batch_children(WalkBatch *b, DbStmt *s, int events)
 {
     RunRecord *r = NULL;
     int rc, cap = 0, idcol = events ? 6 : 9;
-    size_t sz = events ? sizeof(RunEvent) : sizeof(RunTiming);
     while ((rc = db_step(s)) == DB_ROW) {
         const char *id = db_column_text(s, idcol);
         if (!r || !id || strcmp(r->id, id) != 0) {
@@ -1089,13 +1090,9 @@ static int batch_children(WalkBatch *b, DbStmt *s, int events)
             if (!r)
                 continue; /* cannot be: the run ids bound are the batch's */
         }
-        void **v = events ? (void **)&r->events : (void **)&r->timing;
-        int *n = events ? &r->nevents : &r->ntiming;
-        char *g = ed_grow(*v, *n, &cap, 16, sz);
-        if (!g)
+        if (row_append(s, events ? (void **)&r->events : (void **)&r->timing, events ? &r->nevents : &r->ntiming,
+                       &cap, events ? sizeof(RunEvent) : sizeof(RunTiming), events ? fill_event : fill_timing) < 0)
             return -1;
-        *v = g;
-        (events ? fill_event : fill_timing)(s, g + (size_t)(*n)++ * sz);
     }
     return rc == DB_DONE ? 0 : -2;
 }
@@ -1106,16 +1103,8 @@ static int batch_advice(WalkBatch *b, DbStmt *s)
     int rc;
     while ((rc = db_step(s)) == DB_ROW) {
         RunRecord *r = batch_run_of(b, s, 2);
-        const char *fmt = (const char *)db_column_text(s, 0);
-        int bytes = db_column_bytes(s, 1);
-        const void *blob = db_column_blob(s, 1);
-        if (r && !r->advice && fmt && !strcmp(fmt, STORE_ADVICE_FORMAT) && blob && bytes > 0
-            && bytes % STORE_ADVICE_REC == 0) {
-            if (!(r->advice = malloc((size_t)bytes)))
-                return -1;
-            memcpy(r->advice, blob, (size_t)bytes);
-            r->advice_len = (size_t)bytes;
-        }
+        if (r && !r->advice && advice_take(s, r) < 0)
+            return -1;
     }
     return rc == DB_DONE ? 0 : -2;
 }
@@ -1200,7 +1189,8 @@ static int walk_prepare(StoreWalk *w, unsigned events_only, EdError *err)
     event_kinds_sql(kinds, sizeof kinds, events_only);
     snprintf(ev, sizeof ev, "SELECT " EVENT_COLS " FROM events WHERE run_id=?1%s ORDER BY seq", kinds);
     Db *db = w->st->db;
-    if (db_prepare(db, one, &w->run) != 0 || db_prepare(db, "SELECT " TIMING_COLS " FROM timing WHERE run_id=?1 ORDER BY idx", &w->timing) != 0
+    if (db_prepare(db, one, &w->run) != 0
+        || db_prepare(db, "SELECT " TIMING_COLS " FROM timing WHERE run_id=?1 ORDER BY idx", &w->timing) != 0
         || db_prepare(db, ev, &w->events) != 0
         || db_prepare(db, ADVICE_SQL, &w->advice) != 0)
         return store_db_fail(w->st, err, "reading the run list");
@@ -1402,7 +1392,8 @@ static int twin_begin(Store *st, int mmap, Store **ts, FileMaps *maps)
 {
     FileMaps seen;
     EdError e;
-    file_maps(st->path, &seen);
+    if (maps) /* /proc/self/maps read only when the new map is asked for */
+        file_maps(st->path, &seen);
     if (open_readonly_waiting(ts, st->path, 100, &e) < 0) {
         *ts = NULL;
         return -1;
@@ -1595,16 +1586,25 @@ static void *read_rows(DbStmt *s, void *v, int *n, size_t sz, void (*fill)(DbStm
     int cap = 0;
     *n = 0;
     while ((*rc = db_step(s)) == DB_ROW) {
-        char *g = ed_grow(v, *n, &cap, 16, sz);
-        if (!g) {
+        if (row_append(s, &v, n, &cap, sz, fill) < 0) {
             *rc = -1;
             return v;
         }
-        v = g;
-        fill(s, g + (size_t)(*n)++ * sz);
     }
     *rc = *rc == DB_DONE ? 0 : -2;
     return v;
+}
+
+/* s's row appended to the array *v of *n elements of sz bytes (room for *cap), filled by fill:
+ * 0, or -1 out of memory (*v as it was). */
+static int row_append(DbStmt *s, void **v, int *n, int *cap, size_t sz, void (*fill)(DbStmt *s, void *elem))
+{
+    char *g = ed_grow(*v, *n, cap, 16, sz);
+    if (!g)
+        return -1;
+    *v = g;
+    fill(s, g + (size_t)(*n)++ * sz);
+    return 0;
 }
 
 /* A timing point from its row (timing WHERE run_id=?1) */
@@ -1642,18 +1642,27 @@ static int read_advice(DbStmt *s, RunRecord *r)
 {
     int rc = db_step(s);
     if (rc == DB_ROW) {
-        const char *fmt = (const char *)db_column_text(s, 0);
-        int bytes = db_column_bytes(s, 1);
-        const void *blob = db_column_blob(s, 1);
-        if (fmt && !strcmp(fmt, STORE_ADVICE_FORMAT) && blob && bytes > 0 && bytes % STORE_ADVICE_REC == 0) {
-            if (!(r->advice = malloc((size_t)bytes)))
-                return -1;
-            memcpy(r->advice, blob, (size_t)bytes);
-            r->advice_len = (size_t)bytes;
-        }
+        if (advice_take(s, r) < 0)
+            return -1;
         rc = db_step(s);
     }
     return rc == DB_DONE ? 0 : -2;
+}
+
+/* The advice row s is on (format, shown) into r when it is one this program reads (its format,
+ * whole records); another is left out.  0, or -1 out of memory. */
+static int advice_take(DbStmt *s, RunRecord *r)
+{
+    const char *fmt = (const char *)db_column_text(s, 0);
+    int bytes = db_column_bytes(s, 1);
+    const void *blob = db_column_blob(s, 1);
+    if (fmt && !strcmp(fmt, STORE_ADVICE_FORMAT) && blob && bytes > 0 && bytes % STORE_ADVICE_REC == 0) {
+        if (!(r->advice = malloc((size_t)bytes)))
+            return -1;
+        memcpy(r->advice, blob, (size_t)bytes);
+        r->advice_len = (size_t)bytes;
+    }
+    return 0;
 }
 
 /* After the run's row (in r): its timing points, events and advice record by the statements
@@ -1859,6 +1868,13 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
 
 #define HASH_TWINS_MAX 4
 
+/* How many connections the hash reads its parts with: one a processor, up to HASH_TWINS_MAX. */
+static int hash_conns_wanted(void)
+{
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    return cores < 2 ? 1 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores;
+}
+
 /* The content hash's connections: up to HASH_TWINS_MAX read-only connections of st's file (one
  * a processor) in one snapshot, without a lock: st's connection reads the store's data version
  * (PRAGMA data_version, which changes when any other connection commits) before the first
@@ -1868,13 +1884,6 @@ int store_counts(Store *st, long *runs, long *timing, long *events, EdError *err
  * has its twins too.  Each reads its pages with read(), not mapped: the parts' rows are
  * everywhere in the file, and a map of it each was a first touch of every page twice (1.65 s
  * of CPU on 10^5 runs against 1.27 s, 0.86 s wall against 0.70 s on two cores). */
-/* How many connections the hash reads its parts with: one a processor, up to HASH_TWINS_MAX. */
-static int hash_conns_wanted(void)
-{
-    long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    return cores < 2 ? 1 : cores > HASH_TWINS_MAX ? HASH_TWINS_MAX : (int)cores;
-}
-
 static int hash_twins(Store *st, Store **tw)
 {
     int n = hash_conns_wanted(), k = 0;
