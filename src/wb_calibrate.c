@@ -240,11 +240,11 @@ static int cal_choose(Wb **wb, int nlog, WbCalibration *c, const char *hold, Cal
     k->v = "none";
     k->how = "diagnose";
     int at_floor = c->after.speed_rmse_kmh <= c->target_kmh;
-    if (at_floor && !cal_fuel(wb, nlog, c->fx, hold, &k->fuel_start)) {
-        c->stop = "the noise floor";
-        return 0;
-    }
     if (at_floor) {
+        if (!cal_fuel(wb, nlog, c->fx, hold, &k->fuel_start)) {
+            c->stop = "the noise floor";
+            return 0;
+        }
         if (!k->fuel_start.def) {
             c->stop = "a fuel error nothing in the library explains (see `ecodrive diagnose`)";
             return 0;

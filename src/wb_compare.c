@@ -108,12 +108,13 @@ static int section_end(const MlogRow *r, int n, const unsigned char *gap_before,
     return j;
 }
 
-/* Where section s (rows i0 … i1, ending at row j) arrives and how long it took: at rest,
- * the stop point and the time the speed reaches zero; else its last row. */
-static void section_arrival(const Mlog *lg, WbSection *s, int i0, int i1, int j)
+/* Where section s (its rows s->i0 … s->i1, ending at row j; s->ends_at_rest set) arrives and
+ * how long it took: at rest, the stop point and the time the speed reaches zero; else its
+ * last row. */
+static void section_arrival(const Mlog *lg, WbSection *s, int j)
 {
     const MlogRow *r = lg->rows;
-    int n = lg->n;
+    int n = lg->n, i0 = s->i0, i1 = s->i1;
     if (s->ends_at_rest) {
         int b = j;
         while (b < n && at_rest(&r[b]))
@@ -182,7 +183,7 @@ static int next_section(Wb *wb, const unsigned char *gap_before, int i)
      * moves (a sparse log): the replay finds when it left (wb_replay) */
     s->v0_kmh = rest_end > a || r[i0].speed_kmh < WB_STOP_KMH ? 0 : r[i0].speed_kmh;
     s->ends_at_rest = j < n && !gap;
-    section_arrival(lg, s, i0, i1, j);
+    section_arrival(lg, s, j);
     s->fuel_meas_l = lg->has_fuel ? r[i1].fuel_l - r[i0].fuel_l : NAN;
     section_km(wb, s);
     if (s->t_meas_s > 0 && s->to_km > s->from_km + 0.01 && i1 > i0)

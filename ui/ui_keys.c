@@ -55,13 +55,17 @@ static int act_pause(Cab *c, int key)
     return UI_REDRAW;
 }
 
-/* the cab's own moves: n skips to the next event, e exports the trace so far */
-static int act_cab(Cab *c, int key)
+static int act_skip(Cab *c, int key)
 {
-    if (key == 'n')
-        cab_skip(c);
-    else
-        cab_export(c);
+    (void)key;
+    cab_skip(c);
+    return UI_REDRAW;
+}
+
+static int act_export(Cab *c, int key)
+{
+    (void)key;
+    cab_export(c);
     return UI_REDRAW;
 }
 
@@ -146,9 +150,9 @@ const UiKey ui_drive_keys[] = {
     {'p', act_pause, NULL, NULL},
     {19, act_pause, "Ctrl-S  Q", "pause (Ctrl-S), go on (Ctrl-Q)"},
     {17, act_pause, NULL, NULL},
-    {'n', act_cab, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
+    {'n', act_skip, "n", "skip to the next event (limit, gradient, station, braking point, advice)"},
     {'g', act_ghost, "g", "ghost of the fuel-optimal plan: show / hide"},
-    {'e', act_cab, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
+    {'e', act_export, "e", "export the trace CSV so far (--trace FILE, or ./ecodrive-LINE-T.csv)"},
     {'h', act_overlay, "h  ?  F1", "this help (any key closes it; letters in either case)"},
     {'?', act_overlay, NULL, NULL},
     {KEY_F(1), act_overlay, NULL, NULL},
@@ -170,7 +174,7 @@ const UiKey ui_result_keys[] = {
     {'3', act_graph_direct, NULL, NULL},
     {'4', act_graph_direct, NULL, NULL},
     {'a', act_graph_direct, "a", "all four graphs (on a large window)"},
-    {'e', act_cab, "e", "export the trace CSV"},
+    {'e', act_export, "e", "export the trace CSV"},
     {'h', act_overlay, "h  ?  F1", "this help"},
     {'?', act_overlay, NULL, NULL},
     {KEY_F(1), act_overlay, NULL, NULL},

@@ -162,8 +162,6 @@ static EdStatus load_failed(WbArgs *a, const EdError *err)
     return ED_FAILED;
 }
 
-/* Load line, stock and log, check the log's claims, open the workbench.
- * skip: an effect name whose log metadata must not be applied (the one being fitted). */
 /* The line and stock loaded as the workbench runs its model: the step WB_DX_KM unless --dx, and
  * unless --nx one mass point per WB_CELL_M of the train. */
 static EdStatus wb_setup_load(RunSetup *rs)
@@ -180,6 +178,8 @@ static EdStatus wb_setup_load(RunSetup *rs)
     return ED_GO_ON;
 }
 
+/* Load line, stock and log, check the log's claims, open the workbench.
+ * skip: an effect name whose log metadata must not be applied (the one being fitted). */
 static EdStatus load_all(WbArgs *a, const char *skip)
 {
     EdStatus rc = wb_setup_load(&a->rs);
