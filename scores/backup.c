@@ -181,8 +181,7 @@ int backup_copy_to(Store *src, const char *dest, long *runs, EdError *err)
         db_exec(dst->db, "ROLLBACK");
         return discard(dst, server, tmp, runs);
     }
-    if (server)
-        db_analyze(dst->db);
+    db_analyze(dst->db); /* a server's statistics (db.h) */
     store_close(dst); /* the last connection: the log checkpointed into the file */
     if (!server && rename(tmp, dest) != 0) {
         ed_fail(err, dest, 0, "cannot rename the copy into place: %s (nothing written)", strerror(errno));

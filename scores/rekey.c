@@ -56,31 +56,17 @@ static int names_to_fix(Store *st, Rename **out, int *n)
     return 0;
 }
 
-/* The statement sql on the names mark, ?1 bound to SCHEMA_MARK_NAMES, into *q: 1, or 0 when
- * the store has no table of marks, -1 on an error.  Asked first whether the table is there: a
- * missing table is no failing statement (a server's log). */
-static int mark_prepare(Store *st, const char *sql, DbStmt **q)
-{
-    int have = db_has_table(st->db, SCHEMA_MARKS_TABLE);
-    if (have != 1)
-        return have;
-    if (db_prepare(st->db, sql, q) != 0)
-        return -1;
-    db_bind_text(*q, 1, SCHEMA_MARK_NAMES);
-    return 1;
-}
+static int any_row(Store *st, const char *sql, const char *a, const char *b);
+static int exec_update(Store *st, const char *sql, const char *a, const char *b, const char *c, long *moved);
 
 /* 1 when the store says every driver name is in its normal form (SCHEMA_MARK_NAMES), 0 when
- * not, -1 when it could not be read. */
+ * not (or it has no table of marks), -1 when it could not be read.  The table asked for first:
+ * a missing table is no failing statement (a server's log). */
 static int names_marked(Store *st)
 {
-    DbStmt *q;
-    int have = mark_prepare(st, "SELECT count(*) FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q);
-    if (have != 1)
-        return have;
-    int rc = db_step(q), marked = rc == DB_ROW && db_column_int(q, 0) > 0;
-    db_finalize(q);
-    return rc == DB_ROW ? marked : -1;
+    int have = db_has_table(st->db, SCHEMA_MARKS_TABLE);
+    return have != 1 ? have
+                     : any_row(st, "SELECT 1 FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", SCHEMA_MARK_NAMES, NULL);
 }
 
 /* The mark written once every stored name is in its normal form, best effort, in a
@@ -112,13 +98,11 @@ static void names_mark(Store *st)
 
 int rekey_unmark_names(Store *st)
 {
-    DbStmt *q;
-    int have = mark_prepare(st, "DELETE FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", &q);
-    if (have != 1)
-        return have;
-    int rc = db_step_done(q);
-    db_finalize(q);
-    return rc;
+    long gone = 0;
+    int have = db_has_table(st->db, SCHEMA_MARKS_TABLE); /* as names_marked asks */
+    return have != 1 ? have
+                     : exec_update(st, "DELETE FROM " SCHEMA_MARKS_TABLE " WHERE name=?1", SCHEMA_MARK_NAMES, NULL,
+                                   NULL, &gone);
 }
 
 /* The runs of each name in fix renamed to its normal form, in one transaction: *renamed runs.

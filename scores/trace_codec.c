@@ -18,14 +18,6 @@ static void put_u16(unsigned char *p, uint16_t v)
 {
     p[0] = v & 0xff; p[1] = (v >> 8) & 0xff;
 }
-static uint32_t get_u32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-static uint16_t get_u16(const unsigned char *p)
-{
-    return (uint16_t)(p[0] | p[1] << 8);
-}
 
 static double clampd(double v, double lo, double hi)
 {
@@ -118,10 +110,10 @@ int trace_codec_advice_get(const unsigned char *buf, size_t len, size_t i, doubl
     if (!buf || i >= len / STORE_ADVICE_REC)
         return -1;
     const unsigned char *p = buf + i * STORE_ADVICE_REC;
-    *km = get_u32(p) / 1000.0;
-    uint16_t t = get_u16(p + 4);
+    *km = trace_rec_u32(p) / 1000.0;
+    uint16_t t = trace_rec_u16(p + 4);
     *target_kmh = t == 0xffff ? NAN : t / 100.0;
-    *notch = (int16_t)get_u16(p + 6) / 100.0;
+    *notch = (int16_t)trace_rec_u16(p + 6) / 100.0;
     *kind = p[8];
     return 0;
 }

@@ -15,8 +15,9 @@
  *
  * Names are the library's real symbols after its headers' macros (ICU's uspoof_open is
  * uspoof_open_72), so the type and the looked-up name follow the headers the file was built
- * with.  Not thread-safe: load from the thread that starts the work.  The model's own room:
- * it knows no library (the table is the caller's). */
+ * with.  Not thread-safe for one table: load it from one thread at a time (the URIs' check
+ * loads libpq in a thread of its own, src/cli/uri_check.c, and the store is opened after it
+ * ends).  The model's own room: it knows no library (the table is the caller's). */
 #ifndef ED_DYNLIB_H
 #define ED_DYNLIB_H
 
